@@ -1,0 +1,34 @@
+//! Linear rotor and stator models for rubsim.
+//!
+//! Builds the rotor and the stator from point masses, rigid bodies, Timoshenko
+//! shaft elements, disks and supports; assembles them with their couplings and
+//! contact stations into the complex isotropic form (for modal analysis and the
+//! analytic solver) and the real form (for the time integrator); computes modes,
+//! Campbell diagrams and modal reductions.
+//!
+//! Units are SI throughout (m, kg, s, N, rad, rad/s). This crate does no IO,
+//! derives no `Deserialize`, and prints nothing.
+
+pub mod body;
+pub mod element;
+pub mod error;
+pub mod modal;
+pub mod reduction;
+pub mod system;
+
+pub use body::{Body, DofKind, ShaftSegment, Support};
+pub use element::{BeamElement, BeamTheory, Disk, Material, RigidBody};
+pub use error::{ModelError, Result};
+pub use modal::{campbell, campbell_real, complex_modes, real_modes, Campbell, Mode, WhirlDirection};
+pub use reduction::{reduce, ModalReduction, ReductionCheck};
+pub use system::{ComplexForm, ContactStation, Coupling, PlanarAssembly, RealForm, System};
+
+/// Revolutions per minute to rad/s: `Ω = 2π n / 60`.
+pub fn rpm_to_rad_per_s(rpm: f64) -> f64 {
+    rpm * std::f64::consts::PI / 30.0
+}
+
+/// rad/s to revolutions per minute.
+pub fn rad_per_s_to_rpm(rad_per_s: f64) -> f64 {
+    rad_per_s * 30.0 / std::f64::consts::PI
+}

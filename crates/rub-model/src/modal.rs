@@ -1,0 +1,384 @@
+//! Complex eigenvalues and mode shapes of the linear model as functions of spin:
+//! natural frequencies, damping ratios, forward/backward whirl labels, and the
+//! mode shape at each contact station. The Campbell diagram is a list of these.
+//!
+//! Eigenvalues `λ` belong to motions `∝ e^{λt}`. In the complex form the
+//! precession is `ω = Im λ`, signed: `ω > 0` forward, `ω < 0` backward
+//! (PHYSICS.md §1). In the real form eigenvalues come in conjugate pairs and the
+//! direction is read from the mode shape. Damping ratio `ζ = −Re λ/|λ|`.
+//!
+//! Method: first-order state `[q; q̇/ω_s]` (`ω_s` balances the blocks), complex
+//! Schur decomposition (nalgebra), eigenvectors by back-substitution on the
+//! triangular factor. This module does no IO.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::error::{ModelError, Result};
+use crate::system::{ComplexForm, CoordinatePair, RealForm};
+
+/// Direction of precession of a mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WhirlDirection {
+    /// Forward (with the spin): `ω > 0`.
+    Forward,
+    /// Backward (against the spin): `ω < 0`.
+    Backward,
+    /// Not oscillatory (`Im λ ≈ 0`): rigid-body or overdamped.
+    NonOscillatory,
+    /// Real form only: forward and backward content equal (degenerate pair).
+    Indeterminate,
+}
+
+impl WhirlDirection {
+    /// Short label for tables and files.
+    pub fn label(self) -> &'static str {
+        match self {
+            WhirlDirection::Forward => "forward",
+            WhirlDirection::Backward => "backward",
+            WhirlDirection::NonOscillatory => "non-oscillatory",
+            WhirlDirection::Indeterminate => "indeterminate",
+        }
+    }
+}
+
+/// One mode at one spin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// Eigenvalue `λ` (1/s).
+    pub eigenvalue: Complex64,
+    /// Signed precession `ω` (rad/s): `Im λ` in the complex form; in the real form
+    /// `+|Im λ|` for forward and `−|Im λ|` for backward modes.
+    pub precession: f64,
+    /// Damping ratio `ζ = −Re λ/|λ|` (0 for `λ = 0`).
+    pub damping_ratio: f64,
+    /// Direction label.
+    pub direction: WhirlDirection,
+    /// Forward fraction of the shape, `|F|²/(|F|² + |B|²)` (1 forward, 0 backward).
+    pub forward_fraction: f64,
+    /// Complex lateral displacement of each contact's rotor station, normalised so
+    /// the largest rotor or stator entry has modulus 1 (m per unit modal amplitude).
+    pub rotor_contact_shape: Vec<Complex64>,
+    /// Same for each contact's stator station.
+    pub stator_contact_shape: Vec<Complex64>,
+}
+
+impl Mode {
+    /// `|Im λ|` (rad/s): the damped natural frequency.
+    pub fn damped_frequency(&self) -> f64 {
+        self.eigenvalue.im.abs()
+    }
+}
+
+/// Relative threshold below which `|Im λ|` counts as zero.
+const OSCILLATION_THRESHOLD: f64 = 1e-9;
+
+/// Eigen-decomposition of a complex square matrix: eigenvalues and right eigenvectors.
+pub(crate) fn eigen_decompose(
+    matrix: DMatrix<Complex64>,
+    what: &str,
+    spin: f64,
+) -> Result<(Vec<Complex64>, DMatrix<Complex64>)> {
+    let size = matrix.nrows();
+    let norm = matrix.iter().fold(0.0_f64, |acc, v| acc.max(v.norm())).max(f64::MIN_POSITIVE);
+    let schur = nalgebra::Schur::try_new(matrix, 1e-15, 100 * size.max(10)).ok_or_else(|| {
+        ModelError::EigenFailed {
+            what: what.to_string(),
+            spin,
+            size,
+        }
+    })?;
+    let (unitary, triangular) = schur.unpack();
+    let eigenvalues: Vec<Complex64> = (0..size).map(|idx| triangular[(idx, idx)]).collect();
+    // Right eigenvectors of the triangular factor by back-substitution, guarding
+    // near-equal diagonal entries (repeated eigenvalues) as LAPACK's trevc does.
+    let guard = norm * 1e-14;
+    let mut vectors = DMatrix::<Complex64>::zeros(size, size);
+    let mut y = vec![Complex64::new(0.0, 0.0); size];
+    for k in 0..size {
+        y.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
+        y[k] = Complex64::new(1.0, 0.0);
+        let lambda = triangular[(k, k)];
+        for i in (0..k).rev() {
+            let mut sum = Complex64::new(0.0, 0.0);
+            for j in (i + 1)..=k {
+                sum += triangular[(i, j)] * y[j];
+            }
+            let mut denominator = triangular[(i, i)] - lambda;
+            if denominator.norm() < guard {
+                denominator = Complex64::new(guard, 0.0);
+            }
+            y[i] = -sum / denominator;
+        }
+        // Rescale to avoid overflow, then x = Q y.
+        let scale = y.iter().fold(0.0_f64, |acc, v| acc.max(v.norm()));
+        for row in 0..size {
+            let mut value = Complex64::new(0.0, 0.0);
+            for j in 0..=k {
+                value += unitary[(row, j)] * y[j];
+            }
+            vectors[(row, k)] = value / scale;
+        }
+    }
+    Ok((eigenvalues, vectors))
+}
+
+/// First-order state matrix of `M q̈ + D q̇ + K q = 0`, state `[q; q̇/ω_s]`.
+fn state_matrix(
+    mass: &DMatrix<f64>,
+    velocity_term: &DMatrix<Complex64>,
+    stiffness: &DMatrix<f64>,
+    what: &str,
+) -> Result<(DMatrix<Complex64>, f64)> {
+    let n = mass.nrows();
+    let cholesky = mass.clone().cholesky().ok_or_else(|| ModelError::SingularMass {
+        body: what.to_string(),
+    })?;
+    let mass_inverse = cholesky.inverse();
+    let minv_k = &mass_inverse * stiffness;
+    let scale = minv_k.iter().fold(0.0_f64, |acc, v| acc.max(v.abs())).sqrt();
+    let scale = if scale > 0.0 { scale } else { 1.0 };
+    let minv_c = mass_inverse.map(|v| Complex64::new(v, 0.0)) * velocity_term;
+    let mut state = DMatrix::<Complex64>::zeros(2 * n, 2 * n);
+    for row in 0..n {
+        state[(row, n + row)] = Complex64::new(scale, 0.0);
+        for col in 0..n {
+            state[(n + row, col)] = Complex64::new(-minv_k[(row, col)] / scale, 0.0);
+            state[(n + row, n + col)] = -minv_c[(row, col)];
+        }
+    }
+    Ok((state, scale))
+}
+
+fn damping_ratio(eigenvalue: Complex64) -> f64 {
+    let modulus = eigenvalue.norm();
+    if modulus > 0.0 {
+        -eigenvalue.re / modulus
+    } else {
+        0.0
+    }
+}
+
+fn normalised_shapes(rotor: Vec<Complex64>, stator: Vec<Complex64>) -> (Vec<Complex64>, Vec<Complex64>) {
+    let largest = rotor
+        .iter()
+        .chain(stator.iter())
+        .fold(0.0_f64, |acc, v| acc.max(v.norm()));
+    if largest > 0.0 {
+        // Also rotate so the largest entry is real and positive.
+        let pivot = rotor
+            .iter()
+            .chain(stator.iter())
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .expect("non-empty");
+        let factor = pivot.conj() / (pivot.norm() * largest);
+        (
+            rotor.into_iter().map(|v| v * factor).collect(),
+            stator.into_iter().map(|v| v * factor).collect(),
+        )
+    } else {
+        (rotor, stator)
+    }
+}
+
+fn apply_map(map: &DMatrix<f64>, vector: &[Complex64]) -> Vec<Complex64> {
+    (0..map.nrows())
+        .map(|row| {
+            (0..map.ncols())
+                .map(|col| vector[col] * map[(row, col)])
+                .sum()
+        })
+        .collect()
+}
+
+/// Modes of the complex form at spin `Ω` (rad/s), sorted by `|Im λ|` then by
+/// precession; every eigenvalue of the `2n` state is returned.
+pub fn complex_modes(form: &ComplexForm, spin: f64) -> Result<Vec<Mode>> {
+    let n = form.n_dofs();
+    let velocity = DMatrix::from_fn(n, n, |row, col| {
+        Complex64::new(form.damping[(row, col)], -spin * form.polar[(row, col)])
+    });
+    let (state, _) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
+    let (eigenvalues, vectors) = eigen_decompose(state, &form.name, spin)?;
+    let mut modes: Vec<Mode> = eigenvalues
+        .iter()
+        .enumerate()
+        .map(|(idx, &eigenvalue)| {
+            let shape: Vec<Complex64> = (0..n).map(|row| vectors[(row, idx)]).collect();
+            let (rotor_contact_shape, stator_contact_shape) = normalised_shapes(
+                apply_map(&form.rotor_contact_map, &shape),
+                apply_map(&form.stator_contact_map, &shape),
+            );
+            let oscillatory = eigenvalue.im.abs() > OSCILLATION_THRESHOLD * eigenvalue.norm().max(1e-300);
+            let direction = match (oscillatory, eigenvalue.im > 0.0) {
+                (false, _) => WhirlDirection::NonOscillatory,
+                (true, true) => WhirlDirection::Forward,
+                (true, false) => WhirlDirection::Backward,
+            };
+            Mode {
+                eigenvalue,
+                precession: if oscillatory { eigenvalue.im } else { 0.0 },
+                damping_ratio: damping_ratio(eigenvalue),
+                direction,
+                forward_fraction: match direction {
+                    WhirlDirection::Forward => 1.0,
+                    WhirlDirection::Backward => 0.0,
+                    _ => 0.5,
+                },
+                rotor_contact_shape,
+                stator_contact_shape,
+            }
+        })
+        .collect();
+    sort_modes(&mut modes);
+    Ok(modes)
+}
+
+fn sort_modes(modes: &mut [Mode]) {
+    modes.sort_by(|a, b| {
+        a.damped_frequency()
+            .total_cmp(&b.damped_frequency())
+            .then(a.precession.total_cmp(&b.precession))
+            .then(a.eigenvalue.re.total_cmp(&b.eigenvalue.re))
+    });
+}
+
+/// Forward and backward content `(|F|², |B|²)` of a real shape: each complex coordinate
+/// `u = a + i b` (amplitudes of the two planes) splits as `u(t) = F e^{iωt} + B e^{−iωt}`
+/// with `F = (a + i b)/2`, `B = conj(a − i b)/2` in the real mode `Re(· e^{iωt})`.
+fn forward_backward(pairs_a: &[Complex64], pairs_b: &[Complex64]) -> (f64, f64) {
+    pairs_a
+        .iter()
+        .zip(pairs_b)
+        .fold((0.0, 0.0), |(forward, backward), (a, b)| {
+            let i = Complex64::new(0.0, 1.0);
+            (
+                forward + ((a + i * b) / 2.0).norm_sqr(),
+                backward + ((a - i * b) / 2.0).norm_sqr(),
+            )
+        })
+}
+
+/// Modes of the real form at spin `Ω` (rad/s): one per conjugate pair (`Im λ > 0`)
+/// plus the non-oscillatory ones, sorted like [`complex_modes`]. The direction comes from
+/// the mode shape: over the physical coordinate pairs if the form has them, otherwise
+/// over the contact stations.
+pub fn real_modes(form: &RealForm, spin: f64) -> Result<Vec<Mode>> {
+    let n = form.n_dofs();
+    let velocity = DMatrix::from_fn(n, n, |row, col| {
+        Complex64::new(form.damping[(row, col)] + spin * form.gyroscopic[(row, col)], 0.0)
+    });
+    let (state, _) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
+    let (eigenvalues, vectors) = eigen_decompose(state, &form.name, spin)?;
+    let mut modes = Vec::new();
+    for (idx, &eigenvalue) in eigenvalues.iter().enumerate() {
+        let oscillatory = eigenvalue.im.abs() > OSCILLATION_THRESHOLD * eigenvalue.norm().max(1e-300);
+        if oscillatory && eigenvalue.im < 0.0 {
+            continue;
+        }
+        let shape: Vec<Complex64> = (0..n).map(|row| vectors[(row, idx)]).collect();
+        let rotor_x = apply_map(&form.rotor_contact_x, &shape);
+        let rotor_y = apply_map(&form.rotor_contact_y, &shape);
+        let stator_x = apply_map(&form.stator_contact_x, &shape);
+        let stator_y = apply_map(&form.stator_contact_y, &shape);
+        let (forward, backward) = if form.pairs.is_empty() {
+            let mut a = rotor_x.clone();
+            a.extend_from_slice(&stator_x);
+            let mut b = rotor_y.clone();
+            b.extend_from_slice(&stator_y);
+            forward_backward(&a, &b)
+        } else {
+            let a: Vec<Complex64> = form.pairs.iter().map(|p: &CoordinatePair| shape[p.x_plane]).collect();
+            let b: Vec<Complex64> = form.pairs.iter().map(|p| shape[p.y_plane] * p.y_sign).collect();
+            forward_backward(&a, &b)
+        };
+        let total = forward + backward;
+        let forward_fraction = if total > 0.0 { forward / total } else { 0.5 };
+        let direction = if !oscillatory {
+            WhirlDirection::NonOscillatory
+        } else if (forward_fraction - 0.5).abs() < 1e-6 {
+            WhirlDirection::Indeterminate
+        } else if forward_fraction > 0.5 {
+            WhirlDirection::Forward
+        } else {
+            WhirlDirection::Backward
+        };
+        // Complex displacement of each station for the e^{+iωt} part (forward content)
+        // would need a split per station; report the x-plane amplitude z = X + iY instead.
+        let i = Complex64::new(0.0, 1.0);
+        let rotor: Vec<Complex64> = rotor_x.iter().zip(&rotor_y).map(|(x, y)| x + i * y).collect();
+        let stator: Vec<Complex64> = stator_x.iter().zip(&stator_y).map(|(x, y)| x + i * y).collect();
+        let (rotor_contact_shape, stator_contact_shape) = normalised_shapes(rotor, stator);
+        let magnitude = if oscillatory { eigenvalue.im } else { 0.0 };
+        modes.push(Mode {
+            eigenvalue,
+            precession: if direction == WhirlDirection::Backward {
+                -magnitude
+            } else {
+                magnitude
+            },
+            damping_ratio: damping_ratio(eigenvalue),
+            direction,
+            forward_fraction,
+            rotor_contact_shape,
+            stator_contact_shape,
+        });
+    }
+    sort_modes(&mut modes);
+    Ok(modes)
+}
+
+/// Modes over a grid of spins: one Campbell diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Campbell {
+    /// Which model ("rotor", "stator", "pinned system").
+    pub name: String,
+    /// Spins (rad/s).
+    pub spins: Vec<f64>,
+    /// `modes[spin_idx]`: every mode at that spin, sorted.
+    pub modes: Vec<Vec<Mode>>,
+}
+
+impl Campbell {
+    /// The `count` lowest oscillatory modes of `direction` at each spin, by frequency:
+    /// `[spin_idx][k]`, shorter where fewer exist.
+    pub fn lowest(&self, direction: WhirlDirection, count: usize) -> Vec<Vec<&Mode>> {
+        self.modes
+            .iter()
+            .map(|modes| {
+                modes
+                    .iter()
+                    .filter(|mode| mode.direction == direction)
+                    .take(count)
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// Campbell diagram of a complex form.
+pub fn campbell(form: &ComplexForm, spins: &[f64]) -> Result<Campbell> {
+    let modes = spins
+        .iter()
+        .map(|&spin| complex_modes(form, spin))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Campbell {
+        name: form.name.clone(),
+        spins: spins.to_vec(),
+        modes,
+    })
+}
+
+/// Campbell diagram of a real form (for anisotropic models).
+pub fn campbell_real(form: &RealForm, spins: &[f64]) -> Result<Campbell> {
+    let modes = spins
+        .iter()
+        .map(|&spin| real_modes(form, spin))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Campbell {
+        name: form.name.clone(),
+        spins: spins.to_vec(),
+        modes,
+    })
+}
