@@ -31,6 +31,8 @@ pub struct ContactStation {
     pub radius: f64,
     /// Radial clearance `C` (m).
     pub clearance: f64,
+    /// Coulomb friction coefficient `μ` (dimensionless, ≥ 0).
+    pub friction_coefficient: f64,
 }
 
 impl ContactStation {
@@ -98,6 +100,7 @@ impl System {
         for contact in &contacts {
             require_positive("radius", contact.radius)?;
             require_positive("clearance", contact.clearance)?;
+            crate::error::require_non_negative("friction_coefficient", contact.friction_coefficient)?;
             rotor.station_map(contact.rotor_station)?;
             stator.station_map(contact.stator_station)?;
         }

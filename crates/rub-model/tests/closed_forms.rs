@@ -242,8 +242,8 @@ fn flexible_system(anisotropic: bool) -> System {
         Coupling { rotor_station: 1.0, stator_station: 1.0, support: bearing },
     ];
     let contacts = vec![
-        ContactStation { name: "seal-1".into(), rotor_station: 0.25, stator_station: 0.25, radius: 0.025, clearance: 2e-4 },
-        ContactStation { name: "seal-2".into(), rotor_station: 0.75, stator_station: 0.75, radius: 0.025, clearance: 2e-4 },
+        ContactStation { name: "seal-1".into(), rotor_station: 0.25, stator_station: 0.25, radius: 0.025, clearance: 2e-4, friction_coefficient: 0.2 },
+        ContactStation { name: "seal-2".into(), rotor_station: 0.75, stator_station: 0.75, radius: 0.025, clearance: 2e-4, friction_coefficient: 0.2 },
     ];
     System::new(rotor, stator, couplings, contacts).unwrap()
 }

@@ -1,0 +1,2 @@
+//! Placeholder until the dynamics benchmark lands.
+fn main() {}

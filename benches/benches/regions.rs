@@ -1,0 +1,2 @@
+//! Placeholder until the regions benchmark lands.
+fn main() {}

@@ -1,0 +1,1 @@
+//! Analytic whirl/whip solver (under construction in this commit series).

@@ -1,0 +1,1 @@
+//! Time integration with contact (under construction in this commit series).
