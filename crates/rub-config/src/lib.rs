@@ -1,1 +1,131 @@
-//! wip
+//! The rubsim config: a versioned TOML schema with explicit units, parsed into
+//! serde mirror structs ([`schema`]) and then validated into model types
+//! ([`validate`]). The model crates derive no `Deserialize`; this crate is the
+//! only place that knows the file format. It prints nothing.
+
+pub mod error;
+pub mod schema;
+pub mod validate;
+
+pub use error::ConfigError;
+use rub_model::System;
+
+/// The schema version this build reads.
+pub const SCHEMA_VERSION: i64 = 1;
+
+/// The embedded default case: `configs/black-case-a.toml`.
+pub const DEFAULT_CASE: &str = include_str!("../../../configs/black-case-a.toml");
+
+/// Settings of `rubsim modes`, in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModesSettings {
+    /// Lowest spin of the Campbell diagram (rad/s), default 0.
+    pub spin_min: f64,
+    /// Highest spin (rad/s); `None` lets the tool choose 1.5 × the highest pinned
+    /// frequency it reports.
+    pub spin_max: Option<f64>,
+    /// Number of spins, default 41, range [2, 10000].
+    pub spin_points: usize,
+    /// Modes per direction and model, default 6, range [1, 1000].
+    pub modes_per_direction: usize,
+    /// Modal-reduction cut-off to check (rad/s); `None` skips the check.
+    pub reduction_cutoff: Option<f64>,
+}
+
+/// A validated case: everything the engines need, in model types.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Case name.
+    pub name: String,
+    /// Free-text description.
+    pub description: String,
+    /// The linear model.
+    pub system: System,
+    /// Modal-analysis settings.
+    pub modes: ModesSettings,
+    /// The file text as given.
+    pub source: String,
+}
+
+/// 1-based line of a byte offset.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Parses the mirror structs, with key paths in every message.
+pub fn parse_file(text: &str) -> Result<schema::ConfigFile, ConfigError> {
+    let deserializer = toml::Deserializer::parse(text).map_err(|error| ConfigError::Parse {
+        message: format!(
+            "TOML syntax error{}: {}",
+            error
+                .span()
+                .map(|span| format!(" (line {})", line_of(text, span.start)))
+                .unwrap_or_default(),
+            error.message().trim()
+        ),
+    })?;
+    serde_path_to_error::deserialize(deserializer).map_err(|error| {
+        let path = error.path().to_string();
+        let inner = error.inner();
+        // A missing key has no line of its own: the span is the enclosing table.
+        let line = match inner.span() {
+            Some(span) if !inner.message().starts_with("missing field") => {
+                format!(" (line {})", line_of(text, span.start))
+            }
+            _ => String::new(),
+        };
+        ConfigError::Parse {
+            message: if path == "." || path.is_empty() {
+                format!("{}{line}", inner.message().trim())
+            } else {
+                format!("{path}: {}{line}", inner.message().trim())
+            },
+        }
+    })
+}
+
+/// Parses and validates config text.
+pub fn parse_case(text: &str) -> Result<Case, ConfigError> {
+    let file = parse_file(text)?;
+    validate::validate(&file, text)
+}
+
+/// Reads, parses and validates a config file.
+pub fn load_case(path: &std::path::Path) -> Result<Case, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|error| ConfigError::Read {
+        path: path.display().to_string(),
+        message: error.to_string(),
+    })?;
+    parse_case(&text)
+}
+
+/// The resolved config as TOML: the file with every default written out.
+pub fn resolved_toml(case: &Case) -> String {
+    let mut file = parse_file(&case.source).expect("a validated case re-parses");
+    for body in [&mut file.rotor, &mut file.stator] {
+        if let Some(shaft) = body.shaft.as_mut() {
+            shaft.theory.get_or_insert_with(|| "timoshenko".into());
+            shaft.start_station_m.get_or_insert(0.0);
+            shaft.rayleigh_alpha_per_s.get_or_insert(0.0);
+            shaft.rayleigh_beta_s.get_or_insert(0.0);
+            for segment in &mut shaft.segments {
+                segment.inner_diameter_m.get_or_insert(0.0);
+                segment.elements.get_or_insert(1);
+            }
+        }
+        for disk in &mut body.disks {
+            disk.diametral_inertia_kg_m2.get_or_insert(0.0);
+            disk.polar_inertia_kg_m2.get_or_insert(0.0);
+        }
+    }
+    let modes = &case.modes;
+    file.modes = Some(schema::ModesFile {
+        spin_min_rad_per_s: Some(modes.spin_min),
+        spin_max_rad_per_s: modes.spin_max,
+        spin_points: Some(modes.spin_points as i64),
+        modes_per_direction: Some(modes.modes_per_direction as i64),
+        reduction_cutoff_rad_per_s: modes.reduction_cutoff,
+        ..Default::default()
+    });
+    toml::to_string(&file).expect("mirror structs serialise")
+}

@@ -1,0 +1,248 @@
+//! Serde mirror of the TOML file: every key the file may hold, with its unit in
+//! its name, and nothing else (`deny_unknown_fields`). No validation happens
+//! here; see [`crate::validate`]. These structs are not used outside this crate.
+
+use serde::{Deserialize, Serialize};
+
+/// The whole file.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigFile {
+    /// Must equal [`crate::SCHEMA_VERSION`].
+    pub schema_version: i64,
+    /// Short case name, used in output.
+    pub name: String,
+    /// Free text: what the case is and where its numbers come from.
+    #[serde(default)]
+    pub description: String,
+    /// The spinning body.
+    pub rotor: BodyFile,
+    /// The stationary body.
+    pub stator: BodyFile,
+    /// Supports between a rotor station and a stator station.
+    #[serde(default)]
+    pub couplings: Vec<CouplingFile>,
+    /// Where the rotor can touch the stator.
+    pub contacts: Vec<ContactFile>,
+    /// Settings of `rubsim modes`.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modes: Option<ModesFile>,
+}
+
+/// One body: exactly one of `point_mass`, `rigid_body`, `shaft`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// A particle (Jeffcott rotor, particle stator).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point_mass: Option<PointMassFile>,
+    /// A rigid body with tilt.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rigid_body: Option<RigidBodyFile>,
+    /// A beam-element shaft or casing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shaft: Option<ShaftFile>,
+    /// Disks on a shaft, or added masses on a rigid body.
+    #[serde(default)]
+    pub disks: Vec<DiskFile>,
+    /// Supports to ground.
+    #[serde(default)]
+    pub supports: Vec<SupportFile>,
+}
+
+/// `[*.point_mass]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMassFile {
+    /// Mass (kg).
+    pub mass_kg: f64,
+}
+
+/// `[*.rigid_body]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyFile {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Transverse inertia about the CG (kg·m²).
+    pub transverse_inertia_kg_m2: f64,
+    /// Polar inertia (kg·m²); rotor only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polar_inertia_kg_m2: Option<f64>,
+    /// Axial station of the CG (m).
+    pub cg_station_m: f64,
+}
+
+/// `[*.shaft]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftFile {
+    /// "timoshenko" (default), "rayleigh" or "euler-bernoulli".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theory: Option<String>,
+    /// Station of the first node (m), default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_station_m: Option<f64>,
+    /// Material of every segment.
+    pub material: MaterialFile,
+    /// Segments, end to end.
+    pub segments: Vec<SegmentFile>,
+    /// Rayleigh damping `C += α M + β K`: α (1/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rayleigh_alpha_per_s: Option<f64>,
+    /// Rayleigh damping: β (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rayleigh_beta_s: Option<f64>,
+}
+
+/// `[*.shaft.material]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    /// Young's modulus (Pa).
+    pub youngs_modulus_pa: f64,
+    /// Shear modulus (Pa); give this or `poisson_ratio`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shear_modulus_pa: Option<f64>,
+    /// Poisson's ratio; give this or `shear_modulus_pa`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    /// Density (kg/m³).
+    pub density_kg_m3: f64,
+}
+
+/// `[[*.shaft.segments]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentFile {
+    /// Length (m).
+    pub length_m: f64,
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Inner diameter (m), default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inner_diameter_m: Option<f64>,
+    /// Number of equal elements, default 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements: Option<i64>,
+}
+
+/// `[[*.disks]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiskFile {
+    /// Station (m).
+    pub station_m: f64,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Diametral inertia (kg·m²), default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diametral_inertia_kg_m2: Option<f64>,
+    /// Polar inertia (kg·m²), default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polar_inertia_kg_m2: Option<f64>,
+}
+
+/// `[[*.supports]]` and the spring of `[[couplings]]`: isotropic values, or per axis.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportFile {
+    /// Station (m); supports to ground only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub station_m: Option<f64>,
+    /// Isotropic stiffness (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_m: Option<f64>,
+    /// x stiffness (N/m), anisotropic form.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_x_n_per_m: Option<f64>,
+    /// y stiffness (N/m), anisotropic form.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_y_n_per_m: Option<f64>,
+    /// Isotropic damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_per_m: Option<f64>,
+    /// x damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_x_n_s_per_m: Option<f64>,
+    /// y damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_y_n_s_per_m: Option<f64>,
+}
+
+/// `[[couplings]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingFile {
+    /// Rotor station (m).
+    pub rotor_station_m: f64,
+    /// Stator station (m).
+    pub stator_station_m: f64,
+    /// Isotropic stiffness (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_m: Option<f64>,
+    /// x stiffness (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_x_n_per_m: Option<f64>,
+    /// y stiffness (N/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_y_n_per_m: Option<f64>,
+    /// Isotropic damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_n_s_per_m: Option<f64>,
+    /// x damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_x_n_s_per_m: Option<f64>,
+    /// y damping (N·s/m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damping_y_n_s_per_m: Option<f64>,
+}
+
+/// `[[contacts]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactFile {
+    /// Name used in output.
+    pub name: String,
+    /// Rotor station (m).
+    pub rotor_station_m: f64,
+    /// Stator station (m).
+    pub stator_station_m: f64,
+    /// Rotor radius at the contact (m).
+    pub radius_m: f64,
+    /// Radial clearance (m).
+    pub clearance_m: f64,
+    /// Coulomb coefficient.
+    pub friction_coefficient: f64,
+}
+
+/// `[modes]`.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModesFile {
+    /// Lowest spin of the Campbell diagram (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_min_rpm: Option<f64>,
+    /// Lowest spin (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_min_rad_per_s: Option<f64>,
+    /// Highest spin (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_max_rpm: Option<f64>,
+    /// Highest spin (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_max_rad_per_s: Option<f64>,
+    /// Number of spins, ≥ 2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_points: Option<i64>,
+    /// Modes reported per direction and model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub modes_per_direction: Option<i64>,
+    /// Modal reduction cut-off (rad/s) checked by `rubsim modes`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_cutoff_rad_per_s: Option<f64>,
+    /// Modal reduction cut-off (Hz).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_cutoff_hz: Option<f64>,
+}

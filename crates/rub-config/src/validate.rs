@@ -1,0 +1,459 @@
+//! Validation of the mirror structs into model types. Every check names the key
+//! path, the value and the allowed range, e.g.
+//! `rotor.disks[1].mass_kg = -2: must be > 0`.
+
+use rub_model::{
+    BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, RigidBody,
+    ShaftSegment, Support, System,
+};
+
+use crate::error::ConfigError;
+use crate::schema::{BodyFile, ConfigFile, ContactFile, ModesFile, SupportFile};
+use crate::{Case, ModesSettings, SCHEMA_VERSION};
+
+type Result<T> = std::result::Result<T, ConfigError>;
+
+fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.to_string(),
+        value: Some(value.to_string()),
+        requirement: requirement.to_string(),
+    }
+}
+
+fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.to_string(),
+        value: None,
+        requirement: requirement.into(),
+    }
+}
+
+/// `value > 0` and finite.
+pub(crate) fn positive(path: &str, value: f64) -> Result<f64> {
+    if !value.is_finite() {
+        Err(invalid(path, value, "must be finite"))
+    } else if value <= 0.0 {
+        Err(invalid(path, value, "must be > 0"))
+    } else {
+        Ok(value)
+    }
+}
+
+/// `value >= 0` and finite.
+pub(crate) fn non_negative(path: &str, value: f64) -> Result<f64> {
+    if !value.is_finite() {
+        Err(invalid(path, value, "must be finite"))
+    } else if value < 0.0 {
+        Err(invalid(path, value, "must be >= 0"))
+    } else {
+        Ok(value)
+    }
+}
+
+/// Finite.
+pub(crate) fn finite(path: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(path, value, "must be finite"))
+    }
+}
+
+/// An integer in `[min, max]`.
+pub(crate) fn integer_in(path: &str, value: i64, min: i64, max: i64) -> Result<usize> {
+    if value < min || value > max {
+        Err(invalid(path, value, &format!("must be an integer in [{min}, {max}]")))
+    } else {
+        Ok(value as usize)
+    }
+}
+
+/// Exactly one of two unit spellings of one quantity, converted to SI by `to_si`.
+pub(crate) fn one_of_units(
+    section: &str,
+    first: (&str, Option<f64>, fn(f64) -> f64),
+    second: (&str, Option<f64>, fn(f64) -> f64),
+) -> Result<Option<(String, f64)>> {
+    match (first.1, second.1) {
+        (Some(_), Some(_)) => Err(structural(
+            section,
+            format!("give {} or {}, not both", first.0, second.0),
+        )),
+        (Some(value), None) => Ok(Some((format!("{section}.{}", first.0), (first.2)(value)))),
+        (None, Some(value)) => Ok(Some((format!("{section}.{}", second.0), (second.2)(value)))),
+        (None, None) => Ok(None),
+    }
+}
+
+fn identity(value: f64) -> f64 {
+    value
+}
+
+fn hz_to_rad_per_s(value: f64) -> f64 {
+    value * 2.0 * std::f64::consts::PI
+}
+
+/// Validates a parsed file into a [`Case`]. `source` is the file text, kept for output.
+pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
+    if file.schema_version != SCHEMA_VERSION {
+        return Err(invalid(
+            "schema_version",
+            file.schema_version,
+            &format!("this rubsim reads schema_version = {SCHEMA_VERSION}"),
+        ));
+    }
+    if file.name.trim().is_empty() {
+        return Err(invalid("name", "\"\"", "must not be empty"));
+    }
+    let rotor = build_body("rotor", &file.rotor, true)?;
+    let stator = build_body("stator", &file.stator, false)?;
+    let mut couplings = Vec::with_capacity(file.couplings.len());
+    for (idx, coupling) in file.couplings.iter().enumerate() {
+        let path = format!("couplings[{idx}]");
+        let rotor_station = station(&rotor, &format!("{path}.rotor_station_m"), coupling.rotor_station_m)?;
+        let stator_station = station(&stator, &format!("{path}.stator_station_m"), coupling.stator_station_m)?;
+        let as_support = SupportFile {
+            station_m: None,
+            stiffness_n_per_m: coupling.stiffness_n_per_m,
+            stiffness_x_n_per_m: coupling.stiffness_x_n_per_m,
+            stiffness_y_n_per_m: coupling.stiffness_y_n_per_m,
+            damping_n_s_per_m: coupling.damping_n_s_per_m,
+            damping_x_n_s_per_m: coupling.damping_x_n_s_per_m,
+            damping_y_n_s_per_m: coupling.damping_y_n_s_per_m,
+        };
+        couplings.push(Coupling {
+            rotor_station,
+            stator_station,
+            support: support(&path, &as_support)?,
+        });
+    }
+    if file.contacts.is_empty() {
+        return Err(structural("contacts", "at least one [[contacts]] entry is needed"));
+    }
+    let mut contacts = Vec::with_capacity(file.contacts.len());
+    for (idx, contact) in file.contacts.iter().enumerate() {
+        contacts.push(build_contact(&format!("contacts[{idx}]"), contact, &rotor, &stator)?);
+    }
+    for (idx, contact) in contacts.iter().enumerate() {
+        if contacts[..idx].iter().any(|other| other.name == contact.name) {
+            return Err(invalid(
+                &format!("contacts[{idx}].name"),
+                format!("\"{}\"", contact.name),
+                "contact names must be unique",
+            ));
+        }
+    }
+    let system = System::new(rotor, stator, couplings, contacts)
+        .map_err(|error| structural("config", error.to_string()))?;
+    let modes = modes_settings(file.modes.as_ref())?;
+    Ok(Case {
+        name: file.name.clone(),
+        description: file.description.clone(),
+        system,
+        modes,
+        source: source.to_string(),
+    })
+}
+
+fn station(body: &Body, path: &str, value: f64) -> Result<f64> {
+    finite(path, value)?;
+    body.station_map(value).map_err(|error| match error {
+        rub_model::ModelError::NotANode { nodes, .. } => invalid(
+            path,
+            value,
+            &format!("no {} node there; nodes are at {nodes}", body.name()),
+        ),
+        other => invalid(path, value, &other.to_string()),
+    })?;
+    Ok(value)
+}
+
+fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
+    let given: Vec<&str> = [
+        ("point_mass", file.point_mass.is_some()),
+        ("rigid_body", file.rigid_body.is_some()),
+        ("shaft", file.shaft.is_some()),
+    ]
+    .iter()
+    .filter(|(_, present)| *present)
+    .map(|(name, _)| *name)
+    .collect();
+    if given.len() != 1 {
+        return Err(structural(
+            path,
+            format!(
+                "exactly one of point_mass, rigid_body, shaft must be given (found {})",
+                if given.is_empty() { "none".to_string() } else { given.join(", ") }
+            ),
+        ));
+    }
+    let model_error = |key: &str, error: rub_model::ModelError| structural(&format!("{path}.{key}"), error.to_string());
+    let mut body = if let Some(point) = &file.point_mass {
+        let mass = positive(&format!("{path}.point_mass.mass_kg"), point.mass_kg)?;
+        Body::point_mass(path, mass).map_err(|e| model_error("point_mass", e))?
+    } else if let Some(rigid) = &file.rigid_body {
+        let section = format!("{path}.rigid_body");
+        let polar = match rigid.polar_inertia_kg_m2 {
+            Some(value) if !is_rotor => {
+                return Err(invalid(
+                    &format!("{section}.polar_inertia_kg_m2"),
+                    value,
+                    "the stator does not spin: remove this key",
+                ))
+            }
+            Some(value) => non_negative(&format!("{section}.polar_inertia_kg_m2"), value)?,
+            None => 0.0,
+        };
+        Body::rigid(
+            path,
+            RigidBody {
+                mass: positive(&format!("{section}.mass_kg"), rigid.mass_kg)?,
+                transverse_inertia: positive(
+                    &format!("{section}.transverse_inertia_kg_m2"),
+                    rigid.transverse_inertia_kg_m2,
+                )?,
+                polar_inertia: polar,
+                cg_station: finite(&format!("{section}.cg_station_m"), rigid.cg_station_m)?,
+            },
+        )
+        .map_err(|e| model_error("rigid_body", e))?
+    } else {
+        let shaft = file.shaft.as_ref().expect("exactly one given");
+        let section = format!("{path}.shaft");
+        let theory = match shaft.theory.as_deref() {
+            None | Some("timoshenko") => BeamTheory::Timoshenko,
+            Some("rayleigh") => BeamTheory::Rayleigh,
+            Some("euler-bernoulli") => BeamTheory::EulerBernoulli,
+            Some(other) => {
+                return Err(invalid(
+                    &format!("{section}.theory"),
+                    format!("\"{other}\""),
+                    "must be one of \"timoshenko\", \"rayleigh\", \"euler-bernoulli\"",
+                ))
+            }
+        };
+        let material_path = format!("{section}.material");
+        let youngs = positive(&format!("{material_path}.youngs_modulus_pa"), shaft.material.youngs_modulus_pa)?;
+        let shear = match (shaft.material.shear_modulus_pa, shaft.material.poisson_ratio) {
+            (Some(_), Some(_)) => {
+                return Err(structural(&material_path, "give shear_modulus_pa or poisson_ratio, not both"))
+            }
+            (Some(shear), None) => positive(&format!("{material_path}.shear_modulus_pa"), shear)?,
+            (None, Some(nu)) => {
+                let nu_path = format!("{material_path}.poisson_ratio");
+                finite(&nu_path, nu)?;
+                if !(nu > -1.0 && nu < 0.5) {
+                    return Err(invalid(&nu_path, nu, "must be in (-1, 0.5)"));
+                }
+                youngs / (2.0 * (1.0 + nu))
+            }
+            (None, None) => {
+                return Err(structural(&material_path, "give shear_modulus_pa or poisson_ratio"))
+            }
+        };
+        let material = Material {
+            youngs_modulus: youngs,
+            shear_modulus: shear,
+            density: non_negative(&format!("{material_path}.density_kg_m3"), shaft.material.density_kg_m3)?,
+        };
+        if shaft.segments.is_empty() {
+            return Err(structural(&format!("{section}.segments"), "at least one segment is needed"));
+        }
+        let mut segments = Vec::with_capacity(shaft.segments.len());
+        for (idx, segment) in shaft.segments.iter().enumerate() {
+            let segment_path = format!("{section}.segments[{idx}]");
+            let outer = positive(&format!("{segment_path}.outer_diameter_m"), segment.outer_diameter_m)?;
+            let inner_path = format!("{segment_path}.inner_diameter_m");
+            let inner = non_negative(&inner_path, segment.inner_diameter_m.unwrap_or(0.0))?;
+            if inner >= outer {
+                return Err(invalid(&inner_path, inner, &format!("must be < outer_diameter_m ({outer})")));
+            }
+            segments.push(ShaftSegment {
+                element: BeamElement {
+                    length: positive(&format!("{segment_path}.length_m"), segment.length_m)?,
+                    outer_diameter: outer,
+                    inner_diameter: inner,
+                    material,
+                    theory,
+                },
+                elements: integer_in(&format!("{segment_path}.elements"), segment.elements.unwrap_or(1), 1, 10_000)?,
+            });
+        }
+        let start = finite(&format!("{section}.start_station_m"), shaft.start_station_m.unwrap_or(0.0))?;
+        let mut body = Body::shaft(path, start, &segments).map_err(|e| model_error("shaft", e))?;
+        let alpha = non_negative(&format!("{section}.rayleigh_alpha_per_s"), shaft.rayleigh_alpha_per_s.unwrap_or(0.0))?;
+        let beta = non_negative(&format!("{section}.rayleigh_beta_s"), shaft.rayleigh_beta_s.unwrap_or(0.0))?;
+        // Rayleigh damping uses the shaft's own K and M, before disks and supports.
+        body.add_rayleigh_damping(alpha, beta).map_err(|e| model_error("shaft", e))?;
+        body
+    };
+    for (idx, disk) in file.disks.iter().enumerate() {
+        let disk_path = format!("{path}.disks[{idx}]");
+        let at = station(&body, &format!("{disk_path}.station_m"), disk.station_m)?;
+        let diametral = non_negative(&format!("{disk_path}.diametral_inertia_kg_m2"), disk.diametral_inertia_kg_m2.unwrap_or(0.0))?;
+        let polar_path = format!("{disk_path}.polar_inertia_kg_m2");
+        let polar = non_negative(&polar_path, disk.polar_inertia_kg_m2.unwrap_or(0.0))?;
+        if !is_rotor && polar > 0.0 {
+            return Err(invalid(&polar_path, polar, "the stator does not spin: remove this key"));
+        }
+        if file.point_mass.is_some() && (diametral > 0.0 || polar > 0.0) {
+            return Err(structural(&disk_path, "a point mass has no tilt: only mass_kg may be added"));
+        }
+        body.add_disk(
+            at,
+            Disk {
+                mass: positive(&format!("{disk_path}.mass_kg"), disk.mass_kg)?,
+                diametral_inertia: diametral,
+                polar_inertia: polar,
+            },
+        )
+        .map_err(|e| structural(&disk_path, e.to_string()))?;
+    }
+    for (idx, support_file) in file.supports.iter().enumerate() {
+        let support_path = format!("{path}.supports[{idx}]");
+        let at_path = format!("{support_path}.station_m");
+        let at = match support_file.station_m {
+            Some(value) => station(&body, &at_path, value)?,
+            None => return Err(structural(&support_path, "station_m is required")),
+        };
+        let parsed = support(&support_path, support_file)?;
+        body.add_support(at, parsed).map_err(|e| structural(&support_path, e.to_string()))?;
+    }
+    Ok(body)
+}
+
+fn axis_pair(
+    path: &str,
+    iso_key: &str,
+    iso: Option<f64>,
+    x_key: &str,
+    x: Option<f64>,
+    y_key: &str,
+    y: Option<f64>,
+    required: bool,
+) -> Result<(f64, f64)> {
+    match (iso, x, y) {
+        (Some(value), None, None) => {
+            let value = non_negative(&format!("{path}.{iso_key}"), value)?;
+            Ok((value, value))
+        }
+        (None, Some(vx), Some(vy)) => Ok((
+            non_negative(&format!("{path}.{x_key}"), vx)?,
+            non_negative(&format!("{path}.{y_key}"), vy)?,
+        )),
+        (None, None, None) if !required => Ok((0.0, 0.0)),
+        (None, None, None) => Err(structural(path, format!("give {iso_key}, or both {x_key} and {y_key}"))),
+        _ => Err(structural(
+            path,
+            format!("give {iso_key}, or both {x_key} and {y_key}, not a mixture"),
+        )),
+    }
+}
+
+fn support(path: &str, file: &SupportFile) -> Result<Support> {
+    let (stiffness_x, stiffness_y) = axis_pair(
+        path,
+        "stiffness_n_per_m",
+        file.stiffness_n_per_m,
+        "stiffness_x_n_per_m",
+        file.stiffness_x_n_per_m,
+        "stiffness_y_n_per_m",
+        file.stiffness_y_n_per_m,
+        true,
+    )?;
+    let (damping_x, damping_y) = axis_pair(
+        path,
+        "damping_n_s_per_m",
+        file.damping_n_s_per_m,
+        "damping_x_n_s_per_m",
+        file.damping_x_n_s_per_m,
+        "damping_y_n_s_per_m",
+        file.damping_y_n_s_per_m,
+        false,
+    )?;
+    Ok(Support {
+        stiffness_x,
+        stiffness_y,
+        damping_x,
+        damping_y,
+    })
+}
+
+fn build_contact(path: &str, file: &ContactFile, rotor: &Body, stator: &Body) -> Result<ContactStation> {
+    if file.name.trim().is_empty() {
+        return Err(invalid(&format!("{path}.name"), "\"\"", "must not be empty"));
+    }
+    let radius = positive(&format!("{path}.radius_m"), file.radius_m)?;
+    let clearance_path = format!("{path}.clearance_m");
+    let clearance = positive(&clearance_path, file.clearance_m)?;
+    if clearance >= radius {
+        return Err(invalid(
+            &clearance_path,
+            clearance,
+            &format!("must be < radius_m ({radius}): the clearance is a small gap around the rotor"),
+        ));
+    }
+    let mu_path = format!("{path}.friction_coefficient");
+    let mu = non_negative(&mu_path, file.friction_coefficient)?;
+    if mu > 10.0 {
+        return Err(invalid(&mu_path, mu, "must be <= 10 (Coulomb coefficient)"));
+    }
+    Ok(ContactStation {
+        name: file.name.clone(),
+        rotor_station: station(rotor, &format!("{path}.rotor_station_m"), file.rotor_station_m)?,
+        stator_station: station(stator, &format!("{path}.stator_station_m"), file.stator_station_m)?,
+        radius,
+        clearance,
+        friction_coefficient: mu,
+    })
+}
+
+fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
+    let default = ModesFile::default();
+    let file = file.unwrap_or(&default);
+    let spin_min = one_of_units(
+        "modes",
+        ("spin_min_rpm", file.spin_min_rpm, rub_model::rpm_to_rad_per_s),
+        ("spin_min_rad_per_s", file.spin_min_rad_per_s, identity),
+    )?;
+    let spin_max = one_of_units(
+        "modes",
+        ("spin_max_rpm", file.spin_max_rpm, rub_model::rpm_to_rad_per_s),
+        ("spin_max_rad_per_s", file.spin_max_rad_per_s, identity),
+    )?;
+    let spin_min = match spin_min {
+        Some((path, value)) => non_negative(&path, value)?,
+        None => 0.0,
+    };
+    let spin_max = match spin_max {
+        Some((path, value)) => {
+            positive(&path, value)?;
+            if value <= spin_min {
+                return Err(invalid(&path, value, &format!("must be > the lowest spin ({spin_min} rad/s)")));
+            }
+            Some(value)
+        }
+        None => None,
+    };
+    let cutoff = match one_of_units(
+        "modes",
+        ("reduction_cutoff_rad_per_s", file.reduction_cutoff_rad_per_s, identity),
+        ("reduction_cutoff_hz", file.reduction_cutoff_hz, hz_to_rad_per_s),
+    )? {
+        Some((path, value)) => Some(positive(&path, value)?),
+        None => None,
+    };
+    Ok(ModesSettings {
+        spin_min,
+        spin_max,
+        spin_points: integer_in("modes.spin_points", file.spin_points.unwrap_or(41), 2, 10_000)?,
+        modes_per_direction: integer_in(
+            "modes.modes_per_direction",
+            file.modes_per_direction.unwrap_or(6),
+            1,
+            1000,
+        )?,
+        reduction_cutoff: cutoff,
+    })
+}

@@ -1,0 +1,157 @@
+//! Errors of building the equations of motion and of integrating them. Every variant
+//! carries the numbers that explain it (time, step size, counts, the offending value);
+//! nothing here knows about files or configuration keys.
+
+use thiserror::Error;
+
+use crate::ode::StepStats;
+
+/// Why a dynamic model could not be built or integrated.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DynamicsError {
+    /// A parameter outside its documented range.
+    #[error("{name} = {value}: {requirement}")]
+    OutOfRange {
+        /// Parameter name.
+        name: String,
+        /// Offending value.
+        value: f64,
+        /// The documented range, e.g. "must be > 0".
+        requirement: String,
+    },
+    /// A count that does not match the model (contacts, coordinates).
+    #[error("{what}: expected {expected}, got {got}")]
+    WrongLength {
+        /// What was counted.
+        what: String,
+        /// What the model needs.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// The linear model failed (singular mass, empty reduction, bad station).
+    #[error("linear model: {0}")]
+    Model(#[from] rub_model::ModelError),
+    /// The step size fell below the floor the integrator allows.
+    #[error("{solver}: step size collapsed to h = {step:e} s at t = {time} s (floor {floor:e} s) after {} steps, {} rejections, {} RHS calls", stats.steps, stats.rejections, stats.rhs_calls)]
+    StepSizeCollapse {
+        /// Which integrator.
+        solver: &'static str,
+        /// Time reached (s).
+        time: f64,
+        /// Step size tried last (s).
+        step: f64,
+        /// The step-size floor (s).
+        floor: f64,
+        /// Work done up to the failure.
+        stats: StepStats,
+    },
+    /// The state or its derivative became NaN or infinite.
+    #[error("{solver}: non-finite state at t = {time} s, h = {step:e} s (component {component}) after {} steps, {} RHS calls", stats.steps, stats.rhs_calls)]
+    NonFiniteState {
+        /// Which integrator.
+        solver: &'static str,
+        /// Time (s).
+        time: f64,
+        /// Step size (s).
+        step: f64,
+        /// First non-finite state component.
+        component: usize,
+        /// Work done up to the failure.
+        stats: StepStats,
+    },
+    /// Too many step rejections in a row.
+    #[error("{solver}: {consecutive} consecutive step rejections at t = {time} s, h = {step:e} s ({} steps, {} rejections in total)", stats.steps, stats.rejections)]
+    TooManyRejections {
+        /// Which integrator.
+        solver: &'static str,
+        /// Time (s).
+        time: f64,
+        /// Step size (s).
+        step: f64,
+        /// Rejections in a row.
+        consecutive: usize,
+        /// Work done up to the failure.
+        stats: StepStats,
+    },
+    /// The step budget ran out before the end time.
+    #[error("{solver}: step budget of {max_steps} exhausted at t = {time} s of {end_time} s (h = {step:e} s, {} rejections)", stats.rejections)]
+    TooManySteps {
+        /// Which integrator.
+        solver: &'static str,
+        /// Time reached (s).
+        time: f64,
+        /// Requested end time (s).
+        end_time: f64,
+        /// Step size (s).
+        step: f64,
+        /// The budget.
+        max_steps: usize,
+        /// Work done up to the failure.
+        stats: StepStats,
+    },
+    /// The Newton matrix `I − h γ J` of the implicit method is singular.
+    #[error("{solver}: singular iteration matrix at t = {time} s, h = {step:e} s")]
+    SingularIterationMatrix {
+        /// Which integrator.
+        solver: &'static str,
+        /// Time (s).
+        time: f64,
+        /// Step size (s).
+        step: f64,
+    },
+    /// The analysis window holds too few samples.
+    #[error("analysis window [{start} s, {end} s] holds {samples} samples; at least {required} are needed")]
+    WindowTooShort {
+        /// Window start (s).
+        start: f64,
+        /// Window end (s).
+        end: f64,
+        /// Samples found.
+        samples: usize,
+        /// Samples needed.
+        required: usize,
+    },
+}
+
+/// Shorthand result type of this crate.
+pub type Result<T> = std::result::Result<T, DynamicsError>;
+
+/// `Err(OutOfRange)` unless `value` is finite and strictly positive.
+pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(DynamicsError::OutOfRange {
+            name: name.to_string(),
+            value,
+            requirement: "must be finite and > 0".into(),
+        })
+    }
+}
+
+/// `Err(OutOfRange)` unless `value` is finite and non-negative.
+pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(DynamicsError::OutOfRange {
+            name: name.to_string(),
+            value,
+            requirement: "must be finite and >= 0".into(),
+        })
+    }
+}
+
+/// `Err(OutOfRange)` unless `value` is finite.
+pub(crate) fn require_finite(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(DynamicsError::OutOfRange {
+            name: name.to_string(),
+            value,
+            requirement: "must be finite".into(),
+        })
+    }
+}
