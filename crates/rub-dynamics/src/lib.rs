@@ -1,1 +1,34 @@
-//! Time integration with contact (under construction in this commit series).
+//! Time integration of rotor–stator rub: the contact and friction laws (PHYSICS.md §3),
+//! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4) and
+//! Rosenbrock 2(3) integrators with located contact events, observers, and the signal
+//! analysis that names the motion (PHYSICS.md §4).
+//!
+//! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
+//! the [`ModelOptions`], make [`EquationsOfMotion::new`], an initial state with
+//! [`EquationsOfMotion::state_from_physical`], run [`simulate`] with an [`Observer`]
+//! (e.g. [`Recorder`]), then [`analyse`] a steady window.
+//!
+//! Units are SI (m, kg, s, N, rad, rad/s). This crate never writes files and prints nothing.
+
+pub mod analysis;
+pub mod contact;
+mod dopri;
+pub mod error;
+pub mod model;
+pub mod observer;
+pub mod ode;
+mod rosenbrock;
+pub mod simulate;
+
+pub use analysis::{analyse, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak, Statistics};
+pub use contact::{
+    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw, NormalDamping,
+    NormalLaw,
+};
+pub use error::{DynamicsError, Result};
+pub use model::{ContactState, EquationsOfMotion, ModelOptions, Reduction, SpinProfile, Unbalance};
+pub use observer::{
+    ContactEvent, ContactEventKind, NullObserver, Observer, Recorder, RunInfo, Sample, SimulationReport,
+};
+pub use ode::{integrate, IntegratorOptions, Integration, Method, OdeSystem, SolverKind, StepSink, StepStats};
+pub use simulate::{circular_orbit_state, simulate, SimulationSettings};

@@ -1,0 +1,303 @@
+//! Identifying the motion over a steady window (PHYSICS.md §4), per contact, from a
+//! [`Recorder`]'s uniform samples: mean instantaneous precession `ω = mean Im(ḋ/d)`,
+//! slip ratio `s = mean(v)/(ΩR)`, contact fraction, `|d|`, `N`, `F_t` statistics,
+//! `ρ = −ω|d|/(ΩR)`, the phase of `d₂/d₁`, the full spectrum of `d = x + iy` with the
+//! peak interpolated, and the regime. Pure functions of recorded data; no IO.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+
+use crate::contact::ContactGeometry;
+use crate::error::{DynamicsError, Result};
+use crate::model::ContactState;
+use crate::observer::Recorder;
+
+/// The motion at one contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// `max|d| < C` over the window.
+    NoContact,
+    /// In contact for part of the window.
+    IntermittentRub,
+    /// Full contact, rolling: `|ω + ΩR/|d|| / (ΩR/|d|) < 10⁻³` or `|s| < 10⁻³`.
+    Whirl,
+    /// Full contact, slipping.
+    Whip,
+}
+
+/// Thresholds of the classification (PHYSICS.md §4): rolling to `10⁻³`.
+pub const ROLLING_TOLERANCE: f64 = 1e-3;
+/// A contact whose window fraction in contact is at least this is in full contact
+/// (one sample in a thousand may miss, e.g. a grazing sample on a compliant contact).
+pub const FULL_CONTACT_FRACTION: f64 = 0.999;
+
+/// `min`, `mean`, `max` of a series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Statistics {
+    /// Smallest value.
+    pub min: f64,
+    /// Mean value.
+    pub mean: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Statistics {
+    fn of(values: impl Iterator<Item = f64>) -> Self {
+        let (mut min, mut max, mut sum, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+        for value in values {
+            min = min.min(value);
+            max = max.max(value);
+            sum += value;
+            count += 1;
+        }
+        Self {
+            min,
+            mean: sum / count.max(1) as f64,
+            max,
+        }
+    }
+}
+
+/// The strongest line of the full spectrum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpectrumPeak {
+    /// Signed frequency (rad/s): positive forward, negative backward; parabolic
+    /// interpolation of the log magnitude around the peak bin.
+    pub frequency: f64,
+    /// Amplitude of the line (m), from the Hann-windowed spectrum.
+    pub amplitude: f64,
+    /// Bin spacing of the (zero-padded) transform (rad/s).
+    pub resolution: f64,
+}
+
+/// The analysis of one contact over the window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactAnalysis {
+    /// Mean instantaneous precession `ω = mean (x ẏ − y ẋ)/(x² + y²)` (rad/s).
+    pub mean_precession: f64,
+    /// Slip ratio `mean(v)/(ΩR)` (dimensionless).
+    pub slip_ratio: f64,
+    /// Fraction of samples with `N > 0`.
+    pub contact_fraction: f64,
+    /// `|d|` (m).
+    pub displacement: Statistics,
+    /// `N` (N).
+    pub normal_force: Statistics,
+    /// `F_t` (N), signed (negative = backward).
+    pub friction_force: Statistics,
+    /// Drag torque `R|F_t|` (N·m).
+    pub drag_torque: Statistics,
+    /// `ρ = −ω mean|d|/(ΩR)` (1 in whirl, below 1 in whip).
+    pub rolling_ratio: f64,
+    /// `|ω + ΩR/|d|| / (ΩR/|d|)` with the mean `|d|`: the rolling error.
+    pub rolling_error: f64,
+    /// Strongest line of the full spectrum of `d`.
+    pub spectrum_peak: SpectrumPeak,
+    /// The regime.
+    pub regime: Regime,
+}
+
+/// The analysis of a run over a window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunAnalysis {
+    /// Window start (s).
+    pub window_start: f64,
+    /// Window end (s).
+    pub window_end: f64,
+    /// Samples in the window.
+    pub samples: usize,
+    /// Mean spin (rad/s).
+    pub mean_spin: f64,
+    /// One per contact.
+    pub contacts: Vec<ContactAnalysis>,
+    /// For two or more contacts: phase of `d₂/d₁` (rad, in (−π, π]) from the mean of
+    /// `d₂ conj(d₁)` (0 cylindrical, π conical).
+    pub phase_second_to_first: Option<f64>,
+}
+
+/// Fewest samples a window may hold.
+pub const MIN_WINDOW_SAMPLES: usize = 16;
+
+/// Analyses the recorded samples with `window_start ≤ t ≤ window_end`.
+pub fn analyse(
+    recorder: &Recorder,
+    geometries: &[ContactGeometry],
+    window_start: f64,
+    window_end: f64,
+) -> Result<RunAnalysis> {
+    if geometries.len() != recorder.contacts.len() {
+        return Err(DynamicsError::WrongLength {
+            what: "contact geometries".into(),
+            expected: recorder.contacts.len(),
+            got: geometries.len(),
+        });
+    }
+    let indices: Vec<usize> = (0..recorder.times.len())
+        .filter(|&idx| recorder.times[idx] >= window_start && recorder.times[idx] <= window_end)
+        .collect();
+    if indices.len() < MIN_WINDOW_SAMPLES {
+        return Err(DynamicsError::WindowTooShort {
+            start: window_start,
+            end: window_end,
+            samples: indices.len(),
+            required: MIN_WINDOW_SAMPLES,
+        });
+    }
+    let mean_spin = indices.iter().map(|&idx| recorder.spins[idx]).sum::<f64>() / indices.len() as f64;
+    let interval = (recorder.times[indices[indices.len() - 1]] - recorder.times[indices[0]]) / (indices.len() - 1) as f64;
+    let contacts = geometries
+        .iter()
+        .zip(&recorder.contacts)
+        .map(|(geometry, series)| {
+            let window: Vec<ContactState> = indices.iter().map(|&idx| series[idx]).collect();
+            analyse_contact(&window, geometry, mean_spin, interval)
+        })
+        .collect();
+    let phase_second_to_first = (recorder.contacts.len() >= 2).then(|| {
+        let sum: Complex64 = indices
+            .iter()
+            .map(|&idx| recorder.contacts[1][idx].displacement * recorder.contacts[0][idx].displacement.conj())
+            .sum();
+        sum.arg()
+    });
+    Ok(RunAnalysis {
+        window_start,
+        window_end,
+        samples: indices.len(),
+        mean_spin,
+        contacts,
+        phase_second_to_first,
+    })
+}
+
+fn analyse_contact(window: &[ContactState], geometry: &ContactGeometry, spin: f64, interval: f64) -> ContactAnalysis {
+    let count = window.len() as f64;
+    let mean_precession = window
+        .iter()
+        .map(|state| {
+            let norm = state.displacement.norm_sqr();
+            if norm > 0.0 {
+                (state.velocity / state.displacement).im
+            } else {
+                0.0
+            }
+        })
+        .sum::<f64>()
+        / count;
+    let surface_speed = spin * geometry.radius;
+    let mean_slip = window.iter().map(|state| state.slip_velocity).sum::<f64>() / count;
+    let slip_ratio = mean_slip / surface_speed;
+    let contact_fraction = window.iter().filter(|state| state.normal_force > 0.0).count() as f64 / count;
+    let displacement = Statistics::of(window.iter().map(|state| state.displacement.norm()));
+    let normal_force = Statistics::of(window.iter().map(|state| state.normal_force));
+    let friction_force = Statistics::of(window.iter().map(|state| state.friction_force));
+    let drag_torque = Statistics::of(window.iter().map(|state| state.drag_torque));
+    let rolling_ratio = -mean_precession * displacement.mean / surface_speed;
+    let rolling_speed = surface_speed / displacement.mean;
+    let rolling_error = (mean_precession + rolling_speed).abs() / rolling_speed.abs();
+    let signal: Vec<Complex64> = window.iter().map(|state| state.displacement).collect();
+    let spectrum_peak = spectrum_peak(&signal, interval);
+    let regime = if displacement.max < geometry.clearance && contact_fraction == 0.0 {
+        Regime::NoContact
+    } else if contact_fraction < FULL_CONTACT_FRACTION {
+        Regime::IntermittentRub
+    } else if rolling_error < ROLLING_TOLERANCE || slip_ratio.abs() < ROLLING_TOLERANCE {
+        Regime::Whirl
+    } else {
+        Regime::Whip
+    };
+    ContactAnalysis {
+        mean_precession,
+        slip_ratio,
+        contact_fraction,
+        displacement,
+        normal_force,
+        friction_force,
+        drag_torque,
+        rolling_ratio,
+        rolling_error,
+        spectrum_peak,
+        regime,
+    }
+}
+
+/// In-place iterative radix-2 FFT, `X_k = Σ x_j e^{−2πijk/n}`; `n` a power of two.
+pub fn fft_in_place(data: &mut [Complex64]) {
+    let n = data.len();
+    if n < 2 {
+        return;
+    }
+    let mut swap_idx = 0;
+    for idx in 1..n {
+        let mut bit = n >> 1;
+        while swap_idx & bit != 0 {
+            swap_idx ^= bit;
+            bit >>= 1;
+        }
+        swap_idx |= bit;
+        if idx < swap_idx {
+            data.swap(idx, swap_idx);
+        }
+    }
+    let mut length = 2;
+    while length <= n {
+        let root = Complex64::from_polar(1.0, -2.0 * PI / length as f64);
+        for start in (0..n).step_by(length) {
+            let mut twiddle = Complex64::new(1.0, 0.0);
+            for offset in 0..length / 2 {
+                let even = data[start + offset];
+                let odd = data[start + offset + length / 2] * twiddle;
+                data[start + offset] = even + odd;
+                data[start + offset + length / 2] = even - odd;
+                twiddle *= root;
+            }
+        }
+        length <<= 1;
+    }
+}
+
+/// Full spectrum of the complex signal `z` sampled every `interval` s: mean removed, Hann
+/// window, zero-padded to 4× the next power of two, strongest bin refined by a parabola
+/// through the log magnitudes of it and its neighbours (Gaussian interpolation; for a
+/// Hann window its error is well below a tenth of a bin).
+pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
+    let n = signal.len();
+    let mean: Complex64 = signal.iter().sum::<Complex64>() / n as f64;
+    let padded = 4 * n.next_power_of_two();
+    let mut data = vec![Complex64::new(0.0, 0.0); padded];
+    let mut window_sum = 0.0;
+    for (idx, value) in signal.iter().enumerate() {
+        let weight = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n - 1).max(1) as f64).cos();
+        window_sum += weight;
+        data[idx] = (value - mean) * weight;
+    }
+    fft_in_place(&mut data);
+    let (peak_bin, _) = data
+        .iter()
+        .enumerate()
+        .fold((0, -1.0), |best, (idx, value)| if value.norm() > best.1 { (idx, value.norm()) } else { best });
+    let magnitude = |bin: usize| data[bin % padded].norm().max(f64::MIN_POSITIVE).ln();
+    let below = magnitude(peak_bin + padded - 1);
+    let centre = magnitude(peak_bin);
+    let above = magnitude(peak_bin + 1);
+    let curvature = below - 2.0 * centre + above;
+    let offset = if curvature < 0.0 {
+        (0.5 * (below - above) / curvature).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    let signed_bin = if peak_bin >= padded / 2 {
+        peak_bin as f64 - padded as f64
+    } else {
+        peak_bin as f64
+    };
+    let resolution = 2.0 * PI / (padded as f64 * interval);
+    let log_peak = centre - 0.25 * (below - above) * offset;
+    SpectrumPeak {
+        frequency: (signed_bin + offset) * resolution,
+        amplitude: log_peak.exp() / window_sum.max(f64::MIN_POSITIVE),
+        resolution,
+    }
+}

@@ -1,0 +1,443 @@
+//! The contact force law, written once: the Hunt–Crossley-family normal force and the
+//! regularised or elastic-plastic Coulomb friction of PHYSICS.md §3, as pure functions of
+//! the relative displacement `d`, its rate `ḋ`, the spin `Ω` and (elastic-plastic only) the
+//! bristle state `z`, with analytic Jacobians. The integrators, the stiff solver and the
+//! tests all call [`evaluate_contact`]; nothing else computes a contact force.
+//!
+//! Frame: the fixed (stator) frame, real 2-vectors `[x, y]` standing for `x + iy`.
+//! The force returned acts on the rotor; the stator feels its opposite.
+//! This module knows nothing of the rotor model, the integrator or the output.
+
+use crate::error::{require_finite, require_non_negative, require_positive, DynamicsError, Result};
+
+/// How the hysteresis factor `χ` (s/m) of `N = k δⁿ (1 + χ δ̇)` is chosen (PHYSICS.md §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NormalDamping {
+    /// `χ = 0`: a purely elastic contact.
+    Undamped,
+    /// A fixed `α` (s/m), `χ = 3α/2`: the option for continuous rub, where there is no
+    /// single approach speed.
+    FixedAlpha {
+        /// `α` (s/m), ≥ 0.
+        alpha: f64,
+    },
+    /// Hunt–Crossley: `χ = 3(1 − e)/(2 v⁻)`.
+    HuntCrossley {
+        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        restitution: f64,
+        /// Approach speed `v⁻` the law is tuned for (m/s, > 0).
+        approach_speed: f64,
+    },
+    /// Lankarani–Nikravesh: `χ = 3(1 − e²)/(4 v⁻)`.
+    LankaraniNikravesh {
+        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        restitution: f64,
+        /// Approach speed `v⁻` (m/s, > 0).
+        approach_speed: f64,
+    },
+    /// Flores et al.: `χ = 8(1 − e)/(5 e v⁻)`.
+    Flores {
+        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        restitution: f64,
+        /// Approach speed `v⁻` (m/s, > 0).
+        approach_speed: f64,
+    },
+}
+
+impl NormalDamping {
+    /// The hysteresis factor `χ` (s/m) of PHYSICS.md §3's table.
+    pub fn hysteresis_factor(&self) -> f64 {
+        match *self {
+            NormalDamping::Undamped => 0.0,
+            NormalDamping::FixedAlpha { alpha } => 1.5 * alpha,
+            NormalDamping::HuntCrossley {
+                restitution,
+                approach_speed,
+            } => 3.0 * (1.0 - restitution) / (2.0 * approach_speed),
+            NormalDamping::LankaraniNikravesh {
+                restitution,
+                approach_speed,
+            } => 3.0 * (1.0 - restitution * restitution) / (4.0 * approach_speed),
+            NormalDamping::Flores {
+                restitution,
+                approach_speed,
+            } => 8.0 * (1.0 - restitution) / (5.0 * restitution * approach_speed),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            NormalDamping::Undamped => Ok(()),
+            NormalDamping::FixedAlpha { alpha } => require_non_negative("alpha", alpha),
+            NormalDamping::HuntCrossley {
+                restitution,
+                approach_speed,
+            }
+            | NormalDamping::LankaraniNikravesh {
+                restitution,
+                approach_speed,
+            }
+            | NormalDamping::Flores {
+                restitution,
+                approach_speed,
+            } => {
+                require_positive("approach_speed", approach_speed)?;
+                if restitution.is_finite() && restitution > 0.0 && restitution <= 1.0 {
+                    Ok(())
+                } else {
+                    Err(DynamicsError::OutOfRange {
+                        name: "restitution".into(),
+                        value: restitution,
+                        requirement: "must be in (0, 1]".into(),
+                    })
+                }
+            }
+        }
+    }
+}
+
+/// Normal law `N = max(0, k δⁿ (1 + χ δ̇))`, `δ = |d| − C` (m, positive = penetration),
+/// `δ̇ = Re(ḋ conj(u))` (m/s, positive = closing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalLaw {
+    /// `k` (N/mⁿ), > 0.
+    pub stiffness: f64,
+    /// `n` (dimensionless), ≥ 1 so that the Jacobian stays finite at `δ = 0`
+    /// (1 linear, 1.5 Hertzian).
+    pub exponent: f64,
+    /// How `χ` is chosen.
+    pub damping: NormalDamping,
+}
+
+/// Friction along the contact tangent `i u`, opposing the slip `v = Im(ḋ conj(u)) + ΩR`.
+/// The regularised laws give `F_t = −μ N φ(v)` with `|φ| ≤ 1` (Stribeck: `≤ μ_s/μ`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrictionLaw {
+    /// `φ = tanh(v / v_ε)`.
+    Tanh {
+        /// `v_ε` (m/s), > 0.
+        slip_scale: f64,
+    },
+    /// `φ = clamp(v / v_ε, −1, 1)`.
+    LinearSaturated {
+        /// `v_ε` (m/s), > 0.
+        slip_scale: f64,
+    },
+    /// `φ = tanh(v/v_ε) · (1 + (μ_s/μ − 1) exp(−(v/v_s)²))`: static friction `μ_s` falling to the
+    /// kinetic `μ` (the contact's coefficient) above the Stribeck speed `v_s`.
+    Stribeck {
+        /// `v_ε` (m/s), > 0.
+        slip_scale: f64,
+        /// `v_s` (m/s), > 0.
+        stribeck_speed: f64,
+        /// `μ_s/μ` (dimensionless), ≥ 1.
+        static_to_kinetic: f64,
+    },
+    /// Elastic-plastic tangential spring capped at `μN` (a normalised Dahl bristle):
+    /// `F_t = −μ N z`, `ż = (v − |v| z)/s_b` in contact, `ż = 0` out of contact, `z` reset
+    /// to 0 at contact onset. `|z| ≤ 1` is invariant, so `|F_t| ≤ μN` always; in stick the
+    /// bristle is a tangential spring of stiffness `μN/s_b` (N/m), so rolling needs no steep
+    /// slope of a regularised sign.
+    ElasticPlastic {
+        /// Breakaway displacement `s_b` (m), > 0: tangential travel to reach `μN`.
+        breakaway_displacement: f64,
+    },
+}
+
+impl FrictionLaw {
+    /// `(φ(v), dφ/dv)` of a regularised law at slip `v` (m/s); `None` for the
+    /// elastic-plastic law, whose multiplier is its state `z`.
+    pub fn multiplier(&self, slip_velocity: f64) -> Option<(f64, f64)> {
+        match *self {
+            FrictionLaw::Tanh { slip_scale } => {
+                let phi = (slip_velocity / slip_scale).tanh();
+                Some((phi, (1.0 - phi * phi) / slip_scale))
+            }
+            FrictionLaw::LinearSaturated { slip_scale } => {
+                let ratio = slip_velocity / slip_scale;
+                if ratio.abs() < 1.0 {
+                    Some((ratio, 1.0 / slip_scale))
+                } else {
+                    Some((ratio.signum(), 0.0))
+                }
+            }
+            FrictionLaw::Stribeck {
+                slip_scale,
+                stribeck_speed,
+                static_to_kinetic,
+            } => {
+                let sign = (slip_velocity / slip_scale).tanh();
+                let sign_slope = (1.0 - sign * sign) / slip_scale;
+                let reduced = slip_velocity / stribeck_speed;
+                let bump = (-reduced * reduced).exp();
+                let level = 1.0 + (static_to_kinetic - 1.0) * bump;
+                let level_slope =
+                    (static_to_kinetic - 1.0) * bump * (-2.0 * reduced / stribeck_speed);
+                Some((sign * level, sign_slope * level + sign * level_slope))
+            }
+            FrictionLaw::ElasticPlastic { .. } => None,
+        }
+    }
+
+    /// Largest `|F_t|/(μN)` the law can produce (`μ_s/μ` for Stribeck, else 1).
+    pub fn peak_ratio(&self) -> f64 {
+        match *self {
+            FrictionLaw::Stribeck {
+                static_to_kinetic, ..
+            } => static_to_kinetic,
+            _ => 1.0,
+        }
+    }
+
+    /// Whether the law carries a bristle state.
+    pub fn has_state(&self) -> bool {
+        matches!(self, FrictionLaw::ElasticPlastic { .. })
+    }
+
+    /// The regularisation velocity `v_ε` (m/s), if the law has one.
+    pub fn slip_scale(&self) -> Option<f64> {
+        match *self {
+            FrictionLaw::Tanh { slip_scale }
+            | FrictionLaw::LinearSaturated { slip_scale }
+            | FrictionLaw::Stribeck { slip_scale, .. } => Some(slip_scale),
+            FrictionLaw::ElasticPlastic { .. } => None,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            FrictionLaw::Tanh { slip_scale } | FrictionLaw::LinearSaturated { slip_scale } => {
+                require_positive("slip_scale", slip_scale)
+            }
+            FrictionLaw::Stribeck {
+                slip_scale,
+                stribeck_speed,
+                static_to_kinetic,
+            } => {
+                require_positive("slip_scale", slip_scale)?;
+                require_positive("stribeck_speed", stribeck_speed)?;
+                if static_to_kinetic.is_finite() && static_to_kinetic >= 1.0 {
+                    Ok(())
+                } else {
+                    Err(DynamicsError::OutOfRange {
+                        name: "static_to_kinetic".into(),
+                        value: static_to_kinetic,
+                        requirement: "must be finite and >= 1".into(),
+                    })
+                }
+            }
+            FrictionLaw::ElasticPlastic {
+                breakaway_displacement,
+            } => require_positive("breakaway_displacement", breakaway_displacement),
+        }
+    }
+}
+
+/// A validated contact law: normal and friction parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLaw {
+    normal: NormalLaw,
+    friction: FrictionLaw,
+}
+
+impl ContactLaw {
+    /// Checks `k > 0`, `n ≥ 1`, the damping rule's range and the friction law's range.
+    pub fn new(normal: NormalLaw, friction: FrictionLaw) -> Result<Self> {
+        require_positive("contact stiffness", normal.stiffness)?;
+        require_finite("contact exponent", normal.exponent)?;
+        if normal.exponent < 1.0 {
+            return Err(DynamicsError::OutOfRange {
+                name: "contact exponent".into(),
+                value: normal.exponent,
+                requirement: "must be >= 1 (the Jacobian is infinite at first touch below 1)"
+                    .into(),
+            });
+        }
+        normal.damping.validate()?;
+        friction.validate()?;
+        Ok(Self { normal, friction })
+    }
+
+    /// The normal law.
+    pub fn normal(&self) -> &NormalLaw {
+        &self.normal
+    }
+
+    /// The friction law.
+    pub fn friction(&self) -> &FrictionLaw {
+        &self.friction
+    }
+}
+
+/// Geometry and Coulomb coefficient of one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactGeometry {
+    /// Rotor radius `R` (m).
+    pub radius: f64,
+    /// Radial clearance `C` (m).
+    pub clearance: f64,
+    /// Kinetic Coulomb coefficient `μ` (dimensionless).
+    pub friction_coefficient: f64,
+}
+
+/// Inputs of the force law at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactKinematics {
+    /// `d = z_r − z_s` as `[x, y]` (m), stator frame.
+    pub displacement: [f64; 2],
+    /// `ḋ` as `[ẋ, ẏ]` (m/s).
+    pub velocity: [f64; 2],
+    /// Spin `Ω` (rad/s), positive counter-clockwise.
+    pub spin: f64,
+    /// Bristle state `z` of the elastic-plastic law (dimensionless, |z| ≤ 1); ignored otherwise.
+    pub bristle: f64,
+}
+
+/// Output of the force law: the force on the rotor, the scalar quantities reported, and
+/// the analytic Jacobians.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactResponse {
+    /// `F = (−N + i F_t) u` on the rotor, `[F_x, F_y]` (N).
+    pub force: [f64; 2],
+    /// `N ≥ 0` (N).
+    pub normal_force: f64,
+    /// `F_t` along `i u` (N), positive forward.
+    pub friction_force: f64,
+    /// `δ = |d| − C` (m), positive = penetration (reported also when negative).
+    pub penetration: f64,
+    /// `δ̇` (m/s), positive = closing.
+    pub penetration_rate: f64,
+    /// `v = Im(ḋ conj(u)) + ΩR` (m/s).
+    pub slip_velocity: f64,
+    /// Drag torque on the spin `R |F_t|` (N·m), opposing the spin when `v > 0`.
+    pub drag_torque: f64,
+    /// `∂F_i/∂d_j` (N/m), row `i` = force component.
+    pub jacobian_displacement: [[f64; 2]; 2],
+    /// `∂F_i/∂ḋ_j` (N·s/m).
+    pub jacobian_velocity: [[f64; 2]; 2],
+    /// `∂F_i/∂z` (N), elastic-plastic only.
+    pub jacobian_bristle: [f64; 2],
+    /// `ż` (1/s), elastic-plastic only.
+    pub bristle_rate: f64,
+    /// `∂ż/∂d_j` (1/(m·s)).
+    pub bristle_rate_displacement: [f64; 2],
+    /// `∂ż/∂ḋ_j` (1/m).
+    pub bristle_rate_velocity: [f64; 2],
+    /// `∂ż/∂z` (1/s).
+    pub bristle_rate_bristle: f64,
+}
+
+/// Evaluates the contact law (PHYSICS.md §3) and its Jacobians.
+///
+/// With `r = |d|`, `u = d/r`, `t = i u = [−u_y, u_x]`:
+/// `δ = r − C`, `δ̇ = u·ḋ`, `v = t·ḋ + ΩR`, `N = max(0, k δⁿ (1 + χ δ̇))`,
+/// `F_t = −μ N φ(v)` (regularised) or `−μ N z` (elastic-plastic), `F = −N u + F_t t`.
+/// Derivatives used: `∂u/∂d = t tᵀ/r`, `∂t/∂d = −u tᵀ/r`, `∂δ̇/∂d = (t·ḋ) tᵀ/r`,
+/// `∂v/∂d = −(u·ḋ) tᵀ/r`, `∂δ̇/∂ḋ = uᵀ`, `∂v/∂ḋ = tᵀ`.
+pub fn evaluate_contact(
+    law: &ContactLaw,
+    geometry: &ContactGeometry,
+    kinematics: &ContactKinematics,
+) -> ContactResponse {
+    let [dx, dy] = kinematics.displacement;
+    let [vx, vy] = kinematics.velocity;
+    let distance = (dx * dx + dy * dy).sqrt();
+    let mut response = ContactResponse {
+        penetration: distance - geometry.clearance,
+        ..ContactResponse::default()
+    };
+    if distance <= 0.0 {
+        return response;
+    }
+    let normal = [dx / distance, dy / distance];
+    let tangent = [-normal[1], normal[0]];
+    let penetration_rate = normal[0] * vx + normal[1] * vy;
+    let tangential_rate = tangent[0] * vx + tangent[1] * vy;
+    let slip_velocity = tangential_rate + kinematics.spin * geometry.radius;
+    response.penetration_rate = penetration_rate;
+    response.slip_velocity = slip_velocity;
+    let penetration = response.penetration;
+    if penetration <= 0.0 {
+        return response;
+    }
+    let NormalLaw {
+        stiffness,
+        exponent,
+        damping,
+    } = law.normal;
+    let hysteresis = damping.hysteresis_factor();
+    let elastic = stiffness * penetration.powf(exponent);
+    let raw_normal = elastic * (1.0 + hysteresis * penetration_rate);
+    if raw_normal <= 0.0 {
+        // Clipped: separating faster than the damping allows; no force, no bristle motion.
+        return response;
+    }
+    let normal_force = raw_normal;
+    // ∂N/∂δ and ∂N/∂δ̇.
+    let normal_by_penetration =
+        stiffness * exponent * penetration.powf(exponent - 1.0) * (1.0 + hysteresis * penetration_rate);
+    let normal_by_rate = elastic * hysteresis;
+    // ∂δ̇/∂d = (t·ḋ) tᵀ / r and ∂v/∂d = −(u·ḋ) tᵀ / r.
+    let rate_by_displacement = [
+        tangential_rate * tangent[0] / distance,
+        tangential_rate * tangent[1] / distance,
+    ];
+    let slip_by_displacement = [
+        -penetration_rate * tangent[0] / distance,
+        -penetration_rate * tangent[1] / distance,
+    ];
+    let mut normal_by_displacement = [0.0; 2];
+    let mut normal_by_velocity = [0.0; 2];
+    for axis in 0..2 {
+        normal_by_displacement[axis] =
+            normal_by_penetration * normal[axis] + normal_by_rate * rate_by_displacement[axis];
+        normal_by_velocity[axis] = normal_by_rate * normal[axis];
+    }
+    let mu = geometry.friction_coefficient;
+    // F_t = −μ N φ, with φ either φ(v) or the bristle z.
+    let (phi, phi_by_slip) = match law.friction.multiplier(slip_velocity) {
+        Some(pair) => pair,
+        None => (kinematics.bristle, 0.0),
+    };
+    let friction_force = -mu * normal_force * phi;
+    let mut friction_by_displacement = [0.0; 2];
+    let mut friction_by_velocity = [0.0; 2];
+    for axis in 0..2 {
+        friction_by_displacement[axis] = -mu * phi * normal_by_displacement[axis]
+            - mu * normal_force * phi_by_slip * slip_by_displacement[axis];
+        friction_by_velocity[axis] = -mu * phi * normal_by_velocity[axis]
+            - mu * normal_force * phi_by_slip * tangent[axis];
+    }
+    response.normal_force = normal_force;
+    response.friction_force = friction_force;
+    response.drag_torque = geometry.radius * friction_force.abs();
+    for row in 0..2 {
+        response.force[row] = -normal_force * normal[row] + friction_force * tangent[row];
+        for col in 0..2 {
+            // ∂F/∂d = −u ∂N/∂d − N t tᵀ/r + t ∂F_t/∂d − F_t u tᵀ/r.
+            response.jacobian_displacement[row][col] = -normal[row] * normal_by_displacement[col]
+                - normal_force * tangent[row] * tangent[col] / distance
+                + tangent[row] * friction_by_displacement[col]
+                - friction_force * normal[row] * tangent[col] / distance;
+            // ∂F/∂ḋ = −u ∂N/∂ḋ + t ∂F_t/∂ḋ.
+            response.jacobian_velocity[row][col] = -normal[row] * normal_by_velocity[col]
+                + tangent[row] * friction_by_velocity[col];
+        }
+    }
+    if let FrictionLaw::ElasticPlastic {
+        breakaway_displacement,
+    } = law.friction
+    {
+        let bristle = kinematics.bristle;
+        // ż = (v − |v| z)/s_b; ∂ż/∂v = (1 − sgn(v) z)/s_b, ∂ż/∂z = −|v|/s_b.
+        response.bristle_rate = (slip_velocity - slip_velocity.abs() * bristle) / breakaway_displacement;
+        let rate_by_slip = (1.0 - slip_velocity.signum() * bristle) / breakaway_displacement;
+        for axis in 0..2 {
+            response.bristle_rate_displacement[axis] = rate_by_slip * slip_by_displacement[axis];
+            response.bristle_rate_velocity[axis] = rate_by_slip * tangent[axis];
+            response.jacobian_bristle[axis] = -mu * normal_force * tangent[axis];
+        }
+        response.bristle_rate_bristle = -slip_velocity.abs() / breakaway_displacement;
+    }
+    response
+}

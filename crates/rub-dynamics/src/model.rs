@@ -1,0 +1,584 @@
+//! Equations of motion of the rotor–stator system with contacts, in real coordinates:
+//!
+//! ```text
+//! M q̈ + (C + Ω(t) G) q̇ + K q = f_g + Σ_u f_u(t) + Σ_c (Bx_cᵀ F_cx + By_cᵀ F_cy)
+//! ```
+//!
+//! * `M, C, K, G` from [`rub_model::RealForm`] (full), or its modal reduction `q = Φ η`
+//!   (`Φᵀ M Φ = I`) from [`rub_model::reduce`];
+//! * gravity `f_g = M r_g`, `r_g` the rigid translation by `g` (m/s²) of every lateral coordinate;
+//! * unbalance `F_u = m e (Ω² − i Ω̇) e^{i(θ(t) + φ_u)}` (N) at a rotor station, `θ = ∫Ω dt`;
+//! * contact `c`: `d_c = Bx_c q + i By_c q` (rotor minus stator), force `F_c` from
+//!   [`crate::contact::evaluate_contact`], acting on the rotor and (through the minus sign
+//!   in `B`) reacting on the stator.
+//!
+//! State `y = [q, q̇, z]` with one bristle state `z` per elastic-plastic contact. The
+//! right-hand side and the analytic Jacobian use preallocated row-major matrices only;
+//! nothing allocates after [`EquationsOfMotion::new`]. No IO.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use rub_model::{reduce, RealForm, System};
+
+use crate::contact::{evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse};
+use crate::error::{require_finite, require_non_negative, DynamicsError, Result};
+use crate::ode::OdeSystem;
+
+/// A rotor unbalance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unbalance {
+    /// Axial station on the rotor (m).
+    pub station: f64,
+    /// Mass times eccentricity `m e` (kg·m), ≥ 0.
+    pub mass_eccentricity: f64,
+    /// Angular position at `θ = 0` (rad), counter-clockwise from +x.
+    pub phase: f64,
+}
+
+/// The prescribed spin `Ω(t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpinProfile {
+    /// `Ω` constant (rad/s).
+    Constant {
+        /// `Ω` (rad/s).
+        spin: f64,
+    },
+    /// `Ω` linear from `start_spin` at `start_time` to `end_spin` at `end_time`, constant
+    /// outside; the angular acceleration `Ω̇` enters the unbalance force.
+    Ramp {
+        /// Start of the ramp (s).
+        start_time: f64,
+        /// End of the ramp (s), > `start_time`.
+        end_time: f64,
+        /// `Ω` before the ramp (rad/s).
+        start_spin: f64,
+        /// `Ω` after the ramp (rad/s).
+        end_spin: f64,
+    },
+}
+
+impl SpinProfile {
+    /// `(Ω (rad/s), Ω̇ (rad/s²), θ = ∫₀ᵗ Ω dt (rad))` at `time` (s).
+    pub fn evaluate(&self, time: f64) -> (f64, f64, f64) {
+        match *self {
+            SpinProfile::Constant { spin } => (spin, 0.0, spin * time),
+            SpinProfile::Ramp {
+                start_time,
+                end_time,
+                start_spin,
+                end_spin,
+            } => {
+                let rate = (end_spin - start_spin) / (end_time - start_time);
+                if time <= start_time {
+                    (start_spin, 0.0, start_spin * time)
+                } else if time < end_time {
+                    let elapsed = time - start_time;
+                    (
+                        start_spin + rate * elapsed,
+                        rate,
+                        start_spin * time + 0.5 * rate * elapsed * elapsed,
+                    )
+                } else {
+                    let ramp_angle = start_spin * end_time + 0.5 * rate * (end_time - start_time).powi(2);
+                    (end_spin, 0.0, ramp_angle + end_spin * (time - end_time))
+                }
+            }
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match *self {
+            SpinProfile::Constant { spin } => require_finite("spin", spin),
+            SpinProfile::Ramp {
+                start_time,
+                end_time,
+                start_spin,
+                end_spin,
+            } => {
+                require_finite("ramp start_spin", start_spin)?;
+                require_finite("ramp end_spin", end_spin)?;
+                require_finite("ramp start_time", start_time)?;
+                if !(end_time.is_finite() && end_time > start_time) {
+                    return Err(DynamicsError::OutOfRange {
+                        name: "ramp end_time".into(),
+                        value: end_time,
+                        requirement: format!("must be finite and > start_time ({start_time})"),
+                    });
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Full model or modal reduction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reduction {
+    /// Every coordinate of the real form.
+    Full,
+    /// Undamped modes of the non-spinning system up to `cutoff` (rad/s).
+    Modal {
+        /// Cut-off frequency (rad/s), > 0.
+        cutoff: f64,
+    },
+}
+
+/// Everything beyond the linear model that the equations of motion need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelOptions {
+    /// One contact law per contact station of the system, in order.
+    pub contact_laws: Vec<ContactLaw>,
+    /// Unbalances.
+    pub unbalances: Vec<Unbalance>,
+    /// Gravity `[g_x, g_y]` (m/s²), fixed frame, e.g. `[0, −9.81]`.
+    pub gravity: [f64; 2],
+    /// Spin profile.
+    pub spin: SpinProfile,
+    /// Full or reduced.
+    pub reduction: Reduction,
+}
+
+/// The state of one contact at one instant, for observers.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactState {
+    /// `d = z_r − z_s` (m), fixed frame.
+    pub displacement: Complex64,
+    /// `ḋ` (m/s).
+    pub velocity: Complex64,
+    /// `δ = |d| − C` (m), positive = penetration.
+    pub penetration: f64,
+    /// `δ̇` (m/s), positive = closing.
+    pub penetration_rate: f64,
+    /// `N` (N), ≥ 0.
+    pub normal_force: f64,
+    /// `F_t` along `i u` (N), positive forward.
+    pub friction_force: f64,
+    /// Slip `v = Im(ḋ conj(u)) + ΩR` (m/s).
+    pub slip_velocity: f64,
+    /// Drag torque `R|F_t|` on the spin (N·m).
+    pub drag_torque: f64,
+    /// Bristle state `z` (elastic-plastic law; 0 otherwise).
+    pub bristle: f64,
+}
+
+/// Row-major dense matrix-vector helpers on plain slices.
+fn row_major(matrix: &DMatrix<f64>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(matrix.len());
+    for row in 0..matrix.nrows() {
+        for col in 0..matrix.ncols() {
+            out.push(matrix[(row, col)]);
+        }
+    }
+    out
+}
+
+fn dot(row: &[f64], vector: &[f64]) -> f64 {
+    row.iter().zip(vector).map(|(a, b)| a * b).sum()
+}
+
+/// The validated, preallocated equations of motion (an [`OdeSystem`]).
+#[derive(Debug, Clone)]
+pub struct EquationsOfMotion {
+    n_coordinates: usize,
+    n_physical: usize,
+    n_contacts: usize,
+    /// `M⁻¹K`, `M⁻¹C`, `M⁻¹G`, row-major `n × n`.
+    stiffness_term: Vec<f64>,
+    damping_term: Vec<f64>,
+    gyroscopic_term: Vec<f64>,
+    /// Relative contact maps `Bx`, `By`, row-major `n_c × n`.
+    contact_rows_x: Vec<f64>,
+    contact_rows_y: Vec<f64>,
+    /// `M⁻¹Bxᵀ`, `M⁻¹Byᵀ`, row-major `n × n_c`.
+    contact_inputs_x: Vec<f64>,
+    contact_inputs_y: Vec<f64>,
+    /// `M⁻¹ f_g`.
+    gravity_term: Vec<f64>,
+    /// Per unbalance `(M⁻¹ u_x, M⁻¹ u_y, m e, φ)`.
+    unbalance_terms: Vec<(Vec<f64>, Vec<f64>, f64, f64)>,
+    geometries: Vec<ContactGeometry>,
+    laws: Vec<ContactLaw>,
+    /// State index of each contact's bristle, if it has one.
+    bristle_index: Vec<Option<usize>>,
+    spin: SpinProfile,
+    /// `Φ` (`N × n`) of a reduction.
+    basis: Option<DMatrix<f64>>,
+    /// `Φᵀ M` (`n × N`) of a reduction: `η = Φᵀ M q`.
+    projection: Option<DMatrix<f64>>,
+    reduction_error: Option<f64>,
+    responses: Vec<ContactResponse>,
+}
+
+impl EquationsOfMotion {
+    /// Builds the equations from the system and the options.
+    pub fn new(system: &System, options: &ModelOptions) -> Result<Self> {
+        let contacts = system.contacts();
+        if options.contact_laws.len() != contacts.len() {
+            return Err(DynamicsError::WrongLength {
+                what: "contact laws (one per contact station)".into(),
+                expected: contacts.len(),
+                got: options.contact_laws.len(),
+            });
+        }
+        options.spin.validate()?;
+        require_finite("gravity x", options.gravity[0])?;
+        require_finite("gravity y", options.gravity[1])?;
+        let assembly = system.coupled();
+        let full = assembly.real_form();
+        let n_physical = full.n_dofs();
+        let n_rotor_planar = system.rotor().n_dofs();
+        // Rigid translation by g, and the unit unbalance maps, in full real coordinates.
+        let mut translation = DVector::zeros(n_physical);
+        for pair in &full.pairs {
+            if pair.y_sign > 0.0 {
+                translation[pair.x_plane] = options.gravity[0];
+                translation[pair.y_plane] = options.gravity[1];
+            }
+        }
+        let gravity_force = &full.mass * translation;
+        let mut unbalance_maps = Vec::with_capacity(options.unbalances.len());
+        for unbalance in &options.unbalances {
+            require_non_negative("mass_eccentricity", unbalance.mass_eccentricity)?;
+            require_finite("unbalance phase", unbalance.phase)?;
+            let planar = system.rotor().station_map(unbalance.station)?;
+            let mut map_x = DVector::zeros(n_physical);
+            let mut map_y = DVector::zeros(n_physical);
+            for planar_idx in 0..n_rotor_planar {
+                let pair = full.pairs[planar_idx];
+                map_x[pair.x_plane] += planar[planar_idx];
+                map_y[pair.y_plane] += pair.y_sign * planar[planar_idx];
+            }
+            unbalance_maps.push((map_x, map_y, unbalance.mass_eccentricity, unbalance.phase));
+        }
+        let (form, basis, projection, reduction_error): (RealForm, _, _, _) = match options.reduction {
+            Reduction::Full => (full.clone(), None, None, None),
+            Reduction::Modal { cutoff } => {
+                let reduction = reduce(&full, cutoff)?;
+                let projection = reduction.basis.transpose() * &full.mass;
+                (
+                    reduction.form,
+                    Some(reduction.basis),
+                    Some(projection),
+                    Some(reduction.check.max_relative_error),
+                )
+            }
+        };
+        let project = |vector: &DVector<f64>| match &basis {
+            Some(phi) => phi.transpose() * vector,
+            None => vector.clone(),
+        };
+        let n = form.n_dofs();
+        let cholesky = form
+            .mass
+            .clone()
+            .cholesky()
+            .ok_or_else(|| DynamicsError::Model(rub_model::ModelError::SingularMass { body: form.name.clone() }))?;
+        let inverse_times = |matrix: &DMatrix<f64>| cholesky.solve(matrix);
+        let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
+        let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
+        let gravity_term = inverse_times(&DMatrix::from_column_slice(n, 1, project(&gravity_force).as_slice()));
+        let unbalance_terms = unbalance_maps
+            .iter()
+            .map(|(map_x, map_y, mass_eccentricity, phase)| {
+                let x = inverse_times(&DMatrix::from_column_slice(n, 1, project(map_x).as_slice()));
+                let y = inverse_times(&DMatrix::from_column_slice(n, 1, project(map_y).as_slice()));
+                (x.as_slice().to_vec(), y.as_slice().to_vec(), *mass_eccentricity, *phase)
+            })
+            .collect();
+        let mut laws = Vec::with_capacity(contacts.len());
+        let mut geometries = Vec::with_capacity(contacts.len());
+        let mut bristle_index = Vec::with_capacity(contacts.len());
+        let mut next_state = 2 * n;
+        for (contact, law) in contacts.iter().zip(&options.contact_laws) {
+            geometries.push(ContactGeometry {
+                radius: contact.radius,
+                clearance: contact.clearance,
+                friction_coefficient: contact.friction_coefficient,
+            });
+            laws.push(*law);
+            if law.friction().has_state() {
+                bristle_index.push(Some(next_state));
+                next_state += 1;
+            } else {
+                bristle_index.push(None);
+            }
+        }
+        Ok(Self {
+            n_coordinates: n,
+            n_physical,
+            n_contacts: contacts.len(),
+            stiffness_term: row_major(&inverse_times(&form.stiffness)),
+            damping_term: row_major(&inverse_times(&form.damping)),
+            gyroscopic_term: row_major(&inverse_times(&form.gyroscopic)),
+            contact_rows_x: row_major(&relative_x),
+            contact_rows_y: row_major(&relative_y),
+            contact_inputs_x: row_major(&inverse_times(&relative_x.transpose())),
+            contact_inputs_y: row_major(&inverse_times(&relative_y.transpose())),
+            gravity_term: gravity_term.as_slice().to_vec(),
+            unbalance_terms,
+            geometries,
+            laws,
+            bristle_index,
+            spin: options.spin,
+            basis,
+            projection,
+            reduction_error,
+            responses: vec![ContactResponse::default(); contacts.len()],
+        })
+    }
+
+    /// Number of generalised coordinates `n` (physical, or modal after a reduction).
+    pub fn n_coordinates(&self) -> usize {
+        self.n_coordinates
+    }
+
+    /// Number of physical real coordinates `N` of the full model.
+    pub fn n_physical(&self) -> usize {
+        self.n_physical
+    }
+
+    /// Number of contacts.
+    pub fn n_contacts(&self) -> usize {
+        self.n_contacts
+    }
+
+    /// Length of the state `[q, q̇, z]`.
+    pub fn state_dimension(&self) -> usize {
+        2 * self.n_coordinates + self.bristle_index.iter().flatten().count()
+    }
+
+    /// Geometry of each contact.
+    pub fn contact_geometries(&self) -> &[ContactGeometry] {
+        &self.geometries
+    }
+
+    /// The spin profile.
+    pub fn spin_profile(&self) -> &SpinProfile {
+        &self.spin
+    }
+
+    /// The largest relative error of the reduced contact receptance (dimensionless), if
+    /// reduced ([`rub_model::ReductionCheck`]).
+    pub fn reduction_error(&self) -> Option<f64> {
+        self.reduction_error
+    }
+
+    /// The state `[q, q̇, 0]` for physical displacement `q` (m, rad) and velocity `q̇`
+    /// (full real coordinates); projected `η = Φᵀ M q` when reduced.
+    pub fn state_from_physical(&self, displacement: &[f64], velocity: &[f64]) -> Result<Vec<f64>> {
+        for (what, values) in [("physical displacement", displacement), ("physical velocity", velocity)] {
+            if values.len() != self.n_physical {
+                return Err(DynamicsError::WrongLength {
+                    what: what.into(),
+                    expected: self.n_physical,
+                    got: values.len(),
+                });
+            }
+        }
+        let n = self.n_coordinates;
+        let mut state = vec![0.0; self.state_dimension()];
+        match &self.projection {
+            None => {
+                state[..n].copy_from_slice(displacement);
+                state[n..2 * n].copy_from_slice(velocity);
+            }
+            Some(projection) => {
+                let q = projection * DVector::from_column_slice(displacement);
+                let v = projection * DVector::from_column_slice(velocity);
+                state[..n].copy_from_slice(q.as_slice());
+                state[n..2 * n].copy_from_slice(v.as_slice());
+            }
+        }
+        Ok(state)
+    }
+
+    /// Physical displacement `q = Φ η` (or `q` itself) from a state, into `out` (length `N`).
+    pub fn physical_displacement(&self, state: &[f64], out: &mut [f64]) {
+        let n = self.n_coordinates;
+        match &self.basis {
+            None => out.copy_from_slice(&state[..n]),
+            Some(basis) => {
+                for row in 0..self.n_physical {
+                    out[row] = (0..n).map(|col| basis[(row, col)] * state[col]).sum();
+                }
+            }
+        }
+    }
+
+    /// The contact states at `(time, state)`, into `out` (length `n_contacts`).
+    pub fn contact_states(&mut self, time: f64, state: &[f64], out: &mut [ContactState]) {
+        let (spin, _, _) = self.spin.evaluate(time);
+        let n = self.n_coordinates;
+        for contact_idx in 0..self.n_contacts {
+            let kinematics = self.kinematics(contact_idx, state, spin);
+            let response = evaluate_contact(&self.laws[contact_idx], &self.geometries[contact_idx], &kinematics);
+            let _ = n;
+            out[contact_idx] = ContactState {
+                displacement: Complex64::new(kinematics.displacement[0], kinematics.displacement[1]),
+                velocity: Complex64::new(kinematics.velocity[0], kinematics.velocity[1]),
+                penetration: response.penetration,
+                penetration_rate: response.penetration_rate,
+                normal_force: response.normal_force,
+                friction_force: response.friction_force,
+                slip_velocity: response.slip_velocity,
+                drag_torque: response.drag_torque,
+                bristle: kinematics.bristle,
+            };
+        }
+    }
+
+    fn kinematics(&self, contact_idx: usize, state: &[f64], spin: f64) -> ContactKinematics {
+        let n = self.n_coordinates;
+        let row_x = &self.contact_rows_x[contact_idx * n..(contact_idx + 1) * n];
+        let row_y = &self.contact_rows_y[contact_idx * n..(contact_idx + 1) * n];
+        let (q, rest) = state.split_at(n);
+        let velocity = &rest[..n];
+        ContactKinematics {
+            displacement: [dot(row_x, q), dot(row_y, q)],
+            velocity: [dot(row_x, velocity), dot(row_y, velocity)],
+            spin,
+            bristle: self.bristle_index[contact_idx].map_or(0.0, |idx| state[idx]),
+        }
+    }
+
+    /// Evaluates every contact into the preallocated responses.
+    fn evaluate_contacts(&mut self, state: &[f64], spin: f64) {
+        for contact_idx in 0..self.n_contacts {
+            let kinematics = self.kinematics(contact_idx, state, spin);
+            self.responses[contact_idx] =
+                evaluate_contact(&self.laws[contact_idx], &self.geometries[contact_idx], &kinematics);
+        }
+    }
+}
+
+impl OdeSystem for EquationsOfMotion {
+    fn dimension(&self) -> usize {
+        self.state_dimension()
+    }
+
+    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
+        let n = self.n_coordinates;
+        let (spin, spin_rate, angle) = self.spin.evaluate(time);
+        self.evaluate_contacts(state, spin);
+        let (q, rest) = state.split_at(n);
+        let velocity = &rest[..n];
+        derivative[..n].copy_from_slice(velocity);
+        for row in 0..n {
+            let stiffness_row = &self.stiffness_term[row * n..(row + 1) * n];
+            let damping_row = &self.damping_term[row * n..(row + 1) * n];
+            let gyroscopic_row = &self.gyroscopic_term[row * n..(row + 1) * n];
+            let mut acceleration = self.gravity_term[row];
+            for col in 0..n {
+                acceleration -= stiffness_row[col] * q[col]
+                    + (damping_row[col] + spin * gyroscopic_row[col]) * velocity[col];
+            }
+            derivative[n + row] = acceleration;
+        }
+        for (map_x, map_y, mass_eccentricity, phase) in &self.unbalance_terms {
+            // F_u = m e (Ω² − i Ω̇) e^{i(θ + φ)}.
+            let rotation = Complex64::from_polar(1.0, angle + phase);
+            let force = *mass_eccentricity * Complex64::new(spin * spin, -spin_rate) * rotation;
+            for row in 0..n {
+                derivative[n + row] += map_x[row] * force.re + map_y[row] * force.im;
+            }
+        }
+        let n_c = self.n_contacts;
+        for contact_idx in 0..n_c {
+            let response = &self.responses[contact_idx];
+            if response.normal_force > 0.0 {
+                for row in 0..n {
+                    derivative[n + row] += self.contact_inputs_x[row * n_c + contact_idx] * response.force[0]
+                        + self.contact_inputs_y[row * n_c + contact_idx] * response.force[1];
+                }
+            }
+            if let Some(idx) = self.bristle_index[contact_idx] {
+                derivative[idx] = response.bristle_rate;
+            }
+        }
+    }
+
+    fn jacobian(&mut self, time: f64, state: &[f64], jacobian: &mut [f64]) -> bool {
+        let n = self.n_coordinates;
+        let dim = self.state_dimension();
+        let (spin, _, _) = self.spin.evaluate(time);
+        self.evaluate_contacts(state, spin);
+        jacobian.fill(0.0);
+        for row in 0..n {
+            jacobian[row * dim + n + row] = 1.0;
+            for col in 0..n {
+                jacobian[(n + row) * dim + col] = -self.stiffness_term[row * n + col];
+                jacobian[(n + row) * dim + n + col] =
+                    -(self.damping_term[row * n + col] + spin * self.gyroscopic_term[row * n + col]);
+            }
+        }
+        let n_c = self.n_contacts;
+        for contact_idx in 0..n_c {
+            let response = self.responses[contact_idx];
+            let row_x = &self.contact_rows_x[contact_idx * n..(contact_idx + 1) * n];
+            let row_y = &self.contact_rows_y[contact_idx * n..(contact_idx + 1) * n];
+            let bristle = self.bristle_index[contact_idx];
+            if response.normal_force > 0.0 {
+                for row in 0..n {
+                    let input = [
+                        self.contact_inputs_x[row * n_c + contact_idx],
+                        self.contact_inputs_y[row * n_c + contact_idx],
+                    ];
+                    // P J_d B and P J_v B, with B = [Bx; By].
+                    let mut through_displacement = [0.0; 2];
+                    let mut through_velocity = [0.0; 2];
+                    for axis in 0..2 {
+                        for force_axis in 0..2 {
+                            through_displacement[axis] +=
+                                input[force_axis] * response.jacobian_displacement[force_axis][axis];
+                            through_velocity[axis] += input[force_axis] * response.jacobian_velocity[force_axis][axis];
+                        }
+                    }
+                    for col in 0..n {
+                        jacobian[(n + row) * dim + col] +=
+                            through_displacement[0] * row_x[col] + through_displacement[1] * row_y[col];
+                        jacobian[(n + row) * dim + n + col] +=
+                            through_velocity[0] * row_x[col] + through_velocity[1] * row_y[col];
+                    }
+                    if let Some(idx) = bristle {
+                        jacobian[(n + row) * dim + idx] +=
+                            input[0] * response.jacobian_bristle[0] + input[1] * response.jacobian_bristle[1];
+                    }
+                }
+            }
+            if let Some(idx) = bristle {
+                for col in 0..n {
+                    jacobian[idx * dim + col] = response.bristle_rate_displacement[0] * row_x[col]
+                        + response.bristle_rate_displacement[1] * row_y[col];
+                    jacobian[idx * dim + n + col] = response.bristle_rate_velocity[0] * row_x[col]
+                        + response.bristle_rate_velocity[1] * row_y[col];
+                }
+                jacobian[idx * dim + idx] = response.bristle_rate_bristle;
+            }
+        }
+        true
+    }
+
+    fn n_events(&self) -> usize {
+        self.n_contacts
+    }
+
+    /// `g_c = |d_c| − C_c`: positive in contact.
+    fn events(&mut self, _time: f64, state: &[f64], values: &mut [f64]) {
+        for contact_idx in 0..self.n_contacts {
+            let kinematics = self.kinematics(contact_idx, state, 0.0);
+            let [dx, dy] = kinematics.displacement;
+            values[contact_idx] = (dx * dx + dy * dy).sqrt() - self.geometries[contact_idx].clearance;
+        }
+    }
+
+    /// Contact onset resets the elastic-plastic bristle to `z = 0`.
+    fn apply_event(&mut self, event_idx: usize, rising: bool, _time: f64, state: &mut [f64]) -> bool {
+        match self.bristle_index[event_idx] {
+            Some(idx) if rising && state[idx] != 0.0 => {
+                state[idx] = 0.0;
+                true
+            }
+            _ => false,
+        }
+    }
+}

@@ -1,0 +1,586 @@
+//! The generic ODE layer: the [`OdeSystem`] trait every integrator drives, the
+//! integrator options and statistics, and the one driver loop ([`integrate`]) shared by
+//! the explicit Dormand–Prince 5(4) and the linearly implicit Rosenbrock 2(3) methods.
+//!
+//! The driver owns step-size control, event location and uniform output sampling:
+//! * **Events** (`g_k(t, y)` changing sign, e.g. contact onset `|d| − C = 0`) are located by
+//!   stepping *to* them: a trial step whose end has a sign change is redone with the step
+//!   shortened to the root of `g` on the trial's dense output (slightly past it), so the
+//!   force kink falls at a step end instead of inside a step; this costs a retry, counted
+//!   apart from the error-test rejections.
+//! * **Samples** at `t_0 + k Δt_out` come from the method's dense output.
+//!
+//! Knows nothing of rotors or contacts. Allocates only in [`integrate`]'s set-up.
+
+use crate::dopri::DormandPrince;
+use crate::error::{DynamicsError, Result};
+use crate::rosenbrock::Rosenbrock23;
+
+/// A first-order system `ẏ = f(t, y)` with optional event functions.
+pub trait OdeSystem {
+    /// Length of `y`.
+    fn dimension(&self) -> usize;
+    /// Writes `f(t, y)` into `derivative`. Must not allocate.
+    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]);
+    /// Writes `∂f/∂y` row-major (`dimension²`) and returns `true`, or returns `false` to
+    /// let the implicit method difference `rhs` instead.
+    fn jacobian(&mut self, _time: f64, _state: &[f64], _jacobian: &mut [f64]) -> bool {
+        false
+    }
+    /// Number of event functions.
+    fn n_events(&self) -> usize {
+        0
+    }
+    /// Writes the event functions `g_k(t, y)`; an event is a sign change.
+    fn events(&mut self, _time: f64, _state: &[f64], _values: &mut [f64]) {}
+    /// Called at the end of the step that crossed event `event_idx` (`rising`: `g` went
+    /// from negative to positive); may change the state (e.g. reset a bristle) and then
+    /// returns `true`.
+    fn apply_event(&mut self, _event_idx: usize, _rising: bool, _time: f64, _state: &mut [f64]) -> bool {
+        false
+    }
+}
+
+/// Receives the output of the driver.
+pub trait StepSink {
+    /// A uniform output sample (from dense output).
+    fn on_sample(&mut self, time: f64, state: &[f64]);
+    /// A located event: `time` is the root, `state` the interpolated state there.
+    fn on_event(&mut self, _event_idx: usize, _rising: bool, _time: f64, _state: &[f64]) {}
+}
+
+/// Which integrator to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Explicit Dormand–Prince 5(4) with dense output.
+    DormandPrince,
+    /// Linearly implicit Rosenbrock 2(3) (Shampine–Reichelt, MATLAB's ode23s), L-stable,
+    /// using the system's Jacobian.
+    Rosenbrock,
+    /// Dormand–Prince with Hairer's stiffness detection; switches to Rosenbrock for the
+    /// rest of the run when `h·ρ > 3.25` on 15 accepted steps in a row.
+    Automatic,
+}
+
+/// The integrator that actually ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverKind {
+    /// Explicit Dormand–Prince 5(4).
+    DormandPrince,
+    /// Rosenbrock 2(3).
+    Rosenbrock,
+}
+
+impl SolverKind {
+    /// Short name for messages and output ("dopri5", "ros23").
+    pub fn name(&self) -> &'static str {
+        match self {
+            SolverKind::DormandPrince => "dopri5",
+            SolverKind::Rosenbrock => "ros23",
+        }
+    }
+}
+
+/// Work done by an integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StepStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Steps rejected by the error test.
+    pub rejections: usize,
+    /// Steps redone shorter to end at an event (not error-test rejections).
+    pub event_retries: usize,
+    /// Right-hand-side evaluations (including those for Jacobian differencing).
+    pub rhs_calls: usize,
+    /// Jacobian evaluations.
+    pub jacobian_calls: usize,
+    /// LU factorisations.
+    pub factorisations: usize,
+    /// Events located.
+    pub events: usize,
+}
+
+/// Integrator options. Defaults: `rtol = 1e-8`, `atol = 1e-10` (state units; pick them from
+/// the clearance), no initial-step guess, `h_max = ∞`, `h_min = 1e-12·|t_end − t_0|`,
+/// 20 million steps, 60 consecutive rejections, output every 0.05 s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegratorOptions {
+    /// The method.
+    pub method: Method,
+    /// Relative tolerance (dimensionless), in `[1e-13, 1e-1]`.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance (state units), > 0.
+    pub absolute_tolerance: f64,
+    /// First step (s); `None` picks it from the RHS (Hairer's `hinit`).
+    pub initial_step: Option<f64>,
+    /// Largest step (s), > 0.
+    pub max_step: f64,
+    /// Step-size floor as a fraction of the span (dimensionless), > 0.
+    pub min_step_fraction: f64,
+    /// Step budget.
+    pub max_steps: usize,
+    /// Error-test rejections in a row before failing.
+    pub max_consecutive_rejections: usize,
+    /// Output sampling interval `Δt_out` (s), > 0.
+    pub sample_interval: f64,
+}
+
+impl Default for IntegratorOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::DormandPrince,
+            relative_tolerance: 1e-8,
+            absolute_tolerance: 1e-10,
+            initial_step: None,
+            max_step: f64::INFINITY,
+            min_step_fraction: 1e-12,
+            max_steps: 20_000_000,
+            max_consecutive_rejections: 60,
+            sample_interval: 0.05,
+        }
+    }
+}
+
+impl IntegratorOptions {
+    /// Checks every documented range.
+    pub fn validate(&self) -> Result<()> {
+        let tol = self.relative_tolerance;
+        if !(tol.is_finite() && (1e-13..=1e-1).contains(&tol)) {
+            return Err(DynamicsError::OutOfRange {
+                name: "relative_tolerance".into(),
+                value: tol,
+                requirement: "must be in [1e-13, 1e-1]".into(),
+            });
+        }
+        crate::error::require_positive("absolute_tolerance", self.absolute_tolerance)?;
+        if let Some(step) = self.initial_step {
+            crate::error::require_positive("initial_step", step)?;
+        }
+        if !(self.max_step > 0.0) {
+            return Err(DynamicsError::OutOfRange {
+                name: "max_step".into(),
+                value: self.max_step,
+                requirement: "must be > 0".into(),
+            });
+        }
+        crate::error::require_positive("min_step_fraction", self.min_step_fraction)?;
+        crate::error::require_positive("sample_interval", self.sample_interval)?;
+        Ok(())
+    }
+}
+
+/// The result of [`integrate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Integration {
+    /// Final time (s).
+    pub time: f64,
+    /// Final state.
+    pub state: Vec<f64>,
+    /// Work done (both methods together when the automatic mode switched).
+    pub stats: StepStats,
+    /// The integrator that finished the run.
+    pub solver: SolverKind,
+    /// When the automatic mode switched to Rosenbrock (s), if it did.
+    pub switched_at: Option<f64>,
+}
+
+/// What a one-step method offers the driver.
+pub(crate) trait Stepper {
+    /// Which method.
+    fn kind(&self) -> SolverKind;
+    /// Exponent of the error norm in the step-size update, `1/(p̂ + 1)`.
+    fn error_exponent(&self) -> f64;
+    /// Prepares a step from `(t, y)`; `fresh` means `f(t, y)` is not cached (first step, or
+    /// after an event changed the state).
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, time: f64, state: &[f64], fresh: bool, stats: &mut StepStats) -> Result<()>;
+    /// Attempts a step of size `step` from the state given to `begin`; writes the candidate
+    /// into `new_state` and returns the scaled RMS error norm.
+    fn attempt<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        step: f64,
+        new_state: &mut [f64],
+        tolerances: (f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<f64>;
+    /// Dense output of the last attempt at `θ ∈ [0, 1]`.
+    fn dense(&self, fraction: f64, out: &mut [f64]);
+    /// Marks the last attempt accepted (enables first-same-as-last reuse).
+    fn accept(&mut self);
+    /// `h·ρ`, the stiffness estimate of the last accepted step, if the method has one.
+    fn stiffness_estimate(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Scaled RMS norm `sqrt(mean((e_i / (atol + rtol·max(|y_i|, |ŷ_i|)))²))`.
+pub(crate) fn error_norm(error: &[f64], state: &[f64], new_state: &[f64], tolerances: (f64, f64)) -> f64 {
+    let (relative, absolute) = tolerances;
+    let mut sum = 0.0;
+    for idx in 0..error.len() {
+        let scale = absolute + relative * state[idx].abs().max(new_state[idx].abs());
+        let ratio = error[idx] / scale;
+        sum += ratio * ratio;
+    }
+    (sum / error.len().max(1) as f64).sqrt()
+}
+
+/// Integrates `system` from `(start_time, initial_state)` to `end_time`.
+///
+/// Output: `sink.on_sample` at `start_time + k·sample_interval` (including the start and,
+/// if it falls on the grid, the end), and `sink.on_event` at every located event.
+pub fn integrate<S: OdeSystem, K: StepSink>(
+    system: &mut S,
+    start_time: f64,
+    initial_state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    sink: &mut K,
+) -> Result<Integration> {
+    options.validate()?;
+    if initial_state.len() != system.dimension() {
+        return Err(DynamicsError::WrongLength {
+            what: "initial state".into(),
+            expected: system.dimension(),
+            got: initial_state.len(),
+        });
+    }
+    if !(end_time > start_time) {
+        return Err(DynamicsError::OutOfRange {
+            name: "end_time".into(),
+            value: end_time,
+            requirement: format!("must be > start_time ({start_time})"),
+        });
+    }
+    let mut driver = Driver::new(system, start_time, initial_state, end_time, options);
+    let mut stats = StepStats::default();
+    let mut switched_at = None;
+    let solver = match options.method {
+        Method::DormandPrince => {
+            let mut stepper = DormandPrince::new(initial_state.len());
+            driver.run(system, &mut stepper, sink, &mut stats, false)?;
+            SolverKind::DormandPrince
+        }
+        Method::Rosenbrock => {
+            let mut stepper = Rosenbrock23::new(initial_state.len());
+            driver.run(system, &mut stepper, sink, &mut stats, false)?;
+            SolverKind::Rosenbrock
+        }
+        Method::Automatic => {
+            let mut stepper = DormandPrince::new(initial_state.len());
+            match driver.run(system, &mut stepper, sink, &mut stats, true)? {
+                RunEnd::Finished => SolverKind::DormandPrince,
+                RunEnd::Stiff => {
+                    switched_at = Some(driver.time);
+                    let mut implicit = Rosenbrock23::new(initial_state.len());
+                    driver.run(system, &mut implicit, sink, &mut stats, false)?;
+                    SolverKind::Rosenbrock
+                }
+            }
+        }
+    };
+    Ok(Integration {
+        time: driver.time,
+        state: driver.state.clone(),
+        stats,
+        solver,
+        switched_at,
+    })
+}
+
+enum RunEnd {
+    Finished,
+    Stiff,
+}
+
+/// Hairer's stiffness test: `h·ρ` above this on [`STIFF_STEPS`] accepted steps in a row.
+const STIFFNESS_THRESHOLD: f64 = 3.25;
+/// Consecutive stiff-looking steps before switching (dopri5's `nstiff` counter uses 15).
+const STIFF_STEPS: usize = 15;
+/// Step-size controller: safety factor 0.9 and growth limits 0.2–10 (dopri5 defaults).
+const SAFETY: f64 = 0.9;
+const SHRINK_LIMIT: f64 = 0.2;
+const GROWTH_LIMIT: f64 = 10.0;
+/// At most this many event retries of one step before it is taken as it is.
+const MAX_EVENT_RETRIES: usize = 4;
+/// A root within this fraction of the trial's end is taken at the end (no retry).
+const EVENT_END_FRACTION: f64 = 1e-6;
+/// Overshoot of the retried step past the located root, as a fraction of the step, so
+/// the kink lies just inside the step's end rather than just after it.
+const EVENT_OVERSHOOT: f64 = 1e-7;
+
+struct Driver {
+    time: f64,
+    end_time: f64,
+    state: Vec<f64>,
+    new_state: Vec<f64>,
+    scratch: Vec<f64>,
+    events_old: Vec<f64>,
+    events_new: Vec<f64>,
+    events_probe: Vec<f64>,
+    step: f64,
+    fresh: bool,
+    next_sample: usize,
+    start_time: f64,
+    options: IntegratorOptions,
+}
+
+impl Driver {
+    fn new<S: OdeSystem>(system: &mut S, start_time: f64, initial_state: &[f64], end_time: f64, options: &IntegratorOptions) -> Self {
+        let n_events = system.n_events();
+        let mut events_old = vec![0.0; n_events];
+        system.events(start_time, initial_state, &mut events_old);
+        Self {
+            time: start_time,
+            end_time,
+            state: initial_state.to_vec(),
+            new_state: vec![0.0; initial_state.len()],
+            scratch: vec![0.0; initial_state.len()],
+            events_new: vec![0.0; n_events],
+            events_probe: vec![0.0; n_events],
+            events_old,
+            step: 0.0,
+            fresh: true,
+            next_sample: 0,
+            start_time,
+            options: *options,
+        }
+    }
+
+    fn sample_time(&self, index: usize) -> f64 {
+        self.start_time + index as f64 * self.options.sample_interval
+    }
+
+    fn initial_step<S: OdeSystem>(&mut self, system: &mut S, stats: &mut StepStats) -> f64 {
+        if let Some(step) = self.options.initial_step {
+            return step;
+        }
+        // Hairer's hinit, simplified: h = 0.01 ‖y‖/‖f‖, limited by the span.
+        let tolerances = (self.options.relative_tolerance, self.options.absolute_tolerance);
+        system.rhs(self.time, &self.state, &mut self.scratch);
+        stats.rhs_calls += 1;
+        let zeros = vec![0.0; self.state.len()];
+        let state_norm = error_norm(&self.state, &zeros, &self.state, tolerances);
+        let rate_norm = error_norm(&self.scratch, &zeros, &self.state, tolerances);
+        let guess = if state_norm < 1e-5 || rate_norm < 1e-5 {
+            1e-6
+        } else {
+            0.01 * state_norm / rate_norm
+        };
+        guess.min(self.options.max_step).min(self.end_time - self.time)
+    }
+
+    fn run<S: OdeSystem, P: Stepper, K: StepSink>(
+        &mut self,
+        system: &mut S,
+        stepper: &mut P,
+        sink: &mut K,
+        stats: &mut StepStats,
+        detect_stiffness: bool,
+    ) -> Result<RunEnd> {
+        let span = self.end_time - self.start_time;
+        let floor = self.options.min_step_fraction * span;
+        let tolerances = (self.options.relative_tolerance, self.options.absolute_tolerance);
+        if self.step <= 0.0 {
+            self.step = self.initial_step(system, stats);
+        }
+        if self.next_sample == 0 {
+            sink.on_sample(self.time, &self.state);
+            self.next_sample = 1;
+        }
+        self.fresh = true;
+        let mut consecutive_rejections = 0;
+        let mut stiff_count = 0;
+        let mut previous_error: f64 = 1e-4;
+        let exponent = stepper.error_exponent();
+        while self.time < self.end_time {
+            if stats.steps >= self.options.max_steps {
+                return Err(DynamicsError::TooManySteps {
+                    solver: stepper.kind().name(),
+                    time: self.time,
+                    end_time: self.end_time,
+                    step: self.step,
+                    max_steps: self.options.max_steps,
+                    stats: *stats,
+                });
+            }
+            stepper.begin(system, self.time, &self.state, self.fresh, stats)?;
+            self.fresh = false;
+            let mut step = self.step.min(self.options.max_step);
+            let mut at_end = false;
+            if self.time + step >= self.end_time || self.time + 1.01 * step >= self.end_time {
+                step = self.end_time - self.time;
+                at_end = true;
+            }
+            let mut event_retries = 0;
+            let accepted_error;
+            loop {
+                if step < floor {
+                    return Err(DynamicsError::StepSizeCollapse {
+                        solver: stepper.kind().name(),
+                        time: self.time,
+                        step,
+                        floor,
+                        stats: *stats,
+                    });
+                }
+                let error = stepper.attempt(system, self.time, &self.state, step, &mut self.new_state, tolerances, stats)?;
+                if let Some(component) = self.new_state.iter().position(|v| !v.is_finite()) {
+                    return Err(DynamicsError::NonFiniteState {
+                        solver: stepper.kind().name(),
+                        time: self.time,
+                        step,
+                        component,
+                        stats: *stats,
+                    });
+                }
+                // Events: step to the earliest root if it lies well inside the trial.
+                if !self.events_old.is_empty() && event_retries < MAX_EVENT_RETRIES {
+                    system.events(self.time + step, &self.new_state, &mut self.events_new);
+                    if let Some(fraction) = self.earliest_root(system, stepper, step) {
+                        if fraction < 1.0 - EVENT_END_FRACTION {
+                            event_retries += 1;
+                            stats.event_retries += 1;
+                            step *= (fraction + EVENT_OVERSHOOT).min(1.0);
+                            at_end = false;
+                            continue;
+                        }
+                    }
+                }
+                if error.is_finite() && error <= 1.0 {
+                    accepted_error = error;
+                    break;
+                }
+                stats.rejections += 1;
+                consecutive_rejections += 1;
+                if consecutive_rejections > self.options.max_consecutive_rejections {
+                    return Err(DynamicsError::TooManyRejections {
+                        solver: stepper.kind().name(),
+                        time: self.time,
+                        step,
+                        consecutive: consecutive_rejections,
+                        stats: *stats,
+                    });
+                }
+                let factor = if error.is_finite() {
+                    (SAFETY * error.powf(-exponent)).clamp(SHRINK_LIMIT, 1.0)
+                } else {
+                    SHRINK_LIMIT
+                };
+                step *= factor;
+                at_end = false;
+            }
+            consecutive_rejections = 0;
+            stats.steps += 1;
+            stepper.accept();
+            let new_time = if at_end { self.end_time } else { self.time + step };
+            // Samples inside (t, t + h].
+            loop {
+                let sample_time = self.sample_time(self.next_sample);
+                if sample_time > new_time + 1e-12 * span {
+                    break;
+                }
+                let fraction = ((sample_time - self.time) / step).clamp(0.0, 1.0);
+                stepper.dense(fraction, &mut self.scratch);
+                sink.on_sample(sample_time, &self.scratch);
+                self.next_sample += 1;
+            }
+            // Events crossed in this step (their roots at or near its end).
+            let mut state_changed = false;
+            if !self.events_old.is_empty() {
+                system.events(new_time, &self.new_state, &mut self.events_new);
+                for event_idx in 0..self.events_old.len() {
+                    let before = self.events_old[event_idx];
+                    let after = self.events_new[event_idx];
+                    if (before < 0.0) != (after < 0.0) {
+                        let fraction = self.locate(system, stepper, step, event_idx);
+                        stepper.dense(fraction, &mut self.scratch);
+                        let rising = after >= 0.0;
+                        sink.on_event(event_idx, rising, self.time + fraction * step, &self.scratch);
+                        stats.events += 1;
+                        state_changed |= system.apply_event(event_idx, rising, new_time, &mut self.new_state);
+                    }
+                }
+                if state_changed {
+                    system.events(new_time, &self.new_state, &mut self.events_new);
+                }
+                self.events_old.copy_from_slice(&self.events_new);
+            }
+            self.time = new_time;
+            self.state.copy_from_slice(&self.new_state);
+            if state_changed {
+                self.fresh = true;
+            }
+            // Step-size update (PI controller, dopri5's β = 0.04).
+            let error = accepted_error.max(1e-10);
+            let beta = 0.04;
+            let factor = SAFETY * error.powf(-(exponent - 0.75 * beta)) * previous_error.powf(beta);
+            previous_error = error.max(1e-4);
+            self.step = step * factor.clamp(SHRINK_LIMIT, GROWTH_LIMIT);
+            if detect_stiffness {
+                if let Some(estimate) = stepper.stiffness_estimate() {
+                    if estimate > STIFFNESS_THRESHOLD {
+                        stiff_count += 1;
+                        if stiff_count >= STIFF_STEPS {
+                            return Ok(RunEnd::Stiff);
+                        }
+                    } else {
+                        stiff_count = 0;
+                    }
+                }
+            }
+        }
+        Ok(RunEnd::Finished)
+    }
+
+    /// Earliest root fraction among events whose sign differs between `events_old` and
+    /// `events_new`, on the stepper's dense output of the current attempt.
+    fn earliest_root<S: OdeSystem, P: Stepper>(&mut self, system: &mut S, stepper: &P, step: f64) -> Option<f64> {
+        let mut earliest: Option<f64> = None;
+        for event_idx in 0..self.events_old.len() {
+            if (self.events_old[event_idx] < 0.0) != (self.events_new[event_idx] < 0.0) {
+                let fraction = self.locate(system, stepper, step, event_idx);
+                earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
+            }
+        }
+        earliest
+    }
+
+    /// Root of event `event_idx` on the dense output, by the Illinois false-position
+    /// method on `θ ∈ [0, 1]` (bracket from `events_old`/`events_new`), to `1e-12` in θ.
+    fn locate<S: OdeSystem, P: Stepper>(&mut self, system: &mut S, stepper: &P, step: f64, event_idx: usize) -> f64 {
+        let (mut low, mut high) = (0.0_f64, 1.0_f64);
+        let (mut value_low, mut value_high) = (self.events_old[event_idx], self.events_new[event_idx]);
+        let mut side = 0i32;
+        for _ in 0..60 {
+            if (high - low) < 1e-12 {
+                break;
+            }
+            let mut fraction = (low * value_high - high * value_low) / (value_high - value_low);
+            if !(fraction > low && fraction < high) {
+                fraction = 0.5 * (low + high);
+            }
+            stepper.dense(fraction, &mut self.scratch);
+            system.events(self.time + fraction * step, &self.scratch, &mut self.events_probe);
+            let value = self.events_probe[event_idx];
+            if (value < 0.0) == (value_low < 0.0) {
+                low = fraction;
+                value_low = value;
+                if side == -1 {
+                    value_high *= 0.5;
+                }
+                side = -1;
+            } else {
+                high = fraction;
+                value_high = value;
+                if side == 1 {
+                    value_low *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        high
+    }
+}

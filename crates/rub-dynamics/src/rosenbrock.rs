@@ -1,0 +1,237 @@
+//! Linearly implicit Rosenbrock 2(3) of Shampine & Reichelt (1997, "The MATLAB ODE
+//! Suite", the method of `ode23s`): L-stable second order with a third-order error
+//! estimate and a free continuous extension. One Jacobian (analytic when the system
+//! provides one, forward differences otherwise), one `∂f/∂t` by differencing and one LU
+//! of `W = I − h d J` per attempt, `d = 1/(2 + √2)`. The stiff path for whip with steep
+//! regularised friction. Plain slices, all preallocated; the LU is our own with partial
+//! pivoting, in place.
+
+use crate::error::{DynamicsError, Result};
+use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
+
+/// `d = 1/(2 + √2)`.
+const GAMMA: f64 = 0.292_893_218_813_452_5;
+/// `e₃₂ = 6 + √2`.
+const E32: f64 = 7.414_213_562_373_095;
+
+/// The Rosenbrock 2(3) stepper.
+pub(crate) struct Rosenbrock23 {
+    dimension: usize,
+    jacobian: Vec<f64>,
+    matrix: Vec<f64>,
+    pivots: Vec<usize>,
+    rate_start: Vec<f64>,
+    rate_time: Vec<f64>,
+    rate_mid: Vec<f64>,
+    rate_end: Vec<f64>,
+    stage1: Vec<f64>,
+    stage2: Vec<f64>,
+    stage3: Vec<f64>,
+    work: Vec<f64>,
+    error: Vec<f64>,
+    start_state: Vec<f64>,
+    last_step: f64,
+    cached_rate: bool,
+}
+
+impl Rosenbrock23 {
+    pub(crate) fn new(dimension: usize) -> Self {
+        let zeros = || vec![0.0; dimension];
+        Self {
+            dimension,
+            jacobian: vec![0.0; dimension * dimension],
+            matrix: vec![0.0; dimension * dimension],
+            pivots: vec![0; dimension],
+            rate_start: zeros(),
+            rate_time: zeros(),
+            rate_mid: zeros(),
+            rate_end: zeros(),
+            stage1: zeros(),
+            stage2: zeros(),
+            stage3: zeros(),
+            work: zeros(),
+            error: zeros(),
+            start_state: zeros(),
+            last_step: 0.0,
+            cached_rate: false,
+        }
+    }
+}
+
+/// In-place LU with partial pivoting of the row-major `n × n` matrix; `false` if singular.
+fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
+    for col in 0..n {
+        let mut best = col;
+        let mut best_value = matrix[col * n + col].abs();
+        for row in col + 1..n {
+            let value = matrix[row * n + col].abs();
+            if value > best_value {
+                best = row;
+                best_value = value;
+            }
+        }
+        if best_value == 0.0 || !best_value.is_finite() {
+            return false;
+        }
+        pivots[col] = best;
+        if best != col {
+            for k in 0..n {
+                matrix.swap(col * n + k, best * n + k);
+            }
+        }
+        let pivot = matrix[col * n + col];
+        for row in col + 1..n {
+            let factor = matrix[row * n + col] / pivot;
+            matrix[row * n + col] = factor;
+            if factor != 0.0 {
+                for k in col + 1..n {
+                    matrix[row * n + k] -= factor * matrix[col * n + k];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves with the factors of [`factorise`], overwriting `rhs`.
+fn solve(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
+    for col in 0..n {
+        rhs.swap(col, pivots[col]);
+    }
+    for row in 0..n {
+        let mut sum = rhs[row];
+        for k in 0..row {
+            sum -= matrix[row * n + k] * rhs[k];
+        }
+        rhs[row] = sum;
+    }
+    for row in (0..n).rev() {
+        let mut sum = rhs[row];
+        for k in row + 1..n {
+            sum -= matrix[row * n + k] * rhs[k];
+        }
+        rhs[row] = sum / matrix[row * n + row];
+    }
+}
+
+impl Stepper for Rosenbrock23 {
+    fn kind(&self) -> SolverKind {
+        SolverKind::Rosenbrock
+    }
+
+    fn error_exponent(&self) -> f64 {
+        1.0 / 3.0
+    }
+
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, time: f64, state: &[f64], fresh: bool, stats: &mut StepStats) -> Result<()> {
+        let n = self.dimension;
+        if fresh || !self.cached_rate {
+            system.rhs(time, state, &mut self.rate_start);
+            stats.rhs_calls += 1;
+        }
+        self.cached_rate = true;
+        // ∂f/∂t by a forward difference.
+        let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
+        system.rhs(time + time_step, state, &mut self.rate_time);
+        stats.rhs_calls += 1;
+        for i in 0..n {
+            self.rate_time[i] = (self.rate_time[i] - self.rate_start[i]) / time_step;
+        }
+        stats.jacobian_calls += 1;
+        if !system.jacobian(time, state, &mut self.jacobian) {
+            // Forward differences, one column per state component.
+            self.work.copy_from_slice(state);
+            for col in 0..n {
+                let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
+                self.work[col] = state[col] + increment;
+                system.rhs(time, &self.work, &mut self.stage3);
+                stats.rhs_calls += 1;
+                for row in 0..n {
+                    self.jacobian[row * n + col] = (self.stage3[row] - self.rate_start[row]) / increment;
+                }
+                self.work[col] = state[col];
+            }
+        }
+        Ok(())
+    }
+
+    fn attempt<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        step: f64,
+        new_state: &mut [f64],
+        tolerances: (f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<f64> {
+        let n = self.dimension;
+        // W = I − h d J.
+        for row in 0..n {
+            for col in 0..n {
+                let identity = if row == col { 1.0 } else { 0.0 };
+                self.matrix[row * n + col] = identity - step * GAMMA * self.jacobian[row * n + col];
+            }
+        }
+        stats.factorisations += 1;
+        if !factorise(&mut self.matrix, &mut self.pivots, n) {
+            return Err(DynamicsError::SingularIterationMatrix {
+                solver: SolverKind::Rosenbrock.name(),
+                time,
+                step,
+            });
+        }
+        // k₁ = W⁻¹ (F₀ + h d T).
+        for i in 0..n {
+            self.stage1[i] = self.rate_start[i] + step * GAMMA * self.rate_time[i];
+        }
+        solve(&self.matrix, &self.pivots, n, &mut self.stage1);
+        // F₁ = f(t + h/2, y + h k₁/2).
+        for i in 0..n {
+            self.work[i] = state[i] + 0.5 * step * self.stage1[i];
+        }
+        system.rhs(time + 0.5 * step, &self.work, &mut self.rate_mid);
+        // k₂ = W⁻¹ (F₁ − k₁) + k₁.
+        for i in 0..n {
+            self.stage2[i] = self.rate_mid[i] - self.stage1[i];
+        }
+        solve(&self.matrix, &self.pivots, n, &mut self.stage2);
+        for i in 0..n {
+            self.stage2[i] += self.stage1[i];
+            new_state[i] = state[i] + step * self.stage2[i];
+        }
+        // F₂ = f(t + h, y_new); k₃ = W⁻¹ (F₂ − e₃₂ (k₂ − F₁) − 2 (k₁ − F₀) + h d T).
+        system.rhs(time + step, new_state, &mut self.rate_end);
+        stats.rhs_calls += 2;
+        for i in 0..n {
+            self.stage3[i] = self.rate_end[i]
+                - E32 * (self.stage2[i] - self.rate_mid[i])
+                - 2.0 * (self.stage1[i] - self.rate_start[i])
+                + step * GAMMA * self.rate_time[i];
+        }
+        solve(&self.matrix, &self.pivots, n, &mut self.stage3);
+        // Error estimate (h/6)(k₁ − 2k₂ + k₃).
+        for i in 0..n {
+            self.error[i] = step / 6.0 * (self.stage1[i] - 2.0 * self.stage2[i] + self.stage3[i]);
+        }
+        self.start_state.copy_from_slice(state);
+        self.last_step = step;
+        Ok(error_norm(&self.error, state, new_state, tolerances))
+    }
+
+    fn dense(&self, fraction: f64, out: &mut [f64]) {
+        // y(t + θh) = y + h [θ(1 − θ) k₁ + θ(θ − 2d) k₂] / (1 − 2d).
+        let denominator = 1.0 - 2.0 * GAMMA;
+        let weight1 = fraction * (1.0 - fraction) / denominator;
+        let weight2 = fraction * (fraction - 2.0 * GAMMA) / denominator;
+        for i in 0..out.len() {
+            out[i] = self.start_state[i]
+                + self.last_step * (weight1 * self.stage1[i] + weight2 * self.stage2[i]);
+        }
+    }
+
+    fn accept(&mut self) {
+        std::mem::swap(&mut self.rate_start, &mut self.rate_end);
+        self.cached_rate = true;
+    }
+}
