@@ -1,0 +1,127 @@
+//! Errors of the analytic solver. Each variant carries the numbers that explain
+//! it (frequency, spin, contact index); the config layer adds the key path.
+//! This module knows nothing of how the solutions are computed.
+
+use thiserror::Error;
+
+/// Why an analytic computation could not be done.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum AnalyticError {
+    /// The model could not be assembled into its complex isotropic form.
+    #[error("model: {0}")]
+    Model(#[from] rub_model::ModelError),
+    /// A request parameter outside its documented range.
+    #[error("{name} = {value}: {requirement}")]
+    OutOfRange {
+        /// Parameter name.
+        name: String,
+        /// Offending value.
+        value: f64,
+        /// The documented range.
+        requirement: String,
+    },
+    /// The model has no contact station.
+    #[error("the model has no contact station: nothing to solve")]
+    NoContacts,
+    /// A phase vector of the wrong length.
+    #[error("{got} contact phases given, the model has {expected} contacts")]
+    PhaseCount {
+        /// Number of contacts of the model.
+        expected: usize,
+        /// Number of phases given.
+        got: usize,
+    },
+    /// A contact index beyond the model's contacts.
+    #[error("contact index {index} out of range: the model has {n_contacts} contacts")]
+    ContactIndex {
+        /// Requested index.
+        index: usize,
+        /// Number of contacts.
+        n_contacts: usize,
+    },
+    /// `Z(ω, Ω)` has an exactly zero pivot: the model has a mode exactly at this
+    /// precession (e.g. a free body at `ω = 0`).
+    #[error("dynamic stiffness is singular at precession {precession} rad/s, spin {spin} rad/s (pivot {pivot})")]
+    SingularDynamicStiffness {
+        /// Signed precession `ω` (rad/s).
+        precession: f64,
+        /// Spin `Ω` (rad/s).
+        spin: f64,
+        /// Index of the zero pivot.
+        pivot: usize,
+    },
+    /// The contact equations `A f = c` are singular (zero contact receptance).
+    #[error("contact equations are singular at backward precession {backward_precession} rad/s, spin {spin} rad/s")]
+    SingularContactEquations {
+        /// Backward precession `W` (rad/s).
+        backward_precession: f64,
+        /// Spin `Ω` (rad/s).
+        spin: f64,
+    },
+    /// The spin ↔ normal-force fixed point of a compliant, gyroscopic model did not converge.
+    #[error("compliant rolling spin did not converge at W = {backward_precession} rad/s after {iterations} iterations (last relative change {last_change})")]
+    SpinFixedPoint {
+        /// Backward precession `W` (rad/s).
+        backward_precession: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// Last relative change of the spin.
+        last_change: f64,
+    },
+}
+
+/// Shorthand result type of this crate.
+pub type Result<T> = std::result::Result<T, AnalyticError>;
+
+/// `Err(OutOfRange)` unless `value` is finite and strictly positive.
+pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(AnalyticError::OutOfRange {
+            name: name.to_string(),
+            value,
+            requirement: "must be finite and > 0".into(),
+        })
+    }
+}
+
+/// `Err(OutOfRange)` unless `value` is finite and non-negative.
+pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(AnalyticError::OutOfRange {
+            name: name.to_string(),
+            value,
+            requirement: "must be finite and >= 0".into(),
+        })
+    }
+}
+
+/// `Err(OutOfRange)` unless `lower < upper` (both positive, finite) and `points ≥ minimum`.
+pub(crate) fn require_range(
+    name: &str,
+    lower: f64,
+    upper: f64,
+    points: usize,
+    minimum_points: usize,
+) -> Result<()> {
+    require_positive(&format!("{name} lower limit"), lower)?;
+    require_positive(&format!("{name} upper limit"), upper)?;
+    if upper <= lower {
+        return Err(AnalyticError::OutOfRange {
+            name: format!("{name} upper limit"),
+            value: upper,
+            requirement: format!("must be > the lower limit {lower}"),
+        });
+    }
+    if points < minimum_points {
+        return Err(AnalyticError::OutOfRange {
+            name: format!("{name} points"),
+            value: points as f64,
+            requirement: format!("must be >= {minimum_points}"),
+        });
+    }
+    Ok(())
+}
