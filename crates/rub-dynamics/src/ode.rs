@@ -58,7 +58,7 @@ pub enum Method {
     /// using the system's Jacobian.
     Rosenbrock,
     /// Dormand–Prince with Hairer's stiffness detection; switches to Rosenbrock for the
-    /// rest of the run when `h·ρ > 3.25` on 15 accepted steps in a row.
+    /// rest of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`).
     Automatic,
 }
 
@@ -215,6 +215,12 @@ pub(crate) trait Stepper {
     }
 }
 
+/// A sign change of an event function; a start exactly on the root (`before == 0`, e.g.
+/// an initial state placed at first touch) is not a crossing.
+fn crossed(before: f64, after: f64) -> bool {
+    before != 0.0 && (before < 0.0) != (after < 0.0)
+}
+
 /// Scaled RMS norm `sqrt(mean((e_i / (atol + rtol·max(|y_i|, |ŷ_i|)))²))`.
 pub(crate) fn error_norm(error: &[f64], state: &[f64], new_state: &[f64], tolerances: (f64, f64)) -> f64 {
     let (relative, absolute) = tolerances;
@@ -295,8 +301,12 @@ enum RunEnd {
     Stiff,
 }
 
-/// Hairer's stiffness test: `h·ρ` above this on [`STIFF_STEPS`] accepted steps in a row.
-const STIFFNESS_THRESHOLD: f64 = 3.25;
+/// Hairer's stiffness test (dopri5.f): `h·ρ` above this on [`STIFF_STEPS`] accepted
+/// steps, the count reset only by [`NON_STIFF_RESET`] non-stiff steps in a row. dopri5
+/// uses 3.25, the edge of DP5's stability region on the negative real axis (≈ 3.3); we take
+/// 3.0 because a step-size controller at the stability limit hovers just below the edge.
+const STIFFNESS_THRESHOLD: f64 = 3.0;
+const NON_STIFF_RESET: usize = 6;
 /// Consecutive stiff-looking steps before switching (dopri5's `nstiff` counter uses 15).
 const STIFF_STEPS: usize = 15;
 /// Step-size controller: safety factor 0.9 and growth limits 0.2–10 (dopri5 defaults).
@@ -307,6 +317,9 @@ const GROWTH_LIMIT: f64 = 10.0;
 const MAX_EVENT_RETRIES: usize = 4;
 /// A root within this fraction of the trial's end is taken at the end (no retry).
 const EVENT_END_FRACTION: f64 = 1e-6;
+/// A root within this fraction of the trial's start is stepped across (no retry): the
+/// kink then sits in the first thousandth of the step, whose error the error test weighs.
+const EVENT_START_FRACTION: f64 = 1e-3;
 /// Overshoot of the retried step past the located root, as a fraction of the step, so
 /// the kink lies just inside the step's end rather than just after it.
 const EVENT_OVERSHOOT: f64 = 1e-7;
@@ -393,6 +406,7 @@ impl Driver {
         self.fresh = true;
         let mut consecutive_rejections = 0;
         let mut stiff_count = 0;
+        let mut non_stiff_count = 0;
         let mut previous_error: f64 = 1e-4;
         let exponent = stepper.error_exponent();
         while self.time < self.end_time {
@@ -440,7 +454,7 @@ impl Driver {
                 if !self.events_old.is_empty() && event_retries < MAX_EVENT_RETRIES {
                     system.events(self.time + step, &self.new_state, &mut self.events_new);
                     if let Some(fraction) = self.earliest_root(system, stepper, step) {
-                        if fraction < 1.0 - EVENT_END_FRACTION {
+                        if fraction > EVENT_START_FRACTION && fraction < 1.0 - EVENT_END_FRACTION {
                             event_retries += 1;
                             stats.event_retries += 1;
                             step *= (fraction + EVENT_OVERSHOOT).min(1.0);
@@ -494,7 +508,7 @@ impl Driver {
                 for event_idx in 0..self.events_old.len() {
                     let before = self.events_old[event_idx];
                     let after = self.events_new[event_idx];
-                    if (before < 0.0) != (after < 0.0) {
+                    if crossed(before, after) {
                         let fraction = self.locate(system, stepper, step, event_idx);
                         stepper.dense(fraction, &mut self.scratch);
                         let rising = after >= 0.0;
@@ -522,12 +536,16 @@ impl Driver {
             if detect_stiffness {
                 if let Some(estimate) = stepper.stiffness_estimate() {
                     if estimate > STIFFNESS_THRESHOLD {
+                        non_stiff_count = 0;
                         stiff_count += 1;
                         if stiff_count >= STIFF_STEPS {
                             return Ok(RunEnd::Stiff);
                         }
                     } else {
-                        stiff_count = 0;
+                        non_stiff_count += 1;
+                        if non_stiff_count >= NON_STIFF_RESET {
+                            stiff_count = 0;
+                        }
                     }
                 }
             }
@@ -540,7 +558,7 @@ impl Driver {
     fn earliest_root<S: OdeSystem, P: Stepper>(&mut self, system: &mut S, stepper: &P, step: f64) -> Option<f64> {
         let mut earliest: Option<f64> = None;
         for event_idx in 0..self.events_old.len() {
-            if (self.events_old[event_idx] < 0.0) != (self.events_new[event_idx] < 0.0) {
+            if crossed(self.events_old[event_idx], self.events_new[event_idx]) {
                 let fraction = self.locate(system, stepper, step, event_idx);
                 earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
             }

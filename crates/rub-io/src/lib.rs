@@ -1,1 +1,56 @@
-//! wip
+//! Files and figures of rubsim: HDF5 output through `hdf5-metno` (this is the
+//! only crate that links libhdf5) and PNG figures through plotters with an
+//! embedded DejaVu Sans font (so text renders on machines without fonts).
+//! The layout of every file is documented in `docs/output.md`. Nothing here
+//! prints or computes physics.
+
+pub mod figures;
+pub mod h5;
+pub mod modes;
+
+use thiserror::Error;
+
+pub use h5::{AtomicFile, Provenance};
+
+/// Why a file or figure could not be written.
+#[derive(Debug, Error)]
+pub enum IoError {
+    /// Refusing to overwrite.
+    #[error("{path} exists; pass --force to overwrite it")]
+    Exists {
+        /// Target path.
+        path: String,
+    },
+    /// Not a writable file path.
+    #[error("{path}: not a file path in an existing directory")]
+    BadPath {
+        /// Target path.
+        path: String,
+    },
+    /// HDF5 library error.
+    #[error("{path}: HDF5 error: {message}")]
+    Hdf5 {
+        /// File path.
+        path: String,
+        /// Library message.
+        message: String,
+    },
+    /// Rename of the finished temporary file failed.
+    #[error("cannot rename {from} to {to}: {message}")]
+    Rename {
+        /// Temporary path.
+        from: String,
+        /// Target path.
+        to: String,
+        /// OS message.
+        message: String,
+    },
+    /// A figure could not be drawn.
+    #[error("{path}: figure error: {message}")]
+    Figure {
+        /// PNG path.
+        path: String,
+        /// Drawing backend message.
+        message: String,
+    },
+}

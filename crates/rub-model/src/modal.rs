@@ -24,7 +24,7 @@ pub enum WhirlDirection {
     Forward,
     /// Backward (against the spin): `ω < 0`.
     Backward,
-    /// Not oscillatory (`Im λ ≈ 0`): rigid-body or overdamped.
+    /// Not oscillatory (`Im λ ≈ 0`, or `ζ ≥ OVERDAMPED_RATIO`): rigid-body or overdamped.
     NonOscillatory,
     /// Real form only: forward and backward content equal (degenerate pair).
     Indeterminate,
@@ -72,6 +72,24 @@ impl Mode {
 
 /// Relative threshold below which `|Im λ|` counts as zero.
 const OSCILLATION_THRESHOLD: f64 = 1e-9;
+
+/// Damping ratio at and above which a mode counts as non-oscillatory
+/// (overdamped: `|Im λ| < 0.14 |λ|`). Stiffness-proportional damping makes the
+/// highest beam modes so; gyroscopic coupling then gives them a tiny `Im λ` that
+/// would otherwise clutter the Campbell diagram.
+pub const OVERDAMPED_RATIO: f64 = 0.99;
+
+/// `|λ|` below this fraction of the state scale `ω_s = √max|M⁻¹K|` is a rigid-body
+/// (zero) eigenvalue: the Jordan blocks of free bodies split by `√ε ω_s ≈ 1e-8 ω_s`
+/// in floating point, so 1e-6 leaves a factor 100 of margin.
+const RIGID_BODY_THRESHOLD: f64 = 1e-6;
+
+/// Whether an eigenvalue is an oscillatory (underdamped, non-zero) mode.
+fn is_oscillatory(eigenvalue: Complex64, scale: f64) -> bool {
+    eigenvalue.norm() > RIGID_BODY_THRESHOLD * scale
+        && eigenvalue.im.abs() > OSCILLATION_THRESHOLD * eigenvalue.norm()
+        && damping_ratio(eigenvalue) < OVERDAMPED_RATIO
+}
 
 /// Eigen-decomposition of a complex square matrix: eigenvalues and right eigenvectors.
 pub(crate) fn eigen_decompose(
@@ -199,7 +217,7 @@ pub fn complex_modes(form: &ComplexForm, spin: f64) -> Result<Vec<Mode>> {
     let velocity = DMatrix::from_fn(n, n, |row, col| {
         Complex64::new(form.damping[(row, col)], -spin * form.polar[(row, col)])
     });
-    let (state, _) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
+    let (state, scale) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
     let (eigenvalues, vectors) = eigen_decompose(state, &form.name, spin)?;
     let mut modes: Vec<Mode> = eigenvalues
         .iter()
@@ -210,7 +228,7 @@ pub fn complex_modes(form: &ComplexForm, spin: f64) -> Result<Vec<Mode>> {
                 apply_map(&form.rotor_contact_map, &shape),
                 apply_map(&form.stator_contact_map, &shape),
             );
-            let oscillatory = eigenvalue.im.abs() > OSCILLATION_THRESHOLD * eigenvalue.norm().max(1e-300);
+            let oscillatory = is_oscillatory(eigenvalue, scale);
             let direction = match (oscillatory, eigenvalue.im > 0.0) {
                 (false, _) => WhirlDirection::NonOscillatory,
                 (true, true) => WhirlDirection::Forward,
@@ -269,12 +287,16 @@ pub fn real_modes(form: &RealForm, spin: f64) -> Result<Vec<Mode>> {
     let velocity = DMatrix::from_fn(n, n, |row, col| {
         Complex64::new(form.damping[(row, col)] + spin * form.gyroscopic[(row, col)], 0.0)
     });
-    let (state, _) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
+    let (state, scale) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
     let (eigenvalues, vectors) = eigen_decompose(state, &form.name, spin)?;
     let mut modes = Vec::new();
     for (idx, &eigenvalue) in eigenvalues.iter().enumerate() {
-        let oscillatory = eigenvalue.im.abs() > OSCILLATION_THRESHOLD * eigenvalue.norm().max(1e-300);
-        if oscillatory && eigenvalue.im < 0.0 {
+        let oscillatory = is_oscillatory(eigenvalue, scale);
+        // One of each conjugate pair; real eigenvalues (exactly Im λ = 0 up to
+        // rounding) are kept once, overdamped complex pairs once.
+        let conjugate_twin = eigenvalue.norm() > RIGID_BODY_THRESHOLD * scale
+            && eigenvalue.im < -OSCILLATION_THRESHOLD * eigenvalue.norm();
+        if conjugate_twin {
             continue;
         }
         let shape: Vec<Complex64> = (0..n).map(|row| vectors[(row, idx)]).collect();

@@ -257,9 +257,15 @@ fn real_and_complex_assemblies_have_the_same_eigenvalues() {
         let from_complex = complex_modes(&complex, spin).unwrap();
         let from_real = real_modes(&real, spin).unwrap();
         // Every complex-form eigenvalue appears in the real spectrum (or as its conjugate,
-        // which belongs to the same real motion), and the counts match: the real form has
-        // 4n eigenvalues = the 2n of the complex form and their 2n conjugates.
-        assert_eq!(from_real.len(), from_complex.len() - from_complex.iter().filter(|m| m.direction == WhirlDirection::NonOscillatory).count() / 2);
+        // which belongs to the same real motion), and every real-form eigenvalue appears
+        // in the complex spectrum (or its conjugate): the two spectra are the same set.
+        for mode in &from_real {
+            let nearest = from_complex
+                .iter()
+                .map(|m| (m.eigenvalue - mode.eigenvalue).norm().min((m.eigenvalue.conj() - mode.eigenvalue).norm()))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-7 * mode.eigenvalue.norm().max(1.0), "spin {spin}: {} not found ({nearest:e})", mode.eigenvalue);
+        }
         for mode in &from_complex {
             let target = if mode.eigenvalue.im >= 0.0 { mode.eigenvalue } else { mode.eigenvalue.conj() };
             let nearest = from_real

@@ -1,1 +1,83 @@
-fn main() {}
+//! The `rubsim` binary: parses the command line, loads and validates the config,
+//! calls the engines and the file writers, and prints. It is the only crate that
+//! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
+//! arguments).
+
+mod modes;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Rotor–stator rub simulator: modes, dry-friction whirl/whip regions, time
+/// integration with contact, and speed sweeps.
+#[derive(Debug, Parser)]
+#[command(name = "rubsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Natural frequencies and Campbell diagram of the rotor alone, the stator alone
+    /// and the pinned system (rotor and stator locked at the contact stations).
+    Modes(modes::ModesArgs),
+}
+
+/// An error that is the user's input (exit code 2) rather than a failure (exit 1).
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Loads the config at `path`, or the embedded default case.
+pub fn load_case(path: Option<&PathBuf>) -> anyhow::Result<rub_config::Case> {
+    let result = match path {
+        Some(path) => rub_config::load_case(path).map_err(|e| {
+            InputError(format!("{}: {e}", path.display()))
+        }),
+        None => rub_config::parse_case(rub_config::DEFAULT_CASE)
+            .map_err(|e| InputError(format!("embedded default case: {e}"))),
+    };
+    Ok(result?)
+}
+
+/// The command line as one string, for provenance.
+pub fn command_line() -> String {
+    std::env::args().collect::<Vec<_>>().join(" ")
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => {
+            let _ = error.print();
+            return match error.kind() {
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => ExitCode::SUCCESS,
+                _ => ExitCode::from(2),
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Modes(args) => modes::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("rubsim: error: {error:#}");
+            if error.downcast_ref::<InputError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! Reference problems shared by the integration tests: each builder returns the model,
+//! the initial state and the exact answer it must reproduce.
+
+#![allow(dead_code)]
+
+use num_complex::Complex64;
+use rub_dynamics::{
+    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, ModelOptions, NormalDamping, NormalLaw,
+    Reduction, SpinProfile,
+};
+use rub_model::{Body, ContactStation, Support, System};
+
+/// Black's reference case A (PHYSICS.md §2.1), nondimensional.
+pub const ROTOR_MASS: f64 = 1.0;
+pub const ROTOR_STIFFNESS: f64 = 1.0;
+pub const ROTOR_DAMPING: f64 = 0.02;
+pub const STATOR_MASS: f64 = 1.0;
+pub const STATOR_STIFFNESS: f64 = 4.0;
+pub const STATOR_DAMPING: f64 = 0.08;
+pub const FRICTION: f64 = 0.3;
+pub const CLEARANCE: f64 = 1.0;
+pub const RADIUS: f64 = 50.0;
+/// `k_c = 100 · max(k_r, k_s)` (PHYSICS.md §3).
+pub const CONTACT_STIFFNESS: f64 = 400.0;
+/// Fixed `α` (s/m) of the continuous-rub damping rule: it damps the contact-normal
+/// vibration (ζ ≈ 0.05 at N ≈ 1) and does no work on a steady circular orbit (δ̇ = 0).
+pub const CONTACT_ALPHA: f64 = 1.0;
+/// Whirl band edges: the positive real roots of `P(W)` (PHYSICS.md §2.1).
+pub const WHIP_ROOT: f64 = 1.51169;
+pub const LOWER_ROOT: f64 = 1.03491;
+
+/// The black-case-a system.
+pub fn black_case_a_system() -> System {
+    let mut rotor = Body::point_mass("rotor", ROTOR_MASS).unwrap();
+    rotor.add_support(0.0, Support::isotropic(ROTOR_STIFFNESS, ROTOR_DAMPING)).unwrap();
+    let mut stator = Body::point_mass("stator", STATOR_MASS).unwrap();
+    stator.add_support(0.0, Support::isotropic(STATOR_STIFFNESS, STATOR_DAMPING)).unwrap();
+    System::new(
+        rotor,
+        stator,
+        vec![],
+        vec![ContactStation {
+            name: "rub".into(),
+            rotor_station: 0.0,
+            stator_station: 0.0,
+            radius: RADIUS,
+            clearance: CLEARANCE,
+            friction_coefficient: FRICTION,
+        }],
+    )
+    .unwrap()
+}
+
+/// The contact law of the black-case-a runs with the given friction law.
+pub fn black_contact_law(friction: FrictionLaw) -> ContactLaw {
+    ContactLaw::new(
+        NormalLaw {
+            stiffness: CONTACT_STIFFNESS,
+            exponent: 1.0,
+            damping: NormalDamping::FixedAlpha { alpha: CONTACT_ALPHA },
+        },
+        friction,
+    )
+    .unwrap()
+}
+
+/// Equations of motion of black-case-a at constant spin.
+pub fn black_case_a(spin: f64, friction: FrictionLaw) -> EquationsOfMotion {
+    EquationsOfMotion::new(
+        &black_case_a_system(),
+        &ModelOptions {
+            contact_laws: vec![black_contact_law(friction)],
+            unbalances: vec![],
+            gravity: [0.0, 0.0],
+            spin: SpinProfile::Constant { spin },
+            reduction: Reduction::Full,
+        },
+    )
+    .unwrap()
+}
+
+/// Direct dynamic stiffness `D(ω) = k − mω² + icω`.
+pub fn dynamic_stiffness(stiffness: f64, mass: f64, damping: f64, precession: f64) -> Complex64 {
+    Complex64::new(stiffness - mass * precession * precession, damping * precession)
+}
+
+/// Rigid-contact backward rolling orbit at backward precession `W` (PHYSICS.md §2.1):
+/// `z_r = C D_s/(D_r + D_s)`, `z_s = −C D_r/(D_r + D_s)`, `ż = iωz`, `ω = −W`.
+pub fn black_rolling_state(model: &EquationsOfMotion, backward_precession: f64) -> Vec<f64> {
+    let precession = -backward_precession;
+    let rotor = dynamic_stiffness(ROTOR_STIFFNESS, ROTOR_MASS, ROTOR_DAMPING, precession);
+    let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
+    let rotor_amplitude = CLEARANCE * stator / (rotor + stator);
+    let stator_amplitude = -CLEARANCE * rotor / (rotor + stator);
+    let (displacement, velocity) =
+        circular_orbit_state(4, &[(0, 1), (2, 3)], &[rotor_amplitude, stator_amplitude], precession);
+    model.state_from_physical(&displacement, &velocity).unwrap()
+}
+
+/// `P(W)` of PHYSICS.md §2.1 for black-case-a.
+pub fn black_polynomial(backward_precession: f64) -> f64 {
+    let w = backward_precession;
+    let a_r = ROTOR_STIFFNESS - ROTOR_MASS * w * w;
+    let a_s = STATOR_STIFFNESS - STATOR_MASS * w * w;
+    (a_r * a_r + ROTOR_DAMPING * ROTOR_DAMPING * w * w) * (FRICTION * a_s + STATOR_DAMPING * w)
+        + (a_s * a_s + STATOR_DAMPING * STATOR_DAMPING * w * w) * (FRICTION * a_r + ROTOR_DAMPING * w)
+}
+
+/// A root of `f` in `[low, high]` by bisection (f changes sign there), to `1e-14` abs.
+pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let mut value_low = f(low);
+    assert!(value_low * f(high) <= 0.0, "no sign change in [{low}, {high}]");
+    while high - low > 1e-14 * high.abs().max(1.0) {
+        let mid = 0.5 * (low + high);
+        let value = f(mid);
+        if (value < 0.0) == (value_low < 0.0) {
+            low = mid;
+            value_low = value;
+        } else {
+            high = mid;
+        }
+    }
+    0.5 * (low + high)
+}

@@ -1,0 +1,238 @@
+//! `rubsim modes`: Campbell data of the rotor alone, the stator alone and the
+//! pinned system, an optional modal-reduction check, HDF5 and PNG output, and a
+//! table (or JSON) on stdout.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::Args;
+use rub_model::{campbell, campbell_real, reduce, Campbell, WhirlDirection};
+use serde::Serialize;
+
+use crate::{command_line, load_case, InputError};
+
+/// Arguments of `rubsim modes`.
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    /// Config file (TOML). Without one, the embedded default case (black-case-a).
+    config: Option<PathBuf>,
+    /// Output HDF5 file; default `rubsim-out/<case>-modes.h5`.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Do not write the Campbell PNG (written beside the HDF5 file by default).
+    #[arg(long)]
+    no_figure: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct ModeSummary {
+    direction: &'static str,
+    frequency_rad_per_s: f64,
+    damping_ratio: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct ModelSummary {
+    model: String,
+    spin_rad_per_s: f64,
+    modes: Vec<ModeSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    case: String,
+    output: String,
+    figure: Option<String>,
+    form: String,
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+    spin_points: usize,
+    models: Vec<ModelSummary>,
+    reduction_max_relative_error: Option<f64>,
+    reduction_kept_modes: Option<usize>,
+}
+
+fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> ModelSummary {
+    let mut modes: Vec<ModeSummary> = Vec::new();
+    for direction in [WhirlDirection::Forward, WhirlDirection::Backward] {
+        for mode in campbell.lowest(direction, count)[spin_idx].iter() {
+            modes.push(ModeSummary {
+                direction: direction.label(),
+                frequency_rad_per_s: mode.damped_frequency(),
+                damping_ratio: mode.damping_ratio,
+            });
+        }
+    }
+    modes.sort_by(|a, b| a.frequency_rad_per_s.total_cmp(&b.frequency_rad_per_s));
+    ModelSummary {
+        model: name.to_string(),
+        spin_rad_per_s: campbell.spins[spin_idx],
+        modes,
+    }
+}
+
+fn default_output(case_name: &str) -> anyhow::Result<PathBuf> {
+    let dir = Path::new("rubsim-out");
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    Ok(dir.join(format!("{case_name}-modes.h5")))
+}
+
+/// Runs `rubsim modes`.
+pub fn run(args: ModesArgs) -> anyhow::Result<()> {
+    let case = load_case(args.config.as_ref())?;
+    let output = match &args.output {
+        Some(path) => path.clone(),
+        None => default_output(&case.name)?,
+    };
+    if output.exists() && !args.force {
+        return Err(InputError(format!("{} exists; pass --force to overwrite it", output.display())).into());
+    }
+    let settings = &case.modes;
+    let coupled = case.system.coupled();
+    let isotropic = coupled.complex_form().is_ok();
+    let form_label = if isotropic { "complex" } else { "real" };
+    // Models: rotor alone, stator alone, pinned system.
+    let rotor = case.system.rotor_alone();
+    let stator = case.system.stator_alone();
+    let compute = |spins: &[f64]| -> anyhow::Result<Vec<(String, Campbell)>> {
+        let models = if isotropic {
+            vec![
+                ("rotor".to_string(), campbell(&rotor.complex_form()?, spins)?),
+                ("stator".to_string(), campbell(&stator.complex_form()?, spins)?),
+                ("pinned".to_string(), campbell(&coupled.complex_form()?.pinned(), spins)?),
+            ]
+        } else {
+            vec![
+                ("rotor".to_string(), campbell_real(&rotor.real_form(), spins)?),
+                ("stator".to_string(), campbell_real(&stator.real_form(), spins)?),
+                ("pinned".to_string(), campbell_real(&coupled.real_form().pinned(), spins)?),
+            ]
+        };
+        Ok(models)
+    };
+    let spin_max = match settings.spin_max {
+        Some(value) => value,
+        None => {
+            // Default: 1.5 × the highest of the reported pinned modes at the lowest spin.
+            let at_rest = compute(&[settings.spin_min])?;
+            let highest = at_rest[2]
+                .1
+                .lowest(WhirlDirection::Forward, settings.modes_per_direction)[0]
+                .iter()
+                .map(|m| m.damped_frequency())
+                .fold(0.0_f64, f64::max);
+            if highest > settings.spin_min {
+                1.5 * highest
+            } else {
+                settings.spin_min + 1.0
+            }
+        }
+    };
+    let spins: Vec<f64> = (0..settings.spin_points)
+        .map(|idx| settings.spin_min + (spin_max - settings.spin_min) * idx as f64 / (settings.spin_points - 1) as f64)
+        .collect();
+    let models = compute(&spins).context("modal analysis")?;
+    let reduction = match settings.reduction_cutoff {
+        Some(cutoff) => Some((cutoff, reduce(&coupled.real_form(), cutoff).context("modal reduction")?)),
+        None => None,
+    };
+
+    let provenance = rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: command_line(),
+        command: "modes".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(&case),
+        source_config: case.source.clone(),
+    };
+    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    file.write_provenance(&provenance)?;
+    rub_io::modes::write_modes(
+        &file,
+        &rub_io::modes::ModesOutput {
+            contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+            campbells: models.clone(),
+            modes_per_direction: settings.modes_per_direction,
+            form: form_label.into(),
+            reduction: reduction.clone(),
+        },
+    )?;
+    let written = file.finish()?;
+    let figure = if args.no_figure {
+        None
+    } else {
+        let png = written.with_file_name(format!(
+            "{}-campbell.png",
+            written.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default()
+        ));
+        rub_io::figures::campbell_png(
+            &png,
+            &format!("Campbell diagram: {}", case.name),
+            &models,
+            settings.modes_per_direction,
+        )?;
+        Some(png)
+    };
+
+    let count = settings.modes_per_direction;
+    let mut summaries = Vec::new();
+    for (name, campbell) in &models {
+        summaries.push(summarise(name, campbell, 0, count));
+        summaries.push(summarise(name, campbell, spins.len() - 1, count));
+    }
+    let summary = Summary {
+        case: case.name.clone(),
+        output: written.display().to_string(),
+        figure: figure.as_ref().map(|p| p.display().to_string()),
+        form: form_label.into(),
+        spin_min_rad_per_s: settings.spin_min,
+        spin_max_rad_per_s: spin_max,
+        spin_points: spins.len(),
+        models: summaries,
+        reduction_max_relative_error: reduction.as_ref().map(|(_, r)| r.check.max_relative_error),
+        reduction_kept_modes: reduction.as_ref().map(|(_, r)| r.frequencies.len()),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+fn print_table(summary: &Summary) {
+    println!("rubsim modes: {} ({} form)", summary.case, summary.form);
+    println!(
+        "spin {} to {} rad/s in {} points",
+        summary.spin_min_rad_per_s, summary.spin_max_rad_per_s, summary.spin_points
+    );
+    for model in &summary.models {
+        println!();
+        println!("{} at spin {:.6} rad/s", model.model, model.spin_rad_per_s);
+        println!("  {:<10} {:>16} {:>14}", "direction", "freq (rad/s)", "damping ratio");
+        for mode in &model.modes {
+            println!(
+                "  {:<10} {:>16.6} {:>14.6}",
+                mode.direction, mode.frequency_rad_per_s, mode.damping_ratio
+            );
+        }
+        if model.modes.is_empty() {
+            println!("  (no oscillatory modes: a free body has only rigid-body modes)");
+        }
+    }
+    if let (Some(error), Some(kept)) = (summary.reduction_max_relative_error, summary.reduction_kept_modes) {
+        println!();
+        println!("modal reduction: {kept} modes kept; max relative receptance error at the contacts {error:.3e}");
+    }
+    println!();
+    println!("wrote {}", summary.output);
+    if let Some(figure) = &summary.figure {
+        println!("wrote {figure}");
+    }
+}
