@@ -9,9 +9,9 @@
 //! phase case gives the whole column, and the zone boundary is the whirl-locked whip curve.
 
 use crate::error::{require_range, Result};
-use crate::model::{RubModel, SpinRule};
+use crate::model::RubModel;
 use crate::whip::{whip_solutions, WhipReport, WhipRequest, WhipSolution, WhipSpin};
-use crate::whirl::{whirl_scan, WhirlOutcome, WhirlRequest};
+use crate::whirl::{scan_forces, whirl_scan, WhirlOutcome, WhirlRequest};
 
 /// Grid of a whip search (see [`WhipRequest`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -142,7 +142,7 @@ pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMap
         for phases in &request.phase_cases {
             let mut required_friction = Vec::with_capacity(request.points);
             for &w in &map.backward_precession {
-                let forces = model.solve_forces(w, SpinRule::RollingAt(0), phases, &mut workspace)?;
+                let forces = scan_forces(model, w, phases, &mut workspace)?;
                 let mut required = 0.0_f64;
                 for (normal, friction) in forces.normal_force.iter().zip(&forces.friction_force) {
                     required = if *normal > 0.0 {

@@ -129,6 +129,29 @@ impl WhirlOutcome {
     }
 }
 
+/// A grid point exactly on an undamped natural frequency makes `Z` singular; the scan
+/// then moves it by this relative amount (far below any tolerance reported).
+pub(crate) const SINGULAR_NUDGE: f64 = 1e-10;
+
+/// Kernel solve at a scan point, nudged off an exactly singular `Z` or `A` once.
+pub(crate) fn scan_forces<'w>(
+    model: &RubModel,
+    backward_precession: f64,
+    phases: &[f64],
+    workspace: &'w mut Workspace,
+) -> Result<&'w ContactForces> {
+    let singular = matches!(
+        model.solve_forces(backward_precession, SpinRule::RollingAt(0), phases, workspace),
+        Err(AnalyticError::SingularDynamicStiffness { .. } | AnalyticError::SingularContactEquations { .. })
+    );
+    let w = if singular {
+        backward_precession * (1.0 + SINGULAR_NUDGE)
+    } else {
+        backward_precession
+    };
+    model.solve_forces(w, SpinRule::RollingAt(0), phases, workspace)
+}
+
 /// Brent tolerance on band edges, relative to `W`: well inside the 1e-9 contract.
 const EDGE_RELATIVE_TOLERANCE: f64 = 1e-13;
 
@@ -225,7 +248,7 @@ pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutco
     let mut margins = Vec::with_capacity(request.points);
     for point_idx in 0..request.points {
         let w = request.min_backward_precession + span * point_idx as f64 / (request.points - 1) as f64;
-        let point = whirl_point_with(model, w, &request.phases, &mut workspace)?;
+        let point = assess(model, scan_forces(model, w, &request.phases, &mut workspace)?.clone());
         margins.push(margin(model, &point.forces).0);
         scan.backward_precession.push(w);
         scan.spin.push(point.forces.spin);
@@ -288,7 +311,7 @@ fn refine_edge(
     let (fa, fb) = (margins[left], margins[left + 1]);
     let tolerance = EDGE_RELATIVE_TOLERANCE * b;
     let mut f = |w: f64| -> Result<f64> {
-        let forces = model.solve_forces(w, SpinRule::RollingAt(0), phases, workspace)?;
+        let forces = scan_forces(model, w, phases, workspace)?;
         Ok(margin(model, forces).0)
     };
     let edge = if fa.is_finite() && fb.is_finite() && fa * fb <= 0.0 {
@@ -301,7 +324,7 @@ fn refine_edge(
             b
         }
     };
-    let forces = model.solve_forces(edge, SpinRule::RollingAt(0), phases, workspace)?;
+    let forces = scan_forces(model, edge, phases, workspace)?;
     let (_, contact) = margin(model, forces);
     let largest = forces
         .normal_force
