@@ -20,9 +20,13 @@ fn configs_dir() -> PathBuf {
 #[test]
 fn every_reference_config_validates() {
     let files = files_in(&configs_dir());
-    assert!(files.len() >= 5, "expected the reference configs, found {files:?}");
+    assert!(
+        files.len() >= 5,
+        "expected the reference configs, found {files:?}"
+    );
     for file in files {
-        let case = rub_config::load_case(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        let case =
+            rub_config::load_case(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         // The resolved TOML round-trips to the same model.
         let again = rub_config::parse_case(&rub_config::resolved_toml(&case))
             .unwrap_or_else(|e| panic!("{} resolved: {e}", file.display()));
@@ -52,8 +56,14 @@ fn every_bad_config_gets_its_stated_message() {
 #[test]
 fn spin_in_rpm_and_rad_per_s_agree() {
     let base = rub_config::DEFAULT_CASE;
-    let rad = rub_config::parse_case(&base.replace("spin_max_rad_per_s = 0.05", "spin_max_rad_per_s = 104.71975511965977")).unwrap();
-    let rpm = rub_config::parse_case(&base.replace("spin_max_rad_per_s = 0.05", "spin_max_rpm = 1000.0")).unwrap();
+    let rad = rub_config::parse_case(&base.replace(
+        "spin_max_rad_per_s = 0.05",
+        "spin_max_rad_per_s = 104.71975511965977",
+    ))
+    .unwrap();
+    let rpm =
+        rub_config::parse_case(&base.replace("spin_max_rad_per_s = 0.05", "spin_max_rpm = 1000.0"))
+            .unwrap();
     let (a, b) = (rad.modes.spin_max.unwrap(), rpm.modes.spin_max.unwrap());
     assert!((a - b).abs() < 1e-12 * a, "{a} vs {b}");
 }
@@ -66,8 +76,15 @@ fn black_case_a_pinned_frequency_is_sqrt_2_5() {
     // Undamped pinned frequency √((k_r + k_s)/(m_r + m_s)) = √2.5; the eigenvalue carries
     // damping ζ_p = (c_r + c_s)/(2√((k_r + k_s)(m_r + m_s))) ≈ 0.0158, so compare |λ| (undamped natural
     // frequency of a single-dof mode is exactly |λ|).
-    let forward = modes.iter().find(|m| m.direction == rub_model::WhirlDirection::Forward).unwrap();
-    assert!((forward.eigenvalue.norm() - 2.5_f64.sqrt()).abs() < 1e-12, "{}", forward.eigenvalue);
+    let forward = modes
+        .iter()
+        .find(|m| m.direction == rub_model::WhirlDirection::Forward)
+        .unwrap();
+    assert!(
+        (forward.eigenvalue.norm() - 2.5_f64.sqrt()).abs() < 1e-12,
+        "{}",
+        forward.eigenvalue
+    );
     let zeta = 0.1 / (2.0 * (5.0_f64 * 2.0).sqrt());
     assert!((forward.damping_ratio - zeta).abs() < 1e-12);
 }

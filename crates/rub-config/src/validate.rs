@@ -63,7 +63,11 @@ pub(crate) fn finite(path: &str, value: f64) -> Result<f64> {
 /// An integer in `[min, max]`.
 pub(crate) fn integer_in(path: &str, value: i64, min: i64, max: i64) -> Result<usize> {
     if value < min || value > max {
-        Err(invalid(path, value, &format!("must be an integer in [{min}, {max}]")))
+        Err(invalid(
+            path,
+            value,
+            &format!("must be an integer in [{min}, {max}]"),
+        ))
     } else {
         Ok(value as usize)
     }
@@ -111,8 +115,16 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
     let mut couplings = Vec::with_capacity(file.couplings.len());
     for (idx, coupling) in file.couplings.iter().enumerate() {
         let path = format!("couplings[{idx}]");
-        let rotor_station = station(&rotor, &format!("{path}.rotor_station_m"), coupling.rotor_station_m)?;
-        let stator_station = station(&stator, &format!("{path}.stator_station_m"), coupling.stator_station_m)?;
+        let rotor_station = station(
+            &rotor,
+            &format!("{path}.rotor_station_m"),
+            coupling.rotor_station_m,
+        )?;
+        let stator_station = station(
+            &stator,
+            &format!("{path}.stator_station_m"),
+            coupling.stator_station_m,
+        )?;
         let as_support = SupportFile {
             station_m: None,
             stiffness_n_per_m: coupling.stiffness_n_per_m,
@@ -129,14 +141,25 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         });
     }
     if file.contacts.is_empty() {
-        return Err(structural("contacts", "at least one [[contacts]] entry is needed"));
+        return Err(structural(
+            "contacts",
+            "at least one [[contacts]] entry is needed",
+        ));
     }
     let mut contacts = Vec::with_capacity(file.contacts.len());
     for (idx, contact) in file.contacts.iter().enumerate() {
-        contacts.push(build_contact(&format!("contacts[{idx}]"), contact, &rotor, &stator)?);
+        contacts.push(build_contact(
+            &format!("contacts[{idx}]"),
+            contact,
+            &rotor,
+            &stator,
+        )?);
     }
     for (idx, contact) in contacts.iter().enumerate() {
-        if contacts[..idx].iter().any(|other| other.name == contact.name) {
+        if contacts[..idx]
+            .iter()
+            .any(|other| other.name == contact.name)
+        {
             return Err(invalid(
                 &format!("contacts[{idx}].name"),
                 format!("\"{}\"", contact.name),
@@ -184,11 +207,17 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             path,
             format!(
                 "exactly one of point_mass, rigid_body, shaft must be given (found {})",
-                if given.is_empty() { "none".to_string() } else { given.join(", ") }
+                if given.is_empty() {
+                    "none".to_string()
+                } else {
+                    given.join(", ")
+                }
             ),
         ));
     }
-    let model_error = |key: &str, error: rub_model::ModelError| structural(&format!("{path}.{key}"), error.to_string());
+    let model_error = |key: &str, error: rub_model::ModelError| {
+        structural(&format!("{path}.{key}"), error.to_string())
+    };
     let mut body = if let Some(point) = &file.point_mass {
         let mass = positive(&format!("{path}.point_mass.mass_kg"), point.mass_kg)?;
         Body::point_mass(path, mass).map_err(|e| model_error("point_mass", e))?
@@ -234,10 +263,19 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             }
         };
         let material_path = format!("{section}.material");
-        let youngs = positive(&format!("{material_path}.youngs_modulus_pa"), shaft.material.youngs_modulus_pa)?;
-        let shear = match (shaft.material.shear_modulus_pa, shaft.material.poisson_ratio) {
+        let youngs = positive(
+            &format!("{material_path}.youngs_modulus_pa"),
+            shaft.material.youngs_modulus_pa,
+        )?;
+        let shear = match (
+            shaft.material.shear_modulus_pa,
+            shaft.material.poisson_ratio,
+        ) {
             (Some(_), Some(_)) => {
-                return Err(structural(&material_path, "give shear_modulus_pa or poisson_ratio, not both"))
+                return Err(structural(
+                    &material_path,
+                    "give shear_modulus_pa or poisson_ratio, not both",
+                ))
             }
             (Some(shear), None) => positive(&format!("{material_path}.shear_modulus_pa"), shear)?,
             (None, Some(nu)) => {
@@ -249,25 +287,41 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
                 youngs / (2.0 * (1.0 + nu))
             }
             (None, None) => {
-                return Err(structural(&material_path, "give shear_modulus_pa or poisson_ratio"))
+                return Err(structural(
+                    &material_path,
+                    "give shear_modulus_pa or poisson_ratio",
+                ))
             }
         };
         let material = Material {
             youngs_modulus: youngs,
             shear_modulus: shear,
-            density: non_negative(&format!("{material_path}.density_kg_m3"), shaft.material.density_kg_m3)?,
+            density: non_negative(
+                &format!("{material_path}.density_kg_m3"),
+                shaft.material.density_kg_m3,
+            )?,
         };
         if shaft.segments.is_empty() {
-            return Err(structural(&format!("{section}.segments"), "at least one segment is needed"));
+            return Err(structural(
+                &format!("{section}.segments"),
+                "at least one segment is needed",
+            ));
         }
         let mut segments = Vec::with_capacity(shaft.segments.len());
         for (idx, segment) in shaft.segments.iter().enumerate() {
             let segment_path = format!("{section}.segments[{idx}]");
-            let outer = positive(&format!("{segment_path}.outer_diameter_m"), segment.outer_diameter_m)?;
+            let outer = positive(
+                &format!("{segment_path}.outer_diameter_m"),
+                segment.outer_diameter_m,
+            )?;
             let inner_path = format!("{segment_path}.inner_diameter_m");
             let inner = non_negative(&inner_path, segment.inner_diameter_m.unwrap_or(0.0))?;
             if inner >= outer {
-                return Err(invalid(&inner_path, inner, &format!("must be < outer_diameter_m ({outer})")));
+                return Err(invalid(
+                    &inner_path,
+                    inner,
+                    &format!("must be < outer_diameter_m ({outer})"),
+                ));
             }
             segments.push(ShaftSegment {
                 element: BeamElement {
@@ -277,28 +331,53 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
                     material,
                     theory,
                 },
-                elements: integer_in(&format!("{segment_path}.elements"), segment.elements.unwrap_or(1), 1, 10_000)?,
+                elements: integer_in(
+                    &format!("{segment_path}.elements"),
+                    segment.elements.unwrap_or(1),
+                    1,
+                    10_000,
+                )?,
             });
         }
-        let start = finite(&format!("{section}.start_station_m"), shaft.start_station_m.unwrap_or(0.0))?;
+        let start = finite(
+            &format!("{section}.start_station_m"),
+            shaft.start_station_m.unwrap_or(0.0),
+        )?;
         let mut body = Body::shaft(path, start, &segments).map_err(|e| model_error("shaft", e))?;
-        let alpha = non_negative(&format!("{section}.rayleigh_alpha_per_s"), shaft.rayleigh_alpha_per_s.unwrap_or(0.0))?;
-        let beta = non_negative(&format!("{section}.rayleigh_beta_s"), shaft.rayleigh_beta_s.unwrap_or(0.0))?;
+        let alpha = non_negative(
+            &format!("{section}.rayleigh_alpha_per_s"),
+            shaft.rayleigh_alpha_per_s.unwrap_or(0.0),
+        )?;
+        let beta = non_negative(
+            &format!("{section}.rayleigh_beta_s"),
+            shaft.rayleigh_beta_s.unwrap_or(0.0),
+        )?;
         // Rayleigh damping uses the shaft's own K and M, before disks and supports.
-        body.add_rayleigh_damping(alpha, beta).map_err(|e| model_error("shaft", e))?;
+        body.add_rayleigh_damping(alpha, beta)
+            .map_err(|e| model_error("shaft", e))?;
         body
     };
     for (idx, disk) in file.disks.iter().enumerate() {
         let disk_path = format!("{path}.disks[{idx}]");
         let at = station(&body, &format!("{disk_path}.station_m"), disk.station_m)?;
-        let diametral = non_negative(&format!("{disk_path}.diametral_inertia_kg_m2"), disk.diametral_inertia_kg_m2.unwrap_or(0.0))?;
+        let diametral = non_negative(
+            &format!("{disk_path}.diametral_inertia_kg_m2"),
+            disk.diametral_inertia_kg_m2.unwrap_or(0.0),
+        )?;
         let polar_path = format!("{disk_path}.polar_inertia_kg_m2");
         let polar = non_negative(&polar_path, disk.polar_inertia_kg_m2.unwrap_or(0.0))?;
         if !is_rotor && polar > 0.0 {
-            return Err(invalid(&polar_path, polar, "the stator does not spin: remove this key"));
+            return Err(invalid(
+                &polar_path,
+                polar,
+                "the stator does not spin: remove this key",
+            ));
         }
         if file.point_mass.is_some() && (diametral > 0.0 || polar > 0.0) {
-            return Err(structural(&disk_path, "a point mass has no tilt: only mass_kg may be added"));
+            return Err(structural(
+                &disk_path,
+                "a point mass has no tilt: only mass_kg may be added",
+            ));
         }
         body.add_disk(
             at,
@@ -318,7 +397,8 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             None => return Err(structural(&support_path, "station_m is required")),
         };
         let parsed = support(&support_path, support_file)?;
-        body.add_support(at, parsed).map_err(|e| structural(&support_path, e.to_string()))?;
+        body.add_support(at, parsed)
+            .map_err(|e| structural(&support_path, e.to_string()))?;
     }
     Ok(body)
 }
@@ -343,7 +423,10 @@ fn axis_pair(
             non_negative(&format!("{path}.{y_key}"), vy)?,
         )),
         (None, None, None) if !required => Ok((0.0, 0.0)),
-        (None, None, None) => Err(structural(path, format!("give {iso_key}, or both {x_key} and {y_key}"))),
+        (None, None, None) => Err(structural(
+            path,
+            format!("give {iso_key}, or both {x_key} and {y_key}"),
+        )),
         _ => Err(structural(
             path,
             format!("give {iso_key}, or both {x_key} and {y_key}, not a mixture"),
@@ -380,9 +463,18 @@ fn support(path: &str, file: &SupportFile) -> Result<Support> {
     })
 }
 
-fn build_contact(path: &str, file: &ContactFile, rotor: &Body, stator: &Body) -> Result<ContactStation> {
+fn build_contact(
+    path: &str,
+    file: &ContactFile,
+    rotor: &Body,
+    stator: &Body,
+) -> Result<ContactStation> {
     if file.name.trim().is_empty() {
-        return Err(invalid(&format!("{path}.name"), "\"\"", "must not be empty"));
+        return Err(invalid(
+            &format!("{path}.name"),
+            "\"\"",
+            "must not be empty",
+        ));
     }
     let radius = positive(&format!("{path}.radius_m"), file.radius_m)?;
     let clearance_path = format!("{path}.clearance_m");
@@ -391,7 +483,9 @@ fn build_contact(path: &str, file: &ContactFile, rotor: &Body, stator: &Body) ->
         return Err(invalid(
             &clearance_path,
             clearance,
-            &format!("must be < radius_m ({radius}): the clearance is a small gap around the rotor"),
+            &format!(
+                "must be < radius_m ({radius}): the clearance is a small gap around the rotor"
+            ),
         ));
     }
     let mu_path = format!("{path}.friction_coefficient");
@@ -401,8 +495,16 @@ fn build_contact(path: &str, file: &ContactFile, rotor: &Body, stator: &Body) ->
     }
     Ok(ContactStation {
         name: file.name.clone(),
-        rotor_station: station(rotor, &format!("{path}.rotor_station_m"), file.rotor_station_m)?,
-        stator_station: station(stator, &format!("{path}.stator_station_m"), file.stator_station_m)?,
+        rotor_station: station(
+            rotor,
+            &format!("{path}.rotor_station_m"),
+            file.rotor_station_m,
+        )?,
+        stator_station: station(
+            stator,
+            &format!("{path}.stator_station_m"),
+            file.stator_station_m,
+        )?,
         radius,
         clearance,
         friction_coefficient: mu,
@@ -414,12 +516,20 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
     let file = file.unwrap_or(&default);
     let spin_min = one_of_units(
         "modes",
-        ("spin_min_rpm", file.spin_min_rpm, rub_model::rpm_to_rad_per_s),
+        (
+            "spin_min_rpm",
+            file.spin_min_rpm,
+            rub_model::rpm_to_rad_per_s,
+        ),
         ("spin_min_rad_per_s", file.spin_min_rad_per_s, identity),
     )?;
     let spin_max = one_of_units(
         "modes",
-        ("spin_max_rpm", file.spin_max_rpm, rub_model::rpm_to_rad_per_s),
+        (
+            "spin_max_rpm",
+            file.spin_max_rpm,
+            rub_model::rpm_to_rad_per_s,
+        ),
         ("spin_max_rad_per_s", file.spin_max_rad_per_s, identity),
     )?;
     let spin_min = match spin_min {
@@ -430,7 +540,11 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
         Some((path, value)) => {
             positive(&path, value)?;
             if value <= spin_min {
-                return Err(invalid(&path, value, &format!("must be > the lowest spin ({spin_min} rad/s)")));
+                return Err(invalid(
+                    &path,
+                    value,
+                    &format!("must be > the lowest spin ({spin_min} rad/s)"),
+                ));
             }
             Some(value)
         }
@@ -438,8 +552,16 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
     };
     let cutoff = match one_of_units(
         "modes",
-        ("reduction_cutoff_rad_per_s", file.reduction_cutoff_rad_per_s, identity),
-        ("reduction_cutoff_hz", file.reduction_cutoff_hz, hz_to_rad_per_s),
+        (
+            "reduction_cutoff_rad_per_s",
+            file.reduction_cutoff_rad_per_s,
+            identity,
+        ),
+        (
+            "reduction_cutoff_hz",
+            file.reduction_cutoff_hz,
+            hz_to_rad_per_s,
+        ),
     )? {
         Some((path, value)) => Some(positive(&path, value)?),
         None => None,
@@ -447,7 +569,12 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
     Ok(ModesSettings {
         spin_min,
         spin_max,
-        spin_points: integer_in("modes.spin_points", file.spin_points.unwrap_or(41), 2, 10_000)?,
+        spin_points: integer_in(
+            "modes.spin_points",
+            file.spin_points.unwrap_or(41),
+            2,
+            10_000,
+        )?,
         modes_per_direction: integer_in(
             "modes.modes_per_direction",
             file.modes_per_direction.unwrap_or(6),

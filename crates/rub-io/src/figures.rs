@@ -32,7 +32,12 @@ fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
 /// Campbell diagram: one panel per model, damped natural frequency `|Im λ|`
 /// against spin, forward modes blue, backward red, the synchronous line `ω = Ω`
 /// dashed grey. Axes in rad/s.
-pub fn campbell_png(path: &Path, title: &str, models: &[(String, Campbell)], per_direction: usize) -> Result<(), IoError> {
+pub fn campbell_png(
+    path: &Path,
+    title: &str,
+    models: &[(String, Campbell)],
+    per_direction: usize,
+) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
     let panels = models.len().max(1) as u32;
@@ -43,7 +48,12 @@ pub fn campbell_png(path: &Path, title: &str, models: &[(String, Campbell)], per
         .map_err(|e| err(e.to_string()))?;
     let areas = root.split_evenly((1, models.len().max(1)));
     for ((name, campbell), area) in models.iter().zip(areas.iter()) {
-        let spin_max = campbell.spins.iter().cloned().fold(0.0_f64, f64::max).max(1e-12);
+        let spin_max = campbell
+            .spins
+            .iter()
+            .cloned()
+            .fold(0.0_f64, f64::max)
+            .max(1e-12);
         let spin_min = campbell.spins.iter().cloned().fold(f64::INFINITY, f64::min);
         let mut frequency_max = 0.0_f64;
         for direction in [WhirlDirection::Forward, WhirlDirection::Backward] {
@@ -53,7 +63,11 @@ pub fn campbell_png(path: &Path, title: &str, models: &[(String, Campbell)], per
                 }
             }
         }
-        let frequency_max = if frequency_max > 0.0 { frequency_max * 1.1 } else { 1.0 };
+        let frequency_max = if frequency_max > 0.0 {
+            frequency_max * 1.1
+        } else {
+            1.0
+        };
         let mut chart = ChartBuilder::on(area)
             .caption(name, ("sans-serif", 22))
             .margin(12)
@@ -74,7 +88,10 @@ pub fn campbell_png(path: &Path, title: &str, models: &[(String, Campbell)], per
         let synchronous_top = spin_max.min(frequency_max);
         chart
             .draw_series(DashedLineSeries::new(
-                vec![(0.0_f64.max(spin_min), 0.0_f64.max(spin_min)), (synchronous_top, synchronous_top)],
+                vec![
+                    (0.0_f64.max(spin_min), 0.0_f64.max(spin_min)),
+                    (synchronous_top, synchronous_top),
+                ],
                 6,
                 4,
                 ShapeStyle::from(&RGBColor(120, 120, 120)).stroke_width(1),
@@ -113,7 +130,9 @@ pub fn campbell_png(path: &Path, title: &str, models: &[(String, Campbell)], per
                         .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                         .map_err(|e| err(e.to_string()))?
                         .label(label)
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
                 }
                 chart
                     .draw_series(points.iter().map(|p| Circle::new(*p, 3, color.filled())))

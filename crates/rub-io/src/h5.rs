@@ -56,7 +56,10 @@ impl AtomicFile {
             })?
             .to_string_lossy()
             .to_string();
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         if !parent.is_dir() {
             return Err(IoError::BadPath {
                 path: target.display().to_string(),
@@ -133,14 +136,26 @@ pub fn write_string_attr(location: &hdf5::Location, name: &str, value: &str) -> 
 }
 
 /// A 1-D float dataset with its unit.
-pub fn write_vector(group: &hdf5::Group, name: &str, values: &[f64], units: &str) -> hdf5::Result<()> {
+pub fn write_vector(
+    group: &hdf5::Group,
+    name: &str,
+    values: &[f64],
+    units: &str,
+) -> hdf5::Result<()> {
     let data = Array1::from(values.to_vec());
     let dataset = group.new_dataset_builder().with_data(&data).create(name)?;
     write_string_attr(&dataset, "units", units)
 }
 
 /// A 2-D float dataset (row-major `rows × cols`) with its unit.
-pub fn write_matrix(group: &hdf5::Group, name: &str, rows: usize, cols: usize, values: &[f64], units: &str) -> hdf5::Result<()> {
+pub fn write_matrix(
+    group: &hdf5::Group,
+    name: &str,
+    rows: usize,
+    cols: usize,
+    values: &[f64],
+    units: &str,
+) -> hdf5::Result<()> {
     let data = Array2::from_shape_vec((rows, cols), values.to_vec())
         .map_err(|e| hdf5::Error::from(format!("dataset {name}: {e}")))?;
     let dataset = group.new_dataset_builder().with_data(&data).create(name)?;
@@ -164,7 +179,13 @@ pub fn map_error(path: &Path) -> impl Fn(hdf5::Error) -> IoError + '_ {
 }
 
 /// A 3-D float dataset (row-major) with its unit.
-pub fn write_array3(group: &hdf5::Group, name: &str, shape: (usize, usize, usize), values: &[f64], units: &str) -> hdf5::Result<()> {
+pub fn write_array3(
+    group: &hdf5::Group,
+    name: &str,
+    shape: (usize, usize, usize),
+    values: &[f64],
+    units: &str,
+) -> hdf5::Result<()> {
     let data = ndarray::Array3::from_shape_vec(shape, values.to_vec())
         .map_err(|e| hdf5::Error::from(format!("dataset {name}: {e}")))?;
     let dataset = group.new_dataset_builder().with_data(&data).create(name)?;

@@ -3,7 +3,9 @@
 
 use rub_model::{Campbell, ModalReduction, Mode, WhirlDirection};
 
-use crate::h5::{write_array3, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile};
+use crate::h5::{
+    write_array3, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
+};
 use crate::IoError;
 
 /// Everything `rubsim modes` writes.
@@ -32,7 +34,12 @@ pub fn direction_code(direction: WhirlDirection) -> f64 {
 }
 
 /// Rows `[spin][k]` of the lowest `k` modes of one direction, NaN-padded.
-pub fn table(campbell: &Campbell, direction: WhirlDirection, count: usize, value: impl Fn(&Mode) -> f64) -> Vec<f64> {
+pub fn table(
+    campbell: &Campbell,
+    direction: WhirlDirection,
+    count: usize,
+    value: impl Fn(&Mode) -> f64,
+) -> Vec<f64> {
     let mut out = Vec::with_capacity(campbell.spins.len() * count);
     for modes in campbell.lowest(direction, count) {
         for k in 0..count {
@@ -56,10 +63,37 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
     for (name, campbell) in &modes.campbells {
         let group = root.create_group(name).map_err(&map)?;
         write_string_attr(&group, "model", &campbell.name).map_err(&map)?;
-        for (direction, label) in [(WhirlDirection::Forward, "forward"), (WhirlDirection::Backward, "backward")] {
-            write_matrix(&group, &format!("{label}_frequency"), n_spin, k, &table(campbell, direction, k, |m| m.damped_frequency()), "rad/s").map_err(&map)?;
-            write_matrix(&group, &format!("{label}_natural_frequency"), n_spin, k, &table(campbell, direction, k, |m| m.eigenvalue.norm()), "rad/s").map_err(&map)?;
-            write_matrix(&group, &format!("{label}_damping_ratio"), n_spin, k, &table(campbell, direction, k, |m| m.damping_ratio), "1").map_err(&map)?;
+        for (direction, label) in [
+            (WhirlDirection::Forward, "forward"),
+            (WhirlDirection::Backward, "backward"),
+        ] {
+            write_matrix(
+                &group,
+                &format!("{label}_frequency"),
+                n_spin,
+                k,
+                &table(campbell, direction, k, |m| m.damped_frequency()),
+                "rad/s",
+            )
+            .map_err(&map)?;
+            write_matrix(
+                &group,
+                &format!("{label}_natural_frequency"),
+                n_spin,
+                k,
+                &table(campbell, direction, k, |m| m.eigenvalue.norm()),
+                "rad/s",
+            )
+            .map_err(&map)?;
+            write_matrix(
+                &group,
+                &format!("{label}_damping_ratio"),
+                n_spin,
+                k,
+                &table(campbell, direction, k, |m| m.damping_ratio),
+                "1",
+            )
+            .map_err(&map)?;
             let mut shape_re = Vec::with_capacity(n_spin * k * n_c);
             let mut shape_im = Vec::with_capacity(n_spin * k * n_c);
             let mut stator_re = Vec::with_capacity(n_spin * k * n_c);
@@ -77,10 +111,38 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
                 }
             }
             let shape = (n_spin, k, n_c);
-            write_array3(&group, &format!("{label}_rotor_contact_shape_real"), shape, &shape_re, "1").map_err(&map)?;
-            write_array3(&group, &format!("{label}_rotor_contact_shape_imag"), shape, &shape_im, "1").map_err(&map)?;
-            write_array3(&group, &format!("{label}_stator_contact_shape_real"), shape, &stator_re, "1").map_err(&map)?;
-            write_array3(&group, &format!("{label}_stator_contact_shape_imag"), shape, &stator_im, "1").map_err(&map)?;
+            write_array3(
+                &group,
+                &format!("{label}_rotor_contact_shape_real"),
+                shape,
+                &shape_re,
+                "1",
+            )
+            .map_err(&map)?;
+            write_array3(
+                &group,
+                &format!("{label}_rotor_contact_shape_imag"),
+                shape,
+                &shape_im,
+                "1",
+            )
+            .map_err(&map)?;
+            write_array3(
+                &group,
+                &format!("{label}_stator_contact_shape_real"),
+                shape,
+                &stator_re,
+                "1",
+            )
+            .map_err(&map)?;
+            write_array3(
+                &group,
+                &format!("{label}_stator_contact_shape_imag"),
+                shape,
+                &stator_im,
+                "1",
+            )
+            .map_err(&map)?;
         }
         let n_all = campbell.modes.iter().map(Vec::len).max().unwrap_or(0);
         let mut re = Vec::with_capacity(n_spin * n_all);
@@ -91,22 +153,48 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
                 let mode = row.get(idx);
                 re.push(mode.map(|m| m.eigenvalue.re).unwrap_or(f64::NAN));
                 im.push(mode.map(|m| m.eigenvalue.im).unwrap_or(f64::NAN));
-                code.push(mode.map(|m| direction_code(m.direction)).unwrap_or(f64::NAN));
+                code.push(
+                    mode.map(|m| direction_code(m.direction))
+                        .unwrap_or(f64::NAN),
+                );
             }
         }
         write_matrix(&group, "eigenvalue_real", n_spin, n_all, &re, "1/s").map_err(&map)?;
         write_matrix(&group, "eigenvalue_imag", n_spin, n_all, &im, "rad/s").map_err(&map)?;
         write_matrix(&group, "direction", n_spin, n_all, &code, "1").map_err(&map)?;
         let direction = group.dataset("direction").map_err(&map)?;
-        write_string_attr(&direction, "codes", "1 forward, -1 backward, 0 non-oscillatory, 2 indeterminate").map_err(&map)?;
+        write_string_attr(
+            &direction,
+            "codes",
+            "1 forward, -1 backward, 0 non-oscillatory, 2 indeterminate",
+        )
+        .map_err(&map)?;
     }
     if let Some((cutoff, reduction)) = &modes.reduction {
         let group = root.create_group("reduction").map_err(&map)?;
         write_vector(&group, "cutoff", &[*cutoff], "rad/s").map_err(&map)?;
         write_vector(&group, "kept_frequency", &reduction.frequencies, "rad/s").map_err(&map)?;
-        write_vector(&group, "check_frequency", &reduction.check.frequencies, "rad/s").map_err(&map)?;
-        write_vector(&group, "relative_error", &reduction.check.relative_errors, "1").map_err(&map)?;
-        write_vector(&group, "max_relative_error", &[reduction.check.max_relative_error], "1").map_err(&map)?;
+        write_vector(
+            &group,
+            "check_frequency",
+            &reduction.check.frequencies,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "relative_error",
+            &reduction.check.relative_errors,
+            "1",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "max_relative_error",
+            &[reduction.check.max_relative_error],
+            "1",
+        )
+        .map_err(&map)?;
     }
     Ok(())
 }

@@ -150,8 +150,9 @@ impl Body {
             for element_idx in 0..segment.elements {
                 elements.push(element);
                 node_stations.push(
-                    segment_start + segment.element.length * (element_idx + 1) as f64
-                        / segment.elements as f64,
+                    segment_start
+                        + segment.element.length * (element_idx + 1) as f64
+                            / segment.elements as f64,
                 );
             }
         }
@@ -247,13 +248,14 @@ impl Body {
             Shape::Rigid => Ok(Some(1)),
             Shape::Shaft { .. } => {
                 let map = self.station_map(station)?;
-                let node_dof = map.iter().position(|v| *v == 1.0).ok_or_else(|| {
-                    ModelError::OutOfRange {
-                        name: what.into(),
-                        value: station,
-                        requirement: "station not on the shaft".into(),
-                    }
-                })?;
+                let node_dof =
+                    map.iter()
+                        .position(|v| *v == 1.0)
+                        .ok_or_else(|| ModelError::OutOfRange {
+                            name: what.into(),
+                            value: station,
+                            requirement: "station not on the shaft".into(),
+                        })?;
                 Ok(Some(node_dof + 1))
             }
         }
@@ -339,10 +341,7 @@ fn validate_element(element: &BeamElement) -> Result<()> {
         return Err(ModelError::OutOfRange {
             name: "inner_diameter".into(),
             value: element.inner_diameter,
-            requirement: format!(
-                "must be < outer_diameter ({})",
-                element.outer_diameter
-            ),
+            requirement: format!("must be < outer_diameter ({})", element.outer_diameter),
         });
     }
     require_positive("youngs_modulus", element.material.youngs_modulus)?;

@@ -51,7 +51,9 @@ pub enum ModelError {
         size: usize,
     },
     /// A modal reduction kept no mode.
-    #[error("modal reduction: no mode below the cut-off {cutoff} rad/s (lowest is {lowest} rad/s)")]
+    #[error(
+        "modal reduction: no mode below the cut-off {cutoff} rad/s (lowest is {lowest} rad/s)"
+    )]
     EmptyReduction {
         /// Cut-off (rad/s).
         cutoff: f64,

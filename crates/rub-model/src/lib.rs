@@ -19,7 +19,9 @@ pub mod system;
 pub use body::{Body, DofKind, ShaftSegment, Support};
 pub use element::{BeamElement, BeamTheory, Disk, Material, RigidBody};
 pub use error::{ModelError, Result};
-pub use modal::{campbell, campbell_real, complex_modes, real_modes, Campbell, Mode, WhirlDirection};
+pub use modal::{
+    campbell, campbell_real, complex_modes, real_modes, Campbell, Mode, WhirlDirection,
+};
 pub use reduction::{reduce, ModalReduction, ReductionCheck};
 pub use system::{ComplexForm, ContactStation, Coupling, PlanarAssembly, RealForm, System};
 

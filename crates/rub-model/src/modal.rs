@@ -98,7 +98,10 @@ pub(crate) fn eigen_decompose(
     spin: f64,
 ) -> Result<(Vec<Complex64>, DMatrix<Complex64>)> {
     let size = matrix.nrows();
-    let norm = matrix.iter().fold(0.0_f64, |acc, v| acc.max(v.norm())).max(f64::MIN_POSITIVE);
+    let norm = matrix
+        .iter()
+        .fold(0.0_f64, |acc, v| acc.max(v.norm()))
+        .max(f64::MIN_POSITIVE);
     let schur = nalgebra::Schur::try_new(matrix, 1e-15, 100 * size.max(10)).ok_or_else(|| {
         ModelError::EigenFailed {
             what: what.to_string(),
@@ -149,12 +152,18 @@ fn state_matrix(
     what: &str,
 ) -> Result<(DMatrix<Complex64>, f64)> {
     let n = mass.nrows();
-    let cholesky = mass.clone().cholesky().ok_or_else(|| ModelError::SingularMass {
-        body: what.to_string(),
-    })?;
+    let cholesky = mass
+        .clone()
+        .cholesky()
+        .ok_or_else(|| ModelError::SingularMass {
+            body: what.to_string(),
+        })?;
     let mass_inverse = cholesky.inverse();
     let minv_k = &mass_inverse * stiffness;
-    let scale = minv_k.iter().fold(0.0_f64, |acc, v| acc.max(v.abs())).sqrt();
+    let scale = minv_k
+        .iter()
+        .fold(0.0_f64, |acc, v| acc.max(v.abs()))
+        .sqrt();
     let scale = if scale > 0.0 { scale } else { 1.0 };
     let minv_c = mass_inverse.map(|v| Complex64::new(v, 0.0)) * velocity_term;
     let mut state = DMatrix::<Complex64>::zeros(2 * n, 2 * n);
@@ -177,7 +186,10 @@ fn damping_ratio(eigenvalue: Complex64) -> f64 {
     }
 }
 
-fn normalised_shapes(rotor: Vec<Complex64>, stator: Vec<Complex64>) -> (Vec<Complex64>, Vec<Complex64>) {
+fn normalised_shapes(
+    rotor: Vec<Complex64>,
+    stator: Vec<Complex64>,
+) -> (Vec<Complex64>, Vec<Complex64>) {
     let largest = rotor
         .iter()
         .chain(stator.iter())
@@ -285,7 +297,10 @@ fn forward_backward(pairs_a: &[Complex64], pairs_b: &[Complex64]) -> (f64, f64) 
 pub fn real_modes(form: &RealForm, spin: f64) -> Result<Vec<Mode>> {
     let n = form.n_dofs();
     let velocity = DMatrix::from_fn(n, n, |row, col| {
-        Complex64::new(form.damping[(row, col)] + spin * form.gyroscopic[(row, col)], 0.0)
+        Complex64::new(
+            form.damping[(row, col)] + spin * form.gyroscopic[(row, col)],
+            0.0,
+        )
     });
     let (state, scale) = state_matrix(&form.mass, &velocity, &form.stiffness, &form.name)?;
     let (eigenvalues, vectors) = eigen_decompose(state, &form.name, spin)?;
@@ -311,8 +326,16 @@ pub fn real_modes(form: &RealForm, spin: f64) -> Result<Vec<Mode>> {
             b.extend_from_slice(&stator_y);
             forward_backward(&a, &b)
         } else {
-            let a: Vec<Complex64> = form.pairs.iter().map(|p: &CoordinatePair| shape[p.x_plane]).collect();
-            let b: Vec<Complex64> = form.pairs.iter().map(|p| shape[p.y_plane] * p.y_sign).collect();
+            let a: Vec<Complex64> = form
+                .pairs
+                .iter()
+                .map(|p: &CoordinatePair| shape[p.x_plane])
+                .collect();
+            let b: Vec<Complex64> = form
+                .pairs
+                .iter()
+                .map(|p| shape[p.y_plane] * p.y_sign)
+                .collect();
             forward_backward(&a, &b)
         };
         let total = forward + backward;
@@ -329,8 +352,16 @@ pub fn real_modes(form: &RealForm, spin: f64) -> Result<Vec<Mode>> {
         // Complex displacement of each station for the e^{+iωt} part (forward content)
         // would need a split per station; report the x-plane amplitude z = X + iY instead.
         let i = Complex64::new(0.0, 1.0);
-        let rotor: Vec<Complex64> = rotor_x.iter().zip(&rotor_y).map(|(x, y)| x + i * y).collect();
-        let stator: Vec<Complex64> = stator_x.iter().zip(&stator_y).map(|(x, y)| x + i * y).collect();
+        let rotor: Vec<Complex64> = rotor_x
+            .iter()
+            .zip(&rotor_y)
+            .map(|(x, y)| x + i * y)
+            .collect();
+        let stator: Vec<Complex64> = stator_x
+            .iter()
+            .zip(&stator_y)
+            .map(|(x, y)| x + i * y)
+            .collect();
         let (rotor_contact_shape, stator_contact_shape) = normalised_shapes(rotor, stator);
         let magnitude = if oscillatory { eigenvalue.im } else { 0.0 };
         modes.push(Mode {

@@ -100,7 +100,10 @@ impl System {
         for contact in &contacts {
             require_positive("radius", contact.radius)?;
             require_positive("clearance", contact.clearance)?;
-            crate::error::require_non_negative("friction_coefficient", contact.friction_coefficient)?;
+            crate::error::require_non_negative(
+                "friction_coefficient",
+                contact.friction_coefficient,
+            )?;
             rotor.station_map(contact.rotor_station)?;
             stator.station_map(contact.stator_station)?;
         }
@@ -184,9 +187,12 @@ impl System {
         ];
         for coupling in &self.couplings {
             let mut relative = DVector::zeros(n);
-            relative
-                .rows_mut(0, n_r)
-                .copy_from(&self.rotor.station_map(coupling.rotor_station).expect("validated"));
+            relative.rows_mut(0, n_r).copy_from(
+                &self
+                    .rotor
+                    .station_map(coupling.rotor_station)
+                    .expect("validated"),
+            );
             relative.rows_mut(n_r, n_s).copy_from(
                 &(-self
                     .stator
@@ -224,7 +230,11 @@ impl System {
 }
 
 impl PlanarAssembly {
-    fn from_body(body: &Body, rotor_contact_map: DMatrix<f64>, stator_contact_map: DMatrix<f64>) -> Self {
+    fn from_body(
+        body: &Body,
+        rotor_contact_map: DMatrix<f64>,
+        stator_contact_map: DMatrix<f64>,
+    ) -> Self {
         Self {
             name: body.name().to_string(),
             dof_kinds: body.dof_kinds().to_vec(),
@@ -296,10 +306,13 @@ impl PlanarAssembly {
                 }
             }
         }
-        let both = |a: &DMatrix<f64>, b: &DMatrix<f64>| t_x.transpose() * a * &t_x + t_y.transpose() * b * &t_y;
+        let both = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
+            t_x.transpose() * a * &t_x + t_y.transpose() * b * &t_y
+        };
         // G = T_xᵀ M_p T_y − T_yᵀ M_p T_x (skew): the x–z plane feels +Ω M_p ȧ_y and the
         // y–z plane −Ω M_p ȧ_x, which is −iΩ M_p q̇ in the complex form.
-        let gyroscopic = t_x.transpose() * &self.polar * &t_y - t_y.transpose() * &self.polar * &t_x;
+        let gyroscopic =
+            t_x.transpose() * &self.polar * &t_y - t_y.transpose() * &self.polar * &t_x;
         RealForm {
             name: self.name.clone(),
             mass: both(&self.mass, &self.mass),
@@ -465,9 +478,14 @@ pub fn null_space(a: &DMatrix<f64>) -> DMatrix<f64> {
     }
     let gram = a.transpose() * a;
     let eigen = gram.symmetric_eigen();
-    let largest = eigen.eigenvalues.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
+    let largest = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |acc, v| acc.max(v.abs()));
     let keep: Vec<usize> = (0..n)
         .filter(|&idx| eigen.eigenvalues[idx].abs() <= 1e-12 * largest.max(f64::MIN_POSITIVE))
         .collect();
-    DMatrix::from_fn(n, keep.len(), |row, col| eigen.eigenvectors[(row, keep[col])])
+    DMatrix::from_fn(n, keep.len(), |row, col| {
+        eigen.eigenvectors[(row, keep[col])]
+    })
 }

@@ -14,7 +14,13 @@ const STEEL: Material = Material {
     density: 7800.0,
 };
 
-fn shaft(length: f64, diameter: f64, elements: usize, theory: BeamTheory, material: Material) -> Body {
+fn shaft(
+    length: f64,
+    diameter: f64,
+    elements: usize,
+    theory: BeamTheory,
+    material: Material,
+) -> Body {
     Body::shaft(
         "shaft",
         0.0,
@@ -35,7 +41,13 @@ fn shaft(length: f64, diameter: f64, elements: usize, theory: BeamTheory, materi
 /// Complex form of a lone body with `w = 0` imposed at `pinned` stations and `θ = 0`
 /// too at `clamped` ones (constraints are exact, through a null-space basis).
 fn constrained_form(body: &Body, pinned: &[f64], clamped: &[f64]) -> ComplexForm {
-    let system = System::new(body.clone(), Body::point_mass("dummy", 1.0).unwrap(), vec![], vec![]).unwrap();
+    let system = System::new(
+        body.clone(),
+        Body::point_mass("dummy", 1.0).unwrap(),
+        vec![],
+        vec![],
+    )
+    .unwrap();
     let form = system.rotor_alone().complex_form().unwrap();
     let n = form.n_dofs();
     let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -76,7 +88,11 @@ fn simply_supported_euler_bernoulli_beam_first_three_modes_within_a_tenth_of_a_p
             * (STEEL.youngs_modulus * inertia / (STEEL.density * area)).sqrt();
         let error = (frequencies[n - 1] - exact).abs() / exact;
         // Cubic Hermite elements converge as h⁴: 20 elements leave < 1e-5 on mode 3.
-        assert!(error < 1e-3, "mode {n}: {} vs {exact} ({error:e})", frequencies[n - 1]);
+        assert!(
+            error < 1e-3,
+            "mode {n}: {} vs {exact} ({error:e})",
+            frequencies[n - 1]
+        );
     }
 }
 
@@ -125,7 +141,11 @@ fn timoshenko_shear_correction_lowers_frequencies_by_the_exact_amount() {
         // The Friedman–Kosmatka element converges as h² in frequency (its rotation field is
         // one order below its displacement field): measured 2.1e-4 on mode 2 at 40 elements,
         // 5.2e-5 at 80, and 2.0e-4 on mode 3 at 80; allow 3e-4 with 80 elements.
-        assert!((f_t[n - 1] - exact).abs() / exact < 3e-4, "mode {n}: {} vs {exact}", f_t[n - 1]);
+        assert!(
+            (f_t[n - 1] - exact).abs() / exact < 3e-4,
+            "mode {n}: {} vs {exact}",
+            f_t[n - 1]
+        );
     }
     // The first-mode correction of an L/D = 5 beam is a few percent.
     assert!((0.01..0.1).contains(&(1.0 - f_t[0] / f_b[0])));
@@ -143,8 +163,15 @@ fn jeffcott_rotor_critical_speed_is_sqrt_of_48ei_over_ml3() {
         ..STEEL
     };
     let mut body = shaft(length, diameter, 2, BeamTheory::EulerBernoulli, light);
-    body.add_disk(length / 2.0, Disk { mass: disk_mass, diametral_inertia: 0.0, polar_inertia: 0.0 })
-        .unwrap();
+    body.add_disk(
+        length / 2.0,
+        Disk {
+            mass: disk_mass,
+            diametral_inertia: 0.0,
+            polar_inertia: 0.0,
+        },
+    )
+    .unwrap();
     let form = constrained_form(&body, &[0.0, length], &[]);
     let inertia = std::f64::consts::PI * diameter.powi(4) / 64.0;
     let shaft_mass = light.density * std::f64::consts::PI * diameter * diameter / 4.0 * length;
@@ -161,7 +188,9 @@ fn jeffcott_rotor_critical_speed_is_sqrt_of_48ei_over_ml3() {
 
 /// Roots in ω of `(k11 − mω²)(k22 − I_dω² + I_pΩω) − k12²` by bracketing on a grid and bisection.
 fn cantilever_roots(k: [[f64; 2]; 2], mass: f64, i_d: f64, i_p: f64, spin: f64) -> Vec<f64> {
-    let f = |w: f64| (k[0][0] - mass * w * w) * (k[1][1] - i_d * w * w + i_p * spin * w) - k[0][1] * k[1][0];
+    let f = |w: f64| {
+        (k[0][0] - mass * w * w) * (k[1][1] - i_d * w * w + i_p * spin * w) - k[0][1] * k[1][0]
+    };
     let mut roots = Vec::new();
     let (lo, hi, steps) = (-5000.0, 5000.0, 200_000);
     let mut previous = lo;
@@ -171,7 +200,11 @@ fn cantilever_roots(k: [[f64; 2]; 2], mass: f64, i_d: f64, i_p: f64, spin: f64) 
             let (mut a, mut b) = (previous, w);
             for _ in 0..200 {
                 let mid = 0.5 * (a + b);
-                if f(a).signum() == f(mid).signum() { a = mid } else { b = mid }
+                if f(a).signum() == f(mid).signum() {
+                    a = mid
+                } else {
+                    b = mid
+                }
             }
             roots.push(0.5 * (a + b));
         }
@@ -183,26 +216,52 @@ fn cantilever_roots(k: [[f64; 2]; 2], mass: f64, i_d: f64, i_p: f64, spin: f64) 
 #[test]
 fn gyroscopic_splitting_of_a_disk_on_a_massless_cantilever() {
     let (length, diameter) = (0.3, 0.02);
-    let disk = Disk { mass: 5.0, diametral_inertia: 0.02, polar_inertia: 0.04 };
-    let massless = Material { density: 0.0, ..STEEL };
+    let disk = Disk {
+        mass: 5.0,
+        diametral_inertia: 0.02,
+        polar_inertia: 0.04,
+    };
+    let massless = Material {
+        density: 0.0,
+        ..STEEL
+    };
     let mut body = shaft(length, diameter, 1, BeamTheory::EulerBernoulli, massless);
     body.add_disk(length, disk).unwrap();
     let form = constrained_form(&body, &[], &[0.0]);
     let ei = STEEL.youngs_modulus * std::f64::consts::PI * diameter.powi(4) / 64.0;
     let l = length;
     // Tip stiffness: inverse of the flexibility [[L³/3EI, L²/2EI], [L²/2EI, L/EI]].
-    let k = [[12.0 * ei / l.powi(3), -6.0 * ei / l.powi(2)], [-6.0 * ei / l.powi(2), 4.0 * ei / l]];
+    let k = [
+        [12.0 * ei / l.powi(3), -6.0 * ei / l.powi(2)],
+        [-6.0 * ei / l.powi(2), 4.0 * ei / l],
+    ];
     for spin in [0.0, 300.0, 1500.0] {
-        let exact = cantilever_roots(k, disk.mass, disk.diametral_inertia, disk.polar_inertia, spin);
+        let exact = cantilever_roots(
+            k,
+            disk.mass,
+            disk.diametral_inertia,
+            disk.polar_inertia,
+            spin,
+        );
         assert_eq!(exact.len(), 4, "two forward and two backward roots");
-        let mut computed: Vec<f64> = complex_modes(&form, spin).unwrap().iter().map(|m| m.precession).collect();
+        let mut computed: Vec<f64> = complex_modes(&form, spin)
+            .unwrap()
+            .iter()
+            .map(|m| m.precession)
+            .collect();
         computed.sort_by(f64::total_cmp);
         for (c, e) in computed.iter().zip(&exact) {
             assert!((c - e).abs() < 1e-6 * e.abs(), "spin {spin}: {c} vs {e}");
         }
         if spin > 0.0 {
             // Gyroscopic stiffening: forward modes above, backward below their Ω = 0 values.
-            let rest = cantilever_roots(k, disk.mass, disk.diametral_inertia, disk.polar_inertia, 0.0);
+            let rest = cantilever_roots(
+                k,
+                disk.mass,
+                disk.diametral_inertia,
+                disk.polar_inertia,
+                0.0,
+            );
             assert!(exact[3] > rest[3] && exact[0].abs() < rest[0].abs());
         }
     }
@@ -214,23 +273,49 @@ fn flexible_system(anisotropic: bool) -> System {
         "rotor",
         0.0,
         &[ShaftSegment {
-            element: BeamElement { length: 1.0, outer_diameter: 0.05, inner_diameter: 0.0, material: STEEL, theory: BeamTheory::Timoshenko },
+            element: BeamElement {
+                length: 1.0,
+                outer_diameter: 0.05,
+                inner_diameter: 0.0,
+                material: STEEL,
+                theory: BeamTheory::Timoshenko,
+            },
             elements: 8,
         }],
     )
     .unwrap();
-    rotor.add_disk(0.5, Disk { mass: 20.0, diametral_inertia: 0.2, polar_inertia: 0.4 }).unwrap();
+    rotor
+        .add_disk(
+            0.5,
+            Disk {
+                mass: 20.0,
+                diametral_inertia: 0.2,
+                polar_inertia: 0.4,
+            },
+        )
+        .unwrap();
     let mut stator = Body::shaft(
         "casing",
         0.0,
         &[ShaftSegment {
-            element: BeamElement { length: 1.0, outer_diameter: 0.3, inner_diameter: 0.26, material: STEEL, theory: BeamTheory::Timoshenko },
+            element: BeamElement {
+                length: 1.0,
+                outer_diameter: 0.3,
+                inner_diameter: 0.26,
+                material: STEEL,
+                theory: BeamTheory::Timoshenko,
+            },
             elements: 4,
         }],
     )
     .unwrap();
     let ground = if anisotropic {
-        Support { stiffness_x: 2e7, stiffness_y: 3e7, damping_x: 2e3, damping_y: 2e3 }
+        Support {
+            stiffness_x: 2e7,
+            stiffness_y: 3e7,
+            damping_x: 2e3,
+            damping_y: 2e3,
+        }
     } else {
         Support::isotropic(2e7, 2e3)
     };
@@ -238,12 +323,34 @@ fn flexible_system(anisotropic: bool) -> System {
     stator.add_support(1.0, ground).unwrap();
     let bearing = Support::isotropic(5e7, 1e3);
     let couplings = vec![
-        Coupling { rotor_station: 0.0, stator_station: 0.0, support: bearing },
-        Coupling { rotor_station: 1.0, stator_station: 1.0, support: bearing },
+        Coupling {
+            rotor_station: 0.0,
+            stator_station: 0.0,
+            support: bearing,
+        },
+        Coupling {
+            rotor_station: 1.0,
+            stator_station: 1.0,
+            support: bearing,
+        },
     ];
     let contacts = vec![
-        ContactStation { name: "seal-1".into(), rotor_station: 0.25, stator_station: 0.25, radius: 0.025, clearance: 2e-4, friction_coefficient: 0.2 },
-        ContactStation { name: "seal-2".into(), rotor_station: 0.75, stator_station: 0.75, radius: 0.025, clearance: 2e-4, friction_coefficient: 0.2 },
+        ContactStation {
+            name: "seal-1".into(),
+            rotor_station: 0.25,
+            stator_station: 0.25,
+            radius: 0.025,
+            clearance: 2e-4,
+            friction_coefficient: 0.2,
+        },
+        ContactStation {
+            name: "seal-2".into(),
+            rotor_station: 0.75,
+            stator_station: 0.75,
+            radius: 0.025,
+            clearance: 2e-4,
+            friction_coefficient: 0.2,
+        },
     ];
     System::new(rotor, stator, couplings, contacts).unwrap()
 }
@@ -262,30 +369,57 @@ fn real_and_complex_assemblies_have_the_same_eigenvalues() {
         for mode in &from_real {
             let nearest = from_complex
                 .iter()
-                .map(|m| (m.eigenvalue - mode.eigenvalue).norm().min((m.eigenvalue.conj() - mode.eigenvalue).norm()))
+                .map(|m| {
+                    (m.eigenvalue - mode.eigenvalue)
+                        .norm()
+                        .min((m.eigenvalue.conj() - mode.eigenvalue).norm())
+                })
                 .fold(f64::INFINITY, f64::min);
-            assert!(nearest < 1e-7 * mode.eigenvalue.norm().max(1.0), "spin {spin}: {} not found ({nearest:e})", mode.eigenvalue);
+            assert!(
+                nearest < 1e-7 * mode.eigenvalue.norm().max(1.0),
+                "spin {spin}: {} not found ({nearest:e})",
+                mode.eigenvalue
+            );
         }
         for mode in &from_complex {
-            let target = if mode.eigenvalue.im >= 0.0 { mode.eigenvalue } else { mode.eigenvalue.conj() };
+            let target = if mode.eigenvalue.im >= 0.0 {
+                mode.eigenvalue
+            } else {
+                mode.eigenvalue.conj()
+            };
             let nearest = from_real
                 .iter()
                 .map(|m| (m.eigenvalue - target).norm())
                 .fold(f64::INFINITY, f64::min);
-            assert!(nearest < 1e-7 * target.norm().max(1.0), "spin {spin}: {target} not found ({nearest:e})");
+            assert!(
+                nearest < 1e-7 * target.norm().max(1.0),
+                "spin {spin}: {target} not found ({nearest:e})"
+            );
         }
         // Directions agree where the real form can tell them apart (spin > 0).
         if spin > 0.0 {
-            for mode in from_real.iter().filter(|m| m.direction != WhirlDirection::NonOscillatory).take(8) {
+            for mode in from_real
+                .iter()
+                .filter(|m| m.direction != WhirlDirection::NonOscillatory)
+                .take(8)
+            {
                 let twin = from_complex
                     .iter()
                     .min_by(|a, b| {
-                        let da = (Complex64::new(a.eigenvalue.re, a.eigenvalue.im.abs()) - mode.eigenvalue).norm();
-                        let db = (Complex64::new(b.eigenvalue.re, b.eigenvalue.im.abs()) - mode.eigenvalue).norm();
+                        let da = (Complex64::new(a.eigenvalue.re, a.eigenvalue.im.abs())
+                            - mode.eigenvalue)
+                            .norm();
+                        let db = (Complex64::new(b.eigenvalue.re, b.eigenvalue.im.abs())
+                            - mode.eigenvalue)
+                            .norm();
                         da.total_cmp(&db)
                     })
                     .unwrap();
-                assert_eq!(twin.direction, mode.direction, "spin {spin}, λ = {}", mode.eigenvalue);
+                assert_eq!(
+                    twin.direction, mode.direction,
+                    "spin {spin}, λ = {}",
+                    mode.eigenvalue
+                );
             }
         }
     }
@@ -297,18 +431,37 @@ fn anisotropic_supports_are_rejected_by_the_complex_form_only() {
     let message = assembly.complex_form().unwrap_err().to_string();
     assert_eq!(message, "system: stiffness differs between x and y (anisotropic); the complex isotropic form needs equal values (use the real form)");
     let modes = real_modes(&assembly.real_form(), 1000.0).unwrap();
-    assert!(modes.iter().all(|m| m.eigenvalue.re < 0.0), "damped supports: every mode decays");
+    assert!(
+        modes.iter().all(|m| m.eigenvalue.re < 0.0),
+        "damped supports: every mode decays"
+    );
 }
 
 #[test]
 fn rigid_rotor_nutation_is_ip_omega_over_it() {
     // A free rigid rotor alone: zero-frequency rigid-body modes plus the forward
     // nutation at ω = I_p Ω / I_t (about the CG).
-    let rigid = RigidBody { mass: 2.0, transverse_inertia: 0.01, polar_inertia: 0.004, cg_station: 0.05 };
-    let system = System::new(Body::rigid("rotor", rigid).unwrap(), Body::point_mass("s", 1.0).unwrap(), vec![], vec![]).unwrap();
+    let rigid = RigidBody {
+        mass: 2.0,
+        transverse_inertia: 0.01,
+        polar_inertia: 0.004,
+        cg_station: 0.05,
+    };
+    let system = System::new(
+        Body::rigid("rotor", rigid).unwrap(),
+        Body::point_mass("s", 1.0).unwrap(),
+        vec![],
+        vec![],
+    )
+    .unwrap();
     let form = system.rotor_alone().complex_form().unwrap();
     let spin = 1000.0;
-    let nutation: Vec<f64> = complex_modes(&form, spin).unwrap().iter().filter(|m| m.direction == WhirlDirection::Forward).map(|m| m.precession).collect();
+    let nutation: Vec<f64> = complex_modes(&form, spin)
+        .unwrap()
+        .iter()
+        .filter(|m| m.direction == WhirlDirection::Forward)
+        .map(|m| m.precession)
+        .collect();
     assert_eq!(nutation.len(), 1);
     assert!((nutation[0] - 0.004 * spin / 0.01).abs() < 1e-6 * nutation[0]);
 }

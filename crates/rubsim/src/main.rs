@@ -41,9 +41,9 @@ impl std::error::Error for InputError {}
 /// Loads the config at `path`, or the embedded default case.
 pub fn load_case(path: Option<&PathBuf>) -> anyhow::Result<rub_config::Case> {
     let result = match path {
-        Some(path) => rub_config::load_case(path).map_err(|e| {
-            InputError(format!("{}: {e}", path.display()))
-        }),
+        Some(path) => {
+            rub_config::load_case(path).map_err(|e| InputError(format!("{}: {e}", path.display())))
+        }
         None => rub_config::parse_case(rub_config::DEFAULT_CASE)
             .map_err(|e| InputError(format!("embedded default case: {e}"))),
     };
@@ -61,7 +61,9 @@ fn main() -> ExitCode {
         Err(error) => {
             let _ = error.print();
             return match error.kind() {
-                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => ExitCode::SUCCESS,
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => {
+                    ExitCode::SUCCESS
+                }
                 _ => ExitCode::from(2),
             };
         }

@@ -91,7 +91,11 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         None => default_output(&case.name)?,
     };
     if output.exists() && !args.force {
-        return Err(InputError(format!("{} exists; pass --force to overwrite it", output.display())).into());
+        return Err(InputError(format!(
+            "{} exists; pass --force to overwrite it",
+            output.display()
+        ))
+        .into());
     }
     let settings = &case.modes;
     let coupled = case.system.coupled();
@@ -103,15 +107,33 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
     let compute = |spins: &[f64]| -> anyhow::Result<Vec<(String, Campbell)>> {
         let models = if isotropic {
             vec![
-                ("rotor".to_string(), campbell(&rotor.complex_form()?, spins)?),
-                ("stator".to_string(), campbell(&stator.complex_form()?, spins)?),
-                ("pinned".to_string(), campbell(&coupled.complex_form()?.pinned(), spins)?),
+                (
+                    "rotor".to_string(),
+                    campbell(&rotor.complex_form()?, spins)?,
+                ),
+                (
+                    "stator".to_string(),
+                    campbell(&stator.complex_form()?, spins)?,
+                ),
+                (
+                    "pinned".to_string(),
+                    campbell(&coupled.complex_form()?.pinned(), spins)?,
+                ),
             ]
         } else {
             vec![
-                ("rotor".to_string(), campbell_real(&rotor.real_form(), spins)?),
-                ("stator".to_string(), campbell_real(&stator.real_form(), spins)?),
-                ("pinned".to_string(), campbell_real(&coupled.real_form().pinned(), spins)?),
+                (
+                    "rotor".to_string(),
+                    campbell_real(&rotor.real_form(), spins)?,
+                ),
+                (
+                    "stator".to_string(),
+                    campbell_real(&stator.real_form(), spins)?,
+                ),
+                (
+                    "pinned".to_string(),
+                    campbell_real(&coupled.real_form().pinned(), spins)?,
+                ),
             ]
         };
         Ok(models)
@@ -135,11 +157,17 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         }
     };
     let spins: Vec<f64> = (0..settings.spin_points)
-        .map(|idx| settings.spin_min + (spin_max - settings.spin_min) * idx as f64 / (settings.spin_points - 1) as f64)
+        .map(|idx| {
+            settings.spin_min
+                + (spin_max - settings.spin_min) * idx as f64 / (settings.spin_points - 1) as f64
+        })
         .collect();
     let models = compute(&spins).context("modal analysis")?;
     let reduction = match settings.reduction_cutoff {
-        Some(cutoff) => Some((cutoff, reduce(&coupled.real_form(), cutoff).context("modal reduction")?)),
+        Some(cutoff) => Some((
+            cutoff,
+            reduce(&coupled.real_form(), cutoff).context("modal reduction")?,
+        )),
         None => None,
     };
 
@@ -156,7 +184,12 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
     rub_io::modes::write_modes(
         &file,
         &rub_io::modes::ModesOutput {
-            contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+            contact_names: case
+                .system
+                .contacts()
+                .iter()
+                .map(|c| c.name.clone())
+                .collect(),
             campbells: models.clone(),
             modes_per_direction: settings.modes_per_direction,
             form: form_label.into(),
@@ -169,7 +202,10 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
     } else {
         let png = written.with_file_name(format!(
             "{}-campbell.png",
-            written.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default()
+            written
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_default()
         ));
         rub_io::figures::campbell_png(
             &png,
@@ -215,7 +251,10 @@ fn print_table(summary: &Summary) {
     for model in &summary.models {
         println!();
         println!("{} at spin {:.6} rad/s", model.model, model.spin_rad_per_s);
-        println!("  {:<10} {:>16} {:>14}", "direction", "freq (rad/s)", "damping ratio");
+        println!(
+            "  {:<10} {:>16} {:>14}",
+            "direction", "freq (rad/s)", "damping ratio"
+        );
         for mode in &model.modes {
             println!(
                 "  {:<10} {:>16.6} {:>14.6}",
@@ -226,7 +265,10 @@ fn print_table(summary: &Summary) {
             println!("  (no oscillatory modes: a free body has only rigid-body modes)");
         }
     }
-    if let (Some(error), Some(kept)) = (summary.reduction_max_relative_error, summary.reduction_kept_modes) {
+    if let (Some(error), Some(kept)) = (
+        summary.reduction_max_relative_error,
+        summary.reduction_kept_modes,
+    ) {
         println!();
         println!("modal reduction: {kept} modes kept; max relative receptance error at the contacts {error:.3e}");
     }

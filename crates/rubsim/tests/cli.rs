@@ -1,0 +1,148 @@
+//! End-to-end tests of the `rubsim` binary: exit codes, output safety
+//! (no overwrite without --force, no partial files), the JSON summary, and a
+//! file read back with h5py.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn rubsim(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rubsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rubsim")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rubsim-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn default_case_writes_hdf5_and_figure_that_h5py_reads() {
+    let dir = scratch("default");
+    let out = rubsim(&["modes", "-o", "modes.h5"], &dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("pinned at spin 0.000000 rad/s"), "{stdout}");
+    assert!(dir.join("modes.h5").is_file());
+    let png = std::fs::read(dir.join("modes-campbell.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // No temporary file is left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let check = Command::new(&python)
+        .arg(repo().join("scripts/check_modes_h5.py"))
+        .arg(dir.join("modes.h5"))
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run {python} ({e}); scripts/setup.sh installs Python with h5py")
+        });
+    assert!(
+        check.status.success(),
+        "h5py check failed (scripts/setup.sh installs h5py):\n{}{}",
+        String::from_utf8_lossy(&check.stdout),
+        String::from_utf8_lossy(&check.stderr)
+    );
+}
+
+#[test]
+fn existing_output_is_kept_without_force_and_replaced_with_it() {
+    let dir = scratch("force");
+    std::fs::write(dir.join("out.h5"), b"precious").unwrap();
+    let out = rubsim(&["modes", "-o", "out.h5", "--no-figure"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim(),
+        "rubsim: error: out.h5 exists; pass --force to overwrite it"
+    );
+    assert_eq!(std::fs::read(dir.join("out.h5")).unwrap(), b"precious");
+    let out = rubsim(&["modes", "-o", "out.h5", "--no-figure", "--force"], &dir);
+    assert!(out.status.success());
+    assert_eq!(&std::fs::read(dir.join("out.h5")).unwrap()[..4], b"\x89HDF");
+}
+
+#[test]
+fn bad_config_exits_2_with_the_key_path_and_writes_nothing() {
+    let dir = scratch("bad");
+    let config = repo().join("configs/bad/negative-mass.toml");
+    let out = rubsim(&["modes", config.to_str().unwrap(), "-o", "out.h5"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.ends_with("negative-mass.toml: rotor.point_mass.mass_kg = -2: must be > 0\n"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+    let missing = rubsim(&["modes", "no-such.toml"], &dir);
+    assert_eq!(missing.status.code(), Some(2));
+    let unknown_flag = rubsim(&["modes", "--spin", "3"], &dir);
+    assert_eq!(unknown_flag.status.code(), Some(2));
+}
+
+#[test]
+fn json_summary_is_machine_readable() {
+    let dir = scratch("json");
+    let config = repo().join("configs/two-bushing-rigid-centred.toml");
+    let out = rubsim(
+        &[
+            "modes",
+            config.to_str().unwrap(),
+            "-o",
+            "m.h5",
+            "--json",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert_eq!(summary["case"], "two-bushing-rigid-centred");
+    assert_eq!(summary["form"], "complex");
+    let pinned_rest = summary["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["model"] == "pinned" && m["spin_rad_per_s"] == 0.0)
+        .unwrap();
+    // Pinned bounce: the whole 0.4 kg on 2 × 1e5 N/m, √(2e5/0.4) = 707.1 rad/s,
+    // damped by ζ = 2·5/(2√(2e5 · 0.4)).
+    let frequencies: Vec<f64> = pinned_rest["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["frequency_rad_per_s"].as_f64().unwrap())
+        .collect();
+    let bounce = (2e5_f64 / 0.4).sqrt();
+    let zeta = 10.0 / (2.0 * (2e5_f64 * 0.4).sqrt());
+    assert!(
+        frequencies
+            .iter()
+            .any(|f| (f - bounce * (1.0 - zeta * zeta).sqrt()).abs() < 1e-6 * bounce),
+        "{frequencies:?}"
+    );
+}
