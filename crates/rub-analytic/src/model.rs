@@ -318,6 +318,18 @@ impl RubModel {
         phases: &[f64],
         workspace: &'w mut Workspace,
     ) -> Result<&'w ContactForces> {
+        self.solve_forces_into(backward_precession, rule, phases, workspace)?;
+        Ok(&workspace.forces)
+    }
+
+    /// [`RubModel::solve_forces`] leaving the result in `workspace.forces`.
+    pub(crate) fn solve_forces_into(
+        &self,
+        backward_precession: f64,
+        rule: SpinRule,
+        phases: &[f64],
+        workspace: &mut Workspace,
+    ) -> Result<()> {
         let n_c = self.n_contacts();
         let compliance = self.contact_law.compliance();
         for (contact_idx, contact) in self.contacts.iter().enumerate() {
@@ -354,7 +366,7 @@ impl RubModel {
         }
         workspace.forces.backward_precession = backward_precession;
         workspace.forces.spin = spin;
-        Ok(&workspace.forces)
+        Ok(())
     }
 
     fn solve_forces_at_spin(

@@ -238,7 +238,13 @@ pub(crate) fn grid_roots<E>(
             }
             for (x, axis) in root.iter_mut().zip(axes) {
                 if axis.periodic {
-                    *x = axis.min + (*x - axis.min).rem_euclid(axis.max - axis.min);
+                    let period = axis.max - axis.min;
+                    let mut offset = (*x - axis.min).rem_euclid(period);
+                    // rem_euclid of −ε is period − ε: fold that back onto 0.
+                    if period - offset <= 1e-12 * period {
+                        offset = 0.0;
+                    }
+                    *x = axis.min + offset;
                 }
             }
             let duplicate = roots.iter().any(|existing| {

@@ -140,16 +140,19 @@ pub(crate) fn scan_forces<'w>(
     phases: &[f64],
     workspace: &'w mut Workspace,
 ) -> Result<&'w ContactForces> {
-    let singular = matches!(
-        model.solve_forces(backward_precession, SpinRule::RollingAt(0), phases, workspace),
-        Err(AnalyticError::SingularDynamicStiffness { .. } | AnalyticError::SingularContactEquations { .. })
-    );
-    let w = if singular {
-        backward_precession * (1.0 + SINGULAR_NUDGE)
-    } else {
-        backward_precession
-    };
-    model.solve_forces(w, SpinRule::RollingAt(0), phases, workspace)
+    match model.solve_forces_into(backward_precession, SpinRule::RollingAt(0), phases, workspace) {
+        Ok(()) => {}
+        Err(AnalyticError::SingularDynamicStiffness { .. } | AnalyticError::SingularContactEquations { .. }) => {
+            model.solve_forces_into(
+                backward_precession * (1.0 + SINGULAR_NUDGE),
+                SpinRule::RollingAt(0),
+                phases,
+                workspace,
+            )?;
+        }
+        Err(other) => return Err(other),
+    }
+    Ok(&workspace.forces)
 }
 
 /// Brent tolerance on band edges, relative to `W`: well inside the 1e-9 contract.
