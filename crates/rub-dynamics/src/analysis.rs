@@ -45,7 +45,8 @@ pub struct Statistics {
 
 impl Statistics {
     fn of(values: impl Iterator<Item = f64>) -> Self {
-        let (mut min, mut max, mut sum, mut count) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+        let (mut min, mut max, mut sum, mut count) =
+            (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
         for value in values {
             min = min.min(value);
             max = max.max(value);
@@ -145,8 +146,10 @@ pub fn analyse(
             required: MIN_WINDOW_SAMPLES,
         });
     }
-    let mean_spin = indices.iter().map(|&idx| recorder.spins[idx]).sum::<f64>() / indices.len() as f64;
-    let interval = (recorder.times[indices[indices.len() - 1]] - recorder.times[indices[0]]) / (indices.len() - 1) as f64;
+    let mean_spin =
+        indices.iter().map(|&idx| recorder.spins[idx]).sum::<f64>() / indices.len() as f64;
+    let interval = (recorder.times[indices[indices.len() - 1]] - recorder.times[indices[0]])
+        / (indices.len() - 1) as f64;
     let contacts = geometries
         .iter()
         .zip(&recorder.contacts)
@@ -158,7 +161,10 @@ pub fn analyse(
     let phase_second_to_first = (recorder.contacts.len() >= 2).then(|| {
         let sum: Complex64 = indices
             .iter()
-            .map(|&idx| recorder.contacts[1][idx].displacement * recorder.contacts[0][idx].displacement.conj())
+            .map(|&idx| {
+                recorder.contacts[1][idx].displacement
+                    * recorder.contacts[0][idx].displacement.conj()
+            })
             .sum();
         sum.arg()
     });
@@ -172,7 +178,12 @@ pub fn analyse(
     })
 }
 
-fn analyse_contact(window: &[ContactState], geometry: &ContactGeometry, spin: f64, interval: f64) -> ContactAnalysis {
+fn analyse_contact(
+    window: &[ContactState],
+    geometry: &ContactGeometry,
+    spin: f64,
+    interval: f64,
+) -> ContactAnalysis {
     let count = window.len() as f64;
     let mean_precession = window
         .iter()
@@ -189,7 +200,11 @@ fn analyse_contact(window: &[ContactState], geometry: &ContactGeometry, spin: f6
     let surface_speed = spin * geometry.radius;
     let mean_slip = window.iter().map(|state| state.slip_velocity).sum::<f64>() / count;
     let slip_ratio = mean_slip / surface_speed;
-    let contact_fraction = window.iter().filter(|state| state.normal_force > 0.0).count() as f64 / count;
+    let contact_fraction = window
+        .iter()
+        .filter(|state| state.normal_force > 0.0)
+        .count() as f64
+        / count;
     let displacement = Statistics::of(window.iter().map(|state| state.displacement.norm()));
     let normal_force = Statistics::of(window.iter().map(|state| state.normal_force));
     let friction_force = Statistics::of(window.iter().map(|state| state.friction_force));
@@ -277,7 +292,13 @@ pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
     let (peak_bin, _) = data
         .iter()
         .enumerate()
-        .fold((0, -1.0), |best, (idx, value)| if value.norm() > best.1 { (idx, value.norm()) } else { best });
+        .fold((0, -1.0), |best, (idx, value)| {
+            if value.norm() > best.1 {
+                (idx, value.norm())
+            } else {
+                best
+            }
+        });
     let magnitude = |bin: usize| data[bin % padded].norm().max(f64::MIN_POSITIVE).ln();
     let below = magnitude(peak_bin + padded - 1);
     let centre = magnitude(peak_bin);

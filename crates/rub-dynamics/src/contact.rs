@@ -366,7 +366,14 @@ pub fn evaluate_contact(
         damping,
     } = law.normal;
     let hysteresis = damping.hysteresis_factor();
-    let elastic = stiffness * penetration.powf(exponent);
+    // δⁿ and δⁿ⁻¹, without `powf` for the common linear law.
+    let (power, power_below) = if exponent == 1.0 {
+        (penetration, 1.0)
+    } else {
+        let power_below = penetration.powf(exponent - 1.0);
+        (power_below * penetration, power_below)
+    };
+    let elastic = stiffness * power;
     let raw_normal = elastic * (1.0 + hysteresis * penetration_rate);
     if raw_normal <= 0.0 {
         // Clipped: separating faster than the damping allows; no force, no bristle motion.
@@ -375,7 +382,7 @@ pub fn evaluate_contact(
     let normal_force = raw_normal;
     // ∂N/∂δ and ∂N/∂δ̇.
     let normal_by_penetration =
-        stiffness * exponent * penetration.powf(exponent - 1.0) * (1.0 + hysteresis * penetration_rate);
+        stiffness * exponent * power_below * (1.0 + hysteresis * penetration_rate);
     let normal_by_rate = elastic * hysteresis;
     // ∂δ̇/∂d = (t·ḋ) tᵀ / r and ∂v/∂d = −(u·ḋ) tᵀ / r.
     let rate_by_displacement = [
@@ -405,8 +412,8 @@ pub fn evaluate_contact(
     for axis in 0..2 {
         friction_by_displacement[axis] = -mu * phi * normal_by_displacement[axis]
             - mu * normal_force * phi_by_slip * slip_by_displacement[axis];
-        friction_by_velocity[axis] = -mu * phi * normal_by_velocity[axis]
-            - mu * normal_force * phi_by_slip * tangent[axis];
+        friction_by_velocity[axis] =
+            -mu * phi * normal_by_velocity[axis] - mu * normal_force * phi_by_slip * tangent[axis];
     }
     response.normal_force = normal_force;
     response.friction_force = friction_force;
@@ -420,8 +427,8 @@ pub fn evaluate_contact(
                 + tangent[row] * friction_by_displacement[col]
                 - friction_force * normal[row] * tangent[col] / distance;
             // ∂F/∂ḋ = −u ∂N/∂ḋ + t ∂F_t/∂ḋ.
-            response.jacobian_velocity[row][col] = -normal[row] * normal_by_velocity[col]
-                + tangent[row] * friction_by_velocity[col];
+            response.jacobian_velocity[row][col] =
+                -normal[row] * normal_by_velocity[col] + tangent[row] * friction_by_velocity[col];
         }
     }
     if let FrictionLaw::ElasticPlastic {
@@ -430,7 +437,8 @@ pub fn evaluate_contact(
     {
         let bristle = kinematics.bristle;
         // ż = (v − |v| z)/s_b; ∂ż/∂v = (1 − sgn(v) z)/s_b, ∂ż/∂z = −|v|/s_b.
-        response.bristle_rate = (slip_velocity - slip_velocity.abs() * bristle) / breakaway_displacement;
+        response.bristle_rate =
+            (slip_velocity - slip_velocity.abs() * bristle) / breakaway_displacement;
         let rate_by_slip = (1.0 - slip_velocity.signum() * bristle) / breakaway_displacement;
         for axis in 0..2 {
             response.bristle_rate_displacement[axis] = rate_by_slip * slip_by_displacement[axis];

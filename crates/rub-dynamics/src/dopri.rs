@@ -62,7 +62,15 @@ impl DormandPrince {
     pub(crate) fn new(dimension: usize) -> Self {
         let zeros = || vec![0.0; dimension];
         Self {
-            stages: [zeros(), zeros(), zeros(), zeros(), zeros(), zeros(), zeros()],
+            stages: [
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+                zeros(),
+            ],
             stage_state: zeros(),
             stage6_state: zeros(),
             error: zeros(),
@@ -83,7 +91,14 @@ impl Stepper for DormandPrince {
         0.2
     }
 
-    fn begin<S: OdeSystem>(&mut self, system: &mut S, time: f64, state: &[f64], fresh: bool, stats: &mut StepStats) -> Result<()> {
+    fn begin<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        fresh: bool,
+        stats: &mut StepStats,
+    ) -> Result<()> {
         if fresh || !self.cached_first_stage {
             system.rhs(time, state, &mut self.stages[0]);
             stats.rhs_calls += 1;
@@ -166,7 +181,8 @@ impl Stepper for DormandPrince {
         let complement = 1.0 - fraction;
         for i in 0..out.len() {
             out[i] = r1[i]
-                + fraction * (r2[i] + complement * (r3[i] + fraction * (r4[i] + complement * r5[i])));
+                + fraction
+                    * (r2[i] + complement * (r3[i] + fraction * (r4[i] + complement * r5[i])));
         }
     }
 

@@ -22,13 +22,16 @@ pub mod simulate;
 
 pub use analysis::{analyse, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak, Statistics};
 pub use contact::{
-    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw, NormalDamping,
-    NormalLaw,
+    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw,
+    NormalDamping, NormalLaw,
 };
 pub use error::{DynamicsError, Result};
 pub use model::{ContactState, EquationsOfMotion, ModelOptions, Reduction, SpinProfile, Unbalance};
 pub use observer::{
-    ContactEvent, ContactEventKind, NullObserver, Observer, Recorder, RunInfo, Sample, SimulationReport,
+    ContactEvent, ContactEventKind, NullObserver, Observer, Recorder, RunInfo, Sample,
+    SimulationReport,
 };
-pub use ode::{integrate, IntegratorOptions, Integration, Method, OdeSystem, SolverKind, StepSink, StepStats};
+pub use ode::{
+    integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, StepStats,
+};
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};

@@ -20,7 +20,9 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use rub_model::{reduce, RealForm, System};
 
-use crate::contact::{evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse};
+use crate::contact::{
+    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
+};
 use crate::error::{require_finite, require_non_negative, DynamicsError, Result};
 use crate::ode::OdeSystem;
 
@@ -79,7 +81,8 @@ impl SpinProfile {
                         start_spin * time + 0.5 * rate * elapsed * elapsed,
                     )
                 } else {
-                    let ramp_angle = start_spin * end_time + 0.5 * rate * (end_time - start_time).powi(2);
+                    let ramp_angle =
+                        start_spin * end_time + 0.5 * rate * (end_time - start_time).powi(2);
                     (end_spin, 0.0, ramp_angle + end_spin * (time - end_time))
                 }
             }
@@ -250,39 +253,49 @@ impl EquationsOfMotion {
             }
             unbalance_maps.push((map_x, map_y, unbalance.mass_eccentricity, unbalance.phase));
         }
-        let (form, basis, projection, reduction_error): (RealForm, _, _, _) = match options.reduction {
-            Reduction::Full => (full.clone(), None, None, None),
-            Reduction::Modal { cutoff } => {
-                let reduction = reduce(&full, cutoff)?;
-                let projection = reduction.basis.transpose() * &full.mass;
-                (
-                    reduction.form,
-                    Some(reduction.basis),
-                    Some(projection),
-                    Some(reduction.check.max_relative_error),
-                )
-            }
-        };
+        let (form, basis, projection, reduction_error): (RealForm, _, _, _) =
+            match options.reduction {
+                Reduction::Full => (full.clone(), None, None, None),
+                Reduction::Modal { cutoff } => {
+                    let reduction = reduce(&full, cutoff)?;
+                    let projection = reduction.basis.transpose() * &full.mass;
+                    (
+                        reduction.form,
+                        Some(reduction.basis),
+                        Some(projection),
+                        Some(reduction.check.max_relative_error),
+                    )
+                }
+            };
         let project = |vector: &DVector<f64>| match &basis {
             Some(phi) => phi.transpose() * vector,
             None => vector.clone(),
         };
         let n = form.n_dofs();
-        let cholesky = form
-            .mass
-            .clone()
-            .cholesky()
-            .ok_or_else(|| DynamicsError::Model(rub_model::ModelError::SingularMass { body: form.name.clone() }))?;
+        let cholesky = form.mass.clone().cholesky().ok_or_else(|| {
+            DynamicsError::Model(rub_model::ModelError::SingularMass {
+                body: form.name.clone(),
+            })
+        })?;
         let inverse_times = |matrix: &DMatrix<f64>| cholesky.solve(matrix);
         let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
         let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
-        let gravity_term = inverse_times(&DMatrix::from_column_slice(n, 1, project(&gravity_force).as_slice()));
+        let gravity_term = inverse_times(&DMatrix::from_column_slice(
+            n,
+            1,
+            project(&gravity_force).as_slice(),
+        ));
         let unbalance_terms = unbalance_maps
             .iter()
             .map(|(map_x, map_y, mass_eccentricity, phase)| {
                 let x = inverse_times(&DMatrix::from_column_slice(n, 1, project(map_x).as_slice()));
                 let y = inverse_times(&DMatrix::from_column_slice(n, 1, project(map_y).as_slice()));
-                (x.as_slice().to_vec(), y.as_slice().to_vec(), *mass_eccentricity, *phase)
+                (
+                    x.as_slice().to_vec(),
+                    y.as_slice().to_vec(),
+                    *mass_eccentricity,
+                    *phase,
+                )
             })
             .collect();
         let mut laws = Vec::with_capacity(contacts.len());
@@ -366,7 +379,10 @@ impl EquationsOfMotion {
     /// The state `[q, q̇, 0]` for physical displacement `q` (m, rad) and velocity `q̇`
     /// (full real coordinates); projected `η = Φᵀ M q` when reduced.
     pub fn state_from_physical(&self, displacement: &[f64], velocity: &[f64]) -> Result<Vec<f64>> {
-        for (what, values) in [("physical displacement", displacement), ("physical velocity", velocity)] {
+        for (what, values) in [
+            ("physical displacement", displacement),
+            ("physical velocity", velocity),
+        ] {
             if values.len() != self.n_physical {
                 return Err(DynamicsError::WrongLength {
                     what: what.into(),
@@ -411,10 +427,17 @@ impl EquationsOfMotion {
         let n = self.n_coordinates;
         for contact_idx in 0..self.n_contacts {
             let kinematics = self.kinematics(contact_idx, state, spin);
-            let response = evaluate_contact(&self.laws[contact_idx], &self.geometries[contact_idx], &kinematics);
+            let response = evaluate_contact(
+                &self.laws[contact_idx],
+                &self.geometries[contact_idx],
+                &kinematics,
+            );
             let _ = n;
             out[contact_idx] = ContactState {
-                displacement: Complex64::new(kinematics.displacement[0], kinematics.displacement[1]),
+                displacement: Complex64::new(
+                    kinematics.displacement[0],
+                    kinematics.displacement[1],
+                ),
                 velocity: Complex64::new(kinematics.velocity[0], kinematics.velocity[1]),
                 penetration: response.penetration,
                 penetration_rate: response.penetration_rate,
@@ -445,8 +468,11 @@ impl EquationsOfMotion {
     fn evaluate_contacts(&mut self, state: &[f64], spin: f64) {
         for contact_idx in 0..self.n_contacts {
             let kinematics = self.kinematics(contact_idx, state, spin);
-            self.responses[contact_idx] =
-                evaluate_contact(&self.laws[contact_idx], &self.geometries[contact_idx], &kinematics);
+            self.responses[contact_idx] = evaluate_contact(
+                &self.laws[contact_idx],
+                &self.geometries[contact_idx],
+                &kinematics,
+            );
         }
     }
 }
@@ -487,7 +513,8 @@ impl OdeSystem for EquationsOfMotion {
             let response = &self.responses[contact_idx];
             if response.normal_force > 0.0 {
                 for row in 0..n {
-                    derivative[n + row] += self.contact_inputs_x[row * n_c + contact_idx] * response.force[0]
+                    derivative[n + row] += self.contact_inputs_x[row * n_c + contact_idx]
+                        * response.force[0]
                         + self.contact_inputs_y[row * n_c + contact_idx] * response.force[1];
                 }
             }
@@ -507,8 +534,8 @@ impl OdeSystem for EquationsOfMotion {
             jacobian[row * dim + n + row] = 1.0;
             for col in 0..n {
                 jacobian[(n + row) * dim + col] = -self.stiffness_term[row * n + col];
-                jacobian[(n + row) * dim + n + col] =
-                    -(self.damping_term[row * n + col] + spin * self.gyroscopic_term[row * n + col]);
+                jacobian[(n + row) * dim + n + col] = -(self.damping_term[row * n + col]
+                    + spin * self.gyroscopic_term[row * n + col]);
             }
         }
         let n_c = self.n_contacts;
@@ -528,20 +555,21 @@ impl OdeSystem for EquationsOfMotion {
                     let mut through_velocity = [0.0; 2];
                     for axis in 0..2 {
                         for force_axis in 0..2 {
-                            through_displacement[axis] +=
-                                input[force_axis] * response.jacobian_displacement[force_axis][axis];
-                            through_velocity[axis] += input[force_axis] * response.jacobian_velocity[force_axis][axis];
+                            through_displacement[axis] += input[force_axis]
+                                * response.jacobian_displacement[force_axis][axis];
+                            through_velocity[axis] +=
+                                input[force_axis] * response.jacobian_velocity[force_axis][axis];
                         }
                     }
                     for col in 0..n {
-                        jacobian[(n + row) * dim + col] +=
-                            through_displacement[0] * row_x[col] + through_displacement[1] * row_y[col];
+                        jacobian[(n + row) * dim + col] += through_displacement[0] * row_x[col]
+                            + through_displacement[1] * row_y[col];
                         jacobian[(n + row) * dim + n + col] +=
                             through_velocity[0] * row_x[col] + through_velocity[1] * row_y[col];
                     }
                     if let Some(idx) = bristle {
-                        jacobian[(n + row) * dim + idx] +=
-                            input[0] * response.jacobian_bristle[0] + input[1] * response.jacobian_bristle[1];
+                        jacobian[(n + row) * dim + idx] += input[0] * response.jacobian_bristle[0]
+                            + input[1] * response.jacobian_bristle[1];
                     }
                 }
             }
@@ -567,12 +595,19 @@ impl OdeSystem for EquationsOfMotion {
         for contact_idx in 0..self.n_contacts {
             let kinematics = self.kinematics(contact_idx, state, 0.0);
             let [dx, dy] = kinematics.displacement;
-            values[contact_idx] = (dx * dx + dy * dy).sqrt() - self.geometries[contact_idx].clearance;
+            values[contact_idx] =
+                (dx * dx + dy * dy).sqrt() - self.geometries[contact_idx].clearance;
         }
     }
 
     /// Contact onset resets the elastic-plastic bristle to `z = 0`.
-    fn apply_event(&mut self, event_idx: usize, rising: bool, _time: f64, state: &mut [f64]) -> bool {
+    fn apply_event(
+        &mut self,
+        event_idx: usize,
+        rising: bool,
+        _time: f64,
+        state: &mut [f64],
+    ) -> bool {
         match self.bristle_index[event_idx] {
             Some(idx) if rising && state[idx] != 0.0 => {
                 state[idx] = 0.0;

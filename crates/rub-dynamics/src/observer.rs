@@ -166,7 +166,13 @@ impl Observer for Recorder {
             series.push(*state);
         }
         for (series, &idx) in self.coordinates.iter_mut().zip(&self.coordinate_indices) {
-            series.push(sample.physical_displacement.get(idx).copied().unwrap_or(f64::NAN));
+            series.push(
+                sample
+                    .physical_displacement
+                    .get(idx)
+                    .copied()
+                    .unwrap_or(f64::NAN),
+            );
         }
     }
 

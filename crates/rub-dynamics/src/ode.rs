@@ -36,7 +36,13 @@ pub trait OdeSystem {
     /// Called at the end of the step that crossed event `event_idx` (`rising`: `g` went
     /// from negative to positive); may change the state (e.g. reset a bristle) and then
     /// returns `true`.
-    fn apply_event(&mut self, _event_idx: usize, _rising: bool, _time: f64, _state: &mut [f64]) -> bool {
+    fn apply_event(
+        &mut self,
+        _event_idx: usize,
+        _rising: bool,
+        _time: f64,
+        _state: &mut [f64],
+    ) -> bool {
         false
     }
 }
@@ -156,7 +162,7 @@ impl IntegratorOptions {
         if let Some(step) = self.initial_step {
             crate::error::require_positive("initial_step", step)?;
         }
-        if !(self.max_step > 0.0) {
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
             return Err(DynamicsError::OutOfRange {
                 name: "max_step".into(),
                 value: self.max_step,
@@ -192,7 +198,14 @@ pub(crate) trait Stepper {
     fn error_exponent(&self) -> f64;
     /// Prepares a step from `(t, y)`; `fresh` means `f(t, y)` is not cached (first step, or
     /// after an event changed the state).
-    fn begin<S: OdeSystem>(&mut self, system: &mut S, time: f64, state: &[f64], fresh: bool, stats: &mut StepStats) -> Result<()>;
+    fn begin<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        fresh: bool,
+        stats: &mut StepStats,
+    ) -> Result<()>;
     /// Attempts a step of size `step` from the state given to `begin`; writes the candidate
     /// into `new_state` and returns the scaled RMS error norm.
     fn attempt<S: OdeSystem>(
@@ -222,7 +235,12 @@ fn crossed(before: f64, after: f64) -> bool {
 }
 
 /// Scaled RMS norm `sqrt(mean((e_i / (atol + rtol·max(|y_i|, |ŷ_i|)))²))`.
-pub(crate) fn error_norm(error: &[f64], state: &[f64], new_state: &[f64], tolerances: (f64, f64)) -> f64 {
+pub(crate) fn error_norm(
+    error: &[f64],
+    state: &[f64],
+    new_state: &[f64],
+    tolerances: (f64, f64),
+) -> f64 {
     let (relative, absolute) = tolerances;
     let mut sum = 0.0;
     for idx in 0..error.len() {
@@ -253,7 +271,9 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             got: initial_state.len(),
         });
     }
-    if !(end_time > start_time) {
+    if !end_time.is_finite()
+        || end_time.partial_cmp(&start_time) != Some(std::cmp::Ordering::Greater)
+    {
         return Err(DynamicsError::OutOfRange {
             name: "end_time".into(),
             value: end_time,
@@ -341,7 +361,13 @@ struct Driver {
 }
 
 impl Driver {
-    fn new<S: OdeSystem>(system: &mut S, start_time: f64, initial_state: &[f64], end_time: f64, options: &IntegratorOptions) -> Self {
+    fn new<S: OdeSystem>(
+        system: &mut S,
+        start_time: f64,
+        initial_state: &[f64],
+        end_time: f64,
+        options: &IntegratorOptions,
+    ) -> Self {
         let n_events = system.n_events();
         let mut events_old = vec![0.0; n_events];
         system.events(start_time, initial_state, &mut events_old);
@@ -371,7 +397,10 @@ impl Driver {
             return step;
         }
         // Hairer's hinit, simplified: h = 0.01 ‖y‖/‖f‖, limited by the span.
-        let tolerances = (self.options.relative_tolerance, self.options.absolute_tolerance);
+        let tolerances = (
+            self.options.relative_tolerance,
+            self.options.absolute_tolerance,
+        );
         system.rhs(self.time, &self.state, &mut self.scratch);
         stats.rhs_calls += 1;
         let zeros = vec![0.0; self.state.len()];
@@ -382,7 +411,9 @@ impl Driver {
         } else {
             0.01 * state_norm / rate_norm
         };
-        guess.min(self.options.max_step).min(self.end_time - self.time)
+        guess
+            .min(self.options.max_step)
+            .min(self.end_time - self.time)
     }
 
     fn run<S: OdeSystem, P: Stepper, K: StepSink>(
@@ -395,7 +426,10 @@ impl Driver {
     ) -> Result<RunEnd> {
         let span = self.end_time - self.start_time;
         let floor = self.options.min_step_fraction * span;
-        let tolerances = (self.options.relative_tolerance, self.options.absolute_tolerance);
+        let tolerances = (
+            self.options.relative_tolerance,
+            self.options.absolute_tolerance,
+        );
         if self.step <= 0.0 {
             self.step = self.initial_step(system, stats);
         }
@@ -440,7 +474,15 @@ impl Driver {
                         stats: *stats,
                     });
                 }
-                let error = stepper.attempt(system, self.time, &self.state, step, &mut self.new_state, tolerances, stats)?;
+                let error = stepper.attempt(
+                    system,
+                    self.time,
+                    &self.state,
+                    step,
+                    &mut self.new_state,
+                    tolerances,
+                    stats,
+                )?;
                 if let Some(component) = self.new_state.iter().position(|v| !v.is_finite()) {
                     return Err(DynamicsError::NonFiniteState {
                         solver: stepper.kind().name(),
@@ -489,7 +531,11 @@ impl Driver {
             consecutive_rejections = 0;
             stats.steps += 1;
             stepper.accept();
-            let new_time = if at_end { self.end_time } else { self.time + step };
+            let new_time = if at_end {
+                self.end_time
+            } else {
+                self.time + step
+            };
             // Samples inside (t, t + h].
             loop {
                 let sample_time = self.sample_time(self.next_sample);
@@ -512,9 +558,15 @@ impl Driver {
                         let fraction = self.locate(system, stepper, step, event_idx);
                         stepper.dense(fraction, &mut self.scratch);
                         let rising = after >= 0.0;
-                        sink.on_event(event_idx, rising, self.time + fraction * step, &self.scratch);
+                        sink.on_event(
+                            event_idx,
+                            rising,
+                            self.time + fraction * step,
+                            &self.scratch,
+                        );
                         stats.events += 1;
-                        state_changed |= system.apply_event(event_idx, rising, new_time, &mut self.new_state);
+                        state_changed |=
+                            system.apply_event(event_idx, rising, new_time, &mut self.new_state);
                     }
                 }
                 if state_changed {
@@ -555,7 +607,12 @@ impl Driver {
 
     /// Earliest root fraction among events whose sign differs between `events_old` and
     /// `events_new`, on the stepper's dense output of the current attempt.
-    fn earliest_root<S: OdeSystem, P: Stepper>(&mut self, system: &mut S, stepper: &P, step: f64) -> Option<f64> {
+    fn earliest_root<S: OdeSystem, P: Stepper>(
+        &mut self,
+        system: &mut S,
+        stepper: &P,
+        step: f64,
+    ) -> Option<f64> {
         let mut earliest: Option<f64> = None;
         for event_idx in 0..self.events_old.len() {
             if crossed(self.events_old[event_idx], self.events_new[event_idx]) {
@@ -568,9 +625,16 @@ impl Driver {
 
     /// Root of event `event_idx` on the dense output, by the Illinois false-position
     /// method on `θ ∈ [0, 1]` (bracket from `events_old`/`events_new`), to `1e-12` in θ.
-    fn locate<S: OdeSystem, P: Stepper>(&mut self, system: &mut S, stepper: &P, step: f64, event_idx: usize) -> f64 {
+    fn locate<S: OdeSystem, P: Stepper>(
+        &mut self,
+        system: &mut S,
+        stepper: &P,
+        step: f64,
+        event_idx: usize,
+    ) -> f64 {
         let (mut low, mut high) = (0.0_f64, 1.0_f64);
-        let (mut value_low, mut value_high) = (self.events_old[event_idx], self.events_new[event_idx]);
+        let (mut value_low, mut value_high) =
+            (self.events_old[event_idx], self.events_new[event_idx]);
         let mut side = 0i32;
         for _ in 0..60 {
             if (high - low) < 1e-12 {
@@ -581,7 +645,11 @@ impl Driver {
                 fraction = 0.5 * (low + high);
             }
             stepper.dense(fraction, &mut self.scratch);
-            system.events(self.time + fraction * step, &self.scratch, &mut self.events_probe);
+            system.events(
+                self.time + fraction * step,
+                &self.scratch,
+                &mut self.events_probe,
+            );
             let value = self.events_probe[event_idx];
             if (value < 0.0) == (value_low < 0.0) {
                 low = fraction;

@@ -123,7 +123,14 @@ impl Stepper for Rosenbrock23 {
         1.0 / 3.0
     }
 
-    fn begin<S: OdeSystem>(&mut self, system: &mut S, time: f64, state: &[f64], fresh: bool, stats: &mut StepStats) -> Result<()> {
+    fn begin<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        fresh: bool,
+        stats: &mut StepStats,
+    ) -> Result<()> {
         let n = self.dimension;
         if fresh || !self.cached_rate {
             system.rhs(time, state, &mut self.rate_start);
@@ -147,7 +154,8 @@ impl Stepper for Rosenbrock23 {
                 system.rhs(time, &self.work, &mut self.stage3);
                 stats.rhs_calls += 1;
                 for row in 0..n {
-                    self.jacobian[row * n + col] = (self.stage3[row] - self.rate_start[row]) / increment;
+                    self.jacobian[row * n + col] =
+                        (self.stage3[row] - self.rate_start[row]) / increment;
                 }
                 self.work[col] = state[col];
             }

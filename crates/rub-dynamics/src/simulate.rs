@@ -7,7 +7,9 @@ use num_complex::Complex64;
 
 use crate::error::{DynamicsError, Result};
 use crate::model::{ContactState, EquationsOfMotion};
-use crate::observer::{ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport};
+use crate::observer::{
+    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
+};
 use crate::ode::{integrate, IntegratorOptions, OdeSystem, StepSink};
 
 /// Time span and integrator options of one run.

@@ -8,15 +8,26 @@ mod common;
 
 use common::*;
 use rub_dynamics::{
-    analyse, simulate, ContactAnalysis, FrictionLaw, IntegratorOptions, Method, Recorder, Regime, SimulationReport,
-    SimulationSettings, SolverKind,
+    analyse, simulate, ContactAnalysis, FrictionLaw, IntegratorOptions, Method, Recorder, Regime,
+    SimulationReport, SimulationSettings, SolverKind,
 };
 
 /// Runs black-case-a at `spin` with `tanh` friction of `v_ε = slip_fraction·ΩR`; analyses
 /// `[0.6 T, T]` (the slowest mode decays as `e^{−ζω t}` with `ζω ≈ 0.01–0.04`, so 0.6 T ≥ 360
 /// time units leaves the start-up transient below 1e-3 of itself for T = 600).
-fn run(spin: f64, slip_fraction: f64, method: Method, relative_tolerance: f64, end_time: f64) -> (ContactAnalysis, SimulationReport) {
-    let mut model = black_case_a(spin, FrictionLaw::Tanh { slip_scale: slip_fraction * spin * RADIUS });
+fn run(
+    spin: f64,
+    slip_fraction: f64,
+    method: Method,
+    relative_tolerance: f64,
+    end_time: f64,
+) -> (ContactAnalysis, SimulationReport) {
+    let mut model = black_case_a(
+        spin,
+        FrictionLaw::Tanh {
+            slip_scale: slip_fraction * spin * RADIUS,
+        },
+    );
     let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
     let settings = SimulationSettings {
         start_time: 0.0,
@@ -31,12 +42,21 @@ fn run(spin: f64, slip_fraction: f64, method: Method, relative_tolerance: f64, e
     };
     let mut recorder = Recorder::new(1, vec![]);
     let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(&recorder, model.contact_geometries(), 0.6 * end_time, end_time).unwrap();
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        0.6 * end_time,
+        end_time,
+    )
+    .unwrap();
     (analysis.contacts[0], report)
 }
 
 fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
-    assert!(range.contains(&value), "{what} = {value}, pinned to {range:?}");
+    assert!(
+        range.contains(&value),
+        "{what} = {value}, pinned to {range:?}"
+    );
 }
 
 #[test]
@@ -44,7 +64,11 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
     let (contact, report) = run(0.015, 1e-3, Method::DormandPrince, 1e-8, 400.0);
     assert_eq!(contact.regime, Regime::NoContact);
     assert_eq!(contact.contact_fraction, 0.0);
-    assert!(contact.displacement.max < 0.1 * CLEARANCE, "free vibration decays: {:?}", contact.displacement);
+    assert!(
+        contact.displacement.max < 0.1 * CLEARANCE,
+        "free vibration decays: {:?}",
+        contact.displacement
+    );
     assert_eq!(report.solver, SolverKind::DormandPrince);
     assert_within("steps", report.stats.steps, 3_000..7_000);
     assert_within("rejections", report.stats.rejections, 0..10);
@@ -58,15 +82,34 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
     assert_eq!(contact.regime, Regime::Whirl);
-    assert!(((contact.mean_precession - rolling) / rolling).abs() < 1e-4, "ω {} vs −ΩR/|d| {rolling}", contact.mean_precession);
-    assert!(contact.slip_ratio.abs() < 1e-4, "slip ratio {}", contact.slip_ratio);
+    assert!(
+        ((contact.mean_precession - rolling) / rolling).abs() < 1e-4,
+        "ω {} vs −ΩR/|d| {rolling}",
+        contact.mean_precession
+    );
+    assert!(
+        contact.slip_ratio.abs() < 1e-4,
+        "slip ratio {}",
+        contact.slip_ratio
+    );
     // The compliant contact makes |d| > C: N/k_c = 0.72/400 = 1.8e-3.
-    assert!((contact.displacement.mean - (CLEARANCE + contact.normal_force.mean / CONTACT_STIFFNESS)).abs() < 1e-6);
+    assert!(
+        (contact.displacement.mean - (CLEARANCE + contact.normal_force.mean / CONTACT_STIFFNESS))
+            .abs()
+            < 1e-6
+    );
     // Full spectrum: one backward line at ω, interpolated far below the bin spacing.
-    assert!((contact.spectrum_peak.frequency - contact.mean_precession).abs() < 0.05 * contact.spectrum_peak.resolution);
+    assert!(
+        (contact.spectrum_peak.frequency - contact.mean_precession).abs()
+            < 0.05 * contact.spectrum_peak.resolution
+    );
     assert!((contact.rolling_ratio - 1.0).abs() < 1e-4);
     assert_eq!(report.solver, SolverKind::Rosenbrock);
-    assert!(report.switched_at.unwrap() < 1.0, "switched at {:?}", report.switched_at);
+    assert!(
+        report.switched_at.unwrap() < 1.0,
+        "switched at {:?}",
+        report.switched_at
+    );
     assert_within("steps", report.stats.steps, 380_000..440_000);
     assert_within("rejections", report.stats.rejections, 0..30);
     assert_within("rhs calls", report.stats.rhs_calls, 1_100_000..1_350_000);
@@ -94,7 +137,10 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
     }
     for pair in errors.windows(2) {
         let ratio = pair[0] / pair[1];
-        assert!((9.0..11.0).contains(&ratio), "error ratio {ratio} ({errors:?})");
+        assert!(
+            (9.0..11.0).contains(&ratio),
+            "error ratio {ratio} ({errors:?})"
+        );
     }
     // Cost of the explicit method grows with the friction slope μN/v_ε.
     assert_within("steps at 1e-2", steps[0], 105_000..125_000);
@@ -108,14 +154,25 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
     let (contact, report) = run(spin, 1e-3, Method::DormandPrince, 1e-8, 600.0);
     let backward = -contact.mean_precession;
     assert_eq!(contact.regime, Regime::Whip);
-    assert!(((backward - WHIP_ROOT) / WHIP_ROOT).abs() < 1e-2, "|ω| {backward} vs {WHIP_ROOT}");
+    assert!(
+        ((backward - WHIP_ROOT) / WHIP_ROOT).abs() < 1e-2,
+        "|ω| {backward} vs {WHIP_ROOT}"
+    );
     // s = 1 − W|d|/(ΩR) exactly by definition of v on a near-circular orbit …
     let compliant = 1.0 - backward * contact.displacement.mean / (spin * RADIUS);
-    assert!((contact.slip_ratio - compliant).abs() < 1e-3, "s {} vs {compliant}", contact.slip_ratio);
+    assert!(
+        (contact.slip_ratio - compliant).abs() < 1e-3,
+        "s {} vs {compliant}",
+        contact.slip_ratio
+    );
     // … and near the rigid-contact 1 − W/(RCl·Ω) = 0.136; the compliance (|d| = 1.011 C)
     // lowers it by about W(|d| − C)/(ΩR) = 0.01.
     let rigid = 1.0 - WHIP_ROOT / (RADIUS / CLEARANCE * spin);
-    assert!((contact.slip_ratio - rigid).abs() < 0.012, "s {} vs rigid {rigid}", contact.slip_ratio);
+    assert!(
+        (contact.slip_ratio - rigid).abs() < 0.012,
+        "s {} vs rigid {rigid}",
+        contact.slip_ratio
+    );
     assert!(contact.rolling_ratio < 0.9);
     assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
     assert_eq!(report.solver, SolverKind::DormandPrince);
@@ -133,7 +190,12 @@ fn whip_frequency_is_independent_of_the_slip_scale() {
     let (fine, _) = run(spin, 1e-3, Method::DormandPrince, 1e-8, 600.0);
     assert_eq!(coarse.regime, Regime::Whip);
     let change = ((coarse.mean_precession - fine.mean_precession) / fine.mean_precession).abs();
-    assert!(change < 1e-3, "ω {} → {} ({change:e})", coarse.mean_precession, fine.mean_precession);
+    assert!(
+        change < 1e-3,
+        "ω {} → {} ({change:e})",
+        coarse.mean_precession,
+        fine.mean_precession
+    );
 }
 
 #[test]

@@ -7,8 +7,8 @@ mod common;
 
 use proptest::prelude::*;
 use rub_dynamics::{
-    evaluate_contact, integrate, ContactGeometry, ContactKinematics, ContactLaw, FrictionLaw, IntegratorOptions,
-    Method, NormalDamping, NormalLaw, OdeSystem, StepSink,
+    evaluate_contact, integrate, ContactGeometry, ContactKinematics, ContactLaw, FrictionLaw,
+    IntegratorOptions, Method, NormalDamping, NormalLaw, OdeSystem, StepSink,
 };
 
 /// A unit particle moving along +x into a contact at `x = C` (stator fixed): the impact problem.
@@ -68,9 +68,18 @@ fn exact_rebound_speed(hysteresis: f64, approach_speed: f64) -> f64 {
 fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_and_exponent() {
     let approach_speed = 1.0;
     let dampings = [
-        NormalDamping::HuntCrossley { restitution: 0.8, approach_speed },
-        NormalDamping::LankaraniNikravesh { restitution: 0.6, approach_speed },
-        NormalDamping::Flores { restitution: 0.7, approach_speed },
+        NormalDamping::HuntCrossley {
+            restitution: 0.8,
+            approach_speed,
+        },
+        NormalDamping::LankaraniNikravesh {
+            restitution: 0.6,
+            approach_speed,
+        },
+        NormalDamping::Flores {
+            restitution: 0.7,
+            approach_speed,
+        },
         NormalDamping::FixedAlpha { alpha: 0.2 },
     ];
     let mut total_steps = 0;
@@ -79,13 +88,21 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
         for stiffness in [1e3, 1e6] {
             for exponent in [1.0, 1.5, 2.0] {
                 let law = ContactLaw::new(
-                    NormalLaw { stiffness, exponent, damping },
+                    NormalLaw {
+                        stiffness,
+                        exponent,
+                        damping,
+                    },
                     FrictionLaw::Tanh { slip_scale: 1e-3 },
                 )
                 .unwrap();
                 let mut impact = Impact {
                     law,
-                    geometry: ContactGeometry { radius: 0.0, clearance: 1.0, friction_coefficient: 0.0 },
+                    geometry: ContactGeometry {
+                        radius: 0.0,
+                        clearance: 1.0,
+                        friction_coefficient: 0.0,
+                    },
                     mass: 1.0,
                 };
                 let options = IntegratorOptions {
@@ -96,12 +113,26 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
                     ..IntegratorOptions::default()
                 };
                 let mut sink = EventVelocities::default();
-                let run = integrate(&mut impact, 0.0, &[0.9, approach_speed], 1.0, &options, &mut sink).unwrap();
-                assert_eq!(sink.velocities.len(), 2, "one onset, one offset: {:?}", sink.velocities);
+                let run = integrate(
+                    &mut impact,
+                    0.0,
+                    &[0.9, approach_speed],
+                    1.0,
+                    &options,
+                    &mut sink,
+                )
+                .unwrap();
+                assert_eq!(
+                    sink.velocities.len(),
+                    2,
+                    "one onset, one offset: {:?}",
+                    sink.velocities
+                );
                 assert!(sink.velocities[0].0 && !sink.velocities[1].0);
                 let measured = -sink.velocities[1].1 / sink.velocities[0].1;
                 let hysteresis = damping.hysteresis_factor();
-                let exact = exact_rebound_speed(hysteresis, sink.velocities[0].1) / sink.velocities[0].1;
+                let exact =
+                    exact_rebound_speed(hysteresis, sink.velocities[0].1) / sink.velocities[0].1;
                 // e is fixed by the exact relation, independent of k and n; the integration
                 // error at rtol 1e-11 is ~1e-9, far inside the 1e-3 asked for.
                 assert!(
@@ -116,13 +147,23 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
     // Work pinned: 24 impacts. The located onset keeps the kink out of the steps; the
     // rejections (about 10 an impact) are the controller cutting the free-flight step down
     // to the contact's time scale (a factor ≥ 0.2 per rejection, from ~0.1 to ~1e-4).
-    assert!((2_000..12_000).contains(&total_steps), "steps {total_steps}");
-    assert!((150..320).contains(&total_rejections), "rejections {total_rejections}");
+    assert!(
+        (2_000..12_000).contains(&total_steps),
+        "steps {total_steps}"
+    );
+    assert!(
+        (150..320).contains(&total_rejections),
+        "rejections {total_rejections}"
+    );
 }
 
 fn law(friction: FrictionLaw, exponent: f64, alpha: f64) -> ContactLaw {
     ContactLaw::new(
-        NormalLaw { stiffness: 500.0, exponent, damping: NormalDamping::FixedAlpha { alpha } },
+        NormalLaw {
+            stiffness: 500.0,
+            exponent,
+            damping: NormalDamping::FixedAlpha { alpha },
+        },
         friction,
     )
     .unwrap()
@@ -132,14 +173,30 @@ fn friction_laws(slip_scale: f64) -> [FrictionLaw; 4] {
     [
         FrictionLaw::Tanh { slip_scale },
         FrictionLaw::LinearSaturated { slip_scale },
-        FrictionLaw::Stribeck { slip_scale, stribeck_speed: 3.0 * slip_scale, static_to_kinetic: 1.4 },
-        FrictionLaw::ElasticPlastic { breakaway_displacement: 1e-3 },
+        FrictionLaw::Stribeck {
+            slip_scale,
+            stribeck_speed: 3.0 * slip_scale,
+            static_to_kinetic: 1.4,
+        },
+        FrictionLaw::ElasticPlastic {
+            breakaway_displacement: 1e-3,
+        },
     ]
 }
 
-const GEOMETRY: ContactGeometry = ContactGeometry { radius: 0.05, clearance: 1e-3, friction_coefficient: 0.3 };
+const GEOMETRY: ContactGeometry = ContactGeometry {
+    radius: 0.05,
+    clearance: 1e-3,
+    friction_coefficient: 0.3,
+};
 
-fn kinematics(radius: f64, angle: f64, velocity: [f64; 2], spin: f64, bristle: f64) -> ContactKinematics {
+fn kinematics(
+    radius: f64,
+    angle: f64,
+    velocity: [f64; 2],
+    spin: f64,
+    bristle: f64,
+) -> ContactKinematics {
     ContactKinematics {
         displacement: [radius * angle.cos(), radius * angle.sin()],
         velocity,
@@ -156,7 +213,7 @@ proptest! {
         law_idx in 0usize..4,
         exponent in 1.0f64..2.0,
         penetration in 1e-6f64..5e-5,
-        angle in 0.0f64..6.283,
+        angle in 0.0f64..std::f64::consts::TAU,
         vx in -0.05f64..0.05,
         vy in -0.05f64..0.05,
         spin in -2.0f64..2.0,
@@ -222,7 +279,7 @@ proptest! {
     fn friction_stays_inside_the_cone_and_the_normal_force_never_pulls(
         law_idx in 0usize..4,
         penetration in -1e-4f64..1e-4,
-        angle in 0.0f64..6.283,
+        angle in 0.0f64..std::f64::consts::TAU,
         vx in -1.0f64..1.0,
         vy in -1.0f64..1.0,
         spin in -50.0f64..50.0,
@@ -243,8 +300,8 @@ proptest! {
     fn the_law_is_invariant_under_a_rotation_of_the_frame(
         law_idx in 0usize..4,
         penetration in 1e-7f64..1e-4,
-        angle in 0.0f64..6.283,
-        rotation in 0.0f64..6.283,
+        angle in 0.0f64..std::f64::consts::TAU,
+        rotation in 0.0f64..std::f64::consts::TAU,
         vx in -0.1f64..0.1,
         vy in -0.1f64..0.1,
         spin in -5.0f64..5.0,
@@ -274,7 +331,7 @@ proptest! {
         law_idx in 0usize..3,
         exponent in 1.0f64..2.0,
         penetration in 1e-7f64..1e-4,
-        angle in 0.0f64..6.283,
+        angle in 0.0f64..std::f64::consts::TAU,
         vx in -1.0f64..1.0,
         vy in -1.0f64..1.0,
     ) {
@@ -302,7 +359,12 @@ impl OdeSystem for Hole {
         let response = evaluate_contact(
             &self.law,
             &GEOMETRY,
-            &ContactKinematics { displacement: [state[0], state[1]], velocity: [state[2], state[3]], spin: 0.0, bristle: 0.0 },
+            &ContactKinematics {
+                displacement: [state[0], state[1]],
+                velocity: [state[2], state[3]],
+                spin: 0.0,
+                bristle: 0.0,
+            },
         );
         derivative[0] = state[2];
         derivative[1] = state[3];
@@ -342,12 +404,21 @@ impl StepSink for EnergyWatch<'_> {
 #[test]
 fn a_rubbing_particle_in_a_hole_never_gains_energy() {
     let contact_law = ContactLaw::new(
-        NormalLaw { stiffness: 1e6, exponent: 1.5, damping: NormalDamping::FixedAlpha { alpha: 0.5 } },
+        NormalLaw {
+            stiffness: 1e6,
+            exponent: 1.5,
+            damping: NormalDamping::FixedAlpha { alpha: 0.5 },
+        },
         FrictionLaw::Tanh { slip_scale: 1e-4 },
     )
     .unwrap();
     let mut hole = Hole { law: contact_law };
-    let mut watch = EnergyWatch { law: &contact_law, energy_rise: 0.0, last_energy: None, first_energy: 0.0 };
+    let mut watch = EnergyWatch {
+        law: &contact_law,
+        energy_rise: 0.0,
+        last_energy: None,
+        first_energy: 0.0,
+    };
     let options = IntegratorOptions {
         method: Method::Automatic,
         relative_tolerance: 1e-9,
@@ -355,11 +426,27 @@ fn a_rubbing_particle_in_a_hole_never_gains_energy() {
         sample_interval: 1e-4,
         ..IntegratorOptions::default()
     };
-    let run = integrate(&mut hole, 0.0, &[0.0, 0.0, 0.03, 0.011], 0.5, &options, &mut watch).unwrap();
+    let run = integrate(
+        &mut hole,
+        0.0,
+        &[0.0, 0.0, 0.03, 0.011],
+        0.5,
+        &options,
+        &mut watch,
+    )
+    .unwrap();
     assert!(run.stats.events >= 8, "events {}", run.stats.events);
     assert!(run.stats.steps < 200_000, "steps {}", run.stats.steps);
     let final_energy = watch.last_energy.unwrap();
-    assert!(final_energy < 0.9 * watch.first_energy, "{final_energy} vs {}", watch.first_energy);
+    assert!(
+        final_energy < 0.9 * watch.first_energy,
+        "{final_energy} vs {}",
+        watch.first_energy
+    );
     // Dense-output error at rtol 1e-9 bounds the apparent rise.
-    assert!(watch.energy_rise <= 1e-9 * watch.first_energy, "rise {}", watch.energy_rise);
+    assert!(
+        watch.energy_rise <= 1e-9 * watch.first_energy,
+        "rise {}",
+        watch.energy_rise
+    );
 }

@@ -5,8 +5,8 @@
 
 use num_complex::Complex64;
 use rub_dynamics::{
-    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, ModelOptions, NormalDamping, NormalLaw,
-    Reduction, SpinProfile,
+    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, ModelOptions, NormalDamping,
+    NormalLaw, Reduction, SpinProfile,
 };
 use rub_model::{Body, ContactStation, Support, System};
 
@@ -32,9 +32,13 @@ pub const LOWER_ROOT: f64 = 1.03491;
 /// The black-case-a system.
 pub fn black_case_a_system() -> System {
     let mut rotor = Body::point_mass("rotor", ROTOR_MASS).unwrap();
-    rotor.add_support(0.0, Support::isotropic(ROTOR_STIFFNESS, ROTOR_DAMPING)).unwrap();
+    rotor
+        .add_support(0.0, Support::isotropic(ROTOR_STIFFNESS, ROTOR_DAMPING))
+        .unwrap();
     let mut stator = Body::point_mass("stator", STATOR_MASS).unwrap();
-    stator.add_support(0.0, Support::isotropic(STATOR_STIFFNESS, STATOR_DAMPING)).unwrap();
+    stator
+        .add_support(0.0, Support::isotropic(STATOR_STIFFNESS, STATOR_DAMPING))
+        .unwrap();
     System::new(
         rotor,
         stator,
@@ -57,7 +61,9 @@ pub fn black_contact_law(friction: FrictionLaw) -> ContactLaw {
         NormalLaw {
             stiffness: CONTACT_STIFFNESS,
             exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: CONTACT_ALPHA },
+            damping: NormalDamping::FixedAlpha {
+                alpha: CONTACT_ALPHA,
+            },
         },
         friction,
     )
@@ -81,7 +87,10 @@ pub fn black_case_a(spin: f64, friction: FrictionLaw) -> EquationsOfMotion {
 
 /// Direct dynamic stiffness `D(ω) = k − mω² + icω`.
 pub fn dynamic_stiffness(stiffness: f64, mass: f64, damping: f64, precession: f64) -> Complex64 {
-    Complex64::new(stiffness - mass * precession * precession, damping * precession)
+    Complex64::new(
+        stiffness - mass * precession * precession,
+        damping * precession,
+    )
 }
 
 /// Rigid-contact backward rolling orbit at backward precession `W` (PHYSICS.md §2.1):
@@ -92,8 +101,12 @@ pub fn black_rolling_state(model: &EquationsOfMotion, backward_precession: f64) 
     let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
     let rotor_amplitude = CLEARANCE * stator / (rotor + stator);
     let stator_amplitude = -CLEARANCE * rotor / (rotor + stator);
-    let (displacement, velocity) =
-        circular_orbit_state(4, &[(0, 1), (2, 3)], &[rotor_amplitude, stator_amplitude], precession);
+    let (displacement, velocity) = circular_orbit_state(
+        4,
+        &[(0, 1), (2, 3)],
+        &[rotor_amplitude, stator_amplitude],
+        precession,
+    );
     model.state_from_physical(&displacement, &velocity).unwrap()
 }
 
@@ -103,13 +116,17 @@ pub fn black_polynomial(backward_precession: f64) -> f64 {
     let a_r = ROTOR_STIFFNESS - ROTOR_MASS * w * w;
     let a_s = STATOR_STIFFNESS - STATOR_MASS * w * w;
     (a_r * a_r + ROTOR_DAMPING * ROTOR_DAMPING * w * w) * (FRICTION * a_s + STATOR_DAMPING * w)
-        + (a_s * a_s + STATOR_DAMPING * STATOR_DAMPING * w * w) * (FRICTION * a_r + ROTOR_DAMPING * w)
+        + (a_s * a_s + STATOR_DAMPING * STATOR_DAMPING * w * w)
+            * (FRICTION * a_r + ROTOR_DAMPING * w)
 }
 
 /// A root of `f` in `[low, high]` by bisection (f changes sign there), to `1e-14` abs.
 pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
     let mut value_low = f(low);
-    assert!(value_low * f(high) <= 0.0, "no sign change in [{low}, {high}]");
+    assert!(
+        value_low * f(high) <= 0.0,
+        "no sign change in [{low}, {high}]"
+    );
     while high - low > 1e-14 * high.abs().max(1.0) {
         let mid = 0.5 * (low + high);
         let value = f(mid);
