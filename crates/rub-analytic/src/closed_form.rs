@@ -62,7 +62,8 @@ impl SingleContact {
         let a_s = self.stator_stiffness - self.stator_mass * w * w;
         let c_r = self.rotor_damping;
         let c_s = self.stator_damping;
-        (a_r * a_r + c_r * c_r * w * w) * (mu * a_s + c_s * w) + (a_s * a_s + c_s * c_s * w * w) * (mu * a_r + c_r * w)
+        (a_r * a_r + c_r * c_r * w * w) * (mu * a_s + c_s * w)
+            + (a_s * a_s + c_s * c_s * w * w) * (mu * a_r + c_r * w)
     }
 
     /// Coefficients of `P`, lowest degree first (`p[k]` multiplies `W^k`), by expanding
@@ -166,7 +167,8 @@ impl SingleContact {
     /// `−N + iF = C D_r D_s/(D_r + D_s)` with `D_j = k_j − m_j ω² + i c_j ω`, `ω = −W`.
     pub fn whirl_forces(&self, backward_precession: f64) -> (f64, f64) {
         let omega = -backward_precession;
-        let direct = |k: f64, m: f64, c: f64| num_complex::Complex64::new(k - m * omega * omega, c * omega);
+        let direct =
+            |k: f64, m: f64, c: f64| num_complex::Complex64::new(k - m * omega * omega, c * omega);
         let rotor = direct(self.rotor_stiffness, self.rotor_mass, self.rotor_damping);
         let stator = direct(self.stator_stiffness, self.stator_mass, self.stator_damping);
         let force = self.clearance * rotor * stator / (rotor + stator);

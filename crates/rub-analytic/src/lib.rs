@@ -26,18 +26,18 @@ pub mod whirl;
 pub use closed_form::SingleContact;
 pub use error::{AnalyticError, Result};
 pub use maps::{
-    friction_precession_map, spin_map, FrictionPrecessionMap, FrictionPrecessionMapRequest, PhaseCaseMap, SpinMap,
-    SpinMapRequest, SpinWindow, WhipGrid,
+    friction_precession_map, spin_map, FrictionPrecessionMap, FrictionPrecessionMapRequest,
+    PhaseCaseMap, SpinMap, SpinMapRequest, SpinWindow, WhipGrid,
 };
 pub use model::{ContactForces, ContactLaw, ContactParameters, RubModel, SpinRule, Workspace};
 pub use receptance::{ContactReceptance, ReceptanceWorkspace};
 pub use regions::{analyse_regions, RegionReport, RegionRequest, WhirlCase};
 pub use roots::RootSearchWork;
 pub use whip::{
-    mixed_solutions, whip_solutions, MixedBand, MixedReport, MixedRequest, MixedSolution, Rejections, WhipReport,
-    WhipRequest, WhipSolution, WhipSpin, WHIP_RESIDUAL_TOLERANCE,
+    mixed_solutions, whip_solutions, MixedBand, MixedReport, MixedRequest, MixedSolution,
+    Rejections, WhipReport, WhipRequest, WhipSolution, WhipSpin, WHIP_RESIDUAL_TOLERANCE,
 };
 pub use whirl::{
-    whirl_phase_scan, whirl_point, whirl_point_with, whirl_scan, BandEdge, EdgeCause, PhaseScan, PhaseScanRequest,
-    WhirlBand, WhirlOutcome, WhirlPoint, WhirlRequest, WhirlScan,
+    whirl_phase_scan, whirl_point, whirl_point_with, whirl_scan, BandEdge, EdgeCause, PhaseScan,
+    PhaseScanRequest, WhirlBand, WhirlOutcome, WhirlPoint, WhirlRequest, WhirlScan,
 };

@@ -6,7 +6,11 @@ use num_complex::Complex64;
 
 /// Factorises the row-major `n × n` matrix `a` in place (`P a = L U`, unit `L`).
 /// Returns the index of the first exactly zero (or non-finite) pivot, if any.
-pub(crate) fn lu_factor_complex(a: &mut [Complex64], n: usize, pivots: &mut [usize]) -> Option<usize> {
+pub(crate) fn lu_factor_complex(
+    a: &mut [Complex64],
+    n: usize,
+    pivots: &mut [usize],
+) -> Option<usize> {
     for col in 0..n {
         let mut best_row = col;
         let mut best = a[col * n + col].l1_norm();

@@ -95,9 +95,15 @@ impl FrictionPrecessionMap {
 
     /// Admissibility of a phase case as a row-major `[μ][W]` grid of 0/1 (for files).
     pub fn admissible_grid(&self, case_idx: usize) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.friction_coefficients.len() * self.backward_precession.len());
+        let mut out =
+            Vec::with_capacity(self.friction_coefficients.len() * self.backward_precession.len());
         for mu in &self.friction_coefficients {
-            out.extend(self.cases[case_idx].required_friction.iter().map(|req| u8::from(req <= mu)));
+            out.extend(
+                self.cases[case_idx]
+                    .required_friction
+                    .iter()
+                    .map(|req| u8::from(req <= mu)),
+            );
         }
         out
     }
@@ -105,7 +111,10 @@ impl FrictionPrecessionMap {
 
 /// The `μ × W` map (module doc). Cost: `points × phase cases` kernel solves, plus one whip
 /// search per row if requested.
-pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMapRequest) -> Result<FrictionPrecessionMap> {
+pub fn friction_precession_map(
+    model: &RubModel,
+    request: &FrictionPrecessionMapRequest,
+) -> Result<FrictionPrecessionMap> {
     require_range(
         "backward precession",
         request.min_backward_precession,
@@ -121,12 +130,17 @@ pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMap
     }
     let span = request.max_backward_precession - request.min_backward_precession;
     let backward_precession: Vec<f64> = (0..request.points)
-        .map(|idx| request.min_backward_precession + span * idx as f64 / (request.points - 1) as f64)
+        .map(|idx| {
+            request.min_backward_precession + span * idx as f64 / (request.points - 1) as f64
+        })
         .collect();
     let rolling_ratio = model.contacts()[0].clearance / model.contacts()[0].radius;
     let mut map = FrictionPrecessionMap {
         friction_coefficients: request.friction_coefficients.clone(),
-        spin: backward_precession.iter().map(|w| w * rolling_ratio).collect(),
+        spin: backward_precession
+            .iter()
+            .map(|w| w * rolling_ratio)
+            .collect(),
         backward_precession,
         cases: Vec::new(),
         unequal_radius_to_clearance: None,
@@ -140,9 +154,15 @@ pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMap
     } else {
         let mut workspace = model.workspace();
         for phases in &request.phase_cases {
-            let mut required_friction = Vec::with_capacity(request.points);
-            for &w in &map.backward_precession {
-                let forces = scan_forces(model, w, phases, &mut workspace)?;
+            map.cases.push(PhaseCaseMap {
+                phases: phases.clone(),
+                required_friction: Vec::with_capacity(request.points),
+            });
+        }
+        // W outer, phase cases inner: the cases share A(ω, Ω) at each W (one evaluation).
+        for &w in &map.backward_precession {
+            for case in &mut map.cases {
+                let forces = scan_forces(model, w, &case.phases, &mut workspace)?;
                 let mut required = 0.0_f64;
                 for (normal, friction) in forces.normal_force.iter().zip(&forces.friction_force) {
                     required = if *normal > 0.0 {
@@ -151,12 +171,8 @@ pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMap
                         f64::INFINITY
                     };
                 }
-                required_friction.push(required);
+                case.required_friction.push(required);
             }
-            map.cases.push(PhaseCaseMap {
-                phases: phases.clone(),
-                required_friction,
-            });
         }
     }
     if let Some(grid) = request.whip {
@@ -165,7 +181,8 @@ pub fn friction_precession_map(model: &RubModel, request: &FrictionPrecessionMap
             let report = whip_solutions(&row_model, &grid.request(WhipSpin::Onset))?;
             for solution in report.solutions {
                 map.whip_friction_coefficient.push(mu);
-                map.whip_backward_precession.push(solution.forces.backward_precession);
+                map.whip_backward_precession
+                    .push(solution.forces.backward_precession);
                 map.whip_relative_phase
                     .push(solution.forces.phases.get(1).copied().unwrap_or(0.0));
                 map.whip_minimum_spin.push(solution.minimum_spin);
@@ -231,7 +248,13 @@ pub struct SpinMap {
 /// The spin map. Without polar inertia the whip frequencies do not depend on `Ω`: one
 /// search at onset serves every spin. With polar inertia, one search per grid spin.
 pub fn spin_map(model: &RubModel, request: &SpinMapRequest) -> Result<SpinMap> {
-    require_range("spin", request.min_spin, request.max_spin, request.points, 2)?;
+    require_range(
+        "spin",
+        request.min_spin,
+        request.max_spin,
+        request.points,
+        2,
+    )?;
     model.check_phases(&request.phases)?;
     let whip_onset = whip_solutions(model, &request.whip.request(WhipSpin::Onset))?;
     let mut map = SpinMap {
@@ -293,7 +316,9 @@ pub fn spin_map(model: &RubModel, request: &SpinMapRequest) -> Result<SpinMap> {
                         .contacts()
                         .iter()
                         .zip(&solution.forces.displacement_magnitude)
-                        .map(|(contact, d)| 1.0 - solution.forces.backward_precession * d / (spin * contact.radius))
+                        .map(|(contact, d)| {
+                            1.0 - solution.forces.backward_precession * d / (spin * contact.radius)
+                        })
                         .collect();
                     solution
                 })
@@ -301,9 +326,15 @@ pub fn spin_map(model: &RubModel, request: &SpinMapRequest) -> Result<SpinMap> {
         };
         for solution in solutions {
             map.whip_spin.push(spin);
-            map.whip_backward_precession.push(solution.forces.backward_precession);
-            map.whip_min_slip_ratio
-                .push(solution.slip_ratio.iter().copied().fold(f64::INFINITY, f64::min));
+            map.whip_backward_precession
+                .push(solution.forces.backward_precession);
+            map.whip_min_slip_ratio.push(
+                solution
+                    .slip_ratio
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min),
+            );
         }
     }
     Ok(map)

@@ -116,6 +116,11 @@ pub struct Workspace {
     system: Vec<f64>,
     right_hand_side: Vec<f64>,
     pivots: Vec<usize>,
+    /// `e^{iφ_j}` of the current solve.
+    directions: Vec<Complex64>,
+    /// `(ω, Ω)` of the receptance held in `receptance`: a solve at the same `(ω, Ω)` with
+    /// other phases (the phase cases of a map) reuses it.
+    cached_arguments: Option<(f64, f64)>,
     pub(crate) forces: ContactForces,
 }
 
@@ -146,18 +151,30 @@ pub struct RubModel {
 impl RubModel {
     /// Rotor and stator joined by their couplings (`System::coupled`).
     pub fn new(system: &System, contact_law: ContactLaw) -> Result<Self> {
-        Self::from_form(system.coupled().complex_form()?, system.contacts(), contact_law)
+        Self::from_form(
+            system.coupled().complex_form()?,
+            system.contacts(),
+            contact_law,
+        )
     }
 
     /// The rotor alone against a rigid stator: `A = B_r Z_r⁻¹ B_rᵀ` exactly (the stator
     /// contact map is zero). Couplings to the stator become ground supports only if the
     /// rotor body carries them; `System::rotor_alone` ignores couplings.
     pub fn with_rigid_stator(system: &System, contact_law: ContactLaw) -> Result<Self> {
-        Self::from_form(system.rotor_alone().complex_form()?, system.contacts(), contact_law)
+        Self::from_form(
+            system.rotor_alone().complex_form()?,
+            system.contacts(),
+            contact_law,
+        )
     }
 
     /// From an assembled complex form and its contact stations (same order as the map rows).
-    pub fn from_form(form: ComplexForm, contacts: &[ContactStation], contact_law: ContactLaw) -> Result<Self> {
+    pub fn from_form(
+        form: ComplexForm,
+        contacts: &[ContactStation],
+        contact_law: ContactLaw,
+    ) -> Result<Self> {
         if contacts.is_empty() {
             return Err(AnalyticError::NoContacts);
         }
@@ -229,7 +246,10 @@ impl RubModel {
 
     /// `R_j/C_j` of every contact.
     pub fn radius_to_clearance_ratios(&self) -> Vec<f64> {
-        self.contacts.iter().map(ContactParameters::radius_to_clearance).collect()
+        self.contacts
+            .iter()
+            .map(ContactParameters::radius_to_clearance)
+            .collect()
     }
 
     /// The common `R/C` if every contact has the same (within `1e-12` relative), else `None`.
@@ -237,7 +257,9 @@ impl RubModel {
         let first = self.contacts[0].radius_to_clearance();
         self.contacts
             .iter()
-            .all(|contact| (contact.radius_to_clearance() - first).abs() <= EQUAL_RATIO_TOLERANCE * first)
+            .all(|contact| {
+                (contact.radius_to_clearance() - first).abs() <= EQUAL_RATIO_TOLERANCE * first
+            })
             .then_some(first)
     }
 
@@ -266,6 +288,8 @@ impl RubModel {
             system: vec![0.0; 4 * n_c * n_c],
             right_hand_side: vec![0.0; 2 * n_c],
             pivots: vec![0; 2 * n_c],
+            directions: vec![Complex64::new(1.0, 0.0); n_c],
+            cached_arguments: None,
             forces: ContactForces::zeros(n_c),
         }
     }
@@ -336,16 +360,27 @@ impl RubModel {
             workspace.forces.displacement_magnitude[contact_idx] = contact.clearance;
             workspace.forces.phases[contact_idx] = phases[contact_idx];
         }
-        let mut spin = self.rule_spin(rule, backward_precession, &workspace.forces.displacement_magnitude);
-        let iterate = compliance > 0.0 && self.receptance.has_polar_inertia() && !matches!(rule, SpinRule::Fixed(_));
+        let mut spin = self.rule_spin(
+            rule,
+            backward_precession,
+            &workspace.forces.displacement_magnitude,
+        );
+        let iterate = compliance > 0.0
+            && self.receptance.has_polar_inertia()
+            && !matches!(rule, SpinRule::Fixed(_));
         let mut iteration = 0;
         loop {
             self.solve_forces_at_spin(backward_precession, spin, phases, compliance, workspace)?;
             for contact_idx in 0..n_c {
-                workspace.forces.displacement_magnitude[contact_idx] =
-                    self.contacts[contact_idx].clearance + compliance * workspace.forces.normal_force[contact_idx];
+                workspace.forces.displacement_magnitude[contact_idx] = self.contacts[contact_idx]
+                    .clearance
+                    + compliance * workspace.forces.normal_force[contact_idx];
             }
-            let new_spin = self.rule_spin(rule, backward_precession, &workspace.forces.displacement_magnitude);
+            let new_spin = self.rule_spin(
+                rule,
+                backward_precession,
+                &workspace.forces.displacement_magnitude,
+            );
             if !iterate {
                 spin = new_spin;
                 break;
@@ -379,16 +414,26 @@ impl RubModel {
     ) -> Result<()> {
         let n_c = self.n_contacts();
         let size = 2 * n_c;
-        self.receptance.evaluate(
-            -backward_precession,
-            spin,
-            &mut workspace.receptance_workspace,
-            &mut workspace.receptance,
-        )?;
+        let arguments = (-backward_precession, spin);
+        if workspace.cached_arguments != Some(arguments) {
+            workspace.cached_arguments = None;
+            self.receptance.evaluate(
+                arguments.0,
+                arguments.1,
+                &mut workspace.receptance_workspace,
+                &mut workspace.receptance,
+            )?;
+            workspace.cached_arguments = Some(arguments);
+        }
+        for (direction, phase) in workspace.directions.iter_mut().zip(phases) {
+            *direction = Complex64::from_polar(1.0, *phase);
+        }
         // Rows 0..n_c: real parts; rows n_c..2n_c: imaginary parts. Columns: N then F.
         for row in 0..n_c {
             for col in 0..n_c {
-                let rotated = workspace.receptance[row * n_c + col] * Complex64::from_polar(1.0, phases[col] - phases[row]);
+                let rotated = workspace.receptance[row * n_c + col]
+                    * workspace.directions[col]
+                    * workspace.directions[row].conj();
                 workspace.system[row * size + col] = -rotated.re;
                 workspace.system[row * size + n_c + col] = -rotated.im;
                 workspace.system[(n_c + row) * size + col] = -rotated.im;
@@ -404,10 +449,16 @@ impl RubModel {
                 spin,
             });
         }
-        lu_solve_real(&workspace.system, size, &workspace.pivots, &mut workspace.right_hand_side);
+        lu_solve_real(
+            &workspace.system,
+            size,
+            &workspace.pivots,
+            &mut workspace.right_hand_side,
+        );
         for contact_idx in 0..n_c {
             workspace.forces.normal_force[contact_idx] = workspace.right_hand_side[contact_idx];
-            workspace.forces.friction_force[contact_idx] = workspace.right_hand_side[n_c + contact_idx];
+            workspace.forces.friction_force[contact_idx] =
+                workspace.right_hand_side[n_c + contact_idx];
         }
         Ok(())
     }
@@ -417,7 +468,9 @@ impl RubModel {
     /// (dimensionless). An independent check of a solution.
     pub fn contact_equation_residual(&self, forces: &ContactForces) -> Result<f64> {
         let n_c = self.n_contacts();
-        let receptance = self.receptance.evaluate_matrix(-forces.backward_precession, forces.spin)?;
+        let receptance = self
+            .receptance
+            .evaluate_matrix(-forces.backward_precession, forces.spin)?;
         let compliance = self.contact_law.compliance();
         let force_vector: Vec<Complex64> = (0..n_c)
             .map(|k| {

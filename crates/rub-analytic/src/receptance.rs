@@ -123,7 +123,9 @@ impl ContactReceptance {
             }
             workspace.dynamic_stiffness[idx] = Complex64::new(real, precession * self.damping[idx]);
         }
-        if let Some(pivot) = lu_factor_complex(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots) {
+        if let Some(pivot) =
+            lu_factor_complex(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots)
+        {
             return Err(AnalyticError::SingularDynamicStiffness {
                 precession,
                 spin,
@@ -133,7 +135,8 @@ impl ContactReceptance {
         // Column k of A: B Z⁻¹ b_k, with b_k = row k of B.
         for col_contact in 0..n_c {
             for dof in 0..n {
-                workspace.column[dof] = Complex64::new(self.contact_map[col_contact * n + dof], 0.0);
+                workspace.column[dof] =
+                    Complex64::new(self.contact_map[col_contact * n + dof], 0.0);
             }
             lu_solve_complex(
                 &workspace.dynamic_stiffness,
@@ -157,6 +160,10 @@ impl ContactReceptance {
         let mut workspace = self.workspace();
         let mut buffer = vec![Complex64::new(0.0, 0.0); self.n_contacts * self.n_contacts];
         self.evaluate(precession, spin, &mut workspace, &mut buffer)?;
-        Ok(DMatrix::from_row_slice(self.n_contacts, self.n_contacts, &buffer))
+        Ok(DMatrix::from_row_slice(
+            self.n_contacts,
+            self.n_contacts,
+            &buffer,
+        ))
     }
 }

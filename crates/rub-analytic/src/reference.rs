@@ -155,7 +155,10 @@ impl TwoBushingRotor {
             },
         )?;
         for support in &self.supports {
-            housing.add_support(support.station, Support::isotropic(support.stiffness, support.damping))?;
+            housing.add_support(
+                support.station,
+                Support::isotropic(support.stiffness, support.damping),
+            )?;
         }
         let contacts = self
             .bushing_stations
@@ -195,7 +198,8 @@ impl TwoBushingRotor {
     pub fn out_of_phase_reduction(&self) -> SingleContact {
         let arm_squared = 2.0 * (0.5 * self.spacing()).powi(2);
         SingleContact {
-            rotor_mass: (self.rotor_transverse_inertia + self.rotor_polar_inertia * self.clearance / self.radius)
+            rotor_mass: (self.rotor_transverse_inertia
+                + self.rotor_polar_inertia * self.clearance / self.radius)
                 / arm_squared,
             rotor_stiffness: 0.0,
             rotor_damping: 0.0,

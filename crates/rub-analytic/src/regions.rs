@@ -7,8 +7,12 @@ use std::f64::consts::PI;
 use crate::error::{require_range, Result};
 use crate::maps::WhipGrid;
 use crate::model::RubModel;
-use crate::whip::{mixed_solutions, whip_solutions, MixedReport, MixedRequest, WhipReport, WhipRequest, WhipSpin};
-use crate::whirl::{whirl_phase_scan, whirl_scan, PhaseScan, PhaseScanRequest, WhirlOutcome, WhirlRequest};
+use crate::whip::{
+    mixed_solutions, whip_solutions, MixedReport, MixedRequest, WhipReport, WhipRequest, WhipSpin,
+};
+use crate::whirl::{
+    whirl_phase_scan, whirl_scan, PhaseScan, PhaseScanRequest, WhirlOutcome, WhirlRequest,
+};
 
 /// What to compute.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,7 +90,11 @@ pub fn analyse_regions(model: &RubModel, request: &RegionRequest) -> Result<Regi
                 phases: phases.clone(),
             },
         )?;
-        whirl.push(WhirlCase { label, phases, outcome });
+        whirl.push(WhirlCase {
+            label,
+            phases,
+            outcome,
+        });
     }
     let phase_scan = if n_c >= 2 && request.phase_scan_points > 0 {
         whirl_phase_scan(

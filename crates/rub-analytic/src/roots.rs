@@ -80,6 +80,9 @@ pub(crate) fn brent<E>(
     Ok((b, fb))
 }
 
+/// `g(x, out)`: writes `g(x)` into `out`, `Ok(false)` where `g` is undefined.
+pub(crate) type VectorFunction<'a, E> = dyn FnMut(&[f64], &mut [f64]) -> Result<bool, E> + 'a;
+
 /// One axis of a scan box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Axis {
@@ -93,7 +96,11 @@ pub(crate) struct Axis {
 
 impl Axis {
     fn node(&self, idx: usize) -> f64 {
-        let intervals = if self.periodic { self.points } else { self.points - 1 };
+        let intervals = if self.periodic {
+            self.points
+        } else {
+            self.points - 1
+        };
         self.min + (self.max - self.min) * idx as f64 / intervals as f64
     }
     fn cells(&self) -> usize {
@@ -139,7 +146,7 @@ pub(crate) struct RootTolerances {
 pub(crate) fn grid_roots<E>(
     axes: &[Axis],
     tolerances: &RootTolerances,
-    g: &mut dyn FnMut(&[f64], &mut [f64]) -> Result<bool, E>,
+    g: &mut VectorFunction<'_, E>,
 ) -> Result<(Vec<Vec<f64>>, RootSearchWork), E> {
     let dims = axes.len();
     let n_nodes: usize = axes.iter().map(|axis| axis.points).product();
@@ -188,7 +195,8 @@ pub(crate) fn grid_roots<E>(
         let mut has_positive = vec![false; dims];
         for corner in 0..n_corners {
             for axis_idx in 0..dims {
-                corner_multi[axis_idx] = axes[axis_idx].node_of_corner(cell_multi[axis_idx], (corner >> axis_idx) & 1);
+                corner_multi[axis_idx] =
+                    axes[axis_idx].node_of_corner(cell_multi[axis_idx], (corner >> axis_idx) & 1);
             }
             let flat = index_of(&corner_multi);
             if !valid[flat] {
@@ -221,18 +229,30 @@ pub(crate) fn grid_roots<E>(
                     Ok(f64::NAN)
                 }
             };
-            let (x, fx) = brent(lower, upper, f_lower, f_upper, tolerances.brent, &mut scalar)?;
+            let (x, fx) = brent(
+                lower,
+                upper,
+                f_lower,
+                f_upper,
+                tolerances.brent,
+                &mut scalar,
+            )?;
             work.local_iterations += iterations;
             (fx.abs() <= tolerances.accept_residual).then(|| vec![x])
         } else {
             for axis_idx in 0..dims {
                 let lower = axes[axis_idx].node(cell_multi[axis_idx]);
-                point[axis_idx] = lower + 0.5 * (axes[axis_idx].max - axes[axis_idx].min) / axes[axis_idx].cells() as f64;
+                point[axis_idx] = lower
+                    + 0.5 * (axes[axis_idx].max - axes[axis_idx].min)
+                        / axes[axis_idx].cells() as f64;
             }
             newton(axes, &point, tolerances, &mut work, g)?
         };
         if let Some(mut root) = root {
-            let inside = root.iter().zip(axes).all(|(x, axis)| axis.periodic || (*x >= axis.min && *x <= axis.max));
+            let inside = root
+                .iter()
+                .zip(axes)
+                .all(|(x, axis)| axis.periodic || (*x >= axis.min && *x <= axis.max));
             if !inside {
                 continue;
             }
@@ -248,14 +268,19 @@ pub(crate) fn grid_roots<E>(
                 }
             }
             let duplicate = roots.iter().any(|existing| {
-                existing.iter().zip(&root).zip(axes).zip(&tolerances.merge).all(|(((a, b), axis), tol)| {
-                    let mut difference = (a - b).abs();
-                    if axis.periodic {
-                        let period = axis.max - axis.min;
-                        difference = difference.min(period - difference);
-                    }
-                    difference <= *tol
-                })
+                existing
+                    .iter()
+                    .zip(&root)
+                    .zip(axes)
+                    .zip(&tolerances.merge)
+                    .all(|(((a, b), axis), tol)| {
+                        let mut difference = (a - b).abs();
+                        if axis.periodic {
+                            let period = axis.max - axis.min;
+                            difference = difference.min(period - difference);
+                        }
+                        difference <= *tol
+                    })
             });
             if !duplicate {
                 roots.push(root);
@@ -271,7 +296,7 @@ fn newton<E>(
     start: &[f64],
     tolerances: &RootTolerances,
     work: &mut RootSearchWork,
-    g: &mut dyn FnMut(&[f64], &mut [f64]) -> Result<bool, E>,
+    g: &mut VectorFunction<'_, E>,
 ) -> Result<Option<Vec<f64>>, E> {
     let dims = axes.len();
     let mut x = start.to_vec();
@@ -334,7 +359,8 @@ fn newton<E>(
         value.copy_from_slice(&trial_value);
         // Leave when wandering far outside the box (another cell will find that root).
         let far = x.iter().zip(axes).any(|(v, axis)| {
-            !axis.periodic && (*v < axis.min - (axis.max - axis.min) || *v > axis.max + (axis.max - axis.min))
+            !axis.periodic
+                && (*v < axis.min - (axis.max - axis.min) || *v > axis.max + (axis.max - axis.min))
         });
         if far {
             return Ok(None);
@@ -359,8 +385,18 @@ mod tests {
     fn grid_roots_finds_all_intersections_of_a_circle_and_a_line() {
         // x² + y² = 1 and y = x/2: roots ±(2, 1)/√5.
         let axes = [
-            Axis { min: -2.0, max: 2.0, points: 41, periodic: false },
-            Axis { min: -2.0, max: 2.0, points: 41, periodic: false },
+            Axis {
+                min: -2.0,
+                max: 2.0,
+                points: 41,
+                periodic: false,
+            },
+            Axis {
+                min: -2.0,
+                max: 2.0,
+                points: 41,
+                periodic: false,
+            },
         ];
         let mut g = |x: &[f64], out: &mut [f64]| -> Result<bool, ()> {
             out[0] = x[0] * x[0] + x[1] * x[1] - 1.0;

@@ -96,7 +96,11 @@ pub const WHIP_RESIDUAL_TOLERANCE: f64 = 1e-10;
 
 /// Root-finding tolerances of the reduced, bounded `g`: Brent to rounding of `W`, Newton to
 /// `1e-14` (near `f64` rounding of a sine), acceptance `1e-9` (a pole gives `|g| ~ 1`).
-fn tolerances(max_backward_precession: f64, n_unknowns: usize, phases_only: bool) -> RootTolerances {
+fn tolerances(
+    max_backward_precession: f64,
+    n_unknowns: usize,
+    phases_only: bool,
+) -> RootTolerances {
     let mut merge = vec![1e-8; n_unknowns];
     if !phases_only {
         merge[0] = 1e-9 * max_backward_precession;
@@ -110,7 +114,12 @@ fn tolerances(max_backward_precession: f64, n_unknowns: usize, phases_only: bool
 }
 
 /// `g_j` of the module doc, written into `out[slot]` for every contact in `contacts`.
-fn friction_angle_residuals(model: &RubModel, forces: &ContactForces, skip: Option<usize>, out: &mut [f64]) {
+fn friction_angle_residuals(
+    model: &RubModel,
+    forces: &ContactForces,
+    skip: Option<usize>,
+    out: &mut [f64],
+) {
     let mut slot = 0;
     for (contact_idx, contact) in model.contacts().iter().enumerate() {
         if Some(contact_idx) == skip {
@@ -157,7 +166,9 @@ fn minimum_spin(model: &RubModel, forces: &ContactForces) -> f64 {
         .contacts()
         .iter()
         .zip(&forces.displacement_magnitude)
-        .fold(0.0_f64, |acc, (contact, d)| acc.max(forces.backward_precession * d / contact.radius))
+        .fold(0.0_f64, |acc, (contact, d)| {
+            acc.max(forces.backward_precession * d / contact.radius)
+        })
 }
 
 /// Every whip solution with `N_j > 0` and forward slip in the requested range of `W`.
@@ -210,7 +221,11 @@ pub fn whip_solutions(model: &RubModel, request: &WhipRequest) -> Result<WhipRep
             None => Ok(false),
         }
     };
-    let (roots, work) = grid_roots(&axes, &tolerances(request.max_backward_precession, n_c, false), &mut g)?;
+    let (roots, work) = grid_roots(
+        &axes,
+        &tolerances(request.max_backward_precession, n_c, false),
+        &mut g,
+    )?;
     let mut report = WhipReport {
         solutions: Vec::new(),
         rejections: Rejections::default(),
@@ -220,7 +235,8 @@ pub fn whip_solutions(model: &RubModel, request: &WhipRequest) -> Result<WhipRep
     for root in roots {
         let mut phases = vec![0.0; n_c];
         phases[1..].copy_from_slice(&root[1..]);
-        let Some(forces) = forces_or_undefined(model, root[0], rule, &phases, &mut workspace)? else {
+        let Some(forces) = forces_or_undefined(model, root[0], rule, &phases, &mut workspace)?
+        else {
             continue;
         };
         let mut forces = forces.clone();
@@ -229,7 +245,8 @@ pub fn whip_solutions(model: &RubModel, request: &WhipRequest) -> Result<WhipRep
             continue;
         }
         for (contact_idx, contact) in model.contacts().iter().enumerate() {
-            forces.friction_force[contact_idx] = -contact.friction_coefficient * forces.normal_force[contact_idx];
+            forces.friction_force[contact_idx] =
+                -contact.friction_coefficient * forces.normal_force[contact_idx];
         }
         let slip_ratio = slip_ratios(model, &forces);
         // At onset the limiting contact has zero slip by construction (rounding allowed).
@@ -253,9 +270,11 @@ pub fn whip_solutions(model: &RubModel, request: &WhipRequest) -> Result<WhipRep
             residual,
         });
     }
-    report
-        .solutions
-        .sort_by(|a, b| a.forces.backward_precession.total_cmp(&b.forces.backward_precession));
+    report.solutions.sort_by(|a, b| {
+        a.forces
+            .backward_precession
+            .total_cmp(&b.forces.backward_precession)
+    });
     Ok(report)
 }
 
@@ -355,7 +374,8 @@ pub fn mixed_solutions(model: &RubModel, request: &MixedRequest) -> Result<Mixed
     let mut band_start: Option<(f64, f64)> = None;
     let mut last_admissible: Option<(f64, f64)> = None;
     for point_idx in 0..request.precession_points {
-        let w = request.min_backward_precession + span * point_idx as f64 / (request.precession_points - 1) as f64;
+        let w = request.min_backward_precession
+            + span * point_idx as f64 / (request.precession_points - 1) as f64;
         let mut phases = vec![0.0; n_c];
         let mut g = |x: &[f64], out: &mut [f64]| -> Result<bool> {
             phases[1..].copy_from_slice(x);
@@ -386,8 +406,8 @@ pub fn mixed_solutions(model: &RubModel, request: &MixedRequest) -> Result<Mixed
                 }
             }
             let contact = &model.contacts()[rolling];
-            let rolling_cone_margin =
-                contact.friction_coefficient * forces.normal_force[rolling] - forces.friction_force[rolling].abs();
+            let rolling_cone_margin = contact.friction_coefficient * forces.normal_force[rolling]
+                - forces.friction_force[rolling].abs();
             let mut slip_ratio = slip_ratios(model, &forces);
             slip_ratio[rolling] = 0.0;
             let admissible = rolling_cone_margin >= 0.0

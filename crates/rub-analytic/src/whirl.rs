@@ -140,9 +140,17 @@ pub(crate) fn scan_forces<'w>(
     phases: &[f64],
     workspace: &'w mut Workspace,
 ) -> Result<&'w ContactForces> {
-    match model.solve_forces_into(backward_precession, SpinRule::RollingAt(0), phases, workspace) {
+    match model.solve_forces_into(
+        backward_precession,
+        SpinRule::RollingAt(0),
+        phases,
+        workspace,
+    ) {
         Ok(()) => {}
-        Err(AnalyticError::SingularDynamicStiffness { .. } | AnalyticError::SingularContactEquations { .. }) => {
+        Err(
+            AnalyticError::SingularDynamicStiffness { .. }
+            | AnalyticError::SingularContactEquations { .. },
+        ) => {
             model.solve_forces_into(
                 backward_precession * (1.0 + SINGULAR_NUDGE),
                 SpinRule::RollingAt(0),
@@ -168,13 +176,22 @@ pub fn whirl_point_with(
 ) -> Result<WhirlPoint> {
     model.check_phases(phases)?;
     let forces = model
-        .solve_forces(backward_precession, SpinRule::RollingAt(0), phases, workspace)?
+        .solve_forces(
+            backward_precession,
+            SpinRule::RollingAt(0),
+            phases,
+            workspace,
+        )?
         .clone();
     Ok(assess(model, forces))
 }
 
 /// Whirl at one backward precession `W` (rad/s) and phases `φ_j` (rad).
-pub fn whirl_point(model: &RubModel, backward_precession: f64, phases: &[f64]) -> Result<WhirlPoint> {
+pub fn whirl_point(
+    model: &RubModel,
+    backward_precession: f64,
+    phases: &[f64],
+) -> Result<WhirlPoint> {
     whirl_point_with(model, backward_precession, phases, &mut model.workspace())
 }
 
@@ -191,10 +208,13 @@ fn assess(model: &RubModel, forces: ContactForces) -> WhirlPoint {
         } else {
             f64::INFINITY
         };
-        let rolling_spin = forces.backward_precession * forces.displacement_magnitude[contact_idx] / contact.radius;
-        rolling_spin_mismatch = rolling_spin_mismatch.max((rolling_spin - forces.spin).abs() / forces.spin.abs());
+        let rolling_spin = forces.backward_precession * forces.displacement_magnitude[contact_idx]
+            / contact.radius;
+        rolling_spin_mismatch =
+            rolling_spin_mismatch.max((rolling_spin - forces.spin).abs() / forces.spin.abs());
     }
-    let admissible = forces.normal_force.iter().all(|n| *n > 0.0) && cone_margin.iter().all(|m| *m >= 0.0);
+    let admissible =
+        forces.normal_force.iter().all(|n| *n > 0.0) && cone_margin.iter().all(|m| *m >= 0.0);
     WhirlPoint {
         forces,
         cone_margin,
@@ -208,8 +228,8 @@ fn assess(model: &RubModel, forces: ContactForces) -> WhirlPoint {
 fn margin(model: &RubModel, forces: &ContactForces) -> (f64, usize) {
     let mut worst = (f64::INFINITY, 0);
     for (contact_idx, contact) in model.contacts().iter().enumerate() {
-        let value =
-            contact.friction_coefficient * forces.normal_force[contact_idx] - forces.friction_force[contact_idx].abs();
+        let value = contact.friction_coefficient * forces.normal_force[contact_idx]
+            - forces.friction_force[contact_idx].abs();
         if value < worst.0 {
             worst = (value, contact_idx);
         }
@@ -250,8 +270,12 @@ pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutco
     let span = request.max_backward_precession - request.min_backward_precession;
     let mut margins = Vec::with_capacity(request.points);
     for point_idx in 0..request.points {
-        let w = request.min_backward_precession + span * point_idx as f64 / (request.points - 1) as f64;
-        let point = assess(model, scan_forces(model, w, &request.phases, &mut workspace)?.clone());
+        let w =
+            request.min_backward_precession + span * point_idx as f64 / (request.points - 1) as f64;
+        let point = assess(
+            model,
+            scan_forces(model, w, &request.phases, &mut workspace)?.clone(),
+        );
         margins.push(margin(model, &point.forces).0);
         scan.backward_precession.push(w);
         scan.spin.push(point.forces.spin);
@@ -283,7 +307,14 @@ pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutco
                 cause: EdgeCause::ScanLimit,
             }
         } else {
-            refine_edge(model, &request.phases, &scan.backward_precession, &margins, start - 1, &mut workspace)?
+            refine_edge(
+                model,
+                &request.phases,
+                &scan.backward_precession,
+                &margins,
+                start - 1,
+                &mut workspace,
+            )?
         };
         let upper = if end + 1 == request.points {
             BandEdge {
@@ -292,7 +323,14 @@ pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutco
                 cause: EdgeCause::ScanLimit,
             }
         } else {
-            refine_edge(model, &request.phases, &scan.backward_precession, &margins, end, &mut workspace)?
+            refine_edge(
+                model,
+                &request.phases,
+                &scan.backward_precession,
+                &margins,
+                end,
+                &mut workspace,
+            )?
         };
         scan.bands.push(WhirlBand { lower, upper });
         point_idx += 1;
@@ -402,7 +440,8 @@ pub fn whirl_phase_scan(model: &RubModel, request: &PhaseScanRequest) -> Result<
             out.backward_precession = scan.backward_precession.clone();
         }
         out.relative_phase.push(phase);
-        out.required_friction.extend_from_slice(&scan.required_friction);
+        out.required_friction
+            .extend_from_slice(&scan.required_friction);
         out.admissible.extend_from_slice(&scan.admissible);
         out.bands.push(scan.bands);
     }

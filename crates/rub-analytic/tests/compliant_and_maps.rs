@@ -5,8 +5,9 @@ use std::f64::consts::PI;
 
 use rub_analytic::reference::{single_contact_system, TwoBushingRotor, BLACK_CASE_A};
 use rub_analytic::{
-    analyse_regions, friction_precession_map, spin_map, whirl_point, whirl_scan, AnalyticError, ContactLaw,
-    FrictionPrecessionMapRequest, RegionRequest, RubModel, SpinMapRequest, WhipGrid, WhirlRequest,
+    analyse_regions, friction_precession_map, spin_map, whirl_point, whirl_scan, AnalyticError,
+    ContactLaw, FrictionPrecessionMapRequest, RegionRequest, RubModel, SpinMapRequest, WhipGrid,
+    WhirlRequest,
 };
 
 fn case_a(law: ContactLaw) -> RubModel {
@@ -43,8 +44,16 @@ fn compliant_contact_matches_its_closed_form_and_keeps_the_band_edges() {
         points: 300,
         phases: vec![0.0],
     };
-    let rigid = whirl_scan(&case_a(ContactLaw::Rigid), &request).unwrap().scan().unwrap().clone();
-    let soft = whirl_scan(&compliant, &request).unwrap().scan().unwrap().clone();
+    let rigid = whirl_scan(&case_a(ContactLaw::Rigid), &request)
+        .unwrap()
+        .scan()
+        .unwrap()
+        .clone();
+    let soft = whirl_scan(&compliant, &request)
+        .unwrap()
+        .scan()
+        .unwrap()
+        .clone();
     assert_eq!(rigid.bands.len(), soft.bands.len());
     for (a, b) in rigid.bands.iter().zip(&soft.bands) {
         assert!((a.upper.backward_precession - b.upper.backward_precession).abs() < 1e-11);
@@ -97,9 +106,17 @@ fn friction_precession_map_is_the_whirl_zone_and_its_whip_curves() {
         .map(|(_, w)| *w)
         .collect();
     assert_eq!(at_point_three.len(), 3);
-    for (mu, w) in map.whip_friction_coefficient.iter().zip(&map.whip_backward_precession) {
+    for (mu, w) in map
+        .whip_friction_coefficient
+        .iter()
+        .zip(&map.whip_backward_precession)
+    {
         let point = whirl_point(&model, *w, &[0.0]).unwrap();
-        assert!((point.required_friction - mu).abs() < 1e-9, "μ {mu} W {w}: {}", point.required_friction);
+        assert!(
+            (point.required_friction - mu).abs() < 1e-9,
+            "μ {mu} W {w}: {}",
+            point.required_friction
+        );
     }
 }
 
@@ -127,7 +144,12 @@ fn spin_map_gives_whirl_windows_and_whip_beyond() {
     assert!((map.whirl_windows[0].min_spin - 0.020698).abs() < 1e-6);
     assert!((map.whirl_windows[0].max_spin - 0.030234).abs() < 1e-6);
     // Above the window, whip at W ≈ 1.51169 with positive slip; never below its onset spin.
-    for ((spin, w), slip) in map.whip_spin.iter().zip(&map.whip_backward_precession).zip(&map.whip_min_slip_ratio) {
+    for ((spin, w), slip) in map
+        .whip_spin
+        .iter()
+        .zip(&map.whip_backward_precession)
+        .zip(&map.whip_min_slip_ratio)
+    {
         assert!(*slip > 0.0 && *spin > w / 50.0);
     }
     assert!(map
@@ -156,11 +178,17 @@ fn region_summary_of_the_two_bushing_rotor() {
     assert_eq!(report.whirl.len(), 2);
     assert_eq!(report.whirl[1].phases, vec![0.0, PI]);
     assert_eq!(report.whip.solutions.len(), 4);
-    assert!(report.mixed.is_empty(), "equal R/C: no mixed solutions computed");
+    assert!(
+        report.mixed.is_empty(),
+        "equal R/C: no mixed solutions computed"
+    );
     let phase_scan = report.phase_scan.unwrap();
     assert_eq!(phase_scan.required_friction.len(), 12 * 400);
     // φ = 0 of the phase scan is the in-phase case.
-    assert_eq!(phase_scan.bands[0], report.whirl[0].outcome.scan().unwrap().bands);
+    assert_eq!(
+        phase_scan.bands[0],
+        report.whirl[0].outcome.scan().unwrap().bands
+    );
     // Pinned bounce at rest: damped frequency √(2k/m − (2c/2m)²), m = m_r + m_s = 3 kg,
     // ≈ 258.2 rad/s. A 4-state Schur decomposition is accurate to ~1e-13: assert 1e-9.
     let bounce = (2.0e5 / 3.0 - (40.0_f64 / 6.0).powi(2)).sqrt();
@@ -186,9 +214,17 @@ fn bad_requests_name_their_error() {
             phases: vec![0.0],
         },
     );
-    assert!(matches!(bad_range, Err(AnalyticError::OutOfRange { ref name, .. }) if name == "backward precession upper limit"));
+    assert!(
+        matches!(bad_range, Err(AnalyticError::OutOfRange { ref name, .. }) if name == "backward precession upper limit")
+    );
     let bad_phases = whirl_point(&model, 1.0, &[0.0, 0.0]);
-    assert_eq!(bad_phases.unwrap_err(), AnalyticError::PhaseCount { expected: 1, got: 2 });
+    assert_eq!(
+        bad_phases.unwrap_err(),
+        AnalyticError::PhaseCount {
+            expected: 1,
+            got: 2
+        }
+    );
     let bad_law = RubModel::new(
         &single_contact_system(&BLACK_CASE_A).unwrap(),
         ContactLaw::Linear { stiffness: -1.0 },
@@ -198,7 +234,10 @@ fn bad_requests_name_their_error() {
     let mut free = BLACK_CASE_A;
     free.rotor_stiffness = 0.0;
     free.rotor_damping = 0.0;
-    let free_model = RubModel::new(&single_contact_system(&free).unwrap(), ContactLaw::Rigid).unwrap();
+    let free_model =
+        RubModel::new(&single_contact_system(&free).unwrap(), ContactLaw::Rigid).unwrap();
     let singular = free_model.receptance().evaluate_matrix(0.0, 0.0);
-    assert!(matches!(singular, Err(AnalyticError::SingularDynamicStiffness { precession, .. }) if precession == 0.0));
+    assert!(
+        matches!(singular, Err(AnalyticError::SingularDynamicStiffness { precession, .. }) if precession == 0.0)
+    );
 }

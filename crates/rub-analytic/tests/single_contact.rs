@@ -3,14 +3,20 @@
 //! closed form, and the free rotor with an independently solved quartic.
 
 use nalgebra::DMatrix;
-use rub_analytic::reference::{single_contact_system, BLACK_CASE_A, BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS};
+use rub_analytic::reference::{
+    single_contact_system, BLACK_CASE_A, BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS,
+};
 use rub_analytic::{
-    whip_solutions, whirl_point, whirl_scan, ContactLaw, EdgeCause, RubModel, SingleContact, WhipRequest, WhipSpin,
-    WhirlRequest,
+    whip_solutions, whirl_point, whirl_scan, ContactLaw, EdgeCause, RubModel, SingleContact,
+    WhipRequest, WhipSpin, WhirlRequest,
 };
 
 fn model_of(parameters: &SingleContact) -> RubModel {
-    RubModel::new(&single_contact_system(parameters).unwrap(), ContactLaw::Rigid).unwrap()
+    RubModel::new(
+        &single_contact_system(parameters).unwrap(),
+        ContactLaw::Rigid,
+    )
+    .unwrap()
 }
 
 fn scan(model: &RubModel, min: f64, max: f64, points: usize) -> rub_analytic::WhirlScan {
@@ -45,7 +51,10 @@ fn black_case_a_whip_roots_and_spin_window() {
         assert!((edge - expected).abs() < 1e-5, "edge {edge} vs {expected}");
     }
     assert_eq!(whirl.bands[1].upper.cause, EdgeCause::ScanLimit);
-    assert!(matches!(whirl.bands[0].upper.cause, EdgeCause::FrictionCone { contact: 0 }));
+    assert!(matches!(
+        whirl.bands[0].upper.cause,
+        EdgeCause::FrictionCone { contact: 0 }
+    ));
     let (spin_low, spin_high) = BLACK_CASE_A_SPIN_WINDOW;
     // Quoted to 5 significant figures of ~0.02: 1e-6 absolute.
     assert!((whirl.bands[0].lower.spin - spin_low).abs() < 1e-6);
@@ -64,7 +73,11 @@ fn black_case_a_whip_roots_and_spin_window() {
         },
     )
     .unwrap();
-    let found: Vec<f64> = whip.solutions.iter().map(|s| s.forces.backward_precession).collect();
+    let found: Vec<f64> = whip
+        .solutions
+        .iter()
+        .map(|s| s.forces.backward_precession)
+        .collect();
     assert_eq!(found.len(), 3, "{found:?}");
     for (root, expected) in found.iter().zip(BLACK_CASE_A_WHIP_ROOTS) {
         assert!((root - expected).abs() < 1e-5);
@@ -94,7 +107,10 @@ fn general_solver_and_closed_form_agree_on_case_a() {
     // the general solver by Brent on the cone margin (1e-13 relative). 1e-9 relative is
     // the band-edge contract of the issue.
     for (edge, root) in edges.iter().zip(&roots) {
-        assert!((edge - root).abs() <= 1e-9 * root, "edge {edge} vs root {root}");
+        assert!(
+            (edge - root).abs() <= 1e-9 * root,
+            "edge {edge} vs root {root}"
+        );
     }
     // Pointwise: forces from the receptance equal Black's polar-receptance forces, and
     // admissibility agrees with the sign of P, on the scan grid.
@@ -106,7 +122,11 @@ fn general_solver_and_closed_form_agree_on_case_a() {
         assert!((whirl.friction_force[0][point_idx] - friction).abs() <= 1e-12 * scale);
         let polynomial = BLACK_CASE_A.polynomial(*w);
         if polynomial.abs() > 1e-9 {
-            assert_eq!(whirl.admissible[point_idx], polynomial < 0.0, "W = {w}, P = {polynomial}");
+            assert_eq!(
+                whirl.admissible[point_idx],
+                polynomial < 0.0,
+                "W = {w}, P = {polynomial}"
+            );
         }
     }
     // Coefficients reproduce the polynomial (expansion check).
@@ -122,8 +142,8 @@ fn rigid_stator_lower_edge_matches_the_closed_form() {
     // W_0/ω_r = (ζ + √(ζ² + μ²))/μ (PHYSICS.md §2.1). The stator is rigid exactly: the
     // model is the rotor alone (A = 1/D_r), so the only error is the Brent tolerance of
     // 1e-13 relative; assert 1e-9 relative.
-    let (mass, stiffness) = (2.0, 800.0);
-    let natural = (stiffness / mass as f64).sqrt();
+    let (mass, stiffness): (f64, f64) = (2.0, 800.0);
+    let natural = (stiffness / mass).sqrt();
     for zeta in [0.0, 0.01, 0.05, 0.2, 0.7] {
         for mu in [0.05, 0.1, 0.3, 0.6, 1.2] {
             let parameters = SingleContact {
@@ -143,7 +163,10 @@ fn rigid_stator_lower_edge_matches_the_closed_form() {
             let whirl = scan(&model, 0.01 * natural, 40.0 * natural, 400);
             assert_eq!(whirl.bands.len(), 1, "ζ={zeta} μ={mu}: {:?}", whirl.bands);
             let edge = whirl.bands[0].lower.backward_precession;
-            assert!((edge - expected).abs() <= 1e-9 * expected, "ζ={zeta} μ={mu}: {edge} vs {expected}");
+            assert!(
+                (edge - expected).abs() <= 1e-9 * expected,
+                "ζ={zeta} μ={mu}: {edge} vs {expected}"
+            );
             assert_eq!(whirl.bands[0].upper.cause, EdgeCause::ScanLimit);
         }
     }
@@ -169,7 +192,10 @@ fn very_stiff_stator_converges_to_the_rigid_stator() {
     let expected = (zeta + (zeta * zeta + 0.09_f64).sqrt()) / 0.3;
     let whirl = scan(&model_of(&parameters), 0.1, 5.0, 200);
     let edge = whirl.bands[0].lower.backward_precession;
-    assert!((edge - expected).abs() <= 1e-6 * expected, "{edge} vs {expected}");
+    assert!(
+        (edge - expected).abs() <= 1e-6 * expected,
+        "{edge} vs {expected}"
+    );
 }
 
 /// Positive real roots of `Σ c_k W^k` (lowest first) from a companion matrix, written
@@ -198,11 +224,9 @@ fn quartic_positive_roots(coefficients: [f64; 5]) -> Vec<f64> {
 #[test]
 fn free_rotor_band_starts_at_zero_and_ends_below_the_pinned_frequency() {
     // Anemometer rotor: k_r = c_r = 0, m_r = 1; stator m_s = 1, k_s = 4, c_s = 0.08, μ = 0.3.
-    // P(W)/W² = Q(W), a quartic (a_r = −m_r W²):
-    //   Q = −μ(m_r m_s + m_s²) W⁴ + m_r c_s W³ + μ(m_r k_s + 2 m_s k_s − c_s²... see below) W² − μ k_s².
-    let (m_r, m_s, k_s, c_s, mu) = (1.0, 1.0, 4.0, 0.08, 0.3);
-    // Expanding m_r W²(μ a_s + c_s W)·m_r... exactly: P = m_r²W⁴(μ a_s + c_s W) − μ m_r W²(a_s² + c_s²W²),
-    // so Q = m_r²W²(μ(k_s − m_sW²) + c_sW) − μ m_r((k_s − m_sW²)² + c_s²W²).
+    let (m_r, m_s, k_s, c_s, mu): (f64, f64, f64, f64, f64) = (1.0, 1.0, 4.0, 0.08, 0.3);
+    // With a_r = −m_r W²: P = m_r²W⁴(μ a_s + c_s W) − μ m_r W²(a_s² + c_s²W²), so P = W² Q with
+    // Q = m_r²W²(μ(k_s − m_sW²) + c_sW) − μ m_r((k_s − m_sW²)² + c_s²W²), a quartic:
     let quartic = [
         -mu * m_r * k_s * k_s,
         0.0,
@@ -213,8 +237,8 @@ fn free_rotor_band_starts_at_zero_and_ends_below_the_pinned_frequency() {
     let roots = quartic_positive_roots(quartic);
     assert_eq!(roots.len(), 2, "{roots:?}");
     let (w_1, w_2) = (roots[0], roots[1]);
-    let pinned = (k_s / (m_r + m_s) as f64).sqrt();
-    assert!(w_1 < pinned && w_2 > (k_s / m_s as f64).sqrt(), "{w_1} {w_2}");
+    let pinned = (k_s / (m_r + m_s)).sqrt();
+    assert!(w_1 < pinned && w_2 > (k_s / m_s).sqrt(), "{w_1} {w_2}");
 
     let parameters = SingleContact {
         rotor_mass: m_r,
@@ -239,7 +263,9 @@ fn free_rotor_band_starts_at_zero_and_ends_below_the_pinned_frequency() {
     assert!((whirl.bands[1].lower.backward_precession - w_2).abs() <= 1e-9 * w_2);
     // Pinned frequency reported by the model: ±√(k_s/(m_r + m_s)) at rest.
     let pinned_precessions = model.pinned_precessions(0.0).unwrap();
-    assert!(pinned_precessions.iter().any(|p| (p.abs() - pinned).abs() < 1e-3 * pinned));
+    assert!(pinned_precessions
+        .iter()
+        .any(|p| (p.abs() - pinned).abs() < 1e-3 * pinned));
     // W → 0: one point check of the asymptotics (relative to N; both ∝ C).
     let low = whirl_point(&model, 1e-3, &[0.0]).unwrap();
     assert!(low.admissible && low.required_friction < 1e-8);

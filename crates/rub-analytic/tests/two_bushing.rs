@@ -8,8 +8,8 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rub_analytic::reference::TwoBushingRotor;
 use rub_analytic::{
-    mixed_solutions, whip_solutions, whirl_point, whirl_scan, ContactLaw, EdgeCause, MixedRequest, RubModel,
-    SingleContact, WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest, WhirlScan,
+    mixed_solutions, whip_solutions, whirl_point, whirl_scan, ContactLaw, EdgeCause, MixedRequest,
+    RubModel, SingleContact, WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest, WhirlScan,
 };
 
 fn model_of(rotor: &TwoBushingRotor) -> RubModel {
@@ -61,7 +61,10 @@ fn assert_matches_reduction(scan: &WhirlScan, reduction: &SingleContact) {
         .collect();
     assert_eq!(edges.len(), roots.len(), "edges {edges:?} roots {roots:?}");
     for (edge, root) in edges.iter().zip(&roots) {
-        assert!((edge - root).abs() <= 1e-9 * root, "edge {edge} vs root {root}");
+        assert!(
+            (edge - root).abs() <= 1e-9 * root,
+            "edge {edge} vs root {root}"
+        );
     }
 }
 
@@ -73,19 +76,26 @@ fn centred_cg_in_phase_and_out_of_phase_equal_the_exact_reductions() {
     assert_matches_reduction(&in_phase, &rotor.in_phase_reduction());
     // Free rotor: the in-phase band starts at the scan start and ends below the pinned bounce.
     assert_eq!(in_phase.bands[0].lower.cause, EdgeCause::ScanLimit);
-    let bounce = (2.0 * rotor.supports[0].stiffness / (rotor.rotor_mass + rotor.housing_mass)).sqrt();
+    let bounce =
+        (2.0 * rotor.supports[0].stiffness / (rotor.rotor_mass + rotor.housing_mass)).sqrt();
     assert!(in_phase.bands[0].upper.backward_precession < bounce);
 
     let out_of_phase = scan(&model, [0.0, PI], 1.0, 1000.0, 2000);
     assert_matches_reduction(&out_of_phase, &rotor.out_of_phase_reduction());
     // Spin windows: Ω = W·C/R exactly.
     for band in in_phase.bands.iter().chain(&out_of_phase.bands) {
-        assert!((band.upper.spin - band.upper.backward_precession * rotor.clearance / rotor.radius).abs() < 1e-12 * band.upper.spin);
+        assert!(
+            (band.upper.spin - band.upper.backward_precession * rotor.clearance / rotor.radius)
+                .abs()
+                < 1e-12 * band.upper.spin
+        );
     }
     // Work done: 2000 grid solves plus Brent refinements (≈ 10–40 per finite edge).
     // Work done: one solve per grid point plus Brent on each of the 2 finite edges
     // (measured 11 in all; Brent on a smooth margin needs ~5–10 steps per edge).
-    assert!(in_phase.receptance_evaluations >= 2002 && in_phase.receptance_evaluations <= 2000 + 2 * 20);
+    assert!(
+        in_phase.receptance_evaluations >= 2002 && in_phase.receptance_evaluations <= 2000 + 2 * 20
+    );
 }
 
 #[test]
@@ -114,7 +124,12 @@ fn overhung_cg_has_no_in_phase_whirl() {
 
 /// Independent evaluation of the reduced whip equations: receptance from rub-model's
 /// `dynamic_stiffness` and nalgebra inverses, spin at onset `Ω = W C/R`.
-fn brute_force_residuals(model: &RubModel, rotor: &TwoBushingRotor, w: f64, phase: f64) -> Option<([f64; 2], [f64; 2])> {
+fn brute_force_residuals(
+    model: &RubModel,
+    rotor: &TwoBushingRotor,
+    w: f64,
+    phase: f64,
+) -> Option<([f64; 2], [f64; 2])> {
     let form = model.form();
     let spin = w * rotor.clearance / rotor.radius;
     let impedance = form.dynamic_stiffness(-w, spin).try_inverse()?;
@@ -156,7 +171,10 @@ fn whip_solutions_satisfy_their_equations_and_match_a_brute_force_scan() {
     for solution in &report.solutions {
         assert!(solution.residual <= 1e-10);
         assert!(solution.forces.normal_force.iter().all(|n| *n > 0.0));
-        assert!(solution.slip_ratio.iter().all(|s| s.abs() < 1e-12), "onset: zero slip");
+        assert!(
+            solution.slip_ratio.iter().all(|s| s.abs() < 1e-12),
+            "onset: zero slip"
+        );
     }
     // By symmetry the whip solutions are in phase or out of phase, at the finite band
     // edges of the two reductions (the whirl-to-whip transition is continuous).
@@ -165,14 +183,24 @@ fn whip_solutions_satisfy_their_equations_and_match_a_brute_force_scan() {
         .positive_roots()
         .into_iter()
         .map(|w| (w, 0.0))
-        .chain(rotor.out_of_phase_reduction().positive_roots().into_iter().map(|w| (w, PI)))
+        .chain(
+            rotor
+                .out_of_phase_reduction()
+                .positive_roots()
+                .into_iter()
+                .map(|w| (w, PI)),
+        )
         .collect();
     reduction_roots.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (solution, (root, phase)) in report.solutions.iter().zip(&reduction_roots) {
         // Newton to 1e-14 on g against Newton on P: 1e-9 relative.
         assert!((solution.forces.backward_precession - root).abs() <= 1e-9 * root);
         let phase_error = (solution.forces.phases[1] - phase).abs();
-        assert!(phase_error.min(2.0 * PI - phase_error) < 1e-8, "{:?}", solution.forces.phases);
+        assert!(
+            phase_error.min(2.0 * PI - phase_error) < 1e-8,
+            "{:?}",
+            solution.forces.phases
+        );
     }
     // Brute force: local minima of max |g_j| on a fine grid, N_j > 0, below 0.05 (a root
     // within half a cell gives |g| ≲ |∇g|·cell ≈ 0.003 here; a pole gives |g| ~ 1).
@@ -196,7 +224,8 @@ fn whip_solutions_satisfy_their_equations_and_match_a_brute_force_scan() {
             let mut is_min = positive[w_idx * n_phase + phase_idx] && value < 0.05;
             for dw in [-1i64, 0, 1] {
                 for dp in [-1i64, 0, 1] {
-                    let other = ((w_idx as i64 + dw) as usize) * n_phase + ((phase_idx as i64 + dp).rem_euclid(n_phase as i64) as usize);
+                    let other = ((w_idx as i64 + dw) as usize) * n_phase
+                        + ((phase_idx as i64 + dp).rem_euclid(n_phase as i64) as usize);
                     if (dw, dp) != (0, 0) && values[other] < value {
                         is_min = false;
                     }
@@ -213,22 +242,28 @@ fn whip_solutions_satisfy_their_equations_and_match_a_brute_force_scan() {
     let cell_phase = 2.0 * PI / n_phase as f64;
     let near = |(w, phase): (f64, f64), (w2, phase2): (f64, f64)| {
         let phase_error = (phase - phase2).abs();
-        (w - w2).abs() <= 2.0 * cell_w && phase_error.min(2.0 * PI - phase_error) <= 2.0 * cell_phase
+        (w - w2).abs() <= 2.0 * cell_w
+            && phase_error.min(2.0 * PI - phase_error) <= 2.0 * cell_phase
     };
     assert_eq!(minima.len(), report.solutions.len(), "{minima:?}");
     for solution in &report.solutions {
-        let found = (solution.forces.backward_precession, solution.forces.phases[1]);
-        assert!(minima.iter().any(|m| near((m.0, m.1), found)), "{found:?} not in {minima:?}");
+        let found = (
+            solution.forces.backward_precession,
+            solution.forces.phases[1],
+        );
+        assert!(
+            minima.iter().any(|m| near((m.0, m.1), found)),
+            "{found:?} not in {minima:?}"
+        );
     }
 }
 
 #[test]
 fn unequal_radius_to_clearance_answers_why_and_still_gives_whip_and_mixed() {
-    let mut rotor = TwoBushingRotor::centred_example();
+    let rotor = TwoBushingRotor::centred_example();
     let system = rotor.system().unwrap();
     let mut contacts = system.contacts().to_vec();
     contacts[1].clearance = 1.25e-4; // R/C = 80 at bushing 2, 100 at bushing 1
-    rotor.clearance = 1.0e-4;
     let form = system.coupled().complex_form().unwrap();
     let model = RubModel::from_form(form, &contacts, ContactLaw::Rigid).unwrap();
     let outcome = whirl_scan(
@@ -262,7 +297,10 @@ fn unequal_radius_to_clearance_answers_why_and_still_gives_whip_and_mixed() {
     for solution in &whip.solutions {
         assert!(solution.residual <= 1e-10);
         // Onset: the contact with the smaller R/C (bushing 2) sets the spin, Ω = W C_2/R.
-        assert!((solution.minimum_spin - solution.forces.backward_precession / 80.0).abs() < 1e-12 * solution.minimum_spin);
+        assert!(
+            (solution.minimum_spin - solution.forces.backward_precession / 80.0).abs()
+                < 1e-12 * solution.minimum_spin
+        );
         assert!(solution.slip_ratio[0] > 0.0 && solution.slip_ratio[1].abs() < 1e-12);
     }
     // Mixed: only the contact with the smaller R/C can roll while the other slips forwards.
@@ -283,11 +321,15 @@ fn unequal_radius_to_clearance_answers_why_and_still_gives_whip_and_mixed() {
             let slipping = 1 - rolling_contact;
             assert!(solution.slip_ratio[slipping] > 0.0);
             let contact = &model.contacts()[slipping];
-            let ratio = solution.forces.friction_force[slipping] / solution.forces.normal_force[slipping];
+            let ratio =
+                solution.forces.friction_force[slipping] / solution.forces.normal_force[slipping];
             assert!((ratio + contact.friction_coefficient).abs() < 1e-9);
         }
         if rolling_contact == 1 {
-            assert!(!mixed.bands.is_empty(), "bushing 2 rolling should have a mixed band");
+            assert!(
+                !mixed.bands.is_empty(),
+                "bushing 2 rolling should have a mixed band"
+            );
         }
     }
 }
