@@ -32,6 +32,7 @@ fn every_reference_config_validates() {
             .unwrap_or_else(|e| panic!("{} resolved: {e}", file.display()));
         assert_eq!(again.system, case.system, "{}", file.display());
         assert_eq!(again.modes, case.modes, "{}", file.display());
+        assert_eq!(again.regions, case.regions, "{}", file.display());
     }
 }
 

@@ -32,6 +32,26 @@ pub struct ModesSettings {
     pub reduction_cutoff: Option<f64>,
 }
 
+/// Settings of `rubsim regions`, in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionsSettings {
+    /// Backward precession range `[W_min, W_max]` (rad/s); `None` lets the tool use
+    /// `[1e-3, 3] × the highest pinned frequency at rest`.
+    pub precession_range: Option<(f64, f64)>,
+    /// Whirl grid points, default 2001, range [11, 1000000].
+    pub whirl_points: usize,
+    /// Phase-scan points (two or more contacts), default 37, range [0, 3601].
+    pub phase_points: usize,
+    /// Whip search precession points, default 400, range [10, 100000].
+    pub whip_precession_points: usize,
+    /// Whip search phase points, default 24, range [4, 3600].
+    pub whip_phase_points: usize,
+    /// Friction coefficients of the μ × W map, default 0.05, 0.10, …, 1.0.
+    pub map_friction_coefficients: Vec<f64>,
+    /// Linear contact stiffness (N/m); `None` is rigid contact.
+    pub contact_stiffness: Option<f64>,
+}
+
 /// A validated case: everything the engines need, in model types.
 #[derive(Debug, Clone)]
 pub struct Case {
@@ -43,6 +63,8 @@ pub struct Case {
     pub system: System,
     /// Modal-analysis settings.
     pub modes: ModesSettings,
+    /// Region-solver settings.
+    pub regions: RegionsSettings,
     /// The file text as given.
     pub source: String,
 }
@@ -126,6 +148,17 @@ pub fn resolved_toml(case: &Case) -> String {
         modes_per_direction: Some(modes.modes_per_direction as i64),
         reduction_cutoff_rad_per_s: modes.reduction_cutoff,
         ..Default::default()
+    });
+    let regions = &case.regions;
+    file.regions = Some(schema::RegionsFile {
+        precession_min_rad_per_s: regions.precession_range.map(|r| r.0),
+        precession_max_rad_per_s: regions.precession_range.map(|r| r.1),
+        whirl_points: Some(regions.whirl_points as i64),
+        phase_points: Some(regions.phase_points as i64),
+        whip_precession_points: Some(regions.whip_precession_points as i64),
+        whip_phase_points: Some(regions.whip_phase_points as i64),
+        map_friction_coefficients: Some(regions.map_friction_coefficients.clone()),
+        contact_stiffness_n_per_m: regions.contact_stiffness,
     });
     toml::to_string(&file).expect("mirror structs serialise")
 }

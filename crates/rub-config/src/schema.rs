@@ -28,6 +28,10 @@ pub struct ConfigFile {
     #[serde(default)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub modes: Option<ModesFile>,
+    /// Settings of `rubsim regions`.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regions: Option<RegionsFile>,
 }
 
 /// One body: exactly one of `point_mass`, `rigid_body`, `shaft`.
@@ -245,4 +249,34 @@ pub struct ModesFile {
     /// Modal reduction cut-off (Hz).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reduction_cutoff_hz: Option<f64>,
+}
+
+/// `[regions]`.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionsFile {
+    /// Lowest backward precession `W` scanned (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub precession_min_rad_per_s: Option<f64>,
+    /// Highest backward precession `W` scanned (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub precession_max_rad_per_s: Option<f64>,
+    /// Whirl grid points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub whirl_points: Option<i64>,
+    /// Relative-phase points of the phase scan (two or more contacts).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase_points: Option<i64>,
+    /// Precession points of the whip search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub whip_precession_points: Option<i64>,
+    /// Phase points of the whip search.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub whip_phase_points: Option<i64>,
+    /// Friction coefficients of the μ × W map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map_friction_coefficients: Option<Vec<f64>>,
+    /// Linear contact stiffness (N/m) for the compliant correction; absent = rigid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_stiffness_n_per_m: Option<f64>,
 }

@@ -8,8 +8,8 @@ use rub_model::{
 };
 
 use crate::error::ConfigError;
-use crate::schema::{BodyFile, ConfigFile, ContactFile, ModesFile, SupportFile};
-use crate::{Case, ModesSettings, SCHEMA_VERSION};
+use crate::schema::{BodyFile, ConfigFile, ContactFile, ModesFile, RegionsFile, SupportFile};
+use crate::{Case, ModesSettings, RegionsSettings, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
@@ -170,11 +170,13 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
     let system = System::new(rotor, stator, couplings, contacts)
         .map_err(|error| structural("config", error.to_string()))?;
     let modes = modes_settings(file.modes.as_ref())?;
+    let regions = regions_settings(file.regions.as_ref())?;
     Ok(Case {
         name: file.name.clone(),
         description: file.description.clone(),
         system,
         modes,
+        regions,
         source: source.to_string(),
     })
 }
@@ -582,5 +584,61 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
             1000,
         )?,
         reduction_cutoff: cutoff,
+    })
+}
+
+fn regions_settings(file: Option<&RegionsFile>) -> Result<RegionsSettings> {
+    let default = RegionsFile::default();
+    let file = file.unwrap_or(&default);
+    let precession_range = match (file.precession_min_rad_per_s, file.precession_max_rad_per_s) {
+        (None, None) => None,
+        (Some(min), Some(max)) => {
+            let min = positive("regions.precession_min_rad_per_s", min)?;
+            let max = positive("regions.precession_max_rad_per_s", max)?;
+            if max <= min {
+                return Err(invalid(
+                    "regions.precession_max_rad_per_s",
+                    max,
+                    &format!("must be > precession_min_rad_per_s ({min})"),
+                ));
+            }
+            Some((min, max))
+        }
+        _ => {
+            return Err(structural(
+                "regions",
+                "give both precession_min_rad_per_s and precession_max_rad_per_s, or neither",
+            ))
+        }
+    };
+    let map_friction_coefficients = match &file.map_friction_coefficients {
+        None => (1..=20).map(|k| 0.05 * k as f64).collect(),
+        Some(list) if list.is_empty() => {
+            return Err(structural("regions.map_friction_coefficients", "must not be empty"))
+        }
+        Some(list) => {
+            let mut out = Vec::with_capacity(list.len());
+            for (idx, mu) in list.iter().enumerate() {
+                out.push(non_negative(&format!("regions.map_friction_coefficients[{idx}]"), *mu)?);
+            }
+            out
+        }
+    };
+    Ok(RegionsSettings {
+        precession_range,
+        whirl_points: integer_in("regions.whirl_points", file.whirl_points.unwrap_or(2001), 11, 1_000_000)?,
+        phase_points: integer_in("regions.phase_points", file.phase_points.unwrap_or(37), 0, 3601)?,
+        whip_precession_points: integer_in(
+            "regions.whip_precession_points",
+            file.whip_precession_points.unwrap_or(400),
+            10,
+            100_000,
+        )?,
+        whip_phase_points: integer_in("regions.whip_phase_points", file.whip_phase_points.unwrap_or(24), 4, 3600)?,
+        map_friction_coefficients,
+        contact_stiffness: match file.contact_stiffness_n_per_m {
+            Some(value) => Some(positive("regions.contact_stiffness_n_per_m", value)?),
+            None => None,
+        },
     })
 }

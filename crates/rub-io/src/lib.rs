@@ -7,6 +7,7 @@
 pub mod figures;
 pub mod h5;
 pub mod modes;
+pub mod regions;
 
 use thiserror::Error;
 

@@ -4,6 +4,7 @@
 //! arguments).
 
 mod modes;
+mod regions;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,6 +25,9 @@ enum Command {
     /// Natural frequencies and Campbell diagram of the rotor alone, the stator alone
     /// and the pinned system (rotor and stator locked at the contact stations).
     Modes(modes::ModesArgs),
+    /// Analytic dry-friction whirl bands, whip and mixed solutions, μ × W and spin
+    /// maps (PHYSICS.md §2), for rigid or linearly compliant contact.
+    Regions(regions::RegionsArgs),
 }
 
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).
@@ -70,6 +74,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Modes(args) => modes::run(args),
+        Command::Regions(args) => regions::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

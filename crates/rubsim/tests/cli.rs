@@ -146,3 +146,29 @@ fn json_summary_is_machine_readable() {
         "{frequencies:?}"
     );
 }
+
+#[test]
+fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
+    let dir = scratch("regions");
+    let out = rubsim(&["regions", "-o", "r.h5", "--json"], &dir);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    // PHYSICS.md §2.1 reference case A: roots of P(W) at 1.03491, 1.51169, 2.11919
+    // (given to 6 figures there, so compare to 5e-6), whirl window 0.020698–0.030234.
+    let roots: Vec<f64> = summary["whip"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["backward_precession_rad_per_s"].as_f64().unwrap())
+        .collect();
+    assert_eq!(roots.len(), 3, "{roots:?}");
+    for (root, expected) in roots.iter().zip([1.03491, 1.51169, 2.11919]) {
+        assert!((root - expected).abs() < 5e-6, "{root} vs {expected}");
+    }
+    let band = &summary["whirl_bands"][0];
+    assert!((band["spin_min_rad_per_s"].as_f64().unwrap() - 0.020698).abs() < 5e-7);
+    assert!((band["spin_max_rad_per_s"].as_f64().unwrap() - 0.030234).abs() < 5e-7);
+    for png in ["r-mu-map.png", "r-spin-map.png"] {
+        assert_eq!(&std::fs::read(dir.join(png)).unwrap()[..4], b"\x89PNG");
+    }
+}

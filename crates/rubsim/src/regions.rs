@@ -1,0 +1,304 @@
+//! `rubsim regions`: the analytic whirl/whip regions of a case (PHYSICS.md §2):
+//! whirl bands and their spin windows, whip and mixed solutions, the μ × W map and
+//! the spin map; HDF5, two PNG figures, and a table or JSON on stdout.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use rub_analytic::{
+    analyse_regions, friction_precession_map, spin_map, ContactLaw, FrictionPrecessionMapRequest,
+    RegionRequest, RubModel, SpinMapRequest, WhipGrid, WhirlOutcome,
+};
+use serde::Serialize;
+
+use crate::{command_line, load_case, InputError};
+
+/// Arguments of `rubsim regions`.
+#[derive(Debug, Args)]
+pub struct RegionsArgs {
+    /// Config file (TOML). Without one, the embedded default case (black-case-a).
+    config: Option<PathBuf>,
+    /// Output HDF5 file; default `rubsim-out/<case>-regions.h5`.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Do not write the PNG figures.
+    #[arg(long)]
+    no_figure: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct BandSummary {
+    case: String,
+    backward_precession_min_rad_per_s: f64,
+    backward_precession_max_rad_per_s: f64,
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct WhipSummary {
+    backward_precession_rad_per_s: f64,
+    relative_phases_deg: Vec<f64>,
+    normal_force_n: Vec<f64>,
+    minimum_spin_rad_per_s: f64,
+    residual: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    case: String,
+    output: String,
+    figures: Vec<String>,
+    contact_law: String,
+    radius_to_clearance: Vec<f64>,
+    pinned_precession_at_rest_rad_per_s: Vec<f64>,
+    whirl_note: Option<String>,
+    whirl_bands: Vec<BandSummary>,
+    whip: Vec<WhipSummary>,
+    mixed_bands: Vec<BandSummary>,
+}
+
+/// Runs `rubsim regions`.
+pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
+    let case = load_case(args.config.as_ref())?;
+    let output = match &args.output {
+        Some(path) => path.clone(),
+        None => {
+            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
+            PathBuf::from("rubsim-out").join(format!("{}-regions.h5", case.name))
+        }
+    };
+    if output.exists() && !args.force {
+        return Err(InputError(format!("{} exists; pass --force to overwrite it", output.display())).into());
+    }
+    let settings = &case.regions;
+    let (law, law_label) = match settings.contact_stiffness {
+        Some(stiffness) => (ContactLaw::Linear { stiffness }, format!("linear, k = {stiffness} N/m")),
+        None => (ContactLaw::Rigid, "rigid".to_string()),
+    };
+    let model = RubModel::new(&case.system, law)
+        .map_err(|e| InputError(format!("regions: {e} (the analytic solver needs an isotropic model)")))?;
+    let pinned = model.pinned_precessions(0.0).context("pinned frequencies")?;
+    let (w_min, w_max) = match settings.precession_range {
+        Some(range) => range,
+        None => {
+            let highest = pinned.iter().fold(0.0_f64, |acc, p| acc.max(p.abs()));
+            if highest <= 0.0 {
+                return Err(InputError("regions: the pinned system has no oscillatory mode; give [regions] precession_min_rad_per_s and precession_max_rad_per_s".into()).into());
+            }
+            (1e-3 * highest, 3.0 * highest)
+        }
+    };
+    let report = analyse_regions(
+        &model,
+        &RegionRequest {
+            min_backward_precession: w_min,
+            max_backward_precession: w_max,
+            whirl_points: settings.whirl_points,
+            phase_scan_points: settings.phase_points,
+            whip_precession_points: settings.whip_precession_points,
+            whip_phase_points: settings.whip_phase_points,
+        },
+    )
+    .context("region analysis")?;
+    let n_c = model.n_contacts();
+    let phase_cases = if n_c == 1 {
+        vec![vec![0.0]]
+    } else {
+        let mut out_of_phase = vec![PI; n_c];
+        out_of_phase[0] = 0.0;
+        vec![vec![0.0; n_c], out_of_phase]
+    };
+    let whip_grid = WhipGrid {
+        min_backward_precession: w_min,
+        max_backward_precession: w_max,
+        precession_points: settings.whip_precession_points.min(200),
+        phase_points: settings.whip_phase_points,
+    };
+    let friction_map = friction_precession_map(
+        &model,
+        &FrictionPrecessionMapRequest {
+            friction_coefficients: settings.map_friction_coefficients.clone(),
+            min_backward_precession: w_min,
+            max_backward_precession: w_max,
+            points: settings.whirl_points.min(1001),
+            phase_cases: phase_cases.clone(),
+            whip: Some(whip_grid),
+        },
+    )
+    .context("μ × W map")?;
+    let ratios = model.radius_to_clearance_ratios();
+    let largest_ratio = ratios.iter().cloned().fold(0.0_f64, f64::max);
+    let spin_map = spin_map(
+        &model,
+        &SpinMapRequest {
+            min_spin: w_min / largest_ratio,
+            max_spin: w_max / largest_ratio,
+            points: 201,
+            phases: vec![0.0; n_c],
+            whip: whip_grid,
+        },
+    )
+    .context("spin map")?;
+
+    let out = rub_io::regions::RegionsOutput {
+        contact_law: law_label.clone(),
+        contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+        report,
+        friction_map,
+        spin_map,
+    };
+    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    file.write_provenance(&rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: command_line(),
+        command: "regions".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(&case),
+        source_config: case.source.clone(),
+    })?;
+    rub_io::regions::write_regions(&file, &out)?;
+    let written = file.finish()?;
+    let mut figures = Vec::new();
+    if !args.no_figure {
+        let stem = written.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let mu_png = written.with_file_name(format!("{stem}-mu-map.png"));
+        rub_io::regions::friction_map_png(&mu_png, &format!("Whirl zones and whip roots: {}", case.name), &out)?;
+        let spin_png = written.with_file_name(format!("{stem}-spin-map.png"));
+        rub_io::regions::spin_map_png(&spin_png, &format!("Spin map: {}", case.name), &out, largest_ratio)?;
+        figures.push(mu_png.display().to_string());
+        figures.push(spin_png.display().to_string());
+    }
+
+    let mut whirl_note = None;
+    let mut whirl_bands = Vec::new();
+    for whirl_case in &out.report.whirl {
+        match &whirl_case.outcome {
+            WhirlOutcome::Solved(scan) => whirl_bands.extend(scan.bands.iter().map(|band| BandSummary {
+                case: whirl_case.label.clone(),
+                backward_precession_min_rad_per_s: band.lower.backward_precession,
+                backward_precession_max_rad_per_s: band.upper.backward_precession,
+                spin_min_rad_per_s: band.lower.spin,
+                spin_max_rad_per_s: band.upper.spin,
+            })),
+            WhirlOutcome::UnequalRadiusToClearance { ratios } => {
+                whirl_note = Some(format!(
+                    "no whirl: rolling at every contact needs equal R/C, and R/C = {ratios:?}; whip and mixed solutions are given"
+                ));
+            }
+        }
+    }
+    let summary = Summary {
+        case: case.name.clone(),
+        output: written.display().to_string(),
+        figures,
+        contact_law: law_label,
+        radius_to_clearance: ratios,
+        pinned_precession_at_rest_rad_per_s: out.report.pinned_precessions_at_rest.clone(),
+        whirl_note,
+        whirl_bands,
+        whip: out
+            .report
+            .whip
+            .solutions
+            .iter()
+            .map(|s| WhipSummary {
+                backward_precession_rad_per_s: s.forces.backward_precession,
+                relative_phases_deg: s.forces.phases.iter().map(|p| p.to_degrees()).collect(),
+                normal_force_n: s.forces.normal_force.clone(),
+                minimum_spin_rad_per_s: s.minimum_spin,
+                residual: s.residual,
+            })
+            .collect(),
+        mixed_bands: out
+            .report
+            .mixed
+            .iter()
+            .flat_map(|report| {
+                report.bands.iter().map(move |band| BandSummary {
+                    case: format!("contact {} rolling", report.rolling_contact),
+                    backward_precession_min_rad_per_s: band.min_backward_precession,
+                    backward_precession_max_rad_per_s: band.max_backward_precession,
+                    spin_min_rad_per_s: band.min_spin,
+                    spin_max_rad_per_s: band.max_spin,
+                })
+            })
+            .collect(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+fn print_table(summary: &Summary) {
+    println!("rubsim regions: {} ({} contact)", summary.case, summary.contact_law);
+    println!("R/C per contact: {:?}", summary.radius_to_clearance);
+    let pinned: Vec<String> = summary.pinned_precession_at_rest_rad_per_s.iter().map(|p| format!("{p:.6}")).collect();
+    println!("pinned precessions at rest (rad/s): {}", pinned.join(", "));
+    println!();
+    println!("whirl bands (rolling at every contact):");
+    if let Some(note) = &summary.whirl_note {
+        println!("  {note}");
+    } else if summary.whirl_bands.is_empty() {
+        println!("  none in the scanned range");
+    } else {
+        println!("  {:<16} {:>14} {:>14} {:>14} {:>14}", "case", "W min (rad/s)", "W max (rad/s)", "spin min", "spin max");
+        for band in &summary.whirl_bands {
+            println!(
+                "  {:<16} {:>14.6} {:>14.6} {:>14.6} {:>14.6}",
+                band.case,
+                band.backward_precession_min_rad_per_s,
+                band.backward_precession_max_rad_per_s,
+                band.spin_min_rad_per_s,
+                band.spin_max_rad_per_s
+            );
+        }
+    }
+    println!();
+    println!("whip solutions (every contact slipping):");
+    if summary.whip.is_empty() {
+        println!("  none in the scanned range");
+    }
+    for whip in &summary.whip {
+        let phases: Vec<String> = whip.relative_phases_deg.iter().map(|p| format!("{p:.1}")).collect();
+        let normal: Vec<String> = whip.normal_force_n.iter().map(|n| format!("{n:.4e}")).collect();
+        println!(
+            "  W = {:.6} rad/s, phases [{}] deg, N [{}] N, exists above spin {:.6} rad/s (residual {:.1e})",
+            whip.backward_precession_rad_per_s,
+            phases.join(", "),
+            normal.join(", "),
+            whip.minimum_spin_rad_per_s,
+            whip.residual
+        );
+    }
+    if !summary.mixed_bands.is_empty() {
+        println!();
+        println!("mixed bands (one contact rolling, the others slipping):");
+        for band in &summary.mixed_bands {
+            println!(
+                "  {:<18} W {:.6}..{:.6} rad/s, spin {:.6}..{:.6} rad/s",
+                band.case,
+                band.backward_precession_min_rad_per_s,
+                band.backward_precession_max_rad_per_s,
+                band.spin_min_rad_per_s,
+                band.spin_max_rad_per_s
+            );
+        }
+    }
+    println!();
+    println!("wrote {}", summary.output);
+    for figure in &summary.figures {
+        println!("wrote {figure}");
+    }
+}
