@@ -21,20 +21,46 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
 #[test]
 fn every_crate_in_the_code_map_exists() {
     let architecture = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
-    for name in ["rub-model", "rub-analytic", "rub-dynamics", "rub-config", "rub-io", "rubsim"] {
-        assert!(architecture.contains(&format!("`crates/{name}`")), "{name} missing from the code map");
-        assert!(root().join("crates").join(name).join("Cargo.toml").is_file(), "crates/{name} does not exist");
+    for name in [
+        "rub-model",
+        "rub-analytic",
+        "rub-dynamics",
+        "rub-config",
+        "rub-io",
+        "rubsim",
+    ] {
+        assert!(
+            architecture.contains(&format!("`crates/{name}`")),
+            "{name} missing from the code map"
+        );
+        assert!(
+            root()
+                .join("crates")
+                .join(name)
+                .join("Cargo.toml")
+                .is_file(),
+            "crates/{name} does not exist"
+        );
     }
 }
 
 #[test]
 fn pure_crates_link_no_io_and_no_serde() {
     for name in ["rub-model", "rub-analytic", "rub-dynamics"] {
-        let manifest = std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml")).unwrap();
-        let dependencies = manifest.split("[dependencies]").nth(1).unwrap_or("").split("\n[").next().unwrap_or("");
+        let manifest =
+            std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml")).unwrap();
+        let dependencies = manifest
+            .split("[dependencies]")
+            .nth(1)
+            .unwrap_or("")
+            .split("\n[")
+            .next()
+            .unwrap_or("");
         for banned in ["hdf5", "serde", "plotters", "indicatif", "toml"] {
             assert!(
-                !dependencies.lines().any(|line| line.trim_start().starts_with(banned)),
+                !dependencies
+                    .lines()
+                    .any(|line| line.trim_start().starts_with(banned)),
                 "{name} depends on {banned}"
             );
         }
@@ -43,13 +69,23 @@ fn pure_crates_link_no_io_and_no_serde() {
 
 #[test]
 fn only_the_binary_prints() {
-    for name in ["rub-model", "rub-analytic", "rub-dynamics", "rub-config", "rub-io"] {
+    for name in [
+        "rub-model",
+        "rub-analytic",
+        "rub-dynamics",
+        "rub-config",
+        "rub-io",
+    ] {
         let mut files = Vec::new();
         sources(&root().join("crates").join(name).join("src"), &mut files);
         for file in files {
             let text = std::fs::read_to_string(&file).unwrap();
             for macro_name in ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("] {
-                assert!(!text.contains(macro_name), "{} uses {macro_name}", file.display());
+                assert!(
+                    !text.contains(macro_name),
+                    "{} uses {macro_name}",
+                    file.display()
+                );
             }
         }
     }
@@ -57,12 +93,23 @@ fn only_the_binary_prints() {
 
 #[test]
 fn every_source_file_opens_with_a_module_doc() {
-    for name in ["rub-model", "rub-analytic", "rub-dynamics", "rub-config", "rub-io", "rubsim"] {
+    for name in [
+        "rub-model",
+        "rub-analytic",
+        "rub-dynamics",
+        "rub-config",
+        "rub-io",
+        "rubsim",
+    ] {
         let mut files = Vec::new();
         sources(&root().join("crates").join(name).join("src"), &mut files);
         for file in files {
             let text = std::fs::read_to_string(&file).unwrap();
-            assert!(text.trim_start().starts_with("//!"), "{} lacks a //! header", file.display());
+            assert!(
+                text.trim_start().starts_with("//!"),
+                "{} lacks a //! header",
+                file.display()
+            );
         }
     }
 }

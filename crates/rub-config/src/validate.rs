@@ -614,27 +614,48 @@ fn regions_settings(file: Option<&RegionsFile>) -> Result<RegionsSettings> {
     let map_friction_coefficients = match &file.map_friction_coefficients {
         None => (1..=20).map(|k| 0.05 * k as f64).collect(),
         Some(list) if list.is_empty() => {
-            return Err(structural("regions.map_friction_coefficients", "must not be empty"))
+            return Err(structural(
+                "regions.map_friction_coefficients",
+                "must not be empty",
+            ))
         }
         Some(list) => {
             let mut out = Vec::with_capacity(list.len());
             for (idx, mu) in list.iter().enumerate() {
-                out.push(non_negative(&format!("regions.map_friction_coefficients[{idx}]"), *mu)?);
+                out.push(non_negative(
+                    &format!("regions.map_friction_coefficients[{idx}]"),
+                    *mu,
+                )?);
             }
             out
         }
     };
     Ok(RegionsSettings {
         precession_range,
-        whirl_points: integer_in("regions.whirl_points", file.whirl_points.unwrap_or(2001), 11, 1_000_000)?,
-        phase_points: integer_in("regions.phase_points", file.phase_points.unwrap_or(37), 0, 3601)?,
+        whirl_points: integer_in(
+            "regions.whirl_points",
+            file.whirl_points.unwrap_or(2001),
+            11,
+            1_000_000,
+        )?,
+        phase_points: integer_in(
+            "regions.phase_points",
+            file.phase_points.unwrap_or(37),
+            0,
+            3601,
+        )?,
         whip_precession_points: integer_in(
             "regions.whip_precession_points",
             file.whip_precession_points.unwrap_or(400),
             10,
             100_000,
         )?,
-        whip_phase_points: integer_in("regions.whip_phase_points", file.whip_phase_points.unwrap_or(24), 4, 3600)?,
+        whip_phase_points: integer_in(
+            "regions.whip_phase_points",
+            file.whip_phase_points.unwrap_or(24),
+            4,
+            3600,
+        )?,
         map_friction_coefficients,
         contact_stiffness: match file.contact_stiffness_n_per_m {
             Some(value) => Some(positive("regions.contact_stiffness_n_per_m", value)?),

@@ -40,14 +40,28 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     let root = output.file().create_group("regions").map_err(&map)?;
     write_string_attr(&root, "contact_law", &regions.contact_law).map_err(&map)?;
     crate::h5::write_strings(&root, "contact_names", &regions.contact_names).map_err(&map)?;
-    write_vector(&root, "pinned_precession_at_rest", &regions.report.pinned_precessions_at_rest, "rad/s").map_err(&map)?;
+    write_vector(
+        &root,
+        "pinned_precession_at_rest",
+        &regions.report.pinned_precessions_at_rest,
+        "rad/s",
+    )
+    .map_err(&map)?;
     let whirl_root = root.create_group("whirl").map_err(&map)?;
     for case in &regions.report.whirl {
-        let group = whirl_root.create_group(&case.label.replace(' ', "_")).map_err(&map)?;
+        let group = whirl_root
+            .create_group(&case.label.replace(' ', "_"))
+            .map_err(&map)?;
         write_vector(&group, "phases", &case.phases, "rad").map_err(&map)?;
         match &case.outcome {
             WhirlOutcome::Solved(scan) => {
-                write_vector(&group, "backward_precession", &scan.backward_precession, "rad/s").map_err(&map)?;
+                write_vector(
+                    &group,
+                    "backward_precession",
+                    &scan.backward_precession,
+                    "rad/s",
+                )
+                .map_err(&map)?;
                 write_vector(&group, "spin", &scan.spin, "rad/s").map_err(&map)?;
                 for (name, rows, units) in [
                     ("normal_force", &scan.normal_force, "N"),
@@ -57,19 +71,38 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
                     let (r, c, flat) = flatten(rows);
                     write_matrix(&group, name, r, c, &flat, units).map_err(&map)?;
                 }
-                write_vector(&group, "required_friction", &scan.required_friction, "1").map_err(&map)?;
+                write_vector(&group, "required_friction", &scan.required_friction, "1")
+                    .map_err(&map)?;
                 write_vector(&group, "admissible", &bools(&scan.admissible), "1").map_err(&map)?;
                 let bands: Vec<f64> = scan
                     .bands
                     .iter()
-                    .flat_map(|b| [b.lower.backward_precession, b.upper.backward_precession, b.lower.spin, b.upper.spin])
+                    .flat_map(|b| {
+                        [
+                            b.lower.backward_precession,
+                            b.upper.backward_precession,
+                            b.lower.spin,
+                            b.upper.spin,
+                        ]
+                    })
                     .collect();
-                write_matrix(&group, "bands", scan.bands.len(), 4, &bands, "rad/s").map_err(&map)?;
+                write_matrix(&group, "bands", scan.bands.len(), 4, &bands, "rad/s")
+                    .map_err(&map)?;
                 let bands_ds = group.dataset("bands").map_err(&map)?;
-                write_string_attr(&bands_ds, "columns", "W_lower, W_upper, spin_lower, spin_upper").map_err(&map)?;
+                write_string_attr(
+                    &bands_ds,
+                    "columns",
+                    "W_lower, W_upper, spin_lower, spin_upper",
+                )
+                .map_err(&map)?;
             }
             WhirlOutcome::UnequalRadiusToClearance { ratios } => {
-                write_string_attr(&group, "not_solved", "rolling at every contact needs equal R/C").map_err(&map)?;
+                write_string_attr(
+                    &group,
+                    "not_solved",
+                    "rolling at every contact needs equal R/C",
+                )
+                .map_err(&map)?;
                 write_vector(&group, "radius_to_clearance", ratios, "1").map_err(&map)?;
             }
         }
@@ -77,9 +110,30 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     let whip = root.create_group("whip").map_err(&map)?;
     let solutions = &regions.report.whip.solutions;
     let n_c = regions.contact_names.len();
-    write_vector(&whip, "backward_precession", &solutions.iter().map(|s| s.forces.backward_precession).collect::<Vec<_>>(), "rad/s").map_err(&map)?;
-    write_vector(&whip, "minimum_spin", &solutions.iter().map(|s| s.minimum_spin).collect::<Vec<_>>(), "rad/s").map_err(&map)?;
-    write_vector(&whip, "residual", &solutions.iter().map(|s| s.residual).collect::<Vec<_>>(), "1").map_err(&map)?;
+    write_vector(
+        &whip,
+        "backward_precession",
+        &solutions
+            .iter()
+            .map(|s| s.forces.backward_precession)
+            .collect::<Vec<_>>(),
+        "rad/s",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &whip,
+        "minimum_spin",
+        &solutions.iter().map(|s| s.minimum_spin).collect::<Vec<_>>(),
+        "rad/s",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &whip,
+        "residual",
+        &solutions.iter().map(|s| s.residual).collect::<Vec<_>>(),
+        "1",
+    )
+    .map_err(&map)?;
     for (name, units, pick) in [
         ("phases", "rad", 0usize),
         ("normal_force", "N", 1),
@@ -99,44 +153,163 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     }
     let mixed = root.create_group("mixed").map_err(&map)?;
     for report in &regions.report.mixed {
-        let group = mixed.create_group(&format!("rolling_{}", report.rolling_contact)).map_err(&map)?;
+        let group = mixed
+            .create_group(&format!("rolling_{}", report.rolling_contact))
+            .map_err(&map)?;
         let bands: Vec<f64> = report
             .bands
             .iter()
-            .flat_map(|b| [b.min_backward_precession, b.max_backward_precession, b.min_spin, b.max_spin])
+            .flat_map(|b| {
+                [
+                    b.min_backward_precession,
+                    b.max_backward_precession,
+                    b.min_spin,
+                    b.max_spin,
+                ]
+            })
             .collect();
         write_matrix(&group, "bands", report.bands.len(), 4, &bands, "rad/s").map_err(&map)?;
-        write_vector(&group, "backward_precession", &report.solutions.iter().map(|s| s.forces.backward_precession).collect::<Vec<_>>(), "rad/s").map_err(&map)?;
-        write_vector(&group, "admissible", &bools(&report.solutions.iter().map(|s| s.admissible).collect::<Vec<_>>()), "1").map_err(&map)?;
+        write_vector(
+            &group,
+            "backward_precession",
+            &report
+                .solutions
+                .iter()
+                .map(|s| s.forces.backward_precession)
+                .collect::<Vec<_>>(),
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "admissible",
+            &bools(
+                &report
+                    .solutions
+                    .iter()
+                    .map(|s| s.admissible)
+                    .collect::<Vec<_>>(),
+            ),
+            "1",
+        )
+        .map_err(&map)?;
     }
     let fmap = &regions.friction_map;
     let group = root.create_group("friction_map").map_err(&map)?;
-    write_vector(&group, "friction_coefficient", &fmap.friction_coefficients, "1").map_err(&map)?;
-    write_vector(&group, "backward_precession", &fmap.backward_precession, "rad/s").map_err(&map)?;
+    write_vector(
+        &group,
+        "friction_coefficient",
+        &fmap.friction_coefficients,
+        "1",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &group,
+        "backward_precession",
+        &fmap.backward_precession,
+        "rad/s",
+    )
+    .map_err(&map)?;
     write_vector(&group, "spin", &fmap.spin, "rad/s").map_err(&map)?;
     for (idx, case) in fmap.cases.iter().enumerate() {
-        let admissible: Vec<f64> = fmap.admissible_grid(idx).iter().map(|v| *v as f64).collect();
-        write_matrix(&group, &format!("admissible_case_{idx}"), fmap.friction_coefficients.len(), fmap.backward_precession.len(), &admissible, "1").map_err(&map)?;
-        write_vector(&group, &format!("required_friction_case_{idx}"), &case.required_friction, "1").map_err(&map)?;
+        let admissible: Vec<f64> = fmap
+            .admissible_grid(idx)
+            .iter()
+            .map(|v| *v as f64)
+            .collect();
+        write_matrix(
+            &group,
+            &format!("admissible_case_{idx}"),
+            fmap.friction_coefficients.len(),
+            fmap.backward_precession.len(),
+            &admissible,
+            "1",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            &format!("required_friction_case_{idx}"),
+            &case.required_friction,
+            "1",
+        )
+        .map_err(&map)?;
         write_vector(&group, &format!("phases_case_{idx}"), &case.phases, "rad").map_err(&map)?;
     }
-    write_vector(&group, "whip_friction_coefficient", &fmap.whip_friction_coefficient, "1").map_err(&map)?;
-    write_vector(&group, "whip_backward_precession", &fmap.whip_backward_precession, "rad/s").map_err(&map)?;
-    write_vector(&group, "whip_minimum_spin", &fmap.whip_minimum_spin, "rad/s").map_err(&map)?;
+    write_vector(
+        &group,
+        "whip_friction_coefficient",
+        &fmap.whip_friction_coefficient,
+        "1",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &group,
+        "whip_backward_precession",
+        &fmap.whip_backward_precession,
+        "rad/s",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &group,
+        "whip_minimum_spin",
+        &fmap.whip_minimum_spin,
+        "rad/s",
+    )
+    .map_err(&map)?;
     let smap = &regions.spin_map;
     let group = root.create_group("spin_map").map_err(&map)?;
     write_vector(&group, "whirl_spin", &smap.whirl_spin, "rad/s").map_err(&map)?;
-    write_vector(&group, "whirl_backward_precession", &smap.whirl_backward_precession, "rad/s").map_err(&map)?;
-    write_vector(&group, "whirl_admissible", &bools(&smap.whirl_admissible), "1").map_err(&map)?;
-    let windows: Vec<f64> = smap.whirl_windows.iter().flat_map(|w| [w.min_spin, w.max_spin, w.min_backward_precession, w.max_backward_precession]).collect();
-    write_matrix(&group, "whirl_windows", smap.whirl_windows.len(), 4, &windows, "rad/s").map_err(&map)?;
+    write_vector(
+        &group,
+        "whirl_backward_precession",
+        &smap.whirl_backward_precession,
+        "rad/s",
+    )
+    .map_err(&map)?;
+    write_vector(
+        &group,
+        "whirl_admissible",
+        &bools(&smap.whirl_admissible),
+        "1",
+    )
+    .map_err(&map)?;
+    let windows: Vec<f64> = smap
+        .whirl_windows
+        .iter()
+        .flat_map(|w| {
+            [
+                w.min_spin,
+                w.max_spin,
+                w.min_backward_precession,
+                w.max_backward_precession,
+            ]
+        })
+        .collect();
+    write_matrix(
+        &group,
+        "whirl_windows",
+        smap.whirl_windows.len(),
+        4,
+        &windows,
+        "rad/s",
+    )
+    .map_err(&map)?;
     write_vector(&group, "whip_spin", &smap.whip_spin, "rad/s").map_err(&map)?;
-    write_vector(&group, "whip_backward_precession", &smap.whip_backward_precession, "rad/s").map_err(&map)?;
+    write_vector(
+        &group,
+        "whip_backward_precession",
+        &smap.whip_backward_precession,
+        "rad/s",
+    )
+    .map_err(&map)?;
     Ok(())
 }
 
 fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
-    move |message| IoError::Figure { path: path.display().to_string(), message }
+    move |message| IoError::Figure {
+        path: path.display().to_string(),
+        message,
+    }
 }
 
 /// μ × W map: whirl-admissible cells of the first phase case shaded, whip roots as
@@ -149,7 +322,12 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let w_min = fmap.backward_precession.first().copied().unwrap_or(0.0);
     let w_max = fmap.backward_precession.last().copied().unwrap_or(1.0);
-    let mu_max = fmap.friction_coefficients.iter().cloned().fold(0.0_f64, f64::max) * 1.05;
+    let mu_max = fmap
+        .friction_coefficients
+        .iter()
+        .cloned()
+        .fold(0.0_f64, f64::max)
+        * 1.05;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 24))
         .margin(16)
@@ -174,7 +352,11 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
         let colour = colours[case_idx];
         for mu_idx in 0..n_mu {
             let mu = fmap.friction_coefficients[mu_idx];
-            let half = if n_mu > 1 { 0.5 * (fmap.friction_coefficients[1] - fmap.friction_coefficients[0]).abs() } else { 0.02 };
+            let half = if n_mu > 1 {
+                0.5 * (fmap.friction_coefficients[1] - fmap.friction_coefficients[0]).abs()
+            } else {
+                0.02
+            };
             let mut start: Option<usize> = None;
             for w_idx in 0..=n_w {
                 let on = w_idx < n_w && grid[mu_idx * n_w + w_idx] == 1;
@@ -217,15 +399,28 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
         .map_err(|e| err(e.to_string()))?
         .label("whip root")
         .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
-    for (idx, pinned) in regions.report.pinned_precessions_at_rest.iter().filter(|p| **p > 0.0).enumerate() {
+    for (idx, pinned) in regions
+        .report
+        .pinned_precessions_at_rest
+        .iter()
+        .filter(|p| **p > 0.0)
+        .enumerate()
+    {
         if *pinned < w_min || *pinned > w_max {
             continue;
         }
         let series = chart
-            .draw_series(DashedLineSeries::new(vec![(*pinned, 0.0), (*pinned, mu_max)], 8, 5, RED.stroke_width(2)))
+            .draw_series(DashedLineSeries::new(
+                vec![(*pinned, 0.0), (*pinned, mu_max)],
+                8,
+                5,
+                RED.stroke_width(2),
+            ))
             .map_err(|e| err(e.to_string()))?;
         if idx == 0 {
-            series.label("pinned frequency").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+            series
+                .label("pinned frequency")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
         }
     }
     if fmap.cases.is_empty() {
@@ -250,15 +445,29 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
 
 /// Spin map: precession against spin, the rolling line `ω = −Ω R/C` (bold where
 /// whirl is admissible), whip frequencies beyond their onset, pinned frequencies.
-pub fn spin_map_png(path: &Path, title: &str, regions: &RegionsOutput, radius_to_clearance: f64) -> Result<(), IoError> {
+pub fn spin_map_png(
+    path: &Path,
+    title: &str,
+    regions: &RegionsOutput,
+    radius_to_clearance: f64,
+) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
     let smap = &regions.spin_map;
     let root = BitMapBackend::new(path, (1100, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let spins: Vec<f64> = smap.whirl_spin.iter().chain(&smap.whip_spin).copied().collect();
+    let spins: Vec<f64> = smap
+        .whirl_spin
+        .iter()
+        .chain(&smap.whip_spin)
+        .copied()
+        .collect();
     let spin_max = spins.iter().cloned().fold(0.0_f64, f64::max).max(1e-12);
-    let spin_min = spins.iter().cloned().fold(f64::INFINITY, f64::min).min(spin_max * 0.999);
+    let spin_min = spins
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+        .min(spin_max * 0.999);
     let w_max = smap
         .whirl_backward_precession
         .iter()
@@ -286,7 +495,10 @@ pub fn spin_map_png(path: &Path, title: &str, regions: &RegionsOutput, radius_to
         .map_err(|e| err(e.to_string()))?;
     chart
         .draw_series(DashedLineSeries::new(
-            vec![(spin_min, -spin_min * radius_to_clearance), (spin_max, -spin_max * radius_to_clearance)],
+            vec![
+                (spin_min, -spin_min * radius_to_clearance),
+                (spin_max, -spin_max * radius_to_clearance),
+            ],
             6,
             4,
             RGBColor(110, 110, 110).stroke_width(1),
@@ -297,12 +509,20 @@ pub fn spin_map_png(path: &Path, title: &str, regions: &RegionsOutput, radius_to
     for (idx, window) in smap.whirl_windows.iter().enumerate() {
         let series = chart
             .draw_series(LineSeries::new(
-                vec![(window.min_spin, -window.min_backward_precession), (window.max_spin, -window.max_backward_precession)],
+                vec![
+                    (window.min_spin, -window.min_backward_precession),
+                    (window.max_spin, -window.max_backward_precession),
+                ],
                 RGBColor(31, 90, 180).stroke_width(5),
             ))
             .map_err(|e| err(e.to_string()))?;
         if idx == 0 {
-            series.label("whirl (rolling) admissible").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(31, 90, 180).stroke_width(5)));
+            series.label("whirl (rolling) admissible").legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    RGBColor(31, 90, 180).stroke_width(5),
+                )
+            });
         }
     }
     chart
@@ -315,12 +535,25 @@ pub fn spin_map_png(path: &Path, title: &str, regions: &RegionsOutput, radius_to
         .map_err(|e| err(e.to_string()))?
         .label("whip (slipping) solution")
         .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(200, 40, 40).filled()));
-    for (idx, pinned) in regions.report.pinned_precessions_at_rest.iter().filter(|p| **p > 0.0 && **p < w_max).enumerate() {
+    for (idx, pinned) in regions
+        .report
+        .pinned_precessions_at_rest
+        .iter()
+        .filter(|p| **p > 0.0 && **p < w_max)
+        .enumerate()
+    {
         let series = chart
-            .draw_series(DashedLineSeries::new(vec![(spin_min, -pinned), (spin_max, -pinned)], 8, 5, BLACK.stroke_width(1)))
+            .draw_series(DashedLineSeries::new(
+                vec![(spin_min, -pinned), (spin_max, -pinned)],
+                8,
+                5,
+                BLACK.stroke_width(1),
+            ))
             .map_err(|e| err(e.to_string()))?;
         if idx == 0 {
-            series.label("−pinned frequency").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            series
+                .label("−pinned frequency")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
     }
     chart

@@ -77,16 +77,28 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
         }
     };
     if output.exists() && !args.force {
-        return Err(InputError(format!("{} exists; pass --force to overwrite it", output.display())).into());
+        return Err(InputError(format!(
+            "{} exists; pass --force to overwrite it",
+            output.display()
+        ))
+        .into());
     }
     let settings = &case.regions;
     let (law, law_label) = match settings.contact_stiffness {
-        Some(stiffness) => (ContactLaw::Linear { stiffness }, format!("linear, k = {stiffness} N/m")),
+        Some(stiffness) => (
+            ContactLaw::Linear { stiffness },
+            format!("linear, k = {stiffness} N/m"),
+        ),
         None => (ContactLaw::Rigid, "rigid".to_string()),
     };
-    let model = RubModel::new(&case.system, law)
-        .map_err(|e| InputError(format!("regions: {e} (the analytic solver needs an isotropic model)")))?;
-    let pinned = model.pinned_precessions(0.0).context("pinned frequencies")?;
+    let model = RubModel::new(&case.system, law).map_err(|e| {
+        InputError(format!(
+            "regions: {e} (the analytic solver needs an isotropic model)"
+        ))
+    })?;
+    let pinned = model
+        .pinned_precessions(0.0)
+        .context("pinned frequencies")?;
     let (w_min, w_max) = match settings.precession_range {
         Some(range) => range,
         None => {
@@ -151,7 +163,12 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
 
     let out = rub_io::regions::RegionsOutput {
         contact_law: law_label.clone(),
-        contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+        contact_names: case
+            .system
+            .contacts()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
         report,
         friction_map,
         spin_map,
@@ -169,11 +186,23 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
     let written = file.finish()?;
     let mut figures = Vec::new();
     if !args.no_figure {
-        let stem = written.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+        let stem = written
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
         let mu_png = written.with_file_name(format!("{stem}-mu-map.png"));
-        rub_io::regions::friction_map_png(&mu_png, &format!("Whirl zones and whip roots: {}", case.name), &out)?;
+        rub_io::regions::friction_map_png(
+            &mu_png,
+            &format!("Whirl zones and whip roots: {}", case.name),
+            &out,
+        )?;
         let spin_png = written.with_file_name(format!("{stem}-spin-map.png"));
-        rub_io::regions::spin_map_png(&spin_png, &format!("Spin map: {}", case.name), &out, largest_ratio)?;
+        rub_io::regions::spin_map_png(
+            &spin_png,
+            &format!("Spin map: {}", case.name),
+            &out,
+            largest_ratio,
+        )?;
         figures.push(mu_png.display().to_string());
         figures.push(spin_png.display().to_string());
     }
@@ -182,13 +211,15 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
     let mut whirl_bands = Vec::new();
     for whirl_case in &out.report.whirl {
         match &whirl_case.outcome {
-            WhirlOutcome::Solved(scan) => whirl_bands.extend(scan.bands.iter().map(|band| BandSummary {
-                case: whirl_case.label.clone(),
-                backward_precession_min_rad_per_s: band.lower.backward_precession,
-                backward_precession_max_rad_per_s: band.upper.backward_precession,
-                spin_min_rad_per_s: band.lower.spin,
-                spin_max_rad_per_s: band.upper.spin,
-            })),
+            WhirlOutcome::Solved(scan) => {
+                whirl_bands.extend(scan.bands.iter().map(|band| BandSummary {
+                    case: whirl_case.label.clone(),
+                    backward_precession_min_rad_per_s: band.lower.backward_precession,
+                    backward_precession_max_rad_per_s: band.upper.backward_precession,
+                    spin_min_rad_per_s: band.lower.spin,
+                    spin_max_rad_per_s: band.upper.spin,
+                }))
+            }
             WhirlOutcome::UnequalRadiusToClearance { ratios } => {
                 whirl_note = Some(format!(
                     "no whirl: rolling at every contact needs equal R/C, and R/C = {ratios:?}; whip and mixed solutions are given"
@@ -242,9 +273,16 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
 }
 
 fn print_table(summary: &Summary) {
-    println!("rubsim regions: {} ({} contact)", summary.case, summary.contact_law);
+    println!(
+        "rubsim regions: {} ({} contact)",
+        summary.case, summary.contact_law
+    );
     println!("R/C per contact: {:?}", summary.radius_to_clearance);
-    let pinned: Vec<String> = summary.pinned_precession_at_rest_rad_per_s.iter().map(|p| format!("{p:.6}")).collect();
+    let pinned: Vec<String> = summary
+        .pinned_precession_at_rest_rad_per_s
+        .iter()
+        .map(|p| format!("{p:.6}"))
+        .collect();
     println!("pinned precessions at rest (rad/s): {}", pinned.join(", "));
     println!();
     println!("whirl bands (rolling at every contact):");
@@ -253,7 +291,10 @@ fn print_table(summary: &Summary) {
     } else if summary.whirl_bands.is_empty() {
         println!("  none in the scanned range");
     } else {
-        println!("  {:<16} {:>14} {:>14} {:>14} {:>14}", "case", "W min (rad/s)", "W max (rad/s)", "spin min", "spin max");
+        println!(
+            "  {:<16} {:>14} {:>14} {:>14} {:>14}",
+            "case", "W min (rad/s)", "W max (rad/s)", "spin min", "spin max"
+        );
         for band in &summary.whirl_bands {
             println!(
                 "  {:<16} {:>14.6} {:>14.6} {:>14.6} {:>14.6}",
@@ -271,8 +312,16 @@ fn print_table(summary: &Summary) {
         println!("  none in the scanned range");
     }
     for whip in &summary.whip {
-        let phases: Vec<String> = whip.relative_phases_deg.iter().map(|p| format!("{p:.1}")).collect();
-        let normal: Vec<String> = whip.normal_force_n.iter().map(|n| format!("{n:.4e}")).collect();
+        let phases: Vec<String> = whip
+            .relative_phases_deg
+            .iter()
+            .map(|p| format!("{p:.1}"))
+            .collect();
+        let normal: Vec<String> = whip
+            .normal_force_n
+            .iter()
+            .map(|n| format!("{n:.4e}"))
+            .collect();
         println!(
             "  W = {:.6} rad/s, phases [{}] deg, N [{}] N, exists above spin {:.6} rad/s (residual {:.1e})",
             whip.backward_precession_rad_per_s,

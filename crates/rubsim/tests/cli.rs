@@ -151,7 +151,11 @@ fn json_summary_is_machine_readable() {
 fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
     let dir = scratch("regions");
     let out = rubsim(&["regions", "-o", "r.h5", "--json"], &dir);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     // PHYSICS.md §2.1 reference case A: roots of P(W) at 1.03491, 1.51169, 2.11919
     // (given to 6 figures there, so compare to 5e-6), whirl window 0.020698–0.030234.
