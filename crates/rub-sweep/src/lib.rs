@@ -1,0 +1,1 @@
+//! Sweep driver (under construction in this commit series).
