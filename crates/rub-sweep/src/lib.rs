@@ -1,1 +1,32 @@
-//! Sweep driver (under construction in this commit series).
+//! Speed-up and speed-down sweeps of the rub simulator (PHYSICS.md §4): plans over a
+//! parameter grid, stepped or ramped spin with continuation from speed to speed,
+//! settling to stationarity, per-speed classification through `rub_dynamics::analyse`,
+//! jump-up/jump-down and hysteresis, the rigid-contact analytic prediction from
+//! `rub_analytic` alongside, and a parallel, resumable, shardable map runner.
+//!
+//! The CLI's path: build [`SweepSettings`] and [`ParameterAxis`]es into a [`MapPlan`],
+//! expand it with a [`CaseBuilder`] into [`SweepJob`]s ([`MapPlan::jobs`]), optionally
+//! keep one [`shard`], then [`run_map`] with a [`SweepSink`] that persists each
+//! [`SweepResult`] as it arrives; finally [`jump_reports`] on the collected results.
+//!
+//! Units are SI (m, N, s, rad, rad/s). This crate prints nothing and writes no files.
+
+pub mod analytic;
+pub mod error;
+pub mod jumps;
+pub mod map;
+pub mod plan;
+pub mod run;
+
+pub use analytic::{analytic_comparison, AnalyticComparison, AnalyticOutcome, AnalyticWhirlCase};
+pub use error::{Result, SweepError};
+pub use jumps::{jump_report, jump_reports, whirl_crossings, JumpLocation, JumpReport, WhirlCrossings};
+pub use map::{run_map, NullSink, SweepSink};
+pub use plan::{
+    in_shard, shard, AnalyticSettings, CaseBuilder, Direction, GridPoint, MapPlan, ParameterAxis,
+    SettleSettings, SpectrumSettings, StartState, SweepCase, SweepJob, SweepMode, SweepSettings,
+};
+pub use run::{
+    add_stats, run_sweep, run_sweep_with_progress, system_regime, SpeedResult, SweepFailure,
+    SweepResult,
+};

@@ -1,0 +1,267 @@
+//! The analytic prediction stored next to each simulated sweep: the same linear model
+//! with rigid contact (PHYSICS.md §2) through `rub_analytic` — whirl spin windows per
+//! phase case, the whip frequency `W_1` that bounds the lowest whirl band from above, all
+//! whip roots at onset, and the pinned ("bounce") precessions at rest. Also the rigid-
+//! contact rolling orbit used as the named start state `Rolling`. No integration here.
+
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use rub_analytic::{
+    whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel,
+    SpinWindow, WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
+};
+use rub_model::System;
+
+use crate::plan::AnalyticSettings;
+
+/// Whirl windows at one set of contact phases.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyticWhirlCase {
+    /// "single contact", "in phase" or "out of phase".
+    pub label: String,
+    /// Contact phases `φ_j` (rad).
+    pub phases: Vec<f64>,
+    /// Spin windows of admissible whirl (rad/s), with their backward precessions (rad/s).
+    pub windows: Vec<SpinWindow>,
+    /// Backward precession `W_1` (rad/s) at the upper edge of the lowest window that ends
+    /// on the friction cone (the whip frequency there); `None` if no window ends so.
+    pub upper_whip_backward_precession: Option<f64>,
+}
+
+/// The analytic comparison of one grid point (rigid contact).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyticComparison {
+    /// `R/C` common to all contacts (dimensionless), `None` if unequal (no whirl).
+    pub radius_to_clearance: Option<f64>,
+    /// Searched range of backward precession `[min, max]` (rad/s).
+    pub backward_precession_range: [f64; 2],
+    /// Whirl per phase case (empty with unequal `R/C`).
+    pub whirl: Vec<AnalyticWhirlCase>,
+    /// The whip frequency `W_1` (rad/s, backward): the first whirl case's
+    /// `upper_whip_backward_precession`, or else the lowest whip root.
+    pub whip_backward_precession: Option<f64>,
+    /// Backward precession of every whip solution at onset (rad/s), increasing.
+    pub whip_roots: Vec<f64>,
+    /// Least spin of each whip solution (rad/s), same order.
+    pub whip_onset_spins: Vec<f64>,
+    /// Signed precessions of the pinned system at zero spin (rad/s).
+    pub pinned_precessions: Vec<f64>,
+}
+
+/// The analytic comparison or why it could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalyticOutcome {
+    /// Computed.
+    Computed(AnalyticComparison),
+    /// The analytic solver refused the model (e.g. anisotropic supports).
+    Failed {
+        /// The solver's message.
+        message: String,
+    },
+}
+
+/// Computes the comparison for `system` over the sweep's speeds (rad/s).
+pub fn analytic_comparison(
+    system: &System,
+    speeds: &[f64],
+    settings: &AnalyticSettings,
+) -> AnalyticOutcome {
+    match compute(system, speeds, settings) {
+        Ok(comparison) => AnalyticOutcome::Computed(comparison),
+        Err(error) => AnalyticOutcome::Failed {
+            message: error.to_string(),
+        },
+    }
+}
+
+fn compute(
+    system: &System,
+    speeds: &[f64],
+    settings: &AnalyticSettings,
+) -> rub_analytic::Result<AnalyticComparison> {
+    let model = RubModel::new(system, AnalyticContactLaw::Rigid)?;
+    let ratios = model.radius_to_clearance_ratios();
+    let min_ratio = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let max_ratio = ratios.iter().copied().fold(0.0_f64, f64::max);
+    let min_speed = speeds.iter().copied().fold(f64::INFINITY, f64::min).abs();
+    let max_speed = speeds.iter().copied().fold(0.0_f64, |a, b| a.max(b.abs()));
+    let min_w = settings
+        .min_backward_precession
+        .unwrap_or(0.5 * min_ratio * min_speed);
+    let max_w = settings
+        .max_backward_precession
+        .unwrap_or(1.5 * max_ratio * max_speed);
+    let n_c = model.n_contacts();
+    let mut cases = Vec::new();
+    if n_c == 1 {
+        cases.push(("single contact".to_string(), vec![0.0]));
+    } else {
+        cases.push(("in phase".to_string(), vec![0.0; n_c]));
+        let mut out_of_phase = vec![PI; n_c];
+        out_of_phase[0] = 0.0;
+        cases.push(("out of phase".to_string(), out_of_phase));
+    }
+    let radius_to_clearance = model.common_radius_to_clearance();
+    let mut whirl = Vec::new();
+    if radius_to_clearance.is_some() {
+        for (label, phases) in cases {
+            let outcome = whirl_scan(
+                &model,
+                &WhirlRequest {
+                    min_backward_precession: min_w,
+                    max_backward_precession: max_w,
+                    points: settings.whirl_points,
+                    phases: phases.clone(),
+                },
+            )?;
+            let (windows, upper) = match outcome {
+                WhirlOutcome::Solved(scan) => {
+                    let upper = scan
+                        .bands
+                        .iter()
+                        .find(|band| matches!(band.upper.cause, EdgeCause::FrictionCone { .. }))
+                        .map(|band| band.upper.backward_precession);
+                    let windows = scan
+                        .bands
+                        .iter()
+                        .map(|band| SpinWindow {
+                            min_spin: band.lower.spin,
+                            max_spin: band.upper.spin,
+                            min_backward_precession: band.lower.backward_precession,
+                            max_backward_precession: band.upper.backward_precession,
+                        })
+                        .collect();
+                    (windows, upper)
+                }
+                WhirlOutcome::UnequalRadiusToClearance { .. } => (Vec::new(), None),
+            };
+            whirl.push(AnalyticWhirlCase {
+                label,
+                phases,
+                windows,
+                upper_whip_backward_precession: upper,
+            });
+        }
+    }
+    let whip = whip_solutions(
+        &model,
+        &WhipRequest {
+            min_backward_precession: min_w,
+            max_backward_precession: max_w,
+            precession_points: settings.whip_precession_points,
+            phase_points: settings.whip_phase_points,
+            spin: WhipSpin::Onset,
+        },
+    )?;
+    let whip_roots: Vec<f64> = whip
+        .solutions
+        .iter()
+        .map(|solution| solution.forces.backward_precession)
+        .collect();
+    let whip_onset_spins = whip
+        .solutions
+        .iter()
+        .map(|solution| solution.minimum_spin)
+        .collect();
+    let whip_backward_precession = whirl
+        .first()
+        .and_then(|case| case.upper_whip_backward_precession)
+        .or(whip_roots.first().copied());
+    Ok(AnalyticComparison {
+        radius_to_clearance,
+        backward_precession_range: [min_w, max_w],
+        whirl,
+        whip_backward_precession,
+        whip_roots,
+        whip_onset_spins,
+        pinned_precessions: model.pinned_precessions(0.0)?,
+    })
+}
+
+/// The rigid-contact backward rolling orbit at spin `Ω` (rad/s) with contact phases
+/// `φ_j` (rad): `ω = −RCl·Ω`, `c_j = C_j e^{iφ_j}`, `A = B Z⁻¹ Bᵀ`, `f = A⁻¹ c`,
+/// `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2). Returns the physical displacement and velocity
+/// in full real coordinates (`q[x] = Re`, `q[y] = y_sign·Im`, velocity from `iωq`).
+pub(crate) fn rolling_orbit(
+    system: &System,
+    spin: f64,
+    phases: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let assembly = system.coupled();
+    let form = assembly.complex_form().map_err(|error| error.to_string())?;
+    let real = assembly.real_form();
+    let contacts = system.contacts();
+    let n_c = contacts.len();
+    if n_c == 0 {
+        return Err("the model has no contact station: no rolling orbit".into());
+    }
+    let first = contacts[0].radius_to_clearance();
+    for (contact_idx, contact) in contacts.iter().enumerate() {
+        let ratio = contact.radius_to_clearance();
+        if (ratio - first).abs() > 1e-9 * first {
+            return Err(format!(
+                "rolling start needs equal R/C at every contact: contact 0 has {first}, contact {contact_idx} has {ratio}"
+            ));
+        }
+    }
+    let phases: Vec<f64> = if phases.is_empty() {
+        vec![0.0; n_c]
+    } else if phases.len() == n_c {
+        phases.to_vec()
+    } else {
+        return Err(format!(
+            "rolling start: {} phases given, the model has {n_c} contacts",
+            phases.len()
+        ));
+    };
+    let precession = -first * spin;
+    let stiffness = form.dynamic_stiffness(precession, spin);
+    let map: DMatrix<Complex64> = form.relative_contact_map().map(|v| Complex64::new(v, 0.0));
+    let lu = stiffness.lu();
+    let solved = lu.solve(&map.transpose()).ok_or_else(|| {
+        format!("Z(ω = {precession} rad/s, Ω = {spin} rad/s) is singular: no rolling orbit")
+    })?;
+    let receptance = &map * &solved;
+    let target = DVector::from_iterator(
+        n_c,
+        contacts
+            .iter()
+            .zip(&phases)
+            .map(|(contact, &phase)| Complex64::from_polar(contact.clearance, phase)),
+    );
+    let forces = receptance.lu().solve(&target).ok_or_else(|| {
+        format!("contact receptance singular at ω = {precession} rad/s: no rolling orbit")
+    })?;
+    let coordinates = &solved * forces;
+    let n_physical = real.n_dofs();
+    let mut displacement = vec![0.0; n_physical];
+    let mut velocity = vec![0.0; n_physical];
+    for (dof, pair) in real.pairs.iter().enumerate() {
+        let value = coordinates[dof];
+        let rate = Complex64::new(0.0, precession) * value;
+        displacement[pair.x_plane] = value.re;
+        displacement[pair.y_plane] = pair.y_sign * value.im;
+        velocity[pair.x_plane] = rate.re;
+        velocity[pair.y_plane] = pair.y_sign * rate.im;
+    }
+    Ok((displacement, velocity))
+}
+
+/// The minimum-norm physical displacement with relative contact displacement `d_j =
+/// perturbation` (m) along +x at every contact, zero velocity.
+pub(crate) fn perturbed_rest(system: &System, perturbation: f64) -> Result<Vec<f64>, String> {
+    let real = system.coupled().real_form();
+    let map = &real.rotor_contact_x - &real.stator_contact_x;
+    let n_c = map.nrows();
+    if perturbation == 0.0 || n_c == 0 {
+        return Ok(vec![0.0; real.n_dofs()]);
+    }
+    let gram = &map * map.transpose();
+    let target = DVector::from_element(n_c, perturbation);
+    let multipliers = gram.lu().solve(&target).ok_or_else(|| {
+        "contact maps are linearly dependent: cannot place the start perturbation".to_string()
+    })?;
+    Ok((map.transpose() * multipliers).as_slice().to_vec())
+}

@@ -1,0 +1,158 @@
+//! Jump detection on stepped sweeps (PHYSICS.md §4), on the system regime of each speed
+//! ([`crate::SpeedResult::regime`]):
+//!
+//! * **jump-up**: in the up sweep (rising), the first step `k` with regime `Whirl` at
+//!   speed `k − 1` and not `Whirl` at speed `k` (the regime leaves whirl);
+//! * **jump-down**: in the down sweep (falling), the first step `k` with regime not
+//!   `Whirl` at speed `k − 1` and `Whirl` at speed `k` (it re-enters whirl);
+//! * each is reported as the bracketing pair (last whirl speed, first non-whirl speed)
+//!   and its midpoint, which is the estimate: its error is at most half the step;
+//! * **hysteresis** = jump-up midpoint − jump-down midpoint (rad/s); `Some(0.0)` is a valid
+//!   answer, `None` when either jump was not seen (e.g. no whirl at all).
+//!
+//! The other edges a sweep crosses are reported too: rising into whirl, and falling out of
+//! whirl (the lower edge of the whirl window seen from above). Pure functions of results.
+
+use rub_dynamics::Regime;
+
+use crate::plan::Direction;
+use crate::run::SweepResult;
+
+/// Where a sweep crosses the whirl boundary between two neighbouring speeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JumpLocation {
+    /// The speed in whirl on one side (rad/s).
+    pub whirl_spin: f64,
+    /// The neighbouring speed not in whirl (rad/s).
+    pub non_whirl_spin: f64,
+    /// The regime at `non_whirl_spin`.
+    pub non_whirl_regime: Regime,
+    /// `(whirl_spin + non_whirl_spin)/2` (rad/s): the estimate, within half a step.
+    pub midpoint: f64,
+    /// Index of the later of the two speeds in the sweep's own order.
+    pub speed_idx: usize,
+}
+
+/// Every whirl boundary one sweep crosses, in its own speed order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WhirlCrossings {
+    /// The sweep's direction.
+    pub direction: Direction,
+    /// Steps from not-whirl into whirl.
+    pub entries: Vec<JumpLocation>,
+    /// Steps from whirl out of whirl.
+    pub exits: Vec<JumpLocation>,
+    /// Lowest and highest speed classified as whirl (rad/s), if any.
+    pub whirl_spin_range: Option<[f64; 2]>,
+}
+
+/// Jumps of a sweep pair (one grid point, up and down).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JumpReport {
+    /// Grid index.
+    pub grid_idx: usize,
+    /// The up sweep's first exit from whirl.
+    pub jump_up: Option<JumpLocation>,
+    /// The down sweep's first entry into whirl.
+    pub jump_down: Option<JumpLocation>,
+    /// `jump_up.midpoint − jump_down.midpoint` (rad/s).
+    pub hysteresis: Option<f64>,
+    /// The up sweep's first entry into whirl (rising from no contact or rub).
+    pub up_entry: Option<JumpLocation>,
+    /// The down sweep's first exit from whirl after `jump_down` (the lower edge of the
+    /// whirl window, falling).
+    pub down_exit: Option<JumpLocation>,
+    /// All crossings of the up sweep.
+    pub up: Option<WhirlCrossings>,
+    /// All crossings of the down sweep.
+    pub down: Option<WhirlCrossings>,
+}
+
+/// The whirl crossings of one sweep's completed speeds.
+pub fn whirl_crossings(result: &SweepResult) -> WhirlCrossings {
+    let mut crossings = WhirlCrossings {
+        direction: result.direction,
+        entries: Vec::new(),
+        exits: Vec::new(),
+        whirl_spin_range: None,
+    };
+    for (speed_idx, pair) in result.speeds.windows(2).enumerate() {
+        let (before, after) = (&pair[0], &pair[1]);
+        let was = before.regime == Regime::Whirl;
+        let is = after.regime == Regime::Whirl;
+        if was != is {
+            let (whirl, other) = if was { (before, after) } else { (after, before) };
+            let location = JumpLocation {
+                whirl_spin: whirl.spin,
+                non_whirl_spin: other.spin,
+                non_whirl_regime: other.regime,
+                midpoint: 0.5 * (whirl.spin + other.spin),
+                speed_idx: speed_idx + 1,
+            };
+            if was {
+                crossings.exits.push(location);
+            } else {
+                crossings.entries.push(location);
+            }
+        }
+    }
+    for speed in result.speeds.iter().filter(|s| s.regime == Regime::Whirl) {
+        let range = crossings
+            .whirl_spin_range
+            .get_or_insert([speed.spin, speed.spin]);
+        range[0] = range[0].min(speed.spin);
+        range[1] = range[1].max(speed.spin);
+    }
+    crossings
+}
+
+/// The jumps of a grid point from its up and down sweeps (either may be missing).
+pub fn jump_report(
+    grid_idx: usize,
+    up: Option<&SweepResult>,
+    down: Option<&SweepResult>,
+) -> JumpReport {
+    let up = up.map(whirl_crossings);
+    let down = down.map(whirl_crossings);
+    let jump_up = up.as_ref().and_then(|c| c.exits.first().copied());
+    let up_entry = up.as_ref().and_then(|c| c.entries.first().copied());
+    let jump_down = down.as_ref().and_then(|c| c.entries.first().copied());
+    let down_exit = down.as_ref().and_then(|c| {
+        c.exits
+            .iter()
+            .find(|exit| jump_down.is_none_or(|entry| exit.speed_idx > entry.speed_idx))
+            .copied()
+    });
+    let hysteresis = match (jump_up, jump_down) {
+        (Some(rising), Some(falling)) => Some(rising.midpoint - falling.midpoint),
+        _ => None,
+    };
+    JumpReport {
+        grid_idx,
+        jump_up,
+        jump_down,
+        hysteresis,
+        up_entry,
+        down_exit,
+        up,
+        down,
+    }
+}
+
+/// One report per grid point present in `results`, by increasing grid index.
+pub fn jump_reports(results: &[SweepResult]) -> Vec<JumpReport> {
+    let mut grid_indices: Vec<usize> = results.iter().map(|r| r.grid_idx).collect();
+    grid_indices.sort_unstable();
+    grid_indices.dedup();
+    grid_indices
+        .into_iter()
+        .map(|grid_idx| {
+            let find = |direction| {
+                results
+                    .iter()
+                    .find(|r| r.grid_idx == grid_idx && r.direction == direction)
+            };
+            jump_report(grid_idx, find(Direction::Up), find(Direction::Down))
+        })
+        .collect()
+}

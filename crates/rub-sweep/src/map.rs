@@ -1,0 +1,107 @@
+//! Parallel maps: every job is an independent sweep, run on a rayon pool of exactly the
+//! requested thread count. Workers send progress and finished sweeps over a channel; the
+//! calling thread alone talks to the [`SweepSink`] (so the sink need not be `Send`), as
+//! each sweep finishes (the IO layer persists it at once). The returned `Vec` is in job-id
+//! order whatever the completion order, and every number in it depends only on its job:
+//! results do not depend on the thread count.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::mpsc;
+
+use rayon::prelude::*;
+
+use crate::error::{Result, SweepError};
+use crate::plan::SweepJob;
+use crate::run::{run_sweep_with_progress, SweepResult};
+
+/// Receives a map's output on the calling thread.
+pub trait SweepSink {
+    /// A sweep finished (completed or failed): persist it now.
+    fn on_sweep_done(&mut self, result: &SweepResult);
+    /// Progress: job `job_id` finished speed `speed_idx` at `spin` (rad/s).
+    fn on_speed_done(&mut self, _job_id: usize, _speed_idx: usize, _spin: f64) {}
+}
+
+/// A sink that keeps nothing (the results come back from [`run_map`] anyway).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NullSink;
+
+impl SweepSink for NullSink {
+    fn on_sweep_done(&mut self, _result: &SweepResult) {}
+}
+
+enum Message {
+    Speed {
+        job_id: usize,
+        speed_idx: usize,
+        spin: f64,
+    },
+    Done(Box<SweepResult>),
+}
+
+/// Runs every job whose id is not in `completed` on `threads` threads, delivering each
+/// finished sweep to `sink` as it finishes; returns the results of the jobs run, in job-id
+/// order. A failed sweep is a result with [`SweepResult::failure`] set; the map continues.
+pub fn run_map(
+    jobs: &[SweepJob],
+    threads: usize,
+    completed: &BTreeSet<usize>,
+    sink: &mut dyn SweepSink,
+) -> Result<Vec<SweepResult>> {
+    if threads == 0 {
+        return Err(SweepError::Threads { threads });
+    }
+    let mut seen = BTreeSet::new();
+    for job in jobs {
+        if !seen.insert(job.job_id) {
+            return Err(SweepError::DuplicateJob {
+                job_id: job.job_id,
+            });
+        }
+    }
+    let pending: Vec<&SweepJob> = jobs
+        .iter()
+        .filter(|job| !completed.contains(&job.job_id))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|error| SweepError::ThreadPool {
+            threads,
+            message: error.to_string(),
+        })?;
+    let (sender, receiver) = mpsc::channel::<Message>();
+    let mut results = BTreeMap::new();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            pool.install(|| {
+                pending.par_iter().for_each_with(sender, |sender, job| {
+                    let job_id = job.job_id;
+                    let mut progress = |speed_idx: usize, spin: f64| {
+                        let _ = sender.send(Message::Speed {
+                            job_id,
+                            speed_idx,
+                            spin,
+                        });
+                    };
+                    let result = run_sweep_with_progress(job, &mut progress);
+                    let _ = sender.send(Message::Done(Box::new(result)));
+                });
+            });
+        });
+        for message in receiver {
+            match message {
+                Message::Speed {
+                    job_id,
+                    speed_idx,
+                    spin,
+                } => sink.on_speed_done(job_id, speed_idx, spin),
+                Message::Done(result) => {
+                    sink.on_sweep_done(&result);
+                    results.insert(result.job_id, *result);
+                }
+            }
+        }
+    });
+    Ok(results.into_values().collect())
+}

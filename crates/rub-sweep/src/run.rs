@@ -1,0 +1,405 @@
+//! Running one sweep: speeds in order, each starting from the previous speed's final
+//! state (continuation). At each speed the motion settles (check windows compared for
+//! stationarity, see [`crate::SettleSettings`]), then a record window is integrated and
+//! analysed by `rub_dynamics::analyse` (PHYSICS.md §4). A failed integration ends the
+//! sweep and is recorded in the result with the speeds completed before it.
+//!
+//! Time restarts at 0 at every speed step (the analysis windows are local); the unbalance
+//! angle `θ = Ω t` therefore restarts too, a phase jump of the rotating force that the
+//! settling removes. Sequential and deterministic: the result depends on the job only.
+
+use num_complex::Complex64;
+use rub_dynamics::{
+    analyse, simulate, ContactAnalysis, DynamicsError, EquationsOfMotion, Recorder, Regime,
+    RunAnalysis, SimulationSettings, SolverKind, SpinProfile, StepStats,
+};
+
+use crate::analytic::{analytic_comparison, perturbed_rest, rolling_orbit, AnalyticOutcome};
+use crate::plan::{Direction, GridPoint, SettleSettings, StartState, SweepJob, SweepMode};
+
+/// The result at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedResult {
+    /// Position in the direction's speed list.
+    pub speed_idx: usize,
+    /// The listed spin `Ω` (rad/s).
+    pub spin: f64,
+    /// Mean spin over the record window (rad/s): `spin` when stepped.
+    pub mean_spin: f64,
+    /// Settle time spent before the record window (s); the ramp segment's duration in
+    /// ramp mode (after the first speed).
+    pub settle_time: f64,
+    /// Whether the stationarity test passed (always `false` on ramp segments).
+    pub stationary: bool,
+    /// The last measured change between check windows (dimensionless, the larger of the
+    /// precession and amplitude changes over the contacts); `None` before two windows.
+    pub stationarity_change: Option<f64>,
+    /// The regime of the whole system: [`Regime::Whirl`] iff every contact whirls, else
+    /// [`Regime::Whip`] if any contact whips, else intermittent rub if any contact rubs,
+    /// else no contact.
+    pub regime: Regime,
+    /// Per contact: regime, mean precession (rad/s), slip ratio, amplitude `|d|` (m), contact
+    /// fraction, `N` and `F_t` statistics (N), drag torque (N·m), spectrum peak.
+    pub contacts: Vec<ContactAnalysis>,
+    /// Phase of `d₂/d₁` (rad, two or more contacts).
+    pub phase_second_to_first: Option<f64>,
+    /// Integrator work at this speed (settle and record).
+    pub stats: StepStats,
+    /// The integrator that finished the record window.
+    pub solver: SolverKind,
+    /// Whether the automatic mode switched to the implicit method in any window.
+    pub switched_to_implicit: bool,
+    /// `|D(f_k)|` (m) of `d` at contact 1 over the record window on the settings' grid
+    /// `f_k = −f_max + 2 f_max k/(bins − 1)` (rad/s): mean removed, Hann window,
+    /// normalised so that a pure line `a e^{iωt}` at a bin gives `|a|`.
+    pub spectrum: Vec<f64>,
+}
+
+/// Why and where a sweep stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepFailure {
+    /// Index of the speed that failed (= number of completed speeds).
+    pub speed_idx: usize,
+    /// Its spin (rad/s).
+    pub spin: f64,
+    /// The error, with its numbers (time, step size, counts).
+    pub message: String,
+}
+
+/// The result of one sweep (completed or failed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepResult {
+    /// The job's id.
+    pub job_id: usize,
+    /// Grid index.
+    pub grid_idx: usize,
+    /// Up or down.
+    pub direction: Direction,
+    /// The grid point's axis values.
+    pub point: GridPoint,
+    /// The speeds completed, in sweep order.
+    pub speeds: Vec<SpeedResult>,
+    /// `Some` if the sweep stopped early.
+    pub failure: Option<SweepFailure>,
+    /// The rigid-contact analytic prediction for the same model.
+    pub analytic: AnalyticOutcome,
+    /// Work summed over the sweep (in speed order).
+    pub total_stats: StepStats,
+}
+
+impl SweepResult {
+    /// Whether every speed completed.
+    pub fn is_complete(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    /// `(spin (rad/s), regime)` per completed speed.
+    pub fn regimes(&self) -> Vec<(f64, Regime)> {
+        self.speeds
+            .iter()
+            .map(|speed| (speed.spin, speed.regime))
+            .collect()
+    }
+}
+
+/// Sums two work counts.
+pub fn add_stats(total: &mut StepStats, more: &StepStats) {
+    total.steps += more.steps;
+    total.rejections += more.rejections;
+    total.event_retries += more.event_retries;
+    total.rhs_calls += more.rhs_calls;
+    total.jacobian_calls += more.jacobian_calls;
+    total.factorisations += more.factorisations;
+    total.events += more.events;
+}
+
+/// The system regime from the contact regimes (see [`SpeedResult::regime`]).
+pub fn system_regime(contacts: &[ContactAnalysis]) -> Regime {
+    if !contacts.is_empty() && contacts.iter().all(|c| c.regime == Regime::Whirl) {
+        Regime::Whirl
+    } else if contacts.iter().any(|c| c.regime == Regime::Whip) {
+        Regime::Whip
+    } else if contacts
+        .iter()
+        .any(|c| c.regime != Regime::NoContact)
+    {
+        Regime::IntermittentRub
+    } else {
+        Regime::NoContact
+    }
+}
+
+/// Runs one job to its end or its first failure.
+pub fn run_sweep(job: &SweepJob) -> SweepResult {
+    run_sweep_with_progress(job, &mut |_, _| {})
+}
+
+/// As [`run_sweep`], calling `progress(speed_idx, spin)` after each completed speed.
+pub fn run_sweep_with_progress(
+    job: &SweepJob,
+    progress: &mut dyn FnMut(usize, f64),
+) -> SweepResult {
+    let speeds = job.speeds();
+    let analytic = analytic_comparison(&job.case.system, speeds, &job.settings.analytic);
+    let mut result = SweepResult {
+        job_id: job.job_id,
+        grid_idx: job.grid_idx,
+        direction: job.direction,
+        point: job.point.clone(),
+        speeds: Vec::with_capacity(speeds.len()),
+        failure: None,
+        analytic,
+        total_stats: StepStats::default(),
+    };
+    let mut state: Option<Vec<f64>> = None;
+    for (speed_idx, &spin) in speeds.iter().enumerate() {
+        let outcome = match (&job.settings.mode, speed_idx, &state) {
+            (_, 0, _) | (SweepMode::Stepped(_), _, _) => {
+                let settle = match job.settings.mode {
+                    SweepMode::Stepped(settle) => settle,
+                    SweepMode::Ramp { initial_settle, .. } => initial_settle,
+                };
+                run_stepped_speed(job, speed_idx, spin, &settle, state.as_deref())
+            }
+            (SweepMode::Ramp { ramp_rate, .. }, _, Some(previous)) => run_ramp_segment(
+                job,
+                speed_idx,
+                speeds[speed_idx - 1],
+                spin,
+                *ramp_rate,
+                previous,
+            ),
+            (SweepMode::Ramp { .. }, _, None) => Err("ramp segment without a state".into()),
+        };
+        match outcome {
+            Ok((speed, final_state)) => {
+                add_stats(&mut result.total_stats, &speed.stats);
+                result.speeds.push(speed);
+                state = Some(final_state);
+                progress(speed_idx, spin);
+            }
+            Err(message) => {
+                result.failure = Some(SweepFailure {
+                    speed_idx,
+                    spin,
+                    message,
+                });
+                break;
+            }
+        }
+    }
+    result
+}
+
+fn dynamics_message(error: DynamicsError) -> String {
+    error.to_string()
+}
+
+fn initial_state(job: &SweepJob, model: &EquationsOfMotion, spin: f64) -> Result<Vec<f64>, String> {
+    let (displacement, velocity) = match &job.settings.start {
+        StartState::Rest { perturbation } => {
+            let displacement = perturbed_rest(&job.case.system, *perturbation)?;
+            let velocity = vec![0.0; displacement.len()];
+            (displacement, velocity)
+        }
+        StartState::Rolling { phases } => rolling_orbit(&job.case.system, spin, phases)?,
+    };
+    model
+        .state_from_physical(&displacement, &velocity)
+        .map_err(dynamics_message)
+}
+
+/// Integrates `[start, end]` recording every sample; returns the recorder and the report.
+fn integrate_window(
+    model: &mut EquationsOfMotion,
+    job: &SweepJob,
+    state: &[f64],
+    start: f64,
+    end: f64,
+) -> Result<(Recorder, rub_dynamics::SimulationReport), String> {
+    let settings = SimulationSettings {
+        start_time: start,
+        end_time: end,
+        integrator: job.case.integrator,
+    };
+    let mut recorder = Recorder::new(1, vec![]);
+    let report = simulate(model, state, &settings, &mut recorder).map_err(dynamics_message)?;
+    Ok((recorder, report))
+}
+
+/// Largest relative change of mean precession (`|Δω|/|ω|`) and amplitude (`|Δ|d||/C`)
+/// between two check windows, over the contacts; 0 for a contact at rest in both
+/// (`|d| < 10⁻¹² C`: the precession of a vanishing orbit is noise).
+fn stationarity_change(previous: &RunAnalysis, current: &RunAnalysis, job: &SweepJob) -> f64 {
+    let contacts = job.case.system.contacts();
+    let mut change: f64 = 0.0;
+    for ((before, after), station) in previous
+        .contacts
+        .iter()
+        .zip(&current.contacts)
+        .zip(contacts)
+    {
+        let clearance = station.clearance;
+        let amplitude_change =
+            (after.displacement.mean - before.displacement.mean).abs() / clearance;
+        change = change.max(amplitude_change);
+        if after.displacement.max > 1e-12 * clearance {
+            let scale = after.mean_precession.abs().max(f64::MIN_POSITIVE);
+            change = change.max((after.mean_precession - before.mean_precession).abs() / scale);
+        }
+    }
+    change
+}
+
+fn run_stepped_speed(
+    job: &SweepJob,
+    speed_idx: usize,
+    spin: f64,
+    settle: &SettleSettings,
+    previous_state: Option<&[f64]>,
+) -> Result<(SpeedResult, Vec<f64>), String> {
+    let mut model = EquationsOfMotion::new(
+        &job.case.system,
+        &job.case.model_options(SpinProfile::Constant { spin }),
+    )
+    .map_err(dynamics_message)?;
+    let mut state = match previous_state {
+        Some(state) => state.to_vec(),
+        None => initial_state(job, &model, spin)?,
+    };
+    let geometries = model.contact_geometries().to_vec();
+    let mut stats = StepStats::default();
+    let mut switched = false;
+    let mut time = 0.0;
+    let mut previous: Option<RunAnalysis> = None;
+    let mut last_change = None;
+    let mut stationary = false;
+    while time < settle.max_settle_time {
+        let end = time + settle.check_window;
+        let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
+        add_stats(&mut stats, &report.stats);
+        switched |= report.switched_at.is_some();
+        let analysis = analyse(&recorder, &geometries, time, end).map_err(dynamics_message)?;
+        state = report.final_state;
+        time = end;
+        if let Some(before) = &previous {
+            let change = stationarity_change(before, &analysis, job);
+            last_change = Some(change);
+            if time >= settle.min_settle_time && change <= settle.stationarity_tolerance {
+                stationary = true;
+                break;
+            }
+        }
+        previous = Some(analysis);
+    }
+    let settle_time = time;
+    let end = time + job.settings.record_window;
+    let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
+    add_stats(&mut stats, &report.stats);
+    switched |= report.switched_at.is_some();
+    let analysis = analyse(&recorder, &geometries, time, end).map_err(dynamics_message)?;
+    let speed = SpeedResult {
+        speed_idx,
+        spin,
+        mean_spin: analysis.mean_spin,
+        settle_time,
+        stationary,
+        stationarity_change: last_change,
+        regime: system_regime(&analysis.contacts),
+        spectrum: spectrum(job, &recorder, time, end),
+        contacts: analysis.contacts,
+        phase_second_to_first: analysis.phase_second_to_first,
+        stats,
+        solver: report.solver,
+        switched_to_implicit: switched,
+    };
+    Ok((speed, report.final_state))
+}
+
+fn run_ramp_segment(
+    job: &SweepJob,
+    speed_idx: usize,
+    start_spin: f64,
+    end_spin: f64,
+    ramp_rate: f64,
+    previous_state: &[f64],
+) -> Result<(SpeedResult, Vec<f64>), String> {
+    let duration = (end_spin - start_spin).abs() / ramp_rate;
+    let mut model = EquationsOfMotion::new(
+        &job.case.system,
+        &job.case.model_options(SpinProfile::Ramp {
+            start_time: 0.0,
+            end_time: duration,
+            start_spin,
+            end_spin,
+        }),
+    )
+    .map_err(dynamics_message)?;
+    let geometries = model.contact_geometries().to_vec();
+    let (recorder, report) = integrate_window(&mut model, job, previous_state, 0.0, duration)?;
+    let window_start = (duration - job.settings.record_window).max(0.0);
+    let analysis =
+        analyse(&recorder, &geometries, window_start, duration).map_err(dynamics_message)?;
+    let speed = SpeedResult {
+        speed_idx,
+        spin: end_spin,
+        mean_spin: analysis.mean_spin,
+        settle_time: duration,
+        stationary: false,
+        stationarity_change: None,
+        regime: system_regime(&analysis.contacts),
+        spectrum: spectrum(job, &recorder, window_start, duration),
+        contacts: analysis.contacts,
+        phase_second_to_first: analysis.phase_second_to_first,
+        stats: report.stats,
+        solver: report.solver,
+        switched_to_implicit: report.switched_at.is_some(),
+    };
+    Ok((speed, report.final_state))
+}
+
+/// The fixed-grid full spectrum of `d` at contact 1 over `[start, end]` (see
+/// [`SpeedResult::spectrum`]), by direct summation (bins × samples complex products, in
+/// sample order: deterministic).
+fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f64> {
+    let settings = job.settings.spectrum;
+    if settings.bins == 0 || recorder.contacts.is_empty() {
+        return Vec::new();
+    }
+    let samples: Vec<(f64, Complex64)> = recorder
+        .times
+        .iter()
+        .zip(&recorder.contacts[0])
+        .filter(|(time, _)| **time >= start && **time <= end)
+        .map(|(time, state)| (*time, state.displacement))
+        .collect();
+    let n = samples.len();
+    if n < 2 {
+        return vec![0.0; settings.bins];
+    }
+    let mean: Complex64 = samples.iter().map(|(_, d)| d).sum::<Complex64>() / n as f64;
+    let weights: Vec<f64> = (0..n)
+        .map(|idx| {
+            0.5 - 0.5 * (2.0 * std::f64::consts::PI * idx as f64 / (n - 1) as f64).cos()
+        })
+        .collect();
+    let weight_sum: f64 = weights.iter().sum();
+    let origin = samples[0].0;
+    (0..settings.bins)
+        .map(|bin| {
+            let frequency = if settings.bins == 1 {
+                0.0
+            } else {
+                -settings.max_frequency
+                    + 2.0 * settings.max_frequency * bin as f64 / (settings.bins - 1) as f64
+            };
+            let mut sum = Complex64::new(0.0, 0.0);
+            for ((time, value), weight) in samples.iter().zip(&weights) {
+                sum += (value - mean)
+                    * *weight
+                    * Complex64::from_polar(1.0, -frequency * (time - origin));
+            }
+            sum.norm() / weight_sum
+        })
+        .collect()
+}
