@@ -9,8 +9,8 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use rub_analytic::{
-    whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel,
-    SpinWindow, WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
+    whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel, SpinWindow,
+    WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
 };
 use rub_model::System;
 

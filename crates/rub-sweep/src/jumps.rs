@@ -81,7 +81,11 @@ pub fn whirl_crossings(result: &SweepResult) -> WhirlCrossings {
         let was = before.regime == Regime::Whirl;
         let is = after.regime == Regime::Whirl;
         if was != is {
-            let (whirl, other) = if was { (before, after) } else { (after, before) };
+            let (whirl, other) = if was {
+                (before, after)
+            } else {
+                (after, before)
+            };
             let location = JumpLocation {
                 whirl_spin: whirl.spin,
                 non_whirl_spin: other.spin,

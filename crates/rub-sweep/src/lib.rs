@@ -20,7 +20,9 @@ pub mod run;
 
 pub use analytic::{analytic_comparison, AnalyticComparison, AnalyticOutcome, AnalyticWhirlCase};
 pub use error::{Result, SweepError};
-pub use jumps::{jump_report, jump_reports, whirl_crossings, JumpLocation, JumpReport, WhirlCrossings};
+pub use jumps::{
+    jump_report, jump_reports, whirl_crossings, JumpLocation, JumpReport, WhirlCrossings,
+};
 pub use map::{run_map, NullSink, SweepSink};
 pub use plan::{
     in_shard, shard, AnalyticSettings, CaseBuilder, Direction, GridPoint, MapPlan, ParameterAxis,

@@ -54,9 +54,7 @@ pub fn run_map(
     let mut seen = BTreeSet::new();
     for job in jobs {
         if !seen.insert(job.job_id) {
-            return Err(SweepError::DuplicateJob {
-                job_id: job.job_id,
-            });
+            return Err(SweepError::DuplicateJob { job_id: job.job_id });
         }
     }
     let pending: Vec<&SweepJob> = jobs

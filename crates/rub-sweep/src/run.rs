@@ -119,10 +119,7 @@ pub fn system_regime(contacts: &[ContactAnalysis]) -> Regime {
         Regime::Whirl
     } else if contacts.iter().any(|c| c.regime == Regime::Whip) {
         Regime::Whip
-    } else if contacts
-        .iter()
-        .any(|c| c.regime != Regime::NoContact)
-    {
+    } else if contacts.iter().any(|c| c.regime != Regime::NoContact) {
         Regime::IntermittentRub
     } else {
         Regime::NoContact
@@ -379,9 +376,7 @@ fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f6
     }
     let mean: Complex64 = samples.iter().map(|(_, d)| d).sum::<Complex64>() / n as f64;
     let weights: Vec<f64> = (0..n)
-        .map(|idx| {
-            0.5 - 0.5 * (2.0 * std::f64::consts::PI * idx as f64 / (n - 1) as f64).cos()
-        })
+        .map(|idx| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * idx as f64 / (n - 1) as f64).cos())
         .collect();
     let weight_sum: f64 = weights.iter().sum();
     let origin = samples[0].0;
