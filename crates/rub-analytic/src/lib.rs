@@ -16,6 +16,7 @@ pub mod error;
 mod linear;
 pub mod maps;
 pub mod model;
+pub mod orbit;
 pub mod receptance;
 pub mod reference;
 pub mod regions;
@@ -30,6 +31,7 @@ pub use maps::{
     PhaseCaseMap, SpinMap, SpinMapRequest, SpinWindow, WhipGrid,
 };
 pub use model::{ContactForces, ContactLaw, ContactParameters, RubModel, SpinRule, Workspace};
+pub use orbit::{rolling_orbit, RollingOrbit};
 pub use receptance::{ContactReceptance, ReceptanceWorkspace};
 pub use regions::{analyse_regions, RegionReport, RegionRequest, WhirlCase};
 pub use roots::RootSearchWork;

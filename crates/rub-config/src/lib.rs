@@ -3,6 +3,7 @@
 //! ([`validate`]). The model crates derive no `Deserialize`; this crate is the
 //! only place that knows the file format. It prints nothing.
 
+pub mod dynamics;
 pub mod error;
 pub mod schema;
 pub mod validate;
@@ -65,6 +66,10 @@ pub struct Case {
     pub modes: ModesSettings,
     /// Region-solver settings.
     pub regions: RegionsSettings,
+    /// Contact law of the time integrator.
+    pub contact_law: dynamics::ContactLawSpec,
+    /// Settings of `rubsim simulate` (`None` when the file has no `[simulate]`).
+    pub simulate: Option<dynamics::SimulateSettings>,
     /// The file text as given.
     pub source: String,
 }

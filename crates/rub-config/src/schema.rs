@@ -32,6 +32,14 @@ pub struct ConfigFile {
     #[serde(default)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub regions: Option<RegionsFile>,
+    /// Contact law of the time integrator.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_law: Option<ContactLawFile>,
+    /// Settings of `rubsim simulate`.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulate: Option<SimulateFile>,
 }
 
 /// One body: exactly one of `point_mass`, `rigid_body`, `shaft`.
@@ -279,4 +287,122 @@ pub struct RegionsFile {
     /// Linear contact stiffness (N/m) for the compliant correction; absent = rigid.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact_stiffness_n_per_m: Option<f64>,
+}
+
+/// `[contact_law]`: the contact law of every contact in time integration.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactLawFile {
+    /// Contact stiffness `k` (N/mⁿ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_stiffness_n_per_m: Option<f64>,
+    /// Exponent `n` (≥ 1), default 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_exponent: Option<f64>,
+    /// "none", "fixed-alpha" (default), "hunt-crossley", "lankarani-nikravesh", "flores".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_damping: Option<String>,
+    /// Fixed α (s/m) of "fixed-alpha".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_s_per_m: Option<f64>,
+    /// Coefficient of restitution of the e-based rules.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// Approach speed `v⁻` (m/s) of the e-based rules.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub approach_speed_m_per_s: Option<f64>,
+    /// "tanh" (default), "linear-saturated", "stribeck", "elastic-plastic".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction_law: Option<String>,
+    /// Slip regularisation `v_ε` (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slip_scale_m_per_s: Option<f64>,
+    /// Slip regularisation as a fraction of the surface speed `ΩR` of the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slip_scale_relative: Option<f64>,
+    /// Stribeck speed (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stribeck_speed_m_per_s: Option<f64>,
+    /// Static-to-kinetic friction ratio of the Stribeck curve.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_to_kinetic: Option<f64>,
+    /// Break-away displacement (m) of the elastic-plastic (bristle) model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub breakaway_displacement_m: Option<f64>,
+}
+
+/// `[[simulate.unbalance]]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnbalanceFile {
+    /// Rotor station (m).
+    pub station_m: f64,
+    /// Mass × eccentricity (kg·m).
+    pub mass_eccentricity_kg_m: f64,
+    /// Phase (degrees).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase_deg: Option<f64>,
+}
+
+/// `[simulate]`.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulateFile {
+    /// Spin (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_rad_per_s: Option<f64>,
+    /// Spin (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_rpm: Option<f64>,
+    /// End spin of a ramp from `spin` (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_end_spin_rad_per_s: Option<f64>,
+    /// End spin of a ramp (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_end_spin_rpm: Option<f64>,
+    /// Duration of the ramp from t = 0 (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_duration_s: Option<f64>,
+    /// Simulated time (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Length of the analysed window at the end (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub analysis_window_s: Option<f64>,
+    /// "rolling" (default) or "rest".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_state: Option<String>,
+    /// For "rest": displacement of contact 1 as a fraction of its clearance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub initial_offset_fraction: Option<f64>,
+    /// "automatic" (default), "explicit", "implicit".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub method: Option<String>,
+    /// Relative tolerance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_tolerance: Option<f64>,
+    /// Absolute tolerance (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub absolute_tolerance_m: Option<f64>,
+    /// Output sample interval (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_interval_s: Option<f64>,
+    /// Largest step (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_step_s: Option<f64>,
+    /// Modal reduction cut-off (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_cutoff_rad_per_s: Option<f64>,
+    /// Gravity along x (m/s²).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gravity_x_m_per_s2: Option<f64>,
+    /// Gravity along y (m/s²).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gravity_y_m_per_s2: Option<f64>,
+    /// Keep every n-th sample in the HDF5 time histories.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub record_decimation: Option<i64>,
+    /// Unbalances on the rotor.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unbalance: Vec<UnbalanceFile>,
 }

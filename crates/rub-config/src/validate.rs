@@ -171,12 +171,25 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         .map_err(|error| structural("config", error.to_string()))?;
     let modes = modes_settings(file.modes.as_ref())?;
     let regions = regions_settings(file.regions.as_ref())?;
+    let contact_law = crate::dynamics::contact_law(file.contact_law.as_ref())?;
+    let simulate = crate::dynamics::simulate(file.simulate.as_ref())?;
+    if let Some(settings) = &simulate {
+        for (idx, unbalance) in settings.unbalances.iter().enumerate() {
+            station(
+                system.rotor(),
+                &format!("simulate.unbalance[{idx}].station_m"),
+                unbalance.station,
+            )?;
+        }
+    }
     Ok(Case {
         name: file.name.clone(),
         description: file.description.clone(),
         system,
         modes,
         regions,
+        contact_law,
+        simulate,
         source: source.to_string(),
     })
 }

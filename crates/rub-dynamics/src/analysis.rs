@@ -322,3 +322,40 @@ pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
         resolution,
     }
 }
+
+/// Full spectrum of a complex signal `z = x + iy` sampled every `interval` s (PHYSICS.md
+/// §4): mean removed, Hann window, zero-padded to the next power of two, shifted so
+/// frequencies run from `−π/interval` to `+π/interval`. Returns `(ω, |Z|)`: precession
+/// frequencies in rad/s (negative = backward) and amplitudes normalised so a pure
+/// `A e^{iωt}` on a bin shows `A` (m).
+pub fn full_spectrum(signal: &[Complex64], interval: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = signal.len();
+    if n < 2 || interval.is_nan() || interval <= 0.0 {
+        return (Vec::new(), Vec::new());
+    }
+    let mean: Complex64 = signal.iter().sum::<Complex64>() / n as f64;
+    let padded = n.next_power_of_two();
+    let mut data = vec![Complex64::new(0.0, 0.0); padded];
+    let mut window_sum = 0.0;
+    for (idx, value) in signal.iter().enumerate() {
+        let weight = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n - 1) as f64).cos();
+        window_sum += weight;
+        data[idx] = (value - mean) * weight;
+    }
+    fft_in_place(&mut data);
+    let resolution = 2.0 * PI / (padded as f64 * interval);
+    let half = padded / 2;
+    let mut frequencies = Vec::with_capacity(padded);
+    let mut magnitudes = Vec::with_capacity(padded);
+    for shifted in 0..padded {
+        let bin = (shifted + half) % padded;
+        let signed = if bin >= half {
+            bin as f64 - padded as f64
+        } else {
+            bin as f64
+        };
+        frequencies.push(signed * resolution);
+        magnitudes.push(data[bin].norm() / window_sum);
+    }
+    (frequencies, magnitudes)
+}

@@ -20,7 +20,9 @@ pub mod ode;
 mod rosenbrock;
 pub mod simulate;
 
-pub use analysis::{analyse, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak, Statistics};
+pub use analysis::{
+    analyse, full_spectrum, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak, Statistics,
+};
 pub use contact::{
     evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw,
     NormalDamping, NormalLaw,

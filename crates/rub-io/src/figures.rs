@@ -155,7 +155,8 @@ pub fn campbell_png(
 /// Compact tick labels: plain for moderate magnitudes, scientific otherwise.
 pub fn format_tick(value: f64) -> String {
     let magnitude = value.abs();
-    if value == 0.0 {
+    // Rounding leaves ticks like 1e-16 where 0 is meant.
+    if magnitude < 1e-14 {
         "0".into()
     } else if (1e-2..1e5).contains(&magnitude) {
         let text = format!("{value:.3}");

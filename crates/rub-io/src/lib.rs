@@ -8,6 +8,7 @@ pub mod figures;
 pub mod h5;
 pub mod modes;
 pub mod regions;
+pub mod simulate;
 
 use thiserror::Error;
 

@@ -5,6 +5,7 @@
 
 mod modes;
 mod regions;
+mod simulate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -28,6 +29,9 @@ enum Command {
     /// Analytic dry-friction whirl bands, whip and mixed solutions, μ × W and spin
     /// maps (PHYSICS.md §2), for rigid or linearly compliant contact.
     Regions(regions::RegionsArgs),
+    /// Nonlinear time integration with Hunt–Crossley-family contact and Coulomb
+    /// friction; names the motion (no contact, rub, whirl, whip) at each contact.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).
@@ -75,6 +79,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Modes(args) => modes::run(args),
         Command::Regions(args) => regions::run(args),
+        Command::Simulate(args) => simulate::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

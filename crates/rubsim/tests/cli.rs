@@ -176,3 +176,41 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
         assert_eq!(&std::fs::read(dir.join(png)).unwrap()[..4], b"\x89PNG");
     }
 }
+
+#[test]
+fn simulate_default_case_whirls_at_the_rolling_precession() {
+    let dir = scratch("simulate");
+    let out = rubsim(&["simulate", "-o", "s.h5", "--json", "--no-figure"], &dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let contact = &summary["contacts"][0];
+    assert_eq!(contact["regime"], "Whirl");
+    // Rolling: ω = −ΩR/|d| with the measured |d| (PHYSICS.md §1), to the 1e-3 of §4.
+    let omega = contact["mean_precession_rad_per_s"].as_f64().unwrap();
+    let rolling = contact["rolling_precession_rad_per_s"].as_f64().unwrap();
+    assert!(
+        ((omega - rolling) / rolling).abs() < 1e-3,
+        "{omega} vs {rolling}"
+    );
+    assert!(summary["steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn simulate_without_a_simulate_section_is_a_clear_input_error() {
+    let dir = scratch("simulate-missing");
+    let config = repo().join("configs/two-bushing-rigid-centred.toml");
+    let out = rubsim(&["simulate", config.to_str().unwrap(), "-o", "s.h5"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no [simulate] section"));
+    let bad_spin = rubsim(&["simulate", "--spin-rad-per-s", "-1", "-o", "s.h5"], &dir);
+    assert_eq!(bad_spin.status.code(), Some(2));
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}

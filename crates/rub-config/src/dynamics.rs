@@ -1,0 +1,479 @@
+//! Validation of `[contact_law]` and `[simulate]` into the time integrator's types.
+//! Defaults that depend on the model (contact stiffness, duration, sample interval)
+//! stay `None` here and are resolved by the binary from the model, as documented in
+//! `docs/config.md`.
+
+use rub_dynamics::{
+    ContactLaw, FrictionLaw, Method, NormalDamping, NormalLaw, Reduction, SpinProfile, Unbalance,
+};
+
+use crate::error::ConfigError;
+use crate::schema::{ContactLawFile, SimulateFile};
+use crate::validate::{finite, integer_in, non_negative, one_of_units, positive};
+
+type Result<T> = std::result::Result<T, ConfigError>;
+
+fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.to_string(),
+        value: Some(value.to_string()),
+        requirement: requirement.to_string(),
+    }
+}
+
+/// How the friction regularisation speed `v_ε` is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SlipScale {
+    /// `v_ε` (m/s).
+    Absolute(f64),
+    /// `v_ε = fraction × Ω R` at the run's spin and each contact's radius.
+    Relative(f64),
+}
+
+/// Which friction law, before `v_ε` is known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FrictionKind {
+    /// `tanh(v/v_ε)`.
+    Tanh,
+    /// `clamp(v/v_ε, −1, 1)`.
+    LinearSaturated,
+    /// Stribeck curve with its speed (m/s) and static-to-kinetic ratio.
+    Stribeck {
+        /// Stribeck speed (m/s).
+        stribeck_speed: f64,
+        /// Static over kinetic coefficient (≥ 1).
+        static_to_kinetic: f64,
+    },
+    /// Elastic-plastic tangential spring capped at μN.
+    ElasticPlastic {
+        /// Break-away displacement (m).
+        breakaway_displacement: f64,
+    },
+}
+
+/// The validated contact law; [`ContactLawSpec::build`] makes the integrator's law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactLawSpec {
+    /// `k` (N/mⁿ); `None`: 100 × the largest displacement stiffness of the model.
+    pub stiffness: Option<f64>,
+    /// `n`.
+    pub exponent: f64,
+    /// Damping rule; `FixedAlpha` with `alpha = NaN` means "default α = 1/(C_min ω_p)".
+    pub damping: Option<NormalDamping>,
+    /// Friction law.
+    pub friction: FrictionKind,
+    /// `v_ε`.
+    pub slip_scale: SlipScale,
+}
+
+impl ContactLawSpec {
+    /// The law at spin `Ω` (rad/s) for a contact of radius `R` (m), with the model
+    /// defaults `default_stiffness` (N/mⁿ) and `default_alpha` (s/m).
+    pub fn build(
+        &self,
+        spin: f64,
+        radius: f64,
+        default_stiffness: f64,
+        default_alpha: f64,
+    ) -> std::result::Result<ContactLaw, String> {
+        let slip_scale = match self.slip_scale {
+            SlipScale::Absolute(value) => value,
+            SlipScale::Relative(fraction) => {
+                fraction * (spin * radius).abs().max(f64::MIN_POSITIVE)
+            }
+        };
+        let friction = match self.friction {
+            FrictionKind::Tanh => FrictionLaw::Tanh { slip_scale },
+            FrictionKind::LinearSaturated => FrictionLaw::LinearSaturated { slip_scale },
+            FrictionKind::Stribeck {
+                stribeck_speed,
+                static_to_kinetic,
+            } => FrictionLaw::Stribeck {
+                slip_scale,
+                stribeck_speed,
+                static_to_kinetic,
+            },
+            FrictionKind::ElasticPlastic {
+                breakaway_displacement,
+            } => FrictionLaw::ElasticPlastic {
+                breakaway_displacement,
+            },
+        };
+        ContactLaw::new(
+            NormalLaw {
+                stiffness: self.stiffness.unwrap_or(default_stiffness),
+                exponent: self.exponent,
+                damping: self.damping.unwrap_or(NormalDamping::FixedAlpha {
+                    alpha: default_alpha,
+                }),
+            },
+            friction,
+        )
+        .map_err(|e| e.to_string())
+    }
+}
+
+/// Initial condition of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialState {
+    /// The backward rolling orbit at `W = Ω R/C` (rigid-contact solution, pressed in by
+    /// the contact compliance).
+    Rolling,
+    /// At rest, displaced along the rolling orbit's shape so that contact 1 sits at
+    /// `offset_fraction × C`.
+    Rest {
+        /// Fraction of the clearance.
+        offset_fraction: f64,
+    },
+}
+
+/// Validated `[simulate]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateSettings {
+    /// Spin profile (rad/s).
+    pub spin: SpinProfile,
+    /// Simulated time (s); `None`: `10/(ζ ω)` of the least-damped pinned mode.
+    pub duration: Option<f64>,
+    /// Analysed window at the end (s); `None`: 0.4 × duration.
+    pub analysis_window: Option<f64>,
+    /// Initial condition.
+    pub initial_state: InitialState,
+    /// Integrator choice.
+    pub method: Method,
+    /// Relative tolerance.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance (m); `None`: `1e-2 × rtol × C_min`.
+    pub absolute_tolerance: Option<f64>,
+    /// Sample interval (s); `None`: 1/32 of the shortest period of interest.
+    pub sample_interval: Option<f64>,
+    /// Largest step (s).
+    pub max_step: Option<f64>,
+    /// Full model or modal reduction.
+    pub reduction: Reduction,
+    /// Gravity `[g_x, g_y]` (m/s²).
+    pub gravity: [f64; 2],
+    /// Unbalances.
+    pub unbalances: Vec<Unbalance>,
+    /// HDF5 decimation of the time histories.
+    pub record_decimation: usize,
+}
+
+fn identity(value: f64) -> f64 {
+    value
+}
+
+/// Validates `[contact_law]` (absent: all defaults).
+pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
+    let default = ContactLawFile::default();
+    let file = file.unwrap_or(&default);
+    let section = "contact_law";
+    let stiffness = match file.normal_stiffness_n_per_m {
+        Some(value) => Some(positive(
+            &format!("{section}.normal_stiffness_n_per_m"),
+            value,
+        )?),
+        None => None,
+    };
+    let exponent_path = format!("{section}.normal_exponent");
+    let exponent = finite(&exponent_path, file.normal_exponent.unwrap_or(1.0))?;
+    if !(1.0..=3.0).contains(&exponent) {
+        return Err(invalid(&exponent_path, exponent, "must be in [1, 3]"));
+    }
+    let restitution = |rule: &str| -> Result<(f64, f64)> {
+        let path = format!("{section}.restitution");
+        let e = file.restitution.ok_or_else(|| ConfigError::Invalid {
+            path: section.into(),
+            value: None,
+            requirement: format!(
+                "normal_damping = \"{rule}\" needs restitution and approach_speed_m_per_s"
+            ),
+        })?;
+        let e = finite(&path, e)?;
+        if !(e > 0.0 && e <= 1.0) {
+            return Err(invalid(&path, e, "must be in (0, 1]"));
+        }
+        let speed = file
+            .approach_speed_m_per_s
+            .ok_or_else(|| ConfigError::Invalid {
+                path: section.into(),
+                value: None,
+                requirement: format!(
+                    "normal_damping = \"{rule}\" needs restitution and approach_speed_m_per_s"
+                ),
+            })?;
+        Ok((
+            e,
+            positive(&format!("{section}.approach_speed_m_per_s"), speed)?,
+        ))
+    };
+    let damping = match file.normal_damping.as_deref() {
+        None | Some("fixed-alpha") => match file.alpha_s_per_m {
+            Some(alpha) => Some(NormalDamping::FixedAlpha { alpha: non_negative(&format!("{section}.alpha_s_per_m"), alpha)? }),
+            None => None,
+        },
+        Some("none") => Some(NormalDamping::Undamped),
+        Some("hunt-crossley") => {
+            let (restitution, approach_speed) = restitution("hunt-crossley")?;
+            Some(NormalDamping::HuntCrossley { restitution, approach_speed })
+        }
+        Some("lankarani-nikravesh") => {
+            let (restitution, approach_speed) = restitution("lankarani-nikravesh")?;
+            Some(NormalDamping::LankaraniNikravesh { restitution, approach_speed })
+        }
+        Some("flores") => {
+            let (restitution, approach_speed) = restitution("flores")?;
+            Some(NormalDamping::Flores { restitution, approach_speed })
+        }
+        Some(other) => {
+            return Err(invalid(
+                &format!("{section}.normal_damping"),
+                format!("\"{other}\""),
+                "must be one of \"none\", \"fixed-alpha\", \"hunt-crossley\", \"lankarani-nikravesh\", \"flores\"",
+            ))
+        }
+    };
+    let friction = match file.friction_law.as_deref() {
+        None | Some("tanh") => FrictionKind::Tanh,
+        Some("linear-saturated") => FrictionKind::LinearSaturated,
+        Some("stribeck") => {
+            let ratio_path = format!("{section}.static_to_kinetic");
+            let ratio = finite(&ratio_path, file.static_to_kinetic.unwrap_or(1.5))?;
+            if ratio < 1.0 {
+                return Err(invalid(&ratio_path, ratio, "must be >= 1"));
+            }
+            FrictionKind::Stribeck {
+                stribeck_speed: positive(
+                    &format!("{section}.stribeck_speed_m_per_s"),
+                    file.stribeck_speed_m_per_s
+                        .ok_or_else(|| ConfigError::Invalid {
+                            path: section.into(),
+                            value: None,
+                            requirement: "friction_law = \"stribeck\" needs stribeck_speed_m_per_s"
+                                .into(),
+                        })?,
+                )?,
+                static_to_kinetic: ratio,
+            }
+        }
+        Some("elastic-plastic") => FrictionKind::ElasticPlastic {
+            breakaway_displacement: positive(
+                &format!("{section}.breakaway_displacement_m"),
+                file.breakaway_displacement_m
+                    .ok_or_else(|| ConfigError::Invalid {
+                        path: section.into(),
+                        value: None,
+                        requirement:
+                            "friction_law = \"elastic-plastic\" needs breakaway_displacement_m"
+                                .into(),
+                    })?,
+            )?,
+        },
+        Some(other) => {
+            return Err(invalid(
+                &format!("{section}.friction_law"),
+                format!("\"{other}\""),
+                "must be one of \"tanh\", \"linear-saturated\", \"stribeck\", \"elastic-plastic\"",
+            ))
+        }
+    };
+    let slip_scale = match (file.slip_scale_m_per_s, file.slip_scale_relative) {
+        (Some(_), Some(_)) => {
+            return Err(ConfigError::Invalid {
+                path: section.into(),
+                value: None,
+                requirement: "give slip_scale_m_per_s or slip_scale_relative, not both".into(),
+            })
+        }
+        (Some(value), None) => {
+            SlipScale::Absolute(positive(&format!("{section}.slip_scale_m_per_s"), value)?)
+        }
+        (None, Some(value)) => {
+            let path = format!("{section}.slip_scale_relative");
+            let value = positive(&path, value)?;
+            if value > 0.1 {
+                return Err(invalid(
+                    &path,
+                    value,
+                    "must be <= 0.1 (PHYSICS.md §3 asks ≤ 1e-3 for comparisons)",
+                ));
+            }
+            SlipScale::Relative(value)
+        }
+        (None, None) => SlipScale::Relative(1e-3),
+    };
+    Ok(ContactLawSpec {
+        stiffness,
+        exponent,
+        damping,
+        friction,
+        slip_scale,
+    })
+}
+
+/// Validates `[simulate]` (absent: `None`; `rubsim simulate` then asks for it).
+pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>> {
+    let Some(file) = file else { return Ok(None) };
+    let section = "simulate";
+    let spin = match one_of_units(
+        section,
+        ("spin_rpm", file.spin_rpm, rub_model::rpm_to_rad_per_s),
+        ("spin_rad_per_s", file.spin_rad_per_s, identity),
+    )? {
+        Some((path, value)) => non_negative(&path, value)?,
+        None => {
+            return Err(ConfigError::Invalid {
+                path: section.into(),
+                value: None,
+                requirement: "give spin_rad_per_s or spin_rpm".into(),
+            })
+        }
+    };
+    let ramp_end = one_of_units(
+        section,
+        (
+            "ramp_end_spin_rpm",
+            file.ramp_end_spin_rpm,
+            rub_model::rpm_to_rad_per_s,
+        ),
+        (
+            "ramp_end_spin_rad_per_s",
+            file.ramp_end_spin_rad_per_s,
+            identity,
+        ),
+    )?;
+    let spin_profile = match (ramp_end, file.ramp_duration_s) {
+        (None, None) => SpinProfile::Constant { spin },
+        (Some((path, end)), Some(duration)) => SpinProfile::Ramp {
+            start_time: 0.0,
+            end_time: positive(&format!("{section}.ramp_duration_s"), duration)?,
+            start_spin: spin,
+            end_spin: non_negative(&path, end)?,
+        },
+        _ => {
+            return Err(ConfigError::Invalid {
+                path: section.into(),
+                value: None,
+                requirement: "a ramp needs both ramp_end_spin_* and ramp_duration_s".into(),
+            })
+        }
+    };
+    let duration = match file.duration_s {
+        Some(value) => Some(positive(&format!("{section}.duration_s"), value)?),
+        None => None,
+    };
+    let window_path = format!("{section}.analysis_window_s");
+    let analysis_window = match file.analysis_window_s {
+        Some(value) => {
+            let value = positive(&window_path, value)?;
+            if let Some(duration) = duration {
+                if value > duration {
+                    return Err(invalid(
+                        &window_path,
+                        value,
+                        &format!("must be <= duration_s ({duration})"),
+                    ));
+                }
+            }
+            Some(value)
+        }
+        None => None,
+    };
+    let initial_state = match file.initial_state.as_deref() {
+        None | Some("rolling") => InitialState::Rolling,
+        Some("rest") => {
+            let path = format!("{section}.initial_offset_fraction");
+            let fraction = non_negative(&path, file.initial_offset_fraction.unwrap_or(0.5))?;
+            if fraction > 2.0 {
+                return Err(invalid(&path, fraction, "must be <= 2"));
+            }
+            InitialState::Rest {
+                offset_fraction: fraction,
+            }
+        }
+        Some(other) => {
+            return Err(invalid(
+                &format!("{section}.initial_state"),
+                format!("\"{other}\""),
+                "must be \"rolling\" or \"rest\"",
+            ))
+        }
+    };
+    let method = match file.method.as_deref() {
+        None | Some("automatic") => Method::Automatic,
+        Some("explicit") => Method::DormandPrince,
+        Some("implicit") => Method::Rosenbrock,
+        Some(other) => {
+            return Err(invalid(
+                &format!("{section}.method"),
+                format!("\"{other}\""),
+                "must be one of \"automatic\", \"explicit\", \"implicit\"",
+            ))
+        }
+    };
+    let rtol_path = format!("{section}.relative_tolerance");
+    let relative_tolerance = positive(&rtol_path, file.relative_tolerance.unwrap_or(1e-8))?;
+    if !(1e-13..=1e-2).contains(&relative_tolerance) {
+        return Err(invalid(
+            &rtol_path,
+            relative_tolerance,
+            "must be in [1e-13, 1e-2]",
+        ));
+    }
+    let optional_positive = |key: &str, value: Option<f64>| -> Result<Option<f64>> {
+        match value {
+            Some(v) => Ok(Some(positive(&format!("{section}.{key}"), v)?)),
+            None => Ok(None),
+        }
+    };
+    let mut unbalances = Vec::with_capacity(file.unbalance.len());
+    for (idx, unbalance) in file.unbalance.iter().enumerate() {
+        let path = format!("{section}.unbalance[{idx}]");
+        unbalances.push(Unbalance {
+            station: finite(&format!("{path}.station_m"), unbalance.station_m)?,
+            mass_eccentricity: non_negative(
+                &format!("{path}.mass_eccentricity_kg_m"),
+                unbalance.mass_eccentricity_kg_m,
+            )?,
+            phase: finite(
+                &format!("{path}.phase_deg"),
+                unbalance.phase_deg.unwrap_or(0.0),
+            )?
+            .to_radians(),
+        });
+    }
+    Ok(Some(SimulateSettings {
+        spin: spin_profile,
+        duration,
+        analysis_window,
+        initial_state,
+        method,
+        relative_tolerance,
+        absolute_tolerance: optional_positive("absolute_tolerance_m", file.absolute_tolerance_m)?,
+        sample_interval: optional_positive("sample_interval_s", file.sample_interval_s)?,
+        max_step: optional_positive("max_step_s", file.max_step_s)?,
+        reduction: match optional_positive(
+            "reduction_cutoff_rad_per_s",
+            file.reduction_cutoff_rad_per_s,
+        )? {
+            Some(cutoff) => Reduction::Modal { cutoff },
+            None => Reduction::Full,
+        },
+        gravity: [
+            finite(
+                &format!("{section}.gravity_x_m_per_s2"),
+                file.gravity_x_m_per_s2.unwrap_or(0.0),
+            )?,
+            finite(
+                &format!("{section}.gravity_y_m_per_s2"),
+                file.gravity_y_m_per_s2.unwrap_or(0.0),
+            )?,
+        ],
+        unbalances,
+        record_decimation: integer_in(
+            &format!("{section}.record_decimation"),
+            file.record_decimation.unwrap_or(1),
+            1,
+            1_000_000,
+        )?,
+    }))
+}

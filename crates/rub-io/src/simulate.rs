@@ -1,0 +1,440 @@
+//! The `/simulate` group of `rubsim simulate` (layout in `docs/output.md`) and its
+//! figures: orbits at the contacts, the full spectrum, penetration and forces in time.
+
+use std::path::Path;
+
+use num_complex::Complex64;
+use plotters::prelude::*;
+use rub_dynamics::{full_spectrum, Recorder, RunAnalysis, SimulationReport};
+
+use crate::figures::{format_tick, register_font};
+use crate::h5::{write_string_attr, write_vector, AtomicFile};
+use crate::IoError;
+
+/// What `rubsim simulate` writes.
+pub struct SimulationOutput<'a> {
+    /// Contact names.
+    pub contact_names: Vec<String>,
+    /// Recorded samples.
+    pub recorder: &'a Recorder,
+    /// Integrator report.
+    pub report: &'a SimulationReport,
+    /// Steady-window analysis.
+    pub analysis: &'a RunAnalysis,
+    /// Keep every n-th sample in the time histories.
+    pub decimation: usize,
+    /// Sample interval of the recorder (s).
+    pub sample_interval: f64,
+    /// Model-dependent defaults resolved by the binary: (name, value, unit).
+    pub resolved: Vec<(&'static str, f64, &'static str)>,
+}
+
+impl SimulationOutput<'_> {
+    fn window_signal(&self, contact: usize) -> Vec<Complex64> {
+        // `Recorder::contacts` is `[contact][sample]`.
+        self.recorder
+            .times
+            .iter()
+            .zip(&self.recorder.contacts[contact])
+            .filter(|(t, _)| **t >= self.analysis.window_start && **t <= self.analysis.window_end)
+            .map(|(_, state)| state.displacement)
+            .collect()
+    }
+}
+
+/// Writes `/simulate` into an open output file.
+pub fn write_simulation(
+    output: &AtomicFile,
+    simulation: &SimulationOutput<'_>,
+) -> Result<(), IoError> {
+    let map = crate::h5::map_error(output.temporary_path());
+    let root = output.file().create_group("simulate").map_err(&map)?;
+    let report = simulation.report;
+    write_string_attr(&root, "solver", &format!("{:?}", report.solver)).map_err(&map)?;
+    write_string_attr(
+        &root,
+        "requested_method",
+        &format!("{:?}", report.requested_method),
+    )
+    .map_err(&map)?;
+    crate::h5::write_strings(&root, "contact_names", &simulation.contact_names).map_err(&map)?;
+    let resolved = root.create_group("resolved").map_err(&map)?;
+    for (name, value, unit) in &simulation.resolved {
+        write_vector(&resolved, name, &[*value], unit).map_err(&map)?;
+    }
+    let stats = root.create_group("stats").map_err(&map)?;
+    for (name, value) in [
+        ("steps", report.stats.steps),
+        ("rejections", report.stats.rejections),
+        ("event_retries", report.stats.event_retries),
+        ("rhs_calls", report.stats.rhs_calls),
+        ("jacobian_calls", report.stats.jacobian_calls),
+        ("factorisations", report.stats.factorisations),
+        ("events", report.stats.events),
+    ] {
+        write_vector(&stats, name, &[value as f64], "1").map_err(&map)?;
+    }
+    write_vector(
+        &stats,
+        "switched_at",
+        &[report.switched_at.unwrap_or(f64::NAN)],
+        "s",
+    )
+    .map_err(&map)?;
+    write_vector(&root, "final_state", &report.final_state, "SI").map_err(&map)?;
+    let step = simulation.decimation.max(1);
+    let recorder = simulation.recorder;
+    let times: Vec<f64> = recorder.times.iter().step_by(step).copied().collect();
+    let history = root.create_group("history").map_err(&map)?;
+    write_vector(&history, "time", &times, "s").map_err(&map)?;
+    write_vector(
+        &history,
+        "spin",
+        &recorder
+            .spins
+            .iter()
+            .step_by(step)
+            .copied()
+            .collect::<Vec<_>>(),
+        "rad/s",
+    )
+    .map_err(&map)?;
+    for (idx, name) in simulation.contact_names.iter().enumerate() {
+        let group = history.create_group(name).map_err(&map)?;
+        let pick = |f: &dyn Fn(&rub_dynamics::ContactState) -> f64| -> Vec<f64> {
+            recorder.contacts[idx].iter().step_by(step).map(f).collect()
+        };
+        for (dataset, values, unit) in [
+            ("displacement_x", pick(&|s| s.displacement.re), "m"),
+            ("displacement_y", pick(&|s| s.displacement.im), "m"),
+            ("velocity_x", pick(&|s| s.velocity.re), "m/s"),
+            ("velocity_y", pick(&|s| s.velocity.im), "m/s"),
+            ("penetration", pick(&|s| s.penetration), "m"),
+            ("normal_force", pick(&|s| s.normal_force), "N"),
+            ("friction_force", pick(&|s| s.friction_force), "N"),
+            ("slip_velocity", pick(&|s| s.slip_velocity), "m/s"),
+            ("drag_torque", pick(&|s| s.drag_torque), "N m"),
+        ] {
+            write_vector(&group, dataset, &values, unit).map_err(&map)?;
+        }
+    }
+    let analysis = simulation.analysis;
+    let group = root.create_group("analysis").map_err(&map)?;
+    write_vector(
+        &group,
+        "window",
+        &[analysis.window_start, analysis.window_end],
+        "s",
+    )
+    .map_err(&map)?;
+    write_vector(&group, "mean_spin", &[analysis.mean_spin], "rad/s").map_err(&map)?;
+    write_vector(
+        &group,
+        "phase_second_to_first",
+        &[analysis.phase_second_to_first.unwrap_or(f64::NAN)],
+        "rad",
+    )
+    .map_err(&map)?;
+    for (idx, (name, contact)) in simulation
+        .contact_names
+        .iter()
+        .zip(&analysis.contacts)
+        .enumerate()
+    {
+        let sub = group.create_group(name).map_err(&map)?;
+        write_string_attr(&sub, "regime", &format!("{:?}", contact.regime)).map_err(&map)?;
+        for (dataset, value, unit) in [
+            ("mean_precession", contact.mean_precession, "rad/s"),
+            ("slip_ratio", contact.slip_ratio, "1"),
+            ("contact_fraction", contact.contact_fraction, "1"),
+            ("rolling_ratio", contact.rolling_ratio, "1"),
+            ("rolling_error", contact.rolling_error, "1"),
+            (
+                "spectrum_peak_frequency",
+                contact.spectrum_peak.frequency,
+                "rad/s",
+            ),
+            (
+                "spectrum_peak_amplitude",
+                contact.spectrum_peak.amplitude,
+                "m",
+            ),
+            (
+                "spectrum_resolution",
+                contact.spectrum_peak.resolution,
+                "rad/s",
+            ),
+        ] {
+            write_vector(&sub, dataset, &[value], unit).map_err(&map)?;
+        }
+        for (dataset, stats, unit) in [
+            ("displacement", contact.displacement, "m"),
+            ("normal_force", contact.normal_force, "N"),
+            ("friction_force", contact.friction_force, "N"),
+            ("drag_torque", contact.drag_torque, "N m"),
+        ] {
+            write_vector(
+                &sub,
+                &format!("{dataset}_min_mean_max"),
+                &[stats.min, stats.mean, stats.max],
+                unit,
+            )
+            .map_err(&map)?;
+        }
+        let (frequencies, magnitudes) =
+            full_spectrum(&simulation.window_signal(idx), simulation.sample_interval);
+        write_vector(&sub, "spectrum_frequency", &frequencies, "rad/s").map_err(&map)?;
+        write_vector(&sub, "spectrum_amplitude", &magnitudes, "m").map_err(&map)?;
+    }
+    Ok(())
+}
+
+fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
+    move |message| IoError::Figure {
+        path: path.display().to_string(),
+        message,
+    }
+}
+
+/// Reads one scalar of a contact state.
+type StateValue = fn(&rub_dynamics::ContactState) -> f64;
+
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 90, 180),
+    RGBColor(200, 40, 40),
+    RGBColor(30, 140, 60),
+    RGBColor(120, 60, 160),
+];
+
+/// Orbit of `d = z_r − z_s` at each contact over the analysis window, with the
+/// clearance circle.
+pub fn orbit_png(
+    path: &Path,
+    case: &str,
+    simulation: &SimulationOutput<'_>,
+    clearances: &[f64],
+) -> Result<(), IoError> {
+    register_font();
+    let err = figure_error(path);
+    let n = simulation.contact_names.len().max(1);
+    let root = BitMapBackend::new(path, (560 * n as u32, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(
+            &format!("Relative orbit at the contacts (steady window): {case}"),
+            ("sans-serif", 22),
+        )
+        .map_err(|e| err(e.to_string()))?;
+    for (idx, area) in root.split_evenly((1, n)).iter().enumerate() {
+        let signal = simulation.window_signal(idx);
+        let clearance = clearances[idx];
+        let extent = signal.iter().fold(clearance, |acc, z| acc.max(z.norm())) * 1.15;
+        let mut chart = ChartBuilder::on(area)
+            .caption(&simulation.contact_names[idx], ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(-extent..extent, -extent..extent)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 14))
+            .x_label_formatter(&|v| format_tick(*v))
+            .y_label_formatter(&|v| format_tick(*v))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        let circle: Vec<(f64, f64)> = (0..=360)
+            .map(|k| {
+                let angle = (k as f64).to_radians();
+                (clearance * angle.cos(), clearance * angle.sin())
+            })
+            .collect();
+        chart
+            .draw_series(DashedLineSeries::new(circle, 6, 4, BLACK.stroke_width(1)))
+            .map_err(|e| err(e.to_string()))?
+            .label("clearance C")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        chart
+            .draw_series(LineSeries::new(
+                signal.iter().map(|z| (z.re, z.im)),
+                COLOURS[idx % 4].stroke_width(1),
+            ))
+            .map_err(|e| err(e.to_string()))?
+            .label("d = z_r − z_s")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[idx % 4]));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+/// Full spectrum (FFT of `x + iy` over the window): backward lines at negative frequency.
+pub fn spectrum_png(
+    path: &Path,
+    case: &str,
+    simulation: &SimulationOutput<'_>,
+) -> Result<(), IoError> {
+    register_font();
+    let err = figure_error(path);
+    let root = BitMapBackend::new(path, (1100, 650)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
+        .map(|idx| full_spectrum(&simulation.window_signal(idx), simulation.sample_interval))
+        .collect();
+    // Show ±2.5 × the strongest line, or the whole band if that is narrower.
+    let peak = simulation
+        .analysis
+        .contacts
+        .iter()
+        .fold(0.0_f64, |acc, c| acc.max(c.spectrum_peak.frequency.abs()));
+    let nyquist = std::f64::consts::PI / simulation.sample_interval;
+    let span = if peak > 0.0 {
+        (2.5 * peak).min(nyquist)
+    } else {
+        nyquist
+    };
+    let top = spectra
+        .iter()
+        .flat_map(|(_, m)| m.iter())
+        .fold(0.0_f64, |acc, v| acc.max(*v))
+        .max(1e-300)
+        * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("Full spectrum of d at the contacts: {case}"),
+            ("sans-serif", 22),
+        )
+        .margin(14)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-span..span, 0.0..top)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("precession frequency ω (rad/s); negative = backward")
+        .y_desc("amplitude |Z(ω)| (m)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_label_formatter(&|v| format_tick(*v))
+        .y_label_formatter(&|v| format_tick(*v))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for (idx, (frequencies, magnitudes)) in spectra.iter().enumerate() {
+        let colour = COLOURS[idx % 4];
+        chart
+            .draw_series(LineSeries::new(
+                frequencies
+                    .iter()
+                    .zip(magnitudes)
+                    .filter(|(f, _)| f.abs() <= span)
+                    .map(|(f, m)| (*f, *m)),
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| err(e.to_string()))?
+            .label(simulation.contact_names[idx].clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+/// Penetration, normal force and friction force against time at each contact.
+pub fn forces_png(
+    path: &Path,
+    case: &str,
+    simulation: &SimulationOutput<'_>,
+) -> Result<(), IoError> {
+    register_font();
+    let err = figure_error(path);
+    let root = BitMapBackend::new(path, (1100, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(
+            &format!("Contact penetration and forces: {case}"),
+            ("sans-serif", 22),
+        )
+        .map_err(|e| err(e.to_string()))?;
+    let recorder = simulation.recorder;
+    let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
+    let t_start = recorder.times.first().copied().unwrap_or(0.0);
+    let rows: [(&str, StateValue); 3] = [
+        ("penetration δ (m)", |s| s.penetration),
+        ("normal force N (N)", |s| s.normal_force),
+        ("friction force F_t (N)", |s| s.friction_force),
+    ];
+    let stride = (recorder.times.len() / 20_000).max(1);
+    for (area, (label, value)) in root.split_evenly((3, 1)).iter().zip(rows) {
+        let (mut low, mut high) = (0.0_f64, 0.0_f64);
+        for series in &recorder.contacts {
+            for state in series.iter().step_by(stride) {
+                low = low.min(value(state));
+                high = high.max(value(state));
+            }
+        }
+        if high <= low {
+            high = low + 1.0;
+        }
+        let pad = 0.05 * (high - low);
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
+            .build_cartesian_2d(t_start..t_end, (low - pad)..(high + pad))
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(label)
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 15))
+            .x_label_formatter(&|v| format_tick(*v))
+            .y_label_formatter(&|v| format_tick(*v))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (idx, name) in simulation.contact_names.iter().enumerate() {
+            let colour = COLOURS[idx % 4];
+            chart
+                .draw_series(LineSeries::new(
+                    recorder
+                        .times
+                        .iter()
+                        .zip(&recorder.contacts[idx])
+                        .step_by(stride)
+                        .map(|(t, s)| (*t, value(s))),
+                    colour.stroke_width(1),
+                ))
+                .map_err(|e| err(e.to_string()))?
+                .label(name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}

@@ -1,0 +1,497 @@
+//! `rubsim simulate`: one nonlinear time integration with contact (PHYSICS.md §3),
+//! its analysis over a steady window (§4), HDF5 output, three figures, and a table
+//! or JSON on stdout. The model defaults that depend on the case are resolved here
+//! and reported.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use num_complex::Complex64;
+use rub_config::dynamics::{InitialState, SimulateSettings};
+use rub_config::Case;
+use rub_dynamics::{
+    analyse, simulate, EquationsOfMotion, IntegratorOptions, ModelOptions, Recorder, RunAnalysis,
+    SimulationReport, SimulationSettings, SpinProfile,
+};
+use serde::Serialize;
+
+use crate::{command_line, load_case, InputError};
+
+/// Arguments of `rubsim simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Config file (TOML) with a `[simulate]` section. Without one, the embedded default
+    /// case (black-case-a).
+    config: Option<PathBuf>,
+    /// Output HDF5 file; default `rubsim-out/<case>-simulate.h5`.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Do not write the PNG figures.
+    #[arg(long)]
+    no_figure: bool,
+    /// Override the spin of `[simulate]` (rad/s).
+    #[arg(long)]
+    spin_rad_per_s: Option<f64>,
+}
+
+/// Model-dependent defaults, resolved and reported.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ResolvedRun {
+    /// Contact stiffness used (N/mⁿ).
+    pub contact_stiffness: f64,
+    /// Default α used when none was given (s/m).
+    pub default_alpha: f64,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Analysis window start (s).
+    pub window_start: f64,
+    /// Sample interval (s).
+    pub sample_interval: f64,
+    /// Absolute tolerance (m).
+    pub absolute_tolerance: f64,
+    /// Spin at the start (rad/s).
+    pub start_spin: f64,
+}
+
+/// Everything one run produced.
+pub struct RunOutcome {
+    /// Resolved defaults.
+    pub resolved: ResolvedRun,
+    /// Recorded samples.
+    pub recorder: Recorder,
+    /// Integrator report.
+    pub report: SimulationReport,
+    /// Steady-window analysis.
+    pub analysis: RunAnalysis,
+}
+
+/// Highest |precession| and least-damped `(ζ, ω)` of the pinned system at rest.
+fn pinned_scales(case: &Case) -> anyhow::Result<(f64, f64, f64)> {
+    let coupled = case.system.coupled();
+    let modes = match coupled.complex_form() {
+        Ok(form) => rub_model::complex_modes(&form.pinned(), 0.0)?,
+        Err(_) => rub_model::real_modes(&coupled.real_form().pinned(), 0.0)?,
+    };
+    let oscillatory: Vec<_> = modes
+        .iter()
+        .filter(|m| m.direction != rub_model::WhirlDirection::NonOscillatory)
+        .collect();
+    let highest = oscillatory
+        .iter()
+        .take(8)
+        .fold(0.0_f64, |acc, m| acc.max(m.damped_frequency()));
+    let slowest = oscillatory
+        .iter()
+        .map(|m| (m.damping_ratio.max(1e-6), m.eigenvalue.norm()))
+        .fold((1.0, highest.max(1e-12)), |acc, (zeta, omega)| {
+            if zeta * omega < acc.0 * acc.1 {
+                (zeta, omega)
+            } else {
+                acc
+            }
+        });
+    Ok((highest.max(1e-12), slowest.0, slowest.1))
+}
+
+/// Physical real coordinates and velocities of the initial state.
+fn initial_state(
+    case: &Case,
+    settings: &SimulateSettings,
+    spin: f64,
+    contact_stiffness: f64,
+) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
+    let real = case.system.coupled().real_form();
+    let n_physical = real.n_dofs();
+    let contact = &case.system.contacts()[0];
+    let analytic = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
+        InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
+    });
+    let orbit_at = |backward: f64| -> anyhow::Result<rub_analytic::RollingOrbit> {
+        let model = analytic.as_ref().map_err(|e| InputError(e.0.clone()))?;
+        let phases = vec![0.0; case.system.contacts().len()];
+        Ok(rub_analytic::rolling_orbit(model, backward, &phases)?)
+    };
+    let mut displacement = vec![0.0; n_physical];
+    let mut velocity = vec![0.0; n_physical];
+    let mut fill = |coordinates: &[Complex64], precession: f64, scale: f64, with_velocity: bool| {
+        for (pair, value) in real.pairs.iter().zip(coordinates) {
+            let value = value * scale;
+            let rate = Complex64::new(0.0, precession) * value;
+            displacement[pair.x_plane] = value.re;
+            displacement[pair.y_plane] = pair.y_sign * value.im;
+            if with_velocity {
+                velocity[pair.x_plane] = rate.re;
+                velocity[pair.y_plane] = pair.y_sign * rate.im;
+            }
+        }
+    };
+    match settings.initial_state {
+        InitialState::Rolling => {
+            if spin <= 0.0 {
+                return Err(InputError(
+                    "simulate.initial_state = \"rolling\" needs a spin > 0 (or use \"rest\")"
+                        .into(),
+                )
+                .into());
+            }
+            let orbit = orbit_at(spin * contact.radius / contact.clearance)?;
+            // Press the orbit into the compliant contact by δ ≈ N/k (linear law).
+            let press =
+                1.0 + (orbit.normal_force[0].max(0.0) / contact_stiffness) / contact.clearance;
+            fill(&orbit.coordinates, orbit.precession, press, true);
+        }
+        InitialState::Rest { offset_fraction } => {
+            // Any backward orbit's shape is a displacement pattern with |d_1| = C.
+            let orbit = orbit_at(1.0_f64.max(spin * contact.radius / contact.clearance))?;
+            fill(&orbit.coordinates, 0.0, offset_fraction, false);
+        }
+    }
+    Ok((displacement, velocity))
+}
+
+/// Runs the integration of `case` at `settings` (spin overridden by `spin_override`).
+pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunOutcome> {
+    let (start_spin, _, _) = settings.spin.evaluate(0.0);
+    let spin_scale = match settings.spin {
+        SpinProfile::Constant { spin } => spin,
+        SpinProfile::Ramp {
+            start_spin,
+            end_spin,
+            ..
+        } => start_spin.max(end_spin),
+    };
+    let coupled = case.system.coupled();
+    let largest_stiffness = coupled
+        .dof_kinds
+        .iter()
+        .enumerate()
+        .filter(|(_, kind)| **kind == rub_model::DofKind::Displacement)
+        .map(|(idx, _)| coupled.stiffness[0][(idx, idx)].max(coupled.stiffness[1][(idx, idx)]))
+        .fold(0.0_f64, f64::max);
+    let contact_stiffness = case
+        .contact_law
+        .stiffness
+        .unwrap_or(100.0 * largest_stiffness.max(1e-300));
+    let (highest, slow_zeta, slow_omega) = pinned_scales(case)?;
+    let min_clearance = case
+        .system
+        .contacts()
+        .iter()
+        .map(|c| c.clearance)
+        .fold(f64::INFINITY, f64::min);
+    let max_ratio = case
+        .system
+        .contacts()
+        .iter()
+        .map(|c| c.radius_to_clearance())
+        .fold(0.0_f64, f64::max);
+    let default_alpha = 1.0 / (min_clearance * highest);
+    let laws = case
+        .system
+        .contacts()
+        .iter()
+        .enumerate()
+        .map(|(idx, contact)| {
+            case.contact_law
+                .build(spin_scale, contact.radius, contact_stiffness, default_alpha)
+                .map_err(|e| {
+                    InputError(format!(
+                        "contact_law (contact {idx}, {}): {e}",
+                        contact.name
+                    ))
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut model = EquationsOfMotion::new(
+        &case.system,
+        &ModelOptions {
+            contact_laws: laws,
+            unbalances: settings.unbalances.clone(),
+            gravity: settings.gravity,
+            spin: settings.spin,
+            reduction: settings.reduction,
+        },
+    )
+    .map_err(|e| InputError(format!("simulate: {e}")))?;
+    let duration = settings.duration.unwrap_or(10.0 / (slow_zeta * slow_omega));
+    let window = settings
+        .analysis_window
+        .unwrap_or(0.4 * duration)
+        .min(duration);
+    let fastest = highest.max(spin_scale * max_ratio);
+    let sample_interval = settings
+        .sample_interval
+        .unwrap_or(2.0 * std::f64::consts::PI / (32.0 * fastest))
+        .max(duration / 2.0e6);
+    let absolute_tolerance = settings
+        .absolute_tolerance
+        .unwrap_or(1e-2 * settings.relative_tolerance * min_clearance);
+    let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness)?;
+    let state = model.state_from_physical(&displacement, &velocity)?;
+    let mut recorder = Recorder::new(1, vec![]);
+    let report = simulate(
+        &mut model,
+        &state,
+        &SimulationSettings {
+            start_time: 0.0,
+            end_time: duration,
+            integrator: IntegratorOptions {
+                method: settings.method,
+                relative_tolerance: settings.relative_tolerance,
+                absolute_tolerance,
+                sample_interval,
+                max_step: settings.max_step.unwrap_or(f64::INFINITY),
+                ..IntegratorOptions::default()
+            },
+        },
+        &mut recorder,
+    )
+    .context("time integration")?;
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        duration - window,
+        duration,
+    )
+    .context("analysis of the steady window")?;
+    Ok(RunOutcome {
+        resolved: ResolvedRun {
+            contact_stiffness,
+            default_alpha,
+            duration,
+            window_start: duration - window,
+            sample_interval,
+            absolute_tolerance,
+            start_spin,
+        },
+        recorder,
+        report,
+        analysis,
+    })
+}
+
+#[derive(Debug, Serialize)]
+struct ContactSummary {
+    name: String,
+    regime: String,
+    mean_precession_rad_per_s: f64,
+    rolling_precession_rad_per_s: f64,
+    slip_ratio: f64,
+    rho: f64,
+    contact_fraction: f64,
+    mean_displacement_m: f64,
+    mean_normal_force_n: f64,
+    mean_friction_force_n: f64,
+    mean_drag_torque_n_m: f64,
+    spectrum_peak_rad_per_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    case: String,
+    output: String,
+    figures: Vec<String>,
+    solver: String,
+    switched_at_s: Option<f64>,
+    steps: usize,
+    rejections: usize,
+    rhs_calls: usize,
+    resolved: ResolvedRun,
+    mean_spin_rad_per_s: f64,
+    phase_second_to_first_deg: Option<f64>,
+    contacts: Vec<ContactSummary>,
+}
+
+/// Runs `rubsim simulate`.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let case = load_case(args.config.as_ref())?;
+    let mut settings = case.simulate.clone().ok_or_else(|| {
+        InputError(format!(
+            "{}: no [simulate] section (see docs/config.md)",
+            case.name
+        ))
+    })?;
+    if let Some(spin) = args.spin_rad_per_s {
+        if !(spin.is_finite() && spin >= 0.0) {
+            return Err(InputError(format!(
+                "--spin-rad-per-s = {spin}: must be finite and >= 0"
+            ))
+            .into());
+        }
+        settings.spin = SpinProfile::Constant { spin };
+    }
+    let output = match &args.output {
+        Some(path) => path.clone(),
+        None => {
+            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
+            PathBuf::from("rubsim-out").join(format!("{}-simulate.h5", case.name))
+        }
+    };
+    if output.exists() && !args.force {
+        return Err(InputError(format!(
+            "{} exists; pass --force to overwrite it",
+            output.display()
+        ))
+        .into());
+    }
+    let outcome = run_case(&case, &settings)?;
+    let names: Vec<String> = case
+        .system
+        .contacts()
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    file.write_provenance(&rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: command_line(),
+        command: "simulate".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(&case),
+        source_config: case.source.clone(),
+    })?;
+    let simulation = rub_io::simulate::SimulationOutput {
+        contact_names: names.clone(),
+        recorder: &outcome.recorder,
+        report: &outcome.report,
+        analysis: &outcome.analysis,
+        decimation: settings.record_decimation,
+        sample_interval: outcome.resolved.sample_interval,
+        resolved: vec![
+            (
+                "contact_stiffness",
+                outcome.resolved.contact_stiffness,
+                "N/m^n",
+            ),
+            ("default_alpha", outcome.resolved.default_alpha, "s/m"),
+            ("duration", outcome.resolved.duration, "s"),
+            ("window_start", outcome.resolved.window_start, "s"),
+            ("sample_interval", outcome.resolved.sample_interval, "s"),
+            (
+                "absolute_tolerance",
+                outcome.resolved.absolute_tolerance,
+                "m",
+            ),
+        ],
+    };
+    rub_io::simulate::write_simulation(&file, &simulation)?;
+    let written = file.finish()?;
+    let mut figures = Vec::new();
+    if !args.no_figure {
+        let stem = written
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        for (suffix, kind) in [("orbit", 0), ("spectrum", 1), ("forces", 2)] {
+            let png = written.with_file_name(format!("{stem}-{suffix}.png"));
+            let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
+            match kind {
+                0 => rub_io::simulate::orbit_png(&png, &case.name, &simulation, &clearances)?,
+                1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation)?,
+                _ => rub_io::simulate::forces_png(&png, &case.name, &simulation)?,
+            }
+            figures.push(png.display().to_string());
+        }
+    }
+    let stats = &outcome.report.stats;
+    let summary = Summary {
+        case: case.name.clone(),
+        output: written.display().to_string(),
+        figures,
+        solver: format!("{:?}", outcome.report.solver),
+        switched_at_s: outcome.report.switched_at,
+        steps: stats.steps,
+        rejections: stats.rejections,
+        rhs_calls: stats.rhs_calls,
+        resolved: outcome.resolved,
+        mean_spin_rad_per_s: outcome.analysis.mean_spin,
+        phase_second_to_first_deg: outcome.analysis.phase_second_to_first.map(f64::to_degrees),
+        contacts: outcome
+            .analysis
+            .contacts
+            .iter()
+            .zip(&names)
+            .zip(case.system.contacts())
+            .map(|((analysis, name), contact)| ContactSummary {
+                name: name.clone(),
+                regime: format!("{:?}", analysis.regime),
+                mean_precession_rad_per_s: analysis.mean_precession,
+                rolling_precession_rad_per_s: -outcome.analysis.mean_spin * contact.radius
+                    / analysis.displacement.mean.max(f64::MIN_POSITIVE),
+                slip_ratio: analysis.slip_ratio,
+                rho: analysis.rolling_ratio,
+                contact_fraction: analysis.contact_fraction,
+                mean_displacement_m: analysis.displacement.mean,
+                mean_normal_force_n: analysis.normal_force.mean,
+                mean_friction_force_n: analysis.friction_force.mean,
+                mean_drag_torque_n_m: analysis.drag_torque.mean,
+                spectrum_peak_rad_per_s: analysis.spectrum_peak.frequency,
+            })
+            .collect(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "rubsim simulate: {} at mean spin {:.6} rad/s",
+            summary.case, summary.mean_spin_rad_per_s
+        );
+        println!(
+            "integrated 0..{} s with {} ({} steps, {} rejections, {} RHS calls{}); analysed from {} s",
+            summary.resolved.duration,
+            summary.solver,
+            summary.steps,
+            summary.rejections,
+            summary.rhs_calls,
+            summary.switched_at_s.map(|t| format!(", switched to the implicit method at t = {t:.4} s")).unwrap_or_default(),
+            summary.resolved.window_start
+        );
+        println!(
+            "contact stiffness {:e} N/m^n",
+            summary.resolved.contact_stiffness
+        );
+        println!();
+        println!(
+            "  {:<12} {:<16} {:>14} {:>14} {:>11} {:>9} {:>9} {:>12} {:>12}",
+            "contact",
+            "regime",
+            "ω (rad/s)",
+            "−ΩR/|d|",
+            "slip ratio",
+            "ρ",
+            "contact",
+            "mean |d| (m)",
+            "mean N (N)"
+        );
+        for contact in &summary.contacts {
+            println!(
+                "  {:<12} {:<16} {:>14.6} {:>14.6} {:>11.3e} {:>9.5} {:>9.3} {:>12.5e} {:>12.5e}",
+                contact.name,
+                contact.regime,
+                contact.mean_precession_rad_per_s,
+                contact.rolling_precession_rad_per_s,
+                contact.slip_ratio,
+                contact.rho,
+                contact.contact_fraction,
+                contact.mean_displacement_m,
+                contact.mean_normal_force_n
+            );
+        }
+        if let Some(phase) = summary.phase_second_to_first_deg {
+            println!("phase of d2/d1: {phase:.2} deg (0 cylindrical, 180 conical)");
+        }
+        println!();
+        println!("wrote {}", summary.output);
+        for figure in &summary.figures {
+            println!("wrote {figure}");
+        }
+    }
+    Ok(())
+}
