@@ -80,10 +80,7 @@ fn results_do_not_depend_on_the_thread_count_and_resume_and_shards_agree() {
     let completed: BTreeSet<usize> = [0, 2].into_iter().collect();
     let mut resumed_sink = RecordingSink::default();
     let resumed = run_map(&jobs, 2, &completed, &mut resumed_sink).unwrap();
-    assert_eq!(
-        resumed.iter().map(|r| r.job_id).collect::<Vec<_>>(),
-        [1, 3]
-    );
+    assert_eq!(resumed.iter().map(|r| r.job_id).collect::<Vec<_>>(), [1, 3]);
     let mut resumed_done = resumed_sink.done.clone();
     resumed_done.sort_unstable();
     assert_eq!(resumed_done, [1, 3]);
@@ -152,8 +149,14 @@ fn jumps_are_none_without_whirl_and_zero_hysteresis_is_reported() {
     let jump_up = report.jump_up.expect("up sweep leaves whirl");
     let jump_down = report.jump_down.expect("down sweep re-enters whirl");
     assert_eq!(jump_up.non_whirl_regime, Regime::Whip);
-    assert_eq!(jump_up.midpoint, 0.5 * (jump_up.whirl_spin + jump_up.non_whirl_spin));
-    assert_eq!(report.hysteresis, Some(jump_up.midpoint - jump_down.midpoint));
+    assert_eq!(
+        jump_up.midpoint,
+        0.5 * (jump_up.whirl_spin + jump_up.non_whirl_spin)
+    );
+    assert_eq!(
+        report.hysteresis,
+        Some(jump_up.midpoint - jump_down.midpoint)
+    );
     // Relabel every speed as whip: no whirl seen, no jumps, no hysteresis.
     let mut whip_up = up.clone();
     let mut whip_down = down.clone();
