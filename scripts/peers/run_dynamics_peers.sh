@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Runs the dynamics criterion bench and the Python peers (scipy solve_ivp on black-case-a,
+# ROSS time integration of the beam-element rotor) in ONE invocation, one after the other
+# on the same machine, and prints the side-by-side ratios (peer time / rubsim time, so
+# "12x" means rubsim takes 1/12 of the peer's time per simulated time unit or second).
+#
+# Usage (from anywhere; runs in the repository root):
+#   scripts/peers/run_dynamics_peers.sh [OUT_DIR]            (default /tmp/rubsim-dynamics-peers)
+# Environment:
+#   CARGO_TARGET_DIR  cargo's target dir (criterion writes its estimates under it)
+#   SCIPY_PYTHON      Python with scipy + numpy          (default: python3)
+#   ROSS_PYTHON       Python with ross-rotordynamics 2.3.0 (default: /tmp/rossenv/bin/python)
+#   SKIP_BENCH=1      reuse the criterion estimates and PEER lines of the last run in OUT_DIR
+# Outputs in OUT_DIR: bench.log (criterion + PEER lines), peer_lines.txt, scipy.json,
+# ross.json, summary.md (the tables printed at the end).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+OUT=${1:-/tmp/rubsim-dynamics-peers}
+SCIPY_PYTHON=${SCIPY_PYTHON:-python3}
+ROSS_PYTHON=${ROSS_PYTHON:-/tmp/rossenv/bin/python}
+TARGET=${CARGO_TARGET_DIR:-target}
+mkdir -p "$OUT"
+
+echo "== machine: $(nproc) cores, $(uname -srm), $(date -u +%Y-%m-%dT%H:%MZ), commit $(git rev-parse --short HEAD)$(git diff --quiet || echo '+dirty')"
+echo "== $(rustc --version); $("$SCIPY_PYTHON" --version 2>&1) for scipy; ROSS python $("$ROSS_PYTHON" --version 2>&1)"
+
+if [[ "${SKIP_BENCH:-0}" != 1 ]]; then
+  echo "== 1/3 criterion: cargo bench -p rubsim-benches --bench dynamics"
+  cargo bench -p rubsim-benches --bench dynamics 2>&1 | tee "$OUT/bench.log" | grep -E 'time:|^PEER|^[a-z]' || true
+  grep '^PEER' "$OUT/bench.log" > "$OUT/peer_lines.txt"
+fi
+
+echo "== 2/3 scipy: $SCIPY_PYTHON scripts/peers/scipy_black_case_a.py"
+"$SCIPY_PYTHON" scripts/peers/scipy_black_case_a.py --reference "$OUT/peer_lines.txt" --json "$OUT/scipy.json"
+
+echo "== 3/3 ROSS: $ROSS_PYTHON scripts/peers/ross_transient.py"
+"$ROSS_PYTHON" scripts/peers/ross_transient.py --reference "$OUT/peer_lines.txt" --json "$OUT/ross.json" 2>/dev/null
+
+echo "== ratios"
+"$SCIPY_PYTHON" - "$TARGET/criterion" "$OUT" <<'PY' | tee "$OUT/summary.md"
+import json, sys
+from pathlib import Path
+
+criterion, out = Path(sys.argv[1]), Path(sys.argv[2])
+bench = {}
+for path in criterion.glob("**/new/benchmark.json"):
+    full_id = json.loads(path.read_text())["full_id"]
+    estimates = json.loads((path.parent / "estimates.json").read_text())
+    bench[full_id] = (estimates["median"]["point_estimate"] * 1e-9,
+                      estimates["mean"]["point_estimate"] * 1e-9)
+scipy_results = json.loads((out / "scipy.json").read_text())
+ross = json.loads((out / "ross.json").read_text())
+
+def median(name):
+    return bench[name][0]
+
+print("\n### black-case-a: rubsim DP5(4) against scipy solve_ivp (rtol 1e-8, atol 1e-10 unless noted)\n")
+print("| regime | integrator | ms per time unit (1-unit span) | ms per time unit (20-unit span) "
+      "| error after 20 units | rubsim faster by (1-unit / 20-unit) |")
+print("|:--|:--|--:|--:|--:|--:|")
+for regime in ("whirl", "whip"):
+    rust = median(f"black_case_a one time unit {regime}") * 1e3
+    case = scipy_results["cases"][regime]
+    print(f"| {regime} | rubsim dopri5 (criterion median) | {rust:.3f} | — | "
+          f"{case.get('rubsim_error_d_after_20', float('nan')):.1e} | 1 |")
+    for label in ("RK45", "LSODA", "LSODA-tight"):
+        e = case[label]
+        tol = "" if label != "LSODA-tight" else f" (rtol {e['rtol']:.0e}, atol {e['atol']:.0e})"
+        print(f"| {regime} | scipy {e['method']}{tol} | {e['ms_per_unit_1']:.3f} | "
+              f"{e['ms_per_unit_long']:.3f} | {e['error_d_long']:.1e} | "
+              f"{e['ms_per_unit_1'] / rust:.1f}x / {e['ms_per_unit_long'] / rust:.1f}x |")
+print("\nerror = |d − d_ref|/|d_ref| of the contact displacement d = z_r − z_s after 20 time units,"
+      " d_ref from scipy DOP853 at rtol 1e-13; targets in issue 4: 300x (whirl), 100x (whip) against scipy.")
+
+print("\n### beam-element rotor on bearings, unbalance from rest, no contact: rubsim against ROSS "
+      f"{ross['ross']} (span {ross['span']} s for ROSS, 10 ms for rubsim)\n")
+print("| code | integrator | step | s per simulated second | disk error at 10 ms | ROSS / rubsim-full | ROSS / rubsim-modal |")
+print("|:--|:--|--:|--:|--:|--:|--:|")
+rust_full = median("rotor on bearings 10 ms unbalance full") * 100.0
+rust_modal = median("rotor on bearings 10 ms unbalance modal 3000 Hz") * 100.0
+print(f"| rubsim | dopri5 full (54 coordinates), rtol 1e-6 | adaptive | {rust_full:.3f} | "
+      f"{ross.get('rubsim_full_error_disk_10ms', float('nan')):.1e} | 1 | — |")
+print(f"| rubsim | dopri5 modal ≤ 3000 Hz (14 coordinates), rtol 1e-6 | adaptive | {rust_modal:.3f} | "
+      f"{ross.get('rubsim_modal3000Hz_error_disk_10ms', float('nan')):.1e} | — | 1 |")
+for run in ross["runs"]:
+    name = {"lsim": "run_time_response default (scipy lsim, full)",
+            "newmark": "run_time_response newmark (full)",
+            "newmark-pseudomodal": f"run_time_response newmark pseudomodal ({ross['pseudomodal_modes']} modes)"}[run["variant"]]
+    print(f"| ROSS | {name} | {run['dt']:.0e} s | {run['s_per_simulated_s']:.3f} | "
+          f"{run.get('error_disk_10ms', float('nan')):.1e} | {run['s_per_simulated_s'] / rust_full:.1f}x | "
+          f"{run['s_per_simulated_s'] / rust_modal:.1f}x |")
+print("\ndisk error = |z − z_ref|/|z_ref| of the disk displacement at 10 ms, z_ref from rubsim dopri5 full at rtol 1e-10.")
+
+print("\n### other rubsim benches (criterion median)\n")
+print("| bench | median | per simulated second |")
+print("|:--|--:|--:|")
+for name, per in (("black_case_a rhs", None), ("flexible rotor-casing rhs", None),
+                  ("flexible rotor-casing one ms rubbing full", 1e3),
+                  ("flexible rotor-casing one ms rubbing modal 3000 Hz", 1e3),
+                  ("flexible rotor-casing one ms no contact full", 1e3),
+                  ("rotor on bearings 10 ms unbalance full", 1e2),
+                  ("rotor on bearings 10 ms unbalance modal 3000 Hz", 1e2)):
+    t = median(name)
+    shown = f"{t * 1e9:.0f} ns" if t < 1e-5 else f"{t * 1e3:.3f} ms"
+    print(f"| {name} | {shown} | {'' if per is None else f'{t * per:.3f} s'} |")
+PY
