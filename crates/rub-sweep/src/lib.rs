@@ -29,6 +29,6 @@ pub use plan::{
     SettleSettings, SpectrumSettings, StartState, SweepCase, SweepJob, SweepMode, SweepSettings,
 };
 pub use run::{
-    add_stats, run_sweep, run_sweep_with_progress, system_regime, SpeedResult, SweepFailure,
-    SweepResult,
+    add_stats, initial_state, run_sweep, run_sweep_with_progress, system_regime, SpeedResult,
+    SweepFailure, SweepResult,
 };

@@ -15,7 +15,9 @@ use rub_dynamics::{
 };
 
 use crate::analytic::{analytic_comparison, perturbed_rest, rolling_orbit, AnalyticOutcome};
-use crate::plan::{Direction, GridPoint, SettleSettings, StartState, SweepJob, SweepMode};
+use crate::plan::{
+    Direction, GridPoint, SettleSettings, StartState, SweepCase, SweepJob, SweepMode,
+};
 
 /// The result at one speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,14 +194,22 @@ fn dynamics_message(error: DynamicsError) -> String {
     error.to_string()
 }
 
-fn initial_state(job: &SweepJob, model: &EquationsOfMotion, spin: f64) -> Result<Vec<f64>, String> {
-    let (displacement, velocity) = match &job.settings.start {
+/// The integrator state `[q, q̇, z]` of `start` for `model` (built from `case`) at spin
+/// `spin` (rad/s): see [`StartState`]. The error says why the start cannot be built
+/// (unequal `R/C` for rolling, a singular dynamic stiffness, …).
+pub fn initial_state(
+    case: &SweepCase,
+    start: &StartState,
+    model: &EquationsOfMotion,
+    spin: f64,
+) -> Result<Vec<f64>, String> {
+    let (displacement, velocity) = match start {
         StartState::Rest { perturbation } => {
-            let displacement = perturbed_rest(&job.case.system, *perturbation)?;
+            let displacement = perturbed_rest(&case.system, *perturbation)?;
             let velocity = vec![0.0; displacement.len()];
             (displacement, velocity)
         }
-        StartState::Rolling { phases } => rolling_orbit(&job.case.system, spin, phases)?,
+        StartState::Rolling { phases } => rolling_orbit(&case.system, spin, phases)?,
     };
     model
         .state_from_physical(&displacement, &velocity)
@@ -262,7 +272,7 @@ fn run_stepped_speed(
     .map_err(dynamics_message)?;
     let mut state = match previous_state {
         Some(state) => state.to_vec(),
-        None => initial_state(job, &model, spin)?,
+        None => initial_state(&job.case, &job.settings.start, &model, spin)?,
     };
     let geometries = model.contact_geometries().to_vec();
     let mut stats = StepStats::default();
