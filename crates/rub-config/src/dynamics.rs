@@ -127,11 +127,12 @@ pub enum InitialState {
     },
 }
 
-/// Validated `[simulate]`.
+/// Validated `[simulate]`. Its integrator, forcing and reduction settings also apply to
+/// every speed of `rubsim sweep`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateSettings {
-    /// Spin profile (rad/s).
-    pub spin: SpinProfile,
+    /// Spin profile (rad/s); `None` when not given (`rubsim simulate` then refuses).
+    pub spin: Option<SpinProfile>,
     /// Simulated time (s); `None`: `10/(ζ ω)` of the least-damped pinned mode.
     pub duration: Option<f64>,
     /// Analysed window at the end (s); `None`: 0.4 × duration.
@@ -319,14 +320,8 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         ("spin_rpm", file.spin_rpm, rub_model::rpm_to_rad_per_s),
         ("spin_rad_per_s", file.spin_rad_per_s, identity),
     )? {
-        Some((path, value)) => non_negative(&path, value)?,
-        None => {
-            return Err(ConfigError::Invalid {
-                path: section.into(),
-                value: None,
-                requirement: "give spin_rad_per_s or spin_rpm".into(),
-            })
-        }
+        Some((path, value)) => Some(non_negative(&path, value)?),
+        None => None,
     };
     let ramp_end = one_of_units(
         section,
@@ -341,15 +336,23 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             identity,
         ),
     )?;
-    let spin_profile = match (ramp_end, file.ramp_duration_s) {
-        (None, None) => SpinProfile::Constant { spin },
-        (Some((path, end)), Some(duration)) => SpinProfile::Ramp {
+    let spin_profile = match (spin, ramp_end, file.ramp_duration_s) {
+        (None, None, None) => None,
+        (Some(spin), None, None) => Some(SpinProfile::Constant { spin }),
+        (Some(spin), Some((path, end)), Some(duration)) => Some(SpinProfile::Ramp {
             start_time: 0.0,
             end_time: positive(&format!("{section}.ramp_duration_s"), duration)?,
             start_spin: spin,
             end_spin: non_negative(&path, end)?,
-        },
-        _ => {
+        }),
+        (None, Some(_), _) | (None, _, Some(_)) => {
+            return Err(ConfigError::Invalid {
+                path: section.into(),
+                value: None,
+                requirement: "a ramp starts from spin_rad_per_s or spin_rpm: give one".into(),
+            })
+        }
+        (Some(_), _, _) => {
             return Err(ConfigError::Invalid {
                 path: section.into(),
                 value: None,
@@ -476,4 +479,94 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             1_000_000,
         )?,
     }))
+}
+
+/// Scales of a case that the model-dependent defaults are built from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelScales {
+    /// Largest displacement stiffness on the diagonal of the coupled model (N/m).
+    pub largest_stiffness: f64,
+    /// Highest damped frequency among the 8 lowest oscillatory pinned modes (rad/s).
+    pub highest_pinned: f64,
+    /// `(ζ, |λ|)` of the least-damped pinned mode (smallest `ζ|λ|`).
+    pub slowest_pinned: (f64, f64),
+    /// Smallest clearance (m).
+    pub min_clearance: f64,
+    /// Largest `R/C`.
+    pub max_radius_to_clearance: f64,
+}
+
+impl ModelScales {
+    /// Default contact stiffness: `100 ×` the largest stiffness (PHYSICS.md §3).
+    pub fn contact_stiffness(&self) -> f64 {
+        100.0 * self.largest_stiffness.max(f64::MIN_POSITIVE)
+    }
+    /// Default fixed α: `1/(C_min ω_p)` (s/m), so `χ δ̇ ~ 1` at the orbit's speed scale.
+    pub fn alpha(&self) -> f64 {
+        1.0 / (self.min_clearance * self.highest_pinned)
+    }
+    /// The decay time `1/(ζ ω)` of the least-damped pinned mode (s).
+    pub fn decay_time(&self) -> f64 {
+        1.0 / (self.slowest_pinned.0 * self.slowest_pinned.1)
+    }
+    /// Default sample interval at spins up to `spin` (rad/s): 1/32 of the shortest period
+    /// of the pinned modes and of rolling `ΩR/C`.
+    pub fn sample_interval(&self, spin: f64) -> f64 {
+        let fastest = self.highest_pinned.max(spin * self.max_radius_to_clearance);
+        2.0 * std::f64::consts::PI / (32.0 * fastest)
+    }
+}
+
+/// Computes the [`ModelScales`] of a case.
+pub fn model_scales(case: &crate::Case) -> Result<ModelScales> {
+    let coupled = case.system.coupled();
+    let modes = match coupled.complex_form() {
+        Ok(form) => rub_model::complex_modes(&form.pinned(), 0.0),
+        Err(_) => rub_model::real_modes(&coupled.real_form().pinned(), 0.0),
+    }
+    .map_err(|e| ConfigError::Invalid {
+        path: "config".into(),
+        value: None,
+        requirement: format!("pinned modes: {e}"),
+    })?;
+    let oscillatory: Vec<_> = modes
+        .iter()
+        .filter(|m| m.direction != rub_model::WhirlDirection::NonOscillatory)
+        .collect();
+    let highest = oscillatory
+        .iter()
+        .take(8)
+        .fold(0.0_f64, |acc, m| acc.max(m.damped_frequency()))
+        .max(1e-12);
+    let slowest = oscillatory
+        .iter()
+        .map(|m| (m.damping_ratio.max(1e-6), m.eigenvalue.norm()))
+        .fold((1.0, highest), |acc, (zeta, omega)| {
+            if zeta * omega < acc.0 * acc.1 {
+                (zeta, omega)
+            } else {
+                acc
+            }
+        });
+    let largest_stiffness = coupled
+        .dof_kinds
+        .iter()
+        .enumerate()
+        .filter(|(_, kind)| **kind == rub_model::DofKind::Displacement)
+        .map(|(idx, _)| coupled.stiffness[0][(idx, idx)].max(coupled.stiffness[1][(idx, idx)]))
+        .fold(0.0_f64, f64::max);
+    let contacts = case.system.contacts();
+    Ok(ModelScales {
+        largest_stiffness,
+        highest_pinned: highest,
+        slowest_pinned: slowest,
+        min_clearance: contacts
+            .iter()
+            .map(|c| c.clearance)
+            .fold(f64::INFINITY, f64::min),
+        max_radius_to_clearance: contacts
+            .iter()
+            .map(|c| c.radius_to_clearance())
+            .fold(0.0_f64, f64::max),
+    })
 }

@@ -6,6 +6,7 @@
 pub mod dynamics;
 pub mod error;
 pub mod schema;
+pub mod sweep;
 pub mod validate;
 
 pub use error::ConfigError;
@@ -70,6 +71,8 @@ pub struct Case {
     pub contact_law: dynamics::ContactLawSpec,
     /// Settings of `rubsim simulate` (`None` when the file has no `[simulate]`).
     pub simulate: Option<dynamics::SimulateSettings>,
+    /// Settings of `rubsim sweep` (`None` when the file has no `[sweep]`).
+    pub sweep: Option<sweep::SweepConfig>,
     /// The file text as given.
     pub source: String,
 }

@@ -40,6 +40,10 @@ pub struct ConfigFile {
     #[serde(default)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simulate: Option<SimulateFile>,
+    /// Settings of `rubsim sweep`.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<SweepFile>,
 }
 
 /// One body: exactly one of `point_mass`, `rigid_body`, `shaft`.
@@ -405,4 +409,64 @@ pub struct SimulateFile {
     /// Unbalances on the rotor.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub unbalance: Vec<UnbalanceFile>,
+}
+
+/// `[sweep]`.
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Lowest speed (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_min_rad_per_s: Option<f64>,
+    /// Lowest speed (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_min_rpm: Option<f64>,
+    /// Highest speed (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_max_rad_per_s: Option<f64>,
+    /// Highest speed (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_max_rpm: Option<f64>,
+    /// Number of speeds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_steps: Option<i64>,
+    /// "up-down" (default), "up", "down".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub directions: Option<String>,
+    /// "stepped" (default) or "ramp".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode: Option<String>,
+    /// Ramp rate (rad/s²) of "ramp".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ramp_rate_rad_per_s2: Option<f64>,
+    /// Least settle time per speed (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settle_min_s: Option<f64>,
+    /// Largest settle time per speed (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settle_max_s: Option<f64>,
+    /// Stationarity check window (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check_window_s: Option<f64>,
+    /// Relative change allowed between check windows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stationarity_tolerance: Option<f64>,
+    /// Record window per speed (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub record_window_s: Option<f64>,
+    /// "rolling" (default) or "rest".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
+    /// Relative displacement at the contacts of a "rest" start (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_perturbation_m: Option<f64>,
+    /// Bins of the stored full spectrum per speed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectrum_bins: Option<i64>,
+    /// Half-width of the stored spectrum (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectrum_max_rad_per_s: Option<f64>,
+    /// Parameter grid: config key path → values.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub grid: std::collections::BTreeMap<String, Vec<f64>>,
 }

@@ -182,7 +182,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             )?;
         }
     }
-    Ok(Case {
+    let mut case = Case {
         name: file.name.clone(),
         description: file.description.clone(),
         system,
@@ -190,8 +190,13 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         regions,
         contact_law,
         simulate,
+        sweep: None,
         source: source.to_string(),
-    })
+    };
+    if let Some(sweep) = &file.sweep {
+        case.sweep = Some(crate::sweep::sweep_config(&case, sweep)?);
+    }
+    Ok(case)
 }
 
 fn station(body: &Body, path: &str, value: f64) -> Result<f64> {

@@ -72,34 +72,6 @@ pub struct RunOutcome {
     pub analysis: RunAnalysis,
 }
 
-/// Highest |precession| and least-damped `(ζ, ω)` of the pinned system at rest.
-fn pinned_scales(case: &Case) -> anyhow::Result<(f64, f64, f64)> {
-    let coupled = case.system.coupled();
-    let modes = match coupled.complex_form() {
-        Ok(form) => rub_model::complex_modes(&form.pinned(), 0.0)?,
-        Err(_) => rub_model::real_modes(&coupled.real_form().pinned(), 0.0)?,
-    };
-    let oscillatory: Vec<_> = modes
-        .iter()
-        .filter(|m| m.direction != rub_model::WhirlDirection::NonOscillatory)
-        .collect();
-    let highest = oscillatory
-        .iter()
-        .take(8)
-        .fold(0.0_f64, |acc, m| acc.max(m.damped_frequency()));
-    let slowest = oscillatory
-        .iter()
-        .map(|m| (m.damping_ratio.max(1e-6), m.eigenvalue.norm()))
-        .fold((1.0, highest.max(1e-12)), |acc, (zeta, omega)| {
-            if zeta * omega < acc.0 * acc.1 {
-                (zeta, omega)
-            } else {
-                acc
-            }
-        });
-    Ok((highest.max(1e-12), slowest.0, slowest.1))
-}
-
 /// Physical real coordinates and velocities of the initial state.
 fn initial_state(
     case: &Case,
@@ -158,8 +130,14 @@ fn initial_state(
 
 /// Runs the integration of `case` at `settings` (spin overridden by `spin_override`).
 pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunOutcome> {
-    let (start_spin, _, _) = settings.spin.evaluate(0.0);
-    let spin_scale = match settings.spin {
+    let spin = settings.spin.ok_or_else(|| {
+        InputError(format!(
+            "{}: simulate: give spin_rad_per_s or spin_rpm (or --spin-rad-per-s)",
+            case.name
+        ))
+    })?;
+    let (start_spin, _, _) = spin.evaluate(0.0);
+    let spin_scale = match spin {
         SpinProfile::Constant { spin } => spin,
         SpinProfile::Ramp {
             start_spin,
@@ -167,32 +145,12 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             ..
         } => start_spin.max(end_spin),
     };
-    let coupled = case.system.coupled();
-    let largest_stiffness = coupled
-        .dof_kinds
-        .iter()
-        .enumerate()
-        .filter(|(_, kind)| **kind == rub_model::DofKind::Displacement)
-        .map(|(idx, _)| coupled.stiffness[0][(idx, idx)].max(coupled.stiffness[1][(idx, idx)]))
-        .fold(0.0_f64, f64::max);
+    let scales = rub_config::dynamics::model_scales(case).map_err(|e| InputError(e.to_string()))?;
     let contact_stiffness = case
         .contact_law
         .stiffness
-        .unwrap_or(100.0 * largest_stiffness.max(1e-300));
-    let (highest, slow_zeta, slow_omega) = pinned_scales(case)?;
-    let min_clearance = case
-        .system
-        .contacts()
-        .iter()
-        .map(|c| c.clearance)
-        .fold(f64::INFINITY, f64::min);
-    let max_ratio = case
-        .system
-        .contacts()
-        .iter()
-        .map(|c| c.radius_to_clearance())
-        .fold(0.0_f64, f64::max);
-    let default_alpha = 1.0 / (min_clearance * highest);
+        .unwrap_or(scales.contact_stiffness());
+    let default_alpha = scales.alpha();
     let laws = case
         .system
         .contacts()
@@ -215,24 +173,23 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             contact_laws: laws,
             unbalances: settings.unbalances.clone(),
             gravity: settings.gravity,
-            spin: settings.spin,
+            spin,
             reduction: settings.reduction,
         },
     )
     .map_err(|e| InputError(format!("simulate: {e}")))?;
-    let duration = settings.duration.unwrap_or(10.0 / (slow_zeta * slow_omega));
+    let duration = settings.duration.unwrap_or(10.0 * scales.decay_time());
     let window = settings
         .analysis_window
         .unwrap_or(0.4 * duration)
         .min(duration);
-    let fastest = highest.max(spin_scale * max_ratio);
     let sample_interval = settings
         .sample_interval
-        .unwrap_or(2.0 * std::f64::consts::PI / (32.0 * fastest))
+        .unwrap_or(scales.sample_interval(spin_scale))
         .max(duration / 2.0e6);
     let absolute_tolerance = settings
         .absolute_tolerance
-        .unwrap_or(1e-2 * settings.relative_tolerance * min_clearance);
+        .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
     let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness)?;
     let state = model.state_from_physical(&displacement, &velocity)?;
     let mut recorder = Recorder::new(1, vec![]);
@@ -325,7 +282,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             ))
             .into());
         }
-        settings.spin = SpinProfile::Constant { spin };
+        settings.spin = Some(SpinProfile::Constant { spin });
     }
     let output = match &args.output {
         Some(path) => path.clone(),

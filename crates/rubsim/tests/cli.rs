@@ -20,6 +20,10 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+fn rub_default_case() -> String {
+    std::fs::read_to_string(repo().join("configs/black-case-a.toml")).unwrap()
+}
+
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -206,6 +210,21 @@ fn simulate_without_a_simulate_section_is_a_clear_input_error() {
     let out = rubsim(&["simulate", config.to_str().unwrap(), "-o", "s.h5"], &dir);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no [simulate] section"));
+    // A [simulate] section without a spin is refused by `simulate` (a sweep may use it).
+    let no_spin = dir.join("no-spin.toml");
+    std::fs::write(
+        &no_spin,
+        rub_default_case().replace("spin_rad_per_s = 0.025\n", ""),
+    )
+    .unwrap();
+    let out = rubsim(&["simulate", no_spin.to_str().unwrap(), "-o", "s.h5"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("simulate: give spin_rad_per_s or spin_rpm"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_file(&no_spin).unwrap();
     let bad_spin = rubsim(&["simulate", "--spin-rad-per-s", "-1", "-o", "s.h5"], &dir);
     assert_eq!(bad_spin.status.code(), Some(2));
     assert_eq!(

@@ -1,0 +1,443 @@
+//! `[sweep]`: validation into the sweep driver's plan, and the grid mechanism. A grid
+//! axis is any numeric key of the config, named by its path
+//! (`"contacts[*].friction_coefficient"`, `"rotor.rigid_body.cg_station_m"`,
+//! `"stator.supports[0].stiffness_n_per_m"`; `[*]` means every element). Each grid point
+//! is the config with those keys set, validated like any file, so a bad grid value gets
+//! the same key-path message as a bad file.
+
+use rub_dynamics::IntegratorOptions;
+use rub_sweep::{
+    AnalyticSettings, CaseBuilder, GridPoint, MapPlan, ParameterAxis, SettleSettings,
+    SpectrumSettings, StartState, SweepCase, SweepError, SweepMode, SweepSettings,
+};
+
+use crate::error::ConfigError;
+use crate::schema::SweepFile;
+use crate::validate::{integer_in, non_negative, one_of_units, positive};
+use crate::Case;
+
+type Result<T> = std::result::Result<T, ConfigError>;
+
+fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.to_string(),
+        value: Some(value.to_string()),
+        requirement: requirement.to_string(),
+    }
+}
+
+fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
+    ConfigError::Invalid {
+        path: path.to_string(),
+        value: None,
+        requirement: requirement.into(),
+    }
+}
+
+fn identity(value: f64) -> f64 {
+    value
+}
+
+/// One step of a key path: a table key, optionally indexed.
+#[derive(Debug, Clone, PartialEq)]
+enum Segment {
+    Key(String),
+    Index(String, usize),
+    All(String),
+}
+
+fn parse_path(path: &str) -> std::result::Result<Vec<Segment>, String> {
+    path.split('.')
+        .map(|part| {
+            if let Some(open) = part.find('[') {
+                let name = &part[..open];
+                let inner = part[open + 1..]
+                    .strip_suffix(']')
+                    .ok_or_else(|| format!("`{part}`: unclosed `[`"))?;
+                if name.is_empty() {
+                    return Err(format!("`{part}`: missing key before `[`"));
+                }
+                if inner == "*" {
+                    Ok(Segment::All(name.to_string()))
+                } else {
+                    inner
+                        .parse::<usize>()
+                        .map(|idx| Segment::Index(name.to_string(), idx))
+                        .map_err(|_| format!("`{part}`: index must be a number or *"))
+                }
+            } else if part.is_empty() {
+                Err("empty key in path".to_string())
+            } else {
+                Ok(Segment::Key(part.to_string()))
+            }
+        })
+        .collect()
+}
+
+/// Sets every value the path names to `value`; the last key must exist already or be
+/// an optional key of the schema (validation tells which).
+fn set_path(
+    table: &mut toml::Table,
+    segments: &[Segment],
+    value: f64,
+) -> std::result::Result<usize, String> {
+    let (first, rest) = segments.split_first().ok_or("empty path")?;
+    let last = rest.is_empty();
+    match first {
+        Segment::Key(key) if last => {
+            table.insert(key.clone(), toml::Value::Float(value));
+            Ok(1)
+        }
+        Segment::Key(key) => match table.get_mut(key) {
+            Some(toml::Value::Table(inner)) => set_path(inner, rest, value),
+            Some(_) => Err(format!("`{key}` is not a table")),
+            None => Err(format!("`{key}` is not in the config")),
+        },
+        Segment::Index(key, _) | Segment::All(key) if last => {
+            Err(format!("`{key}[…]` must be followed by a key"))
+        }
+        Segment::Index(key, idx) => match table.get_mut(key) {
+            Some(toml::Value::Array(items)) => match items.get_mut(*idx) {
+                Some(toml::Value::Table(inner)) => set_path(inner, rest, value),
+                _ => Err(format!(
+                    "`{key}` has no table at index {idx} ({} entries)",
+                    items.len()
+                )),
+            },
+            _ => Err(format!("`{key}` is not an array of tables")),
+        },
+        Segment::All(key) => match table.get_mut(key) {
+            Some(toml::Value::Array(items)) => {
+                let mut count = 0;
+                for item in items.iter_mut() {
+                    match item {
+                        toml::Value::Table(inner) => count += set_path(inner, rest, value)?,
+                        _ => return Err(format!("`{key}` holds a non-table")),
+                    }
+                }
+                Ok(count)
+            }
+            _ => Err(format!("`{key}` is not an array of tables")),
+        },
+    }
+}
+
+/// The config text with the grid keys set to a point's values, validated.
+pub fn case_at(source: &str, names: &[String], values: &[f64]) -> Result<Case> {
+    let mut table: toml::Table =
+        source
+            .parse()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                message: format!("TOML syntax error: {}", e.message()),
+            })?;
+    // The point's own grid must not re-expand.
+    if let Some(toml::Value::Table(sweep)) = table.get_mut("sweep") {
+        sweep.remove("grid");
+    }
+    for (name, value) in names.iter().zip(values) {
+        let segments =
+            parse_path(name).map_err(|m| structural(&format!("sweep.grid.\"{name}\""), m))?;
+        set_path(&mut table, &segments, *value)
+            .map_err(|m| structural(&format!("sweep.grid.\"{name}\""), m))?;
+    }
+    let text = toml::to_string(&table).map_err(|e| structural("sweep.grid", e.to_string()))?;
+    crate::parse_case(&text)
+}
+
+/// Validated `[sweep]`: the plan and the grid axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepConfig {
+    /// Sweep settings shared by every grid point.
+    pub settings: SweepSettings,
+    /// Grid axes (config key paths), in the file's (sorted) order.
+    pub axes: Vec<ParameterAxis>,
+    /// Whether the relative slip scale is taken at the lowest speed.
+    pub slip_reference_spin: f64,
+}
+
+/// Validates `[sweep]` of `case` (its `[simulate]` supplies the integrator and forcing).
+pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
+    let section = "sweep";
+    let spin_min = match one_of_units(
+        section,
+        (
+            "spin_min_rpm",
+            file.spin_min_rpm,
+            rub_model::rpm_to_rad_per_s,
+        ),
+        ("spin_min_rad_per_s", file.spin_min_rad_per_s, identity),
+    )? {
+        Some((path, value)) => positive(&path, value)?,
+        None => {
+            return Err(structural(
+                section,
+                "give spin_min_rad_per_s or spin_min_rpm",
+            ))
+        }
+    };
+    let spin_max = match one_of_units(
+        section,
+        (
+            "spin_max_rpm",
+            file.spin_max_rpm,
+            rub_model::rpm_to_rad_per_s,
+        ),
+        ("spin_max_rad_per_s", file.spin_max_rad_per_s, identity),
+    )? {
+        Some((path, value)) => {
+            let value = positive(&path, value)?;
+            if value <= spin_min {
+                return Err(invalid(
+                    &path,
+                    value,
+                    &format!("must be > the lowest speed ({spin_min} rad/s)"),
+                ));
+            }
+            value
+        }
+        None => {
+            return Err(structural(
+                section,
+                "give spin_max_rad_per_s or spin_max_rpm",
+            ))
+        }
+    };
+    let steps = integer_in(
+        "sweep.spin_steps",
+        file.spin_steps.unwrap_or(21),
+        2,
+        100_000,
+    )?;
+    let speeds: Vec<f64> = (0..steps)
+        .map(|idx| spin_min + (spin_max - spin_min) * idx as f64 / (steps - 1) as f64)
+        .collect();
+    let (up, down) = match file.directions.as_deref() {
+        None | Some("up-down") => (true, true),
+        Some("up") => (true, false),
+        Some("down") => (false, true),
+        Some(other) => {
+            return Err(invalid(
+                "sweep.directions",
+                format!("\"{other}\""),
+                "must be \"up-down\", \"up\" or \"down\"",
+            ))
+        }
+    };
+    let scales = crate::dynamics::model_scales(case)?;
+    let decay = scales.decay_time();
+    let check_window = match file.check_window_s {
+        Some(value) => positive("sweep.check_window_s", value)?,
+        None => decay,
+    };
+    let settle_min = non_negative(
+        "sweep.settle_min_s",
+        file.settle_min_s.unwrap_or(2.0 * decay),
+    )?;
+    let settle_max = non_negative(
+        "sweep.settle_max_s",
+        file.settle_max_s.unwrap_or(10.0 * decay),
+    )?;
+    if settle_min > settle_max {
+        return Err(invalid(
+            "sweep.settle_min_s",
+            settle_min,
+            &format!("must be <= settle_max_s ({settle_max})"),
+        ));
+    }
+    let settle = SettleSettings {
+        min_settle_time: settle_min,
+        max_settle_time: settle_max,
+        check_window,
+        stationarity_tolerance: positive(
+            "sweep.stationarity_tolerance",
+            file.stationarity_tolerance.unwrap_or(1e-3),
+        )?,
+    };
+    let mode = match file.mode.as_deref() {
+        None | Some("stepped") => SweepMode::Stepped(settle),
+        Some("ramp") => SweepMode::Ramp {
+            ramp_rate: positive(
+                "sweep.ramp_rate_rad_per_s2",
+                file.ramp_rate_rad_per_s2.ok_or_else(|| {
+                    structural(section, "mode = \"ramp\" needs ramp_rate_rad_per_s2")
+                })?,
+            )?,
+            initial_settle: settle,
+        },
+        Some(other) => {
+            return Err(invalid(
+                "sweep.mode",
+                format!("\"{other}\""),
+                "must be \"stepped\" or \"ramp\"",
+            ))
+        }
+    };
+    let record_window = positive(
+        "sweep.record_window_s",
+        file.record_window_s.unwrap_or(decay),
+    )?;
+    let start = match file.start.as_deref() {
+        None | Some("rolling") => StartState::Rolling { phases: Vec::new() },
+        Some("rest") => StartState::Rest {
+            perturbation: crate::validate::finite(
+                "sweep.rest_perturbation_m",
+                file.rest_perturbation_m
+                    .unwrap_or(0.5 * scales.min_clearance),
+            )?,
+        },
+        Some(other) => {
+            return Err(invalid(
+                "sweep.start",
+                format!("\"{other}\""),
+                "must be \"rolling\" or \"rest\"",
+            ))
+        }
+    };
+    let spectrum = SpectrumSettings {
+        bins: integer_in(
+            "sweep.spectrum_bins",
+            file.spectrum_bins.unwrap_or(256),
+            0,
+            65_536,
+        )?,
+        max_frequency: match file.spectrum_max_rad_per_s {
+            Some(value) => positive("sweep.spectrum_max_rad_per_s", value)?,
+            None => 1.5 * (spin_max * scales.max_radius_to_clearance).max(scales.highest_pinned),
+        },
+    };
+    let mut axes = Vec::with_capacity(file.grid.len());
+    for (name, values) in &file.grid {
+        let path = format!("sweep.grid.\"{name}\"");
+        if values.is_empty() {
+            return Err(structural(&path, "an axis needs at least one value"));
+        }
+        for (idx, value) in values.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(invalid(&format!("{path}[{idx}]"), value, "must be finite"));
+            }
+        }
+        parse_path(name).map_err(|m| structural(&path, m))?;
+        axes.push(ParameterAxis {
+            name: name.clone(),
+            values: values.clone(),
+        });
+    }
+    Ok(SweepConfig {
+        settings: SweepSettings {
+            up_speeds: if up { speeds.clone() } else { Vec::new() },
+            down_speeds: if down {
+                speeds.iter().rev().copied().collect()
+            } else {
+                Vec::new()
+            },
+            mode,
+            record_window,
+            start,
+            spectrum,
+            analytic: AnalyticSettings::default(),
+        },
+        axes,
+        slip_reference_spin: spin_min,
+    })
+}
+
+/// Builds each grid point's [`SweepCase`] from the config text.
+pub struct ConfigCaseBuilder {
+    source: String,
+    slip_reference_spin: f64,
+}
+
+impl ConfigCaseBuilder {
+    /// A builder over the config `source` (TOML text).
+    pub fn new(source: &str, slip_reference_spin: f64) -> Self {
+        Self {
+            source: source.to_string(),
+            slip_reference_spin,
+        }
+    }
+
+    /// The validated case of a point (its grid keys set), or the config error.
+    pub fn case(&self, point: &GridPoint) -> Result<Case> {
+        case_at(&self.source, &point.names, &point.values)
+    }
+}
+
+/// The sweep case of a validated case: contact laws at the reference spin, the
+/// integrator, forcing and reduction of `[simulate]` (or its defaults).
+pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
+    let scales = crate::dynamics::model_scales(case)?;
+    let contact_stiffness = case
+        .contact_law
+        .stiffness
+        .unwrap_or(scales.contact_stiffness());
+    let laws = case
+        .system
+        .contacts()
+        .iter()
+        .map(|contact| {
+            case.contact_law
+                .build(
+                    slip_reference_spin,
+                    contact.radius,
+                    contact_stiffness,
+                    scales.alpha(),
+                )
+                .map_err(|m| structural("contact_law", m))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let simulate = case.simulate.clone();
+    let relative_tolerance = simulate
+        .as_ref()
+        .map(|s| s.relative_tolerance)
+        .unwrap_or(1e-8);
+    let integrator = IntegratorOptions {
+        method: simulate
+            .as_ref()
+            .map(|s| s.method)
+            .unwrap_or(rub_dynamics::Method::Automatic),
+        relative_tolerance,
+        absolute_tolerance: simulate
+            .as_ref()
+            .and_then(|s| s.absolute_tolerance)
+            .unwrap_or(1e-2 * relative_tolerance * scales.min_clearance),
+        sample_interval: simulate
+            .as_ref()
+            .and_then(|s| s.sample_interval)
+            .unwrap_or(scales.sample_interval(slip_reference_spin.max(0.0))),
+        max_step: simulate
+            .as_ref()
+            .and_then(|s| s.max_step)
+            .unwrap_or(f64::INFINITY),
+        ..IntegratorOptions::default()
+    };
+    Ok(SweepCase {
+        system: case.system.clone(),
+        contact_laws: laws,
+        unbalances: simulate
+            .as_ref()
+            .map(|s| s.unbalances.clone())
+            .unwrap_or_default(),
+        gravity: simulate.as_ref().map(|s| s.gravity).unwrap_or([0.0, 0.0]),
+        reduction: simulate
+            .as_ref()
+            .map(|s| s.reduction)
+            .unwrap_or(rub_dynamics::Reduction::Full),
+        integrator,
+    })
+}
+
+impl CaseBuilder for ConfigCaseBuilder {
+    fn build(&self, point: &GridPoint) -> rub_sweep::Result<SweepCase> {
+        let wrap = |error: ConfigError| SweepError::Case {
+            grid_idx: point.grid_idx,
+            message: error.to_string(),
+        };
+        let case = self.case(point).map_err(wrap)?;
+        sweep_case(&case, self.slip_reference_spin).map_err(wrap)
+    }
+}
+
+/// The map plan of a case with a `[sweep]` section.
+pub fn map_plan(config: &SweepConfig) -> std::result::Result<MapPlan, SweepError> {
+    MapPlan::new(config.axes.clone(), config.settings.clone())
+}
