@@ -70,28 +70,36 @@ pub struct JumpReport {
 
 /// The whirl crossings of one sweep's completed speeds.
 pub fn whirl_crossings(result: &SweepResult) -> WhirlCrossings {
+    let spins: Vec<f64> = result.speeds.iter().map(|s| s.spin).collect();
+    let regimes: Vec<Regime> = result.speeds.iter().map(|s| s.regime).collect();
+    crossings(result.direction, &spins, &regimes)
+}
+
+/// The whirl crossings of a sequence of `(spin, regime)` in sweep order: the form a
+/// stored record has (files, resumed runs, merged shards use it).
+pub fn crossings(direction: Direction, spins: &[f64], regimes: &[Regime]) -> WhirlCrossings {
     let mut crossings = WhirlCrossings {
-        direction: result.direction,
+        direction,
         entries: Vec::new(),
         exits: Vec::new(),
         whirl_spin_range: None,
     };
-    for (speed_idx, pair) in result.speeds.windows(2).enumerate() {
-        let (before, after) = (&pair[0], &pair[1]);
-        let was = before.regime == Regime::Whirl;
-        let is = after.regime == Regime::Whirl;
+    let n = spins.len().min(regimes.len());
+    for speed_idx in 1..n {
+        let was = regimes[speed_idx - 1] == Regime::Whirl;
+        let is = regimes[speed_idx] == Regime::Whirl;
         if was != is {
             let (whirl, other) = if was {
-                (before, after)
+                (speed_idx - 1, speed_idx)
             } else {
-                (after, before)
+                (speed_idx, speed_idx - 1)
             };
             let location = JumpLocation {
-                whirl_spin: whirl.spin,
-                non_whirl_spin: other.spin,
-                non_whirl_regime: other.regime,
-                midpoint: 0.5 * (whirl.spin + other.spin),
-                speed_idx: speed_idx + 1,
+                whirl_spin: spins[whirl],
+                non_whirl_spin: spins[other],
+                non_whirl_regime: regimes[other],
+                midpoint: 0.5 * (spins[whirl] + spins[other]),
+                speed_idx,
             };
             if was {
                 crossings.exits.push(location);
@@ -100,12 +108,15 @@ pub fn whirl_crossings(result: &SweepResult) -> WhirlCrossings {
             }
         }
     }
-    for speed in result.speeds.iter().filter(|s| s.regime == Regime::Whirl) {
-        let range = crossings
-            .whirl_spin_range
-            .get_or_insert([speed.spin, speed.spin]);
-        range[0] = range[0].min(speed.spin);
-        range[1] = range[1].max(speed.spin);
+    for (spin, _) in spins
+        .iter()
+        .zip(regimes)
+        .take(n)
+        .filter(|(_, r)| **r == Regime::Whirl)
+    {
+        let range = crossings.whirl_spin_range.get_or_insert([*spin, *spin]);
+        range[0] = range[0].min(*spin);
+        range[1] = range[1].max(*spin);
     }
     crossings
 }
@@ -116,8 +127,15 @@ pub fn jump_report(
     up: Option<&SweepResult>,
     down: Option<&SweepResult>,
 ) -> JumpReport {
-    let up = up.map(whirl_crossings);
-    let down = down.map(whirl_crossings);
+    jump_report_from_crossings(grid_idx, up.map(whirl_crossings), down.map(whirl_crossings))
+}
+
+/// The jumps of a grid point from the crossings of its up and down sweeps.
+pub fn jump_report_from_crossings(
+    grid_idx: usize,
+    up: Option<WhirlCrossings>,
+    down: Option<WhirlCrossings>,
+) -> JumpReport {
     let jump_up = up.as_ref().and_then(|c| c.exits.first().copied());
     let up_entry = up.as_ref().and_then(|c| c.entries.first().copied());
     let jump_down = down.as_ref().and_then(|c| c.entries.first().copied());

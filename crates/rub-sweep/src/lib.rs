@@ -21,7 +21,8 @@ pub mod run;
 pub use analytic::{analytic_comparison, AnalyticComparison, AnalyticOutcome, AnalyticWhirlCase};
 pub use error::{Result, SweepError};
 pub use jumps::{
-    jump_report, jump_reports, whirl_crossings, JumpLocation, JumpReport, WhirlCrossings,
+    crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,
+    JumpLocation, JumpReport, WhirlCrossings,
 };
 pub use map::{run_map, NullSink, SweepSink};
 pub use plan::{
