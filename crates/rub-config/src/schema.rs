@@ -430,6 +430,9 @@ pub struct SweepFile {
     /// Number of speeds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spin_steps: Option<i64>,
+    /// The up sweep starts at the first listed speed at or above this (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub up_start_rad_per_s: Option<f64>,
     /// "up-down" (default), "up", "down".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub directions: Option<String>,

@@ -211,6 +211,32 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
     let speeds: Vec<f64> = (0..steps)
         .map(|idx| spin_min + (spin_max - spin_min) * idx as f64 / (steps - 1) as f64)
         .collect();
+    let up_speeds: Vec<f64> = match file.up_start_rad_per_s {
+        None => speeds.clone(),
+        Some(start) => {
+            let path = "sweep.up_start_rad_per_s";
+            let start = positive(path, start)?;
+            if start < spin_min || start > spin_max {
+                return Err(invalid(
+                    path,
+                    start,
+                    &format!("must be within [{spin_min}, {spin_max}] rad/s"),
+                ));
+            }
+            // A speed within 1e-12 relative of `start` counts as at it.
+            speeds
+                .iter()
+                .copied()
+                .filter(|s| *s >= start * (1.0 - 1e-12))
+                .collect()
+        }
+    };
+    if up_speeds.len() < 2 {
+        return Err(structural(
+            "sweep.up_start_rad_per_s",
+            "leaves fewer than 2 speeds for the up sweep",
+        ));
+    }
     let (up, down) = match file.directions.as_deref() {
         None | Some("up-down") => (true, true),
         Some("up") => (true, false),
@@ -324,7 +350,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
     }
     Ok(SweepConfig {
         settings: SweepSettings {
-            up_speeds: if up { speeds.clone() } else { Vec::new() },
+            up_speeds: if up { up_speeds } else { Vec::new() },
             down_speeds: if down {
                 speeds.iter().rev().copied().collect()
             } else {

@@ -9,6 +9,8 @@ pub mod h5;
 pub mod modes;
 pub mod regions;
 pub mod simulate;
+pub mod sweep;
+pub mod sweep_figures;
 
 use thiserror::Error;
 

@@ -6,6 +6,7 @@
 mod modes;
 mod regions;
 mod simulate;
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +33,11 @@ enum Command {
     /// Nonlinear time integration with Hunt–Crossley-family contact and Coulomb
     /// friction; names the motion (no contact, rub, whirl, whip) at each contact.
     Simulate(simulate::SimulateArgs),
+    /// Speed-up/speed-down sweeps over a parameter grid, in parallel: regimes per speed,
+    /// jump-up/jump-down and hysteresis, beside the analytic prediction.
+    Sweep(sweep::SweepArgs),
+    /// Join shard files of one sweep map (`rubsim sweep --shard i/N`).
+    Merge(sweep::MergeArgs),
 }
 
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).
@@ -80,6 +86,8 @@ fn main() -> ExitCode {
         Command::Modes(args) => modes::run(args),
         Command::Regions(args) => regions::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::Merge(args) => sweep::merge(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

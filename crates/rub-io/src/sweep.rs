@@ -1,0 +1,555 @@
+//! Sweep maps on disk: the record of each finished sweep, the map file (rewritten
+//! atomically after every finished sweep, so a `kill -9` at any moment leaves a valid
+//! file holding every completed sweep), reading it back for `--resume` and
+//! `rubsim merge`, and the sweep figures. Layout in `docs/output.md`.
+
+use std::path::Path;
+
+use hdf5::types::VarLenUnicode;
+use rub_dynamics::Regime;
+use rub_sweep::{AnalyticOutcome, Direction, SweepResult};
+
+use crate::h5::{
+    write_matrix, write_string_attr, write_strings, write_vector, AtomicFile, Provenance,
+};
+use crate::IoError;
+
+/// Regime code stored in files: 0 no contact, 1 intermittent rub, 2 whirl, 3 whip.
+pub fn regime_code(regime: Regime) -> f64 {
+    match regime {
+        Regime::NoContact => 0.0,
+        Regime::IntermittentRub => 1.0,
+        Regime::Whirl => 2.0,
+        Regime::Whip => 3.0,
+    }
+}
+
+/// Inverse of [`regime_code`].
+pub fn regime_from_code(code: f64) -> Regime {
+    match code as i64 {
+        2 => Regime::Whirl,
+        3 => Regime::Whip,
+        1 => Regime::IntermittentRub,
+        _ => Regime::NoContact,
+    }
+}
+
+/// Per-speed columns of one contact.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ContactColumns {
+    /// Mean precession `Im(ḋ/d)` (rad/s).
+    pub precession: Vec<f64>,
+    /// Slip ratio `mean(v)/(ΩR)`.
+    pub slip_ratio: Vec<f64>,
+    /// Mean `|d|` (m).
+    pub amplitude: Vec<f64>,
+    /// Fraction of the window in contact.
+    pub contact_fraction: Vec<f64>,
+    /// Mean normal force (N).
+    pub normal_force: Vec<f64>,
+    /// Mean friction force (N).
+    pub friction_force: Vec<f64>,
+    /// Mean drag torque `R|F_t|` (N·m).
+    pub drag_torque: Vec<f64>,
+    /// `ρ = −ω|d|/(ΩR)`.
+    pub rolling_ratio: Vec<f64>,
+    /// Regime code of the contact.
+    pub regime: Vec<f64>,
+}
+
+impl ContactColumns {
+    fn columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 9] {
+        [
+            ("precession", &self.precession, "rad/s"),
+            ("slip_ratio", &self.slip_ratio, "1"),
+            ("amplitude", &self.amplitude, "m"),
+            ("contact_fraction", &self.contact_fraction, "1"),
+            ("normal_force", &self.normal_force, "N"),
+            ("friction_force", &self.friction_force, "N"),
+            ("drag_torque", &self.drag_torque, "N m"),
+            ("rolling_ratio", &self.rolling_ratio, "1"),
+            ("regime", &self.regime, "1"),
+        ]
+    }
+}
+
+/// One finished sweep as stored: everything the outputs are computed from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRecord {
+    /// Job id (`grid_idx · n_directions + direction index`).
+    pub job_id: usize,
+    /// Grid point.
+    pub grid_idx: usize,
+    /// `"up"` or `"down"`.
+    pub direction: String,
+    /// The grid point's axis values, in axis order.
+    pub axis_values: Vec<f64>,
+    /// Listed speed (rad/s).
+    pub spin: Vec<f64>,
+    /// Mean spin over the record window (rad/s).
+    pub mean_spin: Vec<f64>,
+    /// Settle time used (s).
+    pub settle_time: Vec<f64>,
+    /// 1 if stationarity was reached, else 0.
+    pub stationary: Vec<f64>,
+    /// System regime code.
+    pub regime: Vec<f64>,
+    /// Phase of `d₂/d₁` (rad; NaN with one contact).
+    pub phase: Vec<f64>,
+    /// Integrator steps per speed.
+    pub steps: Vec<f64>,
+    /// RHS calls per speed.
+    pub rhs_calls: Vec<f64>,
+    /// Per contact.
+    pub contacts: Vec<ContactColumns>,
+    /// `n_speed × bins` full-spectrum magnitudes of `d` at contact 1 (m).
+    pub spectrum: Vec<f64>,
+    /// Spectrum bins per speed.
+    pub spectrum_bins: usize,
+    /// Spin (rad/s) and message of a failed integration.
+    pub failure: Option<(f64, String)>,
+    /// Analytic (rigid contact) whirl windows of the first whirl case: `[spin_min, spin_max]`.
+    pub analytic_windows: Vec<[f64; 2]>,
+    /// Analytic whip frequency `W_1` bounding the whirl band above (rad/s; NaN if none).
+    pub analytic_whip: f64,
+    /// Analytic pinned precessions (rad/s).
+    pub analytic_pinned: Vec<f64>,
+    /// Analytic `R/C` (NaN if unequal).
+    pub analytic_radius_to_clearance: f64,
+    /// Why the analytic comparison failed ("" if it did not).
+    pub analytic_message: String,
+}
+
+impl SweepRecord {
+    /// The record of a finished sweep.
+    pub fn from_result(result: &SweepResult, n_contacts: usize) -> Self {
+        let speeds = &result.speeds;
+        let column =
+            |f: &dyn Fn(&rub_sweep::SpeedResult) -> f64| speeds.iter().map(f).collect::<Vec<f64>>();
+        let contacts = (0..n_contacts)
+            .map(|idx| {
+                let c = |f: &dyn Fn(&rub_dynamics::ContactAnalysis) -> f64| {
+                    speeds
+                        .iter()
+                        .map(|s| f(&s.contacts[idx]))
+                        .collect::<Vec<f64>>()
+                };
+                ContactColumns {
+                    precession: c(&|a| a.mean_precession),
+                    slip_ratio: c(&|a| a.slip_ratio),
+                    amplitude: c(&|a| a.displacement.mean),
+                    contact_fraction: c(&|a| a.contact_fraction),
+                    normal_force: c(&|a| a.normal_force.mean),
+                    friction_force: c(&|a| a.friction_force.mean),
+                    drag_torque: c(&|a| a.drag_torque.mean),
+                    rolling_ratio: c(&|a| a.rolling_ratio),
+                    regime: c(&|a| regime_code(a.regime)),
+                }
+            })
+            .collect();
+        let spectrum_bins = speeds.first().map(|s| s.spectrum.len()).unwrap_or(0);
+        let (windows, whip, pinned, ratio, message) = match &result.analytic {
+            AnalyticOutcome::Computed(comparison) => (
+                comparison
+                    .whirl
+                    .first()
+                    .map(|case| {
+                        case.windows
+                            .iter()
+                            .map(|w| [w.min_spin, w.max_spin])
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+                comparison.whip_backward_precession.unwrap_or(f64::NAN),
+                comparison.pinned_precessions.clone(),
+                comparison.radius_to_clearance.unwrap_or(f64::NAN),
+                String::new(),
+            ),
+            AnalyticOutcome::Failed { message } => {
+                (Vec::new(), f64::NAN, Vec::new(), f64::NAN, message.clone())
+            }
+        };
+        Self {
+            job_id: result.job_id,
+            grid_idx: result.grid_idx,
+            direction: result.direction.name().to_string(),
+            axis_values: result.point.values.clone(),
+            spin: column(&|s| s.spin),
+            mean_spin: column(&|s| s.mean_spin),
+            settle_time: column(&|s| s.settle_time),
+            stationary: column(&|s| if s.stationary { 1.0 } else { 0.0 }),
+            regime: column(&|s| regime_code(s.regime)),
+            phase: column(&|s| s.phase_second_to_first.unwrap_or(f64::NAN)),
+            steps: column(&|s| s.stats.steps as f64),
+            rhs_calls: column(&|s| s.stats.rhs_calls as f64),
+            contacts,
+            spectrum: speeds
+                .iter()
+                .flat_map(|s| s.spectrum.iter().copied())
+                .collect(),
+            spectrum_bins,
+            failure: result.failure.as_ref().map(|f| (f.spin, f.message.clone())),
+            analytic_windows: windows,
+            analytic_whip: whip,
+            analytic_pinned: pinned,
+            analytic_radius_to_clearance: ratio,
+            analytic_message: message,
+        }
+    }
+
+    /// The sweep direction.
+    pub fn direction(&self) -> Direction {
+        if self.direction == "down" {
+            Direction::Down
+        } else {
+            Direction::Up
+        }
+    }
+
+    /// Regimes in sweep order.
+    pub fn regimes(&self) -> Vec<Regime> {
+        self.regime.iter().map(|c| regime_from_code(*c)).collect()
+    }
+
+    fn scalar_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 8] {
+        [
+            ("spin", &self.spin, "rad/s"),
+            ("mean_spin", &self.mean_spin, "rad/s"),
+            ("settle_time", &self.settle_time, "s"),
+            ("stationary", &self.stationary, "1"),
+            ("regime", &self.regime, "1"),
+            ("phase_second_to_first", &self.phase, "rad"),
+            ("steps", &self.steps, "1"),
+            ("rhs_calls", &self.rhs_calls, "1"),
+        ]
+    }
+}
+
+/// The plan facts stored with a map, checked on resume and merge.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapHeader {
+    /// Grid axis names (config key paths).
+    pub axis_names: Vec<String>,
+    /// Grid axis values.
+    pub axis_values: Vec<Vec<f64>>,
+    /// Contact names.
+    pub contact_names: Vec<String>,
+    /// Number of jobs in the whole (unsharded) map.
+    pub n_jobs: usize,
+    /// Number of grid points.
+    pub n_grid_points: usize,
+    /// Frequencies of the stored spectrum bins (rad/s).
+    pub spectrum_frequency: Vec<f64>,
+    /// `i/N` of a shard, or "" for a whole map.
+    pub shard: String,
+}
+
+/// A map file's content.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapContent {
+    /// Provenance of the run that wrote it.
+    pub provenance: Provenance,
+    /// Plan facts.
+    pub header: MapHeader,
+    /// Finished sweeps, by job id.
+    pub records: Vec<SweepRecord>,
+}
+
+/// Jump-up/jump-down summary of one grid point (spins in rad/s, NaN when absent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JumpRow {
+    /// Grid point.
+    pub grid_idx: usize,
+    /// Jump-up (rising, leaving whirl): midpoint of the last-whirl and first-other speeds.
+    pub jump_up: f64,
+    /// Jump-down (falling, entering whirl).
+    pub jump_down: f64,
+    /// `jump_up − jump_down`.
+    pub hysteresis: f64,
+    /// Falling, leaving whirl at the lower edge.
+    pub lower_exit: f64,
+    /// Rising, entering whirl.
+    pub up_entry: f64,
+    /// Mean `|ω|` at the whip speeds of the up sweep, contact 1 (rad/s).
+    pub whip_precession: f64,
+}
+
+/// Jump rows of every grid point present in `records`.
+pub fn jump_rows(records: &[SweepRecord]) -> Vec<JumpRow> {
+    let mut grid: Vec<usize> = records.iter().map(|r| r.grid_idx).collect();
+    grid.sort_unstable();
+    grid.dedup();
+    grid.into_iter()
+        .map(|grid_idx| {
+            let find = |direction: &str| {
+                records
+                    .iter()
+                    .find(|r| r.grid_idx == grid_idx && r.direction == direction)
+            };
+            let crossings = |record: &SweepRecord| {
+                rub_sweep::crossings(record.direction(), &record.spin, &record.regimes())
+            };
+            let up = find("up");
+            let report = rub_sweep::jump_report_from_crossings(
+                grid_idx,
+                up.map(crossings),
+                find("down").map(crossings),
+            );
+            let midpoint = |location: Option<rub_sweep::JumpLocation>| {
+                location.map(|l| l.midpoint).unwrap_or(f64::NAN)
+            };
+            let whip: Vec<f64> = up
+                .map(|r| {
+                    r.regime
+                        .iter()
+                        .zip(&r.contacts[0].precession)
+                        .filter(|(code, _)| **code == 3.0)
+                        .map(|(_, w)| w.abs())
+                        .collect()
+                })
+                .unwrap_or_default();
+            JumpRow {
+                grid_idx,
+                jump_up: midpoint(report.jump_up),
+                jump_down: midpoint(report.jump_down),
+                hysteresis: report.hysteresis.unwrap_or(f64::NAN),
+                lower_exit: midpoint(report.down_exit),
+                up_entry: midpoint(report.up_entry),
+                whip_precession: if whip.is_empty() {
+                    f64::NAN
+                } else {
+                    whip.iter().sum::<f64>() / whip.len() as f64
+                },
+            }
+        })
+        .collect()
+}
+
+/// Writes the whole map file atomically (temporary name, then rename).
+pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
+    let file = AtomicFile::create(path, true)?;
+    file.write_provenance(&content.provenance)?;
+    let temporary = file.temporary_path().to_path_buf();
+    let map = crate::h5::map_error(&temporary);
+    let root = file.file().create_group("sweep").map_err(&map)?;
+    let header = &content.header;
+    write_strings(&root, "axis_names", &header.axis_names).map_err(&map)?;
+    write_strings(&root, "contact_names", &header.contact_names).map_err(&map)?;
+    write_string_attr(&root, "shard", &header.shard).map_err(&map)?;
+    write_vector(&root, "n_jobs", &[header.n_jobs as f64], "1").map_err(&map)?;
+    write_vector(&root, "n_grid_points", &[header.n_grid_points as f64], "1").map_err(&map)?;
+    write_vector(
+        &root,
+        "spectrum_frequency",
+        &header.spectrum_frequency,
+        "rad/s",
+    )
+    .map_err(&map)?;
+    let axes = root.create_group("axes").map_err(&map)?;
+    for (idx, values) in header.axis_values.iter().enumerate() {
+        write_vector(&axes, &format!("axis_{idx}"), values, "as named").map_err(&map)?;
+    }
+    let jobs = root.create_group("jobs").map_err(&map)?;
+    for record in &content.records {
+        let group = jobs
+            .create_group(&format!("job_{:05}", record.job_id))
+            .map_err(&map)?;
+        write_string_attr(&group, "direction", &record.direction).map_err(&map)?;
+        write_vector(&group, "job_id", &[record.job_id as f64], "1").map_err(&map)?;
+        write_vector(&group, "grid_idx", &[record.grid_idx as f64], "1").map_err(&map)?;
+        write_vector(&group, "axis_values", &record.axis_values, "as named").map_err(&map)?;
+        for (name, values, unit) in record.scalar_columns() {
+            write_vector(&group, name, values, unit).map_err(&map)?;
+        }
+        for (idx, contact) in record.contacts.iter().enumerate() {
+            let sub = group
+                .create_group(&format!("contact_{idx}"))
+                .map_err(&map)?;
+            for (name, values, unit) in contact.columns() {
+                write_vector(&sub, name, values, unit).map_err(&map)?;
+            }
+        }
+        write_matrix(
+            &group,
+            "spectrum",
+            record.spin.len(),
+            record.spectrum_bins,
+            &record.spectrum,
+            "m",
+        )
+        .map_err(&map)?;
+        let failure_spin = record.failure.as_ref().map(|f| f.0).unwrap_or(f64::NAN);
+        write_vector(&group, "failure_spin", &[failure_spin], "rad/s").map_err(&map)?;
+        write_string_attr(
+            &group,
+            "failure",
+            record.failure.as_ref().map(|f| f.1.as_str()).unwrap_or(""),
+        )
+        .map_err(&map)?;
+        let windows: Vec<f64> = record.analytic_windows.iter().flatten().copied().collect();
+        write_matrix(
+            &group,
+            "analytic_whirl_windows",
+            record.analytic_windows.len(),
+            2,
+            &windows,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_whip_precession",
+            &[record.analytic_whip],
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_pinned_precession",
+            &record.analytic_pinned,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_radius_to_clearance",
+            &[record.analytic_radius_to_clearance],
+            "1",
+        )
+        .map_err(&map)?;
+        write_string_attr(&group, "analytic_failure", &record.analytic_message).map_err(&map)?;
+    }
+    let rows = jump_rows(&content.records);
+    let jumps = root.create_group("jumps").map_err(&map)?;
+    for (name, pick) in [
+        (
+            "grid_idx",
+            (|r: &JumpRow| r.grid_idx as f64) as fn(&JumpRow) -> f64,
+        ),
+        ("jump_up", |r| r.jump_up),
+        ("jump_down", |r| r.jump_down),
+        ("hysteresis", |r| r.hysteresis),
+        ("lower_exit", |r| r.lower_exit),
+        ("up_entry", |r| r.up_entry),
+        ("whip_precession", |r| r.whip_precession),
+    ] {
+        let unit = if name == "grid_idx" { "1" } else { "rad/s" };
+        write_vector(
+            &jumps,
+            name,
+            &rows.iter().map(pick).collect::<Vec<_>>(),
+            unit,
+        )
+        .map_err(&map)?;
+    }
+    file.finish()?;
+    Ok(())
+}
+
+fn read_string_attr(location: &hdf5::Location, name: &str) -> hdf5::Result<String> {
+    let value: VarLenUnicode = location.attr(name)?.read_scalar()?;
+    Ok(value.as_str().to_string())
+}
+
+fn read_strings(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<String>> {
+    let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
+    Ok(values.iter().map(|v| v.as_str().to_string()).collect())
+}
+
+fn read_vector(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
+    group.dataset(name)?.read_raw()
+}
+
+/// Reads a map file written by [`write_map`].
+pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
+    let map = crate::h5::map_error(path);
+    let file = hdf5::File::open(path).map_err(&map)?;
+    let provenance = Provenance {
+        version: read_string_attr(&file, "rubsim_version").map_err(&map)?,
+        command_line: read_string_attr(&file, "command_line").map_err(&map)?,
+        command: read_string_attr(&file, "command").map_err(&map)?,
+        case_name: read_string_attr(&file, "case_name").map_err(&map)?,
+        resolved_config: read_string_attr(&file, "resolved_config_toml").map_err(&map)?,
+        source_config: read_string_attr(&file, "source_config_toml").map_err(&map)?,
+    };
+    let root = file.group("sweep").map_err(&map)?;
+    let axis_names = read_strings(&root, "axis_names").map_err(&map)?;
+    let axes = root.group("axes").map_err(&map)?;
+    let axis_values = (0..axis_names.len())
+        .map(|idx| read_vector(&axes, &format!("axis_{idx}")))
+        .collect::<hdf5::Result<Vec<_>>>()
+        .map_err(&map)?;
+    let contact_names = read_strings(&root, "contact_names").map_err(&map)?;
+    let header = MapHeader {
+        axis_names,
+        axis_values,
+        n_jobs: read_vector(&root, "n_jobs").map_err(&map)?[0] as usize,
+        n_grid_points: read_vector(&root, "n_grid_points").map_err(&map)?[0] as usize,
+        spectrum_frequency: read_vector(&root, "spectrum_frequency").map_err(&map)?,
+        shard: read_string_attr(&root, "shard").map_err(&map)?,
+        contact_names: contact_names.clone(),
+    };
+    let jobs = root.group("jobs").map_err(&map)?;
+    let mut names = jobs.member_names().map_err(&map)?;
+    names.sort();
+    let mut records = Vec::with_capacity(names.len());
+    for name in names {
+        let group = jobs.group(&name).map_err(&map)?;
+        let column = |name: &str| read_vector(&group, name);
+        let contacts = (0..contact_names.len())
+            .map(|idx| -> hdf5::Result<ContactColumns> {
+                let sub = group.group(&format!("contact_{idx}"))?;
+                let c = |name: &str| read_vector(&sub, name);
+                Ok(ContactColumns {
+                    precession: c("precession")?,
+                    slip_ratio: c("slip_ratio")?,
+                    amplitude: c("amplitude")?,
+                    contact_fraction: c("contact_fraction")?,
+                    normal_force: c("normal_force")?,
+                    friction_force: c("friction_force")?,
+                    drag_torque: c("drag_torque")?,
+                    rolling_ratio: c("rolling_ratio")?,
+                    regime: c("regime")?,
+                })
+            })
+            .collect::<hdf5::Result<Vec<_>>>()
+            .map_err(&map)?;
+        let spectrum_dataset = group.dataset("spectrum").map_err(&map)?;
+        let spectrum_bins = spectrum_dataset.shape().get(1).copied().unwrap_or(0);
+        let failure_message = read_string_attr(&group, "failure").map_err(&map)?;
+        let failure_spin = column("failure_spin").map_err(&map)?[0];
+        let windows = column("analytic_whirl_windows").map_err(&map)?;
+        records.push(SweepRecord {
+            job_id: column("job_id").map_err(&map)?[0] as usize,
+            grid_idx: column("grid_idx").map_err(&map)?[0] as usize,
+            direction: read_string_attr(&group, "direction").map_err(&map)?,
+            axis_values: column("axis_values").map_err(&map)?,
+            spin: column("spin").map_err(&map)?,
+            mean_spin: column("mean_spin").map_err(&map)?,
+            settle_time: column("settle_time").map_err(&map)?,
+            stationary: column("stationary").map_err(&map)?,
+            regime: column("regime").map_err(&map)?,
+            phase: column("phase_second_to_first").map_err(&map)?,
+            steps: column("steps").map_err(&map)?,
+            rhs_calls: column("rhs_calls").map_err(&map)?,
+            contacts,
+            spectrum: spectrum_dataset.read_raw().map_err(&map)?,
+            spectrum_bins,
+            failure: if failure_message.is_empty() {
+                None
+            } else {
+                Some((failure_spin, failure_message))
+            },
+            analytic_windows: windows.chunks(2).map(|w| [w[0], w[1]]).collect(),
+            analytic_whip: column("analytic_whip_precession").map_err(&map)?[0],
+            analytic_pinned: column("analytic_pinned_precession").map_err(&map)?,
+            analytic_radius_to_clearance: column("analytic_radius_to_clearance").map_err(&map)?[0],
+            analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
+        });
+    }
+    Ok(MapContent {
+        provenance,
+        header,
+        records,
+    })
+}

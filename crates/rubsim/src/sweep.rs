@@ -1,0 +1,596 @@
+//! `rubsim sweep` and `rubsim merge`: speed-up/speed-down maps over a parameter grid,
+//! run in parallel, persisted after every finished sweep (a `kill -9` leaves a valid
+//! file), resumable, shardable for a cluster job array, with progress bars, figures and
+//! a jump-up/jump-down summary.
+
+use std::collections::BTreeSet;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rub_config::sweep::{map_plan, ConfigCaseBuilder};
+use rub_io::sweep::{jump_rows, read_map, write_map, MapContent, MapHeader, SweepRecord};
+use rub_sweep::{SweepResult, SweepSink};
+use serde::Serialize;
+
+use crate::{command_line, load_case, InputError};
+
+/// Arguments of `rubsim sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Config file (TOML) with a `[sweep]` section. Without one, the embedded default
+    /// case (black-case-a, μ grid).
+    config: Option<PathBuf>,
+    /// Output HDF5 map; default `rubsim-out/<case>-sweep.h5`.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+    /// Continue an interrupted map in the output file: run only the missing sweeps.
+    #[arg(long, conflicts_with = "force")]
+    resume: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run the deterministic subset `i/N` of the jobs (job_id mod N = i), for job arrays.
+    #[arg(long)]
+    shard: Option<String>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Do not write the PNG figures.
+    #[arg(long)]
+    no_figure: bool,
+}
+
+/// Arguments of `rubsim merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard files written by `rubsim sweep --shard i/N` of one config.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The merged map.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Do not write the PNG figures.
+    #[arg(long)]
+    no_figure: bool,
+}
+
+fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
+    let bad = || {
+        InputError(format!(
+            "--shard {text}: must be i/N with 0 <= i < N, e.g. 0/4"
+        ))
+    };
+    let (index, count) = text.split_once('/').ok_or_else(bad)?;
+    let index: usize = index.trim().parse().map_err(|_| bad())?;
+    let count: usize = count.trim().parse().map_err(|_| bad())?;
+    if count == 0 || index >= count {
+        return Err(bad());
+    }
+    Ok((index, count))
+}
+
+/// Persists every finished sweep at once and drives the progress bars.
+struct FileSink<'a> {
+    path: &'a Path,
+    content: MapContent,
+    n_contacts: usize,
+    error: Option<anyhow::Error>,
+    bars: MultiProgress,
+    overall: ProgressBar,
+    running: std::collections::BTreeMap<usize, ProgressBar>,
+    speeds_per_job: usize,
+    labels: std::collections::BTreeMap<usize, String>,
+}
+
+impl SweepSink for FileSink<'_> {
+    fn on_speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
+        let speeds = self.speeds_per_job as u64;
+        let label = self.labels.get(&job_id).cloned().unwrap_or_default();
+        let bars = &self.bars;
+        let bar = self.running.entry(job_id).or_insert_with(|| {
+            let bar = bars.add(ProgressBar::new(speeds));
+            bar.set_style(
+                ProgressStyle::with_template("  {prefix:<36} {bar:24} {pos}/{len} {msg}")
+                    .expect("valid template"),
+            );
+            bar.set_prefix(label);
+            bar
+        });
+        bar.set_position(speed_idx as u64 + 1);
+        bar.set_message(format!("Ω = {spin:.6} rad/s"));
+        self.overall.inc(1);
+    }
+
+    fn on_sweep_done(&mut self, result: &SweepResult) {
+        if let Some(bar) = self.running.remove(&result.job_id) {
+            bar.finish_and_clear();
+        }
+        let record = SweepRecord::from_result(result, self.n_contacts);
+        let missing = self.speeds_per_job.saturating_sub(record.spin.len());
+        self.overall.inc(missing as u64);
+        self.content.records.retain(|r| r.job_id != record.job_id);
+        self.content.records.push(record);
+        self.content.records.sort_by_key(|r| r.job_id);
+        if let Err(error) = write_map(self.path, &self.content) {
+            self.error.get_or_insert(error.into());
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct GridSummary {
+    grid_idx: usize,
+    axis_values: Vec<f64>,
+    jump_up_rad_per_s: Option<f64>,
+    jump_down_rad_per_s: Option<f64>,
+    hysteresis_rad_per_s: Option<f64>,
+    lower_exit_rad_per_s: Option<f64>,
+    simulated_whip_precession_rad_per_s: Option<f64>,
+    analytic_whirl_windows_rad_per_s: Vec<[f64; 2]>,
+    analytic_whip_precession_rad_per_s: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    case: String,
+    output: String,
+    figures: Vec<String>,
+    axes: Vec<String>,
+    jobs_in_map: usize,
+    sweeps_in_file: usize,
+    failed_sweeps: Vec<(usize, String)>,
+    grid: Vec<GridSummary>,
+}
+
+fn finite(value: f64) -> Option<f64> {
+    value.is_finite().then_some(value)
+}
+
+fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summary {
+    let rows = jump_rows(&content.records);
+    Summary {
+        case: content.provenance.case_name.clone(),
+        output: output.display().to_string(),
+        figures,
+        axes: content.header.axis_names.clone(),
+        jobs_in_map: content.header.n_jobs,
+        sweeps_in_file: content.records.len(),
+        failed_sweeps: content
+            .records
+            .iter()
+            .filter_map(|r| r.failure.as_ref().map(|f| (r.job_id, f.1.clone())))
+            .collect(),
+        grid: rows
+            .iter()
+            .map(|row| {
+                let record = content
+                    .records
+                    .iter()
+                    .find(|r| r.grid_idx == row.grid_idx)
+                    .expect("row from records");
+                GridSummary {
+                    grid_idx: row.grid_idx,
+                    axis_values: record.axis_values.clone(),
+                    jump_up_rad_per_s: finite(row.jump_up),
+                    jump_down_rad_per_s: finite(row.jump_down),
+                    hysteresis_rad_per_s: finite(row.hysteresis),
+                    lower_exit_rad_per_s: finite(row.lower_exit),
+                    simulated_whip_precession_rad_per_s: finite(row.whip_precession),
+                    analytic_whirl_windows_rad_per_s: record.analytic_windows.clone(),
+                    analytic_whip_precession_rad_per_s: finite(record.analytic_whip),
+                }
+            })
+            .collect(),
+    }
+}
+
+fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
+        return Ok(());
+    }
+    println!(
+        "rubsim sweep: {} ({} of {} sweeps in the file)",
+        summary.case, summary.sweeps_in_file, summary.jobs_in_map
+    );
+    if !summary.axes.is_empty() {
+        println!("grid axes: {}", summary.axes.join(", "));
+    }
+    let show = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
+    println!();
+    println!(
+        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>10} {:>10}",
+        "grid",
+        "axis values",
+        "jump-up",
+        "jump-down",
+        "hysteresis",
+        "lower exit",
+        "analytic window",
+        "whip |ω|",
+        "W₁ theory"
+    );
+    for row in &summary.grid {
+        let values: Vec<String> = row.axis_values.iter().map(|v| format!("{v}")).collect();
+        let window = row
+            .analytic_whirl_windows_rad_per_s
+            .first()
+            .map(|w| format!("{:.6}–{:.6}", w[0], w[1]))
+            .unwrap_or_else(|| "none".into());
+        println!(
+            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>10} {:>10}",
+            row.grid_idx,
+            values.join(", "),
+            show(row.jump_up_rad_per_s),
+            show(row.jump_down_rad_per_s),
+            show(row.hysteresis_rad_per_s),
+            show(row.lower_exit_rad_per_s),
+            window,
+            show(row.simulated_whip_precession_rad_per_s),
+            show(row.analytic_whip_precession_rad_per_s)
+        );
+    }
+    println!(
+        "  (spins in rad/s; jump-up: rising, leaves whirl; jump-down: falling, re-enters whirl)"
+    );
+    for (job, message) in &summary.failed_sweeps {
+        println!("failed sweep {job}: {message}");
+    }
+    println!();
+    println!("wrote {}", summary.output);
+    for figure in &summary.figures {
+        println!("wrote {figure}");
+    }
+    Ok(())
+}
+
+/// Draws every figure of a map beside the file.
+fn draw_figures(
+    output: &Path,
+    content: &MapContent,
+    clearance: f64,
+) -> anyhow::Result<Vec<String>> {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let rows = jump_rows(&content.records);
+    let mut figures = Vec::new();
+    let case = &content.provenance.case_name;
+    for row in rows.iter().take(12) {
+        let records: Vec<&SweepRecord> = content
+            .records
+            .iter()
+            .filter(|r| r.grid_idx == row.grid_idx)
+            .collect();
+        let values: Vec<String> = records[0]
+            .axis_values
+            .iter()
+            .zip(&content.header.axis_names)
+            .map(|(v, n)| format!("{n} = {v}"))
+            .collect();
+        let suffix = if values.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", values.join(", "))
+        };
+        let precession = output.with_file_name(format!("{stem}-precession-g{}.png", row.grid_idx));
+        rub_io::sweep_figures::precession_png(
+            &precession,
+            &format!("Precession against speed: {case}{suffix}"),
+            &records,
+            Some(row),
+        )?;
+        figures.push(precession.display().to_string());
+        let amplitude = output.with_file_name(format!("{stem}-amplitude-g{}.png", row.grid_idx));
+        rub_io::sweep_figures::amplitude_torque_png(
+            &amplitude,
+            &format!("Amplitude and drag torque: {case}{suffix}"),
+            &records,
+            Some(row),
+            clearance,
+        )?;
+        figures.push(amplitude.display().to_string());
+    }
+    if let Some(first) = rows.first() {
+        for record in content
+            .records
+            .iter()
+            .filter(|r| r.grid_idx == first.grid_idx)
+        {
+            let cascade = output.with_file_name(format!(
+                "{stem}-cascade-g{}-{}.png",
+                record.grid_idx, record.direction
+            ));
+            rub_io::sweep_figures::cascade_png(
+                &cascade,
+                &format!("Full-spectrum cascade, contact 1: {case}"),
+                record,
+                &content.header.spectrum_frequency,
+            )?;
+            figures.push(cascade.display().to_string());
+        }
+    }
+    if !content.header.axis_names.is_empty() {
+        let regimes = output.with_file_name(format!("{stem}-regimes.png"));
+        rub_io::sweep_figures::regime_map_png(
+            &regimes,
+            &format!(
+                "Regime over {} × speed: {case}",
+                content.header.axis_names[0]
+            ),
+            &content.header,
+            &content.records,
+        )?;
+        figures.push(regimes.display().to_string());
+    }
+    Ok(figures)
+}
+
+/// Runs `rubsim sweep`.
+pub fn run(args: SweepArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let case = load_case(args.config.as_ref())?;
+    let config = case.sweep.clone().ok_or_else(|| {
+        InputError(format!(
+            "{}: no [sweep] section (see docs/config.md)",
+            case.name
+        ))
+    })?;
+    let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
+    let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
+    let mut jobs = plan
+        .jobs(&builder)
+        .map_err(|e| InputError(format!("sweep: {e}")))?;
+    let shard_label = match &args.shard {
+        Some(text) => {
+            let (index, count) = parse_shard(text)?;
+            jobs = rub_sweep::shard(jobs, index, count)
+                .map_err(|e| InputError(format!("sweep: {e}")))?;
+            format!("{index}/{count}")
+        }
+        None => String::new(),
+    };
+    let threads = match args.threads {
+        Some(0) => return Err(InputError("--threads 0: must be >= 1".into()).into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let output = match &args.output {
+        Some(path) => path.clone(),
+        None => {
+            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
+            PathBuf::from("rubsim-out").join(format!("{}-sweep.h5", case.name))
+        }
+    };
+    let provenance = rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: command_line(),
+        command: "sweep".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(&case),
+        source_config: case.source.clone(),
+    };
+    let bins = config.settings.spectrum.bins;
+    let max_frequency = config.settings.spectrum.max_frequency;
+    let header = MapHeader {
+        axis_names: plan.axes().iter().map(|a| a.name.clone()).collect(),
+        axis_values: plan.axes().iter().map(|a| a.values.clone()).collect(),
+        contact_names: case
+            .system
+            .contacts()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
+        n_jobs: plan.n_jobs(),
+        n_grid_points: plan.n_grid_points(),
+        spectrum_frequency: (0..bins)
+            .map(|k| {
+                if bins > 1 {
+                    -max_frequency + 2.0 * max_frequency * k as f64 / (bins - 1) as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect(),
+        shard: shard_label,
+    };
+    let mut records = Vec::new();
+    if output.exists() {
+        if args.resume {
+            let previous = read_map(&output)
+                .with_context(|| format!("--resume: reading {}", output.display()))?;
+            if previous.provenance.source_config != case.source {
+                return Err(InputError(format!(
+                    "--resume: {} was made from a different config; use --force to start again",
+                    output.display()
+                ))
+                .into());
+            }
+            if previous.header != header {
+                return Err(InputError(format!(
+                    "--resume: {} holds a different plan (grid, contacts, spectrum or shard)",
+                    output.display()
+                ))
+                .into());
+            }
+            records = previous.records;
+        } else if !args.force {
+            return Err(InputError(format!(
+                "{} exists; pass --force to overwrite it or --resume to continue it",
+                output.display()
+            ))
+            .into());
+        }
+    }
+    let completed: BTreeSet<usize> = records.iter().map(|r| r.job_id).collect();
+    let content = MapContent {
+        provenance,
+        header,
+        records,
+    };
+    write_map(&output, &content)?;
+
+    let pending = jobs
+        .iter()
+        .filter(|j| !completed.contains(&j.job_id))
+        .count();
+    let speeds_per_job = config
+        .settings
+        .up_speeds
+        .len()
+        .max(config.settings.down_speeds.len());
+    let target = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bars = MultiProgress::with_draw_target(target);
+    let overall = bars.add(ProgressBar::new((pending * speeds_per_job) as u64));
+    overall.set_style(
+        ProgressStyle::with_template(
+            "{prefix:<38} {bar:24} {pos}/{len} speeds, {elapsed} elapsed, ETA {eta}",
+        )
+        .expect("valid template"),
+    );
+    overall.set_prefix(format!("{pending} sweeps on {threads} threads"));
+    let labels = jobs
+        .iter()
+        .map(|job| {
+            let values: Vec<String> = job.point.values.iter().map(|v| format!("{v}")).collect();
+            (
+                job.job_id,
+                format!(
+                    "job {} {} [{}]",
+                    job.job_id,
+                    job.direction.name(),
+                    values.join(", ")
+                ),
+            )
+        })
+        .collect();
+    let mut sink = FileSink {
+        path: &output,
+        content,
+        n_contacts: case.system.contacts().len(),
+        error: None,
+        bars: bars.clone(),
+        overall: overall.clone(),
+        running: Default::default(),
+        speeds_per_job,
+        labels,
+    };
+    rub_sweep::run_map(&jobs, threads, &completed, &mut sink)
+        .map_err(|e| InputError(format!("sweep: {e}")))?;
+    overall.finish_and_clear();
+    if let Some(error) = sink.error.take() {
+        return Err(error.context(format!("persisting {}", output.display())));
+    }
+    let content = sink.content;
+    let clearance = case.system.contacts()[0].clearance;
+    let figures = if args.no_figure {
+        Vec::new()
+    } else {
+        draw_figures(&output, &content, clearance)?
+    };
+    let summary = summarise(&content, &output, figures);
+    print_summary(&summary, args.json)?;
+    if !args.json {
+        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
+    }
+    if !summary.failed_sweeps.is_empty() {
+        anyhow::bail!(
+            "{} of {} sweeps failed; each is recorded with its error in {}",
+            summary.failed_sweeps.len(),
+            summary.sweeps_in_file,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// Runs `rubsim merge`.
+pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
+    if args.output.exists() && !args.force {
+        return Err(InputError(format!(
+            "{} exists; pass --force to overwrite it",
+            args.output.display()
+        ))
+        .into());
+    }
+    let mut merged: Option<MapContent> = None;
+    for input in &args.inputs {
+        let content = read_map(input).map_err(|e| InputError(format!("merge: {e}")))?;
+        match merged.as_mut() {
+            None => merged = Some(content),
+            Some(target) => {
+                if content.provenance.source_config != target.provenance.source_config {
+                    return Err(InputError(format!(
+                        "merge: {} was made from a different config than {}",
+                        input.display(),
+                        args.inputs[0].display()
+                    ))
+                    .into());
+                }
+                let mut theirs = content.header.clone();
+                theirs.shard = target.header.shard.clone();
+                if theirs != target.header {
+                    return Err(InputError(format!(
+                        "merge: {} holds a different plan than {}",
+                        input.display(),
+                        args.inputs[0].display()
+                    ))
+                    .into());
+                }
+                for record in content.records {
+                    match target.records.iter().find(|r| r.job_id == record.job_id) {
+                        Some(existing) if *existing != record => {
+                            return Err(InputError(format!(
+                                "merge: job {} differs between the inputs",
+                                record.job_id
+                            ))
+                            .into())
+                        }
+                        Some(_) => {}
+                        None => target.records.push(record),
+                    }
+                }
+            }
+        }
+    }
+    let mut content = merged.expect("clap requires one input");
+    content.records.sort_by_key(|r| r.job_id);
+    content.header.shard = if content.records.len() == content.header.n_jobs {
+        String::new()
+    } else {
+        "partial merge".into()
+    };
+    content.provenance.command_line = command_line();
+    write_map(&args.output, &content)?;
+    let figures = if args.no_figure {
+        Vec::new()
+    } else {
+        let case = rub_config::parse_case(&content.provenance.source_config)
+            .map_err(|e| InputError(format!("merge: embedded config: {e}")))?;
+        draw_figures(&args.output, &content, case.system.contacts()[0].clearance)?
+    };
+    print_summary(&summarise(&content, &args.output, figures), args.json)
+}
