@@ -149,6 +149,8 @@ pub struct SimulateSettings {
     pub sample_interval: Option<f64>,
     /// Largest step (s).
     pub max_step: Option<f64>,
+    /// Step budget of one integration; `None`: the integrator's default (2e7).
+    pub max_steps: Option<usize>,
     /// Full model or modal reduction.
     pub reduction: Reduction,
     /// Gravity `[g_x, g_y]` (m/s²).
@@ -454,6 +456,16 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         absolute_tolerance: optional_positive("absolute_tolerance_m", file.absolute_tolerance_m)?,
         sample_interval: optional_positive("sample_interval_s", file.sample_interval_s)?,
         max_step: optional_positive("max_step_s", file.max_step_s)?,
+        max_steps: match file.max_steps {
+            Some(value) => {
+                let path = format!("{section}.max_steps");
+                if !(value.is_finite() && value >= 1.0 && value.fract() == 0.0 && value <= 1e12) {
+                    return Err(invalid(&path, value, "must be a whole number in [1, 1e12]"));
+                }
+                Some(value as usize)
+            }
+            None => None,
+        },
         reduction: match optional_positive(
             "reduction_cutoff_rad_per_s",
             file.reduction_cutoff_rad_per_s,

@@ -394,6 +394,9 @@ pub struct SimulateFile {
     /// Largest step (s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_step_s: Option<f64>,
+    /// Step budget of one integration (an integer; a float so a sweep grid may set it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<f64>,
     /// Modal reduction cut-off (rad/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reduction_cutoff_rad_per_s: Option<f64>,

@@ -434,6 +434,10 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
             .as_ref()
             .and_then(|s| s.max_step)
             .unwrap_or(f64::INFINITY),
+        max_steps: simulate
+            .as_ref()
+            .and_then(|s| s.max_steps)
+            .unwrap_or(IntegratorOptions::default().max_steps),
         ..IntegratorOptions::default()
     };
     Ok(SweepCase {

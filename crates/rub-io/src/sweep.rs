@@ -197,6 +197,13 @@ impl SweepRecord {
         }
     }
 
+    /// Bit-for-bit equality of every stored number (`==` would call two NaN phases
+    /// different). `f64`'s `Debug` form is its shortest round-trip representation, so
+    /// equal text means equal values, NaN included.
+    pub fn same_numbers(&self, other: &Self) -> bool {
+        format!("{self:?}") == format!("{other:?}")
+    }
+
     /// The sweep direction.
     pub fn direction(&self) -> Direction {
         if self.direction == "down" {

@@ -205,6 +205,9 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
                 absolute_tolerance,
                 sample_interval,
                 max_step: settings.max_step.unwrap_or(f64::INFINITY),
+                max_steps: settings
+                    .max_steps
+                    .unwrap_or(IntegratorOptions::default().max_steps),
                 ..IntegratorOptions::default()
             },
         },

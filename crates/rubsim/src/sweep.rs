@@ -562,7 +562,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
                 }
                 for record in content.records {
                     match target.records.iter().find(|r| r.job_id == record.job_id) {
-                        Some(existing) if *existing != record => {
+                        Some(existing) if !existing.same_numbers(&record) => {
                             return Err(InputError(format!(
                                 "merge: job {} differs between the inputs",
                                 record.job_id
