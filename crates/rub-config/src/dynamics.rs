@@ -9,17 +9,11 @@ use rub_dynamics::{
 
 use crate::error::ConfigError;
 use crate::schema::{ContactLawFile, SimulateFile};
-use crate::validate::{finite, integer_in, non_negative, one_of_units, positive};
+use crate::validate::{
+    finite, identity, integer_in, invalid, non_negative, one_of_units, positive,
+};
 
 type Result<T> = std::result::Result<T, ConfigError>;
-
-fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.to_string(),
-        value: Some(value.to_string()),
-        requirement: requirement.to_string(),
-    }
-}
 
 /// How the friction regularisation speed `v_ε` is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -159,10 +153,6 @@ pub struct SimulateSettings {
     pub unbalances: Vec<Unbalance>,
     /// HDF5 decimation of the time histories.
     pub record_decimation: usize,
-}
-
-fn identity(value: f64) -> f64 {
-    value
 }
 
 /// Validates `[contact_law]` (absent: all defaults).

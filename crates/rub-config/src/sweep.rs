@@ -13,30 +13,12 @@ use rub_sweep::{
 
 use crate::error::ConfigError;
 use crate::schema::SweepFile;
-use crate::validate::{integer_in, non_negative, one_of_units, positive};
+use crate::validate::{
+    identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
+};
 use crate::Case;
 
 type Result<T> = std::result::Result<T, ConfigError>;
-
-fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.to_string(),
-        value: Some(value.to_string()),
-        requirement: requirement.to_string(),
-    }
-}
-
-fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.to_string(),
-        value: None,
-        requirement: requirement.into(),
-    }
-}
-
-fn identity(value: f64) -> f64 {
-    value
-}
 
 /// One step of a key path: a table key, optionally indexed.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,7 +13,8 @@ use crate::{Case, ModesSettings, RegionsSettings, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
-fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
+/// `path = value: requirement`.
+pub(crate) fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
     ConfigError::Invalid {
         path: path.to_string(),
         value: Some(value.to_string()),
@@ -21,7 +22,8 @@ fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> Conf
     }
 }
 
-fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
+/// `path: requirement` (keys that contradict each other, or are missing).
+pub(crate) fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
     ConfigError::Invalid {
         path: path.to_string(),
         value: None,
@@ -90,7 +92,8 @@ pub(crate) fn one_of_units(
     }
 }
 
-fn identity(value: f64) -> f64 {
+/// The identity unit conversion (the key is in SI already).
+pub(crate) fn identity(value: f64) -> f64 {
     value
 }
 

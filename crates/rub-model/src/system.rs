@@ -463,6 +463,27 @@ impl RealForm {
         }
     }
 
+    /// Physical displacement and velocity of the circular motion `q e^{iωt}` at `t = 0`,
+    /// from complex coordinates `q` in the planar order (`z` or `ψ` per pair):
+    /// `q[x_plane] = Re`, `q[y_plane] = y_sign · Im`, velocity from `iω q` (rad/s).
+    /// Needs the physical pairs (`pairs` non-empty).
+    pub fn physical_state(
+        &self,
+        coordinates: &[Complex64],
+        precession: f64,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let mut displacement = vec![0.0; self.n_dofs()];
+        let mut velocity = vec![0.0; self.n_dofs()];
+        for (pair, value) in self.pairs.iter().zip(coordinates) {
+            let rate = Complex64::new(0.0, precession) * value;
+            displacement[pair.x_plane] = value.re;
+            displacement[pair.y_plane] = pair.y_sign * value.im;
+            velocity[pair.x_plane] = rate.re;
+            velocity[pair.y_plane] = pair.y_sign * rate.im;
+        }
+        (displacement, velocity)
+    }
+
     /// Rotor and stator locked together at every contact station, in x and y.
     pub fn pinned(&self) -> RealForm {
         self.in_basis(&null_space(&self.relative_contact_map()), "pinned system")

@@ -6,8 +6,7 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector};
-use num_complex::Complex64;
+use nalgebra::DVector;
 use rub_analytic::{
     whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel, SpinWindow,
     WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
@@ -216,37 +215,12 @@ pub(crate) fn rolling_orbit(
             phases.len()
         ));
     };
-    let precession = -first * spin;
-    let stiffness = form.dynamic_stiffness(precession, spin);
-    let map: DMatrix<Complex64> = form.relative_contact_map().map(|v| Complex64::new(v, 0.0));
-    let lu = stiffness.lu();
-    let solved = lu.solve(&map.transpose()).ok_or_else(|| {
-        format!("Z(ω = {precession} rad/s, Ω = {spin} rad/s) is singular: no rolling orbit")
-    })?;
-    let receptance = &map * &solved;
-    let target = DVector::from_iterator(
-        n_c,
-        contacts
-            .iter()
-            .zip(&phases)
-            .map(|(contact, &phase)| Complex64::from_polar(contact.clearance, phase)),
-    );
-    let forces = receptance.lu().solve(&target).ok_or_else(|| {
-        format!("contact receptance singular at ω = {precession} rad/s: no rolling orbit")
-    })?;
-    let coordinates = &solved * forces;
-    let n_physical = real.n_dofs();
-    let mut displacement = vec![0.0; n_physical];
-    let mut velocity = vec![0.0; n_physical];
-    for (dof, pair) in real.pairs.iter().enumerate() {
-        let value = coordinates[dof];
-        let rate = Complex64::new(0.0, precession) * value;
-        displacement[pair.x_plane] = value.re;
-        displacement[pair.y_plane] = pair.y_sign * value.im;
-        velocity[pair.x_plane] = rate.re;
-        velocity[pair.y_plane] = pair.y_sign * rate.im;
-    }
-    Ok((displacement, velocity))
+    // The rigid-contact orbit of `rub_analytic` (one solution for every engine).
+    let model = RubModel::from_form(form, contacts, AnalyticContactLaw::Rigid)
+        .map_err(|error| error.to_string())?;
+    let orbit = rub_analytic::rolling_orbit(&model, first * spin, &phases)
+        .map_err(|error| error.to_string())?;
+    Ok(real.physical_state(&orbit.coordinates, orbit.precession))
 }
 
 /// The minimum-norm physical displacement with relative contact displacement `d_j =

@@ -40,6 +40,53 @@ enum Command {
     Merge(sweep::MergeArgs),
 }
 
+/// The arguments every computing subcommand shares.
+#[derive(Debug, clap::Args)]
+pub struct CommonArgs {
+    /// Config file (TOML). Without one, the embedded default case (black-case-a).
+    pub config: Option<PathBuf>,
+    /// Output HDF5 file; default `rubsim-out/<case>-<command>.h5`.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    pub force: bool,
+    /// Print a JSON summary on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Do not write the PNG figures.
+    #[arg(long)]
+    pub no_figure: bool,
+}
+
+impl CommonArgs {
+    /// The output path (default `rubsim-out/<case>-<command>.h5`), refusing an existing
+    /// file unless `--force` (or `allow_existing`).
+    pub fn output_path(
+        &self,
+        case_name: &str,
+        command: &str,
+        allow_existing: bool,
+    ) -> anyhow::Result<PathBuf> {
+        let output = match &self.output {
+            Some(path) => path.clone(),
+            None => {
+                std::fs::create_dir_all("rubsim-out")
+                    .map_err(|e| anyhow::anyhow!("creating rubsim-out: {e}"))?;
+                PathBuf::from("rubsim-out").join(format!("{case_name}-{command}.h5"))
+            }
+        };
+        if output.exists() && !self.force && !allow_existing {
+            return Err(InputError(format!(
+                "{} exists; pass --force to overwrite it",
+                output.display()
+            ))
+            .into());
+        }
+        Ok(output)
+    }
+}
+
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).
 #[derive(Debug)]
 pub struct InputError(pub String);

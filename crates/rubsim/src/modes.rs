@@ -2,32 +2,18 @@
 //! pinned system, an optional modal-reduction check, HDF5 and PNG output, and a
 //! table (or JSON) on stdout.
 
-use std::path::{Path, PathBuf};
-
 use anyhow::Context;
 use clap::Args;
 use rub_model::{campbell, campbell_real, reduce, Campbell, WhirlDirection};
 use serde::Serialize;
 
-use crate::{command_line, load_case, InputError};
+use crate::{command_line, load_case};
 
 /// Arguments of `rubsim modes`.
 #[derive(Debug, Args)]
 pub struct ModesArgs {
-    /// Config file (TOML). Without one, the embedded default case (black-case-a).
-    config: Option<PathBuf>,
-    /// Output HDF5 file; default `rubsim-out/<case>-modes.h5`.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    force: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Do not write the Campbell PNG (written beside the HDF5 file by default).
-    #[arg(long)]
-    no_figure: bool,
+    #[command(flatten)]
+    common: crate::CommonArgs,
 }
 
 #[derive(Debug, Serialize)]
@@ -77,26 +63,10 @@ fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> 
     }
 }
 
-fn default_output(case_name: &str) -> anyhow::Result<PathBuf> {
-    let dir = Path::new("rubsim-out");
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    Ok(dir.join(format!("{case_name}-modes.h5")))
-}
-
 /// Runs `rubsim modes`.
 pub fn run(args: ModesArgs) -> anyhow::Result<()> {
-    let case = load_case(args.config.as_ref())?;
-    let output = match &args.output {
-        Some(path) => path.clone(),
-        None => default_output(&case.name)?,
-    };
-    if output.exists() && !args.force {
-        return Err(InputError(format!(
-            "{} exists; pass --force to overwrite it",
-            output.display()
-        ))
-        .into());
-    }
+    let case = load_case(args.common.config.as_ref())?;
+    let output = args.common.output_path(&case.name, "modes", false)?;
     let settings = &case.modes;
     let coupled = case.system.coupled();
     let isotropic = coupled.complex_form().is_ok();
@@ -179,7 +149,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         resolved_config: rub_config::resolved_toml(&case),
         source_config: case.source.clone(),
     };
-    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&provenance)?;
     rub_io::modes::write_modes(
         &file,
@@ -197,7 +167,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         },
     )?;
     let written = file.finish()?;
-    let figure = if args.no_figure {
+    let figure = if args.common.no_figure {
         None
     } else {
         let png = written.with_file_name(format!(
@@ -234,7 +204,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         reduction_max_relative_error: reduction.as_ref().map(|(_, r)| r.check.max_relative_error),
         reduction_kept_modes: reduction.as_ref().map(|(_, r)| r.frequencies.len()),
     };
-    if args.json {
+    if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_table(&summary);

@@ -3,7 +3,6 @@
 //! the spin map; HDF5, two PNG figures, and a table or JSON on stdout.
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
@@ -18,20 +17,8 @@ use crate::{command_line, load_case, InputError};
 /// Arguments of `rubsim regions`.
 #[derive(Debug, Args)]
 pub struct RegionsArgs {
-    /// Config file (TOML). Without one, the embedded default case (black-case-a).
-    config: Option<PathBuf>,
-    /// Output HDF5 file; default `rubsim-out/<case>-regions.h5`.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    force: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Do not write the PNG figures.
-    #[arg(long)]
-    no_figure: bool,
+    #[command(flatten)]
+    common: crate::CommonArgs,
 }
 
 #[derive(Debug, Serialize)]
@@ -68,21 +55,8 @@ struct Summary {
 
 /// Runs `rubsim regions`.
 pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
-    let case = load_case(args.config.as_ref())?;
-    let output = match &args.output {
-        Some(path) => path.clone(),
-        None => {
-            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
-            PathBuf::from("rubsim-out").join(format!("{}-regions.h5", case.name))
-        }
-    };
-    if output.exists() && !args.force {
-        return Err(InputError(format!(
-            "{} exists; pass --force to overwrite it",
-            output.display()
-        ))
-        .into());
-    }
+    let case = load_case(args.common.config.as_ref())?;
+    let output = args.common.output_path(&case.name, "regions", false)?;
     let settings = &case.regions;
     let (law, law_label) = match settings.contact_stiffness {
         Some(stiffness) => (
@@ -173,7 +147,7 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
         friction_map,
         spin_map,
     };
-    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: command_line(),
@@ -185,7 +159,7 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
     rub_io::regions::write_regions(&file, &out)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
-    if !args.no_figure {
+    if !args.common.no_figure {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
@@ -264,7 +238,7 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
             })
             .collect(),
     };
-    if args.json {
+    if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_table(&summary);

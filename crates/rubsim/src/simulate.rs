@@ -3,8 +3,6 @@
 //! or JSON on stdout. The model defaults that depend on the case are resolved here
 //! and reported.
 
-use std::path::PathBuf;
-
 use anyhow::Context;
 use clap::Args;
 use num_complex::Complex64;
@@ -21,21 +19,8 @@ use crate::{command_line, load_case, InputError};
 /// Arguments of `rubsim simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Config file (TOML) with a `[simulate]` section. Without one, the embedded default
-    /// case (black-case-a).
-    config: Option<PathBuf>,
-    /// Output HDF5 file; default `rubsim-out/<case>-simulate.h5`.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    force: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Do not write the PNG figures.
-    #[arg(long)]
-    no_figure: bool,
+    #[command(flatten)]
+    common: crate::CommonArgs,
     /// Override the spin of `[simulate]` (rad/s).
     #[arg(long)]
     spin_rad_per_s: Option<f64>,
@@ -80,7 +65,6 @@ fn initial_state(
     contact_stiffness: f64,
 ) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let real = case.system.coupled().real_form();
-    let n_physical = real.n_dofs();
     let contact = &case.system.contacts()[0];
     let analytic = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
         InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
@@ -89,20 +73,6 @@ fn initial_state(
         let model = analytic.as_ref().map_err(|e| InputError(e.0.clone()))?;
         let phases = vec![0.0; case.system.contacts().len()];
         Ok(rub_analytic::rolling_orbit(model, backward, &phases)?)
-    };
-    let mut displacement = vec![0.0; n_physical];
-    let mut velocity = vec![0.0; n_physical];
-    let mut fill = |coordinates: &[Complex64], precession: f64, scale: f64, with_velocity: bool| {
-        for (pair, value) in real.pairs.iter().zip(coordinates) {
-            let value = value * scale;
-            let rate = Complex64::new(0.0, precession) * value;
-            displacement[pair.x_plane] = value.re;
-            displacement[pair.y_plane] = pair.y_sign * value.im;
-            if with_velocity {
-                velocity[pair.x_plane] = rate.re;
-                velocity[pair.y_plane] = pair.y_sign * rate.im;
-            }
-        }
     };
     match settings.initial_state {
         InitialState::Rolling => {
@@ -117,18 +87,23 @@ fn initial_state(
             // Press the orbit into the compliant contact by δ ≈ N/k (linear law).
             let press =
                 1.0 + (orbit.normal_force[0].max(0.0) / contact_stiffness) / contact.clearance;
-            fill(&orbit.coordinates, orbit.precession, press, true);
+            let pressed: Vec<Complex64> = orbit.coordinates.iter().map(|q| q * press).collect();
+            Ok(real.physical_state(&pressed, orbit.precession))
         }
         InitialState::Rest { offset_fraction } => {
             // Any backward orbit's shape is a displacement pattern with |d_1| = C.
             let orbit = orbit_at(1.0_f64.max(spin * contact.radius / contact.clearance))?;
-            fill(&orbit.coordinates, 0.0, offset_fraction, false);
+            let scaled: Vec<Complex64> = orbit
+                .coordinates
+                .iter()
+                .map(|q| q * offset_fraction)
+                .collect();
+            Ok(real.physical_state(&scaled, 0.0))
         }
     }
-    Ok((displacement, velocity))
 }
 
-/// Runs the integration of `case` at `settings` (spin overridden by `spin_override`).
+/// Runs the integration of `case` at `settings`.
 pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunOutcome> {
     let spin = settings.spin.ok_or_else(|| {
         InputError(format!(
@@ -271,7 +246,7 @@ struct Summary {
 
 /// Runs `rubsim simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let case = load_case(args.config.as_ref())?;
+    let case = load_case(args.common.config.as_ref())?;
     let mut settings = case.simulate.clone().ok_or_else(|| {
         InputError(format!(
             "{}: no [simulate] section (see docs/config.md)",
@@ -287,20 +262,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         }
         settings.spin = Some(SpinProfile::Constant { spin });
     }
-    let output = match &args.output {
-        Some(path) => path.clone(),
-        None => {
-            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
-            PathBuf::from("rubsim-out").join(format!("{}-simulate.h5", case.name))
-        }
-    };
-    if output.exists() && !args.force {
-        return Err(InputError(format!(
-            "{} exists; pass --force to overwrite it",
-            output.display()
-        ))
-        .into());
-    }
+    let output = args.common.output_path(&case.name, "simulate", false)?;
     let outcome = run_case(&case, &settings)?;
     let names: Vec<String> = case
         .system
@@ -308,7 +270,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         .iter()
         .map(|c| c.name.clone())
         .collect();
-    let file = rub_io::AtomicFile::create(&output, args.force)?;
+    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: command_line(),
@@ -344,7 +306,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     rub_io::simulate::write_simulation(&file, &simulation)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
-    if !args.no_figure {
+    if !args.common.no_figure {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
@@ -396,7 +358,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             })
             .collect(),
     };
-    if args.json {
+    if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!(

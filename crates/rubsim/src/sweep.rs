@@ -21,15 +21,8 @@ use crate::{command_line, load_case, InputError};
 /// Arguments of `rubsim sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// Config file (TOML) with a `[sweep]` section. Without one, the embedded default
-    /// case (black-case-a, μ grid).
-    config: Option<PathBuf>,
-    /// Output HDF5 map; default `rubsim-out/<case>-sweep.h5`.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    common: crate::CommonArgs,
     /// Continue an interrupted map in the output file: run only the missing sweeps.
     #[arg(long, conflicts_with = "force")]
     resume: bool,
@@ -42,12 +35,6 @@ pub struct SweepArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Do not write the PNG figures.
-    #[arg(long)]
-    no_figure: bool,
 }
 
 /// Arguments of `rubsim merge`.
@@ -346,7 +333,7 @@ fn draw_figures(
 /// Runs `rubsim sweep`.
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let started = Instant::now();
-    let case = load_case(args.config.as_ref())?;
+    let case = load_case(args.common.config.as_ref())?;
     let config = case.sweep.clone().ok_or_else(|| {
         InputError(format!(
             "{}: no [sweep] section (see docs/config.md)",
@@ -374,13 +361,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             .map(|n| n.get())
             .unwrap_or(1),
     };
-    let output = match &args.output {
-        Some(path) => path.clone(),
-        None => {
-            std::fs::create_dir_all("rubsim-out").context("creating rubsim-out")?;
-            PathBuf::from("rubsim-out").join(format!("{}-sweep.h5", case.name))
-        }
-    };
+    let output = args.common.output_path(&case.name, "sweep", true)?;
     let provenance = rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: command_line(),
@@ -433,7 +414,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
                 .into());
             }
             records = previous.records;
-        } else if !args.force {
+        } else if !args.common.force {
             return Err(InputError(format!(
                 "{} exists; pass --force to overwrite it or --resume to continue it",
                 output.display()
@@ -506,14 +487,14 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     }
     let content = sink.content;
     let clearance = case.system.contacts()[0].clearance;
-    let figures = if args.no_figure {
+    let figures = if args.common.no_figure {
         Vec::new()
     } else {
         draw_figures(&output, &content, clearance)?
     };
     let summary = summarise(&content, &output, figures);
-    print_summary(&summary, args.json)?;
-    if !args.json {
+    print_summary(&summary, args.common.json)?;
+    if !args.common.json {
         println!("wall time {:.1} s", started.elapsed().as_secs_f64());
     }
     if !summary.failed_sweeps.is_empty() {
