@@ -168,5 +168,39 @@ pub fn resolved_toml(case: &Case) -> String {
         map_friction_coefficients: Some(regions.map_friction_coefficients.clone()),
         contact_stiffness_n_per_m: regions.contact_stiffness,
     });
+    // The contact law with its model-dependent defaults written out.
+    if let Ok(scales) = dynamics::model_scales(case) {
+        let law = file.contact_law.get_or_insert_with(Default::default);
+        let spec = &case.contact_law;
+        law.normal_stiffness_n_per_m = Some(spec.stiffness.unwrap_or(scales.contact_stiffness()));
+        law.normal_exponent = Some(spec.exponent);
+        if law.normal_damping.is_none() || law.normal_damping.as_deref() == Some("fixed-alpha") {
+            law.normal_damping = Some("fixed-alpha".into());
+            law.alpha_s_per_m.get_or_insert(scales.alpha());
+        }
+        law.friction_law.get_or_insert_with(|| "tanh".into());
+        if law.slip_scale_m_per_s.is_none() && law.slip_scale_relative.is_none() {
+            law.slip_scale_relative = Some(1e-3);
+        }
+    }
+    if let (Some(sweep), Some(resolved)) = (file.sweep.as_mut(), case.sweep.as_ref()) {
+        let settings = &resolved.settings;
+        let settle = match settings.mode {
+            rub_sweep::SweepMode::Stepped(settle) => settle,
+            rub_sweep::SweepMode::Ramp { initial_settle, .. } => initial_settle,
+        };
+        sweep.settle_min_s = Some(settle.min_settle_time);
+        sweep.settle_max_s = Some(settle.max_settle_time);
+        sweep.check_window_s = Some(settle.check_window);
+        sweep.stationarity_tolerance = Some(settle.stationarity_tolerance);
+        sweep.record_window_s = Some(settings.record_window);
+        sweep.spectrum_bins = Some(settings.spectrum.bins as i64);
+        sweep.spectrum_max_rad_per_s = Some(settings.spectrum.max_frequency);
+        sweep.directions.get_or_insert_with(|| "up-down".into());
+        sweep.mode.get_or_insert_with(|| "stepped".into());
+        sweep.start.get_or_insert_with(|| "rolling".into());
+        let steps = settings.up_speeds.len().max(settings.down_speeds.len());
+        sweep.spin_steps.get_or_insert(steps as i64);
+    }
     toml::to_string(&file).expect("mirror structs serialise")
 }

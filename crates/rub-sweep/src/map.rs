@@ -73,7 +73,10 @@ pub fn run_map(
     std::thread::scope(|scope| {
         scope.spawn(move || {
             pool.install(|| {
-                pending.par_iter().for_each_with(sender, |sender, job| {
+                // One job per rayon task (`with_max_len(1)`): sweeps differ in length, so
+                // splitting the list in halves would leave a thread idle. Results are
+                // collected by job id, so the schedule never shows in the output.
+                pending.par_iter().with_max_len(1).for_each_with(sender, |sender, job| {
                     let job_id = job.job_id;
                     let mut progress = |speed_idx: usize, spin: f64| {
                         let _ = sender.send(Message::Speed {
