@@ -153,6 +153,8 @@ pub struct SimulateSettings {
     pub unbalances: Vec<Unbalance>,
     /// HDF5 decimation of the time histories.
     pub record_decimation: usize,
+    /// Rotor stations (m) recorded in the time histories.
+    pub record_stations: Vec<f64>,
 }
 
 /// Validates `[contact_law]` (absent: all defaults).
@@ -474,6 +476,12 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             )?,
         ],
         unbalances,
+        record_stations: file
+            .record_stations_m
+            .iter()
+            .enumerate()
+            .map(|(idx, v)| finite(&format!("{section}.record_stations_m[{idx}]"), *v))
+            .collect::<Result<Vec<_>>>()?,
         record_decimation: integer_in(
             &format!("{section}.record_decimation"),
             file.record_decimation.unwrap_or(1),

@@ -406,6 +406,9 @@ pub struct SimulateFile {
     /// Gravity along y (m/s²).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gravity_y_m_per_s2: Option<f64>,
+    /// Rotor stations (m) whose x, y displacement is recorded in the time histories.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub record_stations_m: Vec<f64>,
     /// Keep every n-th sample in the HDF5 time histories.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub record_decimation: Option<i64>,

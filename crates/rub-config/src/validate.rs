@@ -177,6 +177,13 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
     let contact_law = crate::dynamics::contact_law(file.contact_law.as_ref())?;
     let simulate = crate::dynamics::simulate(file.simulate.as_ref())?;
     if let Some(settings) = &simulate {
+        for (idx, at) in settings.record_stations.iter().enumerate() {
+            station(
+                system.rotor(),
+                &format!("simulate.record_stations_m[{idx}]"),
+                *at,
+            )?;
+        }
         for (idx, unbalance) in settings.unbalances.iter().enumerate() {
             station(
                 system.rotor(),

@@ -23,6 +23,8 @@ pub struct SimulationOutput<'a> {
     pub analysis: &'a RunAnalysis,
     /// Keep every n-th sample in the time histories.
     pub decimation: usize,
+    /// Recorded rotor stations: `(station (m), x(t) (m), y(t) (m))`, every sample.
+    pub stations: &'a [(f64, Vec<f64>, Vec<f64>)],
     /// Sample interval of the recorder (s).
     pub sample_interval: f64,
     /// Model-dependent defaults resolved by the binary: (name, value, unit).
@@ -117,6 +119,27 @@ pub fn write_simulation(
         ] {
             write_vector(&group, dataset, &values, unit).map_err(&map)?;
         }
+    }
+    let stations = history.create_group("stations").map_err(&map)?;
+    for (idx, (station, x, y)) in simulation.stations.iter().enumerate() {
+        let group = stations
+            .create_group(&format!("station_{idx}"))
+            .map_err(&map)?;
+        write_vector(&group, "station", &[*station], "m").map_err(&map)?;
+        write_vector(
+            &group,
+            "x",
+            &x.iter().step_by(step).copied().collect::<Vec<_>>(),
+            "m",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "y",
+            &y.iter().step_by(step).copied().collect::<Vec<_>>(),
+            "m",
+        )
+        .map_err(&map)?;
     }
     let analysis = simulation.analysis;
     let group = root.create_group("analysis").map_err(&map)?;

@@ -146,6 +146,15 @@ impl System {
         map
     }
 
+    /// Planar row of the coupled model giving the rotor's lateral displacement at
+    /// `station` (m); an error if the station is not on the rotor.
+    pub fn rotor_station_map(&self, station: f64) -> Result<DVector<f64>> {
+        let rotor = self.rotor.station_map(station)?;
+        let mut row = DVector::zeros(self.rotor.n_dofs() + self.stator.n_dofs());
+        row.rows_mut(0, self.rotor.n_dofs()).copy_from(&rotor);
+        Ok(row)
+    }
+
     /// The rotor alone (free of the stator and of the couplings).
     pub fn rotor_alone(&self) -> PlanarAssembly {
         let n_c = self.contacts.len();
@@ -250,6 +259,30 @@ impl PlanarAssembly {
     /// Number of planar coordinates.
     pub fn n_dofs(&self) -> usize {
         self.dof_kinds.len()
+    }
+
+    /// Rows `(r_x, r_y)` of the real form giving the x and y displacement `r · q` of a
+    /// lateral map `planar_row · q` (planar coordinates, e.g. from
+    /// [`System::rotor_station_map`]): the real-form image of one planar row.
+    pub fn real_rows(&self, planar_row: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
+        let n_real = 2 * self.n_dofs();
+        let mut row_x = DVector::zeros(n_real);
+        let mut row_y = DVector::zeros(n_real);
+        for (dof, kind) in self.dof_kinds.iter().enumerate() {
+            let coefficient = planar_row[dof];
+            match kind {
+                DofKind::Displacement => {
+                    row_x[2 * dof] += coefficient;
+                    row_y[2 * dof + 1] += coefficient;
+                }
+                // x–z plane reads β_y; y–z plane reads −β_x (see `real_form`).
+                DofKind::Rotation => {
+                    row_x[2 * dof + 1] += coefficient;
+                    row_y[2 * dof] -= coefficient;
+                }
+            }
+        }
+        (row_x, row_y)
     }
 
     /// The complex isotropic form; an error if x and y differ.

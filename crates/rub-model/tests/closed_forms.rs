@@ -465,3 +465,37 @@ fn rigid_rotor_nutation_is_ip_omega_over_it() {
     assert_eq!(nutation.len(), 1);
     assert!((nutation[0] - 0.004 * spin / 0.01).abs() < 1e-6 * nutation[0]);
 }
+
+#[test]
+fn station_rows_of_the_real_form_match_its_contact_maps() {
+    let system = flexible_system(false);
+    let coupled = system.coupled();
+    let real = coupled.real_form();
+    for (idx, contact) in system.contacts().iter().enumerate() {
+        let (row_x, row_y) =
+            coupled.real_rows(&system.rotor_station_map(contact.rotor_station).unwrap());
+        assert_eq!(row_x.transpose(), real.rotor_contact_x.row(idx));
+        assert_eq!(row_y.transpose(), real.rotor_contact_y.row(idx));
+    }
+    // A rigid body's station map carries the tilt: z(s) = z + s ψ, so x(s) = x + s β_y and
+    // y(s) = y − s β_x (PHYSICS.md §1).
+    let rigid = RigidBody {
+        mass: 1.0,
+        transverse_inertia: 0.1,
+        polar_inertia: 0.0,
+        cg_station: 0.0,
+    };
+    let system = System::new(
+        Body::rigid("r", rigid).unwrap(),
+        Body::point_mass("s", 1.0).unwrap(),
+        vec![],
+        vec![],
+    )
+    .unwrap();
+    let (row_x, row_y) = system
+        .coupled()
+        .real_rows(&system.rotor_station_map(0.5).unwrap());
+    // Real coordinates [x, y, β_x, β_y, x_s, y_s].
+    assert_eq!(row_x.as_slice(), &[1.0, 0.0, 0.0, 0.5, 0.0, 0.0]);
+    assert_eq!(row_y.as_slice(), &[0.0, 1.0, -0.5, 0.0, 0.0, 0.0]);
+}

@@ -47,6 +47,8 @@ pub struct ResolvedRun {
 
 /// Everything one run produced.
 pub struct RunOutcome {
+    /// Recorded rotor stations: `(station (m), x(t) (m), y(t) (m))`.
+    pub stations: Vec<(f64, Vec<f64>, Vec<f64>)>,
     /// Resolved defaults.
     pub resolved: ResolvedRun,
     /// Recorded samples.
@@ -167,7 +169,24 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
     let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness)?;
     let state = model.state_from_physical(&displacement, &velocity)?;
-    let mut recorder = Recorder::new(1, vec![]);
+    // Recorded stations: x(t) = r_x · q(t), y(t) = r_y · q(t) over the physical
+    // coordinates; record only the coordinates the rows touch.
+    let coupled = case.system.coupled();
+    let rows: Vec<(nalgebra::DVector<f64>, nalgebra::DVector<f64>)> = settings
+        .record_stations
+        .iter()
+        .map(|&station| {
+            let planar = case
+                .system
+                .rotor_station_map(station)
+                .expect("validated station");
+            coupled.real_rows(&planar)
+        })
+        .collect();
+    let indices: Vec<usize> = (0..coupled.n_dofs() * 2)
+        .filter(|&idx| rows.iter().any(|(x, y)| x[idx] != 0.0 || y[idx] != 0.0))
+        .collect();
+    let mut recorder = Recorder::new(1, indices.clone());
     let report = simulate(
         &mut model,
         &state,
@@ -196,7 +215,27 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         duration,
     )
     .context("analysis of the steady window")?;
+    let stations = settings
+        .record_stations
+        .iter()
+        .zip(&rows)
+        .map(|(&station, (row_x, row_y))| {
+            let series = |row: &nalgebra::DVector<f64>| -> Vec<f64> {
+                (0..recorder.times.len())
+                    .map(|sample| {
+                        indices
+                            .iter()
+                            .enumerate()
+                            .map(|(k, &idx)| row[idx] * recorder.coordinates[k][sample])
+                            .sum()
+                    })
+                    .collect()
+            };
+            (station, series(row_x), series(row_y))
+        })
+        .collect();
     Ok(RunOutcome {
+        stations,
         resolved: ResolvedRun {
             contact_stiffness,
             default_alpha,
@@ -285,6 +324,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         report: &outcome.report,
         analysis: &outcome.analysis,
         decimation: settings.record_decimation,
+        stations: &outcome.stations,
         sample_interval: outcome.resolved.sample_interval,
         resolved: vec![
             (
