@@ -17,9 +17,24 @@ fn configs_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs")
 }
 
+/// Every `.toml` under `configs/` except the refused corpus in `configs/bad/`.
+fn reference_configs() -> Vec<PathBuf> {
+    let mut files = files_in(&configs_dir());
+    let mut subdirs: Vec<PathBuf> = std::fs::read_dir(configs_dir())
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.is_dir() && path.file_name().is_some_and(|n| n != "bad"))
+        .collect();
+    subdirs.sort();
+    for dir in subdirs {
+        files.extend(files_in(&dir));
+    }
+    files
+}
+
 #[test]
 fn every_reference_config_validates() {
-    let files = files_in(&configs_dir());
+    let files = reference_configs();
     assert!(
         files.len() >= 5,
         "expected the reference configs, found {files:?}"

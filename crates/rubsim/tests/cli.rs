@@ -20,6 +20,25 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Reads `file` with h5py: provenance on the root, units on every dataset.
+fn check_units_with_h5py(file: &Path, command: &str) {
+    let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let check = Command::new(&python)
+        .arg(repo().join("scripts/check_h5_units.py"))
+        .arg(file)
+        .arg(command)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run {python} ({e}); scripts/setup.sh installs Python with h5py")
+        });
+    assert!(
+        check.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&check.stdout),
+        String::from_utf8_lossy(&check.stderr)
+    );
+}
+
 fn rub_default_case() -> String {
     std::fs::read_to_string(repo().join("configs/black-case-a.toml")).unwrap()
 }
@@ -176,6 +195,7 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
     let band = &summary["whirl_bands"][0];
     assert!((band["spin_min_rad_per_s"].as_f64().unwrap() - 0.020698).abs() < 5e-7);
     assert!((band["spin_max_rad_per_s"].as_f64().unwrap() - 0.030234).abs() < 5e-7);
+    check_units_with_h5py(&dir.join("r.h5"), "regions");
     for png in ["r-mu-map.png", "r-spin-map.png"] {
         assert_eq!(&std::fs::read(dir.join(png)).unwrap()[..4], b"\x89PNG");
     }
@@ -201,6 +221,7 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
         "{omega} vs {rolling}"
     );
     assert!(summary["steps"].as_u64().unwrap() > 0);
+    check_units_with_h5py(&dir.join("s.h5"), "simulate");
 }
 
 #[test]

@@ -80,6 +80,18 @@ fn results_do_not_depend_on_the_thread_count() {
     assert!(same(&one.records, &two.records));
     assert_eq!(one.header, two.header);
     // The whirl edge moves up with μ (PHYSICS.md §2.1: W_1 grows with μ).
+    let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let check = Command::new(&python)
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_h5_units.py"))
+        .arg(dir.join("two.h5"))
+        .arg("sweep")
+        .output()
+        .expect("python3 with h5py (scripts/setup.sh installs it)");
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
     let rows = rub_io::sweep::jump_rows(&one.records);
     assert!(
         rows.windows(2).all(|w| w[0].jump_up <= w[1].jump_up),
