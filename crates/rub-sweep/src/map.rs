@@ -76,18 +76,21 @@ pub fn run_map(
                 // One job per rayon task (`with_max_len(1)`): sweeps differ in length, so
                 // splitting the list in halves would leave a thread idle. Results are
                 // collected by job id, so the schedule never shows in the output.
-                pending.par_iter().with_max_len(1).for_each_with(sender, |sender, job| {
-                    let job_id = job.job_id;
-                    let mut progress = |speed_idx: usize, spin: f64| {
-                        let _ = sender.send(Message::Speed {
-                            job_id,
-                            speed_idx,
-                            spin,
-                        });
-                    };
-                    let result = run_sweep_with_progress(job, &mut progress);
-                    let _ = sender.send(Message::Done(Box::new(result)));
-                });
+                pending
+                    .par_iter()
+                    .with_max_len(1)
+                    .for_each_with(sender, |sender, job| {
+                        let job_id = job.job_id;
+                        let mut progress = |speed_idx: usize, spin: f64| {
+                            let _ = sender.send(Message::Speed {
+                                job_id,
+                                speed_idx,
+                                spin,
+                            });
+                        };
+                        let result = run_sweep_with_progress(job, &mut progress);
+                        let _ = sender.send(Message::Done(Box::new(result)));
+                    });
             });
         });
         for message in receiver {
