@@ -101,8 +101,13 @@ fn rolling_state(model: &EquationsOfMotion, w: f64) -> Vec<f64> {
 }
 
 fn options() -> IntegratorOptions {
+    method_options(Method::DormandPrince)
+}
+
+/// The black-case-a bench options (rtol 1e-8, atol 1e-10) with `method`.
+fn method_options(method: Method) -> IntegratorOptions {
     IntegratorOptions {
-        method: Method::DormandPrince,
+        method,
         relative_tolerance: 1e-8,
         absolute_tolerance: 1e-10,
         sample_interval: 0.05,
@@ -142,19 +147,26 @@ fn list(values: &[f64]) -> String {
 
 fn work(report: &SimulationReport) -> String {
     format!(
-        "solver={} steps={} rejections={} rhs_calls={} jacobian_calls={} events={}",
+        "solver={} steps={} rejections={} rhs_calls={} jacobian_calls={} factorisations={} events={}",
         report.solver.name(),
         report.stats.steps,
         report.stats.rejections,
         report.stats.rhs_calls,
         report.stats.jacobian_calls,
+        report.stats.factorisations,
         report.stats.events
     )
 }
 
 /// For the scipy peer: the settled state, the states 1 and 20 time units later, and the
 /// mean precession over those 20 units, with the work done in the benched unit.
-fn report_black_case_a(name: &str, model: &mut EquationsOfMotion, state: &[f64]) {
+fn report_black_case_a(
+    name: &str,
+    method: Method,
+    model: &mut EquationsOfMotion,
+    state: &[f64],
+) {
+    let options = || method_options(method);
     let one = simulate(model, state, &span(0.0, 1.0, options()), &mut NullObserver).unwrap();
     let mut recorder = Recorder::new(1, vec![]);
     let long = simulate(
@@ -483,16 +495,38 @@ fn black_case_a_benches(c: &mut Criterion) {
     });
     for (name, spin) in [("whirl", 0.025), ("whip", 0.035)] {
         let (mut model, state) = settled(spin);
-        report_black_case_a(name, &mut model, &state);
-        let settings = span(0.0, 1.0, options());
-        c.bench_function(&format!("black_case_a one time unit {name}"), |b| {
-            b.iter(|| {
-                simulate(&mut model, black_box(&state), &settings, &mut NullObserver)
-                    .unwrap()
-                    .stats
-                    .steps
-            })
-        });
+        report_black_case_a(name, Method::DormandPrince, &mut model, &state);
+        // The same unit with RODAS4 (`PEER black_case_a whirl_rodas4 ...`), and the work
+        // `Method::Automatic` does there (which solver finished it).
+        report_black_case_a(&format!("{name}_rodas4"), Method::Rodas, &mut model, &state);
+        let automatic = simulate(
+            &mut model,
+            &state,
+            &span(0.0, 1.0, method_options(Method::Automatic)),
+            &mut NullObserver,
+        )
+        .unwrap();
+        eprintln!(
+            "AUTOMATIC black_case_a {name} switched_at={:?} {}",
+            automatic.switched_at,
+            work(&automatic)
+        );
+        // Bench names: DP5 keeps the plain name the peer script reads.
+        for (suffix, method) in [
+            ("", Method::DormandPrince),
+            (" rodas4", Method::Rodas),
+            (" automatic", Method::Automatic),
+        ] {
+            let settings = span(0.0, 1.0, method_options(method));
+            c.bench_function(&format!("black_case_a one time unit {name}{suffix}"), |b| {
+                b.iter(|| {
+                    simulate(&mut model, black_box(&state), &settings, &mut NullObserver)
+                        .unwrap()
+                        .stats
+                        .steps
+                })
+            });
+        }
     }
 }
 

@@ -17,6 +17,7 @@ pub mod error;
 pub mod model;
 pub mod observer;
 pub mod ode;
+mod rodas;
 mod rosenbrock;
 pub mod simulate;
 

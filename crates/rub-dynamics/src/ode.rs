@@ -14,6 +14,7 @@
 
 use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
+use crate::rodas::Rodas4;
 use crate::rosenbrock::Rosenbrock23;
 
 /// A first-order system `ẏ = f(t, y)` with optional event functions.
@@ -63,6 +64,9 @@ pub enum Method {
     /// Linearly implicit Rosenbrock 2(3) (Shampine–Reichelt, MATLAB's ode23s), L-stable,
     /// using the system's Jacobian.
     Rosenbrock,
+    /// Linearly implicit RODAS4 (Hairer–Wanner), L-stable and stiffly accurate, order 4
+    /// with an order-3 error estimate and order-3 dense output, using the system's Jacobian.
+    Rodas,
     /// Dormand–Prince with Hairer's stiffness detection; switches to Rosenbrock for the
     /// rest of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`).
     Automatic,
@@ -75,14 +79,17 @@ pub enum SolverKind {
     DormandPrince,
     /// Rosenbrock 2(3).
     Rosenbrock,
+    /// RODAS4.
+    Rodas,
 }
 
 impl SolverKind {
-    /// Short name for messages and output ("dopri5", "ros23").
+    /// Short name for messages and output ("dopri5", "ros23", "rodas4").
     pub fn name(&self) -> &'static str {
         match self {
             SolverKind::DormandPrince => "dopri5",
             SolverKind::Rosenbrock => "ros23",
+            SolverKind::Rodas => "rodas4",
         }
     }
 }
@@ -294,15 +301,20 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Rosenbrock
         }
+        Method::Rodas => {
+            let mut stepper = Rodas4::new(initial_state.len());
+            driver.run(system, &mut stepper, sink, &mut stats, false)?;
+            SolverKind::Rodas
+        }
         Method::Automatic => {
             let mut stepper = DormandPrince::new(initial_state.len());
             match driver.run(system, &mut stepper, sink, &mut stats, true)? {
                 RunEnd::Finished => SolverKind::DormandPrince,
                 RunEnd::Stiff => {
                     switched_at = Some(driver.time);
-                    let mut implicit = Rosenbrock23::new(initial_state.len());
+                    let mut implicit = Rodas4::new(initial_state.len());
                     driver.run(system, &mut implicit, sink, &mut stats, false)?;
-                    SolverKind::Rosenbrock
+                    SolverKind::Rodas
                 }
             }
         }

@@ -59,7 +59,7 @@ impl Rosenbrock23 {
 }
 
 /// In-place LU with partial pivoting of the row-major `n × n` matrix; `false` if singular.
-fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
+pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
     for col in 0..n {
         let mut best = col;
         let mut best_value = matrix[col * n + col].abs();
@@ -94,7 +94,7 @@ fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
 }
 
 /// Solves with the factors of [`factorise`], overwriting `rhs`.
-fn solve(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
+pub(crate) fn solve(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
     for col in 0..n {
         rhs.swap(col, pivots[col]);
     }

@@ -52,32 +52,31 @@ fn run(
     (analysis.contacts[0], report)
 }
 
-fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
-    assert!(
-        range.contains(&value),
-        "{what} = {value}, pinned to {range:?}"
-    );
-}
-
 #[test]
 fn below_the_whirl_band_spin_0_015_loses_contact() {
-    let (contact, report) = run(0.015, 1e-3, Method::DormandPrince, 1e-8, 400.0);
-    assert_eq!(contact.regime, Regime::NoContact);
-    assert_eq!(contact.contact_fraction, 0.0);
-    assert!(
-        contact.displacement.max < 0.1 * CLEARANCE,
-        "free vibration decays: {:?}",
-        contact.displacement
-    );
-    assert_eq!(report.solver, SolverKind::DormandPrince);
-    assert_within("steps", report.stats.steps, 3_000..7_000);
-    assert_within("rejections", report.stats.rejections, 0..10);
+    for method in INTEGRATORS {
+        let (contact, report) = run(0.015, 1e-3, method, 1e-8, 400.0);
+        eprintln!("0.015 {method:?}: {:?}", report.stats);
+        assert_eq!(contact.regime, Regime::NoContact, "{method:?}");
+        assert_eq!(contact.contact_fraction, 0.0);
+        assert!(
+            contact.displacement.max < 0.1 * CLEARANCE,
+            "{method:?}: free vibration decays: {:?}",
+            contact.displacement
+        );
+        assert_eq!(report.solver, solver_of(method));
+        let steps = pinned(method, 3_000..7_000, 11_000..14_000);
+        assert_within("steps", report.stats.steps, steps);
+        let rejections = pinned(method, 0..10, 0..10);
+        assert_within("rejections", report.stats.rejections, rejections);
+    }
 }
 
 #[test]
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
-    // v_ε = 1e-4·ΩR: steep friction, stiff; the automatic mode must hand over to the
-    // Rosenbrock method. ode23s is 2nd order, so rtol 1e-6 (its error is then ~1e-6 in |d|).
+    // v_ε = 1e-4·ΩR: steep friction, stiff; at rtol 1e-6 the automatic mode must hand over
+    // to RODAS4 (75 thousand steps; the Rosenbrock 2(3) it handed over to before took 408
+    // thousand, 3.4× the time).
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
@@ -104,15 +103,21 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
             < 0.05 * contact.spectrum_peak.resolution
     );
     assert!((contact.rolling_ratio - 1.0).abs() < 1e-4);
-    assert_eq!(report.solver, SolverKind::Rosenbrock);
+    assert_eq!(report.solver, SolverKind::Rodas);
     assert!(
         report.switched_at.unwrap() < 1.0,
         "switched at {:?}",
         report.switched_at
     );
-    assert_within("steps", report.stats.steps, 380_000..440_000);
-    assert_within("rejections", report.stats.rejections, 0..30);
-    assert_within("rhs calls", report.stats.rhs_calls, 1_100_000..1_350_000);
+    assert_within("steps", report.stats.steps, 70_000..82_000);
+    assert_within("rejections", report.stats.rejections, 0..40);
+    assert_within("rhs calls", report.stats.rhs_calls, 490_000..575_000);
+    assert_within("jacobians", report.stats.jacobian_calls, 70_000..82_000);
+    assert_within(
+        "factorisations",
+        report.stats.factorisations,
+        70_000..82_000,
+    );
 }
 
 #[test]
@@ -120,65 +125,89 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
     // With tanh friction the rolling contact creeps at v = v_ε atanh(F_t/(μN)), so the
     // rolling error ω + ΩR/|d| is proportional to v_ε.
     let spin = 0.025;
-    let mut errors = Vec::new();
-    let mut steps = Vec::new();
-    for slip_fraction in [1e-2, 1e-3, 1e-4] {
-        let (contact, report) = run(spin, slip_fraction, Method::DormandPrince, 1e-8, 600.0);
-        errors.push(contact.rolling_error);
-        steps.push(report.stats.steps);
-        // PHYSICS.md §3: comparisons need v_ε ≤ 1e-3·ΩR; at 1e-2 the creep (2.4e-3) is
-        // above the whirl threshold of §4 and the run is (rightly) not called whirl.
-        if slip_fraction <= 1e-3 {
-            assert_eq!(contact.regime, Regime::Whirl, "v_ε = {slip_fraction}·ΩR");
+    for method in INTEGRATORS {
+        let mut errors = Vec::new();
+        let mut steps = Vec::new();
+        for slip_fraction in [1e-2, 1e-3, 1e-4] {
+            let (contact, report) = run(spin, slip_fraction, method, 1e-8, 600.0);
+            eprintln!("whirl {slip_fraction} {method:?}: {:?}", report.stats);
+            errors.push(contact.rolling_error);
+            steps.push(report.stats.steps);
+            // PHYSICS.md §3: comparisons need v_ε ≤ 1e-3·ΩR; at 1e-2 the creep (2.4e-3) is
+            // above the whirl threshold of §4 and the run is (rightly) not called whirl.
+            if slip_fraction <= 1e-3 {
+                assert_eq!(
+                    contact.regime,
+                    Regime::Whirl,
+                    "{method:?}: v_ε = {slip_fraction}·ΩR"
+                );
+            }
+        }
+        for (idx, bound) in [1e-2, 1e-3, 1e-4].iter().enumerate() {
+            assert!(errors[idx] < 0.5 * bound, "{method:?}: errors {errors:?}");
+        }
+        for pair in errors.windows(2) {
+            let ratio = pair[0] / pair[1];
+            assert!(
+                (9.0..11.0).contains(&ratio),
+                "{method:?}: error ratio {ratio} ({errors:?})"
+            );
+        }
+        // Cost of the explicit method grows with the friction slope μN/v_ε (×4.5 from 1e-3
+        // to 1e-4: stability-limited); RODAS4's only ×2.3 (accuracy-limited, L-stable), so
+        // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
+        let pins = [
+            pinned(method, 105_000..125_000, 160_000..185_000),
+            pinned(method, 220_000..250_000, 235_000..265_000),
+            pinned(method, 1_000_000..1_110_000, 530_000..600_000),
+        ];
+        for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
+        {
+            assert_within(
+                &format!("{method:?} steps at {slip_fraction}"),
+                steps,
+                range,
+            );
         }
     }
-    for (idx, bound) in [1e-2, 1e-3, 1e-4].iter().enumerate() {
-        assert!(errors[idx] < 0.5 * bound, "errors {errors:?}");
-    }
-    for pair in errors.windows(2) {
-        let ratio = pair[0] / pair[1];
-        assert!(
-            (9.0..11.0).contains(&ratio),
-            "error ratio {ratio} ({errors:?})"
-        );
-    }
-    // Cost of the explicit method grows with the friction slope μN/v_ε.
-    assert_within("steps at 1e-2", steps[0], 105_000..125_000);
-    assert_within("steps at 1e-3", steps[1], 220_000..250_000);
-    assert_within("steps at 1e-4", steps[2], 1_000_000..1_110_000);
 }
 
 #[test]
 fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
     let spin = 0.035;
-    let (contact, report) = run(spin, 1e-3, Method::DormandPrince, 1e-8, 600.0);
-    let backward = -contact.mean_precession;
-    assert_eq!(contact.regime, Regime::Whip);
-    assert!(
-        ((backward - WHIP_ROOT) / WHIP_ROOT).abs() < 1e-2,
-        "|ω| {backward} vs {WHIP_ROOT}"
-    );
-    // s = 1 − W|d|/(ΩR) exactly by definition of v on a near-circular orbit …
-    let compliant = 1.0 - backward * contact.displacement.mean / (spin * RADIUS);
-    assert!(
-        (contact.slip_ratio - compliant).abs() < 1e-3,
-        "s {} vs {compliant}",
-        contact.slip_ratio
-    );
-    // … and near the rigid-contact 1 − W/(RCl·Ω) = 0.136; the compliance (|d| = 1.011 C)
-    // lowers it by about W(|d| − C)/(ΩR) = 0.01.
-    let rigid = 1.0 - WHIP_ROOT / (RADIUS / CLEARANCE * spin);
-    assert!(
-        (contact.slip_ratio - rigid).abs() < 0.012,
-        "s {} vs rigid {rigid}",
-        contact.slip_ratio
-    );
-    assert!(contact.rolling_ratio < 0.9);
-    assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
-    assert_eq!(report.solver, SolverKind::DormandPrince);
-    assert_within("steps", report.stats.steps, 125_000..145_000);
-    assert_within("rejections", report.stats.rejections, 1_000..2_500);
-    assert_within("events", report.stats.events, 1..20);
+    for method in INTEGRATORS {
+        let (contact, report) = run(spin, 1e-3, method, 1e-8, 600.0);
+        eprintln!("whip {method:?}: {:?}", report.stats);
+        let backward = -contact.mean_precession;
+        assert_eq!(contact.regime, Regime::Whip, "{method:?}");
+        assert!(
+            ((backward - WHIP_ROOT) / WHIP_ROOT).abs() < 1e-2,
+            "{method:?}: |ω| {backward} vs {WHIP_ROOT}"
+        );
+        // s = 1 − W|d|/(ΩR) exactly by definition of v on a near-circular orbit …
+        let compliant = 1.0 - backward * contact.displacement.mean / (spin * RADIUS);
+        assert!(
+            (contact.slip_ratio - compliant).abs() < 1e-3,
+            "{method:?}: s {} vs {compliant}",
+            contact.slip_ratio
+        );
+        // … and near the rigid-contact 1 − W/(RCl·Ω) = 0.136; the compliance (|d| = 1.011 C)
+        // lowers it by about W(|d| − C)/(ΩR) = 0.01.
+        let rigid = 1.0 - WHIP_ROOT / (RADIUS / CLEARANCE * spin);
+        assert!(
+            (contact.slip_ratio - rigid).abs() < 0.012,
+            "{method:?}: s {} vs rigid {rigid}",
+            contact.slip_ratio
+        );
+        assert!(contact.rolling_ratio < 0.9);
+        assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
+        assert_eq!(report.solver, solver_of(method));
+        let steps = pinned(method, 125_000..145_000, 160_000..185_000);
+        assert_within("steps", report.stats.steps, steps);
+        let rejections = pinned(method, 1_000..2_500, 2_000..3_500);
+        assert_within("rejections", report.stats.rejections, rejections);
+        assert_within("events", report.stats.events, 1..20);
+    }
 }
 
 #[test]
@@ -186,16 +215,18 @@ fn whip_frequency_is_independent_of_the_slip_scale() {
     // In whip the slip (≈ 0.24 ΩR) is far above v_ε, so tanh is saturated and ω converges
     // as v_ε → 0 much faster than in whirl.
     let spin = 0.035;
-    let (coarse, _) = run(spin, 1e-2, Method::DormandPrince, 1e-8, 600.0);
-    let (fine, _) = run(spin, 1e-3, Method::DormandPrince, 1e-8, 600.0);
-    assert_eq!(coarse.regime, Regime::Whip);
-    let change = ((coarse.mean_precession - fine.mean_precession) / fine.mean_precession).abs();
-    assert!(
-        change < 1e-3,
-        "ω {} → {} ({change:e})",
-        coarse.mean_precession,
-        fine.mean_precession
-    );
+    for method in INTEGRATORS {
+        let (coarse, _) = run(spin, 1e-2, method, 1e-8, 600.0);
+        let (fine, _) = run(spin, 1e-3, method, 1e-8, 600.0);
+        assert_eq!(coarse.regime, Regime::Whip, "{method:?}");
+        let change = ((coarse.mean_precession - fine.mean_precession) / fine.mean_precession).abs();
+        assert!(
+            change < 1e-3,
+            "{method:?}: ω {} → {} ({change:e})",
+            coarse.mean_precession,
+            fine.mean_precession
+        );
+    }
 }
 
 #[test]

@@ -5,8 +5,8 @@
 
 use num_complex::Complex64;
 use rub_dynamics::{
-    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, ModelOptions, NormalDamping,
-    NormalLaw, Reduction, SpinProfile,
+    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, Method, ModelOptions,
+    NormalDamping, NormalLaw, Reduction, SolverKind, SpinProfile,
 };
 use rub_model::{Body, ContactStation, Support, System};
 
@@ -138,4 +138,41 @@ pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
         }
     }
     0.5 * (low + high)
+}
+
+/// The integrators every reference problem runs with (STYLE.md 9): the explicit
+/// Dormand–Prince 5(4) and the linearly implicit RODAS4. Rosenbrock 2(3) runs only in
+/// `convergence.rs`: at the references' rtol 1e-8–1e-10 its second order costs millions of
+/// steps per run (2.2 million for 600 units of stiff whirl), too slow for the test budget.
+pub const INTEGRATORS: [Method; 2] = [Method::DormandPrince, Method::Rodas];
+
+/// The pinned range of a work count for `method`: one range per entry of [`INTEGRATORS`].
+pub fn pinned(
+    method: Method,
+    dormand_prince: std::ops::Range<usize>,
+    rodas: std::ops::Range<usize>,
+) -> std::ops::Range<usize> {
+    match method {
+        Method::DormandPrince => dormand_prince,
+        Method::Rodas => rodas,
+        other => panic!("no work pinned for {other:?}"),
+    }
+}
+
+/// Asserts that a work count lies in its pinned range.
+pub fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
+    assert!(
+        range.contains(&value),
+        "{what} = {value}, pinned to {range:?}"
+    );
+}
+
+/// The solver that runs `method` when it is not the automatic mode.
+pub fn solver_of(method: Method) -> SolverKind {
+    match method {
+        Method::DormandPrince => SolverKind::DormandPrince,
+        Method::Rosenbrock => SolverKind::Rosenbrock,
+        Method::Rodas => SolverKind::Rodas,
+        Method::Automatic => panic!("the automatic mode chooses at run time"),
+    }
 }
