@@ -2,8 +2,9 @@
 //!
 //! * black-case-a (PHYSICS.md §2.1, compliant contact k_c = 400, α = 1 s/m, tanh friction
 //!   v_ε = 1e-3·ΩR): one right-hand-side evaluation, and one simulated time unit in whirl
-//!   (Ω = 0.025) and in whip (Ω = 0.035) from a settled state, DP5(4) at rtol 1e-8,
-//!   atol 1e-10.
+//!   (Ω = 0.025) and in whip (Ω = 0.035) from a settled state at rtol 1e-8, atol 1e-10,
+//!   with DP5(4) (bench `... whirl`), RODAS4 (`... whirl rodas4`) and the automatic mode
+//!   (`... whirl automatic`; setup line `AUTOMATIC` says which solver finished).
 //! * The flexible beam-element rotor/casing of `configs/flexible-rotor-casing.toml`, built
 //!   here through the `rub_model` API with the same numbers: one RHS evaluation, one
 //!   simulated millisecond rubbing at both seals (full model and modal reduction), and one
@@ -160,12 +161,7 @@ fn work(report: &SimulationReport) -> String {
 
 /// For the scipy peer: the settled state, the states 1 and 20 time units later, and the
 /// mean precession over those 20 units, with the work done in the benched unit.
-fn report_black_case_a(
-    name: &str,
-    method: Method,
-    model: &mut EquationsOfMotion,
-    state: &[f64],
-) {
+fn report_black_case_a(name: &str, method: Method, model: &mut EquationsOfMotion, state: &[f64]) {
     let options = || method_options(method);
     let one = simulate(model, state, &span(0.0, 1.0, options()), &mut NullObserver).unwrap();
     let mut recorder = Recorder::new(1, vec![]);

@@ -54,7 +54,7 @@ ross = json.loads((out / "ross.json").read_text())
 def median(name):
     return bench[name][0]
 
-print("\n### black-case-a: rubsim DP5(4) against scipy solve_ivp (rtol 1e-8, atol 1e-10 unless noted)\n")
+print("\n### black-case-a: rubsim DP5(4) and RODAS4 against scipy solve_ivp (rtol 1e-8, atol 1e-10 unless noted)\n")
 print("| regime | integrator | ms per time unit (1-unit span) | ms per time unit (20-unit span) "
       "| error after 20 units | rubsim faster by (1-unit / 20-unit) |")
 print("|:--|:--|--:|--:|--:|--:|")
@@ -63,6 +63,17 @@ for regime in ("whirl", "whip"):
     case = scipy_results["cases"][regime]
     print(f"| {regime} | rubsim dopri5 (criterion median) | {rust:.3f} | — | "
           f"{case.get('rubsim_error_d_after_20', float('nan')):.1e} | 1 |")
+    # RODAS4 and the automatic mode (benches "... {regime} rodas4", "... {regime} automatic").
+    for suffix, error_key in ((" rodas4", "rubsim_rodas4_error_d_after_20"), (" automatic", None)):
+        bench_name = f"black_case_a one time unit {regime}{suffix}"
+        if bench_name not in bench:
+            continue
+        other = median(bench_name) * 1e3
+        error = case.get(error_key, float("nan")) if error_key else float("nan")
+        print(f"| {regime} | rubsim{suffix} (criterion median) | {other:.3f} | — | {error:.1e} | "
+              f"{rust / other:.2f} (dopri5 time / this); scipy RK45 / this "
+              f"{case['RK45']['ms_per_unit_1'] / other:.1f}x, LSODA / this "
+              f"{case['LSODA']['ms_per_unit_1'] / other:.1f}x |")
     for label in ("RK45", "LSODA", "LSODA-tight"):
         e = case[label]
         tol = "" if label != "LSODA-tight" else f" (rtol {e['rtol']:.0e}, atol {e['atol']:.0e})"

@@ -161,6 +161,14 @@ def main():
                 print(f"{name:5s} rubsim (bench run) error |Δd|/|d| vs DOP853 rtol 1e-13: "
                       f"{case['rubsim_error_d_after_1']:.1e} after 1, "
                       f"{case['rubsim_error_d_after_20']:.1e} after 20")
+        # The same unit and span integrated by rubsim's RODAS4 (PEER ... {name}_rodas4).
+        ref_rodas = reference.get(f"{name}_rodas4")
+        if ref_rodas and abs(args.span - 20.0) < 1e-12:
+            case["rubsim_rodas4_error_d_after_1"] = compare(ref_rodas["after_1"], exact_1)[0]
+            case["rubsim_rodas4_error_d_after_20"] = compare(ref_rodas["after_20"], exact_long)[0]
+            print(f"{name:5s} rubsim rodas4 error |Δd|/|d| vs DOP853 rtol 1e-13: "
+                  f"{case['rubsim_rodas4_error_d_after_1']:.1e} after 1, "
+                  f"{case['rubsim_rodas4_error_d_after_20']:.1e} after 20")
         for label, method, rtol, atol in METHODS:
             one_unit = []
             for _ in range(args.repeat):

@@ -496,13 +496,23 @@ impl Driver {
                     stats,
                 )?;
                 if let Some(component) = self.new_state.iter().position(|v| !v.is_finite()) {
-                    return Err(DynamicsError::NonFiniteState {
-                        solver: stepper.kind().name(),
-                        time: self.time,
-                        step,
-                        component,
-                        stats: *stats,
-                    });
+                    // A trial that overflows (e.g. an implicit stage evaluated deep inside a
+                    // stiff contact after a long free flight) is a step too long: reject it
+                    // and shrink. Only a non-finite state that persists is an error.
+                    stats.rejections += 1;
+                    consecutive_rejections += 1;
+                    if consecutive_rejections > self.options.max_consecutive_rejections {
+                        return Err(DynamicsError::NonFiniteState {
+                            solver: stepper.kind().name(),
+                            time: self.time,
+                            step,
+                            component,
+                            stats: *stats,
+                        });
+                    }
+                    step *= SHRINK_LIMIT;
+                    at_end = false;
+                    continue;
                 }
                 // Events: step to the earliest root if it lies well inside the trial.
                 if !self.events_old.is_empty() && event_retries < MAX_EVENT_RETRIES {

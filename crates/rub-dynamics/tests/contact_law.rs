@@ -66,6 +66,12 @@ fn exact_rebound_speed(hysteresis: f64, approach_speed: f64) -> f64 {
 
 #[test]
 fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_and_exponent() {
+    for method in common::INTEGRATORS {
+        restitution_with(method);
+    }
+}
+
+fn restitution_with(method: rub_dynamics::Method) {
     let approach_speed = 1.0;
     let dampings = [
         NormalDamping::HuntCrossley {
@@ -106,7 +112,7 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
                     mass: 1.0,
                 };
                 let options = IntegratorOptions {
-                    method: Method::DormandPrince,
+                    method,
                     relative_tolerance: 1e-11,
                     absolute_tolerance: 1e-13,
                     sample_interval: 1.0,
@@ -137,7 +143,7 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
                 // error at rtol 1e-11 is ~1e-9, far inside the 1e-3 asked for.
                 assert!(
                     (measured - exact).abs() < 1e-6,
-                    "{damping:?} k {stiffness} n {exponent}: e {measured} vs exact {exact}"
+                    "{method:?} {damping:?} k {stiffness} n {exponent}: e {measured} vs exact {exact}"
                 );
                 total_steps += run.stats.steps;
                 total_rejections += run.stats.rejections;
@@ -147,14 +153,13 @@ fn single_impact_restitution_matches_the_exact_relation_for_every_law_stiffness_
     // Work pinned: 24 impacts. The located onset keeps the kink out of the steps; the
     // rejections (about 10 an impact) are the controller cutting the free-flight step down
     // to the contact's time scale (a factor ≥ 0.2 per rejection, from ~0.1 to ~1e-4).
-    assert!(
-        (2_000..12_000).contains(&total_steps),
-        "steps {total_steps}"
-    );
-    assert!(
-        (150..320).contains(&total_rejections),
-        "rejections {total_rejections}"
-    );
+    // RODAS4 (order 4 at rtol 1e-11) takes about 5× DP5's steps; its ~80 rejections an
+    // impact include trials whose stages overflow deep in the k = 1e6 contact.
+    eprintln!("restitution {method:?}: steps {total_steps}, rejections {total_rejections}");
+    let steps = common::pinned(method, 2_000..12_000, 18_000..23_000);
+    common::assert_within("steps", total_steps, steps);
+    let rejections = common::pinned(method, 150..320, 1_700..2_300);
+    common::assert_within("rejections", total_rejections, rejections);
 }
 
 fn law(friction: FrictionLaw, exponent: f64, alpha: f64) -> ContactLaw {

@@ -117,6 +117,12 @@ fn a_modal_reduction_above_every_mode_reproduces_the_full_right_hand_side() {
 
 #[test]
 fn elastic_plastic_friction_rolls_without_a_steep_slope() {
+    for method in INTEGRATORS {
+        elastic_plastic_whirl_with(method);
+    }
+}
+
+fn elastic_plastic_whirl_with(method: Method) {
     // Bristle breakaway s_b = 1e-3 C: stick is a tangential spring μN/s_b, so rolling needs
     // no steep tanh; bounded z forces mean(v) → 0 over a long window.
     let spin = 0.025;
@@ -131,7 +137,7 @@ fn elastic_plastic_friction_rolls_without_a_steep_slope() {
         start_time: 0.0,
         end_time: 600.0,
         integrator: IntegratorOptions {
-            method: Method::DormandPrince,
+            method,
             relative_tolerance: 1e-8,
             absolute_tolerance: 1e-10,
             sample_interval: 0.05,
@@ -142,13 +148,15 @@ fn elastic_plastic_friction_rolls_without_a_steep_slope() {
     let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
     let analysis = analyse(&recorder, model.contact_geometries(), 360.0, 600.0).unwrap();
     let contact = analysis.contacts[0];
-    assert_eq!(contact.regime, Regime::Whirl, "{contact:?}");
+    assert_eq!(contact.regime, Regime::Whirl, "{method:?}: {contact:?}");
     assert!(
         contact.rolling_error < 1e-4,
-        "rolling error {}",
+        "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    assert!(report.stats.steps < 200_000, "steps {}", report.stats.steps);
+    eprintln!("elastic-plastic {method:?}: {:?}", report.stats);
+    let steps = common::pinned(method, 0..200_000, 270_000..320_000);
+    assert_within("steps", report.stats.steps, steps);
 }
 
 #[test]

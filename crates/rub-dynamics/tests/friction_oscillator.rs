@@ -5,6 +5,8 @@
 //! stop positions, half-cycle durations and the number of half cycles follow exactly. The
 //! integration uses the crate's own `tanh` friction law.
 
+mod common;
+
 use rub_dynamics::{integrate, FrictionLaw, IntegratorOptions, Method, OdeSystem, StepSink};
 
 const MASS: f64 = 1.0;
@@ -77,6 +79,12 @@ fn exact_stops(positional: f64) -> Vec<(f64, f64)> {
 }
 
 fn check(positional: f64, expected_half_cycles: usize) {
+    for method in common::INTEGRATORS {
+        check_with(method, positional, expected_half_cycles);
+    }
+}
+
+fn check_with(method: Method, positional: f64, expected_half_cycles: usize) {
     let exact = exact_stops(positional);
     assert_eq!(exact.len(), expected_half_cycles);
     // v_ε = 1e-5 (velocities ~1): tanh departs from sgn only while |ẋ| ≲ 3v_ε, i.e. for
@@ -89,7 +97,7 @@ fn check(positional: f64, expected_half_cycles: usize) {
         friction: FrictionLaw::Tanh { slip_scale },
     };
     let options = IntegratorOptions {
-        method: Method::DormandPrince,
+        method,
         relative_tolerance: 1e-10,
         absolute_tolerance: 1e-12,
         sample_interval: 1.0,
@@ -109,7 +117,7 @@ fn check(positional: f64, expected_half_cycles: usize) {
     assert_eq!(
         stops.stops.len(),
         exact.len(),
-        "half cycles: {:?} vs {exact:?}",
+        "{method:?}: half cycles: {:?} vs {exact:?}",
         stops.stops
     );
     let mut previous_time = 0.0;
@@ -117,27 +125,27 @@ fn check(positional: f64, expected_half_cycles: usize) {
     for ((time, position), (exact_time, exact_position)) in stops.stops.iter().zip(&exact) {
         assert!(
             (position - exact_position).abs() < 1e-4,
-            "stop at {position} vs {exact_position}"
+            "{method:?}: stop at {position} vs {exact_position}"
         );
         let duration = time - previous_time;
         let exact_duration = exact_time - previous_exact_time;
         assert!(
             (duration - exact_duration).abs() < 1e-4,
-            "half cycle {duration} vs {exact_duration}"
+            "{method:?}: half cycle {duration} vs {exact_duration}"
         );
         previous_time = *time;
         previous_exact_time = *exact_time;
     }
     // The dynamic factor x_max/x_static is below two (PHYSICS.md §5).
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
-    // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops; the run
-    // is explicit on purpose (few stops, short), so pin it.
-    assert!(run.stats.steps < 60_000, "steps {}", run.stats.steps);
-    assert!(
-        run.stats.rejections < 600,
-        "rejections {}",
-        run.stats.rejections
-    );
+    // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
+    // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
+    // steps (measured 2 880 and 1 759 against 4 071 and 12 764).
+    eprintln!("oscillator {positional} {method:?}: {:?}", run.stats);
+    let steps = common::pinned(method, 0..60_000, 1_500..3_500);
+    common::assert_within("steps", run.stats.steps, steps);
+    let rejections = common::pinned(method, 0..600, 50..250);
+    common::assert_within("rejections", run.stats.rejections, rejections);
 }
 
 #[test]

@@ -104,6 +104,12 @@ fn cylindrical_whip_of_the_two_bushing_rotor_runs_at_the_analytic_root() {
         "W₁ {whip_root}, pinned {pinned}"
     );
 
+    for method in common::INTEGRATORS {
+        whip_with(method, whip_root);
+    }
+}
+
+fn whip_with(method: Method, whip_root: f64) {
     let spin = 0.02; // RCl·Ω = 1.0 > W₁: slipping
     let law = ContactLaw::new(
         NormalLaw {
@@ -144,7 +150,7 @@ fn cylindrical_whip_of_the_two_bushing_rotor_runs_at_the_analytic_root() {
         start_time: 0.0,
         end_time,
         integrator: IntegratorOptions {
-            method: Method::DormandPrince,
+            method,
             relative_tolerance: 1e-8,
             absolute_tolerance: 1e-10,
             sample_interval: 0.05,
@@ -161,23 +167,21 @@ fn cylindrical_whip_of_the_two_bushing_rotor_runs_at_the_analytic_root() {
     )
     .unwrap();
     for contact in &analysis.contacts {
-        assert_eq!(contact.regime, Regime::Whip, "{contact:?}");
+        assert_eq!(contact.regime, Regime::Whip, "{method:?}: {contact:?}");
         let backward = -contact.mean_precession;
         assert!(
             ((backward - whip_root) / whip_root).abs() < 1e-2,
-            "|ω| {backward} vs W₁ {whip_root}"
+            "{method:?}: |ω| {backward} vs W₁ {whip_root}"
         );
     }
     let phase = analysis.phase_second_to_first.unwrap();
     assert!(phase.abs() < 1e-3, "cylindrical: phase {phase}");
-    assert!(
-        report.stats.steps > 10_000 && report.stats.steps < 400_000,
-        "steps {}",
-        report.stats.steps
-    );
+    eprintln!("two bushing {method:?}: {:?}", report.stats);
+    let steps = common::pinned(method, 10_000..400_000, 135_000..170_000);
+    common::assert_within("steps", report.stats.steps, steps);
     assert!(
         report.stats.rejections < report.stats.steps / 20,
-        "rejections {}",
+        "{method:?}: rejections {}",
         report.stats.rejections
     );
 }
