@@ -466,6 +466,10 @@ pub struct SweepFile {
     /// "rolling" (default) or "rest".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
+    /// Contact phases of a "rolling" start (degrees, one per contact; default all 0:
+    /// [0, 180] starts on the conical orbit of two contacts).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub start_phases_deg: Vec<f64>,
     /// Relative displacement at the contacts of a "rest" start (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_perturbation_m: Option<f64>,

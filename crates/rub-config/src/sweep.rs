@@ -285,7 +285,24 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         file.record_window_s.unwrap_or(decay),
     )?;
     let start = match file.start.as_deref() {
-        None | Some("rolling") => StartState::Rolling { phases: Vec::new() },
+        None | Some("rolling") => {
+            let n_c = case.system.contacts().len();
+            if !file.start_phases_deg.is_empty() && file.start_phases_deg.len() != n_c {
+                return Err(invalid(
+                    "sweep.start_phases_deg",
+                    format!("{:?}", file.start_phases_deg),
+                    &format!("needs one phase per contact ({n_c})"),
+                ));
+            }
+            let mut phases = Vec::with_capacity(file.start_phases_deg.len());
+            for (idx, phase) in file.start_phases_deg.iter().enumerate() {
+                phases.push(
+                    crate::validate::finite(&format!("sweep.start_phases_deg[{idx}]"), *phase)?
+                        .to_radians(),
+                );
+            }
+            StartState::Rolling { phases }
+        }
         Some("rest") => StartState::Rest {
             perturbation: crate::validate::finite(
                 "sweep.rest_perturbation_m",

@@ -108,8 +108,15 @@ pub struct SweepRecord {
     pub spectrum_bins: usize,
     /// Spin (rad/s) and message of a failed integration.
     pub failure: Option<(f64, String)>,
-    /// Analytic (rigid contact) whirl windows of the first whirl case: `[spin_min, spin_max]`.
+    /// Analytic (rigid contact) whirl windows `[spin_min, spin_max]` of every whirl case
+    /// (single contact; in phase, out of phase), in case order.
     pub analytic_windows: Vec<[f64; 2]>,
+    /// Index into `analytic_cases` of each window.
+    pub analytic_window_case: Vec<f64>,
+    /// Labels of the analytic whirl cases.
+    pub analytic_cases: Vec<String>,
+    /// Whip root bounding each case's lowest whirl band above (rad/s; NaN if none).
+    pub analytic_case_whip: Vec<f64>,
     /// Analytic whip frequency `W_1` bounding the whirl band above (rad/s; NaN if none).
     pub analytic_whip: f64,
     /// Analytic pinned precessions (rad/s).
@@ -148,25 +155,29 @@ impl SweepRecord {
             })
             .collect();
         let spectrum_bins = speeds.first().map(|s| s.spectrum.len()).unwrap_or(0);
-        let (windows, whip, pinned, ratio, message) = match &result.analytic {
-            AnalyticOutcome::Computed(comparison) => (
-                comparison
-                    .whirl
-                    .first()
-                    .map(|case| {
-                        case.windows
-                            .iter()
-                            .map(|w| [w.min_spin, w.max_spin])
-                            .collect()
-                    })
-                    .unwrap_or_default(),
-                comparison.whip_backward_precession.unwrap_or(f64::NAN),
-                comparison.pinned_precessions.clone(),
-                comparison.radius_to_clearance.unwrap_or(f64::NAN),
-                String::new(),
-            ),
+        let mut windows = Vec::new();
+        let mut window_case = Vec::new();
+        let mut cases = Vec::new();
+        let mut case_whip = Vec::new();
+        let (whip, pinned, ratio, message) = match &result.analytic {
+            AnalyticOutcome::Computed(comparison) => {
+                for (case_idx, case) in comparison.whirl.iter().enumerate() {
+                    cases.push(case.label.clone());
+                    case_whip.push(case.upper_whip_backward_precession.unwrap_or(f64::NAN));
+                    for window in &case.windows {
+                        windows.push([window.min_spin, window.max_spin]);
+                        window_case.push(case_idx as f64);
+                    }
+                }
+                (
+                    comparison.whip_backward_precession.unwrap_or(f64::NAN),
+                    comparison.pinned_precessions.clone(),
+                    comparison.radius_to_clearance.unwrap_or(f64::NAN),
+                    String::new(),
+                )
+            }
             AnalyticOutcome::Failed { message } => {
-                (Vec::new(), f64::NAN, Vec::new(), f64::NAN, message.clone())
+                (f64::NAN, Vec::new(), f64::NAN, message.clone())
             }
         };
         Self {
@@ -190,6 +201,9 @@ impl SweepRecord {
             spectrum_bins,
             failure: result.failure.as_ref().map(|f| (f.spin, f.message.clone())),
             analytic_windows: windows,
+            analytic_window_case: window_case,
+            analytic_cases: cases,
+            analytic_case_whip: case_whip,
             analytic_whip: whip,
             analytic_pinned: pinned,
             analytic_radius_to_clearance: ratio,
@@ -277,7 +291,7 @@ pub struct JumpRow {
     pub lower_exit: f64,
     /// Rising, entering whirl.
     pub up_entry: f64,
-    /// Mean `|ω|` at the whip speeds of the up sweep, contact 1 (rad/s).
+    /// `|ω|` at contact 1 at the first whip speed at or after the jump-up (rad/s).
     pub whip_precession: f64,
 }
 
@@ -305,16 +319,16 @@ pub fn jump_rows(records: &[SweepRecord]) -> Vec<JumpRow> {
             let midpoint = |location: Option<rub_sweep::JumpLocation>| {
                 location.map(|l| l.midpoint).unwrap_or(f64::NAN)
             };
-            let whip: Vec<f64> = up
-                .map(|r| {
-                    r.regime
-                        .iter()
-                        .zip(&r.contacts[0].precession)
-                        .filter(|(code, _)| **code == 3.0)
-                        .map(|(_, w)| w.abs())
-                        .collect()
+            // The whip the jump goes into: the first whip speed at or after the jump-up
+            // (the up sweep's first whip speed when there is no jump-up).
+            let whip_precession = up
+                .and_then(|record| {
+                    let from = report.jump_up.map(|j| j.speed_idx).unwrap_or(0);
+                    (from..record.regime.len())
+                        .find(|&idx| record.regime[idx] == 3.0)
+                        .map(|idx| record.contacts[0].precession[idx].abs())
                 })
-                .unwrap_or_default();
+                .unwrap_or(f64::NAN);
             JumpRow {
                 grid_idx,
                 jump_up: midpoint(report.jump_up),
@@ -322,11 +336,7 @@ pub fn jump_rows(records: &[SweepRecord]) -> Vec<JumpRow> {
                 hysteresis: report.hysteresis.unwrap_or(f64::NAN),
                 lower_exit: midpoint(report.down_exit),
                 up_entry: midpoint(report.up_entry),
-                whip_precession: if whip.is_empty() {
-                    f64::NAN
-                } else {
-                    whip.iter().sum::<f64>() / whip.len() as f64
-                },
+                whip_precession,
             }
         })
         .collect()
@@ -400,6 +410,21 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
             record.analytic_windows.len(),
             2,
             &windows,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_whirl_window_case",
+            &record.analytic_window_case,
+            "1",
+        )
+        .map_err(&map)?;
+        write_strings(&group, "analytic_whirl_cases", &record.analytic_cases).map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_case_whip_precession",
+            &record.analytic_case_whip,
             "rad/s",
         )
         .map_err(&map)?;
@@ -548,6 +573,9 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
                 Some((failure_spin, failure_message))
             },
             analytic_windows: windows.chunks(2).map(|w| [w[0], w[1]]).collect(),
+            analytic_window_case: column("analytic_whirl_window_case").map_err(&map)?,
+            analytic_cases: read_strings(&group, "analytic_whirl_cases").map_err(&map)?,
+            analytic_case_whip: column("analytic_case_whip_precession").map_err(&map)?,
             analytic_whip: column("analytic_whip_precession").map_err(&map)?[0],
             analytic_pinned: column("analytic_pinned_precession").map_err(&map)?,
             analytic_radius_to_clearance: column("analytic_radius_to_clearance").map_err(&map)?[0],

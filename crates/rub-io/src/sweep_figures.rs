@@ -29,7 +29,12 @@ type Overlay<'o> = &'o dyn Fn(&mut SpeedChart<'_, '_>) -> Result<(), IoError>;
 
 const UP: RGBColor = RGBColor(31, 90, 180);
 const DOWN: RGBColor = RGBColor(200, 40, 40);
-const THEORY: RGBColor = RGBColor(90, 90, 90);
+/// Colours of the analytic whirl cases (single/in phase, out of phase, …).
+const CASE_COLOURS: [RGBColor; 3] = [
+    RGBColor(90, 90, 90),
+    RGBColor(150, 100, 30),
+    RGBColor(40, 130, 120),
+];
 
 /// Colour of a regime code.
 fn regime_colour(code: f64) -> RGBColor {
@@ -191,52 +196,62 @@ pub fn precession_png(
         };
         let ratio = record.analytic_radius_to_clearance;
         if ratio.is_finite() {
-            for (idx, window) in record.analytic_windows.iter().enumerate() {
+            let mut labelled = std::collections::BTreeSet::new();
+            for (window, case) in record
+                .analytic_windows
+                .iter()
+                .zip(&record.analytic_window_case)
+            {
                 let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+                let case = *case as usize;
                 if b > a {
+                    let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
                     let series = chart
                         .draw_series(LineSeries::new(
                             vec![(a, -ratio * a), (b, -ratio * b)],
-                            THEORY.mix(0.5).stroke_width(7),
+                            colour.stroke_width(7 + 4 * case as u32),
                         ))
                         .map_err(|e| err(e.to_string()))?;
-                    if idx == 0 {
+                    if labelled.insert(case) {
+                        let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
                         series
-                            .label("analytic whirl ω = −ΩR/C (rigid)")
-                            .legend(|(x, y)| {
-                                PathElement::new(
-                                    vec![(x, y), (x + 20, y)],
-                                    THEORY.mix(0.5).stroke_width(7),
-                                )
+                            .label(format!("analytic whirl ω = −ΩR/C, {label} (rigid)"))
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(7))
                             });
                     }
                 }
             }
         }
-        if record.analytic_whip.is_finite() {
+        for (case, whip) in record.analytic_case_whip.iter().enumerate() {
+            if !whip.is_finite() {
+                continue;
+            }
+            // From the top of the case's lowest window onwards.
             let start = record
                 .analytic_windows
-                .first()
-                .map(|w| w[1])
+                .iter()
+                .zip(&record.analytic_window_case)
+                .find(|(_, c)| **c as usize == case)
+                .map(|(w, _)| w[1])
                 .unwrap_or(x_low)
                 .max(x_low);
+            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+            let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
             chart
                 .draw_series(DashedLineSeries::new(
-                    vec![
-                        (start, -record.analytic_whip),
-                        (x_high, -record.analytic_whip),
-                    ],
+                    vec![(start, -whip), (x_high, -whip)],
                     10,
                     5,
-                    THEORY.stroke_width(2),
+                    colour.stroke_width(2),
                 ))
                 .map_err(|e| err(e.to_string()))?
                 .label(format!(
-                    "analytic whip ω = −W₁ = −{}",
-                    format_tick(record.analytic_whip)
+                    "analytic whip ω = −W₁ = −{}, {label}",
+                    format_tick(*whip)
                 ))
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], THEORY.stroke_width(2))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
         Ok(())
@@ -439,21 +454,35 @@ pub fn regime_map_png(
     let all: Vec<&SweepRecord> = records.iter().collect();
     let (x_low, x_high) = speed_range(&all);
     for (area, direction) in root.split_evenly((1, 2)).iter().zip(["up", "down"]) {
-        let (y_low, y_high) = (
-            values.first().copied().unwrap_or(0.0),
-            values.last().copied().unwrap_or(1.0),
-        );
-        let dy = if values.len() > 1 {
-            (y_high - y_low) / (values.len() - 1) as f64
+        // Row k spans the midpoints to its neighbours, so uneven axes leave no gaps.
+        let n_rows = values.len();
+        let edge = |k: usize| -> (f64, f64) {
+            let v = values[k];
+            let below = if k > 0 {
+                0.5 * (v - values[k - 1])
+            } else if n_rows > 1 {
+                0.5 * (values[1] - v)
+            } else {
+                0.5
+            };
+            let above = if k + 1 < n_rows {
+                0.5 * (values[k + 1] - v)
+            } else {
+                below
+            };
+            (v - below, v + above)
+        };
+        let (y_low, y_high) = if n_rows == 0 {
+            (0.0, 1.0)
         } else {
-            1.0
+            (edge(0).0, edge(n_rows - 1).1)
         };
         let mut chart = ChartBuilder::on(area)
             .caption(format!("speed {direction}"), ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(50)
             .y_label_area_size(90)
-            .build_cartesian_2d(x_low..x_high, (y_low - 0.5 * dy)..(y_high + 0.5 * dy))
+            .build_cartesian_2d(x_low..x_high, y_low..y_high)
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
@@ -468,6 +497,8 @@ pub fn regime_map_png(
             .map_err(|e| err(e.to_string()))?;
         for record in records.iter().filter(|r| r.direction == direction) {
             let y = axis_value(record);
+            let row = values.iter().position(|v| *v == y).unwrap_or(0);
+            let (row_low, row_high) = edge(row);
             let mut sorted: Vec<(f64, f64)> = record
                 .spin
                 .iter()
@@ -488,7 +519,7 @@ pub fn regime_map_png(
                 };
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [(left, y - 0.45 * dy), (right, y + 0.45 * dy)],
+                        [(left, row_low), (right, row_high)],
                         regime_colour(*code).filled(),
                     )))
                     .map_err(|e| err(e.to_string()))?;

@@ -197,14 +197,9 @@ pub(crate) fn rolling_orbit(
         return Err("the model has no contact station: no rolling orbit".into());
     }
     let first = contacts[0].radius_to_clearance();
-    for (contact_idx, contact) in contacts.iter().enumerate() {
-        let ratio = contact.radius_to_clearance();
-        if (ratio - first).abs() > 1e-9 * first {
-            return Err(format!(
-                "rolling start needs equal R/C at every contact: contact 0 has {first}, contact {contact_idx} has {ratio}"
-            ));
-        }
-    }
+    // With unequal R/C no orbit rolls at every contact; the start rolls at contact 1
+    // (ω = −Ω R₁/C₁) with every contact at its clearance, a valid initial condition
+    // from which the integrator finds the mixed or slipping state.
     let phases: Vec<f64> = if phases.is_empty() {
         vec![0.0; n_c]
     } else if phases.len() == n_c {

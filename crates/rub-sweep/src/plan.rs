@@ -85,7 +85,7 @@ pub enum StartState {
         perturbation: f64,
     },
     /// The backward rolling orbit with rigid contact at `W = RCl·Ω` of the first speed
-    /// (equal `R/C` at all contacts needed): `|d_j| = C_j` with phases `φ_j`, forces
+    /// (rolling at contact 1 when `R/C` differs): `|d_j| = C_j` with phases `φ_j`, forces
     /// `f = A⁻¹c`, coordinates `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2), velocity `iωq`.
     Rolling {
         /// Phase `φ_j` of each contact (rad); empty = all in phase (0).

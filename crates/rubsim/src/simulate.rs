@@ -278,6 +278,7 @@ struct Summary {
     rejections: usize,
     rhs_calls: usize,
     resolved: ResolvedRun,
+    reduction_error: Option<f64>,
     mean_spin_rad_per_s: f64,
     phase_second_to_first_deg: Option<f64>,
     contacts: Vec<ContactSummary>,
@@ -373,6 +374,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         rejections: stats.rejections,
         rhs_calls: stats.rhs_calls,
         resolved: outcome.resolved,
+        reduction_error: outcome.report.reduction_error,
         mean_spin_rad_per_s: outcome.analysis.mean_spin,
         phase_second_to_first_deg: outcome.analysis.phase_second_to_first.map(f64::to_degrees),
         contacts: outcome

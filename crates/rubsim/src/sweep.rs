@@ -129,7 +129,7 @@ struct GridSummary {
     hysteresis_rad_per_s: Option<f64>,
     lower_exit_rad_per_s: Option<f64>,
     simulated_whip_precession_rad_per_s: Option<f64>,
-    analytic_whirl_windows_rad_per_s: Vec<[f64; 2]>,
+    analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
     analytic_whip_precession_rad_per_s: Option<f64>,
 }
 
@@ -179,7 +179,21 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                     hysteresis_rad_per_s: finite(row.hysteresis),
                     lower_exit_rad_per_s: finite(row.lower_exit),
                     simulated_whip_precession_rad_per_s: finite(row.whip_precession),
-                    analytic_whirl_windows_rad_per_s: record.analytic_windows.clone(),
+                    analytic_whirl_windows_rad_per_s: record
+                        .analytic_windows
+                        .iter()
+                        .zip(&record.analytic_window_case)
+                        .map(|(w, c)| {
+                            (
+                                record
+                                    .analytic_cases
+                                    .get(*c as usize)
+                                    .cloned()
+                                    .unwrap_or_default(),
+                                *w,
+                            )
+                        })
+                        .collect(),
                     analytic_whip_precession_rad_per_s: finite(record.analytic_whip),
                 }
             })
@@ -218,7 +232,7 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         let window = row
             .analytic_whirl_windows_rad_per_s
             .first()
-            .map(|w| format!("{:.6}–{:.6}", w[0], w[1]))
+            .map(|(_, w)| format!("{:.6}–{:.6}", w[0], w[1]))
             .unwrap_or_else(|| "none".into());
         println!(
             "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>10} {:>10}",
