@@ -445,6 +445,7 @@ fn report_rotor_on_bearings() {
         absolute_tolerance: 1e-14,
         ..flexible_options()
     };
+    let mut reference: Vec<[f64; 2]> = Vec::new();
     for (label, reduction, integrator) in [
         ("full_rtol1e-10", Reduction::Full, tight),
         ("full", Reduction::Full, flexible_options()),
@@ -455,9 +456,17 @@ fn report_rotor_on_bearings() {
             },
             flexible_options(),
         ),
+        (
+            "full_rodas4",
+            Reduction::Full,
+            IntegratorOptions {
+                method: Method::Rodas,
+                ..flexible_options()
+            },
+        ),
     ] {
         let mut line = format!("PEER rotor_on_bearings {label}");
-        for end_time in [0.01, 0.1] {
+        for (span_idx, end_time) in [0.01, 0.1].into_iter().enumerate() {
             let (model, report) = linear_from_rest(&system, reduction, end_time, integrator);
             let [x, y] = disk_xy(&model, &report.final_state);
             line += &format!(
@@ -466,6 +475,13 @@ fn report_rotor_on_bearings() {
                 end_time * 1e3,
                 work(&report)
             );
+            // |z − z_ref|/|z_ref| against the rtol-1e-10 run (the first label).
+            if let Some([x_ref, y_ref]) = reference.get(span_idx).copied() {
+                let error = (x - x_ref).hypot(y - y_ref) / x_ref.hypot(y_ref);
+                line += &format!(" error_{}ms={error:.1e}", end_time * 1e3);
+            } else {
+                reference.push([x, y]);
+            }
             if end_time == 0.01 {
                 line += &format!(
                     " coordinates={} reduction_error={:?}",
@@ -592,20 +608,30 @@ fn flexible_benches(c: &mut Criterion) {
     report_rotor_on_bearings();
     let bearings_system = rotor_on_bearings();
     let ten_ms = span(0.0, 0.01, flexible_options());
-    for (label, reduction) in [
-        ("full", Reduction::Full),
+    let ten_ms_rodas = span(
+        0.0,
+        0.01,
+        IntegratorOptions {
+            method: Method::Rodas,
+            ..flexible_options()
+        },
+    );
+    for (label, reduction, settings) in [
+        ("full", Reduction::Full, &ten_ms),
         (
             "modal 3000 Hz",
             Reduction::Modal {
                 cutoff: MODAL_CUTOFF,
             },
+            &ten_ms,
         ),
+        ("full rodas4", Reduction::Full, &ten_ms_rodas),
     ] {
         let mut model = flexible_model(&bearings_system, LINEAR_UNBALANCE, reduction);
         let rest = vec![0.0; model.dimension()];
         c.bench_function(&format!("rotor on bearings 10 ms unbalance {label}"), |b| {
             b.iter(|| {
-                simulate(&mut model, black_box(&rest), &ten_ms, &mut NullObserver)
+                simulate(&mut model, black_box(&rest), settings, &mut NullObserver)
                     .unwrap()
                     .stats
                     .steps

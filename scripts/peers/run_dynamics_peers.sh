@@ -110,7 +110,10 @@ for name, per in (("black_case_a rhs", None), ("flexible rotor-casing rhs", None
                   ("flexible rotor-casing one ms rubbing modal 3000 Hz", 1e3),
                   ("flexible rotor-casing one ms no contact full", 1e3),
                   ("rotor on bearings 10 ms unbalance full", 1e2),
-                  ("rotor on bearings 10 ms unbalance modal 3000 Hz", 1e2)):
+                  ("rotor on bearings 10 ms unbalance modal 3000 Hz", 1e2),
+                  ("rotor on bearings 10 ms unbalance full rodas4", 1e2)):
+    if name not in bench:
+        continue
     t = median(name)
     shown = f"{t * 1e9:.0f} ns" if t < 1e-5 else f"{t * 1e3:.3f} ms"
     print(f"| {name} | {shown} | {'' if per is None else f'{t * per:.3f} s'} |")

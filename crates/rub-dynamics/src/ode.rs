@@ -1,6 +1,7 @@
 //! The generic ODE layer: the [`OdeSystem`] trait every integrator drives, the
 //! integrator options and statistics, and the one driver loop ([`integrate`]) shared by
-//! the explicit Dormand–Prince 5(4) and the linearly implicit Rosenbrock 2(3) methods.
+//! the explicit Dormand–Prince 5(4) and the linearly implicit Rosenbrock 2(3) and RODAS4
+//! methods.
 //!
 //! The driver owns step-size control, event location and uniform output sampling:
 //! * **Events** (`g_k(t, y)` changing sign, e.g. contact onset `|d| − C = 0`) are located by
@@ -67,8 +68,12 @@ pub enum Method {
     /// Linearly implicit RODAS4 (Hairer–Wanner), L-stable and stiffly accurate, order 4
     /// with an order-3 error estimate and order-3 dense output, using the system's Jacobian.
     Rodas,
-    /// Dormand–Prince with Hairer's stiffness detection; switches to Rosenbrock for the
-    /// rest of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`).
+    /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
+    /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
+    /// rather than Rosenbrock 2(3): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
+    /// units, rtol 1e-6) it took 75 thousand steps in 0.22 s against 408 thousand in 0.74 s.
+    /// On the rtol-1e-8 bench runs (v_ε = 1e-3·ΩR) the test never fires (DP5 is
+    /// accuracy-limited there), so the choice does not change them.
     Automatic,
 }
 
@@ -193,7 +198,7 @@ pub struct Integration {
     pub stats: StepStats,
     /// The integrator that finished the run.
     pub solver: SolverKind,
-    /// When the automatic mode switched to Rosenbrock (s), if it did.
+    /// When the automatic mode switched to RODAS4 (s), if it did.
     pub switched_at: Option<f64>,
 }
 

@@ -2,9 +2,9 @@
 //! Suite", the method of `ode23s`): L-stable second order with a third-order error
 //! estimate and a free continuous extension. One Jacobian (analytic when the system
 //! provides one, forward differences otherwise), one `∂f/∂t` by differencing and one LU
-//! of `W = I − h d J` per attempt, `d = 1/(2 + √2)`. The stiff path for whip with steep
-//! regularised friction. Plain slices, all preallocated; the LU is our own with partial
-//! pivoting, in place.
+//! of `W = I − h d J` per attempt, `d = 1/(2 + √2)`. Second order: the automatic mode now
+//! hands over to RODAS4 (`rodas.rs`) instead. Plain slices, all preallocated; the LU
+//! (shared with RODAS4) is our own with partial pivoting, in place.
 
 use crate::error::{DynamicsError, Result};
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
