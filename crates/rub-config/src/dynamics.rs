@@ -398,12 +398,15 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
     let method = match file.method.as_deref() {
         None | Some("automatic") => Method::Automatic,
         Some("explicit") => Method::DormandPrince,
-        Some("implicit") => Method::Rosenbrock,
+        // The implicit path is RODAS4 (4th order, L-stable); "rosenbrock23" keeps the
+        // 2nd-order method for comparisons.
+        Some("implicit") | Some("rodas4") => Method::Rodas,
+        Some("rosenbrock23") => Method::Rosenbrock,
         Some(other) => {
             return Err(invalid(
                 &format!("{section}.method"),
                 format!("\"{other}\""),
-                "must be one of \"automatic\", \"explicit\", \"implicit\"",
+                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"rosenbrock23\"",
             ))
         }
     };

@@ -8,8 +8,6 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::mpsc;
 
-use rayon::prelude::*;
-
 use crate::error::{Result, SweepError};
 use crate::plan::SweepJob;
 use crate::run::{run_sweep_with_progress, SweepResult};
@@ -57,10 +55,20 @@ pub fn run_map(
             return Err(SweepError::DuplicateJob { job_id: job.job_id });
         }
     }
-    let pending: Vec<&SweepJob> = jobs
+    // Longest sweeps first (most speeds; ties by job id), handed out one at a time from
+    // a shared queue: the longest-processing-time rule, so no thread idles at the end
+    // while another runs a long sweep. Results are keyed by job id, so the schedule never
+    // shows in the output.
+    let mut pending: Vec<&SweepJob> = jobs
         .iter()
         .filter(|job| !completed.contains(&job.job_id))
         .collect();
+    pending.sort_by_key(|job| {
+        (
+            std::cmp::Reverse(job.settings.speeds(job.direction).len()),
+            job.job_id,
+        )
+    });
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -70,16 +78,19 @@ pub fn run_map(
         })?;
     let (sender, receiver) = mpsc::channel::<Message>();
     let mut results = BTreeMap::new();
+    let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|scope| {
+        let pending = &pending;
+        let next = &next;
         scope.spawn(move || {
-            pool.install(|| {
-                // One job per rayon task (`with_max_len(1)`): sweeps differ in length, so
-                // splitting the list in halves would leave a thread idle. Results are
-                // collected by job id, so the schedule never shows in the output.
-                pending
-                    .par_iter()
-                    .with_max_len(1)
-                    .for_each_with(sender, |sender, job| {
+            pool.scope(|workers| {
+                for _ in 0..threads {
+                    let sender = sender.clone();
+                    workers.spawn(move |_| loop {
+                        let position = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(job) = pending.get(position) else {
+                            break;
+                        };
                         let job_id = job.job_id;
                         let mut progress = |speed_idx: usize, spin: f64| {
                             let _ = sender.send(Message::Speed {
@@ -91,6 +102,8 @@ pub fn run_map(
                         let result = run_sweep_with_progress(job, &mut progress);
                         let _ = sender.send(Message::Done(Box::new(result)));
                     });
+                }
+                drop(sender);
             });
         });
         for message in receiver {
