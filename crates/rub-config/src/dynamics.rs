@@ -113,8 +113,8 @@ pub enum InitialState {
     /// The backward rolling orbit at `W = Ω R/C` (rigid-contact solution, pressed in by
     /// the contact compliance).
     Rolling,
-    /// At rest, displaced along the rolling orbit's shape so that contact 1 sits at
-    /// `offset_fraction × C`.
+    /// At rest, every contact displaced along +x by `offset_fraction × C` (minimum-norm
+    /// coordinates; needs no isotropy).
     Rest {
         /// Fraction of the clearance.
         offset_fraction: f64,

@@ -517,6 +517,20 @@ impl RealForm {
         (displacement, velocity)
     }
 
+    /// The minimum-norm displacement with relative contact displacement `d_j` along +x
+    /// equal to `relative_x[j]` (m) at every contact; `None` if the contact maps are
+    /// linearly dependent. A start "at rest, displaced" that needs no isotropy.
+    pub fn rest_displacement(&self, relative_x: &[f64]) -> Option<Vec<f64>> {
+        let map = &self.rotor_contact_x - &self.stator_contact_x;
+        if map.nrows() == 0 || relative_x.iter().all(|v| *v == 0.0) {
+            return Some(vec![0.0; self.n_dofs()]);
+        }
+        let gram = &map * map.transpose();
+        let target = DVector::from_column_slice(relative_x);
+        let multipliers = gram.lu().solve(&target)?;
+        Some((map.transpose() * multipliers).as_slice().to_vec())
+    }
+
     /// Rotor and stator locked together at every contact station, in x and y.
     pub fn pinned(&self) -> RealForm {
         self.in_basis(&null_space(&self.relative_contact_map()), "pinned system")

@@ -6,7 +6,6 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::DVector;
 use rub_analytic::{
     whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel, SpinWindow,
     WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
@@ -222,15 +221,8 @@ pub(crate) fn rolling_orbit(
 /// perturbation` (m) along +x at every contact, zero velocity.
 pub(crate) fn perturbed_rest(system: &System, perturbation: f64) -> Result<Vec<f64>, String> {
     let real = system.coupled().real_form();
-    let map = &real.rotor_contact_x - &real.stator_contact_x;
-    let n_c = map.nrows();
-    if perturbation == 0.0 || n_c == 0 {
-        return Ok(vec![0.0; real.n_dofs()]);
-    }
-    let gram = &map * map.transpose();
-    let target = DVector::from_element(n_c, perturbation);
-    let multipliers = gram.lu().solve(&target).ok_or_else(|| {
+    let target = vec![perturbation; system.contacts().len()];
+    real.rest_displacement(&target).ok_or_else(|| {
         "contact maps are linearly dependent: cannot place the start perturbation".to_string()
-    })?;
-    Ok((map.transpose() * multipliers).as_slice().to_vec())
+    })
 }

@@ -93,14 +93,21 @@ fn initial_state(
             Ok(real.physical_state(&pressed, orbit.precession))
         }
         InitialState::Rest { offset_fraction } => {
-            // Any backward orbit's shape is a displacement pattern with |d_1| = C.
-            let orbit = orbit_at(1.0_f64.max(spin * contact.radius / contact.clearance))?;
-            let scaled: Vec<Complex64> = orbit
-                .coordinates
+            // At rest, every contact displaced along +x by the fraction of its clearance
+            // (minimum-norm coordinates; works for anisotropic models too).
+            let target: Vec<f64> = case
+                .system
+                .contacts()
                 .iter()
-                .map(|q| q * offset_fraction)
+                .map(|c| offset_fraction * c.clearance)
                 .collect();
-            Ok(real.physical_state(&scaled, 0.0))
+            let displacement = real.rest_displacement(&target).ok_or_else(|| {
+                InputError(
+                    "simulate.initial_state = \"rest\": the contact stations are not independent"
+                        .into(),
+                )
+            })?;
+            Ok((displacement, vec![0.0; real.n_dofs()]))
         }
     }
 }

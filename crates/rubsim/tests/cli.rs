@@ -254,3 +254,48 @@ fn simulate_without_a_simulate_section_is_a_clear_input_error() {
         "nothing written"
     );
 }
+
+#[test]
+fn anisotropic_models_simulate_from_rest_and_regions_explains_why_not() {
+    let dir = scratch("anisotropic");
+    let text = rub_default_case()
+        .replacen(
+            "stiffness_n_per_m = 1.0\n",
+            "stiffness_x_n_per_m = 1.0\nstiffness_y_n_per_m = 1.5\n",
+            1,
+        )
+        .replace("initial_state = \"rolling\"", "initial_state = \"rest\"")
+        .replace("duration_s = 600.0", "duration_s = 100.0")
+        .replace("analysis_window_s = 240.0", "analysis_window_s = 40.0");
+    let config = dir.join("aniso.toml");
+    std::fs::write(&config, text).unwrap();
+    let out = rubsim(
+        &[
+            "simulate",
+            config.to_str().unwrap(),
+            "-o",
+            "s.h5",
+            "--json",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = rubsim(
+        &[
+            "regions",
+            config.to_str().unwrap(),
+            "-o",
+            "r.h5",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("anisotropic"));
+    assert!(!dir.join("r.h5").exists());
+}
