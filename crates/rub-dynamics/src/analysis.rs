@@ -273,21 +273,34 @@ pub fn fft_in_place(data: &mut [Complex64]) {
     }
 }
 
-/// Full spectrum of the complex signal `z` sampled every `interval` s: mean removed, Hann
-/// window, zero-padded to 4× the next power of two, strongest bin refined by a parabola
-/// through the log magnitudes of it and its neighbours (Gaussian interpolation; for a
-/// Hann window its error is well below a tenth of a bin).
-pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
+/// The signal with its mean removed and a Hann window applied, zero-padded to `padded`
+/// samples (≥ `signal.len()`), and the window's sum (the amplitude normalisation: a line
+/// `A e^{iωt}` on a bin has transform modulus `A × sum`). Shared by every spectrum here
+/// and by the sweep's fixed-grid spectrum.
+pub fn hann_windowed(signal: &[Complex64], padded: usize) -> (Vec<Complex64>, f64) {
     let n = signal.len();
+    let mut data = vec![Complex64::new(0.0, 0.0); padded.max(n)];
+    if n == 0 {
+        return (data, 0.0);
+    }
     let mean: Complex64 = signal.iter().sum::<Complex64>() / n as f64;
-    let padded = 4 * n.next_power_of_two();
-    let mut data = vec![Complex64::new(0.0, 0.0); padded];
     let mut window_sum = 0.0;
     for (idx, value) in signal.iter().enumerate() {
         let weight = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n - 1).max(1) as f64).cos();
         window_sum += weight;
         data[idx] = (value - mean) * weight;
     }
+    (data, window_sum)
+}
+
+/// Full spectrum of the complex signal `z` sampled every `interval` s: mean removed, Hann
+/// window, zero-padded to 4× the next power of two, strongest bin refined by a parabola
+/// through the log magnitudes of it and its neighbours (Gaussian interpolation; for a
+/// Hann window its error is well below a tenth of a bin).
+pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
+    let n = signal.len();
+    let padded = 4 * n.next_power_of_two();
+    let (mut data, window_sum) = hann_windowed(signal, padded);
     fft_in_place(&mut data);
     let (peak_bin, _) = data
         .iter()
@@ -333,15 +346,8 @@ pub fn full_spectrum(signal: &[Complex64], interval: f64) -> (Vec<f64>, Vec<f64>
     if n < 2 || interval.is_nan() || interval <= 0.0 {
         return (Vec::new(), Vec::new());
     }
-    let mean: Complex64 = signal.iter().sum::<Complex64>() / n as f64;
     let padded = n.next_power_of_two();
-    let mut data = vec![Complex64::new(0.0, 0.0); padded];
-    let mut window_sum = 0.0;
-    for (idx, value) in signal.iter().enumerate() {
-        let weight = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n - 1) as f64).cos();
-        window_sum += weight;
-        data[idx] = (value - mean) * weight;
-    }
+    let (mut data, window_sum) = hann_windowed(signal, padded);
     fft_in_place(&mut data);
     let resolution = 2.0 * PI / (padded as f64 * interval);
     let half = padded / 2;

@@ -22,7 +22,8 @@ mod rosenbrock;
 pub mod simulate;
 
 pub use analysis::{
-    analyse, full_spectrum, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak, Statistics,
+    analyse, full_spectrum, hann_windowed, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak,
+    Statistics,
 };
 pub use contact::{
     evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw,

@@ -384,11 +384,8 @@ fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f6
     if n < 2 {
         return vec![0.0; settings.bins];
     }
-    let mean: Complex64 = samples.iter().map(|(_, d)| d).sum::<Complex64>() / n as f64;
-    let weights: Vec<f64> = (0..n)
-        .map(|idx| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * idx as f64 / (n - 1) as f64).cos())
-        .collect();
-    let weight_sum: f64 = weights.iter().sum();
+    let values: Vec<Complex64> = samples.iter().map(|(_, d)| *d).collect();
+    let (windowed, weight_sum) = rub_dynamics::hann_windowed(&values, n);
     let origin = samples[0].0;
     (0..settings.bins)
         .map(|bin| {
@@ -399,10 +396,8 @@ fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f6
                     + 2.0 * settings.max_frequency * bin as f64 / (settings.bins - 1) as f64
             };
             let mut sum = Complex64::new(0.0, 0.0);
-            for ((time, value), weight) in samples.iter().zip(&weights) {
-                sum += (value - mean)
-                    * *weight
-                    * Complex64::from_polar(1.0, -frequency * (time - origin));
+            for ((time, _), value) in samples.iter().zip(&windowed) {
+                sum += value * Complex64::from_polar(1.0, -frequency * (time - origin));
             }
             sum.norm() / weight_sum
         })
