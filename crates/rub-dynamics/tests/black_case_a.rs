@@ -56,7 +56,6 @@ fn run(
 fn below_the_whirl_band_spin_0_015_loses_contact() {
     for method in INTEGRATORS {
         let (contact, report) = run(0.015, 1e-3, method, 1e-8, 400.0);
-        eprintln!("0.015 {method:?}: {:?}", report.stats);
         assert_eq!(contact.regime, Regime::NoContact, "{method:?}");
         assert_eq!(contact.contact_fraction, 0.0);
         assert!(
@@ -130,7 +129,6 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         let mut steps = Vec::new();
         for slip_fraction in [1e-2, 1e-3, 1e-4] {
             let (contact, report) = run(spin, slip_fraction, method, 1e-8, 600.0);
-            eprintln!("whirl {slip_fraction} {method:?}: {:?}", report.stats);
             errors.push(contact.rolling_error);
             steps.push(report.stats.steps);
             // PHYSICS.md §3: comparisons need v_ε ≤ 1e-3·ΩR; at 1e-2 the creep (2.4e-3) is
@@ -177,7 +175,6 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
     let spin = 0.035;
     for method in INTEGRATORS {
         let (contact, report) = run(spin, 1e-3, method, 1e-8, 600.0);
-        eprintln!("whip {method:?}: {:?}", report.stats);
         let backward = -contact.mean_precession;
         assert_eq!(contact.regime, Regime::Whip, "{method:?}");
         assert!(

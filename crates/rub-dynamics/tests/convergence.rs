@@ -100,11 +100,6 @@ fn halving_a_fixed_step_divides_the_error_by_two_to_the_order() {
             );
             assert_eq!(run.2.rejections, 0, "{method:?}");
         }
-        eprintln!(
-            "{method:?}: errors {:?}, dense {:?}",
-            runs.iter().map(|r| r.0).collect::<Vec<_>>(),
-            runs.iter().map(|r| r.1).collect::<Vec<_>>()
-        );
         for pair in runs.windows(2) {
             let ratio = pair[0].0 / pair[1].0;
             let expected = 2f64.powf(order);
@@ -125,8 +120,7 @@ fn halving_a_fixed_step_divides_the_error_by_two_to_the_order() {
 
 #[test]
 fn rodas_fixed_step_accuracy_and_work_are_pinned() {
-    let (error, dense_error, stats) = fixed_step(Method::Rodas, 0.05);
-    eprintln!("rodas h=0.05: error {error:e}, dense {dense_error:e}, {stats:?}");
+    let (error, _dense_error, stats) = fixed_step(Method::Rodas, 0.05);
     assert!(error < 1e-5, "error {error}");
     // One Jacobian, one ∂f/∂t difference and f(t, y) per step; five RHS and one LU per attempt.
     assert_eq!(stats.steps, 40);
@@ -155,10 +149,6 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
             .zip(reference)
             .map(|(value, exact_value)| (value - exact_value).abs())
             .fold(0.0, f64::max);
-        eprintln!(
-            "rodas rtol {relative_tolerance:e}: error {error:e}, {:?}",
-            run.stats
-        );
         // Tolerance proportionality: the global error stays a fixed fraction of rtol
         // (measured 0.11–0.13).
         assert!(

@@ -154,7 +154,6 @@ fn elastic_plastic_whirl_with(method: Method) {
         "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    eprintln!("elastic-plastic {method:?}: {:?}", report.stats);
     let steps = common::pinned(method, 0..200_000, 270_000..320_000);
     assert_within("steps", report.stats.steps, steps);
 }

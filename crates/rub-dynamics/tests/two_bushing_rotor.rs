@@ -176,7 +176,6 @@ fn whip_with(method: Method, whip_root: f64) {
     }
     let phase = analysis.phase_second_to_first.unwrap();
     assert!(phase.abs() < 1e-3, "cylindrical: phase {phase}");
-    eprintln!("two bushing {method:?}: {:?}", report.stats);
     let steps = common::pinned(method, 10_000..400_000, 135_000..170_000);
     common::assert_within("steps", report.stats.steps, steps);
     assert!(
