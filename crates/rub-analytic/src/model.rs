@@ -20,7 +20,7 @@ use num_complex::Complex64;
 use rub_model::{complex_modes, ComplexForm, ContactStation, System};
 
 use crate::error::{require_non_negative, require_positive, AnalyticError, Result};
-use crate::linear::{lu_factor_real, lu_solve_real};
+use crate::linear::{lu_factor, lu_solve};
 use crate::receptance::{ContactReceptance, ReceptanceWorkspace};
 
 /// How the rotor and stator surfaces meet at a contact.
@@ -443,13 +443,13 @@ impl RubModel {
             workspace.right_hand_side[row] = self.contacts[row].clearance;
             workspace.right_hand_side[n_c + row] = 0.0;
         }
-        if lu_factor_real(&mut workspace.system, size, &mut workspace.pivots).is_some() {
+        if lu_factor(&mut workspace.system, size, &mut workspace.pivots).is_some() {
             return Err(AnalyticError::SingularContactEquations {
                 backward_precession,
                 spin,
             });
         }
-        lu_solve_real(
+        lu_solve(
             &workspace.system,
             size,
             &workspace.pivots,

@@ -14,7 +14,7 @@ use num_complex::Complex64;
 use rub_model::ComplexForm;
 
 use crate::error::{AnalyticError, Result};
-use crate::linear::{lu_factor_complex, lu_solve_complex};
+use crate::linear::{lu_factor, lu_solve};
 
 /// The matrices of `Z(ω, Ω)` and the relative contact map, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,9 +123,7 @@ impl ContactReceptance {
             }
             workspace.dynamic_stiffness[idx] = Complex64::new(real, precession * self.damping[idx]);
         }
-        if let Some(pivot) =
-            lu_factor_complex(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots)
-        {
+        if let Some(pivot) = lu_factor(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots) {
             return Err(AnalyticError::SingularDynamicStiffness {
                 precession,
                 spin,
@@ -138,7 +136,7 @@ impl ContactReceptance {
                 workspace.column[dof] =
                     Complex64::new(self.contact_map[col_contact * n + dof], 0.0);
             }
-            lu_solve_complex(
+            lu_solve(
                 &workspace.dynamic_stiffness,
                 n,
                 &workspace.pivots,

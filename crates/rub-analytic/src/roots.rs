@@ -334,10 +334,10 @@ fn newton<E>(
             }
         }
         let mut delta: Vec<f64> = value.iter().map(|v| -v).collect();
-        if crate::linear::lu_factor_real(&mut jacobian, dims, &mut pivots).is_some() {
+        if crate::linear::lu_factor(&mut jacobian, dims, &mut pivots).is_some() {
             return Ok(None);
         }
-        crate::linear::lu_solve_real(&jacobian, dims, &pivots, &mut delta);
+        crate::linear::lu_solve(&jacobian, dims, &pivots, &mut delta);
         let current = norm(&value);
         let mut factor = 1.0;
         let mut accepted = false;
