@@ -22,7 +22,8 @@ pub fn register_font() {
     });
 }
 
-fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
+/// Maps a drawing error on `path` into [`IoError::Figure`].
+pub(crate) fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
     move |message| IoError::Figure {
         path: path.display().to_string(),
         message,
@@ -139,17 +140,31 @@ pub fn campbell_png(
                     .map_err(|e| err(e.to_string()))?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 15).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
+}
+
+/// Draws the legend of `chart` in the house style (translucent white box, black border,
+/// DejaVu Sans at `font_size` px) at `position`.
+pub(crate) fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_size: u32,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .position(position)
+        .draw()
+        .map_err(|e| e.to_string())
 }
 
 /// Compact tick labels: plain for moderate magnitudes, scientific otherwise.

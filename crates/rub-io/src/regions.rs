@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 use rub_analytic::{FrictionPrecessionMap, RegionReport, SpinMap, WhirlOutcome};
 
-use crate::figures::{format_tick, register_font};
+use crate::figures::{figure_error, format_tick, register_font};
 use crate::h5::{write_matrix, write_string_attr, write_vector, AtomicFile};
 use crate::IoError;
 
@@ -305,13 +305,6 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     Ok(())
 }
 
-fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
-    move |message| IoError::Figure {
-        path: path.display().to_string(),
-        message,
-    }
-}
-
 /// μ × W map: whirl-admissible cells of the first phase case shaded, whip roots as
 /// dots, pinned frequencies dashed.
 pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Result<(), IoError> {
@@ -431,14 +424,7 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
         ))
         .map_err(|e| err(e.to_string()))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 16).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
@@ -556,14 +542,7 @@ pub fn spin_map_png(
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::LowerLeft)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    crate::figures::legend(&mut chart, SeriesLabelPosition::LowerLeft, 16).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }

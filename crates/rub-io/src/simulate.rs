@@ -7,7 +7,7 @@ use num_complex::Complex64;
 use plotters::prelude::*;
 use rub_dynamics::{full_spectrum, Recorder, RunAnalysis, SimulationReport};
 
-use crate::figures::{format_tick, register_font};
+use crate::figures::{figure_error, format_tick, register_font};
 use crate::h5::{write_string_attr, write_vector, AtomicFile};
 use crate::IoError;
 
@@ -212,13 +212,6 @@ pub fn write_simulation(
     Ok(())
 }
 
-fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
-    move |message| IoError::Figure {
-        path: path.display().to_string(),
-        message,
-    }
-}
-
 /// Reads one scalar of a contact state.
 type StateValue = fn(&rub_dynamics::ContactState) -> f64;
 
@@ -287,13 +280,7 @@ pub fn orbit_png(
             .map_err(|e| err(e.to_string()))?
             .label("d = z_r − z_s")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[idx % 4]));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
@@ -367,13 +354,7 @@ pub fn spectrum_png(
                 PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 15).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
 }
@@ -449,14 +430,7 @@ pub fn forces_png(
                     PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 13).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())

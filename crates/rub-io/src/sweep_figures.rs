@@ -6,16 +6,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::figures::{format_tick, register_font};
+use crate::figures::{figure_error, format_tick, register_font};
 use crate::sweep::{JumpRow, MapHeader, SweepRecord};
 use crate::IoError;
-
-fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
-    move |message| IoError::Figure {
-        path: path.display().to_string(),
-        message,
-    }
-}
 
 /// The chart type of every speed panel.
 type SpeedChart<'a, 'b> = ChartContext<
@@ -162,14 +155,7 @@ fn speed_panel(
             }
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::LowerLeft)
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    crate::figures::legend(&mut chart, SeriesLabelPosition::LowerLeft, 14).map_err(&err)?;
     Ok(())
 }
 
@@ -410,13 +396,7 @@ pub fn cascade_png(
             .map_err(|e| err(e.to_string()))?
             .label("rolling ω = −ΩR/C")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
@@ -540,14 +520,7 @@ pub fn regime_map_png(
                     Rectangle::new([(x, y - 6), (x + 18, y + 6)], colour.filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 13).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     Ok(())
