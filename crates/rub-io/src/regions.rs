@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use plotters::prelude::*;
-use rub_analytic::{FrictionPrecessionMap, RegionReport, SpinMap, WhirlOutcome};
+use rub_analytic::{FrictionPrecessionMap, RegionReport, SpinMap, WhipSolution, WhirlOutcome};
 
 use crate::figures::{figure_error, format_tick, register_font};
 use crate::h5::{write_matrix, write_string_attr, write_vector, AtomicFile};
@@ -110,44 +110,31 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     let whip = root.create_group("whip").map_err(&map)?;
     let solutions = &regions.report.whip.solutions;
     let n_c = regions.contact_names.len();
-    write_vector(
-        &whip,
-        "backward_precession",
-        &solutions
-            .iter()
-            .map(|s| s.forces.backward_precession)
-            .collect::<Vec<_>>(),
-        "rad/s",
-    )
-    .map_err(&map)?;
-    write_vector(
-        &whip,
-        "minimum_spin",
-        &solutions.iter().map(|s| s.minimum_spin).collect::<Vec<_>>(),
-        "rad/s",
-    )
-    .map_err(&map)?;
-    write_vector(
-        &whip,
-        "residual",
-        &solutions.iter().map(|s| s.residual).collect::<Vec<_>>(),
-        "1",
-    )
-    .map_err(&map)?;
-    for (name, units, pick) in [
-        ("phases", "rad", 0usize),
-        ("normal_force", "N", 1),
-        ("friction_force", "N", 2),
-        ("slip_ratio", "1", 3),
-    ] {
+    type Scalar = fn(&WhipSolution) -> f64;
+    let scalars: [(&str, Scalar, &str); 3] = [
+        (
+            "backward_precession",
+            |s| s.forces.backward_precession,
+            "rad/s",
+        ),
+        ("minimum_spin", |s| s.minimum_spin, "rad/s"),
+        ("residual", |s| s.residual, "1"),
+    ];
+    for (name, value, units) in scalars {
+        let values: Vec<f64> = solutions.iter().map(value).collect();
+        write_vector(&whip, name, &values, units).map_err(&map)?;
+    }
+    type PerContact = fn(&WhipSolution) -> &Vec<f64>;
+    let per_contact: [(&str, PerContact, &str); 4] = [
+        ("phases", |s| &s.forces.phases, "rad"),
+        ("normal_force", |s| &s.forces.normal_force, "N"),
+        ("friction_force", |s| &s.forces.friction_force, "N"),
+        ("slip_ratio", |s| &s.slip_ratio, "1"),
+    ];
+    for (name, values, units) in per_contact {
         let flat: Vec<f64> = solutions
             .iter()
-            .flat_map(|s| match pick {
-                0 => s.forces.phases.clone(),
-                1 => s.forces.normal_force.clone(),
-                2 => s.forces.friction_force.clone(),
-                _ => s.slip_ratio.clone(),
-            })
+            .flat_map(|s| values(s).iter().copied())
             .collect();
         write_matrix(&whip, name, solutions.len(), n_c, &flat, units).map_err(&map)?;
     }
