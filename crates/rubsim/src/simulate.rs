@@ -68,14 +68,6 @@ fn initial_state(
 ) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let real = case.system.coupled().real_form();
     let contact = &case.system.contacts()[0];
-    let analytic = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
-        InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
-    });
-    let orbit_at = |backward: f64| -> anyhow::Result<rub_analytic::RollingOrbit> {
-        let model = analytic.as_ref().map_err(|e| InputError(e.0.clone()))?;
-        let phases = vec![0.0; case.system.contacts().len()];
-        Ok(rub_analytic::rolling_orbit(model, backward, &phases)?)
-    };
     match settings.initial_state {
         InitialState::Rolling => {
             if spin <= 0.0 {
@@ -85,7 +77,15 @@ fn initial_state(
                 )
                 .into());
             }
-            let orbit = orbit_at(spin * contact.radius / contact.clearance)?;
+            let model = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
+                InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
+            })?;
+            let phases = vec![0.0; case.system.contacts().len()];
+            let orbit = rub_analytic::rolling_orbit(
+                &model,
+                spin * contact.radius / contact.clearance,
+                &phases,
+            )?;
             // Press the orbit into the compliant contact by δ ≈ N/k (linear law).
             let press =
                 1.0 + (orbit.normal_force[0].max(0.0) / contact_stiffness) / contact.clearance;
