@@ -4,56 +4,37 @@
 
 #![allow(dead_code)]
 
+use rub_analytic::SingleContact;
 use rub_dynamics::{
     ContactLaw, FrictionLaw, IntegratorOptions, Method, NormalDamping, NormalLaw, Reduction,
 };
-use rub_model::{Body, ContactStation, Support, System};
+use rub_model::System;
 use rub_sweep::{
     AnalyticSettings, GridPoint, SettleSettings, SpectrumSettings, StartState, SweepCase,
     SweepMode, SweepSettings,
 };
 
-pub const ROTOR_MASS: f64 = 1.0;
-pub const ROTOR_STIFFNESS: f64 = 1.0;
-pub const ROTOR_DAMPING: f64 = 0.02;
-pub const STATOR_MASS: f64 = 1.0;
-pub const STATOR_STIFFNESS: f64 = 4.0;
-pub const STATOR_DAMPING: f64 = 0.08;
-pub const FRICTION: f64 = 0.3;
-pub const CLEARANCE: f64 = 1.0;
-pub const RADIUS: f64 = 50.0;
+/// Black's reference case A, from the analytic crate's reference problems (one
+/// definition for every engine's tests).
+pub const CASE: SingleContact = rub_analytic::reference::BLACK_CASE_A;
+pub const FRICTION: f64 = CASE.friction_coefficient;
+pub const CLEARANCE: f64 = CASE.clearance;
+pub const RADIUS: f64 = CASE.radius;
 /// `k_c = 100 · max(k_r, k_s)` (PHYSICS.md §3).
 pub const CONTACT_STIFFNESS: f64 = 400.0;
 /// Fixed `α` (s/m), as in rub-dynamics' black-case-a tests.
 pub const CONTACT_ALPHA: f64 = 1.0;
 /// The analytic whirl spin window and whip root of PHYSICS.md §2.1.
-pub const WINDOW_LOW: f64 = 0.020698;
-pub const WINDOW_HIGH: f64 = 0.030234;
-pub const WHIP_ROOT: f64 = 1.51169;
+pub const WINDOW_LOW: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.0;
+pub const WINDOW_HIGH: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.1;
+pub const WHIP_ROOT: f64 = rub_analytic::reference::BLACK_CASE_A_WHIP_ROOTS[1];
 
 /// The black-case-a system with friction coefficient `mu`.
 pub fn black_system(mu: f64) -> System {
-    let mut rotor = Body::point_mass("rotor", ROTOR_MASS).unwrap();
-    rotor
-        .add_support(0.0, Support::isotropic(ROTOR_STIFFNESS, ROTOR_DAMPING))
-        .unwrap();
-    let mut stator = Body::point_mass("stator", STATOR_MASS).unwrap();
-    stator
-        .add_support(0.0, Support::isotropic(STATOR_STIFFNESS, STATOR_DAMPING))
-        .unwrap();
-    System::new(
-        rotor,
-        stator,
-        vec![],
-        vec![ContactStation {
-            name: "rub".into(),
-            rotor_station: 0.0,
-            stator_station: 0.0,
-            radius: RADIUS,
-            clearance: CLEARANCE,
-            friction_coefficient: mu,
-        }],
-    )
+    rub_analytic::reference::single_contact_system(&SingleContact {
+        friction_coefficient: mu,
+        ..CASE
+    })
     .unwrap()
 }
 
