@@ -114,32 +114,22 @@ impl Stepper for Rodas4 {
         _fresh: bool,
         stats: &mut StepStats,
     ) -> Result<()> {
-        let n = self.dimension;
         // The last stage is evaluated at ŷ₁, not y₁: f(t, y) is never cached.
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
-        // ∂f/∂t by a forward difference.
-        let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
-        system.rhs(time + time_step, state, &mut self.rate_time);
-        stats.rhs_calls += 1;
-        for i in 0..n {
-            self.rate_time[i] = (self.rate_time[i] - self.rate_start[i]) / time_step;
-        }
-        stats.jacobian_calls += 1;
-        if !system.jacobian(time, state, &mut self.jacobian) {
-            self.stage_state.copy_from_slice(state);
-            for col in 0..n {
-                let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
-                self.stage_state[col] = state[col] + increment;
-                system.rhs(time, &self.stage_state, &mut self.rate);
-                stats.rhs_calls += 1;
-                for row in 0..n {
-                    self.jacobian[row * n + col] =
-                        (self.rate[row] - self.rate_start[row]) / increment;
-                }
-                self.stage_state[col] = state[col];
-            }
-        }
+        crate::rosenbrock::linearise(
+            system,
+            time,
+            state,
+            &self.rate_start,
+            crate::rosenbrock::Linearisation {
+                rate_time: &mut self.rate_time,
+                jacobian: &mut self.jacobian,
+                scratch_state: &mut self.stage_state,
+                scratch_rate: &mut self.rate,
+            },
+            stats,
+        );
         Ok(())
     }
 

@@ -131,35 +131,24 @@ impl Stepper for Rosenbrock23 {
         fresh: bool,
         stats: &mut StepStats,
     ) -> Result<()> {
-        let n = self.dimension;
         if fresh || !self.cached_rate {
             system.rhs(time, state, &mut self.rate_start);
             stats.rhs_calls += 1;
         }
         self.cached_rate = true;
-        // ∂f/∂t by a forward difference.
-        let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
-        system.rhs(time + time_step, state, &mut self.rate_time);
-        stats.rhs_calls += 1;
-        for i in 0..n {
-            self.rate_time[i] = (self.rate_time[i] - self.rate_start[i]) / time_step;
-        }
-        stats.jacobian_calls += 1;
-        if !system.jacobian(time, state, &mut self.jacobian) {
-            // Forward differences, one column per state component.
-            self.work.copy_from_slice(state);
-            for col in 0..n {
-                let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
-                self.work[col] = state[col] + increment;
-                system.rhs(time, &self.work, &mut self.stage3);
-                stats.rhs_calls += 1;
-                for row in 0..n {
-                    self.jacobian[row * n + col] =
-                        (self.stage3[row] - self.rate_start[row]) / increment;
-                }
-                self.work[col] = state[col];
-            }
-        }
+        linearise(
+            system,
+            time,
+            state,
+            &self.rate_start,
+            Linearisation {
+                rate_time: &mut self.rate_time,
+                jacobian: &mut self.jacobian,
+                scratch_state: &mut self.work,
+                scratch_rate: &mut self.stage3,
+            },
+            stats,
+        );
         Ok(())
     }
 
@@ -241,5 +230,51 @@ impl Stepper for Rosenbrock23 {
     fn accept(&mut self) {
         std::mem::swap(&mut self.rate_start, &mut self.rate_end);
         self.cached_rate = true;
+    }
+}
+
+/// Where [`linearise`] writes: `∂f/∂t`, `J` (row-major), and two scratch vectors.
+pub(crate) struct Linearisation<'a> {
+    /// `∂f/∂t` (out).
+    pub rate_time: &'a mut [f64],
+    /// `J = ∂f/∂y`, row-major `n × n` (out).
+    pub jacobian: &'a mut [f64],
+    /// Scratch state, length `n`.
+    pub scratch_state: &'a mut [f64],
+    /// Scratch rate, length `n`.
+    pub scratch_rate: &'a mut [f64],
+}
+
+/// The linearisation every Rosenbrock stepper needs at `(t, y)` with `f(t, y)` given in
+/// `rate_start`: `∂f/∂t` by a forward difference (one RHS call), and `J` from the system's
+/// analytic Jacobian, or by forward differences (one RHS call per column) if it has none.
+pub(crate) fn linearise<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    rate_start: &[f64],
+    out: Linearisation<'_>,
+    stats: &mut StepStats,
+) {
+    let n = state.len();
+    let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
+    system.rhs(time + time_step, state, out.rate_time);
+    stats.rhs_calls += 1;
+    for i in 0..n {
+        out.rate_time[i] = (out.rate_time[i] - rate_start[i]) / time_step;
+    }
+    stats.jacobian_calls += 1;
+    if !system.jacobian(time, state, out.jacobian) {
+        out.scratch_state.copy_from_slice(state);
+        for col in 0..n {
+            let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
+            out.scratch_state[col] = state[col] + increment;
+            system.rhs(time, out.scratch_state, out.scratch_rate);
+            stats.rhs_calls += 1;
+            for row in 0..n {
+                out.jacobian[row * n + col] = (out.scratch_rate[row] - rate_start[row]) / increment;
+            }
+            out.scratch_state[col] = state[col];
+        }
     }
 }
