@@ -144,19 +144,47 @@ pub enum FrictionLaw {
     },
 }
 
+/// `tanh x` within a few ulp of `f64::tanh` (the unit test bounds it by 4 ulp) but a
+/// few times faster: `(e − 1)/(e + 1)` with one `exp` for `|x| ≥ 1/8`, where `e = e^{2|x|}`
+/// is far enough from 1 that `e − 1` loses at most two bits; `expm1` below; exactly `±1`
+/// beyond `|x| = 19.1`, where `1 − tanh|x| < 2⁻⁵⁴`. The friction laws call it on every
+/// right-hand side, and libm's `tanh` was a quarter of the cost of a black-case-a step.
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    let magnitude = x.abs();
+    let value = if magnitude >= 19.1 {
+        1.0
+    } else if magnitude >= 0.125 {
+        let growth = (2.0 * magnitude).exp();
+        (growth - 1.0) / (growth + 1.0)
+    } else {
+        let growth = (2.0 * magnitude).exp_m1();
+        growth / (growth + 2.0)
+    };
+    value.copysign(x)
+}
+
 impl FrictionLaw {
     /// `(φ(v), dφ/dv)` of a regularised law at slip `v` (m/s); `None` for the
     /// elastic-plastic law, whose multiplier is its state `z`.
+    #[inline]
     pub fn multiplier(&self, slip_velocity: f64) -> Option<(f64, f64)> {
+        self.multiplier_with::<true>(slip_velocity)
+    }
+
+    /// `(φ, dφ/dv)`, the slope left at zero unless `SLOPE`.
+    #[inline(always)]
+    fn multiplier_with<const SLOPE: bool>(&self, slip_velocity: f64) -> Option<(f64, f64)> {
+        let slope = |compute: &dyn Fn() -> f64| if SLOPE { compute() } else { 0.0 };
         match *self {
             FrictionLaw::Tanh { slip_scale } => {
-                let phi = (slip_velocity / slip_scale).tanh();
-                Some((phi, (1.0 - phi * phi) / slip_scale))
+                let phi = tanh(slip_velocity / slip_scale);
+                Some((phi, slope(&|| (1.0 - phi * phi) / slip_scale)))
             }
             FrictionLaw::LinearSaturated { slip_scale } => {
                 let ratio = slip_velocity / slip_scale;
                 if ratio.abs() < 1.0 {
-                    Some((ratio, 1.0 / slip_scale))
+                    Some((ratio, slope(&|| 1.0 / slip_scale)))
                 } else {
                     Some((ratio.signum(), 0.0))
                 }
@@ -166,14 +194,17 @@ impl FrictionLaw {
                 stribeck_speed,
                 static_to_kinetic,
             } => {
-                let sign = (slip_velocity / slip_scale).tanh();
-                let sign_slope = (1.0 - sign * sign) / slip_scale;
+                let sign = tanh(slip_velocity / slip_scale);
                 let reduced = slip_velocity / stribeck_speed;
                 let bump = (-reduced * reduced).exp();
                 let level = 1.0 + (static_to_kinetic - 1.0) * bump;
-                let level_slope =
-                    (static_to_kinetic - 1.0) * bump * (-2.0 * reduced / stribeck_speed);
-                Some((sign * level, sign_slope * level + sign * level_slope))
+                let level_slope = || {
+                    let sign_slope = (1.0 - sign * sign) / slip_scale;
+                    let level_slope =
+                        (static_to_kinetic - 1.0) * bump * (-2.0 * reduced / stribeck_speed);
+                    sign_slope * level + sign * level_slope
+                };
+                Some((sign * level, slope(&level_slope)))
             }
             FrictionLaw::ElasticPlastic { .. } => None,
         }
@@ -238,6 +269,8 @@ impl FrictionLaw {
 pub struct ContactLaw {
     normal: NormalLaw,
     friction: FrictionLaw,
+    /// `χ` of the damping rule, computed once.
+    hysteresis: f64,
 }
 
 impl ContactLaw {
@@ -255,7 +288,11 @@ impl ContactLaw {
         }
         normal.damping.validate()?;
         friction.validate()?;
-        Ok(Self { normal, friction })
+        Ok(Self {
+            normal,
+            friction,
+            hysteresis: normal.damping.hysteresis_factor(),
+        })
     }
 
     /// The normal law.
@@ -334,7 +371,30 @@ pub struct ContactResponse {
 /// `F_t = −μ N φ(v)` (regularised) or `−μ N z` (elastic-plastic), `F = −N u + F_t t`.
 /// Derivatives used: `∂u/∂d = t tᵀ/r`, `∂t/∂d = −u tᵀ/r`, `∂δ̇/∂d = (t·ḋ) tᵀ/r`,
 /// `∂v/∂d = −(u·ḋ) tᵀ/r`, `∂δ̇/∂ḋ = uᵀ`, `∂v/∂ḋ = tᵀ`.
+#[inline]
 pub fn evaluate_contact(
+    law: &ContactLaw,
+    geometry: &ContactGeometry,
+    kinematics: &ContactKinematics,
+) -> ContactResponse {
+    respond::<true>(law, geometry, kinematics)
+}
+
+/// The forces of [`evaluate_contact`] without its Jacobians (those fields stay zero):
+/// the right-hand side's path. The same arithmetic, so the force, `N`, `F_t`, `v` and
+/// `ż` are bit-for-bit those of [`evaluate_contact`].
+#[inline]
+pub fn contact_force(
+    law: &ContactLaw,
+    geometry: &ContactGeometry,
+    kinematics: &ContactKinematics,
+) -> ContactResponse {
+    respond::<false>(law, geometry, kinematics)
+}
+
+/// The contact law, with (`JACOBIAN = true`) or without its derivatives.
+#[inline(always)]
+fn respond<const JACOBIAN: bool>(
     law: &ContactLaw,
     geometry: &ContactGeometry,
     kinematics: &ContactKinematics,
@@ -363,9 +423,9 @@ pub fn evaluate_contact(
     let NormalLaw {
         stiffness,
         exponent,
-        damping,
+        ..
     } = law.normal;
-    let hysteresis = damping.hysteresis_factor();
+    let hysteresis = law.hysteresis;
     // δⁿ and δⁿ⁻¹, without `powf` for the common linear law.
     let (power, power_below) = if exponent == 1.0 {
         (penetration, 1.0)
@@ -380,55 +440,61 @@ pub fn evaluate_contact(
         return response;
     }
     let normal_force = raw_normal;
-    // ∂N/∂δ and ∂N/∂δ̇.
-    let normal_by_penetration =
-        stiffness * exponent * power_below * (1.0 + hysteresis * penetration_rate);
-    let normal_by_rate = elastic * hysteresis;
-    // ∂δ̇/∂d = (t·ḋ) tᵀ / r and ∂v/∂d = −(u·ḋ) tᵀ / r.
-    let rate_by_displacement = [
-        tangential_rate * tangent[0] / distance,
-        tangential_rate * tangent[1] / distance,
-    ];
-    let slip_by_displacement = [
-        -penetration_rate * tangent[0] / distance,
-        -penetration_rate * tangent[1] / distance,
-    ];
-    let mut normal_by_displacement = [0.0; 2];
-    let mut normal_by_velocity = [0.0; 2];
-    for axis in 0..2 {
-        normal_by_displacement[axis] =
-            normal_by_penetration * normal[axis] + normal_by_rate * rate_by_displacement[axis];
-        normal_by_velocity[axis] = normal_by_rate * normal[axis];
-    }
     let mu = geometry.friction_coefficient;
     // F_t = −μ N φ, with φ either φ(v) or the bristle z.
-    let (phi, phi_by_slip) = match law.friction.multiplier(slip_velocity) {
+    let (phi, phi_by_slip) = match law.friction.multiplier_with::<JACOBIAN>(slip_velocity) {
         Some(pair) => pair,
         None => (kinematics.bristle, 0.0),
     };
     let friction_force = -mu * normal_force * phi;
-    let mut friction_by_displacement = [0.0; 2];
-    let mut friction_by_velocity = [0.0; 2];
-    for axis in 0..2 {
-        friction_by_displacement[axis] = -mu * phi * normal_by_displacement[axis]
-            - mu * normal_force * phi_by_slip * slip_by_displacement[axis];
-        friction_by_velocity[axis] =
-            -mu * phi * normal_by_velocity[axis] - mu * normal_force * phi_by_slip * tangent[axis];
-    }
     response.normal_force = normal_force;
     response.friction_force = friction_force;
     response.drag_torque = geometry.radius * friction_force.abs();
     for row in 0..2 {
         response.force[row] = -normal_force * normal[row] + friction_force * tangent[row];
-        for col in 0..2 {
-            // ∂F/∂d = −u ∂N/∂d − N t tᵀ/r + t ∂F_t/∂d − F_t u tᵀ/r.
-            response.jacobian_displacement[row][col] = -normal[row] * normal_by_displacement[col]
-                - normal_force * tangent[row] * tangent[col] / distance
-                + tangent[row] * friction_by_displacement[col]
-                - friction_force * normal[row] * tangent[col] / distance;
-            // ∂F/∂ḋ = −u ∂N/∂ḋ + t ∂F_t/∂ḋ.
-            response.jacobian_velocity[row][col] =
-                -normal[row] * normal_by_velocity[col] + tangent[row] * friction_by_velocity[col];
+    }
+    // ∂v/∂d = −(u·ḋ) tᵀ / r.
+    let slip_by_displacement = [
+        -penetration_rate * tangent[0] / distance,
+        -penetration_rate * tangent[1] / distance,
+    ];
+    if JACOBIAN {
+        // ∂N/∂δ and ∂N/∂δ̇.
+        let normal_by_penetration =
+            stiffness * exponent * power_below * (1.0 + hysteresis * penetration_rate);
+        let normal_by_rate = elastic * hysteresis;
+        // ∂δ̇/∂d = (t·ḋ) tᵀ / r.
+        let rate_by_displacement = [
+            tangential_rate * tangent[0] / distance,
+            tangential_rate * tangent[1] / distance,
+        ];
+        let mut normal_by_displacement = [0.0; 2];
+        let mut normal_by_velocity = [0.0; 2];
+        for axis in 0..2 {
+            normal_by_displacement[axis] =
+                normal_by_penetration * normal[axis] + normal_by_rate * rate_by_displacement[axis];
+            normal_by_velocity[axis] = normal_by_rate * normal[axis];
+        }
+        let mut friction_by_displacement = [0.0; 2];
+        let mut friction_by_velocity = [0.0; 2];
+        for axis in 0..2 {
+            friction_by_displacement[axis] = -mu * phi * normal_by_displacement[axis]
+                - mu * normal_force * phi_by_slip * slip_by_displacement[axis];
+            friction_by_velocity[axis] = -mu * phi * normal_by_velocity[axis]
+                - mu * normal_force * phi_by_slip * tangent[axis];
+        }
+        for row in 0..2 {
+            for col in 0..2 {
+                // ∂F/∂d = −u ∂N/∂d − N t tᵀ/r + t ∂F_t/∂d − F_t u tᵀ/r.
+                response.jacobian_displacement[row][col] = -normal[row]
+                    * normal_by_displacement[col]
+                    - normal_force * tangent[row] * tangent[col] / distance
+                    + tangent[row] * friction_by_displacement[col]
+                    - friction_force * normal[row] * tangent[col] / distance;
+                // ∂F/∂ḋ = −u ∂N/∂ḋ + t ∂F_t/∂ḋ.
+                response.jacobian_velocity[row][col] = -normal[row] * normal_by_velocity[col]
+                    + tangent[row] * friction_by_velocity[col];
+            }
         }
     }
     if let FrictionLaw::ElasticPlastic {
@@ -439,13 +505,16 @@ pub fn evaluate_contact(
         // ż = (v − |v| z)/s_b; ∂ż/∂v = (1 − sgn(v) z)/s_b, ∂ż/∂z = −|v|/s_b.
         response.bristle_rate =
             (slip_velocity - slip_velocity.abs() * bristle) / breakaway_displacement;
-        let rate_by_slip = (1.0 - slip_velocity.signum() * bristle) / breakaway_displacement;
-        for axis in 0..2 {
-            response.bristle_rate_displacement[axis] = rate_by_slip * slip_by_displacement[axis];
-            response.bristle_rate_velocity[axis] = rate_by_slip * tangent[axis];
-            response.jacobian_bristle[axis] = -mu * normal_force * tangent[axis];
+        if JACOBIAN {
+            let rate_by_slip = (1.0 - slip_velocity.signum() * bristle) / breakaway_displacement;
+            for axis in 0..2 {
+                response.bristle_rate_displacement[axis] =
+                    rate_by_slip * slip_by_displacement[axis];
+                response.bristle_rate_velocity[axis] = rate_by_slip * tangent[axis];
+                response.jacobian_bristle[axis] = -mu * normal_force * tangent[axis];
+            }
+            response.bristle_rate_bristle = -slip_velocity.abs() / breakaway_displacement;
         }
-        response.bristle_rate_bristle = -slip_velocity.abs() / breakaway_displacement;
     }
     response
 }

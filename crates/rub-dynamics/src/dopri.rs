@@ -1,7 +1,9 @@
 //! Dormand–Prince 5(4) (Dormand & Prince 1980; coefficients and dense output as in
 //! Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5 and their `dopri5.f`, `contd5`).
-//! Seven stages, first-same-as-last, a 4th-order continuous extension, and Hairer's
-//! stiffness estimate `h·ρ = h‖k₇ − k₆‖/‖y₇ − y₆‖`. Plain slices, all preallocated.
+//! Seven stages, first-same-as-last, a 4th-order continuous extension (its coefficients
+//! formed only for a step that has a sample or an event in it), and Hairer's stiffness
+//! estimate `h·ρ = h‖k₇ − k₆‖/‖y₇ − y₆‖` (only when asked for, by the automatic mode).
+//! Plain slices, all preallocated.
 
 use crate::error::Result;
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
@@ -54,12 +56,18 @@ pub(crate) struct DormandPrince {
     /// Dense-output coefficients `r₁ … r₅` of the last attempt.
     dense: [Vec<f64>; 5],
     last_step: f64,
+    /// Whether [`Stepper::prepare_dense`] has filled `dense` for the last attempt.
+    dense_ready: bool,
+    /// Whether the last attempt was accepted, i.e. `k₁` and `k₇` swapped places.
+    swapped: bool,
+    /// Compute Hairer's stiffness estimate (only the automatic mode reads it).
+    detect_stiffness: bool,
     stiffness: Option<f64>,
     cached_first_stage: bool,
 }
 
 impl DormandPrince {
-    pub(crate) fn new(dimension: usize) -> Self {
+    pub(crate) fn new(dimension: usize, detect_stiffness: bool) -> Self {
         let zeros = || vec![0.0; dimension];
         Self {
             stages: [
@@ -76,6 +84,9 @@ impl DormandPrince {
             error: zeros(),
             dense: [zeros(), zeros(), zeros(), zeros(), zeros()],
             last_step: 0.0,
+            dense_ready: false,
+            swapped: false,
+            detect_stiffness,
             stiffness: None,
             cached_first_stage: false,
         }
@@ -152,17 +163,35 @@ impl Stepper for DormandPrince {
             self.error[i] = step
                 * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
-        // Stiffness estimate h‖k₇ − k₆‖/‖y₇ − y₆‖ (both stages at c = 1).
-        let mut numerator = 0.0;
-        let mut denominator = 0.0;
-        for i in 0..n {
-            numerator += (k7[i] - k6[i]).powi(2);
-            denominator += (new_state[i] - y6[i]).powi(2);
+        if self.detect_stiffness {
+            // Stiffness estimate h‖k₇ − k₆‖/‖y₇ − y₆‖ (both stages at c = 1).
+            let mut numerator = 0.0;
+            let mut denominator = 0.0;
+            for i in 0..n {
+                numerator += (k7[i] - k6[i]).powi(2);
+                denominator += (new_state[i] - y6[i]).powi(2);
+            }
+            self.stiffness = (denominator > 0.0).then(|| step * (numerator / denominator).sqrt());
         }
-        self.stiffness = (denominator > 0.0).then(|| step * (numerator / denominator).sqrt());
-        // Dense output coefficients (contd5).
+        self.last_step = step;
+        self.dense_ready = false;
+        self.swapped = false;
+        Ok(error_norm(&self.error, state, new_state, tolerances))
+    }
+
+    /// The continuous extension's coefficients (contd5), only when a sample or an event
+    /// needs them.
+    fn prepare_dense(&mut self, state: &[f64], new_state: &[f64]) {
+        if self.dense_ready {
+            return;
+        }
+        let step = self.last_step;
+        let (first, last) = if self.swapped { (6, 0) } else { (0, 6) };
+        let stages = &self.stages;
+        let (k1, k7) = (&stages[first], &stages[last]);
+        let [_, _, k3, k4, k5, k6, _] = stages;
         let [r1, r2, r3, r4, r5] = &mut self.dense;
-        for i in 0..n {
+        for i in 0..state.len() {
             let difference = new_state[i] - state[i];
             let bspl = step * k1[i] - difference;
             r1[i] = state[i];
@@ -172,11 +201,11 @@ impl Stepper for DormandPrince {
             r5[i] = step
                 * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        self.last_step = step;
-        Ok(error_norm(&self.error, state, new_state, tolerances))
+        self.dense_ready = true;
     }
 
     fn dense(&self, fraction: f64, out: &mut [f64]) {
+        debug_assert!(self.dense_ready, "prepare_dense before dense");
         let [r1, r2, r3, r4, r5] = &self.dense;
         let complement = 1.0 - fraction;
         for i in 0..out.len() {
@@ -189,6 +218,7 @@ impl Stepper for DormandPrince {
     fn accept(&mut self) {
         // First same as last: k₇ of the accepted step is k₁ of the next.
         self.stages.swap(0, 6);
+        self.swapped = true;
         self.cached_first_stage = true;
     }
 

@@ -20,14 +20,15 @@ pub mod ode;
 mod rodas;
 mod rosenbrock;
 pub mod simulate;
+mod terms;
 
 pub use analysis::{
     analyse, full_spectrum, hann_windowed, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak,
     Statistics,
 };
 pub use contact::{
-    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw,
-    NormalDamping, NormalLaw,
+    contact_force, evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw,
+    ContactResponse, FrictionLaw, NormalDamping, NormalLaw,
 };
 pub use error::{DynamicsError, Result};
 pub use model::{ContactState, EquationsOfMotion, ModelOptions, Reduction, SpinProfile, Unbalance};

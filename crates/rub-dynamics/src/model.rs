@@ -13,18 +13,22 @@
 //!   in `B`) reacting on the stator.
 //!
 //! State `y = [q, q̇, z]` with one bristle state `z` per elastic-plastic contact. The
-//! right-hand side and the analytic Jacobian use preallocated row-major matrices only;
-//! nothing allocates after [`EquationsOfMotion::new`]. No IO.
+//! right-hand side and the analytic Jacobian use the preallocated sparse rows of
+//! [`crate::terms`] only (the right-hand side evaluates the contact law without its
+//! Jacobians, [`crate::contact::contact_force`]); nothing allocates after
+//! [`EquationsOfMotion::new`]. No IO.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use rub_model::{reduce, RealForm, System};
 
 use crate::contact::{
-    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
+    contact_force, evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw,
+    ContactResponse,
 };
 use crate::error::{require_finite, require_non_negative, DynamicsError, Result};
 use crate::ode::OdeSystem;
+use crate::terms::{ContactMap, LinearTerms};
 
 /// A rotor unbalance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -164,37 +168,16 @@ pub struct ContactState {
     pub bristle: f64,
 }
 
-/// Row-major dense matrix-vector helpers on plain slices.
-fn row_major(matrix: &DMatrix<f64>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(matrix.len());
-    for row in 0..matrix.nrows() {
-        for col in 0..matrix.ncols() {
-            out.push(matrix[(row, col)]);
-        }
-    }
-    out
-}
-
-fn dot(row: &[f64], vector: &[f64]) -> f64 {
-    row.iter().zip(vector).map(|(a, b)| a * b).sum()
-}
-
 /// The validated, preallocated equations of motion (an [`OdeSystem`]).
 #[derive(Debug, Clone)]
 pub struct EquationsOfMotion {
     n_coordinates: usize,
     n_physical: usize,
     n_contacts: usize,
-    /// `M⁻¹K`, `M⁻¹C`, `M⁻¹G`, row-major `n × n`.
-    stiffness_term: Vec<f64>,
-    damping_term: Vec<f64>,
-    gyroscopic_term: Vec<f64>,
-    /// Relative contact maps `Bx`, `By`, row-major `n_c × n`.
-    contact_rows_x: Vec<f64>,
-    contact_rows_y: Vec<f64>,
-    /// `M⁻¹Bxᵀ`, `M⁻¹Byᵀ`, row-major `n × n_c`.
-    contact_inputs_x: Vec<f64>,
-    contact_inputs_y: Vec<f64>,
+    /// `M⁻¹K` and `M⁻¹(C + ΩG)` on their sparsity pattern.
+    linear: LinearTerms,
+    /// Per contact: `Bx`, `By` and `M⁻¹Bxᵀ`, `M⁻¹Byᵀ` on their non-zeros.
+    contact_maps: Vec<ContactMap>,
     /// `M⁻¹ f_g`.
     gravity_term: Vec<f64>,
     /// Per unbalance `(M⁻¹ u_x, M⁻¹ u_y, m e, φ)`.
@@ -320,13 +303,22 @@ impl EquationsOfMotion {
             n_coordinates: n,
             n_physical,
             n_contacts: contacts.len(),
-            stiffness_term: row_major(&inverse_times(&form.stiffness)),
-            damping_term: row_major(&inverse_times(&form.damping)),
-            gyroscopic_term: row_major(&inverse_times(&form.gyroscopic)),
-            contact_rows_x: row_major(&relative_x),
-            contact_rows_y: row_major(&relative_y),
-            contact_inputs_x: row_major(&inverse_times(&relative_x.transpose())),
-            contact_inputs_y: row_major(&inverse_times(&relative_y.transpose())),
+            linear: LinearTerms::new(
+                &inverse_times(&form.stiffness),
+                &inverse_times(&form.damping),
+                &inverse_times(&form.gyroscopic),
+            ),
+            contact_maps: (0..contacts.len())
+                .map(|contact| {
+                    ContactMap::new(
+                        contact,
+                        &relative_x,
+                        &relative_y,
+                        &inverse_times(&relative_x.transpose()),
+                        &inverse_times(&relative_y.transpose()),
+                    )
+                })
+                .collect(),
             gravity_term: gravity_term.as_slice().to_vec(),
             unbalance_terms,
             geometries,
@@ -427,7 +419,7 @@ impl EquationsOfMotion {
         let n = self.n_coordinates;
         for contact_idx in 0..self.n_contacts {
             let kinematics = self.kinematics(contact_idx, state, spin);
-            let response = evaluate_contact(
+            let response = contact_force(
                 &self.laws[contact_idx],
                 &self.geometries[contact_idx],
                 &kinematics,
@@ -450,15 +442,13 @@ impl EquationsOfMotion {
         }
     }
 
+    #[inline]
     fn kinematics(&self, contact_idx: usize, state: &[f64], spin: f64) -> ContactKinematics {
         let n = self.n_coordinates;
-        let row_x = &self.contact_rows_x[contact_idx * n..(contact_idx + 1) * n];
-        let row_y = &self.contact_rows_y[contact_idx * n..(contact_idx + 1) * n];
-        let (q, rest) = state.split_at(n);
-        let velocity = &rest[..n];
+        let map = &self.contact_maps[contact_idx];
         ContactKinematics {
-            displacement: [dot(row_x, q), dot(row_y, q)],
-            velocity: [dot(row_x, velocity), dot(row_y, velocity)],
+            displacement: map.relative(&state[..n]),
+            velocity: map.relative(&state[n..2 * n]),
             spin,
             bristle: self.bristle_index[contact_idx].map_or(0.0, |idx| state[idx]),
         }
@@ -485,41 +475,34 @@ impl OdeSystem for EquationsOfMotion {
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
         let n = self.n_coordinates;
         let (spin, spin_rate, angle) = self.spin.evaluate(time);
-        self.evaluate_contacts(state, spin);
         let (q, rest) = state.split_at(n);
         let velocity = &rest[..n];
-        derivative[..n].copy_from_slice(velocity);
-        for row in 0..n {
-            let stiffness_row = &self.stiffness_term[row * n..(row + 1) * n];
-            let damping_row = &self.damping_term[row * n..(row + 1) * n];
-            let gyroscopic_row = &self.gyroscopic_term[row * n..(row + 1) * n];
-            let mut acceleration = self.gravity_term[row];
-            for col in 0..n {
-                acceleration -= stiffness_row[col] * q[col]
-                    + (damping_row[col] + spin * gyroscopic_row[col]) * velocity[col];
-            }
-            derivative[n + row] = acceleration;
-        }
+        let (rates, rest) = derivative.split_at_mut(n);
+        rates.copy_from_slice(velocity);
+        let (accelerations, bristle_rates) = rest.split_at_mut(n);
+        accelerations.copy_from_slice(&self.gravity_term);
+        self.linear.subtract_from(spin, q, velocity, accelerations);
         for (map_x, map_y, mass_eccentricity, phase) in &self.unbalance_terms {
             // F_u = m e (Ω² − i Ω̇) e^{i(θ + φ)}.
             let rotation = Complex64::from_polar(1.0, angle + phase);
             let force = *mass_eccentricity * Complex64::new(spin * spin, -spin_rate) * rotation;
             for row in 0..n {
-                derivative[n + row] += map_x[row] * force.re + map_y[row] * force.im;
+                accelerations[row] += map_x[row] * force.re + map_y[row] * force.im;
             }
         }
-        let n_c = self.n_contacts;
-        for contact_idx in 0..n_c {
-            let response = &self.responses[contact_idx];
+        for contact_idx in 0..self.n_contacts {
+            let response = contact_force(
+                &self.laws[contact_idx],
+                &self.geometries[contact_idx],
+                &self.kinematics(contact_idx, state, spin),
+            );
             if response.normal_force > 0.0 {
-                for row in 0..n {
-                    derivative[n + row] += self.contact_inputs_x[row * n_c + contact_idx]
-                        * response.force[0]
-                        + self.contact_inputs_y[row * n_c + contact_idx] * response.force[1];
+                for &(row, input_x, input_y) in self.contact_maps[contact_idx].inputs() {
+                    accelerations[row] += input_x * response.force[0] + input_y * response.force[1];
                 }
             }
             if let Some(idx) = self.bristle_index[contact_idx] {
-                derivative[idx] = response.bristle_rate;
+                bristle_rates[idx - 2 * n] = response.bristle_rate;
             }
         }
     }
@@ -532,24 +515,19 @@ impl OdeSystem for EquationsOfMotion {
         jacobian.fill(0.0);
         for row in 0..n {
             jacobian[row * dim + n + row] = 1.0;
-            for col in 0..n {
-                jacobian[(n + row) * dim + col] = -self.stiffness_term[row * n + col];
-                jacobian[(n + row) * dim + n + col] = -(self.damping_term[row * n + col]
-                    + spin * self.gyroscopic_term[row * n + col]);
-            }
         }
-        let n_c = self.n_contacts;
-        for contact_idx in 0..n_c {
+        self.linear
+            .for_each_negated(spin, |row, col, stiffness, velocity| {
+                jacobian[(n + row) * dim + col] = stiffness;
+                jacobian[(n + row) * dim + n + col] = velocity;
+            });
+        for contact_idx in 0..self.n_contacts {
             let response = self.responses[contact_idx];
-            let row_x = &self.contact_rows_x[contact_idx * n..(contact_idx + 1) * n];
-            let row_y = &self.contact_rows_y[contact_idx * n..(contact_idx + 1) * n];
+            let map = &self.contact_maps[contact_idx];
             let bristle = self.bristle_index[contact_idx];
             if response.normal_force > 0.0 {
-                for row in 0..n {
-                    let input = [
-                        self.contact_inputs_x[row * n_c + contact_idx],
-                        self.contact_inputs_y[row * n_c + contact_idx],
-                    ];
+                for &(row, input_x, input_y) in map.inputs() {
+                    let input = [input_x, input_y];
                     // P J_d B and P J_v B, with B = [Bx; By].
                     let mut through_displacement = [0.0; 2];
                     let mut through_velocity = [0.0; 2];
@@ -561,11 +539,11 @@ impl OdeSystem for EquationsOfMotion {
                                 input[force_axis] * response.jacobian_velocity[force_axis][axis];
                         }
                     }
-                    for col in 0..n {
-                        jacobian[(n + row) * dim + col] += through_displacement[0] * row_x[col]
-                            + through_displacement[1] * row_y[col];
+                    for &(col, row_x, row_y) in map.rows() {
+                        jacobian[(n + row) * dim + col] +=
+                            through_displacement[0] * row_x + through_displacement[1] * row_y;
                         jacobian[(n + row) * dim + n + col] +=
-                            through_velocity[0] * row_x[col] + through_velocity[1] * row_y[col];
+                            through_velocity[0] * row_x + through_velocity[1] * row_y;
                     }
                     if let Some(idx) = bristle {
                         jacobian[(n + row) * dim + idx] += input[0] * response.jacobian_bristle[0]
@@ -574,11 +552,11 @@ impl OdeSystem for EquationsOfMotion {
                 }
             }
             if let Some(idx) = bristle {
-                for col in 0..n {
-                    jacobian[idx * dim + col] = response.bristle_rate_displacement[0] * row_x[col]
-                        + response.bristle_rate_displacement[1] * row_y[col];
-                    jacobian[idx * dim + n + col] = response.bristle_rate_velocity[0] * row_x[col]
-                        + response.bristle_rate_velocity[1] * row_y[col];
+                for &(col, row_x, row_y) in map.rows() {
+                    jacobian[idx * dim + col] = response.bristle_rate_displacement[0] * row_x
+                        + response.bristle_rate_displacement[1] * row_y;
+                    jacobian[idx * dim + n + col] = response.bristle_rate_velocity[0] * row_x
+                        + response.bristle_rate_velocity[1] * row_y;
                 }
                 jacobian[idx * dim + idx] = response.bristle_rate_bristle;
             }

@@ -230,6 +230,10 @@ pub(crate) trait Stepper {
         tolerances: (f64, f64),
         stats: &mut StepStats,
     ) -> Result<f64>;
+    /// Forms the continuous extension of the last attempt from `(y₀, y₁)`, before the
+    /// first [`Stepper::dense`] of that attempt (whether or not it was accepted since).
+    /// Methods that always form it keep the default, which does nothing.
+    fn prepare_dense(&mut self, _state: &[f64], _new_state: &[f64]) {}
     /// Dense output of the last attempt at `θ ∈ [0, 1]`.
     fn dense(&self, fraction: f64, out: &mut [f64]);
     /// Marks the last attempt accepted (enables first-same-as-last reuse).
@@ -297,7 +301,7 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     let mut switched_at = None;
     let solver = match options.method {
         Method::DormandPrince => {
-            let mut stepper = DormandPrince::new(initial_state.len());
+            let mut stepper = DormandPrince::new(initial_state.len(), false);
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::DormandPrince
         }
@@ -312,7 +316,7 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::Rodas
         }
         Method::Automatic => {
-            let mut stepper = DormandPrince::new(initial_state.len());
+            let mut stepper = DormandPrince::new(initial_state.len(), true);
             match driver.run(system, &mut stepper, sink, &mut stats, true)? {
                 RunEnd::Finished => SolverKind::DormandPrince,
                 RunEnd::Stiff => {
@@ -481,7 +485,10 @@ impl Driver {
             }
             let mut event_retries = 0;
             let accepted_error;
+            // Whether `events_new` holds the events at the end of the current trial.
+            let mut events_current;
             loop {
+                events_current = false;
                 if step < floor {
                     return Err(DynamicsError::StepSizeCollapse {
                         solver: stepper.kind().name(),
@@ -521,7 +528,13 @@ impl Driver {
                 }
                 // Events: step to the earliest root if it lies well inside the trial.
                 if !self.events_old.is_empty() && event_retries < MAX_EVENT_RETRIES {
-                    system.events(self.time + step, &self.new_state, &mut self.events_new);
+                    let trial_end = if at_end {
+                        self.end_time
+                    } else {
+                        self.time + step
+                    };
+                    system.events(trial_end, &self.new_state, &mut self.events_new);
+                    events_current = true;
                     if let Some(fraction) = self.earliest_root(system, stepper, step) {
                         if fraction > EVENT_START_FRACTION && fraction < 1.0 - EVENT_END_FRACTION {
                             event_retries += 1;
@@ -570,6 +583,7 @@ impl Driver {
                     break;
                 }
                 let fraction = ((sample_time - self.time) / step).clamp(0.0, 1.0);
+                stepper.prepare_dense(&self.state, &self.new_state);
                 stepper.dense(fraction, &mut self.scratch);
                 sink.on_sample(sample_time, &self.scratch);
                 self.next_sample += 1;
@@ -577,11 +591,14 @@ impl Driver {
             // Events crossed in this step (their roots at or near its end).
             let mut state_changed = false;
             if !self.events_old.is_empty() {
-                system.events(new_time, &self.new_state, &mut self.events_new);
+                if !events_current {
+                    system.events(new_time, &self.new_state, &mut self.events_new);
+                }
                 for event_idx in 0..self.events_old.len() {
                     let before = self.events_old[event_idx];
                     let after = self.events_new[event_idx];
                     if crossed(before, after) {
+                        stepper.prepare_dense(&self.state, &self.new_state);
                         let fraction = self.locate(system, stepper, step, event_idx);
                         stepper.dense(fraction, &mut self.scratch);
                         let rising = after >= 0.0;
@@ -637,12 +654,13 @@ impl Driver {
     fn earliest_root<S: OdeSystem, P: Stepper>(
         &mut self,
         system: &mut S,
-        stepper: &P,
+        stepper: &mut P,
         step: f64,
     ) -> Option<f64> {
         let mut earliest: Option<f64> = None;
         for event_idx in 0..self.events_old.len() {
             if crossed(self.events_old[event_idx], self.events_new[event_idx]) {
+                stepper.prepare_dense(&self.state, &self.new_state);
                 let fraction = self.locate(system, stepper, step, event_idx);
                 earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
             }

@@ -7,8 +7,9 @@ mod common;
 
 use proptest::prelude::*;
 use rub_dynamics::{
-    evaluate_contact, integrate, ContactGeometry, ContactKinematics, ContactLaw, FrictionLaw,
-    IntegratorOptions, Method, NormalDamping, NormalLaw, OdeSystem, StepSink,
+    contact::tanh, contact_force, evaluate_contact, integrate, ContactGeometry, ContactKinematics,
+    ContactLaw, FrictionLaw, IntegratorOptions, Method, NormalDamping, NormalLaw, OdeSystem,
+    StepSink,
 };
 
 /// A unit particle moving along +x into a contact at `x = C` (stator fixed): the impact problem.
@@ -279,6 +280,27 @@ proptest! {
         }
     }
 
+    /// The right-hand side's force-only path is the full law's arithmetic with the
+    /// Jacobians left out: every value it returns is bit-for-bit the same.
+    #[test]
+    fn the_force_only_path_returns_the_full_laws_values_exactly(
+        law_idx in 0usize..4,
+        exponent in 1.0f64..2.0,
+        penetration in -1e-4f64..1e-4,
+        angle in 0.0f64..std::f64::consts::TAU,
+        vx in -1.0f64..1.0,
+        vy in -1.0f64..1.0,
+        spin in -50.0f64..50.0,
+        bristle in -1.0f64..1.0,
+    ) {
+        let contact_law = law(friction_laws(1e-3)[law_idx], exponent, 2.0);
+        let state = kinematics(GEOMETRY.clearance + penetration, angle, [vx, vy], spin, bristle);
+        let full = evaluate_contact(&contact_law, &GEOMETRY, &state);
+        let fast = contact_force(&contact_law, &GEOMETRY, &state);
+        let values = |r: &rub_dynamics::ContactResponse| [r.force[0], r.force[1], r.normal_force, r.friction_force, r.penetration, r.penetration_rate, r.slip_velocity, r.drag_torque, r.bristle_rate].map(f64::to_bits);
+        prop_assert_eq!(values(&full), values(&fast));
+    }
+
     #[test]
     fn friction_stays_inside_the_cone_and_the_normal_force_never_pulls(
         law_idx in 0usize..4,
@@ -453,4 +475,38 @@ fn a_rubbing_particle_in_a_hole_never_gains_energy() {
         "rise {}",
         watch.energy_rise
     );
+}
+
+/// Distance in units in the last place between two finite doubles of the same sign.
+fn ulps(a: f64, b: f64) -> u64 {
+    assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} vs {b}");
+    (a.abs().to_bits() as i64 - b.abs().to_bits() as i64).unsigned_abs()
+}
+
+/// The friction laws' `tanh` against libm's on a log-spaced grid from 1e-300 to 40 and its
+/// mirror image, with the branch points (1/8, 19.1) and their neighbours: at most 4 ulp
+/// apart (the `exp` branch loses at most two bits in `e − 1` at `|x| = 1/8`, plus the
+/// roundings of `exp`, the subtraction and the division), odd, and exactly ±1 past 19.1.
+#[test]
+fn fast_tanh_is_within_four_ulp_of_libm_and_odd() {
+    let mut points: Vec<f64> = (0..=60_000)
+        .map(|k| 10f64.powf(-300.0 + k as f64 * (301.6 / 60_000.0)))
+        .collect();
+    for edge in [0.125_f64, 19.1] {
+        points.extend([edge, edge.next_down(), edge.next_up()]);
+    }
+    let mut worst = 0;
+    for &x in &points {
+        for value in [x, -x] {
+            let fast = tanh(value);
+            worst = worst.max(ulps(fast, value.tanh()));
+            assert_eq!(fast.to_bits(), (-tanh(-value)).to_bits(), "odd at {value}");
+        }
+    }
+    assert!(worst <= 4, "worst {worst} ulp");
+    assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
+    assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+    assert_eq!(tanh(19.1), 1.0);
+    assert_eq!(tanh(-1e300), -1.0);
+    assert!(tanh(f64::NAN).is_nan());
 }
