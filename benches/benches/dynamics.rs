@@ -511,6 +511,7 @@ fn black_case_a_benches(c: &mut Criterion) {
         // The same unit with RODAS4 (`PEER black_case_a whirl_rodas4 ...`), and the work
         // `Method::Automatic` does there (which solver finished it).
         report_black_case_a(&format!("{name}_rodas4"), Method::Rodas, &mut model, &state);
+        report_black_case_a(&format!("{name}_bdf"), Method::Bdf, &mut model, &state);
         let automatic = simulate(
             &mut model,
             &state,
@@ -527,6 +528,7 @@ fn black_case_a_benches(c: &mut Criterion) {
         for (suffix, method) in [
             ("", Method::DormandPrince),
             (" rodas4", Method::Rodas),
+            (" bdf", Method::Bdf),
             (" automatic", Method::Automatic),
         ] {
             let settings = span(0.0, 1.0, method_options(method));
@@ -539,6 +541,22 @@ fn black_case_a_benches(c: &mut Criterion) {
                 })
             });
         }
+        // Twenty units, as the peer script's long span: BDF's start at order 1 with small
+        // steps weighs on one unit but not on twenty.
+        let mut group = c.benchmark_group("black_case_a twenty time units");
+        group.sample_size(20);
+        for (suffix, method) in [("", Method::DormandPrince), (" bdf", Method::Bdf)] {
+            let settings = span(0.0, 20.0, method_options(method));
+            group.bench_function(format!("{name}{suffix}"), |b| {
+                b.iter(|| {
+                    simulate(&mut model, black_box(&state), &settings, &mut NullObserver)
+                        .unwrap()
+                        .stats
+                        .steps
+                })
+            });
+        }
+        group.finish();
     }
 }
 

@@ -54,34 +54,56 @@ ross = json.loads((out / "ross.json").read_text())
 def median(name):
     return bench[name][0]
 
-print("\n### black-case-a: rubsim DP5(4) and RODAS4 against scipy solve_ivp (rtol 1e-8, atol 1e-10 unless noted)\n")
-print("| regime | integrator | ms per time unit (1-unit span) | ms per time unit (20-unit span) "
-      "| error after 20 units | rubsim faster by (1-unit / 20-unit) |")
-print("|:--|:--|--:|--:|--:|--:|")
+print("\n### black-case-a: rubsim against scipy solve_ivp (rtol 1e-8, atol 1e-10 unless noted)\n")
+print("| regime | code and integrator | ms per time unit (1-unit span) | ms per time unit (20-unit span) "
+      "| error after 20 units | scipy RK45 / this (1-unit / 20-unit) | scipy LSODA / this (1-unit / 20-unit) |")
+print("|:--|:--|--:|--:|--:|--:|--:|")
+
+def per_unit(name, units):
+    return median(name) * 1e3 / units if name in bench else float("nan")
+
+best = {}
 for regime in ("whirl", "whip"):
-    rust = median(f"black_case_a one time unit {regime}") * 1e3
     case = scipy_results["cases"][regime]
-    print(f"| {regime} | rubsim dopri5 (criterion median) | {rust:.3f} | — | "
-          f"{case.get('rubsim_error_d_after_20', float('nan')):.1e} | 1 |")
-    # RODAS4 and the automatic mode (benches "... {regime} rodas4", "... {regime} automatic").
-    for suffix, error_key in ((" rodas4", "rubsim_rodas4_error_d_after_20"), (" automatic", None)):
-        bench_name = f"black_case_a one time unit {regime}{suffix}"
-        if bench_name not in bench:
-            continue
-        other = median(bench_name) * 1e3
+    rk45, lsoda = case["RK45"], case["LSODA"]
+    # (label, 1-unit bench, 20-unit bench, error key)
+    rows = (("dopri5", f"black_case_a one time unit {regime}",
+             f"black_case_a twenty time units/{regime}", "rubsim_error_d_after_20"),
+            ("bdf", f"black_case_a one time unit {regime} bdf",
+             f"black_case_a twenty time units/{regime} bdf", "rubsim_bdf_error_d_after_20"),
+            ("rodas4", f"black_case_a one time unit {regime} rodas4", None,
+             "rubsim_rodas4_error_d_after_20"),
+            ("automatic", f"black_case_a one time unit {regime} automatic", None, None))
+    for label, one_name, long_name, error_key in rows:
+        one = per_unit(one_name, 1.0)
+        long = per_unit(long_name, 20.0) if long_name else float("nan")
         error = case.get(error_key, float("nan")) if error_key else float("nan")
-        print(f"| {regime} | rubsim{suffix} (criterion median) | {other:.3f} | — | {error:.1e} | "
-              f"{rust / other:.2f} (dopri5 time / this); scipy RK45 / this "
-              f"{case['RK45']['ms_per_unit_1'] / other:.1f}x, LSODA / this "
-              f"{case['LSODA']['ms_per_unit_1'] / other:.1f}x |")
-    for label in ("RK45", "LSODA", "LSODA-tight"):
+        print(f"| {regime} | rubsim {label} (criterion median) | {one:.4f} | {long:.4f} | {error:.1e} | "
+              f"{rk45['ms_per_unit_1'] / one:.0f}x / {rk45['ms_per_unit_long'] / long:.0f}x | "
+              f"{lsoda['ms_per_unit_1'] / one:.1f}x / {lsoda['ms_per_unit_long'] / long:.1f}x |")
+        for span, value in (("1", one), ("20", long)):
+            if value == value and (span not in best.get(regime, {}) or value < best[regime][span][1]):
+                best.setdefault(regime, {})[span] = (label, value)
+    for label in ("RK45", "LSODA", "LSODA-tight", "BDF"):
+        if label not in case:
+            continue
         e = case[label]
         tol = "" if label != "LSODA-tight" else f" (rtol {e['rtol']:.0e}, atol {e['atol']:.0e})"
         print(f"| {regime} | scipy {e['method']}{tol} | {e['ms_per_unit_1']:.3f} | "
-              f"{e['ms_per_unit_long']:.3f} | {e['error_d_long']:.1e} | "
-              f"{e['ms_per_unit_1'] / rust:.1f}x / {e['ms_per_unit_long'] / rust:.1f}x |")
+              f"{e['ms_per_unit_long']:.3f} | {e['error_d_long']:.1e} | — | — |")
 print("\nerror = |d − d_ref|/|d_ref| of the contact displacement d = z_r − z_s after 20 time units,"
-      " d_ref from scipy DOP853 at rtol 1e-13; targets in issue 4: 300x (whirl), 100x (whip) against scipy.")
+      " d_ref from scipy DOP853 at rtol 1e-13.\n")
+targets = {"whirl": 300.0, "whip": 100.0}
+print("| regime | target (issue 4) | fastest rubsim, 1-unit span | vs RK45 | vs LSODA "
+      "| fastest rubsim, 20-unit span | vs RK45 | vs LSODA |")
+print("|:--|--:|:--|--:|--:|:--|--:|--:|")
+for regime in ("whirl", "whip"):
+    case = scipy_results["cases"][regime]
+    (l1, t1), (l20, t20) = best[regime]["1"], best[regime]["20"]
+    print(f"| {regime} | {targets[regime]:.0f}x | {l1} {t1:.4f} ms | "
+          f"{case['RK45']['ms_per_unit_1'] / t1:.0f}x | {case['LSODA']['ms_per_unit_1'] / t1:.1f}x | "
+          f"{l20} {t20:.4f} ms | {case['RK45']['ms_per_unit_long'] / t20:.0f}x | "
+          f"{case['LSODA']['ms_per_unit_long'] / t20:.1f}x |")
 
 print("\n### beam-element rotor on bearings, unbalance from rest, no contact: rubsim against ROSS "
       f"{ross['ross']} (span {ross['span']} s for ROSS, 10 ms for rubsim)\n")

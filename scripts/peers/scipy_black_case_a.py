@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Peer timing: black-case-a (PHYSICS.md §2.1) in scipy solve_ivp, RK45 and LSODA, on the
+"""Peer timing: black-case-a (PHYSICS.md §2.1) in scipy solve_ivp, RK45, LSODA and BDF, on the
 same model, contact law and tolerances as benches/benches/dynamics.rs.
 
 Model (nondimensional): m_r = 1, k_r = 1, c_r = 0.02; m_s = 1, k_s = 4, c_s = 0.08;
@@ -42,9 +42,10 @@ K_C, ALPHA = 400.0, 1.0
 RTOL, ATOL = 1e-8, 1e-10
 CASES = (("whirl", 0.025), ("whip", 0.035))
 # (label, solve_ivp method, rtol, atol): the bench's tolerances, and LSODA once more at
-# 100x tighter tolerances, to show its cost at an accuracy closer to rubsim's.
+# 100x tighter tolerances, to show its cost at an accuracy closer to rubsim's; scipy's BDF
+# is the same algorithm as rubsim's `Method::Bdf` (finite-difference Jacobian in scipy).
 METHODS = (("RK45", "RK45", RTOL, ATOL), ("LSODA", "LSODA", RTOL, ATOL),
-           ("LSODA-tight", "LSODA", 1e-2 * RTOL, 1e-2 * ATOL))
+           ("LSODA-tight", "LSODA", 1e-2 * RTOL, 1e-2 * ATOL), ("BDF", "BDF", RTOL, ATOL))
 # Reference for the error columns: DOP853 at rtol 1e-13, atol 1e-15 (untimed).
 REFERENCE = ("DOP853", 1e-13, 1e-15)
 
@@ -161,14 +162,16 @@ def main():
                 print(f"{name:5s} rubsim (bench run) error |Δd|/|d| vs DOP853 rtol 1e-13: "
                       f"{case['rubsim_error_d_after_1']:.1e} after 1, "
                       f"{case['rubsim_error_d_after_20']:.1e} after 20")
-        # The same unit and span integrated by rubsim's RODAS4 (PEER ... {name}_rodas4).
-        ref_rodas = reference.get(f"{name}_rodas4")
-        if ref_rodas and abs(args.span - 20.0) < 1e-12:
-            case["rubsim_rodas4_error_d_after_1"] = compare(ref_rodas["after_1"], exact_1)[0]
-            case["rubsim_rodas4_error_d_after_20"] = compare(ref_rodas["after_20"], exact_long)[0]
-            print(f"{name:5s} rubsim rodas4 error |Δd|/|d| vs DOP853 rtol 1e-13: "
-                  f"{case['rubsim_rodas4_error_d_after_1']:.1e} after 1, "
-                  f"{case['rubsim_rodas4_error_d_after_20']:.1e} after 20")
+        # The same unit and span integrated by rubsim's RODAS4 and BDF (PEER ... {name}_rodas4,
+        # PEER ... {name}_bdf).
+        for solver in ("rodas4", "bdf"):
+            ref_other = reference.get(f"{name}_{solver}")
+            if ref_other and abs(args.span - 20.0) < 1e-12:
+                case[f"rubsim_{solver}_error_d_after_1"] = compare(ref_other["after_1"], exact_1)[0]
+                case[f"rubsim_{solver}_error_d_after_20"] = compare(ref_other["after_20"], exact_long)[0]
+                print(f"{name:5s} rubsim {solver} error |Δd|/|d| vs DOP853 rtol 1e-13: "
+                      f"{case[f'rubsim_{solver}_error_d_after_1']:.1e} after 1, "
+                      f"{case[f'rubsim_{solver}_error_d_after_20']:.1e} after 20")
         for label, method, rtol, atol in METHODS:
             one_unit = []
             for _ in range(args.repeat):

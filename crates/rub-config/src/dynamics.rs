@@ -402,11 +402,13 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         // 2nd-order method for comparisons.
         Some("implicit") | Some("rodas4") => Method::Rodas,
         Some("rosenbrock23") => Method::Rosenbrock,
+        // Variable-order BDF: the fastest on steady rolling orbits (whirl).
+        Some("bdf") => Method::Bdf,
         Some(other) => {
             return Err(invalid(
                 &format!("{section}.method"),
                 format!("\"{other}\""),
-                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"rosenbrock23\"",
+                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\", \"rosenbrock23\"",
             ))
         }
     };

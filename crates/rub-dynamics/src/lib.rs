@@ -11,6 +11,7 @@
 //! Units are SI (m, kg, s, N, rad, rad/s). This crate never writes files and prints nothing.
 
 pub mod analysis;
+mod bdf;
 pub mod contact;
 mod dopri;
 pub mod error;

@@ -13,6 +13,7 @@
 //!
 //! Knows nothing of rotors or contacts. Allocates only in [`integrate`]'s set-up.
 
+use crate::bdf::Bdf;
 use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
 use crate::rodas::Rodas4;
@@ -68,6 +69,13 @@ pub enum Method {
     /// Linearly implicit RODAS4 (Hairer–Wanner), L-stable and stiffly accurate, order 4
     /// with an order-3 error estimate and order-3 dense output, using the system's Jacobian.
     Rodas,
+    /// Variable-order (1–5) BDF/NDF in quasi-constant step-size form (Shampine–Reichelt,
+    /// scipy's `BDF`), with a simplified Newton iteration on the system's Jacobian. Its
+    /// error estimate follows the solution's own derivatives, so it takes long steps on
+    /// steady rolling orbits held by stiff contacts (black-case-a whirl: 10× fewer steps than
+    /// DP5 at rtol 1e-8). Not for motions with frequent impacts: each contact event restarts
+    /// it at order 1.
+    Bdf,
     /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
     /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
     /// rather than Rosenbrock 2(3): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
@@ -86,15 +94,18 @@ pub enum SolverKind {
     Rosenbrock,
     /// RODAS4.
     Rodas,
+    /// BDF/NDF orders 1–5.
+    Bdf,
 }
 
 impl SolverKind {
-    /// Short name for messages and output ("dopri5", "ros23", "rodas4").
+    /// Short name for messages and output ("dopri5", "ros23", "rodas4", "bdf").
     pub fn name(&self) -> &'static str {
         match self {
             SolverKind::DormandPrince => "dopri5",
             SolverKind::Rosenbrock => "ros23",
             SolverKind::Rodas => "rodas4",
+            SolverKind::Bdf => "bdf",
         }
     }
 }
@@ -238,6 +249,12 @@ pub(crate) trait Stepper {
     fn dense(&self, fraction: f64, out: &mut [f64]);
     /// Marks the last attempt accepted (enables first-same-as-last reuse).
     fn accept(&mut self);
+    /// The method's own choice of the next step after the last attempt (`accepted`, or
+    /// rejected with the error it returned), overriding the driver's controller; `None`
+    /// (the default) keeps the driver's PI controller. Called after [`Stepper::accept`].
+    fn propose_step(&self, _step: f64, _accepted: bool) -> Option<f64> {
+        None
+    }
     /// `h·ρ`, the stiffness estimate of the last accepted step, if the method has one.
     fn stiffness_estimate(&self) -> Option<f64> {
         None
@@ -314,6 +331,11 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             let mut stepper = Rodas4::new(initial_state.len());
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Rodas
+        }
+        Method::Bdf => {
+            let mut stepper = Bdf::new(initial_state.len(), options.relative_tolerance);
+            driver.run(system, &mut stepper, sink, &mut stats, false)?;
+            SolverKind::Bdf
         }
         Method::Automatic => {
             let mut stepper = DormandPrince::new(initial_state.len(), true);
@@ -527,7 +549,10 @@ impl Driver {
                     continue;
                 }
                 // Events: step to the earliest root if it lies well inside the trial.
-                if !self.events_old.is_empty() && event_retries < MAX_EVENT_RETRIES {
+                if !self.events_old.is_empty()
+                    && event_retries < MAX_EVENT_RETRIES
+                    && error.is_finite()
+                {
                     let trial_end = if at_end {
                         self.end_time
                     } else {
@@ -565,7 +590,7 @@ impl Driver {
                 } else {
                     SHRINK_LIMIT
                 };
-                step *= factor;
+                step = stepper.propose_step(step, false).unwrap_or(step * factor);
                 at_end = false;
             }
             consecutive_rejections = 0;
@@ -616,7 +641,13 @@ impl Driver {
                 if state_changed {
                     system.events(new_time, &self.new_state, &mut self.events_new);
                 }
-                self.events_old.copy_from_slice(&self.events_new);
+                // A step that ends exactly on a root (g = 0) keeps the sign it came from, so
+                // the crossing is found on the next step rather than lost.
+                for (old, new) in self.events_old.iter_mut().zip(&self.events_new) {
+                    if *new != 0.0 {
+                        *old = *new;
+                    }
+                }
             }
             self.time = new_time;
             self.state.copy_from_slice(&self.new_state);
@@ -628,7 +659,9 @@ impl Driver {
             let beta = 0.04;
             let factor = SAFETY * error.powf(-(exponent - 0.75 * beta)) * previous_error.powf(beta);
             previous_error = error.max(1e-4);
-            self.step = step * factor.clamp(SHRINK_LIMIT, GROWTH_LIMIT);
+            self.step = stepper
+                .propose_step(step, true)
+                .unwrap_or(step * factor.clamp(SHRINK_LIMIT, GROWTH_LIMIT));
             if detect_stiffness {
                 if let Some(estimate) = stepper.stiffness_estimate() {
                     if estimate > STIFFNESS_THRESHOLD {

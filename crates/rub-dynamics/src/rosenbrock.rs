@@ -263,18 +263,41 @@ pub(crate) fn linearise<S: OdeSystem>(
     for i in 0..n {
         out.rate_time[i] = (out.rate_time[i] - rate_start[i]) / time_step;
     }
+    jacobian(
+        system,
+        time,
+        state,
+        rate_start,
+        out.jacobian,
+        (out.scratch_state, out.scratch_rate),
+        stats,
+    );
+}
+
+/// `J = ∂f/∂y` at `(t, y)` (row-major), from the system's analytic Jacobian, or by forward
+/// differences about `f(t, y)` (`rate`, used only then) with one RHS call per column.
+pub(crate) fn jacobian<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    rate: &[f64],
+    jacobian: &mut [f64],
+    (scratch_state, scratch_rate): (&mut [f64], &mut [f64]),
+    stats: &mut StepStats,
+) {
+    let n = state.len();
     stats.jacobian_calls += 1;
-    if !system.jacobian(time, state, out.jacobian) {
-        out.scratch_state.copy_from_slice(state);
+    if !system.jacobian(time, state, jacobian) {
+        scratch_state.copy_from_slice(state);
         for col in 0..n {
             let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
-            out.scratch_state[col] = state[col] + increment;
-            system.rhs(time, out.scratch_state, out.scratch_rate);
+            scratch_state[col] = state[col] + increment;
+            system.rhs(time, scratch_state, scratch_rate);
             stats.rhs_calls += 1;
             for row in 0..n {
-                out.jacobian[row * n + col] = (out.scratch_rate[row] - rate_start[row]) / increment;
+                jacobian[row * n + col] = (scratch_rate[row] - rate[row]) / increment;
             }
-            out.scratch_state[col] = state[col];
+            scratch_state[col] = state[col];
         }
     }
 }

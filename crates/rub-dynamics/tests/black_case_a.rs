@@ -64,9 +64,9 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
             contact.displacement
         );
         assert_eq!(report.solver, solver_of(method));
-        let steps = pinned(method, 3_000..7_000, 11_000..14_000);
+        let steps = pinned(method, 3_000..7_000, 11_000..14_000, 8_000..9_800);
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, 0..10, 0..10);
+        let rejections = pinned(method, 0..10, 0..10, 0..10);
         assert_within("rejections", report.stats.rejections, rejections);
     }
 }
@@ -155,9 +155,14 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // to 1e-4: stability-limited); RODAS4's only ×2.3 (accuracy-limited, L-stable), so
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
         let pins = [
-            pinned(method, 105_000..125_000, 160_000..185_000),
-            pinned(method, 220_000..250_000, 235_000..265_000),
-            pinned(method, 1_000_000..1_110_000, 530_000..600_000),
+            pinned(method, 105_000..125_000, 160_000..185_000, 21_500..26_500),
+            pinned(method, 220_000..250_000, 235_000..265_000, 21_500..26_500),
+            pinned(
+                method,
+                1_000_000..1_110_000,
+                530_000..600_000,
+                25_500..31_500,
+            ),
         ];
         for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
         {
@@ -199,9 +204,9 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert!(contact.rolling_ratio < 0.9);
         assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
         assert_eq!(report.solver, solver_of(method));
-        let steps = pinned(method, 125_000..145_000, 160_000..185_000);
+        let steps = pinned(method, 125_000..145_000, 160_000..185_000, 61_000..75_000);
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, 1_000..2_500, 2_000..3_500);
+        let rejections = pinned(method, 1_000..2_500, 2_000..3_500, 3_500..5_000);
         assert_within("rejections", report.stats.rejections, rejections);
         assert_within("events", report.stats.events, 1..20);
     }

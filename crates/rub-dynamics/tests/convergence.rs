@@ -176,3 +176,111 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
         );
     }
 }
+
+/// scipy 1.17.1 `solve_ivp(f, (0, 2), [1, 0, 2], method="BDF", rtol=r, atol=r, jac=J)` on
+/// [`Linear`] (the same algorithm and constants as `Method::Bdf`; only the first step's
+/// guess differs): (rtol, steps, RHS calls, max |y(2) − exact|).
+const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
+    (1e-6, 73, 148, 8.122_520e-7),
+    (1e-8, 132, 266, 5.513_175e-8),
+    (1e-10, 248, 498, 1.656_116e-9),
+];
+
+#[test]
+fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
+    for (relative_tolerance, scipy_steps, scipy_rhs_calls, scipy_error) in SCIPY_BDF {
+        let options = IntegratorOptions {
+            method: Method::Bdf,
+            relative_tolerance,
+            absolute_tolerance: relative_tolerance,
+            sample_interval: 0.1,
+            ..IntegratorOptions::default()
+        };
+        let mut samples = SampleError::default();
+        let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
+        let reference = exact(END_TIME);
+        let error = run
+            .state
+            .iter()
+            .zip(reference)
+            .map(|(value, exact_value)| (value - exact_value).abs())
+            .fold(0.0, f64::max);
+        let stats = run.stats;
+        // Same algorithm, different first step: the error within 15 % of scipy's (measured
+        // +9 %, +3 %, +0.4 %), the steps within 3 % and the RHS calls within 3 % (measured
+        // 71/131/247 steps and 148/270/504 calls).
+        assert!(
+            (error / scipy_error - 1.0).abs() < 0.15,
+            "rtol {relative_tolerance}: error {error} vs scipy {scipy_error}"
+        );
+        let near = |ours: usize, theirs: usize| (ours as f64 / theirs as f64 - 1.0).abs() < 0.03;
+        assert!(
+            near(stats.steps, scipy_steps),
+            "{stats:?} vs {scipy_steps} steps"
+        );
+        assert!(
+            near(stats.rhs_calls, scipy_rhs_calls),
+            "{stats:?} vs {scipy_rhs_calls} RHS"
+        );
+        // A linear system: the first Jacobian serves the whole run; an LU per step-size or
+        // order change only.
+        assert_eq!(stats.jacobian_calls, 1, "{stats:?}");
+        assert!(stats.factorisations < stats.steps / 3, "{stats:?}");
+        assert!(stats.rejections <= 5, "{stats:?}");
+        // Dense output (the step's interpolating polynomial) at the samples: of the order of
+        // the global error (measured 3.6, 2.1 and 1.5 times it).
+        assert!(
+            samples.largest < 5.0 * error,
+            "rtol {relative_tolerance}: dense {} vs end {error}",
+            samples.largest
+        );
+    }
+}
+
+/// `ẋ = −1` from `x = 1` with the event `g = x − 1/2`: fixed steps of 1/4 land exactly on
+/// the root (`g = 0.0` at the end of the second step; every value is exact in binary).
+struct Falling;
+
+impl OdeSystem for Falling {
+    fn dimension(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _time: f64, _state: &[f64], derivative: &mut [f64]) {
+        derivative[0] = -1.0;
+    }
+    fn n_events(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _time: f64, state: &[f64], values: &mut [f64]) {
+        values[0] = state[0] - 0.5;
+    }
+}
+
+#[derive(Default)]
+struct Events(Vec<(bool, f64)>);
+
+impl StepSink for Events {
+    fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
+    fn on_event(&mut self, _event_idx: usize, rising: bool, time: f64, _state: &[f64]) {
+        self.0.push((rising, time));
+    }
+}
+
+#[test]
+fn a_root_hit_exactly_at_a_step_end_is_still_reported() {
+    for method in [Method::DormandPrince, Method::Rodas, Method::Bdf] {
+        let options = IntegratorOptions {
+            method,
+            initial_step: Some(0.25),
+            max_step: 0.25,
+            sample_interval: 1.0,
+            ..IntegratorOptions::default()
+        };
+        let mut events = Events::default();
+        integrate(&mut Falling, 0.0, &[1.0], 1.0, &options, &mut events).unwrap();
+        assert_eq!(events.0.len(), 1, "{method:?}: {:?}", events.0);
+        let (rising, time) = events.0[0];
+        assert!(!rising, "{method:?}");
+        assert!((time - 0.5).abs() < 1e-12, "{method:?}: at {time}");
+    }
+}

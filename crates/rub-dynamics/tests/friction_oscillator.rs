@@ -141,9 +141,9 @@ fn check_with(method: Method, positional: f64, expected_half_cycles: usize) {
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
     // steps (measured 2 880 and 1 759 against 4 071 and 12 764).
-    let steps = common::pinned(method, 0..60_000, 1_500..3_500);
+    let steps = common::pinned(method, 0..60_000, 1_500..3_500, 1_100..2_400);
     common::assert_within("steps", run.stats.steps, steps);
-    let rejections = common::pinned(method, 0..600, 50..250);
+    let rejections = common::pinned(method, 0..600, 50..250, 50..160);
     common::assert_within("rejections", run.stats.rejections, rejections);
 }
 

@@ -1,0 +1,450 @@
+//! Variable-order (1–5) BDF in the quasi-constant step-size form with the NDF accuracy
+//! enhancement (Shampine & Reichelt, *The MATLAB ODE Suite*, 1997): the same algorithm and
+//! constants as scipy's `solve_ivp(method="BDF")`, so the peer comparison is like for like.
+//!
+//! The history is the backward-difference array `D` of the interpolating polynomial on an
+//! equally spaced grid of spacing `h`; a step-size change re-expresses the same polynomial
+//! on the new grid (`change_D`). Each step solves the implicit formula by a simplified
+//! Newton iteration with the LU of `I − (h/α_k) J`; the Jacobian (the system's analytic one,
+//! or forward differences) is refreshed only when the Newton iteration fails to converge,
+//! and the LU only when `h` or the order changes. The local error estimate is
+//! `C_k ‖∇^{k+1} y‖`, which depends on the solution's own derivatives rather than on the
+//! elementary differentials of the right-hand side: on a rolling orbit held round by a stiff
+//! contact (black-case-a whirl) that lets BDF take 10× longer steps than Dormand–Prince at the
+//! same tolerance. The order and the next step are chosen after `k + 1` equal steps from the
+//! estimates at orders `k − 1`, `k`, `k + 1`.
+//!
+//! Dense output is the step's interpolating polynomial. A changed state after an event
+//! restarts the method at order 1. Plain slices, all preallocated; the LU is the one of
+//! [`crate::rosenbrock`].
+
+use crate::error::{DynamicsError, Result};
+use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
+use crate::rosenbrock::{factorise, jacobian, solve};
+
+const MAX_ORDER: usize = 5;
+const ROWS: usize = MAX_ORDER + 3;
+const NEWTON_MAX_ITERATIONS: usize = 4;
+const MIN_FACTOR: f64 = 0.2;
+const MAX_FACTOR: f64 = 10.0;
+/// NDF coefficients κ_k (Shampine & Reichelt's Table 1; 0 at order 5 = plain BDF5).
+const KAPPA: [f64; MAX_ORDER + 1] = [0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0];
+
+/// The BDF/NDF stepper.
+pub(crate) struct Bdf {
+    dimension: usize,
+    /// `γ_k = Σ_{j ≤ k} 1/j`.
+    gamma: [f64; MAX_ORDER + 1],
+    /// `α_k = (1 − κ_k) γ_k`.
+    alpha: [f64; MAX_ORDER + 1],
+    /// `C_k = κ_k γ_k + 1/(k + 1)`.
+    error_constant: [f64; MAX_ORDER + 2],
+    newton_tolerance: f64,
+    order: usize,
+    /// The spacing `D` is expressed on.
+    spacing: f64,
+    equal_steps: usize,
+    /// Backward differences, `ROWS × n` row-major.
+    differences: Vec<f64>,
+    /// The differences after the last attempt (what acceptance commits; dense output).
+    trial: Vec<f64>,
+    jacobian: Vec<f64>,
+    jacobian_current: bool,
+    matrix: Vec<f64>,
+    pivots: Vec<usize>,
+    factorised: bool,
+    predicted: Vec<f64>,
+    psi: Vec<f64>,
+    scale: Vec<f64>,
+    correction: Vec<f64>,
+    iterate: Vec<f64>,
+    rate: Vec<f64>,
+    increment: Vec<f64>,
+    /// Last attempt: order, converged, error norm, the safety factor from its iterations.
+    trial_order: usize,
+    converged: bool,
+    trial_error: f64,
+    safety: f64,
+    /// The step chosen after the last acceptance.
+    next_step: f64,
+}
+
+impl Bdf {
+    pub(crate) fn new(dimension: usize, relative_tolerance: f64) -> Self {
+        let mut gamma = [0.0; MAX_ORDER + 1];
+        for k in 1..=MAX_ORDER {
+            gamma[k] = gamma[k - 1] + 1.0 / k as f64;
+        }
+        let alpha = std::array::from_fn(|k| (1.0 - KAPPA[k]) * gamma[k]);
+        let mut error_constant = [0.0; MAX_ORDER + 2];
+        for (k, constant) in error_constant.iter_mut().enumerate() {
+            let (kappa, gamma) = if k <= MAX_ORDER {
+                (KAPPA[k], gamma[k])
+            } else {
+                (0.0, 0.0)
+            };
+            *constant = kappa * gamma + 1.0 / (k + 1) as f64;
+        }
+        let zeros = || vec![0.0; dimension];
+        Self {
+            dimension,
+            gamma,
+            alpha,
+            error_constant,
+            newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance)
+                .max(0.03_f64.min(relative_tolerance.sqrt())),
+            order: 1,
+            spacing: 1.0,
+            equal_steps: 0,
+            differences: vec![0.0; ROWS * dimension],
+            trial: vec![0.0; ROWS * dimension],
+            jacobian: vec![0.0; dimension * dimension],
+            jacobian_current: false,
+            matrix: vec![0.0; dimension * dimension],
+            pivots: vec![0; dimension],
+            factorised: false,
+            predicted: zeros(),
+            psi: zeros(),
+            scale: zeros(),
+            correction: zeros(),
+            iterate: zeros(),
+            rate: zeros(),
+            increment: zeros(),
+            trial_order: 1,
+            converged: true,
+            trial_error: 0.0,
+            safety: 0.9,
+            next_step: 0.0,
+        }
+    }
+
+    /// `J` at `(t, y)`: analytic if the system has it, else forward differences.
+    fn refresh_jacobian<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        stats: &mut StepStats,
+    ) {
+        if system.jacobian(time, state, &mut self.jacobian) {
+            stats.jacobian_calls += 1;
+        } else {
+            system.rhs(time, state, &mut self.rate);
+            stats.rhs_calls += 1;
+            jacobian(
+                system,
+                time,
+                state,
+                &self.rate,
+                &mut self.jacobian,
+                (&mut self.iterate, &mut self.increment),
+                stats,
+            );
+        }
+        self.jacobian_current = true;
+        self.factorised = false;
+    }
+
+    /// Re-expresses the differences up to the current order on a grid `factor` times wider
+    /// (scipy's `change_D`: `D ← (R(factor) U)ᵀ D` with `U = R(1)`).
+    fn rescale(&mut self, factor: f64) {
+        let order = self.order;
+        let r = transform(order, factor);
+        let u = transform(order, 1.0);
+        let mut ru = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+        for i in 0..=order {
+            for j in 0..=order {
+                ru[i][j] = (0..=order).map(|k| r[i][k] * u[k][j]).sum();
+            }
+        }
+        let n = self.dimension;
+        let old = &mut self.trial[..(order + 1) * n];
+        old.copy_from_slice(&self.differences[..(order + 1) * n]);
+        for row in 0..=order {
+            for i in 0..n {
+                self.differences[row * n + i] =
+                    (0..=order).map(|k| ru[k][row] * old[k * n + i]).sum();
+            }
+        }
+        self.spacing *= factor;
+        self.equal_steps = 0;
+        self.factorised = false;
+    }
+
+    /// The simplified Newton iteration for `y_new`; writes the iterate and the accumulated
+    /// correction `d = y_new − y_pred`. Returns (converged, iterations).
+    fn newton<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        new_time: f64,
+        coefficient: f64,
+        stats: &mut StepStats,
+    ) -> (bool, usize) {
+        let n = self.dimension;
+        self.iterate.copy_from_slice(&self.predicted);
+        self.correction.fill(0.0);
+        let mut previous_norm: Option<f64> = None;
+        let mut iterations = 0;
+        for k in 0..NEWTON_MAX_ITERATIONS {
+            iterations = k + 1;
+            system.rhs(new_time, &self.iterate, &mut self.rate);
+            stats.rhs_calls += 1;
+            if self.rate.iter().any(|v| !v.is_finite()) {
+                return (false, iterations);
+            }
+            for i in 0..n {
+                self.increment[i] = coefficient * self.rate[i] - self.psi[i] - self.correction[i];
+            }
+            solve(&self.matrix, &self.pivots, n, &mut self.increment);
+            let norm = rms(&self.increment, &self.scale);
+            let rate = previous_norm.map(|previous| norm / previous);
+            if let Some(rate) = rate {
+                let remaining = (NEWTON_MAX_ITERATIONS - k) as i32;
+                if rate >= 1.0 || rate.powi(remaining) / (1.0 - rate) * norm > self.newton_tolerance
+                {
+                    return (false, iterations);
+                }
+            }
+            for i in 0..n {
+                self.iterate[i] += self.increment[i];
+                self.correction[i] += self.increment[i];
+            }
+            if norm == 0.0
+                || rate.is_some_and(|rate| rate / (1.0 - rate) * norm < self.newton_tolerance)
+            {
+                return (true, iterations);
+            }
+            previous_norm = Some(norm);
+        }
+        (false, iterations)
+    }
+}
+
+/// scipy's `compute_R(order, factor)`: the cumulative products down the columns of
+/// `M[0][·] = 1`, `M[i][j] = (i − 1 − factor·j)/i` (`i, j ≥ 1`), `M[i][0] = 0`.
+fn transform(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1] {
+    let mut r = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    r[0][..=order].fill(1.0);
+    for i in 1..=order {
+        for j in 0..=order {
+            let entry = if j == 0 {
+                0.0
+            } else {
+                (i as f64 - 1.0 - factor * j as f64) / i as f64
+            };
+            r[i][j] = r[i - 1][j] * entry;
+        }
+    }
+    r
+}
+
+/// `sqrt(mean((v_i / s_i)²))`.
+fn rms(values: &[f64], scale: &[f64]) -> f64 {
+    let sum: f64 = values
+        .iter()
+        .zip(scale)
+        .map(|(value, scale)| (value / scale).powi(2))
+        .sum();
+    (sum / values.len().max(1) as f64).sqrt()
+}
+
+impl Stepper for Bdf {
+    fn kind(&self) -> SolverKind {
+        SolverKind::Bdf
+    }
+
+    fn error_exponent(&self) -> f64 {
+        1.0 / (self.order + 1) as f64
+    }
+
+    fn begin<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        fresh: bool,
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        if !fresh {
+            return Ok(());
+        }
+        // (Re)start at order 1 from (t, y): D₀ = y, D₁ = h f with h = 1 until the first
+        // attempt rescales it to the step tried.
+        let n = self.dimension;
+        self.differences.fill(0.0);
+        self.differences[..n].copy_from_slice(state);
+        system.rhs(time, state, &mut self.differences[n..2 * n]);
+        stats.rhs_calls += 1;
+        self.spacing = 1.0;
+        self.order = 1;
+        self.equal_steps = 0;
+        self.refresh_jacobian(system, time, state, stats);
+        Ok(())
+    }
+
+    fn attempt<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        _state: &[f64],
+        step: f64,
+        new_state: &mut [f64],
+        tolerances: (f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<f64> {
+        let n = self.dimension;
+        let (relative, absolute) = tolerances;
+        if step != self.spacing {
+            self.rescale(step / self.spacing);
+        }
+        let order = self.order;
+        let new_time = time + step;
+        for i in 0..n {
+            let mut predicted = 0.0;
+            let mut psi = 0.0;
+            for row in 0..=order {
+                let value = self.differences[row * n + i];
+                predicted += value;
+                psi += self.gamma[row] * value;
+            }
+            self.predicted[i] = predicted;
+            // γ₀ = 0, so row 0 adds nothing to ψ.
+            self.psi[i] = psi / self.alpha[order];
+            self.scale[i] = absolute + relative * predicted.abs();
+        }
+        let coefficient = step / self.alpha[order];
+        let (converged, iterations) = loop {
+            if !self.factorised {
+                for (entry, jac) in self.matrix.iter_mut().zip(&self.jacobian) {
+                    *entry = -coefficient * jac;
+                }
+                for i in 0..n {
+                    self.matrix[i * n + i] += 1.0;
+                }
+                stats.factorisations += 1;
+                if !factorise(&mut self.matrix, &mut self.pivots, n) {
+                    return Err(DynamicsError::SingularIterationMatrix {
+                        solver: SolverKind::Bdf.name(),
+                        time,
+                        step,
+                    });
+                }
+                self.factorised = true;
+            }
+            let outcome = self.newton(system, new_time, coefficient, stats);
+            if outcome.0 || self.jacobian_current {
+                break outcome;
+            }
+            let predicted = std::mem::take(&mut self.predicted);
+            self.refresh_jacobian(system, new_time, &predicted, stats);
+            self.predicted = predicted;
+        };
+        self.trial_order = order;
+        self.converged = converged;
+        if !converged {
+            // The driver halves the step (`propose_step`); the LU is then redone.
+            self.factorised = false;
+            new_state.copy_from_slice(&self.predicted);
+            self.trial_error = f64::INFINITY;
+            return Ok(f64::INFINITY);
+        }
+        self.safety = 0.9 * (2 * NEWTON_MAX_ITERATIONS + 1) as f64
+            / (2 * NEWTON_MAX_ITERATIONS + iterations) as f64;
+        let constant = self.error_constant[order];
+        for i in 0..n {
+            self.scale[i] = absolute + relative * self.iterate[i].abs();
+            self.increment[i] = constant * self.correction[i];
+        }
+        let error = rms(&self.increment, &self.scale);
+        // The differences if accepted: ∇^{k+2} = d − ∇^{k+1}, ∇^{k+1} = d, then the
+        // running sums down to row 0 (= y_new).
+        self.trial.copy_from_slice(&self.differences);
+        for i in 0..n {
+            let d = self.correction[i];
+            self.trial[(order + 2) * n + i] = d - self.differences[(order + 1) * n + i];
+            self.trial[(order + 1) * n + i] = d;
+        }
+        for row in (0..=order).rev() {
+            for i in 0..n {
+                self.trial[row * n + i] += self.trial[(row + 1) * n + i];
+            }
+        }
+        new_state.copy_from_slice(&self.trial[..n]);
+        self.trial_error = error;
+        Ok(error)
+    }
+
+    fn dense(&self, fraction: f64, out: &mut [f64]) {
+        // y(t₀ + θh) = D₀ + Σ_j D_{j+1} Π_{m ≤ j} (θ − 1 + m)/(m + 1), on the new step's
+        // differences (grid t₁ − m h).
+        let n = self.dimension;
+        out.copy_from_slice(&self.trial[..n]);
+        let mut product = 1.0;
+        for j in 0..self.trial_order {
+            product *= (fraction - 1.0 + j as f64) / (j + 1) as f64;
+            for i in 0..n {
+                out[i] += self.trial[(j + 1) * n + i] * product;
+            }
+        }
+    }
+
+    fn accept(&mut self) {
+        let n = self.dimension;
+        // `trial` keeps serving dense output of the accepted step.
+        self.differences.copy_from_slice(&self.trial);
+        // The next step may refresh the Jacobian once if its Newton iteration fails.
+        self.jacobian_current = false;
+        self.equal_steps += 1;
+        let order = self.order;
+        if self.equal_steps < order + 1 {
+            self.next_step = self.spacing;
+            return;
+        }
+        let error_lower = if order > 1 {
+            let constant = self.error_constant[order - 1];
+            for i in 0..n {
+                self.increment[i] = constant * self.differences[order * n + i];
+            }
+            rms(&self.increment, &self.scale)
+        } else {
+            f64::INFINITY
+        };
+        let error_higher = if order < MAX_ORDER {
+            let constant = self.error_constant[order + 1];
+            for i in 0..n {
+                self.increment[i] = constant * self.differences[(order + 2) * n + i];
+            }
+            rms(&self.increment, &self.scale)
+        } else {
+            f64::INFINITY
+        };
+        let factors = [
+            error_lower.powf(-1.0 / order as f64),
+            self.trial_error.powf(-1.0 / (order + 1) as f64),
+            error_higher.powf(-1.0 / (order + 2) as f64),
+        ];
+        // The first maximum, as numpy's argmax.
+        let mut best = 0;
+        for idx in 1..3 {
+            if factors[idx] > factors[best] {
+                best = idx;
+            }
+        }
+        self.order = order + best - 1;
+        self.equal_steps = 0;
+        self.factorised = false;
+        let factor = (self.safety * factors[best]).min(MAX_FACTOR);
+        self.next_step = self.spacing * factor;
+    }
+
+    fn propose_step(&self, step: f64, accepted: bool) -> Option<f64> {
+        Some(if accepted {
+            self.next_step
+        } else if !self.converged {
+            0.5 * step
+        } else {
+            let factor = self.safety * self.trial_error.powf(-1.0 / (self.order + 1) as f64);
+            step * factor.max(MIN_FACTOR)
+        })
+    }
+}
