@@ -55,7 +55,8 @@ pub(crate) struct Bdf {
     factorised: bool,
     predicted: Vec<f64>,
     psi: Vec<f64>,
-    scale: Vec<f64>,
+    /// `1/(atol + rtol |y|)` of the error norm.
+    weight: Vec<f64>,
     correction: Vec<f64>,
     iterate: Vec<f64>,
     rate: Vec<f64>,
@@ -105,7 +106,7 @@ impl Bdf {
             factorised: false,
             predicted: zeros(),
             psi: zeros(),
-            scale: zeros(),
+            weight: zeros(),
             correction: zeros(),
             iterate: zeros(),
             rate: zeros(),
@@ -196,7 +197,7 @@ impl Bdf {
                 self.increment[i] = coefficient * self.rate[i] - self.psi[i] - self.correction[i];
             }
             solve(&self.matrix, &self.pivots, n, &mut self.increment);
-            let norm = rms(&self.increment, &self.scale);
+            let norm = rms(&self.increment, &self.weight);
             let rate = previous_norm.map(|previous| norm / previous);
             if let Some(rate) = rate {
                 let remaining = (NEWTON_MAX_ITERATIONS - k) as i32;
@@ -238,12 +239,12 @@ fn transform(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1]
     r
 }
 
-/// `sqrt(mean((v_i / s_i)²))`.
-fn rms(values: &[f64], scale: &[f64]) -> f64 {
+/// `sqrt(mean((v_i w_i)²))`.
+fn rms(values: &[f64], weight: &[f64]) -> f64 {
     let sum: f64 = values
         .iter()
-        .zip(scale)
-        .map(|(value, scale)| (value / scale).powi(2))
+        .zip(weight)
+        .map(|(value, weight)| (value * weight).powi(2))
         .sum();
     (sum / values.len().max(1) as f64).sqrt()
 }
@@ -310,7 +311,7 @@ impl Stepper for Bdf {
             self.predicted[i] = predicted;
             // γ₀ = 0, so row 0 adds nothing to ψ.
             self.psi[i] = psi / self.alpha[order];
-            self.scale[i] = absolute + relative * predicted.abs();
+            self.weight[i] = 1.0 / (absolute + relative * predicted.abs());
         }
         let coefficient = step / self.alpha[order];
         let (converged, iterations) = loop {
@@ -352,10 +353,10 @@ impl Stepper for Bdf {
             / (2 * NEWTON_MAX_ITERATIONS + iterations) as f64;
         let constant = self.error_constant[order];
         for i in 0..n {
-            self.scale[i] = absolute + relative * self.iterate[i].abs();
+            self.weight[i] = 1.0 / (absolute + relative * self.iterate[i].abs());
             self.increment[i] = constant * self.correction[i];
         }
-        let error = rms(&self.increment, &self.scale);
+        let error = rms(&self.increment, &self.weight);
         // The differences if accepted: ∇^{k+2} = d − ∇^{k+1}, ∇^{k+1} = d, then the
         // running sums down to row 0 (= y_new).
         self.trial.copy_from_slice(&self.differences);
@@ -405,7 +406,7 @@ impl Stepper for Bdf {
             for i in 0..n {
                 self.increment[i] = constant * self.differences[order * n + i];
             }
-            rms(&self.increment, &self.scale)
+            rms(&self.increment, &self.weight)
         } else {
             f64::INFINITY
         };
@@ -414,7 +415,7 @@ impl Stepper for Bdf {
             for i in 0..n {
                 self.increment[i] = constant * self.differences[(order + 2) * n + i];
             }
-            rms(&self.increment, &self.scale)
+            rms(&self.increment, &self.weight)
         } else {
             f64::INFINITY
         };

@@ -129,8 +129,12 @@ impl Stepper for DormandPrince {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = state.len();
+        // Every slice cut to n up front, so the stage loops carry no bounds checks.
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.stages;
-        let y = &mut self.stage_state;
+        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
+        let (k5, k6, k7) = (&mut k5[..n], &mut k6[..n], &mut k7[..n]);
+        let new_state = &mut new_state[..n];
+        let y = &mut self.stage_state[..n];
         for i in 0..n {
             y[i] = state[i] + step * A21 * k1[i];
         }
@@ -147,7 +151,7 @@ impl Stepper for DormandPrince {
             y[i] = state[i] + step * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
         }
         system.rhs(time + C5 * step, y, k5);
-        let y6 = &mut self.stage6_state;
+        let y6 = &mut self.stage6_state[..n];
         for i in 0..n {
             y6[i] = state[i]
                 + step * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
@@ -159,8 +163,9 @@ impl Stepper for DormandPrince {
         }
         system.rhs(time + step, new_state, k7);
         stats.rhs_calls += 6;
+        let error = &mut self.error[..n];
         for i in 0..n {
-            self.error[i] = step
+            error[i] = step
                 * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
         }
         if self.detect_stiffness {
@@ -176,7 +181,7 @@ impl Stepper for DormandPrince {
         self.last_step = step;
         self.dense_ready = false;
         self.swapped = false;
-        Ok(error_norm(&self.error, state, new_state, tolerances))
+        Ok(error_norm(error, state, new_state, tolerances))
     }
 
     /// The continuous extension's coefficients (contd5), only when a sample or an event

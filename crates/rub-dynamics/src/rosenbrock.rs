@@ -60,6 +60,7 @@ impl Rosenbrock23 {
 
 /// In-place LU with partial pivoting of the row-major `n × n` matrix; `false` if singular.
 pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
+    let matrix = &mut matrix[..n * n];
     for col in 0..n {
         let mut best = col;
         let mut best_value = matrix[col * n + col].abs();
@@ -75,17 +76,19 @@ pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> b
         }
         pivots[col] = best;
         if best != col {
-            for k in 0..n {
-                matrix.swap(col * n + k, best * n + k);
-            }
+            let (upper, lower) = matrix.split_at_mut(best * n);
+            upper[col * n..(col + 1) * n].swap_with_slice(&mut lower[..n]);
         }
-        let pivot = matrix[col * n + col];
-        for row in col + 1..n {
-            let factor = matrix[row * n + col] / pivot;
-            matrix[row * n + col] = factor;
+        // Eliminate below the pivot; row slices keep the loops free of bounds checks.
+        let (upper, lower) = matrix.split_at_mut((col + 1) * n);
+        let pivot_row = &upper[col * n + col..(col + 1) * n];
+        let pivot = pivot_row[0];
+        for row in lower.chunks_exact_mut(n) {
+            let factor = row[col] / pivot;
+            row[col] = factor;
             if factor != 0.0 {
-                for k in col + 1..n {
-                    matrix[row * n + k] -= factor * matrix[col * n + k];
+                for (entry, above) in row[col + 1..].iter_mut().zip(&pivot_row[1..]) {
+                    *entry -= factor * above;
                 }
             }
         }
@@ -95,22 +98,29 @@ pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> b
 
 /// Solves with the factors of [`factorise`], overwriting `rhs`.
 pub(crate) fn solve(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
-    for col in 0..n {
-        rhs.swap(col, pivots[col]);
+    let matrix = &matrix[..n * n];
+    let rhs = &mut rhs[..n];
+    for (col, &pivot) in pivots[..n].iter().enumerate() {
+        rhs.swap(col, pivot);
     }
-    for row in 0..n {
-        let mut sum = rhs[row];
-        for k in 0..row {
-            sum -= matrix[row * n + k] * rhs[k];
+    for row in 1..n {
+        let (solved, rest) = rhs.split_at_mut(row);
+        let mut sum = rest[0];
+        for (entry, value) in matrix[row * n..row * n + row].iter().zip(solved.iter()) {
+            sum -= entry * value;
         }
-        rhs[row] = sum;
+        rest[0] = sum;
     }
     for row in (0..n).rev() {
-        let mut sum = rhs[row];
-        for k in row + 1..n {
-            sum -= matrix[row * n + k] * rhs[k];
+        let (head, solved) = rhs.split_at_mut(row + 1);
+        let mut sum = head[row];
+        for (entry, value) in matrix[row * n + row + 1..(row + 1) * n]
+            .iter()
+            .zip(solved.iter())
+        {
+            sum -= entry * value;
         }
-        rhs[row] = sum / matrix[row * n + row];
+        head[row] = sum / matrix[row * n + row];
     }
 }
 

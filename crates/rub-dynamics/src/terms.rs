@@ -83,13 +83,19 @@ impl LinearTerms {
         out: &mut [f64],
     ) {
         self.set_spin(spin);
-        for (row, value) in out.iter_mut().enumerate() {
+        // Row slices (one bounds check per row, not per entry), same summation order.
+        let mut start = 0;
+        for (value, &end) in out.iter_mut().zip(&self.row_start[1..]) {
             let mut acceleration = *value;
-            for idx in self.row_start[row]..self.row_start[row + 1] {
-                let col = self.columns[idx];
-                acceleration -= self.stiffness[idx] * q[col] + self.velocity[idx] * velocity[col];
+            let entries = self.columns[start..end]
+                .iter()
+                .zip(&self.stiffness[start..end])
+                .zip(&self.velocity[start..end]);
+            for ((&col, stiffness), damping) in entries {
+                acceleration -= stiffness * q[col] + damping * velocity[col];
             }
             *value = acceleration;
+            start = end;
         }
     }
 
