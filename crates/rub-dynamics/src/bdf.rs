@@ -16,11 +16,13 @@
 //!
 //! Dense output is the step's interpolating polynomial. A changed state after an event
 //! restarts the method at order 1. Plain slices, all preallocated; the LU is the one of
-//! [`crate::rosenbrock`].
+//! [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
+//! ([`crate::iteration`]).
 
 use crate::error::{DynamicsError, Result};
+use crate::iteration::IterationMatrix;
 use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
-use crate::rosenbrock::{factorise, jacobian, solve};
+use crate::rosenbrock::jacobian;
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
@@ -39,6 +41,8 @@ pub(crate) struct Bdf {
     alpha: [f64; MAX_ORDER + 1],
     /// `C_k = κ_k γ_k + 1/(k + 1)`.
     error_constant: [f64; MAX_ORDER + 2],
+    /// `U_k = R_k(1)` of [`transform`] for each order `k`.
+    unit_transforms: [[[f64; MAX_ORDER + 1]; MAX_ORDER + 1]; MAX_ORDER + 1],
     newton_tolerance: f64,
     order: usize,
     /// The spacing `D` is expressed on.
@@ -50,8 +54,7 @@ pub(crate) struct Bdf {
     trial: Vec<f64>,
     jacobian: Vec<f64>,
     jacobian_current: bool,
-    matrix: Vec<f64>,
-    pivots: Vec<usize>,
+    matrix: IterationMatrix,
     factorised: bool,
     predicted: Vec<f64>,
     psi: Vec<f64>,
@@ -71,7 +74,12 @@ pub(crate) struct Bdf {
 }
 
 impl Bdf {
-    pub(crate) fn new(dimension: usize, relative_tolerance: f64) -> Self {
+    /// For `dimension` states; `second_order` from [`crate::ode::OdeSystem::second_order`].
+    pub(crate) fn new(
+        dimension: usize,
+        second_order: Option<usize>,
+        relative_tolerance: f64,
+    ) -> Self {
         let mut gamma = [0.0; MAX_ORDER + 1];
         for k in 1..=MAX_ORDER {
             gamma[k] = gamma[k - 1] + 1.0 / k as f64;
@@ -92,6 +100,7 @@ impl Bdf {
             gamma,
             alpha,
             error_constant,
+            unit_transforms: std::array::from_fn(|order| transform(order, 1.0)),
             newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance)
                 .max(0.03_f64.min(relative_tolerance.sqrt())),
             order: 1,
@@ -101,8 +110,7 @@ impl Bdf {
             trial: vec![0.0; ROWS * dimension],
             jacobian: vec![0.0; dimension * dimension],
             jacobian_current: false,
-            matrix: vec![0.0; dimension * dimension],
-            pivots: vec![0; dimension],
+            matrix: IterationMatrix::new(dimension, second_order),
             factorised: false,
             predicted: zeros(),
             psi: zeros(),
@@ -150,21 +158,29 @@ impl Bdf {
     /// (scipy's `change_D`: `D ← (R(factor) U)ᵀ D` with `U = R(1)`).
     fn rescale(&mut self, factor: f64) {
         let order = self.order;
+        let size = order + 1;
         let r = transform(order, factor);
-        let u = transform(order, 1.0);
+        let u = &self.unit_transforms[order];
         let mut ru = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
-        for i in 0..=order {
-            for j in 0..=order {
-                ru[i][j] = (0..=order).map(|k| r[i][k] * u[k][j]).sum();
+        for i in 0..size {
+            for j in 0..size {
+                let mut sum = 0.0;
+                for k in 0..size {
+                    sum += r[i][k] * u[k][j];
+                }
+                ru[i][j] = sum;
             }
         }
         let n = self.dimension;
-        let old = &mut self.trial[..(order + 1) * n];
-        old.copy_from_slice(&self.differences[..(order + 1) * n]);
-        for row in 0..=order {
-            for i in 0..n {
-                self.differences[row * n + i] =
-                    (0..=order).map(|k| ru[k][row] * old[k * n + i]).sum();
+        let old = &mut self.trial[..size * n];
+        old.copy_from_slice(&self.differences[..size * n]);
+        for (row, new) in self.differences[..size * n].chunks_exact_mut(n).enumerate() {
+            new.fill(0.0);
+            for (k, old_row) in old.chunks_exact(n).enumerate() {
+                let weight = ru[k][row];
+                for (value, previous) in new.iter_mut().zip(old_row) {
+                    *value += weight * previous;
+                }
             }
         }
         self.spacing *= factor;
@@ -193,10 +209,15 @@ impl Bdf {
             if self.rate.iter().any(|v| !v.is_finite()) {
                 return (false, iterations);
             }
-            for i in 0..n {
-                self.increment[i] = coefficient * self.rate[i] - self.psi[i] - self.correction[i];
+            let terms = self.rate[..n]
+                .iter()
+                .zip(&self.psi[..n])
+                .zip(&self.correction[..n]);
+            for (increment, ((rate, psi), correction)) in self.increment[..n].iter_mut().zip(terms)
+            {
+                *increment = coefficient * rate - psi - correction;
             }
-            solve(&self.matrix, &self.pivots, n, &mut self.increment);
+            self.matrix.solve(&mut self.increment);
             let norm = rms(&self.increment, &self.weight);
             let rate = previous_norm.map(|previous| norm / previous);
             if let Some(rate) = rate {
@@ -206,9 +227,13 @@ impl Bdf {
                     return (false, iterations);
                 }
             }
-            for i in 0..n {
-                self.iterate[i] += self.increment[i];
-                self.correction[i] += self.increment[i];
+            let updates = self.iterate[..n]
+                .iter_mut()
+                .zip(&mut self.correction[..n])
+                .zip(&self.increment[..n]);
+            for ((iterate, correction), increment) in updates {
+                *iterate += increment;
+                *correction += increment;
             }
             if norm == 0.0
                 || rate.is_some_and(|rate| rate / (1.0 - rate) * norm < self.newton_tolerance)
@@ -300,30 +325,31 @@ impl Stepper for Bdf {
         }
         let order = self.order;
         let new_time = time + step;
-        for i in 0..n {
-            let mut predicted = 0.0;
-            let mut psi = 0.0;
-            for row in 0..=order {
-                let value = self.differences[row * n + i];
-                predicted += value;
-                psi += self.gamma[row] * value;
+        // y_pred = Σ_{j ≤ k} ∇^j y, ψ = Σ_{j ≤ k} γ_j ∇^j y / α_k (row by row; γ₀ = 0).
+        let (predicted, psi) = (&mut self.predicted[..n], &mut self.psi[..n]);
+        predicted.fill(0.0);
+        psi.fill(0.0);
+        for (row, values) in self.differences[..(order + 1) * n]
+            .chunks_exact(n)
+            .enumerate()
+        {
+            let gamma = self.gamma[row];
+            for ((predicted, psi), value) in predicted.iter_mut().zip(psi.iter_mut()).zip(values) {
+                *predicted += value;
+                *psi += gamma * value;
             }
-            self.predicted[i] = predicted;
-            // γ₀ = 0, so row 0 adds nothing to ψ.
-            self.psi[i] = psi / self.alpha[order];
-            self.weight[i] = 1.0 / (absolute + relative * predicted.abs());
+        }
+        let alpha = self.alpha[order];
+        let weight = &mut self.weight[..n];
+        for ((psi, weight), predicted) in psi.iter_mut().zip(weight).zip(predicted.iter()) {
+            *psi /= alpha;
+            *weight = 1.0 / (absolute + relative * predicted.abs());
         }
         let coefficient = step / self.alpha[order];
         let (converged, iterations) = loop {
             if !self.factorised {
-                for (entry, jac) in self.matrix.iter_mut().zip(&self.jacobian) {
-                    *entry = -coefficient * jac;
-                }
-                for i in 0..n {
-                    self.matrix[i * n + i] += 1.0;
-                }
                 stats.factorisations += 1;
-                if !factorise(&mut self.matrix, &mut self.pivots, n) {
+                if !self.matrix.factor(&self.jacobian, coefficient) {
                     return Err(DynamicsError::SingularIterationMatrix {
                         solver: SolverKind::Bdf.name(),
                         time,
@@ -360,14 +386,21 @@ impl Stepper for Bdf {
         // The differences if accepted: ∇^{k+2} = d − ∇^{k+1}, ∇^{k+1} = d, then the
         // running sums down to row 0 (= y_new).
         self.trial.copy_from_slice(&self.differences);
-        for i in 0..n {
-            let d = self.correction[i];
-            self.trial[(order + 2) * n + i] = d - self.differences[(order + 1) * n + i];
-            self.trial[(order + 1) * n + i] = d;
+        let old_next = &self.differences[(order + 1) * n..(order + 2) * n];
+        let (next, after) = self.trial[(order + 1) * n..(order + 3) * n].split_at_mut(n);
+        for (((next, after), d), old) in next
+            .iter_mut()
+            .zip(after.iter_mut())
+            .zip(&self.correction[..n])
+            .zip(old_next)
+        {
+            *after = d - old;
+            *next = *d;
         }
         for row in (0..=order).rev() {
-            for i in 0..n {
-                self.trial[row * n + i] += self.trial[(row + 1) * n + i];
+            let (lower, upper) = self.trial.split_at_mut((row + 1) * n);
+            for (value, above) in lower[row * n..].iter_mut().zip(&upper[..n]) {
+                *value += above;
             }
         }
         new_state.copy_from_slice(&self.trial[..n]);
@@ -379,12 +412,14 @@ impl Stepper for Bdf {
         // y(t₀ + θh) = D₀ + Σ_j D_{j+1} Π_{m ≤ j} (θ − 1 + m)/(m + 1), on the new step's
         // differences (grid t₁ − m h).
         let n = self.dimension;
+        let out = &mut out[..n];
         out.copy_from_slice(&self.trial[..n]);
         let mut product = 1.0;
-        for j in 0..self.trial_order {
+        let rows = self.trial[n..(self.trial_order + 1) * n].chunks_exact(n);
+        for (j, row) in rows.enumerate() {
             product *= (fraction - 1.0 + j as f64) / (j + 1) as f64;
-            for i in 0..n {
-                out[i] += self.trial[(j + 1) * n + i] * product;
+            for (value, difference) in out.iter_mut().zip(row) {
+                *value += difference * product;
             }
         }
     }

@@ -15,6 +15,7 @@ mod bdf;
 pub mod contact;
 mod dopri;
 pub mod error;
+mod iteration;
 pub mod model;
 pub mod observer;
 pub mod ode;

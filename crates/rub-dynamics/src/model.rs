@@ -472,6 +472,11 @@ impl OdeSystem for EquationsOfMotion {
         self.state_dimension()
     }
 
+    /// `(q, q̇)` without bristle states.
+    fn second_order(&self) -> Option<usize> {
+        (self.state_dimension() == 2 * self.n_coordinates).then_some(self.n_coordinates)
+    }
+
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
         let n = self.n_coordinates;
         let (spin, spin_rate, angle) = self.spin.evaluate(time);

@@ -30,6 +30,13 @@ pub trait OdeSystem {
     fn jacobian(&mut self, _time: f64, _state: &[f64], _jacobian: &mut [f64]) -> bool {
         false
     }
+    /// `Some(n)` when the state is `(q, q̇, …)` with `dimension = 2n` and the first `n`
+    /// rates are exactly `q̇`, so that `∂f/∂y = [[0, I], [A, B]]`: the implicit methods then
+    /// factor an `n × n` matrix instead of a `2n × 2n` one (see `iteration.rs`). `None` (the
+    /// default) for any other system.
+    fn second_order(&self) -> Option<usize> {
+        None
+    }
     /// Number of event functions.
     fn n_events(&self) -> usize {
         0
@@ -323,17 +330,21 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::DormandPrince
         }
         Method::Rosenbrock => {
-            let mut stepper = Rosenbrock23::new(initial_state.len());
+            let mut stepper = Rosenbrock23::new(initial_state.len(), system.second_order());
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Rosenbrock
         }
         Method::Rodas => {
-            let mut stepper = Rodas4::new(initial_state.len());
+            let mut stepper = Rodas4::new(initial_state.len(), system.second_order());
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Rodas
         }
         Method::Bdf => {
-            let mut stepper = Bdf::new(initial_state.len(), options.relative_tolerance);
+            let mut stepper = Bdf::new(
+                initial_state.len(),
+                system.second_order(),
+                options.relative_tolerance,
+            );
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Bdf
         }
@@ -343,7 +354,7 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
                 RunEnd::Finished => SolverKind::DormandPrince,
                 RunEnd::Stiff => {
                     switched_at = Some(driver.time);
-                    let mut implicit = Rodas4::new(initial_state.len());
+                    let mut implicit = Rodas4::new(initial_state.len(), system.second_order());
                     driver.run(system, &mut implicit, sink, &mut stats, false)?;
                     SolverKind::Rodas
                 }

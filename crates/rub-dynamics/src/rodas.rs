@@ -6,11 +6,12 @@
 //! (analytic when the system provides one, forward differences otherwise) and one `∂f/∂t`
 //! by a forward difference per step, both reused when a step is rejected. The last stage
 //! is the error estimate (`y₁ = ŷ₁ + k₆`). Plain slices, all preallocated; the LU is the
-//! one of [`crate::rosenbrock`].
+//! one of [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
+//! ([`crate::iteration`]).
 
 use crate::error::{DynamicsError, Result};
+use crate::iteration::IterationMatrix;
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
-use crate::rosenbrock::{factorise, solve};
 
 const GAMMA: f64 = 0.25;
 const C2: f64 = 0.386;
@@ -61,8 +62,10 @@ const H35: f64 = -6.594_389_125_716_872;
 pub(crate) struct Rodas4 {
     dimension: usize,
     jacobian: Vec<f64>,
-    matrix: Vec<f64>,
-    pivots: Vec<usize>,
+    /// `I − hγJ = hγ E`.
+    matrix: IterationMatrix,
+    /// `hγ` of the factorised matrix.
+    scale: f64,
     rate_start: Vec<f64>,
     rate_time: Vec<f64>,
     rate: Vec<f64>,
@@ -76,13 +79,14 @@ pub(crate) struct Rodas4 {
 }
 
 impl Rodas4 {
-    pub(crate) fn new(dimension: usize) -> Self {
+    /// For `dimension` states; `second_order` from [`crate::ode::OdeSystem::second_order`].
+    pub(crate) fn new(dimension: usize, second_order: Option<usize>) -> Self {
         let zeros = || vec![0.0; dimension];
         Self {
             dimension,
             jacobian: vec![0.0; dimension * dimension],
-            matrix: vec![0.0; dimension * dimension],
-            pivots: vec![0; dimension],
+            matrix: IterationMatrix::new(dimension, second_order),
+            scale: 0.0,
             rate_start: zeros(),
             rate_time: zeros(),
             rate: zeros(),
@@ -95,6 +99,14 @@ impl Rodas4 {
             dense2: zeros(),
         }
     }
+}
+
+/// `E⁻¹ b` with `E = (I − hγJ)/(hγ)` factorised as `matrix`.
+fn solve_scaled(matrix: &IterationMatrix, scale: f64, rhs: &mut [f64]) {
+    for value in rhs.iter_mut() {
+        *value *= scale;
+    }
+    matrix.solve(rhs);
 }
 
 impl Stepper for Rodas4 {
@@ -144,16 +156,11 @@ impl Stepper for Rodas4 {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.dimension;
-        // E = I/(hγ) − J.
-        let diagonal = 1.0 / (step * GAMMA);
-        for (entry, jac) in self.matrix.iter_mut().zip(&self.jacobian) {
-            *entry = -jac;
-        }
-        for i in 0..n {
-            self.matrix[i * n + i] += diagonal;
-        }
+        // E = I/(hγ) − J, factorised as I − hγJ = hγ E (on the n × n Schur complement
+        // for mechanical states): E⁻¹ b = (I − hγJ)⁻¹ (hγ b).
+        self.scale = step * GAMMA;
         stats.factorisations += 1;
-        if !factorise(&mut self.matrix, &mut self.pivots, n) {
+        if !self.matrix.factor(&self.jacobian, self.scale) {
             return Err(DynamicsError::SingularIterationMatrix {
                 solver: SolverKind::Rodas.name(),
                 time,
@@ -166,7 +173,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k1[i] = self.rate_start[i] + step * D1 * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, k1);
+        solve_scaled(&self.matrix, self.scale, k1);
         // k₂.
         for i in 0..n {
             self.stage_state[i] = state[i] + A21 * k1[i];
@@ -175,7 +182,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k2[i] = self.rate[i] + inv * C21 * k1[i] + step * D2 * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, k2);
+        solve_scaled(&self.matrix, self.scale, k2);
         // k₃.
         for i in 0..n {
             self.stage_state[i] = state[i] + A31 * k1[i] + A32 * k2[i];
@@ -185,7 +192,7 @@ impl Stepper for Rodas4 {
             k3[i] =
                 self.rate[i] + inv * (C31 * k1[i] + C32 * k2[i]) + step * D3 * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, k3);
+        solve_scaled(&self.matrix, self.scale, k3);
         // k₄.
         for i in 0..n {
             self.stage_state[i] = state[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i];
@@ -196,7 +203,7 @@ impl Stepper for Rodas4 {
                 + inv * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
                 + step * D4 * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, k4);
+        solve_scaled(&self.matrix, self.scale, k4);
         // k₅ (c₅ = 1, d₅ = 0).
         for i in 0..n {
             self.stage_state[i] = state[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i];
@@ -205,7 +212,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k5[i] = self.rate[i] + inv * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i]);
         }
-        solve(&self.matrix, &self.pivots, n, k5);
+        solve_scaled(&self.matrix, self.scale, k5);
         // Embedded ŷ₁ = stage-5 state + k₅; k₆ from f(t + h, ŷ₁); y₁ = ŷ₁ + k₆.
         for i in 0..n {
             self.stage_state[i] += k5[i];
@@ -216,7 +223,7 @@ impl Stepper for Rodas4 {
             k6[i] = self.rate[i]
                 + inv * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
         }
-        solve(&self.matrix, &self.pivots, n, k6);
+        solve_scaled(&self.matrix, self.scale, k6);
         for i in 0..n {
             new_state[i] = self.stage_state[i] + k6[i];
             self.error[i] = k6[i];

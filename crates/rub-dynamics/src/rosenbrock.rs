@@ -7,6 +7,7 @@
 //! (shared with RODAS4) is our own with partial pivoting, in place.
 
 use crate::error::{DynamicsError, Result};
+use crate::iteration::IterationMatrix;
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
 
 /// `d = 1/(2 + √2)`.
@@ -18,8 +19,8 @@ const E32: f64 = 7.414_213_562_373_095;
 pub(crate) struct Rosenbrock23 {
     dimension: usize,
     jacobian: Vec<f64>,
-    matrix: Vec<f64>,
-    pivots: Vec<usize>,
+    /// `W = I − hγJ`.
+    matrix: IterationMatrix,
     rate_start: Vec<f64>,
     rate_time: Vec<f64>,
     rate_mid: Vec<f64>,
@@ -35,13 +36,13 @@ pub(crate) struct Rosenbrock23 {
 }
 
 impl Rosenbrock23 {
-    pub(crate) fn new(dimension: usize) -> Self {
+    /// For `dimension` states; `second_order` from [`crate::ode::OdeSystem::second_order`].
+    pub(crate) fn new(dimension: usize, second_order: Option<usize>) -> Self {
         let zeros = || vec![0.0; dimension];
         Self {
             dimension,
             jacobian: vec![0.0; dimension * dimension],
-            matrix: vec![0.0; dimension * dimension],
-            pivots: vec![0; dimension],
+            matrix: IterationMatrix::new(dimension, second_order),
             rate_start: zeros(),
             rate_time: zeros(),
             rate_mid: zeros(),
@@ -60,7 +61,26 @@ impl Rosenbrock23 {
 
 /// In-place LU with partial pivoting of the row-major `n × n` matrix; `false` if singular.
 pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
+    // Small sizes get their own copy with the size a constant: LLVM then unrolls the
+    // loops and drops the bounds checks (a 4 × 4 solve went from ≈ 460 to ≈ 100
+    // instructions). The operations and their order are the same for every size.
+    match n {
+        1 => factorise_sized(matrix, pivots, 1),
+        2 => factorise_sized(matrix, pivots, 2),
+        3 => factorise_sized(matrix, pivots, 3),
+        4 => factorise_sized(matrix, pivots, 4),
+        5 => factorise_sized(matrix, pivots, 5),
+        6 => factorise_sized(matrix, pivots, 6),
+        7 => factorise_sized(matrix, pivots, 7),
+        8 => factorise_sized(matrix, pivots, 8),
+        _ => factorise_sized(matrix, pivots, n),
+    }
+}
+
+#[inline(always)]
+fn factorise_sized(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> bool {
     let matrix = &mut matrix[..n * n];
+    let pivots = &mut pivots[..n];
     for col in 0..n {
         let mut best = col;
         let mut best_value = matrix[col * n + col].abs();
@@ -76,19 +96,17 @@ pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> b
         }
         pivots[col] = best;
         if best != col {
-            let (upper, lower) = matrix.split_at_mut(best * n);
-            upper[col * n..(col + 1) * n].swap_with_slice(&mut lower[..n]);
+            for k in 0..n {
+                matrix.swap(col * n + k, best * n + k);
+            }
         }
-        // Eliminate below the pivot; row slices keep the loops free of bounds checks.
-        let (upper, lower) = matrix.split_at_mut((col + 1) * n);
-        let pivot_row = &upper[col * n + col..(col + 1) * n];
-        let pivot = pivot_row[0];
-        for row in lower.chunks_exact_mut(n) {
-            let factor = row[col] / pivot;
-            row[col] = factor;
+        let pivot = matrix[col * n + col];
+        for row in col + 1..n {
+            let factor = matrix[row * n + col] / pivot;
+            matrix[row * n + col] = factor;
             if factor != 0.0 {
-                for (entry, above) in row[col + 1..].iter_mut().zip(&pivot_row[1..]) {
-                    *entry -= factor * above;
+                for k in col + 1..n {
+                    matrix[row * n + k] -= factor * matrix[col * n + k];
                 }
             }
         }
@@ -98,29 +116,40 @@ pub(crate) fn factorise(matrix: &mut [f64], pivots: &mut [usize], n: usize) -> b
 
 /// Solves with the factors of [`factorise`], overwriting `rhs`.
 pub(crate) fn solve(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
-    let matrix = &matrix[..n * n];
-    let rhs = &mut rhs[..n];
-    for (col, &pivot) in pivots[..n].iter().enumerate() {
-        rhs.swap(col, pivot);
+    match n {
+        1 => solve_sized(matrix, pivots, 1, rhs),
+        2 => solve_sized(matrix, pivots, 2, rhs),
+        3 => solve_sized(matrix, pivots, 3, rhs),
+        4 => solve_sized(matrix, pivots, 4, rhs),
+        5 => solve_sized(matrix, pivots, 5, rhs),
+        6 => solve_sized(matrix, pivots, 6, rhs),
+        7 => solve_sized(matrix, pivots, 7, rhs),
+        8 => solve_sized(matrix, pivots, 8, rhs),
+        _ => solve_sized(matrix, pivots, n, rhs),
     }
-    for row in 1..n {
-        let (solved, rest) = rhs.split_at_mut(row);
-        let mut sum = rest[0];
-        for (entry, value) in matrix[row * n..row * n + row].iter().zip(solved.iter()) {
-            sum -= entry * value;
+}
+
+#[inline(always)]
+fn solve_sized(matrix: &[f64], pivots: &[usize], n: usize, rhs: &mut [f64]) {
+    let matrix = &matrix[..n * n];
+    let pivots = &pivots[..n];
+    let rhs = &mut rhs[..n];
+    for col in 0..n {
+        rhs.swap(col, pivots[col]);
+    }
+    for row in 0..n {
+        let mut sum = rhs[row];
+        for k in 0..row {
+            sum -= matrix[row * n + k] * rhs[k];
         }
-        rest[0] = sum;
+        rhs[row] = sum;
     }
     for row in (0..n).rev() {
-        let (head, solved) = rhs.split_at_mut(row + 1);
-        let mut sum = head[row];
-        for (entry, value) in matrix[row * n + row + 1..(row + 1) * n]
-            .iter()
-            .zip(solved.iter())
-        {
-            sum -= entry * value;
+        let mut sum = rhs[row];
+        for k in row + 1..n {
+            sum -= matrix[row * n + k] * rhs[k];
         }
-        head[row] = sum / matrix[row * n + row];
+        rhs[row] = sum / matrix[row * n + row];
     }
 }
 
@@ -174,14 +203,8 @@ impl Stepper for Rosenbrock23 {
     ) -> Result<f64> {
         let n = self.dimension;
         // W = I − h d J.
-        for row in 0..n {
-            for col in 0..n {
-                let identity = if row == col { 1.0 } else { 0.0 };
-                self.matrix[row * n + col] = identity - step * GAMMA * self.jacobian[row * n + col];
-            }
-        }
         stats.factorisations += 1;
-        if !factorise(&mut self.matrix, &mut self.pivots, n) {
+        if !self.matrix.factor(&self.jacobian, step * GAMMA) {
             return Err(DynamicsError::SingularIterationMatrix {
                 solver: SolverKind::Rosenbrock.name(),
                 time,
@@ -192,7 +215,7 @@ impl Stepper for Rosenbrock23 {
         for i in 0..n {
             self.stage1[i] = self.rate_start[i] + step * GAMMA * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, &mut self.stage1);
+        self.matrix.solve(&mut self.stage1);
         // F₁ = f(t + h/2, y + h k₁/2).
         for i in 0..n {
             self.work[i] = state[i] + 0.5 * step * self.stage1[i];
@@ -202,7 +225,7 @@ impl Stepper for Rosenbrock23 {
         for i in 0..n {
             self.stage2[i] = self.rate_mid[i] - self.stage1[i];
         }
-        solve(&self.matrix, &self.pivots, n, &mut self.stage2);
+        self.matrix.solve(&mut self.stage2);
         for i in 0..n {
             self.stage2[i] += self.stage1[i];
             new_state[i] = state[i] + step * self.stage2[i];
@@ -216,7 +239,7 @@ impl Stepper for Rosenbrock23 {
                 - 2.0 * (self.stage1[i] - self.rate_start[i])
                 + step * GAMMA * self.rate_time[i];
         }
-        solve(&self.matrix, &self.pivots, n, &mut self.stage3);
+        self.matrix.solve(&mut self.stage3);
         // Error estimate (h/6)(k₁ − 2k₂ + k₃).
         for i in 0..n {
             self.error[i] = step / 6.0 * (self.stage1[i] - 2.0 * self.stage2[i] + self.stage3[i]);

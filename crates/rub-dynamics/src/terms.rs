@@ -17,13 +17,35 @@ use nalgebra::DMatrix;
 pub(crate) struct LinearTerms {
     /// Row `r` owns entries `row_start[r] .. row_start[r + 1]`.
     row_start: Vec<usize>,
-    columns: Vec<usize>,
-    stiffness: Vec<f64>,
+    /// `(col, M⁻¹K, M⁻¹(C + ΩG) at velocity_spin)` per entry: one slice per row in the
+    /// product loop.
+    entries: Vec<Entry>,
     damping: Vec<f64>,
     gyroscopic: Vec<f64>,
-    /// `damping + spin·gyroscopic` at `velocity_spin`.
-    velocity: Vec<f64>,
     velocity_spin: f64,
+    /// For `n ≤ SMALL`: `M⁻¹K` and `M⁻¹(C + ΩG)` dense row-major, multiplied with the size a
+    /// constant (unrolled, no bounds checks). The zeros add `±0`, so the sums equal the
+    /// sparse ones.
+    small: Option<SmallDense>,
+}
+
+/// Dense row-major `n × n`: `M⁻¹K`, `M⁻¹(C + ΩG)` at `velocity_spin`, `M⁻¹C`, `M⁻¹G`.
+#[derive(Debug, Clone)]
+struct SmallDense {
+    stiffness: Vec<f64>,
+    velocity: Vec<f64>,
+    damping: Vec<f64>,
+    gyroscopic: Vec<f64>,
+}
+
+/// Largest `n` multiplied densely.
+const SMALL: usize = 8;
+
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    col: usize,
+    stiffness: f64,
+    velocity: f64,
 }
 
 impl LinearTerms {
@@ -36,39 +58,55 @@ impl LinearTerms {
         let n = stiffness.nrows();
         let mut terms = Self {
             row_start: Vec::with_capacity(n + 1),
-            columns: Vec::new(),
-            stiffness: Vec::new(),
+            entries: Vec::new(),
             damping: Vec::new(),
             gyroscopic: Vec::new(),
-            velocity: Vec::new(),
             velocity_spin: 0.0,
+            small: None,
         };
+        if n <= SMALL {
+            let row_major = |matrix: &DMatrix<f64>| matrix.transpose().as_slice().to_vec();
+            terms.small = Some(SmallDense {
+                stiffness: row_major(stiffness),
+                velocity: row_major(damping),
+                damping: row_major(damping),
+                gyroscopic: row_major(gyroscopic),
+            });
+        }
         terms.row_start.push(0);
         for row in 0..n {
             for col in 0..n {
-                let entries = [
+                let values = [
                     stiffness[(row, col)],
                     damping[(row, col)],
                     gyroscopic[(row, col)],
                 ];
-                if entries.iter().any(|value| *value != 0.0) {
-                    terms.columns.push(col);
-                    terms.stiffness.push(entries[0]);
-                    terms.damping.push(entries[1]);
-                    terms.gyroscopic.push(entries[2]);
+                if values.iter().any(|value| *value != 0.0) {
+                    terms.entries.push(Entry {
+                        col,
+                        stiffness: values[0],
+                        velocity: values[1],
+                    });
+                    terms.damping.push(values[1]);
+                    terms.gyroscopic.push(values[2]);
                 }
             }
-            terms.row_start.push(terms.columns.len());
+            terms.row_start.push(terms.entries.len());
         }
-        terms.velocity = terms.damping.clone();
         terms
     }
 
-    /// Makes `velocity` hold `M⁻¹(C + spin·G)`.
+    /// Makes the entries' `velocity` hold `M⁻¹(C + spin·G)`.
     fn set_spin(&mut self, spin: f64) {
         if spin.to_bits() != self.velocity_spin.to_bits() {
-            for (idx, value) in self.velocity.iter_mut().enumerate() {
-                *value = self.damping[idx] + spin * self.gyroscopic[idx];
+            for (idx, entry) in self.entries.iter_mut().enumerate() {
+                entry.velocity = self.damping[idx] + spin * self.gyroscopic[idx];
+            }
+            if let Some(small) = &mut self.small {
+                let combined = small.damping.iter().zip(&small.gyroscopic);
+                for (value, (c, g)) in small.velocity.iter_mut().zip(combined) {
+                    *value = c + spin * g;
+                }
             }
             self.velocity_spin = spin;
         }
@@ -83,16 +121,27 @@ impl LinearTerms {
         out: &mut [f64],
     ) {
         self.set_spin(spin);
-        // Row slices (one bounds check per row, not per entry), same summation order.
+        if let Some(small) = &self.small {
+            let (k, c) = (small.stiffness.as_slice(), small.velocity.as_slice());
+            match out.len() {
+                1 => dense_subtract(1, k, c, q, velocity, out),
+                2 => dense_subtract(2, k, c, q, velocity, out),
+                3 => dense_subtract(3, k, c, q, velocity, out),
+                4 => dense_subtract(4, k, c, q, velocity, out),
+                5 => dense_subtract(5, k, c, q, velocity, out),
+                6 => dense_subtract(6, k, c, q, velocity, out),
+                7 => dense_subtract(7, k, c, q, velocity, out),
+                _ => dense_subtract(SMALL, k, c, q, velocity, out),
+            }
+            return;
+        }
+        // One slice per row (one bounds check per row), the entries in column order.
         let mut start = 0;
         for (value, &end) in out.iter_mut().zip(&self.row_start[1..]) {
             let mut acceleration = *value;
-            let entries = self.columns[start..end]
-                .iter()
-                .zip(&self.stiffness[start..end])
-                .zip(&self.velocity[start..end]);
-            for ((&col, stiffness), damping) in entries {
-                acceleration -= stiffness * q[col] + damping * velocity[col];
+            for entry in &self.entries[start..end] {
+                acceleration -=
+                    entry.stiffness * q[entry.col] + entry.velocity * velocity[entry.col];
             }
             *value = acceleration;
             start = end;
@@ -107,15 +156,32 @@ impl LinearTerms {
     ) {
         self.set_spin(spin);
         for row in 0..self.row_start.len() - 1 {
-            for idx in self.row_start[row]..self.row_start[row + 1] {
-                entry(
-                    row,
-                    self.columns[idx],
-                    -self.stiffness[idx],
-                    -self.velocity[idx],
-                );
+            for term in &self.entries[self.row_start[row]..self.row_start[row + 1]] {
+                entry(row, term.col, -term.stiffness, -term.velocity);
             }
         }
+    }
+}
+
+/// `out −= K q + C v` for dense row-major `n × n` `K`, `C`, in column order.
+#[inline(always)]
+fn dense_subtract(
+    n: usize,
+    stiffness: &[f64],
+    damping: &[f64],
+    q: &[f64],
+    velocity: &[f64],
+    out: &mut [f64],
+) {
+    let (stiffness, damping) = (&stiffness[..n * n], &damping[..n * n]);
+    let (q, velocity, out) = (&q[..n], &velocity[..n], &mut out[..n]);
+    for row in 0..n {
+        let mut acceleration = out[row];
+        for col in 0..n {
+            acceleration -=
+                stiffness[row * n + col] * q[col] + damping[row * n + col] * velocity[col];
+        }
+        out[row] = acceleration;
     }
 }
 
