@@ -464,6 +464,14 @@ fn report_rotor_on_bearings() {
                 ..flexible_options()
             },
         ),
+        (
+            "full_bdf",
+            Reduction::Full,
+            IntegratorOptions {
+                method: Method::Bdf,
+                ..flexible_options()
+            },
+        ),
     ] {
         let mut line = format!("PEER rotor_on_bearings {label}");
         for (span_idx, end_time) in [0.01, 0.1].into_iter().enumerate() {
@@ -626,14 +634,17 @@ fn flexible_benches(c: &mut Criterion) {
     report_rotor_on_bearings();
     let bearings_system = rotor_on_bearings();
     let ten_ms = span(0.0, 0.01, flexible_options());
-    let ten_ms_rodas = span(
-        0.0,
-        0.01,
-        IntegratorOptions {
-            method: Method::Rodas,
-            ..flexible_options()
-        },
-    );
+    let ten_ms_with = |method| {
+        span(
+            0.0,
+            0.01,
+            IntegratorOptions {
+                method,
+                ..flexible_options()
+            },
+        )
+    };
+    let (ten_ms_rodas, ten_ms_bdf) = (ten_ms_with(Method::Rodas), ten_ms_with(Method::Bdf));
     for (label, reduction, settings) in [
         ("full", Reduction::Full, &ten_ms),
         (
@@ -644,6 +655,7 @@ fn flexible_benches(c: &mut Criterion) {
             &ten_ms,
         ),
         ("full rodas4", Reduction::Full, &ten_ms_rodas),
+        ("full bdf", Reduction::Full, &ten_ms_bdf),
     ] {
         let mut model = flexible_model(&bearings_system, LINEAR_UNBALANCE, reduction);
         let rest = vec![0.0; model.dimension()];

@@ -175,7 +175,7 @@ def main():
             print(line, flush=True)
             results["runs"].append(entry)
     if exact:
-        for label in ("full", "modal3000Hz"):
+        for label in ("full", "modal3000Hz", "full_rodas4", "full_bdf"):
             if label in reference:
                 for key in ("10", "100"):
                     got = complex(*reference[label][key])

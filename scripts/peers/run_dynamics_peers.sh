@@ -115,6 +115,13 @@ print(f"| rubsim | dopri5 full (54 coordinates), rtol 1e-6 | adaptive | {rust_fu
       f"{ross.get('rubsim_full_error_disk_10ms', float('nan')):.1e} | 1 | — |")
 print(f"| rubsim | dopri5 modal ≤ 3000 Hz (14 coordinates), rtol 1e-6 | adaptive | {rust_modal:.3f} | "
       f"{ross.get('rubsim_modal3000Hz_error_disk_10ms', float('nan')):.1e} | — | 1 |")
+for suffix, key in ((" rodas4", "full_rodas4"), (" bdf", "full_bdf")):
+    name = f"rotor on bearings 10 ms unbalance full{suffix}"
+    if name in bench:
+        other = median(name) * 100.0
+        print(f"| rubsim |{suffix} full (54 coordinates), rtol 1e-6 | adaptive | {other:.3f} | "
+              f"{ross.get(f'rubsim_{key}_error_disk_10ms', float('nan')):.1e} | "
+              f"{rust_full / other:.2f} (dopri5 / this) | — |")
 for run in ross["runs"]:
     name = {"lsim": "run_time_response default (scipy lsim, full)",
             "newmark": "run_time_response newmark (full)",
@@ -133,7 +140,8 @@ for name, per in (("black_case_a rhs", None), ("flexible rotor-casing rhs", None
                   ("flexible rotor-casing one ms no contact full", 1e3),
                   ("rotor on bearings 10 ms unbalance full", 1e2),
                   ("rotor on bearings 10 ms unbalance modal 3000 Hz", 1e2),
-                  ("rotor on bearings 10 ms unbalance full rodas4", 1e2)):
+                  ("rotor on bearings 10 ms unbalance full rodas4", 1e2),
+                  ("rotor on bearings 10 ms unbalance full bdf", 1e2)):
     if name not in bench:
         continue
     t = median(name)
