@@ -156,7 +156,8 @@ impl Bdf {
 
     /// Re-expresses the differences up to the current order on a grid `factor` times wider
     /// (scipy's `change_D`: `D ← (R(factor) U)ᵀ D` with `U = R(1)`).
-    fn rescale(&mut self, factor: f64) {
+    fn rescale(&mut self, spacing: f64) {
+        let factor = spacing / self.spacing;
         let order = self.order;
         let size = order + 1;
         let r = transform(order, factor);
@@ -183,7 +184,8 @@ impl Bdf {
                 }
             }
         }
-        self.spacing *= factor;
+        // Exactly the step asked for (a product would drift by an ulp now and then).
+        self.spacing = spacing;
         self.equal_steps = 0;
         self.factorised = false;
     }
@@ -321,7 +323,7 @@ impl Stepper for Bdf {
         let n = self.dimension;
         let (relative, absolute) = tolerances;
         if step != self.spacing {
-            self.rescale(step / self.spacing);
+            self.rescale(step);
         }
         let order = self.order;
         let new_time = time + step;

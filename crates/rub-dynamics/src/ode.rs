@@ -268,10 +268,13 @@ pub(crate) trait Stepper {
     }
 }
 
-/// A sign change of an event function; a start exactly on the root (`before == 0`, e.g.
-/// an initial state placed at first touch) is not a crossing.
+/// A sign change of an event function. Neither end exactly on the root counts: a start
+/// on it (`before == 0`, e.g. an initial state placed at first touch) is not a crossing,
+/// and a step that ends on it (`after == 0`) keeps its old sign in the driver, so the
+/// crossing is found once, on the step that leaves the root (and a touch that returns to
+/// the side it came from is none).
 fn crossed(before: f64, after: f64) -> bool {
-    before != 0.0 && (before < 0.0) != (after < 0.0)
+    before != 0.0 && after != 0.0 && (before < 0.0) != (after < 0.0)
 }
 
 /// Scaled RMS norm `sqrt(mean((e_i / (atol + rtol·max(|y_i|, |ŷ_i|)))²))`.

@@ -237,16 +237,19 @@ fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
     }
 }
 
-/// `ẋ = −1` from `x = 1` with the event `g = x − 1/2`: fixed steps of 1/4 land exactly on
-/// the root (`g = 0.0` at the end of the second step; every value is exact in binary).
-struct Falling;
+/// `ẋ = rate` from `x = 1/2 − rate/2` with the event `g = x − 1/2`: fixed steps of 1/4
+/// land exactly on the root (`g = 0.0` at the end of the second step; every value is
+/// exact in binary). `rate = −1` falls through the root, `+1` rises through it.
+struct Crossing {
+    rate: f64,
+}
 
-impl OdeSystem for Falling {
+impl OdeSystem for Crossing {
     fn dimension(&self) -> usize {
         1
     }
     fn rhs(&mut self, _time: f64, _state: &[f64], derivative: &mut [f64]) {
-        derivative[0] = -1.0;
+        derivative[0] = self.rate;
     }
     fn n_events(&self) -> usize {
         1
@@ -267,20 +270,34 @@ impl StepSink for Events {
 }
 
 #[test]
-fn a_root_hit_exactly_at_a_step_end_is_still_reported() {
+fn a_root_hit_exactly_at_a_step_end_is_reported_once() {
     for method in [Method::DormandPrince, Method::Rodas, Method::Bdf] {
-        let options = IntegratorOptions {
-            method,
-            initial_step: Some(0.25),
-            max_step: 0.25,
-            sample_interval: 1.0,
-            ..IntegratorOptions::default()
-        };
-        let mut events = Events::default();
-        integrate(&mut Falling, 0.0, &[1.0], 1.0, &options, &mut events).unwrap();
-        assert_eq!(events.0.len(), 1, "{method:?}: {:?}", events.0);
-        let (rising, time) = events.0[0];
-        assert!(!rising, "{method:?}");
-        assert!((time - 0.5).abs() < 1e-12, "{method:?}: at {time}");
+        for rate in [-1.0, 1.0] {
+            let options = IntegratorOptions {
+                method,
+                initial_step: Some(0.25),
+                max_step: 0.25,
+                sample_interval: 1.0,
+                ..IntegratorOptions::default()
+            };
+            let mut events = Events::default();
+            let start = 0.5 - 0.5 * rate;
+            integrate(
+                &mut Crossing { rate },
+                0.0,
+                &[start],
+                1.0,
+                &options,
+                &mut events,
+            )
+            .unwrap();
+            assert_eq!(events.0.len(), 1, "{method:?}, rate {rate}: {:?}", events.0);
+            let (rising, time) = events.0[0];
+            assert_eq!(rising, rate > 0.0, "{method:?}, rate {rate}");
+            assert!(
+                (time - 0.5).abs() < 1e-12,
+                "{method:?}, rate {rate}: at {time}"
+            );
+        }
     }
 }
