@@ -54,19 +54,11 @@ impl StepSink for SampleError {
     }
 }
 
-/// Final-state error, sample (dense-output) error and work at the fixed step `step`.
-fn fixed_step(method: Method, step: f64) -> (f64, f64, StepStats) {
-    let options = IntegratorOptions {
-        method,
-        relative_tolerance: 1e-1,
-        absolute_tolerance: 1e3,
-        initial_step: Some(step),
-        max_step: step,
-        sample_interval: 0.0123,
-        ..IntegratorOptions::default()
-    };
+/// Final-state error (largest component), sample (dense-output) error and work of one
+/// run of [`Linear`] over `[0, END_TIME]`.
+fn run_linear(options: &IntegratorOptions) -> (f64, f64, StepStats) {
     let mut samples = SampleError::default();
-    let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
+    let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, options, &mut samples).unwrap();
     let reference = exact(END_TIME);
     let error = run
         .state
@@ -75,6 +67,30 @@ fn fixed_step(method: Method, step: f64) -> (f64, f64, StepStats) {
         .map(|(value, exact_value)| (value - exact_value).abs())
         .fold(0.0, f64::max);
     (error, samples.largest, run.stats)
+}
+
+/// [`run_linear`] at the fixed step `step`.
+fn fixed_step(method: Method, step: f64) -> (f64, f64, StepStats) {
+    run_linear(&IntegratorOptions {
+        method,
+        relative_tolerance: 1e-1,
+        absolute_tolerance: 1e3,
+        initial_step: Some(step),
+        max_step: step,
+        sample_interval: 0.0123,
+        ..IntegratorOptions::default()
+    })
+}
+
+/// [`run_linear`] adaptively at `rtol = atol = tolerance`, samples every 0.1.
+fn adaptive(method: Method, tolerance: f64) -> (f64, f64, StepStats) {
+    run_linear(&IntegratorOptions {
+        method,
+        relative_tolerance: tolerance,
+        absolute_tolerance: tolerance,
+        sample_interval: 0.1,
+        ..IntegratorOptions::default()
+    })
 }
 
 /// Every integrator with its order, its dense-output order and the range the error ratio
@@ -133,29 +149,14 @@ fn rodas_fixed_step_accuracy_and_work_are_pinned() {
 fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
     let mut errors = Vec::new();
     for relative_tolerance in [1e-6, 1e-8, 1e-10] {
-        let options = IntegratorOptions {
-            method: Method::Rodas,
-            relative_tolerance,
-            absolute_tolerance: relative_tolerance,
-            sample_interval: 0.1,
-            ..IntegratorOptions::default()
-        };
-        let mut samples = SampleError::default();
-        let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
-        let reference = exact(END_TIME);
-        let error = run
-            .state
-            .iter()
-            .zip(reference)
-            .map(|(value, exact_value)| (value - exact_value).abs())
-            .fold(0.0, f64::max);
+        let (error, _dense_error, stats) = adaptive(Method::Rodas, relative_tolerance);
         // Tolerance proportionality: the global error stays a fixed fraction of rtol
         // (measured 0.11–0.13).
         assert!(
             (0.03 * relative_tolerance..0.5 * relative_tolerance).contains(&error),
             "rtol {relative_tolerance}: {error}"
         );
-        errors.push((error, run.stats));
+        errors.push((error, stats));
     }
     // Work: steps grow as rtol^(−1/4) (×3.16 per factor 100); seven RHS calls per step
     // (f, ∂f/∂t, five stages) plus five per rejection; one Jacobian per step.
@@ -189,23 +190,7 @@ const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
 #[test]
 fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
     for (relative_tolerance, scipy_steps, scipy_rhs_calls, scipy_error) in SCIPY_BDF {
-        let options = IntegratorOptions {
-            method: Method::Bdf,
-            relative_tolerance,
-            absolute_tolerance: relative_tolerance,
-            sample_interval: 0.1,
-            ..IntegratorOptions::default()
-        };
-        let mut samples = SampleError::default();
-        let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
-        let reference = exact(END_TIME);
-        let error = run
-            .state
-            .iter()
-            .zip(reference)
-            .map(|(value, exact_value)| (value - exact_value).abs())
-            .fold(0.0, f64::max);
-        let stats = run.stats;
+        let (error, dense_error, stats) = adaptive(Method::Bdf, relative_tolerance);
         // Same algorithm, different first step: the error within 15 % of scipy's (measured
         // +9 %, +3 %, +0.4 %), the steps within 3 % and the RHS calls within 3 % (measured
         // 71/131/247 steps and 148/270/504 calls).
@@ -230,9 +215,8 @@ fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
         // Dense output (the step's interpolating polynomial) at the samples: of the order of
         // the global error (measured 3.6, 2.1 and 1.5 times it).
         assert!(
-            samples.largest < 5.0 * error,
-            "rtol {relative_tolerance}: dense {} vs end {error}",
-            samples.largest
+            dense_error < 5.0 * error,
+            "rtol {relative_tolerance}: dense {dense_error} vs end {error}"
         );
     }
 }
