@@ -19,7 +19,7 @@
 //! [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
 //! ([`crate::iteration`]).
 
-use crate::error::{DynamicsError, Result};
+use crate::error::Result;
 use crate::iteration::IterationMatrix;
 use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
 use crate::rosenbrock::jacobian;
@@ -350,14 +350,9 @@ impl Stepper for Bdf {
         let coefficient = step / self.alpha[order];
         let (converged, iterations) = loop {
             if !self.factorised {
-                stats.factorisations += 1;
-                if !self.matrix.factor(&self.jacobian, coefficient) {
-                    return Err(DynamicsError::SingularIterationMatrix {
-                        solver: SolverKind::Bdf.name(),
-                        time,
-                        step,
-                    });
-                }
+                let context = (SolverKind::Bdf, time, step);
+                self.matrix
+                    .factor_for_step(&self.jacobian, coefficient, context, stats)?;
                 self.factorised = true;
             }
             let outcome = self.newton(system, new_time, coefficient, stats);

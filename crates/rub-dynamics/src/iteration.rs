@@ -9,6 +9,8 @@
 //!
 //! [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
 
+use crate::error::{DynamicsError, Result};
+use crate::ode::{SolverKind, StepStats};
 use crate::rosenbrock::{factorise, solve};
 
 /// LU factors of `I − cJ` (full or on the second-order Schur complement).
@@ -38,6 +40,27 @@ impl IterationMatrix {
             lower_left: vec![0.0; if half.is_some() { size * size } else { 0 }],
             matrix: vec![0.0; size * size],
             pivots: vec![0; size],
+        }
+    }
+
+    /// [`IterationMatrix::factor`] for an attempt of `solver` at `(time, step)`: counts the
+    /// factorisation and turns a singular matrix into the error that names them.
+    pub(crate) fn factor_for_step(
+        &mut self,
+        jacobian: &[f64],
+        coefficient: f64,
+        (solver, time, step): (SolverKind, f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        stats.factorisations += 1;
+        if self.factor(jacobian, coefficient) {
+            Ok(())
+        } else {
+            Err(DynamicsError::SingularIterationMatrix {
+                solver: solver.name(),
+                time,
+                step,
+            })
         }
     }
 

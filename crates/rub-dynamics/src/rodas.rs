@@ -9,7 +9,7 @@
 //! one of [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
 //! ([`crate::iteration`]).
 
-use crate::error::{DynamicsError, Result};
+use crate::error::Result;
 use crate::iteration::IterationMatrix;
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
 
@@ -159,14 +159,9 @@ impl Stepper for Rodas4 {
         // E = I/(hγ) − J, factorised as I − hγJ = hγ E (on the n × n Schur complement
         // for mechanical states): E⁻¹ b = (I − hγJ)⁻¹ (hγ b).
         self.scale = step * GAMMA;
-        stats.factorisations += 1;
-        if !self.matrix.factor(&self.jacobian, self.scale) {
-            return Err(DynamicsError::SingularIterationMatrix {
-                solver: SolverKind::Rodas.name(),
-                time,
-                step,
-            });
-        }
+        let context = (SolverKind::Rodas, time, step);
+        self.matrix
+            .factor_for_step(&self.jacobian, self.scale, context, stats)?;
         let inv = 1.0 / step;
         let [k1, k2, k3, k4, k5, k6] = &mut self.stages;
         // k₁ = E⁻¹ (f₀ + h d₁ f_t).

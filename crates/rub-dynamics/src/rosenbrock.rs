@@ -6,7 +6,7 @@
 //! hands over to RODAS4 (`rodas.rs`) instead. Plain slices, all preallocated; the LU
 //! (shared with RODAS4) is our own with partial pivoting, in place.
 
-use crate::error::{DynamicsError, Result};
+use crate::error::Result;
 use crate::iteration::IterationMatrix;
 use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
 
@@ -203,14 +203,9 @@ impl Stepper for Rosenbrock23 {
     ) -> Result<f64> {
         let n = self.dimension;
         // W = I − h d J.
-        stats.factorisations += 1;
-        if !self.matrix.factor(&self.jacobian, step * GAMMA) {
-            return Err(DynamicsError::SingularIterationMatrix {
-                solver: SolverKind::Rosenbrock.name(),
-                time,
-                step,
-            });
-        }
+        let context = (SolverKind::Rosenbrock, time, step);
+        self.matrix
+            .factor_for_step(&self.jacobian, step * GAMMA, context, stats)?;
         // k₁ = W⁻¹ (F₀ + h d T).
         for i in 0..n {
             self.stage1[i] = self.rate_start[i] + step * GAMMA * self.rate_time[i];

@@ -17,34 +17,22 @@ use nalgebra::DMatrix;
 pub(crate) struct LinearTerms {
     /// Row `r` owns entries `row_start[r] .. row_start[r + 1]`.
     row_start: Vec<usize>,
-    /// `(col, M⁻¹K, M⁻¹(C + ΩG) at velocity_spin)` per entry: one slice per row in the
-    /// product loop.
+    /// The non-zeros in row order, columns ascending: one slice per row in the product.
     entries: Vec<Entry>,
-    damping: Vec<f64>,
-    gyroscopic: Vec<f64>,
     velocity_spin: f64,
-    /// For `n ≤ SMALL`: `M⁻¹K` and `M⁻¹(C + ΩG)` dense row-major, multiplied with the size a
-    /// constant (unrolled, no bounds checks). The zeros add `±0`, so the sums equal the
-    /// sparse ones.
-    small: Option<SmallDense>,
 }
 
-/// Dense row-major `n × n`: `M⁻¹K`, `M⁻¹(C + ΩG)` at `velocity_spin`, `M⁻¹C`, `M⁻¹G`.
-#[derive(Debug, Clone)]
-struct SmallDense {
-    stiffness: Vec<f64>,
-    velocity: Vec<f64>,
-    damping: Vec<f64>,
-    gyroscopic: Vec<f64>,
-}
-
-/// Largest `n` multiplied densely.
-const SMALL: usize = 8;
-
+/// One non-zero of the joint pattern.
 #[derive(Debug, Clone, Copy)]
 struct Entry {
     col: usize,
+    /// `M⁻¹K`.
     stiffness: f64,
+    /// `M⁻¹C`.
+    damping: f64,
+    /// `M⁻¹G`.
+    gyroscopic: f64,
+    /// `M⁻¹(C + ΩG)` at `velocity_spin`.
     velocity: f64,
 }
 
@@ -59,36 +47,20 @@ impl LinearTerms {
         let mut terms = Self {
             row_start: Vec::with_capacity(n + 1),
             entries: Vec::new(),
-            damping: Vec::new(),
-            gyroscopic: Vec::new(),
             velocity_spin: 0.0,
-            small: None,
         };
-        if n <= SMALL {
-            let row_major = |matrix: &DMatrix<f64>| matrix.transpose().as_slice().to_vec();
-            terms.small = Some(SmallDense {
-                stiffness: row_major(stiffness),
-                velocity: row_major(damping),
-                damping: row_major(damping),
-                gyroscopic: row_major(gyroscopic),
-            });
-        }
         terms.row_start.push(0);
         for row in 0..n {
             for col in 0..n {
-                let values = [
-                    stiffness[(row, col)],
-                    damping[(row, col)],
-                    gyroscopic[(row, col)],
-                ];
-                if values.iter().any(|value| *value != 0.0) {
-                    terms.entries.push(Entry {
-                        col,
-                        stiffness: values[0],
-                        velocity: values[1],
-                    });
-                    terms.damping.push(values[1]);
-                    terms.gyroscopic.push(values[2]);
+                let entry = Entry {
+                    col,
+                    stiffness: stiffness[(row, col)],
+                    damping: damping[(row, col)],
+                    gyroscopic: gyroscopic[(row, col)],
+                    velocity: damping[(row, col)],
+                };
+                if entry.stiffness != 0.0 || entry.damping != 0.0 || entry.gyroscopic != 0.0 {
+                    terms.entries.push(entry);
                 }
             }
             terms.row_start.push(terms.entries.len());
@@ -99,14 +71,8 @@ impl LinearTerms {
     /// Makes the entries' `velocity` hold `M⁻¹(C + spin·G)`.
     fn set_spin(&mut self, spin: f64) {
         if spin.to_bits() != self.velocity_spin.to_bits() {
-            for (idx, entry) in self.entries.iter_mut().enumerate() {
-                entry.velocity = self.damping[idx] + spin * self.gyroscopic[idx];
-            }
-            if let Some(small) = &mut self.small {
-                let combined = small.damping.iter().zip(&small.gyroscopic);
-                for (value, (c, g)) in small.velocity.iter_mut().zip(combined) {
-                    *value = c + spin * g;
-                }
+            for entry in &mut self.entries {
+                entry.velocity = entry.damping + spin * entry.gyroscopic;
             }
             self.velocity_spin = spin;
         }
@@ -121,20 +87,6 @@ impl LinearTerms {
         out: &mut [f64],
     ) {
         self.set_spin(spin);
-        if let Some(small) = &self.small {
-            let (k, c) = (small.stiffness.as_slice(), small.velocity.as_slice());
-            match out.len() {
-                1 => dense_subtract(1, k, c, q, velocity, out),
-                2 => dense_subtract(2, k, c, q, velocity, out),
-                3 => dense_subtract(3, k, c, q, velocity, out),
-                4 => dense_subtract(4, k, c, q, velocity, out),
-                5 => dense_subtract(5, k, c, q, velocity, out),
-                6 => dense_subtract(6, k, c, q, velocity, out),
-                7 => dense_subtract(7, k, c, q, velocity, out),
-                _ => dense_subtract(SMALL, k, c, q, velocity, out),
-            }
-            return;
-        }
         // One slice per row (one bounds check per row), the entries in column order.
         let mut start = 0;
         for (value, &end) in out.iter_mut().zip(&self.row_start[1..]) {
@@ -160,28 +112,6 @@ impl LinearTerms {
                 entry(row, term.col, -term.stiffness, -term.velocity);
             }
         }
-    }
-}
-
-/// `out −= K q + C v` for dense row-major `n × n` `K`, `C`, in column order.
-#[inline(always)]
-fn dense_subtract(
-    n: usize,
-    stiffness: &[f64],
-    damping: &[f64],
-    q: &[f64],
-    velocity: &[f64],
-    out: &mut [f64],
-) {
-    let (stiffness, damping) = (&stiffness[..n * n], &damping[..n * n]);
-    let (q, velocity, out) = (&q[..n], &velocity[..n], &mut out[..n]);
-    for row in 0..n {
-        let mut acceleration = out[row];
-        for col in 0..n {
-            acceleration -=
-                stiffness[row * n + col] * q[col] + damping[row * n + col] * velocity[col];
-        }
-        out[row] = acceleration;
     }
 }
 
