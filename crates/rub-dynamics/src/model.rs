@@ -263,6 +263,9 @@ impl EquationsOfMotion {
         let inverse_times = |matrix: &DMatrix<f64>| cholesky.solve(matrix);
         let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
         let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
+        // The contact inputs M⁻¹Bᵀ of every contact, solved once.
+        let input_x = inverse_times(&relative_x.transpose());
+        let input_y = inverse_times(&relative_y.transpose());
         let gravity_term = inverse_times(&DMatrix::from_column_slice(
             n,
             1,
@@ -310,13 +313,7 @@ impl EquationsOfMotion {
             ),
             contact_maps: (0..contacts.len())
                 .map(|contact| {
-                    ContactMap::new(
-                        contact,
-                        &relative_x,
-                        &relative_y,
-                        &inverse_times(&relative_x.transpose()),
-                        &inverse_times(&relative_y.transpose()),
-                    )
+                    ContactMap::new(contact, &relative_x, &relative_y, &input_x, &input_y)
                 })
                 .collect(),
             gravity_term: gravity_term.as_slice().to_vec(),
