@@ -80,8 +80,8 @@ pub enum Method {
     /// scipy's `BDF`), with a simplified Newton iteration on the system's Jacobian. Its
     /// error estimate follows the solution's own derivatives, so it takes long steps on
     /// steady rolling orbits held by stiff contacts (black-case-a whirl: 10× fewer steps than
-    /// DP5 at rtol 1e-8). Not for motions with frequent impacts: each contact event restarts
-    /// it at order 1.
+    /// DP5 at rtol 1e-8). An event that changes the state (an elastic-plastic bristle
+    /// reset) restarts it at order 1; other contact events keep its history.
     Bdf,
     /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
     /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
