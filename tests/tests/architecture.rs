@@ -1,14 +1,40 @@
-//! Keeps ARCHITECTURE.md true: every crate it names exists, the pure crates
-//! depend on no IO or serde crate, and only the binary prints.
+//! Keeps ARCHITECTURE.md true, for every crate of the workspace (the list comes from the
+//! root `Cargo.toml`, not from this file, so a crate added later is checked too):
+//!
+//! * every workspace member has a row in the code map, and every `crates/…` row is a member;
+//! * every crate appears in the dependency line, and depends on internal crates only
+//!   further down that line (`rub-analytic` and `rub-dynamics` never on each other);
+//! * the pure crates (all but `rub-config`, `rub-io` and `rubsim`) depend on no IO, serde
+//!   or terminal crate, and only `rub-io` links libhdf5;
+//! * only the binary prints, every source file opens with a module doc;
+//! * every declared dependency is used (named in the sources its kind compiles).
+//!
+//! Manifests are parsed with `toml`, so `[dependencies.x]` tables, renamed packages
+//! (`hdf5 = { package = "hdf5-metno" }`), `workspace = true` entries and
+//! `[target.'cfg(…)'.dependencies]` all count.
 
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn manifest(path: &Path) -> toml::Table {
+    read(path)
+        .parse::<toml::Table>()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries {
         let path = entry.unwrap().path();
         if path.is_dir() {
             sources(&path, out);
@@ -18,50 +44,270 @@ fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-#[test]
-fn every_crate_in_the_code_map_exists() {
-    let architecture = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
-    for name in [
-        "rub-model",
-        "rub-analytic",
-        "rub-dynamics",
-        "rub-config",
-        "rub-io",
-        "rubsim",
+/// Which part of a package a dependency serves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Normal,
+    Dev,
+    Build,
+}
+
+/// One declared dependency.
+#[derive(Debug)]
+struct Dependency {
+    /// The name the code uses (the key in the manifest).
+    key: String,
+    /// The crates.io (or path) package it resolves to.
+    package: String,
+    kind: Kind,
+    /// `Some(cfg)` for a `[target.cfg.…]` table.
+    target: Option<String>,
+}
+
+/// A workspace member.
+#[derive(Debug)]
+struct Member {
+    /// Its directory relative to the root (`crates/rub-model`, `tests`).
+    path: String,
+    name: String,
+    dependencies: Vec<Dependency>,
+}
+
+impl Member {
+    fn dir(&self) -> PathBuf {
+        root().join(&self.path)
+    }
+
+    /// Internal (workspace) dependencies of the given kinds, by package name.
+    fn internal(&self, members: &BTreeMap<String, Member>, kinds: &[Kind]) -> BTreeSet<String> {
+        self.dependencies
+            .iter()
+            .filter(|d| kinds.contains(&d.kind) && members.contains_key(&d.package))
+            .map(|d| d.package.clone())
+            .collect()
+    }
+}
+
+fn dependency_tables(table: &toml::Table) -> Vec<(Kind, &toml::Table)> {
+    let mut out = Vec::new();
+    for (key, kind) in [
+        ("dependencies", Kind::Normal),
+        ("dev-dependencies", Kind::Dev),
+        ("dev_dependencies", Kind::Dev),
+        ("build-dependencies", Kind::Build),
+        ("build_dependencies", Kind::Build),
     ] {
-        assert!(
-            architecture.contains(&format!("`crates/{name}`")),
-            "{name} missing from the code map"
+        if let Some(deps) = table.get(key).and_then(|v| v.as_table()) {
+            out.push((kind, deps));
+        }
+    }
+    out
+}
+
+/// Every member of the workspace, keyed by package name, with its parsed dependencies.
+fn workspace() -> BTreeMap<String, Member> {
+    let root_manifest = manifest(&root().join("Cargo.toml"));
+    let workspace = root_manifest["workspace"].as_table().unwrap();
+    let shared = workspace
+        .get("dependencies")
+        .and_then(|v| v.as_table())
+        .cloned()
+        .unwrap_or_default();
+    let resolve = |key: &str, value: &toml::Value| -> String {
+        let own = value.get("package").and_then(|p| p.as_str());
+        let inherited = value.get("workspace").and_then(|w| w.as_bool()) == Some(true);
+        match (own, inherited) {
+            (Some(package), _) => package.to_string(),
+            (None, true) => shared
+                .get(key)
+                .unwrap_or_else(|| panic!("{key} = {{ workspace = true }} not in the workspace"))
+                .get("package")
+                .and_then(|p| p.as_str())
+                .unwrap_or(key)
+                .to_string(),
+            (None, false) => key.to_string(),
+        }
+    };
+    let mut members = BTreeMap::new();
+    for path in workspace["members"].as_array().unwrap() {
+        let path = path.as_str().unwrap().trim_end_matches('/').to_string();
+        let table = manifest(&root().join(&path).join("Cargo.toml"));
+        let name = table["package"]["name"].as_str().unwrap().to_string();
+        let mut dependencies = Vec::new();
+        let mut add = |tables: Vec<(Kind, &toml::Table)>, target: Option<&str>| {
+            for (kind, deps) in tables {
+                for (key, value) in deps {
+                    dependencies.push(Dependency {
+                        key: key.clone(),
+                        package: resolve(key, value),
+                        kind,
+                        target: target.map(str::to_string),
+                    });
+                }
+            }
+        };
+        add(dependency_tables(&table), None);
+        if let Some(targets) = table.get("target").and_then(|t| t.as_table()) {
+            for (cfg, target) in targets {
+                add(dependency_tables(target.as_table().unwrap()), Some(cfg));
+            }
+        }
+        members.insert(
+            name.clone(),
+            Member {
+                path,
+                name,
+                dependencies,
+            },
         );
+    }
+    assert!(members.len() >= 7, "workspace members: {members:?}");
+    members
+}
+
+/// The first-column paths of the code map's rows (`crates/rub-model`, `tests`, …).
+fn code_map() -> BTreeSet<String> {
+    let architecture = read(&root().join("ARCHITECTURE.md"));
+    let map: BTreeSet<String> = architecture
+        .lines()
+        .filter_map(|line| line.strip_prefix("| `"))
+        .filter_map(|rest| rest.split('`').next())
+        .map(|path| path.trim_end_matches('/').to_string())
+        .collect();
+    assert!(map.len() >= 7, "code map rows: {map:?}");
+    map
+}
+
+/// The dependency line of ARCHITECTURE.md (`rubsim → rub-config, rub-io → … → rub-model`)
+/// as layers, top first.
+fn layers() -> Vec<BTreeSet<String>> {
+    let architecture = read(&root().join("ARCHITECTURE.md"));
+    let line = architecture
+        .lines()
+        .find(|line| line.starts_with("`rubsim →"))
+        .expect("ARCHITECTURE.md lost its dependency line `rubsim → … → rub-model`");
+    line.trim_matches(|c: char| c == '`' || c.is_whitespace())
+        .split('→')
+        .map(|group| {
+            group
+                .split(',')
+                .map(|name| name.trim().trim_matches('`').to_string())
+                .collect()
+        })
+        .collect()
+}
+
+/// Crates that may do IO, parse files or print; every other crate is pure.
+const IMPURE: [&str; 3] = ["rub-config", "rub-io", "rubsim"];
+/// Package-name prefixes a pure crate may not depend on.
+const BANNED_IN_PURE: [&str; 7] = [
+    "hdf5",
+    "serde",
+    "toml",
+    "plotters",
+    "indicatif",
+    "clap",
+    "image",
+];
+
+#[test]
+fn the_code_map_lists_exactly_the_workspace() {
+    let members = workspace();
+    let map = code_map();
+    for member in members.values() {
         assert!(
-            root()
-                .join("crates")
-                .join(name)
-                .join("Cargo.toml")
-                .is_file(),
-            "crates/{name} does not exist"
+            map.contains(&member.path),
+            "{} ({}) has no row in ARCHITECTURE.md's code map",
+            member.name,
+            member.path
         );
+    }
+    let paths: BTreeSet<&str> = members.values().map(|m| m.path.as_str()).collect();
+    for row in map.iter().filter(|row| row.starts_with("crates/")) {
+        assert!(
+            paths.contains(row.as_str()),
+            "the code map names {row}, which is not a workspace member"
+        );
+    }
+    for entry in std::fs::read_dir(root().join("crates")).unwrap() {
+        let dir = entry.unwrap().path();
+        if dir.join("Cargo.toml").is_file() {
+            let path = format!("crates/{}", dir.file_name().unwrap().to_string_lossy());
+            assert!(
+                paths.contains(path.as_str()),
+                "{path} is not a workspace member"
+            );
+        }
     }
 }
 
 #[test]
-fn pure_crates_link_no_io_and_no_serde() {
-    for name in ["rub-model", "rub-analytic", "rub-dynamics", "rub-sweep"] {
-        let manifest =
-            std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml")).unwrap();
-        let dependencies = manifest
-            .split("[dependencies]")
-            .nth(1)
-            .unwrap_or("")
-            .split("\n[")
-            .next()
-            .unwrap_or("");
-        for banned in ["hdf5", "serde", "plotters", "indicatif", "toml"] {
+fn dependencies_point_down_the_documented_line() {
+    let members = workspace();
+    let layers = layers();
+    let layer_of = |name: &str| layers.iter().position(|layer| layer.contains(name));
+    for member in members.values().filter(|m| m.path.starts_with("crates/")) {
+        let own = layer_of(&member.name).unwrap_or_else(|| {
+            panic!(
+                "{} is missing from ARCHITECTURE.md's dependency line {layers:?}",
+                member.name
+            )
+        });
+        for dependency in member.internal(&members, &[Kind::Normal, Kind::Build]) {
+            let theirs = layer_of(&dependency)
+                .unwrap_or_else(|| panic!("{dependency} is missing from the dependency line"));
             assert!(
-                !dependencies
-                    .lines()
-                    .any(|line| line.trim_start().starts_with(banned)),
-                "{name} depends on {banned}"
+                theirs > own,
+                "{} depends on {dependency}, which is not below it in {layers:?}",
+                member.name
+            );
+        }
+    }
+    // The line itself says the two engines are independent and the model is at the bottom.
+    let engines = layer_of("rub-analytic");
+    assert!(engines.is_some() && engines == layer_of("rub-dynamics"));
+    assert_eq!(layers.last().unwrap().len(), 1);
+    assert!(layers.last().unwrap().contains("rub-model"));
+}
+
+#[test]
+fn pure_crates_link_no_io_and_no_serde() {
+    let members = workspace();
+    let mut checked = 0;
+    for member in members
+        .values()
+        .filter(|m| m.path.starts_with("crates/") && !IMPURE.contains(&m.name.as_str()))
+    {
+        checked += 1;
+        for dependency in member.dependencies.iter().filter(|d| d.kind != Kind::Dev) {
+            for banned in BANNED_IN_PURE {
+                assert!(
+                    !dependency.package.starts_with(banned) && !dependency.key.starts_with(banned),
+                    "{} depends on {} (package {}{}), an IO/serde crate",
+                    member.name,
+                    dependency.key,
+                    dependency.package,
+                    dependency
+                        .target
+                        .as_deref()
+                        .map(|t| format!(", target {t}"))
+                        .unwrap_or_default()
+                );
+            }
+        }
+    }
+    assert!(checked >= 4, "pure crates checked: {checked}");
+}
+
+#[test]
+fn only_rub_io_links_libhdf5() {
+    for member in workspace().values().filter(|m| m.name != "rub-io") {
+        for dependency in member.dependencies.iter().filter(|d| d.kind != Kind::Dev) {
+            assert!(
+                !dependency.package.starts_with("hdf5"),
+                "{} links {} directly; only rub-io may",
+                member.name,
+                dependency.package
             );
         }
     }
@@ -69,17 +315,15 @@ fn pure_crates_link_no_io_and_no_serde() {
 
 #[test]
 fn only_the_binary_prints() {
-    for name in [
-        "rub-model",
-        "rub-analytic",
-        "rub-dynamics",
-        "rub-config",
-        "rub-io",
-    ] {
+    for member in workspace()
+        .values()
+        .filter(|m| m.path.starts_with("crates/") && m.name != "rubsim")
+    {
         let mut files = Vec::new();
-        sources(&root().join("crates").join(name).join("src"), &mut files);
+        sources(&member.dir().join("src"), &mut files);
+        assert!(!files.is_empty(), "{} has no sources", member.name);
         for file in files {
-            let text = std::fs::read_to_string(&file).unwrap();
+            let text = read(&file);
             for macro_name in ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("] {
                 assert!(
                     !text.contains(macro_name),
@@ -93,23 +337,125 @@ fn only_the_binary_prints() {
 
 #[test]
 fn every_source_file_opens_with_a_module_doc() {
-    for name in [
-        "rub-model",
-        "rub-analytic",
-        "rub-dynamics",
-        "rub-config",
-        "rub-io",
-        "rubsim",
-    ] {
+    let mut count = 0;
+    for member in workspace().values() {
         let mut files = Vec::new();
-        sources(&root().join("crates").join(name).join("src"), &mut files);
+        for dir in ["src", "tests", "benches", "examples"] {
+            sources(&member.dir().join(dir), &mut files);
+        }
         for file in files {
-            let text = std::fs::read_to_string(&file).unwrap();
+            count += 1;
             assert!(
-                text.trim_start().starts_with("//!"),
+                read(&file).trim_start().starts_with("//!"),
                 "{} lacks a //! header",
                 file.display()
             );
         }
     }
+    assert!(count > 50, "only {count} source files found");
+}
+
+/// `text` with `//` comments removed (so a mention in a doc comment is no use).
+fn code_only(text: &str) -> String {
+    text.lines()
+        .map(|line| line.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Whether the code names the crate `name` (`name::…`, `use name`, `extern crate name`).
+fn uses(code: &str, name: &str) -> bool {
+    let bytes = code.as_bytes();
+    code.match_indices(name).any(|(at, _)| {
+        let before = at.checked_sub(1).map(|i| bytes[i]);
+        let starts_identifier =
+            before.is_none_or(|b| !(b.is_ascii_alphanumeric() || b == b'_' || b == b':'));
+        let rest = &code[at + name.len()..];
+        let whole = rest
+            .bytes()
+            .next()
+            .is_none_or(|b| !(b.is_ascii_alphanumeric() || b == b'_'));
+        let prefix = &code[..at];
+        starts_identifier
+            && whole
+            && (rest.starts_with("::")
+                || prefix.ends_with("use ")
+                || prefix.ends_with("extern crate "))
+    })
+}
+
+#[test]
+fn every_dependency_is_used() {
+    let mut unused = Vec::new();
+    let mut checked = 0;
+    for member in workspace().values() {
+        let dir = member.dir();
+        let text_of = |dirs: &[&str], files: &[&str]| {
+            let mut paths = Vec::new();
+            for d in dirs {
+                sources(&dir.join(d), &mut paths);
+            }
+            paths.extend(files.iter().map(|f| dir.join(f)).filter(|p| p.is_file()));
+            paths
+                .iter()
+                .map(|p| code_only(&read(p)))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        // Normal dependencies must be used by the library or binaries themselves;
+        // dev-dependencies anywhere a test, bench or example compiles.
+        let normal = text_of(&["src"], &[]);
+        let dev = text_of(&["src", "tests", "benches", "examples"], &[]);
+        let build = text_of(&[], &["build.rs"]);
+        for dependency in &member.dependencies {
+            checked += 1;
+            let name = dependency.key.replace('-', "_");
+            let code = match dependency.kind {
+                Kind::Normal => &normal,
+                Kind::Dev => &dev,
+                Kind::Build => &build,
+            };
+            if !uses(code, &name) {
+                unused.push(format!(
+                    "{}: {:?} dependency {}",
+                    member.name, dependency.kind, dependency.key
+                ));
+            }
+        }
+    }
+    assert!(checked > 40, "only {checked} dependencies found");
+    assert!(
+        unused.is_empty(),
+        "declared but never named in the code (remove them from Cargo.toml):\n  {}",
+        unused.join("\n  ")
+    );
+}
+
+#[test]
+fn the_manifest_parser_sees_what_the_old_prefix_match_missed() {
+    // A `[dependencies.x]` table, a rename and a target table, as cargo reads them.
+    let table: toml::Table = r#"
+        [package]
+        name = "probe"
+        [dependencies.hdf5]
+        package = "hdf5-metno"
+        version = "0.15"
+        [target.'cfg(unix)'.dependencies]
+        serde_json = "1"
+    "#
+    .parse()
+    .unwrap();
+    let tables = dependency_tables(&table);
+    assert_eq!(tables.len(), 1);
+    assert_eq!(tables[0].1["hdf5"]["package"].as_str(), Some("hdf5-metno"));
+    let targets = table["target"].as_table().unwrap();
+    let unix = dependency_tables(targets["cfg(unix)"].as_table().unwrap());
+    assert!(unix[0].1.contains_key("serde_json"));
+    // And the use detector: a path, a `use`, not a mere suffix or a comment.
+    // (A made-up crate name, so these strings do not count as uses of a real one.)
+    assert!(uses("let m = probe_la::Matrix::zeros(2, 2);", "probe_la"));
+    assert!(uses("use probe_la;", "probe_la"));
+    assert!(!uses("my_probe_la::x", "probe_la"));
+    assert!(!uses("probe_la_extra::x", "probe_la"));
+    assert!(!uses(&code_only("// probe_la::Matrix"), "probe_la"));
 }
