@@ -58,6 +58,23 @@ pub enum AnalyticError {
         /// Spin `Ω` (rad/s).
         spin: f64,
     },
+    /// Brent's method did not bracket a root to its tolerance: the function is not finite
+    /// inside the bracket (or at an end), or the iteration limit was reached.
+    #[error("root search (Brent) on [{lower}, {upper}] failed: {reason} after {iterations} iterations (last x = {estimate}, f(x) = {residual})")]
+    RootNotConverged {
+        /// Lower end of the last bracket.
+        lower: f64,
+        /// Upper end of the last bracket.
+        upper: f64,
+        /// Last iterate.
+        estimate: f64,
+        /// The function there.
+        residual: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// What went wrong.
+        reason: &'static str,
+    },
     /// The spin ↔ normal-force fixed point of a compliant, gyroscopic model did not converge.
     #[error("compliant rolling spin did not converge at W = {backward_precession} rad/s after {iterations} iterations (last relative change {last_change})")]
     SpinFixedPoint {

@@ -13,7 +13,6 @@
 
 pub mod closed_form;
 pub mod error;
-mod linear;
 pub mod maps;
 pub mod model;
 pub mod orbit;

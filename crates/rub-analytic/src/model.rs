@@ -17,10 +17,9 @@
 //! knows nothing of bands, roots or maps.
 
 use num_complex::Complex64;
-use rub_model::{complex_modes, ComplexForm, ContactStation, System};
+use rub_model::{complex_modes, lu, ComplexForm, ContactStation, System};
 
 use crate::error::{require_non_negative, require_positive, AnalyticError, Result};
-use crate::linear::{lu_factor, lu_solve};
 use crate::receptance::{ContactReceptance, ReceptanceWorkspace};
 
 /// How the rotor and stator surfaces meet at a contact.
@@ -443,13 +442,13 @@ impl RubModel {
             workspace.right_hand_side[row] = self.contacts[row].clearance;
             workspace.right_hand_side[n_c + row] = 0.0;
         }
-        if lu_factor(&mut workspace.system, size, &mut workspace.pivots).is_some() {
+        if lu::factor(&mut workspace.system, size, &mut workspace.pivots).is_err() {
             return Err(AnalyticError::SingularContactEquations {
                 backward_precession,
                 spin,
             });
         }
-        lu_solve(
+        lu::solve(
             &workspace.system,
             size,
             &workspace.pivots,

@@ -11,10 +11,9 @@
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
-use rub_model::ComplexForm;
+use rub_model::{lu, ComplexForm};
 
 use crate::error::{AnalyticError, Result};
-use crate::linear::{lu_factor, lu_solve};
 
 /// The matrices of `Z(ω, Ω)` and the relative contact map, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,7 +122,9 @@ impl ContactReceptance {
             }
             workspace.dynamic_stiffness[idx] = Complex64::new(real, precession * self.damping[idx]);
         }
-        if let Some(pivot) = lu_factor(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots) {
+        if let Err(lu::ZeroPivot { column: pivot }) =
+            lu::factor(&mut workspace.dynamic_stiffness, n, &mut workspace.pivots)
+        {
             return Err(AnalyticError::SingularDynamicStiffness {
                 precession,
                 spin,
@@ -136,7 +137,7 @@ impl ContactReceptance {
                 workspace.column[dof] =
                     Complex64::new(self.contact_map[col_contact * n + dof], 0.0);
             }
-            lu_solve(
+            lu::solve(
                 &workspace.dynamic_stiffness,
                 n,
                 &workspace.pivots,

@@ -3,17 +3,56 @@
 //! among the corners) followed by Newton with a central-difference Jacobian.
 //! Knows nothing of contacts: callers pass closures.
 
+use crate::error::AnalyticError;
+
 /// Brent's method (Brent 1973, "Algorithms for minimization without derivatives",
 /// ch. 4, procedure `zero`): a root of a continuous `f` on `[a, b]` with
-/// `f(a) f(b) ≤ 0`, to the absolute tolerance `4 ε|x| + tolerance`. Returns `(x, f(x))`.
-pub(crate) fn brent<E>(
-    mut a: f64,
-    mut b: f64,
-    mut fa: f64,
-    mut fb: f64,
+/// `f(a) f(b) ≤ 0`, to the absolute tolerance `4 ε|x| + tolerance`. Returns `(x, f(x))`,
+/// or [`AnalyticError::RootNotConverged`] if `f` is not finite at an end or an iterate, the
+/// ends do not bracket a sign change, or [`BRENT_MAX_ITERATIONS`] pass without
+/// convergence (Brent's bound for these tolerances is far below it: ≈ 60 on `[0, 1]`).
+pub(crate) fn brent<E: From<AnalyticError>>(
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
     tolerance: f64,
     f: &mut dyn FnMut(f64) -> Result<f64, E>,
 ) -> Result<(f64, f64), E> {
+    brent_limited(a, b, (fa, fb), tolerance, BRENT_MAX_ITERATIONS, f)
+}
+
+/// Iteration limit of [`brent`].
+pub(crate) const BRENT_MAX_ITERATIONS: usize = 200;
+
+fn brent_limited<E: From<AnalyticError>>(
+    mut a: f64,
+    mut b: f64,
+    (mut fa, mut fb): (f64, f64),
+    tolerance: f64,
+    max_iterations: usize,
+    f: &mut dyn FnMut(f64) -> Result<f64, E>,
+) -> Result<(f64, f64), E> {
+    let failure = |(a, b, x, fx): (f64, f64, f64, f64), iterations, reason| {
+        E::from(AnalyticError::RootNotConverged {
+            lower: a.min(b),
+            upper: a.max(b),
+            estimate: x,
+            residual: fx,
+            iterations,
+            reason,
+        })
+    };
+    if !(fa.is_finite() && fb.is_finite()) {
+        return Err(failure((a, b, b, fb), 0, "f is not finite at an end"));
+    }
+    if (fa > 0.0 && fb > 0.0) || (fa < 0.0 && fb < 0.0) {
+        return Err(failure(
+            (a, b, b, fb),
+            0,
+            "f has the same sign at both ends",
+        ));
+    }
     if fa == 0.0 {
         return Ok((a, fa));
     }
@@ -24,7 +63,7 @@ pub(crate) fn brent<E>(
     let mut fc = fa;
     let mut d = b - a;
     let mut e = d;
-    for _ in 0..200 {
+    for iteration in 0..max_iterations {
         if (fb > 0.0) == (fc > 0.0) {
             c = a;
             fc = fa;
@@ -76,8 +115,21 @@ pub(crate) fn brent<E>(
         fa = fb;
         b += if d.abs() > tol { d } else { tol.copysign(m) };
         fb = f(b)?;
+        if !fb.is_finite() {
+            return Err(failure(
+                (b, c, b, fb),
+                iteration + 1,
+                "f is not finite inside the bracket",
+            ));
+        }
     }
-    Ok((b, fb))
+    // The bracket as the next iteration would see it.
+    let other = if (fb > 0.0) == (fc > 0.0) { a } else { c };
+    Err(failure(
+        (b, other, b, fb),
+        max_iterations,
+        "iteration limit reached",
+    ))
 }
 
 /// `g(x, out)`: writes `g(x)` into `out`, `Ok(false)` where `g` is undefined.
@@ -143,7 +195,7 @@ pub(crate) struct RootTolerances {
 /// Every root found of `g` on the box. `g(x, out)` returns `false` where `g` is undefined.
 /// For `m = 1` each bracket is refined by Brent; for `m > 1` Newton runs from the cell
 /// centre (see [`RootTolerances`]).
-pub(crate) fn grid_roots<E>(
+pub(crate) fn grid_roots<E: From<AnalyticError>>(
     axes: &[Axis],
     tolerances: &RootTolerances,
     g: &mut VectorFunction<'_, E>,
@@ -220,25 +272,33 @@ pub(crate) fn grid_roots<E>(
             let f_lower = values[axis.node_of_corner(cell_multi[0], 0)];
             let f_upper = values[axis.node_of_corner(cell_multi[0], 1)];
             let mut iterations = 0usize;
+            let mut undefined = false;
             let mut scalar = |x: f64| -> Result<f64, E> {
                 iterations += 1;
                 let mut value = [f64::NAN];
                 if g(&[x], &mut value)? {
                     Ok(value[0])
                 } else {
+                    undefined = true;
                     Ok(f64::NAN)
                 }
             };
-            let (x, fx) = brent(
+            let found = brent(
                 lower,
                 upper,
                 f_lower,
                 f_upper,
                 tolerances.brent,
                 &mut scalar,
-            )?;
+            );
             work.local_iterations += iterations;
-            (fx.abs() <= tolerances.accept_residual).then(|| vec![x])
+            match found {
+                Ok((x, fx)) => (fx.abs() <= tolerances.accept_residual).then(|| vec![x]),
+                // `g` undefined inside the cell (Brent stops at the first such point): the
+                // sign change is across a gap, not a root.
+                Err(_) if undefined => None,
+                Err(error) => return Err(error),
+            }
         } else {
             for axis_idx in 0..dims {
                 let lower = axes[axis_idx].node(cell_multi[axis_idx]);
@@ -334,10 +394,10 @@ fn newton<E>(
             }
         }
         let mut delta: Vec<f64> = value.iter().map(|v| -v).collect();
-        if crate::linear::lu_factor(&mut jacobian, dims, &mut pivots).is_some() {
+        if rub_model::lu::factor(&mut jacobian, dims, &mut pivots).is_err() {
             return Ok(None);
         }
-        crate::linear::lu_solve(&jacobian, dims, &pivots, &mut delta);
+        rub_model::lu::solve(&jacobian, dims, &pivots, &mut delta);
         let current = norm(&value);
         let mut factor = 1.0;
         let mut accepted = false;
@@ -375,10 +435,56 @@ mod tests {
 
     #[test]
     fn brent_finds_the_cube_root_of_two() {
-        let mut f = |x: f64| -> Result<f64, ()> { Ok(x * x * x - 2.0) };
+        let mut calls = 0;
+        let mut f = |x: f64| -> Result<f64, AnalyticError> {
+            calls += 1;
+            Ok(x * x * x - 2.0)
+        };
         let (x, _) = brent(0.0, 2.0, -2.0, 6.0, 1e-14, &mut f).unwrap();
         // Brent's stopping rule: |x − root| ≤ 4ε|x| + tolerance ≈ 1.5e-14.
         assert!((x - 2f64.powf(1.0 / 3.0)).abs() < 2e-14);
+        assert!(calls < 20, "{calls} evaluations");
+    }
+
+    #[test]
+    fn brent_that_runs_out_of_iterations_is_an_error_not_an_answer() {
+        // Far from converged after 3 iterations on [0, 2] (needs ≈ 10): an error that
+        // names the bracket, not Ok with a wrong root.
+        let mut f = |x: f64| -> Result<f64, AnalyticError> { Ok(x * x * x - 2.0) };
+        let error = brent_limited(0.0, 2.0, (-2.0, 6.0), 1e-14, 3, &mut f).unwrap_err();
+        let AnalyticError::RootNotConverged {
+            lower,
+            upper,
+            iterations,
+            reason,
+            ..
+        } = error
+        else {
+            panic!("{error:?}");
+        };
+        assert_eq!((iterations, reason), (3, "iteration limit reached"));
+        let root = 2f64.powf(1.0 / 3.0);
+        assert!(lower <= root && root <= upper, "[{lower}, {upper}]");
+        assert!(upper - lower > 1e-14, "[{lower}, {upper}] is converged");
+    }
+
+    #[test]
+    fn brent_refuses_a_non_finite_function_and_a_missing_bracket() {
+        let mut nan_inside = |x: f64| -> Result<f64, AnalyticError> {
+            Ok(if x > 0.5 && x < 1.5 {
+                f64::NAN
+            } else {
+                x - 1.0
+            })
+        };
+        let error = brent(0.0, 2.0, -1.0, 1.0, 1e-14, &mut nan_inside).unwrap_err();
+        assert!(
+            error.to_string().contains("not finite inside the bracket"),
+            "{error}"
+        );
+        let mut f = |x: f64| -> Result<f64, AnalyticError> { Ok(x * x + 1.0) };
+        let error = brent(-1.0, 1.0, 2.0, 2.0, 1e-14, &mut f).unwrap_err();
+        assert!(error.to_string().contains("same sign"), "{error}");
     }
 
     #[test]
@@ -398,7 +504,7 @@ mod tests {
                 periodic: false,
             },
         ];
-        let mut g = |x: &[f64], out: &mut [f64]| -> Result<bool, ()> {
+        let mut g = |x: &[f64], out: &mut [f64]| -> Result<bool, AnalyticError> {
             out[0] = x[0] * x[0] + x[1] * x[1] - 1.0;
             out[1] = x[1] - 0.5 * x[0];
             Ok(true)

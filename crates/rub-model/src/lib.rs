@@ -12,6 +12,7 @@
 pub mod body;
 pub mod element;
 pub mod error;
+pub mod lu;
 pub mod modal;
 pub mod reduction;
 pub mod system;
