@@ -398,17 +398,23 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
     let method = match file.method.as_deref() {
         None | Some("automatic") => Method::Automatic,
         Some("explicit") => Method::DormandPrince,
-        // The implicit path is RODAS4 (4th order, L-stable); "rosenbrock23" keeps the
-        // 2nd-order method for comparisons.
+        // The implicit path is RODAS4 (4th order, L-stable).
         Some("implicit") | Some("rodas4") => Method::Rodas,
-        Some("rosenbrock23") => Method::Rosenbrock,
+        // Removed in 0.1 (superseded by RODAS4): say so rather than "unknown".
+        Some("rosenbrock23") => {
+            return Err(invalid(
+                &format!("{section}.method"),
+                "\"rosenbrock23\"",
+                "Rosenbrock 2(3) was removed (superseded by RODAS4): use \"implicit\" (= \"rodas4\") or \"bdf\"",
+            ))
+        }
         // Variable-order BDF: the fastest on steady rolling orbits (whirl).
         Some("bdf") => Method::Bdf,
         Some(other) => {
             return Err(invalid(
                 &format!("{section}.method"),
                 format!("\"{other}\""),
-                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\", \"rosenbrock23\"",
+                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\"",
             ))
         }
     };

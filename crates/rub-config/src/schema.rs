@@ -379,7 +379,7 @@ pub struct SimulateFile {
     /// For "rest": displacement of contact 1 as a fraction of its clearance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_offset_fraction: Option<f64>,
-    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf", "rosenbrock23".
+    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
     /// Relative tolerance.

@@ -15,14 +15,14 @@
 //! estimates at orders `k − 1`, `k`, `k + 1`.
 //!
 //! Dense output is the step's interpolating polynomial. A changed state after an event
-//! restarts the method at order 1. Plain slices, all preallocated; the LU is the one of
-//! [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
+//! restarts the method at order 1. Plain slices, all preallocated; the LU is
+//! [`rub_model::lu`], on the `n × n` Schur complement for mechanical states
 //! ([`crate::iteration`]).
 
 use crate::error::Result;
+use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
 use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
-use crate::rosenbrock::jacobian;
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;

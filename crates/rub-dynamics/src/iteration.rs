@@ -5,13 +5,18 @@
 //! `J = [[0, I], [A, B]]`, and `(I − cJ) x = r` splits into
 //! `(I − cB − c²A) x₂ = r₂ + cA r₁`, `x₁ = r₁ + c x₂`: one `n × n` LU (the Schur complement
 //! of the identity block) instead of a `2n × 2n` one, 8× fewer operations, and a solve of
-//! about half the cost. Other systems factor the full matrix. Plain slices, preallocated.
+//! about half the cost. Other systems factor the full matrix. Plain slices, preallocated;
+//! the LU is the workspace's one ([`rub_model::lu`], with its size-specialised copies).
+//!
+//! Also the linearisation the implicit methods share: `J` (analytic or differenced) and
+//! `∂f/∂t` ([`linearise`], [`jacobian`]).
 //!
 //! [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
 
+use rub_model::lu;
+
 use crate::error::{DynamicsError, Result};
-use crate::ode::{SolverKind, StepStats};
-use crate::rosenbrock::{factorise, solve};
+use crate::ode::{OdeSystem, SolverKind, StepStats};
 
 /// LU factors of `I − cJ` (full or on the second-order Schur complement).
 pub(crate) struct IterationMatrix {
@@ -83,7 +88,7 @@ impl IterationMatrix {
                     }
                     matrix[row] += 1.0;
                 }
-                factorise(&mut self.matrix, &mut self.pivots, n)
+                lu::factor(&mut self.matrix, n, &mut self.pivots).is_ok()
             }
             None => {
                 for (entry, jac) in self.matrix.iter_mut().zip(jacobian) {
@@ -92,7 +97,7 @@ impl IterationMatrix {
                 for i in 0..dimension {
                     self.matrix[i * dimension + i] += 1.0;
                 }
-                factorise(&mut self.matrix, &mut self.pivots, dimension)
+                lu::factor(&mut self.matrix, dimension, &mut self.pivots).is_ok()
             }
         }
     }
@@ -100,7 +105,7 @@ impl IterationMatrix {
     /// Overwrites `rhs` with `(I − cJ)⁻¹ rhs`.
     pub(crate) fn solve(&self, rhs: &mut [f64]) {
         match self.half {
-            // Small sizes with the size a constant, as in `rosenbrock::solve`.
+            // Small sizes with the size a constant, as in `lu::solve`.
             Some(1) => self.solve_second_order(1, rhs),
             Some(2) => self.solve_second_order(2, rhs),
             Some(3) => self.solve_second_order(3, rhs),
@@ -110,7 +115,7 @@ impl IterationMatrix {
             Some(7) => self.solve_second_order(7, rhs),
             Some(8) => self.solve_second_order(8, rhs),
             Some(n) => self.solve_second_order(n, rhs),
-            None => solve(&self.matrix, &self.pivots, self.dimension, rhs),
+            None => lu::solve(&self.matrix, self.dimension, &self.pivots, rhs),
         }
     }
 
@@ -127,10 +132,79 @@ impl IterationMatrix {
             }
             second[row] += coefficient * sum;
         }
-        solve(&self.matrix, &self.pivots, n, second);
+        lu::solve(&self.matrix, n, &self.pivots, second);
         // x₁ = r₁ + c x₂.
         for row in 0..n {
             first[row] += coefficient * second[row];
+        }
+    }
+}
+
+/// Where [`linearise`] writes: `∂f/∂t`, `J` (row-major), and two scratch vectors.
+pub(crate) struct Linearisation<'a> {
+    /// `∂f/∂t` (out).
+    pub rate_time: &'a mut [f64],
+    /// `J = ∂f/∂y`, row-major `n × n` (out).
+    pub jacobian: &'a mut [f64],
+    /// Scratch state, length `n`.
+    pub scratch_state: &'a mut [f64],
+    /// Scratch rate, length `n`.
+    pub scratch_rate: &'a mut [f64],
+}
+
+/// The linearisation RODAS4 needs at `(t, y)` with `f(t, y)` given in
+/// `rate_start`: `∂f/∂t` by a forward difference (one RHS call), and `J` from the system's
+/// analytic Jacobian, or by forward differences (one RHS call per column) if it has none.
+pub(crate) fn linearise<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    rate_start: &[f64],
+    out: Linearisation<'_>,
+    stats: &mut StepStats,
+) {
+    let n = state.len();
+    let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
+    system.rhs(time + time_step, state, out.rate_time);
+    stats.rhs_calls += 1;
+    for i in 0..n {
+        out.rate_time[i] = (out.rate_time[i] - rate_start[i]) / time_step;
+    }
+    jacobian(
+        system,
+        time,
+        state,
+        rate_start,
+        out.jacobian,
+        (out.scratch_state, out.scratch_rate),
+        stats,
+    );
+}
+
+/// `J = ∂f/∂y` at `(t, y)` (row-major), from the system's analytic Jacobian, or by forward
+/// differences about `f(t, y)` (`rate`, used only then) with one RHS call per column.
+pub(crate) fn jacobian<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    rate: &[f64],
+    jacobian: &mut [f64],
+    (scratch_state, scratch_rate): (&mut [f64], &mut [f64]),
+    stats: &mut StepStats,
+) {
+    let n = state.len();
+    stats.jacobian_calls += 1;
+    if !system.jacobian(time, state, jacobian) {
+        scratch_state.copy_from_slice(state);
+        for col in 0..n {
+            let increment = f64::EPSILON.sqrt() * state[col].abs().max(1e-5);
+            scratch_state[col] = state[col] + increment;
+            system.rhs(time, scratch_state, scratch_rate);
+            stats.rhs_calls += 1;
+            for row in 0..n {
+                jacobian[row * n + col] = (scratch_rate[row] - rate[row]) / increment;
+            }
+            scratch_state[col] = state[col];
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (PHYSICS.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! Rosenbrock 2(3) and RODAS4 integrators with located contact events, observers, and the signal
+//! RODAS4 and variable-order BDF integrators with located contact events, observers, and the signal
 //! analysis that names the motion (PHYSICS.md §4).
 //!
 //! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
@@ -20,7 +20,6 @@ pub mod model;
 pub mod observer;
 pub mod ode;
 mod rodas;
-mod rosenbrock;
 pub mod simulate;
 mod terms;
 

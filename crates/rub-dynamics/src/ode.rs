@@ -1,7 +1,7 @@
 //! The generic ODE layer: the [`OdeSystem`] trait every integrator drives, the
 //! integrator options and statistics, and the one driver loop ([`integrate`]) shared by
-//! the explicit Dormand–Prince 5(4) and the linearly implicit Rosenbrock 2(3) and RODAS4
-//! methods.
+//! the explicit Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order
+//! BDF.
 //!
 //! The driver owns step-size control, event location and uniform output sampling:
 //! * **Events** (`g_k(t, y)` changing sign, e.g. contact onset `|d| − C = 0`) are located by
@@ -17,7 +17,6 @@ use crate::bdf::Bdf;
 use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
 use crate::rodas::Rodas4;
-use crate::rosenbrock::Rosenbrock23;
 
 /// A first-order system `ẏ = f(t, y)` with optional event functions.
 pub trait OdeSystem {
@@ -70,9 +69,6 @@ pub trait StepSink {
 pub enum Method {
     /// Explicit Dormand–Prince 5(4) with dense output.
     DormandPrince,
-    /// Linearly implicit Rosenbrock 2(3) (Shampine–Reichelt, MATLAB's ode23s), L-stable,
-    /// using the system's Jacobian.
-    Rosenbrock,
     /// Linearly implicit RODAS4 (Hairer–Wanner), L-stable and stiffly accurate, order 4
     /// with an order-3 error estimate and order-3 dense output, using the system's Jacobian.
     Rodas,
@@ -85,7 +81,7 @@ pub enum Method {
     Bdf,
     /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
     /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
-    /// rather than Rosenbrock 2(3): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
+    /// rather than the Rosenbrock 2(3) it used before (removed): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
     /// units, rtol 1e-6) it took 75 thousand steps in 0.22 s against 408 thousand in 0.74 s.
     /// On the rtol-1e-8 bench runs (v_ε = 1e-3·ΩR) the test never fires (DP5 is
     /// accuracy-limited there), so the choice does not change them.
@@ -97,8 +93,6 @@ pub enum Method {
 pub enum SolverKind {
     /// Explicit Dormand–Prince 5(4).
     DormandPrince,
-    /// Rosenbrock 2(3).
-    Rosenbrock,
     /// RODAS4.
     Rodas,
     /// BDF/NDF orders 1–5.
@@ -106,11 +100,10 @@ pub enum SolverKind {
 }
 
 impl SolverKind {
-    /// Short name for messages and output ("dopri5", "ros23", "rodas4", "bdf").
+    /// Short name for messages and output ("dopri5", "rodas4", "bdf").
     pub fn name(&self) -> &'static str {
         match self {
             SolverKind::DormandPrince => "dopri5",
-            SolverKind::Rosenbrock => "ros23",
             SolverKind::Rodas => "rodas4",
             SolverKind::Bdf => "bdf",
         }
@@ -331,11 +324,6 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             let mut stepper = DormandPrince::new(initial_state.len(), false);
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::DormandPrince
-        }
-        Method::Rosenbrock => {
-            let mut stepper = Rosenbrock23::new(initial_state.len(), system.second_order());
-            driver.run(system, &mut stepper, sink, &mut stats, false)?;
-            SolverKind::Rosenbrock
         }
         Method::Rodas => {
             let mut stepper = Rodas4::new(initial_state.len(), system.second_order());

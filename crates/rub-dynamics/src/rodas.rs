@@ -6,7 +6,7 @@
 //! (analytic when the system provides one, forward differences otherwise) and one `∂f/∂t`
 //! by a forward difference per step, both reused when a step is rejected. The last stage
 //! is the error estimate (`y₁ = ŷ₁ + k₆`). Plain slices, all preallocated; the LU is the
-//! one of [`crate::rosenbrock`], on the `n × n` Schur complement for mechanical states
+//! workspace's one ([`rub_model::lu`]), on the `n × n` Schur complement for mechanical states
 //! ([`crate::iteration`]).
 
 use crate::error::Result;
@@ -129,12 +129,12 @@ impl Stepper for Rodas4 {
         // The last stage is evaluated at ŷ₁, not y₁: f(t, y) is never cached.
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
-        crate::rosenbrock::linearise(
+        crate::iteration::linearise(
             system,
             time,
             state,
             &self.rate_start,
-            crate::rosenbrock::Linearisation {
+            crate::iteration::Linearisation {
                 rate_time: &mut self.rate_time,
                 jacobian: &mut self.jacobian,
                 scratch_state: &mut self.stage_state,

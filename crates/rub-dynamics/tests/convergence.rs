@@ -5,8 +5,7 @@
 //! `(1, 0)`) and a forced decaying component `ẏ₃ = λ(y₃ − cos t) − sin t` with `λ = −10`
 //! (exact `cos t + (y₃(0) − 1)e^{λt}`), so the time derivative of `f` is exercised. With a
 //! fixed step (`initial_step = max_step = h` and a loose error test) halving `h` divides
-//! the error at `t = 2` by `2^p`: 32 for Dormand–Prince 5(4), 16 for RODAS4, 4 for
-//! Rosenbrock 2(3).
+//! the error at `t = 2` by `2^p`: 32 for Dormand–Prince 5(4), 16 for RODAS4.
 
 use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
@@ -95,11 +94,8 @@ fn adaptive(method: Method, tolerance: f64) -> (f64, f64, StepStats) {
 
 /// Every integrator with its order, its dense-output order and the range the error ratio
 /// per halving must fall in.
-const METHODS: [(Method, f64, f64); 3] = [
-    (Method::DormandPrince, 5.0, 4.0),
-    (Method::Rosenbrock, 2.0, 2.0),
-    (Method::Rodas, 4.0, 3.0),
-];
+const METHODS: [(Method, f64, f64); 2] =
+    [(Method::DormandPrince, 5.0, 4.0), (Method::Rodas, 4.0, 3.0)];
 
 #[test]
 fn halving_a_fixed_step_divides_the_error_by_two_to_the_order() {

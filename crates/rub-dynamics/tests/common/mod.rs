@@ -141,9 +141,7 @@ pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
 }
 
 /// The integrators every reference problem runs with (STYLE.md 9): the explicit
-/// Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order BDF. Rosenbrock 2(3) runs only in
-/// `convergence.rs`: at the references' rtol 1e-8–1e-10 its second order costs millions of
-/// steps per run (2.2 million for 600 units of stiff whirl), too slow for the test budget.
+/// Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order BDF.
 pub const INTEGRATORS: [Method; 3] = [Method::DormandPrince, Method::Rodas, Method::Bdf];
 
 /// The pinned range of a work count for `method`: one range per entry of [`INTEGRATORS`].
@@ -173,7 +171,6 @@ pub fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
 pub fn solver_of(method: Method) -> SolverKind {
     match method {
         Method::DormandPrince => SolverKind::DormandPrince,
-        Method::Rosenbrock => SolverKind::Rosenbrock,
         Method::Rodas => SolverKind::Rodas,
         Method::Bdf => SolverKind::Bdf,
         Method::Automatic => panic!("the automatic mode chooses at run time"),
