@@ -156,9 +156,15 @@ fn restitution_with(method: rub_dynamics::Method) {
     // to the contact's time scale (a factor ≥ 0.2 per rejection, from ~0.1 to ~1e-4).
     // RODAS4 (order 4 at rtol 1e-11) takes about 5× DP5's steps; its ~80 rejections an
     // impact include trials whose stages overflow deep in the k = 1e6 contact.
-    let steps = common::pinned(method, 2_000..12_000, 18_000..23_000, 9_000..11_500);
+    // DP5 pinned exactly (measured 4 154 steps, 231 rejections).
+    let steps = common::pinned(
+        method,
+        common::exactly(4_154),
+        18_000..23_000,
+        9_000..11_500,
+    );
     common::assert_within("steps", total_steps, steps);
-    let rejections = common::pinned(method, 150..320, 1_700..2_300, 400..620);
+    let rejections = common::pinned(method, common::exactly(231), 1_700..2_300, 400..620);
     common::assert_within("rejections", total_rejections, rejections);
 }
 

@@ -154,7 +154,13 @@ fn elastic_plastic_whirl_with(method: Method) {
         "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    let steps = common::pinned(method, 0..200_000, 270_000..320_000, 205_000..250_000);
+    // DP5 pinned exactly (measured 143 074).
+    let steps = common::pinned(
+        method,
+        common::exactly(143_074),
+        270_000..320_000,
+        205_000..250_000,
+    );
     assert_within("steps", report.stats.steps, steps);
 }
 

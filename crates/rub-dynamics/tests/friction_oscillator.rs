@@ -78,13 +78,19 @@ fn exact_stops(positional: f64) -> Vec<(f64, f64)> {
     }
 }
 
-fn check(positional: f64, expected_half_cycles: usize) {
+/// `dormand_prince`: DP5's exact (steps, rejections) on this case.
+fn check(positional: f64, expected_half_cycles: usize, dormand_prince: (usize, usize)) {
     for method in common::INTEGRATORS {
-        check_with(method, positional, expected_half_cycles);
+        check_with(method, positional, expected_half_cycles, dormand_prince);
     }
 }
 
-fn check_with(method: Method, positional: f64, expected_half_cycles: usize) {
+fn check_with(
+    method: Method,
+    positional: f64,
+    expected_half_cycles: usize,
+    dormand_prince: (usize, usize),
+) {
     let exact = exact_stops(positional);
     assert_eq!(exact.len(), expected_half_cycles);
     // v_ε = 1e-5 (velocities ~1): tanh departs from sgn only while |ẋ| ≲ 3v_ε, i.e. for
@@ -140,19 +146,25 @@ fn check_with(method: Method, positional: f64, expected_half_cycles: usize) {
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
-    // steps (measured 2 880 and 1 759 against 4 071 and 12 764).
-    let steps = common::pinned(method, 0..60_000, 1_500..3_500, 1_100..2_400);
+    // steps (measured 2 899 and 1 765 against 4 044 and 12 764). DP5 is pinned exactly.
+    let (dp5_steps, dp5_rejections) = dormand_prince;
+    let steps = common::pinned(
+        method,
+        common::exactly(dp5_steps),
+        1_500..3_500,
+        1_100..2_400,
+    );
     common::assert_within("steps", run.stats.steps, steps);
-    let rejections = common::pinned(method, 0..600, 50..250, 50..160);
+    let rejections = common::pinned(method, common::exactly(dp5_rejections), 50..250, 50..160);
     common::assert_within("rejections", run.stats.rejections, rejections);
 }
 
 #[test]
 fn viscous_and_dry_friction_oscillator_stops_where_the_exact_solution_does() {
-    check(0.0, 7);
+    check(0.0, 7, (4_044, 118));
 }
 
 #[test]
 fn added_positional_friction_changes_each_half_cycle_as_the_exact_solution_says() {
-    check(0.05, 4);
+    check(0.05, 4, (12_764, 71));
 }

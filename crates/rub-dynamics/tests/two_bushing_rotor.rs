@@ -176,11 +176,17 @@ fn whip_with(method: Method, whip_root: f64) {
     }
     let phase = analysis.phase_second_to_first.unwrap();
     assert!(phase.abs() < 1e-3, "cylindrical: phase {phase}");
-    let steps = common::pinned(method, 10_000..400_000, 135_000..170_000, 74_000..90_000);
+    // DP5 pinned exactly (measured 139 657 steps, 1 047 rejections).
+    let steps = common::pinned(
+        method,
+        common::exactly(139_657),
+        135_000..170_000,
+        74_000..90_000,
+    );
     common::assert_within("steps", report.stats.steps, steps);
-    // Rejections: under 5 % of the steps for the one-step methods; BDF rejects more often
+    // Rejections: DP5 exactly; RODAS4 under 5 % of its steps; BDF rejects more often
     // (6 %: after k + 1 equal steps it grows the step up to 10× at once), pinned instead.
     let few = 0..report.stats.steps / 20;
-    let rejections = common::pinned(method, few.clone(), few, 4_500..6_000);
+    let rejections = common::pinned(method, common::exactly(1_047), few, 4_500..6_000);
     common::assert_within("rejections", report.stats.rejections, rejections);
 }

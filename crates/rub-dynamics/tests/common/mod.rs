@@ -159,6 +159,12 @@ pub fn pinned(
     }
 }
 
+/// An exact pin: the range holding only `value` (the runs are deterministic; a change of
+/// method, step control or rounding shows as a changed count, to re-measure here).
+pub fn exactly(value: usize) -> std::ops::Range<usize> {
+    value..value + 1
+}
+
 /// Asserts that a work count lies in its pinned range.
 pub fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
     assert!(
