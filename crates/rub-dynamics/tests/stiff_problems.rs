@@ -248,7 +248,7 @@ fn van_der_pol_on_the_implicit_integrators() {
         VDP_BOUND,
     );
     // BDF's error on the jumps is ~100 tolerances, as scipy's BDF (same algorithm) at the
-    // same tolerances (measured: ours 116, scipy's ≈ 90 against Radau at 1e-6).
+    // same tolerances (measured: ours 116, scipy's 89, LSODA 110; stiff_references.py).
     check(
         problem,
         Method::Bdf,
