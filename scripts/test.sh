@@ -15,4 +15,6 @@ done
 
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
+# Includes tests/tests/architecture.rs, which also refuses unused dependencies (every
+# declared dependency must be named in the code its kind compiles): no tool to install.
 cargo test --workspace --locked
