@@ -453,6 +453,7 @@ fn report_rotor_on_bearings() {
             "modal3000Hz",
             Reduction::Modal {
                 cutoff: MODAL_CUTOFF,
+                basis: rub_model::ReductionBasis::default(),
             },
             flexible_options(),
         ),
@@ -594,6 +595,7 @@ fn flexible_benches(c: &mut Criterion) {
     let (mut reduced, reduced_state) = settled_rub(
         Reduction::Modal {
             cutoff: MODAL_CUTOFF,
+            basis: rub_model::ReductionBasis::default(),
         },
         "modal3000Hz",
     );
@@ -651,6 +653,7 @@ fn flexible_benches(c: &mut Criterion) {
             "modal 3000 Hz",
             Reduction::Modal {
                 cutoff: MODAL_CUTOFF,
+                basis: rub_model::ReductionBasis::default(),
             },
             &ten_ms,
         ),

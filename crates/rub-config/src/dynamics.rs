@@ -9,8 +9,10 @@ use rub_dynamics::{
 
 use crate::error::ConfigError;
 use crate::schema::{ContactLawFile, SimulateFile};
+use rub_model::ReductionBasis;
+
 use crate::validate::{
-    finite, identity, integer_in, invalid, non_negative, one_of_units, positive,
+    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
 };
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -467,7 +469,27 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             "reduction_cutoff_rad_per_s",
             file.reduction_cutoff_rad_per_s,
         )? {
-            Some(cutoff) => Reduction::Modal { cutoff },
+            Some(cutoff) => Reduction::Modal {
+                cutoff,
+                basis: reduction_basis(
+                    section,
+                    file.reduction_basis.as_deref(),
+                    file.reduction_static_order,
+                )?,
+            },
+            None if file.reduction_basis.is_some() || file.reduction_static_order.is_some() => {
+                return Err(structural(
+                    &format!(
+                        "{section}.{}",
+                        if file.reduction_basis.is_some() {
+                            "reduction_basis"
+                        } else {
+                            "reduction_static_order"
+                        }
+                    ),
+                    "is given without reduction_cutoff_rad_per_s (the full model has no basis to choose)",
+                ))
+            }
             None => Reduction::Full,
         },
         gravity: [
@@ -494,6 +516,37 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             1_000_000,
         )?,
     }))
+}
+
+/// The modal-reduction basis of `section`: `reduction_basis` `"static-corrected"`
+/// (default) or `"truncated"`, and `reduction_static_order` (1–4, default 1; only with
+/// `"static-corrected"`).
+pub(crate) fn reduction_basis(
+    section: &str,
+    basis: Option<&str>,
+    order: Option<i64>,
+) -> Result<ReductionBasis> {
+    let order_path = format!("{section}.reduction_static_order");
+    match basis {
+        None | Some("static-corrected") => Ok(ReductionBasis::StaticCorrected {
+            order: integer_in(
+                &order_path,
+                order.unwrap_or(1),
+                1,
+                rub_model::MAX_STATIC_ORDER as i64,
+            )?,
+        }),
+        Some("truncated") if order.is_some() => Err(structural(
+            &order_path,
+            "is given with reduction_basis = \"truncated\" (a truncated basis has no static vectors)",
+        )),
+        Some("truncated") => Ok(ReductionBasis::Truncated),
+        Some(other) => Err(invalid(
+            &format!("{section}.reduction_basis"),
+            format!("\"{other}\""),
+            "must be \"static-corrected\" or \"truncated\"",
+        )),
+    }
 }
 
 /// Scales of a case that the model-dependent defaults are built from.

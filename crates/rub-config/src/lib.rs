@@ -32,6 +32,8 @@ pub struct ModesSettings {
     pub modes_per_direction: usize,
     /// Modal-reduction cut-off to check (rad/s); `None` skips the check.
     pub reduction_cutoff: Option<f64>,
+    /// Basis of the checked reduction (default static-corrected).
+    pub reduction_basis: rub_model::ReductionBasis,
 }
 
 /// Settings of `rubsim regions`, in SI.
@@ -155,6 +157,13 @@ pub fn resolved_toml(case: &Case) -> String {
         spin_points: Some(modes.spin_points as i64),
         modes_per_direction: Some(modes.modes_per_direction as i64),
         reduction_cutoff_rad_per_s: modes.reduction_cutoff,
+        reduction_basis: modes
+            .reduction_cutoff
+            .map(|_| modes.reduction_basis.name().to_string()),
+        reduction_static_order: match (modes.reduction_cutoff, modes.reduction_basis) {
+            (Some(_), rub_model::ReductionBasis::StaticCorrected { order }) => Some(order as i64),
+            _ => None,
+        },
         ..Default::default()
     });
     let regions = &case.regions;
@@ -181,6 +190,15 @@ pub fn resolved_toml(case: &Case) -> String {
         law.friction_law.get_or_insert_with(|| "tanh".into());
         if law.slip_scale_m_per_s.is_none() && law.slip_scale_relative.is_none() {
             law.slip_scale_relative = Some(1e-3);
+        }
+    }
+    // The reduction basis written out when a reduction is asked for.
+    if let (Some(simulate), Some(resolved)) = (file.simulate.as_mut(), case.simulate.as_ref()) {
+        if let rub_dynamics::Reduction::Modal { basis, .. } = resolved.reduction {
+            simulate.reduction_basis = Some(basis.name().to_string());
+            if let rub_model::ReductionBasis::StaticCorrected { order } = basis {
+                simulate.reduction_static_order = Some(order as i64);
+            }
         }
     }
     if let (Some(sweep), Some(resolved)) = (file.sweep.as_mut(), case.sweep.as_ref()) {

@@ -261,6 +261,12 @@ pub struct ModesFile {
     /// Modal reduction cut-off (Hz).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reduction_cutoff_hz: Option<f64>,
+    /// "static-corrected" (default) or "truncated": the basis of the checked reduction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_basis: Option<String>,
+    /// Residual blocks of a static-corrected basis, 1–4 (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_static_order: Option<i64>,
 }
 
 /// `[regions]`.
@@ -400,6 +406,12 @@ pub struct SimulateFile {
     /// Modal reduction cut-off (rad/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reduction_cutoff_rad_per_s: Option<f64>,
+    /// "static-corrected" (default) or "truncated": the basis of the modal reduction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_basis: Option<String>,
+    /// Residual blocks of a static-corrected basis, 1–4 (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reduction_static_order: Option<i64>,
     /// Gravity along x (m/s²).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gravity_x_m_per_s2: Option<f64>,

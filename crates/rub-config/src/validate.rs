@@ -596,6 +596,22 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
         Some((path, value)) => Some(positive(&path, value)?),
         None => None,
     };
+    if cutoff.is_none() && (file.reduction_basis.is_some() || file.reduction_static_order.is_some())
+    {
+        return Err(structural(
+            if file.reduction_basis.is_some() {
+                "modes.reduction_basis"
+            } else {
+                "modes.reduction_static_order"
+            },
+            "is given without reduction_cutoff_rad_per_s or reduction_cutoff_hz (no reduction to check)",
+        ));
+    }
+    let reduction_basis = crate::dynamics::reduction_basis(
+        "modes",
+        file.reduction_basis.as_deref(),
+        file.reduction_static_order,
+    )?;
     Ok(ModesSettings {
         spin_min,
         spin_max,
@@ -612,6 +628,7 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
             1000,
         )?,
         reduction_cutoff: cutoff,
+        reduction_basis,
     })
 }
 

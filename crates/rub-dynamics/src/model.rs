@@ -20,7 +20,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
-use rub_model::{reduce, RealForm, System};
+use rub_model::{reduce_with, RealForm, ReductionBasis, ReductionCheck, ReductionOptions, System};
 
 use crate::contact::{
     contact_force, evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw,
@@ -123,10 +123,14 @@ impl SpinProfile {
 pub enum Reduction {
     /// Every coordinate of the real form.
     Full,
-    /// Undamped modes of the non-spinning system up to `cutoff` (rad/s).
+    /// Undamped modes of the non-spinning system up to `cutoff` (rad/s), by default with
+    /// the static-correction vectors of the contact, unbalance and gravity loads
+    /// ([`rub_model::ReductionBasis`]).
     Modal {
         /// Cut-off frequency (rad/s), > 0.
         cutoff: f64,
+        /// Static-corrected (default) or truncated.
+        basis: ReductionBasis,
     },
 }
 
@@ -191,7 +195,7 @@ pub struct EquationsOfMotion {
     basis: Option<DMatrix<f64>>,
     /// `Φᵀ M` (`n × N`) of a reduction: `η = Φᵀ M q`.
     projection: Option<DMatrix<f64>>,
-    reduction_error: Option<f64>,
+    reduction_check: Option<ReductionCheck>,
     responses: Vec<ContactResponse>,
 }
 
@@ -236,17 +240,43 @@ impl EquationsOfMotion {
             }
             unbalance_maps.push((map_x, map_y, unbalance.mass_eccentricity, unbalance.phase));
         }
-        let (form, basis, projection, reduction_error): (RealForm, _, _, _) =
+        let (form, basis, projection, reduction_check): (RealForm, _, _, _) =
             match options.reduction {
                 Reduction::Full => (full.clone(), None, None, None),
-                Reduction::Modal { cutoff } => {
-                    let reduction = reduce(&full, cutoff)?;
+                Reduction::Modal { cutoff, basis } => {
+                    // The loads that get a static vector besides the contacts': gravity
+                    // and each unbalance's two axes (the couplings are inside K).
+                    let mut extra_loads = Vec::new();
+                    if gravity_force.iter().any(|v| *v != 0.0) {
+                        extra_loads.push(gravity_force.clone());
+                    }
+                    for (map_x, map_y, _, _) in &unbalance_maps {
+                        extra_loads.push(map_x.clone());
+                        extra_loads.push(map_y.clone());
+                    }
+                    // The check runs up to the contact-loaded frequency of the linear
+                    // laws' stiffness (a Hertzian law has no single stiffness).
+                    let contact_stiffness = options
+                        .contact_laws
+                        .iter()
+                        .filter(|law| law.normal().exponent == 1.0)
+                        .map(|law| law.normal().stiffness)
+                        .reduce(f64::max);
+                    let reduction = reduce_with(
+                        &full,
+                        &ReductionOptions {
+                            cutoff,
+                            basis,
+                            extra_loads,
+                            contact_stiffness,
+                        },
+                    )?;
                     let projection = reduction.basis.transpose() * &full.mass;
                     (
                         reduction.form,
                         Some(reduction.basis),
                         Some(projection),
-                        Some(reduction.check.max_relative_error),
+                        Some(reduction.check),
                     )
                 }
             };
@@ -324,7 +354,7 @@ impl EquationsOfMotion {
             spin: options.spin,
             basis,
             projection,
-            reduction_error,
+            reduction_check,
             responses: vec![ContactResponse::default(); contacts.len()],
         })
     }
@@ -362,7 +392,13 @@ impl EquationsOfMotion {
     /// The largest relative error of the reduced contact receptance (dimensionless), if
     /// reduced ([`rub_model::ReductionCheck`]).
     pub fn reduction_error(&self) -> Option<f64> {
-        self.reduction_error
+        self.reduction_check.as_ref().map(|c| c.max_relative_error)
+    }
+
+    /// The whole contact-receptance check of a reduction (over `[0, cutoff]` and up to
+    /// the contact-loaded frequency), if reduced.
+    pub fn reduction_check(&self) -> Option<&ReductionCheck> {
+        self.reduction_check.as_ref()
     }
 
     /// The state `[q, q̇, 0]` for physical displacement `q` (m, rad) and velocity `q̇`

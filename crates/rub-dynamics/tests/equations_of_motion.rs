@@ -92,8 +92,14 @@ fn a_modal_reduction_above_every_mode_reproduces_the_full_right_hand_side() {
         reduction,
     };
     let mut full = EquationsOfMotion::new(&system, &options(Reduction::Full)).unwrap();
-    let mut reduced =
-        EquationsOfMotion::new(&system, &options(Reduction::Modal { cutoff: 10.0 })).unwrap();
+    let mut reduced = EquationsOfMotion::new(
+        &system,
+        &options(Reduction::Modal {
+            cutoff: 10.0,
+            basis: rub_model::ReductionBasis::default(),
+        }),
+    )
+    .unwrap();
     assert_eq!(reduced.n_coordinates(), 4);
     assert!(reduced.reduction_error().unwrap() < 1e-10);
     let physical = black_rolling_state(&full, 1.25);

@@ -195,6 +195,32 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
             "1",
         )
         .map_err(&map)?;
+        write_string_attr(&group, "basis", reduction.kind.name()).map_err(&map)?;
+        write_vector(
+            &group,
+            "max_relative_error_half_band",
+            &[reduction.check.max_relative_error_half_band],
+            "1",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "static_frequency",
+            &reduction.static_frequencies,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        if let (Some(loaded), Some(error)) = (
+            reduction.check.loaded_frequency,
+            reduction.check.max_relative_error_to_loaded,
+        ) {
+            write_vector(&group, "loaded_frequency", &[loaded], "rad/s").map_err(&map)?;
+            write_vector(&group, "max_relative_error_to_loaded", &[error], "1").map_err(&map)?;
+            if let Some(reduced) = reduction.check.reduced_loaded_frequency {
+                write_vector(&group, "reduced_loaded_frequency", &[reduced], "rad/s")
+                    .map_err(&map)?;
+            }
+        }
     }
     Ok(())
 }

@@ -22,7 +22,10 @@ pub use error::{ModelError, Result};
 pub use modal::{
     campbell, campbell_real, complex_modes, real_modes, Campbell, Mode, WhirlDirection,
 };
-pub use reduction::{reduce, ModalReduction, ReductionCheck};
+pub use reduction::{
+    contact_loaded_frequency, contact_receptance, reduce, reduce_with, ModalReduction,
+    ReductionBasis, ReductionCheck, ReductionOptions, MAX_STATIC_ORDER,
+};
 pub use system::{ComplexForm, ContactStation, Coupling, PlanarAssembly, RealForm, System};
 
 /// Revolutions per minute to rad/s: `Ω = 2π n / 60`.

@@ -4,7 +4,7 @@
 
 use anyhow::Context;
 use clap::Args;
-use rub_model::{campbell, campbell_real, reduce, Campbell, WhirlDirection};
+use rub_model::{campbell, campbell_real, reduce_with, Campbell, ReductionOptions, WhirlDirection};
 use serde::Serialize;
 
 use crate::{command_line, load_case};
@@ -41,7 +41,13 @@ struct Summary {
     spin_points: usize,
     models: Vec<ModelSummary>,
     reduction_max_relative_error: Option<f64>,
+    reduction_max_relative_error_half_band: Option<f64>,
+    reduction_reduced_loaded_frequency_rad_per_s: Option<f64>,
     reduction_kept_modes: Option<usize>,
+    reduction_basis: Option<&'static str>,
+    reduction_static_vectors: Option<usize>,
+    reduction_loaded_frequency_rad_per_s: Option<f64>,
+    reduction_max_relative_error_to_loaded: Option<f64>,
 }
 
 fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> ModelSummary {
@@ -134,10 +140,29 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         .collect();
     let models = compute(&spins).context("modal analysis")?;
     let reduction = match settings.reduction_cutoff {
-        Some(cutoff) => Some((
-            cutoff,
-            reduce(&coupled.real_form(), cutoff).context("modal reduction")?,
-        )),
+        Some(cutoff) => {
+            // The check also runs up to the contact-loaded frequency of a linear law's
+            // stiffness (given, or the model default).
+            let contact_stiffness = (case.contact_law.exponent == 1.0)
+                .then(|| {
+                    case.contact_law.stiffness.or_else(|| {
+                        rub_config::dynamics::model_scales(&case)
+                            .ok()
+                            .map(|s| s.contact_stiffness())
+                    })
+                })
+                .flatten();
+            let options = ReductionOptions {
+                cutoff,
+                basis: settings.reduction_basis,
+                extra_loads: Vec::new(),
+                contact_stiffness,
+            };
+            Some((
+                cutoff,
+                reduce_with(&coupled.real_form(), &options).context("modal reduction")?,
+            ))
+        }
         None => None,
     };
 
@@ -202,7 +227,21 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         spin_points: spins.len(),
         models: summaries,
         reduction_max_relative_error: reduction.as_ref().map(|(_, r)| r.check.max_relative_error),
+        reduction_max_relative_error_half_band: reduction
+            .as_ref()
+            .map(|(_, r)| r.check.max_relative_error_half_band),
+        reduction_reduced_loaded_frequency_rad_per_s: reduction
+            .as_ref()
+            .and_then(|(_, r)| r.check.reduced_loaded_frequency),
         reduction_kept_modes: reduction.as_ref().map(|(_, r)| r.frequencies.len()),
+        reduction_basis: reduction.as_ref().map(|(_, r)| r.kind.name()),
+        reduction_static_vectors: reduction.as_ref().map(|(_, r)| r.static_frequencies.len()),
+        reduction_loaded_frequency_rad_per_s: reduction
+            .as_ref()
+            .and_then(|(_, r)| r.check.loaded_frequency),
+        reduction_max_relative_error_to_loaded: reduction
+            .as_ref()
+            .and_then(|(_, r)| r.check.max_relative_error_to_loaded),
     };
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -235,12 +274,28 @@ fn print_table(summary: &Summary) {
             println!("  (no oscillatory modes: a free body has only rigid-body modes)");
         }
     }
-    if let (Some(error), Some(kept)) = (
+    if let (Some(error), Some(kept), Some(basis)) = (
         summary.reduction_max_relative_error,
         summary.reduction_kept_modes,
+        summary.reduction_basis,
     ) {
         println!();
-        println!("modal reduction: {kept} modes kept; max relative receptance error at the contacts {error:.3e}");
+        println!(
+            "modal reduction ({basis}): {kept} modes + {} static vectors; max relative contact-receptance error {:.3e} over [0, cut-off/2], {error:.3e} over [0, cut-off]",
+            summary.reduction_static_vectors.unwrap_or(0),
+            summary.reduction_max_relative_error_half_band.unwrap_or(f64::NAN),
+        );
+        if let (Some(loaded), Some(to_loaded)) = (
+            summary.reduction_loaded_frequency_rad_per_s,
+            summary.reduction_max_relative_error_to_loaded,
+        ) {
+            println!(
+                "  contact-loaded frequency {loaded:.4e} rad/s (reduced model {:.4e}); max error up to it {to_loaded:.3e}",
+                summary
+                    .reduction_reduced_loaded_frequency_rad_per_s
+                    .unwrap_or(f64::NAN)
+            );
+        }
     }
     println!();
     println!("wrote {}", summary.output);

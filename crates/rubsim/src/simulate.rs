@@ -43,6 +43,18 @@ pub struct ResolvedRun {
     pub absolute_tolerance: f64,
     /// Spin at the start (rad/s).
     pub start_spin: f64,
+    /// Basis of the modal reduction (`None`: full model).
+    pub reduction_basis: Option<&'static str>,
+    /// Coordinates of the reduced model (modes + static vectors).
+    pub reduction_coordinates: Option<usize>,
+    /// Contact-loaded frequency of the reduction check (rad/s).
+    pub reduction_loaded_frequency_rad_per_s: Option<f64>,
+    /// Largest contact-receptance error of the reduction up to the contact-loaded frequency.
+    pub reduction_error_to_loaded: Option<f64>,
+    /// Largest contact-receptance error of the reduction over `[0, cut-off/2]`.
+    pub reduction_error_half_band: Option<f64>,
+    /// Contact-loaded frequency of the reduced model (rad/s).
+    pub reduction_reduced_loaded_frequency_rad_per_s: Option<f64>,
 }
 
 /// Everything one run produced.
@@ -251,6 +263,23 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             sample_interval,
             absolute_tolerance,
             start_spin,
+            reduction_basis: match settings.reduction {
+                rub_dynamics::Reduction::Full => None,
+                rub_dynamics::Reduction::Modal { basis, .. } => Some(basis.name()),
+            },
+            reduction_coordinates: model.reduction_check().map(|_| model.n_coordinates()),
+            reduction_loaded_frequency_rad_per_s: model
+                .reduction_check()
+                .and_then(|c| c.loaded_frequency),
+            reduction_error_to_loaded: model
+                .reduction_check()
+                .and_then(|c| c.max_relative_error_to_loaded),
+            reduction_error_half_band: model
+                .reduction_check()
+                .map(|c| c.max_relative_error_half_band),
+            reduction_reduced_loaded_frequency_rad_per_s: model
+                .reduction_check()
+                .and_then(|c| c.reduced_loaded_frequency),
         },
         recorder,
         report,
@@ -349,6 +378,30 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 outcome.resolved.absolute_tolerance,
                 "m",
             ),
+            (
+                "reduction_loaded_frequency",
+                outcome
+                    .resolved
+                    .reduction_loaded_frequency_rad_per_s
+                    .unwrap_or(f64::NAN),
+                "rad/s",
+            ),
+            (
+                "reduction_error_half_band",
+                outcome
+                    .resolved
+                    .reduction_error_half_band
+                    .unwrap_or(f64::NAN),
+                "1",
+            ),
+            (
+                "reduction_error_to_loaded",
+                outcome
+                    .resolved
+                    .reduction_error_to_loaded
+                    .unwrap_or(f64::NAN),
+                "1",
+            ),
         ],
     };
     rub_io::simulate::write_simulation(&file, &simulation)?;
@@ -428,6 +481,29 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             "contact stiffness {:e} N/m^n",
             summary.resolved.contact_stiffness
         );
+        if let (Some(basis), Some(coordinates), Some(error)) = (
+            summary.resolved.reduction_basis,
+            summary.resolved.reduction_coordinates,
+            summary.reduction_error,
+        ) {
+            println!(
+                "modal reduction ({basis}, {coordinates} coordinates): contact-receptance error {:.3e} over [0, cut-off/2], {error:.3e} over [0, cut-off]{}",
+                summary.resolved.reduction_error_half_band.unwrap_or(f64::NAN),
+                match (
+                    summary.resolved.reduction_loaded_frequency_rad_per_s,
+                    summary.resolved.reduction_error_to_loaded,
+                ) {
+                    (Some(loaded), Some(to_loaded)) => format!(
+                        ", {to_loaded:.3e} up to the contact-loaded frequency {loaded:.4e} rad/s (reduced model {:.4e})",
+                        summary
+                            .resolved
+                            .reduction_reduced_loaded_frequency_rad_per_s
+                            .unwrap_or(f64::NAN)
+                    ),
+                    _ => String::new(),
+                }
+            );
+        }
         println!();
         println!(
             "  {:<12} {:<16} {:>14} {:>14} {:>11} {:>9} {:>9} {:>12} {:>12}",
