@@ -574,7 +574,8 @@ impl Driver {
                     };
                     system.events(trial_end, &self.new_state, &mut self.events_new);
                     events_current = true;
-                    if let Some(fraction) = self.earliest_root(system, stepper, step) {
+                    if let Some(fraction) = self.earliest_root(system, stepper, step, tolerances.1)
+                    {
                         if fraction > EVENT_START_FRACTION && fraction < 1.0 - EVENT_END_FRACTION {
                             event_retries += 1;
                             stats.event_retries += 1;
@@ -698,15 +699,24 @@ impl Driver {
 
     /// Earliest root fraction among events whose sign differs between `events_old` and
     /// `events_new`, on the stepper's dense output of the current attempt.
+    ///
+    /// A crossing with both values within the absolute tolerance `resolution` of zero is
+    /// left out: the solution is not resolved to that level, so its root is noise (a
+    /// grazing contact started exactly at the clearance, `|g| ~ 1e-16 m`), and stepping to
+    /// it cut the steps geometrically until they collapsed (issue 11: full-model BDF,
+    /// `study/flex.toml` at Ω = 7 rad/s). It is still located and reported at the step's
+    /// end, as every crossing is.
     fn earliest_root<S: OdeSystem, P: Stepper>(
         &mut self,
         system: &mut S,
         stepper: &mut P,
         step: f64,
+        resolution: f64,
     ) -> Option<f64> {
         let mut earliest: Option<f64> = None;
         for event_idx in 0..self.events_old.len() {
-            if crossed(self.events_old[event_idx], self.events_new[event_idx]) {
+            let (before, after) = (self.events_old[event_idx], self.events_new[event_idx]);
+            if crossed(before, after) && before.abs().max(after.abs()) > resolution {
                 stepper.prepare_dense(&self.state, &self.new_state);
                 let fraction = self.locate(system, stepper, step, event_idx);
                 earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));

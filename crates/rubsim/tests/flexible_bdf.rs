@@ -1,0 +1,66 @@
+//! The full-model BDF run of `configs/study/flex.toml` at Ω = 7 rad/s (issue 11): it
+//! started on a grazing contact (`|g| ~ 1e-16 m`, far below the absolute tolerance) and
+//! chased that noise-level root with event step cuts until "step size collapsed to
+//! h = 1.2e-14 s at t = 2.2e-10 s". A short span past the collapse point, work pinned.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
+    let dir = std::env::temp_dir().join(format!("rubsim-flex-bdf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(repo().join("configs/study/flex.toml")).unwrap();
+    let mut config = String::new();
+    for line in text.lines() {
+        let line = match line {
+            // The full model: no reduction.
+            "reduction_cutoff_rad_per_s = 2.0e4" => continue,
+            "spin_rad_per_s = 5.0" => "spin_rad_per_s = 7.0\nmethod = \"bdf\"",
+            // 20 µs: 1e5 times past the old collapse at 2.2e-10 s, ~1 s of debug time.
+            "duration_s = 0.3" => "duration_s = 2.0e-5\nsample_interval_s = 2.5e-7",
+            "analysis_window_s = 0.1" => "analysis_window_s = 1.0e-5",
+            other => other,
+        };
+        config.push_str(line);
+        config.push('\n');
+    }
+    assert!(config.contains("method = \"bdf\"") && !config.contains("reduction_cutoff"));
+    let path = dir.join("flex-full-bdf.toml");
+    std::fs::write(&path, config).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rubsim"))
+        .args([
+            "simulate",
+            path.to_str().unwrap(),
+            "-o",
+            "run.h5",
+            "--json",
+            "--no-figure",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["solver"], "Bdf");
+    assert!(
+        summary["resolved"]["reduction_basis"].is_null(),
+        "full model"
+    );
+    // Work pinned (deterministic; a change of the event or step policy moves it).
+    let work = (
+        summary["steps"].as_u64().unwrap(),
+        summary["rejections"].as_u64().unwrap(),
+        summary["rhs_calls"].as_u64().unwrap(),
+    );
+    assert_eq!(work, (152, 10, 348), "steps, rejections, RHS calls");
+}
