@@ -1,6 +1,6 @@
 //! Criterion benches of the time integrator.
 //!
-//! * black-case-a (PHYSICS.md §2.1, compliant contact k_c = 400, α = 1 s/m, tanh friction
+//! * black-case-a (physics.md §2.1, compliant contact k_c = 400, α = 1 s/m, tanh friction
 //!   v_ε = 1e-3·ΩR): one right-hand-side evaluation, and one simulated time unit in whirl
 //!   (Ω = 0.025) and in whip (Ω = 0.035) from a settled state at rtol 1e-8, atol 1e-10,
 //!   with DP5(4) (bench `... whirl`), RODAS4 (`... whirl rodas4`) and the automatic mode
@@ -179,7 +179,14 @@ fn report_black_case_a(name: &str, method: Method, model: &mut EquationsOfMotion
         &mut recorder,
     )
     .unwrap();
-    let analysis = analyse(&recorder, model.contact_geometries(), 0.0, 20.0).unwrap();
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        model.contact_laws(),
+        0.0,
+        20.0,
+    )
+    .unwrap();
     eprintln!(
         "PEER black_case_a {name} initial={} after_1={} after_20={} mean_precession_20={:.12e} {}",
         list(state),
@@ -314,7 +321,7 @@ fn rotor_on_bearings() -> System {
     System::new(rotor, stator, vec![], vec![]).unwrap()
 }
 
-/// Seal contact law: k_c = 1e9 N/m = 100 × the bearing stiffness (PHYSICS.md §3), n = 1,
+/// Seal contact law: k_c = 1e9 N/m = 100 × the bearing stiffness (physics.md §3), n = 1,
 /// fixed α = 10 s/m (restitution ≈ 0.9 at a 10 mm/s impact), tanh friction with
 /// v_ε = 1e-3·ΩR = 1e-2 m/s.
 fn seal_law() -> ContactLaw {
@@ -395,7 +402,14 @@ fn settled_rub(reduction: Reduction, name: &str) -> (EquationsOfMotion, Vec<f64>
         &mut recorder,
     )
     .unwrap();
-    let analysis = analyse(&recorder, model.contact_geometries(), settle, settle + 1e-3).unwrap();
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        model.contact_laws(),
+        settle,
+        settle + 1e-3,
+    )
+    .unwrap();
     let fractions: Vec<String> = analysis
         .contacts
         .iter()

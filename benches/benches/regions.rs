@@ -1,4 +1,4 @@
-//! Cost of the analytic region solver on the two-bushing rigid rotor (PHYSICS.md §2.2):
+//! Cost of the analytic region solver on the two-bushing rigid rotor (physics.md §2.2):
 //! a μ × W whirl map of 10⁵ precession points × 2 phase cases (target < 100 ms on
 //! one core), one contact-receptance evaluation, and one contact-force solve reusing
 //! the receptance (the per-phase-case cost of the map).

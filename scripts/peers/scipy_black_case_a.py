@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Peer timing: black-case-a (PHYSICS.md §2.1) in scipy solve_ivp, RK45, LSODA and BDF, on the
+"""Peer timing: black-case-a (physics.md §2.1) in scipy solve_ivp, RK45, LSODA and BDF, on the
 same model, contact law and tolerances as benches/benches/dynamics.rs.
 
 Model (nondimensional): m_r = 1, k_r = 1, c_r = 0.02; m_s = 1, k_s = 4, c_s = 0.08;
-mu = 0.3, C = 1, R = 50. Contact (PHYSICS.md §3, rub-dynamics src/contact.rs): with
+mu = 0.3, C = 1, R = 50. Contact (physics.md §3, rub-dynamics src/contact.rs): with
 d = z_r - z_s, u = d/|d|, delta = |d| - C, delta_dot = u . d_dot,
 N = max(0, k_c delta (1 + chi delta_dot)), k_c = 400, chi = 3 alpha / 2 with alpha = 1 s/m;
 friction F_t = -mu N tanh(v / v_eps) along i u, slip v = Im(d_dot conj(u)) + Omega R,

@@ -1,5 +1,5 @@
 //! The closed form of one contact between a Jeffcott rotor and a particle stator
-//! (PHYSICS.md §2.1, Black 1968, Crandall 1990), written independently of the
+//! (physics.md §2.1, Black 1968, Crandall 1990), written independently of the
 //! receptance code so that the two can check each other.
 //!
 //! With `a_j = k_j − m_j W²` (N/m):

@@ -1,12 +1,12 @@
 //! Steady dry-friction whirl and whip solutions on any linear rotor/stator model
-//! (PHYSICS.md §2): contact-point receptances `A(ω, Ω)`, the contact forces of a steady
+//! (physics.md §2): contact-point receptances `A(ω, Ω)`, the contact forces of a steady
 //! precession `A f = c`, whirl admissibility and band edges, whip roots, mixed
 //! solutions, and region maps as plain data.
 //!
 //! Entry points: build a [`RubModel`] from a `rub_model::System`, then call
 //! [`whirl_scan`], [`whirl_phase_scan`], [`whip_solutions`], [`mixed_solutions`],
 //! [`friction_precession_map`], [`spin_map`], or [`analyse_regions`] for all of them.
-//! [`SingleContact`] is the closed form of PHYSICS.md §2.1, an independent code path.
+//! [`SingleContact`] is the closed form of physics.md §2.1, an independent code path.
 //!
 //! Units are SI (m, N, kg, s, rad, rad/s). Backward precession is `W = −ω > 0`.
 //! This crate does no IO and prints nothing; every function is pure in its inputs.

@@ -2,7 +2,7 @@
 //! geometry and friction, and the contact law (rigid or linear compliant); plus the
 //! one kernel every solution type calls, the contact forces of a steady precession.
 //!
-//! Kernel (PHYSICS.md §2.2): with contact `j` in direction `e^{iφ_j}` and force on
+//! Kernel (physics.md §2.2): with contact `j` in direction `e^{iφ_j}` and force on
 //! the rotor `f_j = (−N_j + iF_j)e^{iφ_j}`, a steady precession satisfies
 //! `A f − diag(e^{iφ_j}) N/k_c = c`, `c_j = C_j e^{iφ_j}` (the `1/k_c` term only with a
 //! compliant contact; the contact then sits at `|d_j| = C_j + N_j/k_c`). Multiplying row
@@ -71,7 +71,7 @@ impl ContactParameters {
 pub enum SpinRule {
     /// A given spin (rad/s).
     Fixed(f64),
-    /// Contact `j` rolls: `Ω = W |d_j| / R_j` (PHYSICS.md §1, `v = 0`).
+    /// Contact `j` rolls: `Ω = W |d_j| / R_j` (physics.md §1, `v = 0`).
     RollingAt(usize),
     /// The least spin at which every contact slips forwards (`v_j ≥ 0`):
     /// `Ω = W max_j |d_j|/R_j`, zero slip at the limiting contact.

@@ -1,7 +1,7 @@
 //! The steady rolling orbit as full model coordinates: the start state of a time
 //! integration "in backward rolling contact" on any linear model.
 //!
-//! With contact forces `f` from `A f = c` (PHYSICS.md §2.2) at precession `ω = −W`,
+//! With contact forces `f` from `A f = c` (physics.md §2.2) at precession `ω = −W`,
 //! spin `Ω = W C_1/R_1` (rolling at contact 1), the complex coordinates are
 //! `q = Z(ω, Ω)⁻¹ Bᵀ f`, and the motion is `q e^{iωt}`. Admissibility is not
 //! required: an inadmissible orbit is still a valid initial condition.

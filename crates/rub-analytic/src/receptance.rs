@@ -1,5 +1,5 @@
 //! Contact-point receptance `A(ω, Ω) = B Z(ω, Ω)⁻¹ Bᵀ` of a complex isotropic
-//! model (PHYSICS.md §2.2), evaluated without allocation.
+//! model (physics.md §2.2), evaluated without allocation.
 //!
 //! `Z(ω, Ω) = K − ω²M + iωC + ωΩM_p` is assembled into a preallocated buffer, LU
 //! factorised in place, solved for the `n_c` columns of `Bᵀ` and projected with `B`.
@@ -113,7 +113,7 @@ impl ContactReceptance {
         let n = self.n_dofs;
         let n_c = self.n_contacts;
         workspace.evaluations += 1;
-        // Z = K − ω²M + iωC + ωΩM_p (PHYSICS.md §2.2).
+        // Z = K − ω²M + iωC + ωΩM_p (physics.md §2.2).
         let omega_squared = precession * precession;
         let gyroscopic = precession * spin;
         for idx in 0..n * n {

@@ -7,7 +7,7 @@ use rub_model::{Body, ContactStation, RigidBody, Support, System};
 use crate::closed_form::SingleContact;
 use crate::error::Result;
 
-/// Reference case A of PHYSICS.md §2.1 (nondimensional units).
+/// Reference case A of physics.md §2.1 (nondimensional units).
 pub const BLACK_CASE_A: SingleContact = SingleContact {
     rotor_mass: 1.0,
     rotor_stiffness: 1.0,
@@ -20,15 +20,15 @@ pub const BLACK_CASE_A: SingleContact = SingleContact {
     radius: 50.0,
 };
 
-/// Positive real roots of `P` for [`BLACK_CASE_A`] as PHYSICS.md §2.1 states them
+/// Positive real roots of `P` for [`BLACK_CASE_A`] as physics.md §2.1 states them
 /// (rad/s, five significant figures).
 pub const BLACK_CASE_A_WHIP_ROOTS: [f64; 3] = [1.03491, 1.51169, 2.11919];
 
-/// Whirl spin window of [`BLACK_CASE_A`] as PHYSICS.md §2.1 states it (rad/s).
+/// Whirl spin window of [`BLACK_CASE_A`] as physics.md §2.1 states it (rad/s).
 pub const BLACK_CASE_A_SPIN_WINDOW: (f64, f64) = (0.020698, 0.030234);
 
 /// A Jeffcott rotor and a particle stator, each a point mass on a support to ground,
-/// with one contact at station 0 (no couplings): the model of PHYSICS.md §2.1.
+/// with one contact at station 0 (no couplings): the model of physics.md §2.1.
 pub fn single_contact_system(parameters: &SingleContact) -> Result<System> {
     parameters.validate()?;
     let mut rotor = Body::point_mass("rotor", parameters.rotor_mass)?;
@@ -67,7 +67,7 @@ pub struct HousingSupport {
     pub damping: f64,
 }
 
-/// The two-bushing rigid rotor of Childs & Kumar (PHYSICS.md §2.2): a free rigid rotor
+/// The two-bushing rigid rotor of Childs & Kumar (physics.md §2.2): a free rigid rotor
 /// inside a rigid housing on springs, touching it at two bushings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TwoBushingRotor {
@@ -177,7 +177,7 @@ impl TwoBushingRotor {
     }
 
     /// The exact single-contact reduction of in-phase whirl with the centres of mass centred
-    /// between symmetric bushings (PHYSICS.md §2.2): `D_r = −(m_r/2)ω²`,
+    /// between symmetric bushings (physics.md §2.2): `D_r = −(m_r/2)ω²`,
     /// `D_s = k_1 − (m_s/2)ω² + i c_1 ω` ("bounce").
     pub fn in_phase_reduction(&self) -> SingleContact {
         SingleContact {

@@ -46,7 +46,7 @@ pub struct WhirlCase {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RegionReport {
     /// Precessions of the pinned system at zero spin (rad/s, signed): whip sits just
-    /// below the pinned ("bounce") frequencies (PHYSICS.md §2.1).
+    /// below the pinned ("bounce") frequencies (physics.md §2.1).
     pub pinned_precessions_at_rest: Vec<f64>,
     /// Whirl cases: one for a single contact; in phase (`φ_j = 0`) and out of phase
     /// (`φ_j = π` for `j ≥ 2`) otherwise.

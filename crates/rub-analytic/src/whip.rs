@@ -1,5 +1,5 @@
 //! Dry-friction whip (every contact slipping) and mixed solutions (one contact
-//! rolling, the others slipping), PHYSICS.md §2.2.
+//! rolling, the others slipping), physics.md §2.2.
 //!
 //! Whip: `F_j = −μ_j N_j` at every contact; unknowns `W, φ_2…φ_n, N_1…N_n`. The normal and
 //! friction forces follow linearly from `(W, φ)` through the kernel of [`crate::model`]
@@ -11,7 +11,7 @@
 //! ```
 //!
 //! bounded and smooth, found on a `W × φ` grid (Brent for one contact, Newton for more),
-//! then kept only with `N_j > 0` and forward slip `v_j = ΩR_j − W|d_j| > 0` (PHYSICS.md §1).
+//! then kept only with `N_j > 0` and forward slip `v_j = ΩR_j − W|d_j| > 0` (physics.md §1).
 //! Each kept solution is checked against the unreduced equations `A f − c = 0` with
 //! `f_j = N_j(−1 − iμ_j)e^{iφ_j}`.
 //!
@@ -331,7 +331,7 @@ pub struct MixedReport {
     pub bands: Vec<MixedBand>,
 }
 
-/// Mixed solutions (PHYSICS.md §2.2, "Mixed"). Needs two or more contacts.
+/// Mixed solutions (physics.md §2.2, "Mixed"). Needs two or more contacts.
 pub fn mixed_solutions(model: &RubModel, request: &MixedRequest) -> Result<MixedReport> {
     require_range(
         "backward precession",

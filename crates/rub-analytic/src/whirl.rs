@@ -1,4 +1,4 @@
-//! Dry-friction whirl: every contact rolling (PHYSICS.md §2.2, "All contacts rolling").
+//! Dry-friction whirl: every contact rolling (physics.md §2.2, "All contacts rolling").
 //!
 //! Rolling at contact `j` needs `ω = −ΩR_j/|d_j|`; with rigid contacts `|d_j| = C_j`, so all
 //! contacts can roll together only with equal `R/C`. Given the backward precession
@@ -237,7 +237,7 @@ fn margin(model: &RubModel, forces: &ContactForces) -> (f64, usize) {
     worst
 }
 
-/// Whirl scan and bands (PHYSICS.md §2.2); answers `UnequalRadiusToClearance` when the
+/// Whirl scan and bands (physics.md §2.2); answers `UnequalRadiusToClearance` when the
 /// contacts cannot all roll.
 pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutcome> {
     require_range(
@@ -396,7 +396,7 @@ pub struct PhaseScanRequest {
     pub phase_points: usize,
 }
 
-/// Whirl over the relative phase: the one-parameter family of PHYSICS.md §2.2.
+/// Whirl over the relative phase: the one-parameter family of physics.md §2.2.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseScan {
     /// Scanned phase values `φ` of the scanned contact (rad).

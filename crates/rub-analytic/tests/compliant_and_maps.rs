@@ -139,7 +139,7 @@ fn spin_map_gives_whirl_windows_and_whip_beyond() {
         },
     )
     .unwrap();
-    // 0.020698 ≤ Ω ≤ 0.030234 (PHYSICS.md §2.1, five figures), then from 2.11919/50 = 0.042384.
+    // 0.020698 ≤ Ω ≤ 0.030234 (physics.md §2.1, five figures), then from 2.11919/50 = 0.042384.
     assert_eq!(map.whirl_windows.len(), 2);
     assert!((map.whirl_windows[0].min_spin - 0.020698).abs() < 1e-6);
     assert!((map.whirl_windows[0].max_spin - 0.030234).abs() < 1e-6);

@@ -1,4 +1,4 @@
-//! One contact (PHYSICS.md §2.1): the general receptance solver against the
+//! One contact (physics.md §2.1): the general receptance solver against the
 //! independent closed form `P(W)`, Black's reference case A, the rigid-stator
 //! closed form, and the free rotor with an independently solved quartic.
 
@@ -39,7 +39,7 @@ fn scan(model: &RubModel, min: f64, max: f64, points: usize) -> rub_analytic::Wh
 fn black_case_a_whip_roots_and_spin_window() {
     let model = model_of(&BLACK_CASE_A);
     let whirl = scan(&model, 0.05, 3.0, 600);
-    // Bands [1.03491, 1.51169] and [2.11919, scan end]; PHYSICS.md quotes 5 significant
+    // Bands [1.03491, 1.51169] and [2.11919, scan end]; physics.md quotes 5 significant
     // figures, so compare to 1e-5 absolute (half a unit in the last quoted place is 5e-6).
     assert_eq!(whirl.bands.len(), 2, "{:?}", whirl.bands);
     let edges = [
@@ -139,7 +139,7 @@ fn general_solver_and_closed_form_agree_on_case_a() {
 
 #[test]
 fn rigid_stator_lower_edge_matches_the_closed_form() {
-    // W_0/ω_r = (ζ + √(ζ² + μ²))/μ (PHYSICS.md §2.1). The stator is rigid exactly: the
+    // W_0/ω_r = (ζ + √(ζ² + μ²))/μ (physics.md §2.1). The stator is rigid exactly: the
     // model is the rotor alone (A = 1/D_r), so the only error is the Brent tolerance of
     // 1e-13 relative; assert 1e-9 relative.
     let (mass, stiffness): (f64, f64) = (2.0, 800.0);

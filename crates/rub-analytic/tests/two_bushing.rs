@@ -1,4 +1,4 @@
-//! The two-bushing rigid rotor of Childs & Kumar (PHYSICS.md §2.2): the exact
+//! The two-bushing rigid rotor of Childs & Kumar (physics.md §2.2): the exact
 //! single-contact reductions with the CG centred, an overhung CG, whip solutions
 //! against an independent brute-force scan, unequal `R/C` and mixed solutions.
 

@@ -289,7 +289,7 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
                 return Err(invalid(
                     &path,
                     value,
-                    "must be <= 0.1 (PHYSICS.md §3 asks ≤ 1e-3 for comparisons)",
+                    "must be <= 0.1 (physics.md §3 asks ≤ 1e-3 for comparisons)",
                 ));
             }
             SlipScale::Relative(value)
@@ -512,7 +512,7 @@ pub struct ModelScales {
 }
 
 impl ModelScales {
-    /// Default contact stiffness: `100 ×` the largest stiffness (PHYSICS.md §3).
+    /// Default contact stiffness: `100 ×` the largest stiffness (physics.md §3).
     pub fn contact_stiffness(&self) -> f64 {
         100.0 * self.largest_stiffness.max(f64::MIN_POSITIVE)
     }

@@ -1,33 +1,129 @@
-//! Identifying the motion over a steady window (PHYSICS.md §4), per contact, from a
+//! Identifying the motion over a steady window (physics.md §4), per contact, from a
 //! [`Recorder`]'s uniform samples: mean instantaneous precession `ω = mean Im(ḋ/d)`,
 //! slip ratio `s = mean(v)/(ΩR)`, contact fraction, `|d|`, `N`, `F_t` statistics,
-//! `ρ = −ω|d|/(ΩR)`, the phase of `d₂/d₁`, the full spectrum of `d = x + iy` with the
-//! peak interpolated, and the regime. Pure functions of recorded data; no IO.
+//! `ρ = −ω|d|/(ΩR)`, the signed spin torque, the friction utilisation, the phase of
+//! `d₂/d₁` and whether the contacts share one precession, the full spectrum of
+//! `d = x + iy` with the peak interpolated, and the contact and system states (rolling
+//! decided by the friction cone, not by a slip-ratio threshold). Pure functions of
+//! recorded data; no IO.
 
 use std::f64::consts::PI;
 
 use num_complex::Complex64;
 
-use crate::contact::ContactGeometry;
+use crate::contact::{ContactGeometry, ContactLaw, FrictionLaw};
 use crate::error::{DynamicsError, Result};
 use crate::model::ContactState;
 use crate::observer::Recorder;
 
-/// The motion at one contact.
+/// The state of one contact over the window (physics.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Regime {
-    /// `max|d| < C` over the window.
-    NoContact,
-    /// In contact for part of the window.
-    IntermittentRub,
-    /// Full contact, rolling: `|ω + ΩR/|d|| / (ΩR/|d|) < 10⁻³` or `|s| < 10⁻³`.
-    Whirl,
-    /// Full contact, slipping.
-    Whip,
+pub enum ContactRegime {
+    /// Never in contact: contact fraction 0 and `max|d| < C`.
+    Open,
+    /// In contact for part of the window (fraction below [`FULL_CONTACT_FRACTION`]).
+    Intermittent,
+    /// Full contact, rolling: the friction inside the cone with margin (see
+    /// [`ROLLING_CONE_MARGIN`]) and, for a regularised law, the slip of the order of its
+    /// creep.
+    Rolling,
+    /// Full contact, slipping with `v > 0` (the rotor surface ahead of the stator's: the
+    /// friction brakes the spin).
+    SlippingForward,
+    /// Full contact, slipping with `v < 0` (the friction drives the spin).
+    SlippingBackward,
 }
 
-/// Thresholds of the classification (PHYSICS.md §4): rolling to `10⁻³`.
-pub const ROLLING_TOLERANCE: f64 = 1e-3;
+impl ContactRegime {
+    /// The name used in tables and files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ContactRegime::Open => "open",
+            ContactRegime::Intermittent => "intermittent",
+            ContactRegime::Rolling => "rolling",
+            ContactRegime::SlippingForward => "slipping forward",
+            ContactRegime::SlippingBackward => "slipping backward",
+        }
+    }
+
+    /// Whether the contact touches at all in the window.
+    pub fn touches(&self) -> bool {
+        *self != ContactRegime::Open
+    }
+
+    /// Whether the contact is in full contact and slips (either way).
+    pub fn slips(&self) -> bool {
+        matches!(
+            self,
+            ContactRegime::SlippingForward | ContactRegime::SlippingBackward
+        )
+    }
+}
+
+/// The motion of the whole system, built from the contact states (physics.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// Every contact open.
+    NoContact,
+    /// Some contact in contact for part of the window.
+    IntermittentRub,
+    /// Every contact rolling (dry-friction whirl).
+    Whirl,
+    /// Every contact that touches slips (dry-friction whip), the others open.
+    Whip,
+    /// Every contact that touches rolls, and at least one is open.
+    SingleContactWhirl,
+    /// Some contacts roll, others slip.
+    Mixed,
+}
+
+impl Regime {
+    /// The name used in tables and files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Regime::NoContact => "no contact",
+            Regime::IntermittentRub => "intermittent rub",
+            Regime::Whirl => "whirl",
+            Regime::Whip => "whip",
+            Regime::SingleContactWhirl => "single-contact whirl",
+            Regime::Mixed => "mixed",
+        }
+    }
+
+    /// The system state of a set of contact states (the table of physics.md §4).
+    pub fn of_contacts(contacts: &[ContactRegime]) -> Regime {
+        let touching: Vec<ContactRegime> =
+            contacts.iter().copied().filter(|c| c.touches()).collect();
+        if touching.is_empty() {
+            Regime::NoContact
+        } else if touching.contains(&ContactRegime::Intermittent) {
+            Regime::IntermittentRub
+        } else if touching.iter().all(|c| *c == ContactRegime::Rolling) {
+            if touching.len() == contacts.len() {
+                Regime::Whirl
+            } else {
+                Regime::SingleContactWhirl
+            }
+        } else if touching.iter().all(|c| c.slips()) {
+            Regime::Whip
+        } else {
+            Regime::Mixed
+        }
+    }
+}
+
+/// Margin `ε` of the friction cone (physics.md §4): a contact rolls only while its mean
+/// friction utilisation `|F_t|/(μ_max N)` (elastic-plastic: `|z|`) is at most `1 − ε`. A
+/// tanh-regularised slipping contact exceeds `1 − ε` once `|v| > atanh(1 − ε)·v_ε ≈ 2.3 v_ε`.
+pub const ROLLING_CONE_MARGIN: f64 = 0.02;
+/// A regularised contact rolls only while `|mean v| ≤` this many `v_ε`: `atanh(1 − ε)`,
+/// the creep of the tanh law at utilisation `1 − ε`.
+pub fn rolling_slip_scales() -> f64 {
+    (1.0 - ROLLING_CONE_MARGIN).atanh()
+}
+/// Relative tolerance of frequency locking (physics.md §4): the contacts that touch share
+/// one precession iff `max ω_j − min ω_j ≤ 10⁻² max|ω_j|`.
+pub const FREQUENCY_LOCK_TOLERANCE: f64 = 1e-2;
 /// A contact whose window fraction in contact is at least this is in full contact
 /// (one sample in a thousand may miss, e.g. a grazing sample on a compliant contact).
 pub const FULL_CONTACT_FRACTION: f64 = 0.999;
@@ -90,14 +186,25 @@ pub struct ContactAnalysis {
     pub friction_force: Statistics,
     /// Drag torque `R|F_t|` (N·m).
     pub drag_torque: Statistics,
+    /// Spin torque `sgn(Ω) R F_t` (N·m), signed: positive drives the spin (physics.md §1).
+    pub spin_torque: Statistics,
+    /// Mean friction utilisation over the samples in contact: `|F_t|/(μ_max N)` with
+    /// `μ_max = μ` (Stribeck: `μ_s`), the bristle `|z|` for the elastic-plastic law; 0
+    /// when never in contact.
+    pub friction_utilisation: f64,
+    /// Mean slip in units of the law's `v_ε` (`mean(v)/v_ε`); `None` for the
+    /// elastic-plastic law, which has no `v_ε`.
+    pub slip_in_slip_scales: Option<f64>,
+    /// Mean penetration relative to the clearance, `δ/C = mean|d|/C − 1`.
+    pub penetration_ratio: f64,
     /// `ρ = −ω mean|d|/(ΩR)` (1 in whirl, below 1 in whip).
     pub rolling_ratio: f64,
     /// `|ω + ΩR/|d|| / (ΩR/|d|)` with the mean `|d|`: the rolling error.
     pub rolling_error: f64,
     /// Strongest line of the full spectrum of `d`.
     pub spectrum_peak: SpectrumPeak,
-    /// The regime.
-    pub regime: Regime,
+    /// The contact's state.
+    pub regime: ContactRegime,
 }
 
 /// The analysis of a run over a window.
@@ -113,6 +220,16 @@ pub struct RunAnalysis {
     pub mean_spin: f64,
     /// One per contact.
     pub contacts: Vec<ContactAnalysis>,
+    /// The system state from the contact states.
+    pub regime: Regime,
+    /// Total mean spin torque `Σ_j sgn(Ω) R_j F_t,j` (N·m), positive = drives the spin.
+    pub spin_torque: f64,
+    /// For two or more contacts that touch: `(max ω_j − min ω_j)/max|ω_j|` over them.
+    pub precession_spread: Option<f64>,
+    /// For two or more contacts that touch: whether they share one precession
+    /// (`precession_spread ≤` [`FREQUENCY_LOCK_TOLERANCE`]). When `false`, the phase of
+    /// `d₂/d₁` is not a property of the orbit.
+    pub precession_locked: Option<bool>,
     /// For two or more contacts: phase of `d₂/d₁` (rad, in (−π, π]) from the mean of
     /// `d₂ conj(d₁)` (0 cylindrical, π conical).
     pub phase_second_to_first: Option<f64>,
@@ -121,10 +238,13 @@ pub struct RunAnalysis {
 /// Fewest samples a window may hold.
 pub const MIN_WINDOW_SAMPLES: usize = 16;
 
-/// Analyses the recorded samples with `window_start ≤ t ≤ window_end`.
+/// Analyses the recorded samples with `window_start ≤ t ≤ window_end`; `laws` (one per
+/// contact, as given to the model: [`crate::EquationsOfMotion::contact_laws`]) decide
+/// roll against slip (physics.md §4).
 pub fn analyse(
     recorder: &Recorder,
     geometries: &[ContactGeometry],
+    laws: &[ContactLaw],
     window_start: f64,
     window_end: f64,
 ) -> Result<RunAnalysis> {
@@ -133,6 +253,13 @@ pub fn analyse(
             what: "contact geometries".into(),
             expected: recorder.contacts.len(),
             got: geometries.len(),
+        });
+    }
+    if laws.len() != recorder.contacts.len() {
+        return Err(DynamicsError::WrongLength {
+            what: "contact laws".into(),
+            expected: recorder.contacts.len(),
+            got: laws.len(),
         });
     }
     let indices: Vec<usize> = (0..recorder.times.len())
@@ -150,14 +277,34 @@ pub fn analyse(
         indices.iter().map(|&idx| recorder.spins[idx]).sum::<f64>() / indices.len() as f64;
     let interval = (recorder.times[indices[indices.len() - 1]] - recorder.times[indices[0]])
         / (indices.len() - 1) as f64;
-    let contacts = geometries
+    let contacts: Vec<ContactAnalysis> = geometries
         .iter()
+        .zip(laws)
         .zip(&recorder.contacts)
-        .map(|(geometry, series)| {
+        .map(|((geometry, law), series)| {
             let window: Vec<ContactState> = indices.iter().map(|&idx| series[idx]).collect();
-            analyse_contact(&window, geometry, mean_spin, interval)
+            analyse_contact(&window, geometry, law.friction(), mean_spin, interval)
         })
         .collect();
+    let states: Vec<ContactRegime> = contacts.iter().map(|c| c.regime).collect();
+    let regime = Regime::of_contacts(&states);
+    let spin_torque = contacts.iter().map(|c| c.spin_torque.mean).sum();
+    let touching: Vec<f64> = contacts
+        .iter()
+        .filter(|c| c.regime.touches())
+        .map(|c| c.mean_precession)
+        .collect();
+    let precession_spread = (touching.len() >= 2).then(|| {
+        let max = touching.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let min = touching.iter().copied().fold(f64::INFINITY, f64::min);
+        let scale = touching.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+        if scale > 0.0 {
+            (max - min) / scale
+        } else {
+            0.0
+        }
+    });
+    let precession_locked = precession_spread.map(|spread| spread <= FREQUENCY_LOCK_TOLERANCE);
     let phase_second_to_first = (recorder.contacts.len() >= 2).then(|| {
         let sum: Complex64 = indices
             .iter()
@@ -174,6 +321,10 @@ pub fn analyse(
         samples: indices.len(),
         mean_spin,
         contacts,
+        regime,
+        spin_torque,
+        precession_spread,
+        precession_locked,
         phase_second_to_first,
     })
 }
@@ -181,6 +332,7 @@ pub fn analyse(
 fn analyse_contact(
     window: &[ContactState],
     geometry: &ContactGeometry,
+    friction: &FrictionLaw,
     spin: f64,
     interval: f64,
 ) -> ContactAnalysis {
@@ -209,19 +361,56 @@ fn analyse_contact(
     let normal_force = Statistics::of(window.iter().map(|state| state.normal_force));
     let friction_force = Statistics::of(window.iter().map(|state| state.friction_force));
     let drag_torque = Statistics::of(window.iter().map(|state| state.drag_torque));
+    let spin_torque = Statistics::of(window.iter().map(|state| state.spin_torque));
+    let penetration_ratio = displacement.mean / geometry.clearance - 1.0;
+    // Friction utilisation over the samples in contact (physics.md §4).
+    let (cone_scale, slip_scale) = match *friction {
+        FrictionLaw::Tanh { slip_scale } | FrictionLaw::LinearSaturated { slip_scale } => {
+            (1.0, Some(slip_scale))
+        }
+        FrictionLaw::Stribeck {
+            slip_scale,
+            static_to_kinetic,
+            ..
+        } => (static_to_kinetic, Some(slip_scale)),
+        FrictionLaw::ElasticPlastic { .. } => (1.0, None),
+    };
+    let (utilisation_sum, in_contact) = window
+        .iter()
+        .filter(|state| state.normal_force > 0.0)
+        .fold((0.0, 0usize), |(sum, count), state| {
+            let limit = cone_scale * geometry.friction_coefficient * state.normal_force;
+            let utilisation = match slip_scale {
+                None => state.bristle.abs(),
+                // No friction available: the contact is on its (zero) limit.
+                Some(_) if limit <= 0.0 => 1.0,
+                Some(_) => state.friction_force.abs() / limit,
+            };
+            (sum + utilisation, count + 1)
+        });
+    let friction_utilisation = if in_contact > 0 {
+        utilisation_sum / in_contact as f64
+    } else {
+        0.0
+    };
+    let slip_in_slip_scales = slip_scale.map(|scale| mean_slip / scale);
     let rolling_ratio = -mean_precession * displacement.mean / surface_speed;
     let rolling_speed = surface_speed / displacement.mean;
     let rolling_error = (mean_precession + rolling_speed).abs() / rolling_speed.abs();
     let signal: Vec<Complex64> = window.iter().map(|state| state.displacement).collect();
     let spectrum_peak = spectrum_peak(&signal, interval);
+    let inside_cone = friction_utilisation <= 1.0 - ROLLING_CONE_MARGIN;
+    let creeping = slip_in_slip_scales.is_none_or(|slips| slips.abs() <= rolling_slip_scales());
     let regime = if displacement.max < geometry.clearance && contact_fraction == 0.0 {
-        Regime::NoContact
+        ContactRegime::Open
     } else if contact_fraction < FULL_CONTACT_FRACTION {
-        Regime::IntermittentRub
-    } else if rolling_error < ROLLING_TOLERANCE || slip_ratio.abs() < ROLLING_TOLERANCE {
-        Regime::Whirl
+        ContactRegime::Intermittent
+    } else if inside_cone && creeping {
+        ContactRegime::Rolling
+    } else if mean_slip >= 0.0 {
+        ContactRegime::SlippingForward
     } else {
-        Regime::Whip
+        ContactRegime::SlippingBackward
     };
     ContactAnalysis {
         mean_precession,
@@ -231,6 +420,10 @@ fn analyse_contact(
         normal_force,
         friction_force,
         drag_torque,
+        spin_torque,
+        friction_utilisation,
+        slip_in_slip_scales,
+        penetration_ratio,
         rolling_ratio,
         rolling_error,
         spectrum_peak,
@@ -336,8 +529,8 @@ pub fn spectrum_peak(signal: &[Complex64], interval: f64) -> SpectrumPeak {
     }
 }
 
-/// Full spectrum of a complex signal `z = x + iy` sampled every `interval` s (PHYSICS.md
-/// §4): mean removed, Hann window, zero-padded to the next power of two, shifted so
+/// Full spectrum of a complex signal `z = x + iy` sampled every `interval` s
+/// (physics.md §4): mean removed, Hann window, zero-padded to the next power of two, shifted so
 /// frequencies run from `−π/interval` to `+π/interval`. Returns `(ω, |Z|)`: precession
 /// frequencies in rad/s (negative = backward) and amplitudes normalised so a pure
 /// `A e^{iωt}` on a bin shows `A` (m).

@@ -1,5 +1,5 @@
 //! The contact force law, written once: the Hunt–Crossley-family normal force and the
-//! regularised or elastic-plastic Coulomb friction of PHYSICS.md §3, as pure functions of
+//! regularised or elastic-plastic Coulomb friction of physics.md §3, as pure functions of
 //! the relative displacement `d`, its rate `ḋ`, the spin `Ω` and (elastic-plastic only) the
 //! bristle state `z`, with analytic Jacobians. The integrators, the stiff solver and the
 //! tests all call [`evaluate_contact`]; nothing else computes a contact force.
@@ -10,7 +10,7 @@
 
 use crate::error::{require_finite, require_non_negative, require_positive, DynamicsError, Result};
 
-/// How the hysteresis factor `χ` (s/m) of `N = k δⁿ (1 + χ δ̇)` is chosen (PHYSICS.md §3).
+/// How the hysteresis factor `χ` (s/m) of `N = k δⁿ (1 + χ δ̇)` is chosen (physics.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum NormalDamping {
     /// `χ = 0`: a purely elastic contact.
@@ -21,23 +21,24 @@ pub enum NormalDamping {
         /// `α` (s/m), ≥ 0.
         alpha: f64,
     },
-    /// Hunt–Crossley: `χ = 3(1 − e)/(2 v⁻)`.
+    /// Hunt–Crossley (textbook `χ = 3(1 − e)/(2 v⁻)`); the contact achieves `e` exactly
+    /// at `v⁻` ([`NormalDamping::hysteresis_factor`]).
     HuntCrossley {
-        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        /// Coefficient of restitution `e` (0 < e ≤ 1) the contact achieves at `v⁻`.
         restitution: f64,
         /// Approach speed `v⁻` the law is tuned for (m/s, > 0).
         approach_speed: f64,
     },
-    /// Lankarani–Nikravesh: `χ = 3(1 − e²)/(4 v⁻)`.
+    /// Lankarani–Nikravesh (textbook `χ = 3(1 − e²)/(4 v⁻)`); achieves `e` exactly.
     LankaraniNikravesh {
-        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        /// Coefficient of restitution `e` (0 < e ≤ 1) the contact achieves at `v⁻`.
         restitution: f64,
         /// Approach speed `v⁻` (m/s, > 0).
         approach_speed: f64,
     },
-    /// Flores et al.: `χ = 8(1 − e)/(5 e v⁻)`.
+    /// Flores et al. (textbook `χ = 8(1 − e)/(5 e v⁻)`); achieves `e` exactly.
     Flores {
-        /// Coefficient of restitution `e` (0 < e ≤ 1).
+        /// Coefficient of restitution `e` (0 < e ≤ 1) the contact achieves at `v⁻`.
         restitution: f64,
         /// Approach speed `v⁻` (m/s, > 0).
         approach_speed: f64,
@@ -45,8 +46,34 @@ pub enum NormalDamping {
 }
 
 impl NormalDamping {
-    /// The hysteresis factor `χ` (s/m) of PHYSICS.md §3's table.
+    /// The hysteresis factor `χ` (s/m). For the `e`-based rules it is the exact inverse
+    /// of the restitution relation of physics.md §3 ([`restitution_hysteresis_factor`]),
+    /// so the contact achieves the configured `e` at `v⁻`: the three rules give the same
+    /// `χ` (they differed only in their approximations, [`Self::textbook_hysteresis_factor`]).
     pub fn hysteresis_factor(&self) -> f64 {
+        match *self {
+            NormalDamping::Undamped => 0.0,
+            NormalDamping::FixedAlpha { alpha } => 1.5 * alpha,
+            NormalDamping::HuntCrossley {
+                restitution,
+                approach_speed,
+            }
+            | NormalDamping::LankaraniNikravesh {
+                restitution,
+                approach_speed,
+            }
+            | NormalDamping::Flores {
+                restitution,
+                approach_speed,
+            } => restitution_hysteresis_factor(restitution, approach_speed),
+        }
+    }
+
+    /// The rule's own closed-form `χ` (s/m): Hunt–Crossley `3(1 − e)/(2v⁻)`,
+    /// Lankarani–Nikravesh `3(1 − e²)/(4v⁻)`, Flores `8(1 − e)/(5ev⁻)`. An approximation of
+    /// the exact root (Hunt–Crossley with `e = 0.8` achieves 0.833); not used by the
+    /// contact, kept to document the difference.
+    pub fn textbook_hysteresis_factor(&self) -> f64 {
         match *self {
             NormalDamping::Undamped => 0.0,
             NormalDamping::FixedAlpha { alpha } => 1.5 * alpha,
@@ -94,6 +121,51 @@ impl NormalDamping {
             }
         }
     }
+}
+
+/// Bisection for the root of a function positive at `low` and negative at `high`:
+/// 200 halvings reach the spacing of adjacent doubles on any bracket in `[0, 1/e]`.
+fn bisect(mut low: f64, mut high: f64, function: impl Fn(f64) -> f64) -> f64 {
+    for _ in 0..200 {
+        let middle = 0.5 * (low + high);
+        if middle <= low || middle >= high {
+            break;
+        }
+        if function(middle) > 0.0 {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    0.5 * (low + high)
+}
+
+/// The coefficient of restitution `e = v⁺/v⁻` that a contact `N = kδⁿ(1 + χδ̇)` achieves
+/// in an unclipped impact at approach speed `v⁻` (m/s): the root `y = χv⁺ ∈ (0, 1)` of
+/// `χv⁻ − ln(1 + χv⁻) = −y − ln(1 − y)` (physics.md §3), independent of `k`, `n` and the
+/// mass; 1 for `χ = 0`.
+pub fn achieved_restitution(hysteresis_factor: f64, approach_speed: f64) -> f64 {
+    let x = hysteresis_factor * approach_speed;
+    if x <= 0.0 {
+        return 1.0;
+    }
+    let left = x - x.ln_1p();
+    let y = bisect(0.0, 1.0, |y| left + y + (-y).ln_1p());
+    y / x
+}
+
+/// The hysteresis factor `χ` (s/m) with which the contact achieves restitution `e`
+/// (0 < e ≤ 1) at approach speed `v⁻` (m/s): `χ = x/v⁻` with `x ∈ (0, 1/e)` the root of
+/// `x − ln(1 + x) + ex + ln(1 − ex) = 0` (the exact relation of physics.md §3 with
+/// `v⁺ = ev⁻`); 0 for `e = 1`. The left side is `(1 − e²)x²/2 + O(x³) > 0` near 0 and
+/// tends to `−∞` at `1/e`, so bisection brackets the one root.
+pub fn restitution_hysteresis_factor(restitution: f64, approach_speed: f64) -> f64 {
+    if restitution >= 1.0 {
+        return 0.0;
+    }
+    let e = restitution;
+    let x = bisect(0.0, 1.0 / e, |x| x - x.ln_1p() + e * x + (-e * x).ln_1p());
+    x / approach_speed
 }
 
 /// Normal law `N = max(0, k δⁿ (1 + χ δ̇))`, `δ = |d| − C` (m, positive = penetration),
@@ -348,6 +420,9 @@ pub struct ContactResponse {
     pub slip_velocity: f64,
     /// Drag torque on the spin `R |F_t|` (N·m), opposing the spin when `v > 0`.
     pub drag_torque: f64,
+    /// Spin torque `sgn(Ω) R F_t` (N·m, physics.md §1): positive when the friction drives
+    /// the spin (backward slip), negative when it brakes it (forward slip); `sgn(0) = +1`.
+    pub spin_torque: f64,
     /// `∂F_i/∂d_j` (N/m), row `i` = force component.
     pub jacobian_displacement: [[f64; 2]; 2],
     /// `∂F_i/∂ḋ_j` (N·s/m).
@@ -364,7 +439,7 @@ pub struct ContactResponse {
     pub bristle_rate_bristle: f64,
 }
 
-/// Evaluates the contact law (PHYSICS.md §3) and its Jacobians.
+/// Evaluates the contact law (physics.md §3) and its Jacobians.
 ///
 /// With `r = |d|`, `u = d/r`, `t = i u = [−u_y, u_x]`:
 /// `δ = r − C`, `δ̇ = u·ḋ`, `v = t·ḋ + ΩR`, `N = max(0, k δⁿ (1 + χ δ̇))`,
@@ -450,6 +525,8 @@ fn respond<const JACOBIAN: bool>(
     response.normal_force = normal_force;
     response.friction_force = friction_force;
     response.drag_torque = geometry.radius * friction_force.abs();
+    let spin_sign = if kinematics.spin < 0.0 { -1.0 } else { 1.0 };
+    response.spin_torque = spin_sign * geometry.radius * friction_force;
     for row in 0..2 {
         response.force[row] = -normal_force * normal[row] + friction_force * tangent[row];
     }

@@ -1,7 +1,7 @@
-//! Time integration of rotor–stator rub: the contact and friction laws (PHYSICS.md §3),
+//! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
 //! Rosenbrock 2(3) and RODAS4 integrators with located contact events, observers, and the signal
-//! analysis that names the motion (PHYSICS.md §4).
+//! analysis that names the motion (physics.md §4).
 //!
 //! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
 //! the [`ModelOptions`], make [`EquationsOfMotion::new`], an initial state with
@@ -25,12 +25,14 @@ pub mod simulate;
 mod terms;
 
 pub use analysis::{
-    analyse, full_spectrum, hann_windowed, ContactAnalysis, Regime, RunAnalysis, SpectrumPeak,
-    Statistics,
+    analyse, full_spectrum, hann_windowed, rolling_slip_scales, ContactAnalysis, ContactRegime,
+    Regime, RunAnalysis, SpectrumPeak, Statistics, FREQUENCY_LOCK_TOLERANCE, FULL_CONTACT_FRACTION,
+    ROLLING_CONE_MARGIN,
 };
 pub use contact::{
-    contact_force, evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw,
-    ContactResponse, FrictionLaw, NormalDamping, NormalLaw,
+    achieved_restitution, contact_force, evaluate_contact, restitution_hysteresis_factor,
+    ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw, NormalDamping,
+    NormalLaw,
 };
 pub use error::{DynamicsError, Result};
 pub use model::{ContactState, EquationsOfMotion, ModelOptions, Reduction, SpinProfile, Unbalance};

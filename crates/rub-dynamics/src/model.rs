@@ -164,6 +164,8 @@ pub struct ContactState {
     pub slip_velocity: f64,
     /// Drag torque `R|F_t|` on the spin (N·m).
     pub drag_torque: f64,
+    /// Signed spin torque `sgn(Ω) R F_t` (N·m), positive = drives the spin (physics.md §1).
+    pub spin_torque: f64,
     /// Bristle state `z` (elastic-plastic law; 0 otherwise).
     pub bristle: f64,
 }
@@ -354,6 +356,11 @@ impl EquationsOfMotion {
         &self.geometries
     }
 
+    /// Contact law of each contact (what [`crate::analyse`] needs to tell roll from slip).
+    pub fn contact_laws(&self) -> &[ContactLaw] {
+        &self.laws
+    }
+
     /// The spin profile.
     pub fn spin_profile(&self) -> &SpinProfile {
         &self.spin
@@ -434,6 +441,7 @@ impl EquationsOfMotion {
                 friction_force: response.friction_force,
                 slip_velocity: response.slip_velocity,
                 drag_torque: response.drag_torque,
+                spin_torque: response.spin_torque,
                 bristle: kinematics.bristle,
             };
         }

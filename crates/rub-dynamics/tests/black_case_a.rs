@@ -1,4 +1,4 @@
-//! Black's reference case A (PHYSICS.md §2.1) integrated with a compliant contact
+//! Black's reference case A (physics.md §2.1) integrated with a compliant contact
 //! (`k_c = 400 = 100·max(k_r, k_s)`) from a backward rolling contact at each spin's own
 //! rolling precession `W = RCl·Ω` (rigid-contact orbit, §2.1): Ω = 0.015 loses contact
 //! (rolling there would need the contact to pull), 0.025 settles in whirl, 0.035 in whip.
@@ -8,8 +8,8 @@ mod common;
 
 use common::*;
 use rub_dynamics::{
-    analyse, simulate, ContactAnalysis, FrictionLaw, IntegratorOptions, Method, Recorder, Regime,
-    SimulationReport, SimulationSettings, SolverKind,
+    analyse, simulate, ContactAnalysis, ContactRegime, FrictionLaw, IntegratorOptions, Method,
+    Recorder, SimulationReport, SimulationSettings, SolverKind,
 };
 
 /// Runs black-case-a at `spin` with `tanh` friction of `v_ε = slip_fraction·ΩR`; analyses
@@ -45,6 +45,7 @@ fn run(
     let analysis = analyse(
         &recorder,
         model.contact_geometries(),
+        model.contact_laws(),
         0.6 * end_time,
         end_time,
     )
@@ -56,7 +57,7 @@ fn run(
 fn below_the_whirl_band_spin_0_015_loses_contact() {
     for method in INTEGRATORS {
         let (contact, report) = run(0.015, 1e-3, method, 1e-8, 400.0);
-        assert_eq!(contact.regime, Regime::NoContact, "{method:?}");
+        assert_eq!(contact.regime, ContactRegime::Open, "{method:?}");
         assert_eq!(contact.contact_fraction, 0.0);
         assert!(
             contact.displacement.max < 0.1 * CLEARANCE,
@@ -79,7 +80,7 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
-    assert_eq!(contact.regime, Regime::Whirl);
+    assert_eq!(contact.regime, ContactRegime::Rolling);
     assert!(
         ((contact.mean_precession - rolling) / rolling).abs() < 1e-4,
         "ω {} vs −ΩR/|d| {rolling}",
@@ -131,15 +132,14 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
             let (contact, report) = run(spin, slip_fraction, method, 1e-8, 600.0);
             errors.push(contact.rolling_error);
             steps.push(report.stats.steps);
-            // PHYSICS.md §3: comparisons need v_ε ≤ 1e-3·ΩR; at 1e-2 the creep (2.4e-3) is
-            // above the whirl threshold of §4 and the run is (rightly) not called whirl.
-            if slip_fraction <= 1e-3 {
-                assert_eq!(
-                    contact.regime,
-                    Regime::Whirl,
-                    "{method:?}: v_ε = {slip_fraction}·ΩR"
-                );
-            }
+            // physics.md §4: rolling is decided by the friction cone, so the label holds
+            // for every v_ε, also at 1e-2·ΩR where the creep (2.4e-3) is above the old
+            // slip-ratio threshold of 1e-3 that called this orbit whip.
+            assert_eq!(
+                contact.regime,
+                ContactRegime::Rolling,
+                "{method:?}: v_ε = {slip_fraction}·ΩR"
+            );
         }
         for (idx, bound) in [1e-2, 1e-3, 1e-4].iter().enumerate() {
             assert!(errors[idx] < 0.5 * bound, "{method:?}: errors {errors:?}");
@@ -181,7 +181,7 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
     for method in INTEGRATORS {
         let (contact, report) = run(spin, 1e-3, method, 1e-8, 600.0);
         let backward = -contact.mean_precession;
-        assert_eq!(contact.regime, Regime::Whip, "{method:?}");
+        assert_eq!(contact.regime, ContactRegime::SlippingForward, "{method:?}");
         assert!(
             ((backward - WHIP_ROOT) / WHIP_ROOT).abs() < 1e-2,
             "{method:?}: |ω| {backward} vs {WHIP_ROOT}"
@@ -220,7 +220,7 @@ fn whip_frequency_is_independent_of_the_slip_scale() {
     for method in INTEGRATORS {
         let (coarse, _) = run(spin, 1e-2, method, 1e-8, 600.0);
         let (fine, _) = run(spin, 1e-3, method, 1e-8, 600.0);
-        assert_eq!(coarse.regime, Regime::Whip, "{method:?}");
+        assert_eq!(coarse.regime, ContactRegime::SlippingForward, "{method:?}");
         let change = ((coarse.mean_precession - fine.mean_precession) / fine.mean_precession).abs();
         assert!(
             change < 1e-3,
@@ -233,7 +233,7 @@ fn whip_frequency_is_independent_of_the_slip_scale() {
 
 #[test]
 fn the_analytic_whip_root_is_the_root_of_p() {
-    // Guards the constants above: the band edge 1.51169 solves P(W) = 0 (PHYSICS.md §2.1).
+    // Guards the constants above: the band edge 1.51169 solves P(W) = 0 (physics.md §2.1).
     let root = bisect(1.4, 1.58, black_polynomial);
     assert!((root - WHIP_ROOT).abs() < 1e-5, "{root}");
     let lower = bisect(0.9, 1.2, black_polynomial);

@@ -1,4 +1,4 @@
-//! The contact law against exact results and properties (PHYSICS.md §3): the
+//! The contact law against exact results and properties (physics.md §3): the
 //! Hunt–Crossley-family restitution relation for a single impact, analytic Jacobians
 //! against central differences, the friction cone `|F_t| ≤ μN`, invariance under a rotation
 //! of the frame, and no energy gain without spin.
@@ -146,6 +146,14 @@ fn restitution_with(method: rub_dynamics::Method) {
                     (measured - exact).abs() < 1e-6,
                     "{method:?} {damping:?} k {stiffness} n {exponent}: e {measured} vs exact {exact}"
                 );
+                // The `restitution` key is the restitution the contact achieves: measured
+                // against the configured `e`, same integration error bound.
+                if let Some(configured) = configured_restitution(&damping) {
+                    assert!(
+                        (measured - configured).abs() < 1e-6,
+                        "{method:?} {damping:?} k {stiffness} n {exponent}: achieved e {measured}, configured {configured}"
+                    );
+                }
                 total_steps += run.stats.steps;
                 total_rejections += run.stats.rejections;
             }
@@ -160,6 +168,78 @@ fn restitution_with(method: rub_dynamics::Method) {
     common::assert_within("steps", total_steps, steps);
     let rejections = common::pinned(method, 150..320, 1_700..2_300, 400..620);
     common::assert_within("rejections", total_rejections, rejections);
+}
+
+/// The `e` of an `e`-based rule.
+fn configured_restitution(damping: &NormalDamping) -> Option<f64> {
+    match *damping {
+        NormalDamping::HuntCrossley { restitution, .. }
+        | NormalDamping::LankaraniNikravesh { restitution, .. }
+        | NormalDamping::Flores { restitution, .. } => Some(restitution),
+        _ => None,
+    }
+}
+
+#[test]
+fn configured_restitution_is_achieved_and_the_textbook_rules_are_not() {
+    for e in [0.05, 0.3, 0.6, 0.8, 0.95, 0.999, 1.0] {
+        for approach_speed in [1e-3, 1.0, 40.0] {
+            for damping in [
+                NormalDamping::HuntCrossley {
+                    restitution: e,
+                    approach_speed,
+                },
+                NormalDamping::LankaraniNikravesh {
+                    restitution: e,
+                    approach_speed,
+                },
+                NormalDamping::Flores {
+                    restitution: e,
+                    approach_speed,
+                },
+            ] {
+                let achieved =
+                    rub_dynamics::achieved_restitution(damping.hysteresis_factor(), approach_speed);
+                // Two bisections to the spacing of doubles; the relation's terms are O(1).
+                assert!(
+                    (achieved - e).abs() < 1e-10,
+                    "{damping:?}: achieved {achieved}"
+                );
+            }
+        }
+    }
+    // The textbook closed forms at e = 0.8 against the relation solved independently
+    // (scipy brentq on the same equation): 0.83287, 0.84710, 0.78854.
+    for (damping, expected) in [
+        (
+            NormalDamping::HuntCrossley {
+                restitution: 0.8,
+                approach_speed: 1.0,
+            },
+            0.832_869_792,
+        ),
+        (
+            NormalDamping::LankaraniNikravesh {
+                restitution: 0.8,
+                approach_speed: 1.0,
+            },
+            0.847_102_280,
+        ),
+        (
+            NormalDamping::Flores {
+                restitution: 0.8,
+                approach_speed: 1.0,
+            },
+            0.788_539_126,
+        ),
+    ] {
+        let achieved =
+            rub_dynamics::achieved_restitution(damping.textbook_hysteresis_factor(), 1.0);
+        assert!(
+            (achieved - expected).abs() < 1e-8,
+            "{damping:?}: {achieved}"
+        );
+    }
 }
 
 fn law(friction: FrictionLaw, exponent: f64, alpha: f64) -> ContactLaw {

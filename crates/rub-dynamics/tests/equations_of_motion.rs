@@ -6,9 +6,9 @@ mod common;
 
 use common::*;
 use rub_dynamics::{
-    analyse, simulate, DynamicsError, EquationsOfMotion, FrictionLaw, IntegratorOptions, Method,
-    ModelOptions, OdeSystem, Recorder, Reduction, Regime, SimulationSettings, SpinProfile,
-    Unbalance,
+    analyse, simulate, ContactRegime, DynamicsError, EquationsOfMotion, FrictionLaw,
+    IntegratorOptions, Method, ModelOptions, OdeSystem, Recorder, Reduction, SimulationSettings,
+    SpinProfile, Unbalance,
 };
 
 #[test]
@@ -146,9 +146,20 @@ fn elastic_plastic_whirl_with(method: Method) {
     };
     let mut recorder = Recorder::new(1, vec![]);
     let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(&recorder, model.contact_geometries(), 360.0, 600.0).unwrap();
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        model.contact_laws(),
+        360.0,
+        600.0,
+    )
+    .unwrap();
     let contact = analysis.contacts[0];
-    assert_eq!(contact.regime, Regime::Whirl, "{method:?}: {contact:?}");
+    assert_eq!(
+        contact.regime,
+        ContactRegime::Rolling,
+        "{method:?}: {contact:?}"
+    );
     assert!(
         contact.rolling_error < 1e-4,
         "{method:?}: rolling error {}",

@@ -1,4 +1,4 @@
-//! Friction-oscillator references with exact solutions (PHYSICS.md §5): a unit oscillator
+//! Friction-oscillator references with exact solutions (physics.md §5): a unit oscillator
 //! with viscous and dry friction, then with positional friction `a|x| sgn(ẋ)` added, loaded
 //! instantly by a constant force `P` from rest. Between stops each half cycle is a linear
 //! damped oscillator about a shifted equilibrium (the method of adding solutions), so the
@@ -136,7 +136,7 @@ fn check_with(method: Method, positional: f64, expected_half_cycles: usize) {
         previous_time = *time;
         previous_exact_time = *exact_time;
     }
-    // The dynamic factor x_max/x_static is below two (PHYSICS.md §5).
+    // The dynamic factor x_max/x_static is below two (physics.md §5).
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer

@@ -1,4 +1,4 @@
-//! The two-bushing rigid rotor of Childs & Kumar (PHYSICS.md §2.2): a free rigid rotor in a
+//! The two-bushing rigid rotor of Childs & Kumar (physics.md §2.2): a free rigid rotor in a
 //! rigid housing on two spring–dashpot supports, bushings at `±L/2`, CG centred. In-phase
 //! (cylindrical) whip reduces exactly to one contact with `D_r = −(m_r/2)ω²`,
 //! `D_s = k₁ − (m_s/2)ω² + i c₁ω`; its whip frequency is the root of `P(W)` (§2.1) below the
@@ -9,9 +9,9 @@ mod common;
 use common::bisect;
 use num_complex::Complex64;
 use rub_dynamics::{
-    analyse, circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw,
-    IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, Recorder, Reduction, Regime,
-    SimulationSettings, SpinProfile,
+    analyse, circular_orbit_state, simulate, ContactLaw, ContactRegime, EquationsOfMotion,
+    FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, Recorder,
+    Reduction, SimulationSettings, SpinProfile,
 };
 use rub_model::{Body, ContactStation, RigidBody, Support, System};
 
@@ -83,7 +83,7 @@ fn reduced(precession: f64) -> (Complex64, Complex64) {
     (rotor, housing)
 }
 
-/// `P(W)` of PHYSICS.md §2.1 with the reduced rotor (`k_r = c_r = 0`, mass `m_r/2`) and housing.
+/// `P(W)` of physics.md §2.1 with the reduced rotor (`k_r = c_r = 0`, mass `m_r/2`) and housing.
 fn polynomial(backward: f64) -> f64 {
     let a_r = -0.5 * ROTOR_MASS * backward * backward;
     let a_s = SUPPORT_STIFFNESS - 0.5 * HOUSING_MASS * backward * backward;
@@ -162,12 +162,17 @@ fn whip_with(method: Method, whip_root: f64) {
     let analysis = analyse(
         &recorder,
         model.contact_geometries(),
+        model.contact_laws(),
         0.6 * end_time,
         end_time,
     )
     .unwrap();
     for contact in &analysis.contacts {
-        assert_eq!(contact.regime, Regime::Whip, "{method:?}: {contact:?}");
+        assert_eq!(
+            contact.regime,
+            ContactRegime::SlippingForward,
+            "{method:?}: {contact:?}"
+        );
         let backward = -contact.mean_precession;
         assert!(
             ((backward - whip_root) / whip_root).abs() < 1e-2,

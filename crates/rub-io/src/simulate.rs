@@ -116,6 +116,7 @@ pub fn write_simulation(
             ("friction_force", pick(&|s| s.friction_force), "N"),
             ("slip_velocity", pick(&|s| s.slip_velocity), "m/s"),
             ("drag_torque", pick(&|s| s.drag_torque), "N m"),
+            ("spin_torque", pick(&|s| s.spin_torque), "N m"),
         ] {
             write_vector(&group, dataset, &values, unit).map_err(&map)?;
         }
@@ -151,6 +152,19 @@ pub fn write_simulation(
     )
     .map_err(&map)?;
     write_vector(&group, "mean_spin", &[analysis.mean_spin], "rad/s").map_err(&map)?;
+    write_string_attr(&group, "regime", analysis.regime.name()).map_err(&map)?;
+    write_vector(&group, "spin_torque", &[analysis.spin_torque], "N m").map_err(&map)?;
+    write_vector(
+        &group,
+        "precession_locked",
+        &[match analysis.precession_locked {
+            Some(true) => 1.0,
+            Some(false) => 0.0,
+            None => f64::NAN,
+        }],
+        "1",
+    )
+    .map_err(&map)?;
     write_vector(
         &group,
         "phase_second_to_first",
@@ -165,8 +179,10 @@ pub fn write_simulation(
         .enumerate()
     {
         let sub = group.create_group(name).map_err(&map)?;
-        write_string_attr(&sub, "regime", &format!("{:?}", contact.regime)).map_err(&map)?;
+        write_string_attr(&sub, "regime", contact.regime.name()).map_err(&map)?;
         for (dataset, value, unit) in [
+            ("friction_utilisation", contact.friction_utilisation, "1"),
+            ("penetration_ratio", contact.penetration_ratio, "1"),
             ("mean_precession", contact.mean_precession, "rad/s"),
             ("slip_ratio", contact.slip_ratio, "1"),
             ("contact_fraction", contact.contact_fraction, "1"),
@@ -195,6 +211,7 @@ pub fn write_simulation(
             ("normal_force", contact.normal_force, "N"),
             ("friction_force", contact.friction_force, "N"),
             ("drag_torque", contact.drag_torque, "N m"),
+            ("spin_torque", contact.spin_torque, "N m"),
         ] {
             write_vector(
                 &sub,

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use hdf5::types::VarLenUnicode;
-use rub_dynamics::Regime;
+use rub_dynamics::{ContactRegime, Regime};
 use rub_sweep::{AnalyticOutcome, Direction, SweepResult};
 
 use crate::h5::{
@@ -14,13 +14,22 @@ use crate::h5::{
 };
 use crate::IoError;
 
-/// Regime code stored in files: 0 no contact, 1 intermittent rub, 2 whirl, 3 whip.
+/// The meaning of the stored codes, written as the `/sweep` attribute `regime_codes`.
+pub const REGIME_CODES: &str = "system regime: 0 no contact, 1 intermittent rub, 2 whirl, \
+    3 whip, 4 single-contact whirl, 5 mixed; contact regime: 0 open, 1 intermittent, \
+    2 rolling, 3 slipping forward, 4 slipping backward";
+
+/// System regime code stored in files: 0 no contact, 1 intermittent rub, 2 whirl, 3 whip,
+/// 4 single-contact whirl, 5 mixed. Codes 0–3 mean what they meant in files written
+/// before the states 4 and 5 existed, so those files read unchanged.
 pub fn regime_code(regime: Regime) -> f64 {
     match regime {
         Regime::NoContact => 0.0,
         Regime::IntermittentRub => 1.0,
         Regime::Whirl => 2.0,
         Regime::Whip => 3.0,
+        Regime::SingleContactWhirl => 4.0,
+        Regime::Mixed => 5.0,
     }
 }
 
@@ -29,8 +38,34 @@ pub fn regime_from_code(code: f64) -> Regime {
     match code as i64 {
         2 => Regime::Whirl,
         3 => Regime::Whip,
+        4 => Regime::SingleContactWhirl,
+        5 => Regime::Mixed,
         1 => Regime::IntermittentRub,
         _ => Regime::NoContact,
+    }
+}
+
+/// Contact regime code stored in files: 0 open, 1 intermittent, 2 rolling, 3 slipping
+/// forward, 4 slipping backward. Files written before the direction of slip was stored
+/// have 3 for any slip (then "whip"); they read as slipping forward.
+pub fn contact_regime_code(regime: ContactRegime) -> f64 {
+    match regime {
+        ContactRegime::Open => 0.0,
+        ContactRegime::Intermittent => 1.0,
+        ContactRegime::Rolling => 2.0,
+        ContactRegime::SlippingForward => 3.0,
+        ContactRegime::SlippingBackward => 4.0,
+    }
+}
+
+/// Inverse of [`contact_regime_code`].
+pub fn contact_regime_from_code(code: f64) -> ContactRegime {
+    match code as i64 {
+        2 => ContactRegime::Rolling,
+        3 => ContactRegime::SlippingForward,
+        4 => ContactRegime::SlippingBackward,
+        1 => ContactRegime::Intermittent,
+        _ => ContactRegime::Open,
     }
 }
 
@@ -53,11 +88,19 @@ pub struct ContactColumns {
     pub drag_torque: Vec<f64>,
     /// `ρ = −ω|d|/(ΩR)`.
     pub rolling_ratio: Vec<f64>,
-    /// Regime code of the contact.
+    /// Regime code of the contact ([`contact_regime_code`]).
     pub regime: Vec<f64>,
+    /// Mean signed spin torque `sgn(Ω) R F_t` (N·m), positive = drives the spin (NaN in
+    /// files written before it was stored).
+    pub spin_torque: Vec<f64>,
+    /// Mean friction utilisation `|F_t|/(μ_max N)` (bristle `|z|`) (NaN in older files).
+    pub friction_utilisation: Vec<f64>,
+    /// Mean `δ/C = |d|/C − 1` (NaN in older files).
+    pub penetration_ratio: Vec<f64>,
 }
 
 impl ContactColumns {
+    /// Columns every file has.
     fn columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 9] {
         [
             ("precession", &self.precession, "rad/s"),
@@ -69,6 +112,16 @@ impl ContactColumns {
             ("drag_torque", &self.drag_torque, "N m"),
             ("rolling_ratio", &self.rolling_ratio, "1"),
             ("regime", &self.regime, "1"),
+        ]
+    }
+
+    /// Columns added with the signed torque and the cone-based states; read as NaN from
+    /// files that lack them.
+    fn added_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 3] {
+        [
+            ("spin_torque", &self.spin_torque, "N m"),
+            ("friction_utilisation", &self.friction_utilisation, "1"),
+            ("penetration_ratio", &self.penetration_ratio, "1"),
         ]
     }
 }
@@ -96,6 +149,11 @@ pub struct SweepRecord {
     pub regime: Vec<f64>,
     /// Phase of `d₂/d₁` (rad; NaN with one contact).
     pub phase: Vec<f64>,
+    /// Total mean spin torque (N·m), positive = drives the spin (NaN in older files).
+    pub spin_torque: Vec<f64>,
+    /// 1 if the contacts that touch share one precession, 0 if not, NaN with fewer than
+    /// two touching (and in older files).
+    pub precession_locked: Vec<f64>,
     /// Integrator steps per speed.
     pub steps: Vec<f64>,
     /// RHS calls per speed.
@@ -123,6 +181,14 @@ pub struct SweepRecord {
     pub analytic_pinned: Vec<f64>,
     /// Analytic `R/C` (NaN if unequal).
     pub analytic_radius_to_clearance: f64,
+    /// Linear contact stiffness `k_c` (N/m) of the compliant analytic windows (NaN when
+    /// the simulation's contact law is not linear with one stiffness, and in older files).
+    pub analytic_contact_stiffness: f64,
+    /// Compliant-contact whirl windows `[spin_min, spin_max, W_min, W_max]` (rad/s) for
+    /// `analytic_contact_stiffness`, every case, in case order.
+    pub analytic_compliant_windows: Vec<[f64; 4]>,
+    /// Index into `analytic_cases` of each compliant window.
+    pub analytic_compliant_window_case: Vec<f64>,
     /// Why the analytic comparison failed ("" if it did not).
     pub analytic_message: String,
 }
@@ -150,7 +216,10 @@ impl SweepRecord {
                     friction_force: c(&|a| a.friction_force.mean),
                     drag_torque: c(&|a| a.drag_torque.mean),
                     rolling_ratio: c(&|a| a.rolling_ratio),
-                    regime: c(&|a| regime_code(a.regime)),
+                    regime: c(&|a| contact_regime_code(a.regime)),
+                    spin_torque: c(&|a| a.spin_torque.mean),
+                    friction_utilisation: c(&|a| a.friction_utilisation),
+                    penetration_ratio: c(&|a| a.penetration_ratio),
                 }
             })
             .collect();
@@ -159,8 +228,25 @@ impl SweepRecord {
         let mut window_case = Vec::new();
         let mut cases = Vec::new();
         let mut case_whip = Vec::new();
+        let mut compliant_windows = Vec::new();
+        let mut compliant_window_case = Vec::new();
+        let mut contact_stiffness = f64::NAN;
         let (whip, pinned, ratio, message) = match &result.analytic {
             AnalyticOutcome::Computed(comparison) => {
+                if let Some(compliant) = &comparison.compliant {
+                    contact_stiffness = compliant.contact_stiffness;
+                    for (case_idx, case) in compliant.whirl.iter().enumerate() {
+                        for window in &case.windows {
+                            compliant_windows.push([
+                                window.min_spin,
+                                window.max_spin,
+                                window.min_backward_precession,
+                                window.max_backward_precession,
+                            ]);
+                            compliant_window_case.push(case_idx as f64);
+                        }
+                    }
+                }
                 for (case_idx, case) in comparison.whirl.iter().enumerate() {
                     cases.push(case.label.clone());
                     case_whip.push(case.upper_whip_backward_precession.unwrap_or(f64::NAN));
@@ -191,6 +277,12 @@ impl SweepRecord {
             stationary: column(&|s| if s.stationary { 1.0 } else { 0.0 }),
             regime: column(&|s| regime_code(s.regime)),
             phase: column(&|s| s.phase_second_to_first.unwrap_or(f64::NAN)),
+            spin_torque: column(&|s| s.spin_torque),
+            precession_locked: column(&|s| match s.precession_locked {
+                Some(true) => 1.0,
+                Some(false) => 0.0,
+                None => f64::NAN,
+            }),
             steps: column(&|s| s.stats.steps as f64),
             rhs_calls: column(&|s| s.stats.rhs_calls as f64),
             contacts,
@@ -207,6 +299,9 @@ impl SweepRecord {
             analytic_whip: whip,
             analytic_pinned: pinned,
             analytic_radius_to_clearance: ratio,
+            analytic_contact_stiffness: contact_stiffness,
+            analytic_compliant_windows: compliant_windows,
+            analytic_compliant_window_case: compliant_window_case,
             analytic_message: message,
         }
     }
@@ -232,7 +327,7 @@ impl SweepRecord {
         self.regime.iter().map(|c| regime_from_code(*c)).collect()
     }
 
-    fn scalar_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 8] {
+    fn scalar_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 10] {
         [
             ("spin", &self.spin, "rad/s"),
             ("mean_spin", &self.mean_spin, "rad/s"),
@@ -242,6 +337,8 @@ impl SweepRecord {
             ("phase_second_to_first", &self.phase, "rad"),
             ("steps", &self.steps, "1"),
             ("rhs_calls", &self.rhs_calls, "1"),
+            ("spin_torque", &self.spin_torque, "N m"),
+            ("precession_locked", &self.precession_locked, "1"),
         ]
     }
 }
@@ -353,6 +450,7 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
     write_strings(&root, "axis_names", &header.axis_names).map_err(&map)?;
     write_strings(&root, "contact_names", &header.contact_names).map_err(&map)?;
     write_string_attr(&root, "shard", &header.shard).map_err(&map)?;
+    write_string_attr(&root, "regime_codes", REGIME_CODES).map_err(&map)?;
     write_vector(&root, "n_jobs", &[header.n_jobs as f64], "1").map_err(&map)?;
     write_vector(&root, "n_grid_points", &[header.n_grid_points as f64], "1").map_err(&map)?;
     write_vector(
@@ -382,7 +480,8 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
             let sub = group
                 .create_group(&format!("contact_{idx}"))
                 .map_err(&map)?;
-            for (name, values, unit) in contact.columns() {
+            for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns())
+            {
                 write_vector(&sub, name, values, unit).map_err(&map)?;
             }
         }
@@ -449,6 +548,35 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
             "1",
         )
         .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_contact_stiffness",
+            &[record.analytic_contact_stiffness],
+            "N/m",
+        )
+        .map_err(&map)?;
+        let compliant: Vec<f64> = record
+            .analytic_compliant_windows
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        write_matrix(
+            &group,
+            "analytic_compliant_whirl_windows",
+            record.analytic_compliant_windows.len(),
+            4,
+            &compliant,
+            "rad/s",
+        )
+        .map_err(&map)?;
+        write_vector(
+            &group,
+            "analytic_compliant_whirl_window_case",
+            &record.analytic_compliant_window_case,
+            "1",
+        )
+        .map_err(&map)?;
         write_string_attr(&group, "analytic_failure", &record.analytic_message).map_err(&map)?;
     }
     let rows = jump_rows(&content.records);
@@ -492,6 +620,15 @@ fn read_vector(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
     group.dataset(name)?.read_raw()
 }
 
+/// A column added after files were first written: NaN of length `len` when absent.
+fn read_added(group: &hdf5::Group, name: &str, len: usize) -> hdf5::Result<Vec<f64>> {
+    if group.link_exists(name) {
+        read_vector(group, name)
+    } else {
+        Ok(vec![f64::NAN; len])
+    }
+}
+
 /// Reads a map file written by [`write_map`].
 pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let map = crate::h5::map_error(path);
@@ -532,6 +669,8 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             .map(|idx| -> hdf5::Result<ContactColumns> {
                 let sub = group.group(&format!("contact_{idx}"))?;
                 let c = |name: &str| read_vector(&sub, name);
+                let n_speeds = read_vector(&sub, "regime")?.len();
+                let added = |name: &str| read_added(&sub, name, n_speeds);
                 Ok(ContactColumns {
                     precession: c("precession")?,
                     slip_ratio: c("slip_ratio")?,
@@ -542,6 +681,9 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
                     drag_torque: c("drag_torque")?,
                     rolling_ratio: c("rolling_ratio")?,
                     regime: c("regime")?,
+                    spin_torque: added("spin_torque")?,
+                    friction_utilisation: added("friction_utilisation")?,
+                    penetration_ratio: added("penetration_ratio")?,
                 })
             })
             .collect::<hdf5::Result<Vec<_>>>()
@@ -551,6 +693,7 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
         let failure_message = read_string_attr(&group, "failure").map_err(&map)?;
         let failure_spin = column("failure_spin").map_err(&map)?[0];
         let windows = column("analytic_whirl_windows").map_err(&map)?;
+        let n_speeds = column("spin").map_err(&map)?.len();
         records.push(SweepRecord {
             job_id: column("job_id").map_err(&map)?[0] as usize,
             grid_idx: column("grid_idx").map_err(&map)?[0] as usize,
@@ -562,6 +705,8 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             stationary: column("stationary").map_err(&map)?,
             regime: column("regime").map_err(&map)?,
             phase: column("phase_second_to_first").map_err(&map)?,
+            spin_torque: read_added(&group, "spin_torque", n_speeds).map_err(&map)?,
+            precession_locked: read_added(&group, "precession_locked", n_speeds).map_err(&map)?,
             steps: column("steps").map_err(&map)?,
             rhs_calls: column("rhs_calls").map_err(&map)?,
             contacts,
@@ -579,6 +724,19 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             analytic_whip: column("analytic_whip_precession").map_err(&map)?[0],
             analytic_pinned: column("analytic_pinned_precession").map_err(&map)?,
             analytic_radius_to_clearance: column("analytic_radius_to_clearance").map_err(&map)?[0],
+            analytic_contact_stiffness: read_added(&group, "analytic_contact_stiffness", 1)
+                .map_err(&map)?[0],
+            analytic_compliant_windows: read_added(&group, "analytic_compliant_whirl_windows", 0)
+                .map_err(&map)?
+                .chunks(4)
+                .map(|w| [w[0], w[1], w[2], w[3]])
+                .collect(),
+            analytic_compliant_window_case: read_added(
+                &group,
+                "analytic_compliant_whirl_window_case",
+                0,
+            )
+            .map_err(&map)?,
             analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
         });
     }

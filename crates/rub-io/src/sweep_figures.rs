@@ -34,6 +34,8 @@ fn regime_colour(code: f64) -> RGBColor {
     match code as i64 {
         2 => RGBColor(31, 90, 180),
         3 => RGBColor(210, 60, 40),
+        4 => RGBColor(120, 170, 230),
+        5 => RGBColor(150, 60, 150),
         1 => RGBColor(240, 180, 60),
         _ => RGBColor(225, 225, 225),
     }
@@ -207,6 +209,42 @@ pub fn precession_png(
                             });
                     }
                 }
+            }
+        }
+        // The compliant windows (the simulation's contact stiffness): the edges
+        // `(Ω, −W)` joined, a thin solid line over the rigid band.
+        let mut labelled = std::collections::BTreeSet::new();
+        for (window, case) in record
+            .analytic_compliant_windows
+            .iter()
+            .zip(&record.analytic_compliant_window_case)
+        {
+            let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+            if b <= a || window[1] <= window[0] {
+                continue;
+            }
+            let case = *case as usize;
+            let slope = (window[3] - window[2]) / (window[1] - window[0]);
+            let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
+            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+            let series = chart
+                .draw_series(LineSeries::new(
+                    vec![(a, at(a)), (b, at(b))],
+                    colour.stroke_width(2),
+                ))
+                .map_err(|e| err(e.to_string()))?;
+            if labelled.insert(case) {
+                let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                series
+                    .label(format!(
+                        "analytic whirl, {label}, compliant k_c = {} ({:.5}–{:.5})",
+                        format_tick(record.analytic_contact_stiffness),
+                        window[0],
+                        window[1]
+                    ))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                    });
             }
         }
         for (case, whip) in record.analytic_case_whip.iter().enumerate() {
@@ -508,8 +546,10 @@ pub fn regime_map_png(
         for (code, label) in [
             (0.0, "no contact"),
             (1.0, "intermittent rub"),
-            (2.0, "whirl (rolling)"),
-            (3.0, "whip (slipping)"),
+            (2.0, "whirl (all rolling)"),
+            (3.0, "whip (all slipping)"),
+            (4.0, "single-contact whirl"),
+            (5.0, "mixed roll/slip"),
         ] {
             let colour = regime_colour(code);
             chart

@@ -107,7 +107,7 @@ impl Body {
         Ok(body)
     }
 
-    /// A rigid body with coordinates `[w, θ]` at station 0 (PHYSICS.md §2.2).
+    /// A rigid body with coordinates `[w, θ]` at station 0 (physics.md §2.2).
     pub fn rigid(name: &str, rigid: RigidBody) -> Result<Self> {
         require_positive("mass", rigid.mass)?;
         require_positive("transverse_inertia", rigid.transverse_inertia)?;
@@ -287,7 +287,7 @@ impl Body {
         Ok(())
     }
 
-    /// Adds a support to ground at `station` (m): `k b bᵀ` (PHYSICS.md §2.2 `K_s`).
+    /// Adds a support to ground at `station` (m): `k b bᵀ` (physics.md §2.2 `K_s`).
     pub fn add_support(&mut self, station: f64, support: Support) -> Result<()> {
         support.validate()?;
         let map = self.station_map(station)?;

@@ -3,7 +3,7 @@
 //!
 //! Every element is isotropic, so the same planar matrices act in the x–z plane
 //! on `(x, β_y)` and in the y–z plane on `(y, −β_x)`; the complex form of
-//! PHYSICS.md §1 uses them unchanged on `(z, ψ)`. This module knows nothing of
+//! physics.md §1 uses them unchanged on `(z, ψ)`. This module knows nothing of
 //! stations, bodies or assembly.
 //!
 //! Sign: `w(s) ≈ w_1 + θ_1 (s − s_1)` near node 1, so a positive `θ` tilts the
@@ -167,7 +167,7 @@ impl BeamElement {
 }
 
 /// A rigid body with lateral and tilt freedom, planar coordinates `[w, θ]` taken at the
-/// body's reference station `s = 0` (PHYSICS.md §2.2).
+/// body's reference station `s = 0` (physics.md §2.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidBody {
     /// Mass `m` (kg).
@@ -181,7 +181,7 @@ pub struct RigidBody {
 }
 
 impl RigidBody {
-    /// `M = [[m, m s_g], [m s_g, I_t + m s_g²]]` (PHYSICS.md §2.2).
+    /// `M = [[m, m s_g], [m s_g, I_t + m s_g²]]` (physics.md §2.2).
     pub fn mass_matrix(&self) -> Matrix2<f64> {
         let m = self.mass;
         let s = self.cg_station;

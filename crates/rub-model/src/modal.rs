@@ -4,7 +4,7 @@
 //!
 //! Eigenvalues `λ` belong to motions `∝ e^{λt}`. In the complex form the
 //! precession is `ω = Im λ`, signed: `ω > 0` forward, `ω < 0` backward
-//! (PHYSICS.md §1). In the real form eigenvalues come in conjugate pairs and the
+//! (physics.md §1). In the real form eigenvalues come in conjugate pairs and the
 //! direction is read from the mode shape. Damping ratio `ζ = −Re λ/|λ|`.
 //!
 //! Method: first-order state `[q; q̇/ω_s]` (`ω_s` balances the blocks), complex

@@ -2,15 +2,15 @@
 //! stations, assembled into one linear model in two forms:
 //!
 //! * [`ComplexForm`]: isotropic, coordinates `z = x + iy` and `ψ = β_y − iβ_x`
-//!   (PHYSICS.md §1); dynamic stiffness `Z(ω, Ω) = K − ω²M + iωC + ωΩM_p`
-//!   (PHYSICS.md §2.2). Used by modal analysis and the analytic solver.
+//!   (physics.md §1); dynamic stiffness `Z(ω, Ω) = K − ω²M + iωC + ωΩM_p`
+//!   (physics.md §2.2). Used by modal analysis and the analytic solver.
 //! * [`RealForm`]: `M q̈ + (C + ΩG) q̇ + K q = f` in real coordinates, four per
 //!   shaft node `[x, y, β_x, β_y]`, for the time integrator. Anisotropic supports
 //!   are allowed here only.
 //!
 //! Coordinates: the rotor's first, then the stator's. Contact maps give the lateral
 //! displacement of the rotor station and of the stator station of each contact;
-//! their difference is `d = z_r − z_s` of PHYSICS.md §1.
+//! their difference is `d = z_r − z_s` of physics.md §1.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -373,7 +373,7 @@ pub struct CoordinatePair {
     pub y_sign: f64,
 }
 
-/// Complex isotropic form of a (sub)system (PHYSICS.md §2.2).
+/// Complex isotropic form of a (sub)system (physics.md §2.2).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComplexForm {
     /// Name used in messages.

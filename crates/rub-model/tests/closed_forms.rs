@@ -478,7 +478,7 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
         assert_eq!(row_y.transpose(), real.rotor_contact_y.row(idx));
     }
     // A rigid body's station map carries the tilt: z(s) = z + s ψ, so x(s) = x + s β_y and
-    // y(s) = y − s β_x (PHYSICS.md §1).
+    // y(s) = y − s β_x (physics.md §1).
     let rigid = RigidBody {
         mass: 1.0,
         transverse_inertia: 0.1,

@@ -1,5 +1,5 @@
 //! The analytic prediction stored next to each simulated sweep: the same linear model
-//! with rigid contact (PHYSICS.md §2) through `rub_analytic` — whirl spin windows per
+//! with rigid contact (physics.md §2) through `rub_analytic` — whirl spin windows per
 //! phase case, the whip frequency `W_1` that bounds the lowest whirl band from above, all
 //! whip roots at onset, and the pinned ("bounce") precessions at rest. Also the rigid-
 //! contact rolling orbit used as the named start state `Rolling`. No integration here.
@@ -10,6 +10,7 @@ use rub_analytic::{
     whip_solutions, whirl_scan, ContactLaw as AnalyticContactLaw, EdgeCause, RubModel, SpinWindow,
     WhipRequest, WhipSpin, WhirlOutcome, WhirlRequest,
 };
+use rub_dynamics::ContactLaw;
 use rub_model::System;
 
 use crate::plan::AnalyticSettings;
@@ -28,15 +29,28 @@ pub struct AnalyticWhirlCase {
     pub upper_whip_backward_precession: Option<f64>,
 }
 
-/// The analytic comparison of one grid point (rigid contact).
+/// The whirl windows for the simulation's own linear contact stiffness.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompliantComparison {
+    /// `k_c` (N/m) of every contact.
+    pub contact_stiffness: f64,
+    /// Whirl per phase case, as [`AnalyticComparison::whirl`] but with `|d_j| = C_j + N_j/k_c`.
+    pub whirl: Vec<AnalyticWhirlCase>,
+}
+
+/// The analytic comparison of one grid point: rigid contact, and the simulation's linear
+/// contact spring when it has one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnalyticComparison {
     /// `R/C` common to all contacts (dimensionless), `None` if unequal (no whirl).
     pub radius_to_clearance: Option<f64>,
     /// Searched range of backward precession `[min, max]` (rad/s).
     pub backward_precession_range: [f64; 2],
-    /// Whirl per phase case (empty with unequal `R/C`).
+    /// Whirl per phase case (empty with unequal `R/C`), rigid contact.
     pub whirl: Vec<AnalyticWhirlCase>,
+    /// The same with the simulation's linear contact stiffness (`None` when the contact
+    /// law is not linear with one stiffness).
+    pub compliant: Option<CompliantComparison>,
     /// The whip frequency `W_1` (rad/s, backward): the first whirl case's
     /// `upper_whip_backward_precession`, or else the lowest whip root.
     pub whip_backward_precession: Option<f64>,
@@ -60,13 +74,16 @@ pub enum AnalyticOutcome {
     },
 }
 
-/// Computes the comparison for `system` over the sweep's speeds (rad/s).
+/// Computes the comparison for `system` over the sweep's speeds (rad/s), with rigid
+/// contact and, when `compliant_stiffness` is given (see [`common_linear_stiffness`]),
+/// with that linear contact spring too.
 pub fn analytic_comparison(
     system: &System,
     speeds: &[f64],
     settings: &AnalyticSettings,
+    compliant_stiffness: Option<f64>,
 ) -> AnalyticOutcome {
-    match compute(system, speeds, settings) {
+    match compute(system, speeds, settings, compliant_stiffness) {
         Ok(comparison) => AnalyticOutcome::Computed(comparison),
         Err(error) => AnalyticOutcome::Failed {
             message: error.to_string(),
@@ -74,10 +91,74 @@ pub fn analytic_comparison(
     }
 }
 
+/// The whirl windows of each phase case (empty with unequal `R/C`).
+fn whirl_cases(
+    model: &RubModel,
+    cases: &[(String, Vec<f64>)],
+    min_w: f64,
+    max_w: f64,
+    points: usize,
+) -> rub_analytic::Result<Vec<AnalyticWhirlCase>> {
+    let mut whirl = Vec::new();
+    if model.common_radius_to_clearance().is_none() {
+        return Ok(whirl);
+    }
+    for (label, phases) in cases {
+        let outcome = whirl_scan(
+            model,
+            &WhirlRequest {
+                min_backward_precession: min_w,
+                max_backward_precession: max_w,
+                points,
+                phases: phases.clone(),
+            },
+        )?;
+        let (windows, upper) = match outcome {
+            WhirlOutcome::Solved(scan) => {
+                let upper = scan
+                    .bands
+                    .iter()
+                    .find(|band| matches!(band.upper.cause, EdgeCause::FrictionCone { .. }))
+                    .map(|band| band.upper.backward_precession);
+                let windows = scan
+                    .bands
+                    .iter()
+                    .map(|band| SpinWindow {
+                        min_spin: band.lower.spin,
+                        max_spin: band.upper.spin,
+                        min_backward_precession: band.lower.backward_precession,
+                        max_backward_precession: band.upper.backward_precession,
+                    })
+                    .collect();
+                (windows, upper)
+            }
+            WhirlOutcome::UnequalRadiusToClearance { .. } => (Vec::new(), None),
+        };
+        whirl.push(AnalyticWhirlCase {
+            label: label.clone(),
+            phases: phases.clone(),
+            windows,
+            upper_whip_backward_precession: upper,
+        });
+    }
+    Ok(whirl)
+}
+
+/// The linear contact stiffness `k_c` (N/m) common to every contact law when each is
+/// linear (`n = 1`) with the same `k`: the case the compliant analytic solver describes
+/// exactly; `None` otherwise (Hertzian or unequal contacts).
+pub fn common_linear_stiffness(laws: &[ContactLaw]) -> Option<f64> {
+    let first = laws.first()?.normal();
+    laws.iter()
+        .all(|law| law.normal().exponent == 1.0 && law.normal().stiffness == first.stiffness)
+        .then_some(first.stiffness)
+}
+
 fn compute(
     system: &System,
     speeds: &[f64],
     settings: &AnalyticSettings,
+    compliant_stiffness: Option<f64>,
 ) -> rub_analytic::Result<AnalyticComparison> {
     let model = RubModel::new(system, AnalyticContactLaw::Rigid)?;
     let ratios = model.radius_to_clearance_ratios();
@@ -102,47 +183,25 @@ fn compute(
         cases.push(("out of phase".to_string(), out_of_phase));
     }
     let radius_to_clearance = model.common_radius_to_clearance();
-    let mut whirl = Vec::new();
-    if radius_to_clearance.is_some() {
-        for (label, phases) in cases {
-            let outcome = whirl_scan(
-                &model,
-                &WhirlRequest {
-                    min_backward_precession: min_w,
-                    max_backward_precession: max_w,
-                    points: settings.whirl_points,
-                    phases: phases.clone(),
-                },
-            )?;
-            let (windows, upper) = match outcome {
-                WhirlOutcome::Solved(scan) => {
-                    let upper = scan
-                        .bands
-                        .iter()
-                        .find(|band| matches!(band.upper.cause, EdgeCause::FrictionCone { .. }))
-                        .map(|band| band.upper.backward_precession);
-                    let windows = scan
-                        .bands
-                        .iter()
-                        .map(|band| SpinWindow {
-                            min_spin: band.lower.spin,
-                            max_spin: band.upper.spin,
-                            min_backward_precession: band.lower.backward_precession,
-                            max_backward_precession: band.upper.backward_precession,
-                        })
-                        .collect();
-                    (windows, upper)
-                }
-                WhirlOutcome::UnequalRadiusToClearance { .. } => (Vec::new(), None),
-            };
-            whirl.push(AnalyticWhirlCase {
-                label,
-                phases,
-                windows,
-                upper_whip_backward_precession: upper,
-            });
+    let whirl = whirl_cases(&model, &cases, min_w, max_w, settings.whirl_points)?;
+    // The same scan for the linear contact spring of the simulation (physics.md §2.2):
+    // the analytic answer for the contact stiffness the integrator uses.
+    let compliant = match compliant_stiffness {
+        Some(stiffness) => {
+            let compliant_model = RubModel::new(system, AnalyticContactLaw::Linear { stiffness })?;
+            Some(CompliantComparison {
+                contact_stiffness: stiffness,
+                whirl: whirl_cases(
+                    &compliant_model,
+                    &cases,
+                    min_w,
+                    max_w,
+                    settings.whirl_points,
+                )?,
+            })
         }
-    }
+        None => None,
+    };
     let whip = whip_solutions(
         &model,
         &WhipRequest {
@@ -171,6 +230,7 @@ fn compute(
         radius_to_clearance,
         backward_precession_range: [min_w, max_w],
         whirl,
+        compliant,
         whip_backward_precession,
         whip_roots,
         whip_onset_spins,
@@ -180,7 +240,7 @@ fn compute(
 
 /// The rigid-contact backward rolling orbit at spin `Ω` (rad/s) with contact phases
 /// `φ_j` (rad): `ω = −RCl·Ω`, `c_j = C_j e^{iφ_j}`, `A = B Z⁻¹ Bᵀ`, `f = A⁻¹ c`,
-/// `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2). Returns the physical displacement and velocity
+/// `q = Z(ω, Ω)⁻¹ Bᵀ f` (physics.md §2.2). Returns the physical displacement and velocity
 /// in full real coordinates (`q[x] = Re`, `q[y] = y_sign·Im`, velocity from `iωq`).
 pub(crate) fn rolling_orbit(
     system: &System,

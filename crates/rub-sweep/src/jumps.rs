@@ -1,4 +1,4 @@
-//! Jump detection on stepped sweeps (PHYSICS.md §4), on the system regime of each speed
+//! Jump detection on stepped sweeps (physics.md §4), on the system regime of each speed
 //! ([`crate::SpeedResult::regime`]):
 //!
 //! * **jump-up**: in the up sweep (rising), the first step `k` with regime `Whirl` at

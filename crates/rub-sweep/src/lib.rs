@@ -1,4 +1,4 @@
-//! Speed-up and speed-down sweeps of the rub simulator (PHYSICS.md §4): plans over a
+//! Speed-up and speed-down sweeps of the rub simulator (physics.md §4): plans over a
 //! parameter grid, stepped or ramped spin with continuation from speed to speed,
 //! settling to stationarity, per-speed classification through `rub_dynamics::analyse`,
 //! jump-up/jump-down and hysteresis, the rigid-contact analytic prediction from
@@ -18,7 +18,10 @@ pub mod map;
 pub mod plan;
 pub mod run;
 
-pub use analytic::{analytic_comparison, AnalyticComparison, AnalyticOutcome, AnalyticWhirlCase};
+pub use analytic::{
+    analytic_comparison, common_linear_stiffness, AnalyticComparison, AnalyticOutcome,
+    AnalyticWhirlCase, CompliantComparison,
+};
 pub use error::{Result, SweepError};
 pub use jumps::{
     crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,

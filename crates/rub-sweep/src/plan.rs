@@ -36,7 +36,7 @@ impl Direction {
     }
 }
 
-/// Settling of a stepped sweep at each speed (PHYSICS.md §4: settle well above
+/// Settling of a stepped sweep at each speed (physics.md §4: settle well above
 /// `1/(ζ_p ω_p)`).
 ///
 /// The motion is integrated in check windows of `check_window` s; after each window its
@@ -66,7 +66,7 @@ pub enum SweepMode {
     /// speed is settled as in the stepped mode, and each later speed is analysed over the
     /// last `record_window` s of the ramp segment that ends at it (spin varies by
     /// `ramp_rate · record_window` across that window). For comparison with run-up and
-    /// run-down experiments; quasi-static ramps overshoot transitions (PHYSICS.md §4).
+    /// run-down experiments; quasi-static ramps overshoot transitions (physics.md §4).
     Ramp {
         /// `|dΩ/dt|` (rad/s²), > 0.
         ramp_rate: f64,
@@ -86,7 +86,7 @@ pub enum StartState {
     },
     /// The backward rolling orbit with rigid contact at `W = RCl·Ω` of the first speed
     /// (rolling at contact 1 when `R/C` differs): `|d_j| = C_j` with phases `φ_j`, forces
-    /// `f = A⁻¹c`, coordinates `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2), velocity `iωq`.
+    /// `f = A⁻¹c`, coordinates `q = Z(ω, Ω)⁻¹ Bᵀ f` (physics.md §2.2), velocity `iωq`.
     Rolling {
         /// Phase `φ_j` of each contact (rad); empty = all in phase (0).
         phases: Vec<f64>,
@@ -102,7 +102,7 @@ pub struct SpectrumSettings {
     pub max_frequency: f64,
 }
 
-/// The analytic comparison's search range and grids (rigid contact, PHYSICS.md §2).
+/// The analytic comparison's search range and grids (rigid contact, physics.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalyticSettings {
     /// Lowest backward precession searched (rad/s); `None`: `0.5 · min RCl · min Ω`.

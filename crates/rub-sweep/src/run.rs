@@ -1,7 +1,7 @@
 //! Running one sweep: speeds in order, each starting from the previous speed's final
 //! state (continuation). At each speed the motion settles (check windows compared for
 //! stationarity, see [`crate::SettleSettings`]), then a record window is integrated and
-//! analysed by `rub_dynamics::analyse` (PHYSICS.md §4). A failed integration ends the
+//! analysed by `rub_dynamics::analyse` (physics.md §4). A failed integration ends the
 //! sweep and is recorded in the result with the speeds completed before it.
 //!
 //! Time restarts at 0 at every speed step (the analysis windows are local); the unbalance
@@ -14,7 +14,9 @@ use rub_dynamics::{
     RunAnalysis, SimulationSettings, SolverKind, SpinProfile, StepStats,
 };
 
-use crate::analytic::{analytic_comparison, perturbed_rest, rolling_orbit, AnalyticOutcome};
+use crate::analytic::{
+    analytic_comparison, common_linear_stiffness, perturbed_rest, rolling_orbit, AnalyticOutcome,
+};
 use crate::plan::{
     Direction, GridPoint, SettleSettings, StartState, SweepCase, SweepJob, SweepMode,
 };
@@ -36,13 +38,18 @@ pub struct SpeedResult {
     /// The last measured change between check windows (dimensionless, the larger of the
     /// precession and amplitude changes over the contacts); `None` before two windows.
     pub stationarity_change: Option<f64>,
-    /// The regime of the whole system: [`Regime::Whirl`] iff every contact whirls, else
-    /// [`Regime::Whip`] if any contact whips, else intermittent rub if any contact rubs,
-    /// else no contact.
+    /// The state of the whole system from the contact states (physics.md §4,
+    /// [`Regime::of_contacts`]): whirl (every contact rolls), single-contact whirl, mixed,
+    /// whip, intermittent rub or no contact.
     pub regime: Regime,
-    /// Per contact: regime, mean precession (rad/s), slip ratio, amplitude `|d|` (m), contact
-    /// fraction, `N` and `F_t` statistics (N), drag torque (N·m), spectrum peak.
+    /// Per contact: state, mean precession (rad/s), slip ratio, amplitude `|d|` (m), contact
+    /// fraction, `N` and `F_t` statistics (N), drag and signed spin torque (N·m), friction
+    /// utilisation, `δ/C`, spectrum peak.
     pub contacts: Vec<ContactAnalysis>,
+    /// Total mean spin torque `Σ sgn(Ω) R_j F_t,j` (N·m), positive = drives the spin.
+    pub spin_torque: f64,
+    /// Whether the contacts that touch share one precession (two or more touching).
+    pub precession_locked: Option<bool>,
     /// Phase of `d₂/d₁` (rad, two or more contacts).
     pub phase_second_to_first: Option<f64>,
     /// Integrator work at this speed (settle and record).
@@ -83,7 +90,8 @@ pub struct SweepResult {
     pub speeds: Vec<SpeedResult>,
     /// `Some` if the sweep stopped early.
     pub failure: Option<SweepFailure>,
-    /// The rigid-contact analytic prediction for the same model.
+    /// The analytic prediction for the same model: rigid contact and the simulation's
+    /// linear contact stiffness.
     pub analytic: AnalyticOutcome,
     /// Work summed over the sweep (in speed order).
     pub total_stats: StepStats,
@@ -115,17 +123,10 @@ pub fn add_stats(total: &mut StepStats, more: &StepStats) {
     total.events += more.events;
 }
 
-/// The system regime from the contact regimes (see [`SpeedResult::regime`]).
+/// The system regime from the contact states (see [`SpeedResult::regime`]).
 pub fn system_regime(contacts: &[ContactAnalysis]) -> Regime {
-    if !contacts.is_empty() && contacts.iter().all(|c| c.regime == Regime::Whirl) {
-        Regime::Whirl
-    } else if contacts.iter().any(|c| c.regime == Regime::Whip) {
-        Regime::Whip
-    } else if contacts.iter().any(|c| c.regime != Regime::NoContact) {
-        Regime::IntermittentRub
-    } else {
-        Regime::NoContact
-    }
+    let states: Vec<_> = contacts.iter().map(|c| c.regime).collect();
+    Regime::of_contacts(&states)
 }
 
 /// Runs one job to its end or its first failure.
@@ -139,7 +140,12 @@ pub fn run_sweep_with_progress(
     progress: &mut dyn FnMut(usize, f64),
 ) -> SweepResult {
     let speeds = job.speeds();
-    let analytic = analytic_comparison(&job.case.system, speeds, &job.settings.analytic);
+    let analytic = analytic_comparison(
+        &job.case.system,
+        speeds,
+        &job.settings.analytic,
+        common_linear_stiffness(&job.case.contact_laws),
+    );
     let mut result = SweepResult {
         job_id: job.job_id,
         grid_idx: job.grid_idx,
@@ -275,6 +281,7 @@ fn run_stepped_speed(
         None => initial_state(&job.case, &job.settings.start, &model, spin)?,
     };
     let geometries = model.contact_geometries().to_vec();
+    let laws = model.contact_laws().to_vec();
     let mut stats = StepStats::default();
     let mut switched = false;
     let mut time = 0.0;
@@ -286,7 +293,8 @@ fn run_stepped_speed(
         let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
         add_stats(&mut stats, &report.stats);
         switched |= report.switched_at.is_some();
-        let analysis = analyse(&recorder, &geometries, time, end).map_err(dynamics_message)?;
+        let analysis =
+            analyse(&recorder, &geometries, &laws, time, end).map_err(dynamics_message)?;
         state = report.final_state;
         time = end;
         if let Some(before) = &previous {
@@ -304,7 +312,7 @@ fn run_stepped_speed(
     let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
     add_stats(&mut stats, &report.stats);
     switched |= report.switched_at.is_some();
-    let analysis = analyse(&recorder, &geometries, time, end).map_err(dynamics_message)?;
+    let analysis = analyse(&recorder, &geometries, &laws, time, end).map_err(dynamics_message)?;
     let speed = SpeedResult {
         speed_idx,
         spin,
@@ -315,6 +323,8 @@ fn run_stepped_speed(
         regime: system_regime(&analysis.contacts),
         spectrum: spectrum(job, &recorder, time, end),
         contacts: analysis.contacts,
+        spin_torque: analysis.spin_torque,
+        precession_locked: analysis.precession_locked,
         phase_second_to_first: analysis.phase_second_to_first,
         stats,
         solver: report.solver,
@@ -343,10 +353,11 @@ fn run_ramp_segment(
     )
     .map_err(dynamics_message)?;
     let geometries = model.contact_geometries().to_vec();
+    let laws = model.contact_laws().to_vec();
     let (recorder, report) = integrate_window(&mut model, job, previous_state, 0.0, duration)?;
     let window_start = (duration - job.settings.record_window).max(0.0);
     let analysis =
-        analyse(&recorder, &geometries, window_start, duration).map_err(dynamics_message)?;
+        analyse(&recorder, &geometries, &laws, window_start, duration).map_err(dynamics_message)?;
     let speed = SpeedResult {
         speed_idx,
         spin: end_spin,
@@ -357,6 +368,8 @@ fn run_ramp_segment(
         regime: system_regime(&analysis.contacts),
         spectrum: spectrum(job, &recorder, window_start, duration),
         contacts: analysis.contacts,
+        spin_torque: analysis.spin_torque,
+        precession_locked: analysis.precession_locked,
         phase_second_to_first: analysis.phase_second_to_first,
         stats: report.stats,
         solver: report.solver,

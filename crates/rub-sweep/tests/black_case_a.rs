@@ -1,4 +1,4 @@
-//! Black's reference case A (PHYSICS.md §2.1) swept up and down with a compliant contact
+//! Black's reference case A (physics.md §2.1) swept up and down with a compliant contact
 //! (`k_c = 400 = 100·max(k)`, `tanh` friction with `v_ε = 9e-4 = 1e-3·ΩR` at the lowest
 //! speed), against the rigid-contact analytic window `0.020698 ≤ Ω ≤ 0.030234` and whip
 //! root `W_1 = 1.51169`.
@@ -77,7 +77,7 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
     );
     assert!(up.is_complete() && down.is_complete());
 
-    // The analytic comparison stored with the sweep reproduces PHYSICS.md §2.1.
+    // The analytic comparison stored with the sweep reproduces physics.md §2.1.
     let AnalyticOutcome::Computed(analytic) = &up.analytic else {
         panic!("analytic comparison failed: {:?}", up.analytic)
     };

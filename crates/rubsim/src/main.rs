@@ -28,7 +28,7 @@ enum Command {
     /// and the pinned system (rotor and stator locked at the contact stations).
     Modes(modes::ModesArgs),
     /// Analytic dry-friction whirl bands, whip and mixed solutions, μ × W and spin
-    /// maps (PHYSICS.md §2), for rigid or linearly compliant contact.
+    /// maps (physics.md §2), for rigid or linearly compliant contact.
     Regions(regions::RegionsArgs),
     /// Nonlinear time integration with Hunt–Crossley-family contact and Coulomb
     /// friction; names the motion (no contact, rub, whirl, whip) at each contact.

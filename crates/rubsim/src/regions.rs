@@ -1,4 +1,4 @@
-//! `rubsim regions`: the analytic whirl/whip regions of a case (PHYSICS.md §2):
+//! `rubsim regions`: the analytic whirl/whip regions of a case (physics.md §2):
 //! whirl bands and their spin windows, whip and mixed solutions, the μ × W map and
 //! the spin map; HDF5, two PNG figures, and a table or JSON on stdout.
 

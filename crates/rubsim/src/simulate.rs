@@ -1,4 +1,4 @@
-//! `rubsim simulate`: one nonlinear time integration with contact (PHYSICS.md §3),
+//! `rubsim simulate`: one nonlinear time integration with contact (physics.md §3),
 //! its analysis over a steady window (§4), HDF5 output, three figures, and a table
 //! or JSON on stdout. The model defaults that depend on the case are resolved here
 //! and reported.
@@ -218,6 +218,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
     let analysis = analyse(
         &recorder,
         model.contact_geometries(),
+        model.contact_laws(),
         duration - window,
         duration,
     )
@@ -271,6 +272,9 @@ struct ContactSummary {
     mean_normal_force_n: f64,
     mean_friction_force_n: f64,
     mean_drag_torque_n_m: f64,
+    mean_spin_torque_n_m: f64,
+    friction_utilisation: f64,
+    penetration_to_clearance: f64,
     spectrum_peak_rad_per_s: f64,
 }
 
@@ -287,6 +291,9 @@ struct Summary {
     resolved: ResolvedRun,
     reduction_error: Option<f64>,
     mean_spin_rad_per_s: f64,
+    regime: String,
+    spin_torque_n_m: f64,
+    precession_locked: Option<bool>,
     phase_second_to_first_deg: Option<f64>,
     contacts: Vec<ContactSummary>,
 }
@@ -383,6 +390,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         resolved: outcome.resolved,
         reduction_error: outcome.report.reduction_error,
         mean_spin_rad_per_s: outcome.analysis.mean_spin,
+        regime: outcome.analysis.regime.name().to_string(),
+        spin_torque_n_m: outcome.analysis.spin_torque,
+        precession_locked: outcome.analysis.precession_locked,
         phase_second_to_first_deg: outcome.analysis.phase_second_to_first.map(f64::to_degrees),
         contacts: outcome
             .analysis
@@ -392,7 +402,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             .zip(case.system.contacts())
             .map(|((analysis, name), contact)| ContactSummary {
                 name: name.clone(),
-                regime: format!("{:?}", analysis.regime),
+                regime: analysis.regime.name().to_string(),
                 mean_precession_rad_per_s: analysis.mean_precession,
                 rolling_precession_rad_per_s: -outcome.analysis.mean_spin * contact.radius
                     / analysis.displacement.mean.max(f64::MIN_POSITIVE),
@@ -403,6 +413,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 mean_normal_force_n: analysis.normal_force.mean,
                 mean_friction_force_n: analysis.friction_force.mean,
                 mean_drag_torque_n_m: analysis.drag_torque.mean,
+                mean_spin_torque_n_m: analysis.spin_torque.mean,
+                friction_utilisation: analysis.friction_utilisation,
+                penetration_to_clearance: analysis.penetration_ratio,
                 spectrum_peak_rad_per_s: analysis.spectrum_peak.frequency,
             })
             .collect(),
@@ -429,21 +442,24 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             summary.resolved.contact_stiffness
         );
         println!();
+        println!("system state: {}", summary.regime);
         println!(
-            "  {:<12} {:<16} {:>14} {:>14} {:>11} {:>9} {:>9} {:>12} {:>12}",
+            "  {:<12} {:<18} {:>14} {:>14} {:>11} {:>9} {:>9} {:>12} {:>12} {:>8} {:>12}",
             "contact",
-            "regime",
+            "state",
             "ω (rad/s)",
             "−ΩR/|d|",
             "slip ratio",
             "ρ",
             "contact",
             "mean |d| (m)",
-            "mean N (N)"
+            "mean N (N)",
+            "|F_t|/μN",
+            "torque (N m)"
         );
         for contact in &summary.contacts {
             println!(
-                "  {:<12} {:<16} {:>14.6} {:>14.6} {:>11.3e} {:>9.5} {:>9.3} {:>12.5e} {:>12.5e}",
+                "  {:<12} {:<18} {:>14.6} {:>14.6} {:>11.3e} {:>9.5} {:>9.3} {:>12.5e} {:>12.5e} {:>8.4} {:>12.5e}",
                 contact.name,
                 contact.regime,
                 contact.mean_precession_rad_per_s,
@@ -452,8 +468,24 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 contact.rho,
                 contact.contact_fraction,
                 contact.mean_displacement_m,
-                contact.mean_normal_force_n
+                contact.mean_normal_force_n,
+                contact.friction_utilisation,
+                contact.mean_spin_torque_n_m
             );
+        }
+        println!(
+            "spin torque of friction: {:.5e} N m in total (positive drives the spin, negative brakes it)",
+            summary.spin_torque_n_m
+        );
+        match summary.precession_locked {
+            Some(true) => println!(
+                "the contacts precess at one frequency (within {} relative)",
+                rub_dynamics::FREQUENCY_LOCK_TOLERANCE
+            ),
+            Some(false) => println!(
+                "the contacts precess at DIFFERENT frequencies (ω above): the phase of d2/d1 is not steady"
+            ),
+            None => {}
         }
         if let Some(phase) = summary.phase_second_to_first_deg {
             println!("phase of d2/d1: {phase:.2} deg (0 cylindrical, 180 conical)");

@@ -130,7 +130,25 @@ struct GridSummary {
     lower_exit_rad_per_s: Option<f64>,
     simulated_whip_precession_rad_per_s: Option<f64>,
     analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
+    /// The same for the simulation's linear contact spring (physics.md §2.2).
+    analytic_contact_stiffness_n_per_m: Option<f64>,
+    analytic_compliant_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
     analytic_whip_precession_rad_per_s: Option<f64>,
+    /// Per sweep direction and speed: state, `δ/C`, total spin torque.
+    speeds: Vec<SpeedSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct SpeedSummary {
+    direction: String,
+    spin_rad_per_s: f64,
+    regime: String,
+    /// Mean `δ/C` at each contact.
+    penetration_to_clearance: Vec<f64>,
+    /// Total signed spin torque (N m), positive drives the spin.
+    spin_torque_n_m: f64,
+    /// Whether the contacts that touch share one precession (two or more touching).
+    precession_locked: Option<bool>,
 }
 
 #[derive(Debug, Serialize)]
@@ -194,7 +212,46 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                             )
                         })
                         .collect(),
+                    analytic_contact_stiffness_n_per_m: finite(record.analytic_contact_stiffness),
+                    analytic_compliant_whirl_windows_rad_per_s: record
+                        .analytic_compliant_windows
+                        .iter()
+                        .zip(&record.analytic_compliant_window_case)
+                        .map(|(w, c)| {
+                            (
+                                record
+                                    .analytic_cases
+                                    .get(*c as usize)
+                                    .cloned()
+                                    .unwrap_or_default(),
+                                [w[0], w[1]],
+                            )
+                        })
+                        .collect(),
                     analytic_whip_precession_rad_per_s: finite(record.analytic_whip),
+                    speeds: content
+                        .records
+                        .iter()
+                        .filter(|r| r.grid_idx == row.grid_idx)
+                        .flat_map(|r| {
+                            (0..r.spin.len()).map(move |idx| SpeedSummary {
+                                direction: r.direction.clone(),
+                                spin_rad_per_s: r.spin[idx],
+                                regime: rub_io::sweep::regime_from_code(r.regime[idx])
+                                    .name()
+                                    .to_string(),
+                                penetration_to_clearance: r
+                                    .contacts
+                                    .iter()
+                                    .map(|c| c.penetration_ratio[idx])
+                                    .collect(),
+                                spin_torque_n_m: r.spin_torque[idx],
+                                precession_locked: r.precession_locked[idx]
+                                    .is_finite()
+                                    .then_some(r.precession_locked[idx] == 1.0),
+                            })
+                        })
+                        .collect(),
                 }
             })
             .collect(),
@@ -216,40 +273,83 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     let show = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
     println!();
     println!(
-        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>10} {:>10}",
+        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8} {:>10} {:>10}",
         "grid",
         "axis values",
         "jump-up",
         "jump-down",
         "hysteresis",
         "lower exit",
-        "analytic window",
+        "rigid window",
+        "compliant window",
+        "δ/C max",
         "whip |ω|",
         "W₁ theory"
     );
-    for row in &summary.grid {
-        let values: Vec<String> = row.axis_values.iter().map(|v| format!("{v}")).collect();
-        let window = row
-            .analytic_whirl_windows_rad_per_s
+    let first_window = |windows: &[(String, [f64; 2])]| {
+        windows
             .first()
             .map(|(_, w)| format!("{:.6}–{:.6}", w[0], w[1]))
-            .unwrap_or_else(|| "none".into());
+            .unwrap_or_else(|| "none".into())
+    };
+    for row in &summary.grid {
+        let values: Vec<String> = row.axis_values.iter().map(|v| format!("{v}")).collect();
+        let compliant = if row.analytic_contact_stiffness_n_per_m.is_some() {
+            first_window(&row.analytic_compliant_whirl_windows_rad_per_s)
+        } else {
+            "n/a (not linear)".into()
+        };
+        let penetration = row
+            .speeds
+            .iter()
+            .flat_map(|s| s.penetration_to_clearance.iter().copied())
+            .filter(|x| x.is_finite())
+            .fold(f64::NAN, f64::max);
         println!(
-            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>10} {:>10}",
+            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8.4} {:>10} {:>10}",
             row.grid_idx,
             values.join(", "),
             show(row.jump_up_rad_per_s),
             show(row.jump_down_rad_per_s),
             show(row.hysteresis_rad_per_s),
             show(row.lower_exit_rad_per_s),
-            window,
+            first_window(&row.analytic_whirl_windows_rad_per_s),
+            compliant,
+            penetration,
             show(row.simulated_whip_precession_rad_per_s),
             show(row.analytic_whip_precession_rad_per_s)
         );
     }
     println!(
-        "  (spins in rad/s; jump-up: rising, leaves whirl; jump-down: falling, re-enters whirl)"
+        "  (spins in rad/s; jump-up: rising, leaves whirl; jump-down: falling, re-enters whirl;"
     );
+    println!("   rigid window: analytic whirl with |d| = C; compliant window: the same with the");
+    println!(
+        "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
+    );
+    println!("   δ/C max: largest mean penetration over the speeds, per contact in --json)");
+    for row in &summary.grid {
+        let (Some(jump), Some((_, window))) = (
+            row.jump_up_rad_per_s,
+            row.analytic_compliant_whirl_windows_rad_per_s.first(),
+        ) else {
+            continue;
+        };
+        println!(
+            "  grid {}: jump-up {:.6} is {:+.2} % from the compliant upper edge {:.6}{}",
+            row.grid_idx,
+            jump,
+            100.0 * (jump / window[1] - 1.0),
+            window[1],
+            row.jump_down_rad_per_s
+                .map(|down| format!(
+                    "; jump-down {:.6} is {:+.2} % from it",
+                    down,
+                    100.0 * (down / window[1] - 1.0)
+                ))
+                .unwrap_or_default()
+        );
+    }
     for (job, message) in &summary.failed_sweeps {
         println!("failed sweep {job}: {message}");
     }

@@ -180,7 +180,7 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
         String::from_utf8_lossy(&out.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
-    // PHYSICS.md §2.1 reference case A: roots of P(W) at 1.03491, 1.51169, 2.11919
+    // physics.md §2.1 reference case A: roots of P(W) at 1.03491, 1.51169, 2.11919
     // (given to 6 figures there, so compare to 5e-6), whirl window 0.020698–0.030234.
     let roots: Vec<f64> = summary["whip"]
         .as_array()
@@ -213,7 +213,7 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     let contact = &summary["contacts"][0];
     assert_eq!(contact["regime"], "Whirl");
-    // Rolling: ω = −ΩR/|d| with the measured |d| (PHYSICS.md §1), to the 1e-3 of §4.
+    // Rolling: ω = −ΩR/|d| with the measured |d| (physics.md §1), to the 1e-3 of §4.
     let omega = contact["mean_precession_rad_per_s"].as_f64().unwrap();
     let rolling = contact["rolling_precession_rad_per_s"].as_f64().unwrap();
     assert!(

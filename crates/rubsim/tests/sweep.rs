@@ -79,7 +79,7 @@ fn results_do_not_depend_on_the_thread_count() {
     // Bit for bit: every stored number, and the header; only the command line differs.
     assert!(same(&one.records, &two.records));
     assert_eq!(one.header, two.header);
-    // The whirl edge moves up with μ (PHYSICS.md §2.1: W_1 grows with μ).
+    // The whirl edge moves up with μ (physics.md §2.1: W_1 grows with μ).
     let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let check = Command::new(&python)
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/check_h5_units.py"))

@@ -10,7 +10,7 @@ use rub_dynamics::{
 };
 use rub_model::{Body, ContactStation, Support, System};
 
-/// Black's reference case A (PHYSICS.md §2.1), nondimensional.
+/// Black's reference case A (physics.md §2.1), nondimensional.
 pub const ROTOR_MASS: f64 = 1.0;
 pub const ROTOR_STIFFNESS: f64 = 1.0;
 pub const ROTOR_DAMPING: f64 = 0.02;
@@ -20,12 +20,12 @@ pub const STATOR_DAMPING: f64 = 0.08;
 pub const FRICTION: f64 = 0.3;
 pub const CLEARANCE: f64 = 1.0;
 pub const RADIUS: f64 = 50.0;
-/// `k_c = 100 · max(k_r, k_s)` (PHYSICS.md §3).
+/// `k_c = 100 · max(k_r, k_s)` (physics.md §3).
 pub const CONTACT_STIFFNESS: f64 = 400.0;
 /// Fixed `α` (s/m) of the continuous-rub damping rule: it damps the contact-normal
 /// vibration (ζ ≈ 0.05 at N ≈ 1) and does no work on a steady circular orbit (δ̇ = 0).
 pub const CONTACT_ALPHA: f64 = 1.0;
-/// Whirl band edges: the positive real roots of `P(W)` (PHYSICS.md §2.1).
+/// Whirl band edges: the positive real roots of `P(W)` (physics.md §2.1).
 pub const WHIP_ROOT: f64 = 1.51169;
 pub const LOWER_ROOT: f64 = 1.03491;
 
@@ -93,7 +93,7 @@ pub fn dynamic_stiffness(stiffness: f64, mass: f64, damping: f64, precession: f6
     )
 }
 
-/// Rigid-contact backward rolling orbit at backward precession `W` (PHYSICS.md §2.1):
+/// Rigid-contact backward rolling orbit at backward precession `W` (physics.md §2.1):
 /// `z_r = C D_s/(D_r + D_s)`, `z_s = −C D_r/(D_r + D_s)`, `ż = iωz`, `ω = −W`.
 pub fn black_rolling_state(model: &EquationsOfMotion, backward_precession: f64) -> Vec<f64> {
     let precession = -backward_precession;
@@ -110,7 +110,7 @@ pub fn black_rolling_state(model: &EquationsOfMotion, backward_precession: f64) 
     model.state_from_physical(&displacement, &velocity).unwrap()
 }
 
-/// `P(W)` of PHYSICS.md §2.1 for black-case-a.
+/// `P(W)` of physics.md §2.1 for black-case-a.
 pub fn black_polynomial(backward_precession: f64) -> f64 {
     let w = backward_precession;
     let a_r = ROTOR_STIFFNESS - ROTOR_MASS * w * w;

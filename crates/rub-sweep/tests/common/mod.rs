@@ -1,4 +1,4 @@
-//! Shared fixtures of the sweep tests: Black's reference case A (PHYSICS.md §2.1) as a
+//! Shared fixtures of the sweep tests: Black's reference case A (physics.md §2.1) as a
 //! [`SweepCase`] builder whose grid axes may set the friction coefficient and the
 //! integrator's step budget, and sweep settings sized for the tests' time budget.
 
@@ -20,11 +20,11 @@ pub const CASE: SingleContact = rub_analytic::reference::BLACK_CASE_A;
 pub const FRICTION: f64 = CASE.friction_coefficient;
 pub const CLEARANCE: f64 = CASE.clearance;
 pub const RADIUS: f64 = CASE.radius;
-/// `k_c = 100 · max(k_r, k_s)` (PHYSICS.md §3).
+/// `k_c = 100 · max(k_r, k_s)` (physics.md §3).
 pub const CONTACT_STIFFNESS: f64 = 400.0;
 /// Fixed `α` (s/m), as in rub-dynamics' black-case-a tests.
 pub const CONTACT_ALPHA: f64 = 1.0;
-/// The analytic whirl spin window and whip root of PHYSICS.md §2.1.
+/// The analytic whirl spin window and whip root of physics.md §2.1.
 pub const WINDOW_LOW: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.0;
 pub const WINDOW_HIGH: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.1;
 pub const WHIP_ROOT: f64 = rub_analytic::reference::BLACK_CASE_A_WHIP_ROOTS[1];
