@@ -53,7 +53,8 @@ python3 - "$OUT" $CASES > "$OUT/summary.md" <<'PY'
 import sys, h5py, numpy as np
 
 out, cases = sys.argv[1], sys.argv[2:]
-REG = {0: "no contact", 1: "rub", 2: "whirl", 3: "whip"}
+REG = {0: "no contact", 1: "rub", 2: "whirl", 3: "whip", 4: "single-contact whirl", 5: "mixed"}
+CREG = {0: "open", 1: "intermittent", 2: "rolling", 3: "slip fwd", 4: "slip back"}
 
 
 def s(x):
@@ -68,26 +69,40 @@ def phase_class(deg):
 
 
 def segments(job, n_c):
-    """Runs of speeds with the same regime (and contact-phase class)."""
+    """Runs of speeds with the same regime, contact states and contact-phase class."""
     sp = job["spin"][:]
     reg = job["regime"][:].astype(int)
     ph = np.degrees(job["phase_second_to_first"][:])
     w = np.array([job[f"contact_{c}/precession"][:] for c in range(n_c)])
+    creg = np.array([job[f"contact_{c}/regime"][:].astype(int) for c in range(n_c)])
+    lock = job["precession_locked"][:] if "precession_locked" in job else np.full(len(sp), np.nan)
+    torque = job["spin_torque"][:] if "spin_torque" in job else np.full(len(sp), np.nan)
+    ct = [job[f"contact_{c}/spin_torque"][:] if f"contact_{c}/spin_torque" in job
+          else np.full(len(sp), np.nan) for c in range(n_c)]
     rows, i = [], 0
     while i < len(sp):
-        key = (reg[i], phase_class(ph[i]))
+        def key_at(m):
+            return (reg[m], phase_class(ph[m]), tuple(creg[:, m]), lock[m] == 0)
+        key = key_at(i)
         k = i
-        while k + 1 < len(sp) and (reg[k + 1], phase_class(ph[k + 1])) == key:
+        while k + 1 < len(sp) and key_at(k + 1) == key:
             k += 1
         ws = "/".join(f"{np.nanmean(np.abs(w[c, i:k + 1])):.0f}" for c in range(n_c))
         if key[0] == 2:
             ws = "−ΩR/C"
-        elif key[0] == 3:
+        elif key[0] in (3, 5):
             ws = f"|ω| = {ws}"
         else:
             ws = ""
-        ph_txt = f"{np.nanmean(np.abs(ph[i:k + 1])):.0f}°" if key[1] else ""
-        rows.append(f"{sp[i]:.2f}–{sp[k]:.2f} {REG[key[0]]} {key[1]} {ph_txt} {ws}".strip())
+        states = "/".join(CREG[x] for x in key[2]) if n_c > 1 else ""
+        states = f"[{states}]" if states else ""
+        unlocked = " TWO FREQUENCIES" if key[3] else ""
+        ph_txt = f"{np.nanmean(np.abs(ph[i:k + 1])):.0f}°" if key[1] and not key[3] else ""
+        drives = [c for c in range(n_c) if np.nanmax(ct[c][i:k + 1]) > 0]
+        drv = (" friction drives the spin at " + ",".join(f"contact {c + 1}" for c in drives)
+               + f" (total torque {np.nanmean(torque[i:k + 1]):.2e} N m)") if drives else ""
+        rows.append(f"{sp[i]:.2f}–{sp[k]:.2f} {REG[key[0]]} {states} {key[1] if not key[3] else ''}"
+                    f" {ph_txt} {ws}{unlocked}{drv}".replace("  ", " ").strip())
         i = k + 1
     return rows
 

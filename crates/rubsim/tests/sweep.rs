@@ -288,3 +288,85 @@ fn bad_grids_and_settings_are_refused_with_their_key() {
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("sweep.settle_min_s = 90: must be <= settle_max_s (40)"));
 }
+
+#[test]
+fn the_compliant_window_of_the_sweep_summary_is_the_one_rubsim_regions_gives() {
+    // black-case-a's contact law is linear with k_c = 400: the sweep summary shows the
+    // compliant analytic window beside the rigid one; `rubsim regions` with
+    // `[regions] contact_stiffness_n_per_m = 400` solves the same problem (same kernel,
+    // refined band edges) on its own precession grid, so the edges agree to the
+    // refinement's tolerance, far inside 1e-9.
+    let dir = scratch("compliant");
+    let config = small_config(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
+    let out = rubsim(
+        &[
+            "sweep",
+            config.to_str().unwrap(),
+            "-o",
+            "map.h5",
+            "--quiet",
+            "--no-figure",
+            "--json",
+        ],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sweep: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let grid = &sweep["grid"][0];
+    assert_eq!(grid["analytic_contact_stiffness_n_per_m"], 400.0);
+    let window = |value: &serde_json::Value| -> [f64; 2] {
+        [value[1][0].as_f64().unwrap(), value[1][1].as_f64().unwrap()]
+    };
+    let compliant = window(&grid["analytic_compliant_whirl_windows_rad_per_s"][0]);
+    let rigid = window(&grid["analytic_whirl_windows_rad_per_s"][0]);
+    // δ/C is reported at every speed (mean penetration of a contact in contact is > 0).
+    let speeds = grid["speeds"].as_array().unwrap();
+    assert!(speeds.len() >= 10, "{} speeds", speeds.len());
+    assert!(speeds
+        .iter()
+        .all(|s| s["penetration_to_clearance"][0].as_f64().is_some()));
+
+    let regions_config = dir.join("regions.toml");
+    let text = std::fs::read_to_string(&config).unwrap();
+    std::fs::write(
+        &regions_config,
+        format!("{text}\n[regions]\ncontact_stiffness_n_per_m = 400.0\n"),
+    )
+    .unwrap();
+    let out = rubsim(
+        &[
+            "regions",
+            regions_config.to_str().unwrap(),
+            "-o",
+            "regions.h5",
+            "--no-figure",
+            "--json",
+        ],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let regions: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let band = &regions["whirl_bands"][0];
+    let expected = [
+        band["spin_min_rad_per_s"].as_f64().unwrap(),
+        band["spin_max_rad_per_s"].as_f64().unwrap(),
+    ];
+    for (got, want) in compliant.iter().zip(expected) {
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "sweep {compliant:?} vs regions {expected:?}"
+        );
+    }
+    // And it is not the rigid window (0.020698–0.030234): compliance moves the top edge
+    // up by 1.2 % (0.030589).
+    assert!((compliant[1] - 0.030589).abs() < 1e-5, "{compliant:?}");
+    assert!((rigid[1] - 0.030234).abs() < 1e-5, "{rigid:?}");
+}
