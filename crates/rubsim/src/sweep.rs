@@ -143,6 +143,10 @@ struct SpeedSummary {
     direction: String,
     spin_rad_per_s: f64,
     regime: String,
+    /// State of each contact (open, intermittent, rolling, slipping forward/backward).
+    contact_states: Vec<String>,
+    /// Mean precession of each contact (rad/s): two contacts may whip at two frequencies.
+    precession_rad_per_s: Vec<f64>,
     /// Mean `δ/C` at each contact.
     penetration_to_clearance: Vec<f64>,
     /// Total signed spin torque (N m), positive drives the spin.
@@ -240,6 +244,20 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                                 regime: rub_io::sweep::regime_from_code(r.regime[idx])
                                     .name()
                                     .to_string(),
+                                contact_states: r
+                                    .contacts
+                                    .iter()
+                                    .map(|c| {
+                                        rub_io::sweep::contact_regime_from_code(c.regime[idx])
+                                            .name()
+                                            .to_string()
+                                    })
+                                    .collect(),
+                                precession_rad_per_s: r
+                                    .contacts
+                                    .iter()
+                                    .map(|c| c.precession[idx])
+                                    .collect(),
                                 penetration_to_clearance: r
                                     .contacts
                                     .iter()

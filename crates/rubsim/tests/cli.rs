@@ -212,8 +212,14 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     let contact = &summary["contacts"][0];
-    assert_eq!(contact["regime"], "Whirl");
-    // Rolling: ω = −ΩR/|d| with the measured |d| (physics.md §1), to the 1e-3 of §4.
+    assert_eq!(contact["regime"], "rolling");
+    assert_eq!(summary["regime"], "whirl");
+    // Rolling friction with Ω > 0 and backward precession pushes backward: it brakes.
+    assert!(summary["spin_torque_n_m"].as_f64().unwrap() < 0.0);
+    // One contact: no frequency-locking statement.
+    assert!(summary["precession_locked"].is_null());
+    // Rolling: ω = −ΩR/|d| with the measured |d| (physics.md §1); the tanh creep at
+    // v_ε = 1e-3·ΩR is below 1e-3 in the middle of the window.
     let omega = contact["mean_precession_rad_per_s"].as_f64().unwrap();
     let rolling = contact["rolling_precession_rad_per_s"].as_f64().unwrap();
     assert!(
