@@ -42,7 +42,9 @@ pub fn campbell_png(
     register_font();
     let err = figure_error(path);
     let panels = models.len().max(1) as u32;
-    let root = BitMapBackend::new(path, (620 * panels, 560)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (620 * panels, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, ("sans-serif", 26))
@@ -143,7 +145,7 @@ pub fn campbell_png(
         crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 15).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Draws the legend of `chart` in the house style (translucent white box, black border,

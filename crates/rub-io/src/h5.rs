@@ -1,9 +1,24 @@
-//! HDF5 files written atomically: created under a temporary name beside the
-//! target and renamed into place by [`AtomicFile::finish`], so a crash never
-//! leaves a half-written file under the real name. Every dataset gets a `units`
-//! attribute; the root gets the provenance (resolved config, version, command).
+//! Every output file written atomically: created under a temporary name beside the
+//! target (`.<name>.partial-<pid>`, `.<name>.partial-<pid>.png` for figures), every
+//! HDF5 object closed, the bytes fsynced, renamed into place, then the directory
+//! fsynced ([`AtomicFile::finish`], [`StagedFile::commit`]). So a crash, a signal or a
+//! full disk never leaves a half-written file under the real name: the previous
+//! complete file stays until the new one is whole on disk, and a failed write removes
+//! its temporary file. Every dataset gets a `units` attribute; the root gets the
+//! provenance (resolved config, version, command).
+//!
+//! Signals: every write holds one process-wide lock from its temporary file's creation
+//! to its rename (or removal); [`quiesce_writes`] takes that lock, so a signal handler
+//! that holds it knows no temporary file exists and none will be started.
+//!
+//! Fault injection (tests and `scripts/fault_study.sh` only; see docs/validation.md):
+//! `RUBSIM_FAULT=abort-after-rename:N` aborts the process (no destructors, no atexit)
+//! right after the N-th output's rename; `RUBSIM_FAULT=fail-before-rename:N` makes the
+//! N-th output fail like a full disk just before its rename.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
 
 use hdf5::types::VarLenUnicode;
 use ndarray::{Array1, Array2};
@@ -27,11 +42,212 @@ pub struct Provenance {
     pub source_config: String,
 }
 
-/// A file being written under a temporary name.
+/// Held by every write from its temporary file's creation to its rename or removal.
+static WRITE_LOCK: Mutex<()> = Mutex::new(());
+
+/// Outputs finished so far by this process (the fault-injection counter).
+static FINISHED_OUTPUTS: AtomicUsize = AtomicUsize::new(0);
+
+fn write_lock() -> MutexGuard<'static, ()> {
+    WRITE_LOCK
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Waits until no output is being written and keeps new writes from starting while the
+/// guard lives: a signal handler holding it may exit knowing no temporary file exists.
+/// Do not call it on a thread that is writing an output (it would wait for itself).
+pub fn quiesce_writes() -> MutexGuard<'static, ()> {
+    write_lock()
+}
+
+/// The injected fault `RUBSIM_FAULT=<kind>:<n>` if it names `kind`.
+fn fault_at(kind: &str) -> Option<usize> {
+    let text = std::env::var("RUBSIM_FAULT").ok()?;
+    let (name, n) = text.split_once(':')?;
+    (name == kind).then(|| n.trim().parse().ok()).flatten()
+}
+
+/// `.<name>.partial-<pid><suffix>` beside `target`, refusing a path without a file name
+/// or whose directory does not exist.
+fn temporary_beside(target: &Path, suffix: &str) -> Result<PathBuf, IoError> {
+    let bad = || IoError::BadPath {
+        path: target.display().to_string(),
+    };
+    let file_name = target
+        .file_name()
+        .ok_or_else(bad)?
+        .to_string_lossy()
+        .to_string();
+    if target.is_dir() {
+        return Err(bad());
+    }
+    let parent = parent_dir(target);
+    if !parent.is_dir() {
+        return Err(bad());
+    }
+    Ok(parent.join(format!(
+        ".{file_name}.partial-{}{suffix}",
+        std::process::id()
+    )))
+}
+
+fn parent_dir(target: &Path) -> &Path {
+    target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+fn os_error(path: &Path, action: &str, error: std::io::Error) -> IoError {
+    IoError::Os {
+        path: path.display().to_string(),
+        action: action.to_string(),
+        message: error.to_string(),
+    }
+}
+
+/// fsyncs the closed temporary file, renames it onto `target`, fsyncs the directory.
+/// The temporary file is the caller's to remove if this fails.
+fn sync_and_rename(temporary: &Path, target: &Path) -> Result<(), IoError> {
+    let serial = FINISHED_OUTPUTS.fetch_add(1, Ordering::SeqCst) + 1;
+    std::fs::File::open(temporary)
+        .and_then(|f| f.sync_all())
+        .map_err(|e| os_error(temporary, "fsync", e))?;
+    if fault_at("fail-before-rename") == Some(serial) {
+        return Err(os_error(
+            temporary,
+            "write",
+            std::io::Error::new(
+                std::io::ErrorKind::StorageFull,
+                "No space left on device (injected by RUBSIM_FAULT)",
+            ),
+        ));
+    }
+    std::fs::rename(temporary, target).map_err(|e| IoError::Rename {
+        from: temporary.display().to_string(),
+        to: target.display().to_string(),
+        message: e.to_string(),
+    })?;
+    if fault_at("abort-after-rename") == Some(serial) {
+        std::process::abort();
+    }
+    let parent = parent_dir(target);
+    std::fs::File::open(parent)
+        .and_then(|d| d.sync_all())
+        .map_err(|e| os_error(parent, "fsync", e))?;
+    Ok(())
+}
+
+/// Temporary files beside `target` left by processes that are no longer running (no
+/// `/proc/<pid>`), removed; returns the removed paths. They are the target's own
+/// (`.<name>.partial-<pid>`) and its figures' (`.<stem>-….png.partial-<pid>.png`).
+/// Without `/proc` (not Linux) nothing is removed.
+pub fn remove_stale_temporaries(target: &Path) -> Result<Vec<PathBuf>, IoError> {
+    let Some(file_name) = target.file_name() else {
+        return Ok(Vec::new());
+    };
+    if !Path::new("/proc/self").exists() {
+        return Ok(Vec::new());
+    }
+    let prefix = format!(".{}.partial-", file_name.to_string_lossy());
+    let figure_prefix = format!(
+        ".{}-",
+        target
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default()
+    );
+    let parent = parent_dir(target);
+    let entries = match std::fs::read_dir(parent) {
+        Ok(entries) => entries,
+        Err(_) => return Ok(Vec::new()),
+    };
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        let rest = match name.strip_prefix(&prefix) {
+            Some(rest) => rest,
+            None if name.starts_with(&figure_prefix) => match name.split_once(".png.partial-") {
+                Some((_, rest)) => rest,
+                None => continue,
+            },
+            None => continue,
+        };
+        let pid_text = rest.strip_suffix(".png").unwrap_or(rest);
+        let Ok(pid) = pid_text.parse::<u32>() else {
+            continue;
+        };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let path = entry.path();
+        std::fs::remove_file(&path).map_err(|e| os_error(&path, "remove", e))?;
+        removed.push(path);
+    }
+    removed.sort();
+    Ok(removed)
+}
+
+/// A non-HDF5 output (a figure) being written under a temporary name: write to
+/// [`StagedFile::path`], then [`StagedFile::commit`]. Dropped without commit, it
+/// removes the temporary file.
+pub struct StagedFile {
+    temporary: PathBuf,
+    target: PathBuf,
+    committed: bool,
+    _lock: MutexGuard<'static, ()>,
+}
+
+impl StagedFile {
+    /// Starts `target` (overwriting it at commit). The temporary name keeps the
+    /// target's extension, which the PNG encoder reads.
+    pub fn new(target: &Path) -> Result<Self, IoError> {
+        let suffix = target
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        let lock = write_lock();
+        let temporary = temporary_beside(target, &suffix)?;
+        Ok(Self {
+            temporary,
+            target: target.to_path_buf(),
+            committed: false,
+            _lock: lock,
+        })
+    }
+
+    /// Where to write.
+    pub fn path(&self) -> &Path {
+        &self.temporary
+    }
+
+    /// fsyncs and renames the written file onto its target.
+    pub fn commit(mut self) -> Result<(), IoError> {
+        let result = sync_and_rename(&self.temporary, &self.target);
+        self.committed = result.is_ok();
+        result
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.temporary);
+        }
+    }
+}
+
+/// An HDF5 file being written under a temporary name. Every group and dataset taken
+/// from [`AtomicFile::file`] must be dropped before [`AtomicFile::finish`]: the file is
+/// opened with the *semi* close degree, so finishing with an object still open is an
+/// error rather than a close deferred past the rename.
 pub struct AtomicFile {
     file: Option<hdf5::File>,
     temporary: PathBuf,
     target: PathBuf,
+    finished: bool,
+    _lock: MutexGuard<'static, ()>,
 }
 
 fn h5_error(path: &Path, error: hdf5::Error) -> IoError {
@@ -49,28 +265,25 @@ impl AtomicFile {
                 path: target.display().to_string(),
             });
         }
-        let file_name = target
-            .file_name()
-            .ok_or_else(|| IoError::BadPath {
-                path: target.display().to_string(),
-            })?
-            .to_string_lossy()
-            .to_string();
-        let parent = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        if !parent.is_dir() {
-            return Err(IoError::BadPath {
-                path: target.display().to_string(),
-            });
-        }
-        let temporary = parent.join(format!(".{file_name}.partial-{}", std::process::id()));
-        let file = hdf5::File::create(&temporary).map_err(|e| h5_error(&temporary, e))?;
+        let lock = write_lock();
+        let temporary = temporary_beside(target, "")?;
+        let file = hdf5::File::with_options()
+            .with_fapl(|fapl| fapl.fclose_degree(hdf5::file::FileCloseDegree::Semi))
+            .create(&temporary)
+            .map_err(|e| h5_error(&temporary, e));
+        let file = match file {
+            Ok(file) => file,
+            Err(error) => {
+                let _ = std::fs::remove_file(&temporary);
+                return Err(error);
+            }
+        };
         Ok(Self {
             file: Some(file),
             temporary,
             target: target.to_path_buf(),
+            finished: false,
+            _lock: lock,
         })
     }
 
@@ -100,24 +313,23 @@ impl AtomicFile {
         Ok(())
     }
 
-    /// Closes the file and renames it to its target.
+    /// Closes the file (failing if any object in it is still open), fsyncs it, renames
+    /// it to its target and fsyncs the directory. On failure the temporary file is
+    /// removed and the previous file under the target name is untouched.
     pub fn finish(mut self) -> Result<PathBuf, IoError> {
         let file = self.file.take().expect("open until finish");
         file.close().map_err(|e| h5_error(&self.temporary, e))?;
-        std::fs::rename(&self.temporary, &self.target).map_err(|e| IoError::Rename {
-            from: self.temporary.display().to_string(),
-            to: self.target.display().to_string(),
-            message: e.to_string(),
-        })?;
+        sync_and_rename(&self.temporary, &self.target)?;
+        self.finished = true;
         Ok(self.target.clone())
     }
 }
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        // Abandoned (an error on the way): remove the partial file.
-        if let Some(file) = self.file.take() {
-            drop(file);
+        // Abandoned (an error on the way) or failed to finish: remove the partial file.
+        drop(self.file.take());
+        if !self.finished {
             let _ = std::fs::remove_file(&self.temporary);
         }
     }
@@ -164,10 +376,13 @@ pub fn write_matrix(
 
 /// A 1-D string dataset (labels), unit "1".
 pub fn write_strings(group: &hdf5::Group, name: &str, values: &[String]) -> hdf5::Result<()> {
-    let converted: Vec<VarLenUnicode> = values
+    let converted = values
         .iter()
-        .map(|v| v.parse().expect("strings without NUL convert"))
-        .collect();
+        .map(|v| {
+            v.parse::<VarLenUnicode>()
+                .map_err(|e| hdf5::Error::from(format!("dataset {name}: {v:?}: {e:?}")))
+        })
+        .collect::<hdf5::Result<Vec<_>>>()?;
     let data = Array1::from(converted);
     let dataset = group.new_dataset_builder().with_data(&data).create(name)?;
     write_string_attr(&dataset, "units", "1")

@@ -14,7 +14,7 @@ pub mod sweep_figures;
 
 use thiserror::Error;
 
-pub use h5::{AtomicFile, Provenance};
+pub use h5::{quiesce_writes, remove_stale_temporaries, AtomicFile, Provenance, StagedFile};
 
 /// Why a file or figure could not be written.
 #[derive(Debug, Error)]
@@ -46,6 +46,16 @@ pub enum IoError {
         from: String,
         /// Target path.
         to: String,
+        /// OS message.
+        message: String,
+    },
+    /// An operating-system call on an output failed (fsync, write, remove).
+    #[error("{path}: {action} failed: {message}")]
+    Os {
+        /// File or directory path.
+        path: String,
+        /// What was being done.
+        action: String,
         /// OS message.
         message: String,
     },

@@ -298,7 +298,9 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
     register_font();
     let err = figure_error(path);
     let fmap = &regions.friction_map;
-    let root = BitMapBackend::new(path, (1100, 760)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1100, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let w_min = fmap.backward_precession.first().copied().unwrap_or(0.0);
     let w_max = fmap.backward_precession.last().copied().unwrap_or(1.0);
@@ -413,7 +415,7 @@ pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Re
     }
     crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 16).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Spin map: precession against spin, the rolling line `ω = −Ω R/C` (bold where
@@ -427,7 +429,9 @@ pub fn spin_map_png(
     register_font();
     let err = figure_error(path);
     let smap = &regions.spin_map;
-    let root = BitMapBackend::new(path, (1100, 760)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1100, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let spins: Vec<f64> = smap
         .whirl_spin
@@ -531,5 +535,5 @@ pub fn spin_map_png(
     }
     crate::figures::legend(&mut chart, SeriesLabelPosition::LowerLeft, 16).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }

@@ -233,7 +233,9 @@ pub fn orbit_png(
     register_font();
     let err = figure_error(path);
     let n = simulation.contact_names.len().max(1);
-    let root = BitMapBackend::new(path, (560 * n as u32, 600)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (560 * n as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(
@@ -283,7 +285,7 @@ pub fn orbit_png(
         crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Full spectrum (FFT of `x + iy` over the window): backward lines at negative frequency.
@@ -294,7 +296,9 @@ pub fn spectrum_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1100, 650)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1100, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
         .map(|idx| full_spectrum(&simulation.window_signal(idx), simulation.sample_interval))
@@ -356,7 +360,7 @@ pub fn spectrum_png(
     }
     crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 15).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Penetration, normal force and friction force against time at each contact.
@@ -367,7 +371,9 @@ pub fn forces_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1100, 900)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1100, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(
@@ -433,5 +439,5 @@ pub fn forces_png(
         crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 13).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }

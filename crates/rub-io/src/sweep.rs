@@ -342,10 +342,34 @@ pub fn jump_rows(records: &[SweepRecord]) -> Vec<JumpRow> {
         .collect()
 }
 
+/// Jobs the file should hold but does not, in job-id order: of the whole map, or of
+/// its shard when `header.shard` is `i/N` (jobs with `job_id mod N = i`). A finished
+/// map has none; an interrupted sweep or a partial merge lists what is left.
+pub fn missing_jobs(header: &MapHeader, records: &[SweepRecord]) -> Vec<usize> {
+    let shard = header.shard.split_once('/').and_then(|(i, n)| {
+        let index: usize = i.trim().parse().ok()?;
+        let count: usize = n.trim().parse().ok()?;
+        (count > 0).then_some((index, count))
+    });
+    (0..header.n_jobs)
+        .filter(|job| shard.is_none_or(|(index, count)| job % count == index))
+        .filter(|job| !records.iter().any(|r| r.job_id == *job))
+        .collect()
+}
+
 /// Writes the whole map file atomically (temporary name, then rename).
+///
+/// Every group and dataset is closed before the rename (they live in
+/// [`write_map_objects`]), so nothing is written to the file under its final name.
 pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
     let file = AtomicFile::create(path, true)?;
     file.write_provenance(&content.provenance)?;
+    write_map_objects(&file, content)?;
+    file.finish()?;
+    Ok(())
+}
+
+fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoError> {
     let temporary = file.temporary_path().to_path_buf();
     let map = crate::h5::map_error(&temporary);
     let root = file.file().create_group("sweep").map_err(&map)?;
@@ -362,6 +386,11 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
         "rad/s",
     )
     .map_err(&map)?;
+    let missing: Vec<f64> = missing_jobs(header, &content.records)
+        .into_iter()
+        .map(|job| job as f64)
+        .collect();
+    write_vector(&root, "missing_jobs", &missing, "1").map_err(&map)?;
     let axes = root.create_group("axes").map_err(&map)?;
     for (idx, values) in header.axis_values.iter().enumerate() {
         write_vector(&axes, &format!("axis_{idx}"), values, "as named").map_err(&map)?;
@@ -474,7 +503,6 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
         )
         .map_err(&map)?;
     }
-    file.finish()?;
     Ok(())
 }
 

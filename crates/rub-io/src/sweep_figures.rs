@@ -169,7 +169,9 @@ pub fn precession_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1150, 760)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1150, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, ("sans-serif", 22))
@@ -253,7 +255,7 @@ pub fn precession_png(
         true,
     )?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Amplitude `|d|/C` and drag torque against speed, contact 1.
@@ -266,7 +268,9 @@ pub fn amplitude_torque_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1150, 1000)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1150, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, ("sans-serif", 22))
@@ -294,7 +298,7 @@ pub fn amplitude_torque_png(
         true,
     )?;
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Full-spectrum cascade: spectrum of `d` at contact 1 (colour, log scale) against
@@ -307,7 +311,9 @@ pub fn cascade_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1150, 800)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1150, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let bins = record.spectrum_bins;
     let n = record.spin.len();
@@ -319,7 +325,7 @@ pub fn cascade_png(
         ))
         .map_err(|e| err(e.to_string()))?;
         root.present().map_err(|e| err(e.to_string()))?;
-        return Ok(());
+        return staged.commit();
     }
     let f_low = frequencies[0];
     let f_high = frequencies[bins - 1];
@@ -399,7 +405,7 @@ pub fn cascade_png(
         crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }
 
 /// Regime over the first grid axis × speed, up and down panels.
@@ -411,7 +417,9 @@ pub fn regime_map_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1400, 700)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1400, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, ("sans-serif", 22))
@@ -523,5 +531,5 @@ pub fn regime_map_png(
         crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 13).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }

@@ -24,7 +24,7 @@ pub use jumps::{
     crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,
     JumpLocation, JumpReport, WhirlCrossings,
 };
-pub use map::{run_map, NullSink, SweepSink};
+pub use map::{run_map, run_map_until, NullSink, SweepSink};
 pub use plan::{
     in_shard, shard, AnalyticSettings, CaseBuilder, Direction, GridPoint, MapPlan, ParameterAxis,
     SettleSettings, SpectrumSettings, StartState, SweepCase, SweepJob, SweepMode, SweepSettings,

@@ -6,6 +6,7 @@
 //! results do not depend on the thread count.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 use crate::error::{Result, SweepError};
@@ -45,6 +46,19 @@ pub fn run_map(
     threads: usize,
     completed: &BTreeSet<usize>,
     sink: &mut dyn SweepSink,
+) -> Result<Vec<SweepResult>> {
+    run_map_until(jobs, threads, completed, sink, &AtomicBool::new(false))
+}
+
+/// [`run_map`] that starts no new sweep once `stop` is set (by a signal handler, or by
+/// the sink when it can no longer persist): the sweeps already running finish and are
+/// delivered, the jobs not started are left out of the result.
+pub fn run_map_until(
+    jobs: &[SweepJob],
+    threads: usize,
+    completed: &BTreeSet<usize>,
+    sink: &mut dyn SweepSink,
+    stop: &AtomicBool,
 ) -> Result<Vec<SweepResult>> {
     if threads == 0 {
         return Err(SweepError::Threads { threads });
@@ -87,7 +101,10 @@ pub fn run_map(
                 for _ in 0..threads {
                     let sender = sender.clone();
                     workers.spawn(move |_| loop {
-                        let position = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if stop.load(Ordering::SeqCst) {
+                            break;
+                        }
+                        let position = next.fetch_add(1, Ordering::Relaxed);
                         let Some(job) = pending.get(position) else {
                             break;
                         };

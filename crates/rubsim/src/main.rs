@@ -1,10 +1,11 @@
 //! The `rubsim` binary: parses the command line, loads and validates the config,
 //! calls the engines and the file writers, and prints. It is the only crate that
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
-//! arguments).
+//! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`]).
 
 mod modes;
 mod regions;
+mod signals;
 mod simulate;
 mod sweep;
 
@@ -129,6 +130,10 @@ fn main() -> ExitCode {
             };
         }
     };
+    if let Err(error) = signals::install() {
+        eprintln!("rubsim: error: {error:#}");
+        return ExitCode::from(1);
+    }
     let result = match cli.command {
         Command::Modes(args) => modes::run(args),
         Command::Regions(args) => regions::run(args),
@@ -139,6 +144,10 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
+            if let Some(interrupted) = error.downcast_ref::<signals::Interrupted>() {
+                eprintln!("rubsim: {interrupted}");
+                return ExitCode::from(interrupted.code);
+            }
             eprintln!("rubsim: error: {error:#}");
             if error.downcast_ref::<InputError>().is_some() {
                 ExitCode::from(2)

@@ -23,9 +23,14 @@ use crate::{command_line, load_case, InputError};
 pub struct SweepArgs {
     #[command(flatten)]
     common: crate::CommonArgs,
-    /// Continue an interrupted map in the output file: run only the missing sweeps.
+    /// Continue an interrupted map in the output file: run only the missing sweeps
+    /// (failed sweeps are kept as failed unless `--retry-failed`).
     #[arg(long, conflicts_with = "force")]
     resume: bool,
+    /// With `--resume`: run the sweeps recorded as failed again (their new results
+    /// replace the failures).
+    #[arg(long, requires = "resume")]
+    retry_failed: bool,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -55,6 +60,10 @@ pub struct MergeArgs {
     /// Do not write the PNG figures.
     #[arg(long)]
     no_figure: bool,
+    /// Write the merge even when jobs of the map are missing from the inputs (they are
+    /// listed in the file's `sweep/missing_jobs` and in the table).
+    #[arg(long)]
+    allow_partial: bool,
 }
 
 fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
@@ -75,9 +84,13 @@ fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
 /// Persists every finished sweep at once and drives the progress bars.
 struct FileSink<'a> {
     path: &'a Path,
+    /// Set when a write fails (or by a signal): no new sweep starts.
+    stop: &'a std::sync::atomic::AtomicBool,
     content: MapContent,
     n_contacts: usize,
     error: Option<anyhow::Error>,
+    /// Sweeps in the file under the real name after the last successful write.
+    persisted: usize,
     bars: MultiProgress,
     overall: ProgressBar,
     running: std::collections::BTreeMap<usize, ProgressBar>,
@@ -114,8 +127,16 @@ impl SweepSink for FileSink<'_> {
         self.content.records.retain(|r| r.job_id != record.job_id);
         self.content.records.push(record);
         self.content.records.sort_by_key(|r| r.job_id);
-        if let Err(error) = write_map(self.path, &self.content) {
-            self.error.get_or_insert(error.into());
+        if self.error.is_some() {
+            // A write already failed: the file keeps the last complete map.
+            return;
+        }
+        match write_map(self.path, &self.content) {
+            Ok(()) => self.persisted = self.content.records.len(),
+            Err(error) => {
+                self.error = Some(error.into());
+                self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
+            }
         }
     }
 }
@@ -142,7 +163,15 @@ struct Summary {
     jobs_in_map: usize,
     sweeps_in_file: usize,
     failed_sweeps: Vec<(usize, String)>,
+    /// Jobs the file should hold but does not (interrupted sweep, partial merge).
+    missing_jobs: Vec<MissingJob>,
     grid: Vec<GridSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct MissingJob {
+    job_id: usize,
+    grid_idx: usize,
 }
 
 fn finite(value: f64) -> Option<f64> {
@@ -162,6 +191,14 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
             .records
             .iter()
             .filter_map(|r| r.failure.as_ref().map(|f| (r.job_id, f.1.clone())))
+            .collect(),
+        missing_jobs: rub_io::sweep::missing_jobs(&content.header, &content.records)
+            .into_iter()
+            .map(|job_id| MissingJob {
+                job_id,
+                grid_idx: job_id
+                    / (content.header.n_jobs / content.header.n_grid_points.max(1)).max(1),
+            })
             .collect(),
         grid: rows
             .iter()
@@ -252,6 +289,20 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     );
     for (job, message) in &summary.failed_sweeps {
         println!("failed sweep {job}: {message}");
+    }
+    if !summary.missing_jobs.is_empty() {
+        let ids: Vec<String> = summary
+            .missing_jobs
+            .iter()
+            .map(|m| format!("{} (grid {})", m.job_id, m.grid_idx))
+            .collect();
+        println!(
+            "MISSING {} of {} jobs (not in the file; a '—' that needs them means missing, not \
+             'no jump'): {}",
+            summary.missing_jobs.len(),
+            summary.jobs_in_map,
+            ids.join(", ")
+        );
     }
     println!();
     println!("wrote {}", summary.output);
@@ -376,6 +427,12 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             .unwrap_or(1),
     };
     let output = args.common.output_path(&case.name, "sweep", true)?;
+    for stale in rub_io::remove_stale_temporaries(&output)? {
+        eprintln!(
+            "rubsim: removed {} (temporary file of a process no longer running)",
+            stale.display()
+        );
+    }
     let provenance = rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
         command_line: command_line(),
@@ -428,6 +485,27 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
                 .into());
             }
             records = previous.records;
+            let failed: Vec<String> = records
+                .iter()
+                .filter(|r| r.failure.is_some())
+                .map(|r| r.job_id.to_string())
+                .collect();
+            if !failed.is_empty() {
+                if args.retry_failed {
+                    eprintln!(
+                        "rubsim: --retry-failed: running the {} failed sweeps again (jobs {})",
+                        failed.len(),
+                        failed.join(", ")
+                    );
+                } else {
+                    eprintln!(
+                        "rubsim: keeping the {} failed sweeps as failed (jobs {}); pass \
+                         --retry-failed to run them again",
+                        failed.len(),
+                        failed.join(", ")
+                    );
+                }
+            }
         } else if !args.common.force {
             return Err(InputError(format!(
                 "{} exists; pass --force to overwrite it or --resume to continue it",
@@ -436,7 +514,11 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    let completed: BTreeSet<usize> = records.iter().map(|r| r.job_id).collect();
+    let completed: BTreeSet<usize> = records
+        .iter()
+        .filter(|r| !(args.retry_failed && r.failure.is_some()))
+        .map(|r| r.job_id)
+        .collect();
     let content = MapContent {
         provenance,
         header,
@@ -482,8 +564,26 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             )
         })
         .collect();
+    let config_arg = args
+        .common
+        .config
+        .as_ref()
+        .map(|p| format!(" {}", p.display()))
+        .unwrap_or_default();
+    let shard_arg = args
+        .shard
+        .as_ref()
+        .map(|s| format!(" --shard {s}"))
+        .unwrap_or_default();
+    crate::signals::set_resume_hint(format!(
+        "every finished sweep is in {out}; continue with: rubsim sweep{config_arg} -o {out} \
+         --resume{shard_arg}",
+        out = output.display()
+    ));
     let mut sink = FileSink {
         path: &output,
+        stop: &crate::signals::STOP,
+        persisted: content.records.len(),
         content,
         n_contacts: case.system.contacts().len(),
         error: None,
@@ -493,11 +593,33 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         speeds_per_job,
         labels,
     };
-    rub_sweep::run_map(&jobs, threads, &completed, &mut sink)
-        .map_err(|e| InputError(format!("sweep: {e}")))?;
+    crate::signals::set_graceful(true);
+    let ran =
+        rub_sweep::run_map_until(&jobs, threads, &completed, &mut sink, &crate::signals::STOP);
+    crate::signals::set_graceful(false);
+    ran.map_err(|e| InputError(format!("sweep: {e}")))?;
     overall.finish_and_clear();
     if let Some(error) = sink.error.take() {
-        return Err(error.context(format!("persisting {}", output.display())));
+        return Err(error.context(format!(
+            "persisting {} (no further sweep was started; the file keeps the last complete \
+             map, {} sweeps)",
+            output.display(),
+            sink.persisted
+        )));
+    }
+    if let Some((signal, name)) = crate::signals::received() {
+        return Err(crate::signals::Interrupted {
+            code: (128 + signal) as u8,
+            message: format!(
+                "{name} received: stopped after the running sweeps finished; {} of {} sweeps \
+                 are in {}; continue with: rubsim sweep{config_arg} -o {} --resume{shard_arg}",
+                sink.persisted,
+                jobs.len(),
+                output.display(),
+                output.display()
+            ),
+        }
+        .into());
     }
     let content = sink.content;
     let clearance = case.system.contacts()[0].clearance;
@@ -532,10 +654,18 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
         .into());
     }
     let mut merged: Option<MapContent> = None;
-    for input in &args.inputs {
+    // Input that brought each job, and the inputs whose jobs were all already there.
+    let mut origin: std::collections::BTreeMap<usize, usize> = Default::default();
+    let mut duplicated: std::collections::BTreeMap<(usize, usize), Vec<usize>> = Default::default();
+    for (input_idx, input) in args.inputs.iter().enumerate() {
         let content = read_map(input).map_err(|e| InputError(format!("merge: {e}")))?;
         match merged.as_mut() {
-            None => merged = Some(content),
+            None => {
+                for record in &content.records {
+                    origin.insert(record.job_id, input_idx);
+                }
+                merged = Some(content);
+            }
             Some(target) => {
                 if content.provenance.source_config != target.provenance.source_config {
                     return Err(InputError(format!(
@@ -559,25 +689,62 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
                     match target.records.iter().find(|r| r.job_id == record.job_id) {
                         Some(existing) if !existing.same_numbers(&record) => {
                             return Err(InputError(format!(
-                                "merge: job {} differs between the inputs",
-                                record.job_id
+                                "merge: job {} differs between {} and {}",
+                                record.job_id,
+                                args.inputs[origin[&record.job_id]].display(),
+                                input.display()
                             ))
                             .into())
                         }
-                        Some(_) => {}
-                        None => target.records.push(record),
+                        Some(_) => duplicated
+                            .entry((origin[&record.job_id], input_idx))
+                            .or_default()
+                            .push(record.job_id),
+                        None => {
+                            origin.insert(record.job_id, input_idx);
+                            target.records.push(record)
+                        }
                     }
                 }
             }
         }
     }
+    for ((first, second), jobs) in &duplicated {
+        let ids: Vec<String> = jobs.iter().map(|j| j.to_string()).collect();
+        eprintln!(
+            "rubsim: merge: warning: {} and {} both hold job{} {} (identical numbers; kept \
+             once)",
+            args.inputs[*first].display(),
+            args.inputs[*second].display(),
+            if jobs.len() == 1 { "" } else { "s" },
+            ids.join(", ")
+        );
+    }
     let mut content = merged.expect("clap requires one input");
     content.records.sort_by_key(|r| r.job_id);
-    content.header.shard = if content.records.len() == content.header.n_jobs {
-        String::new()
-    } else {
-        "partial merge".into()
-    };
+    content.header.shard = String::new();
+    let missing = rub_io::sweep::missing_jobs(&content.header, &content.records);
+    if !missing.is_empty() {
+        let ids: Vec<String> = missing.iter().map(|j| j.to_string()).collect();
+        if !args.allow_partial {
+            return Err(InputError(format!(
+                "merge: {} of {} jobs of the map are in none of the inputs (jobs {}): a shard \
+                 is missing or unfinished; pass --allow-partial to write a partial map",
+                missing.len(),
+                content.header.n_jobs,
+                ids.join(", ")
+            ))
+            .into());
+        }
+        eprintln!(
+            "rubsim: merge: warning: --allow-partial: {} of {} jobs missing (jobs {}); they \
+             are listed in sweep/missing_jobs and marked missing in the table",
+            missing.len(),
+            content.header.n_jobs,
+            ids.join(", ")
+        );
+        content.header.shard = "partial merge".into();
+    }
     content.provenance.command_line = command_line();
     write_map(&args.output, &content)?;
     let figures = if args.no_figure {
