@@ -13,6 +13,9 @@ use crate::validate::{
     finite, identity, integer_in, invalid, non_negative, one_of_units, positive,
 };
 
+/// Longest simulated time accepted (s): about 116 days.
+const MAX_DURATION_S: f64 = 1e7;
+
 type Result<T> = std::result::Result<T, ConfigError>;
 
 /// How the friction regularisation speed `v_ε` is given.
@@ -355,7 +358,21 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         }
     };
     let duration = match file.duration_s {
-        Some(value) => Some(positive(&format!("{section}.duration_s"), value)?),
+        Some(value) => {
+            let path = format!("{section}.duration_s");
+            let value = positive(&path, value)?;
+            if value > MAX_DURATION_S {
+                return Err(crate::validate::invalid(
+                    &path,
+                    value,
+                    &format!(
+                        "must be <= {MAX_DURATION_S:e} s (the integrators' step-size floor is \
+                         1e-12 × duration, too coarse beyond this)"
+                    ),
+                ));
+            }
+            Some(value)
+        }
         None => None,
     };
     let window_path = format!("{section}.analysis_window_s");

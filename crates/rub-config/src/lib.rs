@@ -77,6 +77,22 @@ pub struct Case {
     pub source: String,
 }
 
+/// Longest value quoted whole in a message; longer ones are cut.
+const MAX_SHOWN_CHARS: usize = 80;
+
+/// A string value as quoted in messages: escaped (`{:?}`), cut to
+/// [`MAX_SHOWN_CHARS`] characters with the full length said.
+pub(crate) fn shown(value: &str) -> String {
+    let quoted = format!("{value:?}");
+    let count = quoted.chars().count();
+    if count <= MAX_SHOWN_CHARS {
+        quoted
+    } else {
+        let head: String = quoted.chars().take(MAX_SHOWN_CHARS).collect();
+        format!("{head}… ({} characters)", value.chars().count())
+    }
+}
+
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
@@ -84,15 +100,23 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// Parses the mirror structs, with key paths in every message.
 pub fn parse_file(text: &str) -> Result<schema::ConfigFile, ConfigError> {
-    let deserializer = toml::Deserializer::parse(text).map_err(|error| ConfigError::Parse {
-        message: format!(
-            "TOML syntax error{}: {}",
-            error
-                .span()
-                .map(|span| format!(" (line {})", line_of(text, span.start)))
-                .unwrap_or_default(),
-            error.message().trim()
-        ),
+    let deserializer = toml::Deserializer::parse(text).map_err(|error| {
+        let mut message = error.message().trim().to_string();
+        // Name the key: the span of a duplicate key is the key itself.
+        if message == "duplicate key" {
+            if let Some(key) = error.span().and_then(|span| text.get(span)) {
+                message = format!("duplicate key {}", shown(key.trim()));
+            }
+        }
+        ConfigError::Parse {
+            message: format!(
+                "TOML syntax error{}: {message}",
+                error
+                    .span()
+                    .map(|span| format!(" (line {})", line_of(text, span.start)))
+                    .unwrap_or_default(),
+            ),
+        }
     })?;
     serde_path_to_error::deserialize(deserializer).map_err(|error| {
         let path = error.path().to_string();

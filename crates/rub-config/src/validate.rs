@@ -13,11 +13,59 @@ use crate::{Case, ModesSettings, RegionsSettings, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
+/// A value as printed in messages: numbers in shortest round-trip form (`5e-324`, not
+/// 324 digits), text cut when long ([`crate::shown`] quotes user strings).
+pub(crate) trait Shown {
+    /// The printed form.
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        // `Debug` and `LowerExp` of f64 both round-trip exactly; take the shorter
+        // (`0.3`, `1e12`, `5e-324`), without a bare `.0`.
+        let plain = format!("{self:?}");
+        let plain = plain
+            .strip_suffix(".0")
+            .map(str::to_string)
+            .unwrap_or(plain);
+        let exponent = format!("{self:e}");
+        if exponent.len() < plain.len() {
+            exponent
+        } else {
+            plain
+        }
+    }
+}
+
+macro_rules! shown_as_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                let text = self.to_string();
+                if text.chars().count() > 120 {
+                    let head: String = text.chars().take(120).collect();
+                    format!("{head}…")
+                } else {
+                    text
+                }
+            }
+        }
+    )*};
+}
+shown_as_display!(i64, u64, usize, u32, i32, String, &str);
+
+impl<T: Shown> Shown for &T {
+    fn shown(&self) -> String {
+        (*self).shown()
+    }
+}
+
 /// `path = value: requirement`.
-pub(crate) fn invalid(path: &str, value: impl std::fmt::Display, requirement: &str) -> ConfigError {
+pub(crate) fn invalid(path: &str, value: impl Shown, requirement: &str) -> ConfigError {
     ConfigError::Invalid {
         path: path.to_string(),
-        value: Some(value.to_string()),
+        value: Some(value.shown()),
         requirement: requirement.to_string(),
     }
 }
@@ -92,6 +140,34 @@ pub(crate) fn one_of_units(
     }
 }
 
+/// Longest name accepted (case and contact names).
+pub(crate) const MAX_NAME_CHARS: usize = 64;
+
+/// A name used in files and paths: not empty, at most [`MAX_NAME_CHARS`] characters,
+/// printable (no control characters, NUL included), no `/` or `\\` (HDF5 group and path
+/// separators); a case name (`is_file_stem`) may also not start with `.`, since it
+/// names the default output file inside `rubsim-out/`.
+pub(crate) fn check_name(path: &str, value: &str, is_file_stem: bool) -> Result<()> {
+    let shown = crate::shown(value);
+    let rule = if value.trim().is_empty() {
+        Some("must not be empty".to_string())
+    } else if value.chars().count() > MAX_NAME_CHARS {
+        Some(format!("must be at most {MAX_NAME_CHARS} characters"))
+    } else if value.chars().any(|c| c.is_control()) {
+        Some("must be printable (no control characters such as NUL or newline)".to_string())
+    } else if value.contains('/') || value.contains('\\') {
+        Some("must not contain '/' or '\\' (it names an HDF5 group or a file)".to_string())
+    } else if is_file_stem && value.starts_with('.') {
+        Some("must not start with '.' (it names the output file in rubsim-out/)".to_string())
+    } else {
+        None
+    };
+    match rule {
+        Some(rule) => Err(invalid(path, shown, &rule)),
+        None => Ok(()),
+    }
+}
+
 /// The identity unit conversion (the key is in SI already).
 pub(crate) fn identity(value: f64) -> f64 {
     value
@@ -110,9 +186,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             &format!("this rubsim reads schema_version = {SCHEMA_VERSION}"),
         ));
     }
-    if file.name.trim().is_empty() {
-        return Err(invalid("name", "\"\"", "must not be empty"));
-    }
+    check_name("name", &file.name, true)?;
     let rotor = build_body("rotor", &file.rotor, true)?;
     let stator = build_body("stator", &file.stator, false)?;
     let mut couplings = Vec::with_capacity(file.couplings.len());
@@ -493,22 +567,30 @@ fn support(path: &str, file: &SupportFile) -> Result<Support> {
     })
 }
 
+/// Largest radius-to-clearance ratio accepted (a 1 m rotor with a 1 µm gap).
+const MAX_RADIUS_TO_CLEARANCE: f64 = 1e6;
+
 fn build_contact(
     path: &str,
     file: &ContactFile,
     rotor: &Body,
     stator: &Body,
 ) -> Result<ContactStation> {
-    if file.name.trim().is_empty() {
-        return Err(invalid(
-            &format!("{path}.name"),
-            "\"\"",
-            "must not be empty",
-        ));
-    }
+    check_name(&format!("{path}.name"), &file.name, false)?;
     let radius = positive(&format!("{path}.radius_m"), file.radius_m)?;
     let clearance_path = format!("{path}.clearance_m");
     let clearance = positive(&clearance_path, file.clearance_m)?;
+    if radius / clearance > MAX_RADIUS_TO_CLEARANCE {
+        return Err(invalid(
+            &clearance_path,
+            clearance,
+            &format!(
+                "must be >= radius_m / {MAX_RADIUS_TO_CLEARANCE:e} ({}): the contact \
+                 stiffness and time step scale with R/C",
+                (radius / MAX_RADIUS_TO_CLEARANCE).shown()
+            ),
+        ));
+    }
     if clearance >= radius {
         return Err(invalid(
             &clearance_path,

@@ -72,11 +72,26 @@ impl CommonArgs {
         let output = match &self.output {
             Some(path) => path.clone(),
             None => {
+                // The validated case name is one plain file-name component; checked
+                // again here so the default path can never leave rubsim-out/.
+                let file_name = format!("{case_name}-{command}.h5");
+                let mut components = std::path::Path::new(&file_name).components();
+                if !matches!(
+                    (components.next(), components.next()),
+                    (Some(std::path::Component::Normal(_)), None)
+                ) {
+                    return Err(InputError(format!(
+                        "name = {case_name:?}: must be a plain file name (the default output is \
+                         rubsim-out/<name>-{command}.h5); or give -o"
+                    ))
+                    .into());
+                }
                 std::fs::create_dir_all("rubsim-out")
                     .map_err(|e| anyhow::anyhow!("creating rubsim-out: {e}"))?;
-                PathBuf::from("rubsim-out").join(format!("{case_name}-{command}.h5"))
+                PathBuf::from("rubsim-out").join(file_name)
             }
         };
+        check_output_file(&output)?;
         if output.exists() && !self.force && !allow_existing {
             return Err(InputError(format!(
                 "{} exists; pass --force to overwrite it",
@@ -86,6 +101,32 @@ impl CommonArgs {
         }
         Ok(output)
     }
+}
+
+/// Refuses, before any work, an output path that is a directory or whose directory
+/// does not exist (exit 2).
+pub fn check_output_file(output: &std::path::Path) -> anyhow::Result<()> {
+    if output.is_dir() {
+        return Err(InputError(format!(
+            "output {}: is a directory; give a file path, e.g. {}",
+            output.display(),
+            output.join("map.h5").display()
+        ))
+        .into());
+    }
+    let parent = output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    if !parent.is_dir() {
+        return Err(InputError(format!(
+            "output {}: directory {} does not exist",
+            output.display(),
+            parent.display()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).

@@ -646,6 +646,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
 
 /// Runs `rubsim merge`.
 pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
+    crate::check_output_file(&args.output)?;
     if args.output.exists() && !args.force {
         return Err(InputError(format!(
             "{} exists; pass --force to overwrite it",

@@ -392,3 +392,40 @@ fn merge_refuses_missing_shards_and_names_duplicated_ones() {
     );
     assert_eq!(read_map(&dir.join("m.h5")).unwrap().records.len(), 2);
 }
+
+#[test]
+fn an_output_that_is_a_directory_or_in_no_directory_is_refused_before_any_work() {
+    let dir = scratch("outpath");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml");
+    for (output, expected) in [
+        (".", "output .: is a directory"),
+        ("no/such/dir/x.h5", "directory no/such/dir does not exist"),
+    ] {
+        for command in ["modes", "simulate", "sweep"] {
+            let out = rubsim_env(
+                &[
+                    command,
+                    config.to_str().unwrap(),
+                    "-o",
+                    output,
+                    "--no-figure",
+                ],
+                &dir,
+                &[],
+            );
+            assert_eq!(out.status.code(), Some(2), "{command}: {}", text(&out));
+            assert!(text(&out).contains(expected), "{command}: {}", text(&out));
+        }
+    }
+    let out = rubsim_env(&["merge", "a.h5", "-o", "."], &dir, &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    // A case name that would leave rubsim-out/ is refused at load, exit 2.
+    let escaping = std::fs::read_to_string(&config)
+        .unwrap()
+        .replace("name = \"black-case-a\"", "name = \"../../escaped\"");
+    std::fs::write(dir.join("escape.toml"), escaping).unwrap();
+    let out = rubsim_env(&["modes", "escape.toml", "--no-figure"], &dir, &[]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(!dir.join("../../escaped-modes.h5").exists());
+    assert!(!dir.join("../escaped-modes.h5").exists());
+}
