@@ -252,11 +252,15 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
     let simulate = crate::dynamics::simulate(file.simulate.as_ref())?;
     if let Some(settings) = &simulate {
         for (idx, at) in settings.record_stations.iter().enumerate() {
-            station(
-                system.rotor(),
-                &format!("simulate.record_stations_m[{idx}]"),
-                *at,
-            )?;
+            let path = format!("simulate.record_stations_m[{idx}]");
+            station(system.rotor(), &path, *at)?;
+            if let Some(first) = settings.record_stations[..idx].iter().position(|x| x == at) {
+                return Err(invalid(
+                    &path,
+                    *at,
+                    &format!("duplicates record_stations_m[{first}]; list each station once"),
+                ));
+            }
         }
         for (idx, unbalance) in settings.unbalances.iter().enumerate() {
             station(
