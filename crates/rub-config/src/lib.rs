@@ -5,6 +5,7 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod ross;
 pub mod schema;
 pub mod sweep;
 pub mod validate;

@@ -3,6 +3,7 @@
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
 //! arguments).
 
+mod import_ross;
 mod modes;
 mod regions;
 mod simulate;
@@ -38,6 +39,9 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Join shard files of one sweep map (`rubsim sweep --shard i/N`).
     Merge(sweep::MergeArgs),
+    /// Convert a rotor saved by ROSS (`Rotor.save`, TOML) into a rubsim config whose
+    /// stator and contacts are left for you to fill in.
+    ImportRoss(import_ross::ImportRossArgs),
 }
 
 /// The arguments every computing subcommand shares.
@@ -135,6 +139,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
+        Command::ImportRoss(args) => import_ross::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

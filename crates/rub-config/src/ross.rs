@@ -1,0 +1,818 @@
+//! Import of a rotor saved by ROSS (`ross-rotordynamics`, `Rotor.save(path)` to TOML)
+//! into rubsim's schema: shaft elements become one Timoshenko/Rayleigh/Euler–Bernoulli
+//! shaft, disks bearings and seals become
+//! linear supports to ground. It knows ROSS's file layout (tested: ROSS 2.3.0) and
+//! rubsim's mirror structs; it knows no physics beyond the mapping below, and it does
+//! no IO (the caller reads the file and writes the result).
+//!
+//! ROSS's saved file is one TOML table per element, named `<Class>_<tag>`
+//! (`"ShaftElement_Shaft Element 0"`), with the material as a sub-table. The mapping:
+//!
+//! | ROSS | rubsim |
+//! |---|---|
+//! | `ShaftElement` `L, idl, odl` (`idl = idr`, `odl = odr`), `material.{E, G_s, rho}` | one `[[rotor.shaft.segments]]` per run of equal elements, `[rotor.shaft.material]` |
+//! | `shear_effects`, `rotary_inertia` | `theory`: both → `timoshenko`, rotary only → `rayleigh`, neither → `euler-bernoulli` |
+//! | `shear_method_calc = "cowper"` | rubsim's shear coefficient (Cowper 1966, the only one it has) |
+//! | `alpha`, `beta` (element Rayleigh damping) | `rayleigh_alpha_per_s`, `rayleigh_beta_s` |
+//! | `DiskElement` `n, m, Id, Ip` | `[[rotor.disks]]` at node `n`'s station |
+//! | `*BearingElement`, `*SealElement` `kxx, kyy, cxx, cyy` | `[[rotor.supports]]` per axis |
+//!
+//! Node `n`'s station is the sum of the lengths of shaft elements `0..n` (ROSS's
+//! `nodes_pos` with the first node at 0). Anything rubsim cannot represent is refused
+//! by the element's table name: tapered, axially loaded or non-gyroscopic elements,
+//! other shear coefficients, per-element materials or damping, cross-coupled or mass
+//! coefficients, links to off-shaft nodes (`n_link`) and their point masses, and every other element class.
+//! Speed-dependent coefficients (a `frequency` table) are interpolated linearly at a
+//! speed the caller states, or refused without one; ROSS itself evaluates them with a
+//! cubic smoothing spline (`scipy.interpolate.UnivariateSpline`), so the two agree
+//! exactly at the tabulated frequencies only.
+
+use toml::{Table, Value};
+
+use crate::error::ConfigError;
+use crate::schema::{BodyFile, DiskFile, MaterialFile, SegmentFile, ShaftFile, SupportFile};
+use crate::validate::{invalid, structural};
+use crate::SCHEMA_VERSION;
+
+type Result<T> = std::result::Result<T, ConfigError>;
+
+/// ROSS versions whose saved files this importer was tested on.
+pub const TESTED_ROSS_VERSIONS: &[&str] = &["2.3.0"];
+
+/// Options of [`import_ross`].
+#[derive(Debug, Clone, Default)]
+pub struct RossImportOptions {
+    /// Case name written to the config; default: derived from the file name.
+    pub name: String,
+    /// Speed (rad/s) at which speed-dependent bearing coefficients are interpolated;
+    /// `None` refuses such bearings.
+    pub speed: Option<f64>,
+    /// File name shown in the written config's header and in messages.
+    pub source_name: String,
+}
+
+/// The imported rotor: the config text and what the user should know about it.
+#[derive(Debug, Clone)]
+pub struct RossImport {
+    /// The rubsim config (TOML), rotor complete, stator and contacts left as a
+    /// marked, commented template.
+    pub config_text: String,
+    /// The rotor as mirror structs (what `config_text` holds under `[rotor]`).
+    pub rotor: BodyFile,
+    /// The `ross_version` the file names (`"unknown"` when absent).
+    pub ross_version: String,
+    /// Notes for the user: ignored axial coefficients, interpolated bearings.
+    pub notes: Vec<String>,
+    /// Station (m) of every shaft node, node 0 first.
+    pub node_stations: Vec<f64>,
+}
+
+/// Cross-coupled coefficients this small against the direct ones are round-off.
+const CROSS_COUPLING_NOISE: f64 = 1e-9;
+
+/// First line of the template block the user fills in.
+pub const TEMPLATE_BEGIN: &str = "# >>> TO FILL IN: stator and contacts";
+/// Last line of the template block.
+pub const TEMPLATE_END: &str = "# <<< END OF TO FILL IN";
+
+/// One ROSS shaft element, as read.
+struct ShaftElement {
+    table: String,
+    node: usize,
+    length: f64,
+    outer_diameter: f64,
+    inner_diameter: f64,
+    material: (f64, f64, f64),
+    theory: &'static str,
+    alpha: f64,
+    beta: f64,
+}
+
+/// Reads ROSS TOML text into rubsim config text.
+pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport> {
+    let root: Table = text
+        .parse()
+        .map_err(|error: toml::de::Error| ConfigError::Parse {
+            message: format!(
+                "not a ROSS rotor file: TOML syntax error: {}",
+                error.message().trim()
+            ),
+        })?;
+    let ross_version = match root.get("ross_version") {
+        Some(Value::String(version)) => version.clone(),
+        Some(other) => return Err(invalid("ross_version", other, "must be a string")),
+        None => "unknown".to_string(),
+    };
+    let mut shaft_elements = Vec::new();
+    let mut disks = Vec::new();
+    let mut bearings = Vec::new();
+    let mut n_elements = 0usize;
+    for (key, value) in &root {
+        if key == "ross_version" || key == "parameters" {
+            continue;
+        }
+        let Value::Table(table) = value else {
+            return Err(invalid(
+                &quoted(key),
+                value,
+                "must be an element table `<Class>_<tag>` (is this a file saved by ROSS's Rotor.save?)",
+            ));
+        };
+        let class = key.split('_').next().unwrap_or_default();
+        n_elements += 1;
+        match class {
+            "ShaftElement" => shaft_elements.push(read_shaft_element(key, table)?),
+            "DiskElement" => disks.push((key.clone(), table)),
+            "PointMass" => {
+                return Err(structural(
+                    &quoted(key),
+                    "a ROSS point mass sits on an off-shaft node linked by a bearing (a support \
+                     mass); rubsim imports bearings to ground only: remove the link and its mass, \
+                     or model the support as the stator by hand",
+                ))
+            }
+            _ if class.ends_with("BearingElement") || class.ends_with("SealElement") => {
+                bearings.push((key.clone(), table))
+            }
+            _ => {
+                return Err(structural(
+                    &quoted(key),
+                    format!(
+                        "element class `{class}` cannot be represented in rubsim (it has shaft \
+                         elements of constant section, disks, point masses on shaft nodes and \
+                         linear bearings/seals); remove it or replace it in ROSS and save again"
+                    ),
+                ))
+            }
+        }
+    }
+    if n_elements == 0 || shaft_elements.is_empty() {
+        return Err(structural(
+            "ShaftElement_*",
+            "the file holds no shaft element; is it a rotor saved by ROSS's Rotor.save?",
+        ));
+    }
+    shaft_elements.sort_by_key(|element| element.node);
+    for (expected, element) in shaft_elements.iter().enumerate() {
+        if element.node != expected {
+            return Err(invalid(
+                &format!("{}.n", quoted(&element.table)),
+                element.node,
+                &format!(
+                    "shaft elements must form one line of nodes 0, 1, 2, …: expected n = {expected} \
+                     (co-axial or multi-rotor shafts cannot be imported)"
+                ),
+            ));
+        }
+    }
+    let first = &shaft_elements[0];
+    for element in &shaft_elements[1..] {
+        let (what, same) = if element.material != first.material {
+            ("material (E, G_s, rho)", false)
+        } else if element.theory != first.theory {
+            ("shear_effects / rotary_inertia", false)
+        } else if element.alpha != first.alpha || element.beta != first.beta {
+            ("alpha / beta damping", false)
+        } else {
+            ("", true)
+        };
+        if !same {
+            return Err(structural(
+                &quoted(&element.table),
+                format!(
+                    "its {what} differs from `{}`'s; rubsim has one material, beam theory and \
+                     Rayleigh damping per shaft",
+                    first.table
+                ),
+            ));
+        }
+    }
+    let mut node_stations = vec![0.0];
+    for element in &shaft_elements {
+        let last = *node_stations.last().expect("node 0");
+        node_stations.push(last + element.length);
+    }
+    let station_of = |table: &str, node_value: &Value| -> Result<f64> {
+        let node = node_index(&format!("{}.n", quoted(table)), node_value)?;
+        node_stations.get(node).copied().ok_or_else(|| {
+            invalid(
+                &format!("{}.n", quoted(table)),
+                node,
+                &format!(
+                    "must be a shaft node, 0 ..= {} (off-shaft nodes cannot be imported)",
+                    node_stations.len() - 1
+                ),
+            )
+        })
+    };
+
+    // Shaft: one segment per run of equal consecutive elements.
+    let mut segments: Vec<SegmentFile> = Vec::new();
+    for element in &shaft_elements {
+        match segments.last_mut() {
+            Some(last)
+                if last.length_m / last.elements.unwrap_or(1) as f64 == element.length
+                    && last.outer_diameter_m == element.outer_diameter
+                    && last.inner_diameter_m.unwrap_or(0.0) == element.inner_diameter =>
+            {
+                let count = last.elements.unwrap_or(1);
+                last.length_m = element.length * (count + 1) as f64;
+                last.elements = Some(count + 1);
+            }
+            _ => segments.push(SegmentFile {
+                length_m: element.length,
+                outer_diameter_m: element.outer_diameter,
+                inner_diameter_m: Some(element.inner_diameter),
+                elements: Some(1),
+            }),
+        }
+    }
+    let shaft = ShaftFile {
+        theory: Some(first.theory.to_string()),
+        start_station_m: Some(0.0),
+        material: MaterialFile {
+            youngs_modulus_pa: first.material.0,
+            shear_modulus_pa: Some(first.material.1),
+            poisson_ratio: None,
+            density_kg_m3: first.material.2,
+        },
+        segments,
+        rayleigh_alpha_per_s: Some(first.alpha),
+        rayleigh_beta_s: Some(first.beta),
+    };
+
+    let mut disk_files = Vec::new();
+    for (table_name, table) in &disks {
+        let path = quoted(table_name);
+        disk_files.push(DiskFile {
+            station_m: station_of(table_name, require(table, &path, "n")?)?,
+            mass_kg: number(table, &path, "m")?,
+            diametral_inertia_kg_m2: Some(number(table, &path, "Id")?),
+            polar_inertia_kg_m2: Some(number(table, &path, "Ip")?),
+        });
+    }
+    let mut notes = Vec::new();
+    let mut supports = Vec::new();
+    for (table_name, table) in &bearings {
+        let path = quoted(table_name);
+        if let Some(link) = table.get("n_link") {
+            if !matches!(link, Value::String(s) if s.is_empty() || s == "None") {
+                return Err(structural(
+                    &format!("{path}.n_link"),
+                    format!(
+                        "= {link}: the bearing links node n to another node (a support mass or \
+                         a second rotor); rubsim imports bearings to ground only"
+                    ),
+                ));
+            }
+        }
+        if table.contains_key("kp_pid") || table.contains_key("k_amp") {
+            return Err(structural(
+                &path,
+                "a magnetic bearing (its table holds the PID controller keys kp_pid, k_amp, …): \
+                 its coefficients are a controller's, which depend on the whirl frequency; \
+                 rubsim's supports are frequency-independent springs and dampers",
+            ));
+        }
+        let frequency = match table.get("frequency") {
+            None => None,
+            Some(value) => Some(numbers(&format!("{path}.frequency"), value)?),
+        };
+        let coefficient = |name: &str| -> Result<Option<f64>> {
+            let key = format!("{path}.{name}");
+            let Some(value) = table.get(name) else {
+                return Ok(None);
+            };
+            let values = numbers(&key, value)?;
+            evaluate(&key, &values, frequency.as_deref(), options.speed).map(Some)
+        };
+        let direct_k = coefficient("kxx")?
+            .unwrap_or(0.0)
+            .abs()
+            .max(coefficient("kyy")?.unwrap_or(0.0).abs());
+        let direct_c = coefficient("cxx")?
+            .unwrap_or(0.0)
+            .abs()
+            .max(coefficient("cyy")?.unwrap_or(0.0).abs());
+        for name in ["kxy", "kyx", "cxy", "cyx"] {
+            if let Some(value) = coefficient(name)? {
+                // ROSS's own computed bearings carry round-off of ~1e-16 relative here.
+                let scale = if name.starts_with('k') {
+                    direct_k
+                } else {
+                    direct_c
+                };
+                if value != 0.0 && value.abs() <= CROSS_COUPLING_NOISE * scale {
+                    notes.push(format!(
+                        "{path}.{name} = {value} taken as 0 (round-off: below {CROSS_COUPLING_NOISE:e} of the direct coefficient)"
+                    ));
+                } else if value != 0.0 {
+                    return Err(invalid(
+                        &format!("{path}.{name}"),
+                        value,
+                        "cross-coupled coefficients cannot be represented: rubsim's supports \
+                         act on x and y separately",
+                    ));
+                }
+            }
+        }
+        for name in ["mxx", "myy", "mxy", "myx"] {
+            if let Some(value) = coefficient(name)? {
+                if value != 0.0 {
+                    return Err(invalid(
+                        &format!("{path}.{name}"),
+                        value,
+                        "bearing mass coefficients cannot be represented: rubsim's supports are \
+                         springs and dampers",
+                    ));
+                }
+            }
+        }
+        for name in ["kzz", "czz", "mzz"] {
+            if let Some(value) = coefficient(name)? {
+                if value != 0.0 {
+                    notes.push(format!(
+                        "{path}.{name} = {value} ignored: it is axial, and rubsim's model is lateral"
+                    ));
+                }
+            }
+        }
+        let stiffness_x = coefficient("kxx")?
+            .ok_or_else(|| structural(&format!("{path}.kxx"), "missing field `kxx`"))?;
+        let stiffness_y = coefficient("kyy")?.unwrap_or(stiffness_x);
+        let damping_x = coefficient("cxx")?.unwrap_or(0.0);
+        let damping_y = coefficient("cyy")?.unwrap_or(damping_x);
+        if let (Some(frequency), Some(speed)) = (&frequency, options.speed) {
+            if frequency.len() > 1 {
+                let tabulated = frequency.contains(&speed);
+                notes.push(format!(
+                    "{path}: coefficients interpolated linearly at {speed} rad/s{}",
+                    if tabulated {
+                        " (a tabulated frequency: exactly ROSS's value)"
+                    } else {
+                        " (between tabulated frequencies ROSS uses a smoothing spline, so its \
+                         values differ there)"
+                    }
+                ));
+            }
+        }
+        let isotropic = stiffness_x == stiffness_y && damping_x == damping_y;
+        supports.push(SupportFile {
+            station_m: Some(station_of(table_name, require(table, &path, "n")?)?),
+            stiffness_n_per_m: isotropic.then_some(stiffness_x),
+            stiffness_x_n_per_m: (!isotropic).then_some(stiffness_x),
+            stiffness_y_n_per_m: (!isotropic).then_some(stiffness_y),
+            damping_n_s_per_m: isotropic.then_some(damping_x),
+            damping_x_n_s_per_m: (!isotropic).then_some(damping_x),
+            damping_y_n_s_per_m: (!isotropic).then_some(damping_y),
+        });
+    }
+
+    let rotor = BodyFile {
+        point_mass: None,
+        rigid_body: None,
+        shaft: Some(shaft),
+        disks: disk_files,
+        supports,
+    };
+    let config_text = write_config(
+        &rotor,
+        &ross_version,
+        options,
+        &node_stations,
+        &shaft_elements,
+    );
+    Ok(RossImport {
+        config_text,
+        rotor,
+        ross_version,
+        notes,
+        node_stations,
+    })
+}
+
+fn read_shaft_element(key: &str, table: &Table) -> Result<ShaftElement> {
+    let path = quoted(key);
+    let length = positive_number(table, &path, "L")?;
+    let outer_left = positive_number(table, &path, "odl")?;
+    let outer_right = optional_number(table, &path, "odr")?.unwrap_or(outer_left);
+    let inner_left = optional_number(table, &path, "idl")?.unwrap_or(0.0);
+    let inner_right = optional_number(table, &path, "idr")?.unwrap_or(inner_left);
+    if outer_left != outer_right || inner_left != inner_right {
+        return Err(structural(
+            &path,
+            format!(
+                "tapered element (odl = {outer_left}, odr = {outer_right}, idl = {inner_left}, \
+                 idr = {inner_right}) cannot be represented: rubsim's elements have a constant \
+                 section; split it into constant-section elements in ROSS"
+            ),
+        ));
+    }
+    if !(0.0..outer_left).contains(&inner_left) {
+        return Err(invalid(
+            &format!("{path}.idl"),
+            inner_left,
+            "must be >= 0 and < odl",
+        ));
+    }
+    for name in ["axial_force", "torque"] {
+        if let Some(value) = optional_number(table, &path, name)? {
+            if value != 0.0 {
+                return Err(invalid(
+                    &format!("{path}.{name}"),
+                    value,
+                    "must be 0: rubsim's shaft elements carry no axial-load or torque stiffening",
+                ));
+            }
+        }
+    }
+    let flag = |name: &str| -> Result<bool> {
+        match table.get(name) {
+            None => Ok(true),
+            Some(Value::Boolean(value)) => Ok(*value),
+            Some(Value::Integer(value)) if *value == 0 || *value == 1 => Ok(*value == 1),
+            Some(other) => Err(invalid(
+                &format!("{path}.{name}"),
+                other,
+                "must be true or false",
+            )),
+        }
+    };
+    let theory = match (flag("shear_effects")?, flag("rotary_inertia")?) {
+        (true, true) => "timoshenko",
+        (false, true) => "rayleigh",
+        (false, false) => "euler-bernoulli",
+        (true, false) => {
+            return Err(structural(
+                &path,
+                "shear_effects = true with rotary_inertia = false has no rubsim beam theory \
+                 (timoshenko has both, rayleigh rotary inertia only, euler-bernoulli neither)",
+            ))
+        }
+    };
+    if !flag("gyroscopic")? {
+        return Err(invalid(
+            &format!("{path}.gyroscopic"),
+            false,
+            "must be true: rubsim's shaft elements always carry their gyroscopic matrix",
+        ));
+    }
+    if theory == "timoshenko" {
+        match table.get("shear_method_calc") {
+            None => {}
+            Some(Value::String(method)) if method == "cowper" => {}
+            Some(other) => {
+                return Err(invalid(
+                    &format!("{path}.shear_method_calc"),
+                    other,
+                    "must be \"cowper\": rubsim's Timoshenko element uses Cowper's (1966) shear \
+                     coefficient only",
+                ))
+            }
+        }
+    }
+    let material_path = format!("{path}.material");
+    let material = match table.get("material") {
+        Some(Value::Table(material)) => material,
+        Some(other) => return Err(invalid(&material_path, other, "must be a table")),
+        None => return Err(structural(&material_path, "missing table `material`")),
+    };
+    let youngs = positive_number(material, &material_path, "E")?;
+    let shear = positive_number(material, &material_path, "G_s")?;
+    let density = positive_number(material, &material_path, "rho")?;
+    let node = node_index(&format!("{path}.n"), require(table, &path, "n")?)?;
+    Ok(ShaftElement {
+        table: key.to_string(),
+        node,
+        length,
+        outer_diameter: outer_left,
+        inner_diameter: inner_left,
+        material: (youngs, shear, density),
+        theory,
+        alpha: non_negative_optional(table, &path, "alpha")?,
+        beta: non_negative_optional(table, &path, "beta")?,
+    })
+}
+
+/// `"Table name"` as a TOML key path.
+fn quoted(key: &str) -> String {
+    if key
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        key.to_string()
+    } else {
+        format!("\"{key}\"")
+    }
+}
+
+fn require<'a>(table: &'a Table, path: &str, name: &str) -> Result<&'a Value> {
+    table
+        .get(name)
+        .ok_or_else(|| structural(&format!("{path}.{name}"), format!("missing field `{name}`")))
+}
+
+fn as_number(path: &str, value: &Value) -> Result<f64> {
+    let number = match value {
+        Value::Float(x) => *x,
+        Value::Integer(i) => *i as f64,
+        other => return Err(invalid(path, other, "must be a number")),
+    };
+    if number.is_finite() {
+        Ok(number)
+    } else {
+        Err(invalid(path, number, "must be finite"))
+    }
+}
+
+fn number(table: &Table, path: &str, name: &str) -> Result<f64> {
+    let key = format!("{path}.{name}");
+    let value = as_number(&key, require(table, path, name)?)?;
+    if value < 0.0 {
+        return Err(invalid(&key, value, "must be >= 0"));
+    }
+    Ok(value)
+}
+
+fn positive_number(table: &Table, path: &str, name: &str) -> Result<f64> {
+    let key = format!("{path}.{name}");
+    let value = as_number(&key, require(table, path, name)?)?;
+    if value <= 0.0 {
+        return Err(invalid(&key, value, "must be > 0"));
+    }
+    Ok(value)
+}
+
+fn optional_number(table: &Table, path: &str, name: &str) -> Result<Option<f64>> {
+    table
+        .get(name)
+        .map(|value| as_number(&format!("{path}.{name}"), value))
+        .transpose()
+}
+
+fn non_negative_optional(table: &Table, path: &str, name: &str) -> Result<f64> {
+    let value = optional_number(table, path, name)?.unwrap_or(0.0);
+    if value < 0.0 {
+        return Err(invalid(&format!("{path}.{name}"), value, "must be >= 0"));
+    }
+    Ok(value)
+}
+
+fn node_index(path: &str, value: &Value) -> Result<usize> {
+    match value {
+        Value::Integer(i) if *i >= 0 => Ok(*i as usize),
+        Value::Float(x) if *x >= 0.0 && x.fract() == 0.0 && *x < 1e9 => Ok(*x as usize),
+        other => Err(invalid(path, other, "must be a node number >= 0")),
+    }
+}
+
+/// A coefficient: a number, or an array of numbers (one per tabulated frequency).
+fn numbers(path: &str, value: &Value) -> Result<Vec<f64>> {
+    match value {
+        Value::Array(items) if !items.is_empty() => items
+            .iter()
+            .enumerate()
+            .map(|(idx, item)| as_number(&format!("{path}[{idx}]"), item))
+            .collect(),
+        Value::Array(_) => Err(structural(path, "must not be empty")),
+        other => Ok(vec![as_number(path, other)?]),
+    }
+}
+
+/// The coefficient's value: constant, or linearly interpolated at `speed`.
+fn evaluate(
+    path: &str,
+    values: &[f64],
+    frequency: Option<&[f64]>,
+    speed: Option<f64>,
+) -> Result<f64> {
+    if values.len() == 1 {
+        return Ok(values[0]);
+    }
+    let Some(frequency) = frequency else {
+        return Err(structural(
+            path,
+            format!(
+                "has {} values but the bearing has no `frequency` table",
+                values.len()
+            ),
+        ));
+    };
+    if frequency.len() != values.len() {
+        return Err(structural(
+            path,
+            format!(
+                "has {} values but `frequency` has {}",
+                values.len(),
+                frequency.len()
+            ),
+        ));
+    }
+    if values.iter().all(|value| *value == values[0]) {
+        return Ok(values[0]);
+    }
+    let Some(speed) = speed else {
+        return Err(structural(
+            path,
+            format!(
+                "is speed-dependent ({} values over {} … {} rad/s); pass --speed-rad-per-s (or \
+                 --speed-rpm) to interpolate it at one speed",
+                values.len(),
+                frequency[0],
+                frequency[frequency.len() - 1]
+            ),
+        ));
+    };
+    if frequency.windows(2).any(|pair| pair[1] <= pair[0]) {
+        return Err(structural(
+            path,
+            "its `frequency` table must increase strictly",
+        ));
+    }
+    let (low, high) = (frequency[0], frequency[frequency.len() - 1]);
+    if !(low..=high).contains(&speed) {
+        return Err(invalid(
+            path,
+            format!("tabulated over {low} … {high} rad/s"),
+            &format!("the import speed {speed} rad/s must lie inside the table (no extrapolation)"),
+        ));
+    }
+    let upper = frequency.partition_point(|f| *f < speed).max(1);
+    let (f0, f1) = (frequency[upper - 1], frequency[upper]);
+    let (v0, v1) = (values[upper - 1], values[upper]);
+    if speed == f1 {
+        return Ok(v1);
+    }
+    Ok(v0 + (v1 - v0) * (speed - f0) / (f1 - f0))
+}
+
+/// The config text: header, `[rotor]` from the mirror structs, then the template.
+fn write_config(
+    rotor: &BodyFile,
+    ross_version: &str,
+    options: &RossImportOptions,
+    node_stations: &[f64],
+    shaft_elements: &[ShaftElement],
+) -> String {
+    #[derive(serde::Serialize)]
+    struct Head<'a> {
+        schema_version: i64,
+        name: &'a str,
+        description: String,
+        rotor: &'a BodyFile,
+    }
+    let head = Head {
+        schema_version: SCHEMA_VERSION,
+        name: &options.name,
+        description: format!(
+            "Rotor imported from the ROSS {ross_version} file {} by `rubsim import-ross`{}.",
+            options.source_name,
+            options
+                .speed
+                .map(|s| format!(", bearing coefficients at {s} rad/s"))
+                .unwrap_or_default()
+        ),
+        rotor,
+    };
+    let body = toml::to_string(&head).expect("mirror structs serialise");
+    let stations: Vec<String> = node_stations.iter().map(|s| format!("{s}")).collect();
+    // A representative contact: mid-span node, radius of the element there.
+    let mid = node_stations.len() / 2;
+    let element = &shaft_elements[mid.min(shaft_elements.len() - 1)];
+    let radius = element.outer_diameter / 2.0;
+    let template = format!(
+        "\n{TEMPLATE_BEGIN} ==================================================\n\
+# rubsim needs a stator and at least one contact; a ROSS rotor has neither.\n\
+# Remove the leading \"# \" from every line up to the END marker and replace each\n\
+# REPLACE value with your machine's (docs/config.md gives every key's unit and range).\n\
+# The rotor's node stations (m), where contacts and couplings may sit:\n\
+#   {stations}\n\
+#\n\
+# [stator.point_mass]\n\
+# mass_kg = 1.0                 # REPLACE: casing mass (kg)\n\
+#\n\
+# [[stator.supports]]\n\
+# station_m = 0.0\n\
+# stiffness_n_per_m = 1.0e7     # REPLACE: casing mounting stiffness (N/m)\n\
+# damping_n_s_per_m = 100.0     # REPLACE (N·s/m)\n\
+#\n\
+# [[contacts]]\n\
+# name = \"seal\"                 # REPLACE\n\
+# rotor_station_m = {rotor_station}     # REPLACE: one of the node stations above\n\
+# stator_station_m = 0.0\n\
+# radius_m = {radius}              # REPLACE: rotor radius at the contact (m)\n\
+# clearance_m = 1.0e-4          # REPLACE: radial clearance (m)\n\
+# friction_coefficient = 0.2    # REPLACE\n\
+{TEMPLATE_END} ===========================================================\n",
+        stations = stations.join(", "),
+        rotor_station = node_stations[mid],
+    );
+    let header = format!(
+        "# Written by `rubsim import-ross` from {} (ROSS {ross_version}; importer tested on ROSS {}).\n\
+# The rotor below is complete; the stator and contacts at the end are for you to fill in.\n",
+        options.source_name,
+        TESTED_ROSS_VERSIONS.join(", ")
+    );
+    format!("{header}{body}{template}")
+}
+
+/// The template block of an imported config with its lines uncommented, for tests and
+/// for users who accept the representative values as a starting point.
+pub fn uncomment_template(config_text: &str) -> String {
+    let mut out = String::new();
+    let mut inside = false;
+    for line in config_text.lines() {
+        if line.starts_with(TEMPLATE_BEGIN) {
+            inside = true;
+        } else if line.starts_with(TEMPLATE_END) {
+            inside = false;
+        } else if inside {
+            let stripped = line.strip_prefix("# ").or_else(|| line.strip_prefix('#'));
+            match stripped {
+                Some(rest) if rest.starts_with('[') || rest.contains(" = ") => {
+                    out.push_str(rest);
+                    out.push('\n');
+                    continue;
+                }
+                _ => {}
+            }
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn options() -> RossImportOptions {
+        RossImportOptions {
+            name: "t".into(),
+            speed: None,
+            source_name: "t.toml".into(),
+        }
+    }
+
+    const ELEMENT: &str = r#"
+["ShaftElement_Shaft Element 0"]
+L = 0.25
+idl = 0.0
+odl = 0.05
+idr = 0.0
+odr = 0.05
+n = 0
+shear_effects = true
+rotary_inertia = true
+gyroscopic = true
+shear_method_calc = "cowper"
+["ShaftElement_Shaft Element 0".material]
+rho = 7810.0
+E = 211000000000.0
+G_s = 81200000000.0
+"#;
+
+    #[test]
+    fn linear_interpolation_between_tabulated_speeds() {
+        let value = evaluate("k", &[1.0, 3.0, 7.0], Some(&[0.0, 10.0, 20.0]), Some(15.0)).unwrap();
+        assert_eq!(value, 5.0);
+        assert_eq!(
+            evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), Some(10.0)).unwrap(),
+            3.0
+        );
+        let error = evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), None).unwrap_err();
+        assert!(error.to_string().contains("--speed-rad-per-s"), "{error}");
+        let error = evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), Some(11.0)).unwrap_err();
+        assert!(error.to_string().contains("no extrapolation"), "{error}");
+    }
+
+    #[test]
+    fn a_single_element_becomes_one_segment() {
+        let import = import_ross(ELEMENT, &options()).unwrap();
+        let shaft = import.rotor.shaft.unwrap();
+        assert_eq!(shaft.segments.len(), 1);
+        assert_eq!(shaft.theory.as_deref(), Some("timoshenko"));
+        assert_eq!(import.node_stations, vec![0.0, 0.25]);
+    }
+
+    #[test]
+    fn a_tapered_element_is_refused_by_name() {
+        let text = ELEMENT.replace("odr = 0.05", "odr = 0.06");
+        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        assert!(
+            error.starts_with("\"ShaftElement_Shaft Element 0\": tapered"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn hutchinson_shear_is_refused() {
+        let text = ELEMENT.replace("\"cowper\"", "\"hutchinson\"");
+        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        assert!(
+            error.contains("shear_method_calc = \"hutchinson\""),
+            "{error}"
+        );
+    }
+}

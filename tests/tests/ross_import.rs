@@ -1,0 +1,155 @@
+//! `rubsim import-ross` against ROSS itself: a rotor built and saved by ROSS 2.3.0
+//! (`tests/data/ross/stepped-rotor.toml`, written by `scripts/peers/ross_export_rotor.py`
+//! together with the frequencies ROSS reported for it) is imported, and rubsim's
+//! rotor-alone modes must give ROSS's lateral natural frequencies.
+
+use std::path::PathBuf;
+
+use rub_config::ross::{import_ross, uncomment_template, RossImportOptions};
+use rub_model::campbell_real;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data/ross")
+        .join(name)
+}
+
+fn read(name: &str) -> String {
+    std::fs::read_to_string(data(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn options(speed: Option<f64>) -> RossImportOptions {
+    RossImportOptions {
+        name: "stepped-rotor".into(),
+        speed,
+        source_name: "stepped-rotor.toml".into(),
+    }
+}
+
+/// ROSS's damped lateral frequencies (rad/s) at each recorded speed.
+fn ross_reference() -> Vec<(f64, Vec<f64>)> {
+    let json = read("stepped-rotor-modes.json");
+    let value: toml::Value = serde_json_like(&json);
+    value["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|entry| {
+            let speed = entry["speed_rad_per_s"].as_float().unwrap();
+            let frequencies = entry["damped_natural_frequencies_rad_per_s"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f.as_float().unwrap())
+                .collect();
+            (speed, frequencies)
+        })
+        .collect()
+}
+
+/// The reference JSON is flat numbers, strings and lists: TOML's inline syntax reads
+/// it once `key: value` becomes `key = value` (no JSON crate needed for one file).
+fn serde_json_like(json: &str) -> toml::Value {
+    let body = json.trim().trim_start_matches('{').trim_end_matches('}');
+    let mut text = String::new();
+    let mut depth = 0i32;
+    let mut in_string = false;
+    let mut previous = ' ';
+    for c in body.chars() {
+        match c {
+            '"' if previous != '\\' => in_string = !in_string,
+            '{' | '[' if !in_string => depth += 1,
+            '}' | ']' if !in_string => depth -= 1,
+            _ => {}
+        }
+        if !in_string && c == ':' {
+            text.push('=');
+        } else if !in_string && c == ',' && depth == 0 {
+            text.push('\n');
+        } else if !in_string && c == '\n' {
+            text.push(' ');
+        } else {
+            text.push(c);
+        }
+        previous = c;
+    }
+    text.parse::<toml::Table>()
+        .map(toml::Value::Table)
+        .expect("reference JSON")
+}
+
+#[test]
+fn imported_rotor_has_the_frequencies_ross_reported() {
+    let reference = ross_reference();
+    assert_eq!(reference.len(), 2, "two speeds recorded");
+    for (speed, ross_frequencies) in reference {
+        // The left bearing is tabulated at 0 and 600 rad/s; ROSS interpolates a
+        // two-point table linearly (interp1d), as the importer does, so importing at
+        // each recorded speed gives ROSS's coefficients exactly.
+        let import = import_ross(&read("stepped-rotor.toml"), &options(Some(speed))).unwrap();
+        let case = rub_config::parse_case(&uncomment_template(&import.config_text))
+            .unwrap_or_else(|e| panic!("the filled-in import validates: {e}"));
+        let rotor = case.system.rotor_alone();
+        let campbell = campbell_real(&rotor.real_form(), &[speed]).unwrap();
+        let mut frequencies: Vec<f64> = campbell.modes[0]
+            .iter()
+            .map(|mode| mode.damped_frequency())
+            .collect();
+        frequencies.sort_by(f64::total_cmp);
+        if std::env::var_os("RUBSIM_SHOW_ROSS_DIFF").is_some() {
+            let worst = ross_frequencies
+                .iter()
+                .zip(&frequencies)
+                .map(|(ross, ours)| (ours / ross - 1.0).abs())
+                .fold(0.0, f64::max);
+            eprintln!("speed {speed}: max |rubsim/ROSS - 1| = {worst:.2e}");
+        }
+        for (idx, ross) in ross_frequencies.iter().enumerate() {
+            let ours = frequencies[idx];
+            // Same element matrices (Timoshenko, Cowper shear) and the same
+            // assembly; the eigensolvers agree to ~1e-12, so 1e-6 is the issue's bound
+            // with orders of margin, and any mapping error (a station, a material
+            // constant, a bearing axis) moves these frequencies by far more.
+            assert!(
+                (ours / ross - 1.0).abs() < 1e-6,
+                "speed {speed} rad/s, mode {idx}: rubsim {ours} vs ROSS {ross}"
+            );
+        }
+    }
+}
+
+#[test]
+fn speed_dependent_bearing_needs_a_speed() {
+    let error = import_ross(&read("stepped-rotor.toml"), &options(None)).unwrap_err();
+    let message = error.to_string();
+    assert!(
+        message.starts_with("\"BearingElement_bearing L\".kxx"),
+        "{message}"
+    );
+    assert!(message.contains("--speed-rad-per-s"), "{message}");
+}
+
+#[test]
+fn an_element_rubsim_cannot_represent_is_refused_by_name() {
+    let error = import_ross(&read("magnetic-bearing-rotor.toml"), &options(None)).unwrap_err();
+    let message = error.to_string();
+    // ROSS saves a MagneticBearingElement under the BearingElement class prefix, with
+    // its controller keys; it must be refused, not read as a plain bearing.
+    assert!(
+        message.starts_with("BearingElement_amb: a magnetic bearing"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_written_template_is_commented_out_until_filled() {
+    let import = import_ross(&read("stepped-rotor.toml"), &options(Some(0.0))).unwrap();
+    // As written, the stator is missing: the user must fill it in.
+    let error = rub_config::parse_case(&import.config_text)
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("stator"), "{error}");
+    assert!(import
+        .config_text
+        .contains(rub_config::ross::TEMPLATE_BEGIN));
+}
