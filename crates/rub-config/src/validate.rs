@@ -53,7 +53,7 @@ macro_rules! shown_as_display {
         }
     )*};
 }
-shown_as_display!(i64, u64, usize, u32, i32, String, &str);
+shown_as_display!(i64, u64, usize, u32, i32, bool, String, &str, toml::Value);
 
 impl<T: Shown> Shown for &T {
     fn shown(&self) -> String {

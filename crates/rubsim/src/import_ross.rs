@@ -2,7 +2,6 @@
 //! rubsim config whose rotor is complete and whose stator and contacts are a marked
 //! template for the user (`rub_config::ross` holds the mapping and its refusals).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -52,30 +51,13 @@ fn case_name(stem: &str) -> String {
     }
 }
 
-/// Writes `text` to `path` through a temporary file in the same directory, fsynced and
-/// renamed into place, so a reader never sees a partial config.
+/// Writes `text` to `path` through rub-io's temporary-file-and-rename path (fsynced,
+/// renamed into place, folder fsynced), so a reader never sees a partial config.
 fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
-    let parent = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| InputError(format!("{}: not a file path", path.display())))?
-        .to_string_lossy()
-        .into_owned();
-    let temporary = parent.join(format!(".{file_name}.partial-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temporary)?;
-        file.write_all(text.as_bytes())?;
-        file.sync_all()?;
-        std::fs::rename(&temporary, path)?;
-        std::fs::File::open(&parent)?.sync_all()
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
-    }
-    result.with_context(|| format!("writing {}", path.display()))
+    let staged = rub_io::StagedFile::new(path)?;
+    std::fs::write(staged.path(), text).with_context(|| format!("writing {}", path.display()))?;
+    staged.commit()?;
+    Ok(())
 }
 
 /// Runs `rubsim import-ross`.
