@@ -18,3 +18,12 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 # Includes tests/tests/architecture.rs, which also refuses unused dependencies (every
 # declared dependency must be named in the code its kind compiles): no tool to install.
 cargo test --workspace --locked
+
+# A real Slurm run of scripts/slurm-sweep.sh (issue 15): a one-node cluster on this
+# machine, a 3-shard job array and its merge, checked against the unsharded map
+# (about 15 s, plus installing slurm-wlm and munge the first time). Needs root.
+if [ "$(id -u)" -eq 0 ]; then
+    RUBSIM="${CARGO_TARGET_DIR:-target}/debug/rubsim" bash scripts/slurm-test.sh 3
+else
+    echo "test.sh: SKIPPED the Slurm run (needs root): run 'sudo bash scripts/slurm-test.sh'" >&2
+fi
