@@ -90,6 +90,11 @@ struct ShaftElement {
 
 /// Reads ROSS TOML text into rubsim config text.
 pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport> {
+    crate::validate::check_name(
+        "name (--name, or the ROSS file's stem)",
+        &options.name,
+        true,
+    )?;
     let root: Table = text
         .parse()
         .map_err(|error: toml::de::Error| ConfigError::Parse {

@@ -27,10 +27,10 @@ pub enum ContactRegime {
     /// [`ROLLING_CONE_MARGIN`]) and, for a regularised law, the slip of the order of its
     /// creep.
     Rolling,
-    /// Full contact, slipping with `v > 0` (the rotor surface ahead of the stator's: the
-    /// friction brakes the spin).
+    /// Full contact, slipping with `v > 0` (the rotor surface ahead of the stator's: for
+    /// `Ω > 0` the friction brakes the spin; the signed spin torque says which).
     SlippingForward,
-    /// Full contact, slipping with `v < 0` (the friction drives the spin).
+    /// Full contact, slipping with `v < 0` (for `Ω > 0` the friction drives the spin).
     SlippingBackward,
 }
 

@@ -11,7 +11,8 @@
 //! to its rename (or removal); [`quiesce_writes`] takes that lock, so a signal handler
 //! that holds it knows no temporary file exists and none will be started.
 //!
-//! Fault injection (tests and `scripts/fault_study.sh` only; see docs/validation.md):
+//! Fault injection (for `crates/rubsim/tests/faults.rs` and the fault table of
+//! docs/validation.md; documented in docs/output.md, never set it in production):
 //! `RUBSIM_FAULT=abort-after-rename:N` aborts the process (no destructors, no atexit)
 //! right after the N-th output's rename; `RUBSIM_FAULT=fail-before-rename:N` makes the
 //! N-th output fail like a full disk just before its rename.

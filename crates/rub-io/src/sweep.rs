@@ -194,6 +194,50 @@ pub struct SweepRecord {
 }
 
 impl SweepRecord {
+    /// Every per-speed column, the system's and each contact's, as long as `spin`:
+    /// what the readers of a map index by speed (a damaged file is refused, not a panic).
+    fn check_lengths(&self) -> Result<(), String> {
+        let n_speeds = self.spin.len();
+        let system = [
+            ("mean_spin", &self.mean_spin),
+            ("settle_time", &self.settle_time),
+            ("stationary", &self.stationary),
+            ("regime", &self.regime),
+            ("phase_second_to_first", &self.phase),
+            ("spin_torque", &self.spin_torque),
+            ("precession_locked", &self.precession_locked),
+            ("steps", &self.steps),
+            ("rhs_calls", &self.rhs_calls),
+        ];
+        let contacts = self.contacts.iter().enumerate().flat_map(|(idx, contact)| {
+            contact
+                .columns()
+                .into_iter()
+                .chain(contact.added_columns())
+                .map(move |(name, values, _)| (format!("contact_{idx}/{name}"), values))
+        });
+        for (name, values) in system
+            .into_iter()
+            .map(|(name, values)| (name.to_string(), values))
+            .chain(contacts)
+        {
+            if values.len() != n_speeds {
+                return Err(format!(
+                    "{name} has {} values for {n_speeds} speeds",
+                    values.len()
+                ));
+            }
+        }
+        if self.spectrum.len() != n_speeds * self.spectrum_bins {
+            return Err(format!(
+                "spectrum has {} values for {n_speeds} speeds × {} bins",
+                self.spectrum.len(),
+                self.spectrum_bins
+            ));
+        }
+        Ok(())
+    }
+
     /// The record of a finished sweep.
     pub fn from_result(result: &SweepResult, n_contacts: usize) -> Self {
         let speeds = &result.speeds;
@@ -657,6 +701,30 @@ fn read_added(group: &hdf5::Group, name: &str, len: usize) -> hdf5::Result<Vec<f
     }
 }
 
+/// The one value of a scalar dataset; an error (not a panic) when a damaged or
+/// foreign file holds none.
+fn scalar(values: Vec<f64>, name: &str) -> hdf5::Result<f64> {
+    values
+        .first()
+        .copied()
+        .ok_or_else(|| hdf5::Error::from(format!("dataset {name} is empty (not a rubsim map?)")))
+}
+
+/// Consecutive groups of `N` values (window edges); an error when the length is not a
+/// multiple of `N`.
+fn groups_of<const N: usize>(values: Vec<f64>, name: &str) -> hdf5::Result<Vec<[f64; N]>> {
+    if values.len() % N != 0 {
+        return Err(hdf5::Error::from(format!(
+            "dataset {name} holds {} values, not a multiple of {N} (not a rubsim map?)",
+            values.len()
+        )));
+    }
+    Ok(values
+        .chunks_exact(N)
+        .map(|w| std::array::from_fn(|i| w[i]))
+        .collect())
+}
+
 /// Reads a map file written by [`write_map`].
 pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let map = crate::h5::map_error(path);
@@ -680,8 +748,13 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let header = MapHeader {
         axis_names,
         axis_values,
-        n_jobs: read_vector(&root, "n_jobs").map_err(&map)?[0] as usize,
-        n_grid_points: read_vector(&root, "n_grid_points").map_err(&map)?[0] as usize,
+        n_jobs: scalar(read_vector(&root, "n_jobs").map_err(&map)?, "n_jobs").map_err(&map)?
+            as usize,
+        n_grid_points: scalar(
+            read_vector(&root, "n_grid_points").map_err(&map)?,
+            "n_grid_points",
+        )
+        .map_err(&map)? as usize,
         spectrum_frequency: read_vector(&root, "spectrum_frequency").map_err(&map)?,
         shard: read_string_attr(&root, "shard").map_err(&map)?,
         contact_names: contact_names.clone(),
@@ -719,12 +792,13 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
         let spectrum_dataset = group.dataset("spectrum").map_err(&map)?;
         let spectrum_bins = spectrum_dataset.shape().get(1).copied().unwrap_or(0);
         let failure_message = read_string_attr(&group, "failure").map_err(&map)?;
-        let failure_spin = column("failure_spin").map_err(&map)?[0];
+        let failure_spin =
+            scalar(column("failure_spin").map_err(&map)?, "failure_spin").map_err(&map)?;
         let windows = column("analytic_whirl_windows").map_err(&map)?;
         let n_speeds = column("spin").map_err(&map)?.len();
-        records.push(SweepRecord {
-            job_id: column("job_id").map_err(&map)?[0] as usize,
-            grid_idx: column("grid_idx").map_err(&map)?[0] as usize,
+        let record = SweepRecord {
+            job_id: scalar(column("job_id").map_err(&map)?, "job_id").map_err(&map)? as usize,
+            grid_idx: scalar(column("grid_idx").map_err(&map)?, "grid_idx").map_err(&map)? as usize,
             direction: read_string_attr(&group, "direction").map_err(&map)?,
             axis_values: column("axis_values").map_err(&map)?,
             spin: column("spin").map_err(&map)?,
@@ -745,20 +819,31 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             } else {
                 Some((failure_spin, failure_message))
             },
-            analytic_windows: windows.chunks(2).map(|w| [w[0], w[1]]).collect(),
+            analytic_windows: groups_of::<2>(windows, "analytic_whirl_windows").map_err(&map)?,
             analytic_window_case: column("analytic_whirl_window_case").map_err(&map)?,
             analytic_cases: read_strings(&group, "analytic_whirl_cases").map_err(&map)?,
             analytic_case_whip: column("analytic_case_whip_precession").map_err(&map)?,
-            analytic_whip: column("analytic_whip_precession").map_err(&map)?[0],
+            analytic_whip: scalar(
+                column("analytic_whip_precession").map_err(&map)?,
+                "analytic_whip_precession",
+            )
+            .map_err(&map)?,
             analytic_pinned: column("analytic_pinned_precession").map_err(&map)?,
-            analytic_radius_to_clearance: column("analytic_radius_to_clearance").map_err(&map)?[0],
-            analytic_contact_stiffness: read_added(&group, "analytic_contact_stiffness", 1)
-                .map_err(&map)?[0],
-            analytic_compliant_windows: read_added(&group, "analytic_compliant_whirl_windows", 0)
-                .map_err(&map)?
-                .chunks(4)
-                .map(|w| [w[0], w[1], w[2], w[3]])
-                .collect(),
+            analytic_radius_to_clearance: scalar(
+                column("analytic_radius_to_clearance").map_err(&map)?,
+                "analytic_radius_to_clearance",
+            )
+            .map_err(&map)?,
+            analytic_contact_stiffness: scalar(
+                read_added(&group, "analytic_contact_stiffness", 1).map_err(&map)?,
+                "analytic_contact_stiffness",
+            )
+            .map_err(&map)?,
+            analytic_compliant_windows: groups_of::<4>(
+                read_added(&group, "analytic_compliant_whirl_windows", 0).map_err(&map)?,
+                "analytic_compliant_whirl_windows",
+            )
+            .map_err(&map)?,
             analytic_compliant_window_case: read_added(
                 &group,
                 "analytic_compliant_whirl_window_case",
@@ -766,7 +851,12 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             )
             .map_err(&map)?,
             analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
-        });
+        };
+        record.check_lengths().map_err(|message| IoError::Hdf5 {
+            path: path.display().to_string(),
+            message: format!("/sweep/jobs/{name}: {message} (not a complete rubsim map?)"),
+        })?;
+        records.push(record);
     }
     Ok(MapContent {
         provenance,

@@ -32,7 +32,8 @@ pub struct ImportRossArgs {
     pub force: bool,
 }
 
-/// A name usable as rubsim's case name: ASCII letters, digits, `-` and `_`.
+/// A name usable as rubsim's case name (the rule of `name` in docs/config.md): ASCII
+/// letters, digits, `-` and `_`, at most 64 characters.
 fn case_name(stem: &str) -> String {
     let name: String = stem
         .chars()
@@ -43,8 +44,9 @@ fn case_name(stem: &str) -> String {
                 '-'
             }
         })
+        .take(64)
         .collect();
-    if name.is_empty() {
+    if name.is_empty() || name.starts_with('-') && name.chars().all(|c| c == '-') {
         "ross-rotor".to_string()
     } else {
         name
@@ -62,22 +64,13 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
 
 /// Runs `rubsim import-ross`.
 pub fn run(args: ImportRossArgs) -> anyhow::Result<()> {
+    crate::check_output_file(&args.output)?;
     if args.output.exists() && !args.force {
         return Err(InputError(format!(
             "{} exists; pass --force to overwrite it",
             args.output.display()
         ))
         .into());
-    }
-    if let Some(parent) = args.output.parent() {
-        if !parent.as_os_str().is_empty() && !parent.is_dir() {
-            return Err(InputError(format!(
-                "{}: the output's directory {} does not exist",
-                args.output.display(),
-                parent.display()
-            ))
-            .into());
-        }
     }
     let speed = match (args.speed_rad_per_s, args.speed_rpm) {
         (Some(speed), None) => Some((speed, "--speed-rad-per-s")),

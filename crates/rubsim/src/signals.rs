@@ -51,7 +51,8 @@ pub fn install() -> anyhow::Result<()> {
                 .map(|h| h.clone())
                 .unwrap_or_else(|p| p.into_inner().clone());
             let hint = if hint.is_empty() {
-                "no output was written".to_string()
+                "no partial output file is left (outputs already renamed into place are complete)"
+                    .to_string()
             } else {
                 hint
             };

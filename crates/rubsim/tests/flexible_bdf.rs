@@ -30,7 +30,12 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         config.push_str(line);
         config.push('\n');
     }
+    // Every rewrite must have happened: a changed flex.toml must fail here, not land a
+    // 0.3 s full-model run in the suite.
     assert!(config.contains("method = \"bdf\"") && !config.contains("reduction_cutoff"));
+    assert!(
+        config.contains("duration_s = 2.0e-5") && config.contains("analysis_window_s = 1.0e-5")
+    );
     let path = dir.join("flex-full-bdf.toml");
     std::fs::write(&path, config).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_rubsim"))

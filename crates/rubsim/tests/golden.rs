@@ -102,7 +102,16 @@ fn sweep_of_the_default_case_matches_the_golden_summary() {
     // Two threads: the summary must not depend on the thread count (it is pinned to
     // the same golden file whatever the machine's core count).
     let value = summary(
-        &["sweep", "-o", "s.h5", "--json", "--no-figure", "--quiet", "--threads", "2"],
+        &[
+            "sweep",
+            "-o",
+            "s.h5",
+            "--json",
+            "--no-figure",
+            "--quiet",
+            "--threads",
+            "2",
+        ],
         &dir,
     );
     check("black-case-a-sweep.json", value);
