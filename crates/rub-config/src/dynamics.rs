@@ -12,7 +12,7 @@ use crate::schema::{ContactLawFile, SimulateFile};
 use rub_model::ReductionBasis;
 
 use crate::validate::{
-    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
+    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
 };
 
 /// Longest simulated time accepted (s): about 116 days.
@@ -468,6 +468,17 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             .to_radians(),
         });
     }
+    let sample_interval = optional_positive("sample_interval_s", file.sample_interval_s)?;
+    // With the duration and interval given, the window is checked at load (the same check
+    // runs again in `SimulateSettings::sampling` once the model's defaults are known).
+    if let (Some(duration), Some(interval)) = (duration, sample_interval) {
+        let interval = interval.max(duration / MAX_SAMPLES);
+        check_analysis_window(
+            analysis_window.is_some(),
+            analysis_window.unwrap_or(DEFAULT_WINDOW_FRACTION * duration),
+            interval,
+        )?;
+    }
     Ok(Some(SimulateSettings {
         spin: spin_profile,
         duration,
@@ -476,7 +487,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         method,
         relative_tolerance,
         absolute_tolerance: optional_positive("absolute_tolerance_m", file.absolute_tolerance_m)?,
-        sample_interval: optional_positive("sample_interval_s", file.sample_interval_s)?,
+        sample_interval,
         max_step: optional_positive("max_step_s", file.max_step_s)?,
         max_steps: match file.max_steps {
             Some(value) => {
@@ -569,6 +580,113 @@ pub(crate) fn reduction_basis(
             format!("\"{other}\""),
             "must be \"static-corrected\" or \"truncated\"",
         )),
+    }
+}
+
+/// Most samples `rubsim simulate` stores: a finer `sample_interval_s` (given or default)
+/// is raised to `duration_s / MAX_SAMPLES`, with a warning (docs/config.md).
+pub const MAX_SAMPLES: f64 = 2.0e6;
+
+/// Most bytes the stored samples of one `rubsim simulate` run may take (2 GB).
+pub const MAX_SAMPLE_BYTES: f64 = 2.0e9;
+
+/// Default analysis window as a fraction of the duration.
+pub const DEFAULT_WINDOW_FRACTION: f64 = 0.4;
+
+/// The analysed window at `interval` holds at least
+/// [`rub_dynamics::analysis::MIN_WINDOW_SAMPLES`]; `given` says whether
+/// `analysis_window_s` was given (else the key is `duration_s`, whose 0.4 sets it).
+fn check_analysis_window(given: bool, window: f64, interval: f64) -> Result<()> {
+    let required = rub_dynamics::analysis::MIN_WINDOW_SAMPLES;
+    let samples = (window / interval).floor() + 1.0;
+    if samples < required as f64 {
+        let (path, value, what) = if given {
+            ("simulate.analysis_window_s", window, String::new())
+        } else {
+            (
+                "simulate.duration_s",
+                window / DEFAULT_WINDOW_FRACTION,
+                format!(
+                    "sets the analysis window to 0.4 x duration = {} s, which ",
+                    window.shown()
+                ),
+            )
+        };
+        return Err(invalid(
+            path,
+            value,
+            &format!(
+                "{what}holds {samples} samples at sample_interval_s = {} s; at least {required} \
+                 are needed (lengthen the window or lower sample_interval_s)",
+                interval.shown()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The sample interval `rubsim simulate` uses, and why it differs from the one asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sampling {
+    /// Interval used (s).
+    pub interval: f64,
+    /// Interval asked for (s): `sample_interval_s`, or the model default.
+    pub requested: f64,
+    /// Set when `requested` was raised to `duration / MAX_SAMPLES`: the text of the warning.
+    pub warning: Option<String>,
+}
+
+impl SimulateSettings {
+    /// Resolves the sample interval of a run of `duration` (s) analysed over its last
+    /// `window` (s), `default_interval` (s) standing in for an absent `sample_interval_s`;
+    /// `bytes_per_sample` is what the recorder stores per sample. Raises the interval to
+    /// `duration / MAX_SAMPLES` (with a warning); refuses a window holding too few
+    /// samples and a run storing more than [`MAX_SAMPLE_BYTES`].
+    pub fn sampling(
+        &self,
+        duration: f64,
+        window: f64,
+        default_interval: f64,
+        bytes_per_sample: usize,
+    ) -> Result<Sampling> {
+        let requested = self.sample_interval.unwrap_or(default_interval);
+        let floor = duration / MAX_SAMPLES;
+        let (interval, warning) = if requested < floor {
+            let origin = if self.sample_interval.is_some() {
+                "simulate.sample_interval_s"
+            } else {
+                "the default sample interval"
+            };
+            (
+                floor,
+                Some(format!(
+                    "{origin} = {} s raised to duration_s / 2e6 = {} s: at most 2e6 samples are stored",
+                    requested.shown(),
+                    floor.shown()
+                )),
+            )
+        } else {
+            (requested, None)
+        };
+        check_analysis_window(self.analysis_window.is_some(), window, interval)?;
+        let samples = (duration / interval).floor() + 1.0;
+        let bytes = samples * bytes_per_sample as f64;
+        if bytes > MAX_SAMPLE_BYTES {
+            return Err(structural(
+                "simulate",
+                format!(
+                    "would store {samples} samples x {bytes_per_sample} bytes = {} GB, more than \
+                     the 2 GB limit: raise sample_interval_s, shorten duration_s or record fewer \
+                     stations",
+                    (bytes / 1e9).shown()
+                ),
+            ));
+        }
+        Ok(Sampling {
+            interval,
+            requested,
+            warning,
+        })
     }
 }
 

@@ -247,3 +247,20 @@ pub fn resolved_toml(case: &Case) -> String {
     }
     toml::to_string(&file).expect("mirror structs serialise")
 }
+
+/// The config error for a modal-reduction cut-off below every mode of the model (the
+/// reduction would keep nothing): `<section>.reduction_cutoff_rad_per_s = <cut-off>:
+/// ...`. The lowest frequency is only known once the model is built, so the binary maps
+/// the model's error through this.
+pub fn reduction_cutoff_error(section: &str, cutoff: f64, lowest: f64) -> ConfigError {
+    use validate::Shown;
+    validate::invalid(
+        &format!("{section}.reduction_cutoff_rad_per_s"),
+        cutoff,
+        &format!(
+            "is below every mode of the model (the lowest is {} rad/s): the reduction would \
+             keep nothing; raise it above the lowest mode",
+            lowest.shown()
+        ),
+    )
+}

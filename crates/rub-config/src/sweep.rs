@@ -14,7 +14,7 @@ use rub_sweep::{
 use crate::error::ConfigError;
 use crate::schema::SweepFile;
 use crate::validate::{
-    identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
+    identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
 };
 use crate::Case;
 
@@ -439,6 +439,31 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
             .unwrap_or(IntegratorOptions::default().max_steps),
         ..IntegratorOptions::default()
     };
+    if let Some(sweep) = &case.sweep {
+        // The driver checks this too (rub-sweep's plan), without the key path.
+        let required = rub_dynamics::analysis::MIN_WINDOW_SAMPLES;
+        for (path, window) in [
+            ("sweep.record_window_s", sweep.settings.record_window),
+            (
+                "sweep.check_window_s",
+                sweep.settings.first_settle().check_window,
+            ),
+        ] {
+            let samples = (window / integrator.sample_interval).floor() + 1.0;
+            if samples < required as f64 {
+                return Err(invalid(
+                    path,
+                    window,
+                    &format!(
+                        "holds {samples} samples at sample_interval_s = {} s; at least \
+                         {required} are needed (lengthen the window or lower \
+                         simulate.sample_interval_s)",
+                        integrator.sample_interval.shown()
+                    ),
+                ));
+            }
+        }
+    }
     Ok(SweepCase {
         system: case.system.clone(),
         contact_laws: laws,
@@ -455,11 +480,66 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
     })
 }
 
+/// A grid point's config error told through the grid: the axis whose key the error
+/// names (`[*]` matching any index), as `sweep.grid."<axis>"[<k>] = <value>: <error>`,
+/// or every axis of the point when none matches.
+pub fn grid_point_error(point: &GridPoint, error: &ConfigError) -> String {
+    let path = match error {
+        ConfigError::Invalid { path, .. } => Some(path.as_str()),
+        _ => None,
+    };
+    let matches = |axis: &str, path: &str| -> bool {
+        let mut pattern = axis.split("[*]");
+        let mut rest = match pattern.next().and_then(|head| path.strip_prefix(head)) {
+            Some(rest) => rest,
+            None => return false,
+        };
+        for tail in pattern {
+            let Some(open) = rest.strip_prefix('[') else {
+                return false;
+            };
+            let digits = open.chars().take_while(char::is_ascii_digit).count();
+            let Some(after) = open[digits..].strip_prefix(']') else {
+                return false;
+            };
+            if digits == 0 {
+                return false;
+            }
+            match after.strip_prefix(tail) {
+                Some(next) => rest = next,
+                None => return false,
+            }
+        }
+        rest.is_empty()
+    };
+    let axis_text = |k: usize| {
+        format!(
+            "sweep.grid.\"{}\"[{}] = {}",
+            point.names[k],
+            point.indices.get(k).copied().unwrap_or(0),
+            point.values[k].shown()
+        )
+    };
+    let cited: Vec<String> = match path {
+        Some(path) => (0..point.names.len())
+            .filter(|&k| matches(&point.names[k], path))
+            .map(axis_text)
+            .collect(),
+        None => Vec::new(),
+    };
+    let cited = if cited.is_empty() {
+        (0..point.names.len()).map(axis_text).collect()
+    } else {
+        cited
+    };
+    format!("{}: {error}", cited.join(", "))
+}
+
 impl CaseBuilder for ConfigCaseBuilder {
     fn build(&self, point: &GridPoint) -> rub_sweep::Result<SweepCase> {
         let wrap = |error: ConfigError| SweepError::Case {
             grid_idx: point.grid_idx,
-            message: error.to_string(),
+            message: grid_point_error(point, &error),
         };
         let case = self.case(point).map_err(wrap)?;
         sweep_case(&case, self.slip_reference_spin).map_err(wrap)

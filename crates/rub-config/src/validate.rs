@@ -244,6 +244,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             ));
         }
     }
+    check_scales(file)?;
     let system = System::new(rotor, stator, couplings, contacts)
         .map_err(|error| structural("config", error.to_string()))?;
     let modes = modes_settings(file.modes.as_ref())?;
@@ -285,6 +286,142 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         case.sweep = Some(crate::sweep::sweep_config(&case, sweep)?);
     }
     Ok(case)
+}
+
+/// Largest ratio accepted between the largest and the smallest mass of a system, and
+/// between the largest and smallest support or coupling stiffness. The state matrix
+/// holds `M⁻¹K`; its eigenvalues are found to about `ε ‖M⁻¹K‖` (ε = 2.2e-16), so a
+/// ratio of 1e12 in mass or stiffness leaves the smallest frequencies with about 4
+/// significant digits, and a ratio of 1e300 (a rotor mass of 1e-300 kg next to a 1 kg
+/// stator) overflows to NaN.
+pub(crate) const MAX_SCALE_RATIO: f64 = 1e12;
+
+/// Largest magnitude accepted for a single mass (kg) or stiffness (N/m): `[1e-30, 1e30]`.
+/// Physical rotors lie far inside (1e-9 kg MEMS to 1e6 kg turbine rotors); outside it
+/// products of a few entries leave double precision's normal range.
+pub(crate) const MAX_SCALE_MAGNITUDE: f64 = 1e30;
+/// Lower end of the accepted magnitude (see [`MAX_SCALE_MAGNITUDE`]).
+pub(crate) const MIN_SCALE_MAGNITUDE: f64 = 1e-30;
+
+/// Refuses mass and stiffness scales the eigenproblem cannot resolve (see
+/// [`MAX_SCALE_RATIO`], [`MAX_SCALE_MAGNITUDE`]). Called after every value was checked
+/// finite and positive. A shaft counts with its whole mass (density × volume), reported
+/// at its `density_kg_m3` key.
+fn check_scales(file: &ConfigFile) -> Result<()> {
+    // (key path, value as given, mass or stiffness it stands for)
+    let mut masses: Vec<(String, f64, f64)> = Vec::new();
+    let mut stiffnesses: Vec<(String, f64)> = Vec::new();
+    let mut supports = |path: String, support: &SupportFile| {
+        for (key, value) in [
+            ("stiffness_n_per_m", support.stiffness_n_per_m),
+            ("stiffness_x_n_per_m", support.stiffness_x_n_per_m),
+            ("stiffness_y_n_per_m", support.stiffness_y_n_per_m),
+        ] {
+            if let Some(value) = value.filter(|v| *v > 0.0) {
+                stiffnesses.push((format!("{path}.{key}"), value));
+            }
+        }
+    };
+    for (name, body) in [("rotor", &file.rotor), ("stator", &file.stator)] {
+        if let Some(point) = &body.point_mass {
+            let path = format!("{name}.point_mass.mass_kg");
+            masses.push((path, point.mass_kg, point.mass_kg));
+        }
+        if let Some(rigid) = &body.rigid_body {
+            let path = format!("{name}.rigid_body.mass_kg");
+            masses.push((path, rigid.mass_kg, rigid.mass_kg));
+        }
+        if let Some(shaft) = &body.shaft {
+            let density = shaft.material.density_kg_m3;
+            let volume: f64 = shaft
+                .segments
+                .iter()
+                .map(|segment| {
+                    let inner = segment.inner_diameter_m.unwrap_or(0.0);
+                    std::f64::consts::FRAC_PI_4
+                        * (segment.outer_diameter_m.powi(2) - inner.powi(2))
+                        * segment.length_m
+                })
+                .sum();
+            let path = format!("{name}.shaft.material.density_kg_m3");
+            masses.push((path, density, density * volume));
+        }
+        for (idx, disk) in body.disks.iter().enumerate() {
+            let path = format!("{name}.disks[{idx}].mass_kg");
+            masses.push((path, disk.mass_kg, disk.mass_kg));
+        }
+        for (idx, support) in body.supports.iter().enumerate() {
+            supports(format!("{name}.supports[{idx}]"), support);
+        }
+    }
+    for (idx, coupling) in file.couplings.iter().enumerate() {
+        let as_support = SupportFile {
+            station_m: None,
+            stiffness_n_per_m: coupling.stiffness_n_per_m,
+            stiffness_x_n_per_m: coupling.stiffness_x_n_per_m,
+            stiffness_y_n_per_m: coupling.stiffness_y_n_per_m,
+            damping_n_s_per_m: None,
+            damping_x_n_s_per_m: None,
+            damping_y_n_s_per_m: None,
+        };
+        supports(format!("couplings[{idx}]"), &as_support);
+    }
+    let magnitude = |path: &str, value: f64, scale: f64, unit: &str| -> Result<()> {
+        if !(MIN_SCALE_MAGNITUDE..=MAX_SCALE_MAGNITUDE).contains(&scale) {
+            let gives = if (scale - value).abs() > 0.0 {
+                format!("gives {} {unit}, ", scale.shown())
+            } else {
+                String::new()
+            };
+            return Err(invalid(
+                path,
+                value,
+                &format!(
+                    "{gives}outside [{}, {}] {unit}, where double precision cannot hold the eigenproblem",
+                    MIN_SCALE_MAGNITUDE.shown(),
+                    MAX_SCALE_MAGNITUDE.shown()
+                ),
+            ));
+        }
+        Ok(())
+    };
+    let ratio = |all: &[(String, f64, f64)], what: &str, unit: &str| -> Result<()> {
+        let (Some(small), Some(large)) = (
+            all.iter().min_by(|a, b| a.2.total_cmp(&b.2)),
+            all.iter().max_by(|a, b| a.2.total_cmp(&b.2)),
+        ) else {
+            return Ok(());
+        };
+        if large.2 > small.2 * MAX_SCALE_RATIO {
+            let gives = if small.1 != small.2 {
+                format!("gives {} {unit}, ", small.2.shown())
+            } else {
+                String::new()
+            };
+            return Err(invalid(
+                &small.0,
+                small.1,
+                &format!(
+                    "{gives}below 1e-12 x the largest {what} ({} = {} {unit}); \
+                     the eigenproblem cannot resolve scales that far apart",
+                    large.0,
+                    large.2.shown()
+                ),
+            ));
+        }
+        Ok(())
+    };
+    ratio(&masses, "mass", "kg")?;
+    let stiffnesses: Vec<(String, f64, f64)> =
+        stiffnesses.into_iter().map(|(p, v)| (p, v, v)).collect();
+    ratio(&stiffnesses, "stiffness", "N/m")?;
+    for (path, value, scale) in &masses {
+        magnitude(path, *value, *scale, "kg")?;
+    }
+    for (path, value, _) in &stiffnesses {
+        magnitude(path, *value, *value, "N/m")?;
+    }
+    Ok(())
 }
 
 fn station(body: &Body, path: &str, value: f64) -> Result<f64> {
@@ -404,7 +541,9 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
         let material = Material {
             youngs_modulus: youngs,
             shear_modulus: shear,
-            density: non_negative(
+            // > 0: a massless shaft leaves every node without a disk with no mass or
+            // inertia, a singular mass matrix (docs/config.md).
+            density: positive(
                 &format!("{material_path}.density_kg_m3"),
                 shaft.material.density_kg_m3,
             )?,

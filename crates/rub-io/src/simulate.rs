@@ -27,6 +27,9 @@ pub struct SimulationOutput<'a> {
     pub stations: &'a [(f64, Vec<f64>, Vec<f64>)],
     /// Sample interval of the recorder (s).
     pub sample_interval: f64,
+    /// Warnings about settings the binary changed (e.g. a raised sample interval); stored
+    /// as the `/simulate` attribute `warnings`, one per line, empty when none.
+    pub warnings: Vec<String>,
     /// Model-dependent defaults resolved by the binary: (name, value, unit).
     pub resolved: Vec<(&'static str, f64, &'static str)>,
 }
@@ -59,6 +62,7 @@ pub fn write_simulation(
         &format!("{:?}", report.requested_method),
     )
     .map_err(&map)?;
+    write_string_attr(&root, "warnings", &simulation.warnings.join("\n")).map_err(&map)?;
     crate::h5::write_strings(&root, "contact_names", &simulation.contact_names).map_err(&map)?;
     let resolved = root.create_group("resolved").map_err(&map)?;
     for (name, value, unit) in &simulation.resolved {

@@ -50,6 +50,19 @@ pub enum ModelError {
         /// State dimension.
         size: usize,
     },
+    /// The eigenproblem gave a NaN or infinite eigenvalue: the mass and stiffness scales
+    /// are too far apart for double precision (e.g. a mass of 1e-300 kg).
+    #[error("{what}: eigenvalue {index} is not finite at spin {spin} rad/s ({size} states): the mass and stiffness scales are too far apart for double precision")]
+    NonFiniteEigenvalue {
+        /// Which model.
+        what: String,
+        /// Spin (rad/s).
+        spin: f64,
+        /// Index of the first non-finite eigenvalue.
+        index: usize,
+        /// State dimension.
+        size: usize,
+    },
     /// A modal reduction kept no mode.
     #[error(
         "modal reduction: no mode below the cut-off {cutoff} rad/s (lowest is {lowest} rad/s)"

@@ -111,6 +111,18 @@ pub(crate) fn eigen_decompose(
     })?;
     let (unitary, triangular) = schur.unpack();
     let eigenvalues: Vec<Complex64> = (0..size).map(|idx| triangular[(idx, idx)]).collect();
+    // Last-line guard: no NaN or infinity reaches a table or a file as a frequency.
+    if let Some(index) = eigenvalues
+        .iter()
+        .position(|v| !(v.re.is_finite() && v.im.is_finite()))
+    {
+        return Err(ModelError::NonFiniteEigenvalue {
+            what: what.to_string(),
+            spin,
+            index,
+            size,
+        });
+    }
     // Right eigenvectors of the triangular factor by back-substitution, guarding
     // near-equal diagonal entries (repeated eigenvalues) as LAPACK's trevc does.
     let guard = norm * 1e-14;

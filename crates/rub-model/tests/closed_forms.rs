@@ -499,3 +499,41 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
     assert_eq!(row_x.as_slice(), &[1.0, 0.0, 0.0, 0.5, 0.0, 0.0]);
     assert_eq!(row_y.as_slice(), &[0.0, 1.0, -0.5, 0.0, 0.0, 0.0]);
 }
+
+/// Issue 10 item 8: a rotor mass of 1e-300 kg on a 1 N/m support overflows `M⁻¹K` and
+/// used to give NaN eigenvalues (listed as "no oscillatory modes"); the eigenproblem now
+/// refuses it with an error instead of returning them.
+#[test]
+fn non_finite_eigenvalues_are_an_error_not_a_result() {
+    let mut rotor = Body::point_mass("rotor", 1e-300).unwrap();
+    rotor
+        .add_support(0.0, Support::isotropic(1.0, 0.02))
+        .unwrap();
+    let system = System::new(
+        rotor,
+        Body::point_mass("stator", 1.0).unwrap(),
+        vec![],
+        vec![],
+    )
+    .unwrap();
+    let form = system.rotor_alone().complex_form().unwrap();
+    let message = complex_modes(&form, 0.0).unwrap_err().to_string();
+    assert!(
+        message.contains("is not finite") && message.contains("scales are too far apart"),
+        "{message}"
+    );
+    // A well-scaled mass on the same support still solves: sqrt(k/m) = 1 rad/s.
+    let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
+    rotor
+        .add_support(0.0, Support::isotropic(1.0, 0.0))
+        .unwrap();
+    let system = System::new(
+        rotor,
+        Body::point_mass("stator", 1.0).unwrap(),
+        vec![],
+        vec![],
+    )
+    .unwrap();
+    let frequencies = forward_frequencies(&system.rotor_alone().complex_form().unwrap(), 0.0);
+    assert!((frequencies[0] - 1.0).abs() < 1e-12, "{frequencies:?}");
+}

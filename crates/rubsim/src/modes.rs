@@ -160,7 +160,15 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
             };
             Some((
                 cutoff,
-                reduce_with(&coupled.real_form(), &options).context("modal reduction")?,
+                reduce_with(&coupled.real_form(), &options).map_err(|e| match e {
+                    rub_model::ModelError::EmptyReduction { cutoff, lowest } => {
+                        anyhow::Error::new(crate::InputError(format!(
+                            "{}",
+                            rub_config::reduction_cutoff_error("modes", cutoff, lowest)
+                        )))
+                    }
+                    other => anyhow::Error::new(other).context("modal reduction"),
+                })?,
             ))
         }
         None => None,

@@ -39,6 +39,9 @@ pub struct ResolvedRun {
     pub window_start: f64,
     /// Sample interval (s).
     pub sample_interval: f64,
+    /// Sample interval asked for (s): `sample_interval_s` or the model default; larger
+    /// than `sample_interval` never, smaller when the 2e6-sample cap raised it.
+    pub sample_interval_requested: f64,
     /// Absolute tolerance (m).
     pub absolute_tolerance: f64,
     /// Spin at the start (rad/s).
@@ -69,6 +72,8 @@ pub struct RunOutcome {
     pub report: SimulationReport,
     /// Steady-window analysis.
     pub analysis: RunAnalysis,
+    /// Warnings about silently changed settings (printed and stored in the file).
+    pub warnings: Vec<String>,
 }
 
 /// Physical real coordinates and velocities of the initial state.
@@ -173,16 +178,20 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             reduction: settings.reduction,
         },
     )
-    .map_err(|e| InputError(format!("simulate: {e}")))?;
+    .map_err(|e| match e {
+        rub_dynamics::DynamicsError::Model(rub_model::ModelError::EmptyReduction {
+            cutoff,
+            lowest,
+        }) => {
+            InputError(rub_config::reduction_cutoff_error("simulate", cutoff, lowest).to_string())
+        }
+        other => InputError(format!("simulate: {other}")),
+    })?;
     let duration = settings.duration.unwrap_or(10.0 * scales.decay_time());
     let window = settings
         .analysis_window
-        .unwrap_or(0.4 * duration)
+        .unwrap_or(rub_config::dynamics::DEFAULT_WINDOW_FRACTION * duration)
         .min(duration);
-    let sample_interval = settings
-        .sample_interval
-        .unwrap_or(scales.sample_interval(spin_scale))
-        .max(duration / 2.0e6);
     let absolute_tolerance = settings
         .absolute_tolerance
         .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
@@ -205,6 +214,20 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
     let indices: Vec<usize> = (0..coupled.n_dofs() * 2)
         .filter(|&idx| rows.iter().any(|(x, y)| x[idx] != 0.0 || y[idx] != 0.0))
         .collect();
+    // Stored per sample: time, spin, each contact's state, the recorded coordinates and
+    // the station series built from them (x and y).
+    let bytes_per_sample = std::mem::size_of::<f64>()
+        * (2 + indices.len() + 2 * settings.record_stations.len())
+        + std::mem::size_of::<rub_dynamics::ContactState>() * case.system.contacts().len();
+    let sampling = settings
+        .sampling(
+            duration,
+            window,
+            scales.sample_interval(spin_scale),
+            bytes_per_sample,
+        )
+        .map_err(|e| InputError(e.to_string()))?;
+    let sample_interval = sampling.interval;
     let mut recorder = Recorder::new(1, indices.clone());
     let report = simulate(
         &mut model,
@@ -262,6 +285,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             duration,
             window_start: duration - window,
             sample_interval,
+            sample_interval_requested: sampling.requested,
             absolute_tolerance,
             start_spin,
             reduction_basis: match settings.reduction {
@@ -285,6 +309,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         recorder,
         report,
         analysis,
+        warnings: sampling.warning.into_iter().collect(),
     })
 }
 
@@ -347,6 +372,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     }
     let output = args.common.output_path(&case.name, "simulate", false)?;
     let outcome = run_case(&case, &settings)?;
+    for warning in &outcome.warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
     let names: Vec<String> = case
         .system
         .contacts()
@@ -370,6 +398,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         decimation: settings.record_decimation,
         stations: &outcome.stations,
         sample_interval: outcome.resolved.sample_interval,
+        warnings: outcome.warnings.clone(),
         resolved: vec![
             (
                 "contact_stiffness",
@@ -380,6 +409,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             ("duration", outcome.resolved.duration, "s"),
             ("window_start", outcome.resolved.window_start, "s"),
             ("sample_interval", outcome.resolved.sample_interval, "s"),
+            (
+                "sample_interval_requested",
+                outcome.resolved.sample_interval_requested,
+                "s",
+            ),
             (
                 "absolute_tolerance",
                 outcome.resolved.absolute_tolerance,

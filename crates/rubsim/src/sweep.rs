@@ -525,9 +525,16 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     })?;
     let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
     let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
+    // Grid-point errors cite the user's file and the grid axis (issue 10).
+    let origin = args
+        .common
+        .config
+        .as_ref()
+        .map(|path| path.display().to_string())
+        .unwrap_or_else(|| "embedded default case".to_string());
     let mut jobs = plan
         .jobs(&builder)
-        .map_err(|e| InputError(format!("sweep: {e}")))?;
+        .map_err(|e| InputError(format!("{origin}: sweep: {e}")))?;
     let shard_label = match &args.shard {
         Some(text) => {
             let (index, count) = parse_shard(text)?;
