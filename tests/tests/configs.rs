@@ -104,3 +104,34 @@ fn black_case_a_pinned_frequency_is_sqrt_2_5() {
     let zeta = 0.1 / (2.0 * (5.0_f64 * 2.0).sqrt());
     assert!((forward.damping_ratio - zeta).abs() < 1e-12);
 }
+
+/// Issue 10 item 10: `simulate` used to raise `sample_interval_s` to `duration / 2e6`
+/// silently. The raise now comes with a warning naming both intervals, the interval
+/// asked for is kept (written to the file as `resolved/sample_interval_requested`),
+/// and a run that would store more than 2 GB of samples is refused.
+#[test]
+fn simulate_sampling_cap_warns_and_stored_bytes_are_bounded() {
+    let case = rub_config::load_case(&configs_dir().join("black-case-a.toml")).unwrap();
+    let settings = case.simulate.expect("black-case-a has [simulate]");
+    // As given (0.05 s over 600 s: 12001 samples): unchanged, no warning.
+    let kept = settings.sampling(600.0, 240.0, 1.0, 100).unwrap();
+    assert_eq!((kept.interval, kept.requested), (0.05, 0.05));
+    assert_eq!(kept.warning, None);
+    // 1e6 s at 0.05 s would be 2e7 samples: raised to 1e6 / 2e6 = 0.5 s, with a warning.
+    let raised = settings.sampling(1e6, 240.0, 1.0, 100).unwrap();
+    assert_eq!((raised.interval, raised.requested), (0.5, 0.05));
+    assert_eq!(
+        raised.warning.as_deref(),
+        Some(
+            "simulate.sample_interval_s = 0.05 s raised to duration_s / 2e6 = 0.5 s: \
+             at most 2e6 samples are stored"
+        )
+    );
+    // 12001 samples x 200 kB = 2.4 GB: refused with the numbers.
+    let error = settings.sampling(600.0, 240.0, 1.0, 200_000).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "simulate: would store 12001 samples x 200000 bytes = 2.4002 GB, more than the 2 GB \
+         limit: raise sample_interval_s, shorten duration_s or record fewer stations"
+    );
+}
