@@ -329,6 +329,33 @@ impl EquationsOfMotion {
         })
     }
 
+    /// Moves the equations to another operating point without rebuilding them: a
+    /// constant spin `Ω` (rad/s) and new contact laws (one per contact, each with the
+    /// same friction-state layout as before, e.g. a `v_ε` that scales with `Ω`). Used by
+    /// steady-solution continuation, which evaluates the same model at many spins.
+    pub fn set_operating_point(&mut self, spin: f64, laws: &[ContactLaw]) -> Result<()> {
+        require_finite("spin", spin)?;
+        if laws.len() != self.n_contacts {
+            return Err(DynamicsError::WrongLength {
+                what: "contact laws (one per contact station)".into(),
+                expected: self.n_contacts,
+                got: laws.len(),
+            });
+        }
+        for (contact_idx, law) in laws.iter().enumerate() {
+            if law.friction().has_state() != self.bristle_index[contact_idx].is_some() {
+                return Err(DynamicsError::OutOfRange {
+                    name: format!("contact {contact_idx} friction law"),
+                    value: f64::NAN,
+                    requirement: "must keep the friction-state layout (bristle or none)".into(),
+                });
+            }
+        }
+        self.laws.copy_from_slice(laws);
+        self.spin = SpinProfile::Constant { spin };
+        Ok(())
+    }
+
     /// Number of generalised coordinates `n` (physical, or modal after a reduction).
     pub fn n_coordinates(&self) -> usize {
         self.n_coordinates

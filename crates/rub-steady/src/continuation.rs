@@ -1,0 +1,437 @@
+//! Newton's method and pseudo-arclength continuation (Keller 1977) for any square
+//! system `F(u, p) = 0`, `u ∈ ℝⁿ`, one parameter `p`, with fold (saddle-node) location.
+//!
+//! Everything runs in scaled coordinates `x = [u/s_u, p/s_p]` so that the arclength
+//! weighs every unknown by its natural size. A step from `(x_k, t_k)`:
+//!
+//! * predictor `x̂ = x_k + h t_k`;
+//! * corrector: Newton on `[F(x); t_kᵀ(x − x̂)] = 0` with Jacobian `[F_u F_p; t_kᵀ]`;
+//! * tangent `t_{k+1}` from `[F_u F_p; t_kᵀ] t = [0; 1]`, normalised, so the orientation
+//!   carries through folds;
+//! * a step is refused (and halved) if Newton needs more than its budget, or the tangent
+//!   turns by more than `max_turn` (keeps the path on one branch at sharp corners).
+//!
+//! A **fold** in `p` is a sign change of the tangent's `p`-component between two points;
+//! it is refined by bisection on the step length from the earlier point to `1e-10` of the
+//! step (each trial a corrected point), which locates `dp/ds = 0` on the branch.
+//!
+//! The linear algebra is nalgebra's dense LU (partial pivoting). No IO.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A square system `F(u, p) = 0` and its Jacobians.
+pub trait Problem {
+    /// The error type of evaluations.
+    type Error: From<crate::error::SteadyError>;
+    /// Number of unknowns `n` (= number of equations).
+    fn size(&self) -> usize;
+    /// `F(u, p)` into `out` (length `n`).
+    fn residual(
+        &mut self,
+        unknowns: &[f64],
+        parameter: f64,
+        out: &mut [f64],
+    ) -> Result<(), Self::Error>;
+    /// `∂F/∂u` (`n × n`) and `∂F/∂p` (length `n`).
+    fn jacobian(
+        &mut self,
+        unknowns: &[f64],
+        parameter: f64,
+        by_unknowns: &mut DMatrix<f64>,
+        by_parameter: &mut DVector<f64>,
+    ) -> Result<(), Self::Error>;
+    /// Whether a converged point is still a solution of the kind being traced (e.g. every
+    /// contact still pressed); continuation stops at the first point that is not.
+    fn admissible(&mut self, _unknowns: &[f64], _parameter: f64) -> bool {
+        true
+    }
+}
+
+/// Settings of Newton's method and of the continuation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationSettings {
+    /// Scale of each unknown (same units as the unknown), > 0.
+    pub unknown_scales: Vec<f64>,
+    /// Scale of the parameter, > 0.
+    pub parameter_scale: f64,
+    /// Parameter range `[p_min, p_max]`: continuation stops at the first point outside.
+    pub parameter_range: (f64, f64),
+    /// First step (scaled arclength).
+    pub initial_step: f64,
+    /// Smallest step before giving up (scaled arclength).
+    pub min_step: f64,
+    /// Largest step (scaled arclength).
+    pub max_step: f64,
+    /// Largest number of points of one run.
+    pub max_points: usize,
+    /// Newton convergence: scaled step `‖Δx‖∞` below this (dimensionless).
+    pub tolerance: f64,
+    /// Newton iterations of one corrector before the step is refused.
+    pub max_iterations: usize,
+    /// Largest turn of the tangent in one step (rad).
+    pub max_turn: f64,
+}
+
+/// One converged point of a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationPoint {
+    /// `u` (unscaled).
+    pub unknowns: Vec<f64>,
+    /// `p` (unscaled).
+    pub parameter: f64,
+    /// Unit tangent in scaled coordinates `[u/s_u, p/s_p]`, oriented along the run.
+    pub tangent: Vec<f64>,
+}
+
+/// A located fold (saddle-node) in `p`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoldPoint {
+    /// Index of the last point before the fold in the run's points.
+    pub after_point: usize,
+    /// `u` at the fold.
+    pub unknowns: Vec<f64>,
+    /// `p` at the fold.
+    pub parameter: f64,
+}
+
+/// Why a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The parameter left its range.
+    ParameterRange,
+    /// `max_points` reached.
+    MaxPoints,
+    /// The step fell below `min_step` (Newton or the turn test kept refusing).
+    StepTooSmall,
+    /// A converged point was not admissible ([`Problem::admissible`]).
+    Inadmissible,
+}
+
+/// Work counts of one run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ContinuationWork {
+    /// Residual evaluations.
+    pub residuals: u64,
+    /// Jacobian evaluations.
+    pub jacobians: u64,
+    /// Refused steps.
+    pub refused_steps: u64,
+}
+
+/// The points of one run of [`continue_branch`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContinuationRun {
+    /// Converged points, the start first.
+    pub points: Vec<ContinuationPoint>,
+    /// Folds located between points.
+    pub folds: Vec<FoldPoint>,
+    /// Why it ended.
+    pub stop: StopReason,
+    /// Work.
+    pub work: ContinuationWork,
+}
+
+/// Newton's method on `F(u, p) = 0` at fixed `p` from `start`: the converged `u`, or the
+/// last scaled step and residual norms.
+pub fn newton<P: Problem>(
+    problem: &mut P,
+    start: &[f64],
+    parameter: f64,
+    settings: &ContinuationSettings,
+) -> Result<Vec<f64>, P::Error> {
+    let n = problem.size();
+    let mut unknowns = start.to_vec();
+    let mut by_unknowns = DMatrix::zeros(n, n);
+    let mut by_parameter = DVector::zeros(n);
+    let mut residual = vec![0.0; n];
+    let mut last_step = f64::INFINITY;
+    let mut previous_step = f64::INFINITY;
+    let iterations = 4 * settings.max_iterations.max(10);
+    for _ in 0..iterations {
+        problem.residual(&unknowns, parameter, &mut residual)?;
+        problem.jacobian(&unknowns, parameter, &mut by_unknowns, &mut by_parameter)?;
+        let rhs = DVector::from_column_slice(&residual);
+        let step = by_unknowns.clone().lu().solve(&rhs).ok_or_else(|| {
+            crate::error::SteadyError::Singular {
+                what: "Newton matrix".into(),
+                spin: parameter,
+            }
+        })?;
+        last_step = (0..n)
+            .map(|idx| (step[idx] / settings.unknown_scales[idx]).abs())
+            .fold(0.0, f64::max);
+        // Limit the scaled step to 0.5 (a damped start from a rigid-contact guess).
+        let damping = if last_step > 0.5 {
+            0.5 / last_step
+        } else {
+            1.0
+        };
+        for idx in 0..n {
+            unknowns[idx] -= damping * step[idx];
+        }
+        if converged(last_step, previous_step, settings.tolerance) {
+            return Ok(unknowns);
+        }
+        previous_step = last_step;
+    }
+    problem.residual(&unknowns, parameter, &mut residual)?;
+    let scaled_residual = residual.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    Err(crate::error::SteadyError::NewtonFailed {
+        spin: parameter,
+        iterations,
+        last_step,
+        residual: scaled_residual,
+    }
+    .into())
+}
+
+/// Newton has converged when the scaled step is below `tolerance`, or when it is below
+/// `ROUNDING_FLOOR` and no longer halves: quadratic convergence has reached the rounding
+/// of the residual (an unknown that is zero on the solution, such as the tilt of a
+/// cylindrical orbit, is only resolved to the rounding of the larger terms).
+fn converged(step: f64, previous_step: f64, tolerance: f64) -> bool {
+    step <= tolerance || (step <= ROUNDING_FLOOR && step > 0.5 * previous_step)
+}
+
+/// Scaled steps below this count as converged once they stagnate (see [`converged`]):
+/// three decades above the `1e-11` tolerance, still far below any test's tolerance.
+const ROUNDING_FLOOR: f64 = 1e-8;
+
+/// Scratch and state of one continuation run.
+struct Stepper<'a, P: Problem> {
+    problem: &'a mut P,
+    settings: &'a ContinuationSettings,
+    n: usize,
+    by_unknowns: DMatrix<f64>,
+    by_parameter: DVector<f64>,
+    residual: Vec<f64>,
+    work: ContinuationWork,
+}
+
+impl<P: Problem> Stepper<'_, P> {
+    fn unscale(&self, scaled: &DVector<f64>) -> (Vec<f64>, f64) {
+        let n = self.n;
+        (
+            (0..n)
+                .map(|idx| scaled[idx] * self.settings.unknown_scales[idx])
+                .collect(),
+            scaled[n] * self.settings.parameter_scale,
+        )
+    }
+
+    fn scale(&self, unknowns: &[f64], parameter: f64) -> DVector<f64> {
+        let n = self.n;
+        DVector::from_fn(n + 1, |idx, _| {
+            if idx < n {
+                unknowns[idx] / self.settings.unknown_scales[idx]
+            } else {
+                parameter / self.settings.parameter_scale
+            }
+        })
+    }
+
+    /// `[F_u S_u, F_p s_p; tᵀ]` at scaled `x`.
+    fn bordered(
+        &mut self,
+        x: &DVector<f64>,
+        tangent: &DVector<f64>,
+    ) -> Result<DMatrix<f64>, P::Error> {
+        let n = self.n;
+        let (unknowns, parameter) = self.unscale(x);
+        self.problem.jacobian(
+            &unknowns,
+            parameter,
+            &mut self.by_unknowns,
+            &mut self.by_parameter,
+        )?;
+        self.work.jacobians += 1;
+        let mut matrix = DMatrix::zeros(n + 1, n + 1);
+        for row in 0..n {
+            for col in 0..n {
+                matrix[(row, col)] =
+                    self.by_unknowns[(row, col)] * self.settings.unknown_scales[col];
+            }
+            matrix[(row, n)] = self.by_parameter[row] * self.settings.parameter_scale;
+        }
+        for col in 0..=n {
+            matrix[(n, col)] = tangent[col];
+        }
+        Ok(matrix)
+    }
+
+    /// The unit tangent at `x` oriented like `previous`.
+    fn tangent(
+        &mut self,
+        x: &DVector<f64>,
+        previous: &DVector<f64>,
+    ) -> Result<Option<DVector<f64>>, P::Error> {
+        let n = self.n;
+        let matrix = self.bordered(x, previous)?;
+        let mut rhs = DVector::zeros(n + 1);
+        rhs[n] = 1.0;
+        Ok(matrix.lu().solve(&rhs).map(|t| {
+            let norm = t.norm();
+            t / norm
+        }))
+    }
+
+    /// Corrects the prediction `x_k + h t_k` on the hyperplane `t_kᵀ(x − x̂) = 0`.
+    fn correct(
+        &mut self,
+        start: &DVector<f64>,
+        tangent: &DVector<f64>,
+        step: f64,
+    ) -> Result<Option<DVector<f64>>, P::Error> {
+        let n = self.n;
+        let predicted = start + tangent * step;
+        let mut x = predicted.clone();
+        let mut previous_step = f64::INFINITY;
+        for _ in 0..self.settings.max_iterations {
+            let (unknowns, parameter) = self.unscale(&x);
+            self.problem
+                .residual(&unknowns, parameter, &mut self.residual)?;
+            self.work.residuals += 1;
+            let matrix = self.bordered(&x, tangent)?;
+            let mut rhs = DVector::zeros(n + 1);
+            for row in 0..n {
+                rhs[row] = self.residual[row];
+            }
+            rhs[n] = tangent.dot(&(&x - &predicted));
+            let Some(delta) = matrix.lu().solve(&rhs) else {
+                return Ok(None);
+            };
+            if !delta.iter().all(|v| v.is_finite()) {
+                return Ok(None);
+            }
+            x -= &delta;
+            let step = delta.amax();
+            if converged(step, previous_step, self.settings.tolerance) {
+                return Ok(Some(x));
+            }
+            previous_step = step;
+        }
+        Ok(None)
+    }
+}
+
+/// Continues the branch through the converged solution `(start, p₀)` in the direction of
+/// increasing `p` (`direction > 0`) or decreasing `p`.
+pub fn continue_branch<P: Problem>(
+    problem: &mut P,
+    start: &[f64],
+    parameter: f64,
+    direction: f64,
+    settings: &ContinuationSettings,
+) -> Result<ContinuationRun, P::Error> {
+    let n = problem.size();
+    let mut stepper = Stepper {
+        n,
+        by_unknowns: DMatrix::zeros(n, n),
+        by_parameter: DVector::zeros(n),
+        residual: vec![0.0; n],
+        work: ContinuationWork::default(),
+        problem,
+        settings,
+    };
+    let mut x = stepper.scale(start, parameter);
+    let mut seed = DVector::zeros(n + 1);
+    seed[n] = direction.signum();
+    let mut tangent =
+        stepper
+            .tangent(&x, &seed)?
+            .ok_or_else(|| crate::error::SteadyError::Singular {
+                what: "tangent system at the start".into(),
+                spin: parameter,
+            })?;
+    let mut points = vec![ContinuationPoint {
+        unknowns: start.to_vec(),
+        parameter,
+        tangent: tangent.iter().copied().collect(),
+    }];
+    let mut folds = Vec::new();
+    let mut step = settings.initial_step;
+    let cos_turn = settings.max_turn.cos();
+    let stop = loop {
+        if points.len() >= settings.max_points {
+            break StopReason::MaxPoints;
+        }
+        if step < settings.min_step {
+            break StopReason::StepTooSmall;
+        }
+        let Some(next) = stepper.correct(&x, &tangent, step)? else {
+            stepper.work.refused_steps += 1;
+            step *= 0.5;
+            continue;
+        };
+        let Some(next_tangent) = stepper.tangent(&next, &tangent)? else {
+            stepper.work.refused_steps += 1;
+            step *= 0.5;
+            continue;
+        };
+        if next_tangent.dot(&tangent) < cos_turn {
+            stepper.work.refused_steps += 1;
+            step *= 0.5;
+            continue;
+        }
+        let (unknowns, p) = stepper.unscale(&next);
+        if !stepper.problem.admissible(&unknowns, p) {
+            break StopReason::Inadmissible;
+        }
+        if next_tangent[n].signum() != tangent[n].signum() && tangent[n] != 0.0 {
+            if let Some(fold) = locate_fold(&mut stepper, &x, &tangent, step)? {
+                folds.push(FoldPoint {
+                    after_point: points.len() - 1,
+                    unknowns: fold.0,
+                    parameter: fold.1,
+                });
+            }
+        }
+        x = next;
+        tangent = next_tangent;
+        points.push(ContinuationPoint {
+            unknowns,
+            parameter: p,
+            tangent: tangent.iter().copied().collect(),
+        });
+        if p < settings.parameter_range.0 || p > settings.parameter_range.1 {
+            break StopReason::ParameterRange;
+        }
+        step = (step * 1.5).min(settings.max_step);
+    };
+    Ok(ContinuationRun {
+        points,
+        folds,
+        stop,
+        work: stepper.work,
+    })
+}
+
+/// Bisection on the step length from `(x, t)` for the zero of the tangent's
+/// `p`-component, known to change sign within `step`.
+fn locate_fold<P: Problem>(
+    stepper: &mut Stepper<'_, P>,
+    x: &DVector<f64>,
+    tangent: &DVector<f64>,
+    step: f64,
+) -> Result<Option<(Vec<f64>, f64)>, P::Error> {
+    let n = stepper.n;
+    let sign_start = tangent[n].signum();
+    let (mut low, mut high) = (0.0, step);
+    let mut best = None;
+    while high - low > 1e-10 * step {
+        let middle = 0.5 * (low + high);
+        let Some(point) = stepper.correct(x, tangent, middle)? else {
+            return Ok(best);
+        };
+        let Some(t) = stepper.tangent(&point, tangent)? else {
+            return Ok(best);
+        };
+        if t[n].signum() == sign_start {
+            low = middle;
+        } else {
+            high = middle;
+        }
+        best = Some(stepper.unscale(&point));
+    }
+    Ok(best)
+}

@@ -1,0 +1,39 @@
+//! Steady whirl and whip of the *compliant* contact model the integrator uses, their
+//! stability, and their branches in spin (issue 12; docs/analytic.md, "Steady solutions
+//! of the compliant model").
+//!
+//! For an isotropic rotor and stator, circular whirl and whip at precession `ω` are
+//! equilibria of the equations of motion in the frame rotating at `ω`
+//! ([`SteadyModel`]): the residual is `rub_dynamics`' own right-hand side, so the
+//! normal law, its clipping and the regularised friction are the integrator's, not a
+//! copy. Starts come from the rigid or linearly compliant solutions of `rub_analytic`;
+//! [`solve_steady`] converges them, [`stability()`] linearises about them,
+//! [`trace_branches`] continues every branch in spin (pseudo-arclength, folds, Hopf
+//! points) and predicts jump-up, jump-down and the spin intervals where stable branches
+//! coexist.
+//!
+//! Units SI; the sign convention is PHYSICS.md §1's. No IO, no printing.
+
+pub mod branches;
+pub mod continuation;
+pub mod error;
+pub mod model;
+pub mod solution;
+pub mod stability;
+
+pub use branches::{
+    stable_segments, trace_branch, trace_branches, Branch, BranchPoint, BranchReport,
+    BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing, Seed, SegmentEnd,
+    StableSegment,
+};
+pub use continuation::{
+    continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,
+    ContinuationWork, FoldPoint, Problem, StopReason,
+};
+pub use error::{Result, SteadyError};
+pub use model::{SlipScaling, SteadyModel};
+pub use solution::{
+    describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
+    ContactRegime, SolutionRegime, SteadyContact, SteadySolution, SLIPPING_SLIP_SCALES,
+};
+pub use stability::{eigenvalues, eigenvector, stability, ContactModeShape, Stability};

@@ -1,0 +1,325 @@
+//! One steady solution of the compliant model: its start from the rigid (or linearly
+//! compliant) solution of the analytic solver, its Newton solve in the rotating frame,
+//! and what it looks like at the contacts.
+//!
+//! Start: with the analytic contact forces `f_j = (−N_j + iF_j)e^{iφ_j}` at `ω = −W`, the
+//! complex coordinates are `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2) and the state is the
+//! circular motion `q e^{iωt}` at `t = 0` (`RealForm::physical_state`). The analytic model
+//! uses the linear contact spring `k_c = k` for a linear normal law; for `N = kδⁿ`, `n ≠ 1`,
+//! the secant stiffness `k δ^{n−1}` at the analytic penetration (three fixed-point passes),
+//! so that the start is pressed in and Newton sees a live contact.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use rub_analytic::{ContactForces, RubModel, SpinRule};
+use rub_dynamics::ContactLaw;
+use rub_model::System;
+
+use crate::continuation::{newton, ContinuationSettings};
+use crate::error::{Result, SteadyError};
+use crate::model::SteadyModel;
+
+/// Slip beyond this many `v_ε` counts as slipping: `tanh 3 = 0.995` of the friction limit
+/// (PHYSICS.md §4: roll vs slip by utilisation and by slip in units of `v_ε`).
+pub const SLIPPING_SLIP_SCALES: f64 = 3.0;
+
+/// Whether a contact rolls or slips in a steady solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactRegime {
+    /// `|v| ≤ 3 v_ε` (or the bristle inside `|z| < 0.995`): whirl.
+    Rolling,
+    /// Forward slip beyond `3 v_ε`: whip.
+    Slipping,
+    /// Backward slip beyond `3 v_ε`.
+    BackwardSlip,
+}
+
+/// A steady solution at one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyContact {
+    /// `|d_j|/C_j` (dimensionless).
+    pub displacement_ratio: f64,
+    /// Phase of `d_j` (rad, fixed frame at `t = 0`; 0 at contact 1).
+    pub phase: f64,
+    /// `N_j` (N).
+    pub normal_force: f64,
+    /// `F_t` along `i u` (N).
+    pub friction_force: f64,
+    /// Slip `v = ω|d| + ΩR` (m/s).
+    pub slip_velocity: f64,
+    /// `|F_t|/(μ N)` (dimensionless).
+    pub utilisation: f64,
+    /// Rolling or slipping.
+    pub regime: ContactRegime,
+}
+
+/// Regime of a whole steady solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolutionRegime {
+    /// Every contact rolls.
+    Whirl,
+    /// Every contact slips forward.
+    Whip,
+    /// Some roll, some slip.
+    Mixed,
+}
+
+impl SolutionRegime {
+    /// Lower-case name for output.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SolutionRegime::Whirl => "whirl",
+            SolutionRegime::Whip => "whip",
+            SolutionRegime::Mixed => "mixed",
+        }
+    }
+}
+
+/// A steady circular solution of the compliant model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadySolution {
+    /// Spin `Ω` (rad/s).
+    pub spin: f64,
+    /// Precession `ω` (rad/s, signed; whirl and whip are backward, `ω < 0`).
+    pub precession: f64,
+    /// The integrator's state `[q, q̇, z]` at `t = 0` (contact 1 along +x).
+    pub state: Vec<f64>,
+    /// Per contact.
+    pub contacts: Vec<SteadyContact>,
+}
+
+impl SteadySolution {
+    /// Whirl, whip or mixed.
+    pub fn regime(&self) -> SolutionRegime {
+        let slipping = self
+            .contacts
+            .iter()
+            .filter(|c| c.regime == ContactRegime::Slipping)
+            .count();
+        match slipping {
+            0 if self
+                .contacts
+                .iter()
+                .all(|c| c.regime == ContactRegime::Rolling) =>
+            {
+                SolutionRegime::Whirl
+            }
+            s if s == self.contacts.len() => SolutionRegime::Whip,
+            _ => SolutionRegime::Mixed,
+        }
+    }
+}
+
+/// The analytic model matching the integrator's normal law: linear spring `k` for `n = 1`,
+/// else the secant stiffness at penetration `delta_guess` (m).
+fn analytic_model(system: &System, law: &ContactLaw, delta_guess: f64) -> Result<RubModel> {
+    let normal = law.normal();
+    let stiffness = if normal.exponent == 1.0 {
+        normal.stiffness
+    } else {
+        normal.stiffness * delta_guess.powf(normal.exponent - 1.0)
+    };
+    Ok(RubModel::new(
+        system,
+        rub_analytic::ContactLaw::Linear { stiffness },
+    )?)
+}
+
+/// The analytic model for `system` with the integrator's law of contact 1, its secant
+/// stiffness refined at the penetration of forces found by `solve`.
+pub fn matched_analytic_model<F>(system: &System, law: &ContactLaw, solve: F) -> Result<RubModel>
+where
+    F: Fn(&RubModel) -> Result<Option<ContactForces>>,
+{
+    let clearance = system.contacts()[0].clearance;
+    let mut delta = 1e-3 * clearance;
+    let mut model = analytic_model(system, law, delta)?;
+    if law.normal().exponent != 1.0 {
+        for _ in 0..3 {
+            let Some(forces) = solve(&model)? else { break };
+            let normal = forces.normal_force[0].max(f64::MIN_POSITIVE);
+            delta = (normal / law.normal().stiffness).powf(1.0 / law.normal().exponent);
+            model = analytic_model(system, law, delta)?;
+        }
+    }
+    Ok(model)
+}
+
+/// The state `[q, q̇, 0]` of the circular orbit with contact forces `forces` at spin `Ω`.
+pub fn orbit_state(
+    analytic: &RubModel,
+    steady: &SteadyModel,
+    forces: &ContactForces,
+    spin: f64,
+) -> Result<Vec<f64>> {
+    let form = analytic.form();
+    let precession = -forces.backward_precession;
+    let dynamic = form.dynamic_stiffness(precession, spin);
+    let map = form.relative_contact_map();
+    let n = form.n_dofs();
+    let generalised = DMatrix::from_fn(n, 1, |row, _| {
+        (0..map.nrows())
+            .map(|contact| {
+                Complex64::new(
+                    -forces.normal_force[contact],
+                    forces.friction_force[contact],
+                ) * Complex64::from_polar(1.0, forces.phases[contact])
+                    * map[(contact, row)]
+            })
+            .sum::<Complex64>()
+    });
+    let coordinates = dynamic
+        .lu()
+        .solve(&generalised)
+        .ok_or(SteadyError::Singular {
+            what: "dynamic stiffness of the start".into(),
+            spin,
+        })?;
+    let mut state = vec![0.0; steady.state_dimension()];
+    let n_real = steady.n_coordinates();
+    for (pair, value) in steady.pairs().iter().zip(coordinates.iter()) {
+        let rate = Complex64::new(0.0, precession) * value;
+        state[pair.x_plane] = value.re;
+        state[pair.y_plane] = pair.y_sign * value.im;
+        state[n_real + pair.x_plane] = rate.re;
+        state[n_real + pair.y_plane] = pair.y_sign * rate.im;
+    }
+    // Contact 1 along +x (the phase condition).
+    let [dx, dy] = steady.contact_displacement(0, &state[..n_real]);
+    Ok(steady.rotate(&state, -dy.atan2(dx)))
+}
+
+/// Newton settings scaled to a start `(y₀, ω)` at spin `Ω`: each coordinate pair by its
+/// complex magnitude (floor `1e-2` of the largest, so a coordinate that vanishes on the
+/// orbit, e.g. the tilt of a cylindrical whirl, is not scaled by its rounding noise), velocities by `|ω|` times that, `ω`
+/// by `|ω|`, the spin by `|Ω|`.
+pub fn scaled_settings(
+    steady: &SteadyModel,
+    state: &[f64],
+    precession: f64,
+    spin: f64,
+) -> ContinuationSettings {
+    let n = steady.n_coordinates();
+    let dim = steady.state_dimension();
+    let mut scales = vec![1.0; dim + 1];
+    let magnitudes: Vec<f64> = steady
+        .pairs()
+        .iter()
+        .map(|pair| state[pair.x_plane].hypot(state[pair.y_plane]))
+        .collect();
+    let largest = magnitudes
+        .iter()
+        .fold(steady.length_scale(), |a, b| a.max(*b));
+    let rate = precession.abs().max(f64::MIN_POSITIVE);
+    for (pair, magnitude) in steady.pairs().iter().zip(&magnitudes) {
+        let scale = magnitude.max(1e-2 * largest);
+        for idx in [pair.x_plane, pair.y_plane] {
+            scales[idx] = scale;
+            scales[n + idx] = scale * rate;
+        }
+    }
+    scales[dim] = rate;
+    ContinuationSettings {
+        unknown_scales: scales,
+        parameter_scale: spin.abs().max(f64::MIN_POSITIVE),
+        parameter_range: (f64::NEG_INFINITY, f64::INFINITY),
+        initial_step: 0.01,
+        min_step: 1e-9,
+        max_step: 0.05,
+        max_points: 4000,
+        // Scaled Newton steps of 1e-11 leave the solution at ~1e-11 of its size: two
+        // decades below the 1e-9 agreement the tests ask of it.
+        tolerance: 1e-11,
+        max_iterations: 8,
+        max_turn: 0.2,
+    }
+}
+
+/// Solves the steady solution at spin `Ω` from the guess `(state, ω)`.
+pub fn solve_steady(
+    steady: &mut SteadyModel,
+    state: &[f64],
+    precession: f64,
+    spin: f64,
+) -> Result<SteadySolution> {
+    let settings = scaled_settings(steady, state, precession, spin);
+    let mut unknowns = state.to_vec();
+    unknowns.push(precession);
+    let solved = newton(steady, &unknowns, spin, &settings)?;
+    describe(
+        steady,
+        &solved[..solved.len() - 1],
+        solved[solved.len() - 1],
+        spin,
+    )
+}
+
+/// The contact description of a converged `(y₀, ω)` at spin `Ω`.
+pub fn describe(
+    steady: &mut SteadyModel,
+    state: &[f64],
+    precession: f64,
+    spin: f64,
+) -> Result<SteadySolution> {
+    let states = steady.contact_states(state, spin)?;
+    let slip_scales = steady.slip_scales(spin)?;
+    let contacts = states
+        .iter()
+        .enumerate()
+        .map(|(idx, contact)| {
+            let mu_n = steady.friction_coefficients()[idx] * contact.normal_force;
+            let utilisation = if mu_n > 0.0 {
+                contact.friction_force.abs() / mu_n
+            } else {
+                0.0
+            };
+            let slipping = match slip_scales[idx] {
+                Some(scale) => contact.slip_velocity.abs() > SLIPPING_SLIP_SCALES * scale,
+                None => utilisation > SLIPPING_SLIP_SCALES.tanh(),
+            };
+            let regime = match (slipping, contact.slip_velocity > 0.0) {
+                (false, _) => ContactRegime::Rolling,
+                (true, true) => ContactRegime::Slipping,
+                (true, false) => ContactRegime::BackwardSlip,
+            };
+            SteadyContact {
+                displacement_ratio: contact.displacement.norm() / steady.clearances()[idx],
+                phase: contact.displacement.arg(),
+                normal_force: contact.normal_force,
+                friction_force: contact.friction_force,
+                slip_velocity: contact.slip_velocity,
+                utilisation,
+                regime,
+            }
+        })
+        .collect();
+    Ok(SteadySolution {
+        spin,
+        precession,
+        state: state.to_vec(),
+        contacts,
+    })
+}
+
+/// Rolling forces of the analytic model at spin `Ω` with phases `φ` (rad): the backward
+/// precession `W` with `W|d_1| = ΩR_1` (fixed point in `|d_1|`, exact for rigid contact).
+pub fn rolling_forces(model: &RubModel, spin: f64, phases: &[f64]) -> Result<ContactForces> {
+    let contact = &model.contacts()[0];
+    let mut workspace = model.workspace();
+    let mut displacement = contact.clearance;
+    let mut forces = None;
+    for _ in 0..50 {
+        let backward = spin * contact.radius / displacement;
+        let solved = model
+            .solve_forces(backward, SpinRule::Fixed(spin), phases, &mut workspace)?
+            .clone();
+        let next = solved.displacement_magnitude[0];
+        let change = (next - displacement).abs();
+        displacement = next;
+        forces = Some(solved);
+        if change <= 1e-15 * contact.clearance {
+            break;
+        }
+    }
+    Ok(forces.expect("at least one pass"))
+}

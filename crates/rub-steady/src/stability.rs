@@ -1,0 +1,162 @@
+//! Stability of a steady solution: the eigenvalues of the rotating-frame linearisation
+//! `A = ∂f/∂y − ωJ` ([`crate::SteadyModel::rotating_jacobian`]), the least-damped one and
+//! its mode shape at the contacts.
+//!
+//! Rotating the orbit gives another orbit, so `A (J y₀) = 0` exactly: one eigenvalue is
+//! the symmetry's zero. It is removed (the eigenvalue of least modulus; its modulus is
+//! reported so a caller can see it is rounding-small). The solution is stable when every
+//! other eigenvalue has a negative real part. Eigenvalues in the rotating frame are
+//! growth rates (1/s) of perturbations of the circular orbit; an imaginary part `ν` is a
+//! modulation at `ν` (rad/s) seen from the rotating frame.
+//!
+//! Eigenvalues by nalgebra's real Schur form; the eigenvector of the least-damped
+//! eigenvalue by two steps of inverse iteration (complex LU) from a fixed start.
+
+use nalgebra::{DMatrix, DVector, Schur};
+use num_complex::Complex64;
+
+use crate::error::{Result, SteadyError};
+use crate::model::SteadyModel;
+
+/// Mode shape of one contact: the perturbation of `d_j` resolved along the steady contact
+/// normal `u_j` (radial, positive = penetrating) and tangent `i u_j`, complex amplitudes
+/// (m per unit modal amplitude, normalised so the largest over all contacts is 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactModeShape {
+    /// Radial amplitude.
+    pub radial: Complex64,
+    /// Tangential amplitude.
+    pub tangential: Complex64,
+}
+
+/// The stability of one steady solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stability {
+    /// Eigenvalues (1/s) of the rotating-frame linearisation without the symmetry's zero,
+    /// sorted by decreasing real part.
+    pub eigenvalues: Vec<Complex64>,
+    /// `|λ|` (1/s) of the removed symmetry eigenvalue (rounding-small on a converged solution).
+    pub symmetry_eigenvalue: f64,
+    /// Number of eigenvalues with a positive real part.
+    pub unstable_count: usize,
+    /// The least-damped eigenvalue (largest real part).
+    pub least_damped: Complex64,
+    /// Its mode shape at each contact.
+    pub mode_shape: Vec<ContactModeShape>,
+}
+
+impl Stability {
+    /// Every eigenvalue (the symmetry's zero removed) has a negative real part.
+    pub fn is_stable(&self) -> bool {
+        self.unstable_count == 0
+    }
+}
+
+/// Eigenvalues of a real square matrix; `None` if the Schur iteration does not converge.
+pub fn eigenvalues(matrix: &DMatrix<f64>) -> Option<Vec<Complex64>> {
+    let schur = Schur::try_new(matrix.clone(), 1e-15 * matrix.amax().max(1.0), 10_000)?;
+    Some(
+        schur
+            .complex_eigenvalues()
+            .iter()
+            .map(|v| Complex64::new(v.re, v.im))
+            .collect(),
+    )
+}
+
+/// The stability of the steady solution `(y₀, ω)` at spin `Ω`.
+pub fn stability(
+    model: &mut SteadyModel,
+    state: &[f64],
+    precession: f64,
+    spin: f64,
+) -> Result<Stability> {
+    let matrix = model.rotating_jacobian(state, precession, spin)?;
+    let dimension = matrix.nrows();
+    let mut values = eigenvalues(&matrix).ok_or(SteadyError::Eigenvalues { spin, dimension })?;
+    let symmetry_idx = (0..values.len())
+        .min_by(|a, b| values[*a].norm().total_cmp(&values[*b].norm()))
+        .expect("dimension > 0");
+    let symmetry = values.remove(symmetry_idx).norm();
+    values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    let least_damped = values[0];
+    let unstable_count = values.iter().filter(|v| v.re > 0.0).count();
+    let vector = eigenvector(&matrix, least_damped).ok_or(SteadyError::Singular {
+        what: "inverse iteration".into(),
+        spin,
+    })?;
+    let mode_shape = contact_mode_shape(model, state, &vector);
+    Ok(Stability {
+        eigenvalues: values,
+        symmetry_eigenvalue: symmetry,
+        unstable_count,
+        least_damped,
+        mode_shape,
+    })
+}
+
+/// Right eigenvector of `matrix` for the eigenvalue `value`, by inverse iteration with a
+/// shift `1e-9` (relative) off the eigenvalue.
+pub fn eigenvector(matrix: &DMatrix<f64>, value: Complex64) -> Option<DVector<Complex64>> {
+    let n = matrix.nrows();
+    let scale = matrix.amax().max(value.norm()).max(1e-300);
+    let shift = value + Complex64::new(1e-9 * scale, 1e-9 * scale);
+    let shifted = DMatrix::from_fn(n, n, |row, col| {
+        let diagonal = if row == col {
+            shift
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
+        Complex64::new(matrix[(row, col)], 0.0) - diagonal
+    });
+    let lu = shifted.lu();
+    let mut vector = DVector::from_fn(n, |idx, _| Complex64::new(1.0 + 0.1 * idx as f64, 0.3));
+    for _ in 0..3 {
+        vector = lu.solve(&vector)?;
+        let norm = vector.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        vector /= Complex64::new(norm, 0.0);
+    }
+    Some(vector)
+}
+
+/// The perturbation `δd_j` of the eigenvector at each contact, radial and tangential.
+fn contact_mode_shape(
+    model: &SteadyModel,
+    state: &[f64],
+    vector: &DVector<Complex64>,
+) -> Vec<ContactModeShape> {
+    let n = model.n_coordinates();
+    let mut shapes: Vec<ContactModeShape> = (0..model.n_contacts())
+        .map(|contact| {
+            let (row_x, row_y) = model.contact_rows(contact);
+            let [dx, dy] = model.contact_displacement(contact, &state[..n]);
+            let distance = (dx * dx + dy * dy).sqrt().max(f64::MIN_POSITIVE);
+            let normal = [dx / distance, dy / distance];
+            let mut delta = [Complex64::new(0.0, 0.0); 2];
+            for col in 0..n {
+                delta[0] += vector[col] * row_x[col];
+                delta[1] += vector[col] * row_y[col];
+            }
+            ContactModeShape {
+                radial: delta[0] * normal[0] + delta[1] * normal[1],
+                tangential: -delta[0] * normal[1] + delta[1] * normal[0],
+            }
+        })
+        .collect();
+    let largest = shapes
+        .iter()
+        .flat_map(|shape| [shape.radial, shape.tangential])
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(Complex64::new(1.0, 0.0));
+    if largest.norm() > 0.0 {
+        let unit = largest.conj() / (largest.norm() * largest.norm());
+        for shape in &mut shapes {
+            shape.radial *= unit;
+            shape.tangential *= unit;
+        }
+    }
+    shapes
+}

@@ -1,0 +1,85 @@
+//! Reference models shared by the integration tests: black-case-a and the centred
+//! two-bushing rotor with the contact laws of their configs (`configs/*.toml`).
+#![allow(dead_code)]
+
+use rub_analytic::reference::{single_contact_system, TwoBushingRotor, BLACK_CASE_A};
+use rub_dynamics::{ContactLaw, FrictionLaw, NormalDamping, NormalLaw};
+use rub_model::System;
+use rub_steady::SlipScaling;
+
+/// `configs/black-case-a.toml`: k_c = 400 (100 max(k_r, k_s)), α = 1 s/m, tanh friction,
+/// v_ε = 1e-3 ΩR.
+pub fn black_case_a() -> (System, Vec<ContactLaw>, SlipScaling) {
+    let system = single_contact_system(&BLACK_CASE_A).unwrap();
+    (
+        system,
+        vec![law(400.0, 1.0)],
+        SlipScaling::RelativeToSpin { fraction: 1e-3 },
+    )
+}
+
+/// A linear contact spring with fixed α and tanh friction (its `v_ε` set by the scaling).
+pub fn law(stiffness: f64, alpha: f64) -> ContactLaw {
+    ContactLaw::new(
+        NormalLaw {
+            stiffness,
+            exponent: 1.0,
+            damping: NormalDamping::FixedAlpha { alpha },
+        },
+        FrictionLaw::Tanh { slip_scale: 1.0 },
+    )
+    .unwrap()
+}
+
+/// The centred two-bushing rotor with k_c = 100 × the housing spring (1e7 N/m),
+/// α = 1/(C ω_p)-like 10 s/m, v_ε = 1e-3 ΩR.
+pub fn two_bushing() -> (System, Vec<ContactLaw>, SlipScaling) {
+    let rotor = TwoBushingRotor::centred_example();
+    let system = rotor.system().unwrap();
+    (
+        system,
+        vec![law(1.0e7, 10.0), law(1.0e7, 10.0)],
+        SlipScaling::RelativeToSpin { fraction: 1e-3 },
+    )
+}
+
+/// `configs/study/tb-centred.toml`: the anemometer-like two-bushing rotor of
+/// docs/study.md, k_c = 2e7 N/m, α = 50 s/m, tanh friction, v_ε = 1e-3 ΩR.
+pub fn study_centred() -> (System, Vec<ContactLaw>, SlipScaling) {
+    let rotor = study_centred_rotor();
+    (
+        rotor.system().unwrap(),
+        vec![law(2.0e7, 50.0), law(2.0e7, 50.0)],
+        SlipScaling::RelativeToSpin { fraction: 1e-3 },
+    )
+}
+
+/// The rotor of `configs/study/tb-centred.toml`.
+pub fn study_centred_rotor() -> TwoBushingRotor {
+    use rub_analytic::reference::HousingSupport;
+    TwoBushingRotor {
+        rotor_mass: 0.1,
+        rotor_transverse_inertia: 1.0e-4,
+        rotor_polar_inertia: 2.0e-4,
+        rotor_cg_station: 0.02,
+        housing_mass: 0.3,
+        housing_transverse_inertia: 1.0e-4,
+        housing_cg_station: 0.02,
+        supports: vec![
+            HousingSupport {
+                station: 0.0,
+                stiffness: 1.0e5,
+                damping: 5.0,
+            },
+            HousingSupport {
+                station: 0.04,
+                stiffness: 1.0e5,
+                damping: 5.0,
+            },
+        ],
+        bushing_stations: [0.0, 0.04],
+        radius: 2.0e-3,
+        clearance: 25.0e-6,
+        friction_coefficient: 0.2,
+    }
+}
