@@ -4,6 +4,7 @@
 //! The layout of every file is documented in `docs/output.md`. Nothing here
 //! prints or computes physics.
 
+pub mod branches;
 pub mod figures;
 pub mod h5;
 pub mod modes;

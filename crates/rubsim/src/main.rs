@@ -3,6 +3,7 @@
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
 //! arguments).
 
+mod branches;
 mod modes;
 mod regions;
 mod simulate;
@@ -38,6 +39,9 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Join shard files of one sweep map (`rubsim sweep --shard i/N`).
     Merge(sweep::MergeArgs),
+    /// Steady whirl and whip of the compliant contact model traced in spin, with their
+    /// stability, folds and Hopf points: predicted jump-up, jump-down and hysteresis.
+    Branches(branches::BranchesArgs),
 }
 
 /// The arguments every computing subcommand shares.
@@ -135,6 +139,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
+        Command::Branches(args) => branches::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,438 @@
+//! The `rubsim branches` file and figure: branches of steady whirl and whip of the
+//! compliant model (rub-steady), their stability, folds, Hopf points and the predicted
+//! jumps, as plain columns (layout in `docs/output.md`), and the bifurcation diagram.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::figures::{figure_error, register_font};
+use crate::h5::{
+    map_error, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
+};
+use crate::IoError;
+
+/// One branch as columns, one entry per point along the branch.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BranchColumns {
+    /// How it was found (e.g. "whirl, phases 0°, 180°").
+    pub seed: String,
+    /// Why each end stopped, "start-end; finish-end".
+    pub stops: String,
+    /// Spin `Ω` (rad/s).
+    pub spin: Vec<f64>,
+    /// Precession `ω` (rad/s, signed).
+    pub precession: Vec<f64>,
+    /// `|d_j|/C_j`, `n_points × n_contacts` row-major.
+    pub displacement_ratio: Vec<f64>,
+    /// Phase of `d_j` (rad), `n_points × n_contacts`.
+    pub contact_phase: Vec<f64>,
+    /// `N_j` (N), `n_points × n_contacts`.
+    pub normal_force: Vec<f64>,
+    /// `F_t` (N), `n_points × n_contacts`.
+    pub friction_force: Vec<f64>,
+    /// Slip `v` (m/s), `n_points × n_contacts`.
+    pub slip_velocity: Vec<f64>,
+    /// `|F_t|/(μN)`, `n_points × n_contacts`.
+    pub utilisation: Vec<f64>,
+    /// "whirl", "whip" or "mixed" per point.
+    pub regime: Vec<String>,
+    /// 1 stable, 0 unstable.
+    pub stable: Vec<f64>,
+    /// Eigenvalues with a positive real part.
+    pub unstable_count: Vec<f64>,
+    /// Least-damped eigenvalue, real part (1/s).
+    pub least_damped_real: Vec<f64>,
+    /// Least-damped eigenvalue, imaginary part (rad/s).
+    pub least_damped_imag: Vec<f64>,
+    /// `|λ|` of the removed rotational-symmetry eigenvalue (1/s).
+    pub symmetry_eigenvalue: Vec<f64>,
+    /// All eigenvalues (symmetry zero removed), real parts, `n_points × n_eigenvalues`.
+    pub eigenvalues_real: Vec<f64>,
+    /// Imaginary parts, same shape.
+    pub eigenvalues_imag: Vec<f64>,
+    /// Eigenvalues per point.
+    pub n_eigenvalues: usize,
+    /// Least-damped mode at the contacts: radial amplitude magnitude, `n_points × n_contacts`.
+    pub mode_radial_magnitude: Vec<f64>,
+    /// Radial amplitude phase (rad).
+    pub mode_radial_phase: Vec<f64>,
+    /// Tangential amplitude magnitude.
+    pub mode_tangential_magnitude: Vec<f64>,
+    /// Tangential amplitude phase (rad).
+    pub mode_tangential_phase: Vec<f64>,
+    /// Folds: spin (rad/s).
+    pub fold_spin: Vec<f64>,
+    /// Folds: precession (rad/s).
+    pub fold_precession: Vec<f64>,
+    /// Folds: `|d_1|/C_1`.
+    pub fold_displacement_ratio: Vec<f64>,
+    /// Hopf points: spin (rad/s).
+    pub hopf_spin: Vec<f64>,
+    /// Hopf points: precession (rad/s).
+    pub hopf_precession: Vec<f64>,
+    /// Hopf points: modulation frequency in the rotating frame (rad/s).
+    pub hopf_frequency: Vec<f64>,
+    /// Real eigenvalue crossings away from folds: spin (rad/s).
+    pub real_crossing_spin: Vec<f64>,
+}
+
+/// A predicted jump as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JumpColumns {
+    /// Spin where the regime ends on the stable segment (rad/s).
+    pub spin: Vec<f64>,
+    /// Where the stable segment ends on that side (rad/s).
+    pub stable_until: Vec<f64>,
+    /// Branch index.
+    pub branch: Vec<f64>,
+    /// "continuous", "fold", "loss-of-stability", "branch-end".
+    pub kind: Vec<String>,
+}
+
+/// Everything `rubsim branches` stores.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchesContent {
+    /// Contact names.
+    pub contact_names: Vec<String>,
+    /// Branches.
+    pub branches: Vec<BranchColumns>,
+    /// Stable segments: `[spin_min, spin_max]` (rad/s), row-major `n × 2`.
+    pub stable_segments: Vec<f64>,
+    /// Branch index of each stable segment.
+    pub stable_segment_branch: Vec<f64>,
+    /// Predicted jump-up (rising).
+    pub jump_up: JumpColumns,
+    /// Predicted jump-down (falling).
+    pub jump_down: JumpColumns,
+    /// Spin intervals with two or more stable branches, `n × 2` (rad/s).
+    pub coexistence: Vec<f64>,
+    /// Friction `v_ε` used (m/s) per contact, and how it was chosen.
+    pub slip_scale: Vec<f64>,
+    /// A sentence on the `v_ε` rule.
+    pub slip_rule: String,
+}
+
+fn write_jumps(group: &hdf5::Group, jumps: &JumpColumns) -> hdf5::Result<()> {
+    write_vector(group, "spin", &jumps.spin, "rad/s")?;
+    write_vector(group, "stable_until", &jumps.stable_until, "rad/s")?;
+    write_vector(group, "branch", &jumps.branch, "1")?;
+    write_strings(group, "kind", &jumps.kind)
+}
+
+/// Writes `content` into the open file (provenance already written).
+pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<(), IoError> {
+    let err = map_error(file.temporary_path());
+    let root = file.file();
+    let n_c = content.contact_names.len();
+    write_strings(root, "contact_names", &content.contact_names).map_err(&err)?;
+    write_vector(root, "slip_scale", &content.slip_scale, "m/s").map_err(&err)?;
+    write_string_attr(root, "slip_rule", &content.slip_rule).map_err(&err)?;
+    let group = root.create_group("branches").map_err(&err)?;
+    for (idx, branch) in content.branches.iter().enumerate() {
+        let g = group.create_group(&format!("{idx}")).map_err(&err)?;
+        let n = branch.spin.len();
+        write_string_attr(&g, "seed", &branch.seed).map_err(&err)?;
+        write_string_attr(&g, "stops", &branch.stops).map_err(&err)?;
+        write_vector(&g, "spin", &branch.spin, "rad/s").map_err(&err)?;
+        write_vector(&g, "precession", &branch.precession, "rad/s").map_err(&err)?;
+        for (name, values, units) in [
+            ("displacement_ratio", &branch.displacement_ratio, "1"),
+            ("contact_phase", &branch.contact_phase, "rad"),
+            ("normal_force", &branch.normal_force, "N"),
+            ("friction_force", &branch.friction_force, "N"),
+            ("slip_velocity", &branch.slip_velocity, "m/s"),
+            ("utilisation", &branch.utilisation, "1"),
+            ("mode_radial_magnitude", &branch.mode_radial_magnitude, "1"),
+            ("mode_radial_phase", &branch.mode_radial_phase, "rad"),
+            (
+                "mode_tangential_magnitude",
+                &branch.mode_tangential_magnitude,
+                "1",
+            ),
+            (
+                "mode_tangential_phase",
+                &branch.mode_tangential_phase,
+                "rad",
+            ),
+        ] {
+            write_matrix(&g, name, n, n_c, values, units).map_err(&err)?;
+        }
+        write_strings(&g, "regime", &branch.regime).map_err(&err)?;
+        write_vector(&g, "stable", &branch.stable, "1").map_err(&err)?;
+        write_vector(&g, "unstable_count", &branch.unstable_count, "1").map_err(&err)?;
+        write_vector(&g, "least_damped_real", &branch.least_damped_real, "1/s").map_err(&err)?;
+        write_vector(&g, "least_damped_imag", &branch.least_damped_imag, "rad/s").map_err(&err)?;
+        write_vector(
+            &g,
+            "symmetry_eigenvalue",
+            &branch.symmetry_eigenvalue,
+            "1/s",
+        )
+        .map_err(&err)?;
+        let m = branch.n_eigenvalues;
+        write_matrix(
+            &g,
+            "eigenvalues_real",
+            n,
+            m,
+            &branch.eigenvalues_real,
+            "1/s",
+        )
+        .map_err(&err)?;
+        write_matrix(
+            &g,
+            "eigenvalues_imag",
+            n,
+            m,
+            &branch.eigenvalues_imag,
+            "rad/s",
+        )
+        .map_err(&err)?;
+        let folds = g.create_group("folds").map_err(&err)?;
+        write_vector(&folds, "spin", &branch.fold_spin, "rad/s").map_err(&err)?;
+        write_vector(&folds, "precession", &branch.fold_precession, "rad/s").map_err(&err)?;
+        write_vector(
+            &folds,
+            "displacement_ratio",
+            &branch.fold_displacement_ratio,
+            "1",
+        )
+        .map_err(&err)?;
+        let hopf = g.create_group("hopf").map_err(&err)?;
+        write_vector(&hopf, "spin", &branch.hopf_spin, "rad/s").map_err(&err)?;
+        write_vector(&hopf, "precession", &branch.hopf_precession, "rad/s").map_err(&err)?;
+        write_vector(&hopf, "frequency", &branch.hopf_frequency, "rad/s").map_err(&err)?;
+        write_vector(
+            &g,
+            "real_crossing_spin",
+            &branch.real_crossing_spin,
+            "rad/s",
+        )
+        .map_err(&err)?;
+    }
+    let predictions = root.create_group("predictions").map_err(&err)?;
+    let segments = content.stable_segments.len() / 2;
+    write_matrix(
+        &predictions,
+        "stable_segments",
+        segments,
+        2,
+        &content.stable_segments,
+        "rad/s",
+    )
+    .map_err(&err)?;
+    write_vector(
+        &predictions,
+        "stable_segment_branch",
+        &content.stable_segment_branch,
+        "1",
+    )
+    .map_err(&err)?;
+    write_matrix(
+        &predictions,
+        "coexistence",
+        content.coexistence.len() / 2,
+        2,
+        &content.coexistence,
+        "rad/s",
+    )
+    .map_err(&err)?;
+    write_jumps(
+        &predictions.create_group("jump_up").map_err(&err)?,
+        &content.jump_up,
+    )
+    .map_err(&err)?;
+    write_jumps(
+        &predictions.create_group("jump_down").map_err(&err)?,
+        &content.jump_down,
+    )
+    .map_err(&err)?;
+    Ok(())
+}
+
+/// Simulated sweep points to overlay: `(spin, precession, |d|/C)` at contact 1, per direction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOverlay {
+    /// Label, e.g. "sweep up".
+    pub label: String,
+    /// `(Ω (rad/s), ω (rad/s), |d_1|/C_1)`.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+const BRANCH_COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// The bifurcation diagram: precession (top) and `|d_1|/C_1` (bottom) against spin, every
+/// branch in its colour, stable solid, unstable dashed, folds as black triangles, Hopf
+/// points as open circles; simulated sweep points (if given) as crosses.
+pub fn bifurcation_png(
+    path: &Path,
+    title: &str,
+    content: &BranchesContent,
+    overlays: &[SweepOverlay],
+) -> Result<(), IoError> {
+    register_font();
+    let err = figure_error(path);
+    let root = BitMapBackend::new(path, (1150, 1000)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| err(e.to_string()))?;
+    let panels = root.split_evenly((2, 1));
+    let n_c = content.contact_names.len().max(1);
+    let all_spins = content
+        .branches
+        .iter()
+        .flat_map(|b| b.spin.iter().copied())
+        .chain(overlays.iter().flat_map(|o| o.points.iter().map(|p| p.0)));
+    let (x_low, x_high) = all_spins.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+        (a.min(s), b.max(s))
+    });
+    let (x_low, x_high) = if x_low < x_high {
+        (x_low, x_high)
+    } else {
+        (0.0, 1.0)
+    };
+    type Accessor = fn(&BranchColumns, usize, usize) -> f64;
+    type OverlayAccessor = fn(&(f64, f64, f64)) -> f64;
+    let quantities: [(&str, Accessor, OverlayAccessor); 2] = [
+        ("precession ω (rad/s)", |b, i, _| b.precession[i], |p| p.1),
+        (
+            "|d₁|/C₁",
+            |b, i, n_c| b.displacement_ratio[i * n_c],
+            |p| p.2,
+        ),
+    ];
+    for (panel, (label, value, overlay_value)) in panels.iter().zip(quantities) {
+        let values = content
+            .branches
+            .iter()
+            .flat_map(|b| (0..b.spin.len()).map(move |i| value(b, i, n_c)))
+            .chain(
+                overlays
+                    .iter()
+                    .flat_map(|o| o.points.iter().map(overlay_value)),
+            )
+            .filter(|v| v.is_finite());
+        let (y_low, y_high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+        let (y_low, y_high) = if y_low < y_high {
+            let pad = 0.05 * (y_high - y_low);
+            (y_low - pad, y_high + pad)
+        } else {
+            (y_low - 1.0, y_low + 1.0)
+        };
+        let mut chart = ChartBuilder::on(panel)
+            .margin(14)
+            .x_label_area_size(45)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x_low..x_high, y_low..y_high)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("spin Ω (rad/s)")
+            .y_desc(label)
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (idx, branch) in content.branches.iter().enumerate() {
+            let colour = BRANCH_COLOURS[idx % BRANCH_COLOURS.len()];
+            // Runs of equal stability, each drawn solid (stable) or dashed (unstable);
+            // consecutive runs share their boundary point so the line is unbroken.
+            let n = branch.spin.len();
+            let mut start = 0;
+            let mut labelled = false;
+            while start + 1 < n {
+                let stable = branch.stable[start + 1] > 0.5;
+                let mut end = start + 1;
+                while end + 1 < n && (branch.stable[end + 1] > 0.5) == stable {
+                    end += 1;
+                }
+                let points: Vec<(f64, f64)> = (start..=end)
+                    .map(|i| (branch.spin[i], value(branch, i, n_c)))
+                    .collect();
+                let drawn = if stable {
+                    chart
+                        .draw_series(LineSeries::new(points, colour.stroke_width(3)))
+                        .map_err(|e| err(e.to_string()))?
+                } else {
+                    chart
+                        .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2)))
+                        .map_err(|e| err(e.to_string()))?
+                };
+                if !labelled {
+                    labelled = true;
+                    drawn
+                        .label(format!("branch {idx}: {}", branch.seed))
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+                        });
+                }
+                start = end;
+            }
+            let fold_marks: Vec<(f64, f64)> = (0..branch.fold_spin.len())
+                .map(|i| {
+                    let y = if label.starts_with("precession") {
+                        branch.fold_precession[i]
+                    } else {
+                        branch.fold_displacement_ratio[i]
+                    };
+                    (branch.fold_spin[i], y)
+                })
+                .collect();
+            chart
+                .draw_series(
+                    fold_marks
+                        .iter()
+                        .map(|&(x, y)| TriangleMarker::new((x, y), 9, BLACK.filled())),
+                )
+                .map_err(|e| err(e.to_string()))?;
+            if label.starts_with("precession") {
+                chart
+                    .draw_series(
+                        branch
+                            .hopf_spin
+                            .iter()
+                            .zip(&branch.hopf_precession)
+                            .map(|(&x, &y)| Circle::new((x, y), 6, BLACK.stroke_width(2))),
+                    )
+                    .map_err(|e| err(e.to_string()))?;
+            }
+        }
+        for (idx, overlay) in overlays.iter().enumerate() {
+            let colour = if idx % 2 == 0 {
+                BLACK
+            } else {
+                RGBColor(120, 120, 120)
+            };
+            chart
+                .draw_series(
+                    overlay
+                        .points
+                        .iter()
+                        .map(|p| Cross::new((p.0, overlay_value(p)), 5, colour.stroke_width(2))),
+                )
+                .map_err(|e| err(e.to_string()))?
+                .label(overlay.label.clone())
+                .legend(move |(x, y)| Cross::new((x + 10, y), 5, colour.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}

@@ -1,0 +1,543 @@
+//! `rubsim branches`: steady whirl and whip of the compliant contact model (the
+//! integrator's `[contact_law]`) traced in spin with their stability (rub-steady): folds,
+//! Hopf points, predicted jump-up/jump-down and the spin intervals where stable branches
+//! coexist. HDF5, a bifurcation figure (with a sweep file's points overlaid), and a table
+//! or JSON on stdout.
+//!
+//! A subcommand of its own rather than a flag of `regions`: `regions` is the rigid (or
+//! linear-spring) analytic solver and needs no contact law, runs in milliseconds and writes
+//! maps; `branches` solves the integrator's nonlinear equations, needs `[contact_law]`
+//! and a spin range, and writes a different file. Sharing a name would give one command
+//! two inputs, two costs and two file layouts.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use rub_dynamics::ContactLaw;
+use rub_steady::{
+    trace_branches, BranchReport, BranchRequest, Seed, SegmentEnd, SlipScaling, StopReason,
+};
+use serde::Serialize;
+
+use crate::{command_line, load_case, InputError};
+
+/// Arguments of `rubsim branches`.
+#[derive(Debug, Args)]
+pub struct BranchesArgs {
+    #[command(flatten)]
+    common: crate::CommonArgs,
+    /// Lowest spin (rad/s); default the `[sweep]` range's lowest speed.
+    #[arg(long)]
+    spin_min_rad_per_s: Option<f64>,
+    /// Highest spin (rad/s); default the `[sweep]` range's highest speed.
+    #[arg(long)]
+    spin_max_rad_per_s: Option<f64>,
+    /// A `rubsim sweep` HDF5 file whose simulated points (grid point 0) are drawn on the
+    /// bifurcation figure.
+    #[arg(long)]
+    sweep: Option<PathBuf>,
+}
+
+#[derive(Debug, Serialize)]
+struct BranchSummary {
+    seed: String,
+    points: usize,
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+    precession_min_rad_per_s: f64,
+    precession_max_rad_per_s: f64,
+    folds_rad_per_s: Vec<f64>,
+    hopf_rad_per_s: Vec<f64>,
+    stops: String,
+}
+
+#[derive(Debug, Serialize)]
+struct SegmentSummary {
+    branch: usize,
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+    regimes: Vec<String>,
+    ends: [String; 2],
+}
+
+#[derive(Debug, Serialize)]
+struct JumpSummary {
+    branch: usize,
+    spin_rad_per_s: f64,
+    kind: String,
+    stable_until_rad_per_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    case: String,
+    output: String,
+    figures: Vec<String>,
+    spin_range_rad_per_s: [f64; 2],
+    slip_rule: String,
+    branches: Vec<BranchSummary>,
+    stable_segments: Vec<SegmentSummary>,
+    jump_up: Vec<JumpSummary>,
+    jump_down: Vec<JumpSummary>,
+    coexistence_rad_per_s: Vec<[f64; 2]>,
+    failed_seeds: Vec<String>,
+}
+
+fn seed_label(seed: &Seed) -> String {
+    let phases = |phases: &[f64]| {
+        phases
+            .iter()
+            .map(|p| format!("{:.0}°", p.to_degrees()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match seed {
+        Seed::Whirl { phases: p } => format!("whirl seed, phases {}", phases(p)),
+        Seed::Whip {
+            backward_precession,
+            phases: p,
+        } => format!(
+            "whip seed W = {backward_precession:.6}, phases {}",
+            phases(p)
+        ),
+    }
+}
+
+fn stop_label(stop: StopReason) -> &'static str {
+    match stop {
+        StopReason::ParameterRange => "spin range",
+        StopReason::MaxPoints => "point budget",
+        StopReason::StepTooSmall => "step limit",
+        StopReason::Inadmissible => "lift-off",
+    }
+}
+
+fn end_label(end: SegmentEnd) -> String {
+    match end {
+        SegmentEnd::Fold => "fold",
+        SegmentEnd::LossOfStability => "loss of stability",
+        SegmentEnd::BranchEnd => "branch end",
+    }
+    .to_string()
+}
+
+/// Runs `rubsim branches`.
+pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
+    let case = load_case(args.common.config.as_ref())?;
+    let sweep_range = case.sweep.as_ref().map(|config| {
+        let speeds = config
+            .settings
+            .up_speeds
+            .iter()
+            .chain(&config.settings.down_speeds);
+        speeds.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(*s), b.max(*s))
+        })
+    });
+    let spin_min = args
+        .spin_min_rad_per_s
+        .or(sweep_range.map(|r| r.0))
+        .ok_or_else(|| {
+            InputError(format!(
+                "{}: branches: give --spin-min-rad-per-s (the case has no [sweep])",
+                case.name
+            ))
+        })?;
+    let spin_max = args
+        .spin_max_rad_per_s
+        .or(sweep_range.map(|r| r.1))
+        .ok_or_else(|| {
+            InputError(format!(
+                "{}: branches: give --spin-max-rad-per-s (the case has no [sweep])",
+                case.name
+            ))
+        })?;
+    if !(spin_min.is_finite() && spin_max.is_finite() && spin_min > 0.0 && spin_max > spin_min) {
+        return Err(InputError(format!(
+            "branches: spin range [{spin_min}, {spin_max}] rad/s: must satisfy 0 < min < max"
+        ))
+        .into());
+    }
+    let output = args.common.output_path(&case.name, "branches", false)?;
+    let scales =
+        rub_config::dynamics::model_scales(&case).map_err(|e| InputError(e.to_string()))?;
+    let stiffness = case
+        .contact_law
+        .stiffness
+        .unwrap_or(scales.contact_stiffness());
+    // The sweep's rule: a relative v_ε is taken at the lowest speed and held (so the
+    // branches are those of the model every speed of `rubsim sweep` integrates).
+    let laws: Vec<ContactLaw> = case
+        .system
+        .contacts()
+        .iter()
+        .enumerate()
+        .map(|(idx, contact)| {
+            case.contact_law
+                .build(spin_min, contact.radius, stiffness, scales.alpha())
+                .map_err(|e| InputError(format!("contact_law (contact {idx}): {e}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let slip_scale: Vec<f64> = laws
+        .iter()
+        .map(|law| law.friction().slip_scale().unwrap_or(f64::NAN))
+        .collect();
+    let slip_rule = match case.contact_law.slip_scale {
+        rub_config::dynamics::SlipScale::Absolute(v) => format!("v_eps = {v} m/s"),
+        rub_config::dynamics::SlipScale::Relative(f) => {
+            format!("v_eps = {f} x Omega_min R = {slip_scale:?} m/s, held over the range (as in rubsim sweep)")
+        }
+    };
+    let coupled = case.system.coupled();
+    coupled.complex_form().map_err(|e| {
+        InputError(format!(
+            "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting)"
+        ))
+    })?;
+    let analytic = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid)
+        .map_err(|e| InputError(format!("branches: {e}")))?;
+    let pinned = analytic
+        .pinned_precessions(0.0)
+        .context("pinned frequencies")?;
+    let precession_range = match case.regions.precession_range {
+        Some(range) => range,
+        None => {
+            let highest = pinned.iter().fold(0.0_f64, |acc, p| acc.max(p.abs()));
+            let rolling = spin_max
+                * analytic
+                    .radius_to_clearance_ratios()
+                    .iter()
+                    .fold(0.0_f64, |a, b| a.max(*b));
+            (1e-3 * highest, (3.0 * highest).max(1.2 * rolling))
+        }
+    };
+    let n_c = case.system.contacts().len();
+    let whirl_phases = if n_c == 1 {
+        vec![vec![0.0]]
+    } else {
+        let mut out_of_phase = vec![PI; n_c];
+        out_of_phase[0] = 0.0;
+        vec![vec![0.0; n_c], out_of_phase]
+    };
+    let request = BranchRequest {
+        spin_range: (spin_min, spin_max),
+        precession_range,
+        precession_points: case.regions.whip_precession_points.clamp(50, 2000),
+        phase_points: case.regions.whip_phase_points,
+        whirl_phases,
+        max_points: 5000,
+    };
+    let report = trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
+        .context("steady branches")?;
+    let content = columns(&case, &report, slip_scale, slip_rule.clone());
+    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
+    file.write_provenance(&rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: command_line(),
+        command: "branches".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(&case),
+        source_config: case.source.clone(),
+    })?;
+    rub_io::branches::write_branches(&file, &content)?;
+    let written = file.finish()?;
+    let mut figures = Vec::new();
+    if !args.common.no_figure {
+        let overlays = match &args.sweep {
+            None => Vec::new(),
+            Some(path) => {
+                let map = rub_io::sweep::read_map(path)
+                    .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?;
+                map.records
+                    .iter()
+                    .filter(|r| r.grid_idx == 0)
+                    .map(|r| rub_io::branches::SweepOverlay {
+                        label: format!("simulated sweep {}", r.direction),
+                        points: (0..r.spin.len())
+                            .map(|i| {
+                                (
+                                    r.spin[i],
+                                    r.contacts[0].precession[i],
+                                    r.contacts[0].amplitude[i]
+                                        / case.system.contacts()[0].clearance,
+                                )
+                            })
+                            .collect(),
+                    })
+                    .collect()
+            }
+        };
+        let stem = written
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let png = written.with_file_name(format!("{stem}.png"));
+        rub_io::branches::bifurcation_png(
+            &png,
+            &format!(
+                "Steady branches: {} (solid stable, dashed unstable, ▲ fold, ○ Hopf)",
+                case.name
+            ),
+            &content,
+            &overlays,
+        )?;
+        figures.push(png.display().to_string());
+    }
+    let summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
+    if args.common.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+fn columns(
+    case: &rub_config::Case,
+    report: &BranchReport,
+    slip_scale: Vec<f64>,
+    slip_rule: String,
+) -> rub_io::branches::BranchesContent {
+    let branches = report
+        .branches
+        .iter()
+        .map(|branch| {
+            let mut c = rub_io::branches::BranchColumns {
+                seed: seed_label(&branch.seed),
+                stops: format!(
+                    "{}; {}",
+                    stop_label(branch.stops[0]),
+                    stop_label(branch.stops[1])
+                ),
+                n_eigenvalues: branch
+                    .points
+                    .first()
+                    .map_or(0, |p| p.stability.eigenvalues.len()),
+                ..Default::default()
+            };
+            for point in &branch.points {
+                let s = &point.solution;
+                let st = &point.stability;
+                c.spin.push(s.spin);
+                c.precession.push(s.precession);
+                for contact in &s.contacts {
+                    c.displacement_ratio.push(contact.displacement_ratio);
+                    c.contact_phase.push(contact.phase);
+                    c.normal_force.push(contact.normal_force);
+                    c.friction_force.push(contact.friction_force);
+                    c.slip_velocity.push(contact.slip_velocity);
+                    c.utilisation.push(contact.utilisation);
+                }
+                for shape in &st.mode_shape {
+                    c.mode_radial_magnitude.push(shape.radial.norm());
+                    c.mode_radial_phase.push(shape.radial.arg());
+                    c.mode_tangential_magnitude.push(shape.tangential.norm());
+                    c.mode_tangential_phase.push(shape.tangential.arg());
+                }
+                c.regime.push(s.regime().name().to_string());
+                c.stable.push(if st.is_stable() { 1.0 } else { 0.0 });
+                c.unstable_count.push(st.unstable_count as f64);
+                c.least_damped_real.push(st.least_damped.re);
+                c.least_damped_imag.push(st.least_damped.im);
+                c.symmetry_eigenvalue.push(st.symmetry_eigenvalue);
+                for value in &st.eigenvalues {
+                    c.eigenvalues_real.push(value.re);
+                    c.eigenvalues_imag.push(value.im);
+                }
+            }
+            for fold in &branch.folds {
+                c.fold_spin.push(fold.spin);
+                c.fold_precession.push(fold.precession);
+                c.fold_displacement_ratio.push(fold.displacement_ratio);
+            }
+            for hopf in &branch.hopf {
+                c.hopf_spin.push(hopf.spin);
+                c.hopf_precession.push(hopf.precession);
+                c.hopf_frequency.push(hopf.frequency);
+            }
+            c.real_crossing_spin = branch.real_crossings.iter().map(|r| r.spin).collect();
+            c
+        })
+        .collect();
+    let jumps = |jumps: &[rub_steady::PredictedJump]| rub_io::branches::JumpColumns {
+        spin: jumps.iter().map(|j| j.spin).collect(),
+        stable_until: jumps.iter().map(|j| j.stable_until).collect(),
+        branch: jumps.iter().map(|j| j.branch as f64).collect(),
+        kind: jumps.iter().map(|j| j.kind.name().to_string()).collect(),
+    };
+    rub_io::branches::BranchesContent {
+        contact_names: case
+            .system
+            .contacts()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
+        branches,
+        stable_segments: report
+            .stable_segments
+            .iter()
+            .flat_map(|s| [s.spin_interval.0, s.spin_interval.1])
+            .collect(),
+        stable_segment_branch: report
+            .stable_segments
+            .iter()
+            .map(|s| s.branch as f64)
+            .collect(),
+        jump_up: jumps(&report.jump_up),
+        jump_down: jumps(&report.jump_down),
+        coexistence: report.coexistence.iter().flat_map(|c| [c.0, c.1]).collect(),
+        slip_scale,
+        slip_rule,
+    }
+}
+
+fn summarise(
+    case: &str,
+    written: &std::path::Path,
+    figures: Vec<String>,
+    request: &BranchRequest,
+    slip_rule: String,
+    report: &BranchReport,
+) -> Summary {
+    let jumps = |jumps: &[rub_steady::PredictedJump]| {
+        jumps
+            .iter()
+            .map(|j| JumpSummary {
+                branch: j.branch,
+                spin_rad_per_s: j.spin,
+                kind: j.kind.name().to_string(),
+                stable_until_rad_per_s: j.stable_until,
+            })
+            .collect()
+    };
+    Summary {
+        case: case.to_string(),
+        output: written.display().to_string(),
+        figures,
+        spin_range_rad_per_s: [request.spin_range.0, request.spin_range.1],
+        slip_rule,
+        branches: report
+            .branches
+            .iter()
+            .map(|b| {
+                let range = |f: &dyn Fn(&rub_steady::BranchPoint) -> f64| {
+                    b.points
+                        .iter()
+                        .map(f)
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(x, y), v| {
+                            (x.min(v), y.max(v))
+                        })
+                };
+                let spins = range(&|p| p.solution.spin);
+                let precessions = range(&|p| p.solution.precession);
+                BranchSummary {
+                    seed: seed_label(&b.seed),
+                    points: b.points.len(),
+                    spin_min_rad_per_s: spins.0,
+                    spin_max_rad_per_s: spins.1,
+                    precession_min_rad_per_s: precessions.0,
+                    precession_max_rad_per_s: precessions.1,
+                    folds_rad_per_s: b.folds.iter().map(|f| f.spin).collect(),
+                    hopf_rad_per_s: b.hopf.iter().map(|h| h.spin).collect(),
+                    stops: format!("{}; {}", stop_label(b.stops[0]), stop_label(b.stops[1])),
+                }
+            })
+            .collect(),
+        stable_segments: report
+            .stable_segments
+            .iter()
+            .map(|s| {
+                let mut regimes: Vec<String> = report.branches[s.branch].points
+                    [s.points.0..=s.points.1]
+                    .iter()
+                    .map(|p| p.solution.regime().name().to_string())
+                    .collect();
+                regimes.dedup();
+                SegmentSummary {
+                    branch: s.branch,
+                    spin_min_rad_per_s: s.spin_interval.0,
+                    spin_max_rad_per_s: s.spin_interval.1,
+                    regimes,
+                    ends: [end_label(s.ends.0), end_label(s.ends.1)],
+                }
+            })
+            .collect(),
+        jump_up: jumps(&report.jump_up),
+        jump_down: jumps(&report.jump_down),
+        coexistence_rad_per_s: report.coexistence.iter().map(|c| [c.0, c.1]).collect(),
+        failed_seeds: report
+            .failed_seeds
+            .iter()
+            .map(|(seed, message)| format!("{}: {message}", seed_label(seed)))
+            .collect(),
+    }
+}
+
+fn print_table(summary: &Summary) {
+    println!(
+        "rubsim branches: {} (spin {} to {} rad/s; {})",
+        summary.case,
+        summary.spin_range_rad_per_s[0],
+        summary.spin_range_rad_per_s[1],
+        summary.slip_rule
+    );
+    println!("branches:");
+    for (idx, b) in summary.branches.iter().enumerate() {
+        println!(
+            "  {idx}: {} — {} points, spin {:.6}–{:.6}, precession {:.6}–{:.6} rad/s; folds {:?}; Hopf {:?}; ends: {}",
+            b.seed,
+            b.points,
+            b.spin_min_rad_per_s,
+            b.spin_max_rad_per_s,
+            b.precession_min_rad_per_s,
+            b.precession_max_rad_per_s,
+            b.folds_rad_per_s,
+            b.hopf_rad_per_s,
+            b.stops
+        );
+    }
+    println!("stable segments:");
+    for s in &summary.stable_segments {
+        println!(
+            "  branch {}: {:.6}–{:.6} rad/s ({}), ends: {} / {}",
+            s.branch,
+            s.spin_min_rad_per_s,
+            s.spin_max_rad_per_s,
+            s.regimes.join(" → "),
+            s.ends[0],
+            s.ends[1]
+        );
+    }
+    for (name, jumps) in [
+        ("jump-up", &summary.jump_up),
+        ("jump-down", &summary.jump_down),
+    ] {
+        if jumps.is_empty() {
+            println!("predicted {name}: none (no stable segment of that regime)");
+        }
+        for j in jumps {
+            println!(
+                "predicted {name}: {:.6} rad/s on branch {} ({}; stable until {:.6})",
+                j.spin_rad_per_s, j.branch, j.kind, j.stable_until_rad_per_s
+            );
+        }
+    }
+    if summary.coexistence_rad_per_s.is_empty() {
+        println!("coexisting stable branches: none");
+    }
+    for c in &summary.coexistence_rad_per_s {
+        println!(
+            "coexisting stable branches (hysteresis possible): {:.6}–{:.6} rad/s",
+            c[0], c[1]
+        );
+    }
+    for f in &summary.failed_seeds {
+        println!("seed not converged: {f}");
+    }
+    println!("output: {}", summary.output);
+    for f in &summary.figures {
+        println!("figure: {f}");
+    }
+}
