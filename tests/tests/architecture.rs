@@ -46,7 +46,13 @@ fn every_crate_in_the_code_map_exists() {
 
 #[test]
 fn pure_crates_link_no_io_and_no_serde() {
-    for name in ["rub-model", "rub-analytic", "rub-dynamics", "rub-sweep"] {
+    for name in [
+        "rub-model",
+        "rub-analytic",
+        "rub-dynamics",
+        "rub-steady",
+        "rub-sweep",
+    ] {
         let manifest =
             std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml")).unwrap();
         let dependencies = manifest
