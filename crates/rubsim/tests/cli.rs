@@ -299,3 +299,49 @@ fn anisotropic_models_simulate_from_rest_and_regions_explains_why_not() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("anisotropic"));
     assert!(!dir.join("r.h5").exists());
 }
+
+#[test]
+fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
+    let dir = scratch("branches");
+    let out = rubsim(&["branches", "--json", "-o", "branches.h5"], &dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // black-case-a's compliant whirl window (k_c = 400) ends at W₁|d(W₁)|/R = 0.030589;
+    // the stable whirl (then whip) segment ends by a Hopf point within 1 % above it
+    // (rub-steady's tests derive the bound); the sweep's step is 4e-4 rad/s.
+    let jump = summary["jump_up"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["stable_until_rad_per_s"].as_f64().unwrap())
+        .find(|s| *s < 0.035)
+        .expect("a jump-up below 0.035");
+    assert!((0.030589..=0.030589 * 1.01).contains(&jump), "{summary}");
+    assert!(dir.join("branches.png").exists());
+    check_units_with_h5py(&dir.join("branches.h5"), "branches");
+}
+
+#[test]
+fn branches_with_a_bad_spin_range_exit_2() {
+    let dir = scratch("branches-bad");
+    let out = rubsim(
+        &[
+            "branches",
+            "--spin-min-rad-per-s",
+            "0.03",
+            "--spin-max-rad-per-s",
+            "0.02",
+            "-o",
+            "b.h5",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("spin range [0.03, 0.02]"), "{stderr}");
+    assert!(!dir.join("b.h5").exists());
+}
