@@ -4,6 +4,7 @@
 //! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`]).
 
 mod import_ross;
+mod branches;
 mod modes;
 mod regions;
 mod signals;
@@ -43,6 +44,9 @@ enum Command {
     /// Convert a rotor saved by ROSS (`Rotor.save`, TOML) into a rubsim config whose
     /// stator and contacts are left for you to fill in.
     ImportRoss(import_ross::ImportRossArgs),
+    /// Steady whirl and whip of the compliant contact model traced in spin, with their
+    /// stability, folds and Hopf points: predicted jump-up, jump-down and hysteresis.
+    Branches(branches::BranchesArgs),
 }
 
 /// The arguments every computing subcommand shares.
@@ -186,6 +190,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => sweep::merge(args),
         Command::ImportRoss(args) => import_ross::run(args),
+        Command::Branches(args) => branches::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
