@@ -3,8 +3,8 @@
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
 //! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`]).
 
-mod import_ross;
 mod branches;
+mod import_ross;
 mod modes;
 mod regions;
 mod signals;
