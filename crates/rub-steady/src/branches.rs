@@ -10,7 +10,7 @@
 //! smooth branch (rolling turns into slipping where `|F_t| → μN`), so fewer branches than
 //! seeds is the rule.
 //!
-//! Predictions (PHYSICS.md §4's definitions): **jump-up** is where, rising in `Ω` on a
+//! Predictions (physics.md §4's definitions): **jump-up** is where, rising in `Ω` on a
 //! stable whirl segment, the solution stops being stable whirl; **jump-down** where,
 //! falling on a stable whip segment, it stops being stable whip. Each says whether it is a
 //! continuous change of regime on a stable branch, a fold, or a loss of stability.

@@ -9,7 +9,7 @@ pub type Result<T> = std::result::Result<T, SteadyError>;
 #[derive(Debug, Error)]
 pub enum SteadyError {
     /// The rotor or stator is anisotropic: circular orbits are not rotating-frame
-    /// equilibria (PHYSICS.md §2.2's scope; use shooting, docs/analytic.md).
+    /// equilibria (physics.md §2.2's scope; use shooting, docs/analytic.md).
     #[error("steady solutions need an isotropic model: {0}")]
     Anisotropic(String),
     /// A parameter outside its documented range.

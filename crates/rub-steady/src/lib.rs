@@ -12,7 +12,7 @@
 //! points) and predicts jump-up, jump-down and the spin intervals where stable branches
 //! coexist.
 //!
-//! Units SI; the sign convention is PHYSICS.md §1's. No IO, no printing.
+//! Units SI; the sign convention is physics.md §1's. No IO, no printing.
 
 pub mod branches;
 pub mod continuation;

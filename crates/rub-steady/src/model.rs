@@ -4,7 +4,7 @@
 //! The integrator's state is `y = [q, q̇, z]` (real coordinates of `rub_model::RealForm`,
 //! bristle states `z`) with `ẏ = f(y; Ω)` ([`rub_dynamics::EquationsOfMotion`]). For an
 //! isotropic model with no gravity and no unbalance, `f` commutes with the rotation `R(θ)`
-//! that turns every complex coordinate `q[x] + i·s·q[y]` (PHYSICS.md §1, `s = y_sign`) by
+//! that turns every complex coordinate `q[x] + i·s·q[y]` (physics.md §1, `s = y_sign`) by
 //! `e^{iθ}` in both `q` and `q̇` and leaves `z` alone. A circular orbit `y(t) = R(ωt) y₀`
 //! therefore solves `ẏ = f(y)` iff
 //!
@@ -13,7 +13,7 @@
 //! ```
 //!
 //! which is `dim` equations in `dim + 1` unknowns `(y₀, ω)`; the phase condition
-//! `Im d₁ = By₁ q = 0` (contact 1 along +x, PHYSICS.md §2.2's `φ₁ = 0`) removes the
+//! `Im d₁ = By₁ q = 0` (contact 1 along +x, physics.md §2.2's `φ₁ = 0`) removes the
 //! rotational freedom. In a steady circular orbit the penetration rate is zero, so the
 //! normal damping does not enter the solution (it does enter its stability).
 //!
@@ -279,7 +279,7 @@ impl SteadyModel {
 
     /// The rotating-frame Jacobian `∂f/∂y − ωJ` (`dim × dim`) at state `y`, precession
     /// `ω` (rad/s) and spin `Ω` (rad/s): the linearisation whose eigenvalues decide the
-    /// stability of a steady solution (PHYSICS.md §1 sign convention, rotating frame).
+    /// stability of a steady solution (physics.md §1 sign convention, rotating frame).
     pub fn rotating_jacobian(
         &mut self,
         state: &[f64],

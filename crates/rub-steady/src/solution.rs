@@ -3,7 +3,7 @@
 //! and what it looks like at the contacts.
 //!
 //! Start: with the analytic contact forces `f_j = (−N_j + iF_j)e^{iφ_j}` at `ω = −W`, the
-//! complex coordinates are `q = Z(ω, Ω)⁻¹ Bᵀ f` (PHYSICS.md §2.2) and the state is the
+//! complex coordinates are `q = Z(ω, Ω)⁻¹ Bᵀ f` (physics.md §2.2) and the state is the
 //! circular motion `q e^{iωt}` at `t = 0` (`RealForm::physical_state`). The analytic model
 //! uses the linear contact spring `k_c = k` for a linear normal law; for `N = kδⁿ`, `n ≠ 1`,
 //! the secant stiffness `k δ^{n−1}` at the analytic penetration (three fixed-point passes),
@@ -20,7 +20,7 @@ use crate::error::{Result, SteadyError};
 use crate::model::SteadyModel;
 
 /// Slip beyond this many `v_ε` counts as slipping: `tanh 3 = 0.995` of the friction limit
-/// (PHYSICS.md §4: roll vs slip by utilisation and by slip in units of `v_ε`).
+/// (physics.md §4: roll vs slip by utilisation and by slip in units of `v_ε`).
 pub const SLIPPING_SLIP_SCALES: f64 = 3.0;
 
 /// Whether a contact rolls or slips in a steady solution.
