@@ -458,7 +458,6 @@ fn stable_whirl_integrated_from_its_own_state_stays_on_it() {
     let (drift, _) = integrate(&mut model, &whirl, &state, 100.0 * period);
     // The bar: relative drift ≤ 1e-6 over 100 periods (the integrator at rtol
     // 1e-11 contributes ~1e-9; a wrong steady state would drift by its residual/|λ|).
-    eprintln!("drift over 100 periods: {drift:e}");
     assert!(drift <= 1e-6, "drift {drift:e} over 100 periods");
 }
 
@@ -503,10 +502,6 @@ fn unstable_whip_leaves_with_the_predicted_growth_rate() {
     // the other modes start at rounding (the eigenvector is exact to ~1e-12), so the rate
     // agrees to the integrator's accuracy; 1e-3 relative leaves margin.
     let error = (measured - growth.re).abs() / growth.re;
-    eprintln!(
-        "growth rate: measured {measured}, predicted {} ({error:e})",
-        growth.re
-    );
     assert!(
         error <= 1e-3,
         "measured {measured}, predicted {} ({error:e})",

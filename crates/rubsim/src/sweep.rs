@@ -200,6 +200,28 @@ fn finite(value: f64) -> Option<f64> {
     value.is_finite().then_some(value)
 }
 
+/// Each analytic window with the label of its whirl case (in phase, out of phase, …):
+/// `windows[i]` belongs to case `case_idx[i]`; `spins` picks its spin edges.
+fn labelled_windows<W>(
+    record: &rub_io::sweep::SweepRecord,
+    windows: &[W],
+    case_idx: &[f64],
+    spins: impl Fn(&W) -> [f64; 2],
+) -> Vec<(String, [f64; 2])> {
+    windows
+        .iter()
+        .zip(case_idx)
+        .map(|(window, case)| {
+            let label = record
+                .analytic_cases
+                .get(*case as usize)
+                .cloned()
+                .unwrap_or_default();
+            (label, spins(window))
+        })
+        .collect()
+}
+
 fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summary {
     let rows = jump_rows(&content.records);
     Summary {
@@ -238,37 +260,19 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                     hysteresis_rad_per_s: finite(row.hysteresis),
                     lower_exit_rad_per_s: finite(row.lower_exit),
                     simulated_whip_precession_rad_per_s: finite(row.whip_precession),
-                    analytic_whirl_windows_rad_per_s: record
-                        .analytic_windows
-                        .iter()
-                        .zip(&record.analytic_window_case)
-                        .map(|(w, c)| {
-                            (
-                                record
-                                    .analytic_cases
-                                    .get(*c as usize)
-                                    .cloned()
-                                    .unwrap_or_default(),
-                                *w,
-                            )
-                        })
-                        .collect(),
+                    analytic_whirl_windows_rad_per_s: labelled_windows(
+                        record,
+                        &record.analytic_windows,
+                        &record.analytic_window_case,
+                        |w| *w,
+                    ),
                     analytic_contact_stiffness_n_per_m: finite(record.analytic_contact_stiffness),
-                    analytic_compliant_whirl_windows_rad_per_s: record
-                        .analytic_compliant_windows
-                        .iter()
-                        .zip(&record.analytic_compliant_window_case)
-                        .map(|(w, c)| {
-                            (
-                                record
-                                    .analytic_cases
-                                    .get(*c as usize)
-                                    .cloned()
-                                    .unwrap_or_default(),
-                                [w[0], w[1]],
-                            )
-                        })
-                        .collect(),
+                    analytic_compliant_whirl_windows_rad_per_s: labelled_windows(
+                        record,
+                        &record.analytic_compliant_windows,
+                        &record.analytic_compliant_window_case,
+                        |w| [w[0], w[1]],
+                    ),
                     analytic_whip_precession_rad_per_s: finite(record.analytic_whip),
                     speeds: content
                         .records

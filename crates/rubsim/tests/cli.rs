@@ -3,21 +3,13 @@
 //! file read back with h5py.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn rubsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rubsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rubsim")
-}
+mod common;
+use common::rubsim;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rubsim-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cli", name)
 }
 
 /// Reads `file` with h5py: provenance on the root, units on every dataset.

@@ -2,21 +2,12 @@
 //! 2 with the key path, the value and the rule, before any integration, and writes nothing.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn rubsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rubsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rubsim")
-}
+mod common;
+use common::rubsim;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rubsim-cfgerr-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cfgerr", name)
 }
 
 fn black_case_a() -> String {

@@ -10,16 +10,10 @@ use std::time::{Duration, Instant};
 
 use rub_io::sweep::read_map;
 
-const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
+mod common;
 
-fn rubsim_env(args: &[&str], dir: &Path, env: &[(&str, &str)]) -> Output {
-    let mut command = Command::new(BIN);
-    command.args(args).current_dir(dir);
-    for (key, value) in env {
-        command.env(key, value);
-    }
-    command.output().expect("run rubsim")
-}
+const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
+use common::{rubsim_env, small_config};
 
 fn text(out: &Output) -> String {
     format!(
@@ -31,28 +25,7 @@ fn text(out: &Output) -> String {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rubsim-faults-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// The default case cut down to 5 speeds and short windows (as in `tests/sweep.rs`),
-/// with the given grid, written to `dir/small.toml`.
-fn small_config(dir: &Path, grid: &str) -> PathBuf {
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
-    )
-    .unwrap();
-    let head = &base[..base.find("[sweep]").expect("default case has [sweep]")];
-    let text = format!(
-        "{head}[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\nspin_steps = 5\n\
-         settle_min_s = 20.0\nsettle_max_s = 40.0\ncheck_window_s = 10.0\nrecord_window_s = 20.0\n\
-         spectrum_bins = 32\nspectrum_max_rad_per_s = 3.0\n\n[sweep.grid]\n{grid}\n"
-    );
-    let path = dir.join("small.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    common::scratch("faults", name)
 }
 
 /// One μ: two sweeps (up, down).

@@ -3,42 +3,16 @@
 //! equivalence, a failing sweep recorded while the map continues, and bad grids.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use rub_io::sweep::{read_map, MapContent};
 
-fn rubsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rubsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rubsim")
-}
+mod common;
+use common::{rubsim, small_config};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rubsim-sweep-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// The default case cut down: 6 speeds across the upper whirl edge, short settling,
-/// a μ grid of 3 (6 sweeps), written to `dir/small.toml`.
-fn small_config(dir: &Path, grid: &str) -> PathBuf {
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
-    )
-    .unwrap();
-    let head = &base[..base.find("[sweep]").expect("default case has [sweep]")];
-    let text = format!(
-        "{head}[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\nspin_steps = 5\n\
-         settle_min_s = 20.0\nsettle_max_s = 40.0\ncheck_window_s = 10.0\nrecord_window_s = 20.0\n\
-         spectrum_bins = 32\nspectrum_max_rad_per_s = 3.0\n\n[sweep.grid]\n{grid}\n"
-    );
-    let path = dir.join("small.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    common::scratch("sweep", name)
 }
 
 /// Bit-for-bit equality of two record lists (NaN phases included).
