@@ -134,8 +134,16 @@ impl Workspace {
 /// ratios come from equal user numbers.
 const EQUAL_RATIO_TOLERANCE: f64 = 1e-12;
 /// Compliant, gyroscopic models: the spin depends on `N` through `|d|`; the fixed point
-/// converges geometrically with rate `~ (δ/C)·(gyroscopic share)`, far below 1.
+/// converges geometrically with rate `~ (δ/C)·(gyroscopic share)`, far below 1 (about
+/// 2e-8 per iteration on `configs/study/flex.toml`).
 const SPIN_FIXED_POINT_TOLERANCE: f64 = 1e-15;
+/// Near a coupled resonance the receptance solve is ill-conditioned and its rounding
+/// sets a floor under the iteration's relative change (9.5e-13 on `study/flex.toml` at
+/// `W = 1262.5 rad/s`, where the iterate cycles between two values). A change that no
+/// longer shrinks is that floor once it is below this bound: 1000× the floor seen, and
+/// far below any speed resolution a sweep compares with (steps ≥ 1e-3 relative). A
+/// change that stalls above it is a genuine non-convergence and is reported.
+const SPIN_ROUNDING_FLOOR_BOUND: f64 = 1e-9;
 const SPIN_FIXED_POINT_ITERATIONS: usize = 100;
 
 /// A validated analytic problem.
@@ -368,6 +376,7 @@ impl RubModel {
             && self.receptance.has_polar_inertia()
             && !matches!(rule, SpinRule::Fixed(_));
         let mut iteration = 0;
+        let mut previous_change = f64::INFINITY;
         loop {
             self.solve_forces_at_spin(backward_precession, spin, phases, compliance, workspace)?;
             for contact_idx in 0..n_c {
@@ -387,9 +396,12 @@ impl RubModel {
             let change = (new_spin - spin).abs() / new_spin.abs().max(f64::MIN_POSITIVE);
             spin = new_spin;
             iteration += 1;
-            if change <= SPIN_FIXED_POINT_TOLERANCE {
+            let at_rounding_floor =
+                change >= previous_change && change <= SPIN_ROUNDING_FLOOR_BOUND;
+            if change <= SPIN_FIXED_POINT_TOLERANCE || at_rounding_floor {
                 break;
             }
+            previous_change = change;
             if iteration >= SPIN_FIXED_POINT_ITERATIONS {
                 return Err(AnalyticError::SpinFixedPoint {
                     backward_precession,

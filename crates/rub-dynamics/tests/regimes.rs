@@ -384,9 +384,9 @@ fn one_contact_rolling_and_the_other_open_is_single_contact_whirl() {
 
 #[test]
 fn contacts_precessing_at_two_frequencies_are_flagged() {
-    // Two contacts in full contact on circular orbits |d| = C at ω₁ = −1.0 and ω₂ (the
-    // overhung whip of docs/study.md has its two contacts at different frequencies): locked
-    // iff |ω₁ − ω₂| ≤ 10⁻² max|ω|.
+    // Two contacts in full contact on circular orbits |d| = C at ω₁ = −1.0 and ω₂ (a
+    // synthetic pair: every two-contact case of docs/study.md precesses at one frequency):
+    // locked iff |ω₁ − ω₂| ≤ 10⁻² max|ω|.
     let geometry = ContactGeometry {
         radius: 1.0,
         clearance: 1.0,

@@ -387,26 +387,44 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
     );
     println!("   δ/C max: largest mean penetration over the speeds, per contact in --json)");
+    // Each jump against the compliant upper edge nearest to it: with two bands (the
+    // flexible case, the centred rotor's upper band) the first window's edge is not the
+    // one a jump in the second band leaves.
+    let nearest_upper_edge = |windows: &[(String, [f64; 2])], jump: f64| {
+        windows
+            .iter()
+            .map(|(_, window)| window[1])
+            .min_by(|a, b| (a - jump).abs().total_cmp(&(b - jump).abs()))
+    };
     for row in &summary.grid {
-        let (Some(jump), Some((_, window))) = (
-            row.jump_up_rad_per_s,
-            row.analytic_compliant_whirl_windows_rad_per_s.first(),
-        ) else {
+        let windows = &row.analytic_compliant_whirl_windows_rad_per_s;
+        let Some(jump) = row.jump_up_rad_per_s else {
             continue;
         };
+        let Some(edge) = nearest_upper_edge(windows, jump) else {
+            continue;
+        };
+        let down = row.jump_down_rad_per_s.and_then(|down| {
+            nearest_upper_edge(windows, down).map(|down_edge| {
+                let which = if down_edge == edge {
+                    "it".to_string()
+                } else {
+                    format!("the compliant upper edge {down_edge:.6}")
+                };
+                format!(
+                    "; jump-down {:.6} is {:+.2} % from {which}",
+                    down,
+                    100.0 * (down / down_edge - 1.0)
+                )
+            })
+        });
         println!(
             "  grid {}: jump-up {:.6} is {:+.2} % from the compliant upper edge {:.6}{}",
             row.grid_idx,
             jump,
-            100.0 * (jump / window[1] - 1.0),
-            window[1],
-            row.jump_down_rad_per_s
-                .map(|down| format!(
-                    "; jump-down {:.6} is {:+.2} % from it",
-                    down,
-                    100.0 * (down / window[1] - 1.0)
-                ))
-                .unwrap_or_default()
+            100.0 * (jump / edge - 1.0),
+            edge,
+            down.unwrap_or_default()
         );
     }
     for (job, message) in &summary.failed_sweeps {
