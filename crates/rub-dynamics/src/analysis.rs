@@ -174,6 +174,9 @@ pub struct SpectrumPeak {
 pub struct ContactAnalysis {
     /// Mean instantaneous precession `ω = mean (x ẏ − y ẋ)/(x² + y²)` (rad/s).
     pub mean_precession: f64,
+    /// The instantaneous precession's range and mean (rad/s; `mean` is
+    /// `mean_precession`): the envelope of a modulated orbit.
+    pub precession: Statistics,
     /// Slip ratio `mean(v)/(ΩR)` (dimensionless).
     pub slip_ratio: f64,
     /// Fraction of samples with `N > 0`.
@@ -337,18 +340,17 @@ fn analyse_contact(
     interval: f64,
 ) -> ContactAnalysis {
     let count = window.len() as f64;
-    let mean_precession = window
-        .iter()
-        .map(|state| {
-            let norm = state.displacement.norm_sqr();
-            if norm > 0.0 {
-                (state.velocity / state.displacement).im
-            } else {
-                0.0
-            }
-        })
-        .sum::<f64>()
-        / count;
+    // Summed in sample order and divided by the count: `mean_precession` is the same
+    // number it was before the range was kept.
+    let precession = Statistics::of(window.iter().map(|state| {
+        let norm = state.displacement.norm_sqr();
+        if norm > 0.0 {
+            (state.velocity / state.displacement).im
+        } else {
+            0.0
+        }
+    }));
+    let mean_precession = precession.mean;
     let surface_speed = spin * geometry.radius;
     let mean_slip = window.iter().map(|state| state.slip_velocity).sum::<f64>() / count;
     let slip_ratio = mean_slip / surface_speed;
@@ -414,6 +416,7 @@ fn analyse_contact(
     };
     ContactAnalysis {
         mean_precession,
+        precession,
         slip_ratio,
         contact_fraction,
         displacement,

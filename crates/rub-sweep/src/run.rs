@@ -11,7 +11,7 @@
 use num_complex::Complex64;
 use rub_dynamics::{
     analyse, simulate, ContactAnalysis, DynamicsError, EquationsOfMotion, Recorder, Regime,
-    RunAnalysis, SimulationSettings, SolverKind, SpinProfile, StepStats,
+    RunAnalysis, SimulationSettings, SolverKind, SpinProfile, Statistics, StepStats,
 };
 
 use crate::analytic::{
@@ -240,9 +240,28 @@ fn integrate_window(
     Ok((recorder, report))
 }
 
-/// Largest relative change of mean precession (`|Δω|/|ω|`) and amplitude (`|Δ|d||/C`)
-/// between two check windows, over the contacts; 0 for a contact at rest in both
-/// (`|d| < 10⁻¹² C`: the precession of a vanishing orbit is noise).
+/// Share of a window's range (max − min) by which the statistics of a stationary but
+/// modulated orbit may move between check windows. A modulated whip's window means wander
+/// by the partial modulation periods each window cuts: on black-case-a at Ω = 0.033 (25 s
+/// windows, modulation period ≈ 2.2 s) the mean precession moves by up to 2.5 % of its
+/// range while the envelope is still for 1e-5. A transient decaying with time constant τ
+/// moves its range by `1 − e^{−T/τ}` per window `T`: 5 % passes only τ > 20 T (500 s on the
+/// demo, beyond its 400 s settle limit).
+pub const MODULATION_SHARE: f64 = 0.05;
+
+/// One statistic's change between check windows, in units of its reference scale (`C` for
+/// `|d|`, `|ω|` for the precession), less the part the modulation explains
+/// ([`MODULATION_SHARE`] of the larger of the two windows' ranges), never negative.
+fn unexplained_change(before: f64, after: f64, range: f64, scale: f64) -> f64 {
+    (((after - before).abs() - MODULATION_SHARE * range) / scale).max(0.0)
+}
+
+/// Largest relative change between two check windows over the contacts, stationary in
+/// distribution: of the mean, minimum and maximum of `|d|` (over `C`) and of the
+/// instantaneous precession (over `|ω|`), each less [`MODULATION_SHARE`] of its range (on a circular orbit, range
+/// ≈ 0, the plain relative changes);
+/// the precession is skipped for a contact at rest in both (`|d| < 10⁻¹² C`: the
+/// precession of a vanishing orbit is noise).
 fn stationarity_change(previous: &RunAnalysis, current: &RunAnalysis, job: &SweepJob) -> f64 {
     let contacts = job.case.system.contacts();
     let mut change: f64 = 0.0;
@@ -252,13 +271,16 @@ fn stationarity_change(previous: &RunAnalysis, current: &RunAnalysis, job: &Swee
         .zip(&current.contacts)
         .zip(contacts)
     {
-        let clearance = station.clearance;
-        let amplitude_change =
-            (after.displacement.mean - before.displacement.mean).abs() / clearance;
-        change = change.max(amplitude_change);
-        if after.displacement.max > 1e-12 * clearance {
+        let mut compare = |a: &Statistics, b: &Statistics, scale: f64| {
+            let range = (a.max - a.min).max(b.max - b.min);
+            for (x, y) in [(a.mean, b.mean), (a.min, b.min), (a.max, b.max)] {
+                change = change.max(unexplained_change(x, y, range, scale));
+            }
+        };
+        compare(&before.displacement, &after.displacement, station.clearance);
+        if after.displacement.max > 1e-12 * station.clearance {
             let scale = after.mean_precession.abs().max(f64::MIN_POSITIVE);
-            change = change.max((after.mean_precession - before.mean_precession).abs() / scale);
+            compare(&before.precession, &after.precession, scale);
         }
     }
     change
@@ -378,6 +400,9 @@ fn run_ramp_segment(
     Ok((speed, report.final_state))
 }
 
+/// Samples between exact phase anchors of [`spectrum`]'s rotation recurrence.
+const SPECTRUM_ANCHOR: usize = 32;
+
 /// The fixed-grid full spectrum of `d` at contact 1 over `[start, end]` (see
 /// [`SpeedResult::spectrum`]), by direct summation (bins × samples complex products, in
 /// sample order: deterministic).
@@ -400,6 +425,7 @@ fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f6
     let values: Vec<Complex64> = samples.iter().map(|(_, d)| *d).collect();
     let (windowed, weight_sum) = rub_dynamics::hann_windowed(&values, n);
     let origin = samples[0].0;
+    let interval = (samples[n - 1].0 - origin) / (n - 1) as f64;
     (0..settings.bins)
         .map(|bin| {
             let frequency = if settings.bins == 1 {
@@ -408,11 +434,40 @@ fn spectrum(job: &SweepJob, recorder: &Recorder, start: f64, end: f64) -> Vec<f6
                 -settings.max_frequency
                     + 2.0 * settings.max_frequency * bin as f64 / (settings.bins - 1) as f64
             };
+            // `e^{−iω(t_k − t_0)}` by rotation from an exact anchor every
+            // `SPECTRUM_ANCHOR` samples (uniform samples, see `Recorder`): one sin/cos per
+            // block instead of per sample, phase error ≤ `SPECTRUM_ANCHOR` × 2 ulp.
+            let rotation = Complex64::from_polar(1.0, -frequency * interval);
+            let mut phase = Complex64::new(1.0, 0.0);
             let mut sum = Complex64::new(0.0, 0.0);
-            for ((time, _), value) in samples.iter().zip(&windowed) {
-                sum += value * Complex64::from_polar(1.0, -frequency * (time - origin));
+            for (idx, ((time, _), value)) in samples.iter().zip(&windowed).enumerate() {
+                if idx % SPECTRUM_ANCHOR == 0 {
+                    phase = Complex64::from_polar(1.0, -frequency * (time - origin));
+                }
+                sum += value * phase;
+                phase *= rotation;
             }
             sum.norm() / weight_sum
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_circular_orbit_keeps_the_plain_relative_change() {
+        // Range 0: the change is |Δ|/scale (exact in binary here).
+        assert_eq!(unexplained_change(1.0, 1.5, 0.0, 2.0), 0.25);
+    }
+
+    #[test]
+    fn a_modulated_orbit_is_charged_only_beyond_its_share_of_the_range() {
+        // Range 0.2: a mean that moves by 0.009 (under 5 % of the range) is explained …
+        assert_eq!(unexplained_change(1.0, 1.009, 0.2, 1.0), 0.0);
+        // … and a move of 0.03 is charged for the 0.02 beyond it.
+        let change = unexplained_change(1.0, 1.03, 0.2, 1.0);
+        assert!((change - 0.02).abs() < 1e-15, "{change}");
+    }
 }

@@ -202,15 +202,16 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         .iter()
         .map(|r| r.speeds.iter().filter(|s| s.stationary).count())
         .collect();
-    for (sweep, count) in results.iter().zip(&steps) {
-        assert!(
-            (2_800_000..3_500_000).contains(count),
-            "{:?} sweep: {count} steps, pinned to 2.8M..3.5M",
-            sweep.direction
-        );
-    }
-    // Most speeds reach the 1e-4 stationarity test; whip far above the edge wanders by a
-    // few 1e-3 in ω and runs to the settle limit.
-    assert!(settled[0] * 10 >= up.speeds.len() * 8, "{settled:?}");
-    assert!(settled[1] * 10 >= down.speeds.len() * 8, "{settled:?}");
+    // Exact: the map is deterministic whatever the thread count (tests/map.rs).
+    assert_eq!(steps, vec![2_624_609, 2_826_989], "DOPRI steps (up, down)");
+    // Every speed passes the stationarity test in distribution (run.rs, MODULATION_SHARE),
+    // the modulated whip far above the edge too (the mean-only test left it at the limit),
+    // but one: 0.0208 falling, just above the lower edge 0.020698, where the orbit is
+    // still leaving contact slowly at the 400 s limit.
+    assert_eq!(settled, vec![73, 90], "stationary speeds (up, down)");
+    let unsettled: Vec<f64> = results
+        .iter()
+        .flat_map(|r| r.speeds.iter().filter(|s| !s.stationary).map(|s| s.spin))
+        .collect();
+    assert_eq!(unsettled, vec![0.0208], "unsettled speeds");
 }
