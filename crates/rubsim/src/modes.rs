@@ -7,7 +7,7 @@ use clap::Args;
 use rub_model::{campbell, campbell_real, reduce_with, Campbell, ReductionOptions, WhirlDirection};
 use serde::Serialize;
 
-use crate::{command_line, load_case};
+use crate::load_case;
 
 /// Arguments of `rubsim modes`.
 #[derive(Debug, Args)]
@@ -31,7 +31,8 @@ struct ModelSummary {
 }
 
 #[derive(Debug, Serialize)]
-struct Summary {
+/// What `rubsim modes` prints (`--json`): the lowest modes at the first and last spin.
+pub struct Summary {
     case: String,
     output: String,
     figure: Option<String>,
@@ -73,6 +74,27 @@ fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> 
 pub fn run(args: ModesArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
     let output = args.common.output_path(&case.name, "modes", false)?;
+    let summary = execute(
+        &case,
+        &output,
+        &crate::RunOptions::from_common(&args.common),
+    )?;
+    if args.common.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+/// Computes the Campbell diagrams (and the modal-reduction check) of `case`, writes
+/// them to `output` (and the Campbell PNG beside it), and returns the summary
+/// `rubsim modes` prints.
+pub fn execute(
+    case: &rub_config::Case,
+    output: &std::path::Path,
+    options: &crate::RunOptions,
+) -> anyhow::Result<Summary> {
     let settings = &case.modes;
     let coupled = case.system.coupled();
     let isotropic = coupled.complex_form().is_ok();
@@ -146,7 +168,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
             let contact_stiffness = (case.contact_law.exponent == 1.0)
                 .then(|| {
                     case.contact_law.stiffness.or_else(|| {
-                        rub_config::dynamics::model_scales(&case)
+                        rub_config::dynamics::model_scales(case)
                             .ok()
                             .map(|s| s.contact_stiffness())
                     })
@@ -176,13 +198,13 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
 
     let provenance = rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: command_line(),
+        command_line: options.command_line.clone(),
         command: "modes".into(),
         case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(&case),
+        resolved_config: rub_config::resolved_toml(case),
         source_config: case.source.clone(),
     };
-    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
+    let file = rub_io::AtomicFile::create(output, options.force)?;
     file.write_provenance(&provenance)?;
     rub_io::modes::write_modes(
         &file,
@@ -200,7 +222,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
         },
     )?;
     let written = file.finish()?;
-    let figure = if args.common.no_figure {
+    let figure = if !options.figures {
         None
     } else {
         let png = written.with_file_name(format!(
@@ -251,12 +273,7 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
             .as_ref()
             .and_then(|(_, r)| r.check.max_relative_error_to_loaded),
     };
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
+    Ok(summary)
 }
 
 fn print_table(summary: &Summary) {

@@ -12,7 +12,7 @@ use rub_analytic::{
 };
 use serde::Serialize;
 
-use crate::{command_line, load_case, InputError};
+use crate::{load_case, InputError};
 
 /// Arguments of `rubsim regions`.
 #[derive(Debug, Args)]
@@ -39,8 +39,9 @@ struct WhipSummary {
     residual: f64,
 }
 
+/// What `rubsim regions` prints (`--json`): bands, whip and mixed solutions.
 #[derive(Debug, Serialize)]
-struct Summary {
+pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
@@ -57,6 +58,27 @@ struct Summary {
 pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
     let output = args.common.output_path(&case.name, "regions", false)?;
+    let summary = execute(
+        &case,
+        &output,
+        &crate::RunOptions::from_common(&args.common),
+    )?;
+    if args.common.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+/// Computes the analytic regions of `case` (whirl bands, whip and mixed solutions, the
+/// μ × W and spin maps), writes them to `output` (and the two PNGs beside it), and
+/// returns the summary `rubsim regions` prints.
+pub fn execute(
+    case: &rub_config::Case,
+    output: &std::path::Path,
+    options: &crate::RunOptions,
+) -> anyhow::Result<Summary> {
     let settings = &case.regions;
     let (law, law_label) = match settings.contact_stiffness {
         Some(stiffness) => (
@@ -147,19 +169,19 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
         friction_map,
         spin_map,
     };
-    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
+    let file = rub_io::AtomicFile::create(output, options.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: command_line(),
+        command_line: options.command_line.clone(),
         command: "regions".into(),
         case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(&case),
+        resolved_config: rub_config::resolved_toml(case),
         source_config: case.source.clone(),
     })?;
     rub_io::regions::write_regions(&file, &out)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
-    if !args.common.no_figure {
+    if options.figures {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
@@ -238,12 +260,7 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
             })
             .collect(),
     };
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
+    Ok(summary)
 }
 
 fn print_table(summary: &Summary) {

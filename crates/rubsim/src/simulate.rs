@@ -14,7 +14,7 @@ use rub_dynamics::{
 };
 use serde::Serialize;
 
-use crate::{command_line, load_case, InputError};
+use crate::{load_case, InputError};
 
 /// Arguments of `rubsim simulate`.
 #[derive(Debug, Args)]
@@ -332,8 +332,9 @@ struct ContactSummary {
     spectrum_peak_rad_per_s: f64,
 }
 
+/// What `rubsim simulate` prints (`--json`): solver work, regime, per-contact means.
 #[derive(Debug, Serialize)]
-struct Summary {
+pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
@@ -371,23 +372,41 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         settings.spin = Some(SpinProfile::Constant { spin });
     }
     let output = args.common.output_path(&case.name, "simulate", false)?;
-    let outcome = run_case(&case, &settings)?;
-    for warning in &outcome.warnings {
+    let (summary, warnings) = execute(
+        &case,
+        &settings,
+        &output,
+        &crate::RunOptions::from_common(&args.common),
+    )?;
+    for warning in &warnings {
         eprintln!("rubsim: warning: {warning}");
     }
+    print_summary(&summary, args.common.json)
+}
+
+/// Integrates `case` at `settings`, analyses the run, writes it to `output` (and the
+/// three PNGs beside it), and returns the summary `rubsim simulate` prints with the
+/// warnings about settings the run changed (also stored in the file).
+pub fn execute(
+    case: &Case,
+    settings: &SimulateSettings,
+    output: &std::path::Path,
+    options: &crate::RunOptions,
+) -> anyhow::Result<(Summary, Vec<String>)> {
+    let outcome = run_case(case, settings)?;
     let names: Vec<String> = case
         .system
         .contacts()
         .iter()
         .map(|c| c.name.clone())
         .collect();
-    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
+    let file = rub_io::AtomicFile::create(output, options.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: command_line(),
+        command_line: options.command_line.clone(),
         command: "simulate".into(),
         case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(&case),
+        resolved_config: rub_config::resolved_toml(case),
         source_config: case.source.clone(),
     })?;
     let simulation = rub_io::simulate::SimulationOutput {
@@ -448,7 +467,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     rub_io::simulate::write_simulation(&file, &simulation)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
-    if !args.common.no_figure {
+    if options.figures {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
@@ -507,8 +526,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             })
             .collect(),
     };
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+    Ok((summary, outcome.warnings))
+}
+
+fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
     } else {
         println!(
             "rubsim simulate: {} at mean spin {:.6} rad/s",

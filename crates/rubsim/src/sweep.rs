@@ -81,7 +81,28 @@ fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     Ok((index, count))
 }
 
-/// Persists every finished sweep at once and drives the progress bars.
+/// What a running map tells its caller: the `rubsim` binary draws progress bars and
+/// prints the notes; the Python package calls the user's callback.
+pub trait SweepObserver {
+    /// Something worth telling that is no error (a stale temporary removed, failed
+    /// sweeps kept or run again).
+    fn note(&mut self, message: String);
+    /// The map starts: `pending` sweeps of at most `speeds_per_job` speeds each on
+    /// `threads` threads; `labels` names each job (`job 3 up [0.2]`).
+    fn start(
+        &mut self,
+        pending: usize,
+        speeds_per_job: usize,
+        threads: usize,
+        labels: std::collections::BTreeMap<usize, String>,
+    );
+    /// Job `job_id` finished its speed `speed_idx` (spin in rad/s).
+    fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64);
+    /// Job `job_id` finished (or failed) after `speeds` speeds; it is persisted next.
+    fn sweep_done(&mut self, job_id: usize, speeds: usize);
+}
+
+/// Persists every finished sweep at once and tells the observer.
 struct FileSink<'a> {
     path: &'a Path,
     /// Set when a write fails (or by a signal): no new sweep starts.
@@ -91,6 +112,37 @@ struct FileSink<'a> {
     error: Option<anyhow::Error>,
     /// Sweeps in the file under the real name after the last successful write.
     persisted: usize,
+    observer: &'a mut dyn SweepObserver,
+}
+
+impl SweepSink for FileSink<'_> {
+    fn on_speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
+        self.observer.speed_done(job_id, speed_idx, spin);
+    }
+
+    fn on_sweep_done(&mut self, result: &SweepResult) {
+        let record = SweepRecord::from_result(result, self.n_contacts);
+        self.observer.sweep_done(result.job_id, record.spin.len());
+        self.content.records.retain(|r| r.job_id != record.job_id);
+        self.content.records.push(record);
+        self.content.records.sort_by_key(|r| r.job_id);
+        if self.error.is_some() {
+            // A write already failed: the file keeps the last complete map.
+            return;
+        }
+        match write_map(self.path, &self.content) {
+            Ok(()) => self.persisted = self.content.records.len(),
+            Err(error) => {
+                self.error = Some(error.into());
+                self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
+            }
+        }
+    }
+}
+
+/// The progress bars of `rubsim sweep` (hidden with `--quiet` or off a terminal).
+struct Bars {
+    quiet: bool,
     bars: MultiProgress,
     overall: ProgressBar,
     running: std::collections::BTreeMap<usize, ProgressBar>,
@@ -98,8 +150,40 @@ struct FileSink<'a> {
     labels: std::collections::BTreeMap<usize, String>,
 }
 
-impl SweepSink for FileSink<'_> {
-    fn on_speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
+impl SweepObserver for Bars {
+    fn note(&mut self, message: String) {
+        eprintln!("rubsim: {message}");
+    }
+
+    fn start(
+        &mut self,
+        pending: usize,
+        speeds_per_job: usize,
+        threads: usize,
+        labels: std::collections::BTreeMap<usize, String>,
+    ) {
+        let target = if self.quiet || !std::io::stderr().is_terminal() {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        };
+        self.bars = MultiProgress::with_draw_target(target);
+        self.overall = self
+            .bars
+            .add(ProgressBar::new((pending * speeds_per_job) as u64));
+        self.overall.set_style(
+            ProgressStyle::with_template(
+                "{prefix:<38} {bar:24} {pos}/{len} speeds, {elapsed} elapsed, ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        self.overall
+            .set_prefix(format!("{pending} sweeps on {threads} threads"));
+        self.speeds_per_job = speeds_per_job;
+        self.labels = labels;
+    }
+
+    fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
         let speeds = self.speeds_per_job as u64;
         let label = self.labels.get(&job_id).cloned().unwrap_or_default();
         let bars = &self.bars;
@@ -117,27 +201,12 @@ impl SweepSink for FileSink<'_> {
         self.overall.inc(1);
     }
 
-    fn on_sweep_done(&mut self, result: &SweepResult) {
-        if let Some(bar) = self.running.remove(&result.job_id) {
+    fn sweep_done(&mut self, job_id: usize, speeds: usize) {
+        if let Some(bar) = self.running.remove(&job_id) {
             bar.finish_and_clear();
         }
-        let record = SweepRecord::from_result(result, self.n_contacts);
-        let missing = self.speeds_per_job.saturating_sub(record.spin.len());
+        let missing = self.speeds_per_job.saturating_sub(speeds);
         self.overall.inc(missing as u64);
-        self.content.records.retain(|r| r.job_id != record.job_id);
-        self.content.records.push(record);
-        self.content.records.sort_by_key(|r| r.job_id);
-        if self.error.is_some() {
-            // A write already failed: the file keeps the last complete map.
-            return;
-        }
-        match write_map(self.path, &self.content) {
-            Ok(()) => self.persisted = self.content.records.len(),
-            Err(error) => {
-                self.error = Some(error.into());
-                self.stop.store(true, std::sync::atomic::Ordering::SeqCst);
-            }
-        }
     }
 }
 
@@ -176,8 +245,10 @@ struct SpeedSummary {
     precession_locked: Option<bool>,
 }
 
+/// What `rubsim sweep` and `rubsim merge` print (`--json`): per grid point the jumps,
+/// the analytic windows and the state at every speed.
 #[derive(Debug, Serialize)]
-struct Summary {
+pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
@@ -521,6 +592,125 @@ fn draw_figures(
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let case = load_case(args.common.config.as_ref())?;
+    // Grid-point errors cite the user's file and the grid axis (issue 10).
+    let origin = args
+        .common
+        .config
+        .as_ref()
+        .map(|path| path.display().to_string())
+        .unwrap_or_else(|| "embedded default case".to_string());
+    let output = args.common.output_path(&case.name, "sweep", true)?;
+    let config_arg = args
+        .common
+        .config
+        .as_ref()
+        .map(|p| format!(" {}", p.display()))
+        .unwrap_or_default();
+    let shard_arg = args
+        .shard
+        .as_ref()
+        .map(|s| format!(" --shard {s}"))
+        .unwrap_or_default();
+    crate::signals::set_resume_hint(format!(
+        "every finished sweep is in {out}; continue with: rubsim sweep{config_arg} -o {out} \
+         --resume{shard_arg}",
+        out = output.display()
+    ));
+    let options = SweepOptions {
+        run: crate::RunOptions::from_common(&args.common),
+        resume: args.resume,
+        retry_failed: args.retry_failed,
+        threads: args.threads,
+        shard: args.shard.clone(),
+        origin,
+    };
+    let mut bars = Bars {
+        quiet: args.quiet,
+        bars: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()),
+        overall: ProgressBar::hidden(),
+        running: Default::default(),
+        speeds_per_job: 0,
+        labels: Default::default(),
+    };
+    crate::signals::set_graceful(true);
+    let ended = execute(&case, &output, &options, &mut bars, &crate::signals::STOP);
+    crate::signals::set_graceful(false);
+    bars.overall.finish_and_clear();
+    let summary = match ended? {
+        SweepEnd::Finished(summary) => summary,
+        SweepEnd::Stopped { persisted, jobs } => {
+            let (signal, name) = crate::signals::received().unwrap_or((2, "SIGINT"));
+            return Err(crate::signals::Interrupted {
+                code: (128 + signal) as u8,
+                message: format!(
+                    "{name} received: stopped after the running sweeps finished; {persisted} of \
+                     {jobs} sweeps are in {}; continue with: rubsim sweep{config_arg} -o {} \
+                     --resume{shard_arg}",
+                    output.display(),
+                    output.display()
+                ),
+            }
+            .into());
+        }
+    };
+    print_summary(&summary, args.common.json)?;
+    if !args.common.json {
+        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
+    }
+    if !summary.failed_sweeps.is_empty() {
+        anyhow::bail!(
+            "{} of {} sweeps failed; each is recorded with its error in {}",
+            summary.failed_sweeps.len(),
+            summary.sweeps_in_file,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// How [`execute`] runs a map, beyond the case and the output path.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Overwrite, figures, provenance command line.
+    pub run: crate::RunOptions,
+    /// Continue the map in the output file: run only its missing sweeps.
+    pub resume: bool,
+    /// With `resume`: run the sweeps recorded as failed again.
+    pub retry_failed: bool,
+    /// Worker threads (`None`: all cores). Results do not depend on it.
+    pub threads: Option<usize>,
+    /// The deterministic subset `i/N` of the jobs (job_id mod N = i).
+    pub shard: Option<String>,
+    /// Where the config came from (its path), cited by grid-point errors.
+    pub origin: String,
+}
+
+/// How a map run by [`execute`] ended (errors apart).
+#[derive(Debug)]
+pub enum SweepEnd {
+    /// Every job of the map (or shard) is in the file; figures drawn if asked for.
+    Finished(Summary),
+    /// `stop` was set: the running sweeps finished and were persisted, no new one
+    /// started; the file is a valid map that `resume` continues.
+    Stopped {
+        /// Sweeps in the file.
+        persisted: usize,
+        /// Jobs of the map (or shard).
+        jobs: usize,
+    },
+}
+
+/// Runs the speed-sweep map of `case` into `output`, persisting it after every finished
+/// sweep (so the file is always a valid, resumable map), then draws the figures and
+/// returns the summary `rubsim sweep` prints. Setting `stop` starts no new sweep: the
+/// running ones finish, are persisted, and the result is [`SweepEnd::Stopped`].
+pub fn execute(
+    case: &rub_config::Case,
+    output: &Path,
+    options: &SweepOptions,
+    observer: &mut dyn SweepObserver,
+    stop: &std::sync::atomic::AtomicBool,
+) -> anyhow::Result<SweepEnd> {
     let config = case.sweep.clone().ok_or_else(|| {
         InputError(format!(
             "{}: no [sweep] section (see docs/config.md)",
@@ -529,17 +719,11 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     })?;
     let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
     let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
-    // Grid-point errors cite the user's file and the grid axis (issue 10).
-    let origin = args
-        .common
-        .config
-        .as_ref()
-        .map(|path| path.display().to_string())
-        .unwrap_or_else(|| "embedded default case".to_string());
+    let origin = &options.origin;
     let mut jobs = plan
         .jobs(&builder)
         .map_err(|e| InputError(format!("{origin}: sweep: {e}")))?;
-    let shard_label = match &args.shard {
+    let shard_label = match &options.shard {
         Some(text) => {
             let (index, count) = parse_shard(text)?;
             jobs = rub_sweep::shard(jobs, index, count)
@@ -548,26 +732,25 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         }
         None => String::new(),
     };
-    let threads = match args.threads {
+    let threads = match options.threads {
         Some(0) => return Err(InputError("--threads 0: must be >= 1".into()).into()),
         Some(n) => n,
         None => std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1),
     };
-    let output = args.common.output_path(&case.name, "sweep", true)?;
-    for stale in rub_io::remove_stale_temporaries(&output)? {
-        eprintln!(
-            "rubsim: removed {} (temporary file of a process no longer running)",
+    for stale in rub_io::remove_stale_temporaries(output)? {
+        observer.note(format!(
+            "removed {} (temporary file of a process no longer running)",
             stale.display()
-        );
+        ));
     }
     let provenance = rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: command_line(),
+        command_line: options.run.command_line.clone(),
         command: "sweep".into(),
         case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(&case),
+        resolved_config: rub_config::resolved_toml(case),
         source_config: case.source.clone(),
     };
     let bins = config.settings.spectrum.bins;
@@ -596,8 +779,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     };
     let mut records = Vec::new();
     if output.exists() {
-        if args.resume {
-            let previous = read_map(&output)
+        if options.resume {
+            let previous = read_map(output)
                 .with_context(|| format!("--resume: reading {}", output.display()))?;
             if previous.provenance.source_config != case.source {
                 return Err(InputError(format!(
@@ -620,22 +803,22 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
                 .map(|r| r.job_id.to_string())
                 .collect();
             if !failed.is_empty() {
-                if args.retry_failed {
-                    eprintln!(
-                        "rubsim: --retry-failed: running the {} failed sweeps again (jobs {})",
+                if options.retry_failed {
+                    observer.note(format!(
+                        "--retry-failed: running the {} failed sweeps again (jobs {})",
                         failed.len(),
                         failed.join(", ")
-                    );
+                    ));
                 } else {
-                    eprintln!(
-                        "rubsim: keeping the {} failed sweeps as failed (jobs {}); pass \
+                    observer.note(format!(
+                        "keeping the {} failed sweeps as failed (jobs {}); pass \
                          --retry-failed to run them again",
                         failed.len(),
                         failed.join(", ")
-                    );
+                    ));
                 }
             }
-        } else if !args.common.force {
+        } else if !options.run.force {
             return Err(InputError(format!(
                 "{} exists; pass --force to overwrite it or --resume to continue it",
                 output.display()
@@ -645,7 +828,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     }
     let completed: BTreeSet<usize> = records
         .iter()
-        .filter(|r| !(args.retry_failed && r.failure.is_some()))
+        .filter(|r| !(options.retry_failed && r.failure.is_some()))
         .map(|r| r.job_id)
         .collect();
     let content = MapContent {
@@ -653,7 +836,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         header,
         records,
     };
-    write_map(&output, &content)?;
+    write_map(output, &content)?;
 
     let pending = jobs
         .iter()
@@ -664,20 +847,6 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .up_speeds
         .len()
         .max(config.settings.down_speeds.len());
-    let target = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressDrawTarget::hidden()
-    } else {
-        ProgressDrawTarget::stderr()
-    };
-    let bars = MultiProgress::with_draw_target(target);
-    let overall = bars.add(ProgressBar::new((pending * speeds_per_job) as u64));
-    overall.set_style(
-        ProgressStyle::with_template(
-            "{prefix:<38} {bar:24} {pos}/{len} speeds, {elapsed} elapsed, ETA {eta}",
-        )
-        .expect("valid template"),
-    );
-    overall.set_prefix(format!("{pending} sweeps on {threads} threads"));
     let labels = jobs
         .iter()
         .map(|job| {
@@ -693,41 +862,18 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             )
         })
         .collect();
-    let config_arg = args
-        .common
-        .config
-        .as_ref()
-        .map(|p| format!(" {}", p.display()))
-        .unwrap_or_default();
-    let shard_arg = args
-        .shard
-        .as_ref()
-        .map(|s| format!(" --shard {s}"))
-        .unwrap_or_default();
-    crate::signals::set_resume_hint(format!(
-        "every finished sweep is in {out}; continue with: rubsim sweep{config_arg} -o {out} \
-         --resume{shard_arg}",
-        out = output.display()
-    ));
+    observer.start(pending, speeds_per_job, threads, labels);
     let mut sink = FileSink {
-        path: &output,
-        stop: &crate::signals::STOP,
+        path: output,
+        stop,
         persisted: content.records.len(),
         content,
         n_contacts: case.system.contacts().len(),
         error: None,
-        bars: bars.clone(),
-        overall: overall.clone(),
-        running: Default::default(),
-        speeds_per_job,
-        labels,
+        observer,
     };
-    crate::signals::set_graceful(true);
-    let ran =
-        rub_sweep::run_map_until(&jobs, threads, &completed, &mut sink, &crate::signals::STOP);
-    crate::signals::set_graceful(false);
-    ran.map_err(|e| InputError(format!("sweep: {e}")))?;
-    overall.finish_and_clear();
+    rub_sweep::run_map_until(&jobs, threads, &completed, &mut sink, stop)
+        .map_err(|e| InputError(format!("sweep: {e}")))?;
     if let Some(error) = sink.error.take() {
         return Err(error.context(format!(
             "persisting {} (no further sweep was started; the file keeps the last complete \
@@ -736,41 +882,20 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             sink.persisted
         )));
     }
-    if let Some((signal, name)) = crate::signals::received() {
-        return Err(crate::signals::Interrupted {
-            code: (128 + signal) as u8,
-            message: format!(
-                "{name} received: stopped after the running sweeps finished; {} of {} sweeps \
-                 are in {}; continue with: rubsim sweep{config_arg} -o {} --resume{shard_arg}",
-                sink.persisted,
-                jobs.len(),
-                output.display(),
-                output.display()
-            ),
-        }
-        .into());
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Ok(SweepEnd::Stopped {
+            persisted: sink.persisted,
+            jobs: jobs.len(),
+        });
     }
     let content = sink.content;
     let clearance = case.system.contacts()[0].clearance;
-    let figures = if args.common.no_figure {
-        Vec::new()
+    let figures = if options.run.figures {
+        draw_figures(output, &content, clearance)?
     } else {
-        draw_figures(&output, &content, clearance)?
+        Vec::new()
     };
-    let summary = summarise(&content, &output, figures);
-    print_summary(&summary, args.common.json)?;
-    if !args.common.json {
-        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
-    }
-    if !summary.failed_sweeps.is_empty() {
-        anyhow::bail!(
-            "{} of {} sweeps failed; each is recorded with its error in {}",
-            summary.failed_sweeps.len(),
-            summary.sweeps_in_file,
-            output.display()
-        );
-    }
-    Ok(())
+    Ok(SweepEnd::Finished(summarise(&content, output, figures)))
 }
 
 /// Runs `rubsim merge`.
