@@ -14,10 +14,15 @@ for candidate in "${RUBSIM_PYTHON:-}" python3 /usr/bin/python3; do
 done
 
 cargo fmt --all --check
+cargo fmt --manifest-path python/Cargo.toml --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 # Includes tests/tests/architecture.rs, which also refuses unused dependencies (every
 # declared dependency must be named in the code its kind compiles): no tool to install.
 cargo test --workspace --locked
+
+# The Python package (issue 14, docs/python.md): built with maturin into a virtualenv
+# under target/pyenv (made once), its pytest suite run against target/debug/rubsim.
+bash scripts/python-test.sh
 
 # A real Slurm run of scripts/slurm-sweep.sh (issue 15): a one-node cluster on this
 # machine, a 3-shard job array and its merge, checked against the unsharded map

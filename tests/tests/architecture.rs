@@ -1,12 +1,15 @@
 //! Keeps ARCHITECTURE.md true, for every crate of the workspace (the list comes from the
-//! root `Cargo.toml`, not from this file, so a crate added later is checked too):
+//! root `Cargo.toml`, not from this file, so a crate added later is checked too; the
+//! crates it `exclude`s, built on their own like the Python package `python/`, count as
+//! members here):
 //!
 //! * every workspace member has a row in the code map, and every `crates/…` row is a member;
 //! * every crate appears in the dependency line, and depends on internal crates only
 //!   further down that line (`rub-analytic` and `rub-dynamics` never on each other);
 //! * the pure crates (all but `rub-config`, `rub-io` and `rubsim`) depend on no IO, serde
 //!   or terminal crate, and only `rub-io` links libhdf5;
-//! * only the binary prints, every source file opens with a module doc;
+//! * only the `rubsim` crate prints (the Python package neither), every source file opens
+//!   with a module doc;
 //! * every declared dependency is used (named in the sources its kind compiles).
 //!
 //! Manifests are parsed with `toml`, so `[dependencies.x]` tables, renamed packages
@@ -129,7 +132,17 @@ fn workspace() -> BTreeMap<String, Member> {
         }
     };
     let mut members = BTreeMap::new();
-    for path in workspace["members"].as_array().unwrap() {
+    let excluded = workspace
+        .get("exclude")
+        .and_then(|v| v.as_array())
+        .cloned()
+        .unwrap_or_default();
+    for path in workspace["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(&excluded)
+    {
         let path = path.as_str().unwrap().trim_end_matches('/').to_string();
         let table = manifest(&root().join(&path).join("Cargo.toml"));
         let name = table["package"]["name"].as_str().unwrap().to_string();
@@ -184,7 +197,7 @@ fn layers() -> Vec<BTreeSet<String>> {
     let architecture = read(&root().join("ARCHITECTURE.md"));
     let line = architecture
         .lines()
-        .find(|line| line.starts_with("`rubsim →"))
+        .find(|line| line.starts_with("`rubsim") && line.contains('→'))
         .expect("ARCHITECTURE.md lost its dependency line `rubsim → … → rub-model`");
     line.trim_matches(|c: char| c == '`' || c.is_whitespace())
         .split('→')
@@ -198,7 +211,12 @@ fn layers() -> Vec<BTreeSet<String>> {
 }
 
 /// Crates that may do IO, parse files or print; every other crate is pure.
-const IMPURE: [&str; 3] = ["rub-config", "rub-io", "rubsim"];
+const IMPURE: [&str; 4] = ["rub-config", "rub-io", "rubsim", "rubsim-python"];
+
+/// Crates with code of their own (not the cross-crate test and bench packages).
+fn is_crate(member: &Member) -> bool {
+    member.path.starts_with("crates/") || member.path == "python"
+}
 /// Package-name prefixes a pure crate may not depend on.
 const BANNED_IN_PURE: [&str; 7] = [
     "hdf5",
@@ -246,7 +264,7 @@ fn dependencies_point_down_the_documented_line() {
     let members = workspace();
     let layers = layers();
     let layer_of = |name: &str| layers.iter().position(|layer| layer.contains(name));
-    for member in members.values().filter(|m| m.path.starts_with("crates/")) {
+    for member in members.values().filter(|m| is_crate(m)) {
         let own = layer_of(&member.name).unwrap_or_else(|| {
             panic!(
                 "{} is missing from ARCHITECTURE.md's dependency line {layers:?}",
@@ -276,7 +294,7 @@ fn pure_crates_link_no_io_and_no_serde() {
     let mut checked = 0;
     for member in members
         .values()
-        .filter(|m| m.path.starts_with("crates/") && !IMPURE.contains(&m.name.as_str()))
+        .filter(|m| is_crate(m) && !IMPURE.contains(&m.name.as_str()))
     {
         checked += 1;
         for dependency in member.dependencies.iter().filter(|d| d.kind != Kind::Dev) {
@@ -317,7 +335,7 @@ fn only_rub_io_links_libhdf5() {
 fn only_the_binary_prints() {
     for member in workspace()
         .values()
-        .filter(|m| m.path.starts_with("crates/") && m.name != "rubsim")
+        .filter(|m| is_crate(m) && m.name != "rubsim")
     {
         let mut files = Vec::new();
         sources(&member.dir().join("src"), &mut files);
@@ -458,4 +476,19 @@ fn the_manifest_parser_sees_what_the_old_prefix_match_missed() {
     assert!(!uses("my_probe_la::x", "probe_la"));
     assert!(!uses("probe_la_extra::x", "probe_la"));
     assert!(!uses(&code_only("// probe_la::Matrix"), "probe_la"));
+}
+
+#[test]
+fn the_python_package_is_checked_like_a_member() {
+    // `exclude`d from the workspace (PyO3 needs Python to build), yet held to the same
+    // rules: its row, its place on the dependency line, no printing, module docs.
+    let members = workspace();
+    let python = members
+        .get("rubsim-python")
+        .expect("python/ (package rubsim-python) is listed in the root Cargo.toml's exclude");
+    assert_eq!(python.path, "python");
+    assert!(is_crate(python));
+    assert!(python
+        .internal(&members, &[Kind::Normal])
+        .contains("rubsim"));
 }

@@ -1,0 +1,502 @@
+//! `rubsim._rubsim`: the Rust half of the Python package. It runs the CLI's own
+//! pipelines (`rubsim::{modes, regions, simulate, sweep}::execute`: the same engines,
+//! the same HDF5 writer) with the GIL released, then reads the written file back whole
+//! (`rub_io::tree`), so every array a Python call returns is the file's numbers, bit
+//! for bit, the numbers `rubsim <command>` writes for the same config. Config text
+//! goes through `rub_config::parse_case` (the CLI's schema and validation), and its
+//! errors become `rubsim.ConfigError` with the key path. Nothing here prints: notes
+//! go to the progress callback or into the result.
+//!
+//! The Python-facing API (`rubsim/__init__.py`) wraps these functions; see
+//! docs/python.md.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use rub_io::tree::{TreeData, TreeGroup};
+
+pyo3::create_exception!(
+    _rubsim,
+    ConfigError,
+    PyValueError,
+    "A config (file or dict) or an argument was refused: `key_path` names the key \
+     (`rotor.disks[1].mass_kg`) when the error is about one, else None."
+);
+
+/// A `ConfigError` with `key_path` set.
+fn config_error(py: Python<'_>, message: String, key_path: Option<&str>) -> PyErr {
+    let error = ConfigError::new_err(message);
+    // Setting an attribute on a fresh exception instance cannot fail in practice; if it
+    // did, the exception without the attribute is still the right one to raise.
+    let _ = error.value(py).setattr("key_path", key_path);
+    error
+}
+
+/// An error of a pipeline: the user's input (`rubsim::InputError`, exit 2 in the CLI)
+/// becomes `ConfigError`, anything else `RuntimeError`, each with the CLI's message.
+fn pipeline_error(py: Python<'_>, error: anyhow::Error) -> PyErr {
+    if let Some(input) = error.downcast_ref::<rubsim::InputError>() {
+        config_error(py, input.0.clone(), None)
+    } else {
+        PyRuntimeError::new_err(format!("{error:#}"))
+    }
+}
+
+/// Parses and validates config text as the CLI does (`origin` prefixes messages, as
+/// the CLI prefixes the file path).
+fn parse(py: Python<'_>, text: &str, origin: &str) -> PyResult<rub_config::Case> {
+    rub_config::parse_case(text)
+        .map_err(|error| config_error(py, format!("{origin}: {error}"), error.key_path()))
+}
+
+/// Converts one Python value of a config dict into TOML, naming the key path of
+/// anything TOML cannot hold.
+fn to_toml(py: Python<'_>, value: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+    let refuse = |what: String| config_error(py, format!("{path}: {what}"), Some(path));
+    if value.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(value.extract()?));
+    }
+    if value.is_instance_of::<PyInt>() {
+        let integer: i64 = value
+            .extract()
+            .map_err(|_| refuse(format!("integer {value} does not fit in 64 bits")))?;
+        return Ok(toml::Value::Integer(integer));
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(value.extract()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(value.extract()?));
+    }
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (key, item) in dict.iter() {
+            let key: String = key.extract().map_err(|_| {
+                refuse(format!(
+                    "key {}: keys must be strings",
+                    key.repr().map(|r| r.to_string()).unwrap_or_default()
+                ))
+            })?;
+            let child = if path.is_empty() {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            if item.is_none() {
+                // TOML has no null: an absent key is how a default is asked for.
+                continue;
+            }
+            table.insert(key, to_toml(py, &item, &child)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let mut array = Vec::new();
+        for (idx, item) in value.try_iter()?.enumerate() {
+            array.push(to_toml(py, &item?, &format!("{path}[{idx}]"))?);
+        }
+        return Ok(toml::Value::Array(array));
+    }
+    // numpy arrays and scalars: their plain-Python form.
+    if value.hasattr("tolist")? {
+        let plain = value.call_method0("tolist")?;
+        if !plain.is(value) {
+            return to_toml(py, &plain, path);
+        }
+    }
+    Err(refuse(format!(
+        "{} is not a TOML value (use str, int, float, bool, dict or list)",
+        value.get_type().name()?
+    )))
+}
+
+/// Config dict → TOML text (the same schema as a file; `None` values are left out).
+#[pyfunction]
+fn toml_from_dict(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult<String> {
+    let toml::Value::Table(table) = to_toml(py, config.as_any(), "")? else {
+        unreachable!("a dict converts to a table")
+    };
+    toml::to_string(&table).map_err(|e| config_error(py, format!("config: {e}"), None))
+}
+
+/// TOML value → Python (for `from_ross`, which returns a dict the user edits).
+fn from_toml<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match value {
+        toml::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any(),
+        toml::Value::Float(f) => f.into_pyobject(py)?.into_any(),
+        toml::Value::Boolean(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        toml::Value::Datetime(d) => d.to_string().into_pyobject(py)?.into_any(),
+        toml::Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(from_toml(py, item)?)?;
+            }
+            list.into_any()
+        }
+        toml::Value::Table(table) => {
+            let dict = PyDict::new(py);
+            for (key, item) in table {
+                dict.set_item(key, from_toml(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// Validates config text; returns the case name.
+#[pyfunction]
+fn check_config(py: Python<'_>, text: &str, origin: &str) -> PyResult<String> {
+    Ok(parse(py, text, origin)?.name)
+}
+
+/// A key with its unit: `time` in `s` → `time_s`, `spin` in `rad/s` → `spin_rad_per_s`;
+/// dimensionless (`1`) and mixed (`SI`, `as named`) keep their name.
+fn with_unit(name: &str, units: &str) -> String {
+    match units.trim() {
+        "" | "1" | "SI" | "as named" => name.to_string(),
+        units => {
+            let mut suffix = String::new();
+            let mut chars = units.chars().peekable();
+            if units.starts_with("1/") {
+                suffix.push_str("per_");
+                chars.next();
+                chars.next();
+            }
+            for c in chars {
+                match c {
+                    '/' => suffix.push_str("_per_"),
+                    ' ' | '^' | '.' | '·' => suffix.push('_'),
+                    c => suffix.extend(c.to_lowercase()),
+                }
+            }
+            format!("{name}_{suffix}")
+        }
+    }
+}
+
+/// The file tree as nested dicts: datasets as numpy arrays (labels as lists of str)
+/// under their name with the unit appended, groups as dicts, attributes in `attrs`.
+fn tree_to_python<'py>(py: Python<'py>, tree: &TreeGroup) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    let attrs = PyDict::new(py);
+    for (name, value) in &tree.attrs {
+        attrs.set_item(name, value)?;
+    }
+    for dataset in &tree.datasets {
+        let value = match &dataset.data {
+            TreeData::Floats { shape, values } => PyArray1::from_slice(py, values)
+                .reshape(shape.clone())?
+                .into_any(),
+            TreeData::Strings(labels) => PyList::new(py, labels)?.into_any(),
+        };
+        dict.set_item(with_unit(&dataset.name, &dataset.units), value)?;
+        for (name, value) in &dataset.attrs {
+            attrs.set_item(format!("{}.{name}", dataset.name), value)?;
+        }
+    }
+    for (name, group) in &tree.groups {
+        dict.set_item(name, tree_to_python(py, group)?)?;
+    }
+    if !attrs.is_empty() {
+        dict.set_item("attrs", attrs)?;
+    }
+    Ok(dict)
+}
+
+/// Reads any rubsim HDF5 file into the dicts the engine functions return.
+#[pyfunction]
+fn read_file<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let tree = py
+        .detach(|| rub_io::tree::read_tree(&path))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    tree_to_python(py, &tree)
+}
+
+/// The run options of one call.
+fn options(force: bool, figures: bool, command_line: String) -> rubsim::RunOptions {
+    rubsim::RunOptions {
+        force,
+        figures,
+        command_line,
+    }
+}
+
+/// `(summary JSON, file tree)` of a finished pipeline.
+fn finish<'py, S: serde::Serialize>(
+    py: Python<'py>,
+    summary: &S,
+    output: &Path,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let json = serde_json::to_string(summary)
+        .map_err(|e| PyRuntimeError::new_err(format!("summary: {e}")))?;
+    Ok((json, read_file(py, output.to_path_buf())?))
+}
+
+/// `rubsim modes` in-process.
+#[pyfunction]
+fn modes<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let case = parse(py, text, origin)?;
+    let options = options(force, figures, command_line);
+    let summary = py
+        .detach(|| rubsim::modes::execute(&case, &output, &options))
+        .map_err(|e| pipeline_error(py, e))?;
+    finish(py, &summary, &output)
+}
+
+/// `rubsim regions` in-process.
+#[pyfunction]
+fn regions<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let case = parse(py, text, origin)?;
+    let options = options(force, figures, command_line);
+    let summary = py
+        .detach(|| rubsim::regions::execute(&case, &output, &options))
+        .map_err(|e| pipeline_error(py, e))?;
+    finish(py, &summary, &output)
+}
+
+/// `rubsim simulate` in-process (`spin_rad_per_s` overrides `[simulate]`'s spin, as
+/// `--spin-rad-per-s` does). Returns the warnings too.
+#[pyfunction]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, spin_rad_per_s=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+    spin_rad_per_s: Option<f64>,
+) -> PyResult<(String, Bound<'py, PyDict>, Vec<String>)> {
+    let case = parse(py, text, origin)?;
+    let mut settings = case.simulate.clone().ok_or_else(|| {
+        config_error(
+            py,
+            format!("{}: no [simulate] section (see docs/config.md)", case.name),
+            Some("simulate"),
+        )
+    })?;
+    if let Some(spin) = spin_rad_per_s {
+        if !(spin.is_finite() && spin >= 0.0) {
+            return Err(config_error(
+                py,
+                format!("spin_rad_per_s = {spin}: must be finite and >= 0"),
+                None,
+            ));
+        }
+        settings.spin = Some(rub_dynamics::SpinProfile::Constant { spin });
+    }
+    let options = options(force, figures, command_line);
+    let (summary, warnings) = py
+        .detach(|| rubsim::simulate::execute(&case, &settings, &output, &options))
+        .map_err(|e| pipeline_error(py, e))?;
+    let (json, tree) = finish(py, &summary, &output)?;
+    Ok((json, tree, warnings))
+}
+
+/// Calls the Python progress callback (GIL taken briefly), checks for Ctrl-C, and
+/// stops the map (no new sweep starts; running ones finish and are persisted) when
+/// either raises.
+struct Progress<'a> {
+    callback: Option<Py<PyAny>>,
+    stop: &'a AtomicBool,
+    /// The first exception raised (KeyboardInterrupt, or the callback's own).
+    error: Option<PyErr>,
+    notes: Vec<String>,
+    speeds_done: usize,
+    speeds_total: usize,
+}
+
+impl Progress<'_> {
+    fn tell(&mut self, event: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyDict>>) {
+        if self.error.is_some() {
+            return;
+        }
+        let result = Python::attach(|py| -> PyResult<()> {
+            if let Some(callback) = &self.callback {
+                callback.call1(py, (event(py)?,))?;
+            }
+            py.check_signals()
+        });
+        if let Err(error) = result {
+            self.error = Some(error);
+            self.stop.store(true, Ordering::SeqCst);
+        }
+    }
+}
+
+impl rubsim::sweep::SweepObserver for Progress<'_> {
+    fn note(&mut self, message: String) {
+        self.notes.push(message.clone());
+        self.tell(|py| {
+            let event = PyDict::new(py);
+            event.set_item("event", "note")?;
+            event.set_item("message", message)?;
+            Ok(event)
+        });
+    }
+
+    fn start(
+        &mut self,
+        pending: usize,
+        speeds_per_job: usize,
+        threads: usize,
+        _labels: std::collections::BTreeMap<usize, String>,
+    ) {
+        self.speeds_total = pending * speeds_per_job;
+        self.tell(|py| {
+            let event = PyDict::new(py);
+            event.set_item("event", "start")?;
+            event.set_item("pending_sweeps", pending)?;
+            event.set_item("speeds_per_sweep", speeds_per_job)?;
+            event.set_item("threads", threads)?;
+            Ok(event)
+        });
+    }
+
+    fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
+        self.speeds_done += 1;
+        let (done, total) = (self.speeds_done, self.speeds_total);
+        self.tell(|py| {
+            let event = PyDict::new(py);
+            event.set_item("event", "speed")?;
+            event.set_item("job_id", job_id)?;
+            event.set_item("speed_idx", speed_idx)?;
+            event.set_item("spin_rad_per_s", spin)?;
+            event.set_item("speeds_done", done)?;
+            event.set_item("speeds_total", total)?;
+            Ok(event)
+        });
+    }
+
+    fn sweep_done(&mut self, job_id: usize, speeds: usize) {
+        self.tell(|py| {
+            let event = PyDict::new(py);
+            event.set_item("event", "sweep")?;
+            event.set_item("job_id", job_id)?;
+            event.set_item("speeds", speeds)?;
+            Ok(event)
+        });
+    }
+}
+
+/// `rubsim sweep` in-process. Returns `(summary JSON or None when stopped, file tree,
+/// notes)`; raises the callback's exception (or KeyboardInterrupt) after the running
+/// sweeps are persisted.
+#[pyfunction]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, resume, retry_failed, threads=None, shard=None, progress=None))]
+fn sweep<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+    resume: bool,
+    retry_failed: bool,
+    threads: Option<usize>,
+    shard: Option<String>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(Option<String>, Bound<'py, PyDict>, Vec<String>)> {
+    let case = parse(py, text, origin)?;
+    let options = rubsim::sweep::SweepOptions {
+        run: options(force, figures, command_line),
+        resume,
+        retry_failed,
+        threads,
+        shard,
+        origin: origin.to_string(),
+    };
+    let stop = AtomicBool::new(false);
+    let mut observer = Progress {
+        callback: progress,
+        stop: &stop,
+        error: None,
+        notes: Vec::new(),
+        speeds_done: 0,
+        speeds_total: 0,
+    };
+    let ended =
+        py.detach(|| rubsim::sweep::execute(&case, &output, &options, &mut observer, &stop));
+    if let Some(error) = observer.error.take() {
+        return Err(error);
+    }
+    let json = match ended.map_err(|e| pipeline_error(py, e))? {
+        rubsim::sweep::SweepEnd::Finished(summary) => Some(
+            serde_json::to_string(&summary)
+                .map_err(|e| PyRuntimeError::new_err(format!("summary: {e}")))?,
+        ),
+        rubsim::sweep::SweepEnd::Stopped { .. } => None,
+    };
+    Ok((json, read_file(py, output)?, observer.notes))
+}
+
+/// ROSS rotor TOML text → `(config dict with the stator/contacts template left out,
+/// the config text with it as comments, notes, the ROSS version)`.
+#[pyfunction]
+#[pyo3(signature = (text, name, source_name, speed_rad_per_s=None))]
+fn import_ross<'py>(
+    py: Python<'py>,
+    text: &str,
+    name: String,
+    source_name: String,
+    speed_rad_per_s: Option<f64>,
+) -> PyResult<(Bound<'py, PyAny>, String, Vec<String>, String)> {
+    let options = rub_config::ross::RossImportOptions {
+        name,
+        speed: speed_rad_per_s,
+        source_name: source_name.clone(),
+    };
+    let import = rub_config::ross::import_ross(text, &options)
+        .map_err(|e| config_error(py, format!("{source_name}: {e}"), None))?;
+    let value: toml::Value = toml::from_str(&import.config_text)
+        .map_err(|e| PyRuntimeError::new_err(format!("imported config: {e}")))?;
+    Ok((
+        from_toml(py, &value)?,
+        import.config_text,
+        import.notes,
+        import.ross_version,
+    ))
+}
+
+/// The module.
+#[pymodule]
+fn _rubsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ConfigError", m.py().get_type::<ConfigError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "TESTED_ROSS_VERSIONS",
+        rub_config::ross::TESTED_ROSS_VERSIONS.to_vec(),
+    )?;
+    m.add_function(wrap_pyfunction!(toml_from_dict, m)?)?;
+    m.add_function(wrap_pyfunction!(check_config, m)?)?;
+    m.add_function(wrap_pyfunction!(read_file, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(regions, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(import_ross, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,236 @@
+"""The Python package against the CLI: every engine called once on a tiny case, its
+return compared bit for bit with the HDF5 file `rubsim <command>` writes for the same
+config (read with h5py), a bad config raising with its key path, and a sweep stopped by
+Ctrl-C (SIGINT) leaving a file that `resume=True` completes into the CLI's map.
+
+The CLI is `$RUBSIM_CLI` or `target/debug/rubsim` (built by `cargo test --workspace`
+before this suite runs in scripts/test.sh).
+"""
+
+import os
+import signal
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import rubsim
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI = Path(os.environ.get("RUBSIM_CLI", ROOT / "target" / "debug" / "rubsim"))
+BLACK = (ROOT / "configs" / "black-case-a.toml").read_text()
+HEAD = BLACK[: BLACK.index("[sweep]")]
+
+# The CLI tests' small map (crates/rubsim/tests/common): 5 speeds across the upper whirl
+# edge, short windows; here two friction coefficients, so 4 sweeps (2 grid points x up/down).
+SMALL_SWEEP = (
+    "[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\nspin_steps = 5\n"
+    "settle_min_s = 20.0\nsettle_max_s = 40.0\ncheck_window_s = 10.0\nrecord_window_s = 20.0\n"
+    "spectrum_bins = 32\nspectrum_max_rad_per_s = 3.0\n\n[sweep.grid]\n"
+    '"contacts[*].friction_coefficient" = [0.2, 0.3]\n'
+)
+
+
+def small_case(tmp_path: Path) -> Path:
+    """black-case-a with a 60 s simulation (analysed over the last 30 s) and the small map."""
+    head = HEAD.replace("duration_s = 600.0", "duration_s = 60.0").replace(
+        "analysis_window_s = 240.0", "analysis_window_s = 30.0"
+    )
+    assert head != HEAD, "black-case-a.toml changed its [simulate] durations"
+    path = tmp_path / "small.toml"
+    path.write_text(head + SMALL_SWEEP)
+    return path
+
+
+def cli(*args: str) -> None:
+    if not CLI.is_file():
+        pytest.fail(f"{CLI} not built: run `cargo build -p rubsim` (or set RUBSIM_CLI)")
+    done = subprocess.run([str(CLI), *args], capture_output=True, text=True)
+    assert done.returncode == 0, f"rubsim {' '.join(args)}: {done.stderr}"
+
+
+def unit_key(name: str, units: str) -> str:
+    """docs/python.md's naming: the dataset name with its unit appended."""
+    suffix = {
+        "": "", "1": "", "SI": "", "as named": "",
+        "rad/s": "_rad_per_s", "1/s": "_per_s", "s": "_s", "m": "_m", "m/s": "_m_per_s",
+        "N": "_n", "N m": "_n_m", "rad": "_rad", "N/m": "_n_per_m", "N/m^n": "_n_per_m_n",
+        "s/m": "_s_per_m",
+    }
+    assert units in suffix, f"dataset {name}: unit {units!r} not in this test's table"
+    return name + suffix[units]
+
+
+def assert_same_as_file(result: dict, path: Path) -> int:
+    """Every dataset and attribute of the CLI's file equals the Python return, floats
+    bit for bit (NaN included). Returns the number of datasets compared."""
+    compared = 0
+    with h5py.File(path, "r") as f:
+        for key, value in f.attrs.items():
+            if key == "command_line":  # records the caller: the CLI's argv, or Python's
+                continue
+            assert result["attrs"][key] == value, key
+
+        def visit(name, obj):
+            nonlocal compared
+            parts = name.split("/")
+            node = result
+            for part in parts[:-1]:
+                node = node[part]
+            if isinstance(obj, h5py.Group):
+                for key, value in obj.attrs.items():
+                    assert node[parts[-1]]["attrs"][key] == value, f"{name} attr {key}"
+                return
+            units = obj.attrs.get("units", "")
+            mine = node[unit_key(parts[-1], units)]
+            if obj.dtype.kind == "O":
+                assert mine == [s.decode() if isinstance(s, bytes) else s for s in obj[()]], name
+            else:
+                theirs = obj[()]
+                assert isinstance(mine, np.ndarray) and mine.dtype == np.float64, name
+                assert mine.shape == theirs.shape, name
+                assert np.array_equal(mine.view(np.uint64), theirs.view(np.uint64)), f"{name} differs"
+            for key, value in obj.attrs.items():
+                if key != "units":
+                    assert node["attrs"][f"{parts[-1]}.{key}"] == value, f"{name} attr {key}"
+            compared += 1
+
+        f.visititems(visit)
+    return compared
+
+
+def test_modes_regions_and_simulate_equal_the_cli_bit_for_bit(tmp_path):
+    config = small_case(tmp_path)
+    case = rubsim.load(config)
+    assert case.name == "black-case-a"
+    for command, call in [
+        ("modes", rubsim.modes),
+        ("regions", rubsim.regions),
+        ("simulate", rubsim.simulate),
+    ]:
+        theirs = tmp_path / f"cli-{command}.h5"
+        cli(command, str(config), "-o", str(theirs), "--no-figure")
+        mine = call(case)
+        assert mine["output"] is None  # a temporary file, removed
+        assert mine["attrs"]["command"] == command
+        assert assert_same_as_file(mine, theirs) > 5, command
+        assert mine["summary"]["case"] == "black-case-a"
+    # The names carry units (docs/python.md): a spot check of the issue's examples.
+    history = mine["simulate"]["history"]
+    assert history["time_s"].shape == history["spin_rad_per_s"].shape
+    assert history["time_s"][-1] > 59.0
+    assert mine["warnings"] == []
+
+
+def test_sweep_equals_the_cli_and_survives_ctrl_c(tmp_path):
+    config = small_case(tmp_path)
+    theirs = tmp_path / "cli-sweep.h5"
+    cli("sweep", str(config), "-o", str(theirs), "--no-figure", "--quiet", "--threads", "2")
+
+    # Ctrl-C: SIGINT to ourselves at the first finished speed. With one thread the map
+    # stops after the running sweep: it is written, the other three are not started.
+    output = tmp_path / "py-sweep.h5"
+    events = []
+
+    def interrupt(event):
+        events.append(event)
+        if event["event"] == "speed" and not any(e.get("sigint") for e in events):
+            events.append({"sigint": True})
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        rubsim.sweep(config, output, threads=1, progress=interrupt)
+    assert events[0]["event"] == "start" and events[0]["pending_sweeps"] == 4
+    partial = rubsim.read(output)
+    jobs = partial["sweep"]["jobs"]
+    assert len(jobs) == 1, sorted(jobs)
+    assert sorted(partial["sweep"]["missing_jobs"].tolist()) == [1.0, 2.0, 3.0]
+
+    # resume=True runs only the missing sweeps; the finished map is the CLI's.
+    seen = []
+    done = rubsim.sweep(config, output, threads=2, resume=True, progress=seen.append)
+    assert [e["pending_sweeps"] for e in seen if e["event"] == "start"] == [3]
+    assert done["output"] == str(output)
+    assert len(done["sweep"]["jobs"]) == 4
+    assert assert_same_as_file(done, theirs) > 50
+    grid = done["summary"]["grid"]
+    assert [g["axis_values"] for g in grid] == [[0.2], [0.3]]
+    assert all(len(g["speeds"]) == 10 for g in grid)
+    # A second resume has nothing left to run and changes nothing.
+    again = rubsim.sweep(config, output, resume=True)
+    assert assert_same_as_file(again, theirs) > 50
+
+
+def test_bad_config_raises_with_its_key_path(tmp_path):
+    # The dict goes through the file's schema: a wrong value names its key path…
+    config = {
+        "schema_version": 1,
+        "name": "two-bushing",
+        "rotor": {"rigid_body": {"mass_kg": -0.1, "transverse_inertia_kg_m2": 1e-4,
+                                 "polar_inertia_kg_m2": 2e-4, "cg_station_m": 0.02}},
+        "stator": {"rigid_body": {"mass_kg": 0.3, "transverse_inertia_kg_m2": 1e-4,
+                                  "cg_station_m": 0.02},
+                   "supports": [{"station_m": 0.0, "stiffness_n_per_m": 1e5}]},
+        "contacts": [{"name": "b1", "rotor_station_m": 0.0, "stator_station_m": 0.0,
+                      "radius_m": 2e-3, "clearance_m": 25e-6, "friction_coefficient": 0.2}],
+    }
+    with pytest.raises(rubsim.ConfigError) as caught:
+        rubsim.load(config)
+    assert isinstance(caught.value, ValueError)
+    assert caught.value.key_path == "rotor.rigid_body.mass_kg"
+    assert "-0.1" in str(caught.value) and "config dict" in str(caught.value)
+    # …an unknown key too, and the same text from a file gives the CLI's message.
+    config["rotor"]["rigid_body"]["mass_kg"] = 0.1
+    config["contacts"][0]["radius"] = 1.0
+    with pytest.raises(rubsim.ConfigError) as caught:
+        rubsim.modes(config)
+    assert caught.value.key_path == "contacts[0].radius"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(rubsim.to_toml(config))
+    done = subprocess.run([str(CLI), "modes", str(bad)], capture_output=True, text=True)
+    assert done.returncode == 2
+    with pytest.raises(rubsim.ConfigError) as from_file:
+        rubsim.load(bad)
+    assert f"rubsim: error: {from_file.value}" == done.stderr.strip()
+    # Values TOML cannot hold are refused with their key path before parsing.
+    config["contacts"][0] = {"name": object()}
+    with pytest.raises(rubsim.ConfigError) as caught:
+        rubsim.load(config)
+    assert caught.value.key_path == "contacts[0].name"
+
+
+def test_ross_rotor_converts_like_the_cli(tmp_path):
+    ross_file = ROOT / "tests" / "data" / "ross" / "stepped-rotor.toml"
+    cli_config = tmp_path / "cli.toml"
+    # Its bearings are speed-dependent: interpolated at 100 rad/s by both.
+    cli("import-ross", str(ross_file), "-o", str(cli_config), "--name", "stepped-rotor",
+        "--speed-rad-per-s", "100")
+    imported = rubsim.import_ross_full(ross_file, name="stepped-rotor", speed_rad_per_s=100.0)
+    assert imported["ross_version"] == "2.3.0" and imported["notes"]
+    assert imported["text"] == cli_config.read_text()
+    assert "stator" not in imported["config"] and "contacts" not in imported["config"]
+
+    class FakeRotor:  # what from_ross needs of a ross.Rotor: .save(path)
+        def save(self, path):
+            Path(path).write_text(ross_file.read_text())
+
+    live = rubsim.from_ross(FakeRotor(), name="stepped-rotor", speed_rad_per_s=100.0)
+    assert live == imported["config"]
+    with pytest.raises(rubsim.ConfigError, match="is speed-dependent"):
+        rubsim.from_ross(FakeRotor())
+    refused = ROOT / "tests" / "data" / "ross" / "magnetic-bearing-rotor.toml"
+    with pytest.raises(rubsim.ConfigError, match="BearingElement_amb: a magnetic bearing"):
+        rubsim.import_ross(refused)
+
+
+def test_from_ross_with_a_live_rotor():
+    ross = pytest.importorskip("ross")
+    steel = ross.Material(name="steel", rho=7810, E=211e9, G_s=81.2e9)
+    shaft = [ross.ShaftElement(L=0.25, idl=0.0, odl=0.05, material=steel) for _ in range(4)]
+    disk = ross.DiskElement.from_geometry(n=2, material=steel, width=0.07, i_d=0.05, o_d=0.28)
+    bearings = [ross.BearingElement(n=0, kxx=1e6, cxx=0), ross.BearingElement(n=4, kxx=1e6, cxx=0)]
+    config = rubsim.from_ross(ross.Rotor(shaft, [disk], bearings), name="live")
+    assert config["name"] == "live"
+    assert len(config["rotor"]["disks"]) == 1 and len(config["rotor"]["supports"]) == 2

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The Python package's tests (issue 14): builds the extension from this checkout into a
+# virtualenv under target/ (created once; maturin, numpy, h5py and pytest installed
+# once), then runs python/tests with pytest against the CLI binary of this checkout.
+#
+# The extension is built with maturin's default *dev* profile (python/Cargo.toml:
+# dependencies at opt-level 2, like the workspace's own dev profile) into the workspace's
+# target/, so the dependencies already compiled by `cargo test` are reused where their
+# features agree. Floating-point results do not depend on the optimisation level (no
+# fast-math, no FMA contraction in Rust), and the tests check it: every array returned
+# equals the debug CLI's file bit for bit.
+#
+# Usage: bash scripts/python-test.sh [pytest args]. Idempotent; a rerun rebuilds only
+# what changed. Users install with `pip install ./python` (a release build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+say() { printf 'python-test: %s\n' "$*" >&2; }
+target="${CARGO_TARGET_DIR:-$PWD/target}"
+venv="$target/pyenv"
+base="${RUBSIM_PYTHON_BASE:-python3}"
+
+if [ ! -x "$venv/bin/python" ]; then
+    if ! "$base" -m venv "$venv" 2>/dev/null; then
+        rm -rf "$venv"
+        # Debian's python3 has no ensurepip without python3-venv.
+        if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" -eq 0 ]; then
+            say "installing python3-venv with apt-get"
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
+            "$base" -m venv "$venv"
+        else
+            say "cannot create a virtualenv with $base (install python3-venv), then re-run"
+            exit 1
+        fi
+    fi
+fi
+if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest' >/dev/null 2>&1; then
+    say "installing maturin, numpy, h5py and pytest into $venv"
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest
+fi
+[ -x "$target/debug/rubsim" ] || cargo build -p rubsim --locked
+export CARGO_TARGET_DIR="$target"
+VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
+    "$venv/bin/maturin" develop --quiet --locked --manifest-path python/Cargo.toml
+RUBSIM_CLI="$target/debug/rubsim" "$venv/bin/python" -m pytest -q python/tests "$@"
