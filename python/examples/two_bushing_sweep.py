@@ -105,6 +105,8 @@ for job in result["sweep"]["jobs"].values():
 for band in regions["summary"]["whirl_bands"]:
     ax.axvspan(band["spin_min_rad_per_s"], band["spin_max_rad_per_s"], color="0.9", zorder=0)
 ax.axhline(0.0, color="0.5", lw=0.5)
+sweep = config["sweep"]
+ax.set_xlim(sweep["spin_min_rad_per_s"] - 0.5, sweep["spin_max_rad_per_s"] + 0.5)
 ax.set_xlabel("spin Ω (rad/s)")
 ax.set_ylabel("mean precession ω (rad/s), forward > 0")
 ax.set_title("Two-bushing rotor: precession against speed (grey: analytic whirl bands)")
