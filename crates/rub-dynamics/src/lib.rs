@@ -21,6 +21,7 @@ pub mod observer;
 pub mod ode;
 mod rodas;
 pub mod simulate;
+pub mod spin;
 mod terms;
 
 pub use analysis::{
@@ -43,3 +44,7 @@ pub use ode::{
     integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
+pub use spin::{
+    CupAnemometer, DriveTorque, EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport,
+    WORK_STATES,
+};

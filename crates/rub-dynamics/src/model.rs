@@ -668,3 +668,53 @@ impl OdeSystem for EquationsOfMotion {
         }
     }
 }
+
+/// What the free spin ([`crate::spin`]) reads from and sets on the lateral equations.
+/// Nothing here is used on the prescribed-spin path.
+impl EquationsOfMotion {
+    /// Sets a constant spin `Ω` (rad/s) without any check: the free spin's state at the
+    /// instant of a right-hand-side or Jacobian call.
+    pub(crate) fn set_state_spin(&mut self, spin: f64) {
+        self.spin = SpinProfile::Constant { spin };
+    }
+
+    /// Whether any unbalance is modelled.
+    pub(crate) fn has_unbalance(&self) -> bool {
+        !self.unbalance_terms.is_empty()
+    }
+
+    /// `Φ` of a reduction (`None`: full model).
+    pub(crate) fn basis_matrix(&self) -> Option<&DMatrix<f64>> {
+        self.basis.as_ref()
+    }
+
+    /// `M⁻¹ f_g` (generalised coordinates).
+    pub(crate) fn gravity_acceleration(&self) -> &[f64] {
+        &self.gravity_term
+    }
+
+    /// Contact `contact_idx`'s kinematics at `state` and spin `Ω` (rad/s).
+    pub(crate) fn contact_kinematics(
+        &self,
+        contact_idx: usize,
+        state: &[f64],
+        spin: f64,
+    ) -> ContactKinematics {
+        self.kinematics(contact_idx, state, spin)
+    }
+
+    /// Contact `contact_idx`'s maps `B` and inputs `M⁻¹Bᵀ`.
+    pub(crate) fn contact_map(&self, contact_idx: usize) -> &ContactMap {
+        &self.contact_maps[contact_idx]
+    }
+
+    /// State index of contact `contact_idx`'s bristle, if any.
+    pub(crate) fn bristle_state(&self, contact_idx: usize) -> Option<usize> {
+        self.bristle_index[contact_idx]
+    }
+
+    /// `out = M⁻¹ G q̇` (the spin derivative of the gyroscopic acceleration, negated).
+    pub(crate) fn gyroscopic_acceleration(&self, velocity: &[f64], out: &mut [f64]) {
+        self.linear.gyroscopic_product(velocity, out);
+    }
+}

@@ -100,6 +100,18 @@ impl LinearTerms {
         }
     }
 
+    /// `out = M⁻¹G v` (used by the free spin's Jacobian column `∂q̈/∂Ω`).
+    pub(crate) fn gyroscopic_product(&self, velocity: &[f64], out: &mut [f64]) {
+        let mut start = 0;
+        for (value, &end) in out.iter_mut().zip(&self.row_start[1..]) {
+            *value = self.entries[start..end]
+                .iter()
+                .map(|entry| entry.gyroscopic * velocity[entry.col])
+                .sum();
+            start = end;
+        }
+    }
+
     /// Calls `entry(row, col, −M⁻¹K[row, col], −M⁻¹(C + ΩG)[row, col])` on the pattern.
     pub(crate) fn for_each_negated(
         &mut self,

@@ -79,6 +79,8 @@ pub struct Body {
     polar: DMatrix<f64>,
     stiffness: [DMatrix<f64>; 2],
     damping: [DMatrix<f64>; 2],
+    /// Moment of inertia about the spin axis (kg·m²), see [`Body::spin_inertia`].
+    spin_inertia: f64,
 }
 
 /// Tolerance for matching a station to a shaft node (m): node stations are sums
@@ -96,6 +98,7 @@ impl Body {
             polar: DMatrix::zeros(n, n),
             stiffness: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
             damping: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
+            spin_inertia: 0.0,
         }
     }
 
@@ -120,6 +123,7 @@ impl Body {
         );
         body.mass.copy_from(&rigid.mass_matrix());
         body.polar.copy_from(&rigid.polar_matrix());
+        body.spin_inertia = rigid.polar_inertia;
         Ok(body)
     }
 
@@ -162,6 +166,9 @@ impl Body {
             .collect();
         let mut body = Self::with_dofs(name, Shape::Shaft { node_stations }, dof_kinds);
         for (element_idx, element) in elements.iter().enumerate() {
+            // ρ J L with the polar second moment of area J = 2I.
+            body.spin_inertia +=
+                element.material.density * 2.0 * element.second_moment() * element.length;
             let mats = element.matrices();
             let offset = 2 * element_idx;
             for row in 0..4 {
@@ -199,6 +206,13 @@ impl Body {
             Shape::Shaft { node_stations } => Some(node_stations),
             Shape::PointMass | Shape::Rigid => None,
         }
+    }
+
+    /// Moment of inertia about the spin axis (kg·m²): a rigid body's `polar_inertia`, a
+    /// shaft's `Σ ρ J L` over its elements (`J = π(D_o⁴ − D_i⁴)/32`), plus every disk's
+    /// polar inertia; 0 for a point mass. The inertia of a free spin (physics.md §6).
+    pub fn spin_inertia(&self) -> f64 {
+        self.spin_inertia
     }
 
     /// Total mass (kg): the mass matrix seen by a uniform unit translation.
@@ -274,6 +288,7 @@ impl Body {
             Some(rotation) => {
                 self.mass[(rotation, rotation)] += disk.diametral_inertia;
                 self.polar[(rotation, rotation)] += disk.polar_inertia;
+                self.spin_inertia += disk.polar_inertia;
             }
             None if disk.diametral_inertia > 0.0 || disk.polar_inertia > 0.0 => {
                 return Err(ModelError::OutOfRange {
@@ -313,6 +328,7 @@ impl Body {
     /// Sets the polar inertia matrix to zero: a stator does not spin.
     pub fn clear_polar(&mut self) {
         self.polar.fill(0.0);
+        self.spin_inertia = 0.0;
     }
 
     /// Mass matrix (planar).
