@@ -7,6 +7,7 @@ pub mod dynamics;
 pub mod error;
 pub mod ross;
 pub mod schema;
+pub mod spin;
 pub mod sweep;
 pub mod validate;
 
@@ -76,6 +77,8 @@ pub struct Case {
     pub simulate: Option<dynamics::SimulateSettings>,
     /// Settings of `rubsim sweep` (`None` when the file has no `[sweep]`).
     pub sweep: Option<sweep::SweepConfig>,
+    /// The free spin of `[spin] mode = "free"` (`None`: the spin is prescribed).
+    pub spin: Option<rub_dynamics::FreeSpinOptions>,
     /// The file text as given.
     pub source: String,
 }
@@ -244,6 +247,20 @@ pub fn resolved_toml(case: &Case) -> String {
         sweep.start.get_or_insert_with(|| "rolling".into());
         let steps = settings.up_speeds.len().max(settings.down_speeds.len());
         sweep.spin_steps.get_or_insert(steps as i64);
+    }
+    // A free spin with its defaults written out (nothing is added for a prescribed one).
+    if let (Some(spin), Some(resolved)) = (file.spin.as_mut(), case.spin.as_ref()) {
+        spin.polar_inertia_kg_m2 = Some(resolved.polar_inertia);
+        spin.bearing_drag_n_m_s_per_rad = Some(resolved.bearing_damping);
+        spin.drive.get_or_insert_with(|| "none".into());
+        if let (Some(cup), rub_dynamics::DriveTorque::Anemometer(model)) =
+            (spin.anemometer.as_mut(), resolved.drive)
+        {
+            cup.cups = Some(model.cups as i64);
+            cup.air_density_kg_m3 = Some(model.air_density);
+            cup.drag_coefficient_concave = Some(model.drag_concave);
+            cup.drag_coefficient_convex = Some(model.drag_convex);
+        }
     }
     toml::to_string(&file).expect("mirror structs serialise")
 }

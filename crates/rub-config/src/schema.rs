@@ -44,6 +44,70 @@ pub struct ConfigFile {
     #[serde(default)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<SweepFile>,
+    /// The spin: prescribed (default) or a free state driven by torques.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin: Option<SpinFile>,
+}
+
+/// `[spin]`: prescribed (the `[simulate]` spin or ramp) or free (physics.md §6).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpinFile {
+    /// "prescribed" (default) or "free".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode: Option<String>,
+    /// Polar inertia about the spin axis (kg·m²); default: the rotor model's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polar_inertia_kg_m2: Option<f64>,
+    /// Viscous bearing drag `c_b` (N·m·s/rad): torque `−c_b Ω`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bearing_drag_n_m_s_per_rad: Option<f64>,
+    /// "none" (default), "constant", "motor", "anemometer".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive: Option<String>,
+    /// Constant drive torque (N·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_torque_n_m: Option<f64>,
+    /// Motor stall torque (N·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stall_torque_n_m: Option<f64>,
+    /// Motor no-load speed (rad/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_load_speed_rad_per_s: Option<f64>,
+    /// Motor no-load speed (rpm).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_load_speed_rpm: Option<f64>,
+    /// The drive is removed at this time (s): a coast-down after it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive_end_time_s: Option<f64>,
+    /// Cup-anemometer aerodynamic drive.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub anemometer: Option<AnemometerFile>,
+}
+
+/// `[spin.anemometer]`: the drag-difference cup model (physics.md §6).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnemometerFile {
+    /// Wind speed `V` (m/s).
+    pub wind_speed_m_per_s: f64,
+    /// Frontal area of one cup (m²).
+    pub cup_area_m2: f64,
+    /// Arm radius, axis to cup centre (m).
+    pub arm_radius_m: f64,
+    /// Number of cups (default 3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cups: Option<i64>,
+    /// Air density (kg/m³, default 1.2).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub air_density_kg_m3: Option<f64>,
+    /// Drag coefficient of the concave face (default 1.42).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drag_coefficient_concave: Option<f64>,
+    /// Drag coefficient of the convex face (default 0.38).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drag_coefficient_convex: Option<f64>,
 }
 
 /// One body: exactly one of `point_mass`, `rigid_body`, `shaft`.

@@ -271,6 +271,21 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             )?;
         }
     }
+    let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
+    if let (Some(_), Some(settings)) = (&spin, &simulate) {
+        if matches!(settings.spin, Some(rub_dynamics::SpinProfile::Ramp { .. })) {
+            return Err(structural(
+                "simulate.ramp_end_spin_rad_per_s",
+                "a prescribed ramp and spin.mode = \"free\" exclude each other: with a free spin the drive torque moves the speed; [simulate] spin_* is its start",
+            ));
+        }
+        if !settings.unbalances.is_empty() {
+            return Err(structural(
+                "simulate.unbalance",
+                "spin.mode = \"free\" takes no unbalance yet (the rotation angle is not a state)",
+            ));
+        }
+    }
     let mut case = Case {
         name: file.name.clone(),
         description: file.description.clone(),
@@ -280,6 +295,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         contact_law,
         simulate,
         sweep: None,
+        spin,
         source: source.to_string(),
     };
     if let Some(sweep) = &file.sweep {

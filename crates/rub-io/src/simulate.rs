@@ -32,6 +32,9 @@ pub struct SimulationOutput<'a> {
     pub warnings: Vec<String>,
     /// Model-dependent defaults resolved by the binary: (name, value, unit).
     pub resolved: Vec<(&'static str, f64, &'static str)>,
+    /// The free spin's energy balance and speeds, (name, value, unit), written as
+    /// `/simulate/free_spin/<name>`; empty (no group) for a prescribed spin.
+    pub free_spin: Vec<(&'static str, f64, &'static str)>,
 }
 
 impl SimulationOutput<'_> {
@@ -67,6 +70,12 @@ pub fn write_simulation(
     let resolved = root.create_group("resolved").map_err(&map)?;
     for (name, value, unit) in &simulation.resolved {
         write_vector(&resolved, name, &[*value], unit).map_err(&map)?;
+    }
+    if !simulation.free_spin.is_empty() {
+        let group = root.create_group("free_spin").map_err(&map)?;
+        for (name, value, unit) in &simulation.free_spin {
+            write_vector(&group, name, &[*value], unit).map_err(&map)?;
+        }
     }
     let stats = root.create_group("stats").map_err(&map)?;
     for (name, value) in [

@@ -9,8 +9,9 @@ use num_complex::Complex64;
 use rub_config::dynamics::{InitialState, SimulateSettings};
 use rub_config::Case;
 use rub_dynamics::{
-    analyse, simulate, EquationsOfMotion, IntegratorOptions, ModelOptions, Recorder, RunAnalysis,
-    SimulationReport, SimulationSettings, SpinProfile,
+    analyse, simulate, DriveTorque, EnergyBalance, EquationsOfMotion, FreeSpin, FreeSpinOptions,
+    IntegratorOptions, ModelOptions, Recorder, RunAnalysis, SimulationReport, SimulationSettings,
+    SpinProfile,
 };
 use serde::Serialize;
 
@@ -74,6 +75,124 @@ pub struct RunOutcome {
     pub analysis: RunAnalysis,
     /// Warnings about silently changed settings (printed and stored in the file).
     pub warnings: Vec<String>,
+    /// The free spin's result (`None`: prescribed spin).
+    pub free_spin: Option<FreeSpinOutcome>,
+}
+
+/// What a free-spin run reports beside the lateral analysis (physics.md §6).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct FreeSpinOutcome {
+    /// Drive model: "none", "constant", "motor", "anemometer".
+    pub drive: &'static str,
+    /// Polar inertia used (kg·m²).
+    pub polar_inertia_kg_m2: f64,
+    /// Viscous bearing drag (N·m·s/rad).
+    pub bearing_drag_n_m_s_per_rad: f64,
+    /// Spin at the start (rad/s).
+    pub start_spin_rad_per_s: f64,
+    /// Spin at the end (rad/s).
+    pub final_spin_rad_per_s: f64,
+    /// The drive's own equilibrium without rub or bearing drag (rad/s): the anemometer's
+    /// free-running `Ω₀(V)` or the motor's no-load speed; `None` for the other drives.
+    pub drive_equilibrium_rad_per_s: Option<f64>,
+    /// Energy balance over the run (J).
+    pub energy: EnergySummary,
+}
+
+/// [`EnergyBalance`] for output (J).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct EnergySummary {
+    /// Work of the drive.
+    pub drive_work_j: f64,
+    /// Work of the bearing drag (≤ 0).
+    pub bearing_work_j: f64,
+    /// Work of the contact friction on the spin.
+    pub friction_spin_work_j: f64,
+    /// Work of the contact friction on the lateral motion.
+    pub friction_lateral_work_j: f64,
+    /// Work of the normal contact force.
+    pub normal_work_j: f64,
+    /// Dissipation in the linear dampers (≥ 0).
+    pub damper_dissipation_j: f64,
+    /// Normal-contact (hysteresis) dissipation.
+    pub normal_dissipation_j: f64,
+    /// Change of the lateral kinetic energy.
+    pub lateral_kinetic_change_j: f64,
+    /// Change of the potential energy (structure and gravity).
+    pub potential_change_j: f64,
+    /// Change of the spin's kinetic energy.
+    pub spin_kinetic_change_j: f64,
+    /// Change of the contact springs' energy.
+    pub contact_elastic_change_j: f64,
+    /// Energy change minus all the work: the integration error.
+    pub residual_j: f64,
+    /// `residual / Σ|terms|`.
+    pub relative_residual: f64,
+}
+
+impl From<EnergyBalance> for EnergySummary {
+    fn from(e: EnergyBalance) -> Self {
+        Self {
+            drive_work_j: e.drive_work,
+            bearing_work_j: e.bearing_work,
+            friction_spin_work_j: e.friction_spin_work,
+            friction_lateral_work_j: e.friction_lateral_work,
+            normal_work_j: e.normal_work,
+            damper_dissipation_j: e.damper_dissipation,
+            normal_dissipation_j: e.normal_dissipation,
+            lateral_kinetic_change_j: e.lateral_kinetic_change,
+            potential_change_j: e.potential_change,
+            spin_kinetic_change_j: e.spin_kinetic_change,
+            contact_elastic_change_j: e.contact_elastic_change,
+            residual_j: e.residual,
+            relative_residual: if e.scale > 0.0 {
+                e.residual / e.scale
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+impl FreeSpinOutcome {
+    /// The `(name, value, unit)` rows of `/simulate/free_spin`.
+    pub fn rows(&self) -> Vec<(&'static str, f64, &'static str)> {
+        let e = &self.energy;
+        vec![
+            ("polar_inertia", self.polar_inertia_kg_m2, "kg m^2"),
+            ("bearing_drag", self.bearing_drag_n_m_s_per_rad, "N m s/rad"),
+            ("start_spin", self.start_spin_rad_per_s, "rad/s"),
+            ("final_spin", self.final_spin_rad_per_s, "rad/s"),
+            (
+                "drive_equilibrium_spin",
+                self.drive_equilibrium_rad_per_s.unwrap_or(f64::NAN),
+                "rad/s",
+            ),
+            ("drive_work", e.drive_work_j, "J"),
+            ("bearing_work", e.bearing_work_j, "J"),
+            ("friction_spin_work", e.friction_spin_work_j, "J"),
+            ("friction_lateral_work", e.friction_lateral_work_j, "J"),
+            ("normal_work", e.normal_work_j, "J"),
+            ("damper_dissipation", e.damper_dissipation_j, "J"),
+            ("normal_dissipation", e.normal_dissipation_j, "J"),
+            ("lateral_kinetic_change", e.lateral_kinetic_change_j, "J"),
+            ("potential_change", e.potential_change_j, "J"),
+            ("spin_kinetic_change", e.spin_kinetic_change_j, "J"),
+            ("contact_elastic_change", e.contact_elastic_change_j, "J"),
+            ("energy_residual", e.residual_j, "J"),
+            ("energy_relative_residual", e.relative_residual, "1"),
+        ]
+    }
+}
+
+/// The drive's name and its own equilibrium speed (rad/s), if it has one.
+fn drive_reference(options: &FreeSpinOptions) -> (&'static str, Option<f64>) {
+    match options.drive {
+        DriveTorque::None => ("none", None),
+        DriveTorque::Constant { .. } => ("constant", None),
+        DriveTorque::Motor { no_load_speed, .. } => ("motor", Some(no_load_speed)),
+        DriveTorque::Anemometer(cup) => ("anemometer", Some(cup.free_running_spin())),
+    }
 }
 
 /// Physical real coordinates and velocities of the initial state.
@@ -138,7 +257,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         ))
     })?;
     let (start_spin, _, _) = spin.evaluate(0.0);
-    let spin_scale = match spin {
+    let mut spin_scale = match spin {
         SpinProfile::Constant { spin } => spin,
         SpinProfile::Ramp {
             start_spin,
@@ -146,6 +265,20 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             ..
         } => start_spin.max(end_spin),
     };
+    // A free spin's speed scale (v_ε, sampling) is the larger of its start and its
+    // drive's own equilibrium speed.
+    if let Some(options) = &case.spin {
+        if let Some(reference) = drive_reference(options).1 {
+            spin_scale = spin_scale.max(reference);
+        }
+        if spin_scale <= 0.0 {
+            return Err(InputError(format!(
+                "{}: spin.mode = \"free\" from rest needs a drive with its own speed (motor or anemometer), or a start spin > 0 in [simulate]",
+                case.name
+            ))
+            .into());
+        }
+    }
     let scales = rub_config::dynamics::model_scales(case).map_err(|e| InputError(e.to_string()))?;
     let contact_stiffness = case
         .contact_law
@@ -229,27 +362,47 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         .map_err(|e| InputError(e.to_string()))?;
     let sample_interval = sampling.interval;
     let mut recorder = Recorder::new(1, indices.clone());
-    let report = simulate(
-        &mut model,
-        &state,
-        &SimulationSettings {
-            start_time: 0.0,
-            end_time: duration,
-            integrator: IntegratorOptions {
-                method: settings.method,
-                relative_tolerance: settings.relative_tolerance,
-                absolute_tolerance,
-                sample_interval,
-                max_step: settings.max_step.unwrap_or(f64::INFINITY),
-                max_steps: settings
-                    .max_steps
-                    .unwrap_or(IntegratorOptions::default().max_steps),
-                ..IntegratorOptions::default()
-            },
+    let run_settings = SimulationSettings {
+        start_time: 0.0,
+        end_time: duration,
+        integrator: IntegratorOptions {
+            method: settings.method,
+            relative_tolerance: settings.relative_tolerance,
+            absolute_tolerance,
+            sample_interval,
+            max_step: settings.max_step.unwrap_or(f64::INFINITY),
+            max_steps: settings
+                .max_steps
+                .unwrap_or(IntegratorOptions::default().max_steps),
+            ..IntegratorOptions::default()
         },
-        &mut recorder,
-    )
-    .context("time integration")?;
+    };
+    let (report, free_spin) = match &case.spin {
+        None => (
+            simulate(&mut model, &state, &run_settings, &mut recorder)
+                .context("time integration")?,
+            None,
+        ),
+        Some(options) => {
+            let mut free = FreeSpin::new(&case.system, model.clone(), *options)
+                .map_err(|e| InputError(format!("spin: {e}")))?;
+            let full_state = free.initial_state(&state, start_spin)?;
+            let run = free
+                .simulate(&full_state, &run_settings, &mut recorder)
+                .context("time integration (free spin)")?;
+            let (drive, drive_equilibrium) = drive_reference(options);
+            let outcome = FreeSpinOutcome {
+                drive,
+                polar_inertia_kg_m2: options.polar_inertia,
+                bearing_drag_n_m_s_per_rad: options.bearing_damping,
+                start_spin_rad_per_s: start_spin,
+                final_spin_rad_per_s: run.final_spin,
+                drive_equilibrium_rad_per_s: drive_equilibrium,
+                energy: run.energy.into(),
+            };
+            (run.simulation, Some(outcome))
+        }
+    };
     let analysis = analyse(
         &recorder,
         model.contact_geometries(),
@@ -310,6 +463,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         report,
         analysis,
         warnings: sampling.warning.into_iter().collect(),
+        free_spin,
     })
 }
 
@@ -350,6 +504,8 @@ struct Summary {
     precession_locked: Option<bool>,
     phase_second_to_first_deg: Option<f64>,
     contacts: Vec<ContactSummary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    free_spin: Option<FreeSpinOutcome>,
 }
 
 /// Runs `rubsim simulate`.
@@ -444,6 +600,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 "1",
             ),
         ],
+        free_spin: outcome
+            .free_spin
+            .as_ref()
+            .map(FreeSpinOutcome::rows)
+            .unwrap_or_default(),
     };
     rub_io::simulate::write_simulation(&file, &simulation)?;
     let written = file.finish()?;
@@ -506,6 +667,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 spectrum_peak_rad_per_s: analysis.spectrum_peak.frequency,
             })
             .collect(),
+        free_spin: outcome.free_spin,
     };
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -599,6 +761,28 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         }
         if let Some(phase) = summary.phase_second_to_first_deg {
             println!("phase of d2/d1: {phase:.2} deg (0 cylindrical, 180 conical)");
+        }
+        if let Some(spin) = &summary.free_spin {
+            let e = &spin.energy;
+            println!();
+            println!(
+                "free spin (drive {}, I_p = {:e} kg m^2): Ω {:.6} → {:.6} rad/s{}",
+                spin.drive,
+                spin.polar_inertia_kg_m2,
+                spin.start_spin_rad_per_s,
+                spin.final_spin_rad_per_s,
+                spin.drive_equilibrium_rad_per_s
+                    .map(|s| format!(" (drive alone settles at {s:.6} rad/s)"))
+                    .unwrap_or_default()
+            );
+            println!(
+                "energy (J): drive {:.6e}, bearing {:.6e}, friction on spin {:.6e}, friction lateral {:.6e}, normal contact {:.6e}, dampers −{:.6e}",
+                e.drive_work_j, e.bearing_work_j, e.friction_spin_work_j, e.friction_lateral_work_j, e.normal_work_j, e.damper_dissipation_j
+            );
+            println!(
+                "  change: lateral kinetic {:.6e}, potential {:.6e}, spin kinetic {:.6e}; balance residual {:.3e} ({:.2e} of the terms)",
+                e.lateral_kinetic_change_j, e.potential_change_j, e.spin_kinetic_change_j, e.residual_j, e.relative_residual
+            );
         }
         println!();
         println!("wrote {}", summary.output);

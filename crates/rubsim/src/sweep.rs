@@ -527,6 +527,13 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             case.name
         ))
     })?;
+    if case.spin.is_some() {
+        return Err(InputError(format!(
+            "{}: spin.mode = \"free\": rubsim sweep steps a prescribed spin; run a free-spin run-up or coast-down with rubsim simulate (docs/dynamics.md, \"Free spin\")",
+            case.name
+        ))
+        .into());
+    }
     let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
     let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
     // Grid-point errors cite the user's file and the grid axis (issue 10).
