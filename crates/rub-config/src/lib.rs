@@ -79,6 +79,8 @@ pub struct Case {
     pub sweep: Option<sweep::SweepConfig>,
     /// The free spin of `[spin] mode = "free"` (`None`: the spin is prescribed).
     pub spin: Option<rub_dynamics::FreeSpinOptions>,
+    /// `[spin] track_window_s`: regime track of a free-spin transient (s).
+    pub spin_track_window: Option<f64>,
     /// The file text as given.
     pub source: String,
 }

@@ -81,6 +81,9 @@ pub struct SpinFile {
     /// The drive is removed at this time (s): a coast-down after it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub drive_end_time_s: Option<f64>,
+    /// Regime track of the transient: windows of this length (s), with the jump speeds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub track_window_s: Option<f64>,
     /// Cup-anemometer aerodynamic drive.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub anemometer: Option<AnemometerFile>,

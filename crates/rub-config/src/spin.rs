@@ -23,6 +23,14 @@ pub const DEFAULT_DRAG_CONVEX: f64 = 0.38;
 /// Default number of cups.
 pub const DEFAULT_CUPS: i64 = 3;
 
+/// `[spin] track_window_s` (s), validated `> 0`; `None` when absent.
+pub fn track_window(file: Option<&SpinFile>) -> Result<Option<f64>> {
+    match file.and_then(|f| f.track_window_s) {
+        Some(value) => Ok(Some(positive("spin.track_window_s", value)?)),
+        None => Ok(None),
+    }
+}
+
 /// `[spin]` into the free spin's options; `None` = prescribed (no `[spin]`, or
 /// `mode = "prescribed"` with no other key).
 pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinOptions>> {
@@ -45,6 +53,7 @@ pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinO
                 ),
                 ("no_load_speed_rpm", file.no_load_speed_rpm.is_some()),
                 ("drive_end_time_s", file.drive_end_time_s.is_some()),
+                ("track_window_s", file.track_window_s.is_some()),
                 ("anemometer", file.anemometer.is_some()),
             ];
             if let Some((key, _)) = given.iter().find(|(_, set)| *set) {

@@ -296,6 +296,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         simulate,
         sweep: None,
         spin,
+        spin_track_window: crate::spin::track_window(file.spin.as_ref())?,
         source: source.to_string(),
     };
     if let Some(sweep) = &file.sweep {

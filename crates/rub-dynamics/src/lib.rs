@@ -45,6 +45,6 @@ pub use ode::{
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
 pub use spin::{
-    CupAnemometer, DriveTorque, EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport,
-    WORK_STATES,
+    track_regimes, transient_jumps, CupAnemometer, DriveTorque, EnergyBalance, FreeSpin,
+    FreeSpinOptions, FreeSpinReport, TrackWindow, WORK_STATES,
 };

@@ -802,3 +802,73 @@ impl<O: Observer> StepSink for FreeSpinSink<'_, O> {
         });
     }
 }
+
+/// One window of a transient's regime track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackWindow {
+    /// Window start (s).
+    pub start: f64,
+    /// Window end (s).
+    pub end: f64,
+    /// Mean spin over the window (rad/s).
+    pub mean_spin: f64,
+    /// The system state of the window (physics.md §4).
+    pub regime: crate::analysis::Regime,
+}
+
+/// The regime of consecutive windows of `window` (s) over a recorded run: the state of a
+/// transient whose speed moves (a free-spin run-up or coast-down). Each window is
+/// analysed by [`crate::analyse`] with the rules of physics.md §4 (a window shorter than
+/// the steady windows of a stepped sweep sees the same rules on less data).
+pub fn track_regimes(
+    recorder: &crate::observer::Recorder,
+    geometries: &[crate::contact::ContactGeometry],
+    laws: &[crate::contact::ContactLaw],
+    window: f64,
+) -> Result<Vec<TrackWindow>> {
+    require_positive("track window", window)?;
+    let (Some(&first), Some(&last)) = (recorder.times.first(), recorder.times.last()) else {
+        return Ok(Vec::new());
+    };
+    let count = ((last - first) / window).floor() as usize;
+    let mut track = Vec::with_capacity(count);
+    for k in 0..count {
+        let start = first + k as f64 * window;
+        let end = start + window;
+        let analysis = crate::analysis::analyse(recorder, geometries, laws, start, end)?;
+        track.push(TrackWindow {
+            start,
+            end,
+            mean_spin: analysis.mean_spin,
+            regime: analysis.regime,
+        });
+    }
+    Ok(track)
+}
+
+/// Jump speeds read from a regime track (physics.md §4 definitions, on a transient):
+/// `(jump_up, jump_down)` (rad/s). Jump-up: the spin at the boundary where, with the spin
+/// rising, the state first leaves whirl; jump-down: where, falling, it first re-enters
+/// whirl after being out of it. The boundary spin is the mean of the two windows' means.
+pub fn transient_jumps(track: &[TrackWindow]) -> (Option<f64>, Option<f64>) {
+    use crate::analysis::Regime;
+    let mut up = None;
+    let mut down = None;
+    for pair in track.windows(2) {
+        let (before, after) = (pair[0], pair[1]);
+        let boundary = 0.5 * (before.mean_spin + after.mean_spin);
+        let rising = after.mean_spin > before.mean_spin;
+        if up.is_none() && rising && before.regime == Regime::Whirl && after.regime != Regime::Whirl
+        {
+            up = Some(boundary);
+        }
+        if down.is_none()
+            && !rising
+            && before.regime != Regime::Whirl
+            && after.regime == Regime::Whirl
+        {
+            down = Some(boundary);
+        }
+    }
+    (up, down)
+}

@@ -590,3 +590,37 @@ fn bad_free_spin_options_are_refused_with_their_numbers() {
     })
     .contains("drag_concave = 0.3"));
 }
+
+#[test]
+fn transient_jumps_are_read_where_the_track_leaves_and_reenters_whirl() {
+    use rub_dynamics::{transient_jumps, Regime, TrackWindow};
+    let window = |k: usize, spin: f64, regime: Regime| TrackWindow {
+        start: k as f64,
+        end: k as f64 + 1.0,
+        mean_spin: spin,
+        regime,
+    };
+    // Run-up: whirl at 4, 5, 6, whip from 7: jump-up at the boundary (6 + 7)/2.
+    let up = [
+        window(0, 4.0, Regime::Whirl),
+        window(1, 5.0, Regime::Whirl),
+        window(2, 6.0, Regime::Whirl),
+        window(3, 7.0, Regime::Whip),
+        window(4, 8.0, Regime::Whip),
+    ];
+    assert_eq!(transient_jumps(&up), (Some(6.5), None));
+    // Coast-down: whip at 9, 8, whirl from 7: jump-down at 7.5; no rising crossing.
+    let down = [
+        window(0, 9.0, Regime::Whip),
+        window(1, 8.0, Regime::Mixed),
+        window(2, 7.0, Regime::Whirl),
+        window(3, 6.0, Regime::Whirl),
+    ];
+    assert_eq!(transient_jumps(&down), (None, Some(7.5)));
+    // A whirl window that is left while the spin falls is no jump-up.
+    let falling_out = [
+        window(0, 6.0, Regime::Whirl),
+        window(1, 5.0, Regime::NoContact),
+    ];
+    assert_eq!(transient_jumps(&falling_out), (None, None));
+}

@@ -79,8 +79,21 @@ pub struct RunOutcome {
     pub free_spin: Option<FreeSpinOutcome>,
 }
 
-/// What a free-spin run reports beside the lateral analysis (physics.md §6).
+/// One window of the transient's regime track.
 #[derive(Debug, Clone, Copy, Serialize)]
+pub struct TrackRow {
+    /// Window start (s).
+    pub start_s: f64,
+    /// Window end (s).
+    pub end_s: f64,
+    /// Mean spin (rad/s).
+    pub mean_spin_rad_per_s: f64,
+    /// System state.
+    pub regime: &'static str,
+}
+
+/// What a free-spin run reports beside the lateral analysis (physics.md §6).
+#[derive(Debug, Clone, Serialize)]
 pub struct FreeSpinOutcome {
     /// Drive model: "none", "constant", "motor", "anemometer".
     pub drive: &'static str,
@@ -97,6 +110,13 @@ pub struct FreeSpinOutcome {
     pub drive_equilibrium_rad_per_s: Option<f64>,
     /// Energy balance over the run (J).
     pub energy: EnergySummary,
+    /// Regime track of the transient (`[spin] track_window_s`), empty when not asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub track: Vec<TrackRow>,
+    /// Spin where, rising, the track first leaves whirl (rad/s).
+    pub transient_jump_up_rad_per_s: Option<f64>,
+    /// Spin where, falling, the track first re-enters whirl (rad/s).
+    pub transient_jump_down_rad_per_s: Option<f64>,
 }
 
 /// [`EnergyBalance`] for output (J).
@@ -181,6 +201,16 @@ impl FreeSpinOutcome {
             ("contact_elastic_change", e.contact_elastic_change_j, "J"),
             ("energy_residual", e.residual_j, "J"),
             ("energy_relative_residual", e.relative_residual, "1"),
+            (
+                "transient_jump_up",
+                self.transient_jump_up_rad_per_s.unwrap_or(f64::NAN),
+                "rad/s",
+            ),
+            (
+                "transient_jump_down",
+                self.transient_jump_down_rad_per_s.unwrap_or(f64::NAN),
+                "rad/s",
+            ),
         ]
     }
 }
@@ -399,6 +429,9 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
                 final_spin_rad_per_s: run.final_spin,
                 drive_equilibrium_rad_per_s: drive_equilibrium,
                 energy: run.energy.into(),
+                track: Vec::new(),
+                transient_jump_up_rad_per_s: None,
+                transient_jump_down_rad_per_s: None,
             };
             (run.simulation, Some(outcome))
         }
@@ -411,6 +444,28 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         duration,
     )
     .context("analysis of the steady window")?;
+    let mut free_spin = free_spin;
+    if let (Some(outcome), Some(window)) = (free_spin.as_mut(), case.spin_track_window) {
+        let track = rub_dynamics::track_regimes(
+            &recorder,
+            model.contact_geometries(),
+            model.contact_laws(),
+            window,
+        )
+        .map_err(|e| InputError(format!("spin.track_window_s = {window}: {e}")))?;
+        let (up, down) = rub_dynamics::transient_jumps(&track);
+        outcome.transient_jump_up_rad_per_s = up;
+        outcome.transient_jump_down_rad_per_s = down;
+        outcome.track = track
+            .iter()
+            .map(|w| TrackRow {
+                start_s: w.start,
+                end_s: w.end,
+                mean_spin_rad_per_s: w.mean_spin,
+                regime: w.regime.name(),
+            })
+            .collect();
+    }
     let stations = settings
         .record_stations
         .iter()
@@ -667,7 +722,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 spectrum_peak_rad_per_s: analysis.spectrum_peak.frequency,
             })
             .collect(),
-        free_spin: outcome.free_spin,
+        free_spin: outcome.free_spin.clone(),
     };
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -783,6 +838,18 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                 "  change: lateral kinetic {:.6e}, potential {:.6e}, spin kinetic {:.6e}; balance residual {:.3e} ({:.2e} of the terms)",
                 e.lateral_kinetic_change_j, e.potential_change_j, e.spin_kinetic_change_j, e.residual_j, e.relative_residual
             );
+            if !spin.track.is_empty() {
+                let show = |v: Option<f64>| {
+                    v.map(|s| format!("{s:.4} rad/s"))
+                        .unwrap_or_else(|| "not crossed".into())
+                };
+                println!(
+                    "transient ({} windows): leaves whirl rising at {}, re-enters whirl falling at {}",
+                    spin.track.len(),
+                    show(spin.transient_jump_up_rad_per_s),
+                    show(spin.transient_jump_down_rad_per_s)
+                );
+            }
         }
         println!();
         println!("wrote {}", summary.output);
