@@ -10,7 +10,7 @@
 # small-torque estimate ΔΩ ≈ T_rub/|∂T/∂Ω|. Writes slowdown-out/summary.md and
 # slowdown-out/slowdown.png (copied to docs/figures/study/ unless COPY_FIGURES=0).
 # Environment: WINDS (m/s list), INERTIA_SCALE (default 0.1, see below), JOBS (default 2),
-# CARGO_TARGET_DIR.
+# CARGO_TARGET_DIR, RUBSIM (a built binary: skips the build).
 #
 # INERTIA_SCALE: the spin state's I_p is the model's 2e-4 kg m² times this factor (the
 # gyroscopic matrix keeps the model's). The steady speed does not depend on I_p (at a steady
@@ -19,7 +19,7 @@
 set -euo pipefail
 
 OUT="${1:-slowdown-out}"
-WINDS="${WINDS:-0.9 1.1 1.3 1.5 1.7 1.9 2.2 2.6 3.0 4.0}"
+WINDS="${WINDS:-0.9 1.1 1.3 1.5 1.6 1.7 1.9 2.2 2.6 3.0 4.0 6.0}"
 INERTIA_SCALE="${INERTIA_SCALE:-0.1}"
 JOBS="${JOBS:-2}"
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -36,18 +36,21 @@ python3 -c 'import matplotlib, numpy' 2>/dev/null || {
     exit 2
 }
 start=$(date +%s)
-CARGO_TARGET_DIR="$TARGET" cargo build --release -p rubsim
-RUBSIM="$TARGET/release/rubsim"
+if [ -z "${RUBSIM:-}" ]; then
+    CARGO_TARGET_DIR="$TARGET" cargo build --release -p rubsim
+    RUBSIM="$TARGET/release/rubsim"
+fi
 
 # One config per wind speed.
 python3 - "$OUT" "$INERTIA_SCALE" $WINDS <<'PY'
 import math, re, sys
-out, scale, winds = sys.argv[1], float(sys.argv[2]), [float(v) for v in sys.argv[3:]]
+out, scale, names = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
 base = open("configs/study/tb-anemometer.toml").read()
 cc, cv, r, area, rho, cups = 1.42, 0.38, 0.07, 2.0e-3, 1.225, 3
 k = math.sqrt(cv / cc)
 inertia = 2.0e-4 * scale
-for v in winds:
+for name in names:
+    v = float(name)
     omega0 = v / r * (1 - k) / (1 + k)
     K = 0.25 * cups * rho * area * r
     slope = 2 * K * r * (cc * abs(v - omega0 * r) + cv * (v + omega0 * r))
@@ -61,7 +64,7 @@ for v in winds:
     text = text.replace('drive = "anemometer"',
                         f'drive = "anemometer"\npolar_inertia_kg_m2 = {inertia!r}')
     text = text.replace("relative_tolerance = 1.0e-7", 'relative_tolerance = 1.0e-7\nmethod = "bdf"')
-    open(f"{out}/v{v:g}.toml", "w").write(text)
+    open(f"{out}/v{name}.toml", "w").write(text)
 PY
 
 for v in $WINDS; do echo "$v"; done | xargs -P "$JOBS" -I{} sh -c \
@@ -73,19 +76,20 @@ import h5py, numpy as np
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-out, winds = sys.argv[1], [float(v) for v in sys.argv[2:]]
+out, names = sys.argv[1], sys.argv[2:]
 cc, cv, r, area, rho, cups = 1.42, 0.38, 0.07, 2.0e-3, 1.225, 3
 K = 0.25 * cups * rho * area * r
 rows = []
-for v in winds:
+for name in names:
+    v = float(name)
     try:
-        s = json.load(open(f"{out}/v{v:g}.json"))
+        s = json.load(open(f"{out}/v{name}.json"))
     except Exception as e:
         rows.append((v, None, str(e)))
         continue
     fs = s["free_spin"]
     omega0 = fs["drive_equilibrium_rad_per_s"]
-    with h5py.File(f"{out}/v{v:g}.h5") as f:
+    with h5py.File(f"{out}/v{name}.h5") as f:
         t = f["/simulate/history/time"][:]
         spin = f["/simulate/history/spin"][:]
     t0 = s["resolved"]["window_start"]

@@ -830,7 +830,9 @@ pub fn track_regimes(
     let (Some(&first), Some(&last)) = (recorder.times.first(), recorder.times.last()) else {
         return Ok(Vec::new());
     };
-    let count = ((last - first) / window).floor() as usize;
+    // A window ending within 1e-9 of the last sample still counts (the sample times are
+    // sums of the interval).
+    let count = ((last - first) / window + 1e-9).floor() as usize;
     let mut track = Vec::with_capacity(count);
     for k in 0..count {
         let start = first + k as f64 * window;
