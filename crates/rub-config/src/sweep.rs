@@ -285,7 +285,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         file.record_window_s.unwrap_or(decay),
     )?;
     let start = match file.start.as_deref() {
-        None | Some("rolling") => {
+        None | Some("rolling") | Some("steady") => {
             let n_c = case.system.contacts().len();
             if !file.start_phases_deg.is_empty() && file.start_phases_deg.len() != n_c {
                 return Err(invalid(
@@ -301,7 +301,19 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
                         .to_radians(),
                 );
             }
-            StartState::Rolling { phases }
+            if file.start.as_deref() == Some("steady") {
+                if matches!(mode, SweepMode::Ramp { .. }) {
+                    return Err(invalid(
+                        "sweep.start",
+                        "\"steady\"",
+                        "needs mode = \"stepped\" (a ramp carries each speed's state into the \
+                         next, so its speeds cannot start from their own steady solutions)",
+                    ));
+                }
+                StartState::Steady { phases }
+            } else {
+                StartState::Rolling { phases }
+            }
         }
         Some("rest") => StartState::Rest {
             perturbation: crate::validate::finite(
@@ -314,7 +326,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             return Err(invalid(
                 "sweep.start",
                 format!("\"{other}\""),
-                "must be \"rolling\" or \"rest\"",
+                "must be \"rolling\", \"rest\" or \"steady\"",
             ))
         }
     };

@@ -12,6 +12,7 @@ pub mod regions;
 pub mod simulate;
 pub mod sweep;
 pub mod sweep_figures;
+pub mod sweep_steady;
 
 use thiserror::Error;
 

@@ -191,6 +191,8 @@ pub struct SweepRecord {
     pub analytic_compliant_window_case: Vec<f64>,
     /// Why the analytic comparison failed ("" if it did not).
     pub analytic_message: String,
+    /// The steady-branch prediction (and steady starts), subgroup `steady`.
+    pub steady: crate::sweep_steady::SteadyColumns,
 }
 
 impl SweepRecord {
@@ -347,6 +349,7 @@ impl SweepRecord {
             analytic_compliant_windows: compliant_windows,
             analytic_compliant_window_case: compliant_window_case,
             analytic_message: message,
+            steady: crate::sweep_steady::SteadyColumns::from_result(result),
         }
     }
 
@@ -651,6 +654,7 @@ fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoEr
         )
         .map_err(&map)?;
         write_string_attr(&group, "analytic_failure", &record.analytic_message).map_err(&map)?;
+        record.steady.write(&group).map_err(&map)?;
     }
     let rows = jump_rows(&content.records);
     let jumps = root.create_group("jumps").map_err(&map)?;
@@ -851,6 +855,7 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             )
             .map_err(&map)?,
             analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
+            steady: crate::sweep_steady::SteadyColumns::read(&group).map_err(&map)?,
         };
         record.check_lengths().map_err(|message| IoError::Hdf5 {
             path: path.display().to_string(),

@@ -50,6 +50,55 @@ pub struct BranchRequest {
     pub max_points: usize,
 }
 
+impl BranchRequest {
+    /// The request `rubsim branches` and a sweep's prediction use for `system` over
+    /// `spin_range` (rad/s): the whip and whirl search over `precession_range`
+    /// (backward, rad/s) or, when `None`, over `[1e-3 p, max(3 p, 1.2 Ω_hi max R/C)]` with
+    /// `p` the highest pinned precession at rest; `precession_points` clamped to
+    /// `[50, 2000]`; whirl in phase (and, with two or more contacts, contact 1 against
+    /// the rest out of phase); 5000 points per direction.
+    pub fn for_system(
+        system: &System,
+        spin_range: (f64, f64),
+        precession_range: Option<(f64, f64)>,
+        precession_points: usize,
+        phase_points: usize,
+    ) -> Result<Self> {
+        let precession_range = match precession_range {
+            Some(range) => range,
+            None => {
+                let analytic = RubModel::new(system, rub_analytic::ContactLaw::Rigid)?;
+                let highest = analytic
+                    .pinned_precessions(0.0)?
+                    .iter()
+                    .fold(0.0_f64, |acc, p| acc.max(p.abs()));
+                let rolling = spin_range.1
+                    * analytic
+                        .radius_to_clearance_ratios()
+                        .iter()
+                        .fold(0.0_f64, |a, b| a.max(*b));
+                (1e-3 * highest, (3.0 * highest).max(1.2 * rolling))
+            }
+        };
+        let n_c = system.contacts().len();
+        let whirl_phases = if n_c == 1 {
+            vec![vec![0.0]]
+        } else {
+            let mut out_of_phase = vec![std::f64::consts::PI; n_c];
+            out_of_phase[0] = 0.0;
+            vec![vec![0.0; n_c], out_of_phase]
+        };
+        Ok(Self {
+            spin_range,
+            precession_range,
+            precession_points: precession_points.clamp(50, 2000),
+            phase_points,
+            whirl_phases,
+            max_points: 5000,
+        })
+    }
+}
+
 /// Where a branch came from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Seed {
@@ -666,5 +715,70 @@ fn coexistence(segments: &[StableSegment]) -> Vec<(f64, f64)> {
             out.push((start, spin));
         }
     }
+    out
+}
+
+/// The stable steady solutions of `report` at spin `Ω` (rad/s), solved exactly there:
+/// for every stable segment whose spin interval holds `Ω`, Newton from the linear
+/// interpolation between the two segment points that bracket `Ω`, kept when it converges
+/// to a stable solution within 1e-3 (relative) of the interpolated precession (so it is
+/// the segment's own solution, not a neighbour's). Ordered by the position of their regime
+/// in `preference` (regimes not listed last), then by branch index: `(branch, solution,
+/// stability)`. `model` must be the model the report was traced on.
+pub fn stable_solutions_at(
+    model: &mut SteadyModel,
+    report: &BranchReport,
+    spin: f64,
+    preference: &[SolutionRegime],
+) -> Vec<(usize, SteadySolution, Stability)> {
+    let mut out = Vec::new();
+    for segment in &report.stable_segments {
+        let (lo, hi) = segment.spin_interval;
+        if !(spin >= lo && spin <= hi) {
+            continue;
+        }
+        let points = &report.branches[segment.branch].points[segment.points.0..=segment.points.1];
+        let bracket = points.windows(2).find(|pair| {
+            let (a, b) = (pair[0].solution.spin, pair[1].solution.spin);
+            spin >= a.min(b) && spin <= a.max(b)
+        });
+        let (a, b) = match bracket {
+            Some(pair) => (&pair[0].solution, &pair[1].solution),
+            None => (&points[0].solution, &points[0].solution),
+        };
+        let t = if b.spin != a.spin {
+            (spin - a.spin) / (b.spin - a.spin)
+        } else {
+            0.0
+        };
+        let state: Vec<f64> = a
+            .state
+            .iter()
+            .zip(&b.state)
+            .map(|(x, y)| x + t * (y - x))
+            .collect();
+        let precession = a.precession + t * (b.precession - a.precession);
+        let Ok(solution) = solve_steady(model, &state, precession, spin) else {
+            continue;
+        };
+        if (solution.precession - precession).abs() > 1e-3 * precession.abs()
+            || solution.contacts.iter().any(|c| c.normal_force <= 0.0)
+        {
+            continue;
+        }
+        let Ok(stability) = stability(model, &solution.state, solution.precession, spin) else {
+            continue;
+        };
+        if stability.is_stable() {
+            out.push((segment.branch, solution, stability));
+        }
+    }
+    let rank = |regime: SolutionRegime| {
+        preference
+            .iter()
+            .position(|r| *r == regime)
+            .unwrap_or(preference.len())
+    };
+    out.sort_by_key(|(branch, solution, _)| (rank(solution.regime()), *branch));
     out
 }

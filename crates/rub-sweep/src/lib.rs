@@ -17,6 +17,7 @@ pub mod jumps;
 pub mod map;
 pub mod plan;
 pub mod run;
+pub mod steady;
 
 pub use analytic::{
     analytic_comparison, common_linear_stiffness, AnalyticComparison, AnalyticOutcome,
@@ -36,3 +37,4 @@ pub use run::{
     add_stats, initial_state, run_sweep, run_sweep_with_progress, system_regime, SpeedResult,
     SweepFailure, SweepResult,
 };
+pub use steady::{steady_scope, SpeedStart, SteadyOutcome, SteadyPrediction};

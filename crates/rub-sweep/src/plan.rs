@@ -91,6 +91,16 @@ pub enum StartState {
         /// Phase `φ_j` of each contact (rad); empty = all in phase (0).
         phases: Vec<f64>,
     },
+    /// Every speed from the stable steady solution of the compliant model at that speed
+    /// (`crate::steady`): rising sweeps prefer whirl, falling sweeps whip. The speeds are
+    /// then independent of each other and run in parallel. A speed with no stable steady
+    /// solution starts from the `Rolling` orbit with `phases` at that speed (the
+    /// fallback, recorded per speed). Stepped mode only; the case must be in the steady
+    /// solver's scope (`crate::steady::steady_scope`).
+    Steady {
+        /// Phases `φ_j` (rad) of the fallback rolling orbit; empty = all in phase.
+        phases: Vec<f64>,
+    },
 }
 
 /// The fixed-grid full spectrum stored per speed (for a cascade figure).
@@ -229,7 +239,18 @@ impl SweepSettings {
                     });
                 }
             }
-            StartState::Rolling { phases } => {
+            StartState::Rolling { phases } | StartState::Steady { phases } => {
+                if matches!(self.start, StartState::Steady { .. })
+                    && matches!(self.mode, SweepMode::Ramp { .. })
+                {
+                    return Err(SweepError::OutOfRange {
+                        name: "start".into(),
+                        value: f64::NAN,
+                        requirement: "a steady start needs the stepped mode (a ramp carries \
+                                      each speed's state into the next)"
+                            .into(),
+                    });
+                }
                 for (index, &value) in phases.iter().enumerate() {
                     if !value.is_finite() {
                         return Err(SweepError::NonFinite {
@@ -348,6 +369,14 @@ impl SweepCase {
             &self.model_options(SpinProfile::Constant { spin: first_speed }),
         )
         .map_err(|error| wrap(error.to_string()))?;
+        if matches!(settings.start, StartState::Steady { .. }) {
+            crate::steady::steady_scope(self).map_err(|reason| {
+                wrap(format!(
+                    "start = \"steady\": the model is outside the steady solver's scope: \
+                     {reason}; use start = \"rolling\" or \"rest\""
+                ))
+            })?;
+        }
         let interval = self.integrator.sample_interval;
         let mut windows = vec![
             ("record_window", settings.record_window),

@@ -20,6 +20,7 @@ use crate::analytic::{
 use crate::plan::{
     Direction, GridPoint, SettleSettings, StartState, SweepCase, SweepJob, SweepMode,
 };
+use crate::steady::{SpeedStart, SteadyOutcome};
 
 /// The result at one speed.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,6 +96,11 @@ pub struct SweepResult {
     pub analytic: AnalyticOutcome,
     /// Work summed over the sweep (in speed order).
     pub total_stats: StepStats,
+    /// What the steady branches of the same model predict (`crate::steady`).
+    pub steady: SteadyOutcome,
+    /// With `StartState::Steady`: per completed speed, the branch it started on (`None`:
+    /// no stable steady solution there, the rolling fallback). Empty for other starts.
+    pub steady_starts: Vec<Option<usize>>,
 }
 
 impl SweepResult {
@@ -155,7 +161,35 @@ pub fn run_sweep_with_progress(
         failure: None,
         analytic,
         total_stats: StepStats::default(),
+        steady: SteadyOutcome::Failed(String::new()),
+        steady_starts: Vec::new(),
     };
+    let traced = crate::steady::trace_for_sweep(&job.case, &job.settings);
+    result.steady = match &traced {
+        Ok((report, _)) => {
+            SteadyOutcome::Predicted(crate::steady::prediction(report, &job.settings))
+        }
+        Err(outcome) => outcome.clone(),
+    };
+    if let StartState::Steady { phases } = &job.settings.start {
+        match traced {
+            Ok((report, model)) => {
+                run_steady_started(job, &report, &model, phases, &mut result, progress)
+            }
+            Err(outcome) => {
+                let message = match outcome {
+                    SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
+                    SteadyOutcome::Predicted(_) => unreachable!("an error outcome"),
+                };
+                result.failure = Some(SweepFailure {
+                    speed_idx: 0,
+                    spin: speeds.first().copied().unwrap_or(f64::NAN),
+                    message: format!("start = \"steady\": no steady branches: {message}"),
+                });
+            }
+        }
+        return result;
+    }
     let mut state: Option<Vec<f64>> = None;
     for (speed_idx, &spin) in speeds.iter().enumerate() {
         let outcome = match (&job.settings.mode, speed_idx, &state) {
@@ -196,6 +230,83 @@ pub fn run_sweep_with_progress(
     result
 }
 
+/// The speeds of a steady-started sweep, each from its own start (`crate::steady`), in
+/// parallel on the current rayon pool (the map's, so idle map threads take speeds of
+/// running sweeps). Every speed depends on the job and its index only, so the numbers do
+/// not depend on the thread count; results are kept in speed order up to the first
+/// failure, and `progress` is called in that order once all have finished.
+fn run_steady_started(
+    job: &SweepJob,
+    report: &rub_steady::BranchReport,
+    model: &rub_steady::SteadyModel,
+    phases: &[f64],
+    result: &mut SweepResult,
+    progress: &mut dyn FnMut(usize, f64),
+) {
+    use rayon::prelude::*;
+    let settle = job.settings.first_settle();
+    let speeds = job.speeds();
+    let outcomes: Vec<_> = speeds
+        .par_iter()
+        .enumerate()
+        .map(|(speed_idx, &spin)| {
+            let start = crate::steady::speed_start(model, report, spin, job.direction);
+            let (state, branch) = match start {
+                SpeedStart::Steady { branch, state, .. } => {
+                    let equations = EquationsOfMotion::new(
+                        &job.case.system,
+                        &job.case.model_options(SpinProfile::Constant { spin }),
+                    )
+                    .map_err(dynamics_message)?;
+                    let n = model.n_coordinates();
+                    let state = if equations.state_dimension() == state.len()
+                        && matches!(job.case.reduction, rub_dynamics::Reduction::Full)
+                    {
+                        state
+                    } else {
+                        equations
+                            .state_from_physical(&state[..n], &state[n..2 * n])
+                            .map_err(dynamics_message)?
+                    };
+                    (state, Some(branch))
+                }
+                SpeedStart::Fallback => {
+                    let equations = EquationsOfMotion::new(
+                        &job.case.system,
+                        &job.case.model_options(SpinProfile::Constant { spin }),
+                    )
+                    .map_err(dynamics_message)?;
+                    let rolling = StartState::Rolling {
+                        phases: phases.to_vec(),
+                    };
+                    (initial_state(&job.case, &rolling, &equations, spin)?, None)
+                }
+            };
+            let (speed, _) = run_stepped_speed(job, speed_idx, spin, &settle, Some(&state))?;
+            Ok::<_, String>((speed, branch))
+        })
+        .collect();
+    for (speed_idx, outcome) in outcomes.into_iter().enumerate() {
+        match outcome {
+            Ok((speed, branch)) => {
+                add_stats(&mut result.total_stats, &speed.stats);
+                let spin = speed.spin;
+                result.speeds.push(speed);
+                result.steady_starts.push(branch);
+                progress(speed_idx, spin);
+            }
+            Err(message) => {
+                result.failure = Some(SweepFailure {
+                    speed_idx,
+                    spin: speeds[speed_idx],
+                    message,
+                });
+                break;
+            }
+        }
+    }
+}
+
 fn dynamics_message(error: DynamicsError) -> String {
     error.to_string()
 }
@@ -215,7 +326,9 @@ pub fn initial_state(
             let velocity = vec![0.0; displacement.len()];
             (displacement, velocity)
         }
-        StartState::Rolling { phases } => rolling_orbit(&case.system, spin, phases)?,
+        StartState::Rolling { phases } | StartState::Steady { phases } => {
+            rolling_orbit(&case.system, spin, phases)?
+        }
     };
     model
         .state_from_physical(&displacement, &velocity)

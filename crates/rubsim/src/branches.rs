@@ -10,7 +10,6 @@
 //! and a spin range, and writes a different file. Sharing a name would give one command
 //! two inputs, two costs and two file layouts.
 
-use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -196,39 +195,14 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
             "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting)"
         ))
     })?;
-    let analytic = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid)
-        .map_err(|e| InputError(format!("branches: {e}")))?;
-    let pinned = analytic
-        .pinned_precessions(0.0)
-        .context("pinned frequencies")?;
-    let precession_range = match case.regions.precession_range {
-        Some(range) => range,
-        None => {
-            let highest = pinned.iter().fold(0.0_f64, |acc, p| acc.max(p.abs()));
-            let rolling = spin_max
-                * analytic
-                    .radius_to_clearance_ratios()
-                    .iter()
-                    .fold(0.0_f64, |a, b| a.max(*b));
-            (1e-3 * highest, (3.0 * highest).max(1.2 * rolling))
-        }
-    };
-    let n_c = case.system.contacts().len();
-    let whirl_phases = if n_c == 1 {
-        vec![vec![0.0]]
-    } else {
-        let mut out_of_phase = vec![PI; n_c];
-        out_of_phase[0] = 0.0;
-        vec![vec![0.0; n_c], out_of_phase]
-    };
-    let request = BranchRequest {
-        spin_range: (spin_min, spin_max),
-        precession_range,
-        precession_points: case.regions.whip_precession_points.clamp(50, 2000),
-        phase_points: case.regions.whip_phase_points,
-        whirl_phases,
-        max_points: 5000,
-    };
+    let request = BranchRequest::for_system(
+        &case.system,
+        (spin_min, spin_max),
+        case.regions.precession_range,
+        case.regions.whip_precession_points,
+        case.regions.whip_phase_points,
+    )
+    .map_err(|e| InputError(format!("branches: {e}")))?;
     let report = trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
         .context("steady branches")?;
     let content = columns(&case, &report, slip_scale, slip_rule.clone());

@@ -155,8 +155,40 @@ struct GridSummary {
     analytic_contact_stiffness_n_per_m: Option<f64>,
     analytic_compliant_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
     analytic_whip_precession_rad_per_s: Option<f64>,
+    /// The steady branches of the same model (rub-steady, docs/analytic.md): "predicted",
+    /// or why there is no prediction (out of scope, failed, not stored).
+    steady_prediction: String,
+    /// Predicted jump-ups (rising: where a stable steady whirl ends), by spin.
+    predicted_jump_up: Vec<PredictedJumpSummary>,
+    /// Predicted jump-downs (falling: where a stable steady whip ends), by spin.
+    predicted_jump_down: Vec<PredictedJumpSummary>,
+    /// Spin intervals where two or more stable steady solutions coexist (rad/s).
+    predicted_coexistence_rad_per_s: Vec<[f64; 2]>,
+    /// `start = "steady"`: speeds with no stable steady solution, started from the
+    /// rolling orbit instead (direction, spin).
+    steady_start_fallback_rad_per_s: Vec<(String, f64)>,
     /// Per sweep direction and speed: state, `δ/C`, total spin torque.
     speeds: Vec<SpeedSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct PredictedJumpSummary {
+    spin_rad_per_s: f64,
+    /// "continuous" (the regime changes on a stable branch), "fold", "loss-of-stability"
+    /// or "branch-end".
+    kind: String,
+    /// Where the stable segment itself ends on that side (rad/s).
+    stable_until_rad_per_s: f64,
+}
+
+fn predicted(jumps: &rub_io::sweep_steady::PredictedJumps) -> Vec<PredictedJumpSummary> {
+    (0..jumps.spin.len())
+        .map(|idx| PredictedJumpSummary {
+            spin_rad_per_s: jumps.spin[idx],
+            kind: jumps.kind.get(idx).cloned().unwrap_or_default(),
+            stable_until_rad_per_s: jumps.stable_until.get(idx).copied().unwrap_or(f64::NAN),
+        })
+        .collect()
 }
 
 #[derive(Debug, Serialize)]
@@ -274,6 +306,27 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                         |w| [w[0], w[1]],
                     ),
                     analytic_whip_precession_rad_per_s: finite(record.analytic_whip),
+                    steady_prediction: if record.steady.message.is_empty() {
+                        "predicted".into()
+                    } else {
+                        record.steady.message.clone()
+                    },
+                    predicted_jump_up: predicted(&record.steady.jump_up),
+                    predicted_jump_down: predicted(&record.steady.jump_down),
+                    predicted_coexistence_rad_per_s: record.steady.coexistence.clone(),
+                    steady_start_fallback_rad_per_s: content
+                        .records
+                        .iter()
+                        .filter(|r| r.grid_idx == row.grid_idx)
+                        .flat_map(|r| {
+                            r.steady
+                                .start_branch
+                                .iter()
+                                .zip(&r.spin)
+                                .filter(|(branch, _)| branch.is_nan())
+                                .map(|(_, spin)| (r.direction.clone(), *spin))
+                        })
+                        .collect(),
                     speeds: content
                         .records
                         .iter()
@@ -409,6 +462,9 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
                 .unwrap_or_default()
         );
     }
+    for row in &summary.grid {
+        print_steady_prediction(row);
+    }
     for (job, message) in &summary.failed_sweeps {
         println!("failed sweep {job}: {message}");
     }
@@ -432,6 +488,104 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         println!("wrote {figure}");
     }
     Ok(())
+}
+
+/// The steady branches' predicted jumps of one grid point beside the simulated ones, each
+/// with its distance from the simulated jump in speed steps (the sweep's spacing near it).
+fn print_steady_prediction(row: &GridSummary) {
+    if row.steady_prediction != "predicted" {
+        println!(
+            "  grid {}: steady branches: no prediction ({})",
+            row.grid_idx, row.steady_prediction
+        );
+        return;
+    }
+    let step = |spin: f64, direction: &str| {
+        let mut spins: Vec<f64> = row
+            .speeds
+            .iter()
+            .filter(|s| s.direction == direction)
+            .map(|s| s.spin_rad_per_s)
+            .collect();
+        spins.sort_by(f64::total_cmp);
+        spins
+            .windows(2)
+            .min_by(|a, b| {
+                let centre = |w: &[f64]| (0.5 * (w[0] + w[1]) - spin).abs();
+                centre(a).total_cmp(&centre(b))
+            })
+            .map(|w| w[1] - w[0])
+    };
+    for (name, jumps, simulated, direction) in [
+        (
+            "jump-up",
+            &row.predicted_jump_up,
+            row.jump_up_rad_per_s,
+            "up",
+        ),
+        (
+            "jump-down",
+            &row.predicted_jump_down,
+            row.jump_down_rad_per_s,
+            "down",
+        ),
+    ] {
+        if jumps.is_empty() {
+            println!(
+                "  grid {}: steady branches predict no {name} (no stable steady {} in range)",
+                row.grid_idx,
+                if name == "jump-up" { "whirl" } else { "whip" }
+            );
+            continue;
+        }
+        let listed: Vec<String> = jumps
+            .iter()
+            .map(|j| {
+                let mut text = format!("{:.6} ({}", j.spin_rad_per_s, j.kind);
+                if j.kind == "continuous" {
+                    text += &format!(", stable until {:.6}", j.stable_until_rad_per_s);
+                }
+                text + ")"
+            })
+            .collect();
+        let comparison = simulated
+            .and_then(|sim| {
+                let nearest = jumps.iter().min_by(|a, b| {
+                    (a.spin_rad_per_s - sim)
+                        .abs()
+                        .total_cmp(&(b.spin_rad_per_s - sim).abs())
+                })?;
+                let h = step(sim, direction)?;
+                Some(format!(
+                    "; simulated {sim:.6}, nearest prediction {:+.2} steps from it",
+                    (nearest.spin_rad_per_s - sim) / h
+                ))
+            })
+            .unwrap_or_default();
+        println!(
+            "  grid {}: steady branches predict {name} {}{comparison}",
+            row.grid_idx,
+            listed.join(", ")
+        );
+    }
+    for c in &row.predicted_coexistence_rad_per_s {
+        println!(
+            "  grid {}: stable steady solutions coexist (hysteresis possible) {:.6}–{:.6}",
+            row.grid_idx, c[0], c[1]
+        );
+    }
+    if !row.steady_start_fallback_rad_per_s.is_empty() {
+        let listed: Vec<String> = row
+            .steady_start_fallback_rad_per_s
+            .iter()
+            .map(|(d, s)| format!("{d} {s:.6}"))
+            .collect();
+        println!(
+            "  grid {}: start = \"steady\": no stable steady solution, rolling start at {}",
+            row.grid_idx,
+            listed.join(", ")
+        );
+    }
 }
 
 /// Draws every figure of a map beside the file.

@@ -1,0 +1,141 @@
+//! The steady-branch prediction stored with each sweep record (issue 12): the predicted
+//! jump-up and jump-down of the model's stable steady whirl and whip (rub-steady), the
+//! spin intervals where stable steady solutions coexist, why there is no prediction when
+//! there is none, and, for `start = "steady"`, the branch each speed started on. Kept in
+//! its own subgroup `/sweep/jobs/job_NNNNN/steady` (layout in docs/output.md) so the
+//! record's own columns stay as they were; files written before it read as "not stored".
+
+use hdf5::types::VarLenUnicode;
+use rub_sweep::{SteadyOutcome, SweepResult};
+
+use crate::h5::{write_string_attr, write_strings, write_vector};
+
+/// The message of a record read from a file written before the prediction existed.
+pub const NOT_STORED: &str = "not stored (file written before the steady prediction)";
+
+/// One side's predicted jumps.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PredictedJumps {
+    /// Spin (rad/s) where the regime ends on the stable segment.
+    pub spin: Vec<f64>,
+    /// Spin (rad/s) where the stable segment ends on that side.
+    pub stable_until: Vec<f64>,
+    /// "continuous", "fold", "loss-of-stability" or "branch-end".
+    pub kind: Vec<String>,
+}
+
+/// The steady prediction of one record.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SteadyColumns {
+    /// Number of branches traced (NaN when there is no prediction).
+    pub branches: f64,
+    /// Rising: where a stable steady whirl ends.
+    pub jump_up: PredictedJumps,
+    /// Falling: where a stable steady whip ends.
+    pub jump_down: PredictedJumps,
+    /// `[min, max]` spin intervals (rad/s) with two or more stable steady solutions.
+    pub coexistence: Vec<[f64; 2]>,
+    /// "" when predicted, else "out of scope: …", "failed: …" or [`NOT_STORED`].
+    pub message: String,
+    /// `start = "steady"`: branch index each speed started on (NaN: no stable steady
+    /// solution there, the rolling fallback); empty for other starts.
+    pub start_branch: Vec<f64>,
+}
+
+impl SteadyColumns {
+    /// The columns of a finished sweep.
+    pub fn from_result(result: &SweepResult) -> Self {
+        let start_branch = result
+            .steady_starts
+            .iter()
+            .map(|b| b.map_or(f64::NAN, |b| b as f64))
+            .collect();
+        let jumps = |jumps: &[rub_sweep::steady::PredictedJump]| PredictedJumps {
+            spin: jumps.iter().map(|j| j.spin).collect(),
+            stable_until: jumps.iter().map(|j| j.stable_until).collect(),
+            kind: jumps.iter().map(|j| j.kind.name().to_string()).collect(),
+        };
+        match &result.steady {
+            SteadyOutcome::Predicted(p) => Self {
+                branches: p.branches as f64,
+                jump_up: jumps(&p.jump_up),
+                jump_down: jumps(&p.jump_down),
+                coexistence: p.coexistence.iter().map(|c| [c.0, c.1]).collect(),
+                message: String::new(),
+                start_branch,
+            },
+            SteadyOutcome::OutOfScope(reason) => Self {
+                branches: f64::NAN,
+                message: format!("out of scope: {reason}"),
+                start_branch,
+                ..Default::default()
+            },
+            SteadyOutcome::Failed(reason) => Self {
+                branches: f64::NAN,
+                message: format!("failed: {reason}"),
+                start_branch,
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Writes the subgroup `steady` of a record group.
+    pub(crate) fn write(&self, record: &hdf5::Group) -> hdf5::Result<()> {
+        let group = record.create_group("steady")?;
+        write_string_attr(&group, "message", &self.message)?;
+        write_vector(&group, "branches", &[self.branches], "1")?;
+        for (name, jumps) in [("jump_up", &self.jump_up), ("jump_down", &self.jump_down)] {
+            write_vector(&group, name, &jumps.spin, "rad/s")?;
+            write_vector(
+                &group,
+                &format!("{name}_stable_until"),
+                &jumps.stable_until,
+                "rad/s",
+            )?;
+            write_strings(&group, &format!("{name}_kind"), &jumps.kind)?;
+        }
+        let flat: Vec<f64> = self.coexistence.iter().flatten().copied().collect();
+        write_vector(&group, "coexistence", &flat, "rad/s")?;
+        write_vector(&group, "start_branch", &self.start_branch, "1")
+    }
+
+    /// Reads the subgroup `steady` of a record group ([`NOT_STORED`] when absent).
+    pub(crate) fn read(record: &hdf5::Group) -> hdf5::Result<Self> {
+        if !record.link_exists("steady") {
+            return Ok(Self {
+                branches: f64::NAN,
+                message: NOT_STORED.into(),
+                ..Default::default()
+            });
+        }
+        let group = record.group("steady")?;
+        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
+        let strings = |name: &str| -> hdf5::Result<Vec<String>> {
+            let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
+            Ok(values.iter().map(|v| v.as_str().to_string()).collect())
+        };
+        let jumps = |name: &str| -> hdf5::Result<PredictedJumps> {
+            Ok(PredictedJumps {
+                spin: vector(name)?,
+                stable_until: vector(&format!("{name}_stable_until"))?,
+                kind: strings(&format!("{name}_kind"))?,
+            })
+        };
+        let message: VarLenUnicode = group.attr("message")?.read_scalar()?;
+        let flat = vector("coexistence")?;
+        if flat.len() % 2 != 0 {
+            return Err(hdf5::Error::from(format!(
+                "dataset steady/coexistence holds {} values, not pairs",
+                flat.len()
+            )));
+        }
+        Ok(Self {
+            branches: vector("branches")?.first().copied().unwrap_or(f64::NAN),
+            jump_up: jumps("jump_up")?,
+            jump_down: jumps("jump_down")?,
+            coexistence: flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            message: message.as_str().to_string(),
+            start_branch: vector("start_branch")?,
+        })
+    }
+}

@@ -1,0 +1,201 @@
+//! Steady branches beside a sweep (rub-steady, docs/analytic.md): the jump-up and
+//! jump-down the stable steady whirl and whip of the sweep's own contact laws predict,
+//! and the per-speed start states of `StartState::Steady`.
+//!
+//! The branches are traced once per sweep over the spin range of both directions (so the
+//! up and down sweeps of a grid point carry the same prediction), with the sweep's contact
+//! laws as they are (a relative `v_ε` was fixed at the lowest speed by the config layer:
+//! `SlipScaling::Fixed`), seeds and search as `rubsim branches` makes them
+//! ([`BranchRequest::for_system`]) over the analytic settings' precession range.
+//!
+//! Scope: circular orbits are rotating-frame equilibria only for an isotropic model with
+//! no unbalance and no gravity (either forces the orbit at the spin frequency or shifts
+//! it off centre); [`steady_scope`] says why a case is outside it.
+
+use rub_steady::{
+    stable_solutions_at, trace_branches, BranchReport, BranchRequest, SlipScaling, SolutionRegime,
+    SteadyModel,
+};
+
+pub use rub_steady::{JumpKind, PredictedJump};
+
+use crate::plan::{AnalyticSettings, Direction, SweepCase, SweepSettings};
+
+/// What the steady branches predict for one grid point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyPrediction {
+    /// Spin range traced `[min, max]` (rad/s).
+    pub spin_range: [f64; 2],
+    /// Number of branches traced.
+    pub branches: usize,
+    /// Predicted jump-ups (rising: where a stable whirl ends), by increasing spin.
+    pub jump_up: Vec<PredictedJump>,
+    /// Predicted jump-downs (falling: where a stable whip ends), by increasing spin.
+    pub jump_down: Vec<PredictedJump>,
+    /// Spin intervals (rad/s) where two or more stable steady solutions coexist.
+    pub coexistence: Vec<(f64, f64)>,
+}
+
+/// The prediction, or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SteadyOutcome {
+    /// Traced.
+    Predicted(SteadyPrediction),
+    /// The case is outside the steady solver's scope (the reason).
+    OutOfScope(String),
+    /// The tracing failed (the solver's message).
+    Failed(String),
+}
+
+/// `Ok` when steady circular orbits of `case` are rotating-frame equilibria: isotropic
+/// rotor and stator, no unbalance, no gravity; else the reason.
+pub fn steady_scope(case: &SweepCase) -> Result<(), String> {
+    if !case.unbalances.is_empty() {
+        return Err(format!(
+            "{} unbalance(s) force the orbit at the spin frequency (no circular equilibrium)",
+            case.unbalances.len()
+        ));
+    }
+    if case.gravity != [0.0, 0.0] {
+        return Err(format!(
+            "gravity [{}, {}] m/s² shifts the orbit off centre (no circular equilibrium)",
+            case.gravity[0], case.gravity[1]
+        ));
+    }
+    case.system
+        .coupled()
+        .complex_form()
+        .map_err(|e| format!("anisotropic model ({e}); see docs/analytic.md on shooting"))?;
+    Ok(())
+}
+
+/// The spin range of both directions' speeds (rad/s), widened by 1e-3 on each side when
+/// a single speed is swept (continuation needs an interval).
+fn spin_range(settings: &SweepSettings) -> (f64, f64) {
+    let (lo, hi) = settings
+        .up_speeds
+        .iter()
+        .chain(&settings.down_speeds)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(*s), b.max(*s))
+        });
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo * (1.0 - 1e-3), hi * (1.0 + 1e-3))
+    }
+}
+
+fn request(case: &SweepCase, settings: &SweepSettings) -> Result<BranchRequest, String> {
+    let AnalyticSettings {
+        min_backward_precession,
+        max_backward_precession,
+        whip_precession_points,
+        whip_phase_points,
+        ..
+    } = settings.analytic;
+    let range = spin_range(settings);
+    let mut request = BranchRequest::for_system(
+        &case.system,
+        range,
+        None,
+        whip_precession_points,
+        whip_phase_points,
+    )
+    .map_err(|e| e.to_string())?;
+    if let Some(lo) = min_backward_precession {
+        request.precession_range.0 = lo;
+    }
+    if let Some(hi) = max_backward_precession {
+        request.precession_range.1 = hi;
+    }
+    Ok(request)
+}
+
+/// Traces the branches of `case` over the sweep's spin range: the report and the model
+/// it was traced on, or the outcome saying why not.
+pub fn trace_for_sweep(
+    case: &SweepCase,
+    settings: &SweepSettings,
+) -> Result<(BranchReport, SteadyModel), SteadyOutcome> {
+    steady_scope(case).map_err(SteadyOutcome::OutOfScope)?;
+    let request = request(case, settings).map_err(SteadyOutcome::Failed)?;
+    let report = trace_branches(
+        &case.system,
+        &case.contact_laws,
+        SlipScaling::Fixed,
+        &request,
+    )
+    .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
+    let model = SteadyModel::new(&case.system, case.contact_laws.clone(), SlipScaling::Fixed)
+        .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
+    Ok((report, model))
+}
+
+/// The prediction of a traced report over `settings`' spin range.
+pub fn prediction(report: &BranchReport, settings: &SweepSettings) -> SteadyPrediction {
+    let (lo, hi) = spin_range(settings);
+    SteadyPrediction {
+        spin_range: [lo, hi],
+        branches: report.branches.len(),
+        jump_up: report.jump_up.clone(),
+        jump_down: report.jump_down.clone(),
+        coexistence: report.coexistence.clone(),
+    }
+}
+
+/// The regimes a sweep direction prefers to start on: rising, whirl (the branch a rolling
+/// start is on, followed while it stays stable); falling, whip (the branch above the
+/// jump-up, followed down while it stays stable).
+pub fn preference(direction: Direction) -> [SolutionRegime; 3] {
+    match direction {
+        Direction::Up => [
+            SolutionRegime::Whirl,
+            SolutionRegime::Mixed,
+            SolutionRegime::Whip,
+        ],
+        Direction::Down => [
+            SolutionRegime::Whip,
+            SolutionRegime::Mixed,
+            SolutionRegime::Whirl,
+        ],
+    }
+}
+
+/// The start of one speed of a `StartState::Steady` sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeedStart {
+    /// The stable steady solution on this branch (index into the traced branches).
+    Steady {
+        /// Branch index.
+        branch: usize,
+        /// Its regime.
+        regime: SolutionRegime,
+        /// The steady state `[q, q̇, z]` in full coordinates.
+        state: Vec<f64>,
+    },
+    /// No stable steady solution at this speed: the rolling orbit at this speed.
+    Fallback,
+}
+
+/// The start of a `StartState::Steady` sweep at `spin` (rad/s) in `direction`: the first
+/// stable steady solution in the direction's [`preference`], else [`SpeedStart::Fallback`].
+pub fn speed_start(
+    model: &SteadyModel,
+    report: &BranchReport,
+    spin: f64,
+    direction: Direction,
+) -> SpeedStart {
+    let mut model = model.clone();
+    match stable_solutions_at(&mut model, report, spin, &preference(direction))
+        .into_iter()
+        .next()
+    {
+        Some((branch, solution, _)) => SpeedStart::Steady {
+            branch,
+            regime: solution.regime(),
+            state: solution.state,
+        },
+        None => SpeedStart::Fallback,
+    }
+}
