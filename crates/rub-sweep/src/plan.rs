@@ -358,6 +358,14 @@ impl SweepCase {
         self.integrator
             .validate()
             .map_err(|error| wrap(error.to_string()))?;
+        if matches!(settings.start, StartState::Steady { .. }) {
+            crate::steady::steady_scope(self).map_err(|reason| {
+                wrap(format!(
+                    "start = \"steady\": the model is outside the steady solver's scope: \
+                     {reason}; use start = \"rolling\" or \"rest\""
+                ))
+            })?;
+        }
         let first_speed = settings
             .up_speeds
             .first()
@@ -369,14 +377,6 @@ impl SweepCase {
             &self.model_options(SpinProfile::Constant { spin: first_speed }),
         )
         .map_err(|error| wrap(error.to_string()))?;
-        if matches!(settings.start, StartState::Steady { .. }) {
-            crate::steady::steady_scope(self).map_err(|reason| {
-                wrap(format!(
-                    "start = \"steady\": the model is outside the steady solver's scope: \
-                     {reason}; use start = \"rolling\" or \"rest\""
-                ))
-            })?;
-        }
         let interval = self.integrator.sample_interval;
         let mut windows = vec![
             ("record_window", settings.record_window),
