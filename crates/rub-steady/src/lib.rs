@@ -18,6 +18,7 @@ pub mod branches;
 pub mod continuation;
 pub mod error;
 pub mod model;
+pub mod parameter;
 pub mod solution;
 pub mod stability;
 
@@ -32,6 +33,7 @@ pub use continuation::{
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};
+pub use parameter::{trace_in_parameter, ParameterBranch};
 pub use solution::{
     describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
     ContactRegime, SolutionRegime, SteadyContact, SteadySolution, SLIPPING_SLIP_SCALES,

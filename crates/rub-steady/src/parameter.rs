@@ -1,0 +1,217 @@
+//! Continuation of steady solutions in any model parameter `p` at a fixed spin (issue 12,
+//! item 3): the caller supplies `build(p)`, the rotating-frame model at parameter value
+//! `p` (for the CLI: the config with one numeric key set, by the sweep grid's key
+//! resolution), and the continuation runs on `F(y₀, ω; p) = 0` with `∂F/∂p` by central
+//! differences of models built at `p ± h`, `h = 1e-6 max(|p|, s_p)` (the residual is
+//! smooth in the model's parameters: stiffness, mass and friction enter polynomially or
+//! through `tanh`, so the `O(h²)` truncation and `ε/h` rounding stay near 1e-10 relative).
+//!
+//! Every point is linearised with its own model ([`crate::stability()`]); the least-damped
+//! eigenvalue's crossings of the imaginary axis between points give the Hopf points
+//! (complex) and the real crossings (folds and branch points; folds in `p` are located by
+//! the continuation itself).
+
+use crate::branches::BranchPoint;
+use crate::continuation::{continue_branch, ContinuationWork, FoldPoint, Problem, StopReason};
+use crate::error::{Result, SteadyError};
+use crate::model::SteadyModel;
+use crate::solution::{describe, scaled_settings, SteadySolution};
+use crate::stability::stability;
+
+/// A branch traced in `p` at fixed spin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterBranch {
+    /// Parameter value of each point (in the key's unit), ordered along the branch.
+    pub parameter: Vec<f64>,
+    /// The steady solution and its stability at each point (`solution.spin` is the fixed spin).
+    pub points: Vec<BranchPoint>,
+    /// Folds in `p`: `(p, ω)` (unit of the key, rad/s).
+    pub folds: Vec<(f64, f64)>,
+    /// Hopf points: `(p, modulation frequency |Im λ|)` (unit of the key, rad/s),
+    /// interpolated on the least-damped eigenvalue's real part.
+    pub hopf: Vec<(f64, f64)>,
+    /// Real eigenvalue crossings away from a fold (branch points), `p`.
+    pub real_crossings: Vec<f64>,
+    /// Why each end stopped.
+    pub stops: [StopReason; 2],
+    /// Continuation work (both directions).
+    pub work: ContinuationWork,
+}
+
+struct InParameter<F> {
+    build: F,
+    spin: f64,
+    size: usize,
+    cached: Option<(u64, SteadyModel)>,
+}
+
+impl<F: FnMut(f64) -> Result<SteadyModel>> InParameter<F> {
+    fn model(&mut self, p: f64) -> Result<&mut SteadyModel> {
+        if self.cached.as_ref().map(|c| c.0) != Some(p.to_bits()) {
+            let model = (self.build)(p)?;
+            if model.size() != self.size {
+                return Err(SteadyError::OutOfRange {
+                    name: "continuation parameter".into(),
+                    value: p,
+                    requirement: format!(
+                        "changes the model's size ({} unknowns, not {}): only numeric keys \
+                         that keep the model's structure can be continued",
+                        model.size(),
+                        self.size
+                    ),
+                });
+            }
+            self.cached = Some((p.to_bits(), model));
+        }
+        Ok(&mut self.cached.as_mut().expect("set above").1)
+    }
+}
+
+impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
+    type Error = SteadyError;
+    fn size(&self) -> usize {
+        self.size
+    }
+    fn residual(&mut self, u: &[f64], p: f64, out: &mut [f64]) -> Result<()> {
+        let spin = self.spin;
+        self.model(p)?.residual(u, spin, out)
+    }
+    fn jacobian(
+        &mut self,
+        u: &[f64],
+        p: f64,
+        by_unknowns: &mut nalgebra::DMatrix<f64>,
+        by_parameter: &mut nalgebra::DVector<f64>,
+    ) -> Result<()> {
+        let spin = self.spin;
+        let n = self.size;
+        let mut by_spin = nalgebra::DVector::zeros(n);
+        let h = 1e-6 * p.abs().max(1e-300);
+        let mut plus = vec![0.0; n];
+        let mut minus = vec![0.0; n];
+        self.model(p + h)?.residual(u, spin, &mut plus)?;
+        self.model(p - h)?.residual(u, spin, &mut minus)?;
+        for idx in 0..n {
+            by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * h);
+        }
+        self.model(p)?.jacobian(u, spin, by_unknowns, &mut by_spin)
+    }
+    /// Every contact pressed, the precession backward.
+    fn admissible(&mut self, u: &[f64], p: f64) -> bool {
+        let spin = self.spin;
+        let Ok(model) = self.model(p) else {
+            return false;
+        };
+        let dim = model.state_dimension();
+        if u[dim] >= 0.0 {
+            return false;
+        }
+        match model.contact_states(&u[..dim], spin) {
+            Ok(states) => states.iter().all(|c| c.normal_force > 0.0),
+            Err(_) => false,
+        }
+    }
+}
+
+/// Traces the branch through `seed` (a converged solution of `build(p0)` at the seed's
+/// spin) both ways in `p` over `range` (`range.0 < p0 < range.1` not required: the run
+/// stops at the first point outside), at most `max_points` per direction.
+pub fn trace_in_parameter<F>(
+    build: F,
+    seed: &SteadySolution,
+    p0: f64,
+    range: (f64, f64),
+    max_points: usize,
+) -> Result<ParameterBranch>
+where
+    F: FnMut(f64) -> Result<SteadyModel>,
+{
+    if !(range.0.is_finite() && range.1.is_finite() && range.0 < range.1) {
+        return Err(SteadyError::OutOfRange {
+            name: "parameter range".into(),
+            value: range.0,
+            requirement: format!("must satisfy min < max (max = {})", range.1),
+        });
+    }
+    let spin = seed.spin;
+    let mut problem = InParameter {
+        build,
+        spin,
+        size: seed.state.len() + 1,
+        cached: None,
+    };
+    let mut settings = {
+        let model = problem.model(p0)?;
+        scaled_settings(model, &seed.state, seed.precession, spin)
+    };
+    settings.parameter_scale = p0.abs().max(1e-3 * (range.1 - range.0).abs());
+    settings.parameter_range = range;
+    settings.max_points = max_points;
+    let mut unknowns = seed.state.clone();
+    unknowns.push(seed.precession);
+    let down = continue_branch(&mut problem, &unknowns, p0, -1.0, &settings)?;
+    let up = continue_branch(&mut problem, &unknowns, p0, 1.0, &settings)?;
+    let mut raw: Vec<(Vec<f64>, f64)> = down
+        .points
+        .iter()
+        .rev()
+        .map(|p| (p.unknowns.clone(), p.parameter))
+        .collect();
+    raw.extend(
+        up.points
+            .iter()
+            .skip(1)
+            .map(|p| (p.unknowns.clone(), p.parameter)),
+    );
+    let mut parameter = Vec::with_capacity(raw.len());
+    let mut points = Vec::with_capacity(raw.len());
+    for (u, p) in &raw {
+        let model = problem.model(*p)?;
+        let dim = model.state_dimension();
+        let solution = describe(model, &u[..dim], u[dim], spin)?;
+        let stability = stability(model, &u[..dim], u[dim], spin)?;
+        parameter.push(*p);
+        points.push(BranchPoint {
+            solution,
+            stability,
+        });
+    }
+    let dim = seed.state.len();
+    let fold_of = |f: &FoldPoint| (f.parameter, f.unknowns[dim]);
+    let mut folds: Vec<(f64, f64)> = down.folds.iter().chain(&up.folds).map(fold_of).collect();
+    folds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut hopf = Vec::new();
+    let mut real_crossings = Vec::new();
+    for idx in 1..points.len() {
+        let (a, b) = (&points[idx - 1].stability, &points[idx].stability);
+        if a.unstable_count == b.unstable_count {
+            continue;
+        }
+        let (ra, rb) = (a.least_damped.re, b.least_damped.re);
+        let t = if ra != rb { ra / (ra - rb) } else { 0.5 };
+        let p = parameter[idx - 1] + t.clamp(0.0, 1.0) * (parameter[idx] - parameter[idx - 1]);
+        let (lo, hi) = (
+            parameter[idx - 1].min(parameter[idx]),
+            parameter[idx - 1].max(parameter[idx]),
+        );
+        let unstable = if ra > rb { a } else { b };
+        if unstable.least_damped.im.abs() > 1e-9 {
+            hopf.push((p, unstable.least_damped.im.abs()));
+        } else if !folds.iter().any(|f| f.0 >= lo && f.0 <= hi) {
+            real_crossings.push(p);
+        }
+    }
+    Ok(ParameterBranch {
+        parameter,
+        points,
+        folds,
+        hopf,
+        real_crossings,
+        stops: [down.stop, up.stop],
+        work: ContinuationWork {
+            residuals: down.work.residuals + up.work.residuals,
+            jacobians: down.work.jacobians + up.work.jacobians,
+            refused_steps: down.work.refused_steps + up.work.refused_steps,
+        },
+    })
+}
