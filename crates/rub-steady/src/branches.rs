@@ -782,3 +782,45 @@ pub fn stable_solutions_at(
     out.sort_by_key(|(branch, solution, _)| (rank(solution.regime()), *branch));
     out
 }
+
+/// Every steady solution of `report` at spin `Ω` (rad/s), stable or not: for every pair of
+/// consecutive points of every branch that brackets `Ω`, Newton at `Ω` from their linear
+/// interpolation; duplicates (same branch, precession within 1e-6 relative) dropped.
+/// `(branch, solution)`; `model` must be the model the report was traced on.
+pub fn solutions_at(
+    model: &mut SteadyModel,
+    report: &BranchReport,
+    spin: f64,
+) -> Vec<(usize, SteadySolution)> {
+    let mut out: Vec<(usize, SteadySolution)> = Vec::new();
+    for (idx, branch) in report.branches.iter().enumerate() {
+        for pair in branch.points.windows(2) {
+            let (a, b) = (&pair[0].solution, &pair[1].solution);
+            if !(spin >= a.spin.min(b.spin) && spin <= a.spin.max(b.spin)) || a.spin == b.spin {
+                continue;
+            }
+            let t = (spin - a.spin) / (b.spin - a.spin);
+            let state: Vec<f64> = a
+                .state
+                .iter()
+                .zip(&b.state)
+                .map(|(x, y)| x + t * (y - x))
+                .collect();
+            let precession = a.precession + t * (b.precession - a.precession);
+            let Ok(solution) = solve_steady(model, &state, precession, spin) else {
+                continue;
+            };
+            if solution.contacts.iter().any(|c| c.normal_force <= 0.0)
+                || out.iter().any(|(branch, other)| {
+                    *branch == idx
+                        && (other.precession - solution.precession).abs()
+                            <= 1e-6 * solution.precession.abs()
+                })
+            {
+                continue;
+            }
+            out.push((idx, solution));
+        }
+    }
+    out
+}

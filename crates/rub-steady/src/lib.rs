@@ -23,9 +23,9 @@ pub mod solution;
 pub mod stability;
 
 pub use branches::{
-    stable_segments, stable_solutions_at, trace_branch, trace_branches, Branch, BranchPoint,
-    BranchReport, BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing, Seed,
-    SegmentEnd, StableSegment,
+    solutions_at, stable_segments, stable_solutions_at, trace_branch, trace_branches, Branch,
+    BranchPoint, BranchReport, BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing,
+    Seed, SegmentEnd, StableSegment,
 };
 pub use continuation::{
     continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,

@@ -37,6 +37,231 @@ pub struct BranchesArgs {
     /// bifurcation figure.
     #[arg(long)]
     sweep: Option<PathBuf>,
+    /// Continue in this numeric config key instead of spin, at the fixed spin
+    /// `--spin-rad-per-s`: a key path as in `[sweep.grid]` (`contacts[*].friction_coefficient`,
+    /// `stator.supports[0].stiffness_n_per_m`, …). Prints the branches in the key (table or
+    /// `--json`); no HDF5 file or figure is written in this mode.
+    #[arg(long, requires_all = ["param_min", "param_max", "spin_rad_per_s"], conflicts_with = "sweep")]
+    param: Option<String>,
+    /// Lowest value of the `--param` key (its unit).
+    #[arg(long)]
+    param_min: Option<f64>,
+    /// Highest value of the `--param` key (its unit).
+    #[arg(long)]
+    param_max: Option<f64>,
+    /// The fixed spin (rad/s) of a `--param` continuation.
+    #[arg(long)]
+    spin_rad_per_s: Option<f64>,
+}
+
+#[derive(Debug, Serialize)]
+struct ParameterBranchSummary {
+    seed_branch: usize,
+    points: usize,
+    parameter_min: f64,
+    parameter_max: f64,
+    folds: Vec<f64>,
+    hopf: Vec<f64>,
+    real_crossings: Vec<f64>,
+    /// `[min, max]` of each run of stable points, in the key's unit, with its regimes.
+    stable_intervals: Vec<(f64, f64, Vec<String>)>,
+    stops: String,
+    /// Per point: parameter value, precession (rad/s), `|d_1|/C_1`, regime, stable.
+    table: Vec<(f64, f64, f64, String, bool)>,
+}
+
+#[derive(Debug, Serialize)]
+struct ParameterSummary {
+    case: String,
+    key: String,
+    range: [f64; 2],
+    spin_rad_per_s: f64,
+    seeded_at: f64,
+    slip_rule: String,
+    branches: Vec<ParameterBranchSummary>,
+}
+
+/// The steady model of `source` with `key = value` (the sweep grid's key resolution and
+/// validation), its laws at spin `spin` (a relative `v_ε` taken there).
+fn model_with(
+    source: &str,
+    key: &str,
+    value: f64,
+    spin: f64,
+) -> Result<rub_steady::SteadyModel, String> {
+    let case = rub_config::sweep::case_at(source, &[key.to_string()], &[value])
+        .map_err(|e| format!("--param {key} = {value}: {e}"))?;
+    let scales = rub_config::dynamics::model_scales(&case).map_err(|e| e.to_string())?;
+    let stiffness = case
+        .contact_law
+        .stiffness
+        .unwrap_or(scales.contact_stiffness());
+    let laws = case
+        .system
+        .contacts()
+        .iter()
+        .map(|c| {
+            case.contact_law
+                .build(spin, c.radius, stiffness, scales.alpha())
+                .map_err(|e| format!("contact_law: {e}"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    rub_steady::SteadyModel::new(&case.system, laws, SlipScaling::Fixed).map_err(|e| e.to_string())
+}
+
+/// `rubsim branches --param KEY`: seeds at the middle of the key's range (every steady
+/// solution at the spin, from a spin tracing over ±1 % around it), each continued in the key.
+fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> anyhow::Result<()> {
+    let (lo, hi) = (
+        args.param_min.expect("clap requires it"),
+        args.param_max.expect("clap requires it"),
+    );
+    let spin = args.spin_rad_per_s.expect("clap requires it");
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(InputError(format!(
+            "--param-min {lo} --param-max {hi}: must be finite with min < max"
+        ))
+        .into());
+    }
+    if !(spin.is_finite() && spin > 0.0) {
+        return Err(InputError(format!("--spin-rad-per-s {spin}: must be finite and > 0")).into());
+    }
+    let seed_value = 0.5 * (lo + hi);
+    let source = case.source.clone();
+    let mut model = model_with(&source, key, seed_value, spin).map_err(InputError)?;
+    let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])
+        .map_err(|e| InputError(format!("--param {key}: {e}")))?;
+    let request = BranchRequest::for_system(
+        &seeded.system,
+        (0.99 * spin, 1.01 * spin),
+        seeded.regions.precession_range,
+        seeded.regions.whip_precession_points,
+        seeded.regions.whip_phase_points,
+    )
+    .map_err(|e| InputError(format!("branches: {e}")))?;
+    let seed_laws = {
+        let scales =
+            rub_config::dynamics::model_scales(&seeded).map_err(|e| InputError(e.to_string()))?;
+        let stiffness = seeded
+            .contact_law
+            .stiffness
+            .unwrap_or(scales.contact_stiffness());
+        seeded
+            .system
+            .contacts()
+            .iter()
+            .map(|c| {
+                seeded
+                    .contact_law
+                    .build(spin, c.radius, stiffness, scales.alpha())
+                    .map_err(|e| InputError(format!("contact_law: {e}")))
+            })
+            .collect::<Result<Vec<ContactLaw>, _>>()?
+    };
+    let report = trace_branches(&seeded.system, &seed_laws, SlipScaling::Fixed, &request)
+        .context("steady branches at the seed")?;
+    let seeds = rub_steady::solutions_at(&mut model, &report, spin);
+    let mut branches = Vec::new();
+    for (seed_branch, solution) in &seeds {
+        let branch = rub_steady::trace_in_parameter(
+            |value| {
+                model_with(&source, key, value, spin).map_err(|message| {
+                    rub_steady::SteadyError::OutOfRange {
+                        name: key.to_string(),
+                        value,
+                        requirement: message,
+                    }
+                })
+            },
+            solution,
+            seed_value,
+            (lo, hi),
+            2000,
+        )
+        .with_context(|| format!("continuation in {key} from seed branch {seed_branch}"))?;
+        let mut stable_intervals: Vec<(f64, f64, Vec<String>)> = Vec::new();
+        let mut open: Option<(f64, f64, Vec<String>)> = None;
+        for (point, value) in branch.points.iter().zip(&branch.parameter) {
+            let regime = point.solution.regime().name().to_string();
+            if point.stability.is_stable() {
+                let run = open.get_or_insert((*value, *value, Vec::new()));
+                run.0 = run.0.min(*value);
+                run.1 = run.1.max(*value);
+                if run.2.last() != Some(&regime) {
+                    run.2.push(regime);
+                }
+            } else if let Some(run) = open.take() {
+                stable_intervals.push(run);
+            }
+        }
+        stable_intervals.extend(open);
+        let (pmin, pmax) = branch
+            .parameter
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        branches.push(ParameterBranchSummary {
+            seed_branch: *seed_branch,
+            points: branch.points.len(),
+            parameter_min: pmin,
+            parameter_max: pmax,
+            folds: branch.folds.iter().map(|f| f.0).collect(),
+            hopf: branch.hopf.iter().map(|h| h.0).collect(),
+            real_crossings: branch.real_crossings.clone(),
+            stable_intervals,
+            stops: format!(
+                "{}; {}",
+                stop_label(branch.stops[0]).replace("spin range", "key range"),
+                stop_label(branch.stops[1]).replace("spin range", "key range")
+            ),
+            table: branch
+                .points
+                .iter()
+                .zip(&branch.parameter)
+                .map(|(p, v)| {
+                    (
+                        *v,
+                        p.solution.precession,
+                        p.solution.contacts[0].displacement_ratio,
+                        p.solution.regime().name().to_string(),
+                        p.stability.is_stable(),
+                    )
+                })
+                .collect(),
+        });
+    }
+    let summary = ParameterSummary {
+        case: case.name.clone(),
+        key: key.to_string(),
+        range: [lo, hi],
+        spin_rad_per_s: spin,
+        seeded_at: seed_value,
+        slip_rule: "contact laws at the fixed spin (a relative v_eps taken there)".into(),
+        branches,
+    };
+    if args.common.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    println!(
+        "rubsim branches: {} in {} over [{lo}, {hi}] at spin {spin} rad/s (seeded at {seed_value}; {})",
+        summary.case, summary.key, summary.slip_rule
+    );
+    if summary.branches.is_empty() {
+        println!("no steady solution at the seed value");
+    }
+    for (idx, b) in summary.branches.iter().enumerate() {
+        println!(
+            "  {idx}: from spin branch {} — {} points, {} {:.6}–{:.6}; folds {:?}; Hopf {:?}; branch points {:?}; ends: {}",
+            b.seed_branch, b.points, summary.key, b.parameter_min, b.parameter_max, b.folds, b.hopf,
+            b.real_crossings, b.stops
+        );
+        for (a, z, regimes) in &b.stable_intervals {
+            println!("      stable {a:.6}–{z:.6} ({})", regimes.join(" → "));
+        }
+    }
+    Ok(())
 }
 
 #[derive(Debug, Serialize)]
@@ -125,6 +350,9 @@ fn end_label(end: SegmentEnd) -> String {
 /// Runs `rubsim branches`.
 pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
+    if let Some(key) = &args.param {
+        return run_parameter(&args, &case, key);
+    }
     let sweep_range = case.sweep.as_ref().map(|config| {
         let speeds = config
             .settings
