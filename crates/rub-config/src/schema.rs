@@ -491,6 +491,9 @@ pub struct SweepFile {
     /// Half-width of the stored spectrum (rad/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spectrum_max_rad_per_s: Option<f64>,
+    /// Trace the steady branches beside every sweep (default true).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_prediction: Option<bool>,
     /// Parameter grid: config key path → values.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub grid: std::collections::BTreeMap<String, Vec<f64>>,

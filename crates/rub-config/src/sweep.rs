@@ -284,6 +284,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         "sweep.record_window_s",
         file.record_window_s.unwrap_or(decay),
     )?;
+    let steady_prediction = file.steady_prediction.unwrap_or(true);
     let start = match file.start.as_deref() {
         None | Some("rolling") | Some("steady") => {
             let n_c = case.system.contacts().len();
@@ -302,6 +303,13 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
                 );
             }
             if file.start.as_deref() == Some("steady") {
+                if file.steady_prediction == Some(false) {
+                    return Err(invalid(
+                        "sweep.steady_prediction",
+                        "false",
+                        "start = \"steady\" needs the steady branches (set it true or drop it)",
+                    ));
+                }
                 if matches!(mode, SweepMode::Ramp { .. }) {
                     return Err(invalid(
                         "sweep.start",
@@ -371,7 +379,10 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             record_window,
             start,
             spectrum,
-            analytic: AnalyticSettings::default(),
+            analytic: AnalyticSettings {
+                steady_prediction,
+                ..AnalyticSettings::default()
+            },
         },
         axes,
         slip_reference_spin: spin_min,

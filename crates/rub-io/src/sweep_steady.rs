@@ -35,7 +35,7 @@ pub struct SteadyColumns {
     pub jump_down: PredictedJumps,
     /// `[min, max]` spin intervals (rad/s) with two or more stable steady solutions.
     pub coexistence: Vec<[f64; 2]>,
-    /// "" when predicted, else "out of scope: …", "failed: …" or [`NOT_STORED`].
+    /// "" when predicted, else "out of scope: …", "failed: …", "off (…)" or [`NOT_STORED`].
     pub message: String,
     /// `start = "steady"`: branch index each speed started on (NaN: no stable steady
     /// solution there, the rolling fallback); empty for other starts.
@@ -67,6 +67,12 @@ impl SteadyColumns {
             SteadyOutcome::OutOfScope(reason) => Self {
                 branches: f64::NAN,
                 message: format!("out of scope: {reason}"),
+                start_branch,
+                ..Default::default()
+            },
+            SteadyOutcome::Off => Self {
+                branches: f64::NAN,
+                message: "off (sweep.steady_prediction = false)".into(),
                 start_branch,
                 ..Default::default()
             },

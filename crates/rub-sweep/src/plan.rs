@@ -125,6 +125,8 @@ pub struct AnalyticSettings {
     pub whip_precession_points: usize,
     /// Whip search phase points (two or more contacts), ≥ 4.
     pub whip_phase_points: usize,
+    /// Trace the steady branches of the model beside the sweep (`crate::steady`).
+    pub steady_prediction: bool,
 }
 
 impl Default for AnalyticSettings {
@@ -137,6 +139,7 @@ impl Default for AnalyticSettings {
             whirl_points: 2000,
             whip_precession_points: 400,
             whip_phase_points: 24,
+            steady_prediction: true,
         }
     }
 }

@@ -179,6 +179,7 @@ pub fn run_sweep_with_progress(
             Err(outcome) => {
                 let message = match outcome {
                     SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
+                    SteadyOutcome::Off => "the steady prediction is off".into(),
                     SteadyOutcome::Predicted(_) => unreachable!("an error outcome"),
                 };
                 result.failure = Some(SweepFailure {

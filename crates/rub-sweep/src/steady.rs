@@ -19,7 +19,7 @@ use rub_steady::{
 
 pub use rub_steady::{JumpKind, PredictedJump};
 
-use crate::plan::{AnalyticSettings, Direction, SweepCase, SweepSettings};
+use crate::plan::{AnalyticSettings, Direction, StartState, SweepCase, SweepSettings};
 
 /// What the steady branches predict for one grid point.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,6 +45,8 @@ pub enum SteadyOutcome {
     OutOfScope(String),
     /// The tracing failed (the solver's message).
     Failed(String),
+    /// Not asked for (`AnalyticSettings::steady_prediction` false).
+    Off,
 }
 
 /// `Ok` when steady circular orbits of `case` are rotating-frame equilibria: isotropic
@@ -118,6 +120,10 @@ pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
 ) -> Result<(BranchReport, SteadyModel), SteadyOutcome> {
+    if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
+    {
+        return Err(SteadyOutcome::Off);
+    }
     steady_scope(case).map_err(SteadyOutcome::OutOfScope)?;
     let request = request(case, settings).map_err(SteadyOutcome::Failed)?;
     let report = trace_branches(
