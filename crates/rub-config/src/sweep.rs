@@ -284,8 +284,9 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         "sweep.record_window_s",
         file.record_window_s.unwrap_or(decay),
     )?;
+    let steady_prediction = file.steady_prediction.unwrap_or(true);
     let start = match file.start.as_deref() {
-        None | Some("rolling") => {
+        None | Some("rolling") | Some("steady") => {
             let n_c = case.system.contacts().len();
             if !file.start_phases_deg.is_empty() && file.start_phases_deg.len() != n_c {
                 return Err(invalid(
@@ -301,7 +302,26 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
                         .to_radians(),
                 );
             }
-            StartState::Rolling { phases }
+            if file.start.as_deref() == Some("steady") {
+                if file.steady_prediction == Some(false) {
+                    return Err(invalid(
+                        "sweep.steady_prediction",
+                        "false",
+                        "start = \"steady\" needs the steady branches (set it true or drop it)",
+                    ));
+                }
+                if matches!(mode, SweepMode::Ramp { .. }) {
+                    return Err(invalid(
+                        "sweep.start",
+                        "\"steady\"",
+                        "needs mode = \"stepped\" (a ramp carries each speed's state into the \
+                         next, so its speeds cannot start from their own steady solutions)",
+                    ));
+                }
+                StartState::Steady { phases }
+            } else {
+                StartState::Rolling { phases }
+            }
         }
         Some("rest") => StartState::Rest {
             perturbation: crate::validate::finite(
@@ -314,7 +334,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             return Err(invalid(
                 "sweep.start",
                 format!("\"{other}\""),
-                "must be \"rolling\" or \"rest\"",
+                "must be \"rolling\", \"rest\" or \"steady\"",
             ))
         }
     };
@@ -359,7 +379,10 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             record_window,
             start,
             spectrum,
-            analytic: AnalyticSettings::default(),
+            analytic: AnalyticSettings {
+                steady_prediction,
+                ..AnalyticSettings::default()
+            },
         },
         axes,
         slip_reference_spin: spin_min,

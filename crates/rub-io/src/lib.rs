@@ -13,6 +13,7 @@ pub mod simulate;
 pub mod sweep;
 pub mod sweep_figures;
 pub mod tree;
+pub mod sweep_steady;
 
 use thiserror::Error;
 

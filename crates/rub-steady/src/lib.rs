@@ -18,13 +18,14 @@ pub mod branches;
 pub mod continuation;
 pub mod error;
 pub mod model;
+pub mod parameter;
 pub mod solution;
 pub mod stability;
 
 pub use branches::{
-    stable_segments, trace_branch, trace_branches, Branch, BranchPoint, BranchReport,
-    BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing, Seed, SegmentEnd,
-    StableSegment,
+    solutions_at, stable_segments, stable_solutions_at, trace_branch, trace_branches, Branch,
+    BranchPoint, BranchReport, BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing,
+    Seed, SegmentEnd, StableSegment,
 };
 pub use continuation::{
     continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,
@@ -32,6 +33,7 @@ pub use continuation::{
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};
+pub use parameter::{trace_in_parameter, ParameterBranch};
 pub use solution::{
     describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
     ContactRegime, SolutionRegime, SteadyContact, SteadySolution, SLIPPING_SLIP_SCALES,
