@@ -4,11 +4,13 @@
 //! shaft elements, disks and supports; assembles them with their couplings and
 //! contact stations into the complex isotropic form (for modal analysis and the
 //! analytic solver) and the real form (for the time integrator); computes modes,
-//! Campbell diagrams and modal reductions.
+//! Campbell diagrams and modal reductions; the dense LU ([`lu`]) and its banded
+//! counterpart with a bandwidth-reducing ordering ([`band`]) the engines solve with.
 //!
 //! Units are SI throughout (m, kg, s, N, rad, rad/s). This crate does no IO,
 //! derives no `Deserialize`, and prints nothing.
 
+pub mod band;
 pub mod body;
 pub mod element;
 pub mod error;
