@@ -74,12 +74,9 @@ pub(crate) struct Bdf {
 }
 
 impl Bdf {
-    /// For `dimension` states; `second_order` from [`crate::ode::OdeSystem::second_order`].
-    pub(crate) fn new(
-        dimension: usize,
-        second_order: Option<usize>,
-        relative_tolerance: f64,
-    ) -> Self {
+    /// For `dimension` states, with the iteration matrix the system asks for
+    /// ([`IterationMatrix::for_system`]).
+    pub(crate) fn new(dimension: usize, matrix: IterationMatrix, relative_tolerance: f64) -> Self {
         let mut gamma = [0.0; MAX_ORDER + 1];
         for k in 1..=MAX_ORDER {
             gamma[k] = gamma[k - 1] + 1.0 / k as f64;
@@ -108,9 +105,17 @@ impl Bdf {
             equal_steps: 0,
             differences: vec![0.0; ROWS * dimension],
             trial: vec![0.0; ROWS * dimension],
-            jacobian: vec![0.0; dimension * dimension],
+            // A banded matrix takes its Jacobian straight into the band.
+            jacobian: vec![
+                0.0;
+                if matrix.is_banded() {
+                    0
+                } else {
+                    dimension * dimension
+                }
+            ],
             jacobian_current: false,
-            matrix: IterationMatrix::new(dimension, second_order),
+            matrix,
             factorised: false,
             predicted: zeros(),
             psi: zeros(),
@@ -135,7 +140,9 @@ impl Bdf {
         state: &[f64],
         stats: &mut StepStats,
     ) {
-        if system.jacobian(time, state, &mut self.jacobian) {
+        if self.matrix.is_banded() {
+            self.matrix.load_banded(system, time, state, stats);
+        } else if system.jacobian(time, state, &mut self.jacobian) {
             stats.jacobian_calls += 1;
         } else {
             system.rhs(time, state, &mut self.rate);

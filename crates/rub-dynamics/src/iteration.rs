@@ -8,15 +8,41 @@
 //! about half the cost. Other systems factor the full matrix. Plain slices, preallocated;
 //! the LU is the workspace's one ([`rub_model::lu`], with its size-specialised copies).
 //!
+//! A system in banded mass form (`M q̈ = F(t, q, q̇)` with `M`, `∂F/∂q`, `∂F/∂q̇` banded
+//! after a reordering, [`OdeSystem::mass_band`]) skips `M⁻¹` altogether:
+//! `I − cB − c²A = M⁻¹ (M − c ∂F/∂q̇ − c² ∂F/∂q) = M⁻¹ S_M`, so
+//! `x₂ = S_M⁻¹ (M r₂ + c ∂F/∂q r₁)` with one banded LU of `S_M`
+//! ([`rub_model::band::BandMatrix`]) and two banded products. For the 80-coordinate
+//! flexible rotor/casing the factorisation is ≈ 3× and the Jacobian 10× cheaper than on
+//! the dense Schur complement, and the Jacobian is written straight into the band.
+//!
 //! Also the linearisation the implicit methods share: `J` (analytic or differenced) and
 //! `∂f/∂t` ([`linearise`], [`jacobian`]).
 //!
 //! [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
+//! [`OdeSystem::mass_band`]: crate::ode::OdeSystem::mass_band
 
+use rub_model::band::BandMatrix;
 use rub_model::lu;
 
 use crate::error::{DynamicsError, Result};
-use crate::ode::{OdeSystem, SolverKind, StepStats};
+use crate::ode::{MassBand, OdeSystem, SolverKind, StepStats};
+
+/// The banded mass form of the iteration matrix (see the module docs), in the band order.
+struct Banded {
+    /// `order[new] = old`.
+    order: Vec<usize>,
+    mass: BandMatrix,
+    /// `∂F/∂q`.
+    stiffness: BandMatrix,
+    /// `∂F/∂q̇`.
+    damping: BandMatrix,
+    /// LU of `S_M = M − c ∂F/∂q̇ − c² ∂F/∂q`.
+    factors: BandMatrix,
+    first: Vec<f64>,
+    second: Vec<f64>,
+    product: Vec<f64>,
+}
 
 /// LU factors of `I − cJ` (full or on the second-order Schur complement).
 pub(crate) struct IterationMatrix {
@@ -28,6 +54,7 @@ pub(crate) struct IterationMatrix {
     lower_left: Vec<f64>,
     matrix: Vec<f64>,
     pivots: Vec<usize>,
+    banded: Option<Box<Banded>>,
 }
 
 impl IterationMatrix {
@@ -45,7 +72,76 @@ impl IterationMatrix {
             lower_left: vec![0.0; if half.is_some() { size * size } else { 0 }],
             matrix: vec![0.0; size * size],
             pivots: vec![0; size],
+            banded: None,
         }
+    }
+
+    /// The iteration matrix `system` asks for: banded mass form if it offers one
+    /// ([`OdeSystem::mass_band`]) on a `(q, q̇)` state, else the dense Schur complement
+    /// ([`OdeSystem::second_order`]), else the full matrix.
+    ///
+    /// [`OdeSystem::mass_band`]: crate::ode::OdeSystem::mass_band
+    /// [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
+    pub(crate) fn for_system<S: OdeSystem>(system: &S) -> Self {
+        let dimension = system.dimension();
+        let half = system.second_order();
+        match (half, system.mass_band()) {
+            (Some(n), Some(MassBand { order, mass }))
+                if 2 * n == dimension && n > 0 && order.len() == n && mass.n() == n =>
+            {
+                let (lower, upper) = (mass.lower(), mass.upper());
+                let shape = || BandMatrix::new(n, lower, upper);
+                Self {
+                    dimension,
+                    half: Some(n),
+                    coefficient: 0.0,
+                    lower_left: Vec::new(),
+                    matrix: Vec::new(),
+                    pivots: Vec::new(),
+                    banded: Some(Box::new(Banded {
+                        order,
+                        stiffness: shape(),
+                        damping: shape(),
+                        factors: shape(),
+                        mass,
+                        first: vec![0.0; n],
+                        second: vec![0.0; n],
+                        product: vec![0.0; n],
+                    })),
+                }
+            }
+            _ => Self::new(dimension, half),
+        }
+    }
+
+    /// Whether the Jacobian goes straight into the band ([`IterationMatrix::load_banded`])
+    /// rather than through a dense `J`.
+    pub(crate) fn is_banded(&self) -> bool {
+        self.banded.is_some()
+    }
+
+    /// Loads `∂F/∂q`, `∂F/∂q̇` of a banded system at `(time, state)` (counted as a
+    /// Jacobian evaluation); the next [`IterationMatrix::factor`] uses them.
+    pub(crate) fn load_banded<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        state: &[f64],
+        stats: &mut StepStats,
+    ) {
+        let banded = self
+            .banded
+            .as_mut()
+            .expect("load_banded on a banded iteration matrix");
+        banded.stiffness.clear();
+        banded.damping.clear();
+        let written =
+            system.force_jacobian(time, state, &mut banded.stiffness, &mut banded.damping);
+        assert!(
+            written,
+            "a system with a mass band must write its force Jacobian"
+        );
+        stats.jacobian_calls += 1;
     }
 
     /// [`IterationMatrix::factor`] for an attempt of `solver` at `(time, step)`: counts the
@@ -70,9 +166,25 @@ impl IterationMatrix {
     }
 
     /// Factorises `I − cJ` for the row-major `jacobian`; `false` if singular.
+    /// For a banded matrix `jacobian` is not read: `S_M` comes from the loaded band.
     pub(crate) fn factor(&mut self, jacobian: &[f64], coefficient: f64) -> bool {
         let dimension = self.dimension;
         self.coefficient = coefficient;
+        if let Some(banded) = self.banded.as_mut() {
+            let Banded {
+                mass,
+                stiffness,
+                damping,
+                factors,
+                ..
+            } = &mut **banded;
+            factors.set_combination(
+                (1.0, mass),
+                (-coefficient, damping),
+                (-coefficient * coefficient, stiffness),
+            );
+            return factors.factor().is_ok();
+        }
         match self.half {
             Some(n) => {
                 // S = I − cB − c²A from the lower block row [A, B] of J.
@@ -103,7 +215,11 @@ impl IterationMatrix {
     }
 
     /// Overwrites `rhs` with `(I − cJ)⁻¹ rhs`.
-    pub(crate) fn solve(&self, rhs: &mut [f64]) {
+    pub(crate) fn solve(&mut self, rhs: &mut [f64]) {
+        if let Some(banded) = self.banded.as_mut() {
+            Self::solve_banded(banded, self.coefficient, rhs);
+            return;
+        }
         match self.half {
             // Small sizes with the size a constant, as in `lu::solve`.
             Some(1) => self.solve_second_order(1, rhs),
@@ -116,6 +232,28 @@ impl IterationMatrix {
             Some(8) => self.solve_second_order(8, rhs),
             Some(n) => self.solve_second_order(n, rhs),
             None => lu::solve(&self.matrix, self.dimension, &self.pivots, rhs),
+        }
+    }
+
+    /// `x₂ = S_M⁻¹ (M r₂ + c ∂F/∂q r₁)`, `x₁ = r₁ + c x₂`, in the band order.
+    fn solve_banded(banded: &mut Banded, coefficient: f64, rhs: &mut [f64]) {
+        let n = banded.order.len();
+        let (first, second) = rhs[..2 * n].split_at_mut(n);
+        for (new, &old) in banded.order.iter().enumerate() {
+            banded.first[new] = first[old];
+            banded.second[new] = second[old];
+        }
+        banded.mass.multiply(&banded.second, &mut banded.product);
+        banded.stiffness.multiply(&banded.first, &mut banded.second);
+        for (product, through_stiffness) in banded.product.iter_mut().zip(&banded.second) {
+            *product += coefficient * through_stiffness;
+        }
+        banded.factors.solve(&mut banded.product);
+        for (new, &old) in banded.order.iter().enumerate() {
+            second[old] = banded.product[new];
+        }
+        for (first, second) in first.iter_mut().zip(second.iter()) {
+            *first += coefficient * second;
         }
     }
 
@@ -163,13 +301,7 @@ pub(crate) fn linearise<S: OdeSystem>(
     out: Linearisation<'_>,
     stats: &mut StepStats,
 ) {
-    let n = state.len();
-    let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
-    system.rhs(time + time_step, state, out.rate_time);
-    stats.rhs_calls += 1;
-    for i in 0..n {
-        out.rate_time[i] = (out.rate_time[i] - rate_start[i]) / time_step;
-    }
+    rate_time(system, time, state, rate_start, out.rate_time, stats);
     jacobian(
         system,
         time,
@@ -179,6 +311,23 @@ pub(crate) fn linearise<S: OdeSystem>(
         (out.scratch_state, out.scratch_rate),
         stats,
     );
+}
+
+/// `∂f/∂t` at `(t, y)` by a forward difference about `f(t, y)` (`rate_start`), one RHS call.
+pub(crate) fn rate_time<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    rate_start: &[f64],
+    rate_time: &mut [f64],
+    stats: &mut StepStats,
+) {
+    let time_step = f64::EPSILON.sqrt() * time.abs().max(1.0);
+    system.rhs(time + time_step, state, rate_time);
+    stats.rhs_calls += 1;
+    for (value, start) in rate_time.iter_mut().zip(rate_start) {
+        *value = (*value - start) / time_step;
+    }
 }
 
 /// `J = ∂f/∂y` at `(t, y)` (row-major), from the system's analytic Jacobian, or by forward
@@ -265,6 +414,149 @@ mod tests {
                     "n {n}, row {row}"
                 );
             }
+        }
+    }
+
+    /// `M q̈ = −K q − C q̇ + F_c` on a chain of `n` masses numbered out of axial order,
+    /// with `M`, `K`, `C` tridiagonal in the axial order and a cross-coupling (`C` not
+    /// symmetric, as `C + ΩG`): the banded mass form and the dense Schur complement of
+    /// `J = [[0, I], [−M⁻¹K, −M⁻¹C]]` solve `(I − cJ) x = r` alike.
+    struct Chain {
+        n: usize,
+        /// `axial[k]` = coordinate at axial position `k`.
+        axial: Vec<usize>,
+        mass: Vec<f64>,
+        stiffness: Vec<f64>,
+        damping: Vec<f64>,
+    }
+
+    impl Chain {
+        fn new(n: usize) -> Self {
+            let axial: Vec<usize> = (0..n).map(|k| (k * 7 + 3) % n).collect();
+            let (mut mass, mut stiffness, mut damping) =
+                (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
+            for k in 0..n {
+                let i = axial[k];
+                mass[i * n + i] = 2.0 + 0.1 * k as f64;
+                stiffness[i * n + i] = 3e4 + 1e3 * k as f64;
+                damping[i * n + i] = 5.0;
+                if k + 1 < n {
+                    let j = axial[k + 1];
+                    mass[i * n + j] = 0.4;
+                    mass[j * n + i] = 0.4;
+                    stiffness[i * n + j] = -1e4;
+                    stiffness[j * n + i] = -1e4;
+                    damping[i * n + j] = 1.5;
+                    damping[j * n + i] = -0.5;
+                }
+            }
+            Self {
+                n,
+                axial,
+                mass,
+                stiffness,
+                damping,
+            }
+        }
+    }
+
+    impl crate::ode::OdeSystem for Chain {
+        fn dimension(&self) -> usize {
+            2 * self.n
+        }
+        fn rhs(&mut self, _time: f64, _state: &[f64], _derivative: &mut [f64]) {
+            unreachable!("only the linearisation is used")
+        }
+        fn second_order(&self) -> Option<usize> {
+            Some(self.n)
+        }
+        fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
+            let n = self.n;
+            let mass = nalgebra::DMatrix::from_row_slice(n, n, &self.mass);
+            let inverse = mass.try_inverse().unwrap();
+            let a = -&inverse * nalgebra::DMatrix::from_row_slice(n, n, &self.stiffness);
+            let b = -&inverse * nalgebra::DMatrix::from_row_slice(n, n, &self.damping);
+            jacobian.fill(0.0);
+            for row in 0..n {
+                jacobian[row * 2 * n + n + row] = 1.0;
+                for col in 0..n {
+                    jacobian[(n + row) * 2 * n + col] = a[(row, col)];
+                    jacobian[(n + row) * 2 * n + n + col] = b[(row, col)];
+                }
+            }
+            true
+        }
+        fn mass_band(&self) -> Option<crate::ode::MassBand> {
+            let n = self.n;
+            let mut position = vec![0; n];
+            for (k, &i) in self.axial.iter().enumerate() {
+                position[i] = k;
+            }
+            let mut mass = rub_model::band::BandMatrix::new(n, 1, 1);
+            for i in 0..n {
+                for j in 0..n {
+                    if self.mass[i * n + j] != 0.0 {
+                        mass.add(position[i], position[j], self.mass[i * n + j]);
+                    }
+                }
+            }
+            Some(crate::ode::MassBand {
+                order: self.axial.clone(),
+                mass,
+            })
+        }
+        fn force_jacobian(
+            &mut self,
+            _time: f64,
+            _state: &[f64],
+            stiffness: &mut rub_model::band::BandMatrix,
+            damping: &mut rub_model::band::BandMatrix,
+        ) -> bool {
+            let n = self.n;
+            let mut position = vec![0; n];
+            for (k, &i) in self.axial.iter().enumerate() {
+                position[i] = k;
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    if self.stiffness[i * n + j] != 0.0 {
+                        stiffness.add(position[i], position[j], -self.stiffness[i * n + j]);
+                    }
+                    if self.damping[i * n + j] != 0.0 {
+                        damping.add(position[i], position[j], -self.damping[i * n + j]);
+                    }
+                }
+            }
+            true
+        }
+    }
+
+    /// Agreement to 1e-12 relative: both are backward-stable solves of the same
+    /// well-conditioned system (`c = 3e-3`: `c²K/M ≈ 0.2`), in different operation orders.
+    #[test]
+    fn the_banded_mass_form_solves_as_the_dense_schur_complement() {
+        use crate::ode::{OdeSystem, StepStats};
+        let n = 9;
+        let mut chain = Chain::new(n);
+        let dimension = 2 * n;
+        let mut banded = IterationMatrix::for_system(&chain);
+        assert!(banded.is_banded());
+        let mut dense = IterationMatrix::new(dimension, Some(n));
+        let mut jacobian = vec![0.0; dimension * dimension];
+        assert!(chain.jacobian(0.0, &[0.0; 18], &mut jacobian));
+        let mut stats = StepStats::default();
+        banded.load_banded(&mut chain, 0.0, &[0.0; 18], &mut stats);
+        assert_eq!(stats.jacobian_calls, 1);
+        let coefficient = 3e-3;
+        assert!(banded.factor(&[], coefficient));
+        assert!(dense.factor(&jacobian, coefficient));
+        let rhs: Vec<f64> = (0..dimension).map(|i| (i as f64 * 0.9).cos()).collect();
+        let (mut x_banded, mut x_dense) = (rhs.clone(), rhs.clone());
+        banded.solve(&mut x_banded);
+        dense.solve(&mut x_dense);
+        let scale = x_dense.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (a, b) in x_banded.iter().zip(&x_dense) {
+            assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
         }
     }
 

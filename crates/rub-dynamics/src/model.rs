@@ -14,12 +14,26 @@
 //!
 //! State `y = [q, q̇, z]` with one bristle state `z` per elastic-plastic contact. The
 //! right-hand side and the analytic Jacobian use the preallocated sparse rows of
-//! [`crate::terms`] only (the right-hand side evaluates the contact law without its
+//! [`crate::terms`] only, in one of two forms chosen at construction by operation count:
+//!
+//! * **inverted**: `M⁻¹K`, `M⁻¹(C + ΩG)`, `M⁻¹Bᵀ`, … precomputed, so `q̈` is a sum of
+//!   products (point masses, rigid bodies, modal reductions: `M` diagonal or `I`);
+//! * **banded mass form** (beam models, `M` banded): `K`, `C + ΩG` and `Bᵀ` applied on
+//!   their own non-zeros, then one solve `M q̈ = f` with the banded LU of `M` factored once
+//!   in a bandwidth-reducing order of its own pattern ([`rub_model::band`]; `M` is block
+//!   diagonal by body and by plane, half-bandwidth 3 for a beam); the implicit methods then get
+//!   the force Jacobians `∂F/∂q`, `∂F/∂q̇` in the band ([`OdeSystem::mass_band`]), and
+//!   the dense Jacobian (for callers that want one) is `M⁻¹` applied column by column.
+//!   The two forms agree to rounding; the choice is the smaller multiply-add count per
+//!   right-hand side, so small models keep the inverted form and their numbers.
+//!
+//! The right-hand side (the right-hand side evaluates the contact law without its
 //! Jacobians, [`crate::contact::contact_force`]); nothing allocates after
 //! [`EquationsOfMotion::new`]. No IO.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
+use rub_model::band::{band_ordering, bandwidth, BandMatrix};
 use rub_model::{reduce_with, RealForm, ReductionBasis, ReductionCheck, ReductionOptions, System};
 
 use crate::contact::{
@@ -27,7 +41,7 @@ use crate::contact::{
     ContactResponse,
 };
 use crate::error::{require_finite, require_non_negative, DynamicsError, Result};
-use crate::ode::OdeSystem;
+use crate::ode::{MassBand, OdeSystem};
 use crate::terms::{ContactMap, LinearTerms};
 
 /// A rotor unbalance.
@@ -174,20 +188,56 @@ pub struct ContactState {
     pub bristle: f64,
 }
 
+/// The banded mass form: `M` factored in the order of its own pattern (block diagonal
+/// by body and by plane, half-bandwidth 3 for a beam of 2 coordinates per node and plane),
+/// and `M` in the wider order of the iteration matrix (`M`, `K`, `C`, `G` and the contacts
+/// together).
+#[derive(Debug, Clone)]
+struct MassForm {
+    /// `solve_order[new] = old` for the solve with `M`.
+    solve_order: Vec<usize>,
+    /// LU of `M` in `solve_order`.
+    factors: BandMatrix,
+    /// A vector in `solve_order`.
+    scratch: Vec<f64>,
+    /// `order[new] = old` of the iteration matrix.
+    order: Vec<usize>,
+    /// `position[old] = new` of the iteration matrix.
+    position: Vec<usize>,
+    /// `M` (not factored) in `order`.
+    mass: BandMatrix,
+}
+
+impl MassForm {
+    /// `values ← M⁻¹ values` (natural order in and out).
+    fn solve(&mut self, values: &mut [f64]) {
+        for (new, &old) in self.solve_order.iter().enumerate() {
+            self.scratch[new] = values[old];
+        }
+        self.factors.solve(&mut self.scratch);
+        for (new, &old) in self.solve_order.iter().enumerate() {
+            values[old] = self.scratch[new];
+        }
+    }
+}
+
 /// The validated, preallocated equations of motion (an [`OdeSystem`]).
 #[derive(Debug, Clone)]
 pub struct EquationsOfMotion {
     n_coordinates: usize,
     n_physical: usize,
     n_contacts: usize,
-    /// `M⁻¹K` and `M⁻¹(C + ΩG)` on their sparsity pattern.
+    /// `M⁻¹K` and `M⁻¹(C + ΩG)` on their sparsity pattern (inverted form), or `K` and
+    /// `C + ΩG` (mass form).
     linear: LinearTerms,
-    /// Per contact: `Bx`, `By` and `M⁻¹Bxᵀ`, `M⁻¹Byᵀ` on their non-zeros.
+    /// Per contact: `Bx`, `By` and `M⁻¹Bxᵀ`, `M⁻¹Byᵀ` (or `Bxᵀ`, `Byᵀ`) on their non-zeros.
     contact_maps: Vec<ContactMap>,
-    /// `M⁻¹ f_g`.
+    /// `M⁻¹ f_g` (or `f_g`).
     gravity_term: Vec<f64>,
-    /// Per unbalance `(M⁻¹ u_x, M⁻¹ u_y, m e, φ)`.
+    /// Per unbalance `(M⁻¹ u_x, M⁻¹ u_y, m e, φ)` (or `u_x`, `u_y`).
     unbalance_terms: Vec<(Vec<f64>, Vec<f64>, f64, f64)>,
+    /// The banded mass form, when it is the cheaper one.
+    mass_form: Option<Box<MassForm>>,
     geometries: Vec<ContactGeometry>,
     laws: Vec<ContactLaw>,
     /// State index of each contact's bristle, if it has one.
@@ -292,9 +342,19 @@ impl EquationsOfMotion {
                 body: form.name.clone(),
             })
         })?;
-        let inverse_times = |matrix: &DMatrix<f64>| cholesky.solve(matrix);
         let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
         let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
+        let inverted = |matrix: &DMatrix<f64>| cholesky.solve(matrix);
+        let mass_form = banded_mass_form(&form, &relative_x, &relative_y, &inverted);
+        // The mass form applies M⁻¹ by its band solve; the inverted form precomputes it.
+        let banded = mass_form.is_some();
+        let inverse_times = |matrix: &DMatrix<f64>| {
+            if banded {
+                matrix.clone()
+            } else {
+                inverted(matrix)
+            }
+        };
         // The contact inputs M⁻¹Bᵀ of every contact, solved once.
         let input_x = inverse_times(&relative_x.transpose());
         let input_y = inverse_times(&relative_y.transpose());
@@ -350,6 +410,7 @@ impl EquationsOfMotion {
                 .collect(),
             gravity_term: gravity_term.as_slice().to_vec(),
             unbalance_terms,
+            mass_form: mass_form.map(Box::new),
             geometries,
             laws,
             bristle_index,
@@ -535,6 +596,95 @@ impl EquationsOfMotion {
     }
 }
 
+/// The banded mass form of `form` if it costs fewer multiply-adds per right-hand side
+/// than the inverted form: `2·nnz(K ∪ C ∪ G) + n (1 + 3·w_M)` (the products and one
+/// band solve with `M`, half-bandwidth `w_M` in the order of `M`'s own pattern) against
+/// `2·nnz(M⁻¹K ∪ M⁻¹C ∪ M⁻¹G)`. The iteration matrices' order comes from the joint
+/// pattern of `M`, `K`, `C`, `G` and each contact's `BᵀB` (the contact Jacobian's
+/// footprint), so they fit one band.
+fn banded_mass_form(
+    form: &RealForm,
+    relative_x: &DMatrix<f64>,
+    relative_y: &DMatrix<f64>,
+    inverted: &dyn Fn(&DMatrix<f64>) -> DMatrix<f64>,
+) -> Option<MassForm> {
+    let n = form.n_dofs();
+    let matrices = [&form.mass, &form.stiffness, &form.damping, &form.gyroscopic];
+    let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut mass_neighbours: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut linear_nonzeros = 0;
+    for row in 0..n {
+        for col in 0..n {
+            let entry = |m: &DMatrix<f64>| m[(row, col)] != 0.0 || m[(col, row)] != 0.0;
+            if matrices.iter().any(|m| entry(m)) {
+                neighbours[row].push(col);
+            }
+            if entry(&form.mass) {
+                mass_neighbours[row].push(col);
+            }
+            if matrices[1..].iter().any(|m| m[(row, col)] != 0.0) {
+                linear_nonzeros += 1;
+            }
+        }
+    }
+    for contact in 0..relative_x.nrows() {
+        let cols: Vec<usize> = (0..n)
+            .filter(|&col| relative_x[(contact, col)] != 0.0 || relative_y[(contact, col)] != 0.0)
+            .collect();
+        for &a in &cols {
+            for &b in &cols {
+                if !neighbours[a].contains(&b) {
+                    neighbours[a].push(b);
+                }
+            }
+        }
+    }
+    let solve_order = band_ordering(&mass_neighbours);
+    let mass_width = bandwidth(&mass_neighbours, &solve_order);
+    let band_cost = 2 * linear_nonzeros + n * (1 + 3 * mass_width);
+    let inverse = [
+        inverted(&form.stiffness),
+        inverted(&form.damping),
+        inverted(&form.gyroscopic),
+    ];
+    let inverse_nonzeros = (0..n * n)
+        .filter(|&idx| inverse.iter().any(|m| m.as_slice()[idx] != 0.0))
+        .count();
+    if band_cost >= 2 * inverse_nonzeros {
+        return None;
+    }
+    let in_order = |order: &[usize], width: usize| {
+        let mut position = vec![0; n];
+        for (new, &old) in order.iter().enumerate() {
+            position[old] = new;
+        }
+        let mut mass = BandMatrix::new(n, width, width);
+        for row in 0..n {
+            for col in 0..n {
+                let value = form.mass[(row, col)];
+                if value != 0.0 {
+                    mass.add(position[row], position[col], value);
+                }
+            }
+        }
+        (position, mass)
+    };
+    let (_, mut factors) = in_order(&solve_order, mass_width);
+    // M is symmetric positive definite (its Cholesky succeeded above): no zero pivot.
+    factors.factor().ok()?;
+    let order = band_ordering(&neighbours);
+    let width = bandwidth(&neighbours, &order);
+    let (position, mass) = in_order(&order, width);
+    Some(MassForm {
+        solve_order,
+        factors,
+        scratch: vec![0.0; n],
+        order,
+        position,
+        mass,
+    })
+}
+
 impl OdeSystem for EquationsOfMotion {
     fn dimension(&self) -> usize {
         self.state_dimension()
@@ -577,6 +727,9 @@ impl OdeSystem for EquationsOfMotion {
             if let Some(idx) = self.bristle_index[contact_idx] {
                 bristle_rates[idx - 2 * n] = response.bristle_rate;
             }
+        }
+        if let Some(mass_form) = self.mass_form.as_mut() {
+            mass_form.solve(accelerations);
         }
     }
 
@@ -632,6 +785,82 @@ impl OdeSystem for EquationsOfMotion {
                         + response.bristle_rate_velocity[1] * row_y;
                 }
                 jacobian[idx * dim + idx] = response.bristle_rate_bristle;
+            }
+        }
+        if let Some(mass_form) = self.mass_form.as_mut() {
+            // The rows n..2n hold ∂F/∂y; J's are M⁻¹ times them, column by column.
+            for col in 0..dim {
+                for (new, &old) in mass_form.solve_order.iter().enumerate() {
+                    mass_form.scratch[new] = jacobian[(n + old) * dim + col];
+                }
+                mass_form.factors.solve(&mut mass_form.scratch);
+                for (new, &old) in mass_form.solve_order.iter().enumerate() {
+                    jacobian[(n + old) * dim + col] = mass_form.scratch[new];
+                }
+            }
+        }
+        true
+    }
+
+    /// The banded mass form, when the equations use it and carry no bristle states.
+    fn mass_band(&self) -> Option<MassBand> {
+        let mass_form = self.mass_form.as_ref()?;
+        self.second_order()?;
+        Some(MassBand {
+            order: mass_form.order.clone(),
+            mass: mass_form.mass.clone(),
+        })
+    }
+
+    fn force_jacobian(
+        &mut self,
+        time: f64,
+        state: &[f64],
+        stiffness: &mut BandMatrix,
+        damping: &mut BandMatrix,
+    ) -> bool {
+        if self.mass_form.is_none() || self.second_order().is_none() {
+            return false;
+        }
+        let (spin, _, _) = self.spin.evaluate(time);
+        self.evaluate_contacts(state, spin);
+        let position = &self.mass_form.as_ref().expect("checked above").position;
+        self.linear
+            .for_each_negated(spin, |row, col, through_q, through_velocity| {
+                stiffness.add(position[row], position[col], through_q);
+                damping.add(position[row], position[col], through_velocity);
+            });
+        for contact_idx in 0..self.n_contacts {
+            let response = self.responses[contact_idx];
+            if response.normal_force <= 0.0 {
+                continue;
+            }
+            let map = &self.contact_maps[contact_idx];
+            // Bᵀ J_d B and Bᵀ J_v B on the contact's columns.
+            for &(row, input_x, input_y) in map.inputs() {
+                let input = [input_x, input_y];
+                let mut through_displacement = [0.0; 2];
+                let mut through_velocity = [0.0; 2];
+                for axis in 0..2 {
+                    for force_axis in 0..2 {
+                        through_displacement[axis] +=
+                            input[force_axis] * response.jacobian_displacement[force_axis][axis];
+                        through_velocity[axis] +=
+                            input[force_axis] * response.jacobian_velocity[force_axis][axis];
+                    }
+                }
+                for &(col, row_x, row_y) in map.rows() {
+                    stiffness.add(
+                        position[row],
+                        position[col],
+                        through_displacement[0] * row_x + through_displacement[1] * row_y,
+                    );
+                    damping.add(
+                        position[row],
+                        position[col],
+                        through_velocity[0] * row_x + through_velocity[1] * row_y,
+                    );
+                }
             }
         }
         true

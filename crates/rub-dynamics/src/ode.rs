@@ -13,10 +13,25 @@
 //!
 //! Knows nothing of rotors or contacts. Allocates only in [`integrate`]'s set-up.
 
+use rub_model::band::BandMatrix;
+
 use crate::bdf::Bdf;
 use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
+use crate::iteration::IterationMatrix;
 use crate::rodas::Rodas4;
+
+/// The banded mass form `M q̈ = F(t, q, q̇)` of a mechanical system
+/// ([`OdeSystem::mass_band`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassBand {
+    /// `order[new] = old`: the coordinate order in which `M`, `∂F/∂q` and `∂F/∂q̇` are
+    /// banded.
+    pub order: Vec<usize>,
+    /// `M` in that order (not factored); its band shape is the one
+    /// [`OdeSystem::force_jacobian`] writes into.
+    pub mass: BandMatrix,
+}
 
 /// A first-order system `ẏ = f(t, y)` with optional event functions.
 pub trait OdeSystem {
@@ -35,6 +50,26 @@ pub trait OdeSystem {
     /// default) for any other system.
     fn second_order(&self) -> Option<usize> {
         None
+    }
+    /// `Some` when the system is `M q̈ = F(t, q, q̇)` on a `(q, q̇)` state
+    /// ([`OdeSystem::second_order`]) with `M` and the force Jacobians banded in some
+    /// coordinate order: the implicit methods then factor the banded
+    /// `M − c ∂F/∂q̇ − c² ∂F/∂q` (see `iteration.rs`) from [`OdeSystem::force_jacobian`]
+    /// instead of a dense `J`. `None` (the default) otherwise.
+    fn mass_band(&self) -> Option<MassBand> {
+        None
+    }
+    /// With [`OdeSystem::mass_band`]: adds `∂F/∂q` into `stiffness` and `∂F/∂q̇` into
+    /// `damping` (zeroed by the caller, band order and shape of the mass band) at `(t, y)`
+    /// and returns `true`. Must not allocate.
+    fn force_jacobian(
+        &mut self,
+        _time: f64,
+        _state: &[f64],
+        _stiffness: &mut BandMatrix,
+        _damping: &mut BandMatrix,
+    ) -> bool {
+        false
     }
     /// Number of event functions.
     fn n_events(&self) -> usize {
@@ -326,14 +361,14 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::DormandPrince
         }
         Method::Rodas => {
-            let mut stepper = Rodas4::new(initial_state.len(), system.second_order());
+            let mut stepper = Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Rodas
         }
         Method::Bdf => {
             let mut stepper = Bdf::new(
                 initial_state.len(),
-                system.second_order(),
+                IterationMatrix::for_system(system),
                 options.relative_tolerance,
             );
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
@@ -345,7 +380,8 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
                 RunEnd::Finished => SolverKind::DormandPrince,
                 RunEnd::Stiff => {
                     switched_at = Some(driver.time);
-                    let mut implicit = Rodas4::new(initial_state.len(), system.second_order());
+                    let mut implicit =
+                        Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
                     driver.run(system, &mut implicit, sink, &mut stats, false)?;
                     SolverKind::Rodas
                 }

@@ -79,13 +79,22 @@ pub(crate) struct Rodas4 {
 }
 
 impl Rodas4 {
-    /// For `dimension` states; `second_order` from [`crate::ode::OdeSystem::second_order`].
-    pub(crate) fn new(dimension: usize, second_order: Option<usize>) -> Self {
+    /// For `dimension` states, with the iteration matrix the system asks for
+    /// ([`IterationMatrix::for_system`]).
+    pub(crate) fn new(dimension: usize, matrix: IterationMatrix) -> Self {
         let zeros = || vec![0.0; dimension];
         Self {
             dimension,
-            jacobian: vec![0.0; dimension * dimension],
-            matrix: IterationMatrix::new(dimension, second_order),
+            // A banded matrix takes its Jacobian straight into the band.
+            jacobian: vec![
+                0.0;
+                if matrix.is_banded() {
+                    0
+                } else {
+                    dimension * dimension
+                }
+            ],
+            matrix,
             scale: 0.0,
             rate_start: zeros(),
             rate_time: zeros(),
@@ -102,7 +111,7 @@ impl Rodas4 {
 }
 
 /// `E⁻¹ b` with `E = (I − hγJ)/(hγ)` factorised as `matrix`.
-fn solve_scaled(matrix: &IterationMatrix, scale: f64, rhs: &mut [f64]) {
+fn solve_scaled(matrix: &mut IterationMatrix, scale: f64, rhs: &mut [f64]) {
     for value in rhs.iter_mut() {
         *value *= scale;
     }
@@ -129,6 +138,18 @@ impl Stepper for Rodas4 {
         // The last stage is evaluated at ŷ₁, not y₁: f(t, y) is never cached.
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
+        if self.matrix.is_banded() {
+            crate::iteration::rate_time(
+                system,
+                time,
+                state,
+                &self.rate_start,
+                &mut self.rate_time,
+                stats,
+            );
+            self.matrix.load_banded(system, time, state, stats);
+            return Ok(());
+        }
         crate::iteration::linearise(
             system,
             time,
@@ -168,7 +189,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k1[i] = self.rate_start[i] + step * D1 * self.rate_time[i];
         }
-        solve_scaled(&self.matrix, self.scale, k1);
+        solve_scaled(&mut self.matrix, self.scale, k1);
         // k₂.
         for i in 0..n {
             self.stage_state[i] = state[i] + A21 * k1[i];
@@ -177,7 +198,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k2[i] = self.rate[i] + inv * C21 * k1[i] + step * D2 * self.rate_time[i];
         }
-        solve_scaled(&self.matrix, self.scale, k2);
+        solve_scaled(&mut self.matrix, self.scale, k2);
         // k₃.
         for i in 0..n {
             self.stage_state[i] = state[i] + A31 * k1[i] + A32 * k2[i];
@@ -187,7 +208,7 @@ impl Stepper for Rodas4 {
             k3[i] =
                 self.rate[i] + inv * (C31 * k1[i] + C32 * k2[i]) + step * D3 * self.rate_time[i];
         }
-        solve_scaled(&self.matrix, self.scale, k3);
+        solve_scaled(&mut self.matrix, self.scale, k3);
         // k₄.
         for i in 0..n {
             self.stage_state[i] = state[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i];
@@ -198,7 +219,7 @@ impl Stepper for Rodas4 {
                 + inv * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i])
                 + step * D4 * self.rate_time[i];
         }
-        solve_scaled(&self.matrix, self.scale, k4);
+        solve_scaled(&mut self.matrix, self.scale, k4);
         // k₅ (c₅ = 1, d₅ = 0).
         for i in 0..n {
             self.stage_state[i] = state[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i];
@@ -207,7 +228,7 @@ impl Stepper for Rodas4 {
         for i in 0..n {
             k5[i] = self.rate[i] + inv * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i]);
         }
-        solve_scaled(&self.matrix, self.scale, k5);
+        solve_scaled(&mut self.matrix, self.scale, k5);
         // Embedded ŷ₁ = stage-5 state + k₅; k₆ from f(t + h, ŷ₁); y₁ = ŷ₁ + k₆.
         for i in 0..n {
             self.stage_state[i] += k5[i];
@@ -218,7 +239,7 @@ impl Stepper for Rodas4 {
             k6[i] = self.rate[i]
                 + inv * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
         }
-        solve_scaled(&self.matrix, self.scale, k6);
+        solve_scaled(&mut self.matrix, self.scale, k6);
         for i in 0..n {
             new_state[i] = self.stage_state[i] + k6[i];
             self.error[i] = k6[i];

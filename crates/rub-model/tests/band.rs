@@ -139,7 +139,10 @@ fn banded_factors_are_the_dense_factors_exactly() {
         factored.solve(&mut e);
         lu::solve(&dense, n, &pivots, &mut d);
         for (a, b) in e.iter().zip(&d) {
-            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "column {k}: {a} vs {b}");
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "column {k}: {a} vs {b}"
+            );
         }
     }
 }
@@ -153,7 +156,7 @@ fn the_ordering_narrows_a_two_beam_ladder() {
     let (rotor_nodes, stator_nodes) = (13, 7);
     let n = 4 * (rotor_nodes + stator_nodes);
     let mut neighbours = vec![Vec::new(); n];
-    let mut connect = |a: usize, b: usize, neighbours: &mut Vec<Vec<usize>>| {
+    let connect = |a: usize, b: usize, neighbours: &mut Vec<Vec<usize>>| {
         for i in 4 * a..4 * a + 4 {
             for j in 4 * b..4 * b + 4 {
                 if !neighbours[i].contains(&j) {
@@ -187,5 +190,8 @@ fn the_ordering_narrows_a_two_beam_ladder() {
     // 3 × 4 unknowns + 3 = 15. Reverse Cuthill–McKee is a heuristic and finds 19 here
     // (its result is deterministic); 20 fails any ordering that keeps a body-by-body
     // block or breaks the breadth-first levels.
-    assert!(after <= 20, "half-bandwidth after ordering {after} (before {before})");
+    assert!(
+        after <= 20,
+        "half-bandwidth after ordering {after} (before {before})"
+    );
 }
