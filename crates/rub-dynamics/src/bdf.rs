@@ -6,8 +6,10 @@
 //! equally spaced grid of spacing `h`; a step-size change re-expresses the same polynomial
 //! on the new grid (`change_D`). Each step solves the implicit formula by a simplified
 //! Newton iteration with the LU of `I − (h/α_k) J`; the Jacobian (the system's analytic one,
-//! or forward differences) is refreshed only when the Newton iteration fails to converge,
-//! and the LU only when `h` or the order changes. The local error estimate is
+//! or forward differences) is refreshed when the Newton iteration fails to converge and,
+//! before the next step, when a converged iteration contracted slower than
+//! `REFRESH_RATE` (a Jacobian gone stale as the contact rotates); the LU is redone when
+//! `h`, the order or the Jacobian changes. The local error estimate is
 //! `C_k ‖∇^{k+1} y‖`, which depends on the solution's own derivatives rather than on the
 //! elementary differentials of the right-hand side: on a rolling orbit held round by a stiff
 //! contact (black-case-a whirl) that lets BDF take 10× longer steps than Dormand–Prince at the
@@ -27,6 +29,14 @@ use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
 const NEWTON_MAX_ITERATIONS: usize = 4;
+/// A converged Newton iteration whose contraction rate `‖Δ_{k+1}‖/‖Δ_k‖` exceeded this
+/// refreshes the Jacobian before the next step (RADAU5's `THET` criterion, Hairer &
+/// Wanner II §IV.8, at the value they advise when the Jacobian is not cheap): a contact
+/// Jacobian that follows the orbit rotates each step, and a stale one shows as slow
+/// contraction well before it fails. Without it the Jacobian was refreshed only after a
+/// failed iteration (issue 11: one refresh per 6 steps, 10 % rejections on the flexible
+/// model).
+const REFRESH_RATE: f64 = 0.1;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// NDF coefficients κ_k (Shampine & Reichelt's Table 1; 0 at order 5 = plain BDF5).
@@ -54,6 +64,12 @@ pub(crate) struct Bdf {
     trial: Vec<f64>,
     jacobian: Vec<f64>,
     jacobian_current: bool,
+    /// The last accepted step's Newton iteration contracted slower than [`REFRESH_RATE`].
+    refresh_due: bool,
+    /// Contraction rate of the last Newton iteration (0 if it took one iteration).
+    newton_rate: f64,
+    /// `newton_rate` of the last attempt exceeded [`REFRESH_RATE`].
+    trial_slow: bool,
     matrix: IterationMatrix,
     factorised: bool,
     predicted: Vec<f64>,
@@ -115,6 +131,9 @@ impl Bdf {
                 }
             ],
             jacobian_current: false,
+            refresh_due: false,
+            newton_rate: 0.0,
+            trial_slow: false,
             matrix,
             factorised: false,
             predicted: zeros(),
@@ -211,6 +230,7 @@ impl Bdf {
         self.correction.fill(0.0);
         let mut previous_norm: Option<f64> = None;
         let mut iterations = 0;
+        self.newton_rate = 0.0;
         for k in 0..NEWTON_MAX_ITERATIONS {
             iterations = k + 1;
             system.rhs(new_time, &self.iterate, &mut self.rate);
@@ -230,6 +250,7 @@ impl Bdf {
             let norm = rms(&self.increment, &self.weight);
             let rate = previous_norm.map(|previous| norm / previous);
             if let Some(rate) = rate {
+                self.newton_rate = self.newton_rate.max(rate);
                 let remaining = (NEWTON_MAX_ITERATIONS - k) as i32;
                 if rate >= 1.0 || rate.powi(remaining) / (1.0 - rate) * norm > self.newton_tolerance
                 {
@@ -321,7 +342,7 @@ impl Stepper for Bdf {
         &mut self,
         system: &mut S,
         time: f64,
-        _state: &[f64],
+        state: &[f64],
         step: f64,
         new_state: &mut [f64],
         tolerances: (f64, f64),
@@ -355,6 +376,10 @@ impl Stepper for Bdf {
             *weight = 1.0 / (absolute + relative * predicted.abs());
         }
         let coefficient = step / self.alpha[order];
+        if self.refresh_due && !self.jacobian_current {
+            self.refresh_jacobian(system, time, state, stats);
+        }
+        self.refresh_due = false;
         let (converged, iterations) = loop {
             if !self.factorised {
                 let context = (SolverKind::Bdf, time, step);
@@ -372,6 +397,7 @@ impl Stepper for Bdf {
         };
         self.trial_order = order;
         self.converged = converged;
+        self.trial_slow = converged && self.newton_rate > REFRESH_RATE;
         if !converged {
             // The driver halves the step (`propose_step`); the LU is then redone.
             self.factorised = false;
@@ -432,8 +458,10 @@ impl Stepper for Bdf {
         let n = self.dimension;
         // `trial` keeps serving dense output of the accepted step.
         self.differences.copy_from_slice(&self.trial);
-        // The next step may refresh the Jacobian once if its Newton iteration fails.
+        // The next step refreshes the Jacobian first if this one's Newton iteration was
+        // slow, and may refresh it once if its own iteration fails.
         self.jacobian_current = false;
+        self.refresh_due = self.trial_slow;
         self.equal_steps += 1;
         let order = self.order;
         if self.equal_steps < order + 1 {

@@ -198,10 +198,14 @@ fn check(problem: &Problem, method: Method, pinned: [usize; 5], solver: SolverKi
 }
 
 // Pins: [steps, rejections, RHS calls, Jacobians, LUs]. Errors in units of the tolerance
-// `atol + rtol|y|` (measured: Robertson DP5 0.32, RODAS4 0.08, BDF 1.99, automatic 0.08;
+// `atol + rtol|y|` (measured: Robertson DP5 0.32, RODAS4 0.08, BDF 2.33, automatic 0.08;
 // scipy 1.17.1 at the same tolerances: see scripts/peers/stiff_references.py). Bound 5:
 // a global error of a few tolerances is what tolerance-proportional step control gives
 // on these dissipative problems; a wrong Jacobian, order or LU errs by orders more.
+// BDF re-pinned in issue 11 (Jacobian refreshed after a slowly contracting Newton
+// iteration, `REFRESH_RATE`): Robertson [140, 5, 383, 5, 38] → [139, 5, 346, 7, 39]
+// (error 1.99 → 2.33), Van der Pol [1221, 106, 3864, 85, 371] → [1194, 110, 3528, 96,
+// 377] (error 116 → 127): 10 % fewer RHS calls for a few more Jacobians.
 
 #[test]
 fn robertson_on_every_integrator() {
@@ -223,7 +227,7 @@ fn robertson_on_every_integrator() {
     check(
         problem,
         Method::Bdf,
-        [140, 5, 383, 5, 38],
+        [139, 5, 346, 7, 39],
         SolverKind::Bdf,
         5.0,
     );
@@ -248,11 +252,11 @@ fn van_der_pol_on_the_implicit_integrators() {
         VDP_BOUND,
     );
     // BDF's error on the jumps is ~100 tolerances, as scipy's BDF (same algorithm) at the
-    // same tolerances (measured: ours 116, scipy's 89, LSODA 110; stiff_references.py).
+    // same tolerances (measured: ours 127, scipy's 89, LSODA 110; stiff_references.py).
     check(
         problem,
         Method::Bdf,
-        [1_221, 106, 3_864, 85, 371],
+        [1_194, 110, 3_528, 96, 377],
         SolverKind::Bdf,
         200.0,
     );

@@ -61,11 +61,13 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         summary["resolved"]["reduction_basis"].is_null(),
         "full model"
     );
-    // Work pinned (deterministic; a change of the event or step policy moves it).
+    // Work pinned (deterministic; a change of the event or step policy moves it). Was
+    // (152, 10, 348) on the inverted form M⁻¹K; the banded mass form (issue 11, item 3)
+    // rounds differently (same equations to ~1e-15 relative) and takes (150, 10, 327).
     let work = (
         summary["steps"].as_u64().unwrap(),
         summary["rejections"].as_u64().unwrap(),
         summary["rhs_calls"].as_u64().unwrap(),
     );
-    assert_eq!(work, (152, 10, 348), "steps, rejections, RHS calls");
+    assert_eq!(work, (150, 10, 327), "steps, rejections, RHS calls");
 }
