@@ -4,7 +4,9 @@
 For configs/study/flex.toml at spin 5 (whirl), 7 (whip onset) and 10 rad/s (second
 band), the full model and the static-corrected reduction (2e4 rad/s), with every method
 (dopri5 = "explicit", rodas4, bdf, automatic): CPU seconds per simulated second as the
-marginal cost between two run lengths (rolling start; defaults 5 and 20 ms), and the
+marginal cost between two run lengths (rolling start; defaults 5 and 20 ms) and as the
+average over the long run (the marginal cost is noisy when the start transient of the
+short run dominates), and the
 work of the long run read from the output's simulate/stats: accepted steps, RHS calls,
 Jacobians and LU factorisations. The error columns compare the long run with the full
 model's dopri5 run at the same spin and tolerance (rtol 1e-7): mean N (relative), peak
@@ -118,7 +120,8 @@ def main():
     span = args.long - args.short
     print(f"flex cost: marginal between {args.short} and {args.long} s; work per simulated "
           f"second from the {args.long} s run; errors vs full dopri5; work dir {workdir}")
-    print(f"{'spin':>4} {'model':<7} {'method':<6} {'solver':<6} {'CPU-s/s':>8} {'steps/s':>9}"
+    print(f"{'spin':>4} {'model':<7} {'method':<6} {'solver':<6} {'CPU-s/s':>8} {'avg':>7}"
+          f" {'steps/s':>9}"
           f" {'RHS/s':>9} {'Jac/s':>8} {'LU/s':>8} {'rej':>5} {'ΔN/N':>8} {'Δpeak':>8}"
           f" {'Δω/ω':>8}")
     for spin in spins:
@@ -134,6 +137,7 @@ def main():
                     print(f"{spin:>4g} {model:<7} {label:<6} failed: {message}", flush=True)
                     continue
                 rate = (long["cpu"] - short["cpu"]) / span
+                average = long["cpu"] / args.long
                 per_second = {key: long[key] / args.long
                               for key in ("steps", "rhs_calls", "jacobian_calls",
                                           "factorisations")}
@@ -145,7 +149,7 @@ def main():
                               relative(long["peak_penetration"], reference["peak_penetration"]),
                               relative(long["precession"], reference["precession"])]
                 solver = long["summary"]["solver"].lower()[:6]
-                print(f"{spin:>4g} {model:<7} {label:<6} {solver:<6} {rate:>8.3g}"
+                print(f"{spin:>4g} {model:<7} {label:<6} {solver:<6} {rate:>8.3g} {average:>7.3g}"
                       f" {per_second['steps']:>9.3g} {per_second['rhs_calls']:>9.3g}"
                       f" {per_second['jacobian_calls']:>8.3g} {per_second['factorisations']:>8.3g}"
                       f" {long['rejections']:>5} {errors[0]:>8} {errors[1]:>8} {errors[2]:>8}",
