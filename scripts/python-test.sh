@@ -39,6 +39,14 @@ if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest' >/dev/null 2>&1
     "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest
 fi
 [ -x "$target/debug/rubsim" ] || cargo build -p rubsim --locked
+# python/ has its own lock file (it is outside the workspace): a dependency added to a
+# workspace crate must be added to it too.
+if ! cargo metadata --manifest-path python/Cargo.toml --locked --format-version 1 >/dev/null 2>&1; then
+    say "python/Cargo.lock is behind the workspace: run"
+    say "  cargo metadata --manifest-path python/Cargo.toml --format-version 1 --offline >/dev/null"
+    say "and commit python/Cargo.lock"
+    exit 1
+fi
 export CARGO_TARGET_DIR="$target"
 VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
     "$venv/bin/maturin" develop --quiet --locked --manifest-path python/Cargo.toml
