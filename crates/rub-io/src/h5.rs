@@ -8,8 +8,10 @@
 //! provenance (resolved config, version, command).
 //!
 //! Signals: every write holds one process-wide lock from its temporary file's creation
-//! to its rename (or removal); [`quiesce_writes`] takes that lock, so a signal handler
-//! that holds it knows no temporary file exists and none will be started.
+//! to its rename (or removal); [`quiesce_writes`] takes that lock and removes the spare
+//! generations of appended maps (`crate::sweep::MapAppender`, `.<name>.partial-<pid>`
+//! kept between appends), so a signal handler that holds it knows no temporary file
+//! exists and none will be started.
 //!
 //! Fault injection (for `crates/rubsim/tests/faults.rs` and the fault table of
 //! docs/validation.md; documented in docs/output.md, never set it in production):
@@ -49,17 +51,40 @@ static WRITE_LOCK: Mutex<()> = Mutex::new(());
 /// Outputs finished so far by this process (the fault-injection counter).
 static FINISHED_OUTPUTS: AtomicUsize = AtomicUsize::new(0);
 
-fn write_lock() -> MutexGuard<'static, ()> {
+/// Spare files kept between writes (the previous generation of an appended map), removed
+/// by [`quiesce_writes`].
+static SPARES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Records `path` as a spare file for [`quiesce_writes`] to remove.
+pub(crate) fn register_spare(path: &Path) {
+    let mut spares = SPARES.lock().unwrap_or_else(|p| p.into_inner());
+    spares.push(path.to_path_buf());
+}
+
+/// Forgets a spare file registered with [`register_spare`].
+pub(crate) fn unregister_spare(path: &Path) {
+    let mut spares = SPARES.lock().unwrap_or_else(|p| p.into_inner());
+    spares.retain(|p| p != path);
+}
+
+pub(crate) fn write_lock() -> MutexGuard<'static, ()> {
     WRITE_LOCK
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// Waits until no output is being written and keeps new writes from starting while the
-/// guard lives: a signal handler holding it may exit knowing no temporary file exists.
-/// Do not call it on a thread that is writing an output (it would wait for itself).
+/// guard lives, and removes the spare generations of appended maps: a signal handler
+/// holding it may exit knowing no temporary file exists (the files under their final
+/// names are complete). Do not call it on a thread that is writing an output (it would
+/// wait for itself).
 pub fn quiesce_writes() -> MutexGuard<'static, ()> {
-    write_lock()
+    let guard = write_lock();
+    let spares = SPARES.lock().unwrap_or_else(|p| p.into_inner());
+    for spare in spares.iter() {
+        let _ = std::fs::remove_file(spare);
+    }
+    guard
 }
 
 /// The injected fault `RUBSIM_FAULT=<kind>:<n>` if it names `kind`.
@@ -71,7 +96,7 @@ fn fault_at(kind: &str) -> Option<usize> {
 
 /// `.<name>.partial-<pid><suffix>` beside `target`, refusing a path without a file name
 /// or whose directory does not exist.
-fn temporary_beside(target: &Path, suffix: &str) -> Result<PathBuf, IoError> {
+pub(crate) fn temporary_beside(target: &Path, suffix: &str) -> Result<PathBuf, IoError> {
     let bad = || IoError::BadPath {
         path: target.display().to_string(),
     };
@@ -93,14 +118,14 @@ fn temporary_beside(target: &Path, suffix: &str) -> Result<PathBuf, IoError> {
     )))
 }
 
-fn parent_dir(target: &Path) -> &Path {
+pub(crate) fn parent_dir(target: &Path) -> &Path {
     target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."))
 }
 
-fn os_error(path: &Path, action: &str, error: std::io::Error) -> IoError {
+pub(crate) fn os_error(path: &Path, action: &str, error: std::io::Error) -> IoError {
     IoError::Os {
         path: path.display().to_string(),
         action: action.to_string(),
@@ -110,7 +135,7 @@ fn os_error(path: &Path, action: &str, error: std::io::Error) -> IoError {
 
 /// fsyncs the closed temporary file, renames it onto `target`, fsyncs the directory.
 /// The temporary file is the caller's to remove if this fails.
-fn sync_and_rename(temporary: &Path, target: &Path) -> Result<(), IoError> {
+pub(crate) fn sync_and_rename(temporary: &Path, target: &Path) -> Result<(), IoError> {
     let serial = FINISHED_OUTPUTS.fetch_add(1, Ordering::SeqCst) + 1;
     std::fs::File::open(temporary)
         .and_then(|f| f.sync_all())
@@ -142,7 +167,9 @@ fn sync_and_rename(temporary: &Path, target: &Path) -> Result<(), IoError> {
 
 /// Temporary files beside `target` left by processes that are no longer running (no
 /// `/proc/<pid>`), removed; returns the removed paths. They are the target's own
-/// (`.<name>.partial-<pid>`) and its figures' (`.<stem>-….png.partial-<pid>.png`).
+/// (`.<name>.partial-<pid>`, and `.<name>.partial-<pid>.spare`, the previous generation
+/// of an appended map between its link and rename) and its figures'
+/// (`.<stem>-….png.partial-<pid>.png`).
 /// Without `/proc` (not Linux) nothing is removed.
 pub fn remove_stale_temporaries(target: &Path) -> Result<Vec<PathBuf>, IoError> {
     let Some(file_name) = target.file_name() else {
@@ -175,7 +202,10 @@ pub fn remove_stale_temporaries(target: &Path) -> Result<Vec<PathBuf>, IoError> 
             },
             None => continue,
         };
-        let pid_text = rest.strip_suffix(".png").unwrap_or(rest);
+        let pid_text = rest
+            .strip_suffix(".png")
+            .or_else(|| rest.strip_suffix(".spare"))
+            .unwrap_or(rest);
         let Ok(pid) = pid_text.parse::<u32>() else {
             continue;
         };
@@ -251,7 +281,7 @@ pub struct AtomicFile {
     _lock: MutexGuard<'static, ()>,
 }
 
-fn h5_error(path: &Path, error: hdf5::Error) -> IoError {
+pub(crate) fn h5_error(path: &Path, error: hdf5::Error) -> IoError {
     IoError::Hdf5 {
         path: path.display().to_string(),
         message: error.to_string(),

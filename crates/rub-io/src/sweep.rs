@@ -1,9 +1,10 @@
-//! Sweep maps on disk: the record of each finished sweep, the map file (rewritten
-//! atomically after every finished sweep, so a `kill -9` at any moment leaves a valid
-//! file holding every completed sweep), reading it back for `--resume` and
-//! `rubsim merge`, and the sweep figures. Layout in `docs/output.md`.
+//! Sweep maps on disk: the record of each finished sweep, the map file (written whole
+//! by [`write_map`], then each finished sweep appended by [`MapAppender`] with a spare
+//! generation renamed into place, so a `kill -9` at any moment leaves a valid file
+//! holding every completed sweep), reading it back for `--resume` and `rubsim merge`.
+//! Layout in `docs/output.md`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use hdf5::types::VarLenUnicode;
 use rub_dynamics::{ContactRegime, Regime};
@@ -442,45 +443,49 @@ pub fn jump_rows(records: &[SweepRecord]) -> Vec<JumpRow> {
     grid.sort_unstable();
     grid.dedup();
     grid.into_iter()
-        .map(|grid_idx| {
-            let find = |direction: &str| {
-                records
-                    .iter()
-                    .find(|r| r.grid_idx == grid_idx && r.direction == direction)
-            };
-            let crossings = |record: &SweepRecord| {
-                rub_sweep::crossings(record.direction(), &record.spin, &record.regimes())
-            };
-            let up = find("up");
-            let report = rub_sweep::jump_report_from_crossings(
-                grid_idx,
-                up.map(crossings),
-                find("down").map(crossings),
-            );
-            let midpoint = |location: Option<rub_sweep::JumpLocation>| {
-                location.map(|l| l.midpoint).unwrap_or(f64::NAN)
-            };
-            // The whip the jump goes into: the first whip speed at or after the jump-up
-            // (the up sweep's first whip speed when there is no jump-up).
-            let whip_precession = up
-                .and_then(|record| {
-                    let from = report.jump_up.map(|j| j.speed_idx).unwrap_or(0);
-                    (from..record.regime.len())
-                        .find(|&idx| record.regime[idx] == 3.0)
-                        .map(|idx| record.contacts[0].precession[idx].abs())
-                })
-                .unwrap_or(f64::NAN);
-            JumpRow {
-                grid_idx,
-                jump_up: midpoint(report.jump_up),
-                jump_down: midpoint(report.jump_down),
-                hysteresis: report.hysteresis.unwrap_or(f64::NAN),
-                lower_exit: midpoint(report.down_exit),
-                up_entry: midpoint(report.up_entry),
-                whip_precession,
-            }
-        })
+        .map(|grid_idx| jump_row(records, grid_idx))
         .collect()
+}
+
+/// The jump row of grid point `grid_idx` from its sweeps in `records` (all NaN when
+/// there are none).
+fn jump_row(records: &[SweepRecord], grid_idx: usize) -> JumpRow {
+    let find = |direction: &str| {
+        records
+            .iter()
+            .find(|r| r.grid_idx == grid_idx && r.direction == direction)
+    };
+    let crossings = |record: &SweepRecord| {
+        rub_sweep::crossings(record.direction(), &record.spin, &record.regimes())
+    };
+    let up = find("up");
+    let report = rub_sweep::jump_report_from_crossings(
+        grid_idx,
+        up.map(crossings),
+        find("down").map(crossings),
+    );
+    let midpoint = |location: Option<rub_sweep::JumpLocation>| {
+        location.map(|l| l.midpoint).unwrap_or(f64::NAN)
+    };
+    // The whip the jump goes into: the first whip speed at or after the jump-up
+    // (the up sweep's first whip speed when there is no jump-up).
+    let whip_precession = up
+        .and_then(|record| {
+            let from = report.jump_up.map(|j| j.speed_idx).unwrap_or(0);
+            (from..record.regime.len())
+                .find(|&idx| record.regime[idx] == 3.0)
+                .map(|idx| record.contacts[0].precession[idx].abs())
+        })
+        .unwrap_or(f64::NAN);
+    JumpRow {
+        grid_idx,
+        jump_up: midpoint(report.jump_up),
+        jump_down: midpoint(report.jump_down),
+        hysteresis: report.hysteresis.unwrap_or(f64::NAN),
+        lower_exit: midpoint(report.down_exit),
+        up_entry: midpoint(report.up_entry),
+        whip_precession,
+    }
 }
 
 /// Jobs the file should hold but does not, in job-id order: of the whole map, or of
@@ -510,6 +515,151 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
     Ok(())
 }
 
+/// Appends finished sweeps to a map file written by [`write_map`], in O(size of the new
+/// sweep) I/O per sweep instead of rewriting the whole map.
+///
+/// The file under the final name is never written to. Beside it lives a spare
+/// generation, `.<name>.partial-<pid>`: the map as it was one append ago (a hard link
+/// to the previous final file). [`MapAppender::append`] writes the sweeps the spare
+/// lacks (the previous append's and the new one) into it in place (one group each, the
+/// `job_done` entry and the grid point's `jumps` row), closes and fsyncs it, keeps a
+/// hard link to the current final file (`.<name>.partial-<pid>.spare`), renames the
+/// spare onto the final name, fsyncs the directory, and the link becomes the next spare.
+/// So every generation under the final name is a complete file, made exactly as
+/// [`write_map`] makes it (issue 10's guarantees hold: a kill or a full disk during an
+/// append leaves the previous generation; a failure removes the spare). Where hard
+/// links are refused, the next append starts from a byte copy of the final file.
+///
+/// The spares are removed when the appender is dropped, by
+/// [`crate::quiesce_writes`] (a signal), or by the next
+/// [`crate::remove_stale_temporaries`] after a `kill -9`.
+pub struct MapAppender {
+    target: PathBuf,
+    /// The spare generation (renamed onto `target` by the next append).
+    spare: PathBuf,
+    /// The link kept to the final file while the spare replaces it.
+    previous: PathBuf,
+    /// Jobs whose sweeps the spare lacks; `None` when there is no spare.
+    spare_lacks: Option<Vec<usize>>,
+}
+
+impl MapAppender {
+    /// An appender for the complete map at `target` (written by [`write_map`]).
+    pub fn new(target: &Path) -> Result<Self, IoError> {
+        let spare = crate::h5::temporary_beside(target, "")?;
+        let mut previous = spare.clone().into_os_string();
+        previous.push(".spare");
+        let appender = Self {
+            target: target.to_path_buf(),
+            spare,
+            previous: PathBuf::from(previous),
+            spare_lacks: None,
+        };
+        crate::h5::register_spare(&appender.spare);
+        crate::h5::register_spare(&appender.previous);
+        Ok(appender)
+    }
+
+    /// Puts `content` (the map with the new sweep `job_id` among its records) under the
+    /// final name, writing only the sweeps the spare lacks. On failure the final file
+    /// is the previous generation, untouched, and no spare is left.
+    pub fn append(&mut self, content: &MapContent, job_id: usize) -> Result<(), IoError> {
+        let _lock = crate::h5::write_lock();
+        let result = self.append_locked(content, job_id);
+        if result.is_err() {
+            self.spare_lacks = None;
+            let _ = std::fs::remove_file(&self.spare);
+            let _ = std::fs::remove_file(&self.previous);
+        }
+        result
+    }
+
+    fn append_locked(&mut self, content: &MapContent, job_id: usize) -> Result<(), IoError> {
+        let mut jobs = match self.spare_lacks.take() {
+            Some(lacks) => lacks,
+            None => {
+                std::fs::copy(&self.target, &self.spare)
+                    .map_err(|e| crate::h5::os_error(&self.spare, "copy", e))?;
+                Vec::new()
+            }
+        };
+        jobs.push(job_id);
+        jobs.sort_unstable();
+        jobs.dedup();
+        append_records(&self.spare, content, &jobs)?;
+        let _ = std::fs::remove_file(&self.previous);
+        let linked = std::fs::hard_link(&self.target, &self.previous).is_ok();
+        crate::h5::sync_and_rename(&self.spare, &self.target)?;
+        if linked && std::fs::rename(&self.previous, &self.spare).is_ok() {
+            // The previous final file: every sweep but the one just added (or the old
+            // version of it, for a retried failure).
+            self.spare_lacks = Some(vec![job_id]);
+        } else {
+            let _ = std::fs::remove_file(&self.previous);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for MapAppender {
+    fn drop(&mut self) {
+        let _lock = crate::h5::write_lock();
+        for path in [&self.spare, &self.previous] {
+            let _ = std::fs::remove_file(path);
+            crate::h5::unregister_spare(path);
+        }
+    }
+}
+
+/// Writes the sweeps `job_ids` of `content` into the map file at `path` in place (a
+/// sweep already there is replaced: a retried failure), sets their `job_done` entries
+/// and rewrites their grid points' `jumps` rows.
+fn append_records(path: &Path, content: &MapContent, job_ids: &[usize]) -> Result<(), IoError> {
+    let map = crate::h5::map_error(path);
+    let file = hdf5::File::with_options()
+        .with_fapl(|fapl| fapl.fclose_degree(hdf5::file::FileCloseDegree::Semi))
+        .open_rw(path)
+        .map_err(&map)?;
+    {
+        let root = file.group("sweep").map_err(&map)?;
+        let jobs = root.group("jobs").map_err(&map)?;
+        let job_done = root.dataset("job_done").map_err(&map)?;
+        let jumps = root.group("jumps").map_err(&map)?;
+        let mut grid_points = Vec::new();
+        for &job_id in job_ids {
+            let record = content
+                .records
+                .iter()
+                .find(|r| r.job_id == job_id)
+                .ok_or_else(|| IoError::Hdf5 {
+                    path: path.display().to_string(),
+                    message: format!("job {job_id} is not among the map's records"),
+                })?;
+            let name = format!("job_{job_id:05}");
+            if jobs.link_exists(&name) {
+                jobs.unlink(&name).map_err(&map)?;
+            }
+            write_record(&jobs, record).map_err(&map)?;
+            job_done
+                .write_slice(&[1.0], job_id..job_id + 1)
+                .map_err(&map)?;
+            grid_points.push(record.grid_idx);
+        }
+        grid_points.sort_unstable();
+        grid_points.dedup();
+        for grid_idx in grid_points {
+            let row = jump_row(&content.records, grid_idx);
+            for (name, pick) in JUMP_COLUMNS {
+                jumps
+                    .dataset(name)
+                    .and_then(|d| d.write_slice(&[pick(&row)], grid_idx..grid_idx + 1))
+                    .map_err(&map)?;
+            }
+        }
+    }
+    file.close().map_err(&map)
+}
+
 fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoError> {
     let temporary = file.temporary_path().to_path_buf();
     let map = crate::h5::map_error(&temporary);
@@ -528,144 +678,28 @@ fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoEr
         "rad/s",
     )
     .map_err(&map)?;
-    let missing: Vec<f64> = missing_jobs(header, &content.records)
-        .into_iter()
-        .map(|job| job as f64)
-        .collect();
-    write_vector(&root, "missing_jobs", &missing, "1").map_err(&map)?;
+    let mut job_done = vec![0.0; header.n_jobs];
+    for record in &content.records {
+        if let Some(done) = job_done.get_mut(record.job_id) {
+            *done = 1.0;
+        }
+    }
+    write_vector(&root, "job_done", &job_done, "1").map_err(&map)?;
     let axes = root.create_group("axes").map_err(&map)?;
     for (idx, values) in header.axis_values.iter().enumerate() {
         write_vector(&axes, &format!("axis_{idx}"), values, "as named").map_err(&map)?;
     }
     let jobs = root.create_group("jobs").map_err(&map)?;
     for record in &content.records {
-        let group = jobs
-            .create_group(&format!("job_{:05}", record.job_id))
-            .map_err(&map)?;
-        write_string_attr(&group, "direction", &record.direction).map_err(&map)?;
-        write_vector(&group, "job_id", &[record.job_id as f64], "1").map_err(&map)?;
-        write_vector(&group, "grid_idx", &[record.grid_idx as f64], "1").map_err(&map)?;
-        write_vector(&group, "axis_values", &record.axis_values, "as named").map_err(&map)?;
-        for (name, values, unit) in record.scalar_columns() {
-            write_vector(&group, name, values, unit).map_err(&map)?;
-        }
-        for (idx, contact) in record.contacts.iter().enumerate() {
-            let sub = group
-                .create_group(&format!("contact_{idx}"))
-                .map_err(&map)?;
-            for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns())
-            {
-                write_vector(&sub, name, values, unit).map_err(&map)?;
-            }
-        }
-        write_matrix(
-            &group,
-            "spectrum",
-            record.spin.len(),
-            record.spectrum_bins,
-            &record.spectrum,
-            "m",
-        )
-        .map_err(&map)?;
-        let failure_spin = record.failure.as_ref().map(|f| f.0).unwrap_or(f64::NAN);
-        write_vector(&group, "failure_spin", &[failure_spin], "rad/s").map_err(&map)?;
-        write_string_attr(
-            &group,
-            "failure",
-            record.failure.as_ref().map(|f| f.1.as_str()).unwrap_or(""),
-        )
-        .map_err(&map)?;
-        let windows: Vec<f64> = record.analytic_windows.iter().flatten().copied().collect();
-        write_matrix(
-            &group,
-            "analytic_whirl_windows",
-            record.analytic_windows.len(),
-            2,
-            &windows,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_whirl_window_case",
-            &record.analytic_window_case,
-            "1",
-        )
-        .map_err(&map)?;
-        write_strings(&group, "analytic_whirl_cases", &record.analytic_cases).map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_case_whip_precession",
-            &record.analytic_case_whip,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_whip_precession",
-            &[record.analytic_whip],
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_pinned_precession",
-            &record.analytic_pinned,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_radius_to_clearance",
-            &[record.analytic_radius_to_clearance],
-            "1",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_contact_stiffness",
-            &[record.analytic_contact_stiffness],
-            "N/m",
-        )
-        .map_err(&map)?;
-        let compliant: Vec<f64> = record
-            .analytic_compliant_windows
-            .iter()
-            .flatten()
-            .copied()
-            .collect();
-        write_matrix(
-            &group,
-            "analytic_compliant_whirl_windows",
-            record.analytic_compliant_windows.len(),
-            4,
-            &compliant,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "analytic_compliant_whirl_window_case",
-            &record.analytic_compliant_window_case,
-            "1",
-        )
-        .map_err(&map)?;
-        write_string_attr(&group, "analytic_failure", &record.analytic_message).map_err(&map)?;
+        write_record(&jobs, record).map_err(&map)?;
     }
-    let rows = jump_rows(&content.records);
+    // One row per grid point, NaN where neither of its sweeps is in the file, so an
+    // append rewrites one row in place ([`MapAppender`]).
+    let rows: Vec<JumpRow> = (0..header.n_grid_points)
+        .map(|grid_idx| jump_row(&content.records, grid_idx))
+        .collect();
     let jumps = root.create_group("jumps").map_err(&map)?;
-    for (name, pick) in [
-        (
-            "grid_idx",
-            (|r: &JumpRow| r.grid_idx as f64) as fn(&JumpRow) -> f64,
-        ),
-        ("jump_up", |r| r.jump_up),
-        ("jump_down", |r| r.jump_down),
-        ("hysteresis", |r| r.hysteresis),
-        ("lower_exit", |r| r.lower_exit),
-        ("up_entry", |r| r.up_entry),
-        ("whip_precession", |r| r.whip_precession),
-    ] {
+    for (name, pick) in JUMP_COLUMNS {
         let unit = if name == "grid_idx" { "1" } else { "rad/s" };
         write_vector(
             &jumps,
@@ -675,6 +709,118 @@ fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoEr
         )
         .map_err(&map)?;
     }
+    Ok(())
+}
+
+/// The columns of `/sweep/jumps`.
+const JUMP_COLUMNS: [(&str, fn(&JumpRow) -> f64); 7] = [
+    ("grid_idx", |r| r.grid_idx as f64),
+    ("jump_up", |r| r.jump_up),
+    ("jump_down", |r| r.jump_down),
+    ("hysteresis", |r| r.hysteresis),
+    ("lower_exit", |r| r.lower_exit),
+    ("up_entry", |r| r.up_entry),
+    ("whip_precession", |r| r.whip_precession),
+];
+
+/// Writes one sweep's group `job_<id>` into `/sweep/jobs`.
+fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
+    let group = jobs.create_group(&format!("job_{:05}", record.job_id))?;
+    write_string_attr(&group, "direction", &record.direction)?;
+    write_vector(&group, "job_id", &[record.job_id as f64], "1")?;
+    write_vector(&group, "grid_idx", &[record.grid_idx as f64], "1")?;
+    write_vector(&group, "axis_values", &record.axis_values, "as named")?;
+    for (name, values, unit) in record.scalar_columns() {
+        write_vector(&group, name, values, unit)?;
+    }
+    for (idx, contact) in record.contacts.iter().enumerate() {
+        let sub = group.create_group(&format!("contact_{idx}"))?;
+        for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns()) {
+            write_vector(&sub, name, values, unit)?;
+        }
+    }
+    write_matrix(
+        &group,
+        "spectrum",
+        record.spin.len(),
+        record.spectrum_bins,
+        &record.spectrum,
+        "m",
+    )?;
+    let failure_spin = record.failure.as_ref().map(|f| f.0).unwrap_or(f64::NAN);
+    write_vector(&group, "failure_spin", &[failure_spin], "rad/s")?;
+    write_string_attr(
+        &group,
+        "failure",
+        record.failure.as_ref().map(|f| f.1.as_str()).unwrap_or(""),
+    )?;
+    let windows: Vec<f64> = record.analytic_windows.iter().flatten().copied().collect();
+    write_matrix(
+        &group,
+        "analytic_whirl_windows",
+        record.analytic_windows.len(),
+        2,
+        &windows,
+        "rad/s",
+    )?;
+    write_vector(
+        &group,
+        "analytic_whirl_window_case",
+        &record.analytic_window_case,
+        "1",
+    )?;
+    write_strings(&group, "analytic_whirl_cases", &record.analytic_cases)?;
+    write_vector(
+        &group,
+        "analytic_case_whip_precession",
+        &record.analytic_case_whip,
+        "rad/s",
+    )?;
+    write_vector(
+        &group,
+        "analytic_whip_precession",
+        &[record.analytic_whip],
+        "rad/s",
+    )?;
+    write_vector(
+        &group,
+        "analytic_pinned_precession",
+        &record.analytic_pinned,
+        "rad/s",
+    )?;
+    write_vector(
+        &group,
+        "analytic_radius_to_clearance",
+        &[record.analytic_radius_to_clearance],
+        "1",
+    )?;
+    write_vector(
+        &group,
+        "analytic_contact_stiffness",
+        &[record.analytic_contact_stiffness],
+        "N/m",
+    )?;
+    let compliant: Vec<f64> = record
+        .analytic_compliant_windows
+        .iter()
+        .flatten()
+        .copied()
+        .collect();
+    write_matrix(
+        &group,
+        "analytic_compliant_whirl_windows",
+        record.analytic_compliant_windows.len(),
+        4,
+        &compliant,
+        "rad/s",
+    )?;
+    write_vector(
+        &group,
+        "analytic_compliant_whirl_window_case",
+        &record.analytic_compliant_window_case,
+        "1",
+    )?;
+    write_string_attr(&group, "analytic_failure", &record.analytic_message)?;
     Ok(())
 }
 

@@ -1,5 +1,5 @@
 //! `rubsim sweep` and `rubsim merge`: speed-up/speed-down maps over a parameter grid,
-//! run in parallel, persisted after every finished sweep (a `kill -9` leaves a valid
+//! run in parallel, each finished sweep appended to the map (a `kill -9` leaves a valid
 //! file), resumable, shardable for a cluster job array, with progress bars, figures and
 //! a jump-up/jump-down summary.
 
@@ -12,7 +12,9 @@ use anyhow::Context;
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rub_config::sweep::{map_plan, ConfigCaseBuilder};
-use rub_io::sweep::{jump_rows, read_map, write_map, MapContent, MapHeader, SweepRecord};
+use rub_io::sweep::{
+    jump_rows, read_map, write_map, MapAppender, MapContent, MapHeader, SweepRecord,
+};
 use rub_sweep::{SweepResult, SweepSink};
 use serde::Serialize;
 
@@ -81,9 +83,10 @@ fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     Ok((index, count))
 }
 
-/// Persists every finished sweep at once and drives the progress bars.
+/// Persists every finished sweep at once (appended to the map file) and drives the
+/// progress bars.
 struct FileSink<'a> {
-    path: &'a Path,
+    appender: MapAppender,
     /// Set when a write fails (or by a signal): no new sweep starts.
     stop: &'a std::sync::atomic::AtomicBool,
     content: MapContent,
@@ -124,14 +127,15 @@ impl SweepSink for FileSink<'_> {
         let record = SweepRecord::from_result(result, self.n_contacts);
         let missing = self.speeds_per_job.saturating_sub(record.spin.len());
         self.overall.inc(missing as u64);
-        self.content.records.retain(|r| r.job_id != record.job_id);
+        let job_id = record.job_id;
+        self.content.records.retain(|r| r.job_id != job_id);
         self.content.records.push(record);
         self.content.records.sort_by_key(|r| r.job_id);
         if self.error.is_some() {
             // A write already failed: the file keeps the last complete map.
             return;
         }
-        match write_map(self.path, &self.content) {
+        match self.appender.append(&self.content, job_id) {
             Ok(()) => self.persisted = self.content.records.len(),
             Err(error) => {
                 self.error = Some(error.into());
@@ -710,7 +714,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         out = output.display()
     ));
     let mut sink = FileSink {
-        path: &output,
+        appender: MapAppender::new(&output)?,
         stop: &crate::signals::STOP,
         persisted: content.records.len(),
         content,

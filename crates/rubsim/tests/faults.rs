@@ -1,5 +1,5 @@
 //! Faults that must lose nothing (issue 10): the process killed right after each
-//! rename of the map (`RUBSIM_FAULT=abort-after-rename:N`), a full disk (a real write
+//! rename of the map, whole or appended (`RUBSIM_FAULT=abort-after-rename:N`), a full disk (a real write
 //! failure: `ulimit -f` with SIGXFSZ ignored, so `write` fails with EFBIG like ENOSPC),
 //! a failed write before the rename, SIGINT/SIGTERM, stale temporary files, retrying
 //! failed sweeps and merges with missing or duplicated shards.
@@ -61,7 +61,7 @@ fn sweep_args<'a>(config: &'a Path, output: &'a str, extra: &[&'a str]) -> Vec<&
 fn a_kill_right_after_any_rename_leaves_a_valid_map_that_resumes() {
     let dir = scratch("abort");
     let config = small_config(&dir, ONE_MU);
-    // Write 1 is the empty map, writes 2 and 3 follow the two sweeps. Before the fix
+    // Write 1 is the empty map, writes 2 and 3 append the two sweeps. Before the fix
     // HDF5 closed the groups (object headers, superblock) after the rename, so a kill
     // there left a truncated file under the final name.
     for n in 1..=3usize {
@@ -76,12 +76,21 @@ fn a_kill_right_after_any_rename_leaves_a_valid_map_that_resumes() {
         let map =
             read_map(&dir.join(&output)).unwrap_or_else(|e| panic!("kill after rename {n}: {e}"));
         assert_eq!(map.records.len(), n - 1, "write {n}");
+        // An append keeps the previous generation as its spare (docs/output.md): a kill
+        // right after the rename leaves that spare, and nothing else, until the next run
+        // on the output removes it as a dead process's temporary file.
+        let left = temporaries(&dir);
+        let spare_prefix = format!(".{output}.partial-");
+        assert!(
+            left.iter()
+                .all(|name| name.starts_with(&spare_prefix) && name.ends_with(".spare"))
+                && left.len() == usize::from(n > 1),
+            "write {n}: {left:?}"
+        );
+        let out = rubsim_env(&sweep_args(&config, &output, &["--resume"]), &dir, &[]);
+        assert!(out.status.success(), "{}", text(&out));
+        assert_eq!(read_map(&dir.join(&output)).unwrap().records.len(), 2);
         assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
-        if n < 3 {
-            let out = rubsim_env(&sweep_args(&config, &output, &["--resume"]), &dir, &[]);
-            assert!(out.status.success(), "{}", text(&out));
-            assert_eq!(read_map(&dir.join(&output)).unwrap().records.len(), 2);
-        }
     }
     // The same for merge: killed right after renaming the merged map.
     let out = rubsim_env(
