@@ -586,7 +586,20 @@ impl MapAppender {
         jobs.push(job_id);
         jobs.sort_unstable();
         jobs.dedup();
-        append_records(&self.spare, content, &jobs)?;
+        let file = match open_map_rw(&self.spare) {
+            Ok(file) => file,
+            Err(_) => {
+                // A reader still holds the spare (the generation it opened two appends
+                // ago: HDF5's file lock refuses a writer), or it is damaged: start a new
+                // spare from a copy of the final file, leaving the reader's untouched.
+                let _ = std::fs::remove_file(&self.spare);
+                std::fs::copy(&self.target, &self.spare)
+                    .map_err(|e| crate::h5::os_error(&self.spare, "copy", e))?;
+                jobs = vec![job_id];
+                open_map_rw(&self.spare)?
+            }
+        };
+        append_records(file, &self.spare, content, &jobs)?;
         let _ = std::fs::remove_file(&self.previous);
         let linked = std::fs::hard_link(&self.target, &self.previous).is_ok();
         crate::h5::sync_and_rename(&self.spare, &self.target)?;
@@ -611,15 +624,24 @@ impl Drop for MapAppender {
     }
 }
 
-/// Writes the sweeps `job_ids` of `content` into the map file at `path` in place (a
-/// sweep already there is replaced: a retried failure), sets their `job_done` entries
-/// and rewrites their grid points' `jumps` rows.
-fn append_records(path: &Path, content: &MapContent, job_ids: &[usize]) -> Result<(), IoError> {
-    let map = crate::h5::map_error(path);
-    let file = hdf5::File::with_options()
+/// Opens a map file for writing in place (closing it fails if an object is left open).
+fn open_map_rw(path: &Path) -> Result<hdf5::File, IoError> {
+    hdf5::File::with_options()
         .with_fapl(|fapl| fapl.fclose_degree(hdf5::file::FileCloseDegree::Semi))
         .open_rw(path)
-        .map_err(&map)?;
+        .map_err(crate::h5::map_error(path))
+}
+
+/// Writes the sweeps `job_ids` of `content` into the open map `file` (at `path`) in
+/// place (a sweep already there is replaced: a retried failure), sets their `job_done`
+/// entries, rewrites their grid points' `jumps` rows and closes the file.
+fn append_records(
+    file: hdf5::File,
+    path: &Path,
+    content: &MapContent,
+    job_ids: &[usize],
+) -> Result<(), IoError> {
+    let map = crate::h5::map_error(path);
     {
         let root = file.group("sweep").map_err(&map)?;
         let jobs = root.group("jobs").map_err(&map)?;

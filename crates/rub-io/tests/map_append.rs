@@ -176,3 +176,33 @@ fn a_failed_append_leaves_the_previous_file_byte_for_byte_and_no_spare() {
         &content.records
     ));
 }
+
+#[test]
+fn a_reader_holding_the_file_open_keeps_its_generation_and_appends_go_on() {
+    let dir = scratch("reader");
+    let target = dir.join("map.h5");
+    let mut content = empty_map(8);
+    write_map(&target, &content).unwrap();
+    let mut appender = MapAppender::new(&target).unwrap();
+    content.records.push(record(0));
+    appender.append(&content, 0).unwrap();
+    // A reader (as h5py or a notebook would) keeps the one-sweep generation open while
+    // three more sweeps are appended: that file becomes the spare after the next append,
+    // and HDF5's file lock refuses to write into it while the reader holds it.
+    let reader = hdf5::File::open(&target).unwrap();
+    for job_id in 1..4 {
+        content.records.push(record(job_id));
+        appender.append(&content, job_id).unwrap();
+    }
+    let jobs = reader.group("sweep/jobs").unwrap().member_names().unwrap();
+    assert_eq!(
+        jobs,
+        vec!["job_00000".to_string()],
+        "the reader's generation"
+    );
+    drop(reader);
+    assert!(same_records(
+        &read_map(&target).unwrap().records,
+        &content.records
+    ));
+}

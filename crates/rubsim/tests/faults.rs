@@ -143,7 +143,15 @@ fn a_full_disk_stops_the_map_at_once_and_keeps_the_last_complete_file() {
     );
     let map = read_map(&dir.join("full.h5")).expect("the last complete map is in place");
     assert_eq!(map.records.len(), 1);
-    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+    // (The probe killed above left its spare `.one.h5.partial-<pid>.spare`; only the
+    // files of `full.h5` are this run's.)
+    let full_temporaries = || -> Vec<String> {
+        temporaries(&dir)
+            .into_iter()
+            .filter(|name| name.starts_with(".full.h5"))
+            .collect()
+    };
+    assert!(full_temporaries().is_empty(), "{:?}", full_temporaries());
     // With one thread, the failed write stops the map: at most the failed sweep and the
     // one running beside it ran, not all six (before: all ran, exit 0, corrupt file).
     assert!(
@@ -165,7 +173,7 @@ fn a_full_disk_stops_the_map_at_once_and_keeps_the_last_complete_file() {
         text(&out)
     );
     assert_eq!(std::fs::read(dir.join("full.h5")).unwrap(), before);
-    assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
+    assert!(full_temporaries().is_empty(), "{:?}", full_temporaries());
 }
 
 #[test]
