@@ -65,9 +65,11 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
             contact.displacement
         );
         assert_eq!(report.solver, solver_of(method));
-        let steps = pinned(method, 3_000..7_000, 11_000..14_000, 8_000..9_800);
+        // Pinned exactly (deterministic runs): steps 5 271, 12 454, 8 855; rejections 0,
+        // 0, 2.
+        let steps = pinned(method, exactly(5_271), exactly(12_454), exactly(8_855));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, 0..10, 0..10, 0..10);
+        let rejections = pinned(method, exactly(0), exactly(0), exactly(2));
         assert_within("rejections", report.stats.rejections, rejections);
     }
 }
@@ -109,14 +111,15 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
         "switched at {:?}",
         report.switched_at
     );
-    assert_within("steps", report.stats.steps, 70_000..82_000);
-    assert_within("rejections", report.stats.rejections, 0..40);
-    assert_within("rhs calls", report.stats.rhs_calls, 490_000..575_000);
-    assert_within("jacobians", report.stats.jacobian_calls, 70_000..82_000);
+    // Work of the automatic run (explicit start, RODAS4 after the switch), pinned exactly.
+    assert_within("steps", report.stats.steps, exactly(75_120));
+    assert_within("rejections", report.stats.rejections, exactly(19));
+    assert_within("rhs calls", report.stats.rhs_calls, exactly(525_918));
+    assert_within("jacobians", report.stats.jacobian_calls, exactly(75_094));
     assert_within(
         "factorisations",
         report.stats.factorisations,
-        70_000..82_000,
+        exactly(75_106),
     );
 }
 
@@ -154,14 +157,15 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // Cost of the explicit method grows with the friction slope μN/v_ε (×4.5 from 1e-3
         // to 1e-4: stability-limited); RODAS4's only ×2.3 (accuracy-limited, L-stable), so
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
+        // Pinned exactly (deterministic runs).
         let pins = [
-            pinned(method, 105_000..125_000, 160_000..185_000, 21_500..26_500),
-            pinned(method, 220_000..250_000, 235_000..265_000, 21_500..26_500),
+            pinned(method, exactly(114_398), exactly(171_976), exactly(23_961)),
+            pinned(method, exactly(236_051), exactly(248_989), exactly(23_846)),
             pinned(
                 method,
-                1_000_000..1_110_000,
-                530_000..600_000,
-                25_500..31_500,
+                exactly(1_056_164),
+                exactly(563_881),
+                exactly(28_472),
             ),
         ];
         for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
@@ -204,11 +208,13 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert!(contact.rolling_ratio < 0.9);
         assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
         assert_eq!(report.solver, solver_of(method));
-        let steps = pinned(method, 125_000..145_000, 160_000..185_000, 61_000..75_000);
+        // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 032; rejections
+        // 1 716, 2 765, 4 240; six contact events for each.
+        let steps = pinned(method, exactly(134_663), exactly(171_872), exactly(68_032));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, 1_000..2_500, 2_000..3_500, 3_500..5_000);
+        let rejections = pinned(method, exactly(1_716), exactly(2_765), exactly(4_240));
         assert_within("rejections", report.stats.rejections, rejections);
-        assert_within("events", report.stats.events, 1..20);
+        assert_within("events", report.stats.events, exactly(6));
     }
 }
 

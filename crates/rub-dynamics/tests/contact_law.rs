@@ -164,16 +164,22 @@ fn restitution_with(method: rub_dynamics::Method) {
     // to the contact's time scale (a factor ≥ 0.2 per rejection, from ~0.1 to ~1e-4).
     // RODAS4 (order 4 at rtol 1e-11) takes about 5× DP5's steps; its ~80 rejections an
     // impact include trials whose stages overflow deep in the k = 1e6 contact.
-    // DP5 pinned exactly (measured 4 039 steps, 228 rejections; 4 154 and 231 before the exact
-    // restitution inversion of issue 9 changed the damping factors).
+    // Pinned exactly (deterministic runs): DP5 4 039 steps, 228 rejections (4 154 and 231
+    // before the exact restitution inversion of issue 9 changed the damping factors);
+    // RODAS4 21 334 and 1 869; BDF 10 427 and 516.
     let steps = common::pinned(
         method,
         common::exactly(4_039),
-        18_000..23_000,
-        9_000..11_500,
+        common::exactly(21_334),
+        common::exactly(10_427),
     );
     common::assert_within("steps", total_steps, steps);
-    let rejections = common::pinned(method, common::exactly(228), 1_700..2_300, 400..620);
+    let rejections = common::pinned(
+        method,
+        common::exactly(228),
+        common::exactly(1_869),
+        common::exactly(516),
+    );
     common::assert_within("rejections", total_rejections, rejections);
 }
 

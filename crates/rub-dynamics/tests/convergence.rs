@@ -154,17 +154,20 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
         );
         errors.push((error, stats));
     }
-    // Work: steps grow as rtol^(−1/4) (×3.16 per factor 100); seven RHS calls per step
-    // (f, ∂f/∂t, five stages) plus five per rejection; one Jacobian per step.
-    let pinned = [
-        (45..56, 300..400),
-        (140..170, 980..1_200),
-        (440..530, 3_100..3_750),
-    ];
-    for ((_, stats), (steps, rhs_calls)) in errors.iter().zip(pinned) {
-        assert!(steps.contains(&stats.steps), "{stats:?}");
-        assert!(rhs_calls.contains(&stats.rhs_calls), "{stats:?}");
-        assert!(stats.rejections <= 5, "{stats:?}");
+    // Work: steps grow as rtol^(−1/4) (×3.16 per factor 100: measured 50, 154, 485);
+    // one RHS call for the first step's size guess, seven per step (f, ∂f/∂t, five
+    // stages) and five per rejection (the stages again, at the same point); one Jacobian
+    // per step. Pinned exactly (deterministic runs): (steps, rejections, RHS calls).
+    let pinned = [(50, 1, 356), (154, 1, 1_084), (485, 2, 3_406)];
+    for ((_, stats), (steps, rejections, rhs_calls)) in errors.iter().zip(pinned) {
+        assert_eq!(stats.steps, steps, "{stats:?}");
+        assert_eq!(stats.rejections, rejections, "{stats:?}");
+        assert_eq!(stats.rhs_calls, rhs_calls, "{stats:?}");
+        assert_eq!(
+            stats.rhs_calls,
+            1 + 7 * stats.steps + 5 * stats.rejections,
+            "{stats:?}"
+        );
         assert_eq!(stats.jacobian_calls, stats.steps, "{stats:?}");
         assert_eq!(
             stats.factorisations,

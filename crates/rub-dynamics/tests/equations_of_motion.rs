@@ -171,12 +171,12 @@ fn elastic_plastic_whirl_with(method: Method) {
         "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    // DP5 pinned exactly (measured 143 074).
+    // Pinned exactly (deterministic runs): DP5 143 074, RODAS4 295 000, BDF 227 337.
     let steps = common::pinned(
         method,
         common::exactly(143_074),
-        270_000..320_000,
-        205_000..250_000,
+        common::exactly(295_000),
+        common::exactly(227_337),
     );
     assert_within("steps", report.stats.steps, steps);
 }

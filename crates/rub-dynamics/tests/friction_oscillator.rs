@@ -78,10 +78,10 @@ fn exact_stops(positional: f64) -> Vec<(f64, f64)> {
     }
 }
 
-/// `dormand_prince`: DP5's exact (steps, rejections) on this case.
-fn check(positional: f64, expected_half_cycles: usize, dormand_prince: (usize, usize)) {
+/// `work`: the pinned (steps, rejections) of each of [`common::INTEGRATORS`].
+fn check(positional: f64, expected_half_cycles: usize, work: [(usize, usize); 3]) {
     for method in common::INTEGRATORS {
-        check_with(method, positional, expected_half_cycles, dormand_prince);
+        check_with(method, positional, expected_half_cycles, work);
     }
 }
 
@@ -89,7 +89,7 @@ fn check_with(
     method: Method,
     positional: f64,
     expected_half_cycles: usize,
-    dormand_prince: (usize, usize),
+    work: [(usize, usize); 3],
 ) {
     let exact = exact_stops(positional);
     assert_eq!(exact.len(), expected_half_cycles);
@@ -146,25 +146,33 @@ fn check_with(
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
-    // steps (measured 2 899 and 1 765 against 4 044 and 12 764). DP5 is pinned exactly.
-    let (dp5_steps, dp5_rejections) = dormand_prince;
+    // steps (measured 2 899 and 1 765 against 4 044 and 12 764); BDF 2 050 and 1 288.
+    // Every count is pinned exactly (deterministic runs): `work` holds (steps, rejections)
+    // of DP5, RODAS4 and BDF.
+    let [(dp5_steps, dp5_rejections), (rodas_steps, rodas_rejections), (bdf_steps, bdf_rejections)] =
+        work;
     let steps = common::pinned(
         method,
         common::exactly(dp5_steps),
-        1_500..3_500,
-        1_100..2_400,
+        common::exactly(rodas_steps),
+        common::exactly(bdf_steps),
     );
     common::assert_within("steps", run.stats.steps, steps);
-    let rejections = common::pinned(method, common::exactly(dp5_rejections), 50..250, 50..160);
+    let rejections = common::pinned(
+        method,
+        common::exactly(dp5_rejections),
+        common::exactly(rodas_rejections),
+        common::exactly(bdf_rejections),
+    );
     common::assert_within("rejections", run.stats.rejections, rejections);
 }
 
 #[test]
 fn viscous_and_dry_friction_oscillator_stops_where_the_exact_solution_does() {
-    check(0.0, 7, (4_044, 118));
+    check(0.0, 7, [(4_044, 118), (2_899, 178), (2_050, 125)]);
 }
 
 #[test]
 fn added_positional_friction_changes_each_half_cycle_as_the_exact_solution_says() {
-    check(0.05, 4, (12_764, 71));
+    check(0.05, 4, [(12_764, 71), (1_765, 105), (1_288, 73)]);
 }

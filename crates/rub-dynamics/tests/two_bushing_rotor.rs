@@ -185,13 +185,18 @@ fn whip_with(method: Method, whip_root: f64) {
     let steps = common::pinned(
         method,
         common::exactly(139_657),
-        135_000..170_000,
-        74_000..90_000,
+        common::exactly(152_566),
+        common::exactly(82_078),
     );
     common::assert_within("steps", report.stats.steps, steps);
-    // Rejections: DP5 exactly; RODAS4 under 5 % of its steps; BDF rejects more often
-    // (6 %: after k + 1 equal steps it grows the step up to 10× at once), pinned instead.
-    let few = 0..report.stats.steps / 20;
-    let rejections = common::pinned(method, common::exactly(1_047), few, 4_500..6_000);
+    // Rejections, pinned exactly: DP5 1 047; RODAS4 2 527 (under 2 % of its steps); BDF
+    // rejects more often (6 %: after k + 1 equal steps it grows the step up to 10× at
+    // once).
+    let rejections = common::pinned(
+        method,
+        common::exactly(1_047),
+        common::exactly(2_527),
+        common::exactly(5_222),
+    );
     common::assert_within("rejections", report.stats.rejections, rejections);
 }
