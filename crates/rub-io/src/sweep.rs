@@ -734,8 +734,11 @@ fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoEr
     Ok(())
 }
 
+/// A column of `/sweep/jumps`: its name and how a row gives its value.
+type JumpColumn = (&'static str, fn(&JumpRow) -> f64);
+
 /// The columns of `/sweep/jumps`.
-const JUMP_COLUMNS: [(&str, fn(&JumpRow) -> f64); 7] = [
+const JUMP_COLUMNS: [JumpColumn; 7] = [
     ("grid_idx", |r| r.grid_idx as f64),
     ("jump_up", |r| r.jump_up),
     ("jump_down", |r| r.jump_down),

@@ -202,13 +202,13 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         .iter()
         .map(|r| r.speeds.iter().filter(|s| s.stationary).count())
         .collect();
-    for (sweep, count) in results.iter().zip(&steps) {
-        assert!(
-            (2_800_000..3_500_000).contains(count),
-            "{:?} sweep: {count} steps, pinned to 2.8M..3.5M",
-            sweep.direction
-        );
-    }
+    // Pinned exactly (deterministic: each sweep runs on one thread whatever the pool
+    // size, its speeds in order): DP5 steps of the up and the down sweep.
+    assert_eq!(
+        steps,
+        vec![3_134_356, 3_075_086],
+        "steps of the up and down sweeps"
+    );
     // Most speeds reach the 1e-4 stationarity test; whip far above the edge wanders by a
     // few 1e-3 in ω and runs to the settle limit.
     assert!(settled[0] * 10 >= up.speeds.len() * 8, "{settled:?}");
