@@ -63,7 +63,7 @@ pub struct MergeArgs {
     #[arg(long)]
     no_figure: bool,
     /// Write the merge even when jobs of the map are missing from the inputs (they are
-    /// listed in the file's `sweep/missing_jobs` and in the table).
+    /// marked 0 in the file's `sweep/job_done` and listed in the table).
     #[arg(long)]
     allow_partial: bool,
 }
@@ -872,7 +872,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
         }
         eprintln!(
             "rubsim: merge: warning: --allow-partial: {} of {} jobs missing (jobs {}); they \
-             are listed in sweep/missing_jobs and marked missing in the table",
+             are 0 in sweep/job_done and marked missing in the table",
             missing.len(),
             content.header.n_jobs,
             ids.join(", ")
