@@ -12,7 +12,8 @@
 //! folder). Not a criterion bench: one run of a 2000-sweep rewrite takes hours, so each
 //! configuration runs once and prints one table row.
 //!
-//! Run: `cargo bench -p rubsim-benches --bench map_io -- <append|rewrite> <n> [folder]`.
+//! Run: `cargo bench -p rubsim-benches --bench map_io -- <append|rewrite> <n> [folder]`
+//! (without arguments: `append 200` in the system temp folder).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -135,11 +136,17 @@ fn main() {
         .skip(1)
         .filter(|a| a != "--bench")
         .collect();
-    let (Some(mode), Some(n)) = (args.first(), args.get(1)) else {
-        eprintln!("usage: map_io <append|rewrite> <n> [folder]");
-        std::process::exit(2);
-    };
-    let n: usize = n.parse().expect("n: a number of sweeps");
+    // Without arguments (`cargo bench -p rubsim-benches` runs every bench): a short
+    // append run.
+    let mode = args
+        .first()
+        .map(String::as_str)
+        .unwrap_or("append")
+        .to_string();
+    let n: usize = args
+        .get(1)
+        .map(|n| n.parse().expect("n: a number of sweeps"))
+        .unwrap_or(200);
     let folder = args
         .get(2)
         .map(PathBuf::from)
