@@ -1,5 +1,5 @@
 //! `rubsim sweep` and `rubsim merge`: speed-up/speed-down maps over a parameter grid,
-//! run in parallel, persisted after every finished sweep (a `kill -9` leaves a valid
+//! run in parallel, each finished sweep appended to the map (a `kill -9` leaves a valid
 //! file), resumable, shardable for a cluster job array, with progress bars, figures and
 //! a jump-up/jump-down summary.
 
@@ -12,7 +12,9 @@ use anyhow::Context;
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rub_config::sweep::{map_plan, ConfigCaseBuilder};
-use rub_io::sweep::{jump_rows, read_map, write_map, MapContent, MapHeader, SweepRecord};
+use rub_io::sweep::{
+    jump_rows, read_map, write_map, MapAppender, MapContent, MapHeader, SweepRecord,
+};
 use rub_sweep::{SweepResult, SweepSink};
 use serde::Serialize;
 
@@ -61,7 +63,7 @@ pub struct MergeArgs {
     #[arg(long)]
     no_figure: bool,
     /// Write the merge even when jobs of the map are missing from the inputs (they are
-    /// listed in the file's `sweep/missing_jobs` and in the table).
+    /// marked 0 in the file's `sweep/job_done` and listed in the table).
     #[arg(long)]
     allow_partial: bool,
 }
@@ -102,9 +104,10 @@ pub trait SweepObserver {
     fn sweep_done(&mut self, job_id: usize, speeds: usize);
 }
 
-/// Persists every finished sweep at once and tells the observer.
+/// Persists every finished sweep at once (appended to the map file) and tells the
+/// observer.
 struct FileSink<'a> {
-    path: &'a Path,
+    appender: MapAppender,
     /// Set when a write fails (or by a signal): no new sweep starts.
     stop: &'a std::sync::atomic::AtomicBool,
     content: MapContent,
@@ -123,14 +126,15 @@ impl SweepSink for FileSink<'_> {
     fn on_sweep_done(&mut self, result: &SweepResult) {
         let record = SweepRecord::from_result(result, self.n_contacts);
         self.observer.sweep_done(result.job_id, record.spin.len());
-        self.content.records.retain(|r| r.job_id != record.job_id);
+        let job_id = record.job_id;
+        self.content.records.retain(|r| r.job_id != job_id);
         self.content.records.push(record);
         self.content.records.sort_by_key(|r| r.job_id);
         if self.error.is_some() {
             // A write already failed: the file keeps the last complete map.
             return;
         }
-        match write_map(self.path, &self.content) {
+        match self.appender.append(&self.content, job_id) {
             Ok(()) => self.persisted = self.content.records.len(),
             Err(error) => {
                 self.error = Some(error.into());
@@ -1043,7 +1047,7 @@ pub fn execute(
         .collect();
     observer.start(pending, speeds_per_job, threads, labels);
     let mut sink = FileSink {
-        path: output,
+        appender: MapAppender::new(output)?,
         stop,
         persisted: content.records.len(),
         content,
@@ -1172,7 +1176,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
         }
         eprintln!(
             "rubsim: merge: warning: --allow-partial: {} of {} jobs missing (jobs {}); they \
-             are listed in sweep/missing_jobs and marked missing in the table",
+             are 0 in sweep/job_done and marked missing in the table",
             missing.len(),
             content.header.n_jobs,
             ids.join(", ")
