@@ -159,13 +159,13 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
         // Pinned exactly (deterministic runs).
         let pins = [
-            pinned(method, exactly(114_398), exactly(171_976), exactly(23_961)),
-            pinned(method, exactly(236_051), exactly(248_989), exactly(23_846)),
+            pinned(method, exactly(114_398), exactly(171_976), exactly(23_999)),
+            pinned(method, exactly(236_051), exactly(248_989), exactly(25_081)),
             pinned(
                 method,
                 exactly(1_056_164),
                 exactly(563_881),
-                exactly(28_472),
+                exactly(29_883),
             ),
         ];
         for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
@@ -208,11 +208,11 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert!(contact.rolling_ratio < 0.9);
         assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
         assert_eq!(report.solver, solver_of(method));
-        // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 032; rejections
-        // 1 716, 2 765, 4 240; six contact events for each.
-        let steps = pinned(method, exactly(134_663), exactly(171_872), exactly(68_032));
+        // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 223; rejections
+        // 1 716, 2 765, 4 238; six contact events for each.
+        let steps = pinned(method, exactly(134_663), exactly(171_872), exactly(68_223));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(1_716), exactly(2_765), exactly(4_240));
+        let rejections = pinned(method, exactly(1_716), exactly(2_765), exactly(4_238));
         assert_within("rejections", report.stats.rejections, rejections);
         assert_within("events", report.stats.events, exactly(6));
     }

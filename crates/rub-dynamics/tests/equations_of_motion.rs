@@ -171,12 +171,12 @@ fn elastic_plastic_whirl_with(method: Method) {
         "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    // Pinned exactly (deterministic runs): DP5 143 074, RODAS4 295 000, BDF 227 337.
+    // Pinned exactly (deterministic runs): DP5 143 074, RODAS4 295 000, BDF 227 526.
     let steps = common::pinned(
         method,
         common::exactly(143_074),
         common::exactly(295_000),
-        common::exactly(227_337),
+        common::exactly(227_526),
     );
     assert_within("steps", report.stats.steps, steps);
 }

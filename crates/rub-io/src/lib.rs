@@ -12,8 +12,8 @@ pub mod regions;
 pub mod simulate;
 pub mod sweep;
 pub mod sweep_figures;
-pub mod tree;
 pub mod sweep_steady;
+pub mod tree;
 
 use thiserror::Error;
 
