@@ -84,6 +84,7 @@ fn record(job_id: usize) -> SweepRecord {
         analytic_compliant_windows: vec![[0.018, 0.03, 0.5, 0.6]],
         analytic_compliant_window_case: vec![0.0],
         analytic_message: String::new(),
+        steady: Default::default(),
     }
 }
 
