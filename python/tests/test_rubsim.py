@@ -146,7 +146,8 @@ def test_sweep_equals_the_cli_and_survives_ctrl_c(tmp_path):
     partial = rubsim.read(output)
     jobs = partial["sweep"]["jobs"]
     assert len(jobs) == 1, sorted(jobs)
-    assert sorted(partial["sweep"]["missing_jobs"].tolist()) == [1.0, 2.0, 3.0]
+    done = partial["sweep"]["job_done"].tolist()
+    assert [job for job, flag in enumerate(done) if flag == 0] == [1, 2, 3], done
 
     # resume=True runs only the missing sweeps; the finished map is the CLI's.
     seen = []
