@@ -38,16 +38,26 @@ else:
     config = rubsim.import_ross(ross_file, name="ross-rotor-rub", speed_rad_per_s=100.0)
     # Its shaft nodes are 0.05 m apart; seals at two of them.
     seal_stations, length = [0.1, 0.3], 0.4
+    # Its third bearing is anisotropic; the rolling start below needs an isotropic model,
+    # so this example uses the mean of its x and y coefficients (a choice of the example,
+    # said here, not something the import does).
+    for support in config["rotor"]["supports"]:
+        for quantity in ("stiffness", "damping"):
+            unit = "n_per_m" if quantity == "stiffness" else "n_s_per_m"
+            x, y = support.pop(f"{quantity}_x_{unit}", None), support.pop(f"{quantity}_y_{unit}", None)
+            if x is not None and y is not None:
+                support[f"{quantity}_{unit}"] = 0.5 * (x + y)
 
 print(f"imported rotor: {len(config['rotor']['shaft']['segments'])} shaft segment(s), "
       f"{len(config['rotor'].get('disks', []))} disk(s), {len(config['rotor'].get('supports', []))} bearing(s)")
 
 # The casing ROSS does not model: a steel tube on soft mounts, and two seals (rubsim
-# contacts) between the rotor and the casing at the same stations.
+# contacts) between the rotor and the casing at the same stations. A contact needs a
+# node on both bodies, so the casing is meshed in 0.05 m elements, like both rotors.
 config["stator"] = {
     "shaft": {
         "material": {"youngs_modulus_pa": 2.1e11, "poisson_ratio": 0.3, "density_kg_m3": 7850.0},
-        "segments": [{"length_m": length, "outer_diameter_m": 0.12, "inner_diameter_m": 0.10, "elements": 6}],
+        "segments": [{"length_m": length, "outer_diameter_m": 0.12, "inner_diameter_m": 0.10, "elements": round(length / 0.05)}],
     },
     "supports": [
         {"station_m": 0.0, "stiffness_n_per_m": 5.0e6, "damping_n_s_per_m": 500.0},

@@ -234,3 +234,42 @@ fn the_contact_loaded_check_extends_past_the_cut_off() {
     let top = reduction.check.frequencies.last().copied().unwrap();
     assert!((top - loaded).abs() <= 1e-9 * top);
 }
+
+#[test]
+fn a_rest_start_of_a_reduced_model_has_the_requested_contact_displacements() {
+    // `simulate.initial_state = "rest"` and the sweep's rest start on a reduced model: the
+    // minimum-norm displacement is taken inside the basis, so after the projection
+    // η = ΦᵀM q the relative contact displacements are the requested ones (to round-off
+    // of the 2×2 Gram solve and ΦᵀMΦ = I, 1e-9 above). The physical minimum-norm shape
+    // (moving only the contact nodes) projected onto the basis keeps only part of it:
+    // that was the example ross_rotor_rub.py starting at 0.76 C instead of 1.5 C.
+    let case = load("flexible-rotor-casing.toml");
+    let full = case.system.coupled().real_form();
+    let cutoff = case.modes.reduction_cutoff.unwrap();
+    let reduction = reduce_with(&full, &options(cutoff, ReductionBasis::default())).unwrap();
+    let basis = &reduction.basis;
+    let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
+    let target: Vec<f64> = clearances.iter().map(|c| 1.5 * c).collect();
+    let map = &full.rotor_contact_x - &full.stator_contact_x;
+    let projected_contacts = |physical: &[f64]| {
+        let q = nalgebra::DVector::from_column_slice(physical);
+        let eta = basis.transpose() * &full.mass * q;
+        &map * (basis * eta)
+    };
+    let inside = full.rest_displacement(&target, Some(basis)).unwrap();
+    let reached = projected_contacts(&inside);
+    for (got, want) in reached.iter().zip(&target) {
+        assert!((got - want).abs() <= 1e-9 * want, "{got:e} vs {want:e}");
+    }
+    let outside = full.rest_displacement(&target, None).unwrap();
+    let exact = nalgebra::DVector::from_column_slice(&outside);
+    let direct = &map * exact;
+    for (got, want) in direct.iter().zip(&target) {
+        assert!((got - want).abs() <= 1e-9 * want, "full model: {got:e} vs {want:e}");
+    }
+    let lost = projected_contacts(&outside);
+    assert!(
+        lost.iter().zip(&target).any(|(got, want)| (got - want).abs() > 0.05 * want),
+        "the projected physical shape loses amplitude: {lost:?}"
+    );
+}

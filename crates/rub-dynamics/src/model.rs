@@ -449,6 +449,11 @@ impl EquationsOfMotion {
         Ok(())
     }
 
+    /// The reduction basis `Φ` (physical × reduced coordinates), `None` for the full model.
+    pub fn reduction_basis(&self) -> Option<&DMatrix<f64>> {
+        self.basis.as_ref()
+    }
+
     /// Number of generalised coordinates `n` (physical, or modal after a reduction).
     pub fn n_coordinates(&self) -> usize {
         self.n_coordinates

@@ -520,15 +520,32 @@ impl RealForm {
     /// The minimum-norm displacement with relative contact displacement `d_j` along +x
     /// equal to `relative_x[j]` (m) at every contact; `None` if the contact maps are
     /// linearly dependent. A start "at rest, displaced" that needs no isotropy.
-    pub fn rest_displacement(&self, relative_x: &[f64]) -> Option<Vec<f64>> {
-        let map = &self.rotor_contact_x - &self.stator_contact_x;
-        if map.nrows() == 0 || relative_x.iter().all(|v| *v == 0.0) {
+    ///
+    /// With a reduction basis `Φ` (columns over these coordinates) the displacement is
+    /// `Φ η` with `η` of minimum norm, so it lies in the reduced space and the reduced
+    /// model starts exactly at the requested contact displacements (a physical
+    /// minimum-norm shape projected onto `Φ` would lose most of its amplitude).
+    pub fn rest_displacement(
+        &self,
+        relative_x: &[f64],
+        basis: Option<&DMatrix<f64>>,
+    ) -> Option<Vec<f64>> {
+        let physical_map = &self.rotor_contact_x - &self.stator_contact_x;
+        if physical_map.nrows() == 0 || relative_x.iter().all(|v| *v == 0.0) {
             return Some(vec![0.0; self.n_dofs()]);
         }
+        let map = match basis {
+            None => physical_map,
+            Some(phi) => &physical_map * phi,
+        };
         let gram = &map * map.transpose();
         let target = DVector::from_column_slice(relative_x);
         let multipliers = gram.lu().solve(&target)?;
-        Some((map.transpose() * multipliers).as_slice().to_vec())
+        let coordinates = map.transpose() * multipliers;
+        Some(match basis {
+            None => coordinates.as_slice().to_vec(),
+            Some(phi) => (phi * coordinates).as_slice().to_vec(),
+        })
     }
 
     /// Rotor and stator locked together at every contact station, in x and y.

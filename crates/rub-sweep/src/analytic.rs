@@ -278,11 +278,16 @@ pub(crate) fn rolling_orbit(
 }
 
 /// The minimum-norm physical displacement with relative contact displacement `d_j =
-/// perturbation` (m) along +x at every contact, zero velocity.
-pub(crate) fn perturbed_rest(system: &System, perturbation: f64) -> Result<Vec<f64>, String> {
+/// perturbation` (m) along +x at every contact, zero velocity; inside the reduced space
+/// of `model` when it is reduced.
+pub(crate) fn perturbed_rest(
+    system: &System,
+    perturbation: f64,
+    model: &rub_dynamics::EquationsOfMotion,
+) -> Result<Vec<f64>, String> {
     let real = system.coupled().real_form();
     let target = vec![perturbation; system.contacts().len()];
-    real.rest_displacement(&target).ok_or_else(|| {
+    real.rest_displacement(&target, model.reduction_basis()).ok_or_else(|| {
         "contact maps are linearly dependent: cannot place the start perturbation".to_string()
     })
 }

@@ -323,7 +323,7 @@ pub fn initial_state(
 ) -> Result<Vec<f64>, String> {
     let (displacement, velocity) = match start {
         StartState::Rest { perturbation } => {
-            let displacement = perturbed_rest(&case.system, *perturbation)?;
+            let displacement = perturbed_rest(&case.system, *perturbation, model)?;
             let velocity = vec![0.0; displacement.len()];
             (displacement, velocity)
         }

@@ -231,6 +231,7 @@ fn initial_state(
     settings: &SimulateSettings,
     spin: f64,
     contact_stiffness: f64,
+    model: &EquationsOfMotion,
 ) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let real = case.system.coupled().real_form();
     let contact = &case.system.contacts()[0];
@@ -260,14 +261,15 @@ fn initial_state(
         }
         InitialState::Rest { offset_fraction } => {
             // At rest, every contact displaced along +x by the fraction of its clearance
-            // (minimum-norm coordinates; works for anisotropic models too).
+            // (minimum-norm coordinates, of the reduced model when it is reduced; works
+            // for anisotropic models too).
             let target: Vec<f64> = case
                 .system
                 .contacts()
                 .iter()
                 .map(|c| offset_fraction * c.clearance)
                 .collect();
-            let displacement = real.rest_displacement(&target).ok_or_else(|| {
+            let displacement = real.rest_displacement(&target, model.reduction_basis()).ok_or_else(|| {
                 InputError(
                     "simulate.initial_state = \"rest\": the contact stations are not independent"
                         .into(),
@@ -358,7 +360,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
     let absolute_tolerance = settings
         .absolute_tolerance
         .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
-    let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness)?;
+    let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness, &model)?;
     let state = model.state_from_physical(&displacement, &velocity)?;
     // Recorded stations: x(t) = r_x · q(t), y(t) = r_y · q(t) over the physical
     // coordinates; record only the coordinates the rows touch.
