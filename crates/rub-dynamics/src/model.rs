@@ -685,6 +685,16 @@ fn banded_mass_form(
     })
 }
 
+/// `|Ω| · max_j R_j/C_j` (rad/s), the reference frequency of [`OdeSystem::reference_frequency`]
+/// for a rotor spinning at `spin` in contacts of these geometries (0 without contacts).
+pub(crate) fn reference_frequency(spin: f64, geometries: &[ContactGeometry]) -> f64 {
+    let ratio = geometries
+        .iter()
+        .map(|g| g.radius / g.clearance)
+        .fold(0.0, f64::max);
+    spin.abs() * ratio
+}
+
 impl OdeSystem for EquationsOfMotion {
     fn dimension(&self) -> usize {
         self.state_dimension()
@@ -693,6 +703,20 @@ impl OdeSystem for EquationsOfMotion {
     /// `(q, q̇)` without bristle states.
     fn second_order(&self) -> Option<usize> {
         (self.state_dimension() == 2 * self.n_coordinates).then_some(self.n_coordinates)
+    }
+
+    /// `max_j |Ω| R_j/C_j`, the rolling-whirl precession: no rub orbit precesses faster
+    /// (whip precesses below it). A ramp takes the larger of its two speeds.
+    fn reference_frequency(&self, time: f64, _state: &[f64]) -> Option<f64> {
+        let spin = match self.spin {
+            SpinProfile::Constant { spin } => spin.abs(),
+            SpinProfile::Ramp {
+                start_spin,
+                end_spin,
+                ..
+            } => start_spin.abs().max(end_spin.abs()).max(self.spin.evaluate(time).0.abs()),
+        };
+        Some(reference_frequency(spin, &self.geometries))
     }
 
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {

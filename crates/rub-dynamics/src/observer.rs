@@ -78,6 +78,9 @@ pub struct SimulationReport {
     pub solver: SolverKind,
     /// When the automatic mode switched to the implicit method (s).
     pub switched_at: Option<f64>,
+    /// What the automatic mode chose and why (the numbers that decided it); `None` for an
+    /// explicitly requested method.
+    pub method_reason: Option<String>,
     /// Reduction error at the contacts (dimensionless), if reduced.
     pub reduction_error: Option<f64>,
 }

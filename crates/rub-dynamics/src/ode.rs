@@ -71,6 +71,13 @@ pub trait OdeSystem {
     ) -> bool {
         false
     }
+    /// The fastest frequency (rad/s) the solution itself is expected to carry at `(t, y)`,
+    /// for [`Method::Automatic`]'s choice: a rotor in rub precesses at most at `|Ω|R/C`
+    /// (rolling whirl; whip precesses below it). `None` (the default): unknown, and the
+    /// automatic mode keeps DP5 with the stiffness test switching to RODAS4.
+    fn reference_frequency(&self, _time: f64, _state: &[f64]) -> Option<f64> {
+        None
+    }
     /// Number of event functions.
     fn n_events(&self) -> usize {
         0
@@ -114,12 +121,14 @@ pub enum Method {
     /// DP5 at rtol 1e-8). An event that changes the state (an elastic-plastic bristle
     /// reset) restarts it at order 1; other contact events keep its history.
     Bdf,
-    /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
-    /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
-    /// rather than the Rosenbrock 2(3) it used before (removed): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
-    /// units, rtol 1e-6) it took 75 thousand steps in 0.22 s against 408 thousand in 0.74 s.
-    /// On the rtol-1e-8 bench runs (v_ε = 1e-3·ΩR) the test never fires (DP5 is
-    /// accuracy-limited there), so the choice does not change them.
+    /// Chooses before the run (issue 11, docs/dynamics.md "Automatic choice"): on a system
+    /// with a [`OdeSystem::reference_frequency`] `ω_ref` (a rotor model), the stiffness ratio
+    /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
+    /// against the orbit's own frequency; BDF when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`], else
+    /// DP5 with Hairer's stiffness test (`h·ρ > 3` on 15 accepted steps) switching to BDF.
+    /// On a generic system (no reference frequency) DP5 with the test switching to RODAS4
+    /// (BDF misses the tolerance 127× on Van der Pol where RODAS4 meets it). The choice and
+    /// its numbers are [`Integration::method_reason`].
     Automatic,
 }
 
@@ -244,8 +253,11 @@ pub struct Integration {
     pub stats: StepStats,
     /// The integrator that finished the run.
     pub solver: SolverKind,
-    /// When the automatic mode switched to RODAS4 (s), if it did.
+    /// When the automatic mode switched to the implicit method (s), if it did.
     pub switched_at: Option<f64>,
+    /// What the automatic mode chose and why, with the numbers that decided it (`None`
+    /// for an explicitly requested method).
+    pub method_reason: Option<String>,
 }
 
 /// What a one-step method offers the driver.
@@ -354,6 +366,7 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     let mut driver = Driver::new(system, start_time, initial_state, end_time, options);
     let mut stats = StepStats::default();
     let mut switched_at = None;
+    let mut method_reason = None;
     let solver = match options.method {
         Method::DormandPrince => {
             let mut stepper = DormandPrince::new(initial_state.len(), false);
@@ -375,16 +388,46 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::Bdf
         }
         Method::Automatic => {
-            let mut stepper = DormandPrince::new(initial_state.len(), true);
-            match driver.run(system, &mut stepper, sink, &mut stats, true)? {
-                RunEnd::Finished => SolverKind::DormandPrince,
-                RunEnd::Stiff => {
-                    switched_at = Some(driver.time);
-                    let mut implicit =
-                        Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
-                    driver.run(system, &mut implicit, sink, &mut stats, false)?;
-                    SolverKind::Rodas
-                }
+            let choice = automatic_choice(system, start_time, initial_state, &mut stats);
+            let mut reason = choice.reason;
+            if choice.bdf {
+                let mut stepper = Bdf::new(
+                    initial_state.len(),
+                    IterationMatrix::for_system(system),
+                    options.relative_tolerance,
+                );
+                driver.run(system, &mut stepper, sink, &mut stats, false)?;
+                method_reason = Some(reason);
+                SolverKind::Bdf
+            } else {
+                let mut stepper = DormandPrince::new(initial_state.len(), true);
+                let solver = match driver.run(system, &mut stepper, sink, &mut stats, true)? {
+                    RunEnd::Finished => SolverKind::DormandPrince,
+                    RunEnd::Stiff => {
+                        let at = driver.time;
+                        switched_at = Some(at);
+                        let matrix = IterationMatrix::for_system(system);
+                        let target = if choice.switch_to_bdf {
+                            let mut implicit =
+                                Bdf::new(initial_state.len(), matrix, options.relative_tolerance);
+                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
+                            SolverKind::Bdf
+                        } else {
+                            let mut implicit = Rodas4::new(initial_state.len(), matrix);
+                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
+                            SolverKind::Rodas
+                        };
+                        reason.push_str(&format!(
+                            "; DP5's stiffness test fired (h·ρ > {STIFFNESS_THRESHOLD} on \
+                             {STIFF_STEPS} steps) at t = {:.6e} s: {} for the rest",
+                            at,
+                            target.name()
+                        ));
+                        target
+                    }
+                };
+                method_reason = Some(reason);
+                solver
             }
         }
     };
@@ -394,7 +437,113 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
         stats,
         solver,
         switched_at,
+        method_reason,
     })
+}
+
+/// Stiffness ratio `ρ(J)/ω_ref` at or above which [`Method::Automatic`] takes BDF from the
+/// start on a system with a reference frequency. Measured on every shipped config
+/// (`scripts/method_choice.py`, docs/validation.md "Automatic method choice"): BDF is the
+/// fastest method that meets the tolerance wherever the ratio is above ≈ 20 (the rub
+/// configs: 1e2–1e4), DP5 where the contact is soft or open (ratio ≈ 1–3).
+pub const AUTOMATIC_STIFFNESS_RATIO: f64 = 10.0;
+/// Power-iteration steps of the spectral-radius estimate.
+const POWER_ITERATIONS: usize = 96;
+
+struct AutomaticChoice {
+    bdf: bool,
+    switch_to_bdf: bool,
+    reason: String,
+}
+
+/// [`Method::Automatic`]'s choice at the start (see there).
+fn automatic_choice<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    stats: &mut StepStats,
+) -> AutomaticChoice {
+    let Some(reference) = system
+        .reference_frequency(time, state)
+        .filter(|w| w.is_finite())
+    else {
+        return AutomaticChoice {
+            bdf: false,
+            switch_to_bdf: false,
+            reason: "dopri5: generic system (no reference frequency), RODAS4 if DP5's \
+                     stiffness test fires"
+                .into(),
+        };
+    };
+    let radius = spectral_radius(system, time, state, stats);
+    match radius {
+        Some(radius) if reference > 0.0 && radius.is_finite() => {
+            let ratio = radius / reference;
+            let bdf = ratio >= AUTOMATIC_STIFFNESS_RATIO;
+            AutomaticChoice {
+                bdf,
+                switch_to_bdf: true,
+                reason: format!(
+                    "{}: stiffness ratio ρ(J)/ω_ref = {radius:.3e}/{reference:.3e} rad/s = \
+                     {ratio:.3e} {} {AUTOMATIC_STIFFNESS_RATIO}",
+                    if bdf { "bdf" } else { "dopri5" },
+                    if bdf { ">=" } else { "<" },
+                ),
+            }
+        }
+        _ => AutomaticChoice {
+            bdf: false,
+            switch_to_bdf: true,
+            reason: format!(
+                "dopri5: no stiffness ratio (ω_ref = {reference:.3e} rad/s, ρ(J) {}), BDF if \
+                 DP5's stiffness test fires",
+                radius.map_or("not available".to_string(), |r| format!("= {r:.3e} 1/s"))
+            ),
+        },
+    }
+}
+
+/// The spectral radius of `∂f/∂y` at `(t, y)` by power iteration from a fixed start
+/// vector (deterministic): the mean growth `‖J^k x‖` over the second half of
+/// [`POWER_ITERATIONS`] steps, which converges to `max|λ|` also when the dominant
+/// eigenvalues are a complex pair (the norm oscillates, its mean growth does not).
+/// `None` when the system has no analytic Jacobian. Counts one Jacobian evaluation.
+fn spectral_radius<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    stats: &mut StepStats,
+) -> Option<f64> {
+    let dim = state.len();
+    let mut jacobian = vec![0.0; dim * dim];
+    if !system.jacobian(time, state, &mut jacobian) {
+        return None;
+    }
+    stats.jacobian_calls += 1;
+    let mut vector: Vec<f64> = (0..dim).map(|i| ((i + 1) as f64).sin()).collect();
+    let mut next = vec![0.0; dim];
+    let mut log_growth = 0.0;
+    for iteration in 0..POWER_ITERATIONS {
+        for (row, out) in next.iter_mut().enumerate() {
+            *out = jacobian[row * dim..(row + 1) * dim]
+                .iter()
+                .zip(&vector)
+                .map(|(a, x)| a * x)
+                .sum();
+        }
+        let norm = next.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            // J x = 0 on the whole Krylov space: no eigenvalue away from zero is reached.
+            return (norm == 0.0).then_some(0.0);
+        }
+        if iteration >= POWER_ITERATIONS / 2 {
+            log_growth += norm.ln();
+        }
+        for (x, v) in vector.iter_mut().zip(&next) {
+            *x = v / norm;
+        }
+    }
+    Some((log_growth / (POWER_ITERATIONS - POWER_ITERATIONS / 2) as f64).exp())
 }
 
 enum RunEnd {

@@ -106,6 +106,7 @@ pub fn simulate<O: Observer>(
         requested_method: settings.integrator.method,
         solver: integration.solver,
         switched_at: integration.switched_at,
+        method_reason: integration.method_reason,
         reduction_error: model.reduction_error(),
     };
     sink.observer.on_finish(&report);

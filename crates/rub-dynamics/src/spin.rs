@@ -535,6 +535,7 @@ impl FreeSpin {
             requested_method: settings.integrator.method,
             solver: integration.solver,
             switched_at: integration.switched_at,
+            method_reason: integration.method_reason,
             reduction_error: self.lateral.reduction_error(),
         };
         sink.observer.on_finish(&report);
@@ -593,6 +594,21 @@ impl OdeSystem for FreeSpin {
         work[3] = contact_power;
         work[4] = friction_lateral_power;
         work[5] = damper_power;
+    }
+
+    /// The lateral model's `|Ω|R/C` at the larger of the state's spin and the drive's own
+    /// equilibrium (a run-up ends there).
+    fn reference_frequency(&self, _time: f64, state: &[f64]) -> Option<f64> {
+        let equilibrium = match self.options.drive {
+            DriveTorque::Motor { no_load_speed, .. } => no_load_speed,
+            DriveTorque::Anemometer(cup) => cup.free_running_spin(),
+            DriveTorque::None | DriveTorque::Constant { .. } => 0.0,
+        };
+        let spin = state[self.lateral_dimension].abs().max(equilibrium.abs());
+        Some(crate::model::reference_frequency(
+            spin,
+            self.lateral.contact_geometries(),
+        ))
     }
 
     fn jacobian(&mut self, time: f64, state: &[f64], jacobian: &mut [f64]) -> bool {

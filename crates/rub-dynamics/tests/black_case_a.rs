@@ -76,9 +76,10 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
 
 #[test]
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
-    // v_ε = 1e-4·ΩR: steep friction, stiff; at rtol 1e-6 the automatic mode must hand over
-    // to RODAS4 (75 thousand steps; the Rosenbrock 2(3) it handed over to before took 408
-    // thousand, 3.4× the time).
+    // v_ε = 1e-4·ΩR: steep friction, clearly stiff: the friction slope μN/(v_ε m) puts an
+    // eigenvalue near −3.5e3 /unit against the orbit's ΩR/C = 1.25 rad/unit, so the
+    // automatic mode takes BDF from the start (issue 11 item 5; it used to run DP5 until
+    // the stiffness test fired and then RODAS4: 75 120 steps, 525 918 RHS calls, 75 106 LU).
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;

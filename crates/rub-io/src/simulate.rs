@@ -65,6 +65,12 @@ pub fn write_simulation(
         &format!("{:?}", report.requested_method),
     )
     .map_err(&map)?;
+    write_string_attr(
+        &root,
+        "method_reason",
+        report.method_reason.as_deref().unwrap_or(""),
+    )
+    .map_err(&map)?;
     write_string_attr(&root, "warnings", &simulation.warnings.join("\n")).map_err(&map)?;
     crate::h5::write_strings(&root, "contact_names", &simulation.contact_names).map_err(&map)?;
     let resolved = root.create_group("resolved").map_err(&map)?;

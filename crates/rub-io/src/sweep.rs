@@ -159,6 +159,12 @@ pub struct SweepRecord {
     pub steps: Vec<f64>,
     /// RHS calls per speed.
     pub rhs_calls: Vec<f64>,
+    /// The integrator that ran the record window, per speed ("dopri5", "rodas4", "bdf";
+    /// empty in older files).
+    pub solver: Vec<String>,
+    /// `method = "automatic"`: its choice and the numbers that decided it, per speed (empty
+    /// for an explicitly requested method and in older files).
+    pub method_reason: Vec<String>,
     /// Per contact.
     pub contacts: Vec<ContactColumns>,
     /// `n_speed × bins` full-spectrum magnitudes of `d` at contact 1 (m).
@@ -224,6 +230,14 @@ impl SweepRecord {
             .map(|(name, values)| (name.to_string(), values))
             .chain(contacts)
         {
+            if values.len() != n_speeds {
+                return Err(format!(
+                    "{name} has {} values for {n_speeds} speeds",
+                    values.len()
+                ));
+            }
+        }
+        for (name, values) in [("solver", &self.solver), ("method_reason", &self.method_reason)] {
             if values.len() != n_speeds {
                 return Err(format!(
                     "{name} has {} values for {n_speeds} speeds",
@@ -332,6 +346,11 @@ impl SweepRecord {
             }),
             steps: column(&|s| s.stats.steps as f64),
             rhs_calls: column(&|s| s.stats.rhs_calls as f64),
+            solver: speeds.iter().map(|s| s.solver.name().to_string()).collect(),
+            method_reason: speeds
+                .iter()
+                .map(|s| s.method_reason.clone().unwrap_or_default())
+                .collect(),
             contacts,
             spectrum: speeds
                 .iter()
@@ -761,6 +780,8 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
     for (name, values, unit) in record.scalar_columns() {
         write_vector(&group, name, values, unit)?;
     }
+    write_strings(&group, "solver", &record.solver)?;
+    write_strings(&group, "method_reason", &record.method_reason)?;
     for (idx, contact) in record.contacts.iter().enumerate() {
         let sub = group.create_group(&format!("contact_{idx}"))?;
         for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns()) {
@@ -876,6 +897,15 @@ fn read_added(group: &hdf5::Group, name: &str, len: usize) -> hdf5::Result<Vec<f
     }
 }
 
+/// A string column added after files were first written: `len` empty strings when absent.
+fn read_added_strings(group: &hdf5::Group, name: &str, len: usize) -> hdf5::Result<Vec<String>> {
+    if group.link_exists(name) {
+        read_strings(group, name)
+    } else {
+        Ok(vec![String::new(); len])
+    }
+}
+
 /// The one value of a scalar dataset; an error (not a panic) when a damaged or
 /// foreign file holds none.
 fn scalar(values: Vec<f64>, name: &str) -> hdf5::Result<f64> {
@@ -986,6 +1016,8 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             precession_locked: read_added(&group, "precession_locked", n_speeds).map_err(&map)?,
             steps: column("steps").map_err(&map)?,
             rhs_calls: column("rhs_calls").map_err(&map)?,
+            solver: read_added_strings(&group, "solver", n_speeds).map_err(&map)?,
+            method_reason: read_added_strings(&group, "method_reason", n_speeds).map_err(&map)?,
             contacts,
             spectrum: spectrum_dataset.read_raw().map_err(&map)?,
             spectrum_bins,

@@ -59,6 +59,9 @@ pub struct SpeedResult {
     pub solver: SolverKind,
     /// Whether the automatic mode switched to the implicit method in any window.
     pub switched_to_implicit: bool,
+    /// `method = "automatic"`: what it chose for the record window and why (the numbers
+    /// that decided it; each window chooses from its own start state); `None` otherwise.
+    pub method_reason: Option<String>,
     /// `|D(f_k)|` (m) of `d` at contact 1 over the record window on the settings' grid
     /// `f_k = −f_max + 2 f_max k/(bins − 1)` (rad/s): mean removed, Hann window,
     /// normalised so that a pure line `a e^{iωt}` at a bin gives `|a|`.
@@ -465,6 +468,7 @@ fn run_stepped_speed(
         stats,
         solver: report.solver,
         switched_to_implicit: switched,
+        method_reason: report.method_reason.clone(),
     };
     Ok((speed, report.final_state))
 }
@@ -510,6 +514,7 @@ fn run_ramp_segment(
         stats: report.stats,
         solver: report.solver,
         switched_to_implicit: report.switched_at.is_some(),
+        method_reason: report.method_reason.clone(),
     };
     Ok((speed, report.final_state))
 }

@@ -549,6 +549,8 @@ pub struct Summary {
     figures: Vec<String>,
     solver: String,
     switched_at_s: Option<f64>,
+    /// `method = "automatic"`: the method chosen and the numbers that decided it.
+    method_reason: Option<String>,
     steps: usize,
     rejections: usize,
     rhs_calls: usize,
@@ -706,6 +708,7 @@ pub fn execute(
         figures,
         solver: format!("{:?}", outcome.report.solver),
         switched_at_s: outcome.report.switched_at,
+        method_reason: outcome.report.method_reason.clone(),
         steps: stats.steps,
         rejections: stats.rejections,
         rhs_calls: stats.rhs_calls,
@@ -764,6 +767,9 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             summary.switched_at_s.map(|t| format!(", switched to the implicit method at t = {t:.4} s")).unwrap_or_default(),
             summary.resolved.window_start
         );
+        if let Some(reason) = &summary.method_reason {
+            println!("automatic method: {reason}");
+        }
         println!(
             "contact stiffness {:e} N/m^n",
             summary.resolved.contact_stiffness

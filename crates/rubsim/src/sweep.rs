@@ -279,6 +279,11 @@ struct SpeedSummary {
     spin_torque_n_m: f64,
     /// Whether the contacts that touch share one precession (two or more touching).
     precession_locked: Option<bool>,
+    /// The integrator of the record window ("dopri5", "rodas4", "bdf"; empty from older files).
+    solver: String,
+    /// `method = "automatic"`: its choice and the numbers that decided it.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    method_reason: String,
 }
 
 /// What `rubsim sweep` and `rubsim merge` print (`--json`): per grid point the jumps,
@@ -436,12 +441,45 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                                 precession_locked: r.precession_locked[idx]
                                     .is_finite()
                                     .then_some(r.precession_locked[idx] == 1.0),
+                                solver: r.solver[idx].clone(),
+                                method_reason: r.method_reason[idx].clone(),
                             })
                         })
                         .collect(),
                 }
             })
             .collect(),
+    }
+}
+
+/// The integrators that ran the record windows, with their speed counts, and for
+/// `method = "automatic"` the reasons it gave (each distinct decision once; the numbers
+/// of every speed are in `--json` and the map file).
+fn print_methods(summary: &Summary) {
+    let speeds = summary.grid.iter().flat_map(|row| row.speeds.iter());
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    let mut decisions: Vec<(&str, &str)> = Vec::new();
+    for speed in speeds {
+        match counts.iter_mut().find(|(name, _)| *name == speed.solver) {
+            Some((_, count)) => *count += 1,
+            None => counts.push((&speed.solver, 1)),
+        }
+        // The reason's first clause (method and which side of the threshold).
+        let decision = speed.method_reason.split(':').next().unwrap_or("");
+        if !speed.method_reason.is_empty() && !decisions.iter().any(|(d, _)| *d == decision) {
+            decisions.push((decision, &speed.method_reason));
+        }
+    }
+    if counts.is_empty() {
+        return;
+    }
+    let list: Vec<String> = counts
+        .iter()
+        .map(|(name, count)| format!("{} at {count} speeds", if name.is_empty() { "?" } else { name }))
+        .collect();
+    println!("  integrator of the record windows: {}", list.join(", "));
+    for (_, reason) in decisions {
+        println!("  automatic method, e.g. {reason}");
     }
 }
 
@@ -515,6 +553,7 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
     );
     println!("   δ/C max: largest mean penetration over the speeds, per contact in --json)");
+    print_methods(summary);
     // Each jump against the compliant upper edge nearest to it: with two bands (the
     // flexible case, the centred rotor's upper band) the first window's edge is not the
     // one a jump in the second band leaves.
