@@ -13,6 +13,9 @@ reference's largest `|d|` (about the clearance). A method "meets the tolerance" 
 error is at most `ERROR_FACTOR × rtol` (a global error over the whole run: the local
 tolerance accumulates over the steps, DP5's own error lands at 1–40 rtol on these runs).
 
+The beam models (flexible-rotor-casing, full, 80 coordinates; study/flex, reduced) are
+too slow under callgrind on a loaded 2-core machine: their cost is the child's CPU
+seconds, the best of REPEATS runs (CPU_COST), and says so in the table.
 Configs without a [simulate] spin get the spin of their study counterpart (OVERRIDES).
 Usage: python3 scripts/method_choice.py [--rubsim target/release/rubsim] [--only NAME,...]
 [--no-callgrind] (then CPU seconds of the child instead of instructions; noisy)
@@ -36,13 +39,19 @@ REPO = os.path.dirname(HERE)
 METHODS = ["explicit", "rodas4", "bdf", "automatic"]
 LABEL = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "automatic": "automatic"}
 ERROR_FACTOR = 100.0
+CPU_COST = {"flexible-rotor-casing", "flex"}
+REPEATS = 2
 REFERENCE_FACTOR = 1e-3
 
 # Per config: the short run (s) and, for configs without [simulate] keys, what to add.
 # Durations: several orbit periods past the start transient (orbit periods: black-case-a
 # 5 units, two-bushing 13 ms, flexible 6-12 ms).
+# A list gives several runs of one config (black-case-a: its whirl, whip above the window,
+# and a release at rest below it that never touches: the non-stiff case).
 OVERRIDES = {
-    "black-case-a": {"duration_s": 20.0},
+    "black-case-a": [{"duration_s": 20.0},
+                     {"duration_s": 20.0, "spin_rad_per_s": 0.035},
+                     {"duration_s": 100.0, "spin_rad_per_s": 0.015, "initial_state": "rest"}],
     "flexible-rotor-casing": {"duration_s": 0.005, "spin_rad_per_s": 5.0},
     "peer-ross-rotor": {"duration_s": 0.01, "spin_rad_per_s": 100.0, "initial_state": "rest"},
     "two-bushing-rigid-centred": {"duration_s": 0.1, "spin_rad_per_s": 6.0},
@@ -158,46 +167,60 @@ def main():
         name = os.path.splitext(os.path.basename(path))[0]
         if only and name not in only:
             continue
-        settings = OVERRIDES[name]
-        rtol = config_rtol(path)
-        reference = run(rubsim, workdir, name + "-ref",
-                        config_text(path, settings, "explicit", rtol * REFERENCE_FACTOR), False)
-        if "failed" in reference:
-            print(f"| {name} | reference failed: {reference['failed']} |")
-            continue
-        scale = np.max(np.abs(reference["d"]))
-        results = {}
-        for method in METHODS:
-            result = run(rubsim, workdir, f"{name}-{method}",
-                         config_text(path, settings, method, rtol), callgrind)
-            if "failed" not in result:
-                result["error"] = float(np.max(np.abs(result["d"] - reference["d"]))) / scale
-            results[method] = result
-        ok = [m for m in ("explicit", "rodas4", "bdf") if "failed" not in results[m]
-              and results[m]["error"] <= ERROR_FACTOR * rtol]
-        best = min((results[m]["cost"] for m in ok), default=float("nan"))
-        fastest = [LABEL[m] for m in ok if results[m]["cost"] == best]
-        run_text = (f"Ω = {settings.get('spin_rad_per_s', 'config')}, "
-                    f"{settings['duration_s']:g} s, rtol {rtol:g}")
-        for method in METHODS:
-            result = results[method]
-            if "failed" in result:
-                print(f"| {name} | {run_text} | {LABEL[method]} | failed: {result['failed']} |")
-                continue
-            solver = result["summary"]["solver"]
-            label = LABEL[method] + (f" (ran {solver})" if method == "automatic" else "")
-            meets = "yes" if result["error"] <= ERROR_FACTOR * rtol else "**no**"
-            chose = result["reason"] if method == "automatic" else ""
-            print(f"| {name} | {run_text} | {label} | {result['steps']} | {result['rhs_calls']}"
-                  f" | {result['jacobian_calls']} | {result['factorisations']}"
-                  f" | {result['cost']:.4g} | {result['cost'] / best:.2f} "
-                  f"| {result['error'] / rtol:.3g} | {meets} | {chose} |", flush=True)
-        auto = results["automatic"]
-        if "failed" not in auto:
-            ran = auto["summary"]["solver"]
-            print(f"<!-- {name}: fastest meeting the tolerance {', '.join(fastest) or 'none'}; "
-                  f"automatic ran {ran}, {auto['cost'] / best:.2f}x the fastest -->", flush=True)
+        runs = OVERRIDES[name]
+        for settings in runs if isinstance(runs, list) else [runs]:
+            compare(rubsim, workdir, path, name, settings, callgrind)
     return 0
+
+
+def compare(rubsim, workdir, path, name, settings, callgrind):
+    """One config's run with every method, printed as table rows."""
+    tag = name + "-" + "-".join(f"{v}" for k, v in sorted(settings.items()))
+    rtol = config_rtol(path)
+    reference = run(rubsim, workdir, tag + "-ref",
+                    config_text(path, settings, "explicit", rtol * REFERENCE_FACTOR), False)
+    if "failed" in reference:
+        print(f"| {name} | reference failed: {reference['failed']} |")
+        return
+    scale = np.max(np.abs(reference["d"]))
+    results = {}
+    counted = callgrind and name not in CPU_COST
+    for method in METHODS:
+        text = config_text(path, settings, method, rtol)
+        result = run(rubsim, workdir, f"{tag}-{method}", text, counted)
+        if not counted and "failed" not in result:
+            for _ in range(REPEATS - 1):
+                result["cost"] = min(result["cost"],
+                                     run(rubsim, workdir, f"{tag}-{method}", text, False)["cost"])
+        if "failed" not in result:
+            result["error"] = float(np.max(np.abs(result["d"] - reference["d"]))) / scale
+        results[method] = result
+    ok = [m for m in ("explicit", "rodas4", "bdf") if "failed" not in results[m]
+          and results[m]["error"] <= ERROR_FACTOR * rtol]
+    best = min((results[m]["cost"] for m in ok), default=float("nan"))
+    fastest = [LABEL[m] for m in ok if results[m]["cost"] == best]
+    run_text = (f"Ω = {settings.get('spin_rad_per_s', 'config')}, "
+                f"{settings['duration_s']:g} s, rtol {rtol:g}"
+                + (f", {settings['initial_state']} start" if "initial_state" in settings
+                   else ""))
+    for method in METHODS:
+        result = results[method]
+        if "failed" in result:
+            print(f"| {name} | {run_text} | {LABEL[method]} | failed: {result['failed']} |")
+            continue
+        solver = result["summary"]["solver"]
+        label = LABEL[method] + (f" (ran {solver})" if method == "automatic" else "")
+        meets = "yes" if result["error"] <= ERROR_FACTOR * rtol else "**no**"
+        chose = result["reason"] if method == "automatic" else ""
+        print(f"| {name} | {run_text} | {label} | {result['steps']} | {result['rhs_calls']}"
+              f" | {result['jacobian_calls']} | {result['factorisations']}"
+              f" | {result['cost']:.4g}{'' if counted else ' CPU s'} | {result['cost'] / best:.2f} "
+              f"| {result['error'] / rtol:.3g} | {meets} | {chose} |", flush=True)
+    auto = results["automatic"]
+    if "failed" not in auto:
+        ran = auto["summary"]["solver"]
+        print(f"<!-- {name}: fastest meeting the tolerance {', '.join(fastest) or 'none'}; "
+              f"automatic ran {ran}, {auto['cost'] / best:.2f}x the fastest -->", flush=True)
 
 
 if __name__ == "__main__":

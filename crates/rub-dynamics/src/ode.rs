@@ -388,7 +388,14 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::Bdf
         }
         Method::Automatic => {
-            let choice = automatic_choice(system, start_time, initial_state, &mut stats);
+            let choice = automatic_choice(
+                system,
+                start_time,
+                initial_state,
+                end_time,
+                options,
+                &mut stats,
+            );
             let mut reason = choice.reason;
             if choice.bdf {
                 let mut stepper = Bdf::new(
@@ -450,10 +457,96 @@ pub const AUTOMATIC_STIFFNESS_RATIO: f64 = 10.0;
 /// Power-iteration steps of the spectral-radius estimate.
 const POWER_ITERATIONS: usize = 96;
 
+/// Share of the span over which a stiff-looking start is tried with BDF and DP5.
+pub const AUTOMATIC_TRIAL_FRACTION: f64 = 0.05;
+/// A BDF step costs about this many DP5 steps (callgrind on black-case-a: 9.5 k against
+/// 5.8 k instructions, 1.6×; 1.6× in CPU time on the two-bushing rotor; less on the beam
+/// models, where a DP5 step is six dense right-hand sides): BDF wins the trial when its
+/// steps times this are fewer than DP5's.
+pub const AUTOMATIC_BDF_STEP_WEIGHT: f64 = 2.0;
+
 struct AutomaticChoice {
     bdf: bool,
     switch_to_bdf: bool,
     reason: String,
+}
+
+/// Receives nothing: the sink of the automatic mode's trial runs.
+struct NullSink;
+
+impl StepSink for NullSink {
+    fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
+}
+
+/// The trial of a stiff-looking start: BDF, then DP5 with a step budget of
+/// [`AUTOMATIC_BDF_STEP_WEIGHT`] × BDF's steps, over the first
+/// [`AUTOMATIC_TRIAL_FRACTION`] of the span, into no output. Returns whether BDF won and
+/// the sentence saying so; the trials' work is added to `stats`.
+fn trial<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    stats: &mut StepStats,
+) -> (bool, String) {
+    let trial_end = time + AUTOMATIC_TRIAL_FRACTION * (end_time - time);
+    let mut add = |work: &StepStats| {
+        stats.steps += work.steps;
+        stats.rejections += work.rejections;
+        stats.event_retries += work.event_retries;
+        stats.rhs_calls += work.rhs_calls;
+        stats.jacobian_calls += work.jacobian_calls;
+        stats.factorisations += work.factorisations;
+        stats.events += work.events;
+    };
+    let span = format!("trial to t = {trial_end:.4e} s");
+    let bdf_options = IntegratorOptions {
+        method: Method::Bdf,
+        ..*options
+    };
+    let bdf = match integrate(system, time, state, trial_end, &bdf_options, &mut NullSink) {
+        Ok(run) => run.stats,
+        Err(error) => return (false, format!("{span}: bdf failed ({error})")),
+    };
+    add(&bdf);
+    let budget = (AUTOMATIC_BDF_STEP_WEIGHT * bdf.steps as f64).ceil() as usize;
+    let dopri_options = IntegratorOptions {
+        method: Method::DormandPrince,
+        max_steps: budget.max(1),
+        ..*options
+    };
+    match integrate(system, time, state, trial_end, &dopri_options, &mut NullSink) {
+        Ok(run) => {
+            add(&run.stats);
+            let bdf_wins = budget < run.stats.steps;
+            (
+                bdf_wins,
+                format!(
+                    "{span}: bdf {} steps × {AUTOMATIC_BDF_STEP_WEIGHT} {} dopri5 {} steps",
+                    bdf.steps,
+                    if bdf_wins { "<" } else { ">=" },
+                    run.stats.steps
+                ),
+            )
+        }
+        Err(DynamicsError::TooManySteps {
+            stats: work,
+            time: at,
+            ..
+        }) => {
+            add(&work);
+            (
+                true,
+                format!(
+                    "{span}: bdf {} steps × {AUTOMATIC_BDF_STEP_WEIGHT} < dopri5 (over its \
+                     budget of {budget} steps at t = {:.4e} s)",
+                    bdf.steps, at
+                ),
+            )
+        }
+        Err(error) => (true, format!("{span}: dopri5 failed ({error})")),
+    }
 }
 
 /// [`Method::Automatic`]'s choice at the start (see there).
@@ -461,6 +554,8 @@ fn automatic_choice<S: OdeSystem>(
     system: &mut S,
     time: f64,
     state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
     stats: &mut StepStats,
 ) -> AutomaticChoice {
     let Some(reference) = system
@@ -479,15 +574,24 @@ fn automatic_choice<S: OdeSystem>(
     match radius {
         Some(radius) if reference > 0.0 && radius.is_finite() => {
             let ratio = radius / reference;
-            let bdf = ratio >= AUTOMATIC_STIFFNESS_RATIO;
+            let stiff = ratio >= AUTOMATIC_STIFFNESS_RATIO;
+            let ratio_text = format!(
+                "stiffness ratio ρ(J)/ω_ref = {radius:.3e}/{reference:.3e} rad/s = {ratio:.3e} \
+                 {} {AUTOMATIC_STIFFNESS_RATIO}",
+                if stiff { ">=" } else { "<" },
+            );
+            let (bdf, trial_text) = if stiff {
+                let (bdf, text) = trial(system, time, state, end_time, options, stats);
+                (bdf, format!("; {text}"))
+            } else {
+                (false, String::new())
+            };
             AutomaticChoice {
                 bdf,
                 switch_to_bdf: true,
                 reason: format!(
-                    "{}: stiffness ratio ρ(J)/ω_ref = {radius:.3e}/{reference:.3e} rad/s = \
-                     {ratio:.3e} {} {AUTOMATIC_STIFFNESS_RATIO}",
-                    if bdf { "bdf" } else { "dopri5" },
-                    if bdf { ">=" } else { "<" },
+                    "{}: {ratio_text}{trial_text}",
+                    if bdf { "bdf" } else { "dopri5" }
                 ),
             }
         }

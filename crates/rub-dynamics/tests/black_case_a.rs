@@ -76,10 +76,9 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
 
 #[test]
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
-    // v_ε = 1e-4·ΩR: steep friction, clearly stiff: the friction slope μN/(v_ε m) puts an
-    // eigenvalue near −3.5e3 /unit against the orbit's ΩR/C = 1.25 rad/unit, so the
-    // automatic mode takes BDF from the start (issue 11 item 5; it used to run DP5 until
-    // the stiffness test fired and then RODAS4: 75 120 steps, 525 918 RHS calls, 75 106 LU).
+    // v_ε = 1e-4·ΩR: steep friction, clearly stiff once the contact loads; the automatic
+    // mode hands over to BDF (issue 11 item 5; it used to hand over to RODAS4: 75 120
+    // steps, 525 918 RHS calls, 75 106 LU; now 31 473 steps, 125 443 RHS, 35 711 LU).
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
@@ -106,22 +105,102 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
             < 0.05 * contact.spectrum_peak.resolution
     );
     assert!((contact.rolling_ratio - 1.0).abs() < 1e-4);
-    assert_eq!(report.solver, SolverKind::Rodas);
+    let reason = report.method_reason.clone().expect("automatic gives its reason");
+    // The rigid-contact orbit starts at |d| = C exactly, without contact force: ρ(J) is the
+    // linear part's (1.99) against ω_ref = 1.25, ratio 1.59 < 10, so DP5 starts; as the
+    // contact loads, its stiffness test fires within 0.07 units and hands over to BDF.
+    assert_eq!(report.solver, SolverKind::Bdf);
     assert!(
-        report.switched_at.unwrap() < 1.0,
+        report.switched_at.unwrap() < 0.1,
         "switched at {:?}",
         report.switched_at
     );
-    // Work of the automatic run (explicit start, RODAS4 after the switch), pinned exactly.
-    assert_within("steps", report.stats.steps, exactly(75_120));
-    assert_within("rejections", report.stats.rejections, exactly(19));
-    assert_within("rhs calls", report.stats.rhs_calls, exactly(525_918));
-    assert_within("jacobians", report.stats.jacobian_calls, exactly(75_094));
-    assert_within(
-        "factorisations",
-        report.stats.factorisations,
-        exactly(75_106),
+    assert!(reason.starts_with("dopri5: stiffness ratio"), "{reason}");
+    assert!(reason.contains("stiffness test fired"), "{reason}");
+    assert!(reason.ends_with("bdf for the rest"), "{reason}");
+    // Work of the automatic run (the estimate's Jacobian, DP5 to the switch, BDF after),
+    // pinned exactly.
+    assert_within("steps", report.stats.steps, exactly(31_473));
+    assert_within("rejections", report.stats.rejections, exactly(5_558));
+    assert_within("rhs calls", report.stats.rhs_calls, exactly(125_443));
+    assert_within("jacobians", report.stats.jacobian_calls, exactly(25_286));
+    assert_within("factorisations", report.stats.factorisations, exactly(35_711));
+}
+
+/// The automatic choice on a clearly non-stiff run (issue 11 item 5): black-case-a at
+/// Ω = 0.015 released at rest with the rotor at 0.5 C, which never touches (the free
+/// vibration decays from 0.5 C). Without contact the Jacobian's spectral radius is the
+/// linear part's, `≈ 2` (stator `√(k_s/m_s)` = 2 rad/unit), against `ω_ref = ΩR/C = 0.75`:
+/// ratio ≈ 2.7 < 10, so DP5, whose run it then is step for step (its stiffness test never
+/// fires), plus the one Jacobian of the estimate; DP5 needs fewer RHS calls than BDF's
+/// RHS calls alone, and no LU.
+#[test]
+fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
+    let spin = 0.015;
+    let mut model = black_case_a(
+        spin,
+        FrictionLaw::Tanh {
+            slip_scale: 1e-3 * spin * RADIUS,
+        },
     );
+    let state = model
+        .state_from_physical(&[0.5 * CLEARANCE, 0.0, 0.0, 0.0], &[0.0; 4])
+        .unwrap();
+    let run_with = |model: &mut rub_dynamics::EquationsOfMotion, method| {
+        let settings = SimulationSettings {
+            start_time: 0.0,
+            end_time: 100.0,
+            integrator: IntegratorOptions {
+                method,
+                relative_tolerance: 1e-8,
+                absolute_tolerance: 1e-10 * CLEARANCE,
+                sample_interval: 0.05,
+                ..IntegratorOptions::default()
+            },
+        };
+        let mut recorder = Recorder::new(1, vec![]);
+        let report = simulate(model, &state, &settings, &mut recorder).unwrap();
+        let max_d = recorder.contacts[0]
+            .iter()
+            .map(|c| c.displacement.norm())
+            .fold(0.0, f64::max);
+        (report, max_d)
+    };
+    let (automatic, max_d) = run_with(&mut model, Method::Automatic);
+    assert!(max_d < CLEARANCE, "never touches: max |d| = {max_d}");
+    assert_eq!(automatic.stats.events, 0);
+    let reason = automatic.method_reason.clone().expect("automatic gives its reason");
+    assert!(reason.starts_with("dopri5: stiffness ratio"), "{reason}");
+    let ratio: f64 = reason
+        .split(" = ")
+        .last()
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .expect("the ratio is in the reason");
+    assert!((1.0..10.0).contains(&ratio), "{reason}");
+    assert_eq!(automatic.solver, SolverKind::DormandPrince);
+    assert_eq!(automatic.switched_at, None);
+    let (dopri, _) = run_with(&mut model, Method::DormandPrince);
+    assert_eq!(dopri.method_reason, None);
+    assert_eq!(automatic.final_state, dopri.final_state);
+    assert_eq!(automatic.stats.steps, dopri.stats.steps);
+    assert_eq!(automatic.stats.rhs_calls, dopri.stats.rhs_calls);
+    assert_eq!(automatic.stats.jacobian_calls, 1);
+    assert_eq!(dopri.stats.jacobian_calls, 0);
+    let (bdf, _) = run_with(&mut model, Method::Bdf);
+    // DP5 takes fewer steps than BDF (a BDF step costs ≈ 1.6 DP5 steps, ode.rs
+    // `AUTOMATIC_BDF_STEP_WEIGHT`; scripts/method_choice.py measures this run at 1.6× the
+    // instructions with BDF, whose error is 103 rtol against DP5's 2).
+    assert!(
+        dopri.stats.steps < bdf.stats.steps,
+        "dopri5 {:?} vs bdf {:?}",
+        dopri.stats,
+        bdf.stats
+    );
+    // Pinned exactly (deterministic).
+    assert_within("dopri5 steps", dopri.stats.steps, exactly(1_112));
+    assert_within("dopri5 rhs calls", dopri.stats.rhs_calls, exactly(6_812));
+    assert_within("bdf steps", bdf.stats.steps, exactly(1_773));
 }
 
 #[test]

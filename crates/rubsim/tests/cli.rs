@@ -222,6 +222,57 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
     check_units_with_h5py(&dir.join("s.h5"), "simulate");
 }
 
+/// The automatic method's choice and its reason reach the JSON summary, the printed
+/// summary and the file (issue 11 item 5); an explicitly requested method has none.
+#[test]
+fn simulate_records_the_automatic_choice_and_its_reason() {
+    let dir = scratch("simulate-automatic");
+    // The default case (whirl at 0.025, k_c = 400, v_ε = 1e-3·ΩR) over 5 units.
+    let case = rub_default_case()
+        .replace("method = \"bdf\"", "method = \"automatic\"")
+        .replace("duration_s = 600.0", "duration_s = 5.0")
+        .replace("analysis_window_s = 240.0", "analysis_window_s = 2.0");
+    assert!(case.contains("method = \"automatic\"") && case.contains("duration_s = 5.0"));
+    let config = dir.join("auto.toml");
+    std::fs::write(&config, &case).unwrap();
+    let path = config.to_str().unwrap();
+    let out = rubsim(&["simulate", path, "-o", "a.h5", "--json", "--no-figure"], &dir);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let reason = summary["method_reason"].as_str().expect("a reason").to_string();
+    // Stiff: ρ(J) = 34.6 /unit (the friction slope at the pressed start) against
+    // ω_ref = ΩR/C = 1.25 rad/unit, ratio 27.7 ≥ 10.
+    assert!(reason.starts_with("bdf: stiffness ratio"), "{reason}");
+    assert!(reason.contains("/1.250e0 rad/s"), "{reason}");
+    assert_eq!(summary["solver"], "Bdf");
+    let tree = rub_io::tree::read_tree(&dir.join("a.h5")).unwrap();
+    let simulate = &tree.groups.iter().find(|(n, _)| n == "simulate").unwrap().1;
+    let attr = |name: &str| {
+        simulate
+            .attrs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.clone())
+    };
+    assert_eq!(attr("method_reason").as_deref(), Some(reason.as_str()));
+    // Printed too.
+    let out = rubsim(&["simulate", path, "-o", "b.h5", "--no-figure"], &dir);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains(&format!("automatic method: {reason}")), "{text}");
+    // Requested explicitly: no reason, an empty attribute.
+    let explicit = dir.join("bdf.toml");
+    std::fs::write(&explicit, case.replace("method = \"automatic\"", "method = \"bdf\"")).unwrap();
+    let out = rubsim(
+        &["simulate", explicit.to_str().unwrap(), "-o", "c.h5", "--json", "--no-figure"],
+        &dir,
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    assert!(summary["method_reason"].is_null());
+    let tree = rub_io::tree::read_tree(&dir.join("c.h5")).unwrap();
+    let simulate = &tree.groups.iter().find(|(n, _)| n == "simulate").unwrap().1;
+    assert!(simulate.attrs.contains(&("method_reason".to_string(), String::new())));
+}
+
 #[test]
 fn simulate_without_a_simulate_section_is_a_clear_input_error() {
     let dir = scratch("simulate-missing");
