@@ -714,7 +714,10 @@ impl OdeSystem for EquationsOfMotion {
                 start_spin,
                 end_spin,
                 ..
-            } => start_spin.abs().max(end_spin.abs()).max(self.spin.evaluate(time).0.abs()),
+            } => start_spin
+                .abs()
+                .max(end_spin.abs())
+                .max(self.spin.evaluate(time).0.abs()),
         };
         Some(reference_frequency(spin, &self.geometries))
     }

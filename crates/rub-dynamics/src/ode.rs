@@ -516,7 +516,14 @@ fn trial<S: OdeSystem>(
         max_steps: budget.max(1),
         ..*options
     };
-    match integrate(system, time, state, trial_end, &dopri_options, &mut NullSink) {
+    match integrate(
+        system,
+        time,
+        state,
+        trial_end,
+        &dopri_options,
+        &mut NullSink,
+    ) {
         Ok(run) => {
             add(&run.stats);
             let bdf_wins = budget < run.stats.steps;

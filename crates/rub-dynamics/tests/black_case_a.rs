@@ -105,7 +105,10 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
             < 0.05 * contact.spectrum_peak.resolution
     );
     assert!((contact.rolling_ratio - 1.0).abs() < 1e-4);
-    let reason = report.method_reason.clone().expect("automatic gives its reason");
+    let reason = report
+        .method_reason
+        .clone()
+        .expect("automatic gives its reason");
     // The rigid-contact orbit starts at |d| = C exactly, without contact force: ρ(J) is the
     // linear part's (1.99) against ω_ref = 1.25, ratio 1.59 < 10, so DP5 starts; as the
     // contact loads, its stiffness test fires within 0.07 units and hands over to BDF.
@@ -124,7 +127,11 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     assert_within("rejections", report.stats.rejections, exactly(5_558));
     assert_within("rhs calls", report.stats.rhs_calls, exactly(125_443));
     assert_within("jacobians", report.stats.jacobian_calls, exactly(25_286));
-    assert_within("factorisations", report.stats.factorisations, exactly(35_711));
+    assert_within(
+        "factorisations",
+        report.stats.factorisations,
+        exactly(35_711),
+    );
 }
 
 /// The automatic choice on a clearly non-stiff run (issue 11 item 5): black-case-a at
@@ -169,7 +176,10 @@ fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
     let (automatic, max_d) = run_with(&mut model, Method::Automatic);
     assert!(max_d < CLEARANCE, "never touches: max |d| = {max_d}");
     assert_eq!(automatic.stats.events, 0);
-    let reason = automatic.method_reason.clone().expect("automatic gives its reason");
+    let reason = automatic
+        .method_reason
+        .clone()
+        .expect("automatic gives its reason");
     assert!(reason.starts_with("dopri5: stiffness ratio"), "{reason}");
     let ratio: f64 = reason
         .split(" = ")

@@ -237,7 +237,10 @@ impl SweepRecord {
                 ));
             }
         }
-        for (name, values) in [("solver", &self.solver), ("method_reason", &self.method_reason)] {
+        for (name, values) in [
+            ("solver", &self.solver),
+            ("method_reason", &self.method_reason),
+        ] {
             if values.len() != n_speeds {
                 return Err(format!(
                     "{name} has {} values for {n_speeds} speeds",

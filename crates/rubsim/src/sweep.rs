@@ -475,7 +475,12 @@ fn print_methods(summary: &Summary) {
     }
     let list: Vec<String> = counts
         .iter()
-        .map(|(name, count)| format!("{} at {count} speeds", if name.is_empty() { "?" } else { name }))
+        .map(|(name, count)| {
+            format!(
+                "{} at {count} speeds",
+                if name.is_empty() { "?" } else { name }
+            )
+        })
         .collect();
     println!("  integrator of the record windows: {}", list.join(", "));
     for (_, reason) in decisions {

@@ -236,10 +236,20 @@ fn simulate_records_the_automatic_choice_and_its_reason() {
     let config = dir.join("auto.toml");
     std::fs::write(&config, &case).unwrap();
     let path = config.to_str().unwrap();
-    let out = rubsim(&["simulate", path, "-o", "a.h5", "--json", "--no-figure"], &dir);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = rubsim(
+        &["simulate", path, "-o", "a.h5", "--json", "--no-figure"],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
-    let reason = summary["method_reason"].as_str().expect("a reason").to_string();
+    let reason = summary["method_reason"]
+        .as_str()
+        .expect("a reason")
+        .to_string();
     // Stiff: ρ(J) = 34.6 /unit (the friction slope at the pressed start) against
     // ω_ref = ΩR/C = 1.25 rad/unit, ratio 27.7 ≥ 10.
     assert!(reason.starts_with("bdf: stiffness ratio"), "{reason}");
@@ -258,19 +268,35 @@ fn simulate_records_the_automatic_choice_and_its_reason() {
     // Printed too.
     let out = rubsim(&["simulate", path, "-o", "b.h5", "--no-figure"], &dir);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains(&format!("automatic method: {reason}")), "{text}");
+    assert!(
+        text.contains(&format!("automatic method: {reason}")),
+        "{text}"
+    );
     // Requested explicitly: no reason, an empty attribute.
     let explicit = dir.join("bdf.toml");
-    std::fs::write(&explicit, case.replace("method = \"automatic\"", "method = \"bdf\"")).unwrap();
+    std::fs::write(
+        &explicit,
+        case.replace("method = \"automatic\"", "method = \"bdf\""),
+    )
+    .unwrap();
     let out = rubsim(
-        &["simulate", explicit.to_str().unwrap(), "-o", "c.h5", "--json", "--no-figure"],
+        &[
+            "simulate",
+            explicit.to_str().unwrap(),
+            "-o",
+            "c.h5",
+            "--json",
+            "--no-figure",
+        ],
         &dir,
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     assert!(summary["method_reason"].is_null());
     let tree = rub_io::tree::read_tree(&dir.join("c.h5")).unwrap();
     let simulate = &tree.groups.iter().find(|(n, _)| n == "simulate").unwrap().1;
-    assert!(simulate.attrs.contains(&("method_reason".to_string(), String::new())));
+    assert!(simulate
+        .attrs
+        .contains(&("method_reason".to_string(), String::new())));
 }
 
 #[test]
