@@ -124,8 +124,10 @@ pub enum Method {
     /// Chooses before the run (issue 11, docs/dynamics.md "Automatic choice"): on a system
     /// with a [`OdeSystem::reference_frequency`] `ω_ref` (a rotor model), the stiffness ratio
     /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
-    /// against the orbit's own frequency; BDF when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`], else
-    /// DP5 with Hairer's stiffness test (`h·ρ > 3` on 15 accepted steps) switching to BDF.
+    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] a BDF/DP5
+    /// trial over the first [`AUTOMATIC_TRIAL_FRACTION`] of the span picks BDF or DP5 by
+    /// their step counts; else DP5. DP5 runs with Hairer's stiffness test (`h·ρ > 3` on 15
+    /// accepted steps) switching to BDF.
     /// On a generic system (no reference frequency) DP5 with the test switching to RODAS4
     /// (BDF misses the tolerance 127× on Van der Pol where RODAS4 meets it). The choice and
     /// its numbers are [`Integration::method_reason`].
@@ -448,11 +450,11 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     })
 }
 
-/// Stiffness ratio `ρ(J)/ω_ref` at or above which [`Method::Automatic`] takes BDF from the
-/// start on a system with a reference frequency. Measured on every shipped config
-/// (`scripts/method_choice.py`, docs/validation.md "Automatic method choice"): BDF is the
-/// fastest method that meets the tolerance wherever the ratio is above ≈ 20 (the rub
-/// configs: 1e2–1e4), DP5 where the contact is soft or open (ratio ≈ 1–3).
+/// Stiffness ratio `ρ(J)/ω_ref` at or above which [`Method::Automatic`] tries BDF against
+/// DP5 on a system with a reference frequency; below it, DP5. Measured on every shipped
+/// config (`scripts/method_choice.py`, docs/validation.md "Automatic method choice"): the
+/// loaded rub starts have ratios 15–1.3e4, the starts without contact force 1.1–2.7, and
+/// DP5 is the fastest method meeting the tolerance on the latter.
 pub const AUTOMATIC_STIFFNESS_RATIO: f64 = 10.0;
 /// Power-iteration steps of the spectral-radius estimate.
 const POWER_ITERATIONS: usize = 96;
