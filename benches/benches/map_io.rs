@@ -69,6 +69,8 @@ fn record(job_id: usize) -> SweepRecord {
         precession_locked: vec![1.0; N_SPEEDS],
         steps: values(100.0),
         rhs_calls: values(700.0),
+        solver: vec!["bdf".to_string(); N_SPEEDS],
+        method_reason: vec![String::new(); N_SPEEDS],
         contacts: vec![contact; N_CONTACTS],
         spectrum: (0..N_SPEEDS * BINS).map(|k| k as f64 * 1e-6).collect(),
         spectrum_bins: BINS,
