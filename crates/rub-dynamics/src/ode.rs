@@ -71,6 +71,13 @@ pub trait OdeSystem {
     ) -> bool {
         false
     }
+    /// The fastest frequency (rad/s) the solution itself is expected to carry at `(t, y)`,
+    /// for [`Method::Automatic`]'s choice: a rotor in rub precesses at most at `|Ω|R/C`
+    /// (rolling whirl; whip precesses below it). `None` (the default): unknown, and the
+    /// automatic mode keeps DP5 with the stiffness test switching to RODAS4.
+    fn reference_frequency(&self, _time: f64, _state: &[f64]) -> Option<f64> {
+        None
+    }
     /// Number of event functions.
     fn n_events(&self) -> usize {
         0
@@ -114,12 +121,16 @@ pub enum Method {
     /// DP5 at rtol 1e-8). An event that changes the state (an elastic-plastic bristle
     /// reset) restarts it at order 1; other contact events keep its history.
     Bdf,
-    /// Dormand–Prince with Hairer's stiffness detection; switches to RODAS4 for the rest
-    /// of the run when `h·ρ > 3` on 15 accepted steps (see `STIFFNESS_THRESHOLD`). RODAS4
-    /// rather than the Rosenbrock 2(3) it used before (removed): on the stiff black-case-a whirl (v_ε = 1e-4·ΩR, 600
-    /// units, rtol 1e-6) it took 75 thousand steps in 0.22 s against 408 thousand in 0.74 s.
-    /// On the rtol-1e-8 bench runs (v_ε = 1e-3·ΩR) the test never fires (DP5 is
-    /// accuracy-limited there), so the choice does not change them.
+    /// Chooses before the run (issue 11, docs/dynamics.md "Automatic choice"): on a system
+    /// with a [`OdeSystem::reference_frequency`] `ω_ref` (a rotor model), the stiffness ratio
+    /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
+    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] a BDF/DP5
+    /// trial over the first [`AUTOMATIC_TRIAL_FRACTION`] of the span picks BDF or DP5 by
+    /// their step counts; else DP5. DP5 runs with Hairer's stiffness test (`h·ρ > 3` on 15
+    /// accepted steps) switching to BDF.
+    /// On a generic system (no reference frequency) DP5 with the test switching to RODAS4
+    /// (BDF misses the tolerance 127× on Van der Pol where RODAS4 meets it). The choice and
+    /// its numbers are [`Integration::method_reason`].
     Automatic,
 }
 
@@ -244,8 +255,11 @@ pub struct Integration {
     pub stats: StepStats,
     /// The integrator that finished the run.
     pub solver: SolverKind,
-    /// When the automatic mode switched to RODAS4 (s), if it did.
+    /// When the automatic mode switched to the implicit method (s), if it did.
     pub switched_at: Option<f64>,
+    /// What the automatic mode chose and why, with the numbers that decided it (`None`
+    /// for an explicitly requested method).
+    pub method_reason: Option<String>,
 }
 
 /// What a one-step method offers the driver.
@@ -354,6 +368,7 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     let mut driver = Driver::new(system, start_time, initial_state, end_time, options);
     let mut stats = StepStats::default();
     let mut switched_at = None;
+    let mut method_reason = None;
     let solver = match options.method {
         Method::DormandPrince => {
             let mut stepper = DormandPrince::new(initial_state.len(), false);
@@ -375,16 +390,53 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             SolverKind::Bdf
         }
         Method::Automatic => {
-            let mut stepper = DormandPrince::new(initial_state.len(), true);
-            match driver.run(system, &mut stepper, sink, &mut stats, true)? {
-                RunEnd::Finished => SolverKind::DormandPrince,
-                RunEnd::Stiff => {
-                    switched_at = Some(driver.time);
-                    let mut implicit =
-                        Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
-                    driver.run(system, &mut implicit, sink, &mut stats, false)?;
-                    SolverKind::Rodas
-                }
+            let choice = automatic_choice(
+                system,
+                start_time,
+                initial_state,
+                end_time,
+                options,
+                &mut stats,
+            );
+            let mut reason = choice.reason;
+            if choice.bdf {
+                let mut stepper = Bdf::new(
+                    initial_state.len(),
+                    IterationMatrix::for_system(system),
+                    options.relative_tolerance,
+                );
+                driver.run(system, &mut stepper, sink, &mut stats, false)?;
+                method_reason = Some(reason);
+                SolverKind::Bdf
+            } else {
+                let mut stepper = DormandPrince::new(initial_state.len(), true);
+                let solver = match driver.run(system, &mut stepper, sink, &mut stats, true)? {
+                    RunEnd::Finished => SolverKind::DormandPrince,
+                    RunEnd::Stiff => {
+                        let at = driver.time;
+                        switched_at = Some(at);
+                        let matrix = IterationMatrix::for_system(system);
+                        let target = if choice.switch_to_bdf {
+                            let mut implicit =
+                                Bdf::new(initial_state.len(), matrix, options.relative_tolerance);
+                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
+                            SolverKind::Bdf
+                        } else {
+                            let mut implicit = Rodas4::new(initial_state.len(), matrix);
+                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
+                            SolverKind::Rodas
+                        };
+                        reason.push_str(&format!(
+                            "; DP5's stiffness test fired (h·ρ > {STIFFNESS_THRESHOLD} on \
+                             {STIFF_STEPS} steps) at t = {:.6e} s: {} for the rest",
+                            at,
+                            target.name()
+                        ));
+                        target
+                    }
+                };
+                method_reason = Some(reason);
+                solver
             }
         }
     };
@@ -394,7 +446,217 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
         stats,
         solver,
         switched_at,
+        method_reason,
     })
+}
+
+/// Stiffness ratio `ρ(J)/ω_ref` at or above which [`Method::Automatic`] tries BDF against
+/// DP5 on a system with a reference frequency; below it, DP5. Measured on every shipped
+/// config (`scripts/method_choice.py`, docs/validation.md "Automatic method choice"): the
+/// loaded rub starts have ratios 15–1.3e4, the starts without contact force 1.1–2.7, and
+/// DP5 is the fastest method meeting the tolerance on the latter.
+pub const AUTOMATIC_STIFFNESS_RATIO: f64 = 10.0;
+/// Power-iteration steps of the spectral-radius estimate.
+const POWER_ITERATIONS: usize = 96;
+
+/// Share of the span over which a stiff-looking start is tried with BDF and DP5.
+pub const AUTOMATIC_TRIAL_FRACTION: f64 = 0.05;
+/// A BDF step costs about this many DP5 steps (callgrind on black-case-a: 9.5 k against
+/// 5.8 k instructions, 1.6×; 1.6× in CPU time on the two-bushing rotor; less on the beam
+/// models, where a DP5 step is six dense right-hand sides): BDF wins the trial when its
+/// steps times this are fewer than DP5's.
+pub const AUTOMATIC_BDF_STEP_WEIGHT: f64 = 2.0;
+
+struct AutomaticChoice {
+    bdf: bool,
+    switch_to_bdf: bool,
+    reason: String,
+}
+
+/// Receives nothing: the sink of the automatic mode's trial runs.
+struct NullSink;
+
+impl StepSink for NullSink {
+    fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
+}
+
+/// The trial of a stiff-looking start: BDF, then DP5 with a step budget of
+/// [`AUTOMATIC_BDF_STEP_WEIGHT`] × BDF's steps, over the first
+/// [`AUTOMATIC_TRIAL_FRACTION`] of the span, into no output. Returns whether BDF won and
+/// the sentence saying so; the trials' work is added to `stats`.
+fn trial<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    stats: &mut StepStats,
+) -> (bool, String) {
+    let trial_end = time + AUTOMATIC_TRIAL_FRACTION * (end_time - time);
+    let mut add = |work: &StepStats| {
+        stats.steps += work.steps;
+        stats.rejections += work.rejections;
+        stats.event_retries += work.event_retries;
+        stats.rhs_calls += work.rhs_calls;
+        stats.jacobian_calls += work.jacobian_calls;
+        stats.factorisations += work.factorisations;
+        stats.events += work.events;
+    };
+    let span = format!("trial to t = {trial_end:.4e} s");
+    let bdf_options = IntegratorOptions {
+        method: Method::Bdf,
+        ..*options
+    };
+    let bdf = match integrate(system, time, state, trial_end, &bdf_options, &mut NullSink) {
+        Ok(run) => run.stats,
+        Err(error) => return (false, format!("{span}: bdf failed ({error})")),
+    };
+    add(&bdf);
+    let budget = (AUTOMATIC_BDF_STEP_WEIGHT * bdf.steps as f64).ceil() as usize;
+    let dopri_options = IntegratorOptions {
+        method: Method::DormandPrince,
+        max_steps: budget.max(1),
+        ..*options
+    };
+    match integrate(
+        system,
+        time,
+        state,
+        trial_end,
+        &dopri_options,
+        &mut NullSink,
+    ) {
+        Ok(run) => {
+            add(&run.stats);
+            let bdf_wins = budget < run.stats.steps;
+            (
+                bdf_wins,
+                format!(
+                    "{span}: bdf {} steps × {AUTOMATIC_BDF_STEP_WEIGHT} {} dopri5 {} steps",
+                    bdf.steps,
+                    if bdf_wins { "<" } else { ">=" },
+                    run.stats.steps
+                ),
+            )
+        }
+        Err(DynamicsError::TooManySteps {
+            stats: work,
+            time: at,
+            ..
+        }) => {
+            add(&work);
+            (
+                true,
+                format!(
+                    "{span}: bdf {} steps × {AUTOMATIC_BDF_STEP_WEIGHT} < dopri5 (over its \
+                     budget of {budget} steps at t = {:.4e} s)",
+                    bdf.steps, at
+                ),
+            )
+        }
+        Err(error) => (true, format!("{span}: dopri5 failed ({error})")),
+    }
+}
+
+/// [`Method::Automatic`]'s choice at the start (see there).
+fn automatic_choice<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    stats: &mut StepStats,
+) -> AutomaticChoice {
+    let Some(reference) = system
+        .reference_frequency(time, state)
+        .filter(|w| w.is_finite())
+    else {
+        return AutomaticChoice {
+            bdf: false,
+            switch_to_bdf: false,
+            reason: "dopri5: generic system (no reference frequency), RODAS4 if DP5's \
+                     stiffness test fires"
+                .into(),
+        };
+    };
+    let radius = spectral_radius(system, time, state, stats);
+    match radius {
+        Some(radius) if reference > 0.0 && radius.is_finite() => {
+            let ratio = radius / reference;
+            let stiff = ratio >= AUTOMATIC_STIFFNESS_RATIO;
+            let ratio_text = format!(
+                "stiffness ratio ρ(J)/ω_ref = {radius:.3e}/{reference:.3e} rad/s = {ratio:.3e} \
+                 {} {AUTOMATIC_STIFFNESS_RATIO}",
+                if stiff { ">=" } else { "<" },
+            );
+            let (bdf, trial_text) = if stiff {
+                let (bdf, text) = trial(system, time, state, end_time, options, stats);
+                (bdf, format!("; {text}"))
+            } else {
+                (false, String::new())
+            };
+            AutomaticChoice {
+                bdf,
+                switch_to_bdf: true,
+                reason: format!(
+                    "{}: {ratio_text}{trial_text}",
+                    if bdf { "bdf" } else { "dopri5" }
+                ),
+            }
+        }
+        _ => AutomaticChoice {
+            bdf: false,
+            switch_to_bdf: true,
+            reason: format!(
+                "dopri5: no stiffness ratio (ω_ref = {reference:.3e} rad/s, ρ(J) {}), BDF if \
+                 DP5's stiffness test fires",
+                radius.map_or("not available".to_string(), |r| format!("= {r:.3e} 1/s"))
+            ),
+        },
+    }
+}
+
+/// The spectral radius of `∂f/∂y` at `(t, y)` by power iteration from a fixed start
+/// vector (deterministic): the mean growth `‖J^k x‖` over the second half of
+/// [`POWER_ITERATIONS`] steps, which converges to `max|λ|` also when the dominant
+/// eigenvalues are a complex pair (the norm oscillates, its mean growth does not).
+/// `None` when the system has no analytic Jacobian. Counts one Jacobian evaluation.
+fn spectral_radius<S: OdeSystem>(
+    system: &mut S,
+    time: f64,
+    state: &[f64],
+    stats: &mut StepStats,
+) -> Option<f64> {
+    let dim = state.len();
+    let mut jacobian = vec![0.0; dim * dim];
+    if !system.jacobian(time, state, &mut jacobian) {
+        return None;
+    }
+    stats.jacobian_calls += 1;
+    let mut vector: Vec<f64> = (0..dim).map(|i| ((i + 1) as f64).sin()).collect();
+    let mut next = vec![0.0; dim];
+    let mut log_growth = 0.0;
+    for iteration in 0..POWER_ITERATIONS {
+        for (row, out) in next.iter_mut().enumerate() {
+            *out = jacobian[row * dim..(row + 1) * dim]
+                .iter()
+                .zip(&vector)
+                .map(|(a, x)| a * x)
+                .sum();
+        }
+        let norm = next.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            // J x = 0 on the whole Krylov space: no eigenvalue away from zero is reached.
+            return (norm == 0.0).then_some(0.0);
+        }
+        if iteration >= POWER_ITERATIONS / 2 {
+            log_growth += norm.ln();
+        }
+        for (x, v) in vector.iter_mut().zip(&next) {
+            *x = v / norm;
+        }
+    }
+    Some((log_growth / (POWER_ITERATIONS - POWER_ITERATIONS / 2) as f64).exp())
 }
 
 enum RunEnd {
