@@ -19,6 +19,7 @@ pub mod continuation;
 pub mod error;
 pub mod model;
 pub mod parameter;
+pub mod rigid;
 pub mod solution;
 pub mod stability;
 
@@ -33,6 +34,10 @@ pub use continuation::{
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};
+pub use rigid::{
+    rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,
+    RigidSolution, RIGID_POINTS_PER_BAND,
+};
 pub use parameter::{trace_in_parameter, ParameterBranch};
 pub use solution::{
     describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,

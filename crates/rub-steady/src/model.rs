@@ -258,6 +258,11 @@ impl SteadyModel {
         )
     }
 
+    /// The `n_c × n` maps of the relative contact displacement `(x, y)`.
+    pub(crate) fn relative_maps(&self) -> (&DMatrix<f64>, &DMatrix<f64>) {
+        (&self.relative_x, &self.relative_y)
+    }
+
     /// The integrator's contact states (force law outputs) at `state` and spin `Ω`.
     pub fn contact_states(&mut self, state: &[f64], spin: f64) -> Result<Vec<ContactState>> {
         self.set_spin(spin)?;

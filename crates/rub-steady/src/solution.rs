@@ -13,6 +13,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rub_analytic::{ContactForces, RubModel, SpinRule};
 use rub_dynamics::ContactLaw;
+use rub_model::system::CoordinatePair;
 use rub_model::System;
 
 use crate::continuation::{newton, ContinuationSettings};
@@ -152,6 +153,29 @@ pub fn orbit_state(
     forces: &ContactForces,
     spin: f64,
 ) -> Result<Vec<f64>> {
+    let n_real = steady.n_coordinates();
+    let state = circular_state(
+        analytic,
+        steady.pairs(),
+        steady.state_dimension(),
+        forces,
+        spin,
+    )?;
+    // Contact 1 along +x (the phase condition).
+    let [dx, dy] = steady.contact_displacement(0, &state[..n_real]);
+    Ok(steady.rotate(&state, -dy.atan2(dx)))
+}
+
+/// The real state `[q, q̇, 0…]` (length `dimension`, coordinates placed by `pairs`) of the
+/// circular motion `q e^{iωt}` at `t = 0`, `q = Z(ω, Ω)⁻¹ Bᵀ f`, for the contact forces
+/// `forces` of `analytic` at spin `Ω` (rad/s).
+pub(crate) fn circular_state(
+    analytic: &RubModel,
+    pairs: &[CoordinatePair],
+    dimension: usize,
+    forces: &ContactForces,
+    spin: f64,
+) -> Result<Vec<f64>> {
     let form = analytic.form();
     let precession = -forces.backward_precession;
     let dynamic = form.dynamic_stiffness(precession, spin);
@@ -175,18 +199,16 @@ pub fn orbit_state(
             what: "dynamic stiffness of the start".into(),
             spin,
         })?;
-    let mut state = vec![0.0; steady.state_dimension()];
-    let n_real = steady.n_coordinates();
-    for (pair, value) in steady.pairs().iter().zip(coordinates.iter()) {
+    let mut state = vec![0.0; dimension];
+    let n_real = 2 * pairs.len();
+    for (pair, value) in pairs.iter().zip(coordinates.iter()) {
         let rate = Complex64::new(0.0, precession) * value;
         state[pair.x_plane] = value.re;
         state[pair.y_plane] = pair.y_sign * value.im;
         state[n_real + pair.x_plane] = rate.re;
         state[n_real + pair.y_plane] = pair.y_sign * rate.im;
     }
-    // Contact 1 along +x (the phase condition).
-    let [dx, dy] = steady.contact_displacement(0, &state[..n_real]);
-    Ok(steady.rotate(&state, -dy.atan2(dx)))
+    Ok(state)
 }
 
 /// Newton settings scaled to a start `(y₀, ω)` at spin `Ω`: each coordinate pair by its

@@ -20,7 +20,8 @@ use crate::model::SteadyModel;
 
 /// Mode shape of one contact: the perturbation of `d_j` resolved along the steady contact
 /// normal `u_j` (radial, positive = penetrating) and tangent `i u_j`, complex amplitudes
-/// (m per unit modal amplitude, normalised so the largest over all contacts is 1).
+/// (m per unit modal amplitude, normalised so the largest over all contacts is 1; all zero
+/// when the mode does not move the contacts, below 1e-9 of its coordinates).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactModeShape {
     /// Radial amplitude.
@@ -35,7 +36,8 @@ pub struct Stability {
     /// Eigenvalues (1/s) of the rotating-frame linearisation without the symmetry's zero,
     /// sorted by decreasing real part.
     pub eigenvalues: Vec<Complex64>,
-    /// `|λ|` (1/s) of the removed symmetry eigenvalue (rounding-small on a converged solution).
+    /// `|λ|` (1/s) of the removed symmetry eigenvalue, the largest of them if several (the
+    /// rigid rolling contacts' phase family; rounding-small on a converged solution).
     pub symmetry_eigenvalue: f64,
     /// Number of eigenvalues with a positive real part.
     pub unstable_count: usize,
@@ -72,20 +74,44 @@ pub fn stability(
     spin: f64,
 ) -> Result<Stability> {
     let matrix = model.rotating_jacobian(state, precession, spin)?;
+    let n = model.n_coordinates();
+    let (relative_x, relative_y) = model.relative_maps();
+    stability_of_matrix(&matrix, spin, 1, |vector| {
+        contact_mode_shape(relative_x, relative_y, &state[..n], vector)
+    })
+}
+
+/// The stability read from a linearisation `matrix` whose `neutral` structural zero
+/// eigenvalues (the rotation's, and for rigid rolling contacts the relative contact
+/// phases') are removed, those of least modulus; `mode_at` resolves the least-damped
+/// eigenvector at the contacts. Shared by the compliant ([`stability`], one zero) and the
+/// rigid-contact ([`crate::rigid`]) linearisations.
+pub(crate) fn stability_of_matrix<F>(
+    matrix: &DMatrix<f64>,
+    spin: f64,
+    neutral: usize,
+    mode_at: F,
+) -> Result<Stability>
+where
+    F: FnOnce(&DVector<Complex64>) -> Vec<ContactModeShape>,
+{
     let dimension = matrix.nrows();
-    let mut values = eigenvalues(&matrix).ok_or(SteadyError::Eigenvalues { spin, dimension })?;
-    let symmetry_idx = (0..values.len())
-        .min_by(|a, b| values[*a].norm().total_cmp(&values[*b].norm()))
-        .expect("dimension > 0");
-    let symmetry = values.remove(symmetry_idx).norm();
+    let mut values = eigenvalues(matrix).ok_or(SteadyError::Eigenvalues { spin, dimension })?;
+    if values.len() <= neutral {
+        return Err(SteadyError::Eigenvalues { spin, dimension });
+    }
+    values.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    let symmetry = values.drain(..neutral).fold(0.0_f64, |acc, v| acc.max(v.norm()));
     values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-    let least_damped = values[0];
+    let least_damped = *values
+        .first()
+        .ok_or(SteadyError::Eigenvalues { spin, dimension })?;
     let unstable_count = values.iter().filter(|v| v.re > 0.0).count();
-    let vector = eigenvector(&matrix, least_damped).ok_or(SteadyError::Singular {
+    let vector = eigenvector(matrix, least_damped).ok_or(SteadyError::Singular {
         what: "inverse iteration".into(),
         spin,
     })?;
-    let mode_shape = contact_mode_shape(model, state, &vector);
+    let mode_shape = mode_at(&vector);
     Ok(Stability {
         eigenvalues: values,
         symmetry_eigenvalue: symmetry,
@@ -122,23 +148,27 @@ pub fn eigenvector(matrix: &DMatrix<f64>, value: Complex64) -> Option<DVector<Co
     Some(vector)
 }
 
-/// The perturbation `δd_j` of the eigenvector at each contact, radial and tangential.
-fn contact_mode_shape(
-    model: &SteadyModel,
-    state: &[f64],
+/// The perturbation `δd_j` of the eigenvector at each contact, radial and tangential:
+/// `relative_x`, `relative_y` are the `n_c × n` maps of the relative contact displacement,
+/// `coordinates` the steady `q` (its `d_j` gives the normal), `vector` the eigenvector
+/// (its first `n` entries are `δq`).
+pub(crate) fn contact_mode_shape(
+    relative_x: &DMatrix<f64>,
+    relative_y: &DMatrix<f64>,
+    coordinates: &[f64],
     vector: &DVector<Complex64>,
 ) -> Vec<ContactModeShape> {
-    let n = model.n_coordinates();
-    let mut shapes: Vec<ContactModeShape> = (0..model.n_contacts())
+    let n = coordinates.len();
+    let mut shapes: Vec<ContactModeShape> = (0..relative_x.nrows())
         .map(|contact| {
-            let (row_x, row_y) = model.contact_rows(contact);
-            let [dx, dy] = model.contact_displacement(contact, &state[..n]);
+            let dx: f64 = (0..n).map(|col| relative_x[(contact, col)] * coordinates[col]).sum();
+            let dy: f64 = (0..n).map(|col| relative_y[(contact, col)] * coordinates[col]).sum();
             let distance = (dx * dx + dy * dy).sqrt().max(f64::MIN_POSITIVE);
             let normal = [dx / distance, dy / distance];
             let mut delta = [Complex64::new(0.0, 0.0); 2];
             for col in 0..n {
-                delta[0] += vector[col] * row_x[col];
-                delta[1] += vector[col] * row_y[col];
+                delta[0] += vector[col] * relative_x[(contact, col)];
+                delta[1] += vector[col] * relative_y[(contact, col)];
             }
             ContactModeShape {
                 radial: delta[0] * normal[0] + delta[1] * normal[1],
@@ -151,7 +181,21 @@ fn contact_mode_shape(
         .flat_map(|shape| [shape.radial, shape.tangential])
         .max_by(|a, b| a.norm().total_cmp(&b.norm()))
         .unwrap_or(Complex64::new(1.0, 0.0));
-    if largest.norm() > 0.0 {
+    // A mode that does not move the contacts (a rigid rolling contact's, δd = 0) has
+    // contact amplitudes at rounding level against its coordinates: reported as zero
+    // rather than as noise normalised to 1.
+    let coordinates_norm = (0..n).map(|i| vector[i].norm_sqr()).sum::<f64>().sqrt();
+    let row_norm = relative_x
+        .row_iter()
+        .chain(relative_y.row_iter())
+        .map(|row| row.norm())
+        .fold(0.0_f64, f64::max);
+    if largest.norm() <= 1e-9 * coordinates_norm * row_norm {
+        for shape in &mut shapes {
+            shape.radial = Complex64::new(0.0, 0.0);
+            shape.tangential = Complex64::new(0.0, 0.0);
+        }
+    } else if largest.norm() > 0.0 {
         let unit = largest.conj() / (largest.norm() * largest.norm());
         for shape in &mut shapes {
             shape.radial *= unit;
