@@ -90,6 +90,41 @@ pub struct JumpColumns {
     pub kind: Vec<String>,
 }
 
+/// The rigid-contact solutions of the analytic solver with their constrained stability
+/// (`rub_steady::rigid_points`), one entry per solution.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RigidColumns {
+    /// "rolling" (whirl band) or "sliding" (whip root).
+    pub kinematics: Vec<String>,
+    /// Spin (rad/s).
+    pub spin: Vec<f64>,
+    /// Precession `ω` (rad/s, signed).
+    pub precession: Vec<f64>,
+    /// Contact phases `φ_j` (rad), `n × n_contacts`.
+    pub phases: Vec<f64>,
+    /// `N_j` (N), `n × n_contacts`.
+    pub normal_force: Vec<f64>,
+    /// `F_j` (N), `n × n_contacts`.
+    pub friction_force: Vec<f64>,
+    /// 1 stable, 0 unstable.
+    pub stable: Vec<f64>,
+    /// Eigenvalues with a positive real part.
+    pub unstable_count: Vec<f64>,
+    /// Least-damped eigenvalue, real part (1/s).
+    pub least_damped_real: Vec<f64>,
+    /// Imaginary part (rad/s).
+    pub least_damped_imag: Vec<f64>,
+    /// Structural zeros removed (1; `n_c` for rolling: rotation and relative phases).
+    pub neutral: Vec<f64>,
+    /// Largest `|λ|` of the removed zeros (1/s).
+    pub neutral_eigenvalue: Vec<f64>,
+    /// Least-damped mode at the contacts, tangential magnitude, `n × n_contacts`
+    /// (the radial part is zero by the constraint).
+    pub mode_tangential_magnitude: Vec<f64>,
+    /// Tangential phase (rad), `n × n_contacts`.
+    pub mode_tangential_phase: Vec<f64>,
+}
+
 /// Everything `rubsim branches` stores.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BranchesContent {
@@ -111,6 +146,8 @@ pub struct BranchesContent {
     pub slip_scale: Vec<f64>,
     /// A sentence on the `v_ε` rule.
     pub slip_rule: String,
+    /// Rigid-contact solutions and their constrained stability.
+    pub rigid: RigidColumns,
 }
 
 fn write_jumps(group: &hdf5::Group, jumps: &JumpColumns) -> hdf5::Result<()> {
@@ -210,6 +247,31 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
             "rad/s",
         )
         .map_err(&err)?;
+    }
+    let rigid = root.create_group("rigid").map_err(&err)?;
+    let r = &content.rigid;
+    let n_r = r.spin.len();
+    write_strings(&rigid, "kinematics", &r.kinematics).map_err(&err)?;
+    for (name, values, units) in [
+        ("spin", &r.spin, "rad/s"),
+        ("precession", &r.precession, "rad/s"),
+        ("stable", &r.stable, "1"),
+        ("unstable_count", &r.unstable_count, "1"),
+        ("least_damped_real", &r.least_damped_real, "1/s"),
+        ("least_damped_imag", &r.least_damped_imag, "rad/s"),
+        ("neutral", &r.neutral, "1"),
+        ("neutral_eigenvalue", &r.neutral_eigenvalue, "1/s"),
+    ] {
+        write_vector(&rigid, name, values, units).map_err(&err)?;
+    }
+    for (name, values, units) in [
+        ("phases", &r.phases, "rad"),
+        ("normal_force", &r.normal_force, "N"),
+        ("friction_force", &r.friction_force, "N"),
+        ("mode_tangential_magnitude", &r.mode_tangential_magnitude, "1"),
+        ("mode_tangential_phase", &r.mode_tangential_phase, "rad"),
+    ] {
+        write_matrix(&rigid, name, n_r, n_c, values, units).map_err(&err)?;
     }
     let predictions = root.create_group("predictions").map_err(&err)?;
     let segments = content.stable_segments.len() / 2;

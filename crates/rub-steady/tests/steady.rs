@@ -461,6 +461,101 @@ fn stable_whirl_integrated_from_its_own_state_stays_on_it() {
     assert!(drift <= 1e-6, "drift {drift:e} over 100 periods");
 }
 
+/// The complex amplitude `wᵀ(R(−ωt)y(t) − y₀)` of one mode along the samples: `w` the
+/// left eigenvector of the rotating-frame Jacobian, so a solution near the steady state
+/// gives `c(t) = c(0) e^{λt}` for that mode whatever the others do.
+struct ModalAmplitude<'a> {
+    model: &'a SteadyModel,
+    reference: &'a SteadySolution,
+    left: nalgebra::DVector<num_complex::Complex64>,
+    samples: Vec<(f64, num_complex::Complex64)>,
+}
+
+impl Observer for ModalAmplitude<'_> {
+    fn on_sample(&mut self, sample: &Sample<'_>) {
+        let back = self
+            .model
+            .rotate(sample.state, -self.reference.precession * sample.time);
+        let amplitude = back
+            .iter()
+            .zip(&self.reference.state)
+            .zip(self.left.iter())
+            .map(|((y, y0), w)| w * (y - y0))
+            .sum();
+        self.samples.push((sample.time, amplitude));
+    }
+}
+
+#[test]
+fn stable_whirl_perturbed_along_its_least_damped_mode_decays_at_the_predicted_rate() {
+    // "Stays on it when stable" made quantitative: the whirl at 0.025 (black-case-a) is
+    // perturbed by 1e-6 C along the real part of its least-damped eigenvector; integrated
+    // by the integrator, that mode's amplitude must decay as e^{λt} with the predicted λ.
+    let (system, laws, slip) = common::black_case_a();
+    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let spin = 0.025;
+    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
+    assert!(report.is_stable());
+    let lambda = report.least_damped;
+    assert!(lambda.re < 0.0 && lambda.im.abs() > 0.1, "{lambda}");
+    let matrix = model
+        .rotating_jacobian(&whirl.state, whirl.precession, spin)
+        .unwrap();
+    let right = rub_steady::eigenvector(&matrix, lambda).unwrap();
+    let left = rub_steady::eigenvector(&matrix.transpose(), lambda).unwrap();
+    let largest = right.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
+    let perturbed: Vec<f64> = whirl
+        .state
+        .iter()
+        .zip(right.iter())
+        .map(|(y, v)| y + 1e-6 * v.re / largest)
+        .collect();
+    let mut equations = model.equations_at(spin).unwrap();
+    let mut observer = ModalAmplitude {
+        model: &model,
+        reference: &whirl,
+        left,
+        samples: Vec::new(),
+    };
+    let settings = SimulationSettings {
+        start_time: 0.0,
+        end_time: 60.0,
+        integrator: IntegratorOptions {
+            method: Method::DormandPrince,
+            relative_tolerance: 1e-11,
+            absolute_tolerance: 1e-13,
+            sample_interval: 0.5,
+            ..IntegratorOptions::default()
+        },
+    };
+    simulate(&mut equations, &perturbed, &settings, &mut observer).unwrap();
+    // Samples every 0.5 s: the phase advances by ν·0.5 ≈ 1.4 rad < π per sample, so the
+    // sum of the per-sample phase increments unwraps it without using the prediction.
+    let window: Vec<(f64, num_complex::Complex64)> = observer
+        .samples
+        .iter()
+        .copied()
+        .filter(|(t, _)| (10.0 - 1e-9..=50.0 + 1e-9).contains(t))
+        .collect();
+    let ((t1, c1), (t2, c2)) = (window[0], *window.last().unwrap());
+    assert!(t2 - t1 > 39.0);
+    let sigma = (c2.norm() / c1.norm()).ln() / (t2 - t1);
+    let phase: f64 = window.windows(2).map(|p| (p[1].1 / p[0].1).arg()).sum();
+    let nu = phase / (t2 - t1);
+    // The real perturbation also excites λ̄, whose left eigenvector is orthogonal to w, so
+    // c(t) holds λ alone. Nonlinear terms are O(1e-6) of the perturbation and the
+    // integrator's error ~1e-9 of the state: σ to 1e-3 relative (|σ| ≈ 0.025 1/s) and
+    // the rotating-frame frequency ν to 1e-5 relative.
+    let sigma_error = (sigma - lambda.re).abs() / lambda.re.abs();
+    assert!(sigma_error <= 1e-3, "decay {sigma} vs {} ({sigma_error:e})", lambda.re);
+    let nu_error = (nu - lambda.im).abs() / lambda.im.abs();
+    assert!(nu_error <= 1e-5, "frequency {nu} vs {} ({nu_error:e})", lambda.im);
+}
+
 #[test]
 fn unstable_whip_leaves_with_the_predicted_growth_rate() {
     let (system, laws, slip) = common::black_case_a();

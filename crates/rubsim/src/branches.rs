@@ -307,6 +307,64 @@ struct Summary {
     jump_down: Vec<JumpSummary>,
     coexistence_rad_per_s: Vec<[f64; 2]>,
     failed_seeds: Vec<String>,
+    /// Rigid-contact solutions with their constrained stability.
+    rigid: Vec<RigidSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct RigidSummary {
+    kinematics: String,
+    phases_deg: Vec<f64>,
+    spin_rad_per_s: f64,
+    precession_rad_per_s: f64,
+    stable: bool,
+    unstable_count: usize,
+    least_damped: [f64; 2],
+    neutral_modes: usize,
+    mode_tangential_magnitude: Vec<f64>,
+}
+
+fn rigid_summary(point: &rub_steady::RigidPoint) -> RigidSummary {
+    RigidSummary {
+        kinematics: point.kinematics.name().to_string(),
+        phases_deg: point.phases.iter().map(|p| p.to_degrees()).collect(),
+        spin_rad_per_s: point.spin,
+        precession_rad_per_s: point.precession,
+        stable: point.stability.is_stable(),
+        unstable_count: point.stability.unstable_count,
+        least_damped: [point.stability.least_damped.re, point.stability.least_damped.im],
+        neutral_modes: point.neutral,
+        mode_tangential_magnitude: point
+            .stability
+            .mode_shape
+            .iter()
+            .map(|m| m.tangential.norm())
+            .collect(),
+    }
+}
+
+fn rigid_columns(points: &[rub_steady::RigidPoint]) -> rub_io::branches::RigidColumns {
+    let mut c = rub_io::branches::RigidColumns::default();
+    for point in points {
+        let st = &point.stability;
+        c.kinematics.push(point.kinematics.name().to_string());
+        c.spin.push(point.spin);
+        c.precession.push(point.precession);
+        c.phases.extend(&point.phases);
+        c.normal_force.extend(&point.normal_force);
+        c.friction_force.extend(&point.friction_force);
+        c.stable.push(if st.is_stable() { 1.0 } else { 0.0 });
+        c.unstable_count.push(st.unstable_count as f64);
+        c.least_damped_real.push(st.least_damped.re);
+        c.least_damped_imag.push(st.least_damped.im);
+        c.neutral.push(point.neutral as f64);
+        c.neutral_eigenvalue.push(st.symmetry_eigenvalue);
+        for shape in &st.mode_shape {
+            c.mode_tangential_magnitude.push(shape.tangential.norm());
+            c.mode_tangential_phase.push(shape.tangential.arg());
+        }
+    }
+    c
 }
 
 fn seed_label(seed: &Seed) -> String {
@@ -433,7 +491,10 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     .map_err(|e| InputError(format!("branches: {e}")))?;
     let report = trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
         .context("steady branches")?;
-    let content = columns(&case, &report, slip_scale, slip_rule.clone());
+    let rigid = rub_steady::rigid_points(&case.system, &request)
+        .context("rigid-contact stability")?;
+    let mut content = columns(&case, &report, slip_scale, slip_rule.clone());
+    content.rigid = rigid_columns(&rigid);
     let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -487,7 +548,8 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         )?;
         figures.push(png.display().to_string());
     }
-    let summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
+    let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
+    summary.rigid = rigid.iter().map(rigid_summary).collect();
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -592,6 +654,7 @@ fn columns(
         coexistence: report.coexistence.iter().flat_map(|c| [c.0, c.1]).collect(),
         slip_scale,
         slip_rule,
+        rigid: Default::default(),
     }
 }
 
@@ -674,6 +737,7 @@ fn summarise(
             .iter()
             .map(|(seed, message)| format!("{}: {message}", seed_label(seed)))
             .collect(),
+        rigid: Vec::new(),
     }
 }
 
@@ -737,6 +801,23 @@ fn print_table(summary: &Summary) {
     }
     for f in &summary.failed_seeds {
         println!("seed not converged: {f}");
+    }
+    if !summary.rigid.is_empty() {
+        println!("rigid contact (constrained linearisation; neutral = structural zeros removed):");
+    }
+    for r in &summary.rigid {
+        println!(
+            "  {} at {:.6} rad/s (phases {:?}°): ω = {:.6} rad/s, {} (unstable {}), least damped {:.6} {:+.6}i 1/s, neutral {}",
+            r.kinematics,
+            r.spin_rad_per_s,
+            r.phases_deg,
+            r.precession_rad_per_s,
+            if r.stable { "stable" } else { "unstable" },
+            r.unstable_count,
+            r.least_damped[0],
+            r.least_damped[1],
+            r.neutral_modes
+        );
     }
     println!("output: {}", summary.output);
     for f in &summary.figures {
