@@ -268,7 +268,11 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
         ("phases", &r.phases, "rad"),
         ("normal_force", &r.normal_force, "N"),
         ("friction_force", &r.friction_force, "N"),
-        ("mode_tangential_magnitude", &r.mode_tangential_magnitude, "1"),
+        (
+            "mode_tangential_magnitude",
+            &r.mode_tangential_magnitude,
+            "1",
+        ),
         ("mode_tangential_phase", &r.mode_tangential_phase, "rad"),
     ] {
         write_matrix(&rigid, name, n_r, n_c, values, units).map_err(&err)?;

@@ -34,11 +34,11 @@ pub use continuation::{
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};
+pub use parameter::{trace_in_parameter, ParameterBranch};
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,
     RigidSolution, RIGID_POINTS_PER_BAND,
 };
-pub use parameter::{trace_in_parameter, ParameterBranch};
 pub use solution::{
     describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
     ContactRegime, SolutionRegime, SteadyContact, SteadySolution, SLIPPING_SLIP_SCALES,

@@ -120,10 +120,14 @@ impl RigidContactModel {
             .map_err(|error| SteadyError::Anisotropic(error.to_string()))?;
         let real = coupled.real_form();
         let n = real.n_dofs();
-        let mass_inverse = real.mass.clone().try_inverse().ok_or(SteadyError::Singular {
-            what: "mass matrix".into(),
-            spin: 0.0,
-        })?;
+        let mass_inverse = real
+            .mass
+            .clone()
+            .try_inverse()
+            .ok_or(SteadyError::Singular {
+                what: "mass matrix".into(),
+                spin: 0.0,
+            })?;
         let contacts = system.contacts();
         Ok(Self {
             mass_inverse,
@@ -167,7 +171,11 @@ impl RigidContactModel {
             let gap = (dx.hypot(dy) - clearance) / clearance;
             if gap.abs() > 1e-9 {
                 return Err(SteadyError::OutOfRange {
-                    name: format!("|d_{}|/C_{} − 1 of the rigid solution", contact + 1, contact + 1),
+                    name: format!(
+                        "|d_{}|/C_{} − 1 of the rigid solution",
+                        contact + 1,
+                        contact + 1
+                    ),
                     value: gap,
                     requirement: "must be 0 to 1e-9 (rigid contact)".into(),
                 });
@@ -261,8 +269,7 @@ impl RigidContactModel {
             } else {
                 // The column of N is −Pᵀu + σPᵀt.
                 for idx in 0..n {
-                    by_multiplier[(idx, contact)] =
-                        -normal_row[idx] + sliding * tangent_row[idx];
+                    by_multiplier[(idx, contact)] = -normal_row[idx] + sliding * tangent_row[idx];
                 }
             }
             // H_p: uᵀP δq. H_v: uᵀP(δv − ωJδq) and, rolling, the linearised slip.
@@ -303,14 +310,15 @@ impl RigidContactModel {
             .copy_from(&(&self.mass_inverse * &by_multiplier));
 
         let mobility = &velocity_rows * &b;
-        let solved = mobility
-            .clone()
-            .lu()
-            .solve(&(&velocity_rows * &a))
-            .ok_or(SteadyError::Singular {
-                what: "contact mobility H_v M⁻¹ B".into(),
-                spin,
-            })?;
+        let solved =
+            mobility
+                .clone()
+                .lu()
+                .solve(&(&velocity_rows * &a))
+                .ok_or(SteadyError::Singular {
+                    what: "contact mobility H_v M⁻¹ B".into(),
+                    spin,
+                })?;
         let matrix = &a - &b * solved;
 
         let constraints = {
@@ -331,8 +339,8 @@ impl RigidContactModel {
             what: "constraint Gram matrix H Hᵀ".into(),
             spin,
         })?;
-        let projector = DMatrix::<f64>::identity(dim, dim)
-            - constraints.transpose() * inverse * &constraints;
+        let projector =
+            DMatrix::<f64>::identity(dim, dim) - constraints.transpose() * inverse * &constraints;
         let eigen = SymmetricEigen::new(0.5 * (&projector + projector.transpose()));
         let kept: Vec<usize> = (0..dim).filter(|&i| eigen.eigenvalues[i] > 0.5).collect();
         let expected = dim - n_c - multipliers;
@@ -345,7 +353,9 @@ impl RigidContactModel {
                 spin,
             });
         }
-        let basis = DMatrix::from_fn(dim, kept.len(), |row, col| eigen.eigenvectors[(row, kept[col])]);
+        let basis = DMatrix::from_fn(dim, kept.len(), |row, col| {
+            eigen.eigenvectors[(row, kept[col])]
+        });
         let image = &matrix * &basis;
         let reduced = basis.transpose() * &image;
         let outside = &image - &basis * &reduced;
@@ -374,11 +384,16 @@ impl RigidContactModel {
             RigidKinematics::Rolling => self.n_contacts(),
             RigidKinematics::Sliding => 1,
         };
-        stability_of_matrix(&linearisation.reduced, solution.spin, neutral, |reduced_vector| {
-            let basis = linearisation.basis.map(|v| Complex64::new(v, 0.0));
-            let full: DVector<Complex64> = basis * reduced_vector;
-            contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
-        })
+        stability_of_matrix(
+            &linearisation.reduced,
+            solution.spin,
+            neutral,
+            |reduced_vector| {
+                let basis = linearisation.basis.map(|v| Complex64::new(v, 0.0));
+                let full: DVector<Complex64> = basis * reduced_vector;
+                contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
+            },
+        )
     }
 }
 

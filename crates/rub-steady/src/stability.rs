@@ -101,7 +101,9 @@ where
         return Err(SteadyError::Eigenvalues { spin, dimension });
     }
     values.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
-    let symmetry = values.drain(..neutral).fold(0.0_f64, |acc, v| acc.max(v.norm()));
+    let symmetry = values
+        .drain(..neutral)
+        .fold(0.0_f64, |acc, v| acc.max(v.norm()));
     values.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
     let least_damped = *values
         .first()
@@ -161,8 +163,12 @@ pub(crate) fn contact_mode_shape(
     let n = coordinates.len();
     let mut shapes: Vec<ContactModeShape> = (0..relative_x.nrows())
         .map(|contact| {
-            let dx: f64 = (0..n).map(|col| relative_x[(contact, col)] * coordinates[col]).sum();
-            let dy: f64 = (0..n).map(|col| relative_y[(contact, col)] * coordinates[col]).sum();
+            let dx: f64 = (0..n)
+                .map(|col| relative_x[(contact, col)] * coordinates[col])
+                .sum();
+            let dy: f64 = (0..n)
+                .map(|col| relative_y[(contact, col)] * coordinates[col])
+                .sum();
             let distance = (dx * dx + dy * dy).sqrt().max(f64::MIN_POSITIVE);
             let normal = [dx / distance, dy / distance];
             let mut delta = [Complex64::new(0.0, 0.0); 2];

@@ -8,7 +8,7 @@ mod common;
 use num_complex::Complex64;
 use rub_analytic::reference::BLACK_CASE_A;
 use rub_analytic::{
-    whip_solutions, ContactLaw as AnalyticLaw, ContactForces, RubModel, WhipRequest, WhipSpin,
+    whip_solutions, ContactForces, ContactLaw as AnalyticLaw, RubModel, WhipRequest, WhipSpin,
 };
 use rub_model::System;
 use rub_steady::{
@@ -88,7 +88,11 @@ fn black_case_a_rigid_rolling_whirl_has_the_closed_form_eigenvalues() {
         let (model, solution) = rigid_whirl(&system, spin, &[0.0]);
         let linearisation = model.linearise(&solution).unwrap();
         // A_c must map the constraint subspace into itself (index reduction consistent).
-        assert!(linearisation.leakage <= 1e-13, "leakage {:e}", linearisation.leakage);
+        assert!(
+            linearisation.leakage <= 1e-13,
+            "leakage {:e}",
+            linearisation.leakage
+        );
         let result = model.stability(&solution).unwrap();
         let w = p.radius * spin / p.clearance;
         let mut expected = Vec::new();
@@ -101,7 +105,11 @@ fn black_case_a_rigid_rolling_whirl_has_the_closed_form_eigenvalues() {
         // Real Schur of a 5 × 5 matrix of size ~W + √(K/M): rounding ~1e-15 of it; 1e-12
         // leaves three decades.
         let error = eigenvalue_error(&expected, &result.eigenvalues);
-        assert!(error <= 1e-12, "spin {spin}: {:?} vs {expected:?}", result.eigenvalues);
+        assert!(
+            error <= 1e-12,
+            "spin {spin}: {:?} vs {expected:?}",
+            result.eigenvalues
+        );
         assert!(result.is_stable());
         assert!(result.symmetry_eigenvalue <= 1e-12);
         // The closed form's statement: the mode does not move the contact at all (δd = 0),
@@ -159,7 +167,11 @@ fn rigid_whip_is_the_limit_of_the_compliant_whip_as_the_contact_stiffens() {
             .unwrap();
         assert!(model.linearise(&solution).unwrap().leakage <= 1e-13);
         let rigid = model.stability(&solution).unwrap();
-        assert_eq!(rigid.eigenvalues.len(), 5, "8 states − 2 constraints − rotation");
+        assert_eq!(
+            rigid.eigenvalues.len(),
+            5,
+            "8 states − 2 constraints − rotation"
+        );
         assert!(rigid.mode_shape[0].radial.norm() <= 1e-12);
         // Only k_c changes (the friction is saturated): error like 1/k_c again. Three
         // decades: at k_c = 4e5 the contact mode (900 rad/s) puts the eigenvalues' rounding
@@ -229,7 +241,11 @@ fn two_bushing_rigid_whirl_is_neutral_along_its_phase_family_and_compliance_deci
         // Two structural zeros (rotation, relative phase) removed, rounding-small
         // against the matrix (~W = 80Ω ≈ 300 1/s).
         assert_eq!(rigid.eigenvalues.len(), 16 - 6 - 2);
-        assert!(rigid.symmetry_eigenvalue <= 1e-9, "{}", rigid.symmetry_eigenvalue);
+        assert!(
+            rigid.symmetry_eigenvalue <= 1e-9,
+            "{}",
+            rigid.symmetry_eigenvalue
+        );
         // The relative-phase family is the neutral direction: the rigid whirl at φ₂ ± h
         // differs by δx, and A_c δx = 0 up to the O(h²) of the central difference.
         let h = 1e-4;
@@ -271,7 +287,10 @@ fn two_bushing_rigid_whirl_is_neutral_along_its_phase_family_and_compliance_deci
                 .unwrap()
         };
         let ratio = family(&fine).norm() / family(&coarse).norm();
-        assert!((0.05..=0.15).contains(&ratio), "family eigenvalue ratio {ratio}");
+        assert!(
+            (0.05..=0.15).contains(&ratio),
+            "family eigenvalue ratio {ratio}"
+        );
         let errors = [
             eigenvalue_error(&rigid.eigenvalues, &coarse.eigenvalues),
             eigenvalue_error(&rigid.eigenvalues, &fine.eigenvalues),
@@ -283,8 +302,8 @@ fn two_bushing_rigid_whirl_is_neutral_along_its_phase_family_and_compliance_deci
 #[test]
 fn rigid_points_of_black_case_a_report_stable_whirl_and_unstable_whip() {
     let (system, _, _) = common::black_case_a();
-    let request = BranchRequest::for_system(&system, (0.018, 0.09), Some((0.2, 4.0)), 400, 8)
-        .unwrap();
+    let request =
+        BranchRequest::for_system(&system, (0.018, 0.09), Some((0.2, 4.0)), 400, 8).unwrap();
     let points = rigid_points(&system, &request).unwrap();
     let whirl: Vec<_> = points
         .iter()
@@ -297,6 +316,8 @@ fn rigid_points_of_black_case_a_report_stable_whirl_and_unstable_whip() {
     // Two bands (lower window, upper from W₂ C/R = 0.0424), five points each; three roots.
     assert_eq!(whirl.len(), 10);
     assert_eq!(whip.len(), 3);
-    assert!(whirl.iter().all(|p| p.stability.is_stable() && p.neutral == 1));
+    assert!(whirl
+        .iter()
+        .all(|p| p.stability.is_stable() && p.neutral == 1));
     assert!(whip.iter().all(|p| !p.stability.is_stable()));
 }

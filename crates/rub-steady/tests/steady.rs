@@ -551,9 +551,17 @@ fn stable_whirl_perturbed_along_its_least_damped_mode_decays_at_the_predicted_ra
     // integrator's error ~1e-9 of the state: σ to 1e-3 relative (|σ| ≈ 0.025 1/s) and
     // the rotating-frame frequency ν to 1e-5 relative.
     let sigma_error = (sigma - lambda.re).abs() / lambda.re.abs();
-    assert!(sigma_error <= 1e-3, "decay {sigma} vs {} ({sigma_error:e})", lambda.re);
+    assert!(
+        sigma_error <= 1e-3,
+        "decay {sigma} vs {} ({sigma_error:e})",
+        lambda.re
+    );
     let nu_error = (nu - lambda.im).abs() / lambda.im.abs();
-    assert!(nu_error <= 1e-5, "frequency {nu} vs {} ({nu_error:e})", lambda.im);
+    assert!(
+        nu_error <= 1e-5,
+        "frequency {nu} vs {} ({nu_error:e})",
+        lambda.im
+    );
 }
 
 #[test]
@@ -635,7 +643,8 @@ fn study_upper_in_phase_band_is_unstable_at_11_rad_per_s() {
         .first()
         .expect("a fold at the band's compliant edge");
     assert!(fold.spin > 11.0 && fold.spin < 11.01, "{fold:?}");
-    // docs/study.md §7 and docs/analytic.md quote this fold as 11.0016 rad/s: the fold is
+    // docs/study.md §7 and docs/analytic.md quote this fold as 11.0016 rad/s for this model
+    // (v_ε = 1e-3ΩR at each spin; `rubsim branches` holds the sweep's v_ε: 10.981): the fold is
     // bisected to 1e-10 of a step, so the quoted four decimals must hold (±5e-5, half the
     // last digit). It lies above 11.0, so at 11.0 the band has no steady solution at all.
     assert!((fold.spin - 11.0016).abs() <= 5e-5, "{fold:?}");

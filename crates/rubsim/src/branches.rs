@@ -332,7 +332,10 @@ fn rigid_summary(point: &rub_steady::RigidPoint) -> RigidSummary {
         precession_rad_per_s: point.precession,
         stable: point.stability.is_stable(),
         unstable_count: point.stability.unstable_count,
-        least_damped: [point.stability.least_damped.re, point.stability.least_damped.im],
+        least_damped: [
+            point.stability.least_damped.re,
+            point.stability.least_damped.im,
+        ],
         neutral_modes: point.neutral,
         mode_tangential_magnitude: point
             .stability
@@ -491,8 +494,8 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     .map_err(|e| InputError(format!("branches: {e}")))?;
     let report = trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
         .context("steady branches")?;
-    let rigid = rub_steady::rigid_points(&case.system, &request)
-        .context("rigid-contact stability")?;
+    let rigid =
+        rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
     let mut content = columns(&case, &report, slip_scale, slip_rule.clone());
     content.rigid = rigid_columns(&rigid);
     let file = rub_io::AtomicFile::create(&output, args.common.force)?;

@@ -319,6 +319,25 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         .find(|s| *s < 0.035)
         .expect("a jump-up below 0.035");
     assert!((0.030589..=0.030589 * 1.01).contains(&jump), "{summary}");
+    // Rigid contact over 0.018–0.036: the lower whirl band at five spins, and the whip
+    // roots W₀, W₁ (onset 0.0207, 0.0302; W₂'s 0.0424 is above the range). Rolling: the
+    // closed form of crates/rub-steady/tests/rigid.rs, least damped −(c_r + c_s)/(2(m_r +
+    // m_s)) = −0.025 1/s at every spin; whip: unstable.
+    let rigid = summary["rigid"].as_array().unwrap();
+    let kind = |name: &str| {
+        rigid
+            .iter()
+            .filter(|r| r["kinematics"] == name)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(kind("rolling").len(), 5, "{summary}");
+    assert_eq!(kind("sliding").len(), 2, "{summary}");
+    for r in kind("rolling") {
+        assert_eq!(r["stable"], true);
+        let re = r["least_damped"][0].as_f64().unwrap();
+        assert!((re + 0.025).abs() <= 1e-12, "{r}");
+    }
+    assert!(kind("sliding").iter().all(|r| r["stable"] == false));
     assert!(dir.join("branches.png").exists());
     check_units_with_h5py(&dir.join("branches.h5"), "branches");
 }
