@@ -9,6 +9,7 @@ pub mod ross;
 pub mod schema;
 pub mod spin;
 pub mod sweep;
+pub mod transient;
 pub mod validate;
 
 pub use error::ConfigError;
@@ -75,8 +76,10 @@ pub struct Case {
     pub contact_law: dynamics::ContactLawSpec,
     /// Settings of `rubsim simulate` (`None` when the file has no `[simulate]`).
     pub simulate: Option<dynamics::SimulateSettings>,
-    /// Settings of `rubsim sweep` (`None` when the file has no `[sweep]`).
+    /// Settings of `rubsim sweep` (`None` when the file has no `[sweep]`, or a transient one).
     pub sweep: Option<sweep::SweepConfig>,
+    /// `[sweep] mode = "transient"`: the free-spin run-up and coast-down of `rubsim sweep`.
+    pub transient: Option<transient::TransientConfig>,
     /// The free spin of `[spin] mode = "free"` (`None`: the spin is prescribed).
     pub spin: Option<rub_dynamics::FreeSpinOptions>,
     /// `[spin] track_window_s`: regime track of a free-spin transient (s).

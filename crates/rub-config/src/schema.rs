@@ -521,7 +521,7 @@ pub struct SweepFile {
     /// "up-down" (default), "up", "down".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub directions: Option<String>,
-    /// "stepped" (default) or "ramp".
+    /// "stepped" (default), "ramp" or "transient" (free spin: run-up and coast-down).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mode: Option<String>,
     /// Ramp rate (rad/s²) of "ramp".
@@ -561,6 +561,12 @@ pub struct SweepFile {
     /// Trace the steady branches beside every sweep (default true).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub steady_prediction: Option<bool>,
+    /// `mode = "transient"`: simulated time of the run-up (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub run_up_duration_s: Option<f64>,
+    /// `mode = "transient"`: simulated time of the coast-down (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coast_down_duration_s: Option<f64>,
     /// Parameter grid: config key path → values.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub grid: std::collections::BTreeMap<String, Vec<f64>>,

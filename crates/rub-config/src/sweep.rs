@@ -137,8 +137,8 @@ pub struct SweepConfig {
     pub slip_reference_spin: f64,
 }
 
-/// Validates `[sweep]` of `case` (its `[simulate]` supplies the integrator and forcing).
-pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
+/// `[sweep] spin_min_*` and `spin_max_*` (rad/s), validated `0 < min < max`.
+pub(crate) fn speed_range(file: &SweepFile) -> Result<(f64, f64)> {
     let section = "sweep";
     let spin_min = match one_of_units(
         section,
@@ -184,6 +184,27 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             ))
         }
     };
+    Ok((spin_min, spin_max))
+}
+
+/// `[sweep] directions`: `(up, down)`.
+pub(crate) fn directions(file: &SweepFile) -> Result<(bool, bool)> {
+    match file.directions.as_deref() {
+        None | Some("up-down") => Ok((true, true)),
+        Some("up") => Ok((true, false)),
+        Some("down") => Ok((false, true)),
+        Some(other) => Err(invalid(
+            "sweep.directions",
+            format!("\"{other}\""),
+            "must be \"up-down\", \"up\" or \"down\"",
+        )),
+    }
+}
+
+/// Validates `[sweep]` of `case` (its `[simulate]` supplies the integrator and forcing).
+pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
+    let section = "sweep";
+    let (spin_min, spin_max) = speed_range(file)?;
     let steps = integer_in(
         "sweep.spin_steps",
         file.spin_steps.unwrap_or(21),
@@ -219,18 +240,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             "leaves fewer than 2 speeds for the up sweep",
         ));
     }
-    let (up, down) = match file.directions.as_deref() {
-        None | Some("up-down") => (true, true),
-        Some("up") => (true, false),
-        Some("down") => (false, true),
-        Some(other) => {
-            return Err(invalid(
-                "sweep.directions",
-                format!("\"{other}\""),
-                "must be \"up-down\", \"up\" or \"down\"",
-            ))
-        }
-    };
+    let (up, down) = directions(file)?;
     let scales = crate::dynamics::model_scales(case)?;
     let decay = scales.decay_time();
     let check_window = match file.check_window_s {
@@ -276,7 +286,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             return Err(invalid(
                 "sweep.mode",
                 format!("\"{other}\""),
-                "must be \"stepped\" or \"ramp\"",
+                "must be \"stepped\", \"ramp\" or \"transient\" (with [spin] mode = \"free\")",
             ))
         }
     };

@@ -295,12 +295,22 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         contact_law,
         simulate,
         sweep: None,
+        transient: None,
         spin,
         spin_track_window: crate::spin::track_window(file.spin.as_ref())?,
         source: source.to_string(),
     };
     if let Some(sweep) = &file.sweep {
-        case.sweep = Some(crate::sweep::sweep_config(&case, sweep)?);
+        if crate::transient::is_transient(sweep) {
+            case.transient = Some(crate::transient::transient_config(
+                &case,
+                sweep,
+                file.spin.as_ref(),
+            )?);
+        } else {
+            crate::transient::refuse_transient_keys(sweep)?;
+            case.sweep = Some(crate::sweep::sweep_config(&case, sweep)?);
+        }
     }
     Ok(case)
 }

@@ -816,16 +816,29 @@ pub struct TrackWindow {
     pub regime: crate::analysis::Regime,
 }
 
-/// The regime of consecutive windows of `window` (s) over a recorded run: the state of a
-/// transient whose speed moves (a free-spin run-up or coast-down). Each window is
-/// analysed by [`crate::analyse`] with the rules of physics.md §4 (a window shorter than
-/// the steady windows of a stepped sweep sees the same rules on less data).
-pub fn track_regimes(
+impl TrackWindow {
+    /// The window, spin and state of one window's analysis.
+    pub fn of(analysis: &crate::analysis::RunAnalysis) -> Self {
+        Self {
+            start: analysis.window_start,
+            end: analysis.window_end,
+            mean_spin: analysis.mean_spin,
+            regime: analysis.regime,
+        }
+    }
+}
+
+/// The analysis of consecutive windows of `window` (s) over a recorded run: the state of
+/// a transient whose speed moves (a free-spin run-up or coast-down). Each window
+/// `[first + kT, first + (k + 1)T]` is analysed by [`crate::analyse`] with the rules of
+/// physics.md §4 (a window shorter than the steady windows of a stepped sweep sees the same
+/// rules on less data); a last partial window is dropped.
+pub fn track_analyses(
     recorder: &crate::observer::Recorder,
     geometries: &[crate::contact::ContactGeometry],
     laws: &[crate::contact::ContactLaw],
     window: f64,
-) -> Result<Vec<TrackWindow>> {
+) -> Result<Vec<crate::analysis::RunAnalysis>> {
     require_positive("track window", window)?;
     let (Some(&first), Some(&last)) = (recorder.times.first(), recorder.times.last()) else {
         return Ok(Vec::new());
@@ -833,44 +846,124 @@ pub fn track_regimes(
     // A window ending within 1e-9 of the last sample still counts (the sample times are
     // sums of the interval).
     let count = ((last - first) / window + 1e-9).floor() as usize;
-    let mut track = Vec::with_capacity(count);
-    for k in 0..count {
-        let start = first + k as f64 * window;
-        let end = start + window;
-        let analysis = crate::analysis::analyse(recorder, geometries, laws, start, end)?;
-        track.push(TrackWindow {
-            start,
-            end,
-            mean_spin: analysis.mean_spin,
-            regime: analysis.regime,
-        });
+    (0..count)
+        .map(|k| {
+            let start = first + k as f64 * window;
+            crate::analysis::analyse(recorder, geometries, laws, start, start + window)
+        })
+        .collect()
+}
+
+/// The regime of consecutive windows of `window` (s) over a recorded run
+/// ([`track_analyses`], each window reduced to its spin and state).
+pub fn track_regimes(
+    recorder: &crate::observer::Recorder,
+    geometries: &[crate::contact::ContactGeometry],
+    laws: &[crate::contact::ContactLaw],
+    window: f64,
+) -> Result<Vec<TrackWindow>> {
+    Ok(track_analyses(recorder, geometries, laws, window)?
+        .iter()
+        .map(TrackWindow::of)
+        .collect())
+}
+
+/// What a change of state between two neighbouring windows of a track is (physics.md §4
+/// names, read on a transient).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TransitionKind {
+    /// Rising, out of whirl: the jump-up.
+    JumpUp,
+    /// Falling, into whirl: the jump-down.
+    JumpDown,
+    /// Rising, into whirl (the lower edge of the window seen from below).
+    EntersWhirlRising,
+    /// Falling, out of whirl (the lower edge of the window seen from above).
+    LeavesWhirlFalling,
+    /// Neither side is whirl (e.g. whip to intermittent rub).
+    Other,
+}
+
+impl TransitionKind {
+    /// The name used in tables and files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TransitionKind::JumpUp => "jump-up",
+            TransitionKind::JumpDown => "jump-down",
+            TransitionKind::EntersWhirlRising => "enters whirl rising",
+            TransitionKind::LeavesWhirlFalling => "leaves whirl falling",
+            TransitionKind::Other => "other",
+        }
     }
-    Ok(track)
+}
+
+/// A change of state between window `window_idx − 1` and window `window_idx` of a track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackTransition {
+    /// Index of the later window.
+    pub window_idx: usize,
+    /// The boundary between the two windows (s).
+    pub time: f64,
+    /// The estimate of the spin at the change: the mean of the two windows' mean spins
+    /// (rad/s); for a spin linear in time over the two windows, the spin at their boundary.
+    pub spin: f64,
+    /// `|Ω̄_k − Ω̄_{k−1}|` (rad/s), the window length times `|Ω̇|`: the change lies between
+    /// the two windows' mean spins, so `spin` is within half of this of it when each
+    /// window's state is the state over most of it.
+    pub spin_uncertainty: f64,
+    /// The state before.
+    pub from: crate::analysis::Regime,
+    /// The state after.
+    pub to: crate::analysis::Regime,
+    /// Whether the spin rises across the boundary.
+    pub rising: bool,
+    /// What the change is.
+    pub kind: TransitionKind,
+}
+
+/// Every change of state along a track, in time order.
+pub fn track_transitions(track: &[TrackWindow]) -> Vec<TrackTransition> {
+    use crate::analysis::Regime;
+    track
+        .windows(2)
+        .enumerate()
+        .filter(|(_, pair)| pair[0].regime != pair[1].regime)
+        .map(|(idx, pair)| {
+            let (before, after) = (pair[0], pair[1]);
+            let rising = after.mean_spin > before.mean_spin;
+            let kind = match (before.regime == Regime::Whirl, after.regime == Regime::Whirl) {
+                (true, false) if rising => TransitionKind::JumpUp,
+                (true, false) => TransitionKind::LeavesWhirlFalling,
+                (false, true) if rising => TransitionKind::EntersWhirlRising,
+                (false, true) => TransitionKind::JumpDown,
+                _ => TransitionKind::Other,
+            };
+            TrackTransition {
+                window_idx: idx + 1,
+                time: before.end,
+                spin: 0.5 * (before.mean_spin + after.mean_spin),
+                spin_uncertainty: (after.mean_spin - before.mean_spin).abs(),
+                from: before.regime,
+                to: after.regime,
+                rising,
+                kind,
+            }
+        })
+        .collect()
 }
 
 /// Jump speeds read from a regime track (physics.md §4 definitions, on a transient):
 /// `(jump_up, jump_down)` (rad/s). Jump-up: the spin at the boundary where, with the spin
 /// rising, the state first leaves whirl; jump-down: where, falling, it first re-enters
-/// whirl after being out of it. The boundary spin is the mean of the two windows' means.
+/// whirl after being out of it. The boundary spin is the mean of the two windows' means
+/// ([`track_transitions`]).
 pub fn transient_jumps(track: &[TrackWindow]) -> (Option<f64>, Option<f64>) {
-    use crate::analysis::Regime;
-    let mut up = None;
-    let mut down = None;
-    for pair in track.windows(2) {
-        let (before, after) = (pair[0], pair[1]);
-        let boundary = 0.5 * (before.mean_spin + after.mean_spin);
-        let rising = after.mean_spin > before.mean_spin;
-        if up.is_none() && rising && before.regime == Regime::Whirl && after.regime != Regime::Whirl
-        {
-            up = Some(boundary);
-        }
-        if down.is_none()
-            && !rising
-            && before.regime != Regime::Whirl
-            && after.regime == Regime::Whirl
-        {
-            down = Some(boundary);
-        }
-    }
-    (up, down)
+    let transitions = track_transitions(track);
+    let first = |kind: TransitionKind| {
+        transitions
+            .iter()
+            .find(|t| t.kind == kind)
+            .map(|t| t.spin)
+    };
+    (first(TransitionKind::JumpUp), first(TransitionKind::JumpDown))
 }

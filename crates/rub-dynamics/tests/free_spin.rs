@@ -624,3 +624,109 @@ fn transient_jumps_are_read_where_the_track_leaves_and_reenters_whirl() {
     ];
     assert_eq!(transient_jumps(&falling_out), (None, None));
 }
+
+/// A constructed single-contact record: `Ω(t)` linear in time, sampled at `2⁻⁷ s` (exact
+/// in binary, so every 1 s window holds 129 samples, both ends included), the contact
+/// rolling (`v = 0`, `|F_t| = 0.1 μN`, `ω = −ΩR/|d|`) or slipping (`v = ΩR`, `|F_t| = μN`)
+/// as `rolling(t)` says.
+fn constructed_record(
+    spin: impl Fn(f64) -> f64,
+    rolling: impl Fn(f64) -> bool,
+    duration: f64,
+) -> (Recorder, rub_dynamics::ContactGeometry, ContactLaw) {
+    use num_complex::Complex64;
+    use rub_dynamics::{ContactGeometry, ContactState};
+    let geometry = ContactGeometry {
+        radius: 0.01,
+        clearance: 1e-4,
+        friction_coefficient: 0.2,
+    };
+    let law = ContactLaw::new(
+        NormalLaw {
+            stiffness: 1e7,
+            exponent: 1.0,
+            damping: NormalDamping::Undamped,
+        },
+        FrictionLaw::Tanh { slip_scale: 1e-3 },
+    )
+    .unwrap();
+    let mut recorder = Recorder::new(1, vec![]);
+    let samples = (duration * 128.0) as usize;
+    let mut angle = 0.0;
+    let mut states = Vec::new();
+    for idx in 0..=samples {
+        let time = idx as f64 / 128.0;
+        let omega_spin = spin(time);
+        let amplitude = 1.001 * geometry.clearance;
+        let normal = 1.0;
+        let (precession, slip, friction) = if rolling(time) {
+            (-omega_spin * geometry.radius / amplitude, 0.0, 0.1 * 0.2 * normal)
+        } else {
+            (300.0, omega_spin * geometry.radius, -0.2 * normal)
+        };
+        angle += precession / 128.0;
+        let displacement = Complex64::from_polar(amplitude, angle);
+        recorder.times.push(time);
+        recorder.spins.push(omega_spin);
+        states.push(ContactState {
+            displacement,
+            velocity: Complex64::new(0.0, precession) * displacement,
+            penetration: amplitude - geometry.clearance,
+            normal_force: normal,
+            friction_force: friction,
+            slip_velocity: slip,
+            ..ContactState::default()
+        });
+    }
+    recorder.contacts = vec![states];
+    (recorder, geometry, law)
+}
+
+#[test]
+fn track_transitions_of_a_constructed_transient_are_at_the_known_spins() {
+    use rub_dynamics::{track_regimes, track_transitions, Regime, TransitionKind};
+    // Run-up Ω = 4 + 0.5 t, rolling up to t = 5 (the sample at 5 included): the window
+    // [4, 5] is whirl, [5, 6] whip (1 of its 129 samples rolls: utilisation 0.99 > 0.98
+    // and mean slip 128/129 ΩR ≫ v_ε). The change is at the boundary t = 5, where
+    // Ω = 6.5: the mean of the two window means (6.25 and 6.75, a linear spin's mean over
+    // symmetric samples is its value at the centre) is exactly that, and the uncertainty
+    // is window × Ω̇ = 0.5 rad/s. Tolerance 1e-12: sums of 129 samples in double precision.
+    let (recorder, geometry, law) = constructed_record(|t| 4.0 + 0.5 * t, |t| t <= 5.0, 12.0);
+    let track = track_regimes(&recorder, &[geometry], &[law.clone()], 1.0).unwrap();
+    assert_eq!(track.len(), 12);
+    let transitions = track_transitions(&track);
+    assert_eq!(transitions.len(), 1, "{transitions:?}");
+    let jump = transitions[0];
+    assert_eq!(jump.kind, TransitionKind::JumpUp);
+    assert_eq!((jump.from, jump.to), (Regime::Whirl, Regime::Whip));
+    assert_eq!(jump.window_idx, 5);
+    assert!(jump.rising);
+    assert!((jump.time - 5.0).abs() < 1e-12);
+    assert!((jump.spin - 6.5).abs() < 1e-12, "{}", jump.spin);
+    assert!((jump.spin_uncertainty - 0.5).abs() < 1e-12);
+    assert_eq!(rub_dynamics::transient_jumps(&track), (Some(jump.spin), None));
+
+    // Coast-down Ω = 10 − 0.5 t: whip up to t = 6, whirl on (6, 9], whip after: the
+    // jump-down at Ω(6) = 7 (the window [6, 7] holds one slipping sample: mean slip
+    // ΩR/129 = 5e-4 m/s < atanh(0.98) v_ε = 2.3e-3 m/s, utilisation 0.11, so it rolls),
+    // then whirl is left falling at Ω(9) = 5.5.
+    let (recorder, geometry, law) =
+        constructed_record(|t| 10.0 - 0.5 * t, |t| t > 6.0 && t <= 9.0, 12.0);
+    let track = track_regimes(&recorder, &[geometry], &[law], 1.0).unwrap();
+    let transitions = track_transitions(&track);
+    let kinds: Vec<TransitionKind> = transitions.iter().map(|t| t.kind).collect();
+    assert_eq!(
+        kinds,
+        [TransitionKind::JumpDown, TransitionKind::LeavesWhirlFalling]
+    );
+    for (transition, (time, spin)) in transitions.iter().zip([(6.0, 7.0), (9.0, 5.5)]) {
+        assert!(!transition.rising);
+        assert!((transition.time - time).abs() < 1e-12);
+        assert!((transition.spin - spin).abs() < 1e-12, "{}", transition.spin);
+        assert!((transition.spin_uncertainty - 0.5).abs() < 1e-12);
+    }
+    assert_eq!(
+        rub_dynamics::transient_jumps(&track),
+        (None, Some(transitions[0].spin))
+    );
+}

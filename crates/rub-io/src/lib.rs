@@ -13,6 +13,7 @@ pub mod simulate;
 pub mod sweep;
 pub mod sweep_figures;
 pub mod sweep_steady;
+pub mod transient;
 pub mod tree;
 
 use thiserror::Error;

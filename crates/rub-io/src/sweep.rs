@@ -761,12 +761,7 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
     for (name, values, unit) in record.scalar_columns() {
         write_vector(&group, name, values, unit)?;
     }
-    for (idx, contact) in record.contacts.iter().enumerate() {
-        let sub = group.create_group(&format!("contact_{idx}"))?;
-        for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns()) {
-            write_vector(&sub, name, values, unit)?;
-        }
-    }
+    write_contact_columns(&group, record)?;
     write_matrix(
         &group,
         "spectrum",
@@ -782,9 +777,28 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
         "failure",
         record.failure.as_ref().map(|f| f.1.as_str()).unwrap_or(""),
     )?;
+    write_analytic(&group, record)?;
+    record.steady.write(&group)?;
+    Ok(())
+}
+
+/// The per-contact columns of `record`, one group `contact_<j>` each, into `group`.
+pub(crate) fn write_contact_columns(group: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
+    for (idx, contact) in record.contacts.iter().enumerate() {
+        let sub = group.create_group(&format!("contact_{idx}"))?;
+        for (name, values, unit) in contact.columns().into_iter().chain(contact.added_columns()) {
+            write_vector(&sub, name, values, unit)?;
+        }
+    }
+    Ok(())
+}
+
+/// The analytic comparison of `record` (`analytic_*` datasets and the `analytic_failure`
+/// attribute) into `group`.
+pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
     let windows: Vec<f64> = record.analytic_windows.iter().flatten().copied().collect();
     write_matrix(
-        &group,
+        group,
         "analytic_whirl_windows",
         record.analytic_windows.len(),
         2,
@@ -792,38 +806,38 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
         "rad/s",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_whirl_window_case",
         &record.analytic_window_case,
         "1",
     )?;
-    write_strings(&group, "analytic_whirl_cases", &record.analytic_cases)?;
+    write_strings(group, "analytic_whirl_cases", &record.analytic_cases)?;
     write_vector(
-        &group,
+        group,
         "analytic_case_whip_precession",
         &record.analytic_case_whip,
         "rad/s",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_whip_precession",
         &[record.analytic_whip],
         "rad/s",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_pinned_precession",
         &record.analytic_pinned,
         "rad/s",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_radius_to_clearance",
         &[record.analytic_radius_to_clearance],
         "1",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_contact_stiffness",
         &[record.analytic_contact_stiffness],
         "N/m",
@@ -835,7 +849,7 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
         .copied()
         .collect();
     write_matrix(
-        &group,
+        group,
         "analytic_compliant_whirl_windows",
         record.analytic_compliant_windows.len(),
         4,
@@ -843,13 +857,12 @@ fn write_record(jobs: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
         "rad/s",
     )?;
     write_vector(
-        &group,
+        group,
         "analytic_compliant_whirl_window_case",
         &record.analytic_compliant_window_case,
         "1",
     )?;
-    write_string_attr(&group, "analytic_failure", &record.analytic_message)?;
-    record.steady.write(&group)?;
+    write_string_attr(group, "analytic_failure", &record.analytic_message)?;
     Ok(())
 }
 

@@ -12,6 +12,7 @@ pub mod regions;
 pub mod signals;
 pub mod simulate;
 pub mod sweep;
+pub mod transient;
 
 use std::path::PathBuf;
 

@@ -113,6 +113,10 @@ pub struct FreeSpinOutcome {
     /// Regime track of the transient (`[spin] track_window_s`), empty when not asked for.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub track: Vec<TrackRow>,
+    /// The analysis of every track window (contacts included), for `rubsim sweep`'s
+    /// transient mode; not printed.
+    #[serde(skip)]
+    pub track_analyses: Vec<RunAnalysis>,
     /// Spin where, rising, the track first leaves whirl (rad/s).
     pub transient_jump_up_rad_per_s: Option<f64>,
     /// Spin where, falling, the track first re-enters whirl (rad/s).
@@ -278,8 +282,40 @@ fn initial_state(
     }
 }
 
+/// Forwards every call to the recorder and tells `progress` the time and spin of each
+/// sample.
+struct Reporting<'a> {
+    recorder: &'a mut Recorder,
+    progress: &'a mut dyn FnMut(f64, f64),
+}
+
+impl rub_dynamics::Observer for Reporting<'_> {
+    fn on_start(&mut self, info: &rub_dynamics::RunInfo) {
+        self.recorder.on_start(info);
+    }
+    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
+        self.recorder.on_sample(sample);
+        (self.progress)(sample.time, sample.spin);
+    }
+    fn on_event(&mut self, event: &rub_dynamics::ContactEvent) {
+        self.recorder.on_event(event);
+    }
+    fn on_finish(&mut self, report: &SimulationReport) {
+        self.recorder.on_finish(report);
+    }
+}
+
 /// Runs the integration of `case` at `settings`.
 pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunOutcome> {
+    run_case_observed(case, settings, &mut |_, _| {})
+}
+
+/// [`run_case`], telling `progress` the time (s) and spin (rad/s) of every sample.
+pub fn run_case_observed(
+    case: &Case,
+    settings: &SimulateSettings,
+    progress: &mut dyn FnMut(f64, f64),
+) -> anyhow::Result<RunOutcome> {
     let spin = settings.spin.ok_or_else(|| {
         InputError(format!(
             "{}: simulate: give spin_rad_per_s or spin_rpm (or --spin-rad-per-s)",
@@ -407,9 +443,13 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
             ..IntegratorOptions::default()
         },
     };
+    let mut observer = Reporting {
+        recorder: &mut recorder,
+        progress,
+    };
     let (report, free_spin) = match &case.spin {
         None => (
-            simulate(&mut model, &state, &run_settings, &mut recorder)
+            simulate(&mut model, &state, &run_settings, &mut observer)
                 .context("time integration")?,
             None,
         ),
@@ -418,7 +458,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
                 .map_err(|e| InputError(format!("spin: {e}")))?;
             let full_state = free.initial_state(&state, start_spin)?;
             let run = free
-                .simulate(&full_state, &run_settings, &mut recorder)
+                .simulate(&full_state, &run_settings, &mut observer)
                 .context("time integration (free spin)")?;
             let (drive, drive_equilibrium) = drive_reference(options);
             let outcome = FreeSpinOutcome {
@@ -430,6 +470,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
                 drive_equilibrium_rad_per_s: drive_equilibrium,
                 energy: run.energy.into(),
                 track: Vec::new(),
+                track_analyses: Vec::new(),
                 transient_jump_up_rad_per_s: None,
                 transient_jump_down_rad_per_s: None,
             };
@@ -446,13 +487,16 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
     .context("analysis of the steady window")?;
     let mut free_spin = free_spin;
     if let (Some(outcome), Some(window)) = (free_spin.as_mut(), case.spin_track_window) {
-        let track = rub_dynamics::track_regimes(
+        let analyses = rub_dynamics::track_analyses(
             &recorder,
             model.contact_geometries(),
             model.contact_laws(),
             window,
         )
         .map_err(|e| InputError(format!("spin.track_window_s = {window}: {e}")))?;
+        let track: Vec<rub_dynamics::TrackWindow> =
+            analyses.iter().map(rub_dynamics::TrackWindow::of).collect();
+        outcome.track_analyses = analyses;
         let (up, down) = rub_dynamics::transient_jumps(&track);
         outcome.transient_jump_up_rad_per_s = up;
         outcome.transient_jump_down_rad_per_s = down;

@@ -42,6 +42,13 @@ pub struct SweepArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// `[sweep] mode = "transient"`: a stepped-sweep map (HDF5 from `rubsim sweep`)
+    /// whose jumps are shown beside the transient's.
+    #[arg(long)]
+    stepped: Option<PathBuf>,
+    /// With `--stepped`: its grid point (needed when the map has more than one).
+    #[arg(long, requires = "stepped")]
+    stepped_grid: Option<usize>,
 }
 
 /// Arguments of `rubsim merge`.
@@ -309,7 +316,7 @@ fn finite(value: f64) -> Option<f64> {
 
 /// Each analytic window with the label of its whirl case (in phase, out of phase, …):
 /// `windows[i]` belongs to case `case_idx[i]`; `spins` picks its spin edges.
-fn labelled_windows<W>(
+pub(crate) fn labelled_windows<W>(
     record: &rub_io::sweep::SweepRecord,
     windows: &[W],
     case_idx: &[f64],
@@ -768,6 +775,20 @@ fn draw_figures(
 pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let case = load_case(args.common.config.as_ref())?;
+    if case.transient.is_some() {
+        return run_transient(args, &case, started);
+    }
+    if args.stepped.is_some() {
+        return Err(InputError(format!(
+            "--stepped: only a transient sweep ([sweep] mode = \"transient\") shows a stepped sweep's jumps beside its own; {} is a {} sweep",
+            case.name,
+            match case.sweep.as_ref().map(|s| &s.settings.mode) {
+                Some(rub_sweep::SweepMode::Ramp { .. }) => "ramped",
+                _ => "stepped",
+            }
+        ))
+        .into());
+    }
     // Grid-point errors cite the user's file and the grid axis (issue 10).
     let origin = args
         .common
@@ -887,6 +908,13 @@ pub fn execute(
     observer: &mut dyn SweepObserver,
     stop: &std::sync::atomic::AtomicBool,
 ) -> anyhow::Result<SweepEnd> {
+    if case.transient.is_some() {
+        return Err(InputError(format!(
+            "{}: sweep.mode = \"transient\": run it with rubsim::transient::execute (the CLI's rubsim sweep does)",
+            case.name
+        ))
+        .into());
+    }
     let config = case.sweep.clone().ok_or_else(|| {
         InputError(format!(
             "{}: no [sweep] section (see docs/config.md)",
@@ -895,8 +923,12 @@ pub fn execute(
     })?;
     if case.spin.is_some() {
         return Err(InputError(format!(
-            "{}: spin.mode = \"free\": rubsim sweep steps a prescribed spin; run a free-spin run-up or coast-down with rubsim simulate (docs/dynamics.md, \"Free spin\")",
-            case.name
+            "{}: sweep.mode = \"{}\": rubsim sweep steps a prescribed spin, but spin.mode = \"free\"; set [sweep] mode = \"transient\" for a run-up and coast-down (docs/config.md)",
+            case.name,
+            match config.settings.mode {
+                rub_sweep::SweepMode::Stepped(_) => "stepped",
+                rub_sweep::SweepMode::Ramp { .. } => "ramp",
+            }
         ))
         .into());
     }
@@ -1193,4 +1225,69 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
         draw_figures(&args.output, &content, case.system.contacts()[0].clearance)?
     };
     print_summary(&summarise(&content, &args.output, figures), args.json)
+}
+
+/// `rubsim sweep` on a transient sweep: the run-up and coast-down with progress bars.
+fn run_transient(args: SweepArgs, case: &rub_config::Case, started: Instant) -> anyhow::Result<()> {
+    for (flag, given) in [
+        ("--resume", args.resume),
+        ("--retry-failed", args.retry_failed),
+        ("--shard", args.shard.is_some()),
+    ] {
+        if given {
+            return Err(InputError(format!(
+                "{flag}: a transient sweep ([sweep] mode = \"transient\") is one run-up and one coast-down written whole at the end; it has no resumable map or shards"
+            ))
+            .into());
+        }
+    }
+    let output = args.common.output_path(&case.name, "sweep", false)?;
+    let config = case.transient.expect("checked by the caller");
+    let target = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bars = MultiProgress::with_draw_target(target);
+    let bar = |name: &str, transient: Option<rub_config::transient::Transient>| {
+        let duration = transient.map_or(0.0, |t| t.duration);
+        let bar = bars.add(ProgressBar::new((duration * 1000.0).round() as u64));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "  {prefix:<12} {bar:24} {pos}/{len} ms simulated, {elapsed} elapsed, ETA {eta} {msg}",
+            )
+            .expect("valid template"),
+        );
+        bar.set_prefix(name.to_string());
+        bar
+    };
+    let up = bar("run-up", config.run_up);
+    let down = bar("coast-down", config.coast_down);
+    let progress = |direction: rub_sweep::Direction, time: f64, spin: f64| {
+        let bar = match direction {
+            rub_sweep::Direction::Up => &up,
+            rub_sweep::Direction::Down => &down,
+        };
+        bar.set_position((time * 1000.0) as u64);
+        bar.set_message(format!("Ω = {spin:.4} rad/s"));
+    };
+    let summary = crate::transient::execute(
+        case,
+        &output,
+        &crate::transient::TransientOptions {
+            run: crate::RunOptions::from_common(&args.common),
+            threads: args.threads,
+            stepped: args.stepped.clone(),
+            stepped_grid: args.stepped_grid,
+        },
+        &progress,
+    );
+    up.finish_and_clear();
+    down.finish_and_clear();
+    let summary = summary?;
+    crate::transient::print_summary(&summary, args.common.json)?;
+    if !args.common.json {
+        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
+    }
+    Ok(())
 }

@@ -1,6 +1,7 @@
 //! `[spin]` through the binary (physics.md §6): a free-spin anemometer run reports its
-//! energy balance, a `[spin] mode = "prescribed"` section changes no number, and the
-//! commands that step a prescribed spin refuse a free one with exit 2.
+//! energy balance, a `[spin] mode = "prescribed"` section changes no number, and a
+//! stepped sweep refuses a free spin with exit 2 (`[sweep] mode = "transient"` runs it:
+//! `tests/transient_sweep.rs`).
 
 mod common;
 
@@ -120,7 +121,7 @@ fn a_prescribed_spin_section_changes_no_number() {
 }
 
 #[test]
-fn a_sweep_refuses_a_free_spin_with_exit_2() {
+fn a_stepped_sweep_refuses_a_free_spin_with_exit_2() {
     let dir = scratch("free-spin", "sweep");
     let text = std::fs::read_to_string(repo().join("configs/black-case-a.toml")).unwrap();
     let config = dir.join("case.toml");
@@ -133,7 +134,9 @@ fn a_sweep_refuses_a_free_spin_with_exit_2() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("spin.mode = \"free\": rubsim sweep steps a prescribed spin"),
+        stderr.contains(
+            "sweep.mode = \"stepped\": rubsim sweep steps a prescribed spin, but spin.mode = \"free\"; set [sweep] mode = \"transient\""
+        ),
         "{stderr}"
     );
 }

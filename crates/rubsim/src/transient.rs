@@ -1,0 +1,702 @@
+//! `rubsim sweep` with `[sweep] mode = "transient"` (and `[spin] mode = "free"`): the
+//! whirl window crossed as a real transient (physics.md §6). The run-up starts at
+//! `spin_min` with the drive on, the coast-down at `spin_max` with the drive removed at
+//! `t = 0`; each is one free-spin integration (the pipeline of `rubsim simulate`),
+//! labelled in windows of `[spin] track_window_s` by the rules of physics.md §4. Every
+//! change of state between two windows is reported with the spin at which it happens and
+//! its uncertainty (the window length times `|Ω̇|`); jump-up (rising, leaves whirl) comes
+//! from the run-up and jump-down (falling, re-enters whirl) from the coast-down, beside
+//! the analytic whirl windows of the same model (rigid and compliant, as a stepped sweep
+//! reports them) and, with `--stepped MAP`, a stepped sweep's jumps. The two transients
+//! are independent and run on two threads when there are two; the numbers do not depend
+//! on it.
+
+use std::path::{Path, PathBuf};
+
+use rub_config::transient::Transient;
+use rub_config::Case;
+use rub_dynamics::{track_transitions, RunAnalysis, SpinProfile, TrackTransition, TransitionKind};
+use rub_io::sweep::{JumpRow, SweepRecord};
+use rub_sweep::{AnalyticOutcome, Direction, SweepResult};
+use serde::Serialize;
+
+use crate::simulate::{run_case_observed, EnergySummary, FreeSpinOutcome, TrackRow};
+use crate::InputError;
+
+/// How [`execute`] runs, beyond the case and the output path.
+#[derive(Debug, Clone)]
+pub struct TransientOptions {
+    /// Overwrite, figures, provenance command line.
+    pub run: crate::RunOptions,
+    /// Worker threads (`None`: all cores); with two or more the run-up and the
+    /// coast-down run at once. Results do not depend on it.
+    pub threads: Option<usize>,
+    /// A stepped-sweep map whose jumps are shown beside the transient's.
+    pub stepped: Option<PathBuf>,
+    /// The grid point of `stepped` (needed when it holds more than one).
+    pub stepped_grid: Option<usize>,
+}
+
+/// One change of state along a transient, for output.
+#[derive(Debug, Clone, Serialize)]
+pub struct TransitionSummary {
+    /// `jump-up`, `jump-down`, `enters whirl rising`, `leaves whirl falling`, `other`.
+    pub kind: &'static str,
+    /// Boundary between the two windows (s).
+    pub time_s: f64,
+    /// Spin at the change: mean of the two windows' mean spins (rad/s).
+    pub spin_rad_per_s: f64,
+    /// Window length × `|Ω̇|`: the difference of the two windows' mean spins (rad/s).
+    pub spin_uncertainty_rad_per_s: f64,
+    /// State before.
+    pub from: &'static str,
+    /// State after.
+    pub to: &'static str,
+}
+
+impl From<&TrackTransition> for TransitionSummary {
+    fn from(t: &TrackTransition) -> Self {
+        Self {
+            kind: t.kind.name(),
+            time_s: t.time,
+            spin_rad_per_s: t.spin,
+            spin_uncertainty_rad_per_s: t.spin_uncertainty,
+            from: t.from.name(),
+            to: t.to.name(),
+        }
+    }
+}
+
+/// One transient's result, for output.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// `run-up` or `coast-down`.
+    pub name: &'static str,
+    /// `up` or `down`.
+    pub direction: &'static str,
+    /// Spin at the start (rad/s).
+    pub start_spin_rad_per_s: f64,
+    /// Spin at the end (rad/s).
+    pub final_spin_rad_per_s: f64,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// `(Ω_end − Ω_start)/duration` (rad/s²).
+    pub mean_acceleration_rad_per_s2: f64,
+    /// Integrator that finished the run.
+    pub solver: String,
+    /// Integrator steps.
+    pub steps: usize,
+    /// Right-hand-side calls.
+    pub rhs_calls: usize,
+    /// State over the last window.
+    pub final_regime: &'static str,
+    /// Energy balance over the run (J).
+    pub energy: EnergySummary,
+    /// Every change of state between neighbouring windows, in time order.
+    pub transitions: Vec<TransitionSummary>,
+    /// The regime track.
+    pub track: Vec<TrackRow>,
+}
+
+/// A stepped sweep's jumps (from `--stepped`), for output.
+#[derive(Debug, Clone, Serialize)]
+pub struct SteppedSummary {
+    /// The map file as given.
+    pub file: String,
+    /// Its case name.
+    pub case: String,
+    /// Its grid point.
+    pub grid_idx: usize,
+    /// Jump-up (rad/s).
+    pub jump_up_rad_per_s: Option<f64>,
+    /// Jump-down (rad/s).
+    pub jump_down_rad_per_s: Option<f64>,
+    /// Jump-up − jump-down (rad/s).
+    pub hysteresis_rad_per_s: Option<f64>,
+}
+
+/// What `rubsim sweep` prints for a transient sweep (`--json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    case: String,
+    output: String,
+    figures: Vec<String>,
+    /// Always `transient`.
+    mode: &'static str,
+    /// Window of the regime track (s).
+    window_s: f64,
+    runs: Vec<RunSummary>,
+    /// First jump-up of the run-up (rad/s).
+    jump_up_rad_per_s: Option<f64>,
+    /// Its uncertainty, window × |Ω̇| (rad/s).
+    jump_up_uncertainty_rad_per_s: Option<f64>,
+    /// First jump-down of the coast-down (rad/s).
+    jump_down_rad_per_s: Option<f64>,
+    /// Its uncertainty (rad/s).
+    jump_down_uncertainty_rad_per_s: Option<f64>,
+    /// Jump-up − jump-down (rad/s).
+    hysteresis_rad_per_s: Option<f64>,
+    /// Rigid-contact whirl windows, labelled by case (rad/s).
+    analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
+    /// The simulation's linear contact stiffness, when it has one (N/m).
+    analytic_contact_stiffness_n_per_m: Option<f64>,
+    /// The same windows for that contact spring (rad/s).
+    analytic_compliant_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
+    /// Why the analytic comparison failed, if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    analytic_failure: Option<String>,
+    /// The stepped sweep's jumps (`--stepped`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stepped: Option<SteppedSummary>,
+    /// Warnings about settings the runs changed.
+    warnings: Vec<String>,
+}
+
+/// What one transient produced.
+struct RunResult {
+    name: &'static str,
+    direction: Direction,
+    transient: Transient,
+    free_spin: FreeSpinOutcome,
+    transitions: Vec<TrackTransition>,
+    report: rub_dynamics::SimulationReport,
+    final_regime: &'static str,
+    contact_stiffness: f64,
+    warnings: Vec<String>,
+}
+
+fn run_one(
+    case: &Case,
+    direction: Direction,
+    transient: Transient,
+    window: f64,
+    progress: &(dyn Fn(Direction, f64, f64) + Sync),
+) -> anyhow::Result<RunResult> {
+    let mut case = case.clone();
+    let mut options = case.spin.expect("validated: a transient sweep has a free spin");
+    if direction == Direction::Down {
+        options.drive_end_time = Some(0.0);
+    }
+    case.spin = Some(options);
+    case.spin_track_window = Some(window);
+    let mut settings = case
+        .simulate
+        .clone()
+        .expect("validated: a transient sweep has [simulate]");
+    settings.spin = Some(SpinProfile::Constant {
+        spin: transient.start_spin,
+    });
+    settings.duration = Some(transient.duration);
+    // Progress at most every thousandth of the run.
+    let tick = transient.duration / 1000.0;
+    let mut next = 0.0;
+    let mut report_progress = |time: f64, spin: f64| {
+        if time >= next {
+            next = time + tick;
+            progress(direction, time, spin);
+        }
+    };
+    let name = match direction {
+        Direction::Up => "run-up",
+        Direction::Down => "coast-down",
+    };
+    let outcome = run_case_observed(&case, &settings, &mut report_progress)
+        .map_err(|e| e.context(format!("{name} from {} rad/s", transient.start_spin)))?;
+    let free_spin = outcome
+        .free_spin
+        .expect("a free-spin run reports its free spin");
+    let track: Vec<rub_dynamics::TrackWindow> = free_spin
+        .track_analyses
+        .iter()
+        .map(rub_dynamics::TrackWindow::of)
+        .collect();
+    Ok(RunResult {
+        name,
+        direction,
+        transient,
+        transitions: track_transitions(&track),
+        final_regime: track.last().map(|w| w.regime.name()).unwrap_or("none"),
+        free_spin,
+        report: outcome.report,
+        contact_stiffness: outcome.resolved.contact_stiffness,
+        warnings: outcome.warnings,
+    })
+}
+
+/// The first transition of `kind` in `run`.
+fn first(run: Option<&RunResult>, kind: TransitionKind) -> Option<&TrackTransition> {
+    run?.transitions.iter().find(|t| t.kind == kind)
+}
+
+/// The per-window columns of a run as a sweep record (spin = each window's mean spin),
+/// for the file and the sweep figures.
+fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> SweepRecord {
+    let speeds = run
+        .free_spin
+        .track_analyses
+        .iter()
+        .enumerate()
+        .map(|(idx, a): (usize, &RunAnalysis)| rub_sweep::SpeedResult {
+            speed_idx: idx,
+            spin: a.mean_spin,
+            mean_spin: a.mean_spin,
+            settle_time: 0.0,
+            stationary: false,
+            stationarity_change: None,
+            regime: a.regime,
+            contacts: a.contacts.clone(),
+            spin_torque: a.spin_torque,
+            precession_locked: a.precession_locked,
+            phase_second_to_first: a.phase_second_to_first,
+            stats: Default::default(),
+            solver: run.report.solver,
+            switched_to_implicit: false,
+            spectrum: Vec::new(),
+        })
+        .collect();
+    let result = SweepResult {
+        job_id: usize::from(run.direction == Direction::Down),
+        grid_idx: 0,
+        direction: run.direction,
+        point: rub_sweep::GridPoint {
+            grid_idx: 0,
+            indices: Vec::new(),
+            names: Vec::new(),
+            values: Vec::new(),
+        },
+        speeds,
+        failure: None,
+        analytic: analytic.clone(),
+        total_stats: run.report.stats,
+        steady: rub_sweep::SteadyOutcome::Off,
+        steady_starts: Vec::new(),
+    };
+    SweepRecord::from_result(&result, n_contacts)
+}
+
+fn stepped_jumps(
+    path: &Path,
+    grid: Option<usize>,
+) -> anyhow::Result<rub_io::transient::SteppedJumps> {
+    let shown = path.display();
+    let content = rub_io::sweep::read_map(path)
+        .map_err(|e| InputError(format!("--stepped {shown}: {e}")))?;
+    let rows = rub_io::sweep::jump_rows(&content.records);
+    let row = match grid {
+        Some(idx) => rows.into_iter().find(|r| r.grid_idx == idx).ok_or_else(|| {
+            InputError(format!(
+                "--stepped-grid {idx}: {shown} holds no sweep of grid point {idx} ({} grid points)",
+                content.header.n_grid_points
+            ))
+        })?,
+        None if rows.len() == 1 => rows.into_iter().next().expect("one row"),
+        None => {
+            return Err(InputError(format!(
+                "--stepped {shown}: holds {} grid points with sweeps; choose one with --stepped-grid",
+                rows.len()
+            ))
+            .into())
+        }
+    };
+    Ok(rub_io::transient::SteppedJumps {
+        file: shown.to_string(),
+        case_name: content.provenance.case_name,
+        row,
+    })
+}
+
+fn finite(value: f64) -> Option<f64> {
+    value.is_finite().then_some(value)
+}
+
+/// Runs the transient sweep of `case` into `output` (and its figures beside it) and
+/// returns the summary; `progress(direction, t, Ω)` is told of each run's advance.
+pub fn execute(
+    case: &Case,
+    output: &Path,
+    options: &TransientOptions,
+    progress: &(dyn Fn(Direction, f64, f64) + Sync),
+) -> anyhow::Result<Summary> {
+    let config = case.transient.ok_or_else(|| {
+        InputError(format!(
+            "{}: no [sweep] mode = \"transient\" (see docs/config.md)",
+            case.name
+        ))
+    })?;
+    let threads = match options.threads {
+        Some(0) => return Err(InputError("--threads 0: must be >= 1".into()).into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    // Read the stepped map first: a bad path is refused before any integration.
+    let stepped = match &options.stepped {
+        Some(path) => Some(stepped_jumps(path, options.stepped_grid)?),
+        None => None,
+    };
+    let jobs: Vec<(Direction, Transient)> = [
+        (Direction::Up, config.run_up),
+        (Direction::Down, config.coast_down),
+    ]
+    .into_iter()
+    .filter_map(|(d, t)| t.map(|t| (d, t)))
+    .collect();
+    let window = config.window;
+    let results: Vec<anyhow::Result<RunResult>> = if threads >= 2 && jobs.len() == 2 {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = jobs
+                .iter()
+                .map(|&(d, t)| scope.spawn(move || run_one(case, d, t, window, progress)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a transient thread panicked"))
+                .collect()
+        })
+    } else {
+        jobs.iter()
+            .map(|&(d, t)| run_one(case, d, t, window, progress))
+            .collect()
+    };
+    let runs = results.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
+    let run_up = runs.iter().find(|r| r.direction == Direction::Up);
+    let coast_down = runs.iter().find(|r| r.direction == Direction::Down);
+
+    // The analytic windows over every speed the transients saw.
+    let mut speeds = vec![config.spin_min, config.spin_max];
+    for run in &runs {
+        speeds.extend(run.free_spin.track_analyses.iter().map(|a| a.mean_spin));
+    }
+    let low = speeds.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = speeds.iter().copied().fold(0.0_f64, f64::max);
+    let stiffness = runs.first().map(|r| r.contact_stiffness).unwrap_or(f64::NAN);
+    let compliant = (case.contact_law.exponent == 1.0).then_some(stiffness);
+    let analytic = rub_sweep::analytic_comparison(
+        &case.system,
+        &[low, high],
+        &rub_sweep::AnalyticSettings::default(),
+        compliant,
+    );
+    let n_contacts = case.system.contacts().len();
+    let records: Vec<SweepRecord> = runs
+        .iter()
+        .map(|r| record(r, &analytic, n_contacts))
+        .collect();
+
+    let up = first(run_up, TransitionKind::JumpUp);
+    let down = first(coast_down, TransitionKind::JumpDown);
+    let hysteresis = up.zip(down).map(|(u, d)| u.spin - d.spin);
+    let row = JumpRow {
+        grid_idx: 0,
+        jump_up: up.map_or(f64::NAN, |t| t.spin),
+        jump_down: down.map_or(f64::NAN, |t| t.spin),
+        hysteresis: hysteresis.unwrap_or(f64::NAN),
+        lower_exit: first(coast_down, TransitionKind::LeavesWhirlFalling)
+            .map_or(f64::NAN, |t| t.spin),
+        up_entry: first(run_up, TransitionKind::EntersWhirlRising).map_or(f64::NAN, |t| t.spin),
+        whip_precession: f64::NAN,
+    };
+
+    let file = rub_io::AtomicFile::create(output, options.run.force)?;
+    file.write_provenance(&rub_io::Provenance {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        command_line: options.run.command_line.clone(),
+        command: "sweep".into(),
+        case_name: case.name.clone(),
+        resolved_config: rub_config::resolved_toml(case),
+        source_config: case.source.clone(),
+    })?;
+    let scalars = |run: &RunResult| {
+        let mut rows = vec![
+            ("duration", run.transient.duration, "s"),
+            ("steps", run.report.stats.steps as f64, "1"),
+            ("rhs_calls", run.report.stats.rhs_calls as f64, "1"),
+        ];
+        // The simulate rows (speeds, energy balance) less its own jump fields: the
+        // transitions group holds them.
+        rows.extend(
+            run.free_spin
+                .rows()
+                .into_iter()
+                .filter(|(name, _, _)| !name.starts_with("transient_jump")),
+        );
+        rows
+    };
+    let uncertainty = |t: Option<&TrackTransition>| t.map_or(f64::NAN, |t| t.spin_uncertainty);
+    rub_io::transient::write_transient(
+        &file,
+        &rub_io::transient::TransientOutput {
+            contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+            window,
+            runs: runs
+                .iter()
+                .zip(&records)
+                .map(|(run, record)| rub_io::transient::TransientRun {
+                    name: match run.direction {
+                        Direction::Up => "run_up",
+                        Direction::Down => "coast_down",
+                    },
+                    record,
+                    window_start: run
+                        .free_spin
+                        .track_analyses
+                        .iter()
+                        .map(|a| a.window_start)
+                        .collect(),
+                    window_end: run
+                        .free_spin
+                        .track_analyses
+                        .iter()
+                        .map(|a| a.window_end)
+                        .collect(),
+                    transitions: &run.transitions,
+                    scalars: scalars(run),
+                })
+                .collect(),
+            jumps: vec![
+                ("jump_up", row.jump_up, "rad/s"),
+                ("jump_up_uncertainty", uncertainty(up), "rad/s"),
+                ("jump_down", row.jump_down, "rad/s"),
+                ("jump_down_uncertainty", uncertainty(down), "rad/s"),
+                ("hysteresis", row.hysteresis, "rad/s"),
+                ("lower_exit", row.lower_exit, "rad/s"),
+                ("up_entry", row.up_entry, "rad/s"),
+            ],
+            stepped: stepped.as_ref().map(|s| rub_io::transient::SteppedJumps {
+                file: s.file.clone(),
+                case_name: s.case_name.clone(),
+                row: s.row,
+            }),
+        },
+    )?;
+    let written = file.finish()?;
+
+    let mut figures = Vec::new();
+    if options.run.figures && !records.is_empty() {
+        let stem = written
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let refs: Vec<&SweepRecord> = records.iter().collect();
+        let precession = written.with_file_name(format!("{stem}-precession.png"));
+        rub_io::sweep_figures::precession_png(
+            &precession,
+            &format!(
+                "Precession against Ω(t), run-up and coast-down ({window} s windows): {}",
+                case.name
+            ),
+            &refs,
+            Some(&row),
+        )?;
+        figures.push(precession.display().to_string());
+        let amplitude = written.with_file_name(format!("{stem}-amplitude.png"));
+        rub_io::sweep_figures::amplitude_torque_png(
+            &amplitude,
+            &format!("Amplitude and drag torque against Ω(t): {}", case.name),
+            &refs,
+            Some(&row),
+            case.system.contacts()[0].clearance,
+        )?;
+        figures.push(amplitude.display().to_string());
+    }
+
+    let first_record = records.first();
+    let labelled = |windows: &dyn Fn(&SweepRecord) -> Vec<(String, [f64; 2])>| {
+        first_record.map(windows).unwrap_or_default()
+    };
+    Ok(Summary {
+        case: case.name.clone(),
+        output: written.display().to_string(),
+        figures,
+        mode: "transient",
+        window_s: window,
+        jump_up_rad_per_s: up.map(|t| t.spin),
+        jump_up_uncertainty_rad_per_s: up.map(|t| t.spin_uncertainty),
+        jump_down_rad_per_s: down.map(|t| t.spin),
+        jump_down_uncertainty_rad_per_s: down.map(|t| t.spin_uncertainty),
+        hysteresis_rad_per_s: hysteresis,
+        analytic_whirl_windows_rad_per_s: labelled(&|r| {
+            crate::sweep::labelled_windows(r, &r.analytic_windows, &r.analytic_window_case, |w| {
+                *w
+            })
+        }),
+        analytic_contact_stiffness_n_per_m: first_record
+            .and_then(|r| finite(r.analytic_contact_stiffness)),
+        analytic_compliant_whirl_windows_rad_per_s: labelled(&|r| {
+            crate::sweep::labelled_windows(
+                r,
+                &r.analytic_compliant_windows,
+                &r.analytic_compliant_window_case,
+                |w| [w[0], w[1]],
+            )
+        }),
+        analytic_failure: match &analytic {
+            AnalyticOutcome::Failed { message } => Some(message.clone()),
+            AnalyticOutcome::Computed(_) => None,
+        },
+        stepped: stepped.map(|s| SteppedSummary {
+            file: s.file,
+            case: s.case_name,
+            grid_idx: s.row.grid_idx,
+            jump_up_rad_per_s: finite(s.row.jump_up),
+            jump_down_rad_per_s: finite(s.row.jump_down),
+            hysteresis_rad_per_s: finite(s.row.hysteresis),
+        }),
+        warnings: runs
+            .iter()
+            .flat_map(|r| r.warnings.iter().map(move |w| format!("{}: {w}", r.name)))
+            .collect(),
+        runs: runs
+            .iter()
+            .map(|run| RunSummary {
+                name: run.name,
+                direction: run.direction.name(),
+                start_spin_rad_per_s: run.transient.start_spin,
+                final_spin_rad_per_s: run.free_spin.final_spin_rad_per_s,
+                duration_s: run.transient.duration,
+                mean_acceleration_rad_per_s2: (run.free_spin.final_spin_rad_per_s
+                    - run.transient.start_spin)
+                    / run.transient.duration,
+                solver: format!("{:?}", run.report.solver),
+                steps: run.report.stats.steps,
+                rhs_calls: run.report.stats.rhs_calls,
+                final_regime: run.final_regime,
+                energy: run.free_spin.energy,
+                transitions: run.transitions.iter().map(TransitionSummary::from).collect(),
+                track: run.free_spin.track.clone(),
+            })
+            .collect(),
+    })
+}
+
+/// Prints the summary (a table, or `--json`).
+pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
+        return Ok(());
+    }
+    for warning in &summary.warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
+    println!(
+        "rubsim sweep (transient): {}, regimes in {} s windows",
+        summary.case, summary.window_s
+    );
+    for run in &summary.runs {
+        let e = &run.energy;
+        println!();
+        println!(
+            "{}: Ω {:.6} → {:.6} rad/s in {} s (mean Ω̇ {:+.4} rad/s²), {} {} steps, {} RHS calls; ends in {}",
+            run.name,
+            run.start_spin_rad_per_s,
+            run.final_spin_rad_per_s,
+            run.duration_s,
+            run.mean_acceleration_rad_per_s2,
+            run.solver,
+            run.steps,
+            run.rhs_calls,
+            run.final_regime
+        );
+        println!(
+            "  energy (J): drive {:.6e}, friction on spin {:.6e}, friction lateral {:.6e}, bearing {:.6e}, dampers −{:.6e}; residual {:.3e} ({:.2e} of the terms)",
+            e.drive_work_j,
+            e.friction_spin_work_j,
+            e.friction_lateral_work_j,
+            e.bearing_work_j,
+            e.damper_dissipation_j,
+            e.residual_j,
+            e.relative_residual
+        );
+        if run.transitions.is_empty() {
+            println!(
+                "  no change of state over {} windows",
+                run.track.len()
+            );
+            continue;
+        }
+        println!(
+            "  {:>9} {:>12} {:>10}  {:<44} {}",
+            "t (s)", "Ω (rad/s)", "± (rad/s)", "change", "kind"
+        );
+        for t in &run.transitions {
+            println!(
+                "  {:>9.4} {:>12.6} {:>10.4}  {:<44} {}",
+                t.time_s,
+                t.spin_rad_per_s,
+                0.5 * t.spin_uncertainty_rad_per_s,
+                format!("{} → {}", t.from, t.to),
+                t.kind
+            );
+        }
+    }
+    println!();
+    let show = |value: Option<f64>, uncertainty: Option<f64>| match (value, uncertainty) {
+        (Some(v), Some(u)) => format!("{v:.6} ± {:.4} rad/s", 0.5 * u),
+        (Some(v), None) => format!("{v:.6} rad/s"),
+        _ => "not crossed".into(),
+    };
+    println!(
+        "jump-up (run-up, leaves whirl rising):        {}",
+        show(summary.jump_up_rad_per_s, summary.jump_up_uncertainty_rad_per_s)
+    );
+    println!(
+        "jump-down (coast-down, re-enters whirl falling): {}",
+        show(
+            summary.jump_down_rad_per_s,
+            summary.jump_down_uncertainty_rad_per_s
+        )
+    );
+    if let Some(h) = summary.hysteresis_rad_per_s {
+        println!("hysteresis: {h:.6} rad/s");
+    }
+    if let Some(stepped) = &summary.stepped {
+        let s = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
+        println!(
+            "stepped sweep {} ({}, grid {}): jump-up {}, jump-down {}, hysteresis {} rad/s",
+            stepped.file,
+            stepped.case,
+            stepped.grid_idx,
+            s(stepped.jump_up_rad_per_s),
+            s(stepped.jump_down_rad_per_s),
+            s(stepped.hysteresis_rad_per_s)
+        );
+    }
+    let list = |windows: &[(String, [f64; 2])]| {
+        if windows.is_empty() {
+            return "none".to_string();
+        }
+        windows
+            .iter()
+            .map(|(label, w)| format!("{label} {:.6}–{:.6}", w[0], w[1]))
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    match &summary.analytic_failure {
+        Some(message) => println!("analytic whirl windows: not computed ({message})"),
+        None => {
+            println!(
+                "analytic whirl windows, rigid (|d| = C): {}",
+                list(&summary.analytic_whirl_windows_rad_per_s)
+            );
+            match summary.analytic_contact_stiffness_n_per_m {
+                Some(k) => println!(
+                    "analytic whirl windows, compliant (k_c = {k:e} N/m, the simulation's): {}",
+                    list(&summary.analytic_compliant_whirl_windows_rad_per_s)
+                ),
+                None => println!(
+                    "analytic whirl windows, compliant: n/a (the contact law is not linear)"
+                ),
+            }
+        }
+    }
+    println!(
+        "  (± is half the window's speed change, window × |Ω̇| / 2: the change lies between the two windows' mean spins)"
+    );
+    println!();
+    println!("wrote {}", summary.output);
+    for figure in &summary.figures {
+        println!("wrote {figure}");
+    }
+    Ok(())
+}
