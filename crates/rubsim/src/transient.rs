@@ -587,7 +587,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         let e = &run.energy;
         println!();
         println!(
-            "{}: Ω {:.6} → {:.6} rad/s in {} s (mean Ω̇ {:+.4} rad/s²), {} {} steps, {} RHS calls; ends in {}",
+            "{}: Ω {:.6} → {:.6} rad/s in {} s (mean Ω̇ {:+.3e} rad/s²), {} {} steps, {} RHS calls; ends in {}",
             run.name,
             run.start_spin_rad_per_s,
             run.final_spin_rad_per_s,
@@ -621,7 +621,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         );
         for t in &run.transitions {
             println!(
-                "  {:>9.4} {:>12.6} {:>10.4}  {:<44} {}",
+                "  {:>9.4} {:>12.6} {:>10.2e}  {:<44} {}",
                 t.time_s,
                 t.spin_rad_per_s,
                 0.5 * t.spin_uncertainty_rad_per_s,
@@ -632,7 +632,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     }
     println!();
     let show = |value: Option<f64>, uncertainty: Option<f64>| match (value, uncertainty) {
-        (Some(v), Some(u)) => format!("{v:.6} ± {:.4} rad/s", 0.5 * u),
+        (Some(v), Some(u)) => format!("{v:.6} ± {:.2e} rad/s", 0.5 * u),
         (Some(v), None) => format!("{v:.6} rad/s"),
         _ => "not crossed".into(),
     };
