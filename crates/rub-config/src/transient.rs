@@ -55,7 +55,10 @@ fn stepped_keys(file: &SweepFile) -> [(&'static str, bool); 14] {
         ("start_phases_deg", !file.start_phases_deg.is_empty()),
         ("rest_perturbation_m", file.rest_perturbation_m.is_some()),
         ("spectrum_bins", file.spectrum_bins.is_some()),
-        ("spectrum_max_rad_per_s", file.spectrum_max_rad_per_s.is_some()),
+        (
+            "spectrum_max_rad_per_s",
+            file.spectrum_max_rad_per_s.is_some(),
+        ),
         ("grid", !file.grid.is_empty()),
     ]
 }
@@ -69,7 +72,10 @@ pub fn is_transient(file: &SweepFile) -> bool {
 pub fn refuse_transient_keys(file: &SweepFile) -> Result<()> {
     for (key, set) in [
         ("run_up_duration_s", file.run_up_duration_s.is_some()),
-        ("coast_down_duration_s", file.coast_down_duration_s.is_some()),
+        (
+            "coast_down_duration_s",
+            file.coast_down_duration_s.is_some(),
+        ),
     ] {
         if set {
             return Err(structural(

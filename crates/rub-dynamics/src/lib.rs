@@ -45,7 +45,7 @@ pub use ode::{
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
 pub use spin::{
-    track_analyses, track_regimes, track_transitions, transient_jumps, CupAnemometer,
-    DriveTorque, EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport, TrackTransition,
-    TrackWindow, TransitionKind, WORK_STATES,
+    track_analyses, track_regimes, track_transitions, transient_jumps, CupAnemometer, DriveTorque,
+    EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport, TrackTransition, TrackWindow,
+    TransitionKind, WORK_STATES,
 };

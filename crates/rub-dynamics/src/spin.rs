@@ -931,7 +931,10 @@ pub fn track_transitions(track: &[TrackWindow]) -> Vec<TrackTransition> {
         .map(|(idx, pair)| {
             let (before, after) = (pair[0], pair[1]);
             let rising = after.mean_spin > before.mean_spin;
-            let kind = match (before.regime == Regime::Whirl, after.regime == Regime::Whirl) {
+            let kind = match (
+                before.regime == Regime::Whirl,
+                after.regime == Regime::Whirl,
+            ) {
                 (true, false) if rising => TransitionKind::JumpUp,
                 (true, false) => TransitionKind::LeavesWhirlFalling,
                 (false, true) if rising => TransitionKind::EntersWhirlRising,
@@ -959,11 +962,9 @@ pub fn track_transitions(track: &[TrackWindow]) -> Vec<TrackTransition> {
 /// ([`track_transitions`]).
 pub fn transient_jumps(track: &[TrackWindow]) -> (Option<f64>, Option<f64>) {
     let transitions = track_transitions(track);
-    let first = |kind: TransitionKind| {
-        transitions
-            .iter()
-            .find(|t| t.kind == kind)
-            .map(|t| t.spin)
-    };
-    (first(TransitionKind::JumpUp), first(TransitionKind::JumpDown))
+    let first = |kind: TransitionKind| transitions.iter().find(|t| t.kind == kind).map(|t| t.spin);
+    (
+        first(TransitionKind::JumpUp),
+        first(TransitionKind::JumpDown),
+    )
 }

@@ -660,7 +660,11 @@ fn constructed_record(
         let amplitude = 1.001 * geometry.clearance;
         let normal = 1.0;
         let (precession, slip, friction) = if rolling(time) {
-            (-omega_spin * geometry.radius / amplitude, 0.0, 0.1 * 0.2 * normal)
+            (
+                -omega_spin * geometry.radius / amplitude,
+                0.0,
+                0.1 * 0.2 * normal,
+            )
         } else {
             (300.0, omega_spin * geometry.radius, -0.2 * normal)
         };
@@ -704,7 +708,10 @@ fn track_transitions_of_a_constructed_transient_are_at_the_known_spins() {
     assert!((jump.time - 5.0).abs() < 1e-12);
     assert!((jump.spin - 6.5).abs() < 1e-12, "{}", jump.spin);
     assert!((jump.spin_uncertainty - 0.5).abs() < 1e-12);
-    assert_eq!(rub_dynamics::transient_jumps(&track), (Some(jump.spin), None));
+    assert_eq!(
+        rub_dynamics::transient_jumps(&track),
+        (Some(jump.spin), None)
+    );
 
     // Coast-down Ω = 10 − 0.5 t: whip up to t = 6, whirl on (6, 9], whip after: the
     // jump-down at Ω(6) = 7 (the window [6, 7] holds one slipping sample: mean slip
@@ -722,7 +729,11 @@ fn track_transitions_of_a_constructed_transient_are_at_the_known_spins() {
     for (transition, (time, spin)) in transitions.iter().zip([(6.0, 7.0), (9.0, 5.5)]) {
         assert!(!transition.rising);
         assert!((transition.time - time).abs() < 1e-12);
-        assert!((transition.spin - spin).abs() < 1e-12, "{}", transition.spin);
+        assert!(
+            (transition.spin - spin).abs() < 1e-12,
+            "{}",
+            transition.spin
+        );
         assert!((transition.spin_uncertainty - 0.5).abs() < 1e-12);
     }
     assert_eq!(

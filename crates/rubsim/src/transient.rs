@@ -173,7 +173,9 @@ fn run_one(
     progress: &(dyn Fn(Direction, f64, f64) + Sync),
 ) -> anyhow::Result<RunResult> {
     let mut case = case.clone();
-    let mut options = case.spin.expect("validated: a transient sweep has a free spin");
+    let mut options = case
+        .spin
+        .expect("validated: a transient sweep has a free spin");
     if direction == Direction::Down {
         options.drive_end_time = Some(0.0);
     }
@@ -279,24 +281,25 @@ fn stepped_jumps(
     grid: Option<usize>,
 ) -> anyhow::Result<rub_io::transient::SteppedJumps> {
     let shown = path.display();
-    let content = rub_io::sweep::read_map(path)
-        .map_err(|e| InputError(format!("--stepped {shown}: {e}")))?;
+    let content =
+        rub_io::sweep::read_map(path).map_err(|e| InputError(format!("--stepped {shown}: {e}")))?;
     let rows = rub_io::sweep::jump_rows(&content.records);
     let row = match grid {
-        Some(idx) => rows.into_iter().find(|r| r.grid_idx == idx).ok_or_else(|| {
-            InputError(format!(
+        Some(idx) => rows
+            .into_iter()
+            .find(|r| r.grid_idx == idx)
+            .ok_or_else(|| {
+                InputError(format!(
                 "--stepped-grid {idx}: {shown} holds no sweep of grid point {idx} ({} grid points)",
                 content.header.n_grid_points
             ))
-        })?,
+            })?,
         None if rows.len() == 1 => rows.into_iter().next().expect("one row"),
-        None => {
-            return Err(InputError(format!(
-                "--stepped {shown}: holds {} grid points with sweeps; choose one with --stepped-grid",
-                rows.len()
-            ))
-            .into())
-        }
+        None => return Err(InputError(format!(
+            "--stepped {shown}: holds {} grid points with sweeps; choose one with --stepped-grid",
+            rows.len()
+        ))
+        .into()),
     };
     Ok(rub_io::transient::SteppedJumps {
         file: shown.to_string(),
@@ -370,7 +373,10 @@ pub fn execute(
     }
     let low = speeds.iter().copied().fold(f64::INFINITY, f64::min);
     let high = speeds.iter().copied().fold(0.0_f64, f64::max);
-    let stiffness = runs.first().map(|r| r.contact_stiffness).unwrap_or(f64::NAN);
+    let stiffness = runs
+        .first()
+        .map(|r| r.contact_stiffness)
+        .unwrap_or(f64::NAN);
     let compliant = (case.contact_law.exponent == 1.0).then_some(stiffness);
     let analytic = rub_sweep::analytic_comparison(
         &case.system,
@@ -427,7 +433,12 @@ pub fn execute(
     rub_io::transient::write_transient(
         &file,
         &rub_io::transient::TransientOutput {
-            contact_names: case.system.contacts().iter().map(|c| c.name.clone()).collect(),
+            contact_names: case
+                .system
+                .contacts()
+                .iter()
+                .map(|c| c.name.clone())
+                .collect(),
             window,
             runs: runs
                 .iter()
@@ -517,9 +528,7 @@ pub fn execute(
         jump_down_uncertainty_rad_per_s: down.map(|t| t.spin_uncertainty),
         hysteresis_rad_per_s: hysteresis,
         analytic_whirl_windows_rad_per_s: labelled(&|r| {
-            crate::sweep::labelled_windows(r, &r.analytic_windows, &r.analytic_window_case, |w| {
-                *w
-            })
+            crate::sweep::labelled_windows(r, &r.analytic_windows, &r.analytic_window_case, |w| *w)
         }),
         analytic_contact_stiffness_n_per_m: first_record
             .and_then(|r| finite(r.analytic_contact_stiffness)),
@@ -563,7 +572,11 @@ pub fn execute(
                 rhs_calls: run.report.stats.rhs_calls,
                 final_regime: run.final_regime,
                 energy: run.free_spin.energy,
-                transitions: run.transitions.iter().map(TransitionSummary::from).collect(),
+                transitions: run
+                    .transitions
+                    .iter()
+                    .map(TransitionSummary::from)
+                    .collect(),
                 track: run.free_spin.track.clone(),
             })
             .collect(),
@@ -609,10 +622,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             e.relative_residual
         );
         if run.transitions.is_empty() {
-            println!(
-                "  no change of state over {} windows",
-                run.track.len()
-            );
+            println!("  no change of state over {} windows", run.track.len());
             continue;
         }
         println!(
@@ -638,7 +648,10 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     };
     println!(
         "jump-up (run-up, leaves whirl rising):        {}",
-        show(summary.jump_up_rad_per_s, summary.jump_up_uncertainty_rad_per_s)
+        show(
+            summary.jump_up_rad_per_s,
+            summary.jump_up_uncertainty_rad_per_s
+        )
     );
     println!(
         "jump-down (coast-down, re-enters whirl falling): {}",

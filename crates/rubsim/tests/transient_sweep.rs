@@ -154,7 +154,9 @@ fn json(out: &std::process::Output) -> serde_json::Value {
 }
 
 fn f(value: &serde_json::Value) -> f64 {
-    value.as_f64().unwrap_or_else(|| panic!("{value} is no number"))
+    value
+        .as_f64()
+        .unwrap_or_else(|| panic!("{value} is no number"))
 }
 
 #[test]
@@ -204,7 +206,10 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
     assert_eq!(summary["mode"], "transient");
     let runs = summary["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
-    assert_eq!((&runs[0]["name"], &runs[1]["name"]), (&"run-up".into(), &"coast-down".into()));
+    assert_eq!(
+        (&runs[0]["name"], &runs[1]["name"]),
+        (&"run-up".into(), &"coast-down".into())
+    );
     assert_eq!(f(&runs[0]["start_spin_rad_per_s"]), 0.0285);
     assert_eq!(f(&runs[1]["start_spin_rad_per_s"]), 0.034);
     // Every change of state of the track is listed, at the mean of the two windows' mean
@@ -226,7 +231,10 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
             assert_eq!(f(&t["time_s"]), f(&pair[0]["end_s"]));
             assert_eq!(f(&t["spin_rad_per_s"]), 0.5 * (a + b));
             assert_eq!(f(&t["spin_uncertainty_rad_per_s"]), (b - a).abs());
-            assert_eq!((&t["from"], &t["to"]), (&pair[0]["regime"], &pair[1]["regime"]));
+            assert_eq!(
+                (&t["from"], &t["to"]),
+                (&pair[0]["regime"], &pair[1]["regime"])
+            );
         }
         assert!(listed.next().is_none());
         let energy = f(&run["energy"]["relative_residual"]);
@@ -245,7 +253,10 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
     let up = first(&runs[0], "jump-up");
     let down = first(&runs[1], "jump-down");
     assert_eq!(f(&summary["jump_up_rad_per_s"]), f(&up["spin_rad_per_s"]));
-    assert_eq!(f(&summary["jump_down_rad_per_s"]), f(&down["spin_rad_per_s"]));
+    assert_eq!(
+        f(&summary["jump_down_rad_per_s"]),
+        f(&down["spin_rad_per_s"])
+    );
     assert_eq!(
         f(&summary["hysteresis_rad_per_s"]),
         f(&up["spin_rad_per_s"]) - f(&down["spin_rad_per_s"])
@@ -275,8 +286,14 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
     }
     // The stepped sweep's jumps, as that map reports them.
     let stepped_row = &map["grid"][0];
-    assert_eq!(summary["stepped"]["jump_up_rad_per_s"], stepped_row["jump_up_rad_per_s"]);
-    assert_eq!(summary["stepped"]["jump_down_rad_per_s"], stepped_row["jump_down_rad_per_s"]);
+    assert_eq!(
+        summary["stepped"]["jump_up_rad_per_s"],
+        stepped_row["jump_up_rad_per_s"]
+    );
+    assert_eq!(
+        summary["stepped"]["jump_down_rad_per_s"],
+        stepped_row["jump_down_rad_per_s"]
+    );
     // The file holds the same numbers with their units; the figures are beside it.
     let tree = read_tree(&dir.join("t.h5")).unwrap();
     let root = group(&tree, "transient");
@@ -286,7 +303,10 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
     );
     assert_eq!(
         floats(root, "jump_down_uncertainty"),
-        (vec![f(&down["spin_uncertainty_rad_per_s"])], "rad/s".to_string())
+        (
+            vec![f(&down["spin_uncertainty_rad_per_s"])],
+            "rad/s".to_string()
+        )
     );
     let transitions = group(&tree, "transient/coast_down/transitions");
     let spins: Vec<f64> = runs[1]["transitions"]
