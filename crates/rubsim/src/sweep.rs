@@ -910,7 +910,7 @@ pub fn execute(
 ) -> anyhow::Result<SweepEnd> {
     if case.transient.is_some() {
         return Err(InputError(format!(
-            "{}: sweep.mode = \"transient\": run it with rubsim::transient::execute (the CLI's rubsim sweep does)",
+            "{}: sweep.mode = \"transient\": a free-spin run-up and coast-down is run by `rubsim sweep` on the command line (rubsim::transient::execute); this entry point (and the Python package's sweep) runs stepped and ramped maps only",
             case.name
         ))
         .into());

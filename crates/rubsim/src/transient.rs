@@ -295,11 +295,13 @@ fn stepped_jumps(
             ))
             })?,
         None if rows.len() == 1 => rows.into_iter().next().expect("one row"),
-        None => return Err(InputError(format!(
+        None => {
+            return Err(InputError(format!(
             "--stepped {shown}: holds {} grid points with sweeps; choose one with --stepped-grid",
             rows.len()
         ))
-        .into()),
+            .into())
+        }
     };
     Ok(rub_io::transient::SteppedJumps {
         file: shown.to_string(),

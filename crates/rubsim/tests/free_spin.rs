@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{rubsim, scratch};
+use common::{json, rubsim, scratch};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -32,15 +32,6 @@ fn shortened(dir: &Path, relative: &str, duration: f64, window: f64, extra: &str
     let path = dir.join("case.toml");
     std::fs::write(&path, format!("{text}\n{extra}")).unwrap();
     path
-}
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
 #[test]

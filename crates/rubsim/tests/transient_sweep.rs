@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{rubsim, scratch};
+use common::{json, rubsim, scratch};
 use rub_io::tree::{read_tree, TreeData, TreeGroup};
 use std::path::{Path, PathBuf};
 
@@ -143,15 +143,6 @@ const TRANSIENT: &str = "[spin]\nmode = \"free\"\npolar_inertia_kg_m2 = 1.0e7\n\
     bearing_drag_n_m_s_per_rad = 3333.0\ndrive = \"constant\"\ndrive_torque_n_m = 216.0\n\
     track_window_s = 20.0\n\n[sweep]\nmode = \"transient\"\nspin_min_rad_per_s = 0.0285\n\
     spin_max_rad_per_s = 0.034\nrun_up_duration_s = 400.0\ncoast_down_duration_s = 400.0\n";
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
 
 fn f(value: &serde_json::Value) -> f64 {
     value

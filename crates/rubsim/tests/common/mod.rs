@@ -46,3 +46,13 @@ pub fn small_config(dir: &Path, grid: &str) -> PathBuf {
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// The JSON a successful run printed on stdout (panics with its stderr otherwise).
+pub fn json(out: &Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
