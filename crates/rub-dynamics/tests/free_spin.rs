@@ -696,7 +696,7 @@ fn track_transitions_of_a_constructed_transient_are_at_the_known_spins() {
     // symmetric samples is its value at the centre) is exactly that, and the uncertainty
     // is window × Ω̇ = 0.5 rad/s. Tolerance 1e-12: sums of 129 samples in double precision.
     let (recorder, geometry, law) = constructed_record(|t| 4.0 + 0.5 * t, |t| t <= 5.0, 12.0);
-    let track = track_regimes(&recorder, &[geometry], &[law.clone()], 1.0).unwrap();
+    let track = track_regimes(&recorder, &[geometry], &[law], 1.0).unwrap();
     assert_eq!(track.len(), 12);
     let transitions = track_transitions(&track);
     assert_eq!(transitions.len(), 1, "{transitions:?}");

@@ -152,6 +152,9 @@ pub struct Summary {
     warnings: Vec<String>,
 }
 
+/// Analytic whirl windows with the label of their case (rad/s).
+type LabelledWindows = Vec<(String, [f64; 2])>;
+
 /// What one transient produced.
 struct RunResult {
     name: &'static str,
@@ -515,7 +518,7 @@ pub fn execute(
     }
 
     let first_record = records.first();
-    let labelled = |windows: &dyn Fn(&SweepRecord) -> Vec<(String, [f64; 2])>| {
+    let labelled = |windows: &dyn Fn(&SweepRecord) -> LabelledWindows| {
         first_record.map(windows).unwrap_or_default()
     };
     Ok(Summary {
@@ -628,8 +631,8 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             continue;
         }
         println!(
-            "  {:>9} {:>12} {:>10}  {:<44} {}",
-            "t (s)", "Ω (rad/s)", "± (rad/s)", "change", "kind"
+            "  {:>9} {:>12} {:>10}  {:<44} kind",
+            "t (s)", "Ω (rad/s)", "± (rad/s)", "change"
         );
         for t in &run.transitions {
             println!(
