@@ -256,6 +256,7 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
             stats: Default::default(),
             solver: run.report.solver,
             switched_to_implicit: false,
+            method_reason: run.report.method_reason.clone(),
             spectrum: Vec::new(),
         })
         .collect();
