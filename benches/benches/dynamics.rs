@@ -23,6 +23,7 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex64;
+use rubsim_benches::black_case_a::{method_options, settled, span};
 use rub_dynamics::{
     analyse, circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw,
     IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, OdeSystem,
@@ -35,108 +36,8 @@ use rub_model::{
 
 // ------------------------------------------------------------------------- black-case-a
 
-const RADIUS: f64 = 50.0;
-
-fn black_case_a(spin: f64) -> EquationsOfMotion {
-    let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
-    rotor
-        .add_support(0.0, Support::isotropic(1.0, 0.02))
-        .unwrap();
-    let mut stator = Body::point_mass("stator", 1.0).unwrap();
-    stator
-        .add_support(0.0, Support::isotropic(4.0, 0.08))
-        .unwrap();
-    let system = System::new(
-        rotor,
-        stator,
-        vec![],
-        vec![ContactStation {
-            name: "rub".into(),
-            rotor_station: 0.0,
-            stator_station: 0.0,
-            radius: RADIUS,
-            clearance: 1.0,
-            friction_coefficient: 0.3,
-        }],
-    )
-    .unwrap();
-    let law = ContactLaw::new(
-        NormalLaw {
-            stiffness: 400.0,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 1.0 },
-        },
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
-    )
-    .unwrap();
-    EquationsOfMotion::new(
-        &system,
-        &ModelOptions {
-            contact_laws: vec![law],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap()
-}
-
-/// Rigid-contact rolling orbit at backward precession `w`.
-fn rolling_state(model: &EquationsOfMotion, w: f64) -> Vec<f64> {
-    let precession = -w;
-    let rotor = Complex64::new(1.0 - precession * precession, 0.02 * precession);
-    let stator = Complex64::new(4.0 - precession * precession, 0.08 * precession);
-    let (displacement, velocity) = circular_orbit_state(
-        4,
-        &[(0, 1), (2, 3)],
-        &[
-            rotor.inv() * (rotor * stator / (rotor + stator)),
-            -(stator.inv()) * (rotor * stator / (rotor + stator)),
-        ],
-        precession,
-    );
-    model.state_from_physical(&displacement, &velocity).unwrap()
-}
-
-fn options() -> IntegratorOptions {
-    method_options(Method::DormandPrince)
-}
-
-/// The black-case-a bench options (rtol 1e-8, atol 1e-10) with `method`.
-fn method_options(method: Method) -> IntegratorOptions {
-    IntegratorOptions {
-        method,
-        relative_tolerance: 1e-8,
-        absolute_tolerance: 1e-10,
-        sample_interval: 0.05,
-        ..IntegratorOptions::default()
-    }
-}
-
-fn span(start_time: f64, end_time: f64, integrator: IntegratorOptions) -> SimulationSettings {
-    SimulationSettings {
-        start_time,
-        end_time,
-        integrator,
-    }
-}
-
-/// The state after settling 400 time units from the rolling orbit at `RCl·Ω`.
-fn settled(spin: f64) -> (EquationsOfMotion, Vec<f64>) {
-    let mut model = black_case_a(spin);
-    let start = rolling_state(&model, RADIUS * spin);
-    let report = simulate(
-        &mut model,
-        &start,
-        &span(0.0, 400.0, options()),
-        &mut NullObserver,
-    )
-    .unwrap();
-    (model, report.final_state)
-}
+// The model, its settled state and the bench options are shared with the instruction-count
+// example `benches/examples/black_case_a_work.rs` (rubsim_benches::black_case_a).
 
 fn list(values: &[f64]) -> String {
     values

@@ -1,0 +1,115 @@
+//! black-case-a (physics.md §2.1) as the dynamics bench and the compiled-peer counts build
+//! it: compliant contact k_c = 400, fixed α = 1 s/m, tanh friction v_ε = 1e-3·ΩR, μ = 0.3,
+//! integrated at rtol 1e-8, atol 1e-10 from the state 400 time units after the
+//! rigid-contact rolling orbit.
+
+use num_complex::Complex64;
+use rub_dynamics::{
+    circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions,
+    Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, Reduction, SimulationSettings,
+    SpinProfile,
+};
+use rub_model::{Body, ContactStation, Support, System};
+
+/// Contact radius `R` (the slip speed is `ΩR`).
+pub const RADIUS: f64 = 50.0;
+
+/// The model at spin `spin`.
+pub fn model(spin: f64) -> EquationsOfMotion {
+    let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
+    rotor
+        .add_support(0.0, Support::isotropic(1.0, 0.02))
+        .unwrap();
+    let mut stator = Body::point_mass("stator", 1.0).unwrap();
+    stator
+        .add_support(0.0, Support::isotropic(4.0, 0.08))
+        .unwrap();
+    let system = System::new(
+        rotor,
+        stator,
+        vec![],
+        vec![ContactStation {
+            name: "rub".into(),
+            rotor_station: 0.0,
+            stator_station: 0.0,
+            radius: RADIUS,
+            clearance: 1.0,
+            friction_coefficient: 0.3,
+        }],
+    )
+    .unwrap();
+    let law = ContactLaw::new(
+        NormalLaw {
+            stiffness: 400.0,
+            exponent: 1.0,
+            damping: NormalDamping::FixedAlpha { alpha: 1.0 },
+        },
+        FrictionLaw::Tanh {
+            slip_scale: 1e-3 * spin * RADIUS,
+        },
+    )
+    .unwrap();
+    EquationsOfMotion::new(
+        &system,
+        &ModelOptions {
+            contact_laws: vec![law],
+            unbalances: vec![],
+            gravity: [0.0, 0.0],
+            spin: SpinProfile::Constant { spin },
+            reduction: Reduction::Full,
+        },
+    )
+    .unwrap()
+}
+
+/// Rigid-contact rolling orbit at backward precession `w`.
+pub fn rolling_state(model: &EquationsOfMotion, w: f64) -> Vec<f64> {
+    let precession = -w;
+    let rotor = Complex64::new(1.0 - precession * precession, 0.02 * precession);
+    let stator = Complex64::new(4.0 - precession * precession, 0.08 * precession);
+    let (displacement, velocity) = circular_orbit_state(
+        4,
+        &[(0, 1), (2, 3)],
+        &[
+            rotor.inv() * (rotor * stator / (rotor + stator)),
+            -(stator.inv()) * (rotor * stator / (rotor + stator)),
+        ],
+        precession,
+    );
+    model.state_from_physical(&displacement, &velocity).unwrap()
+}
+
+/// The bench options (rtol 1e-8, atol 1e-10, samples every 0.05) with `method`.
+pub fn method_options(method: Method) -> IntegratorOptions {
+    IntegratorOptions {
+        method,
+        relative_tolerance: 1e-8,
+        absolute_tolerance: 1e-10,
+        sample_interval: 0.05,
+        ..IntegratorOptions::default()
+    }
+}
+
+/// `[start_time, end_time]` with `integrator`.
+pub fn span(start_time: f64, end_time: f64, integrator: IntegratorOptions) -> SimulationSettings {
+    SimulationSettings {
+        start_time,
+        end_time,
+        integrator,
+    }
+}
+
+/// The model and its state after settling 400 time units (DP5) from the rolling orbit at
+/// `RCl·Ω`.
+pub fn settled(spin: f64) -> (EquationsOfMotion, Vec<f64>) {
+    let mut model = model(spin);
+    let start = rolling_state(&model, RADIUS * spin);
+    let report = simulate(
+        &mut model,
+        &start,
+        &span(0.0, 400.0, method_options(Method::DormandPrince)),
+        &mut NullObserver,
+    )
+    .unwrap();
+    (model, report.final_state)
+}
