@@ -23,7 +23,6 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex64;
-use rubsim_benches::black_case_a::{method_options, settled, span};
 use rub_dynamics::{
     analyse, circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw,
     IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, OdeSystem,
@@ -33,6 +32,7 @@ use rub_model::{
     BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, ShaftSegment, Support,
     System,
 };
+use rubsim_benches::black_case_a::{method_options, settled, span};
 
 // ------------------------------------------------------------------------- black-case-a
 

@@ -33,7 +33,13 @@ fn peer_integrate_span(
     options: IntegratorOptions,
     end_time: f64,
 ) -> SimulationReport {
-    simulate(model, state, &span(0.0, end_time, options), &mut NullObserver).unwrap()
+    simulate(
+        model,
+        state,
+        &span(0.0, end_time, options),
+        &mut NullObserver,
+    )
+    .unwrap()
 }
 
 /// `n` right-hand sides at `state` (the per-RHS count is this function's total over `n`).

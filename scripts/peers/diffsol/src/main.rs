@@ -162,7 +162,14 @@ fn problem(
     rtol: f64,
     atol: f64,
     y0: &[f64],
-) -> diffsol::OdeSolverProblem<impl diffsol::OdeEquationsImplicit<M = NalgebraMat<f64>, V = diffsol::NalgebraVec<f64>, T = f64, C = diffsol::NalgebraContext>> {
+) -> diffsol::OdeSolverProblem<
+    impl diffsol::OdeEquationsImplicit<
+        M = NalgebraMat<f64>,
+        V = diffsol::NalgebraVec<f64>,
+        T = f64,
+        C = diffsol::NalgebraContext,
+    >,
+> {
     let init = y0.to_vec();
     OdeBuilder::<NalgebraMat<f64>>::new()
         .rtol(rtol)
@@ -182,7 +189,12 @@ fn problem(
 #[inline(never)]
 fn peer_integrate_span<Eqn>(problem: &diffsol::OdeSolverProblem<Eqn>, span: f64) -> (Vec<f64>, Work)
 where
-    Eqn: diffsol::OdeEquationsImplicit<M = NalgebraMat<f64>, V = diffsol::NalgebraVec<f64>, T = f64, C = diffsol::NalgebraContext>,
+    Eqn: diffsol::OdeEquationsImplicit<
+        M = NalgebraMat<f64>,
+        V = diffsol::NalgebraVec<f64>,
+        T = f64,
+        C = diffsol::NalgebraContext,
+    >,
 {
     let mut solver = problem.bdf::<NalgebraLU<f64>>().expect("diffsol BDF");
     solver.set_stop_time(span).expect("stop time");
@@ -291,11 +303,17 @@ fn main() {
         Some("rhs") => {
             let n: usize = args[2].parse().expect("N");
             let spin = Spin::new(args[3].parse().expect("spin"));
-            println!("RHS sum={:e}", peer_rhs_loop(spin, &parse_state(&args[4]), n));
+            println!(
+                "RHS sum={:e}",
+                peer_rhs_loop(spin, &parse_state(&args[4]), n)
+            );
         }
         Some("check") => {
             let spin = Spin::new(args[2].parse().expect("spin"));
-            println!("JACOBIAN max_rel_diff={:.1e}", check(spin, &parse_state(&args[3])));
+            println!(
+                "JACOBIAN max_rel_diff={:.1e}",
+                check(spin, &parse_state(&args[3]))
+            );
         }
         _ => {
             eprintln!("usage: diffsol-black-case-a run|rhs N SPIN STATE|check SPIN STATE");
