@@ -46,7 +46,8 @@ echo "== $(rustc --version); $(valgrind --version); $("$PY" -c 'import numbalsod
 
 cargo build --release --locked -q -p rubsim-benches --example black_case_a_work
 RUBSIM="$TARGET/release/examples/black_case_a_work"
-(cd scripts/peers/diffsol && cargo build --release --locked -q)
+# its own target dir (not CARGO_TARGET_DIR: its own lock, its own dependency versions)
+(cd scripts/peers/diffsol && env -u CARGO_TARGET_DIR cargo build --release --locked -q)
 DIFFSOL=scripts/peers/diffsol/target/release/diffsol-black-case-a
 
 "$RUBSIM" settled > "$OUT/settled.txt"
