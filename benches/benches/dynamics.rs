@@ -22,11 +22,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use num_complex::Complex64;
 use rub_dynamics::{
-    analyse, circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw,
-    IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, OdeSystem,
-    Recorder, Reduction, SimulationReport, SimulationSettings, SpinProfile, Unbalance,
+    analyse, simulate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions, Method,
+    ModelOptions, NormalDamping, NormalLaw, NullObserver, OdeSystem, Recorder, Reduction,
+    SimulationReport, SimulationSettings, SpinProfile, Unbalance,
 };
 use rub_model::{
     BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, ShaftSegment, Support,
