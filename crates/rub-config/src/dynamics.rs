@@ -140,6 +140,8 @@ pub struct SimulateSettings {
     pub initial_state: InitialState,
     /// Integrator choice.
     pub method: Method,
+    /// ρ∞ of [`Method::GeneralizedAlpha`] (0.8 unless given; read by no other method).
+    pub spectral_radius: f64,
     /// Relative tolerance.
     pub relative_tolerance: f64,
     /// Absolute tolerance (m); `None`: `1e-2 × rtol × C_min`.
@@ -429,11 +431,30 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         }
         // Variable-order BDF: the fastest on steady rolling orbits (whirl).
         Some("bdf") => Method::Bdf,
+        // Second-order implicit with the contacts by the Woodbury identity.
+        Some("generalized-alpha") => Method::GeneralizedAlpha,
         Some(other) => {
             return Err(invalid(
                 &format!("{section}.method"),
                 format!("\"{other}\""),
-                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\"",
+                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\", \"generalized-alpha\"",
+            ))
+        }
+    };
+    let spectral_radius = match file.spectral_radius {
+        None => rub_dynamics::IntegratorOptions::default().spectral_radius,
+        Some(_) if method != Method::GeneralizedAlpha => {
+            return Err(structural(
+                &format!("{section}.spectral_radius"),
+                "is read only by method = \"generalized-alpha\"",
+            ))
+        }
+        Some(value) if value.is_finite() && (0.0..=1.0).contains(&value) => value,
+        Some(value) => {
+            return Err(invalid(
+                &format!("{section}.spectral_radius"),
+                value,
+                "must be in [0, 1]",
             ))
         }
     };
@@ -485,6 +506,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         analysis_window,
         initial_state,
         method,
+        spectral_radius,
         relative_tolerance,
         absolute_tolerance: optional_positive("absolute_tolerance_m", file.absolute_tolerance_m)?,
         sample_interval,

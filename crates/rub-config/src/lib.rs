@@ -230,6 +230,10 @@ pub fn resolved_toml(case: &Case) -> String {
                 simulate.reduction_static_order = Some(order as i64);
             }
         }
+        // ρ∞ written out with the method that reads it.
+        if resolved.method == rub_dynamics::Method::GeneralizedAlpha {
+            simulate.spectral_radius = Some(resolved.spectral_radius);
+        }
     }
     if let (Some(sweep), Some(resolved)) = (file.sweep.as_mut(), case.sweep.as_ref()) {
         let settings = &resolved.settings;

@@ -452,9 +452,14 @@ pub struct SimulateFile {
     /// For "rest": displacement of contact 1 as a fraction of its clearance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_offset_fraction: Option<f64>,
-    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf".
+    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf",
+    /// "generalized-alpha".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,
+    /// High-frequency spectral radius ρ∞ of "generalized-alpha" (dimensionless, [0, 1],
+    /// default 0.8); only with that method.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectral_radius: Option<f64>,
     /// Relative tolerance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relative_tolerance: Option<f64>,

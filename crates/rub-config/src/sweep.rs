@@ -443,6 +443,11 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
             .as_ref()
             .map(|s| s.method)
             .unwrap_or(rub_dynamics::Method::Automatic),
+        spectral_radius: simulate
+            .as_ref()
+            .map_or(IntegratorOptions::default().spectral_radius, |s| {
+                s.spectral_radius
+            }),
         relative_tolerance,
         absolute_tolerance: simulate
             .as_ref()

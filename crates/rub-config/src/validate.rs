@@ -272,6 +272,26 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         }
     }
     let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
+    if let Some(settings) = &simulate {
+        // Generalised-α integrates (q, q̇) only: no bristle or spin state.
+        if settings.method == rub_dynamics::Method::GeneralizedAlpha {
+            if matches!(
+                contact_law.friction,
+                crate::dynamics::FrictionKind::ElasticPlastic { .. }
+            ) {
+                return Err(structural(
+                    "simulate.method",
+                    "\"generalized-alpha\" integrates displacements and velocities only; the elastic-plastic friction law adds a bristle state: use another friction law or method",
+                ));
+            }
+            if spin.is_some() {
+                return Err(structural(
+                    "simulate.method",
+                    "\"generalized-alpha\" integrates displacements and velocities only; spin.mode = \"free\" adds the spin as a state: use another method",
+                ));
+            }
+        }
+    }
     if let (Some(_), Some(settings)) = (&spin, &simulate) {
         if matches!(settings.spin, Some(rub_dynamics::SpinProfile::Ramp { .. })) {
             return Err(structural(

@@ -388,6 +388,7 @@ impl Stepper for Bdf {
                 self.factorised = true;
             }
             let outcome = self.newton(system, new_time, coefficient, stats);
+            stats.newton_iterations += outcome.1;
             if outcome.0 || self.jacobian_current {
                 break outcome;
             }

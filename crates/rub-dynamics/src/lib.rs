@@ -1,6 +1,6 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! RODAS4 and variable-order BDF integrators with located contact events, observers, and the signal
+//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, observers, and the signal
 //! analysis that names the motion (physics.md §4).
 //!
 //! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
@@ -15,6 +15,7 @@ mod bdf;
 pub mod contact;
 mod dopri;
 pub mod error;
+mod generalized_alpha;
 mod iteration;
 pub mod model;
 pub mod observer;
@@ -41,7 +42,8 @@ pub use observer::{
     SimulationReport,
 };
 pub use ode::{
-    integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, StepStats,
+    integrate, Integration, IntegratorOptions, MassBand, Method, OdeSystem, RankTwo, SolverKind,
+    StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
 pub use spin::{

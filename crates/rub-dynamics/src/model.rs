@@ -41,7 +41,7 @@ use crate::contact::{
     ContactResponse,
 };
 use crate::error::{require_finite, require_non_negative, DynamicsError, Result};
-use crate::ode::{MassBand, OdeSystem};
+use crate::ode::{MassBand, OdeSystem, RankTwo};
 use crate::terms::{ContactMap, LinearTerms};
 
 /// A rotor unbalance.
@@ -864,6 +864,36 @@ impl OdeSystem for EquationsOfMotion {
             }
         }
         true
+    }
+
+    /// One term per contact on a `(q, q̇)` state: `P = Bᵀ` (mass form) or `M⁻¹Bᵀ`,
+    /// `R = B`, `D` the contact law's `∂F/∂d`, `∂F/∂ḋ` (zero out of contact).
+    fn rank_two_terms(&self) -> usize {
+        if self.second_order().is_some() {
+            self.n_contacts
+        } else {
+            0
+        }
+    }
+
+    fn rank_two_maps(&self, term: usize) -> (&[(usize, f64, f64)], &[(usize, f64, f64)]) {
+        let map = &self.contact_maps[term];
+        (map.rows(), map.inputs())
+    }
+
+    fn rank_two_jacobians(&mut self, time: f64, state: &[f64], blocks: &mut [RankTwo]) {
+        let (spin, _, _) = self.spin.evaluate(time);
+        self.evaluate_contacts(state, spin);
+        for (block, response) in blocks.iter_mut().zip(&self.responses) {
+            *block = if response.normal_force > 0.0 {
+                RankTwo {
+                    displacement: response.jacobian_displacement,
+                    velocity: response.jacobian_velocity,
+                }
+            } else {
+                RankTwo::default()
+            };
+        }
     }
 
     fn n_events(&self) -> usize {

@@ -1,7 +1,7 @@
 //! The generic ODE layer: the [`OdeSystem`] trait every integrator drives, the
 //! integrator options and statistics, and the one driver loop ([`integrate`]) shared by
-//! the explicit Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order
-//! BDF.
+//! the explicit Dormand–Prince 5(4), the linearly implicit RODAS4, the variable-order
+//! BDF and the generalised-α method for second-order systems.
 //!
 //! The driver owns step-size control, event location and uniform output sampling:
 //! * **Events** (`g_k(t, y)` changing sign, e.g. contact onset `|d| − C = 0`) are located by
@@ -18,6 +18,7 @@ use rub_model::band::BandMatrix;
 use crate::bdf::Bdf;
 use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
+use crate::generalized_alpha::GeneralizedAlpha;
 use crate::iteration::IterationMatrix;
 use crate::rodas::Rodas4;
 
@@ -31,6 +32,18 @@ pub struct MassBand {
     /// `M` in that order (not factored); its band shape is the one
     /// [`OdeSystem::force_jacobian`] writes into.
     pub mass: BandMatrix,
+}
+
+/// The two `2 × 2` blocks of one rank-two term of a mechanical system's force Jacobian
+/// ([`OdeSystem::rank_two_terms`]): the term adds `P D_q R` to `∂F/∂q` and `P D_v R` to
+/// `∂F/∂q̇`, with `R` its `2 × n` rows and `P` its `n × 2` inputs
+/// ([`OdeSystem::rank_two_maps`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RankTwo {
+    /// `D_q`, row = output axis, column = axis of `R q`.
+    pub displacement: [[f64; 2]; 2],
+    /// `D_v`, row = output axis, column = axis of `R q̇`.
+    pub velocity: [[f64; 2]; 2],
 }
 
 /// A first-order system `ẏ = f(t, y)` with optional event functions.
@@ -71,6 +84,26 @@ pub trait OdeSystem {
     ) -> bool {
         false
     }
+    /// Number of rank-two terms of the force Jacobian of a `(q, q̇)` system
+    /// ([`OdeSystem::second_order`]): the Jacobian ([`OdeSystem::force_jacobian`] when the
+    /// system has a mass band, else the acceleration rows of [`OdeSystem::jacobian`]) is a
+    /// part the terms leave out plus `Σ_k P_k D_k R_k`, with `D_k` the blocks of
+    /// [`OdeSystem::rank_two_jacobians`]. The generalised-α method folds the terms into its
+    /// factored matrix once per step size and follows their change at every Newton
+    /// iteration by the Woodbury identity. 0 (the default): none.
+    fn rank_two_terms(&self) -> usize {
+        0
+    }
+    /// Term `term`'s maps `(rows, inputs)`: `rows` = `(col, R[0][col], R[1][col])` and
+    /// `inputs` = `(row, P[row][0], P[row][1])` on their non-zeros, natural coordinate
+    /// order, in the form of the Jacobian named in [`OdeSystem::rank_two_terms`].
+    #[allow(clippy::type_complexity)]
+    fn rank_two_maps(&self, _term: usize) -> (&[(usize, f64, f64)], &[(usize, f64, f64)]) {
+        (&[], &[])
+    }
+    /// Writes each term's blocks at `(t, y)` into `blocks` (zero for a term that is
+    /// inactive there). Must not allocate.
+    fn rank_two_jacobians(&mut self, _time: f64, _state: &[f64], _blocks: &mut [RankTwo]) {}
     /// Number of event functions.
     fn n_events(&self) -> usize {
         0
@@ -121,6 +154,14 @@ pub enum Method {
     /// On the rtol-1e-8 bench runs (v_ε = 1e-3·ΩR) the test never fires (DP5 is
     /// accuracy-limited there), so the choice does not change them.
     Automatic,
+    /// Generalised-α (Chung & Hulbert 1993) for `(q, q̇)` systems
+    /// ([`OdeSystem::second_order`]): second order, unconditionally stable on linear
+    /// problems, high-frequency spectral radius [`IntegratorOptions::spectral_radius`]
+    /// (ρ∞ = 1: the trapezoidal rule, no numerical damping), Newton on the exact Jacobian at
+    /// every iteration with the rank-two terms ([`OdeSystem::rank_two_terms`]) by the
+    /// Woodbury identity, adaptive steps from the Zienkiewicz–Xie displacement error
+    /// estimate (`generalized_alpha.rs`, docs/dynamics.md).
+    GeneralizedAlpha,
 }
 
 /// The integrator that actually ran.
@@ -132,15 +173,18 @@ pub enum SolverKind {
     Rodas,
     /// BDF/NDF orders 1–5.
     Bdf,
+    /// Generalised-α.
+    GeneralizedAlpha,
 }
 
 impl SolverKind {
-    /// Short name for messages and output ("dopri5", "rodas4", "bdf").
+    /// Short name for messages and output ("dopri5", "rodas4", "bdf", "generalized-alpha").
     pub fn name(&self) -> &'static str {
         match self {
             SolverKind::DormandPrince => "dopri5",
             SolverKind::Rodas => "rodas4",
             SolverKind::Bdf => "bdf",
+            SolverKind::GeneralizedAlpha => "generalized-alpha",
         }
     }
 }
@@ -160,13 +204,16 @@ pub struct StepStats {
     pub jacobian_calls: usize,
     /// LU factorisations.
     pub factorisations: usize,
+    /// Newton iterations (BDF and generalised-α; each one right-hand side and one solve).
+    pub newton_iterations: usize,
     /// Events located.
     pub events: usize,
 }
 
 /// Integrator options. Defaults: `rtol = 1e-8`, `atol = 1e-10` (state units; pick them from
 /// the clearance), no initial-step guess, `h_max = ∞`, `h_min = 1e-12·|t_end − t_0|`,
-/// 20 million steps, 60 consecutive rejections, output every 0.05 s.
+/// 20 million steps, 60 consecutive rejections, output every 0.05 s, generalised-α
+/// spectral radius ρ∞ = 0.8.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntegratorOptions {
     /// The method.
@@ -187,6 +234,10 @@ pub struct IntegratorOptions {
     pub max_consecutive_rejections: usize,
     /// Output sampling interval `Δt_out` (s), > 0.
     pub sample_interval: f64,
+    /// High-frequency spectral radius ρ∞ of [`Method::GeneralizedAlpha`] (dimensionless),
+    /// in `[0, 1]`: 1 keeps every mode undamped (trapezoidal rule), 0 annihilates the
+    /// highest ones in one step. Read by no other method.
+    pub spectral_radius: f64,
 }
 
 impl Default for IntegratorOptions {
@@ -201,6 +252,7 @@ impl Default for IntegratorOptions {
             max_steps: 20_000_000,
             max_consecutive_rejections: 60,
             sample_interval: 0.05,
+            spectral_radius: 0.8,
         }
     }
 }
@@ -229,6 +281,13 @@ impl IntegratorOptions {
         }
         crate::error::require_positive("min_step_fraction", self.min_step_fraction)?;
         crate::error::require_positive("sample_interval", self.sample_interval)?;
+        if !(0.0..=1.0).contains(&self.spectral_radius) {
+            return Err(DynamicsError::OutOfRange {
+                name: "spectral_radius".into(),
+                value: self.spectral_radius,
+                requirement: "must be in [0, 1]".into(),
+            });
+        }
         Ok(())
     }
 }
@@ -373,6 +432,12 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             );
             driver.run(system, &mut stepper, sink, &mut stats, false)?;
             SolverKind::Bdf
+        }
+        Method::GeneralizedAlpha => {
+            let mut stepper =
+                GeneralizedAlpha::new(system, options.spectral_radius, options.relative_tolerance)?;
+            driver.run(system, &mut stepper, sink, &mut stats, false)?;
+            SolverKind::GeneralizedAlpha
         }
         Method::Automatic => {
             let mut stepper = DormandPrince::new(initial_state.len(), true);

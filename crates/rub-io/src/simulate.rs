@@ -85,6 +85,7 @@ pub fn write_simulation(
         ("rhs_calls", report.stats.rhs_calls),
         ("jacobian_calls", report.stats.jacobian_calls),
         ("factorisations", report.stats.factorisations),
+        ("newton_iterations", report.stats.newton_iterations),
         ("events", report.stats.events),
     ] {
         write_vector(&stats, name, &[value as f64], "1").map_err(&map)?;

@@ -397,6 +397,7 @@ pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunO
         end_time: duration,
         integrator: IntegratorOptions {
             method: settings.method,
+            spectral_radius: settings.spectral_radius,
             relative_tolerance: settings.relative_tolerance,
             absolute_tolerance,
             sample_interval,
