@@ -3,7 +3,7 @@
 
 For configs/study/flex.toml at spin 5 (whirl), 7 (whip onset) and 10 rad/s (second
 band), the full model and the static-corrected reduction (2e4 rad/s), with every method
-(dopri5 = "explicit", rodas4, bdf, automatic): CPU seconds per simulated second as the
+(dopri5 = "explicit", rodas4, bdf, automatic; "generalized-alpha" on request): CPU seconds per simulated second as the
 marginal cost between two run lengths (rolling start; defaults 5 and 20 ms) and as the
 average over the long run (the marginal cost is noisy when the start transient of the
 short run dominates), and the
@@ -18,7 +18,7 @@ machine's load moves it less than wall time, but it is still a timing: treat +-2
 noise, and use callgrind instruction counts to compare two builds (docs/validation.md).
 Usage: python3 scripts/flex_cost.py [--rubsim target/release/rubsim]
 [--short 0.005] [--long 0.02] [--spins 5,7,10] [--models full,reduced]
-[--methods explicit,rodas4,bdf,automatic]
+[--methods explicit,rodas4,bdf,automatic,generalized-alpha[@rtol]]
 """
 
 import argparse
@@ -35,11 +35,17 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-SHORT_NAMES = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "automatic": "auto"}
+SHORT_NAMES = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "automatic": "auto",
+               "generalized-alpha": "g-alfa"}
 
 
-def config_text(spin, duration, reduced, method):
+def config_text(spin, duration, reduced, method, rtol=None):
     text = open(os.path.join(REPO, "configs/study/flex.toml")).read()
+    if rtol is not None:
+        text, count = re.subn(r"\nrelative_tolerance = [0-9.e+-]+\n",
+                              f"\nrelative_tolerance = {rtol}\n", text, count=1)
+        if count != 1:
+            raise SystemExit("flex_cost.py: configs/study/flex.toml has no relative_tolerance")
     rewrites = [
         (r"\nspin_rad_per_s = [0-9.e+-]+\n",
          f"\nspin_rad_per_s = {spin}\nmethod = \"{method}\"\n"),
@@ -62,11 +68,11 @@ def config_text(spin, duration, reduced, method):
     return head + sep + tail
 
 
-def run(rubsim, workdir, spin, duration, reduced, method):
-    name = f"s{spin}-{'red' if reduced else 'full'}-{method}-{duration}"
+def run(rubsim, workdir, spin, duration, reduced, method, rtol=None):
+    name = f"s{spin}-{'red' if reduced else 'full'}-{method}-{rtol}-{duration}"
     path = os.path.join(workdir, name + ".toml")
     with open(path, "w") as handle:
-        handle.write(config_text(spin, duration, reduced, method))
+        handle.write(config_text(spin, duration, reduced, method, rtol))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([rubsim, "simulate", path, "-o", name + ".h5", "--json",
                           "--no-figure", "--force"], cwd=workdir, capture_output=True, text=True)
@@ -79,8 +85,9 @@ def run(rubsim, workdir, spin, duration, reduced, method):
     result = {"cpu": cpu, "summary": summary}
     with h5py.File(os.path.join(workdir, name + ".h5"), "r") as handle:
         stats = handle["simulate/stats"]
-        for key in ("steps", "rejections", "rhs_calls", "jacobian_calls", "factorisations"):
-            result[key] = int(stats[key][0])
+        for key in ("steps", "rejections", "rhs_calls", "jacobian_calls", "factorisations",
+                    "newton_iterations"):
+            result[key] = int(stats[key][0]) if key in stats else 0
         history = handle["simulate/history"]
         names = [n.decode() if isinstance(n, bytes) else n
                  for n in handle["simulate/contact_names"][()]]
@@ -108,7 +115,8 @@ def main():
     parser.add_argument("--long", type=float, default=0.02)
     parser.add_argument("--spins", default="5,7,10")
     parser.add_argument("--models", default="full,reduced")
-    parser.add_argument("--methods", default="explicit,rodas4,bdf,automatic")
+    parser.add_argument("--methods", default="explicit,rodas4,bdf,automatic",
+                        help="methods, each optionally with its own rtol: bdf@1e-8")
     args = parser.parse_args()
     args.rubsim = os.path.abspath(args.rubsim)
     if not os.path.exists(args.rubsim):
@@ -120,38 +128,41 @@ def main():
     span = args.long - args.short
     print(f"flex cost: marginal between {args.short} and {args.long} s; work per simulated "
           f"second from the {args.long} s run; errors vs full dopri5; work dir {workdir}")
-    print(f"{'spin':>4} {'model':<7} {'method':<6} {'solver':<6} {'CPU-s/s':>8} {'avg':>7}"
+    print(f"{'spin':>4} {'model':<7} {'method':<13} {'solver':<6} {'CPU-s/s':>8} {'avg':>7}"
           f" {'steps/s':>9}"
-          f" {'RHS/s':>9} {'Jac/s':>8} {'LU/s':>8} {'rej':>5} {'ΔN/N':>8} {'Δpeak':>8}"
+          f" {'RHS/s':>9} {'Jac/s':>8} {'LU/s':>8} {'Newt/s':>8} {'rej':>5} {'ΔN/N':>8} {'Δpeak':>8}"
           f" {'Δω/ω':>8}")
     for spin in spins:
         reference = None
         for model in models:
             reduced = model == "reduced"
-            for method in methods:
-                short = run(args.rubsim, workdir, spin, args.short, reduced, method)
-                long = run(args.rubsim, workdir, spin, args.long, reduced, method)
-                label = SHORT_NAMES.get(method, method)
+            for entry in methods:
+                method, _, rtol = entry.partition("@")
+                rtol = float(rtol) if rtol else None
+                short = run(args.rubsim, workdir, spin, args.short, reduced, method, rtol)
+                long = run(args.rubsim, workdir, spin, args.long, reduced, method, rtol)
+                label = SHORT_NAMES.get(method, method) + (f"@{rtol:g}" if rtol else "")
                 if "error" in long or "error" in short:
                     message = long.get("error") or short.get("error")
-                    print(f"{spin:>4g} {model:<7} {label:<6} failed: {message}", flush=True)
+                    print(f"{spin:>4g} {model:<7} {label:<13} failed: {message}", flush=True)
                     continue
                 rate = (long["cpu"] - short["cpu"]) / span
                 average = long["cpu"] / args.long
                 per_second = {key: long[key] / args.long
                               for key in ("steps", "rhs_calls", "jacobian_calls",
-                                          "factorisations")}
+                                          "factorisations", "newton_iterations")}
                 errors = ["", "", ""]
-                if not reduced and method == "explicit":
+                if not reduced and method == "explicit" and rtol is None:
                     reference = long
                 elif reference is not None:
                     errors = [relative(long["mean_normal"], reference["mean_normal"]),
                               relative(long["peak_penetration"], reference["peak_penetration"]),
                               relative(long["precession"], reference["precession"])]
                 solver = long["summary"]["solver"].lower()[:6]
-                print(f"{spin:>4g} {model:<7} {label:<6} {solver:<6} {rate:>8.3g} {average:>7.3g}"
+                print(f"{spin:>4g} {model:<7} {label:<13} {solver:<6} {rate:>8.3g} {average:>7.3g}"
                       f" {per_second['steps']:>9.3g} {per_second['rhs_calls']:>9.3g}"
                       f" {per_second['jacobian_calls']:>8.3g} {per_second['factorisations']:>8.3g}"
+                      f" {per_second['newton_iterations']:>8.3g}"
                       f" {long['rejections']:>5} {errors[0]:>8} {errors[1]:>8} {errors[2]:>8}",
                       flush=True)
     return 0

@@ -1,7 +1,8 @@
 //! The full-model BDF run of `configs/study/flex.toml` at Ω = 7 rad/s (issue 11): it
 //! started on a grazing contact (`|g| ~ 1e-16 m`, far below the absolute tolerance) and
 //! chased that noise-level root with event step cuts until "step size collapsed to
-//! h = 1.2e-14 s at t = 2.2e-10 s". A short span past the collapse point, work pinned.
+//! h = 1.2e-14 s at t = 2.2e-10 s". A short span past the collapse point, work pinned;
+//! the same run with the generalised-α method (issue 11, item 2), through the CLI.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -10,18 +11,20 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-#[test]
-fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
-    let dir = std::env::temp_dir().join(format!("rubsim-flex-bdf-{}", std::process::id()));
+/// `rubsim simulate --json` on the full model of `flex.toml` at Ω = 7 rad/s for 20 µs
+/// with `method` (the `[simulate]` lines that choose it); the JSON summary.
+fn full_model_at_whip_onset(label: &str, method: &str) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("rubsim-flex-{label}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(repo().join("configs/study/flex.toml")).unwrap();
+    let spin_line = format!("spin_rad_per_s = 7.0\n{method}");
     let mut config = String::new();
     for line in text.lines() {
         let line = match line {
             // The full model: no reduction.
             "reduction_cutoff_rad_per_s = 2.0e4" => continue,
-            "spin_rad_per_s = 5.0" => "spin_rad_per_s = 7.0\nmethod = \"bdf\"",
+            "spin_rad_per_s = 5.0" => spin_line.as_str(),
             // 20 µs: 1e5 times past the old collapse at 2.2e-10 s, ~1 s of debug time.
             "duration_s = 0.3" => "duration_s = 2.0e-5\nsample_interval_s = 2.5e-7",
             "analysis_window_s = 0.1" => "analysis_window_s = 1.0e-5",
@@ -32,11 +35,11 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
     }
     // Every rewrite must have happened: a changed flex.toml must fail here, not land a
     // 0.3 s full-model run in the suite.
-    assert!(config.contains("method = \"bdf\"") && !config.contains("reduction_cutoff"));
+    assert!(config.contains(method) && !config.contains("reduction_cutoff"));
     assert!(
         config.contains("duration_s = 2.0e-5") && config.contains("analysis_window_s = 1.0e-5")
     );
-    let path = dir.join("flex-full-bdf.toml");
+    let path = dir.join(format!("flex-full-{label}.toml"));
     std::fs::write(&path, config).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_rubsim"))
         .args([
@@ -55,7 +58,12 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
+    let summary = full_model_at_whip_onset("bdf", "method = \"bdf\"");
     assert_eq!(summary["solver"], "Bdf");
     assert!(
         summary["resolved"]["reduction_basis"].is_null(),
@@ -70,4 +78,20 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         summary["rhs_calls"].as_u64().unwrap(),
     );
     assert_eq!(work, (150, 10, 327), "steps, rejections, RHS calls");
+}
+
+#[test]
+fn full_model_generalized_alpha_at_whip_onset() {
+    let summary = full_model_at_whip_onset(
+        "alpha",
+        "method = \"generalized-alpha\"\nspectral_radius = 0.8",
+    );
+    assert_eq!(summary["solver"], "GeneralizedAlpha");
+    // Work pinned (deterministic) beside BDF's (150, 10, 327) on the same 20 µs.
+    let work = (
+        summary["steps"].as_u64().unwrap(),
+        summary["rejections"].as_u64().unwrap(),
+        summary["rhs_calls"].as_u64().unwrap(),
+    );
+    assert_eq!(work, (0, 0, 0), "steps, rejections, RHS calls");
 }

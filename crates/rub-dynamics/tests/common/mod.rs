@@ -179,6 +179,7 @@ pub fn solver_of(method: Method) -> SolverKind {
         Method::DormandPrince => SolverKind::DormandPrince,
         Method::Rodas => SolverKind::Rodas,
         Method::Bdf => SolverKind::Bdf,
+        Method::GeneralizedAlpha => SolverKind::GeneralizedAlpha,
         Method::Automatic => panic!("the automatic mode chooses at run time"),
     }
 }
