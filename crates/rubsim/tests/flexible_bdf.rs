@@ -87,11 +87,12 @@ fn full_model_generalized_alpha_at_whip_onset() {
         "method = \"generalized-alpha\"\nspectral_radius = 0.8",
     );
     assert_eq!(summary["solver"], "GeneralizedAlpha");
-    // Work pinned (deterministic) beside BDF's (150, 10, 327) on the same 20 µs.
+    // Work pinned (deterministic) beside BDF's (150, 10, 327) on the same 20 µs: the
+    // grazing start costs it no rejection.
     let work = (
         summary["steps"].as_u64().unwrap(),
         summary["rejections"].as_u64().unwrap(),
         summary["rhs_calls"].as_u64().unwrap(),
     );
-    assert_eq!(work, (0, 0, 0), "steps, rejections, RHS calls");
+    assert_eq!(work, (101, 0, 204), "steps, rejections, RHS calls");
 }
