@@ -17,76 +17,17 @@ use rub_dynamics::{
     FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, OdeSystem,
     Reduction, SpinProfile, StepSink,
 };
-use rub_model::{
-    BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, ShaftSegment, Support,
-    System,
-};
+use rub_model::System;
 
-const STEEL: Material = Material {
-    youngs_modulus: 2.1e11,
-    shear_modulus: 2.1e11 / 2.6,
-    density: 7850.0,
-};
-const SPIN: f64 = 700.0;
+mod common;
+use common::beam::Forces;
 
-fn shaft(name: &str, diameters: (f64, f64), elements: usize) -> Body {
-    Body::shaft(
-        name,
-        0.0,
-        &[ShaftSegment {
-            element: BeamElement {
-                length: 0.6,
-                outer_diameter: diameters.0,
-                inner_diameter: diameters.1,
-                material: STEEL,
-                theory: BeamTheory::Timoshenko,
-            },
-            elements,
-        }],
-    )
-    .unwrap()
-}
-
+/// The beam rotor/casing with damping, clearance 1e-4 m and μ = 0.2.
 fn system() -> System {
-    let mut rotor = shaft("rotor", (0.02, 0.0), 8);
-    rotor.add_rayleigh_damping(0.0, 1e-5).unwrap();
-    rotor
-        .add_disk(
-            0.3,
-            Disk {
-                mass: 2.0,
-                diametral_inertia: 2.5e-3,
-                polar_inertia: 5.0e-3,
-            },
-        )
-        .unwrap();
-    let mut casing = shaft("stator", (0.12, 0.10), 4);
-    for station in [0.0, 0.6] {
-        casing
-            .add_support(station, Support::isotropic(5e6, 500.0))
-            .unwrap();
-    }
-    let couplings = [0.0, 0.6]
-        .into_iter()
-        .map(|station| Coupling {
-            rotor_station: station,
-            stator_station: station,
-            support: Support::isotropic(1e7, 200.0),
-        })
-        .collect();
-    let contacts = [("seal-1", 0.15), ("seal-2", 0.45)]
-        .into_iter()
-        .map(|(name, station)| ContactStation {
-            name: name.into(),
-            rotor_station: station,
-            stator_station: station,
-            radius: 0.01,
-            clearance: 1e-4,
-            friction_coefficient: 0.2,
-        })
-        .collect();
-    System::new(rotor, casing, couplings, contacts).unwrap()
+    common::beam::system(true, 1e-4, 0.2)
 }
+
+const SPIN: f64 = 700.0;
 
 fn law() -> ContactLaw {
     ContactLaw::new(
@@ -215,21 +156,6 @@ fn banded_dense_jacobian_matches_differences() {
                 "J[{row},{col}] {analytic} vs {numeric}"
             );
         }
-    }
-}
-
-/// Keeps the normal force of each contact at each sample.
-struct Forces<'a> {
-    model: &'a mut EquationsOfMotion,
-    normal: Vec<[f64; 2]>,
-}
-
-impl StepSink for Forces<'_> {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        let mut states = [Default::default(); 2];
-        self.model.contact_states(time, state, &mut states);
-        self.normal
-            .push([states[0].normal_force, states[1].normal_force]);
     }
 }
 

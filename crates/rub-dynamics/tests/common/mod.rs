@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod beam;
+
 use num_complex::Complex64;
 use rub_dynamics::{
     circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, Method, ModelOptions,
