@@ -173,7 +173,7 @@ impl Base {
 
     /// `values ← scale · (M values)` in the banded form (the Newton right-hand side in
     /// forces), `scale · values` in the dense one.
-    fn to_base_space(&mut self, scale: f64, values: &mut [f64]) {
+    fn scale_into_base(&mut self, scale: f64, values: &mut [f64]) {
         match self {
             Base::Banded(banded) => {
                 for (new, &old) in banded.order.iter().enumerate() {
@@ -537,7 +537,7 @@ impl Stepper for GeneralizedAlpha {
                     + self.alpha_m * self.acceleration[i]
                     - self.rate[n + i]);
             }
-            self.base.to_base_space(1.0 / one_f, &mut self.increment);
+            self.base.scale_into_base(1.0 / one_f, &mut self.increment);
             if !self.terms.is_empty() {
                 system.rank_two_jacobians(stage_time, &self.stage, &mut self.blocks);
             }

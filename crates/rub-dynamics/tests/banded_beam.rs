@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use rub_dynamics::{
     contact_force, integrate, ContactGeometry, ContactKinematics, ContactLaw, EquationsOfMotion,
     FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, OdeSystem,
-    Reduction, SpinProfile, StepSink,
+    Reduction, SpinProfile,
 };
 use rub_model::System;
 
