@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod beam;
+
 use num_complex::Complex64;
 use rub_dynamics::{
     circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, Method, ModelOptions,
@@ -179,6 +181,7 @@ pub fn solver_of(method: Method) -> SolverKind {
         Method::DormandPrince => SolverKind::DormandPrince,
         Method::Rodas => SolverKind::Rodas,
         Method::Bdf => SolverKind::Bdf,
+        Method::GeneralizedAlpha => SolverKind::GeneralizedAlpha,
         Method::Automatic => panic!("the automatic mode chooses at run time"),
     }
 }
