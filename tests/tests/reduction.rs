@@ -265,11 +265,16 @@ fn a_rest_start_of_a_reduced_model_has_the_requested_contact_displacements() {
     let exact = nalgebra::DVector::from_column_slice(&outside);
     let direct = &map * exact;
     for (got, want) in direct.iter().zip(&target) {
-        assert!((got - want).abs() <= 1e-9 * want, "full model: {got:e} vs {want:e}");
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "full model: {got:e} vs {want:e}"
+        );
     }
     let lost = projected_contacts(&outside);
     assert!(
-        lost.iter().zip(&target).any(|(got, want)| (got - want).abs() > 0.05 * want),
+        lost.iter()
+            .zip(&target)
+            .any(|(got, want)| (got - want).abs() > 0.05 * want),
         "the projected physical shape loses amplitude: {lost:?}"
     );
 }

@@ -287,7 +287,8 @@ pub(crate) fn perturbed_rest(
 ) -> Result<Vec<f64>, String> {
     let real = system.coupled().real_form();
     let target = vec![perturbation; system.contacts().len()];
-    real.rest_displacement(&target, model.reduction_basis()).ok_or_else(|| {
-        "contact maps are linearly dependent: cannot place the start perturbation".to_string()
-    })
+    real.rest_displacement(&target, model.reduction_basis())
+        .ok_or_else(|| {
+            "contact maps are linearly dependent: cannot place the start perturbation".to_string()
+        })
 }

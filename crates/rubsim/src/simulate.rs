@@ -273,12 +273,14 @@ fn initial_state(
                 .iter()
                 .map(|c| offset_fraction * c.clearance)
                 .collect();
-            let displacement = real.rest_displacement(&target, model.reduction_basis()).ok_or_else(|| {
-                InputError(
+            let displacement = real
+                .rest_displacement(&target, model.reduction_basis())
+                .ok_or_else(|| {
+                    InputError(
                     "simulate.initial_state = \"rest\": the contact stations are not independent"
                         .into(),
                 )
-            })?;
+                })?;
             Ok((displacement, vec![0.0; real.n_dofs()]))
         }
     }
@@ -396,7 +398,8 @@ pub fn run_case_observed(
     let absolute_tolerance = settings
         .absolute_tolerance
         .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
-    let (displacement, velocity) = initial_state(case, settings, start_spin, contact_stiffness, &model)?;
+    let (displacement, velocity) =
+        initial_state(case, settings, start_spin, contact_stiffness, &model)?;
     let state = model.state_from_physical(&displacement, &velocity)?;
     // Recorded stations: x(t) = r_x · q(t), y(t) = r_y · q(t) over the physical
     // coordinates; record only the coordinates the rows touch.
