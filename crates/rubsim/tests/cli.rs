@@ -227,12 +227,14 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
 #[test]
 fn simulate_records_the_automatic_choice_and_its_reason() {
     let dir = scratch("simulate-automatic");
-    // The default case (whirl at 0.025, k_c = 400, v_ε = 1e-3·ΩR) over 5 units.
+    // The default case (whirl at 0.025, k_c = 400, v_ε = 1e-3·ΩR) over 20 units: the
+    // trial covers the first 5 % (1 unit), where BDF's 179 steps × 2 are fewer than DP5
+    // needs (over 5 units the 0.25-unit trial is too short for BDF to win: 96 × 2 ≥ 110).
     let case = rub_default_case()
         .replace("method = \"bdf\"", "method = \"automatic\"")
-        .replace("duration_s = 600.0", "duration_s = 5.0")
-        .replace("analysis_window_s = 240.0", "analysis_window_s = 2.0");
-    assert!(case.contains("method = \"automatic\"") && case.contains("duration_s = 5.0"));
+        .replace("duration_s = 600.0", "duration_s = 20.0")
+        .replace("analysis_window_s = 240.0", "analysis_window_s = 8.0");
+    assert!(case.contains("method = \"automatic\"") && case.contains("duration_s = 20.0"));
     let config = dir.join("auto.toml");
     std::fs::write(&config, &case).unwrap();
     let path = config.to_str().unwrap();
