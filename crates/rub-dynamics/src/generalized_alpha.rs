@@ -47,7 +47,7 @@ use rub_model::band::BandMatrix;
 use rub_model::lu;
 
 use crate::error::{DynamicsError, Result};
-use crate::iteration::jacobian;
+use crate::iteration::{jacobian, load_force_jacobian};
 use crate::ode::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
@@ -106,14 +106,7 @@ impl Base {
                     factors,
                     ..
                 } = &mut **banded;
-                stiffness.clear();
-                damping.clear();
-                let written = system.force_jacobian(time, state, stiffness, damping);
-                assert!(
-                    written,
-                    "a system with a mass band must write its force Jacobian"
-                );
-                stats.jacobian_calls += 1;
+                load_force_jacobian(system, (time, state), (stiffness, damping), stats);
                 factors.set_combination((leading, mass), (-c_v, damping), (-c_q, stiffness));
                 factors.factor().is_ok()
             }

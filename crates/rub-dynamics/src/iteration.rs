@@ -44,6 +44,25 @@ struct Banded {
     product: Vec<f64>,
 }
 
+/// Writes `∂F/∂q`, `∂F/∂q̇` of a system with a mass band at `(time, state)` into the cleared
+/// bands (in the band order), counted as one Jacobian evaluation. Shared by the iteration
+/// matrix and generalised-α's factored matrix.
+pub(crate) fn load_force_jacobian<S: OdeSystem>(
+    system: &mut S,
+    (time, state): (f64, &[f64]),
+    (stiffness, damping): (&mut BandMatrix, &mut BandMatrix),
+    stats: &mut StepStats,
+) {
+    stiffness.clear();
+    damping.clear();
+    let written = system.force_jacobian(time, state, stiffness, damping);
+    assert!(
+        written,
+        "a system with a mass band must write its force Jacobian"
+    );
+    stats.jacobian_calls += 1;
+}
+
 /// LU factors of `I − cJ` (full or on the second-order Schur complement).
 pub(crate) struct IterationMatrix {
     dimension: usize,
@@ -133,15 +152,12 @@ impl IterationMatrix {
             .banded
             .as_mut()
             .expect("load_banded on a banded iteration matrix");
-        banded.stiffness.clear();
-        banded.damping.clear();
-        let written =
-            system.force_jacobian(time, state, &mut banded.stiffness, &mut banded.damping);
-        assert!(
-            written,
-            "a system with a mass band must write its force Jacobian"
+        load_force_jacobian(
+            system,
+            (time, state),
+            (&mut banded.stiffness, &mut banded.damping),
+            stats,
         );
-        stats.jacobian_calls += 1;
     }
 
     /// [`IterationMatrix::factor`] for an attempt of `solver` at `(time, step)`: counts the
