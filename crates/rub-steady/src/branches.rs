@@ -362,7 +362,7 @@ pub fn trace_branch(
 
 /// Changes of the unstable count between consecutive points: a complex pair is a Hopf
 /// point; a real eigenvalue is a fold if one lies between the points, else a real crossing.
-fn crossings(points: &[BranchPoint], folds: &[Fold]) -> (Vec<Hopf>, Vec<RealCrossing>) {
+pub(crate) fn crossings(points: &[BranchPoint], folds: &[Fold]) -> (Vec<Hopf>, Vec<RealCrossing>) {
     let mut hopf = Vec::new();
     let mut real = Vec::new();
     for pair in points.windows(2) {
@@ -430,7 +430,7 @@ fn crossings(points: &[BranchPoint], folds: &[Fold]) -> (Vec<Hopf>, Vec<RealCros
 
 /// Whether `solution` lies on `branch` (same spin, `ω` and `|d_j|` within 1e-4 relative
 /// on a segment of the branch that brackets the spin).
-fn on_branch(branch: &Branch, solution: &SteadySolution) -> bool {
+pub(crate) fn on_branch(branch: &Branch, solution: &SteadySolution) -> bool {
     branch.points.windows(2).any(|pair| {
         let (a, b) = (&pair[0].solution, &pair[1].solution);
         let (lo, hi) = (a.spin.min(b.spin), a.spin.max(b.spin));
@@ -451,7 +451,7 @@ fn on_branch(branch: &Branch, solution: &SteadySolution) -> bool {
 }
 
 /// Seeds from the analytic solver: `(seed, forces, spin)`.
-fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<Vec<(Seed, ContactForces, f64)>> {
+pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<Vec<(Seed, ContactForces, f64)>> {
     let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
     for phases in &request.whirl_phases {
@@ -823,4 +823,24 @@ pub fn solutions_at(
         }
     }
     out
+}
+
+/// The report of traced `branches`: their stable segments, predicted jumps and
+/// coexistence intervals, as [`trace_branches`] assembles them (shared with the
+/// exact-friction branches of [`crate::coulomb`]).
+pub(crate) fn assemble_report(
+    branches: Vec<Branch>,
+    failed_seeds: Vec<(Seed, String)>,
+) -> BranchReport {
+    let stable_segments = stable_segments(&branches);
+    let (jump_up, jump_down) = jumps(&branches, &stable_segments);
+    let coexistence = coexistence(&stable_segments);
+    BranchReport {
+        branches,
+        stable_segments,
+        jump_up,
+        jump_down,
+        coexistence,
+        failed_seeds,
+    }
 }

@@ -16,6 +16,7 @@
 
 pub mod branches;
 pub mod continuation;
+pub mod coulomb;
 pub mod error;
 pub mod model;
 pub mod parameter;
@@ -31,6 +32,10 @@ pub use branches::{
 pub use continuation::{
     continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,
     ContinuationWork, FoldPoint, Problem, StopReason,
+};
+pub use coulomb::{
+    trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,
+    CoulombModel, CoulombPoint, ExactBranchReport, Transition,
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};

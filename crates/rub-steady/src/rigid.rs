@@ -321,51 +321,14 @@ impl RigidContactModel {
                 })?;
         let matrix = &a - &b * solved;
 
-        let constraints = {
-            let mut h = DMatrix::<f64>::zeros(n_c + multipliers, dim);
-            h.view_mut((0, 0), (n_c, dim)).copy_from(&position_rows);
-            h.view_mut((n_c, 0), (multipliers, dim))
-                .copy_from(&velocity_rows);
-            for mut row in h.row_iter_mut() {
-                let norm = row.norm();
-                if norm > 0.0 {
-                    row /= norm;
-                }
-            }
-            h
-        };
-        let gram = &constraints * constraints.transpose();
-        let inverse = gram.try_inverse().ok_or(SteadyError::Singular {
-            what: "constraint Gram matrix H Hᵀ".into(),
-            spin,
-        })?;
-        let projector =
-            DMatrix::<f64>::identity(dim, dim) - constraints.transpose() * inverse * &constraints;
-        let eigen = SymmetricEigen::new(0.5 * (&projector + projector.transpose()));
-        let kept: Vec<usize> = (0..dim).filter(|&i| eigen.eigenvalues[i] > 0.5).collect();
-        let expected = dim - n_c - multipliers;
-        if kept.len() != expected {
-            return Err(SteadyError::Singular {
-                what: format!(
-                    "constraint subspace (dimension {} instead of {expected})",
-                    kept.len()
-                ),
-                spin,
-            });
-        }
-        let basis = DMatrix::from_fn(dim, kept.len(), |row, col| {
-            eigen.eigenvectors[(row, kept[col])]
-        });
-        let image = &matrix * &basis;
-        let reduced = basis.transpose() * &image;
-        let outside = &image - &basis * &reduced;
-        let leakage = outside.amax() / matrix.amax().max(f64::MIN_POSITIVE);
-        Ok(ConstrainedLinearisation {
-            basis,
-            matrix,
-            reduced,
-            leakage,
-        })
+        let mut constraints = DMatrix::<f64>::zeros(n_c + multipliers, dim);
+        constraints
+            .view_mut((0, 0), (n_c, dim))
+            .copy_from(&position_rows);
+        constraints
+            .view_mut((n_c, 0), (multipliers, dim))
+            .copy_from(&velocity_rows);
+        restrict_to_constraints(matrix, constraints, spin)
     }
 
     /// The stability of `solution`: eigenvalues of the constrained linearisation without
@@ -521,4 +484,59 @@ pub fn rigid_points(system: &System, request: &crate::BranchRequest) -> Result<V
             .then(a.spin.total_cmp(&b.spin))
     });
     Ok(out)
+}
+
+/// `A_c` restricted to the constraint subspace `null H` (rows of `constraints`, any
+/// scaling): the orthonormal basis `Z` (eigenvectors of the projector
+/// `I − Hᵀ(HHᵀ)⁻¹H`, rows normalised, with eigenvalue 1), `Zᵀ A_c Z` and the leakage.
+/// Shared by the rigid-contact and the exact-friction ([`crate::coulomb`]) linearisations.
+pub(crate) fn restrict_to_constraints(
+    matrix: DMatrix<f64>,
+    mut constraints: DMatrix<f64>,
+    spin: f64,
+) -> Result<ConstrainedLinearisation> {
+    let dim = matrix.nrows();
+    let rows = constraints.nrows();
+    let basis = if rows == 0 {
+        DMatrix::<f64>::identity(dim, dim)
+    } else {
+        for mut row in constraints.row_iter_mut() {
+            let norm = row.norm();
+            if norm > 0.0 {
+                row /= norm;
+            }
+        }
+        let gram = &constraints * constraints.transpose();
+        let inverse = gram.try_inverse().ok_or(SteadyError::Singular {
+            what: "constraint Gram matrix H Hᵀ".into(),
+            spin,
+        })?;
+        let projector =
+            DMatrix::<f64>::identity(dim, dim) - constraints.transpose() * inverse * &constraints;
+        let eigen = SymmetricEigen::new(0.5 * (&projector + projector.transpose()));
+        let kept: Vec<usize> = (0..dim).filter(|&i| eigen.eigenvalues[i] > 0.5).collect();
+        let expected = dim - rows;
+        if kept.len() != expected {
+            return Err(SteadyError::Singular {
+                what: format!(
+                    "constraint subspace (dimension {} instead of {expected})",
+                    kept.len()
+                ),
+                spin,
+            });
+        }
+        DMatrix::from_fn(dim, kept.len(), |row, col| {
+            eigen.eigenvectors[(row, kept[col])]
+        })
+    };
+    let image = &matrix * &basis;
+    let reduced = basis.transpose() * &image;
+    let outside = &image - &basis * &reduced;
+    let leakage = outside.amax() / matrix.amax().max(f64::MIN_POSITIVE);
+    Ok(ConstrainedLinearisation {
+        basis,
+        matrix,
+        reduced,
+        leakage,
+    })
 }

@@ -1,0 +1,1170 @@
+//! Steady whirl and whip with exact (set-valued) Coulomb friction and the compliant
+//! normal law of the integrator: the `v_ε → 0` limit of [`crate::SteadyModel`]'s branches,
+//! whose `k_c → ∞` limit is [`crate::rigid`] (physics.md §3, "Coulomb friction as the
+//! set-valued limit"; docs/analytic.md, "The exact friction limit").
+//!
+//! The equations are `M q̈ + (C + ΩG) q̇ + K q = Σ_j P_jᵀ f_j` (`rub_model::RealForm`,
+//! `P_j` the `2 × n` map of the relative contact displacement `d_j`) with
+//! `f_j = −N_j u_j + F_j t_j` (`u_j = d_j/|d_j|`, `t_j = i u_j`, physics.md §1). The normal
+//! force `N_j = N(δ_j, δ̇_j)` is the integrator's own law (`rub_dynamics::evaluate_contact`
+//! with the friction switched off), `δ_j = |d_j| − C_j`, `δ̇_j = u_j·ḋ_j`. Each contact is
+//! labelled ([`CoulombContact`]):
+//!
+//! * **rolling**: the slip `s_j = t_j·ḋ_j + ΩR_j = 0` is a constraint and `F_j` its
+//!   multiplier, admissible while `|F_j| ≤ μ_j N_j`;
+//! * **slipping** with direction `σ_j = sgn v_j`: `F_j = −μ_j N_j σ_j`, admissible while
+//!   `σ_j v_j ≥ 0`;
+//!
+//! and every contact must press, `N_j > 0`. In the frame rotating at the precession `ω`
+//! (the rotation of [`crate::SteadyModel`]) the state `x = [q, v]` obeys
+//! `q' = v − ωJq`, `v' = M⁻¹(−Kq − (C + ΩG)v + Σ P_jᵀ f_j) − ωJv`; a circular orbit is an
+//! equilibrium. Unknowns `[q, v, ω, F_rolling]`, equations the `2n` rates, the phase
+//! condition `Im d₁ = 0` and one slip row per rolling contact. On the orbit `δ̇_j = 0`, so
+//! the normal damping does not enter the solution; it enters its linearisation.
+//!
+//! **Linearisation** (index reduction on the velocity-level slip rows, as
+//! [`crate::rigid`]): `x' = A x + B λ` with `λ` the rolling multipliers `δF_j` and
+//! `H_v x = 0` the linearised slip rows `t_jᵀP_jδv − (u_j·ḋ_j)(t_jᵀP_jδq)/|d_j|`. Then
+//! `λ = −(H_v B)⁻¹H_v A x`, `A_c = (I − B(H_v B)⁻¹H_v)A` maps `null H_v` into itself, and
+//! `Zᵀ A_c Z` (dimension `2n − n_rolling`) has the eigenvalues. `A` carries `∂N/∂δ` and
+//! `∂N/∂δ̇` of the compliant law (the normal damping). A slipping contact is smooth (its
+//! `σ_j` is constant nearby). The rotation's zero is removed as in [`crate::stability()`]:
+//! with a compliant normal law the rolling solutions are isolated in the relative contact
+//! phases (`|d_j| = ΩR_j/W` fixes each penetration), so only the rotation is neutral.
+//!
+//! **Continuation**: [`CoulombModel`] is a [`Problem`] at fixed labels; [`trace_exact_branch`]
+//! continues it, and where a label's admissibility ends (a rolling contact reaches
+//! `|F_j| = μ_j N_j`, a slipping one `v_j = 0`, a contact `N_j = 0`) it locates the
+//! boundary by Newton on the rates with the boundary condition appended, changes the label
+//! (stick ↔ slip; lift-off ends the branch) and continues on the other side. A label change
+//! that keeps the direction in spin is continuous (the same family goes on); one that turns
+//! back is a nonsmooth fold.
+//!
+//! Units SI; `ω` signed (forward > 0), `Ω` the spin (rad/s). No IO.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use rub_analytic::RubModel;
+use rub_dynamics::{
+    evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
+};
+use rub_model::system::CoordinatePair;
+use rub_model::System;
+
+use crate::branches::{BranchPoint, BranchReport, BranchRequest, Fold, Seed};
+use crate::continuation::{
+    continue_branch, newton, ContinuationPoint, ContinuationSettings, ContinuationWork, Problem,
+    StopReason,
+};
+use crate::error::{Result, SteadyError};
+use crate::rigid::{restrict_to_constraints, ConstrainedLinearisation};
+use crate::solution::{
+    matched_analytic_model, orbit_state, rolling_forces, ContactRegime, SteadyContact,
+    SteadySolution,
+};
+use crate::stability::{contact_mode_shape, stability_of_matrix, Stability};
+use crate::{Branch, SteadyModel};
+
+/// The kinematics label of one contact in an exact-friction steady solution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CoulombContact {
+    /// No slip, `|F| ≤ μN` (whirl).
+    Rolling,
+    /// Slip of sign `direction` (`+1` forward: whip; `−1` backward), `F = −μN·direction`.
+    Slipping {
+        /// `sgn v` (±1).
+        direction: f64,
+    },
+}
+
+impl CoulombContact {
+    /// Lower-case name for output ("rolling", "slipping", "backward-slipping").
+    pub fn name(&self) -> &'static str {
+        match self {
+            CoulombContact::Rolling => "rolling",
+            CoulombContact::Slipping { direction } if *direction > 0.0 => "slipping",
+            CoulombContact::Slipping { .. } => "backward-slipping",
+        }
+    }
+}
+
+/// One contact of a point: forces, slip and the geometry of the contact frame.
+#[derive(Debug, Clone, Copy)]
+struct ContactEval {
+    response: ContactResponse,
+    distance: f64,
+    normal: [f64; 2],
+    tangent: [f64; 2],
+    /// `∂N/∂d` and `∂N/∂ḋ` (row vectors, 2 each).
+    normal_by_displacement: [f64; 2],
+    normal_by_velocity: [f64; 2],
+    /// `F_t` (N): the multiplier (rolling) or `−μN σ` (slipping).
+    friction: f64,
+}
+
+/// Why a label stops being admissible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundaryKind {
+    /// A rolling contact reaches the cone `|F| = μN` (it starts to slip).
+    StickToSlip,
+    /// A slipping contact's slip reaches zero (it sticks).
+    SlipToStick,
+    /// A contact's normal force reaches zero (it opens).
+    LiftOff,
+    /// The precession reaches zero.
+    Precession,
+}
+
+/// A label change (or a branch end) on a traced exact-friction branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition {
+    /// Spin (rad/s), located to Newton's tolerance.
+    pub spin: f64,
+    /// Precession `ω` (rad/s).
+    pub precession: f64,
+    /// Contact index.
+    pub contact: usize,
+    /// What happens.
+    pub kind: BoundaryKind,
+    /// `true` if the branch goes on in the same spin direction with the new label (a
+    /// continuous change of regime), `false` if it turns back (a nonsmooth fold) or ends.
+    pub continuous: bool,
+}
+
+/// The exact-friction equations of one isotropic rotor–stator model at fixed labels.
+#[derive(Debug, Clone)]
+pub struct CoulombModel {
+    mass_inverse: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    gyroscopic: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    relative_x: DMatrix<f64>,
+    relative_y: DMatrix<f64>,
+    pairs: Vec<CoordinatePair>,
+    laws: Vec<ContactLaw>,
+    radii: Vec<f64>,
+    clearances: Vec<f64>,
+    friction_coefficients: Vec<f64>,
+    n: usize,
+    labels: Vec<CoulombContact>,
+    /// Force scale (N) of the margins.
+    force_scale: f64,
+    /// The last point [`Problem::admissible`] refused: `(unknowns, spin)`.
+    refused: Option<(Vec<f64>, f64)>,
+}
+
+impl CoulombModel {
+    /// The exact-friction equations of `system` with the normal laws of `laws` (one per
+    /// contact; their friction laws are not used), every contact rolling.
+    pub fn new(system: &System, laws: Vec<ContactLaw>) -> Result<Self> {
+        let coupled = system.coupled();
+        coupled
+            .complex_form()
+            .map_err(|error| SteadyError::Anisotropic(error.to_string()))?;
+        let contacts = system.contacts();
+        if laws.len() != contacts.len() {
+            return Err(SteadyError::OutOfRange {
+                name: "number of contact laws".into(),
+                value: laws.len() as f64,
+                requirement: format!("must equal the number of contacts ({})", contacts.len()),
+            });
+        }
+        let real = coupled.real_form();
+        let n = real.n_dofs();
+        let mass_inverse = real
+            .mass
+            .clone()
+            .try_inverse()
+            .ok_or(SteadyError::Singular {
+                what: "mass matrix".into(),
+                spin: 0.0,
+            })?;
+        Ok(Self {
+            mass_inverse,
+            damping: real.damping.clone(),
+            gyroscopic: real.gyroscopic.clone(),
+            stiffness: real.stiffness.clone(),
+            relative_x: &real.rotor_contact_x - &real.stator_contact_x,
+            relative_y: &real.rotor_contact_y - &real.stator_contact_y,
+            pairs: real.pairs.clone(),
+            laws,
+            radii: contacts.iter().map(|c| c.radius).collect(),
+            clearances: contacts.iter().map(|c| c.clearance).collect(),
+            friction_coefficients: contacts.iter().map(|c| c.friction_coefficient).collect(),
+            n,
+            labels: vec![CoulombContact::Rolling; contacts.len()],
+            force_scale: 1.0,
+            refused: None,
+        })
+    }
+
+    /// Number of real coordinates `n` (the state is `[q, q̇]`, length `2n`).
+    pub fn n_coordinates(&self) -> usize {
+        self.n
+    }
+
+    /// Number of contacts.
+    pub fn n_contacts(&self) -> usize {
+        self.radii.len()
+    }
+
+    /// The current labels.
+    pub fn labels(&self) -> &[CoulombContact] {
+        &self.labels
+    }
+
+    /// Sets the labels (the unknowns' layout follows: one `F_j` per rolling contact).
+    pub fn set_labels(&mut self, labels: Vec<CoulombContact>) -> Result<()> {
+        if labels.len() != self.n_contacts() {
+            return Err(SteadyError::OutOfRange {
+                name: "number of contact labels".into(),
+                value: labels.len() as f64,
+                requirement: format!("must equal the number of contacts ({})", self.n_contacts()),
+            });
+        }
+        self.labels = labels;
+        Ok(())
+    }
+
+    /// Rolling contacts, in index order (the order of the `F_j` unknowns).
+    fn rolling(&self) -> Vec<usize> {
+        (0..self.n_contacts())
+            .filter(|&j| self.labels[j] == CoulombContact::Rolling)
+            .collect()
+    }
+
+    fn map_row(&self, contact: usize, vector: &[f64]) -> [f64; 2] {
+        let row = |map: &DMatrix<f64>| {
+            (0..self.n)
+                .map(|col| map[(contact, col)] * vector[col])
+                .sum::<f64>()
+        };
+        [row(&self.relative_x), row(&self.relative_y)]
+    }
+
+    /// Contact `j` at unknowns `u` and spin `Ω`.
+    fn contact(&self, contact: usize, unknowns: &[f64], spin: f64) -> ContactEval {
+        let n = self.n;
+        let displacement = self.map_row(contact, &unknowns[..n]);
+        let velocity = self.map_row(contact, &unknowns[n..2 * n]);
+        // The integrator's normal law: friction off (μ = 0), so the force is −N u.
+        let response = evaluate_contact(
+            &self.laws[contact],
+            &ContactGeometry {
+                radius: self.radii[contact],
+                clearance: self.clearances[contact],
+                friction_coefficient: 0.0,
+            },
+            &ContactKinematics {
+                displacement,
+                velocity,
+                spin,
+                bristle: 0.0,
+            },
+        );
+        let distance = displacement[0].hypot(displacement[1]).max(f64::MIN_POSITIVE);
+        let normal = [displacement[0] / distance, displacement[1] / distance];
+        let tangent = [-normal[1], normal[0]];
+        // ∂(−N u)/∂d = −u ∂N/∂d − N t tᵀ/r, and uᵀt = 0: ∂N/∂d = −uᵀ ∂(−Nu)/∂d.
+        let project = |jac: &[[f64; 2]; 2]| {
+            [
+                -(normal[0] * jac[0][0] + normal[1] * jac[1][0]),
+                -(normal[0] * jac[0][1] + normal[1] * jac[1][1]),
+            ]
+        };
+        let normal_by_displacement = project(&response.jacobian_displacement);
+        let normal_by_velocity = project(&response.jacobian_velocity);
+        let friction = match self.labels[contact] {
+            CoulombContact::Rolling => {
+                let index = self.rolling().iter().position(|&j| j == contact);
+                index.map_or(0.0, |k| unknowns[2 * n + 1 + k])
+            }
+            CoulombContact::Slipping { direction } => {
+                -self.friction_coefficients[contact] * response.normal_force * direction
+            }
+        };
+        ContactEval {
+            response,
+            distance,
+            normal,
+            tangent,
+            normal_by_displacement,
+            normal_by_velocity,
+            friction,
+        }
+    }
+
+    /// `(Jy)` of the rotation's generator on an `n`-vector (physics.md §1).
+    fn generator(&self, vector: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; vector.len()];
+        for pair in &self.pairs {
+            out[pair.x_plane] = -pair.y_sign * vector[pair.y_plane];
+            out[pair.y_plane] = pair.y_sign * vector[pair.x_plane];
+        }
+        out
+    }
+
+    /// Adds `factor × J` on the block whose rows and columns start at `row`, `col`.
+    fn add_generator(&self, matrix: &mut DMatrix<f64>, row: usize, col: usize, factor: f64) {
+        for pair in &self.pairs {
+            let (x, y) = (pair.x_plane, pair.y_plane);
+            matrix[(row + x, col + y)] -= factor * pair.y_sign;
+            matrix[(row + y, col + x)] += factor * pair.y_sign;
+        }
+    }
+
+    /// The slip `v_j = t_j·ḋ_j + ΩR_j` (m/s).
+    fn slip(&self, eval: &ContactEval) -> f64 {
+        eval.response.slip_velocity
+    }
+
+    /// Per contact `(N_j, F_j, v_j)` at unknowns `u`, spin `Ω`.
+    pub fn forces(&self, unknowns: &[f64], spin: f64) -> Vec<(f64, f64, f64)> {
+        (0..self.n_contacts())
+            .map(|j| {
+                let eval = self.contact(j, unknowns, spin);
+                (eval.response.normal_force, eval.friction, self.slip(&eval))
+            })
+            .collect()
+    }
+
+    /// The admissibility margins (dimensionless, ≥ 0 inside): per contact the normal force
+    /// `N_j/N_s`, and the cone `(μN_j − |F_j|)/(μN_s)` (rolling) or the slip
+    /// `σ_j v_j/(|Ω|R_j)` (slipping); last the precession `−ω/|ω_s|`.
+    fn margins(&self, unknowns: &[f64], spin: f64) -> Vec<(usize, BoundaryKind, f64)> {
+        let mut out = Vec::new();
+        for j in 0..self.n_contacts() {
+            let eval = self.contact(j, unknowns, spin);
+            let normal = eval.response.normal_force;
+            // The penetration, signed, so the margin is smooth through N = 0 (on a
+            // steady orbit δ̇ = 0 and N > 0 exactly when δ > 0).
+            out.push((
+                j,
+                BoundaryKind::LiftOff,
+                eval.response.penetration / self.clearances[j],
+            ));
+            match self.labels[j] {
+                CoulombContact::Rolling => {
+                    let mu = self.friction_coefficients[j];
+                    out.push((
+                        j,
+                        BoundaryKind::StickToSlip,
+                        (mu * normal - eval.friction.abs()) / (mu * self.force_scale),
+                    ));
+                }
+                CoulombContact::Slipping { direction } => {
+                    let speed = (spin * self.radii[j]).abs().max(f64::MIN_POSITIVE);
+                    out.push((j, BoundaryKind::SlipToStick, direction * self.slip(&eval) / speed));
+                }
+            }
+        }
+        let precession = unknowns[2 * self.n];
+        out.push((0, BoundaryKind::Precession, -precession.signum()));
+        out
+    }
+
+    /// The rates `[q', v']` (length `2n`), and when `jacobians` is given, `∂/∂[q, v]`
+    /// (`2n × 2n`), `∂/∂F_rolling` (`2n × n_r`) and `∂/∂Ω` (length `2n`).
+    #[allow(clippy::type_complexity)]
+    fn rates(
+        &self,
+        unknowns: &[f64],
+        spin: f64,
+        mut jacobians: Option<(&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DVector<f64>)>,
+    ) -> (Vec<f64>, Vec<ContactEval>) {
+        let n = self.n;
+        let (q, rest) = unknowns.split_at(n);
+        let v = &rest[..n];
+        let omega = unknowns[2 * n];
+        let evals: Vec<ContactEval> = (0..self.n_contacts())
+            .map(|j| self.contact(j, unknowns, spin))
+            .collect();
+        let mut generalised = DVector::<f64>::zeros(n);
+        let mut by_q = DMatrix::<f64>::zeros(n, n);
+        let mut by_v = DMatrix::<f64>::zeros(n, n);
+        let rolling = self.rolling();
+        let mut by_f = DMatrix::<f64>::zeros(n, rolling.len());
+        for (j, eval) in evals.iter().enumerate() {
+            let ContactEval {
+                response,
+                distance,
+                normal,
+                tangent,
+                normal_by_displacement,
+                normal_by_velocity,
+                friction,
+            } = *eval;
+            let force = [
+                -response.normal_force * normal[0] + friction * tangent[0],
+                -response.normal_force * normal[1] + friction * tangent[1],
+            ];
+            let slipping = match self.labels[j] {
+                CoulombContact::Rolling => None,
+                CoulombContact::Slipping { direction } => {
+                    Some(-self.friction_coefficients[j] * direction)
+                }
+            };
+            // ∂f/∂d = ∂(−Nu)/∂d − F u tᵀ/r (+ c t ∂N/∂d slipping, F = cN);
+            // ∂f/∂ḋ = ∂(−Nu)/∂ḋ (+ c t ∂N/∂ḋ).
+            let mut by_d = response.jacobian_displacement;
+            let mut by_rate = response.jacobian_velocity;
+            if response.normal_force > 0.0 {
+                for row in 0..2 {
+                    for col in 0..2 {
+                        by_d[row][col] -= friction * normal[row] * tangent[col] / distance;
+                        if let Some(c) = slipping {
+                            by_d[row][col] += c * tangent[row] * normal_by_displacement[col];
+                            by_rate[row][col] += c * tangent[row] * normal_by_velocity[col];
+                        }
+                    }
+                }
+            } else {
+                // An open contact carries no force; a rolling multiplier still acts.
+                for row in 0..2 {
+                    for col in 0..2 {
+                        by_d[row][col] = -friction * normal[row] * tangent[col] / distance;
+                        by_rate[row][col] = 0.0;
+                    }
+                }
+            }
+            let p = |axis: usize, col: usize| {
+                if axis == 0 {
+                    self.relative_x[(j, col)]
+                } else {
+                    self.relative_y[(j, col)]
+                }
+            };
+            for row in 0..n {
+                generalised[row] += p(0, row) * force[0] + p(1, row) * force[1];
+            }
+            if jacobians.is_some() {
+                for row in 0..n {
+                    for a in 0..2 {
+                        let pa = p(a, row);
+                        if pa == 0.0 {
+                            continue;
+                        }
+                        for b in 0..2 {
+                            let (kd, kv) = (by_d[a][b], by_rate[a][b]);
+                            for col in 0..n {
+                                let pb = p(b, col);
+                                by_q[(row, col)] += pa * kd * pb;
+                                by_v[(row, col)] += pa * kv * pb;
+                            }
+                        }
+                    }
+                }
+                if let Some(k) = rolling.iter().position(|&c| c == j) {
+                    for row in 0..n {
+                        by_f[(row, k)] = p(0, row) * tangent[0] + p(1, row) * tangent[1];
+                    }
+                }
+            }
+        }
+        let qv = DVector::from_column_slice(q);
+        let vv = DVector::from_column_slice(v);
+        let damping = &self.damping + &self.gyroscopic * spin;
+        let accel = &self.mass_inverse * (generalised - &self.stiffness * &qv - &damping * &vv);
+        let jq = self.generator(q);
+        let jv = self.generator(v);
+        let mut out = vec![0.0; 2 * n];
+        for idx in 0..n {
+            out[idx] = v[idx] - omega * jq[idx];
+            out[n + idx] = accel[idx] - omega * jv[idx];
+        }
+        if let Some((by_state, by_force, by_spin)) = jacobians.as_mut() {
+            by_state.fill(0.0);
+            for idx in 0..n {
+                by_state[(idx, n + idx)] = 1.0;
+            }
+            self.add_generator(by_state, 0, 0, -omega);
+            let coupling = &self.mass_inverse * (by_q - &self.stiffness);
+            let dissipation = &self.mass_inverse * (by_v - &damping);
+            by_state.view_mut((n, 0), (n, n)).copy_from(&coupling);
+            by_state.view_mut((n, n), (n, n)).copy_from(&dissipation);
+            self.add_generator(by_state, n, n, -omega);
+            by_force.fill(0.0);
+            by_force
+                .view_mut((n, 0), (n, rolling.len()))
+                .copy_from(&(&self.mass_inverse * &by_f));
+            by_spin.fill(0.0);
+            let gyro = -(&self.mass_inverse * (&self.gyroscopic * &vv));
+            for idx in 0..n {
+                by_spin[n + idx] = gyro[idx];
+            }
+        }
+        (out, evals)
+    }
+
+    /// The linearised slip rows `H_v` (`n_r × 2n`) of the rolling contacts.
+    fn slip_rows(&self, unknowns: &[f64], evals: &[ContactEval]) -> DMatrix<f64> {
+        let n = self.n;
+        let rolling = self.rolling();
+        let mut rows = DMatrix::<f64>::zeros(rolling.len(), 2 * n);
+        for (k, &j) in rolling.iter().enumerate() {
+            let eval = &evals[j];
+            let rate = self.map_row(j, &unknowns[n..2 * n]);
+            let radial_rate = rate[0] * eval.normal[0] + rate[1] * eval.normal[1];
+            for col in 0..n {
+                let tangent_row = eval.tangent[0] * self.relative_x[(j, col)]
+                    + eval.tangent[1] * self.relative_y[(j, col)];
+                rows[(k, n + col)] = tangent_row;
+                rows[(k, col)] = -radial_rate * tangent_row / eval.distance;
+            }
+        }
+        rows
+    }
+
+    /// The constrained linearisation about a converged `u` at spin `Ω` (module doc).
+    pub fn linearise(&self, unknowns: &[f64], spin: f64) -> Result<ConstrainedLinearisation> {
+        let dim = 2 * self.n;
+        let n_r = self.rolling().len();
+        let mut a = DMatrix::zeros(dim, dim);
+        let mut b = DMatrix::zeros(dim, n_r);
+        let mut by_spin = DVector::zeros(dim);
+        let (_, evals) = self.rates(unknowns, spin, Some((&mut a, &mut b, &mut by_spin)));
+        let h = self.slip_rows(unknowns, &evals);
+        let matrix = if n_r == 0 {
+            a
+        } else {
+            let mobility = &h * &b;
+            let solved = mobility
+                .lu()
+                .solve(&(&h * &a))
+                .ok_or(SteadyError::Singular {
+                    what: "rolling-contact mobility H_v M⁻¹ B".into(),
+                    spin,
+                })?;
+            &a - &b * solved
+        };
+        restrict_to_constraints(matrix, h, spin)
+    }
+
+    /// The stability of a converged `u` at spin `Ω`: the constrained linearisation's
+    /// eigenvalues without the rotation's zero.
+    pub fn stability(&self, unknowns: &[f64], spin: f64) -> Result<Stability> {
+        let linearisation = self.linearise(unknowns, spin)?;
+        let q0 = &unknowns[..self.n];
+        stability_of_matrix(&linearisation.reduced, spin, 1, |reduced_vector| {
+            let basis = linearisation.basis.map(|v| Complex64::new(v, 0.0));
+            let full: DVector<Complex64> = basis * reduced_vector;
+            contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
+        })
+    }
+
+    /// The steady solution description of a converged `u` at spin `Ω` (state `[q, q̇]`;
+    /// a rolling contact's slip is exactly zero, by construction).
+    pub fn describe(&self, unknowns: &[f64], spin: f64) -> SteadySolution {
+        let n = self.n;
+        let contacts = (0..self.n_contacts())
+            .map(|j| {
+                let eval = self.contact(j, unknowns, spin);
+                let normal = eval.response.normal_force;
+                let mu_n = self.friction_coefficients[j] * normal;
+                let (slip, regime) = match self.labels[j] {
+                    CoulombContact::Rolling => (0.0, ContactRegime::Rolling),
+                    CoulombContact::Slipping { direction } if direction > 0.0 => {
+                        (self.slip(&eval), ContactRegime::Slipping)
+                    }
+                    CoulombContact::Slipping { .. } => {
+                        (self.slip(&eval), ContactRegime::BackwardSlip)
+                    }
+                };
+                let displacement = self.map_row(j, &unknowns[..n]);
+                SteadyContact {
+                    displacement_ratio: eval.distance / self.clearances[j],
+                    phase: displacement[1].atan2(displacement[0]),
+                    normal_force: normal,
+                    friction_force: eval.friction,
+                    slip_velocity: slip,
+                    utilisation: if mu_n > 0.0 {
+                        eval.friction.abs() / mu_n
+                    } else {
+                        0.0
+                    },
+                    regime,
+                }
+            })
+            .collect();
+        SteadySolution {
+            spin,
+            precession: unknowns[2 * n],
+            state: unknowns[..2 * n].to_vec(),
+            contacts,
+        }
+    }
+
+    /// Unknowns `[q, v, ω, F_rolling]` from a state `[q, q̇, …]`, a precession and the
+    /// friction forces of every contact (N; those of slipping contacts are not used).
+    pub fn unknowns(&self, state: &[f64], precession: f64, friction: &[f64]) -> Vec<f64> {
+        let mut out = state[..2 * self.n].to_vec();
+        out.push(precession);
+        out.extend(self.rolling().iter().map(|&j| friction[j]));
+        out
+    }
+
+    /// Newton settings scaled like [`crate::scaled_settings`]: coordinate pairs by their
+    /// magnitude (floor 1e-2 of the largest), velocities by `|ω|` times that, `ω` by
+    /// `|ω|`, each `F_j` by the largest `μ_j N_j`, the spin by `|Ω|`.
+    pub fn settings(&mut self, unknowns: &[f64], spin: f64) -> ContinuationSettings {
+        let n = self.n;
+        let forces = self.forces(unknowns, spin);
+        self.force_scale = forces
+            .iter()
+            .zip(&self.friction_coefficients)
+            .map(|((normal, friction, _), mu)| normal.max(friction.abs() / mu))
+            .fold(f64::MIN_POSITIVE, f64::max);
+        let magnitudes: Vec<f64> = self
+            .pairs
+            .iter()
+            .map(|pair| unknowns[pair.x_plane].hypot(unknowns[pair.y_plane]))
+            .collect();
+        let length = self.clearances.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+        let largest = magnitudes.iter().fold(length, |a, b| a.max(*b));
+        let rate = unknowns[2 * n].abs().max(f64::MIN_POSITIVE);
+        let mut scales = vec![1.0; self.size()];
+        for (pair, magnitude) in self.pairs.iter().zip(&magnitudes) {
+            let scale = magnitude.max(1e-2 * largest);
+            for idx in [pair.x_plane, pair.y_plane] {
+                scales[idx] = scale;
+                scales[n + idx] = scale * rate;
+            }
+        }
+        scales[2 * n] = rate;
+        let mu = self
+            .friction_coefficients
+            .iter()
+            .fold(0.0_f64, |a, b| a.max(*b));
+        for scale in scales.iter_mut().skip(2 * n + 1) {
+            *scale = (mu * self.force_scale).max(f64::MIN_POSITIVE);
+        }
+        ContinuationSettings {
+            unknown_scales: scales,
+            parameter_scale: spin.abs().max(f64::MIN_POSITIVE),
+            parameter_range: (f64::NEG_INFINITY, f64::INFINITY),
+            initial_step: 0.01,
+            min_step: 1e-9,
+            max_step: 0.05,
+            max_points: 4000,
+            // As crate::scaled_settings: scaled steps of 1e-11, two decades below the
+            // 1e-9 agreement the tests ask of the solution.
+            tolerance: 1e-11,
+            max_iterations: 8,
+            max_turn: 0.2,
+        }
+    }
+
+    /// Newton at fixed labels and spin from `start` (unknowns).
+    pub fn solve(&mut self, start: &[f64], spin: f64) -> Result<Vec<f64>> {
+        let settings = self.settings(start, spin);
+        newton(self, start, spin, &settings)
+    }
+}
+
+impl Problem for CoulombModel {
+    type Error = SteadyError;
+
+    /// Unknowns `[q (n), v (n), ω, F_j of each rolling contact]`.
+    fn size(&self) -> usize {
+        2 * self.n + 1 + self.rolling().len()
+    }
+
+    fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
+        let n = self.n;
+        let (rates, evals) = self.rates(unknowns, spin, None);
+        out[..2 * n].copy_from_slice(&rates);
+        out[2 * n] = self.map_row(0, &unknowns[..n])[1];
+        for (k, j) in self.rolling().into_iter().enumerate() {
+            out[2 * n + 1 + k] = self.slip(&evals[j]);
+        }
+        Ok(())
+    }
+
+    fn jacobian(
+        &mut self,
+        unknowns: &[f64],
+        spin: f64,
+        by_unknowns: &mut DMatrix<f64>,
+        by_parameter: &mut DVector<f64>,
+    ) -> Result<()> {
+        let n = self.n;
+        let dim = 2 * n;
+        let rolling = self.rolling();
+        let mut a = DMatrix::zeros(dim, dim);
+        let mut b = DMatrix::zeros(dim, rolling.len());
+        let mut by_spin = DVector::zeros(dim);
+        let (_, evals) = self.rates(unknowns, spin, Some((&mut a, &mut b, &mut by_spin)));
+        by_unknowns.fill(0.0);
+        by_unknowns.view_mut((0, 0), (dim, dim)).copy_from(&a);
+        by_unknowns
+            .view_mut((0, dim + 1), (dim, rolling.len()))
+            .copy_from(&b);
+        let jq = self.generator(&unknowns[..n]);
+        let jv = self.generator(&unknowns[n..dim]);
+        for idx in 0..n {
+            by_unknowns[(idx, dim)] = -jq[idx];
+            by_unknowns[(n + idx, dim)] = -jv[idx];
+        }
+        for col in 0..n {
+            by_unknowns[(dim, col)] = self.relative_y[(0, col)];
+        }
+        let h = self.slip_rows(unknowns, &evals);
+        by_unknowns
+            .view_mut((dim + 1, 0), (rolling.len(), dim))
+            .copy_from(&h);
+        by_parameter.fill(0.0);
+        by_parameter.rows_mut(0, dim).copy_from(&by_spin);
+        for (k, &j) in rolling.iter().enumerate() {
+            by_parameter[dim + 1 + k] = self.radii[j];
+        }
+        Ok(())
+    }
+
+    /// Every label admissible (every margin ≥ 0) and the spin positive; a refused point
+    /// is kept for [`trace_exact_branch`]'s boundary location.
+    fn admissible(&mut self, unknowns: &[f64], spin: f64) -> bool {
+        let ok = spin > 0.0 && self.margins(unknowns, spin).iter().all(|m| m.2 >= 0.0);
+        if !ok {
+            self.refused = Some((unknowns.to_vec(), spin));
+        }
+        ok
+    }
+}
+
+/// The rates with one admissibility margin appended as an equation, in `[u, Ω]`: its root
+/// is the point of the branch where that margin vanishes (the margin's gradient by
+/// central differences of `1e-7` of each unknown's scale: it is smooth there, and the
+/// error `O(h²)` only slows Newton, not the root).
+struct Boundary<'a> {
+    model: &'a mut CoulombModel,
+    contact: usize,
+    kind: BoundaryKind,
+    scales: Vec<f64>,
+}
+
+impl Boundary<'_> {
+    fn margin(&self, unknowns: &[f64], spin: f64) -> f64 {
+        self.model
+            .margins(unknowns, spin)
+            .iter()
+            .find(|m| m.0 == self.contact && m.1 == self.kind)
+            .map_or(f64::NAN, |m| m.2)
+    }
+}
+
+impl Problem for Boundary<'_> {
+    type Error = SteadyError;
+    fn size(&self) -> usize {
+        self.model.size() + 1
+    }
+    fn residual(&mut self, unknowns: &[f64], _: f64, out: &mut [f64]) -> Result<()> {
+        let m = self.model.size();
+        let spin = unknowns[m];
+        self.model.residual(&unknowns[..m], spin, &mut out[..m])?;
+        out[m] = self.margin(&unknowns[..m], spin);
+        Ok(())
+    }
+    fn jacobian(
+        &mut self,
+        unknowns: &[f64],
+        _: f64,
+        by_unknowns: &mut DMatrix<f64>,
+        _: &mut DVector<f64>,
+    ) -> Result<()> {
+        let m = self.model.size();
+        let spin = unknowns[m];
+        let mut inner = DMatrix::zeros(m, m);
+        let mut by_spin = DVector::zeros(m);
+        self.model
+            .jacobian(&unknowns[..m], spin, &mut inner, &mut by_spin)?;
+        by_unknowns.fill(0.0);
+        by_unknowns.view_mut((0, 0), (m, m)).copy_from(&inner);
+        by_unknowns.view_mut((0, m), (m, 1)).copy_from(&by_spin);
+        let mut probe = unknowns.to_vec();
+        for col in 0..=m {
+            let h = 1e-7 * self.scales[col];
+            probe[col] = unknowns[col] + h;
+            let plus = self.margin(&probe[..m], probe[m]);
+            probe[col] = unknowns[col] - h;
+            let minus = self.margin(&probe[..m], probe[m]);
+            probe[col] = unknowns[col];
+            by_unknowns[(m, col)] = (plus - minus) / (2.0 * h);
+        }
+        Ok(())
+    }
+}
+
+/// One point of an exact-friction branch: the labels it was solved with, its unknowns
+/// `[q, v, ω, F_rolling]` and spin (rad/s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoulombPoint {
+    /// Labels.
+    pub labels: Vec<CoulombContact>,
+    /// Unknowns.
+    pub unknowns: Vec<f64>,
+    /// Spin (rad/s).
+    pub spin: f64,
+}
+
+/// An exact-friction branch traced through its label changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoulombBranch {
+    /// Points along the branch (a label change appears twice, once per label).
+    pub points: Vec<CoulombPoint>,
+    /// Label changes and lift-offs, ordered along the branch.
+    pub transitions: Vec<Transition>,
+    /// Folds in spin: smooth ones (the continuation's) and nonsmooth ones (a label change
+    /// that turns the branch back in spin).
+    pub folds: Vec<(f64, f64)>,
+    /// Why each end stopped.
+    pub stops: [StopReason; 2],
+    /// Continuation work.
+    pub work: ContinuationWork,
+}
+
+/// Largest number of label changes followed in one direction of one branch.
+const MAX_LABEL_CHANGES: usize = 8;
+
+struct Direction {
+    points: Vec<CoulombPoint>,
+    transitions: Vec<Transition>,
+    folds: Vec<(f64, f64)>,
+    stop: StopReason,
+    work: ContinuationWork,
+}
+
+fn add_work(total: &mut ContinuationWork, work: &ContinuationWork) {
+    total.residuals += work.residuals;
+    total.jacobians += work.jacobians;
+    total.refused_steps += work.refused_steps;
+}
+
+/// The boundary crossed between the admissible `last` and the refused point: the margin
+/// that turns negative first along the segment (linear interpolation of each).
+fn first_crossing(
+    model: &CoulombModel,
+    last: (&[f64], f64),
+    refused: (&[f64], f64),
+) -> Option<(usize, BoundaryKind, f64)> {
+    let before = model.margins(last.0, last.1);
+    let after = model.margins(refused.0, refused.1);
+    before
+        .iter()
+        .zip(&after)
+        .filter(|(_, a)| a.2 < 0.0)
+        .map(|(b, a)| {
+            let fraction = if b.2 > a.2 { b.2 / (b.2 - a.2) } else { 0.0 };
+            (b.0, b.1, fraction.clamp(0.0, 1.0))
+        })
+        .min_by(|x, y| x.2.total_cmp(&y.2))
+}
+
+fn trace_direction(
+    model: &mut CoulombModel,
+    start: CoulombPoint,
+    direction: f64,
+    spin_range: (f64, f64),
+    max_points: usize,
+) -> Result<Direction> {
+    let mut out = Direction {
+        points: Vec::new(),
+        transitions: Vec::new(),
+        folds: Vec::new(),
+        stop: StopReason::MaxPoints,
+        work: ContinuationWork::default(),
+    };
+    let mut current = start;
+    let mut candidates = vec![direction];
+    let mut travel = direction;
+    for change in 0..=MAX_LABEL_CHANGES {
+        model.set_labels(current.labels.clone())?;
+        let mut settings = model.settings(&current.unknowns, current.spin);
+        settings.parameter_range = spin_range;
+        settings.max_points = max_points.saturating_sub(out.points.len()).max(2);
+        let mut chosen = None;
+        for &candidate in &candidates {
+            model.refused = None;
+            let run = continue_branch(
+                model,
+                &current.unknowns,
+                current.spin,
+                candidate,
+                &settings,
+            )?;
+            add_work(&mut out.work, &run.work);
+            if run.points.len() > 1 || candidates.len() == 1 {
+                chosen = Some((candidate, run, model.refused.take()));
+                break;
+            }
+        }
+        let Some((candidate, run, refused)) = chosen else {
+            // Neither side admits the new label: the branch ends at the boundary.
+            out.stop = StopReason::Inadmissible;
+            return Ok(out);
+        };
+        if change > 0 {
+            if let Some(last) = out.transitions.last_mut() {
+                last.continuous = candidate == travel;
+                if !last.continuous {
+                    out.folds.push((last.spin, last.precession));
+                }
+            }
+        }
+        let omega_index = 2 * model.n;
+        for fold in &run.folds {
+            out.folds.push((fold.parameter, fold.unknowns[omega_index]));
+        }
+        let skip = usize::from(!out.points.is_empty());
+        out.points.extend(run.points.iter().skip(skip).map(|p| CoulombPoint {
+            labels: current.labels.clone(),
+            unknowns: p.unknowns.clone(),
+            spin: p.parameter,
+        }));
+        let last: &ContinuationPoint = run.points.last().expect("the start point");
+        travel = last.tangent[last.tangent.len() - 1].signum();
+        if run.stop != StopReason::Inadmissible {
+            out.stop = run.stop;
+            return Ok(out);
+        }
+        let Some((refused_unknowns, refused_spin)) = refused else {
+            out.stop = run.stop;
+            return Ok(out);
+        };
+        let Some((contact, kind, fraction)) = first_crossing(
+            model,
+            (&last.unknowns, last.parameter),
+            (&refused_unknowns, refused_spin),
+        ) else {
+            out.stop = run.stop;
+            return Ok(out);
+        };
+        out.stop = StopReason::Inadmissible;
+        if kind == BoundaryKind::Precession {
+            return Ok(out);
+        }
+        // Newton on [rates; margin] = 0 in [u, Ω] from the interpolated crossing.
+        let mut guess: Vec<f64> = last
+            .unknowns
+            .iter()
+            .zip(&refused_unknowns)
+            .map(|(a, b)| a + fraction * (b - a))
+            .collect();
+        guess.push(last.parameter + fraction * (refused_spin - last.parameter));
+        let mut scales = settings.unknown_scales.clone();
+        scales.push(settings.parameter_scale);
+        let mut boundary_settings = settings.clone();
+        boundary_settings.unknown_scales = scales.clone();
+        let mut boundary = Boundary {
+            model,
+            contact,
+            kind,
+            scales,
+        };
+        let solved = newton(&mut boundary, &guess, 0.0, &boundary_settings)?;
+        let model = boundary.model;
+        let m = solved.len() - 1;
+        let (unknowns, spin) = (solved[..m].to_vec(), solved[m]);
+        out.points.push(CoulombPoint {
+            labels: current.labels.clone(),
+            unknowns: unknowns.clone(),
+            spin,
+        });
+        out.transitions.push(Transition {
+            spin,
+            precession: unknowns[omega_index],
+            contact,
+            kind,
+            continuous: false,
+        });
+        if kind == BoundaryKind::LiftOff || !(spin > spin_range.0 && spin < spin_range.1) {
+            return Ok(out);
+        }
+        // The other label of `contact`, with the unknowns re-laid.
+        let forces = model.forces(&unknowns, spin);
+        let friction: Vec<f64> = forces.iter().map(|f| f.1).collect();
+        let mut labels = current.labels.clone();
+        labels[contact] = match kind {
+            BoundaryKind::StickToSlip => CoulombContact::Slipping {
+                direction: -friction[contact].signum(),
+            },
+            _ => CoulombContact::Rolling,
+        };
+        model.set_labels(labels.clone())?;
+        let relaid = model.unknowns(&unknowns, unknowns[omega_index], &friction);
+        current = CoulombPoint {
+            labels,
+            unknowns: relaid,
+            spin,
+        };
+        candidates = vec![travel, -travel];
+    }
+    Ok(out)
+}
+
+/// Traces the exact-friction branch through the converged `start` both ways in spin
+/// within `spin_range` (rad/s), following its label changes; at most `max_points` points
+/// per direction.
+pub fn trace_exact_branch(
+    model: &mut CoulombModel,
+    start: &CoulombPoint,
+    spin_range: (f64, f64),
+    max_points: usize,
+) -> Result<CoulombBranch> {
+    let down = trace_direction(model, start.clone(), -1.0, spin_range, max_points)?;
+    let up = trace_direction(model, start.clone(), 1.0, spin_range, max_points)?;
+    let mut points: Vec<CoulombPoint> = down.points.into_iter().rev().collect();
+    points.extend(up.points.into_iter().skip(1));
+    let mut transitions: Vec<Transition> = down.transitions.into_iter().rev().collect();
+    transitions.extend(up.transitions);
+    let mut folds = down.folds;
+    folds.extend(up.folds);
+    folds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut work = down.work;
+    add_work(&mut work, &up.work);
+    Ok(CoulombBranch {
+        points,
+        transitions,
+        folds,
+        stops: [down.stop, up.stop],
+        work,
+    })
+}
+
+impl CoulombBranch {
+    /// The branch as [`crate::branches`] reports it: each point described and its
+    /// constrained stability, folds, Hopf points and real crossings.
+    pub fn to_branch(&self, model: &mut CoulombModel, seed: Seed) -> Result<Branch> {
+        let labels = model.labels().to_vec();
+        let mut points = Vec::with_capacity(self.points.len());
+        for point in &self.points {
+            model.set_labels(point.labels.clone())?;
+            let solution = model.describe(&point.unknowns, point.spin);
+            let stability = model.stability(&point.unknowns, point.spin)?;
+            points.push(BranchPoint {
+                solution,
+                stability,
+            });
+        }
+        model.set_labels(labels)?;
+        let folds: Vec<Fold> = self
+            .folds
+            .iter()
+            .map(|&(spin, precession)| {
+                // |d_1|/C_1 at the nearest point.
+                let nearest = points
+                    .iter()
+                    .min_by(|a, b| {
+                        (a.solution.spin - spin)
+                            .abs()
+                            .total_cmp(&(b.solution.spin - spin).abs())
+                    })
+                    .map_or(f64::NAN, |p| p.solution.contacts[0].displacement_ratio);
+                Fold {
+                    spin,
+                    precession,
+                    displacement_ratio: nearest,
+                }
+            })
+            .collect();
+        let (hopf, real_crossings) = crate::branches::crossings(&points, &folds);
+        Ok(Branch {
+            seed,
+            points,
+            folds,
+            hopf,
+            real_crossings,
+            stops: self.stops,
+            work: self.work,
+        })
+    }
+}
+
+/// Every exact-friction branch of a request, as a [`BranchReport`], with each branch's
+/// label changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactBranchReport {
+    /// The branches, stable segments, predicted jumps and coexistence, as
+    /// [`crate::trace_branches`] reports them.
+    pub report: BranchReport,
+    /// Per branch (same order), its label changes and lift-offs.
+    pub transitions: Vec<Vec<Transition>>,
+}
+
+/// Traces every exact-friction branch of `system` with the normal laws of `laws` over
+/// `request`: the seeds of [`crate::trace_branches`] (whirl bands rolling, whip roots
+/// slipping forward), Newton at the seed spin, continuation through label changes.
+pub fn trace_exact_branches(
+    system: &System,
+    laws: &[ContactLaw],
+    request: &BranchRequest,
+) -> Result<ExactBranchReport> {
+    let (spin_lo, spin_hi) = request.spin_range;
+    if !(spin_lo.is_finite() && spin_hi.is_finite() && spin_lo > 0.0 && spin_hi > spin_lo) {
+        return Err(SteadyError::OutOfRange {
+            name: "spin range".into(),
+            value: spin_lo,
+            requirement: format!("must satisfy 0 < min < max (max = {spin_hi})"),
+        });
+    }
+    let mut model = CoulombModel::new(system, laws.to_vec())?;
+    // Only for the seeds' layout ([q, q̇] and the phase condition).
+    let layout = SteadyModel::new(system, laws.to_vec(), crate::SlipScaling::Fixed)?;
+    let analytic: RubModel = matched_analytic_model(system, &laws[0], |model| {
+        Ok(Some(rolling_forces(
+            model,
+            0.5 * (spin_lo + spin_hi),
+            &vec![0.0; laws.len()],
+        )?))
+    })?;
+    let mut branches: Vec<Branch> = Vec::new();
+    let mut transitions = Vec::new();
+    let mut failed_seeds = Vec::new();
+    for (seed, forces, spin) in crate::branches::seeds(&analytic, request)? {
+        let labels = match seed {
+            Seed::Whirl { .. } => vec![CoulombContact::Rolling; model.n_contacts()],
+            Seed::Whip { .. } => vec![CoulombContact::Slipping { direction: 1.0 }; model.n_contacts()],
+        };
+        model.set_labels(labels.clone())?;
+        let state = orbit_state(&analytic, &layout, &forces, spin)?;
+        // The start's friction forces turned with the state into the phase condition's
+        // frame are the analytic ones (they are scalars along each contact's own frame).
+        let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
+        let solved = match model.solve(&start, spin) {
+            Ok(solved) => solved,
+            Err(error) => {
+                failed_seeds.push((seed, error.to_string()));
+                continue;
+            }
+        };
+        if !model.admissible(&solved, spin) {
+            failed_seeds.push((
+                seed,
+                "the exact-friction solution at the seed is not admissible".into(),
+            ));
+            continue;
+        }
+        let solution = model.describe(&solved, spin);
+        if branches
+            .iter()
+            .any(|branch| crate::branches::on_branch(branch, &solution))
+        {
+            continue;
+        }
+        let traced = trace_exact_branch(
+            &mut model,
+            &CoulombPoint {
+                labels,
+                unknowns: solved,
+                spin,
+            },
+            request.spin_range,
+            request.max_points,
+        )?;
+        branches.push(traced.to_branch(&mut model, seed)?);
+        transitions.push(traced.transitions);
+    }
+    Ok(ExactBranchReport {
+        report: crate::branches::assemble_report(branches, failed_seeds),
+        transitions,
+    })
+}
