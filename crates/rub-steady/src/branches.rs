@@ -451,7 +451,10 @@ pub(crate) fn on_branch(branch: &Branch, solution: &SteadySolution) -> bool {
 }
 
 /// Seeds from the analytic solver: `(seed, forces, spin)`.
-pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<Vec<(Seed, ContactForces, f64)>> {
+pub(crate) fn seeds(
+    analytic: &RubModel,
+    request: &BranchRequest,
+) -> Result<Vec<(Seed, ContactForces, f64)>> {
     let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
     for phases in &request.whirl_phases {

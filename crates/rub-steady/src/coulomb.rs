@@ -262,7 +262,9 @@ impl CoulombModel {
                 bristle: 0.0,
             },
         );
-        let distance = displacement[0].hypot(displacement[1]).max(f64::MIN_POSITIVE);
+        let distance = displacement[0]
+            .hypot(displacement[1])
+            .max(f64::MIN_POSITIVE);
         let normal = [displacement[0] / distance, displacement[1] / distance];
         let tangent = [-normal[1], normal[0]];
         // ∂(−N u)/∂d = −u ∂N/∂d − N t tᵀ/r, and uᵀt = 0: ∂N/∂d = −uᵀ ∂(−Nu)/∂d.
@@ -354,7 +356,11 @@ impl CoulombModel {
                 }
                 CoulombContact::Slipping { direction } => {
                     let speed = (spin * self.radii[j]).abs().max(f64::MIN_POSITIVE);
-                    out.push((j, BoundaryKind::SlipToStick, direction * self.slip(&eval) / speed));
+                    out.push((
+                        j,
+                        BoundaryKind::SlipToStick,
+                        direction * self.slip(&eval) / speed,
+                    ));
                 }
             }
         }
@@ -655,9 +661,63 @@ impl CoulombModel {
     }
 
     /// Newton at fixed labels and spin from `start` (unknowns).
+    ///
+    /// Where the rolling solutions form a family in the relative contact phases (the
+    /// symmetric two-bushing rotors: every rigid rolling phase has equal normal forces, so
+    /// the compliant law selects none), the Jacobian is singular along the family and
+    /// Newton's step there is rounding amplified without converging. Its last iterate is
+    /// accepted when the residual is at rounding level, `‖F‖∞ ≤ 1e-10` of the rates' scale
+    /// `ω²|q|_max` (the accelerations of the orbit): a point of the family.
     pub fn solve(&mut self, start: &[f64], spin: f64) -> Result<Vec<f64>> {
         let settings = self.settings(start, spin);
-        newton(self, start, spin, &settings)
+        match newton(self, start, spin, &settings) {
+            Err(SteadyError::NewtonFailed { residual, .. })
+                if residual <= 1e-10 * self.rate_scale(start) =>
+            {
+                let mut unknowns = start.to_vec();
+                // Re-run the iterations to recover the last iterate.
+                for _ in 0..4 * settings.max_iterations.max(10) {
+                    let mut by_unknowns = DMatrix::zeros(self.size(), self.size());
+                    let mut by_parameter = DVector::zeros(self.size());
+                    let mut residual = vec![0.0; self.size()];
+                    self.residual(&unknowns, spin, &mut residual)?;
+                    self.jacobian(&unknowns, spin, &mut by_unknowns, &mut by_parameter)?;
+                    let Some(step) = by_unknowns
+                        .lu()
+                        .solve(&DVector::from_column_slice(&residual))
+                    else {
+                        break;
+                    };
+                    let largest = (0..unknowns.len())
+                        .map(|i| (step[i] / settings.unknown_scales[i]).abs())
+                        .fold(0.0, f64::max);
+                    let damping = if largest > 0.5 { 0.5 / largest } else { 1.0 };
+                    for (value, delta) in unknowns.iter_mut().zip(step.iter()) {
+                        *value -= damping * delta;
+                    }
+                }
+                let mut residual = vec![0.0; self.size()];
+                self.residual(&unknowns, spin, &mut residual)?;
+                let largest = residual.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+                if largest <= 1e-10 * self.rate_scale(&unknowns) {
+                    Ok(unknowns)
+                } else {
+                    newton(self, start, spin, &settings)
+                }
+            }
+            other => other,
+        }
+    }
+
+    /// `ω² max_j |q_j|` (m/s²): the scale of the accelerations on the orbit.
+    fn rate_scale(&self, unknowns: &[f64]) -> f64 {
+        let largest = self
+            .pairs
+            .iter()
+            .map(|pair| unknowns[pair.x_plane].hypot(unknowns[pair.y_plane]))
+            .fold(0.0_f64, f64::max);
+        let omega = unknowns[2 * self.n];
+        (omega * omega * largest).max(f64::MIN_POSITIVE)
     }
 }
 
@@ -884,13 +944,8 @@ fn trace_direction(
         let mut chosen = None;
         for &candidate in &candidates {
             model.refused = None;
-            let run = continue_branch(
-                model,
-                &current.unknowns,
-                current.spin,
-                candidate,
-                &settings,
-            )?;
+            let run =
+                continue_branch(model, &current.unknowns, current.spin, candidate, &settings)?;
             add_work(&mut out.work, &run.work);
             if run.points.len() > 1 || candidates.len() == 1 {
                 chosen = Some((candidate, run, model.refused.take()));
@@ -915,11 +970,12 @@ fn trace_direction(
             out.folds.push((fold.parameter, fold.unknowns[omega_index]));
         }
         let skip = usize::from(!out.points.is_empty());
-        out.points.extend(run.points.iter().skip(skip).map(|p| CoulombPoint {
-            labels: current.labels.clone(),
-            unknowns: p.unknowns.clone(),
-            spin: p.parameter,
-        }));
+        out.points
+            .extend(run.points.iter().skip(skip).map(|p| CoulombPoint {
+                labels: current.labels.clone(),
+                unknowns: p.unknowns.clone(),
+                spin: p.parameter,
+            }));
         let last: &ContinuationPoint = run.points.last().expect("the start point");
         travel = last.tangent[last.tangent.len() - 1].signum();
         if run.stop != StopReason::Inadmissible {
@@ -1122,7 +1178,9 @@ pub fn trace_exact_branches(
     for (seed, forces, spin) in crate::branches::seeds(&analytic, request)? {
         let labels = match seed {
             Seed::Whirl { .. } => vec![CoulombContact::Rolling; model.n_contacts()],
-            Seed::Whip { .. } => vec![CoulombContact::Slipping { direction: 1.0 }; model.n_contacts()],
+            Seed::Whip { .. } => {
+                vec![CoulombContact::Slipping { direction: 1.0 }; model.n_contacts()]
+            }
         };
         model.set_labels(labels.clone())?;
         let state = orbit_state(&analytic, &layout, &forces, spin)?;

@@ -11,9 +11,9 @@ use rub_analytic::{whirl_scan, ContactLaw as AnalyticLaw, RubModel, WhirlRequest
 use rub_dynamics::ContactLaw;
 use rub_model::System;
 use rub_steady::{
-    orbit_state, rolling_forces, solve_steady, stability, trace_exact_branch,
-    trace_exact_branches, BoundaryKind, BranchRequest, CoulombContact, CoulombModel,
-    CoulombPoint, SlipScaling, SolutionRegime, SteadyModel,
+    orbit_state, rolling_forces, solve_steady, stability, trace_exact_branch, trace_exact_branches,
+    BoundaryKind, BranchRequest, CoulombContact, CoulombModel, CoulombPoint, SlipScaling,
+    SolutionRegime, SteadyModel,
 };
 
 /// The exact-friction rolling solution of `system` with `laws` at spin `Ω` and contact
@@ -32,7 +32,9 @@ fn exact_rolling(
     let state = orbit_state(&analytic, &layout, &forces, spin).unwrap();
     let mut model = CoulombModel::new(system, laws.to_vec()).unwrap();
     let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
-    let solved = model.solve(&start, spin).unwrap();
+    let solved = model
+        .solve(&start, spin)
+        .unwrap_or_else(|e| panic!("exact rolling at {spin}: {e}"));
     (model, solved)
 }
 
@@ -103,15 +105,14 @@ fn black_case_a_exact_whirl_window_is_the_compliant_analytic_window() {
             .find(|t| ((t.spin - spin) / spin).abs() <= 1e-9)
             .unwrap_or_else(|| panic!("no transition at {spin}: {:?}", branch.transitions))
     };
-    eprintln!("transitions {:?}", branch.transitions);
     assert!(at(upper).continuous, "{:?}", at(upper));
+    assert!(!at(lower).continuous, "{:?}", at(lower));
 }
 
 #[test]
 fn black_case_a_exact_rolling_has_the_exact_kinematics() {
     // Rolling: the slip row is an equation, so ω = −ΩR/|d| and v = t·ḋ + ΩR = 0 to
-    // Newton's tolerance (1e-11 of the scaled unknowns): 1e-10 relative is two decades of
-    // margin below it... above it.
+    // Newton's tolerance (1e-11 of the scaled unknowns); 1e-10 relative is a decade above it.
     let (system, laws, _) = common::black_case_a();
     for spin in [0.0209, 0.0305] {
         let (model, solved) = exact_rolling(&system, &laws, 400.0, spin, &[0.0]);
@@ -146,14 +147,6 @@ fn black_case_a_exact_branches_report_whirl_and_its_edge() {
     };
     let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let report = &exact.report;
-    eprintln!(
-        "branches {} jump_up {:?} jump_down {:?} coexistence {:?} failed {:?}",
-        report.branches.len(),
-        report.jump_up,
-        report.jump_down,
-        report.coexistence,
-        report.failed_seeds
-    );
     let whirl_top = report
         .branches
         .iter()
@@ -161,5 +154,136 @@ fn black_case_a_exact_branches_report_whirl_and_its_edge() {
         .filter(|p| p.solution.regime() == SolutionRegime::Whirl)
         .map(|p| p.solution.spin)
         .fold(0.0_f64, f64::max);
-    assert!(((whirl_top - upper) / upper).abs() <= 1e-9, "{whirl_top} vs {upper}");
+    assert!(
+        ((whirl_top - upper) / upper).abs() <= 1e-9,
+        "{whirl_top} vs {upper}"
+    );
+}
+
+/// tb-centred's contact law (k_c, α of configs/study/tb-centred.toml) with tanh friction
+/// at a fixed absolute `v_ε` (m/s).
+fn centred_law(stiffness: f64, slip_scale: f64) -> ContactLaw {
+    ContactLaw::new(
+        rub_dynamics::NormalLaw {
+            stiffness,
+            exponent: 1.0,
+            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
+        },
+        rub_dynamics::FrictionLaw::Tanh { slip_scale },
+    )
+    .unwrap()
+}
+
+/// The regularised in-phase whirl's eigenvalues at spin `Ω` and absolute `v_ε`.
+fn regularised_eigenvalues(stiffness: f64, slip_scale: f64, spin: f64) -> Vec<Complex64> {
+    let rotor = common::study_centred_rotor();
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(stiffness, slip_scale); 2];
+    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness }).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0, 0.0]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let solution = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    stability(&mut model, &solution.state, solution.precession, spin)
+        .unwrap()
+        .eigenvalues
+}
+
+fn exact_eigenvalues(stiffness: f64, spin: f64) -> Vec<Complex64> {
+    let rotor = common::study_centred_rotor();
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(stiffness, 1.0); 2];
+    let (model, solved) = exact_rolling(&system, &laws, stiffness, spin, &[0.0, 0.0]);
+    model.stability(&solved, spin).unwrap().eigenvalues
+}
+
+/// The real eigenvalue of least modulus: on tb-centred's in-phase whirl, the relative
+/// contact phase's (cylindrical against conical); every other eigenvalue has
+/// `|λ| > 9` 1/s there (rotor–housing modes, and contact modes far beyond).
+fn phase_eigenvalue(values: &[Complex64]) -> f64 {
+    values
+        .iter()
+        .filter(|v| v.im.abs() <= 1e-9 * v.norm().max(1.0))
+        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .expect("a real eigenvalue")
+        .re
+}
+
+#[test]
+fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
+    for spin in [4.2, 6.0] {
+        let regularised: Vec<f64> = [8e-6, 8e-7, 8e-8]
+            .iter()
+            .map(|&v| phase_eigenvalue(&regularised_eigenvalues(2e7, v, spin)))
+            .collect();
+        // λ(v_ε) = λ₀ + a v_ε + b v_ε² + …: the quadratic through the three points
+        // (v_ε/8e-6 = 1, 0.1, 0.01) extrapolated to 0, and the linear (Richardson) one
+        // through the two smallest, λ₃ − (λ₂ − λ₃)/9. Their difference estimates the
+        // truncation of the cheaper one (the neglected b-term), so it bounds the
+        // quadratic's error with margin 3. The floor 3e-5 1/s is the solve's: the phase
+        // eigenvalue is ~1e-4 of the others at 4.2 rad/s, the rolling solutions nearly
+        // form a family in the relative phase, and both Newton solves stagnate along it at
+        // scaled steps ~3e-7 (the exact one is accepted at a rounding-level residual,
+        // `CoulombModel::solve`); measured: 2.4e-5 at 4.2, 1.5e-6 at 6.0 rad/s.
+        let [l1, l2, l3] = [regularised[0], regularised[1], regularised[2]];
+        let linear = l3 - (l2 - l3) / 9.0;
+        // Lagrange at 0 through x = 1, 0.1, 0.01.
+        let (x1, x2, x3) = (1.0_f64, 0.1_f64, 0.01_f64);
+        let quadratic = l1 * (x2 * x3) / ((x1 - x2) * (x1 - x3))
+            + l2 * (x1 * x3) / ((x2 - x1) * (x2 - x3))
+            + l3 * (x1 * x2) / ((x3 - x1) * (x3 - x2));
+        let tolerance = (3.0 * (quadratic - linear).abs()).max(3e-5);
+        let exact = phase_eigenvalue(&exact_eigenvalues(2e7, spin));
+        assert!(
+            (exact - quadratic).abs() <= tolerance,
+            "Ω = {spin}: exact {exact}, extrapolated {quadratic} (linear {linear}), \
+             regularised {regularised:?}, tolerance {tolerance}"
+        );
+        // The regularised eigenvalue is O(v_ε) (the exact limit is 1e2–1e4 times smaller
+        // than at v_ε = 8e-6) and of the other sign: the in-phase whirl is weakly stable
+        // in the exact limit, unstable at the configured v_ε.
+        assert!(exact < 0.0 && l1 > 100.0 * exact.abs(), "{exact} vs {l1}");
+    }
+}
+
+#[test]
+fn exact_rolling_eigenvalues_tend_to_the_rigid_ones_like_one_over_k_c() {
+    // black-case-a at Ω = 0.025 (inside the window): the rigid-contact constrained
+    // linearisation (rub_steady::rigid) against the exact-friction one at k_c = 4e3, 4e4,
+    // 4e5 (10, 100, 1000 × the config's). The exact model's extra eigenvalues are the
+    // contact's radial modes (|λ| ~ √(k_c/m), far from the rigid ones); the distance of
+    // each rigid eigenvalue to the nearest exact one must fall by ~10 per decade of k_c
+    // (first-order in the compliance 1/k_c): ratios within [5, 20].
+    use rub_steady::{RigidContactModel, RigidKinematics};
+    let (system, _, _) = common::black_case_a();
+    let spin = 0.025;
+    let analytic = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
+    let rigid = RigidContactModel::new(&system).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let solution = rigid
+        .solution(&analytic, &forces, spin, RigidKinematics::Rolling)
+        .unwrap();
+    let rigid_values = rigid.stability(&solution).unwrap().eigenvalues;
+    let errors: Vec<f64> = [4e3, 4e4, 4e5]
+        .iter()
+        .map(|&k| {
+            let laws = vec![common::law(k, 1.0)];
+            let (model, solved) = exact_rolling(&system, &laws, k, spin, &[0.0]);
+            let values = model.stability(&solved, spin).unwrap().eigenvalues;
+            rigid_values
+                .iter()
+                .map(|l| {
+                    values
+                        .iter()
+                        .map(|m| (m - l).norm())
+                        .fold(f64::INFINITY, f64::min)
+                        / l.norm().max(1.0)
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for pair in errors.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!((5.0..=20.0).contains(&ratio), "errors {errors:?}");
+    }
 }
