@@ -548,14 +548,48 @@ impl CoulombModel {
 
     /// The stability of a converged `u` at spin `Ω`: the constrained linearisation's
     /// eigenvalues without the rotation's zero.
+    ///
+    /// The zero is removed by deflation rather than by picking the eigenvalue of least
+    /// modulus: the rotation's direction `z = J x₀` is known and `A_c z = 0`, so in an
+    /// orthonormal basis `[z, Q]` of the constraint subspace `A_c` is block upper
+    /// triangular and the other eigenvalues are exactly those of `Qᵀ A_c Q`. On a
+    /// near-family of relative contact phases (tb-centred's in-phase whirl, whose phase
+    /// eigenvalue is `O(10⁻³)` 1/s) the rotation's zero and the phase eigenvalue are close,
+    /// and removing "the smallest" would remove either. `symmetry_eigenvalue` reports
+    /// `‖A_c z‖/‖z‖` (1/s), rounding-small on a converged solution.
     pub fn stability(&self, unknowns: &[f64], spin: f64) -> Result<Stability> {
         let linearisation = self.linearise(unknowns, spin)?;
-        let q0 = &unknowns[..self.n];
-        stability_of_matrix(&linearisation.reduced, spin, 1, |reduced_vector| {
-            let basis = linearisation.basis.map(|v| Complex64::new(v, 0.0));
-            let full: DVector<Complex64> = basis * reduced_vector;
+        let n = self.n;
+        let q0 = &unknowns[..n];
+        let mut rotation = self.generator(q0);
+        rotation.extend(self.generator(&unknowns[n..2 * n]));
+        let rotation = DVector::from_vec(rotation);
+        let basis = &linearisation.basis;
+        let mut z = basis.transpose() * &rotation;
+        let norm = z.norm();
+        if norm.is_nan() || norm <= 0.0 {
+            return Err(SteadyError::Singular {
+                what: "rotation direction J x₀".into(),
+                spin,
+            });
+        }
+        z /= norm;
+        let k = z.len();
+        let complement = DMatrix::<f64>::identity(k, k) - &z * z.transpose();
+        let eigen = nalgebra::SymmetricEigen::new(complement);
+        let kept: Vec<usize> = (0..k).filter(|&i| eigen.eigenvalues[i] > 0.5).collect();
+        let q = DMatrix::from_fn(k, kept.len(), |row, col| {
+            eigen.eigenvectors[(row, kept[col])]
+        });
+        let deflated = q.transpose() * &linearisation.reduced * &q;
+        let residual = (&linearisation.reduced * &z).norm();
+        let mut stability = stability_of_matrix(&deflated, spin, 0, |vector| {
+            let to_full = (basis * &q).map(|v| Complex64::new(v, 0.0));
+            let full: DVector<Complex64> = to_full * vector;
             contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
-        })
+        })?;
+        stability.symmetry_eigenvalue = residual;
+        Ok(stability)
     }
 
     /// The steady solution description of a converged `u` at spin `Ω` (state `[q, q̇]`;
@@ -882,6 +916,10 @@ pub struct CoulombBranch {
     pub work: ContinuationWork,
 }
 
+/// Normalised margin below which another contact changes label together with the one
+/// whose boundary was located.
+const SIMULTANEOUS_MARGIN: f64 = 1e-8;
+
 /// Largest number of label changes followed in one direction of one branch.
 const MAX_LABEL_CHANGES: usize = 8;
 
@@ -925,6 +963,7 @@ fn trace_direction(
     direction: f64,
     spin_range: (f64, f64),
     max_points: usize,
+    known: &[Branch],
 ) -> Result<Direction> {
     let mut out = Direction {
         points: Vec::new(),
@@ -966,6 +1005,19 @@ fn trace_direction(
             }
         }
         let omega_index = 2 * model.n;
+        // After a label change the branch may run onto one traced already (a whip branch
+        // turning into a whirl band seeded on its own): it stops where it joins it.
+        if change > 0 && run.points.len() > 1 {
+            let next = &run.points[1];
+            let probe = model.describe(&next.unknowns, next.parameter);
+            if known
+                .iter()
+                .any(|branch| crate::branches::on_branch(branch, &probe))
+            {
+                out.stop = StopReason::Inadmissible;
+                return Ok(out);
+            }
+        }
         for fold in &run.folds {
             out.folds.push((fold.parameter, fold.unknowns[omega_index]));
         }
@@ -1035,16 +1087,31 @@ fn trace_direction(
         if kind == BoundaryKind::LiftOff || !(spin > spin_range.0 && spin < spin_range.1) {
             return Ok(out);
         }
-        // The other label of `contact`, with the unknowns re-laid.
+        // The other label of `contact`, and of every contact whose stick or slip margin
+        // vanishes at the same point (symmetric contacts reach the cone together; 1e-8 of
+        // the normalised margin is three decades above Newton's tolerance), with the
+        // unknowns re-laid.
         let forces = model.forces(&unknowns, spin);
         let friction: Vec<f64> = forces.iter().map(|f| f.1).collect();
         let mut labels = current.labels.clone();
-        labels[contact] = match kind {
-            BoundaryKind::StickToSlip => CoulombContact::Slipping {
-                direction: -friction[contact].signum(),
-            },
-            _ => CoulombContact::Rolling,
-        };
+        let switching: Vec<usize> = model
+            .margins(&unknowns, spin)
+            .iter()
+            .filter(|m| {
+                m.0 == contact
+                    || (matches!(m.1, BoundaryKind::StickToSlip | BoundaryKind::SlipToStick)
+                        && m.2.abs() <= SIMULTANEOUS_MARGIN)
+            })
+            .map(|m| m.0)
+            .collect();
+        for &j in &switching {
+            labels[j] = match labels[j] {
+                CoulombContact::Rolling => CoulombContact::Slipping {
+                    direction: -friction[j].signum(),
+                },
+                CoulombContact::Slipping { .. } => CoulombContact::Rolling,
+            };
+        }
         model.set_labels(labels.clone())?;
         let relaid = model.unknowns(&unknowns, unknowns[omega_index], &friction);
         current = CoulombPoint {
@@ -1059,15 +1126,17 @@ fn trace_direction(
 
 /// Traces the exact-friction branch through the converged `start` both ways in spin
 /// within `spin_range` (rad/s), following its label changes; at most `max_points` points
-/// per direction.
+/// per direction. A direction stops where, after a label change, it runs onto one of the
+/// `known` branches.
 pub fn trace_exact_branch(
     model: &mut CoulombModel,
     start: &CoulombPoint,
     spin_range: (f64, f64),
     max_points: usize,
+    known: &[Branch],
 ) -> Result<CoulombBranch> {
-    let down = trace_direction(model, start.clone(), -1.0, spin_range, max_points)?;
-    let up = trace_direction(model, start.clone(), 1.0, spin_range, max_points)?;
+    let down = trace_direction(model, start.clone(), -1.0, spin_range, max_points, known)?;
+    let up = trace_direction(model, start.clone(), 1.0, spin_range, max_points, known)?;
     let mut points: Vec<CoulombPoint> = down.points.into_iter().rev().collect();
     points.extend(up.points.into_iter().skip(1));
     let mut transitions: Vec<Transition> = down.transitions.into_iter().rev().collect();
@@ -1217,6 +1286,7 @@ pub fn trace_exact_branches(
             },
             request.spin_range,
             request.max_points,
+            &branches,
         )?;
         branches.push(traced.to_branch(&mut model, seed)?);
         transitions.push(traced.transitions);

@@ -74,6 +74,7 @@ fn black_case_a_exact_whirl_window_is_the_compliant_analytic_window() {
         },
         (0.015, 0.04),
         3000,
+        &[],
     )
     .unwrap();
     let cone: Vec<_> = branch
@@ -220,11 +221,12 @@ fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
         // (v_ε/8e-6 = 1, 0.1, 0.01) extrapolated to 0, and the linear (Richardson) one
         // through the two smallest, λ₃ − (λ₂ − λ₃)/9. Their difference estimates the
         // truncation of the cheaper one (the neglected b-term), so it bounds the
-        // quadratic's error with margin 3. The floor 3e-5 1/s is the solve's: the phase
-        // eigenvalue is ~1e-4 of the others at 4.2 rad/s, the rolling solutions nearly
-        // form a family in the relative phase, and both Newton solves stagnate along it at
-        // scaled steps ~3e-7 (the exact one is accepted at a rounding-level residual,
-        // `CoulombModel::solve`); measured: 2.4e-5 at 4.2, 1.5e-6 at 6.0 rad/s.
+        // quadratic's error with margin 3. The floor 1e-5 1/s is the rounding of the
+        // eigenvalue itself: the phase eigenvalue is ~1e-4 of the others at 4.2 rad/s, the
+        // rolling solutions nearly form a family in the relative phase (both Newton solves
+        // stagnate along it at scaled steps ~3e-7; `CoulombModel::solve`) and `A_c` is
+        // strongly non-normal; measured: |exact − extrapolated| = 4.1e-6 at 4.2 and 7.9e-6
+        // at 6.0 rad/s, against extrapolation differences 1.7e-6 and 1.6e-5.
         let [l1, l2, l3] = [regularised[0], regularised[1], regularised[2]];
         let linear = l3 - (l2 - l3) / 9.0;
         // Lagrange at 0 through x = 1, 0.1, 0.01.
@@ -232,7 +234,7 @@ fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
         let quadratic = l1 * (x2 * x3) / ((x1 - x2) * (x1 - x3))
             + l2 * (x1 * x3) / ((x2 - x1) * (x2 - x3))
             + l3 * (x1 * x2) / ((x3 - x1) * (x3 - x2));
-        let tolerance = (3.0 * (quadratic - linear).abs()).max(3e-5);
+        let tolerance = (3.0 * (quadratic - linear).abs()).max(1e-5);
         let exact = phase_eigenvalue(&exact_eigenvalues(2e7, spin));
         assert!(
             (exact - quadratic).abs() <= tolerance,
