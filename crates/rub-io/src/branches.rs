@@ -148,6 +148,24 @@ pub struct BranchesContent {
     pub slip_rule: String,
     /// Rigid-contact solutions and their constrained stability.
     pub rigid: RigidColumns,
+    /// The verdicts at the configured `v_ε`, at `v_ε/10` and in the exact limit.
+    pub convergence: ConvergenceColumns,
+}
+
+/// The verdicts of the branches at each friction level (`/convergence`): one row per
+/// verdict of a level.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ConvergenceColumns {
+    /// Level of the row ("configured", "v_eps/10", "exact").
+    pub level: Vec<String>,
+    /// The verdict, as the table prints it.
+    pub verdict: Vec<String>,
+    /// 1 if some other level has no matching verdict, else 0.
+    pub changed: Vec<f64>,
+    /// The levels without a match, comma-separated ("" when unchanged).
+    pub missing_at: Vec<String>,
+    /// Spin tolerance (rad/s) within which verdicts match.
+    pub spin_tolerance: f64,
 }
 
 fn write_jumps(group: &hdf5::Group, jumps: &JumpColumns) -> hdf5::Result<()> {
@@ -314,6 +332,13 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
         &content.jump_down,
     )
     .map_err(&err)?;
+    let c = &content.convergence;
+    let convergence = root.create_group("convergence").map_err(&err)?;
+    write_strings(&convergence, "level", &c.level).map_err(&err)?;
+    write_strings(&convergence, "verdict", &c.verdict).map_err(&err)?;
+    write_vector(&convergence, "changed", &c.changed, "1").map_err(&err)?;
+    write_strings(&convergence, "missing_at", &c.missing_at).map_err(&err)?;
+    write_vector(&convergence, "spin_tolerance", &[c.spin_tolerance], "rad/s").map_err(&err)?;
     Ok(())
 }
 

@@ -16,6 +16,7 @@
 
 pub mod branches;
 pub mod continuation;
+pub mod convergence;
 pub mod coulomb;
 pub mod error;
 pub mod model;
@@ -32,6 +33,10 @@ pub use branches::{
 pub use continuation::{
     continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,
     ContinuationWork, FoldPoint, Problem, StopReason,
+};
+pub use convergence::{
+    three_level_branches, verdicts, ConvergenceReport, FrictionLevel, LevelReport, Verdict,
+    VerdictChange,
 };
 pub use coulomb::{
     trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,

@@ -309,6 +309,82 @@ struct Summary {
     failed_seeds: Vec<String>,
     /// Rigid-contact solutions with their constrained stability.
     rigid: Vec<RigidSummary>,
+    /// The verdicts at the configured `v_eps`, at `v_eps/10` and in the exact limit.
+    convergence: ConvergenceSummary,
+}
+
+#[derive(Debug, Serialize, Default)]
+struct LevelSummary {
+    level: String,
+    slip_scale_m_per_s: Vec<Option<f64>>,
+    verdicts: Vec<String>,
+}
+
+#[derive(Debug, Serialize, Default)]
+struct ChangeSummary {
+    level: String,
+    verdict: String,
+    missing_at: Vec<String>,
+}
+
+#[derive(Debug, Serialize, Default)]
+struct ConvergenceSummary {
+    /// Spins of two verdicts match within this (rad/s).
+    spin_tolerance_rad_per_s: String,
+    spin_tolerance_value_rad_per_s: f64,
+    levels: Vec<LevelSummary>,
+    /// Every verdict that some other level does not have.
+    changed: Vec<ChangeSummary>,
+}
+
+fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> ConvergenceSummary {
+    ConvergenceSummary {
+        spin_tolerance_rad_per_s: rule.to_string(),
+        spin_tolerance_value_rad_per_s: report.spin_tolerance,
+        levels: report
+            .levels
+            .iter()
+            .zip(&report.verdicts)
+            .map(|(level, verdicts)| LevelSummary {
+                level: level.level.name().to_string(),
+                slip_scale_m_per_s: level.slip_scales.clone(),
+                verdicts: verdicts.iter().map(|v| v.describe()).collect(),
+            })
+            .collect(),
+        changed: report
+            .changes
+            .iter()
+            .map(|c| ChangeSummary {
+                level: c.level.name().to_string(),
+                verdict: c.verdict.describe(),
+                missing_at: c.missing_at.iter().map(|l| l.name().to_string()).collect(),
+            })
+            .collect(),
+    }
+}
+
+fn convergence_columns(
+    report: &rub_steady::ConvergenceReport,
+) -> rub_io::branches::ConvergenceColumns {
+    let mut c = rub_io::branches::ConvergenceColumns {
+        spin_tolerance: report.spin_tolerance,
+        ..Default::default()
+    };
+    for (level, verdicts) in report.levels.iter().zip(&report.verdicts) {
+        for verdict in verdicts {
+            let missing: Vec<String> = report
+                .changes
+                .iter()
+                .filter(|change| change.level == level.level && &change.verdict == verdict)
+                .flat_map(|change| change.missing_at.iter().map(|l| l.name().to_string()))
+                .collect();
+            c.level.push(level.level.name().to_string());
+            c.verdict.push(verdict.describe());
+            c.changed.push(if missing.is_empty() { 0.0 } else { 1.0 });
+            c.missing_at.push(missing.join(", "));
+        }
+    }
+    c
 }
 
 #[derive(Debug, Serialize)]
@@ -496,8 +572,29 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         .context("steady branches")?;
     let rigid =
         rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
+    // Verdicts match across friction levels within one speed step of the case's sweep
+    // (the resolution a simulated jump is compared at), else 1e-3 of the highest spin.
+    let (tolerance, tolerance_rule) = match sweep_step(&case) {
+        Some(step) => (step, format!("one sweep speed step, {step} rad/s")),
+        None => (
+            1e-3 * spin_max,
+            format!(
+                "1e-3 x the highest spin, {} rad/s (no [sweep])",
+                1e-3 * spin_max
+            ),
+        ),
+    };
+    let convergence = rub_steady::three_level_branches(
+        &case.system,
+        &laws,
+        &request,
+        tolerance,
+        Some(report.clone()),
+    )
+    .context("steady branches at v_eps/10 and in the exact friction limit")?;
     let mut content = columns(&case, &report, slip_scale, slip_rule.clone());
     content.rigid = rigid_columns(&rigid);
+    content.convergence = convergence_columns(&convergence);
     let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -553,6 +650,7 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     }
     let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
     summary.rigid = rigid.iter().map(rigid_summary).collect();
+    summary.convergence = convergence_summary(&convergence, &tolerance_rule);
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -658,6 +756,7 @@ fn columns(
         slip_scale,
         slip_rule,
         rigid: Default::default(),
+        convergence: Default::default(),
     }
 }
 
@@ -741,7 +840,26 @@ fn summarise(
             .map(|(seed, message)| format!("{}: {message}", seed_label(seed)))
             .collect(),
         rigid: Vec::new(),
+        convergence: ConvergenceSummary::default(),
     }
+}
+
+/// The smallest spacing (rad/s) of the case's sweep speeds, if it has a sweep.
+fn sweep_step(case: &rub_config::Case) -> Option<f64> {
+    let config = case.sweep.as_ref()?;
+    let mut speeds: Vec<f64> = config
+        .settings
+        .up_speeds
+        .iter()
+        .chain(&config.settings.down_speeds)
+        .copied()
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .reduce(f64::min)
 }
 
 fn print_table(summary: &Summary) {
@@ -821,6 +939,33 @@ fn print_table(summary: &Summary) {
             r.least_damped[1],
             r.neutral_modes
         );
+    }
+    let convergence = &summary.convergence;
+    println!(
+        "convergence in the friction regularisation (verdicts match within {}):",
+        convergence.spin_tolerance_rad_per_s
+    );
+    for level in &convergence.levels {
+        println!(
+            "  {} (v_eps {:?} m/s):",
+            level.level, level.slip_scale_m_per_s
+        );
+        for verdict in &level.verdicts {
+            let changed = convergence
+                .changed
+                .iter()
+                .find(|c| c.level == level.level && &c.verdict == verdict);
+            match changed {
+                Some(c) => println!(
+                    "    {verdict}  CHANGES: none at {}",
+                    c.missing_at.join(", ")
+                ),
+                None => println!("    {verdict}"),
+            }
+        }
+    }
+    if convergence.changed.is_empty() {
+        println!("  every verdict is the same at the three levels");
     }
     println!("output: {}", summary.output);
     for f in &summary.figures {
