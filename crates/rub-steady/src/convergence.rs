@@ -84,7 +84,36 @@ pub enum Verdict {
     },
 }
 
+/// `x` with 7 significant digits (spins of any scale: 0.03 or 13 rad/s).
+fn significant(x: f64) -> String {
+    let magnitude = if x == 0.0 {
+        0
+    } else {
+        x.abs().log10().floor() as i32
+    };
+    let decimals = (6 - magnitude).clamp(0, 15) as usize;
+    format!("{x:.decimals$}")
+}
+
 impl Verdict {
+    /// What it is: "stable", "jump-up", "jump-down" or "coexistence".
+    pub fn what(&self) -> &'static str {
+        match self {
+            Verdict::Stable { .. } => "stable",
+            Verdict::JumpUp { .. } => "jump-up",
+            Verdict::JumpDown { .. } => "jump-down",
+            Verdict::Coexistence { .. } => "coexistence",
+        }
+    }
+
+    /// `[Ω_min, Ω_max]` (rad/s); a jump's spin twice.
+    pub fn spins(&self) -> (f64, f64) {
+        match self {
+            Verdict::Stable { interval, .. } | Verdict::Coexistence { interval } => *interval,
+            Verdict::JumpUp { spin, .. } | Verdict::JumpDown { spin, .. } => (*spin, *spin),
+        }
+    }
+
     /// One-line description for tables.
     pub fn describe(&self) -> String {
         match self {
@@ -93,17 +122,23 @@ impl Verdict {
                 interval,
                 regimes,
             } => format!(
-                "stable {:.4}–{:.4} rad/s ({}; {})",
-                interval.0,
-                interval.1,
+                "stable {}–{} rad/s ({}; {})",
+                significant(interval.0),
+                significant(interval.1),
                 regimes.join(" → "),
                 seed
             ),
-            Verdict::JumpUp { spin, kind } => format!("jump-up {spin:.4} rad/s ({kind})"),
-            Verdict::JumpDown { spin, kind } => format!("jump-down {spin:.4} rad/s ({kind})"),
-            Verdict::Coexistence { interval } => {
-                format!("coexistence {:.4}–{:.4} rad/s", interval.0, interval.1)
+            Verdict::JumpUp { spin, kind } => {
+                format!("jump-up {} rad/s ({kind})", significant(*spin))
             }
+            Verdict::JumpDown { spin, kind } => {
+                format!("jump-down {} rad/s ({kind})", significant(*spin))
+            }
+            Verdict::Coexistence { interval } => format!(
+                "coexistence {}–{} rad/s",
+                significant(interval.0),
+                significant(interval.1)
+            ),
         }
     }
 

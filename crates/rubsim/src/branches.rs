@@ -317,7 +317,21 @@ struct Summary {
 struct LevelSummary {
     level: String,
     slip_scale_m_per_s: Vec<Option<f64>>,
-    verdicts: Vec<String>,
+    verdicts: Vec<VerdictSummary>,
+}
+
+#[derive(Debug, Serialize, Default)]
+struct VerdictSummary {
+    /// "stable", "jump-up", "jump-down" or "coexistence".
+    what: String,
+    /// A jump's spin twice.
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+    /// The table's line.
+    text: String,
+    /// Some other level has no matching verdict.
+    changed: bool,
+    missing_at: Vec<String>,
 }
 
 #[derive(Debug, Serialize, Default)]
@@ -348,7 +362,25 @@ fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> Co
             .map(|(level, verdicts)| LevelSummary {
                 level: level.level.name().to_string(),
                 slip_scale_m_per_s: level.slip_scales.clone(),
-                verdicts: verdicts.iter().map(|v| v.describe()).collect(),
+                verdicts: verdicts
+                    .iter()
+                    .map(|v| {
+                        let missing_at: Vec<String> = report
+                            .changes
+                            .iter()
+                            .filter(|c| c.level == level.level && &c.verdict == v)
+                            .flat_map(|c| c.missing_at.iter().map(|l| l.name().to_string()))
+                            .collect();
+                        VerdictSummary {
+                            what: v.what().to_string(),
+                            spin_min_rad_per_s: v.spins().0,
+                            spin_max_rad_per_s: v.spins().1,
+                            text: v.describe(),
+                            changed: !missing_at.is_empty(),
+                            missing_at,
+                        }
+                    })
+                    .collect(),
             })
             .collect(),
         changed: report
@@ -951,16 +983,14 @@ fn print_table(summary: &Summary) {
             level.level, level.slip_scale_m_per_s
         );
         for verdict in &level.verdicts {
-            let changed = convergence
-                .changed
-                .iter()
-                .find(|c| c.level == level.level && &c.verdict == verdict);
-            match changed {
-                Some(c) => println!(
-                    "    {verdict}  CHANGES: none at {}",
-                    c.missing_at.join(", ")
-                ),
-                None => println!("    {verdict}"),
+            if verdict.changed {
+                println!(
+                    "    {}  CHANGES: none at {}",
+                    verdict.text,
+                    verdict.missing_at.join(", ")
+                );
+            } else {
+                println!("    {}", verdict.text);
             }
         }
     }

@@ -417,6 +417,23 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         assert!((re + 0.025).abs() <= 1e-12, "{r}");
     }
     assert!(kind("sliding").iter().all(|r| r["stable"] == false));
+    // The exact friction limit (v_ε → 0, the compliant normal law): the whirl ends at the
+    // compliant analytic edge itself, 0.0305892 rad/s (rub-steady's tests: to 1e-9),
+    // continuously into a whip that is unstable there: a loss-of-stability jump-up.
+    let levels = summary["convergence"]["levels"].as_array().unwrap();
+    let names: Vec<&str> = levels
+        .iter()
+        .map(|l| l["level"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["configured", "v_eps/10", "exact"], "{summary}");
+    let exact_jump = levels[2]["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["what"] == "jump-up")
+        .unwrap_or_else(|| panic!("no exact-limit jump-up: {summary}"));
+    let spin = exact_jump["spin_min_rad_per_s"].as_f64().unwrap();
+    assert!((spin - 0.0305892).abs() <= 1e-7, "{exact_jump}");
     assert!(dir.join("branches.png").exists());
     check_units_with_h5py(&dir.join("branches.h5"), "branches");
 }
