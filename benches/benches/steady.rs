@@ -1,8 +1,9 @@
 //! Cost of steady branches of the compliant model (rub-steady): one black-case-a branch
 //! over the sweep's whole spin range (target < 50 ms), every branch of black-case-a
 //! (seeding included), and every branch of the centred two-bushing study rotor
-//! `configs/study/tb-centred.toml` over 4–14 rad/s (target < 1 s). Each point includes
-//! its Newton corrector, tangent, eigenvalues and least-damped mode shape.
+//! `configs/study/tb-centred.toml` over 4–14 rad/s (target < 1 s), and the same in the
+//! exact friction limit (`rub_steady::trace_exact_branches`, target < 1 s). Each point
+//! includes its Newton corrector, tangent, eigenvalues and least-damped mode shape.
 //! Run with `cargo bench -p rubsim-benches --bench steady`.
 
 use std::hint::black_box;
@@ -13,8 +14,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel};
 use rub_dynamics::ContactLaw;
 use rub_steady::{
-    orbit_state, rolling_forces, solve_steady, trace_branch, trace_branches, BranchRequest, Seed,
-    SlipScaling, SteadyModel,
+    orbit_state, rolling_forces, solve_steady, trace_branch, trace_branches, trace_exact_branches,
+    BranchRequest, Seed, SlipScaling, SteadyModel,
 };
 
 /// The case's system and contact laws as `rubsim branches` builds them (v_ε at Ω_min).
@@ -94,6 +95,12 @@ fn steady(criterion: &mut Criterion) {
             let report =
                 trace_branches(&system, &laws, SlipScaling::Fixed, black_box(&request)).unwrap();
             black_box(report.branches.len())
+        })
+    });
+    group.bench_function("two-bushing study centred exact-limit branches 4-14", |b| {
+        b.iter(|| {
+            let exact = trace_exact_branches(&system, &laws, black_box(&request)).unwrap();
+            black_box(exact.report.branches.len())
         })
     });
     group.finish();
