@@ -73,8 +73,11 @@ pub struct BranchColumns {
     pub hopf_precession: Vec<f64>,
     /// Hopf points: modulation frequency in the rotating frame (rad/s).
     pub hopf_frequency: Vec<f64>,
-    /// Real eigenvalue crossings away from folds: spin (rad/s).
+    /// Real eigenvalue crossings away from folds (branch points): spin (rad/s).
     pub real_crossing_spin: Vec<f64>,
+    /// The branch this one was switched from at one of its branch points (`None`: seeded
+    /// from the analytic solver). Stored as `parent`, −1 for `None`.
+    pub parent: Option<usize>,
 }
 
 /// A predicted jump as stored.
@@ -86,7 +89,8 @@ pub struct JumpColumns {
     pub stable_until: Vec<f64>,
     /// Branch index.
     pub branch: Vec<f64>,
-    /// "continuous", "fold", "loss-of-stability", "branch-end".
+    /// "fold", "hopf (undecided)", "branch-point (subcritical|undecided)",
+    /// "loss-of-contact" or "continuous" (docs/output.md).
     pub kind: Vec<String>,
 }
 
@@ -247,6 +251,8 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
             "rad/s",
         )
         .map_err(&err)?;
+        let parent = branch.parent.map_or(-1.0, |p| p as f64);
+        write_vector(&g, "parent", &[parent], "1").map_err(&err)?;
     }
     let rigid = root.create_group("rigid").map_err(&err)?;
     let r = &content.rigid;

@@ -24,12 +24,17 @@ use rub_analytic::{
 use rub_dynamics::ContactLaw;
 use rub_model::System;
 
-use crate::continuation::{continue_branch, ContinuationWork, Problem, StopReason};
+use std::collections::HashMap;
+
+use crate::continuation::{
+    continue_from, switch_branch, BranchPointLocation, ContinuationSettings, ContinuationWork,
+    Problem, Signature, StopReason, SwitchedStart,
+};
 use crate::error::Result;
 use crate::model::{SlipScaling, SteadyModel};
 use crate::solution::{
-    describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
-    SolutionRegime, SteadySolution,
+    describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, slip_margin,
+    solve_steady, SolutionRegime, SteadySolution,
 };
 use crate::stability::{stability, Stability};
 
@@ -114,6 +119,14 @@ pub enum Seed {
         /// `φ_j`.
         phases: Vec<f64>,
     },
+    /// Switched at a branch point of another branch: the branch with intermediate relative
+    /// contact phase that crosses it there.
+    BranchPoint {
+        /// Index of the branch it was switched from.
+        branch: usize,
+        /// Spin (rad/s) of the branch point.
+        spin: f64,
+    },
 }
 
 /// One point of a branch.
@@ -125,7 +138,7 @@ pub struct BranchPoint {
     pub stability: Stability,
 }
 
-/// A fold (saddle-node) of a branch.
+/// A fold (saddle-node) of a branch: `dΩ/ds = 0` along the arclength.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fold {
     /// Spin (rad/s).
@@ -134,6 +147,8 @@ pub struct Fold {
     pub precession: f64,
     /// `|d_1|/C_1`.
     pub displacement_ratio: f64,
+    /// Index (along the branch's points) of the point before the fold.
+    pub after_point: usize,
 }
 
 /// Where a complex pair of eigenvalues crosses the imaginary axis (a modulated orbit is
@@ -146,15 +161,23 @@ pub struct Hopf {
     pub precession: f64,
     /// Modulation frequency `|Im λ|` (rad/s) in the rotating frame.
     pub frequency: f64,
+    /// Index of the point before it.
+    pub after_point: usize,
 }
 
-/// A real eigenvalue crossing zero away from a fold (a branch point or a pitchfork).
+/// A real eigenvalue crossing zero away from a fold: a branch point (for the symmetric
+/// rotors rub-steady traces, a symmetry-breaking pitchfork).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RealCrossing {
-    /// Spin (rad/s), interpolated.
+    /// Spin (rad/s): bisected on the oriented bordered determinant when the continuation
+    /// located it (`located`), else interpolated on the crossing eigenvalue.
     pub spin: f64,
     /// Precession `ω` (rad/s).
     pub precession: f64,
+    /// Index of the point before it.
+    pub after_point: usize,
+    /// Whether the continuation located it as a branch point (and so could switch).
+    pub located: bool,
 }
 
 /// One traced branch, its points ordered along the branch (not necessarily by spin).
@@ -168,23 +191,85 @@ pub struct Branch {
     pub folds: Vec<Fold>,
     /// Hopf points.
     pub hopf: Vec<Hopf>,
-    /// Real crossings away from folds.
+    /// Real crossings away from folds (branch points).
     pub real_crossings: Vec<RealCrossing>,
+    /// Branch points located by the continuation (used to switch branches).
+    pub branch_points: Vec<BranchPointLocation>,
     /// Why each end stopped: `[start end, finish end]` along `points`.
     pub stops: [StopReason; 2],
+    /// At an end where a contact lifted off (`StopReason::Inadmissible` with a contact
+    /// force `N ≤ 0`, rather than the precession turning forward).
+    pub lift_off: [bool; 2],
+    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`.
+    pub failures: [Option<String>; 2],
     /// Continuation work (both directions).
     pub work: ContinuationWork,
+}
+
+/// Whether a transition is sub- or supercritical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criticality {
+    /// The bifurcating solutions are unstable and lie where the traced one is stable: the
+    /// motion must jump.
+    Subcritical,
+    /// A stable bifurcating solution continues where the traced one loses stability: no
+    /// jump.
+    Supercritical,
+    /// Not decided (no bifurcating solution traced; for a Hopf point, modulated orbits
+    /// are not traced).
+    Undecided,
+}
+
+impl Criticality {
+    /// Lower-case name for output.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Criticality::Subcritical => "subcritical",
+            Criticality::Supercritical => "supercritical",
+            Criticality::Undecided => "undecided",
+        }
+    }
 }
 
 /// How a stable segment ends, seen from inside it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SegmentEnd {
-    /// The branch folds back in spin.
+    /// The branch folds back in spin (`dΩ/ds` changes sign).
     Fold,
-    /// An eigenvalue crosses into the right half-plane.
-    LossOfStability,
-    /// The branch stops being traced (spin range, lift-off or the step limit).
-    BranchEnd,
+    /// A complex pair crosses into the right half-plane.
+    Hopf(Criticality),
+    /// A real eigenvalue crosses away from a fold: a branch point; supercritical when a
+    /// stable switched branch leaves it.
+    BranchPoint(Criticality),
+    /// A contact lifts off.
+    LossOfContact,
+    /// The branch stops being traced (spin range, point budget, step limit, failed
+    /// evaluation, the precession turning forward): not a prediction.
+    None(StopReason),
+}
+
+impl SegmentEnd {
+    /// Lower-case name for output.
+    pub fn name(&self) -> String {
+        match self {
+            SegmentEnd::Fold => "fold".into(),
+            SegmentEnd::Hopf(c) => format!("hopf ({})", c.name()),
+            SegmentEnd::BranchPoint(c) => format!("branch-point ({})", c.name()),
+            SegmentEnd::LossOfContact => "loss-of-contact".into(),
+            SegmentEnd::None(stop) => format!("none ({})", stop_name(*stop)),
+        }
+    }
+}
+
+/// Lower-case name of a stop reason.
+pub fn stop_name(stop: StopReason) -> &'static str {
+    match stop {
+        StopReason::ParameterRange => "range end",
+        StopReason::Failed => "failed evaluation",
+        StopReason::MaxPoints => "point budget",
+        StopReason::StepTooSmall => "step limit",
+        StopReason::Inadmissible => "branch end",
+    }
 }
 
 /// A maximal run of stable points of one branch.
@@ -200,43 +285,50 @@ pub struct StableSegment {
     pub ends: (SegmentEnd, SegmentEnd),
 }
 
-/// How a predicted jump happens.
+/// The kind of a transition (physics.md §4): what a sweep should see there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JumpKind {
-    /// The regime changes continuously on a stable branch (no jump in the orbit).
-    Continuous,
-    /// The stable solution ends at a fold: the motion must jump.
+    /// Saddle-node: the stable solution ends at a fold, the motion must jump.
     Fold,
-    /// The stable solution loses stability: the motion must leave it.
-    LossOfStability,
-    /// The stable part ends where the branch was no longer traced.
-    BranchEnd,
+    /// A complex pair crosses: the steady orbit becomes modulated (supercritical) or the
+    /// motion jumps (subcritical).
+    Hopf(Criticality),
+    /// A real eigenvalue crosses away from a fold (a symmetry-breaking branch point) and
+    /// no stable branch leaves it in the direction of travel: the motion must jump.
+    BranchPoint(Criticality),
+    /// A contact lifts off.
+    LossOfContact,
+    /// The regime label changes on one stable branch with no jump: zero hysteresis, the
+    /// jump-up and jump-down at the same spin.
+    Continuous,
 }
 
 impl JumpKind {
     /// Lower-case name for output.
-    pub fn name(&self) -> &'static str {
+    pub fn name(&self) -> String {
         match self {
-            JumpKind::Continuous => "continuous",
-            JumpKind::Fold => "fold",
-            JumpKind::LossOfStability => "loss-of-stability",
-            JumpKind::BranchEnd => "branch-end",
+            JumpKind::Fold => "fold".into(),
+            JumpKind::Hopf(c) => format!("hopf ({})", c.name()),
+            JumpKind::BranchPoint(c) => format!("branch-point ({})", c.name()),
+            JumpKind::LossOfContact => "loss-of-contact".into(),
+            JumpKind::Continuous => "continuous".into(),
         }
     }
 }
 
-/// A predicted jump.
+/// A predicted jump. Segment ends that are not predictions (range end, branch end, step
+/// limit: [`SegmentEnd::None`]) are not listed as jumps; they stay on the stable segments.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PredictedJump {
-    /// Spin (rad/s) where the regime ends on the stable segment (last stable whirl point
-    /// rising, last stable whip point falling): where the sweep should see the change.
+    /// Spin (rad/s) of the transition: for `Continuous` the bisected label change, for a
+    /// fold the located fold, else the last stable point of the regime.
     pub spin: f64,
     /// Branch index.
     pub branch: usize,
-    /// Continuous if the regime changes on the stable segment, else how the segment ends.
+    /// The transition's kind.
     pub kind: JumpKind,
     /// Spin (rad/s) where the stable segment itself ends on that side (equal to `spin`
-    /// unless `kind` is `Continuous`).
+    /// unless `kind` is `Continuous`, up to the fold's location between two points).
     pub stable_until: f64,
     /// How the stable segment ends on that side.
     pub segment_end: SegmentEnd,
@@ -255,13 +347,41 @@ pub struct BranchReport {
     pub jump_down: Vec<PredictedJump>,
     /// Spin intervals (rad/s) where two or more stable segments coexist.
     pub coexistence: Vec<(f64, f64)>,
-    /// Seeds whose Newton solve failed, with the message.
+    /// Seeds whose Newton solve or tracing failed, with the message.
     pub failed_seeds: Vec<(Seed, String)>,
 }
 
-/// The equations plus a lift-off stop, as the continued problem.
+/// The equations plus a lift-off stop and the stability signature, as the continued
+/// problem; every point's stability is kept for the branch.
 struct Traced<'a> {
     model: &'a mut SteadyModel,
+    stabilities: HashMap<Vec<u64>, Stability>,
+    lift_off: bool,
+}
+
+fn point_key(u: &[f64], p: f64) -> Vec<u64> {
+    u.iter()
+        .chain(std::iter::once(&p))
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+/// Whether an eigenvalue is complex (not a real one with rounding in its imaginary part).
+fn is_complex(value: Complex64) -> bool {
+    value.im.abs() > 1e-6 * value.norm().max(1e-300) && value.im.abs() > 1e-9
+}
+
+impl Traced<'_> {
+    fn stability_at(&mut self, u: &[f64], p: f64) -> Result<Stability> {
+        let key = point_key(u, p);
+        if let Some(found) = self.stabilities.get(&key) {
+            return Ok(found.clone());
+        }
+        let dim = self.model.state_dimension();
+        let found = stability(self.model, &u[..dim], u[dim], p)?;
+        self.stabilities.insert(key, found.clone());
+        Ok(found)
+    }
 }
 
 impl Problem for Traced<'_> {
@@ -284,13 +404,28 @@ impl Problem for Traced<'_> {
     /// Every contact pressed, and the precession backward.
     fn admissible(&mut self, u: &[f64], p: f64) -> bool {
         let dim = self.model.state_dimension();
+        self.lift_off = false;
         if u[dim] >= 0.0 || p <= 0.0 {
             return false;
         }
         match self.model.contact_states(&u[..dim], p) {
-            Ok(states) => states.iter().all(|c| c.normal_force > 0.0),
+            Ok(states) => {
+                self.lift_off = states.iter().any(|c| c.normal_force <= 0.0);
+                !self.lift_off
+            }
             Err(_) => false,
         }
+    }
+    fn signature(&mut self, u: &[f64], p: f64) -> Option<Signature> {
+        let found = self.stability_at(u, p).ok()?;
+        Some(Signature {
+            unstable: found.unstable_count,
+            unstable_real: found
+                .eigenvalues
+                .iter()
+                .filter(|v| v.re > 0.0 && !is_complex(**v))
+                .count(),
+        })
     }
 }
 
@@ -307,11 +442,40 @@ pub fn trace_branch(
     settings.max_points = max_points;
     let mut unknowns = solution.state.clone();
     unknowns.push(solution.precession);
-    let mut traced = Traced { model };
-    let down = continue_branch(&mut traced, &unknowns, solution.spin, -1.0, &settings)?;
-    let up = continue_branch(&mut traced, &unknowns, solution.spin, 1.0, &settings)?;
-    let model = traced.model;
-    let dim = model.state_dimension();
+    let n = unknowns.len();
+    let mut up = vec![0.0; n + 1];
+    up[n] = 1.0;
+    let down: Vec<f64> = up.iter().map(|v| -v).collect();
+    trace_from(
+        model,
+        seed,
+        &unknowns,
+        solution.spin,
+        [&down, &up],
+        &settings,
+    )
+}
+
+/// Traces from the converged `(unknowns, spin)` along the scaled tangent seeds
+/// `[backward, forward]` (the points of the backward run come first, reversed).
+fn trace_from(
+    model: &mut SteadyModel,
+    seed: Seed,
+    unknowns: &[f64],
+    spin: f64,
+    directions: [&[f64]; 2],
+    settings: &ContinuationSettings,
+) -> Result<Branch> {
+    let mut traced = Traced {
+        model,
+        stabilities: HashMap::new(),
+        lift_off: false,
+    };
+    let down = continue_from(&mut traced, unknowns, spin, directions[0], settings)?;
+    let down_lift_off = down.stop == StopReason::Inadmissible && traced.lift_off;
+    let up = continue_from(&mut traced, unknowns, spin, directions[1], settings)?;
+    let up_lift_off = up.stop == StopReason::Inadmissible && traced.lift_off;
+    let n_down = down.points.len();
     let mut raw: Vec<(Vec<f64>, f64)> = down
         .points
         .iter()
@@ -324,26 +488,48 @@ pub fn trace_branch(
             .skip(1)
             .map(|p| (p.unknowns.clone(), p.parameter)),
     );
+    // Index along the branch of the point before an event found after point `k` of a run.
+    let down_index = |k: usize| n_down - 2 - k;
+    let up_index = |k: usize| n_down - 1 + k;
     let mut points = Vec::with_capacity(raw.len());
+    let dim = traced.model.state_dimension();
     for (u, spin) in &raw {
-        let solution = describe(model, &u[..dim], u[dim], *spin)?;
-        let stability = stability(model, &u[..dim], u[dim], *spin)?;
+        let stability = traced.stability_at(u, *spin)?;
+        let solution = describe(traced.model, &u[..dim], u[dim], *spin)?;
         points.push(BranchPoint {
             solution,
             stability,
         });
     }
+    let model = traced.model;
     let mut folds = Vec::new();
-    for fold in down.folds.iter().chain(&up.folds) {
+    let located_folds = down
+        .folds
+        .iter()
+        .map(|f| (down_index(f.after_point), f))
+        .chain(up.folds.iter().map(|f| (up_index(f.after_point), f)));
+    for (after_point, fold) in located_folds {
         let contact = model.contact_displacement(0, &fold.unknowns[..model.n_coordinates()]);
         folds.push(Fold {
             spin: fold.parameter,
             precession: fold.unknowns[dim],
             displacement_ratio: contact[0].hypot(contact[1]) / model.clearances()[0],
+            after_point,
         });
     }
-    folds.sort_by(|a, b| a.spin.total_cmp(&b.spin));
-    let (hopf, real_crossings) = crossings(&points, &folds);
+    folds.sort_by_key(|f| f.after_point);
+    let mut branch_points: Vec<(usize, BranchPointLocation)> = down
+        .branch_points
+        .iter()
+        .map(|b| (down_index(b.after_point), b.clone()))
+        .chain(
+            up.branch_points
+                .iter()
+                .map(|b| (up_index(b.after_point), b.clone())),
+        )
+        .collect();
+    branch_points.sort_by_key(|b| b.0);
+    let (hopf, real_crossings) = crossings(&points, &folds, &branch_points);
     let work = ContinuationWork {
         residuals: down.work.residuals + up.work.residuals,
         jacobians: down.work.jacobians + up.work.jacobians,
@@ -355,17 +541,32 @@ pub fn trace_branch(
         folds,
         hopf,
         real_crossings,
+        branch_points: branch_points
+            .into_iter()
+            .map(|(after_point, mut b)| {
+                b.after_point = after_point;
+                b
+            })
+            .collect(),
         stops: [down.stop, up.stop],
+        lift_off: [down_lift_off, up_lift_off],
+        failures: [down.failure, up.failure],
         work,
     })
 }
 
-/// Changes of the unstable count between consecutive points: a complex pair is a Hopf
-/// point; a real eigenvalue is a fold if one lies between the points, else a real crossing.
-fn crossings(points: &[BranchPoint], folds: &[Fold]) -> (Vec<Hopf>, Vec<RealCrossing>) {
+/// Changes of the unstable count between consecutive points `k, k + 1`: a complex pair is
+/// a Hopf point; a real eigenvalue is the fold itself when a fold lies between the two
+/// points, else a real crossing (at the located branch point when the continuation found
+/// one there).
+fn crossings(
+    points: &[BranchPoint],
+    folds: &[Fold],
+    branch_points: &[(usize, BranchPointLocation)],
+) -> (Vec<Hopf>, Vec<RealCrossing>) {
     let mut hopf = Vec::new();
     let mut real = Vec::new();
-    for pair in points.windows(2) {
+    for (k, pair) in points.windows(2).enumerate() {
         let (a, b) = (&pair[0], &pair[1]);
         if a.stability.unstable_count == b.stability.unstable_count {
             continue;
@@ -406,23 +607,31 @@ fn crossings(points: &[BranchPoint], folds: &[Fold]) -> (Vec<Hopf>, Vec<RealCros
         let spin = from.solution.spin + fraction * (to.solution.spin - from.solution.spin);
         let precession = from.solution.precession
             + fraction * (to.solution.precession - from.solution.precession);
-        let (lo, hi) = (
-            a.solution.spin.min(b.solution.spin),
-            a.solution.spin.max(b.solution.spin),
-        );
-        let fold_between = folds
-            .iter()
-            .any(|fold| fold.spin >= lo - 1e-12 * hi && fold.spin <= hi + 1e-12 * hi);
-        let is_complex =
-            crossing.im.abs() > 1e-6 * crossing.norm().max(1e-300) && crossing.im.abs() > 1e-9;
-        if is_complex {
+        if is_complex(crossing) {
             hopf.push(Hopf {
                 spin,
                 precession,
                 frequency: crossing.im.abs(),
+                after_point: k,
             });
-        } else if !fold_between {
-            real.push(RealCrossing { spin, precession });
+        } else if !folds.iter().any(|fold| fold.after_point == k) {
+            match branch_points.iter().find(|(after, _)| *after == k) {
+                Some((_, located)) => {
+                    let dim = located.unknowns.len() - 1;
+                    real.push(RealCrossing {
+                        spin: located.parameter,
+                        precession: located.unknowns[dim],
+                        after_point: k,
+                        located: true,
+                    });
+                }
+                None => real.push(RealCrossing {
+                    spin,
+                    precession,
+                    after_point: k,
+                    located: false,
+                }),
+            }
         }
     }
     (hopf, real)
@@ -515,7 +724,14 @@ fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<Vec<(Seed, Cont
     Ok(out)
 }
 
-/// Traces every branch of `system` with the integrator's contact `laws` over the request.
+/// Offset (scaled arclength) of the first point of a switched branch from its branch
+/// point: far enough that the corrector does not fall back onto the traced branch, near
+/// enough to stay in the branch point's neighbourhood (the scaled unknowns are O(1)).
+const SWITCH_OFFSET: f64 = 2e-2;
+
+/// Traces every branch of `system` with the integrator's contact `laws` over the request,
+/// and from every branch point located on them the branch that crosses there (one level:
+/// branch points of switched branches are reported, not followed).
 pub fn trace_branches(
     system: &System,
     laws: &[ContactLaw],
@@ -556,16 +772,36 @@ pub fn trace_branches(
         if branches.iter().any(|branch| on_branch(branch, &solution)) {
             continue;
         }
-        branches.push(trace_branch(
+        match trace_branch(
             &mut model,
-            seed,
+            seed.clone(),
             &solution,
             request.spin_range,
             request.max_points,
-        )?);
+        ) {
+            Ok(branch) => branches.push(branch),
+            Err(error) => failed_seeds.push((seed, error.to_string())),
+        }
+    }
+    let primary = branches.len();
+    for parent in 0..primary {
+        for location in branches[parent].branch_points.clone() {
+            if !(location.parameter > spin_lo && location.parameter < spin_hi) {
+                continue;
+            }
+            let seed = Seed::BranchPoint {
+                branch: parent,
+                spin: location.parameter,
+            };
+            match switched_branch(&mut model, &branches, parent, &location, request) {
+                Ok(Some(branch)) => branches.push(branch),
+                Ok(None) => {}
+                Err(error) => failed_seeds.push((seed, error.to_string())),
+            }
+        }
     }
     let stable_segments = stable_segments(&branches);
-    let (jump_up, jump_down) = jumps(&branches, &stable_segments);
+    let (jump_up, jump_down) = jumps(&mut model, &branches, &stable_segments);
     let coexistence = coexistence(&stable_segments);
     Ok(BranchReport {
         branches,
@@ -575,6 +811,201 @@ pub fn trace_branches(
         coexistence,
         failed_seeds,
     })
+}
+
+/// The branch crossing `branches[parent]` at `location`, traced both ways from an offset
+/// start ([`switch_branch`]); `None` when the switch does not converge, the start lifts
+/// off, or a branch switched earlier already passes through this branch point (it located
+/// a branch point at the same spin, to 1e-6 relative). The start lies within the offset of
+/// the parent, closer than [`on_branch`]'s tolerance can tell apart (the symmetry-breaking
+/// coordinates are small there), so that test is not used here.
+fn switched_branch(
+    model: &mut SteadyModel,
+    branches: &[Branch],
+    parent: usize,
+    location: &BranchPointLocation,
+    request: &BranchRequest,
+) -> Result<Option<Branch>> {
+    let nearest = branches[parent]
+        .points
+        .iter()
+        .min_by(|a, b| {
+            (a.solution.spin - location.parameter)
+                .abs()
+                .total_cmp(&(b.solution.spin - location.parameter).abs())
+        })
+        .map(|p| p.solution.clone());
+    let Some(reference) = nearest else {
+        return Ok(None);
+    };
+    let already = branches.iter().any(|b| {
+        matches!(b.seed, Seed::BranchPoint { .. })
+            && b.branch_points
+                .iter()
+                .any(|p| (p.parameter - location.parameter).abs() <= 1e-6 * location.parameter)
+    });
+    if already {
+        return Ok(None);
+    }
+    let dim = model.state_dimension();
+    let mut settings = scaled_settings(
+        model,
+        &location.unknowns[..dim],
+        location.unknowns[dim],
+        reference.spin,
+    );
+    settings.parameter_range = request.spin_range;
+    settings.max_points = request.max_points;
+    // Every coordinate pair scaled by the largest: the symmetry-breaking coordinates
+    // (e.g. the tilt of a cylindrical whirl) vanish at the branch point, and the 1e-2
+    // floor of `scaled_settings` would make the switched branch long in scaled arclength.
+    let n_q = model.n_coordinates();
+    let widest = model
+        .pairs()
+        .iter()
+        .map(|pair| settings.unknown_scales[pair.x_plane])
+        .fold(0.0_f64, f64::max);
+    let rate = settings.unknown_scales[dim];
+    for pair in model.pairs() {
+        for idx in [pair.x_plane, pair.y_plane] {
+            settings.unknown_scales[idx] = widest;
+            settings.unknown_scales[n_q + idx] = widest * rate;
+        }
+    }
+    let mut traced = Traced {
+        model,
+        stabilities: HashMap::new(),
+        lift_off: false,
+    };
+    // The location's tangent is in the parent's scaling; rescale it into these settings.
+    let parent_settings = {
+        let first = &branches[parent].points[0].solution;
+        scaled_settings(traced.model, &first.state, first.precession, first.spin)
+    };
+    let n = dim + 1;
+    let mut tangent: Vec<f64> = (0..=n)
+        .map(|idx| {
+            let (from, to) = if idx < n {
+                (
+                    parent_settings.unknown_scales[idx],
+                    settings.unknown_scales[idx],
+                )
+            } else {
+                (parent_settings.parameter_scale, settings.parameter_scale)
+            };
+            location.tangent[idx] * from / to
+        })
+        .collect();
+    let norm = tangent.iter().map(|v| v * v).sum::<f64>().sqrt();
+    tangent.iter_mut().for_each(|v| *v /= norm);
+    let rescaled = BranchPointLocation {
+        tangent,
+        ..location.clone()
+    };
+    let Some(SwitchedStart {
+        unknowns,
+        parameter: spin,
+        direction,
+    }) = switch_branch(&mut traced, &rescaled, SWITCH_OFFSET, &settings)?
+    else {
+        return Ok(None);
+    };
+    let model = traced.model;
+    if traced.lift_off {
+        return Ok(None);
+    }
+    let start = describe(model, &unknowns[..dim], unknowns[dim], spin)?;
+    if start.contacts.iter().any(|c| c.normal_force <= 0.0) {
+        return Ok(None);
+    }
+    let backward: Vec<f64> = direction.iter().map(|v| -v).collect();
+    let seed = Seed::BranchPoint {
+        branch: parent,
+        spin: location.parameter,
+    };
+    Ok(Some(trace_from(
+        model,
+        seed,
+        &unknowns,
+        spin,
+        [&backward, &direction],
+        &settings,
+    )?))
+}
+
+/// How the stable run ending at point `last` (with `next` the first point outside, if
+/// any) ends; `end` is the branch end (0 start, 1 finish) reached when there is no `next`.
+fn segment_end(
+    branches: &[Branch],
+    branch_idx: usize,
+    last: usize,
+    next: Option<usize>,
+    end: usize,
+) -> SegmentEnd {
+    let branch = &branches[branch_idx];
+    let Some(next) = next else {
+        if branch.lift_off[end] {
+            return SegmentEnd::LossOfContact;
+        }
+        return SegmentEnd::None(branch.stops[end]);
+    };
+    let pair = last.min(next);
+    if branch.folds.iter().any(|f| f.after_point == pair) {
+        return SegmentEnd::Fold;
+    }
+    if branch.hopf.iter().any(|h| h.after_point == pair) {
+        return SegmentEnd::Hopf(Criticality::Undecided);
+    }
+    if let Some(crossing) = branch.real_crossings.iter().find(|r| r.after_point == pair) {
+        return SegmentEnd::BranchPoint(branch_point_criticality(
+            branches,
+            branch_idx,
+            crossing,
+            branch.points[last].solution.spin,
+        ));
+    }
+    // The count changed without a crossing this pair could attribute (two events within
+    // the refinement floor): the first eigenvalue to cross decides, unknown here.
+    SegmentEnd::BranchPoint(Criticality::Undecided)
+}
+
+/// Supercritical when a branch switched at this crossing is stable next to it on the side
+/// away from the stable run (whose last point is at `inside_spin`), subcritical when the
+/// switched branch is unstable there, undecided when none was switched.
+fn branch_point_criticality(
+    branches: &[Branch],
+    parent: usize,
+    crossing: &RealCrossing,
+    inside_spin: f64,
+) -> Criticality {
+    let outward = (crossing.spin - inside_spin).signum();
+    let mut decided = Criticality::Undecided;
+    for branch in branches {
+        let Seed::BranchPoint { branch: from, spin } = branch.seed else {
+            continue;
+        };
+        if from != parent || (spin - crossing.spin).abs() > 1e-9 * spin.abs() {
+            continue;
+        }
+        // Points of the switched branch on the outward side, nearest the branch point.
+        let beside = branch
+            .points
+            .iter()
+            .filter(|p| (p.solution.spin - crossing.spin) * outward > 0.0)
+            .min_by(|a, b| {
+                (a.solution.spin - crossing.spin)
+                    .abs()
+                    .total_cmp(&(b.solution.spin - crossing.spin).abs())
+            });
+        match beside {
+            Some(point) if point.stability.is_stable() => return Criticality::Supercritical,
+            Some(_) => decided = Criticality::Subcritical,
+            // The switched branch lies wholly on the stable run's side: subcritical.
+            None if !branch.points.is_empty() => decided = Criticality::Subcritical,
+            None => {}
+        }
+    }
+    decided
 }
 
 /// Maximal runs of stable points per branch, with how each end ends.
@@ -593,25 +1024,14 @@ pub fn stable_segments(branches: &[Branch]) -> Vec<StableSegment> {
                 idx += 1;
             }
             let last = idx;
-            let end_at = |point: usize, outward: Option<usize>| -> SegmentEnd {
-                match outward {
-                    None => SegmentEnd::BranchEnd,
-                    Some(next) => {
-                        let (a, b) = (
-                            branch.points[point].solution.spin,
-                            branch.points[next].solution.spin,
-                        );
-                        let (lo, hi) = (a.min(b), a.max(b));
-                        if branch.folds.iter().any(|f| f.spin >= lo && f.spin <= hi) {
-                            SegmentEnd::Fold
-                        } else {
-                            SegmentEnd::LossOfStability
-                        }
-                    }
-                }
-            };
-            let start_end = end_at(first, first.checked_sub(1));
-            let finish_end = end_at(last, (last + 1 < n).then_some(last + 1));
+            let start_end = segment_end(branches, branch_idx, first, first.checked_sub(1), 0);
+            let finish_end = segment_end(
+                branches,
+                branch_idx,
+                last,
+                (last + 1 < n).then_some(last + 1),
+                1,
+            );
             let spins = branch.points[first..=last].iter().map(|p| p.solution.spin);
             let (lo, hi) = spins.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
                 (lo.min(s), hi.max(s))
@@ -636,59 +1056,189 @@ pub fn stable_segments(branches: &[Branch]) -> Vec<StableSegment> {
     out
 }
 
-fn segment_end_kind(end: SegmentEnd) -> JumpKind {
+/// The jump kind of a segment end, `None` when the end is no prediction (a branch or
+/// range end) or no jump (a supercritical branch point: the motion follows the stable
+/// switched branch).
+fn end_kind(end: SegmentEnd) -> Option<JumpKind> {
     match end {
-        SegmentEnd::Fold => JumpKind::Fold,
-        SegmentEnd::LossOfStability => JumpKind::LossOfStability,
-        SegmentEnd::BranchEnd => JumpKind::BranchEnd,
+        SegmentEnd::Fold => Some(JumpKind::Fold),
+        SegmentEnd::Hopf(c) => Some(JumpKind::Hopf(c)),
+        SegmentEnd::BranchPoint(Criticality::Supercritical) => None,
+        SegmentEnd::BranchPoint(c) => Some(JumpKind::BranchPoint(c)),
+        SegmentEnd::LossOfContact => Some(JumpKind::LossOfContact),
+        SegmentEnd::None(_) => None,
     }
 }
 
-/// Jump-up at the highest-spin stable whirl point of each segment that has whirl; jump-down
-/// at the lowest-spin stable whip point of each segment that has whip.
+/// The largest [`slip_margin`] over the contacts of `solution`: `≤ 0` iff it is whirl.
+fn whirl_margin(model: &SteadyModel, solution: &SteadySolution) -> Result<f64> {
+    let scales = model.slip_scales(solution.spin)?;
+    Ok(solution
+        .contacts
+        .iter()
+        .zip(&scales)
+        .map(|(c, scale)| slip_margin(c.utilisation, c.slip_velocity, *scale))
+        .fold(f64::NEG_INFINITY, f64::max))
+}
+
+/// Spin (rad/s) of the label change whirl ↔ not whirl between the consecutive branch
+/// points `a` and `b` (one whirl, one not): regula falsi on the whirl margin of solutions
+/// solved at spins between them (from the linear interpolation of the two points), until
+/// the bracket is `1e-12` of the spin wide or after 100 iterations; the last solved spin
+/// when a solve fails.
+fn label_change(model: &mut SteadyModel, a: &SteadySolution, b: &SteadySolution) -> f64 {
+    let margin = |model: &mut SteadyModel, t: f64| -> Option<(f64, f64)> {
+        let spin = a.spin + t * (b.spin - a.spin);
+        let state: Vec<f64> = a
+            .state
+            .iter()
+            .zip(&b.state)
+            .map(|(x, y)| x + t * (y - x))
+            .collect();
+        let precession = a.precession + t * (b.precession - a.precession);
+        let solution = solve_steady(model, &state, precession, spin).ok()?;
+        Some((spin, whirl_margin(model, &solution).ok()?))
+    };
+    let (Ok(mut f_lo), Ok(mut f_hi)) = (whirl_margin(model, a), whirl_margin(model, b)) else {
+        return 0.5 * (a.spin + b.spin);
+    };
+    let (mut t_lo, mut t_hi) = (0.0, 1.0);
+    let mut spin = a.spin + f_lo / (f_lo - f_hi) * (b.spin - a.spin);
+    let mut side = 0;
+    for _ in 0..100 {
+        // Illinois regula falsi: halve the retained end's value after two same-side steps.
+        let t = (t_lo * f_hi - t_hi * f_lo) / (f_hi - f_lo);
+        let Some((at, f)) = margin(model, t) else {
+            break;
+        };
+        spin = at;
+        if f == 0.0 {
+            break;
+        }
+        if (f > 0.0) == (f_hi > 0.0) {
+            t_hi = t;
+            f_hi = f;
+            if side == -1 {
+                f_lo *= 0.5;
+            }
+            side = -1;
+        } else {
+            t_lo = t;
+            f_lo = f;
+            if side == 1 {
+                f_hi *= 0.5;
+            }
+            side = 1;
+        }
+        if (t_hi - t_lo) * (b.spin - a.spin).abs() <= 1e-12 * spin.abs() {
+            break;
+        }
+    }
+    spin
+}
+
+/// Jump-up where rising on a stable segment the whirl ends; jump-down where falling on a
+/// stable segment the whip ends. Continuous when the label changes inside the segment
+/// (bisected: one spin for both directions, zero hysteresis), else the segment end's kind;
+/// ends that are no prediction give no jump.
 fn jumps(
+    model: &mut SteadyModel,
     branches: &[Branch],
     segments: &[StableSegment],
 ) -> (Vec<PredictedJump>, Vec<PredictedJump>) {
     let mut up = Vec::new();
     let mut down = Vec::new();
     for segment in segments {
-        let points = &branches[segment.branch].points[segment.points.0..=segment.points.1];
-        let extreme = |regime: SolutionRegime, highest: bool| {
-            points
-                .iter()
-                .filter(|p| p.solution.regime() == regime)
-                .map(|p| p.solution.spin)
-                .reduce(|a, b| if highest == (b > a) { b } else { a })
-        };
+        let (first, last) = segment.points;
+        let branch = &branches[segment.branch];
+        let points = &branch.points[first..=last];
         let (lo, hi) = segment.spin_interval;
-        if let Some(spin) = extreme(SolutionRegime::Whirl, true) {
-            let kind = if spin < hi {
-                JumpKind::Continuous
-            } else {
-                segment_end_kind(segment.ends.1)
-            };
-            up.push(PredictedJump {
-                spin,
-                branch: segment.branch,
-                kind,
-                stable_until: hi,
-                segment_end: segment.ends.1,
-            });
+        // Along the segment by increasing spin (a stable segment has no fold inside).
+        let ascending = points[0].solution.spin <= points[points.len() - 1].solution.spin;
+        let rising: Vec<&BranchPoint> = if ascending {
+            points.iter().collect()
+        } else {
+            points.iter().rev().collect()
+        };
+        let (low_idx, high_idx) = if ascending {
+            (first, last)
+        } else {
+            (last, first)
+        };
+        let fold_spin = |end_point: usize| {
+            branch
+                .folds
+                .iter()
+                .find(|f| f.after_point == end_point || f.after_point + 1 == end_point)
+                .map(|f| f.spin)
+        };
+        // Jump-up: the first whirl → non-whirl change rising, or the upper end.
+        let whirl = |p: &BranchPoint| p.solution.regime() == SolutionRegime::Whirl;
+        let whip = |p: &BranchPoint| p.solution.regime() == SolutionRegime::Whip;
+        if rising.iter().any(|p| whirl(p)) {
+            let change = rising
+                .windows(2)
+                .position(|pair| whirl(pair[0]) && !whirl(pair[1]));
+            match change {
+                Some(k) => {
+                    let spin = label_change(model, &rising[k].solution, &rising[k + 1].solution);
+                    up.push(PredictedJump {
+                        spin,
+                        branch: segment.branch,
+                        kind: JumpKind::Continuous,
+                        stable_until: hi,
+                        segment_end: segment.ends.1,
+                    });
+                }
+                None => {
+                    if let Some(kind) = end_kind(segment.ends.1) {
+                        let spin = match kind {
+                            JumpKind::Fold => fold_spin(high_idx).unwrap_or(hi),
+                            _ => hi,
+                        };
+                        up.push(PredictedJump {
+                            spin,
+                            branch: segment.branch,
+                            kind,
+                            stable_until: spin.max(hi),
+                            segment_end: segment.ends.1,
+                        });
+                    }
+                }
+            }
         }
-        if let Some(spin) = extreme(SolutionRegime::Whip, false) {
-            let kind = if spin > lo {
-                JumpKind::Continuous
-            } else {
-                segment_end_kind(segment.ends.0)
-            };
-            down.push(PredictedJump {
-                spin,
-                branch: segment.branch,
-                kind,
-                stable_until: lo,
-                segment_end: segment.ends.0,
-            });
+        // Jump-down: the first whip → non-whip change falling, or the lower end.
+        if rising.iter().any(|p| whip(p)) {
+            let change = rising
+                .windows(2)
+                .rposition(|pair| whip(pair[1]) && !whip(pair[0]));
+            match change {
+                Some(k) => {
+                    let spin = label_change(model, &rising[k].solution, &rising[k + 1].solution);
+                    down.push(PredictedJump {
+                        spin,
+                        branch: segment.branch,
+                        kind: JumpKind::Continuous,
+                        stable_until: lo,
+                        segment_end: segment.ends.0,
+                    });
+                }
+                None => {
+                    if let Some(kind) = end_kind(segment.ends.0) {
+                        let spin = match kind {
+                            JumpKind::Fold => fold_spin(low_idx).unwrap_or(lo),
+                            _ => lo,
+                        };
+                        down.push(PredictedJump {
+                            spin,
+                            branch: segment.branch,
+                            kind,
+                            stable_until: spin.min(lo),
+                            segment_end: segment.ends.0,
+                        });
+                    }
+                }
+            }
         }
     }
     up.sort_by(|a, b| a.spin.total_cmp(&b.spin));

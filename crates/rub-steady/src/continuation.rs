@@ -11,9 +11,24 @@
 //! * a step is refused (and halved) if Newton needs more than its budget, or the tangent
 //!   turns by more than `max_turn` (keeps the path on one branch at sharp corners).
 //!
-//! A **fold** in `p` is a sign change of the tangent's `p`-component between two points;
-//! it is refined by bisection on the step length from the earlier point to `1e-10` of the
-//! step (each trial a corrected point), which locates `dp/ds = 0` on the branch.
+//! A **fold** in `p` is a sign change of the tangent's `p`-component `dp/ds` between two
+//! points; it is refined by bisection on the step length from the earlier point to `1e-10`
+//! of the step (each trial a corrected point), which locates `dp/ds = 0` on the branch.
+//!
+//! A **branch point** (two branches crossing, e.g. a symmetry-breaking pitchfork) is a
+//! sign change of `det [F_u S_u, F_p s_p; tᵀ]` with the point's own unit tangent `t`: the
+//! orientation carried by the tangent keeps that sign through folds, and a simple branch
+//! point flips it. It is bisected the same way, and [`switch_branch`] starts the other
+//! branch from it along the second null vector of `[F_u S_u, F_p s_p]`.
+//!
+//! When the problem reports a stability signature ([`Problem::signature`]), a step across
+//! which it changes in a way one eigenvalue crossing (or one complex pair) cannot explain
+//! is refused and halved, down to [`EVENT_STEP_FLOOR`], so that two crossings are not
+//! merged into one interval.
+//!
+//! A failed evaluation of the problem (a parameter outside the model's valid range, a
+//! singular system) ends the run there with [`StopReason::Failed`] and the message; it
+//! never fails the caller's whole computation.
 //!
 //! The linear algebra is nalgebra's dense LU (partial pivoting). No IO.
 
@@ -22,7 +37,7 @@ use nalgebra::{DMatrix, DVector};
 /// A square system `F(u, p) = 0` and its Jacobians.
 pub trait Problem {
     /// The error type of evaluations.
-    type Error: From<crate::error::SteadyError>;
+    type Error: From<crate::error::SteadyError> + std::fmt::Display;
     /// Number of unknowns `n` (= number of equations).
     fn size(&self) -> usize;
     /// `F(u, p)` into `out` (length `n`).
@@ -45,7 +60,41 @@ pub trait Problem {
     fn admissible(&mut self, _unknowns: &[f64], _parameter: f64) -> bool {
         true
     }
+    /// The stability signature of a converged point, if the problem has one; the
+    /// continuation refines a step across which it changes by more than one event.
+    fn signature(&mut self, _unknowns: &[f64], _parameter: f64) -> Option<Signature> {
+        None
+    }
 }
+
+/// Counts of eigenvalues in the open right half-plane of a point's linearisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Signature {
+    /// All of them (a complex pair counts two).
+    pub unstable: usize,
+    /// The real ones.
+    pub unstable_real: usize,
+}
+
+impl Signature {
+    /// Whether going from `self` to `other` needs more than one event: one real eigenvalue
+    /// crossing (`unstable` changes by one, the real count with it) or one complex pair
+    /// (`unstable` changes by two, the real count not).
+    pub fn needs_refinement(&self, other: &Signature) -> bool {
+        let total = self.unstable.abs_diff(other.unstable);
+        let real = self.unstable_real.abs_diff(other.unstable_real);
+        match total {
+            0 | 1 => false,
+            2 => real != 0,
+            _ => true,
+        }
+    }
+}
+
+/// Smallest step (scaled arclength) to which a step whose [`Signature`] changes by more
+/// than one event is refined: events closer than this along the branch are reported in
+/// one interval.
+pub const EVENT_STEP_FLOOR: f64 = 1e-6;
 
 /// Settings of Newton's method and of the continuation.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,6 +132,19 @@ pub struct ContinuationPoint {
     pub tangent: Vec<f64>,
 }
 
+/// A located branch point (a sign change of the oriented bordered determinant).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchPointLocation {
+    /// Index of the last point before it in the run's points.
+    pub after_point: usize,
+    /// `u` there.
+    pub unknowns: Vec<f64>,
+    /// `p` there.
+    pub parameter: f64,
+    /// Unit tangent of the traced branch there (scaled coordinates).
+    pub tangent: Vec<f64>,
+}
+
 /// A located fold (saddle-node) in `p`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FoldPoint {
@@ -99,6 +161,9 @@ pub struct FoldPoint {
 pub enum StopReason {
     /// The parameter left its range.
     ParameterRange,
+    /// An evaluation of the problem failed (the message is in
+    /// [`ContinuationRun::failure`]): an invalid parameter value, a singular system.
+    Failed,
     /// `max_points` reached.
     MaxPoints,
     /// The step fell below `min_step` (Newton or the turn test kept refusing).
@@ -125,8 +190,12 @@ pub struct ContinuationRun {
     pub points: Vec<ContinuationPoint>,
     /// Folds located between points.
     pub folds: Vec<FoldPoint>,
+    /// Branch points located between points.
+    pub branch_points: Vec<BranchPointLocation>,
     /// Why it ended.
     pub stop: StopReason,
+    /// The failed evaluation's message when `stop` is [`StopReason::Failed`].
+    pub failure: Option<String>,
     /// Work.
     pub work: ContinuationWork,
 }
@@ -259,6 +328,23 @@ impl<P: Problem> Stepper<'_, P> {
         Ok(matrix)
     }
 
+    /// Sign (±1, or 0 when exactly singular) of `det [F_u S_u, F_p s_p; tᵀ]` at `x` with
+    /// the unit tangent `t` there.
+    fn orientation(&mut self, x: &DVector<f64>, tangent: &DVector<f64>) -> Result<f64, P::Error> {
+        let matrix = self.bordered(x, tangent)?;
+        // The sign from the factors (the determinant itself over- or underflows for large
+        // systems): the permutation's parity times the signs of U's diagonal.
+        let lu = matrix.lu();
+        let mut sign: f64 = lu.p().determinant();
+        for value in lu.u().diagonal().iter() {
+            if *value == 0.0 {
+                return Ok(0.0);
+            }
+            sign *= value.signum();
+        }
+        Ok(sign)
+    }
+
     /// The unit tangent at `x` oriented like `previous`.
     fn tangent(
         &mut self,
@@ -324,6 +410,23 @@ pub fn continue_branch<P: Problem>(
     settings: &ContinuationSettings,
 ) -> Result<ContinuationRun, P::Error> {
     let n = problem.size();
+    let mut seed = vec![0.0; n + 1];
+    seed[n] = direction.signum();
+    continue_from(problem, start, parameter, &seed, settings)
+}
+
+/// Continues the branch through the converged solution `(start, p₀)` with the first
+/// tangent oriented like `seed` (scaled coordinates `[u/s_u, p/s_p]`, length `n + 1`):
+/// the tangent is solved from `[F_u F_p; seedᵀ] t = [0; 1]`. A failed evaluation ends the
+/// run ([`StopReason::Failed`]); the result is always `Ok` with at least the start point.
+pub fn continue_from<P: Problem>(
+    problem: &mut P,
+    start: &[f64],
+    parameter: f64,
+    seed: &[f64],
+    settings: &ContinuationSettings,
+) -> Result<ContinuationRun, P::Error> {
+    let n = problem.size();
     let mut stepper = Stepper {
         n,
         by_unknowns: DMatrix::zeros(n, n),
@@ -333,9 +436,41 @@ pub fn continue_branch<P: Problem>(
         problem,
         settings,
     };
+    let mut run = ContinuationRun {
+        points: vec![ContinuationPoint {
+            unknowns: start.to_vec(),
+            parameter,
+            tangent: seed.to_vec(),
+        }],
+        folds: Vec::new(),
+        branch_points: Vec::new(),
+        stop: StopReason::MaxPoints,
+        failure: None,
+        work: ContinuationWork::default(),
+    };
+    match trace(&mut stepper, &mut run, start, parameter, seed) {
+        Ok(stop) => run.stop = stop,
+        Err(error) => {
+            run.stop = StopReason::Failed;
+            run.failure = Some(error.to_string());
+        }
+    }
+    run.work = stepper.work;
+    Ok(run)
+}
+
+/// The stepping loop of [`continue_from`]: appends to `run`, returns why it ended.
+fn trace<P: Problem>(
+    stepper: &mut Stepper<'_, P>,
+    run: &mut ContinuationRun,
+    start: &[f64],
+    parameter: f64,
+    seed: &[f64],
+) -> Result<StopReason, P::Error> {
+    let n = stepper.n;
+    let settings = stepper.settings;
     let mut x = stepper.scale(start, parameter);
-    let mut seed = DVector::zeros(n + 1);
-    seed[n] = direction.signum();
+    let seed = DVector::from_column_slice(seed);
     let mut tangent =
         stepper
             .tangent(&x, &seed)?
@@ -343,20 +478,17 @@ pub fn continue_branch<P: Problem>(
                 what: "tangent system at the start".into(),
                 spin: parameter,
             })?;
-    let mut points = vec![ContinuationPoint {
-        unknowns: start.to_vec(),
-        parameter,
-        tangent: tangent.iter().copied().collect(),
-    }];
-    let mut folds = Vec::new();
+    run.points[0].tangent = tangent.iter().copied().collect();
+    let mut orientation = stepper.orientation(&x, &tangent)?;
+    let mut signature = stepper.problem.signature(start, parameter);
     let mut step = settings.initial_step;
     let cos_turn = settings.max_turn.cos();
-    let stop = loop {
-        if points.len() >= settings.max_points {
-            break StopReason::MaxPoints;
+    loop {
+        if run.points.len() >= settings.max_points {
+            return Ok(StopReason::MaxPoints);
         }
         if step < settings.min_step {
-            break StopReason::StepTooSmall;
+            return Ok(StopReason::StepTooSmall);
         }
         let Some(next) = stepper.correct(&x, &tangent, step)? else {
             stepper.work.refused_steps += 1;
@@ -375,35 +507,48 @@ pub fn continue_branch<P: Problem>(
         }
         let (unknowns, p) = stepper.unscale(&next);
         if !stepper.problem.admissible(&unknowns, p) {
-            break StopReason::Inadmissible;
+            return Ok(StopReason::Inadmissible);
         }
+        let next_signature = stepper.problem.signature(&unknowns, p);
+        if let (Some(a), Some(b)) = (signature, next_signature) {
+            if a.needs_refinement(&b) && step > EVENT_STEP_FLOOR {
+                stepper.work.refused_steps += 1;
+                step = (0.5 * step).max(EVENT_STEP_FLOOR);
+                continue;
+            }
+        }
+        let after_point = run.points.len() - 1;
         if next_tangent[n].signum() != tangent[n].signum() && tangent[n] != 0.0 {
-            if let Some(fold) = locate_fold(&mut stepper, &x, &tangent, step)? {
-                folds.push(FoldPoint {
-                    after_point: points.len() - 1,
+            if let Some(fold) = locate_fold(stepper, &x, &tangent, step)? {
+                run.folds.push(FoldPoint {
+                    after_point,
                     unknowns: fold.0,
                     parameter: fold.1,
                 });
             }
         }
+        let next_orientation = stepper.orientation(&next, &next_tangent)?;
+        if next_orientation * orientation < 0.0 {
+            if let Some(located) =
+                locate_branch_point(stepper, &x, &tangent, step, orientation, after_point)?
+            {
+                run.branch_points.push(located);
+            }
+        }
         x = next;
         tangent = next_tangent;
-        points.push(ContinuationPoint {
+        orientation = next_orientation;
+        signature = next_signature;
+        run.points.push(ContinuationPoint {
             unknowns,
             parameter: p,
             tangent: tangent.iter().copied().collect(),
         });
         if p < settings.parameter_range.0 || p > settings.parameter_range.1 {
-            break StopReason::ParameterRange;
+            return Ok(StopReason::ParameterRange);
         }
         step = (step * 1.5).min(settings.max_step);
-    };
-    Ok(ContinuationRun {
-        points,
-        folds,
-        stop,
-        work: stepper.work,
-    })
+    }
 }
 
 /// Bisection on the step length from `(x, t)` for the zero of the tangent's
@@ -434,4 +579,108 @@ fn locate_fold<P: Problem>(
         best = Some(stepper.unscale(&point));
     }
     Ok(best)
+}
+
+/// Bisection on the step length from `(x, t)` for the sign change of the oriented
+/// bordered determinant (sign `orientation` at `x`), known to happen within `step`.
+fn locate_branch_point<P: Problem>(
+    stepper: &mut Stepper<'_, P>,
+    x: &DVector<f64>,
+    tangent: &DVector<f64>,
+    step: f64,
+    orientation: f64,
+    after_point: usize,
+) -> Result<Option<BranchPointLocation>, P::Error> {
+    let (mut low, mut high) = (0.0, step);
+    let mut best = None;
+    while high - low > 1e-10 * step {
+        let middle = 0.5 * (low + high);
+        let Some(point) = stepper.correct(x, tangent, middle)? else {
+            break;
+        };
+        let Some(t) = stepper.tangent(&point, tangent)? else {
+            break;
+        };
+        if stepper.orientation(&point, &t)? * orientation > 0.0 {
+            low = middle;
+        } else {
+            high = middle;
+        }
+        best = Some((point, t));
+    }
+    Ok(best.map(|(point, t)| {
+        let (unknowns, parameter) = stepper.unscale(&point);
+        BranchPointLocation {
+            after_point,
+            unknowns,
+            parameter,
+            tangent: t.iter().copied().collect(),
+        }
+    }))
+}
+
+/// The start of the other branch through the branch point `at`: the null vector `v` of
+/// `[F_u S_u, F_p s_p; tᵀ]` there (the direction of the crossing branch, orthogonal to
+/// the traced tangent `t`), the prediction `x* + offset·v` corrected on the hyperplane
+/// `vᵀ(x − x*) = offset` (scaled arclength `offset`, e.g. `1e-2`). `(u, p, v)` with `v` in
+/// scaled coordinates (a seed for [`continue_from`]), or `None` when the corrector does not
+/// converge or the corrected point falls back onto the traced branch (`|tᵀ(x − x*)|` larger
+/// than half the offset).
+pub fn switch_branch<P: Problem>(
+    problem: &mut P,
+    at: &BranchPointLocation,
+    offset: f64,
+    settings: &ContinuationSettings,
+) -> Result<Option<SwitchedStart>, P::Error> {
+    let n = problem.size();
+    let mut stepper = Stepper {
+        n,
+        by_unknowns: DMatrix::zeros(n, n),
+        by_parameter: DVector::zeros(n),
+        residual: vec![0.0; n],
+        work: ContinuationWork::default(),
+        problem,
+        settings,
+    };
+    let x = stepper.scale(&at.unknowns, at.parameter);
+    let tangent = DVector::from_column_slice(&at.tangent);
+    let matrix = stepper.bordered(&x, &tangent)?;
+    let svd = matrix.svd(false, true);
+    let Some(v_t) = svd.v_t else {
+        return Ok(None);
+    };
+    let smallest = (0..svd.singular_values.len())
+        .min_by(|a, b| svd.singular_values[*a].total_cmp(&svd.singular_values[*b]))
+        .unwrap_or(0);
+    let mut direction = DVector::from_fn(n + 1, |idx, _| v_t[(smallest, idx)]);
+    direction -= &tangent * tangent.dot(&direction);
+    let norm = direction.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return Ok(None);
+    }
+    direction /= norm;
+    let Some(point) = stepper.correct(&x, &direction, offset)? else {
+        return Ok(None);
+    };
+    if tangent.dot(&(&point - &x)).abs() > 0.5 * offset {
+        return Ok(None);
+    }
+    let (unknowns, parameter) = stepper.unscale(&point);
+    Ok(Some(SwitchedStart {
+        unknowns,
+        parameter,
+        direction: direction.iter().copied().collect(),
+    }))
+}
+
+/// The first point of a switched branch ([`switch_branch`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SwitchedStart {
+    /// `u` (unscaled).
+    pub unknowns: Vec<f64>,
+    /// `p` (unscaled).
+    pub parameter: f64,
+    /// The crossing branch's direction at the branch point, scaled coordinates: a seed for
+    /// [`continue_from`].
+    pub direction: Vec<f64>,
 }

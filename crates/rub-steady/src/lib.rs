@@ -24,13 +24,14 @@ pub mod solution;
 pub mod stability;
 
 pub use branches::{
-    solutions_at, stable_segments, stable_solutions_at, trace_branch, trace_branches, Branch,
-    BranchPoint, BranchReport, BranchRequest, Fold, Hopf, JumpKind, PredictedJump, RealCrossing,
-    Seed, SegmentEnd, StableSegment,
+    solutions_at, stable_segments, stable_solutions_at, stop_name, trace_branch, trace_branches,
+    Branch, BranchPoint, BranchReport, BranchRequest, Criticality, Fold, Hopf, JumpKind,
+    PredictedJump, RealCrossing, Seed, SegmentEnd, StableSegment,
 };
 pub use continuation::{
-    continue_branch, newton, ContinuationPoint, ContinuationRun, ContinuationSettings,
-    ContinuationWork, FoldPoint, Problem, StopReason,
+    continue_branch, continue_from, newton, switch_branch, BranchPointLocation, ContinuationPoint,
+    ContinuationRun, ContinuationSettings, ContinuationWork, FoldPoint, Problem, Signature,
+    StopReason, SwitchedStart, EVENT_STEP_FLOOR,
 };
 pub use error::{Result, SteadyError};
 pub use model::{SlipScaling, SteadyModel};
@@ -40,7 +41,7 @@ pub use rigid::{
     RigidSolution, RIGID_POINTS_PER_BAND,
 };
 pub use solution::{
-    describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, solve_steady,
-    ContactRegime, SolutionRegime, SteadyContact, SteadySolution, SLIPPING_SLIP_SCALES,
+    describe, matched_analytic_model, orbit_state, rolling_forces, scaled_settings, slip_margin,
+    solve_steady, ContactRegime, SolutionRegime, SteadyContact, SteadySolution,
 };
 pub use stability::{eigenvalues, eigenvector, stability, ContactModeShape, Stability};

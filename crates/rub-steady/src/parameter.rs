@@ -34,6 +34,8 @@ pub struct ParameterBranch {
     pub real_crossings: Vec<f64>,
     /// Why each end stopped.
     pub stops: [StopReason; 2],
+    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`.
+    pub failures: [Option<String>; 2],
     /// Continuation work (both directions).
     pub work: ContinuationWork,
 }
@@ -180,6 +182,14 @@ where
     let fold_of = |f: &FoldPoint| (f.parameter, f.unknowns[dim]);
     let mut folds: Vec<(f64, f64)> = down.folds.iter().chain(&up.folds).map(fold_of).collect();
     folds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Index along the branch of the point before each fold (the down run is reversed).
+    let n_down = down.points.len();
+    let fold_after: Vec<usize> = down
+        .folds
+        .iter()
+        .map(|f| n_down - 2 - f.after_point)
+        .chain(up.folds.iter().map(|f| n_down - 1 + f.after_point))
+        .collect();
     let mut hopf = Vec::new();
     let mut real_crossings = Vec::new();
     for idx in 1..points.len() {
@@ -190,14 +200,10 @@ where
         let (ra, rb) = (a.least_damped.re, b.least_damped.re);
         let t = if ra != rb { ra / (ra - rb) } else { 0.5 };
         let p = parameter[idx - 1] + t.clamp(0.0, 1.0) * (parameter[idx] - parameter[idx - 1]);
-        let (lo, hi) = (
-            parameter[idx - 1].min(parameter[idx]),
-            parameter[idx - 1].max(parameter[idx]),
-        );
         let unstable = if ra > rb { a } else { b };
         if unstable.least_damped.im.abs() > 1e-9 {
             hopf.push((p, unstable.least_damped.im.abs()));
-        } else if !folds.iter().any(|f| f.0 >= lo && f.0 <= hi) {
+        } else if !fold_after.contains(&(idx - 1)) {
             real_crossings.push(p);
         }
     }
@@ -208,6 +214,7 @@ where
         hopf,
         real_crossings,
         stops: [down.stop, up.stop],
+        failures: [down.failure.clone(), up.failure.clone()],
         work: ContinuationWork {
             residuals: down.work.residuals + up.work.residuals,
             jacobians: down.work.jacobians + up.work.jacobians,

@@ -20,19 +20,31 @@ use crate::continuation::{newton, ContinuationSettings};
 use crate::error::{Result, SteadyError};
 use crate::model::SteadyModel;
 
-/// Slip beyond this many `v_ε` counts as slipping: `tanh 3 = 0.995` of the friction limit
-/// (physics.md §4: roll vs slip by utilisation and by slip in units of `v_ε`).
-pub const SLIPPING_SLIP_SCALES: f64 = 3.0;
-
-/// Whether a contact rolls or slips in a steady solution.
+/// Whether a contact rolls or slips in a steady solution: the simulation's rule
+/// (physics.md §4, [`rub_dynamics::rolling_slip_scales`] and
+/// [`rub_dynamics::ROLLING_CONE_MARGIN`]), so that predicted and simulated regime
+/// boundaries are the same definition.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactRegime {
-    /// `|v| ≤ 3 v_ε` (or the bristle inside `|z| < 0.995`): whirl.
+    /// Utilisation `|F_t|/(μN) ≤ 1 − ε` (`ε` = 0.02) and, for a regularised law,
+    /// `|v| ≤ atanh(1 − ε) v_ε ≈ 2.30 v_ε`: whirl.
     Rolling,
-    /// Forward slip beyond `3 v_ε`: whip.
+    /// Otherwise, with forward slip: whip.
     Slipping,
-    /// Backward slip beyond `3 v_ε`.
+    /// Otherwise, with backward slip.
     BackwardSlip,
+}
+
+/// How far a contact is from slipping by the rule of [`ContactRegime`]: the larger of
+/// `u − (1 − ε)` and `|v|/v_ε − atanh(1 − ε)` (the second only for a regularised law,
+/// `slip_scale = Some(v_ε)`); the contact rolls iff this is `≤ 0`. Continuous in the
+/// solution, so a label change between two branch points can be bisected on it.
+pub fn slip_margin(utilisation: f64, slip_velocity: f64, slip_scale: Option<f64>) -> f64 {
+    let cone = utilisation - (1.0 - rub_dynamics::ROLLING_CONE_MARGIN);
+    match slip_scale {
+        Some(scale) => cone.max(slip_velocity.abs() / scale - rub_dynamics::rolling_slip_scales()),
+        None => cone,
+    }
 }
 
 /// A steady solution at one contact.
@@ -295,10 +307,7 @@ pub fn describe(
             } else {
                 0.0
             };
-            let slipping = match slip_scales[idx] {
-                Some(scale) => contact.slip_velocity.abs() > SLIPPING_SLIP_SCALES * scale,
-                None => utilisation > SLIPPING_SLIP_SCALES.tanh(),
-            };
+            let slipping = slip_margin(utilisation, contact.slip_velocity, slip_scales[idx]) > 0.0;
             let regime = match (slipping, contact.slip_velocity > 0.0) {
                 (false, _) => ContactRegime::Rolling,
                 (true, true) => ContactRegime::Slipping,

@@ -145,6 +145,28 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
         "fold {} vs kernel {fold_spin} ({error:e})",
         fold.spin
     );
+    // Found as a fold (dΩ/ds changes sign between the two points that bracket it), so the
+    // real eigenvalue crossing there is the fold itself: no separate real crossing, and the
+    // stable segment that reaches it ends by the fold.
+    assert!(
+        branch.real_crossings.is_empty(),
+        "{:?}",
+        branch.real_crossings
+    );
+    let bracket = &branch.points[fold.after_point..=fold.after_point + 1];
+    assert_ne!(
+        bracket[0].stability.unstable_count,
+        bracket[1].stability.unstable_count
+    );
+    let branch_idx = report
+        .branches
+        .iter()
+        .position(|b| std::ptr::eq(b, branch))
+        .unwrap();
+    assert!(report
+        .stable_segments
+        .iter()
+        .any(|s| s.branch == branch_idx && s.ends.0 == rub_steady::SegmentEnd::Fold));
     // And the continuation turned there: points on both sides of the fold in W.
     assert!(branch
         .points

@@ -38,19 +38,26 @@ fn whirl_traced_in_mu_ends_where_friction_no_longer_holds_the_rolling_orbit() {
         2000,
     )
     .unwrap();
-    let whirl_min = branch
+    // The label change: the pair of consecutive points where whirl turns into not-whirl.
+    let labels: Vec<(f64, bool)> = branch
         .points
         .iter()
         .zip(&branch.parameter)
-        .filter(|(p, _)| p.solution.regime() == SolutionRegime::Whirl)
-        .map(|(_, mu)| *mu)
-        .fold(f64::INFINITY, f64::min);
+        .map(|(p, mu)| (*mu, p.solution.regime() == SolutionRegime::Whirl))
+        .collect();
+    let pair = labels
+        .windows(2)
+        .find(|w| w[0].1 != w[1].1)
+        .expect("a whirl label change");
+    let (below, above) = (pair[0].0.min(pair[1].0), pair[0].0.max(pair[1].0));
     // With tanh friction (v_ε = 1e-3 ΩR) a contact counts as rolling while its slip is
-    // below 3 v_ε, i.e. while |F_t|/(μN) ≤ tanh 3 = 0.995: whirl ends at
-    // μ ∈ [μ_c, μ_c / 0.995]; the slip also shifts F_t/N by O(ε) = 1e-3 (0.2 % margin).
+    // below atanh(0.98) v_ε (the simulation's rule, physics.md §4), i.e. while
+    // |F_t|/(μN) ≤ 0.98: whirl ends at μ = μ_c / 0.98, which must lie between the two
+    // points; the slip also shifts F_t/N by O(ε) = 1e-3 (0.2 % margin).
+    let boundary = critical / (1.0 - rub_dynamics::ROLLING_CONE_MARGIN);
     assert!(
-        whirl_min >= critical * (1.0 - 2e-3) && whirl_min <= critical / 3f64.tanh() * (1.0 + 2e-3),
-        "whirl down to μ = {whirl_min}, μ_c = {critical}"
+        boundary >= below * (1.0 - 2e-3) && boundary <= above * (1.0 + 2e-3),
+        "whirl label changes between μ = {below} and {above}, expected {boundary}"
     );
     // Below μ_c there is no rolling orbit: the branch folds in μ there and comes back as
     // the whip near the lowest root W₀ = 1.0349 (ω ≈ −1.03), which exists above the fold

@@ -10,8 +10,8 @@ use rub_analytic::{
 };
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
-    eigenvalues, orbit_state, solve_steady, stability, trace_branches, BranchRequest, JumpKind,
-    Seed, SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
+    eigenvalues, orbit_state, solve_steady, stability, trace_branches, BranchRequest, Criticality,
+    JumpKind, Seed, SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
 };
 
 /// The whip roots of the rigid black-case-a (onset spins).
@@ -218,7 +218,7 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
         );
     }
     // The stable segment ends within 1 % above the upper edge, by a loss of stability of
-    // the whip the branch turns into (a Hopf point): the predicted jump-up.
+    // the whip the branch turns into (a Hopf point).
     let jump = report
         .jump_up
         .iter()
@@ -228,7 +228,11 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
         jump.stable_until >= upper && jump.stable_until <= upper * 1.01,
         "{jump:?}"
     );
-    assert_eq!(jump.segment_end, SegmentEnd::LossOfStability, "{jump:?}");
+    assert_eq!(
+        jump.segment_end,
+        SegmentEnd::Hopf(Criticality::Undecided),
+        "{jump:?}"
+    );
     assert!(
         branch
             .hopf
@@ -237,10 +241,49 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
         "Hopf points {:?}",
         branch.hopf
     );
-    assert!(matches!(
-        jump.kind,
-        JumpKind::Continuous | JumpKind::LossOfStability
-    ));
+    // Whirl turns into whip on the stable segment, before the Hopf point: a continuous
+    // change, the same spin for both directions (zero hysteresis), where the slip reaches
+    // the simulation's rolling limit atanh(0.98) v_ε (regula falsi on the branch to 1e-12).
+    assert_eq!(jump.kind, JumpKind::Continuous, "{jump:?}");
+    let down = report
+        .jump_down
+        .iter()
+        .find(|j| j.branch == branch_idx && j.kind == JumpKind::Continuous)
+        .expect("the same continuous change falling");
+    assert_eq!(down.spin, jump.spin);
+    assert!(jump.spin < jump.stable_until);
+    let mut model = SteadyModel::new(&system, laws.clone(), slip).unwrap();
+    let near = branch
+        .points
+        .iter()
+        .min_by(|a, b| {
+            (a.solution.spin - jump.spin)
+                .abs()
+                .total_cmp(&(b.solution.spin - jump.spin).abs())
+        })
+        .unwrap();
+    let at = solve_steady(
+        &mut model,
+        &near.solution.state,
+        near.solution.precession,
+        jump.spin,
+    )
+    .unwrap();
+    let scale = model.slip_scales(jump.spin).unwrap()[0].unwrap();
+    let ratio = at.contacts[0].slip_velocity.abs() / scale;
+    // The spin is bisected to 1e-12 relative; the slip ratio's slope in spin is
+    // O(1/(ε Ω)) ~ 1e5 here, so the ratio lands within ~1e-6 of the limit.
+    assert!(
+        (ratio - rub_dynamics::rolling_slip_scales()).abs() <= 1e-5,
+        "slip {ratio} v_eps at {}",
+        jump.spin
+    );
+    // The fold at the lower end is the fold, not a separate real crossing.
+    assert!(
+        branch.real_crossings.is_empty(),
+        "{:?}",
+        branch.real_crossings
+    );
 }
 
 #[test]

@@ -210,11 +210,7 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
             hopf: branch.hopf.iter().map(|h| h.0).collect(),
             real_crossings: branch.real_crossings.clone(),
             stable_intervals,
-            stops: format!(
-                "{}; {}",
-                stop_label(branch.stops[0]).replace("spin range", "key range"),
-                stop_label(branch.stops[1]).replace("spin range", "key range")
-            ),
+            stops: stops_label(branch.stops, &branch.failures).replace("spin range", "key range"),
             table: branch
                 .points
                 .iter()
@@ -274,7 +270,33 @@ struct BranchSummary {
     precession_max_rad_per_s: f64,
     folds_rad_per_s: Vec<f64>,
     hopf_rad_per_s: Vec<f64>,
+    /// Real eigenvalue crossings away from folds (branch points).
+    real_crossings_rad_per_s: Vec<f64>,
+    /// `[min, max]` over the branch of the relative contact phase `φ_j − φ_1` (degrees,
+    /// in (−180, 180]) of every contact after the first: 0 in phase, 180 out of phase,
+    /// intermediate on a switched branch.
+    phase_range_deg: Vec<[f64; 2]>,
     stops: String,
+}
+
+fn phase_range(branch: &rub_steady::Branch) -> Vec<[f64; 2]> {
+    let n_c = branch
+        .points
+        .first()
+        .map_or(0, |p| p.solution.contacts.len());
+    (1..n_c)
+        .map(|j| {
+            branch
+                .points
+                .iter()
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |r, p| {
+                    let c = &p.solution.contacts;
+                    let d = (c[j].phase - c[0].phase).to_degrees();
+                    let d = d - 360.0 * ((d + 180.0) / 360.0).ceil() + 360.0;
+                    [r[0].min(d), r[1].max(d)]
+                })
+        })
+        .collect()
 }
 
 #[derive(Debug, Serialize)]
@@ -387,12 +409,16 @@ fn seed_label(seed: &Seed) -> String {
             "whip seed W = {backward_precession:.6}, phases {}",
             phases(p)
         ),
+        Seed::BranchPoint { branch, spin } => {
+            format!("switched at the branch point {spin:.6} rad/s of branch {branch}")
+        }
     }
 }
 
 fn stop_label(stop: StopReason) -> &'static str {
     match stop {
         StopReason::ParameterRange => "spin range",
+        StopReason::Failed => "failed evaluation",
         StopReason::MaxPoints => "point budget",
         StopReason::StepTooSmall => "step limit",
         StopReason::Inadmissible => "lift-off",
@@ -400,12 +426,16 @@ fn stop_label(stop: StopReason) -> &'static str {
 }
 
 fn end_label(end: SegmentEnd) -> String {
-    match end {
-        SegmentEnd::Fold => "fold",
-        SegmentEnd::LossOfStability => "loss of stability",
-        SegmentEnd::BranchEnd => "branch end",
-    }
-    .to_string()
+    end.name()
+}
+
+/// `"start-end; finish-end"` of a branch, each stop with its failure message if any.
+fn stops_label(stops: [StopReason; 2], failures: &[Option<String>; 2]) -> String {
+    let one = |idx: usize| match &failures[idx] {
+        Some(message) => format!("{} ({message})", stop_label(stops[idx])),
+        None => stop_label(stops[idx]).to_string(),
+    };
+    format!("{}; {}", one(0), one(1))
 }
 
 /// Runs `rubsim branches`.
@@ -573,11 +603,7 @@ fn columns(
         .map(|branch| {
             let mut c = rub_io::branches::BranchColumns {
                 seed: seed_label(&branch.seed),
-                stops: format!(
-                    "{}; {}",
-                    stop_label(branch.stops[0]),
-                    stop_label(branch.stops[1])
-                ),
+                stops: stops_label(branch.stops, &branch.failures),
                 n_eigenvalues: branch
                     .points
                     .first()
@@ -625,6 +651,10 @@ fn columns(
                 c.hopf_frequency.push(hopf.frequency);
             }
             c.real_crossing_spin = branch.real_crossings.iter().map(|r| r.spin).collect();
+            c.parent = match branch.seed {
+                Seed::BranchPoint { branch, .. } => Some(branch),
+                _ => None,
+            };
             c
         })
         .collect();
@@ -709,7 +739,9 @@ fn summarise(
                     precession_max_rad_per_s: precessions.1,
                     folds_rad_per_s: b.folds.iter().map(|f| f.spin).collect(),
                     hopf_rad_per_s: b.hopf.iter().map(|h| h.spin).collect(),
-                    stops: format!("{}; {}", stop_label(b.stops[0]), stop_label(b.stops[1])),
+                    real_crossings_rad_per_s: b.real_crossings.iter().map(|r| r.spin).collect(),
+                    phase_range_deg: phase_range(b),
+                    stops: stops_label(b.stops, &b.failures),
                 }
             })
             .collect(),
@@ -755,7 +787,7 @@ fn print_table(summary: &Summary) {
     println!("branches:");
     for (idx, b) in summary.branches.iter().enumerate() {
         println!(
-            "  {idx}: {} — {} points, spin {:.6}–{:.6}, precession {:.6}–{:.6} rad/s; folds {:?}; Hopf {:?}; ends: {}",
+            "  {idx}: {} — {} points, spin {:.6}–{:.6}, precession {:.6}–{:.6} rad/s; folds {:?}; hopf {:?}; real crossings {:?}; stops: {}",
             b.seed,
             b.points,
             b.spin_min_rad_per_s,
@@ -764,8 +796,20 @@ fn print_table(summary: &Summary) {
             b.precession_max_rad_per_s,
             b.folds_rad_per_s,
             b.hopf_rad_per_s,
+            b.real_crossings_rad_per_s,
             b.stops
         );
+        if !b.phase_range_deg.is_empty() {
+            let ranges: Vec<String> = b
+                .phase_range_deg
+                .iter()
+                .map(|r| format!("{:.3}–{:.3}", r[0], r[1]))
+                .collect();
+            println!(
+                "      phase range (deg, contacts 2.. against 1): {}",
+                ranges.join(", ")
+            );
+        }
     }
     println!("stable segments:");
     for s in &summary.stable_segments {
@@ -784,11 +828,13 @@ fn print_table(summary: &Summary) {
         ("jump-down", &summary.jump_down),
     ] {
         if jumps.is_empty() {
-            println!("predicted {name}: none (no stable segment of that regime)");
+            println!(
+                "predicted {name}: none (no stable segment of that regime ends by a transition in range)"
+            );
         }
         for j in jumps {
             println!(
-                "predicted {name}: {:.6} rad/s on branch {} ({}; stable until {:.6})",
+                "predicted {name}: {:.6} rad/s on branch {} (kind {}; stable until {:.6})",
                 j.spin_rad_per_s, j.branch, j.kind, j.stable_until_rad_per_s
             );
         }
