@@ -178,6 +178,9 @@ pub struct RealCrossing {
     pub after_point: usize,
     /// Whether the continuation located it as a branch point (and so could switch).
     pub located: bool,
+    /// `[min, max]` spin (rad/s) known to bracket it: the bisection's bracket when
+    /// located, else the two points' spins.
+    pub spin_bracket: (f64, f64),
 }
 
 /// One traced branch, its points ordered along the branch (not necessarily by spin).
@@ -623,6 +626,7 @@ fn crossings(
                         precession: located.unknowns[dim],
                         after_point: k,
                         located: true,
+                        spin_bracket: located.parameter_bracket,
                     });
                 }
                 None => real.push(RealCrossing {
@@ -630,6 +634,10 @@ fn crossings(
                     precession,
                     after_point: k,
                     located: false,
+                    spin_bracket: (
+                        a.solution.spin.min(b.solution.spin),
+                        a.solution.spin.max(b.solution.spin),
+                    ),
                 }),
             }
         }

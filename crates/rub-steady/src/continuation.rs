@@ -91,6 +91,11 @@ impl Signature {
     }
 }
 
+/// Newton steps of a corrector while bisecting a branch point: there the corrector's
+/// matrix `[F_u F_p; tᵀ]` becomes singular and Newton converges only linearly (ratio 1/2),
+/// so the `1e-11` tolerance needs about 40 steps.
+const LOCATOR_ITERATIONS: usize = 200;
+
 /// Smallest step (scaled arclength) to which a step whose [`Signature`] changes by more
 /// than one event is refined: events closer than this along the branch are reported in
 /// one interval.
@@ -143,6 +148,9 @@ pub struct BranchPointLocation {
     pub parameter: f64,
     /// Unit tangent of the traced branch there (scaled coordinates).
     pub tangent: Vec<f64>,
+    /// `[p_lo, p_hi]` that brackets the sign change: `1e-10` of a step wide when the
+    /// bisection converged, wider where the corrector failed near the branch point.
+    pub parameter_bracket: (f64, f64),
 }
 
 /// A located fold (saddle-node) in `p`.
@@ -368,11 +376,22 @@ impl<P: Problem> Stepper<'_, P> {
         tangent: &DVector<f64>,
         step: f64,
     ) -> Result<Option<DVector<f64>>, P::Error> {
+        self.correct_with(start, tangent, step, self.settings.max_iterations)
+    }
+
+    /// [`Self::correct`] with at most `iterations` Newton steps.
+    fn correct_with(
+        &mut self,
+        start: &DVector<f64>,
+        tangent: &DVector<f64>,
+        step: f64,
+        iterations: usize,
+    ) -> Result<Option<DVector<f64>>, P::Error> {
         let n = self.n;
         let predicted = start + tangent * step;
         let mut x = predicted.clone();
         let mut previous_step = f64::INFINITY;
-        for _ in 0..self.settings.max_iterations {
+        for _ in 0..iterations {
             let (unknowns, parameter) = self.unscale(&x);
             self.problem
                 .residual(&unknowns, parameter, &mut self.residual)?;
@@ -529,11 +548,16 @@ fn trace<P: Problem>(
         }
         let next_orientation = stepper.orientation(&next, &next_tangent)?;
         if next_orientation * orientation < 0.0 {
-            if let Some(located) =
-                locate_branch_point(stepper, &x, &tangent, step, orientation, after_point)?
-            {
-                run.branch_points.push(located);
-            }
+            run.branch_points.push(locate_branch_point(
+                stepper,
+                &x,
+                &tangent,
+                &next,
+                &next_tangent,
+                step,
+                orientation,
+                after_point,
+            )?);
         }
         x = next;
         tangent = next_tangent;
@@ -582,20 +606,28 @@ fn locate_fold<P: Problem>(
 }
 
 /// Bisection on the step length from `(x, t)` for the sign change of the oriented
-/// bordered determinant (sign `orientation` at `x`), known to happen within `step`.
+/// bordered determinant (sign `orientation` at `x`), known to happen within `step` (the
+/// corrected point there is `next`, with tangent `next_tangent`). Near a branch point the
+/// corrector's hyperplane meets both branches and Newton may fail; the bisection then
+/// stops and reports the bracket it reached ([`BranchPointLocation::parameter_bracket`]),
+/// the location being its end nearer the sign change's last evaluation.
+#[allow(clippy::too_many_arguments)]
 fn locate_branch_point<P: Problem>(
     stepper: &mut Stepper<'_, P>,
     x: &DVector<f64>,
     tangent: &DVector<f64>,
+    next: &DVector<f64>,
+    next_tangent: &DVector<f64>,
     step: f64,
     orientation: f64,
     after_point: usize,
-) -> Result<Option<BranchPointLocation>, P::Error> {
+) -> Result<BranchPointLocation, P::Error> {
     let (mut low, mut high) = (0.0, step);
-    let mut best = None;
+    let mut low_point = (x.clone(), tangent.clone());
+    let mut high_point = (next.clone(), next_tangent.clone());
     while high - low > 1e-10 * step {
         let middle = 0.5 * (low + high);
-        let Some(point) = stepper.correct(x, tangent, middle)? else {
+        let Some(point) = stepper.correct_with(x, tangent, middle, LOCATOR_ITERATIONS)? else {
             break;
         };
         let Some(t) = stepper.tangent(&point, tangent)? else {
@@ -603,20 +635,21 @@ fn locate_branch_point<P: Problem>(
         };
         if stepper.orientation(&point, &t)? * orientation > 0.0 {
             low = middle;
+            low_point = (point, t);
         } else {
             high = middle;
+            high_point = (point, t);
         }
-        best = Some((point, t));
     }
-    Ok(best.map(|(point, t)| {
-        let (unknowns, parameter) = stepper.unscale(&point);
-        BranchPointLocation {
-            after_point,
-            unknowns,
-            parameter,
-            tangent: t.iter().copied().collect(),
-        }
-    }))
+    let (_, p_low) = stepper.unscale(&low_point.0);
+    let (unknowns, parameter) = stepper.unscale(&high_point.0);
+    Ok(BranchPointLocation {
+        after_point,
+        unknowns,
+        parameter,
+        tangent: high_point.1.iter().copied().collect(),
+        parameter_bracket: (p_low.min(parameter), p_low.max(parameter)),
+    })
 }
 
 /// The start of the other branch through the branch point `at`: the null vector `v` of
