@@ -737,6 +737,12 @@ fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<Vec<(Seed, Cont
 /// enough to stay in the branch point's neighbourhood (the scaled unknowns are O(1)).
 const SWITCH_OFFSET: f64 = 2e-2;
 
+/// Point budget per direction of a switched branch. Next to a branch point its critical
+/// eigenvalue is at rounding level and its sign flickers, which the event refinement
+/// answers with steps down to [`crate::continuation::EVENT_STEP_FLOOR`]; the budget keeps
+/// that cost bounded (the stop is reported as the point budget).
+const SWITCHED_MAX_POINTS: usize = 1500;
+
 /// Traces every branch of `system` with the integrator's contact `laws` over the request,
 /// and from every branch point located on them the branch that crosses there (one level:
 /// branch points of switched branches are reported, not followed).
@@ -863,7 +869,7 @@ fn switched_branch(
         reference.spin,
     );
     settings.parameter_range = request.spin_range;
-    settings.max_points = request.max_points;
+    settings.max_points = request.max_points.min(SWITCHED_MAX_POINTS);
     // Every coordinate pair scaled by the largest: the symmetry-breaking coordinates
     // (e.g. the tilt of a cylindrical whirl) vanish at the branch point, and the 1e-2
     // floor of `scaled_settings` would make the switched branch long in scaled arclength.
@@ -988,11 +994,17 @@ fn branch_point_criticality(
 ) -> Criticality {
     let outward = (crossing.spin - inside_spin).signum();
     let mut decided = Criticality::Undecided;
+    let close = |spin: f64| (spin - crossing.spin).abs() <= 1e-6 * crossing.spin.abs();
     for branch in branches {
-        let Seed::BranchPoint { branch: from, spin } = branch.seed else {
-            continue;
+        // Switched here, or switched elsewhere and passing through this branch point.
+        let through = match branch.seed {
+            Seed::BranchPoint { branch: from, spin } => {
+                (from == parent && close(spin))
+                    || branch.branch_points.iter().any(|b| close(b.parameter))
+            }
+            _ => false,
         };
-        if from != parent || (spin - crossing.spin).abs() > 1e-9 * spin.abs() {
+        if !through {
             continue;
         }
         // Points of the switched branch on the outward side, nearest the branch point.
@@ -1016,7 +1028,11 @@ fn branch_point_criticality(
     decided
 }
 
-/// Maximal runs of stable points per branch, with how each end ends.
+/// Relative spin width at or below which a run of stable points is not a stable segment.
+pub const NARROWEST_SEGMENT: f64 = 1e-6;
+
+/// Maximal runs of stable points per branch, with how each end ends; runs no wider than
+/// [`NARROWEST_SEGMENT`] of their spin are dropped.
 pub fn stable_segments(branches: &[Branch]) -> Vec<StableSegment> {
     let mut out = Vec::new();
     for (branch_idx, branch) in branches.iter().enumerate() {
@@ -1045,6 +1061,13 @@ pub fn stable_segments(branches: &[Branch]) -> Vec<StableSegment> {
                 (lo.min(s), hi.max(s))
             });
             // Which end of the segment is the low-spin end.
+            // A run narrower than this in spin is the sign noise of an eigenvalue at rounding
+            // level (next to a branch point, where the critical eigenvalue vanishes), not
+            // a stable interval any sweep could hold: dropped.
+            if hi - lo <= NARROWEST_SEGMENT * hi {
+                idx += 1;
+                continue;
+            }
             let first_is_low =
                 branch.points[first].solution.spin <= branch.points[last].solution.spin;
             let ends = if first_is_low {

@@ -139,23 +139,46 @@ fn analytic_model(system: &System, law: &ContactLaw, delta_guess: f64) -> Result
 }
 
 /// The analytic model for `system` with the integrator's law of contact 1, its secant
-/// stiffness refined at the penetration of forces found by `solve`.
+/// stiffness refined at the penetration of forces found by `solve`. For `n ≠ 1` the first
+/// penetration guess is `1e-3 C`, then `1e-2 C`, `1e-1 C`, `1e-4 C`, `1e-5 C`: a guess far
+/// from the real penetration gives a secant spring so soft or stiff against the structure
+/// that the analytic solve fails (for `N = kδ²` on black-case-a, `1e-3 C` gives 0.4 N/m
+/// against a 4 N/m rotor and a rolling fixed point at `|d| = 0`); the first guess whose
+/// three passes succeed is kept, else the last error is returned.
 pub fn matched_analytic_model<F>(system: &System, law: &ContactLaw, solve: F) -> Result<RubModel>
 where
     F: Fn(&RubModel) -> Result<Option<ContactForces>>,
 {
     let clearance = system.contacts()[0].clearance;
-    let mut delta = 1e-3 * clearance;
-    let mut model = analytic_model(system, law, delta)?;
-    if law.normal().exponent != 1.0 {
-        for _ in 0..3 {
-            let Some(forces) = solve(&model)? else { break };
-            let normal = forces.normal_force[0].max(f64::MIN_POSITIVE);
-            delta = (normal / law.normal().stiffness).powf(1.0 / law.normal().exponent);
-            model = analytic_model(system, law, delta)?;
+    if law.normal().exponent == 1.0 {
+        return analytic_model(system, law, 1e-3 * clearance);
+    }
+    let mut last_error = None;
+    for guess in [1e-3, 1e-2, 1e-1, 1e-4, 1e-5] {
+        let attempt = (|| -> Result<RubModel> {
+            let mut delta = guess * clearance;
+            let mut model = analytic_model(system, law, delta)?;
+            for _ in 0..3 {
+                let Some(forces) = solve(&model)? else { break };
+                let normal = forces.normal_force[0];
+                if !(normal.is_finite() && normal > 0.0) {
+                    return Err(SteadyError::OutOfRange {
+                        name: "analytic normal force of the secant start".into(),
+                        value: normal,
+                        requirement: "must be finite and > 0".into(),
+                    });
+                }
+                delta = (normal / law.normal().stiffness).powf(1.0 / law.normal().exponent);
+                model = analytic_model(system, law, delta)?;
+            }
+            Ok(model)
+        })();
+        match attempt {
+            Ok(model) => return Ok(model),
+            Err(error) => last_error = Some(error),
         }
     }
-    Ok(model)
+    Err(last_error.expect("at least one guess"))
 }
 
 /// The state `[q, q̇, 0]` of the circular orbit with contact forces `forces` at spin `Ω`.
