@@ -205,6 +205,9 @@ pub fn seed_label(seed: &Seed) -> String {
     match seed {
         Seed::Whirl { phases: p } => format!("whirl seed {}", phases(p)),
         Seed::Whip { phases: p, .. } => format!("whip seed {}", phases(p)),
+        Seed::BranchPoint { branch, spin } => {
+            format!("switched from branch {branch} at {spin:.6} rad/s")
+        }
     }
 }
 

@@ -1178,27 +1178,32 @@ impl CoulombBranch {
                 // |d_1|/C_1 at the nearest point.
                 let nearest = points
                     .iter()
-                    .min_by(|a, b| {
+                    .enumerate()
+                    .min_by(|(_, a), (_, b)| {
                         (a.solution.spin - spin)
                             .abs()
                             .total_cmp(&(b.solution.spin - spin).abs())
                     })
-                    .map_or(f64::NAN, |p| p.solution.contacts[0].displacement_ratio);
+                    .map(|(k, p)| (k, p.solution.contacts[0].displacement_ratio));
                 Fold {
                     spin,
                     precession,
-                    displacement_ratio: nearest,
+                    displacement_ratio: nearest.map_or(f64::NAN, |(_, ratio)| ratio),
+                    after_point: nearest.map_or(0, |(k, _)| k),
                 }
             })
             .collect();
-        let (hopf, real_crossings) = crate::branches::crossings(&points, &folds);
+        let (hopf, real_crossings) = crate::branches::crossings(&points, &folds, &[]);
         Ok(Branch {
             seed,
             points,
             folds,
             hopf,
             real_crossings,
+            branch_points: Vec::new(),
             stops: self.stops,
+            lift_off: [false, false],
+            failures: [None, None],
             work: self.work,
         })
     }
@@ -1250,6 +1255,8 @@ pub fn trace_exact_branches(
             Seed::Whip { .. } => {
                 vec![CoulombContact::Slipping { direction: 1.0 }; model.n_contacts()]
             }
+            // The analytic seeds are whirl bands and whip roots only.
+            Seed::BranchPoint { .. } => continue,
         };
         model.set_labels(labels.clone())?;
         let state = orbit_state(&analytic, &layout, &forces, spin)?;

@@ -20,19 +20,31 @@ use crate::continuation::{newton, ContinuationSettings};
 use crate::error::{Result, SteadyError};
 use crate::model::SteadyModel;
 
-/// Slip beyond this many `v_ε` counts as slipping: `tanh 3 = 0.995` of the friction limit
-/// (physics.md §4: roll vs slip by utilisation and by slip in units of `v_ε`).
-pub const SLIPPING_SLIP_SCALES: f64 = 3.0;
-
-/// Whether a contact rolls or slips in a steady solution.
+/// Whether a contact rolls or slips in a steady solution: the simulation's rule
+/// (physics.md §4, [`rub_dynamics::rolling_slip_scales`] and
+/// [`rub_dynamics::ROLLING_CONE_MARGIN`]), so that predicted and simulated regime
+/// boundaries are the same definition.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactRegime {
-    /// `|v| ≤ 3 v_ε` (or the bristle inside `|z| < 0.995`): whirl.
+    /// Utilisation `|F_t|/(μN) ≤ 1 − ε` (`ε` = 0.02) and, for a regularised law,
+    /// `|v| ≤ atanh(1 − ε) v_ε ≈ 2.30 v_ε`: whirl.
     Rolling,
-    /// Forward slip beyond `3 v_ε`: whip.
+    /// Otherwise, with forward slip: whip.
     Slipping,
-    /// Backward slip beyond `3 v_ε`.
+    /// Otherwise, with backward slip.
     BackwardSlip,
+}
+
+/// How far a contact is from slipping by the rule of [`ContactRegime`]: the larger of
+/// `u − (1 − ε)` and `|v|/v_ε − atanh(1 − ε)` (the second only for a regularised law,
+/// `slip_scale = Some(v_ε)`); the contact rolls iff this is `≤ 0`. Continuous in the
+/// solution, so a label change between two branch points can be bisected on it.
+pub fn slip_margin(utilisation: f64, slip_velocity: f64, slip_scale: Option<f64>) -> f64 {
+    let cone = utilisation - (1.0 - rub_dynamics::ROLLING_CONE_MARGIN);
+    match slip_scale {
+        Some(scale) => cone.max(slip_velocity.abs() / scale - rub_dynamics::rolling_slip_scales()),
+        None => cone,
+    }
 }
 
 /// A steady solution at one contact.
@@ -127,23 +139,46 @@ fn analytic_model(system: &System, law: &ContactLaw, delta_guess: f64) -> Result
 }
 
 /// The analytic model for `system` with the integrator's law of contact 1, its secant
-/// stiffness refined at the penetration of forces found by `solve`.
+/// stiffness refined at the penetration of forces found by `solve`. For `n ≠ 1` the first
+/// penetration guess is `1e-3 C`, then `1e-2 C`, `1e-1 C`, `1e-4 C`, `1e-5 C`: a guess far
+/// from the real penetration gives a secant spring so soft or stiff against the structure
+/// that the analytic solve fails (for `N = kδ²` on black-case-a, `1e-3 C` gives 0.4 N/m
+/// against a 4 N/m rotor and a rolling fixed point at `|d| = 0`); the first guess whose
+/// three passes succeed is kept, else the last error is returned.
 pub fn matched_analytic_model<F>(system: &System, law: &ContactLaw, solve: F) -> Result<RubModel>
 where
     F: Fn(&RubModel) -> Result<Option<ContactForces>>,
 {
     let clearance = system.contacts()[0].clearance;
-    let mut delta = 1e-3 * clearance;
-    let mut model = analytic_model(system, law, delta)?;
-    if law.normal().exponent != 1.0 {
-        for _ in 0..3 {
-            let Some(forces) = solve(&model)? else { break };
-            let normal = forces.normal_force[0].max(f64::MIN_POSITIVE);
-            delta = (normal / law.normal().stiffness).powf(1.0 / law.normal().exponent);
-            model = analytic_model(system, law, delta)?;
+    if law.normal().exponent == 1.0 {
+        return analytic_model(system, law, 1e-3 * clearance);
+    }
+    let mut last_error = None;
+    for guess in [1e-3, 1e-2, 1e-1, 1e-4, 1e-5] {
+        let attempt = (|| -> Result<RubModel> {
+            let mut delta = guess * clearance;
+            let mut model = analytic_model(system, law, delta)?;
+            for _ in 0..3 {
+                let Some(forces) = solve(&model)? else { break };
+                let normal = forces.normal_force[0];
+                if !(normal.is_finite() && normal > 0.0) {
+                    return Err(SteadyError::OutOfRange {
+                        name: "analytic normal force of the secant start".into(),
+                        value: normal,
+                        requirement: "must be finite and > 0".into(),
+                    });
+                }
+                delta = (normal / law.normal().stiffness).powf(1.0 / law.normal().exponent);
+                model = analytic_model(system, law, delta)?;
+            }
+            Ok(model)
+        })();
+        match attempt {
+            Ok(model) => return Ok(model),
+            Err(error) => last_error = Some(error),
         }
     }
-    Ok(model)
+    Err(last_error.expect("at least one guess"))
 }
 
 /// The state `[q, q̇, 0]` of the circular orbit with contact forces `forces` at spin `Ω`.
@@ -295,10 +330,7 @@ pub fn describe(
             } else {
                 0.0
             };
-            let slipping = match slip_scales[idx] {
-                Some(scale) => contact.slip_velocity.abs() > SLIPPING_SLIP_SCALES * scale,
-                None => utilisation > SLIPPING_SLIP_SCALES.tanh(),
-            };
+            let slipping = slip_margin(utilisation, contact.slip_velocity, slip_scales[idx]) > 0.0;
             let regime = match (slipping, contact.slip_velocity > 0.0) {
                 (false, _) => ContactRegime::Rolling,
                 (true, true) => ContactRegime::Slipping,
