@@ -5,6 +5,7 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod limits;
 pub mod ross;
 pub mod schema;
 pub mod spin;
@@ -152,6 +153,7 @@ pub fn parse_file(text: &str) -> Result<schema::ConfigFile, ConfigError> {
 /// Parses and validates config text.
 pub fn parse_case(text: &str) -> Result<Case, ConfigError> {
     let file = parse_file(text)?;
+    limits::check_file_sizes(&file)?;
     validate::validate(&file, text)
 }
 

@@ -103,6 +103,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                 error.message().trim()
             ),
         })?;
+    crate::limits::check_ross_size(root.len())?;
     let ross_version = match root.get("ross_version") {
         Some(Value::String(version)) => version.clone(),
         Some(other) => return Err(invalid("ross_version", other, "must be a string")),

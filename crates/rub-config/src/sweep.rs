@@ -106,16 +106,27 @@ fn set_path(
 
 /// The config text with the grid keys set to a point's values, validated.
 pub fn case_at(source: &str, names: &[String], values: &[f64]) -> Result<Case> {
+    case_at_table(gridless_table(source)?, names, values)
+}
+
+/// The config text parsed, its `[sweep.grid]` removed (a point's own grid must not
+/// re-expand). Parsed once per map, so planning is linear in the number of grid points:
+/// the grid's value lists are not re-read at every point.
+fn gridless_table(source: &str) -> Result<toml::Table> {
     let mut table: toml::Table =
         source
             .parse()
             .map_err(|e: toml::de::Error| ConfigError::Parse {
                 message: format!("TOML syntax error: {}", e.message()),
             })?;
-    // The point's own grid must not re-expand.
     if let Some(toml::Value::Table(sweep)) = table.get_mut("sweep") {
         sweep.remove("grid");
     }
+    Ok(table)
+}
+
+/// [`case_at`] from the parsed, grid-less table of [`gridless_table`].
+fn case_at_table(mut table: toml::Table, names: &[String], values: &[f64]) -> Result<Case> {
     for (name, value) in names.iter().zip(values) {
         let segments =
             parse_path(name).map_err(|m| structural(&format!("sweep.grid.\"{name}\""), m))?;
@@ -360,6 +371,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             None => 1.5 * (spin_max * scales.max_radius_to_clearance).max(scales.highest_pinned),
         },
     };
+    crate::limits::check_spectrum_size(steps, spectrum.bins)?;
     let mut axes = Vec::with_capacity(file.grid.len());
     for (name, values) in &file.grid {
         let path = format!("sweep.grid.\"{name}\"");
@@ -401,7 +413,8 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
 
 /// Builds each grid point's [`SweepCase`] from the config text.
 pub struct ConfigCaseBuilder {
-    source: String,
+    /// The config parsed once, without its grid (or the parse error, told per point).
+    table: Result<toml::Table>,
     slip_reference_spin: f64,
 }
 
@@ -409,14 +422,14 @@ impl ConfigCaseBuilder {
     /// A builder over the config `source` (TOML text).
     pub fn new(source: &str, slip_reference_spin: f64) -> Self {
         Self {
-            source: source.to_string(),
+            table: gridless_table(source),
             slip_reference_spin,
         }
     }
 
     /// The validated case of a point (its grid keys set), or the config error.
     pub fn case(&self, point: &GridPoint) -> Result<Case> {
-        case_at(&self.source, &point.names, &point.values)
+        case_at_table(self.table.clone()?, &point.names, &point.values)
     }
 }
 

@@ -346,7 +346,9 @@ pub fn bifurcation_png(
 ) -> Result<(), IoError> {
     register_font();
     let err = figure_error(path);
-    let root = BitMapBackend::new(path, (1150, 1000)).into_drawing_area();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let staged_path = staged.path().to_path_buf();
+    let root = BitMapBackend::new(&staged_path, (1150, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, ("sans-serif", 22))
@@ -500,5 +502,5 @@ pub fn bifurcation_png(
             .map_err(|e| err(e.to_string()))?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    Ok(())
+    staged.commit()
 }

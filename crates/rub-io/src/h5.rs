@@ -5,7 +5,9 @@
 //! full disk never leaves a half-written file under the real name: the previous
 //! complete file stays until the new one is whole on disk, and a failed write removes
 //! its temporary file. Every dataset gets a `units` attribute; the root gets the
-//! provenance (resolved config, version, command).
+//! provenance (resolved config, version, command). Every HDF5 file is sealed before its
+//! rename: a CRC-64 of its bytes in its user block ([`crate::seal`]), checked before it
+//! is read.
 //!
 //! Signals: every write holds one process-wide lock from its temporary file's creation
 //! to its rename (or removal); [`quiesce_writes`] takes that lock and removes the spare
@@ -300,6 +302,7 @@ impl AtomicFile {
         let temporary = temporary_beside(target, "")?;
         let file = hdf5::File::with_options()
             .with_fapl(|fapl| fapl.fclose_degree(hdf5::file::FileCloseDegree::Semi))
+            .with_fcpl(|fcpl| fcpl.userblock(crate::seal::USERBLOCK))
             .create(&temporary)
             .map_err(|e| h5_error(&temporary, e));
         let file = match file {
@@ -350,6 +353,7 @@ impl AtomicFile {
     pub fn finish(mut self) -> Result<PathBuf, IoError> {
         let file = self.file.take().expect("open until finish");
         file.close().map_err(|e| h5_error(&self.temporary, e))?;
+        crate::seal::seal(&self.temporary)?;
         sync_and_rename(&self.temporary, &self.target)?;
         self.finished = true;
         Ok(self.target.clone())

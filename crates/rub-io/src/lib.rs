@@ -9,6 +9,7 @@ pub mod figures;
 pub mod h5;
 pub mod modes;
 pub mod regions;
+pub mod seal;
 pub mod simulate;
 pub mod sweep;
 pub mod sweep_figures;
@@ -62,6 +63,15 @@ pub enum IoError {
         action: String,
         /// OS message.
         message: String,
+    },
+    /// A file refused before reading: its seal does not match its bytes, or its sizes
+    /// break the map's own rules or rubsim's limits.
+    #[error("{path}: damaged or not a rubsim file: {what}")]
+    Damaged {
+        /// File path.
+        path: String,
+        /// What failed.
+        what: String,
     },
     /// A figure could not be drawn.
     #[error("{path}: figure error: {message}")]

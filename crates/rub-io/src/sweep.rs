@@ -625,6 +625,7 @@ impl MapAppender {
             }
         };
         append_records(file, &self.spare, content, &jobs)?;
+        crate::seal::seal(&self.spare)?;
         let _ = std::fs::remove_file(&self.previous);
         let linked = std::fs::hard_link(&self.target, &self.previous).is_ok();
         crate::h5::sync_and_rename(&self.spare, &self.target)?;
@@ -896,12 +897,117 @@ fn read_string_attr(location: &hdf5::Location, name: &str) -> hdf5::Result<Strin
 }
 
 fn read_strings(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<String>> {
-    let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
+    let values: Vec<VarLenUnicode> = bounded(group.dataset(name)?, name)?.read_raw()?;
     Ok(values.iter().map(|v| v.as_str().to_string()).collect())
 }
 
 fn read_vector(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
-    group.dataset(name)?.read_raw()
+    bounded(group.dataset(name)?, name)?.read_raw()
+}
+
+/// Most values of one dataset read from a map (1 GiB of f64), checked before the read
+/// allocates (a crafted file may declare any size).
+pub const MAX_DATASET_VALUES: usize = 1 << 27;
+
+/// The dataset, if it holds at most [`MAX_DATASET_VALUES`] values.
+fn bounded(dataset: hdf5::Dataset, name: &str) -> hdf5::Result<hdf5::Dataset> {
+    let size = dataset.size();
+    if size > MAX_DATASET_VALUES {
+        return Err(hdf5::Error::from(format!(
+            "dataset {name} declares {size} values, more than the {MAX_DATASET_VALUES} a map \
+             may hold"
+        )));
+    }
+    Ok(dataset)
+}
+
+/// The map's plan sizes against its own rules and rubsim's limits, before any sweep
+/// is read: at least one contact (and at most [`MAX_MAP_CONTACTS`]), axes within
+/// [`rub_sweep::MAX_AXES`], `n_grid_points` the product of the axis lengths and within
+/// [`rub_sweep::MAX_GRID_POINTS`], `n_jobs` one or two sweeps per grid point, the
+/// spectrum within [`rub_sweep::MAX_SPECTRUM_BINS`] and no more sweep groups than jobs.
+fn check_header(header: &MapHeader, job_groups: usize) -> Result<(), String> {
+    let contacts = header.contact_names.len();
+    if contacts == 0 || contacts > MAX_MAP_CONTACTS {
+        return Err(format!(
+            "sweep/contact_names holds {contacts} names; a map has 1 to {MAX_MAP_CONTACTS} \
+             contacts"
+        ));
+    }
+    if header.axis_names.len() != header.axis_values.len()
+        || header.axis_names.len() > rub_sweep::MAX_AXES
+    {
+        return Err(format!(
+            "{} axis names and {} axes (at most {})",
+            header.axis_names.len(),
+            header.axis_values.len(),
+            rub_sweep::MAX_AXES
+        ));
+    }
+    let product = header
+        .axis_values
+        .iter()
+        .try_fold(1usize, |product, axis| product.checked_mul(axis.len()))
+        .filter(|&p| p <= rub_sweep::MAX_GRID_POINTS);
+    if product != Some(header.n_grid_points) {
+        return Err(format!(
+            "sweep/n_grid_points is {}, but the axes' lengths {:?} give {} (at most {} grid \
+             points)",
+            header.n_grid_points,
+            header.axis_values.iter().map(Vec::len).collect::<Vec<_>>(),
+            product.map_or("too many".to_string(), |p| p.to_string()),
+            rub_sweep::MAX_GRID_POINTS
+        ));
+    }
+    if header.n_jobs != header.n_grid_points && header.n_jobs != 2 * header.n_grid_points {
+        return Err(format!(
+            "sweep/n_jobs is {}, not one or two sweeps per grid point ({} grid points)",
+            header.n_jobs, header.n_grid_points
+        ));
+    }
+    if header.spectrum_frequency.len() > rub_sweep::MAX_SPECTRUM_BINS {
+        return Err(format!(
+            "sweep/spectrum_frequency holds {} bins (at most {})",
+            header.spectrum_frequency.len(),
+            rub_sweep::MAX_SPECTRUM_BINS
+        ));
+    }
+    if job_groups > header.n_jobs {
+        return Err(format!(
+            "sweep/jobs holds {job_groups} sweeps, more than the map's {} jobs",
+            header.n_jobs
+        ));
+    }
+    Ok(())
+}
+
+/// Most contacts a map may name.
+pub const MAX_MAP_CONTACTS: usize = 64;
+
+/// A sweep's ids and speed count against its map's header.
+fn check_record(header: &MapHeader, record: &SweepRecord) -> Result<(), String> {
+    if record.job_id >= header.n_jobs || record.grid_idx >= header.n_grid_points {
+        return Err(format!(
+            "job {} of grid point {} is outside the map ({} jobs, {} grid points)",
+            record.job_id, record.grid_idx, header.n_jobs, header.n_grid_points
+        ));
+    }
+    let directions = header.n_jobs / header.n_grid_points.max(1);
+    if record.job_id / directions.max(1) != record.grid_idx {
+        return Err(format!(
+            "job {} is not a sweep of grid point {}",
+            record.job_id, record.grid_idx
+        ));
+    }
+    if record.spin.len() > rub_sweep::MAX_SPEEDS {
+        return Err(format!(
+            "job {} holds {} speeds (at most {})",
+            record.job_id,
+            record.spin.len(),
+            rub_sweep::MAX_SPEEDS
+        ));
+    }
+    Ok(())
 }
 
 /// A column added after files were first written: NaN of length `len` when absent.
@@ -949,6 +1055,11 @@ fn groups_of<const N: usize>(values: Vec<f64>, name: &str) -> hdf5::Result<Vec<[
 /// Reads a map file written by [`write_map`].
 pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let map = crate::h5::map_error(path);
+    crate::seal::verify(path)?;
+    let damaged = |what: String| IoError::Damaged {
+        path: path.display().to_string(),
+        what,
+    };
     let file = hdf5::File::open(path).map_err(&map)?;
     let provenance = Provenance {
         version: read_string_attr(&file, "rubsim_version").map_err(&map)?,
@@ -983,6 +1094,8 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let jobs = root.group("jobs").map_err(&map)?;
     let mut names = jobs.member_names().map_err(&map)?;
     names.sort();
+    check_header(&header, names.len()).map_err(damaged)?;
+    let mut seen = std::collections::BTreeSet::new();
     let mut records = Vec::with_capacity(names.len());
     for name in names {
         let group = jobs.group(&name).map_err(&map)?;
@@ -1076,6 +1189,10 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
             steady: crate::sweep_steady::SteadyColumns::read(&group).map_err(&map)?,
         };
+        check_record(&header, &record).map_err(damaged)?;
+        if !seen.insert(record.job_id) {
+            return Err(damaged(format!("job {} appears twice", record.job_id)));
+        }
         record.check_lengths().map_err(|message| IoError::Hdf5 {
             path: path.display().to_string(),
             message: format!("/sweep/jobs/{name}: {message} (not a complete rubsim map?)"),

@@ -120,6 +120,7 @@ fn read_group(group: &hdf5::Group) -> hdf5::Result<TreeGroup> {
 /// Reads the whole file at `path`.
 pub fn read_tree(path: &Path) -> Result<TreeGroup, IoError> {
     let map = map_error(path);
+    crate::seal::verify(path)?;
     let file = hdf5::File::open(path).map_err(&map)?;
     read_group(&file).map_err(&map)
 }

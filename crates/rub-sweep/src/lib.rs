@@ -32,6 +32,7 @@ pub use map::{run_map, run_map_until, NullSink, SweepSink};
 pub use plan::{
     in_shard, shard, AnalyticSettings, CaseBuilder, Direction, GridPoint, MapPlan, ParameterAxis,
     SettleSettings, SpectrumSettings, StartState, SweepCase, SweepJob, SweepMode, SweepSettings,
+    MAX_AXES, MAX_GRID_POINTS, MAX_SPECTRUM_BINS, MAX_SPEEDS,
 };
 pub use run::{
     add_stats, initial_state, run_sweep, run_sweep_with_progress, system_regime, SpeedResult,

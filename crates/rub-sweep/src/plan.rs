@@ -17,6 +17,19 @@ use rub_model::System;
 
 use crate::error::{require_non_negative, require_positive, Result, SweepError};
 
+/// Most grid points of one map (the product of the axis lengths): every grid point's
+/// model is built and kept while the map runs.
+pub const MAX_GRID_POINTS: usize = 100_000;
+
+/// Most parameter axes of one map.
+pub const MAX_AXES: usize = 16;
+
+/// Most speeds of one sweep direction (`[sweep] spin_steps` allows as many).
+pub const MAX_SPEEDS: usize = 100_000;
+
+/// Most stored spectrum bins (`[sweep] spectrum_bins` allows as many).
+pub const MAX_SPECTRUM_BINS: usize = 65_536;
+
 /// Direction of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Direction {
@@ -418,6 +431,29 @@ pub struct ParameterAxis {
     pub values: Vec<f64>,
 }
 
+/// The number of axes and grid points within [`MAX_AXES`] and [`MAX_GRID_POINTS`],
+/// checked before any grid point is made.
+fn check_plan_sizes(axes: &[ParameterAxis]) -> Result<()> {
+    if axes.len() > MAX_AXES {
+        return Err(SweepError::OutOfRange {
+            name: "grid axes".into(),
+            value: axes.len() as f64,
+            requirement: format!("at most {MAX_AXES} axes (a limit of rubsim)"),
+        });
+    }
+    let points = axes.iter().try_fold(1usize, |product, axis| {
+        product.checked_mul(axis.values.len())
+    });
+    match points {
+        Some(points) if points <= MAX_GRID_POINTS => Ok(()),
+        _ => Err(SweepError::OutOfRange {
+            name: "grid points (product of the axis lengths)".into(),
+            value: axes.iter().map(|a| a.values.len() as f64).product(),
+            requirement: format!("at most {MAX_GRID_POINTS} grid points (a limit of rubsim)"),
+        }),
+    }
+}
+
 /// One point of the grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridPoint {
@@ -492,6 +528,7 @@ impl MapPlan {
     /// A validated plan. No axes is a single grid point.
     pub fn new(axes: Vec<ParameterAxis>, settings: SweepSettings) -> Result<Self> {
         settings.validate()?;
+        check_plan_sizes(&axes)?;
         for (index, axis) in axes.iter().enumerate() {
             if axis.name.is_empty() {
                 return Err(SweepError::AxisName {

@@ -449,6 +449,14 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         .into());
     }
     let output = args.common.output_path(&case.name, "branches", false)?;
+    // The --sweep map is read, and its seal and sizes checked, before any computation.
+    let sweep_map = match &args.sweep {
+        Some(path) if !args.common.no_figure => Some(
+            rub_io::sweep::read_map(path)
+                .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?,
+        ),
+        _ => None,
+    };
     let scales =
         rub_config::dynamics::model_scales(&case).map_err(|e| InputError(e.to_string()))?;
     let stiffness = case
@@ -511,29 +519,25 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let written = file.finish()?;
     let mut figures = Vec::new();
     if !args.common.no_figure {
-        let overlays = match &args.sweep {
+        let overlays = match &sweep_map {
             None => Vec::new(),
-            Some(path) => {
-                let map = rub_io::sweep::read_map(path)
-                    .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?;
-                map.records
-                    .iter()
-                    .filter(|r| r.grid_idx == 0)
-                    .map(|r| rub_io::branches::SweepOverlay {
-                        label: format!("simulated sweep {}", r.direction),
-                        points: (0..r.spin.len())
-                            .map(|i| {
-                                (
-                                    r.spin[i],
-                                    r.contacts[0].precession[i],
-                                    r.contacts[0].amplitude[i]
-                                        / case.system.contacts()[0].clearance,
-                                )
-                            })
-                            .collect(),
-                    })
-                    .collect()
-            }
+            Some(map) => map
+                .records
+                .iter()
+                .filter(|r| r.grid_idx == 0)
+                .map(|r| rub_io::branches::SweepOverlay {
+                    label: format!("simulated sweep {}", r.direction),
+                    points: (0..r.spin.len())
+                        .map(|i| {
+                            (
+                                r.spin[i],
+                                r.contacts[0].precession[i],
+                                r.contacts[0].amplitude[i] / case.system.contacts()[0].clearance,
+                            )
+                        })
+                        .collect(),
+                })
+                .collect(),
         };
         let stem = written
             .file_stem()

@@ -96,7 +96,110 @@ impl CommonArgs {
             ))
             .into());
         }
+        if self.force {
+            check_replaceable(&output)?;
+        }
+        // A map continued with --resume redraws its own figures; otherwise an existing
+        // figure is refused now, before any computation, unless --force.
+        let resuming = allow_existing && output.exists() && !self.force;
+        if !self.no_figure && !resuming {
+            check_figures(&output, figure_patterns(command), self.force)?;
+        }
         Ok(output)
+    }
+}
+
+/// The figures a command writes beside `<stem>.h5`, as (text after the stem, ending):
+/// a file `<stem><prefix>…<ending>` is one of them (`…` any text, or none).
+pub fn figure_patterns(command: &str) -> &'static [(&'static str, &'static str)] {
+    match command {
+        "modes" => &[("-campbell", ".png")],
+        "regions" => &[("-mu-map", ".png"), ("-spin-map", ".png")],
+        "simulate" => &[
+            ("-orbit", ".png"),
+            ("-spectrum", ".png"),
+            ("-forces", ".png"),
+        ],
+        "sweep" | "merge" => &[
+            ("-precession", ".png"),
+            ("-amplitude", ".png"),
+            ("-cascade-g", ".png"),
+            ("-regimes", ".png"),
+        ],
+        "branches" => &[("", ".png")],
+        _ => &[],
+    }
+}
+
+/// Refuses (exit 2) an existing figure of `output` unless `force`, and with `force`
+/// one that is not a regular file (a FIFO, a device node, a directory).
+pub fn check_figures(
+    output: &std::path::Path,
+    patterns: &[(&str, &str)],
+    force: bool,
+) -> anyhow::Result<()> {
+    let Some(stem) = output.file_stem().map(|s| s.to_string_lossy().to_string()) else {
+        return Ok(());
+    };
+    let parent = output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Ok(());
+    };
+    let mut found: Vec<PathBuf> = entries
+        .flatten()
+        .filter(|entry| {
+            let name = entry.file_name().to_string_lossy().to_string();
+            patterns.iter().any(|(prefix, ending)| {
+                let head = format!("{stem}{prefix}");
+                let exact = prefix.is_empty() && name == format!("{stem}{ending}");
+                let figure = !prefix.is_empty()
+                    && name.len() >= head.len() + ending.len()
+                    && name.starts_with(&head)
+                    && name.ends_with(ending)
+                    && !name.ends_with(".h5");
+                exact || figure
+            })
+        })
+        .map(|entry| entry.path())
+        .collect();
+    found.sort();
+    for path in &found {
+        if !force {
+            return Err(InputError(format!(
+                "{} exists (a figure of {}); pass --force to overwrite it, or --no-figure",
+                path.display(),
+                output.display()
+            ))
+            .into());
+        }
+        check_replaceable(path)?;
+    }
+    Ok(())
+}
+
+/// Refuses (exit 2) to replace an existing path that is not a regular file: `--force`
+/// replaces files, never a FIFO, a device node or a socket.
+pub fn check_replaceable(path: &std::path::Path) -> anyhow::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(meta) if !meta.file_type().is_file() && !meta.file_type().is_symlink() => {
+            Err(InputError(format!(
+                "{}: not a regular file; --force replaces only regular files",
+                path.display()
+            ))
+            .into())
+        }
+        Ok(meta) if meta.file_type().is_symlink() && !path.is_file() && path.exists() => {
+            Err(InputError(format!(
+                "{}: a link to something that is not a regular file; --force replaces only \
+                 regular files",
+                path.display()
+            ))
+            .into())
+        }
+        _ => Ok(()),
     }
 }
 
@@ -123,7 +226,52 @@ pub fn check_output_file(output: &std::path::Path) -> anyhow::Result<()> {
         ))
         .into());
     }
+    check_name_length(output)?;
+    // Temporary files of processes no longer running (a kill -9) are removed by the next
+    // command that writes beside them.
+    let _ = rub_io::remove_stale_temporaries(output);
     Ok(())
+}
+
+/// Longest text added to an output's file name by its temporaries and figures
+/// (`.<name>.partial-<pid>.spare`, `.<stem>-cascade-g<i>-<dir>.png.partial-<pid>.png`).
+const LONGEST_ADDITION: usize = 64;
+
+/// Refuses (exit 2), before any work, an output name that the file system cannot hold
+/// together with its temporaries: a probe file of the longest such name is created
+/// and removed in the output's directory.
+fn check_name_length(output: &std::path::Path) -> anyhow::Result<()> {
+    let Some(name) = output.file_name() else {
+        return Ok(());
+    };
+    let parent = output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let probe = parent.join(format!(
+        ".{}{}",
+        name.to_string_lossy(),
+        "~".repeat(LONGEST_ADDITION - 1)
+    ));
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(error) if error.raw_os_error() == Some(36) => Err(InputError(format!(
+            "output {}: the name ({} bytes) is too long for its file system once rubsim's \
+             temporary and figure names ({} more bytes) are added",
+            output.display(),
+            name.len(),
+            LONGEST_ADDITION
+        ))
+        .into()),
+        Err(_) => Ok(()),
+    }
 }
 
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).

@@ -8,7 +8,6 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rub_config::sweep::{map_plan, ConfigCaseBuilder};
@@ -979,9 +978,30 @@ pub fn execute(
     let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
     let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
     let origin = &options.origin;
-    let mut jobs = plan
-        .jobs(&builder)
-        .map_err(|e| InputError(format!("{origin}: sweep: {e}")))?;
+    // Planning builds every grid point's model: a signal stops it at the next point.
+    let stoppable = |point: &rub_sweep::GridPoint| {
+        if stop.load(std::sync::atomic::Ordering::SeqCst) {
+            return Err(rub_sweep::SweepError::Case {
+                grid_idx: point.grid_idx,
+                message: "stopped by a signal".into(),
+            });
+        }
+        rub_sweep::CaseBuilder::build(&builder, point)
+    };
+    let planned = plan.jobs(&stoppable);
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        let (signal, name) = crate::signals::received().unwrap_or((2, "SIGINT"));
+        return Err(crate::signals::Interrupted {
+            code: (128 + signal) as u8,
+            message: format!(
+                "{name} received: stopped while planning the map; no map was written (an \
+                 existing {} is untouched)",
+                output.display()
+            ),
+        }
+        .into());
+    }
+    let mut jobs = planned.map_err(|e| InputError(format!("{origin}: sweep: {e}")))?;
     let shard_label = match &options.shard {
         Some(text) => {
             let (index, count) = parse_shard(text)?;
@@ -1039,8 +1059,7 @@ pub fn execute(
     let mut records = Vec::new();
     if output.exists() {
         if options.resume {
-            let previous = read_map(output)
-                .with_context(|| format!("--resume: reading {}", output.display()))?;
+            let previous = read_map(output).map_err(|e| InputError(format!("--resume: {e}")))?;
             if previous.provenance.source_config != case.source {
                 return Err(InputError(format!(
                     "--resume: {} was made from a different config; use --force to start again",
@@ -1149,6 +1168,19 @@ pub fn execute(
     }
     let content = sink.content;
     let clearance = case.system.contacts()[0].clearance;
+    // The map is complete: a signal now stops the figures at the next file boundary
+    // (the handler waits for the figure being written) instead of letting them finish.
+    crate::signals::set_resume_hint(format!(
+        "the map {} is complete; its figures may not all be drawn",
+        output.display()
+    ));
+    crate::signals::set_graceful(false);
+    if stop.load(std::sync::atomic::Ordering::SeqCst) {
+        return Ok(SweepEnd::Stopped {
+            persisted: sink.persisted,
+            jobs: jobs.len(),
+        });
+    }
     let figures = if options.run.figures {
         draw_figures(output, &content, clearance)?
     } else {
@@ -1166,6 +1198,12 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
             args.output.display()
         ))
         .into());
+    }
+    if args.force {
+        crate::check_replaceable(&args.output)?;
+    }
+    if !args.no_figure {
+        crate::check_figures(&args.output, crate::figure_patterns("merge"), args.force)?;
     }
     let mut merged: Option<MapContent> = None;
     // Input that brought each job, and the inputs whose jobs were all already there.

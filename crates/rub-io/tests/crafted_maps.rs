@@ -1,0 +1,78 @@
+//! Maps whose plan sizes break their own rules, crafted by rewriting one dataset of a
+//! sound map in place and sealing the result again (so only the structural checks stand
+//! between the file and the reader): refused by `read_map` with the reason, before any
+//! allocation the crafted size asks for.
+
+use rub_io::sweep::{read_map, write_map, MapContent, MapHeader};
+use rub_io::{IoError, Provenance};
+
+fn sound() -> MapContent {
+    MapContent {
+        provenance: Provenance {
+            version: "test".into(),
+            command_line: "test".into(),
+            command: "sweep".into(),
+            case_name: "crafted".into(),
+            resolved_config: String::new(),
+            source_config: String::new(),
+        },
+        header: MapHeader {
+            axis_names: vec!["contacts[*].friction_coefficient".into()],
+            axis_values: vec![vec![0.2, 0.3]],
+            contact_names: vec!["contact".into()],
+            n_jobs: 4,
+            n_grid_points: 2,
+            spectrum_frequency: vec![-1.0, 0.0, 1.0],
+            shard: String::new(),
+        },
+        records: Vec::new(),
+    }
+}
+
+/// Writes the sound map, sets the f64 dataset `/sweep/<name>` to `value`, seals again.
+fn crafted(dir: &std::path::Path, name: &str, value: f64) -> std::path::PathBuf {
+    let path = dir.join(format!("{name}.h5"));
+    write_map(&path, &sound()).unwrap();
+    {
+        let file = hdf5::File::open_rw(&path).unwrap();
+        let dataset = file.group("sweep").unwrap().dataset(name).unwrap();
+        dataset.write_raw(&[value]).unwrap();
+    }
+    rub_io::seal::seal(&path).unwrap();
+    path
+}
+
+#[test]
+fn crafted_plan_sizes_are_refused_with_the_reason() {
+    let dir = std::env::temp_dir().join(format!("rub-io-crafted-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("sound.h5");
+    write_map(&path, &sound()).unwrap();
+    assert_eq!(read_map(&path).unwrap().header, sound().header);
+    for (name, value, expected) in [
+        (
+            "n_jobs",
+            1e9,
+            "sweep/n_jobs is 1000000000, not one or two sweeps per grid point",
+        ),
+        ("n_jobs", 3.0, "sweep/n_jobs is 3"),
+        (
+            "n_grid_points",
+            1e12,
+            "sweep/n_grid_points is 1000000000000, but the axes' lengths [2] give 2",
+        ),
+    ] {
+        let path = crafted(&dir, name, value);
+        match read_map(&path) {
+            Err(IoError::Damaged { what, .. }) => assert!(what.contains(expected), "{what}"),
+            other => panic!("{name} = {value}: {other:?}"),
+        }
+    }
+    let mut no_contacts = sound();
+    no_contacts.header.contact_names.clear();
+    let path = dir.join("no-contacts.h5");
+    write_map(&path, &no_contacts).unwrap();
+    let error = read_map(&path).unwrap_err().to_string();
+    assert!(error.contains("contact_names holds 0 names"), "{error}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
