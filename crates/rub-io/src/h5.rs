@@ -240,6 +240,8 @@ impl StagedFile {
             .extension()
             .map(|e| format!(".{}", e.to_string_lossy()))
             .unwrap_or_default();
+        // Temporaries of dead processes (a kill -9) go with the next write beside them.
+        let _ = remove_stale_temporaries(target);
         let lock = write_lock();
         let temporary = temporary_beside(target, &suffix)?;
         Ok(Self {
@@ -298,6 +300,8 @@ impl AtomicFile {
                 path: target.display().to_string(),
             });
         }
+        // Temporaries of dead processes (a kill -9) go with the next write beside them.
+        let _ = remove_stale_temporaries(target);
         let lock = write_lock();
         let temporary = temporary_beside(target, "")?;
         let file = hdf5::File::with_options()

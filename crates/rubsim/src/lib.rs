@@ -227,9 +227,6 @@ pub fn check_output_file(output: &std::path::Path) -> anyhow::Result<()> {
         .into());
     }
     check_name_length(output)?;
-    // Temporary files of processes no longer running (a kill -9) are removed by the next
-    // command that writes beside them.
-    let _ = rub_io::remove_stale_temporaries(output);
     Ok(())
 }
 

@@ -1067,7 +1067,13 @@ pub fn execute(
                 ))
                 .into());
             }
-            if previous.header != header {
+            // A partial merge (`merge --allow-partial`) is the whole map with jobs
+            // missing: resuming it without --shard runs them into it.
+            let mut previous_header = previous.header.clone();
+            if previous_header.shard == "partial merge" && header.shard.is_empty() {
+                previous_header.shard = String::new();
+            }
+            if previous_header != header {
                 return Err(InputError(format!(
                     "--resume: {} holds a different plan (grid, contacts, spectrum or shard)",
                     output.display()

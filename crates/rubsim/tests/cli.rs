@@ -90,7 +90,10 @@ fn existing_output_is_kept_without_force_and_replaced_with_it() {
     assert_eq!(std::fs::read(dir.join("out.h5")).unwrap(), b"precious");
     let out = rubsim(&["modes", "-o", "out.h5", "--no-figure", "--force"], &dir);
     assert!(out.status.success());
-    assert_eq!(&std::fs::read(dir.join("out.h5")).unwrap()[..4], b"\x89HDF");
+    // A sealed HDF5 file: the seal line, then the HDF5 superblock after the user block.
+    let bytes = std::fs::read(dir.join("out.h5")).unwrap();
+    assert_eq!(&bytes[..12], b"RUBSIM-SEAL ");
+    assert_eq!(&bytes[512..516], b"\x89HDF");
 }
 
 #[test]

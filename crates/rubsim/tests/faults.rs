@@ -373,6 +373,13 @@ fn merge_refuses_missing_shards_and_names_duplicated_ones() {
         rub_io::sweep::missing_jobs(&file.header, &file.records),
         vec![1]
     );
+    // The partial merge is resumable: --resume runs the missing job into it.
+    std::fs::copy(dir.join("m.h5"), dir.join("partial.h5")).unwrap();
+    let out = rubsim_env(&sweep_args(&config, "partial.h5", &["--resume"]), &dir, &[]);
+    assert!(out.status.success(), "{}", text(&out));
+    let resumed = read_map(&dir.join("partial.h5")).unwrap();
+    assert_eq!(resumed.records.len(), 2);
+    assert_eq!(resumed.header.shard, "");
     let out = merge(&["s0.h5", "s1.h5", "s0.h5"], &[]);
     assert!(out.status.success(), "{}", text(&out));
     assert!(
