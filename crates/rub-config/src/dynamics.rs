@@ -29,9 +29,15 @@ pub enum SlipScale {
     Relative(f64),
 }
 
+/// `[contact_law] friction_law` when it is not given (docs/config.md).
+pub const DEFAULT_FRICTION_LAW: &str = "tanh";
+
 /// Which friction law, before `v_ε` is known.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FrictionKind {
+    /// Set-valued Coulomb friction (no `v_ε`): integrated by the event-driven stick–slip
+    /// integrator.
+    Coulomb,
     /// `tanh(v/v_ε)`.
     Tanh,
     /// `clamp(v/v_ε, −1, 1)`.
@@ -61,7 +67,7 @@ pub struct ContactLawSpec {
     pub damping: Option<NormalDamping>,
     /// Friction law.
     pub friction: FrictionKind,
-    /// `v_ε`.
+    /// `v_ε` (not read by [`FrictionKind::Coulomb`], which has none).
     pub slip_scale: SlipScale,
 }
 
@@ -82,6 +88,7 @@ impl ContactLawSpec {
             }
         };
         let friction = match self.friction {
+            FrictionKind::Coulomb => FrictionLaw::Coulomb,
             FrictionKind::Tanh => FrictionLaw::Tanh { slip_scale },
             FrictionKind::LinearSaturated => FrictionLaw::LinearSaturated { slip_scale },
             FrictionKind::Stribeck {
@@ -234,10 +241,24 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
             ))
         }
     };
-    let friction = match file.friction_law.as_deref() {
-        None | Some("tanh") => FrictionKind::Tanh,
-        Some("linear-saturated") => FrictionKind::LinearSaturated,
-        Some("stribeck") => {
+    let friction = match file.friction_law.as_deref().unwrap_or(DEFAULT_FRICTION_LAW) {
+        "tanh" => FrictionKind::Tanh,
+        "coulomb" => {
+            for (key, given) in [
+                ("slip_scale_m_per_s", file.slip_scale_m_per_s.is_some()),
+                ("slip_scale_relative", file.slip_scale_relative.is_some()),
+            ] {
+                if given {
+                    return Err(structural(
+                        &format!("{section}.{key}"),
+                        "friction_law = \"coulomb\" is set-valued and has no slip scale v_ε: remove the key",
+                    ));
+                }
+            }
+            FrictionKind::Coulomb
+        }
+        "linear-saturated" => FrictionKind::LinearSaturated,
+        "stribeck" => {
             let ratio_path = format!("{section}.static_to_kinetic");
             let ratio = finite(&ratio_path, file.static_to_kinetic.unwrap_or(1.5))?;
             if ratio < 1.0 {
@@ -257,7 +278,7 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
                 static_to_kinetic: ratio,
             }
         }
-        Some("elastic-plastic") => FrictionKind::ElasticPlastic {
+        "elastic-plastic" => FrictionKind::ElasticPlastic {
             breakaway_displacement: positive(
                 &format!("{section}.breakaway_displacement_m"),
                 file.breakaway_displacement_m
@@ -270,11 +291,11 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
                     })?,
             )?,
         },
-        Some(other) => {
+        other => {
             return Err(invalid(
                 &format!("{section}.friction_law"),
                 format!("\"{other}\""),
-                "must be one of \"tanh\", \"linear-saturated\", \"stribeck\", \"elastic-plastic\"",
+                "must be one of \"tanh\", \"linear-saturated\", \"stribeck\", \"elastic-plastic\", \"coulomb\"",
             ))
         }
     };

@@ -220,8 +220,12 @@ pub fn resolved_toml(case: &Case) -> String {
             law.normal_damping = Some("fixed-alpha".into());
             law.alpha_s_per_m.get_or_insert(scales.alpha());
         }
-        law.friction_law.get_or_insert_with(|| "tanh".into());
-        if law.slip_scale_m_per_s.is_none() && law.slip_scale_relative.is_none() {
+        law.friction_law
+            .get_or_insert_with(|| dynamics::DEFAULT_FRICTION_LAW.into());
+        if spec.friction != dynamics::FrictionKind::Coulomb
+            && law.slip_scale_m_per_s.is_none()
+            && law.slip_scale_relative.is_none()
+        {
             law.slip_scale_relative = Some(1e-3);
         }
     }

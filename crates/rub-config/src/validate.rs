@@ -272,6 +272,24 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         }
     }
     let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
+    if contact_law.friction == crate::dynamics::FrictionKind::Coulomb {
+        // Set-valued friction has no smooth right-hand side: only the event-driven
+        // stick–slip integrator (chosen by "automatic") carries it, with a prescribed spin.
+        if let Some(settings) = &simulate {
+            if settings.method != rub_dynamics::Method::Automatic {
+                return Err(structural(
+                    "simulate.method",
+                    "friction_law = \"coulomb\" is integrated only by the event-driven stick–slip integrator: use method = \"automatic\" (it chooses it)",
+                ));
+            }
+        }
+        if spin.is_some() {
+            return Err(structural(
+                "spin.mode",
+                "friction_law = \"coulomb\" takes a prescribed spin only (the stick–slip integrator has no free-spin state yet): use spin.mode = \"prescribed\" or a regularised law",
+            ));
+        }
+    }
     if let Some(settings) = &simulate {
         // Generalised-α integrates (q, q̇) only: no bristle or spin state.
         if settings.method == rub_dynamics::Method::GeneralizedAlpha {

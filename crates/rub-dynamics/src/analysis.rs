@@ -375,14 +375,19 @@ fn analyse_contact(
             static_to_kinetic,
             ..
         } => (static_to_kinetic, Some(slip_scale)),
-        FrictionLaw::ElasticPlastic { .. } => (1.0, None),
+        FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => (1.0, None),
     };
+    // Set-valued Coulomb: the mode is exact (`bristle` carries it, 0 in stick), so the
+    // contact rolls iff it sticks at every sample in contact; no threshold on the slip.
+    let coulomb = matches!(friction, FrictionLaw::Coulomb);
     let (utilisation_sum, in_contact) = window
         .iter()
         .filter(|state| state.normal_force > 0.0)
         .fold((0.0, 0usize), |(sum, count), state| {
             let limit = cone_scale * geometry.friction_coefficient * state.normal_force;
             let utilisation = match slip_scale {
+                None if coulomb && limit > 0.0 => state.friction_force.abs() / limit,
+                None if coulomb => 1.0,
                 None => state.bristle.abs(),
                 // No friction available: the contact is on its (zero) limit.
                 Some(_) if limit <= 0.0 => 1.0,
@@ -401,7 +406,14 @@ fn analyse_contact(
     let rolling_error = (mean_precession + rolling_speed).abs() / rolling_speed.abs();
     let signal: Vec<Complex64> = window.iter().map(|state| state.displacement).collect();
     let spectrum_peak = spectrum_peak(&signal, interval);
-    let inside_cone = friction_utilisation <= 1.0 - ROLLING_CONE_MARGIN;
+    let inside_cone = if coulomb {
+        window
+            .iter()
+            .filter(|state| state.normal_force > 0.0)
+            .all(|state| state.bristle == 0.0)
+    } else {
+        friction_utilisation <= 1.0 - ROLLING_CONE_MARGIN
+    };
     let creeping = slip_in_slip_scales.is_none_or(|slips| slips.abs() <= rolling_slip_scales());
     let regime = if displacement.max < geometry.clearance && contact_fraction == 0.0 {
         ContactRegime::Open

@@ -214,6 +214,14 @@ pub enum FrictionLaw {
         /// Breakaway displacement `s_b` (m), > 0: tangential travel to reach `μN`.
         breakaway_displacement: f64,
     },
+    /// Set-valued Coulomb friction (physics.md §3, "Set-valued Coulomb friction"): a
+    /// sticking contact (`v = 0`) carries whatever tangential force the no-slip constraint
+    /// needs inside the cone `|F_t| ≤ μN`, a slipping one `F_t = −μN sgn(v)`. No slip
+    /// scale. Only the event-driven stick–slip integrator ([`crate::stick_slip`]) resolves
+    /// it: there the law's multiplier `φ` of `F_t = −μNφ` is imposed per contact through
+    /// [`ContactKinematics::bristle`] (`±1` in slip, 0 in stick, where the constraint
+    /// force is added apart).
+    Coulomb,
 }
 
 /// `tanh x` within a few ulp of `f64::tanh` (the unit test bounds it by 4 ulp) but a
@@ -278,8 +286,14 @@ impl FrictionLaw {
                 };
                 Some((sign * level, slope(&level_slope)))
             }
-            FrictionLaw::ElasticPlastic { .. } => None,
+            FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => None,
         }
+    }
+
+    /// Whether the law is set-valued Coulomb friction (no regularisation: it needs the
+    /// event-driven stick–slip integrator).
+    pub fn is_set_valued(&self) -> bool {
+        matches!(self, FrictionLaw::Coulomb)
     }
 
     /// Largest `|F_t|/(μN)` the law can produce (`μ_s/μ` for Stribeck, else 1).
@@ -303,7 +317,7 @@ impl FrictionLaw {
             FrictionLaw::Tanh { slip_scale }
             | FrictionLaw::LinearSaturated { slip_scale }
             | FrictionLaw::Stribeck { slip_scale, .. } => Some(slip_scale),
-            FrictionLaw::ElasticPlastic { .. } => None,
+            FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => None,
         }
     }
 
@@ -332,6 +346,7 @@ impl FrictionLaw {
             FrictionLaw::ElasticPlastic {
                 breakaway_displacement,
             } => require_positive("breakaway_displacement", breakaway_displacement),
+            FrictionLaw::Coulomb => Ok(()),
         }
     }
 }
@@ -398,7 +413,9 @@ pub struct ContactKinematics {
     pub velocity: [f64; 2],
     /// Spin `Ω` (rad/s), positive counter-clockwise.
     pub spin: f64,
-    /// Bristle state `z` of the elastic-plastic law (dimensionless, |z| ≤ 1); ignored otherwise.
+    /// Bristle state `z` of the elastic-plastic law (dimensionless, |z| ≤ 1), or the
+    /// imposed multiplier `φ` of a [`FrictionLaw::Coulomb`] contact (`F_t = −μNφ`); ignored
+    /// by the regularised laws.
     pub bristle: f64,
 }
 

@@ -100,6 +100,14 @@ pub enum DynamicsError {
         /// Step size (s).
         step: f64,
     },
+    /// Set-valued Coulomb friction asked of a path that only handles regularised laws.
+    #[error("{what}: set-valued Coulomb friction (friction_law = \"coulomb\") {rule}")]
+    SetValuedFriction {
+        /// The path that refused it.
+        what: String,
+        /// Why, and what to use instead.
+        rule: String,
+    },
     /// The analysis window holds too few samples.
     #[error("analysis window [{start} s, {end} s] holds {samples} samples; at least {required} are needed")]
     WindowTooShort {

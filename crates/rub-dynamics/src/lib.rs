@@ -1,6 +1,7 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, observers, and the signal
+//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, the
+//! event-driven stick–slip integrator for set-valued Coulomb friction, observers, and the signal
 //! analysis that names the motion (physics.md §4).
 //!
 //! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
@@ -23,6 +24,7 @@ pub mod ode;
 mod rodas;
 pub mod simulate;
 pub mod spin;
+pub mod stick_slip;
 mod terms;
 
 pub use analysis::{
@@ -46,6 +48,10 @@ pub use ode::{
     StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
+pub use stick_slip::{
+    integrate_stick_slip, simulate_coulomb, CoulombMode, CoulombSystem, FrictionContact,
+    ModeSwitch, StickSlipIntegration, SwitchKind,
+};
 pub use spin::{
     track_analyses, track_regimes, track_transitions, transient_jumps, CupAnemometer, DriveTorque,
     EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport, TrackTransition, TrackWindow,

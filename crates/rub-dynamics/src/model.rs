@@ -249,6 +249,9 @@ pub struct EquationsOfMotion {
     projection: Option<DMatrix<f64>>,
     reduction_check: Option<ReductionCheck>,
     responses: Vec<ContactResponse>,
+    /// The imposed friction multiplier `φ` of each set-valued Coulomb contact
+    /// ([`crate::contact::FrictionLaw::Coulomb`]; 0 until the stick–slip integrator sets it).
+    coulomb_multipliers: Vec<f64>,
 }
 
 impl EquationsOfMotion {
@@ -419,6 +422,7 @@ impl EquationsOfMotion {
             projection,
             reduction_check,
             responses: vec![ContactResponse::default(); contacts.len()],
+            coulomb_multipliers: vec![0.0; contacts.len()],
         })
     }
 
@@ -584,7 +588,8 @@ impl EquationsOfMotion {
             displacement: map.relative(&state[..n]),
             velocity: map.relative(&state[n..2 * n]),
             spin,
-            bristle: self.bristle_index[contact_idx].map_or(0.0, |idx| state[idx]),
+            bristle: self.bristle_index[contact_idx]
+                .map_or(self.coulomb_multipliers[contact_idx], |idx| state[idx]),
         }
     }
 
@@ -1002,6 +1007,21 @@ impl EquationsOfMotion {
     /// State index of contact `contact_idx`'s bristle, if any.
     pub(crate) fn bristle_state(&self, contact_idx: usize) -> Option<usize> {
         self.bristle_index[contact_idx]
+    }
+
+    /// Imposes the friction multiplier `φ` (`F_t = −μNφ`) of each set-valued Coulomb
+    /// contact (the stick–slip integrator's mode: `±1` slipping, 0 sticking); ignored by
+    /// every other law.
+    pub(crate) fn set_coulomb_multipliers(&mut self, multipliers: &[f64]) {
+        self.coulomb_multipliers.copy_from_slice(multipliers);
+    }
+
+    /// `values ← M⁻¹ values` in generalised coordinates for the banded mass form; the
+    /// inverted form's contact inputs already hold `M⁻¹Bᵀ`, so there it does nothing.
+    pub(crate) fn solve_mass_form(&mut self, values: &mut [f64]) {
+        if let Some(mass_form) = self.mass_form.as_mut() {
+            mass_form.solve(values);
+        }
     }
 
     /// `out = M⁻¹ G q̇` (the spin derivative of the gyroscopic acceleration, negated).

@@ -62,13 +62,19 @@ impl<O: Observer> StepSink for ObserverSink<'_, O> {
 }
 
 /// Integrates the model from `initial_state` (`[q, q̇, z]`, see
-/// [`EquationsOfMotion::state_from_physical`]) over the settings' span.
+/// [`EquationsOfMotion::state_from_physical`]) over the settings' span. A model with
+/// set-valued Coulomb contacts goes to the event-driven stick–slip integrator
+/// ([`crate::stick_slip::simulate_coulomb`]).
 pub fn simulate<O: Observer>(
     model: &mut EquationsOfMotion,
     initial_state: &[f64],
     settings: &SimulationSettings,
     observer: &mut O,
 ) -> Result<SimulationReport> {
+    if crate::stick_slip::has_coulomb_contacts(model) {
+        return crate::stick_slip::simulate_coulomb(model, initial_state, settings, observer)
+            .map(|(report, _)| report);
+    }
     if initial_state.len() != model.dimension() {
         return Err(DynamicsError::WrongLength {
             what: "initial state [q, q̇, z]".into(),

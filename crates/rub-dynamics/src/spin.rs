@@ -299,6 +299,14 @@ impl FreeSpin {
         options: FreeSpinOptions,
     ) -> Result<Self> {
         options.validate()?;
+        if crate::stick_slip::has_coulomb_contacts(&lateral) {
+            return Err(DynamicsError::SetValuedFriction {
+                what: "free spin".into(),
+                rule: "is not integrated with a free spin yet (the stick–slip integrator takes \
+                       a prescribed spin): use a regularised law or spin.mode = \"prescribed\""
+                    .into(),
+            });
+        }
         if lateral.has_unbalance() {
             return Err(DynamicsError::OutOfRange {
                 name: "unbalances".into(),

@@ -85,6 +85,14 @@ impl SteadyModel {
         coupled
             .complex_form()
             .map_err(|error| SteadyError::Anisotropic(error.to_string()))?;
+        if laws.iter().any(|law| law.friction().is_set_valued()) {
+            return Err(rub_dynamics::DynamicsError::SetValuedFriction {
+                what: "the regularised steady-solution model".into(),
+                rule: "has no smooth right-hand side to continue: use a regularised friction law here"
+                    .into(),
+            }
+            .into());
+        }
         if let SlipScaling::RelativeToSpin { fraction } = slip {
             if !(fraction.is_finite() && fraction > 0.0) {
                 return Err(SteadyError::OutOfRange {
@@ -190,7 +198,7 @@ impl SteadyModel {
                         stribeck_speed,
                         static_to_kinetic,
                     },
-                    other @ FrictionLaw::ElasticPlastic { .. } => other,
+                    other @ (FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb) => other,
                 };
                 Ok(ContactLaw::new(*law.normal(), friction)?)
             })

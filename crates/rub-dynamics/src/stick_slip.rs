@@ -1,0 +1,967 @@
+//! The event-driven stick–slip integrator for set-valued Coulomb friction
+//! ([`FrictionLaw::Coulomb`], physics.md §3 "Set-valued Coulomb friction"; the method,
+//! its events, drift and error control and its limits are in docs/dynamics.md
+//! "Set-valued Coulomb friction: the stick–slip integrator").
+//!
+//! A DAE on the stick segments, index-reduced to the acceleration level. Each Coulomb
+//! contact is in one mode at a time, and between mode switches the equations are smooth:
+//!
+//! * **slip** in direction `σ = ±1`: `F_t = −μNσ` (the base equations with the multiplier
+//!   `φ = σ` imposed);
+//! * **stick**: the no-slip constraint `s_j = t_j·ḋ_j + ΩR_j = 0` (physics.md §1) holds and
+//!   the friction forces of the sticking contacts solve the `n_stick × n_stick` system
+//!   `W F = −(ṡ⁰ + κ s)`, `W_jk = ∂ṡ_j/∂F_k` the contacts' tangential mobility, `ṡ⁰` the
+//!   slip acceleration without them and `κ` the drift stabilisation (Baumgarte: the
+//!   constraint drift obeys `ṡ = −κs`).
+//!
+//! The smooth segments are integrated by the crate's driver ([`integrate`], Dormand–Prince
+//! 5(4) with its located events); the mode switches are events of the same driver:
+//! `μN − |F_j|` for a sticking contact (breakaway when it falls through zero; the slip then
+//! starts against the force, `σ = −sgn F_j`) and `σv_j` for a slipping one (the slip
+//! reaches zero: the contact sticks if the force it then needs lies inside the cone,
+//! otherwise it reverses). A re-stick projects the velocities onto the constraint
+//! (`W λ = −s`, `q̇ ← q̇ + Σ_k M⁻¹B_kᵀt_k λ_k`). Contact onset and loss stay the model's
+//! events; a contact that closes starts slipping in the direction of its slip.
+//!
+//! Generic over [`CoulombSystem`], so the same machinery runs the rotor model
+//! ([`simulate_coulomb`], called by [`crate::simulate`]) and the exact reference problems
+//! of the tests. No IO.
+
+use std::cell::{Cell, RefCell};
+
+use crate::contact::{contact_force, FrictionLaw};
+use crate::error::{DynamicsError, Result};
+use crate::model::{reference_frequency, ContactState, EquationsOfMotion};
+use crate::observer::{
+    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
+};
+use crate::ode::{integrate, Integration, IntegratorOptions, Method, OdeSystem, StepSink};
+use crate::simulate::SimulationSettings;
+
+/// The mode of one Coulomb contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoulombMode {
+    /// On the no-slip constraint, the force inside the cone.
+    Stick,
+    /// Slipping with `v > 0`: `F_t = −μN`.
+    SlipForward,
+    /// Slipping with `v < 0`: `F_t = +μN`.
+    SlipBackward,
+}
+
+impl CoulombMode {
+    /// The multiplier `φ` of `F_t = −μNφ` imposed on the base equations: the slip
+    /// direction `σ`, or 0 in stick (whose constraint force is added apart).
+    pub fn multiplier(self) -> f64 {
+        match self {
+            CoulombMode::Stick => 0.0,
+            CoulombMode::SlipForward => 1.0,
+            CoulombMode::SlipBackward => -1.0,
+        }
+    }
+
+    /// Slip in the direction of `direction` (forward for 0).
+    fn slip(direction: f64) -> Self {
+        if direction < 0.0 {
+            CoulombMode::SlipBackward
+        } else {
+            CoulombMode::SlipForward
+        }
+    }
+}
+
+/// What happened at a mode switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SwitchKind {
+    /// A sticking contact's needed force reached `μN`: it slips.
+    Breakaway,
+    /// A slipping contact's slip reached zero with the needed force inside the cone: it sticks.
+    Restick,
+    /// A slipping contact's slip reached zero with the needed force outside the cone: it
+    /// slips the other way.
+    Reversal,
+}
+
+/// One located mode switch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeSwitch {
+    /// The located root (s): the event function's zero on the dense output, to `1e-12` of
+    /// the step in `θ`.
+    pub time: f64,
+    /// Which Coulomb contact (index among the system's Coulomb contacts).
+    pub contact: usize,
+    /// What happened.
+    pub kind: SwitchKind,
+}
+
+/// One Coulomb contact at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FrictionContact {
+    /// `N ≥ 0` (N).
+    pub normal_force: f64,
+    /// `μ` (dimensionless).
+    pub friction_coefficient: f64,
+    /// Slip `v` (m/s).
+    pub slip_velocity: f64,
+    /// The speeds that make up `v` (m/s), e.g. `|ḋ| + |ΩR|`: a start with `|v|` below
+    /// [`START_STICK_TOLERANCE`] of it sticks.
+    pub speed_scale: f64,
+}
+
+/// A start whose slip is within this fraction of its speed scale (rounding of the sum
+/// that forms `v`) starts in stick.
+pub const START_STICK_TOLERANCE: f64 = 1e-12;
+
+/// A mechanical system with set-valued Coulomb contacts, as the stick–slip integrator sees
+/// it. Its [`OdeSystem::rhs`] applies the imposed multipliers
+/// ([`CoulombSystem::set_multipliers`]) and no stick force; the integrator adds those.
+pub trait CoulombSystem: OdeSystem {
+    /// Number of Coulomb contacts.
+    fn n_friction(&self) -> usize;
+    /// Imposes `φ_j` (`F_t,j = −μ_jN_jφ_j`) on the following right-hand sides.
+    fn set_multipliers(&mut self, multipliers: &[f64]);
+    /// Contact `contact`'s normal force, coefficient and slip at `(t, y)`.
+    fn friction_contact(&mut self, time: f64, state: &[f64], contact: usize) -> FrictionContact;
+    /// `v̇_j` at `(t, y)` when the state's rate is `derivative`.
+    fn slip_rate(&mut self, time: f64, state: &[f64], derivative: &[f64], contact: usize) -> f64;
+    /// `∂v̇_contact/∂F_other` (m/(N·s²)): the slip acceleration at `contact` per unit
+    /// tangential force at `other`.
+    fn mobility(&mut self, time: f64, state: &[f64], contact: usize, other: usize) -> f64;
+    /// Adds a tangential force `force` (N, along the contact's `t`) at `contact` to the
+    /// rate `derivative`.
+    fn add_friction(
+        &mut self,
+        time: f64,
+        state: &[f64],
+        contact: usize,
+        force: f64,
+        derivative: &mut [f64],
+    );
+    /// Applies a tangential impulse `impulse` (N·s) at `contact` to the velocities in `state`.
+    fn add_impulse(&mut self, time: f64, contact: usize, impulse: f64, state: &mut [f64]);
+    /// Baumgarte rate `κ` (1/s) of the drift stabilisation `ṡ = −κs` at `time`.
+    fn constraint_rate(&self, time: f64) -> f64;
+    /// The Coulomb contact whose onset (rising) and loss (falling) the base event
+    /// `event` is, if any.
+    fn contact_of_event(&self, _event: usize) -> Option<usize> {
+        None
+    }
+}
+
+/// The mode-dependent part of the right-hand side: the stick forces from the constraint.
+#[derive(Debug, Clone)]
+struct Evaluator {
+    multipliers: Vec<f64>,
+    /// `F_t` of each contact at the last evaluation (N): the constraint force in stick,
+    /// `−μNσ` in slip, 0 without normal force.
+    forces: Vec<f64>,
+    contacts: Vec<FrictionContact>,
+    sticking: Vec<usize>,
+    matrix: Vec<f64>,
+    solution: Vec<f64>,
+}
+
+impl Evaluator {
+    fn new(n_friction: usize) -> Self {
+        Self {
+            multipliers: vec![0.0; n_friction],
+            forces: vec![0.0; n_friction],
+            contacts: vec![FrictionContact::default(); n_friction],
+            sticking: Vec::with_capacity(n_friction),
+            matrix: vec![0.0; n_friction * n_friction],
+            solution: vec![0.0; n_friction],
+        }
+    }
+
+    /// `derivative = f(t, y)` in `modes`, the stick forces solved from the constraint.
+    fn evaluate<S: CoulombSystem>(
+        &mut self,
+        system: &mut S,
+        modes: &[CoulombMode],
+        time: f64,
+        state: &[f64],
+        derivative: &mut [f64],
+    ) {
+        for (multiplier, mode) in self.multipliers.iter_mut().zip(modes) {
+            *multiplier = mode.multiplier();
+        }
+        system.set_multipliers(&self.multipliers);
+        system.rhs(time, state, derivative);
+        self.sticking.clear();
+        for (contact, mode) in modes.iter().enumerate() {
+            let at = system.friction_contact(time, state, contact);
+            self.contacts[contact] = at;
+            self.forces[contact] = if at.normal_force > 0.0 {
+                -at.friction_coefficient * at.normal_force * mode.multiplier()
+            } else {
+                0.0
+            };
+            if *mode == CoulombMode::Stick && at.normal_force > 0.0 {
+                self.sticking.push(contact);
+            }
+        }
+        let count = self.sticking.len();
+        if count == 0 {
+            return;
+        }
+        let rate = system.constraint_rate(time);
+        for row in 0..count {
+            let contact = self.sticking[row];
+            self.solution[row] = -system.slip_rate(time, state, derivative, contact)
+                - rate * self.contacts[contact].slip_velocity;
+            for col in 0..count {
+                self.matrix[row * count + col] =
+                    system.mobility(time, state, contact, self.sticking[col]);
+            }
+        }
+        if !solve_dense(&mut self.matrix[..count * count], &mut self.solution[..count]) {
+            // Dependent constraints (no unique force): leave the sticking contacts free of
+            // friction for this evaluation; their slip then grows and ends the stick.
+            return;
+        }
+        for row in 0..count {
+            let contact = self.sticking[row];
+            let force = self.solution[row];
+            self.forces[contact] = force;
+            system.add_friction(time, state, contact, force, derivative);
+        }
+    }
+
+    /// Projects the velocities of `state` onto the no-slip constraint of the sticking
+    /// contacts: `W λ = −s`, impulses `λ`.
+    fn project<S: CoulombSystem>(
+        &mut self,
+        system: &mut S,
+        modes: &[CoulombMode],
+        time: f64,
+        state: &mut [f64],
+    ) {
+        self.sticking.clear();
+        for (contact, mode) in modes.iter().enumerate() {
+            let at = system.friction_contact(time, state, contact);
+            self.contacts[contact] = at;
+            if *mode == CoulombMode::Stick && at.normal_force > 0.0 {
+                self.sticking.push(contact);
+            }
+        }
+        let count = self.sticking.len();
+        for row in 0..count {
+            let contact = self.sticking[row];
+            self.solution[row] = -self.contacts[contact].slip_velocity;
+            for col in 0..count {
+                self.matrix[row * count + col] =
+                    system.mobility(time, state, contact, self.sticking[col]);
+            }
+        }
+        if count == 0 || !solve_dense(&mut self.matrix[..count * count], &mut self.solution[..count])
+        {
+            return;
+        }
+        for row in 0..count {
+            system.add_impulse(time, self.sticking[row], self.solution[row], state);
+        }
+    }
+}
+
+/// Solves `A x = b` in place (`A` row-major `m × m`, `b` becomes `x`) by Gaussian
+/// elimination with partial pivoting; `false` if a pivot is zero or not finite.
+fn solve_dense(matrix: &mut [f64], rhs: &mut [f64]) -> bool {
+    let m = rhs.len();
+    for col in 0..m {
+        let pivot_row = (col..m)
+            .max_by(|&a, &b| {
+                matrix[a * m + col]
+                    .abs()
+                    .total_cmp(&matrix[b * m + col].abs())
+            })
+            .unwrap_or(col);
+        let pivot = matrix[pivot_row * m + col];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        if pivot_row != col {
+            for k in 0..m {
+                matrix.swap(col * m + k, pivot_row * m + k);
+            }
+            rhs.swap(col, pivot_row);
+        }
+        for row in col + 1..m {
+            let factor = matrix[row * m + col] / pivot;
+            for k in col..m {
+                matrix[row * m + k] -= factor * matrix[col * m + k];
+            }
+            rhs[row] -= factor * rhs[col];
+        }
+    }
+    for col in (0..m).rev() {
+        let mut value = rhs[col];
+        for k in col + 1..m {
+            value -= matrix[col * m + k] * rhs[k];
+        }
+        rhs[col] = value / matrix[col * m + col];
+    }
+    rhs.iter().all(|v| v.is_finite())
+}
+
+/// What the integration wrapper and the output sink share: the modes, the switches and
+/// the root the driver located last (it reports it to the sink just before it applies the
+/// event to the system).
+#[derive(Debug)]
+struct Shared {
+    modes: RefCell<Vec<CoulombMode>>,
+    switches: RefCell<Vec<ModeSwitch>>,
+    located: Cell<f64>,
+}
+
+/// The stick–slip equations as an [`OdeSystem`] for the driver.
+struct StickSlip<'a, S: CoulombSystem> {
+    system: &'a mut S,
+    shared: &'a Shared,
+    evaluator: Evaluator,
+    modes: Vec<CoulombMode>,
+    derivative: Vec<f64>,
+    base_events: usize,
+}
+
+impl<S: CoulombSystem> StickSlip<'_, S> {
+    fn evaluate_at(&mut self, time: f64, state: &[f64]) {
+        let mut derivative = std::mem::take(&mut self.derivative);
+        self.evaluator
+            .evaluate(self.system, &self.modes, time, state, &mut derivative);
+        self.derivative = derivative;
+    }
+
+    fn record(&mut self, contact: usize, kind: SwitchKind) {
+        self.shared.switches.borrow_mut().push(ModeSwitch {
+            time: self.shared.located.get(),
+            contact,
+            kind,
+        });
+    }
+
+    fn publish(&self) {
+        self.shared.modes.borrow_mut().copy_from_slice(&self.modes);
+    }
+}
+
+impl<S: CoulombSystem> OdeSystem for StickSlip<'_, S> {
+    fn dimension(&self) -> usize {
+        self.system.dimension()
+    }
+
+    fn second_order(&self) -> Option<usize> {
+        self.system.second_order()
+    }
+
+    fn reference_frequency(&self, time: f64, state: &[f64]) -> Option<f64> {
+        self.system.reference_frequency(time, state)
+    }
+
+    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
+        self.evaluator
+            .evaluate(self.system, &self.modes, time, state, derivative);
+    }
+
+    fn n_events(&self) -> usize {
+        self.base_events + self.modes.len()
+    }
+
+    /// The base events, then per Coulomb contact `μN − |F|` (stick; −1 without normal
+    /// force) or `σv` (slip in direction `σ`).
+    fn events(&mut self, time: f64, state: &[f64], values: &mut [f64]) {
+        let (base, modes) = values.split_at_mut(self.base_events);
+        self.system.events(time, state, base);
+        self.evaluate_at(time, state);
+        for (contact, value) in modes.iter_mut().enumerate() {
+            let at = self.evaluator.contacts[contact];
+            *value = match self.modes[contact] {
+                CoulombMode::Stick if at.normal_force > 0.0 => {
+                    at.friction_coefficient * at.normal_force - self.evaluator.forces[contact].abs()
+                }
+                CoulombMode::Stick => -1.0,
+                mode => mode.multiplier() * at.slip_velocity,
+            };
+        }
+    }
+
+    fn apply_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &mut [f64]) -> bool {
+        if event_idx < self.base_events {
+            let mut changed = self.system.apply_event(event_idx, rising, time, state);
+            if let Some(contact) = self.system.contact_of_event(event_idx) {
+                let at = self.system.friction_contact(time, state, contact);
+                let mode = self.modes[contact];
+                // A closing contact slips the way it moves; a contact that opens in stick
+                // leaves it.
+                let new = if rising || mode == CoulombMode::Stick {
+                    CoulombMode::slip(at.slip_velocity)
+                } else {
+                    mode
+                };
+                if new != mode {
+                    self.modes[contact] = new;
+                    changed = true;
+                }
+            }
+            self.publish();
+            return changed;
+        }
+        // Only a fall through zero switches: a rise is the slip growing in its own
+        // direction just after a breakaway, or the cone opening.
+        if rising {
+            return false;
+        }
+        let contact = event_idx - self.base_events;
+        match self.modes[contact] {
+            CoulombMode::Stick => {
+                self.evaluate_at(time, state);
+                let force = self.evaluator.forces[contact];
+                let direction = if force != 0.0 {
+                    -force
+                } else {
+                    self.evaluator.contacts[contact].slip_velocity
+                };
+                self.modes[contact] = CoulombMode::slip(direction);
+                self.record(contact, SwitchKind::Breakaway);
+            }
+            mode => {
+                let at = self.system.friction_contact(time, state, contact);
+                let reversed = CoulombMode::slip(-mode.multiplier());
+                if at.normal_force <= 0.0 {
+                    // No normal force: the direction only follows the slip.
+                    self.modes[contact] = reversed;
+                } else {
+                    self.modes[contact] = CoulombMode::Stick;
+                    self.evaluate_at(time, state);
+                    let limit = at.friction_coefficient * at.normal_force;
+                    if self.evaluator.forces[contact].abs() <= limit {
+                        self.evaluator
+                            .project(self.system, &self.modes, time, state);
+                        self.record(contact, SwitchKind::Restick);
+                    } else {
+                        self.modes[contact] = reversed;
+                        self.record(contact, SwitchKind::Reversal);
+                    }
+                }
+            }
+        }
+        self.publish();
+        true
+    }
+}
+
+/// Passes samples and the base events to the caller's sink and tells the wrapper where
+/// each root was located.
+struct SwitchSink<'a, K: StepSink> {
+    inner: &'a mut K,
+    shared: &'a Shared,
+    base_events: usize,
+}
+
+impl<K: StepSink> StepSink for SwitchSink<'_, K> {
+    fn on_sample(&mut self, time: f64, state: &[f64]) {
+        self.inner.on_sample(time, state);
+    }
+
+    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
+        self.shared.located.set(time);
+        if event_idx < self.base_events {
+            self.inner.on_event(event_idx, rising, time, state);
+        }
+    }
+}
+
+/// The result of [`integrate_stick_slip`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StickSlipIntegration {
+    /// The driver's result (the smooth segments' method, its work, the final state).
+    pub integration: Integration,
+    /// The modes at the start (after the start rule) and at the end.
+    pub initial_modes: Vec<CoulombMode>,
+    /// The modes at the end.
+    pub final_modes: Vec<CoulombMode>,
+    /// Every mode switch, in time order.
+    pub switches: Vec<ModeSwitch>,
+    /// The start state, its velocities projected onto the constraint of the contacts
+    /// that start in stick.
+    pub initial_state: Vec<f64>,
+}
+
+/// The modes at a start: a contact in contact whose slip is within
+/// [`START_STICK_TOLERANCE`] of its speed scale sticks if the force it needs is inside
+/// the cone (else it slips against that force); every other contact slips the way it moves.
+fn start_modes<S: CoulombSystem>(
+    system: &mut S,
+    evaluator: &mut Evaluator,
+    time: f64,
+    state: &[f64],
+    derivative: &mut [f64],
+) -> Vec<CoulombMode> {
+    let mut modes: Vec<CoulombMode> = (0..system.n_friction())
+        .map(|contact| {
+            let at = system.friction_contact(time, state, contact);
+            if at.normal_force > 0.0
+                && at.slip_velocity.abs() <= START_STICK_TOLERANCE * at.speed_scale
+            {
+                CoulombMode::Stick
+            } else {
+                CoulombMode::slip(at.slip_velocity)
+            }
+        })
+        .collect();
+    evaluator.evaluate(system, &modes, time, state, derivative);
+    for (contact, mode) in modes.iter_mut().enumerate() {
+        let at = evaluator.contacts[contact];
+        let force = evaluator.forces[contact];
+        if *mode == CoulombMode::Stick
+            && force.abs() > at.friction_coefficient * at.normal_force
+        {
+            *mode = CoulombMode::slip(-force);
+        }
+    }
+    modes
+}
+
+/// Integrates a [`CoulombSystem`] from `(start_time, initial_state)` to `end_time` with the
+/// event-driven stick–slip method; the smooth segments use `options.method`
+/// (Dormand–Prince 5(4) or BDF; the automatic choice is not made per segment).
+pub fn integrate_stick_slip<S: CoulombSystem, K: StepSink>(
+    system: &mut S,
+    start_time: f64,
+    initial_state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    sink: &mut K,
+) -> Result<StickSlipIntegration> {
+    if initial_state.len() != system.dimension() {
+        return Err(DynamicsError::WrongLength {
+            what: "initial state".into(),
+            expected: system.dimension(),
+            got: initial_state.len(),
+        });
+    }
+    let n_friction = system.n_friction();
+    let mut evaluator = Evaluator::new(n_friction);
+    let mut derivative = vec![0.0; initial_state.len()];
+    let modes = start_modes(system, &mut evaluator, start_time, initial_state, &mut derivative);
+    let mut state = initial_state.to_vec();
+    evaluator.project(system, &modes, start_time, &mut state);
+    let shared = Shared {
+        modes: RefCell::new(modes.clone()),
+        switches: RefCell::new(Vec::new()),
+        located: Cell::new(start_time),
+    };
+    let base_events = system.n_events();
+    let mut wrapper = StickSlip {
+        system,
+        shared: &shared,
+        evaluator,
+        modes: modes.clone(),
+        derivative,
+        base_events,
+    };
+    let mut switch_sink = SwitchSink {
+        inner: sink,
+        shared: &shared,
+        base_events,
+    };
+    let integration = integrate(
+        &mut wrapper,
+        start_time,
+        &state,
+        end_time,
+        options,
+        &mut switch_sink,
+    )?;
+    let final_modes = wrapper.modes.clone();
+    Ok(StickSlipIntegration {
+        integration,
+        initial_modes: modes,
+        final_modes,
+        switches: shared.switches.into_inner(),
+        initial_state: state,
+    })
+}
+
+/// The method of the smooth segments of [`simulate_coulomb`] (docs/dynamics.md
+/// "Set-valued Coulomb friction: the stick–slip integrator", measured there).
+pub const SEGMENT_METHOD: Method = Method::DormandPrince;
+
+/// The rotor model's Coulomb contacts for the stick–slip integrator: the equations of
+/// motion with the multipliers imposed, the dense inputs `M⁻¹B_xᵀ`, `M⁻¹B_yᵀ` of each
+/// Coulomb contact and the `2 × 2` blocks `B_j M⁻¹B_kᵀ` of the mobility.
+#[derive(Debug, Clone)]
+struct RotorCoulomb {
+    model: EquationsOfMotion,
+    /// Model contact index of each Coulomb contact.
+    contacts: Vec<usize>,
+    inputs: Vec<[Vec<f64>; 2]>,
+    /// `blocks[j·m + k] = B_j M⁻¹ B_kᵀ`, row = axis of `d_j`, column = force axis at `k`.
+    blocks: Vec<[[f64; 2]; 2]>,
+    multipliers: Vec<f64>,
+}
+
+impl RotorCoulomb {
+    fn new(mut model: EquationsOfMotion) -> Self {
+        let n = model.n_coordinates();
+        let contacts: Vec<usize> = (0..model.n_contacts())
+            .filter(|&c| model.contact_laws()[c].friction().is_set_valued())
+            .collect();
+        let inputs: Vec<[Vec<f64>; 2]> = contacts
+            .iter()
+            .map(|&c| {
+                let mut columns = [vec![0.0; n], vec![0.0; n]];
+                for &(row, x, y) in model.contact_map(c).inputs() {
+                    columns[0][row] = x;
+                    columns[1][row] = y;
+                }
+                for column in &mut columns {
+                    model.solve_mass_form(column);
+                }
+                columns
+            })
+            .collect();
+        let m = contacts.len();
+        let mut blocks = vec![[[0.0; 2]; 2]; m * m];
+        for (j, &c) in contacts.iter().enumerate() {
+            for k in 0..m {
+                for axis in 0..2 {
+                    let [x, y] = model.contact_map(c).relative(&inputs[k][axis]);
+                    blocks[j * m + k][0][axis] = x;
+                    blocks[j * m + k][1][axis] = y;
+                }
+            }
+        }
+        let multipliers = vec![0.0; model.n_contacts()];
+        Self {
+            model,
+            contacts,
+            inputs,
+            blocks,
+            multipliers,
+        }
+    }
+
+    /// `(u, t, r, ḋ)` of Coulomb contact `j` at `state`.
+    fn frame(&self, state: &[f64], j: usize) -> ([f64; 2], [f64; 2], f64, [f64; 2]) {
+        let kinematics = self.model.contact_kinematics(self.contacts[j], state, 0.0);
+        let [dx, dy] = kinematics.displacement;
+        let distance = (dx * dx + dy * dy).sqrt();
+        let normal = if distance > 0.0 {
+            [dx / distance, dy / distance]
+        } else {
+            [1.0, 0.0]
+        };
+        (
+            normal,
+            [-normal[1], normal[0]],
+            distance,
+            kinematics.velocity,
+        )
+    }
+}
+
+impl OdeSystem for RotorCoulomb {
+    fn dimension(&self) -> usize {
+        self.model.dimension()
+    }
+    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
+        self.model.rhs(time, state, derivative);
+    }
+    fn second_order(&self) -> Option<usize> {
+        self.model.second_order()
+    }
+    fn reference_frequency(&self, time: f64, state: &[f64]) -> Option<f64> {
+        self.model.reference_frequency(time, state)
+    }
+    fn n_events(&self) -> usize {
+        self.model.n_events()
+    }
+    fn events(&mut self, time: f64, state: &[f64], values: &mut [f64]) {
+        self.model.events(time, state, values);
+    }
+    fn apply_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &mut [f64]) -> bool {
+        self.model.apply_event(event_idx, rising, time, state)
+    }
+}
+
+impl CoulombSystem for RotorCoulomb {
+    fn n_friction(&self) -> usize {
+        self.contacts.len()
+    }
+
+    fn set_multipliers(&mut self, multipliers: &[f64]) {
+        for (&c, &value) in self.contacts.iter().zip(multipliers) {
+            self.multipliers[c] = value;
+        }
+        self.model.set_coulomb_multipliers(&self.multipliers);
+    }
+
+    fn friction_contact(&mut self, time: f64, state: &[f64], contact: usize) -> FrictionContact {
+        let c = self.contacts[contact];
+        let (spin, _, _) = self.model.spin_profile().evaluate(time);
+        let kinematics = self.model.contact_kinematics(c, state, spin);
+        let geometry = self.model.contact_geometries()[c];
+        let response = contact_force(&self.model.contact_laws()[c], &geometry, &kinematics);
+        let [vx, vy] = kinematics.velocity;
+        FrictionContact {
+            normal_force: response.normal_force,
+            friction_coefficient: geometry.friction_coefficient,
+            slip_velocity: response.slip_velocity,
+            speed_scale: (vx * vx + vy * vy).sqrt() + (spin * geometry.radius).abs(),
+        }
+    }
+
+    /// `v̇ = t·d̈ + ṫ·ḋ + Ω̇R` with `ṫ = −(t·ḋ/r)u`.
+    fn slip_rate(&mut self, time: f64, state: &[f64], derivative: &[f64], contact: usize) -> f64 {
+        let n = self.model.n_coordinates();
+        let (normal, tangent, distance, velocity) = self.frame(state, contact);
+        let acceleration = self
+            .model
+            .contact_map(self.contacts[contact])
+            .relative(&derivative[n..2 * n]);
+        let (_, spin_rate, _) = self.model.spin_profile().evaluate(time);
+        let tangential = tangent[0] * velocity[0] + tangent[1] * velocity[1];
+        let radial = normal[0] * velocity[0] + normal[1] * velocity[1];
+        let radius = self.model.contact_geometries()[self.contacts[contact]].radius;
+        tangent[0] * acceleration[0] + tangent[1] * acceleration[1]
+            - tangential * radial / distance
+            + spin_rate * radius
+    }
+
+    fn mobility(&mut self, _time: f64, state: &[f64], contact: usize, other: usize) -> f64 {
+        let (_, row, _, _) = self.frame(state, contact);
+        let (_, col, _, _) = self.frame(state, other);
+        let block = &self.blocks[contact * self.contacts.len() + other];
+        let mut value = 0.0;
+        for a in 0..2 {
+            for b in 0..2 {
+                value += row[a] * block[a][b] * col[b];
+            }
+        }
+        value
+    }
+
+    fn add_friction(
+        &mut self,
+        _time: f64,
+        state: &[f64],
+        contact: usize,
+        force: f64,
+        derivative: &mut [f64],
+    ) {
+        let n = self.model.n_coordinates();
+        let (_, tangent, _, _) = self.frame(state, contact);
+        let [input_x, input_y] = &self.inputs[contact];
+        for row in 0..n {
+            derivative[n + row] += (input_x[row] * tangent[0] + input_y[row] * tangent[1]) * force;
+        }
+    }
+
+    fn add_impulse(&mut self, _time: f64, contact: usize, impulse: f64, state: &mut [f64]) {
+        let n = self.model.n_coordinates();
+        let (_, tangent, _, _) = self.frame(state, contact);
+        let [input_x, input_y] = &self.inputs[contact];
+        for row in 0..n {
+            state[n + row] += (input_x[row] * tangent[0] + input_y[row] * tangent[1]) * impulse;
+        }
+    }
+
+    /// `κ = |Ω(t)| max_j R_j/C_j`, the rolling-whirl precession: the drift decays by `e`
+    /// per radian of whirl, on the orbit's own time scale (no stiffness added).
+    fn constraint_rate(&self, time: f64) -> f64 {
+        let (spin, _, _) = self.model.spin_profile().evaluate(time);
+        reference_frequency(spin, self.model.contact_geometries())
+    }
+
+    fn contact_of_event(&self, event: usize) -> Option<usize> {
+        self.contacts.iter().position(|&c| c == event)
+    }
+}
+
+/// The observer side of [`simulate_coulomb`]: contact states with the constraint forces
+/// and the Coulomb mode in [`ContactState::bristle`] (0 stick, `±1` slip direction).
+struct CoulombObserverSink<'a, O: Observer> {
+    rotor: RotorCoulomb,
+    evaluator: Evaluator,
+    shared: &'a Shared,
+    observer: &'a mut O,
+    contacts: Vec<ContactState>,
+    physical: Vec<f64>,
+    derivative: Vec<f64>,
+}
+
+impl<O: Observer> CoulombObserverSink<'_, O> {
+    fn contact_states(&mut self, time: f64, state: &[f64]) {
+        let modes = self.shared.modes.borrow().clone();
+        self.evaluator
+            .evaluate(&mut self.rotor, &modes, time, state, &mut self.derivative);
+        self.rotor
+            .model
+            .contact_states(time, state, &mut self.contacts);
+        let (spin, _, _) = self.rotor.model.spin_profile().evaluate(time);
+        let spin_sign = if spin < 0.0 { -1.0 } else { 1.0 };
+        for (j, &c) in self.rotor.contacts.iter().enumerate() {
+            let radius = self.rotor.model.contact_geometries()[c].radius;
+            let force = self.evaluator.forces[j];
+            let contact = &mut self.contacts[c];
+            contact.friction_force = force;
+            contact.drag_torque = radius * force.abs();
+            contact.spin_torque = spin_sign * radius * force;
+            contact.bristle = modes[j].multiplier();
+        }
+    }
+}
+
+impl<O: Observer> StepSink for CoulombObserverSink<'_, O> {
+    fn on_sample(&mut self, time: f64, state: &[f64]) {
+        self.contact_states(time, state);
+        self.rotor
+            .model
+            .physical_displacement(state, &mut self.physical);
+        let (spin, _, _) = self.rotor.model.spin_profile().evaluate(time);
+        self.observer.on_sample(&Sample {
+            time,
+            spin,
+            state,
+            physical_displacement: &self.physical,
+            contacts: &self.contacts,
+        });
+    }
+
+    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
+        self.contact_states(time, state);
+        self.observer.on_event(&ContactEvent {
+            contact_idx: event_idx,
+            kind: if rising {
+                ContactEventKind::Onset
+            } else {
+                ContactEventKind::Offset
+            },
+            time,
+            contact: self.contacts[event_idx],
+        });
+    }
+}
+
+/// Whether any contact of the model has set-valued Coulomb friction.
+pub fn has_coulomb_contacts(model: &EquationsOfMotion) -> bool {
+    model
+        .contact_laws()
+        .iter()
+        .any(|law| matches!(law.friction(), FrictionLaw::Coulomb))
+}
+
+/// [`crate::simulate`] for a model with Coulomb contacts: the event-driven stick–slip
+/// integrator, its segments by [`SEGMENT_METHOD`]. Only [`Method::Automatic`] is
+/// accepted (it chooses this integrator and says so in `method_reason`); the other
+/// methods integrate a smooth right-hand side and cannot carry a set-valued law.
+pub fn simulate_coulomb<O: Observer>(
+    model: &mut EquationsOfMotion,
+    initial_state: &[f64],
+    settings: &SimulationSettings,
+    observer: &mut O,
+) -> Result<(SimulationReport, Vec<ModeSwitch>)> {
+    let method = settings.integrator.method;
+    if method != Method::Automatic {
+        return Err(DynamicsError::SetValuedFriction {
+            what: format!("method {method:?}"),
+            rule: "is integrated only by the event-driven stick–slip integrator, which \
+                   method = \"automatic\" chooses"
+                .into(),
+        });
+    }
+    if initial_state.len() != model.dimension() {
+        return Err(DynamicsError::WrongLength {
+            what: "initial state [q, q̇, z]".into(),
+            expected: model.dimension(),
+            got: initial_state.len(),
+        });
+    }
+    observer.on_start(&RunInfo {
+        n_coordinates: model.n_coordinates(),
+        n_physical: model.n_physical(),
+        n_contacts: model.n_contacts(),
+        start_time: settings.start_time,
+        end_time: settings.end_time,
+        sample_interval: settings.integrator.sample_interval,
+        method,
+    });
+    let mut rotor = RotorCoulomb::new(model.clone());
+    let n_friction = rotor.n_friction();
+    let shared = Shared {
+        modes: RefCell::new(vec![CoulombMode::SlipForward; n_friction]),
+        switches: RefCell::new(Vec::new()),
+        located: Cell::new(settings.start_time),
+    };
+    let mut evaluator = Evaluator::new(n_friction);
+    let mut derivative = vec![0.0; initial_state.len()];
+    let modes = start_modes(
+        &mut rotor,
+        &mut evaluator,
+        settings.start_time,
+        initial_state,
+        &mut derivative,
+    );
+    *shared.modes.borrow_mut() = modes.clone();
+    let mut state = initial_state.to_vec();
+    evaluator.project(&mut rotor, &modes, settings.start_time, &mut state);
+    let mut sink = CoulombObserverSink {
+        rotor: rotor.clone(),
+        evaluator: evaluator.clone(),
+        shared: &shared,
+        observer,
+        contacts: vec![ContactState::default(); model.n_contacts()],
+        physical: vec![0.0; model.n_physical()],
+        derivative: derivative.clone(),
+    };
+    let base_events = rotor.n_events();
+    let mut wrapper = StickSlip {
+        system: &mut rotor,
+        shared: &shared,
+        evaluator,
+        modes,
+        derivative,
+        base_events,
+    };
+    let mut switch_sink = SwitchSink {
+        inner: &mut sink,
+        shared: &shared,
+        base_events,
+    };
+    let options = IntegratorOptions {
+        method: SEGMENT_METHOD,
+        ..settings.integrator
+    };
+    let integration = integrate(
+        &mut wrapper,
+        settings.start_time,
+        &state,
+        settings.end_time,
+        &options,
+        &mut switch_sink,
+    )?;
+    let rate = wrapper.system.constraint_rate(settings.start_time);
+    let switches = shared.switches.borrow().clone();
+    let count = |kind: SwitchKind| switches.iter().filter(|s| s.kind == kind).count();
+    let reason = format!(
+        "event-driven stick–slip integrator: set-valued Coulomb friction at {n_friction} \
+         contact(s); smooth segments by {}, mode switches located as events ({} breakaways, \
+         {} re-sticks, {} reversals); stick drift stabilised at κ = {rate:.4e} 1/s",
+        integration.solver.name(),
+        count(SwitchKind::Breakaway),
+        count(SwitchKind::Restick),
+        count(SwitchKind::Reversal),
+    );
+    let report = SimulationReport {
+        final_time: integration.time,
+        final_state: integration.state,
+        stats: integration.stats,
+        requested_method: method,
+        solver: integration.solver,
+        switched_at: None,
+        method_reason: Some(reason),
+        reduction_error: model.reduction_error(),
+    };
+    sink.observer.on_finish(&report);
+    Ok((report, switches))
+}
