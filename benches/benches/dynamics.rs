@@ -31,7 +31,7 @@ use rub_model::{
     BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, ShaftSegment, Support,
     System,
 };
-use rubsim_benches::black_case_a::{method_options, settled, span};
+use rubsim_benches::black_case_a::{coulomb_settled, method_options, settled, span};
 
 // ------------------------------------------------------------------------- black-case-a
 
@@ -483,6 +483,26 @@ fn black_case_a_benches(c: &mut Criterion) {
     }
 }
 
+/// black-case-a whirl (Ω = 0.025) with set-valued Coulomb friction: twenty units of the
+/// event-driven stick–slip integrator (automatic) from its settled state, beside the tanh
+/// law's BDF of `black_case_a twenty time units/whirl bdf` (docs/validation.md "Stick–slip
+/// integrator against BDF with tanh").
+fn coulomb_benches(c: &mut Criterion) {
+    let (mut model, state) = coulomb_settled(0.025);
+    let settings = span(0.0, 20.0, method_options(Method::Automatic));
+    let mut group = c.benchmark_group("black_case_a coulomb twenty time units");
+    group.sample_size(10);
+    group.bench_function("whirl stick-slip", |b| {
+        b.iter(|| {
+            simulate(&mut model, black_box(&state), &settings, &mut NullObserver)
+                .unwrap()
+                .stats
+                .steps
+        })
+    });
+    group.finish();
+}
+
 fn flexible_benches(c: &mut Criterion) {
     let (mut model, state) = settled_rub(Reduction::Full, "full");
     let mut derivative = vec![0.0; state.len()];
@@ -590,6 +610,6 @@ fn flexible_benches(c: &mut Criterion) {
 criterion_group! {
     name = dynamics;
     config = Criterion::default().sample_size(10).measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(500));
-    targets = black_case_a_benches, flexible_benches
+    targets = black_case_a_benches, coulomb_benches, flexible_benches
 }
 criterion_main!(dynamics);

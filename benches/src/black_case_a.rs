@@ -16,6 +16,21 @@ pub const RADIUS: f64 = 50.0;
 
 /// The model at spin `spin`.
 pub fn model(spin: f64) -> EquationsOfMotion {
+    model_with(
+        spin,
+        FrictionLaw::Tanh {
+            slip_scale: 1e-3 * spin * RADIUS,
+        },
+    )
+}
+
+/// The model at spin `spin` with set-valued Coulomb friction (the stick–slip integrator's).
+pub fn coulomb_model(spin: f64) -> EquationsOfMotion {
+    model_with(spin, FrictionLaw::Coulomb)
+}
+
+/// The model at spin `spin` with the friction law `friction`.
+pub fn model_with(spin: f64, friction: FrictionLaw) -> EquationsOfMotion {
     let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
     rotor
         .add_support(0.0, Support::isotropic(1.0, 0.02))
@@ -44,9 +59,7 @@ pub fn model(spin: f64) -> EquationsOfMotion {
             exponent: 1.0,
             damping: NormalDamping::FixedAlpha { alpha: 1.0 },
         },
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
+        friction,
     )
     .unwrap();
     EquationsOfMotion::new(
@@ -108,6 +121,21 @@ pub fn settled(spin: f64) -> (EquationsOfMotion, Vec<f64>) {
         &mut model,
         &start,
         &span(0.0, 400.0, method_options(Method::DormandPrince)),
+        &mut NullObserver,
+    )
+    .unwrap();
+    (model, report.final_state)
+}
+
+/// The Coulomb model and its state after settling 400 time units (the stick–slip
+/// integrator, bench options) from the rolling orbit at `RCl·Ω`.
+pub fn coulomb_settled(spin: f64) -> (EquationsOfMotion, Vec<f64>) {
+    let mut model = coulomb_model(spin);
+    let start = rolling_state(&model, RADIUS * spin);
+    let report = simulate(
+        &mut model,
+        &start,
+        &span(0.0, 400.0, method_options(Method::Automatic)),
         &mut NullObserver,
     )
     .unwrap();

@@ -48,12 +48,12 @@ pub use ode::{
     StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
-pub use stick_slip::{
-    integrate_stick_slip, simulate_coulomb, CoulombMode, CoulombSystem, FrictionContact,
-    ModeSwitch, StickSlipIntegration, SwitchKind,
-};
 pub use spin::{
     track_analyses, track_regimes, track_transitions, transient_jumps, CupAnemometer, DriveTorque,
     EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport, TrackTransition, TrackWindow,
     TransitionKind, WORK_STATES,
+};
+pub use stick_slip::{
+    integrate_stick_slip, simulate_coulomb, simulate_coulomb_with, CoulombMode, CoulombSystem,
+    FrictionContact, ModeSwitch, StickSlipIntegration, SwitchKind,
 };

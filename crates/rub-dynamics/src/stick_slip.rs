@@ -122,7 +122,11 @@ pub trait CoulombSystem: OdeSystem {
     fn set_multipliers(&mut self, multipliers: &[f64]);
     /// Contact `contact`'s normal force, coefficient and slip at `(t, y)`.
     fn friction_contact(&mut self, time: f64, state: &[f64], contact: usize) -> FrictionContact;
-    /// `v̇_j` at `(t, y)` when the state's rate is `derivative`.
+    /// `v̇_j` at `(t, y)` when the state's rate is `derivative`. This and
+    /// [`CoulombSystem::mobility`], [`CoulombSystem::add_friction`] and
+    /// [`CoulombSystem::add_impulse`] may reuse the contact frame of the last
+    /// [`CoulombSystem::friction_contact`] call for that contact, which the integrator makes
+    /// at the same positions first.
     fn slip_rate(&mut self, time: f64, state: &[f64], derivative: &[f64], contact: usize) -> f64;
     /// `∂v̇_contact/∂F_other` (m/(N·s²)): the slip acceleration at `contact` per unit
     /// tangential force at `other`.
@@ -214,7 +218,10 @@ impl Evaluator {
                     system.mobility(time, state, contact, self.sticking[col]);
             }
         }
-        if !solve_dense(&mut self.matrix[..count * count], &mut self.solution[..count]) {
+        if !solve_dense(
+            &mut self.matrix[..count * count],
+            &mut self.solution[..count],
+        ) {
             // Dependent constraints (no unique force): leave the sticking contacts free of
             // friction for this evaluation; their slip then grows and ends the stick.
             return;
@@ -253,7 +260,11 @@ impl Evaluator {
                     system.mobility(time, state, contact, self.sticking[col]);
             }
         }
-        if count == 0 || !solve_dense(&mut self.matrix[..count * count], &mut self.solution[..count])
+        if count == 0
+            || !solve_dense(
+                &mut self.matrix[..count * count],
+                &mut self.solution[..count],
+            )
         {
             return;
         }
@@ -267,6 +278,10 @@ impl Evaluator {
 /// elimination with partial pivoting; `false` if a pivot is zero or not finite.
 fn solve_dense(matrix: &mut [f64], rhs: &mut [f64]) -> bool {
     let m = rhs.len();
+    if m == 1 {
+        rhs[0] /= matrix[0];
+        return rhs[0].is_finite();
+    }
     for col in 0..m {
         let pivot_row = (col..m)
             .max_by(|&a, &b| {
@@ -362,6 +377,63 @@ impl<S: CoulombSystem> OdeSystem for StickSlip<'_, S> {
             .evaluate(self.system, &self.modes, time, state, derivative);
     }
 
+    /// The base Jacobian in the current modes with the sticking contacts' constraint
+    /// forces folded in to first order: `J ← J − Σ_j (∂a/∂F_j) X_j`, `W X = R`, `R_j` the
+    /// rows `∂ṡ⁰_j/∂y` through the accelerations. The change of the contact frames
+    /// (`∂t/∂d`, `ṫ·ḋ`) and the stabilisation term are left out (of order `N/r`, `v²/r`
+    /// and `κ` against the contact stiffness): a Jacobian for the simplified Newton
+    /// iteration of an implicit method, not an exact one.
+    fn jacobian(&mut self, time: f64, state: &[f64], jacobian: &mut [f64]) -> bool {
+        self.evaluate_at(time, state);
+        if !self.system.jacobian(time, state, jacobian) {
+            return false;
+        }
+        let sticking = self.evaluator.sticking.clone();
+        let count = sticking.len();
+        if count == 0 {
+            return true;
+        }
+        let dim = state.len();
+        let zero = vec![0.0; dim];
+        let mut column = vec![0.0; dim];
+        let mut rows = vec![0.0; count * dim];
+        for (row, &contact) in sticking.iter().enumerate() {
+            let offset = self.system.slip_rate(time, state, &zero, contact);
+            for col in 0..dim {
+                for (k, value) in column.iter_mut().enumerate() {
+                    *value = jacobian[k * dim + col];
+                }
+                rows[row * dim + col] =
+                    self.system.slip_rate(time, state, &column, contact) - offset;
+            }
+        }
+        let mut matrix = vec![0.0; count * count];
+        let mut solution = vec![0.0; count];
+        for col in 0..dim {
+            for (row, &contact) in sticking.iter().enumerate() {
+                solution[row] = rows[row * dim + col];
+                for (other_idx, &other) in sticking.iter().enumerate() {
+                    matrix[row * count + other_idx] =
+                        self.system.mobility(time, state, contact, other);
+                }
+            }
+            if !solve_dense(&mut matrix, &mut solution) {
+                return true;
+            }
+            for (k, value) in column.iter_mut().enumerate() {
+                *value = jacobian[k * dim + col];
+            }
+            for (row, &contact) in sticking.iter().enumerate() {
+                self.system
+                    .add_friction(time, state, contact, -solution[row], &mut column);
+            }
+            for (k, value) in column.iter().enumerate() {
+                jacobian[k * dim + col] = *value;
+            }
+        }
+        true
+    }
+
     fn n_events(&self) -> usize {
         self.base_events + self.modes.len()
     }
@@ -384,7 +456,13 @@ impl<S: CoulombSystem> OdeSystem for StickSlip<'_, S> {
         }
     }
 
-    fn apply_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &mut [f64]) -> bool {
+    fn apply_event(
+        &mut self,
+        event_idx: usize,
+        rising: bool,
+        time: f64,
+        state: &mut [f64],
+    ) -> bool {
         if event_idx < self.base_events {
             let mut changed = self.system.apply_event(event_idx, rising, time, state);
             if let Some(contact) = self.system.contact_of_event(event_idx) {
@@ -512,9 +590,7 @@ fn start_modes<S: CoulombSystem>(
     for (contact, mode) in modes.iter_mut().enumerate() {
         let at = evaluator.contacts[contact];
         let force = evaluator.forces[contact];
-        if *mode == CoulombMode::Stick
-            && force.abs() > at.friction_coefficient * at.normal_force
-        {
+        if *mode == CoulombMode::Stick && force.abs() > at.friction_coefficient * at.normal_force {
             *mode = CoulombMode::slip(-force);
         }
     }
@@ -542,7 +618,13 @@ pub fn integrate_stick_slip<S: CoulombSystem, K: StepSink>(
     let n_friction = system.n_friction();
     let mut evaluator = Evaluator::new(n_friction);
     let mut derivative = vec![0.0; initial_state.len()];
-    let modes = start_modes(system, &mut evaluator, start_time, initial_state, &mut derivative);
+    let modes = start_modes(
+        system,
+        &mut evaluator,
+        start_time,
+        initial_state,
+        &mut derivative,
+    );
     let mut state = initial_state.to_vec();
     evaluator.project(system, &modes, start_time, &mut state);
     let shared = Shared {
@@ -598,7 +680,12 @@ struct RotorCoulomb {
     /// `blocks[j·m + k] = B_j M⁻¹ B_kᵀ`, row = axis of `d_j`, column = force axis at `k`.
     blocks: Vec<[[f64; 2]; 2]>,
     multipliers: Vec<f64>,
+    /// `(u, t, r, ḋ)` of each Coulomb contact at the last [`CoulombSystem::friction_contact`].
+    frames: Vec<Frame>,
 }
+
+/// A contact's normal `u`, tangent `t`, distance `r = |d|` and `ḋ`.
+type Frame = ([f64; 2], [f64; 2], f64, [f64; 2]);
 
 impl RotorCoulomb {
     fn new(mut model: EquationsOfMotion) -> Self {
@@ -632,31 +719,20 @@ impl RotorCoulomb {
             }
         }
         let multipliers = vec![0.0; model.n_contacts()];
+        let frames = vec![([1.0, 0.0], [0.0, 1.0], 1.0, [0.0, 0.0]); m];
         Self {
             model,
             contacts,
             inputs,
             blocks,
             multipliers,
+            frames,
         }
     }
 
-    /// `(u, t, r, ḋ)` of Coulomb contact `j` at `state`.
-    fn frame(&self, state: &[f64], j: usize) -> ([f64; 2], [f64; 2], f64, [f64; 2]) {
-        let kinematics = self.model.contact_kinematics(self.contacts[j], state, 0.0);
-        let [dx, dy] = kinematics.displacement;
-        let distance = (dx * dx + dy * dy).sqrt();
-        let normal = if distance > 0.0 {
-            [dx / distance, dy / distance]
-        } else {
-            [1.0, 0.0]
-        };
-        (
-            normal,
-            [-normal[1], normal[0]],
-            distance,
-            kinematics.velocity,
-        )
+    /// The frame of Coulomb contact `j` cached by the last `friction_contact`.
+    fn frame(&self, _state: &[f64], j: usize) -> Frame {
+        self.frames[j]
     }
 }
 
@@ -673,13 +749,22 @@ impl OdeSystem for RotorCoulomb {
     fn reference_frequency(&self, time: f64, state: &[f64]) -> Option<f64> {
         self.model.reference_frequency(time, state)
     }
+    fn jacobian(&mut self, time: f64, state: &[f64], jacobian: &mut [f64]) -> bool {
+        self.model.jacobian(time, state, jacobian)
+    }
     fn n_events(&self) -> usize {
         self.model.n_events()
     }
     fn events(&mut self, time: f64, state: &[f64], values: &mut [f64]) {
         self.model.events(time, state, values);
     }
-    fn apply_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &mut [f64]) -> bool {
+    fn apply_event(
+        &mut self,
+        event_idx: usize,
+        rising: bool,
+        time: f64,
+        state: &mut [f64],
+    ) -> bool {
         self.model.apply_event(event_idx, rising, time, state)
     }
 }
@@ -703,6 +788,14 @@ impl CoulombSystem for RotorCoulomb {
         let geometry = self.model.contact_geometries()[c];
         let response = contact_force(&self.model.contact_laws()[c], &geometry, &kinematics);
         let [vx, vy] = kinematics.velocity;
+        let [dx, dy] = kinematics.displacement;
+        let distance = (dx * dx + dy * dy).sqrt();
+        let normal = if distance > 0.0 {
+            [dx / distance, dy / distance]
+        } else {
+            [1.0, 0.0]
+        };
+        self.frames[contact] = (normal, [-normal[1], normal[0]], distance, [vx, vy]);
         FrictionContact {
             normal_force: response.normal_force,
             friction_coefficient: geometry.friction_coefficient,
@@ -723,8 +816,7 @@ impl CoulombSystem for RotorCoulomb {
         let tangential = tangent[0] * velocity[0] + tangent[1] * velocity[1];
         let radial = normal[0] * velocity[0] + normal[1] * velocity[1];
         let radius = self.model.contact_geometries()[self.contacts[contact]].radius;
-        tangent[0] * acceleration[0] + tangent[1] * acceleration[1]
-            - tangential * radial / distance
+        tangent[0] * acceleration[0] + tangent[1] * acceleration[1] - tangential * radial / distance
             + spin_rate * radius
     }
 
@@ -861,6 +953,25 @@ pub fn simulate_coulomb<O: Observer>(
     settings: &SimulationSettings,
     observer: &mut O,
 ) -> Result<(SimulationReport, Vec<ModeSwitch>)> {
+    simulate_coulomb_with(model, initial_state, settings, observer, SEGMENT_METHOD)
+}
+
+/// [`simulate_coulomb`] with the smooth segments integrated by `segment`
+/// ([`Method::DormandPrince`] or [`Method::Bdf`], which gets the approximate Jacobian of
+/// the constrained equations; docs/dynamics.md compares them).
+pub fn simulate_coulomb_with<O: Observer>(
+    model: &mut EquationsOfMotion,
+    initial_state: &[f64],
+    settings: &SimulationSettings,
+    observer: &mut O,
+    segment: Method,
+) -> Result<(SimulationReport, Vec<ModeSwitch>)> {
+    if !matches!(segment, Method::DormandPrince | Method::Bdf) {
+        return Err(DynamicsError::SetValuedFriction {
+            what: format!("segment method {segment:?}"),
+            rule: "runs its smooth segments with dopri5 or bdf only".into(),
+        });
+    }
     let method = settings.integrator.method;
     if method != Method::Automatic {
         return Err(DynamicsError::SetValuedFriction {
@@ -929,7 +1040,7 @@ pub fn simulate_coulomb<O: Observer>(
         base_events,
     };
     let options = IntegratorOptions {
-        method: SEGMENT_METHOD,
+        method: segment,
         ..settings.integrator
     };
     let integration = integrate(

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use num_complex::Complex64;
 use rub_dynamics::{
-    analyse, integrate_stick_slip, simulate_coulomb, CoulombMode, CoulombSystem, ContactRegime,
+    analyse, integrate_stick_slip, simulate_coulomb, ContactRegime, CoulombMode, CoulombSystem,
     FrictionContact, FrictionLaw, IntegratorOptions, Method, OdeSystem, Recorder, Regime,
     SimulationSettings, StepSink, SwitchKind,
 };
@@ -54,7 +54,13 @@ impl CoulombSystem for Belt {
             speed_scale: state[1].abs() + BELT,
         }
     }
-    fn slip_rate(&mut self, _time: f64, _state: &[f64], derivative: &[f64], _contact: usize) -> f64 {
+    fn slip_rate(
+        &mut self,
+        _time: f64,
+        _state: &[f64],
+        derivative: &[f64],
+        _contact: usize,
+    ) -> f64 {
         derivative[1]
     }
     fn mobility(&mut self, _time: f64, _state: &[f64], _contact: usize, _other: usize) -> f64 {
@@ -120,13 +126,23 @@ fn a_mass_on_a_belt_sticks_breaks_away_and_slips_as_the_exact_solution_says() {
     let t1 = bisect(0.0, peak, |t| oscillator(limit, (0.0, 0.0), t).1 - BELT);
     let x1 = oscillator(limit, (0.0, 0.0), t1).0;
     let breakaway_position = (limit - DAMPING * BELT) / STIFFNESS;
-    assert!(STIFFNESS * x1 + DAMPING * BELT < limit, "the exact solution sticks at t₁");
+    assert!(
+        STIFFNESS * x1 + DAMPING * BELT < limit,
+        "the exact solution sticks at t₁"
+    );
     let t2 = t1 + (breakaway_position - x1) / BELT;
     let end = t2 + 40.0;
     let mut belt = Belt { multiplier: 0.0 };
     let mut samples = Samples::default();
-    let run = integrate_stick_slip(&mut belt, 0.0, &[0.0, 0.0], end, &belt_options(), &mut samples)
-        .unwrap();
+    let run = integrate_stick_slip(
+        &mut belt,
+        0.0,
+        &[0.0, 0.0],
+        end,
+        &belt_options(),
+        &mut samples,
+    )
+    .unwrap();
     assert_eq!(run.initial_modes, vec![CoulombMode::SlipBackward]);
     assert_eq!(run.final_modes, vec![CoulombMode::SlipBackward]);
     let kinds: Vec<SwitchKind> = run.switches.iter().map(|s| s.kind).collect();
@@ -136,7 +152,10 @@ fn a_mass_on_a_belt_sticks_breaks_away_and_slips_as_the_exact_solution_says() {
     // breakaway time error that over V = 0.5. Measured below 1e-9; bound 1e-8.
     let (restick, breakaway) = (run.switches[0].time, run.switches[1].time);
     assert!((restick - t1).abs() < 1e-8, "re-stick {restick} vs {t1}");
-    assert!((breakaway - t2).abs() < 1e-8, "breakaway {breakaway} vs {t2}");
+    assert!(
+        (breakaway - t2).abs() < 1e-8,
+        "breakaway {breakaway} vs {t2}"
+    );
     // On the stick segment the mass moves with the belt: the constraint is solved, with
     // the drift held at the integrator's error by the stabilisation (bound 1e-9 m/s).
     let mut checked = 0;
@@ -176,7 +195,10 @@ fn a_slip_that_reaches_zero_outside_the_cone_reverses() {
     let peak = (damped / a).atan() / damped;
     let t1 = bisect(0.0, peak, |t| oscillator(limit, start, t).1 - BELT);
     let x1 = oscillator(limit, start, t1).0;
-    assert!((STIFFNESS * x1 + DAMPING * BELT).abs() > limit, "outside the cone at t₁");
+    assert!(
+        (STIFFNESS * x1 + DAMPING * BELT).abs() > limit,
+        "outside the cone at t₁"
+    );
     let mut belt = Belt { multiplier: 0.0 };
     let run = integrate_stick_slip(
         &mut belt,
@@ -232,7 +254,10 @@ fn black_run(spin: f64, end: f64) -> (rub_dynamics::RunAnalysis, Recorder, usize
     let (report, switches) =
         simulate_coulomb(&mut model, &start, &settings, &mut recorder).unwrap();
     let reason = report.method_reason.as_deref().unwrap();
-    assert!(reason.starts_with("event-driven stick–slip integrator"), "{reason}");
+    assert!(
+        reason.starts_with("event-driven stick–slip integrator"),
+        "{reason}"
+    );
     let analysis = analyse(
         &recorder,
         model.contact_geometries(),
@@ -264,13 +289,20 @@ fn black_case_a_inside_the_window_sticks_on_the_rolling_whirl() {
         let surface = spin * RADIUS;
         let rolling = -surface / contact.displacement.mean;
         let relative = (contact.mean_precession - rolling) / rolling;
-        assert!(relative.abs() < 1e-9, "Ω = {spin}: ω relative error {relative:e}");
+        assert!(
+            relative.abs() < 1e-9,
+            "Ω = {spin}: ω relative error {relative:e}"
+        );
         let window = recorder.times.iter().position(|&t| t >= 500.0).unwrap();
         let max_slip = recorder.contacts[0][window..]
             .iter()
             .map(|state| state.slip_velocity.abs())
             .fold(0.0, f64::max);
-        assert!(max_slip / surface < 2e-9, "Ω = {spin}: max |s|/ΩR {:e}", max_slip / surface);
+        assert!(
+            max_slip / surface < 2e-9,
+            "Ω = {spin}: max |s|/ΩR {:e}",
+            max_slip / surface
+        );
         let (distance, normal, friction) = compliant_rolling(spin);
         assert!((contact.displacement.mean - distance).abs() < 1e-6 * distance);
         assert!(

@@ -88,8 +88,9 @@ impl SteadyModel {
         if laws.iter().any(|law| law.friction().is_set_valued()) {
             return Err(rub_dynamics::DynamicsError::SetValuedFriction {
                 what: "the regularised steady-solution model".into(),
-                rule: "has no smooth right-hand side to continue: use a regularised friction law here"
-                    .into(),
+                rule:
+                    "has no smooth right-hand side to continue: use a regularised friction law here"
+                        .into(),
             }
             .into());
         }
