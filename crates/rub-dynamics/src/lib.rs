@@ -1,6 +1,7 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, observers, and the signal
+//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, the
+//! event-driven stick–slip integrator for set-valued Coulomb friction, observers, and the signal
 //! analysis that names the motion (physics.md §4).
 //!
 //! The CLI's path: build a [`rub_model::System`], choose one [`ContactLaw`] per contact and
@@ -23,6 +24,7 @@ pub mod ode;
 mod rodas;
 pub mod simulate;
 pub mod spin;
+pub mod stick_slip;
 mod terms;
 
 pub use analysis::{
@@ -50,4 +52,8 @@ pub use spin::{
     track_analyses, track_regimes, track_transitions, transient_jumps, CupAnemometer, DriveTorque,
     EnergyBalance, FreeSpin, FreeSpinOptions, FreeSpinReport, TrackTransition, TrackWindow,
     TransitionKind, WORK_STATES,
+};
+pub use stick_slip::{
+    integrate_stick_slip, simulate_coulomb, simulate_coulomb_with, CoulombMode, CoulombSystem,
+    FrictionContact, ModeSwitch, StickSlipIntegration, SwitchKind,
 };
