@@ -25,7 +25,9 @@ type Result<T> = std::result::Result<T, ConfigError>;
 pub enum SlipScale {
     /// `v_ε` (m/s).
     Absolute(f64),
-    /// `v_ε = fraction × Ω R` at the run's spin and each contact's radius.
+    /// `v_ε = fraction × C_min ω_p` (physics.md §3): the fraction of the model's contact
+    /// speed scale; [`resolve_slip_scale`] turns it into [`SlipScale::Absolute`] once per
+    /// case, so every engine of the case uses one `v_ε`.
     Relative(f64),
 }
 
@@ -61,8 +63,11 @@ pub struct ContactLawSpec {
     pub damping: Option<NormalDamping>,
     /// Friction law.
     pub friction: FrictionKind,
-    /// `v_ε`.
+    /// `v_ε`: absolute once the case is validated ([`resolve_slip_scale`]).
     pub slip_scale: SlipScale,
+    /// For a relative `v_ε`: the fraction given and the model's contact speed scale
+    /// `C_min ω_p` (m/s) it multiplies; `None` when `v_ε` was given in m/s.
+    pub slip_scale_rule: Option<(f64, f64)>,
 }
 
 impl ContactLawSpec {
@@ -309,7 +314,58 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
         damping,
         friction,
         slip_scale,
+        slip_scale_rule: None,
     })
+}
+
+/// Resolves a relative `v_ε` of `case` to m/s, once per case (physics.md §3): `v_ε =
+/// fraction × C_min ω_p`, with `C_min` the smallest clearance and `ω_p` the highest of the
+/// lowest eight oscillatory pinned frequencies ([`ModelScales::contact_speed`]). The rule
+/// reads the model only (rotor, stator, contacts, contact law), never the spin of a run,
+/// a sweep's range or a drive, so a simulation, every sweep mode and `rubsim branches` of
+/// one case integrate one contact law.
+pub fn resolve_slip_scale(case: &mut crate::Case) -> Result<()> {
+    if case.system.contacts().is_empty() {
+        return Ok(());
+    }
+    if let SlipScale::Relative(fraction) = case.contact_law.slip_scale {
+        let speed = model_scales(case)?.contact_speed();
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(invalid(
+                "contact_law.slip_scale_relative",
+                fraction,
+                &format!(
+                    "needs the model's contact speed scale C_min x omega_p > 0 (it is {speed} m/s): give slip_scale_m_per_s"
+                ),
+            ));
+        }
+        case.contact_law.slip_scale = SlipScale::Absolute(fraction * speed);
+        case.contact_law.slip_scale_rule = Some((fraction, speed));
+    }
+    Ok(())
+}
+
+impl ContactLawSpec {
+    /// `v_ε` (m/s) once resolved; `None` for the elastic-plastic law (it has none) or a
+    /// relative scale not yet resolved.
+    pub fn slip_speed(&self) -> Option<f64> {
+        match (self.friction, self.slip_scale) {
+            (FrictionKind::ElasticPlastic { .. }, _) => None,
+            (_, SlipScale::Absolute(value)) => Some(value),
+            (_, SlipScale::Relative(_)) => None,
+        }
+    }
+
+    /// How `v_ε` was resolved, for output: `v_eps = … m/s` with its rule.
+    pub fn slip_scale_description(&self) -> String {
+        match (self.slip_speed(), self.slip_scale_rule) {
+            (None, _) => "no v_eps (elastic-plastic friction)".to_string(),
+            (Some(v), Some((fraction, speed))) => format!(
+                "v_eps = {v:e} m/s = {fraction:e} x C_min omega_p ({speed:e} m/s), one value for every engine of the case"
+            ),
+            (Some(v), None) => format!("v_eps = {v:e} m/s (slip_scale_m_per_s)"),
+        }
+    }
 }
 
 /// Validates `[simulate]` (absent: `None`; `rubsim simulate` then asks for it).
@@ -735,6 +791,13 @@ impl ModelScales {
     /// Default fixed α: `1/(C_min ω_p)` (s/m), so `χ δ̇ ~ 1` at the orbit's speed scale.
     pub fn alpha(&self) -> f64 {
         1.0 / (self.min_clearance * self.highest_pinned)
+    }
+    /// The model's contact speed scale `C_min ω_p` (m/s): the surface speed of an orbit of
+    /// radius `C_min` precessing at the highest pinned frequency, the whip's slip scale and
+    /// the rolling speed `ΩR` at the upper whirl edge `W_1 ≈ ω_p` (physics.md §3); a
+    /// relative `v_ε` is a fraction of it.
+    pub fn contact_speed(&self) -> f64 {
+        self.min_clearance * self.highest_pinned
     }
     /// The decay time `1/(ζ ω)` of the least-damped pinned mode (s).
     pub fn decay_time(&self) -> f64 {

@@ -221,8 +221,11 @@ pub fn resolved_toml(case: &Case) -> String {
             law.alpha_s_per_m.get_or_insert(scales.alpha());
         }
         law.friction_law.get_or_insert_with(|| "tanh".into());
-        if law.slip_scale_m_per_s.is_none() && law.slip_scale_relative.is_none() {
-            law.slip_scale_relative = Some(1e-3);
+        // v_ε as resolved for the case (physics.md §3), in m/s: re-parsing the resolved
+        // config gives the same law whatever run reads it.
+        if let Some(v) = spec.slip_speed() {
+            law.slip_scale_m_per_s = Some(v);
+            law.slip_scale_relative = None;
         }
     }
     // The reduction basis written out when a reduction is asked for.

@@ -320,6 +320,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         spin_track_window: crate::spin::track_window(file.spin.as_ref())?,
         source: source.to_string(),
     };
+    crate::dynamics::resolve_slip_scale(&mut case)?;
     if let Some(sweep) = &file.sweep {
         if crate::transient::is_transient(sweep) {
             case.transient = Some(crate::transient::transient_config(

@@ -75,6 +75,10 @@ pub enum Regime {
     SingleContactWhirl,
     /// Some contacts roll, others slip.
     Mixed,
+    /// Whip whose contacts stick for part of the window (stick–slip, a modulated whip):
+    /// every contact that touches slips on the mean, and one rolls on at least
+    /// [`MODULATED_WHIP_ROLLING_FRACTION`] of its samples (physics.md §4).
+    ModulatedWhip,
 }
 
 impl Regime {
@@ -87,6 +91,7 @@ impl Regime {
             Regime::Whip => "whip",
             Regime::SingleContactWhirl => "single-contact whirl",
             Regime::Mixed => "mixed",
+            Regime::ModulatedWhip => "modulated whip",
         }
     }
 
@@ -111,6 +116,13 @@ impl Regime {
         }
     }
 }
+
+/// A whip is a modulated (stick–slip) whip when a contact rolls on at least this share
+/// of its samples in contact (physics.md §4). A circular whip rolls on none (its slip is
+/// constant and far above `2.3 v_ε`); black-case-a's modulated whip at 0.035 rad/s rolls on
+/// 24 %; one share in a hundred is above a lone sample at a modulation's slowest point
+/// of a long window and far below any stick–slip cycle seen.
+pub const MODULATED_WHIP_ROLLING_FRACTION: f64 = 0.01;
 
 /// Margin `ε` of the friction cone (physics.md §4): a contact rolls only while its mean
 /// friction utilisation `|F_t|/(μ_max N)` (elastic-plastic: `|z|`) is at most `1 − ε`. A
@@ -200,6 +212,10 @@ pub struct ContactAnalysis {
     pub slip_in_slip_scales: Option<f64>,
     /// Mean penetration relative to the clearance, `δ/C = mean|d|/C − 1`.
     pub penetration_ratio: f64,
+    /// Share of the samples in contact on which the contact rolls by the sample's own
+    /// friction (utilisation `≤ 1 − ε` and `|v| ≤ 2.3 v_ε`; elastic-plastic `|z| ≤ 1 − ε`):
+    /// 0 in a circular whip, between 0 and 1 in a stick–slip whip (physics.md §4).
+    pub rolling_fraction: f64,
     /// `ρ = −ω mean|d|/(ΩR)` (1 in whirl, below 1 in whip).
     pub rolling_ratio: f64,
     /// `|ω + ΩR/|d|| / (ΩR/|d|)` with the mean `|d|`: the rolling error.
@@ -290,7 +306,14 @@ pub fn analyse(
         })
         .collect();
     let states: Vec<ContactRegime> = contacts.iter().map(|c| c.regime).collect();
-    let regime = Regime::of_contacts(&states);
+    let mut regime = Regime::of_contacts(&states);
+    if regime == Regime::Whip
+        && contacts
+            .iter()
+            .any(|c| c.regime.slips() && c.rolling_fraction >= MODULATED_WHIP_ROLLING_FRACTION)
+    {
+        regime = Regime::ModulatedWhip;
+    }
     let spin_torque = contacts.iter().map(|c| c.spin_torque.mean).sum();
     let touching: Vec<f64> = contacts
         .iter()
@@ -377,10 +400,10 @@ fn analyse_contact(
         } => (static_to_kinetic, Some(slip_scale)),
         FrictionLaw::ElasticPlastic { .. } => (1.0, None),
     };
-    let (utilisation_sum, in_contact) = window
+    let (utilisation_sum, in_contact, rolling_samples) = window
         .iter()
         .filter(|state| state.normal_force > 0.0)
-        .fold((0.0, 0usize), |(sum, count), state| {
+        .fold((0.0, 0usize, 0usize), |(sum, count, rolling), state| {
             let limit = cone_scale * geometry.friction_coefficient * state.normal_force;
             let utilisation = match slip_scale {
                 None => state.bristle.abs(),
@@ -388,8 +411,16 @@ fn analyse_contact(
                 Some(_) if limit <= 0.0 => 1.0,
                 Some(_) => state.friction_force.abs() / limit,
             };
-            (sum + utilisation, count + 1)
+            let rolls = utilisation <= 1.0 - ROLLING_CONE_MARGIN
+                && slip_scale
+                    .is_none_or(|scale| state.slip_velocity.abs() <= rolling_slip_scales() * scale);
+            (sum + utilisation, count + 1, rolling + usize::from(rolls))
         });
+    let rolling_fraction = if in_contact > 0 {
+        rolling_samples as f64 / in_contact as f64
+    } else {
+        0.0
+    };
     let friction_utilisation = if in_contact > 0 {
         utilisation_sum / in_contact as f64
     } else {
@@ -427,6 +458,7 @@ fn analyse_contact(
         friction_utilisation,
         slip_in_slip_scales,
         penetration_ratio,
+        rolling_fraction,
         rolling_ratio,
         rolling_error,
         spectrum_peak,

@@ -28,7 +28,7 @@ mod terms;
 pub use analysis::{
     analyse, full_spectrum, hann_windowed, rolling_slip_scales, ContactAnalysis, ContactRegime,
     Regime, RunAnalysis, SpectrumPeak, Statistics, FREQUENCY_LOCK_TOLERANCE, FULL_CONTACT_FRACTION,
-    ROLLING_CONE_MARGIN,
+    MODULATED_WHIP_ROLLING_FRACTION, ROLLING_CONE_MARGIN,
 };
 pub use contact::{
     achieved_restitution, contact_force, evaluate_contact, restitution_hysteresis_factor,

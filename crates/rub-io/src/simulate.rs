@@ -203,6 +203,9 @@ pub fn write_simulation(
         for (dataset, value, unit) in [
             ("friction_utilisation", contact.friction_utilisation, "1"),
             ("penetration_ratio", contact.penetration_ratio, "1"),
+            ("rolling_fraction", contact.rolling_fraction, "1"),
+            ("precession_min", contact.precession.min, "rad/s"),
+            ("precession_max", contact.precession.max, "rad/s"),
             ("mean_precession", contact.mean_precession, "rad/s"),
             ("slip_ratio", contact.slip_ratio, "1"),
             ("contact_fraction", contact.contact_fraction, "1"),

@@ -17,11 +17,11 @@ use crate::IoError;
 
 /// The meaning of the stored codes, written as the `/sweep` attribute `regime_codes`.
 pub const REGIME_CODES: &str = "system regime: 0 no contact, 1 intermittent rub, 2 whirl, \
-    3 whip, 4 single-contact whirl, 5 mixed; contact regime: 0 open, 1 intermittent, \
+    3 whip, 4 single-contact whirl, 5 mixed, 6 modulated whip; contact regime: 0 open, 1 intermittent, \
     2 rolling, 3 slipping forward, 4 slipping backward";
 
 /// System regime code stored in files: 0 no contact, 1 intermittent rub, 2 whirl, 3 whip,
-/// 4 single-contact whirl, 5 mixed. Codes 0–3 mean what they meant in files written
+/// 4 single-contact whirl, 5 mixed, 6 modulated whip (a whip; files without code 6 called it 3). Codes 0–3 mean what they meant in files written
 /// before the states 4 and 5 existed, so those files read unchanged.
 pub fn regime_code(regime: Regime) -> f64 {
     match regime {
@@ -31,6 +31,7 @@ pub fn regime_code(regime: Regime) -> f64 {
         Regime::Whip => 3.0,
         Regime::SingleContactWhirl => 4.0,
         Regime::Mixed => 5.0,
+        Regime::ModulatedWhip => 6.0,
     }
 }
 
@@ -41,6 +42,7 @@ pub fn regime_from_code(code: f64) -> Regime {
         3 => Regime::Whip,
         4 => Regime::SingleContactWhirl,
         5 => Regime::Mixed,
+        6 => Regime::ModulatedWhip,
         1 => Regime::IntermittentRub,
         _ => Regime::NoContact,
     }
@@ -98,6 +100,13 @@ pub struct ContactColumns {
     pub friction_utilisation: Vec<f64>,
     /// Mean `δ/C = |d|/C − 1` (NaN in older files).
     pub penetration_ratio: Vec<f64>,
+    /// Share of the samples in contact that roll (physics.md §4; NaN in older files).
+    pub rolling_fraction: Vec<f64>,
+    /// Smallest and largest instantaneous precession over the window (rad/s; NaN in
+    /// older files): the range of a modulated whip.
+    pub precession_min: Vec<f64>,
+    /// See `precession_min`.
+    pub precession_max: Vec<f64>,
 }
 
 impl ContactColumns {
@@ -118,11 +127,14 @@ impl ContactColumns {
 
     /// Columns added with the signed torque and the cone-based states; read as NaN from
     /// files that lack them.
-    fn added_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 3] {
+    fn added_columns(&self) -> [(&'static str, &Vec<f64>, &'static str); 6] {
         [
             ("spin_torque", &self.spin_torque, "N m"),
             ("friction_utilisation", &self.friction_utilisation, "1"),
             ("penetration_ratio", &self.penetration_ratio, "1"),
+            ("rolling_fraction", &self.rolling_fraction, "1"),
+            ("precession_min", &self.precession_min, "rad/s"),
+            ("precession_max", &self.precession_max, "rad/s"),
         ]
     }
 }
@@ -200,6 +212,9 @@ pub struct SweepRecord {
     pub analytic_message: String,
     /// The steady-branch prediction (and steady starts), subgroup `steady`.
     pub steady: crate::sweep_steady::SteadyColumns,
+    /// Friction regularisation speed `v_ε` of the sweep's contact law, resolved once for
+    /// its case (m/s, physics.md §3; NaN: none, or an older file). Dataset `slip_scale`.
+    pub slip_scale: f64,
 }
 
 impl SweepRecord {
@@ -284,6 +299,9 @@ impl SweepRecord {
                     spin_torque: c(&|a| a.spin_torque.mean),
                     friction_utilisation: c(&|a| a.friction_utilisation),
                     penetration_ratio: c(&|a| a.penetration_ratio),
+                    rolling_fraction: c(&|a| a.rolling_fraction),
+                    precession_min: c(&|a| a.precession.min),
+                    precession_max: c(&|a| a.precession.max),
                 }
             })
             .collect();
@@ -373,6 +391,7 @@ impl SweepRecord {
             analytic_compliant_window_case: compliant_window_case,
             analytic_message: message,
             steady: crate::sweep_steady::SteadyColumns::from_result(result),
+            slip_scale: f64::NAN,
         }
     }
 
@@ -498,7 +517,7 @@ fn jump_row(records: &[SweepRecord], grid_idx: usize) -> JumpRow {
         .and_then(|record| {
             let from = report.jump_up.map(|j| j.speed_idx).unwrap_or(0);
             (from..record.regime.len())
-                .find(|&idx| record.regime[idx] == 3.0)
+                .find(|&idx| record.regime[idx] == 3.0 || record.regime[idx] == 6.0)
                 .map(|idx| record.contacts[0].precession[idx].abs())
         })
         .unwrap_or(f64::NAN);
@@ -866,6 +885,7 @@ pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5:
         &[record.analytic_contact_stiffness],
         "N/m",
     )?;
+    write_vector(group, "slip_scale", &[record.slip_scale], "m/s")?;
     let compliant: Vec<f64> = record
         .analytic_compliant_windows
         .iter()
@@ -1006,6 +1026,9 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
                     spin_torque: added("spin_torque")?,
                     friction_utilisation: added("friction_utilisation")?,
                     penetration_ratio: added("penetration_ratio")?,
+                    rolling_fraction: added("rolling_fraction")?,
+                    precession_min: added("precession_min")?,
+                    precession_max: added("precession_max")?,
                 })
             })
             .collect::<hdf5::Result<Vec<_>>>()
@@ -1060,6 +1083,11 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             analytic_contact_stiffness: scalar(
                 read_added(&group, "analytic_contact_stiffness", 1).map_err(&map)?,
                 "analytic_contact_stiffness",
+            )
+            .map_err(&map)?,
+            slip_scale: scalar(
+                read_added(&group, "slip_scale", 1).map_err(&map)?,
+                "slip_scale",
             )
             .map_err(&map)?,
             analytic_compliant_windows: groups_of::<4>(

@@ -34,6 +34,7 @@ fn regime_colour(code: f64) -> RGBColor {
     match code as i64 {
         2 => RGBColor(31, 90, 180),
         3 => RGBColor(210, 60, 40),
+        6 => RGBColor(240, 120, 90),
         4 => RGBColor(120, 170, 230),
         5 => RGBColor(150, 60, 150),
         1 => RGBColor(240, 180, 60),

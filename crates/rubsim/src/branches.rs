@@ -237,7 +237,7 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
         range: [lo, hi],
         spin_rad_per_s: spin,
         seeded_at: seed_value,
-        slip_rule: "contact laws at the fixed spin (a relative v_eps taken there)".into(),
+        slip_rule: "contact laws of the case (v_eps resolved once for it, physics.md §3)".into(),
         branches,
     };
     if args.common.json {

@@ -32,6 +32,9 @@ pub struct SimulateArgs {
 pub struct ResolvedRun {
     /// Contact stiffness used (N/mⁿ).
     pub contact_stiffness: f64,
+    /// Friction regularisation speed `v_ε` resolved once for the case (m/s; `None`: the
+    /// law has none), physics.md §3.
+    pub slip_scale_m_per_s: Option<f64>,
     /// Default α used when none was given (s/m).
     pub default_alpha: f64,
     /// Simulated time (s).
@@ -539,6 +542,7 @@ pub fn run_case_observed(
         stations,
         resolved: ResolvedRun {
             contact_stiffness,
+            slip_scale_m_per_s: case.contact_law.slip_speed(),
             default_alpha,
             duration,
             window_start: duration - window,
@@ -588,6 +592,10 @@ struct ContactSummary {
     mean_spin_torque_n_m: f64,
     friction_utilisation: f64,
     penetration_to_clearance: f64,
+    /// Share of the samples in contact that roll (physics.md §4).
+    rolling_fraction: f64,
+    /// Smallest and largest instantaneous precession over the window (rad/s).
+    precession_range_rad_per_s: [f64; 2],
     spectrum_peak_rad_per_s: f64,
 }
 
@@ -605,6 +613,8 @@ pub struct Summary {
     rejections: usize,
     rhs_calls: usize,
     resolved: ResolvedRun,
+    /// How `v_ε` was resolved (physics.md §3).
+    slip_rule: String,
     reduction_error: Option<f64>,
     mean_spin_rad_per_s: f64,
     regime: String,
@@ -687,6 +697,11 @@ pub fn execute(
                 outcome.resolved.contact_stiffness,
                 "N/m^n",
             ),
+            (
+                "slip_scale",
+                outcome.resolved.slip_scale_m_per_s.unwrap_or(f64::NAN),
+                "m/s",
+            ),
             ("default_alpha", outcome.resolved.default_alpha, "s/m"),
             ("duration", outcome.resolved.duration, "s"),
             ("window_start", outcome.resolved.window_start, "s"),
@@ -763,6 +778,7 @@ pub fn execute(
         rejections: stats.rejections,
         rhs_calls: stats.rhs_calls,
         resolved: outcome.resolved,
+        slip_rule: case.contact_law.slip_scale_description(),
         reduction_error: outcome.report.reduction_error,
         mean_spin_rad_per_s: outcome.analysis.mean_spin,
         regime: outcome.analysis.regime.name().to_string(),
@@ -791,6 +807,8 @@ pub fn execute(
                 mean_spin_torque_n_m: analysis.spin_torque.mean,
                 friction_utilisation: analysis.friction_utilisation,
                 penetration_to_clearance: analysis.penetration_ratio,
+                rolling_fraction: analysis.rolling_fraction,
+                precession_range_rad_per_s: [analysis.precession.min, analysis.precession.max],
                 spectrum_peak_rad_per_s: analysis.spectrum_peak.frequency,
             })
             .collect(),
@@ -821,8 +839,8 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             println!("automatic method: {reason}");
         }
         println!(
-            "contact stiffness {:e} N/m^n",
-            summary.resolved.contact_stiffness
+            "contact stiffness {:e} N/m^n; friction {}",
+            summary.resolved.contact_stiffness, summary.slip_rule
         );
         if let (Some(basis), Some(coordinates), Some(error)) = (
             summary.resolved.reduction_basis,
@@ -849,6 +867,18 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         }
         println!();
         println!("system state: {}", summary.regime);
+        if summary.regime == rub_dynamics::Regime::ModulatedWhip.name() {
+            for contact in &summary.contacts {
+                println!(
+                    "  {}: precession {:.6} to {:.6} rad/s, rolling on {:.1} % of the samples in contact (modulated whip: ≥ {} %, physics.md §4)",
+                    contact.name,
+                    contact.precession_range_rad_per_s[0],
+                    contact.precession_range_rad_per_s[1],
+                    100.0 * contact.rolling_fraction,
+                    100.0 * rub_dynamics::MODULATED_WHIP_ROLLING_FRACTION
+                );
+            }
+        }
         println!(
             "  {:<12} {:<18} {:>14} {:>14} {:>11} {:>9} {:>9} {:>12} {:>12} {:>8} {:>12}",
             "contact",

@@ -111,6 +111,23 @@ pub trait SweepObserver {
     fn sweep_done(&mut self, job_id: usize, speeds: usize);
 }
 
+/// `v_ε = … m/s`, or why there is none, for the printed summaries.
+pub(crate) fn show_slip_scale(value: Option<f64>) -> String {
+    match value {
+        Some(v) => format!("v_eps = {v:e} m/s"),
+        None => "no v_eps (elastic-plastic friction, or a file without it)".into(),
+    }
+}
+
+/// The `v_ε` (m/s) of a sweep case's contact laws (one value per case, physics.md §3;
+/// NaN when the law has none).
+fn job_slip_scale(case: &rub_sweep::SweepCase) -> f64 {
+    case.contact_laws
+        .first()
+        .and_then(|law| law.friction().slip_scale())
+        .unwrap_or(f64::NAN)
+}
+
 /// Persists every finished sweep at once (appended to the map file) and tells the
 /// observer.
 struct FileSink<'a> {
@@ -119,6 +136,8 @@ struct FileSink<'a> {
     stop: &'a std::sync::atomic::AtomicBool,
     content: MapContent,
     n_contacts: usize,
+    /// `v_ε` (m/s) of each job's contact law, by job id (physics.md §3).
+    slip_scales: std::collections::BTreeMap<usize, f64>,
     error: Option<anyhow::Error>,
     /// Sweeps in the file under the real name after the last successful write.
     persisted: usize,
@@ -131,7 +150,12 @@ impl SweepSink for FileSink<'_> {
     }
 
     fn on_sweep_done(&mut self, result: &SweepResult) {
-        let record = SweepRecord::from_result(result, self.n_contacts);
+        let mut record = SweepRecord::from_result(result, self.n_contacts);
+        record.slip_scale = self
+            .slip_scales
+            .get(&record.job_id)
+            .copied()
+            .unwrap_or(f64::NAN);
         self.observer.sweep_done(result.job_id, record.spin.len());
         let job_id = record.job_id;
         self.content.records.retain(|r| r.job_id != job_id);
@@ -225,6 +249,9 @@ impl SweepObserver for Bars {
 struct GridSummary {
     grid_idx: usize,
     axis_values: Vec<f64>,
+    /// `v_ε` of the grid point's contact law, resolved once for its case (m/s,
+    /// physics.md §3).
+    slip_scale_m_per_s: Option<f64>,
     jump_up_rad_per_s: Option<f64>,
     jump_down_rad_per_s: Option<f64>,
     hysteresis_rad_per_s: Option<f64>,
@@ -282,6 +309,11 @@ struct SpeedSummary {
     precession_rad_per_s: Vec<f64>,
     /// Mean `δ/C` at each contact.
     penetration_to_clearance: Vec<f64>,
+    /// Share of each contact's samples in contact that roll (physics.md §4; a modulated
+    /// whip has some).
+    rolling_fraction: Vec<f64>,
+    /// Each contact's smallest and largest instantaneous precession (rad/s).
+    precession_range_rad_per_s: Vec<[f64; 2]>,
     /// Total signed spin torque (N m), positive drives the spin.
     spin_torque_n_m: f64,
     /// Whether the contacts that touch share one precession (two or more touching).
@@ -374,6 +406,7 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                 GridSummary {
                     grid_idx: row.grid_idx,
                     axis_values: record.axis_values.clone(),
+                    slip_scale_m_per_s: finite(record.slip_scale),
                     jump_up_rad_per_s: finite(row.jump_up),
                     jump_down_rad_per_s: finite(row.jump_down),
                     hysteresis_rad_per_s: finite(row.hysteresis),
@@ -443,6 +476,16 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                                     .contacts
                                     .iter()
                                     .map(|c| c.penetration_ratio[idx])
+                                    .collect(),
+                                rolling_fraction: r
+                                    .contacts
+                                    .iter()
+                                    .map(|c| c.rolling_fraction[idx])
+                                    .collect(),
+                                precession_range_rad_per_s: r
+                                    .contacts
+                                    .iter()
+                                    .map(|c| [c.precession_min[idx], c.precession_max[idx]])
                                     .collect(),
                                 spin_torque_n_m: r.spin_torque[idx],
                                 precession_locked: r.precession_locked[idx]
@@ -565,6 +608,20 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
     );
     println!("   δ/C max: largest mean penetration over the speeds, per contact in --json)");
+    let scales: Vec<String> = summary
+        .grid
+        .iter()
+        .map(|row| show_slip_scale(row.slip_scale_m_per_s))
+        .collect();
+    let mut distinct = scales.clone();
+    distinct.dedup();
+    if distinct.len() == 1 {
+        println!("  friction: {} (physics.md §3)", distinct[0]);
+    } else {
+        for (row, shown) in summary.grid.iter().zip(&scales) {
+            println!("  grid {} friction: {shown}", row.grid_idx);
+        }
+    }
     print_methods(summary);
     // Each jump against the compliant upper edge nearest to it: with two bands (the
     // flexible case, the centred rotor's upper band) the first window's edge is not the
@@ -605,6 +662,37 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             edge,
             down.unwrap_or_default()
         );
+    }
+    for row in &summary.grid {
+        let modulated: Vec<String> = row
+            .speeds
+            .iter()
+            .filter(|s| s.regime == rub_dynamics::Regime::ModulatedWhip.name())
+            .map(|s| {
+                let range = s
+                    .precession_range_rad_per_s
+                    .first()
+                    .copied()
+                    .unwrap_or([f64::NAN; 2]);
+                let rolling = s.rolling_fraction.iter().copied().fold(f64::NAN, f64::max);
+                format!(
+                    "{} {:.6} (ω {:.4} to {:.4}, rolling {:.0} %)",
+                    s.direction,
+                    s.spin_rad_per_s,
+                    range[0],
+                    range[1],
+                    100.0 * rolling
+                )
+            })
+            .collect();
+        if !modulated.is_empty() {
+            println!(
+                "  grid {}: modulated (stick–slip) whip at {} speeds: {}",
+                row.grid_idx,
+                modulated.len(),
+                modulated.join("; ")
+            );
+        }
     }
     for row in &summary.grid {
         print_steady_prediction(row);
@@ -1128,6 +1216,10 @@ pub fn execute(
         persisted: content.records.len(),
         content,
         n_contacts: case.system.contacts().len(),
+        slip_scales: jobs
+            .iter()
+            .map(|job| (job.job_id, job_slip_scale(&job.case)))
+            .collect(),
         error: None,
         observer,
     };

@@ -113,6 +113,8 @@ pub struct SteppedSummary {
     pub jump_down_rad_per_s: Option<f64>,
     /// Jump-up − jump-down (rad/s).
     pub hysteresis_rad_per_s: Option<f64>,
+    /// Its `v_ε` (m/s): equal to the transient's (a map of another `v_ε` is refused).
+    pub slip_scale_m_per_s: Option<f64>,
 }
 
 /// What `rubsim sweep` prints for a transient sweep (`--json`).
@@ -125,6 +127,8 @@ pub struct Summary {
     mode: &'static str,
     /// Window of the regime track (s).
     window_s: f64,
+    /// `v_ε` of the contact law, resolved once for the case (m/s, physics.md §3).
+    slip_scale_m_per_s: Option<f64>,
     runs: Vec<RunSummary>,
     /// First jump-up of the run-up (rad/s).
     jump_up_rad_per_s: Option<f64>,
@@ -165,6 +169,8 @@ struct RunResult {
     report: rub_dynamics::SimulationReport,
     final_regime: &'static str,
     contact_stiffness: f64,
+    /// `v_ε` of the run's contact law (m/s).
+    slip_scale: Option<f64>,
     warnings: Vec<String>,
 }
 
@@ -224,6 +230,7 @@ fn run_one(
         free_spin,
         report: outcome.report,
         contact_stiffness: outcome.resolved.contact_stiffness,
+        slip_scale: outcome.resolved.slip_scale_m_per_s,
         warnings: outcome.warnings,
     })
 }
@@ -277,13 +284,19 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
         steady: rub_sweep::SteadyOutcome::Off,
         steady_starts: Vec::new(),
     };
-    SweepRecord::from_result(&result, n_contacts)
+    let mut record = SweepRecord::from_result(&result, n_contacts);
+    record.slip_scale = run.slip_scale.unwrap_or(f64::NAN);
+    record
 }
 
+/// The jumps of a stepped map's grid point, refused (exit 2) when its `v_ε` is not the
+/// case's own `slip_scale` (m/s): the two would not be sweeps of one model
+/// (physics.md §3).
 fn stepped_jumps(
     path: &Path,
     grid: Option<usize>,
-) -> anyhow::Result<rub_io::transient::SteppedJumps> {
+    slip_scale: Option<f64>,
+) -> anyhow::Result<(rub_io::transient::SteppedJumps, f64)> {
     let shown = path.display();
     let content =
         rub_io::sweep::read_map(path).map_err(|e| InputError(format!("--stepped {shown}: {e}")))?;
@@ -307,11 +320,34 @@ fn stepped_jumps(
             .into())
         }
     };
-    Ok(rub_io::transient::SteppedJumps {
-        file: shown.to_string(),
-        case_name: content.provenance.case_name,
-        row,
-    })
+    let stepped_scale = content
+        .records
+        .iter()
+        .find(|r| r.grid_idx == row.grid_idx)
+        .map_or(f64::NAN, |r| r.slip_scale);
+    let own = slip_scale.unwrap_or(f64::NAN);
+    // The same resolution of the same model gives the same f64; a relative margin of
+    // 1e-12 only absorbs a different summation order of the pinned modes.
+    let same = (stepped_scale.is_nan() && own.is_nan())
+        || (stepped_scale - own).abs() <= 1e-12 * own.abs().max(stepped_scale.abs());
+    if !same {
+        return Err(InputError(format!(
+            "--stepped {shown}: its friction regularisation v_eps = {} m/s (grid {}) is not this case's v_eps = {} m/s: the jumps would not be those of one model (physics.md §3); sweep the same model{}",
+            if stepped_scale.is_nan() { "unrecorded".to_string() } else { format!("{stepped_scale:e}") },
+            row.grid_idx,
+            if own.is_nan() { "none".to_string() } else { format!("{own:e}") },
+            if stepped_scale.is_nan() { " again (the map predates the recorded v_eps)" } else { "" }
+        ))
+        .into());
+    }
+    Ok((
+        rub_io::transient::SteppedJumps {
+            file: shown.to_string(),
+            case_name: content.provenance.case_name,
+            row,
+        },
+        stepped_scale,
+    ))
 }
 
 fn finite(value: f64) -> Option<f64> {
@@ -341,7 +377,11 @@ pub fn execute(
     };
     // Read the stepped map first: a bad path is refused before any integration.
     let stepped = match &options.stepped {
-        Some(path) => Some(stepped_jumps(path, options.stepped_grid)?),
+        Some(path) => Some(stepped_jumps(
+            path,
+            options.stepped_grid,
+            case.contact_law.slip_speed(),
+        )?),
         None => None,
     };
     let jobs: Vec<(Direction, Transient)> = [
@@ -480,11 +520,13 @@ pub fn execute(
                 ("lower_exit", row.lower_exit, "rad/s"),
                 ("up_entry", row.up_entry, "rad/s"),
             ],
-            stepped: stepped.as_ref().map(|s| rub_io::transient::SteppedJumps {
-                file: s.file.clone(),
-                case_name: s.case_name.clone(),
-                row: s.row,
-            }),
+            stepped: stepped
+                .as_ref()
+                .map(|(s, _)| rub_io::transient::SteppedJumps {
+                    file: s.file.clone(),
+                    case_name: s.case_name.clone(),
+                    row: s.row,
+                }),
         },
     )?;
     let written = file.finish()?;
@@ -528,6 +570,7 @@ pub fn execute(
         figures,
         mode: "transient",
         window_s: window,
+        slip_scale_m_per_s: case.contact_law.slip_speed(),
         jump_up_rad_per_s: up.map(|t| t.spin),
         jump_up_uncertainty_rad_per_s: up.map(|t| t.spin_uncertainty),
         jump_down_rad_per_s: down.map(|t| t.spin),
@@ -550,13 +593,14 @@ pub fn execute(
             AnalyticOutcome::Failed { message } => Some(message.clone()),
             AnalyticOutcome::Computed(_) => None,
         },
-        stepped: stepped.map(|s| SteppedSummary {
+        stepped: stepped.map(|(s, scale)| SteppedSummary {
             file: s.file,
             case: s.case_name,
             grid_idx: s.row.grid_idx,
             jump_up_rad_per_s: finite(s.row.jump_up),
             jump_down_rad_per_s: finite(s.row.jump_down),
             hysteresis_rad_per_s: finite(s.row.hysteresis),
+            slip_scale_m_per_s: finite(scale),
         }),
         warnings: runs
             .iter()
@@ -633,14 +677,14 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         }
         println!(
             "  {:>9} {:>12} {:>10}  {:<44} kind",
-            "t (s)", "Ω (rad/s)", "± (rad/s)", "change"
+            "t (s)", "Ω (rad/s)", "T|Ω̇|", "change"
         );
         for t in &run.transitions {
             println!(
                 "  {:>9.4} {:>12.6} {:>10.2e}  {:<44} {}",
                 t.time_s,
                 t.spin_rad_per_s,
-                0.5 * t.spin_uncertainty_rad_per_s,
+                t.spin_uncertainty_rad_per_s,
                 format!("{} → {}", t.from, t.to),
                 t.kind
             );
@@ -648,7 +692,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     }
     println!();
     let show = |value: Option<f64>, uncertainty: Option<f64>| match (value, uncertainty) {
-        (Some(v), Some(u)) => format!("{v:.6} ± {:.2e} rad/s", 0.5 * u),
+        (Some(v), Some(u)) => format!("{v:.6} rad/s, uncertainty {u:.2e} rad/s"),
         (Some(v), None) => format!("{v:.6} rad/s"),
         _ => "not crossed".into(),
     };
@@ -710,7 +754,11 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         }
     }
     println!(
-        "  (± is half the window's speed change, window × |Ω̇| / 2: the change lies between the two windows' mean spins)"
+        "  (uncertainty, T|Ω̇| in the table: the window's speed change, the difference of the two windows' mean spins the change lies between; --json spin_uncertainty_rad_per_s)"
+    );
+    println!(
+        "friction: {} (physics.md §3)",
+        crate::sweep::show_slip_scale(summary.slip_scale_m_per_s)
     );
     println!();
     println!("wrote {}", summary.output);

@@ -45,6 +45,9 @@ pub fn record(job_id: usize) -> SweepRecord {
         spin_torque: values(0.1),
         friction_utilisation: values(0.05),
         penetration_ratio: values(1e-3),
+        rolling_fraction: values(0.0),
+        precession_min: values(-1.0),
+        precession_max: values(-0.5),
     };
     SweepRecord {
         job_id,
@@ -77,6 +80,7 @@ pub fn record(job_id: usize) -> SweepRecord {
         analytic_pinned: vec![-0.7, 0.7],
         analytic_radius_to_clearance: 100.0,
         analytic_contact_stiffness: 1e6,
+        slip_scale: 1e-6,
         analytic_compliant_windows: vec![[0.018, 0.03, 0.5, 0.6]],
         analytic_compliant_window_case: vec![0.0],
         analytic_message: String::new(),
