@@ -95,6 +95,23 @@ impl Regime {
         }
     }
 
+    /// The system state of analysed contacts (the table of physics.md §4): that of their
+    /// states, and a whip in which a contact rolls on at least
+    /// [`MODULATED_WHIP_ROLLING_FRACTION`] of its samples is a modulated whip.
+    pub fn of_analyses(contacts: &[ContactAnalysis]) -> Regime {
+        let states: Vec<ContactRegime> = contacts.iter().map(|c| c.regime).collect();
+        let regime = Regime::of_contacts(&states);
+        if regime == Regime::Whip
+            && contacts
+                .iter()
+                .any(|c| c.regime.slips() && c.rolling_fraction >= MODULATED_WHIP_ROLLING_FRACTION)
+        {
+            Regime::ModulatedWhip
+        } else {
+            regime
+        }
+    }
+
     /// The system state of a set of contact states (the table of physics.md §4).
     pub fn of_contacts(contacts: &[ContactRegime]) -> Regime {
         let touching: Vec<ContactRegime> =
@@ -305,15 +322,7 @@ pub fn analyse(
             analyse_contact(&window, geometry, law.friction(), mean_spin, interval)
         })
         .collect();
-    let states: Vec<ContactRegime> = contacts.iter().map(|c| c.regime).collect();
-    let mut regime = Regime::of_contacts(&states);
-    if regime == Regime::Whip
-        && contacts
-            .iter()
-            .any(|c| c.regime.slips() && c.rolling_fraction >= MODULATED_WHIP_ROLLING_FRACTION)
-    {
-        regime = Regime::ModulatedWhip;
-    }
+    let regime = Regime::of_analyses(&contacts);
     let spin_torque = contacts.iter().map(|c| c.spin_torque.mean).sum();
     let touching: Vec<f64> = contacts
         .iter()

@@ -134,8 +134,7 @@ pub fn add_stats(total: &mut StepStats, more: &StepStats) {
 
 /// The system regime from the contact states (see [`SpeedResult::regime`]).
 pub fn system_regime(contacts: &[ContactAnalysis]) -> Regime {
-    let states: Vec<_> = contacts.iter().map(|c| c.regime).collect();
-    Regime::of_contacts(&states)
+    Regime::of_analyses(contacts)
 }
 
 /// Runs one job to its end or its first failure.
