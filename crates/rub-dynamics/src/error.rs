@@ -90,6 +90,19 @@ pub enum DynamicsError {
         /// Work done up to the failure.
         stats: StepStats,
     },
+    /// Every integrator failed, each after its restarts, from the last state any of them
+    /// reached (`ode::integrate`'s recovery).
+    #[error("every integrator failed; reached t = {time} s of {end_time} s: {failures}")]
+    AllMethodsFailed {
+        /// Time reached (s): the last accepted state of the run.
+        time: f64,
+        /// Requested end time (s).
+        end_time: f64,
+        /// Each method's last failure, in the order they were tried.
+        failures: String,
+        /// Work done by all of them.
+        stats: StepStats,
+    },
     /// The Newton matrix `I − h γ J` of the implicit method is singular.
     #[error("{solver}: singular iteration matrix at t = {time} s, h = {step:e} s")]
     SingularIterationMatrix {

@@ -399,6 +399,14 @@ pub(crate) fn error_norm(
 ///
 /// Output: `sink.on_sample` at `start_time + k·sample_interval` (including the start and,
 /// if it falls on the grid, the end), and `sink.on_event` at every located event.
+///
+/// A run that fails by a collapsed step, persistent rejections, a non-finite state or a
+/// singular iteration matrix is recovered from its last accepted state: the same method
+/// once more from a fresh start (BDF at order 1, every implicit method with a fresh
+/// Jacobian), then the other methods in turn ([`fallbacks`]). Each retry is recorded in
+/// [`Integration::method_reason`]; the run fails only when every method has failed
+/// ([`DynamicsError::AllMethodsFailed`]). An exhausted step budget is not recovered: it
+/// is shared by every method of the run.
 pub fn integrate<S: OdeSystem, K: StepSink>(
     system: &mut S,
     start_time: f64,
@@ -406,6 +414,28 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     end_time: f64,
     options: &IntegratorOptions,
     sink: &mut K,
+) -> Result<Integration> {
+    integrate_with(
+        system,
+        start_time,
+        initial_state,
+        end_time,
+        options,
+        sink,
+        true,
+    )
+}
+
+/// [`integrate`], with `recover = false` for the automatic mode's trial runs, whose
+/// failures are part of the choice.
+fn integrate_with<S: OdeSystem, K: StepSink>(
+    system: &mut S,
+    start_time: f64,
+    initial_state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    sink: &mut K,
+    recover: bool,
 ) -> Result<Integration> {
     options.validate()?;
     if initial_state.len() != system.dimension() {
@@ -428,16 +458,31 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
     let mut stats = StepStats::default();
     let mut switched_at = None;
     let mut method_reason = None;
+    let mut recovery = Recovery::new(recover, options);
     let solver = match options.method {
         Method::DormandPrince => {
             let mut stepper = DormandPrince::new(initial_state.len(), false);
-            driver.run(system, &mut stepper, sink, &mut stats, false)?;
-            SolverKind::DormandPrince
+            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+            recovery.finish(
+                first,
+                SolverKind::DormandPrince,
+                &mut driver,
+                system,
+                sink,
+                &mut stats,
+            )?
         }
         Method::Rodas => {
             let mut stepper = Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
-            driver.run(system, &mut stepper, sink, &mut stats, false)?;
-            SolverKind::Rodas
+            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+            recovery.finish(
+                first,
+                SolverKind::Rodas,
+                &mut driver,
+                system,
+                sink,
+                &mut stats,
+            )?
         }
         Method::Bdf => {
             let mut stepper = Bdf::new(
@@ -445,14 +490,28 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
                 IterationMatrix::for_system(system),
                 options.relative_tolerance,
             );
-            driver.run(system, &mut stepper, sink, &mut stats, false)?;
-            SolverKind::Bdf
+            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+            recovery.finish(
+                first,
+                SolverKind::Bdf,
+                &mut driver,
+                system,
+                sink,
+                &mut stats,
+            )?
         }
         Method::GeneralizedAlpha => {
             let mut stepper =
                 GeneralizedAlpha::new(system, options.spectral_radius, options.relative_tolerance)?;
-            driver.run(system, &mut stepper, sink, &mut stats, false)?;
-            SolverKind::GeneralizedAlpha
+            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+            recovery.finish(
+                first,
+                SolverKind::GeneralizedAlpha,
+                &mut driver,
+                system,
+                sink,
+                &mut stats,
+            )?
         }
         Method::Automatic => {
             let choice = automatic_choice(
@@ -470,26 +529,55 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
                     IterationMatrix::for_system(system),
                     options.relative_tolerance,
                 );
-                driver.run(system, &mut stepper, sink, &mut stats, false)?;
+                let first = driver.run(system, &mut stepper, sink, &mut stats, false);
                 method_reason = Some(reason);
-                SolverKind::Bdf
+                recovery.finish(
+                    first,
+                    SolverKind::Bdf,
+                    &mut driver,
+                    system,
+                    sink,
+                    &mut stats,
+                )?
             } else {
                 let mut stepper = DormandPrince::new(initial_state.len(), true);
-                let solver = match driver.run(system, &mut stepper, sink, &mut stats, true)? {
-                    RunEnd::Finished => SolverKind::DormandPrince,
-                    RunEnd::Stiff => {
+                let solver = match driver.run(system, &mut stepper, sink, &mut stats, true) {
+                    Ok(RunEnd::Finished) => SolverKind::DormandPrince,
+                    Err(error) => recovery.finish(
+                        Err(error),
+                        SolverKind::DormandPrince,
+                        &mut driver,
+                        system,
+                        sink,
+                        &mut stats,
+                    )?,
+                    Ok(RunEnd::Stiff) => {
                         let at = driver.time;
                         switched_at = Some(at);
                         let matrix = IterationMatrix::for_system(system);
                         let target = if choice.switch_to_bdf {
                             let mut implicit =
                                 Bdf::new(initial_state.len(), matrix, options.relative_tolerance);
-                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
-                            SolverKind::Bdf
+                            let first = driver.run(system, &mut implicit, sink, &mut stats, false);
+                            recovery.finish(
+                                first,
+                                SolverKind::Bdf,
+                                &mut driver,
+                                system,
+                                sink,
+                                &mut stats,
+                            )?
                         } else {
                             let mut implicit = Rodas4::new(initial_state.len(), matrix);
-                            driver.run(system, &mut implicit, sink, &mut stats, false)?;
-                            SolverKind::Rodas
+                            let first = driver.run(system, &mut implicit, sink, &mut stats, false);
+                            recovery.finish(
+                                first,
+                                SolverKind::Rodas,
+                                &mut driver,
+                                system,
+                                sink,
+                                &mut stats,
+                            )?
                         };
                         reason.push_str(&format!(
                             "; DP5's stiffness test fired (h·ρ > {STIFFNESS_THRESHOLD} on \
@@ -505,6 +593,16 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
             }
         }
     };
+    if !recovery.notes.is_empty() {
+        let notes = recovery.notes.join("; ");
+        method_reason = Some(match method_reason {
+            Some(reason) => format!("{reason}; recovered: {notes}"),
+            None => format!(
+                "{}: requested; recovered: {notes}",
+                recovery.requested.map_or("", |kind| kind.name())
+            ),
+        });
+    }
     Ok(Integration {
         time: driver.time,
         state: driver.state.clone(),
@@ -572,7 +670,15 @@ fn trial<S: OdeSystem>(
         method: Method::Bdf,
         ..*options
     };
-    let bdf = match integrate(system, time, state, trial_end, &bdf_options, &mut NullSink) {
+    let bdf = match integrate_with(
+        system,
+        time,
+        state,
+        trial_end,
+        &bdf_options,
+        &mut NullSink,
+        false,
+    ) {
         Ok(run) => run.stats,
         Err(error) => return (false, format!("{span}: bdf failed ({error})")),
     };
@@ -583,13 +689,14 @@ fn trial<S: OdeSystem>(
         max_steps: budget.max(1),
         ..*options
     };
-    match integrate(
+    match integrate_with(
         system,
         time,
         state,
         trial_end,
         &dopri_options,
         &mut NullSink,
+        false,
     ) {
         Ok(run) => {
             add(&run.stats);
@@ -722,6 +829,159 @@ fn spectral_radius<S: OdeSystem>(
         }
     }
     Some((log_growth / (POWER_ITERATIONS - POWER_ITERATIONS / 2) as f64).exp())
+}
+
+/// Fresh starts of one method after a failure, each granted only when the method got
+/// past the time of its previous failure; after that (or when it failed again where it
+/// failed before) the run moves on to the next method of [`fallbacks`].
+pub const MAX_RESTARTS: usize = 4;
+
+/// The methods tried, in turn, once `kind` has failed for good: an implicit method hands
+/// over to the other implicit one, then to DP5 (a step collapse of an implicit method is
+/// often a kink its error estimate cannot pass, which the explicit method steps across);
+/// DP5 hands over to the implicit methods (its step collapses under stiffness).
+pub fn fallbacks(kind: SolverKind) -> &'static [SolverKind] {
+    match kind {
+        SolverKind::Bdf => &[SolverKind::Rodas, SolverKind::DormandPrince],
+        SolverKind::Rodas => &[SolverKind::Bdf, SolverKind::DormandPrince],
+        SolverKind::DormandPrince => &[SolverKind::Rodas, SolverKind::Bdf],
+        SolverKind::GeneralizedAlpha => &[
+            SolverKind::Bdf,
+            SolverKind::Rodas,
+            SolverKind::DormandPrince,
+        ],
+    }
+}
+
+/// Failures that a fresh start or another method may get past (not a spent step budget,
+/// which every method of the run shares, nor a bad argument).
+fn recoverable(error: &DynamicsError) -> bool {
+    matches!(
+        error,
+        DynamicsError::StepSizeCollapse { .. }
+            | DynamicsError::TooManyRejections { .. }
+            | DynamicsError::NonFiniteState { .. }
+            | DynamicsError::SingularIterationMatrix { .. }
+    )
+}
+
+/// The recovery of [`integrate`]: restarts and method switches from the last accepted
+/// state, and the notes that say what was done.
+struct Recovery {
+    enabled: bool,
+    options: IntegratorOptions,
+    /// The method the run started with (for the notes of an explicitly requested one).
+    requested: Option<SolverKind>,
+    /// One sentence per restart or switch, in order.
+    notes: Vec<String>,
+}
+
+impl Recovery {
+    fn new(enabled: bool, options: &IntegratorOptions) -> Self {
+        Self {
+            enabled,
+            options: *options,
+            requested: None,
+            notes: Vec::new(),
+        }
+    }
+
+    /// Takes the outcome of `kind`'s run; on a recoverable failure restarts it and then
+    /// runs the [`fallbacks`] from the driver's last accepted state until one reaches the
+    /// end. Returns the method that finished.
+    fn finish<S: OdeSystem, K: StepSink>(
+        &mut self,
+        outcome: Result<RunEnd>,
+        kind: SolverKind,
+        driver: &mut Driver,
+        system: &mut S,
+        sink: &mut K,
+        stats: &mut StepStats,
+    ) -> Result<SolverKind> {
+        self.requested.get_or_insert(kind);
+        let mut error = match outcome {
+            Ok(_) => return Ok(kind),
+            Err(error) if self.enabled && recoverable(&error) => error,
+            Err(error) => return Err(error),
+        };
+        let mut current = kind;
+        let mut chain = fallbacks(kind).iter().copied();
+        let mut restarts = 0;
+        let mut failed_at = f64::NEG_INFINITY;
+        let mut failures = Vec::new();
+        loop {
+            let at = driver.time;
+            if restarts < MAX_RESTARTS && at > failed_at {
+                restarts += 1;
+                failed_at = at;
+                let fresh = match current {
+                    SolverKind::Bdf => " at order 1 with a fresh Jacobian",
+                    SolverKind::DormandPrince => "",
+                    _ => " with a fresh Jacobian",
+                };
+                self.notes.push(format!(
+                    "{error}; {} restarted from t = {at} s{fresh}",
+                    current.name()
+                ));
+            } else {
+                failures.push(error.to_string());
+                let Some(next) = chain.next() else {
+                    return Err(DynamicsError::AllMethodsFailed {
+                        time: at,
+                        end_time: driver.end_time,
+                        failures: failures.join("; "),
+                        stats: *stats,
+                    });
+                };
+                self.notes
+                    .push(format!("{error}; {} from t = {at} s", next.name()));
+                current = next;
+                restarts = 0;
+                failed_at = f64::NEG_INFINITY;
+            }
+            // A fresh step-size guess at the restart state.
+            driver.step = 0.0;
+            match self.run(current, driver, system, sink, stats) {
+                Ok(()) => return Ok(current),
+                Err(next_error) if recoverable(&next_error) => error = next_error,
+                Err(next_error) => return Err(next_error),
+            }
+        }
+    }
+
+    /// One run of `kind` from the driver's state to the end (no stiffness test).
+    fn run<S: OdeSystem, K: StepSink>(
+        &self,
+        kind: SolverKind,
+        driver: &mut Driver,
+        system: &mut S,
+        sink: &mut K,
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        let dimension = driver.state.len();
+        let tolerance = self.options.relative_tolerance;
+        match kind {
+            SolverKind::DormandPrince => {
+                let mut stepper = DormandPrince::new(dimension, false);
+                driver.run(system, &mut stepper, sink, stats, false)?;
+            }
+            SolverKind::Rodas => {
+                let mut stepper = Rodas4::new(dimension, IterationMatrix::for_system(system));
+                driver.run(system, &mut stepper, sink, stats, false)?;
+            }
+            SolverKind::Bdf => {
+                let matrix = IterationMatrix::for_system(system);
+                let mut stepper = Bdf::new(dimension, matrix, tolerance);
+                driver.run(system, &mut stepper, sink, stats, false)?;
+            }
+            SolverKind::GeneralizedAlpha => {
+                let radius = self.options.spectral_radius;
+                let mut stepper = GeneralizedAlpha::new(system, radius, tolerance)?;
+                driver.run(system, &mut stepper, sink, stats, false)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 enum RunEnd {
