@@ -748,6 +748,181 @@ impl ModelScales {
     }
 }
 
+/// Lateral scales of a system that the value ranges of [`check_value_ranges`] are
+/// relative to: the largest displacement stiffness `K_s` (N/m) and mass `M_s` (kg) on the
+/// diagonals of the coupled model.
+fn lateral_scales(system: &rub_model::System) -> (f64, f64) {
+    let coupled = system.coupled();
+    let mut stiffness = 0.0_f64;
+    let mut mass = 0.0_f64;
+    for (idx, kind) in coupled.dof_kinds.iter().enumerate() {
+        if *kind == rub_model::DofKind::Displacement {
+            stiffness = stiffness
+                .max(coupled.stiffness[0][(idx, idx)])
+                .max(coupled.stiffness[1][(idx, idx)]);
+            mass = mass.max(coupled.mass[(idx, idx)]);
+        }
+    }
+    (stiffness, mass)
+}
+
+/// Contact stiffness range relative to the model's lateral stiffness scale `K_s`: the
+/// stiffness at one clearance of penetration, `n k C_min^{n−1}` (N/m), must lie in
+/// `[1e-6, 1e12] × K_s`. Below it the contact is a cobweb a rotor passes through
+/// (penetrations of 1e6 clearances); above it the contact's frequency is 1e6 × the
+/// model's, and every integrator's step collapses. The default is 100 × `K_s`.
+pub const CONTACT_STIFFNESS_RANGE: (f64, f64) = (1e-6, 1e12);
+
+/// Largest support or coupling damping relative to the model's damping scale
+/// `2 √(K_s M_s)` (critical damping of its stiffest and heaviest coordinate): a damping
+/// ratio of 1e6 there. Above it the damping terms swamp the mass and stiffness terms in
+/// the state matrix by more than double precision can resolve (1e308 overflows it).
+pub const MAX_DAMPING_RATIO: f64 = 1e6;
+
+/// Refuses values that break an engine though each is finite and of the right sign:
+/// a contact stiffness outside [`CONTACT_STIFFNESS_RANGE`], a support or coupling
+/// damping above [`MAX_DAMPING_RATIO`], a largest step too short for the step budget
+/// ([`check_max_step`]). Called by `validate` on the built system.
+pub(crate) fn check_value_ranges(
+    file: &crate::schema::ConfigFile,
+    system: &rub_model::System,
+    law: &ContactLawSpec,
+    simulate: Option<&SimulateSettings>,
+) -> Result<()> {
+    let (stiffness_scale, mass_scale) = lateral_scales(system);
+    if let Some(stiffness) = law.stiffness {
+        let clearance = system
+            .contacts()
+            .iter()
+            .map(|c| c.clearance)
+            .fold(f64::INFINITY, f64::min);
+        let linear = law.exponent * stiffness * clearance.powf(law.exponent - 1.0);
+        let (low, high) = CONTACT_STIFFNESS_RANGE;
+        if stiffness_scale > 0.0
+            && clearance.is_finite()
+            && !(linear >= low * stiffness_scale && linear <= high * stiffness_scale)
+        {
+            let at_clearance = if law.exponent == 1.0 {
+                String::new()
+            } else {
+                format!(
+                    " (n k C_min^(n-1) = {} N/m at C_min = {} m)",
+                    linear.shown(),
+                    clearance.shown()
+                )
+            };
+            return Err(invalid(
+                "contact_law.normal_stiffness_n_per_m",
+                stiffness,
+                &format!(
+                    "must give a contact stiffness{at_clearance} within [{}, {}] x the model's \
+                     largest lateral stiffness ({} N/m), i.e. [{}, {}] N/m",
+                    low.shown(),
+                    high.shown(),
+                    stiffness_scale.shown(),
+                    (low * stiffness_scale).shown(),
+                    (high * stiffness_scale).shown()
+                ),
+            ));
+        }
+    }
+    let damping_scale = 2.0 * (stiffness_scale * mass_scale).sqrt();
+    if damping_scale > 0.0 {
+        let limit = MAX_DAMPING_RATIO * damping_scale;
+        let mut dampers: Vec<(String, Option<f64>)> = Vec::new();
+        for (name, body) in [("rotor", &file.rotor), ("stator", &file.stator)] {
+            for (idx, support) in body.supports.iter().enumerate() {
+                let path = format!("{name}.supports[{idx}]");
+                dampers.push((
+                    format!("{path}.damping_n_s_per_m"),
+                    support.damping_n_s_per_m,
+                ));
+                dampers.push((
+                    format!("{path}.damping_x_n_s_per_m"),
+                    support.damping_x_n_s_per_m,
+                ));
+                dampers.push((
+                    format!("{path}.damping_y_n_s_per_m"),
+                    support.damping_y_n_s_per_m,
+                ));
+            }
+        }
+        for (idx, coupling) in file.couplings.iter().enumerate() {
+            let path = format!("couplings[{idx}]");
+            dampers.push((
+                format!("{path}.damping_n_s_per_m"),
+                coupling.damping_n_s_per_m,
+            ));
+            dampers.push((
+                format!("{path}.damping_x_n_s_per_m"),
+                coupling.damping_x_n_s_per_m,
+            ));
+            dampers.push((
+                format!("{path}.damping_y_n_s_per_m"),
+                coupling.damping_y_n_s_per_m,
+            ));
+        }
+        for (path, value) in dampers {
+            if let Some(value) = value.filter(|v| *v > limit) {
+                return Err(invalid(
+                    &path,
+                    value,
+                    &format!(
+                        "must be <= {} x the model's damping scale 2 sqrt(K_s M_s) = {} N.s/m \
+                         (K_s = {} N/m, M_s = {} kg: its largest lateral stiffness and mass), \
+                         i.e. <= {} N.s/m",
+                        MAX_DAMPING_RATIO.shown(),
+                        damping_scale.shown(),
+                        stiffness_scale.shown(),
+                        mass_scale.shown(),
+                        limit.shown()
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some(settings) = simulate {
+        if let (Some(max_step), Some(duration)) = (settings.max_step, settings.duration) {
+            let budget = settings
+                .max_steps
+                .unwrap_or(rub_dynamics::IntegratorOptions::default().max_steps);
+            check_max_step(
+                "simulate.max_step_s",
+                max_step,
+                ("simulate.duration_s", duration),
+                budget,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// `max_step ≥ span / max_steps`: a largest step shorter than that cannot reach the end
+/// of a span (s) within the step budget, which every method of a run shares; the floor
+/// the integrators allow a step (`1e-12 × span`) is below it, since `max_steps ≤ 1e12`.
+pub fn check_max_step(
+    path: &str,
+    max_step: f64,
+    (span_name, span): (&str, f64),
+    max_steps: usize,
+) -> Result<()> {
+    let floor = span / max_steps as f64;
+    if max_step < floor {
+        return Err(invalid(
+            path,
+            max_step,
+            &format!(
+                "must be >= {span_name} / max_steps = {} s / {} = {} s: shorter steps cannot \
+                 reach the end within the step budget",
+                span.shown(),
+                (max_steps as f64).shown(),
+                floor.shown()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Computes the [`ModelScales`] of a case.
 pub fn model_scales(case: &crate::Case) -> Result<ModelScales> {
     let coupled = case.system.coupled();

@@ -70,6 +70,16 @@ pub struct RossImport {
 /// Cross-coupled coefficients this small against the direct ones are round-off.
 const CROSS_COUPLING_NOISE: f64 = 1e-9;
 
+/// Largest shaft element length or diameter accepted from a ROSS file (m): the longest
+/// turbine-generator trains are some 50 m long, so a larger value is a unit or typing
+/// error, and its square or fourth power (areas, second moments) leaves the range the
+/// eigenproblem can hold.
+pub const MAX_ROSS_DIMENSION_M: f64 = 1e3;
+
+/// Longest `ross_version` string accepted (characters); it is written into a comment of
+/// the generated config.
+const MAX_VERSION_CHARS: usize = 64;
+
 /// First line of the template block the user fills in.
 pub const TEMPLATE_BEGIN: &str = "# >>> TO FILL IN: stator and contacts";
 /// Last line of the template block.
@@ -98,12 +108,22 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
     let root: Table = text
         .parse()
         .map_err(|error: toml::de::Error| ConfigError::Parse {
-            message: format!(
-                "not a ROSS rotor file: TOML syntax error: {}",
-                error.message().trim()
-            ),
+            message: toml_error(text, &error),
         })?;
     let ross_version = match root.get("ross_version") {
+        Some(Value::String(version))
+            if version.chars().count() > MAX_VERSION_CHARS
+                || version.chars().any(char::is_control) =>
+        {
+            return Err(invalid(
+                "ross_version",
+                format!("{version:?}"),
+                &format!(
+                    "must be one line of at most {MAX_VERSION_CHARS} printable characters \
+                     (a version such as \"2.3.0\")"
+                ),
+            ))
+        }
         Some(Value::String(version)) => version.clone(),
         Some(other) => return Err(invalid("ross_version", other, "must be a string")),
         None => "unknown".to_string(),
@@ -251,7 +271,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         let path = quoted(table_name);
         disk_files.push(DiskFile {
             station_m: station_of(table_name, require(table, &path, "n")?)?,
-            mass_kg: number(table, &path, "m")?,
+            mass_kg: positive_number(table, &path, "m")?,
             diametral_inertia_kg_m2: Some(number(table, &path, "Id")?),
             polar_inertia_kg_m2: Some(number(table, &path, "Ip")?),
         });
@@ -361,6 +381,21 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                 ));
             }
         }
+        for (name, value) in [
+            ("kxx", stiffness_x),
+            ("kyy", stiffness_y),
+            ("cxx", damping_x),
+            ("cyy", damping_y),
+        ] {
+            if value < 0.0 {
+                return Err(invalid(
+                    &format!("{path}.{name}"),
+                    value,
+                    "must be >= 0: rubsim's supports are springs and dampers to ground, \
+                     which a negative direct coefficient is not",
+                ));
+            }
+        }
         let isotropic = stiffness_x == stiffness_y && damping_x == damping_y;
         supports.push(SupportFile {
             station_m: Some(station_of(table_name, require(table, &path, "n")?)?),
@@ -398,8 +433,8 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
 
 fn read_shaft_element(key: &str, table: &Table) -> Result<ShaftElement> {
     let path = quoted(key);
-    let length = positive_number(table, &path, "L")?;
-    let outer_left = positive_number(table, &path, "odl")?;
+    let length = dimension(table, &path, "L")?;
+    let outer_left = dimension(table, &path, "odl")?;
     let outer_right = optional_number(table, &path, "odr")?.unwrap_or(outer_left);
     let inner_left = optional_number(table, &path, "idl")?.unwrap_or(0.0);
     let inner_right = optional_number(table, &path, "idr")?.unwrap_or(inner_left);
@@ -546,6 +581,44 @@ fn positive_number(table: &Table, path: &str, name: &str) -> Result<f64> {
         return Err(invalid(&key, value, "must be > 0"));
     }
     Ok(value)
+}
+
+/// A length or diameter (m): `> 0` and at most [`MAX_ROSS_DIMENSION_M`].
+fn dimension(table: &Table, path: &str, name: &str) -> Result<f64> {
+    let value = positive_number(table, path, name)?;
+    if value > MAX_ROSS_DIMENSION_M {
+        return Err(invalid(
+            &format!("{path}.{name}"),
+            value,
+            &format!(
+                "must be <= {MAX_ROSS_DIMENSION_M:e} m (ROSS lengths are in metres; no rotor \
+                 is longer)"
+            ),
+        ));
+    }
+    Ok(value)
+}
+
+/// A TOML error of a ROSS file with its line and, for a duplicate key, the key.
+fn toml_error(text: &str, error: &toml::de::Error) -> String {
+    let message = error.message().trim();
+    let Some(span) = error.span() else {
+        return format!("not a ROSS rotor file: TOML syntax error: {message}");
+    };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let key = if message.contains("duplicate key") {
+        let end = span.end.clamp(start, text.len());
+        let key = text[start..end].trim();
+        if key.is_empty() || message.contains(key) {
+            String::new()
+        } else {
+            format!(" `{}`", key.chars().take(80).collect::<String>())
+        }
+    } else {
+        String::new()
+    };
+    format!("not a ROSS rotor file: TOML syntax error at line {line}: {message}{key}")
 }
 
 fn optional_number(table: &Table, path: &str, name: &str) -> Result<Option<f64>> {
@@ -819,5 +892,71 @@ G_s = 81200000000.0
             error.contains("shear_method_calc = \"hutchinson\""),
             "{error}"
         );
+    }
+
+    const DISK_AND_BEARING: &str = r#"
+[DiskElement_0]
+n = 1
+m = 2.0
+Id = 0.01
+Ip = 0.02
+[BearingElement_0]
+n = 0
+kxx = 1e6
+cxx = 10.0
+"#;
+
+    fn rotor(edit: impl Fn(&str) -> String) -> String {
+        edit(&format!("{ELEMENT}{DISK_AND_BEARING}"))
+    }
+
+    #[test]
+    fn values_that_break_the_model_are_refused_by_element_and_field() {
+        assert!(import_ross(&rotor(|t| t.to_string()), &options()).is_ok());
+        let cases = [
+            (
+                rotor(|t| t.replace("m = 2.0", "m = 0.0")),
+                "DiskElement_0.m = 0: must be > 0",
+            ),
+            (
+                rotor(|t| t.replace("kxx = 1e6", "kxx = -1e6")),
+                "BearingElement_0.kxx = -1e6: must be >= 0",
+            ),
+            (
+                rotor(|t| t.replace("cxx = 10.0", "cxx = -10.0")),
+                "BearingElement_0.cxx = -10: must be >= 0",
+            ),
+            (
+                rotor(|t| t.replace("L = 0.25", "L = 1e300")),
+                "\"ShaftElement_Shaft Element 0\".L = 1e300: must be <= 1e3 m",
+            ),
+            (
+                format!(
+                    "ross_version = \"2.3.0\\nschema_version = 9\"\n{}",
+                    rotor(|t| t.to_string())
+                ),
+                "ross_version = \"2.3.0\\nschema_version = 9\": must be one line",
+            ),
+        ];
+        for (text, expected) in cases {
+            let error = import_ross(&text, &options()).unwrap_err().to_string();
+            assert!(error.starts_with(expected), "{error}\nexpected: {expected}");
+        }
+    }
+
+    #[test]
+    fn toml_errors_carry_their_line_and_a_duplicate_key_its_name() {
+        let text = rotor(|t| t.replace("kxx = 1e6\n", "kxx = 1e6\nkxx = 2e6\n"));
+        let line = text.lines().position(|l| l == "kxx = 2e6").unwrap() + 1;
+        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        assert!(
+            error.contains(&format!("TOML syntax error at line {line}: duplicate key")),
+            "{error}"
+        );
+        assert!(error.contains("kxx"), "{error}");
+        let error = import_ross("a = 1\nb = = 2\n", &options())
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("at line 2:"), "{error}");
     }
 }

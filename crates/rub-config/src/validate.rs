@@ -271,6 +271,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             )?;
         }
     }
+    crate::dynamics::check_value_ranges(file, &system, &contact_law, simulate.as_ref())?;
     let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
     if let Some(settings) = &simulate {
         // Generalised-α integrates (q, q̇) only: no bristle or spin state.

@@ -391,6 +391,18 @@ pub fn run_case_observed(
         other => InputError(format!("simulate: {other}")),
     })?;
     let duration = settings.duration.unwrap_or(10.0 * scales.decay_time());
+    if let (Some(max_step), None) = (settings.max_step, settings.duration) {
+        // With duration_s given the loader checked this already.
+        rub_config::dynamics::check_max_step(
+            "simulate.max_step_s",
+            max_step,
+            ("the default duration (10 decay times)", duration),
+            settings
+                .max_steps
+                .unwrap_or(IntegratorOptions::default().max_steps),
+        )
+        .map_err(|e| InputError(e.to_string()))?;
+    }
     let window = settings
         .analysis_window
         .unwrap_or(rub_config::dynamics::DEFAULT_WINDOW_FRACTION * duration)
