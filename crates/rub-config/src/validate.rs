@@ -271,6 +271,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             )?;
         }
     }
+    crate::dynamics::check_value_ranges(file, &system, &contact_law, simulate.as_ref())?;
     let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
     if contact_law.friction == crate::dynamics::FrictionKind::Coulomb {
         // Set-valued friction has no smooth right-hand side: only the event-driven
