@@ -48,6 +48,9 @@ fn record(job_id: usize) -> SweepRecord {
         spin_torque: values(0.1),
         friction_utilisation: values(0.05),
         penetration_ratio: values(1e-3),
+        rolling_fraction: vec![0.0; N_SPEEDS],
+        precession_min: values(-0.11),
+        precession_max: values(-0.09),
     };
     SweepRecord {
         job_id,
@@ -71,6 +74,7 @@ fn record(job_id: usize) -> SweepRecord {
         rhs_calls: values(700.0),
         solver: vec!["bdf".to_string(); N_SPEEDS],
         method_reason: vec![String::new(); N_SPEEDS],
+        slip_scale: 8e-6,
         contacts: vec![contact; N_CONTACTS],
         spectrum: (0..N_SPEEDS * BINS).map(|k| k as f64 * 1e-6).collect(),
         spectrum_bins: BINS,

@@ -1124,7 +1124,11 @@ fn whirl_margin(model: &SteadyModel, solution: &SteadySolution) -> Result<f64> {
 /// regularised model when there is one; for the exact-friction branches, whose
 /// continuation locates every label change and puts the boundary solution on both sides
 /// of it, the midpoint of the two points.
-fn change_spin(model: &mut Option<&mut SteadyModel>, a: &SteadySolution, b: &SteadySolution) -> f64 {
+fn change_spin(
+    model: &mut Option<&mut SteadyModel>,
+    a: &SteadySolution,
+    b: &SteadySolution,
+) -> f64 {
     match model {
         Some(model) => label_change(model, a, b),
         None => 0.5 * (a.spin + b.spin),
@@ -1226,7 +1230,8 @@ fn jumps(
                 .position(|pair| whirl(pair[0]) && !whirl(pair[1]));
             match change {
                 Some(k) => {
-                    let spin = change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
+                    let spin =
+                        change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
                     up.push(PredictedJump {
                         spin,
                         branch: segment.branch,
@@ -1259,7 +1264,8 @@ fn jumps(
                 .rposition(|pair| whip(pair[1]) && !whip(pair[0]));
             match change {
                 Some(k) => {
-                    let spin = change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
+                    let spin =
+                        change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
                     down.push(PredictedJump {
                         spin,
                         branch: segment.branch,

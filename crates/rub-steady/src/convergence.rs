@@ -262,7 +262,7 @@ fn scaled_slip(law: &ContactLaw, factor: f64) -> Result<Option<ContactLaw>> {
             stribeck_speed,
             static_to_kinetic,
         },
-        FrictionLaw::ElasticPlastic { .. } => return Ok(None),
+        FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => return Ok(None),
     };
     Ok(Some(ContactLaw::new(*law.normal(), friction)?))
 }
