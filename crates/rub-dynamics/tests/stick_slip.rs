@@ -322,12 +322,14 @@ fn black_case_a_inside_the_window_sticks_on_the_rolling_whirl() {
 /// Above the window (0.035) the rolling start breaks away and the orbit settles on whip
 /// precessing near the band edge `W₁ = 1.51169` (within 1 %, as the regularised run),
 /// a stick–slip whip: the contact still re-sticks for parts of each cycle, so switches
-/// keep coming while the window is labelled slipping.
+/// keep coming while the window is labelled slipping, and the system state is a
+/// modulated whip (physics.md §4: it rolls on more than 1 % of its samples).
 #[test]
 fn black_case_a_above_the_window_whips() {
     let (analysis, _, switches) = black_run(0.035, 400.0);
     let contact = &analysis.contacts[0];
-    assert_eq!(analysis.regime, Regime::Whip);
+    assert_eq!(analysis.regime, Regime::ModulatedWhip);
+    assert!(contact.rolling_fraction > 0.01 && contact.rolling_fraction < 0.5);
     assert_eq!(contact.regime, ContactRegime::SlippingForward);
     assert!(
         (contact.mean_precession.abs() - WHIP_ROOT).abs() < 0.01 * WHIP_ROOT,

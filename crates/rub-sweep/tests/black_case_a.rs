@@ -156,9 +156,9 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
                 // Rolling: ω = −ΩR/|d| with the measured |d|.
                 assert!(contact.rolling_error < 1e-3, "{contact:?}");
             } else if speed.spin > WINDOW_HIGH * 1.02 {
-                assert_eq!(
-                    speed.regime,
-                    Regime::Whip,
+                // Whip, steady or modulated (it re-sticks for part of each cycle).
+                assert!(
+                    matches!(speed.regime, Regime::Whip | Regime::ModulatedWhip),
                     "{:?} at {}",
                     sweep.direction,
                     speed.spin

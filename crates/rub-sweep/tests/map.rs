@@ -108,7 +108,11 @@ fn results_do_not_depend_on_the_thread_count_and_resume_and_shards_agree() {
     // The numbers are physical: rolling at 0.024 and 0.028, whip at 0.032 (μ = 0.3).
     let regimes: Vec<Regime> = one[0].speeds.iter().map(|s| s.regime).collect();
     assert_eq!(regimes[0], Regime::Whirl, "{:?}", one[0].regimes());
-    assert_eq!(regimes[2], Regime::Whip, "{:?}", one[0].regimes());
+    assert!(
+        matches!(regimes[2], Regime::Whip | Regime::ModulatedWhip),
+        "{:?}",
+        one[0].regimes()
+    );
     assert_eq!(one[0].speeds[0].spectrum.len(), 32);
 }
 
@@ -148,7 +152,10 @@ fn jumps_are_none_without_whirl_and_zero_hysteresis_is_reported() {
     let report = jump_report(0, Some(up), Some(down));
     let jump_up = report.jump_up.expect("up sweep leaves whirl");
     let jump_down = report.jump_down.expect("down sweep re-enters whirl");
-    assert_eq!(jump_up.non_whirl_regime, Regime::Whip);
+    assert!(matches!(
+        jump_up.non_whirl_regime,
+        Regime::Whip | Regime::ModulatedWhip
+    ));
     assert_eq!(
         jump_up.midpoint,
         0.5 * (jump_up.whirl_spin + jump_up.non_whirl_spin)

@@ -15,9 +15,14 @@ fn scratch(name: &str) -> PathBuf {
 fn coulomb_case() -> String {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let text = std::fs::read_to_string(repo.join("configs/black-case-a.toml")).unwrap();
+    // Every slip-scale key goes: set-valued friction has none.
+    let text: String = text
+        .lines()
+        .filter(|line| !line.trim_start().starts_with("slip_scale"))
+        .map(|line| format!("{line}\n"))
+        .collect();
     let text = text
         .replace("friction_law = \"tanh\"", "friction_law = \"coulomb\"")
-        .replace("slip_scale_relative = 1.0e-3\n", "")
         .replace("method = \"bdf\"", "method = \"automatic\"")
         .replace("duration_s = 600.0", "duration_s = 60.0")
         .replace("analysis_window_s = 240.0", "analysis_window_s = 20.0");

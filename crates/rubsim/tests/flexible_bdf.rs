@@ -28,6 +28,9 @@ fn full_model_at_whip_onset(label: &str, method: &str) -> serde_json::Value {
             // 20 µs: 1e5 times past the old collapse at 2.2e-10 s, ~1 s of debug time.
             "duration_s = 0.3" => "duration_s = 2.0e-5\nsample_interval_s = 2.5e-7",
             "analysis_window_s = 0.1" => "analysis_window_s = 1.0e-5",
+            // The v_ε of the run the collapse was found in (1e-3 ΩR at Ω = 7), not the
+            // study's one for its sweep range.
+            "slip_scale_m_per_s = 3.0e-5" => "slip_scale_m_per_s = 7.0e-5",
             other => other,
         };
         config.push_str(line);
@@ -37,7 +40,9 @@ fn full_model_at_whip_onset(label: &str, method: &str) -> serde_json::Value {
     // 0.3 s full-model run in the suite.
     assert!(config.contains(method) && !config.contains("reduction_cutoff"));
     assert!(
-        config.contains("duration_s = 2.0e-5") && config.contains("analysis_window_s = 1.0e-5")
+        config.contains("duration_s = 2.0e-5")
+            && config.contains("analysis_window_s = 1.0e-5")
+            && config.contains("slip_scale_m_per_s = 7.0e-5")
     );
     let path = dir.join(format!("flex-full-{label}.toml"));
     std::fs::write(&path, config).unwrap();
