@@ -31,6 +31,11 @@ pub enum SlipScale {
     Relative(f64),
 }
 
+/// `start_imperfection_rad` of `[simulate]` and `[sweep]` when it is not given (rad):
+/// contacts 2.. of a start are rotated by it (physics.md §4.1), so rounding does not carry a
+/// symmetric unstable state.
+pub const DEFAULT_START_IMPERFECTION: f64 = 1e-6;
+
 /// `[contact_law] friction_law` when it is not given (docs/config.md).
 pub const DEFAULT_FRICTION_LAW: &str = "tanh";
 
@@ -151,6 +156,9 @@ pub struct SimulateSettings {
     pub analysis_window: Option<f64>,
     /// Initial condition.
     pub initial_state: InitialState,
+    /// Start imperfection ε (rad, >= 0): contacts 2.. of a rolling start are rotated by ε,
+    /// those of a rest start displaced by `(1 + ε)` times (physics.md §4.1); 0 = symmetric.
+    pub start_imperfection: f64,
     /// Integrator choice.
     pub method: Method,
     /// ρ∞ of [`Method::GeneralizedAlpha`] (0.8 unless given; read by no other method).
@@ -583,6 +591,11 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         duration,
         analysis_window,
         initial_state,
+        start_imperfection: non_negative(
+            &format!("{section}.start_imperfection_rad"),
+            file.start_imperfection_rad
+                .unwrap_or(DEFAULT_START_IMPERFECTION),
+        )?,
         method,
         spectral_radius,
         relative_tolerance,

@@ -239,6 +239,7 @@ pub fn resolved_toml(case: &Case) -> String {
                 simulate.reduction_static_order = Some(order as i64);
             }
         }
+        simulate.start_imperfection_rad = Some(resolved.start_imperfection);
         // ρ∞ written out with the method that reads it.
         if resolved.method == rub_dynamics::Method::GeneralizedAlpha {
             simulate.spectral_radius = Some(resolved.spectral_radius);
@@ -260,6 +261,7 @@ pub fn resolved_toml(case: &Case) -> String {
         sweep.directions.get_or_insert_with(|| "up-down".into());
         sweep.mode.get_or_insert_with(|| "stepped".into());
         sweep.start.get_or_insert_with(|| "rolling".into());
+        sweep.start_imperfection_rad = Some(resolved.start_imperfection);
         let steps = settings.up_speeds.len().max(settings.down_speeds.len());
         sweep.spin_steps.get_or_insert(steps as i64);
     }
@@ -278,6 +280,15 @@ pub fn resolved_toml(case: &Case) -> String {
         }
     }
     toml::to_string(&file).expect("mirror structs serialise")
+}
+
+/// `[sweep] start_imperfection_rad` as recorded in a resolved config (`resolved_toml`);
+/// `None` when the text does not parse or records none (a file written before the key).
+pub fn recorded_sweep_imperfection(resolved_config: &str) -> Option<f64> {
+    parse_file(resolved_config)
+        .ok()?
+        .sweep?
+        .start_imperfection_rad
 }
 
 /// The config error for a modal-reduction cut-off below every mode of the model (the

@@ -452,6 +452,10 @@ pub struct SimulateFile {
     /// For "rest": displacement of contact 1 as a fraction of its clearance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub initial_offset_fraction: Option<f64>,
+    /// Start imperfection ε (rad, >= 0, default 1e-6; 0 = exactly symmetric start):
+    /// contacts 2.. start rotated by ε ("rolling") or displaced by (1 + ε) times ("rest").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_imperfection_rad: Option<f64>,
     /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf",
     /// "generalized-alpha".
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -557,6 +561,11 @@ pub struct SweepFile {
     /// Relative displacement at the contacts of a "rest" start (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_perturbation_m: Option<f64>,
+    /// Start imperfection ε of the first speed (rad, >= 0, default 1e-6; 0 = exactly
+    /// symmetric start): contacts 2.. start rotated by ε ("rolling", "steady" fallback) or
+    /// displaced by (1 + ε) times ("rest").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_imperfection_rad: Option<f64>,
     /// Bins of the stored full spectrum per speed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spectrum_bins: Option<i64>,

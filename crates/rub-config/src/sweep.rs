@@ -146,6 +146,9 @@ pub struct SweepConfig {
     pub axes: Vec<ParameterAxis>,
     /// Whether the relative slip scale is taken at the lowest speed.
     pub slip_reference_spin: f64,
+    /// `start_imperfection_rad` as resolved (rad): already folded into `settings.start`
+    /// (physics.md §4.1); kept for the resolved config.
+    pub start_imperfection: f64,
 }
 
 /// `[sweep] spin_min_*` and `spin_max_*` (rad/s), validated `0 < min < max`.
@@ -306,6 +309,11 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         file.record_window_s.unwrap_or(decay),
     )?;
     let steady_prediction = file.steady_prediction.unwrap_or(true);
+    let start_imperfection = crate::validate::non_negative(
+        "sweep.start_imperfection_rad",
+        file.start_imperfection_rad
+            .unwrap_or(crate::dynamics::DEFAULT_START_IMPERFECTION),
+    )?;
     let start = match file.start.as_deref() {
         None | Some("rolling") | Some("steady") => {
             let n_c = case.system.contacts().len();
@@ -322,6 +330,14 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
                     crate::validate::finite(&format!("sweep.start_phases_deg[{idx}]"), *phase)?
                         .to_radians(),
                 );
+            }
+            // Contacts 2.. rotated by the start imperfection (physics.md §4.1); with ε = 0
+            // and no phases given the start stays the exactly symmetric one.
+            if start_imperfection > 0.0 && n_c > 1 {
+                phases.resize(n_c, 0.0);
+                for phase in phases.iter_mut().skip(1) {
+                    *phase += start_imperfection;
+                }
             }
             if file.start.as_deref() == Some("steady") {
                 if file.steady_prediction == Some(false) {
@@ -350,6 +366,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
                 file.rest_perturbation_m
                     .unwrap_or(0.5 * scales.min_clearance),
             )?,
+            imperfection: start_imperfection,
         },
         Some(other) => {
             return Err(invalid(
@@ -408,6 +425,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         },
         axes,
         slip_reference_spin: spin_min,
+        start_imperfection,
     })
 }
 

@@ -38,7 +38,7 @@ pub struct TransientConfig {
 }
 
 /// Keys of `[sweep]` that only a stepped or ramped sweep reads, with whether each is set.
-fn stepped_keys(file: &SweepFile) -> [(&'static str, bool); 14] {
+fn stepped_keys(file: &SweepFile) -> [(&'static str, bool); 15] {
     [
         ("spin_steps", file.spin_steps.is_some()),
         ("up_start_rad_per_s", file.up_start_rad_per_s.is_some()),
@@ -54,6 +54,10 @@ fn stepped_keys(file: &SweepFile) -> [(&'static str, bool); 14] {
         ("start", file.start.is_some()),
         ("start_phases_deg", !file.start_phases_deg.is_empty()),
         ("rest_perturbation_m", file.rest_perturbation_m.is_some()),
+        (
+            "start_imperfection_rad",
+            file.start_imperfection_rad.is_some(),
+        ),
         ("spectrum_bins", file.spectrum_bins.is_some()),
         (
             "spectrum_max_rad_per_s",

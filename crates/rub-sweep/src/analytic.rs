@@ -277,16 +277,25 @@ pub(crate) fn rolling_orbit(
     Ok(real.physical_state(&orbit.coordinates, orbit.precession))
 }
 
-/// The minimum-norm physical displacement with relative contact displacement `d_j =
-/// perturbation` (m) along +x at every contact, zero velocity; inside the reduced space
-/// of `model` when it is reduced.
+/// The minimum-norm physical displacement with relative contact displacement `d_1 =
+/// perturbation` (m) along +x at contact 1 and `d_j = (1 + imperfection) perturbation` at
+/// contacts 2.., zero velocity; inside the reduced space of `model` when it is reduced.
 pub(crate) fn perturbed_rest(
     system: &System,
     perturbation: f64,
+    imperfection: f64,
     model: &rub_dynamics::EquationsOfMotion,
 ) -> Result<Vec<f64>, String> {
     let real = system.coupled().real_form();
-    let target = vec![perturbation; system.contacts().len()];
+    let target: Vec<f64> = (0..system.contacts().len())
+        .map(|j| {
+            if j == 0 {
+                perturbation
+            } else {
+                (1.0 + imperfection) * perturbation
+            }
+        })
+        .collect();
     real.rest_displacement(&target, model.reduction_basis())
         .ok_or_else(|| {
             "contact maps are linearly dependent: cannot place the start perturbation".to_string()

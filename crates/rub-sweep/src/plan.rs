@@ -91,11 +91,15 @@ pub enum SweepMode {
 /// Where a sweep starts, at its first speed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StartState {
-    /// At rest except for a displacement `d = perturbation` (m) along +x at every contact
-    /// (minimum-norm displacement of the coordinates), zero velocity.
+    /// At rest except for a displacement `d = perturbation` (m) along +x at contact 1 and
+    /// `d = (1 + imperfection) perturbation` at contacts 2.. (minimum-norm displacement of
+    /// the coordinates), zero velocity.
     Rest {
         /// Relative displacement at the contacts (m), finite, may be 0.
         perturbation: f64,
+        /// Relative amplitude imperfection ε of contacts 2.. (finite, >= 0; 0 = every
+        /// contact displaced alike).
+        imperfection: f64,
     },
     /// The backward rolling orbit with rigid contact at `W = RCl·Ω` of the first speed
     /// (rolling at contact 1 when `R/C` differs): `|d_j| = C_j` with phases `φ_j`, forces
@@ -246,12 +250,22 @@ impl SweepSettings {
         }
         require_positive("record_window", self.record_window)?;
         match &self.start {
-            StartState::Rest { perturbation } => {
+            StartState::Rest {
+                perturbation,
+                imperfection,
+            } => {
                 if !perturbation.is_finite() {
                     return Err(SweepError::OutOfRange {
                         name: "perturbation".into(),
                         value: *perturbation,
                         requirement: "must be finite".into(),
+                    });
+                }
+                if !(imperfection.is_finite() && *imperfection >= 0.0) {
+                    return Err(SweepError::OutOfRange {
+                        name: "imperfection".into(),
+                        value: *imperfection,
+                        requirement: "must be finite and >= 0".into(),
                     });
                 }
             }

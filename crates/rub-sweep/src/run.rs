@@ -324,8 +324,11 @@ pub fn initial_state(
     spin: f64,
 ) -> Result<Vec<f64>, String> {
     let (displacement, velocity) = match start {
-        StartState::Rest { perturbation } => {
-            let displacement = perturbed_rest(&case.system, *perturbation, model)?;
+        StartState::Rest {
+            perturbation,
+            imperfection,
+        } => {
+            let displacement = perturbed_rest(&case.system, *perturbation, *imperfection, model)?;
             let velocity = vec![0.0; displacement.len()];
             (displacement, velocity)
         }

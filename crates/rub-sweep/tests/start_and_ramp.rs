@@ -104,13 +104,23 @@ fn rest_with_a_perturbation_displaces_the_contact_and_stays_out_of_contact() {
             .grid_point(0),
     )
     .unwrap();
-    let states = contact_states(&case, &StartState::Rest { perturbation: 0.3 }, 0.025);
+    let states = contact_states(
+        &case,
+        &StartState::Rest {
+            perturbation: 0.3,
+            imperfection: 0.0,
+        },
+        0.025,
+    );
     assert!((states[0].displacement.re - 0.3).abs() < 1e-15);
     assert_eq!(states[0].displacement.im, 0.0);
     assert_eq!(states[0].velocity.norm(), 0.0);
     // Nothing forces this rotor: from a perturbation inside the clearance it never touches.
     let mut settings = cheap_settings(vec![0.024, 0.028], vec![]);
-    settings.start = StartState::Rest { perturbation: 0.3 };
+    settings.start = StartState::Rest {
+        perturbation: 0.3,
+        imperfection: 0.0,
+    };
     let jobs = MapPlan::new(vec![], settings)
         .unwrap()
         .jobs(&cheap_builder)

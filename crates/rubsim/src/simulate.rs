@@ -35,6 +35,8 @@ pub struct ResolvedRun {
     /// Friction regularisation speed `v_ε` resolved once for the case (m/s; `None`: the
     /// law has none), physics.md §3.
     pub slip_scale_m_per_s: Option<f64>,
+    /// Start imperfection ε (rad, physics.md §4.1): `[simulate] start_imperfection_rad`.
+    pub start_imperfection_rad: f64,
     /// Default α used when none was given (s/m).
     pub default_alpha: f64,
     /// Simulated time (s).
@@ -254,7 +256,16 @@ fn initial_state(
             let model = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
                 InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
             })?;
-            let phases = vec![0.0; case.system.contacts().len()];
+            // Contacts 2.. rotated by the start imperfection ε (physics.md §4.1).
+            let phases: Vec<f64> = (0..case.system.contacts().len())
+                .map(|j| {
+                    if j == 0 {
+                        0.0
+                    } else {
+                        settings.start_imperfection
+                    }
+                })
+                .collect();
             let orbit = rub_analytic::rolling_orbit(
                 &model,
                 spin * contact.radius / contact.clearance,
@@ -269,12 +280,21 @@ fn initial_state(
         InitialState::Rest { offset_fraction } => {
             // At rest, every contact displaced along +x by the fraction of its clearance
             // (minimum-norm coordinates, of the reduced model when it is reduced; works
-            // for anisotropic models too).
+            // for anisotropic models too); contacts 2.. by (1 + ε) times that, ε the start
+            // imperfection (physics.md §4.1).
             let target: Vec<f64> = case
                 .system
                 .contacts()
                 .iter()
-                .map(|c| offset_fraction * c.clearance)
+                .enumerate()
+                .map(|(j, c)| {
+                    let scale = if j == 0 {
+                        1.0
+                    } else {
+                        1.0 + settings.start_imperfection
+                    };
+                    offset_fraction * c.clearance * scale
+                })
                 .collect();
             let displacement = real
                 .rest_displacement(&target, model.reduction_basis())
@@ -555,6 +575,7 @@ pub fn run_case_observed(
         resolved: ResolvedRun {
             contact_stiffness,
             slip_scale_m_per_s: case.contact_law.slip_speed(),
+            start_imperfection_rad: settings.start_imperfection,
             default_alpha,
             duration,
             window_start: duration - window,
@@ -715,6 +736,11 @@ pub fn execute(
                 "m/s",
             ),
             ("default_alpha", outcome.resolved.default_alpha, "s/m"),
+            (
+                "start_imperfection",
+                outcome.resolved.start_imperfection_rad,
+                "rad",
+            ),
             ("duration", outcome.resolved.duration, "s"),
             ("window_start", outcome.resolved.window_start, "s"),
             ("sample_interval", outcome.resolved.sample_interval, "s"),

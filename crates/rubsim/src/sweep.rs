@@ -335,6 +335,9 @@ pub struct Summary {
     jobs_in_map: usize,
     sweeps_in_file: usize,
     failed_sweeps: Vec<(usize, String)>,
+    /// Start imperfection of the first speed (rad, physics.md §4.1), from the resolved
+    /// config the file records; `None` for a file that records none.
+    start_imperfection_rad: Option<f64>,
     /// Jobs the file should hold but does not (interrupted sweep, partial merge).
     missing_jobs: Vec<MissingJob>,
     grid: Vec<GridSummary>,
@@ -386,6 +389,9 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
             .iter()
             .filter_map(|r| r.failure.as_ref().map(|f| (r.job_id, f.1.clone())))
             .collect(),
+        start_imperfection_rad: rub_config::recorded_sweep_imperfection(
+            &content.provenance.resolved_config,
+        ),
         missing_jobs: rub_io::sweep::missing_jobs(&content.header, &content.records)
             .into_iter()
             .map(|job_id| MissingJob {

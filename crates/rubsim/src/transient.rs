@@ -129,6 +129,9 @@ pub struct Summary {
     window_s: f64,
     /// `v_ε` of the contact law, resolved once for the case (m/s, physics.md §3).
     slip_scale_m_per_s: Option<f64>,
+    /// Start imperfection of both runs (rad, `[simulate] start_imperfection_rad`,
+    /// physics.md §4.1).
+    start_imperfection_rad: Option<f64>,
     runs: Vec<RunSummary>,
     /// First jump-up of the run-up (rad/s).
     jump_up_rad_per_s: Option<f64>,
@@ -462,6 +465,13 @@ pub fn execute(
     let scalars = |run: &RunResult| {
         let mut rows = vec![
             ("duration", run.transient.duration, "s"),
+            (
+                "start_imperfection",
+                case.simulate
+                    .as_ref()
+                    .map_or(f64::NAN, |s| s.start_imperfection),
+                "rad",
+            ),
             ("steps", run.report.stats.steps as f64, "1"),
             ("rhs_calls", run.report.stats.rhs_calls as f64, "1"),
         ];
@@ -571,6 +581,7 @@ pub fn execute(
         mode: "transient",
         window_s: window,
         slip_scale_m_per_s: case.contact_law.slip_speed(),
+        start_imperfection_rad: case.simulate.as_ref().map(|s| s.start_imperfection),
         jump_up_rad_per_s: up.map(|t| t.spin),
         jump_up_uncertainty_rad_per_s: up.map(|t| t.spin_uncertainty),
         jump_down_rad_per_s: down.map(|t| t.spin),
