@@ -170,6 +170,9 @@ pub struct ConvergenceColumns {
     pub missing_at: Vec<String>,
     /// Spin tolerance (rad/s) within which verdicts match.
     pub spin_tolerance: f64,
+    /// "" for a regularised law (three levels); for set-valued Coulomb friction, why
+    /// there is one level only (the exact limit).
+    pub regularisation: String,
 }
 
 fn write_jumps(group: &hdf5::Group, jumps: &JumpColumns) -> hdf5::Result<()> {
@@ -345,6 +348,7 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
     write_vector(&convergence, "changed", &c.changed, "1").map_err(&err)?;
     write_strings(&convergence, "missing_at", &c.missing_at).map_err(&err)?;
     write_vector(&convergence, "spin_tolerance", &[c.spin_tolerance], "rad/s").map_err(&err)?;
+    write_string_attr(&convergence, "regularisation", &c.regularisation).map_err(&err)?;
     Ok(())
 }
 

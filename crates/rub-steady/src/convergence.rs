@@ -281,6 +281,31 @@ pub fn three_level_branches(
     let slip_scales = |laws: &[ContactLaw]| -> Vec<Option<f64>> {
         laws.iter().map(|l| l.friction().slip_scale()).collect()
     };
+    if laws.iter().all(|law| law.friction().is_set_valued()) {
+        // Set-valued friction is the exact limit itself: one level, nothing to compare.
+        let (report, transitions) = match configured {
+            Some(report) => {
+                let transitions = vec![Vec::new(); report.branches.len()];
+                (report, transitions)
+            }
+            None => {
+                let exact = trace_exact_branches(system, laws, request)?;
+                (exact.report, exact.transitions)
+            }
+        };
+        let level = LevelReport {
+            level: FrictionLevel::Exact,
+            slip_scales: vec![None; laws.len()],
+            report,
+            transitions,
+        };
+        return Ok(ConvergenceReport {
+            verdicts: vec![verdicts(&level.report)],
+            levels: vec![level],
+            changes: Vec::new(),
+            spin_tolerance,
+        });
+    }
     let configured = match configured {
         Some(report) => report,
         None => trace_branches(system, laws, SlipScaling::Fixed, request)?,

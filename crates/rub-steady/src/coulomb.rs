@@ -1237,8 +1237,22 @@ pub fn trace_exact_branches(
         });
     }
     let mut model = CoulombModel::new(system, laws.to_vec())?;
-    // Only for the seeds' layout ([q, q̇] and the phase condition).
-    let layout = SteadyModel::new(system, laws.to_vec(), crate::SlipScaling::Fixed)?;
+    // Only for the seeds' layout ([q, q̇] and the phase condition), which no friction law
+    // changes: a set-valued law stands in as tanh there (its scale is never evaluated).
+    let layout_laws = laws
+        .iter()
+        .map(|law| {
+            if law.friction().is_set_valued() {
+                Ok(ContactLaw::new(
+                    *law.normal(),
+                    rub_dynamics::FrictionLaw::Tanh { slip_scale: 1.0 },
+                )?)
+            } else {
+                Ok(*law)
+            }
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let layout = SteadyModel::new(system, layout_laws, crate::SlipScaling::Fixed)?;
     let analytic: RubModel = matched_analytic_model(system, &laws[0], |model| {
         Ok(Some(rolling_forces(
             model,

@@ -363,8 +363,14 @@ struct ChangeSummary {
     missing_at: Vec<String>,
 }
 
+/// The convergence block of a set-valued Coulomb case.
+const EXACT_BY_CONSTRUCTION: &str = "none: friction_law = \"coulomb\" is the exact (set-valued) limit, so every verdict is exact by construction";
+
 #[derive(Debug, Serialize, Default)]
 struct ConvergenceSummary {
+    /// "none: …" for set-valued Coulomb friction (one level, the exact limit); empty
+    /// for a regularised law (three levels).
+    regularisation: String,
     /// Spins of two verdicts match within this (rad/s).
     spin_tolerance_rad_per_s: String,
     spin_tolerance_value_rad_per_s: f64,
@@ -375,6 +381,7 @@ struct ConvergenceSummary {
 
 fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> ConvergenceSummary {
     ConvergenceSummary {
+        regularisation: String::new(),
         spin_tolerance_rad_per_s: rule.to_string(),
         spin_tolerance_value_rad_per_s: report.spin_tolerance,
         levels: report
@@ -619,6 +626,13 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         .map(|law| law.friction().slip_scale().unwrap_or(f64::NAN))
         .collect();
     let slip_rule = match case.contact_law.slip_scale {
+        _ if matches!(
+            case.contact_law.friction,
+            rub_config::dynamics::FrictionKind::Coulomb
+        ) =>
+        {
+            "set-valued Coulomb friction, no v_eps (the exact limit)".to_string()
+        }
         rub_config::dynamics::SlipScale::Absolute(v) => format!("v_eps = {v} m/s"),
         rub_config::dynamics::SlipScale::Relative(f) => {
             format!("v_eps = {f} x Omega_min R = {slip_scale:?} m/s, held over the range (as in rubsim sweep)")
@@ -638,8 +652,17 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         case.regions.whip_phase_points,
     )
     .map_err(|e| InputError(format!("branches: {e}")))?;
-    let report = trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
-        .context("steady branches")?;
+    // Set-valued Coulomb friction (physics.md §3) has no regularised model: its branches
+    // are the exact-limit ones, traced with the convergence report below.
+    let exact_law = laws.iter().all(|law| law.friction().is_set_valued());
+    let report = if exact_law {
+        None
+    } else {
+        Some(
+            trace_branches(&case.system, &laws, SlipScaling::Fixed, &request)
+                .context("steady branches")?,
+        )
+    };
     let rigid =
         rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
     // Verdicts match across friction levels within one speed step of the case's sweep
@@ -654,17 +677,23 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
             ),
         ),
     };
-    let convergence = rub_steady::three_level_branches(
-        &case.system,
-        &laws,
-        &request,
-        tolerance,
-        Some(report.clone()),
-    )
-    .context("steady branches at v_eps/10 and in the exact friction limit")?;
+    let convergence =
+        rub_steady::three_level_branches(&case.system, &laws, &request, tolerance, report.clone())
+            .context(if exact_law {
+                "steady branches in the exact friction limit"
+            } else {
+                "steady branches at v_eps/10 and in the exact friction limit"
+            })?;
+    let report = match report {
+        Some(report) => report,
+        None => convergence.levels[0].report.clone(),
+    };
     let mut content = columns(&case, &report, slip_scale, slip_rule.clone());
     content.rigid = rigid_columns(&rigid);
     content.convergence = convergence_columns(&convergence);
+    if exact_law {
+        content.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
+    }
     let file = rub_io::AtomicFile::create(&output, args.common.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -717,6 +746,9 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
     summary.rigid = rigid.iter().map(rigid_summary).collect();
     summary.convergence = convergence_summary(&convergence, &tolerance_rule);
+    if exact_law {
+        summary.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
+    }
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -738,10 +770,14 @@ fn columns(
             let mut c = rub_io::branches::BranchColumns {
                 seed: seed_label(&branch.seed),
                 stops: stops_label(branch.stops, &branch.failures),
+                // The most of any point: the constrained linearisation of the exact
+                // limit has fewer where more contacts roll (the rest padded with NaN).
                 n_eigenvalues: branch
                     .points
-                    .first()
-                    .map_or(0, |p| p.stability.eigenvalues.len()),
+                    .iter()
+                    .map(|p| p.stability.eigenvalues.len())
+                    .max()
+                    .unwrap_or(0),
                 ..Default::default()
             };
             for point in &branch.points {
@@ -772,6 +808,10 @@ fn columns(
                 for value in &st.eigenvalues {
                     c.eigenvalues_real.push(value.re);
                     c.eigenvalues_imag.push(value.im);
+                }
+                for _ in st.eigenvalues.len()..c.n_eigenvalues {
+                    c.eigenvalues_real.push(f64::NAN);
+                    c.eigenvalues_imag.push(f64::NAN);
                 }
             }
             for fold in &branch.folds {
@@ -1023,10 +1063,17 @@ fn print_table(summary: &Summary) {
         );
     }
     let convergence = &summary.convergence;
-    println!(
-        "convergence in the friction regularisation (verdicts match within {}):",
-        convergence.spin_tolerance_rad_per_s
-    );
+    if !convergence.regularisation.is_empty() {
+        println!(
+            "convergence in the friction regularisation: {}",
+            convergence.regularisation
+        );
+    } else {
+        println!(
+            "convergence in the friction regularisation (verdicts match within {}):",
+            convergence.spin_tolerance_rad_per_s
+        );
+    }
     for level in &convergence.levels {
         println!(
             "  {} (v_eps {:?} m/s):",
@@ -1044,7 +1091,7 @@ fn print_table(summary: &Summary) {
             }
         }
     }
-    if convergence.changed.is_empty() {
+    if convergence.changed.is_empty() && convergence.regularisation.is_empty() {
         println!("  every verdict is the same at the three levels");
     }
     println!("output: {}", summary.output);
