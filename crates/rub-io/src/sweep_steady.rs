@@ -24,6 +24,143 @@ pub struct PredictedJumps {
     pub kind: Vec<String>,
 }
 
+/// The steady prediction's verdicts at each friction level (`steady/convergence`): one
+/// row per verdict of each level (configured `v_ε`, `v_ε/10`, exact limit).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ConvergenceColumns {
+    /// "" when traced, else why not ("off (…)", the solver's message, [`NOT_STORED`]).
+    pub message: String,
+    /// Spin tolerance (rad/s) within which verdicts of two levels match (NaN: none).
+    pub spin_tolerance: f64,
+    /// Level of the row ("configured", "v_eps/10", "exact").
+    pub level: Vec<String>,
+    /// "stable", "jump-up", "jump-down" or "coexistence".
+    pub what: Vec<String>,
+    /// `[Ω_min, Ω_max]` of the verdict (rad/s; a jump's spin twice).
+    pub spin_min: Vec<f64>,
+    /// See `spin_min`.
+    pub spin_max: Vec<f64>,
+    /// The verdict as the table prints it (kind, regimes, seed).
+    pub verdict: Vec<String>,
+    /// 1 when some other level has no matching verdict, else 0.
+    pub changed: Vec<f64>,
+    /// The levels without a match, comma-separated ("" when unchanged).
+    pub missing_at: Vec<String>,
+}
+
+impl ConvergenceColumns {
+    fn from_prediction(
+        convergence: &Result<rub_sweep::steady::ConvergencePrediction, String>,
+    ) -> Self {
+        let prediction = match convergence {
+            Ok(prediction) => prediction,
+            Err(message) => {
+                return Self {
+                    message: message.clone(),
+                    spin_tolerance: f64::NAN,
+                    ..Default::default()
+                }
+            }
+        };
+        let mut c = Self {
+            spin_tolerance: prediction.spin_tolerance,
+            ..Default::default()
+        };
+        for level in &prediction.levels {
+            for flagged in &level.verdicts {
+                let (lo, hi) = flagged.verdict.spins();
+                c.level.push(level.level.name().to_string());
+                c.what.push(flagged.verdict.what().to_string());
+                c.spin_min.push(lo);
+                c.spin_max.push(hi);
+                c.verdict.push(flagged.verdict.describe());
+                c.changed.push(if flagged.missing_at.is_empty() {
+                    0.0
+                } else {
+                    1.0
+                });
+                c.missing_at.push(
+                    flagged
+                        .missing_at
+                        .iter()
+                        .map(|l| l.name())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                );
+            }
+        }
+        c
+    }
+
+    fn without(message: &str) -> Self {
+        Self {
+            message: message.into(),
+            spin_tolerance: f64::NAN,
+            ..Default::default()
+        }
+    }
+
+    fn write(&self, steady: &hdf5::Group) -> hdf5::Result<()> {
+        let group = steady.create_group("convergence")?;
+        write_string_attr(&group, "message", &self.message)?;
+        write_vector(&group, "spin_tolerance", &[self.spin_tolerance], "rad/s")?;
+        write_strings(&group, "level", &self.level)?;
+        write_strings(&group, "what", &self.what)?;
+        write_vector(&group, "spin_min", &self.spin_min, "rad/s")?;
+        write_vector(&group, "spin_max", &self.spin_max, "rad/s")?;
+        write_strings(&group, "verdict", &self.verdict)?;
+        write_vector(&group, "changed", &self.changed, "1")?;
+        write_strings(&group, "missing_at", &self.missing_at)
+    }
+
+    fn read(steady: &hdf5::Group) -> hdf5::Result<Self> {
+        if !steady.link_exists("convergence") {
+            return Ok(Self {
+                message: NOT_STORED.into(),
+                spin_tolerance: f64::NAN,
+                ..Default::default()
+            });
+        }
+        let group = steady.group("convergence")?;
+        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
+        let strings = |name: &str| -> hdf5::Result<Vec<String>> {
+            let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
+            Ok(values.iter().map(|v| v.as_str().to_string()).collect())
+        };
+        let message: VarLenUnicode = group.attr("message")?.read_scalar()?;
+        let c = Self {
+            message: message.as_str().to_string(),
+            spin_tolerance: vector("spin_tolerance")?
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+            level: strings("level")?,
+            what: strings("what")?,
+            spin_min: vector("spin_min")?,
+            spin_max: vector("spin_max")?,
+            verdict: strings("verdict")?,
+            changed: vector("changed")?,
+            missing_at: strings("missing_at")?,
+        };
+        let n = c.level.len();
+        for (name, len) in [
+            ("what", c.what.len()),
+            ("spin_min", c.spin_min.len()),
+            ("spin_max", c.spin_max.len()),
+            ("verdict", c.verdict.len()),
+            ("changed", c.changed.len()),
+            ("missing_at", c.missing_at.len()),
+        ] {
+            if len != n {
+                return Err(hdf5::Error::from(format!(
+                    "dataset steady/convergence/{name} holds {len} rows, level {n}"
+                )));
+            }
+        }
+        Ok(c)
+    }
+}
+
 /// The steady prediction of one record.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SteadyColumns {
@@ -40,6 +177,8 @@ pub struct SteadyColumns {
     /// `start = "steady"`: branch index each speed started on (NaN: no stable steady
     /// solution there, the rolling fallback); empty for other starts.
     pub start_branch: Vec<f64>,
+    /// The verdicts at each friction level (`steady/convergence`).
+    pub convergence: ConvergenceColumns,
 }
 
 impl SteadyColumns {
@@ -63,23 +202,27 @@ impl SteadyColumns {
                 coexistence: p.coexistence.iter().map(|c| [c.0, c.1]).collect(),
                 message: String::new(),
                 start_branch,
+                convergence: ConvergenceColumns::from_prediction(&p.convergence),
             },
             SteadyOutcome::OutOfScope(reason) => Self {
                 branches: f64::NAN,
                 message: format!("out of scope: {reason}"),
                 start_branch,
+                convergence: ConvergenceColumns::without("no steady prediction"),
                 ..Default::default()
             },
             SteadyOutcome::Off => Self {
                 branches: f64::NAN,
                 message: "off (sweep.steady_prediction = false)".into(),
                 start_branch,
+                convergence: ConvergenceColumns::without("no steady prediction"),
                 ..Default::default()
             },
             SteadyOutcome::Failed(reason) => Self {
                 branches: f64::NAN,
                 message: format!("failed: {reason}"),
                 start_branch,
+                convergence: ConvergenceColumns::without("no steady prediction"),
                 ..Default::default()
             },
         }
@@ -102,7 +245,8 @@ impl SteadyColumns {
         }
         let flat: Vec<f64> = self.coexistence.iter().flatten().copied().collect();
         write_vector(&group, "coexistence", &flat, "rad/s")?;
-        write_vector(&group, "start_branch", &self.start_branch, "1")
+        write_vector(&group, "start_branch", &self.start_branch, "1")?;
+        self.convergence.write(&group)
     }
 
     /// Reads the subgroup `steady` of a record group ([`NOT_STORED`] when absent).
@@ -111,6 +255,7 @@ impl SteadyColumns {
             return Ok(Self {
                 branches: f64::NAN,
                 message: NOT_STORED.into(),
+                convergence: ConvergenceColumns::without(NOT_STORED),
                 ..Default::default()
             });
         }
@@ -142,6 +287,7 @@ impl SteadyColumns {
             coexistence: flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
             message: message.as_str().to_string(),
             start_branch: vector("start_branch")?,
+            convergence: ConvergenceColumns::read(&group)?,
         })
     }
 }

@@ -169,14 +169,27 @@ pub fn run_sweep_with_progress(
     let traced = crate::steady::trace_for_sweep(&job.case, &job.settings);
     result.steady = match &traced {
         Ok((report, _)) => {
-            SteadyOutcome::Predicted(crate::steady::prediction(report, &job.settings))
+            let mut prediction = crate::steady::prediction(report, &job.settings);
+            prediction.convergence = if job.settings.analytic.steady_prediction {
+                crate::steady::convergence(&job.case, &job.settings, report)
+            } else {
+                Err("off (sweep.steady_prediction = false)".into())
+            };
+            SteadyOutcome::Predicted(prediction)
         }
         Err(outcome) => outcome.clone(),
     };
     if let StartState::Steady { phases } = &job.settings.start {
         match traced {
-            Ok((report, model)) => {
+            Ok((report, Some(model))) => {
                 run_steady_started(job, &report, &model, phases, &mut result, progress)
+            }
+            Ok((_, None)) => {
+                result.failure = Some(SweepFailure {
+                    speed_idx: 0,
+                    spin: speeds.first().copied().unwrap_or(f64::NAN),
+                    message: "start = \"steady\": friction_law = \"coulomb\" has no regularised steady model to start from: use start = \"rolling\"".into(),
+                });
             }
             Err(outcome) => {
                 let message = match outcome {

@@ -13,11 +13,11 @@
 //! it off centre); [`steady_scope`] says why a case is outside it.
 
 use rub_steady::{
-    stable_solutions_at, trace_branches, BranchReport, BranchRequest, SlipScaling, SolutionRegime,
-    SteadyModel,
+    stable_solutions_at, three_level_branches, trace_branches, trace_exact_branches, BranchReport,
+    BranchRequest, SlipScaling, SolutionRegime, SteadyModel,
 };
 
-pub use rub_steady::{JumpKind, PredictedJump};
+pub use rub_steady::{FrictionLevel, JumpKind, PredictedJump, Verdict};
 
 use crate::plan::{AnalyticSettings, Direction, StartState, SweepCase, SweepSettings};
 
@@ -34,6 +34,40 @@ pub struct SteadyPrediction {
     pub jump_down: Vec<PredictedJump>,
     /// Spin intervals (rad/s) where two or more stable steady solutions coexist.
     pub coexistence: Vec<(f64, f64)>,
+    /// The verdicts at the configured `v_ε`, at `v_ε/10` and in the exact limit
+    /// ([`convergence`]), or why there are none.
+    pub convergence: Result<ConvergencePrediction, String>,
+}
+
+/// One verdict of one friction level, with the levels where it has no match.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlaggedVerdict {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Levels with no matching verdict (empty: the same at every level).
+    pub missing_at: Vec<FrictionLevel>,
+}
+
+/// The verdicts of one friction level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelVerdicts {
+    /// Which level.
+    pub level: FrictionLevel,
+    /// `v_ε` (m/s) per contact (`None`: the exact limit, or a law without one).
+    pub slip_scales: Vec<Option<f64>>,
+    /// Its verdicts, flagged.
+    pub verdicts: Vec<FlaggedVerdict>,
+}
+
+/// The steady prediction's verdicts at each level of the friction regularisation
+/// (`rub_steady::three_level_branches`): configured `v_ε`, `v_ε/10`, exact limit; one level,
+/// the exact one, for set-valued Coulomb friction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConvergencePrediction {
+    /// Spins of two verdicts match within this (rad/s): the sweep's smallest speed step.
+    pub spin_tolerance: f64,
+    /// The levels in order.
+    pub levels: Vec<LevelVerdicts>,
 }
 
 /// The prediction, or why there is none.
@@ -114,18 +148,32 @@ fn request(case: &SweepCase, settings: &SweepSettings) -> Result<BranchRequest, 
     Ok(request)
 }
 
-/// Traces the branches of `case` over the sweep's spin range: the report and the model
-/// it was traced on, or the outcome saying why not.
+/// Whether every contact law of `case` is set-valued Coulomb friction (the exact limit:
+/// its branches are `rub_steady::trace_exact_branches`, and there is no regularised model).
+pub fn is_exact_limit(case: &SweepCase) -> bool {
+    case.contact_laws
+        .iter()
+        .all(|law| law.friction().is_set_valued())
+}
+
+/// Traces the branches of `case` over the sweep's spin range: the report and the
+/// regularised model it was traced on (`None` for set-valued Coulomb friction, whose
+/// branches are the exact-limit ones), or the outcome saying why not.
 pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
-) -> Result<(BranchReport, SteadyModel), SteadyOutcome> {
+) -> Result<(BranchReport, Option<SteadyModel>), SteadyOutcome> {
     if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
     {
         return Err(SteadyOutcome::Off);
     }
     steady_scope(case).map_err(SteadyOutcome::OutOfScope)?;
     let request = request(case, settings).map_err(SteadyOutcome::Failed)?;
+    if is_exact_limit(case) {
+        let exact = trace_exact_branches(&case.system, &case.contact_laws, &request)
+            .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
+        return Ok((exact.report, None));
+    }
     let report = trace_branches(
         &case.system,
         &case.contact_laws,
@@ -135,7 +183,69 @@ pub fn trace_for_sweep(
     .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
     let model = SteadyModel::new(&case.system, case.contact_laws.clone(), SlipScaling::Fixed)
         .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
-    Ok((report, model))
+    Ok((report, Some(model)))
+}
+
+/// The smallest spacing (rad/s) of the sweep's speeds (both directions); `None` for a
+/// single speed.
+fn speed_step(settings: &SweepSettings) -> Option<f64> {
+    let mut speeds: Vec<f64> = settings
+        .up_speeds
+        .iter()
+        .chain(&settings.down_speeds)
+        .copied()
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| *d > 0.0)
+        .reduce(f64::min)
+}
+
+/// The verdicts of `report` (traced by [`trace_for_sweep`]) at the configured `v_ε`, at
+/// `v_ε/10` and in the exact limit, each flagged where another level has no match within
+/// one speed step of the sweep (1e-3 of the highest speed for a single speed). For
+/// set-valued Coulomb friction, the one exact level. The error is the solver's message.
+pub fn convergence(
+    case: &SweepCase,
+    settings: &SweepSettings,
+    report: &BranchReport,
+) -> Result<ConvergencePrediction, String> {
+    let request = request(case, settings)?;
+    let tolerance = speed_step(settings).unwrap_or(1e-3 * spin_range(settings).1);
+    let levels = three_level_branches(
+        &case.system,
+        &case.contact_laws,
+        &request,
+        tolerance,
+        Some(report.clone()),
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(ConvergencePrediction {
+        spin_tolerance: levels.spin_tolerance,
+        levels: levels
+            .levels
+            .iter()
+            .zip(&levels.verdicts)
+            .map(|(level, verdicts)| LevelVerdicts {
+                level: level.level,
+                slip_scales: level.slip_scales.clone(),
+                verdicts: verdicts
+                    .iter()
+                    .map(|verdict| FlaggedVerdict {
+                        verdict: verdict.clone(),
+                        missing_at: levels
+                            .changes
+                            .iter()
+                            .filter(|c| c.level == level.level && &c.verdict == verdict)
+                            .flat_map(|c| c.missing_at.iter().copied())
+                            .collect(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    })
 }
 
 /// The prediction of a traced report over `settings`' spin range.
@@ -147,6 +257,7 @@ pub fn prediction(report: &BranchReport, settings: &SweepSettings) -> SteadyPred
         jump_up: report.jump_up.clone(),
         jump_down: report.jump_down.clone(),
         coexistence: report.coexistence.clone(),
+        convergence: Err("not traced".into()),
     }
 }
 

@@ -273,6 +273,9 @@ struct GridSummary {
     /// `start = "steady"`: speeds with no stable steady solution, started from the
     /// rolling orbit instead (direction, spin).
     steady_start_fallback_rad_per_s: Vec<(String, f64)>,
+    /// The steady prediction's verdicts at the configured `v_eps`, at `v_eps/10` and in
+    /// the exact friction limit, each flagged where another level differs.
+    predicted_convergence: ConvergenceSummary,
     /// Per sweep direction and speed: state, `δ/C`, total spin torque.
     speeds: Vec<SpeedSummary>,
 }
@@ -285,6 +288,66 @@ struct PredictedJumpSummary {
     kind: String,
     /// Where the stable segment itself ends on that side (rad/s).
     stable_until_rad_per_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct ConvergenceSummary {
+    /// "" when traced, else why not.
+    message: String,
+    /// Spins of two levels' verdicts match within this (rad/s; one speed step).
+    spin_tolerance_rad_per_s: Option<f64>,
+    /// "configured", "v_eps/10", "exact" (only "exact" for friction_law = "coulomb").
+    levels: Vec<LevelSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct LevelSummary {
+    level: String,
+    verdicts: Vec<VerdictSummary>,
+}
+
+#[derive(Debug, Serialize)]
+struct VerdictSummary {
+    /// "stable", "jump-up", "jump-down" or "coexistence".
+    what: String,
+    /// A jump's spin twice.
+    spin_min_rad_per_s: f64,
+    spin_max_rad_per_s: f64,
+    /// The table's text.
+    text: String,
+    /// Some other level has no matching verdict.
+    changed: bool,
+    missing_at: Vec<String>,
+}
+
+fn convergence_summary(c: &rub_io::sweep_steady::ConvergenceColumns) -> ConvergenceSummary {
+    let mut levels: Vec<LevelSummary> = Vec::new();
+    for idx in 0..c.level.len() {
+        let verdict = VerdictSummary {
+            what: c.what[idx].clone(),
+            spin_min_rad_per_s: c.spin_min[idx],
+            spin_max_rad_per_s: c.spin_max[idx],
+            text: c.verdict[idx].clone(),
+            changed: c.changed[idx] != 0.0,
+            missing_at: c.missing_at[idx]
+                .split(", ")
+                .filter(|l| !l.is_empty())
+                .map(str::to_string)
+                .collect(),
+        };
+        match levels.last_mut() {
+            Some(level) if level.level == c.level[idx] => level.verdicts.push(verdict),
+            _ => levels.push(LevelSummary {
+                level: c.level[idx].clone(),
+                verdicts: vec![verdict],
+            }),
+        }
+    }
+    ConvergenceSummary {
+        message: c.message.clone(),
+        spin_tolerance_rad_per_s: finite(c.spin_tolerance),
+        levels,
+    }
 }
 
 fn predicted(jumps: &rub_io::sweep_steady::PredictedJumps) -> Vec<PredictedJumpSummary> {
@@ -433,6 +496,7 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                     predicted_jump_up: predicted(&record.steady.jump_up),
                     predicted_jump_down: predicted(&record.steady.jump_down),
                     predicted_coexistence_rad_per_s: record.steady.coexistence.clone(),
+                    predicted_convergence: convergence_summary(&record.steady.convergence),
                     steady_start_fallback_rad_per_s: content
                         .records
                         .iter()
@@ -805,6 +869,7 @@ fn print_steady_prediction(row: &GridSummary) {
             row.grid_idx, c[0], c[1]
         );
     }
+    print_convergence(row);
     if !row.steady_start_fallback_rad_per_s.is_empty() {
         let listed: Vec<String> = row
             .steady_start_fallback_rad_per_s
@@ -815,6 +880,66 @@ fn print_steady_prediction(row: &GridSummary) {
             "  grid {}: start = \"steady\": no stable steady solution, rolling start at {}",
             row.grid_idx,
             listed.join(", ")
+        );
+    }
+}
+
+/// The steady prediction's verdicts per friction level, every changing one flagged.
+fn print_convergence(row: &GridSummary) {
+    let c = &row.predicted_convergence;
+    if !c.message.is_empty() {
+        println!(
+            "  grid {}: steady verdicts per friction level: none ({})",
+            row.grid_idx, c.message
+        );
+        return;
+    }
+    let levels: Vec<&str> = c.levels.iter().map(|l| l.level.as_str()).collect();
+    if levels == ["exact"] {
+        println!(
+            "  grid {}: steady verdicts: exact friction limit by construction (friction_law = \"coulomb\", no v_eps)",
+            row.grid_idx
+        );
+        return;
+    }
+    let changed = c
+        .levels
+        .iter()
+        .flat_map(|l| &l.verdicts)
+        .filter(|v| v.changed)
+        .count();
+    println!(
+        "  grid {}: steady verdicts at {} (match within {:.6} rad/s): {}",
+        row.grid_idx,
+        levels.join(", "),
+        c.spin_tolerance_rad_per_s.unwrap_or(f64::NAN),
+        if changed == 0 {
+            "the same at every level".to_string()
+        } else {
+            format!("{changed} verdict(s) change between levels")
+        }
+    );
+    for level in &c.levels {
+        let listed: Vec<String> = level
+            .verdicts
+            .iter()
+            .map(|v| {
+                if v.changed {
+                    format!("{} CHANGES: none at {}", v.text, v.missing_at.join(", "))
+                } else {
+                    v.text.clone()
+                }
+            })
+            .collect();
+        println!(
+            "  grid {}:   {}: {}",
+            row.grid_idx,
+            level.level,
+            if listed.is_empty() {
+                "no stable steady solution in range".to_string()
+            } else {
+                listed.join("; ")
+            }
         );
     }
 }
