@@ -18,6 +18,7 @@ fn coulomb_case() -> String {
     let text = text
         .replace("friction_law = \"tanh\"", "friction_law = \"coulomb\"")
         .replace("slip_scale_relative = 1.0e-3\n", "")
+        .replace("slip_scale_m_per_s = 9.0e-4\n", "")
         .replace("method = \"bdf\"", "method = \"automatic\"")
         .replace("duration_s = 600.0", "duration_s = 60.0")
         .replace("analysis_window_s = 240.0", "analysis_window_s = 20.0");
@@ -70,4 +71,47 @@ fn coulomb_refuses_a_slip_scale_and_the_smooth_methods() {
         &coulomb_case().replace("method = \"automatic\"", "method = \"bdf\""),
         "simulate.method: friction_law = \"coulomb\" is integrated only by the event-driven stick–slip integrator",
     );
+}
+
+/// `rubsim branches` of the Coulomb case: the exact-limit branches are the main report,
+/// the convergence block has the one exact level and says why, and the HDF5 file and
+/// the figure are written.
+#[test]
+fn branches_with_coulomb_friction_report_the_exact_limit() {
+    let dir = scratch("branches");
+    std::fs::write(dir.join("case.toml"), coulomb_case()).unwrap();
+    let out = rubsim(&["branches", "case.toml", "-o", "b.h5", "--json"], &dir);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let summary = common::json(&out);
+    assert!(dir.join("b.h5").exists() && dir.join("b.png").exists());
+    let jump_up = summary["jump_up"].as_array().unwrap();
+    assert_eq!(jump_up.len(), 1, "{summary:#}");
+    // The compliant analytic whirl window of black-case-a (physics.md §2.2, |d| = C +
+    // N/k_c with k_c = 400 N/m) ends at 0.0305892 rad/s, given to 7 digits (rounding
+    // 5e-8); the exact-limit continuation locates its label change to well below that.
+    let spin = jump_up[0]["spin_rad_per_s"].as_f64().unwrap();
+    assert!((spin - 0.0305892).abs() <= 5e-8, "jump-up {spin}");
+    let convergence = &summary["convergence"];
+    assert!(
+        convergence["regularisation"]
+            .as_str()
+            .unwrap()
+            .starts_with("none: friction_law = \"coulomb\""),
+        "{convergence:#}"
+    );
+    let levels = convergence["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 1);
+    assert_eq!(levels[0]["level"], "exact");
+    // The one level's jump-up is the main report's, with the same kind.
+    let kind = jump_up[0]["kind"].as_str().unwrap();
+    assert!(levels[0]["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|v| v["what"] == "jump-up"
+            && v["spin_min_rad_per_s"].as_f64() == Some(spin)
+            && v["text"].as_str().unwrap().contains(kind)));
+    assert!(convergence["changed"].as_array().unwrap().is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
 }
