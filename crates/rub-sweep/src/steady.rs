@@ -159,6 +159,8 @@ pub fn is_exact_limit(case: &SweepCase) -> bool {
 /// Traces the branches of `case` over the sweep's spin range: the report and the
 /// regularised model it was traced on (`None` for set-valued Coulomb friction, whose
 /// branches are the exact-limit ones), or the outcome saying why not.
+// The error is the outcome stored in the result as it is (once per sweep): no boxing.
+#[allow(clippy::result_large_err)]
 pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
