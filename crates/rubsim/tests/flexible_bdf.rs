@@ -18,7 +18,8 @@ fn full_model_at_whip_onset(label: &str, method: &str) -> serde_json::Value {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let text = std::fs::read_to_string(repo().join("configs/study/flex.toml")).unwrap();
-    let spin_line = format!("spin_rad_per_s = 7.0\n{method}");
+    // The symmetric start the collapse was found from (no start imperfection).
+    let spin_line = format!("spin_rad_per_s = 7.0\nstart_imperfection_rad = 0.0\n{method}");
     let mut config = String::new();
     for line in text.lines() {
         let line = match line {
