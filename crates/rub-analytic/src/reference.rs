@@ -1,4 +1,4 @@
-//! Reference problems as code (STYLE.md rule 9): each builds a [`System`] and, where
+//! Reference problems as code: each builds a [`System`] and, where
 //! one is known, states its exact answer. Used by the tests, the benches and the
 //! example configs. Knows nothing of how the solver finds the answer.
 

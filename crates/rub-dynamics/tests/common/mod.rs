@@ -142,7 +142,7 @@ pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
     0.5 * (low + high)
 }
 
-/// The integrators every reference problem runs with (STYLE.md 9): the explicit
+/// The integrators every reference problem runs with: the explicit
 /// Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order BDF.
 pub const INTEGRATORS: [Method; 3] = [Method::DormandPrince, Method::Rodas, Method::Bdf];
 
