@@ -1221,75 +1221,52 @@ fn jumps(
                 .find(|f| f.after_point == end_point || f.after_point + 1 == end_point)
                 .map(|f| f.spin)
         };
-        // Jump-up: the first whirl → non-whirl change rising, or the upper end.
         let whirl = |p: &BranchPoint| p.solution.regime() == SolutionRegime::Whirl;
         let whip = |p: &BranchPoint| p.solution.regime() == SolutionRegime::Whip;
+        // A jump at a label change inside the segment is continuous; else the segment end
+        // at `end` (point `idx`, spin `bound`) gives its kind, and the solution is stable
+        // until the fold past it when that is where the segment turns.
+        let mut jump = |change: Option<usize>,
+                        end: SegmentEnd,
+                        idx: usize,
+                        bound: f64,
+                        beyond: fn(f64, f64) -> f64| {
+            match change {
+                Some(k) => Some(PredictedJump {
+                    spin: change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution),
+                    branch: segment.branch,
+                    kind: JumpKind::Continuous,
+                    stable_until: bound,
+                    segment_end: end,
+                }),
+                None => end_kind(end).map(|kind| {
+                    let spin = match kind {
+                        JumpKind::Fold => fold_spin(idx).unwrap_or(bound),
+                        _ => bound,
+                    };
+                    PredictedJump {
+                        spin,
+                        branch: segment.branch,
+                        kind,
+                        stable_until: beyond(spin, bound),
+                        segment_end: end,
+                    }
+                }),
+            }
+        };
+        // Jump-up: the first whirl → non-whirl change rising, or the upper end.
         if rising.iter().any(|p| whirl(p)) {
             let change = rising
                 .windows(2)
                 .position(|pair| whirl(pair[0]) && !whirl(pair[1]));
-            match change {
-                Some(k) => {
-                    let spin =
-                        change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
-                    up.push(PredictedJump {
-                        spin,
-                        branch: segment.branch,
-                        kind: JumpKind::Continuous,
-                        stable_until: hi,
-                        segment_end: segment.ends.1,
-                    });
-                }
-                None => {
-                    if let Some(kind) = end_kind(segment.ends.1) {
-                        let spin = match kind {
-                            JumpKind::Fold => fold_spin(high_idx).unwrap_or(hi),
-                            _ => hi,
-                        };
-                        up.push(PredictedJump {
-                            spin,
-                            branch: segment.branch,
-                            kind,
-                            stable_until: spin.max(hi),
-                            segment_end: segment.ends.1,
-                        });
-                    }
-                }
-            }
+            up.extend(jump(change, segment.ends.1, high_idx, hi, f64::max));
         }
         // Jump-down: the first whip → non-whip change falling, or the lower end.
         if rising.iter().any(|p| whip(p)) {
             let change = rising
                 .windows(2)
                 .rposition(|pair| whip(pair[1]) && !whip(pair[0]));
-            match change {
-                Some(k) => {
-                    let spin =
-                        change_spin(&mut model, &rising[k].solution, &rising[k + 1].solution);
-                    down.push(PredictedJump {
-                        spin,
-                        branch: segment.branch,
-                        kind: JumpKind::Continuous,
-                        stable_until: lo,
-                        segment_end: segment.ends.0,
-                    });
-                }
-                None => {
-                    if let Some(kind) = end_kind(segment.ends.0) {
-                        let spin = match kind {
-                            JumpKind::Fold => fold_spin(low_idx).unwrap_or(lo),
-                            _ => lo,
-                        };
-                        down.push(PredictedJump {
-                            spin,
-                            branch: segment.branch,
-                            kind,
-                            stable_until: spin.min(lo),
-                            segment_end: segment.ends.0,
-                        });
-                    }
-                }
-            }
+            down.extend(jump(change, segment.ends.0, low_idx, lo, f64::min));
         }
     }
     up.sort_by(|a, b| a.spin.total_cmp(&b.spin));
