@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Cost and contact error of the flexible rotor/casing (issue 11, part of "Must show").
+"""Cost and contact error of the flexible rotor/casing (part of "Must show").
 
 For configs/study/flex.toml at spin 5 (whirl), 7 (whip onset) and 10 rad/s (second
 band), the full model and the static-corrected reduction (2e4 rad/s), with every method

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Map-file I/O before and after the append-only map (issue 15, item 17): the total time
+# Map-file I/O before and after the append-only map: the total time
 # and final size of persisting N synthetic sweeps one by one, with
 # benches/benches/map_io.rs run on this tree (`append`, today's `rubsim sweep`) and on
 # the old main b28850f (`rewrite`: the whole map written after every sweep, what

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Which integrator is fastest on every shipped config, and what `automatic` picks (issue 11, item 5).
+"""Which integrator is fastest on every shipped config, and what `automatic` picks.
 
 For every config under configs/ and configs/study/ (the refused corpus configs/bad/ aside),
 a representative short run at the config's own spin, start and tolerance is integrated

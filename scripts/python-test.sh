@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Python package's tests (issue 14): builds the extension from this checkout into a
+# The Python package's tests: builds the extension from this checkout into a
 # virtualenv under target/ (created once; maturin, numpy, h5py and pytest installed
 # once), then runs python/tests with pytest against the CLI binary of this checkout.
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A real Slurm run of scripts/slurm-sweep.sh (issue 15, item 18): starts a one-node
+# A real Slurm run of scripts/slurm-sweep.sh: starts a one-node
 # Slurm cluster on this machine (Debian's slurm-wlm with munge, installed if missing),
 # submits a small sweep map as a job array of N shards plus the dependent merge job,
 # waits for both, and checks that the merged map equals the same map run unsharded

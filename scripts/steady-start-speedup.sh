@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Map speed-up of `start = "steady"` (issue 12): black-case-a at μ = 0.3, 46 speeds up
+# Map speed-up of `start = "steady"`: black-case-a at μ = 0.3, 46 speeds up
 # and down (configs/black-case-a.toml with one grid value), run with the default
 # continuation start and with the steady start, on 1 and 2 threads. Prints wall and CPU
 # time of each run and checks that the steady-start maps of 1 and 2 threads hold the same

@@ -20,11 +20,11 @@ cargo clippy --workspace --all-targets --locked -- -D warnings
 # declared dependency must be named in the code its kind compiles): no tool to install.
 cargo test --workspace --locked
 
-# The Python package (issue 14, docs/python.md): built with maturin into a virtualenv
+# The Python package (docs/python.md): built with maturin into a virtualenv
 # under target/pyenv (made once), its pytest suite run against target/debug/rubsim.
 bash scripts/python-test.sh
 
-# A real Slurm run of scripts/slurm-sweep.sh (issue 15): a one-node cluster on this
+# A real Slurm run of scripts/slurm-sweep.sh: a one-node cluster on this
 # machine, a 3-shard job array and its merge, checked against the unsharded map
 # (about 15 s, plus installing slurm-wlm and munge the first time). Needs root.
 if [ "$(id -u)" -eq 0 ]; then

@@ -1,4 +1,4 @@
-//! Map-file I/O of a long sweep map (issue 15, item 17): the total time and final size
+//! Map-file I/O of a long sweep map: the total time and final size
 //! of persisting `n` finished sweeps one by one, the way `rubsim sweep` does.
 //!
 //! * `append`: [`write_map`] of the empty map, then [`MapAppender::append`] per sweep

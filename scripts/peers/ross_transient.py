@@ -10,7 +10,7 @@ with stiffness-proportional damping beta = 1e-5 s on each shaft element (ROSS
 to ground at both ends. Constant spin 1000 rad/s, disk unbalance m e = 2e-5 kg m at phase 0
 (F_x = m e W^2 cos Wt, F_y = m e W^2 sin Wt), zero initial state. No contact: ROSS's own
 rub element applies its friction force along the normal-slip direction it assumes, not on
-the true contact tangent, so it is not used (issue 4).
+the true contact tangent, so it is not used.
 
 ROSS's time integrators, all through `Rotor.run_time_response(speed, F, t, ...)`:
   * method="default": scipy.signal.lsim on ROSS's state-space model (first-order hold of the

@@ -94,7 +94,7 @@ for regime in ("whirl", "whip"):
 print("\nerror = |d − d_ref|/|d_ref| of the contact displacement d = z_r − z_s after 20 time units,"
       " d_ref from scipy DOP853 at rtol 1e-13.\n")
 targets = {"whirl": 300.0, "whip": 100.0}
-print("| regime | target (issue 4) | fastest rubsim, 1-unit span | vs RK45 | vs LSODA "
+print("| regime | target | fastest rubsim, 1-unit span | vs RK45 | vs LSODA "
       "| fastest rubsim, 20-unit span | vs RK45 | vs LSODA |")
 print("|:--|--:|:--|--:|--:|:--|--:|--:|")
 for regime in ("whirl", "whip"):

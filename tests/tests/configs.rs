@@ -105,8 +105,8 @@ fn black_case_a_pinned_frequency_is_sqrt_2_5() {
     assert!((forward.damping_ratio - zeta).abs() < 1e-12);
 }
 
-/// Issue 10 item 10: `simulate` used to raise `sample_interval_s` to `duration / 2e6`
-/// silently. The raise now comes with a warning naming both intervals, the interval
+/// `simulate` may raise `sample_interval_s` to `duration / 2e6`;
+/// the raise comes with a warning naming both intervals, the interval
 /// asked for is kept (written to the file as `resolved/sample_interval_requested`),
 /// and a run that would store more than 2 GB of samples is refused.
 #[test]

@@ -1,7 +1,8 @@
 //! Keeps the project's physics self-contained: every `physics.md §n` reference in code,
 //! configs, scripts and docs names a section that exists in `docs/physics.md`, the
 //! upper-case `PHYSICS.md` of the old outside contract is not referenced any more, and no
-//! file points outside the repository (`../shared`, `/work/shared`).
+//! file points outside the repository (`../shared`, `/work/shared`); and docs, comments, configs
+//! and scripts describe the product, not the history of its writing.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -152,6 +153,88 @@ fn every_physics_reference_names_an_existing_section() {
     assert!(
         bad.is_empty(),
         "bad physics references:\n{}",
+        bad.join("\n")
+    );
+}
+
+/// The phrases by which a text narrates how or when the project was written instead of
+/// what it does: a tracker's issue or a working session by number, "this session",
+/// builders working alongside, and a style guide that is not in the repository. Each found phrase is returned with its byte offset.
+fn narration(text: &str) -> Vec<(usize, String)> {
+    let lower = text.to_lowercase();
+    let mut found = Vec::new();
+    for word in ["issue", "session"] {
+        for (at, _) in lower.match_indices(word) {
+            let before = lower[..at].chars().next_back();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            let after = &lower[at + word.len()..];
+            let Some(rest) = after.strip_prefix("s ").or_else(|| after.strip_prefix(' ')) else {
+                continue;
+            };
+            let digits = rest.strip_prefix('#').unwrap_or(rest);
+            let count = digits.chars().take_while(char::is_ascii_digit).count();
+            if count > 0 {
+                let end = at + word.len() + (after.len() - digits.len()) + count;
+                found.push((at, text[at..end].to_string()));
+            }
+        }
+    }
+    for phrase in ["this session", "other helpers", "style.md"] {
+        for (at, _) in lower.match_indices(phrase) {
+            found.push((at, phrase.to_string()));
+        }
+    }
+    found.sort();
+    found
+}
+
+#[test]
+fn the_narration_scanner_finds_what_it_refuses() {
+    let found: Vec<String> = narration(
+        "fixed in Issue 11, item 2; sessions 3 and issue #4; see tissue 5, this session, \
+         STYLE.md; an issue with 3 contacts; session-wide",
+    )
+    .into_iter()
+    .map(|(_, p)| p)
+    .collect();
+    assert_eq!(
+        found,
+        [
+            "Issue 11",
+            "sessions 3",
+            "issue #4",
+            "this session",
+            "style.md"
+        ]
+    );
+}
+
+/// Docs, comments, configs and scripts speak of the product (what it does, and why),
+/// not of how or when it was written: no tracker issue or work session by number, no
+/// "this session", and no style guide from outside the repository (the physics test above
+/// refuses every other path outside it).
+#[test]
+fn docs_and_code_speak_of_the_product() {
+    let mut paths = Vec::new();
+    files(&root(), &mut paths);
+    let this = Path::new(file!()).file_name().unwrap().to_owned();
+    let mut bad = Vec::new();
+    for path in &paths {
+        if path.file_name() == Some(this.as_os_str()) {
+            continue;
+        }
+        let text = std::fs::read_to_string(path).unwrap_or_default();
+        for (offset, phrase) in narration(&text) {
+            let line = text[..offset].lines().count().max(1);
+            bad.push(format!("{}:{line}: \"{phrase}\"", path.display()));
+        }
+    }
+    assert!(paths.len() > 100, "only {} files scanned", paths.len());
+    assert!(
+        bad.is_empty(),
+        "history narrated instead of the product described:\n{}",
         bad.join("\n")
     );
 }

@@ -80,7 +80,7 @@ fn static_corrected_contact_receptance_is_within_half_a_percent_on_flexible_roto
 
 #[test]
 fn static_correction_gives_the_issue_figures_on_the_study_cut_off() {
-    // study/flex.toml: the same model, cut-off 2e4 rad/s, 22 modes. Issue 11 measured
+    // study/flex.toml: the same model, cut-off 2e4 rad/s, 22 modes. Measured:
     // 5.9 % truncated and 0.12 % static-corrected (4 vectors K⁻¹Bᵀ) over (0, cut-off/2];
     // over the whole [0, cut-off] the static-corrected error is 0.54 % (the 23722 rad/s
     // pair is 19 % above the cut-off), just outside the issue's 0.5 %: a cut-off of

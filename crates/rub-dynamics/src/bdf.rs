@@ -34,7 +34,7 @@ const NEWTON_MAX_ITERATIONS: usize = 4;
 /// Wanner II §IV.8, at the value they advise when the Jacobian is not cheap): a contact
 /// Jacobian that follows the orbit rotates each step, and a stale one shows as slow
 /// contraction well before it fails. Without it the Jacobian was refreshed only after a
-/// failed iteration (issue 11: one refresh per 6 steps, 10 % rejections on the flexible
+/// failed iteration (measured: one refresh per 6 steps, 10 % rejections on the flexible
 /// model).
 const REFRESH_RATE: f64 = 0.1;
 const MIN_FACTOR: f64 = 0.2;

@@ -154,7 +154,7 @@ pub enum Method {
     /// DP5 at rtol 1e-8). An event that changes the state (an elastic-plastic bristle
     /// reset) restarts it at order 1; other contact events keep its history.
     Bdf,
-    /// Chooses before the run (issue 11, docs/dynamics.md "Automatic choice"): on a system
+    /// Chooses before the run (docs/dynamics.md "Automatic choice"): on a system
     /// with a [`OdeSystem::reference_frequency`] `ω_ref` (a rotor model), the stiffness ratio
     /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
     /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] a BDF/DP5
@@ -1314,7 +1314,7 @@ impl Driver {
     /// A crossing with both values within the absolute tolerance `resolution` of zero is
     /// left out: the solution is not resolved to that level, so its root is noise (a
     /// grazing contact started exactly at the clearance, `|g| ~ 1e-16 m`), and stepping to
-    /// it cut the steps geometrically until they collapsed (issue 11: full-model BDF,
+    /// it cut the steps geometrically until they collapsed (seen on full-model BDF,
     /// `study/flex.toml` at Ω = 7 rad/s). It is still located and reported at the step's
     /// end, as every crossing is.
     fn earliest_root<S: OdeSystem, P: Stepper>(

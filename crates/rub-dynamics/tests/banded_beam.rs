@@ -1,4 +1,4 @@
-//! The banded mass form of the equations of motion on a beam model (issue 11, item 3): a
+//! The banded mass form of the equations of motion on a beam model: a
 //! Timoshenko shaft in a Timoshenko casing (8 + 4 elements, 56 coordinates) with two
 //! seals, pressed into both so the contact terms count.
 //!

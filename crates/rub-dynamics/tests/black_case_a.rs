@@ -77,7 +77,7 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
 #[test]
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     // v_ε = 1e-4·ΩR: steep friction, clearly stiff once the contact loads; the automatic
-    // mode hands over to BDF (issue 11 item 5; it used to hand over to RODAS4: 75 120
+    // mode hands over to BDF (it used to hand over to RODAS4: 75 120
     // steps, 525 918 RHS calls, 75 106 LU; now 31 473 steps, 125 443 RHS, 35 711 LU).
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
@@ -134,7 +134,7 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     );
 }
 
-/// The automatic choice on a clearly non-stiff run (issue 11 item 5): black-case-a at
+/// The automatic choice on a clearly non-stiff run: black-case-a at
 /// Ω = 0.015 released at rest with the rotor at 0.5 C, which never touches (the free
 /// vibration decays from 0.5 C). Without contact the Jacobian's spectral radius is the
 /// linear part's, `≈ 2` (stator `√(k_s/m_s)` = 2 rad/unit), against `ω_ref = ΩR/C = 0.75`:

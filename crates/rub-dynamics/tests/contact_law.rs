@@ -165,9 +165,9 @@ fn restitution_with(method: rub_dynamics::Method) {
     // RODAS4 (order 4 at rtol 1e-11) takes about 5× DP5's steps; its ~80 rejections an
     // impact include trials whose stages overflow deep in the k = 1e6 contact.
     // Pinned exactly (deterministic runs): DP5 4 039 steps, 228 rejections (4 154 and 231
-    // before the exact restitution inversion of issue 9 changed the damping factors);
+    // before the exact restitution inversion changed the damping factors);
     // RODAS4 21 334 and 1 869; BDF 10 434 and 528 (10 427 and 516 before the Jacobian
-    // refresh on slow Newton convergence of issue 11).
+    // refresh on slow Newton convergence).
     let steps = common::pinned(
         method,
         common::exactly(4_039),

@@ -1,4 +1,4 @@
-//! The generalised-α integrator (issue 11, item 2) on beam models in the banded mass
+//! The generalised-α integrator on beam models in the banded mass
 //! form (a Timoshenko shaft with a disk on bearings in a Timoshenko casing, 56
 //! coordinates, two seals):
 //!

@@ -202,8 +202,8 @@ fn check(problem: &Problem, method: Method, pinned: [usize; 5], solver: SolverKi
 // scipy 1.17.1 at the same tolerances: see scripts/peers/stiff_references.py). Bound 5:
 // a global error of a few tolerances is what tolerance-proportional step control gives
 // on these dissipative problems; a wrong Jacobian, order or LU errs by orders more.
-// BDF re-pinned in issue 11 (Jacobian refreshed after a slowly contracting Newton
-// iteration, `REFRESH_RATE`): Robertson [140, 5, 383, 5, 38] → [139, 5, 346, 7, 39]
+// BDF pinned with the Jacobian refreshed after a slowly contracting Newton
+// iteration (`REFRESH_RATE`): Robertson [140, 5, 383, 5, 38] → [139, 5, 346, 7, 39]
 // (error 1.99 → 2.33), Van der Pol [1221, 106, 3864, 85, 371] → [1194, 110, 3528, 96,
 // 377] (error 116 → 127): 10 % fewer RHS calls for a few more Jacobians.
 

@@ -570,7 +570,7 @@ pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
 /// hard link to the current final file (`.<name>.partial-<pid>.spare`), renames the
 /// spare onto the final name, fsyncs the directory, and the link becomes the next spare.
 /// So every generation under the final name is a complete file, made exactly as
-/// [`write_map`] makes it (issue 10's guarantees hold: a kill or a full disk during an
+/// [`write_map`] makes it (the map guarantees of docs/sweep.md hold: a kill or a full disk during an
 /// append leaves the previous generation; a failure removes the spare). Where hard
 /// links are refused, the next append starts from a byte copy of the final file.
 ///

@@ -1,4 +1,4 @@
-//! The steady-branch prediction stored with each sweep record (issue 12): the predicted
+//! The steady-branch prediction stored with each sweep record: the predicted
 //! jump-up and jump-down of the model's stable steady whirl and whip (rub-steady), the
 //! spin intervals where stable steady solutions coexist, why there is no prediction when
 //! there is none, and, for `start = "steady"`, the branch each speed started on. Kept in

@@ -1,4 +1,4 @@
-//! The append-only sweep map (issue 15, item 17): appending each finished sweep gives
+//! The append-only sweep map: appending each finished sweep gives
 //! the file `write_map` writes for the same records, every generation under the final
 //! name is complete, a failed append leaves the previous file byte for byte and no
 //! spare, and the bytes written per append do not grow with the map (the old writer

@@ -1,4 +1,4 @@
-//! Item 17 of issue 15: the bytes an append writes do not grow with the map (the old
+//! The bytes an append writes do not grow with the map (the old
 //! writer rewrote every sweep after each one: O(n²) I/O). It reads this process's
 //! `/proc/self/io`, so it is the only test in this binary: nothing else writes meanwhile.
 

@@ -22,7 +22,7 @@
 //! physical boundary coordinates per contact and fixed-interface modes, doubling the
 //! added coordinates and losing the free-interface (physical) natural frequencies.
 //!
-//! [`ReductionBasis::Truncated`] keeps only the modes (the only basis before issue 11).
+//! [`ReductionBasis::Truncated`] keeps only the modes.
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -107,7 +107,7 @@ pub struct ReductionCheck {
     /// The largest error over `[0, cutoff]`.
     pub max_relative_error: f64,
     /// The largest error over `[0, cutoff/2]`, the band a cut-off of twice the highest
-    /// frequency of interest is meant to serve (the only range checked before issue 11).
+    /// frequency of interest is meant to serve.
     pub max_relative_error_half_band: f64,
     /// The contact-loaded frequency (rad/s): the natural frequency of the full model with
     /// every contact closed by its linear stiffness `k_c` in x and y whose mode puts the

@@ -500,7 +500,7 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
     assert_eq!(row_y.as_slice(), &[0.0, 1.0, -0.5, 0.0, 0.0, 0.0]);
 }
 
-/// Issue 10 item 8: a rotor mass of 1e-300 kg on a 1 N/m support overflows `M⁻¹K` and
+/// A rotor mass of 1e-300 kg on a 1 N/m support overflows `M⁻¹K` and
 /// used to give NaN eigenvalues (listed as "no oscillatory modes"); the eigenproblem now
 /// refuses it with an error instead of returning them.
 #[test]

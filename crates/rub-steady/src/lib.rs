@@ -1,5 +1,5 @@
 //! Steady whirl and whip of the *compliant* contact model the integrator uses, their
-//! stability, and their branches in spin (issue 12; docs/analytic.md, "Steady solutions
+//! stability, and their branches in spin (docs/analytic.md, "Steady solutions
 //! of the compliant model").
 //!
 //! For an isotropic rotor and stator, circular whirl and whip at precession `ω` are

@@ -1,10 +1,10 @@
-//! Continuation of steady solutions in any model parameter `p` at a fixed spin (issue 12,
-//! item 3): the caller supplies `build(p)`, the rotating-frame model at parameter value
-//! `p` (for the CLI: the config with one numeric key set, by the sweep grid's key
-//! resolution), and the continuation runs on `F(y₀, ω; p) = 0` with `∂F/∂p` by central
-//! differences of models built at `p ± h`, `h = 1e-6 max(|p|, s_p)` (the residual is
-//! smooth in the model's parameters: stiffness, mass and friction enter polynomially or
-//! through `tanh`, so the `O(h²)` truncation and `ε/h` rounding stay near 1e-10 relative).
+//! Continuation of steady solutions in any model parameter `p` at a fixed spin: the
+//! caller supplies `build(p)`, the rotating-frame model at parameter value `p` (for the
+//! CLI: the config with one numeric key set, by the sweep grid's key resolution), and
+//! the continuation runs on `F(y₀, ω; p) = 0` with `∂F/∂p` by central differences of
+//! models built at `p ± h`, `h = 1e-6 max(|p|, s_p)` (the residual is smooth in the
+//! model's parameters: stiffness, mass and friction enter polynomially or through
+//! `tanh`, so the `O(h²)` truncation and `ε/h` rounding stay near 1e-10 relative).
 //!
 //! Every point is linearised with its own model ([`crate::stability()`]); the least-damped
 //! eigenvalue's crossings of the imaginary axis between points give the Hopf points

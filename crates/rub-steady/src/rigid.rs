@@ -1,6 +1,6 @@
 //! Stability of the rigid-contact solutions of `rub_analytic` (set-valued normal law,
 //! Coulomb friction): the linearisation of the equations of motion with the contact
-//! constraints enforced (issue 12, item 2; docs/analytic.md, "Rigid contact: the
+//! constraints enforced (docs/analytic.md, "Rigid contact: the
 //! constrained linearisation").
 //!
 //! The equations are those of the integrator without its compliant contact law:

@@ -1,4 +1,4 @@
-//! Continuation in a parameter other than spin (issue 12, item 3): black-case-a's rolling
+//! Continuation in a parameter other than spin: black-case-a's rolling
 //! whirl at Ω = 0.025 rad/s traced in the friction coefficient μ. Rolling needs
 //! `|F_t| ≤ μN`, and the rolling orbit (its `W`, `|d|`, `N`, `F_t`) does not depend on μ,
 //! so whirl must end, and the branch fold in μ, at `μ_c = |F_t|/N` of the linearly

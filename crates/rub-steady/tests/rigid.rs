@@ -1,4 +1,4 @@
-//! The constrained linearisation of rigid-contact solutions (issue 12, item 2) against
+//! The constrained linearisation of rigid-contact solutions against
 //! independent answers: a closed form for black-case-a's rolling whirl, and the compliant
 //! linearisation (`rub_steady::stability`, the integrator's own right-hand side) in the
 //! limit `k_c → ∞` (with `v_ε → 0` for rolling), whose error must fall like `1/k_c`.

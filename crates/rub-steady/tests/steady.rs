@@ -1,6 +1,6 @@
 //! Steady solutions of the compliant model against the analytic solver, their
 //! linearisation against finite differences of the integrator's own right-hand side, and
-//! their stability against time integration by the integrator (issue 12's tests).
+//! their stability against time integration by the integrator.
 
 mod common;
 

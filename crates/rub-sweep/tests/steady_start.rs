@@ -1,4 +1,4 @@
-//! `StartState::Steady` (issue 12): every speed starts from the stable steady solution of
+//! `StartState::Steady`: every speed starts from the stable steady solution of
 //! the compliant model at that speed, so the speeds are independent; the map's numbers
 //! must not depend on the thread count (1 vs 2 threads, bit for bit), each speed inside
 //! the stable whirl branch starts (and stays) on it, a speed without a stable steady

@@ -1051,7 +1051,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    // Grid-point errors cite the user's file and the grid axis (issue 10).
+    // Grid-point errors cite the user's file and the grid axis.
     let origin = args
         .common
         .config

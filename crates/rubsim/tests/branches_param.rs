@@ -1,4 +1,4 @@
-//! `rubsim branches --param KEY` (issue 12, item 3): a key that is not in the schema and
+//! `rubsim branches --param KEY`: a key that is not in the schema and
 //! an empty range are refused with exit 2 and the key path, before any solve. (The
 //! continuation itself is tested against a known answer in
 //! `crates/rub-steady/tests/parameter.rs`; a full CLI run takes seconds.)

@@ -226,7 +226,7 @@ fn simulate_default_case_whirls_at_the_rolling_precession() {
 }
 
 /// The automatic method's choice and its reason reach the JSON summary, the printed
-/// summary and the file (issue 11 item 5); an explicitly requested method has none.
+/// summary and the file; an explicitly requested method has none.
 #[test]
 fn simulate_records_the_automatic_choice_and_its_reason() {
     let dir = scratch("simulate-automatic");

@@ -1,4 +1,4 @@
-//! Config errors found only once the model is built (issue 10 items 9 and 11): each exits
+//! Config errors found only once the model is built: each exits
 //! 2 with the key path, the value and the rule, before any integration, and writes nothing.
 
 use std::path::{Path, PathBuf};

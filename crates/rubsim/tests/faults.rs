@@ -1,4 +1,4 @@
-//! Faults that must lose nothing (issue 10): the process killed right after each
+//! Faults that must lose nothing: the process killed right after each
 //! rename of the map, whole or appended (`RUBSIM_FAULT=abort-after-rename:N`), a full disk (a real write
 //! failure: `ulimit -f` with SIGXFSZ ignored, so `write` fails with EFBIG like ENOSPC),
 //! a failed write before the rename, SIGINT/SIGTERM, stale temporary files, retrying

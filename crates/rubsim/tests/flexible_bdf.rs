@@ -1,8 +1,8 @@
-//! The full-model BDF run of `configs/study/flex.toml` at Ω = 7 rad/s (issue 11): it
+//! The full-model BDF run of `configs/study/flex.toml` at Ω = 7 rad/s: it
 //! started on a grazing contact (`|g| ~ 1e-16 m`, far below the absolute tolerance) and
 //! chased that noise-level root with event step cuts until "step size collapsed to
 //! h = 1.2e-14 s at t = 2.2e-10 s". A short span past the collapse point, work pinned;
-//! the same run with the generalised-α method (issue 11, item 2), through the CLI.
+//! the same run with the generalised-α method, through the CLI.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -76,7 +76,7 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         "full model"
     );
     // Work pinned (deterministic; a change of the event or step policy moves it). Was
-    // (152, 10, 348) on the inverted form M⁻¹K; the banded mass form (issue 11, item 3)
+    // (152, 10, 348) on the inverted form M⁻¹K; the banded mass form
     // rounds differently (same equations to ~1e-15 relative) and takes (150, 10, 327).
     let work = (
         summary["steps"].as_u64().unwrap(),

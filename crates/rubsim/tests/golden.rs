@@ -1,4 +1,4 @@
-//! Golden output of the main job (issue 15, item 16): `rubsim regions` and `rubsim sweep`
+//! Golden output of the main job: `rubsim regions` and `rubsim sweep`
 //! on the embedded default case (black-case-a), their `--json` summaries compared with
 //! the committed `tests/data/golden/*.json` field by field, every number exactly. A
 //! change of any number fails here, so it shows in review; re-mint with

@@ -1,4 +1,4 @@
-//! The steady branches' predicted jumps against simulated sweeps (issue 12): black-case-a
+//! The steady branches' predicted jumps against simulated sweeps: black-case-a
 //! against the main job's sweep (the golden summary `tests/data/golden/black-case-a-sweep.json`,
 //! 3 μ, 4e-4 rad/s steps; pedigree in tests/data/README.md), and the centred two-bushing
 //! study rotor (`configs/study/tb-centred.toml`) against its study sweep (docs/study.md §1,
