@@ -118,12 +118,19 @@ def unstable_flags(grid):
 def transient(summary, name):
     """(jump, uncertainty, departure note) of one transient summary."""
     if summary is None:
-        return None, None, "not run"
+        return None, None, "not run", []
     jump = summary.get(f"jump_{name}_rad_per_s")
     unc = summary.get(f"jump_{name}_uncertainty_rad_per_s")
     dep = sorted(k for k in summary if k.startswith("departure"))
     note = "; ".join(f"{k} = {summary[k]}" for k in dep) if dep else ""
-    return jump, unc, note
+    # Every transition of the same kind (the summary's jump is the first one).
+    spins = [tr["spin_rad_per_s"] for run in summary.get("runs", [])
+             for tr in run.get("transitions", []) if tr.get("kind") == f"jump-{name}"]
+    return jump, unc, note, spins[1:]
+
+
+def later(spins):
+    return f" (later: {', '.join(f'{s:.4g}' for s in spins)})" if spins else ""
 
 
 def main():
@@ -139,8 +146,8 @@ def main():
         configured = level_jumps(grid, "configured")
         up = grid["jump_up_rad_per_s"]
         down = grid["jump_down_rad_per_s"]
-        ru, ru_u, ru_note = transient(load(f"{out}/{case}-runup.json"), "up")
-        cd, cd_u, cd_note = transient(load(f"{out}/{case}-coastdown.json"), "down")
+        ru, ru_u, ru_note, ru_more = transient(load(f"{out}/{case}-runup.json"), "up")
+        cd, cd_u, cd_note, cd_more = transient(load(f"{out}/{case}-coastdown.json"), "down")
         v_eps = grid.get("slip_scale_m_per_s")
         coulomb = load(f"{out}/{case}-coulomb.json")
         cgrid = coulomb["grid"][0] if coulomb else None
@@ -151,7 +158,7 @@ def main():
             f"| {case} | {fmt(v_eps, 3)} m/s, step {step:.3g} | {predicted_cell(exact, 'jump-up')} | "
             f"{predicted_cell(exact, 'jump-down')} | {predicted_cell(configured, 'jump-up')} | "
             f"{predicted_cell(configured, 'jump-down')} | {fmt(up)} / {fmt(down)} | "
-            f"{fmt(ru)} ± {fmt(ru_u, 2)} | {fmt(cd)} ± {fmt(cd_u, 2)} | "
+            f"{fmt(ru)} ± {fmt(ru_u, 2)}{later(ru_more)} | {fmt(cd)} ± {fmt(cd_u, 2)}{later(cd_more)} | "
             f"{fmt(cu)} / {fmt(cdn)} | {fmt(lab_u)} / {fmt(lab_d)} |")
         details.append((case, [
             ("stepped jump-up", verdict(exact, "jump-up", up, step), verdict(configured, "jump-up", up, step)),

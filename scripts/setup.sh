@@ -60,3 +60,18 @@ if ! python_with_h5py >/dev/null; then
     fi
 fi
 python_with_h5py >/dev/null || { say "h5py still not importable; install it and set RUBSIM_PYTHON"; exit 1; }
+
+# matplotlib, for the figures of scripts/slowdown.sh and scripts/study.sh (docs/study.md);
+# optional: the tests do not need it.
+if ! "$(python_with_h5py)" -c 'import matplotlib' >/dev/null 2>&1; then
+    if "$(python_with_h5py)" -m pip --version >/dev/null 2>&1 \
+        && "$(python_with_h5py)" -m pip install -q matplotlib >/dev/null 2>&1; then
+        say "installed matplotlib with pip"
+    elif command -v apt-get >/dev/null 2>&1; then
+        say "installing python3-matplotlib with apt-get"
+        DEBIAN_FRONTEND=noninteractive as_root apt-get install -y -qq python3-matplotlib >/dev/null \
+            || say "could not install matplotlib: the study scripts' figures need it"
+    else
+        say "matplotlib not installed: the study scripts' figures need it (pip install matplotlib)"
+    fi
+fi
