@@ -14,14 +14,15 @@
 # skips the build).
 #
 # VARIANTS: "rub", the rotor started on the rolling orbit with the default start
-# imperfection (physics.md §4.1), so that an unstable whirl is left for the stable one
-# within the run; "side", the wind's side load alone: the cups' net drag
+# imperfection (physics.md §4.1), so that a whirl whose instability grows within the run
+# is left (one that grows more slowly is not); "side", the wind's side load: the cups' net drag
 # F = (n/2)·ρ·A·C_c·(V − Ω₀r)² (∝ V², 0.087 N at 6 m/s), a constant lateral force along +x
 # on the rotor, expressed with the gravity keys as g_x = F/m_rotor (it also acts on the
 # housing mass, whose springs carry it: a static housing offset that does not load the
 # contacts), the rotor started at rest touching both bushings on the +x side; "both", the
-# side load with the rolling start. The side load's small-torque estimate is
-# μ·R·F/|∂T/∂Ω| (Coulomb sliding of the loaded shaft, total normal force F).
+# side load with the rolling start. The side load alone, without whirl (the loaded shaft
+# sliding in the bushings, total normal force F), has the small-torque estimate
+# μ·R·F/|∂T/∂Ω|; whether a run keeps that state or whirls is its printed regime.
 #
 # INERTIA_SCALE: the spin state's I_p is the model's 2e-4 kg m² times this factor (the
 # gyroscopic matrix keeps the model's). The steady speed does not depend on I_p (at a steady
@@ -101,8 +102,8 @@ out, variants, names = sys.argv[1], sys.argv[2].split(), sys.argv[3:]
 cc, cv, r, area, rho, cups = 1.42, 0.38, 0.07, 2.0e-3, 1.225, 3
 mu, shaft_radius = 0.2, 2.0e-3
 K = 0.25 * cups * rho * area * r
-LABEL = {"rub": "rub whirl (no side load)", "side": "side load (start at rest, pressed)",
-         "both": "side load + rolling start"}
+LABEL = {"rub": "rub whirl, rolling start (no side load)", "side": "side load, start at rest pressed on the bushings",
+         "both": "side load, rolling start"}
 rows = []
 for name in names:
     v = float(name)
@@ -125,12 +126,13 @@ for name in names:
         side = 0.5 * cups * rho * area * cc * (v - omega0 * r) ** 2
         rows.append(dict(v=v, variant=variant, omega0=omega0, mean=mean,
                          loss=100 * (mean - omega0) / omega0, regime=s["regime"], drift=drift,
+                         phase=s.get("phase_second_to_first_deg"),
                          torque=s["spin_torque_n_m"], estimate=100 * s["spin_torque_n_m"] / slope / omega0,
                          side=side, side_estimate=-100 * mu * shaft_radius * side / slope / omega0,
                          residual=fs["energy"]["relative_residual"], steps=s["steps"]))
 with open(f"{out}/summary.md", "w") as md:
-    md.write("| V (m/s) | run | Ω₀ (rad/s) | Ω (rad/s) | loss (%) | T/|∂T/∂Ω| (%) | side load F (N) | μRF/|∂T/∂Ω| (%) | regime | rub torque (N m) | drift over window (rad/s) | energy residual | steps |\n")
-    md.write("|--:|:--|--:|--:|--:|--:|--:|--:|:--|--:|--:|--:|--:|\n")
+    md.write("| V (m/s) | run | Ω₀ (rad/s) | Ω (rad/s) | loss (%) | T/|∂T/∂Ω| (%) | side load F (N) | μRF/|∂T/∂Ω| (%) | regime | contact phase (°) | rub torque (N m) | drift over window (rad/s) | energy residual | steps |\n")
+    md.write("|--:|:--|--:|--:|--:|--:|--:|--:|:--|--:|--:|--:|--:|--:|\n")
     for row in rows:
         if "failed" in row:
             md.write(f"| {row['v']:g} | {row['variant']} | failed: {row['failed']} |\n")
@@ -138,7 +140,8 @@ with open(f"{out}/summary.md", "w") as md:
         has_side = row["variant"] != "rub"
         md.write(f"| {row['v']:g} | {row['variant']} | {row['omega0']:.4f} | {row['mean']:.4f} | {row['loss']:.2f} | "
                  f"{row['estimate']:.2f} | {row['side'] if has_side else 0:.3g} | "
-                 f"{row['side_estimate'] if has_side else 0:.2f} | {row['regime']} | {row['torque']:.3e} | "
+                 f"{row['side_estimate'] if has_side else 0:.2f} | {row['regime']} | "
+                 f"{'—' if row['phase'] is None else format(row['phase'], '.0f')} | {row['torque']:.3e} | "
                  f"{row['drift']:.1e} | {row['residual']:.1e} | {row['steps']} |\n")
 good = [row for row in rows if "failed" not in row]
 fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -151,7 +154,7 @@ for variant in variants:
                 label=LABEL.get(variant, variant))
 est = sorted({(row["v"], row["side_estimate"]) for row in good if row["variant"] == "side"})
 if est:
-    ax.plot([e[0] for e in est], [e[1] for e in est], "k:", label="side load estimate μRF/|∂T/∂Ω|")
+    ax.plot([e[0] for e in est], [e[1] for e in est], "k:", label="side load alone, no whirl: μRF/|∂T/∂Ω|")
 ax.axhspan(-3.0, -1.5, color="0.85", label="field reports −1.5 … −3 %")
 ax.axhline(-6.5, color="0.5", ls="--", lw=0.8, label="field worst −6.5 %")
 ax.axhline(0.0, color="k", lw=0.5)

@@ -6,7 +6,9 @@
 # For every config in configs/study/: `rubsim regions` (rigid-contact theory)
 # and `rubsim sweep` (speed-up and speed-down, continuation), then a summary
 # (study-out/summary.md: analytic prediction against simulation, per case) and
-# a copy of the figures shown by docs/study.md into docs/figures/study/.
+# a copy of the figures shown by docs/study.md into docs/figures/study/; then
+# scripts/jumps_table.sh (study-out/jumps/jumps.md, docs/jumps.md) and scripts/slowdown.sh
+# (study-out/slowdown/, the slowdown figure), and the total wall and CPU time.
 # Environment: THREADS (default 2), CARGO_TARGET_DIR (default target/),
 # COPY_FIGURES=0 to leave docs/figures/study/ alone.
 set -euo pipefail
@@ -33,7 +35,7 @@ CARGO_TARGET_DIR="$TARGET" cargo build --release -p rubsim
 RUBSIM="$TARGET/release/rubsim"
 
 # Case list: config stem (configs/study/<stem>.toml).
-CASES="tb-centred tb-three-quarter tb-overhung tb-centred-unequal tb-three-quarter-unequal flex tb-centred-mu-map"
+CASES="tb-centred tb-three-quarter tb-overhung tb-centred-unequal tb-three-quarter-unequal tb-overhung-unequal flex tb-centred-mu-map"
 
 for c in $CASES; do
     cfg="configs/study/$c.toml"
@@ -163,8 +165,17 @@ for c in cases:
 PY
 cat "$OUT/summary.md"
 
+echo "== jumps: predicted against simulated (docs/jumps.md)"
+THREADS="$THREADS" bash scripts/jumps_table.sh "$OUT/jumps" "$RUBSIM" > /dev/null
+cat "$OUT/jumps/jumps.md"
+echo "== slowdown: the anemometer with and without rub and side load (docs/study.md)"
+COPY_FIGURES="${COPY_FIGURES:-1}" JOBS="$THREADS" RUBSIM="$RUBSIM" bash scripts/slowdown.sh "$OUT/slowdown"
+
 end=$(date +%s)
-echo "study.sh: total wall time $((end - start)) s (including the build)" | tee -a "$OUT/timings.txt"
+# CPU time of this shell's finished children (the build, every rubsim run, the scripts).
+cpu=$(awk -v hz="$(getconf CLK_TCK)" '{printf "%.0f", ($16 + $17) / hz}' /proc/$$/stat)
+echo "study.sh: total wall time $((end - start)) s, CPU time ${cpu} s (including the build)" \
+    | tee -a "$OUT/timings.txt"
 
 if [ "${COPY_FIGURES:-1}" = "1" ]; then
     FIG=docs/figures/study
