@@ -55,7 +55,8 @@ python3 - "$OUT" $CASES > "$OUT/summary.md" <<'PY'
 import sys, h5py, numpy as np
 
 out, cases = sys.argv[1], sys.argv[2:]
-REG = {0: "no contact", 1: "rub", 2: "whirl", 3: "whip", 4: "single-contact whirl", 5: "mixed"}
+REG = {0: "no contact", 1: "rub", 2: "whirl", 3: "whip", 4: "single-contact whirl", 5: "mixed",
+       6: "modulated whip"}
 CREG = {0: "open", 1: "intermittent", 2: "rolling", 3: "slip fwd", 4: "slip back"}
 
 
@@ -92,7 +93,7 @@ def segments(job, n_c):
         ws = "/".join(f"{np.nanmean(np.abs(w[c, i:k + 1])):.0f}" for c in range(n_c))
         if key[0] == 2:
             ws = "−ΩR/C"
-        elif key[0] in (3, 5):
+        elif key[0] in (3, 5, 6):
             ws = f"|ω| = {ws}"
         else:
             ws = ""
