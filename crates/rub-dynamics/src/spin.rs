@@ -299,14 +299,6 @@ impl FreeSpin {
         options: FreeSpinOptions,
     ) -> Result<Self> {
         options.validate()?;
-        if crate::stick_slip::has_coulomb_contacts(&lateral) {
-            return Err(DynamicsError::SetValuedFriction {
-                what: "free spin".into(),
-                rule: "is not integrated with a free spin yet (the stick–slip integrator takes \
-                       a prescribed spin): use a regularised law or spin.mode = \"prescribed\""
-                    .into(),
-            });
-        }
         if lateral.has_unbalance() {
             return Err(DynamicsError::OutOfRange {
                 name: "unbalances".into(),
@@ -520,6 +512,9 @@ impl FreeSpin {
             sample_interval: settings.integrator.sample_interval,
             method: settings.integrator.method,
         });
+        if crate::stick_slip::has_coulomb_contacts(&self.lateral) {
+            return self.simulate_coulomb(initial_state, settings, observer);
+        }
         let mut sink = FreeSpinSink {
             model: self.lateral.clone(),
             spin_index: self.lateral_dimension,
@@ -553,6 +548,92 @@ impl FreeSpin {
             final_spin,
             energy,
         })
+    }
+
+    /// [`FreeSpin::simulate`] with set-valued Coulomb contacts: the event-driven stick–slip
+    /// integrator of [`crate::stick_slip`] with `Ω` a state. On a stick segment the
+    /// friction force solves the no-slip constraint, whose mobility includes the spin's
+    /// `R_j R_k/I_p`, and its torque `R F_t` drives `Ω̇` (docs/dynamics.md). The energy
+    /// balance starts from the start state projected onto the constraint.
+    fn simulate_coulomb<O: Observer>(
+        &mut self,
+        initial_state: &[f64],
+        settings: &SimulationSettings,
+        observer: &mut O,
+    ) -> Result<FreeSpinReport> {
+        let method = settings.integrator.method;
+        if method != crate::ode::Method::Automatic {
+            return Err(DynamicsError::SetValuedFriction {
+                what: format!("method {method:?}"),
+                rule: "is integrated only by the event-driven stick–slip integrator, which \
+                       method = \"automatic\" chooses"
+                    .into(),
+            });
+        }
+        let run = crate::stick_slip::run_coulomb(
+            self.clone(),
+            initial_state,
+            settings,
+            observer,
+            crate::stick_slip::SEGMENT_METHOD,
+        )?;
+        let energy = self.energy_balance(&run.initial_state, &run.report.final_state);
+        let final_spin = run.report.final_state[self.lateral_dimension];
+        Ok(FreeSpinReport {
+            simulation: run.report,
+            final_spin,
+            energy,
+        })
+    }
+}
+
+/// The free spin as the stick–slip integrator's host: `Ω` from the state, and a stick
+/// force's torque `R F_t` on it (with the work rates of [`FreeSpin`]'s rows).
+impl crate::stick_slip::CoulombHost for FreeSpin {
+    fn equations(&self) -> &EquationsOfMotion {
+        &self.lateral
+    }
+
+    fn equations_mut(&mut self) -> &mut EquationsOfMotion {
+        &mut self.lateral
+    }
+
+    fn spin_at(&mut self, _time: f64, state: &[f64]) -> f64 {
+        let spin = state[self.lateral_dimension];
+        self.lateral.set_state_spin(spin);
+        spin
+    }
+
+    fn spin_rate_at(&self, _time: f64, derivative: &[f64]) -> f64 {
+        derivative[self.lateral_dimension]
+    }
+
+    fn spin_mobility(&self) -> f64 {
+        1.0 / self.options.polar_inertia
+    }
+
+    fn add_spin_friction(
+        &self,
+        state: &[f64],
+        contact: usize,
+        force: f64,
+        tangent: [f64; 2],
+        velocity: [f64; 2],
+        derivative: &mut [f64],
+    ) {
+        let spin_idx = self.lateral_dimension;
+        let torque = self.lateral.contact_geometries()[contact].radius * force;
+        derivative[spin_idx] += torque / self.options.polar_inertia;
+        let lateral_power = force * (tangent[0] * velocity[0] + tangent[1] * velocity[1]);
+        let work = &mut derivative[spin_idx + 1..];
+        work[2] += torque * state[spin_idx];
+        work[3] += lateral_power;
+        work[4] += lateral_power;
+    }
+
+    fn add_spin_impulse(&self, contact: usize, impulse: f64, state: &mut [f64]) {
+        let radius = self.lateral.contact_geometries()[contact].radius;
+        state[self.lateral_dimension] += radius * impulse / self.options.polar_inertia;
     }
 }
 

@@ -668,12 +668,63 @@ pub fn integrate_stick_slip<S: CoulombSystem, K: StepSink>(
 /// "Set-valued Coulomb friction: the stick–slip integrator", measured there).
 pub const SEGMENT_METHOD: Method = Method::DormandPrince;
 
+/// The rotor model a [`RotorCoulomb`] wraps: the lateral equations and how the spin
+/// enters them. The prescribed spin ([`EquationsOfMotion`], its spin profile) and the free
+/// spin ([`crate::spin::FreeSpin`], `Ω` a state driven by the contacts' friction torque)
+/// share every other part of the stick–slip machinery.
+pub(crate) trait CoulombHost: OdeSystem + Clone {
+    /// The lateral equations.
+    fn equations(&self) -> &EquationsOfMotion;
+    /// The lateral equations, mutable (the imposed multipliers).
+    fn equations_mut(&mut self) -> &mut EquationsOfMotion;
+    /// `Ω` (rad/s) at `(t, y)`; the lateral equations are set to it.
+    fn spin_at(&mut self, time: f64, state: &[f64]) -> f64;
+    /// `Ω̇` (rad/s²) at `(t, y)` when the state's rate is `derivative`.
+    fn spin_rate_at(&self, time: f64, derivative: &[f64]) -> f64;
+    /// `∂Ω̇/∂(R F_t)` (1/(kg·m²)): `1/I_p` for a free spin, 0 for a prescribed one.
+    fn spin_mobility(&self) -> f64 {
+        0.0
+    }
+    /// Adds what a tangential force `force` (N) at model contact `contact`, with contact
+    /// tangent `tangent` and relative velocity `velocity`, does to the rate beyond the
+    /// lateral accelerations (a free spin: its torque `R F_t` and the work rates).
+    fn add_spin_friction(
+        &self,
+        _state: &[f64],
+        _contact: usize,
+        _force: f64,
+        _tangent: [f64; 2],
+        _velocity: [f64; 2],
+        _derivative: &mut [f64],
+    ) {
+    }
+    /// Applies the spin part of a tangential impulse `impulse` (N·s) at model contact
+    /// `contact` to `state`.
+    fn add_spin_impulse(&self, _contact: usize, _impulse: f64, _state: &mut [f64]) {}
+}
+
+impl CoulombHost for EquationsOfMotion {
+    fn equations(&self) -> &EquationsOfMotion {
+        self
+    }
+    fn equations_mut(&mut self) -> &mut EquationsOfMotion {
+        self
+    }
+    fn spin_at(&mut self, time: f64, _state: &[f64]) -> f64 {
+        self.spin_profile().evaluate(time).0
+    }
+    fn spin_rate_at(&self, time: f64, _derivative: &[f64]) -> f64 {
+        self.spin_profile().evaluate(time).1
+    }
+}
+
 /// The rotor model's Coulomb contacts for the stick–slip integrator: the equations of
 /// motion with the multipliers imposed, the dense inputs `M⁻¹B_xᵀ`, `M⁻¹B_yᵀ` of each
-/// Coulomb contact and the `2 × 2` blocks `B_j M⁻¹B_kᵀ` of the mobility.
+/// Coulomb contact and the `2 × 2` blocks `B_j M⁻¹B_kᵀ` of the mobility (plus
+/// `R_j R_k/I_p` through a free spin).
 #[derive(Debug, Clone)]
-struct RotorCoulomb {
-    model: EquationsOfMotion,
+struct RotorCoulomb<H: CoulombHost> {
+    host: H,
     /// Model contact index of each Coulomb contact.
     contacts: Vec<usize>,
     inputs: Vec<[Vec<f64>; 2]>,
@@ -682,13 +733,16 @@ struct RotorCoulomb {
     multipliers: Vec<f64>,
     /// `(u, t, r, ḋ)` of each Coulomb contact at the last [`CoulombSystem::friction_contact`].
     frames: Vec<Frame>,
+    /// `Ω` at the last [`CoulombSystem::friction_contact`] (rad/s).
+    last_spin: f64,
 }
 
 /// A contact's normal `u`, tangent `t`, distance `r = |d|` and `ḋ`.
 type Frame = ([f64; 2], [f64; 2], f64, [f64; 2]);
 
-impl RotorCoulomb {
-    fn new(mut model: EquationsOfMotion) -> Self {
+impl<H: CoulombHost> RotorCoulomb<H> {
+    fn new(mut host: H) -> Self {
+        let model = host.equations_mut();
         let n = model.n_coordinates();
         let contacts: Vec<usize> = (0..model.n_contacts())
             .filter(|&c| model.contact_laws()[c].friction().is_set_valued())
@@ -721,42 +775,51 @@ impl RotorCoulomb {
         let multipliers = vec![0.0; model.n_contacts()];
         let frames = vec![([1.0, 0.0], [0.0, 1.0], 1.0, [0.0, 0.0]); m];
         Self {
-            model,
+            host,
             contacts,
             inputs,
             blocks,
             multipliers,
             frames,
+            last_spin: 0.0,
         }
+    }
+
+    fn model(&self) -> &EquationsOfMotion {
+        self.host.equations()
     }
 
     /// The frame of Coulomb contact `j` cached by the last `friction_contact`.
     fn frame(&self, _state: &[f64], j: usize) -> Frame {
         self.frames[j]
     }
+
+    fn radius(&self, j: usize) -> f64 {
+        self.model().contact_geometries()[self.contacts[j]].radius
+    }
 }
 
-impl OdeSystem for RotorCoulomb {
+impl<H: CoulombHost> OdeSystem for RotorCoulomb<H> {
     fn dimension(&self) -> usize {
-        self.model.dimension()
+        self.host.dimension()
     }
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
-        self.model.rhs(time, state, derivative);
+        self.host.rhs(time, state, derivative);
     }
     fn second_order(&self) -> Option<usize> {
-        self.model.second_order()
+        self.host.second_order()
     }
     fn reference_frequency(&self, time: f64, state: &[f64]) -> Option<f64> {
-        self.model.reference_frequency(time, state)
+        self.host.reference_frequency(time, state)
     }
     fn jacobian(&mut self, time: f64, state: &[f64], jacobian: &mut [f64]) -> bool {
-        self.model.jacobian(time, state, jacobian)
+        self.host.jacobian(time, state, jacobian)
     }
     fn n_events(&self) -> usize {
-        self.model.n_events()
+        self.host.n_events()
     }
     fn events(&mut self, time: f64, state: &[f64], values: &mut [f64]) {
-        self.model.events(time, state, values);
+        self.host.events(time, state, values);
     }
     fn apply_event(
         &mut self,
@@ -765,11 +828,11 @@ impl OdeSystem for RotorCoulomb {
         time: f64,
         state: &mut [f64],
     ) -> bool {
-        self.model.apply_event(event_idx, rising, time, state)
+        self.host.apply_event(event_idx, rising, time, state)
     }
 }
 
-impl CoulombSystem for RotorCoulomb {
+impl<H: CoulombHost> CoulombSystem for RotorCoulomb<H> {
     fn n_friction(&self) -> usize {
         self.contacts.len()
     }
@@ -778,15 +841,20 @@ impl CoulombSystem for RotorCoulomb {
         for (&c, &value) in self.contacts.iter().zip(multipliers) {
             self.multipliers[c] = value;
         }
-        self.model.set_coulomb_multipliers(&self.multipliers);
+        let multipliers = self.multipliers.clone();
+        self.host
+            .equations_mut()
+            .set_coulomb_multipliers(&multipliers);
     }
 
     fn friction_contact(&mut self, time: f64, state: &[f64], contact: usize) -> FrictionContact {
         let c = self.contacts[contact];
-        let (spin, _, _) = self.model.spin_profile().evaluate(time);
-        let kinematics = self.model.contact_kinematics(c, state, spin);
-        let geometry = self.model.contact_geometries()[c];
-        let response = contact_force(&self.model.contact_laws()[c], &geometry, &kinematics);
+        let spin = self.host.spin_at(time, state);
+        self.last_spin = spin;
+        let model = self.host.equations();
+        let kinematics = model.contact_kinematics(c, state, spin);
+        let geometry = model.contact_geometries()[c];
+        let response = contact_force(&model.contact_laws()[c], &geometry, &kinematics);
         let [vx, vy] = kinematics.velocity;
         let [dx, dy] = kinematics.displacement;
         let distance = (dx * dx + dy * dy).sqrt();
@@ -806,20 +874,21 @@ impl CoulombSystem for RotorCoulomb {
 
     /// `v̇ = t·d̈ + ṫ·ḋ + Ω̇R` with `ṫ = −(t·ḋ/r)u`.
     fn slip_rate(&mut self, time: f64, state: &[f64], derivative: &[f64], contact: usize) -> f64 {
-        let n = self.model.n_coordinates();
+        let model = self.model();
+        let n = model.n_coordinates();
         let (normal, tangent, distance, velocity) = self.frame(state, contact);
-        let acceleration = self
-            .model
+        let acceleration = model
             .contact_map(self.contacts[contact])
             .relative(&derivative[n..2 * n]);
-        let (_, spin_rate, _) = self.model.spin_profile().evaluate(time);
+        let spin_rate = self.host.spin_rate_at(time, derivative);
         let tangential = tangent[0] * velocity[0] + tangent[1] * velocity[1];
         let radial = normal[0] * velocity[0] + normal[1] * velocity[1];
-        let radius = self.model.contact_geometries()[self.contacts[contact]].radius;
+        let radius = self.radius(contact);
         tangent[0] * acceleration[0] + tangent[1] * acceleration[1] - tangential * radial / distance
             + spin_rate * radius
     }
 
+    /// `t_jᵀ B_j M⁻¹ B_kᵀ t_k + R_j R_k ∂Ω̇/∂(RF)` (the second term through a free spin).
     fn mobility(&mut self, _time: f64, state: &[f64], contact: usize, other: usize) -> f64 {
         let (_, row, _, _) = self.frame(state, contact);
         let (_, col, _, _) = self.frame(state, other);
@@ -830,7 +899,7 @@ impl CoulombSystem for RotorCoulomb {
                 value += row[a] * block[a][b] * col[b];
             }
         }
-        value
+        value + self.radius(contact) * self.radius(other) * self.host.spin_mobility()
     }
 
     fn add_friction(
@@ -841,28 +910,38 @@ impl CoulombSystem for RotorCoulomb {
         force: f64,
         derivative: &mut [f64],
     ) {
-        let n = self.model.n_coordinates();
-        let (_, tangent, _, _) = self.frame(state, contact);
+        let n = self.model().n_coordinates();
+        let (_, tangent, _, velocity) = self.frame(state, contact);
         let [input_x, input_y] = &self.inputs[contact];
         for row in 0..n {
             derivative[n + row] += (input_x[row] * tangent[0] + input_y[row] * tangent[1]) * force;
         }
+        self.host.add_spin_friction(
+            state,
+            self.contacts[contact],
+            force,
+            tangent,
+            velocity,
+            derivative,
+        );
     }
 
     fn add_impulse(&mut self, _time: f64, contact: usize, impulse: f64, state: &mut [f64]) {
-        let n = self.model.n_coordinates();
+        let n = self.model().n_coordinates();
         let (_, tangent, _, _) = self.frame(state, contact);
         let [input_x, input_y] = &self.inputs[contact];
         for row in 0..n {
             state[n + row] += (input_x[row] * tangent[0] + input_y[row] * tangent[1]) * impulse;
         }
+        self.host
+            .add_spin_impulse(self.contacts[contact], impulse, state);
     }
 
-    /// `κ = |Ω(t)| max_j R_j/C_j`, the rolling-whirl precession: the drift decays by `e`
-    /// per radian of whirl, on the orbit's own time scale (no stiffness added).
-    fn constraint_rate(&self, time: f64) -> f64 {
-        let (spin, _, _) = self.model.spin_profile().evaluate(time);
-        reference_frequency(spin, self.model.contact_geometries())
+    /// `κ = |Ω| max_j R_j/C_j` at the last evaluated spin, the rolling-whirl precession:
+    /// the drift decays by `e` per radian of whirl, on the orbit's own time scale (no
+    /// stiffness added).
+    fn constraint_rate(&self, _time: f64) -> f64 {
+        reference_frequency(self.last_spin, self.model().contact_geometries())
     }
 
     fn contact_of_event(&self, event: usize) -> Option<usize> {
@@ -872,8 +951,8 @@ impl CoulombSystem for RotorCoulomb {
 
 /// The observer side of [`simulate_coulomb`]: contact states with the constraint forces
 /// and the Coulomb mode in [`ContactState::bristle`] (0 stick, `±1` slip direction).
-struct CoulombObserverSink<'a, O: Observer> {
-    rotor: RotorCoulomb,
+struct CoulombObserverSink<'a, H: CoulombHost, O: Observer> {
+    rotor: RotorCoulomb<H>,
     evaluator: Evaluator,
     shared: &'a Shared,
     observer: &'a mut O,
@@ -882,18 +961,20 @@ struct CoulombObserverSink<'a, O: Observer> {
     derivative: Vec<f64>,
 }
 
-impl<O: Observer> CoulombObserverSink<'_, O> {
-    fn contact_states(&mut self, time: f64, state: &[f64]) {
+impl<H: CoulombHost, O: Observer> CoulombObserverSink<'_, H, O> {
+    /// The contact states at `(t, y)`; returns `Ω`.
+    fn contact_states(&mut self, time: f64, state: &[f64]) -> f64 {
         let modes = self.shared.modes.borrow().clone();
         self.evaluator
             .evaluate(&mut self.rotor, &modes, time, state, &mut self.derivative);
+        let spin = self.rotor.host.spin_at(time, state);
         self.rotor
-            .model
+            .host
+            .equations_mut()
             .contact_states(time, state, &mut self.contacts);
-        let (spin, _, _) = self.rotor.model.spin_profile().evaluate(time);
         let spin_sign = if spin < 0.0 { -1.0 } else { 1.0 };
         for (j, &c) in self.rotor.contacts.iter().enumerate() {
-            let radius = self.rotor.model.contact_geometries()[c].radius;
+            let radius = self.rotor.model().contact_geometries()[c].radius;
             let force = self.evaluator.forces[j];
             let contact = &mut self.contacts[c];
             contact.friction_force = force;
@@ -901,16 +982,16 @@ impl<O: Observer> CoulombObserverSink<'_, O> {
             contact.spin_torque = spin_sign * radius * force;
             contact.bristle = modes[j].multiplier();
         }
+        spin
     }
 }
 
-impl<O: Observer> StepSink for CoulombObserverSink<'_, O> {
+impl<H: CoulombHost, O: Observer> StepSink for CoulombObserverSink<'_, H, O> {
     fn on_sample(&mut self, time: f64, state: &[f64]) {
-        self.contact_states(time, state);
+        let spin = self.contact_states(time, state);
         self.rotor
-            .model
+            .model()
             .physical_displacement(state, &mut self.physical);
-        let (spin, _, _) = self.rotor.model.spin_profile().evaluate(time);
         self.observer.on_sample(&Sample {
             time,
             spin,
@@ -988,6 +1069,33 @@ pub fn simulate_coulomb_with<O: Observer>(
             got: initial_state.len(),
         });
     }
+    let run = run_coulomb(model.clone(), initial_state, settings, observer, segment)?;
+    Ok((run.report, run.switches))
+}
+
+/// The result of [`run_coulomb`].
+pub(crate) struct CoulombRun {
+    /// The run's report (as [`crate::simulate`] gives it).
+    pub report: SimulationReport,
+    /// Every mode switch, in time order.
+    pub switches: Vec<ModeSwitch>,
+    /// The start state, its velocities projected onto the constraint of the contacts
+    /// that start in stick.
+    pub initial_state: Vec<f64>,
+}
+
+/// The event-driven stick–slip run of `host` (a prescribed or a free spin) from
+/// `initial_state`, feeding `observer`; `settings.integrator.method` is
+/// [`Method::Automatic`], the smooth segments use `segment`.
+pub(crate) fn run_coulomb<H: CoulombHost, O: Observer>(
+    host: H,
+    initial_state: &[f64],
+    settings: &SimulationSettings,
+    observer: &mut O,
+    segment: Method,
+) -> Result<CoulombRun> {
+    let method = settings.integrator.method;
+    let model = host.equations().clone();
     observer.on_start(&RunInfo {
         n_coordinates: model.n_coordinates(),
         n_physical: model.n_physical(),
@@ -997,7 +1105,7 @@ pub fn simulate_coulomb_with<O: Observer>(
         sample_interval: settings.integrator.sample_interval,
         method,
     });
-    let mut rotor = RotorCoulomb::new(model.clone());
+    let mut rotor = RotorCoulomb::new(host);
     let n_friction = rotor.n_friction();
     let shared = Shared {
         modes: RefCell::new(vec![CoulombMode::SlipForward; n_friction]),
@@ -1051,7 +1159,8 @@ pub fn simulate_coulomb_with<O: Observer>(
         &options,
         &mut switch_sink,
     )?;
-    let rate = wrapper.system.constraint_rate(settings.start_time);
+    let start_spin = wrapper.system.host.spin_at(settings.start_time, &state);
+    let rate = reference_frequency(start_spin, model.contact_geometries());
     let switches = shared.switches.borrow().clone();
     let count = |kind: SwitchKind| switches.iter().filter(|s| s.kind == kind).count();
     let reason = format!(
@@ -1074,5 +1183,9 @@ pub fn simulate_coulomb_with<O: Observer>(
         reduction_error: model.reduction_error(),
     };
     sink.observer.on_finish(&report);
-    Ok((report, switches))
+    Ok(CoulombRun {
+        report,
+        switches,
+        initial_state: state,
+    })
 }
