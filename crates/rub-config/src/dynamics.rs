@@ -36,8 +36,24 @@ pub enum SlipScale {
 /// symmetric unstable state.
 pub const DEFAULT_START_IMPERFECTION: f64 = 1e-6;
 
-/// `[contact_law] friction_law` when it is not given (docs/config.md).
+/// `[contact_law] friction_law` when it is not given in a file of
+/// `schema_version = 1` (docs/config.md "Schema versions"): such files keep the numbers
+/// they were written for.
 pub const DEFAULT_FRICTION_LAW: &str = "tanh";
+
+/// `[contact_law] friction_law` when it is not given in a file of `schema_version = 2`
+/// ([`crate::SCHEMA_VERSION`]): the exact, set-valued limit (physics.md §3).
+pub const DEFAULT_FRICTION_LAW_V2: &str = "coulomb";
+
+/// The default `[contact_law] friction_law` of a file of schema version `version`
+/// (a version the validator accepts, `1` or `2`).
+pub fn default_friction_law(version: i64) -> &'static str {
+    if version >= 2 {
+        DEFAULT_FRICTION_LAW_V2
+    } else {
+        DEFAULT_FRICTION_LAW
+    }
+}
 
 /// Which friction law, before `v_ε` is known.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -185,8 +201,9 @@ pub struct SimulateSettings {
     pub record_stations: Vec<f64>,
 }
 
-/// Validates `[contact_law]` (absent: all defaults).
-pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
+/// Validates `[contact_law]` (absent: all defaults) of a file of schema version
+/// `schema_version` (it sets the default friction law, [`default_friction_law`]).
+pub fn contact_law(file: Option<&ContactLawFile>, schema_version: i64) -> Result<ContactLawSpec> {
     let default = ContactLawFile::default();
     let file = file.unwrap_or(&default);
     let section = "contact_law";
@@ -255,7 +272,10 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
             ))
         }
     };
-    let friction = match file.friction_law.as_deref().unwrap_or(DEFAULT_FRICTION_LAW) {
+    let friction = match file
+        .friction_law
+        .as_deref()
+        .unwrap_or(default_friction_law(schema_version)) {
         "tanh" => FrictionKind::Tanh,
         "coulomb" => {
             for (key, given) in [
@@ -265,7 +285,11 @@ pub fn contact_law(file: Option<&ContactLawFile>) -> Result<ContactLawSpec> {
                 if given {
                     return Err(structural(
                         &format!("{section}.{key}"),
-                        "friction_law = \"coulomb\" is set-valued and has no slip scale v_ε: remove the key",
+                        if file.friction_law.is_some() {
+                            "friction_law = \"coulomb\" is set-valued and has no slip scale v_ε: remove the key"
+                        } else {
+                            "friction_law = \"coulomb\" (the default at schema_version = 2) is set-valued and has no slip scale v_ε: remove the key, or set friction_law = \"tanh\" (the default at schema_version = 1) to keep a regularised law"
+                        },
                     ));
                 }
             }
@@ -1073,4 +1097,86 @@ pub fn model_scales(case: &crate::Case) -> Result<ModelScales> {
             .map(|c| c.radius_to_clearance())
             .fold(0.0_f64, f64::max),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{parse_case, ConfigError, DEFAULT_CASE};
+
+    /// The default case with `schema_version = version` and without its explicit
+    /// `friction_law`, `slip_scale_m_per_s` and `simulate.method = "bdf"` lines (Coulomb
+    /// friction takes the automatic method only).
+    fn default_case_at(version: i64) -> String {
+        DEFAULT_CASE
+            .lines()
+            .filter(|line| {
+                !line.starts_with("friction_law")
+                    && !line.starts_with("slip_scale")
+                    && !line.starts_with("method")
+            })
+            .map(|line| {
+                if line.starts_with("schema_version") {
+                    format!("schema_version = {version}")
+                } else {
+                    line.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn the_default_friction_law_follows_the_schema_version() {
+        let old = parse_case(&default_case_at(1)).unwrap();
+        assert_eq!(old.contact_law.friction, super::FrictionKind::Tanh);
+        let new = parse_case(&default_case_at(2)).unwrap();
+        assert_eq!(new.contact_law.friction, super::FrictionKind::Coulomb);
+        // The resolved config writes the default out, so re-reading it gives the same law.
+        assert!(crate::resolved_toml(&new).contains("friction_law = \"coulomb\""));
+        assert!(crate::resolved_toml(&old).contains("friction_law = \"tanh\""));
+    }
+
+    #[test]
+    fn a_slip_scale_under_the_coulomb_default_names_both_defaults() {
+        let text = default_case_at(2).replace(
+            "[contact_law]",
+            "[contact_law]\nslip_scale_m_per_s = 9.0e-4",
+        );
+        match parse_case(&text) {
+            Err(ConfigError::Invalid {
+                path, requirement, ..
+            }) => {
+                assert_eq!(path, "contact_law.slip_scale_m_per_s");
+                assert!(requirement.contains("the default at schema_version = 2"));
+                assert!(requirement.contains("friction_law = \"tanh\""));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_coulomb_default_with_a_fixed_method_is_refused_at_the_method() {
+        let text = DEFAULT_CASE
+            .lines()
+            .filter(|line| !line.starts_with("friction_law") && !line.starts_with("slip_scale"))
+            .map(|line| line.replace("schema_version = 1", "schema_version = 2"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let message = parse_case(&text).unwrap_err().to_string();
+        assert!(
+            message.starts_with("simulate.method") && message.contains("\"coulomb\""),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn an_unknown_schema_version_is_refused_with_both_defaults() {
+        let message = parse_case(&default_case_at(3)).unwrap_err().to_string();
+        assert!(
+            message.contains("schema_version = 3")
+                && message.contains("\"tanh\" at 1")
+                && message.contains("\"coulomb\" at 2"),
+            "{message}"
+        );
+    }
 }

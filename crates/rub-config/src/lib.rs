@@ -16,8 +16,13 @@ pub mod validate;
 pub use error::ConfigError;
 use rub_model::System;
 
-/// The schema version this build reads.
-pub const SCHEMA_VERSION: i64 = 1;
+/// The schema version this build writes, and the newest it reads. Version 2 differs
+/// from 1 only in the default of `[contact_law] friction_law`
+/// ([`dynamics::default_friction_law`], docs/config.md "Schema versions").
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// The oldest schema version this build reads.
+pub const OLDEST_SCHEMA_VERSION: i64 = 1;
 
 /// The embedded default case: `configs/black-case-a.toml`.
 pub const DEFAULT_CASE: &str = include_str!("../../../configs/black-case-a.toml");
@@ -223,7 +228,7 @@ pub fn resolved_toml(case: &Case) -> String {
             law.alpha_s_per_m.get_or_insert(scales.alpha());
         }
         law.friction_law
-            .get_or_insert_with(|| dynamics::DEFAULT_FRICTION_LAW.into());
+            .get_or_insert_with(|| dynamics::default_friction_law(file.schema_version).into());
         // v_ε as resolved for the case (physics.md §3), in m/s: re-parsing the resolved
         // config gives the same law whatever run reads it.
         if let Some(v) = spec.slip_speed() {

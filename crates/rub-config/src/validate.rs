@@ -9,7 +9,7 @@ use rub_model::{
 
 use crate::error::ConfigError;
 use crate::schema::{BodyFile, ConfigFile, ContactFile, ModesFile, RegionsFile, SupportFile};
-use crate::{Case, ModesSettings, RegionsSettings, SCHEMA_VERSION};
+use crate::{Case, ModesSettings, RegionsSettings, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
@@ -179,11 +179,17 @@ fn hz_to_rad_per_s(value: f64) -> f64 {
 
 /// Validates a parsed file into a [`Case`]. `source` is the file text, kept for output.
 pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
-    if file.schema_version != SCHEMA_VERSION {
+    if !(OLDEST_SCHEMA_VERSION..=SCHEMA_VERSION).contains(&file.schema_version) {
         return Err(invalid(
             "schema_version",
             file.schema_version,
-            &format!("this rubsim reads schema_version = {SCHEMA_VERSION}"),
+            &format!(
+                "this rubsim reads schema_version = {OLDEST_SCHEMA_VERSION} or {SCHEMA_VERSION} \
+                 (they differ only in the default contact_law.friction_law: \"{}\" at 1, \"{}\" \
+                 at 2; docs/config.md \"Schema versions\")",
+                crate::dynamics::default_friction_law(OLDEST_SCHEMA_VERSION),
+                crate::dynamics::default_friction_law(SCHEMA_VERSION),
+            ),
         ));
     }
     check_name("name", &file.name, true)?;
@@ -249,7 +255,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         .map_err(|error| structural("config", error.to_string()))?;
     let modes = modes_settings(file.modes.as_ref())?;
     let regions = regions_settings(file.regions.as_ref())?;
-    let contact_law = crate::dynamics::contact_law(file.contact_law.as_ref())?;
+    let contact_law = crate::dynamics::contact_law(file.contact_law.as_ref(), file.schema_version)?;
     let simulate = crate::dynamics::simulate(file.simulate.as_ref())?;
     if let Some(settings) = &simulate {
         for (idx, at) in settings.record_stations.iter().enumerate() {
@@ -275,7 +281,8 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
     let spin = crate::spin::spin(file.spin.as_ref(), &system)?;
     if contact_law.friction == crate::dynamics::FrictionKind::Coulomb {
         // Set-valued friction has no smooth right-hand side: only the event-driven
-        // stick–slip integrator (chosen by "automatic") carries it, with a prescribed spin.
+        // stick–slip integrator (chosen by "automatic") carries it, with a prescribed or a
+        // free spin.
         if let Some(settings) = &simulate {
             if settings.method != rub_dynamics::Method::Automatic {
                 return Err(structural(
@@ -283,12 +290,6 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
                     "friction_law = \"coulomb\" is integrated only by the event-driven stick–slip integrator: use method = \"automatic\" (it chooses it)",
                 ));
             }
-        }
-        if spin.is_some() {
-            return Err(structural(
-                "spin.mode",
-                "friction_law = \"coulomb\" takes a prescribed spin only (the stick–slip integrator has no free-spin state yet): use spin.mode = \"prescribed\" or a regularised law",
-            ));
         }
     }
     if let Some(settings) = &simulate {
