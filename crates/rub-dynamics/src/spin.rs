@@ -18,7 +18,10 @@
 //! Simplifications (documented in docs/dynamics.md): the spin equation carries no
 //! gyroscopic reaction torque (the linearised lateral model's `ΩG` does no work, so the
 //! energy of the coupled system is still exactly accounted); unbalances are refused (they
-//! would need the rotation angle as a state and the `Ω̇` coupling). The prescribed path
+//! would need the rotation angle as a state and the `Ω̇` coupling). Set-valued Coulomb
+//! contacts run through the event-driven stick–slip integrator ([`crate::stick_slip`]) with
+//! this model as its host: a sticking contact's constraint force enters the spin row as
+//! `R_j F_t,j` like any friction force. The prescribed path
 //! ([`crate::simulate`] on [`EquationsOfMotion`]) does not use anything here. No IO.
 
 use nalgebra::{DMatrix, DVector};

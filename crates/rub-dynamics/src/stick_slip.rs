@@ -23,9 +23,10 @@
 //! (`W λ = −s`, `q̇ ← q̇ + Σ_k M⁻¹B_kᵀt_k λ_k`). Contact onset and loss stay the model's
 //! events; a contact that closes starts slipping in the direction of its slip.
 //!
-//! Generic over [`CoulombSystem`], so the same machinery runs the rotor model
-//! ([`simulate_coulomb`], called by [`crate::simulate`]) and the exact reference problems
-//! of the tests. No IO.
+//! Generic over [`CoulombSystem`], so the same machinery runs the rotor model with a
+//! prescribed spin ([`simulate_coulomb`], called by [`crate::simulate`]), with a free spin
+//! ([`crate::FreeSpin::simulate`]: `Ω` a state, the stick force's torque in its row and
+//! `R_jR_k/I_p` in the mobility) and the exact reference problems of the tests. No IO.
 
 use std::cell::{Cell, RefCell};
 
