@@ -161,6 +161,117 @@ impl ConvergenceColumns {
     }
 }
 
+/// Every settled speed against the steady branches (`steady/branch_check`, one row per
+/// completed speed, `rub_sweep::branch_check`); empty when no branches were traced or the
+/// file was written before the check existed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BranchCheckColumns {
+    /// `d_leave` (dimensionless): the departure at which a state has left its branch.
+    pub departure_distance: f64,
+    /// Branch index the settled state is on (NaN: on no traced branch).
+    pub branch: Vec<f64>,
+    /// That branch's regime ("whirl", "whip", "mixed"; "" on no branch).
+    pub regime: Vec<String>,
+    /// 1 when the linearisation calls the branch unstable, 0 when stable, NaN on no branch.
+    pub unstable: Vec<f64>,
+    /// Largest real part of the branch's eigenvalues at the speed (1/s).
+    pub growth_rate: Vec<f64>,
+    /// `d_now`: the measured distance of the state from the branch (dimensionless).
+    pub distance: Vec<f64>,
+    /// `ln(d_leave/d_now)/growth_rate` (s) on an unstable branch (`+∞` at `d_now = 0`), NaN
+    /// otherwise.
+    pub time_to_leave: Vec<f64>,
+}
+
+impl BranchCheckColumns {
+    fn from_result(result: &SweepResult) -> Self {
+        let mut c = Self {
+            departure_distance: rub_sweep::DEPARTURE_DISTANCE,
+            ..Default::default()
+        };
+        for check in &result.branch_checks {
+            match check {
+                Some(check) => {
+                    c.branch.push(check.branch as f64);
+                    c.regime.push(check.regime.name().to_string());
+                    c.unstable.push(f64::from(u8::from(check.is_unstable())));
+                    c.growth_rate.push(check.growth_rate);
+                    c.distance.push(check.distance);
+                    c.time_to_leave.push(check.time_to_leave);
+                }
+                None => {
+                    c.branch.push(f64::NAN);
+                    c.regime.push(String::new());
+                    c.unstable.push(f64::NAN);
+                    c.growth_rate.push(f64::NAN);
+                    c.distance.push(f64::NAN);
+                    c.time_to_leave.push(f64::NAN);
+                }
+            }
+        }
+        c
+    }
+
+    fn write(&self, steady: &hdf5::Group) -> hdf5::Result<()> {
+        let group = steady.create_group("branch_check")?;
+        write_vector(
+            &group,
+            "departure_distance",
+            &[if self.branch.is_empty() {
+                f64::NAN
+            } else {
+                self.departure_distance
+            }],
+            "1",
+        )?;
+        write_vector(&group, "branch", &self.branch, "1")?;
+        write_strings(&group, "regime", &self.regime)?;
+        write_vector(&group, "unstable", &self.unstable, "1")?;
+        write_vector(&group, "growth_rate", &self.growth_rate, "1/s")?;
+        write_vector(&group, "distance", &self.distance, "1")?;
+        write_vector(&group, "time_to_leave", &self.time_to_leave, "s")
+    }
+
+    fn read(steady: &hdf5::Group) -> hdf5::Result<Self> {
+        if !steady.link_exists("branch_check") {
+            return Ok(Self {
+                departure_distance: f64::NAN,
+                ..Default::default()
+            });
+        }
+        let group = steady.group("branch_check")?;
+        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
+        let regime: Vec<VarLenUnicode> = group.dataset("regime")?.read_raw()?;
+        let c = Self {
+            departure_distance: vector("departure_distance")?
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+            branch: vector("branch")?,
+            regime: regime.iter().map(|v| v.as_str().to_string()).collect(),
+            unstable: vector("unstable")?,
+            growth_rate: vector("growth_rate")?,
+            distance: vector("distance")?,
+            time_to_leave: vector("time_to_leave")?,
+        };
+        let n = c.branch.len();
+        for (name, len) in [
+            ("regime", c.regime.len()),
+            ("unstable", c.unstable.len()),
+            ("growth_rate", c.growth_rate.len()),
+            ("distance", c.distance.len()),
+            ("time_to_leave", c.time_to_leave.len()),
+        ] {
+            if len != n {
+                return Err(hdf5::Error::from(format!(
+                    "dataset steady/branch_check/{name} holds {len} rows, branch {n}"
+                )));
+            }
+        }
+        Ok(c)
+    }
+}
+
 /// The steady prediction of one record.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SteadyColumns {
@@ -179,6 +290,8 @@ pub struct SteadyColumns {
     pub start_branch: Vec<f64>,
     /// The verdicts at each friction level (`steady/convergence`).
     pub convergence: ConvergenceColumns,
+    /// Each settled speed against the branches (`steady/branch_check`).
+    pub branch_check: BranchCheckColumns,
 }
 
 impl SteadyColumns {
@@ -203,6 +316,7 @@ impl SteadyColumns {
                 message: String::new(),
                 start_branch,
                 convergence: ConvergenceColumns::from_prediction(&p.convergence),
+                branch_check: BranchCheckColumns::from_result(result),
             },
             SteadyOutcome::OutOfScope(reason) => Self {
                 branches: f64::NAN,
@@ -246,7 +360,8 @@ impl SteadyColumns {
         let flat: Vec<f64> = self.coexistence.iter().flatten().copied().collect();
         write_vector(&group, "coexistence", &flat, "rad/s")?;
         write_vector(&group, "start_branch", &self.start_branch, "1")?;
-        self.convergence.write(&group)
+        self.convergence.write(&group)?;
+        self.branch_check.write(&group)
     }
 
     /// Reads the subgroup `steady` of a record group ([`NOT_STORED`] when absent).
@@ -288,6 +403,7 @@ impl SteadyColumns {
             message: message.as_str().to_string(),
             start_branch: vector("start_branch")?,
             convergence: ConvergenceColumns::read(&group)?,
+            branch_check: BranchCheckColumns::read(&group)?,
         })
     }
 }

@@ -12,6 +12,7 @@
 //! Units are SI (m, N, s, rad, rad/s). This crate prints nothing and writes no files.
 
 pub mod analytic;
+pub mod branch_check;
 pub mod error;
 pub mod jumps;
 pub mod map;
@@ -23,6 +24,7 @@ pub use analytic::{
     analytic_comparison, common_linear_stiffness, AnalyticComparison, AnalyticOutcome,
     AnalyticWhirlCase, CompliantComparison,
 };
+pub use branch_check::{check_speed, BranchCheck, DEPARTURE_DISTANCE};
 pub use error::{Result, SweepError};
 pub use jumps::{
     crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,

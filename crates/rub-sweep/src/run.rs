@@ -17,6 +17,7 @@ use rub_dynamics::{
 use crate::analytic::{
     analytic_comparison, common_linear_stiffness, perturbed_rest, rolling_orbit, AnalyticOutcome,
 };
+use crate::branch_check::{check_speed, BranchCheck};
 use crate::plan::{
     Direction, GridPoint, SettleSettings, StartState, SweepCase, SweepJob, SweepMode,
 };
@@ -104,6 +105,10 @@ pub struct SweepResult {
     /// With `StartState::Steady`: per completed speed, the branch it started on (`None`:
     /// no stable steady solution there, the rolling fallback). Empty for other starts.
     pub steady_starts: Vec<Option<usize>>,
+    /// Per completed speed: the steady branch the settled state is on, its stability and
+    /// the time to leave it (`crate::branch_check`); `None` where the state is on no
+    /// traced branch. Empty when no branches were traced.
+    pub branch_checks: Vec<Option<BranchCheck>>,
 }
 
 impl SweepResult {
@@ -165,6 +170,7 @@ pub fn run_sweep_with_progress(
         total_stats: StepStats::default(),
         steady: SteadyOutcome::Failed(String::new()),
         steady_starts: Vec::new(),
+        branch_checks: Vec::new(),
     };
     let traced = crate::steady::trace_for_sweep(&job.case, &job.settings);
     result.steady = match &traced {
@@ -180,9 +186,9 @@ pub fn run_sweep_with_progress(
         Err(outcome) => outcome.clone(),
     };
     if let StartState::Steady { phases } = &job.settings.start {
-        match traced {
+        match &traced {
             Ok((report, Some(model))) => {
-                run_steady_started(job, &report, &model, phases, &mut result, progress)
+                run_steady_started(job, report, model, phases, &mut result, progress)
             }
             Ok((_, None)) => {
                 result.failure = Some(SweepFailure {
@@ -192,7 +198,7 @@ pub fn run_sweep_with_progress(
                 });
             }
             Err(outcome) => {
-                let message = match outcome {
+                let message = match outcome.clone() {
                     SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
                     SteadyOutcome::Off => "the steady prediction is off".into(),
                     SteadyOutcome::Predicted(_) => unreachable!("an error outcome"),
@@ -204,6 +210,7 @@ pub fn run_sweep_with_progress(
                 });
             }
         }
+        check_branches(job, &traced, &mut result);
         return result;
     }
     let mut state: Option<Vec<f64>> = None;
@@ -243,7 +250,24 @@ pub fn run_sweep_with_progress(
             }
         }
     }
+    check_branches(job, &traced, &mut result);
     result
+}
+
+/// Fills `result.branch_checks` from the branches traced for the sweep (nothing when none
+/// were traced).
+fn check_branches(
+    job: &SweepJob,
+    traced: &Result<(rub_steady::BranchReport, Option<rub_steady::SteadyModel>), SteadyOutcome>,
+    result: &mut SweepResult,
+) {
+    if let Ok((report, model)) = traced {
+        result.branch_checks = result
+            .speeds
+            .iter()
+            .map(|speed| check_speed(speed, &job.case, report, model.as_ref()))
+            .collect();
+    }
 }
 
 /// The speeds of a steady-started sweep, each from its own start (`crate::steady`), in

@@ -385,6 +385,20 @@ struct SpeedSummary {
     /// `method = "automatic"`: its choice and the numbers that decided it.
     #[serde(skip_serializing_if = "String::is_empty")]
     method_reason: String,
+    /// The steady branch the settled state is on (docs/sweep.md, "Settled states on
+    /// unstable branches"); `None`: on no traced branch, or none traced.
+    on_branch: Option<usize>,
+    /// That branch's regime ("whirl", "whip", "mixed"; "" on no branch).
+    branch_regime: String,
+    /// Whether the linearisation calls that branch unstable (the table's `*`).
+    on_unstable_branch: Option<bool>,
+    /// Largest real part of the branch's eigenvalues at this speed (1/s).
+    growth_rate_per_s: Option<f64>,
+    /// `d_now`: the measured relative departure of the state from the branch.
+    branch_distance: Option<f64>,
+    /// `ln(d_leave/d_now)/growth_rate` (s) on an unstable branch; `None` on a stable one,
+    /// and when `branch_distance` is 0 (an exactly symmetric state: infinite).
+    time_to_leave_s: Option<f64>,
 }
 
 /// What `rubsim sweep` and `rubsim merge` print (`--json`): per grid point the jumps,
@@ -414,6 +428,11 @@ struct MissingJob {
 
 fn finite(value: f64) -> Option<f64> {
     value.is_finite().then_some(value)
+}
+
+/// Row `idx` of a `steady/branch_check` column, `None` when absent or not finite.
+fn branch_column(column: &[f64], idx: usize) -> Option<f64> {
+    column.get(idx).copied().and_then(finite)
 }
 
 /// Each analytic window with the label of its whirl case (in phase, out of phase, …):
@@ -562,6 +581,32 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                                     .then_some(r.precession_locked[idx] == 1.0),
                                 solver: r.solver[idx].clone(),
                                 method_reason: r.method_reason[idx].clone(),
+                                on_branch: branch_column(&r.steady.branch_check.branch, idx)
+                                    .map(|b| b as usize),
+                                branch_regime: r
+                                    .steady
+                                    .branch_check
+                                    .regime
+                                    .get(idx)
+                                    .cloned()
+                                    .unwrap_or_default(),
+                                on_unstable_branch: branch_column(
+                                    &r.steady.branch_check.unstable,
+                                    idx,
+                                )
+                                .map(|u| u == 1.0),
+                                growth_rate_per_s: branch_column(
+                                    &r.steady.branch_check.growth_rate,
+                                    idx,
+                                ),
+                                branch_distance: branch_column(
+                                    &r.steady.branch_check.distance,
+                                    idx,
+                                ),
+                                time_to_leave_s: branch_column(
+                                    &r.steady.branch_check.time_to_leave,
+                                    idx,
+                                ),
                             })
                         })
                         .collect(),
@@ -622,7 +667,7 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     let show = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
     println!();
     println!(
-        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8} {:>10} {:>10}",
+        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8} {:>10} {:>10} {:>9}",
         "grid",
         "axis values",
         "jump-up",
@@ -633,7 +678,8 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         "compliant window",
         "δ/C max",
         "whip |ω|",
-        "W₁ theory"
+        "W₁ theory",
+        "unstable"
     );
     let first_window = |windows: &[(String, [f64; 2])]| {
         windows
@@ -654,8 +700,13 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             .flat_map(|s| s.penetration_to_clearance.iter().copied())
             .filter(|x| x.is_finite())
             .fold(f64::NAN, f64::max);
+        let flagged = row
+            .speeds
+            .iter()
+            .filter(|s| s.on_unstable_branch == Some(true))
+            .count();
         println!(
-            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8.4} {:>10} {:>10}",
+            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8.4} {:>10} {:>10} {:>9}",
             row.grid_idx,
             values.join(", "),
             show(row.jump_up_rad_per_s),
@@ -666,7 +717,12 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             compliant,
             penetration,
             show(row.simulated_whip_precession_rad_per_s),
-            show(row.analytic_whip_precession_rad_per_s)
+            show(row.analytic_whip_precession_rad_per_s),
+            if flagged > 0 {
+                format!("{flagged}*")
+            } else {
+                "0".into()
+            }
         );
     }
     println!(
@@ -676,7 +732,10 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     println!(
         "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
     );
-    println!("   δ/C max: largest mean penetration over the speeds, per contact in --json)");
+    println!("   δ/C max: largest mean penetration over the speeds, per contact in --json;");
+    println!(
+        "   unstable: settled speeds on a steady branch the linearisation calls unstable, * listed below)"
+    );
     let scales: Vec<String> = summary
         .grid
         .iter()
@@ -766,6 +825,7 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     for row in &summary.grid {
         print_steady_prediction(row);
     }
+    print_unstable_states(summary);
     for (job, message) in &summary.failed_sweeps {
         println!("failed sweep {job}: {message}");
     }
@@ -789,6 +849,46 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         println!("wrote {figure}");
     }
     Ok(())
+}
+
+/// The footnote of the table's `unstable` column: every settled speed on a steady branch
+/// the linearisation calls unstable, with the `--json` names of its numbers.
+fn print_unstable_states(summary: &Summary) {
+    let mut any = false;
+    for row in &summary.grid {
+        for speed in row
+            .speeds
+            .iter()
+            .filter(|s| s.on_unstable_branch == Some(true))
+        {
+            let number = |v: Option<f64>, format: fn(f64) -> String| {
+                v.map(format).unwrap_or_else(|| "—".into())
+            };
+            let leave = match (speed.time_to_leave_s, speed.branch_distance) {
+                (Some(t), _) => format!("{t:.3}"),
+                (None, Some(0.0)) => "∞ (exactly symmetric)".into(),
+                _ => "—".into(),
+            };
+            println!(
+                "  * grid {} {} {:.6}: on unstable steady {} (branch {}), growth_rate_per_s {}, branch_distance {}, time_to_leave_s {}",
+                row.grid_idx,
+                speed.direction,
+                speed.spin_rad_per_s,
+                speed.branch_regime,
+                number(speed.on_branch.map(|b| b as f64), |b| format!("{b}")),
+                number(speed.growth_rate_per_s, |g| format!("{g:+.4}")),
+                number(speed.branch_distance, |d| format!("{d:.3e}")),
+                leave
+            );
+            any = true;
+        }
+    }
+    if any {
+        println!(
+            "    (time_to_leave_s = ln({} / branch_distance) / growth_rate_per_s: when the state would leave the branch; docs/sweep.md)",
+            rub_sweep::DEPARTURE_DISTANCE
+        );
+    }
 }
 
 /// The steady branches' predicted jumps of one grid point beside the simulated ones, each

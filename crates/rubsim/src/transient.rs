@@ -286,6 +286,7 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
         total_stats: run.report.stats,
         steady: rub_sweep::SteadyOutcome::Off,
         steady_starts: Vec::new(),
+        branch_checks: Vec::new(),
     };
     let mut record = SweepRecord::from_result(&result, n_contacts);
     record.slip_scale = run.slip_scale.unwrap_or(f64::NAN);
