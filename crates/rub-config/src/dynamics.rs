@@ -991,6 +991,67 @@ pub(crate) fn check_value_ranges(
                 budget,
             )?;
         }
+        if let (Some(profile), Some(duration)) = (&settings.spin, settings.duration) {
+            let budget = settings
+                .max_steps
+                .unwrap_or(rub_dynamics::IntegratorOptions::default().max_steps);
+            let (path, spin) = match *profile {
+                rub_dynamics::SpinProfile::Constant { spin } => ("simulate.spin_rad_per_s", spin),
+                rub_dynamics::SpinProfile::Ramp {
+                    start_spin,
+                    end_spin,
+                    ..
+                } if end_spin > start_spin => ("simulate.ramp_end_spin_rad_per_s", end_spin),
+                rub_dynamics::SpinProfile::Ramp { start_spin, .. } => {
+                    ("simulate.spin_rad_per_s", start_spin)
+                }
+            };
+            check_spin_span(
+                path,
+                spin,
+                system,
+                ("simulate.duration_s", duration),
+                budget,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// `|Ω| max_j(R_j/C_j) span <= 2π max_steps`: the rolling whirl a contact can reach
+/// precesses at `Ω R_j/C_j` (physics.md §1), so a span makes that many orbits over 2π;
+/// a run with fewer steps in its budget than orbits cannot follow the motion (each
+/// integrator needs several steps per orbit, so this is a floor the run must clear, not
+/// a promise that it finishes). A spin given as rpm is checked in rad/s under the same
+/// key's rule.
+pub fn check_spin_span(
+    path: &str,
+    spin: f64,
+    system: &rub_model::System,
+    (span_name, span): (&str, f64),
+    max_steps: usize,
+) -> Result<()> {
+    let ratio = system
+        .contacts()
+        .iter()
+        .map(|c| c.radius / c.clearance)
+        .filter(|r| r.is_finite())
+        .fold(0.0, f64::max);
+    let limit = 2.0 * std::f64::consts::PI * max_steps as f64 / (ratio * span);
+    if ratio > 0.0 && span > 0.0 && spin.abs() > limit {
+        return Err(invalid(
+            path,
+            spin,
+            &format!(
+                "must be <= 2 pi max_steps / (max R/C x {span_name}) = 2 pi x {} / ({} x {} s) \
+                 = {} rad/s: the rolling whirl at Omega R/C would make more orbits than the \
+                 step budget has steps",
+                (max_steps as f64).shown(),
+                ratio.shown(),
+                span.shown(),
+                limit.shown()
+            ),
+        ));
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! ([`validate`]). The model crates derive no `Deserialize`; this crate is the
 //! only place that knows the file format. It prints nothing.
 
+pub mod digest;
 pub mod dynamics;
 pub mod error;
 pub mod limits;

@@ -352,7 +352,46 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             case.sweep = Some(crate::sweep::sweep_config(&case, sweep)?);
         }
     }
+    if let Some(config) = &case.sweep {
+        check_sweep_spin_span(&case, &config.settings)?;
+    }
     Ok(case)
+}
+
+/// The sweep's highest speed under the rule of [`crate::dynamics::check_spin_span`]: one
+/// speed's integration spans its longest settling and its record window (stepped), or
+/// the first settling and the whole ramp (ramp), within `[simulate] max_steps`.
+fn check_sweep_spin_span(case: &Case, settings: &rub_sweep::SweepSettings) -> Result<()> {
+    let speeds = settings.up_speeds.iter().chain(&settings.down_speeds);
+    let (low, high) = speeds.fold((f64::INFINITY, 0.0_f64), |(a, b), s| (a.min(*s), b.max(*s)));
+    if !high.is_finite() || high <= 0.0 {
+        return Ok(());
+    }
+    let (span_name, span) = match &settings.mode {
+        rub_sweep::SweepMode::Stepped(settle) => (
+            "sweep.settle_max_s + sweep.record_window_s",
+            settle.max_settle_time + settings.record_window,
+        ),
+        rub_sweep::SweepMode::Ramp {
+            ramp_rate,
+            initial_settle,
+        } => (
+            "sweep.settle_max_s + the ramp's duration",
+            initial_settle.max_settle_time + (high - low.min(high)) / *ramp_rate,
+        ),
+    };
+    let budget = case
+        .simulate
+        .as_ref()
+        .and_then(|s| s.max_steps)
+        .unwrap_or(rub_dynamics::IntegratorOptions::default().max_steps);
+    crate::dynamics::check_spin_span(
+        "sweep.spin_max_rad_per_s",
+        high,
+        &case.system,
+        (span_name, span),
+        budget,
+    )
 }
 
 /// Largest ratio accepted between the largest and the smallest mass of a system, and

@@ -449,6 +449,10 @@ pub struct MapHeader {
     pub spectrum_frequency: Vec<f64>,
     /// `i/N` of a shard, or "" for a whole map.
     pub shard: String,
+    /// The model digest of the map's case (`rub_config::digest`, grid keys at their
+    /// config values), the `model_digest` attribute of `/sweep`; "" for a map written
+    /// before maps recorded one.
+    pub model_digest: String,
 }
 
 /// A map file's content.
@@ -736,6 +740,7 @@ fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoEr
     write_strings(&root, "contact_names", &header.contact_names).map_err(&map)?;
     write_string_attr(&root, "shard", &header.shard).map_err(&map)?;
     write_string_attr(&root, "regime_codes", REGIME_CODES).map_err(&map)?;
+    write_string_attr(&root, "model_digest", &header.model_digest).map_err(&map)?;
     write_vector(&root, "n_jobs", &[header.n_jobs as f64], "1").map_err(&map)?;
     write_vector(&root, "n_grid_points", &[header.n_grid_points as f64], "1").map_err(&map)?;
     write_vector(
@@ -1110,6 +1115,16 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
         spectrum_frequency: read_vector(&root, "spectrum_frequency").map_err(&map)?,
         shard: read_string_attr(&root, "shard").map_err(&map)?,
         contact_names: contact_names.clone(),
+        model_digest: if root
+            .attr_names()
+            .map_err(&map)?
+            .iter()
+            .any(|n| n == "model_digest")
+        {
+            read_string_attr(&root, "model_digest").map_err(&map)?
+        } else {
+            String::new()
+        },
     };
     let jobs = root.group("jobs").map_err(&map)?;
     let mut names = jobs.member_names().map_err(&map)?;

@@ -24,6 +24,7 @@ fn sound() -> MapContent {
             n_grid_points: 2,
             spectrum_frequency: vec![-1.0, 0.0, 1.0],
             shard: String::new(),
+            model_digest: String::new(),
         },
         records: Vec::new(),
     }

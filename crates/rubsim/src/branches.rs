@@ -37,6 +37,10 @@ pub struct BranchesArgs {
     /// bifurcation figure.
     #[arg(long)]
     sweep: Option<PathBuf>,
+    /// With `--sweep`: draw a map of another model (or one that records no model
+    /// digest) with a warning instead of refusing it.
+    #[arg(long, requires = "sweep")]
+    allow_foreign_map: bool,
     /// Continue in this numeric config key instead of spin, at the fixed spin
     /// `--spin-rad-per-s`: a key path as in `[sweep.grid]` (`contacts[*].friction_coefficient`,
     /// `stator.supports[0].stiffness_n_per_m`, …). Prints the branches in the key (table or
@@ -594,12 +598,26 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         .into());
     }
     let output = args.common.output_path(&case.name, "branches", false)?;
-    // The --sweep map is read, and its seal and sizes checked, before any computation.
+    // The --sweep map is read, its seal and sizes checked and its model compared with
+    // the case's (grid point 0, the one drawn), before any computation.
     let sweep_map = match &args.sweep {
-        Some(path) if !args.common.no_figure => Some(
-            rub_io::sweep::read_map(path)
-                .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?,
-        ),
+        Some(path) if !args.common.no_figure => {
+            let content = rub_io::sweep::read_map(path)
+                .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?;
+            let shown = path.display().to_string();
+            let check = crate::map_model::check(
+                "--sweep",
+                &shown,
+                &content,
+                0,
+                &case,
+                args.allow_foreign_map,
+            )?;
+            if let Some(warning) = check {
+                eprintln!("rubsim: warning: {warning}");
+            }
+            Some(content)
+        }
         _ => None,
     };
     let scales =

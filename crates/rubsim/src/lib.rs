@@ -7,6 +7,7 @@
 
 pub mod branches;
 pub mod import_ross;
+pub mod map_model;
 pub mod modes;
 pub mod regions;
 pub mod signals;

@@ -48,6 +48,10 @@ pub struct SweepArgs {
     /// With `--stepped`: its grid point (needed when the map has more than one).
     #[arg(long, requires = "stepped")]
     stepped_grid: Option<usize>,
+    /// With `--stepped`: read a map of another model (or one that records no model
+    /// digest) with a warning instead of refusing it.
+    #[arg(long, requires = "stepped")]
+    allow_foreign_map: bool,
 }
 
 /// Arguments of `rubsim merge`.
@@ -1274,6 +1278,7 @@ pub fn execute(
             })
             .collect(),
         shard: shard_label,
+        model_digest: rub_config::digest::model_digest(case).digest,
     };
     let mut records = Vec::new();
     if output.exists() {
@@ -1291,6 +1296,11 @@ pub fn execute(
             let mut previous_header = previous.header.clone();
             if previous_header.shard == "partial merge" && header.shard.is_empty() {
                 previous_header.shard = String::new();
+            }
+            // A map written before maps recorded a digest resumes as it was made (the
+            // same config text, checked above).
+            if previous_header.model_digest.is_empty() {
+                previous_header.model_digest = header.model_digest.clone();
             }
             if previous_header != header {
                 return Err(InputError(format!(
@@ -1590,6 +1600,7 @@ fn run_transient(args: SweepArgs, case: &rub_config::Case, started: Instant) -> 
             threads: args.threads,
             stepped: args.stepped.clone(),
             stepped_grid: args.stepped_grid,
+            allow_foreign_map: args.allow_foreign_map,
         },
         &progress,
     );

@@ -35,6 +35,8 @@ pub struct TransientOptions {
     pub stepped: Option<PathBuf>,
     /// The grid point of `stepped` (needed when it holds more than one).
     pub stepped_grid: Option<usize>,
+    /// Read a `stepped` map of another model with a warning instead of refusing it.
+    pub allow_foreign_map: bool,
 }
 
 /// One change of state along a transient, for output.
@@ -292,14 +294,17 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
     record
 }
 
-/// The jumps of a stepped map's grid point, refused (exit 2) when its `v_ε` is not the
+/// The jumps of a stepped map's grid point, refused (exit 2) when the map is not one of
+/// the case's model (its model digest, [`crate::map_model`]) or its `v_ε` is not the
 /// case's own `slip_scale` (m/s): the two would not be sweeps of one model
-/// (physics.md §3).
+/// (physics.md §3). With `allow_foreign`, either is a warning on stderr instead.
 fn stepped_jumps(
     path: &Path,
     grid: Option<usize>,
-    slip_scale: Option<f64>,
+    case: &rub_config::Case,
+    allow_foreign: bool,
 ) -> anyhow::Result<(rub_io::transient::SteppedJumps, f64)> {
+    let slip_scale = case.contact_law.slip_speed();
     let shown = path.display();
     let content =
         rub_io::sweep::read_map(path).map_err(|e| InputError(format!("--stepped {shown}: {e}")))?;
@@ -334,14 +339,27 @@ fn stepped_jumps(
     let same = (stepped_scale.is_nan() && own.is_nan())
         || (stepped_scale - own).abs() <= 1e-12 * own.abs().max(stepped_scale.abs());
     if !same {
-        return Err(InputError(format!(
+        let message = format!(
             "--stepped {shown}: its friction regularisation v_eps = {} m/s (grid {}) is not this case's v_eps = {} m/s: the jumps would not be those of one model (physics.md §3); sweep the same model{}",
             if stepped_scale.is_nan() { "unrecorded".to_string() } else { format!("{stepped_scale:e}") },
             row.grid_idx,
             if own.is_nan() { "none".to_string() } else { format!("{own:e}") },
             if stepped_scale.is_nan() { " again (the map predates the recorded v_eps)" } else { "" }
-        ))
-        .into());
+        );
+        if !allow_foreign {
+            return Err(InputError(message).into());
+        }
+        eprintln!("rubsim: warning: --allow-foreign-map: {message}");
+    }
+    if let Some(warning) = crate::map_model::check(
+        "--stepped",
+        &shown.to_string(),
+        &content,
+        row.grid_idx,
+        case,
+        allow_foreign,
+    )? {
+        eprintln!("rubsim: warning: {warning}");
     }
     Ok((
         rub_io::transient::SteppedJumps {
@@ -383,7 +401,8 @@ pub fn execute(
         Some(path) => Some(stepped_jumps(
             path,
             options.stepped_grid,
-            case.contact_law.slip_speed(),
+            case,
+            options.allow_foreign_map,
         )?),
         None => None,
     };

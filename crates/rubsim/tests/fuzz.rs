@@ -5,7 +5,8 @@
 //! is a validator gap: the value should have been refused with exit 2).
 //!
 //! A fixed seed corpus runs in CI (`RUBSIM_FUZZ_N` mutants of each kind, default 6,
-//! seeds 0..N); `scripts/fuzz.sh N` runs N of each in a release build. The mutant of a
+//! seeds 0..N, and the config seeds of [`CONFIG_CORPUS`]); `scripts/fuzz.sh N` runs N of
+//! each in a release build. The mutant of a
 //! seed never changes, so a failure is reproduced by its seed (printed with it).
 
 use std::path::{Path, PathBuf};
@@ -132,6 +133,12 @@ fn run(args: &[&str], dir: &Path) -> End {
     }
 }
 
+/// Config-mutant seeds beyond `0..N` that the CI corpus always runs: mutants a longer
+/// run found failing, kept so the fix stays in place (seed 47: `simulate` with
+/// `spin_rad_per_s = 123456789012`, an integration no step budget can finish, refused
+/// at load by the rule of `rub_config::dynamics::check_spin_span`).
+const CONFIG_CORPUS: &[u64] = &[47];
+
 fn mutants() -> u64 {
     std::env::var("RUBSIM_FUZZ_N")
         .ok()
@@ -210,7 +217,8 @@ fn config_mutants_never_crash_any_command() {
         &["sweep", "--quiet", "--threads", "1"],
     ];
     let mut tally = Tally::default();
-    for seed in 0..mutants() {
+    let extra = CONFIG_CORPUS.iter().copied().filter(|&s| s >= mutants());
+    for seed in (0..mutants()).chain(extra) {
         let mut rng = Rng::new(seed);
         let (text, change) = mutate(&base, &mut rng);
         std::fs::write(dir.join("mutant.toml"), &text).unwrap();
