@@ -221,6 +221,31 @@ pub struct StepStats {
     pub events: usize,
 }
 
+impl std::ops::AddAssign for StepStats {
+    /// Adds every count; the destructuring names each field, so a field added to
+    /// [`StepStats`] cannot be left out of a sum.
+    fn add_assign(&mut self, more: Self) {
+        let StepStats {
+            steps,
+            rejections,
+            event_retries,
+            rhs_calls,
+            jacobian_calls,
+            factorisations,
+            newton_iterations,
+            events,
+        } = more;
+        self.steps += steps;
+        self.rejections += rejections;
+        self.event_retries += event_retries;
+        self.rhs_calls += rhs_calls;
+        self.jacobian_calls += jacobian_calls;
+        self.factorisations += factorisations;
+        self.newton_iterations += newton_iterations;
+        self.events += events;
+    }
+}
+
 /// Integrator options. Defaults: `rtol = 1e-8`, `atol = 1e-10` (state units; pick them from
 /// the clearance), no initial-step guess, `h_max = ∞`, `h_min = 1e-12·|t_end − t_0|`,
 /// 20 million steps, 60 consecutive rejections, output every 0.05 s, generalised-α
@@ -656,15 +681,7 @@ fn trial<S: OdeSystem>(
     stats: &mut StepStats,
 ) -> (bool, String) {
     let trial_end = time + AUTOMATIC_TRIAL_FRACTION * (end_time - time);
-    let mut add = |work: &StepStats| {
-        stats.steps += work.steps;
-        stats.rejections += work.rejections;
-        stats.event_retries += work.event_retries;
-        stats.rhs_calls += work.rhs_calls;
-        stats.jacobian_calls += work.jacobian_calls;
-        stats.factorisations += work.factorisations;
-        stats.events += work.events;
-    };
+    let mut add = |work: &StepStats| *stats += *work;
     let span = format!("trial to t = {trial_end:.4e} s");
     let bdf_options = IntegratorOptions {
         method: Method::Bdf,
@@ -1381,5 +1398,40 @@ impl Driver {
             }
         }
         high
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::StepStats;
+
+    #[test]
+    fn step_stats_sum_keeps_every_field() {
+        // Distinct primes per field: a dropped or swapped field changes the sum.
+        let a = StepStats {
+            steps: 2,
+            rejections: 3,
+            event_retries: 5,
+            rhs_calls: 7,
+            jacobian_calls: 11,
+            factorisations: 13,
+            newton_iterations: 17,
+            events: 19,
+        };
+        let mut total = a;
+        total += a;
+        assert_eq!(
+            total,
+            StepStats {
+                steps: 4,
+                rejections: 6,
+                event_retries: 10,
+                rhs_calls: 14,
+                jacobian_calls: 22,
+                factorisations: 26,
+                newton_iterations: 34,
+                events: 38,
+            }
+        );
     }
 }

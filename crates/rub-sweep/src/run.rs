@@ -121,15 +121,9 @@ impl SweepResult {
     }
 }
 
-/// Sums two work counts.
+/// Sums two work counts (every field, by `StepStats`' `AddAssign`).
 pub fn add_stats(total: &mut StepStats, more: &StepStats) {
-    total.steps += more.steps;
-    total.rejections += more.rejections;
-    total.event_retries += more.event_retries;
-    total.rhs_calls += more.rhs_calls;
-    total.jacobian_calls += more.jacobian_calls;
-    total.factorisations += more.factorisations;
-    total.events += more.events;
+    *total += *more;
 }
 
 /// The system regime from the contact states (see [`SpeedResult::regime`]).
