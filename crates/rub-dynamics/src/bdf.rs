@@ -24,7 +24,7 @@
 use crate::error::Result;
 use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
-use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper};
+use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
@@ -345,11 +345,11 @@ impl Stepper for Bdf {
         state: &[f64],
         step: f64,
         new_state: &mut [f64],
-        tolerances: (f64, f64),
+        tolerances: Tolerances<'_>,
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.dimension;
-        let (relative, absolute) = tolerances;
+        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
         if step != self.spacing {
             self.rescale(step);
         }
@@ -371,7 +371,12 @@ impl Stepper for Bdf {
         }
         let alpha = self.alpha[order];
         let weight = &mut self.weight[..n];
-        for ((psi, weight), predicted) in psi.iter_mut().zip(weight).zip(predicted.iter()) {
+        for (((psi, weight), predicted), absolute) in psi
+            .iter_mut()
+            .zip(weight)
+            .zip(predicted.iter())
+            .zip(absolute)
+        {
             *psi /= alpha;
             *weight = 1.0 / (absolute + relative * predicted.abs());
         }
@@ -410,7 +415,7 @@ impl Stepper for Bdf {
             / (2 * NEWTON_MAX_ITERATIONS + iterations) as f64;
         let constant = self.error_constant[order];
         for i in 0..n {
-            self.weight[i] = 1.0 / (absolute + relative * self.iterate[i].abs());
+            self.weight[i] = 1.0 / (absolute[i] + relative * self.iterate[i].abs());
             self.increment[i] = constant * self.correction[i];
         }
         let error = rms(&self.increment, &self.weight);
@@ -504,6 +509,13 @@ impl Stepper for Bdf {
         self.factorised = false;
         let factor = (self.safety * factors[best]).min(MAX_FACTOR);
         self.next_step = self.spacing * factor;
+    }
+
+    fn error_ratios(&self, out: &mut [f64]) -> bool {
+        for ((out, increment), weight) in out.iter_mut().zip(&self.increment).zip(&self.weight) {
+            *out = increment * weight;
+        }
+        true
     }
 
     fn propose_step(&self, step: f64, accepted: bool) -> Option<f64> {

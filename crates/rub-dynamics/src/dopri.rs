@@ -6,7 +6,7 @@
 //! Plain slices, all preallocated.
 
 use crate::error::Result;
-use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
+use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -125,7 +125,7 @@ impl Stepper for DormandPrince {
         state: &[f64],
         step: f64,
         new_state: &mut [f64],
-        tolerances: (f64, f64),
+        tolerances: Tolerances<'_>,
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = state.len();

@@ -35,7 +35,10 @@
 //! **Error and steps.** The local error of `q_{n+1}` is `(β + (α_m − α_f)/2 − ⅙) h³ q⃛ +
 //! O(h⁴)` (the Zienkiewicz–Xie estimate extended to the shifted algorithmic acceleration
 //! `a_n ≈ q̈(t_n + (α_m − α_f) h)`), estimated by `h² (a_{n+1} − a_n)` times that constant;
-//! the norm is the driver's, over the `q` components only. The step follows
+//! that of `v_{n+1}` is `(((1 − γ) δ² + γ (1 + δ)²)/2 − ⅙) h³ q⁗`, `δ = α_m − α_f` (the
+//! `h²` term vanishes since `γ + δ = ½`; `1/12` for the trapezoidal rule), with `q⁗` from
+//! the divided difference of the last two accelerations' jumps. The norm is the
+//! driver's, over `q` and `v`, each in its own units. The step follows
 //! `h·0.9·err^{−1/3}` but is kept while that would grow it by less than
 //! [`KEEP_GROWTH`], so the factorisation is reused over runs of equal steps.
 //!
@@ -48,7 +51,7 @@ use rub_model::lu;
 
 use crate::error::{DynamicsError, Result};
 use crate::iteration::{jacobian, load_force_jacobian};
-use crate::ode::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper};
+use crate::ode::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
 const NEWTON_MAX_ITERATIONS: usize = 8;
@@ -195,8 +198,11 @@ pub(crate) struct GeneralizedAlpha {
     alpha_f: f64,
     beta: f64,
     gamma: f64,
-    /// `|β + (α_m − α_f)/2 − ⅙|` of the error estimate.
+    /// `|β + (α_m − α_f)/2 − ⅙|` of the displacement error estimate.
     error_constant: f64,
+    /// `|((1 − γ) δ² + γ (1 + δ)²)/2 − ⅙|`, `δ = α_m − α_f`, of the velocity error
+    /// estimate.
+    velocity_error_constant: f64,
     newton_tolerance: f64,
     base: Base,
     terms: Vec<Term>,
@@ -228,6 +234,12 @@ pub(crate) struct GeneralizedAlpha {
     /// Newton right-hand side / increment.
     increment: Vec<f64>,
     weight: Vec<f64>,
+    /// `a_n − a_{n−1}` of the last accepted step and that step (NaN: none since the
+    /// start or the last event that changed the state).
+    previous_jump: Vec<f64>,
+    previous_step: f64,
+    /// `e_i/sc_i` of the last attempt's estimate, `q` then `v`.
+    ratios: Vec<f64>,
     converged: bool,
     trial_error: f64,
 }
@@ -301,6 +313,11 @@ impl GeneralizedAlpha {
             beta,
             gamma,
             error_constant: (beta + 0.5 * (alpha_m - alpha_f) - 1.0 / 6.0).abs(),
+            velocity_error_constant: {
+                let delta = alpha_m - alpha_f;
+                (0.5 * ((1.0 - gamma) * delta * delta + gamma * (1.0 + delta).powi(2)) - 1.0 / 6.0)
+                    .abs()
+            },
             // BDF's (scipy's) Newton tolerance on the error norm's scale.
             newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance)
                 .max(0.03_f64.min(relative_tolerance.sqrt())),
@@ -324,6 +341,9 @@ impl GeneralizedAlpha {
             rate: zeros(dimension),
             increment: zeros(n),
             weight: zeros(n),
+            previous_jump: zeros(n),
+            previous_step: f64::NAN,
+            ratios: zeros(dimension),
             converged: true,
             trial_error: 0.0,
         })
@@ -485,6 +505,7 @@ impl Stepper for GeneralizedAlpha {
             stats.rhs_calls += 1;
             self.acceleration.copy_from_slice(&self.rate[self.n..]);
             self.factored_step = f64::NAN;
+            self.previous_step = f64::NAN;
         }
         Ok(())
     }
@@ -496,11 +517,11 @@ impl Stepper for GeneralizedAlpha {
         state: &[f64],
         step: f64,
         new_state: &mut [f64],
-        tolerances: (f64, f64),
+        tolerances: Tolerances<'_>,
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.n;
-        let (relative, absolute) = tolerances;
+        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
         if step != self.factored_step {
             self.factor(system, time, state, step, stats)?;
         }
@@ -511,6 +532,7 @@ impl Stepper for GeneralizedAlpha {
         // Predictor a_{n+1} = a_n.
         self.trial_acceleration.copy_from_slice(&self.acceleration);
         let displacement_scale = self.beta * step * step;
+        let velocity_scale = self.gamma * step;
         let mut previous: Option<f64> = None;
         self.converged = false;
         for _ in 0..NEWTON_MAX_ITERATIONS {
@@ -535,13 +557,18 @@ impl Stepper for GeneralizedAlpha {
                 system.rank_two_jacobians(stage_time, &self.stage, &mut self.blocks);
             }
             self.solve_exact(time, step)?;
+            // The iterate's change in q (βh² δa) and in v (γh δa), each in its own units:
+            // the velocity error estimate differences accelerations, so their Newton
+            // error must be small on the velocity scale too.
             let mut sum = 0.0;
             for i in 0..n {
                 self.trial_acceleration[i] += self.increment[i];
-                let scale = absolute + relative * new_state[i].abs();
+                let scale = absolute[i] + relative * new_state[i].abs();
                 sum += (displacement_scale * self.increment[i] / scale).powi(2);
+                let scale = absolute[n + i] + relative * new_state[n + i].abs();
+                sum += (velocity_scale * self.increment[i] / scale).powi(2);
             }
-            let norm = (sum / n as f64).sqrt();
+            let norm = (sum / (2 * n) as f64).sqrt();
             if !norm.is_finite() {
                 break;
             }
@@ -564,15 +591,33 @@ impl Stepper for GeneralizedAlpha {
             self.trial_error = f64::INFINITY;
             return Ok(f64::INFINITY);
         }
+        // Displacements: c_q h² Δa_n ≈ c_q h³ q⃛. Velocities: c_v h³ q⁗ with q⁗ from the
+        // divided difference of the last two jumps, Δa_n/h and Δa_{n−1}/h_{n−1} (≈ q⃛
+        // half a step apart each); without a previous step, Δa_{n−1} = 0 (an
+        // overestimate, c_v h Δa_n).
         let factor = self.error_constant * step * step;
+        let (previous, spacing) = if self.previous_step.is_finite() {
+            (1.0 / self.previous_step, step + self.previous_step)
+        } else {
+            (0.0, 2.0 * step)
+        };
+        let velocity_factor = self.velocity_error_constant * step * step * step * 2.0 / spacing;
         let mut sum = 0.0;
         for i in 0..n {
-            let scale = absolute + relative * state[i].abs().max(new_state[i].abs());
+            let scale = absolute[i] + relative * state[i].abs().max(new_state[i].abs());
             self.weight[i] = scale;
-            let error = factor * (self.trial_acceleration[i] - self.acceleration[i]);
-            sum += (error / scale).powi(2);
+            let jump = self.trial_acceleration[i] - self.acceleration[i];
+            let error = factor * jump;
+            self.ratios[i] = error / scale;
+            sum += self.ratios[i].powi(2);
+            let velocity = n + i;
+            let scale = absolute[velocity]
+                + relative * state[velocity].abs().max(new_state[velocity].abs());
+            let error = velocity_factor * (jump / step - previous * self.previous_jump[i]);
+            self.ratios[velocity] = error / scale;
+            sum += self.ratios[velocity].powi(2);
         }
-        self.trial_error = (sum / n as f64).sqrt();
+        self.trial_error = (sum / (2 * n) as f64).sqrt();
         Ok(self.trial_error)
     }
 
@@ -603,7 +648,21 @@ impl Stepper for GeneralizedAlpha {
     }
 
     fn accept(&mut self) {
+        for ((jump, new), old) in self
+            .previous_jump
+            .iter_mut()
+            .zip(&self.trial_acceleration)
+            .zip(&self.acceleration)
+        {
+            *jump = new - old;
+        }
+        self.previous_step = self.step;
         self.acceleration.copy_from_slice(&self.trial_acceleration);
+    }
+
+    fn error_ratios(&self, out: &mut [f64]) -> bool {
+        out[..self.ratios.len()].copy_from_slice(&self.ratios);
+        true
     }
 
     fn propose_step(&self, step: f64, accepted: bool) -> Option<f64> {
@@ -619,5 +678,109 @@ impl Stepper for GeneralizedAlpha {
         } else {
             step * factor.min(1.0)
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GeneralizedAlpha;
+    use crate::ode::{OdeSystem, StepStats, Stepper, Tolerances};
+
+    /// `q̈ = −ω² q`, exact solution `q = cos ωt`.
+    struct Oscillator {
+        omega: f64,
+    }
+
+    impl OdeSystem for Oscillator {
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _time: f64, state: &[f64], derivative: &mut [f64]) {
+            derivative[0] = state[1];
+            derivative[1] = -self.omega * self.omega * state[0];
+        }
+        fn second_order(&self) -> Option<usize> {
+            Some(1)
+        }
+    }
+
+    fn exact(omega: f64, time: f64) -> [f64; 2] {
+        [(omega * time).cos(), -omega * (omega * time).sin()]
+    }
+
+    /// The velocity estimate against the true local error of a step from the exact state,
+    /// after one step that sets the previous jump: `(estimate, actual)`.
+    fn velocity_errors(radius: f64, step: f64) -> (f64, f64) {
+        let omega = 1.0;
+        let mut system = Oscillator { omega };
+        let mut stepper = GeneralizedAlpha::new(&system, radius, 1e-6).unwrap();
+        let mut stats = StepStats::default();
+        // atol 1, rtol 0: the ratios are the raw error estimates.
+        let absolute = [1.0, 1.0];
+        let tolerances = Tolerances {
+            relative: 0.0,
+            absolute: &absolute,
+        };
+        let start = 0.3;
+        let mut new_state = [0.0; 2];
+        stepper
+            .begin(&mut system, start, &exact(omega, start), true, &mut stats)
+            .unwrap();
+        let first = exact(omega, start);
+        stepper
+            .attempt(
+                &mut system,
+                start,
+                &first,
+                step,
+                &mut new_state,
+                tolerances,
+                &mut stats,
+            )
+            .unwrap();
+        stepper.accept();
+        let middle = start + step;
+        let from = exact(omega, middle);
+        stepper
+            .begin(&mut system, middle, &from, false, &mut stats)
+            .unwrap();
+        stepper
+            .attempt(
+                &mut system,
+                middle,
+                &from,
+                step,
+                &mut new_state,
+                tolerances,
+                &mut stats,
+            )
+            .unwrap();
+        let mut ratios = [0.0; 2];
+        assert!(stepper.error_ratios(&mut ratios));
+        let actual = new_state[1] - exact(omega, middle + step)[1];
+        (ratios[1].abs(), actual.abs())
+    }
+
+    #[test]
+    fn velocity_error_estimate_matches_the_local_error() {
+        // ρ∞ = 1 (trapezoidal rule, local velocity error h³ q⁗/12): the estimate is the
+        // leading term, so estimate/actual → 1 as O(h) (measured 1 ± 0.01 at ωh = 0.01).
+        for step in [0.02, 0.01] {
+            let (estimate, actual) = velocity_errors(1.0, step);
+            let ratio = estimate / actual;
+            assert!(
+                (ratio - 1.0).abs() < 5.0 * step,
+                "h = {step}: ratio {ratio}"
+            );
+        }
+        // ρ∞ = 0.8: the leading term's constant with δ = α_m − α_f ≠ 0; the algorithmic
+        // acceleration lags by δh, which the leading-order estimate takes into account,
+        // so the ratio again tends to 1 (first-order in h).
+        let (coarse, fine) = (velocity_errors(0.8, 0.02), velocity_errors(0.8, 0.01));
+        let (coarse, fine) = (coarse.0 / coarse.1, fine.0 / fine.1);
+        assert!(
+            (fine - 1.0).abs() < (coarse - 1.0).abs() || (fine - 1.0).abs() < 0.05,
+            "ρ∞ = 0.8: ratios {coarse}, {fine}"
+        );
     }
 }

@@ -44,8 +44,8 @@ pub use observer::{
     SimulationReport,
 };
 pub use ode::{
-    integrate, Integration, IntegratorOptions, MassBand, Method, OdeSystem, RankTwo, SolverKind,
-    StepSink, StepStats,
+    absolute_tolerances, error_shares, integrate, Integration, IntegratorOptions, MassBand, Method,
+    OdeSystem, RankTwo, SolverKind, StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
 pub use spin::{

@@ -249,6 +249,9 @@ pub struct EquationsOfMotion {
     projection: Option<DMatrix<f64>>,
     reduction_check: Option<ReductionCheck>,
     responses: Vec<ContactResponse>,
+    /// The physical displacement (m) one unit of each coordinate produces
+    /// ([`OdeSystem::tolerance_scales`]).
+    coordinate_lengths: Vec<f64>,
     /// The imposed friction multiplier `φ` of each set-valued Coulomb contact
     /// ([`crate::contact::FrictionLaw::Coulomb`]; 0 until the stick–slip integrator sets it).
     coulomb_multipliers: Vec<f64>,
@@ -379,6 +382,40 @@ impl EquationsOfMotion {
                 )
             })
             .collect();
+        // Physical displacement per unit coordinate: 1 for a displacement, the largest
+        // contact radius R for a rotation (a tilt β moves a rim at R by βR; 1 m without
+        // contacts); a reduced coordinate η_j, the largest such displacement of its column
+        // of Φ (static-correction vectors included).
+        let lever = contacts
+            .iter()
+            .map(|contact| contact.radius)
+            .fold(0.0, f64::max);
+        let lever = if lever > 0.0 { lever } else { 1.0 };
+        let mut physical_lengths = vec![1.0; n_physical];
+        for pair in &full.pairs {
+            if pair.y_sign < 0.0 {
+                physical_lengths[pair.x_plane] = lever;
+                physical_lengths[pair.y_plane] = lever;
+            }
+        }
+        let coordinate_lengths = match &basis {
+            None => physical_lengths,
+            Some(phi) => (0..n)
+                .map(|j| {
+                    let length = phi
+                        .column(j)
+                        .iter()
+                        .zip(&physical_lengths)
+                        .map(|(value, length)| (value * length).abs())
+                        .fold(0.0, f64::max);
+                    if length > 0.0 {
+                        length
+                    } else {
+                        1.0
+                    }
+                })
+                .collect(),
+        };
         let mut laws = Vec::with_capacity(contacts.len());
         let mut geometries = Vec::with_capacity(contacts.len());
         let mut bristle_index = Vec::with_capacity(contacts.len());
@@ -423,6 +460,7 @@ impl EquationsOfMotion {
             reduction_check,
             responses: vec![ContactResponse::default(); contacts.len()],
             coulomb_multipliers: vec![0.0; contacts.len()],
+            coordinate_lengths,
         })
     }
 
@@ -730,6 +768,24 @@ impl OdeSystem for EquationsOfMotion {
                 .max(self.spin.evaluate(time).0.abs()),
         };
         Some(reference_frequency(spin, &self.geometries))
+    }
+
+    /// Coordinate `j`: `1/ℓ_j`, `ℓ_j` the physical displacement one unit of it produces
+    /// (1 for a displacement, the largest contact radius for a rotation, the largest
+    /// such displacement of a reduced coordinate's basis vector); its velocity: `ω_s/ℓ_j`,
+    /// `ω_s` = [`OdeSystem::reference_frequency`] (1 rad/s when that is 0), so that a
+    /// velocity error is weighed as the displacement error of motion at `ω_s`; a bristle
+    /// (m): 1. With `atol` in metres: metres, radians, m/s and rad/s (docs/config.md).
+    fn tolerance_scales(&self, time: f64, state: &[f64], scales: &mut [f64]) {
+        let n = self.n_coordinates;
+        let frequency = self
+            .reference_frequency(time, state)
+            .filter(|w| w.is_finite() && *w > 0.0)
+            .unwrap_or(1.0);
+        for (j, length) in self.coordinate_lengths.iter().enumerate() {
+            scales[j] = 1.0 / length;
+            scales[n + j] = frequency / length;
+        }
     }
 
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {

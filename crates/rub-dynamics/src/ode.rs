@@ -111,6 +111,13 @@ pub trait OdeSystem {
     /// Writes each term's blocks at `(t, y)` into `blocks` (zero for a term that is
     /// inactive there). Must not allocate.
     fn rank_two_jacobians(&mut self, _time: f64, _state: &[f64], _blocks: &mut [RankTwo]) {}
+    /// Writes each state component's absolute-tolerance scale into `scales` (length
+    /// [`OdeSystem::dimension`], filled with 1 by the caller): component `i` is held to
+    /// `atol · scales[i]`, with `atol` = [`IntegratorOptions::absolute_tolerance`] in the
+    /// units of the components whose scale is 1, so that each component's tolerance is in
+    /// its own units (a rotor model: metres for displacements, radians, m/s, rad/s; see
+    /// docs/config.md "Tolerances"). The default keeps 1 for every component.
+    fn tolerance_scales(&self, _time: f64, _state: &[f64], _scales: &mut [f64]) {}
     /// Number of event functions.
     fn n_events(&self) -> usize {
         0
@@ -371,7 +378,7 @@ pub(crate) trait Stepper {
         state: &[f64],
         step: f64,
         new_state: &mut [f64],
-        tolerances: (f64, f64),
+        tolerances: Tolerances<'_>,
         stats: &mut StepStats,
     ) -> Result<f64>;
     /// Forms the continuous extension of the last attempt from `(y₀, y₁)`, before the
@@ -388,6 +395,12 @@ pub(crate) trait Stepper {
     fn propose_step(&self, _step: f64, _accepted: bool) -> Option<f64> {
         None
     }
+    /// Writes `e_i / (atol_i + rtol·|y_i|)` of the last attempt's error estimate, whose
+    /// RMS is the norm it returned, and returns `true`; `false` (the default) for a method
+    /// that does not keep them. Read by [`error_shares`] only.
+    fn error_ratios(&self, _out: &mut [f64]) -> bool {
+        false
+    }
     /// `h·ρ`, the stiffness estimate of the last accepted step, if the method has one.
     fn stiffness_estimate(&self) -> Option<f64> {
         None
@@ -403,17 +416,51 @@ fn crossed(before: f64, after: f64) -> bool {
     before != 0.0 && after != 0.0 && (before < 0.0) != (after < 0.0)
 }
 
-/// Scaled RMS norm `sqrt(mean((e_i / (atol + rtol·max(|y_i|, |ŷ_i|)))²))`.
+/// The tolerances of an error norm: one relative tolerance and one absolute tolerance per
+/// state component (`atol · scale_i`, [`OdeSystem::tolerance_scales`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tolerances<'a> {
+    /// Relative tolerance (dimensionless).
+    pub relative: f64,
+    /// Absolute tolerance of each component, in its units.
+    pub absolute: &'a [f64],
+}
+
+/// The absolute tolerance of each state component: `atol · scale_i` with the system's
+/// [`OdeSystem::tolerance_scales`] at `(t, y)`; a scale that is not finite and positive
+/// counts as 1.
+pub fn absolute_tolerances<S: OdeSystem>(
+    system: &S,
+    time: f64,
+    state: &[f64],
+    absolute_tolerance: f64,
+) -> Vec<f64> {
+    let mut scales = vec![1.0; state.len()];
+    system.tolerance_scales(time, state, &mut scales);
+    scales
+        .iter()
+        .map(|scale| {
+            let scale = if scale.is_finite() && *scale > 0.0 {
+                *scale
+            } else {
+                1.0
+            };
+            absolute_tolerance * scale
+        })
+        .collect()
+}
+
+/// Scaled RMS norm `sqrt(mean((e_i / (atol_i + rtol·max(|y_i|, |ŷ_i|)))²))`.
 pub(crate) fn error_norm(
     error: &[f64],
     state: &[f64],
     new_state: &[f64],
-    tolerances: (f64, f64),
+    tolerances: Tolerances<'_>,
 ) -> f64 {
-    let (relative, absolute) = tolerances;
+    let (relative, absolute) = (tolerances.relative, tolerances.absolute);
     let mut sum = 0.0;
     for idx in 0..error.len() {
-        let scale = absolute + relative * state[idx].abs().max(new_state[idx].abs());
+        let scale = absolute[idx] + relative * state[idx].abs().max(new_state[idx].abs());
         let ratio = error[idx] / scale;
         sum += ratio * ratio;
     }
@@ -449,6 +496,66 @@ pub fn integrate<S: OdeSystem, K: StepSink>(
         sink,
         true,
     )
+}
+
+/// Which state components dominate the error norm of `method` (BDF or generalised-α) on
+/// `system` from `(start_time, initial_state)` to `end_time`: per component, its share
+/// of `Σ_steps Σ_i (e_i/sc_i)²` over the accepted steps (the shares sum to 1), with
+/// `sc_i = atol_i + rtol·|y_i|` in each component's own units
+/// ([`OdeSystem::tolerance_scales`]) when `own_units`, else with one `atol` for every
+/// component. A diagnostic of the step-size control: the component whose share is near 1
+/// is the one the steps are cut for. No recovery: a failure is returned.
+pub fn error_shares<S: OdeSystem>(
+    system: &mut S,
+    start_time: f64,
+    initial_state: &[f64],
+    end_time: f64,
+    options: &IntegratorOptions,
+    own_units: bool,
+) -> Result<(StepStats, Vec<f64>)> {
+    options.validate()?;
+    let dimension = system.dimension();
+    if initial_state.len() != dimension {
+        return Err(DynamicsError::WrongLength {
+            what: "initial state".into(),
+            expected: dimension,
+            got: initial_state.len(),
+        });
+    }
+    let mut driver = Driver::new(system, start_time, initial_state, end_time, options);
+    if !own_units {
+        driver.absolute.fill(options.absolute_tolerance);
+    }
+    driver.shares = vec![0.0; dimension];
+    let mut stats = StepStats::default();
+    match options.method {
+        Method::Bdf => {
+            let matrix = IterationMatrix::for_system(system);
+            let mut stepper = Bdf::new(dimension, matrix, options.relative_tolerance);
+            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
+        }
+        Method::GeneralizedAlpha => {
+            let radius = options.spectral_radius;
+            let mut stepper = GeneralizedAlpha::new(system, radius, options.relative_tolerance)?;
+            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
+        }
+        _ => {
+            return Err(DynamicsError::OutOfRange {
+                name: "method".into(),
+                value: f64::NAN,
+                requirement: "error_shares keeps the error ratios of bdf and \
+                              generalized-alpha only"
+                    .into(),
+            })
+        }
+    }
+    let total: f64 = driver.shares.iter().sum();
+    if total > 0.0 {
+        for share in &mut driver.shares {
+            *share /= total;
+        }
+    }
+    Ok((stats, driver.shares))
 }
 
 /// [`integrate`], with `recover = false` for the automatic mode's trial runs, whose
@@ -1038,6 +1145,11 @@ struct Driver {
     events_old: Vec<f64>,
     events_new: Vec<f64>,
     events_probe: Vec<f64>,
+    /// Absolute tolerance of each state component ([`absolute_tolerances`]).
+    absolute: Vec<f64>,
+    /// Per component, `Σ (e_i/sc_i)²` over the accepted steps ([`error_shares`]; empty:
+    /// not kept).
+    shares: Vec<f64>,
     step: f64,
     fresh: bool,
     next_sample: usize,
@@ -1065,6 +1177,13 @@ impl Driver {
             events_new: vec![0.0; n_events],
             events_probe: vec![0.0; n_events],
             events_old,
+            absolute: absolute_tolerances(
+                system,
+                start_time,
+                initial_state,
+                options.absolute_tolerance,
+            ),
+            shares: Vec::new(),
             step: 0.0,
             fresh: true,
             next_sample: 0,
@@ -1082,15 +1201,17 @@ impl Driver {
             return step;
         }
         // Hairer's hinit, simplified: h = 0.01 ‖y‖/‖f‖, limited by the span.
-        let tolerances = (
-            self.options.relative_tolerance,
-            self.options.absolute_tolerance,
-        );
+        let absolute = std::mem::take(&mut self.absolute);
+        let tolerances = Tolerances {
+            relative: self.options.relative_tolerance,
+            absolute: &absolute,
+        };
         system.rhs(self.time, &self.state, &mut self.scratch);
         stats.rhs_calls += 1;
         let zeros = vec![0.0; self.state.len()];
         let state_norm = error_norm(&self.state, &zeros, &self.state, tolerances);
         let rate_norm = error_norm(&self.scratch, &zeros, &self.state, tolerances);
+        self.absolute = absolute;
         let guess = if state_norm < 1e-5 || rate_norm < 1e-5 {
             1e-6
         } else {
@@ -1109,15 +1230,31 @@ impl Driver {
         stats: &mut StepStats,
         detect_stiffness: bool,
     ) -> Result<RunEnd> {
-        let span = self.end_time - self.start_time;
-        let floor = self.options.min_step_fraction * span;
-        let tolerances = (
-            self.options.relative_tolerance,
-            self.options.absolute_tolerance,
-        );
         if self.step <= 0.0 {
             self.step = self.initial_step(system, stats);
         }
+        let absolute = std::mem::take(&mut self.absolute);
+        let outcome = self.steps(system, stepper, sink, stats, detect_stiffness, &absolute);
+        self.absolute = absolute;
+        outcome
+    }
+
+    /// The step loop of [`Driver::run`], with the absolute tolerances borrowed apart.
+    fn steps<S: OdeSystem, P: Stepper, K: StepSink>(
+        &mut self,
+        system: &mut S,
+        stepper: &mut P,
+        sink: &mut K,
+        stats: &mut StepStats,
+        detect_stiffness: bool,
+        absolute: &[f64],
+    ) -> Result<RunEnd> {
+        let span = self.end_time - self.start_time;
+        let floor = self.options.min_step_fraction * span;
+        let tolerances = Tolerances {
+            relative: self.options.relative_tolerance,
+            absolute,
+        };
         if self.next_sample == 0 {
             sink.on_sample(self.time, &self.state);
             self.next_sample = 1;
@@ -1202,8 +1339,8 @@ impl Driver {
                     };
                     system.events(trial_end, &self.new_state, &mut self.events_new);
                     events_current = true;
-                    if let Some(fraction) = self.earliest_root(system, stepper, step, tolerances.1)
-                    {
+                    let resolution = self.options.absolute_tolerance;
+                    if let Some(fraction) = self.earliest_root(system, stepper, step, resolution) {
                         if fraction > EVENT_START_FRACTION && fraction < 1.0 - EVENT_END_FRACTION {
                             event_retries += 1;
                             stats.event_retries += 1;
@@ -1238,6 +1375,11 @@ impl Driver {
             }
             consecutive_rejections = 0;
             stats.steps += 1;
+            if !self.shares.is_empty() && stepper.error_ratios(&mut self.scratch) {
+                for (share, ratio) in self.shares.iter_mut().zip(&self.scratch) {
+                    *share += ratio * ratio;
+                }
+            }
             stepper.accept();
             let new_time = if at_end {
                 self.end_time

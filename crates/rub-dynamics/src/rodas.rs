@@ -11,7 +11,7 @@
 
 use crate::error::Result;
 use crate::iteration::IterationMatrix;
-use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper};
+use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const GAMMA: f64 = 0.25;
 const C2: f64 = 0.386;
@@ -173,7 +173,7 @@ impl Stepper for Rodas4 {
         state: &[f64],
         step: f64,
         new_state: &mut [f64],
-        tolerances: (f64, f64),
+        tolerances: Tolerances<'_>,
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.dimension;

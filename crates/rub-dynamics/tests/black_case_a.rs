@@ -67,7 +67,7 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
         assert_eq!(report.solver, solver_of(method));
         // Pinned exactly (deterministic runs): steps 5 271, 12 454, 8 855; rejections 0,
         // 0, 2.
-        let steps = pinned(method, exactly(5_271), exactly(12_454), exactly(8_855));
+        let steps = pinned(method, exactly(5_355), exactly(12_637), exactly(8_970));
         assert_within("steps", report.stats.steps, steps);
         let rejections = pinned(method, exactly(0), exactly(0), exactly(2));
         assert_within("rejections", report.stats.rejections, rejections);
@@ -123,14 +123,14 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     assert!(reason.ends_with("bdf for the rest"), "{reason}");
     // Work of the automatic run (the estimate's Jacobian, DP5 to the switch, BDF after),
     // pinned exactly.
-    assert_within("steps", report.stats.steps, exactly(31_473));
-    assert_within("rejections", report.stats.rejections, exactly(5_558));
-    assert_within("rhs calls", report.stats.rhs_calls, exactly(125_443));
-    assert_within("jacobians", report.stats.jacobian_calls, exactly(25_286));
+    assert_within("steps", report.stats.steps, exactly(31_101));
+    assert_within("rejections", report.stats.rejections, exactly(5_462));
+    assert_within("rhs calls", report.stats.rhs_calls, exactly(124_374));
+    assert_within("jacobians", report.stats.jacobian_calls, exactly(25_098));
     assert_within(
         "factorisations",
         report.stats.factorisations,
-        exactly(35_711),
+        exactly(35_399),
     );
 }
 
@@ -208,9 +208,9 @@ fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
         bdf.stats
     );
     // Pinned exactly (deterministic).
-    assert_within("dopri5 steps", dopri.stats.steps, exactly(1_112));
-    assert_within("dopri5 rhs calls", dopri.stats.rhs_calls, exactly(6_812));
-    assert_within("bdf steps", bdf.stats.steps, exactly(1_773));
+    assert_within("dopri5 steps", dopri.stats.steps, exactly(1_117));
+    assert_within("dopri5 rhs calls", dopri.stats.rhs_calls, exactly(6_878));
+    assert_within("bdf steps", bdf.stats.steps, exactly(1_777));
 }
 
 #[test]
@@ -249,13 +249,13 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
         // Pinned exactly (deterministic runs).
         let pins = [
-            pinned(method, exactly(114_398), exactly(171_976), exactly(23_999)),
-            pinned(method, exactly(236_051), exactly(248_989), exactly(25_081)),
+            pinned(method, exactly(113_646), exactly(170_722), exactly(23_987)),
+            pinned(method, exactly(235_127), exactly(247_946), exactly(24_910)),
             pinned(
                 method,
-                exactly(1_056_164),
-                exactly(563_881),
-                exactly(29_883),
+                exactly(1_052_514),
+                exactly(559_211),
+                exactly(29_207),
             ),
         ];
         for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
@@ -300,9 +300,9 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert_eq!(report.solver, solver_of(method));
         // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 223; rejections
         // 1 716, 2 765, 4 238; six contact events for each.
-        let steps = pinned(method, exactly(134_663), exactly(171_872), exactly(68_223));
+        let steps = pinned(method, exactly(134_111), exactly(170_691), exactly(67_578));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(1_716), exactly(2_765), exactly(4_238));
+        let rejections = pinned(method, exactly(1_543), exactly(2_259), exactly(4_160));
         assert_within("rejections", report.stats.rejections, rejections);
         assert_within("events", report.stats.events, exactly(6));
     }

@@ -174,9 +174,9 @@ fn elastic_plastic_whirl_with(method: Method) {
     // Pinned exactly (deterministic runs): DP5 143 074, RODAS4 295 000, BDF 227 526.
     let steps = common::pinned(
         method,
-        common::exactly(143_074),
-        common::exactly(295_000),
-        common::exactly(227_526),
+        common::exactly(142_626),
+        common::exactly(294_894),
+        common::exactly(227_386),
     );
     assert_within("steps", report.stats.steps, steps);
 }
