@@ -67,6 +67,9 @@ pub struct Case {
     pub name: String,
     /// Free-text description.
     pub description: String,
+    /// `units = "nondimensional"`: the numbers are nondimensional (figures say so
+    /// instead of quoting SI units).
+    pub nondimensional: bool,
     /// The linear model.
     pub system: System,
     /// Modal-analysis settings.
@@ -169,6 +172,14 @@ pub fn load_case(path: &std::path::Path) -> Result<Case, ConfigError> {
 /// The resolved config as TOML: the file with every default written out.
 pub fn resolved_toml(case: &Case) -> String {
     let mut file = parse_file(&case.source).expect("a validated case re-parses");
+    file.units = Some(
+        if case.nondimensional {
+            "nondimensional"
+        } else {
+            "si"
+        }
+        .into(),
+    );
     for body in [&mut file.rotor, &mut file.stator] {
         if let Some(shaft) = body.shaft.as_mut() {
             shaft.theory.get_or_insert_with(|| "timoshenko".into());

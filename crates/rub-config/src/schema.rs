@@ -15,6 +15,10 @@ pub struct ConfigFile {
     /// Free text: what the case is and where its numbers come from.
     #[serde(default)]
     pub description: String,
+    /// "si" (default) or "nondimensional": how the figures label the case's numbers.
+    #[serde(default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub units: Option<String>,
     /// The spinning body.
     pub rotor: BodyFile,
     /// The stationary body.

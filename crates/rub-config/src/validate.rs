@@ -325,9 +325,21 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             ));
         }
     }
+    let nondimensional = match file.units.as_deref() {
+        None | Some("si") => false,
+        Some("nondimensional") => true,
+        Some(other) => {
+            return Err(invalid(
+                "units",
+                crate::shown(other),
+                "must be \"si\" or \"nondimensional\"",
+            ))
+        }
+    };
     let mut case = Case {
         name: file.name.clone(),
         description: file.description.clone(),
+        nondimensional,
         system,
         modes,
         regions,

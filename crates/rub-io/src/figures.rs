@@ -4,8 +4,10 @@
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{FontStyle, RGBAColor};
 use rub_model::{Campbell, WhirlDirection};
 
 use crate::IoError;
@@ -30,27 +32,80 @@ pub(crate) fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
     }
 }
 
-/// Campbell diagram: one panel per model, damped natural frequency `|Im λ|`
-/// against spin, forward modes blue, backward red, the synchronous line `ω = Ω`
-/// dashed grey. Axes in rad/s.
+/// Relative gap below which two frequencies of a non-rotating body are one degenerate
+/// forward/backward pair (drawn once).
+const DEGENERATE: f64 = 1e-6;
+
+/// Campbell diagram: one panel per model, damped natural frequency `|Im λ|` against
+/// spin, forward modes blue (solid), backward red (dashed, so a degenerate pair shows
+/// both), the synchronous line `ω = Ω` dashed grey. The stator does not spin: its modes
+/// are drawn once, black, as "stationary". Axes in rad/s, or nondimensional.
 pub fn campbell_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     models: &[(String, Campbell)],
     per_direction: usize,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let panels = models.len().max(1) as u32;
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (620 * panels, 560)).into_drawing_area();
+    let size = (620 * panels, 560);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 26))
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 26).map_err(&err)?;
     let areas = root.split_evenly((1, models.len().max(1)));
+    let grey = RGBColor(120, 120, 120).to_rgba();
     for ((name, campbell), area) in models.iter().zip(areas.iter()) {
+        let stationary = name == "stator" || campbell.name == "stator";
+        // Lines to draw: (label, colour, dashed, rows[spin][k] of frequencies).
+        let mut families: Vec<(&str, RGBAColor, bool, Vec<Vec<f64>>)> = Vec::new();
+        if stationary {
+            let rows = campbell
+                .modes
+                .iter()
+                .map(|modes| {
+                    let mut f: Vec<f64> = modes
+                        .iter()
+                        .filter(|m| {
+                            !matches!(m.direction, WhirlDirection::NonOscillatory)
+                                && m.damped_frequency() > 0.0
+                        })
+                        .map(|m| m.damped_frequency())
+                        .collect();
+                    f.sort_by(f64::total_cmp);
+                    f.dedup_by(|a, b| (*a - *b).abs() <= DEGENERATE * a.abs().max(b.abs()));
+                    f.truncate(per_direction);
+                    f
+                })
+                .collect();
+            families.push(("stationary (does not spin)", BLACK.to_rgba(), false, rows));
+        } else {
+            for (direction, colour, label, dashed) in [
+                (
+                    WhirlDirection::Forward,
+                    RGBColor(31, 90, 180),
+                    "forward",
+                    false,
+                ),
+                (
+                    WhirlDirection::Backward,
+                    RGBColor(200, 40, 40),
+                    "backward",
+                    true,
+                ),
+            ] {
+                let rows = campbell
+                    .lowest(direction, per_direction)
+                    .iter()
+                    .map(|row| row.iter().map(|m| m.damped_frequency()).collect())
+                    .collect();
+                families.push((label, colour.to_rgba(), dashed, rows));
+            }
+        }
         let spin_max = campbell
             .spins
             .iter()
@@ -58,94 +113,114 @@ pub fn campbell_png(
             .fold(0.0_f64, f64::max)
             .max(1e-12);
         let spin_min = campbell.spins.iter().cloned().fold(f64::INFINITY, f64::min);
-        let mut frequency_max = 0.0_f64;
-        for direction in [WhirlDirection::Forward, WhirlDirection::Backward] {
-            for row in campbell.lowest(direction, per_direction) {
-                for mode in row {
-                    frequency_max = frequency_max.max(mode.damped_frequency());
-                }
-            }
-        }
+        let spin_min = if spin_min < spin_max { spin_min } else { 0.0 };
+        let frequency_max = families
+            .iter()
+            .flat_map(|f| f.3.iter().flatten())
+            .fold(0.0_f64, |a, b| a.max(*b));
+        // Head room above the highest line for the legend.
         let frequency_max = if frequency_max > 0.0 {
-            frequency_max * 1.1
+            frequency_max * 1.35
         } else {
             1.0
         };
-        let mut chart = ChartBuilder::on(area)
-            .caption(name, ("sans-serif", 22))
+        let area = title(area, &mut layout, name, 22).map_err(&err)?;
+        let label_areas = (50, 80);
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
+            .margin_right(36)
+            .x_label_area_size(label_areas.0)
+            .y_label_area_size(label_areas.1)
             .build_cartesian_2d(spin_min..spin_max, 0.0..frequency_max)
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("spin Ω (rad/s)")
-            .y_desc("natural frequency |Im λ| (rad/s)")
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_label_formatter(&|v| format_tick(*v))
-            .y_label_formatter(&|v| format_tick(*v))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        let x_desc = units.label("spin Ω", "rad/s");
+        let y_desc = units.label("natural frequency |Im λ|", "rad/s");
+        mesh(
+            &mut chart,
+            &mut layout,
+            &Axes {
+                x_desc: &x_desc,
+                y_desc: &y_desc,
+                label_size: 15,
+                desc_size: 17,
+                grid: true,
+                label_areas,
+            },
+        )
+        .map_err(&err)?;
         let synchronous_top = spin_max.min(frequency_max);
+        let synchronous = vec![
+            (spin_min.max(0.0), spin_min.max(0.0)),
+            (synchronous_top, synchronous_top),
+        ];
         chart
             .draw_series(DashedLineSeries::new(
-                vec![
-                    (0.0_f64.max(spin_min), 0.0_f64.max(spin_min)),
-                    (synchronous_top, synchronous_top),
-                ],
+                synchronous.clone(),
                 6,
                 4,
-                ShapeStyle::from(&RGBColor(120, 120, 120)).stroke_width(1),
+                grey.stroke_width(1),
             ))
-            .map_err(|e| err(e.to_string()))?
-            .label("ω = Ω")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(120, 120, 120)));
-        for (direction, color, label) in [
-            (WhirlDirection::Forward, RGBColor(31, 90, 180), "forward"),
-            (WhirlDirection::Backward, RGBColor(200, 40, 40), "backward"),
-        ] {
-            let rows = campbell.lowest(direction, per_direction);
+            .map_err(|e| err(e.to_string()))?;
+        let mut points = line_pixels(&chart, &synchronous);
+        let mut entries = vec![(
+            "ω = Ω".to_string(),
+            Sample::Line {
+                colour: grey,
+                width: 1,
+                dashed: true,
+                marker: Marker::None,
+            },
+        )];
+        for (label, colour, dashed, rows) in &families {
+            let style = colour.stroke_width(2);
             for k in 0..per_direction {
-                let points: Vec<(f64, f64)> = campbell
+                let line: Vec<(f64, f64)> = campbell
                     .spins
                     .iter()
-                    .zip(&rows)
-                    .filter_map(|(spin, row)| row.get(k).map(|m| (*spin, m.damped_frequency())))
+                    .zip(rows)
+                    .filter_map(|(spin, row)| row.get(k).map(|f| (*spin, *f)))
                     .collect();
-                if points.is_empty() {
+                if line.is_empty() {
                     continue;
                 }
                 // Join the k-th mode of neighbouring spins only where it moved by less
                 // than 15 %: a mode appearing (e.g. nutation leaving zero) renumbers the
                 // list, and a line across the jump would mislead.
-                for pair in points.windows(2) {
+                for pair in line.windows(2) {
                     let (a, b) = (pair[0].1, pair[1].1);
                     if (a - b).abs() <= 0.15 * a.max(b) || (a - b).abs() <= 0.05 * frequency_max {
-                        chart
-                            .draw_series(LineSeries::new(pair.to_vec(), color.stroke_width(2)))
-                            .map_err(|e| err(e.to_string()))?;
+                        if *dashed {
+                            chart
+                                .draw_series(DashedLineSeries::new(pair.to_vec(), 7, 5, style))
+                                .map_err(|e| err(e.to_string()))?;
+                        } else {
+                            chart
+                                .draw_series(LineSeries::new(pair.to_vec(), style))
+                                .map_err(|e| err(e.to_string()))?;
+                        }
                     }
                 }
-                if k == 0 {
-                    chart
-                        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                        .map_err(|e| err(e.to_string()))?
-                        .label(label)
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                }
                 chart
-                    .draw_series(points.iter().map(|p| Circle::new(*p, 3, color.filled())))
+                    .draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))
                     .map_err(|e| err(e.to_string()))?;
+                points.extend(line_pixels(&chart, &line));
             }
+            entries.push((
+                label.to_string(),
+                Sample::Line {
+                    colour: *colour,
+                    width: 2,
+                    dashed: *dashed,
+                    marker: Marker::Dot,
+                },
+            ));
         }
-        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 15).map_err(&err)?;
+        layout.points.extend(points.iter().copied());
+        legend_inside(&chart, &mut layout, &entries, 15, &points).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
 /// Draws the legend of `chart` in the house style (translucent white box, black border,
@@ -169,6 +244,25 @@ where
         .map_err(|e| e.to_string())
 }
 
+/// A value to four significant digits (legend text: a jump speed, a stiffness).
+pub fn format_value(value: f64) -> String {
+    let magnitude = value.abs();
+    if !value.is_finite() || magnitude < 1e-300 {
+        return format!("{value}");
+    }
+    if (1e-3..1e5).contains(&magnitude) {
+        let decimals = (3 - magnitude.log10().floor() as i32).max(0) as usize;
+        let text = format!("{value:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    } else {
+        format!("{value:.3e}")
+    }
+}
+
 /// Compact tick labels: plain for moderate magnitudes, scientific otherwise.
 pub fn format_tick(value: f64) -> String {
     let magnitude = value.abs();
@@ -180,5 +274,751 @@ pub fn format_tick(value: f64) -> String {
         text.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         format!("{value:.1e}")
+    }
+}
+
+/// Unit system of a case, for the axis labels of its figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Units {
+    /// SI units (`rad/s`, `m`, `N`, …), the schema's.
+    #[default]
+    Si,
+    /// The case's numbers are nondimensional (config `units = "nondimensional"`): the
+    /// labels say so instead of quoting SI units.
+    Nondimensional,
+}
+
+impl Units {
+    /// `units = "nondimensional"` or not.
+    pub fn from_nondimensional(nondimensional: bool) -> Self {
+        if nondimensional {
+            Units::Nondimensional
+        } else {
+            Units::Si
+        }
+    }
+
+    /// Axis label of `quantity` in `si_unit`: `"spin Ω (rad/s)"`, or
+    /// `"spin Ω (nondimensional)"`; a ratio (`si_unit` `"1"` or empty) has no unit.
+    pub fn label(self, quantity: &str, si_unit: &str) -> String {
+        match (self, si_unit) {
+            (_, "" | "1") => quantity.to_string(),
+            (Units::Si, unit) => format!("{quantity} ({unit})"),
+            (Units::Nondimensional, _) => format!("{quantity} (nondimensional)"),
+        }
+    }
+}
+
+/// SI unit tokens an axis label of a nondimensional case must not carry.
+const SI_TOKENS: [&str; 8] = [
+    "(rad/s)", "(m)", "(N)", "(N m)", "(s)", "(1/s)", "(m/s)", "(N/m)",
+];
+
+/// A box in pixels of the canvas: `x0 ≤ x < x1`, `y0 ≤ y < y1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelBox {
+    /// Left edge.
+    pub x0: i32,
+    /// Top edge.
+    pub y0: i32,
+    /// Right edge (exclusive).
+    pub x1: i32,
+    /// Bottom edge (exclusive).
+    pub y1: i32,
+}
+
+impl PixelBox {
+    /// Whether `(x, y)` lies inside.
+    pub fn contains(&self, (x, y): (i32, i32)) -> bool {
+        x >= self.x0 && x < self.x1 && y >= self.y0 && y < self.y1
+    }
+
+    /// Whether the two boxes share a pixel.
+    pub fn overlaps(&self, other: &PixelBox) -> bool {
+        self.x0 < other.x1 && other.x0 < self.x1 && self.y0 < other.y1 && other.y0 < self.y1
+    }
+}
+
+/// What a figure drew where, in canvas pixels: every text element's box (from the
+/// font's measured extent at the position it was drawn), the tick labels of each axis,
+/// the legend boxes, the plotted data points and the axis labels. [`Layout::problems`]
+/// checks it; the image tests read it.
+#[derive(Debug, Clone, Default)]
+pub struct Layout {
+    /// Canvas width in pixels.
+    pub width: i32,
+    /// Canvas height in pixels.
+    pub height: i32,
+    /// Every text element drawn, with its box.
+    pub texts: Vec<(String, PixelBox)>,
+    /// Tick labels, one row per axis (neighbours must not touch).
+    pub tick_rows: Vec<Vec<PixelBox>>,
+    /// Legend boxes drawn inside a plotting area.
+    pub legends: Vec<PixelBox>,
+    /// Plotted data points (markers and line vertices).
+    pub points: Vec<(i32, i32)>,
+    /// Axis descriptions.
+    pub axis_labels: Vec<String>,
+}
+
+impl Layout {
+    /// An empty layout of a `width × height` canvas.
+    pub fn new(width: u32, height: u32) -> Self {
+        Layout {
+            width: width as i32,
+            height: height as i32,
+            ..Default::default()
+        }
+    }
+
+    /// Every defect of the layout, as text (empty when none): text outside the canvas,
+    /// touching tick labels, a legend box over a data point, axis units that do not
+    /// match `units`.
+    pub fn problems(&self, units: Units) -> Vec<String> {
+        let mut problems = Vec::new();
+        let canvas = PixelBox {
+            x0: 0,
+            y0: 0,
+            x1: self.width,
+            y1: self.height,
+        };
+        for (text, b) in &self.texts {
+            if b.x0 < canvas.x0 || b.y0 < canvas.y0 || b.x1 > canvas.x1 || b.y1 > canvas.y1 {
+                problems.push(format!(
+                    "text {text:?} at {b:?} leaves the {}×{} canvas",
+                    self.width, self.height
+                ));
+            }
+        }
+        for row in &self.tick_rows {
+            for pair in row.windows(2) {
+                if pair[0].overlaps(&pair[1]) {
+                    problems.push(format!(
+                        "tick labels at {:?} and {:?} run together",
+                        pair[0], pair[1]
+                    ));
+                }
+            }
+        }
+        for (text, b) in &self.texts {
+            let covered = self.points.iter().filter(|p| b.contains(**p)).count();
+            if covered > 0 {
+                problems.push(format!(
+                    "text {text:?} at {b:?} covers {covered} data points"
+                ));
+            }
+        }
+        for legend in &self.legends {
+            let covered = self.points.iter().filter(|p| legend.contains(**p)).count();
+            if covered > 0 {
+                problems.push(format!("legend at {legend:?} covers {covered} data points"));
+            }
+        }
+        for label in &self.axis_labels {
+            let nondimensional = label.contains("nondimensional");
+            match units {
+                Units::Nondimensional => {
+                    if let Some(token) = SI_TOKENS.iter().find(|t| label.contains(**t)) {
+                        problems.push(format!(
+                            "axis label {label:?} of a nondimensional case quotes {token}"
+                        ));
+                    }
+                }
+                Units::Si => {
+                    if nondimensional {
+                        problems.push(format!(
+                            "axis label {label:?} of an SI case says nondimensional"
+                        ));
+                    }
+                }
+            }
+        }
+        if units == Units::Nondimensional
+            && !self
+                .axis_labels
+                .iter()
+                .any(|l| l.contains("nondimensional"))
+        {
+            problems.push("no axis label of a nondimensional case says so".into());
+        }
+        problems
+    }
+}
+
+/// Box of `text` in `style` drawn with its anchor at `(x, y)` and alignment `pos`.
+pub(crate) fn text_box<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    text: &str,
+    style: &TextStyle<'_>,
+    (x, y): (i32, i32),
+    (h, v): (HPos, VPos),
+) -> PixelBox {
+    let (w, ht) = area.estimate_text_size(text, style).unwrap_or((0, 0));
+    let (w, ht) = (w as i32, ht as i32);
+    let x0 = match h {
+        HPos::Left => x,
+        HPos::Center => x - w / 2,
+        HPos::Right => x - w,
+    };
+    let y0 = match v {
+        VPos::Top => y,
+        VPos::Center => y - ht / 2,
+        VPos::Bottom => y - ht,
+    };
+    PixelBox {
+        x0,
+        y0,
+        x1: x0 + w,
+        y1: y0 + ht,
+    }
+}
+
+/// Draws `text` centred at the top of `area` (shrinking the font until it fits the
+/// width), records its box, and returns the area below it.
+pub(crate) fn title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    layout: &mut Layout,
+    text: &str,
+    size: u32,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (x_range, y_range) = area.get_pixel_range();
+    let width = x_range.end - x_range.start;
+    let mut size = size;
+    let mut style = TextStyle::from(("sans-serif", size).into_font());
+    while size > 9 {
+        let (w, _) = area
+            .estimate_text_size(text, &style)
+            .map_err(|e| e.to_string())?;
+        if (w as i32) <= width - 16 {
+            break;
+        }
+        size -= 1;
+        style = TextStyle::from(("sans-serif", size).into_font());
+    }
+    let (_, h) = area
+        .estimate_text_size(text, &style)
+        .map_err(|e| e.to_string())?;
+    let pad = 6;
+    let centre = (x_range.start + x_range.end) / 2;
+    let top = y_range.start + pad;
+    layout.texts.push((
+        text.to_string(),
+        text_box(area, text, &style, (centre, top), (HPos::Center, VPos::Top)),
+    ));
+    area.draw(&Text::new(
+        text.to_string(),
+        (width / 2, pad),
+        style.pos(Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(|e| e.to_string())?;
+    let (_, below) = area.split_vertically(h as i32 + 2 * pad);
+    Ok(below)
+}
+
+/// The 2-D f64 chart every figure draws on.
+pub(crate) type Chart2d<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Axis settings of [`mesh`].
+pub(crate) struct Axes<'s> {
+    /// x axis description.
+    pub x_desc: &'s str,
+    /// y axis description.
+    pub y_desc: &'s str,
+    /// Tick label size (px).
+    pub label_size: u32,
+    /// Axis description size (px).
+    pub desc_size: u32,
+    /// Draw the grid lines.
+    pub grid: bool,
+    /// Height of the x label area and width of the y label area (px), as built.
+    pub label_areas: (i32, i32),
+}
+
+/// Gap kept between neighbouring tick labels (px).
+const TICK_GAP: i32 = 10;
+
+/// Draws the axes of `chart` with as many tick labels as fit without touching (at
+/// most 10 per axis) and records every label's and description's box in `layout`.
+pub(crate) fn mesh<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    layout: &mut Layout,
+    axes: &Axes<'_>,
+) -> Result<(), String> {
+    use plotters::coord::ranged1d::Ranged;
+    let label_style = TextStyle::from(("sans-serif", axes.label_size).into_font());
+    let desc_style = TextStyle::from(("sans-serif", axes.desc_size).into_font());
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let x_range = chart.x_range();
+    let y_range = chart.y_range();
+    let area = chart.plotting_area().strip_coord_spec();
+    // x labels: centred under their tick, top 10 px below the axis (plotters' layout).
+    let mut x_boxes = Vec::new();
+    let mut x_count = 10;
+    while x_count >= 2 {
+        let keys =
+            plotters::coord::types::RangedCoordf64::from(x_range.clone()).key_points(x_count);
+        let boxes: Vec<PixelBox> = keys
+            .iter()
+            .map(|v| {
+                let (x, _) = chart.backend_coord(&(*v, y_range.start));
+                text_box(
+                    &area,
+                    &format_tick(*v),
+                    &label_style,
+                    (x, py.end + 10),
+                    (HPos::Center, VPos::Top),
+                )
+            })
+            .collect();
+        let spaced = boxes.windows(2).all(|p| p[0].x1 + TICK_GAP <= p[1].x0);
+        x_boxes = boxes;
+        if spaced {
+            break;
+        }
+        x_count -= 1;
+    }
+    let mut y_boxes = Vec::new();
+    let mut y_count = 10;
+    while y_count >= 2 {
+        let keys =
+            plotters::coord::types::RangedCoordf64::from(y_range.clone()).key_points(y_count);
+        let mut boxes: Vec<PixelBox> = keys
+            .iter()
+            .map(|v| {
+                let (_, y) = chart.backend_coord(&(x_range.start, *v));
+                text_box(
+                    &area,
+                    &format_tick(*v),
+                    &label_style,
+                    (px.start - 10, y),
+                    (HPos::Right, VPos::Center),
+                )
+            })
+            .collect();
+        boxes.sort_by_key(|b| b.y0);
+        let spaced = boxes.windows(2).all(|p| p[0].y1 + 4 <= p[1].y0);
+        y_boxes = boxes;
+        if spaced {
+            break;
+        }
+        y_count -= 1;
+    }
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .x_labels(x_count)
+        .y_labels(y_count)
+        .label_style(label_style.clone())
+        .axis_desc_style(desc_style.clone())
+        .x_label_formatter(&|v| format_tick(*v))
+        .y_label_formatter(&|v| format_tick(*v));
+    if !axes.grid {
+        mesh.disable_mesh();
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
+    for b in x_boxes.iter().chain(&y_boxes) {
+        layout.texts.push(("tick label".into(), *b));
+    }
+    layout.tick_rows.push(x_boxes);
+    layout.tick_rows.push(y_boxes);
+    // x description: centred under the plot, at the bottom of the x label area.
+    let (x_area, y_area) = axes.label_areas;
+    layout.texts.push((
+        axes.x_desc.to_string(),
+        text_box(
+            &area,
+            axes.x_desc,
+            &desc_style,
+            ((px.start + px.end) / 2, py.end + x_area),
+            (HPos::Center, VPos::Bottom),
+        ),
+    ));
+    // y description: rotated, its top at the left edge of the y label area.
+    let (w, h) = area
+        .estimate_text_size(axes.y_desc, &desc_style)
+        .map_err(|e| e.to_string())?;
+    let centre = (py.start + py.end) / 2;
+    let left = px.start - y_area;
+    layout.texts.push((
+        axes.y_desc.to_string(),
+        PixelBox {
+            x0: left,
+            y0: centre - w as i32 / 2,
+            x1: left + h as i32,
+            y1: centre + w as i32 / 2,
+        },
+    ));
+    layout.axis_labels.push(axes.x_desc.to_string());
+    layout.axis_labels.push(axes.y_desc.to_string());
+    Ok(())
+}
+
+/// How a legend entry shows its series: the same colour, width, dash and marker.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Sample {
+    /// A line of this width, dashed or solid, optionally with a marker.
+    Line {
+        colour: RGBAColor,
+        width: u32,
+        dashed: bool,
+        marker: Marker,
+    },
+    /// A filled patch (regime colours, cascade shading).
+    Patch(RGBAColor),
+}
+
+/// Marker of a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Marker {
+    /// No marker.
+    None,
+    /// Filled triangle.
+    Triangle,
+    /// Cross.
+    Cross,
+    /// Filled circle.
+    Dot,
+}
+
+/// Draws `marker` at `(x, y)` in `colour` on `area` (pixel coordinates).
+pub(crate) fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    marker: Marker,
+    (x, y): (i32, i32),
+    colour: RGBAColor,
+) -> Result<(), String> {
+    let result = match marker {
+        Marker::None => Ok(()),
+        Marker::Triangle => area.draw(&TriangleMarker::new((x, y), 5, colour.filled())),
+        Marker::Cross => area.draw(&Cross::new((x, y), 4, colour.stroke_width(2))),
+        Marker::Dot => area.draw(&Circle::new((x, y), 3, colour.filled())),
+    };
+    result.map_err(|e| e.to_string())
+}
+
+/// Size of a legend of `entries` in `font_size` px: width, height, row height.
+fn legend_size<DB: DrawingBackend, CT: plotters::coord::CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    entries: &[(String, Sample)],
+    font_size: u32,
+) -> (i32, i32, i32) {
+    let style = TextStyle::from(("sans-serif", font_size).into_font());
+    let widest = entries
+        .iter()
+        .map(|(label, _)| {
+            area.estimate_text_size(label, &style)
+                .map(|s| s.0)
+                .unwrap_or(0)
+        })
+        .max()
+        .unwrap_or(0) as i32;
+    let row = font_size as i32 + 6;
+    (widest + 30 + 3 * 8, row * entries.len() as i32 + 10, row)
+}
+
+/// Draws a legend box of `entries` with its top-left corner at `(x, y)` and records it.
+fn draw_legend_at<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    layout: &mut Layout,
+    entries: &[(String, Sample)],
+    font_size: u32,
+    (x, y): (i32, i32),
+    inside: bool,
+) -> Result<(), String> {
+    let (w, h, row) = legend_size(area, entries, font_size);
+    let (ox, oy) = area.get_base_pixel();
+    let rect = PixelBox {
+        x0: x,
+        y0: y,
+        x1: x + w,
+        y1: y + h,
+    };
+    let local = |(px, py): (i32, i32)| (px - ox, py - oy);
+    area.draw(&Rectangle::new(
+        [local((rect.x0, rect.y0)), local((rect.x1, rect.y1))],
+        WHITE.mix(0.92).filled(),
+    ))
+    .map_err(|e| e.to_string())?;
+    area.draw(&Rectangle::new(
+        [local((rect.x0, rect.y0)), local((rect.x1, rect.y1))],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(|e| e.to_string())?;
+    let style = TextStyle::from(("sans-serif", font_size).into_font());
+    for (idx, (label, sample)) in entries.iter().enumerate() {
+        let cy = y + 5 + row * idx as i32 + row / 2;
+        let (sx0, sx1) = (x + 8, x + 8 + 30);
+        match *sample {
+            Sample::Line {
+                colour,
+                width,
+                dashed,
+                marker,
+            } => {
+                let style = colour.stroke_width(width);
+                if dashed {
+                    for k in 0..3 {
+                        let a = sx0 + 11 * k;
+                        area.draw(&PathElement::new(
+                            vec![local((a, cy)), local(((a + 7).min(sx1), cy))],
+                            style,
+                        ))
+                        .map_err(|e| e.to_string())?;
+                    }
+                } else {
+                    area.draw(&PathElement::new(
+                        vec![local((sx0, cy)), local((sx1, cy))],
+                        style,
+                    ))
+                    .map_err(|e| e.to_string())?;
+                }
+                draw_marker(area, marker, local(((sx0 + sx1) / 2, cy)), colour)?;
+            }
+            Sample::Patch(colour) => {
+                area.draw(&Rectangle::new(
+                    [local((sx0, cy - 6)), local((sx1, cy + 6))],
+                    colour.filled(),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
+        }
+        let anchor = (sx1 + 8, cy);
+        layout.texts.push((
+            label.clone(),
+            text_box(area, label, &style, anchor, (HPos::Left, VPos::Center)),
+        ));
+        area.draw(&Text::new(
+            label.clone(),
+            local(anchor),
+            style.pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    if inside {
+        layout.legends.push(rect);
+    } else {
+        layout.texts.push(("legend box".into(), rect));
+    }
+    Ok(())
+}
+
+/// Draws the legend inside the plotting area of `chart`, in the candidate position
+/// (corners, then edge middles) that covers the fewest of `points` (pixels), and
+/// records it. A legend too big for the plot goes in its emptiest corner anyway; the
+/// layout check then reports the points it covers.
+pub(crate) fn legend_inside<DB: DrawingBackend>(
+    chart: &Chart2d<'_, DB>,
+    layout: &mut Layout,
+    entries: &[(String, Sample)],
+    font_size: u32,
+    points: &[(i32, i32)],
+) -> Result<(), String> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let area = chart.plotting_area().strip_coord_spec();
+    let (px, py) = area.get_pixel_range();
+    let (w, h, _) = legend_size(&area, entries, font_size);
+    let pad = 8;
+    let (left, right) = (px.start + pad, px.end - pad - w);
+    let (top, bottom) = (py.start + pad, py.end - pad - h);
+    let (mid_x, mid_y) = ((px.start + px.end - w) / 2, (py.start + py.end - h) / 2);
+    let candidates = [
+        (left, top),
+        (right, top),
+        (left, bottom),
+        (right, bottom),
+        (mid_x, top),
+        (mid_x, bottom),
+        (left, mid_y),
+        (right, mid_y),
+    ];
+    let covered = |(x, y): (i32, i32)| {
+        let b = PixelBox {
+            x0: x - 4,
+            y0: y - 4,
+            x1: x + w + 4,
+            y1: y + h + 4,
+        };
+        points.iter().filter(|p| b.contains(**p)).count()
+    };
+    let best = candidates
+        .iter()
+        .copied()
+        .min_by_key(|c| covered(*c))
+        .unwrap_or((left, top));
+    let root = area;
+    draw_legend_at(&root, layout, entries, font_size, best, true)
+}
+
+/// Height a legend of `entries` needs in a strip of `columns` columns (px).
+pub(crate) fn legend_strip_height(entries: usize, columns: usize, font_size: u32) -> i32 {
+    let rows = entries.div_ceil(columns.max(1)) as i32;
+    rows * (font_size as i32 + 6) + 22
+}
+
+/// Draws the legend in `strip` (an area outside every plot), entries in `columns`
+/// columns, left to right.
+pub(crate) fn legend_strip<DB: DrawingBackend>(
+    strip: &DrawingArea<DB, Shift>,
+    layout: &mut Layout,
+    entries: &[(String, Sample)],
+    font_size: u32,
+    columns: usize,
+) -> Result<(), String> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (px, py) = strip.get_pixel_range();
+    let columns = columns.max(1);
+    let per_column = entries.len().div_ceil(columns);
+    let column_width = (px.end - px.start - 20) / columns as i32;
+    for (c, chunk) in entries.chunks(per_column).enumerate() {
+        let x = px.start + 10 + c as i32 * column_width;
+        draw_legend_at(strip, layout, chunk, font_size, (x, py.start + 6), false)?;
+    }
+    Ok(())
+}
+
+/// Pixel positions of `points` (data coordinates) on `chart`, those inside its plot.
+pub(crate) fn pixels<DB: DrawingBackend>(
+    chart: &Chart2d<'_, DB>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+) -> Vec<(i32, i32)> {
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    points
+        .into_iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|p| chart.backend_coord(&p))
+        .filter(|(x, y)| px.contains(x) && py.contains(y))
+        .collect()
+}
+
+/// Pixels along the polyline through `points` (data coordinates), every few pixels,
+/// so a legend can avoid the lines and not only their vertices.
+pub(crate) fn line_pixels<DB: DrawingBackend>(
+    chart: &Chart2d<'_, DB>,
+    points: &[(f64, f64)],
+) -> Vec<(i32, i32)> {
+    let vertices = pixels(chart, points.iter().copied());
+    let mut out = Vec::new();
+    for pair in vertices.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 4).max(1);
+        for k in 0..=steps {
+            out.push((a.0 + (b.0 - a.0) * k / steps, a.1 + (b.1 - a.1) * k / steps));
+        }
+    }
+    out.extend(vertices);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn boxed(x0: i32, y0: i32, x1: i32, y1: i32) -> PixelBox {
+        PixelBox { x0, y0, x1, y1 }
+    }
+
+    /// A clean layout: one text inside, spaced ticks, a legend away from the points,
+    /// SI axis labels.
+    fn clean() -> Layout {
+        let mut layout = Layout::new(400, 300);
+        layout.texts.push(("title".into(), boxed(100, 5, 300, 25)));
+        layout
+            .tick_rows
+            .push(vec![boxed(50, 270, 70, 285), boxed(90, 270, 110, 285)]);
+        layout.legends.push(boxed(300, 40, 390, 80));
+        layout.points = vec![(100, 150), (200, 160)];
+        layout.axis_labels = vec!["spin Ω (rad/s)".into(), "amplitude |d| / C".into()];
+        layout
+    }
+
+    #[test]
+    fn a_clean_layout_has_no_problem() {
+        assert!(
+            clean().problems(Units::Si).is_empty(),
+            "{:?}",
+            clean().problems(Units::Si)
+        );
+    }
+
+    #[test]
+    fn clipped_text_is_found() {
+        let mut layout = clean();
+        // The orbit title of a 560 px panel before the fix: wider than the canvas.
+        layout
+            .texts
+            .push(("long title".into(), boxed(-20, 5, 420, 25)));
+        let problems = layout.problems(Units::Si);
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert!(problems[0].contains("leaves the 400×300 canvas"));
+        // The rightmost tick label half outside.
+        let mut layout = clean();
+        layout
+            .texts
+            .push(("0.036".into(), boxed(385, 270, 410, 285)));
+        assert_eq!(layout.problems(Units::Si).len(), 1);
+    }
+
+    #[test]
+    fn tick_labels_running_together_are_found() {
+        let mut layout = clean();
+        layout
+            .tick_rows
+            .push(vec![boxed(50, 270, 95, 285), boxed(90, 270, 135, 285)]);
+        let problems = layout.problems(Units::Si);
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert!(problems[0].contains("run together"));
+    }
+
+    #[test]
+    fn a_legend_over_data_is_found() {
+        let mut layout = clean();
+        layout.points.push((350, 60));
+        let problems = layout.problems(Units::Si);
+        // The legend box covers the point.
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert!(problems[0].contains("covers 1 data points"));
+        // A text element over a point is found as well.
+        let mut layout = clean();
+        layout.points.push((150, 15));
+        assert_eq!(layout.problems(Units::Si).len(), 1);
+    }
+
+    #[test]
+    fn units_not_matching_the_case_are_found() {
+        // SI labels on a nondimensional case: the unit is quoted.
+        let problems = clean().problems(Units::Nondimensional);
+        assert_eq!(problems.len(), 2, "{problems:?}");
+        assert!(problems[0].contains("quotes (rad/s)"));
+        assert!(problems[1].contains("no axis label"));
+        // Nondimensional labels on an SI case.
+        let mut layout = clean();
+        layout.axis_labels[0] = Units::Nondimensional.label("spin Ω", "rad/s");
+        assert_eq!(layout.problems(Units::Si).len(), 1);
+        assert!(layout.problems(Units::Nondimensional).is_empty());
+    }
+
+    #[test]
+    fn labels_follow_the_unit_system() {
+        assert_eq!(Units::Si.label("spin Ω", "rad/s"), "spin Ω (rad/s)");
+        assert_eq!(
+            Units::Nondimensional.label("spin Ω", "rad/s"),
+            "spin Ω (nondimensional)"
+        );
+        assert_eq!(Units::Nondimensional.label("|d| / C", "1"), "|d| / C");
+    }
+
+    #[test]
+    fn values_keep_four_significant_digits() {
+        assert_eq!(format_value(0.030273), "0.03027");
+        assert_eq!(format_value(400.0), "400");
+        assert_eq!(format_value(1.5e-6), "1.500e-6");
     }
 }

@@ -7,7 +7,10 @@ use num_complex::Complex64;
 use plotters::prelude::*;
 use rub_dynamics::{full_spectrum, Recorder, RunAnalysis, SimulationReport};
 
-use crate::figures::{figure_error, format_tick, register_font};
+use crate::figures::{
+    figure_error, format_tick, legend_inside, line_pixels, mesh, register_font, title, Axes,
+    Layout, Marker, Sample, Units,
+};
 use crate::h5::{write_string_attr, write_vector, AtomicFile};
 use crate::IoError;
 
@@ -263,46 +266,79 @@ const COLOURS: [RGBColor; 4] = [
 ];
 
 /// Orbit of `d = z_r − z_s` at each contact over the analysis window, with the
-/// clearance circle.
+/// clearance circle; the legend in the emptiest corner.
 pub fn orbit_png(
     path: &Path,
     case: &str,
     simulation: &SimulationOutput<'_>,
     clearances: &[f64],
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
+    let signals: Vec<Vec<num_complex::Complex64>> = (0..simulation.contact_names.len())
+        .map(|idx| simulation.window_signal(idx))
+        .collect();
+    orbit_png_of(
+        path,
+        case,
+        &simulation.contact_names,
+        &signals,
+        clearances,
+        units,
+    )
+}
+
+/// [`orbit_png`] of the window signals `d(t)` of each contact.
+pub fn orbit_png_of(
+    path: &Path,
+    case: &str,
+    contact_names: &[String],
+    signals: &[Vec<num_complex::Complex64>],
+    clearances: &[f64],
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
-    let n = simulation.contact_names.len().max(1);
+    let n = contact_names.len().max(1);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (560 * n as u32, 600)).into_drawing_area();
+    let size = (600 * n as u32, 640);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(
-            &format!("Relative orbit at the contacts (steady window): {case}"),
-            ("sans-serif", 22),
-        )
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(
+        &root,
+        &mut layout,
+        &format!("Relative orbit at the contacts (steady window): {case}"),
+        22,
+    )
+    .map_err(&err)?;
     for (idx, area) in root.split_evenly((1, n)).iter().enumerate() {
-        let signal = simulation.window_signal(idx);
+        let signal = &signals[idx];
         let clearance = clearances[idx];
         let extent = signal.iter().fold(clearance, |acc, z| acc.max(z.norm())) * 1.15;
-        let mut chart = ChartBuilder::on(area)
-            .caption(&simulation.contact_names[idx], ("sans-serif", 20))
+        let area = title(area, &mut layout, &contact_names[idx], 20).map_err(&err)?;
+        let label_areas = (45, 75);
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
+            .margin_right(30)
+            .x_label_area_size(label_areas.0)
+            .y_label_area_size(label_areas.1)
             .build_cartesian_2d(-extent..extent, -extent..extent)
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(("sans-serif", 14))
-            .x_label_formatter(&|v| format_tick(*v))
-            .y_label_formatter(&|v| format_tick(*v))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        let (x_desc, y_desc) = (units.label("x", "m"), units.label("y", "m"));
+        mesh(
+            &mut chart,
+            &mut layout,
+            &Axes {
+                x_desc: &x_desc,
+                y_desc: &y_desc,
+                label_size: 14,
+                desc_size: 15,
+                grid: true,
+                label_areas,
+            },
+        )
+        .map_err(&err)?;
         let circle: Vec<(f64, f64)> = (0..=360)
             .map(|k| {
                 let angle = (k as f64).to_radians();
@@ -310,22 +346,51 @@ pub fn orbit_png(
             })
             .collect();
         chart
-            .draw_series(DashedLineSeries::new(circle, 6, 4, BLACK.stroke_width(1)))
-            .map_err(|e| err(e.to_string()))?
-            .label("clearance C")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            .draw_series(DashedLineSeries::new(
+                circle.clone(),
+                6,
+                4,
+                BLACK.stroke_width(1),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        let orbit: Vec<(f64, f64)> = signal.iter().map(|z| (z.re, z.im)).collect();
+        let colour = COLOURS[idx % 4];
         chart
             .draw_series(LineSeries::new(
-                signal.iter().map(|z| (z.re, z.im)),
-                COLOURS[idx % 4].stroke_width(1),
+                orbit.iter().copied(),
+                colour.stroke_width(1),
             ))
-            .map_err(|e| err(e.to_string()))?
-            .label("d = z_r − z_s")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[idx % 4]));
-        crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
+            .map_err(|e| err(e.to_string()))?;
+        let mut points = line_pixels(&chart, &circle);
+        let stride = (orbit.len() / 4000).max(1);
+        let sampled: Vec<(f64, f64)> = orbit.iter().step_by(stride).copied().collect();
+        points.extend(line_pixels(&chart, &sampled));
+        layout.points.extend(points.iter().copied());
+        let entries = [
+            (
+                "clearance C".to_string(),
+                Sample::Line {
+                    colour: BLACK.to_rgba(),
+                    width: 1,
+                    dashed: true,
+                    marker: Marker::None,
+                },
+            ),
+            (
+                "d = z_r − z_s".to_string(),
+                Sample::Line {
+                    colour: colour.to_rgba(),
+                    width: 1,
+                    dashed: false,
+                    marker: Marker::None,
+                },
+            ),
+        ];
+        legend_inside(&chart, &mut layout, &entries, 14, &points).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
 /// Full spectrum (FFT of `x + iy` over the window): backward lines at negative frequency.

@@ -5,8 +5,12 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::figures::{figure_error, format_tick, register_font};
+use crate::figures::{
+    figure_error, format_tick, legend_inside, legend_strip, legend_strip_height, line_pixels, mesh,
+    pixels, register_font, title, Axes, Layout, Marker, Sample, Units,
+};
 use crate::sweep::{JumpRow, MapHeader, SweepRecord};
 use crate::IoError;
 
@@ -17,8 +21,11 @@ type SpeedChart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// Legend entries and the plotted points (data coordinates) of what a panel drew.
+type Drawn = (Vec<(String, Sample)>, Vec<(f64, f64)>);
+
 /// Draws the analytic overlay of a speed panel.
-type Overlay<'o> = &'o dyn Fn(&mut SpeedChart<'_, '_>) -> Result<(), IoError>;
+type Overlay<'o> = &'o dyn Fn(&mut SpeedChart<'_, '_>) -> Result<Drawn, IoError>;
 
 const UP: RGBColor = RGBColor(31, 90, 180);
 const DOWN: RGBColor = RGBColor(200, 40, 40);
@@ -60,10 +67,24 @@ fn speed_range(records: &[&SweepRecord]) -> (f64, f64) {
     }
 }
 
-/// One panel of a per-speed quantity for the up and down sweeps of a grid point.
+/// Line sample of a legend entry.
+fn line(colour: RGBColor, width: u32, dashed: bool, marker: Marker) -> Sample {
+    Sample::Line {
+        colour: colour.to_rgba(),
+        width,
+        dashed,
+        marker,
+    }
+}
+
+/// One panel of a per-speed quantity for the up and down sweeps of a grid point, its
+/// legend inside the plot where it covers no point or line.
+#[allow(clippy::too_many_arguments)]
 fn speed_panel(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     path: &Path,
+    layout: &mut Layout,
+    units: Units,
     records: &[&SweepRecord],
     y_label: &str,
     value: &dyn Fn(&SweepRecord, usize) -> f64,
@@ -93,39 +114,46 @@ fn speed_panel(
         high = 1.0;
     }
     let pad = 0.08 * (high - low);
+    let label_areas = (50, 80);
     let mut chart = ChartBuilder::on(area)
         .margin(12)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
+        .margin_right(36)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
         .build_cartesian_2d(x_low..x_high, (low - pad)..(high + pad))
         .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("spin Ω (rad/s)")
-        .y_desc(y_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_label_formatter(&|v| format_tick(*v))
-        .y_label_formatter(&|v| format_tick(*v))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    theory(&mut chart)?;
+    let x_desc = units.label("spin Ω", "rad/s");
+    mesh(
+        &mut chart,
+        layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: y_label,
+            label_size: 15,
+            desc_size: 17,
+            grid: true,
+            label_areas,
+        },
+    )
+    .map_err(&err)?;
+    let (mut entries, theory_points) = theory(&mut chart)?;
+    let mut points = line_pixels(&chart, &theory_points);
     for record in records {
-        let (colour, label) = if record.direction == "down" {
-            (DOWN, "speed down")
+        let up = record.direction != "down";
+        let (colour, label, marker) = if up {
+            (UP, "speed up", Marker::Triangle)
         } else {
-            (UP, "speed up")
+            (DOWN, "speed down", Marker::Cross)
         };
-        let points: Vec<(f64, f64)> = (0..record.spin.len())
+        let series: Vec<(f64, f64)> = (0..record.spin.len())
             .map(|idx| (record.spin[idx], value(record, idx)))
             .filter(|(_, v)| v.is_finite())
             .collect();
         chart
-            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(1)))
+            .draw_series(LineSeries::new(series.clone(), colour.stroke_width(1)))
             .map_err(|e| err(e.to_string()))?;
-        let up = record.direction != "down";
         chart
-            .draw_series(points.iter().map(|p| {
+            .draw_series(series.iter().map(|p| {
                 let (x, y) = *p;
                 if up {
                     TriangleMarker::new((x, y), 5, colour.filled()).into_dyn()
@@ -133,11 +161,9 @@ fn speed_panel(
                     Cross::new((x, y), 4, colour.stroke_width(2)).into_dyn()
                 }
             }))
-            .map_err(|e| err(e.to_string()))?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+            .map_err(|e| err(e.to_string()))?;
+        points.extend(line_pixels(&chart, &series));
+        entries.push((label.to_string(), line(colour, 1, false, marker)));
     }
     if let Some(jumps) = jumps {
         for (spin, colour, label) in [
@@ -145,45 +171,60 @@ fn speed_panel(
             (jumps.jump_down, DOWN, "jump-down"),
         ] {
             if spin.is_finite() {
+                let vertical = vec![(spin, low - pad), (spin, high + pad)];
                 chart
                     .draw_series(DashedLineSeries::new(
-                        vec![(spin, low - pad), (spin, high + pad)],
+                        vertical.clone(),
                         6,
                         6,
                         colour.stroke_width(2),
                     ))
-                    .map_err(|e| err(e.to_string()))?
-                    .label(format!("{label} Ω = {}", format_tick(spin)))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+                    .map_err(|e| err(e.to_string()))?;
+                points.extend(line_pixels(&chart, &vertical));
+                entries.push((
+                    format!("{label} Ω = {}", crate::figures::format_value(spin)),
+                    line(colour, 2, true, Marker::None),
+                ));
             }
         }
     }
-    crate::figures::legend(&mut chart, SeriesLabelPosition::LowerLeft, 14).map_err(&err)?;
+    layout.points.extend(points.iter().copied());
+    legend_inside(&chart, layout, &entries, 14, &points).map_err(&err)?;
     Ok(())
 }
 
+/// Amplitude below which a speed has no orbit to speak of: `|d|` under this share of
+/// the panel's largest mean amplitude (a rotor at rest in the centre). Its precession
+/// `mean Im(ḋ/d)` is then the free ring-down frequency of a vanishing orbit, not a
+/// whirl, and is not plotted.
+pub const NO_ORBIT_SHARE: f64 = 1e-3;
+
 /// Precession of contact 1 against speed, with the rigid-contact analytic whirl line
-/// `ω = −Ω R/C` over its window and the whip level `ω = −W_1` above it.
+/// `ω = −Ω R/C` over its window and the whip level `ω = −W_1` above it. Speeds without
+/// an orbit (`|d|` below [`NO_ORBIT_SHARE`] of the largest) are left out.
 pub fn precession_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     records: &[&SweepRecord],
     jumps: Option<&JumpRow>,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1150, 760)).into_drawing_area();
+    let size = (1150, 760);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
     let analytic = records.first().copied();
     let (x_low, x_high) = speed_range(records);
-    let theory = |chart: &mut SpeedChart<'_, '_>| -> Result<(), IoError> {
+    let theory = |chart: &mut SpeedChart<'_, '_>| -> Result<Drawn, IoError> {
+        let mut entries = Vec::new();
+        let mut points = Vec::new();
         let Some(record) = analytic else {
-            return Ok(());
+            return Ok((entries, points));
         };
         let ratio = record.analytic_radius_to_clearance;
         if ratio.is_finite() {
@@ -197,19 +238,23 @@ pub fn precession_png(
                 let case = *case as usize;
                 if b > a {
                     let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
-                    let series = chart
-                        .draw_series(LineSeries::new(
-                            vec![(a, -ratio * a), (b, -ratio * b)],
-                            colour.stroke_width(7 + 4 * case as u32),
-                        ))
+                    let width = 7 + 4 * case as u32;
+                    let band = vec![(a, -ratio * a), (b, -ratio * b)];
+                    chart
+                        .draw_series(LineSeries::new(band.clone(), colour.stroke_width(width)))
                         .map_err(|e| err(e.to_string()))?;
+                    points.extend(band);
                     if labelled.insert(case) {
                         let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                        series
-                            .label(format!("analytic whirl ω = −ΩR/C, {label} (rigid)"))
-                            .legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(7))
-                            });
+                        entries.push((
+                            format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
+                            Sample::Line {
+                                colour,
+                                width,
+                                dashed: false,
+                                marker: Marker::None,
+                            },
+                        ));
                     }
                 }
             }
@@ -230,24 +275,22 @@ pub fn precession_png(
             let slope = (window[3] - window[2]) / (window[1] - window[0]);
             let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
             let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-            let series = chart
-                .draw_series(LineSeries::new(
-                    vec![(a, at(a)), (b, at(b))],
-                    colour.stroke_width(2),
-                ))
+            let thin = vec![(a, at(a)), (b, at(b))];
+            chart
+                .draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))
                 .map_err(|e| err(e.to_string()))?;
+            points.extend(thin);
             if labelled.insert(case) {
                 let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                series
-                    .label(format!(
-                        "analytic whirl, {label}, compliant k_c = {} ({:.5}–{:.5})",
+                entries.push((
+                    format!(
+                        "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
                         format_tick(record.analytic_contact_stiffness),
-                        window[0],
-                        window[1]
-                    ))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                    });
+                        format_tick(window[0]),
+                        format_tick(window[1])
+                    ),
+                    line(colour, 2, false, Marker::None),
+                ));
             }
         }
         for (case, whip) in record.analytic_case_whip.iter().enumerate() {
@@ -265,60 +308,78 @@ pub fn precession_png(
                 .max(x_low);
             let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
             let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+            let level = vec![(start, -whip), (x_high, -whip)];
             chart
                 .draw_series(DashedLineSeries::new(
-                    vec![(start, -whip), (x_high, -whip)],
+                    level.clone(),
                     10,
                     5,
                     colour.stroke_width(2),
                 ))
-                .map_err(|e| err(e.to_string()))?
-                .label(format!(
-                    "analytic whip ω = −W₁ = −{}, {label}",
-                    format_tick(*whip)
-                ))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .map_err(|e| err(e.to_string()))?;
+            points.extend(level);
+            entries.push((
+                format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
+                line(colour, 2, true, Marker::None),
+            ));
         }
-        Ok(())
+        Ok((entries, points))
     };
+    let largest = records
+        .iter()
+        .flat_map(|r| r.contacts[0].amplitude.iter())
+        .filter(|a| a.is_finite())
+        .fold(0.0_f64, |m, a| m.max(*a));
+    let floor = NO_ORBIT_SHARE * largest;
     speed_panel(
         &root,
         path,
+        &mut layout,
+        units,
         records,
-        "precession ω at contact 1 (rad/s)",
-        &|r, i| r.contacts[0].precession[i],
+        &units.label("precession ω at contact 1", "rad/s"),
+        &|r, i| {
+            if r.contacts[0].amplitude[i] > floor {
+                r.contacts[0].precession[i]
+            } else {
+                f64::NAN
+            }
+        },
         jumps,
         &theory,
         true,
     )?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
 /// Amplitude `|d|/C` and drag torque against speed, contact 1.
 pub fn amplitude_torque_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     records: &[&SweepRecord],
     jumps: Option<&JumpRow>,
     clearance: f64,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1150, 1000)).into_drawing_area();
+    let size = (1150, 1000);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
     let panels = root.split_evenly((2, 1));
-    let none = |_: &mut SpeedChart<'_, '_>| -> Result<(), IoError> { Ok(()) };
+    let none =
+        |_: &mut SpeedChart<'_, '_>| -> Result<Drawn, IoError> { Ok((Vec::new(), Vec::new())) };
     speed_panel(
         &panels[0],
         path,
+        &mut layout,
+        units,
         records,
         "amplitude mean |d| / C at contact 1",
         &|r, i| r.contacts[0].amplitude[i] / clearance,
@@ -329,46 +390,65 @@ pub fn amplitude_torque_png(
     speed_panel(
         &panels[1],
         path,
+        &mut layout,
+        units,
         records,
-        "drag torque R|F_t| at contact 1 (N m)",
+        &units.label("drag torque R|F_t| at contact 1", "N m"),
         &|r, i| r.contacts[0].drag_torque[i],
         jumps,
         &none,
         true,
     )?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
-/// Full-spectrum cascade: spectrum of `d` at contact 1 (colour, log scale) against
-/// precession frequency and speed, for one sweep.
+/// Decades of the cascade's colour scale below the peak: amplitudes under
+/// `10^-CASCADE_DECADES` of the peak are white. Two decades keep the Hann window's
+/// leakage (first side lobe −31 dB, i.e. 0.028 of a line) from filling the picture.
+pub const CASCADE_DECADES: f64 = 2.0;
+
+/// Colour of a cascade cell at `level` in `[0, 1]` (0 white at the floor, 1 the peak).
+fn cascade_shade(level: f64) -> RGBColor {
+    let level = level.clamp(0.0, 1.0);
+    RGBColor(
+        (255.0 * (1.0 - level)) as u8,
+        (255.0 * (1.0 - 0.75 * level)) as u8,
+        (255.0 * (1.0 - 0.35 * level)) as u8,
+    )
+}
+
+/// Full-spectrum cascade: spectrum of `d` at contact 1 (colour, log scale over
+/// [`CASCADE_DECADES`] decades below the peak, with a colour bar) against precession
+/// frequency and speed, for one sweep. The frequency axis spans the band where some
+/// speed rises above the colour floor, and zero.
 pub fn cascade_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     record: &SweepRecord,
     frequencies: &[f64],
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1150, 800)).into_drawing_area();
+    let size = (1150, 800);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let bins = record.spectrum_bins;
     let n = record.spin.len();
+    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
     if bins == 0 || n == 0 || frequencies.len() != bins {
-        root.draw(&Text::new(
-            "no spectrum stored (sweep.spectrum_bins = 0)",
-            (100, 100),
-            ("sans-serif", 20),
-        ))
-        .map_err(|e| err(e.to_string()))?;
+        let text = "no spectrum stored (sweep.spectrum_bins = 0)";
+        title(&root, &mut layout, text, 20).map_err(&err)?;
         root.present().map_err(|e| err(e.to_string()))?;
-        return staged.commit();
+        staged.commit()?;
+        return Ok(layout);
     }
-    let f_low = frequencies[0];
-    let f_high = frequencies[bins - 1];
-    let df = (f_high - f_low) / (bins - 1).max(1) as f64;
+    let df = (frequencies[bins - 1] - frequencies[0]) / (bins - 1).max(1) as f64;
     let mut spins: Vec<(usize, f64)> = record.spin.iter().copied().enumerate().collect();
     spins.sort_by(|a, b| a.1.total_cmp(&b.1));
     let (s_low, s_high) = (spins[0].1, spins[n - 1].1);
@@ -381,88 +461,202 @@ pub fn cascade_png(
         .spectrum
         .iter()
         .cloned()
+        .filter(|v| v.is_finite())
         .fold(0.0_f64, f64::max)
         .max(1e-300);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(14)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(
-            (f_low - 0.5 * df)..(f_high + 0.5 * df),
-            (s_low - 0.5 * ds)..(s_high + 0.5 * ds),
+    let floor = 10f64.powf(-CASCADE_DECADES);
+    let level = |value: f64| ((value / top).max(floor).log10() + CASCADE_DECADES) / CASCADE_DECADES;
+    // Frequency band holding every cell above the floor, and the strongest line.
+    let mut band = (f64::INFINITY, f64::NEG_INFINITY);
+    for row in record.spectrum.chunks(bins) {
+        for (bin, value) in row.iter().enumerate() {
+            if *value > floor * top {
+                band = (band.0.min(frequencies[bin]), band.1.max(frequencies[bin]));
+            }
+        }
+    }
+    let (f_low, f_high) = if band.0 <= band.1 {
+        let (low, high) = (band.0.min(0.0), band.1.max(0.0));
+        let pad = 0.08 * (high - low).max(4.0 * df);
+        (
+            (low - pad).max(frequencies[0]),
+            (high + pad).min(frequencies[bins - 1]),
         )
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("precession frequency ω (rad/s); negative = backward")
-        .y_desc(format!("spin Ω (rad/s), {} sweep", record.direction))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_label_formatter(&|v| format_tick(*v))
-        .y_label_formatter(&|v| format_tick(*v))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    // Colour: 0 (white) at 1e-4 of the peak and below, to dark at the peak (log scale).
-    let shade = |value: f64| {
-        let level = ((value / top).max(1e-4).log10() + 4.0) / 4.0;
-        let level = level.clamp(0.0, 1.0);
-        RGBColor(
-            (255.0 * (1.0 - level)) as u8,
-            (255.0 * (1.0 - 0.75 * level)) as u8,
-            (255.0 * (1.0 - 0.35 * level)) as u8,
-        )
+    } else {
+        (frequencies[0], frequencies[bins - 1])
     };
+    let (plot, side) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 190);
+    let label_areas = (50, 80);
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(14)
+        .margin_right(30)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
+        .build_cartesian_2d(f_low..f_high, (s_low - 0.5 * ds)..(s_high + 0.5 * ds))
+        .map_err(|e| err(e.to_string()))?;
+    let x_desc = units.label("precession frequency ω, negative = backward", "rad/s");
+    let y_desc = units.label(&format!("spin Ω, {} sweep", record.direction), "rad/s");
+    mesh(
+        &mut chart,
+        &mut layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: &y_desc,
+            label_size: 15,
+            desc_size: 17,
+            grid: false,
+            label_areas,
+        },
+    )
+    .map_err(&err)?;
     for (speed_idx, spin) in &spins {
         let row = &record.spectrum[speed_idx * bins..(speed_idx + 1) * bins];
+        let shown = row
+            .iter()
+            .enumerate()
+            .filter(|(bin, v)| **v > floor * top && (f_low..=f_high).contains(&frequencies[*bin]))
+            .map(|(bin, _)| (frequencies[bin], *spin));
+        layout.points.extend(pixels(&chart, shown));
         chart
-            .draw_series(row.iter().enumerate().map(|(bin, value)| {
-                let f = frequencies[bin];
-                Rectangle::new(
-                    [
-                        (f - 0.5 * df, spin - 0.5 * ds),
-                        (f + 0.5 * df, spin + 0.5 * ds),
-                    ],
-                    shade(*value).filled(),
-                )
-            }))
+            .draw_series(
+                row.iter()
+                    .enumerate()
+                    .filter(|(bin, v)| {
+                        let f = frequencies[*bin];
+                        f >= f_low - df && f <= f_high + df && **v > floor * top
+                    })
+                    .map(|(bin, value)| {
+                        let f = frequencies[bin];
+                        Rectangle::new(
+                            [
+                                ((f - 0.5 * df).max(f_low), spin - 0.5 * ds),
+                                ((f + 0.5 * df).min(f_high), spin + 0.5 * ds),
+                            ],
+                            cascade_shade(level(*value)).filled(),
+                        )
+                    }),
+            )
             .map_err(|e| err(e.to_string()))?;
     }
+    let mut entries = Vec::new();
     if record.analytic_radius_to_clearance.is_finite() {
         let ratio = record.analytic_radius_to_clearance;
+        let rolling: Vec<(f64, f64)> = [s_low, s_high]
+            .iter()
+            .map(|s| (-ratio * s, *s))
+            .filter(|(f, _)| *f >= f_low && *f <= f_high)
+            .collect();
         chart
-            .draw_series(DashedLineSeries::new(
-                vec![(-ratio * s_low, s_low), (-ratio * s_high, s_high)],
-                6,
-                4,
-                BLACK.stroke_width(1),
-            ))
-            .map_err(|e| err(e.to_string()))?
-            .label("rolling ω = −ΩR/C")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 14).map_err(&err)?;
+            .draw_series(DashedLineSeries::new(rolling, 6, 4, BLACK.stroke_width(1)))
+            .map_err(|e| err(e.to_string()))?;
+        entries.push((
+            "rolling ω = −ΩR/C".to_string(),
+            line(BLACK, 1, true, Marker::None),
+        ));
     }
+    // Colour bar: level against |D|/peak, log scale.
+    let (sx, sy) = side.get_pixel_range();
+    let (bar_x0, bar_x1) = (sx.start + 20, sx.start + 50);
+    let (bar_y0, bar_y1) = (sy.start + 40, sy.start + 40 + (sy.end - sy.start) / 2);
+    let (ox, oy) = side.get_base_pixel();
+    let local = |(x, y): (i32, i32)| (x - ox, y - oy);
+    for y in bar_y0..bar_y1 {
+        let lv = 1.0 - (y - bar_y0) as f64 / (bar_y1 - bar_y0) as f64;
+        side.draw(&Rectangle::new(
+            [local((bar_x0, y)), local((bar_x1, y + 1))],
+            cascade_shade(lv).filled(),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+    }
+    side.draw(&Rectangle::new(
+        [local((bar_x0, bar_y0)), local((bar_x1, bar_y1))],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(|e| err(e.to_string()))?;
+    let tick_style = TextStyle::from(("sans-serif", 14).into_font());
+    let decades = CASCADE_DECADES as i32;
+    for k in 0..=decades {
+        let y = bar_y0 + (bar_y1 - bar_y0) * k / decades;
+        let text = if k == 0 {
+            "1 (peak)".to_string()
+        } else {
+            format!("1e-{k}")
+        };
+        let anchor = (bar_x1 + 6, y);
+        layout.texts.push((
+            text.clone(),
+            crate::figures::text_box(
+                &side,
+                &text,
+                &tick_style,
+                anchor,
+                (HPos::Left, VPos::Center),
+            ),
+        ));
+        side.draw(&Text::new(
+            text,
+            local(anchor),
+            tick_style.pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(|e| err(e.to_string()))?;
+    }
+    let caption = "|D(ω)| / peak";
+    let anchor = (bar_x0, bar_y0 - 12);
+    layout.texts.push((
+        caption.to_string(),
+        crate::figures::text_box(
+            &side,
+            caption,
+            &tick_style,
+            anchor,
+            (HPos::Left, VPos::Bottom),
+        ),
+    ));
+    side.draw(&Text::new(
+        caption,
+        local(anchor),
+        tick_style.pos(Pos::new(HPos::Left, VPos::Bottom)),
+    ))
+    .map_err(|e| err(e.to_string()))?;
+    let (_, strip) = side.split_vertically(bar_y1 - sy.start + 30);
+    legend_strip(&strip, &mut layout, &entries, 13, 1).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
-/// Regime over the first grid axis × speed, up and down panels.
+/// Regime codes and their legend labels, in the order the legend lists them.
+const REGIMES: [(f64, &str); 7] = [
+    (0.0, "no contact"),
+    (1.0, "intermittent rub"),
+    (2.0, "whirl (all rolling)"),
+    (3.0, "whip (all slipping)"),
+    (6.0, "modulated whip"),
+    (4.0, "single-contact whirl"),
+    (5.0, "mixed roll/slip"),
+];
+
+/// Regime over the first grid axis × speed, up and down panels, the legend in a strip
+/// below both (the map fills its plots).
 pub fn regime_map_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     header: &MapHeader,
     records: &[SweepRecord],
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1400, 700)).into_drawing_area();
+    let size = (1400, 760);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
+    let strip_height = legend_strip_height(REGIMES.len(), 4, 14);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
     let axis_name = header
         .axis_names
         .first()
@@ -504,24 +698,29 @@ pub fn regime_map_png(
         } else {
             (edge(0).0, edge(n_rows - 1).1)
         };
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("speed {direction}"), ("sans-serif", 18))
+        let area = title(area, &mut layout, &format!("speed {direction}"), 18).map_err(&err)?;
+        let label_areas = (50, 90);
+        let mut chart = ChartBuilder::on(&area)
             .margin(12)
-            .x_label_area_size(50)
-            .y_label_area_size(90)
+            .margin_right(36)
+            .x_label_area_size(label_areas.0)
+            .y_label_area_size(label_areas.1)
             .build_cartesian_2d(x_low..x_high, y_low..y_high)
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("spin Ω (rad/s)")
-            .y_desc(axis_name.clone())
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
-            .x_label_formatter(&|v| format_tick(*v))
-            .y_label_formatter(&|v| format_tick(*v))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        let x_desc = units.label("spin Ω", "rad/s");
+        mesh(
+            &mut chart,
+            &mut layout,
+            &Axes {
+                x_desc: &x_desc,
+                y_desc: &axis_name,
+                label_size: 14,
+                desc_size: 15,
+                grid: false,
+                label_areas,
+            },
+        )
+        .map_err(&err)?;
         for record in records.iter().filter(|r| r.direction == direction) {
             let y = axis_value(record);
             let row = values.iter().position(|v| *v == y).unwrap_or(0);
@@ -550,27 +749,23 @@ pub fn regime_map_png(
                         regime_colour(*code).filled(),
                     )))
                     .map_err(|e| err(e.to_string()))?;
+                layout
+                    .points
+                    .extend(pixels(&chart, [(*spin, 0.5 * (row_low + row_high))]));
             }
         }
-        for (code, label) in [
-            (0.0, "no contact"),
-            (1.0, "intermittent rub"),
-            (2.0, "whirl (all rolling)"),
-            (3.0, "whip (all slipping)"),
-            (4.0, "single-contact whirl"),
-            (5.0, "mixed roll/slip"),
-        ] {
-            let colour = regime_colour(code);
-            chart
-                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                .map_err(|e| err(e.to_string()))?
-                .label(label)
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 6), (x + 18, y + 6)], colour.filled())
-                });
-        }
-        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperLeft, 13).map_err(&err)?;
     }
+    let entries: Vec<(String, Sample)> = REGIMES
+        .iter()
+        .map(|(code, label)| {
+            (
+                label.to_string(),
+                Sample::Patch(regime_colour(*code).to_rgba()),
+            )
+        })
+        .collect();
+    legend_strip(&strip, &mut layout, &entries, 14, 4).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }

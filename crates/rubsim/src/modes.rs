@@ -237,6 +237,7 @@ pub fn execute(
             &format!("Campbell diagram: {}", case.name),
             &models,
             settings.modes_per_direction,
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
         Some(png)
     };

@@ -797,7 +797,14 @@ pub fn execute(
             let png = written.with_file_name(format!("{stem}-{suffix}.png"));
             let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
             match kind {
-                0 => rub_io::simulate::orbit_png(&png, &case.name, &simulation, &clearances)?,
+                0 => rub_io::simulate::orbit_png(
+                    &png,
+                    &case.name,
+                    &simulation,
+                    &clearances,
+                    rub_io::figures::Units::from_nondimensional(case.nondimensional),
+                )
+                .map(|_| ())?,
                 1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation)?,
                 _ => rub_io::simulate::forces_png(&png, &case.name, &simulation)?,
             }

@@ -955,6 +955,7 @@ fn draw_figures(
     output: &Path,
     content: &MapContent,
     clearance: f64,
+    units: rub_io::figures::Units,
 ) -> anyhow::Result<Vec<String>> {
     let stem = output
         .file_stem()
@@ -986,6 +987,7 @@ fn draw_figures(
             &format!("Precession against speed: {case}{suffix}"),
             &records,
             Some(row),
+            units,
         )?;
         figures.push(precession.display().to_string());
         let amplitude = output.with_file_name(format!("{stem}-amplitude-g{}.png", row.grid_idx));
@@ -995,6 +997,7 @@ fn draw_figures(
             &records,
             Some(row),
             clearance,
+            units,
         )?;
         figures.push(amplitude.display().to_string());
     }
@@ -1013,6 +1016,7 @@ fn draw_figures(
                 &format!("Full-spectrum cascade, contact 1: {case}"),
                 record,
                 &content.header.spectrum_frequency,
+                units,
             )?;
             figures.push(cascade.display().to_string());
         }
@@ -1027,6 +1031,7 @@ fn draw_figures(
             ),
             &content.header,
             &content.records,
+            units,
         )?;
         figures.push(regimes.display().to_string());
     }
@@ -1411,7 +1416,12 @@ pub fn execute(
         });
     }
     let figures = if options.run.figures {
-        draw_figures(output, &content, clearance)?
+        draw_figures(
+            output,
+            &content,
+            clearance,
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
+        )?
     } else {
         Vec::new()
     };
@@ -1533,7 +1543,12 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
     } else {
         let case = rub_config::parse_case(&content.provenance.source_config)
             .map_err(|e| InputError(format!("merge: embedded config: {e}")))?;
-        draw_figures(&args.output, &content, case.system.contacts()[0].clearance)?
+        draw_figures(
+            &args.output,
+            &content,
+            case.system.contacts()[0].clearance,
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
+        )?
     };
     print_summary(&summarise(&content, &args.output, figures), args.json)
 }

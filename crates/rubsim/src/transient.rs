@@ -557,6 +557,7 @@ pub fn execute(
             ),
             &refs,
             Some(&row),
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
         figures.push(precession.display().to_string());
         let amplitude = written.with_file_name(format!("{stem}-amplitude.png"));
@@ -566,6 +567,7 @@ pub fn execute(
             &refs,
             Some(&row),
             case.system.contacts()[0].clearance,
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
         figures.push(amplitude.display().to_string());
     }
