@@ -11,7 +11,8 @@ use crate::h5::{write_string_attr, write_strings, write_vector, AtomicFile};
 use crate::sweep::{regime_code, write_analytic, write_contact_columns, JumpRow, SweepRecord};
 use crate::IoError;
 
-/// The meaning of `transitions/kind_code`, written as the attribute `kind_codes`.
+/// The meaning of `transitions/kind_code`, written as the attribute `kind_codes` of that
+/// dataset (and of its group `transitions`, where older files have it).
 pub const TRANSITION_KIND_CODES: &str = "0 jump-up (rising, leaves whirl), 1 jump-down \
     (falling, re-enters whirl), 2 enters whirl rising, 3 leaves whirl falling, 4 other";
 
@@ -104,6 +105,7 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
             write_vector(&group, name, &[*value], unit)?;
         }
         let transitions = group.create_group("transitions")?;
+        // Also on the group, where older files have it, so their readers keep working.
         write_string_attr(&transitions, "kind_codes", TRANSITION_KIND_CODES)?;
         let column = |f: &dyn Fn(&TrackTransition) -> f64| -> Vec<f64> {
             run.transitions.iter().map(f).collect()
@@ -119,6 +121,8 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
         ] {
             write_vector(&transitions, name, &values, unit)?;
         }
+        let kind_dataset = transitions.dataset("kind_code")?;
+        write_string_attr(&kind_dataset, "kind_codes", TRANSITION_KIND_CODES)?;
         let kinds: Vec<String> = run
             .transitions
             .iter()

@@ -763,6 +763,11 @@ pub fn execute(
                 "rad/s",
             ),
             (
+                "reduction_error",
+                outcome.report.reduction_error.unwrap_or(f64::NAN),
+                "1",
+            ),
+            (
                 "reduction_error_half_band",
                 outcome
                     .resolved
