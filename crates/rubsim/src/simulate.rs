@@ -763,6 +763,11 @@ pub fn execute(
                 "rad/s",
             ),
             (
+                "reduction_error",
+                outcome.report.reduction_error.unwrap_or(f64::NAN),
+                "1",
+            ),
+            (
                 "reduction_error_half_band",
                 outcome
                     .resolved
@@ -797,7 +802,14 @@ pub fn execute(
             let png = written.with_file_name(format!("{stem}-{suffix}.png"));
             let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
             match kind {
-                0 => rub_io::simulate::orbit_png(&png, &case.name, &simulation, &clearances)?,
+                0 => rub_io::simulate::orbit_png(
+                    &png,
+                    &case.name,
+                    &simulation,
+                    &clearances,
+                    rub_io::figures::Units::from_nondimensional(case.nondimensional),
+                )
+                .map(|_| ())?,
                 1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation)?,
                 _ => rub_io::simulate::forces_png(&png, &case.name, &simulation)?,
             }
