@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The Python package's tests (issue 14): builds the extension from this checkout into a
-# virtualenv under target/ (created once; maturin, numpy, h5py and pytest installed
-# once), then runs python/tests with pytest against the CLI binary of this checkout.
+# virtualenv under target/ (created once; maturin, numpy, h5py, pytest, mypy and xarray
+# installed once), then runs python/tests with pytest against the CLI binary of this checkout.
 #
 # The extension is built with maturin's default *dev* profile (python/Cargo.toml:
 # dependencies at opt-level 2, like the workspace's own dev profile) into the workspace's
@@ -34,9 +34,12 @@ if [ ! -x "$venv/bin/python" ]; then
         fi
     fi
 fi
-if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest' >/dev/null 2>&1; then
-    say "installing maturin, numpy, h5py and pytest into $venv"
-    "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest
+# mypy checks the package's types from a user's side (test_mypy_sees_the_types); xarray
+# is the optional dependency of Result.to_xarray.
+if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest, mypy, xarray' >/dev/null 2>&1; then
+    say "installing maturin, numpy, h5py, pytest, mypy and xarray into $venv"
+    "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest \
+        mypy xarray
 fi
 [ -x "$target/debug/rubsim" ] || cargo build -p rubsim --locked
 # python/ has its own lock file (it is outside the workspace): a dependency added to a

@@ -14,36 +14,67 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use rub_io::tree::{TreeData, TreeGroup};
 
-pyo3::create_exception!(
-    _rubsim,
-    ConfigError,
-    PyValueError,
-    "A config (file or dict) or an argument was refused: `key_path` names the key \
-     (`rotor.disks[1].mass_kg`) when the error is about one, else None."
-);
+/// An instance of one of the package's exception classes (`rubsim/_errors.py`), built
+/// from Python so that each has its documented bases (`ConfigError` is a `ValueError`,
+/// `OutputExistsError` a `FileExistsError`, `IntegrationError` a `RuntimeError`, all of
+/// them `rubsim.Error`).
+fn python_error(py: Python<'_>, class: &str, message: String, key_path: Option<&str>) -> PyErr {
+    let made = py.import("rubsim._errors").and_then(|module| {
+        let constructor = module.getattr(class)?;
+        let value = if class == "ConfigError" {
+            constructor.call1((message.clone(), key_path))?
+        } else {
+            constructor.call1((message.clone(),))?
+        };
+        Ok(PyErr::from_value(value))
+    });
+    // Importing a module of this package cannot fail once the package is imported; if
+    // it did, its error says why.
+    made.unwrap_or_else(|error| error)
+}
 
 /// A `ConfigError` with `key_path` set.
 fn config_error(py: Python<'_>, message: String, key_path: Option<&str>) -> PyErr {
-    let error = ConfigError::new_err(message);
-    // Setting an attribute on a fresh exception instance cannot fail in practice; if it
-    // did, the exception without the attribute is still the right one to raise.
-    let _ = error.value(py).setattr("key_path", key_path);
-    error
+    python_error(py, "ConfigError", message, key_path)
 }
 
-/// An error of a pipeline: the user's input (`rubsim::InputError`, exit 2 in the CLI)
-/// becomes `ConfigError`, anything else `RuntimeError`, each with the CLI's message.
+/// The CLI's wording of a refused overwrite, in the terms of the Python call.
+fn python_wording(message: &str) -> String {
+    message
+        .replace(
+            "pass --force to overwrite it",
+            "pass force=True to overwrite it",
+        )
+        .replace("--resume to continue it", "resume=True to continue it")
+        .replace("or --no-figure", "or figures=False")
+}
+
+/// An error of a pipeline: an existing output (refused without `force`) becomes
+/// `OutputExistsError`, the user's input (`rubsim::InputError`, exit 2 in the CLI)
+/// `ConfigError`, anything else (an integration that failed, a file that cannot be
+/// written) `IntegrationError`, each with the CLI's message.
 fn pipeline_error(py: Python<'_>, error: anyhow::Error) -> PyErr {
+    let text = format!("{error:#}");
+    if text.contains(" exists") && text.contains("pass --force") {
+        return python_error(py, "OutputExistsError", python_wording(&text), None);
+    }
     if let Some(input) = error.downcast_ref::<rubsim::InputError>() {
         config_error(py, input.0.clone(), None)
     } else {
-        PyRuntimeError::new_err(format!("{error:#}"))
+        python_error(py, "IntegrationError", text, None)
     }
+}
+
+/// Raises a pending Ctrl-C (`KeyboardInterrupt`) before any Python object is built
+/// from a finished run: with a signal pending, the first numpy call would fail inside
+/// the array API's import.
+fn pending_signals(py: Python<'_>) -> PyResult<()> {
+    py.check_signals()
 }
 
 /// Parses and validates config text as the CLI does (`origin` prefixes messages, as
@@ -148,6 +179,12 @@ fn from_toml<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, P
     })
 }
 
+/// Whether config text holds a transient sweep (`[sweep] mode = "transient"`).
+#[pyfunction]
+fn is_transient(py: Python<'_>, text: &str, origin: &str) -> PyResult<bool> {
+    Ok(parse(py, text, origin)?.transient.is_some())
+}
+
 /// Validates config text; returns the case name.
 #[pyfunction]
 fn check_config(py: Python<'_>, text: &str, origin: &str) -> PyResult<String> {
@@ -213,7 +250,8 @@ fn tree_to_python<'py>(py: Python<'py>, tree: &TreeGroup) -> PyResult<Bound<'py,
 fn read_file<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     let tree = py
         .detach(|| rub_io::tree::read_tree(&path))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        .map_err(|e| python_error(py, "Error", format!("{}: {e}", path.display()), None))?;
+    pending_signals(py)?;
     tree_to_python(py, &tree)
 }
 
@@ -232,6 +270,7 @@ fn finish<'py, S: serde::Serialize>(
     summary: &S,
     output: &Path,
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
+    pending_signals(py)?;
     let json = serde_json::to_string(summary)
         .map_err(|e| PyRuntimeError::new_err(format!("summary: {e}")))?;
     Ok((json, read_file(py, output.to_path_buf())?))
@@ -275,10 +314,73 @@ fn regions<'py>(
     finish(py, &summary, &output)
 }
 
+/// Tells the Python `progress` callback of a run's advance on simulated time, at most
+/// every thousandth of the run (the GIL is taken only then), and checks for Ctrl-C
+/// there. The first exception (KeyboardInterrupt, or the callback's own) is kept and
+/// raised when the call returns; the callback is not called after it.
+struct TimeProgress {
+    callback: Option<Py<PyAny>>,
+    /// What the events name the run (`"simulate"`, `"run-up"`, `"coast-down"`).
+    run: &'static str,
+    end_time: f64,
+    next: f64,
+    error: Option<PyErr>,
+}
+
+impl TimeProgress {
+    fn new(callback: Option<Py<PyAny>>, run: &'static str) -> Self {
+        Self {
+            callback,
+            run,
+            end_time: f64::NAN,
+            next: 0.0,
+            error: None,
+        }
+    }
+
+    fn tell(&mut self, time: f64, spin: f64) {
+        if self.error.is_some() {
+            return;
+        }
+        let result = Python::attach(|py| -> PyResult<()> {
+            if let Some(callback) = &self.callback {
+                let event = PyDict::new(py);
+                event.set_item("event", "time")?;
+                event.set_item("run", self.run)?;
+                event.set_item("time_s", time)?;
+                event.set_item("end_time_s", self.end_time)?;
+                event.set_item("spin_rad_per_s", spin)?;
+                callback.call1(py, (event,))?;
+            }
+            py.check_signals()
+        });
+        if let Err(error) = result {
+            self.error = Some(error);
+        }
+    }
+
+    fn advance(&mut self, time: f64, spin: f64) {
+        if time >= self.next {
+            self.next = time + self.end_time / 1000.0;
+            self.tell(time, spin);
+        }
+    }
+}
+
+impl rubsim::simulate::RunProgress for TimeProgress {
+    fn start(&mut self, end_time: f64) {
+        self.end_time = end_time;
+        self.next = 0.0;
+    }
+    fn sample(&mut self, time: f64, spin: f64) {
+        self.advance(time, spin);
+    }
+}
+
 /// `rubsim simulate` in-process (`spin_rad_per_s` overrides `[simulate]`'s spin, as
 /// `--spin-rad-per-s` does). Returns the warnings too.
 #[pyfunction]
-#[pyo3(signature = (text, origin, output, force, figures, command_line, spin_rad_per_s=None))]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, spin_rad_per_s=None, progress=None))]
 fn simulate<'py>(
     py: Python<'py>,
     text: &str,
@@ -288,6 +390,7 @@ fn simulate<'py>(
     figures: bool,
     command_line: String,
     spin_rad_per_s: Option<f64>,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<(String, Bound<'py, PyDict>, Vec<String>)> {
     let case = parse(py, text, origin)?;
     let mut settings = case.simulate.clone().ok_or_else(|| {
@@ -308,9 +411,14 @@ fn simulate<'py>(
         settings.spin = Some(rub_dynamics::SpinProfile::Constant { spin });
     }
     let options = options(force, figures, command_line);
-    let (summary, warnings) = py
-        .detach(|| rubsim::simulate::execute(&case, &settings, &output, &options))
-        .map_err(|e| pipeline_error(py, e))?;
+    let mut observer = TimeProgress::new(progress, "simulate");
+    let done = py.detach(|| {
+        rubsim::simulate::execute_observed(&case, &settings, &output, &options, &mut observer)
+    });
+    if let Some(error) = observer.error.take() {
+        return Err(error);
+    }
+    let (summary, warnings) = done.map_err(|e| pipeline_error(py, e))?;
     let (json, tree) = finish(py, &summary, &output)?;
     Ok((json, tree, warnings))
 }
@@ -453,6 +561,91 @@ fn sweep<'py>(
     Ok((json, read_file(py, output)?, observer.notes))
 }
 
+/// `rubsim sweep` of a transient sweep (`[sweep] mode = "transient"`) in-process:
+/// the run-up and the coast-down (`rubsim::transient::execute`). `progress` gets one
+/// `"time"` event per thousandth of each run (`run` names it); Ctrl-C, or an exception
+/// of `progress`, is raised when the runs end (nothing is written then).
+#[pyfunction]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, threads=None, stepped=None, stepped_grid=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn transient<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+    threads: Option<usize>,
+    stepped: Option<PathBuf>,
+    stepped_grid: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let case = parse(py, text, origin)?;
+    let config = case.transient.ok_or_else(|| {
+        config_error(
+            py,
+            format!("{}: no [sweep] mode = \"transient\"", case.name),
+            Some("sweep.mode"),
+        )
+    })?;
+    let options = rubsim::transient::TransientOptions {
+        run: options(force, figures, command_line),
+        threads,
+        stepped,
+        stepped_grid,
+    };
+    // One observer per run; the two may run on two threads at once.
+    let make = |run: &'static str, duration: Option<f64>| {
+        let mut observer = TimeProgress::new(progress.as_ref().map(|p| p.clone_ref(py)), run);
+        observer.end_time = duration.unwrap_or(f64::NAN);
+        std::sync::Mutex::new(observer)
+    };
+    let up = make("run-up", config.run_up.map(|t| t.duration));
+    let down = make("coast-down", config.coast_down.map(|t| t.duration));
+    let report = |direction: rub_sweep::Direction, time: f64, spin: f64| {
+        let observer = match direction {
+            rub_sweep::Direction::Up => &up,
+            rub_sweep::Direction::Down => &down,
+        };
+        if let Ok(mut observer) = observer.lock() {
+            observer.tell(time, spin);
+        }
+    };
+    let done = py.detach(|| rubsim::transient::execute(&case, &output, &options, &report));
+    for observer in [up, down] {
+        if let Some(error) = observer.into_inner().ok().and_then(|mut o| o.error.take()) {
+            return Err(error);
+        }
+    }
+    let summary = done.map_err(|e| pipeline_error(py, e))?;
+    finish(py, &summary, &output)
+}
+
+/// `rubsim merge` in-process: the shard files `inputs` of one map into `output`.
+/// Returns the summary, the file tree and the warnings the CLI prints.
+#[pyfunction]
+#[pyo3(signature = (inputs, output, force, figures, command_line, allow_partial))]
+fn merge<'py>(
+    py: Python<'py>,
+    inputs: Vec<PathBuf>,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+    allow_partial: bool,
+) -> PyResult<(String, Bound<'py, PyDict>, Vec<String>)> {
+    let options = rubsim::sweep::MergeOptions {
+        run: options(force, figures, command_line),
+        allow_partial,
+    };
+    let (summary, warnings) = py
+        .detach(|| rubsim::sweep::merge_execute(&inputs, &output, &options))
+        .map_err(|e| pipeline_error(py, e))?;
+    let (json, tree) = finish(py, &summary, &output)?;
+    Ok((json, tree, warnings))
+}
+
 /// ROSS rotor TOML text → `(config dict with the stator/contacts template left out,
 /// the config text with it as comments, notes, the ROSS version)`.
 #[pyfunction]
@@ -484,7 +677,10 @@ fn import_ross<'py>(
 /// The module.
 #[pymodule]
 fn _rubsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("ConfigError", m.py().get_type::<ConfigError>())?;
+    // The numpy array API is looked up once, now, while no signal can be pending: a
+    // Ctrl-C during the first engine call must become KeyboardInterrupt, not a failed
+    // import inside numpy.
+    let _ = PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "TESTED_ROSS_VERSIONS",
@@ -492,11 +688,14 @@ fn _rubsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add_function(wrap_pyfunction!(toml_from_dict, m)?)?;
     m.add_function(wrap_pyfunction!(check_config, m)?)?;
+    m.add_function(wrap_pyfunction!(is_transient, m)?)?;
     m.add_function(wrap_pyfunction!(read_file, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(regions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(transient, m)?)?;
+    m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(import_ross, m)?)?;
     Ok(())
 }

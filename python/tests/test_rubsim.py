@@ -8,6 +8,7 @@ before this suite runs in scripts/test.sh).
 """
 
 import os
+import sys
 import signal
 import subprocess
 from pathlib import Path
@@ -89,6 +90,14 @@ def assert_same_as_file(result: dict, path: Path) -> int:
                 assert mine == [s.decode() if isinstance(s, bytes) else s for s in obj[()]], name
             else:
                 theirs = obj[()]
+                if isinstance(mine, float):
+                    # A single number of docs/output.md (shape (1,) in the file).
+                    assert theirs.shape == (1,), name
+                    mine = np.array([mine])
+                elif parts[-1] in ("regime", "from_regime", "to_regime"):
+                    # Regime codes: integers in the file's float64, int64 in Python.
+                    assert mine.dtype == np.int64, name
+                    mine = mine.astype(np.float64)
                 assert isinstance(mine, np.ndarray) and mine.dtype == np.float64, name
                 assert mine.shape == theirs.shape, name
                 assert np.array_equal(mine.view(np.uint64), theirs.view(np.uint64)), f"{name} differs"
@@ -235,3 +244,161 @@ def test_from_ross_with_a_live_rotor():
     config = rubsim.from_ross(ross.Rotor(shaft, [disk], bearings), name="live")
     assert config["name"] == "live"
     assert len(config["rotor"]["disks"]) == 1 and len(config["rotor"]["supports"]) == 2
+
+
+# A transient sweep of black-case-a (crates/rubsim/tests/transient_sweep.rs's valid case):
+# a 40 s free-spin run-up and a 40 s coast-down through the whirl window.
+TRANSIENT = (
+    "[spin]\nmode = \"free\"\npolar_inertia_kg_m2 = 1.0\ndrive = \"constant\"\n"
+    "drive_torque_n_m = 1.0\ntrack_window_s = 10.0\n\n[sweep]\nmode = \"transient\"\n"
+    "spin_min_rad_per_s = 0.028\nspin_max_rad_per_s = 0.034\nrun_up_duration_s = 40.0\n"
+    "coast_down_duration_s = 40.0\n"
+)
+
+
+def test_results_are_typed(tmp_path):
+    config = small_case(tmp_path)
+    seen = []
+    run = rubsim.simulate(config, progress=seen.append)
+    assert isinstance(run, rubsim.SimulateResult) and run.path is None and run["output"] is None
+    # Progress on simulated time: about a thousand events, in order, up to the end.
+    times = [e["time_s"] for e in seen]
+    assert all(e["event"] == "time" and e["run"] == "simulate" for e in seen)
+    assert 500 <= len(seen) <= 1001, len(seen)
+    assert times == sorted(times) and times[-1] <= seen[-1]["end_time_s"] == 60.0
+    assert times[-1] > 59.0
+    # Attribute access and dict access reach the same arrays.
+    assert run.history is run["simulate"]["history"] and run.data.simulate.history is run.history
+    assert run.attrs["command"] == "simulate" and run.command == "simulate"
+    # Single numbers are floats; regime codes int64 and decoded by the enum.
+    assert isinstance(run.analysis["mean_spin_rad_per_s"], float)
+    assert isinstance(run.data["simulate"]["resolved"]["duration_s"], float)
+    assert run.data["simulate"]["resolved"]["duration_s"] == 60.0
+    assert isinstance(run.summary["steps"], int) and isinstance(run.summary["mean_spin_rad_per_s"], float)
+    # Angles in radians, as in the file: the summary's phase is the file's.
+    phase = run.summary.get("phase_second_to_first_rad")
+    assert "phase_second_to_first_deg" not in run.summary
+    if phase is not None:
+        assert phase == pytest.approx(run.analysis["phase_second_to_first_rad"], rel=1e-12)
+    assert run.regime == run.analysis["attrs"]["regime"]
+    assert rubsim.Regime(3) is rubsim.Regime.WHIP and rubsim.ContactRegime(2).name == "ROLLING"
+
+
+def test_errors_are_rubsim_errors(tmp_path):
+    config = small_case(tmp_path)
+    # A missing file and threads=0: ConfigError raised by the Python layer, key_path None.
+    with pytest.raises(rubsim.ConfigError) as caught:
+        rubsim.load(tmp_path / "missing.toml")
+    assert caught.value.key_path is None and "cannot read" in str(caught.value)
+    assert isinstance(caught.value, rubsim.Error) and isinstance(caught.value, ValueError)
+    with pytest.raises(rubsim.ConfigError) as caught:
+        rubsim.sweep(config, threads=0)
+    assert caught.value.key_path is None
+    # TOML text goes through loads, never through load's path argument.
+    text = config.read_text()
+    assert rubsim.loads(text).name == rubsim.load(config).name
+    with pytest.raises(rubsim.ConfigError, match="use rubsim.loads"):
+        rubsim.load(text)
+    # An existing output: OutputExistsError, a FileExistsError, naming force=True.
+    output = tmp_path / "out.h5"
+    rubsim.modes(config, output)
+    with pytest.raises(rubsim.OutputExistsError) as caught:
+        rubsim.modes(config, output)
+    assert isinstance(caught.value, FileExistsError) and isinstance(caught.value, rubsim.Error)
+    assert "force=True" in str(caught.value) and "--force" not in str(caught.value)
+    assert rubsim.modes(config, output, force=True).path == output
+    # An integration that cannot finish (max_steps = 10): IntegrationError, with the
+    # CLI's message.
+    stuck = tmp_path / "stuck.toml"
+    stuck.write_text(config.read_text().replace("[simulate]\n", "[simulate]\nmax_steps = 10\n", 1))
+    with pytest.raises(rubsim.IntegrationError) as caught:
+        rubsim.simulate(stuck)
+    assert isinstance(caught.value, RuntimeError)
+    done = subprocess.run([str(CLI), "simulate", str(stuck), "-o", str(tmp_path / "s.h5"), "--no-figure"],
+                          capture_output=True, text=True)
+    assert done.returncode == 1 and str(caught.value) in done.stderr
+
+
+CHILD = """
+import sys, rubsim
+seen = []
+def tell(event):
+    if event["time_s"] > 0 and not seen:
+        seen.append(event)
+        print("running", flush=True)
+try:
+    rubsim.{call}
+except KeyboardInterrupt:
+    print("KeyboardInterrupt", flush=True)
+"""
+
+
+@pytest.mark.parametrize("call", [
+    "simulate(sys.argv[1], progress=tell)",
+    "sweep(sys.argv[2], progress=tell)",
+])
+def test_ctrl_c_raises_keyboard_interrupt(tmp_path, call):
+    # SIGINT to a child process while the engine runs (simulate, a transient sweep):
+    # KeyboardInterrupt, never a Rust panic.
+    config = small_case(tmp_path)
+    transient = tmp_path / "transient.toml"
+    transient.write_text(HEAD + "\n" + TRANSIENT)
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD.format(call=call), str(config), str(transient)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert child.stdout is not None
+    assert child.stdout.readline().strip() == "running"
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=300)
+    assert "KeyboardInterrupt" in out.splitlines(), (out, err)
+    assert "panic" not in err.lower() and child.returncode == 0, err
+
+
+def test_transient_sweep_equals_the_cli(tmp_path):
+    config = tmp_path / "transient.toml"
+    config.write_text(HEAD + "\n" + TRANSIENT)
+    theirs = tmp_path / "cli-transient.h5"
+    cli("sweep", str(config), "-o", str(theirs), "--no-figure", "--quiet", "--threads", "1")
+    seen = []
+    mine = rubsim.sweep(config, threads=2, progress=seen.append)
+    assert isinstance(mine, rubsim.TransientResult)
+    assert {e["run"] for e in seen} == {"run-up", "coast-down"}
+    assert assert_same_as_file(mine, theirs) > 20
+    assert mine.summary["case"] == "black-case-a"
+
+
+def test_merge_equals_the_cli(tmp_path):
+    config = small_case(tmp_path)
+    shards = []
+    for i in range(2):
+        shard = tmp_path / f"shard{i}.h5"
+        cli("sweep", str(config), "-o", str(shard), "--no-figure", "--quiet", "--shard", f"{i}/2")
+        shards.append(shard)
+    theirs = tmp_path / "cli-merged.h5"
+    cli("merge", *map(str, shards), "-o", str(theirs), "--no-figure")
+    mine = rubsim.merge(shards, tmp_path / "py-merged.h5")
+    assert isinstance(mine, rubsim.MergeResult) and mine.warnings == []
+    assert assert_same_as_file(mine, theirs) > 50
+    with pytest.raises(rubsim.OutputExistsError):
+        rubsim.merge(shards, tmp_path / "py-merged.h5")
+    # One shard alone is a partial map: refused without allow_partial, as by the CLI.
+    with pytest.raises(rubsim.ConfigError, match="allow-partial"):
+        rubsim.merge(shards[:1], tmp_path / "partial.h5")
+    partial = rubsim.merge(shards[:1], tmp_path / "partial.h5", allow_partial=True)
+    assert len(partial.warnings) == 1 and "missing" in partial.warnings[0]
+
+
+def test_mypy_sees_the_types():
+    mypy = pytest.importorskip("mypy.api")
+    usage = Path(__file__).with_name("typed_usage.py")
+    out, err, status = mypy.run(["--strict", "--no-incremental", str(usage)])
+    assert status == 0, out + err
+    # …and the types are not Any: a misspelt argument and a wrong attribute are errors.
+    wrong = usage.with_name("typed_wrong.py")
+    wrong.write_text("import rubsim\nrun = rubsim.simulate('c.toml', spin=1.0)\nrun.histroy\n")
+    try:
+        out, err, status = mypy.run(["--strict", "--no-incremental", str(wrong)])
+    finally:
+        wrong.unlink()
+    assert status == 1 and 'Unexpected keyword argument "spin"' in out, out + err
+    assert '"SimulateResult" has no attribute "histroy"' in out, out

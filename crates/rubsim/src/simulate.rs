@@ -25,6 +25,9 @@ pub struct SimulateArgs {
     /// Override the spin of `[simulate]` (rad/s).
     #[arg(long)]
     spin_rad_per_s: Option<f64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// Model-dependent defaults, resolved and reported.
@@ -309,20 +312,36 @@ fn initial_state(
     }
 }
 
+/// What a run tells its caller as it advances (a progress bar, the Python callback).
+/// A closure `FnMut(time, spin)` is one that ignores the start.
+pub trait RunProgress {
+    /// Before the first sample: the simulated time the run ends at (s).
+    fn start(&mut self, _end_time: f64) {}
+    /// At each uniform sample: its time (s) and spin (rad/s).
+    fn sample(&mut self, time: f64, spin: f64);
+}
+
+impl<F: FnMut(f64, f64)> RunProgress for F {
+    fn sample(&mut self, time: f64, spin: f64) {
+        self(time, spin)
+    }
+}
+
 /// Forwards every call to the recorder and tells `progress` the time and spin of each
 /// sample.
 struct Reporting<'a> {
     recorder: &'a mut Recorder,
-    progress: &'a mut dyn FnMut(f64, f64),
+    progress: &'a mut dyn RunProgress,
 }
 
 impl rub_dynamics::Observer for Reporting<'_> {
     fn on_start(&mut self, info: &rub_dynamics::RunInfo) {
         self.recorder.on_start(info);
+        self.progress.start(info.end_time);
     }
     fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
         self.recorder.on_sample(sample);
-        (self.progress)(sample.time, sample.spin);
+        self.progress.sample(sample.time, sample.spin);
     }
     fn on_event(&mut self, event: &rub_dynamics::ContactEvent) {
         self.recorder.on_event(event);
@@ -334,14 +353,15 @@ impl rub_dynamics::Observer for Reporting<'_> {
 
 /// Runs the integration of `case` at `settings`.
 pub fn run_case(case: &Case, settings: &SimulateSettings) -> anyhow::Result<RunOutcome> {
-    run_case_observed(case, settings, &mut |_, _| {})
+    run_case_observed(case, settings, &mut |_: f64, _: f64| {})
 }
 
-/// [`run_case`], telling `progress` the time (s) and spin (rad/s) of every sample.
+/// [`run_case`], telling `progress` the end time and the time (s) and spin (rad/s) of
+/// every sample.
 pub fn run_case_observed(
     case: &Case,
     settings: &SimulateSettings,
-    progress: &mut dyn FnMut(f64, f64),
+    progress: &mut dyn RunProgress,
 ) -> anyhow::Result<RunOutcome> {
     let spin = settings.spin.ok_or_else(|| {
         InputError(format!(
@@ -678,16 +698,69 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         settings.spin = Some(SpinProfile::Constant { spin });
     }
     let output = args.common.output_path(&case.name, "simulate", false)?;
-    let (summary, warnings) = execute(
+    let mut bar = Bar::new(args.quiet);
+    let done = execute_observed(
         &case,
         &settings,
         &output,
         &crate::RunOptions::from_common(&args.common),
-    )?;
+        &mut bar,
+    );
+    bar.bar.finish_and_clear();
+    let (summary, warnings) = done?;
     for warning in &warnings {
         eprintln!("rubsim: warning: {warning}");
     }
     print_summary(&summary, args.common.json)
+}
+
+/// The progress bar of `rubsim simulate` on simulated time, in the style of the
+/// transient sweep's bars (hidden with `--quiet` or when stderr is not a terminal).
+struct Bar {
+    bar: indicatif::ProgressBar,
+    /// Simulated time (s) of the next update: the bar moves every thousandth of the run,
+    /// so a run of millions of samples redraws it at most a thousand times.
+    next: f64,
+    tick: f64,
+}
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        use std::io::IsTerminal;
+        let target = if quiet || !std::io::stderr().is_terminal() {
+            indicatif::ProgressDrawTarget::hidden()
+        } else {
+            indicatif::ProgressDrawTarget::stderr()
+        };
+        let bar = indicatif::ProgressBar::with_draw_target(Some(0), target);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "  {prefix:<12} {bar:24} {pos}/{len} ms simulated, {elapsed} elapsed, ETA {eta} {msg}",
+            )
+            .expect("valid template"),
+        );
+        bar.set_prefix("simulate");
+        Self {
+            bar,
+            next: 0.0,
+            tick: f64::INFINITY,
+        }
+    }
+}
+
+impl RunProgress for Bar {
+    fn start(&mut self, end_time: f64) {
+        self.bar.set_length((end_time * 1000.0).round() as u64);
+        self.tick = end_time / 1000.0;
+        self.next = 0.0;
+    }
+    fn sample(&mut self, time: f64, spin: f64) {
+        if time >= self.next {
+            self.next = time + self.tick;
+            self.bar.set_position((time * 1000.0) as u64);
+            self.bar.set_message(format!("Ω = {spin:.4} rad/s"));
+        }
+    }
 }
 
 /// Integrates `case` at `settings`, analyses the run, writes it to `output` (and the
@@ -699,7 +772,19 @@ pub fn execute(
     output: &std::path::Path,
     options: &crate::RunOptions,
 ) -> anyhow::Result<(Summary, Vec<String>)> {
-    let outcome = run_case(case, settings)?;
+    execute_observed(case, settings, output, options, &mut |_: f64, _: f64| {})
+}
+
+/// [`execute`], telling `progress` of the integration's advance (simulated time and
+/// spin of every sample); the numbers do not depend on it.
+pub fn execute_observed(
+    case: &Case,
+    settings: &SimulateSettings,
+    output: &std::path::Path,
+    options: &crate::RunOptions,
+    progress: &mut dyn RunProgress,
+) -> anyhow::Result<(Summary, Vec<String>)> {
+    let outcome = run_case_observed(case, settings, progress)?;
     let names: Vec<String> = case
         .system
         .contacts()

@@ -1420,25 +1420,60 @@ pub fn execute(
 
 /// Runs `rubsim merge`.
 pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
-    crate::check_output_file(&args.output)?;
-    if args.output.exists() && !args.force {
+    let options = MergeOptions {
+        run: crate::RunOptions {
+            force: args.force,
+            figures: !args.no_figure,
+            command_line: command_line(),
+        },
+        allow_partial: args.allow_partial,
+    };
+    let (summary, warnings) = merge_execute(&args.inputs, &args.output, &options)?;
+    for warning in &warnings {
+        eprintln!("rubsim: merge: warning: {warning}");
+    }
+    print_summary(&summary, args.json)
+}
+
+/// How [`merge_execute`] merges, beyond the inputs and the output path.
+#[derive(Debug, Clone)]
+pub struct MergeOptions {
+    /// Overwrite, figures, provenance command line.
+    pub run: crate::RunOptions,
+    /// Write the merge even when jobs of the map are missing from the inputs.
+    pub allow_partial: bool,
+}
+
+/// Merges the shard files `inputs` of one config into `output` (and its figures), as
+/// `rubsim merge` does; returns the summary it prints and its warnings.
+pub fn merge_execute(
+    inputs: &[PathBuf],
+    output: &Path,
+    options: &MergeOptions,
+) -> anyhow::Result<(Summary, Vec<String>)> {
+    if inputs.is_empty() {
+        return Err(InputError("merge: give one or more shard files".into()).into());
+    }
+    let mut warnings = Vec::new();
+    crate::check_output_file(output)?;
+    if output.exists() && !options.run.force {
         return Err(InputError(format!(
             "{} exists; pass --force to overwrite it",
-            args.output.display()
+            output.display()
         ))
         .into());
     }
-    if args.force {
-        crate::check_replaceable(&args.output)?;
+    if options.run.force {
+        crate::check_replaceable(output)?;
     }
-    if !args.no_figure {
-        crate::check_figures(&args.output, crate::figure_patterns("merge"), args.force)?;
+    if options.run.figures {
+        crate::check_figures(output, crate::figure_patterns("merge"), options.run.force)?;
     }
     let mut merged: Option<MapContent> = None;
     // Input that brought each job, and the inputs whose jobs were all already there.
     let mut origin: std::collections::BTreeMap<usize, usize> = Default::default();
     let mut duplicated: std::collections::BTreeMap<(usize, usize), Vec<usize>> = Default::default();
-    for (input_idx, input) in args.inputs.iter().enumerate() {
+    for (input_idx, input) in inputs.iter().enumerate() {
         let content = read_map(input).map_err(|e| InputError(format!("merge: {e}")))?;
         match merged.as_mut() {
             None => {
@@ -1452,7 +1487,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
                     return Err(InputError(format!(
                         "merge: {} was made from a different config than {}",
                         input.display(),
-                        args.inputs[0].display()
+                        inputs[0].display()
                     ))
                     .into());
                 }
@@ -1462,7 +1497,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
                     return Err(InputError(format!(
                         "merge: {} holds a different plan than {}",
                         input.display(),
-                        args.inputs[0].display()
+                        inputs[0].display()
                     ))
                     .into());
                 }
@@ -1472,7 +1507,7 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
                             return Err(InputError(format!(
                                 "merge: job {} differs between {} and {}",
                                 record.job_id,
-                                args.inputs[origin[&record.job_id]].display(),
+                                inputs[origin[&record.job_id]].display(),
                                 input.display()
                             ))
                             .into())
@@ -1492,22 +1527,21 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
     }
     for ((first, second), jobs) in &duplicated {
         let ids: Vec<String> = jobs.iter().map(|j| j.to_string()).collect();
-        eprintln!(
-            "rubsim: merge: warning: {} and {} both hold job{} {} (identical numbers; kept \
-             once)",
-            args.inputs[*first].display(),
-            args.inputs[*second].display(),
+        warnings.push(format!(
+            "{} and {} both hold job{} {} (identical numbers; kept once)",
+            inputs[*first].display(),
+            inputs[*second].display(),
             if jobs.len() == 1 { "" } else { "s" },
             ids.join(", ")
-        );
+        ));
     }
-    let mut content = merged.expect("clap requires one input");
+    let mut content = merged.expect("inputs checked non-empty");
     content.records.sort_by_key(|r| r.job_id);
     content.header.shard = String::new();
     let missing = rub_io::sweep::missing_jobs(&content.header, &content.records);
     if !missing.is_empty() {
         let ids: Vec<String> = missing.iter().map(|j| j.to_string()).collect();
-        if !args.allow_partial {
+        if !options.allow_partial {
             return Err(InputError(format!(
                 "merge: {} of {} jobs of the map are in none of the inputs (jobs {}): a shard \
                  is missing or unfinished; pass --allow-partial to write a partial map",
@@ -1517,25 +1551,25 @@ pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
             ))
             .into());
         }
-        eprintln!(
-            "rubsim: merge: warning: --allow-partial: {} of {} jobs missing (jobs {}); they \
+        warnings.push(format!(
+            "--allow-partial: {} of {} jobs missing (jobs {}); they \
              are 0 in sweep/job_done and marked missing in the table",
             missing.len(),
             content.header.n_jobs,
             ids.join(", ")
-        );
+        ));
         content.header.shard = "partial merge".into();
     }
-    content.provenance.command_line = command_line();
-    write_map(&args.output, &content)?;
-    let figures = if args.no_figure {
+    content.provenance.command_line = options.run.command_line.clone();
+    write_map(output, &content)?;
+    let figures = if !options.run.figures {
         Vec::new()
     } else {
         let case = rub_config::parse_case(&content.provenance.source_config)
             .map_err(|e| InputError(format!("merge: embedded config: {e}")))?;
-        draw_figures(&args.output, &content, case.system.contacts()[0].clearance)?
+        draw_figures(output, &content, case.system.contacts()[0].clearance)?
     };
-    print_summary(&summarise(&content, &args.output, figures), args.json)
+    Ok((summarise(&content, output, figures), warnings))
 }
 
 /// `rubsim sweep` on a transient sweep: the run-up and coast-down with progress bars.
