@@ -153,3 +153,102 @@ fn the_written_template_is_commented_out_until_filled() {
         .config_text
         .contains(rub_config::ross::TEMPLATE_BEGIN));
 }
+
+/// ROSS's lateral modes of one of its example rotors, per speed: `(speed, [(Im λ, ζ)])`,
+/// as `scripts/peers/ross_export_examples.py` recorded them from `run_modal`.
+fn ross_example_modes(name: &str) -> Vec<(f64, Vec<(f64, f64)>)> {
+    let value = serde_json_like(&read(name));
+    value["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|entry| {
+            let floats = |key: &str| -> Vec<f64> {
+                entry[key]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| f.as_float().unwrap())
+                    .collect()
+            };
+            let modes = floats("damped_frequency_rad_per_s")
+                .into_iter()
+                .zip(floats("damping_ratio"))
+                .collect();
+            (entry["speed_rad_per_s"].as_float().unwrap(), modes)
+        })
+        .collect()
+}
+
+#[test]
+fn ross_rotor_example_with_damping_has_ross_frequencies_and_damping_ratios() {
+    // ROSS's `rotor_example_with_damping()`: 33 Timoshenko elements with element
+    // Rayleigh damping (alpha, beta), two disks, two anisotropic bearings.
+    let reference = ross_example_modes("rotor-example-with-damping-modes.json");
+    assert_eq!(
+        reference.iter().map(|r| r.0).collect::<Vec<_>>(),
+        [0.0, 1000.0]
+    );
+    let options = RossImportOptions {
+        name: "rotor-example-with-damping".into(),
+        speed: None,
+        source_name: "rotor-example-with-damping.toml".into(),
+    };
+    let import = import_ross(&read("rotor-example-with-damping.toml"), &options).unwrap();
+    let case = rub_config::parse_case(&uncomment_template(&import.config_text))
+        .unwrap_or_else(|e| panic!("the filled-in import validates: {e}"));
+    let rotor = case.system.rotor_alone();
+    for (speed, ross) in reference {
+        let campbell = campbell_real(&rotor.real_form(), &[speed]).unwrap();
+        // The comparison recipe of docs/ross.md: oscillatory modes only (rubsim lists
+        // overdamped and rigid-body roots as non-oscillatory, ROSS's filter drops
+        // torsional and axial modes), lowest damped frequency first.
+        let mut ours: Vec<(f64, f64)> = campbell.modes[0]
+            .iter()
+            .filter(|m| m.direction != rub_model::WhirlDirection::NonOscillatory)
+            .map(|m| (m.damped_frequency(), m.damping_ratio))
+            .collect();
+        ours.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (idx, (ross_wd, ross_zeta)) in ross.iter().take(6).enumerate() {
+            let (wd, zeta) = ours[idx];
+            // Same element, damping and bearing matrices; both solve the 2n state
+            // eigenproblem in double precision, whose error on these eigenvalues is
+            // ~eps‖A‖/|λ| ≲ 1e-9 relative. 1e-6 (the issue's bound) is orders above it
+            // and below any mapping error (a station, a bearing axis, alpha/beta).
+            assert!(
+                (wd / ross_wd - 1.0).abs() < 1e-6,
+                "speed {speed}, mode {idx}: rubsim ω_d {wd} vs ROSS {ross_wd}"
+            );
+            // ζ is dimensionless and compared absolutely at the issue's 1e-6. Measured:
+            // ≤ 1e-9 at 0 rad/s, up to 1.1e-8 (1.9e-6 relative, mode 1) at 1000 rad/s,
+            // a spin-dependent difference whose source is not identified here. A
+            // mapping error (alpha or beta lost or misplaced) moves ζ by ~ζ itself.
+            assert!(
+                (zeta - ross_zeta).abs() < 1e-6,
+                "speed {speed}, mode {idx}: rubsim ζ {zeta} vs ROSS {ross_zeta}"
+            );
+        }
+    }
+}
+
+#[test]
+fn ross_compressor_example_is_refused_at_its_layered_element() {
+    // ROSS's `compressor_example()` layers sleeve elements on the shaft at the same
+    // nodes (and has three materials and cross-coupled, speed-dependent seals); rubsim's
+    // one-section, one-material elements cannot hold the layers' summed matrices, so
+    // the import stops at the first layered element, naming it and its node.
+    let options = RossImportOptions {
+        name: "compressor-example".into(),
+        speed: Some(1000.0),
+        source_name: "compressor-example.toml".into(),
+    };
+    let error = import_ross(&read("compressor-example.toml"), &options)
+        .unwrap_err()
+        .to_string();
+    assert!(error.starts_with("\"ShaftElement_"), "{error}");
+    assert!(
+        error.contains(".n: = ") || error.contains(".n = "),
+        "{error}"
+    );
+    assert!(error.contains("a layered element"), "{error}");
+}

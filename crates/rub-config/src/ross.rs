@@ -98,6 +98,71 @@ struct ShaftElement {
     beta: f64,
 }
 
+/// A length in metres as a user reads it: at most 9 decimals (1 nm), trailing zeros
+/// dropped, so the sum of ROSS's element lengths shows as `0.5`, not
+/// `0.49999999999999994`.
+pub fn format_metres(value: f64) -> String {
+    let text = format!("{value:.9}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// Rotor-level damping of the file's `[parameters]` table: `(alpha, beta)` when either
+/// is non-zero. ROSS builds it as `C = alpha M0 + beta K0` over every non-bearing
+/// element (rotor_assembly.py, `_build_base_matrices`) and then ignores the elements'
+/// own alpha/beta. `K0` is the shafts' stiffness alone, so `beta` is exactly a `beta`
+/// on every shaft element; `M0` includes the disks' and point masses' mass, which
+/// rubsim's shaft Rayleigh damping does not multiply, so a non-zero `alpha` is
+/// refused when the rotor has disks. Modal damping (`modal_damping_ratio`) has no
+/// rubsim counterpart and is refused.
+fn rotor_level_damping(parameters: Option<&Value>, n_disks: usize) -> Result<Option<(f64, f64)>> {
+    let Some(parameters) = parameters else {
+        return Ok(None);
+    };
+    let Value::Table(table) = parameters else {
+        return Err(invalid("parameters", parameters, "must be a table"));
+    };
+    for name in ["modal_damping_ratio", "default_damping_ratio"] {
+        if let Some(value) = table.get(name) {
+            let zero = numbers(&format!("parameters.{name}"), value)
+                .map(|values| values.iter().all(|v| *v == 0.0))
+                .unwrap_or(false);
+            if !zero {
+                return Err(structural(
+                    &format!("parameters.{name}"),
+                    format!(
+                        "= {value}: ROSS's modal damping (a damping matrix built from chosen \
+                         modal damping ratios) cannot be represented: rubsim's shaft damping is \
+                         Rayleigh (alpha M + beta K); give alpha/beta in ROSS instead"
+                    ),
+                ));
+            }
+        }
+    }
+    let alpha = non_negative_optional(table, "parameters", "alpha")?;
+    let beta = non_negative_optional(table, "parameters", "beta")?;
+    if alpha == 0.0 && beta == 0.0 {
+        return Ok(None);
+    }
+    if alpha != 0.0 && n_disks > 0 {
+        return Err(invalid(
+            "parameters.alpha",
+            alpha,
+            &format!(
+                "rotor-level mass-proportional damping cannot be represented on a rotor with \
+                 disks ({n_disks} here): ROSS multiplies the disks' mass by alpha too, \
+                 rubsim's Rayleigh damping is the shaft's alone; set alpha on the shaft \
+                 elements in ROSS (or alpha = 0) and save again"
+            ),
+        ));
+    }
+    Ok(Some((alpha, beta)))
+}
+
 /// Reads ROSS TOML text into rubsim config text.
 pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport> {
     crate::validate::check_name(
@@ -131,6 +196,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
     };
     let mut shaft_elements = Vec::new();
     let mut disks = Vec::new();
+    let mut point_masses = Vec::new();
     let mut bearings = Vec::new();
     let mut n_elements = 0usize;
     for (key, value) in &root {
@@ -149,14 +215,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         match class {
             "ShaftElement" => shaft_elements.push(read_shaft_element(key, table)?),
             "DiskElement" => disks.push((key.clone(), table)),
-            "PointMass" => {
-                return Err(structural(
-                    &quoted(key),
-                    "a ROSS point mass sits on an off-shaft node linked by a bearing (a support \
-                     mass); rubsim imports bearings to ground only: remove the link and its mass, \
-                     or model the support as the stator by hand",
-                ))
-            }
+            "PointMass" => point_masses.push((key.clone(), table)),
             _ if class.ends_with("BearingElement") || class.ends_with("SealElement") => {
                 bearings.push((key.clone(), table))
             }
@@ -179,6 +238,22 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         ));
     }
     shaft_elements.sort_by_key(|element| element.node);
+    if let Some(pair) = shaft_elements
+        .windows(2)
+        .find(|pair| pair[0].node == pair[1].node)
+    {
+        return Err(structural(
+            &format!("{}.n", quoted(&pair[1].table)),
+            format!(
+                "= {}, the node of `{}` too: a layered element (a sleeve on the shaft), whose \
+                 matrices ROSS sums with the other layer's. rubsim's shaft elements have one \
+                 section and one material each and cannot hold the sum (the two layers' \
+                 Timoshenko shear terms do not add as one section's); merge the layers into \
+                 one element in ROSS if they share a material, and save again",
+                pair[1].node, pair[0].table
+            ),
+        ));
+    }
     for (expected, element) in shaft_elements.iter().enumerate() {
         if element.node != expected {
             return Err(invalid(
@@ -189,6 +264,25 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                      (co-axial or multi-rotor shafts cannot be imported)"
                 ),
             ));
+        }
+    }
+    let rotor_damping =
+        rotor_level_damping(root.get("parameters"), disks.len() + point_masses.len())?;
+    let mut notes = Vec::new();
+    if let Some((alpha, beta)) = rotor_damping {
+        if shaft_elements
+            .iter()
+            .any(|element| element.alpha != 0.0 || element.beta != 0.0)
+        {
+            notes.push(
+                "the shaft elements' own alpha/beta are ignored: the file gives rotor-level \
+                 damping (`parameters.alpha`, `parameters.beta`), which ROSS uses instead"
+                    .to_string(),
+            );
+        }
+        for element in &mut shaft_elements {
+            element.alpha = alpha;
+            element.beta = beta;
         }
     }
     let first = &shaft_elements[0];
@@ -232,15 +326,20 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         })
     };
 
-    // Shaft: one segment per run of equal consecutive elements.
+    // Shaft: one segment per run of equal consecutive elements. Elements are compared
+    // by their own values as ROSS wrote them (equal elements are equal bit for bit),
+    // never by a segment length divided by its count, which rounds.
     let mut segments: Vec<SegmentFile> = Vec::new();
+    let mut run_element: Option<&ShaftElement> = None;
     for element in &shaft_elements {
+        let same_run = run_element.is_some_and(|previous| {
+            previous.length == element.length
+                && previous.outer_diameter == element.outer_diameter
+                && previous.inner_diameter == element.inner_diameter
+        });
+        run_element = Some(element);
         match segments.last_mut() {
-            Some(last)
-                if last.length_m / last.elements.unwrap_or(1) as f64 == element.length
-                    && last.outer_diameter_m == element.outer_diameter
-                    && last.inner_diameter_m.unwrap_or(0.0) == element.inner_diameter =>
-            {
+            Some(last) if same_run => {
                 let count = last.elements.unwrap_or(1);
                 last.length_m = element.length * (count + 1) as f64;
                 last.elements = Some(count + 1);
@@ -277,7 +376,38 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
             polar_inertia_kg_m2: Some(number(table, &path, "Ip")?),
         });
     }
-    let mut notes = Vec::new();
+    // A point mass on a shaft node is a disk without inertia; one on an off-shaft node
+    // (ROSS's support masses, linked by a bearing's n_link) is refused.
+    for (table_name, table) in &point_masses {
+        let path = quoted(table_name);
+        let node_value = require(table, &path, "n")?;
+        let node = node_index(&format!("{path}.n"), node_value)?;
+        if node >= node_stations.len() {
+            return Err(structural(
+                &path,
+                format!(
+                    "a point mass on off-shaft node {node} (a support mass linked by a \
+                     bearing's n_link); rubsim imports bearings to ground only: remove the link \
+                     and its mass, or model the support as the stator by hand"
+                ),
+            ));
+        }
+        let mass_x = positive_number(table, &path, "mx")?;
+        let mass_y = positive_number(table, &path, "my")?;
+        if mass_x != mass_y {
+            return Err(invalid(
+                &format!("{path}.my"),
+                mass_y,
+                &format!("must equal mx = {mass_x}: rubsim's masses are the same in x and y"),
+            ));
+        }
+        disk_files.push(DiskFile {
+            station_m: station_of(table_name, node_value)?,
+            mass_kg: mass_x,
+            diametral_inertia_kg_m2: Some(0.0),
+            polar_inertia_kg_m2: Some(0.0),
+        });
+    }
     let mut supports = Vec::new();
     for (table_name, table) in &bearings {
         let path = quoted(table_name);
@@ -959,5 +1089,77 @@ cxx = 10.0
             .unwrap_err()
             .to_string();
         assert!(error.contains("at line 2:"), "{error}");
+    }
+    #[test]
+    fn rotor_level_damping_and_point_masses_are_imported_or_refused_by_field() {
+        // ROSS's rotor-level beta multiplies the shafts' stiffness only: every
+        // element's beta.
+        let text = format!("[parameters]\nbeta = 2e-5\n{ELEMENT}");
+        let import = import_ross(&text, &options()).unwrap();
+        assert_eq!(import.rotor.shaft.unwrap().rayleigh_beta_s, Some(2e-5));
+        // Its alpha multiplies the disks' mass too: refused on a rotor with a disk.
+        let text = format!("[parameters]\nalpha = 3.0\n{}", rotor(|t| t.to_string()));
+        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        assert!(error.starts_with("parameters.alpha = 3: "), "{error}");
+        let text = format!("[parameters]\nmodal_damping_ratio = [0.02]\n{ELEMENT}");
+        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        assert!(
+            error.starts_with("parameters.modal_damping_ratio"),
+            "{error}"
+        );
+        // A point mass on a shaft node is a disk without inertia; off the shaft, refused.
+        let point = "[PointMass_p]\nn = 1\nmx = 2.5\nmy = 2.5\n";
+        let import = import_ross(&format!("{ELEMENT}{point}"), &options()).unwrap();
+        assert_eq!(import.rotor.disks.len(), 1);
+        assert_eq!(import.rotor.disks[0].mass_kg, 2.5);
+        assert_eq!(import.rotor.disks[0].station_m, 0.25);
+        let off = point.replace("n = 1", "n = 7");
+        let error = import_ross(&format!("{ELEMENT}{off}"), &options())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.starts_with("PointMass_p: a point mass on off-shaft node 7"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn equal_elements_form_one_segment_and_lengths_print_rounded() {
+        // Twelve elements of 1/24 m: a segment length divided by its count is not
+        // 1/24 bit for bit after a few additions, which split such runs before.
+        let mut text = String::new();
+        for idx in 0..12 {
+            text.push_str(
+                &ELEMENT
+                    .replace("Shaft Element 0", &format!("Shaft Element {idx}"))
+                    .replace("L = 0.25", &format!("L = {:?}", 1.0 / 24.0))
+                    .replace("n = 0", &format!("n = {idx}")),
+            );
+        }
+        let import = import_ross(&text, &options()).unwrap();
+        let segments = import.rotor.shaft.unwrap().segments;
+        assert_eq!(segments.len(), 1);
+        assert_eq!(segments[0].elements, Some(12));
+        assert_eq!(format_metres(0.49999999999999994), "0.5");
+        assert_eq!(format_metres(1.25), "1.25");
+        assert_eq!(format_metres(0.0), "0");
+    }
+
+    #[test]
+    fn layered_elements_are_refused_naming_both() {
+        let sleeve = ELEMENT
+            .replace("Shaft Element 0", "Sleeve 0")
+            .replace("idl = 0.0", "idl = 0.05")
+            .replace("idr = 0.0", "idr = 0.05")
+            .replace("odl = 0.05", "odl = 0.08")
+            .replace("odr = 0.05", "odr = 0.08");
+        let error = import_ross(&format!("{ELEMENT}{sleeve}"), &options())
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("a layered element"), "{error}");
+        assert!(
+            error.contains("Shaft Element 0") && error.contains("Sleeve 0"),
+            "{error}"
+        );
     }
 }

@@ -1,7 +1,7 @@
 //! The `/modes` group: Campbell data of the rotor alone, the stator alone and the
 //! pinned system, and the modal-reduction check. Layout in `docs/output.md`.
 
-use rub_model::{Campbell, ModalReduction, Mode, WhirlDirection};
+use rub_model::{Campbell, ModalReduction, Mode, TrackLabel, WhirlDirection};
 
 use crate::h5::{
     write_array3, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
@@ -160,6 +160,7 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
             }
         }
         write_matrix(&group, "eigenvalue_real", n_spin, n_all, &re, "1/s").map_err(&map)?;
+        write_tracks(&group, campbell, n_all).map_err(&map)?;
         write_matrix(&group, "eigenvalue_imag", n_spin, n_all, &im, "rad/s").map_err(&map)?;
         write_matrix(&group, "direction", n_spin, n_all, &code, "1").map_err(&map)?;
         let direction = group.dataset("direction").map_err(&map)?;
@@ -170,6 +171,19 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
         )
         .map_err(&map)?;
     }
+    let missing: Vec<String> = modes
+        .campbells
+        .iter()
+        .flat_map(|(name, campbell)| {
+            campbell.missing.iter().map(move |m| {
+                format!(
+                    "{name}: spin {} rad/s (index {}) missing: {}",
+                    m.spin, m.index, m.reason
+                )
+            })
+        })
+        .collect();
+    write_strings(&root, "warnings", &missing).map_err(&map)?;
     if let Some((cutoff, reduction)) = &modes.reduction {
         let group = root.create_group("reduction").map_err(&map)?;
         write_vector(&group, "cutoff", &[*cutoff], "rad/s").map_err(&map)?;
@@ -222,5 +236,64 @@ pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoErr
             }
         }
     }
+    Ok(())
+}
+
+/// The tracked lines of one model (docs/output.md): `line_frequency`,
+/// `line_damping_ratio`, `line_label` and `line_mode_index`, each `[spin][line]`, and
+/// `missing_spin` (`[spin]`, 1 where every eigenvalue attempt failed).
+fn write_tracks(group: &hdf5::Group, campbell: &Campbell, n_all: usize) -> hdf5::Result<()> {
+    let n_spin = campbell.spins.len();
+    let n_lines = campbell.tracks.n_lines;
+    let mut frequency = Vec::with_capacity(n_spin * n_lines);
+    let mut damping = Vec::with_capacity(n_spin * n_lines);
+    let mut label = Vec::with_capacity(n_spin * n_lines);
+    let mut index = Vec::with_capacity(n_spin * n_lines);
+    for spin in 0..n_spin {
+        for line in 0..n_lines {
+            let mode = campbell.line_mode(spin, line);
+            frequency.push(mode.map(|m| m.damped_frequency()).unwrap_or(f64::NAN));
+            damping.push(mode.map(|m| m.damping_ratio).unwrap_or(f64::NAN));
+            label.push(
+                campbell
+                    .line_label(spin, line)
+                    .map(TrackLabel::code)
+                    .unwrap_or(f64::NAN),
+            );
+            index.push(
+                campbell.tracks.mode_index[spin][line]
+                    .filter(|&i| i < n_all)
+                    .map(|i| i as f64)
+                    .unwrap_or(f64::NAN),
+            );
+        }
+    }
+    write_matrix(
+        group,
+        "line_frequency",
+        n_spin,
+        n_lines,
+        &frequency,
+        "rad/s",
+    )?;
+    write_matrix(group, "line_damping_ratio", n_spin, n_lines, &damping, "1")?;
+    write_matrix(group, "line_label", n_spin, n_lines, &label, "1")?;
+    let labels = group.dataset("line_label")?;
+    write_string_attr(
+        &labels,
+        "codes",
+        "1 forward, -1 backward, 3 mixed (near-linear orbit), 0 neutral (overdamped), 4 stationary (non-rotating model)",
+    )?;
+    write_matrix(group, "line_mode_index", n_spin, n_lines, &index, "1")?;
+    let missing: Vec<f64> = (0..n_spin)
+        .map(|spin| {
+            if campbell.missing.iter().any(|m| m.index == spin) {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    write_vector(group, "missing_spin", &missing, "1")?;
     Ok(())
 }

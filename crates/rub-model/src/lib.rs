@@ -18,18 +18,21 @@ pub mod lu;
 pub mod modal;
 pub mod reduction;
 pub mod system;
+pub mod tracking;
 
 pub use body::{Body, DofKind, ShaftSegment, Support};
 pub use element::{BeamElement, BeamTheory, Disk, Material, RigidBody};
 pub use error::{ModelError, Result};
 pub use modal::{
-    campbell, campbell_real, complex_modes, real_modes, Campbell, Mode, WhirlDirection,
+    campbell, campbell_real, campbell_with, complex_modes, complex_modes_and_shapes, real_modes,
+    real_modes_and_shapes, Campbell, MissingSpin, Mode, ModesAndShapes, WhirlDirection,
 };
 pub use reduction::{
     contact_loaded_frequency, contact_receptance, reduce, reduce_with, ModalReduction,
     ReductionBasis, ReductionCheck, ReductionOptions, MAX_STATIC_ORDER,
 };
 pub use system::{ComplexForm, ContactStation, Coupling, PlanarAssembly, RealForm, System};
+pub use tracking::{TrackLabel, Tracks};
 
 /// Revolutions per minute to rad/s: `Ω = 2π n / 60`.
 pub fn rpm_to_rad_per_s(rpm: f64) -> f64 {

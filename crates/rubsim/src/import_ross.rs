@@ -123,7 +123,7 @@ pub fn run(args: ImportRossArgs) -> anyhow::Result<()> {
         shaft.segments.len(),
         import.rotor.disks.len(),
         import.rotor.supports.len(),
-        import.node_stations.last().copied().unwrap_or(0.0),
+        rub_config::ross::format_metres(import.node_stations.last().copied().unwrap_or(0.0)),
     );
     if !rub_config::ross::TESTED_ROSS_VERSIONS.contains(&import.ross_version.as_str()) {
         eprintln!(

@@ -49,6 +49,9 @@ pub struct Summary {
     reduction_static_vectors: Option<usize>,
     reduction_loaded_frequency_rad_per_s: Option<f64>,
     reduction_max_relative_error_to_loaded: Option<f64>,
+    /// Spins whose eigenvalue iteration failed in every attempt (plain, balanced,
+    /// shifted): written as NaN, the rest of the diagram kept.
+    warnings: Vec<String>,
 }
 
 fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> ModelSummary {
@@ -111,7 +114,7 @@ pub fn execute(
                 ),
                 (
                     "stator".to_string(),
-                    campbell(&stator.complex_form()?, spins)?,
+                    campbell(&stator.complex_form()?, spins)?.into_stationary(),
                 ),
                 (
                     "pinned".to_string(),
@@ -126,7 +129,7 @@ pub fn execute(
                 ),
                 (
                     "stator".to_string(),
-                    campbell_real(&stator.real_form(), spins)?,
+                    campbell_real(&stator.real_form(), spins)?.into_stationary(),
                 ),
                 (
                     "pinned".to_string(),
@@ -161,6 +164,20 @@ pub fn execute(
         })
         .collect();
     let models = compute(&spins).context("modal analysis")?;
+    let warnings: Vec<String> = models
+        .iter()
+        .flat_map(|(name, campbell)| {
+            campbell.missing.iter().map(move |m| {
+                format!(
+                    "{name}: spin {} rad/s written as missing (NaN): {}",
+                    m.spin, m.reason
+                )
+            })
+        })
+        .collect();
+    for warning in &warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
     let reduction = match settings.reduction_cutoff {
         Some(cutoff) => {
             // The check also runs up to the contact-loaded frequency of a linear law's
@@ -272,6 +289,7 @@ pub fn execute(
         reduction_max_relative_error_to_loaded: reduction
             .as_ref()
             .and_then(|(_, r)| r.check.max_relative_error_to_loaded),
+        warnings,
     };
     Ok(summary)
 }

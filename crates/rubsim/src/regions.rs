@@ -80,6 +80,16 @@ pub fn execute(
     options: &crate::RunOptions,
 ) -> anyhow::Result<Summary> {
     let settings = &case.regions;
+    if let Err(error) = case.system.coupled().complex_form() {
+        return Err(InputError(format!(
+            "regions: {error}. The analytic regions are built on the isotropic complex form, \
+             which an anisotropic model does not have; what works on it: `rubsim modes` \
+             (real form, tracked Campbell lines) and `rubsim simulate` / `rubsim sweep` \
+             started from rest (`[simulate] initial_state = \"rest\"`, \
+             `[sweep] start = \"rest\"`)"
+        ))
+        .into());
+    }
     let (law, law_label) = match settings.contact_stiffness {
         Some(stiffness) => (
             ContactLaw::Linear { stiffness },
