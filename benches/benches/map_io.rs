@@ -112,6 +112,7 @@ fn empty_map(n_jobs: usize) -> MapContent {
             n_grid_points: n_jobs.div_ceil(2),
             spectrum_frequency: (0..BINS).map(|k| k as f64).collect(),
             shard: String::new(),
+            model_digest: String::new(),
         },
         records: Vec::new(),
     }

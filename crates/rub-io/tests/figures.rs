@@ -166,6 +166,7 @@ fn sweep_figures_are_laid_out_cleanly_in_both_unit_systems() {
         n_grid_points: 2,
         spectrum_frequency: frequencies(bins),
         shard: String::new(),
+        model_digest: String::new(),
     };
     for units in [Units::Si, Units::Nondimensional] {
         let tag = format!("{units:?}");
@@ -271,6 +272,10 @@ fn campbell_is_laid_out_cleanly_and_draws_the_stator_as_stationary() {
         damping_ratio: 0.01,
         direction,
         forward_fraction: 0.5,
+        ellipticity: match direction {
+            WhirlDirection::Forward => 1.0,
+            _ => -1.0,
+        },
         rotor_contact_shape: vec![Complex64::new(1.0, 0.0)],
         stator_contact_shape: vec![Complex64::new(0.0, 0.0)],
     };
@@ -286,6 +291,9 @@ fn campbell_is_laid_out_cleanly_and_draws_the_stator_as_stationary() {
                 ]
             })
             .collect(),
+        missing: Vec::new(),
+        tracks: Default::default(),
+        stationary: false,
     };
     // The stator: degenerate pairs the solver may label either way.
     let stator = Campbell {
@@ -300,6 +308,9 @@ fn campbell_is_laid_out_cleanly_and_draws_the_stator_as_stationary() {
                 ]
             })
             .collect(),
+        missing: Vec::new(),
+        tracks: Default::default(),
+        stationary: true,
     };
     let models = vec![
         ("rotor".to_string(), campbell("rotor", 1.0)),

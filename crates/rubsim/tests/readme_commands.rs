@@ -113,7 +113,7 @@ fn cut_down(source: &str) -> String {
             }
         }
         if let Some(toml::Value::Table(grid)) = sweep.get_mut("grid") {
-            for axis in grid.values_mut() {
+            for (_, axis) in grid.iter_mut() {
                 if let toml::Value::Array(values) = axis {
                     values.truncate(1);
                 }
