@@ -164,7 +164,7 @@ impl ConvergenceColumns {
 /// Every settled speed against the steady branches (`steady/branch_check`, one row per
 /// completed speed, `rub_sweep::branch_check`); empty when no branches were traced or the
 /// file was written before the check existed.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BranchCheckColumns {
     /// `d_leave` (dimensionless): the departure at which a state has left its branch.
     pub departure_distance: f64,
@@ -183,12 +183,27 @@ pub struct BranchCheckColumns {
     pub time_to_leave: Vec<f64>,
 }
 
+impl Default for BranchCheckColumns {
+    /// No rows; `departure_distance` NaN, as an empty check is written and read.
+    fn default() -> Self {
+        Self {
+            departure_distance: f64::NAN,
+            branch: Vec::new(),
+            regime: Vec::new(),
+            unstable: Vec::new(),
+            growth_rate: Vec::new(),
+            distance: Vec::new(),
+            time_to_leave: Vec::new(),
+        }
+    }
+}
+
 impl BranchCheckColumns {
     fn from_result(result: &SweepResult) -> Self {
-        let mut c = Self {
-            departure_distance: rub_sweep::DEPARTURE_DISTANCE,
-            ..Default::default()
-        };
+        let mut c = Self::default();
+        if !result.branch_checks.is_empty() {
+            c.departure_distance = rub_sweep::DEPARTURE_DISTANCE;
+        }
         for check in &result.branch_checks {
             match check {
                 Some(check) => {
@@ -217,11 +232,7 @@ impl BranchCheckColumns {
         write_vector(
             &group,
             "departure_distance",
-            &[if self.branch.is_empty() {
-                f64::NAN
-            } else {
-                self.departure_distance
-            }],
+            &[self.departure_distance],
             "1",
         )?;
         write_vector(&group, "branch", &self.branch, "1")?;
@@ -234,10 +245,7 @@ impl BranchCheckColumns {
 
     fn read(steady: &hdf5::Group) -> hdf5::Result<Self> {
         if !steady.link_exists("branch_check") {
-            return Ok(Self {
-                departure_distance: f64::NAN,
-                ..Default::default()
-            });
+            return Ok(Self::default());
         }
         let group = steady.group("branch_check")?;
         let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };

@@ -202,8 +202,10 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         .iter()
         .map(|r| r.speeds.iter().filter(|s| s.stationary).count())
         .collect();
-    // Exact: the map is deterministic whatever the thread count (tests/map.rs).
-    assert_eq!(steps, vec![2_624_609, 2_826_989], "DOPRI steps (up, down)");
+    // Exact: the map is deterministic whatever the thread count (tests/map.rs). Each
+    // state's absolute tolerance in its own units (velocities scaled by the frequency
+    // scale) took these from (2 624 609, 2 826 989).
+    assert_eq!(steps, vec![2_616_266, 2_817_989], "DOPRI steps (up, down)");
     // Every speed passes the stationarity test in distribution (run.rs, MODULATION_SHARE),
     // the modulated whip far above the edge too (the mean-only test left it at the limit),
     // but one: 0.0208 falling, just above the lower edge 0.020698, where the orbit is

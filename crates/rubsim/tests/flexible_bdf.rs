@@ -76,14 +76,15 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         "full model"
     );
     // Work pinned (deterministic; a change of the event or step policy moves it). Was
-    // (152, 10, 348) on the inverted form M⁻¹K; the banded mass form
-    // rounds differently (same equations to ~1e-15 relative) and takes (150, 10, 327).
+    // (152, 10, 348) on the inverted form M⁻¹K and (150, 10, 327) on the banded mass form
+    // with one absolute tolerance for every component; each state in its own units
+    // (docs/config.md "Tolerances") takes (116, 2, 238).
     let work = (
         summary["steps"].as_u64().unwrap(),
         summary["rejections"].as_u64().unwrap(),
         summary["rhs_calls"].as_u64().unwrap(),
     );
-    assert_eq!(work, (150, 10, 327), "steps, rejections, RHS calls");
+    assert_eq!(work, (116, 2, 238), "steps, rejections, RHS calls");
 }
 
 #[test]
@@ -93,12 +94,15 @@ fn full_model_generalized_alpha_at_whip_onset() {
         "method = \"generalized-alpha\"\nspectral_radius = 0.8",
     );
     assert_eq!(summary["solver"], "GeneralizedAlpha");
-    // Work pinned (deterministic) beside BDF's (150, 10, 327) on the same 20 µs: the
-    // grazing start costs it no rejection.
+    // Work pinned (deterministic) beside BDF's (116, 2, 238) on the same 20 µs. Was
+    // (101, 0, 204) while its estimate left the velocities out; with them the grazing
+    // start costs it 371 rejections in these 20 µs; over whole runs the velocities in the
+    // estimate buy the contact-force accuracy docs/validation.md "Error norms in each
+    // state's own units" measures.
     let work = (
         summary["steps"].as_u64().unwrap(),
         summary["rejections"].as_u64().unwrap(),
         summary["rhs_calls"].as_u64().unwrap(),
     );
-    assert_eq!(work, (101, 0, 204), "steps, rejections, RHS calls");
+    assert_eq!(work, (609, 371, 1964), "steps, rejections, RHS calls");
 }
