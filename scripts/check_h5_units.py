@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Checks, with h5py, that a rubsim output file carries its provenance on the root and a
 `units` attribute on every dataset, and that the group named by the command exists.
-Usage: check_h5_units.py FILE COMMAND. Used by crates/rubsim/tests/cli.rs."""
+Usage: check_h5_units.py FILE COMMAND. Used by crates/rubsim/tests/rubsim/cli.rs."""
 import sys
 
 import h5py

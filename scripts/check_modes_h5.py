@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reads a `rubsim modes` file of the default case (black-case-a) with h5py, the
 client our users use, and checks values, units and provenance. Exit 0 when all
-checks pass; an assertion message otherwise. Used by crates/rubsim/tests/cli.rs."""
+checks pass; an assertion message otherwise. Used by crates/rubsim/tests/rubsim/cli.rs."""
 import math
 import sys
 

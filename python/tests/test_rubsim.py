@@ -246,7 +246,7 @@ def test_from_ross_with_a_live_rotor():
     assert len(config["rotor"]["disks"]) == 1 and len(config["rotor"]["supports"]) == 2
 
 
-# A transient sweep of black-case-a (crates/rubsim/tests/transient_sweep.rs's valid case):
+# A transient sweep of black-case-a (crates/rubsim/tests/rubsim/transient_sweep.rs's valid case):
 # a 40 s free-spin run-up and a 40 s coast-down through the whirl window.
 TRANSIENT = (
     "[spin]\nmode = \"free\"\npolar_inertia_kg_m2 = 1.0\ndrive = \"constant\"\n"

@@ -15,7 +15,7 @@
 //! kept between appends), so a signal handler that holds it knows no temporary file
 //! exists and none will be started.
 //!
-//! Fault injection (for `crates/rubsim/tests/faults.rs` and the fault table of
+//! Fault injection (for `crates/rubsim/tests/rubsim/faults.rs` and the fault table of
 //! docs/validation.md; documented in docs/output.md, never set it in production):
 //! `RUBSIM_FAULT=abort-after-rename:N` aborts the process (no destructors, no atexit)
 //! right after the N-th output's rename; `RUBSIM_FAULT=fail-before-rename:N` makes the

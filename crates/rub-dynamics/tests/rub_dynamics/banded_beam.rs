@@ -1,0 +1,202 @@
+//! The banded mass form of the equations of motion on a beam model: a
+//! Timoshenko shaft in a Timoshenko casing (8 + 4 elements, 56 coordinates) with two
+//! seals, pressed into both so the contact terms count.
+//!
+//! * the right-hand side equals an independent dense evaluation
+//!   `q̈ = M⁻¹(−K q − (C + ΩG) q̇ + Σ Bᵀ F_c)` (nalgebra LU of the assembled `M`, contact
+//!   force from [`contact_force`] on `d = B q`) to 1e-9 relative: both are backward-stable
+//!   solves with `M` (condition number ≈ 1e5 here), so they agree to `κ ε ≈ 1e-11`;
+//! * the dense Jacobian (the mass form's `∂F/∂y` times `M⁻¹` column by column) matches
+//!   central differences of the right-hand side;
+//! * the implicit methods run on it: BDF and RODAS4 over 0.2 ms agree with DP5 at rtol 1e-9
+//!   on the contact forces.
+
+use nalgebra::DVector;
+use rub_dynamics::{
+    contact_force, integrate, ContactGeometry, ContactKinematics, ContactLaw, EquationsOfMotion,
+    FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, OdeSystem,
+    Reduction, SpinProfile,
+};
+use rub_model::System;
+
+use crate::common;
+use common::beam::Forces;
+
+/// The beam rotor/casing with damping, clearance 1e-4 m and μ = 0.2.
+fn system() -> System {
+    common::beam::system(true, 1e-4, 0.2)
+}
+
+const SPIN: f64 = 700.0;
+
+fn law() -> ContactLaw {
+    ContactLaw::new(
+        NormalLaw {
+            stiffness: 1e8,
+            exponent: 1.0,
+            damping: NormalDamping::FixedAlpha { alpha: 10.0 },
+        },
+        FrictionLaw::Tanh {
+            slip_scale: 1e-3 * SPIN * 0.01,
+        },
+    )
+    .unwrap()
+}
+
+fn model(system: &System) -> EquationsOfMotion {
+    EquationsOfMotion::new(
+        system,
+        &ModelOptions {
+            contact_laws: vec![law(); 2],
+            unbalances: vec![],
+            gravity: [0.0, 0.0],
+            spin: SpinProfile::Constant { spin: SPIN },
+            reduction: Reduction::Full,
+        },
+    )
+    .unwrap()
+}
+
+/// The rotor displaced by 1.2 C along x with a forward whirl velocity, stator at rest.
+fn pressed_state(system: &System, model: &EquationsOfMotion) -> Vec<f64> {
+    let form = system.coupled().real_form();
+    let n = form.n_dofs();
+    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+    for (idx, pair) in form.pairs.iter().enumerate() {
+        if idx < system.rotor().n_dofs() && pair.y_sign > 0.0 {
+            q[pair.x_plane] = 1.2e-4;
+            v[pair.y_plane] = 1.2e-4 * 600.0;
+        }
+    }
+    model.state_from_physical(&q, &v).unwrap()
+}
+
+#[test]
+fn banded_right_hand_side_equals_the_dense_evaluation() {
+    let system = system();
+    let mut model = model(&system);
+    let state = pressed_state(&system, &model);
+    let form = system.coupled().real_form();
+    let n = form.n_dofs();
+    assert_eq!(n, 56);
+    let band = model
+        .mass_band()
+        .expect("a beam model takes the banded mass form");
+    // 4 coordinates per node, coupled node to node and across the seals and bearings.
+    assert!(
+        band.mass.lower() <= 20,
+        "half-bandwidth {}",
+        band.mass.lower()
+    );
+    let mut derivative = vec![0.0; 2 * n];
+    model.rhs(0.0, &state, &mut derivative);
+    let q = DVector::from_column_slice(&state[..n]);
+    let v = DVector::from_column_slice(&state[n..]);
+    let mut force = -(&form.stiffness * &q) - (&form.damping + SPIN * &form.gyroscopic) * &v;
+    let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
+    let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
+    let mut pressed = 0;
+    for contact in 0..2 {
+        let (bx, by) = (relative_x.row(contact), relative_y.row(contact));
+        let kinematics = ContactKinematics {
+            displacement: [(bx * &q)[0], (by * &q)[0]],
+            velocity: [(bx * &v)[0], (by * &v)[0]],
+            spin: SPIN,
+            bristle: 0.0,
+        };
+        let geometry = ContactGeometry {
+            radius: 0.01,
+            clearance: 1e-4,
+            friction_coefficient: 0.2,
+        };
+        let response = contact_force(&law(), &geometry, &kinematics);
+        if response.normal_force > 0.0 {
+            pressed += 1;
+            force += bx.transpose() * response.force[0] + by.transpose() * response.force[1];
+        }
+    }
+    assert_eq!(pressed, 2, "both seals in contact");
+    let expected = form.mass.clone().lu().solve(&force).unwrap();
+    let scale = expected.amax();
+    for row in 0..n {
+        assert_eq!(derivative[row], state[n + row]);
+        let got = derivative[n + row];
+        assert!(
+            (got - expected[row]).abs() <= 1e-9 * scale,
+            "q̈[{row}] {got} vs {}",
+            expected[row]
+        );
+    }
+}
+
+#[test]
+fn banded_dense_jacobian_matches_differences() {
+    let system = system();
+    let mut model = model(&system);
+    let state = pressed_state(&system, &model);
+    let dim = model.dimension();
+    let mut jacobian = vec![0.0; dim * dim];
+    assert!(model.jacobian(0.0, &state, &mut jacobian));
+    let (mut plus, mut minus) = (vec![0.0; dim], vec![0.0; dim]);
+    let scale = jacobian.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    for col in 0..dim {
+        // Central differences with a step 1e-4 of the state's scale: truncation
+        // O(h² f''') and rounding ε|f|/h both far below 1e-6 of the largest entry.
+        let step = if col < dim / 2 { 1e-8 } else { 1e-5 };
+        let mut shifted = state.clone();
+        shifted[col] += step;
+        model.rhs(0.0, &shifted, &mut plus);
+        shifted[col] -= 2.0 * step;
+        model.rhs(0.0, &shifted, &mut minus);
+        for row in 0..dim {
+            let numeric = (plus[row] - minus[row]) / (2.0 * step);
+            let analytic = jacobian[row * dim + col];
+            assert!(
+                (numeric - analytic).abs() <= 1e-6 * scale,
+                "J[{row},{col}] {analytic} vs {numeric}"
+            );
+        }
+    }
+}
+
+#[test]
+fn implicit_methods_on_the_band_agree_with_dormand_prince() {
+    let system = system();
+    let run = |method: Method| {
+        let mut integrated = model(&system);
+        let state = pressed_state(&system, &integrated);
+        let mut observer_model = model(&system);
+        let mut sink = Forces {
+            model: &mut observer_model,
+            normal: Vec::new(),
+        };
+        let options = IntegratorOptions {
+            method,
+            relative_tolerance: 1e-9,
+            absolute_tolerance: 1e-13,
+            sample_interval: 2e-5,
+            ..IntegratorOptions::default()
+        };
+        let result = integrate(&mut integrated, 0.0, &state, 2e-4, &options, &mut sink).unwrap();
+        (sink.normal, result.stats)
+    };
+    let (reference, _) = run(Method::DormandPrince);
+    let peak = reference
+        .iter()
+        .flatten()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(peak > 1.0, "the seals carry load: peak N {peak}");
+    for method in [Method::Bdf, Method::Rodas] {
+        let (normal, stats) = run(method);
+        assert!(stats.factorisations > 0 && stats.jacobian_calls > 0);
+        // rtol 1e-9 on states of ~1e-4 m with k_c = 1e8: a force error of
+        // 1e-9·1e-4·1e8 = 1e-5 N per unit of accumulated error; 1e-4 of the peak leaves
+        // room for the global error growth over 0.2 ms (several contact periods).
+        for (a, b) in normal.iter().flatten().zip(reference.iter().flatten()) {
+            assert!(
+                (a - b).abs() <= 1e-4 * peak,
+                "{method:?}: N {a} vs DP5 {b} (peak {peak})"
+            );
+        }
+    }
+}

@@ -1,0 +1,291 @@
+//! Exact (set-valued) Coulomb friction with the compliant normal law
+//! (`rub_steady::coulomb`) against independent answers: the linearly compliant analytic
+//! whirl window of `rub_analytic` and its rolling kinematics (black-case-a), the
+//! `v_ε → 0` extrapolation of the regularised branches' eigenvalues (tb-centred), and
+//! the rigid-contact constrained linearisation as `k_c → ∞`.
+
+use crate::common;
+
+use num_complex::Complex64;
+use rub_analytic::{whirl_scan, ContactLaw as AnalyticLaw, RubModel, WhirlRequest};
+use rub_dynamics::ContactLaw;
+use rub_model::System;
+use rub_steady::{
+    orbit_state, rolling_forces, solve_steady, stability, trace_exact_branch, trace_exact_branches,
+    BoundaryKind, BranchRequest, CoulombContact, CoulombModel, CoulombPoint, SlipScaling,
+    SolutionRegime, SteadyModel,
+};
+
+/// The exact-friction rolling solution of `system` with `laws` at spin `Ω` and contact
+/// phases `phases`, started from the linearly compliant analytic rolling solution at
+/// stiffness `stiffness`: `(model, unknowns)`.
+fn exact_rolling(
+    system: &System,
+    laws: &[ContactLaw],
+    stiffness: f64,
+    spin: f64,
+    phases: &[f64],
+) -> (CoulombModel, Vec<f64>) {
+    let analytic = RubModel::new(system, AnalyticLaw::Linear { stiffness }).unwrap();
+    let layout = SteadyModel::new(system, laws.to_vec(), SlipScaling::Fixed).unwrap();
+    let forces = rolling_forces(&analytic, spin, phases).unwrap();
+    let state = orbit_state(&analytic, &layout, &forces, spin).unwrap();
+    let mut model = CoulombModel::new(system, laws.to_vec()).unwrap();
+    let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
+    let solved = model
+        .solve(&start, spin)
+        .unwrap_or_else(|e| panic!("exact rolling at {spin}: {e}"));
+    (model, solved)
+}
+
+fn black_compliant_window() -> (f64, f64) {
+    let (system, _, _) = common::black_case_a();
+    let model = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let scan = whirl_scan(
+        &model,
+        &WhirlRequest {
+            min_backward_precession: 0.5,
+            max_backward_precession: 2.0,
+            points: 400,
+            phases: vec![0.0],
+        },
+    )
+    .unwrap();
+    let band = scan.scan().unwrap().bands[0];
+    (band.lower.spin, band.upper.spin)
+}
+
+#[test]
+fn black_case_a_exact_whirl_window_is_the_compliant_analytic_window() {
+    // The normal law of configs/black-case-a.toml is linear (exponent 1, k_c = 400), so
+    // the analytic model with the linear spring k = 400 is the same contact on the
+    // steady orbit (δ̇ = 0 there, the damping does not enter the solution): its band
+    // edges (Brent to 1e-12 in W) and the exact model's cone boundaries (Newton to 1e-11
+    // scaled) are the same points, to 1e-9 relative.
+    let (system, laws, _) = common::black_case_a();
+    let (lower, upper) = black_compliant_window();
+    let (mut model, solved) = exact_rolling(&system, &laws, 400.0, 0.025, &[0.0]);
+    let branch = trace_exact_branch(
+        &mut model,
+        &CoulombPoint {
+            labels: vec![CoulombContact::Rolling],
+            unknowns: solved,
+            spin: 0.025,
+        },
+        (0.015, 0.04),
+        3000,
+        &[],
+    )
+    .unwrap();
+    let cone: Vec<_> = branch
+        .transitions
+        .iter()
+        .filter(|t| t.kind == BoundaryKind::StickToSlip)
+        .collect();
+    assert!(cone.len() >= 2, "transitions {:?}", branch.transitions);
+    let rolling_spins: Vec<f64> = branch
+        .points
+        .iter()
+        .filter(|p| p.labels[0] == CoulombContact::Rolling)
+        .map(|p| p.spin)
+        .collect();
+    let lowest = rolling_spins.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+    let highest = rolling_spins.iter().fold(0.0_f64, |a, b| a.max(*b));
+    assert!(
+        ((lowest - lower) / lower).abs() <= 1e-9,
+        "lower edge {lowest} vs compliant {lower}"
+    );
+    assert!(
+        ((highest - upper) / upper).abs() <= 1e-9,
+        "upper edge {highest} vs compliant {upper}"
+    );
+    // The lower edge turns the branch back into slipping (a nonsmooth fold), the upper
+    // one goes on into whip (continuous), as the regularised branch does smoothly.
+    let at = |spin: f64| {
+        cone.iter()
+            .find(|t| ((t.spin - spin) / spin).abs() <= 1e-9)
+            .unwrap_or_else(|| panic!("no transition at {spin}: {:?}", branch.transitions))
+    };
+    assert!(at(upper).continuous, "{:?}", at(upper));
+    assert!(!at(lower).continuous, "{:?}", at(lower));
+}
+
+#[test]
+fn black_case_a_exact_rolling_has_the_exact_kinematics() {
+    // Rolling: the slip row is an equation, so ω = −ΩR/|d| and v = t·ḋ + ΩR = 0 to
+    // Newton's tolerance (1e-11 of the scaled unknowns); 1e-10 relative is a decade above it.
+    let (system, laws, _) = common::black_case_a();
+    for spin in [0.0209, 0.0305] {
+        let (model, solved) = exact_rolling(&system, &laws, 400.0, spin, &[0.0]);
+        let n = model.n_coordinates();
+        let solution = model.describe(&solved, spin);
+        let contact = &solution.contacts[0];
+        let distance = contact.displacement_ratio * 1.0;
+        let expected = -spin * 50.0 / distance;
+        assert!(
+            ((solution.precession - expected) / expected).abs() <= 1e-10,
+            "ω {} vs −ΩR/|d| {expected}",
+            solution.precession
+        );
+        let (_, _, slip) = model.forces(&solved, spin)[0];
+        assert!(slip.abs() <= 1e-10 * spin * 50.0, "slip {slip}");
+        assert!(contact.utilisation <= 1.0, "{contact:?}");
+        assert_eq!(solved.len(), 2 * n + 2);
+    }
+}
+
+#[test]
+fn black_case_a_exact_branches_report_whirl_and_its_edge() {
+    let (system, laws, _) = common::black_case_a();
+    let (_, upper) = black_compliant_window();
+    let request = BranchRequest {
+        spin_range: (0.018, 0.036),
+        precession_range: (0.2, 4.0),
+        precession_points: 400,
+        phase_points: 8,
+        whirl_phases: vec![vec![0.0]],
+        max_points: 3000,
+    };
+    let exact = trace_exact_branches(&system, &laws, &request).unwrap();
+    let report = &exact.report;
+    let whirl_top = report
+        .branches
+        .iter()
+        .flat_map(|b| &b.points)
+        .filter(|p| p.solution.regime() == SolutionRegime::Whirl)
+        .map(|p| p.solution.spin)
+        .fold(0.0_f64, f64::max);
+    assert!(
+        ((whirl_top - upper) / upper).abs() <= 1e-9,
+        "{whirl_top} vs {upper}"
+    );
+}
+
+/// tb-centred's contact law (k_c, α of configs/study/tb-centred.toml) with tanh friction
+/// at a fixed absolute `v_ε` (m/s).
+fn centred_law(stiffness: f64, slip_scale: f64) -> ContactLaw {
+    ContactLaw::new(
+        rub_dynamics::NormalLaw {
+            stiffness,
+            exponent: 1.0,
+            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
+        },
+        rub_dynamics::FrictionLaw::Tanh { slip_scale },
+    )
+    .unwrap()
+}
+
+/// The regularised in-phase whirl's eigenvalues at spin `Ω` and absolute `v_ε`.
+fn regularised_eigenvalues(stiffness: f64, slip_scale: f64, spin: f64) -> Vec<Complex64> {
+    let rotor = common::study_centred_rotor();
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(stiffness, slip_scale); 2];
+    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness }).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0, 0.0]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let solution = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    stability(&mut model, &solution.state, solution.precession, spin)
+        .unwrap()
+        .eigenvalues
+}
+
+fn exact_eigenvalues(stiffness: f64, spin: f64) -> Vec<Complex64> {
+    let rotor = common::study_centred_rotor();
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(stiffness, 1.0); 2];
+    let (model, solved) = exact_rolling(&system, &laws, stiffness, spin, &[0.0, 0.0]);
+    model.stability(&solved, spin).unwrap().eigenvalues
+}
+
+/// The real eigenvalue of least modulus: on tb-centred's in-phase whirl, the relative
+/// contact phase's (cylindrical against conical); every other eigenvalue has
+/// `|λ| > 9` 1/s there (rotor–housing modes, and contact modes far beyond).
+fn phase_eigenvalue(values: &[Complex64]) -> f64 {
+    values
+        .iter()
+        .filter(|v| v.im.abs() <= 1e-9 * v.norm().max(1.0))
+        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .expect("a real eigenvalue")
+        .re
+}
+
+#[test]
+fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
+    for spin in [4.2, 6.0] {
+        let regularised: Vec<f64> = [8e-6, 8e-7, 8e-8]
+            .iter()
+            .map(|&v| phase_eigenvalue(&regularised_eigenvalues(2e7, v, spin)))
+            .collect();
+        // λ(v_ε) = λ₀ + a v_ε + b v_ε² + …: the quadratic through the three points
+        // (v_ε/8e-6 = 1, 0.1, 0.01) extrapolated to 0, and the linear (Richardson) one
+        // through the two smallest, λ₃ − (λ₂ − λ₃)/9. Their difference estimates the
+        // truncation of the cheaper one (the neglected b-term), so it bounds the
+        // quadratic's error with margin 3. The floor 1e-5 1/s is the rounding of the
+        // eigenvalue itself: the phase eigenvalue is ~1e-4 of the others at 4.2 rad/s, the
+        // rolling solutions nearly form a family in the relative phase (both Newton solves
+        // stagnate along it at scaled steps ~3e-7; `CoulombModel::solve`) and `A_c` is
+        // strongly non-normal; measured: |exact − extrapolated| = 4.1e-6 at 4.2 and 7.9e-6
+        // at 6.0 rad/s, against extrapolation differences 1.7e-6 and 1.6e-5.
+        let [l1, l2, l3] = [regularised[0], regularised[1], regularised[2]];
+        let linear = l3 - (l2 - l3) / 9.0;
+        // Lagrange at 0 through x = 1, 0.1, 0.01.
+        let (x1, x2, x3) = (1.0_f64, 0.1_f64, 0.01_f64);
+        let quadratic = l1 * (x2 * x3) / ((x1 - x2) * (x1 - x3))
+            + l2 * (x1 * x3) / ((x2 - x1) * (x2 - x3))
+            + l3 * (x1 * x2) / ((x3 - x1) * (x3 - x2));
+        let tolerance = (3.0 * (quadratic - linear).abs()).max(1e-5);
+        let exact = phase_eigenvalue(&exact_eigenvalues(2e7, spin));
+        assert!(
+            (exact - quadratic).abs() <= tolerance,
+            "Ω = {spin}: exact {exact}, extrapolated {quadratic} (linear {linear}), \
+             regularised {regularised:?}, tolerance {tolerance}"
+        );
+        // The regularised eigenvalue is O(v_ε) (the exact limit is 1e2–1e4 times smaller
+        // than at v_ε = 8e-6) and of the other sign: the in-phase whirl is weakly stable
+        // in the exact limit, unstable at the configured v_ε.
+        assert!(exact < 0.0 && l1 > 100.0 * exact.abs(), "{exact} vs {l1}");
+    }
+}
+
+#[test]
+fn exact_rolling_eigenvalues_tend_to_the_rigid_ones_like_one_over_k_c() {
+    // black-case-a at Ω = 0.025 (inside the window): the rigid-contact constrained
+    // linearisation (rub_steady::rigid) against the exact-friction one at k_c = 4e3, 4e4,
+    // 4e5 (10, 100, 1000 × the config's). The exact model's extra eigenvalues are the
+    // contact's radial modes (|λ| ~ √(k_c/m), far from the rigid ones); the distance of
+    // each rigid eigenvalue to the nearest exact one must fall by ~10 per decade of k_c
+    // (first-order in the compliance 1/k_c): ratios within [5, 20].
+    use rub_steady::{RigidContactModel, RigidKinematics};
+    let (system, _, _) = common::black_case_a();
+    let spin = 0.025;
+    let analytic = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
+    let rigid = RigidContactModel::new(&system).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let solution = rigid
+        .solution(&analytic, &forces, spin, RigidKinematics::Rolling)
+        .unwrap();
+    let rigid_values = rigid.stability(&solution).unwrap().eigenvalues;
+    let errors: Vec<f64> = [4e3, 4e4, 4e5]
+        .iter()
+        .map(|&k| {
+            let laws = vec![common::law(k, 1.0)];
+            let (model, solved) = exact_rolling(&system, &laws, k, spin, &[0.0]);
+            let values = model.stability(&solved, spin).unwrap().eigenvalues;
+            rigid_values
+                .iter()
+                .map(|l| {
+                    values
+                        .iter()
+                        .map(|m| (m - l).norm())
+                        .fold(f64::INFINITY, f64::min)
+                        / l.norm().max(1.0)
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for pair in errors.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!((5.0..=20.0).contains(&ratio), "errors {errors:?}");
+    }
+}

@@ -1,0 +1,13 @@
+//! Every integration test of `rub-steady` in one test binary, one module per file:
+//! one link instead of one per file, and the files' tests share one pool of threads.
+//! `cargo test -p rub-steady --test rub_steady MODULE::` runs one file's tests.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod coulomb;
+mod folds;
+mod parameter;
+mod rigid;
+mod steady;
+mod switching;

@@ -1,0 +1,91 @@
+//! Config errors found only once the model is built: each exits
+//! 2 with the key path, the value and the rule, before any integration, and writes nothing.
+
+use std::path::{Path, PathBuf};
+
+use crate::common;
+use common::rubsim;
+
+fn scratch(name: &str) -> PathBuf {
+    common::scratch("cfgerr", name)
+}
+
+fn black_case_a() -> String {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    std::fs::read_to_string(repo.join("configs/black-case-a.toml")).unwrap()
+}
+
+/// Runs `args` on `config` written as `case.toml` in a fresh directory; asserts exit 2,
+/// that stderr holds `expected`, and that no output file was written.
+fn refused(name: &str, command: &str, config: &str, expected: &str) {
+    let dir = scratch(name);
+    std::fs::write(dir.join("case.toml"), config).unwrap();
+    let out = rubsim(&[command, "case.toml", "-o", "out.h5"], &dir);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(expected),
+        "expected `{expected}` in:\n{stderr}"
+    );
+    assert!(!dir.join("out.h5").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The pinned/free modes of case A are at 1 rad/s and above: a cut-off of 1e-3 rad/s
+/// keeps nothing. Before: exit 1 (`modes`) or a message without the key (`simulate`).
+#[test]
+fn a_reduction_cut_off_below_every_mode_is_a_config_error() {
+    let config = black_case_a().replace(
+        "modes_per_direction = 2",
+        "modes_per_direction = 2\nreduction_cutoff_rad_per_s = 1e-3",
+    );
+    assert_ne!(config, black_case_a());
+    refused(
+        "cutoff-modes",
+        "modes",
+        &config,
+        "modes.reduction_cutoff_rad_per_s = 1e-3: is below every mode of the model (the lowest is 1 rad/s)",
+    );
+    let config = black_case_a().replace(
+        "sample_interval_s = 0.05",
+        "sample_interval_s = 0.05\nreduction_cutoff_rad_per_s = 1e-3",
+    );
+    assert_ne!(config, black_case_a());
+    refused(
+        "cutoff-simulate",
+        "simulate",
+        &config,
+        "simulate.reduction_cutoff_rad_per_s = 1e-3: is below every mode of the model",
+    );
+}
+
+/// A record window of 0.5 s at 0.05 s holds 11 samples. Before: `sweep: record_window =
+/// 0.5 s holds 11 samples ...` without the key.
+#[test]
+fn a_sweep_record_window_with_too_few_samples_names_its_key() {
+    let config = black_case_a().replace("record_window_s = 50.0", "record_window_s = 0.5");
+    assert_ne!(config, black_case_a());
+    refused(
+        "record-window",
+        "sweep",
+        &config,
+        "sweep.record_window_s = 0.5: holds 11 samples at sample_interval_s = 0.05 s; at least 16 are needed",
+    );
+}
+
+/// Before: `sweep: grid point 2: contacts[0].friction_coefficient = -0.1: must be >= 0`,
+/// with neither the file nor the grid axis.
+#[test]
+fn a_bad_grid_value_cites_the_file_and_the_grid_axis() {
+    let config = black_case_a().replace(
+        "\"contacts[*].friction_coefficient\" = [0.2, 0.3, 0.4]",
+        "\"contacts[*].friction_coefficient\" = [0.2, 0.3, -0.1]",
+    );
+    assert_ne!(config, black_case_a());
+    refused(
+        "grid",
+        "sweep",
+        &config,
+        "case.toml: sweep: grid point 2: sweep.grid.\"contacts[*].friction_coefficient\"[2] = -0.1: contacts[0].friction_coefficient = -0.1: must be >= 0",
+    );
+}

@@ -1,0 +1,137 @@
+//! Damaged and crafted map files are refused with exit 2, never crashed on (no signal
+//! death, no panic) and never read as other numbers: a bit flipped at every 1 KiB of a
+//! small map, given to `merge`, `sweep --resume` and `branches --sweep`; a map without
+//! contacts given to the same readers.
+
+use std::path::Path;
+use std::process::Output;
+
+use rub_io::sweep::{read_map, write_map};
+
+use crate::common;
+
+use common::{rubsim, small_config};
+
+/// One μ: two sweeps (up, down).
+const ONE_MU: &str = "\"contacts[*].friction_coefficient\" = [0.3]";
+
+fn text(out: &Output) -> String {
+    format!(
+        "status {:?}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The three readers of a map, on `map` (a file name in `dir`).
+fn readers<'a>(config: &'a str, map: &'a str) -> [Vec<&'a str>; 3] {
+    [
+        vec!["merge", map, "-o", "merged.h5", "--no-figure", "--force"],
+        vec![
+            "sweep",
+            config,
+            "-o",
+            map,
+            "--resume",
+            "--quiet",
+            "--no-figure",
+            "--threads",
+            "1",
+        ],
+        vec![
+            "branches",
+            config,
+            "--sweep",
+            map,
+            "-o",
+            "branches.h5",
+            "--force",
+        ],
+    ]
+}
+
+/// Exit 2 with `expected` in the message; a signal death or a panic fails the test.
+fn refused(out: &Output, expected: &str, what: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{what}: {}", text(out));
+    assert_eq!(out.status.code(), Some(2), "{what}: {}", text(out));
+    assert!(stderr.contains(expected), "{what}: {}", text(out));
+}
+
+fn small_map(dir: &Path) -> std::path::PathBuf {
+    let config = small_config(dir, ONE_MU);
+    let out = rubsim(
+        &[
+            "sweep",
+            config.to_str().unwrap(),
+            "-o",
+            "map.h5",
+            "--quiet",
+            "--no-figure",
+            "--threads",
+            "1",
+        ],
+        dir,
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    config
+}
+
+#[test]
+fn a_bit_flipped_at_every_kib_of_a_map_is_refused_by_every_reader() {
+    let dir = common::scratch("damaged", "flips");
+    let config = small_map(&dir);
+    let config = config.to_str().unwrap();
+    let sound = std::fs::read(dir.join("map.h5")).unwrap();
+    // The sound map is read by every reader (branches draws it beside its branches).
+    for args in readers(config, "map.h5") {
+        let out = rubsim(&args, &dir);
+        assert!(out.status.success(), "{args:?}: {}", text(&out));
+    }
+    let mut flips = 0;
+    for (k, offset) in (0..sound.len()).step_by(1024).enumerate() {
+        let mut damaged = sound.clone();
+        // The bit cycles so every bit position of a byte is tried across the file.
+        damaged[offset] ^= 1 << (k % 8);
+        for args in readers(config, "damaged.h5") {
+            // Written again for each reader: none may have changed it, but a resumed
+            // map that was accepted would have been rewritten.
+            std::fs::write(dir.join("damaged.h5"), &damaged).unwrap();
+            let out = rubsim(&args, &dir);
+            refused(
+                &out,
+                "damaged",
+                &format!("byte {offset} bit {} {}", k % 8, args[0]),
+            );
+            assert_eq!(
+                std::fs::read(dir.join("damaged.h5")).unwrap(),
+                damaged,
+                "{} changed the refused file",
+                args[0]
+            );
+        }
+        flips += 1;
+    }
+    assert!(flips >= 16, "the map is {} bytes", sound.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A map without contacts (the readers indexed contact 0 and panicked) is refused by
+/// every reader with exit 2; the other crafted sizes are refused by the same check
+/// (`crates/rub-io/tests/rub_io/crafted_maps.rs`).
+#[test]
+fn a_map_without_contacts_is_refused_by_every_reader() {
+    let dir = common::scratch("damaged", "crafted");
+    let config = small_map(&dir);
+    let config = config.to_str().unwrap();
+    let mut map = read_map(&dir.join("map.h5")).unwrap();
+    map.header.contact_names.clear();
+    write_map(&dir.join("written.h5"), &map).unwrap();
+    // A copy: libhdf5 in this process may still hold its lock on the written inode.
+    std::fs::copy(dir.join("written.h5"), dir.join("crafted.h5")).unwrap();
+    for args in readers(config, "crafted.h5") {
+        let out = rubsim(&args, &dir);
+        refused(&out, "contact_names holds 0 names", args[0]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The slow tests, marked `#[ignore]` so that the README's test command (scripts/test.sh)
+# stays short: the golden sweep of the main job (crates/rubsim/tests/rubsim/golden.rs) and
+# rub-sweep's black-case-a map (crates/rub-sweep/tests/rub_sweep/black_case_a.rs). .ci/run
+# runs this after scripts/test.sh, so CI still runs every test; run it by hand before a
+# change that moves numbers. `--workspace` resolves features as scripts/test.sh does, so
+# after it this reuses its build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Every `#[ignore]` test of the workspace is a slow test, and `--ignored` runs exactly
+# those (scripts/test.sh lists them as "ignored"); `--tests` leaves the doc-tests out.
+cargo test --workspace --locked --tests -- --ignored
