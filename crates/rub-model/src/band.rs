@@ -15,7 +15,7 @@
 //! Storage is column-major with a fixed offset: entry `(i, j)` at `j·h + (i − j + lower +
 //! upper)`, `h = 2·lower + upper + 1`, for `j − lower − upper ≤ i ≤ j + lower`. Nothing
 //! allocates after [`BandMatrix::new`]. Tested against the dense LU on random banded
-//! matrices (`tests/band.rs`). No IO.
+//! matrices (`tests/rub_model/band.rs`). No IO.
 
 use crate::lu::ZeroPivot;
 

@@ -11,7 +11,7 @@
 //! order are the same for every size, so the results are too.
 //!
 //! Tested against nalgebra's LU on random real and complex matrices of size 1–50
-//! (`tests/lu.rs`).
+//! (`tests/rub_model/lu.rs`).
 
 use num_complex::Complex64;
 

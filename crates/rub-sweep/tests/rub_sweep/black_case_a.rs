@@ -203,7 +203,7 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         .iter()
         .map(|r| r.speeds.iter().filter(|s| s.stationary).count())
         .collect();
-    // Exact: the map is deterministic whatever the thread count (tests/map.rs).
+    // Exact: the map is deterministic whatever the thread count (tests/rub_sweep/map.rs).
     assert_eq!(steps, vec![2_624_609, 2_826_989], "DOPRI steps (up, down)");
     // Every speed passes the stationarity test in distribution (run.rs, MODULATION_SHARE),
     // the modulated whip far above the edge too (the mean-only test left it at the limit),

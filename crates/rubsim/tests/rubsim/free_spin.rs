@@ -1,7 +1,7 @@
 //! `[spin]` through the binary (physics.md §6): a free-spin anemometer run reports its
 //! energy balance, a `[spin] mode = "prescribed"` section changes no number, and a
 //! stepped sweep refuses a free spin with exit 2 (`[sweep] mode = "transient"` runs it:
-//! `tests/transient_sweep.rs`).
+//! `tests/rubsim/transient_sweep.rs`).
 
 use crate::common;
 
