@@ -3,10 +3,10 @@
 # virtualenv under target/ (created once; maturin, numpy, h5py, pytest, mypy and xarray
 # installed once), then runs python/tests with pytest against the CLI binary of this checkout.
 #
-# The extension is built with maturin's default *dev* profile, which python/Cargo.toml
-# sets to the workspace's *test* settings (everything at opt-level 2, dependencies without
-# debuginfo, our crates with line tables), into the workspace's target/, so the crates
-# already compiled by `cargo test` are reused where their features agree. Floating-point results do not depend on the optimisation level (no
+# The extension is built with maturin's default *dev* profile (python/Cargo.toml:
+# dependencies at opt-level 2 without debuginfo, as in the workspace's dev and test
+# profiles) into the workspace's target/, so the dependencies already compiled by
+# `cargo test` are reused where their features agree. Floating-point results do not depend on the optimisation level (no
 # fast-math, no FMA contraction in Rust), and the tests check it: every array returned
 # equals the debug CLI's file bit for bit.
 #
