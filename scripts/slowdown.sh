@@ -12,6 +12,7 @@
 # whether the orbit each run settles on is a stable steady branch at its settled speed
 # (column "steady branch"). Writes slowdown-out/summary.md and slowdown-out/slowdown.png
 # (copied to docs/figures/study/ unless COPY_FIGURES=0).
+# SUMMARY_ONLY=1 rewrites summary.md and the figure from the outputs already in OUT.
 # Environment: WINDS (m/s list), VARIANTS (default "rub conical side both", below),
 # INERTIA_SCALE (default 0.1, see below), JOBS (default 2), CARGO_TARGET_DIR, RUBSIM (a
 # built binary: skips the build).
@@ -46,7 +47,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TARGET="${CARGO_TARGET_DIR:-$ROOT/target}"
 cd "$ROOT"
 
-if [ -e "$OUT" ] && [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
+if [ "${SUMMARY_ONLY:-0}" != 1 ] && [ -e "$OUT" ] && [ -n "$(ls -A "$OUT" 2>/dev/null)" ]; then
     echo "slowdown.sh: $OUT exists and is not empty; give a new folder" >&2
     exit 2
 fi
@@ -56,6 +57,7 @@ python3 -c 'import matplotlib, numpy' 2>/dev/null || {
     exit 2
 }
 start=$(date +%s)
+if [ "${SUMMARY_ONLY:-0}" != 1 ]; then
 if [ -z "${RUBSIM:-}" ]; then
     CARGO_TARGET_DIR="$TARGET" cargo build --release -p rubsim
     RUBSIM="$TARGET/release/rubsim"
@@ -115,6 +117,7 @@ PY
 
 for v in $WINDS; do for k in $VARIANTS; do echo "v$v-$k"; done; done | xargs -P "$JOBS" -I{} sh -c \
     "'$RUBSIM' simulate '$OUT/{}.toml' -o '$OUT/{}.h5' --json --no-figure > '$OUT/{}.json' 2> '$OUT/{}.err' || echo '{} failed' >> '$OUT/failed.txt'"
+fi
 
 python3 - "$OUT" "$VARIANTS" $WINDS <<'PY'
 import json, math, sys
@@ -143,25 +146,31 @@ def phase_class(deg):
     return "cyl" if d < 30 else ("con" if d > 150 else None)
 
 
+def branch_class(b):
+    """"cyl" or "con" from a branch's range of relative contact phase (degrees, (−180, 180]:
+    a conical branch's range reaches ±180)."""
+    ranges = b.get("phase_range_deg") or []
+    if not ranges:
+        return None
+    reach = max(abs(ranges[0][0]), abs(ranges[0][1]))
+    return "cyl" if reach < 30 else ("con" if reach > 150 else None)
+
+
 def steady_branch(spin, phase):
-    """Whether a stable steady whirl branch of the run's phase class covers its settled speed
-    (prescribed-spin branches of the same model in the exact limit)."""
+    """Whether the run's settled speed lies on a stable steady whirl branch of its phase
+    class (prescribed-spin branches of the same model in the exact limit): "stable",
+    "unstable", or "not traced" when no branch of that class was traced at that speed."""
     if branches is None:
         return "not traced"
-    lo_range, hi_range = branches["spin_range_rad_per_s"]
-    if not lo_range <= spin <= hi_range:
-        return "outside the traced range"
     want = phase_class(phase)
     if want is None:
         return "no circular branch"
+    covering = {i for i, b in enumerate(branches["branches"])
+                if branch_class(b) == want and b["spin_min_rad_per_s"] <= spin <= b["spin_max_rad_per_s"]}
+    if not covering:
+        return "not traced"
     for seg in branches["stable_segments"]:
-        b = branches["branches"][seg["branch"]]
-        ranges = b.get("phase_range_deg") or []
-        if not ranges:
-            continue
-        lo, hi = ranges[0]
-        got = phase_class(0.5 * (lo + hi))
-        if got == want and seg["spin_min_rad_per_s"] <= spin <= seg["spin_max_rad_per_s"] \
+        if seg["branch"] in covering and seg["spin_min_rad_per_s"] <= spin <= seg["spin_max_rad_per_s"] \
                 and any("whirl" in x or "rolling" in x for x in seg["regimes"]):
             return "stable"
     return "unstable"
@@ -223,10 +232,15 @@ for variant in variants:
         if bad:
             ax.plot([row["v"] for row in bad], [row["loss"] for row in bad], "o", ms=11,
                     mfc="none", mec="k")
+        untraced = [row for row in sel if row["branch"] == "not traced"]
+        if untraced:
+            ax.plot([row["v"] for row in untraced], [row["loss"] for row in untraced], "x",
+                    ms=9, color="k")
 est = sorted({(row["v"], row["side_estimate"]) for row in good if row["variant"] == "side"})
 if est:
     ax.plot([e[0] for e in est], [e[1] for e in est], "k:", label="side load alone, sliding, no whirl: μRF/|∂T/∂Ω|")
 ax.plot([], [], "o", ms=11, mfc="none", mec="k", label="settled on a branch the linearisation calls unstable")
+ax.plot([], [], "x", ms=9, color="k", label="no steady branch of its phase traced there")
 ax.axhspan(-3.0, -1.5, color="0.85", label="field reports −1.5 … −3 %")
 ax.axhline(-6.5, color="0.5", ls="--", lw=0.8, label="field worst −6.5 %")
 ax.axhline(0.0, color="k", lw=0.5)
@@ -238,7 +252,9 @@ fig.tight_layout()
 fig.savefig(f"{out}/slowdown.png", dpi=110)
 PY
 end=$(date +%s)
-echo "slowdown.sh: $((end - start)) s wall" | tee "$OUT/timing.txt"
+if [ "${SUMMARY_ONLY:-0}" != 1 ]; then
+    echo "slowdown.sh: $((end - start)) s wall" | tee "$OUT/timing.txt"
+fi
 cat "$OUT/summary.md"
 if [ "${COPY_FIGURES:-1}" != 0 ]; then
     mkdir -p docs/figures/study

@@ -462,15 +462,20 @@ def slowdown_field_figure(out):
             ("both", "^--", "C2", "rub whirl and side load, cylindrical start")):
         sel = [r for r in good if r["variant"] == variant]
         ax.plot([r["v"] for r in sel], [r["loss"] for r in sel], style, color=colour, label=label)
-        bad = [r for r in sel if r["branch"] != "stable"]
+        bad = [r for r in sel if r["branch"] == "unstable"]
         if bad:
             ax.plot([r["v"] for r in bad], [r["loss"] for r in bad], "o", ms=12, mfc="none",
                     mec="k")
+        untraced = [r for r in sel if r["branch"] == "not traced"]
+        if untraced:
+            ax.plot([r["v"] for r in untraced], [r["loss"] for r in untraced], "x", ms=10,
+                    color="k")
     est = sorted({(r["v"], r["side_estimate"]) for r in good if r["variant"] == "side"})
     ax.plot([e[0] for e in est], [e[1] for e in est], "s:", color="C1",
             label="side load alone, shaft sliding: μRF/|∂T/∂Ω|")
     ax.plot([], [], "o", ms=12, mfc="none", mec="k",
-            label="not on a stable steady branch (unstable or outside 2–40 rad/s)")
+            label="settled on a branch the linearisation calls unstable")
+    ax.plot([], [], "x", ms=10, color="k", label="no steady branch of its phase traced there")
     ax.axhspan(-3.0, -1.5, color="0.85", label="field reports −1.5 … −3 %")
     ax.axhline(-6.5, color="0.5", ls="--", lw=0.8, label="field worst −6.5 %")
     ax.axhline(0.0, color="k", lw=0.5)
