@@ -107,19 +107,31 @@ def aligned(ph, grid, direction, speeds):
 ROLLING_SHARE = 0.99
 
 
+def contact_rolls(sp, c):
+    """Contact c rolls: labelled rolling, or slipping with a rolling share of at least
+    ROLLING_SHARE (the stick-slip records' switching samples)."""
+    st = sp["contact_states"][c]
+    rf = (sp.get("rolling_fraction") or [0.0] * (c + 1))[c]
+    return st == "rolling" or (st.startswith("slipping") and rf is not None and rf >= ROLLING_SHARE)
+
+
 def rolls(sp):
-    return bool(sp.get("rolling_fraction")) and min(sp["rolling_fraction"]) >= ROLLING_SHARE
-
-
-def regime(sp):
-    """The sweep's regime, or whirl where every contact rolls by the rolling share."""
-    return "whirl" if rolls(sp) else sp["regime"]
+    return all(contact_rolls(sp, c) for c in range(len(sp["contact_states"])))
 
 
 def states(sp):
-    if rolls(sp):
-        return ["rolling"] * len(sp["contact_states"])
-    return sp["contact_states"]
+    return ["rolling" if contact_rolls(sp, c) else st for c, st in enumerate(sp["contact_states"])]
+
+
+def regime(sp):
+    """The sweep's regime with the contacts read by the rolling share (physics.md §4 names)."""
+    st = states(sp)
+    if all(x == "rolling" for x in st):
+        return "whirl"
+    if any(x == "rolling" for x in st) and sp["regime"] in ("whip", "modulated whip", "mixed",
+                                                          "single-contact whirl"):
+        return "single-contact whirl" if all(x in ("rolling", "open") for x in st) else "mixed"
+    return sp["regime"]
 
 
 def share_jumps(speeds):
@@ -166,7 +178,7 @@ def runs(speeds, ph):
         if k0[2]:
             text += f" {k0[2]}"
         if k0[0] in ("whip", "mixed", "modulated whip") and w:
-            text += " |ω| " + "/".join(f"{x:.0f}" for x in w)
+            text += " \\|ω\\| " + "/".join(f"{x:.0f}" for x in w)
         if k0[3]:
             text += " **two precessions**"
         if k0[4]:
@@ -236,9 +248,12 @@ def flagged(speeds):
     for d in ("up", "down"):
         sp_d = [sp["spin_rad_per_s"] for sp in fl if sp["direction"] == d]
         if sp_d:
-            where.append(f"{d} {min(sp_d):g}–{max(sp_d):g}")
+            where.append(f"{d} {min(sp_d):g}" + (f"–{max(sp_d):g}" if max(sp_d) > min(sp_d) else ""))
     txt = f"{len(fl)} ({', '.join(where)}"
-    return txt + (f"; growth {min(grow):.2g}–{max(grow):.2g} 1/s)" if grow else ")")
+    if not grow:
+        return txt + ")"
+    span = f"{min(grow):.2g}" + (f"–{max(grow):.2g}" if max(grow) > min(grow) else "")
+    return txt + f"; growth {span} 1/s)"
 
 
 def at_v_eps(out, case):
@@ -355,11 +370,16 @@ def ck_table(out):
         cells = []
         both = 0
         for c in (0, 1):
-            sel = [sp for sp in grid["speeds"] if sp["rolling_fraction"][c] >= ROLLING_SHARE]
+            sel = [sp for sp in grid["speeds"] if contact_rolls(sp, c)]
             if sel:
                 ratio = [abs(sp["precession_rad_per_s"][c]) / (sp["spin_rad_per_s"] * rc[c]) for sp in sel]
+                where = []
+                for d in ("up", "down"):
+                    sd = [sp["spin_rad_per_s"] for sp in sel if sp["direction"] == d]
+                    if sd:
+                        where.append(f"{d} {min(sd):g}–{max(sd):g}")
                 cells.append(f"bushing {c + 1} rolls at {len(sel)} speeds "
-                             f"({', '.join(sorted({sp['direction'] for sp in sel}))}), "
+                             f"({', '.join(where)}), "
                              f"\\|ω\\|/(ΩR/C{c + 1}) = {min(ratio):.4f}–{max(ratio):.4f}")
             else:
                 cells.append(f"bushing {c + 1} rolls at no speed")
@@ -400,8 +420,12 @@ def mu_table(out):
     lines = ["| μ | theory in-phase / out-of-phase edge, compliant (rad/s) | jump-up | jump-down | hysteresis | whip \\|ω\\| after the jump-up | speeds on an unstable branch |",
              "|---|---|---|---|---|---|---|"]
     for grid in s["grid"]:
-        win = {k: v for k, v in grid.get("analytic_compliant_whirl_windows_rad_per_s", [])}
-        edges = " / ".join(f"{v[1]:.4g}" for k, v in sorted(win.items()) if k in ("in_phase", "out_of_phase")) or "—"
+        # The upper edge of each case's lowest window (the window the sweep starts in).
+        win = {}
+        for k, v in grid.get("analytic_compliant_whirl_windows_rad_per_s", []):
+            if k not in win or v[0] < win[k][0]:
+                win[k] = v
+        edges = " / ".join(f"{win[k][1]:.4g}" for k in ("in phase", "out of phase") if k in win) or "—"
         w = after_jump_whip(grid)
         ju, jd, hy = share_jumps(grid["speeds"])
         lines.append(f"| {grid['axis_values'][0]:g} | {edges} | {g(ju)} | "
