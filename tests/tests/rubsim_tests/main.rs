@@ -8,3 +8,4 @@ mod configs;
 mod physics_refs;
 mod reduction;
 mod ross_import;
+mod study_page;
