@@ -774,18 +774,65 @@ pub fn trace_branches(
     let mut branches: Vec<Branch> = Vec::new();
     let mut failed_seeds = Vec::new();
     for (seed, forces, spin) in seeds(&analytic, request)? {
-        let start = orbit_state(&analytic, &model, &forces, spin)?;
-        let solution = match solve_steady(&mut model, &start, -forces.backward_precession, spin) {
+        let solve = |model: &mut SteadyModel,
+                     forces: &ContactForces,
+                     spin: f64|
+         -> std::result::Result<SteadySolution, String> {
+            let start = orbit_state(&analytic, model, forces, spin).map_err(|e| e.to_string())?;
+            let solution = solve_steady(model, &start, -forces.backward_precession, spin)
+                .map_err(|e| e.to_string())?;
+            if solution.contacts.iter().any(|c| c.normal_force <= 0.0) {
+                return Err("the compliant solution lifts off".into());
+            }
+            Ok(solution)
+        };
+        let solution = match solve(&mut model, &forces, spin) {
             Ok(solution) => solution,
+            // Contacts pressed unequally at the phase case (an off-centre rotor): the
+            // regularised whirl lies near the exact limit's relative phase, not at 0 or π
+            // (docs/analytic.md, "Unequally pressed contacts"); start again from there.
             Err(error) => {
-                failed_seeds.push((seed, error.to_string()));
-                continue;
+                // The regularised phase lies between the exact limit's and the phase
+                // case's (creep carries part of the unequal loading): starts at quarters
+                // of the way from the first to the second, at the seed spin and at 0.9
+                // and 0.8 of it (lower in the band, where the creep is smaller).
+                let mut retry = None;
+                for spin in [spin, 0.9 * spin, 0.8 * spin] {
+                    if !matches!(seed, Seed::Whirl { .. }) || retry.is_some() {
+                        break;
+                    }
+                    let Ok(forces) = rolling_forces(&analytic, spin, &forces.phases) else {
+                        continue;
+                    };
+                    let exact = crate::coulomb::exact_whirl_phases(
+                        system, laws, &analytic, &model, &forces, spin,
+                    );
+                    retry = exact.and_then(|exact| {
+                        [0.0, 0.25, 0.5, 0.75].iter().find_map(|&fraction| {
+                            let phases: Vec<f64> = exact
+                                .iter()
+                                .zip(&forces.phases)
+                                .map(|(&e, &case)| {
+                                    let turn = (case - e + std::f64::consts::PI)
+                                        .rem_euclid(2.0 * std::f64::consts::PI)
+                                        - std::f64::consts::PI;
+                                    e + fraction * turn
+                                })
+                                .collect();
+                            let moved = rolling_forces(&analytic, spin, &phases).ok()?;
+                            solve(&mut model, &moved, spin).ok()
+                        })
+                    });
+                }
+                match retry {
+                    Some(solution) => solution,
+                    None => {
+                        failed_seeds.push((seed, error));
+                        continue;
+                    }
+                }
             }
         };
-        if solution.contacts.iter().any(|c| c.normal_force <= 0.0) {
-            failed_seeds.push((seed, "the compliant solution lifts off".into()));
-            continue;
-        }
         if branches.iter().any(|branch| on_branch(branch, &solution)) {
             continue;
         }

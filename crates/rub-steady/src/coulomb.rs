@@ -44,7 +44,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
-use rub_analytic::RubModel;
+use rub_analytic::{ContactForces, RubModel};
 use rub_dynamics::{
     evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
 };
@@ -1209,6 +1209,72 @@ impl CoulombBranch {
     }
 }
 
+/// Relative spread of `|d_j|/R_j` below which the contacts of a whirl seed count as
+/// equally pressed (all rolling): far above the analytic solver's rounding (1e-15 of
+/// `C`), far below the spread of an off-centre rotor (1e-4 and more on tb-three-quarter).
+const EQUAL_PENETRATION: f64 = 1e-9;
+
+/// The exact-limit labels of a whirl seed with contact forces `forces` (radii `radii`):
+/// rolling needs `ω = −ΩR_j/|d_j|` at every rolling contact, so with unequal `|d_j|/R_j`
+/// only the contacts at the largest ratio roll (they set `ω`) and the others slip
+/// forward, `v_j = ΩR_j(1 − (|d_j|/R_j)/(|d_r|/R_r)) > 0`. Equal ratios (a symmetric
+/// rotor, one contact): every contact rolling.
+pub(crate) fn mixed_whirl_labels(forces: &ContactForces, radii: &[f64]) -> Vec<CoulombContact> {
+    let ratios: Vec<f64> = forces
+        .displacement_magnitude
+        .iter()
+        .zip(radii)
+        .map(|(d, r)| d / r)
+        .collect();
+    let largest = ratios.iter().fold(f64::MIN_POSITIVE, |a, b| a.max(*b));
+    ratios
+        .iter()
+        .map(|ratio| {
+            if largest - ratio <= EQUAL_PENETRATION * largest {
+                CoulombContact::Rolling
+            } else {
+                CoulombContact::Slipping { direction: 1.0 }
+            }
+        })
+        .collect()
+}
+
+/// The relative contact phases (rad, `φ_1 = 0`) of the exact-limit whirl through a whirl
+/// seed (`forces` of `analytic` at spin `Ω`, state layout of `layout`) whose contacts are
+/// unequally pressed: the mixed solution of [`mixed_whirl_labels`], solved and admissible.
+/// `None` when the seed's contacts are equally pressed or the solve fails. Its phases are
+/// the `v_ε → 0` limit of a regularised whirl's, a start where the analytic phase case
+/// (0 or π) is far from the branch.
+pub(crate) fn exact_whirl_phases(
+    system: &System,
+    laws: &[ContactLaw],
+    analytic: &RubModel,
+    layout: &SteadyModel,
+    forces: &ContactForces,
+    spin: f64,
+) -> Option<Vec<f64>> {
+    let mut model = CoulombModel::new(system, laws.to_vec()).ok()?;
+    let labels = mixed_whirl_labels(forces, &model.radii);
+    if labels.iter().all(|l| *l == CoulombContact::Rolling) {
+        return None;
+    }
+    model.set_labels(labels).ok()?;
+    let state = orbit_state(analytic, layout, forces, spin).ok()?;
+    let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
+    let solved = model.solve(&start, spin).ok()?;
+    if !model.admissible(&solved, spin) {
+        return None;
+    }
+    Some(
+        model
+            .describe(&solved, spin)
+            .contacts
+            .iter()
+            .map(|c| c.phase)
+            .collect(),
+    )
+}
+
 /// Every exact-friction branch of a request, as a [`BranchReport`], with each branch's
 /// label changes.
 #[derive(Debug, Clone, PartialEq)]
@@ -1272,25 +1338,43 @@ pub fn trace_exact_branches(
             // The analytic seeds are whirl bands and whip roots only.
             Seed::BranchPoint { .. } => continue,
         };
-        model.set_labels(labels.clone())?;
         let state = orbit_state(&analytic, &layout, &forces, spin)?;
-        // The start's friction forces turned with the state into the phase condition's
-        // frame are the analytic ones (they are scalars along each contact's own frame).
-        let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
-        let solved = match model.solve(&start, spin) {
-            Ok(solved) => solved,
+        // A whirl seed whose rolling contacts sit at unequal `|d_j|/R_j` has no solution
+        // with every contact rolling (each would need its own precession `−ΩR_j/|d_j|`):
+        // the contacts below the largest ratio slip forward (`mixed_whirl_labels`).
+        let mut attempts = vec![labels];
+        if matches!(seed, Seed::Whirl { .. }) {
+            let mixed = mixed_whirl_labels(&forces, &model.radii);
+            if mixed != attempts[0] {
+                attempts.push(mixed);
+            }
+        }
+        let mut outcome = Err(String::new());
+        for attempt in attempts {
+            model.set_labels(attempt.clone())?;
+            // The start's friction forces turned with the state into the phase condition's
+            // frame are the analytic ones (they are scalars along each contact's own frame).
+            let start = model.unknowns(&state, -forces.backward_precession, &forces.friction_force);
+            match model.solve(&start, spin) {
+                Ok(solved) if model.admissible(&solved, spin) => {
+                    outcome = Ok((attempt, solved));
+                    break;
+                }
+                Ok(_) => {
+                    outcome =
+                        Err("the exact-friction solution at the seed is not admissible".into())
+                }
+                Err(error) => outcome = Err(error.to_string()),
+            }
+        }
+        let (labels, solved) = match outcome {
+            Ok(found) => found,
             Err(error) => {
-                failed_seeds.push((seed, error.to_string()));
+                failed_seeds.push((seed, error));
                 continue;
             }
         };
-        if !model.admissible(&solved, spin) {
-            failed_seeds.push((
-                seed,
-                "the exact-friction solution at the seed is not admissible".into(),
-            ));
-            continue;
-        }
+        model.set_labels(labels.clone())?;
         let solution = model.describe(&solved, spin);
         if branches
             .iter()

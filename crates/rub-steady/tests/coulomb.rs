@@ -289,3 +289,109 @@ fn exact_rolling_eigenvalues_tend_to_the_rigid_ones_like_one_over_k_c() {
         assert!((5.0..=20.0).contains(&ratio), "errors {errors:?}");
     }
 }
+
+/// `configs/study/tb-three-quarter.toml`: the study rotor with its CG at 0.03 m, so the
+/// bushing at 0.04 m carries 2–13 times the load of the one at 0.
+fn three_quarter() -> System {
+    let mut rotor = common::study_centred_rotor();
+    rotor.rotor_cg_station = 0.03;
+    rotor.system().unwrap()
+}
+
+/// The phase φ₂ in (−10°, 0) where contact 1's `F/N` reaches `−μ` on the linearly
+/// compliant analytic rolling family at spin `Ω` (bisection, 60 halvings).
+fn cone_edge_phase(analytic: &RubModel, spin: f64, mu: f64) -> f64 {
+    let g = |phi: f64| {
+        let f = rolling_forces(analytic, spin, &[0.0, phi]).unwrap();
+        f.friction_force[0] / f.normal_force[0] + mu
+    };
+    let (mut a, mut b) = (-10f64.to_radians(), 0.0);
+    assert!(g(a) * g(b) < 0.0);
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if g(m) * g(a) <= 0.0 {
+            b = m;
+        } else {
+            a = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+#[test]
+fn three_quarter_exact_whirl_is_mixed_at_the_cone_edge() {
+    // Rolling at both bushings needs |d_1| = |d_2| (equal R), i.e. N_1 = N_2, which no
+    // relative phase of the rolling family gives on this rotor: the exact-limit lower band
+    // has bushing 1 slipping forward on its cone edge and bushing 2 rolling.
+    let system = three_quarter();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    let request = BranchRequest::for_system(&system, (4.0, 7.5), None, 400, 24).unwrap();
+    let exact = trace_exact_branches(&system, &laws, &request).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
+    let near = |spin: f64| {
+        exact
+            .report
+            .branches
+            .iter()
+            .flat_map(|b| b.points.iter())
+            .filter(|p| p.solution.contacts[1].phase.abs() < 10f64.to_radians())
+            .min_by(|a, b| {
+                (a.solution.spin - spin)
+                    .abs()
+                    .total_cmp(&(b.solution.spin - spin).abs())
+            })
+            .expect("a near-in-phase exact whirl point")
+            .solution
+            .clone()
+    };
+    for spin in [4.5, 5.0, 6.0] {
+        let s = near(spin);
+        assert!((s.spin - spin).abs() < 0.05, "{} vs {spin}", s.spin);
+        let [c1, c2] = [&s.contacts[0], &s.contacts[1]];
+        assert_eq!(c1.regime, rub_steady::ContactRegime::Slipping);
+        assert_eq!(c2.regime, rub_steady::ContactRegime::Rolling);
+        // Kinematics: ω = −ΩR/|d_2| (rolling) and v_1 = ω|d_1| + ΩR (slip) to rounding.
+        let (r, c) = (2.0e-3, 25.0e-6);
+        let rolling = -s.spin * r / (c2.displacement_ratio * c);
+        assert!((s.precession - rolling).abs() <= 1e-12 * rolling.abs());
+        let slip = s.precession * c1.displacement_ratio * c + s.spin * r;
+        assert!((c1.slip_velocity - slip).abs() <= 1e-9 * s.spin * r);
+        assert!(slip > 0.0 && (c1.utilisation - 1.0).abs() <= 1e-9);
+        // Independent: the phase where the compliant analytic family reaches the cone at
+        // bushing 1. The analytic family precesses with bushing 1 rolling, so it differs
+        // by the slip ratio v_1/ΩR (≤ 1.4e-3 here) in ω; measured 2e-4 rad at 6.0 rad/s,
+        // tolerance 1e-3 rad.
+        let edge = cone_edge_phase(&analytic, s.spin, 0.2);
+        assert!(
+            (c2.phase - edge).abs() <= 1e-3,
+            "Ω = {}: phase {} vs cone edge {edge}",
+            s.spin,
+            c2.phase
+        );
+    }
+}
+
+#[test]
+fn three_quarter_regularised_branches_hold_the_conical_whirl_the_sweep_lands_on() {
+    // At the configured v_ε the in-phase seed's branch (φ₂ ≈ −2°) is unstable (a real
+    // eigenvalue of the relative phase), and the out-of-phase seed used to fail (the
+    // compliant start at exactly π lifts off). The simulation settles at φ₂ 167–180°
+    // (docs/study.md): the regularised report must hold a stable whirl there.
+    let system = three_quarter();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    let request = BranchRequest::for_system(&system, (4.0, 7.5), None, 400, 24).unwrap();
+    let report = rub_steady::trace_branches(&system, &laws, SlipScaling::Fixed, &request).unwrap();
+    for spin in [4.5, 5.5, 6.0] {
+        let stable_conical = report
+            .branches
+            .iter()
+            .flat_map(|b| b.points.iter())
+            .any(|p| {
+                (p.solution.spin - spin).abs() < 0.1
+                    && p.solution.contacts[1].phase.abs() > 150f64.to_radians()
+                    && p.solution.regime() == SolutionRegime::Whirl
+                    && p.stability.is_stable()
+            });
+        assert!(stable_conical, "no stable conical whirl near {spin} rad/s");
+    }
+}
