@@ -55,7 +55,15 @@ impl Stability {
 }
 
 /// Eigenvalues of a real square matrix; `None` if the Schur iteration does not converge.
+///
+/// The matrix is balanced first ([`balance`]): a similarity by powers of two, so the
+/// eigenvalues are unchanged exactly, while the rounding of the Schur iteration, which
+/// scales with the matrix norm, falls with it. A regularised contact's linearisation
+/// mixes entries of order `μN/(m v_ε)` and `k_c/m` (1e9 1/s²) with the rotor's (1e2):
+/// unbalanced, its least-damped eigenvalue carries errors of order 1e3 1/s
+/// (docs/analytic.md, "Unequally pressed contacts").
 pub fn eigenvalues(matrix: &DMatrix<f64>) -> Option<Vec<Complex64>> {
+    let matrix = balance(matrix);
     let schur = Schur::try_new(matrix.clone(), 1e-15 * matrix.amax().max(1.0), 10_000)?;
     Some(
         schur
@@ -64,6 +72,49 @@ pub fn eigenvalues(matrix: &DMatrix<f64>) -> Option<Vec<Complex64>> {
             .map(|v| Complex64::new(v.re, v.im))
             .collect(),
     )
+}
+
+/// `D⁻¹AD` with `D` diagonal, powers of two, chosen so that each row and column have
+/// off-diagonal 1-norms within a factor of two (Parlett and Reinsch's balancing, as
+/// LAPACK's `dgebal` without the permutation). Powers of two make the similarity exact
+/// in floating point.
+pub fn balance(matrix: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = matrix.nrows();
+    let mut out = matrix.clone();
+    // Each sweep that changes a scale reduces the sum of the norms by at least 5 %;
+    // the bound only guards against a non-finite matrix.
+    for _ in 0..200 {
+        let mut changed = false;
+        for i in 0..n {
+            let column: f64 = (0..n).filter(|&k| k != i).map(|k| out[(k, i)].abs()).sum();
+            let row: f64 = (0..n).filter(|&k| k != i).map(|k| out[(i, k)].abs()).sum();
+            if !(column > 0.0 && row > 0.0 && column.is_finite() && row.is_finite()) {
+                continue;
+            }
+            let (mut c, mut r, mut factor) = (column, row, 1.0);
+            while c < 0.5 * r {
+                c *= 2.0;
+                r *= 0.5;
+                factor *= 2.0;
+            }
+            while c >= 2.0 * r {
+                c *= 0.5;
+                r *= 2.0;
+                factor *= 0.5;
+            }
+            if c + r < 0.95 * (column + row) {
+                changed = true;
+                for k in 0..n {
+                    out[(i, k)] /= factor;
+                    out[(k, i)] *= factor;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    out
 }
 
 /// The stability of the steady solution `(y₀, ω)` at spin `Ω`.

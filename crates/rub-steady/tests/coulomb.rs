@@ -395,3 +395,95 @@ fn three_quarter_regularised_branches_hold_the_conical_whirl_the_sweep_lands_on(
         assert!(stable_conical, "no stable conical whirl near {spin} rad/s");
     }
 }
+
+/// The relative phase `arg(d_2/d_1)` (rad) at each sample.
+struct RelativePhase {
+    samples: Vec<(f64, f64)>,
+}
+
+impl rub_dynamics::Observer for RelativePhase {
+    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
+        let c = sample.contacts;
+        self.samples
+            .push((sample.time, (c[1].displacement / c[0].displacement).arg()));
+    }
+}
+
+#[test]
+fn three_quarter_in_phase_whirl_grows_at_its_predicted_rate() {
+    // The near-in-phase regularised whirl at 5.0 and 5.5 rad/s (v_ε = 8e-6 m/s): one
+    // real eigenvalue (+10.3 and +25.4 1/s, the relative phase), not an artefact of the
+    // Jacobian. The integrator, started on the orbit plus 1e-7 of the state along the
+    // eigenvector, must show the relative phase growing at that rate. Unbalanced, the
+    // eigenvalue solver also reported +3548 1/s at 5.5 (two unstable), which the
+    // integrator does not show: no growth of rounding over 4 ms, where e^14 was due.
+    let system = three_quarter();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    for spin in [5.0, 5.5] {
+        let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
+        let mut model = SteadyModel::new(&system, laws.clone(), SlipScaling::Fixed).unwrap();
+        let forces = rolling_forces(&analytic, spin, &[0.0, -1f64.to_radians()]).unwrap();
+        let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+        let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+        assert_eq!(whirl.regime(), SolutionRegime::Whirl);
+        assert!(whirl.contacts[1].phase.abs() < 5f64.to_radians());
+        let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
+        let growth = report.least_damped;
+        assert!(growth.re > 1.0 && growth.im == 0.0, "{growth}");
+        assert_eq!(report.unstable_count, 1, "{:?}", &report.eigenvalues[..3]);
+        let matrix = model
+            .rotating_jacobian(&whirl.state, whirl.precession, spin)
+            .unwrap();
+        let vector = rub_steady::eigenvector(&matrix, growth).unwrap();
+        let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
+        let pivot = vector
+            .iter()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap();
+        let unit = pivot.conj() / pivot.norm();
+        let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let perturbed: Vec<f64> = whirl
+            .state
+            .iter()
+            .zip(vector.iter())
+            .map(|(y, v)| y + 1e-7 * size * (v * unit).re / largest)
+            .collect();
+        let mut equations = model.equations_at(spin).unwrap();
+        let mut observer = RelativePhase {
+            samples: Vec::new(),
+        };
+        let settings = rub_dynamics::SimulationSettings {
+            start_time: 0.0,
+            end_time: 5.5 / growth.re,
+            integrator: rub_dynamics::IntegratorOptions {
+                method: rub_dynamics::Method::Bdf,
+                relative_tolerance: 1e-10,
+                absolute_tolerance: 1e-16,
+                sample_interval: 1e-3,
+                ..rub_dynamics::IntegratorOptions::default()
+            },
+        };
+        rub_dynamics::simulate(&mut equations, &perturbed, &settings, &mut observer).unwrap();
+        let phase0 = whirl.contacts[1].phase;
+        let at = |time: f64| {
+            observer
+                .samples
+                .iter()
+                .min_by(|a, b| (a.0 - time).abs().total_cmp(&(b.0 - time).abs()))
+                .map(|&(t, phase)| (t, (phase - phase0).abs()))
+                .unwrap()
+        };
+        let ((t1, p1), (t2, p2)) = (at(1.0 / growth.re), at(5.0 / growth.re));
+        let measured = (p2 / p1).ln() / (t2 - t1);
+        // Over e^1 … e^5 of growth the phase offset stays below 2e-6 rad, so nonlinear terms
+        // are ~1e-4 of it; the other modes start at the eigenvector's rounding and decay;
+        // the integrator at rtol 1e-10 resolves the phase to ~1e-9 rad against offsets from
+        // 3e-8: 1e-3 relative leaves margin (measured 10.3097 against 10.3097 at 5.0 rad/s).
+        let error = (measured - growth.re).abs() / growth.re;
+        assert!(
+            error <= 1e-3,
+            "measured {measured}, predicted {} ({error:e})",
+            growth.re
+        );
+    }
+}
