@@ -13,8 +13,9 @@
 # tb-coastdown.toml for tb-centred), each with --stepped of the stepped map (which also
 # checks that the transients use the stepped sweep's v_eps). scripts/jumps_table.py makes
 # the table from the JSON files. The wall time of each run goes to OUT/timings.txt.
-# With EXACT=1 (the default) each stepped sweep is also run in the exact friction limit
-# (OUT/<case>-coulomb.*, see below).
+# With EXACT=1 (the default) each stepped sweep, run-up and coast-down is also run in the
+# exact friction limit (OUT/<case>-coulomb.*, <case>-runup-coulomb.*,
+# <case>-coastdown-coulomb.*, see below).
 # Environment: THREADS (default 2), CASES (default the four above), EXACT (default 1).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -48,16 +49,27 @@ for c in $CASES; do
         --threads '$THREADS' -o '$OUT/$c-stepped.h5' > '$OUT/$c-stepped.json'"
     # The same stepped sweep in the exact friction limit (friction_law = "coulomb", no v_eps,
     # the event-driven stick-slip integrator chosen automatically): the like-for-like
-    # simulation of the exact-limit prediction. The transients cannot take it (a free spin
-    # is refused with "coulomb"), so they stay at the configured v_eps.
+    # simulation of the exact-limit prediction; then the run-up and coast-down in the same
+    # limit (a free spin takes "coulomb"), beside the exact stepped map.
     if [ "${EXACT:-1}" = 1 ]; then
-        sed -e 's/^friction_law = "tanh"$/friction_law = "coulomb"/' \
-            -e '/^slip_scale_m_per_s = /d' -e '/^slip_scale_relative = /d' -e '/^method = /d' \
-            "$ROOT/configs/study/$c.toml" > "$OUT/$c-coulomb.toml"
-        grep -q '^friction_law = "coulomb"$' "$OUT/$c-coulomb.toml"
+        for pair in "$c:configs/study/$c.toml" "$c-runup:$up" "$c-coastdown:$down"; do
+            name="${pair%%:*}"
+            src="${pair#*:}"
+            sed -e 's/^friction_law = "tanh"$/friction_law = "coulomb"/' \
+                -e '/^slip_scale_m_per_s = /d' -e '/^slip_scale_relative = /d' -e '/^method = /d' \
+                "$ROOT/$src" > "$OUT/$name-coulomb.toml"
+            grep -q '^friction_law = "coulomb"$' "$OUT/$name-coulomb.toml"
+        done
         echo "== $c: stepped sweep, exact friction limit" >&2
         timed "$c-coulomb" sh -c "'$RUBSIM' sweep '$OUT/$c-coulomb.toml' --json --quiet --force \
             --threads '$THREADS' -o '$OUT/$c-coulomb.h5' > '$OUT/$c-coulomb.json'"
+        echo "== $c: run-up and coast-down, exact friction limit" >&2
+        timed "$c-runup-coulomb" sh -c "'$RUBSIM' sweep '$OUT/$c-runup-coulomb.toml' --json --quiet \
+            --force --threads '$THREADS' --stepped '$OUT/$c-coulomb.h5' -o '$OUT/$c-runup-coulomb.h5' \
+            > '$OUT/$c-runup-coulomb.json'"
+        timed "$c-coastdown-coulomb" sh -c "'$RUBSIM' sweep '$OUT/$c-coastdown-coulomb.toml' --json \
+            --quiet --force --threads '$THREADS' --stepped '$OUT/$c-coulomb.h5' \
+            -o '$OUT/$c-coastdown-coulomb.h5' > '$OUT/$c-coastdown-coulomb.json'"
     fi
     echo "== $c: run-up" >&2
     timed "$c-runup" sh -c "'$RUBSIM' sweep '$ROOT/$up' --json --quiet --force --threads '$THREADS' \

@@ -141,6 +141,14 @@ impl Regime {
 /// of a long window and far below any stick–slip cycle seen.
 pub const MODULATED_WHIP_ROLLING_FRACTION: f64 = 0.01;
 
+/// A set-valued Coulomb contact in full contact rolls over a window when it sticks on at
+/// least this share of its samples in contact (physics.md §4): `1 −`
+/// [`MODULATED_WHIP_ROLLING_FRACTION`], the mirror of the modulated-whip rule. The
+/// stick–slip integrator's record of a rolling orbit slips on a few samples at its
+/// switching events (0.1–0.3 % in the exact-limit sweeps of docs/jumps.md); a stick–slip whip slips
+/// on a share of every cycle (black-case-a at 0.035 rad/s: 76 %).
+pub const COULOMB_ROLLING_STICK_FRACTION: f64 = 1.0 - MODULATED_WHIP_ROLLING_FRACTION;
+
 /// Margin `ε` of the friction cone (physics.md §4): a contact rolls only while its mean
 /// friction utilisation `|F_t|/(μ_max N)` (elastic-plastic: `|z|`) is at most `1 − ε`. A
 /// tanh-regularised slipping contact exceeds `1 − ε` once `|v| > atanh(1 − ε)·v_ε ≈ 2.3 v_ε`.
@@ -451,11 +459,12 @@ fn analyse_contact(
     let rolling_error = (mean_precession + rolling_speed).abs() / rolling_speed.abs();
     let signal: Vec<Complex64> = window.iter().map(|state| state.displacement).collect();
     let spectrum_peak = spectrum_peak(&signal, interval);
+    // Set-valued Coulomb: from the integrator's stick state, the share of the samples in
+    // contact (uniform in time: the time fraction stuck, to one sample) on which the
+    // contact sticks. A rolling orbit sticks on all but the samples at its switching
+    // events; a stick-slip whip slips on a share of each cycle.
     let inside_cone = if coulomb {
-        window
-            .iter()
-            .filter(|state| state.normal_force > 0.0)
-            .all(|state| state.bristle == 0.0)
+        in_contact > 0 && rolling_fraction >= COULOMB_ROLLING_STICK_FRACTION
     } else {
         friction_utilisation <= 1.0 - ROLLING_CONE_MARGIN
     };

@@ -29,8 +29,9 @@ mod terms;
 
 pub use analysis::{
     analyse, full_spectrum, hann_windowed, rolling_slip_scales, ContactAnalysis, ContactRegime,
-    Regime, RunAnalysis, SpectrumPeak, Statistics, FREQUENCY_LOCK_TOLERANCE, FULL_CONTACT_FRACTION,
-    MODULATED_WHIP_ROLLING_FRACTION, ROLLING_CONE_MARGIN,
+    Regime, RunAnalysis, SpectrumPeak, Statistics, COULOMB_ROLLING_STICK_FRACTION,
+    FREQUENCY_LOCK_TOLERANCE, FULL_CONTACT_FRACTION, MODULATED_WHIP_ROLLING_FRACTION,
+    ROLLING_CONE_MARGIN,
 };
 pub use contact::{
     achieved_restitution, contact_force, evaluate_contact, restitution_hysteresis_factor,

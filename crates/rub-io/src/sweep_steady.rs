@@ -185,11 +185,16 @@ pub struct BranchCheckColumns {
 
 impl BranchCheckColumns {
     fn from_result(result: &SweepResult) -> Self {
+        Self::from_checks(&result.branch_checks)
+    }
+
+    /// The columns of one check per row (`None`: on no branch).
+    pub(crate) fn from_checks(checks: &[Option<rub_sweep::BranchCheck>]) -> Self {
         let mut c = Self {
             departure_distance: rub_sweep::DEPARTURE_DISTANCE,
             ..Default::default()
         };
-        for check in &result.branch_checks {
+        for check in checks {
             match check {
                 Some(check) => {
                     c.branch.push(check.branch as f64);
@@ -212,8 +217,9 @@ impl BranchCheckColumns {
         c
     }
 
-    fn write(&self, steady: &hdf5::Group) -> hdf5::Result<()> {
-        let group = steady.create_group("branch_check")?;
+    /// Writes the group `branch_check` into `parent`.
+    pub(crate) fn write(&self, parent: &hdf5::Group) -> hdf5::Result<()> {
+        let group = parent.create_group("branch_check")?;
         write_vector(
             &group,
             "departure_distance",

@@ -26,8 +26,12 @@ pub struct TransientRun<'a> {
     pub window_start: Vec<f64>,
     /// Window end times (s).
     pub window_end: Vec<f64>,
-    /// Changes of state between windows.
+    /// Changes of label between windows.
     pub transitions: &'a [TrackTransition],
+    /// Departures from the steady branches (`rub_sweep::departure`).
+    pub departures: &'a [rub_sweep::Departure],
+    /// Per window: the steady branch the state is on (empty when none were traced).
+    pub branch_checks: &'a [Option<rub_sweep::BranchCheck>],
     /// Scalars `(name, value, unit)`: speeds, duration, work counts, energy balance.
     pub scalars: Vec<(&'static str, f64, &'static str)>,
 }
@@ -129,6 +133,51 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
             .map(|t| t.kind.name().to_string())
             .collect();
         write_strings(&transitions, "kind", &kinds)?;
+        // Per window: the steady branch the state is on (the stepped sweep's columns).
+        if !run.branch_checks.is_empty() {
+            crate::sweep_steady::BranchCheckColumns::from_checks(run.branch_checks)
+                .write(&group)?;
+        }
+        let departures = group.create_group("departures")?;
+        let column = |f: &dyn Fn(&rub_sweep::Departure) -> f64| -> Vec<f64> {
+            run.departures.iter().map(f).collect()
+        };
+        for (name, values, unit) in [
+            ("time", column(&|d| d.time), "s"),
+            ("spin", column(&|d| d.spin), "rad/s"),
+            ("spin_uncertainty", column(&|d| d.spin_uncertainty), "rad/s"),
+            ("branch", column(&|d| d.branch as f64), "1"),
+            ("growth_rate", column(&|d| d.last.growth_rate), "1/s"),
+            ("distance", column(&|d| d.last.distance), "1"),
+            ("predicted_time", column(&|d| d.predicted_time), "s"),
+            ("windows_on_branch", column(&|d| d.windows_on as f64), "1"),
+            ("last_window_idx", column(&|d| d.last_window as f64), "1"),
+            (
+                "next_branch",
+                column(&|d| d.next_branch.map_or(f64::NAN, |b| b as f64)),
+                "1",
+            ),
+        ] {
+            write_vector(&departures, name, &values, unit)?;
+        }
+        let regimes: Vec<String> = run
+            .departures
+            .iter()
+            .map(|d| d.regime.name().to_string())
+            .collect();
+        write_strings(&departures, "branch_regime", &regimes)?;
+        let regimes_on: Vec<String> = run
+            .departures
+            .iter()
+            .map(|d| {
+                d.regimes_on
+                    .iter()
+                    .map(|r| r.name())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect();
+        write_strings(&departures, "branch_regimes_on", &regimes_on)?;
     }
     if let Some(stepped) = &output.stepped {
         let group = root.create_group("stepped")?;

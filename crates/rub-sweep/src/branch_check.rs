@@ -164,6 +164,19 @@ pub fn check_speed(
     if !matches!(speed.regime, Regime::Whirl | Regime::Whip | Regime::Mixed) {
         return None;
     }
+    check_state(speed, case, report, model)
+}
+
+/// As [`check_speed`], by the distance alone, whatever the window's label: for a
+/// transient's windows (`crate::departure`), where a window that spans the end of a branch
+/// can carry another label while the state is still within [`DEPARTURE_DISTANCE`] of it.
+/// Every contact must still be in contact throughout the window.
+pub fn check_state(
+    speed: &SpeedResult,
+    case: &SweepCase,
+    report: &BranchReport,
+    model: Option<&SteadyModel>,
+) -> Option<BranchCheck> {
     let spin = speed.mean_spin;
     let mut model = model.cloned();
     let candidates: Vec<Candidate> = match model.as_mut() {

@@ -13,6 +13,7 @@
 
 pub mod analytic;
 pub mod branch_check;
+pub mod departure;
 pub mod error;
 pub mod jumps;
 pub mod map;
@@ -24,7 +25,8 @@ pub use analytic::{
     analytic_comparison, common_linear_stiffness, AnalyticComparison, AnalyticOutcome,
     AnalyticWhirlCase, CompliantComparison,
 };
-pub use branch_check::{check_speed, BranchCheck, DEPARTURE_DISTANCE};
+pub use branch_check::{check_speed, check_state, BranchCheck, DEPARTURE_DISTANCE};
+pub use departure::{departure_jump, departures, Departure};
 pub use error::{Result, SweepError};
 pub use jumps::{
     crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,

@@ -123,14 +123,23 @@ fn spin_range(settings: &SweepSettings) -> (f64, f64) {
 }
 
 fn request(case: &SweepCase, settings: &SweepSettings) -> Result<BranchRequest, String> {
+    request_over(case, spin_range(settings), &settings.analytic)
+}
+
+/// The branch request of `case` over the spin `range` (rad/s) with the seeds and
+/// precession range of `analytic`.
+fn request_over(
+    case: &SweepCase,
+    range: (f64, f64),
+    analytic: &AnalyticSettings,
+) -> Result<BranchRequest, String> {
     let AnalyticSettings {
         min_backward_precession,
         max_backward_precession,
         whip_precession_points,
         whip_phase_points,
         ..
-    } = settings.analytic;
-    let range = spin_range(settings);
+    } = *analytic;
     let mut request = BranchRequest::for_system(
         &case.system,
         range,
@@ -171,8 +180,34 @@ pub fn trace_for_sweep(
     }
     steady_scope(case).map_err(SteadyOutcome::OutOfScope)?;
     let request = request(case, settings).map_err(SteadyOutcome::Failed)?;
+    trace_request(case, &request)
+}
+
+/// Traces the branches of `case` over the spin `range` (rad/s), seeds and search as
+/// [`trace_for_sweep`] makes them with `analytic`: for a transient, whose speeds are not a
+/// list. The error says why there are none (out of scope, or the solver's message).
+pub fn trace_over_range(
+    case: &SweepCase,
+    range: (f64, f64),
+    analytic: &AnalyticSettings,
+) -> Result<(BranchReport, Option<SteadyModel>), String> {
+    steady_scope(case)?;
+    let request = request_over(case, range, analytic)?;
+    trace_request(case, &request).map_err(|outcome| match outcome {
+        SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
+        SteadyOutcome::Off => "the steady prediction is off".into(),
+        SteadyOutcome::Predicted(_) => unreachable!("an error outcome"),
+    })
+}
+
+// As `trace_for_sweep`: the error is the outcome as it is stored.
+#[allow(clippy::result_large_err)]
+fn trace_request(
+    case: &SweepCase,
+    request: &BranchRequest,
+) -> Result<(BranchReport, Option<SteadyModel>), SteadyOutcome> {
     if is_exact_limit(case) {
-        let exact = trace_exact_branches(&case.system, &case.contact_laws, &request)
+        let exact = trace_exact_branches(&case.system, &case.contact_laws, request)
             .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
         return Ok((exact.report, None));
     }
@@ -180,7 +215,7 @@ pub fn trace_for_sweep(
         &case.system,
         &case.contact_laws,
         SlipScaling::Fixed,
-        &request,
+        request,
     )
     .map_err(|e| SteadyOutcome::Failed(e.to_string()))?;
     let model = SteadyModel::new(&case.system, case.contact_laws.clone(), SlipScaling::Fixed)

@@ -17,7 +17,8 @@ use rub_config::transient::Transient;
 use rub_config::Case;
 use rub_dynamics::{track_transitions, RunAnalysis, SpinProfile, TrackTransition, TransitionKind};
 use rub_io::sweep::{JumpRow, SweepRecord};
-use rub_sweep::{AnalyticOutcome, Direction, SweepResult};
+use rub_steady::SolutionRegime;
+use rub_sweep::{AnalyticOutcome, BranchCheck, Departure, Direction, SweepResult};
 use serde::Serialize;
 
 use crate::simulate::{run_case_observed, EnergySummary, FreeSpinOutcome, TrackRow};
@@ -39,7 +40,8 @@ pub struct TransientOptions {
     pub allow_foreign_map: bool,
 }
 
-/// One change of state along a transient, for output.
+/// One change of label along a transient (the regime of one window against the next),
+/// for output.
 #[derive(Debug, Clone, Serialize)]
 pub struct TransitionSummary {
     /// `jump-up`, `jump-down`, `enters whirl rising`, `leaves whirl falling`, `other`.
@@ -69,6 +71,53 @@ impl From<&TrackTransition> for TransitionSummary {
     }
 }
 
+/// One departure from a steady branch along a transient (`rub_sweep::departure`), for
+/// output.
+#[derive(Debug, Clone, Serialize)]
+pub struct DepartureSummary {
+    /// The branch left (index into the branches traced for the transient).
+    pub branch: usize,
+    /// Its regime where the state was last on it.
+    pub branch_regime: &'static str,
+    /// The branch's regimes over the windows the state was on it, in order.
+    pub branch_regimes_on: Vec<&'static str>,
+    /// Boundary between the last window on the branch and the first off it (s).
+    pub time_s: f64,
+    /// Mean of the two windows' mean spins (rad/s).
+    pub spin_rad_per_s: f64,
+    /// `|Ω̇| T`: the difference of the two windows' mean spins (rad/s).
+    pub spin_uncertainty_rad_per_s: f64,
+    /// The branch's largest eigenvalue real part where the state was last on it (1/s).
+    pub growth_rate_per_s: f64,
+    /// The measured distance of the state from the branch there (dimensionless).
+    pub branch_distance: f64,
+    /// `t_mid + ln(d_leave/d_last)/growth_rate` of that window (s); `None` on a branch
+    /// the linearisation calls stable, or at zero distance.
+    pub predicted_time_s: Option<f64>,
+    /// Consecutive windows on the branch before the departure.
+    pub windows_on_branch: usize,
+    /// The branch of the first window off it, if any.
+    pub next_branch: Option<usize>,
+}
+
+impl From<&Departure> for DepartureSummary {
+    fn from(d: &Departure) -> Self {
+        Self {
+            branch: d.branch,
+            branch_regime: d.regime.name(),
+            branch_regimes_on: d.regimes_on.iter().map(|r| r.name()).collect(),
+            time_s: d.time,
+            spin_rad_per_s: d.spin,
+            spin_uncertainty_rad_per_s: d.spin_uncertainty,
+            growth_rate_per_s: d.last.growth_rate,
+            branch_distance: d.last.distance,
+            predicted_time_s: finite(d.predicted_time),
+            windows_on_branch: d.windows_on,
+            next_branch: d.next_branch,
+        }
+    }
+}
+
 /// One transient's result, for output.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
@@ -94,8 +143,11 @@ pub struct RunSummary {
     pub final_regime: &'static str,
     /// Energy balance over the run (J).
     pub energy: EnergySummary,
-    /// Every change of state between neighbouring windows, in time order.
+    /// Every change of label between neighbouring windows, in time order.
     pub transitions: Vec<TransitionSummary>,
+    /// Every departure from a steady branch, in time order (empty when no branches were
+    /// traced: `departure_failure`).
+    pub departures: Vec<DepartureSummary>,
     /// The regime track.
     pub track: Vec<TrackRow>,
 }
@@ -135,15 +187,40 @@ pub struct Summary {
     /// physics.md §4.1).
     start_imperfection_rad: Option<f64>,
     runs: Vec<RunSummary>,
-    /// First jump-up of the run-up (rad/s).
+    /// `d_leave`: the distance from a steady branch at which the state has left it
+    /// (dimensionless, `rub_sweep::DEPARTURE_DISTANCE`).
+    departure_distance: f64,
+    /// Jump-up by departure: the run-up's last departure from a branch it was on in
+    /// whirl (rad/s).
+    departure_jump_up_rad_per_s: Option<f64>,
+    /// Its uncertainty, `|Ω̇| T` (rad/s).
+    departure_jump_up_uncertainty_rad_per_s: Option<f64>,
+    /// The time of that departure (s).
+    departure_jump_up_time_s: Option<f64>,
+    /// The whirl branch's growth rate where the state was last on it (1/s).
+    departure_jump_up_growth_rate_per_s: Option<f64>,
+    /// Jump-down by departure: the coast-down's last departure from a branch it was on in
+    /// whip (rad/s).
+    departure_jump_down_rad_per_s: Option<f64>,
+    /// Its uncertainty, `|Ω̇| T` (rad/s).
+    departure_jump_down_uncertainty_rad_per_s: Option<f64>,
+    /// The time of that departure (s).
+    departure_jump_down_time_s: Option<f64>,
+    /// The whip branch's growth rate where the state was last on it (1/s).
+    departure_jump_down_growth_rate_per_s: Option<f64>,
+    /// Why there are no departures (no steady branches traced), if so.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    departure_failure: Option<String>,
+    /// Jump-up by label change: the run-up's first window boundary where whirl changes to
+    /// another label (rad/s).
     jump_up_rad_per_s: Option<f64>,
     /// Its uncertainty, window × |Ω̇| (rad/s).
     jump_up_uncertainty_rad_per_s: Option<f64>,
-    /// First jump-down of the coast-down (rad/s).
+    /// Jump-down by label change: the coast-down's first re-entry into whirl (rad/s).
     jump_down_rad_per_s: Option<f64>,
     /// Its uncertainty (rad/s).
     jump_down_uncertainty_rad_per_s: Option<f64>,
-    /// Jump-up − jump-down (rad/s).
+    /// Label-change jump-up − jump-down (rad/s).
     hysteresis_rad_per_s: Option<f64>,
     /// Rigid-contact whirl windows, labelled by case (rad/s).
     analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
@@ -177,6 +254,10 @@ struct RunResult {
     /// `v_ε` of the run's contact law (m/s).
     slip_scale: Option<f64>,
     warnings: Vec<String>,
+    /// Per window: the steady branch the state is on (filled after both runs).
+    checks: Vec<Option<BranchCheck>>,
+    /// The departures from the branches (filled after both runs).
+    departures: Vec<Departure>,
 }
 
 fn run_one(
@@ -237,6 +318,8 @@ fn run_one(
         contact_stiffness: outcome.resolved.contact_stiffness,
         slip_scale: outcome.resolved.slip_scale_m_per_s,
         warnings: outcome.warnings,
+        checks: Vec::new(),
+        departures: Vec::new(),
     })
 }
 
@@ -245,11 +328,9 @@ fn first(run: Option<&RunResult>, kind: TransitionKind) -> Option<&TrackTransiti
     run?.transitions.iter().find(|t| t.kind == kind)
 }
 
-/// The per-window columns of a run as a sweep record (spin = each window's mean spin),
-/// for the file and the sweep figures.
-fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> SweepRecord {
-    let speeds = run
-        .free_spin
+/// The windows of a run as sweep speeds (spin = each window's mean spin).
+fn speed_results(run: &RunResult) -> Vec<rub_sweep::SpeedResult> {
+    run.free_spin
         .track_analyses
         .iter()
         .enumerate()
@@ -271,7 +352,46 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
             method_reason: run.report.method_reason.clone(),
             spectrum: Vec::new(),
         })
-        .collect();
+        .collect()
+}
+
+/// Checks every window of every run against the steady branches of the case's model
+/// traced over `range` (rad/s) and finds the departures; the error says why no branches
+/// were traced.
+fn check_windows(case: &Case, runs: &mut [RunResult], range: (f64, f64)) -> Result<(), String> {
+    let sweep_case = rub_config::sweep::sweep_case(case, range.0).map_err(|e| e.to_string())?;
+    let (report, model) = rub_sweep::steady::trace_over_range(
+        &sweep_case,
+        range,
+        &rub_sweep::AnalyticSettings::default(),
+    )?;
+    for run in runs.iter_mut() {
+        let speeds = speed_results(run);
+        run.checks = speeds
+            .iter()
+            .map(|s| rub_sweep::check_state(s, &sweep_case, &report, model.as_ref()))
+            .collect();
+        let windows: Vec<(f64, f64)> = run
+            .free_spin
+            .track_analyses
+            .iter()
+            .map(|a| (a.window_start, a.window_end))
+            .collect();
+        let spins: Vec<f64> = speeds.iter().map(|s| s.mean_spin).collect();
+        run.departures = rub_sweep::departures(&windows, &spins, &run.checks);
+    }
+    Ok(())
+}
+
+/// The departure jump of `run`: the last departure from a branch of `regime`.
+fn departure_jump(run: Option<&RunResult>, regime: SolutionRegime) -> Option<&Departure> {
+    rub_sweep::departure_jump(&run?.departures, regime)
+}
+
+/// The per-window columns of a run as a sweep record (spin = each window's mean spin),
+/// for the file and the sweep figures.
+fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> SweepRecord {
+    let speeds = speed_results(run);
     let result = SweepResult {
         job_id: usize::from(run.direction == Direction::Down),
         grid_idx: 0,
@@ -431,17 +551,20 @@ pub fn execute(
             .map(|&(d, t)| run_one(case, d, t, window, progress))
             .collect()
     };
-    let runs = results.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
-    let run_up = runs.iter().find(|r| r.direction == Direction::Up);
-    let coast_down = runs.iter().find(|r| r.direction == Direction::Down);
+    let mut runs = results.into_iter().collect::<anyhow::Result<Vec<_>>>()?;
 
-    // The analytic windows over every speed the transients saw.
+    // The analytic windows and the steady branches over every speed the transients saw.
     let mut speeds = vec![config.spin_min, config.spin_max];
     for run in &runs {
         speeds.extend(run.free_spin.track_analyses.iter().map(|a| a.mean_spin));
     }
     let low = speeds.iter().copied().fold(f64::INFINITY, f64::min);
     let high = speeds.iter().copied().fold(0.0_f64, f64::max);
+    let departure_failure = check_windows(case, &mut runs, (low, high)).err();
+    let run_up = runs.iter().find(|r| r.direction == Direction::Up);
+    let coast_down = runs.iter().find(|r| r.direction == Direction::Down);
+    let departure_up = departure_jump(run_up, SolutionRegime::Whirl);
+    let departure_down = departure_jump(coast_down, SolutionRegime::Whip);
     let stiffness = runs
         .first()
         .map(|r| r.contact_stiffness)
@@ -506,6 +629,10 @@ pub fn execute(
         rows
     };
     let uncertainty = |t: Option<&TrackTransition>| t.map_or(f64::NAN, |t| t.spin_uncertainty);
+    let spin_of = |d: Option<&Departure>| d.map_or(f64::NAN, |d| d.spin);
+    let uncertainty_of = |d: Option<&Departure>| d.map_or(f64::NAN, |d| d.spin_uncertainty);
+    let time_of = |d: Option<&Departure>| d.map_or(f64::NAN, |d| d.time);
+    let growth_of = |d: Option<&Departure>| d.map_or(f64::NAN, |d| d.last.growth_rate);
     rub_io::transient::write_transient(
         &file,
         &rub_io::transient::TransientOutput {
@@ -538,6 +665,8 @@ pub fn execute(
                         .map(|a| a.window_end)
                         .collect(),
                     transitions: &run.transitions,
+                    departures: &run.departures,
+                    branch_checks: &run.checks,
                     scalars: scalars(run),
                 })
                 .collect(),
@@ -549,6 +678,31 @@ pub fn execute(
                 ("hysteresis", row.hysteresis, "rad/s"),
                 ("lower_exit", row.lower_exit, "rad/s"),
                 ("up_entry", row.up_entry, "rad/s"),
+                ("departure_distance", rub_sweep::DEPARTURE_DISTANCE, "1"),
+                ("departure_jump_up", spin_of(departure_up), "rad/s"),
+                (
+                    "departure_jump_up_uncertainty",
+                    uncertainty_of(departure_up),
+                    "rad/s",
+                ),
+                ("departure_jump_up_time", time_of(departure_up), "s"),
+                (
+                    "departure_jump_up_growth_rate",
+                    growth_of(departure_up),
+                    "1/s",
+                ),
+                ("departure_jump_down", spin_of(departure_down), "rad/s"),
+                (
+                    "departure_jump_down_uncertainty",
+                    uncertainty_of(departure_down),
+                    "rad/s",
+                ),
+                ("departure_jump_down_time", time_of(departure_down), "s"),
+                (
+                    "departure_jump_down_growth_rate",
+                    growth_of(departure_down),
+                    "1/s",
+                ),
             ],
             stepped: stepped
                 .as_ref()
@@ -604,6 +758,16 @@ pub fn execute(
         window_s: window,
         slip_scale_m_per_s: case.contact_law.slip_speed(),
         start_imperfection_rad: case.simulate.as_ref().map(|s| s.start_imperfection),
+        departure_distance: rub_sweep::DEPARTURE_DISTANCE,
+        departure_jump_up_rad_per_s: departure_up.map(|d| d.spin),
+        departure_jump_up_uncertainty_rad_per_s: departure_up.map(|d| d.spin_uncertainty),
+        departure_jump_up_time_s: departure_up.map(|d| d.time),
+        departure_jump_up_growth_rate_per_s: departure_up.map(|d| d.last.growth_rate),
+        departure_jump_down_rad_per_s: departure_down.map(|d| d.spin),
+        departure_jump_down_uncertainty_rad_per_s: departure_down.map(|d| d.spin_uncertainty),
+        departure_jump_down_time_s: departure_down.map(|d| d.time),
+        departure_jump_down_growth_rate_per_s: departure_down.map(|d| d.last.growth_rate),
+        departure_failure,
         jump_up_rad_per_s: up.map(|t| t.spin),
         jump_up_uncertainty_rad_per_s: up.map(|t| t.spin_uncertainty),
         jump_down_rad_per_s: down.map(|t| t.spin),
@@ -660,6 +824,7 @@ pub fn execute(
                     .iter()
                     .map(TransitionSummary::from)
                     .collect(),
+                departures: run.departures.iter().map(DepartureSummary::from).collect(),
                 track: run.free_spin.track.clone(),
             })
             .collect(),
@@ -704,17 +869,47 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             e.residual_j,
             e.relative_residual
         );
+        if run.departures.is_empty() {
+            println!("  departures from a steady branch: none");
+        } else {
+            println!(
+                "  departures from a steady branch (distance {}): {:>9} {:>12} {:>10} {:>18} {:>15} {:>17}",
+                summary.departure_distance,
+                "time_s",
+                "spin",
+                "uncertainty",
+                "growth_rate_per_s",
+                "branch_distance",
+                "predicted_time_s"
+            );
+            for d in &run.departures {
+                println!(
+                    "    branch {} ({}) → {}: {:>9.4} {:>12.6} {:>10.2e} {:>+18.4} {:>15.3e} {:>17}",
+                    d.branch,
+                    d.branch_regime,
+                    d.next_branch
+                        .map_or("no branch".to_string(), |b| format!("branch {b}")),
+                    d.time_s,
+                    d.spin_rad_per_s,
+                    d.spin_uncertainty_rad_per_s,
+                    d.growth_rate_per_s,
+                    d.branch_distance,
+                    d.predicted_time_s
+                        .map_or("—".to_string(), |t| format!("{t:.4}"))
+                );
+            }
+        }
         if run.transitions.is_empty() {
-            println!("  no change of state over {} windows", run.track.len());
+            println!("  no change of label over {} windows", run.track.len());
             continue;
         }
         println!(
-            "  {:>9} {:>12} {:>10}  {:<44} kind",
+            "  changes of label: {:>9} {:>12} {:>10}  {:<44} kind",
             "t (s)", "Ω (rad/s)", "T|Ω̇|", "change"
         );
         for t in &run.transitions {
             println!(
-                "  {:>9.4} {:>12.6} {:>10.2e}  {:<44} {}",
+                "                    {:>9.4} {:>12.6} {:>10.2e}  {:<44} {}",
                 t.time_s,
                 t.spin_rad_per_s,
                 t.spin_uncertainty_rad_per_s,
@@ -729,22 +924,55 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         (Some(v), None) => format!("{v:.6} rad/s"),
         _ => "not crossed".into(),
     };
+    let growth = |g: Option<f64>, t: Option<f64>| match (g, t) {
+        (Some(g), Some(t)) => format!(" at time_s {t:.4}; growth_rate_per_s {g:+.4}"),
+        _ => String::new(),
+    };
+    match &summary.departure_failure {
+        Some(message) => println!("jumps by departure from the branch: not computed ({message})"),
+        None => {
+            println!(
+                "departure_jump_up (run-up, leaves the branch it whirled on by {}):  {}{}",
+                summary.departure_distance,
+                show(
+                    summary.departure_jump_up_rad_per_s,
+                    summary.departure_jump_up_uncertainty_rad_per_s
+                ),
+                growth(
+                    summary.departure_jump_up_growth_rate_per_s,
+                    summary.departure_jump_up_time_s
+                )
+            );
+            println!(
+                "departure_jump_down (coast-down, leaves the branch it whipped on by {}): {}{}",
+                summary.departure_distance,
+                show(
+                    summary.departure_jump_down_rad_per_s,
+                    summary.departure_jump_down_uncertainty_rad_per_s
+                ),
+                growth(
+                    summary.departure_jump_down_growth_rate_per_s,
+                    summary.departure_jump_down_time_s
+                )
+            );
+        }
+    }
     println!(
-        "jump-up (run-up, leaves whirl rising):        {}",
+        "jump_up by label change (run-up, leaves whirl rising):        {}",
         show(
             summary.jump_up_rad_per_s,
             summary.jump_up_uncertainty_rad_per_s
         )
     );
     println!(
-        "jump-down (coast-down, re-enters whirl falling): {}",
+        "jump_down by label change (coast-down, re-enters whirl falling): {}",
         show(
             summary.jump_down_rad_per_s,
             summary.jump_down_uncertainty_rad_per_s
         )
     );
     if let Some(h) = summary.hysteresis_rad_per_s {
-        println!("hysteresis: {h:.6} rad/s");
+        println!("hysteresis (label change): {h:.6} rad/s");
     }
     if let Some(stepped) = &summary.stepped {
         let s = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
