@@ -78,7 +78,9 @@ fn an_exact_limit_rolling_whirl_is_whirl_and_its_sweep_reports_no_false_jump() {
     }
     // The label is a jump-free whirl over the whole range: the inside of the window.
     assert!(grid["jump_up_rad_per_s"].is_null(), "{grid}");
-    println!("least stuck share {least_stuck}");
+    // The record does slip at switching events (measured: 1 sample of 1001 at
+    // 0.0246–0.0254 rad/s), which a rule on every sample would have labelled slipping.
+    assert!(least_stuck < 1.0, "least-stuck share {least_stuck}");
 }
 
 #[test]
@@ -104,5 +106,13 @@ fn the_exact_limit_modulated_whip_at_0_035_keeps_its_label_range_and_rolling_fra
     let range = contact["precession_range_rad_per_s"].as_array().unwrap();
     let (low, high) = (f(&range[0]), f(&range[1]));
     let rolling = f(&contact["rolling_fraction"]);
-    println!("precession {low} .. {high}, rolling {rolling}");
+    // The regularised run's review numbers (tests/modulated_whip.rs): 24 % of the samples
+    // rolling; a window over other cycles holds a share within a cycle's worth of samples
+    // of it (the same allowance). Measured 0.239.
+    assert!((rolling - 0.24).abs() < 0.02, "rolling fraction {rolling}");
+    // A swing, not a circle: a circular whip's precession range is round-off wide; this
+    // one spans about half a rad/s (regularised: −1.727 to −1.202; exact, measured −1.738
+    // to −1.195).
+    assert!(high - low > 0.1, "precession range {low} to {high}");
+    println!("rolling fraction {rolling}, precession {low} .. {high}");
 }
