@@ -137,7 +137,7 @@ mod tests {
 
     #[test]
     fn a_constructed_track_departs_where_it_leaves_each_branch() {
-        // Windows of 0.5 s, spin 1 + 2t (rad/s): window k has mean spin 1.5 + 2k.
+        // Windows of 0.5 s, spin 1 + 2t (rad/s): window k has mean spin 1.5 + k.
         let windows: Vec<(f64, f64)> = (0..7)
             .map(|k| (0.5 * k as f64, 0.5 * (k + 1) as f64))
             .collect();
@@ -178,8 +178,9 @@ mod tests {
             "a stable branch predicts none"
         );
         assert_eq!(second.regimes_on, vec![whirl]);
-        // The jump is the last departure from a whirl branch.
-        assert_eq!(departure_jump(&found, whirl), Some(second));
+        // The jump is the last departure from a branch the state whirled on (compared by
+        // identity: its NaN prediction is unequal to itself).
+        assert!(departure_jump(&found, whirl).is_some_and(|d| std::ptr::eq(d, second)));
         assert_eq!(departure_jump(&found, SolutionRegime::Whip), None);
     }
 
