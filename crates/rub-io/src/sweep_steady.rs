@@ -200,11 +200,16 @@ impl Default for BranchCheckColumns {
 
 impl BranchCheckColumns {
     fn from_result(result: &SweepResult) -> Self {
+        Self::from_checks(&result.branch_checks)
+    }
+
+    /// The columns of one check per row (`None`: on no branch).
+    pub(crate) fn from_checks(checks: &[Option<rub_sweep::BranchCheck>]) -> Self {
         let mut c = Self::default();
-        if !result.branch_checks.is_empty() {
+        if !checks.is_empty() {
             c.departure_distance = rub_sweep::DEPARTURE_DISTANCE;
         }
-        for check in &result.branch_checks {
+        for check in checks {
             match check {
                 Some(check) => {
                     c.branch.push(check.branch as f64);
@@ -227,8 +232,9 @@ impl BranchCheckColumns {
         c
     }
 
-    fn write(&self, steady: &hdf5::Group) -> hdf5::Result<()> {
-        let group = steady.create_group("branch_check")?;
+    /// Writes the group `branch_check` into `parent`.
+    pub(crate) fn write(&self, parent: &hdf5::Group) -> hdf5::Result<()> {
+        let group = parent.create_group("branch_check")?;
         write_vector(
             &group,
             "departure_distance",
