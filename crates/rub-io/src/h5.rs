@@ -18,8 +18,14 @@
 //! Fault injection (for `crates/rubsim/tests/faults.rs` and the fault table of
 //! docs/validation.md; documented in docs/output.md, never set it in production):
 //! `RUBSIM_FAULT=abort-after-rename:N` aborts the process (no destructors, no atexit)
-//! right after the N-th output's rename; `RUBSIM_FAULT=fail-before-rename:N` makes the
-//! N-th output fail like a full disk just before its rename.
+//! right after the N-th output's rename; `RUBSIM_FAULT=abort-before-rename:N` aborts it
+//! while the N-th output exists only under its temporary name (a `kill -9` in the middle
+//! of that write: the final name untouched, the temporary left for the next run);
+//! `RUBSIM_FAULT=fail-before-rename:N` makes the N-th output fail like a full disk just
+//! before its rename; `RUBSIM_FAULT=pause-before-rename:N` holds the N-th output under
+//! its temporary name, the write lock held, until a signal handler asks for the lock
+//! ([`quiesce_writes`]) or 60 s have passed, so a test can signal the process in the
+//! middle of that write.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -53,6 +59,10 @@ static WRITE_LOCK: Mutex<()> = Mutex::new(());
 /// Outputs finished so far by this process (the fault-injection counter).
 static FINISHED_OUTPUTS: AtomicUsize = AtomicUsize::new(0);
 
+/// Set by [`quiesce_writes`] before it waits for the write lock (ends the
+/// `pause-before-rename` fault).
+static QUIESCING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Spare files kept between writes (the previous generation of an appended map), removed
 /// by [`quiesce_writes`].
 static SPARES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
@@ -81,6 +91,7 @@ pub(crate) fn write_lock() -> MutexGuard<'static, ()> {
 /// names are complete). Do not call it on a thread that is writing an output (it would
 /// wait for itself).
 pub fn quiesce_writes() -> MutexGuard<'static, ()> {
+    QUIESCING.store(true, Ordering::SeqCst);
     let guard = write_lock();
     let spares = SPARES.lock().unwrap_or_else(|p| p.into_inner());
     for spare in spares.iter() {
@@ -142,6 +153,17 @@ pub(crate) fn sync_and_rename(temporary: &Path, target: &Path) -> Result<(), IoE
     std::fs::File::open(temporary)
         .and_then(|f| f.sync_all())
         .map_err(|e| os_error(temporary, "fsync", e))?;
+    if fault_at("abort-before-rename") == Some(serial) {
+        std::process::abort();
+    }
+    if fault_at("pause-before-rename") == Some(serial) {
+        let start = std::time::Instant::now();
+        while !QUIESCING.load(Ordering::SeqCst)
+            && start.elapsed() < std::time::Duration::from_secs(60)
+        {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+    }
     if fault_at("fail-before-rename") == Some(serial) {
         return Err(os_error(
             temporary,
@@ -204,10 +226,17 @@ pub fn remove_stale_temporaries(target: &Path) -> Result<Vec<PathBuf>, IoError> 
             },
             None => continue,
         };
-        let pid_text = rest
-            .strip_suffix(".png")
-            .or_else(|| rest.strip_suffix(".spare"))
-            .unwrap_or(rest);
+        // `<pid>`, then nothing, `.spare` or the target's own extension (a staged
+        // figure `.png`, a staged config `.toml`).
+        let digits = rest.len() - rest.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+        let (pid_text, tail) = rest.split_at(digits);
+        let extension = Path::new(&name)
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        if !(tail.is_empty() || tail == ".spare" || tail == ".png" || tail == extension) {
+            continue;
+        }
         let Ok(pid) = pid_text.parse::<u32>() else {
             continue;
         };

@@ -67,6 +67,10 @@ fn main() -> ExitCode {
         Command::ImportRoss(args) => import_ross::run(args),
         Command::Branches(args) => branches::run(args),
     };
+    // A signal during the command's last write: its handler is stopping the process.
+    if result.is_ok() {
+        signals::stop_if_signalled();
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {

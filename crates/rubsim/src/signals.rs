@@ -45,22 +45,36 @@ pub fn install() -> anyhow::Result<()> {
                 );
                 continue;
             }
-            let _no_write_in_progress = rub_io::quiesce_writes();
-            let hint = RESUME_HINT
-                .lock()
-                .map(|h| h.clone())
-                .unwrap_or_else(|p| p.into_inner().clone());
-            let hint = if hint.is_empty() {
-                "no partial output file is left (outputs already renamed into place are complete)"
-                    .to_string()
-            } else {
-                hint
-            };
-            eprintln!("rubsim: {} received: stopped; {hint}", name(signal));
-            std::process::exit(128 + signal);
+            stop(signal);
         }
     });
     Ok(())
+}
+
+/// Waits until no output is being written, says what is kept and exits 128 + `signal`.
+fn stop(signal: i32) -> ! {
+    let _no_write_in_progress = rub_io::quiesce_writes();
+    let hint = RESUME_HINT
+        .lock()
+        .map(|h| h.clone())
+        .unwrap_or_else(|p| p.into_inner().clone());
+    let hint = if hint.is_empty() {
+        "no partial output file is left (outputs already renamed into place are complete)"
+            .to_string()
+    } else {
+        hint
+    };
+    eprintln!("rubsim: {} received: stopped; {hint}", name(signal));
+    std::process::exit(128 + signal);
+}
+
+/// For a command that returned after a signal arrived (the signal came during its last
+/// write, and the handler thread has not exited yet): stops the same way, so the exit
+/// code is 128 + signal, never success. Returns if no signal arrived.
+pub fn stop_if_signalled() {
+    if let Some((signal, _)) = received() {
+        stop(signal);
+    }
 }
 
 /// Marks a sweep map as running (the first signal then lets running sweeps finish) or
