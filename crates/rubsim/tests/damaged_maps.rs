@@ -117,7 +117,8 @@ fn a_bit_flipped_at_every_kib_of_a_map_is_refused_by_every_reader() {
 }
 
 /// A map without contacts (the readers indexed contact 0 and panicked) is refused by
-/// every reader with exit 2; the other crafted sizes are refused by the same check
+/// every reader with exit 2; the other crafted sizes (`n_jobs = 1e9`, `n_grid_points =
+/// 1e12`, written into a sound map's datasets) are refused by the same check
 /// (`crates/rub-io/tests/crafted_maps.rs`).
 #[test]
 fn a_map_without_contacts_is_refused_by_every_reader() {
@@ -129,6 +130,45 @@ fn a_map_without_contacts_is_refused_by_every_reader() {
     write_map(&dir.join("written.h5"), &map).unwrap();
     // A copy: libhdf5 in this process may still hold its lock on the written inode.
     std::fs::copy(dir.join("written.h5"), dir.join("crafted.h5")).unwrap();
+    for args in readers(config, "crafted.h5") {
+        let out = rubsim(&args, &dir);
+        refused(&out, "contact_names holds 0 names", args[0]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A map without a seal (written before maps were sealed, or by another program: a
+/// plain HDF5 file, here a sealed map without its user block) is read by every reader
+/// under the structural checks alone (docs/output.md, "Seal and limits of maps"): the
+/// sound one is merged to the same records, and one without contacts is still refused.
+#[test]
+fn an_unsealed_map_is_read_under_the_structural_checks_only() {
+    let dir = common::scratch("damaged", "unsealed");
+    let config = small_map(&dir);
+    let config = config.to_str().unwrap();
+    let unseal = |from: &str, to: &str| {
+        let bytes = std::fs::read(dir.join(from)).unwrap();
+        let block = rub_io::seal::USERBLOCK as usize;
+        assert!(bytes.starts_with(b"RUBSIM-SEAL 1 "), "{from} is sealed");
+        assert!(bytes[block..].starts_with(b"\x89HDF\r\n\x1a\n"));
+        std::fs::write(dir.join(to), &bytes[block..]).unwrap();
+    };
+    unseal("map.h5", "old.h5");
+    let sound = read_map(&dir.join("map.h5")).unwrap();
+    let old = read_map(&dir.join("old.h5")).expect("an unsealed map is read");
+    assert_eq!(old.header, sound.header);
+    assert_eq!(old.records.len(), sound.records.len());
+    for args in readers(config, "old.h5") {
+        let out = rubsim(&args, &dir);
+        assert!(out.status.success(), "{args:?}: {}", text(&out));
+    }
+    let merged = read_map(&dir.join("merged.h5")).unwrap();
+    assert_eq!(merged.header.contact_names, sound.header.contact_names);
+    assert_eq!(merged.records.len(), sound.records.len());
+    let mut no_contacts = sound.clone();
+    no_contacts.header.contact_names.clear();
+    write_map(&dir.join("written.h5"), &no_contacts).unwrap();
+    unseal("written.h5", "crafted.h5");
     for args in readers(config, "crafted.h5") {
         let out = rubsim(&args, &dir);
         refused(&out, "contact_names holds 0 names", args[0]);
