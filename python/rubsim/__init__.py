@@ -32,15 +32,17 @@ import shlex
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union, overload
 
 from . import _rubsim
 from ._errors import ConfigError, Error, IntegrationError, OutputExistsError
 from ._results import (
+    BranchesResult,
     ContactRegime,
     Group,
     MergeResult,
     ModesResult,
+    ParameterBranchesResult,
     RegionsResult,
     Regime,
     Result,
@@ -65,6 +67,8 @@ __all__ = [
     "SweepResult",
     "TransientResult",
     "MergeResult",
+    "BranchesResult",
+    "ParameterBranchesResult",
     "load",
     "loads",
     "modes",
@@ -72,6 +76,7 @@ __all__ = [
     "simulate",
     "sweep",
     "merge",
+    "branches",
     "read",
     "import_ross",
     "import_ross_full",
@@ -547,6 +552,123 @@ def merge(inputs: Sequence[PathLike], output: PathLike, *, allow_partial: bool =
         raise OutputExistsError(f"{target} exists; pass force=True to overwrite it")
     summary, tree, warnings = _rubsim.merge(paths, target, force, figures, _command_line("merge"), allow_partial)
     return MergeResult(tree, _summary(summary), str(target), list(warnings))
+
+
+@overload
+def branches(config: ConfigLike, output: Optional[PathLike] = None, *, spin_min_rad_per_s: Optional[float] = None,
+             spin_max_rad_per_s: Optional[float] = None, sweep: Optional[PathLike] = None,
+             allow_foreign_map: bool = False, param: None = None, param_min: None = None,
+             param_max: None = None, spin_rad_per_s: None = None, force: bool = False,
+             figures: bool = False) -> BranchesResult: ...
+
+
+@overload
+def branches(config: ConfigLike, output: None = None, *, spin_min_rad_per_s: None = None,
+             spin_max_rad_per_s: None = None, sweep: None = None, allow_foreign_map: bool = False,
+             param: str, param_min: float, param_max: float, spin_rad_per_s: float, force: bool = False,
+             figures: bool = False) -> ParameterBranchesResult: ...
+
+
+def branches(
+    config: ConfigLike,
+    output: Optional[PathLike] = None,
+    *,
+    spin_min_rad_per_s: Optional[float] = None,
+    spin_max_rad_per_s: Optional[float] = None,
+    sweep: Optional[PathLike] = None,
+    allow_foreign_map: bool = False,
+    param: Optional[str] = None,
+    param_min: Optional[float] = None,
+    param_max: Optional[float] = None,
+    spin_rad_per_s: Optional[float] = None,
+    force: bool = False,
+    figures: bool = False,
+) -> Union[BranchesResult, ParameterBranchesResult]:
+    """Steady whirl and whip of the compliant contact model traced with their stability
+    (``rubsim branches``, docs/analytic.md): in spin, or with ``param`` in a config key
+    at a fixed spin (``rubsim branches --param``).
+
+    Parameters
+    ----------
+    config : str, os.PathLike, dict or Case
+        The case (see :func:`load`); it needs ``[contact_law]``.
+    output : str or os.PathLike, optional
+        The HDF5 file to write (in spin); without it a temporary file, removed. A
+        continuation in ``param`` writes no file: give no ``output`` then.
+    spin_min_rad_per_s, spin_max_rad_per_s : float, optional
+        The spin range; default the ``[sweep]`` range (``--spin-min-rad-per-s``,
+        ``--spin-max-rad-per-s``).
+    sweep : str or os.PathLike, optional
+        A sweep map whose simulated points (grid point 0) are drawn on the figure
+        (``--sweep``; read only with ``figures=True``).
+    allow_foreign_map : bool
+        Draw a ``sweep`` map of another model with a warning instead of refusing it.
+    param : str, optional
+        Continue in this numeric config key instead of spin, a key path as in
+        ``[sweep.grid]`` (``"contacts[*].friction_coefficient"``); needs ``param_min``,
+        ``param_max`` and ``spin_rad_per_s``.
+    param_min, param_max : float, optional
+        The key's range, in its unit.
+    spin_rad_per_s : float, optional
+        The fixed spin of a ``param`` continuation.
+    force : bool
+        Overwrite an existing ``output``.
+    figures : bool
+        Write the CLI's bifurcation figure beside ``output`` (only with ``output``).
+
+    Returns
+    -------
+    BranchesResult or ParameterBranchesResult
+        In spin: ``.branches["0"]["spin_rad_per_s"]``, ``.predictions``,
+        ``.summary["jump_up"]``, ``.warnings``. In a key: ``.branches["0"]["parameter"]``
+        and the ``--json`` summary.
+
+    Raises
+    ------
+    ConfigError
+        A refused config or argument (no spin range, ``param`` without its range, a key
+        that is not numeric, an anisotropic model).
+    OutputExistsError
+        ``output`` exists and ``force`` is False.
+    IntegrationError
+        The steady solver failed.
+    KeyboardInterrupt
+        Ctrl-C: raised when the solver returns.
+
+    Example
+    -------
+    >>> steady = rubsim.branches(case)
+    >>> steady.summary["jump_up"], steady.branches["0"]["stable"]
+    >>> in_mu = rubsim.branches(case, param="contacts[*].friction_coefficient",
+    ...                         param_min=0.1, param_max=0.3, spin_rad_per_s=0.03)
+    """
+    case = load(config)
+    if param is not None:
+        given = [name for name, value in [("output", output), ("sweep", sweep),
+                                          ("spin_min_rad_per_s", spin_min_rad_per_s),
+                                          ("spin_max_rad_per_s", spin_max_rad_per_s)] if value is not None]
+        if given:
+            raise ConfigError(f"param: a continuation in a config key writes no file and has no spin range; "
+                              f"leave out {', '.join(given)}")
+        missing = [name for name, value in [("param_min", param_min), ("param_max", param_max),
+                                            ("spin_rad_per_s", spin_rad_per_s)] if value is None]
+        if missing:
+            raise ConfigError(f"param = {param!r}: give {', '.join(missing)} too")
+        assert param_min is not None and param_max is not None and spin_rad_per_s is not None
+        summary = _rubsim.branches_parameter(case.text, case.origin, param, float(param_min), float(param_max),
+                                             float(spin_rad_per_s))
+        return ParameterBranchesResult(json.loads(summary))
+    for name, value in [("param_min", param_min), ("param_max", param_max), ("spin_rad_per_s", spin_rad_per_s)]:
+        if value is not None:
+            raise ConfigError(f"{name}: only with param= (a continuation in a config key)")
+    with _Output(output, f"{case.name}-branches") as out:
+        _refuse_existing(out, force)
+        summary_json, tree, warnings = _rubsim.branches(
+            case.text, case.origin, out.path, force, figures and out.kept is not None, _command_line("branches"),
+            spin_min_rad_per_s, spin_max_rad_per_s, None if sweep is None else Path(os.fspath(sweep)),
+            allow_foreign_map,
+        )
+        return BranchesResult(tree, _summary(summary_json), out.kept, list(warnings))
 
 
 def read(path: PathLike) -> Result:

@@ -21,6 +21,8 @@ __all__ = [
     "SweepResult",
     "TransientResult",
     "MergeResult",
+    "BranchesResult",
+    "ParameterBranchesResult",
 ]
 
 
@@ -70,7 +72,7 @@ class Group(Dict[str, Any]):
 # Datasets of shape (1,) that docs/output.md lists as single numbers, as
 # (parent group, name before the unit suffix). A parent of "*" is any group; "job_*" a
 # sweep job, "run" a transient run, "contact" a contact group of `analysis`.
-_SCALAR_GROUPS = {"resolved", "free_spin", "stats", "analysis", "contact", "stepped", "convergence"}
+_SCALAR_GROUPS = {"resolved", "free_spin", "stats", "analysis", "contact", "stepped"}
 _SCALAR_NAMES: Dict[str, Set[str]] = {
     "reduction": {"cutoff", "max_relative_error", "max_relative_error_half_band", "loaded_frequency",
                   "reduced_loaded_frequency", "max_relative_error_to_loaded"},
@@ -78,6 +80,8 @@ _SCALAR_NAMES: Dict[str, Set[str]] = {
     "job": {"job_id", "grid_idx", "slip_scale", "failure_spin", "analytic_whip_precession",
             "analytic_radius_to_clearance", "analytic_contact_stiffness"},
     "steady": {"branches"},
+    "convergence": {"spin_tolerance"},
+    "branch": {"parent"},
     "station": {"station"},
     "transient": {"window", "slip_scale", "jump_up", "jump_down", "jump_up_uncertainty",
                   "jump_down_uncertainty", "hysteresis", "lower_exit", "up_entry"},
@@ -108,6 +112,8 @@ def _kind(path: List[str]) -> str:
         return "contact"
     if last.startswith("station_"):
         return "station"
+    if parent == "branches" and last.isdigit():
+        return "branch"
     return last
 
 
@@ -392,3 +398,68 @@ class MergeResult(SweepResult):
 
     def _extra(self) -> Dict[str, Any]:
         return {"warnings": self.warnings}
+
+
+class BranchesResult(Result):
+    """Result of :func:`rubsim.branches` in spin: the steady branches (``branches``,
+    one group per branch ``"0"``, ``"1"``, …), the predicted jumps (``predictions``),
+    the rigid-contact points (``rigid``) and the convergence in the friction
+    regularisation (``convergence``), as docs/output.md lists them.
+
+    Attributes
+    ----------
+    warnings : list of str
+        What the CLI prints as warnings (a foreign ``sweep`` map read anyway).
+    """
+
+    warnings: List[str]
+
+    def __init__(self, tree: Mapping[str, Any], summary: Optional[Mapping[str, Any]], path: Optional[str],
+                 warnings: List[str]) -> None:
+        super().__init__(tree, summary, path)
+        self.warnings = list(warnings)
+
+    def _extra(self) -> Dict[str, Any]:
+        return {"warnings": self.warnings}
+
+    @property
+    def branches(self) -> Group:
+        """``/branches``: one group per traced branch (``spin_rad_per_s``,
+        ``precession_rad_per_s``, ``stable``, …)."""
+        return _group(self.data["branches"])
+
+    @property
+    def predictions(self) -> Group:
+        """``/predictions``: stable segments, jump-up, jump-down, coexistence."""
+        return _group(self.data["predictions"])
+
+
+class ParameterBranchesResult(Result):
+    """Result of :func:`rubsim.branches` with ``param=``: the steady branches continued
+    in a config key at a fixed spin (``rubsim branches --param``, which writes no file).
+
+    ``data["branches"][str(k)]`` holds branch ``k``'s points as arrays built from the
+    summary's ``table``: ``parameter`` (in the key's own unit), ``precession_rad_per_s``,
+    ``displacement_ratio`` (``|d_1|/C_1``), ``regime`` (strings) and ``stable`` (1
+    stable, 0 unstable, as in the files). ``summary`` is what ``--json`` prints; ``path``
+    is None and ``attrs`` empty.
+    """
+
+    def __init__(self, summary: Mapping[str, Any]) -> None:
+        tree: Dict[str, Any] = {"branches": {}}
+        for idx, branch in enumerate(summary["branches"]):
+            table = branch["table"]
+            tree["branches"][str(idx)] = {
+                "parameter": np.array([row[0] for row in table], dtype=np.float64),
+                "precession_rad_per_s": np.array([row[1] for row in table], dtype=np.float64),
+                "displacement_ratio": np.array([row[2] for row in table], dtype=np.float64),
+                "regime": [str(row[3]) for row in table],
+                "stable": np.array([1.0 if row[4] else 0.0 for row in table], dtype=np.float64),
+            }
+        super().__init__(tree, summary, None)
+        self.command = "branches"
+
+    @property
+    def branches(self) -> Group:
+        """One group per branch continued in the key."""
+        return _group(self.data["branches"])

@@ -1,5 +1,5 @@
 //! `rubsim._rubsim`: the Rust half of the Python package. It runs the CLI's own
-//! pipelines (`rubsim::{modes, regions, simulate, sweep}::execute`: the same engines,
+//! pipelines (`rubsim::{modes, regions, simulate, sweep, transient, branches}::execute`, `merge_execute`, `execute_parameter`: the same engines,
 //! the same HDF5 writer) with the GIL released, then reads the written file back whole
 //! (`rub_io::tree`), so every array a Python call returns is the file's numbers, bit
 //! for bit, the numbers `rubsim <command>` writes for the same config. Config text
@@ -54,6 +54,24 @@ fn python_wording(message: &str) -> String {
         .replace("or --no-figure", "or figures=False")
 }
 
+/// The CLI's option names in a refused input, as the Python call's arguments.
+fn argument_wording(message: &str) -> String {
+    [
+        ("--spin-min-rad-per-s", "spin_min_rad_per_s"),
+        ("--spin-max-rad-per-s", "spin_max_rad_per_s"),
+        ("--spin-rad-per-s ", "spin_rad_per_s = "),
+        ("--param-min ", "param_min = "),
+        ("--param-max ", "param_max = "),
+        ("--param ", "param "),
+        ("--sweep ", "sweep "),
+        ("--allow-foreign-map", "allow_foreign_map=True"),
+    ]
+    .iter()
+    .fold(message.to_string(), |text, (cli, python)| {
+        text.replace(cli, python)
+    })
+}
+
 /// An error of a pipeline: an existing output (refused without `force`) becomes
 /// `OutputExistsError`, the user's input (`rubsim::InputError`, exit 2 in the CLI)
 /// `ConfigError`, anything else (an integration that failed, a file that cannot be
@@ -64,7 +82,7 @@ fn pipeline_error(py: Python<'_>, error: anyhow::Error) -> PyErr {
         return python_error(py, "OutputExistsError", python_wording(&text), None);
     }
     if let Some(input) = error.downcast_ref::<rubsim::InputError>() {
-        config_error(py, input.0.clone(), None)
+        config_error(py, argument_wording(&input.0), None)
     } else {
         python_error(py, "IntegrationError", text, None)
     }
@@ -646,6 +664,65 @@ fn merge<'py>(
     Ok((json, tree, warnings))
 }
 
+/// `rubsim branches` in-process: the steady branches in spin (`spin_min_rad_per_s`,
+/// `spin_max_rad_per_s` as `--spin-min-rad-per-s`, `--spin-max-rad-per-s`; `sweep` and
+/// `allow_foreign_map` as `--sweep`, `--allow-foreign-map`). Returns the summary, the
+/// file tree and the warnings the CLI prints.
+#[pyfunction]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, spin_min_rad_per_s=None, spin_max_rad_per_s=None, sweep=None, allow_foreign_map=false))]
+#[allow(clippy::too_many_arguments)]
+fn branches<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    output: PathBuf,
+    force: bool,
+    figures: bool,
+    command_line: String,
+    spin_min_rad_per_s: Option<f64>,
+    spin_max_rad_per_s: Option<f64>,
+    sweep: Option<PathBuf>,
+    allow_foreign_map: bool,
+) -> PyResult<(String, Bound<'py, PyDict>, Vec<String>)> {
+    let case = parse(py, text, origin)?;
+    let options = rubsim::branches::BranchesOptions {
+        run: options(force, figures, command_line),
+        spin_min: spin_min_rad_per_s,
+        spin_max: spin_max_rad_per_s,
+        sweep,
+        allow_foreign_map,
+    };
+    let (summary, warnings) = py
+        .detach(|| rubsim::branches::execute(&case, &output, &options))
+        .map_err(|e| pipeline_error(py, e))?;
+    let (json, tree) = finish(py, &summary, &output)?;
+    let warnings = warnings.iter().map(|w| argument_wording(w)).collect();
+    Ok((json, tree, warnings))
+}
+
+/// `rubsim branches --param KEY` in-process: the branches continued in the config key
+/// `key` over `[param_min, param_max]` at the fixed spin `spin_rad_per_s`. Writes no
+/// file; returns the summary JSON `--json` prints.
+#[pyfunction]
+fn branches_parameter(
+    py: Python<'_>,
+    text: &str,
+    origin: &str,
+    key: String,
+    param_min: f64,
+    param_max: f64,
+    spin_rad_per_s: f64,
+) -> PyResult<String> {
+    let case = parse(py, text, origin)?;
+    let summary = py
+        .detach(|| {
+            rubsim::branches::execute_parameter(&case, &key, (param_min, param_max), spin_rad_per_s)
+        })
+        .map_err(|e| pipeline_error(py, e))?;
+    pending_signals(py)?;
+    serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(format!("summary: {e}")))
+}
+
 /// ROSS rotor TOML text → `(config dict with the stator/contacts template left out,
 /// the config text with it as comments, notes, the ROSS version)`.
 #[pyfunction]
@@ -696,6 +773,8 @@ fn _rubsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(transient, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
+    m.add_function(wrap_pyfunction!(branches, m)?)?;
+    m.add_function(wrap_pyfunction!(branches_parameter, m)?)?;
     m.add_function(wrap_pyfunction!(import_ross, m)?)?;
     Ok(())
 }

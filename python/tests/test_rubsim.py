@@ -7,6 +7,7 @@ The CLI is `$RUBSIM_CLI` or `target/debug/rubsim` (built by `cargo test --worksp
 before this suite runs in scripts/test.sh).
 """
 
+import json
 import os
 import sys
 import signal
@@ -45,11 +46,13 @@ def small_case(tmp_path: Path) -> Path:
     return path
 
 
-def cli(*args: str) -> None:
+def cli(*args: str) -> str:
+    """Runs the CLI, which must succeed; returns its stdout."""
     if not CLI.is_file():
         pytest.fail(f"{CLI} not built: run `cargo build -p rubsim` (or set RUBSIM_CLI)")
     done = subprocess.run([str(CLI), *args], capture_output=True, text=True)
     assert done.returncode == 0, f"rubsim {' '.join(args)}: {done.stderr}"
+    return done.stdout
 
 
 def unit_key(name: str, units: str) -> str:
@@ -402,3 +405,129 @@ def test_mypy_sees_the_types():
         wrong.unlink()
     assert status == 1 and 'Unexpected keyword argument "spin"' in out, out + err
     assert '"SimulateResult" has no attribute "histroy"' in out, out
+
+
+def test_branches_in_spin_equal_the_cli(tmp_path):
+    config = small_case(tmp_path)
+    theirs = tmp_path / "cli-branches.h5"
+    printed = json.loads(cli("branches", str(config), "-o", str(theirs), "--no-figure", "--json"))
+    mine = rubsim.branches(config)
+    assert isinstance(mine, rubsim.BranchesResult) and mine.warnings == [] and mine.path is None
+    assert mine.command == "branches"
+    assert assert_same_as_file(mine, theirs) > 20
+    # The summary is the CLI's --json (its output path apart), angles in radians.
+    assert mine.summary is not None
+    for key in ["spin_range_rad_per_s", "jump_up", "jump_down", "coexistence_rad_per_s", "stable_segments"]:
+        assert mine.summary[key] == printed[key], key
+    assert [b["seed"] for b in mine.summary["branches"]] == [b["seed"] for b in printed["branches"]]
+    assert len(mine.branches) == len(printed["branches"]) > 0
+    assert isinstance(mine.branches["0"]["parent"], float)
+    # A spin range of the call's own, and one refused with the argument's name.
+    narrow = rubsim.branches(config, spin_min_rad_per_s=0.027, spin_max_rad_per_s=0.033)
+    assert narrow.summary is not None and narrow.summary["spin_range_rad_per_s"] == [0.027, 0.033]
+    with pytest.raises(rubsim.ConfigError, match="0 < min < max"):
+        rubsim.branches(config, spin_min_rad_per_s=0.03, spin_max_rad_per_s=0.02)
+
+
+def test_branches_in_a_config_key_equal_the_cli(tmp_path):
+    config = small_case(tmp_path)
+    key = "contacts[*].friction_coefficient"
+    printed = json.loads(cli("branches", str(config), "--param", key, "--param-min", "0.2", "--param-max", "0.3",
+                             "--spin-rad-per-s", "0.03", "--json"))
+    mine = rubsim.branches(config, param=key, param_min=0.2, param_max=0.3, spin_rad_per_s=0.03)
+    assert isinstance(mine, rubsim.ParameterBranchesResult) and mine.path is None
+    # The whole summary, floats bit for bit (both sides print shortest round-trip decimals).
+    assert mine.summary == printed
+    assert len(printed["branches"]) > 0
+    for idx, branch in enumerate(printed["branches"]):
+        columns = mine.branches[str(idx)]
+        assert columns["parameter"].tolist() == [row[0] for row in branch["table"]]
+        assert columns["precession_rad_per_s"].tolist() == [row[1] for row in branch["table"]]
+        assert columns["regime"] == [row[3] for row in branch["table"]]
+    # Arguments of the other mode, or a missing bound, are refused before any solve.
+    with pytest.raises(rubsim.ConfigError, match="give param_max"):
+        rubsim.branches(config, param=key, param_min=0.2, spin_rad_per_s=0.03)  # type: ignore[call-overload]
+    with pytest.raises(rubsim.ConfigError, match="leave out output"):
+        rubsim.branches(config, tmp_path / "x.h5", param=key, param_min=0.2, param_max=0.3,  # type: ignore
+                        spin_rad_per_s=0.03)
+    with pytest.raises(rubsim.ConfigError, match="param_min = 0.3 param_max = 0.2: must be finite"):
+        rubsim.branches(config, param=key, param_min=0.3, param_max=0.2, spin_rad_per_s=0.03)
+
+
+# Ctrl-C while the engine of any call runs. A watcher thread of the child prints
+# "running" once the main thread has sat, for 30 ms, at one instruction of the rubsim
+# function's own code, which only the extension call (GIL released) explains (Python
+# code would move on within the 5 ms switch interval); the parent
+# then sends SIGINT. The KeyboardInterrupt must come out of that extension call (the
+# innermost frame of its traceback is the `_rubsim.` line), and no Rust panic is printed.
+WATCHED = """
+import sys, threading, time, traceback, rubsim
+main = threading.main_thread()
+def watch():
+    seen, stable = None, 0
+    while True:
+        top = sys._current_frames().get(main.ident)
+        here = None
+        if top is not None and top.f_code.co_filename == rubsim.__file__:
+            here = (top.f_code.co_name, top.f_lasti)
+        stable = stable + 1 if here is not None and here == seen else 0
+        if stable == 3:
+            print("running", flush=True)
+            return
+        seen = here
+        time.sleep(0.01)
+threading.Thread(target=watch, daemon=True).start()
+args = sys.argv[1:]
+try:
+    started = time.monotonic()
+    rubsim.{call}
+    print("returned after", time.monotonic() - started, "s", flush=True)
+except KeyboardInterrupt as error:
+    last = traceback.extract_tb(error.__traceback__)[-1]
+    print("KeyboardInterrupt in", last.name, "at", (last.line or "").strip(), flush=True)
+"""
+
+
+def interrupted_child(call: str, args) -> tuple:
+    child = subprocess.Popen([sys.executable, "-c", WATCHED.replace("{call}", call), *map(str, args)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert child.stdout is not None
+    first = child.stdout.readline().strip()
+    if first == "running":
+        child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=600)
+    return first, out, err, child.returncode
+
+
+def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
+    config = small_case(tmp_path)
+    text = config.read_text()
+    # Larger grids where a call is too quick to be caught running (the same schema).
+    slow_modes = tmp_path / "slow-modes.toml"
+    slow_modes.write_text(text.replace("spin_points = 26", "spin_points = 10000"))
+    slow_regions = tmp_path / "slow-regions.toml"
+    slow_regions.write_text(text.replace("[contact_law]", "[regions]\nwhirl_points = 300000\n"
+                                         "whip_precession_points = 30000\n\n[contact_law]"))
+    transient = tmp_path / "transient.toml"
+    transient.write_text(HEAD + "\n" + TRANSIENT)
+    shards = []
+    for i in range(2):
+        shards.append(tmp_path / f"shard{i}.h5")
+        cli("sweep", str(config), "-o", str(shards[-1]), "--no-figure", "--quiet", "--shard", f"{i}/2")
+    calls = {
+        "modes": ("modes(args[0])", [slow_modes]),
+        "regions": ("regions(args[0])", [slow_regions]),
+        "simulate": ("simulate(args[0])", [config]),
+        "sweep": ("sweep(args[0], threads=1)", [config]),
+        "sweep (transient)": ("sweep(args[0], threads=1)", [transient]),
+        "merge": ("merge(args[:2], args[2])", [*shards, tmp_path / "merged.h5"]),
+        "branches": ("branches(args[0])", [config]),
+        "branches (param)": ("branches(args[0], param='contacts[*].friction_coefficient', param_min=0.2, "
+                             "param_max=0.3, spin_rad_per_s=0.03)", [config]),
+    }
+    for label, (call, args) in calls.items():
+        first, out, err, status = interrupted_child(call, args)
+        function = call.split("(")[0]
+        assert first == "running", f"{label}: not caught running: {first} {out} {err}"
+        assert f"KeyboardInterrupt in {function} at " in out and "_rubsim." in out, (label, out, err)
+        assert "panic" not in err.lower() and status == 0, (label, err)

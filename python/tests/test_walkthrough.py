@@ -32,3 +32,4 @@ def test_the_walkthrough_runs(capsys):
     assert "rotor.point_mass.mass_kg" in out
     assert "TransientResult" in out
     assert "simulated" in out
+    assert "branches;" in out and "in mu:" in out

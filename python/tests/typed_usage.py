@@ -25,4 +25,8 @@ def typed(path: str) -> float:
     result = rubsim.sweep(case, threads=1)
     if isinstance(result, rubsim.SweepResult):
         print(result.jobs, result.notes)
+    steady: rubsim.BranchesResult = rubsim.branches(case, spin_min_rad_per_s=0.02, spin_max_rad_per_s=0.03)
+    in_mu: rubsim.ParameterBranchesResult = rubsim.branches(
+        case, param="contacts[*].friction_coefficient", param_min=0.1, param_max=0.3, spin_rad_per_s=0.03)
+    print(steady.predictions, steady.warnings, in_mu.branches)
     return float(time[-1])

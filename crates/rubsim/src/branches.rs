@@ -20,7 +20,7 @@ use rub_steady::{
 };
 use serde::Serialize;
 
-use crate::{command_line, load_case, InputError};
+use crate::{load_case, InputError};
 
 /// Arguments of `rubsim branches`.
 #[derive(Debug, Args)]
@@ -74,8 +74,10 @@ struct ParameterBranchSummary {
     table: Vec<(f64, f64, f64, String, bool)>,
 }
 
+/// What `rubsim branches --param` prints (`--json`): the steady branches continued in a
+/// config key at a fixed spin.
 #[derive(Debug, Serialize)]
-struct ParameterSummary {
+pub struct ParameterSummary {
     case: String,
     key: String,
     range: [f64; 2],
@@ -113,14 +115,16 @@ fn model_with(
     rub_steady::SteadyModel::new(&case.system, laws, SlipScaling::Fixed).map_err(|e| e.to_string())
 }
 
-/// `rubsim branches --param KEY`: seeds at the middle of the key's range (every steady
-/// solution at the spin, from a spin tracing over ±1 % around it), each continued in the key.
-fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> anyhow::Result<()> {
-    let (lo, hi) = (
-        args.param_min.expect("clap requires it"),
-        args.param_max.expect("clap requires it"),
-    );
-    let spin = args.spin_rad_per_s.expect("clap requires it");
+/// `rubsim branches --param KEY`: seeds at the middle of the key's range `[lo, hi]`
+/// (every steady solution at the spin, from a spin tracing over ±1 % around it), each
+/// continued in the key at the fixed spin `spin`; returns what the CLI prints. Writes no
+/// file.
+pub fn execute_parameter(
+    case: &rub_config::Case,
+    key: &str,
+    (lo, hi): (f64, f64),
+    spin: f64,
+) -> anyhow::Result<ParameterSummary> {
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(InputError(format!(
             "--param-min {lo} --param-max {hi}: must be finite with min < max"
@@ -240,10 +244,22 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
         slip_rule: "contact laws of the case (v_eps resolved once for it, physics.md §3)".into(),
         branches,
     };
+    Ok(summary)
+}
+
+/// Runs `rubsim branches --param KEY`.
+fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> anyhow::Result<()> {
+    let (lo, hi) = (
+        args.param_min.expect("clap requires it"),
+        args.param_max.expect("clap requires it"),
+    );
+    let spin = args.spin_rad_per_s.expect("clap requires it");
+    let summary = execute_parameter(case, key, (lo, hi), spin)?;
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
+    let seed_value = summary.seeded_at;
     println!(
         "rubsim branches: {} in {} over [{lo}, {hi}] at spin {spin} rad/s (seeded at {seed_value}; {})",
         summary.case, summary.key, summary.slip_rule
@@ -320,8 +336,11 @@ struct JumpSummary {
     stable_until_rad_per_s: f64,
 }
 
+/// What `rubsim branches` prints (`--json`): the steady branches in spin, their
+/// stability, predicted jumps, coexistence, rigid-contact points and the convergence in
+/// the friction regularisation.
 #[derive(Debug, Serialize)]
-struct Summary {
+pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
@@ -557,12 +576,28 @@ fn stops_label(stops: [StopReason; 2], failures: &[Option<String>; 2]) -> String
     format!("{}; {}", one(0), one(1))
 }
 
-/// Runs `rubsim branches`.
-pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    if let Some(key) = &args.param {
-        return run_parameter(&args, &case, key);
-    }
+/// The options of [`execute`] beyond the case and the output path.
+#[derive(Debug, Clone)]
+pub struct BranchesOptions {
+    /// Force, figures and provenance.
+    pub run: crate::RunOptions,
+    /// Lowest spin (rad/s); default the `[sweep]` range's lowest speed.
+    pub spin_min: Option<f64>,
+    /// Highest spin (rad/s); default the `[sweep]` range's highest speed.
+    pub spin_max: Option<f64>,
+    /// A sweep file whose points (grid point 0) are drawn on the figure.
+    pub sweep: Option<PathBuf>,
+    /// Draw a map of another model with a warning instead of refusing it.
+    pub allow_foreign_map: bool,
+}
+
+/// The spin range of `rubsim branches`: the given bounds, else the `[sweep]` range's,
+/// refused (exit 2) unless `0 < min < max`.
+pub fn spin_range(
+    case: &rub_config::Case,
+    spin_min: Option<f64>,
+    spin_max: Option<f64>,
+) -> anyhow::Result<(f64, f64)> {
     let sweep_range = case.sweep.as_ref().map(|config| {
         let speeds = config
             .settings
@@ -573,35 +608,69 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
             (a.min(*s), b.max(*s))
         })
     });
-    let spin_min = args
-        .spin_min_rad_per_s
-        .or(sweep_range.map(|r| r.0))
-        .ok_or_else(|| {
-            InputError(format!(
-                "{}: branches: give --spin-min-rad-per-s (the case has no [sweep])",
-                case.name
-            ))
-        })?;
-    let spin_max = args
-        .spin_max_rad_per_s
-        .or(sweep_range.map(|r| r.1))
-        .ok_or_else(|| {
-            InputError(format!(
-                "{}: branches: give --spin-max-rad-per-s (the case has no [sweep])",
-                case.name
-            ))
-        })?;
+    let spin_min = spin_min.or(sweep_range.map(|r| r.0)).ok_or_else(|| {
+        InputError(format!(
+            "{}: branches: give --spin-min-rad-per-s (the case has no [sweep])",
+            case.name
+        ))
+    })?;
+    let spin_max = spin_max.or(sweep_range.map(|r| r.1)).ok_or_else(|| {
+        InputError(format!(
+            "{}: branches: give --spin-max-rad-per-s (the case has no [sweep])",
+            case.name
+        ))
+    })?;
     if !(spin_min.is_finite() && spin_max.is_finite() && spin_min > 0.0 && spin_max > spin_min) {
         return Err(InputError(format!(
             "branches: spin range [{spin_min}, {spin_max}] rad/s: must satisfy 0 < min < max"
         ))
         .into());
     }
+    Ok((spin_min, spin_max))
+}
+
+/// Runs `rubsim branches`.
+pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
+    let case = load_case(args.common.config.as_ref())?;
+    if let Some(key) = &args.param {
+        return run_parameter(&args, &case, key);
+    }
+    spin_range(&case, args.spin_min_rad_per_s, args.spin_max_rad_per_s)?;
     let output = args.common.output_path(&case.name, "branches", false)?;
-    // The --sweep map is read, its seal and sizes checked and its model compared with
+    let options = BranchesOptions {
+        run: crate::RunOptions::from_common(&args.common),
+        spin_min: args.spin_min_rad_per_s,
+        spin_max: args.spin_max_rad_per_s,
+        sweep: args.sweep.clone(),
+        allow_foreign_map: args.allow_foreign_map,
+    };
+    let (summary, warnings) = execute(&case, &output, &options)?;
+    for warning in warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
+    if args.common.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_table(&summary);
+    }
+    Ok(())
+}
+
+/// Traces the steady branches of `case` in spin with their stability, the rigid-contact
+/// points and the three-level convergence, writes them to `output` (and the
+/// bifurcation figure beside it, with the `sweep` map's points), and returns the summary
+/// `rubsim branches` prints with the warnings it prints on stderr.
+pub fn execute(
+    case: &rub_config::Case,
+    output: &std::path::Path,
+    options: &BranchesOptions,
+) -> anyhow::Result<(Summary, Vec<String>)> {
+    let (spin_min, spin_max) = spin_range(case, options.spin_min, options.spin_max)?;
+    let mut warnings = Vec::new();
+    // The sweep map is read, its seal and sizes checked and its model compared with
     // the case's (grid point 0, the one drawn), before any computation.
-    let sweep_map = match &args.sweep {
-        Some(path) if !args.common.no_figure => {
+    let sweep_map = match &options.sweep {
+        Some(path) if options.run.figures => {
             let content = rub_io::sweep::read_map(path)
                 .map_err(|e| InputError(format!("--sweep {}: {e}", path.display())))?;
             let shown = path.display().to_string();
@@ -610,18 +679,15 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
                 &shown,
                 &content,
                 0,
-                &case,
-                args.allow_foreign_map,
+                case,
+                options.allow_foreign_map,
             )?;
-            if let Some(warning) = check {
-                eprintln!("rubsim: warning: {warning}");
-            }
+            warnings.extend(check);
             Some(content)
         }
         _ => None,
     };
-    let scales =
-        rub_config::dynamics::model_scales(&case).map_err(|e| InputError(e.to_string()))?;
+    let scales = rub_config::dynamics::model_scales(case).map_err(|e| InputError(e.to_string()))?;
     let stiffness = case
         .contact_law
         .stiffness
@@ -706,25 +772,25 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         Some(report) => report,
         None => convergence.levels[0].report.clone(),
     };
-    let mut content = columns(&case, &report, slip_scale, slip_rule.clone());
+    let mut content = columns(case, &report, slip_scale, slip_rule.clone());
     content.rigid = rigid_columns(&rigid);
     content.convergence = convergence_columns(&convergence);
     if exact_law {
         content.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
     }
-    let file = rub_io::AtomicFile::create(&output, args.common.force)?;
+    let file = rub_io::AtomicFile::create(output, options.run.force)?;
     file.write_provenance(&rub_io::Provenance {
         version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: command_line(),
+        command_line: options.run.command_line.clone(),
         command: "branches".into(),
         case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(&case),
+        resolved_config: rub_config::resolved_toml(case),
         source_config: case.source.clone(),
     })?;
     rub_io::branches::write_branches(&file, &content)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
-    if !args.common.no_figure {
+    if options.run.figures {
         let overlays = match &sweep_map {
             None => Vec::new(),
             Some(map) => map
@@ -767,12 +833,7 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     if exact_law {
         summary.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
     }
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
+    Ok((summary, warnings))
 }
 
 fn columns(

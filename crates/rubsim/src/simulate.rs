@@ -722,6 +722,9 @@ struct Bar {
     /// so a run of millions of samples redraws it at most a thousand times.
     next: f64,
     tick: f64,
+    /// The spin shown, in units of its last printed digit: the message is rebuilt (and
+    /// redrawn) only when the text would change.
+    shown_spin: f64,
 }
 
 impl Bar {
@@ -744,6 +747,7 @@ impl Bar {
             bar,
             next: 0.0,
             tick: f64::INFINITY,
+            shown_spin: f64::NAN,
         }
     }
 }
@@ -758,7 +762,11 @@ impl RunProgress for Bar {
         if time >= self.next {
             self.next = time + self.tick;
             self.bar.set_position((time * 1000.0) as u64);
-            self.bar.set_message(format!("Ω = {spin:.4} rad/s"));
+            let shown = (spin * 1e4).round();
+            if shown != self.shown_spin {
+                self.shown_spin = shown;
+                self.bar.set_message(format!("Ω = {spin:.4} rad/s"));
+            }
         }
     }
 }
