@@ -404,6 +404,7 @@ def sweep(
     shard: Optional[str] = None,
     stepped: Optional[PathLike] = None,
     stepped_grid: Optional[int] = None,
+    allow_foreign_map: bool = False,
     progress: Optional[Progress] = None,
     force: bool = False,
     figures: bool = False,
@@ -429,6 +430,9 @@ def sweep(
     stepped, stepped_grid : optional
         Transient sweeps only: a stepped map (its file) whose jumps are shown beside
         the transient's, and its grid point (``--stepped``, ``--stepped-grid``).
+    allow_foreign_map : bool
+        Transient sweeps only: read a ``stepped`` map of another model (or one without
+        a model digest) instead of refusing it (``--allow-foreign-map``).
     progress : callable, optional
         Called with event dicts on the calling thread: for a map ``"start"``,
         ``"speed"`` (``job_id``, ``spin_rad_per_s``, ``speeds_done``,
@@ -483,10 +487,10 @@ def sweep(
             _refuse_existing(out, force)
             summary, tree = _rubsim.transient(
                 case.text, case.origin, out.path, force, figures and out.kept is not None, _command_line("sweep"),
-                threads, None if stepped is None else Path(stepped), stepped_grid, progress,
+                threads, None if stepped is None else Path(stepped), stepped_grid, progress, allow_foreign_map,
             )
             return TransientResult(tree, _summary(summary), out.kept)
-        if stepped is not None or stepped_grid is not None:
+        if stepped is not None or stepped_grid is not None or allow_foreign_map:
             raise ConfigError("stepped: only a transient sweep ([sweep] mode = \"transient\") shows a stepped "
                               "sweep's jumps beside its own")
         if not resume:

@@ -584,7 +584,7 @@ fn sweep<'py>(
 /// `"time"` event per thousandth of each run (`run` names it); Ctrl-C, or an exception
 /// of `progress`, is raised when the runs end (nothing is written then).
 #[pyfunction]
-#[pyo3(signature = (text, origin, output, force, figures, command_line, threads=None, stepped=None, stepped_grid=None, progress=None))]
+#[pyo3(signature = (text, origin, output, force, figures, command_line, threads=None, stepped=None, stepped_grid=None, progress=None, allow_foreign_map=false))]
 #[allow(clippy::too_many_arguments)]
 fn transient<'py>(
     py: Python<'py>,
@@ -598,6 +598,7 @@ fn transient<'py>(
     stepped: Option<PathBuf>,
     stepped_grid: Option<usize>,
     progress: Option<Py<PyAny>>,
+    allow_foreign_map: bool,
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
     let case = parse(py, text, origin)?;
     let config = case.transient.ok_or_else(|| {
@@ -612,6 +613,7 @@ fn transient<'py>(
         threads,
         stepped,
         stepped_grid,
+        allow_foreign_map,
     };
     // One observer per run; the two may run on two threads at once.
     let make = |run: &'static str, duration: Option<f64>| {

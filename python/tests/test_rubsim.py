@@ -61,7 +61,7 @@ def unit_key(name: str, units: str) -> str:
         "": "", "1": "", "SI": "", "as named": "",
         "rad/s": "_rad_per_s", "1/s": "_per_s", "s": "_s", "m": "_m", "m/s": "_m_per_s",
         "N": "_n", "N m": "_n_m", "rad": "_rad", "N/m": "_n_per_m", "N/m^n": "_n_per_m_n",
-        "s/m": "_s_per_m",
+        "s/m": "_s_per_m", "N m s/rad": "_n_m_s_per_rad", "kg m^2": "_kg_m_2", "J": "_j",
     }
     assert units in suffix, f"dataset {name}: unit {units!r} not in this test's table"
     return name + suffix[units]
@@ -310,10 +310,11 @@ def test_errors_are_rubsim_errors(tmp_path):
     assert isinstance(caught.value, FileExistsError) and isinstance(caught.value, rubsim.Error)
     assert "force=True" in str(caught.value) and "--force" not in str(caught.value)
     assert rubsim.modes(config, output, force=True).path == output
-    # An integration that cannot finish (max_steps = 10): IntegrationError, with the
-    # CLI's message.
+    # An integration that cannot finish (max_steps = 20, just above the budget the
+    # config check asks for, 2 pi x 20 / (R/C x 60 s) >= the spin): IntegrationError,
+    # with the CLI's message.
     stuck = tmp_path / "stuck.toml"
-    stuck.write_text(config.read_text().replace("[simulate]\n", "[simulate]\nmax_steps = 10\n", 1))
+    stuck.write_text(config.read_text().replace("[simulate]\n", "[simulate]\nmax_steps = 20\n", 1))
     with pytest.raises(rubsim.IntegrationError) as caught:
         rubsim.simulate(stuck)
     assert isinstance(caught.value, RuntimeError)

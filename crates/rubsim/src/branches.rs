@@ -751,7 +751,7 @@ pub fn execute(
         rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
     // Verdicts match across friction levels within one speed step of the case's sweep
     // (the resolution a simulated jump is compared at), else 1e-3 of the highest spin.
-    let (tolerance, tolerance_rule) = match sweep_step(&case) {
+    let (tolerance, tolerance_rule) = match sweep_step(case) {
         Some(step) => (step, format!("one sweep speed step, {step} rad/s")),
         None => (
             1e-3 * spin_max,
