@@ -5,14 +5,18 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bounded_input;
 mod branch_check;
 mod branches_param;
 mod cli;
 mod config_errors;
 mod coulomb;
 mod damaged_maps;
+mod engine_recovery;
 mod engine_values;
+mod exact_limit_labels;
 mod faults;
+mod figure_faults;
 mod flexible_bdf;
 mod foreign_map;
 mod free_spin;
@@ -22,8 +26,10 @@ mod import_ross;
 mod modulated_whip;
 mod one_model;
 mod readme_commands;
+mod simulate_progress;
 mod start_imperfection;
 mod steady_prediction;
 mod sweep;
 mod sweep_convergence;
+mod transient_departure;
 mod transient_sweep;

@@ -13,7 +13,7 @@
 //!
 //! The table, `--json` and HDF5 report each quantity under one name.
 
-mod common;
+use crate::common;
 
 use common::{json, rubsim, scratch};
 use std::path::{Path, PathBuf};

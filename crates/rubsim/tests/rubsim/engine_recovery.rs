@@ -3,9 +3,9 @@
 //! secant spring was so soft that the analytic fixed point collapsed: "dynamic
 //! stiffness is singular at precession -inf", exit 1) traces its branches and exits 0.
 //! (The engine's own test, with every point checked against the law:
-//! `crates/rub-steady/tests/folds.rs`.)
+//! `crates/rub-steady/tests/rub_steady/folds.rs`.)
 
-mod common;
+use crate::common;
 
 use common::{json, rubsim, scratch, small_config};
 

@@ -2,7 +2,7 @@
 //! terminal (a pseudo-terminal from util-linux `script`), hidden with `--quiet` and when
 //! stderr is not a terminal; the numbers written do not depend on it.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

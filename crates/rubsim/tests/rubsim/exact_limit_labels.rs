@@ -5,7 +5,7 @@
 //! reads whirl at every speed, with rolling precession `−ΩR/|d|`, and the modulated whip at
 //! 0.035 rad/s still reads modulated whip, with its precession range and rolling fraction.
 
-mod common;
+use crate::common;
 
 use common::{json, rubsim, scratch};
 use std::path::Path;
