@@ -3,7 +3,7 @@
 ``run_modal`` output for each, for `rubsim import-ross`'s tests.
 
 ``rotor_example_with_damping()`` and ``compressor_example()`` (ross-rotordynamics
-2.3.0) are saved with ``Rotor.save``; for each, ``run_modal(speed, sparse=False)`` at
+2.3.0, or 3.x: the files then get the suffix ``-ross3``) are saved with ``Rotor.save``; for each, ``run_modal(speed, sparse=False)`` at
 0 and 1000 rad/s gives every eigenvalue, of which the lateral, underdamped modes are
 kept (one of each conjugate pair, ``Im λ > 0``; torsional and axial modes dropped
 when most of their eigenvector lies in the z and torsion coordinates; the same filter
@@ -12,8 +12,11 @@ the damping ratio ``ζ = −Re λ/|λ|``, with 17 significant digits.
 
 Output (committed): tests/data/ross/rotor-example-with-damping.toml,
 rotor-example-with-damping-modes.json, compressor-example.toml,
-compressor-example-modes.json. NOT run in CI; re-mint with
+compressor-example-modes.json, and the same four with ``-ross3`` from ROSS 3.0.0.
+NOT run in CI; re-mint with (Python 3.11, then Python >= 3.12)
     pip install "ross-rotordynamics==2.3.0" "plotly<6"
+    python3 scripts/peers/ross_export_examples.py tests/data/ross
+    pip install "ross-rotordynamics>=3,<4"
     python3 scripts/peers/ross_export_examples.py tests/data/ross
 """
 
@@ -71,6 +74,8 @@ def main() -> int:
         ("compressor_example", "compressor-example"),
     ]:
         rotor = getattr(rs, function)()
+        if rs.__version__.startswith("3."):
+            stem = f"{stem}-ross3"
         rotor.save(out / f"{stem}.toml")
         modes = [lateral_modes(rotor, speed) for speed in SPEEDS_RAD_PER_S]
         (out / f"{stem}-modes.json").write_text(

@@ -1,7 +1,8 @@
-//! `rubsim import-ross` against ROSS itself: a rotor built and saved by ROSS 2.3.0
-//! (`tests/data/ross/stepped-rotor.toml`, written by `scripts/peers/ross_export_rotor.py`
-//! together with the frequencies ROSS reported for it) is imported, and rubsim's
-//! rotor-alone modes must give ROSS's lateral natural frequencies.
+//! `rubsim import-ross` against ROSS itself: rotors built and saved by ROSS 2.3.0 and
+//! 3.0.0 (`tests/data/ross/*.toml`, written by `scripts/peers/ross_export_rotor.py` and
+//! `ross_export_examples.py` together with ROSS's `run_modal` output) are imported,
+//! and rubsim's rotor-alone modes must give ROSS's lateral frequencies and damping
+//! ratios.
 
 use std::path::PathBuf;
 
@@ -231,24 +232,137 @@ fn ross_rotor_example_with_damping_has_ross_frequencies_and_damping_ratios() {
     }
 }
 
-#[test]
-fn ross_compressor_example_is_refused_at_its_layered_element() {
-    // ROSS's `compressor_example()` layers sleeve elements on the shaft at the same
-    // nodes (and has three materials and cross-coupled, speed-dependent seals); rubsim's
-    // one-section, one-material elements cannot hold the layers' summed matrices, so
-    // the import stops at the first layered element, naming it and its node.
-    let options = RossImportOptions {
-        name: "compressor-example".into(),
-        speed: Some(1000.0),
-        source_name: "compressor-example.toml".into(),
-    };
-    let error = import_ross(&read("compressor-example.toml"), &options)
-        .unwrap_err()
-        .to_string();
-    assert!(error.starts_with("\"ShaftElement_"), "{error}");
-    assert!(
-        error.contains(".n: = ") || error.contains(".n = "),
-        "{error}"
+/// The oscillatory modes of the imported rotor alone at `speed`, `(ω_d, ζ)` lowest
+/// first: the comparison recipe of docs/ross.md (rubsim lists overdamped and rigid-body
+/// roots as non-oscillatory; ROSS's filter dropped torsional and axial modes).
+fn rubsim_lateral_modes(config_text: &str, speed: f64) -> Vec<(f64, f64)> {
+    let case = rub_config::parse_case(&uncomment_template(config_text))
+        .unwrap_or_else(|e| panic!("the filled-in import validates: {e}"));
+    let rotor = case.system.rotor_alone();
+    let campbell = campbell_real(&rotor.real_form(), &[speed]).unwrap();
+    let mut ours: Vec<(f64, f64)> = campbell.modes[0]
+        .iter()
+        .filter(|m| m.direction != rub_model::WhirlDirection::NonOscillatory)
+        .map(|m| (m.damped_frequency(), m.damping_ratio))
+        .collect();
+    ours.sort_by(|a, b| a.0.total_cmp(&b.0));
+    ours
+}
+
+/// Imports `rotor` at each speed of `modes` (ROSS's run_modal output recorded beside
+/// it) and compares the first six lateral modes: damped frequency relative, damping
+/// ratio absolute, both to 1e-6.
+fn check_against_ross(rotor: &str, modes: &str) {
+    let reference = ross_example_modes(modes);
+    assert_eq!(
+        reference.iter().map(|r| r.0).collect::<Vec<_>>(),
+        [0.0, 1000.0]
     );
-    assert!(error.contains("a layered element"), "{error}");
+    let show = std::env::var_os("RUBSIM_SHOW_ROSS_DIFF").is_some();
+    for (speed, ross) in reference {
+        let options = RossImportOptions {
+            name: "ross-example".into(),
+            speed: Some(speed),
+            source_name: rotor.into(),
+        };
+        let import = import_ross(&read(rotor), &options).unwrap();
+        let ours = rubsim_lateral_modes(&import.config_text, speed);
+        for (idx, (ross_wd, ross_zeta)) in ross.iter().take(6).enumerate() {
+            let (wd, zeta) = ours[idx];
+            if show {
+                eprintln!(
+                    "{rotor} speed {speed} mode {idx}: ω_d {wd} vs {ross_wd} ({:.2e}), ζ {zeta} vs {ross_zeta} ({:.2e})",
+                    wd / ross_wd - 1.0,
+                    zeta - ross_zeta
+                );
+            }
+            // Same element, layer, disk and seal matrices (the tables evaluated by the
+            // same spline or PCHIP, whose own round-off is ~1e-12 relative); both solve
+            // the state eigenproblem in double precision (~1e-9 relative on these
+            // eigenvalues). 1e-6 is the issue's bound; a lost layer, material,
+            // cross-coupled term or damping term moves these by 1e-4 or more.
+            assert!(
+                (wd / ross_wd - 1.0).abs() < 1e-6,
+                "{rotor} speed {speed}, mode {idx}: rubsim ω_d {wd} vs ROSS {ross_wd}"
+            );
+            assert!(
+                (zeta - ross_zeta).abs() < 1e-6,
+                "{rotor} speed {speed}, mode {idx}: rubsim ζ {zeta} vs ROSS {ross_zeta}"
+            );
+        }
+    }
+}
+
+#[test]
+fn ross_compressor_example_has_ross_frequencies_and_damping_ratios() {
+    // ROSS's `compressor_example()` saved by ROSS 2.3.0: 91 Timoshenko elements of three
+    // materials, sleeve elements layered on the shaft at shared nodes, seven disks, two
+    // bearings and twelve seals with cross-coupled coefficients tabulated over speed
+    // (6 to 9 points, evaluated as ROSS 2 does by FITPACK's smoothing spline,
+    // extrapolated below the table at 0 rad/s).
+    check_against_ross("compressor-example.toml", "compressor-example-modes.json");
+}
+
+#[test]
+fn ross3_files_have_ross3_frequencies_and_damping_ratios() {
+    // The same two example rotors saved by ROSS 3.0.0 and its run_modal output: the
+    // compressor's tables over `speed` by PCHIP (linear beyond the table), and
+    // rotor_example_with_damping's rotor-level Rayleigh damping (`[parameters] alpha,
+    // beta`, alpha on the disks' mass too).
+    check_against_ross(
+        "compressor-example-ross3.toml",
+        "compressor-example-ross3-modes.json",
+    );
+    check_against_ross(
+        "rotor-example-with-damping-ross3.toml",
+        "rotor-example-with-damping-ross3-modes.json",
+    );
+}
+
+#[test]
+fn a_layer_of_the_same_material_adds_to_the_section_as_euler_bernoulli_beams_do() {
+    // Euler–Bernoulli beams (no shear, no rotary inertia): mass ∝ A and stiffness ∝ I
+    // are additive over concentric sections, so a 50 mm solid shaft with a 50/80 mm
+    // sleeve layered on every element is exactly an 80 mm solid shaft. The two
+    // imports must have the same modes to round-off of the assembly and eigensolver
+    // (1e-9 relative); a layer dropped or added twice changes them by ~50 %.
+    let element = |tag: &str, node: usize, idl: f64, odl: f64| {
+        format!(
+            "[\"ShaftElement_{tag}\"]\nL = 0.25\nidl = {idl:?}\nodl = {odl:?}\nidr = {idl:?}\n\
+             odr = {odl:?}\nn = {node}\nshear_effects = false\nrotary_inertia = false\n\
+             gyroscopic = true\n[\"ShaftElement_{tag}\".material]\nrho = 7810.0\n\
+             E = 211000000000.0\nG_s = 81200000000.0\n"
+        )
+    };
+    let bearings = "[BearingElement_a]\nn = 0\nkxx = 1e7\nkyy = 1e7\ncxx = 0.0\n\
+                    [BearingElement_b]\nn = 4\nkxx = 1e7\nkyy = 1e7\ncxx = 0.0\n";
+    let mut layered = String::from(bearings);
+    let mut solid = String::from(bearings);
+    for node in 0..4 {
+        layered.push_str(&element(&format!("shaft {node}"), node, 0.0, 0.05));
+        layered.push_str(&element(&format!("sleeve {node}"), node, 0.05, 0.08));
+        solid.push_str(&element(&format!("shaft {node}"), node, 0.0, 0.08));
+    }
+    let options = RossImportOptions {
+        name: "layers".into(),
+        speed: None,
+        source_name: "layers.toml".into(),
+    };
+    let layered = import_ross(&layered, &options).unwrap();
+    let solid = import_ross(&solid, &options).unwrap();
+    assert_eq!(
+        layered.rotor.shaft.as_ref().unwrap().segments[0]
+            .layers
+            .len(),
+        1
+    );
+    let (a, b) = (
+        rubsim_lateral_modes(&layered.config_text, 300.0),
+        rubsim_lateral_modes(&solid.config_text, 300.0),
+    );
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() >= 6);
+    for ((wa, _), (wb, _)) in a.iter().zip(&b) {
+        assert!((wa / wb - 1.0).abs() < 1e-9, "{wa} vs {wb}");
+    }
 }

@@ -8,6 +8,7 @@ pub mod dynamics;
 pub mod error;
 pub mod limits;
 pub mod ross;
+pub mod ross_spline;
 pub mod schema;
 pub mod spin;
 pub mod sweep;

@@ -1,7 +1,7 @@
 //! Import of a rotor saved by ROSS (`ross-rotordynamics`, `Rotor.save(path)` to TOML)
 //! into rubsim's schema: shaft elements become one Timoshenko/Rayleigh/Euler–Bernoulli
-//! shaft, disks bearings and seals become
-//! linear supports to ground. It knows ROSS's file layout (tested: ROSS 2.3.0) and
+//! shaft, disks bearings and seals become linear supports to ground. It knows ROSS's
+//! file layout (tested: files saved by ROSS 2.3.0 and 3.0.0) and
 //! rubsim's mirror structs; it knows no physics beyond the mapping below, and it does
 //! no IO (the caller reads the file and writes the result).
 //!
@@ -10,34 +10,37 @@
 //!
 //! | ROSS | rubsim |
 //! |---|---|
-//! | `ShaftElement` `L, idl, odl` (`idl = idr`, `odl = odr`), `material.{E, G_s, rho}` | one `[[rotor.shaft.segments]]` per run of equal elements, `[rotor.shaft.material]` |
+//! | `ShaftElement` `L, idl, odl` (`idl = idr`, `odl = odr`), `material.{E, G_s, rho}` | one `[[rotor.shaft.segments]]` per run of equal elements (material included), the first element's material the shaft's |
+//! | further elements at one node (layers) | `[[rotor.shaft.segments.layers]]` |
 //! | `shear_effects`, `rotary_inertia` | `theory`: both → `timoshenko`, rotary only → `rayleigh`, neither → `euler-bernoulli` |
 //! | `shear_method_calc = "cowper"` | rubsim's shear coefficient (Cowper 1966, the only one it has) |
-//! | `alpha`, `beta` (element Rayleigh damping) | `rayleigh_alpha_per_s`, `rayleigh_beta_s` |
-//! | `DiskElement` `n, m, Id, Ip` | `[[rotor.disks]]` at node `n`'s station |
-//! | `*BearingElement`, `*SealElement` `kxx, kyy, cxx, cyy` | `[[rotor.supports]]` per axis |
+//! | `alpha`, `beta` (element Rayleigh damping), `[parameters] alpha, beta` | `rayleigh_alpha_per_s`, `rayleigh_beta_s` (`rayleigh_includes_disks` for the rotor-level alpha) |
+//! | `DiskElement` `n, m, Id, Ip`; `PointMass` on a shaft node | `[[rotor.disks]]` at node `n`'s station |
+//! | `*BearingElement`, `*SealElement` `kxx, kyy, cxx, cyy, kxy, kyx, cxy, cyx` | `[[rotor.supports]]` per axis, with the cross-coupled keys |
 //!
 //! Node `n`'s station is the sum of the lengths of shaft elements `0..n` (ROSS's
 //! `nodes_pos` with the first node at 0). Anything rubsim cannot represent is refused
-//! by the element's table name: tapered, axially loaded or non-gyroscopic elements,
-//! other shear coefficients, per-element materials or damping, cross-coupled or mass
-//! coefficients, links to off-shaft nodes (`n_link`) and their point masses, and every other element class.
-//! Speed-dependent coefficients (a `frequency` table) are interpolated linearly at a
-//! speed the caller states, or refused without one; ROSS itself evaluates them with a
-//! cubic smoothing spline (`scipy.interpolate.UnivariateSpline`), so the two agree
-//! exactly at the tabulated frequencies only.
+//! by the element's table name and field: tapered, axially loaded or non-gyroscopic
+//! elements, other shear coefficients, per-element theories or damping, mass
+//! coefficients, links to off-shaft nodes (`n_link`) and their point masses, tables over
+//! the whirl frequency, and every other element class. Speed-dependent coefficients are
+//! evaluated at a speed the caller states (refused without one), as the file's ROSS
+//! version does: ROSS 2 by a line, a quadratic or FITPACK's smoothing spline
+//! ([`crate::ross_spline`]), ROSS 3 by PCHIP or a line, extrapolated as ROSS does.
 
 use toml::{Table, Value};
 
 use crate::error::ConfigError;
-use crate::schema::{BodyFile, DiskFile, MaterialFile, SegmentFile, ShaftFile, SupportFile};
+use crate::schema::{
+    BodyFile, DiskFile, LayerFile, MaterialFile, SegmentFile, ShaftFile, SupportFile,
+};
 use crate::validate::{invalid, structural};
 use crate::SCHEMA_VERSION;
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
 /// ROSS versions whose saved files this importer was tested on.
-pub const TESTED_ROSS_VERSIONS: &[&str] = &["2.3.0"];
+pub const TESTED_ROSS_VERSIONS: &[&str] = &["2.3.0", "3.0.0"];
 
 /// Options of [`import_ross`].
 #[derive(Debug, Clone, Default)]
@@ -115,11 +118,10 @@ pub fn format_metres(value: f64) -> String {
 /// is non-zero. ROSS builds it as `C = alpha M0 + beta K0` over every non-bearing
 /// element (rotor_assembly.py, `_build_base_matrices`) and then ignores the elements'
 /// own alpha/beta. `K0` is the shafts' stiffness alone, so `beta` is exactly a `beta`
-/// on every shaft element; `M0` includes the disks' and point masses' mass, which
-/// rubsim's shaft Rayleigh damping does not multiply, so a non-zero `alpha` is
-/// refused when the rotor has disks. Modal damping (`modal_damping_ratio`) has no
-/// rubsim counterpart and is refused.
-fn rotor_level_damping(parameters: Option<&Value>, n_disks: usize) -> Result<Option<(f64, f64)>> {
+/// on every shaft element; `M0` includes the disks' and point masses' mass, which the
+/// shaft's `rayleigh_includes_disks = true` gives. Modal damping
+/// (`modal_damping_ratio`) has no rubsim counterpart and is refused.
+fn rotor_level_damping(parameters: Option<&Value>) -> Result<Option<(f64, f64)>> {
     let Some(parameters) = parameters else {
         return Ok(None);
     };
@@ -147,18 +149,6 @@ fn rotor_level_damping(parameters: Option<&Value>, n_disks: usize) -> Result<Opt
     let beta = non_negative_optional(table, "parameters", "beta")?;
     if alpha == 0.0 && beta == 0.0 {
         return Ok(None);
-    }
-    if alpha != 0.0 && n_disks > 0 {
-        return Err(invalid(
-            "parameters.alpha",
-            alpha,
-            &format!(
-                "rotor-level mass-proportional damping cannot be represented on a rotor with \
-                 disks ({n_disks} here): ROSS multiplies the disks' mass by alpha too, \
-                 rubsim's Rayleigh damping is the shaft's alone; set alpha on the shaft \
-                 elements in ROSS (or alpha = 0) and save again"
-            ),
-        ));
     }
     Ok(Some((alpha, beta)))
 }
@@ -194,6 +184,9 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         Some(other) => return Err(invalid("ross_version", other, "must be a string")),
         None => "unknown".to_string(),
     };
+    // ROSS 3 changed the coefficient tables (`speed` axis, PCHIP); 2.x files and files
+    // without a version keep ROSS 2's (`frequency` axis read as the speed).
+    let ross3 = ross_version.starts_with("3.");
     let mut shaft_elements = Vec::new();
     let mut disks = Vec::new();
     let mut point_masses = Vec::new();
@@ -238,21 +231,50 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         ));
     }
     shaft_elements.sort_by_key(|element| element.node);
-    if let Some(pair) = shaft_elements
-        .windows(2)
-        .find(|pair| pair[0].node == pair[1].node)
+    // Layered elements: every element after the first at one node is a layer on it (a
+    // sleeve), whose matrices ROSS adds to the first's; rubsim adds them the same way
+    // (`[[rotor.shaft.segments.layers]]`). A layer must have its node's length.
+    let mut layers_of: Vec<Vec<ShaftElement>> = Vec::new();
     {
-        return Err(structural(
-            &format!("{}.n", quoted(&pair[1].table)),
-            format!(
-                "= {}, the node of `{}` too: a layered element (a sleeve on the shaft), whose \
-                 matrices ROSS sums with the other layer's. rubsim's shaft elements have one \
-                 section and one material each and cannot hold the sum (the two layers' \
-                 Timoshenko shear terms do not add as one section's); merge the layers into \
-                 one element in ROSS if they share a material, and save again",
-                pair[1].node, pair[0].table
-            ),
-        ));
+        let mut bases: Vec<ShaftElement> = Vec::new();
+        for element in shaft_elements {
+            match bases.last() {
+                Some(base) if base.node == element.node => {
+                    if element.length != base.length {
+                        return Err(invalid(
+                            &format!("{}.L", quoted(&element.table)),
+                            element.length,
+                            &format!(
+                                "a layered element must have the length of the element it \
+                                 layers (`{}`, L = {}): rubsim adds a layer's matrices on the \
+                                 same two nodes",
+                                base.table, base.length
+                            ),
+                        ));
+                    }
+                    if element.theory != base.theory
+                        || element.alpha != base.alpha
+                        || element.beta != base.beta
+                    {
+                        return Err(structural(
+                            &quoted(&element.table),
+                            format!(
+                                "a layered element whose shear_effects / rotary_inertia or \
+                                 alpha / beta differ from `{}`'s; rubsim has one beam theory \
+                                 and one Rayleigh damping per shaft",
+                                base.table
+                            ),
+                        ));
+                    }
+                    layers_of.last_mut().expect("a base").push(element);
+                }
+                _ => {
+                    bases.push(element);
+                    layers_of.push(Vec::new());
+                }
+            }
+        }
+        shaft_elements = bases;
     }
     for (expected, element) in shaft_elements.iter().enumerate() {
         if element.node != expected {
@@ -266,8 +288,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
             ));
         }
     }
-    let rotor_damping =
-        rotor_level_damping(root.get("parameters"), disks.len() + point_masses.len())?;
+    let rotor_damping = rotor_level_damping(root.get("parameters"))?;
     let mut notes = Vec::new();
     if let Some((alpha, beta)) = rotor_damping {
         if shaft_elements
@@ -287,9 +308,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
     }
     let first = &shaft_elements[0];
     for element in &shaft_elements[1..] {
-        let (what, same) = if element.material != first.material {
-            ("material (E, G_s, rho)", false)
-        } else if element.theory != first.theory {
+        let (what, same) = if element.theory != first.theory {
             ("shear_effects / rotary_inertia", false)
         } else if element.alpha != first.alpha || element.beta != first.beta {
             ("alpha / beta damping", false)
@@ -300,7 +319,7 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
             return Err(structural(
                 &quoted(&element.table),
                 format!(
-                    "its {what} differs from `{}`'s; rubsim has one material, beam theory and \
+                    "its {what} differs from `{}`'s; rubsim has one beam theory and one \
                      Rayleigh damping per shaft",
                     first.table
                 ),
@@ -329,15 +348,35 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
     // Shaft: one segment per run of equal consecutive elements. Elements are compared
     // by their own values as ROSS wrote them (equal elements are equal bit for bit),
     // never by a segment length divided by its count, which rounds.
+    let material_file = |material: (f64, f64, f64)| MaterialFile {
+        youngs_modulus_pa: material.0,
+        shear_modulus_pa: Some(material.1),
+        poisson_ratio: None,
+        density_kg_m3: material.2,
+    };
+    let own_material = |material: (f64, f64, f64), default: (f64, f64, f64)| {
+        (material != default).then(|| material_file(material))
+    };
     let mut segments: Vec<SegmentFile> = Vec::new();
-    let mut run_element: Option<&ShaftElement> = None;
-    for element in &shaft_elements {
-        let same_run = run_element.is_some_and(|previous| {
+    let mut run: Option<usize> = None;
+    for (idx, element) in shaft_elements.iter().enumerate() {
+        let same_layers = |a: &[ShaftElement], b: &[ShaftElement]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(p, q)| {
+                    p.outer_diameter == q.outer_diameter
+                        && p.inner_diameter == q.inner_diameter
+                        && p.material == q.material
+                })
+        };
+        let same_run = run.is_some_and(|previous_idx| {
+            let previous = &shaft_elements[previous_idx];
             previous.length == element.length
                 && previous.outer_diameter == element.outer_diameter
                 && previous.inner_diameter == element.inner_diameter
+                && previous.material == element.material
+                && same_layers(&layers_of[previous_idx], &layers_of[idx])
         });
-        run_element = Some(element);
+        run = Some(idx);
         match segments.last_mut() {
             Some(last) if same_run => {
                 let count = last.elements.unwrap_or(1);
@@ -349,21 +388,29 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                 outer_diameter_m: element.outer_diameter,
                 inner_diameter_m: Some(element.inner_diameter),
                 elements: Some(1),
+                material: own_material(element.material, first.material),
+                layers: layers_of[idx]
+                    .iter()
+                    .map(|layer| LayerFile {
+                        outer_diameter_m: layer.outer_diameter,
+                        inner_diameter_m: Some(layer.inner_diameter),
+                        material: own_material(layer.material, element.material),
+                    })
+                    .collect(),
             }),
         }
     }
     let shaft = ShaftFile {
         theory: Some(first.theory.to_string()),
         start_station_m: Some(0.0),
-        material: MaterialFile {
-            youngs_modulus_pa: first.material.0,
-            shear_modulus_pa: Some(first.material.1),
-            poisson_ratio: None,
-            density_kg_m3: first.material.2,
-        },
+        material: material_file(first.material),
         segments,
         rayleigh_alpha_per_s: Some(first.alpha),
         rayleigh_beta_s: Some(first.beta),
+        // ROSS's rotor-level `alpha M₀` multiplies the disks' and point masses' mass too.
+        rayleigh_includes_disks: (rotor_damping.is_some_and(|(alpha, _)| alpha != 0.0)
+            && !(disks.is_empty() && point_masses.is_empty()))
+        .then_some(true),
     };
 
     let mut disk_files = Vec::new();
@@ -430,9 +477,40 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                  rubsim's supports are frequency-independent springs and dampers",
             ));
         }
-        let frequency = match table.get("frequency") {
+        // The table's speed axis: ROSS 2's `frequency` (the rotor speed at which the
+        // coefficients hold), ROSS 3's `speed`; ROSS 3's `frequency` is the whirl
+        // frequency, which a constant-coefficient support cannot follow.
+        let (axis_name, rule) = if ross3 {
+            if let Some(value) = table.get("frequency") {
+                if numbers(&format!("{path}.frequency"), value)?.len() > 1 {
+                    return Err(structural(
+                        &format!("{path}.frequency"),
+                        "coefficients tabulated over the whirl frequency (ROSS 3's \
+                         `frequency` axis) cannot be represented: rubsim's supports hold \
+                         one value per coefficient, independent of the whirl frequency; a \
+                         table over the rotor `speed` is imported at --speed-rad-per-s",
+                    ));
+                }
+            }
+            let rule = match table.get("interpolation") {
+                None => TableRule::Ross3Pchip,
+                Some(Value::String(kind)) if kind == "pchip" => TableRule::Ross3Pchip,
+                Some(Value::String(kind)) if kind == "linear" => TableRule::Ross3Linear,
+                Some(other) => {
+                    return Err(invalid(
+                        &format!("{path}.interpolation"),
+                        other,
+                        "must be \"pchip\" or \"linear\" (ROSS 3's interpolations)",
+                    ))
+                }
+            };
+            ("speed", rule)
+        } else {
+            ("frequency", TableRule::Ross2)
+        };
+        let frequency = match table.get(axis_name) {
             None => None,
-            Some(value) => Some(numbers(&format!("{path}.frequency"), value)?),
+            Some(value) => Some(numbers(&format!("{path}.{axis_name}"), value)?),
         };
         let coefficient = |name: &str| -> Result<Option<f64>> {
             let key = format!("{path}.{name}");
@@ -440,7 +518,15 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                 return Ok(None);
             };
             let values = numbers(&key, value)?;
-            evaluate(&key, &values, frequency.as_deref(), options.speed).map(Some)
+            evaluate(
+                &key,
+                &values,
+                frequency.as_deref(),
+                options.speed,
+                axis_name,
+                rule,
+            )
+            .map(Some)
         };
         let direct_k = coefficient("kxx")?
             .unwrap_or(0.0)
@@ -450,7 +536,8 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
             .unwrap_or(0.0)
             .abs()
             .max(coefficient("cyy")?.unwrap_or(0.0).abs());
-        for name in ["kxy", "kyx", "cxy", "cyx"] {
+        let mut cross = [0.0; 4];
+        for (slot, name) in ["kxy", "kyx", "cxy", "cyx"].into_iter().enumerate() {
             if let Some(value) = coefficient(name)? {
                 // ROSS's own computed bearings carry round-off of ~1e-16 relative here.
                 let scale = if name.starts_with('k') {
@@ -462,13 +549,8 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
                     notes.push(format!(
                         "{path}.{name} = {value} taken as 0 (round-off: below {CROSS_COUPLING_NOISE:e} of the direct coefficient)"
                     ));
-                } else if value != 0.0 {
-                    return Err(invalid(
-                        &format!("{path}.{name}"),
-                        value,
-                        "cross-coupled coefficients cannot be represented: rubsim's supports \
-                         act on x and y separately",
-                    ));
+                } else {
+                    cross[slot] = value;
                 }
             }
         }
@@ -500,30 +582,56 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
         let damping_y = coefficient("cyy")?.unwrap_or(damping_x);
         if let (Some(frequency), Some(speed)) = (&frequency, options.speed) {
             if frequency.len() > 1 {
-                let tabulated = frequency.contains(&speed);
+                let (low, high) = (frequency[0], frequency[frequency.len() - 1]);
+                let method = match (rule, frequency.len()) {
+                    (_, 2) | (TableRule::Ross3Linear, _) => "linearly",
+                    (TableRule::Ross3Pchip, _) => {
+                        "by ROSS 3's PCHIP (linear beyond the table's ends)"
+                    }
+                    (TableRule::Ross2, 3) => "by the quadratic through the table",
+                    (TableRule::Ross2, _) => "by ROSS 2's cubic smoothing spline",
+                };
                 notes.push(format!(
-                    "{path}: coefficients interpolated linearly at {speed} rad/s{}",
-                    if tabulated {
-                        " (a tabulated frequency: exactly ROSS's value)"
+                    "{path}: coefficients evaluated at {speed} rad/s {method}, as ROSS does{}",
+                    if (low..=high).contains(&speed) {
+                        String::new()
                     } else {
-                        " (between tabulated frequencies ROSS uses a smoothing spline, so its \
-                         values differ there)"
+                        format!(" (extrapolated: the table covers {low} … {high} rad/s only)")
                     }
                 ));
             }
         }
-        for (name, value) in [
-            ("kxx", stiffness_x),
-            ("kyy", stiffness_y),
-            ("cxx", damping_x),
-            ("cyy", damping_y),
-        ] {
+        for (name, value) in [("cxx", damping_x), ("cyy", damping_y)] {
             if value < 0.0 {
                 return Err(invalid(
                     &format!("{path}.{name}"),
                     value,
-                    "must be >= 0: rubsim's supports are springs and dampers to ground, \
-                     which a negative direct coefficient is not",
+                    "must be >= 0: rubsim's supports dissipate, which a negative direct \
+                     damping coefficient does not",
+                ));
+            }
+        }
+        for (name, value) in [("kxx", stiffness_x), ("kyy", stiffness_y)] {
+            // The file's own values must be >= 0; ROSS's spline or line through them may
+            // still extrapolate below 0 outside the table, and ROSS uses that value.
+            if let Some(raw) = table.get(name) {
+                if let Some(negative) = numbers(&format!("{path}.{name}"), raw)?
+                    .into_iter()
+                    .find(|v| *v < 0.0)
+                {
+                    return Err(invalid(
+                        &format!("{path}.{name}"),
+                        negative,
+                        "must be >= 0: a direct bearing or seal stiffness below 0 is a \
+                         typing or sign error",
+                    ));
+                }
+            }
+            if value < 0.0 {
+                notes.push(format!(
+                    "{path}.{name} = {value} at {} rad/s: ROSS's extrapolation of the table \
+                     below 0, imported as ROSS uses it (a negative support stiffness)",
+                    options.speed.unwrap_or(0.0)
                 ));
             }
         }
@@ -536,6 +644,10 @@ pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport
             damping_n_s_per_m: isotropic.then_some(damping_x),
             damping_x_n_s_per_m: (!isotropic).then_some(damping_x),
             damping_y_n_s_per_m: (!isotropic).then_some(damping_y),
+            stiffness_xy_n_per_m: (cross[0] != 0.0).then_some(cross[0]),
+            stiffness_yx_n_per_m: (cross[1] != 0.0).then_some(cross[1]),
+            damping_xy_n_s_per_m: (cross[2] != 0.0).then_some(cross[2]),
+            damping_yx_n_s_per_m: (cross[3] != 0.0).then_some(cross[3]),
         });
     }
 
@@ -789,11 +901,24 @@ fn numbers(path: &str, value: &Value) -> Result<Vec<f64>> {
 }
 
 /// The coefficient's value: constant, or linearly interpolated at `speed`.
+/// How a ROSS version evaluates a coefficient table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TableRule {
+    /// ROSS 2: line, quadratic or FITPACK smoothing spline by the number of points.
+    Ross2,
+    /// ROSS 3 `interpolation = "pchip"` (its default).
+    Ross3Pchip,
+    /// ROSS 3 `interpolation = "linear"`.
+    Ross3Linear,
+}
+
 fn evaluate(
     path: &str,
     values: &[f64],
     frequency: Option<&[f64]>,
     speed: Option<f64>,
+    axis_name: &str,
+    rule: TableRule,
 ) -> Result<f64> {
     if values.len() == 1 {
         return Ok(values[0]);
@@ -802,7 +927,7 @@ fn evaluate(
         return Err(structural(
             path,
             format!(
-                "has {} values but the bearing has no `frequency` table",
+                "has {} values but the bearing has no `{axis_name}` table",
                 values.len()
             ),
         ));
@@ -811,7 +936,7 @@ fn evaluate(
         return Err(structural(
             path,
             format!(
-                "has {} values but `frequency` has {}",
+                "has {} values but `{axis_name}` has {}",
                 values.len(),
                 frequency.len()
             ),
@@ -838,21 +963,135 @@ fn evaluate(
             "its `frequency` table must increase strictly",
         ));
     }
-    let (low, high) = (frequency[0], frequency[frequency.len() - 1]);
-    if !(low..=high).contains(&speed) {
-        return Err(invalid(
-            path,
-            format!("tabulated over {low} … {high} rad/s"),
-            &format!("the import speed {speed} rad/s must lie inside the table (no extrapolation)"),
-        ));
-    }
-    let upper = frequency.partition_point(|f| *f < speed).max(1);
-    let (f0, f1) = (frequency[upper - 1], frequency[upper]);
+    Ok(match rule {
+        TableRule::Ross2 => ross_interpolation(frequency, values, speed),
+        TableRule::Ross3Linear => linear_extrapolated(frequency, values, speed),
+        TableRule::Ross3Pchip if frequency.len() == 2 => {
+            linear_extrapolated(frequency, values, speed)
+        }
+        TableRule::Ross3Pchip => pchip_extrapolated(frequency, values, speed),
+    })
+}
+
+/// `interp1d(kind = "linear", fill_value = "extrapolate")`: the segment of the table
+/// that holds `speed`, or the end segment beyond the table.
+fn linear_extrapolated(axis: &[f64], values: &[f64], speed: f64) -> f64 {
+    let n = axis.len();
+    let upper = axis.partition_point(|f| *f < speed).clamp(1, n - 1);
+    let (f0, f1) = (axis[upper - 1], axis[upper]);
     let (v0, v1) = (values[upper - 1], values[upper]);
     if speed == f1 {
-        return Ok(v1);
+        return v1;
     }
-    Ok(v0 + (v1 - v0) * (speed - f0) / (f1 - f0))
+    v0 + (v1 - v0) * (speed - f0) / (f1 - f0)
+}
+
+/// ROSS 3's `_AxisInterpolator` with `"pchip"` (three or more points): SciPy's
+/// `PchipInterpolator` (Fritsch–Butland derivatives, the one-sided three-point end
+/// derivatives with their shape-preserving limits) inside the table, and beyond it the
+/// end value continued linearly with the end derivative.
+fn pchip_extrapolated(axis: &[f64], values: &[f64], speed: f64) -> f64 {
+    let n = axis.len();
+    let h: Vec<f64> = axis.windows(2).map(|w| w[1] - w[0]).collect();
+    let m: Vec<f64> = (0..n - 1)
+        .map(|k| (values[k + 1] - values[k]) / h[k])
+        .collect();
+    let mut d = vec![0.0; n];
+    for k in 1..n - 1 {
+        let (m0, m1) = (m[k - 1], m[k]);
+        if m0 == 0.0 || m1 == 0.0 || (m0 > 0.0) != (m1 > 0.0) {
+            d[k] = 0.0;
+        } else {
+            let w1 = 2.0 * h[k] + h[k - 1];
+            let w2 = h[k] + 2.0 * h[k - 1];
+            let harmonic = (w1 / m0 + w2 / m1) / (w1 + w2);
+            d[k] = 1.0 / harmonic;
+        }
+    }
+    // numpy's sign: 0 for 0 (Rust's signum gives ±1 there).
+    let sign = |x: f64| {
+        if x > 0.0 {
+            1.0
+        } else if x < 0.0 {
+            -1.0
+        } else {
+            0.0
+        }
+    };
+    let edge = |h0: f64, h1: f64, m0: f64, m1: f64| {
+        let value = ((2.0 * h0 + h1) * m0 - h0 * m1) / (h0 + h1);
+        if sign(value) != sign(m0) {
+            0.0
+        } else if sign(m0) != sign(m1) && value.abs() > 3.0 * m0.abs() {
+            3.0 * m0
+        } else {
+            value
+        }
+    };
+    d[0] = edge(h[0], h[1], m[0], m[1]);
+    d[n - 1] = edge(h[n - 2], h[n - 3], m[n - 2], m[n - 3]);
+    // The cubic Hermite piece on interval k, in SciPy's PPoly form.
+    let piece = |k: usize, x: f64| {
+        let t = (d[k] + d[k + 1] - 2.0 * m[k]) / h[k];
+        let c0 = t / h[k];
+        let c1 = (m[k] - d[k]) / h[k] - t;
+        let s = x - axis[k];
+        ((c0 * s + c1) * s + d[k]) * s + values[k]
+    };
+    let slope_at = |k: usize, x: f64| {
+        let t = (d[k] + d[k + 1] - 2.0 * m[k]) / h[k];
+        let c0 = t / h[k];
+        let c1 = (m[k] - d[k]) / h[k] - t;
+        let s = x - axis[k];
+        (3.0 * c0 * s + 2.0 * c1) * s + d[k]
+    };
+    let (lower, upper) = (axis[0], axis[n - 1]);
+    let clipped = speed.clamp(lower, upper);
+    let k = axis
+        .partition_point(|f| *f <= clipped)
+        .saturating_sub(1)
+        .min(n - 2);
+    let inside = piece(k, clipped);
+    if speed < lower {
+        inside + (speed - lower) * slope_at(0, lower)
+    } else if speed > upper {
+        inside + (speed - upper) * slope_at(n - 2, upper)
+    } else {
+        inside
+    }
+}
+
+/// ROSS's value of a coefficient table at `speed` (bearing_seal_element.py,
+/// `_process_coefficient`): two points linearly and three by the quadratic through them
+/// (`interp1d(kind = len − 1, fill_value = "extrapolate")`, which FITPACK refuses to
+/// spline), four or more by `UnivariateSpline`'s cubic smoothing spline
+/// ([`crate::ross_spline`]); all three extrapolate outside the table, as ROSS does.
+fn ross_interpolation(frequency: &[f64], values: &[f64], speed: f64) -> f64 {
+    match frequency.len() {
+        2 => {
+            let (f0, f1) = (frequency[0], frequency[1]);
+            let (v0, v1) = (values[0], values[1]);
+            if speed == f1 {
+                return v1;
+            }
+            v0 + (v1 - v0) * (speed - f0) / (f1 - f0)
+        }
+        3 => {
+            // Lagrange form of the quadratic through the three points.
+            let mut total = 0.0;
+            for i in 0..3 {
+                let mut basis = 1.0;
+                for j in 0..3 {
+                    if i != j {
+                        basis *= (speed - frequency[j]) / (frequency[i] - frequency[j]);
+                    }
+                }
+                total += values[i] * basis;
+            }
+            total
+        }
+        _ => crate::ross_spline::SmoothingSpline::fit(frequency, values).evaluate(speed),
+    }
 }
 
 /// The config text: header, `[rotor]` from the mirror structs, then the template.
@@ -983,17 +1222,137 @@ G_s = 81200000000.0
 "#;
 
     #[test]
-    fn linear_interpolation_between_tabulated_speeds() {
-        let value = evaluate("k", &[1.0, 3.0, 7.0], Some(&[0.0, 10.0, 20.0]), Some(15.0)).unwrap();
-        assert_eq!(value, 5.0);
+    fn two_and_three_point_tables_are_evaluated_as_ross_does() {
+        // Two points: the line through them, extrapolated (interp1d kind 1).
         assert_eq!(
-            evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), Some(10.0)).unwrap(),
+            evaluate(
+                "k",
+                &[1.0, 3.0],
+                Some(&[0.0, 10.0]),
+                Some(10.0),
+                "frequency",
+                TableRule::Ross2
+            )
+            .unwrap(),
             3.0
         );
-        let error = evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), None).unwrap_err();
+        assert_eq!(
+            evaluate(
+                "k",
+                &[1.0, 3.0],
+                Some(&[0.0, 10.0]),
+                Some(15.0),
+                "frequency",
+                TableRule::Ross2
+            )
+            .unwrap(),
+            4.0
+        );
+        // Three points: the quadratic through them, 1 + x²/100 for these (interp1d
+        // kind 2); at 15 it is 3.25, exact in binary up to the Lagrange round-off.
+        let value = evaluate(
+            "k",
+            &[1.0, 2.0, 5.0],
+            Some(&[0.0, 10.0, 20.0]),
+            Some(15.0),
+            "frequency",
+            TableRule::Ross2,
+        )
+        .unwrap();
+        assert!((value - 3.25).abs() < 1e-14, "{value}");
+        let error = evaluate(
+            "k",
+            &[1.0, 3.0],
+            Some(&[0.0, 10.0]),
+            None,
+            "frequency",
+            TableRule::Ross2,
+        )
+        .unwrap_err();
         assert!(error.to_string().contains("--speed-rad-per-s"), "{error}");
-        let error = evaluate("k", &[1.0, 3.0], Some(&[0.0, 10.0]), Some(11.0)).unwrap_err();
-        assert!(error.to_string().contains("no extrapolation"), "{error}");
+    }
+
+    #[test]
+    fn ross3_pchip_tables_match_scipy_inside_and_beyond_the_table() {
+        // References: ROSS 3.0's `_AxisInterpolator` (SciPy 1.17.1 `PchipInterpolator`,
+        // continued linearly with its end derivative) on two tables of
+        // tests/data/ross/compressor-example-ross3.toml at 0, 500, 1000 and 1500 rad/s:
+        // bearing 0's kxx (monotone) and seal 3's cxy (a maximum inside the table, so
+        // interior derivatives set to 0 where the slope changes sign). Same formulas in
+        // double precision: 1e-12 of the table's largest value is round-off room only.
+        let bearing_speed = [
+            418.87902047863906,
+            523.5987755982989,
+            628.3185307179587,
+            733.0382858376183,
+            837.7580409572781,
+            942.4777960769379,
+            1047.1975511965977,
+            1151.9173063162575,
+        ];
+        let kxx = [
+            114058356.52767764,
+            133516699.19191365,
+            151278062.82261127,
+            167517574.25501704,
+            182482162.32682845,
+            196142055.47605363,
+            208733674.93027526,
+            220397122.1576906,
+        ];
+        let seal_speed = [
+            418.8790204788,
+            523.5987755985,
+            628.3185307182,
+            733.0382858378999,
+            837.7580409576,
+            942.4777960773,
+            1047.197551197,
+            1151.9173063167,
+            2094.395102394,
+        ];
+        let cxy = [
+            327.498095371777,
+            358.733673950888,
+            373.552265248427,
+            373.313275236128,
+            359.267683770068,
+            332.586462550931,
+            294.376327892065,
+            245.689271656646,
+            -511.811286666433,
+        ];
+        for (axis, values, reference) in [
+            (
+                &bearing_speed[..],
+                &kxx[..],
+                [
+                    32831027.803656846,
+                    129285079.26289827,
+                    203181288.82360813,
+                    257623181.17251423,
+                ],
+            ),
+            (
+                &seal_speed[..],
+                &cxy[..],
+                [
+                    169.7218064921893,
+                    353.523318524123,
+                    312.9817274439705,
+                    25.785486253840773,
+                ],
+            ),
+        ] {
+            let scale = values.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+            for (speed, expected) in [0.0, 500.0, 1000.0, 1500.0].iter().zip(reference) {
+                let ours = pchip_extrapolated(axis, values, *speed);
+                assert!(
+                    (ours - expected).abs() <= 1e-12 * scale,
+                    "{speed}: {ours} vs SciPy {expected}"
+                );
+            }
+        }
     }
 
     #[test]
@@ -1097,10 +1456,15 @@ cxx = 10.0
         let text = format!("[parameters]\nbeta = 2e-5\n{ELEMENT}");
         let import = import_ross(&text, &options()).unwrap();
         assert_eq!(import.rotor.shaft.unwrap().rayleigh_beta_s, Some(2e-5));
-        // Its alpha multiplies the disks' mass too: refused on a rotor with a disk.
+        // Its alpha multiplies the disks' mass too: the shaft's Rayleigh damping then
+        // takes the disks' mass (on a bare shaft there is none to take).
         let text = format!("[parameters]\nalpha = 3.0\n{}", rotor(|t| t.to_string()));
-        let error = import_ross(&text, &options()).unwrap_err().to_string();
-        assert!(error.starts_with("parameters.alpha = 3: "), "{error}");
+        let shaft = import_ross(&text, &options()).unwrap().rotor.shaft.unwrap();
+        assert_eq!(shaft.rayleigh_alpha_per_s, Some(3.0));
+        assert_eq!(shaft.rayleigh_includes_disks, Some(true));
+        let text = format!("[parameters]\nalpha = 3.0\n{ELEMENT}");
+        let shaft = import_ross(&text, &options()).unwrap().rotor.shaft.unwrap();
+        assert_eq!(shaft.rayleigh_includes_disks, None);
         let text = format!("[parameters]\nmodal_damping_ratio = [0.02]\n{ELEMENT}");
         let error = import_ross(&text, &options()).unwrap_err().to_string();
         assert!(
@@ -1146,19 +1510,31 @@ cxx = 10.0
     }
 
     #[test]
-    fn layered_elements_are_refused_naming_both() {
+    fn layered_elements_become_layers_and_materials_stay_per_element() {
         let sleeve = ELEMENT
             .replace("Shaft Element 0", "Sleeve 0")
             .replace("idl = 0.0", "idl = 0.05")
             .replace("idr = 0.0", "idr = 0.05")
             .replace("odl = 0.05", "odl = 0.08")
-            .replace("odr = 0.05", "odr = 0.08");
-        let error = import_ross(&format!("{ELEMENT}{sleeve}"), &options())
+            .replace("odr = 0.05", "odr = 0.08")
+            .replace("rho = 7810.0", "rho = 2700.0");
+        let import = import_ross(&format!("{ELEMENT}{sleeve}"), &options()).unwrap();
+        let segments = import.rotor.shaft.unwrap().segments;
+        assert_eq!(segments.len(), 1);
+        assert_eq!(segments[0].outer_diameter_m, 0.05);
+        assert!(segments[0].material.is_none(), "the shaft's own material");
+        assert_eq!(segments[0].layers.len(), 1);
+        let layer = &segments[0].layers[0];
+        assert_eq!(layer.outer_diameter_m, 0.08);
+        assert_eq!(layer.inner_diameter_m, Some(0.05));
+        assert_eq!(layer.material.as_ref().unwrap().density_kg_m3, 2700.0);
+        // A layer of another length cannot share the element's two nodes.
+        let short = sleeve.replace("L = 0.25", "L = 0.2");
+        let error = import_ross(&format!("{ELEMENT}{short}"), &options())
             .unwrap_err()
             .to_string();
-        assert!(error.contains("a layered element"), "{error}");
         assert!(
-            error.contains("Shaft Element 0") && error.contains("Sleeve 0"),
+            error.starts_with("\"ShaftElement_Sleeve 0\".L = 0.2: a layered element"),
             "{error}"
         );
     }

@@ -181,6 +181,10 @@ pub struct ShaftFile {
     /// Rayleigh damping: β (s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rayleigh_beta_s: Option<f64>,
+    /// `true`: the Rayleigh damping's `α M` takes the mass of the shaft and its disks
+    /// (ROSS 3's rotor-level damping); default `false`, the bare shaft's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rayleigh_includes_disks: Option<bool>,
 }
 
 /// `[*.shaft.material]`.
@@ -213,6 +217,28 @@ pub struct SegmentFile {
     /// Number of equal elements, default 1.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub elements: Option<i64>,
+    /// This segment's material; default: the shaft's `[*.shaft.material]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<MaterialFile>,
+    /// Layers on this segment (sleeves, a second section): each a beam of its own
+    /// section and material on the segment's nodes, its matrices added to the
+    /// segment's (`[[*.shaft.segments.layers]]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub layers: Vec<LayerFile>,
+}
+
+/// `[[*.shaft.segments.layers]]`: a layer of a segment, meshed like it.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayerFile {
+    /// Outer diameter (m).
+    pub outer_diameter_m: f64,
+    /// Inner diameter (m), default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inner_diameter_m: Option<f64>,
+    /// The layer's material; default: the segment's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<MaterialFile>,
 }
 
 /// `[[*.disks]]`.
@@ -256,6 +282,19 @@ pub struct SupportFile {
     /// y damping (N·s/m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damping_y_n_s_per_m: Option<f64>,
+    /// Cross-coupled stiffness `k_xy` (N/m): x force per unit y displacement, any sign;
+    /// supports to ground only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_xy_n_per_m: Option<f64>,
+    /// Cross-coupled stiffness `k_yx` (N/m): y force per unit x displacement.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_yx_n_per_m: Option<f64>,
+    /// Cross-coupled damping `c_xy` (N·s/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_xy_n_s_per_m: Option<f64>,
+    /// Cross-coupled damping `c_yx` (N·s/m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_yx_n_s_per_m: Option<f64>,
 }
 
 /// `[[couplings]]`.

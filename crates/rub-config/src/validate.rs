@@ -3,12 +3,14 @@
 //! `rotor.disks[1].mass_kg = -2: must be > 0`.
 
 use rub_model::{
-    BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, RigidBody,
-    ShaftSegment, Support, System,
+    BeamElement, BeamTheory, Body, ContactStation, Coupling, CrossCoupling, Disk, Material,
+    RigidBody, ShaftSegment, Support, System,
 };
 
 use crate::error::ConfigError;
-use crate::schema::{BodyFile, ConfigFile, ContactFile, ModesFile, RegionsFile, SupportFile};
+use crate::schema::{
+    BodyFile, ConfigFile, ContactFile, MaterialFile, ModesFile, RegionsFile, SupportFile,
+};
 use crate::{Case, ModesSettings, RegionsSettings, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -216,11 +218,15 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
             damping_n_s_per_m: coupling.damping_n_s_per_m,
             damping_x_n_s_per_m: coupling.damping_x_n_s_per_m,
             damping_y_n_s_per_m: coupling.damping_y_n_s_per_m,
+            stiffness_xy_n_per_m: None,
+            stiffness_yx_n_per_m: None,
+            damping_xy_n_s_per_m: None,
+            damping_yx_n_s_per_m: None,
         };
         couplings.push(Coupling {
             rotor_station,
             stator_station,
-            support: support(&path, &as_support)?,
+            support: support(&path, &as_support, false)?,
         });
     }
     if file.contacts.is_empty() {
@@ -482,6 +488,10 @@ fn check_scales(file: &ConfigFile) -> Result<()> {
             damping_n_s_per_m: None,
             damping_x_n_s_per_m: None,
             damping_y_n_s_per_m: None,
+            stiffness_xy_n_per_m: None,
+            stiffness_yx_n_per_m: None,
+            damping_xy_n_s_per_m: None,
+            damping_yx_n_s_per_m: None,
         };
         supports(format!("couplings[{idx}]"), &as_support);
     }
@@ -582,6 +592,8 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
     let model_error = |key: &str, error: rub_model::ModelError| {
         structural(&format!("{path}.{key}"), error.to_string())
     };
+    // Rayleigh damping taken after the disks (ROSS 3's rotor-level `alpha M₀`).
+    let mut rayleigh_after_disks: Option<(String, f64, f64)> = None;
     let mut body = if let Some(point) = &file.point_mass {
         let mass = positive(&format!("{path}.point_mass.mass_kg"), point.mass_kg)?;
         Body::point_mass(path, mass).map_err(|e| model_error("point_mass", e))?
@@ -626,47 +638,7 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
                 ))
             }
         };
-        let material_path = format!("{section}.material");
-        let youngs = positive(
-            &format!("{material_path}.youngs_modulus_pa"),
-            shaft.material.youngs_modulus_pa,
-        )?;
-        let shear = match (
-            shaft.material.shear_modulus_pa,
-            shaft.material.poisson_ratio,
-        ) {
-            (Some(_), Some(_)) => {
-                return Err(structural(
-                    &material_path,
-                    "give shear_modulus_pa or poisson_ratio, not both",
-                ))
-            }
-            (Some(shear), None) => positive(&format!("{material_path}.shear_modulus_pa"), shear)?,
-            (None, Some(nu)) => {
-                let nu_path = format!("{material_path}.poisson_ratio");
-                finite(&nu_path, nu)?;
-                if !(nu > -1.0 && nu < 0.5) {
-                    return Err(invalid(&nu_path, nu, "must be in (-1, 0.5)"));
-                }
-                youngs / (2.0 * (1.0 + nu))
-            }
-            (None, None) => {
-                return Err(structural(
-                    &material_path,
-                    "give shear_modulus_pa or poisson_ratio",
-                ))
-            }
-        };
-        let material = Material {
-            youngs_modulus: youngs,
-            shear_modulus: shear,
-            // > 0: a massless shaft leaves every node without a disk with no mass or
-            // inertia, a singular mass matrix (docs/config.md).
-            density: positive(
-                &format!("{material_path}.density_kg_m3"),
-                shaft.material.density_kg_m3,
-            )?,
-        };
+        let material = parse_material(&format!("{section}.material"), &shaft.material)?;
         if shaft.segments.is_empty() {
             return Err(structural(
                 &format!("{section}.segments"),
@@ -674,6 +646,8 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             ));
         }
         let mut segments = Vec::with_capacity(shaft.segments.len());
+        // (segment index, key path, layer element over the whole segment)
+        let mut layers: Vec<(usize, String, BeamElement)> = Vec::new();
         for (idx, segment) in shaft.segments.iter().enumerate() {
             let segment_path = format!("{section}.segments[{idx}]");
             let outer = positive(
@@ -689,12 +663,49 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
                     &format!("must be < outer_diameter_m ({outer})"),
                 ));
             }
+            let segment_material = match &segment.material {
+                Some(own) => parse_material(&format!("{segment_path}.material"), own)?,
+                None => material,
+            };
+            let length = positive(&format!("{segment_path}.length_m"), segment.length_m)?;
+            for (layer_idx, layer) in segment.layers.iter().enumerate() {
+                let layer_path = format!("{segment_path}.layers[{layer_idx}]");
+                let layer_outer = positive(
+                    &format!("{layer_path}.outer_diameter_m"),
+                    layer.outer_diameter_m,
+                )?;
+                let layer_inner_path = format!("{layer_path}.inner_diameter_m");
+                let layer_inner =
+                    non_negative(&layer_inner_path, layer.inner_diameter_m.unwrap_or(0.0))?;
+                if layer_inner >= layer_outer {
+                    return Err(invalid(
+                        &layer_inner_path,
+                        layer_inner,
+                        &format!("must be < outer_diameter_m ({layer_outer})"),
+                    ));
+                }
+                let layer_material = match &layer.material {
+                    Some(own) => parse_material(&format!("{layer_path}.material"), own)?,
+                    None => segment_material,
+                };
+                layers.push((
+                    idx,
+                    layer_path,
+                    BeamElement {
+                        length,
+                        outer_diameter: layer_outer,
+                        inner_diameter: layer_inner,
+                        material: layer_material,
+                        theory,
+                    },
+                ));
+            }
             segments.push(ShaftSegment {
                 element: BeamElement {
-                    length: positive(&format!("{segment_path}.length_m"), segment.length_m)?,
+                    length,
                     outer_diameter: outer,
                     inner_diameter: inner,
-                    material,
+                    material: segment_material,
                     theory,
                 },
                 elements: integer_in(
@@ -710,6 +721,11 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             shaft.start_station_m.unwrap_or(0.0),
         )?;
         let mut body = Body::shaft(path, start, &segments).map_err(|e| model_error("shaft", e))?;
+        for (segment_idx, layer_path, element) in layers {
+            let first_node: usize = segments[..segment_idx].iter().map(|s| s.elements).sum();
+            body.add_layer(first_node, segments[segment_idx].elements, element)
+                .map_err(|e| structural(&layer_path, e.to_string()))?;
+        }
         let alpha = non_negative(
             &format!("{section}.rayleigh_alpha_per_s"),
             shaft.rayleigh_alpha_per_s.unwrap_or(0.0),
@@ -718,9 +734,15 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             &format!("{section}.rayleigh_beta_s"),
             shaft.rayleigh_beta_s.unwrap_or(0.0),
         )?;
-        // Rayleigh damping uses the shaft's own K and M, before disks and supports.
-        body.add_rayleigh_damping(alpha, beta)
-            .map_err(|e| model_error("shaft", e))?;
+        // Rayleigh damping uses the shaft's own K and M, before disks and supports, or
+        // with `rayleigh_includes_disks` the M of the shaft and its disks (K is the
+        // shaft's either way: disks add none).
+        if shaft.rayleigh_includes_disks == Some(true) {
+            rayleigh_after_disks = Some((section.clone(), alpha, beta));
+        } else {
+            body.add_rayleigh_damping(alpha, beta)
+                .map_err(|e| model_error("shaft", e))?;
+        }
         body
     };
     for (idx, disk) in file.disks.iter().enumerate() {
@@ -755,6 +777,11 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
         )
         .map_err(|e| structural(&disk_path, e.to_string()))?;
     }
+    if let Some((section, alpha, beta)) = rayleigh_after_disks {
+        body.add_rayleigh_damping(alpha, beta).map_err(|e| {
+            structural(&format!("{section}.rayleigh_includes_disks"), e.to_string())
+        })?;
+    }
     for (idx, support_file) in file.supports.iter().enumerate() {
         let support_path = format!("{path}.supports[{idx}]");
         let at_path = format!("{support_path}.station_m");
@@ -762,13 +789,19 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
             Some(value) => station(&body, &at_path, value)?,
             None => return Err(structural(&support_path, "station_m is required")),
         };
-        let parsed = support(&support_path, support_file)?;
+        let parsed = support(&support_path, support_file, true)?;
         body.add_support(at, parsed)
             .map_err(|e| structural(&support_path, e.to_string()))?;
+        let cross = cross_coupling(&support_path, support_file)?;
+        if !cross.is_zero() {
+            body.add_cross_coupling(at, cross)
+                .map_err(|e| structural(&support_path, e.to_string()))?;
+        }
     }
     Ok(body)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn axis_pair(
     path: &str,
     iso_key: &str,
@@ -778,16 +811,22 @@ fn axis_pair(
     y_key: &str,
     y: Option<f64>,
     required: bool,
+    any_sign: bool,
 ) -> Result<(f64, f64)> {
+    let check = |key: &str, value: f64| {
+        let key = format!("{path}.{key}");
+        if any_sign {
+            finite(&key, value)
+        } else {
+            non_negative(&key, value)
+        }
+    };
     match (iso, x, y) {
         (Some(value), None, None) => {
-            let value = non_negative(&format!("{path}.{iso_key}"), value)?;
+            let value = check(iso_key, value)?;
             Ok((value, value))
         }
-        (None, Some(vx), Some(vy)) => Ok((
-            non_negative(&format!("{path}.{x_key}"), vx)?,
-            non_negative(&format!("{path}.{y_key}"), vy)?,
-        )),
+        (None, Some(vx), Some(vy)) => Ok((check(x_key, vx)?, check(y_key, vy)?)),
         (None, None, None) if !required => Ok((0.0, 0.0)),
         (None, None, None) => Err(structural(
             path,
@@ -800,7 +839,66 @@ fn axis_pair(
     }
 }
 
-fn support(path: &str, file: &SupportFile) -> Result<Support> {
+/// The cross-coupled coefficients of a support to ground (each finite, any sign,
+/// default 0).
+fn cross_coupling(path: &str, file: &SupportFile) -> Result<CrossCoupling> {
+    let value = |key: &str, value: Option<f64>| -> Result<f64> {
+        finite(&format!("{path}.{key}"), value.unwrap_or(0.0))
+    };
+    Ok(CrossCoupling {
+        stiffness_xy: value("stiffness_xy_n_per_m", file.stiffness_xy_n_per_m)?,
+        stiffness_yx: value("stiffness_yx_n_per_m", file.stiffness_yx_n_per_m)?,
+        damping_xy: value("damping_xy_n_s_per_m", file.damping_xy_n_s_per_m)?,
+        damping_yx: value("damping_yx_n_s_per_m", file.damping_yx_n_s_per_m)?,
+    })
+}
+
+/// A `[*.material]` table: Young's modulus, the shear modulus (or Poisson's ratio) and
+/// the density, each checked under `material_path`.
+fn parse_material(material_path: &str, file: &MaterialFile) -> Result<Material> {
+    let youngs = positive(
+        &format!("{material_path}.youngs_modulus_pa"),
+        file.youngs_modulus_pa,
+    )?;
+    let shear = match (file.shear_modulus_pa, file.poisson_ratio) {
+        (Some(_), Some(_)) => {
+            return Err(structural(
+                material_path,
+                "give shear_modulus_pa or poisson_ratio, not both",
+            ))
+        }
+        (Some(shear), None) => positive(&format!("{material_path}.shear_modulus_pa"), shear)?,
+        (None, Some(nu)) => {
+            let nu_path = format!("{material_path}.poisson_ratio");
+            finite(&nu_path, nu)?;
+            if !(nu > -1.0 && nu < 0.5) {
+                return Err(invalid(&nu_path, nu, "must be in (-1, 0.5)"));
+            }
+            youngs / (2.0 * (1.0 + nu))
+        }
+        (None, None) => {
+            return Err(structural(
+                material_path,
+                "give shear_modulus_pa or poisson_ratio",
+            ))
+        }
+    };
+    Ok(Material {
+        youngs_modulus: youngs,
+        shear_modulus: shear,
+        // > 0: a massless shaft leaves every node without a disk with no mass or
+        // inertia, a singular mass matrix (docs/config.md).
+        density: positive(
+            &format!("{material_path}.density_kg_m3"),
+            file.density_kg_m3,
+        )?,
+    })
+}
+
+/// A support's direct coefficients. `ground`: a support to ground, whose stiffness may
+/// be negative (a seal's direct stiffness can be: the linearised fluid force can push
+/// outwards); a coupling's spring and every damping must be >= 0.
+fn support(path: &str, file: &SupportFile, ground: bool) -> Result<Support> {
     let (stiffness_x, stiffness_y) = axis_pair(
         path,
         "stiffness_n_per_m",
@@ -810,6 +908,7 @@ fn support(path: &str, file: &SupportFile) -> Result<Support> {
         "stiffness_y_n_per_m",
         file.stiffness_y_n_per_m,
         true,
+        ground,
     )?;
     let (damping_x, damping_y) = axis_pair(
         path,
@@ -819,6 +918,7 @@ fn support(path: &str, file: &SupportFile) -> Result<Support> {
         file.damping_x_n_s_per_m,
         "damping_y_n_s_per_m",
         file.damping_y_n_s_per_m,
+        false,
         false,
     )?;
     Ok(Support {

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, RGBAColor};
-use rub_model::{Campbell, WhirlDirection};
+use rub_model::{Campbell, TrackLabel, WhirlDirection};
 
 use crate::IoError;
 
@@ -37,9 +37,13 @@ pub(crate) fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
 const DEGENERATE: f64 = 1e-6;
 
 /// Campbell diagram: one panel per model, damped natural frequency `|Im λ|` against
-/// spin, forward modes blue (solid), backward red (dashed, so a degenerate pair shows
-/// both), the synchronous line `ω = Ω` dashed grey. The stator does not spin: its modes
-/// are drawn once, black, as "stationary". Axes in rad/s, or nondimensional.
+/// spin, the synchronous line `ω = Ω` dashed grey. A rotating model's lines are its
+/// tracked lines (`Campbell::tracks`, modes followed by shape correlation, so lines
+/// cross where modes cross), each point in the style of its label there: forward blue
+/// (solid), backward red (dashed, so a degenerate pair shows both), mixed purple,
+/// neutral (overdamped) grey; a diagram without tracks is drawn from the lowest modes
+/// of each direction by frequency. The stator does not spin: its modes are drawn once,
+/// black, as "stationary". Axes in rad/s, or nondimensional.
 pub fn campbell_png(
     path: &Path,
     title_text: &str,
@@ -106,6 +110,16 @@ pub fn campbell_png(
                 families.push((label, colour.to_rgba(), dashed, rows));
             }
         }
+        // Tracked lines (rotating models with tracks): the 2·per_direction lines of
+        // lowest frequency, each drawn spin to spin in the style of its label there.
+        let tracked = if stationary || campbell.tracks.n_lines == 0 {
+            Vec::new()
+        } else {
+            tracked_lines(campbell, 2 * per_direction)
+        };
+        if !tracked.is_empty() {
+            families.clear();
+        }
         let spin_max = campbell
             .spins
             .iter()
@@ -117,6 +131,7 @@ pub fn campbell_png(
         let frequency_max = families
             .iter()
             .flat_map(|f| f.3.iter().flatten())
+            .chain(tracked.iter().flatten().flatten().map(|(_, (_, f))| f))
             .fold(0.0_f64, |a, b| a.max(*b));
         // Head room above the highest line for the legend.
         let frequency_max = if frequency_max > 0.0 {
@@ -215,12 +230,114 @@ pub fn campbell_png(
                 },
             ));
         }
+        let mut drawn_labels: Vec<TrackLabel> = Vec::new();
+        for line in &tracked {
+            for pair in line.windows(2) {
+                let (Some((label, a)), Some((_, b))) = (pair[0], pair[1]) else {
+                    continue;
+                };
+                let (colour, dashed) = track_style(label);
+                let style = colour.stroke_width(2);
+                if dashed {
+                    chart
+                        .draw_series(DashedLineSeries::new(vec![a, b], 7, 5, style))
+                        .map_err(|e| err(e.to_string()))?;
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(vec![a, b], style))
+                        .map_err(|e| err(e.to_string()))?;
+                }
+            }
+            for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
+                let (colour, _) = track_style(*label);
+                chart
+                    .draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))
+                    .map_err(|e| err(e.to_string()))?;
+                points.extend(line_pixels(&chart, &[*point]));
+                if !drawn_labels.contains(label) {
+                    drawn_labels.push(*label);
+                }
+            }
+        }
+        for label in [
+            TrackLabel::Forward,
+            TrackLabel::Backward,
+            TrackLabel::Mixed,
+            TrackLabel::Neutral,
+        ] {
+            if drawn_labels.contains(&label) {
+                let (colour, dashed) = track_style(label);
+                entries.push((
+                    track_text(label).to_string(),
+                    Sample::Line {
+                        colour,
+                        width: 2,
+                        dashed,
+                        marker: Marker::Dot,
+                    },
+                ));
+            }
+        }
         layout.points.extend(points.iter().copied());
         legend_inside(&chart, &mut layout, &entries, 15, &points).map_err(&err)?;
     }
     root.present().map_err(|e| err(e.to_string()))?;
     staged.commit()?;
     Ok(layout)
+}
+
+/// The `count` tracked lines of lowest frequency (their lowest `|Im λ|` over the spins),
+/// each as `[spin] → Some((label, (spin, |Im λ|)))`, `None` where the line has no mode;
+/// consecutive `Some` points are joined.
+fn tracked_lines(campbell: &Campbell, count: usize) -> Vec<Vec<Option<(TrackLabel, (f64, f64))>>> {
+    let mut lines: Vec<(f64, Vec<Option<(TrackLabel, (f64, f64))>>)> = (0..campbell.tracks.n_lines)
+        .map(|line| {
+            let points: Vec<Option<(TrackLabel, (f64, f64))>> = campbell
+                .spins
+                .iter()
+                .enumerate()
+                .map(|(spin_idx, spin)| {
+                    let mode = campbell.line_mode(spin_idx, line)?;
+                    let label = campbell.line_label(spin_idx, line)?;
+                    Some((label, (*spin, mode.damped_frequency().abs())))
+                })
+                .collect();
+            let lowest = points
+                .iter()
+                .flatten()
+                .map(|(_, (_, f))| *f)
+                .fold(f64::INFINITY, f64::min);
+            (lowest, points)
+        })
+        .filter(|(lowest, _)| lowest.is_finite())
+        .collect();
+    lines.sort_by(|a, b| a.0.total_cmp(&b.0));
+    lines.truncate(count);
+    lines.into_iter().map(|(_, points)| points).collect()
+}
+
+/// Colour and dash of a tracked label: forward blue solid, backward red dashed (so a
+/// degenerate pair shows both), mixed (near-linear orbits) purple solid, neutral
+/// (overdamped) grey dashed.
+fn track_style(label: TrackLabel) -> (RGBAColor, bool) {
+    match label {
+        TrackLabel::Forward => (RGBColor(31, 90, 180).to_rgba(), false),
+        TrackLabel::Backward => (RGBColor(200, 40, 40).to_rgba(), true),
+        TrackLabel::Mixed => (RGBColor(130, 50, 160).to_rgba(), false),
+        TrackLabel::Neutral => (RGBColor(150, 150, 150).to_rgba(), true),
+        TrackLabel::Stationary => (BLACK.to_rgba(), false),
+    }
+}
+
+/// Legend text of a tracked label.
+fn track_text(label: TrackLabel) -> &'static str {
+    match label {
+        TrackLabel::Forward => "forward",
+        TrackLabel::Backward => "backward",
+        TrackLabel::Mixed => "mixed (near-linear orbit)",
+        TrackLabel::Neutral => "neutral (overdamped)",
+        TrackLabel::Stationary => "stationary (does not spin)",
+    }
 }
 
 /// Draws the legend of `chart` in the house style (translucent white box, black border,

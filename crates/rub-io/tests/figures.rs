@@ -368,3 +368,65 @@ fn orbit_is_laid_out_cleanly_with_small_si_coordinates() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn campbell_draws_the_tracked_lines_in_the_style_of_their_labels() {
+    use rub_model::{Campbell, Mode, Tracks, WhirlDirection};
+    let dir = common::scratch("figures-campbell-tracked");
+    // Two modes crossing near Ω = 0.94 (a forward one rising, a backward one falling) and a
+    // near-linear (mixed) one below them. Sorted by frequency the first two swap
+    // places at the crossing; the tracks keep each on its own line.
+    let spins: Vec<f64> = (0..5).map(|k| 0.5 * k as f64).collect();
+    let mode = |frequency: f64, direction: WhirlDirection, ellipticity: f64| Mode {
+        eigenvalue: Complex64::new(-0.01 * frequency, frequency),
+        precession: frequency,
+        damping_ratio: 0.01,
+        direction,
+        forward_fraction: 0.5,
+        ellipticity,
+        rotor_contact_shape: vec![Complex64::new(1.0, 0.0)],
+        stator_contact_shape: vec![Complex64::new(0.0, 0.0)],
+    };
+    let mut modes = Vec::new();
+    let mut mode_index = Vec::new();
+    for spin in &spins {
+        let forward = mode(1.0 + 0.4 * spin, WhirlDirection::Forward, 0.9);
+        let backward = mode(1.85 - 0.5 * spin, WhirlDirection::Backward, -0.9);
+        let mixed = mode(0.5, WhirlDirection::Forward, 0.01);
+        // Modes sorted by frequency, as the solvers return them.
+        if *spin <= 0.5 {
+            modes.push(vec![mixed, forward, backward]);
+            mode_index.push(vec![Some(1), Some(2), Some(0)]);
+        } else {
+            modes.push(vec![mixed, backward, forward]);
+            mode_index.push(vec![Some(2), Some(1), Some(0)]);
+        }
+    }
+    let campbell = Campbell {
+        name: "rotor".into(),
+        spins: spins.clone(),
+        modes,
+        missing: Vec::new(),
+        tracks: Tracks {
+            mode_index,
+            n_lines: 3,
+        },
+        stationary: false,
+    };
+    let path = dir.join("campbell-tracked.png");
+    let models = vec![("rotor".to_string(), campbell)];
+    let layout =
+        rub_io::figures::campbell_png(&path, "Campbell diagram", &models, 2, Units::Si).unwrap();
+    check(&path, &layout, Units::Si);
+    let texts: Vec<&str> = layout.texts.iter().map(|(t, _)| t.as_str()).collect();
+    for label in ["forward", "backward", "mixed (near-linear orbit)"] {
+        assert!(texts.contains(&label), "legend lacks {label}: {texts:?}");
+    }
+    // Every point of the three lines is drawn (3 lines × 5 spins, no two at one
+    // pixel), plus the two ends of the synchronous line.
+    let mut points = layout.points.clone();
+    points.sort();
+    points.dedup();
+    assert_eq!(points.len(), 3 * spins.len() + 2, "{points:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,7 +3,9 @@
 //!
 //! Coordinates are planar (`w` or `θ` per degree of freedom, see [`crate::element`]);
 //! supports may differ between the x and y planes, so stiffness and damping are
-//! stored per plane. This module knows nothing of the other body or of contacts.
+//! stored per plane, and a cross-coupled support (a seal or fluid-film bearing whose x
+//! force depends on y) adds the cross-plane matrices `K_xy`, `K_yx`, `C_xy`, `C_yx`.
+//! This module knows nothing of the other body or of contacts.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -30,6 +32,40 @@ pub struct Support {
     pub damping_x: f64,
     /// Damping in y (N·s/m).
     pub damping_y: f64,
+}
+
+/// Cross-coupled coefficients of a support: the force on the x plane from the y
+/// displacement and velocity and the reverse, `f_x = −(k_xy y + c_xy ẏ)`,
+/// `f_y = −(k_yx x + c_yx ẋ)` beside the direct terms of [`Support`]. Any sign is
+/// allowed (a seal's cross-coupled stiffness is what destabilises a rotor).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CrossCoupling {
+    /// `k_xy` (N/m): x force per unit y displacement.
+    pub stiffness_xy: f64,
+    /// `k_yx` (N/m): y force per unit x displacement.
+    pub stiffness_yx: f64,
+    /// `c_xy` (N·s/m): x force per unit y velocity.
+    pub damping_xy: f64,
+    /// `c_yx` (N·s/m): y force per unit x velocity.
+    pub damping_yx: f64,
+}
+
+impl CrossCoupling {
+    /// Checks every coefficient is finite.
+    pub fn validate(&self) -> Result<()> {
+        require_finite("support stiffness_xy", self.stiffness_xy)?;
+        require_finite("support stiffness_yx", self.stiffness_yx)?;
+        require_finite("support damping_xy", self.damping_xy)?;
+        require_finite("support damping_yx", self.damping_yx)
+    }
+
+    /// Whether every coefficient is zero.
+    pub fn is_zero(&self) -> bool {
+        self.stiffness_xy == 0.0
+            && self.stiffness_yx == 0.0
+            && self.damping_xy == 0.0
+            && self.damping_yx == 0.0
+    }
 }
 
 impl Support {
@@ -79,6 +115,11 @@ pub struct Body {
     polar: DMatrix<f64>,
     stiffness: [DMatrix<f64>; 2],
     damping: [DMatrix<f64>; 2],
+    /// Cross-plane stiffness `[K_xy, K_yx]` (x-plane rows, y-plane columns, and the
+    /// reverse), zero unless a cross-coupled support was added.
+    cross_stiffness: [DMatrix<f64>; 2],
+    /// Cross-plane damping `[C_xy, C_yx]`.
+    cross_damping: [DMatrix<f64>; 2],
     /// Moment of inertia about the spin axis (kg·m²), see [`Body::spin_inertia`].
     spin_inertia: f64,
 }
@@ -98,6 +139,8 @@ impl Body {
             polar: DMatrix::zeros(n, n),
             stiffness: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
             damping: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
+            cross_stiffness: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
+            cross_damping: [DMatrix::zeros(n, n), DMatrix::zeros(n, n)],
             spin_inertia: 0.0,
         }
     }
@@ -303,14 +346,95 @@ impl Body {
     }
 
     /// Adds a support to ground at `station` (m): `k b bᵀ` (physics.md §2.2 `K_s`).
+    /// The stiffness of a support to ground may be negative (a seal's direct stiffness
+    /// can be); its damping must be >= 0.
     pub fn add_support(&mut self, station: f64, support: Support) -> Result<()> {
-        support.validate()?;
+        require_finite("support stiffness_x", support.stiffness_x)?;
+        require_finite("support stiffness_y", support.stiffness_y)?;
+        require_non_negative("support damping_x", support.damping_x)?;
+        require_non_negative("support damping_y", support.damping_y)?;
         let map = self.station_map(station)?;
         let outer = &map * map.transpose();
         self.stiffness[0] += support.stiffness_x * &outer;
         self.stiffness[1] += support.stiffness_y * &outer;
         self.damping[0] += support.damping_x * &outer;
         self.damping[1] += support.damping_y * &outer;
+        Ok(())
+    }
+
+    /// Adds the cross-coupled terms of a support to ground at `station` (m):
+    /// `K_xy += k_xy b bᵀ`, and likewise `K_yx`, `C_xy`, `C_yx` (the direct terms are
+    /// [`Body::add_support`]'s).
+    pub fn add_cross_coupling(&mut self, station: f64, cross: CrossCoupling) -> Result<()> {
+        cross.validate()?;
+        let map = self.station_map(station)?;
+        let outer = &map * map.transpose();
+        self.cross_stiffness[0] += cross.stiffness_xy * &outer;
+        self.cross_stiffness[1] += cross.stiffness_yx * &outer;
+        self.cross_damping[0] += cross.damping_xy * &outer;
+        self.cross_damping[1] += cross.damping_yx * &outer;
+        Ok(())
+    }
+
+    /// Adds a layer to a shaft: the matrices of `element` (its `length` is the whole
+    /// run's) summed over the `elements` consecutive shaft elements that start at node
+    /// `first_node`, as a sleeve or a second section shares the shaft's nodes. Each of
+    /// the run's shaft elements must have the layer element's length, `length /
+    /// elements`, to 1e-9 relative.
+    pub fn add_layer(
+        &mut self,
+        first_node: usize,
+        elements: usize,
+        element: BeamElement,
+    ) -> Result<()> {
+        validate_element(&element)?;
+        let Shape::Shaft { node_stations } = &self.shape else {
+            return Err(ModelError::OutOfRange {
+                name: "layer".into(),
+                value: first_node as f64,
+                requirement: "only a shaft can carry a layer".into(),
+            });
+        };
+        if elements == 0 || first_node + elements >= node_stations.len() {
+            return Err(ModelError::OutOfRange {
+                name: "layer elements".into(),
+                value: elements as f64,
+                requirement: format!(
+                    "the layer must lie on the shaft's elements 0 .. {} (from element {first_node})",
+                    node_stations.len() - 2
+                ),
+            });
+        }
+        let mut layer = element;
+        layer.length = element.length / elements as f64;
+        for idx in first_node..first_node + elements {
+            let shaft_length = node_stations[idx + 1] - node_stations[idx];
+            if (shaft_length - layer.length).abs() > 1e-9 * shaft_length.abs() {
+                return Err(ModelError::OutOfRange {
+                    name: "layer element length".into(),
+                    value: layer.length,
+                    requirement: format!(
+                        "must equal the shaft element's length {shaft_length} m under it (element {idx})"
+                    ),
+                });
+            }
+        }
+        let mats = layer.matrices();
+        for idx in first_node..first_node + elements {
+            self.spin_inertia +=
+                layer.material.density * 2.0 * layer.second_moment() * layer.length;
+            let offset = 2 * idx;
+            for row in 0..4 {
+                for col in 0..4 {
+                    self.mass[(offset + row, offset + col)] += mats.mass[(row, col)];
+                    self.polar[(offset + row, offset + col)] += mats.polar[(row, col)];
+                    for plane in 0..2 {
+                        self.stiffness[plane][(offset + row, offset + col)] +=
+                            mats.stiffness[(row, col)];
+                    }
+                }
+            }
+        }
         Ok(())
     }
 
@@ -346,6 +470,14 @@ impl Body {
     /// Damping matrix of plane 0 (x) or 1 (y).
     pub fn damping(&self, plane: usize) -> &DMatrix<f64> {
         &self.damping[plane]
+    }
+    /// Cross-plane stiffness: 0 is `K_xy` (x-plane rows, y-plane columns), 1 is `K_yx`.
+    pub fn cross_stiffness(&self, which: usize) -> &DMatrix<f64> {
+        &self.cross_stiffness[which]
+    }
+    /// Cross-plane damping: 0 is `C_xy`, 1 is `C_yx`.
+    pub fn cross_damping(&self, which: usize) -> &DMatrix<f64> {
+        &self.cross_damping[which]
     }
 }
 

@@ -20,7 +20,7 @@ pub mod reduction;
 pub mod system;
 pub mod tracking;
 
-pub use body::{Body, DofKind, ShaftSegment, Support};
+pub use body::{Body, CrossCoupling, DofKind, ShaftSegment, Support};
 pub use element::{BeamElement, BeamTheory, Disk, Material, RigidBody};
 pub use error::{ModelError, Result};
 pub use modal::{

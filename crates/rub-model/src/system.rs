@@ -77,6 +77,10 @@ pub struct PlanarAssembly {
     pub stiffness: [DMatrix<f64>; 2],
     /// Damping per plane (x, y).
     pub damping: [DMatrix<f64>; 2],
+    /// Cross-plane stiffness `[K_xy, K_yx]` of cross-coupled supports (zero otherwise).
+    pub cross_stiffness: [DMatrix<f64>; 2],
+    /// Cross-plane damping `[C_xy, C_yx]`.
+    pub cross_damping: [DMatrix<f64>; 2],
     /// `n_c × n`: lateral displacement of each contact's rotor station.
     pub rotor_contact_map: DMatrix<f64>,
     /// `n_c × n`: lateral displacement of each contact's stator station.
@@ -194,6 +198,20 @@ impl System {
             block(self.rotor.damping(0), self.stator.damping(0)),
             block(self.rotor.damping(1), self.stator.damping(1)),
         ];
+        let cross_stiffness = [
+            block(
+                self.rotor.cross_stiffness(0),
+                self.stator.cross_stiffness(0),
+            ),
+            block(
+                self.rotor.cross_stiffness(1),
+                self.stator.cross_stiffness(1),
+            ),
+        ];
+        let cross_damping = [
+            block(self.rotor.cross_damping(0), self.stator.cross_damping(0)),
+            block(self.rotor.cross_damping(1), self.stator.cross_damping(1)),
+        ];
         for coupling in &self.couplings {
             let mut relative = DVector::zeros(n);
             relative.rows_mut(0, n_r).copy_from(
@@ -232,6 +250,8 @@ impl System {
             polar: block(self.rotor.polar(), &DMatrix::zeros(n_s, n_s)),
             stiffness,
             damping,
+            cross_stiffness,
+            cross_damping,
             rotor_contact_map,
             stator_contact_map,
         }
@@ -251,6 +271,11 @@ impl PlanarAssembly {
             polar: body.polar().clone(),
             stiffness: [body.stiffness(0).clone(), body.stiffness(1).clone()],
             damping: [body.damping(0).clone(), body.damping(1).clone()],
+            cross_stiffness: [
+                body.cross_stiffness(0).clone(),
+                body.cross_stiffness(1).clone(),
+            ],
+            cross_damping: [body.cross_damping(0).clone(), body.cross_damping(1).clone()],
             rotor_contact_map,
             stator_contact_map,
         }
@@ -259,6 +284,42 @@ impl PlanarAssembly {
     /// Number of planar coordinates.
     pub fn n_dofs(&self) -> usize {
         self.dof_kinds.len()
+    }
+
+    /// The isotropic average of an anisotropic assembly: each plane's stiffness and
+    /// damping replaced by the mean of the two, `(K_x + K_y)/2`, and the cross-coupled
+    /// terms dropped, with the relative mismatch it makes,
+    /// `max(‖K_x − K_y‖, ‖K_xy‖, ‖K_yx‖) / ‖(K_x + K_y)/2‖` over stiffness and damping
+    /// alike (largest entries; a matrix of zeros contributes 0). An isotropic assembly
+    /// is returned unchanged with mismatch 0. A start for the integrators (the rolling
+    /// orbit of this average), never a model of the anisotropic machine.
+    pub fn isotropic_average(&self) -> (PlanarAssembly, f64) {
+        let mut average = self.clone();
+        let mut mismatch: f64 = 0.0;
+        for (pair, cross) in [
+            (&mut average.stiffness, &mut average.cross_stiffness),
+            (&mut average.damping, &mut average.cross_damping),
+        ] {
+            let mean = (&pair[0] + &pair[1]) * 0.5;
+            let scale = mean.abs().max();
+            let difference = (&pair[0] - &pair[1])
+                .abs()
+                .max()
+                .max(cross[0].abs().max())
+                .max(cross[1].abs().max());
+            if difference > 0.0 {
+                mismatch = mismatch.max(if scale > 0.0 {
+                    difference / scale
+                } else {
+                    f64::INFINITY
+                });
+            }
+            pair[0] = mean.clone();
+            pair[1] = mean;
+            cross[0].fill(0.0);
+            cross[1].fill(0.0);
+        }
+        (average, mismatch)
     }
 
     /// Rows `(r_x, r_y)` of the real form giving the x and y displacement `r · q` of a
@@ -290,6 +351,17 @@ impl PlanarAssembly {
         for (what, pair) in [("stiffness", &self.stiffness), ("damping", &self.damping)] {
             let scale = pair[0].abs().max().max(pair[1].abs().max());
             if (&pair[0] - &pair[1]).abs().max() > 1e-12 * scale {
+                return Err(ModelError::Anisotropic {
+                    body: self.name.clone(),
+                    what: what.into(),
+                });
+            }
+        }
+        for (what, pair) in [
+            ("cross-coupled stiffness", &self.cross_stiffness),
+            ("cross-coupled damping", &self.cross_damping),
+        ] {
+            if pair.iter().any(|matrix| matrix.iter().any(|v| *v != 0.0)) {
                 return Err(ModelError::Anisotropic {
                     body: self.name.clone(),
                     what: what.into(),
@@ -342,6 +414,10 @@ impl PlanarAssembly {
         let both = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
             t_x.transpose() * a * &t_x + t_y.transpose() * b * &t_y
         };
+        // Cross-plane terms: x-plane rows read the y plane (K_xy) and the reverse.
+        let cross = |xy: &DMatrix<f64>, yx: &DMatrix<f64>| {
+            t_x.transpose() * xy * &t_y + t_y.transpose() * yx * &t_x
+        };
         // G = T_xᵀ M_p T_y − T_yᵀ M_p T_x (skew): the x–z plane feels +Ω M_p ȧ_y and the
         // y–z plane −Ω M_p ȧ_x, which is −iΩ M_p q̇ in the complex form.
         let gyroscopic =
@@ -349,8 +425,10 @@ impl PlanarAssembly {
         RealForm {
             name: self.name.clone(),
             mass: both(&self.mass, &self.mass),
-            damping: both(&self.damping[0], &self.damping[1]),
-            stiffness: both(&self.stiffness[0], &self.stiffness[1]),
+            damping: both(&self.damping[0], &self.damping[1])
+                + cross(&self.cross_damping[0], &self.cross_damping[1]),
+            stiffness: both(&self.stiffness[0], &self.stiffness[1])
+                + cross(&self.cross_stiffness[0], &self.cross_stiffness[1]),
             gyroscopic,
             rotor_contact_x: &self.rotor_contact_map * &t_x,
             rotor_contact_y: &self.rotor_contact_map * &t_y,

@@ -248,7 +248,14 @@ pub(crate) fn rolling_orbit(
     phases: &[f64],
 ) -> Result<(Vec<f64>, Vec<f64>), String> {
     let assembly = system.coupled();
-    let form = assembly.complex_form().map_err(|error| error.to_string())?;
+    // An anisotropic model has no circular rolling orbit: the start is the orbit of its
+    // isotropic average (the caller reports the mismatch, `PlanarAssembly::
+    // isotropic_average`); the integration uses the model itself.
+    let form = assembly
+        .isotropic_average()
+        .0
+        .complex_form()
+        .map_err(|error| error.to_string())?;
     let real = assembly.real_form();
     let contacts = system.contacts();
     let n_c = contacts.len();

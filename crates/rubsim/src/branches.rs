@@ -659,7 +659,7 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let coupled = case.system.coupled();
     coupled.complex_form().map_err(|e| {
         InputError(format!(
-            "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting). What works on an anisotropic model: `rubsim modes`, and `rubsim simulate` / `rubsim sweep` started from rest (`[simulate] initial_state = \"rest\"`, `[sweep] start = \"rest\"`)"
+            "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting). What works on an anisotropic model: `rubsim modes`, and `rubsim simulate` / `rubsim sweep` started from rest (`[simulate] initial_state = \"rest\"`, `[sweep] start = \"rest\"`) or from the rolling orbit of its isotropic average (`\"rolling\"`, the mismatch reported)"
         ))
     })?;
     let request = BranchRequest::for_system(

@@ -21,7 +21,7 @@ pub struct ImportRossArgs {
     #[arg(long)]
     pub name: Option<String>,
     /// Speed (rad/s) at which speed-dependent bearing and seal coefficients are
-    /// interpolated (linearly between the tabulated frequencies).
+    /// evaluated, as the file's ROSS version does (docs/ross.md).
     #[arg(long, conflicts_with = "speed_rpm")]
     pub speed_rad_per_s: Option<f64>,
     /// The same speed in rpm.

@@ -86,7 +86,8 @@ pub fn execute(
              which an anisotropic model does not have; what works on it: `rubsim modes` \
              (real form, tracked Campbell lines) and `rubsim simulate` / `rubsim sweep` \
              started from rest (`[simulate] initial_state = \"rest\"`, \
-             `[sweep] start = \"rest\"`)"
+             `[sweep] start = \"rest\"`) or from the rolling orbit of its isotropic \
+             average (`\"rolling\"`, the mismatch reported)"
         ))
         .into());
     }

@@ -244,6 +244,7 @@ fn initial_state(
     spin: f64,
     contact_stiffness: f64,
     model: &EquationsOfMotion,
+    warnings: &mut Vec<String>,
 ) -> anyhow::Result<(Vec<f64>, Vec<f64>)> {
     let real = case.system.coupled().real_form();
     let contact = &case.system.contacts()[0];
@@ -256,8 +257,33 @@ fn initial_state(
                 )
                 .into());
             }
-            let model = rub_analytic::RubModel::new(&case.system, rub_analytic::ContactLaw::Rigid).map_err(|e| {
-                InputError(format!("simulate.initial_state: the rolling orbit needs the isotropic model ({e}); use initial_state = \"rest\" on anisotropic models"))
+            // An anisotropic model has no circular rolling orbit: start from the orbit
+            // of its isotropic average (physics.md §2.2 on that model), and say how far
+            // the average is from the model.
+            let (average, mismatch) = case.system.coupled().isotropic_average();
+            if mismatch > 0.0 {
+                warnings.push(format!(
+                    "simulate.initial_state = \"rolling\": the model is anisotropic, so the \
+                     start is the rolling orbit of its isotropic average (x and y supports \
+                     averaged, cross-coupled terms dropped), which differs from the model by \
+                     {:.3} % (largest entry of K_x − K_y, C_x − C_y or the cross-coupled \
+                     terms against the mean); the integration itself uses the anisotropic \
+                     model",
+                    100.0 * mismatch
+                ));
+            }
+            let form = average.complex_form().map_err(|e| {
+                InputError(format!("simulate.initial_state: the rolling orbit needs a complex form ({e}); use initial_state = \"rest\""))
+            })?;
+            let model = rub_analytic::RubModel::from_form(
+                form,
+                case.system.contacts(),
+                rub_analytic::ContactLaw::Rigid,
+            )
+            .map_err(|e| {
+                InputError(format!(
+                    "simulate.initial_state: the rolling orbit ({e}); use initial_state = \"rest\""
+                ))
             })?;
             // Contacts 2.. rotated by the start imperfection ε (physics.md §4.1).
             let phases: Vec<f64> = (0..case.system.contacts().len())
@@ -453,8 +479,15 @@ pub fn run_case_observed(
     let absolute_tolerance = settings
         .absolute_tolerance
         .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
-    let (displacement, velocity) =
-        initial_state(case, settings, start_spin, contact_stiffness, &model)?;
+    let mut warnings: Vec<String> = Vec::new();
+    let (displacement, velocity) = initial_state(
+        case,
+        settings,
+        start_spin,
+        contact_stiffness,
+        &model,
+        &mut warnings,
+    )?;
     let state = model.state_from_physical(&displacement, &velocity)?;
     // Recorded stations: x(t) = r_x · q(t), y(t) = r_y · q(t) over the physical
     // coordinates; record only the coordinates the rows touch.
@@ -624,7 +657,7 @@ pub fn run_case_observed(
         recorder,
         report,
         analysis,
-        warnings: sampling.warning.into_iter().collect(),
+        warnings: warnings.into_iter().chain(sampling.warning).collect(),
         free_spin,
     })
 }

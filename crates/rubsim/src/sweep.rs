@@ -1346,6 +1346,19 @@ pub fn execute(
             .map(|n| n.get())
             .unwrap_or(1),
     };
+    if matches!(config.settings.start, rub_sweep::StartState::Rolling { .. }) {
+        let (_, mismatch) = case.system.coupled().isotropic_average();
+        if mismatch > 0.0 {
+            observer.note(format!(
+                "sweep.start = \"rolling\": the model is anisotropic, so each sweep starts \
+                 from the rolling orbit of its isotropic average (x and y supports averaged, \
+                 cross-coupled terms dropped), which differs from the model by {:.3} % \
+                 (largest entry of K_x − K_y, C_x − C_y or the cross-coupled terms against \
+                 the mean); the integration itself uses the anisotropic model",
+                100.0 * mismatch
+            ));
+        }
+    }
     for stale in rub_io::remove_stale_temporaries(output)? {
         observer.note(format!(
             "removed {} (temporary file of a process no longer running)",

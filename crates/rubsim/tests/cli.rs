@@ -376,8 +376,50 @@ fn anisotropic_models_simulate_from_rest_and_regions_explains_why_not() {
         &dir,
     );
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("anisotropic"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("anisotropic"), "{stderr}");
+    // The message names what works on the model instead.
+    assert!(
+        stderr.contains("`rubsim modes`") && stderr.contains("initial_state = \"rest\""),
+        "{stderr}"
+    );
     assert!(!dir.join("r.h5").exists());
+    let out = rubsim(
+        &[
+            "branches",
+            config.to_str().unwrap(),
+            "-o",
+            "b.h5",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("anisotropic") && stderr.contains("What works on an anisotropic model"),
+        "{stderr}"
+    );
+    assert!(!dir.join("b.h5").exists());
+    // The rolling start: the orbit of the isotropic average, its mismatch reported.
+    let rolling = std::fs::read_to_string(&config)
+        .unwrap()
+        .replace("initial_state = \"rest\"", "initial_state = \"rolling\"");
+    let rolling_config = dir.join("aniso-rolling.toml");
+    std::fs::write(&rolling_config, rolling).unwrap();
+    let out = rubsim(
+        &[
+            "simulate",
+            rolling_config.to_str().unwrap(),
+            "-o",
+            "rolling.h5",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("isotropic average"), "{stderr}");
 }
 
 #[test]
