@@ -1344,7 +1344,7 @@ G_s = 81200000000.0
                 ],
             ),
         ] {
-            let scale = values.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+            let scale = values.iter().fold(0.0_f64, |a, b: &f64| a.max(b.abs()));
             for (speed, expected) in [0.0, 500.0, 1000.0, 1500.0].iter().zip(reference) {
                 let ours = pchip_extrapolated(axis, values, *speed);
                 assert!(

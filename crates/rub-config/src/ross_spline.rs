@@ -13,6 +13,10 @@
 //! iteration to `|fp − s| < 0.001 s`. Arrays are indexed from 1, as in the routines,
 //! with slot 0 unused. Nothing here knows ROSS's file format.
 
+// The loops keep FITPACK's counters and element-by-element copies, so that each line
+// can be checked against the Fortran it follows.
+#![allow(clippy::explicit_counter_loop, clippy::manual_memcpy)]
+
 /// Degree of ROSS's spline.
 const K: usize = 3;
 const K1: usize = K + 1;

@@ -286,13 +286,17 @@ pub fn campbell_png(
     Ok(layout)
 }
 
+/// One point of a tracked line: its label and `(spin, |Im λ|)`, `None` where the line
+/// has no mode.
+type TrackedPoint = Option<(TrackLabel, (f64, f64))>;
+
 /// The `count` tracked lines of lowest frequency (their lowest `|Im λ|` over the spins),
 /// each as `[spin] → Some((label, (spin, |Im λ|)))`, `None` where the line has no mode;
 /// consecutive `Some` points are joined.
-fn tracked_lines(campbell: &Campbell, count: usize) -> Vec<Vec<Option<(TrackLabel, (f64, f64))>>> {
-    let mut lines: Vec<(f64, Vec<Option<(TrackLabel, (f64, f64))>>)> = (0..campbell.tracks.n_lines)
+fn tracked_lines(campbell: &Campbell, count: usize) -> Vec<Vec<TrackedPoint>> {
+    let mut lines: Vec<(f64, Vec<TrackedPoint>)> = (0..campbell.tracks.n_lines)
         .map(|line| {
-            let points: Vec<Option<(TrackLabel, (f64, f64))>> = campbell
+            let points: Vec<TrackedPoint> = campbell
                 .spins
                 .iter()
                 .enumerate()
