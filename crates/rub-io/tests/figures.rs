@@ -422,11 +422,21 @@ fn campbell_draws_the_tracked_lines_in_the_style_of_their_labels() {
     for label in ["forward", "backward", "mixed (near-linear orbit)"] {
         assert!(texts.contains(&label), "legend lacks {label}: {texts:?}");
     }
-    // Every point of the three lines is drawn (3 lines × 5 spins, no two at one
-    // pixel), plus the two ends of the synchronous line.
+    // Every point of the three lines is drawn: five pixel columns (one per spin) hold
+    // three points each, four where the synchronous line's trace crosses the column
+    // (its trace is one pixel per column elsewhere).
     let mut points = layout.points.clone();
     points.sort();
     points.dedup();
-    assert_eq!(points.len(), 3 * spins.len() + 2, "{points:?}");
+    let mut columns: std::collections::BTreeMap<i32, usize> = Default::default();
+    for (x, _) in &points {
+        *columns.entry(*x).or_default() += 1;
+    }
+    let spin_columns: Vec<usize> = columns.values().copied().filter(|n| *n >= 3).collect();
+    assert_eq!(spin_columns.len(), spins.len(), "{points:?}");
+    assert!(
+        spin_columns.iter().all(|n| *n == 3 || *n == 4),
+        "{points:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
