@@ -253,6 +253,17 @@ impl std::ops::AddAssign for StepStats {
     }
 }
 
+impl std::iter::Sum for StepStats {
+    /// The total of the counts, field by field through [`AddAssign`](std::ops::AddAssign).
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        let mut total = StepStats::default();
+        for more in iter {
+            total += more;
+        }
+        total
+    }
+}
+
 /// Integrator options. Defaults: `rtol = 1e-8`, `atol = 1e-10` (state units; pick them from
 /// the clearance), no initial-step guess, `h_max = ∞`, `h_min = 1e-12·|t_end − t_0|`,
 /// 20 million steps, 60 consecutive rejections, output every 0.05 s, generalised-α
@@ -1575,5 +1586,11 @@ mod tests {
                 events: 38,
             }
         );
+        // `Sum` of three copies goes through the same `AddAssign`: every field tripled.
+        let tripled: StepStats = [a, a, a].into_iter().sum();
+        assert_eq!(tripled.newton_iterations, 51);
+        assert_eq!(tripled.events, 57);
+        assert_eq!(tripled.steps, 6);
+        assert_eq!(StepStats::default(), std::iter::empty().sum());
     }
 }

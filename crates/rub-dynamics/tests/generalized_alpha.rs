@@ -239,12 +239,7 @@ fn energy_on_the_undamped_frictionless_impacting_beam() {
             let result = integrate(&mut beam, from, &state, to, &options, &mut sink).unwrap();
             state = result.state;
             energies.push(energy(&system, &mut beam, stiffness, (to, &state)));
-            let stats = result.stats;
-            total.steps += stats.steps;
-            total.rejections += stats.rejections;
-            total.newton_iterations += stats.newton_iterations;
-            total.factorisations += stats.factorisations;
-            total.events += stats.events;
+            total += result.stats;
         }
         (energies, total)
     };
