@@ -1,6 +1,7 @@
 //! Variable-order (1–5) BDF in the quasi-constant step-size form with the NDF accuracy
-//! enhancement (Shampine & Reichelt, *The MATLAB ODE Suite*, 1997): the same algorithm and
-//! constants as scipy's `solve_ivp(method="BDF")`, so the peer comparison is like for like.
+//! enhancement (Shampine & Reichelt, *The MATLAB ODE Suite*, 1997): the formulas, constants
+//! and step control of scipy's `solve_ivp(method="BDF")`, with the Newton iteration and the
+//! reuse of Jacobian and LU of diffsol and CVODE.
 //!
 //! The history is the backward-difference array `D` of the interpolating polynomial on an
 //! equally spaced grid of spacing `h`; a step-size change re-expresses the same polynomial
@@ -8,8 +9,9 @@
 //! Newton iteration with the LU of `I − (h/α_k) J`; the Jacobian (the system's analytic one,
 //! or forward differences) is refreshed when the Newton iteration fails to converge and,
 //! before the next step, when a converged iteration contracted slower than
-//! `REFRESH_RATE` (a Jacobian gone stale as the contact rotates); the LU is redone when
-//! `h`, the order or the Jacobian changes. The local error estimate is
+//! `REFRESH_RATE` (a Jacobian gone stale as the contact rotates); the LU is redone after a
+//! new Jacobian and when `h/α_k` has moved more than `COEFFICIENT_CHANGE` from the value it
+//! was factored at, not on every change of `h` or of the order. The local error estimate is
 //! `C_k ‖∇^{k+1} y‖`, which depends on the solution's own derivatives rather than on the
 //! elementary differentials of the right-hand side: on a rolling orbit held round by a stiff
 //! contact (black-case-a whirl) that lets BDF take 10× longer steps than Dormand–Prince at the
@@ -28,15 +30,28 @@ use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
-const NEWTON_MAX_ITERATIONS: usize = 4;
+/// At most this many Newton iterations (diffsol's `max_iter`; scipy takes 4): with an LU
+/// kept across steps the iteration contracts more slowly, and a failed one costs a new
+/// Jacobian and LU.
+const NEWTON_MAX_ITERATIONS: usize = 10;
+/// Newton tolerance in the error norm, `max(10ε/rtol, 0.03)` (diffsol's; scipy's
+/// `min(0.03, √rtol)` is 1e-4 at rtol 1e-8 and took 4 iterations and a new Jacobian on most
+/// steps of black-case-a whirl, with no gain in the error against a tight reference).
+const NEWTON_TOLERANCE: f64 = 0.03;
 /// A converged Newton iteration whose contraction rate `‖Δ_{k+1}‖/‖Δ_k‖` exceeded this
 /// refreshes the Jacobian before the next step (RADAU5's `THET` criterion, Hairer &
-/// Wanner II §IV.8, at the value they advise when the Jacobian is not cheap): a contact
-/// Jacobian that follows the orbit rotates each step, and a stale one shows as slow
-/// contraction well before it fails. Without it the Jacobian was refreshed only after a
-/// failed iteration (measured: one refresh per 6 steps, 10 % rejections on the flexible
-/// model).
-const REFRESH_RATE: f64 = 0.1;
+/// Wanner II §IV.8): a contact Jacobian that follows the orbit rotates each step, and a
+/// stale one shows as slow contraction. 0.9 is diffsol's divergence limit: with 10
+/// iterations a slower rate rarely converges, and at 0.1–0.6 the refreshes (on 19–26 % of
+/// black-case-a whirl steps at 0.5) outnumbered the failures they saved.
+const REFRESH_RATE: f64 = 0.9;
+/// The LU of `I − c J` is kept while the coefficient `c = h/α_k` of the step stays within
+/// this relative distance of the one it was factored at (CVODE's `dgmax`, Hindmarsh et
+/// al., *SUNDIALS*, 2005): a step-size or order change alone does not refactor, and the
+/// Newton increments of a kept LU are scaled by `2/(1 + c/c_LU)` (CVODE's `gamrat`
+/// correction), which is exact for both the slow (`|cλ| ≪ 1`) and the stiff (`|cλ| ≫ 1`)
+/// modes on average.
+const COEFFICIENT_CHANGE: f64 = 0.3;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
 /// NDF coefficients κ_k (Shampine & Reichelt's Table 1; 0 at order 5 = plain BDF5).
@@ -72,6 +87,8 @@ pub(crate) struct Bdf {
     trial_slow: bool,
     matrix: IterationMatrix,
     factorised: bool,
+    /// The coefficient `c` the LU was factored at.
+    factored_coefficient: f64,
     predicted: Vec<f64>,
     psi: Vec<f64>,
     /// `1/(atol + rtol |y|)` of the error norm.
@@ -114,8 +131,7 @@ impl Bdf {
             alpha,
             error_constant,
             unit_transforms: std::array::from_fn(|order| transform(order, 1.0)),
-            newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance)
-                .max(0.03_f64.min(relative_tolerance.sqrt())),
+            newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance).max(NEWTON_TOLERANCE),
             order: 1,
             spacing: 1.0,
             equal_steps: 0,
@@ -136,6 +152,7 @@ impl Bdf {
             trial_slow: false,
             matrix,
             factorised: false,
+            factored_coefficient: 0.0,
             predicted: zeros(),
             psi: zeros(),
             weight: zeros(),
@@ -213,7 +230,6 @@ impl Bdf {
         // Exactly the step asked for (a product would drift by an ulp now and then).
         self.spacing = spacing;
         self.equal_steps = 0;
-        self.factorised = false;
     }
 
     /// The simplified Newton iteration for `y_new`; writes the iterate and the accumulated
@@ -230,6 +246,14 @@ impl Bdf {
         self.correction.fill(0.0);
         let mut previous_norm: Option<f64> = None;
         let mut iterations = 0;
+        // CVODE's correction of an LU factored at another coefficient (see
+        // [`COEFFICIENT_CHANGE`]); exactly 1 on a fresh LU.
+        let ratio = coefficient / self.factored_coefficient;
+        let scale = if ratio == 1.0 {
+            1.0
+        } else {
+            2.0 / (1.0 + ratio)
+        };
         self.newton_rate = 0.0;
         for k in 0..NEWTON_MAX_ITERATIONS {
             iterations = k + 1;
@@ -247,6 +271,11 @@ impl Bdf {
                 *increment = coefficient * rate - psi - correction;
             }
             self.matrix.solve(&mut self.increment);
+            if scale != 1.0 {
+                for increment in &mut self.increment[..n] {
+                    *increment *= scale;
+                }
+            }
             let norm = rms(&self.increment, &self.weight);
             let rate = previous_norm.map(|previous| norm / previous);
             if let Some(rate) = rate {
@@ -386,11 +415,13 @@ impl Stepper for Bdf {
         }
         self.refresh_due = false;
         let (converged, iterations) = loop {
-            if !self.factorised {
+            let drift = (coefficient / self.factored_coefficient - 1.0).abs();
+            if !self.factorised || !(drift <= COEFFICIENT_CHANGE) {
                 let context = (SolverKind::Bdf, time, step);
                 self.matrix
                     .factor_for_step(&self.jacobian, coefficient, context, stats)?;
                 self.factorised = true;
+                self.factored_coefficient = coefficient;
             }
             let outcome = self.newton(system, new_time, coefficient, stats);
             stats.newton_iterations += outcome.1;
@@ -405,8 +436,8 @@ impl Stepper for Bdf {
         self.converged = converged;
         self.trial_slow = converged && self.newton_rate > REFRESH_RATE;
         if !converged {
-            // The driver halves the step (`propose_step`); the LU is then redone.
-            self.factorised = false;
+            // The driver halves the step (`propose_step`); the halved coefficient is
+            // beyond [`COEFFICIENT_CHANGE`], so the LU is then redone.
             new_state.copy_from_slice(&self.predicted);
             self.trial_error = f64::INFINITY;
             return Ok(f64::INFINITY);
@@ -506,7 +537,6 @@ impl Stepper for Bdf {
         }
         self.order = order + best - 1;
         self.equal_steps = 0;
-        self.factorised = false;
         let factor = (self.safety * factors[best]).min(MAX_FACTOR);
         self.next_step = self.spacing * factor;
     }

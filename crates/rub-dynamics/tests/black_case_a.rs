@@ -67,9 +67,9 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
         assert_eq!(report.solver, solver_of(method));
         // Pinned exactly (deterministic runs): steps 5 271, 12 454, 8 855; rejections 0,
         // 0, 2.
-        let steps = pinned(method, exactly(5_355), exactly(12_637), exactly(8_970));
+        let steps = pinned(method, exactly(5_355), exactly(12_637), exactly(8_469));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(0), exactly(0), exactly(2));
+        let rejections = pinned(method, exactly(0), exactly(0), exactly(1));
         assert_within("rejections", report.stats.rejections, rejections);
     }
 }
@@ -78,7 +78,8 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     // v_ε = 1e-4·ΩR: steep friction, clearly stiff once the contact loads; the automatic
     // mode hands over to BDF (it used to hand over to RODAS4: 75 120
-    // steps, 525 918 RHS calls, 75 106 LU; now 31 473 steps, 125 443 RHS, 35 711 LU).
+    // steps, 525 918 RHS calls, 75 106 LU; then 31 101 steps, 124 374 RHS, 35 399 LU;
+    // with BDF's LU kept across step-size changes 25 138 steps, 112 045 RHS, 14 311 LU).
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
@@ -123,14 +124,14 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     assert!(reason.ends_with("bdf for the rest"), "{reason}");
     // Work of the automatic run (the estimate's Jacobian, DP5 to the switch, BDF after),
     // pinned exactly.
-    assert_within("steps", report.stats.steps, exactly(31_101));
-    assert_within("rejections", report.stats.rejections, exactly(5_462));
-    assert_within("rhs calls", report.stats.rhs_calls, exactly(124_374));
-    assert_within("jacobians", report.stats.jacobian_calls, exactly(25_098));
+    assert_within("steps", report.stats.steps, exactly(25_138));
+    assert_within("rejections", report.stats.rejections, exactly(3_034));
+    assert_within("rhs calls", report.stats.rhs_calls, exactly(112_045));
+    assert_within("jacobians", report.stats.jacobian_calls, exactly(11_685));
     assert_within(
         "factorisations",
         report.stats.factorisations,
-        exactly(35_399),
+        exactly(14_311),
     );
 }
 
@@ -210,7 +211,7 @@ fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
     // Pinned exactly (deterministic).
     assert_within("dopri5 steps", dopri.stats.steps, exactly(1_117));
     assert_within("dopri5 rhs calls", dopri.stats.rhs_calls, exactly(6_878));
-    assert_within("bdf steps", bdf.stats.steps, exactly(1_777));
+    assert_within("bdf steps", bdf.stats.steps, exactly(1_684));
 }
 
 #[test]
@@ -249,13 +250,13 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
         // Pinned exactly (deterministic runs).
         let pins = [
-            pinned(method, exactly(113_646), exactly(170_722), exactly(23_987)),
-            pinned(method, exactly(235_127), exactly(247_946), exactly(24_910)),
+            pinned(method, exactly(113_646), exactly(170_722), exactly(22_978)),
+            pinned(method, exactly(235_127), exactly(247_946), exactly(22_883)),
             pinned(
                 method,
                 exactly(1_052_514),
                 exactly(559_211),
-                exactly(29_207),
+                exactly(23_456),
             ),
         ];
         for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
@@ -300,9 +301,9 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert_eq!(report.solver, solver_of(method));
         // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 223; rejections
         // 1 716, 2 765, 4 238; six contact events for each.
-        let steps = pinned(method, exactly(134_111), exactly(170_691), exactly(67_578));
+        let steps = pinned(method, exactly(134_111), exactly(170_691), exactly(62_852));
         assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(1_543), exactly(2_259), exactly(4_160));
+        let rejections = pinned(method, exactly(1_543), exactly(2_259), exactly(5_622));
         assert_within("rejections", report.stats.rejections, rejections);
         assert_within("events", report.stats.events, exactly(6));
     }

@@ -166,20 +166,20 @@ fn restitution_with(method: rub_dynamics::Method) {
     // impact include trials whose stages overflow deep in the k = 1e6 contact.
     // Pinned exactly (deterministic runs): DP5 4 039 steps, 228 rejections (4 154 and 231
     // before the exact restitution inversion changed the damping factors);
-    // RODAS4 21 334 and 1 869; BDF 10 434 and 528 (10 427 and 516 before the Jacobian
-    // refresh on slow Newton convergence).
+    // RODAS4 21 334 and 1 869; BDF 9 992 and 594 (10 434 and 528 before BDF reused its
+    // LU across step-size changes with diffsol's Newton tolerance).
     let steps = common::pinned(
         method,
         common::exactly(4_039),
         common::exactly(21_334),
-        common::exactly(10_434),
+        common::exactly(9_992),
     );
     common::assert_within("steps", total_steps, steps);
     let rejections = common::pinned(
         method,
         common::exactly(228),
         common::exactly(1_869),
-        common::exactly(528),
+        common::exactly(594),
     );
     common::assert_within("rejections", total_rejections, rejections);
 }

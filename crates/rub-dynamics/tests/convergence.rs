@@ -178,8 +178,9 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
 }
 
 /// scipy 1.17.1 `solve_ivp(f, (0, 2), [1, 0, 2], method="BDF", rtol=r, atol=r, jac=J)` on
-/// [`Linear`] (the same algorithm and constants as `Method::Bdf`; only the first step's
-/// guess differs): (rtol, steps, RHS calls, max |y(2) − exact|).
+/// [`Linear`] (the formulas, constants and step control of `Method::Bdf`; its Newton iteration
+/// is the one of diffsol and the first step's guess differs): (rtol, steps, RHS calls, max
+/// |y(2) − exact|).
 const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
     (1e-6, 73, 148, 8.122_520e-7),
     (1e-8, 132, 266, 5.513_175e-8),
@@ -190,20 +191,27 @@ const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
 fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
     for (relative_tolerance, scipy_steps, scipy_rhs_calls, scipy_error) in SCIPY_BDF {
         let (error, dense_error, stats) = adaptive(Method::Bdf, relative_tolerance);
-        // Same algorithm, different first step: the error within 15 % of scipy's (measured
-        // +9 %, +3 %, +0.4 %), the steps within 3 % and the RHS calls within 3 % (measured
-        // 71/131/247 steps and 148/270/504 calls).
+        // scipy's formulas, error estimate and step control with diffsol's Newton iteration
+        // (up to 10 iterations, tolerance 0.03, the LU kept while h/α_k moves < 30 %), and
+        // a different first step. The Newton safety factor 0.9·21/(20 + m) of 10 iterations
+        // (scipy: 0.9·9/(8 + m) of 4) takes about 6 % longer steps, so 3–8 % fewer (measured
+        // 68/125/235 against 73/132/248), and at orders 4–5 the global error grows as
+        // h^4–h^5: 1.06^5 ≈ 1.34 more (measured +47 %, +31 %, +29 %): the error within
+        // [0.85, 1.6]× scipy's, the RHS calls within 3 % (measured 144/262/488).
+        let ratio = error / scipy_error;
         assert!(
-            (error / scipy_error - 1.0).abs() < 0.15,
+            (0.85..1.6).contains(&ratio),
             "rtol {relative_tolerance}: error {error} vs scipy {scipy_error}"
         );
-        let near = |ours: usize, theirs: usize| (ours as f64 / theirs as f64 - 1.0).abs() < 0.03;
+        let near = |ours: usize, theirs: usize, within: f64| {
+            (ours as f64 / theirs as f64 - 1.0).abs() < within
+        };
         assert!(
-            near(stats.steps, scipy_steps),
+            near(stats.steps, scipy_steps, 0.08),
             "{stats:?} vs {scipy_steps} steps"
         );
         assert!(
-            near(stats.rhs_calls, scipy_rhs_calls),
+            near(stats.rhs_calls, scipy_rhs_calls, 0.03),
             "{stats:?} vs {scipy_rhs_calls} RHS"
         );
         // A linear system: the first Jacobian serves the whole run; an LU per step-size or

@@ -176,7 +176,7 @@ fn elastic_plastic_whirl_with(method: Method) {
         method,
         common::exactly(142_626),
         common::exactly(294_894),
-        common::exactly(227_386),
+        common::exactly(220_369),
     );
     assert_within("steps", report.stats.steps, steps);
 }

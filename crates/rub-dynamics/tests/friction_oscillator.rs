@@ -146,7 +146,7 @@ fn check_with(
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
-    // steps (measured 2 899 and 1 765 against 4 044 and 12 764); BDF 2 050 and 1 288.
+    // steps (measured 2 899 and 1 765 against 4 044 and 12 764); BDF 1 932 and 1 215.
     // Every count is pinned exactly (deterministic runs): `work` holds (steps, rejections)
     // of DP5, RODAS4 and BDF.
     let [(dp5_steps, dp5_rejections), (rodas_steps, rodas_rejections), (bdf_steps, bdf_rejections)] =
@@ -169,10 +169,10 @@ fn check_with(
 
 #[test]
 fn viscous_and_dry_friction_oscillator_stops_where_the_exact_solution_does() {
-    check(0.0, 7, [(4_044, 118), (2_899, 178), (2_050, 125)]);
+    check(0.0, 7, [(4_044, 118), (2_899, 178), (1_932, 143)]);
 }
 
 #[test]
 fn added_positional_friction_changes_each_half_cycle_as_the_exact_solution_says() {
-    check(0.05, 4, [(12_764, 71), (1_765, 105), (1_288, 73)]);
+    check(0.05, 4, [(12_764, 71), (1_765, 105), (1_215, 90)]);
 }

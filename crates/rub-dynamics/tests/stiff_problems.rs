@@ -205,7 +205,10 @@ fn check(problem: &Problem, method: Method, pinned: [usize; 5], solver: SolverKi
 // BDF pinned with the Jacobian refreshed after a slowly contracting Newton
 // iteration (`REFRESH_RATE`): Robertson [140, 5, 383, 5, 38] → [139, 5, 346, 7, 39]
 // (error 1.99 → 2.33), Van der Pol [1221, 106, 3864, 85, 371] → [1194, 110, 3528, 96,
-// 377] (error 116 → 127): 10 % fewer RHS calls for a few more Jacobians.
+// 377] (error 116 → 127): 10 % fewer RHS calls for a few more Jacobians. Then with the
+// LU kept while h/α_k moves < 30 % and diffsol's Newton iteration: Robertson
+// [142, 8, 392, 3, 28], Van der Pol [1153, 165, 3685, 18, 163]: LUs 39 → 28 and
+// 377 → 163, Jacobians 7 → 3 and 96 → 18, RHS calls 13 % and 4 % more.
 
 #[test]
 fn robertson_on_every_integrator() {
@@ -227,7 +230,7 @@ fn robertson_on_every_integrator() {
     check(
         problem,
         Method::Bdf,
-        [139, 5, 346, 7, 39],
+        [142, 8, 392, 3, 28],
         SolverKind::Bdf,
         5.0,
     );
@@ -256,7 +259,7 @@ fn van_der_pol_on_the_implicit_integrators() {
     check(
         problem,
         Method::Bdf,
-        [1_194, 110, 3_528, 96, 377],
+        [1_153, 165, 3_685, 18, 163],
         SolverKind::Bdf,
         200.0,
     );

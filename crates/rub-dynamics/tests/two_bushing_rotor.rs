@@ -186,7 +186,7 @@ fn whip_with(method: Method, whip_root: f64) {
         method,
         common::exactly(139_657),
         common::exactly(152_566),
-        common::exactly(81_733),
+        common::exactly(76_719),
     );
     common::assert_within("steps", report.stats.steps, steps);
     // Rejections, pinned exactly: DP5 1 047; RODAS4 2 527 (under 2 % of its steps); BDF
@@ -196,7 +196,7 @@ fn whip_with(method: Method, whip_root: f64) {
         method,
         common::exactly(1_047),
         common::exactly(2_527),
-        common::exactly(5_207),
+        common::exactly(7_736),
     );
     common::assert_within("rejections", report.stats.rejections, rejections);
 }
