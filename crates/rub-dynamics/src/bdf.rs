@@ -416,7 +416,7 @@ impl Stepper for Bdf {
         self.refresh_due = false;
         let (converged, iterations) = loop {
             let drift = (coefficient / self.factored_coefficient - 1.0).abs();
-            if !self.factorised || !(drift <= COEFFICIENT_CHANGE) {
+            if !self.factorised || drift.is_nan() || drift > COEFFICIENT_CHANGE {
                 let context = (SolverKind::Bdf, time, step);
                 self.matrix
                     .factor_for_step(&self.jacobian, coefficient, context, stats)?;
