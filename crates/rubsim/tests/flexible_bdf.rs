@@ -77,13 +77,15 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
     );
     // Work pinned (deterministic; a change of the event or step policy moves it). Was
     // (152, 10, 348) on the inverted form M⁻¹K; the banded mass form
-    // rounds differently (same equations to ~1e-15 relative) and takes (150, 10, 327).
+    // rounds differently (same equations to ~1e-15 relative) and takes (150, 10, 327);
+    // with BDF's LU kept while h/α_k moves < 30 % and diffsol's Newton iteration
+    // (111, 2, 228).
     let work = (
         summary["steps"].as_u64().unwrap(),
         summary["rejections"].as_u64().unwrap(),
         summary["rhs_calls"].as_u64().unwrap(),
     );
-    assert_eq!(work, (150, 10, 327), "steps, rejections, RHS calls");
+    assert_eq!(work, (111, 2, 228), "steps, rejections, RHS calls");
 }
 
 #[test]
