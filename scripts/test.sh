@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The test suite: set-up, formatting, lints, then every test of the workspace (unit,
-# physics, config corpus, CLI end to end with h5py) but the slow ones, which are marked
-# `#[ignore]` and run by scripts/test-slow.sh. This is the README's test command; .ci/run
-# runs it, then scripts/test-slow.sh. Each phase's wall time is printed on stderr as it ends
+# The whole test suite: set-up, formatting, lints, then every test of the workspace (unit,
+# physics, config corpus, CLI end to end with h5py), the slow ones (`#[ignore]`, also
+# runnable alone by scripts/test-slow.sh) included. This is the README's test command, and
+# .ci/run calls exactly this. Each phase's wall time is printed on stderr as it ends
 # (docs/validation.md, "Duration of the test command").
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +33,8 @@ phase clippy
 # per file), not one per file: each executable links the whole dependency tree.
 cargo test --workspace --locked
 phase "cargo test"
+bash scripts/test-slow.sh
+phase "slow tests"
 
 # The Python package (docs/python.md): built with maturin into a virtualenv
 # under target/pyenv (made once), its pytest suite run against target/debug/rubsim.

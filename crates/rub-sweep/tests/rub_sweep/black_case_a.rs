@@ -40,7 +40,7 @@ fn relative(value: f64, reference: f64) -> f64 {
 }
 
 #[test]
-#[ignore = "slow: run by scripts/test-slow.sh, which .ci/run runs after scripts/test.sh"]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
 fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
     let settings = SweepSettings {
         up_speeds: speeds(0.0216, 0.036),

@@ -99,7 +99,7 @@ fn regions_of_the_default_case_match_the_golden_summary() {
 }
 
 #[test]
-#[ignore = "slow: run by scripts/test-slow.sh, which .ci/run runs after scripts/test.sh"]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
 fn sweep_of_the_default_case_matches_the_golden_summary() {
     let dir = scratch("sweep");
     // Two threads: the summary must not depend on the thread count (it is pinned to
