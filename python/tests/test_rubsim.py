@@ -509,6 +509,9 @@ def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
     slow_regions = tmp_path / "slow-regions.toml"
     slow_regions.write_text(text.replace("[contact_law]", "[regions]\nwhirl_points = 300000\n"
                                          "whip_precession_points = 30000\n\n[contact_law]"))
+    slow_simulate = tmp_path / "slow-simulate.toml"
+    assert "duration_s = 60.0" in text
+    slow_simulate.write_text(text.replace("duration_s = 60.0", "duration_s = 20000.0", 1))
     transient = tmp_path / "transient.toml"
     transient.write_text(HEAD + "\n" + TRANSIENT)
     shards = []
@@ -518,7 +521,7 @@ def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
     calls = {
         "modes": ("modes(args[0])", [slow_modes]),
         "regions": ("regions(args[0])", [slow_regions]),
-        "simulate": ("simulate(args[0])", [config]),
+        "simulate": ("simulate(args[0])", [slow_simulate]),
         "sweep": ("sweep(args[0], threads=1)", [config]),
         "sweep (transient)": ("sweep(args[0], threads=1)", [transient]),
         "merge": ("merge(args[:2], args[2])", [*shards, tmp_path / "merged.h5"]),
