@@ -23,7 +23,7 @@ use rub_dynamics::{
 };
 use rub_model::{Body, ContactStation, RigidBody, Support, System};
 
-/// A small cup anemometer (representative numbers, see docs/study.md §7).
+/// A small cup anemometer (representative numbers, see docs/study.md §5).
 fn anemometer(wind_speed: f64) -> CupAnemometer {
     CupAnemometer {
         wind_speed,

@@ -686,7 +686,7 @@ fn study_upper_in_phase_band_is_unstable_at_11_rad_per_s() {
         .first()
         .expect("a fold at the band's compliant edge");
     assert!(fold.spin > 11.0 && fold.spin < 11.01, "{fold:?}");
-    // docs/study.md §7 and docs/analytic.md quote this fold as 11.0016 rad/s for this model
+    // docs/analytic.md quotes this fold as 11.0016 rad/s for this model
     // (v_ε = 1e-3ΩR at each spin; `rubsim branches` holds the sweep's v_ε: 10.981): the fold is
     // bisected to 1e-10 of a step, so the quoted four decimals must hold (±5e-5, half the
     // last digit). It lies above 11.0, so at 11.0 the band has no steady solution at all.

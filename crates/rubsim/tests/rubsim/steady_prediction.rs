@@ -72,7 +72,7 @@ fn black_case_a_predicted_jumps_fall_within_one_step_of_the_main_jobs_sweep() {
 
 #[test]
 fn centred_two_bushing_predicted_jumps_fall_within_one_step_of_the_study_sweep() {
-    // docs/study.md §1, centred column (scripts/study.sh, 41 speeds over 4–14 rad/s):
+    // docs/study.md §1, tb-centred row (scripts/study.sh, 41 speeds over 4–14 rad/s):
     // jump-up 8.375 (8.25 whirl / 8.5 whip), jump-down 7.375 (7.5 whip / 7.25 whirl).
     let (step, up, down) = (0.25, 8.375, 7.375);
     let source = std::fs::read_to_string(
