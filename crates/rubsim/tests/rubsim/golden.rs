@@ -4,7 +4,7 @@
 //! change of any number fails here, so it shows in review; re-mint with
 //! `RUBSIM_REMINT=1 cargo test --workspace --test rubsim golden:: -- --include-ignored`
 //! and list the change in CHANGELOG.md (see tests/data/README.md). The sweep is the whole
-//! main job, so it is a slow test (`#[ignore]`, run by scripts/test-slow.sh).
+//! main job, so it is a slow test (`#[ignore]`: scripts/test.sh runs it after the others).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
