@@ -7,8 +7,8 @@
 * `<case>-runup.json`, `<case>-coastdown.json`: `rubsim sweep` transients (run-up,
   coast-down) of the same model: the jump by departure from the steady branch
   (`departure_jump_up_rad_per_s`, its uncertainty window x |dOmega/dt| and the branch's
-  `departure_jump_up_growth_rate_per_s`; the same for down) and the jump by label change
-  (`jump_up_rad_per_s`, ...);
+  `departure_jump_up_growth_rate_per_s` and `departure_jump_up_kind`; the same for down)
+  and the jump by label change (`jump_up_rad_per_s`, ..., its kind `jump_up_kind`);
 * `<case>-coulomb.json`, `<case>-runup-coulomb.json`, `<case>-coastdown-coulomb.json`: the
   same stepped sweep and transients in the exact friction limit (`friction_law = "coulomb"`).
 
@@ -138,6 +138,8 @@ def transient(summary, name):
         "departure": summary.get(f"departure_jump_{name}_rad_per_s"),
         "departure_u": summary.get(f"departure_jump_{name}_uncertainty_rad_per_s"),
         "growth": summary.get(f"departure_jump_{name}_growth_rate_per_s"),
+        "kind": summary.get(f"departure_jump_{name}_kind"),
+        "label_kind": summary.get(f"jump_{name}_kind"),
         "failure": summary.get("departure_failure"),
         "label": summary.get(f"jump_{name}_rad_per_s"),
         "label_u": summary.get(f"jump_{name}_uncertainty_rad_per_s"),
@@ -156,7 +158,8 @@ def departure_cell(t):
         return "no branches"
     if t["departure"] is None:
         return "none"
-    growth = "" if t["growth"] is None else f" (growth {t['growth']:+.3g}/s)"
+    kind = f"{t['kind']}, " if t.get("kind") else ""
+    growth = "" if t["growth"] is None else f" ({kind}growth {t['growth']:+.3g}/s)"
     return f"{fmt(t['departure'])} ± {fmt(t['departure_u'], 2)}{growth}"
 
 
@@ -165,7 +168,8 @@ def label_cell(t):
         return "not run"
     if t["label"] is None:
         return "none"
-    return f"{fmt(t['label'])} ± {fmt(t['label_u'], 2)}{later(t['later'])}"
+    kind = f" ({t['label_kind']})" if t.get("label_kind") else ""
+    return f"{fmt(t['label'])} ± {fmt(t['label_u'], 2)}{kind}{later(t['later'])}"
 
 
 def spin(t, key):
@@ -229,9 +233,9 @@ def main():
     print("| case | v_ε, speed step (rad/s) | predicted jump-up, exact limit (kind) | "
           "predicted jump-down, exact limit | predicted jump-up at v_ε | "
           "predicted jump-down at v_ε | stepped sweep up / down | "
-          "run-up jump-up by departure ± T|Ω̇| (growth rate) | run-up jump-up by label change ± T|Ω̇| | "
-          "coast-down jump-down by departure ± T|Ω̇| (growth rate) | "
-          "coast-down jump-down by label change ± T|Ω̇| |")
+          "run-up jump-up by departure ± T|Ω̇| (kind, growth rate) | run-up jump-up by label change ± T|Ω̇| (kind) | "
+          "coast-down jump-down by departure ± T|Ω̇| (kind, growth rate) | "
+          "coast-down jump-down by label change ± T|Ω̇| (kind) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(r)
@@ -239,9 +243,9 @@ def main():
     print("The same simulations in the exact friction limit (`friction_law = \"coulomb\"`):")
     print()
     print("| case | stepped sweep up / down (its labels) | stepped sweep up / down (rolling share) | "
-          "run-up jump-up by departure ± T|Ω̇| (growth rate) | run-up jump-up by label change ± T|Ω̇| | "
-          "coast-down jump-down by departure ± T|Ω̇| (growth rate) | "
-          "coast-down jump-down by label change ± T|Ω̇| |")
+          "run-up jump-up by departure ± T|Ω̇| (kind, growth rate) | run-up jump-up by label change ± T|Ω̇| (kind) | "
+          "coast-down jump-down by departure ± T|Ω̇| (kind, growth rate) | "
+          "coast-down jump-down by label change ± T|Ω̇| (kind) |")
     print("|---|---|---|---|---|---|---|")
     for r in exact_rows:
         print(r)

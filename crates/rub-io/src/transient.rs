@@ -28,6 +28,9 @@ pub struct TransientRun<'a> {
     pub window_end: Vec<f64>,
     /// Changes of label between windows.
     pub transitions: &'a [TrackTransition],
+    /// The kind of each transition in the language of jumps (`continuous`, a departure's
+    /// kind, or `none`; `rub_sweep::departure`), one per transition.
+    pub transition_jump_kinds: Vec<String>,
     /// Departures from the steady branches (`rub_sweep::departure`).
     pub departures: &'a [rub_sweep::Departure],
     /// Per window: the steady branch the state is on (empty when none were traced).
@@ -133,6 +136,7 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
             .map(|t| t.kind.name().to_string())
             .collect();
         write_strings(&transitions, "kind", &kinds)?;
+        write_strings(&transitions, "jump_kind", &run.transition_jump_kinds)?;
         // Per window: the steady branch the state is on (the stepped sweep's columns).
         if !run.branch_checks.is_empty() {
             crate::sweep_steady::BranchCheckColumns::from_checks(run.branch_checks)
@@ -178,6 +182,8 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
             })
             .collect();
         write_strings(&departures, "branch_regimes_on", &regimes_on)?;
+        let kinds: Vec<String> = run.departures.iter().map(|d| d.kind.clone()).collect();
+        write_strings(&departures, "kind", &kinds)?;
     }
     if let Some(stepped) = &output.stepped {
         let group = root.create_group("stepped")?;

@@ -13,8 +13,10 @@
 //! unstable branch with growth rate `λ` (the largest real part of its eigenvalues, 1/s) it
 //! leaves after `t_leave = ln(d_leave/d_now)/λ`.
 
-use rub_dynamics::Regime;
-use rub_steady::{solutions_at, stability, BranchReport, SolutionRegime, SteadyModel};
+use rub_dynamics::{Regime, COULOMB_ROLLING_STICK_FRACTION, MODULATED_WHIP_ROLLING_FRACTION};
+use rub_steady::{
+    solutions_at, stability, BranchReport, ContactRegime, SolutionRegime, SteadyModel,
+};
 
 use crate::plan::SweepCase;
 use crate::run::SpeedResult;
@@ -177,6 +179,89 @@ pub fn check_state(
     report: &BranchReport,
     model: Option<&SteadyModel>,
 ) -> Option<BranchCheck> {
+    nearest_admissible(speed, case, report, model, &|_| true)
+}
+
+/// As [`check_state`] for a transient's window whose spin runs over `span` (rad/s), with
+/// the stick record as a further condition (docs/dynamics.md "Jumps by departure from the
+/// branch"): the state is on a branch only when each contact sticks as the branch's
+/// contact does, by the rules the regime labels read (physics.md §4). A contact slipping on
+/// a circular orbit slips at every sample, so one that sticks on
+/// [`MODULATED_WHIP_ROLLING_FRACTION`] or more of its samples is on no branch where it
+/// slips (the modulated-whip rule: a stick–slip orbit, whatever its mean radius, phase and
+/// precession). In the exact friction limit (`model = None`) a rolling contact sticks on
+/// all but its switching samples, so one stuck on less than
+/// [`COULOMB_ROLLING_STICK_FRACTION`] is on no branch where it rolls; a regularised rolling
+/// contact has no such record (its label reads the window's mean slip and utilisation).
+/// Where the branch's contact changes between rolling and slipping within `span` (a window
+/// across the friction cone's edge), either record is admitted.
+pub fn check_window(
+    speed: &SpeedResult,
+    span: (f64, f64),
+    case: &SweepCase,
+    report: &BranchReport,
+    model: Option<&SteadyModel>,
+) -> Option<BranchCheck> {
+    let exact = model.is_none();
+    let admissible = |branch: usize| {
+        let states = contact_states(report, branch, span);
+        speed
+            .contacts
+            .iter()
+            .zip(&states)
+            .all(|(analysis, state)| match state {
+                Some(false) => analysis.rolling_fraction < MODULATED_WHIP_ROLLING_FRACTION,
+                Some(true) if exact => {
+                    analysis.rolling_fraction >= COULOMB_ROLLING_STICK_FRACTION
+                }
+                _ => true,
+            })
+    };
+    nearest_admissible(speed, case, report, model, &admissible)
+}
+
+/// Per contact of branch `branch` over the spin span `(lo, hi)`: `Some(true)` when every
+/// traced point of the branch in the span (and the two bracketing it) rolls, `Some(false)`
+/// when every one slips, `None` when they differ or the branch does not reach the span.
+fn contact_states(report: &BranchReport, branch: usize, span: (f64, f64)) -> Vec<Option<bool>> {
+    let Some(branch) = report.branches.get(branch) else {
+        return Vec::new();
+    };
+    let (lo, hi) = (span.0.min(span.1), span.0.max(span.1));
+    let n = branch
+        .points
+        .first()
+        .map_or(0, |p| p.solution.contacts.len());
+    let mut seen: Vec<(bool, bool)> = vec![(false, false); n];
+    for pair in branch.points.windows(2) {
+        let (sa, sb) = (pair[0].solution.spin, pair[1].solution.spin);
+        if sa.max(sb) < lo || sa.min(sb) > hi {
+            continue;
+        }
+        for point in pair {
+            for (s, c) in seen.iter_mut().zip(&point.solution.contacts) {
+                if c.regime == ContactRegime::Rolling {
+                    s.0 = true;
+                } else {
+                    s.1 = true;
+                }
+            }
+        }
+    }
+    seen.into_iter()
+        .map(|(rolls, slips)| (rolls != slips).then_some(rolls))
+        .collect()
+}
+
+/// The nearest steady solution within [`DEPARTURE_DISTANCE`] of `speed` on a branch that
+/// `admissible` accepts, and its linearisation (the body of [`check_state`]).
+fn nearest_admissible(
+    speed: &SpeedResult,
+    case: &SweepCase,
+    report: &BranchReport,
+    model: Option<&SteadyModel>,
+    admissible: &dyn Fn(usize) -> bool,
+) -> Option<BranchCheck> {
     let spin = speed.mean_spin;
     let mut model = model.cloned();
     let candidates: Vec<Candidate> = match model.as_mut() {
@@ -200,6 +285,7 @@ pub fn check_state(
     };
     let (best, d_now) = candidates
         .iter()
+        .filter(|c| admissible(c.branch))
         .filter_map(|c| distance(speed, case, c).map(|d| (c, d)))
         .filter(|(_, d)| *d < DEPARTURE_DISTANCE)
         .min_by(|a, b| a.1.total_cmp(&b.1))?;

@@ -13,8 +13,16 @@
 //! Beside it stands the growth rate of the branch where the state was last on it (its
 //! least-damped eigenvalue there) and the departure time the linearisation predicts from
 //! that window, `t_mid + ln(d_leave/d_last)/λ`.
+//!
+//! Each departure has a kind in the language of jumps (physics.md §4): `loss-of-contact`
+//! when a contact of the first window off the branch is not in contact throughout it;
+//! otherwise the end of the branch's stable segment that the state passed last on the
+//! branch in its direction of travel (`fold`, `hopf (…)`, `branch-point (…)`,
+//! `loss-of-contact`), or `none` when it passed none (it left a branch the steady
+//! analysis calls stable there: a start transient, or a departure the branches do not
+//! predict). A label change while the state stays on one branch is `continuous`.
 
-use rub_steady::SolutionRegime;
+use rub_steady::{BranchReport, SolutionRegime};
 
 use crate::branch_check::BranchCheck;
 
@@ -47,16 +55,24 @@ pub struct Departure {
     pub windows_on: usize,
     /// The branch the first window off it is on, if any.
     pub next_branch: Option<usize>,
+    /// Whether a contact of the first window off the branch is out of contact over part
+    /// of it.
+    pub loss_of_contact: bool,
+    /// The kind (module text): `loss-of-contact`, a stable-segment end's name, or `none`;
+    /// `none` until [`name_kinds`] names it.
+    pub kind: String,
 }
 
 /// The departures along a track: `windows[k] = (start, end)` (s) of the window whose
-/// mean spin is `mean_spins[k]` (rad/s) and whose check is `checks[k]` (`None`: on no
-/// branch). A state that never was on a branch departs from none; one still on its branch
-/// at the end of the track has not departed.
+/// mean spin is `mean_spins[k]` (rad/s), whose check is `checks[k]` (`None`: on no
+/// branch) and every contact of which is in contact throughout iff `full_contact[k]`. A
+/// state that never was on a branch departs from none; one still on its branch at the end
+/// of the track has not departed.
 pub fn departures(
     windows: &[(f64, f64)],
     mean_spins: &[f64],
     checks: &[Option<BranchCheck>],
+    full_contact: &[bool],
 ) -> Vec<Departure> {
     let n = windows.len().min(mean_spins.len()).min(checks.len());
     let mut out = Vec::new();
@@ -97,6 +113,8 @@ pub fn departures(
             predicted_time,
             windows_on: run,
             next_branch: next.as_ref().map(|c| c.branch),
+            loss_of_contact: !full_contact.get(k + 1).copied().unwrap_or(true),
+            kind: "none".into(),
         });
     }
     out
@@ -107,12 +125,61 @@ pub fn departures(
 /// a branch it was on in that regime, because the state can follow a branch continuously
 /// from whirl into whip before it leaves it; the last, because a state that leaves one
 /// whirl branch for another (a symmetric whirl for its conical neighbour) has not yet
-/// jumped.
+/// jumped. A jump-down leaves whip for whirl, so it is a departure of a state that is not
+/// in whirl when it leaves (a branch followed from whip down into whirl and left at the
+/// whirl window's lower end is left from whirl) and that stays in contact (a whip that
+/// loses contact has not come back to whirl).
 pub fn departure_jump(departures: &[Departure], regime: SolutionRegime) -> Option<&Departure> {
-    departures
-        .iter()
-        .rev()
-        .find(|d| d.regimes_on.contains(&regime))
+    departures.iter().rev().find(|d| {
+        d.regimes_on.contains(&regime)
+            && (regime != SolutionRegime::Whip
+                || (d.regime != SolutionRegime::Whirl && !d.loss_of_contact))
+    })
+}
+
+/// Names the kind (module text) of each departure of a track with mean spins `mean_spins`
+/// (rad/s, the spins [`departures`] was given) against the stable segments of `report`;
+/// `rising` for a run-up.
+pub fn name_kinds(
+    departures: &mut [Departure],
+    report: &BranchReport,
+    mean_spins: &[f64],
+    rising: bool,
+) {
+    for d in departures.iter_mut() {
+        if d.loss_of_contact {
+            d.kind = "loss-of-contact".into();
+            continue;
+        }
+        // The spins the state covered on the branch, widened by the departure's own
+        // uncertainty (the crossing lies within it).
+        let first = d.last_window + 1 - d.windows_on.max(1);
+        let from = mean_spins.get(first).copied().unwrap_or(d.spin);
+        let (lo, hi) = if rising {
+            (from, d.spin + d.spin_uncertainty)
+        } else {
+            (d.spin - d.spin_uncertainty, from)
+        };
+        let ends = report
+            .stable_segments
+            .iter()
+            .filter(|s| s.branch == d.branch)
+            .map(|s| {
+                if rising {
+                    (s.spin_interval.1, s.ends.1)
+                } else {
+                    (s.spin_interval.0, s.ends.0)
+                }
+            })
+            .filter(|(spin, _)| (lo..=hi).contains(spin));
+        // The last end passed in the direction of travel.
+        let passed = if rising {
+            ends.max_by(|a, b| a.0.total_cmp(&b.0))
+        } else {
+            ends.min_by(|a, b| a.0.total_cmp(&b.0))
+        };
+        d.kind = passed.map_or_else(|| "none".into(), |(_, end)| end.name());
+    }
 }
 
 #[cfg(test)]
@@ -152,7 +219,7 @@ mod tests {
             None, // off every branch: from 1
             None,
         ];
-        let found = departures(&windows, &spins, &checks);
+        let found = departures(&windows, &spins, &checks, &[true; 7]);
         assert_eq!(found.len(), 2);
         let first = &found[0];
         assert_eq!(
@@ -194,7 +261,7 @@ mod tests {
             None,
             Some(on(1, whip, -1.0, 1e-3)),
         ];
-        let found = departures(&windows, &[1.0, 2.0, 3.0, 4.0], &checks);
+        let found = departures(&windows, &[1.0, 2.0, 3.0, 4.0], &checks, &[true; 4]);
         assert_eq!(found.len(), 1);
         assert_eq!(
             (found[0].regime, found[0].regimes_on.clone()),
@@ -205,13 +272,40 @@ mod tests {
     }
 
     #[test]
+    fn a_whip_followed_down_into_whirl_and_left_as_contact_is_lost_is_no_jump_down() {
+        // A coast-down: whip, then whirl on the same branch (a continuous change), then
+        // off it with a contact out of contact (the whirl window's lower end).
+        let windows: Vec<(f64, f64)> = (0..4).map(|k| (k as f64, (k + 1) as f64)).collect();
+        let (whirl, whip) = (SolutionRegime::Whirl, SolutionRegime::Whip);
+        let checks = vec![
+            Some(on(0, whip, -1.0, 1e-3)),
+            Some(on(0, whirl, -1.0, 1e-3)),
+            Some(on(0, whirl, -1.0, 1e-3)),
+            None,
+        ];
+        let spins = [4.0, 3.0, 2.0, 1.0];
+        let found = departures(&windows, &spins, &checks, &[true, true, true, false]);
+        assert_eq!(found.len(), 1);
+        assert!(found[0].loss_of_contact);
+        assert_eq!(found[0].regimes_on, vec![whip, whirl]);
+        assert_eq!(departure_jump(&found, whip), None);
+        // The same branch left from whip in contact is the jump-down.
+        let checks = vec![Some(on(0, whip, 5.0, 1e-2)), None];
+        let found = departures(&windows[..2], &spins[..2], &checks, &[true; 2]);
+        assert_eq!(departure_jump(&found, whip), Some(&found[0]));
+        // Left from whip as contact is lost: no jump-down either.
+        let found = departures(&windows[..2], &spins[..2], &checks, &[true, false]);
+        assert_eq!(departure_jump(&found, whip), None);
+    }
+
+    #[test]
     fn a_state_on_its_branch_to_the_end_has_not_departed() {
         let windows = [(0.0, 1.0), (1.0, 2.0)];
         let checks = vec![
             Some(on(0, SolutionRegime::Whip, -1.0, 1e-3)),
             Some(on(0, SolutionRegime::Whip, -1.0, 1e-3)),
         ];
-        assert!(departures(&windows, &[1.0, 2.0], &checks).is_empty());
-        assert!(departures(&windows, &[1.0, 2.0], &[None, None]).is_empty());
+        assert!(departures(&windows, &[1.0, 2.0], &checks, &[true; 2]).is_empty());
+        assert!(departures(&windows, &[1.0, 2.0], &[None, None], &[true; 2]).is_empty());
     }
 }

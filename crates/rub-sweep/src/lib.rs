@@ -25,7 +25,7 @@ pub use analytic::{
     analytic_comparison, common_linear_stiffness, AnalyticComparison, AnalyticOutcome,
     AnalyticWhirlCase, CompliantComparison,
 };
-pub use branch_check::{check_speed, check_state, BranchCheck, DEPARTURE_DISTANCE};
+pub use branch_check::{check_speed, check_state, check_window, BranchCheck, DEPARTURE_DISTANCE};
 pub use departure::{departure_jump, departures, Departure};
 pub use error::{Result, SweepError};
 pub use jumps::{

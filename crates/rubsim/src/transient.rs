@@ -56,10 +56,14 @@ pub struct TransitionSummary {
     pub from: &'static str,
     /// State after.
     pub to: &'static str,
+    /// The change's kind in the language of jumps (`rub_sweep::departure`): `continuous`
+    /// when both windows are on one steady branch, the kind of the departure at this
+    /// boundary when there is one, else `none`.
+    pub jump_kind: String,
 }
 
-impl From<&TrackTransition> for TransitionSummary {
-    fn from(t: &TrackTransition) -> Self {
+impl TransitionSummary {
+    fn new(t: &TrackTransition, jump_kind: &str) -> Self {
         Self {
             kind: t.kind.name(),
             time_s: t.time,
@@ -67,6 +71,7 @@ impl From<&TrackTransition> for TransitionSummary {
             spin_uncertainty_rad_per_s: t.spin_uncertainty,
             from: t.from.name(),
             to: t.to.name(),
+            jump_kind: jump_kind.to_string(),
         }
     }
 }
@@ -98,6 +103,10 @@ pub struct DepartureSummary {
     pub windows_on_branch: usize,
     /// The branch of the first window off it, if any.
     pub next_branch: Option<usize>,
+    /// Its kind in the language of jumps (`rub_sweep::departure`): `loss-of-contact`, the
+    /// end of the branch's stable segment the state passed (`fold`, `hopf (…)`,
+    /// `branch-point (…)`), or `none`.
+    pub kind: String,
 }
 
 impl From<&Departure> for DepartureSummary {
@@ -114,6 +123,7 @@ impl From<&Departure> for DepartureSummary {
             predicted_time_s: finite(d.predicted_time),
             windows_on_branch: d.windows_on,
             next_branch: d.next_branch,
+            kind: d.kind.clone(),
         }
     }
 }
@@ -199,6 +209,8 @@ pub struct Summary {
     departure_jump_up_time_s: Option<f64>,
     /// The whirl branch's growth rate where the state was last on it (1/s).
     departure_jump_up_growth_rate_per_s: Option<f64>,
+    /// That departure's kind (`rub_sweep::departure`).
+    departure_jump_up_kind: Option<String>,
     /// Jump-down by departure: the coast-down's last departure from a branch it was on in
     /// whip (rad/s).
     departure_jump_down_rad_per_s: Option<f64>,
@@ -208,6 +220,8 @@ pub struct Summary {
     departure_jump_down_time_s: Option<f64>,
     /// The whip branch's growth rate where the state was last on it (1/s).
     departure_jump_down_growth_rate_per_s: Option<f64>,
+    /// That departure's kind (`rub_sweep::departure`).
+    departure_jump_down_kind: Option<String>,
     /// Why there are no departures (no steady branches traced), if so.
     #[serde(skip_serializing_if = "Option::is_none")]
     departure_failure: Option<String>,
@@ -216,10 +230,14 @@ pub struct Summary {
     jump_up_rad_per_s: Option<f64>,
     /// Its uncertainty, window × |Ω̇| (rad/s).
     jump_up_uncertainty_rad_per_s: Option<f64>,
+    /// Its kind (`continuous`, a departure's kind, or `none`: the transition's `jump_kind`).
+    jump_up_kind: Option<String>,
     /// Jump-down by label change: the coast-down's first re-entry into whirl (rad/s).
     jump_down_rad_per_s: Option<f64>,
     /// Its uncertainty (rad/s).
     jump_down_uncertainty_rad_per_s: Option<f64>,
+    /// Its kind (the transition's `jump_kind`).
+    jump_down_kind: Option<String>,
     /// Label-change jump-up − jump-down (rad/s).
     hysteresis_rad_per_s: Option<f64>,
     /// Rigid-contact whirl windows, labelled by case (rad/s).
@@ -258,6 +276,8 @@ struct RunResult {
     checks: Vec<Option<BranchCheck>>,
     /// The departures from the branches (filled after both runs).
     departures: Vec<Departure>,
+    /// Per transition: its kind in the language of jumps (filled after both runs).
+    transition_kinds: Vec<String>,
 }
 
 fn run_one(
@@ -320,6 +340,7 @@ fn run_one(
         warnings: outcome.warnings,
         checks: Vec::new(),
         departures: Vec::new(),
+        transition_kinds: Vec::new(),
     })
 }
 
@@ -367,9 +388,14 @@ fn check_windows(case: &Case, runs: &mut [RunResult], range: (f64, f64)) -> Resu
     )?;
     for run in runs.iter_mut() {
         let speeds = speed_results(run);
+        let spins: Vec<f64> = speeds.iter().map(|s| s.mean_spin).collect();
+        let spans = window_spans(&spins);
         run.checks = speeds
             .iter()
-            .map(|s| rub_sweep::check_state(s, &sweep_case, &report, model.as_ref()))
+            .zip(&spans)
+            .map(|(s, span)| {
+                rub_sweep::check_window(s, *span, &sweep_case, &report, model.as_ref())
+            })
             .collect();
         let windows: Vec<(f64, f64)> = run
             .free_spin
@@ -377,10 +403,71 @@ fn check_windows(case: &Case, runs: &mut [RunResult], range: (f64, f64)) -> Resu
             .iter()
             .map(|a| (a.window_start, a.window_end))
             .collect();
-        let spins: Vec<f64> = speeds.iter().map(|s| s.mean_spin).collect();
-        run.departures = rub_sweep::departures(&windows, &spins, &run.checks);
+        let full_contact: Vec<bool> = speeds
+            .iter()
+            .map(|s| {
+                s.contacts
+                    .iter()
+                    .all(|c| c.contact_fraction >= rub_dynamics::FULL_CONTACT_FRACTION)
+            })
+            .collect();
+        run.departures = rub_sweep::departures(&windows, &spins, &run.checks, &full_contact);
+        let rising = run.direction == Direction::Up;
+        rub_sweep::departure::name_kinds(&mut run.departures, &report, &spins, rising);
+        run.transition_kinds = run
+            .transitions
+            .iter()
+            .map(|t| transition_kind(run, t))
+            .collect();
     }
     Ok(())
+}
+
+/// The spin span of each window (rad/s): from the midpoint with the window before to the
+/// midpoint with the window after (the windows abut and the spin changes smoothly), the
+/// end windows mirrored about their mean spin.
+fn window_spans(spins: &[f64]) -> Vec<(f64, f64)> {
+    let n = spins.len();
+    (0..n)
+        .map(|k| {
+            let before = k.checked_sub(1).map(|p| 0.5 * (spins[p] + spins[k]));
+            let after = (k + 1 < n).then(|| 0.5 * (spins[k] + spins[k + 1]));
+            let (a, b) = match (before, after) {
+                (Some(a), Some(b)) => (a, b),
+                (Some(a), None) => (a, 2.0 * spins[k] - a),
+                (None, Some(b)) => (2.0 * spins[k] - b, b),
+                (None, None) => (spins[k], spins[k]),
+            };
+            (a.min(b), a.max(b))
+        })
+        .collect()
+}
+
+/// The kind of a change of label (`TransitionSummary::jump_kind`).
+fn transition_kind(run: &RunResult, t: &TrackTransition) -> String {
+    let k = t.window_idx;
+    let branch = |idx: usize| run.checks.get(idx).and_then(|c| c.as_ref()).map(|c| c.branch);
+    if let (Some(a), Some(b)) = (k.checked_sub(1).and_then(branch), branch(k)) {
+        if a == b {
+            return "continuous".into();
+        }
+    }
+    run.departures
+        .iter()
+        .find(|d| d.last_window + 1 == k)
+        .map_or_else(|| "none".into(), |d| d.kind.clone())
+}
+
+/// The kind of `run`'s transition `t` (`none` when no branches were traced).
+fn kind_of(run: Option<&RunResult>, t: Option<&TrackTransition>) -> Option<String> {
+    let (run, t) = (run?, t?);
+    let idx = run.transitions.iter().position(|x| std::ptr::eq(x, t))?;
+    Some(
+        run.transition_kinds
+            .get(idx)
+            .cloned()
+            .unwrap_or_else(|| "none".into()),
+    )
 }
 
 /// The departure jump of `run`: the last departure from a branch of `regime`.
@@ -665,6 +752,14 @@ pub fn execute(
                         .map(|a| a.window_end)
                         .collect(),
                     transitions: &run.transitions,
+                    transition_jump_kinds: (0..run.transitions.len())
+                        .map(|i| {
+                            run.transition_kinds
+                                .get(i)
+                                .cloned()
+                                .unwrap_or_else(|| "none".into())
+                        })
+                        .collect(),
                     departures: &run.departures,
                     branch_checks: &run.checks,
                     scalars: scalars(run),
@@ -763,15 +858,19 @@ pub fn execute(
         departure_jump_up_uncertainty_rad_per_s: departure_up.map(|d| d.spin_uncertainty),
         departure_jump_up_time_s: departure_up.map(|d| d.time),
         departure_jump_up_growth_rate_per_s: departure_up.map(|d| d.last.growth_rate),
+        departure_jump_up_kind: departure_up.map(|d| d.kind.clone()),
         departure_jump_down_rad_per_s: departure_down.map(|d| d.spin),
         departure_jump_down_uncertainty_rad_per_s: departure_down.map(|d| d.spin_uncertainty),
         departure_jump_down_time_s: departure_down.map(|d| d.time),
         departure_jump_down_growth_rate_per_s: departure_down.map(|d| d.last.growth_rate),
+        departure_jump_down_kind: departure_down.map(|d| d.kind.clone()),
         departure_failure,
         jump_up_rad_per_s: up.map(|t| t.spin),
         jump_up_uncertainty_rad_per_s: up.map(|t| t.spin_uncertainty),
+        jump_up_kind: kind_of(run_up, up),
         jump_down_rad_per_s: down.map(|t| t.spin),
         jump_down_uncertainty_rad_per_s: down.map(|t| t.spin_uncertainty),
+        jump_down_kind: kind_of(coast_down, down),
         hysteresis_rad_per_s: hysteresis,
         analytic_whirl_windows_rad_per_s: labelled(&|r| {
             crate::sweep::labelled_windows(r, &r.analytic_windows, &r.analytic_window_case, |w| *w)
@@ -822,7 +921,13 @@ pub fn execute(
                 transitions: run
                     .transitions
                     .iter()
-                    .map(TransitionSummary::from)
+                    .enumerate()
+                    .map(|(i, t)| {
+                        TransitionSummary::new(
+                            t,
+                            run.transition_kinds.get(i).map_or("none", |k| k.as_str()),
+                        )
+                    })
                     .collect(),
                 departures: run.departures.iter().map(DepartureSummary::from).collect(),
                 track: run.free_spin.track.clone(),
@@ -873,7 +978,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             println!("  departures from a steady branch: none");
         } else {
             println!(
-                "  departures from a steady branch (distance {}): {:>9} {:>12} {:>10} {:>18} {:>15} {:>17}",
+                "  departures from a steady branch (distance {}): {:>9} {:>12} {:>10} {:>18} {:>15} {:>17}  kind",
                 summary.departure_distance,
                 "time_s",
                 "spin",
@@ -884,7 +989,7 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             );
             for d in &run.departures {
                 println!(
-                    "    branch {} ({}) → {}: {:>9.4} {:>12.6} {:>10.2e} {:>+18.4} {:>15.3e} {:>17}",
+                    "    branch {} ({}) → {}: {:>9.4} {:>12.6} {:>10.2e} {:>+18.4} {:>15.3e} {:>17}  {}",
                     d.branch,
                     d.branch_regime,
                     d.next_branch
@@ -895,7 +1000,8 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
                     d.growth_rate_per_s,
                     d.branch_distance,
                     d.predicted_time_s
-                        .map_or("—".to_string(), |t| format!("{t:.4}"))
+                        .map_or("—".to_string(), |t| format!("{t:.4}")),
+                    d.kind
                 );
             }
         }
@@ -904,17 +1010,18 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             continue;
         }
         println!(
-            "  changes of label: {:>9} {:>12} {:>10}  {:<44} kind",
-            "t (s)", "Ω (rad/s)", "T|Ω̇|", "change"
+            "  changes of label: {:>9} {:>12} {:>10}  {:<44} {:<22} jump_kind",
+            "t (s)", "Ω (rad/s)", "T|Ω̇|", "change", "kind"
         );
         for t in &run.transitions {
             println!(
-                "                    {:>9.4} {:>12.6} {:>10.2e}  {:<44} {}",
+                "                    {:>9.4} {:>12.6} {:>10.2e}  {:<44} {:<22} {}",
                 t.time_s,
                 t.spin_rad_per_s,
                 t.spin_uncertainty_rad_per_s,
                 format!("{} → {}", t.from, t.to),
-                t.kind
+                t.kind,
+                t.jump_kind
             );
         }
     }
@@ -928,11 +1035,12 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         (Some(g), Some(t)) => format!(" at time_s {t:.4}; growth_rate_per_s {g:+.4}"),
         _ => String::new(),
     };
+    let kind = |k: &Option<String>| k.as_ref().map_or(String::new(), |k| format!("; kind {k}"));
     match &summary.departure_failure {
         Some(message) => println!("jumps by departure from the branch: not computed ({message})"),
         None => {
             println!(
-                "departure_jump_up (run-up, leaves the branch it whirled on by {}):  {}{}",
+                "departure_jump_up (run-up, leaves the branch it whirled on by {}):  {}{}{}",
                 summary.departure_distance,
                 show(
                     summary.departure_jump_up_rad_per_s,
@@ -941,10 +1049,11 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
                 growth(
                     summary.departure_jump_up_growth_rate_per_s,
                     summary.departure_jump_up_time_s
-                )
+                ),
+                kind(&summary.departure_jump_up_kind)
             );
             println!(
-                "departure_jump_down (coast-down, leaves the branch it whipped on by {}): {}{}",
+                "departure_jump_down (coast-down, leaves the branch it whipped on by {}): {}{}{}",
                 summary.departure_distance,
                 show(
                     summary.departure_jump_down_rad_per_s,
@@ -953,23 +1062,26 @@ pub fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
                 growth(
                     summary.departure_jump_down_growth_rate_per_s,
                     summary.departure_jump_down_time_s
-                )
+                ),
+                kind(&summary.departure_jump_down_kind)
             );
         }
     }
     println!(
-        "jump_up by label change (run-up, leaves whirl rising):        {}",
+        "jump_up by label change (run-up, leaves whirl rising):        {}{}",
         show(
             summary.jump_up_rad_per_s,
             summary.jump_up_uncertainty_rad_per_s
-        )
+        ),
+        kind(&summary.jump_up_kind)
     );
     println!(
-        "jump_down by label change (coast-down, re-enters whirl falling): {}",
+        "jump_down by label change (coast-down, re-enters whirl falling): {}{}",
         show(
             summary.jump_down_rad_per_s,
             summary.jump_down_uncertainty_rad_per_s
-        )
+        ),
+        kind(&summary.jump_down_kind)
     );
     if let Some(h) = summary.hysteresis_rad_per_s {
         println!("hysteresis (label change): {h:.6} rad/s");

@@ -1,11 +1,12 @@
 //! The steady branches' predicted jumps against simulated sweeps: black-case-a
 //! against the main job's sweep (the golden summary `tests/data/golden/black-case-a-sweep.json`,
 //! 3 μ, 4e-4 rad/s steps; pedigree in tests/data/README.md), and the centred two-bushing
-//! study rotor (`configs/study/tb-centred.toml`) against its study sweep (docs/study.md §1,
-//! made by `scripts/study.sh`: 0.25 rad/s steps, too slow for a test). "Within one speed
-//! step": a simulated jump is known to lie between its last and first speed of the new
-//! regime, so a prediction within one step of the midpoint is as close as the sweep can
-//! tell. The predictions are traced here, not read from the golden file.
+//! study rotor (`configs/study/tb-centred.toml`) against its own stepped sweep, run here on
+//! the lower half of its speed range (4–9 rad/s, the study's 0.25 rad/s steps, settling and
+//! default start imperfection), which holds its jumps. "Within one speed step": a
+//! simulated jump is known to lie between its last and first speed of the new regime, so
+//! a prediction within one step of the midpoint is as close as the sweep can tell. The
+//! predictions are traced here, not read from the golden file.
 
 use std::path::Path;
 
@@ -71,15 +72,38 @@ fn black_case_a_predicted_jumps_fall_within_one_step_of_the_main_jobs_sweep() {
 }
 
 #[test]
-fn centred_two_bushing_predicted_jumps_fall_within_one_step_of_the_study_sweep() {
-    // docs/study.md §1, tb-centred row (scripts/study.sh, 41 speeds over 4–14 rad/s):
-    // jump-up 8.375 (8.25 whirl / 8.5 whip), jump-down 7.375 (7.5 whip / 7.25 whirl).
-    let (step, up, down) = (0.25, 8.375, 7.375);
+fn centred_two_bushing_predicted_jumps_fall_within_one_step_of_its_stepped_sweep() {
+    // configs/study/tb-centred.toml cut to 4–9 rad/s with its 0.25 rad/s step (21 speeds up,
+    // then down from 9): the sweep leaves whirl rising and re-enters it falling in that
+    // range, with the default start imperfection (1e-6 rad, physics.md §4.1) that lets the
+    // unstable cylindrical whirl of the configured v_ε go (docs/jumps.md).
     let source = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/study/tb-centred.toml"),
     )
     .unwrap();
-    let (jump_up, jump_down) = predicted(&source, &[]);
+    let cut: String = source
+        .lines()
+        .map(|line| match line.split(" = ").next() {
+            Some("spin_max_rad_per_s") => "spin_max_rad_per_s = 9.0".to_string(),
+            Some("spin_steps") => "spin_steps = 21".to_string(),
+            _ => line.to_string(),
+        })
+        .map(|line| line + "\n")
+        .collect();
+    assert!(cut.contains("spin_min_rad_per_s = 4.0\n") && cut.contains("spin_steps = 21\n"));
+    assert!(!cut.contains("start_imperfection"), "the default imperfection");
+    let step = (9.0 - 4.0) / 20.0;
+    let dir = crate::common::scratch("steady-prediction", "tb-centred");
+    std::fs::write(dir.join("case.toml"), &cut).unwrap();
+    let summary = crate::common::json(&crate::common::rubsim(
+        &["sweep", "case.toml", "-o", "s.h5", "--json", "--quiet", "--no-figure"],
+        &dir,
+    ));
+    let row = &summary["grid"][0];
+    let up = row["jump_up_rad_per_s"].as_f64().unwrap_or(f64::NAN);
+    let down = row["jump_down_rad_per_s"].as_f64().unwrap_or(f64::NAN);
+    assert!(up.is_finite() && down.is_finite(), "{row}");
+    let (jump_up, jump_down) = predicted(&cut, &[]);
     let (p_up, p_down) = (nearest(&jump_up, up), nearest(&jump_down, down));
     assert!(
         (p_up - up).abs() <= step,

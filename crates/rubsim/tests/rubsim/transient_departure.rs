@@ -9,7 +9,12 @@
 //!   and the state departs when `ln(d_leave/d_last)/λ` says;
 //! * the run-up follows its stable whirl branch up to where the compliant analytic whirl
 //!   window (rub-analytic's receptance solution, an engine independent of the simulation
-//!   and of the steady branches) ends, and leaves that branch only after it.
+//!   and of the steady branches) ends, and leaves that branch only after it;
+//! * the black-case-a coast-down (configs/study/black-case-a-coastdown.toml, with the
+//!   configured `v_ε` and in the exact friction limit) follows one branch from whip down
+//!   into whirl and leaves it at the lower end of the compliant analytic whirl window: that
+//!   exit is a departure from whirl, of the kind of the branch's lower end, and no
+//!   jump-down.
 //!
 //! The table, `--json` and HDF5 report each quantity under one name.
 
@@ -259,5 +264,100 @@ fn the_run_up_follows_the_stable_whirl_branch_to_the_analytic_window_edge() {
                 "window {k} at {spin} rad/s"
             );
         }
+    }
+}
+
+/// configs/study/black-case-a-coastdown.toml, as is (`exact = false`) or in the exact
+/// friction limit (`friction_law = "coulomb"`, no `v_ε`, the integrator chosen for it).
+fn black_coast_down(dir: &Path, exact: bool) -> PathBuf {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text =
+        std::fs::read_to_string(repo.join("configs/study/black-case-a-coastdown.toml")).unwrap();
+    let text: String = if exact {
+        text.lines()
+            .filter(|l| !l.starts_with("slip_scale") && !l.starts_with("method ="))
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+            .replace("friction_law = \"tanh\"", "friction_law = \"coulomb\"")
+    } else {
+        text
+    };
+    assert_eq!(text.contains("friction_law = \"coulomb\""), exact);
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn the_coast_downs_exit_below_the_whirl_window_is_a_departure_from_whirl_not_a_jump_down() {
+    for exact in [false, true] {
+        let dir = scratch("transient-departure", &format!("black-down-{exact}"));
+        let path = black_coast_down(&dir, exact);
+        let summary = json(&rubsim(
+            &[
+                "sweep",
+                path.to_str().unwrap(),
+                "-o",
+                "d.h5",
+                "--json",
+                "--quiet",
+                "--no-figure",
+            ],
+            &dir,
+        ));
+        let down = &summary["runs"][0];
+        assert_eq!(down["name"], "coast-down");
+        // The lower end of the compliant analytic whirl window below the start speed.
+        let lower = summary["analytic_compliant_whirl_windows_rad_per_s"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| (f(&w[1][0]), f(&w[1][1])))
+            .filter(|(lo, _)| *lo < f(&down["start_spin_rad_per_s"]))
+            .map(|(lo, _)| lo)
+            .fold(f64::NAN, f64::max);
+        // The departure from the branch the state followed from whip into whirl.
+        let exit = down["departures"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|d| {
+                let on = d["branch_regimes_on"].as_array().unwrap();
+                on.iter().any(|r| r == "whip") && d["branch_regime"] == "whirl"
+            })
+            .unwrap_or_else(|| panic!("no departure from whirl after whip: {down}"));
+        // The departure lies within the two windows either side of the boundary, which
+        // `spin ± T|Ω̇|` covers (docs/dynamics.md); the analytic end is exact, so it must
+        // lie in that interval.
+        let (spin, uncertainty) = (
+            f(&exit["spin_rad_per_s"]),
+            f(&exit["spin_uncertainty_rad_per_s"]),
+        );
+        assert!(
+            (spin - lower).abs() <= uncertainty,
+            "exact {exact}: exit at {spin} ± {uncertainty}, analytic lower end {lower}"
+        );
+        // Its kind is that of the whirl window's lower end (where contact is lost or the
+        // branch turns back), and it is no jump-down: that leaves whip, not whirl.
+        let kind = exit["kind"].as_str().unwrap();
+        assert!(
+            kind == "loss-of-contact" || kind == "fold",
+            "exact {exact}: exit kind {kind}"
+        );
+        assert!(
+            summary["departure_jump_down_rad_per_s"].is_null(),
+            "exact {exact}: {summary}"
+        );
+        // The label change at that boundary carries the departure's kind; the coast-down's
+        // jump-down by label change (its re-entry into whirl) lies above the exit.
+        let change = down["transitions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["time_s"] == exit["time_s"])
+            .unwrap_or_else(|| panic!("no label change at the exit: {down}"));
+        assert_eq!(change["kind"], "leaves whirl falling");
+        assert_eq!(change["jump_kind"], exit["kind"]);
+        assert!(f(&summary["jump_down_rad_per_s"]) > spin + uncertainty);
     }
 }
