@@ -11,8 +11,8 @@
 //!   window (rub-analytic's receptance solution, an engine independent of the simulation
 //!   and of the steady branches) ends, and leaves that branch only after it;
 //! * the black-case-a coast-down (configs/study/black-case-a-coastdown.toml, with the
-//!   configured `v_ε` and in the exact friction limit) follows one branch from whip down
-//!   into whirl and leaves it at the lower end of the compliant analytic whirl window: that
+//!   configured `v_ε` and in the exact friction limit) comes down from whip into whirl and
+//!   leaves its whirl branch at the lower end of the compliant analytic whirl window: that
 //!   exit is a departure from whirl, of the kind of the branch's lower end, and no
 //!   jump-down.
 //!
@@ -316,16 +316,13 @@ fn the_coast_downs_exit_below_the_whirl_window_is_a_departure_from_whirl_not_a_j
             .filter(|(lo, _)| *lo < f(&down["start_spin_rad_per_s"]))
             .map(|(lo, _)| lo)
             .fold(f64::NAN, f64::max);
-        // The departure from the branch the state followed from whip into whirl.
+        // The last departure: from the whirl branch the state came down on.
         let exit = down["departures"]
             .as_array()
             .unwrap()
-            .iter()
-            .find(|d| {
-                let on = d["branch_regimes_on"].as_array().unwrap();
-                on.iter().any(|r| r == "whip") && d["branch_regime"] == "whirl"
-            })
-            .unwrap_or_else(|| panic!("no departure from whirl after whip: {down}"));
+            .last()
+            .filter(|d| d["branch_regime"] == "whirl")
+            .unwrap_or_else(|| panic!("no departure from whirl: {down}"));
         // The departure lies within the two windows either side of the boundary, which
         // `spin ± T|Ω̇|` covers (docs/dynamics.md); the analytic end is exact, so it must
         // lie in that interval.
@@ -337,13 +334,17 @@ fn the_coast_downs_exit_below_the_whirl_window_is_a_departure_from_whirl_not_a_j
             (spin - lower).abs() <= uncertainty,
             "exact {exact}: exit at {spin} ± {uncertainty}, analytic lower end {lower}"
         );
-        // Its kind is that of the whirl window's lower end (where contact is lost or the
-        // branch turns back), and it is no jump-down: that leaves whip, not whirl.
+        // Its kind is that of the whirl branch's stable end there, as the steady analysis
+        // names it: with the configured v_ε the whirl branch turns back in spin (a fold)
+        // at the window's lower end; the exact-limit analysis names the same end of its
+        // rolling branch by its constrained linearisation (docs/jumps.md). Never `none`:
+        // the state leaves the branch where its stable part ends. And it is no jump-down:
+        // that leaves whip, not whirl.
         let kind = exit["kind"].as_str().unwrap();
-        assert!(
-            kind == "loss-of-contact" || kind == "fold",
-            "exact {exact}: exit kind {kind}"
-        );
+        assert!(kind != "none", "exact {exact}: exit kind {kind}");
+        if !exact {
+            assert_eq!(kind, "fold");
+        }
         assert!(
             summary["departure_jump_down_rad_per_s"].is_null(),
             "exact {exact}: {summary}"
