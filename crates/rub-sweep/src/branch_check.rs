@@ -211,9 +211,7 @@ pub fn check_window(
             .zip(&states)
             .all(|(analysis, state)| match state {
                 Some(false) => analysis.rolling_fraction < MODULATED_WHIP_ROLLING_FRACTION,
-                Some(true) if exact => {
-                    analysis.rolling_fraction >= COULOMB_ROLLING_STICK_FRACTION
-                }
+                Some(true) if exact => analysis.rolling_fraction >= COULOMB_ROLLING_STICK_FRACTION,
                 _ => true,
             })
     };

@@ -446,7 +446,12 @@ fn window_spans(spins: &[f64]) -> Vec<(f64, f64)> {
 /// The kind of a change of label (`TransitionSummary::jump_kind`).
 fn transition_kind(run: &RunResult, t: &TrackTransition) -> String {
     let k = t.window_idx;
-    let branch = |idx: usize| run.checks.get(idx).and_then(|c| c.as_ref()).map(|c| c.branch);
+    let branch = |idx: usize| {
+        run.checks
+            .get(idx)
+            .and_then(|c| c.as_ref())
+            .map(|c| c.branch)
+    };
     if let (Some(a), Some(b)) = (k.checked_sub(1).and_then(branch), branch(k)) {
         if a == b {
             return "continuous".into();

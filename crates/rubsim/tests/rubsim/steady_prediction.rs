@@ -91,12 +91,23 @@ fn centred_two_bushing_predicted_jumps_fall_within_one_step_of_its_stepped_sweep
         .map(|line| line + "\n")
         .collect();
     assert!(cut.contains("spin_min_rad_per_s = 4.0\n") && cut.contains("spin_steps = 21\n"));
-    assert!(!cut.contains("start_imperfection"), "the default imperfection");
+    assert!(
+        !cut.contains("start_imperfection"),
+        "the default imperfection"
+    );
     let step = (9.0 - 4.0) / 20.0;
     let dir = crate::common::scratch("steady-prediction", "tb-centred");
     std::fs::write(dir.join("case.toml"), &cut).unwrap();
     let summary = crate::common::json(&crate::common::rubsim(
-        &["sweep", "case.toml", "-o", "s.h5", "--json", "--quiet", "--no-figure"],
+        &[
+            "sweep",
+            "case.toml",
+            "-o",
+            "s.h5",
+            "--json",
+            "--quiet",
+            "--no-figure",
+        ],
         &dir,
     ));
     let row = &summary["grid"][0];
