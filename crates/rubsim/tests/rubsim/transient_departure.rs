@@ -10,6 +10,9 @@
 //! * the run-up follows its stable whirl branch up to where the compliant analytic whirl
 //!   window (rub-analytic's receptance solution, an engine independent of the simulation
 //!   and of the steady branches) ends, and leaves that branch only after it;
+//! * in the exact friction limit the run-up leaves its rolling branch for a stick–slip
+//!   modulated whip within one window past the compliant analytic window's edge (the
+//!   exact limit's predicted jump-up), not where the modulated orbit ends;
 //! * the black-case-a coast-down (configs/study/black-case-a-coastdown.toml, with the
 //!   configured `v_ε` and in the exact friction limit) comes down from whip into whirl and
 //!   leaves its whirl branch at the lower end of the compliant analytic whirl window: that
@@ -361,4 +364,64 @@ fn the_coast_downs_exit_below_the_whirl_window_is_a_departure_from_whirl_not_a_j
         assert_eq!(change["jump_kind"], exit["kind"]);
         assert!(f(&summary["jump_down_rad_per_s"]) > spin + uncertainty);
     }
+}
+
+#[test]
+fn the_exact_limit_run_up_leaves_its_rolling_branch_at_the_analytic_window_edge() {
+    let dir = scratch("transient-departure", "exact");
+    let path = config(&dir, "tb-runup.toml", "4.0");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| {
+            !l.starts_with("slip_scale_m_per_s = ")
+                && !l.starts_with("slip_scale_relative = ")
+                && !l.starts_with("method = ")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect::<String>()
+        .replace("friction_law = \"tanh\"", "friction_law = \"coulomb\"");
+    assert!(text.contains("friction_law = \"coulomb\"") && !text.contains("slip_scale"));
+    std::fs::write(&path, text).unwrap();
+    let summary = json(&rubsim(
+        &[
+            "sweep",
+            path.to_str().unwrap(),
+            "-o",
+            "x.h5",
+            "--json",
+            "--quiet",
+            "--no-figure",
+        ],
+        &dir,
+    ));
+    let jump = f(&summary["departure_jump_up_rad_per_s"]);
+    let uncertainty = f(&summary["departure_jump_up_uncertainty_rad_per_s"]);
+    // The rolling whirl ends at the friction cone's edge, the compliant analytic window's
+    // upper edge (rub-analytic, 8.371 rad/s; the exact-limit branches end there too). The
+    // windows whose spin span reaches the edge are admitted either way (the branch's
+    // contacts change there), so the first window the stick record can refuse is the one
+    // after: the departure interval `jump ± T|Ω̇|` starts at most one window (T|Ω̇|) past the
+    // edge, and it cannot end before the edge.
+    let edge = in_phase_edge(&summary, 4.5);
+    assert!(
+        jump + uncertainty >= edge && jump - uncertainty <= edge + uncertainty,
+        "departure {jump} ± {uncertainty} against the analytic edge {edge}"
+    );
+    let kind = summary["departure_jump_up_kind"].as_str().unwrap();
+    assert!(kind != "none" && kind != "loss-of-contact", "{kind}");
+    // After it the state is the modulated whip, on no circular branch, until its contacts
+    // turn intermittent.
+    let up = &summary["runs"][0];
+    let after: Vec<&serde_json::Value> = up["track"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| f(&w["start_s"]) >= f(&summary["departure_jump_up_time_s"]))
+        .take(3)
+        .collect();
+    assert!(
+        after.iter().all(|w| w["regime"] == "modulated whip"),
+        "{after:?}"
+    );
 }
