@@ -49,7 +49,8 @@ fn steady(criterion: &mut Criterion) {
         .sample_size(10);
     let (system, laws) = case("black-case-a.toml", 0.018);
     let mut model = SteadyModel::new(&system, laws.clone(), SlipScaling::Fixed).unwrap();
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let stiffness = rub_analytic::reference::BLACK_CASE_A_CONTACT_STIFFNESS;
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness }).unwrap();
     let forces = rolling_forces(&analytic, 0.025, &[0.0]).unwrap();
     let start = orbit_state(&analytic, &model, &forces, 0.025).unwrap();
     let seed = solve_steady(&mut model, &start, -forces.backward_precession, 0.025).unwrap();

@@ -9,10 +9,10 @@ use rub_dynamics::{
     Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, Reduction, SimulationSettings,
     SpinProfile,
 };
-use rub_model::{Body, ContactStation, Support, System};
+use rub_analytic::reference::{self, BLACK_CASE_A};
 
 /// Contact radius `R` (the slip speed is `ΩR`).
-pub const RADIUS: f64 = 50.0;
+pub const RADIUS: f64 = BLACK_CASE_A.radius;
 
 /// The model at spin `spin`.
 pub fn model(spin: f64) -> EquationsOfMotion {
@@ -31,33 +31,14 @@ pub fn coulomb_model(spin: f64) -> EquationsOfMotion {
 
 /// The model at spin `spin` with the friction law `friction`.
 pub fn model_with(spin: f64, friction: FrictionLaw) -> EquationsOfMotion {
-    let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
-    rotor
-        .add_support(0.0, Support::isotropic(1.0, 0.02))
-        .unwrap();
-    let mut stator = Body::point_mass("stator", 1.0).unwrap();
-    stator
-        .add_support(0.0, Support::isotropic(4.0, 0.08))
-        .unwrap();
-    let system = System::new(
-        rotor,
-        stator,
-        vec![],
-        vec![ContactStation {
-            name: "rub".into(),
-            rotor_station: 0.0,
-            stator_station: 0.0,
-            radius: RADIUS,
-            clearance: 1.0,
-            friction_coefficient: 0.3,
-        }],
-    )
-    .unwrap();
+    let system = reference::single_contact_system(&BLACK_CASE_A).unwrap();
     let law = ContactLaw::new(
         NormalLaw {
-            stiffness: 400.0,
+            stiffness: reference::BLACK_CASE_A_CONTACT_STIFFNESS,
             exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 1.0 },
+            damping: NormalDamping::FixedAlpha {
+                alpha: reference::BLACK_CASE_A_CONTACT_ALPHA,
+            },
         },
         friction,
     )

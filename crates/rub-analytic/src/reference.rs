@@ -27,6 +27,21 @@ pub const BLACK_CASE_A_WHIP_ROOTS: [f64; 3] = [1.03491, 1.51169, 2.11919];
 /// Whirl spin window of [`BLACK_CASE_A`] as physics.md §2.1 states it (rad/s).
 pub const BLACK_CASE_A_SPIN_WINDOW: (f64, f64) = (0.020698, 0.030234);
 
+/// Linear contact stiffness `k_c` of [`BLACK_CASE_A`]'s simulations (N/m):
+/// `100 · max(k_r, k_s)` (physics.md §3), as `configs/black-case-a.toml` gives it.
+pub const BLACK_CASE_A_CONTACT_STIFFNESS: f64 = 400.0;
+
+/// Fixed `α` (s/m) of the continuous-rub damping of [`BLACK_CASE_A`]'s simulations, as
+/// `configs/black-case-a.toml` gives it: it damps the contact-normal vibration
+/// (ζ ≈ 0.05 at N ≈ 1) and does no work on a steady circular orbit (δ̇ = 0).
+pub const BLACK_CASE_A_CONTACT_ALPHA: f64 = 1.0;
+
+/// Whirl spin window of [`BLACK_CASE_A`] with the linear contact
+/// [`BLACK_CASE_A_CONTACT_STIFFNESS`] (rad/s): the rigid window's band edges in `W` at
+/// `|d| = C + N/k_c` (physics.md §2.1 quotes it to five figures), here to seven, as the
+/// receptance solver gives it with Brent to 1e-12 in `W`.
+pub const BLACK_CASE_A_COMPLIANT_SPIN_WINDOW: (f64, f64) = (0.020702, 0.0305892);
+
 /// A Jeffcott rotor and a particle stator, each a point mass on a support to ground,
 /// with one contact at station 0 (no couplings): the model of physics.md §2.1.
 pub fn single_contact_system(parameters: &SingleContact) -> Result<System> {

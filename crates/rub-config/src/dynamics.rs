@@ -11,8 +11,9 @@ use crate::error::ConfigError;
 use crate::schema::{ContactLawFile, SimulateFile};
 use rub_model::ReductionBasis;
 
-use crate::validate::{
-    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
+use crate::rules::{
+    at_least, at_most, finite, identity, in_interval, integer_in, invalid, non_negative,
+    one_of_units, positive, structural, End, Shown,
 };
 
 /// Longest simulated time accepted (s): about 116 days.
@@ -215,10 +216,12 @@ pub fn contact_law(file: Option<&ContactLawFile>, schema_version: i64) -> Result
         None => None,
     };
     let exponent_path = format!("{section}.normal_exponent");
-    let exponent = finite(&exponent_path, file.normal_exponent.unwrap_or(1.0))?;
-    if !(1.0..=3.0).contains(&exponent) {
-        return Err(invalid(&exponent_path, exponent, "must be in [1, 3]"));
-    }
+    let exponent = in_interval(
+        &exponent_path,
+        file.normal_exponent.unwrap_or(1.0),
+        End::Closed(1.0),
+        End::Closed(3.0),
+    )?;
     let restitution = |rule: &str| -> Result<(f64, f64)> {
         let path = format!("{section}.restitution");
         let e = file.restitution.ok_or_else(|| ConfigError::Invalid {
@@ -228,10 +231,7 @@ pub fn contact_law(file: Option<&ContactLawFile>, schema_version: i64) -> Result
                 "normal_damping = \"{rule}\" needs restitution and approach_speed_m_per_s"
             ),
         })?;
-        let e = finite(&path, e)?;
-        if !(e > 0.0 && e <= 1.0) {
-            return Err(invalid(&path, e, "must be in (0, 1]"));
-        }
+        let e = in_interval(&path, e, End::Open(0.0), End::Closed(1.0))?;
         let speed = file
             .approach_speed_m_per_s
             .ok_or_else(|| ConfigError::Invalid {
@@ -298,10 +298,7 @@ pub fn contact_law(file: Option<&ContactLawFile>, schema_version: i64) -> Result
         "linear-saturated" => FrictionKind::LinearSaturated,
         "stribeck" => {
             let ratio_path = format!("{section}.static_to_kinetic");
-            let ratio = finite(&ratio_path, file.static_to_kinetic.unwrap_or(1.5))?;
-            if ratio < 1.0 {
-                return Err(invalid(&ratio_path, ratio, "must be >= 1"));
-            }
+            let ratio = at_least(&ratio_path, file.static_to_kinetic.unwrap_or(1.5), 1.0)?;
             FrictionKind::Stribeck {
                 stribeck_speed: positive(
                     &format!("{section}.stribeck_speed_m_per_s"),
@@ -476,7 +473,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             let path = format!("{section}.duration_s");
             let value = positive(&path, value)?;
             if value > MAX_DURATION_S {
-                return Err(crate::validate::invalid(
+                return Err(crate::rules::invalid(
                     &path,
                     value,
                     &format!(
@@ -511,9 +508,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         Some("rest") => {
             let path = format!("{section}.initial_offset_fraction");
             let fraction = non_negative(&path, file.initial_offset_fraction.unwrap_or(0.5))?;
-            if fraction > 2.0 {
-                return Err(invalid(&path, fraction, "must be <= 2"));
-            }
+            let fraction = at_most(&path, fraction, 2.0)?;
             InitialState::Rest {
                 offset_fraction: fraction,
             }
@@ -559,24 +554,21 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
                 "is read only by method = \"generalized-alpha\"",
             ))
         }
-        Some(value) if value.is_finite() && (0.0..=1.0).contains(&value) => value,
-        Some(value) => {
-            return Err(invalid(
-                &format!("{section}.spectral_radius"),
-                value,
-                "must be in [0, 1]",
-            ))
-        }
+        Some(value) => in_interval(
+            &format!("{section}.spectral_radius"),
+            value,
+            End::Closed(0.0),
+            End::Closed(1.0),
+        )?,
     };
     let rtol_path = format!("{section}.relative_tolerance");
     let relative_tolerance = positive(&rtol_path, file.relative_tolerance.unwrap_or(1e-8))?;
-    if !(1e-13..=1e-2).contains(&relative_tolerance) {
-        return Err(invalid(
-            &rtol_path,
-            relative_tolerance,
-            "must be in [1e-13, 1e-2]",
-        ));
-    }
+    let relative_tolerance = in_interval(
+        &rtol_path,
+        relative_tolerance,
+        End::Closed(1e-13),
+        End::Closed(1e-2),
+    )?;
     let optional_positive = |key: &str, value: Option<f64>| -> Result<Option<f64>> {
         match value {
             Some(v) => Ok(Some(positive(&format!("{section}.{key}"), v)?)),

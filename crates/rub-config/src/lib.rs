@@ -9,6 +9,7 @@ pub mod error;
 pub mod limits;
 pub mod ross;
 pub mod ross_spline;
+mod rules;
 pub mod schema;
 pub mod spin;
 pub mod sweep;
@@ -99,22 +100,6 @@ pub struct Case {
     pub source: String,
 }
 
-/// Longest value quoted whole in a message; longer ones are cut.
-const MAX_SHOWN_CHARS: usize = 80;
-
-/// A string value as quoted in messages: escaped (`{:?}`), cut to
-/// [`MAX_SHOWN_CHARS`] characters with the full length said.
-pub(crate) fn shown(value: &str) -> String {
-    let quoted = format!("{value:?}");
-    let count = quoted.chars().count();
-    if count <= MAX_SHOWN_CHARS {
-        quoted
-    } else {
-        let head: String = quoted.chars().take(MAX_SHOWN_CHARS).collect();
-        format!("{head}… ({} characters)", value.chars().count())
-    }
-}
-
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
@@ -127,7 +112,7 @@ pub fn parse_file(text: &str) -> Result<schema::ConfigFile, ConfigError> {
         // Name the key: the span of a duplicate key is the key itself.
         if message == "duplicate key" {
             if let Some(key) = error.span().and_then(|span| text.get(span)) {
-                message = format!("duplicate key {}", shown(key.trim()));
+                message = format!("duplicate key {}", rules::shown(key.trim()));
             }
         }
         ConfigError::Parse {
@@ -314,8 +299,8 @@ pub fn recorded_sweep_imperfection(resolved_config: &str) -> Option<f64> {
 /// ...`. The lowest frequency is only known once the model is built, so the binary maps
 /// the model's error through this.
 pub fn reduction_cutoff_error(section: &str, cutoff: f64, lowest: f64) -> ConfigError {
-    use validate::Shown;
-    validate::invalid(
+    use rules::Shown;
+    rules::invalid(
         &format!("{section}.reduction_cutoff_rad_per_s"),
         cutoff,
         &format!(

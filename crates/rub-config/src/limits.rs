@@ -4,8 +4,8 @@
 //! [`crate::validate`]; the limits here are on how many things a file asks for.
 
 use crate::error::ConfigError;
+use crate::rules::invalid;
 use crate::schema::ConfigFile;
-use crate::validate::invalid;
 
 /// Most shaft finite elements of one model, rotor and stator together (the sum of every
 /// segment's `elements`): 1000 elements are 4004 coordinates per shaft; the modal and

@@ -31,10 +31,10 @@
 use toml::{Table, Value};
 
 use crate::error::ConfigError;
+use crate::rules::{finite, invalid, non_negative, positive, structural};
 use crate::schema::{
     BodyFile, DiskFile, LayerFile, MaterialFile, SegmentFile, ShaftFile, SupportFile,
 };
-use crate::validate::{invalid, structural};
 use crate::SCHEMA_VERSION;
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -155,7 +155,7 @@ fn rotor_level_damping(parameters: Option<&Value>) -> Result<Option<(f64, f64)>>
 
 /// Reads ROSS TOML text into rubsim config text.
 pub fn import_ross(text: &str, options: &RossImportOptions) -> Result<RossImport> {
-    crate::validate::check_name(
+    crate::rules::check_name(
         "name (--name, or the ROSS file's stem)",
         &options.name,
         true,
@@ -801,29 +801,17 @@ fn as_number(path: &str, value: &Value) -> Result<f64> {
         Value::Integer(i) => *i as f64,
         other => return Err(invalid(path, other, "must be a number")),
     };
-    if number.is_finite() {
-        Ok(number)
-    } else {
-        Err(invalid(path, number, "must be finite"))
-    }
+    finite(path, number)
 }
 
 fn number(table: &Table, path: &str, name: &str) -> Result<f64> {
     let key = format!("{path}.{name}");
-    let value = as_number(&key, require(table, path, name)?)?;
-    if value < 0.0 {
-        return Err(invalid(&key, value, "must be >= 0"));
-    }
-    Ok(value)
+    non_negative(&key, as_number(&key, require(table, path, name)?)?)
 }
 
 fn positive_number(table: &Table, path: &str, name: &str) -> Result<f64> {
     let key = format!("{path}.{name}");
-    let value = as_number(&key, require(table, path, name)?)?;
-    if value <= 0.0 {
-        return Err(invalid(&key, value, "must be > 0"));
-    }
-    Ok(value)
+    positive(&key, as_number(&key, require(table, path, name)?)?)
 }
 
 /// A length or diameter (m): `> 0` and at most [`MAX_ROSS_DIMENSION_M`].
@@ -873,10 +861,7 @@ fn optional_number(table: &Table, path: &str, name: &str) -> Result<Option<f64>>
 
 fn non_negative_optional(table: &Table, path: &str, name: &str) -> Result<f64> {
     let value = optional_number(table, path, name)?.unwrap_or(0.0);
-    if value < 0.0 {
-        return Err(invalid(&format!("{path}.{name}"), value, "must be >= 0"));
-    }
-    Ok(value)
+    non_negative(&format!("{path}.{name}"), value)
 }
 
 fn node_index(path: &str, value: &Value) -> Result<usize> {

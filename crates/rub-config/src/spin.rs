@@ -6,10 +6,10 @@ use rub_dynamics::{CupAnemometer, DriveTorque, FreeSpinOptions};
 use rub_model::System;
 
 use crate::error::ConfigError;
-use crate::schema::SpinFile;
-use crate::validate::{
-    finite, identity, invalid, non_negative, one_of_units, positive, structural,
+use crate::rules::{
+    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
 };
+use crate::schema::SpinFile;
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
@@ -178,14 +178,12 @@ pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinO
                     "drive = \"anemometer\" needs a [spin.anemometer] table",
                 )
             })?;
-            let cups = cup.cups.unwrap_or(DEFAULT_CUPS);
-            if !(1..=64).contains(&cups) {
-                return Err(invalid(
-                    &format!("{path}.cups"),
-                    cups,
-                    "must be an integer in [1, 64]",
-                ));
-            }
+            let cups = integer_in(
+                &format!("{path}.cups"),
+                cup.cups.unwrap_or(DEFAULT_CUPS),
+                1,
+                64,
+            )?;
             let drag_convex = positive(
                 &format!("{path}.drag_coefficient_convex"),
                 cup.drag_coefficient_convex.unwrap_or(DEFAULT_DRAG_CONVEX),

@@ -12,10 +12,10 @@ use rub_sweep::{
 };
 
 use crate::error::ConfigError;
-use crate::schema::SweepFile;
-use crate::validate::{
-    identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
+use crate::rules::{
+    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
 };
+use crate::schema::SweepFile;
 use crate::Case;
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -309,7 +309,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         file.record_window_s.unwrap_or(decay),
     )?;
     let steady_prediction = file.steady_prediction.unwrap_or(true);
-    let start_imperfection = crate::validate::non_negative(
+    let start_imperfection = crate::rules::non_negative(
         "sweep.start_imperfection_rad",
         file.start_imperfection_rad
             .unwrap_or(crate::dynamics::DEFAULT_START_IMPERFECTION),
@@ -327,7 +327,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             let mut phases = Vec::with_capacity(file.start_phases_deg.len());
             for (idx, phase) in file.start_phases_deg.iter().enumerate() {
                 phases.push(
-                    crate::validate::finite(&format!("sweep.start_phases_deg[{idx}]"), *phase)?
+                    crate::rules::finite(&format!("sweep.start_phases_deg[{idx}]"), *phase)?
                         .to_radians(),
                 );
             }
@@ -361,7 +361,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             }
         }
         Some("rest") => StartState::Rest {
-            perturbation: crate::validate::finite(
+            perturbation: crate::rules::finite(
                 "sweep.rest_perturbation_m",
                 file.rest_perturbation_m
                     .unwrap_or(0.5 * scales.min_clearance),
@@ -396,9 +396,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
             return Err(structural(&path, "an axis needs at least one value"));
         }
         for (idx, value) in values.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(invalid(&format!("{path}[{idx}]"), value, "must be finite"));
-            }
+            finite(&format!("{path}[{idx}]"), *value)?;
         }
         parse_path(name).map_err(|m| structural(&path, m))?;
         axes.push(ParameterAxis {

@@ -7,8 +7,8 @@
 //! their key path.
 
 use crate::error::ConfigError;
+use crate::rules::{invalid, positive, structural};
 use crate::schema::{SpinFile, SweepFile};
-use crate::validate::{invalid, positive, structural};
 use crate::Case;
 
 type Result<T> = std::result::Result<T, ConfigError>;

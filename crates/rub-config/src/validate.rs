@@ -8,172 +8,16 @@ use rub_model::{
 };
 
 use crate::error::ConfigError;
+use crate::rules::{
+    check_name, finite, identity, in_interval, integer_in, invalid, non_negative, one_of_units,
+    positive, structural, End, Shown,
+};
 use crate::schema::{
     BodyFile, ConfigFile, ContactFile, MaterialFile, ModesFile, RegionsFile, SupportFile,
 };
 use crate::{Case, ModesSettings, RegionsSettings, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION};
 
 type Result<T> = std::result::Result<T, ConfigError>;
-
-/// A value as printed in messages: numbers in shortest round-trip form (`5e-324`, not
-/// 324 digits), text cut when long ([`crate::shown`] quotes user strings).
-pub(crate) trait Shown {
-    /// The printed form.
-    fn shown(&self) -> String;
-}
-
-impl Shown for f64 {
-    fn shown(&self) -> String {
-        // `Debug` and `LowerExp` of f64 both round-trip exactly; take the shorter
-        // (`0.3`, `1e12`, `5e-324`), without a bare `.0`.
-        let plain = format!("{self:?}");
-        let plain = plain
-            .strip_suffix(".0")
-            .map(str::to_string)
-            .unwrap_or(plain);
-        let exponent = format!("{self:e}");
-        if exponent.len() < plain.len() {
-            exponent
-        } else {
-            plain
-        }
-    }
-}
-
-macro_rules! shown_as_display {
-    ($($t:ty),*) => {$(
-        impl Shown for $t {
-            fn shown(&self) -> String {
-                let text = self.to_string();
-                if text.chars().count() > 120 {
-                    let head: String = text.chars().take(120).collect();
-                    format!("{head}…")
-                } else {
-                    text
-                }
-            }
-        }
-    )*};
-}
-shown_as_display!(i64, u64, usize, u32, i32, bool, String, &str, toml::Value);
-
-impl<T: Shown> Shown for &T {
-    fn shown(&self) -> String {
-        (*self).shown()
-    }
-}
-
-/// `path = value: requirement`.
-pub(crate) fn invalid(path: &str, value: impl Shown, requirement: &str) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.to_string(),
-        value: Some(value.shown()),
-        requirement: requirement.to_string(),
-    }
-}
-
-/// `path: requirement` (keys that contradict each other, or are missing).
-pub(crate) fn structural(path: &str, requirement: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid {
-        path: path.to_string(),
-        value: None,
-        requirement: requirement.into(),
-    }
-}
-
-/// `value > 0` and finite.
-pub(crate) fn positive(path: &str, value: f64) -> Result<f64> {
-    if !value.is_finite() {
-        Err(invalid(path, value, "must be finite"))
-    } else if value <= 0.0 {
-        Err(invalid(path, value, "must be > 0"))
-    } else {
-        Ok(value)
-    }
-}
-
-/// `value >= 0` and finite.
-pub(crate) fn non_negative(path: &str, value: f64) -> Result<f64> {
-    if !value.is_finite() {
-        Err(invalid(path, value, "must be finite"))
-    } else if value < 0.0 {
-        Err(invalid(path, value, "must be >= 0"))
-    } else {
-        Ok(value)
-    }
-}
-
-/// Finite.
-pub(crate) fn finite(path: &str, value: f64) -> Result<f64> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(invalid(path, value, "must be finite"))
-    }
-}
-
-/// An integer in `[min, max]`.
-pub(crate) fn integer_in(path: &str, value: i64, min: i64, max: i64) -> Result<usize> {
-    if value < min || value > max {
-        Err(invalid(
-            path,
-            value,
-            &format!("must be an integer in [{min}, {max}]"),
-        ))
-    } else {
-        Ok(value as usize)
-    }
-}
-
-/// Exactly one of two unit spellings of one quantity, converted to SI by `to_si`.
-pub(crate) fn one_of_units(
-    section: &str,
-    first: (&str, Option<f64>, fn(f64) -> f64),
-    second: (&str, Option<f64>, fn(f64) -> f64),
-) -> Result<Option<(String, f64)>> {
-    match (first.1, second.1) {
-        (Some(_), Some(_)) => Err(structural(
-            section,
-            format!("give {} or {}, not both", first.0, second.0),
-        )),
-        (Some(value), None) => Ok(Some((format!("{section}.{}", first.0), (first.2)(value)))),
-        (None, Some(value)) => Ok(Some((format!("{section}.{}", second.0), (second.2)(value)))),
-        (None, None) => Ok(None),
-    }
-}
-
-/// Longest name accepted (case and contact names).
-pub(crate) const MAX_NAME_CHARS: usize = 64;
-
-/// A name used in files and paths: not empty, at most [`MAX_NAME_CHARS`] characters,
-/// printable (no control characters, NUL included), no `/` or `\\` (HDF5 group and path
-/// separators); a case name (`is_file_stem`) may also not start with `.`, since it
-/// names the default output file inside `rubsim-out/`.
-pub(crate) fn check_name(path: &str, value: &str, is_file_stem: bool) -> Result<()> {
-    let shown = crate::shown(value);
-    let rule = if value.trim().is_empty() {
-        Some("must not be empty".to_string())
-    } else if value.chars().count() > MAX_NAME_CHARS {
-        Some(format!("must be at most {MAX_NAME_CHARS} characters"))
-    } else if value.chars().any(|c| c.is_control()) {
-        Some("must be printable (no control characters such as NUL or newline)".to_string())
-    } else if value.contains('/') || value.contains('\\') {
-        Some("must not contain '/' or '\\' (it names an HDF5 group or a file)".to_string())
-    } else if is_file_stem && value.starts_with('.') {
-        Some("must not start with '.' (it names the output file in rubsim-out/)".to_string())
-    } else {
-        None
-    };
-    match rule {
-        Some(rule) => Err(invalid(path, shown, &rule)),
-        None => Ok(()),
-    }
-}
-
-/// The identity unit conversion (the key is in SI already).
-pub(crate) fn identity(value: f64) -> f64 {
-    value
-}
 
 fn hz_to_rad_per_s(value: f64) -> f64 {
     value * 2.0 * std::f64::consts::PI
@@ -338,7 +182,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         Some(other) => {
             return Err(invalid(
                 "units",
-                crate::shown(other),
+                crate::rules::shown(other),
                 "must be \"si\" or \"nondimensional\"",
             ))
         }
@@ -870,10 +714,7 @@ fn parse_material(material_path: &str, file: &MaterialFile) -> Result<Material> 
         (Some(shear), None) => positive(&format!("{material_path}.shear_modulus_pa"), shear)?,
         (None, Some(nu)) => {
             let nu_path = format!("{material_path}.poisson_ratio");
-            finite(&nu_path, nu)?;
-            if !(nu > -1.0 && nu < 0.5) {
-                return Err(invalid(&nu_path, nu, "must be in (-1, 0.5)"));
-            }
+            let nu = in_interval(&nu_path, nu, End::Open(-1.0), End::Open(0.5))?;
             youngs / (2.0 * (1.0 + nu))
         }
         (None, None) => {

@@ -138,41 +138,27 @@ pub enum DynamicsError {
 /// Shorthand result type of this crate.
 pub type Result<T> = std::result::Result<T, DynamicsError>;
 
-/// `Err(OutOfRange)` unless `value` is finite and strictly positive.
+impl From<rub_model::rules::OutOfRange> for DynamicsError {
+    fn from(error: rub_model::rules::OutOfRange) -> Self {
+        DynamicsError::OutOfRange {
+            name: error.name,
+            value: error.value,
+            requirement: error.requirement.to_string(),
+        }
+    }
+}
+
+/// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of [`rub_model::rules`]).
 pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(DynamicsError::OutOfRange {
-            name: name.to_string(),
-            value,
-            requirement: "must be finite and > 0".into(),
-        })
-    }
+    Ok(rub_model::rules::require_positive(name, value)?)
 }
 
-/// `Err(OutOfRange)` unless `value` is finite and non-negative.
+/// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of [`rub_model::rules`]).
 pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(DynamicsError::OutOfRange {
-            name: name.to_string(),
-            value,
-            requirement: "must be finite and >= 0".into(),
-        })
-    }
+    Ok(rub_model::rules::require_non_negative(name, value)?)
 }
 
-/// `Err(OutOfRange)` unless `value` is finite.
+/// `Err(OutOfRange)` unless `value` is finite (the rule of [`rub_model::rules`]).
 pub(crate) fn require_finite(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(DynamicsError::OutOfRange {
-            name: name.to_string(),
-            value,
-            requirement: "must be finite".into(),
-        })
-    }
+    Ok(rub_model::rules::require_finite(name, value)?)
 }

@@ -17,6 +17,7 @@ pub mod error;
 pub mod lu;
 pub mod modal;
 pub mod reduction;
+pub mod rules;
 pub mod system;
 pub mod tracking;
 

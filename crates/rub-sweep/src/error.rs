@@ -15,7 +15,7 @@ pub enum SweepError {
         name: String,
         /// Offending value.
         value: f64,
-        /// The documented range, e.g. "must be finite and > 0".
+        /// The documented range, e.g. "must be > 0".
         requirement: String,
     },
     /// A speed list or axis entry that is NaN or infinite.
@@ -128,28 +128,22 @@ pub enum SweepError {
 /// Shorthand result type of this crate.
 pub type Result<T> = std::result::Result<T, SweepError>;
 
-/// `Err(OutOfRange)` unless `value` is finite and strictly positive.
-pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SweepError::OutOfRange {
-            name: name.to_string(),
-            value,
-            requirement: "must be finite and > 0".into(),
-        })
+impl From<rub_model::rules::OutOfRange> for SweepError {
+    fn from(error: rub_model::rules::OutOfRange) -> Self {
+        SweepError::OutOfRange {
+            name: error.name,
+            value: error.value,
+            requirement: error.requirement.to_string(),
+        }
     }
 }
 
-/// `Err(OutOfRange)` unless `value` is finite and non-negative.
+/// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of [`rub_model::rules`]).
+pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
+    Ok(rub_model::rules::require_positive(name, value)?)
+}
+
+/// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of [`rub_model::rules`]).
 pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(SweepError::OutOfRange {
-            name: name.to_string(),
-            value,
-            requirement: "must be finite and >= 0".into(),
-        })
-    }
+    Ok(rub_model::rules::require_non_negative(name, value)?)
 }

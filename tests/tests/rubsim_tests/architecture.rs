@@ -11,6 +11,9 @@
 //! * only the `rubsim` crate prints (the Python package neither), every source file opens
 //!   with a module doc;
 //! * every declared dependency is used (named in the sources its kind compiles).
+//! * rub-config's modules import each other in no circle (`use crate::…`, `crate::…` and
+//!   `super::…` paths; the crate root, which declares them all, is not a node), and its
+//!   value checks (`rules.rs`) import nothing of the crate but its error type.
 //!
 //! Manifests are parsed with `toml`, so `[dependencies.x]` tables, renamed packages
 //! (`hdf5 = { package = "hdf5-metno" }`), `workspace = true` entries and
@@ -491,4 +494,165 @@ fn the_python_package_is_checked_like_a_member() {
     assert!(python
         .internal(&members, &[Kind::Normal])
         .contains("rubsim"));
+}
+
+/// The first path segment after each `prefix` (`crate::`, `super::`) in `code`, with the
+/// first segment of every item of a `prefix{a::b, c}` group.
+fn segments_after(code: &str, prefix: &str) -> Vec<String> {
+    let identifier = |text: &str| -> String {
+        text.chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut out = Vec::new();
+    for (at, _) in code.match_indices(prefix) {
+        let before = code[..at].chars().next_back();
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        let rest = code[at + prefix.len()..].trim_start();
+        if let Some(group) = rest.strip_prefix('{') {
+            // The items at the group's top level: split on commas outside inner braces.
+            let mut depth = 0usize;
+            let mut item_start = true;
+            for (i, c) in group.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => break,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => item_start = true,
+                    c if item_start && !c.is_whitespace() => {
+                        item_start = false;
+                        out.push(identifier(&group[i..]));
+                    }
+                    _ => {}
+                }
+            }
+        } else {
+            out.push(identifier(rest));
+        }
+    }
+    out
+}
+
+/// The module graph of a crate from its sources: one node per file of `src/` other than
+/// the root (`lib.rs`, `main.rs`; a `foo/mod.rs` is module `foo`), and an edge `a → b`
+/// when `a`'s code (comments stripped) names `crate::b…`, `super::b…`, or `b` inside a
+/// `crate::{…}` group. Items of the root itself (`crate::Case`) name no module.
+fn module_graph(files: &[(String, String)]) -> BTreeMap<String, BTreeSet<String>> {
+    let names: BTreeSet<&str> = files.iter().map(|(name, _)| name.as_str()).collect();
+    files
+        .iter()
+        .map(|(name, text)| {
+            let code = code_only(text);
+            let targets = segments_after(&code, "crate::")
+                .into_iter()
+                .chain(segments_after(&code, "super::"))
+                .filter(|target| target != name && names.contains(target.as_str()))
+                .collect();
+            (name.clone(), targets)
+        })
+        .collect()
+}
+
+/// A circle of the graph as its modules in order (`[a, b, a]`), if there is one.
+fn find_circle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
+    // Depth-first search; a node met again while still on the stack closes a circle.
+    fn visit<'a>(
+        node: &'a str,
+        graph: &'a BTreeMap<String, BTreeSet<String>>,
+        stack: &mut Vec<&'a str>,
+        done: &mut BTreeSet<&'a str>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = stack.iter().position(|n| *n == node) {
+            let mut circle: Vec<String> = stack[at..].iter().map(|n| n.to_string()).collect();
+            circle.push(node.to_string());
+            return Some(circle);
+        }
+        if !done.insert(node) {
+            return None;
+        }
+        stack.push(node);
+        for next in graph.get(node).into_iter().flatten() {
+            if let Some(circle) = visit(next, graph, stack, done) {
+                return Some(circle);
+            }
+        }
+        stack.pop();
+        None
+    }
+    let mut done = BTreeSet::new();
+    graph
+        .keys()
+        .find_map(|node| visit(node, graph, &mut Vec::new(), &mut done))
+}
+
+/// `(module name, text)` of every module file of a crate's `src/`.
+fn module_files(src: &Path) -> Vec<(String, String)> {
+    let mut paths = Vec::new();
+    sources(src, &mut paths);
+    paths
+        .iter()
+        .filter_map(|path| {
+            let relative = path.strip_prefix(src).ok()?.with_extension("");
+            let name = relative.to_string_lossy().replace('\\', "/");
+            let name = name.strip_suffix("/mod").unwrap_or(&name).to_string();
+            (name != "lib" && name != "main").then(|| (name, read(path)))
+        })
+        .collect()
+}
+
+#[test]
+fn rub_config_has_no_module_circles() {
+    let files = module_files(&root().join("crates/rub-config/src"));
+    let graph = module_graph(&files);
+    assert!(graph.len() >= 10, "rub-config modules: {:?}", graph.keys());
+    if let Some(circle) = find_circle(&graph) {
+        panic!(
+            "rub-config's modules import each other in a circle: {}",
+            circle.join(" → ")
+        );
+    }
+    // The value checks are a leaf: `rules` names no module but the error type it returns,
+    // and that names none.
+    let allowed: BTreeSet<String> = ["error".to_string()].into();
+    assert!(
+        graph["rules"].is_subset(&allowed),
+        "rules.rs imports {:?}; it may import only the error type",
+        graph["rules"]
+    );
+    assert!(graph["error"].is_empty(), "error.rs imports {:?}", graph["error"]);
+    // Every module but those two uses the checks, or builds on one that does.
+    assert!(graph["validate"].contains("rules") && graph["dynamics"].contains("rules"));
+}
+
+#[test]
+fn the_circle_finder_sees_circles_through_uses_groups_and_paths() {
+    let file = |name: &str, text: &str| (name.to_string(), text.to_string());
+    // A two-module circle through a `use`, and one through a group and an inline path.
+    let pair = [
+        file("a", "use crate::b::thing;"),
+        file("b", "fn f() { crate::a::g() }"),
+    ];
+    assert_eq!(
+        find_circle(&module_graph(&pair)),
+        Some(vec!["a".into(), "b".into(), "a".into()])
+    );
+    let three = [
+        file("a", "use crate::{b::x, Case};"),
+        file("b", "use super::c;"),
+        file("c", "use crate::{error::E, a::{y, z}};"),
+        file("error", ""),
+    ];
+    assert_eq!(find_circle(&module_graph(&three)).map(|c| c.len()), Some(4));
+    // No circle: a chain, root items, mentions in comments, a longer name, `self` paths.
+    let chain = [
+        file("a", "use crate::b::x; // crate::c::y\nuse crate::Case;"),
+        file("b", "use crate::c::y; fn f() { my_crate::a::g(); super::Thing; }"),
+        file("c", "mod tests { use super::*; use crate::ab::z; }"),
+    ];
+    let graph = module_graph(&chain);
+    assert_eq!(find_circle(&graph), None);
+    assert_eq!(graph["a"], ["b".to_string()].into());
+    assert!(graph["c"].is_empty());
 }

@@ -85,6 +85,27 @@ fn spin_in_rpm_and_rad_per_s_agree() {
 }
 
 #[test]
+fn the_default_case_is_the_reference_black_case_a() {
+    // configs/black-case-a.toml and rub-analytic's reference problem are one case: the
+    // same model, to the bit, and the same contact law of the simulations.
+    use rub_analytic::reference::{
+        single_contact_system, BLACK_CASE_A, BLACK_CASE_A_CONTACT_ALPHA,
+        BLACK_CASE_A_CONTACT_STIFFNESS,
+    };
+    let case = rub_config::parse_case(rub_config::DEFAULT_CASE).unwrap();
+    assert_eq!(case.system, single_contact_system(&BLACK_CASE_A).unwrap());
+    let law = case.contact_law;
+    assert_eq!(law.stiffness, Some(BLACK_CASE_A_CONTACT_STIFFNESS));
+    assert_eq!(law.exponent, 1.0);
+    assert_eq!(
+        law.damping,
+        Some(rub_dynamics::NormalDamping::FixedAlpha {
+            alpha: BLACK_CASE_A_CONTACT_ALPHA
+        })
+    );
+}
+
+#[test]
 fn black_case_a_pinned_frequency_is_sqrt_2_5() {
     let case = rub_config::parse_case(rub_config::DEFAULT_CASE).unwrap();
     let pinned = case.system.coupled().complex_form().unwrap().pinned();

@@ -3,7 +3,10 @@
 
 use std::f64::consts::PI;
 
-use rub_analytic::reference::{single_contact_system, TwoBushingRotor, BLACK_CASE_A};
+use rub_analytic::reference::{
+    single_contact_system, TwoBushingRotor, BLACK_CASE_A, BLACK_CASE_A_COMPLIANT_SPIN_WINDOW,
+    BLACK_CASE_A_CONTACT_STIFFNESS, BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS,
+};
 use rub_analytic::{
     analyse_regions, friction_precession_map, spin_map, whirl_point, whirl_scan, AnalyticError,
     ContactLaw, FrictionPrecessionMapRequest, RegionRequest, RubModel, SpinMapRequest, WhipGrid,
@@ -139,11 +142,14 @@ fn spin_map_gives_whirl_windows_and_whip_beyond() {
         },
     )
     .unwrap();
-    // 0.020698 ≤ Ω ≤ 0.030234 (physics.md §2.1, five figures), then from 2.11919/50 = 0.042384.
+    // The rigid window (physics.md §2.1, five figures: 1e-6 absolute), then a second one
+    // from the third root, 2.11919/50 = 0.042384.
+    let (low, high) = BLACK_CASE_A_SPIN_WINDOW;
     assert_eq!(map.whirl_windows.len(), 2);
-    assert!((map.whirl_windows[0].min_spin - 0.020698).abs() < 1e-6);
-    assert!((map.whirl_windows[0].max_spin - 0.030234).abs() < 1e-6);
-    // Above the window, whip at W ≈ 1.51169 with positive slip; never below its onset spin.
+    assert!((map.whirl_windows[0].min_spin - low).abs() < 1e-6);
+    assert!((map.whirl_windows[0].max_spin - high).abs() < 1e-6);
+    // Above the window, whip at the whip root W₁ with positive slip (five figures: 1e-5);
+    // never below its onset spin.
     for ((spin, w), slip) in map
         .whip_spin
         .iter()
@@ -156,7 +162,37 @@ fn spin_map_gives_whirl_windows_and_whip_beyond() {
         .whip_spin
         .iter()
         .zip(&map.whip_backward_precession)
-        .any(|(spin, w)| *spin > 0.031 && (w - 1.51169).abs() < 1e-5));
+        .any(|(spin, w)| *spin > 0.031 && (w - BLACK_CASE_A_WHIP_ROOTS[1]).abs() < 1e-5));
+}
+
+#[test]
+fn black_case_a_compliant_window_is_the_quoted_one() {
+    // The rigid band edges in W at |d| = C + N/k_c with the simulations' k_c = 400, edges
+    // by Brent to 1e-12 in W: the constant quotes the lower edge to five figures (half a
+    // unit in the last place, 5e-7) and the upper to seven (5e-8).
+    let model = case_a(ContactLaw::Linear {
+        stiffness: BLACK_CASE_A_CONTACT_STIFFNESS,
+    });
+    let scan = whirl_scan(
+        &model,
+        &WhirlRequest {
+            min_backward_precession: 0.5,
+            max_backward_precession: 2.0,
+            points: 400,
+            phases: vec![0.0],
+        },
+    )
+    .unwrap();
+    let band = scan.scan().unwrap().bands[0];
+    let (low, high) = BLACK_CASE_A_COMPLIANT_SPIN_WINDOW;
+    assert!((band.lower.spin - low).abs() <= 5e-7, "{}", band.lower.spin);
+    assert!(
+        (band.upper.spin - high).abs() <= 5e-8,
+        "{}",
+        band.upper.spin
+    );
+    // Above the rigid window: |d| > C on the whole band.
+    assert!(band.upper.spin > BLACK_CASE_A_SPIN_WINDOW.1);
 }
 
 #[test]

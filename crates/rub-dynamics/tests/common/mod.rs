@@ -6,55 +6,35 @@
 pub mod beam;
 
 use num_complex::Complex64;
+use rub_analytic::reference::{self, BLACK_CASE_A};
 use rub_dynamics::{
     circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, Method, ModelOptions,
     NormalDamping, NormalLaw, Reduction, SolverKind, SpinProfile,
 };
-use rub_model::{Body, ContactStation, Support, System};
+use rub_model::System;
 
-/// Black's reference case A (physics.md §2.1), nondimensional.
-pub const ROTOR_MASS: f64 = 1.0;
-pub const ROTOR_STIFFNESS: f64 = 1.0;
-pub const ROTOR_DAMPING: f64 = 0.02;
-pub const STATOR_MASS: f64 = 1.0;
-pub const STATOR_STIFFNESS: f64 = 4.0;
-pub const STATOR_DAMPING: f64 = 0.08;
-pub const FRICTION: f64 = 0.3;
-pub const CLEARANCE: f64 = 1.0;
-pub const RADIUS: f64 = 50.0;
+/// Black's reference case A (physics.md §2.1), nondimensional: the one definition of
+/// rub-analytic's reference problems, with its simulations' contact law.
+pub const ROTOR_MASS: f64 = BLACK_CASE_A.rotor_mass;
+pub const ROTOR_STIFFNESS: f64 = BLACK_CASE_A.rotor_stiffness;
+pub const ROTOR_DAMPING: f64 = BLACK_CASE_A.rotor_damping;
+pub const STATOR_MASS: f64 = BLACK_CASE_A.stator_mass;
+pub const STATOR_STIFFNESS: f64 = BLACK_CASE_A.stator_stiffness;
+pub const STATOR_DAMPING: f64 = BLACK_CASE_A.stator_damping;
+pub const FRICTION: f64 = BLACK_CASE_A.friction_coefficient;
+pub const CLEARANCE: f64 = BLACK_CASE_A.clearance;
+pub const RADIUS: f64 = BLACK_CASE_A.radius;
 /// `k_c = 100 · max(k_r, k_s)` (physics.md §3).
-pub const CONTACT_STIFFNESS: f64 = 400.0;
-/// Fixed `α` (s/m) of the continuous-rub damping rule: it damps the contact-normal
-/// vibration (ζ ≈ 0.05 at N ≈ 1) and does no work on a steady circular orbit (δ̇ = 0).
-pub const CONTACT_ALPHA: f64 = 1.0;
+pub const CONTACT_STIFFNESS: f64 = reference::BLACK_CASE_A_CONTACT_STIFFNESS;
+/// Fixed `α` (s/m) of the continuous-rub damping rule.
+pub const CONTACT_ALPHA: f64 = reference::BLACK_CASE_A_CONTACT_ALPHA;
 /// Whirl band edges: the positive real roots of `P(W)` (physics.md §2.1).
-pub const WHIP_ROOT: f64 = 1.51169;
-pub const LOWER_ROOT: f64 = 1.03491;
+pub const WHIP_ROOT: f64 = reference::BLACK_CASE_A_WHIP_ROOTS[1];
+pub const LOWER_ROOT: f64 = reference::BLACK_CASE_A_WHIP_ROOTS[0];
 
 /// The black-case-a system.
 pub fn black_case_a_system() -> System {
-    let mut rotor = Body::point_mass("rotor", ROTOR_MASS).unwrap();
-    rotor
-        .add_support(0.0, Support::isotropic(ROTOR_STIFFNESS, ROTOR_DAMPING))
-        .unwrap();
-    let mut stator = Body::point_mass("stator", STATOR_MASS).unwrap();
-    stator
-        .add_support(0.0, Support::isotropic(STATOR_STIFFNESS, STATOR_DAMPING))
-        .unwrap();
-    System::new(
-        rotor,
-        stator,
-        vec![],
-        vec![ContactStation {
-            name: "rub".into(),
-            rotor_station: 0.0,
-            stator_station: 0.0,
-            radius: RADIUS,
-            clearance: CLEARANCE,
-            friction_coefficient: FRICTION,
-        }],
-    )
-    .unwrap()
+    reference::single_contact_system(&BLACK_CASE_A).unwrap()
 }
 
 /// The contact law of the black-case-a runs with the given friction law.

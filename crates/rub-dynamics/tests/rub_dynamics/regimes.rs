@@ -78,7 +78,10 @@ fn rolling_orbits_near_both_window_edges_are_whirl_for_every_slip_scale() {
     // edge, so that orbit is not the same orbit (measured; the 1e-4 and 1e-3 runs roll).
     let lower = compliant_edge_spin(LOWER_ROOT);
     let upper = compliant_edge_spin(WHIP_ROOT);
-    assert!((lower - 0.020702).abs() < 1e-5 && (upper - 0.030589).abs() < 1e-5);
+    // The same edges as the receptance solver's (rub-analytic): 1e-5 of ~0.03 covers this
+    // fixed-point estimate of |d|.
+    let (low, high) = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW;
+    assert!((lower - low).abs() < 1e-5 && (upper - high).abs() < 1e-5);
     for spin in [lower * 1.02, upper * 0.98] {
         for slip_fraction in [1e-4, 1e-3, 1e-2] {
             let analysis = run_black(spin, slip_fraction);

@@ -2,7 +2,10 @@
 //! two-bushing rotor with the contact laws of their configs (`configs/*.toml`).
 #![allow(dead_code)]
 
-use rub_analytic::reference::{single_contact_system, TwoBushingRotor, BLACK_CASE_A};
+use rub_analytic::reference::{
+    single_contact_system, TwoBushingRotor, BLACK_CASE_A, BLACK_CASE_A_CONTACT_ALPHA,
+    BLACK_CASE_A_CONTACT_STIFFNESS,
+};
 use rub_dynamics::{ContactLaw, FrictionLaw, NormalDamping, NormalLaw};
 use rub_model::System;
 use rub_steady::SlipScaling;
@@ -13,7 +16,7 @@ pub fn black_case_a() -> (System, Vec<ContactLaw>, SlipScaling) {
     let system = single_contact_system(&BLACK_CASE_A).unwrap();
     (
         system,
-        vec![law(400.0, 1.0)],
+        vec![law(BLACK_CASE_A_CONTACT_STIFFNESS, BLACK_CASE_A_CONTACT_ALPHA)],
         SlipScaling::RelativeToSpin { fraction: 1e-3 },
     )
 }

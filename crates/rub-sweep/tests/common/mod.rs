@@ -21,9 +21,9 @@ pub const FRICTION: f64 = CASE.friction_coefficient;
 pub const CLEARANCE: f64 = CASE.clearance;
 pub const RADIUS: f64 = CASE.radius;
 /// `k_c = 100 · max(k_r, k_s)` (physics.md §3).
-pub const CONTACT_STIFFNESS: f64 = 400.0;
-/// Fixed `α` (s/m), as in rub-dynamics' black-case-a tests.
-pub const CONTACT_ALPHA: f64 = 1.0;
+pub const CONTACT_STIFFNESS: f64 = rub_analytic::reference::BLACK_CASE_A_CONTACT_STIFFNESS;
+/// Fixed `α` (s/m) of the continuous-rub damping rule.
+pub const CONTACT_ALPHA: f64 = rub_analytic::reference::BLACK_CASE_A_CONTACT_ALPHA;
 /// The analytic whirl spin window and whip root of physics.md §2.1.
 pub const WINDOW_LOW: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.0;
 pub const WINDOW_HIGH: f64 = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.1;

@@ -102,7 +102,7 @@ fn bad_sweep_settings_are_refused_with_their_numbers() {
     };
     assert_eq!(
         settle(-1.0, 30.0, 10.0, 1e-3).to_string(),
-        "min_settle_time = -1: must be finite and >= 0"
+        "min_settle_time = -1: must be >= 0"
     );
     assert_eq!(
         settle(40.0, 30.0, 10.0, 1e-3),
@@ -134,7 +134,7 @@ fn bad_sweep_settings_are_refused_with_their_numbers() {
     };
     assert_eq!(
         plan_error(vec![], ramp).to_string(),
-        "ramp_rate = -0.0001: must be finite and > 0"
+        "ramp_rate = -0.0001: must be > 0"
     );
     let mut record = settings();
     record.record_window = 0.0;

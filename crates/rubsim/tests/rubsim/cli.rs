@@ -175,8 +175,9 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
         String::from_utf8_lossy(&out.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
-    // physics.md §2.1 reference case A: roots of P(W) at 1.03491, 1.51169, 2.11919
-    // (given to 6 figures there, so compare to 5e-6), whirl window 0.020698–0.030234.
+    // physics.md §2.1 reference case A, as rub-analytic's reference problems quote it:
+    // the roots of P(W) (given to 6 figures, so compare to 5e-6) and the whirl window.
+    use rub_analytic::reference::{BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS};
     let roots: Vec<f64> = summary["whip"]
         .as_array()
         .unwrap()
@@ -184,12 +185,13 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
         .map(|w| w["backward_precession_rad_per_s"].as_f64().unwrap())
         .collect();
     assert_eq!(roots.len(), 3, "{roots:?}");
-    for (root, expected) in roots.iter().zip([1.03491, 1.51169, 2.11919]) {
+    for (root, expected) in roots.iter().zip(BLACK_CASE_A_WHIP_ROOTS) {
         assert!((root - expected).abs() < 5e-6, "{root} vs {expected}");
     }
     let band = &summary["whirl_bands"][0];
-    assert!((band["spin_min_rad_per_s"].as_f64().unwrap() - 0.020698).abs() < 5e-7);
-    assert!((band["spin_max_rad_per_s"].as_f64().unwrap() - 0.030234).abs() < 5e-7);
+    let (low, high) = BLACK_CASE_A_SPIN_WINDOW;
+    assert!((band["spin_min_rad_per_s"].as_f64().unwrap() - low).abs() < 5e-7);
+    assert!((band["spin_max_rad_per_s"].as_f64().unwrap() - high).abs() < 5e-7);
     check_units_with_h5py(&dir.join("r.h5"), "regions");
     for png in ["r-mu-map.png", "r-spin-map.png"] {
         assert_eq!(&std::fs::read(dir.join(png)).unwrap()[..4], b"\x89PNG");
@@ -432,7 +434,8 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         String::from_utf8_lossy(&out.stderr)
     );
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    // black-case-a's compliant whirl window (k_c = 400) ends at W₁|d(W₁)|/R = 0.030589;
+    // black-case-a's compliant whirl window (k_c = 400) ends at W₁|d(W₁)|/R (rub-analytic's
+    // `BLACK_CASE_A_COMPLIANT_SPIN_WINDOW`);
     // the stable whirl (then whip) segment ends by a Hopf point within 1 % above it
     // (rub-steady's tests derive the bound); the sweep's step is 4e-4 rad/s.
     let jump = summary["jump_up"]
@@ -442,7 +445,8 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         .map(|j| j["stable_until_rad_per_s"].as_f64().unwrap())
         .find(|s| *s < 0.035)
         .expect("a jump-up below 0.035");
-    assert!((0.030589..=0.030589 * 1.01).contains(&jump), "{summary}");
+    let edge = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW.1;
+    assert!((edge..=edge * 1.01).contains(&jump), "{summary}");
     // Rigid contact over 0.018–0.036: the lower whirl band at five spins, and the whip
     // roots W₀, W₁ (onset 0.0207, 0.0302; W₂'s 0.0424 is above the range). Rolling: the
     // closed form of crates/rub-steady/tests/rub_steady/rigid.rs, least damped −(c_r + c_s)/(2(m_r +
@@ -463,7 +467,7 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
     }
     assert!(kind("sliding").iter().all(|r| r["stable"] == false));
     // The exact friction limit (v_ε → 0, the compliant normal law): the whirl ends at the
-    // compliant analytic edge itself, 0.0305892 rad/s (rub-steady's tests: to 1e-9),
+    // compliant analytic edge itself (rub-steady's tests: to 1e-9),
     // continuously into a whip that is unstable there: a loss-of-stability jump-up.
     let levels = summary["convergence"]["levels"].as_array().unwrap();
     let names: Vec<&str> = levels
@@ -478,7 +482,7 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         .find(|v| v["what"] == "jump-up")
         .unwrap_or_else(|| panic!("no exact-limit jump-up: {summary}"));
     let spin = exact_jump["spin_min_rad_per_s"].as_f64().unwrap();
-    assert!((spin - 0.0305892).abs() <= 1e-7, "{exact_jump}");
+    assert!((spin - edge).abs() <= 1e-7, "{exact_jump}");
     assert!(dir.join("branches.png").exists());
     check_units_with_h5py(&dir.join("branches.h5"), "branches");
 }

@@ -92,10 +92,12 @@ fn branches_with_coulomb_friction_report_the_exact_limit() {
     let jump_up = summary["jump_up"].as_array().unwrap();
     assert_eq!(jump_up.len(), 1, "{summary:#}");
     // The compliant analytic whirl window of black-case-a (physics.md §2.2, |d| = C +
-    // N/k_c with k_c = 400 N/m) ends at 0.0305892 rad/s, given to 7 digits (rounding
-    // 5e-8); the exact-limit continuation locates its label change to well below that.
+    // N/k_c with k_c = 400 N/m) ends at the upper edge of rub-analytic's
+    // `BLACK_CASE_A_COMPLIANT_SPIN_WINDOW`, given to 7 digits (rounding 5e-8); the
+    // exact-limit continuation locates its label change to well below that.
+    let edge = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW.1;
     let spin = jump_up[0]["spin_rad_per_s"].as_f64().unwrap();
-    assert!((spin - 0.0305892).abs() <= 5e-8, "jump-up {spin}");
+    assert!((spin - edge).abs() <= 5e-8, "jump-up {spin}");
     let convergence = &summary["convergence"];
     assert!(
         convergence["regularisation"]

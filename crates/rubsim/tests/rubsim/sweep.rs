@@ -339,8 +339,10 @@ fn the_compliant_window_of_the_sweep_summary_is_the_one_rubsim_regions_gives() {
             "sweep {compliant:?} vs regions {expected:?}"
         );
     }
-    // And it is not the rigid window (0.020698–0.030234): compliance moves the top edge
-    // up by 1.2 % (0.030589).
-    assert!((compliant[1] - 0.030589).abs() < 1e-5, "{compliant:?}");
-    assert!((rigid[1] - 0.030234).abs() < 1e-5, "{rigid:?}");
+    // And it is not the rigid window: compliance moves the top edge up by 1.2 % (both
+    // windows as rub-analytic's reference problems quote them; 1e-5 is above their rounding).
+    let compliant_high = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW.1;
+    let rigid_high = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.1;
+    assert!((compliant[1] - compliant_high).abs() < 1e-5, "{compliant:?}");
+    assert!((rigid[1] - rigid_high).abs() < 1e-5, "{rigid:?}");
 }
