@@ -1,7 +1,8 @@
 //! Sizes that drive allocations, bounded before anything is allocated (docs/config.md,
 //! "Limits"): a size beyond its limit is refused with its key and the limit, so no
-//! input makes the process abort on an allocation. Value *ranges* are checked by
-//! [`crate::validate`]; the limits here are on how many things a file asks for.
+//! input makes the process abort on an allocation. Value *ranges* are checked where each
+//! section is validated ([`crate::validate`] and the section modules); the limits here are
+//! on how many things a file asks for.
 
 use crate::error::ConfigError;
 use crate::rules::invalid;

@@ -1,5 +1,7 @@
-//! Validation of the mirror structs into model types. Every check names the key
-//! path, the value and the allowed range, e.g.
+//! Validation of the mirror structs into model types: the bodies, couplings, contacts and
+//! the `[modes]` and `[regions]` settings here, the other sections by their own modules,
+//! in the order [`validate`] calls them. Every check names the key path, the value and
+//! the allowed range in the one wording of the crate's value checks (`rules.rs`), e.g.
 //! `rotor.disks[1].mass_kg = -2: must be > 0`.
 
 use rub_model::{

@@ -99,7 +99,7 @@ fn settled_rolling_state(spin: f64) -> Vec<f64> {
 /// Settling time of the prescribed-spin start (units).
 const SETTLE: f64 = 20.0;
 
-/// Spin inside the compliant whirl window (0.020702–0.030589).
+/// Spin inside the compliant whirl window (physics.md §2.1).
 const SPIN: f64 = 0.025;
 
 fn free_spin(friction: FrictionLaw, inertia: f64, drive: DriveTorque) -> FreeSpin {

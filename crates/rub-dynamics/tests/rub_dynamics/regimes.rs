@@ -70,7 +70,7 @@ fn run_black(spin: f64, slip_fraction: f64) -> RunAnalysis {
 
 #[test]
 fn rolling_orbits_near_both_window_edges_are_whirl_for_every_slip_scale() {
-    // The compliant window is 0.020702–0.030589 (k_c = 400); 2 % inside each edge the
+    // The compliant window (k_c = 400), computed below; 2 % inside each edge the
     // orbit uses 65 % (lower) and 70 % (upper) of the friction limit. The old test (slip
     // ratio < 1e-3) called these orbits whip at v_ε = 1e-2·ΩR (creep 7.7e-3 and 8.7e-3)
     // and, closer to the edges, at 1e-3·ΩR too. At 1.5 % inside the lower edge the

@@ -269,7 +269,7 @@ fn black_run(spin: f64, end: f64) -> (rub_dynamics::RunAnalysis, Recorder, usize
     (analysis, recorder, switches.len())
 }
 
-/// Inside the compliant window (0.020702–0.030589) black-case-a settles on the rolling
+/// Inside the compliant window (physics.md §2.1) black-case-a settles on the rolling
 /// whirl from the rigid-contact rolling start: the contact sticks, so the slip is zero on
 /// the constraint and the precession is `−ΩR/|d|`, both to the constraint drift. The drift
 /// obeys `ṡ = −κs + e(t)` (Baumgarte, `κ = ΩR/C`), `e` DP5's local error at rtol 1e-8, so
