@@ -73,7 +73,8 @@ fn whirl_traced_in_mu_ends_where_friction_no_longer_holds_the_rolling_orbit() {
     let far_side = branch.points.first().unwrap();
     assert_eq!(far_side.solution.regime(), SolutionRegime::Whip);
     assert!(
-        (far_side.solution.precession + 1.0349).abs() < 0.01,
+        (far_side.solution.precession + rub_analytic::reference::BLACK_CASE_A_WHIP_ROOTS[0]).abs()
+            < 0.01,
         "{}",
         far_side.solution.precession
     );
