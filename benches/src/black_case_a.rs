@@ -4,12 +4,12 @@
 //! rigid-contact rolling orbit.
 
 use num_complex::Complex64;
+use rub_analytic::reference::{self, BLACK_CASE_A};
 use rub_dynamics::{
     circular_orbit_state, simulate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions,
     Method, ModelOptions, NormalDamping, NormalLaw, NullObserver, Reduction, SimulationSettings,
     SpinProfile,
 };
-use rub_analytic::reference::{self, BLACK_CASE_A};
 
 /// Contact radius `R` (the slip speed is `ΩR`).
 pub const RADIUS: f64 = BLACK_CASE_A.radius;

@@ -621,7 +621,11 @@ fn rub_config_has_no_module_circles() {
         "rules.rs imports {:?}; it may import only the error type",
         graph["rules"]
     );
-    assert!(graph["error"].is_empty(), "error.rs imports {:?}", graph["error"]);
+    assert!(
+        graph["error"].is_empty(),
+        "error.rs imports {:?}",
+        graph["error"]
+    );
     // Every module but those two uses the checks, or builds on one that does.
     assert!(graph["validate"].contains("rules") && graph["dynamics"].contains("rules"));
 }
@@ -648,7 +652,10 @@ fn the_circle_finder_sees_circles_through_uses_groups_and_paths() {
     // No circle: a chain, root items, mentions in comments, a longer name, `self` paths.
     let chain = [
         file("a", "use crate::b::x; // crate::c::y\nuse crate::Case;"),
-        file("b", "use crate::c::y; fn f() { my_crate::a::g(); super::Thing; }"),
+        file(
+            "b",
+            "use crate::c::y; fn f() { my_crate::a::g(); super::Thing; }",
+        ),
         file("c", "mod tests { use super::*; use crate::ab::z; }"),
     ];
     let graph = module_graph(&chain);

@@ -16,7 +16,10 @@ pub fn black_case_a() -> (System, Vec<ContactLaw>, SlipScaling) {
     let system = single_contact_system(&BLACK_CASE_A).unwrap();
     (
         system,
-        vec![law(BLACK_CASE_A_CONTACT_STIFFNESS, BLACK_CASE_A_CONTACT_ALPHA)],
+        vec![law(
+            BLACK_CASE_A_CONTACT_STIFFNESS,
+            BLACK_CASE_A_CONTACT_ALPHA,
+        )],
         SlipScaling::RelativeToSpin { fraction: 1e-3 },
     )
 }

@@ -343,6 +343,9 @@ fn the_compliant_window_of_the_sweep_summary_is_the_one_rubsim_regions_gives() {
     // windows as rub-analytic's reference problems quote them; 1e-5 is above their rounding).
     let compliant_high = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW.1;
     let rigid_high = rub_analytic::reference::BLACK_CASE_A_SPIN_WINDOW.1;
-    assert!((compliant[1] - compliant_high).abs() < 1e-5, "{compliant:?}");
+    assert!(
+        (compliant[1] - compliant_high).abs() < 1e-5,
+        "{compliant:?}"
+    );
     assert!((rigid[1] - rigid_high).abs() < 1e-5, "{rigid:?}");
 }
