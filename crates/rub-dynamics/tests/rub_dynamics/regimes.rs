@@ -70,7 +70,7 @@ fn run_black(spin: f64, slip_fraction: f64) -> RunAnalysis {
 
 #[test]
 fn rolling_orbits_near_both_window_edges_are_whirl_for_every_slip_scale() {
-    // The compliant window is 0.020702–0.030589 (k_c = 400); 2 % inside each edge the
+    // The compliant window (k_c = 400), computed below; 2 % inside each edge the
     // orbit uses 65 % (lower) and 70 % (upper) of the friction limit. The old test (slip
     // ratio < 1e-3) called these orbits whip at v_ε = 1e-2·ΩR (creep 7.7e-3 and 8.7e-3)
     // and, closer to the edges, at 1e-3·ΩR too. At 1.5 % inside the lower edge the
@@ -78,7 +78,10 @@ fn rolling_orbits_near_both_window_edges_are_whirl_for_every_slip_scale() {
     // edge, so that orbit is not the same orbit (measured; the 1e-4 and 1e-3 runs roll).
     let lower = compliant_edge_spin(LOWER_ROOT);
     let upper = compliant_edge_spin(WHIP_ROOT);
-    assert!((lower - 0.020702).abs() < 1e-5 && (upper - 0.030589).abs() < 1e-5);
+    // The same edges as the receptance solver's (rub-analytic): 1e-5 of ~0.03 covers this
+    // fixed-point estimate of |d|.
+    let (low, high) = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW;
+    assert!((lower - low).abs() < 1e-5 && (upper - high).abs() < 1e-5);
     for spin in [lower * 1.02, upper * 0.98] {
         for slip_fraction in [1e-4, 1e-3, 1e-2] {
             let analysis = run_black(spin, slip_fraction);
