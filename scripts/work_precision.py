@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Work-precision diagram of the integrators on the flexible rotor/casing and black-case-a.
 
-Every method (dopri5 = "explicit", rodas4, bdf, generalized-alpha) at every relative
+Every method (dopri5 = "explicit", rodas4, bdf, radau5, generalized-alpha) at every relative
 tolerance of a ladder, on
 
 * configs/study/flex.toml, full model and its static-corrected reduction (the config's
@@ -26,7 +26,7 @@ Usage (from the repository root, with a release build):
   python3 scripts/work_precision.py [--rubsim target/release/rubsim]
       [--figure docs/figures/work-precision.png] [--json /tmp/work-precision.json]
       [--flex-duration 0.04] [--black-duration 200] [--spins 5,7,10]
-      [--models full,reduced] [--methods explicit,rodas4,bdf,generalized-alpha]
+      [--models full,reduced] [--methods explicit,rodas4,bdf,radau5,generalized-alpha]
       [--rtols 1e-4,1e-5,1e-6,1e-7] [--black-rtols 1e-5,1e-6,1e-7,1e-8] [--skip-black]
       [--budget-min 20]
 Needs numpy, h5py and matplotlib. Exit status 0, or 2 on a usage error; a run that fails
@@ -49,9 +49,9 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-SHORT = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf",
+SHORT = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "radau5": "radau5",
          "generalized-alpha": "gen-α"}
-MARKERS = {"explicit": "o", "rodas4": "s", "bdf": "^", "generalized-alpha": "D"}
+MARKERS = {"explicit": "o", "rodas4": "s", "bdf": "^", "radau5": "v", "generalized-alpha": "D"}
 
 
 def substitute(text, pattern, replacement, what):
@@ -138,7 +138,7 @@ def main():
     parser.add_argument("--black-duration", type=float, default=200.0)
     parser.add_argument("--spins", default="5,7,10")
     parser.add_argument("--models", default="full,reduced")
-    parser.add_argument("--methods", default="explicit,rodas4,bdf,generalized-alpha")
+    parser.add_argument("--methods", default="explicit,rodas4,bdf,radau5,generalized-alpha")
     parser.add_argument("--rtols", default="1e-4,1e-5,1e-6,1e-7")
     parser.add_argument("--black-rtols", default="1e-5,1e-6,1e-7,1e-8")
     parser.add_argument("--skip-black", action="store_true")
@@ -269,8 +269,8 @@ def table(cases, records, methods, args, wall):
           f"--flex-duration {args.flex_duration} --black-duration {args.black_duration} "
           f"--rtols {args.rtols} --black-rtols {args.black_rtols} --budget-min "
           f"{args.budget_min}`; wall time {wall / 60:.1f} min.\n")
-    print("| case | method | rtol | CPU-s/s | steps | LU/step | ΔN/N | Δω/ω |")
-    print("|---|---|--:|--:|--:|--:|--:|--:|")
+    print("| case | method | rtol | CPU-s/s | steps | RHS/step | LU/step | ΔN/N | Δω/ω |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|")
     for case in cases:
         for method in methods:
             for record in records:
@@ -278,10 +278,12 @@ def table(cases, records, methods, args, wall):
                     continue
                 if "error" in record:
                     print(f"| {case['name']} | {SHORT[method]} | {record['rtol']:.0e} | "
-                          f"failed: {record['error']} | | | | |")
+                          f"failed: {record['error']} | | | | | |")
                     continue
                 print(f"| {case['name']} | {SHORT[method]} | {record['rtol']:.0e} | "
-                      f"{record['work']:.3g} | {record['steps']} | {record['lu_fraction']:.2f} | "
+                      f"{record['work']:.3g} | {record['steps']} | "
+                      f"{record['rhs_calls'] / max(record['steps'], 1):.1f} | "
+                      f"{record['lu_fraction']:.2f} | "
                       f"{record['error_normal']:.1e} | {record['error_precession']:.1e} |")
 
 

@@ -543,11 +543,13 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         Some("bdf") => Method::Bdf,
         // Second-order implicit with the contacts by the Woodbury identity.
         Some("generalized-alpha") => Method::GeneralizedAlpha,
+        // Radau IIA order 5: L-stable at high order (lightly damped modes).
+        Some("radau5") => Method::Radau,
         Some(other) => {
             return Err(invalid(
                 &format!("{section}.method"),
                 format!("\"{other}\""),
-                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\", \"generalized-alpha\"",
+                "must be one of \"automatic\", \"explicit\", \"implicit\" (= \"rodas4\"), \"bdf\", \"radau5\", \"generalized-alpha\"",
             ))
         }
     };

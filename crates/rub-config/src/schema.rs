@@ -499,7 +499,7 @@ pub struct SimulateFile {
     /// contacts 2.. start rotated by ε ("rolling") or displaced by (1 + ε) times ("rest").
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start_imperfection_rad: Option<f64>,
-    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf",
+    /// "automatic" (default), "explicit", "implicit" (= "rodas4"), "bdf", "radau5",
     /// "generalized-alpha".
     #[serde(skip_serializing_if = "Option::is_none")]
     pub method: Option<String>,

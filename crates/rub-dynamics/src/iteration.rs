@@ -16,12 +16,19 @@
 //! flexible rotor/casing the factorisation is ≈ 3× and the Jacobian 10× cheaper than on
 //! the dense Schur complement, and the Jacobian is written straight into the band.
 //!
+//! RADAU5 ([`crate::radau`]) also factors the same matrix at a complex coefficient `c`
+//! ([`IterationMatrix::enable_complex`], [`IterationMatrix::factor_complex`]): the same
+//! three forms in complex arithmetic (the complex banded `S_M` is a
+//! `BandMatrix<Complex64>`), one complex LU of order `n` rather than a real one of order
+//! `2n` on `[[Re, −Im], [Im, Re]]`, about half the operations for the same band.
+//!
 //! Also the linearisation the implicit methods share: `J` (analytic or differenced) and
 //! `∂f/∂t` ([`linearise`], [`jacobian`]).
 //!
 //! [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
 //! [`OdeSystem::mass_band`]: crate::ode::OdeSystem::mass_band
 
+use num_complex::Complex64;
 use rub_model::band::BandMatrix;
 use rub_model::lu;
 
@@ -74,6 +81,22 @@ pub(crate) struct IterationMatrix {
     matrix: Vec<f64>,
     pivots: Vec<usize>,
     banded: Option<Box<Banded>>,
+    /// The complex companion ([`IterationMatrix::enable_complex`]); `None` if not enabled.
+    complex: Option<Box<ComplexFactors>>,
+}
+
+/// LU factors of `I − cJ` at a complex `c`, in the form of the real matrix beside it.
+struct ComplexFactors {
+    coefficient: Complex64,
+    /// Dense: `n × n` (Schur complement) or full; empty when banded.
+    matrix: Vec<Complex64>,
+    pivots: Vec<usize>,
+    /// Banded: LU of `M − c ∂F/∂q̇ − c² ∂F/∂q`.
+    band: Option<BandMatrix<Complex64>>,
+    /// Scratch of the solve: a complex vector and two real ones (`n` or the full size).
+    vector: Vec<Complex64>,
+    real: Vec<f64>,
+    imaginary: Vec<f64>,
 }
 
 impl IterationMatrix {
@@ -92,6 +115,7 @@ impl IterationMatrix {
             matrix: vec![0.0; size * size],
             pivots: vec![0; size],
             banded: None,
+            complex: None,
         }
     }
 
@@ -127,6 +151,7 @@ impl IterationMatrix {
                         second: vec![0.0; n],
                         product: vec![0.0; n],
                     })),
+                    complex: None,
                 }
             }
             _ => Self::new(dimension, half),
@@ -270,6 +295,204 @@ impl IterationMatrix {
         }
         for (first, second) in first.iter_mut().zip(second.iter()) {
             *first += coefficient * second;
+        }
+    }
+
+    /// Allocates the complex companion of this matrix, for
+    /// [`IterationMatrix::factor_complex`] and [`IterationMatrix::solve_complex`].
+    pub(crate) fn enable_complex(&mut self) {
+        const ZERO: Complex64 = Complex64::new(0.0, 0.0);
+        let size = self.half.unwrap_or(self.dimension);
+        let band = self
+            .banded
+            .as_ref()
+            .map(|b| BandMatrix::<Complex64>::zeros(size, b.mass.lower(), b.mass.upper()));
+        let dense = if band.is_some() { 0 } else { size * size };
+        self.complex = Some(Box::new(ComplexFactors {
+            coefficient: ZERO,
+            matrix: vec![ZERO; dense],
+            pivots: vec![0; size],
+            band,
+            vector: vec![ZERO; size],
+            real: vec![0.0; size],
+            imaginary: vec![0.0; size],
+        }));
+    }
+
+    /// [`IterationMatrix::factor_complex`] for an attempt of `solver` at `(time, step)`,
+    /// counted as one factorisation.
+    pub(crate) fn factor_complex_for_step(
+        &mut self,
+        jacobian: &[f64],
+        coefficient: Complex64,
+        (solver, time, step): (SolverKind, f64, f64),
+        stats: &mut StepStats,
+    ) -> Result<()> {
+        stats.factorisations += 1;
+        if self.factor_complex(jacobian, coefficient) {
+            Ok(())
+        } else {
+            Err(DynamicsError::SingularIterationMatrix {
+                solver: solver.name(),
+                time,
+                step,
+            })
+        }
+    }
+
+    /// Factorises `I − cJ` at a complex `c` (after [`IterationMatrix::enable_complex`];
+    /// `false` if singular or not enabled), in the form of the real matrix. The
+    /// second-order solve reads `A` from the last real [`IterationMatrix::factor`], which
+    /// must have been given the same `jacobian`.
+    pub(crate) fn factor_complex(&mut self, jacobian: &[f64], coefficient: Complex64) -> bool {
+        let dimension = self.dimension;
+        let Some(complex) = self.complex.as_mut() else {
+            return false;
+        };
+        complex.coefficient = coefficient;
+        let one = Complex64::new(1.0, 0.0);
+        if let (Some(banded), Some(band)) = (self.banded.as_ref(), complex.band.as_mut()) {
+            band.set_complex_combination(
+                (one, &banded.mass),
+                (-coefficient, &banded.damping),
+                (-coefficient * coefficient, &banded.stiffness),
+            );
+            return band.factor().is_ok();
+        }
+        match self.half {
+            Some(n) => {
+                let square = coefficient * coefficient;
+                for row in 0..n {
+                    let jacobian_row = &jacobian[(n + row) * dimension..(n + row + 1) * dimension];
+                    let (a, b) = jacobian_row.split_at(n);
+                    let matrix = &mut complex.matrix[row * n..(row + 1) * n];
+                    for col in 0..n {
+                        matrix[col] = -coefficient * b[col] - square * a[col];
+                    }
+                    matrix[row] += one;
+                }
+                lu::factor(&mut complex.matrix, n, &mut complex.pivots).is_ok()
+            }
+            None => {
+                for (entry, jac) in complex.matrix.iter_mut().zip(jacobian) {
+                    *entry = -coefficient * jac;
+                }
+                for i in 0..dimension {
+                    complex.matrix[i * dimension + i] += one;
+                }
+                lu::factor(&mut complex.matrix, dimension, &mut complex.pivots).is_ok()
+            }
+        }
+    }
+
+    /// Overwrites `(re, im)` with `(I − cJ)⁻¹ (re + i·im)` at the `c` of the last
+    /// [`IterationMatrix::factor_complex`] (unchanged if the companion is not enabled).
+    pub(crate) fn solve_complex(&mut self, re: &mut [f64], im: &mut [f64]) {
+        let Some(complex) = self.complex.as_mut() else {
+            return;
+        };
+        let coefficient = complex.coefficient;
+        if let Some(banded) = self.banded.as_mut() {
+            Self::solve_banded_complex(banded, complex, re, im);
+            return;
+        }
+        let ComplexFactors {
+            matrix,
+            pivots,
+            vector,
+            ..
+        } = &mut **complex;
+        match self.half {
+            Some(n) => {
+                let (re_first, re_second) = re[..2 * n].split_at_mut(n);
+                let (im_first, im_second) = im[..2 * n].split_at_mut(n);
+                let lower_left = &self.lower_left[..n * n];
+                for row in 0..n {
+                    let a = &lower_left[row * n..(row + 1) * n];
+                    let (mut sum_re, mut sum_im) = (0.0, 0.0);
+                    for col in 0..n {
+                        sum_re += a[col] * re_first[col];
+                        sum_im += a[col] * im_first[col];
+                    }
+                    vector[row] = Complex64::new(re_second[row], im_second[row])
+                        + coefficient * Complex64::new(sum_re, sum_im);
+                }
+                lu::solve(matrix, n, pivots, vector);
+                for row in 0..n {
+                    let second = vector[row];
+                    let first = coefficient * second;
+                    re_second[row] = second.re;
+                    im_second[row] = second.im;
+                    re_first[row] += first.re;
+                    im_first[row] += first.im;
+                }
+            }
+            None => {
+                let dimension = self.dimension;
+                for ((value, re), im) in vector.iter_mut().zip(&*re).zip(&*im) {
+                    *value = Complex64::new(*re, *im);
+                }
+                lu::solve(matrix, dimension, pivots, vector);
+                for ((value, re), im) in vector.iter().zip(re.iter_mut()).zip(im.iter_mut()) {
+                    *re = value.re;
+                    *im = value.im;
+                }
+            }
+        }
+    }
+
+    /// The complex counterpart of [`IterationMatrix::solve_banded`]:
+    /// `x₂ = S_M⁻¹ (M r₂ + c ∂F/∂q r₁)`, `x₁ = r₁ + c x₂`, in the band order.
+    fn solve_banded_complex(
+        banded: &mut Banded,
+        complex: &mut ComplexFactors,
+        re: &mut [f64],
+        im: &mut [f64],
+    ) {
+        let n = banded.order.len();
+        let coefficient = complex.coefficient;
+        let (re_first, re_second) = re[..2 * n].split_at_mut(n);
+        let (im_first, im_second) = im[..2 * n].split_at_mut(n);
+        // M r₂, part by part.
+        for (new, &old) in banded.order.iter().enumerate() {
+            banded.first[new] = re_second[old];
+            banded.second[new] = im_second[old];
+        }
+        banded.mass.multiply(&banded.first, &mut complex.real);
+        banded.mass.multiply(&banded.second, &mut complex.imaginary);
+        for ((value, re), im) in complex
+            .vector
+            .iter_mut()
+            .zip(&complex.real)
+            .zip(&complex.imaginary)
+        {
+            *value = Complex64::new(*re, *im);
+        }
+        // + c ∂F/∂q r₁.
+        for (new, &old) in banded.order.iter().enumerate() {
+            banded.first[new] = re_first[old];
+            banded.second[new] = im_first[old];
+        }
+        banded.stiffness.multiply(&banded.first, &mut complex.real);
+        banded.stiffness.multiply(&banded.second, &mut complex.imaginary);
+        for ((value, re), im) in complex
+            .vector
+            .iter_mut()
+            .zip(&complex.real)
+            .zip(&complex.imaginary)
+        {
+            *value += coefficient * Complex64::new(*re, *im);
+        }
+        if let Some(band) = complex.band.as_ref() {
+            band.solve(&mut complex.vector);
+        }
+        for (new, &old) in banded.order.iter().enumerate() {
+            let second = complex.vector[new];
+            let first = coefficient * second;
+            re_second[old] = second.re;
+            im_second[old] = second.im;
+            re_first[old] += first.re;
+            im_first[old] += first.im;
         }
     }
 
@@ -573,6 +796,65 @@ mod tests {
         let scale = x_dense.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         for (a, b) in x_banded.iter().zip(&x_dense) {
             assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
+        }
+    }
+
+    /// The complex companion inverts `I − cJ` at a complex `c` in each of its three forms:
+    /// the full and the second-order dense solves leave a residual below 1e-12 relative
+    /// (backward-stable LUs of well-conditioned matrices, `|c|` such that `|c|²‖A‖ ≈ 0.3`),
+    /// and the banded mass form agrees with the dense Schur complement to 1e-12.
+    #[test]
+    fn the_complex_solves_invert_the_complex_shifted_matrix() {
+        use crate::ode::{OdeSystem, StepStats};
+        use num_complex::Complex64;
+        let coefficient = Complex64::new(2.0e-3, -1.5e-3);
+        let residual = |jacobian: &[f64], dimension: usize, x: &[Complex64], r: &[Complex64]| {
+            let scale = x.iter().fold(0.0_f64, |m, v| m.max(v.norm()));
+            (0..dimension)
+                .map(|row| {
+                    let mut product = x[row];
+                    for col in 0..dimension {
+                        product -= coefficient * jacobian[row * dimension + col] * x[col];
+                    }
+                    (product - r[row]).norm() / scale
+                })
+                .fold(0.0, f64::max)
+        };
+        let n = 9;
+        let dimension = 2 * n;
+        let mut chain = Chain::new(n);
+        let mut jacobian = vec![0.0; dimension * dimension];
+        assert!(chain.jacobian(0.0, &[0.0; 18], &mut jacobian));
+        let rhs: Vec<Complex64> = (0..dimension)
+            .map(|i| Complex64::new((i as f64 * 0.9).cos(), (i as f64 * 0.4).sin()))
+            .collect();
+        let solve = |matrix: &mut IterationMatrix| {
+            let mut re: Vec<f64> = rhs.iter().map(|v| v.re).collect();
+            let mut im: Vec<f64> = rhs.iter().map(|v| v.im).collect();
+            matrix.solve_complex(&mut re, &mut im);
+            re.iter()
+                .zip(&im)
+                .map(|(re, im)| Complex64::new(*re, *im))
+                .collect::<Vec<_>>()
+        };
+        let mut full = IterationMatrix::new(dimension, None);
+        let mut schur = IterationMatrix::new(dimension, Some(n));
+        let mut banded = IterationMatrix::for_system(&chain);
+        let mut stats = StepStats::default();
+        banded.load_banded(&mut chain, 0.0, &[0.0; 18], &mut stats);
+        for matrix in [&mut full, &mut schur, &mut banded] {
+            matrix.enable_complex();
+            assert!(matrix.factor(&jacobian, coefficient.re));
+            assert!(matrix.factor_complex(&jacobian, coefficient));
+        }
+        let x_full = solve(&mut full);
+        let x_schur = solve(&mut schur);
+        let x_banded = solve(&mut banded);
+        assert!(residual(&jacobian, dimension, &x_full, &rhs) < 1e-12);
+        assert!(residual(&jacobian, dimension, &x_schur, &rhs) < 1e-12);
+        let scale = x_schur.iter().fold(0.0_f64, |m, v| m.max(v.norm()));
+        for (a, b) in x_banded.iter().zip(&x_schur) {
+            assert!((a - b).norm() <= 1e-12 * scale, "{a} vs {b}");
         }
     }
 

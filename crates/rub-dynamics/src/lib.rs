@@ -1,6 +1,6 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
 //! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! RODAS4, variable-order BDF and generalised-α integrators with located contact events, the
+//! RODAS4, variable-order BDF, Radau IIA (order 5) and generalised-α integrators with located contact events, the
 //! event-driven stick–slip integrator for set-valued Coulomb friction, observers, and the signal
 //! analysis that names the motion (physics.md §4).
 //!
@@ -21,6 +21,7 @@ mod iteration;
 pub mod model;
 pub mod observer;
 pub mod ode;
+mod radau;
 mod rodas;
 pub mod simulate;
 pub mod spin;

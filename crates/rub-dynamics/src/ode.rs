@@ -1,7 +1,8 @@
 //! The generic ODE layer: the [`OdeSystem`] trait every integrator drives, the
 //! integrator options and statistics, and the one driver loop ([`integrate`]) shared by
 //! the explicit Dormand–Prince 5(4), the linearly implicit RODAS4, the variable-order
-//! BDF and the generalised-α method for second-order systems.
+//! BDF, the Radau IIA method of order 5 and the generalised-α method for second-order
+//! systems.
 //!
 //! The driver owns step-size control, event location and uniform output sampling:
 //! * **Events** (`g_k(t, y)` changing sign, e.g. contact onset `|d| − C = 0`) are located by
@@ -20,6 +21,7 @@ use crate::dopri::DormandPrince;
 use crate::error::{DynamicsError, Result};
 use crate::generalized_alpha::GeneralizedAlpha;
 use crate::iteration::IterationMatrix;
+use crate::radau::Radau;
 use crate::rodas::Rodas4;
 
 /// The banded mass form `M q̈ = F(t, q, q̇)` of a mechanical system
@@ -180,6 +182,11 @@ pub enum Method {
     /// Woodbury identity, adaptive steps from the Zienkiewicz–Xie displacement error
     /// estimate (`generalized_alpha.rs`, docs/dynamics.md).
     GeneralizedAlpha,
+    /// Radau IIA of order 5 (Hairer–Wanner's RADAU5, `radau.rs`): three-stage implicit
+    /// Runge–Kutta, L-stable, so lightly damped modes far above `1/h` stay damped at any
+    /// step (where BDF of order 5 is unstable for `h·ω ∈ [0.72, 9.4]`); simplified Newton on
+    /// one real and one complex linear system with the system's Jacobian, kept across steps.
+    Radau,
 }
 
 /// The integrator that actually ran.
@@ -193,16 +200,20 @@ pub enum SolverKind {
     Bdf,
     /// Generalised-α.
     GeneralizedAlpha,
+    /// Radau IIA order 5.
+    Radau,
 }
 
 impl SolverKind {
-    /// Short name for messages and output ("dopri5", "rodas4", "bdf", "generalized-alpha").
+    /// Short name for messages and output ("dopri5", "rodas4", "bdf", "generalized-alpha",
+    /// "radau5").
     pub fn name(&self) -> &'static str {
         match self {
             SolverKind::DormandPrince => "dopri5",
             SolverKind::Rodas => "rodas4",
             SolverKind::Bdf => "bdf",
             SolverKind::GeneralizedAlpha => "generalized-alpha",
+            SolverKind::Radau => "radau5",
         }
     }
 }
@@ -220,9 +231,10 @@ pub struct StepStats {
     pub rhs_calls: usize,
     /// Jacobian evaluations.
     pub jacobian_calls: usize,
-    /// LU factorisations.
+    /// LU factorisations (RADAU5 counts its real and its complex LU as one each).
     pub factorisations: usize,
-    /// Newton iterations (BDF and generalised-α; each one right-hand side and one solve).
+    /// Newton iterations (BDF and generalised-α: each one right-hand side and one solve;
+    /// RADAU5: each three right-hand sides, one real and one complex solve).
     pub newton_iterations: usize,
     /// Events located.
     pub events: usize,
@@ -550,11 +562,16 @@ pub fn error_shares<S: OdeSystem>(
             let mut stepper = GeneralizedAlpha::new(system, radius, options.relative_tolerance)?;
             driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
         }
+        Method::Radau => {
+            let matrix = IterationMatrix::for_system(system);
+            let mut stepper = Radau::new(dimension, matrix, options.relative_tolerance);
+            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
+        }
         _ => {
             return Err(DynamicsError::OutOfRange {
                 name: "method".into(),
                 value: f64::NAN,
-                requirement: "error_shares keeps the error ratios of bdf and \
+                requirement: "error_shares keeps the error ratios of bdf, radau5 and \
                               generalized-alpha only"
                     .into(),
             })
@@ -650,6 +667,22 @@ fn integrate_with<S: OdeSystem, K: StepSink>(
             recovery.finish(
                 first,
                 SolverKind::GeneralizedAlpha,
+                &mut driver,
+                system,
+                sink,
+                &mut stats,
+            )?
+        }
+        Method::Radau => {
+            let mut stepper = Radau::new(
+                initial_state.len(),
+                IterationMatrix::for_system(system),
+                options.relative_tolerance,
+            );
+            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+            recovery.finish(
+                first,
+                SolverKind::Radau,
                 &mut driver,
                 system,
                 sink,
@@ -985,6 +1018,11 @@ pub fn fallbacks(kind: SolverKind) -> &'static [SolverKind] {
             SolverKind::Rodas,
             SolverKind::DormandPrince,
         ],
+        SolverKind::Radau => &[
+            SolverKind::Bdf,
+            SolverKind::Rodas,
+            SolverKind::DormandPrince,
+        ],
     }
 }
 
@@ -1112,6 +1150,11 @@ impl Recovery {
             SolverKind::GeneralizedAlpha => {
                 let radius = self.options.spectral_radius;
                 let mut stepper = GeneralizedAlpha::new(system, radius, tolerance)?;
+                driver.run(system, &mut stepper, sink, stats, false)?;
+            }
+            SolverKind::Radau => {
+                let matrix = IterationMatrix::for_system(system);
+                let mut stepper = Radau::new(dimension, matrix, tolerance);
                 driver.run(system, &mut stepper, sink, stats, false)?;
             }
         }

@@ -2,7 +2,7 @@
 //! counts the heap allocations of the integrating thread, and a sink reads the count at
 //! every output sample. After a warm-up (the first samples: workspaces sized, histories
 //! filled, the first Jacobians and factorisations done), the count must not move between
-//! samples, for DP5, RODAS4, BDF and generalised-α, on black-case-a (dense iteration
+//! samples, for DP5, RODAS4, BDF, RADAU5 and generalised-α, on black-case-a (dense iteration
 //! matrix, in whirl and in whip) and on the pressed, rubbing beam of `banded_beam.rs`
 //! (banded iteration matrix, 56 coordinates).
 //!
@@ -82,10 +82,11 @@ fn allocations_after_warm_up<S: OdeSystem>(
     )
 }
 
-const METHODS: [Method; 4] = [
+const METHODS: [Method; 5] = [
     Method::DormandPrince,
     Method::Rodas,
     Method::Bdf,
+    Method::Radau,
     Method::GeneralizedAlpha,
 ];
 

@@ -16,31 +16,67 @@
 //! upper)`, `h = 2·lower + upper + 1`, for `j − lower − upper ≤ i ≤ j + lower`. Nothing
 //! allocates after [`BandMatrix::new`]. Tested against the dense LU on random banded
 //! matrices (`tests/rub_model/band.rs`). No IO.
+//!
+//! The entries are real by default; `BandMatrix<Complex64>` is the complex band of the same
+//! shape, formed from real bands by [`BandMatrix::set_complex_combination`] and factored and
+//! solved by the same code (the pivot rule of [`crate::lu::LuScalar`]: `|re| + |im|`), for
+//! the complex-shifted systems `M − c D − c² K` (complex `c`) of an implicit Runge–Kutta
+//! method.
 
-use crate::lu::ZeroPivot;
+use num_complex::Complex64;
+
+use crate::lu::{LuScalar, ZeroPivot};
 
 /// An `n × n` band matrix and, after [`BandMatrix::factor`], its LU factors.
 #[derive(Debug, Clone, PartialEq)]
-pub struct BandMatrix {
+pub struct BandMatrix<T = f64> {
     n: usize,
     lower: usize,
     upper: usize,
     /// `h = 2·lower + upper + 1` entries per column.
     height: usize,
-    data: Vec<f64>,
+    data: Vec<T>,
     pivots: Vec<usize>,
 }
 
 impl BandMatrix {
-    /// The zero `n × n` matrix with `lower` sub-diagonals and `upper` super-diagonals.
+    /// The zero real `n × n` matrix with `lower` sub-diagonals and `upper` super-diagonals.
     pub fn new(n: usize, lower: usize, upper: usize) -> Self {
+        Self::zeros(n, lower, upper)
+    }
+}
+
+impl BandMatrix<Complex64> {
+    /// `self = a·x + b·y + c·z` entry by entry, with complex coefficients on real matrices
+    /// of this shape.
+    pub fn set_complex_combination(
+        &mut self,
+        (a, x): (Complex64, &BandMatrix),
+        (b, y): (Complex64, &BandMatrix),
+        (c, z): (Complex64, &BandMatrix),
+    ) {
+        assert!(
+            [x, y, z]
+                .iter()
+                .all(|m| (m.n, m.lower, m.upper) == (self.n, self.lower, self.upper)),
+            "band shapes differ"
+        );
+        for (((out, x), y), z) in self.data.iter_mut().zip(&x.data).zip(&y.data).zip(&z.data) {
+            *out = a * x + b * y + c * z;
+        }
+    }
+}
+
+impl<T: LuScalar> BandMatrix<T> {
+    /// The zero `n × n` matrix with `lower` sub-diagonals and `upper` super-diagonals.
+    pub fn zeros(n: usize, lower: usize, upper: usize) -> Self {
         let height = 2 * lower + upper + 1;
         Self {
             n,
             lower,
             upper,
             height,
-            data: vec![0.0; n * height],
+            data: vec![T::ZERO; n * height],
             pivots: vec![0; n],
         }
     }
@@ -71,6 +107,104 @@ impl BandMatrix {
         col * self.height + (row + self.lower + self.upper - col)
     }
 
+    /// Factorises in place, `P A = L U` (row interchanges applied step by step, as LINPACK's
+    /// `dgbfa`): unit `L` below the diagonal, `U` with up to `lower + upper` super-diagonals.
+    pub fn factor(&mut self) -> Result<(), ZeroPivot> {
+        let n = self.n;
+        let lower = self.lower;
+        let reach = self.lower + self.upper;
+        // Fill rows of the extra super-diagonals start at zero.
+        for col in 0..n {
+            for row in col.saturating_sub(reach)..col.saturating_sub(self.upper) {
+                let idx = self.index(row, col);
+                self.data[idx] = T::ZERO;
+            }
+        }
+        for k in 0..n {
+            let last_row = (k + lower).min(n - 1);
+            let base = self.index(k, k);
+            let mut best_row = k;
+            let mut best = self.data[base].magnitude();
+            for row in k + 1..=last_row {
+                let candidate = self.data[base + (row - k)].magnitude();
+                if candidate > best {
+                    best = candidate;
+                    best_row = row;
+                }
+            }
+            self.pivots[k] = best_row;
+            if best == 0.0 || !best.is_finite() {
+                return Err(ZeroPivot { column: k });
+            }
+            let last_col = (k + reach).min(n - 1);
+            if best_row != k {
+                for col in k..=last_col {
+                    let (a, b) = (self.index(k, col), self.index(best_row, col));
+                    self.data.swap(a, b);
+                }
+            }
+            let pivot = self.data[base].pivot();
+            for row in k + 1..=last_row {
+                let entry = base + (row - k);
+                self.data[entry] = self.data[entry].over(pivot);
+            }
+            let count = last_row - k;
+            if count == 0 {
+                continue;
+            }
+            for col in k + 1..=last_col {
+                let top = self.index(k, col);
+                let upper_value = self.data[top];
+                if upper_value == T::ZERO {
+                    continue;
+                }
+                // Rows k+1..=last_row of column `col` follow `top` contiguously, as do the
+                // multipliers below `base`.
+                let (head, tail) = self.data.split_at_mut(top + 1);
+                let multipliers = &head[base + 1..base + 1 + count];
+                for (entry, multiplier) in tail[..count].iter_mut().zip(multipliers) {
+                    *entry -= *multiplier * upper_value;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves `A x = b` in place in `b` with the factors of [`BandMatrix::factor`].
+    pub fn solve(&self, b: &mut [T]) {
+        let n = self.n;
+        let lower = self.lower;
+        let reach = self.lower + self.upper;
+        let b = &mut b[..n];
+        for k in 0..n {
+            b.swap(k, self.pivots[k]);
+            let value = b[k];
+            if value != T::ZERO {
+                let last_row = (k + lower).min(n - 1);
+                let base = self.index(k, k);
+                let multipliers = &self.data[base + 1..base + 1 + (last_row - k)];
+                for (entry, multiplier) in b[k + 1..=last_row].iter_mut().zip(multipliers) {
+                    *entry -= *multiplier * value;
+                }
+            }
+        }
+        // Back substitution by columns: x_k = b_k / u_kk, then b_i −= u_ik x_k above.
+        for k in (0..n).rev() {
+            let base = self.index(k, k);
+            let value = b[k] / self.data[base];
+            b[k] = value;
+            if value != T::ZERO {
+                let first = k.saturating_sub(reach);
+                let column = &self.data[base - (k - first)..base];
+                for (entry, u) in b[first..k].iter_mut().zip(column) {
+                    *entry -= *u * value;
+                }
+            }
+        }
+    }
+}
+
+impl BandMatrix {
     /// Entry `(row, col)` (0 outside the band). Before factoring.
     pub fn get(&self, row: usize, col: usize) -> f64 {
         if self.in_band(row, col) {
@@ -140,101 +274,6 @@ impl BandMatrix {
             let column = &self.data[base..base + (last - first + 1)];
             for (out, entry) in out[first..=last].iter_mut().zip(column) {
                 *out += entry * value;
-            }
-        }
-    }
-
-    /// Factorises in place, `P A = L U` (row interchanges applied step by step, as LINPACK's
-    /// `dgbfa`): unit `L` below the diagonal, `U` with up to `lower + upper` super-diagonals.
-    pub fn factor(&mut self) -> Result<(), ZeroPivot> {
-        let n = self.n;
-        let lower = self.lower;
-        let reach = self.lower + self.upper;
-        // Fill rows of the extra super-diagonals start at zero.
-        for col in 0..n {
-            for row in col.saturating_sub(reach)..col.saturating_sub(self.upper) {
-                let idx = self.index(row, col);
-                self.data[idx] = 0.0;
-            }
-        }
-        for k in 0..n {
-            let last_row = (k + lower).min(n - 1);
-            let base = self.index(k, k);
-            let mut best_row = k;
-            let mut best = self.data[base].abs();
-            for row in k + 1..=last_row {
-                let candidate = self.data[base + (row - k)].abs();
-                if candidate > best {
-                    best = candidate;
-                    best_row = row;
-                }
-            }
-            self.pivots[k] = best_row;
-            if best == 0.0 || !best.is_finite() {
-                return Err(ZeroPivot { column: k });
-            }
-            let last_col = (k + reach).min(n - 1);
-            if best_row != k {
-                for col in k..=last_col {
-                    let (a, b) = (self.index(k, col), self.index(best_row, col));
-                    self.data.swap(a, b);
-                }
-            }
-            let pivot = self.data[base];
-            for row in k + 1..=last_row {
-                self.data[base + (row - k)] /= pivot;
-            }
-            let count = last_row - k;
-            if count == 0 {
-                continue;
-            }
-            for col in k + 1..=last_col {
-                let top = self.index(k, col);
-                let upper_value = self.data[top];
-                if upper_value == 0.0 {
-                    continue;
-                }
-                // Rows k+1..=last_row of column `col` follow `top` contiguously, as do the
-                // multipliers below `base`.
-                let (head, tail) = self.data.split_at_mut(top + 1);
-                let multipliers = &head[base + 1..base + 1 + count];
-                for (entry, multiplier) in tail[..count].iter_mut().zip(multipliers) {
-                    *entry -= multiplier * upper_value;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Solves `A x = b` in place in `b` with the factors of [`BandMatrix::factor`].
-    pub fn solve(&self, b: &mut [f64]) {
-        let n = self.n;
-        let lower = self.lower;
-        let reach = self.lower + self.upper;
-        let b = &mut b[..n];
-        for k in 0..n {
-            b.swap(k, self.pivots[k]);
-            let value = b[k];
-            if value != 0.0 {
-                let last_row = (k + lower).min(n - 1);
-                let base = self.index(k, k);
-                let multipliers = &self.data[base + 1..base + 1 + (last_row - k)];
-                for (entry, multiplier) in b[k + 1..=last_row].iter_mut().zip(multipliers) {
-                    *entry -= multiplier * value;
-                }
-            }
-        }
-        // Back substitution by columns: x_k = b_k / u_kk, then b_i −= u_ik x_k above.
-        for k in (0..n).rev() {
-            let base = self.index(k, k);
-            let value = b[k] / self.data[base];
-            b[k] = value;
-            if value != 0.0 {
-                let first = k.saturating_sub(reach);
-                let column = &self.data[base - (k - first)..base];
-                for (entry, u) in b[first..k].iter_mut().zip(column) {
-                    *entry -= u * value;
-                }
             }
         }
     }

@@ -182,6 +182,7 @@ pub fn solver_of(method: Method) -> SolverKind {
         Method::Rodas => SolverKind::Rodas,
         Method::Bdf => SolverKind::Bdf,
         Method::GeneralizedAlpha => SolverKind::GeneralizedAlpha,
+        Method::Radau => SolverKind::Radau,
         Method::Automatic => panic!("the automatic mode chooses at run time"),
     }
 }

@@ -373,3 +373,29 @@ fn the_analytic_whip_root_is_the_root_of_p() {
     let lower = bisect(0.9, 1.2, black_polynomial);
     assert!((lower - LOWER_ROOT).abs() < 1e-5, "{lower}");
 }
+
+/// RADAU5 at rtol 1e-6 against Dormand–Prince at rtol 1e-8 (the run the other tests of this
+/// file share) in whirl (Ω = 0.025) and whip (Ω = 0.035), `v_ε = 1e-3·ΩR`: the same regime,
+/// and mean normal force, mean precession and mean orbit radius within 1e-4 relative. Both
+/// settle on the same attracting orbit, on which errors do not accumulate: each mean is
+/// off by a few local errors, a few `rtol` of RADAU5 (1e-6) and 100× less of DP5; 1e-4 is
+/// 100 rtol.
+#[test]
+fn radau5_matches_a_tight_dp5_in_whirl_and_whip() {
+    for spin in [0.025, 0.035] {
+        let (reference, _) = run(spin, 1e-3, Method::DormandPrince, 1e-8, 600.0);
+        let (radau, report) = run(spin, 1e-3, Method::Radau, 1e-6, 600.0);
+        assert_eq!(report.solver, SolverKind::Radau);
+        assert_eq!(radau.regime, reference.regime, "Ω = {spin}");
+        let pairs = [
+            ("N", radau.normal_force.mean, reference.normal_force.mean),
+            ("ω", radau.mean_precession, reference.mean_precession),
+            ("|d|", radau.displacement.mean, reference.displacement.mean),
+        ];
+        for (what, value, exact) in pairs {
+            let relative = ((value - exact) / exact).abs();
+            eprintln!("Ω = {spin}: {what} {value} vs {exact}: {relative:.2e}; {:?}", report.stats);
+            assert!(relative < 1e-4, "Ω = {spin}: {what} {value} vs {exact}");
+        }
+    }
+}

@@ -17,6 +17,7 @@ mod free_spin_coulomb;
 mod friction_oscillator;
 mod generalized_alpha;
 mod modulated_whip;
+mod radau;
 mod recovery;
 mod regimes;
 mod stick_slip;
