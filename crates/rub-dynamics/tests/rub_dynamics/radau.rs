@@ -109,19 +109,24 @@ fn halving_a_fixed_step_divides_the_error_by_thirty_two() {
 /// casing modes of the flexible model: 0.7–1.5e5 rad/s, `ζ` 4e-4 to 9e-3).
 const SLOW: (f64, f64) = (1.0, 0.01);
 const FAST: (f64, f64) = (1e5, 4e-4);
+/// Amplitude of the quasi-static forcing of the fast mode, `ω₂² a cos t`.
+const FORCING: f64 = 1e-3;
 
-/// Two uncoupled damped oscillators `q̈ + 2ζω q̇ + ω² q = 0` as a `(q, q̇)` system.
+/// `q̈₁ + 2ζ₁ω₁q̇₁ + ω₁²q₁ = 0` and the fast mode driven slowly,
+/// `q̈₂ + 2ζ₂ω₂q̇₂ + ω₂²q₂ = ω₂² a cos t`, as a `(q, q̇)` system: a casing that follows a
+/// slow load quasi-statically, with its own lightly damped mode far above `1/h`.
 struct TwoModes;
 
 impl OdeSystem for TwoModes {
     fn dimension(&self) -> usize {
         4
     }
-    fn rhs(&mut self, _time: f64, state: &[f64], derivative: &mut [f64]) {
+    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
         for (i, (omega, zeta)) in [SLOW, FAST].into_iter().enumerate() {
             derivative[i] = state[2 + i];
             derivative[2 + i] = -omega * omega * state[i] - 2.0 * zeta * omega * state[2 + i];
         }
+        derivative[3] += FAST.0 * FAST.0 * FORCING * time.cos();
     }
     fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
         jacobian.fill(0.0);
@@ -137,7 +142,7 @@ impl OdeSystem for TwoModes {
     }
 }
 
-/// `q(t)` of `q̈ + 2ζω q̇ + ω² q = 0` from `q(0) = q0`, `q̇(0) = 0` (underdamped).
+/// `(q, q̇)` of `q̈ + 2ζω q̇ + ω² q = 0` from `q(0) = q0`, `q̇(0) = 0` (underdamped).
 fn damped(q0: f64, (omega, zeta): (f64, f64), time: f64) -> (f64, f64) {
     let sigma = zeta * omega;
     let omega_d = omega * (1.0 - zeta * zeta).sqrt();
@@ -148,18 +153,23 @@ fn damped(q0: f64, (omega, zeta): (f64, f64), time: f64) -> (f64, f64) {
     (q, v)
 }
 
-/// A lightly damped mode at `ω = 1e5 rad/s` excited at the start, integrated over 2 s with
-/// steps set by the slow mode: RADAU5 takes steps with `h·ω ≫ 1` (L-stable: the fast
-/// mode is damped by the method, not amplified) and its final state matches the exact
-/// solution. The exact fast mode has decayed by `e^{−ζωt} = e^{−80}` at the end, so the
-/// method's damping of it costs no accuracy. Tolerance: the global error of a method whose
-/// local errors are held to `rtol = 1e-6` over `≈ 0.3` periods of the slow mode is a few
-/// `rtol`; 1e-4 leaves room for the error growth of the lightly damped slow mode.
-#[test]
-fn a_lightly_damped_fast_mode_stays_stable_at_steps_far_above_its_period() {
-    let initial = [1.0, 1e-6, 0.0, 0.0];
+/// `(q, q̇)` of the forced fast mode's steady response `Re(a H e^{it})`,
+/// `H = ω²/(ω² − 1 + 2iζω)`: the exact solution from a start on it (no free vibration).
+fn forced(time: f64) -> (f64, f64) {
+    let (omega, zeta) = FAST;
+    let response = FORCING * omega * omega
+        / num_complex::Complex64::new(omega * omega - 1.0, 2.0 * zeta * omega);
+    let phase = num_complex::Complex64::from_polar(1.0, time);
+    let q = response * phase;
+    (q.re, (num_complex::Complex64::i() * q).re)
+}
+
+/// The run of [`TwoModes`] over `[0, 2 s]` from the exact start, at rtol 1e-6.
+fn two_modes(method: Method) -> rub_dynamics::Integration {
+    let (q_fast, v_fast) = forced(0.0);
+    let initial = [1.0, q_fast, 0.0, v_fast];
     let options = IntegratorOptions {
-        method: Method::Radau,
+        method,
         relative_tolerance: 1e-6,
         absolute_tolerance: 1e-9,
         sample_interval: 0.5,
@@ -169,23 +179,44 @@ fn a_lightly_damped_fast_mode_stays_stable_at_steps_far_above_its_period() {
     impl StepSink for Nothing {
         fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
     }
-    let run = integrate(&mut TwoModes, 0.0, &initial, END_TIME, &options, &mut Nothing).unwrap();
-    let (q_slow, v_slow) = damped(initial[0], SLOW, END_TIME);
-    let (q_fast, v_fast) = damped(initial[1], FAST, END_TIME);
+    integrate(&mut TwoModes, 0.0, &initial, END_TIME, &options, &mut Nothing).unwrap()
+}
+
+/// The lightly damped fast mode stays at its exact (zero) free vibration while RADAU5 takes
+/// steps with `h·ω₂ ≫ 1` (L-stable: a free vibration the steps excite is damped by the
+/// method, not amplified), and the final state matches the exact solution. Tolerance: the
+/// global error of local errors held to `rtol = 1e-6` over 0.3 periods of the slow mode is
+/// a few `rtol` of each component's scale (1 for the slow mode, 1e-3 for the fast one);
+/// the bound is 100 of them.
+#[test]
+fn a_lightly_damped_fast_mode_stays_stable_at_steps_far_above_its_period() {
+    let run = two_modes(Method::Radau);
+    let (q_slow, v_slow) = damped(1.0, SLOW, END_TIME);
+    let (q_fast, v_fast) = forced(END_TIME);
     let expected = [q_slow, q_fast, v_slow, v_fast];
+    let scales = [1.0, FORCING, 1.0, FORCING];
     for (i, (value, exact)) in run.state.iter().zip(expected).enumerate() {
         assert!(
-            (value - exact).abs() < 1e-4,
+            (value - exact).abs() < 1e-4 * scales[i],
             "component {i}: {value} vs {exact} ({:?})",
             run.stats
         );
     }
-    // Mean h·ω over the run: a step count below 2 s · ω / 1000 means h·ω > 1000 on
+    // Mean h·ω₂ over the run: a step count below 2 s · ω₂ / 1000 means h·ω₂ > 1000 on
     // average, 100× past the top of BDF5's unstable range.
     let mean_step_times_omega = END_TIME / run.stats.steps as f64 * FAST.0;
     assert!(
         mean_step_times_omega > 1000.0,
         "mean h·ω = {mean_step_times_omega} ({:?})",
         run.stats
+    );
+    // BDF on the same run is held near the stability limit of its high orders by the fast
+    // mode (measured: 427 205 steps against RADAU5's 43).
+    let bdf = two_modes(Method::Bdf);
+    assert!(
+        bdf.stats.steps > 1000 * run.stats.steps,
+        "radau {:?}, bdf {:?}",
+        run.stats,
+        bdf.stats
     );
 }
