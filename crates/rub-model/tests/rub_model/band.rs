@@ -195,3 +195,58 @@ fn the_ordering_narrows_a_two_beam_ladder() {
         "half-bandwidth after ordering {after} (before {before})"
     );
 }
+
+/// The complex band (`BandMatrix<Complex64>`, formed by
+/// [`BandMatrix::set_complex_combination`] from real bands) solves as the dense complex LU:
+/// same pivots (`|re| + |im|`) and the same operations in the same order, so the solutions
+/// agree to 1e-12 relative (rounding only; the matrix is diagonally dominant, growth ≈ 1).
+#[test]
+fn complex_band_lu_is_the_dense_complex_lu_on_the_band() {
+    use num_complex::Complex64;
+    let (n, lower, upper) = (30, 3, 4);
+    let mut seed = 7_u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let (mut x, mut y, mut z) = (
+        BandMatrix::new(n, lower, upper),
+        BandMatrix::new(n, lower, upper),
+        BandMatrix::new(n, lower, upper),
+    );
+    for row in 0..n {
+        for col in 0..n {
+            if x.in_band(row, col) {
+                x.add(row, col, next() + if row == col { 8.0 } else { 0.0 });
+                y.add(row, col, next());
+                z.add(row, col, next());
+            }
+        }
+    }
+    let (a, b, c) = (
+        Complex64::new(1.0, 0.0),
+        Complex64::new(-0.3, 0.2),
+        Complex64::new(0.05, -0.4),
+    );
+    let mut band = BandMatrix::<Complex64>::zeros(n, lower, upper);
+    band.set_complex_combination((a, &x), (b, &y), (c, &z));
+    let mut dense = vec![Complex64::new(0.0, 0.0); n * n];
+    for row in 0..n {
+        for col in 0..n {
+            dense[row * n + col] = a * x.get(row, col) + b * y.get(row, col) + c * z.get(row, col);
+        }
+    }
+    let rhs: Vec<Complex64> = (0..n).map(|_| Complex64::new(next(), next())).collect();
+    let mut pivots = vec![0; n];
+    lu::factor(&mut dense, n, &mut pivots).unwrap();
+    band.factor().unwrap();
+    let (mut from_dense, mut from_band) = (rhs.clone(), rhs.clone());
+    lu::solve(&dense, n, &pivots, &mut from_dense);
+    band.solve(&mut from_band);
+    let scale = from_dense.iter().fold(0.0_f64, |m, v| m.max(v.norm()));
+    for (d, b) in from_dense.iter().zip(&from_band) {
+        assert!((d - b).norm() <= 1e-12 * scale, "{d} vs {b}");
+    }
+}
