@@ -474,7 +474,9 @@ impl IterationMatrix {
             banded.second[new] = im_first[old];
         }
         banded.stiffness.multiply(&banded.first, &mut complex.real);
-        banded.stiffness.multiply(&banded.second, &mut complex.imaginary);
+        banded
+            .stiffness
+            .multiply(&banded.second, &mut complex.imaginary);
         for ((value, re), im) in complex
             .vector
             .iter_mut()

@@ -300,7 +300,11 @@ impl Radau {
             self.iterations = k + 1;
             stats.newton_iterations += 1;
             for i in 0..3 {
-                for ((probe, y), z) in self.scratch.iter_mut().zip(state).zip(&self.stages[i * n..])
+                for ((probe, y), z) in self
+                    .scratch
+                    .iter_mut()
+                    .zip(state)
+                    .zip(&self.stages[i * n..])
                 {
                     *probe = y + z;
                 }
@@ -566,7 +570,11 @@ impl Stepper for Radau {
 
     fn dense(&self, fraction: f64, out: &mut [f64]) {
         let n = self.dimension;
-        let powers = [fraction, fraction * fraction, fraction * fraction * fraction];
+        let powers = [
+            fraction,
+            fraction * fraction,
+            fraction * fraction * fraction,
+        ];
         for (k, value) in out[..n].iter_mut().enumerate() {
             let mut sum = self.dense_start[k];
             for (j, power) in powers.iter().enumerate() {
@@ -586,7 +594,11 @@ impl Stepper for Radau {
         self.refresh_due = !keep_jacobian;
         self.jacobian_current = false;
         // After a rejection the step does not grow (Hairer's `HNEW = MIN(|HNEW|, |H|)`).
-        let factor = if self.rejected { factor.min(1.0) } else { factor };
+        let factor = if self.rejected {
+            factor.min(1.0)
+        } else {
+            factor
+        };
         self.next_step = if keep_jacobian && (KEEP_LOW..=KEEP_HIGH).contains(&factor) {
             self.trial_step
         } else {

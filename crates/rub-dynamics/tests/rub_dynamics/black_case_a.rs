@@ -394,7 +394,10 @@ fn radau5_matches_a_tight_dp5_in_whirl_and_whip() {
         ];
         for (what, value, exact) in pairs {
             let relative = ((value - exact) / exact).abs();
-            eprintln!("Ω = {spin}: {what} {value} vs {exact}: {relative:.2e}; {:?}", report.stats);
+            eprintln!(
+                "Ω = {spin}: {what} {value} vs {exact}: {relative:.2e}; {:?}",
+                report.stats
+            );
             assert!(relative < 1e-4, "Ω = {spin}: {what} {value} vs {exact}");
         }
     }

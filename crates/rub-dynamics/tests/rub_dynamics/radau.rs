@@ -179,7 +179,15 @@ fn two_modes(method: Method) -> rub_dynamics::Integration {
     impl StepSink for Nothing {
         fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
     }
-    integrate(&mut TwoModes, 0.0, &initial, END_TIME, &options, &mut Nothing).unwrap()
+    integrate(
+        &mut TwoModes,
+        0.0,
+        &initial,
+        END_TIME,
+        &options,
+        &mut Nothing,
+    )
+    .unwrap()
 }
 
 /// The lightly damped fast mode stays at its exact (zero) free vibration while RADAU5 takes
