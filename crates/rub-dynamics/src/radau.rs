@@ -41,7 +41,9 @@ const ERROR_WEIGHTS: [f64; 3] = [
     (-13.0 + 7.0 * SQRT6) / 3.0,
     -1.0 / 3.0,
 ];
-/// `T` of `A⁻¹ = T Λ T⁻¹` (rows: `Z = T W`).
+/// `T` of `A⁻¹ = T Λ T⁻¹` (rows: `Z = T W`), to the digits scipy gives (more than an
+/// `f64` holds; the literal rounds to the nearest).
+#[allow(clippy::excessive_precision)]
 const T: [[f64; 3]; 3] = [
     [
         0.094_438_762_488_975_24,
@@ -55,7 +57,8 @@ const T: [[f64; 3]; 3] = [
     ],
     [1.0, 1.0, 0.0],
 ];
-/// `T⁻¹`.
+/// `T⁻¹` (scipy's digits, as `T`).
+#[allow(clippy::excessive_precision)]
 const T_INVERSE: [[f64; 3]; 3] = [
     [
         4.178_718_591_551_904_28,
