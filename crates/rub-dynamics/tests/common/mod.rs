@@ -146,34 +146,22 @@ pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
 /// Dormand–Prince 5(4), the linearly implicit RODAS4 and the variable-order BDF.
 pub const INTEGRATORS: [Method; 3] = [Method::DormandPrince, Method::Rodas, Method::Bdf];
 
-/// The pinned range of a work count for `method`: one range per entry of [`INTEGRATORS`].
-pub fn pinned(
-    method: Method,
-    dormand_prince: std::ops::Range<usize>,
-    rodas: std::ops::Range<usize>,
-    bdf: std::ops::Range<usize>,
-) -> std::ops::Range<usize> {
-    match method {
-        Method::DormandPrince => dormand_prince,
-        Method::Rodas => rodas,
-        Method::Bdf => bdf,
-        other => panic!("no work pinned for {other:?}"),
-    }
+/// Asserts the exact work of a deterministic run (a `StepStats`, or a list of them)
+/// against its reviewed snapshot, `snapshots/<module>__<name>.snap` beside the test file.
+/// `guards` is the line saying what the count guards; it heads the snapshot file. A change
+/// of method, step control, Jacobian reuse or rounding shows as a changed count: the test
+/// fails with the diff (CI writes nothing); `INSTA_UPDATE=always` rewrites the file, to
+/// review in the diff and commit with the change.
+macro_rules! assert_work {
+    ($name:expr, $guards:expr, $work:expr $(,)?) => {
+        insta::with_settings!({ description => $guards, omit_expression => true }, {
+            insta::assert_debug_snapshot!($name, $work);
+        })
+    };
 }
-
-/// An exact pin: the range holding only `value` (the runs are deterministic; a change of
-/// method, step control or rounding shows as a changed count, to re-measure here).
-pub fn exactly(value: usize) -> std::ops::Range<usize> {
-    value..value + 1
-}
-
-/// Asserts that a work count lies in its pinned range.
-pub fn assert_within(what: &str, value: usize, range: std::ops::Range<usize>) {
-    assert!(
-        range.contains(&value),
-        "{what} = {value}, pinned to {range:?}"
-    );
-}
+// Unused by the executables whose tests pin no work.
+#[allow(unused_imports)]
+pub(crate) use assert_work;
 
 /// The solver that runs `method` when it is not the automatic mode.
 pub fn solver_of(method: Method) -> SolverKind {

@@ -2,7 +2,8 @@
 //! (`k_c = 400 = 100·max(k_r, k_s)`) from a backward rolling contact at each spin's own
 //! rolling precession `W = RCl·Ω` (rigid-contact orbit, §2.1): Ω = 0.015 loses contact
 //! (rolling there would need the contact to pull), 0.025 settles in whirl, 0.035 in whip.
-//! The work done (steps, rejections, RHS calls) is pinned next to each accuracy check.
+//! The work done (steps, rejections, RHS calls, LU factorisations) is a reviewed snapshot
+//! next to each accuracy check.
 
 use crate::common;
 
@@ -102,21 +103,18 @@ fn below_the_whirl_band_spin_0_015_loses_contact() {
             contact.displacement
         );
         assert_eq!(report.solver, solver_of(method));
-        // Pinned exactly (deterministic runs): steps 5 271, 12 454, 8 855; rejections 0,
-        // 0, 2.
-        let steps = pinned(method, exactly(5_355), exactly(12_637), exactly(8_469));
-        assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(0), exactly(0), exactly(1));
-        assert_within("rejections", report.stats.rejections, rejections);
+        assert_work!(
+            format!("below_the_band_{method:?}"),
+            "the work of a free vibration that decays without contact: step control alone",
+            report.stats
+        );
     }
 }
 
 #[test]
 fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     // v_ε = 1e-4·ΩR: steep friction, clearly stiff once the contact loads; the automatic
-    // mode hands over to BDF (it used to hand over to RODAS4: 75 120
-    // steps, 525 918 RHS calls, 75 106 LU; then 31 101 steps, 124 374 RHS, 35 399 LU;
-    // with BDF's LU kept across step-size changes 25 138 steps, 112 045 RHS, 14 311 LU).
+    // mode hands over to BDF.
     let (contact, report) = run(0.025, 1e-4, Method::Automatic, 1e-6, 600.0);
     let spin = 0.025;
     let rolling = -spin * RADIUS / contact.displacement.mean;
@@ -159,16 +157,11 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
     assert!(reason.starts_with("dopri5: stiffness ratio"), "{reason}");
     assert!(reason.contains("stiffness test fired"), "{reason}");
     assert!(reason.ends_with("bdf for the rest"), "{reason}");
-    // Work of the automatic run (the estimate's Jacobian, DP5 to the switch, BDF after),
-    // pinned exactly.
-    assert_within("steps", report.stats.steps, exactly(25_138));
-    assert_within("rejections", report.stats.rejections, exactly(3_034));
-    assert_within("rhs calls", report.stats.rhs_calls, exactly(112_045));
-    assert_within("jacobians", report.stats.jacobian_calls, exactly(11_685));
-    assert_within(
-        "factorisations",
-        report.stats.factorisations,
-        exactly(14_311),
+    assert_work!(
+        "inside_the_band_automatic",
+        "the automatic run's work (the estimate's Jacobian, DP5 to the switch, BDF after): \
+         the switch point and BDF's Jacobian and LU reuse on a stiff rolling contact",
+        report.stats
     );
 }
 
@@ -245,10 +238,11 @@ fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
         dopri.stats,
         bdf.stats
     );
-    // Pinned exactly (deterministic).
-    assert_within("dopri5 steps", dopri.stats.steps, exactly(1_117));
-    assert_within("dopri5 rhs calls", dopri.stats.rhs_calls, exactly(6_878));
-    assert_within("bdf steps", bdf.stats.steps, exactly(1_684));
+    assert_work!(
+        "free_vibration_dopri5_and_bdf",
+        "DP5's and BDF's work on a non-stiff run, the comparison the automatic choice weighs",
+        [dopri.stats, bdf.stats]
+    );
 }
 
 #[test]
@@ -258,11 +252,11 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
     let spin = 0.025;
     for method in INTEGRATORS {
         let mut errors = Vec::new();
-        let mut steps = Vec::new();
+        let mut work = Vec::new();
         for slip_fraction in [1e-2, 1e-3, 1e-4] {
             let (contact, report) = run(spin, slip_fraction, method, 1e-8, 600.0);
             errors.push(contact.rolling_error);
-            steps.push(report.stats.steps);
+            work.push(report.stats);
             // physics.md §4: rolling is decided by the friction cone, so the label holds
             // for every v_ε, also at 1e-2·ΩR where the creep (2.4e-3) is above the old
             // slip-ratio threshold of 1e-3 that called this orbit whip.
@@ -285,25 +279,12 @@ fn whirl_converges_linearly_as_the_slip_scale_shrinks() {
         // Cost of the explicit method grows with the friction slope μN/v_ε (×4.5 from 1e-3
         // to 1e-4: stability-limited); RODAS4's only ×2.3 (accuracy-limited, L-stable), so
         // at 1e-4 it takes half DP5's steps, at 1e-2 and 1e-3 more (order 4 against 5).
-        // Pinned exactly (deterministic runs).
-        let pins = [
-            pinned(method, exactly(113_646), exactly(170_722), exactly(22_978)),
-            pinned(method, exactly(235_127), exactly(247_946), exactly(22_883)),
-            pinned(
-                method,
-                exactly(1_052_514),
-                exactly(559_211),
-                exactly(23_456),
-            ),
-        ];
-        for ((slip_fraction, steps), range) in ["1e-2", "1e-3", "1e-4"].iter().zip(steps).zip(pins)
-        {
-            assert_within(
-                &format!("{method:?} steps at {slip_fraction}"),
-                steps,
-                range,
-            );
-        }
+        assert_work!(
+            format!("whirl_slip_scales_{method:?}"),
+            "the work at v_ε = 1e-2, 1e-3, 1e-4·ΩR: how each method's cost grows with the \
+             friction slope",
+            work
+        );
     }
 }
 
@@ -336,13 +317,12 @@ fn above_the_whirl_band_spin_0_035_whips_at_the_band_edge() {
         assert!(contact.rolling_ratio < 0.9);
         assert!((contact.spectrum_peak.frequency + backward).abs() < 0.01 * backward);
         assert_eq!(report.solver, solver_of(method));
-        // Pinned exactly (deterministic runs): steps 134 663, 171 872, 68 223; rejections
-        // 1 716, 2 765, 4 238; six contact events for each.
-        let steps = pinned(method, exactly(134_111), exactly(170_691), exactly(62_852));
-        assert_within("steps", report.stats.steps, steps);
-        let rejections = pinned(method, exactly(1_543), exactly(2_259), exactly(5_622));
-        assert_within("rejections", report.stats.rejections, rejections);
-        assert_within("events", report.stats.events, exactly(6));
+        assert_eq!(report.stats.events, 6, "{method:?}: contact events");
+        assert_work!(
+            format!("above_the_band_{method:?}"),
+            "the work of a whip orbit with contact events: step control and event location",
+            report.stats
+        );
     }
 }
 

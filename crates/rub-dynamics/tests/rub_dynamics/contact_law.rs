@@ -89,8 +89,7 @@ fn restitution_with(method: rub_dynamics::Method) {
         },
         NormalDamping::FixedAlpha { alpha: 0.2 },
     ];
-    let mut total_steps = 0;
-    let mut total_rejections = 0;
+    let mut total = rub_dynamics::StepStats::default();
     for damping in dampings {
         for stiffness in [1e3, 1e6] {
             for exponent in [1.0, 1.5, 2.0] {
@@ -154,34 +153,21 @@ fn restitution_with(method: rub_dynamics::Method) {
                         "{method:?} {damping:?} k {stiffness} n {exponent}: achieved e {measured}, configured {configured}"
                     );
                 }
-                total_steps += run.stats.steps;
-                total_rejections += run.stats.rejections;
+                total += run.stats;
             }
         }
     }
-    // Work pinned: 24 impacts. The located onset keeps the kink out of the steps; the
+    // The work of 24 impacts. The located onset keeps the kink out of the steps; the
     // rejections (about 10 an impact) are the controller cutting the free-flight step down
     // to the contact's time scale (a factor ≥ 0.2 per rejection, from ~0.1 to ~1e-4).
     // RODAS4 (order 4 at rtol 1e-11) takes about 5× DP5's steps; its ~80 rejections an
     // impact include trials whose stages overflow deep in the k = 1e6 contact.
-    // Pinned exactly (deterministic runs): DP5 4 039 steps, 228 rejections (4 154 and 231
-    // before the exact restitution inversion changed the damping factors);
-    // RODAS4 21 334 and 1 869; BDF 9 992 and 594 (10 434 and 528 before BDF reused its
-    // LU across step-size changes with diffsol's Newton tolerance).
-    let steps = common::pinned(
-        method,
-        common::exactly(4_039),
-        common::exactly(21_334),
-        common::exactly(9_992),
+    common::assert_work!(
+        format!("impacts_{method:?}"),
+        "the summed work of 24 single impacts: event location at contact onset and the \
+         step control across the contact's time scale",
+        total
     );
-    common::assert_within("steps", total_steps, steps);
-    let rejections = common::pinned(
-        method,
-        common::exactly(228),
-        common::exactly(1_869),
-        common::exactly(594),
-    );
-    common::assert_within("rejections", total_rejections, rejections);
 }
 
 /// The `e` of an `e`-based rule.
@@ -556,7 +542,12 @@ fn a_rubbing_particle_in_a_hole_never_gains_energy() {
     )
     .unwrap();
     assert!(run.stats.events >= 8, "events {}", run.stats.events);
-    assert!(run.stats.steps < 200_000, "steps {}", run.stats.steps);
+    common::assert_work!(
+        "energy_watch_automatic",
+        "the automatic mode's work through repeated impacts in a hole: event location and \
+         the method switch under a bounded energy",
+        run.stats
+    );
     let final_energy = watch.last_energy.unwrap();
     assert!(
         final_energy < 0.9 * watch.first_energy,

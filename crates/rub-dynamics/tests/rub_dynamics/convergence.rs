@@ -154,15 +154,17 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
         );
         errors.push((error, stats));
     }
-    // Work: steps grow as rtol^(−1/4) (×3.16 per factor 100: measured 50, 154, 485);
-    // one RHS call for the first step's size guess, seven per step (f, ∂f/∂t, five
-    // stages) and five per rejection (the stages again, at the same point); one Jacobian
-    // per step. Pinned exactly (deterministic runs): (steps, rejections, RHS calls).
-    let pinned = [(50, 1, 356), (154, 1, 1_084), (485, 2, 3_406)];
-    for ((_, stats), (steps, rejections, rhs_calls)) in errors.iter().zip(pinned) {
-        assert_eq!(stats.steps, steps, "{stats:?}");
-        assert_eq!(stats.rejections, rejections, "{stats:?}");
-        assert_eq!(stats.rhs_calls, rhs_calls, "{stats:?}");
+    // Work: steps grow as rtol^(−1/4) (×3.16 per factor 100); one RHS call for the first
+    // step's size guess, seven per step (f, ∂f/∂t, five stages) and five per rejection (the
+    // stages again, at the same point); one Jacobian per step. rtol^(−1/4) over a factor
+    // 1e4 is ×10; the step controller's safety factors and the first step's guess move it
+    // by less than a factor two either way.
+    let growth = errors[2].1.steps as f64 / errors[0].1.steps as f64;
+    assert!(
+        (5.0..20.0).contains(&growth),
+        "×{growth} from rtol 1e-6 to 1e-10"
+    );
+    for (_, stats) in &errors {
         assert_eq!(
             stats.rhs_calls,
             1 + 7 * stats.steps + 5 * stats.rejections,
@@ -175,6 +177,11 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
             "{stats:?}"
         );
     }
+    common::assert_work!(
+        "rodas_rtol_1e-6_1e-8_1e-10",
+        "RODAS4's step control on the linear problem at three tolerances",
+        errors.iter().map(|(_, stats)| *stats).collect::<Vec<_>>()
+    );
 }
 
 /// scipy 1.17.1 `solve_ivp(f, (0, 2), [1, 0, 2], method="BDF", rtol=r, atol=r, jac=J)` on
@@ -189,6 +196,7 @@ const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
 
 #[test]
 fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
+    let mut work = Vec::new();
     for (relative_tolerance, scipy_steps, scipy_rhs_calls, scipy_error) in SCIPY_BDF {
         let (error, dense_error, stats) = adaptive(Method::Bdf, relative_tolerance);
         // scipy's formulas, error estimate and step control with diffsol's Newton iteration
@@ -225,7 +233,13 @@ fn bdf_matches_scipy_on_the_linear_problem_and_its_work_is_pinned() {
             dense_error < 5.0 * error,
             "rtol {relative_tolerance}: dense {dense_error} vs end {error}"
         );
+        work.push(stats);
     }
+    common::assert_work!(
+        "bdf_rtol_1e-6_1e-8_1e-10",
+        "BDF's step, order and LU-reuse control on the linear problem at three tolerances",
+        work
+    );
 }
 
 /// `ẋ = rate` from `x = 1/2 − rate/2` with the event `g = x − 1/2`: fixed steps of 1/4

@@ -171,14 +171,11 @@ fn elastic_plastic_whirl_with(method: Method) {
         "{method:?}: rolling error {}",
         contact.rolling_error
     );
-    // Pinned exactly (deterministic runs): DP5 143 074, RODAS4 295 000, BDF 227 526.
-    let steps = common::pinned(
-        method,
-        common::exactly(142_626),
-        common::exactly(294_894),
-        common::exactly(220_369),
+    common::assert_work!(
+        format!("elastic_plastic_whirl_{method:?}"),
+        "the work of a rolling whirl under elastic-plastic (bristle) friction",
+        report.stats
     );
-    assert_within("steps", report.stats.steps, steps);
 }
 
 #[test]

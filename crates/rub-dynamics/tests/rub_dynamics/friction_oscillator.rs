@@ -78,19 +78,14 @@ fn exact_stops(positional: f64) -> Vec<(f64, f64)> {
     }
 }
 
-/// `work`: the pinned (steps, rejections) of each of [`common::INTEGRATORS`].
-fn check(positional: f64, expected_half_cycles: usize, work: [(usize, usize); 3]) {
+/// `name`: the case's name in its work snapshots.
+fn check(name: &str, positional: f64, expected_half_cycles: usize) {
     for method in common::INTEGRATORS {
-        check_with(method, positional, expected_half_cycles, work);
+        check_with(name, method, positional, expected_half_cycles);
     }
 }
 
-fn check_with(
-    method: Method,
-    positional: f64,
-    expected_half_cycles: usize,
-    work: [(usize, usize); 3],
-) {
+fn check_with(name: &str, method: Method, positional: f64, expected_half_cycles: usize) {
     let exact = exact_stops(positional);
     assert_eq!(exact.len(), expected_half_cycles);
     // v_ε = 1e-5 (velocities ~1): tanh departs from sgn only while |ẋ| ≲ 3v_ε, i.e. for
@@ -146,33 +141,21 @@ fn check_with(
     assert!(exact[0].1 / (LOAD / STIFFNESS) < 2.0);
     // Work: the friction slope F_d/v_ε = 5e3 limits DP5 to h ≈ 3.3/5e3 near stops;
     // L-stable RODAS4 is not limited there and takes 1.4× (dry) to 7× (positional) fewer
-    // steps (measured 2 899 and 1 765 against 4 044 and 12 764); BDF 1 932 and 1 215.
-    // Every count is pinned exactly (deterministic runs): `work` holds (steps, rejections)
-    // of DP5, RODAS4 and BDF.
-    let [(dp5_steps, dp5_rejections), (rodas_steps, rodas_rejections), (bdf_steps, bdf_rejections)] =
-        work;
-    let steps = common::pinned(
-        method,
-        common::exactly(dp5_steps),
-        common::exactly(rodas_steps),
-        common::exactly(bdf_steps),
+    // steps.
+    common::assert_work!(
+        format!("{name}_{method:?}"),
+        "the work through the stops of a dry-friction oscillator: step control at the \
+         friction slope F_d/v_ε",
+        run.stats
     );
-    common::assert_within("steps", run.stats.steps, steps);
-    let rejections = common::pinned(
-        method,
-        common::exactly(dp5_rejections),
-        common::exactly(rodas_rejections),
-        common::exactly(bdf_rejections),
-    );
-    common::assert_within("rejections", run.stats.rejections, rejections);
 }
 
 #[test]
 fn viscous_and_dry_friction_oscillator_stops_where_the_exact_solution_does() {
-    check(0.0, 7, [(4_044, 118), (2_899, 178), (1_932, 143)]);
+    check("dry", 0.0, 7);
 }
 
 #[test]
 fn added_positional_friction_changes_each_half_cycle_as_the_exact_solution_says() {
-    check(0.05, 4, [(12_764, 71), (1_765, 105), (1_215, 90)]);
+    check("positional", 0.05, 4);
 }

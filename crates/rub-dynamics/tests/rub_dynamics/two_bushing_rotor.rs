@@ -181,22 +181,11 @@ fn whip_with(method: Method, whip_root: f64) {
     }
     let phase = analysis.phase_second_to_first.unwrap();
     assert!(phase.abs() < 1e-3, "cylindrical: phase {phase}");
-    // DP5 pinned exactly (measured 139 657 steps, 1 047 rejections).
-    let steps = common::pinned(
-        method,
-        common::exactly(139_657),
-        common::exactly(152_566),
-        common::exactly(76_719),
+    // BDF rejects more often than DP5 and RODAS4 (after k + 1 equal steps it grows the
+    // step up to 10× at once).
+    common::assert_work!(
+        format!("whip_{method:?}"),
+        "the work of a two-contact cylindrical whip: step control on a 16-state model",
+        report.stats
     );
-    common::assert_within("steps", report.stats.steps, steps);
-    // Rejections, pinned exactly: DP5 1 047; RODAS4 2 527 (under 2 % of its steps); BDF
-    // rejects more often (6 %: after k + 1 equal steps it grows the step up to 10× at
-    // once).
-    let rejections = common::pinned(
-        method,
-        common::exactly(1_047),
-        common::exactly(2_527),
-        common::exactly(7_736),
-    );
-    common::assert_within("rejections", report.stats.rejections, rejections);
 }

@@ -197,16 +197,20 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         "{peak_frequency}"
     );
 
-    // Work done, pinned so that a change in cost shows in review.
+    // Work done, a snapshot so that a change in cost shows in review. Exact: the map is
+    // deterministic whatever the thread count (tests/rub_sweep/map.rs).
     let steps: Vec<usize> = results.iter().map(|r| r.total_stats.steps).collect();
+    insta::with_settings!({
+        description => "the DP5 steps (up, down) of the whole black-case-a map: step control \
+            and each state's own absolute tolerance over 5.45 M steps",
+        omit_expression => true,
+    }, {
+        insta::assert_debug_snapshot!("map_steps_up_down", steps);
+    });
     let settled: Vec<usize> = results
         .iter()
         .map(|r| r.speeds.iter().filter(|s| s.stationary).count())
         .collect();
-    // Exact: the map is deterministic whatever the thread count (tests/rub_sweep/map.rs). Each
-    // state's absolute tolerance in its own units (velocities scaled by the frequency
-    // scale) took these from (2 624 609, 2 826 989).
-    assert_eq!(steps, vec![2_616_266, 2_817_989], "DOPRI steps (up, down)");
     // Every speed passes the stationarity test in distribution (run.rs, MODULATION_SHARE),
     // the modulated whip far above the edge too (the mean-only test left it at the limit),
     // but one: 0.0208 falling, just above the lower edge 0.020698, where the orbit is

@@ -13,6 +13,12 @@ fn repo() -> PathBuf {
 
 /// `rubsim simulate --json` on the full model of `flex.toml` at Ω = 7 rad/s for 20 µs
 /// with `method` (the `[simulate]` lines that choose it); the JSON summary.
+/// The work of a run: (steps, rejections, RHS calls) of its summary.
+fn work_of(summary: &serde_json::Value) -> (u64, u64, u64) {
+    let count = |key: &str| summary[key].as_u64().unwrap();
+    (count("steps"), count("rejections"), count("rhs_calls"))
+}
+
 fn full_model_at_whip_onset(label: &str, method: &str) -> serde_json::Value {
     let dir = std::env::temp_dir().join(format!("rubsim-flex-{label}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -75,17 +81,13 @@ fn full_model_bdf_at_whip_onset_runs_past_the_old_collapse() {
         summary["resolved"]["reduction_basis"].is_null(),
         "full model"
     );
-    // Work pinned (deterministic; a change of the event or step policy moves it). Was
-    // (152, 10, 348) on the inverted form M⁻¹K and (150, 10, 327) on the banded mass form
-    // with one absolute tolerance for every component; each state in its own units
-    // (docs/config.md "Tolerances") took (116, 2, 238); BDF's LU kept while h/α_k moves
-    // < 30 % and diffsol's Newton iteration take (111, 2, 228).
-    let work = (
-        summary["steps"].as_u64().unwrap(),
-        summary["rejections"].as_u64().unwrap(),
-        summary["rhs_calls"].as_u64().unwrap(),
-    );
-    assert_eq!(work, (111, 2, 228), "steps, rejections, RHS calls");
+    insta::with_settings!({
+        description => "BDF's work (steps, rejections, RHS calls) on the full flexible model \
+            at whip onset: the event and step policy, the LU reuse, each state's own tolerance",
+        omit_expression => true,
+    }, {
+        insta::assert_debug_snapshot!("full_model_bdf_work", work_of(&summary));
+    });
 }
 
 #[test]
@@ -95,15 +97,14 @@ fn full_model_generalized_alpha_at_whip_onset() {
         "method = \"generalized-alpha\"\nspectral_radius = 0.8",
     );
     assert_eq!(summary["solver"], "GeneralizedAlpha");
-    // Work pinned (deterministic) beside BDF's (111, 2, 228) on the same 20 µs. Was
-    // (101, 0, 204) while its estimate left the velocities out; with them the grazing
-    // start costs it 371 rejections in these 20 µs; over whole runs the velocities in the
-    // estimate buy the contact-force accuracy docs/validation.md "Error norms in each
-    // state's own units" measures.
-    let work = (
-        summary["steps"].as_u64().unwrap(),
-        summary["rejections"].as_u64().unwrap(),
-        summary["rhs_calls"].as_u64().unwrap(),
-    );
-    assert_eq!(work, (609, 371, 1964), "steps, rejections, RHS calls");
+    // With the velocities in its error estimate the grazing start costs it many rejections
+    // in these 20 µs; over whole runs they buy the contact-force accuracy docs/validation.md
+    // "Error norms in each state's own units" measures.
+    insta::with_settings!({
+        description => "generalised-α's work (steps, rejections, RHS calls) on the same 20 µs \
+            as BDF's: its error estimate with the velocities, its step control",
+        omit_expression => true,
+    }, {
+        insta::assert_debug_snapshot!("full_model_alpha_work", work_of(&summary));
+    });
 }
