@@ -3,12 +3,14 @@
 # virtualenv under target/ (created once; maturin, numpy, h5py, pytest, mypy and xarray
 # installed once), then runs python/tests with pytest against the CLI binary of this checkout.
 #
-# The extension is built with maturin's default *dev* profile (python/Cargo.toml:
-# dependencies at opt-level 2 without debuginfo, as in the workspace's dev and test
-# profiles) into the workspace's target/, so the dependencies already compiled by
-# `cargo test` are reused where their features agree. Floating-point results do not depend on the optimisation level (no
-# fast-math, no FMA contraction in Rust), and the tests check it: every array returned
-# equals the debug CLI's file bit for bit.
+# The extension (package rubsim-python, a member of the root workspace) is built with
+# maturin's default *dev* profile, which the workspace's test profile inherits unchanged,
+# into the workspace's target/, with the features `cargo test --workspace` resolves
+# (python/Cargo.toml): after `cargo test` it compiles only PyO3, numpy and the extension,
+# and links the test build's libraries. The script prints how many crates that build
+# compiled. Floating-point results do not depend on the optimisation level (no fast-math,
+# no FMA contraction in Rust), and the tests check it: every array returned equals the
+# CLI's file bit for bit.
 #
 # Usage: bash scripts/python-test.sh [pytest args]. Idempotent; a rerun rebuilds only
 # what changed. Users install with `pip install ./python` (a release build).
@@ -42,15 +44,15 @@ if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest, mypy, xarray' >
         mypy xarray
 fi
 [ -x "$target/debug/rubsim" ] || cargo build -p rubsim --locked
-# python/ has its own lock file (it is outside the workspace): a dependency added to a
-# workspace crate must be added to it too.
-if ! cargo metadata --manifest-path python/Cargo.toml --locked --format-version 1 >/dev/null 2>&1; then
-    say "python/Cargo.lock is behind the workspace: run"
-    say "  cargo metadata --manifest-path python/Cargo.toml --format-version 1 --offline >/dev/null"
-    say "and commit python/Cargo.lock"
+export CARGO_TARGET_DIR="$target"
+log="$target/python-extension-build.log"
+if ! VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
+    "$venv/bin/maturin" develop --locked --manifest-path python/Cargo.toml >"$log" 2>&1; then
+    cat "$log" >&2
     exit 1
 fi
-export CARGO_TARGET_DIR="$target"
-VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
-    "$venv/bin/maturin" develop --quiet --locked --manifest-path python/Cargo.toml
+# The crates this build compiled: after `cargo test --workspace`, PyO3's, numpy's and the
+# extension's alone; one of ours here means the features or profiles drifted apart.
+compiled="$(grep -c '^ *Compiling ' "$log" || true)"
+say "the extension's build compiled $compiled crates: $(sed -n 's/^ *Compiling \([^ ]*\) .*/\1/p' "$log" | tr '\n' ' ')"
 RUBSIM_CLI="$target/debug/rubsim" "$venv/bin/python" -m pytest -q python/tests "$@"

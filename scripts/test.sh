@@ -23,7 +23,6 @@ done
 
 phase setup
 cargo fmt --all --check
-cargo fmt --manifest-path python/Cargo.toml --check
 phase fmt
 cargo clippy --workspace --all-targets --locked -- -D warnings
 phase clippy

@@ -10,6 +10,11 @@
 //! The Python-facing API (`rubsim/__init__.py`) wraps these functions; see
 //! docs/python.md.
 
+// Named for their features only (Cargo.toml): the extension's build then resolves them as
+// `cargo test --workspace` does and reuses its libraries.
+use bitflags as _;
+use either as _;
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 

@@ -1,7 +1,6 @@
 //! Keeps ARCHITECTURE.md true, for every crate of the workspace (the list comes from the
-//! root `Cargo.toml`, not from this file, so a crate added later is checked too; the
-//! crates it `exclude`s, built on their own like the Python package `python/`, count as
-//! members here):
+//! root `Cargo.toml`, not from this file, so a crate added later is checked too; any
+//! crate it `exclude`s, built on its own, counts as a member here):
 //!
 //! * every workspace member has a row in the code map, and every `crates/…` row is a member;
 //! * every crate appears in the dependency line, and depends on internal crates only
@@ -480,12 +479,12 @@ fn the_manifest_parser_sees_what_the_old_prefix_match_missed() {
 
 #[test]
 fn the_python_package_is_checked_like_a_member() {
-    // `exclude`d from the workspace (PyO3 needs Python to build), yet held to the same
-    // rules: its row, its place on the dependency line, no printing, module docs.
+    // A member left out of `default-members` (PyO3 needs Python to build), held to the
+    // same rules: its row, its place on the dependency line, no printing, module docs.
     let members = workspace();
     let python = members
         .get("rubsim-python")
-        .expect("python/ (package rubsim-python) is listed in the root Cargo.toml's exclude");
+        .expect("python/ (package rubsim-python) is a member of the root Cargo.toml");
     assert_eq!(python.path, "python");
     assert!(is_crate(python));
     assert!(python
