@@ -7,6 +7,8 @@
 //! fixed step (`initial_step = max_step = h` and a loose error test) halving `h` divides
 //! the error at `t = 2` by `2^p`: 32 for Dormand–Prince 5(4), 16 for RODAS4.
 
+use crate::common;
+
 use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
 const DECAY: f64 = -10.0;

@@ -5,6 +5,12 @@
 //! `RUBSIM_REMINT=1 cargo test --workspace --test rubsim golden:: -- --include-ignored`
 //! and list the change in CHANGELOG.md (see tests/data/README.md). The sweep is the whole
 //! main job, so it is a slow test (`#[ignore]`: scripts/test.sh runs it after the others).
+//!
+//! What it has caught, each shown in review and re-minted with its reason (the list and the
+//! re-mint steps are in tests/data/README.md, "The golden summaries"): whip precessions
+//! moved in the 4th–5th digit by the stationarity test; numbers moved by up to 1.7e-4 by
+//! BDF's Jacobian refresh; predicted jumps moved by the steady branches' label change and
+//! left un-minted, seen in the next re-mint's diff; 80 whips relabelled modulated whip.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
