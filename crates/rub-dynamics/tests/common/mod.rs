@@ -152,6 +152,8 @@ pub const INTEGRATORS: [Method; 3] = [Method::DormandPrince, Method::Rodas, Meth
 /// of method, step control, Jacobian reuse or rounding shows as a changed count: the test
 /// fails with the diff (CI writes nothing); `INSTA_UPDATE=always` rewrites the file, to
 /// review in the diff and commit with the change.
+// Unused by the executables whose tests pin no work (tests/allocations.rs).
+#[allow(unused_macros)]
 macro_rules! assert_work {
     ($name:expr, $guards:expr, $work:expr $(,)?) => {
         insta::with_settings!({ description => $guards, omit_expression => true }, {
@@ -159,7 +161,6 @@ macro_rules! assert_work {
         })
     };
 }
-// Unused by the executables whose tests pin no work.
 #[allow(unused_imports)]
 pub(crate) use assert_work;
 
