@@ -43,7 +43,9 @@ if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest, mypy, xarray' >
     "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest \
         mypy xarray
 fi
-[ -x "$target/debug/rubsim" ] || cargo build -p rubsim --locked
+# The CLI the tests compare against, built as `cargo test --workspace` builds it (the same
+# features, so the extension below reuses its libraries); after scripts/test.sh a no-op.
+[ -x "$target/debug/rubsim" ] || cargo test --workspace --no-run --locked
 export CARGO_TARGET_DIR="$target"
 log="$target/python-extension-build.log"
 if ! VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
