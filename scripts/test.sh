@@ -22,6 +22,9 @@ for candidate in "${RUBSIM_PYTHON:-}" python3 /usr/bin/python3; do
 done
 
 phase setup
+# A changed work-count snapshot fails its test and nothing is written (docs/validation.md,
+# "Work counts as snapshots"); re-mint deliberately with INSTA_UPDATE=always.
+export INSTA_UPDATE="${INSTA_UPDATE:-no}"
 cargo fmt --all --check
 phase fmt
 cargo clippy --workspace --all-targets --locked -- -D warnings
