@@ -957,6 +957,51 @@ fn first_crossing(
         .min_by(|x, y| x.2.total_cmp(&y.2))
 }
 
+/// Restarts past a step limit per direction of one branch.
+const MAX_RESTARTS: usize = 16;
+
+/// The spin offsets (relative to `|Ω|`) a restart tries, largest first.
+const RESTART_OFFSETS: [f64; 4] = [1e-2, 3e-3, 1e-3, 3e-4];
+
+/// A restart of a direction that stopped on its step limit at `last` (travelling `travel`
+/// in spin): Newton at fixed labels ([`CoulombModel::solve`], which accepts a point of a
+/// near-family of relative phases at rounding-level residual, where the continuation's
+/// corrector stagnates) at a spin a little beyond, from `last`'s unknowns. `None` when no
+/// offset gives an admissible solution close to `last` inside the range: the branch ends
+/// there (a boundary within the offset is left to the continuation's own location).
+fn restart_beyond(
+    model: &mut CoulombModel,
+    last: &ContinuationPoint,
+    travel: f64,
+    spin_range: (f64, f64),
+) -> Option<CoulombPoint> {
+    let from = model.describe(&last.unknowns, last.parameter);
+    RESTART_OFFSETS.iter().find_map(|&offset| {
+        let spin = last.parameter + travel * offset * last.parameter.abs();
+        if !(spin > spin_range.0 && spin < spin_range.1) {
+            return None;
+        }
+        let solved = model.solve(&last.unknowns, spin).ok()?;
+        if !model.admissible(&solved, spin) {
+            return None;
+        }
+        // The same solution family: every contact's |d|/C and phase within 10 × the offset
+        // of `last`'s (a smooth branch moves by O(offset) there).
+        let to = model.describe(&solved, spin);
+        let near = from.contacts.iter().zip(&to.contacts).all(|(a, b)| {
+            let phase = (b.phase - a.phase).sin().atan2((b.phase - a.phase).cos());
+            (b.displacement_ratio - a.displacement_ratio).abs()
+                <= 10.0 * offset * a.displacement_ratio
+                && phase.abs() <= 10.0 * offset
+        });
+        near.then(|| CoulombPoint {
+            labels: model.labels().to_vec(),
+            unknowns: solved,
+            spin,
+        })
+    })
+}
+
 fn trace_direction(
     model: &mut CoulombModel,
     start: CoulombPoint,
@@ -975,7 +1020,16 @@ fn trace_direction(
     let mut current = start;
     let mut candidates = vec![direction];
     let mut travel = direction;
-    for change in 0..=MAX_LABEL_CHANGES {
+    let mut restarts = 0;
+    // Whether `current` is a restart past a step limit (no label change to account for).
+    let mut restarted = false;
+    let mut change = 0;
+    while change <= MAX_LABEL_CHANGES {
+        let after_change = change > 0 && !restarted;
+        if !restarted {
+            change += 1;
+        }
+        restarted = false;
         model.set_labels(current.labels.clone())?;
         let mut settings = model.settings(&current.unknowns, current.spin);
         settings.parameter_range = spin_range;
@@ -996,7 +1050,7 @@ fn trace_direction(
             out.stop = StopReason::Inadmissible;
             return Ok(out);
         };
-        if change > 0 {
+        if after_change {
             if let Some(last) = out.transitions.last_mut() {
                 last.continuous = candidate == travel;
                 if !last.continuous {
@@ -1007,7 +1061,7 @@ fn trace_direction(
         let omega_index = 2 * model.n;
         // After a label change the branch may run onto one traced already (a whip branch
         // turning into a whirl band seeded on its own): it stops where it joins it.
-        if change > 0 && run.points.len() > 1 {
+        if after_change && run.points.len() > 1 {
             let next = &run.points[1];
             let probe = model.describe(&next.unknowns, next.parameter);
             if known
@@ -1030,6 +1084,16 @@ fn trace_direction(
             }));
         let last: &ContinuationPoint = run.points.last().expect("the start point");
         travel = last.tangent[last.tangent.len() - 1].signum();
+        if run.stop == StopReason::StepTooSmall && restarts < MAX_RESTARTS {
+            if let Some(restart) = restart_beyond(model, last, travel, spin_range) {
+                restarts += 1;
+                out.points.push(restart.clone());
+                current = restart;
+                candidates = vec![travel];
+                restarted = true;
+                continue;
+            }
+        }
         if run.stop != StopReason::Inadmissible {
             out.stop = run.stop;
             return Ok(out);

@@ -487,3 +487,191 @@ fn three_quarter_in_phase_whirl_grows_at_its_predicted_rate() {
         );
     }
 }
+
+/// tb-centred's exact-limit in-phase whip at spin `Ω`, both bushings slipping forward,
+/// solved by Newton from the exact rolling whirl at 8.3 rad/s (just below its cone edge,
+/// where the whirl turns into this whip), for the rotor with polar inertia `polar`:
+/// `(model, unknowns)`.
+fn centred_exact_whip(polar: f64, spin: f64) -> (CoulombModel, Vec<f64>) {
+    let mut rotor = common::study_centred_rotor();
+    rotor.rotor_polar_inertia = polar;
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(2e7, 1.0); 2];
+    let (mut model, rolling) = exact_rolling(&system, &laws, 2e7, 8.3, &[0.0, 0.0]);
+    let n = model.n_coordinates();
+    model
+        .set_labels(vec![CoulombContact::Slipping { direction: 1.0 }; 2])
+        .unwrap();
+    let start = model.unknowns(&rolling[..2 * n], rolling[2 * n], &[]);
+    let solved = model
+        .solve(&start, spin)
+        .unwrap_or_else(|e| panic!("exact whip at {spin}: {e}"));
+    (model, solved)
+}
+
+#[test]
+fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() {
+    // The branch check reads +93.93 1/s on tb-centred's exact whip at every spin. With
+    // both contacts slipping forward, F_j = −μN_j does not depend on Ω, and the in-phase
+    // (cylindrical) orbit does not tilt, so ΩG does not act on it: the orbit is the same
+    // at every spin. Its least-damped mode is cylindrical too (equal at both bushings), so
+    // the growth rate is spin-independent physics, not an interpolation artefact.
+    // Independent checks: Newton at each spin separately, and the same rotor with the
+    // polar inertia (the only way Ω enters) set to 0 and doubled.
+    let reference = {
+        let (model, u) = centred_exact_whip(2.0e-4, 10.0);
+        model.stability(&u, 10.0).unwrap()
+    };
+    let growth = reference.least_damped.re;
+    assert!(growth > 90.0 && growth < 100.0, "{}", reference.least_damped);
+    // The mode moves both bushings alike (cylindrical): equal magnitudes and phases at the
+    // two contacts (normalised: the largest component is 1), to the eigenvector's rounding,
+    // which the 1e-4 relative resolution of its eigenvalue bounds: 1e-3.
+    let [m1, m2] = [&reference.mode_shape[0], &reference.mode_shape[1]];
+    let mismatch = (m1.radial - m2.radial)
+        .norm()
+        .max((m1.tangential - m2.tangential).norm());
+    assert!(mismatch <= 1e-3, "mode not cylindrical: {m1:?} vs {m2:?}");
+    for (polar, spin) in [(2.0e-4, 8.6), (2.0e-4, 12.0), (2.0e-4, 14.0), (0.0, 10.0), (4.0e-4, 10.0)] {
+        let (model, u) = centred_exact_whip(polar, spin);
+        let report = model.stability(&u, spin).unwrap();
+        let solution = model.describe(&u, spin);
+        // Tolerance: the pair 93.9 ± 1165i of a strongly non-normal matrix with entries
+        // up to ~1e9 1/s (k_c/m) is resolved to ~1e-4 relative: along the traced branch,
+        // whose orbit is the same to 1e-16 at every point, it reads 93.919–93.933 1/s
+        // (`rubsim branches`). 1e-3 relative (0.09 1/s) covers that rounding, while a
+        // gyroscopic contribution (the conical whip's rate moves by 0.5 1/s over 7.5–13.7
+        // rad/s, I_p changes the spectrum by more than 1 1/s, checked below) would not fit.
+        assert!(
+            (report.least_damped.re - growth).abs() <= 1e-3 * growth,
+            "I_p = {polar}, Ω = {spin}: {} vs {growth}",
+            report.least_damped
+        );
+        // The orbit itself does not depend on Ω: same precession, the slip grows with ΩR.
+        assert!((solution.precession - u[2 * model.n_coordinates()]).abs() == 0.0);
+        assert!(solution.contacts.iter().all(|c| c.slip_velocity > 0.0));
+        let reference_precession = {
+            let (m, r) = centred_exact_whip(2.0e-4, 10.0);
+            r[2 * m.n_coordinates()]
+        };
+        assert!(
+            (solution.precession - reference_precession).abs() <= 1e-9 * reference_precession.abs(),
+            "Ω = {spin}: ω {} vs {reference_precession}",
+            solution.precession
+        );
+    }
+    // Ω does enter the whip's linearisation elsewhere (the conical modes): with the polar
+    // inertia changed the spectrum differs, so the equality above is not because G is
+    // absent from the model.
+    let (model, u) = centred_exact_whip(4.0e-4, 10.0);
+    let other = model.stability(&u, 10.0).unwrap();
+    let largest_change = reference
+        .eigenvalues
+        .iter()
+        .zip(&other.eigenvalues)
+        .fold(0.0_f64, |a, (x, y)| a.max((x - y).norm()));
+    assert!(largest_change > 1.0, "spectrum unchanged by I_p: {largest_change}");
+}
+
+/// The largest departure of `|d_j|` from `radius` over samples in `[from, to)` (m).
+fn radial_envelope(samples: &[(f64, Vec<f64>)], radii: &[f64], from: f64, to: f64) -> f64 {
+    samples
+        .iter()
+        .filter(|(t, _)| *t >= from && *t < to)
+        .flat_map(|(_, d)| d.iter().zip(radii).map(|(d, r)| (d - r).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// `|d_j|` at each contact per sample.
+struct ContactRadii {
+    samples: Vec<(f64, Vec<f64>)>,
+}
+
+impl rub_dynamics::Observer for ContactRadii {
+    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
+        let radii = sample.contacts.iter().map(|c| c.displacement.norm()).collect();
+        self.samples.push((sample.time, radii));
+    }
+}
+
+#[test]
+fn three_quarter_contact_normal_pair_decays_at_its_predicted_rate() {
+    // On the near-in-phase regularised whirl at 4.48 rad/s (v_ε = 8e-6 m/s) the unbalanced
+    // eigenvalue solver reported a pair +53 ± 17340i 1/s near the contact's normal
+    // frequency. The balanced linearisation gives that pair a negative real part: it is
+    // the in-phase contact normal mode (both bushings' radial motion, √(k_c/m) scale), and
+    // the integrator must show it decaying at that rate. DP5 (explicit, no numerical
+    // damping at resolved frequencies, unlike BDF) from the orbit plus 1e-6 of the state
+    // along the pair's eigenvector.
+    let system = three_quarter();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    let spin = 4.48;
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
+    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0, -1f64.to_radians()]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    assert_eq!(whirl.regime(), SolutionRegime::Whirl);
+    let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
+    let pair = *report
+        .eigenvalues
+        .iter()
+        .filter(|v| v.im > 0.0)
+        .min_by(|a, b| (a.im - 17340.0).abs().total_cmp(&(b.im - 17340.0).abs()))
+        .unwrap();
+    assert!((pair.im - 17340.0).abs() < 500.0, "{pair}");
+    assert!(pair.re < -50.0, "the contact normal pair is not damped: {pair}");
+    let matrix = model
+        .rotating_jacobian(&whirl.state, whirl.precession, spin)
+        .unwrap();
+    let vector = rub_steady::eigenvector(&matrix, pair).unwrap();
+    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
+    let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    let perturbed: Vec<f64> = whirl
+        .state
+        .iter()
+        .zip(vector.iter())
+        .map(|(y, v)| y + 1e-6 * size * v.re / largest)
+        .collect();
+    let mut equations = model.equations_at(spin).unwrap();
+    let mut observer = ContactRadii {
+        samples: Vec::new(),
+    };
+    let decay = -pair.re;
+    let settings = rub_dynamics::SimulationSettings {
+        start_time: 0.0,
+        end_time: 4.5 / decay,
+        integrator: rub_dynamics::IntegratorOptions {
+            method: rub_dynamics::Method::DormandPrince,
+            relative_tolerance: 1e-11,
+            absolute_tolerance: 1e-18,
+            sample_interval: 1e-5,
+            max_steps: 50_000_000,
+            ..rub_dynamics::IntegratorOptions::default()
+        },
+    };
+    rub_dynamics::simulate(&mut equations, &perturbed, &settings, &mut observer).unwrap();
+    let radii: Vec<f64> = whirl
+        .contacts
+        .iter()
+        .zip([25.0e-6, 25.0e-6])
+        .map(|(c, clearance)| c.displacement_ratio * clearance)
+        .collect();
+    // Envelopes over windows of 1/(4 decay) (about 4–5 periods of the pair at ~150 1/s)
+    // centred at 1/decay and 4/decay: e^-1 and e^-4 of the start.
+    let window = 0.25 / decay;
+    let envelope = |t: f64| radial_envelope(&observer.samples, &radii, t - window / 2.0, t + window / 2.0);
+    let (t1, t2) = (1.0 / decay, 4.0 / decay);
+    let measured = (envelope(t2) / envelope(t1)).ln() / (t2 - t1);
+    // Tolerance 5 %: each envelope is a maximum over a window in which the envelope itself
+    // changes by e^(±1/8) (≤ 13 %, nearly cancelling in the ratio: the same relative
+    // position in both windows) and is sampled at 1e-5 s against a period of 3.6e-4 s
+    // (≤ 0.4 %); the perturbation is 1e-6 of the state (a few % of the penetration, the
+    // linear law exactly linear in δ), so the departure is linear; the unstable phase
+    // eigenvalue (+6.7 1/s) grows from rounding only.
+    assert!(
+        (measured - pair.re).abs() <= 0.05 * decay,
+        "measured {measured}, predicted {}",
+        pair.re
+    );
+}
