@@ -48,7 +48,7 @@ def main():
         v = merged[key]
         print(f"| {key} | {cell(v, 'stable')} | {cell(v, 'jump-up')} | {cell(v, 'jump-down')} | {cell(v, 'coexistence')} |")
     print()
-    print(f"Verdicts match across levels within {tolerance}.")
+    print(f"Two verdicts of different levels count as the same when of one kind and within {tolerance}.")
 
 
 if __name__ == "__main__":

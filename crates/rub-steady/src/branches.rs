@@ -804,10 +804,21 @@ pub fn trace_branches(
                     let Ok(forces) = rolling_forces(&analytic, spin, &forces.phases) else {
                         continue;
                     };
-                    let exact = crate::coulomb::exact_whirl_phases(
-                        system, laws, &analytic, &model, &forces, spin,
-                    );
-                    retry = exact.and_then(|exact| {
+                    let Some((state, precession, exact)) =
+                        crate::coulomb::exact_whirl(system, laws, &analytic, &model, &forces, spin)
+                    else {
+                        continue;
+                    };
+                    // First from the exact-limit orbit itself (its state, precession and
+                    // phases: the regularised whirl is a creep correction of it), then
+                    // from analytic starts at phases between it and the phase case.
+                    retry = solve_steady(&mut model, &state, precession, spin)
+                        .ok()
+                        .filter(|s| s.contacts.iter().all(|c| c.normal_force > 0.0));
+                    if retry.is_some() {
+                        break;
+                    }
+                    retry = Some(exact).and_then(|exact| {
                         [0.0, 0.25, 0.5, 0.75].iter().find_map(|&fraction| {
                             let phases: Vec<f64> = exact
                                 .iter()

@@ -957,8 +957,15 @@ fn first_crossing(
         .min_by(|x, y| x.2.total_cmp(&y.2))
 }
 
-/// Restarts past a step limit per direction of one branch.
-const MAX_RESTARTS: usize = 16;
+/// Restarts past a step limit per direction of one branch. Each moves the spin by at
+/// least the smallest of [`RESTART_OFFSETS`], and the point budget bounds them too; on a
+/// near-family of relative phases the corrector can stall every few hundred points.
+const MAX_RESTARTS: usize = 200;
+
+/// Largest change of a contact phase (rad) a restart accepts: on a near-family of relative
+/// phases the phase moves faster in spin than the radii; 0.05 rad (2.9°) is far below
+/// the distance to another phase case (0 against π).
+const RESTART_PHASE: f64 = 0.05;
 
 /// The spin offsets (relative to `|Ω|`) a restart tries, largest first.
 const RESTART_OFFSETS: [f64; 4] = [1e-2, 3e-3, 1e-3, 3e-4];
@@ -985,14 +992,15 @@ fn restart_beyond(
         if !model.admissible(&solved, spin) {
             return None;
         }
-        // The same solution family: every contact's |d|/C and phase within 10 × the offset
-        // of `last`'s (a smooth branch moves by O(offset) there).
+        // The same solution family: every contact's |d|/C within 10 × the offset of
+        // `last`'s (a smooth branch moves by O(offset) there), its phase within
+        // RESTART_PHASE or 10 × the offset.
         let to = model.describe(&solved, spin);
         let near = from.contacts.iter().zip(&to.contacts).all(|(a, b)| {
             let phase = (b.phase - a.phase).sin().atan2((b.phase - a.phase).cos());
             (b.displacement_ratio - a.displacement_ratio).abs()
                 <= 10.0 * offset * a.displacement_ratio
-                && phase.abs() <= 10.0 * offset
+                && phase.abs() <= (10.0 * offset).max(RESTART_PHASE)
         });
         near.then(|| CoulombPoint {
             labels: model.labels().to_vec(),
@@ -1303,20 +1311,20 @@ pub(crate) fn mixed_whirl_labels(forces: &ContactForces, radii: &[f64]) -> Vec<C
         .collect()
 }
 
-/// The relative contact phases (rad, `φ_1 = 0`) of the exact-limit whirl through a whirl
-/// seed (`forces` of `analytic` at spin `Ω`, state layout of `layout`) whose contacts are
-/// unequally pressed: the mixed solution of [`mixed_whirl_labels`], solved and admissible.
-/// `None` when the seed's contacts are equally pressed or the solve fails. Its phases are
-/// the `v_ε → 0` limit of a regularised whirl's, a start where the analytic phase case
-/// (0 or π) is far from the branch.
-pub(crate) fn exact_whirl_phases(
+/// The exact-limit whirl through a whirl seed (`forces` of `analytic` at spin `Ω`, state
+/// layout of `layout`) whose contacts are unequally pressed: the mixed solution of
+/// [`mixed_whirl_labels`], solved and admissible, as `(state [q, q̇], precession ω,
+/// contact phases φ_j with φ_1 = 0)`. `None` when the seed's contacts are equally pressed
+/// or the solve fails. It is the `v_ε → 0` limit of a regularised whirl, a start where the
+/// analytic phase case (0 or π) is far from the branch.
+pub(crate) fn exact_whirl(
     system: &System,
     laws: &[ContactLaw],
     analytic: &RubModel,
     layout: &SteadyModel,
     forces: &ContactForces,
     spin: f64,
-) -> Option<Vec<f64>> {
+) -> Option<(Vec<f64>, f64, Vec<f64>)> {
     let mut model = CoulombModel::new(system, laws.to_vec()).ok()?;
     let labels = mixed_whirl_labels(forces, &model.radii);
     if labels.iter().all(|l| *l == CoulombContact::Rolling) {
@@ -1329,14 +1337,9 @@ pub(crate) fn exact_whirl_phases(
     if !model.admissible(&solved, spin) {
         return None;
     }
-    Some(
-        model
-            .describe(&solved, spin)
-            .contacts
-            .iter()
-            .map(|c| c.phase)
-            .collect(),
-    )
+    let solution = model.describe(&solved, spin);
+    let phases = solution.contacts.iter().map(|c| c.phase).collect();
+    Some((solution.state, solution.precession, phases))
 }
 
 /// Every exact-friction branch of a request, as a [`BranchReport`], with each branch's
