@@ -536,6 +536,7 @@ fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() 
         let (model, u) = centred_exact_whip(polar, spin);
         let report = model.stability(&u, spin).unwrap();
         let solution = model.describe(&u, spin);
+        eprintln!("I_p = {polar}, Ω = {spin}: least damped {}", report.least_damped);
         // Tolerance: the pair 93.9 ± 1165i of a strongly non-normal matrix with entries
         // up to ~1e9 1/s (k_c/m) is resolved to ~1e-4 relative: along the traced branch,
         // whose orbit is the same to 1e-16 at every point, it reads 93.919–93.933 1/s
@@ -594,32 +595,24 @@ impl rub_dynamics::Observer for ContactRadii {
     }
 }
 
-#[test]
-fn three_quarter_contact_normal_pair_decays_at_its_predicted_rate() {
-    // On the near-in-phase regularised whirl at 4.48 rad/s (v_ε = 8e-6 m/s) the unbalanced
-    // eigenvalue solver reported a pair +53 ± 17340i 1/s near the contact's normal
-    // frequency. The balanced linearisation gives that pair a negative real part: it is
-    // the in-phase contact normal mode (both bushings' radial motion, √(k_c/m) scale), and
-    // the integrator must show it decaying at that rate. DP5 (explicit, no numerical
-    // damping at resolved frequencies, unlike BDF) from the orbit plus 1e-6 of the state
-    // along the pair's eigenvector.
-    let system = three_quarter();
-    let laws = vec![centred_law(2e7, 8e-6); 2];
-    let spin = 4.48;
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
-    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
-    let forces = rolling_forces(&analytic, spin, &[0.0, -1f64.to_radians()]).unwrap();
-    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
-    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
-    assert_eq!(whirl.regime(), SolutionRegime::Whirl);
-    let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
+/// The pair of `whirl`'s eigenvalues nearest `frequency` (rad/s, rotating frame): the
+/// integrator (DP5: explicit, no numerical damping at resolved frequencies, unlike BDF),
+/// started on the orbit plus 1e-6 of the state along the pair's eigenvector, must show
+/// the contact radii's departure decaying at the pair's rate. Returns the pair.
+fn assert_pair_decays(
+    model: &mut SteadyModel,
+    whirl: &rub_steady::SteadySolution,
+    frequency: f64,
+) -> Complex64 {
+    let spin = whirl.spin;
+    let report = stability(model, &whirl.state, whirl.precession, spin).unwrap();
     let pair = *report
         .eigenvalues
         .iter()
         .filter(|v| v.im > 0.0)
-        .min_by(|a, b| (a.im - 17340.0).abs().total_cmp(&(b.im - 17340.0).abs()))
+        .min_by(|a, b| (a.im - frequency).abs().total_cmp(&(b.im - frequency).abs()))
         .unwrap();
-    assert!((pair.im - 17340.0).abs() < 500.0, "{pair}");
+    assert!((pair.im - frequency).abs() < 0.05 * frequency, "{pair}");
     assert!(pair.re < -50.0, "the contact normal pair is not damped: {pair}");
     let matrix = model
         .rotating_jacobian(&whirl.state, whirl.precession, spin)
@@ -654,24 +647,124 @@ fn three_quarter_contact_normal_pair_decays_at_its_predicted_rate() {
     let radii: Vec<f64> = whirl
         .contacts
         .iter()
-        .zip([25.0e-6, 25.0e-6])
-        .map(|(c, clearance)| c.displacement_ratio * clearance)
+        .map(|c| c.displacement_ratio * 25.0e-6)
         .collect();
-    // Envelopes over windows of 1/(4 decay) (about 4–5 periods of the pair at ~150 1/s)
+    // Envelopes over windows of 1/(4 decay) (4–8 periods of the pair at 150–250 1/s)
     // centred at 1/decay and 4/decay: e^-1 and e^-4 of the start.
     let window = 0.25 / decay;
-    let envelope = |t: f64| radial_envelope(&observer.samples, &radii, t - window / 2.0, t + window / 2.0);
+    let envelope =
+        |t: f64| radial_envelope(&observer.samples, &radii, t - window / 2.0, t + window / 2.0);
     let (t1, t2) = (1.0 / decay, 4.0 / decay);
     let measured = (envelope(t2) / envelope(t1)).ln() / (t2 - t1);
+    eprintln!("Ω = {spin}: pair {pair}, measured decay rate {measured} 1/s");
     // Tolerance 5 %: each envelope is a maximum over a window in which the envelope itself
-    // changes by e^(±1/8) (≤ 13 %, nearly cancelling in the ratio: the same relative
-    // position in both windows) and is sampled at 1e-5 s against a period of 3.6e-4 s
-    // (≤ 0.4 %); the perturbation is 1e-6 of the state (a few % of the penetration, the
-    // linear law exactly linear in δ), so the departure is linear; the unstable phase
-    // eigenvalue (+6.7 1/s) grows from rounding only.
+    // changes by e^(±1/8) (at the same relative position in both windows, so nearly
+    // cancelling in the ratio) and is sampled at 1e-5 s against a period of ≥ 3.6e-4 s
+    // (≤ 0.4 %); the perturbation is 1e-6 of the state (a few % of the penetration; the
+    // linear normal law is exactly linear in δ), so the departure is linear; an unstable
+    // eigenvalue elsewhere (|λ| ≤ 10 1/s) grows from rounding only.
     assert!(
         (measured - pair.re).abs() <= 0.05 * decay,
         "measured {measured}, predicted {}",
         pair.re
     );
+    pair
+}
+
+#[test]
+fn three_quarter_contact_normal_pair_decays_at_its_predicted_rate() {
+    // On the near-in-phase regularised whirl at 4.48 rad/s (v_ε = 8e-6 m/s) the unbalanced
+    // eigenvalue solver reported a pair +53 ± 17340i 1/s near the contact's normal
+    // frequency. The balanced linearisation gives that pair a negative real part (the
+    // contacts' radial mode, √(k_c/m) scale), and the integrator shows it decaying so.
+    let system = three_quarter();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    let spin = 4.48;
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
+    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
+    let forces = rolling_forces(&analytic, spin, &[0.0, -1f64.to_radians()]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    assert_eq!(whirl.regime(), SolutionRegime::Whirl);
+    assert_pair_decays(&mut model, &whirl, 17340.0);
+}
+
+#[test]
+fn overhung_conical_whirl_is_traced_and_its_contact_pair_decays() {
+    // configs/study/tb-overhung.toml: rotor CG at 0.06 m, beyond the bushing at 0.04. The
+    // regularised conical seed at φ₂ = π lifts off; restarted from the exact limit's
+    // mixed orbit (φ₂ ≈ −162° … −179°) it converges. The pair near the contact's normal
+    // frequency (reported +65 ± 13592i by the unbalanced solver at 2.5 rad/s) decays.
+    let mut rotor = common::study_centred_rotor();
+    rotor.rotor_cg_station = 0.06;
+    let system = rotor.system().unwrap();
+    let laws = vec![centred_law(2e7, 8e-6); 2];
+    let request = BranchRequest::for_system(&system, (2.4, 2.6), None, 400, 24).unwrap();
+    let report = rub_steady::trace_branches(&system, &laws, SlipScaling::Fixed, &request).unwrap();
+    let point = report
+        .branches
+        .iter()
+        .flat_map(|b| b.points.iter())
+        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians())
+        .min_by(|a, b| {
+            (a.solution.spin - 2.5)
+                .abs()
+                .total_cmp(&(b.solution.spin - 2.5).abs())
+        })
+        .expect("a near-conical regularised whirl near 2.5 rad/s");
+    assert!((point.solution.spin - 2.5).abs() < 0.05);
+    assert_eq!(point.solution.regime(), SolutionRegime::Whirl);
+    let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
+    assert_pair_decays(&mut model, &point.solution, 14600.0);
+}
+
+/// The spin interval of the exact-limit in-phase whirl branch through `spin` (rad/s) of
+/// the anemometer rotor (tb-centred's) traced over `range`: `(lowest, highest)` spin of
+/// its rolling-whirl points, and the stop reasons of its two ends.
+fn anemometer_in_phase_whirl(range: (f64, f64), spin: f64) -> ((f64, f64), [String; 2]) {
+    let system = common::study_centred_rotor().system().unwrap();
+    let laws = vec![centred_law(2e7, 1.0); 2];
+    let request = BranchRequest::for_system(&system, range, None, 400, 24).unwrap();
+    let exact = trace_exact_branches(&system, &laws, &request).unwrap();
+    let in_phase_whirl = |p: &rub_steady::BranchPoint| {
+        p.solution.regime() == SolutionRegime::Whirl && p.solution.contacts[1].phase.abs() < 0.1
+    };
+    let branch = exact
+        .report
+        .branches
+        .iter()
+        .find(|b| {
+            b.points
+                .iter()
+                .any(|p| in_phase_whirl(p) && (p.solution.spin - spin).abs() < 0.05)
+        })
+        .expect("an in-phase whirl branch through the spin");
+    let spins = branch
+        .points
+        .iter()
+        .filter(|p| in_phase_whirl(p))
+        .map(|p| p.solution.spin);
+    let lowest = spins.clone().fold(f64::INFINITY, f64::min);
+    let highest = spins.fold(f64::NEG_INFINITY, f64::max);
+    let stops = branch.stops.map(|s| rub_steady::stop_name(s).to_string());
+    ((lowest, highest), stops)
+}
+
+#[test]
+fn anemometer_exact_whirl_branch_does_not_depend_on_the_spin_range() {
+    // `rubsim branches` of the anemometer model traced the lower in-phase whirl from
+    // 5.16 rad/s over 2–40 rad/s and from 3.88 over 2–30: its continuation stalled on its
+    // step limit on the near-family of relative phases, at a spin set by where the seed
+    // fell. Restarted past each stall, the branch runs to the range end below and to its
+    // cone edge above (8.371 rad/s, docs/analytic.md), whatever the range above it.
+    let (a, stops_a) = anemometer_in_phase_whirl((2.0, 40.0), 5.0);
+    let (b, stops_b) = anemometer_in_phase_whirl((2.0, 30.0), 5.0);
+    // Both ends are located points (the range end, or the label change by Newton to
+    // 1e-11 scaled): equal to 1e-6 relative whatever the step sequence.
+    assert!(
+        (a.0 - b.0).abs() <= 1e-6 * a.0 && (a.1 - b.1).abs() <= 1e-6 * a.1,
+        "2–40: {a:?} ({stops_a:?}); 2–30: {b:?} ({stops_b:?})"
+    );
+    assert!(a.0 <= 2.0 + 1e-9, "lower end {} ({stops_a:?})", a.0);
+    assert!((a.1 - 8.371).abs() < 1e-3, "upper end {}", a.1);
 }
