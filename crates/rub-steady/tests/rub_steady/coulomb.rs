@@ -752,19 +752,27 @@ fn anemometer_in_phase_whirl(range: (f64, f64), spin: f64) -> ((f64, f64), [Stri
 
 #[test]
 fn anemometer_exact_whirl_branch_does_not_depend_on_the_spin_range() {
-    // `rubsim branches` of the anemometer model traced the lower in-phase whirl from
-    // 5.16 rad/s over 2–40 rad/s and from 3.88 over 2–30: its continuation stalled on its
-    // step limit on the near-family of relative phases, at a spin set by where the seed
-    // fell. Restarted past each stall, the branch runs to the range end below and to its
-    // cone edge above (8.371 rad/s, docs/analytic.md), whatever the range above it.
+    // Without restarts the continuation of the lower in-phase whirl stalls on its step
+    // limit on the near-family of relative phases, at a spin set by where the seed falls
+    // (5.16 rad/s over 2–40 rad/s, 3.88 over 2–30). Restarted past each stall, the branch
+    // runs to the range end below and to its cone edge above (8.371 rad/s,
+    // docs/analytic.md), whatever the range above it.
     let (a, stops_a) = anemometer_in_phase_whirl((2.0, 40.0), 5.0);
     let (b, stops_b) = anemometer_in_phase_whirl((2.0, 30.0), 5.0);
-    // Both ends are located points (the range end, or the label change by Newton to
-    // 1e-11 scaled): equal to 1e-6 relative whatever the step sequence.
+    // Below, both run to the range end (the continuation's last point lies one step past
+    // 2 rad/s, so its spin depends on the step sequence: only the stop is compared).
+    // Above, the end is the cone edge, located by Newton on the rates with the margin
+    // appended (scaled tolerance 1e-11): equal to 1e-9 relative whatever the range.
+    for (ends, stops) in [(a, &stops_a), (b, &stops_b)] {
+        assert!(
+            ends.0 <= 2.0 && stops[0] == "range end",
+            "lower end {} ({stops:?})",
+            ends.0
+        );
+    }
     assert!(
-        (a.0 - b.0).abs() <= 1e-6 * a.0 && (a.1 - b.1).abs() <= 1e-6 * a.1,
+        (a.1 - b.1).abs() <= 1e-9 * a.1,
         "2–40: {a:?} ({stops_a:?}); 2–30: {b:?} ({stops_b:?})"
     );
-    assert!(a.0 <= 2.0 + 1e-9, "lower end {} ({stops_a:?})", a.0);
     assert!((a.1 - 8.371).abs() < 1e-3, "upper end {}", a.1);
 }
