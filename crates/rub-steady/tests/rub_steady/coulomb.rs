@@ -523,7 +523,11 @@ fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() 
         model.stability(&u, 10.0).unwrap()
     };
     let growth = reference.least_damped.re;
-    assert!(growth > 90.0 && growth < 100.0, "{}", reference.least_damped);
+    assert!(
+        growth > 90.0 && growth < 100.0,
+        "{}",
+        reference.least_damped
+    );
     // The mode moves both bushings alike (cylindrical): equal magnitudes and phases at the
     // two contacts (normalised: the largest component is 1), to the eigenvector's rounding,
     // which the 1e-4 relative resolution of its eigenvalue bounds: 1e-3.
@@ -532,11 +536,20 @@ fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() 
         .norm()
         .max((m1.tangential - m2.tangential).norm());
     assert!(mismatch <= 1e-3, "mode not cylindrical: {m1:?} vs {m2:?}");
-    for (polar, spin) in [(2.0e-4, 8.6), (2.0e-4, 12.0), (2.0e-4, 14.0), (0.0, 10.0), (4.0e-4, 10.0)] {
+    for (polar, spin) in [
+        (2.0e-4, 8.6),
+        (2.0e-4, 12.0),
+        (2.0e-4, 14.0),
+        (0.0, 10.0),
+        (4.0e-4, 10.0),
+    ] {
         let (model, u) = centred_exact_whip(polar, spin);
         let report = model.stability(&u, spin).unwrap();
         let solution = model.describe(&u, spin);
-        eprintln!("I_p = {polar}, Ω = {spin}: least damped {}", report.least_damped);
+        eprintln!(
+            "I_p = {polar}, Ω = {spin}: least damped {}",
+            report.least_damped
+        );
         // Tolerance: the pair 93.9 ± 1165i of a strongly non-normal matrix with entries
         // up to ~1e9 1/s (k_c/m) is resolved to ~1e-4 relative: along the traced branch,
         // whose orbit is the same to 1e-16 at every point, it reads 93.919–93.933 1/s
@@ -571,7 +584,10 @@ fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() 
         .iter()
         .zip(&other.eigenvalues)
         .fold(0.0_f64, |a, (x, y)| a.max((x - y).norm()));
-    assert!(largest_change > 1.0, "spectrum unchanged by I_p: {largest_change}");
+    assert!(
+        largest_change > 1.0,
+        "spectrum unchanged by I_p: {largest_change}"
+    );
 }
 
 /// The largest departure of `|d_j|` from `radius` over samples in `[from, to)` (m).
@@ -590,7 +606,11 @@ struct ContactRadii {
 
 impl rub_dynamics::Observer for ContactRadii {
     fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
-        let radii = sample.contacts.iter().map(|c| c.displacement.norm()).collect();
+        let radii = sample
+            .contacts
+            .iter()
+            .map(|c| c.displacement.norm())
+            .collect();
         self.samples.push((sample.time, radii));
     }
 }
@@ -610,10 +630,17 @@ fn assert_pair_decays(
         .eigenvalues
         .iter()
         .filter(|v| v.im > 0.0)
-        .min_by(|a, b| (a.im - frequency).abs().total_cmp(&(b.im - frequency).abs()))
+        .min_by(|a, b| {
+            (a.im - frequency)
+                .abs()
+                .total_cmp(&(b.im - frequency).abs())
+        })
         .unwrap();
     assert!((pair.im - frequency).abs() < 0.05 * frequency, "{pair}");
-    assert!(pair.re < -50.0, "the contact normal pair is not damped: {pair}");
+    assert!(
+        pair.re < -50.0,
+        "the contact normal pair is not damped: {pair}"
+    );
     let matrix = model
         .rotating_jacobian(&whirl.state, whirl.precession, spin)
         .unwrap();
@@ -652,8 +679,14 @@ fn assert_pair_decays(
     // Envelopes over windows of 1/(4 decay) (4–8 periods of the pair at 150–250 1/s)
     // centred at 1/decay and 4/decay: e^-1 and e^-4 of the start.
     let window = 0.25 / decay;
-    let envelope =
-        |t: f64| radial_envelope(&observer.samples, &radii, t - window / 2.0, t + window / 2.0);
+    let envelope = |t: f64| {
+        radial_envelope(
+            &observer.samples,
+            &radii,
+            t - window / 2.0,
+            t + window / 2.0,
+        )
+    };
     let (t1, t2) = (1.0 / decay, 4.0 / decay);
     let measured = (envelope(t2) / envelope(t1)).ln() / (t2 - t1);
     eprintln!("Ω = {spin}: pair {pair}, measured decay rate {measured} 1/s");
