@@ -38,7 +38,9 @@
 //! boundary by Newton on the rates with the boundary condition appended, changes the label
 //! (stick ↔ slip; lift-off ends the branch) and continues on the other side. A label change
 //! that keeps the direction in spin is continuous (the same family goes on); one that turns
-//! back is a nonsmooth fold.
+//! back is a nonsmooth fold. Where the corrector stalls on a near-family of relative phases
+//! and the step reaches its limit, the direction is restarted a little further in spin
+//! (`restart_beyond`), so the traced extent does not depend on where the seed fell.
 //!
 //! Units SI; `ω` signed (forward > 0), `Ω` the spin (rad/s). No IO.
 
