@@ -38,7 +38,9 @@
 //! boundary by Newton on the rates with the boundary condition appended, changes the label
 //! (stick ↔ slip; lift-off ends the branch) and continues on the other side. A label change
 //! that keeps the direction in spin is continuous (the same family goes on); one that turns
-//! back is a nonsmooth fold.
+//! back is a nonsmooth fold. Where the corrector stalls on a near-family of relative phases
+//! and the step reaches its limit, the direction is restarted a little further in spin
+//! (`restart_beyond`), so the traced extent does not depend on where the seed fell.
 //!
 //! Units SI; `ω` signed (forward > 0), `Ω` the spin (rad/s). No IO.
 
@@ -957,6 +959,59 @@ fn first_crossing(
         .min_by(|x, y| x.2.total_cmp(&y.2))
 }
 
+/// Restarts past a step limit per direction of one branch. Each moves the spin by at
+/// least the smallest of [`RESTART_OFFSETS`], and the point budget bounds them too; on a
+/// near-family of relative phases the corrector can stall every few hundred points.
+const MAX_RESTARTS: usize = 200;
+
+/// Largest change of a contact phase (rad) a restart accepts: on a near-family of relative
+/// phases the phase moves faster in spin than the radii; 0.05 rad (2.9°) is far below
+/// the distance to another phase case (0 against π).
+const RESTART_PHASE: f64 = 0.05;
+
+/// The spin offsets (relative to `|Ω|`) a restart tries, largest first.
+const RESTART_OFFSETS: [f64; 4] = [1e-2, 3e-3, 1e-3, 3e-4];
+
+/// A restart of a direction that stopped on its step limit at `last` (travelling `travel`
+/// in spin): Newton at fixed labels ([`CoulombModel::solve`], which accepts a point of a
+/// near-family of relative phases at rounding-level residual, where the continuation's
+/// corrector stagnates) at a spin a little beyond, from `last`'s unknowns. `None` when no
+/// offset gives an admissible solution close to `last` inside the range: the branch ends
+/// there (a boundary within the offset is left to the continuation's own location).
+fn restart_beyond(
+    model: &mut CoulombModel,
+    last: &ContinuationPoint,
+    travel: f64,
+    spin_range: (f64, f64),
+) -> Option<CoulombPoint> {
+    let from = model.describe(&last.unknowns, last.parameter);
+    RESTART_OFFSETS.iter().find_map(|&offset| {
+        let spin = last.parameter + travel * offset * last.parameter.abs();
+        if !(spin > spin_range.0 && spin < spin_range.1) {
+            return None;
+        }
+        let solved = model.solve(&last.unknowns, spin).ok()?;
+        if !model.admissible(&solved, spin) {
+            return None;
+        }
+        // The same solution family: every contact's |d|/C within 10 × the offset of
+        // `last`'s (a smooth branch moves by O(offset) there), its phase within
+        // RESTART_PHASE or 10 × the offset.
+        let to = model.describe(&solved, spin);
+        let near = from.contacts.iter().zip(&to.contacts).all(|(a, b)| {
+            let phase = (b.phase - a.phase).sin().atan2((b.phase - a.phase).cos());
+            (b.displacement_ratio - a.displacement_ratio).abs()
+                <= 10.0 * offset * a.displacement_ratio
+                && phase.abs() <= (10.0 * offset).max(RESTART_PHASE)
+        });
+        near.then(|| CoulombPoint {
+            labels: model.labels().to_vec(),
+            unknowns: solved,
+            spin,
+        })
+    })
+}
+
 fn trace_direction(
     model: &mut CoulombModel,
     start: CoulombPoint,
@@ -975,7 +1030,16 @@ fn trace_direction(
     let mut current = start;
     let mut candidates = vec![direction];
     let mut travel = direction;
-    for change in 0..=MAX_LABEL_CHANGES {
+    let mut restarts = 0;
+    // Whether `current` is a restart past a step limit (no label change to account for).
+    let mut restarted = false;
+    let mut change = 0;
+    while change <= MAX_LABEL_CHANGES {
+        let after_change = change > 0 && !restarted;
+        if !restarted {
+            change += 1;
+        }
+        restarted = false;
         model.set_labels(current.labels.clone())?;
         let mut settings = model.settings(&current.unknowns, current.spin);
         settings.parameter_range = spin_range;
@@ -996,7 +1060,7 @@ fn trace_direction(
             out.stop = StopReason::Inadmissible;
             return Ok(out);
         };
-        if change > 0 {
+        if after_change {
             if let Some(last) = out.transitions.last_mut() {
                 last.continuous = candidate == travel;
                 if !last.continuous {
@@ -1007,7 +1071,7 @@ fn trace_direction(
         let omega_index = 2 * model.n;
         // After a label change the branch may run onto one traced already (a whip branch
         // turning into a whirl band seeded on its own): it stops where it joins it.
-        if change > 0 && run.points.len() > 1 {
+        if after_change && run.points.len() > 1 {
             let next = &run.points[1];
             let probe = model.describe(&next.unknowns, next.parameter);
             if known
@@ -1030,6 +1094,16 @@ fn trace_direction(
             }));
         let last: &ContinuationPoint = run.points.last().expect("the start point");
         travel = last.tangent[last.tangent.len() - 1].signum();
+        if run.stop == StopReason::StepTooSmall && restarts < MAX_RESTARTS {
+            if let Some(restart) = restart_beyond(model, last, travel, spin_range) {
+                restarts += 1;
+                out.points.push(restart.clone());
+                current = restart;
+                candidates = vec![travel];
+                restarted = true;
+                continue;
+            }
+        }
         if run.stop != StopReason::Inadmissible {
             out.stop = run.stop;
             return Ok(out);
@@ -1239,20 +1313,20 @@ pub(crate) fn mixed_whirl_labels(forces: &ContactForces, radii: &[f64]) -> Vec<C
         .collect()
 }
 
-/// The relative contact phases (rad, `φ_1 = 0`) of the exact-limit whirl through a whirl
-/// seed (`forces` of `analytic` at spin `Ω`, state layout of `layout`) whose contacts are
-/// unequally pressed: the mixed solution of [`mixed_whirl_labels`], solved and admissible.
-/// `None` when the seed's contacts are equally pressed or the solve fails. Its phases are
-/// the `v_ε → 0` limit of a regularised whirl's, a start where the analytic phase case
-/// (0 or π) is far from the branch.
-pub(crate) fn exact_whirl_phases(
+/// The exact-limit whirl through a whirl seed (`forces` of `analytic` at spin `Ω`, state
+/// layout of `layout`) whose contacts are unequally pressed: the mixed solution of
+/// [`mixed_whirl_labels`], solved and admissible, as `(state [q, q̇], precession ω,
+/// contact phases φ_j with φ_1 = 0)`. `None` when the seed's contacts are equally pressed
+/// or the solve fails. It is the `v_ε → 0` limit of a regularised whirl, a start where the
+/// analytic phase case (0 or π) is far from the branch.
+pub(crate) fn exact_whirl(
     system: &System,
     laws: &[ContactLaw],
     analytic: &RubModel,
     layout: &SteadyModel,
     forces: &ContactForces,
     spin: f64,
-) -> Option<Vec<f64>> {
+) -> Option<(Vec<f64>, f64, Vec<f64>)> {
     let mut model = CoulombModel::new(system, laws.to_vec()).ok()?;
     let labels = mixed_whirl_labels(forces, &model.radii);
     if labels.iter().all(|l| *l == CoulombContact::Rolling) {
@@ -1265,14 +1339,9 @@ pub(crate) fn exact_whirl_phases(
     if !model.admissible(&solved, spin) {
         return None;
     }
-    Some(
-        model
-            .describe(&solved, spin)
-            .contacts
-            .iter()
-            .map(|c| c.phase)
-            .collect(),
-    )
+    let solution = model.describe(&solved, spin);
+    let phases = solution.contacts.iter().map(|c| c.phase).collect();
+    Some((solution.state, solution.precession, phases))
 }
 
 /// Every exact-friction branch of a request, as a [`BranchReport`], with each branch's
