@@ -73,6 +73,15 @@ pub enum IoError {
         /// What failed.
         what: String,
     },
+    /// An output refused before anything is written: its content breaks the file's own
+    /// rules or rubsim's limits (a map header whose sizes do not fit them).
+    #[error("{path}: refused: {what}")]
+    Refused {
+        /// Target path.
+        path: String,
+        /// The rule broken.
+        what: String,
+    },
     /// A figure could not be drawn.
     #[error("{path}: figure error: {message}")]
     Figure {

@@ -555,7 +555,19 @@ pub fn missing_jobs(header: &MapHeader, records: &[SweepRecord]) -> Vec<usize> {
 ///
 /// Every group and dataset is closed before the rename (they live in
 /// [`write_map_objects`]), so nothing is written to the file under its final name.
+/// The header's sizes, which the file's datasets are allocated from, are checked first
+/// against the map's rules and rubsim's limits ([`check_plan_sizes`]), and so is every
+/// record's job and grid point ([`check_record`]): a header out of them is refused with
+/// [`IoError::Refused`] before anything is allocated or created.
 pub fn write_map(path: &Path, content: &MapContent) -> Result<(), IoError> {
+    let refused = |what: String| IoError::Refused {
+        path: path.display().to_string(),
+        what,
+    };
+    check_plan_sizes(&content.header, content.records.len()).map_err(refused)?;
+    for record in &content.records {
+        check_record(&content.header, record).map_err(refused)?;
+    }
     let file = AtomicFile::create(path, true)?;
     file.write_provenance(&content.provenance)?;
     write_map_objects(&file, content)?;
@@ -959,6 +971,13 @@ fn check_header(header: &MapHeader, job_groups: usize) -> Result<(), String> {
              contacts"
         ));
     }
+    check_plan_sizes(header, job_groups)
+}
+
+/// The sizes that a map's datasets are allocated from (axes, grid points, jobs,
+/// spectrum bins, sweep groups) against the map's own rules and rubsim's limits: the
+/// part of [`check_header`] that [`write_map`] also applies before it allocates.
+fn check_plan_sizes(header: &MapHeader, job_groups: usize) -> Result<(), String> {
     if header.axis_names.len() != header.axis_values.len()
         || header.axis_names.len() > rub_sweep::MAX_AXES
     {

@@ -269,6 +269,7 @@ pub fn stop_name(stop: StopReason) -> &'static str {
     match stop {
         StopReason::ParameterRange => "range end",
         StopReason::Failed => "failed evaluation",
+        StopReason::RangeEdge => "range edge",
         StopReason::MaxPoints => "point budget",
         StopReason::StepTooSmall => "step limit",
         StopReason::Inadmissible => "branch end",

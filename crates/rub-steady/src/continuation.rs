@@ -26,9 +26,12 @@
 //! is refused and halved, down to [`EVENT_STEP_FLOOR`], so that two crossings are not
 //! merged into one interval.
 //!
-//! A failed evaluation of the problem (a parameter outside the model's valid range, a
-//! singular system) ends the run there with [`StopReason::Failed`] and the message; it
-//! never fails the caller's whole computation.
+//! A parameter outside the model's valid range ([`Problem::check_parameter`]) is never
+//! evaluated: a corrector whose iterate reaches one is refused and the step halved, so
+//! the run closes in on the edge of the valid range and ends there with
+//! [`StopReason::RangeEdge`] once the step is below `min_step`. Any other failed
+//! evaluation (a singular system) ends the run there with [`StopReason::Failed`] and the
+//! message; neither fails the caller's whole computation.
 //!
 //! The linear algebra is nalgebra's dense LU (partial pivoting). No IO.
 
@@ -64,6 +67,12 @@ pub trait Problem {
     /// continuation refines a step across which it changes by more than one event.
     fn signature(&mut self, _unknowns: &[f64], _parameter: f64) -> Option<Signature> {
         None
+    }
+    /// `Ok` when the model exists at `parameter`; the error (the rule broken) when the
+    /// parameter is outside the model's valid range. Called before every evaluation of
+    /// the continuation's corrector.
+    fn check_parameter(&mut self, _parameter: f64) -> Result<(), Self::Error> {
+        Ok(())
     }
 }
 
@@ -170,8 +179,13 @@ pub enum StopReason {
     /// The parameter left its range.
     ParameterRange,
     /// An evaluation of the problem failed (the message is in
-    /// [`ContinuationRun::failure`]): an invalid parameter value, a singular system.
+    /// [`ContinuationRun::failure`]): a singular system.
     Failed,
+    /// The run reached the edge of the parameter's valid range
+    /// ([`Problem::check_parameter`]): every step beyond its last point down to
+    /// `min_step` reached a parameter outside it (the rule is in
+    /// [`ContinuationRun::failure`]).
+    RangeEdge,
     /// `max_points` reached.
     MaxPoints,
     /// The step fell below `min_step` (Newton or the turn test kept refusing).
@@ -202,7 +216,8 @@ pub struct ContinuationRun {
     pub branch_points: Vec<BranchPointLocation>,
     /// Why it ended.
     pub stop: StopReason,
-    /// The failed evaluation's message when `stop` is [`StopReason::Failed`].
+    /// The failed evaluation's message when `stop` is [`StopReason::Failed`], the rule
+    /// of the valid range when it is [`StopReason::RangeEdge`].
     pub failure: Option<String>,
     /// Work.
     pub work: ContinuationWork,
@@ -283,6 +298,9 @@ struct Stepper<'a, P: Problem> {
     by_parameter: DVector<f64>,
     residual: Vec<f64>,
     work: ContinuationWork,
+    /// The rule broken by the last corrector refused for leaving the parameter's valid
+    /// range; cleared by every accepted step.
+    outside: Option<String>,
 }
 
 impl<P: Problem> Stepper<'_, P> {
@@ -393,6 +411,10 @@ impl<P: Problem> Stepper<'_, P> {
         let mut previous_step = f64::INFINITY;
         for _ in 0..iterations {
             let (unknowns, parameter) = self.unscale(&x);
+            if let Err(rule) = self.problem.check_parameter(parameter) {
+                self.outside = Some(rule.to_string());
+                return Ok(None);
+            }
             self.problem
                 .residual(&unknowns, parameter, &mut self.residual)?;
             self.work.residuals += 1;
@@ -452,6 +474,7 @@ pub fn continue_from<P: Problem>(
         by_parameter: DVector::zeros(n),
         residual: vec![0.0; n],
         work: ContinuationWork::default(),
+        outside: None,
         problem,
         settings,
     };
@@ -468,6 +491,10 @@ pub fn continue_from<P: Problem>(
         work: ContinuationWork::default(),
     };
     match trace(&mut stepper, &mut run, start, parameter, seed) {
+        Ok(StopReason::RangeEdge) => {
+            run.stop = StopReason::RangeEdge;
+            run.failure = stepper.outside.take();
+        }
         Ok(stop) => run.stop = stop,
         Err(error) => {
             run.stop = StopReason::Failed;
@@ -507,8 +534,13 @@ fn trace<P: Problem>(
             return Ok(StopReason::MaxPoints);
         }
         if step < settings.min_step {
-            return Ok(StopReason::StepTooSmall);
+            return Ok(if stepper.outside.is_some() {
+                StopReason::RangeEdge
+            } else {
+                StopReason::StepTooSmall
+            });
         }
+        stepper.outside = None;
         let Some(next) = stepper.correct(&x, &tangent, step)? else {
             stepper.work.refused_steps += 1;
             step *= 0.5;
@@ -672,6 +704,7 @@ pub fn switch_branch<P: Problem>(
         by_parameter: DVector::zeros(n),
         residual: vec![0.0; n],
         work: ContinuationWork::default(),
+        outside: None,
         problem,
         settings,
     };

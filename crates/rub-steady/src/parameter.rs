@@ -34,38 +34,62 @@ pub struct ParameterBranch {
     pub real_crossings: Vec<f64>,
     /// Why each end stopped.
     pub stops: [StopReason; 2],
-    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`.
+    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`,
+    /// the rule of the valid range at one that stopped with `StopReason::RangeEdge`.
     pub failures: [Option<String>; 2],
     /// Continuation work (both directions).
     pub work: ContinuationWork,
+    /// Models built (calls of `build`, refused ones included), for the continuation and
+    /// the points' stability.
+    pub builds: u64,
 }
+
+/// Models kept by [`InParameter`]: a corrector iteration needs `p`, `p + h` and `p − h`,
+/// and the check of its parameter and its residual come before them at `p`.
+const CACHED_MODELS: usize = 4;
 
 struct InParameter<F> {
     build: F,
     spin: f64,
     size: usize,
-    cached: Option<(u64, SteadyModel)>,
+    /// The last [`CACHED_MODELS`] models built, keyed by the parameter's bits, the most
+    /// recent last.
+    cached: Vec<(u64, SteadyModel)>,
+    /// Calls of `build` (each a model built, or refused).
+    builds: u64,
 }
 
 impl<F: FnMut(f64) -> Result<SteadyModel>> InParameter<F> {
     fn model(&mut self, p: f64) -> Result<&mut SteadyModel> {
-        if self.cached.as_ref().map(|c| c.0) != Some(p.to_bits()) {
-            let model = (self.build)(p)?;
-            if model.size() != self.size {
-                return Err(SteadyError::OutOfRange {
-                    name: "continuation parameter".into(),
-                    value: p,
-                    requirement: format!(
-                        "changes the model's size ({} unknowns, not {}): only numeric keys \
-                         that keep the model's structure can be continued",
-                        model.size(),
-                        self.size
-                    ),
-                });
-            }
-            self.cached = Some((p.to_bits(), model));
+        let key = p.to_bits();
+        let position = match self.cached.iter().position(|c| c.0 == key) {
+            Some(position) => position,
+            None => self.built(p)?,
+        };
+        Ok(&mut self.cached[position].1)
+    }
+
+    /// Builds the model at `p` into the cache (dropping the oldest), its index there.
+    fn built(&mut self, p: f64) -> Result<usize> {
+        self.builds += 1;
+        let model = (self.build)(p)?;
+        if model.size() != self.size {
+            return Err(SteadyError::OutOfRange {
+                name: "continuation parameter".into(),
+                value: p,
+                requirement: format!(
+                    "changes the model's size ({} unknowns, not {}): only numeric keys \
+                     that keep the model's structure can be continued",
+                    model.size(),
+                    self.size
+                ),
+            });
         }
-        Ok(&mut self.cached.as_mut().expect("set above").1)
+        if self.cached.len() == CACHED_MODELS {
+            self.cached.remove(0);
+        }
+        self.cached.push((p.to_bits(), model));
+        Ok(self.cached.len() - 1)
     }
 }
 
@@ -97,6 +121,10 @@ impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
             by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * h);
         }
         self.model(p)?.jacobian(u, spin, by_unknowns, &mut by_spin)
+    }
+    /// The model builds at `p` (`build` refuses parameters outside the valid range).
+    fn check_parameter(&mut self, p: f64) -> Result<()> {
+        self.model(p).map(|_| ())
     }
     /// Every contact pressed, the precession backward.
     fn admissible(&mut self, u: &[f64], p: f64) -> bool {
@@ -140,7 +168,8 @@ where
         build,
         spin,
         size: seed.state.len() + 1,
-        cached: None,
+        cached: Vec::with_capacity(CACHED_MODELS),
+        builds: 0,
     };
     let mut settings = {
         let model = problem.model(p0)?;
@@ -220,5 +249,6 @@ where
             jacobians: down.work.jacobians + up.work.jacobians,
             refused_steps: down.work.refused_steps + up.work.refused_steps,
         },
+        builds: problem.builds,
     })
 }

@@ -357,12 +357,32 @@ pub fn describe(
 
 /// Rolling forces of the analytic model at spin `Ω` with phases `φ` (rad): the backward
 /// precession `W` with `W|d_1| = ΩR_1` (fixed point in `|d_1|`, exact for rigid contact).
+/// Where the fixed-point iteration fails (a contact spring soft against the structure
+/// makes it diverge, down to `|d_1| = 0` and `W = ∞`), the same equation is solved by a
+/// bracketed root search ([`rolling_forces_bracketed`]).
 pub fn rolling_forces(model: &RubModel, spin: f64, phases: &[f64]) -> Result<ContactForces> {
+    match rolling_fixed_point(model, spin, phases) {
+        Ok(forces) => Ok(forces),
+        Err(error) => rolling_forces_bracketed(model, spin, phases).map_err(|_| error),
+    }
+}
+
+/// The fixed-point iteration of [`rolling_forces`]: at most 50 passes, stopped when
+/// `|d_1|` changes by at most `1e-15 C_1`; an error where a pass fails or `|d_1|` is not
+/// positive and finite.
+fn rolling_fixed_point(model: &RubModel, spin: f64, phases: &[f64]) -> Result<ContactForces> {
     let contact = &model.contacts()[0];
     let mut workspace = model.workspace();
     let mut displacement = contact.clearance;
     let mut forces = None;
     for _ in 0..50 {
+        if !(displacement.is_finite() && displacement > 0.0) {
+            return Err(SteadyError::OutOfRange {
+                name: "rolling fixed point |d_1|".into(),
+                value: displacement,
+                requirement: "must be finite and > 0".into(),
+            });
+        }
         let backward = spin * contact.radius / displacement;
         let solved = model
             .solve_forces(backward, SpinRule::Fixed(spin), phases, &mut workspace)?
@@ -375,5 +395,72 @@ pub fn rolling_forces(model: &RubModel, spin: f64, phases: &[f64]) -> Result<Con
             break;
         }
     }
-    Ok(forces.expect("at least one pass"))
+    forces.ok_or(SteadyError::Singular {
+        what: "rolling fixed point (no pass)".into(),
+        spin,
+    })
+}
+
+/// [`rolling_forces`] by a root search on `h(d) = g(d) − d`, `g(d)` the contact-1
+/// displacement of the forces at `W = ΩR_1/d`: `h(C_1) > 0` on a pressed rolling
+/// solution, and `h` turns negative as `d` grows (`W → 0`: no centrifugal load presses
+/// the contact), so `d` doubles from `C_1` until `h` changes sign (at most 60 times),
+/// and the Illinois variant of regula falsi closes the bracket to `1e-15 C_1`.
+fn rolling_forces_bracketed(model: &RubModel, spin: f64, phases: &[f64]) -> Result<ContactForces> {
+    let contact = &model.contacts()[0];
+    let clearance = contact.clearance;
+    let mut workspace = model.workspace();
+    let mut at = |d: f64| -> Result<(f64, ContactForces)> {
+        let solved = model
+            .solve_forces(spin * contact.radius / d, SpinRule::Fixed(spin), phases, &mut workspace)?
+            .clone();
+        Ok((solved.displacement_magnitude[0] - d, solved))
+    };
+    let no_root = |value: f64| SteadyError::OutOfRange {
+        name: "rolling whirl |d_1|/C_1".into(),
+        value,
+        requirement: "W|d_1| = ΩR_1 has no pressed root above the clearance".into(),
+    };
+    let (mut low, (mut h_low, mut best)) = (clearance, at(clearance)?);
+    if h_low.is_nan() || h_low <= 0.0 {
+        return Err(no_root(1.0));
+    }
+    let mut high = 2.0 * clearance;
+    let mut h_high = at(high)?.0;
+    let mut doublings = 0;
+    while h_high > 0.0 {
+        (low, h_low) = (high, h_high);
+        high *= 2.0;
+        h_high = at(high)?.0;
+        doublings += 1;
+        if doublings > 60 || !h_high.is_finite() {
+            return Err(no_root(high / clearance));
+        }
+    }
+    let mut side = 0;
+    for _ in 0..200 {
+        let d = (low * h_high - high * h_low) / (h_high - h_low);
+        let (h, forces) = at(d)?;
+        best = forces;
+        if (high - low).abs() <= 1e-15 * clearance || h == 0.0 {
+            break;
+        }
+        if h > 0.0 {
+            (low, h_low) = (d, h);
+            if side == 1 {
+                h_high *= 0.5;
+            }
+            side = 1;
+        } else {
+            (high, h_high) = (d, h);
+            if side == -1 {
+                h_low *= 0.5;
+            }
+            side = -1;
+        }
+        if h.abs() <= 1e-15 * clearance {
+            break;
+        }
+    }
+    Ok(best)
 }

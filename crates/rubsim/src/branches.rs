@@ -557,6 +557,7 @@ fn stop_label(stop: StopReason) -> &'static str {
     match stop {
         StopReason::ParameterRange => "spin range",
         StopReason::Failed => "failed evaluation",
+        StopReason::RangeEdge => "range edge",
         StopReason::MaxPoints => "point budget",
         StopReason::StepTooSmall => "step limit",
         StopReason::Inadmissible => "lift-off",

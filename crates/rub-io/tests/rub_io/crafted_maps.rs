@@ -77,3 +77,52 @@ fn crafted_plan_sizes_are_refused_with_the_reason() {
     assert!(error.contains("contact_names holds 0 names"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn write_map_refuses_sizes_out_of_the_limits_before_allocating() {
+    let dir = std::env::temp_dir().join(format!("rub-io-write-bounds-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Each header breaks one rule the reader also applies; a `vec![0.0; n_jobs]` of
+    // 1e18 jobs would abort the process, so reaching the error at all shows the check
+    // comes before the allocation.
+    let mut huge_jobs = sound();
+    huge_jobs.header.n_jobs = 1_000_000_000_000_000_000;
+    let mut huge_grid = sound();
+    huge_grid.header.axis_values = vec![vec![0.0; 1000], vec![0.0; 1000]];
+    huge_grid.header.axis_names = vec!["a".into(), "b".into()];
+    huge_grid.header.n_grid_points = 1_000_000;
+    huge_grid.header.n_jobs = 2_000_000;
+    let mut wrong_product = sound();
+    wrong_product.header.n_grid_points = 3;
+    wrong_product.header.n_jobs = 6;
+    for (name, content, expected) in [
+        (
+            "huge-jobs",
+            huge_jobs,
+            "sweep/n_jobs is 1000000000000000000, not one or two sweeps per grid point",
+        ),
+        (
+            "huge-grid",
+            huge_grid,
+            "sweep/n_grid_points is 1000000, but the axes' lengths [1000, 1000] give too many \
+             (at most 100000 grid points)",
+        ),
+        (
+            "wrong-product",
+            wrong_product,
+            "sweep/n_grid_points is 3, but the axes' lengths [2] give 2",
+        ),
+    ] {
+        let path = dir.join(format!("{name}.h5"));
+        match write_map(&path, &content) {
+            Err(IoError::Refused { what, path: named }) => {
+                assert!(what.contains(expected), "{name}: {what}");
+                assert_eq!(named, path.display().to_string());
+            }
+            other => panic!("{name}: {other:?}"),
+        }
+        // Refused before the temporary is created: the folder stays empty.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

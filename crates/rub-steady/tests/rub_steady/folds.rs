@@ -221,3 +221,47 @@ fn black_case_a_with_a_quadratic_normal_law_is_traced() {
         );
     }
 }
+
+#[test]
+fn black_case_a_with_a_cubic_normal_law_is_traced() {
+    // N = k δ³ (k = 400 N/m³): every secant guess (1e-5 C to 1e-1 C) gives a spring whose
+    // rolling fixed point in |d| diverges to |d| = 0 ("dynamic stiffness singular at
+    // precession −inf"); the bracketed root of W|d| = ΩR starts it. The branch must be
+    // traced and every point must be a pressed solution of the law: N_j = k δ³ with
+    // δ = |d| − C from the contact's own displacement.
+    let (system, laws, slip) = common::black_case_a();
+    let normal = rub_dynamics::NormalLaw {
+        exponent: 3.0,
+        ..*laws[0].normal()
+    };
+    let law = rub_dynamics::ContactLaw::new(normal, *laws[0].friction()).unwrap();
+    let report = trace_branches(
+        &system,
+        &[law],
+        slip,
+        &BranchRequest {
+            spin_range: (0.018, 0.036),
+            precession_range: (0.2, 4.0),
+            precession_points: 400,
+            phase_points: 8,
+            whirl_phases: vec![vec![0.0]],
+            max_points: 3000,
+        },
+    )
+    .unwrap();
+    let branch = report
+        .branches
+        .iter()
+        .find(|b| matches!(b.seed, Seed::Whirl { .. }))
+        .expect("a whirl branch");
+    assert!(branch.points.len() > 20);
+    for point in &branch.points {
+        let c = &point.solution.contacts[0];
+        let delta = c.displacement_ratio - 1.0;
+        // Relative 1e-9: the Newton tolerance (1e-11 scaled) on N and |d|.
+        assert!(
+            (c.normal_force - 400.0 * delta.powi(3)).abs() <= 1e-9 * c.normal_force,
+            "{c:?}"
+        );
+    }
+}
