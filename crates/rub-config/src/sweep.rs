@@ -109,6 +109,29 @@ pub fn case_at(source: &str, names: &[String], values: &[f64]) -> Result<Case> {
     case_at_table(gridless_table(source)?, names, values)
 }
 
+/// A config text parsed once, its `[sweep.grid]` removed, to be validated at many values
+/// of its numeric keys: [`case_at`] without reading the text again at every value (a
+/// continuation in a key builds its model at every corrector step).
+#[derive(Debug, Clone)]
+pub struct CaseTemplate {
+    table: toml::Table,
+}
+
+impl CaseTemplate {
+    /// Parses `source` (a TOML syntax error is refused here, once).
+    pub fn parse(source: &str) -> Result<Self> {
+        Ok(Self {
+            table: gridless_table(source)?,
+        })
+    }
+
+    /// The case with the keys `names` set to `values`, validated: [`case_at`] of the
+    /// template's text.
+    pub fn case_at(&self, names: &[String], values: &[f64]) -> Result<Case> {
+        case_at_table(self.table.clone(), names, values)
+    }
+}
+
 /// The config text parsed, its `[sweep.grid]` removed (a point's own grid must not
 /// re-expand). Parsed once per map, so planning is linear in the number of grid points:
 /// the grid's value lists are not re-read at every point.

@@ -87,15 +87,16 @@ pub struct ParameterSummary {
     branches: Vec<ParameterBranchSummary>,
 }
 
-/// The steady model of `source` with `key = value` (the sweep grid's key resolution and
+/// The steady model of the config `template` with `key = value` (the sweep grid's key resolution and
 /// validation), its laws at spin `spin` (a relative `v_ε` taken there).
 fn model_with(
-    source: &str,
+    template: &rub_config::sweep::CaseTemplate,
     key: &str,
     value: f64,
     spin: f64,
 ) -> Result<rub_steady::SteadyModel, String> {
-    let case = rub_config::sweep::case_at(source, &[key.to_string()], &[value])
+    let case = template
+        .case_at(&[key.to_string()], &[value])
         .map_err(|e| format!("--param {key} = {value}: {e}"))?;
     let scales = rub_config::dynamics::model_scales(&case).map_err(|e| e.to_string())?;
     let stiffness = case
@@ -136,7 +137,9 @@ pub fn execute_parameter(
     }
     let seed_value = 0.5 * (lo + hi);
     let source = case.source.clone();
-    let mut model = model_with(&source, key, seed_value, spin).map_err(InputError)?;
+    let template = rub_config::sweep::CaseTemplate::parse(&source)
+        .map_err(|e| InputError(format!("--param {key}: {e}")))?;
+    let mut model = model_with(&template, key, seed_value, spin).map_err(InputError)?;
     let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])
         .map_err(|e| InputError(format!("--param {key}: {e}")))?;
     let request = BranchRequest::for_system(
@@ -173,7 +176,7 @@ pub fn execute_parameter(
     for (seed_branch, solution) in &seeds {
         let branch = rub_steady::trace_in_parameter(
             |value| {
-                model_with(&source, key, value, spin).map_err(|message| {
+                model_with(&template, key, value, spin).map_err(|message| {
                     rub_steady::SteadyError::OutOfRange {
                         name: key.to_string(),
                         value,
