@@ -2,7 +2,8 @@
 //! caller supplies `build(p)`, the rotating-frame model at parameter value `p` (for the
 //! CLI: the config with one numeric key set, by the sweep grid's key resolution), and
 //! the continuation runs on `F(y₀, ω; p) = 0` with `∂F/∂p` by central differences of
-//! models built at `p ± h`, `h = 1e-6 max(|p|, s_p)` (the residual is smooth in the
+//! models built at `p ± h`, `h = 1e-6 |p|` (one-sided within `h` of the edge of the
+//! parameter's valid range; the residual is smooth in the
 //! model's parameters: stiffness, mass and friction enter polynomially or through
 //! `tanh`, so the `O(h²)` truncation and `ε/h` rounding stay near 1e-10 relative).
 //!
@@ -115,10 +116,18 @@ impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
         let h = 1e-6 * p.abs().max(1e-300);
         let mut plus = vec![0.0; n];
         let mut minus = vec![0.0; n];
-        self.model(p + h)?.residual(u, spin, &mut plus)?;
-        self.model(p - h)?.residual(u, spin, &mut minus)?;
+        // Central differences; one-sided, from `p` itself, where `p ± h` falls outside
+        // the valid range (a point within `h` of its edge).
+        let (mut high, mut low) = (p + h, p - h);
+        if self.check_parameter(high).is_err() {
+            high = p;
+        } else if self.check_parameter(low).is_err() {
+            low = p;
+        }
+        self.model(high)?.residual(u, spin, &mut plus)?;
+        self.model(low)?.residual(u, spin, &mut minus)?;
         for idx in 0..n {
-            by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * h);
+            by_parameter[idx] = (plus[idx] - minus[idx]) / (high - low);
         }
         self.model(p)?.jacobian(u, spin, by_unknowns, &mut by_spin)
     }
@@ -173,7 +182,9 @@ where
     };
     let mut settings = {
         let model = problem.model(p0)?;
-        scaled_settings(model, &seed.state, seed.precession, spin)
+        let mut settings = scaled_settings(model, &seed.state, seed.precession, spin);
+        floor_scales(&mut settings.unknown_scales, model.n_coordinates());
+        settings
     };
     settings.parameter_scale = p0.abs().max(1e-3 * (range.1 - range.0).abs());
     settings.parameter_range = range;
@@ -252,3 +263,26 @@ where
         builds: problem.builds,
     })
 }
+
+/// Floors the scale of every coordinate at [`SCALE_FLOOR`] of the largest coordinate
+/// scale, and of every velocity at that of the largest velocity scale (`n` coordinates,
+/// then their `n` velocities). The seed's own magnitudes set the scales, and a seed on
+/// which a coordinate nearly vanishes (the stator of a whip seed) would otherwise count
+/// that coordinate's growth along the branch at a hundred times its weight, so that
+/// the continuation crept through the rest of the branch in steps a hundred times too
+/// short.
+fn floor_scales(scales: &mut [f64], n: usize) {
+    for group in [0..n, n..2 * n] {
+        let Some(slice) = scales.get_mut(group) else {
+            continue;
+        };
+        let largest = slice.iter().fold(0.0_f64, |a, b| a.max(*b));
+        for scale in slice.iter_mut() {
+            *scale = scale.max(SCALE_FLOOR * largest);
+        }
+    }
+}
+
+/// Smallest scale of a coordinate (or velocity) relative to the largest one
+/// ([`floor_scales`]).
+const SCALE_FLOOR: f64 = 0.1;

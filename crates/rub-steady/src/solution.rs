@@ -412,7 +412,12 @@ fn rolling_forces_bracketed(model: &RubModel, spin: f64, phases: &[f64]) -> Resu
     let mut workspace = model.workspace();
     let mut at = |d: f64| -> Result<(f64, ContactForces)> {
         let solved = model
-            .solve_forces(spin * contact.radius / d, SpinRule::Fixed(spin), phases, &mut workspace)?
+            .solve_forces(
+                spin * contact.radius / d,
+                SpinRule::Fixed(spin),
+                phases,
+                &mut workspace,
+            )?
             .clone();
         Ok((solved.displacement_magnitude[0] - d, solved))
     };

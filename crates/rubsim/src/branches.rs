@@ -97,7 +97,7 @@ fn model_with(
 ) -> Result<rub_steady::SteadyModel, String> {
     let case = template
         .case_at(&[key.to_string()], &[value])
-        .map_err(|e| format!("--param {key} = {value}: {e}"))?;
+        .map_err(|e| e.to_string())?;
     let scales = rub_config::dynamics::model_scales(&case).map_err(|e| e.to_string())?;
     let stiffness = case
         .contact_law
@@ -139,7 +139,8 @@ pub fn execute_parameter(
     let source = case.source.clone();
     let template = rub_config::sweep::CaseTemplate::parse(&source)
         .map_err(|e| InputError(format!("--param {key}: {e}")))?;
-    let mut model = model_with(&template, key, seed_value, spin).map_err(InputError)?;
+    let mut model = model_with(&template, key, seed_value, spin)
+        .map_err(|e| InputError(format!("--param {key} = {seed_value}: {e}")))?;
     let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])
         .map_err(|e| InputError(format!("--param {key}: {e}")))?;
     let request = BranchRequest::for_system(

@@ -1,7 +1,9 @@
 //! `rubsim branches --param KEY`: a key that is not in the schema and
-//! an empty range are refused with exit 2 and the key path, before any solve. (The
-//! continuation itself is tested against a known answer in
-//! `crates/rub-steady/tests/rub_steady/parameter.rs`; a full CLI run takes seconds.)
+//! an empty range are refused with exit 2 and the key path, before any solve; the
+//! continuation in a clearance, whose corrector can reach a clearance the config refuses,
+//! traces its branches to the ends of the key range. (The continuation itself is tested
+//! against a known answer in `crates/rub-steady/tests/rub_steady/parameter.rs`, its end
+//! at the edge of the valid range in `crates/rub-steady/tests/rub_steady/range_edge.rs`.)
 
 use crate::common;
 
@@ -48,4 +50,68 @@ fn a_bad_param_key_or_range_is_refused_with_the_key_path() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("min < max"), "{stderr}");
+}
+
+#[test]
+fn a_clearance_continuation_ends_its_branches_at_the_key_range() {
+    // black-case-a at 0.025 rad/s, clearance 0.5–1.5: a corrector that reached a
+    // negative clearance ended a branch as "failed evaluation (… −11.54: must be > 0)",
+    // and the whip-seeded branch crept to the point budget (2000 points a direction)
+    // in steps scaled by its nearly still stator. Both branches are the one curve
+    // through the fold in C (whip below it on one side, whirl on the other), so they
+    // must end at the key range, both ends, with the same fold.
+    let dir = scratch("branches-param", "clearance");
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
+        dir.join("a.toml"),
+    )
+    .unwrap();
+    let out = rubsim(
+        &[
+            "branches",
+            "a.toml",
+            "--param",
+            "contacts[0].clearance_m",
+            "--param-min",
+            "0.5",
+            "--param-max",
+            "1.5",
+            "--spin-rad-per-s",
+            "0.025",
+            "--json",
+        ],
+        &dir,
+    );
+    let summary = common::json(&out);
+    let branches = summary["branches"].as_array().expect("branches");
+    assert!(!branches.is_empty(), "{summary}");
+    let mut folds = Vec::new();
+    for branch in branches {
+        assert_eq!(
+            branch["stops"].as_str(),
+            Some("key range; key range"),
+            "{branch}"
+        );
+        assert!(
+            branch["points"].as_u64().is_some_and(|n| n < 2000),
+            "{branch}"
+        );
+        folds.extend(
+            branch["folds"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f.as_f64().unwrap()),
+        );
+    }
+    // Folds are located by bisection to 1e-10 of a step on each run: the same fold
+    // within 1e-8 relative.
+    assert!(!folds.is_empty());
+    assert!(
+        folds
+            .iter()
+            .all(|f| (f - folds[0]).abs() <= 1e-8 * folds[0]),
+        "{folds:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }
