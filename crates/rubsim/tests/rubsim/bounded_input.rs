@@ -79,3 +79,32 @@ fn a_ross_file_of_10001_elements_is_refused_before_any_element_is_read() {
     assert!(!dir.join("case.toml").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_output_name_too_long_for_the_file_system_is_refused_before_any_work() {
+    // 250 bytes fit a file system's 255-byte name limit, but not once the temporary's
+    // `.<name>.partial-<pid>` and the figure suffixes are added: refused with exit 2
+    // before the run, nothing written (it failed after the run with an HDF5 error on
+    // the temporary).
+    let dir = scratch("bounded-input", "long-name");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
+        dir.join("a.toml"),
+    )
+    .unwrap();
+    let name = format!("{}.h5", "x".repeat(247));
+    assert_eq!(name.len(), 250);
+    let out = rubsim(&["modes", "a.toml", "-o", &name], &dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the name (250 bytes) is too long for its file system"),
+        "{stderr}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, vec![std::ffi::OsString::from("a.toml")], "{left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
