@@ -182,8 +182,8 @@ pub enum StopReason {
     /// [`ContinuationRun::failure`]): a singular system.
     Failed,
     /// The run reached the edge of the parameter's valid range
-    /// ([`Problem::check_parameter`]): every step beyond its last point down to
-    /// `min_step` reached a parameter outside it (the rule is in
+    /// ([`Problem::check_parameter`]): the last step tried, halved down to `min_step`,
+    /// still reached a parameter outside it (the rule is in
     /// [`ContinuationRun::failure`]).
     RangeEdge,
     /// `max_points` reached.
@@ -298,8 +298,8 @@ struct Stepper<'a, P: Problem> {
     by_parameter: DVector<f64>,
     residual: Vec<f64>,
     work: ContinuationWork,
-    /// The rule broken by the last corrector refused for leaving the parameter's valid
-    /// range; cleared by every accepted step.
+    /// The rule broken when the corrector of the step being tried was refused for
+    /// leaving the parameter's valid range; cleared before each step is tried.
     outside: Option<String>,
 }
 

@@ -102,3 +102,60 @@ fn branches_with_a_cubic_normal_law_trace_the_branches() {
     assert!(dir.join("e3.h5").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_coastdown_readme_command_runs_in_simulate_and_sweep() {
+    // configs/study/tb-coastdown.toml, a README command, failed in both commands when
+    // BDF's step collapsed at t = 2.3975 s with no fallback. Both must run the whole
+    // 10 s coast-down and say which integrator did (the recovery's own switches are
+    // tested in crates/rub-dynamics/tests/rub_dynamics/recovery.rs): the automatic
+    // choice in `method_reason`, and after "recovered:" any restart or switch.
+    let dir = scratch("engine-recovery", "coastdown");
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../configs/study/tb-coastdown.toml"),
+        dir.join("cd.toml"),
+    )
+    .unwrap();
+    let out = rubsim(
+        &[
+            "simulate",
+            "cd.toml",
+            "-o",
+            "sim.h5",
+            "--json",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    let summary = json(&out);
+    let reason = summary["method_reason"].as_str().unwrap_or_default();
+    assert!(
+        reason.starts_with("bdf: ") || reason.starts_with("dopri5: "),
+        "{reason}"
+    );
+    assert!(dir.join("sim.h5").exists());
+    let out = rubsim(
+        &[
+            "sweep",
+            "cd.toml",
+            "-o",
+            "sweep.h5",
+            "--json",
+            "--no-figure",
+        ],
+        &dir,
+    );
+    let summary = json(&out);
+    let run = &summary["runs"][0];
+    assert_eq!(run["duration_s"].as_f64(), Some(10.0), "{run}");
+    // Coasting down from 14 rad/s with no drive: slower at the end.
+    assert!(
+        run["final_spin_rad_per_s"]
+            .as_f64()
+            .is_some_and(|s| s < 14.0),
+        "{run}"
+    );
+    assert!(dir.join("sweep.h5").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
