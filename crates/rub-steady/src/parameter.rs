@@ -2,7 +2,8 @@
 //! caller supplies `build(p)`, the rotating-frame model at parameter value `p` (for the
 //! CLI: the config with one numeric key set, by the sweep grid's key resolution), and
 //! the continuation runs on `F(y₀, ω; p) = 0` with `∂F/∂p` by central differences of
-//! models built at `p ± h`, `h = 1e-6 max(|p|, s_p)` (the residual is smooth in the
+//! models built at `p ± h`, `h = 1e-6 |p|` (one-sided within `h` of the edge of the
+//! parameter's valid range; the residual is smooth in the
 //! model's parameters: stiffness, mass and friction enter polynomially or through
 //! `tanh`, so the `O(h²)` truncation and `ε/h` rounding stay near 1e-10 relative).
 //!
@@ -34,38 +35,62 @@ pub struct ParameterBranch {
     pub real_crossings: Vec<f64>,
     /// Why each end stopped.
     pub stops: [StopReason; 2],
-    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`.
+    /// The failed evaluation's message at an end that stopped with `StopReason::Failed`,
+    /// the rule of the valid range at one that stopped with `StopReason::RangeEdge`.
     pub failures: [Option<String>; 2],
     /// Continuation work (both directions).
     pub work: ContinuationWork,
+    /// Models built (calls of `build`, refused ones included), for the continuation and
+    /// the points' stability.
+    pub builds: u64,
 }
+
+/// Models kept by [`InParameter`]: a corrector iteration needs `p`, `p + h` and `p − h`,
+/// and the check of its parameter and its residual come before them at `p`.
+const CACHED_MODELS: usize = 4;
 
 struct InParameter<F> {
     build: F,
     spin: f64,
     size: usize,
-    cached: Option<(u64, SteadyModel)>,
+    /// The last [`CACHED_MODELS`] models built, keyed by the parameter's bits, the most
+    /// recent last.
+    cached: Vec<(u64, SteadyModel)>,
+    /// Calls of `build` (each a model built, or refused).
+    builds: u64,
 }
 
 impl<F: FnMut(f64) -> Result<SteadyModel>> InParameter<F> {
     fn model(&mut self, p: f64) -> Result<&mut SteadyModel> {
-        if self.cached.as_ref().map(|c| c.0) != Some(p.to_bits()) {
-            let model = (self.build)(p)?;
-            if model.size() != self.size {
-                return Err(SteadyError::OutOfRange {
-                    name: "continuation parameter".into(),
-                    value: p,
-                    requirement: format!(
-                        "changes the model's size ({} unknowns, not {}): only numeric keys \
-                         that keep the model's structure can be continued",
-                        model.size(),
-                        self.size
-                    ),
-                });
-            }
-            self.cached = Some((p.to_bits(), model));
+        let key = p.to_bits();
+        let position = match self.cached.iter().position(|c| c.0 == key) {
+            Some(position) => position,
+            None => self.built(p)?,
+        };
+        Ok(&mut self.cached[position].1)
+    }
+
+    /// Builds the model at `p` into the cache (dropping the oldest), its index there.
+    fn built(&mut self, p: f64) -> Result<usize> {
+        self.builds += 1;
+        let model = (self.build)(p)?;
+        if model.size() != self.size {
+            return Err(SteadyError::OutOfRange {
+                name: "continuation parameter".into(),
+                value: p,
+                requirement: format!(
+                    "changes the model's size ({} unknowns, not {}): only numeric keys \
+                     that keep the model's structure can be continued",
+                    model.size(),
+                    self.size
+                ),
+            });
         }
-        Ok(&mut self.cached.as_mut().expect("set above").1)
+        if self.cached.len() == CACHED_MODELS {
+            self.cached.remove(0);
+        }
+        self.cached.push((p.to_bits(), model));
+        Ok(self.cached.len() - 1)
     }
 }
 
@@ -91,12 +116,24 @@ impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
         let h = 1e-6 * p.abs().max(1e-300);
         let mut plus = vec![0.0; n];
         let mut minus = vec![0.0; n];
-        self.model(p + h)?.residual(u, spin, &mut plus)?;
-        self.model(p - h)?.residual(u, spin, &mut minus)?;
+        // Central differences; one-sided, from `p` itself, where `p ± h` falls outside
+        // the valid range (a point within `h` of its edge).
+        let (mut high, mut low) = (p + h, p - h);
+        if self.check_parameter(high).is_err() {
+            high = p;
+        } else if self.check_parameter(low).is_err() {
+            low = p;
+        }
+        self.model(high)?.residual(u, spin, &mut plus)?;
+        self.model(low)?.residual(u, spin, &mut minus)?;
         for idx in 0..n {
-            by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * h);
+            by_parameter[idx] = (plus[idx] - minus[idx]) / (high - low);
         }
         self.model(p)?.jacobian(u, spin, by_unknowns, &mut by_spin)
+    }
+    /// The model builds at `p` (`build` refuses parameters outside the valid range).
+    fn check_parameter(&mut self, p: f64) -> Result<()> {
+        self.model(p).map(|_| ())
     }
     /// Every contact pressed, the precession backward.
     fn admissible(&mut self, u: &[f64], p: f64) -> bool {
@@ -140,11 +177,14 @@ where
         build,
         spin,
         size: seed.state.len() + 1,
-        cached: None,
+        cached: Vec::with_capacity(CACHED_MODELS),
+        builds: 0,
     };
     let mut settings = {
         let model = problem.model(p0)?;
-        scaled_settings(model, &seed.state, seed.precession, spin)
+        let mut settings = scaled_settings(model, &seed.state, seed.precession, spin);
+        floor_scales(&mut settings.unknown_scales, model.n_coordinates());
+        settings
     };
     settings.parameter_scale = p0.abs().max(1e-3 * (range.1 - range.0).abs());
     settings.parameter_range = range;
@@ -220,5 +260,29 @@ where
             jacobians: down.work.jacobians + up.work.jacobians,
             refused_steps: down.work.refused_steps + up.work.refused_steps,
         },
+        builds: problem.builds,
     })
 }
+
+/// Floors the scale of every coordinate at [`SCALE_FLOOR`] of the largest coordinate
+/// scale, and of every velocity at that of the largest velocity scale (`n` coordinates,
+/// then their `n` velocities). The seed's own magnitudes set the scales, and a seed on
+/// which a coordinate nearly vanishes (the stator of a whip seed) would otherwise count
+/// that coordinate's growth along the branch at a hundred times its weight, so that
+/// the continuation crept through the rest of the branch in steps a hundred times too
+/// short.
+fn floor_scales(scales: &mut [f64], n: usize) {
+    for group in [0..n, n..2 * n] {
+        let Some(slice) = scales.get_mut(group) else {
+            continue;
+        };
+        let largest = slice.iter().fold(0.0_f64, |a, b| a.max(*b));
+        for scale in slice.iter_mut() {
+            *scale = scale.max(SCALE_FLOOR * largest);
+        }
+    }
+}
+
+/// Smallest scale of a coordinate (or velocity) relative to the largest one
+/// ([`floor_scales`]).
+const SCALE_FLOOR: f64 = 0.1;
