@@ -19,9 +19,12 @@ pub mod continuation;
 pub mod convergence;
 pub mod coulomb;
 pub mod error;
+pub mod floquet;
 pub mod model;
 pub mod parameter;
+pub mod periodic;
 pub mod rigid;
+mod shooting;
 pub mod solution;
 pub mod stability;
 
@@ -44,8 +47,12 @@ pub use coulomb::{
     CoulombModel, CoulombPoint, ExactBranchReport, Transition,
 };
 pub use error::{Result, SteadyError};
+pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};
 pub use parameter::{trace_in_parameter, ParameterBranch};
+pub use periodic::{
+    solve_periodic, Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit, DEFAULT_STEPS_PER_PERIOD,
+};
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,
     RigidSolution, RIGID_POINTS_PER_BAND,

@@ -53,6 +53,41 @@ pub enum SlipScaling {
 /// `h²f'''` and the rounding `ε f/h` balance near `h ~ ε^{1/3} ≈ 6e-6`.
 const SPIN_DIFFERENCE_STEP: f64 = 6e-6;
 
+/// The contact laws `base` (one per contact, rotor radii `radii` in m) at spin `Ω`
+/// (rad/s): unchanged for [`SlipScaling::Fixed`], with `v_ε = fraction × |Ω| R_j` for
+/// [`SlipScaling::RelativeToSpin`].
+pub(crate) fn laws_at_spin(
+    base: &[ContactLaw],
+    radii: &[f64],
+    slip: SlipScaling,
+    spin: f64,
+) -> Result<Vec<ContactLaw>> {
+    base.iter()
+        .zip(radii)
+        .map(|(law, radius)| {
+            let SlipScaling::RelativeToSpin { fraction } = slip else {
+                return Ok(*law);
+            };
+            let slip_scale = fraction * (spin * radius).abs().max(f64::MIN_POSITIVE);
+            let friction = match *law.friction() {
+                FrictionLaw::Tanh { .. } => FrictionLaw::Tanh { slip_scale },
+                FrictionLaw::LinearSaturated { .. } => FrictionLaw::LinearSaturated { slip_scale },
+                FrictionLaw::Stribeck {
+                    stribeck_speed,
+                    static_to_kinetic,
+                    ..
+                } => FrictionLaw::Stribeck {
+                    slip_scale,
+                    stribeck_speed,
+                    static_to_kinetic,
+                },
+                other @ (FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb) => other,
+            };
+            Ok(ContactLaw::new(*law.normal(), friction)?)
+        })
+        .collect()
+}
+
 /// The rotating-frame equations of one isotropic rotor–stator model.
 #[derive(Debug, Clone)]
 pub struct SteadyModel {
@@ -177,33 +212,7 @@ impl SteadyModel {
 
     /// The contact laws at spin `Ω` (rad/s).
     pub fn laws_at(&self, spin: f64) -> Result<Vec<ContactLaw>> {
-        self.base_laws
-            .iter()
-            .zip(&self.radii)
-            .map(|(law, radius)| {
-                let SlipScaling::RelativeToSpin { fraction } = self.slip else {
-                    return Ok(*law);
-                };
-                let slip_scale = fraction * (spin * radius).abs().max(f64::MIN_POSITIVE);
-                let friction = match *law.friction() {
-                    FrictionLaw::Tanh { .. } => FrictionLaw::Tanh { slip_scale },
-                    FrictionLaw::LinearSaturated { .. } => {
-                        FrictionLaw::LinearSaturated { slip_scale }
-                    }
-                    FrictionLaw::Stribeck {
-                        stribeck_speed,
-                        static_to_kinetic,
-                        ..
-                    } => FrictionLaw::Stribeck {
-                        slip_scale,
-                        stribeck_speed,
-                        static_to_kinetic,
-                    },
-                    other @ (FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb) => other,
-                };
-                Ok(ContactLaw::new(*law.normal(), friction)?)
-            })
-            .collect()
+        laws_at_spin(&self.base_laws, &self.radii, self.slip, spin)
     }
 
     /// The integrator's equations at spin `Ω` (constant spin profile, the laws of that spin).

@@ -1,0 +1,471 @@
+//! Periodic orbits of the regularised rub model by single shooting: anisotropic supports,
+//! gravity and unbalance, where steady whirl and whip are no longer circles
+//! (docs/analytic.md, "Periodic orbits by shooting").
+//!
+//! The equations are the integrator's own `ẏ = f(t, y; Ω)`
+//! ([`rub_dynamics::EquationsOfMotion`], with the unbalances and gravity of the model):
+//! no second contact or friction law. A periodic orbit through `y₀` with period `T`
+//! solves
+//!
+//! ```text
+//! Φ_T(y₀) − y₀ = 0
+//! ```
+//!
+//! with `Φ_T` the flow over one period ([`crate::shooting`]). Two cases:
+//!
+//! * **Forced** (any unbalance): `f` depends on `t` through the unbalance angle `Ωt`;
+//!   the synchronous orbit has `T = 2π/|Ω|` fixed, the unknowns are `y₀` (`dim`), the
+//!   state at `t = 0` (unbalance at its configured phase).
+//! * **Autonomous** (no unbalance: anisotropy and gravity only): the period is free and
+//!   any point of the orbit can start it. The unknowns are `[y₀, T]` (`dim + 1`) and the
+//!   phase condition `⟨f(y_ref), y₀ − y_ref⟩ = 0` puts `y₀` on the hyperplane through a
+//!   reference point `y_ref` normal to the flow there (a Poincaré section). The reference
+//!   is the start of a solve, and during continuation moves to each converged point
+//!   ([`Problem::admissible`]), so the section stays transversal as the orbit changes.
+//!
+//! The Jacobian `[M − I, ∂Φ/∂T; f(y_ref)ᵀ, 0]` is exact for the discrete map (the
+//! monodromy `M` from the variational equations). `∂/∂Ω` is a central difference of the
+//! residual (two more periods), as for the circular solutions.
+//!
+//! Units SI; the sign convention is physics.md §1's.
+
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector};
+use rub_dynamics::{
+    ContactLaw, EquationsOfMotion, ModelOptions, OdeSystem, Reduction, SpinProfile, Unbalance,
+};
+use rub_model::System;
+
+use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
+use crate::error::{Result, SteadyError};
+use crate::floquet::{floquet, FloquetStability};
+use crate::model::{laws_at_spin, SlipScaling};
+use crate::shooting::{flow, Derivatives, Flow};
+use crate::stability::contact_mode_shape;
+
+/// Default number of integration steps per period: the fourth-order error at 2000 steps
+/// is below 1e-9 of the orbit for periods up to ~10 rotor periods (docs/analytic.md).
+pub const DEFAULT_STEPS_PER_PERIOD: usize = 2000;
+
+/// Relative central-difference step of `∂F/∂Ω` (as for the circular solutions: the
+/// residual is smooth in `Ω`, `h ~ ε^{1/3}`).
+const SPIN_DIFFERENCE_STEP: f64 = 6e-6;
+
+/// What a periodic model is built from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicOptions {
+    /// One contact law per contact (the friction must be regularised).
+    pub contact_laws: Vec<ContactLaw>,
+    /// How `v_ε` follows the spin.
+    pub slip: SlipScaling,
+    /// Unbalances: any makes the orbit forced, of period `2π/|Ω|`.
+    pub unbalances: Vec<Unbalance>,
+    /// Gravity `[g_x, g_y]` (m/s²), fixed frame.
+    pub gravity: [f64; 2],
+    /// Full coordinates or a modal reduction.
+    pub reduction: Reduction,
+    /// Integration steps per period, ≥ 10.
+    pub steps_per_period: usize,
+}
+
+/// Whether the period is free or fixed by the unbalance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Forcing {
+    /// No unbalance: the period is an unknown, with a phase condition.
+    Autonomous,
+    /// Unbalance: `T = 2π/|Ω|`, synchronous with the spin.
+    Synchronous,
+}
+
+/// A converged periodic orbit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeriodicOrbit {
+    /// Spin `Ω` (rad/s).
+    pub spin: f64,
+    /// Period `T` (s).
+    pub period: f64,
+    /// The state `[q, q̇, z]` at `t = 0`.
+    pub state: Vec<f64>,
+    /// `‖Φ_T(y₀) − y₀‖∞` over the states' scales (dimensionless).
+    pub closure: f64,
+    /// Its Floquet stability.
+    pub stability: FloquetStability,
+}
+
+/// The shooting equations of one rotor–stator model.
+#[derive(Debug, Clone)]
+pub struct PeriodicModel {
+    equations: EquationsOfMotion,
+    base_laws: Vec<ContactLaw>,
+    radii: Vec<f64>,
+    slip: SlipScaling,
+    forcing: Forcing,
+    steps: usize,
+    n: usize,
+    dim: usize,
+    spin: f64,
+    scales: Vec<f64>,
+    reference: Option<(Vec<f64>, Vec<f64>)>,
+    cache: Option<(Vec<f64>, f64, Flow)>,
+    relative_x: DMatrix<f64>,
+    relative_y: DMatrix<f64>,
+}
+
+impl PeriodicModel {
+    /// The shooting equations of `system` with `options`.
+    pub fn new(system: &System, options: &PeriodicOptions) -> Result<Self> {
+        if options.steps_per_period < 10 {
+            return Err(SteadyError::OutOfRange {
+                name: "steps per period".into(),
+                value: options.steps_per_period as f64,
+                requirement: "must be at least 10".into(),
+            });
+        }
+        if options
+            .contact_laws
+            .iter()
+            .any(|law| law.friction().is_set_valued())
+        {
+            return Err(rub_dynamics::DynamicsError::SetValuedFriction {
+                what: "the shooting model".into(),
+                rule: "needs a smooth right-hand side: use a regularised friction law here"
+                    .into(),
+            }
+            .into());
+        }
+        let equations = EquationsOfMotion::new(
+            system,
+            &ModelOptions {
+                contact_laws: options.contact_laws.clone(),
+                unbalances: options.unbalances.clone(),
+                gravity: options.gravity,
+                spin: SpinProfile::Constant { spin: 0.0 },
+                reduction: options.reduction,
+            },
+        )?;
+        let real = system.coupled().real_form();
+        let forcing = if options.unbalances.iter().any(|u| u.mass_eccentricity > 0.0) {
+            Forcing::Synchronous
+        } else {
+            Forcing::Autonomous
+        };
+        let contacts = system.contacts();
+        let length = contacts
+            .iter()
+            .map(|c| c.clearance)
+            .fold(f64::INFINITY, f64::min);
+        let n = equations.n_coordinates();
+        let dim = equations.state_dimension();
+        let (relative_x, relative_y) = contact_maps(&equations, &real)?;
+        let mut model = Self {
+            base_laws: options.contact_laws.clone(),
+            radii: contacts.iter().map(|c| c.radius).collect(),
+            slip: options.slip,
+            forcing,
+            steps: options.steps_per_period,
+            n,
+            dim,
+            spin: f64::NAN,
+            scales: vec![length; dim],
+            reference: None,
+            cache: None,
+            relative_x,
+            relative_y,
+            equations,
+        };
+        model.set_spin(0.0)?;
+        Ok(model)
+    }
+
+    /// Forced or autonomous.
+    pub fn forcing(&self) -> Forcing {
+        self.forcing
+    }
+
+    /// Length of the state `[q, q̇, z]`.
+    pub fn state_dimension(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of generalised coordinates `n`.
+    pub fn n_coordinates(&self) -> usize {
+        self.n
+    }
+
+    /// The integrator's equations (at the last spin evaluated).
+    pub fn equations(&self) -> &EquationsOfMotion {
+        &self.equations
+    }
+
+    /// Relative displacement `(x, y)` (m) of contact `j` from coordinates `q`.
+    pub fn contact_displacement(&self, contact: usize, coordinates: &[f64]) -> [f64; 2] {
+        let row = |map: &DMatrix<f64>| {
+            (0..self.n)
+                .map(|col| map[(contact, col)] * coordinates[col])
+                .sum::<f64>()
+        };
+        [row(&self.relative_x), row(&self.relative_y)]
+    }
+
+    /// Sets the natural size of each state component (its units; > 0), used by the
+    /// stage Newton's convergence test. By default every component has the least
+    /// clearance as its size.
+    pub fn set_scales(&mut self, scales: &[f64]) {
+        self.scales = scales.iter().map(|s| s.abs().max(f64::MIN_POSITIVE)).collect();
+        self.cache = None;
+    }
+
+    /// Puts the phase condition's section through `state` (autonomous orbits), at spin `Ω`.
+    pub fn set_reference(&mut self, state: &[f64], spin: f64) -> Result<()> {
+        self.set_spin(spin)?;
+        let mut rates = vec![0.0; self.dim];
+        self.equations.rhs(0.0, state, &mut rates);
+        self.reference = Some((state.to_vec(), rates));
+        Ok(())
+    }
+
+    /// The period of the unknowns at spin `Ω`: the last unknown, or `2π/|Ω|`.
+    pub fn period_of(&self, unknowns: &[f64], spin: f64) -> f64 {
+        match self.forcing {
+            Forcing::Autonomous => unknowns[self.dim],
+            Forcing::Synchronous => 2.0 * PI / spin.abs(),
+        }
+    }
+
+    fn set_spin(&mut self, spin: f64) -> Result<()> {
+        if spin.to_bits() != self.spin.to_bits() {
+            let laws = laws_at_spin(&self.base_laws, &self.radii, self.slip, spin)?;
+            self.equations.set_operating_point(spin, &laws)?;
+            self.spin = spin;
+        }
+        Ok(())
+    }
+
+    /// The flow over one period from the unknowns, with the derivatives asked for (the
+    /// last one with derivatives is kept for a Jacobian at the same point).
+    fn flow_of(&mut self, unknowns: &[f64], spin: f64, derivatives: bool) -> Result<Flow> {
+        if let Some((cached, cached_spin, cached_flow)) = &self.cache {
+            if cached.as_slice() == unknowns && cached_spin.to_bits() == spin.to_bits() {
+                return Ok(cached_flow.clone());
+            }
+        }
+        self.set_spin(spin)?;
+        let period = self.period_of(unknowns, spin);
+        if !(period.is_finite() && period > 0.0) {
+            return Err(SteadyError::OutOfRange {
+                name: "period".into(),
+                value: period,
+                requirement: "must be finite and > 0 (a forced orbit needs a spin ≠ 0)".into(),
+            });
+        }
+        let kind = match (derivatives, self.forcing) {
+            (false, _) => Derivatives::None,
+            (true, Forcing::Synchronous) => Derivatives::State,
+            (true, Forcing::Autonomous) => Derivatives::StateAndPeriod,
+        };
+        let state = &unknowns[..self.dim];
+        let result = flow(
+            &mut self.equations,
+            state,
+            period,
+            self.steps,
+            &self.scales,
+            kind,
+        )
+        .map_err(|error| with_spin(error, spin))?;
+        if derivatives {
+            self.cache = Some((unknowns.to_vec(), spin, result.clone()));
+        }
+        Ok(result)
+    }
+
+    fn residual_from(&self, unknowns: &[f64], end: &[f64], out: &mut [f64]) {
+        let dim = self.dim;
+        for idx in 0..dim {
+            out[idx] = end[idx] - unknowns[idx];
+        }
+        if self.forcing == Forcing::Autonomous {
+            out[dim] = match &self.reference {
+                Some((point, rates)) => (0..dim)
+                    .map(|idx| rates[idx] * (unknowns[idx] - point[idx]))
+                    .sum(),
+                None => 0.0,
+            };
+        }
+    }
+
+    /// The Floquet stability of the orbit through `unknowns` at spin `Ω`.
+    pub fn stability(&mut self, unknowns: &[f64], spin: f64) -> Result<FloquetStability> {
+        let result = self.flow_of(unknowns, spin, true)?;
+        let monodromy = result.monodromy.ok_or(SteadyError::Singular {
+            what: "monodromy".into(),
+            spin,
+        })?;
+        let period = self.period_of(unknowns, spin);
+        let coordinates = &unknowns[..self.n];
+        let (relative_x, relative_y) = (&self.relative_x, &self.relative_y);
+        floquet(
+            &monodromy,
+            period,
+            self.forcing == Forcing::Autonomous,
+            spin,
+            |vector| contact_mode_shape(relative_x, relative_y, coordinates, vector),
+        )
+    }
+
+    /// The converged orbit through `unknowns` at spin `Ω`, its closure and stability.
+    pub fn orbit(&mut self, unknowns: &[f64], spin: f64) -> Result<PeriodicOrbit> {
+        let result = self.flow_of(unknowns, spin, true)?;
+        let closure = (0..self.dim)
+            .map(|i| (result.end[i] - unknowns[i]).abs() / self.scales[i])
+            .fold(0.0_f64, f64::max);
+        Ok(PeriodicOrbit {
+            spin,
+            period: self.period_of(unknowns, spin),
+            state: unknowns[..self.dim].to_vec(),
+            closure,
+            stability: self.stability(unknowns, spin)?,
+        })
+    }
+
+    /// Continuation settings for this model around `unknowns`: the component scales, the
+    /// period's own scale, a spin scale of `|Ω|`.
+    pub fn settings(&self, unknowns: &[f64], spin: f64) -> ContinuationSettings {
+        let mut scales = self.scales.clone();
+        if self.forcing == Forcing::Autonomous {
+            scales.push(unknowns[self.dim].abs().max(f64::MIN_POSITIVE));
+        }
+        ContinuationSettings {
+            unknown_scales: scales,
+            parameter_scale: spin.abs().max(f64::MIN_POSITIVE),
+            parameter_range: (f64::NEG_INFINITY, f64::INFINITY),
+            initial_step: 0.02,
+            min_step: 1e-6,
+            max_step: 0.1,
+            max_points: 200,
+            tolerance: 1e-11,
+            max_iterations: 8,
+            max_turn: 0.3,
+        }
+    }
+}
+
+/// The contact maps of the equations' coordinates: the real form's relative maps
+/// projected on the reduction basis when there is one.
+fn contact_maps(
+    equations: &EquationsOfMotion,
+    real: &rub_model::RealForm,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let x = &real.rotor_contact_x - &real.stator_contact_x;
+    let y = &real.rotor_contact_y - &real.stator_contact_y;
+    Ok(match equations.reduction_basis() {
+        Some(basis) => (&x * basis, &y * basis),
+        None => (x, y),
+    })
+}
+
+/// Labels a stage failure with the spin it happened at.
+fn with_spin(error: SteadyError, spin: f64) -> SteadyError {
+    match error {
+        SteadyError::Singular { what, .. } => SteadyError::Singular { what, spin },
+        SteadyError::NewtonFailed {
+            iterations,
+            last_step,
+            residual,
+            ..
+        } => SteadyError::NewtonFailed {
+            spin,
+            iterations,
+            last_step,
+            residual,
+        },
+        other => other,
+    }
+}
+
+impl Problem for PeriodicModel {
+    type Error = SteadyError;
+
+    /// `dim + 1` unknowns `[y₀, T]` (autonomous) or `dim` (forced).
+    fn size(&self) -> usize {
+        match self.forcing {
+            Forcing::Autonomous => self.dim + 1,
+            Forcing::Synchronous => self.dim,
+        }
+    }
+
+    fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
+        let result = self.flow_of(unknowns, spin, true)?;
+        self.residual_from(unknowns, &result.end, out);
+        Ok(())
+    }
+
+    fn jacobian(
+        &mut self,
+        unknowns: &[f64],
+        spin: f64,
+        by_unknowns: &mut DMatrix<f64>,
+        by_parameter: &mut DVector<f64>,
+    ) -> Result<()> {
+        let dim = self.dim;
+        let result = self.flow_of(unknowns, spin, true)?;
+        let monodromy = result.monodromy.as_ref().ok_or(SteadyError::Singular {
+            what: "monodromy".into(),
+            spin,
+        })?;
+        by_unknowns.fill(0.0);
+        by_unknowns.view_mut((0, 0), (dim, dim)).copy_from(monodromy);
+        for idx in 0..dim {
+            by_unknowns[(idx, idx)] -= 1.0;
+        }
+        if let (Some(by_period), Some((_, rates))) = (&result.by_period, &self.reference) {
+            for idx in 0..dim {
+                by_unknowns[(idx, dim)] = by_period[idx];
+                by_unknowns[(dim, idx)] = rates[idx];
+            }
+        }
+        let step = SPIN_DIFFERENCE_STEP * spin.abs().max(1e-300);
+        let size = self.size();
+        let (mut plus, mut minus) = (vec![0.0; size], vec![0.0; size]);
+        let end = self.flow_of(unknowns, spin + step, false)?.end;
+        self.residual_from(unknowns, &end, &mut plus);
+        let end = self.flow_of(unknowns, spin - step, false)?.end;
+        self.residual_from(unknowns, &end, &mut minus);
+        for idx in 0..size {
+            by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * step);
+        }
+        Ok(())
+    }
+
+    /// Every converged point is admissible; the phase condition's section moves to it.
+    fn admissible(&mut self, unknowns: &[f64], spin: f64) -> bool {
+        if self.forcing == Forcing::Autonomous {
+            return self.set_reference(&unknowns[..self.dim], spin).is_ok();
+        }
+        true
+    }
+
+    fn signature(&mut self, unknowns: &[f64], spin: f64) -> Option<Signature> {
+        self.stability(unknowns, spin).ok().map(|s| s.signature())
+    }
+}
+
+/// Newton on the shooting equations at spin `Ω` from `state` (and, autonomous, the
+/// period guess `period`, s; ignored when forced): the converged orbit and its Floquet
+/// stability. The phase condition's section goes through `state`.
+pub fn solve_periodic(
+    model: &mut PeriodicModel,
+    state: &[f64],
+    period: f64,
+    spin: f64,
+) -> Result<PeriodicOrbit> {
+    let mut unknowns = state.to_vec();
+    if model.forcing == Forcing::Autonomous {
+        model.set_reference(state, spin)?;
+        unknowns.push(period);
+    }
+    let settings = model.settings(&unknowns, spin);
+    let solved = newton(model, &unknowns, spin, &settings)?;
+    model.orbit(&solved, spin)
+}
