@@ -8,6 +8,7 @@ mod common;
 mod coulomb;
 mod folds;
 mod parameter;
+mod periodic;
 mod rigid;
 mod steady;
 mod switching;

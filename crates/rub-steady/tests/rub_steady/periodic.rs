@@ -1,0 +1,193 @@
+//! Periodic orbits by shooting against the two limits with independent answers: the
+//! circular whirl and whip of an isotropic model (rotating-frame equilibria, their
+//! eigenvalues), and the linear unbalance response of a rotor below contact (closed
+//! form, the linear eigenvalues).
+
+use std::f64::consts::PI;
+
+use crate::common;
+
+use num_complex::Complex64;
+use rub_analytic::{whip_solutions, ContactLaw as AnalyticLaw, RubModel, WhipRequest, WhipSpin};
+use rub_dynamics::{Reduction, Unbalance};
+use rub_steady::{
+    orbit_state, solve_periodic, solve_steady, stability, Forcing, MultiplierKind, PeriodicModel,
+    PeriodicOptions, SteadyModel, SteadySolution, DEFAULT_STEPS_PER_PERIOD,
+};
+
+fn options(
+    laws: Vec<rub_dynamics::ContactLaw>,
+    slip: rub_steady::SlipScaling,
+    unbalances: Vec<Unbalance>,
+) -> PeriodicOptions {
+    PeriodicOptions {
+        contact_laws: laws,
+        slip,
+        unbalances,
+        gravity: [0.0, 0.0],
+        reduction: Reduction::Full,
+        steps_per_period: DEFAULT_STEPS_PER_PERIOD,
+    }
+}
+
+/// Pairs each expected multiplier with the nearest computed one not yet taken and
+/// returns the largest `|μ − μ_expected| / max(1, |μ_expected|)`.
+fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
+    assert_eq!(computed.len(), expected.len());
+    let mut left: Vec<Complex64> = computed.to_vec();
+    let mut worst = 0.0_f64;
+    for value in expected {
+        let (idx, distance) = left
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, (m - value).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        left.remove(idx);
+        worst = worst.max(distance / value.norm().max(1.0));
+    }
+    worst
+}
+
+/// The fixed-frame periodic orbit through a circular solution `(y₀, ω)` and the
+/// rotating-frame eigenvalues' prediction of its multipliers.
+///
+/// On an isotropic model the circular orbit is `y(t) = R(ωt) y₀`. A perturbation written
+/// `δy(t) = R(ωt) η(t)` obeys `η̇ = (R⁻¹ ∂f/∂y R − ωJ) η = A η`, with `A` the rotating-frame
+/// Jacobian at `y₀` (`f` commutes with `R`, so `R⁻¹ ∂f/∂y(R y₀) R = ∂f/∂y(y₀)`). Over the
+/// fixed-frame period `T = 2π/|ω|` the monodromy is therefore `M = R(ωT) e^{AT}`, and
+/// `R(±2π) = I`: the multipliers are `e^{λ_k T}` of the rotating-frame eigenvalues `λ_k`,
+/// the rotation's zero giving the time-shift multiplier 1.
+fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str) {
+    let (system, laws, slip) = common::black_case_a();
+    let spin = solution.spin;
+    let period = 2.0 * PI / solution.precession.abs();
+    let rotating = stability(model, &solution.state, solution.precession, spin).unwrap();
+    let mut shooting = PeriodicModel::new(&system, &options(laws, slip, Vec::new())).unwrap();
+    assert_eq!(shooting.forcing(), Forcing::Autonomous);
+    let orbit = solve_periodic(&mut shooting, &solution.state, period, spin).unwrap();
+    // The orbit and the period: the discrete map's fixed point differs from the exact
+    // orbit by the O(h⁴) global error, (|ω|h)⁴ ≈ (2π/2000)⁴ ≈ 1e-10 per radian of
+    // precession; 1e-8 relative bounds it over the 2π of one period.
+    let period_error = (orbit.period - period).abs() / period;
+    assert!(period_error <= 1e-8, "{what}: period {} vs {period} ({period_error:e})", orbit.period);
+    let scale = solution.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let state_error = orbit
+        .state
+        .iter()
+        .zip(&solution.state)
+        .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
+        / scale;
+    assert!(state_error <= 1e-8, "{what}: state differs by {state_error:e}");
+    let floquet = &orbit.stability;
+    // The time-shift multiplier is 1 to the Newton tolerance of the orbit (1e-11).
+    let trivial = floquet.trivial_distance.unwrap();
+    assert!(trivial <= 1e-8, "{what}: time-shift multiplier off 1 by {trivial:e}");
+    let expected: Vec<Complex64> = rotating
+        .eigenvalues
+        .iter()
+        .map(|lambda| (lambda * period).exp())
+        .collect();
+    // 1e-6 is the bar. The discrete multipliers are R(λh)^N against e^{λT}, with
+    // R the SDIRK stability function: relative error N·O((λh)⁵) ≈ 2000 × (3e-3)⁵ ≈ 5e-10
+    // for the rotor modes (|λ| ≤ 1.5/s, h = T/2000), and both sides below 1e-30 for the
+    // stiff contact and friction modes (Re λ T < −70).
+    let mismatch = largest_mismatch(&floquet.multipliers, &expected);
+    assert!(mismatch <= 1e-6, "{what}: multipliers differ by {mismatch:e}");
+    assert_eq!(floquet.is_stable(), rotating.is_stable(), "{what}: stability verdict");
+    let least = (rotating.least_damped * period).exp();
+    assert!(
+        (floquet.least_stable - least).norm() <= 1e-6 * least.norm().max(1.0),
+        "{what}: least stable {} vs e^(λT) = {least}",
+        floquet.least_stable
+    );
+}
+
+#[test]
+fn isotropic_whirl_and_whip_orbits_reproduce_the_circular_solutions_and_their_eigenvalues() {
+    let (system, laws, slip) = common::black_case_a();
+    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
+    // Stable rolling whirl inside the window.
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let spin = 0.025;
+    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    check_circular(&mut model, &whirl, "whirl at 0.025 rad/s");
+    // Unstable whip at the third root (real growth rate: a multiplier through +1's side).
+    let rigid = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
+    let roots = whip_solutions(
+        &rigid,
+        &WhipRequest {
+            min_backward_precession: 0.2,
+            max_backward_precession: 4.0,
+            precession_points: 400,
+            phase_points: 8,
+            spin: WhipSpin::Onset,
+        },
+    )
+    .unwrap()
+    .solutions;
+    let root = &roots[2];
+    let spin = 0.05;
+    let start = orbit_state(&rigid, &model, &root.forces, spin).unwrap();
+    let whip = solve_steady(&mut model, &start, -root.forces.backward_precession, spin).unwrap();
+    check_circular(&mut model, &whip, "whip at W₃, 0.05 rad/s");
+}
+
+#[test]
+fn unbalance_below_contact_gives_the_linear_response_and_the_linear_multipliers() {
+    // black-case-a's Jeffcott rotor (m = 1, k = 1, c = 0.02) with m e = 1 at phase 0.3,
+    // at Ω = 0.5 (half the natural frequency): |z| = meΩ²/|k − mΩ² + icΩ| ≈ 0.333 < C = 1,
+    // so the contact never closes and the motion is linear.
+    let (system, laws, slip) = common::black_case_a();
+    let (spin, phase, me) = (0.5, 0.3, 1.0);
+    let unbalance = Unbalance {
+        station: 0.0,
+        mass_eccentricity: me,
+        phase,
+    };
+    let mut model = PeriodicModel::new(&system, &options(laws, slip, vec![unbalance])).unwrap();
+    assert_eq!(model.forcing(), Forcing::Synchronous);
+    let dim = model.state_dimension();
+    let orbit = solve_periodic(&mut model, &vec![0.0; dim], 0.0, spin).unwrap();
+    assert!((orbit.period - 2.0 * PI / spin).abs() <= 1e-15 * orbit.period);
+    // z(t) = meΩ² e^{i(Ωt + φ)} / (k − mΩ² + icΩ), ż = iΩ z; the stator stays at rest, so
+    // the relative contact displacement is z itself.
+    let exact = me * spin * spin * Complex64::from_polar(1.0, phase)
+        / Complex64::new(1.0 - spin * spin, 0.02 * spin);
+    let n = model.n_coordinates();
+    let [dx, dy] = model.contact_displacement(0, &orbit.state[..n]);
+    let [vx, vy] = model.contact_displacement(0, &orbit.state[n..2 * n]);
+    // The forced response of the discrete map differs from the exact one by the local
+    // O((Ωh)⁴) error of a step, (Ωh)⁴ = (2π/2000)⁴ ≈ 1e-10, and by the 1e-11 Newton
+    // tolerance; 1e-8 relative bounds both.
+    let error = (Complex64::new(dx, dy) - exact).norm() / exact.norm();
+    assert!(error <= 1e-8, "displacement {dx} + {dy}i vs {exact} ({error:e})");
+    let velocity = Complex64::new(0.0, spin) * exact;
+    let error = (Complex64::new(vx, vy) - velocity).norm() / velocity.norm();
+    assert!(error <= 1e-8, "velocity {vx} + {vy}i vs {velocity} ({error:e})");
+    // The linear system's eigenvalues: −c/2m ± i√(k/m − (c/2m)²) for the rotor (k = 1,
+    // c = 0.02) and the stator (k = 4, c = 0.08), each in x and in y.
+    let period = orbit.period;
+    let expected: Vec<Complex64> = [(1.0, 0.02), (4.0, 0.08)]
+        .iter()
+        .flat_map(|&(k, c): &(f64, f64)| {
+            let decay = -c / 2.0;
+            let frequency = (k - decay * decay).sqrt();
+            [1.0, 1.0, -1.0, -1.0]
+                .map(|sign| (Complex64::new(decay, sign * frequency) * period).exp())
+        })
+        .collect();
+    // R(λh)^N against e^{λT}: |λ|h ≤ 2 × 2π/(0.5 × 2000) = 0.013, relative error
+    // N·O((λh)⁵) ≈ 2000 × 4e-10 / 120 ≈ 1e-8; 1e-6 is the bar.
+    let floquet = &orbit.stability;
+    assert!(floquet.trivial_distance.is_none());
+    let mismatch = largest_mismatch(&floquet.multipliers, &expected);
+    assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
+    assert!(floquet.is_stable());
+    // Least stable: the rotor's lightly damped pair, e^{−0.01 T}, a complex pair.
+    assert_eq!(floquet.least_stable_kind, MultiplierKind::NeimarkSacker);
+    let modulus = (-0.01 * period).exp();
+    assert!((floquet.least_stable.norm() - modulus).abs() <= 1e-6);
+}
