@@ -23,6 +23,7 @@ pub mod floquet;
 pub mod model;
 pub mod parameter;
 pub mod periodic;
+pub mod periodic_branch;
 pub mod rigid;
 mod shooting;
 pub mod solution;
@@ -50,6 +51,9 @@ pub use error::{Result, SteadyError};
 pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};
 pub use parameter::{trace_in_parameter, ParameterBranch};
+pub use periodic_branch::{
+    trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
+};
 pub use periodic::{
     solve_periodic, Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit, DEFAULT_STEPS_PER_PERIOD,
 };

@@ -24,8 +24,8 @@
 //!   ([`Problem::admissible`]), so the section stays transversal as the orbit changes.
 //!
 //! The Jacobian `[M − I, ∂Φ/∂T; f(y_ref)ᵀ, 0]` is exact for the discrete map (the
-//! monodromy `M` from the variational equations). `∂/∂Ω` is a central difference of the
-//! residual (two more periods), as for the circular solutions.
+//! monodromy `M` from the variational equations). `∂/∂Ω` is a forward difference of the
+//! residual (one more period).
 //!
 //! Units SI; the sign convention is physics.md §1's.
 
@@ -48,9 +48,11 @@ use crate::stability::contact_mode_shape;
 /// is below 1e-9 of the orbit for periods up to ~10 rotor periods (docs/analytic.md).
 pub const DEFAULT_STEPS_PER_PERIOD: usize = 2000;
 
-/// Relative central-difference step of `∂F/∂Ω` (as for the circular solutions: the
-/// residual is smooth in `Ω`, `h ~ ε^{1/3}`).
-const SPIN_DIFFERENCE_STEP: f64 = 6e-6;
+/// Relative forward-difference step of `∂F/∂Ω`: one extra period per Jacobian (a
+/// central difference would cost two). Truncation `h F''` and rounding `ε F/h` balance
+/// near `h ~ ε^{1/2} ≈ 1.5e-8`; `∂F/∂Ω` only enters the continuation's predictor and
+/// bordered corrector, whose converged points do not depend on it.
+const SPIN_DIFFERENCE_STEP: f64 = 1.5e-8;
 
 /// What a periodic model is built from.
 #[derive(Debug, Clone, PartialEq)]
@@ -427,13 +429,12 @@ impl Problem for PeriodicModel {
         }
         let step = SPIN_DIFFERENCE_STEP * spin.abs().max(1e-300);
         let size = self.size();
-        let (mut plus, mut minus) = (vec![0.0; size], vec![0.0; size]);
+        let (mut plus, mut here) = (vec![0.0; size], vec![0.0; size]);
+        self.residual_from(unknowns, &result.end, &mut here);
         let end = self.flow_of(unknowns, spin + step, false)?.end;
         self.residual_from(unknowns, &end, &mut plus);
-        let end = self.flow_of(unknowns, spin - step, false)?.end;
-        self.residual_from(unknowns, &end, &mut minus);
         for idx in 0..size {
-            by_parameter[idx] = (plus[idx] - minus[idx]) / (2.0 * step);
+            by_parameter[idx] = (plus[idx] - here[idx]) / step;
         }
         Ok(())
     }

@@ -51,6 +51,9 @@ const A: [[f64; 4]; 5] = [
     [25.0 / 24.0, -49.0 / 48.0, 125.0 / 16.0, -85.0 / 12.0],
 ];
 
+/// Simplified Newton iterations of one stage before full Newton takes over.
+const SIMPLIFIED_ITERATIONS: usize = 12;
+
 /// Newton iterations of one stage before the step fails.
 const STAGE_ITERATIONS: usize = 25;
 
@@ -167,6 +170,11 @@ impl Work {
         state: &mut DVector<f64>,
         scales: &[f64],
     ) -> Result<()> {
+        // Simplified Newton for the stages: one Jacobian and one LU at the step's start
+        // serve all five (the diagonal γ is the same), full Newton only as a fallback.
+        let start_jacobian = self.jacobian_at(system, time, state)?;
+        let start_lu =
+            (DMatrix::identity(self.dim, self.dim) - start_jacobian * (h * GAMMA)).lu();
         for stage in 0..5 {
             let mut base = state.clone();
             for (j, a) in A[stage].iter().enumerate().take(stage) {
@@ -179,7 +187,10 @@ impl Work {
             } else {
                 self.slopes[stage - 1].clone()
             };
-            let slope = self.solve_stage(system, stage_time, h, &base, guess, scales)?;
+            let slope = match simplified_stage(system, &start_lu, stage_time, h, &base, &guess, scales, &mut self.rates) {
+                Some(slope) => slope,
+                None => self.solve_stage(system, stage_time, h, &base, guess, scales)?,
+            };
             self.slopes[stage] = slope;
             if self.derivatives != Derivatives::None {
                 self.stage_derivatives(system, stage, stage_time, h, steps, &base)?;
@@ -283,6 +294,40 @@ impl Work {
         }
         Ok(())
     }
+}
+
+/// Simplified Newton iterations of the stage equation `k − f(t, base + hγ k) = 0` with
+/// the step's LU of `I − hγ J(y_n)`; `None` when they do not converge within
+/// [`SIMPLIFIED_ITERATIONS`] (the caller then runs full Newton).
+#[allow(clippy::too_many_arguments)]
+fn simplified_stage<S: OdeSystem>(
+    system: &mut S,
+    lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    time: f64,
+    h: f64,
+    base: &DVector<f64>,
+    guess: &DVector<f64>,
+    scales: &[f64],
+    rates: &mut [f64],
+) -> Option<DVector<f64>> {
+    let mut slope = guess.clone();
+    for _ in 0..SIMPLIFIED_ITERATIONS {
+        let value = base + &slope * (h * GAMMA);
+        system.rhs(time, value.as_slice(), rates);
+        let residual = &slope - DVector::from_column_slice(rates);
+        let delta = lu.solve(&residual)?;
+        slope -= &delta;
+        let change = (0..slope.len())
+            .map(|i| (h * GAMMA * delta[i]).abs() / (value[i].abs() + scales[i]))
+            .fold(0.0_f64, f64::max);
+        if !change.is_finite() {
+            return None;
+        }
+        if change <= STAGE_TOLERANCE {
+            return Some(slope);
+        }
+    }
+    None
 }
 
 /// The weights `b_j` (the last row of `A` with `γ` on its diagonal).

@@ -191,3 +191,100 @@ fn unbalance_below_contact_gives_the_linear_response_and_the_linear_multipliers(
     let modulus = (-0.01 * period).exp();
     assert!((floquet.least_stable.norm() - modulus).abs() <= 1e-6);
 }
+
+/// `max Re λ` over the complex eigenvalues of the circular solution at `spin`, solved
+/// from the orbit through `state` with precession `precession`; the solution returned for the next guess.
+fn complex_growth(
+    model: &mut SteadyModel,
+    state: &[f64],
+    precession: f64,
+    spin: f64,
+) -> (f64, SteadySolution) {
+    // A point of the circular orbit turned so that contact 1 lies along +x, the circular
+    // solver's phase condition.
+    let n = model.n_coordinates();
+    let [dx, dy] = model.contact_displacement(0, &state[..n]);
+    let start = model.rotate(state, -dy.atan2(dx));
+    let solution = solve_steady(model, &start, precession, spin).unwrap();
+    let report = stability(model, &solution.state, solution.precession, spin).unwrap();
+    let growth = report
+        .eigenvalues
+        .iter()
+        .filter(|v| v.im != 0.0)
+        .map(|v| v.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (growth, solution)
+}
+
+#[test]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
+fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimark_sacker() {
+    let (system, laws, slip) = common::black_case_a();
+    let mut circular = SteadyModel::new(&system, laws.clone(), slip).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    // Rolling whirl at 0.029 rad/s, inside the window below its upper edge 0.030234.
+    let spin = 0.029;
+    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let start = orbit_state(&analytic, &circular, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut circular, &start, -forces.backward_precession, spin).unwrap();
+    let mut model = PeriodicModel::new(&system, &options(laws, slip, Vec::new())).unwrap();
+    let period = 2.0 * PI / whirl.precession.abs();
+    let first = solve_periodic(&mut model, &whirl.state, period, spin).unwrap();
+    let branch = rub_steady::trace_periodic(&mut model, &first, (0.018, 0.0312), 1.0, 300)
+        .unwrap();
+    assert_eq!(branch.stop, rub_steady::StopReason::ParameterRange, "{:?}", branch.failure);
+    // Every point is a circular orbit of the same spin: its period is 2π/|ω| of the
+    // circular solution there, to the 1e-8 of the isotropic test above.
+    for orbit in branch.points.iter().step_by(5) {
+        let guess = -2.0 * PI / orbit.period;
+        let (_, solution) = complex_growth(&mut circular, &orbit.state, guess, orbit.spin);
+        let expected = 2.0 * PI / solution.precession.abs();
+        let error = (orbit.period - expected).abs() / expected;
+        assert!(error <= 1e-8, "spin {}: period {} vs {expected}", orbit.spin, orbit.period);
+    }
+    // Up to 0.0312 the stable segment ends where a complex pair of multipliers leaves the
+    // unit circle: the Hopf point of the circular branch (the first of its crossings).
+    assert!(!branch.bifurcations.is_empty());
+    assert!(
+        branch
+            .bifurcations
+            .iter()
+            .all(|b| b.kind == MultiplierKind::NeimarkSacker && b.located),
+        "{:?}",
+        branch.bifurcations
+    );
+    let torus = &branch.bifurcations[0];
+    let last = branch.segments.last().unwrap();
+    assert_eq!(last.ends.1, rub_steady::PeriodicJump::NeimarkSacker);
+    assert_eq!(last.points.1, torus.after_point);
+    // The circular Hopf point by bisection on the complex pair's real part between the
+    // two points around the crossing, to 1e-12 relative.
+    let (a, b) = (&branch.points[torus.after_point], &branch.points[torus.after_point + 1]);
+    let (mut low, mut high) = (a.spin, b.spin);
+    let (mut state, mut precession) = (a.state.clone(), -2.0 * PI / a.period);
+    let (growth_low, _) = complex_growth(&mut circular, &state, precession, low);
+    let (growth_high, _) = complex_growth(&mut circular, &b.state, -2.0 * PI / b.period, high);
+    assert!(growth_low < 0.0 && growth_high > 0.0);
+    let slope = (growth_high - growth_low) / (high - low);
+    while high - low > 1e-12 * high {
+        let middle = 0.5 * (low + high);
+        let (growth, solution) = complex_growth(&mut circular, &state, precession, middle);
+        (state, precession) = (solution.state, solution.precession);
+        if growth < 0.0 {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    let hopf = 0.5 * (low + high);
+    // The Neimark–Sacker spin solves ln|μ| = 0, the Hopf spin Re λ = 0, and
+    // ln|μ| = T Re λ up to the shooting's multiplier error (≤ 1e-9 by the estimate of the
+    // isotropic test); so they differ by at most 1e-9/(T dRe λ/dΩ), plus the 1e-10
+    // relative of the regula falsi. Ten times that bound is the tolerance.
+    let bound = 10.0 * (1e-9 / (torus.period * slope) + 1e-10 * hopf);
+    assert!(
+        (torus.spin - hopf).abs() <= bound,
+        "Neimark–Sacker at {} vs Hopf at {hopf} (bound {bound:e})",
+        torus.spin
+    );
+}
