@@ -10,7 +10,9 @@
 //! [`solve_steady`] converges them, [`stability()`] linearises about them,
 //! [`trace_branches`] continues every branch in spin (pseudo-arclength, folds, Hopf
 //! points) and predicts jump-up, jump-down and the spin intervals where stable branches
-//! coexist.
+//! coexist. Beyond isotropy (anisotropic supports, gravity, unbalance) steady motions
+//! are periodic orbits: [`PeriodicModel`] and [`solve_periodic`] find them by shooting,
+//! [`floquet()`] gives their multipliers and [`trace_periodic`] continues them in spin.
 //!
 //! Units SI; the sign convention is physics.md §1's. No IO, no printing.
 

@@ -397,9 +397,17 @@ impl Problem for PeriodicModel {
         }
     }
 
+    /// A period whose integration fails (a stage Newton that does not converge even on
+    /// halved steps, far from the orbit) gives a residual of NaN: the continuation's
+    /// corrector then refuses the step and halves it instead of ending the branch.
     fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
-        let result = self.flow_of(unknowns, spin, true)?;
-        self.residual_from(unknowns, &result.end, out);
+        match self.flow_of(unknowns, spin, true) {
+            Ok(result) => self.residual_from(unknowns, &result.end, out),
+            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
+                out.fill(f64::NAN);
+            }
+            Err(other) => return Err(other),
+        }
         Ok(())
     }
 
@@ -411,7 +419,15 @@ impl Problem for PeriodicModel {
         by_parameter: &mut DVector<f64>,
     ) -> Result<()> {
         let dim = self.dim;
-        let result = self.flow_of(unknowns, spin, true)?;
+        let result = match self.flow_of(unknowns, spin, true) {
+            Ok(result) => result,
+            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
+                by_unknowns.fill(f64::NAN);
+                by_parameter.fill(f64::NAN);
+                return Ok(());
+            }
+            Err(other) => return Err(other),
+        };
         let monodromy = result.monodromy.as_ref().ok_or(SteadyError::Singular {
             what: "monodromy".into(),
             spin,

@@ -193,8 +193,8 @@ fn bifurcations(
                 });
                 continue;
             }
-            let ua = &run.points[idx - 1].unknowns;
-            let ub = &run.points[idx].unknowns;
+            let ua = run.points[idx - 1].unknowns.as_slice();
+            let ub = run.points[idx].unknowns.as_slice();
             out.push(locate_crossing(model, (a, ua), (b, ub), *kind, rank, idx - 1));
         }
     }
@@ -210,8 +210,8 @@ fn crossing_value(stability: &FloquetStability, kind: MultiplierKind, rank: usiz
 /// multiplier; falls back on the linear interpolation between the two points.
 fn locate_crossing(
     model: &mut PeriodicModel,
-    a: (&PeriodicOrbit, &Vec<f64>),
-    b: (&PeriodicOrbit, &Vec<f64>),
+    a: (&PeriodicOrbit, &[f64]),
+    b: (&PeriodicOrbit, &[f64]),
     kind: MultiplierKind,
     rank: usize,
     after_point: usize,
@@ -282,8 +282,8 @@ fn locate_crossing(
 /// interpolation of the two points' unknowns.
 fn solve_between(
     model: &mut PeriodicModel,
-    a: (&PeriodicOrbit, &Vec<f64>),
-    b: (&PeriodicOrbit, &Vec<f64>),
+    a: (&PeriodicOrbit, &[f64]),
+    b: (&PeriodicOrbit, &[f64]),
     t: f64,
 ) -> Option<PeriodicOrbit> {
     let spin = a.0.spin + t * (b.0.spin - a.0.spin);

@@ -54,6 +54,9 @@ const A: [[f64; 4]; 5] = [
 /// Simplified Newton iterations of one stage before full Newton takes over.
 const SIMPLIFIED_ITERATIONS: usize = 12;
 
+/// Nested halvings of a step whose stage Newton fails.
+const MAX_SPLITS: usize = 5;
+
 /// Newton iterations of one stage before the step fails.
 const STAGE_ITERATIONS: usize = 25;
 
@@ -101,7 +104,7 @@ pub(crate) fn flow<S: OdeSystem>(
     let mut state = DVector::from_column_slice(start);
     for step in 0..steps {
         let time = step as f64 * h;
-        work.step(system, time, h, steps, &mut state, scales)?;
+        work.advance(system, time, h, steps, &mut state, scales, 0)?;
     }
     Ok(Flow {
         end: state.iter().copied().collect(),
@@ -160,7 +163,32 @@ impl Work {
         Ok(DMatrix::from_row_slice(self.dim, self.dim, &self.jacobian))
     }
 
-    /// One step from `(t, y)` of size `h` (`steps` of them per period), in place.
+    /// One step from `(t, y)` of size `h` (`steps` of them per period), in place; a step
+    /// whose stage Newton fails is taken as two half steps instead (at most
+    /// [`MAX_SPLITS`] times nested). The derivatives are those of the steps taken.
+    #[allow(clippy::too_many_arguments)]
+    fn advance<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        h: f64,
+        steps: usize,
+        state: &mut DVector<f64>,
+        scales: &[f64],
+        depth: usize,
+    ) -> Result<()> {
+        match self.step(system, time, h, steps, state, scales) {
+            Err(_) if depth < MAX_SPLITS => {
+                let half = 0.5 * h;
+                self.advance(system, time, half, 2 * steps, state, scales, depth + 1)?;
+                self.advance(system, time + half, half, 2 * steps, state, scales, depth + 1)
+            }
+            other => other,
+        }
+    }
+
+    /// One step from `(t, y)` of size `h` (`steps` of them per period), in place (the
+    /// state and the carried derivatives change only when every stage converged).
     fn step<S: OdeSystem>(
         &mut self,
         system: &mut S,
