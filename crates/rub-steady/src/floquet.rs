@@ -111,12 +111,15 @@ where
     F: FnOnce(&nalgebra::DVector<Complex64>) -> Vec<ContactModeShape>,
 {
     let dimension = monodromy.nrows();
-    let mut values =
-        eigenvalues(monodromy).ok_or(SteadyError::Eigenvalues { spin, dimension })?;
+    let mut values = eigenvalues(monodromy).ok_or(SteadyError::Eigenvalues { spin, dimension })?;
     let trivial_distance = if autonomous {
         let one = Complex64::new(1.0, 0.0);
         let nearest = (0..values.len())
-            .min_by(|a, b| (values[*a] - one).norm().total_cmp(&(values[*b] - one).norm()))
+            .min_by(|a, b| {
+                (values[*a] - one)
+                    .norm()
+                    .total_cmp(&(values[*b] - one).norm())
+            })
             .ok_or(SteadyError::Eigenvalues { spin, dimension })?;
         Some((values.remove(nearest) - one).norm())
     } else {

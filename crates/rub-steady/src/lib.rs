@@ -53,11 +53,12 @@ pub use error::{Result, SteadyError};
 pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};
 pub use parameter::{trace_in_parameter, ParameterBranch};
+pub use periodic::{
+    solve_periodic, Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit,
+    DEFAULT_STEPS_PER_PERIOD,
+};
 pub use periodic_branch::{
     trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
-};
-pub use periodic::{
-    solve_periodic, Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit, DEFAULT_STEPS_PER_PERIOD,
 };
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,

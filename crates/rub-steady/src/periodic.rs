@@ -131,8 +131,7 @@ impl PeriodicModel {
         {
             return Err(rub_dynamics::DynamicsError::SetValuedFriction {
                 what: "the shooting model".into(),
-                rule: "needs a smooth right-hand side: use a regularised friction law here"
-                    .into(),
+                rule: "needs a smooth right-hand side: use a regularised friction law here".into(),
             }
             .into());
         }
@@ -214,7 +213,10 @@ impl PeriodicModel {
     /// stage Newton's convergence test. By default every component has the least
     /// clearance as its size.
     pub fn set_scales(&mut self, scales: &[f64]) {
-        self.scales = scales.iter().map(|s| s.abs().max(f64::MIN_POSITIVE)).collect();
+        self.scales = scales
+            .iter()
+            .map(|s| s.abs().max(f64::MIN_POSITIVE))
+            .collect();
         self.cache = None;
     }
 
@@ -433,7 +435,9 @@ impl Problem for PeriodicModel {
             spin,
         })?;
         by_unknowns.fill(0.0);
-        by_unknowns.view_mut((0, 0), (dim, dim)).copy_from(monodromy);
+        by_unknowns
+            .view_mut((0, 0), (dim, dim))
+            .copy_from(monodromy);
         for idx in 0..dim {
             by_unknowns[(idx, idx)] -= 1.0;
         }

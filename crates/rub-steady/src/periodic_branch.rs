@@ -158,7 +158,11 @@ const KINDS: [MultiplierKind; 3] = [
 ];
 
 /// The multiplier of `kind` ranked `rank` (0 = largest modulus; pairs once), if any.
-fn ranked(stability: &FloquetStability, kind: MultiplierKind, rank: usize) -> Option<num_complex::Complex64> {
+fn ranked(
+    stability: &FloquetStability,
+    kind: MultiplierKind,
+    rank: usize,
+) -> Option<num_complex::Complex64> {
     stability
         .multipliers
         .iter()
@@ -195,14 +199,25 @@ fn bifurcations(
             }
             let ua = run.points[idx - 1].unknowns.as_slice();
             let ub = run.points[idx].unknowns.as_slice();
-            out.push(locate_crossing(model, (a, ua), (b, ub), *kind, rank, idx - 1));
+            out.push(locate_crossing(
+                model,
+                (a, ua),
+                (b, ub),
+                *kind,
+                rank,
+                idx - 1,
+            ));
         }
     }
     out
 }
 
 /// `ln|μ|` of the crossing multiplier of an orbit, or `None` when it has none of that kind.
-fn crossing_value(stability: &FloquetStability, kind: MultiplierKind, rank: usize) -> Option<(f64, f64)> {
+fn crossing_value(
+    stability: &FloquetStability,
+    kind: MultiplierKind,
+    rank: usize,
+) -> Option<(f64, f64)> {
     ranked(stability, kind, rank).map(|m| (m.norm().ln(), m.arg()))
 }
 
@@ -299,7 +314,10 @@ fn solve_between(
 }
 
 /// The stable runs of `points` and the bifurcations that end them.
-fn segments(points: &[PeriodicOrbit], bifurcations: &[PeriodicBifurcation]) -> Vec<PeriodicSegment> {
+fn segments(
+    points: &[PeriodicOrbit],
+    bifurcations: &[PeriodicBifurcation],
+) -> Vec<PeriodicSegment> {
     let mut out = Vec::new();
     let mut idx = 0;
     while idx < points.len() {

@@ -181,7 +181,15 @@ impl Work {
             Err(_) if depth < MAX_SPLITS => {
                 let half = 0.5 * h;
                 self.advance(system, time, half, 2 * steps, state, scales, depth + 1)?;
-                self.advance(system, time + half, half, 2 * steps, state, scales, depth + 1)
+                self.advance(
+                    system,
+                    time + half,
+                    half,
+                    2 * steps,
+                    state,
+                    scales,
+                    depth + 1,
+                )
             }
             other => other,
         }
@@ -201,8 +209,7 @@ impl Work {
         // Simplified Newton for the stages: one Jacobian and one LU at the step's start
         // serve all five (the diagonal γ is the same), full Newton only as a fallback.
         let start_jacobian = self.jacobian_at(system, time, state)?;
-        let start_lu =
-            (DMatrix::identity(self.dim, self.dim) - start_jacobian * (h * GAMMA)).lu();
+        let start_lu = (DMatrix::identity(self.dim, self.dim) - start_jacobian * (h * GAMMA)).lu();
         for stage in 0..5 {
             let mut base = state.clone();
             for (j, a) in A[stage].iter().enumerate().take(stage) {
@@ -215,7 +222,16 @@ impl Work {
             } else {
                 self.slopes[stage - 1].clone()
             };
-            let slope = match simplified_stage(system, &start_lu, stage_time, h, &base, &guess, scales, &mut self.rates) {
+            let slope = match simplified_stage(
+                system,
+                &start_lu,
+                stage_time,
+                h,
+                &base,
+                &guess,
+                scales,
+                &mut self.rates,
+            ) {
                 Some(slope) => slope,
                 None => self.solve_stage(system, stage_time, h, &base, guess, scales)?,
             };
@@ -386,7 +402,15 @@ mod tests {
         }
         fn jacobian(&mut self, _time: f64, _y: &[f64], out: &mut [f64]) -> bool {
             out.copy_from_slice(&[
-                self.a, -self.b, 0.0, self.b, self.a, 0.0, 0.0, 0.0, -self.stiff,
+                self.a,
+                -self.b,
+                0.0,
+                self.b,
+                self.a,
+                0.0,
+                0.0,
+                0.0,
+                -self.stiff,
             ]);
             true
         }
@@ -428,7 +452,10 @@ mod tests {
         let coarse = error(200);
         let fine = error(400);
         let ratio = coarse / fine;
-        assert!((14.0..18.0).contains(&ratio), "ratio {ratio} ({coarse:e}, {fine:e})");
+        assert!(
+            (14.0..18.0).contains(&ratio),
+            "ratio {ratio} ({coarse:e}, {fine:e})"
+        );
     }
 
     #[test]

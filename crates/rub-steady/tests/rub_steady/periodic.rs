@@ -70,7 +70,11 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
     // orbit by the O(h⁴) global error, (|ω|h)⁴ ≈ (2π/2000)⁴ ≈ 1e-10 per radian of
     // precession; 1e-8 relative bounds it over the 2π of one period.
     let period_error = (orbit.period - period).abs() / period;
-    assert!(period_error <= 1e-8, "{what}: period {} vs {period} ({period_error:e})", orbit.period);
+    assert!(
+        period_error <= 1e-8,
+        "{what}: period {} vs {period} ({period_error:e})",
+        orbit.period
+    );
     let scale = solution.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     let state_error = orbit
         .state
@@ -78,11 +82,17 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
         .zip(&solution.state)
         .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
         / scale;
-    assert!(state_error <= 1e-8, "{what}: state differs by {state_error:e}");
+    assert!(
+        state_error <= 1e-8,
+        "{what}: state differs by {state_error:e}"
+    );
     let floquet = &orbit.stability;
     // The time-shift multiplier is 1 to the Newton tolerance of the orbit (1e-11).
     let trivial = floquet.trivial_distance.unwrap();
-    assert!(trivial <= 1e-8, "{what}: time-shift multiplier off 1 by {trivial:e}");
+    assert!(
+        trivial <= 1e-8,
+        "{what}: time-shift multiplier off 1 by {trivial:e}"
+    );
     let expected: Vec<Complex64> = rotating
         .eigenvalues
         .iter()
@@ -93,8 +103,15 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
     // for the rotor modes (|λ| ≤ 1.5/s, h = T/2000), and both sides below 1e-30 for the
     // stiff contact and friction modes (Re λ T < −70).
     let mismatch = largest_mismatch(&floquet.multipliers, &expected);
-    assert!(mismatch <= 1e-6, "{what}: multipliers differ by {mismatch:e}");
-    assert_eq!(floquet.is_stable(), rotating.is_stable(), "{what}: stability verdict");
+    assert!(
+        mismatch <= 1e-6,
+        "{what}: multipliers differ by {mismatch:e}"
+    );
+    assert_eq!(
+        floquet.is_stable(),
+        rotating.is_stable(),
+        "{what}: stability verdict"
+    );
     let least = (rotating.least_damped * period).exp();
     assert!(
         (floquet.least_stable - least).norm() <= 1e-6 * least.norm().max(1.0),
@@ -163,10 +180,16 @@ fn unbalance_below_contact_gives_the_linear_response_and_the_linear_multipliers(
     // O((Ωh)⁴) error of a step, (Ωh)⁴ = (2π/2000)⁴ ≈ 1e-10, and by the 1e-11 Newton
     // tolerance; 1e-8 relative bounds both.
     let error = (Complex64::new(dx, dy) - exact).norm() / exact.norm();
-    assert!(error <= 1e-8, "displacement {dx} + {dy}i vs {exact} ({error:e})");
+    assert!(
+        error <= 1e-8,
+        "displacement {dx} + {dy}i vs {exact} ({error:e})"
+    );
     let velocity = Complex64::new(0.0, spin) * exact;
     let error = (Complex64::new(vx, vy) - velocity).norm() / velocity.norm();
-    assert!(error <= 1e-8, "velocity {vx} + {vy}i vs {velocity} ({error:e})");
+    assert!(
+        error <= 1e-8,
+        "velocity {vx} + {vy}i vs {velocity} ({error:e})"
+    );
     // The linear system's eigenvalues: −c/2m ± i√(k/m − (c/2m)²) for the rotor (k = 1,
     // c = 0.02) and the stator (k = 4, c = 0.08), each in x and in y.
     let period = orbit.period;
@@ -230,9 +253,13 @@ fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimar
     let mut model = PeriodicModel::new(&system, &options(laws, slip, Vec::new())).unwrap();
     let period = 2.0 * PI / whirl.precession.abs();
     let first = solve_periodic(&mut model, &whirl.state, period, spin).unwrap();
-    let branch = rub_steady::trace_periodic(&mut model, &first, (0.018, 0.0312), 1.0, 300)
-        .unwrap();
-    assert_eq!(branch.stop, rub_steady::StopReason::ParameterRange, "{:?}", branch.failure);
+    let branch = rub_steady::trace_periodic(&mut model, &first, (0.018, 0.0312), 1.0, 300).unwrap();
+    assert_eq!(
+        branch.stop,
+        rub_steady::StopReason::ParameterRange,
+        "{:?}",
+        branch.failure
+    );
     // Every point is a circular orbit of the same spin: its period is 2π/|ω| of the
     // circular solution there, to the 1e-8 of the isotropic test above.
     for orbit in branch.points.iter().step_by(5) {
@@ -240,7 +267,12 @@ fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimar
         let (_, solution) = complex_growth(&mut circular, &orbit.state, guess, orbit.spin);
         let expected = 2.0 * PI / solution.precession.abs();
         let error = (orbit.period - expected).abs() / expected;
-        assert!(error <= 1e-8, "spin {}: period {} vs {expected}", orbit.spin, orbit.period);
+        assert!(
+            error <= 1e-8,
+            "spin {}: period {} vs {expected}",
+            orbit.spin,
+            orbit.period
+        );
     }
     // Up to 0.0312 the stable segment ends where a complex pair of multipliers leaves the
     // unit circle: the Hopf point of the circular branch (the first of its crossings).
@@ -259,7 +291,10 @@ fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimar
     assert_eq!(last.points.1, torus.after_point);
     // The circular Hopf point by bisection on the complex pair's real part between the
     // two points around the crossing, to 1e-12 relative.
-    let (a, b) = (&branch.points[torus.after_point], &branch.points[torus.after_point + 1]);
+    let (a, b) = (
+        &branch.points[torus.after_point],
+        &branch.points[torus.after_point + 1],
+    );
     let (mut low, mut high) = (a.spin, b.spin);
     let (mut state, mut precession) = (a.state.clone(), -2.0 * PI / a.period);
     let (growth_low, _) = complex_growth(&mut circular, &state, precession, low);
