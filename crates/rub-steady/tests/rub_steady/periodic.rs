@@ -323,3 +323,87 @@ fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimar
         torus.spin
     );
 }
+
+/// The eigenvalue pair `−c/2m ± i√(k/m − (c/2m)²)` of a mass-spring-damper, `m = 1`.
+fn pair(stiffness: f64, damping: f64) -> [Complex64; 2] {
+    let decay = -damping / 2.0;
+    let frequency = (stiffness - decay * decay).sqrt();
+    [
+        Complex64::new(decay, frequency),
+        Complex64::new(decay, -frequency),
+    ]
+}
+
+#[test]
+fn anisotropic_gravity_loaded_unbalance_below_contact_gives_the_linear_response() {
+    use rub_model::{Body, ContactStation, Support, System};
+    // black-case-a with the rotor support anisotropic (k_x = 1, k_y = 1.5), gravity
+    // g_y = −0.1 on rotor and stator, m e = 1 at phase 0.3, Ω = 0.5: the rotor's orbit is
+    // an ellipse about its sag, |d| ≤ 0.33 + 0.2 + 0.05 < C = 1, so the motion is linear.
+    let (kx, ky, c, ks, cs, g) = (1.0, 1.5, 0.02, 4.0, 0.08, -0.1);
+    let mut rotor = Body::point_mass("rotor", 1.0).unwrap();
+    let support = Support {
+        stiffness_x: kx,
+        stiffness_y: ky,
+        damping_x: c,
+        damping_y: c,
+    };
+    rotor.add_support(0.0, support).unwrap();
+    let mut stator = Body::point_mass("stator", 1.0).unwrap();
+    stator.add_support(0.0, Support::isotropic(ks, cs)).unwrap();
+    let contact = ContactStation {
+        name: "contact".into(),
+        rotor_station: 0.0,
+        stator_station: 0.0,
+        radius: 50.0,
+        clearance: 1.0,
+        friction_coefficient: 0.3,
+    };
+    let system = System::new(rotor, stator, Vec::new(), vec![contact]).unwrap();
+    let (_, laws, slip) = common::black_case_a();
+    let (spin, phase, me) = (0.5, 0.3, 1.0);
+    let unbalance = Unbalance {
+        station: 0.0,
+        mass_eccentricity: me,
+        phase,
+    };
+    let mut settings = options(laws, slip, vec![unbalance]);
+    settings.gravity = [0.0, g];
+    let mut model = PeriodicModel::new(&system, &settings).unwrap();
+    let dim = model.state_dimension();
+    let orbit = solve_periodic(&mut model, &vec![0.0; dim], 0.0, spin).unwrap();
+    // x: ẍ + cẋ + k_x x = meΩ² cos(Ωt + φ), y: the same with k_y, sin and the sag g/k_y;
+    // the stator sags by g/k_s. So d = (Re[A_x e^{iφ}], Re[−i A_y e^{iφ}] + g/k_y − g/k_s)
+    // at t = 0 with A = meΩ²/(k − Ω² + icΩ), and ḋ = (Re[iΩA_x e^{iφ}], Re[ΩA_y e^{iφ}]).
+    let rotation = Complex64::from_polar(1.0, phase);
+    let amplitude = |k: f64| me * spin * spin / Complex64::new(k - spin * spin, c * spin);
+    let (ax, ay) = (amplitude(kx) * rotation, amplitude(ky) * rotation);
+    let expected = [
+        ax.re,
+        (Complex64::new(0.0, -1.0) * ay).re + g / ky - g / ks,
+        (Complex64::new(0.0, spin) * ax).re,
+        (spin * ay).re,
+    ];
+    let n = model.n_coordinates();
+    let [dx, dy] = model.contact_displacement(0, &orbit.state[..n]);
+    let [vx, vy] = model.contact_displacement(0, &orbit.state[n..2 * n]);
+    // As for the isotropic rotor above: the O((Ωh)⁴) ≈ 1e-10 local error of the forced
+    // discrete map and the 1e-11 Newton tolerance, against a response of size 0.1–0.3;
+    // 1e-9 absolute bounds both.
+    for (what, (got, want)) in ["d_x", "d_y", "v_x", "v_y"]
+        .iter()
+        .zip([dx, dy, vx, vy].iter().zip(&expected))
+    {
+        assert!((got - want).abs() <= 1e-9, "{what}: {got} vs {want}");
+    }
+    // Multipliers e^{λT} of the rotor's x and y pairs (k_x, k_y) and the stator's two.
+    let period = orbit.period;
+    let expected: Vec<Complex64> = [pair(kx, c), pair(ky, c), pair(ks, cs), pair(ks, cs)]
+        .iter()
+        .flatten()
+        .map(|lambda| (lambda * period).exp())
+        .collect();
+    // The error bound of the isotropic linear test (|λ|h ≤ 0.013).
+    let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
+    assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
+}
