@@ -107,6 +107,12 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
         mismatch <= 1e-6,
         "{what}: multipliers differ by {mismatch:e}"
     );
+    eprintln!(
+        "{what}: period {period_error:.1e}, state {state_error:.1e}, time-shift multiplier \
+         {trivial:.1e}, multipliers {mismatch:.1e} off e^(λT); least stable {:.6} ({})",
+        floquet.least_stable,
+        floquet.least_stable_kind.name()
+    );
     assert_eq!(
         floquet.is_stable(),
         rotating.is_stable(),
@@ -208,6 +214,7 @@ fn unbalance_below_contact_gives_the_linear_response_and_the_linear_multipliers(
     assert!(floquet.trivial_distance.is_none());
     let mismatch = largest_mismatch(&floquet.multipliers, &expected);
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
+    eprintln!("linear unbalance response: multipliers {mismatch:.1e} off e^(λT)");
     assert!(floquet.is_stable());
     // Least stable: the rotor's lightly damped pair, e^{−0.01 T}, a complex pair.
     assert_eq!(floquet.least_stable_kind, MultiplierKind::NeimarkSacker);
@@ -317,6 +324,14 @@ fn continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimar
     // isotropic test); so they differ by at most 1e-9/(T dRe λ/dΩ), plus the 1e-10
     // relative of the regula falsi. Ten times that bound is the tolerance.
     let bound = 10.0 * (1e-9 / (torus.period * slope) + 1e-10 * hopf);
+    eprintln!(
+        "Neimark–Sacker at {:.10} rad/s (arg μ = {:.4}), circular Hopf at {hopf:.10}, \
+         bound {bound:.1e}; {} points, {} crossings",
+        torus.spin,
+        torus.angle,
+        branch.points.len(),
+        branch.bifurcations.len()
+    );
     assert!(
         (torus.spin - hopf).abs() <= bound,
         "Neimark–Sacker at {} vs Hopf at {hopf} (bound {bound:e})",
@@ -406,4 +421,5 @@ fn anisotropic_gravity_loaded_unbalance_below_contact_gives_the_linear_response(
     // The error bound of the isotropic linear test (|λ|h ≤ 0.013).
     let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
+    eprintln!("anisotropic gravity-loaded response: multipliers {mismatch:.1e} off e^(λT)");
 }
