@@ -44,8 +44,10 @@ use crate::model::{laws_at_spin, SlipScaling};
 use crate::shooting::{flow, Derivatives, Flow};
 use crate::stability::contact_mode_shape;
 
-/// Default number of integration steps per period: the fourth-order error at 2000 steps
-/// is below 1e-9 of the orbit for periods up to ~10 rotor periods (docs/analytic.md).
+/// Default number of integration steps per period: on black-case-a's whirl and whip
+/// (one period of the precession) the orbit lies within 2e-9 of the circular solution and
+/// the multipliers within 1e-8 of `e^{λT}` (docs/analytic.md, "Periodic orbits by
+/// shooting"); the global error falls as `N⁻⁴`.
 pub const DEFAULT_STEPS_PER_PERIOD: usize = 2000;
 
 /// Relative forward-difference step of `∂F/∂Ω`: one extra period per Jacobian (a

@@ -27,7 +27,7 @@
 //!   with `s_n = ∂y_n/∂T`, since `∂h/∂T = 1/N`; a free period is only used for
 //!   autonomous systems, where `f` does not depend on `t`).
 //!
-//! Accuracy: global error `O(h⁴)`; the default `N` and the check of its effect are in
+//! Accuracy: global error `O(h⁴)`; the default `N` and the errors measured with it are in
 //! docs/analytic.md ("Periodic orbits by shooting"). No IO.
 
 use nalgebra::{DMatrix, DVector};
