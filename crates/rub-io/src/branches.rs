@@ -182,10 +182,14 @@ fn write_jumps(group: &hdf5::Group, jumps: &JumpColumns) -> hdf5::Result<()> {
     write_strings(group, "kind", &jumps.kind)
 }
 
+/// The `method` attribute of a file of circular branches.
+pub const CIRCULAR_METHOD: &str = "circular branches";
+
 /// Writes `content` into the open file (provenance already written).
 pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<(), IoError> {
     let err = map_error(file.temporary_path());
     let root = file.file();
+    write_string_attr(root, "method", CIRCULAR_METHOD).map_err(&err)?;
     let n_c = content.contact_names.len();
     write_strings(root, "contact_names", &content.contact_names).map_err(&err)?;
     write_vector(root, "slip_scale", &content.slip_scale, "m/s").map_err(&err)?;

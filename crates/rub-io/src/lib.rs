@@ -8,6 +8,7 @@ pub mod branches;
 pub mod figures;
 pub mod h5;
 pub mod modes;
+pub mod periodic_branches;
 pub mod regions;
 pub mod seal;
 pub mod simulate;

@@ -629,7 +629,11 @@ pub fn spin_range(
     Ok((spin_min, spin_max))
 }
 
-/// Runs `rubsim branches`.
+/// The method label of the isotropic path (table header, JSON `method`, file attribute).
+pub const CIRCULAR_METHOD: &str = rub_io::branches::CIRCULAR_METHOD;
+
+/// Runs `rubsim branches`: the circular branches of an isotropic model, the periodic
+/// orbits ([`crate::branches_periodic`]) of one with anisotropy, unbalance or gravity.
 pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
     if let Some(key) = &args.param {
@@ -644,12 +648,25 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         sweep: args.sweep.clone(),
         allow_foreign_map: args.allow_foreign_map,
     };
+    if !crate::branches_periodic::reasons(&case).is_empty() {
+        let summary = crate::branches_periodic::execute(&case, &output, &options)?;
+        if args.common.json {
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+        } else {
+            crate::branches_periodic::print_table(&summary);
+        }
+        return Ok(());
+    }
     let (summary, warnings) = execute(&case, &output, &options)?;
     for warning in warnings {
         eprintln!("rubsim: warning: {warning}");
     }
     if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        let mut value = serde_json::to_value(&summary)?;
+        if let Some(fields) = value.as_object_mut() {
+            fields.insert("method".into(), CIRCULAR_METHOD.into());
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         print_table(&summary);
     }
@@ -1051,7 +1068,7 @@ fn sweep_step(case: &rub_config::Case) -> Option<f64> {
 
 fn print_table(summary: &Summary) {
     println!(
-        "rubsim branches: {} (spin {} to {} rad/s; {})",
+        "rubsim branches: {} — method: {CIRCULAR_METHOD} (spin {} to {} rad/s; {})",
         summary.case,
         summary.spin_range_rad_per_s[0],
         summary.spin_range_rad_per_s[1],

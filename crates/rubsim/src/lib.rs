@@ -6,6 +6,7 @@
 //! functions, which the binary calls.
 
 pub mod branches;
+pub mod branches_periodic;
 pub mod import_ross;
 pub mod map_model;
 pub mod modes;

@@ -7,6 +7,7 @@ mod common;
 
 mod bounded_input;
 mod branch_check;
+mod branches_periodic;
 mod branches_param;
 mod cli;
 mod config_errors;
