@@ -26,11 +26,24 @@ fn config(dir: &Path, friction: &str) -> PathBuf {
             "stiffness_x_n_per_m = 1.0\nstiffness_y_n_per_m = 1.5\n",
             1,
         )
-        .replace("friction_law = \"tanh\"", &format!("friction_law = \"{friction}\""))
+        .replace(
+            "friction_law = \"tanh\"",
+            &format!("friction_law = \"{friction}\""),
+        )
         .replace(
             "slip_scale_m_per_s = 9.0e-4\n",
-            if friction == "coulomb" { "" } else { "slip_scale_m_per_s = 9.0e-4\n" },
+            if friction == "coulomb" {
+                ""
+            } else {
+                "slip_scale_m_per_s = 9.0e-4\n"
+            },
         );
+    // The set-valued law is integrated only by the event-driven integrator.
+    let text = if friction == "coulomb" {
+        text.replace("method = \"bdf\"", "method = \"automatic\"")
+    } else {
+        text
+    };
     let text = format!(
         "{text}\n[[simulate.unbalance]]\nstation_m = 0.0\nmass_eccentricity_kg_m = 1.0\nphase_deg = 0.0\n"
     );
@@ -59,7 +72,10 @@ fn run(dir: &Path, config: &Path, extra: &[&str]) -> std::process::Output {
 fn library_multipliers(config: &Path) -> Vec<[f64; 2]> {
     let case = rub_config::load_case(config).unwrap();
     let scales = rub_config::dynamics::model_scales(&case).unwrap();
-    let stiffness = case.contact_law.stiffness.unwrap_or(scales.contact_stiffness());
+    let stiffness = case
+        .contact_law
+        .stiffness
+        .unwrap_or(scales.contact_stiffness());
     let laws = case
         .system
         .contacts()
@@ -82,7 +98,12 @@ fn library_multipliers(config: &Path) -> Vec<[f64; 2]> {
     let mut model = PeriodicModel::new(&case.system, &options).unwrap();
     let rest = vec![0.0; model.state_dimension()];
     let orbit = solve_periodic(&mut model, &rest, 0.0, 0.3).unwrap();
-    orbit.stability.multipliers.iter().map(|m| [m.re, m.im]).collect()
+    orbit
+        .stability
+        .multipliers
+        .iter()
+        .map(|m| [m.re, m.im])
+        .collect()
 }
 
 #[test]
@@ -112,15 +133,31 @@ fn an_unbalanced_anisotropic_model_traces_periodic_orbits_and_names_the_method()
     assert_eq!(printed, library_multipliers(&config));
     // Below contact the orbit is the damped linear response: stable throughout.
     assert!(table.iter().all(|p| p["stable"] == true), "{branch}");
+    // The continuation ends on its first step past the range's end.
     let last = table.last().unwrap()["spin_rad_per_s"].as_f64().unwrap();
-    assert!((last - 0.5).abs() <= 1e-9, "range end {last}");
+    let before = table[table.len() - 2]["spin_rad_per_s"].as_f64().unwrap();
+    assert!(before < 0.5 && last >= 0.5, "range end {before}, {last}");
+    assert!(
+        branch["stop"].as_str().unwrap().contains("Range"),
+        "{branch}"
+    );
     // The table names the method in its header.
     let out = run(&dir, &config, &["--no-figure", "--force"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
     let header = stdout.lines().next().unwrap_or_default();
-    assert!(header.contains("method: periodic orbits by shooting"), "{stdout}");
-    assert!(stdout.contains("|mu| least") && stdout.contains("stable"), "{stdout}");
+    assert!(
+        header.contains("method: periodic orbits by shooting"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("|mu| least") && stdout.contains("stable"),
+        "{stdout}"
+    );
 }
 
 #[test]

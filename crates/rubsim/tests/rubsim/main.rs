@@ -7,8 +7,8 @@ mod common;
 
 mod bounded_input;
 mod branch_check;
-mod branches_periodic;
 mod branches_param;
+mod branches_periodic;
 mod cli;
 mod config_errors;
 mod coulomb;
