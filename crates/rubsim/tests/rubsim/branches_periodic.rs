@@ -131,6 +131,15 @@ fn an_unbalanced_anisotropic_model_traces_periodic_orbits_and_names_the_method()
     // The same computation on the same inputs, and JSON floats round-trip
     // (serde_json float_roundtrip): equal bit for bit.
     assert_eq!(printed, library_multipliers(&config));
+    // Below contact the motion is linear: the least-stable multipliers are the rotor's
+    // pairs (x and y, both decaying at c/2m = 0.01), |μ| = e^{−0.01 T}; the shooting
+    // reproduces e^{λT} to 1e-6 (the bar of the shooting checks in docs/analytic.md).
+    let modulus = first["least_stable_modulus"].as_f64().unwrap();
+    assert!(
+        (modulus - (-0.01 * period).exp()).abs() <= 1e-6,
+        "|mu| {modulus}"
+    );
+    assert_eq!(first["least_stable_kind"], "neimark-sacker");
     // Below contact the orbit is the damped linear response: stable throughout.
     assert!(table.iter().all(|p| p["stable"] == true), "{branch}");
     // The continuation ends on its first step past the range's end.
