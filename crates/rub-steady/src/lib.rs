@@ -10,7 +10,9 @@
 //! [`solve_steady`] converges them, [`stability()`] linearises about them,
 //! [`trace_branches`] continues every branch in spin (pseudo-arclength, folds, Hopf
 //! points) and predicts jump-up, jump-down and the spin intervals where stable branches
-//! coexist.
+//! coexist. Beyond isotropy (anisotropic supports, gravity, unbalance) steady motions
+//! are periodic orbits: [`PeriodicModel`] and [`solve_periodic`] find them by shooting,
+//! [`floquet()`] gives their multipliers and [`trace_periodic`] continues them in spin.
 //!
 //! Units SI; the sign convention is physics.md §1's. No IO, no printing.
 
@@ -19,9 +21,13 @@ pub mod continuation;
 pub mod convergence;
 pub mod coulomb;
 pub mod error;
+pub mod floquet;
 pub mod model;
 pub mod parameter;
+pub mod periodic;
+pub mod periodic_branch;
 pub mod rigid;
+mod shooting;
 pub mod solution;
 pub mod stability;
 
@@ -44,8 +50,16 @@ pub use coulomb::{
     CoulombModel, CoulombPoint, ExactBranchReport, Transition,
 };
 pub use error::{Result, SteadyError};
+pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};
 pub use parameter::{trace_in_parameter, ParameterBranch};
+pub use periodic::{
+    solve_periodic, Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit,
+    DEFAULT_STEPS_PER_PERIOD,
+};
+pub use periodic_branch::{
+    trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
+};
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,
     RigidSolution, RIGID_POINTS_PER_BAND,

@@ -9,6 +9,7 @@ mod coulomb;
 mod folds;
 mod parameter;
 mod range_edge;
+mod periodic;
 mod rigid;
 mod steady;
 mod switching;
