@@ -6,7 +6,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::figures::{figure_error, register_font};
+use crate::figures::{
+    figure_error, legend_strip, legend_strip_height, line_pixels, mesh, pixels, register_font,
+    title, Axes, Chart2d, Layout, Marker, Sample, Units,
+};
 use crate::h5::{
     map_error, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
 };
@@ -370,172 +373,267 @@ const BRANCH_COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
+/// A value of a branch point: `(branch, point index, number of contacts) → value`.
+type Accessor = fn(&BranchColumns, usize, usize) -> f64;
+/// A value of an overlay point `(Ω, ω, |d₁|/C₁)`.
+type OverlayAccessor = fn(&(f64, f64, f64)) -> f64;
+
+/// Colour of the `idx`-th sweep overlay.
+fn overlay_colour(idx: usize) -> RGBColor {
+    if idx % 2 == 0 {
+        BLACK
+    } else {
+        RGBColor(120, 120, 120)
+    }
+}
+
+/// Overlay points drawn: those with an orbit (`|d₁|/C₁ > 0`; a point at rest has no
+/// precession) and finite values.
+fn overlay_points(overlay: &SweepOverlay) -> impl Iterator<Item = &(f64, f64, f64)> {
+    overlay
+        .points
+        .iter()
+        .filter(|p| p.2 > 0.0 && p.0.is_finite() && p.1.is_finite() && p.2.is_finite())
+}
+
+/// Legend of the bifurcation diagram: each branch in its colour, the line styles of
+/// stable and unstable, the fold and Hopf markers (where drawn), each overlay.
+fn bifurcation_entries(content: &BranchesContent, overlays: &[SweepOverlay]) -> Vec<(String, Sample)> {
+    let line = |colour: RGBColor, width: u32, dashed: bool, marker: Marker| Sample::Line {
+        colour: colour.to_rgba(),
+        width,
+        dashed,
+        marker,
+    };
+    let mut entries: Vec<(String, Sample)> = content
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(idx, branch)| {
+            let colour = BRANCH_COLOURS[idx % BRANCH_COLOURS.len()];
+            (
+                format!("branch {idx}: {}", branch.seed),
+                line(colour, 3, false, Marker::None),
+            )
+        })
+        .collect();
+    entries.push(("stable".into(), line(BLACK, 3, false, Marker::None)));
+    entries.push(("unstable".into(), line(BLACK, 2, true, Marker::None)));
+    if content.branches.iter().any(|b| !b.fold_spin.is_empty()) {
+        entries.push(("fold".into(), line(BLACK, 0, false, Marker::Triangle)));
+    }
+    if content.branches.iter().any(|b| !b.hopf_spin.is_empty()) {
+        entries.push(("Hopf point".into(), line(BLACK, 0, false, Marker::Ring)));
+    }
+    for (idx, overlay) in overlays.iter().enumerate() {
+        entries.push((
+            overlay.label.clone(),
+            line(overlay_colour(idx), 0, false, Marker::Cross),
+        ));
+    }
+    entries
+}
+
 /// The bifurcation diagram: precession (top) and `|d_1|/C_1` (bottom) against spin, every
 /// branch in its colour, stable solid, unstable dashed, folds as black triangles, Hopf
-/// points as open circles; simulated sweep points (if given) as crosses.
+/// points as open circles; simulated sweep points (if given) as crosses. The legend in
+/// a strip below the panels. Returns what it drew where.
 pub fn bifurcation_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     content: &BranchesContent,
     overlays: &[SweepOverlay],
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1150, 1000)).into_drawing_area();
+    let size = (1150, 1000);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
+    let entries = bifurcation_entries(content, overlays);
+    let strip_height = legend_strip_height(entries.len(), 2, 14);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
     let panels = root.split_evenly((2, 1));
-    let n_c = content.contact_names.len().max(1);
     let all_spins = content
         .branches
         .iter()
         .flat_map(|b| b.spin.iter().copied())
-        .chain(overlays.iter().flat_map(|o| o.points.iter().map(|p| p.0)));
+        .chain(overlays.iter().flat_map(|o| overlay_points(o).map(|p| p.0)));
     let (x_low, x_high) = all_spins.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
         (a.min(s), b.max(s))
     });
-    let (x_low, x_high) = if x_low < x_high {
+    let x_range = if x_low < x_high {
         (x_low, x_high)
     } else {
         (0.0, 1.0)
     };
-    type Accessor = fn(&BranchColumns, usize, usize) -> f64;
-    type OverlayAccessor = fn(&(f64, f64, f64)) -> f64;
+    let precession = units.label("precession ω", "rad/s");
     let quantities: [(&str, Accessor, OverlayAccessor); 2] = [
-        ("precession ω (rad/s)", |b, i, _| b.precession[i], |p| p.1),
+        (&precession, |b, i, _| b.precession[i], |p| p.1),
         (
             "|d₁|/C₁",
             |b, i, n_c| b.displacement_ratio[i * n_c],
             |p| p.2,
         ),
     ];
-    for (panel, (label, value, overlay_value)) in panels.iter().zip(quantities) {
-        let values = content
-            .branches
-            .iter()
-            .flat_map(|b| (0..b.spin.len()).map(move |i| value(b, i, n_c)))
-            .chain(
-                overlays
-                    .iter()
-                    .flat_map(|o| o.points.iter().map(overlay_value)),
-            )
-            .filter(|v| v.is_finite());
-        let (y_low, y_high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-        let (y_low, y_high) = if y_low < y_high {
-            let pad = 0.05 * (y_high - y_low);
-            (y_low - pad, y_high + pad)
-        } else {
-            (y_low - 1.0, y_low + 1.0)
-        };
-        let mut chart = ChartBuilder::on(panel)
-            .margin(14)
-            .x_label_area_size(45)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x_low..x_high, y_low..y_high)
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("spin Ω (rad/s)")
-            .y_desc(label)
-            .label_style(("sans-serif", 15))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        for (idx, branch) in content.branches.iter().enumerate() {
-            let colour = BRANCH_COLOURS[idx % BRANCH_COLOURS.len()];
-            // Runs of equal stability, each drawn solid (stable) or dashed (unstable);
-            // consecutive runs share their boundary point so the line is unbroken.
-            let n = branch.spin.len();
-            let mut start = 0;
-            let mut labelled = false;
-            while start + 1 < n {
-                let stable = branch.stable[start + 1] > 0.5;
-                let mut end = start + 1;
-                while end + 1 < n && (branch.stable[end + 1] > 0.5) == stable {
-                    end += 1;
-                }
-                let points: Vec<(f64, f64)> = (start..=end)
-                    .map(|i| (branch.spin[i], value(branch, i, n_c)))
-                    .collect();
-                let drawn = if stable {
-                    chart
-                        .draw_series(LineSeries::new(points, colour.stroke_width(3)))
-                        .map_err(|e| err(e.to_string()))?
+    for (top, (panel, quantity)) in [true, false].into_iter().zip(panels.iter().zip(quantities)) {
+        bifurcation_panel(
+            panel,
+            &mut layout,
+            content,
+            overlays,
+            (x_range, top, quantity, units),
+        )
+        .map_err(&err)?;
+    }
+    legend_strip(&strip, &mut layout, &entries, 14, 2).map_err(&err)?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    staged.commit()?;
+    Ok(layout)
+}
+
+/// What one panel of the bifurcation diagram shows: the spin range, whether it is the
+/// precession panel (with the Hopf points), its y label and values, the case's units.
+type PanelSpec<'q> = ((f64, f64), bool, (&'q str, Accessor, OverlayAccessor), Units);
+
+/// One panel of [`bifurcation_png`].
+fn bifurcation_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, plotters::coord::Shift>,
+    layout: &mut Layout,
+    content: &BranchesContent,
+    overlays: &[SweepOverlay],
+    ((x_low, x_high), top, (label, value, overlay_value), units): PanelSpec<'_>,
+) -> Result<(), String> {
+    let n_c = content.contact_names.len().max(1);
+    let values = content
+        .branches
+        .iter()
+        .flat_map(|b| (0..b.spin.len()).map(move |i| value(b, i, n_c)))
+        .chain(
+            overlays
+                .iter()
+                .flat_map(|o| overlay_points(o).map(overlay_value)),
+        )
+        .filter(|v| v.is_finite());
+    let (y_low, y_high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let (y_low, y_high) = if y_low < y_high {
+        let pad = 0.05 * (y_high - y_low);
+        (y_low - pad, y_high + pad)
+    } else if y_low.is_finite() {
+        (y_low - 1.0, y_low + 1.0)
+    } else {
+        (0.0, 1.0)
+    };
+    let label_areas = (45, 90);
+    let mut chart = ChartBuilder::on(panel)
+        .margin(14)
+        .margin_right(36)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
+        .build_cartesian_2d(x_low..x_high, y_low..y_high)
+        .map_err(|e| e.to_string())?;
+    let x_desc = units.label("spin Ω", "rad/s");
+    mesh(
+        &mut chart,
+        layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: label,
+            label_size: 15,
+            desc_size: 16,
+            grid: true,
+            label_areas,
+        },
+    )?;
+    let mut points = Vec::new();
+    for (idx, branch) in content.branches.iter().enumerate() {
+        let colour = BRANCH_COLOURS[idx % BRANCH_COLOURS.len()];
+        draw_branch(&mut chart, branch, colour, |i| value(branch, i, n_c), &mut points)?;
+        let folds: Vec<(f64, f64)> = (0..branch.fold_spin.len())
+            .map(|i| {
+                let y = if top {
+                    branch.fold_precession[i]
                 } else {
-                    chart
-                        .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2)))
-                        .map_err(|e| err(e.to_string()))?
+                    branch.fold_displacement_ratio[i]
                 };
-                if !labelled {
-                    labelled = true;
-                    drawn
-                        .label(format!("branch {idx}: {}", branch.seed))
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
-                        });
-                }
-                start = end;
-            }
-            let fold_marks: Vec<(f64, f64)> = (0..branch.fold_spin.len())
-                .map(|i| {
-                    let y = if label.starts_with("precession") {
-                        branch.fold_precession[i]
-                    } else {
-                        branch.fold_displacement_ratio[i]
-                    };
-                    (branch.fold_spin[i], y)
-                })
+                (branch.fold_spin[i], y)
+            })
+            .collect();
+        chart
+            .draw_series(
+                folds
+                    .iter()
+                    .map(|&p| TriangleMarker::new(p, 9, BLACK.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+        points.extend(pixels(&chart, folds.iter().copied()));
+        if top {
+            let hopf: Vec<(f64, f64)> = branch
+                .hopf_spin
+                .iter()
+                .copied()
+                .zip(branch.hopf_precession.iter().copied())
                 .collect();
             chart
-                .draw_series(
-                    fold_marks
-                        .iter()
-                        .map(|&(x, y)| TriangleMarker::new((x, y), 9, BLACK.filled())),
-                )
-                .map_err(|e| err(e.to_string()))?;
-            if label.starts_with("precession") {
-                chart
-                    .draw_series(
-                        branch
-                            .hopf_spin
-                            .iter()
-                            .zip(&branch.hopf_precession)
-                            .map(|(&x, &y)| Circle::new((x, y), 6, BLACK.stroke_width(2))),
-                    )
-                    .map_err(|e| err(e.to_string()))?;
-            }
+                .draw_series(hopf.iter().map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))))
+                .map_err(|e| e.to_string())?;
+            points.extend(pixels(&chart, hopf.iter().copied()));
         }
-        for (idx, overlay) in overlays.iter().enumerate() {
-            let colour = if idx % 2 == 0 {
-                BLACK
-            } else {
-                RGBColor(120, 120, 120)
-            };
-            chart
-                .draw_series(
-                    overlay
-                        .points
-                        .iter()
-                        .map(|p| Cross::new((p.0, overlay_value(p)), 5, colour.stroke_width(2))),
-                )
-                .map_err(|e| err(e.to_string()))?
-                .label(overlay.label.clone())
-                .legend(move |(x, y)| Cross::new((x + 10, y), 5, colour.stroke_width(2)));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
     }
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    for (idx, overlay) in overlays.iter().enumerate() {
+        let crosses: Vec<(f64, f64)> = overlay_points(overlay)
+            .map(|p| (p.0, overlay_value(p)))
+            .collect();
+        let colour = overlay_colour(idx);
+        chart
+            .draw_series(
+                crosses
+                    .iter()
+                    .map(|&p| Cross::new(p, 5, colour.stroke_width(2))),
+            )
+            .map_err(|e| e.to_string())?;
+        points.extend(pixels(&chart, crosses.iter().copied()));
+    }
+    layout.points.extend(points);
+    Ok(())
+}
+
+/// Draws `branch` in `colour`: runs of equal stability, each solid (stable) or dashed
+/// (unstable); consecutive runs share their boundary point so the line is unbroken.
+fn draw_branch<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    branch: &BranchColumns,
+    colour: RGBColor,
+    value: impl Fn(usize) -> f64,
+    points: &mut Vec<(i32, i32)>,
+) -> Result<(), String> {
+    let n = branch.spin.len();
+    let mut start = 0;
+    while start + 1 < n {
+        let stable = branch.stable[start + 1] > 0.5;
+        let mut end = start + 1;
+        while end + 1 < n && (branch.stable[end + 1] > 0.5) == stable {
+            end += 1;
+        }
+        let run: Vec<(f64, f64)> = (start..=end).map(|i| (branch.spin[i], value(i))).collect();
+        points.extend(line_pixels(chart, &run));
+        if stable {
+            chart
+                .draw_series(LineSeries::new(run, colour.stroke_width(3)))
+                .map_err(|e| e.to_string())?;
+        } else {
+            chart
+                .draw_series(DashedLineSeries::new(run, 8, 5, colour.stroke_width(2)))
+                .map_err(|e| e.to_string())?;
+        }
+        start = end;
+    }
+    Ok(())
 }

@@ -344,27 +344,6 @@ fn track_text(label: TrackLabel) -> &'static str {
     }
 }
 
-/// Draws the legend of `chart` in the house style (translucent white box, black border,
-/// DejaVu Sans at `font_size` px) at `position`.
-pub(crate) fn legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-    font_size: u32,
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    CT: plotters::coord::CoordTranslate,
-{
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", font_size))
-        .position(position)
-        .draw()
-        .map_err(|e| e.to_string())
-}
-
 /// A value to four significant digits (legend text: a jump speed, a stiffness).
 pub fn format_value(value: f64) -> String {
     let magnitude = value.abs();
@@ -803,6 +782,8 @@ pub(crate) enum Marker {
     Cross,
     /// Filled circle.
     Dot,
+    /// Open circle.
+    Ring,
 }
 
 /// Draws `marker` at `(x, y)` in `colour` on `area` (pixel coordinates).
@@ -817,6 +798,7 @@ pub(crate) fn draw_marker<DB: DrawingBackend>(
         Marker::Triangle => area.draw(&TriangleMarker::new((x, y), 5, colour.filled())),
         Marker::Cross => area.draw(&Cross::new((x, y), 4, colour.stroke_width(2))),
         Marker::Dot => area.draw(&Circle::new((x, y), 3, colour.filled())),
+        Marker::Ring => area.draw(&Circle::new((x, y), 5, colour.stroke_width(2))),
     };
     result.map_err(|e| e.to_string())
 }
@@ -881,18 +863,15 @@ fn draw_legend_at<DB: DrawingBackend>(
                 marker,
             } => {
                 let style = colour.stroke_width(width);
-                if dashed {
-                    for k in 0..3 {
-                        let a = sx0 + 11 * k;
-                        area.draw(&PathElement::new(
-                            vec![local((a, cy)), local(((a + 7).min(sx1), cy))],
-                            style,
-                        ))
-                        .map_err(|e| e.to_string())?;
-                    }
-                } else {
+                // Width 0: a marker alone (points not joined by a line).
+                let segments: Vec<(i32, i32)> = match (width, dashed) {
+                    (0, _) => Vec::new(),
+                    (_, true) => (0..3).map(|k| (sx0 + 11 * k, (sx0 + 11 * k + 7).min(sx1))).collect(),
+                    (_, false) => vec![(sx0, sx1)],
+                };
+                for (a, b) in segments {
                     area.draw(&PathElement::new(
-                        vec![local((sx0, cy)), local((sx1, cy))],
+                        vec![local((a, cy)), local((b, cy))],
                         style,
                     ))
                     .map_err(|e| e.to_string())?;

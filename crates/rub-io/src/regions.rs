@@ -6,7 +6,10 @@ use std::path::Path;
 use plotters::prelude::*;
 use rub_analytic::{FrictionPrecessionMap, RegionReport, SpinMap, WhipSolution, WhirlOutcome};
 
-use crate::figures::{figure_error, format_tick, register_font};
+use crate::figures::{
+    figure_error, legend_strip, legend_strip_height, line_pixels, mesh, pixels, register_font,
+    title, Axes, Chart2d, Layout, Marker, Sample, Units,
+};
 use crate::h5::{write_matrix, write_string_attr, write_vector, AtomicFile};
 use crate::IoError;
 
@@ -292,147 +295,242 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     Ok(())
 }
 
-/// μ × W map: whirl-admissible cells of the first phase case shaded, whip roots as
-/// dots, pinned frequencies dashed.
-pub fn friction_map_png(path: &Path, title: &str, regions: &RegionsOutput) -> Result<(), IoError> {
+/// Draws `series` (a polyline in data coordinates) on `chart`, dashed `(dash, gap)` or
+/// solid, and records its pixels in `points`.
+fn polyline<DB: DrawingBackend>(
+    chart: &mut Chart2d<'_, DB>,
+    series: Vec<(f64, f64)>,
+    style: ShapeStyle,
+    dashed: Option<(u32, u32)>,
+    points: &mut Vec<(i32, i32)>,
+) -> Result<(), String> {
+    points.extend(line_pixels(chart, &series));
+    match dashed {
+        Some((dash, gap)) => chart
+            .draw_series(DashedLineSeries::new(series, dash, gap, style))
+            .map(|_| ()),
+        None => chart.draw_series(LineSeries::new(series, style)).map(|_| ()),
+    }
+    .map_err(|e| e.to_string())
+}
+
+/// Colours of the μ × W map's two phase cases.
+const CASE_COLOURS: [RGBColor; 2] = [RGBColor(120, 170, 230), RGBColor(240, 170, 90)];
+
+/// Legend text of a phase case of the μ × W map.
+fn case_label(case: &rub_analytic::PhaseCaseMap) -> &'static str {
+    match case.phases.len() {
+        1 => "whirl admissible",
+        _ if case.phases[1] == 0.0 => "whirl admissible, in phase",
+        _ => "whirl admissible, out of phase",
+    }
+}
+
+/// Pinned frequencies of `regions` within `[low, high]`.
+fn pinned_within(regions: &RegionsOutput, low: f64, high: f64) -> Vec<f64> {
+    regions
+        .report
+        .pinned_precessions_at_rest
+        .iter()
+        .copied()
+        .filter(|p| *p > 0.0 && *p >= low && *p <= high)
+        .collect()
+}
+
+/// μ × W map: whirl-admissible cells of the first two phase cases shaded, whip roots as
+/// dots, pinned frequencies dashed; the legend in a strip below the plot. Returns what
+/// it drew where.
+pub fn friction_map_png(
+    path: &Path,
+    title_text: &str,
+    regions: &RegionsOutput,
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let fmap = &regions.friction_map;
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1100, 760)).into_drawing_area();
+    let size = (1100, 760);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 24).map_err(&err)?;
     let w_min = fmap.backward_precession.first().copied().unwrap_or(0.0);
     let w_max = fmap.backward_precession.last().copied().unwrap_or(1.0);
-    let mu_max = fmap
+    let w_max = if w_max > w_min { w_max } else { w_min + 1.0 };
+    let mu_max = (fmap
         .friction_coefficients
         .iter()
         .cloned()
         .fold(0.0_f64, f64::max)
-        * 1.05;
+        * 1.05)
+        .max(1e-3);
+    let pinned = pinned_within(regions, w_min, w_max);
+    let mut entries: Vec<(String, Sample)> = fmap
+        .cases
+        .iter()
+        .take(2)
+        .enumerate()
+        .map(|(k, case)| {
+            let alpha = if k == 0 { 0.6 } else { 0.8 };
+            (
+                case_label(case).to_string(),
+                Sample::Patch(CASE_COLOURS[k].mix(alpha)),
+            )
+        })
+        .collect();
+    if !fmap.whip_backward_precession.is_empty() {
+        entries.push(("whip root".into(), dot(BLACK)));
+    }
+    if !pinned.is_empty() {
+        entries.push(("pinned frequency".into(), dashed_line(RED, 2)));
+    }
+    if fmap.cases.is_empty() {
+        entries.push((
+            "no whirl map: rolling at every contact needs equal R/C".into(),
+            Sample::Patch(WHITE.to_rgba()),
+        ));
+    }
+    let strip_height = legend_strip_height(entries.len(), 2, 15);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
+    let label_areas = (55, 80);
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
         .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(75)
-        .build_cartesian_2d(w_min..w_max, 0.0..mu_max.max(1e-3))
+        .margin_right(36)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
+        .build_cartesian_2d(w_min..w_max, 0.0..mu_max)
         .map_err(|e| err(e.to_string()))?;
+    let x_desc = units.label("backward precession W = −ω", "rad/s");
+    mesh(
+        &mut chart,
+        &mut layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: "friction coefficient μ",
+            label_size: 16,
+            desc_size: 18,
+            grid: true,
+            label_areas,
+        },
+    )
+    .map_err(&err)?;
+    let cells = admissible_cells(fmap);
+    for (case_idx, x0, x1, mu, half) in &cells {
+        let offset = if *case_idx == 0 { 0.0 } else { half * 0.5 };
+        let alpha = if *case_idx == 0 { 0.6 } else { 0.8 };
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(*x0, mu - half + offset), (*x1, mu + half - offset)],
+                CASE_COLOURS[*case_idx].mix(alpha).filled(),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+        layout
+            .points
+            .extend(pixels(&chart, [(*x0, *mu), (0.5 * (x0 + x1), *mu), (*x1, *mu)]));
+    }
+    let roots: Vec<(f64, f64)> = fmap
+        .whip_backward_precession
+        .iter()
+        .copied()
+        .zip(fmap.whip_friction_coefficient.iter().copied())
+        .collect();
     chart
-        .configure_mesh()
-        .x_desc("backward precession W = −ω (rad/s)")
-        .y_desc("friction coefficient μ")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .x_label_formatter(&|v| format_tick(*v))
-        .draw()
+        .draw_series(roots.iter().map(|p| Circle::new(*p, 4, BLACK.filled())))
         .map_err(|e| err(e.to_string()))?;
-    let colours = [RGBColor(120, 170, 230), RGBColor(240, 170, 90)];
+    layout.points.extend(pixels(&chart, roots.iter().copied()));
+    for p in &pinned {
+        polyline(
+            &mut chart,
+            vec![(*p, 0.0), (*p, mu_max)],
+            RED.stroke_width(2),
+            Some((8, 5)),
+            &mut layout.points,
+        )
+        .map_err(&err)?;
+    }
+    legend_strip(&strip, &mut layout, &entries, 15, 2).map_err(&err)?;
+    root.present().map_err(|e| err(e.to_string()))?;
+    staged.commit()?;
+    Ok(layout)
+}
+
+/// The shaded runs of the μ × W map: `(case, W from, W to, μ, half row height)` for
+/// each run of admissible cells of the first two phase cases.
+fn admissible_cells(fmap: &FrictionPrecessionMap) -> Vec<(usize, f64, f64, f64, f64)> {
     let n_mu = fmap.friction_coefficients.len();
     let n_w = fmap.backward_precession.len();
-    for (case_idx, case) in fmap.cases.iter().enumerate().take(2) {
+    let half = if n_mu > 1 {
+        0.5 * (fmap.friction_coefficients[1] - fmap.friction_coefficients[0]).abs()
+    } else {
+        0.02
+    };
+    let mut cells = Vec::new();
+    for case_idx in 0..fmap.cases.len().min(2) {
         let grid = fmap.admissible_grid(case_idx);
-        let colour = colours[case_idx];
         for mu_idx in 0..n_mu {
             let mu = fmap.friction_coefficients[mu_idx];
-            let half = if n_mu > 1 {
-                0.5 * (fmap.friction_coefficients[1] - fmap.friction_coefficients[0]).abs()
-            } else {
-                0.02
-            };
             let mut start: Option<usize> = None;
             for w_idx in 0..=n_w {
-                let on = w_idx < n_w && grid[mu_idx * n_w + w_idx] == 1;
+                let on = w_idx < n_w && grid.get(mu_idx * n_w + w_idx) == Some(&1);
                 match (on, start) {
                     (true, None) => start = Some(w_idx),
                     (false, Some(s)) => {
                         let x0 = fmap.backward_precession[s];
                         let x1 = fmap.backward_precession[w_idx - 1];
-                        let offset = if case_idx == 0 { 0.0 } else { half * 0.5 };
-                        chart
-                            .draw_series(std::iter::once(Rectangle::new(
-                                [(x0, mu - half + offset), (x1, mu + half - offset)],
-                                colour.mix(if case_idx == 0 { 0.6 } else { 0.8 }).filled(),
-                            )))
-                            .map_err(|e| err(e.to_string()))?;
+                        cells.push((case_idx, x0, x1, mu, half));
                         start = None;
                     }
                     _ => {}
                 }
             }
         }
-        let label = match case.phases.len() {
-            1 => "whirl admissible".to_string(),
-            _ if case.phases[1] == 0.0 => "whirl admissible, in phase".to_string(),
-            _ => "whirl admissible, out of phase".to_string(),
-        };
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(|e| err(e.to_string()))?
-            .label(label)
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], colour.filled()));
     }
-    chart
-        .draw_series(
-            fmap.whip_backward_precession
-                .iter()
-                .zip(&fmap.whip_friction_coefficient)
-                .map(|(w, mu)| Circle::new((*w, *mu), 4, BLACK.filled())),
-        )
-        .map_err(|e| err(e.to_string()))?
-        .label("whip root")
-        .legend(|(x, y)| Circle::new((x + 10, y), 4, BLACK.filled()));
-    for (idx, pinned) in regions
-        .report
-        .pinned_precessions_at_rest
-        .iter()
-        .filter(|p| **p > 0.0)
-        .enumerate()
-    {
-        if *pinned < w_min || *pinned > w_max {
-            continue;
-        }
-        let series = chart
-            .draw_series(DashedLineSeries::new(
-                vec![(*pinned, 0.0), (*pinned, mu_max)],
-                8,
-                5,
-                RED.stroke_width(2),
-            ))
-            .map_err(|e| err(e.to_string()))?;
-        if idx == 0 {
-            series
-                .label("pinned frequency")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-        }
+    cells
+}
+
+/// A legend sample: a filled dot.
+fn dot(colour: RGBColor) -> Sample {
+    Sample::Line {
+        colour: colour.to_rgba(),
+        width: 0,
+        dashed: false,
+        marker: Marker::Dot,
     }
-    if fmap.cases.is_empty() {
-        root.draw(&Text::new(
-            "rolling at every contact needs equal R/C: no whirl map",
-            (200, 60),
-            ("sans-serif", 18),
-        ))
-        .map_err(|e| err(e.to_string()))?;
+}
+
+/// A legend sample: a dashed line of `width`.
+fn dashed_line(colour: RGBColor, width: u32) -> Sample {
+    Sample::Line {
+        colour: colour.to_rgba(),
+        width,
+        dashed: true,
+        marker: Marker::None,
     }
-    crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 16).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
 }
 
 /// Spin map: precession against spin, the rolling line `ω = −Ω R/C` (bold where
-/// whirl is admissible), whip frequencies beyond their onset, pinned frequencies.
+/// whirl is admissible), whip frequencies beyond their onset, pinned frequencies; the
+/// legend in a strip below the plot. Returns what it drew where.
 pub fn spin_map_png(
     path: &Path,
-    title: &str,
+    title_text: &str,
     regions: &RegionsOutput,
     radius_to_clearance: f64,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let smap = &regions.spin_map;
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1100, 760)).into_drawing_area();
+    let size = (1100, 760);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = title(&root, &mut layout, title_text, 24).map_err(&err)?;
     let spins: Vec<f64> = smap
         .whirl_spin
         .iter()
@@ -453,87 +551,105 @@ pub fn spin_map_png(
         .fold(0.0_f64, f64::max)
         .max(1e-12)
         * 1.05;
+    let blue = RGBColor(31, 90, 180);
+    let red = RGBColor(200, 40, 40);
+    let grey = RGBColor(110, 110, 110);
+    let pinned = pinned_within(regions, 0.0, w_max);
+    let mut entries = vec![("rolling line ω = −Ω R/C".to_string(), dashed_line(grey, 1))];
+    if !smap.whirl_windows.is_empty() {
+        entries.push((
+            "whirl (rolling) admissible".into(),
+            Sample::Line {
+                colour: blue.to_rgba(),
+                width: 5,
+                dashed: false,
+                marker: Marker::None,
+            },
+        ));
+    }
+    if !smap.whip_spin.is_empty() {
+        entries.push(("whip (slipping) solution".into(), dot(red)));
+    }
+    if !pinned.is_empty() {
+        entries.push(("−pinned frequency".into(), dashed_line(BLACK, 1)));
+    }
+    let strip_height = legend_strip_height(entries.len(), 2, 15);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
+    let label_areas = (55, 80);
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
         .margin(16)
-        .x_label_area_size(55)
-        .y_label_area_size(75)
+        .margin_right(36)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
         .build_cartesian_2d(spin_min..spin_max, -w_max..0.0)
         .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("spin Ω (rad/s)")
-        .y_desc("precession ω (rad/s), negative = backward")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .x_label_formatter(&|v| format_tick(*v))
-        .y_label_formatter(&|v| format_tick(*v))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .draw_series(DashedLineSeries::new(
+    let x_desc = units.label("spin Ω", "rad/s");
+    let y_desc = format!(
+        "{}, negative = backward",
+        units.label("precession ω", "rad/s")
+    );
+    mesh(
+        &mut chart,
+        &mut layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: &y_desc,
+            label_size: 16,
+            desc_size: 18,
+            grid: true,
+            label_areas,
+        },
+    )
+    .map_err(&err)?;
+    let mut points = Vec::new();
+    polyline(
+        &mut chart,
+        vec![
+            (spin_min, -spin_min * radius_to_clearance),
+            (spin_max, -spin_max * radius_to_clearance),
+        ],
+        grey.stroke_width(1),
+        Some((6, 4)),
+        &mut points,
+    )
+    .map_err(&err)?;
+    for window in &smap.whirl_windows {
+        polyline(
+            &mut chart,
             vec![
-                (spin_min, -spin_min * radius_to_clearance),
-                (spin_max, -spin_max * radius_to_clearance),
+                (window.min_spin, -window.min_backward_precession),
+                (window.max_spin, -window.max_backward_precession),
             ],
-            6,
-            4,
-            RGBColor(110, 110, 110).stroke_width(1),
-        ))
-        .map_err(|e| err(e.to_string()))?
-        .label("rolling line ω = −Ω R/C")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(110, 110, 110)));
-    for (idx, window) in smap.whirl_windows.iter().enumerate() {
-        let series = chart
-            .draw_series(LineSeries::new(
-                vec![
-                    (window.min_spin, -window.min_backward_precession),
-                    (window.max_spin, -window.max_backward_precession),
-                ],
-                RGBColor(31, 90, 180).stroke_width(5),
-            ))
-            .map_err(|e| err(e.to_string()))?;
-        if idx == 0 {
-            series.label("whirl (rolling) admissible").legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    RGBColor(31, 90, 180).stroke_width(5),
-                )
-            });
-        }
-    }
-    chart
-        .draw_series(
-            smap.whip_spin
-                .iter()
-                .zip(&smap.whip_backward_precession)
-                .map(|(s, w)| Circle::new((*s, -*w), 3, RGBColor(200, 40, 40).filled())),
+            blue.stroke_width(5),
+            None,
+            &mut points,
         )
-        .map_err(|e| err(e.to_string()))?
-        .label("whip (slipping) solution")
-        .legend(|(x, y)| Circle::new((x + 10, y), 4, RGBColor(200, 40, 40).filled()));
-    for (idx, pinned) in regions
-        .report
-        .pinned_precessions_at_rest
-        .iter()
-        .filter(|p| **p > 0.0 && **p < w_max)
-        .enumerate()
-    {
-        let series = chart
-            .draw_series(DashedLineSeries::new(
-                vec![(spin_min, -pinned), (spin_max, -pinned)],
-                8,
-                5,
-                BLACK.stroke_width(1),
-            ))
-            .map_err(|e| err(e.to_string()))?;
-        if idx == 0 {
-            series
-                .label("−pinned frequency")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        }
+        .map_err(&err)?;
     }
-    crate::figures::legend(&mut chart, SeriesLabelPosition::LowerLeft, 16).map_err(&err)?;
+    let whip: Vec<(f64, f64)> = smap
+        .whip_spin
+        .iter()
+        .zip(&smap.whip_backward_precession)
+        .map(|(s, w)| (*s, -*w))
+        .collect();
+    chart
+        .draw_series(whip.iter().map(|p| Circle::new(*p, 3, red.filled())))
+        .map_err(|e| err(e.to_string()))?;
+    points.extend(pixels(&chart, whip.iter().copied()));
+    for p in &pinned {
+        polyline(
+            &mut chart,
+            vec![(spin_min, -p), (spin_max, -p)],
+            BLACK.stroke_width(1),
+            Some((8, 5)),
+            &mut points,
+        )
+        .map_err(&err)?;
+    }
+    layout.points.extend(points);
+    legend_strip(&strip, &mut layout, &entries, 15, 2).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }

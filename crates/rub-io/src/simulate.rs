@@ -8,8 +8,8 @@ use plotters::prelude::*;
 use rub_dynamics::{full_spectrum, Recorder, RunAnalysis, SimulationReport};
 
 use crate::figures::{
-    figure_error, format_tick, legend_inside, line_pixels, mesh, register_font, title, Axes,
-    Layout, Marker, Sample, Units,
+    figure_error, legend_inside, legend_strip, legend_strip_height, line_pixels, mesh,
+    register_font, title, Axes, Layout, Marker, Sample, Units,
 };
 use crate::h5::{write_string_attr, write_vector, AtomicFile};
 use crate::IoError;
@@ -393,18 +393,53 @@ pub fn orbit_png_of(
     Ok(layout)
 }
 
-/// Full spectrum (FFT of `x + iy` over the window): backward lines at negative frequency.
+/// Legend entries of the contacts: one line per contact in its colour.
+fn contact_entries(names: &[String], width: u32) -> Vec<(String, Sample)> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(idx, name)| {
+            (
+                name.clone(),
+                Sample::Line {
+                    colour: COLOURS[idx % 4].to_rgba(),
+                    width,
+                    dashed: false,
+                    marker: Marker::None,
+                },
+            )
+        })
+        .collect()
+}
+
+/// Full spectrum (FFT of `x + iy` over the window): backward lines at negative
+/// frequency; the legend in a strip below the plot. Returns what it drew where.
 pub fn spectrum_png(
     path: &Path,
     case: &str,
     simulation: &SimulationOutput<'_>,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1100, 650)).into_drawing_area();
+    let size = (1100, 650);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = title(
+        &root,
+        &mut layout,
+        &format!("Full spectrum of d at the contacts: {case}"),
+        22,
+    )
+    .map_err(&err)?;
+    let entries = contact_entries(&simulation.contact_names, 2);
+    let columns = entries.len().clamp(1, 4);
+    let strip_height = legend_strip_height(entries.len(), columns, 15);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
     let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
         .map(|idx| full_spectrum(&simulation.window_signal(idx), simulation.sample_interval))
         .collect();
@@ -426,74 +461,91 @@ pub fn spectrum_png(
         .fold(0.0_f64, |acc, v| acc.max(*v))
         .max(1e-300)
         * 1.1;
+    let label_areas = (50, 90);
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("Full spectrum of d at the contacts: {case}"),
-            ("sans-serif", 22),
-        )
         .margin(14)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
+        .margin_right(36)
+        .x_label_area_size(label_areas.0)
+        .y_label_area_size(label_areas.1)
         .build_cartesian_2d(-span..span, 0.0..top)
         .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .x_desc("precession frequency ω (rad/s); negative = backward")
-        .y_desc("amplitude |Z(ω)| (m)")
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_label_formatter(&|v| format_tick(*v))
-        .y_label_formatter(&|v| format_tick(*v))
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
+    let x_desc = format!(
+        "{}; negative = backward",
+        units.label("precession frequency ω", "rad/s")
+    );
+    let y_desc = units.label("amplitude |Z(ω)|", "m");
+    mesh(
+        &mut chart,
+        &mut layout,
+        &Axes {
+            x_desc: &x_desc,
+            y_desc: &y_desc,
+            label_size: 15,
+            desc_size: 17,
+            grid: true,
+            label_areas,
+        },
+    )
+    .map_err(&err)?;
     for (idx, (frequencies, magnitudes)) in spectra.iter().enumerate() {
-        let colour = COLOURS[idx % 4];
+        let line: Vec<(f64, f64)> = frequencies
+            .iter()
+            .zip(magnitudes)
+            .filter(|(f, _)| f.abs() <= span)
+            .map(|(f, m)| (*f, *m))
+            .collect();
         chart
             .draw_series(LineSeries::new(
-                frequencies
-                    .iter()
-                    .zip(magnitudes)
-                    .filter(|(f, _)| f.abs() <= span)
-                    .map(|(f, m)| (*f, *m)),
-                colour.stroke_width(2),
+                line.iter().copied(),
+                COLOURS[idx % 4].stroke_width(2),
             ))
-            .map_err(|e| err(e.to_string()))?
-            .label(simulation.contact_names[idx].clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+            .map_err(|e| err(e.to_string()))?;
+        layout.points.extend(line_pixels(&chart, &line));
     }
-    crate::figures::legend(&mut chart, SeriesLabelPosition::MiddleRight, 15).map_err(&err)?;
+    legend_strip(&strip, &mut layout, &entries, 15, columns).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }
 
-/// Penetration, normal force and friction force against time at each contact.
+/// Penetration, normal force and friction force against time at each contact, one
+/// panel each; the legend in a strip below them. Returns what it drew where.
 pub fn forces_png(
     path: &Path,
     case: &str,
     simulation: &SimulationOutput<'_>,
-) -> Result<(), IoError> {
+    units: Units,
+) -> Result<Layout, IoError> {
     register_font();
     let err = figure_error(path);
     let staged = crate::h5::StagedFile::new(path)?;
     let staged_path = staged.path().to_path_buf();
-    let root = BitMapBackend::new(&staged_path, (1100, 900)).into_drawing_area();
+    let size = (1100, 900);
+    let mut layout = Layout::new(size.0, size.1);
+    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(
-            &format!("Contact penetration and forces: {case}"),
-            ("sans-serif", 22),
-        )
-        .map_err(|e| err(e.to_string()))?;
+    let root = title(
+        &root,
+        &mut layout,
+        &format!("Contact penetration and forces: {case}"),
+        22,
+    )
+    .map_err(&err)?;
+    let entries = contact_entries(&simulation.contact_names, 2);
+    let columns = entries.len().clamp(1, 4);
+    let strip_height = legend_strip_height(entries.len(), columns, 14);
+    let height = root.dim_in_pixel().1 as i32;
+    let (root, strip) = root.split_vertically(height - strip_height);
     let recorder = simulation.recorder;
     let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
     let t_start = recorder.times.first().copied().unwrap_or(0.0);
-    let rows: [(&str, StateValue); 3] = [
-        ("penetration δ (m)", |s| s.penetration),
-        ("normal force N (N)", |s| s.normal_force),
-        ("friction force F_t (N)", |s| s.friction_force),
+    let t_end = if t_end > t_start { t_end } else { t_start + 1.0 };
+    let rows: [(String, StateValue); 3] = [
+        (units.label("penetration δ", "m"), |s| s.penetration),
+        (units.label("normal force N", "N"), |s| s.normal_force),
+        (units.label("friction force F_t", "N"), |s| s.friction_force),
     ];
+    let x_desc = units.label("time", "s");
     let stride = (recorder.times.len() / 20_000).max(1);
     for (area, (label, value)) in root.split_evenly((3, 1)).iter().zip(rows) {
         let (mut low, mut high) = (0.0_f64, 0.0_f64);
@@ -507,42 +559,46 @@ pub fn forces_png(
             high = low + 1.0;
         }
         let pad = 0.05 * (high - low);
+        let label_areas = (45, 90);
         let mut chart = ChartBuilder::on(area)
             .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
+            .margin_right(36)
+            .x_label_area_size(label_areas.0)
+            .y_label_area_size(label_areas.1)
             .build_cartesian_2d(t_start..t_end, (low - pad)..(high + pad))
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(label)
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
-            .x_label_formatter(&|v| format_tick(*v))
-            .y_label_formatter(&|v| format_tick(*v))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        for (idx, name) in simulation.contact_names.iter().enumerate() {
-            let colour = COLOURS[idx % 4];
+        mesh(
+            &mut chart,
+            &mut layout,
+            &Axes {
+                x_desc: &x_desc,
+                y_desc: &label,
+                label_size: 14,
+                desc_size: 15,
+                grid: true,
+                label_areas,
+            },
+        )
+        .map_err(&err)?;
+        for idx in 0..simulation.contact_names.len() {
+            let line: Vec<(f64, f64)> = recorder
+                .times
+                .iter()
+                .zip(&recorder.contacts[idx])
+                .step_by(stride)
+                .map(|(t, s)| (*t, value(s)))
+                .collect();
             chart
                 .draw_series(LineSeries::new(
-                    recorder
-                        .times
-                        .iter()
-                        .zip(&recorder.contacts[idx])
-                        .step_by(stride)
-                        .map(|(t, s)| (*t, value(s))),
-                    colour.stroke_width(1),
+                    line.iter().copied(),
+                    COLOURS[idx % 4].stroke_width(1),
                 ))
-                .map_err(|e| err(e.to_string()))?
-                .label(name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .map_err(|e| err(e.to_string()))?;
+            layout.points.extend(line_pixels(&chart, &line));
         }
-        crate::figures::legend(&mut chart, SeriesLabelPosition::UpperRight, 13).map_err(&err)?;
     }
+    legend_strip(&strip, &mut layout, &entries, 14, columns).map_err(&err)?;
     root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()
+    staged.commit()?;
+    Ok(layout)
 }

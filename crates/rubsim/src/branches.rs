@@ -344,6 +344,9 @@ pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
+    /// What each figure drew where (its path and layout), for the image tests.
+    #[serde(skip)]
+    figure_layouts: Vec<(String, rub_io::figures::Layout)>,
     spin_range_rad_per_s: [f64; 2],
     slip_rule: String,
     branches: Vec<BranchSummary>,
@@ -400,6 +403,13 @@ struct ConvergenceSummary {
     levels: Vec<LevelSummary>,
     /// Every verdict that some other level does not have.
     changed: Vec<ChangeSummary>,
+}
+
+impl Summary {
+    /// Each figure written (path) with what it drew where; empty without figures.
+    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
+        &self.figure_layouts
+    }
 }
 
 fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> ConvergenceSummary {
@@ -790,6 +800,7 @@ pub fn execute(
     rub_io::branches::write_branches(&file, &content)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
+    let mut figure_layouts = Vec::new();
     if options.run.figures {
         let overlays = match &sweep_map {
             None => Vec::new(),
@@ -816,18 +827,18 @@ pub fn execute(
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
         let png = written.with_file_name(format!("{stem}.png"));
-        rub_io::branches::bifurcation_png(
+        let layout = rub_io::branches::bifurcation_png(
             &png,
-            &format!(
-                "Steady branches: {} (solid stable, dashed unstable, ▲ fold, ○ Hopf)",
-                case.name
-            ),
+            &format!("Steady branches: {}", case.name),
             &content,
             &overlays,
+            rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
+        figure_layouts.push((png.display().to_string(), layout));
         figures.push(png.display().to_string());
     }
     let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
+    summary.figure_layouts = figure_layouts;
     summary.rigid = rigid.iter().map(rigid_summary).collect();
     summary.convergence = convergence_summary(&convergence, &tolerance_rule);
     if exact_law {
@@ -968,6 +979,7 @@ fn summarise(
         case: case.to_string(),
         output: written.display().to_string(),
         figures,
+        figure_layouts: Vec::new(),
         spin_range_rad_per_s: [request.spin_range.0, request.spin_range.1],
         slip_rule,
         branches: report

@@ -45,6 +45,9 @@ pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
+    /// What each figure drew where (its path and layout), for the image tests.
+    #[serde(skip)]
+    figure_layouts: Vec<(String, rub_io::figures::Layout)>,
     contact_law: String,
     radius_to_clearance: Vec<f64>,
     pinned_precession_at_rest_rad_per_s: Vec<f64>,
@@ -52,6 +55,13 @@ pub struct Summary {
     whirl_bands: Vec<BandSummary>,
     whip: Vec<WhipSummary>,
     mixed_bands: Vec<BandSummary>,
+}
+
+impl Summary {
+    /// Each figure written (path) with what it drew where; empty without figures.
+    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
+        &self.figure_layouts
+    }
 }
 
 /// Runs `rubsim regions`.
@@ -192,24 +202,30 @@ pub fn execute(
     rub_io::regions::write_regions(&file, &out)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
+    let mut figure_layouts = Vec::new();
     if options.figures {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
+        let units = rub_io::figures::Units::from_nondimensional(case.nondimensional);
         let mu_png = written.with_file_name(format!("{stem}-mu-map.png"));
-        rub_io::regions::friction_map_png(
+        let layout = rub_io::regions::friction_map_png(
             &mu_png,
             &format!("Whirl zones and whip roots: {}", case.name),
             &out,
+            units,
         )?;
+        figure_layouts.push((mu_png.display().to_string(), layout));
         let spin_png = written.with_file_name(format!("{stem}-spin-map.png"));
-        rub_io::regions::spin_map_png(
+        let layout = rub_io::regions::spin_map_png(
             &spin_png,
             &format!("Spin map: {}", case.name),
             &out,
             largest_ratio,
+            units,
         )?;
+        figure_layouts.push((spin_png.display().to_string(), layout));
         figures.push(mu_png.display().to_string());
         figures.push(spin_png.display().to_string());
     }
@@ -238,6 +254,7 @@ pub fn execute(
         case: case.name.clone(),
         output: written.display().to_string(),
         figures,
+        figure_layouts,
         contact_law: law_label,
         radius_to_clearance: ratios,
         pinned_precession_at_rest_rad_per_s: out.report.pinned_precessions_at_rest.clone(),

@@ -691,6 +691,9 @@ pub struct Summary {
     case: String,
     output: String,
     figures: Vec<String>,
+    /// What each figure drew where (its path and layout), for the image tests.
+    #[serde(skip)]
+    figure_layouts: Vec<(String, rub_io::figures::Layout)>,
     solver: String,
     switched_at_s: Option<f64>,
     /// `method = "automatic"`: the method chosen and the numbers that decided it.
@@ -710,6 +713,13 @@ pub struct Summary {
     contacts: Vec<ContactSummary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     free_spin: Option<FreeSpinOutcome>,
+}
+
+impl Summary {
+    /// Each figure written (path) with what it drew where; empty without figures.
+    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
+        &self.figure_layouts
+    }
 }
 
 /// Runs `rubsim simulate`.
@@ -919,26 +929,28 @@ pub fn execute_observed(
     rub_io::simulate::write_simulation(&file, &simulation)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
+    let mut figure_layouts = Vec::new();
     if options.figures {
         let stem = written
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
+        let units = rub_io::figures::Units::from_nondimensional(case.nondimensional);
+        let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
         for (suffix, kind) in [("orbit", 0), ("spectrum", 1), ("forces", 2)] {
             let png = written.with_file_name(format!("{stem}-{suffix}.png"));
-            let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
-            match kind {
+            let layout = match kind {
                 0 => rub_io::simulate::orbit_png(
                     &png,
                     &case.name,
                     &simulation,
                     &clearances,
-                    rub_io::figures::Units::from_nondimensional(case.nondimensional),
-                )
-                .map(|_| ())?,
-                1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation)?,
-                _ => rub_io::simulate::forces_png(&png, &case.name, &simulation)?,
-            }
+                    units,
+                )?,
+                1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation, units)?,
+                _ => rub_io::simulate::forces_png(&png, &case.name, &simulation, units)?,
+            };
+            figure_layouts.push((png.display().to_string(), layout));
             figures.push(png.display().to_string());
         }
     }
@@ -947,6 +959,7 @@ pub fn execute_observed(
         case: case.name.clone(),
         output: written.display().to_string(),
         figures,
+        figure_layouts,
         solver: format!("{:?}", outcome.report.solver),
         switched_at_s: outcome.report.switched_at,
         method_reason: outcome.report.method_reason.clone(),

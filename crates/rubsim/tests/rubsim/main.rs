@@ -17,6 +17,7 @@ mod engine_values;
 mod exact_limit_labels;
 mod faults;
 mod figure_faults;
+mod figure_layouts;
 mod flexible_bdf;
 mod foreign_map;
 mod free_spin;
