@@ -15,8 +15,8 @@ use rubsim::RunOptions;
 
 use crate::common;
 
-/// The default case with its simulation cut to 60 time units (30 analysed) and its
-/// sweep range (the branches' spin range) cut to the upper whirl edge, under `units`.
+/// The default case with its simulation cut to 60 time units (30 analysed), under
+/// `units`; the branches span its sweep's speed range.
 fn case(units: Units) -> rub_config::Case {
     let text = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
@@ -29,9 +29,7 @@ fn case(units: Units) -> rub_config::Case {
     let shortened = text
         .replace("units = \"nondimensional\"", declared)
         .replace("duration_s = 600.0", "duration_s = 60.0")
-        .replace("analysis_window_s = 240.0", "analysis_window_s = 30.0")
-        .replace("spin_min_rad_per_s = 0.018", "spin_min_rad_per_s = 0.026")
-        .replace("spin_max_rad_per_s = 0.036", "spin_max_rad_per_s = 0.034");
+        .replace("analysis_window_s = 240.0", "analysis_window_s = 30.0");
     assert_ne!(shortened, text, "the shipped case changed: update the test");
     let case = rub_config::parse_case(&shortened).unwrap();
     assert_eq!(case.nondimensional, units == Units::Nondimensional);
@@ -70,9 +68,9 @@ fn check(layouts: &[(String, Layout)], units: Units, expected: &[&str]) {
             layout.axis_labels.len() >= 2,
             "{path}: axis labels not recorded"
         );
-        // The texts of the legend: every figure here has one (a strip below the plots).
+        // Every figure here has a legend: inside a plot (the orbit) or in a strip below.
         assert!(
-            layout.texts.iter().any(|(t, _)| t == "legend box"),
+            !layout.legends.is_empty() || layout.texts.iter().any(|(t, _)| t == "legend box"),
             "{path}: no legend recorded"
         );
     }
