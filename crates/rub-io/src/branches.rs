@@ -398,7 +398,10 @@ fn overlay_points(overlay: &SweepOverlay) -> impl Iterator<Item = &(f64, f64, f6
 
 /// Legend of the bifurcation diagram: each branch in its colour, the line styles of
 /// stable and unstable, the fold and Hopf markers (where drawn), each overlay.
-fn bifurcation_entries(content: &BranchesContent, overlays: &[SweepOverlay]) -> Vec<(String, Sample)> {
+fn bifurcation_entries(
+    content: &BranchesContent,
+    overlays: &[SweepOverlay],
+) -> Vec<(String, Sample)> {
     let line = |colour: RGBColor, width: u32, dashed: bool, marker: Marker| Sample::Line {
         colour: colour.to_rgba(),
         width,
@@ -499,7 +502,12 @@ pub fn bifurcation_png(
 
 /// What one panel of the bifurcation diagram shows: the spin range, whether it is the
 /// precession panel (with the Hopf points), its y label and values, the case's units.
-type PanelSpec<'q> = ((f64, f64), bool, (&'q str, Accessor, OverlayAccessor), Units);
+type PanelSpec<'q> = (
+    (f64, f64),
+    bool,
+    (&'q str, Accessor, OverlayAccessor),
+    Units,
+);
 
 /// One panel of [`bifurcation_png`].
 fn bifurcation_panel<DB: DrawingBackend>(
@@ -555,7 +563,13 @@ fn bifurcation_panel<DB: DrawingBackend>(
     let mut points = Vec::new();
     for (idx, branch) in content.branches.iter().enumerate() {
         let colour = BRANCH_COLOURS[idx % BRANCH_COLOURS.len()];
-        draw_branch(&mut chart, branch, colour, |i| value(branch, i, n_c), &mut points)?;
+        draw_branch(
+            &mut chart,
+            branch,
+            colour,
+            |i| value(branch, i, n_c),
+            &mut points,
+        )?;
         let folds: Vec<(f64, f64)> = (0..branch.fold_spin.len())
             .map(|i| {
                 let y = if top {
@@ -582,7 +596,10 @@ fn bifurcation_panel<DB: DrawingBackend>(
                 .zip(branch.hopf_precession.iter().copied())
                 .collect();
             chart
-                .draw_series(hopf.iter().map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))))
+                .draw_series(
+                    hopf.iter()
+                        .map(|&p| Circle::new(p, 6, BLACK.stroke_width(2))),
+                )
                 .map_err(|e| e.to_string())?;
             points.extend(pixels(&chart, hopf.iter().copied()));
         }

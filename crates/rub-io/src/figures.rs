@@ -866,7 +866,9 @@ fn draw_legend_at<DB: DrawingBackend>(
                 // Width 0: a marker alone (points not joined by a line).
                 let segments: Vec<(i32, i32)> = match (width, dashed) {
                     (0, _) => Vec::new(),
-                    (_, true) => (0..3).map(|k| (sx0 + 11 * k, (sx0 + 11 * k + 7).min(sx1))).collect(),
+                    (_, true) => (0..3)
+                        .map(|k| (sx0 + 11 * k, (sx0 + 11 * k + 7).min(sx1)))
+                        .collect(),
                     (_, false) => vec![(sx0, sx1)],
                 };
                 for (a, b) in segments {

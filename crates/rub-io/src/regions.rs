@@ -309,7 +309,9 @@ fn polyline<DB: DrawingBackend>(
         Some((dash, gap)) => chart
             .draw_series(DashedLineSeries::new(series, dash, gap, style))
             .map(|_| ()),
-        None => chart.draw_series(LineSeries::new(series, style)).map(|_| ()),
+        None => chart
+            .draw_series(LineSeries::new(series, style))
+            .map(|_| ()),
     }
     .map_err(|e| e.to_string())
 }
@@ -427,9 +429,10 @@ pub fn friction_map_png(
                 CASE_COLOURS[*case_idx].mix(alpha).filled(),
             )))
             .map_err(|e| err(e.to_string()))?;
-        layout
-            .points
-            .extend(pixels(&chart, [(*x0, *mu), (0.5 * (x0 + x1), *mu), (*x1, *mu)]));
+        layout.points.extend(pixels(
+            &chart,
+            [(*x0, *mu), (0.5 * (x0 + x1), *mu), (*x1, *mu)],
+        ));
     }
     let roots: Vec<(f64, f64)> = fmap
         .whip_backward_precession

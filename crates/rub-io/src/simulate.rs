@@ -539,7 +539,11 @@ pub fn forces_png(
     let recorder = simulation.recorder;
     let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
     let t_start = recorder.times.first().copied().unwrap_or(0.0);
-    let t_end = if t_end > t_start { t_end } else { t_start + 1.0 };
+    let t_end = if t_end > t_start {
+        t_end
+    } else {
+        t_start + 1.0
+    };
     let rows: [(String, StateValue); 3] = [
         (units.label("penetration δ", "m"), |s| s.penetration),
         (units.label("normal force N", "N"), |s| s.normal_force),

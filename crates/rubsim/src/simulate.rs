@@ -940,13 +940,9 @@ pub fn execute_observed(
         for (suffix, kind) in [("orbit", 0), ("spectrum", 1), ("forces", 2)] {
             let png = written.with_file_name(format!("{stem}-{suffix}.png"));
             let layout = match kind {
-                0 => rub_io::simulate::orbit_png(
-                    &png,
-                    &case.name,
-                    &simulation,
-                    &clearances,
-                    units,
-                )?,
+                0 => {
+                    rub_io::simulate::orbit_png(&png, &case.name, &simulation, &clearances, units)?
+                }
                 1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation, units)?,
                 _ => rub_io::simulate::forces_png(&png, &case.name, &simulation, units)?,
             };

@@ -98,8 +98,7 @@ fn simulate_figures_are_laid_out_cleanly_in_both_unit_systems() {
         let case = case(units);
         let settings = case.simulate.clone().unwrap();
         let (summary, _) =
-            rubsim::simulate::execute(&case, &settings, &dir.join("run.h5"), &options())
-                .unwrap();
+            rubsim::simulate::execute(&case, &settings, &dir.join("run.h5"), &options()).unwrap();
         check(
             summary.figure_layouts(),
             units,
@@ -121,8 +120,7 @@ fn the_bifurcation_diagram_is_laid_out_cleanly_in_both_unit_systems() {
             allow_foreign_map: false,
         };
         let (summary, _) =
-            rubsim::branches::execute(&case(units), &dir.join("branches.h5"), &options)
-                .unwrap();
+            rubsim::branches::execute(&case(units), &dir.join("branches.h5"), &options).unwrap();
         check(summary.figure_layouts(), units, &["branches.png"]);
         let layout = &summary.figure_layouts()[0].1;
         // The line styles and markers are explained in the legend, not the title.
