@@ -34,6 +34,7 @@ CONDITIONAL = {
     ("simulate", "/simulate/history/stations/"): "only with record_stations_m",
     ("simulate", "/simulate attr method_reason"): "method = \"automatic\" only",
     ("transient", "/transient/stepped"): "with --stepped MAP only",
+    ("branches", "/branches/periodic/"): "anisotropic, unbalanced or gravity-loaded models only",
 }
 
 
@@ -67,7 +68,7 @@ def documented(kind: str, text: str):
     datasets, attrs = [], {}
     context = ""  # the branches section's table prefix (`/branches/<k>`, `/predictions`, …)
     for line in text.splitlines():
-        lead = re.match(r"^`(/[a-z_]+(?:/<k>)?)`(?: for each|:)", line)
+        lead = re.match(r"^`(/[a-z_]+(?:/[a-z_]+)*(?:/<k>)?)`(?: for each|:)", line)
         if lead:
             context = lead.group(1)
         if line.startswith("Root: "):  # branches: root datasets and attribute in prose

@@ -396,6 +396,39 @@ pub fn resolve_slip_scale(case: &mut crate::Case) -> Result<()> {
     Ok(())
 }
 
+/// Largest fixed contact damping `α` (s/m) relative to the model's `1/(C_min ω_p)`, the
+/// default: at the model's contact speed `C_min ω_p` the damping force is then at most
+/// 1e6 × the elastic one. Above it the contact's damping rate swamps the model's time
+/// scales by more than any integrator's step floor can follow (α = 1e308 collapsed BDF,
+/// RODAS4 and DP5 at t = 0), as [`MAX_DAMPING_RATIO`] bounds the supports' damping.
+pub const MAX_CONTACT_ALPHA_RATIO: f64 = 1e6;
+
+/// Refuses a fixed `contact_law.alpha_s_per_m` above [`MAX_CONTACT_ALPHA_RATIO`] ×
+/// `1/(C_min ω_p)`. Reads the model's scales only when an `α` is given.
+pub fn check_contact_damping(case: &crate::Case) -> Result<()> {
+    let Some(NormalDamping::FixedAlpha { alpha }) = case.contact_law.damping else {
+        return Ok(());
+    };
+    if case.system.contacts().is_empty() || !alpha.is_finite() || alpha == 0.0 {
+        return Ok(());
+    }
+    let speed = model_scales(case)?.contact_speed();
+    if speed.is_finite() && speed > 0.0 && alpha * speed > MAX_CONTACT_ALPHA_RATIO {
+        return Err(invalid(
+            "contact_law.alpha_s_per_m",
+            alpha,
+            &format!(
+                "must be <= {} / (C_min omega_p) = {} s/m (C_min omega_p = {} m/s, the \
+                 model's contact speed scale; the default alpha is 1 / (C_min omega_p))",
+                MAX_CONTACT_ALPHA_RATIO.shown(),
+                (MAX_CONTACT_ALPHA_RATIO / speed).shown(),
+                speed.shown()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl ContactLawSpec {
     /// `v_ε` (m/s) once resolved; `None` for the elastic-plastic law (it has none) or a
     /// relative scale not yet resolved.

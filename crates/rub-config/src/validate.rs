@@ -205,6 +205,7 @@ pub fn validate(file: &ConfigFile, source: &str) -> Result<Case> {
         source: source.to_string(),
     };
     crate::dynamics::resolve_slip_scale(&mut case)?;
+    crate::dynamics::check_contact_damping(&case)?;
     if let Some(sweep) = &file.sweep {
         if crate::transient::is_transient(sweep) {
             case.transient = Some(crate::transient::transient_config(
