@@ -1,8 +1,9 @@
 //! The fuzz harness: config mutants across every command, ROSS-file mutants and bit
 //! flips of a map, each run as a subprocess. A run passes when it ends by itself with
-//! exit 0, 1 or 2 and no panic; a signal death, a panic or any other exit code fails the
-//! harness. Runs that exit 1 are listed (an exit 1 that traces to a single input value
-//! is a validator gap: the value should have been refused with exit 2).
+//! exit 0 or 2 and no panic; a signal death, a panic, an exit 1 or any other exit code
+//! fails the harness. Each mutant changes one input value (or flips one bit of a map), so
+//! an exit 1 traces to that single value: a validator gap, since the value should have
+//! been refused with exit 2 and its rule.
 //!
 //! A fixed seed corpus runs in CI (`RUBSIM_FUZZ_N` mutants of each kind, default 6,
 //! seeds 0..N, and the config seeds of [`CONFIG_CORPUS`]); `scripts/fuzz.sh N` runs N of
@@ -146,7 +147,8 @@ fn mutants() -> u64 {
         .unwrap_or(6)
 }
 
-/// Tallies the runs; fails on a signal death, a panic or an unexpected exit code.
+/// Tallies the runs; fails on a signal death, a panic, an exit 1 or an unexpected exit
+/// code.
 #[derive(Default)]
 struct Tally {
     failures: Vec<String>,
@@ -191,6 +193,12 @@ impl Tally {
             "{kind}: {} failures:\n{}",
             self.failures.len(),
             self.failures.join("\n")
+        );
+        assert!(
+            self.exit_one.is_empty(),
+            "{kind}: {} runs exit 1 on a single mutated value (a validator gap):\n{}",
+            self.exit_one.len(),
+            self.exit_one.join("\n")
         );
     }
 }
