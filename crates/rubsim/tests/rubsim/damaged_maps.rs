@@ -128,7 +128,8 @@ fn a_map_without_contacts_is_refused_by_every_reader() {
     let mut map = read_map(&dir.join("map.h5")).unwrap();
     map.header.contact_names.clear();
     write_map(&dir.join("written.h5"), &map).unwrap();
-    // A copy: libhdf5 in this process may still hold its lock on the written inode.
+    // A copy: libhdf5 opens files without close-on-exec, so a child another test thread
+    // spawns during the write may hold the written inode's lock for its lifetime.
     std::fs::copy(dir.join("written.h5"), dir.join("crafted.h5")).unwrap();
     for args in readers(config, "crafted.h5") {
         let out = rubsim(&args, &dir);

@@ -90,7 +90,12 @@ fn branches_sweep_refuses_a_map_of_another_model_unless_allowed() {
     // even for the case that made it, and read with --allow-foreign-map.
     let mut old = read_map(&dir.join("map.h5")).unwrap();
     old.header.model_digest = String::new();
-    write_map(&dir.join("old.h5"), &old).unwrap();
+    write_map(&dir.join("written.h5"), &old).unwrap();
+    // A copy for the child processes: libhdf5 opens files without close-on-exec, so a
+    // child that another test thread spawns while this process writes inherits the
+    // descriptor and its lock on the written inode (seen as "unable to lock file,
+    // errno = 11"); the copy is a new inode, opened by std with close-on-exec.
+    std::fs::copy(dir.join("written.h5"), dir.join("old.h5")).unwrap();
     let refused = branches("small.toml", "old.h5", &[]);
     let message = stderr(&refused);
     assert_eq!(refused.status.code(), Some(2), "{message}");
