@@ -26,7 +26,7 @@
 use crate::error::Result;
 use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
-use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::ode::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
@@ -276,7 +276,7 @@ impl Bdf {
                     *increment *= scale;
                 }
             }
-            let norm = rms(&self.increment, &self.weight);
+            let norm = weighted_rms(&self.increment, &self.weight);
             let rate = previous_norm.map(|previous| norm / previous);
             if let Some(rate) = rate {
                 self.newton_rate = self.newton_rate.max(rate);
@@ -321,16 +321,6 @@ fn transform(order: usize, factor: f64) -> [[f64; MAX_ORDER + 1]; MAX_ORDER + 1]
         }
     }
     r
-}
-
-/// `sqrt(mean((v_i w_i)²))`.
-fn rms(values: &[f64], weight: &[f64]) -> f64 {
-    let sum: f64 = values
-        .iter()
-        .zip(weight)
-        .map(|(value, weight)| (value * weight).powi(2))
-        .sum();
-    (sum / values.len().max(1) as f64).sqrt()
 }
 
 impl Stepper for Bdf {
@@ -449,7 +439,7 @@ impl Stepper for Bdf {
             self.weight[i] = 1.0 / (absolute[i] + relative * self.iterate[i].abs());
             self.increment[i] = constant * self.correction[i];
         }
-        let error = rms(&self.increment, &self.weight);
+        let error = weighted_rms(&self.increment, &self.weight);
         // The differences if accepted: ∇^{k+2} = d − ∇^{k+1}, ∇^{k+1} = d, then the
         // running sums down to row 0 (= y_new).
         self.trial.copy_from_slice(&self.differences);
@@ -510,7 +500,7 @@ impl Stepper for Bdf {
             for i in 0..n {
                 self.increment[i] = constant * self.differences[order * n + i];
             }
-            rms(&self.increment, &self.weight)
+            weighted_rms(&self.increment, &self.weight)
         } else {
             f64::INFINITY
         };
@@ -519,7 +509,7 @@ impl Stepper for Bdf {
             for i in 0..n {
                 self.increment[i] = constant * self.differences[(order + 2) * n + i];
             }
-            rms(&self.increment, &self.weight)
+            weighted_rms(&self.increment, &self.weight)
         } else {
             f64::INFINITY
         };

@@ -473,6 +473,17 @@ pub fn absolute_tolerances<S: OdeSystem>(
         .collect()
 }
 
+/// `sqrt(mean((v_i w_i)²))`: the RMS of `values` weighted by `weight` (inverse scales),
+/// shared by the implicit steppers' Newton and error tests.
+pub(crate) fn weighted_rms(values: &[f64], weight: &[f64]) -> f64 {
+    let sum: f64 = values
+        .iter()
+        .zip(weight)
+        .map(|(value, weight)| (value * weight).powi(2))
+        .sum();
+    (sum / values.len().max(1) as f64).sqrt()
+}
+
 /// Scaled RMS norm `sqrt(mean((e_i / (atol_i + rtol·max(|y_i|, |ŷ_i|)))²))`.
 pub(crate) fn error_norm(
     error: &[f64],

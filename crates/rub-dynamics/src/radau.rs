@@ -30,7 +30,7 @@ use num_complex::Complex64;
 use crate::error::Result;
 use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
-use crate::ode::{OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::ode::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const SQRT6: f64 = 2.449_489_742_783_178;
 /// Collocation nodes `c_i`.
@@ -415,7 +415,7 @@ impl Radau {
             self.error[k] = real * (self.rate_start[k] + self.scratch[k]);
         }
         self.matrix.solve(&mut self.error);
-        let mut norm = rms(&self.error, &self.weight);
+        let mut norm = weighted_rms(&self.error, &self.weight);
         if refine && norm > 1.0 {
             let (probe, rate) = self.increments.split_at_mut(n);
             for ((probe, y), e) in probe.iter_mut().zip(state).zip(&self.error) {
@@ -427,7 +427,7 @@ impl Radau {
                 self.error[k] = real * (rate[k] + self.scratch[k]);
             }
             self.matrix.solve(&mut self.error);
-            norm = rms(&self.error, &self.weight);
+            norm = weighted_rms(&self.error, &self.weight);
         }
         norm
     }
@@ -459,16 +459,6 @@ fn transform(matrix: &[[f64; 3]; 3], input: &[f64], out: &mut [f64], n: usize) {
             *value = row[0] * a[k] + row[1] * b[k] + row[2] * c[k];
         }
     }
-}
-
-/// `sqrt(mean((v_i w_i)²))`.
-fn rms(values: &[f64], weight: &[f64]) -> f64 {
-    let sum: f64 = values
-        .iter()
-        .zip(weight)
-        .map(|(value, weight)| (value * weight).powi(2))
-        .sum();
-    (sum / values.len().max(1) as f64).sqrt()
 }
 
 impl Stepper for Radau {
