@@ -100,6 +100,29 @@ pub struct Case {
     pub source: String,
 }
 
+impl Case {
+    /// The contact law of every contact at spin `Ω` (rad/s), with the model's default
+    /// stiffness and α ([`dynamics::ModelScales`]) where the config leaves them out; a
+    /// relative `v_ε` unresolved by the case is taken at this spin.
+    pub fn contact_laws(&self, spin: f64) -> Result<Vec<rub_dynamics::ContactLaw>, String> {
+        let scales = dynamics::model_scales(self).map_err(|e| e.to_string())?;
+        let stiffness = self
+            .contact_law
+            .stiffness
+            .unwrap_or(scales.contact_stiffness());
+        self.system
+            .contacts()
+            .iter()
+            .enumerate()
+            .map(|(idx, contact)| {
+                self.contact_law
+                    .build(spin, contact.radius, stiffness, scales.alpha())
+                    .map_err(|e| format!("contact_law (contact {idx}): {e}"))
+            })
+            .collect()
+    }
+}
+
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1

@@ -98,21 +98,7 @@ fn model_with(
     let case = template
         .case_at(&[key.to_string()], &[value])
         .map_err(|e| e.to_string())?;
-    let scales = rub_config::dynamics::model_scales(&case).map_err(|e| e.to_string())?;
-    let stiffness = case
-        .contact_law
-        .stiffness
-        .unwrap_or(scales.contact_stiffness());
-    let laws = case
-        .system
-        .contacts()
-        .iter()
-        .map(|c| {
-            case.contact_law
-                .build(spin, c.radius, stiffness, scales.alpha())
-                .map_err(|e| format!("contact_law: {e}"))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let laws = case.contact_laws(spin)?;
     rub_steady::SteadyModel::new(&case.system, laws, SlipScaling::Fixed).map_err(|e| e.to_string())
 }
 
@@ -151,25 +137,7 @@ pub fn execute_parameter(
         seeded.regions.whip_phase_points,
     )
     .map_err(|e| InputError(format!("branches: {e}")))?;
-    let seed_laws = {
-        let scales =
-            rub_config::dynamics::model_scales(&seeded).map_err(|e| InputError(e.to_string()))?;
-        let stiffness = seeded
-            .contact_law
-            .stiffness
-            .unwrap_or(scales.contact_stiffness());
-        seeded
-            .system
-            .contacts()
-            .iter()
-            .map(|c| {
-                seeded
-                    .contact_law
-                    .build(spin, c.radius, stiffness, scales.alpha())
-                    .map_err(|e| InputError(format!("contact_law: {e}")))
-            })
-            .collect::<Result<Vec<ContactLaw>, _>>()?
-    };
+    let seed_laws = seeded.contact_laws(spin).map_err(InputError)?;
     let report = trace_branches(&seeded.system, &seed_laws, SlipScaling::Fixed, &request)
         .context("steady branches at the seed")?;
     let seeds = rub_steady::solutions_at(&mut model, &report, spin);
@@ -719,24 +687,9 @@ pub fn execute(
         }
         _ => None,
     };
-    let scales = rub_config::dynamics::model_scales(case).map_err(|e| InputError(e.to_string()))?;
-    let stiffness = case
-        .contact_law
-        .stiffness
-        .unwrap_or(scales.contact_stiffness());
     // The sweep's rule: a relative v_ε is taken at the lowest speed and held (so the
     // branches are those of the model every speed of `rubsim sweep` integrates).
-    let laws: Vec<ContactLaw> = case
-        .system
-        .contacts()
-        .iter()
-        .enumerate()
-        .map(|(idx, contact)| {
-            case.contact_law
-                .build(spin_min, contact.radius, stiffness, scales.alpha())
-                .map_err(|e| InputError(format!("contact_law (contact {idx}): {e}")))
-        })
-        .collect::<Result<_, _>>()?;
+    let laws: Vec<ContactLaw> = case.contact_laws(spin_min).map_err(InputError)?;
     let slip_scale: Vec<f64> = laws
         .iter()
         .map(|law| law.friction().slip_scale().unwrap_or(f64::NAN))

@@ -141,22 +141,7 @@ pub fn periodic_model(
     case: &rub_config::Case,
     spin_min: f64,
 ) -> anyhow::Result<(PeriodicModel, String)> {
-    let scales = rub_config::dynamics::model_scales(case).map_err(|e| InputError(e.to_string()))?;
-    let stiffness = case
-        .contact_law
-        .stiffness
-        .unwrap_or(scales.contact_stiffness());
-    let laws: Vec<ContactLaw> = case
-        .system
-        .contacts()
-        .iter()
-        .enumerate()
-        .map(|(idx, contact)| {
-            case.contact_law
-                .build(spin_min, contact.radius, stiffness, scales.alpha())
-                .map_err(|e| InputError(format!("contact_law (contact {idx}): {e}")))
-        })
-        .collect::<Result<_, _>>()?;
+    let laws: Vec<ContactLaw> = case.contact_laws(spin_min).map_err(InputError)?;
     if laws.iter().any(|law| law.friction().is_set_valued()) {
         return Err(InputError(format!(
             "contact_law.friction_law = \"coulomb\": periodic orbits by shooting ({}) need a regularised friction law (\"tanh\" or another smooth law)",
