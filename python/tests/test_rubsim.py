@@ -525,9 +525,12 @@ def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
         "sweep": ("sweep(args[0], threads=1)", [config]),
         "sweep (transient)": ("sweep(args[0], threads=1)", [transient]),
         "merge": ("merge(args[:2], args[2])", [*shards, tmp_path / "merged.h5"]),
-        "branches": ("branches(args[0])", [config]),
-        "branches (param)": ("branches(args[0], param='contacts[*].friction_coefficient', param_min=0.2, "
-                             "param_max=0.3, spin_rad_per_s=0.03)", [config]),
+        # black-case-a's branches take 0.05 s: the two-bushing rotor's take about 1 s (its
+        # range) and 0.5 s (the wide coefficient range at 10 rad/s).
+        "branches": ("branches(args[0])", [ROOT / "configs" / "study" / "tb-centred.toml"]),
+        "branches (param)": ("branches(args[0], param='contacts[*].friction_coefficient', param_min=0.05, "
+                             "param_max=0.6, spin_rad_per_s=10.0)",
+                             [ROOT / "configs" / "study" / "tb-centred.toml"]),
     }
     for label, (call, args) in calls.items():
         first, out, err, status = interrupted_child(call, args)
