@@ -1,8 +1,8 @@
 //! `rubsim branches`: steady whirl and whip of the compliant contact model (the
 //! integrator's `[contact_law]`) traced in spin with their stability (rub-steady): folds,
 //! Hopf points, predicted jump-up/jump-down and the spin intervals where stable branches
-//! coexist. HDF5, a bifurcation figure (with a sweep file's points overlaid), and a table
-//! or JSON on stdout.
+//! coexist. HDF5, a bifurcation figure (with a sweep file's points overlaid), and the
+//! summary the binary prints as a table or JSON (`src/cli/branches.rs`).
 //!
 //! A subcommand of its own rather than a flag of `regions`: `regions` is the rigid (or
 //! linear-spring) analytic solver and needs no contact law, runs in milliseconds and writes
@@ -13,78 +13,46 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use clap::Args;
 use rub_dynamics::ContactLaw;
 use rub_steady::{
     trace_branches, BranchReport, BranchRequest, Seed, SegmentEnd, SlipScaling, StopReason,
 };
 use serde::Serialize;
 
-use crate::{load_case, InputError};
+use crate::InputError;
 
-/// Arguments of `rubsim branches`.
-#[derive(Debug, Args)]
-pub struct BranchesArgs {
-    #[command(flatten)]
-    common: crate::CommonArgs,
-    /// Lowest spin (rad/s); default the `[sweep]` range's lowest speed.
-    #[arg(long)]
-    spin_min_rad_per_s: Option<f64>,
-    /// Highest spin (rad/s); default the `[sweep]` range's highest speed.
-    #[arg(long)]
-    spin_max_rad_per_s: Option<f64>,
-    /// A `rubsim sweep` HDF5 file whose simulated points (grid point 0) are drawn on the
-    /// bifurcation figure.
-    #[arg(long)]
-    sweep: Option<PathBuf>,
-    /// With `--sweep`: draw a map of another model (or one that records no model
-    /// digest) with a warning instead of refusing it.
-    #[arg(long, requires = "sweep")]
-    allow_foreign_map: bool,
-    /// Continue in this numeric config key instead of spin, at the fixed spin
-    /// `--spin-rad-per-s`: a key path as in `[sweep.grid]` (`contacts[*].friction_coefficient`,
-    /// `stator.supports[0].stiffness_n_per_m`, …). Prints the branches in the key (table or
-    /// `--json`); no HDF5 file or figure is written in this mode.
-    #[arg(long, requires_all = ["param_min", "param_max", "spin_rad_per_s"], conflicts_with = "sweep")]
-    param: Option<String>,
-    /// Lowest value of the `--param` key (its unit).
-    #[arg(long)]
-    param_min: Option<f64>,
-    /// Highest value of the `--param` key (its unit).
-    #[arg(long)]
-    param_max: Option<f64>,
-    /// The fixed spin (rad/s) of a `--param` continuation.
-    #[arg(long)]
-    spin_rad_per_s: Option<f64>,
-}
-
+/// One branch traced in a config key: its range, folds, Hopf points and stable intervals.
 #[derive(Debug, Serialize)]
-struct ParameterBranchSummary {
-    seed_branch: usize,
-    points: usize,
-    parameter_min: f64,
-    parameter_max: f64,
-    folds: Vec<f64>,
-    hopf: Vec<f64>,
-    real_crossings: Vec<f64>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct ParameterBranchSummary {
+    pub seed_branch: usize,
+    pub points: usize,
+    pub parameter_min: f64,
+    pub parameter_max: f64,
+    pub folds: Vec<f64>,
+    pub hopf: Vec<f64>,
+    pub real_crossings: Vec<f64>,
     /// `[min, max]` of each run of stable points, in the key's unit, with its regimes.
-    stable_intervals: Vec<(f64, f64, Vec<String>)>,
-    stops: String,
+    pub stable_intervals: Vec<(f64, f64, Vec<String>)>,
+    pub stops: String,
     /// Per point: parameter value, precession (rad/s), `|d_1|/C_1`, regime, stable.
-    table: Vec<(f64, f64, f64, String, bool)>,
+    pub table: Vec<(f64, f64, f64, String, bool)>,
 }
 
 /// What `rubsim branches --param` prints (`--json`): the steady branches continued in a
 /// config key at a fixed spin.
 #[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
 pub struct ParameterSummary {
-    case: String,
-    key: String,
-    range: [f64; 2],
-    spin_rad_per_s: f64,
-    seeded_at: f64,
-    slip_rule: String,
-    branches: Vec<ParameterBranchSummary>,
+    pub case: String,
+    pub key: String,
+    pub range: [f64; 2],
+    pub spin_rad_per_s: f64,
+    pub seeded_at: f64,
+    pub slip_rule: String,
+    pub branches: Vec<ParameterBranchSummary>,
 }
 
 /// The steady model of the config `template` with `key = value` (the sweep grid's key resolution and
@@ -219,56 +187,26 @@ pub fn execute_parameter(
     Ok(summary)
 }
 
-/// Runs `rubsim branches --param KEY`.
-fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> anyhow::Result<()> {
-    let (lo, hi) = (
-        args.param_min.expect("clap requires it"),
-        args.param_max.expect("clap requires it"),
-    );
-    let spin = args.spin_rad_per_s.expect("clap requires it");
-    let summary = execute_parameter(case, key, (lo, hi), spin)?;
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-        return Ok(());
-    }
-    let seed_value = summary.seeded_at;
-    println!(
-        "rubsim branches: {} in {} over [{lo}, {hi}] at spin {spin} rad/s (seeded at {seed_value}; {})",
-        summary.case, summary.key, summary.slip_rule
-    );
-    if summary.branches.is_empty() {
-        println!("no steady solution at the seed value");
-    }
-    for (idx, b) in summary.branches.iter().enumerate() {
-        println!(
-            "  {idx}: from spin branch {} — {} points, {} {:.6}–{:.6}; folds {:?}; Hopf {:?}; branch points {:?}; ends: {}",
-            b.seed_branch, b.points, summary.key, b.parameter_min, b.parameter_max, b.folds, b.hopf,
-            b.real_crossings, b.stops
-        );
-        for (a, z, regimes) in &b.stable_intervals {
-            println!("      stable {a:.6}–{z:.6} ({})", regimes.join(" → "));
-        }
-    }
-    Ok(())
-}
-
+/// One branch traced in spin: its ranges, folds, Hopf points and why it stopped.
 #[derive(Debug, Serialize)]
-struct BranchSummary {
-    seed: String,
-    points: usize,
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
-    precession_min_rad_per_s: f64,
-    precession_max_rad_per_s: f64,
-    folds_rad_per_s: Vec<f64>,
-    hopf_rad_per_s: Vec<f64>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct BranchSummary {
+    pub seed: String,
+    pub points: usize,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
+    pub precession_min_rad_per_s: f64,
+    pub precession_max_rad_per_s: f64,
+    pub folds_rad_per_s: Vec<f64>,
+    pub hopf_rad_per_s: Vec<f64>,
     /// Real eigenvalue crossings away from folds (branch points).
-    real_crossings_rad_per_s: Vec<f64>,
+    pub real_crossings_rad_per_s: Vec<f64>,
     /// `[min, max]` over the branch of the relative contact phase `φ_j − φ_1` (degrees,
     /// in (−180, 180]) of every contact after the first: 0 in phase, 180 out of phase,
     /// intermediate on a switched branch.
-    phase_range_deg: Vec<[f64; 2]>,
-    stops: String,
+    pub phase_range_deg: Vec<[f64; 2]>,
+    pub stops: String,
 }
 
 fn phase_range(branch: &rub_steady::Branch) -> Vec<[f64; 2]> {
@@ -291,90 +229,110 @@ fn phase_range(branch: &rub_steady::Branch) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// A stretch of one branch that is stable, with its regimes and how it ends.
 #[derive(Debug, Serialize)]
-struct SegmentSummary {
-    branch: usize,
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
-    regimes: Vec<String>,
-    ends: [String; 2],
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct SegmentSummary {
+    pub branch: usize,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
+    pub regimes: Vec<String>,
+    pub ends: [String; 2],
 }
 
+/// A predicted jump: the branch it leaves, its spin and kind.
 #[derive(Debug, Serialize)]
-struct JumpSummary {
-    branch: usize,
-    spin_rad_per_s: f64,
-    kind: String,
-    stable_until_rad_per_s: f64,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct JumpSummary {
+    pub branch: usize,
+    pub spin_rad_per_s: f64,
+    pub kind: String,
+    pub stable_until_rad_per_s: f64,
 }
 
 /// What `rubsim branches` prints (`--json`): the steady branches in spin, their
 /// stability, predicted jumps, coexistence, rigid-contact points and the convergence in
 /// the friction regularisation.
 #[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
 pub struct Summary {
-    case: String,
-    output: String,
-    figures: Vec<String>,
+    pub case: String,
+    pub output: String,
+    pub figures: Vec<String>,
     /// What each figure drew where (its path and layout), for the image tests.
     #[serde(skip)]
-    figure_layouts: Vec<(String, rub_io::figures::Layout)>,
-    spin_range_rad_per_s: [f64; 2],
-    slip_rule: String,
-    branches: Vec<BranchSummary>,
-    stable_segments: Vec<SegmentSummary>,
-    jump_up: Vec<JumpSummary>,
-    jump_down: Vec<JumpSummary>,
-    coexistence_rad_per_s: Vec<[f64; 2]>,
-    failed_seeds: Vec<String>,
+    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    pub spin_range_rad_per_s: [f64; 2],
+    pub slip_rule: String,
+    pub branches: Vec<BranchSummary>,
+    pub stable_segments: Vec<SegmentSummary>,
+    pub jump_up: Vec<JumpSummary>,
+    pub jump_down: Vec<JumpSummary>,
+    pub coexistence_rad_per_s: Vec<[f64; 2]>,
+    pub failed_seeds: Vec<String>,
     /// Rigid-contact solutions with their constrained stability.
-    rigid: Vec<RigidSummary>,
+    pub rigid: Vec<RigidSummary>,
     /// The verdicts at the configured `v_eps`, at `v_eps/10` and in the exact limit.
-    convergence: ConvergenceSummary,
+    pub convergence: ConvergenceSummary,
 }
 
+/// The verdicts at one regularisation level `v_ε`.
 #[derive(Debug, Serialize, Default)]
-struct LevelSummary {
-    level: String,
-    slip_scale_m_per_s: Vec<Option<f64>>,
-    verdicts: Vec<VerdictSummary>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct LevelSummary {
+    pub level: String,
+    pub slip_scale_m_per_s: Vec<Option<f64>>,
+    pub verdicts: Vec<VerdictSummary>,
 }
 
+/// One verdict (a jump, a coexistence interval) at one level.
 #[derive(Debug, Serialize, Default)]
-struct VerdictSummary {
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct VerdictSummary {
     /// "stable", "jump-up", "jump-down" or "coexistence".
-    what: String,
+    pub what: String,
     /// A jump's spin twice.
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
     /// The table's line.
-    text: String,
+    pub text: String,
     /// Some other level has no matching verdict.
-    changed: bool,
-    missing_at: Vec<String>,
+    pub changed: bool,
+    pub missing_at: Vec<String>,
 }
 
+/// A verdict that differs from one level to the next.
 #[derive(Debug, Serialize, Default)]
-struct ChangeSummary {
-    level: String,
-    verdict: String,
-    missing_at: Vec<String>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct ChangeSummary {
+    pub level: String,
+    pub verdict: String,
+    pub missing_at: Vec<String>,
 }
 
 /// The convergence block of a set-valued Coulomb case.
 const EXACT_BY_CONSTRUCTION: &str = "none: friction_law = \"coulomb\" is the exact (set-valued) limit, so every verdict is exact by construction";
 
+/// The verdicts at the configured `v_ε`, `v_ε/10` and the exact Coulomb limit.
 #[derive(Debug, Serialize, Default)]
-struct ConvergenceSummary {
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct ConvergenceSummary {
     /// "none: …" for set-valued Coulomb friction (one level, the exact limit); empty
     /// for a regularised law (three levels).
-    regularisation: String,
+    pub regularisation: String,
     /// Spins of two verdicts match within this (rad/s).
-    spin_tolerance_rad_per_s: String,
-    spin_tolerance_value_rad_per_s: f64,
-    levels: Vec<LevelSummary>,
+    pub spin_tolerance_rad_per_s: String,
+    pub spin_tolerance_value_rad_per_s: f64,
+    pub levels: Vec<LevelSummary>,
     /// Every verdict that some other level does not have.
-    changed: Vec<ChangeSummary>,
+    pub changed: Vec<ChangeSummary>,
 }
 
 impl Summary {
@@ -453,17 +411,20 @@ fn convergence_columns(
     c
 }
 
+/// One rigid-contact steady solution with its constrained stability.
 #[derive(Debug, Serialize)]
-struct RigidSummary {
-    kinematics: String,
-    phases_deg: Vec<f64>,
-    spin_rad_per_s: f64,
-    precession_rad_per_s: f64,
-    stable: bool,
-    unstable_count: usize,
-    least_damped: [f64; 2],
-    neutral_modes: usize,
-    mode_tangential_magnitude: Vec<f64>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct RigidSummary {
+    pub kinematics: String,
+    pub phases_deg: Vec<f64>,
+    pub spin_rad_per_s: f64,
+    pub precession_rad_per_s: f64,
+    pub stable: bool,
+    pub unstable_count: usize,
+    pub least_damped: [f64; 2],
+    pub neutral_modes: usize,
+    pub mode_tangential_magnitude: Vec<f64>,
 }
 
 fn rigid_summary(point: &rub_steady::RigidPoint) -> RigidSummary {
@@ -614,47 +575,6 @@ pub fn spin_range(
 
 /// The method label of the isotropic path (table header, JSON `method`, file attribute).
 pub const CIRCULAR_METHOD: &str = rub_io::branches::CIRCULAR_METHOD;
-
-/// Runs `rubsim branches`: the circular branches of an isotropic model, the periodic
-/// orbits ([`crate::branches_periodic`]) of one with anisotropy, unbalance or gravity.
-pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    if let Some(key) = &args.param {
-        return run_parameter(&args, &case, key);
-    }
-    spin_range(&case, args.spin_min_rad_per_s, args.spin_max_rad_per_s)?;
-    let output = args.common.output_path(&case.name, "branches", false)?;
-    let options = BranchesOptions {
-        run: crate::RunOptions::from_common(&args.common),
-        spin_min: args.spin_min_rad_per_s,
-        spin_max: args.spin_max_rad_per_s,
-        sweep: args.sweep.clone(),
-        allow_foreign_map: args.allow_foreign_map,
-    };
-    if !crate::branches_periodic::reasons(&case).is_empty() {
-        let summary = crate::branches_periodic::execute(&case, &output, &options)?;
-        if args.common.json {
-            println!("{}", serde_json::to_string_pretty(&summary)?);
-        } else {
-            crate::branches_periodic::print_table(&summary);
-        }
-        return Ok(());
-    }
-    let (summary, warnings) = execute(&case, &output, &options)?;
-    for warning in warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
-    if args.common.json {
-        let mut value = serde_json::to_value(&summary)?;
-        if let Some(fields) = value.as_object_mut() {
-            fields.insert("method".into(), CIRCULAR_METHOD.into());
-        }
-        println!("{}", serde_json::to_string_pretty(&value)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
-}
 
 /// Traces the steady branches of `case` in spin with their stability, the rigid-contact
 /// points and the three-level convergence, writes them to `output` (and the
@@ -1034,134 +954,4 @@ fn sweep_step(case: &rub_config::Case) -> Option<f64> {
         .map(|w| w[1] - w[0])
         .filter(|d| *d > 0.0)
         .reduce(f64::min)
-}
-
-fn print_table(summary: &Summary) {
-    println!(
-        "rubsim branches: {} — method: {CIRCULAR_METHOD} (spin {} to {} rad/s; {})",
-        summary.case,
-        summary.spin_range_rad_per_s[0],
-        summary.spin_range_rad_per_s[1],
-        summary.slip_rule
-    );
-    println!("branches:");
-    for (idx, b) in summary.branches.iter().enumerate() {
-        println!(
-            "  {idx}: {} — {} points, spin {:.6}–{:.6}, precession {:.6}–{:.6} rad/s; folds {:?}; hopf {:?}; real crossings {:?}; stops: {}",
-            b.seed,
-            b.points,
-            b.spin_min_rad_per_s,
-            b.spin_max_rad_per_s,
-            b.precession_min_rad_per_s,
-            b.precession_max_rad_per_s,
-            b.folds_rad_per_s,
-            b.hopf_rad_per_s,
-            b.real_crossings_rad_per_s,
-            b.stops
-        );
-        if !b.phase_range_deg.is_empty() {
-            let ranges: Vec<String> = b
-                .phase_range_deg
-                .iter()
-                .map(|r| format!("{:.3}–{:.3}", r[0], r[1]))
-                .collect();
-            println!(
-                "      phase range (deg, contacts 2.. against 1): {}",
-                ranges.join(", ")
-            );
-        }
-    }
-    println!("stable segments:");
-    for s in &summary.stable_segments {
-        println!(
-            "  branch {}: {:.6}–{:.6} rad/s ({}), ends: {} / {}",
-            s.branch,
-            s.spin_min_rad_per_s,
-            s.spin_max_rad_per_s,
-            s.regimes.join(" → "),
-            s.ends[0],
-            s.ends[1]
-        );
-    }
-    for (name, jumps) in [
-        ("jump-up", &summary.jump_up),
-        ("jump-down", &summary.jump_down),
-    ] {
-        if jumps.is_empty() {
-            println!(
-                "predicted {name}: none (no stable segment of that regime ends by a transition in range)"
-            );
-        }
-        for j in jumps {
-            println!(
-                "predicted {name}: {:.6} rad/s on branch {} (kind {}; stable until {:.6})",
-                j.spin_rad_per_s, j.branch, j.kind, j.stable_until_rad_per_s
-            );
-        }
-    }
-    if summary.coexistence_rad_per_s.is_empty() {
-        println!("coexisting stable branches: none");
-    }
-    for c in &summary.coexistence_rad_per_s {
-        println!(
-            "coexisting stable branches (hysteresis possible): {:.6}–{:.6} rad/s",
-            c[0], c[1]
-        );
-    }
-    for f in &summary.failed_seeds {
-        println!("seed not converged: {f}");
-    }
-    if !summary.rigid.is_empty() {
-        println!("rigid contact (constrained linearisation; neutral = structural zeros removed):");
-    }
-    for r in &summary.rigid {
-        println!(
-            "  {} at {:.6} rad/s (phases {:?}°): ω = {:.6} rad/s, {} (unstable {}), least damped {:.6} {:+.6}i 1/s, neutral {}",
-            r.kinematics,
-            r.spin_rad_per_s,
-            r.phases_deg,
-            r.precession_rad_per_s,
-            if r.stable { "stable" } else { "unstable" },
-            r.unstable_count,
-            r.least_damped[0],
-            r.least_damped[1],
-            r.neutral_modes
-        );
-    }
-    let convergence = &summary.convergence;
-    if !convergence.regularisation.is_empty() {
-        println!(
-            "convergence in the friction regularisation: {}",
-            convergence.regularisation
-        );
-    } else {
-        println!(
-            "convergence in the friction regularisation (verdicts match within {}):",
-            convergence.spin_tolerance_rad_per_s
-        );
-    }
-    for level in &convergence.levels {
-        println!(
-            "  {} (v_eps {:?} m/s):",
-            level.level, level.slip_scale_m_per_s
-        );
-        for verdict in &level.verdicts {
-            if verdict.changed {
-                println!(
-                    "    {}  CHANGES: none at {}",
-                    verdict.text,
-                    verdict.missing_at.join(", ")
-                );
-            } else {
-                println!("    {}", verdict.text);
-            }
-        }
-    }
-    if convergence.changed.is_empty() && convergence.regularisation.is_empty() {
-        println!("  every verdict is the same at the three levels");
-    }
-    println!("output: {}", summary.output);
-    for f in &summary.figures {
-        println!("figure: {f}");
-    }
 }

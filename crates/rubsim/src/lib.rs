@@ -1,13 +1,14 @@
 //! The `rubsim` library: the subcommands' engines-to-file pipelines, shared by the
-//! `rubsim` binary (which parses the command line and prints) and by the Python package
-//! (`python/`, which returns the same results as Python objects). Each subcommand module
-//! has an `execute` function that computes, writes the HDF5 file (and figures) and
-//! returns the summary the binary prints; nothing here prints except the `run`
-//! functions, which the binary calls.
+//! `rubsim` binary and by the Python package (`python/`, which returns the same results
+//! as Python objects). Each subcommand module has an `execute` function that computes,
+//! writes the HDF5 file (and figures) and returns the summary; the library prints
+//! nothing. The binary's `src/cli/` modules parse the command line, call these
+//! functions, print the summaries (tables or `--json`) and choose the exit code;
+//! [`signals`] serves both: the binary installs the handlers and hands
+//! [`signals::STOP`] to a sweep, and a pipeline sets the resume hint a signal prints.
 
 pub mod branches;
 pub mod branches_periodic;
-pub mod import_ross;
 pub mod map_model;
 pub mod modes;
 pub mod regions;
@@ -27,88 +28,6 @@ pub struct RunOptions {
     pub figures: bool,
     /// Recorded in the file's provenance (`command_line` attribute).
     pub command_line: String,
-}
-
-impl RunOptions {
-    /// The options of the command line's shared arguments.
-    pub fn from_common(common: &CommonArgs) -> Self {
-        Self {
-            force: common.force,
-            figures: !common.no_figure,
-            command_line: command_line(),
-        }
-    }
-}
-
-/// The arguments every computing subcommand shares.
-#[derive(Debug, clap::Args)]
-pub struct CommonArgs {
-    /// Config file (TOML). Without one, the embedded default case (black-case-a).
-    pub config: Option<PathBuf>,
-    /// Output HDF5 file; default `rubsim-out/<case>-<command>.h5`.
-    #[arg(short, long)]
-    pub output: Option<PathBuf>,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    pub force: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Do not write the PNG figures.
-    #[arg(long)]
-    pub no_figure: bool,
-}
-
-impl CommonArgs {
-    /// The output path (default `rubsim-out/<case>-<command>.h5`), refusing an existing
-    /// file unless `--force` (or `allow_existing`).
-    pub fn output_path(
-        &self,
-        case_name: &str,
-        command: &str,
-        allow_existing: bool,
-    ) -> anyhow::Result<PathBuf> {
-        let output = match &self.output {
-            Some(path) => path.clone(),
-            None => {
-                // The validated case name is one plain file-name component; checked
-                // again here so the default path can never leave rubsim-out/.
-                let file_name = format!("{case_name}-{command}.h5");
-                let mut components = std::path::Path::new(&file_name).components();
-                if !matches!(
-                    (components.next(), components.next()),
-                    (Some(std::path::Component::Normal(_)), None)
-                ) {
-                    return Err(InputError(format!(
-                        "name = {case_name:?}: must be a plain file name (the default output is \
-                         rubsim-out/<name>-{command}.h5); or give -o"
-                    ))
-                    .into());
-                }
-                std::fs::create_dir_all("rubsim-out")
-                    .map_err(|e| anyhow::anyhow!("creating rubsim-out: {e}"))?;
-                PathBuf::from("rubsim-out").join(file_name)
-            }
-        };
-        check_output_file(&output)?;
-        if output.exists() && !self.force && !allow_existing {
-            return Err(InputError(format!(
-                "{} exists; pass --force to overwrite it",
-                output.display()
-            ))
-            .into());
-        }
-        if self.force {
-            check_replaceable(&output)?;
-        }
-        // A map continued with --resume redraws its own figures; otherwise an existing
-        // figure is refused now, before any computation, unless --force.
-        let resuming = allow_existing && output.exists() && !self.force;
-        if !self.no_figure && !resuming {
-            check_figures(&output, figure_patterns(command), self.force)?;
-        }
-        Ok(output)
-    }
 }
 
 /// The figures a command writes beside `<stem>.h5`, as (text after the stem, ending):

@@ -1,12 +1,16 @@
-//! The `rubsim` binary: parses the command line, loads and validates the config,
-//! calls the engines and the file writers, and prints. It is the only crate that
+//! The `rubsim` binary: parses the command line (one module of [`cli`] per
+//! subcommand), calls the library's pipelines (`rubsim::<command>::execute`), prints
+//! their summaries and chooses the exit code. It is the only part of the workspace that
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
 //! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`]).
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use rubsim::{branches, import_ross, modes, regions, signals, simulate, sweep, InputError};
+use cli::{branches, import_ross, modes, regions, simulate, sweep};
+use rubsim::{signals, InputError};
+
+mod cli;
 
 /// Rotor–stator rub simulator: modes, dry-friction whirl/whip regions, time
 /// integration with contact, and speed sweeps.

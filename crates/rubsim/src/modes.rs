@@ -1,57 +1,55 @@
 //! `rubsim modes`: Campbell data of the rotor alone, the stator alone and the
-//! pinned system, an optional modal-reduction check, HDF5 and PNG output, and a
-//! table (or JSON) on stdout.
+//! pinned system, an optional modal-reduction check, HDF5 and PNG output, and the
+//! summary the binary prints as a table or JSON (`src/cli/modes.rs`).
 
 use anyhow::Context;
-use clap::Args;
 use rub_model::{campbell, campbell_real, reduce_with, Campbell, ReductionOptions, WhirlDirection};
 use serde::Serialize;
 
-use crate::load_case;
-
-/// Arguments of `rubsim modes`.
-#[derive(Debug, Args)]
-pub struct ModesArgs {
-    #[command(flatten)]
-    common: crate::CommonArgs,
+/// One mode at a spin: its whirl direction, damped frequency and damping ratio.
+#[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct ModeSummary {
+    pub direction: &'static str,
+    pub frequency_rad_per_s: f64,
+    pub damping_ratio: f64,
 }
 
+/// The lowest modes of one model (rotor, stator, pinned) at one spin.
 #[derive(Debug, Serialize)]
-struct ModeSummary {
-    direction: &'static str,
-    frequency_rad_per_s: f64,
-    damping_ratio: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct ModelSummary {
-    model: String,
-    spin_rad_per_s: f64,
-    modes: Vec<ModeSummary>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct ModelSummary {
+    pub model: String,
+    pub spin_rad_per_s: f64,
+    pub modes: Vec<ModeSummary>,
 }
 
 #[derive(Debug, Serialize)]
 /// What `rubsim modes` prints (`--json`): the lowest modes at the first and last spin.
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
 pub struct Summary {
-    case: String,
-    output: String,
-    figure: Option<String>,
-    form: String,
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
-    spin_points: usize,
-    models: Vec<ModelSummary>,
-    reduction_max_relative_error: Option<f64>,
-    reduction_max_relative_error_half_band: Option<f64>,
-    reduction_reduced_loaded_frequency_rad_per_s: Option<f64>,
-    reduction_kept_modes: Option<usize>,
-    reduction_basis: Option<&'static str>,
-    reduction_static_vectors: Option<usize>,
-    reduction_loaded_frequency_rad_per_s: Option<f64>,
-    reduction_max_relative_error_to_loaded: Option<f64>,
+    pub case: String,
+    pub output: String,
+    pub figure: Option<String>,
+    pub form: String,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
+    pub spin_points: usize,
+    pub models: Vec<ModelSummary>,
+    pub reduction_max_relative_error: Option<f64>,
+    pub reduction_max_relative_error_half_band: Option<f64>,
+    pub reduction_reduced_loaded_frequency_rad_per_s: Option<f64>,
+    pub reduction_kept_modes: Option<usize>,
+    pub reduction_basis: Option<&'static str>,
+    pub reduction_static_vectors: Option<usize>,
+    pub reduction_loaded_frequency_rad_per_s: Option<f64>,
+    pub reduction_max_relative_error_to_loaded: Option<f64>,
     /// Spins whose eigenvalue iteration failed in every attempt (plain, balanced,
     /// shifted): written as NaN, the rest of the diagram kept.
-    warnings: Vec<String>,
+    pub warnings: Vec<String>,
 }
 
 fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> ModelSummary {
@@ -71,23 +69,6 @@ fn summarise(name: &str, campbell: &Campbell, spin_idx: usize, count: usize) -> 
         spin_rad_per_s: campbell.spins[spin_idx],
         modes,
     }
-}
-
-/// Runs `rubsim modes`.
-pub fn run(args: ModesArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    let output = args.common.output_path(&case.name, "modes", false)?;
-    let summary = execute(
-        &case,
-        &output,
-        &crate::RunOptions::from_common(&args.common),
-    )?;
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
 }
 
 /// Computes the Campbell diagrams (and the modal-reduction check) of `case`, writes
@@ -293,57 +274,4 @@ pub fn execute(
         warnings,
     };
     Ok(summary)
-}
-
-fn print_table(summary: &Summary) {
-    println!("rubsim modes: {} ({} form)", summary.case, summary.form);
-    println!(
-        "spin {} to {} rad/s in {} points",
-        summary.spin_min_rad_per_s, summary.spin_max_rad_per_s, summary.spin_points
-    );
-    for model in &summary.models {
-        println!();
-        println!("{} at spin {:.6} rad/s", model.model, model.spin_rad_per_s);
-        println!(
-            "  {:<10} {:>16} {:>14}",
-            "direction", "freq (rad/s)", "damping ratio"
-        );
-        for mode in &model.modes {
-            println!(
-                "  {:<10} {:>16.6} {:>14.6}",
-                mode.direction, mode.frequency_rad_per_s, mode.damping_ratio
-            );
-        }
-        if model.modes.is_empty() {
-            println!("  (no oscillatory modes: a free body has only rigid-body modes)");
-        }
-    }
-    if let (Some(error), Some(kept), Some(basis)) = (
-        summary.reduction_max_relative_error,
-        summary.reduction_kept_modes,
-        summary.reduction_basis,
-    ) {
-        println!();
-        println!(
-            "modal reduction ({basis}): {kept} modes + {} static vectors; max relative contact-receptance error {:.3e} over [0, cut-off/2], {error:.3e} over [0, cut-off]",
-            summary.reduction_static_vectors.unwrap_or(0),
-            summary.reduction_max_relative_error_half_band.unwrap_or(f64::NAN),
-        );
-        if let (Some(loaded), Some(to_loaded)) = (
-            summary.reduction_loaded_frequency_rad_per_s,
-            summary.reduction_max_relative_error_to_loaded,
-        ) {
-            println!(
-                "  contact-loaded frequency {loaded:.4e} rad/s (reduced model {:.4e}); max error up to it {to_loaded:.3e}",
-                summary
-                    .reduction_reduced_loaded_frequency_rad_per_s
-                    .unwrap_or(f64::NAN)
-            );
-        }
-    }
-    println!();
-    println!("wrote {}", summary.output);
-    if let Some(figure) = &summary.figure {
-        println!("wrote {figure}");
-    }
 }

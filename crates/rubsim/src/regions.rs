@@ -1,60 +1,61 @@
 //! `rubsim regions`: the analytic whirl/whip regions of a case (physics.md §2):
 //! whirl bands and their spin windows, whip and mixed solutions, the μ × W map and
-//! the spin map; HDF5, two PNG figures, and a table or JSON on stdout.
+//! the spin map; HDF5, two PNG figures, and the summary the binary prints as a table or
+//! JSON (`src/cli/regions.rs`).
 
 use std::f64::consts::PI;
 
 use anyhow::Context;
-use clap::Args;
 use rub_analytic::{
     analyse_regions, friction_precession_map, spin_map, ContactLaw, FrictionPrecessionMapRequest,
     RegionRequest, RubModel, SpinMapRequest, WhipGrid, WhirlOutcome,
 };
 use serde::Serialize;
 
-use crate::{load_case, InputError};
+use crate::InputError;
 
-/// Arguments of `rubsim regions`.
-#[derive(Debug, Args)]
-pub struct RegionsArgs {
-    #[command(flatten)]
-    common: crate::CommonArgs,
+/// One whirl (or mixed) band: its backward-precession range and spin window.
+#[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct BandSummary {
+    pub case: String,
+    pub backward_precession_min_rad_per_s: f64,
+    pub backward_precession_max_rad_per_s: f64,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
 }
 
+/// One whip solution: its precession, phases, normal forces and lowest spin.
 #[derive(Debug, Serialize)]
-struct BandSummary {
-    case: String,
-    backward_precession_min_rad_per_s: f64,
-    backward_precession_max_rad_per_s: f64,
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
-}
-
-#[derive(Debug, Serialize)]
-struct WhipSummary {
-    backward_precession_rad_per_s: f64,
-    relative_phases_deg: Vec<f64>,
-    normal_force_n: Vec<f64>,
-    minimum_spin_rad_per_s: f64,
-    residual: f64,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct WhipSummary {
+    pub backward_precession_rad_per_s: f64,
+    pub relative_phases_deg: Vec<f64>,
+    pub normal_force_n: Vec<f64>,
+    pub minimum_spin_rad_per_s: f64,
+    pub residual: f64,
 }
 
 /// What `rubsim regions` prints (`--json`): bands, whip and mixed solutions.
 #[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
 pub struct Summary {
-    case: String,
-    output: String,
-    figures: Vec<String>,
+    pub case: String,
+    pub output: String,
+    pub figures: Vec<String>,
     /// What each figure drew where (its path and layout), for the image tests.
     #[serde(skip)]
-    figure_layouts: Vec<(String, rub_io::figures::Layout)>,
-    contact_law: String,
-    radius_to_clearance: Vec<f64>,
-    pinned_precession_at_rest_rad_per_s: Vec<f64>,
-    whirl_note: Option<String>,
-    whirl_bands: Vec<BandSummary>,
-    whip: Vec<WhipSummary>,
-    mixed_bands: Vec<BandSummary>,
+    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    pub contact_law: String,
+    pub radius_to_clearance: Vec<f64>,
+    pub pinned_precession_at_rest_rad_per_s: Vec<f64>,
+    pub whirl_note: Option<String>,
+    pub whirl_bands: Vec<BandSummary>,
+    pub whip: Vec<WhipSummary>,
+    pub mixed_bands: Vec<BandSummary>,
 }
 
 impl Summary {
@@ -62,23 +63,6 @@ impl Summary {
     pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
         &self.figure_layouts
     }
-}
-
-/// Runs `rubsim regions`.
-pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    let output = args.common.output_path(&case.name, "regions", false)?;
-    let summary = execute(
-        &case,
-        &output,
-        &crate::RunOptions::from_common(&args.common),
-    )?;
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
 }
 
 /// Computes the analytic regions of `case` (whirl bands, whip and mixed solutions, the
@@ -289,84 +273,4 @@ pub fn execute(
             .collect(),
     };
     Ok(summary)
-}
-
-fn print_table(summary: &Summary) {
-    println!(
-        "rubsim regions: {} ({} contact)",
-        summary.case, summary.contact_law
-    );
-    println!("R/C per contact: {:?}", summary.radius_to_clearance);
-    let pinned: Vec<String> = summary
-        .pinned_precession_at_rest_rad_per_s
-        .iter()
-        .map(|p| format!("{p:.6}"))
-        .collect();
-    println!("pinned precessions at rest (rad/s): {}", pinned.join(", "));
-    println!();
-    println!("whirl bands (rolling at every contact):");
-    if let Some(note) = &summary.whirl_note {
-        println!("  {note}");
-    } else if summary.whirl_bands.is_empty() {
-        println!("  none in the scanned range");
-    } else {
-        println!(
-            "  {:<16} {:>14} {:>14} {:>14} {:>14}",
-            "case", "W min (rad/s)", "W max (rad/s)", "spin min", "spin max"
-        );
-        for band in &summary.whirl_bands {
-            println!(
-                "  {:<16} {:>14.6} {:>14.6} {:>14.6} {:>14.6}",
-                band.case,
-                band.backward_precession_min_rad_per_s,
-                band.backward_precession_max_rad_per_s,
-                band.spin_min_rad_per_s,
-                band.spin_max_rad_per_s
-            );
-        }
-    }
-    println!();
-    println!("whip solutions (every contact slipping):");
-    if summary.whip.is_empty() {
-        println!("  none in the scanned range");
-    }
-    for whip in &summary.whip {
-        let phases: Vec<String> = whip
-            .relative_phases_deg
-            .iter()
-            .map(|p| format!("{p:.1}"))
-            .collect();
-        let normal: Vec<String> = whip
-            .normal_force_n
-            .iter()
-            .map(|n| format!("{n:.4e}"))
-            .collect();
-        println!(
-            "  W = {:.6} rad/s, phases [{}] deg, N [{}] N, exists above spin {:.6} rad/s (residual {:.1e})",
-            whip.backward_precession_rad_per_s,
-            phases.join(", "),
-            normal.join(", "),
-            whip.minimum_spin_rad_per_s,
-            whip.residual
-        );
-    }
-    if !summary.mixed_bands.is_empty() {
-        println!();
-        println!("mixed bands (one contact rolling, the others slipping):");
-        for band in &summary.mixed_bands {
-            println!(
-                "  {:<18} W {:.6}..{:.6} rad/s, spin {:.6}..{:.6} rad/s",
-                band.case,
-                band.backward_precession_min_rad_per_s,
-                band.backward_precession_max_rad_per_s,
-                band.spin_min_rad_per_s,
-                band.spin_max_rad_per_s
-            );
-        }
-    }
-    println!();
-    println!("wrote {}", summary.output);
-    for figure in &summary.figures {
-        println!("wrote {figure}");
-    }
 }

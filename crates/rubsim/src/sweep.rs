@@ -1,15 +1,12 @@
 //! `rubsim sweep` and `rubsim merge`: speed-up/speed-down maps over a parameter grid,
 //! run in parallel, each finished sweep appended to the map (a `kill -9` leaves a valid
-//! file), resumable, shardable for a cluster job array, with progress bars, figures and
-//! a jump-up/jump-down summary.
+//! file), resumable, shardable for a cluster job array, with progress reported to a
+//! [`SweepObserver`], figures and a jump-up/jump-down summary (printed by the binary's
+//! `src/cli/sweep.rs`).
 
 use std::collections::BTreeSet;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use clap::Args;
-use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rub_config::sweep::{map_plan, ConfigCaseBuilder};
 use rub_io::sweep::{
     jump_rows, read_map, write_map, MapAppender, MapContent, MapHeader, SweepRecord,
@@ -17,66 +14,7 @@ use rub_io::sweep::{
 use rub_sweep::{SweepResult, SweepSink};
 use serde::Serialize;
 
-use crate::{command_line, load_case, InputError};
-
-/// Arguments of `rubsim sweep`.
-#[derive(Debug, Args)]
-pub struct SweepArgs {
-    #[command(flatten)]
-    common: crate::CommonArgs,
-    /// Continue an interrupted map in the output file: run only the missing sweeps
-    /// (failed sweeps are kept as failed unless `--retry-failed`).
-    #[arg(long, conflicts_with = "force")]
-    resume: bool,
-    /// With `--resume`: run the sweeps recorded as failed again (their new results
-    /// replace the failures).
-    #[arg(long, requires = "resume")]
-    retry_failed: bool,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Run the deterministic subset `i/N` of the jobs (job_id mod N = i), for job arrays.
-    #[arg(long)]
-    shard: Option<String>,
-    /// No progress bars.
-    #[arg(long)]
-    quiet: bool,
-    /// `[sweep] mode = "transient"`: a stepped-sweep map (HDF5 from `rubsim sweep`)
-    /// whose jumps are shown beside the transient's.
-    #[arg(long)]
-    stepped: Option<PathBuf>,
-    /// With `--stepped`: its grid point (needed when the map has more than one).
-    #[arg(long, requires = "stepped")]
-    stepped_grid: Option<usize>,
-    /// With `--stepped`: read a map of another model (or one that records no model
-    /// digest) with a warning instead of refusing it.
-    #[arg(long, requires = "stepped")]
-    allow_foreign_map: bool,
-}
-
-/// Arguments of `rubsim merge`.
-#[derive(Debug, Args)]
-pub struct MergeArgs {
-    /// Shard files written by `rubsim sweep --shard i/N` of one config.
-    #[arg(required = true)]
-    inputs: Vec<PathBuf>,
-    /// The merged map.
-    #[arg(short, long)]
-    output: PathBuf,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    force: bool,
-    /// Print a JSON summary on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Do not write the PNG figures.
-    #[arg(long)]
-    no_figure: bool,
-    /// Write the merge even when jobs of the map are missing from the inputs (they are
-    /// marked 0 in the file's `sweep/job_done` and listed in the table).
-    #[arg(long)]
-    allow_partial: bool,
-}
+use crate::InputError;
 
 fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     let bad = || {
@@ -112,14 +50,6 @@ pub trait SweepObserver {
     fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64);
     /// Job `job_id` finished (or failed) after `speeds` speeds; it is persisted next.
     fn sweep_done(&mut self, job_id: usize, speeds: usize);
-}
-
-/// `v_ε = … m/s`, or why there is none, for the printed summaries.
-pub(crate) fn show_slip_scale(value: Option<f64>) -> String {
-    match value {
-        Some(v) => format!("v_eps = {v:e} m/s"),
-        None => "no v_eps (elastic-plastic friction, or a file without it)".into(),
-    }
 }
 
 /// The `v_ε` (m/s) of a sweep case's contact laws (one value per case, physics.md §3;
@@ -178,150 +108,93 @@ impl SweepSink for FileSink<'_> {
     }
 }
 
-/// The progress bars of `rubsim sweep` (hidden with `--quiet` or off a terminal).
-struct Bars {
-    quiet: bool,
-    bars: MultiProgress,
-    overall: ProgressBar,
-    running: std::collections::BTreeMap<usize, ProgressBar>,
-    speeds_per_job: usize,
-    labels: std::collections::BTreeMap<usize, String>,
-}
-
-impl SweepObserver for Bars {
-    fn note(&mut self, message: String) {
-        eprintln!("rubsim: {message}");
-    }
-
-    fn start(
-        &mut self,
-        pending: usize,
-        speeds_per_job: usize,
-        threads: usize,
-        labels: std::collections::BTreeMap<usize, String>,
-    ) {
-        let target = if self.quiet || !std::io::stderr().is_terminal() {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
-        };
-        self.bars = MultiProgress::with_draw_target(target);
-        self.overall = self
-            .bars
-            .add(ProgressBar::new((pending * speeds_per_job) as u64));
-        self.overall.set_style(
-            ProgressStyle::with_template(
-                "{prefix:<38} {bar:24} {pos}/{len} speeds, {elapsed} elapsed, ETA {eta}",
-            )
-            .expect("valid template"),
-        );
-        self.overall
-            .set_prefix(format!("{pending} sweeps on {threads} threads"));
-        self.speeds_per_job = speeds_per_job;
-        self.labels = labels;
-    }
-
-    fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64) {
-        let speeds = self.speeds_per_job as u64;
-        let label = self.labels.get(&job_id).cloned().unwrap_or_default();
-        let bars = &self.bars;
-        let bar = self.running.entry(job_id).or_insert_with(|| {
-            let bar = bars.add(ProgressBar::new(speeds));
-            bar.set_style(
-                ProgressStyle::with_template("  {prefix:<36} {bar:24} {pos}/{len} {msg}")
-                    .expect("valid template"),
-            );
-            bar.set_prefix(label);
-            bar
-        });
-        bar.set_position(speed_idx as u64 + 1);
-        bar.set_message(format!("Ω = {spin:.6} rad/s"));
-        self.overall.inc(1);
-    }
-
-    fn sweep_done(&mut self, job_id: usize, speeds: usize) {
-        if let Some(bar) = self.running.remove(&job_id) {
-            bar.finish_and_clear();
-        }
-        let missing = self.speeds_per_job.saturating_sub(speeds);
-        self.overall.inc(missing as u64);
-    }
-}
-
+/// One grid point of a map: its jumps beside the analytic and steady predictions, and every speed.
 #[derive(Debug, Serialize)]
-struct GridSummary {
-    grid_idx: usize,
-    axis_values: Vec<f64>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct GridSummary {
+    pub grid_idx: usize,
+    pub axis_values: Vec<f64>,
     /// `v_ε` of the grid point's contact law, resolved once for its case (m/s,
     /// physics.md §3).
-    slip_scale_m_per_s: Option<f64>,
-    jump_up_rad_per_s: Option<f64>,
-    jump_down_rad_per_s: Option<f64>,
-    hysteresis_rad_per_s: Option<f64>,
-    lower_exit_rad_per_s: Option<f64>,
-    simulated_whip_precession_rad_per_s: Option<f64>,
-    analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
+    pub slip_scale_m_per_s: Option<f64>,
+    pub jump_up_rad_per_s: Option<f64>,
+    pub jump_down_rad_per_s: Option<f64>,
+    pub hysteresis_rad_per_s: Option<f64>,
+    pub lower_exit_rad_per_s: Option<f64>,
+    pub simulated_whip_precession_rad_per_s: Option<f64>,
+    pub analytic_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
     /// The same for the simulation's linear contact spring (physics.md §2.2).
-    analytic_contact_stiffness_n_per_m: Option<f64>,
-    analytic_compliant_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
-    analytic_whip_precession_rad_per_s: Option<f64>,
+    pub analytic_contact_stiffness_n_per_m: Option<f64>,
+    pub analytic_compliant_whirl_windows_rad_per_s: Vec<(String, [f64; 2])>,
+    pub analytic_whip_precession_rad_per_s: Option<f64>,
     /// The steady branches of the same model (rub-steady, docs/analytic.md): "predicted",
     /// or why there is no prediction (out of scope, failed, not stored).
-    steady_prediction: String,
+    pub steady_prediction: String,
     /// Predicted jump-ups (rising: where a stable steady whirl ends), by spin.
-    predicted_jump_up: Vec<PredictedJumpSummary>,
+    pub predicted_jump_up: Vec<PredictedJumpSummary>,
     /// Predicted jump-downs (falling: where a stable steady whip ends), by spin.
-    predicted_jump_down: Vec<PredictedJumpSummary>,
+    pub predicted_jump_down: Vec<PredictedJumpSummary>,
     /// Spin intervals where two or more stable steady solutions coexist (rad/s).
-    predicted_coexistence_rad_per_s: Vec<[f64; 2]>,
+    pub predicted_coexistence_rad_per_s: Vec<[f64; 2]>,
     /// `start = "steady"`: speeds with no stable steady solution, started from the
     /// rolling orbit instead (direction, spin).
-    steady_start_fallback_rad_per_s: Vec<(String, f64)>,
+    pub steady_start_fallback_rad_per_s: Vec<(String, f64)>,
     /// The steady prediction's verdicts at the configured `v_eps`, at `v_eps/10` and in
     /// the exact friction limit, each flagged where another level differs.
-    predicted_convergence: ConvergenceSummary,
+    pub predicted_convergence: ConvergenceSummary,
     /// Per sweep direction and speed: state, `δ/C`, total spin torque.
-    speeds: Vec<SpeedSummary>,
+    pub speeds: Vec<SpeedSummary>,
 }
 
+/// A jump the steady branches predict: its spin, kind and how far the state stays stable.
 #[derive(Debug, Serialize)]
-struct PredictedJumpSummary {
-    spin_rad_per_s: f64,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct PredictedJumpSummary {
+    pub spin_rad_per_s: f64,
     /// "continuous" (the regime changes on a stable branch), "fold", "loss-of-stability"
     /// or "branch-end".
-    kind: String,
+    pub kind: String,
     /// Where the stable segment itself ends on that side (rad/s).
-    stable_until_rad_per_s: f64,
+    pub stable_until_rad_per_s: f64,
 }
 
+/// The steady prediction's verdicts at each friction regularisation level.
 #[derive(Debug, Serialize)]
-struct ConvergenceSummary {
+pub struct ConvergenceSummary {
     /// "" when traced, else why not.
-    message: String,
+    pub message: String,
     /// Spins of two levels' verdicts match within this (rad/s; one speed step).
-    spin_tolerance_rad_per_s: Option<f64>,
+    pub spin_tolerance_rad_per_s: Option<f64>,
     /// "configured", "v_eps/10", "exact" (only "exact" for friction_law = "coulomb").
-    levels: Vec<LevelSummary>,
+    pub levels: Vec<LevelSummary>,
 }
 
+/// The verdicts at one regularisation level.
 #[derive(Debug, Serialize)]
-struct LevelSummary {
-    level: String,
-    verdicts: Vec<VerdictSummary>,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct LevelSummary {
+    pub level: String,
+    pub verdicts: Vec<VerdictSummary>,
 }
 
+/// One verdict (a jump, a coexistence interval) at one level.
 #[derive(Debug, Serialize)]
-struct VerdictSummary {
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct VerdictSummary {
     /// "stable", "jump-up", "jump-down" or "coexistence".
-    what: String,
+    pub what: String,
     /// A jump's spin twice.
-    spin_min_rad_per_s: f64,
-    spin_max_rad_per_s: f64,
+    pub spin_min_rad_per_s: f64,
+    pub spin_max_rad_per_s: f64,
     /// The table's text.
-    text: String,
+    pub text: String,
     /// Some other level has no matching verdict.
-    changed: bool,
-    missing_at: Vec<String>,
+    pub changed: bool,
+    pub missing_at: Vec<String>,
 }
 
 fn convergence_summary(c: &rub_io::sweep_steady::ConvergenceColumns) -> ConvergenceSummary {
@@ -364,70 +237,78 @@ fn predicted(jumps: &rub_io::sweep_steady::PredictedJumps) -> Vec<PredictedJumpS
         .collect()
 }
 
+/// The settled state of one sweep at one speed.
 #[derive(Debug, Serialize)]
-struct SpeedSummary {
-    direction: String,
-    spin_rad_per_s: f64,
-    regime: String,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct SpeedSummary {
+    pub direction: String,
+    pub spin_rad_per_s: f64,
+    pub regime: String,
     /// State of each contact (open, intermittent, rolling, slipping forward/backward).
-    contact_states: Vec<String>,
+    pub contact_states: Vec<String>,
     /// Mean precession of each contact (rad/s): two contacts may whip at two frequencies.
-    precession_rad_per_s: Vec<f64>,
+    pub precession_rad_per_s: Vec<f64>,
     /// Mean `δ/C` at each contact.
-    penetration_to_clearance: Vec<f64>,
+    pub penetration_to_clearance: Vec<f64>,
     /// Share of each contact's samples in contact that roll (physics.md §4; a modulated
     /// whip has some).
-    rolling_fraction: Vec<f64>,
+    pub rolling_fraction: Vec<f64>,
     /// Each contact's smallest and largest instantaneous precession (rad/s).
-    precession_range_rad_per_s: Vec<[f64; 2]>,
+    pub precession_range_rad_per_s: Vec<[f64; 2]>,
     /// Total signed spin torque (N m), positive drives the spin.
-    spin_torque_n_m: f64,
+    pub spin_torque_n_m: f64,
     /// Whether the contacts that touch share one precession (two or more touching).
-    precession_locked: Option<bool>,
+    pub precession_locked: Option<bool>,
     /// The integrator of the record window ("dopri5", "rodas4", "bdf"; empty from older files).
-    solver: String,
+    pub solver: String,
     /// `method = "automatic"`: its choice and the numbers that decided it.
     #[serde(skip_serializing_if = "String::is_empty")]
-    method_reason: String,
+    pub method_reason: String,
     /// The steady branch the settled state is on (docs/sweep.md, "Settled states on
     /// unstable branches"); `None`: on no traced branch, or none traced.
-    on_branch: Option<usize>,
+    pub on_branch: Option<usize>,
     /// That branch's regime ("whirl", "whip", "mixed"; "" on no branch).
-    branch_regime: String,
+    pub branch_regime: String,
     /// Whether the linearisation calls that branch unstable (the table's `*`).
-    on_unstable_branch: Option<bool>,
+    pub on_unstable_branch: Option<bool>,
     /// Largest real part of the branch's eigenvalues at this speed (1/s).
-    growth_rate_per_s: Option<f64>,
+    pub growth_rate_per_s: Option<f64>,
     /// `d_now`: the measured relative departure of the state from the branch.
-    branch_distance: Option<f64>,
+    pub branch_distance: Option<f64>,
     /// `ln(d_leave/d_now)/growth_rate` (s) on an unstable branch; `None` on a stable one,
     /// and when `branch_distance` is 0 (an exactly symmetric state: infinite).
-    time_to_leave_s: Option<f64>,
+    pub time_to_leave_s: Option<f64>,
 }
 
 /// What `rubsim sweep` and `rubsim merge` print (`--json`): per grid point the jumps,
 /// the analytic windows and the state at every speed.
 #[derive(Debug, Serialize)]
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
 pub struct Summary {
-    case: String,
-    output: String,
-    figures: Vec<String>,
-    axes: Vec<String>,
-    jobs_in_map: usize,
-    sweeps_in_file: usize,
-    failed_sweeps: Vec<(usize, String)>,
+    pub case: String,
+    pub output: String,
+    pub figures: Vec<String>,
+    pub axes: Vec<String>,
+    pub jobs_in_map: usize,
+    pub sweeps_in_file: usize,
+    pub failed_sweeps: Vec<(usize, String)>,
     /// Start imperfection of the first speed (rad, physics.md §4.1), from the resolved
     /// config the file records; `None` for a file that records none.
-    start_imperfection_rad: Option<f64>,
+    pub start_imperfection_rad: Option<f64>,
     /// Jobs the file should hold but does not (interrupted sweep, partial merge).
-    missing_jobs: Vec<MissingJob>,
-    grid: Vec<GridSummary>,
+    pub missing_jobs: Vec<MissingJob>,
+    pub grid: Vec<GridSummary>,
 }
 
+/// A job the map should hold but the file does not.
 #[derive(Debug, Serialize)]
-struct MissingJob {
-    job_id: usize,
-    grid_idx: usize,
+// Each field is the `--json` key of its name, with its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct MissingJob {
+    pub job_id: usize,
+    pub grid_idx: usize,
 }
 
 fn finite(value: f64) -> Option<f64> {
@@ -620,440 +501,6 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
     }
 }
 
-/// The integrators that ran the record windows, with their speed counts, and for
-/// `method = "automatic"` the reasons it gave (each distinct decision once; the numbers
-/// of every speed are in `--json` and the map file).
-fn print_methods(summary: &Summary) {
-    let speeds = summary.grid.iter().flat_map(|row| row.speeds.iter());
-    let mut counts: Vec<(&str, usize)> = Vec::new();
-    let mut decisions: Vec<(&str, &str)> = Vec::new();
-    for speed in speeds {
-        match counts.iter_mut().find(|(name, _)| *name == speed.solver) {
-            Some((_, count)) => *count += 1,
-            None => counts.push((&speed.solver, 1)),
-        }
-        // The reason's first clause (method and which side of the threshold).
-        let decision = speed.method_reason.split(':').next().unwrap_or("");
-        if !speed.method_reason.is_empty() && !decisions.iter().any(|(d, _)| *d == decision) {
-            decisions.push((decision, &speed.method_reason));
-        }
-    }
-    if counts.is_empty() {
-        return;
-    }
-    let list: Vec<String> = counts
-        .iter()
-        .map(|(name, count)| {
-            format!(
-                "{} at {count} speeds",
-                if name.is_empty() { "?" } else { name }
-            )
-        })
-        .collect();
-    println!("  integrator of the record windows: {}", list.join(", "));
-    for (_, reason) in decisions {
-        println!("  automatic method, e.g. {reason}");
-    }
-}
-
-fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
-    if json {
-        println!("{}", serde_json::to_string_pretty(summary)?);
-        return Ok(());
-    }
-    println!(
-        "rubsim sweep: {} ({} of {} sweeps in the file)",
-        summary.case, summary.sweeps_in_file, summary.jobs_in_map
-    );
-    if !summary.axes.is_empty() {
-        println!("grid axes: {}", summary.axes.join(", "));
-    }
-    let show = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_else(|| "—".into());
-    println!();
-    println!(
-        "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8} {:>10} {:>10} {:>9}",
-        "grid",
-        "axis values",
-        "jump-up",
-        "jump-down",
-        "hysteresis",
-        "lower exit",
-        "rigid window",
-        "compliant window",
-        "δ/C max",
-        "whip |ω|",
-        "W₁ theory",
-        "unstable"
-    );
-    let first_window = |windows: &[(String, [f64; 2])]| {
-        windows
-            .first()
-            .map(|(_, w)| format!("{:.6}–{:.6}", w[0], w[1]))
-            .unwrap_or_else(|| "none".into())
-    };
-    for row in &summary.grid {
-        let values: Vec<String> = row.axis_values.iter().map(|v| format!("{v}")).collect();
-        let compliant = if row.analytic_contact_stiffness_n_per_m.is_some() {
-            first_window(&row.analytic_compliant_whirl_windows_rad_per_s)
-        } else {
-            "n/a (not linear)".into()
-        };
-        let penetration = row
-            .speeds
-            .iter()
-            .flat_map(|s| s.penetration_to_clearance.iter().copied())
-            .filter(|x| x.is_finite())
-            .fold(f64::NAN, f64::max);
-        let flagged = row
-            .speeds
-            .iter()
-            .filter(|s| s.on_unstable_branch == Some(true))
-            .count();
-        println!(
-            "  {:>4} {:<24} {:>11} {:>11} {:>11} {:>11} {:>22} {:>22} {:>8.4} {:>10} {:>10} {:>9}",
-            row.grid_idx,
-            values.join(", "),
-            show(row.jump_up_rad_per_s),
-            show(row.jump_down_rad_per_s),
-            show(row.hysteresis_rad_per_s),
-            show(row.lower_exit_rad_per_s),
-            first_window(&row.analytic_whirl_windows_rad_per_s),
-            compliant,
-            penetration,
-            show(row.simulated_whip_precession_rad_per_s),
-            show(row.analytic_whip_precession_rad_per_s),
-            if flagged > 0 {
-                format!("{flagged}*")
-            } else {
-                "0".into()
-            }
-        );
-    }
-    println!(
-        "  (spins in rad/s; jump-up: rising, leaves whirl; jump-down: falling, re-enters whirl;"
-    );
-    println!("   rigid window: analytic whirl with |d| = C; compliant window: the same with the");
-    println!(
-        "   simulation's linear contact stiffness, |d| = C + N/k_c, the one to compare jumps with;"
-    );
-    println!("   δ/C max: largest mean penetration over the speeds, per contact in --json;");
-    println!(
-        "   unstable: settled speeds on a steady branch the linearisation calls unstable, * listed below)"
-    );
-    let scales: Vec<String> = summary
-        .grid
-        .iter()
-        .map(|row| show_slip_scale(row.slip_scale_m_per_s))
-        .collect();
-    let mut distinct = scales.clone();
-    distinct.dedup();
-    if distinct.len() == 1 {
-        println!("  friction: {} (physics.md §3)", distinct[0]);
-    } else {
-        for (row, shown) in summary.grid.iter().zip(&scales) {
-            println!("  grid {} friction: {shown}", row.grid_idx);
-        }
-    }
-    print_methods(summary);
-    // Each jump against the compliant upper edge nearest to it: with two bands (the
-    // flexible case, the centred rotor's upper band) the first window's edge is not the
-    // one a jump in the second band leaves.
-    let nearest_upper_edge = |windows: &[(String, [f64; 2])], jump: f64| {
-        windows
-            .iter()
-            .map(|(_, window)| window[1])
-            .min_by(|a, b| (a - jump).abs().total_cmp(&(b - jump).abs()))
-    };
-    for row in &summary.grid {
-        let windows = &row.analytic_compliant_whirl_windows_rad_per_s;
-        let Some(jump) = row.jump_up_rad_per_s else {
-            continue;
-        };
-        let Some(edge) = nearest_upper_edge(windows, jump) else {
-            continue;
-        };
-        let down = row.jump_down_rad_per_s.and_then(|down| {
-            nearest_upper_edge(windows, down).map(|down_edge| {
-                let which = if down_edge == edge {
-                    "it".to_string()
-                } else {
-                    format!("the compliant upper edge {down_edge:.6}")
-                };
-                format!(
-                    "; jump-down {:.6} is {:+.2} % from {which}",
-                    down,
-                    100.0 * (down / down_edge - 1.0)
-                )
-            })
-        });
-        println!(
-            "  grid {}: jump-up {:.6} is {:+.2} % from the compliant upper edge {:.6}{}",
-            row.grid_idx,
-            jump,
-            100.0 * (jump / edge - 1.0),
-            edge,
-            down.unwrap_or_default()
-        );
-    }
-    for row in &summary.grid {
-        let modulated: Vec<String> = row
-            .speeds
-            .iter()
-            .filter(|s| s.regime == rub_dynamics::Regime::ModulatedWhip.name())
-            .map(|s| {
-                let range = s
-                    .precession_range_rad_per_s
-                    .first()
-                    .copied()
-                    .unwrap_or([f64::NAN; 2]);
-                let rolling = s.rolling_fraction.iter().copied().fold(f64::NAN, f64::max);
-                format!(
-                    "{} {:.6} (ω {:.4} to {:.4}, rolling {:.0} %)",
-                    s.direction,
-                    s.spin_rad_per_s,
-                    range[0],
-                    range[1],
-                    100.0 * rolling
-                )
-            })
-            .collect();
-        if !modulated.is_empty() {
-            println!(
-                "  grid {}: modulated (stick–slip) whip at {} speeds: {}",
-                row.grid_idx,
-                modulated.len(),
-                modulated.join("; ")
-            );
-        }
-    }
-    for row in &summary.grid {
-        print_steady_prediction(row);
-    }
-    print_unstable_states(summary);
-    for (job, message) in &summary.failed_sweeps {
-        println!("failed sweep {job}: {message}");
-    }
-    if !summary.missing_jobs.is_empty() {
-        let ids: Vec<String> = summary
-            .missing_jobs
-            .iter()
-            .map(|m| format!("{} (grid {})", m.job_id, m.grid_idx))
-            .collect();
-        println!(
-            "MISSING {} of {} jobs (not in the file; a '—' that needs them means missing, not \
-             'no jump'): {}",
-            summary.missing_jobs.len(),
-            summary.jobs_in_map,
-            ids.join(", ")
-        );
-    }
-    println!();
-    println!("wrote {}", summary.output);
-    for figure in &summary.figures {
-        println!("wrote {figure}");
-    }
-    Ok(())
-}
-
-/// The footnote of the table's `unstable` column: every settled speed on a steady branch
-/// the linearisation calls unstable, with the `--json` names of its numbers.
-fn print_unstable_states(summary: &Summary) {
-    let mut any = false;
-    for row in &summary.grid {
-        for speed in row
-            .speeds
-            .iter()
-            .filter(|s| s.on_unstable_branch == Some(true))
-        {
-            let number = |v: Option<f64>, format: fn(f64) -> String| {
-                v.map(format).unwrap_or_else(|| "—".into())
-            };
-            let leave = match (speed.time_to_leave_s, speed.branch_distance) {
-                (Some(t), _) => format!("{t:.3}"),
-                (None, Some(0.0)) => "∞ (exactly symmetric)".into(),
-                _ => "—".into(),
-            };
-            println!(
-                "  * grid {} {} {:.6}: on unstable steady {} (branch {}), growth_rate_per_s {}, branch_distance {}, time_to_leave_s {}",
-                row.grid_idx,
-                speed.direction,
-                speed.spin_rad_per_s,
-                speed.branch_regime,
-                number(speed.on_branch.map(|b| b as f64), |b| format!("{b}")),
-                number(speed.growth_rate_per_s, |g| format!("{g:+.4}")),
-                number(speed.branch_distance, |d| format!("{d:.3e}")),
-                leave
-            );
-            any = true;
-        }
-    }
-    if any {
-        println!(
-            "    (time_to_leave_s = ln({} / branch_distance) / growth_rate_per_s: when the state would leave the branch; docs/sweep.md)",
-            rub_sweep::DEPARTURE_DISTANCE
-        );
-    }
-}
-
-/// The steady branches' predicted jumps of one grid point beside the simulated ones, each
-/// with its distance from the simulated jump in speed steps (the sweep's spacing near it).
-fn print_steady_prediction(row: &GridSummary) {
-    if row.steady_prediction != "predicted" {
-        println!(
-            "  grid {}: steady branches: no prediction ({})",
-            row.grid_idx, row.steady_prediction
-        );
-        return;
-    }
-    let step = |spin: f64, direction: &str| {
-        let mut spins: Vec<f64> = row
-            .speeds
-            .iter()
-            .filter(|s| s.direction == direction)
-            .map(|s| s.spin_rad_per_s)
-            .collect();
-        spins.sort_by(f64::total_cmp);
-        spins
-            .windows(2)
-            .min_by(|a, b| {
-                let centre = |w: &[f64]| (0.5 * (w[0] + w[1]) - spin).abs();
-                centre(a).total_cmp(&centre(b))
-            })
-            .map(|w| w[1] - w[0])
-    };
-    for (name, jumps, simulated, direction) in [
-        (
-            "jump-up",
-            &row.predicted_jump_up,
-            row.jump_up_rad_per_s,
-            "up",
-        ),
-        (
-            "jump-down",
-            &row.predicted_jump_down,
-            row.jump_down_rad_per_s,
-            "down",
-        ),
-    ] {
-        if jumps.is_empty() {
-            println!(
-                "  grid {}: steady branches predict no {name} (no stable steady {} in range)",
-                row.grid_idx,
-                if name == "jump-up" { "whirl" } else { "whip" }
-            );
-            continue;
-        }
-        let listed: Vec<String> = jumps
-            .iter()
-            .map(|j| {
-                let mut text = format!("{:.6} ({}", j.spin_rad_per_s, j.kind);
-                if j.kind == "continuous" {
-                    text += &format!(", stable until {:.6}", j.stable_until_rad_per_s);
-                }
-                text + ")"
-            })
-            .collect();
-        let comparison = simulated
-            .and_then(|sim| {
-                let nearest = jumps.iter().min_by(|a, b| {
-                    (a.spin_rad_per_s - sim)
-                        .abs()
-                        .total_cmp(&(b.spin_rad_per_s - sim).abs())
-                })?;
-                let h = step(sim, direction)?;
-                Some(format!(
-                    "; simulated {sim:.6}, nearest prediction {:+.2} steps from it",
-                    (nearest.spin_rad_per_s - sim) / h
-                ))
-            })
-            .unwrap_or_default();
-        println!(
-            "  grid {}: steady branches predict {name} {}{comparison}",
-            row.grid_idx,
-            listed.join(", ")
-        );
-    }
-    for c in &row.predicted_coexistence_rad_per_s {
-        println!(
-            "  grid {}: stable steady solutions coexist (hysteresis possible) {:.6}–{:.6}",
-            row.grid_idx, c[0], c[1]
-        );
-    }
-    print_convergence(row);
-    if !row.steady_start_fallback_rad_per_s.is_empty() {
-        let listed: Vec<String> = row
-            .steady_start_fallback_rad_per_s
-            .iter()
-            .map(|(d, s)| format!("{d} {s:.6}"))
-            .collect();
-        println!(
-            "  grid {}: start = \"steady\": no stable steady solution, rolling start at {}",
-            row.grid_idx,
-            listed.join(", ")
-        );
-    }
-}
-
-/// The steady prediction's verdicts per friction level, every changing one flagged.
-fn print_convergence(row: &GridSummary) {
-    let c = &row.predicted_convergence;
-    if !c.message.is_empty() {
-        println!(
-            "  grid {}: steady verdicts per friction level: none ({})",
-            row.grid_idx, c.message
-        );
-        return;
-    }
-    let levels: Vec<&str> = c.levels.iter().map(|l| l.level.as_str()).collect();
-    if levels == ["exact"] {
-        println!(
-            "  grid {}: steady verdicts: exact friction limit by construction (friction_law = \"coulomb\", no v_eps)",
-            row.grid_idx
-        );
-        return;
-    }
-    let changed = c
-        .levels
-        .iter()
-        .flat_map(|l| &l.verdicts)
-        .filter(|v| v.changed)
-        .count();
-    println!(
-        "  grid {}: steady verdicts at {} (match within {:.6} rad/s): {}",
-        row.grid_idx,
-        levels.join(", "),
-        c.spin_tolerance_rad_per_s.unwrap_or(f64::NAN),
-        if changed == 0 {
-            "the same at every level".to_string()
-        } else {
-            format!("{changed} verdict(s) change between levels")
-        }
-    );
-    for level in &c.levels {
-        let listed: Vec<String> = level
-            .verdicts
-            .iter()
-            .map(|v| {
-                if v.changed {
-                    format!("{} CHANGES: none at {}", v.text, v.missing_at.join(", "))
-                } else {
-                    v.text.clone()
-                }
-            })
-            .collect();
-        println!(
-            "  grid {}:   {}: {}",
-            row.grid_idx,
-            level.level,
-            if listed.is_empty() {
-                "no stable steady solution in range".to_string()
-            } else {
-                listed.join("; ")
-            }
-        );
-    }
-}
-
 /// Draws every figure of a map beside the file.
 fn draw_figures(
     output: &Path,
@@ -1140,100 +587,6 @@ fn draw_figures(
         figures.push(regimes.display().to_string());
     }
     Ok(figures)
-}
-
-/// Runs `rubsim sweep`.
-pub fn run(args: SweepArgs) -> anyhow::Result<()> {
-    let started = Instant::now();
-    let case = load_case(args.common.config.as_ref())?;
-    if case.transient.is_some() {
-        return run_transient(args, &case, started);
-    }
-    if args.stepped.is_some() {
-        return Err(InputError(format!(
-            "--stepped: only a transient sweep ([sweep] mode = \"transient\") shows a stepped sweep's jumps beside its own; {} is a {} sweep",
-            case.name,
-            match case.sweep.as_ref().map(|s| &s.settings.mode) {
-                Some(rub_sweep::SweepMode::Ramp { .. }) => "ramped",
-                _ => "stepped",
-            }
-        ))
-        .into());
-    }
-    // Grid-point errors cite the user's file and the grid axis.
-    let origin = args
-        .common
-        .config
-        .as_ref()
-        .map(|path| path.display().to_string())
-        .unwrap_or_else(|| "embedded default case".to_string());
-    let output = args.common.output_path(&case.name, "sweep", true)?;
-    let config_arg = args
-        .common
-        .config
-        .as_ref()
-        .map(|p| format!(" {}", p.display()))
-        .unwrap_or_default();
-    let shard_arg = args
-        .shard
-        .as_ref()
-        .map(|s| format!(" --shard {s}"))
-        .unwrap_or_default();
-    crate::signals::set_resume_hint(format!(
-        "every finished sweep is in {out}; continue with: rubsim sweep{config_arg} -o {out} \
-         --resume{shard_arg}",
-        out = output.display()
-    ));
-    let options = SweepOptions {
-        run: crate::RunOptions::from_common(&args.common),
-        resume: args.resume,
-        retry_failed: args.retry_failed,
-        threads: args.threads,
-        shard: args.shard.clone(),
-        origin,
-    };
-    let mut bars = Bars {
-        quiet: args.quiet,
-        bars: MultiProgress::with_draw_target(ProgressDrawTarget::hidden()),
-        overall: ProgressBar::hidden(),
-        running: Default::default(),
-        speeds_per_job: 0,
-        labels: Default::default(),
-    };
-    crate::signals::set_graceful(true);
-    let ended = execute(&case, &output, &options, &mut bars, &crate::signals::STOP);
-    crate::signals::set_graceful(false);
-    bars.overall.finish_and_clear();
-    let summary = match ended? {
-        SweepEnd::Finished(summary) => summary,
-        SweepEnd::Stopped { persisted, jobs } => {
-            let (signal, name) = crate::signals::received().unwrap_or((2, "SIGINT"));
-            return Err(crate::signals::Interrupted {
-                code: (128 + signal) as u8,
-                message: format!(
-                    "{name} received: stopped after the running sweeps finished; {persisted} of \
-                     {jobs} sweeps are in {}; continue with: rubsim sweep{config_arg} -o {} \
-                     --resume{shard_arg}",
-                    output.display(),
-                    output.display()
-                ),
-            }
-            .into());
-        }
-    };
-    print_summary(&summary, args.common.json)?;
-    if !args.common.json {
-        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
-    }
-    if !summary.failed_sweeps.is_empty() {
-        anyhow::bail!(
-            "{} of {} sweeps failed; each is recorded with its error in {}",
-            summary.failed_sweeps.len(),
-            summary.sweeps_in_file,
-            output.display()
-        );
-    }
-    Ok(())
 }
 
 /// How [`execute`] runs a map, beyond the case and the output path.
@@ -1551,23 +904,6 @@ pub fn execute(
     Ok(SweepEnd::Finished(summarise(&content, output, figures)))
 }
 
-/// Runs `rubsim merge`.
-pub fn merge(args: MergeArgs) -> anyhow::Result<()> {
-    let options = MergeOptions {
-        run: crate::RunOptions {
-            force: args.force,
-            figures: !args.no_figure,
-            command_line: command_line(),
-        },
-        allow_partial: args.allow_partial,
-    };
-    let (summary, warnings) = merge_execute(&args.inputs, &args.output, &options)?;
-    for warning in &warnings {
-        eprintln!("rubsim: merge: warning: {warning}");
-    }
-    print_summary(&summary, args.json)
-}
-
 /// How [`merge_execute`] merges, beyond the inputs and the output path.
 #[derive(Debug, Clone)]
 pub struct MergeOptions {
@@ -1708,70 +1044,4 @@ pub fn merge_execute(
         )?
     };
     Ok((summarise(&content, output, figures), warnings))
-}
-
-/// `rubsim sweep` on a transient sweep: the run-up and coast-down with progress bars.
-fn run_transient(args: SweepArgs, case: &rub_config::Case, started: Instant) -> anyhow::Result<()> {
-    for (flag, given) in [
-        ("--resume", args.resume),
-        ("--retry-failed", args.retry_failed),
-        ("--shard", args.shard.is_some()),
-    ] {
-        if given {
-            return Err(InputError(format!(
-                "{flag}: a transient sweep ([sweep] mode = \"transient\") is one run-up and one coast-down written whole at the end; it has no resumable map or shards"
-            ))
-            .into());
-        }
-    }
-    let output = args.common.output_path(&case.name, "sweep", false)?;
-    let config = case.transient.expect("checked by the caller");
-    let target = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressDrawTarget::hidden()
-    } else {
-        ProgressDrawTarget::stderr()
-    };
-    let bars = MultiProgress::with_draw_target(target);
-    let bar = |name: &str, transient: Option<rub_config::transient::Transient>| {
-        let duration = transient.map_or(0.0, |t| t.duration);
-        let bar = bars.add(ProgressBar::new((duration * 1000.0).round() as u64));
-        bar.set_style(
-            ProgressStyle::with_template(
-                "  {prefix:<12} {bar:24} {pos}/{len} ms simulated, {elapsed} elapsed, ETA {eta} {msg}",
-            )
-            .expect("valid template"),
-        );
-        bar.set_prefix(name.to_string());
-        bar
-    };
-    let up = bar("run-up", config.run_up);
-    let down = bar("coast-down", config.coast_down);
-    let progress = |direction: rub_sweep::Direction, time: f64, spin: f64| {
-        let bar = match direction {
-            rub_sweep::Direction::Up => &up,
-            rub_sweep::Direction::Down => &down,
-        };
-        bar.set_position((time * 1000.0) as u64);
-        bar.set_message(format!("Ω = {spin:.4} rad/s"));
-    };
-    let summary = crate::transient::execute(
-        case,
-        &output,
-        &crate::transient::TransientOptions {
-            run: crate::RunOptions::from_common(&args.common),
-            threads: args.threads,
-            stepped: args.stepped.clone(),
-            stepped_grid: args.stepped_grid,
-            allow_foreign_map: args.allow_foreign_map,
-        },
-        &progress,
-    );
-    up.finish_and_clear();
-    down.finish_and_clear();
-    let summary = summary?;
-    crate::transient::print_summary(&summary, args.common.json)?;
-    if !args.common.json {
-        println!("wall time {:.1} s", started.elapsed().as_secs_f64());
-    }
-    Ok(())
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 
-use crate::InputError;
+use rubsim::InputError;
 
 /// Arguments of `rubsim import-ross`.
 #[derive(Debug, Args)]
@@ -64,7 +64,7 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
 
 /// Runs `rubsim import-ross`.
 pub fn run(args: ImportRossArgs) -> anyhow::Result<()> {
-    crate::check_output_file(&args.output)?;
+    rubsim::check_output_file(&args.output)?;
     if args.output.exists() && !args.force {
         return Err(InputError(format!(
             "{} exists; pass --force to overwrite it",
