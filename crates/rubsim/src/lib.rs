@@ -9,6 +9,7 @@
 
 pub mod branches;
 pub mod branches_periodic;
+pub mod import_ross;
 pub mod map_model;
 pub mod modes;
 pub mod regions;

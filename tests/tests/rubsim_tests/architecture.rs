@@ -7,8 +7,11 @@
 //!   further down that line (`rub-analytic` and `rub-dynamics` never on each other);
 //! * the pure crates (all but `rub-config`, `rub-io` and `rubsim`) depend on no IO, serde
 //!   or terminal crate, and only `rub-io` links libhdf5;
-//! * only the `rubsim` crate prints (the Python package neither), every source file opens
-//!   with a module doc;
+//! * only the `rubsim` binary prints (its `src/main.rs` and `src/cli/`; no library, the
+//!   `rubsim` library and the Python package included), every source file opens with a
+//!   module doc;
+//! * the binary's CLI modules define no `execute` pipeline, and the `rubsim` library holds
+//!   no CLI (no clap arguments, progress bars or `cli` module);
 //! * every declared dependency is used (named in the sources its kind compiles).
 //! * rub-config's modules import each other in no circle (`use crate::…`, `crate::…` and
 //!   `super::…` paths; the crate root, which declares them all, is not a node), and its
@@ -333,8 +336,39 @@ fn only_rub_io_links_libhdf5() {
     }
 }
 
+/// The print macros; a file that names one prints.
+const PRINTS: [&str; 5] = ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("];
+
+/// Whether `file` (under `crates/rubsim/src`) belongs to the `rubsim` binary: its root
+/// `main.rs` and the command line `cli.rs` with its modules under `cli/`. Every other
+/// file there is the library.
+fn is_binary_file(src: &Path, file: &Path) -> bool {
+    let relative = file.strip_prefix(src).unwrap_or(file);
+    relative == Path::new("main.rs")
+        || relative == Path::new("cli.rs")
+        || relative.starts_with("cli")
+}
+
+/// `(path, text)` of the `rubsim` crate's library files and of its binary's files.
+fn rubsim_split() -> (Vec<(String, String)>, Vec<(String, String)>) {
+    let src = root().join("crates/rubsim/src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let (binary, library): (Vec<PathBuf>, Vec<PathBuf>) =
+        files.into_iter().partition(|f| is_binary_file(&src, f));
+    let texts = |paths: Vec<PathBuf>| -> Vec<(String, String)> {
+        paths
+            .into_iter()
+            .map(|p| (p.display().to_string(), read(&p)))
+            .collect()
+    };
+    (texts(library), texts(binary))
+}
+
 #[test]
 fn only_the_binary_prints() {
+    // Every crate's library prints nothing; `rubsim`'s library neither.
+    let mut checked = 0;
     for member in workspace()
         .values()
         .filter(|m| is_crate(m) && m.name != "rubsim")
@@ -344,7 +378,8 @@ fn only_the_binary_prints() {
         assert!(!files.is_empty(), "{} has no sources", member.name);
         for file in files {
             let text = read(&file);
-            for macro_name in ["println!", "eprintln!", "print!(", "eprint!(", "dbg!("] {
+            checked += 1;
+            for macro_name in PRINTS {
                 assert!(
                     !text.contains(macro_name),
                     "{} uses {macro_name}",
@@ -352,6 +387,96 @@ fn only_the_binary_prints() {
                 );
             }
         }
+    }
+    let (library, binary) = rubsim_split();
+    assert!(library.len() >= 8 && binary.len() >= 8, "rubsim's files");
+    for (path, text) in &library {
+        checked += 1;
+        for macro_name in PRINTS {
+            assert!(
+                !text.contains(macro_name),
+                "{path} uses {macro_name}; only the rubsim binary (src/main.rs, src/cli/) prints"
+            );
+        }
+    }
+    assert!(checked > 50, "only {checked} library files checked");
+}
+
+/// What breaks "CLI modules do not export pipelines, the library holds no CLI", for the
+/// library's and the binary's `(path, text)`: a binary file that defines an `execute…`
+/// function, a library file with clap arguments, a progress bar or a print, or the
+/// library declaring the `cli` module.
+fn pipeline_split_violations(
+    library: &[(String, String)],
+    binary: &[(String, String)],
+) -> Vec<String> {
+    let mut found = Vec::new();
+    for (path, text) in binary {
+        let code = code_only(text);
+        if code.contains("fn execute") {
+            found.push(format!(
+                "{path} defines an `execute` pipeline; it belongs in the library"
+            ));
+        }
+    }
+    for (path, text) in library {
+        let code = code_only(text);
+        let cli = [
+            "clap::",
+            "use clap",
+            "#[arg(",
+            "#[command(",
+            "indicatif",
+            "mod cli",
+        ];
+        for needle in cli.iter().chain(&PRINTS) {
+            if code.contains(needle) {
+                found.push(format!(
+                    "{path} has `{needle}`; it belongs in the binary (src/cli/)"
+                ));
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn cli_modules_export_no_pipelines() {
+    let (library, binary) = rubsim_split();
+    let found = pipeline_split_violations(&library, &binary);
+    assert!(found.is_empty(), "{}", found.join("\n"));
+    // The binary declares its command line itself: `mod cli` in main.rs.
+    let main = binary
+        .iter()
+        .find(|(path, _)| path.ends_with("main.rs"))
+        .expect("crates/rubsim/src/main.rs");
+    assert!(code_only(&main.1).contains("mod cli;"));
+}
+
+#[test]
+fn the_split_check_sees_pipelines_in_the_cli_and_clap_in_the_library() {
+    let file = |path: &str, text: &str| vec![(path.to_string(), text.to_string())];
+    let clean_library = file("modes.rs", "pub fn execute() {} // clap::Args, println!");
+    let clean_binary = file("cli/modes.rs", "use clap::Args; fn run() { println!(); }");
+    assert!(pipeline_split_violations(&clean_library, &clean_binary).is_empty());
+    let pipeline_in_cli = file("cli/modes.rs", "pub fn execute_observed() {}");
+    assert_eq!(
+        pipeline_split_violations(&clean_library, &pipeline_in_cli).len(),
+        1
+    );
+    for planted in [
+        "#[derive(Debug, clap::Args)] struct A;",
+        "use clap::Args;",
+        "struct A { #[arg(long)] quiet: bool }",
+        "fn f() { eprintln!(\"x\"); }",
+        "use indicatif::ProgressBar;",
+        "pub mod cli;",
+    ] {
+        let library = file("sweep.rs", planted);
+        assert!(
+            !pipeline_split_violations(&library, &clean_binary).is_empty(),
+            "not seen: {planted}"
+        );
     }
 }
 

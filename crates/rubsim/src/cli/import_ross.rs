@@ -1,12 +1,11 @@
-//! `rubsim import-ross`: reads a rotor saved by ROSS (`Rotor.save`, TOML) and writes a
-//! rubsim config whose rotor is complete and whose stator and contacts are a marked
-//! template for the user (`rub_config::ross` holds the mapping and its refusals).
+//! `rubsim import-ross`: its arguments, the speed flag's check, the call of
+//! [`rubsim::import_ross::execute`] and what it prints (the imported rotor, warnings and
+//! notes on stderr, the next step).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
 use clap::Args;
-
+use rubsim::import_ross::{execute, ImportRossOptions};
 use rubsim::InputError;
 
 /// Arguments of `rubsim import-ross`.
@@ -32,36 +31,6 @@ pub struct ImportRossArgs {
     pub force: bool,
 }
 
-/// A name usable as rubsim's case name (the rule of `name` in docs/config.md): ASCII
-/// letters, digits, `-` and `_`, at most 64 characters.
-fn case_name(stem: &str) -> String {
-    let name: String = stem
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '-'
-            }
-        })
-        .take(64)
-        .collect();
-    if name.is_empty() || name.starts_with('-') && name.chars().all(|c| c == '-') {
-        "ross-rotor".to_string()
-    } else {
-        name
-    }
-}
-
-/// Writes `text` to `path` through rub-io's temporary-file-and-rename path (fsynced,
-/// renamed into place, folder fsynced), so a reader never sees a partial config.
-fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
-    let staged = rub_io::StagedFile::new(path)?;
-    std::fs::write(staged.path(), text).with_context(|| format!("writing {}", path.display()))?;
-    staged.commit()?;
-    Ok(())
-}
-
 /// Runs `rubsim import-ross`.
 pub fn run(args: ImportRossArgs) -> anyhow::Result<()> {
     rubsim::check_output_file(&args.output)?;
@@ -82,64 +51,37 @@ pub fn run(args: ImportRossArgs) -> anyhow::Result<()> {
             return Err(InputError(format!("{flag} = {speed}: must be finite and >= 0")).into());
         }
     }
-    let text = std::fs::read_to_string(&args.rotor)
-        .map_err(|e| InputError(format!("{}: cannot read: {e}", args.rotor.display())))?;
-    let stem = args
-        .rotor
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let options = rub_config::ross::RossImportOptions {
-        name: args.name.clone().unwrap_or_else(|| case_name(&stem)),
+    let options = ImportRossOptions {
+        name: args.name.clone(),
         speed: speed.map(|(speed, _)| speed),
-        source_name: args
-            .rotor
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default(),
     };
-    let import = rub_config::ross::import_ross(&text, &options)
-        .map_err(|e| InputError(format!("{}: {e}", args.rotor.display())))?;
-    // The rotor must validate on its own: check it with the template filled in.
-    let filled = rub_config::ross::uncomment_template(&import.config_text);
-    rub_config::parse_case(&filled).map_err(|e| {
-        anyhow::anyhow!(
-            "the imported rotor does not validate ({e}); please report this with the ROSS file"
-        )
-    })?;
-    write_atomically(&args.output, &import.config_text)?;
-    let shaft = import
-        .rotor
-        .shaft
-        .as_ref()
-        .expect("an imported rotor has a shaft");
-    let elements: i64 = shaft.segments.iter().map(|s| s.elements.unwrap_or(1)).sum();
+    let summary = execute(&args.rotor, &args.output, &options)?;
     println!(
-        "imported {} (ROSS {}): {elements} {} shaft elements in {} segment(s), {} disk(s), {} support(s); \
+        "imported {} (ROSS {}): {} {} shaft elements in {} segment(s), {} disk(s), {} support(s); \
          rotor length {} m",
-        args.rotor.display(),
-        import.ross_version,
-        shaft.theory.as_deref().unwrap_or("timoshenko"),
-        shaft.segments.len(),
-        import.rotor.disks.len(),
-        import.rotor.supports.len(),
-        rub_config::ross::format_metres(import.node_stations.last().copied().unwrap_or(0.0)),
+        summary.rotor,
+        summary.ross_version,
+        summary.shaft_elements,
+        summary.shaft_theory,
+        summary.shaft_segments,
+        summary.disks,
+        summary.supports,
+        summary.rotor_length_m,
     );
-    if !rub_config::ross::TESTED_ROSS_VERSIONS.contains(&import.ross_version.as_str()) {
+    if !summary.tested_version {
         eprintln!(
             "rubsim: warning: the file was written by ROSS {}; the importer is tested on ROSS {}",
-            import.ross_version,
-            rub_config::ross::TESTED_ROSS_VERSIONS.join(", ")
+            summary.ross_version,
+            summary.tested_versions.join(", ")
         );
     }
-    for note in &import.notes {
+    for note in &summary.notes {
         eprintln!("rubsim: note: {note}");
     }
     println!(
         "wrote {}: fill in the stator and contacts in its \"TO FILL IN\" block, then run \
          `rubsim modes {}`",
-        args.output.display(),
-        args.output.display()
+        summary.output, summary.output
     );
     Ok(())
 }
