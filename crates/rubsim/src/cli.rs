@@ -7,6 +7,7 @@ pub mod branches;
 pub mod import_ross;
 pub mod modes;
 pub mod regions;
+pub mod signals;
 pub mod simulate;
 pub mod sweep;
 mod sweep_steady;

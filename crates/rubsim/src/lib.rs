@@ -4,8 +4,9 @@
 //! writes the HDF5 file (and figures) and returns the summary; the library prints
 //! nothing. The binary's `src/cli/` modules parse the command line, call these
 //! functions, print the summaries (tables or `--json`) and choose the exit code;
-//! [`signals`] serves both: the binary installs the handlers and hands
-//! [`signals::STOP`] to a sweep, and a pipeline sets the resume hint a signal prints.
+//! [`signals`] is the state both share: the binary's handler records each signal
+//! there and hands [`signals::STOP`] to a sweep, and a pipeline sets the resume hint the
+//! handler prints.
 
 pub mod branches;
 pub mod branches_periodic;

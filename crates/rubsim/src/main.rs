@@ -2,13 +2,13 @@
 //! subcommand), calls the library's pipelines (`rubsim::<command>::execute`), prints
 //! their summaries and chooses the exit code. It is the only part of the workspace that
 //! prints. Exit codes: 0 success, 1 failure while running, 2 bad input (config or
-//! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`]).
+//! arguments), 130 / 143 stopped by SIGINT / SIGTERM (see [`signals`], [`rubsim::signals`]).
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use cli::{branches, import_ross, modes, regions, simulate, sweep};
-use rubsim::{signals, InputError};
+use cli::{branches, import_ross, modes, regions, signals, simulate, sweep};
+use rubsim::InputError;
 
 mod cli;
 
@@ -78,7 +78,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            if let Some(interrupted) = error.downcast_ref::<signals::Interrupted>() {
+            if let Some(interrupted) = error.downcast_ref::<rubsim::signals::Interrupted>() {
                 eprintln!("rubsim: {interrupted}");
                 return ExitCode::from(interrupted.code);
             }

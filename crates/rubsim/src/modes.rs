@@ -156,9 +156,6 @@ pub fn execute(
             })
         })
         .collect();
-    for warning in &warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
     let reduction = match settings.reduction_cutoff {
         Some(cutoff) => {
             // The check also runs up to the contact-loaded frequency of a linear law's

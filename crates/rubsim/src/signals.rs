@@ -1,16 +1,16 @@
-//! SIGINT and SIGTERM. A handler thread (signal-hook's safe iterator) turns them into
-//! a clean stop. During `rubsim sweep` the first signal stops new sweeps while the
-//! running ones finish and are persisted; a second signal, or any signal during another
-//! command, abandons the work in progress. Either way the process waits until no output
-//! is half written ([`rub_io::quiesce_writes`]: no temporary file exists), says what is
-//! kept and how to resume, and exits 128 + signal number (130 for SIGINT, 143 for
-//! SIGTERM).
+//! SIGINT and SIGTERM: the state the binary's handler thread (`src/cli/signals.rs`,
+//! signal-hook's safe iterator) shares with the pipelines. During `rubsim sweep` the
+//! first signal stops new sweeps while the running ones finish and are persisted
+//! ([`STOP`], handed to [`crate::sweep::execute`]); a second signal, or any signal during
+//! another command, abandons the work in progress. Either way the process waits until no
+//! output is half written ([`rub_io::quiesce_writes`]: no temporary file exists), says
+//! what is kept and how to resume ([`set_resume_hint`]), and exits 128 + signal number
+//! (130 for SIGINT, 143 for SIGTERM).
 
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::Mutex;
 
 use signal_hook::consts::{SIGINT, SIGTERM};
-use signal_hook::iterator::Signals;
 
 /// Set by the first signal: start no new sweep.
 pub static STOP: AtomicBool = AtomicBool::new(false);
@@ -21,7 +21,8 @@ static GRACEFUL: AtomicBool = AtomicBool::new(false);
 /// What is kept and how to resume, told when a signal abandons the run.
 static RESUME_HINT: Mutex<String> = Mutex::new(String::new());
 
-fn name(signal: i32) -> &'static str {
+/// The signal's name for messages (`SIGINT`, `SIGTERM`).
+pub fn name(signal: i32) -> &'static str {
     match signal {
         SIGINT => "SIGINT",
         SIGTERM => "SIGTERM",
@@ -29,52 +30,21 @@ fn name(signal: i32) -> &'static str {
     }
 }
 
-/// Starts the handler thread.
-pub fn install() -> anyhow::Result<()> {
-    let mut signals = Signals::new([SIGINT, SIGTERM])
-        .map_err(|e| anyhow::anyhow!("installing the SIGINT/SIGTERM handler: {e}"))?;
-    std::thread::spawn(move || {
-        for signal in signals.forever() {
-            let first = !STOP.swap(true, Ordering::SeqCst);
-            SIGNAL.store(signal, Ordering::SeqCst);
-            if first && GRACEFUL.load(Ordering::SeqCst) {
-                eprintln!(
-                    "rubsim: {} received: finishing the sweeps now running, starting no new \
-                     one (send it again to abandon them)",
-                    name(signal)
-                );
-                continue;
-            }
-            stop(signal);
-        }
-    });
-    Ok(())
+/// Records the arrival of `signal`. True when it is the first signal during a sweep map
+/// ([`set_graceful`]): the running sweeps then finish and the process goes on; false
+/// when the process is to stop now.
+pub fn arrive(signal: i32) -> bool {
+    let first = !STOP.swap(true, Ordering::SeqCst);
+    SIGNAL.store(signal, Ordering::SeqCst);
+    first && GRACEFUL.load(Ordering::SeqCst)
 }
 
-/// Waits until no output is being written, says what is kept and exits 128 + `signal`.
-fn stop(signal: i32) -> ! {
-    let _no_write_in_progress = rub_io::quiesce_writes();
-    let hint = RESUME_HINT
+/// What is kept and how to resume, as last set by [`set_resume_hint`] (empty if never).
+pub fn resume_hint() -> String {
+    RESUME_HINT
         .lock()
         .map(|h| h.clone())
-        .unwrap_or_else(|p| p.into_inner().clone());
-    let hint = if hint.is_empty() {
-        "no partial output file is left (outputs already renamed into place are complete)"
-            .to_string()
-    } else {
-        hint
-    };
-    eprintln!("rubsim: {} received: stopped; {hint}", name(signal));
-    std::process::exit(128 + signal);
-}
-
-/// For a command that returned after a signal arrived (the signal came during its last
-/// write, and the handler thread has not exited yet): stops the same way, so the exit
-/// code is 128 + signal, never success. Returns if no signal arrived.
-pub fn stop_if_signalled() {
-    if let Some((signal, _)) = received() {
-        stop(signal);
-    }
+        .unwrap_or_else(|p| p.into_inner().clone())
 }
 
 /// Marks a sweep map as running (the first signal then lets running sweeps finish) or

@@ -254,7 +254,8 @@ pub struct Summary {
     /// The stepped sweep's jumps (`--stepped`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stepped: Option<SteppedSummary>,
-    /// Warnings about settings the runs changed.
+    /// Warnings: a stepped map of another model read with `allow_foreign_map`, then
+    /// the settings the runs changed.
     pub warnings: Vec<String>,
 }
 
@@ -512,12 +513,14 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
 /// The jumps of a stepped map's grid point, refused (exit 2) when the map is not one of
 /// the case's model (its model digest, [`crate::map_model`]) or its `v_ε` is not the
 /// case's own `slip_scale` (m/s): the two would not be sweeps of one model
-/// (physics.md §3). With `allow_foreign`, either is a warning on stderr instead.
+/// (physics.md §3). With `allow_foreign`, either is a warning added to `warnings`
+/// instead.
 fn stepped_jumps(
     path: &Path,
     grid: Option<usize>,
     case: &rub_config::Case,
     allow_foreign: bool,
+    warnings: &mut Vec<String>,
 ) -> anyhow::Result<(rub_io::transient::SteppedJumps, f64)> {
     let slip_scale = case.contact_law.slip_speed();
     let shown = path.display();
@@ -564,7 +567,7 @@ fn stepped_jumps(
         if !allow_foreign {
             return Err(InputError(message).into());
         }
-        eprintln!("rubsim: warning: --allow-foreign-map: {message}");
+        warnings.push(format!("--allow-foreign-map: {message}"));
     }
     if let Some(warning) = crate::map_model::check(
         "--stepped",
@@ -574,7 +577,7 @@ fn stepped_jumps(
         case,
         allow_foreign,
     )? {
-        eprintln!("rubsim: warning: {warning}");
+        warnings.push(warning);
     }
     Ok((
         rub_io::transient::SteppedJumps {
@@ -612,12 +615,15 @@ pub fn execute(
             .unwrap_or(1),
     };
     // Read the stepped map first: a bad path is refused before any integration.
+    // The warnings of reading a foreign stepped map (`allow_foreign_map`).
+    let mut stepped_warnings = Vec::new();
     let stepped = match &options.stepped {
         Some(path) => Some(stepped_jumps(
             path,
             options.stepped_grid,
             case,
             options.allow_foreign_map,
+            &mut stepped_warnings,
         )?),
         None => None,
     };
@@ -905,9 +911,12 @@ pub fn execute(
             hysteresis_rad_per_s: finite(s.row.hysteresis),
             slip_scale_m_per_s: finite(scale),
         }),
-        warnings: runs
-            .iter()
-            .flat_map(|r| r.warnings.iter().map(move |w| format!("{}: {w}", r.name)))
+        warnings: stepped_warnings
+            .into_iter()
+            .chain(
+                runs.iter()
+                    .flat_map(|r| r.warnings.iter().map(move |w| format!("{}: {w}", r.name))),
+            )
             .collect(),
         runs: runs
             .iter()

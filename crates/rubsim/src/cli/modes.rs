@@ -17,6 +17,9 @@ pub fn run(args: ModesArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
     let output = args.common.output_path(&case.name, "modes", false)?;
     let summary = execute(&case, &output, &super::run_options(&args.common))?;
+    for warning in &summary.warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {

@@ -6,12 +6,12 @@ use rubsim::transient::Summary;
 
 /// Prints the summary (a table, or `--json`).
 pub(super) fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
+    for warning in &summary.warnings {
+        eprintln!("rubsim: warning: {warning}");
+    }
     if json {
         println!("{}", serde_json::to_string_pretty(summary)?);
         return Ok(());
-    }
-    for warning in &summary.warnings {
-        eprintln!("rubsim: warning: {warning}");
     }
     println!(
         "rubsim sweep (transient): {}, regimes in {} s windows",
