@@ -349,14 +349,17 @@ fn is_binary_file(src: &Path, file: &Path) -> bool {
         || relative.starts_with("cli")
 }
 
+/// `(path, text)` of source files.
+type Texts = Vec<(String, String)>;
+
 /// `(path, text)` of the `rubsim` crate's library files and of its binary's files.
-fn rubsim_split() -> (Vec<(String, String)>, Vec<(String, String)>) {
+fn rubsim_split() -> (Texts, Texts) {
     let src = root().join("crates/rubsim/src");
     let mut files = Vec::new();
     sources(&src, &mut files);
     let (binary, library): (Vec<PathBuf>, Vec<PathBuf>) =
         files.into_iter().partition(|f| is_binary_file(&src, f));
-    let texts = |paths: Vec<PathBuf>| -> Vec<(String, String)> {
+    let texts = |paths: Vec<PathBuf>| -> Texts {
         paths
             .into_iter()
             .map(|p| (p.display().to_string(), read(&p)))
