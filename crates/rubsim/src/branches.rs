@@ -23,7 +23,7 @@ use crate::InputError;
 
 /// One branch traced in a config key: its range, folds, Hopf points and stable intervals.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ParameterBranchSummary {
     pub seed_branch: usize,
@@ -43,7 +43,7 @@ pub struct ParameterBranchSummary {
 /// What `rubsim branches --param` prints (`--json`): the steady branches continued in a
 /// config key at a fixed spin.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ParameterSummary {
     pub case: String,
@@ -189,7 +189,7 @@ pub fn execute_parameter(
 
 /// One branch traced in spin: its ranges, folds, Hopf points and why it stopped.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct BranchSummary {
     pub seed: String,
@@ -231,7 +231,7 @@ fn phase_range(branch: &rub_steady::Branch) -> Vec<[f64; 2]> {
 
 /// A stretch of one branch that is stable, with its regimes and how it ends.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct SegmentSummary {
     pub branch: usize,
@@ -243,7 +243,7 @@ pub struct SegmentSummary {
 
 /// A predicted jump: the branch it leaves, its spin and kind.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct JumpSummary {
     pub branch: usize,
@@ -256,7 +256,7 @@ pub struct JumpSummary {
 /// stability, predicted jumps, coexistence, rigid-contact points and the convergence in
 /// the friction regularisation.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,
@@ -281,7 +281,7 @@ pub struct Summary {
 
 /// The verdicts at one regularisation level `v_ε`.
 #[derive(Debug, Serialize, Default)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct LevelSummary {
     pub level: String,
@@ -291,7 +291,7 @@ pub struct LevelSummary {
 
 /// One verdict (a jump, a coexistence interval) at one level.
 #[derive(Debug, Serialize, Default)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct VerdictSummary {
     /// "stable", "jump-up", "jump-down" or "coexistence".
@@ -308,7 +308,7 @@ pub struct VerdictSummary {
 
 /// A verdict that differs from one level to the next.
 #[derive(Debug, Serialize, Default)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ChangeSummary {
     pub level: String,
@@ -321,7 +321,7 @@ const EXACT_BY_CONSTRUCTION: &str = "none: friction_law = \"coulomb\" is the exa
 
 /// The verdicts at the configured `v_ε`, `v_ε/10` and the exact Coulomb limit.
 #[derive(Debug, Serialize, Default)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ConvergenceSummary {
     /// "none: …" for set-valued Coulomb friction (one level, the exact limit); empty
@@ -413,7 +413,7 @@ fn convergence_columns(
 
 /// One rigid-contact steady solution with its constrained stability.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct RigidSummary {
     pub kinematics: String,

@@ -1,7 +1,8 @@
 //! The command line of the `rubsim` binary: one module per subcommand with its clap
 //! arguments, the `run` function that calls the library's pipeline (`rubsim::<command>`)
 //! and prints its summary as a table or as `--json`, and the arguments every computing
-//! subcommand shares. Nothing here computes or writes an output file.
+//! subcommand shares (with the default output path). Nothing here computes or writes a
+//! result.
 
 pub mod branches;
 pub mod import_ross;

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 /// One mode at a spin: its whirl direction, damped frequency and damping ratio.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ModeSummary {
     pub direction: &'static str,
@@ -18,7 +18,7 @@ pub struct ModeSummary {
 
 /// The lowest modes of one model (rotor, stator, pinned) at one spin.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ModelSummary {
     pub model: String,
@@ -28,7 +28,7 @@ pub struct ModelSummary {
 
 #[derive(Debug, Serialize)]
 /// What `rubsim modes` prints (`--json`): the lowest modes at the first and last spin.
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,

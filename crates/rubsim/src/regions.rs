@@ -16,7 +16,7 @@ use crate::InputError;
 
 /// One whirl (or mixed) band: its backward-precession range and spin window.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct BandSummary {
     pub case: String,
@@ -28,7 +28,7 @@ pub struct BandSummary {
 
 /// One whip solution: its precession, phases, normal forces and lowest spin.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct WhipSummary {
     pub backward_precession_rad_per_s: f64,
@@ -40,7 +40,7 @@ pub struct WhipSummary {
 
 /// What `rubsim regions` prints (`--json`): bands, whip and mixed solutions.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,

@@ -1,7 +1,7 @@
 //! `rubsim simulate`: one nonlinear time integration with contact (physics.md §3),
 //! its analysis over a steady window (§4), HDF5 output, three figures, and the summary
-//! the binary prints as a table or JSON (`src/cli/simulate.rs`). The model defaults that depend on the case are resolved here
-//! and reported.
+//! the binary prints as a table or JSON (`src/cli/simulate.rs`). The model defaults
+//! that depend on the case are resolved here and reported.
 
 use anyhow::Context;
 use num_complex::Complex64;
@@ -650,7 +650,7 @@ pub fn run_case_observed(
 
 /// Per contact: its regime and the means over the steady window.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct ContactSummary {
     pub name: String,
@@ -676,7 +676,7 @@ pub struct ContactSummary {
 
 /// What `rubsim simulate` prints (`--json`): solver work, regime, per-contact means.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,

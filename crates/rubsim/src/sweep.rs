@@ -110,7 +110,7 @@ impl SweepSink for FileSink<'_> {
 
 /// One grid point of a map: its jumps beside the analytic and steady predictions, and every speed.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct GridSummary {
     pub grid_idx: usize,
@@ -149,7 +149,7 @@ pub struct GridSummary {
 
 /// A jump the steady branches predict: its spin, kind and how far the state stays stable.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct PredictedJumpSummary {
     pub spin_rad_per_s: f64,
@@ -173,7 +173,7 @@ pub struct ConvergenceSummary {
 
 /// The verdicts at one regularisation level.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct LevelSummary {
     pub level: String,
@@ -182,7 +182,7 @@ pub struct LevelSummary {
 
 /// One verdict (a jump, a coexistence interval) at one level.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct VerdictSummary {
     /// "stable", "jump-up", "jump-down" or "coexistence".
@@ -239,7 +239,7 @@ fn predicted(jumps: &rub_io::sweep_steady::PredictedJumps) -> Vec<PredictedJumpS
 
 /// The settled state of one sweep at one speed.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct SpeedSummary {
     pub direction: String,
@@ -284,7 +284,7 @@ pub struct SpeedSummary {
 /// What `rubsim sweep` and `rubsim merge` print (`--json`): per grid point the jumps,
 /// the analytic windows and the state at every speed.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,
@@ -304,7 +304,7 @@ pub struct Summary {
 
 /// A job the map should hold but the file does not.
 #[derive(Debug, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct MissingJob {
     pub job_id: usize,

@@ -183,7 +183,7 @@ pub struct SteppedSummary {
 
 /// What `rubsim sweep` prints for a transient sweep (`--json`).
 #[derive(Debug, Clone, Serialize)]
-// Each field is the `--json` key of its name, with its unit in the name where it has one.
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
     pub case: String,
