@@ -82,7 +82,7 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
 }
 
 /// Runs `rubsim branches`: the circular branches of an isotropic model, the periodic
-/// orbits ([`crate::branches_periodic`]) of one with anisotropy, unbalance or gravity.
+/// orbits ([`rubsim::branches_periodic`]) of one with anisotropy, unbalance or gravity.
 pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     let case = load_case(args.common.config.as_ref())?;
     if let Some(key) = &args.param {
