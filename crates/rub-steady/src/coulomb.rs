@@ -523,8 +523,12 @@ impl CoulombModel {
         rows
     }
 
-    /// The constrained linearisation about a converged `u` at spin `Ω` (module doc).
-    pub fn linearise(&self, unknowns: &[f64], spin: f64) -> Result<ConstrainedLinearisation> {
+    /// `A_c` and the slip rows `H_v` about a converged `u` at spin `Ω` (module doc).
+    fn constrained_parts(
+        &self,
+        unknowns: &[f64],
+        spin: f64,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
         let dim = 2 * self.n;
         let n_r = self.rolling().len();
         let mut a = DMatrix::zeros(dim, dim);
@@ -532,19 +536,23 @@ impl CoulombModel {
         let mut by_spin = DVector::zeros(dim);
         let (_, evals) = self.rates(unknowns, spin, Some((&mut a, &mut b, &mut by_spin)));
         let h = self.slip_rows(unknowns, &evals);
-        let matrix = if n_r == 0 {
-            a
-        } else {
-            let mobility = &h * &b;
-            let solved = mobility
-                .lu()
-                .solve(&(&h * &a))
-                .ok_or(SteadyError::Singular {
-                    what: "rolling-contact mobility H_v M⁻¹ B".into(),
-                    spin,
-                })?;
-            &a - &b * solved
-        };
+        if n_r == 0 {
+            return Ok((a, h));
+        }
+        let mobility = &h * &b;
+        let solved = mobility
+            .lu()
+            .solve(&(&h * &a))
+            .ok_or(SteadyError::Singular {
+                what: "rolling-contact mobility H_v M⁻¹ B".into(),
+                spin,
+            })?;
+        Ok((&a - &b * solved, h))
+    }
+
+    /// The constrained linearisation about a converged `u` at spin `Ω` (module doc).
+    pub fn linearise(&self, unknowns: &[f64], spin: f64) -> Result<ConstrainedLinearisation> {
+        let (matrix, h) = self.constrained_parts(unknowns, spin)?;
         restrict_to_constraints(matrix, h, spin)
     }
 
@@ -559,13 +567,31 @@ impl CoulombModel {
     /// eigenvalue is `O(10⁻³)` 1/s) the rotation's zero and the phase eigenvalue are close,
     /// and removing "the smallest" would remove either. `symmetry_eigenvalue` reports
     /// `‖A_c z‖/‖z‖` (1/s), rounding-small on a converged solution.
+    ///
+    /// The restriction and the deflation are done in the balanced coordinates
+    /// `x = D x̃` of `A_c` ([`crate::stability::balancing_scale`], powers of two): an
+    /// orthonormal basis of the raw coordinates mixes displacements (metres) with
+    /// velocities (m/s) and entries of `A_c` of order `k_c/m` (1e8 1/s²) with the rotor's,
+    /// and the eigenvalues of `Qᵀ A_c Q` then carry errors of order 1e-2 1/s at some
+    /// points, larger than the phase eigenvalue, whose sign they flip (docs/analytic.md,
+    /// "The phase eigenvalue"). Any basis gives the same exact eigenvalues; the balanced
+    /// one keeps their rounding at the balanced matrix's.
     pub fn stability(&self, unknowns: &[f64], spin: f64) -> Result<Stability> {
-        let linearisation = self.linearise(unknowns, spin)?;
+        let (raw, h) = self.constrained_parts(unknowns, spin)?;
+        let scale = crate::stability::balancing_scale(&raw);
+        let matrix = DMatrix::from_fn(raw.nrows(), raw.ncols(), |row, col| {
+            raw[(row, col)] * scale[col] / scale[row]
+        });
+        let h = DMatrix::from_fn(h.nrows(), h.ncols(), |row, col| h[(row, col)] * scale[col]);
+        let linearisation = restrict_to_constraints(matrix, h, spin)?;
         let n = self.n;
         let q0 = &unknowns[..n];
         let mut rotation = self.generator(q0);
         rotation.extend(self.generator(&unknowns[n..2 * n]));
-        let rotation = DVector::from_vec(rotation);
+        let rotation = DVector::from_iterator(
+            rotation.len(),
+            rotation.iter().zip(scale.iter()).map(|(v, d)| v / d),
+        );
         let basis = &linearisation.basis;
         let mut z = basis.transpose() * &rotation;
         let norm = z.norm();
@@ -586,8 +612,8 @@ impl CoulombModel {
         let deflated = q.transpose() * &linearisation.reduced * &q;
         let residual = (&linearisation.reduced * &z).norm();
         let mut stability = stability_of_matrix(&deflated, spin, 0, |vector| {
-            let to_full = (basis * &q).map(|v| Complex64::new(v, 0.0));
-            let full: DVector<Complex64> = to_full * vector;
+            let to_raw = DMatrix::from_diagonal(&scale) * (basis * &q);
+            let full: DVector<Complex64> = to_raw.map(|v| Complex64::new(v, 0.0)) * vector;
             contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
         })?;
         stability.symmetry_eigenvalue = residual;

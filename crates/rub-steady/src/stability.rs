@@ -79,8 +79,17 @@ pub fn eigenvalues(matrix: &DMatrix<f64>) -> Option<Vec<Complex64>> {
 /// LAPACK's `dgebal` without the permutation). Powers of two make the similarity exact
 /// in floating point.
 pub fn balance(matrix: &DMatrix<f64>) -> DMatrix<f64> {
+    let scale = balancing_scale(matrix);
+    DMatrix::from_fn(matrix.nrows(), matrix.ncols(), |row, col| {
+        matrix[(row, col)] * scale[col] / scale[row]
+    })
+}
+
+/// The diagonal `D` (powers of two) of [`balance`]: `balance(A) = D⁻¹AD`.
+pub fn balancing_scale(matrix: &DMatrix<f64>) -> DVector<f64> {
     let n = matrix.nrows();
     let mut out = matrix.clone();
+    let mut scale = DVector::from_element(n, 1.0);
     // Each sweep that changes a scale reduces the sum of the norms by at least 5 %;
     // the bound only guards against a non-finite matrix.
     for _ in 0..200 {
@@ -104,6 +113,7 @@ pub fn balance(matrix: &DMatrix<f64>) -> DMatrix<f64> {
             }
             if c + r < 0.95 * (column + row) {
                 changed = true;
+                scale[i] *= factor;
                 for k in 0..n {
                     out[(i, k)] /= factor;
                     out[(k, i)] *= factor;
@@ -114,7 +124,7 @@ pub fn balance(matrix: &DMatrix<f64>) -> DMatrix<f64> {
             break;
         }
     }
-    out
+    scale
 }
 
 /// The stability of the steady solution `(y₀, ω)` at spin `Ω`.

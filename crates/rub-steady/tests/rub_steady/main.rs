@@ -9,6 +9,7 @@ mod coulomb;
 mod folds;
 mod parameter;
 mod periodic;
+mod phase_eigenvalue;
 mod range_edge;
 mod rigid;
 mod steady;
