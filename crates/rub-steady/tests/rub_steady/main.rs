@@ -7,6 +7,7 @@ mod common;
 
 mod coulomb;
 mod folds;
+mod overhung_mixed;
 mod parameter;
 mod periodic;
 mod phase_eigenvalue;

@@ -110,5 +110,9 @@ fn anemometer_exact_whirl_phase_eigenvalue_has_no_rounding_crossings() {
         .map(|j| j.spin)
         .collect();
     assert!(spurious.is_empty(), "branch-point jump-ups at {spurious:?}");
-    assert!(report.coexistence.iter().all(|c| c.0 > 5.0), "{:?}", report.coexistence);
+    assert!(
+        report.coexistence.iter().all(|c| c.0 > 5.0),
+        "{:?}",
+        report.coexistence
+    );
 }
