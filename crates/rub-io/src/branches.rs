@@ -92,7 +92,7 @@ pub struct JumpColumns {
     pub stable_until: Vec<f64>,
     /// Branch index.
     pub branch: Vec<f64>,
-    /// "fold", "hopf (undecided)", "branch-point (subcritical|undecided)",
+    /// "fold", "hopf (undecided|nonsmooth)", "branch-point (subcritical|undecided)",
     /// "loss-of-contact" or "continuous" (docs/output.md).
     pub kind: Vec<String>,
 }

@@ -194,6 +194,10 @@ pub struct Branch {
     pub folds: Vec<Fold>,
     /// Hopf points.
     pub hopf: Vec<Hopf>,
+    /// Indices `k` where a contact's exact-limit label (rolling, slipping) differs between
+    /// points `k` and `k + 1`: a stick–slip boundary lies between them (exact-friction
+    /// branches; empty for regularised ones, whose equations are smooth).
+    pub label_changes: Vec<usize>,
     /// Real crossings away from folds (branch points).
     pub real_crossings: Vec<RealCrossing>,
     /// Branch points located by the continuation (used to switch branches).
@@ -221,6 +225,13 @@ pub enum Criticality {
     /// Not decided (no bifurcating solution traced; for a Hopf point, modulated orbits
     /// are not traced).
     Undecided,
+    /// Not decidable from the steady analysis: a Hopf point at a stick–slip boundary of
+    /// the exact friction limit, where a rolling contact reaches `|F| = μN` and turns
+    /// slipping. The linearisation changes there from the rolling (constrained) one to the
+    /// slipping one: the eigenvalues jump across the imaginary axis instead of crossing
+    /// it, the equations are not differentiable at the orbit, and no first Lyapunov
+    /// coefficient exists. Whether the motion jumps is read from simulations.
+    Nonsmooth,
 }
 
 impl Criticality {
@@ -230,6 +241,7 @@ impl Criticality {
             Criticality::Subcritical => "subcritical",
             Criticality::Supercritical => "supercritical",
             Criticality::Undecided => "undecided",
+            Criticality::Nonsmooth => "nonsmooth",
         }
     }
 }
@@ -544,6 +556,7 @@ fn trace_from(
         points,
         folds,
         hopf,
+        label_changes: Vec::new(),
         real_crossings,
         branch_points: branch_points
             .into_iter()
@@ -1030,6 +1043,9 @@ fn segment_end(
         return SegmentEnd::Fold;
     }
     if branch.hopf.iter().any(|h| h.after_point == pair) {
+        if branch.label_changes.contains(&pair) {
+            return SegmentEnd::Hopf(Criticality::Nonsmooth);
+        }
         return SegmentEnd::Hopf(Criticality::Undecided);
     }
     if let Some(crossing) = branch.real_crossings.iter().find(|r| r.after_point == pair) {

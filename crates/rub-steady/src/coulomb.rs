@@ -1294,11 +1294,19 @@ impl CoulombBranch {
             })
             .collect();
         let (hopf, real_crossings) = crate::branches::crossings(&points, &folds, &[]);
+        let label_changes = self
+            .points
+            .windows(2)
+            .enumerate()
+            .filter(|(_, pair)| pair[0].labels != pair[1].labels)
+            .map(|(k, _)| k)
+            .collect();
         Ok(Branch {
             seed,
             points,
             folds,
             hopf,
+            label_changes,
             real_crossings,
             branch_points: Vec::new(),
             stops: self.stops,

@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod cone_edge;
 mod coulomb;
 mod folds;
 mod overhung_mixed;
