@@ -5,10 +5,13 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod cone_edge;
 mod coulomb;
 mod folds;
+mod overhung_mixed;
 mod parameter;
 mod periodic;
+mod phase_eigenvalue;
 mod range_edge;
 mod rigid;
 mod steady;
