@@ -2,10 +2,12 @@
 //! uniform output sample, at every located contact onset and offset, and at the end.
 //! [`Recorder`] is the in-memory implementation (decimated histories of the contact
 //! states and of chosen physical coordinates); the binary's HDF5 writer is another.
-//! Nothing here writes files or prints.
+//! [`ObserverSink`] is the one adapter from the integrators' output to an observer, for
+//! the prescribed spin, the free spin and the stick–slip runs of both (each a
+//! [`SampleSource`]). Nothing here writes files or prints.
 
-use crate::model::ContactState;
-use crate::ode::{Method, SolverKind, StepStats};
+use crate::model::{ContactState, EquationsOfMotion};
+use crate::ode::{Integration, Method, SolverKind, StepSink, StepStats};
 
 /// What a run is, told once before the first sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,6 +85,27 @@ pub struct SimulationReport {
     pub method_reason: Option<String>,
     /// Reduction error at the contacts (dimensionless), if reduced.
     pub reduction_error: Option<f64>,
+}
+
+impl SimulationReport {
+    /// The report of a finished `integration` of `model` (its reduction error) run with
+    /// `requested_method`.
+    pub(crate) fn of(
+        integration: Integration,
+        requested_method: Method,
+        model: &EquationsOfMotion,
+    ) -> Self {
+        Self {
+            final_time: integration.time,
+            final_state: integration.state,
+            stats: integration.stats,
+            requested_method,
+            solver: integration.solver,
+            switched_at: integration.switched_at,
+            method_reason: integration.method_reason,
+            reduction_error: model.reduction_error(),
+        }
+    }
 }
 
 /// Receives a simulation's output.
@@ -185,5 +208,73 @@ impl Observer for Recorder {
 
     fn on_finish(&mut self, report: &SimulationReport) {
         self.report = Some(report.clone());
+    }
+}
+
+/// What [`ObserverSink`] reads of a run at a sample or an event: the lateral equations,
+/// and the contact states with the spin at `(t, y)`.
+pub(crate) trait SampleSource {
+    /// The lateral equations (sizes and the physical displacement).
+    fn equations(&self) -> &EquationsOfMotion;
+    /// Fills `contacts` (one per model contact) at `(t, y)` and returns `Ω` (rad/s).
+    fn contact_states(&mut self, time: f64, state: &[f64], contacts: &mut [ContactState]) -> f64;
+}
+
+/// Adapts the generic driver's output to an [`Observer`]: contact states, spin and
+/// physical displacement at the samples, contact states at the events, read from the
+/// source (buffers allocated once, before the run).
+pub(crate) struct ObserverSink<'a, S: SampleSource, O: Observer> {
+    source: S,
+    /// The observer fed.
+    pub observer: &'a mut O,
+    contacts: Vec<ContactState>,
+    physical: Vec<f64>,
+}
+
+impl<'a, S: SampleSource, O: Observer> ObserverSink<'a, S, O> {
+    /// A sink feeding `observer` from `source`.
+    pub fn new(source: S, observer: &'a mut O) -> Self {
+        let model = source.equations();
+        Self {
+            contacts: vec![ContactState::default(); model.n_contacts()],
+            physical: vec![0.0; model.n_physical()],
+            source,
+            observer,
+        }
+    }
+
+    /// The source's lateral equations.
+    pub fn source_equations(&self) -> &EquationsOfMotion {
+        self.source.equations()
+    }
+}
+
+impl<S: SampleSource, O: Observer> StepSink for ObserverSink<'_, S, O> {
+    fn on_sample(&mut self, time: f64, state: &[f64]) {
+        let spin = self.source.contact_states(time, state, &mut self.contacts);
+        self.source
+            .equations()
+            .physical_displacement(state, &mut self.physical);
+        self.observer.on_sample(&Sample {
+            time,
+            spin,
+            state,
+            physical_displacement: &self.physical,
+            contacts: &self.contacts,
+        });
+    }
+
+    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
+        self.source.contact_states(time, state, &mut self.contacts);
+        self.observer.on_event(&ContactEvent {
+            contact_idx: event_idx,
+            kind: if rising {
+                ContactEventKind::Onset
+            } else {
+                ContactEventKind::Offset
+            },
+            time,
+            contact: self.contacts[event_idx],
+        });
     }
 }

@@ -6,11 +6,9 @@
 use num_complex::Complex64;
 
 use crate::error::{DynamicsError, Result};
-use crate::model::{ContactState, EquationsOfMotion};
-use crate::observer::{
-    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
-};
-use crate::ode::{integrate, IntegratorOptions, OdeSystem, StepSink};
+use crate::model::EquationsOfMotion;
+use crate::observer::{Observer, ObserverSink, RunInfo, SampleSource, SimulationReport};
+use crate::ode::{integrate, IntegratorOptions, OdeSystem};
 
 /// Time span and integrator options of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,42 +21,48 @@ pub struct SimulationSettings {
     pub integrator: IntegratorOptions,
 }
 
-/// Adapts the generic driver's output to an [`Observer`], computing contact states and
-/// physical displacements at the samples (buffers allocated once, before the run).
-struct ObserverSink<'a, O: Observer> {
-    model: EquationsOfMotion,
-    observer: &'a mut O,
-    contacts: Vec<ContactState>,
-    physical: Vec<f64>,
+impl SimulationSettings {
+    /// What a run of `model` over these settings is, for [`Observer::on_start`].
+    pub(crate) fn run_info(&self, model: &EquationsOfMotion) -> RunInfo {
+        RunInfo {
+            n_coordinates: model.n_coordinates(),
+            n_physical: model.n_physical(),
+            n_contacts: model.n_contacts(),
+            start_time: self.start_time,
+            end_time: self.end_time,
+            sample_interval: self.integrator.sample_interval,
+            method: self.integrator.method,
+        }
+    }
 }
 
-impl<O: Observer> StepSink for ObserverSink<'_, O> {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.model.physical_displacement(state, &mut self.physical);
-        let (spin, _, _) = self.model.spin_profile().evaluate(time);
-        self.observer.on_sample(&Sample {
-            time,
-            spin,
-            state,
-            physical_displacement: &self.physical,
-            contacts: &self.contacts,
-        });
-    }
-
-    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.observer.on_event(&ContactEvent {
-            contact_idx: event_idx,
-            kind: if rising {
-                ContactEventKind::Onset
-            } else {
-                ContactEventKind::Offset
-            },
-            time,
-            contact: self.contacts[event_idx],
-        });
-    }
+/// Integrates `system` from `initial_state` over the settings' span with the settings'
+/// integrator, feeding `observer` through an [`ObserverSink`] over `source` (the
+/// prescribed or the free spin, smooth contact laws): start, samples, events, finish.
+pub(crate) fn observed_run<Y: OdeSystem, S: SampleSource, O: Observer>(
+    system: &mut Y,
+    source: S,
+    initial_state: &[f64],
+    settings: &SimulationSettings,
+    observer: &mut O,
+) -> Result<SimulationReport> {
+    observer.on_start(&settings.run_info(source.equations()));
+    let mut sink = ObserverSink::new(source, observer);
+    let integration = integrate(
+        system,
+        settings.start_time,
+        initial_state,
+        settings.end_time,
+        &settings.integrator,
+        &mut sink,
+    )?;
+    let report = SimulationReport::of(
+        integration,
+        settings.integrator.method,
+        sink.source_equations(),
+    );
+    sink.observer.on_finish(&report);
+    Ok(report)
 }
 
 /// Integrates the model from `initial_state` (`[q, q̇, z]`, see
@@ -82,41 +86,8 @@ pub fn simulate<O: Observer>(
             got: initial_state.len(),
         });
     }
-    observer.on_start(&RunInfo {
-        n_coordinates: model.n_coordinates(),
-        n_physical: model.n_physical(),
-        n_contacts: model.n_contacts(),
-        start_time: settings.start_time,
-        end_time: settings.end_time,
-        sample_interval: settings.integrator.sample_interval,
-        method: settings.integrator.method,
-    });
-    let mut sink = ObserverSink {
-        model: model.clone(),
-        contacts: vec![ContactState::default(); model.n_contacts()],
-        physical: vec![0.0; model.n_physical()],
-        observer,
-    };
-    let integration = integrate(
-        model,
-        settings.start_time,
-        initial_state,
-        settings.end_time,
-        &settings.integrator,
-        &mut sink,
-    )?;
-    let report = SimulationReport {
-        final_time: integration.time,
-        final_state: integration.state,
-        stats: integration.stats,
-        requested_method: settings.integrator.method,
-        solver: integration.solver,
-        switched_at: integration.switched_at,
-        method_reason: integration.method_reason,
-        reduction_error: model.reduction_error(),
-    };
-    sink.observer.on_finish(&report);
-    Ok(report)
+    let source = model.clone();
+    observed_run(model, source, initial_state, settings, observer)
 }
 
 /// Helper for initial conditions: the physical state of a circular orbit

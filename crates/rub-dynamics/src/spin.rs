@@ -28,11 +28,9 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{contact_force, evaluate_contact, ContactResponse};
 use crate::error::{require_finite, require_non_negative, require_positive, DynamicsError, Result};
-use crate::model::{ContactState, EquationsOfMotion};
-use crate::observer::{
-    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
-};
-use crate::ode::{integrate, OdeSystem, StepSink};
+use crate::model::EquationsOfMotion;
+use crate::observer::{Observer, SimulationReport};
+use crate::ode::OdeSystem;
 use crate::simulate::SimulationSettings;
 
 /// Number of work quadratures appended after `Ω`.
@@ -506,45 +504,13 @@ impl FreeSpin {
                 got: initial_state.len(),
             });
         }
-        observer.on_start(&RunInfo {
-            n_coordinates: self.lateral.n_coordinates(),
-            n_physical: self.lateral.n_physical(),
-            n_contacts: self.lateral.n_contacts(),
-            start_time: settings.start_time,
-            end_time: settings.end_time,
-            sample_interval: settings.integrator.sample_interval,
-            method: settings.integrator.method,
-        });
         if crate::stick_slip::has_coulomb_contacts(&self.lateral) {
             return self.simulate_coulomb(initial_state, settings, observer);
         }
-        let mut sink = FreeSpinSink {
-            model: self.lateral.clone(),
-            spin_index: self.lateral_dimension,
-            contacts: vec![ContactState::default(); self.lateral.n_contacts()],
-            physical: vec![0.0; self.lateral.n_physical()],
-            observer,
-        };
-        let integration = integrate(
-            self,
-            settings.start_time,
-            initial_state,
-            settings.end_time,
-            &settings.integrator,
-            &mut sink,
-        )?;
-        let energy = self.energy_balance(initial_state, &integration.state);
-        let report = SimulationReport {
-            final_time: integration.time,
-            final_state: integration.state,
-            stats: integration.stats,
-            requested_method: settings.integrator.method,
-            solver: integration.solver,
-            switched_at: integration.switched_at,
-            method_reason: integration.method_reason,
-            reduction_error: self.lateral.reduction_error(),
-        };
-        sink.observer.on_finish(&report);
+        let source = self.clone();
+        let report =
+            crate::simulate::observed_run(self, source, initial_state, settings, observer)?;
+        let energy = self.energy_balance(initial_state, &report.final_state);
         let final_spin = report.final_state[self.lateral_dimension];
         Ok(FreeSpinReport {
             simulation: report,
@@ -868,46 +834,6 @@ impl OdeSystem for FreeSpin {
         let lateral_dim = self.lateral_dimension;
         self.lateral
             .apply_event(event_idx, rising, time, &mut state[..lateral_dim])
-    }
-}
-
-/// Feeds an [`Observer`] from the free-spin driver: contact states at the state's `Ω`.
-struct FreeSpinSink<'a, O: Observer> {
-    model: EquationsOfMotion,
-    spin_index: usize,
-    observer: &'a mut O,
-    contacts: Vec<ContactState>,
-    physical: Vec<f64>,
-}
-
-impl<O: Observer> StepSink for FreeSpinSink<'_, O> {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        let spin = state[self.spin_index];
-        self.model.set_state_spin(spin);
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.model.physical_displacement(state, &mut self.physical);
-        self.observer.on_sample(&Sample {
-            time,
-            spin,
-            state,
-            physical_displacement: &self.physical,
-            contacts: &self.contacts,
-        });
-    }
-
-    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
-        self.model.set_state_spin(state[self.spin_index]);
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.observer.on_event(&ContactEvent {
-            contact_idx: event_idx,
-            kind: if rising {
-                ContactEventKind::Onset
-            } else {
-                ContactEventKind::Offset
-            },
-            time,
-            contact: self.contacts[event_idx],
-        });
     }
 }
 

@@ -33,9 +33,7 @@ use std::cell::{Cell, RefCell};
 use crate::contact::{contact_force, FrictionLaw};
 use crate::error::{DynamicsError, Result};
 use crate::model::{reference_frequency, ContactState, EquationsOfMotion};
-use crate::observer::{
-    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
-};
+use crate::observer::{Observer, ObserverSink, SampleSource, SimulationReport};
 use crate::ode::{integrate, Integration, IntegratorOptions, Method, OdeSystem, StepSink};
 use crate::simulate::SimulationSettings;
 
@@ -950,21 +948,21 @@ impl<H: CoulombHost> CoulombSystem for RotorCoulomb<H> {
     }
 }
 
-/// The observer side of [`simulate_coulomb`]: contact states with the constraint forces
-/// and the Coulomb mode in [`ContactState::bristle`] (0 stick, `±1` slip direction).
-struct CoulombObserverSink<'a, H: CoulombHost, O: Observer> {
+/// The observer's source in [`run_coulomb`]: the contact states with the constraint
+/// forces and the Coulomb mode in [`ContactState::bristle`] (0 stick, `±1` slip direction).
+struct CoulombSource<'a, H: CoulombHost> {
     rotor: RotorCoulomb<H>,
     evaluator: Evaluator,
     shared: &'a Shared,
-    observer: &'a mut O,
-    contacts: Vec<ContactState>,
-    physical: Vec<f64>,
     derivative: Vec<f64>,
 }
 
-impl<H: CoulombHost, O: Observer> CoulombObserverSink<'_, H, O> {
-    /// The contact states at `(t, y)`; returns `Ω`.
-    fn contact_states(&mut self, time: f64, state: &[f64]) -> f64 {
+impl<H: CoulombHost> SampleSource for CoulombSource<'_, H> {
+    fn equations(&self) -> &EquationsOfMotion {
+        self.rotor.model()
+    }
+
+    fn contact_states(&mut self, time: f64, state: &[f64], contacts: &mut [ContactState]) -> f64 {
         let modes = self.shared.modes.borrow().clone();
         self.evaluator
             .evaluate(&mut self.rotor, &modes, time, state, &mut self.derivative);
@@ -972,12 +970,12 @@ impl<H: CoulombHost, O: Observer> CoulombObserverSink<'_, H, O> {
         self.rotor
             .host
             .equations_mut()
-            .contact_states(time, state, &mut self.contacts);
+            .contact_states(time, state, contacts);
         let spin_sign = if spin < 0.0 { -1.0 } else { 1.0 };
         for (j, &c) in self.rotor.contacts.iter().enumerate() {
             let radius = self.rotor.model().contact_geometries()[c].radius;
             let force = self.evaluator.forces[j];
-            let contact = &mut self.contacts[c];
+            let contact = &mut contacts[c];
             contact.friction_force = force;
             contact.drag_torque = radius * force.abs();
             contact.spin_torque = spin_sign * radius * force;
@@ -987,33 +985,17 @@ impl<H: CoulombHost, O: Observer> CoulombObserverSink<'_, H, O> {
     }
 }
 
-impl<H: CoulombHost, O: Observer> StepSink for CoulombObserverSink<'_, H, O> {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        let spin = self.contact_states(time, state);
-        self.rotor
-            .model()
-            .physical_displacement(state, &mut self.physical);
-        self.observer.on_sample(&Sample {
-            time,
-            spin,
-            state,
-            physical_displacement: &self.physical,
-            contacts: &self.contacts,
-        });
+/// A smooth run's source (no Coulomb contact): the host's spin and the lateral contact
+/// states at it.
+impl<H: CoulombHost> SampleSource for H {
+    fn equations(&self) -> &EquationsOfMotion {
+        CoulombHost::equations(self)
     }
 
-    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
-        self.contact_states(time, state);
-        self.observer.on_event(&ContactEvent {
-            contact_idx: event_idx,
-            kind: if rising {
-                ContactEventKind::Onset
-            } else {
-                ContactEventKind::Offset
-            },
-            time,
-            contact: self.contacts[event_idx],
-        });
+    fn contact_states(&mut self, time: f64, state: &[f64], contacts: &mut [ContactState]) -> f64 {
+        let spin = self.spin_at(time, state);
+        self.equations_mut().contact_states(time, state, contacts);
+        spin
     }
 }
 
@@ -1097,15 +1079,7 @@ pub(crate) fn run_coulomb<H: CoulombHost, O: Observer>(
 ) -> Result<CoulombRun> {
     let method = settings.integrator.method;
     let model = host.equations().clone();
-    observer.on_start(&RunInfo {
-        n_coordinates: model.n_coordinates(),
-        n_physical: model.n_physical(),
-        n_contacts: model.n_contacts(),
-        start_time: settings.start_time,
-        end_time: settings.end_time,
-        sample_interval: settings.integrator.sample_interval,
-        method,
-    });
+    observer.on_start(&settings.run_info(&model));
     let mut rotor = RotorCoulomb::new(host);
     let n_friction = rotor.n_friction();
     let shared = Shared {
@@ -1125,15 +1099,13 @@ pub(crate) fn run_coulomb<H: CoulombHost, O: Observer>(
     *shared.modes.borrow_mut() = modes.clone();
     let mut state = initial_state.to_vec();
     evaluator.project(&mut rotor, &modes, settings.start_time, &mut state);
-    let mut sink = CoulombObserverSink {
+    let source = CoulombSource {
         rotor: rotor.clone(),
         evaluator: evaluator.clone(),
         shared: &shared,
-        observer,
-        contacts: vec![ContactState::default(); model.n_contacts()],
-        physical: vec![0.0; model.n_physical()],
         derivative: derivative.clone(),
     };
+    let mut sink = ObserverSink::new(source, observer);
     let base_events = rotor.n_events();
     let mut wrapper = StickSlip {
         system: &mut rotor,
@@ -1174,14 +1146,9 @@ pub(crate) fn run_coulomb<H: CoulombHost, O: Observer>(
         count(SwitchKind::Reversal),
     );
     let report = SimulationReport {
-        final_time: integration.time,
-        final_state: integration.state,
-        stats: integration.stats,
-        requested_method: method,
-        solver: integration.solver,
         switched_at: None,
         method_reason: Some(reason),
-        reduction_error: model.reduction_error(),
+        ..SimulationReport::of(integration, method, &model)
     };
     sink.observer.on_finish(&report);
     Ok(CoulombRun {
