@@ -8,11 +8,11 @@ use rub_dynamics::{
 };
 
 use crate::error::ConfigError;
-use crate::schema::{ContactLawFile, SimulateFile};
+use crate::schema::{keys_given, ContactLawFile, CouplingFile, SimulateFile, SupportFile};
 use rub_model::ReductionBasis;
 
 use crate::rules::{
-    at_least, at_most, finite, identity, in_interval, integer_in, invalid, non_negative,
+    at_least, at_most, finite, identity, in_interval, integer_or, invalid, non_negative,
     one_of_units, positive, structural, End, Shown,
 };
 
@@ -278,10 +278,7 @@ pub fn contact_law(file: Option<&ContactLawFile>, schema_version: i64) -> Result
         .unwrap_or(default_friction_law(schema_version)) {
         "tanh" => FrictionKind::Tanh,
         "coulomb" => {
-            for (key, given) in [
-                ("slip_scale_m_per_s", file.slip_scale_m_per_s.is_some()),
-                ("slip_scale_relative", file.slip_scale_relative.is_some()),
-            ] {
+            for (key, given) in keys_given!(file; slip_scale_m_per_s, slip_scale_relative) {
                 if given {
                     return Err(structural(
                         &format!("{section}.{key}"),
@@ -707,12 +704,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             .enumerate()
             .map(|(idx, v)| finite(&format!("{section}.record_stations_m[{idx}]"), *v))
             .collect::<Result<Vec<_>>>()?,
-        record_decimation: integer_in(
-            &format!("{section}.record_decimation"),
-            file.record_decimation.unwrap_or(1),
-            1,
-            1_000_000,
-        )?,
+        record_decimation: integer_or(&format!("{section}.record_decimation"), file.record_decimation, 1, 1..=1_000_000)?,
     }))
 }
 
@@ -727,12 +719,7 @@ pub(crate) fn reduction_basis(
     let order_path = format!("{section}.reduction_static_order");
     match basis {
         None | Some("static-corrected") => Ok(ReductionBasis::StaticCorrected {
-            order: integer_in(
-                &order_path,
-                order.unwrap_or(1),
-                1,
-                rub_model::MAX_STATIC_ORDER as i64,
-            )?,
+            order: integer_or(&order_path, order, 1, 1..=rub_model::MAX_STATIC_ORDER as i64)?,
         }),
         Some("truncated") if order.is_some() => Err(structural(
             &order_path,
@@ -897,6 +884,44 @@ impl ModelScales {
     }
 }
 
+/// A table with a spring–damper's damping keys: a support or a coupling.
+trait DamperFile {
+    /// `damping_n_s_per_m`, `damping_x_n_s_per_m` and `damping_y_n_s_per_m` (N·s/m).
+    fn dampings(&self) -> [Option<f64>; 3];
+}
+
+impl DamperFile for SupportFile {
+    fn dampings(&self) -> [Option<f64>; 3] {
+        [
+            self.damping_n_s_per_m,
+            self.damping_x_n_s_per_m,
+            self.damping_y_n_s_per_m,
+        ]
+    }
+}
+
+impl DamperFile for CouplingFile {
+    fn dampings(&self) -> [Option<f64>; 3] {
+        [
+            self.damping_n_s_per_m,
+            self.damping_x_n_s_per_m,
+            self.damping_y_n_s_per_m,
+        ]
+    }
+}
+
+/// The isotropic, x and y dampings (N·s/m) of the support or coupling `file` at `path`,
+/// each with its key path.
+fn dampings(path: &str, file: &impl DamperFile) -> [(String, Option<f64>); 3] {
+    let keys = [
+        "damping_n_s_per_m",
+        "damping_x_n_s_per_m",
+        "damping_y_n_s_per_m",
+    ];
+    let values = file.dampings();
+    [0, 1, 2].map(|k| (format!("{path}.{}", keys[k]), values[k]))
+}
+
 /// Lateral scales of a system that the value ranges of [`check_value_ranges`] are
 /// relative to: the largest displacement stiffness `K_s` (N/m) and mass `M_s` (kg) on the
 /// diagonals of the coupled model.
@@ -981,35 +1006,11 @@ pub(crate) fn check_value_ranges(
         let mut dampers: Vec<(String, Option<f64>)> = Vec::new();
         for (name, body) in [("rotor", &file.rotor), ("stator", &file.stator)] {
             for (idx, support) in body.supports.iter().enumerate() {
-                let path = format!("{name}.supports[{idx}]");
-                dampers.push((
-                    format!("{path}.damping_n_s_per_m"),
-                    support.damping_n_s_per_m,
-                ));
-                dampers.push((
-                    format!("{path}.damping_x_n_s_per_m"),
-                    support.damping_x_n_s_per_m,
-                ));
-                dampers.push((
-                    format!("{path}.damping_y_n_s_per_m"),
-                    support.damping_y_n_s_per_m,
-                ));
+                dampers.extend(dampings(&format!("{name}.supports[{idx}]"), support));
             }
         }
         for (idx, coupling) in file.couplings.iter().enumerate() {
-            let path = format!("couplings[{idx}]");
-            dampers.push((
-                format!("{path}.damping_n_s_per_m"),
-                coupling.damping_n_s_per_m,
-            ));
-            dampers.push((
-                format!("{path}.damping_x_n_s_per_m"),
-                coupling.damping_x_n_s_per_m,
-            ));
-            dampers.push((
-                format!("{path}.damping_y_n_s_per_m"),
-                coupling.damping_y_n_s_per_m,
-            ));
+            dampers.extend(dampings(&format!("couplings[{idx}]"), coupling));
         }
         for (path, value) in dampers {
             if let Some(value) = value.filter(|v| *v > limit) {

@@ -1176,6 +1176,21 @@ pub fn uncomment_template(config_text: &str) -> String {
     out
 }
 
+/// The speed column (rad/s, 4000 to 11000 rpm) of bearing 0's tables in both compressor
+/// examples of tests/data/ross (ROSS 2 and ROSS 3 files), shared by the tests that compare
+/// this crate's interpolation of those tables with SciPy's.
+#[cfg(test)]
+pub(crate) const BEARING_0_SPEEDS: [f64; 8] = [
+    418.87902047863906,
+    523.5987755982989,
+    628.3185307179587,
+    733.0382858376183,
+    837.7580409572781,
+    942.4777960769379,
+    1047.1975511965977,
+    1151.9173063162575,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1186,6 +1201,11 @@ mod tests {
             speed: None,
             source_name: "t.toml".into(),
         }
+    }
+
+    /// The message of the import's refusal of `text`.
+    fn refusal(text: &str) -> String {
+        import_ross(text, &options()).unwrap_err().to_string()
     }
 
     const ELEMENT: &str = r#"
@@ -1265,16 +1285,7 @@ G_s = 81200000000.0
         // bearing 0's kxx (monotone) and seal 3's cxy (a maximum inside the table, so
         // interior derivatives set to 0 where the slope changes sign). Same formulas in
         // double precision: 1e-12 of the table's largest value is round-off room only.
-        let bearing_speed = [
-            418.87902047863906,
-            523.5987755982989,
-            628.3185307179587,
-            733.0382858376183,
-            837.7580409572781,
-            942.4777960769379,
-            1047.1975511965977,
-            1151.9173063162575,
-        ];
+        let bearing_speed = BEARING_0_SPEEDS;
         let kxx = [
             114058356.52767764,
             133516699.19191365,
@@ -1350,22 +1361,16 @@ G_s = 81200000000.0
     }
 
     #[test]
-    fn a_tapered_element_is_refused_by_name() {
-        let text = ELEMENT.replace("odr = 0.05", "odr = 0.06");
-        let error = import_ross(&text, &options()).unwrap_err().to_string();
+    fn a_tapered_element_and_hutchinson_shear_are_refused_by_name() {
+        let tapered = refusal(&ELEMENT.replace("odr = 0.05", "odr = 0.06"));
+        let hutchinson = refusal(&ELEMENT.replace("\"cowper\"", "\"hutchinson\""));
         assert!(
-            error.starts_with("\"ShaftElement_Shaft Element 0\": tapered"),
-            "{error}"
+            tapered.starts_with("\"ShaftElement_Shaft Element 0\": tapered"),
+            "{tapered}"
         );
-    }
-
-    #[test]
-    fn hutchinson_shear_is_refused() {
-        let text = ELEMENT.replace("\"cowper\"", "\"hutchinson\"");
-        let error = import_ross(&text, &options()).unwrap_err().to_string();
         assert!(
-            error.contains("shear_method_calc = \"hutchinson\""),
-            "{error}"
+            hutchinson.contains("shear_method_calc = \"hutchinson\""),
+            "{hutchinson}"
         );
     }
 
@@ -1414,7 +1419,7 @@ cxx = 10.0
             ),
         ];
         for (text, expected) in cases {
-            let error = import_ross(&text, &options()).unwrap_err().to_string();
+            let error = refusal(&text);
             assert!(error.starts_with(expected), "{error}\nexpected: {expected}");
         }
     }
@@ -1423,15 +1428,13 @@ cxx = 10.0
     fn toml_errors_carry_their_line_and_a_duplicate_key_its_name() {
         let text = rotor(|t| t.replace("kxx = 1e6\n", "kxx = 1e6\nkxx = 2e6\n"));
         let line = text.lines().position(|l| l == "kxx = 2e6").unwrap() + 1;
-        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        let error = refusal(&text);
         assert!(
             error.contains(&format!("TOML syntax error at line {line}: duplicate key")),
             "{error}"
         );
         assert!(error.contains("kxx"), "{error}");
-        let error = import_ross("a = 1\nb = = 2\n", &options())
-            .unwrap_err()
-            .to_string();
+        let error = refusal("a = 1\nb = = 2\n");
         assert!(error.contains("at line 2:"), "{error}");
     }
     #[test]
@@ -1451,7 +1454,7 @@ cxx = 10.0
         let shaft = import_ross(&text, &options()).unwrap().rotor.shaft.unwrap();
         assert_eq!(shaft.rayleigh_includes_disks, None);
         let text = format!("[parameters]\nmodal_damping_ratio = [0.02]\n{ELEMENT}");
-        let error = import_ross(&text, &options()).unwrap_err().to_string();
+        let error = refusal(&text);
         assert!(
             error.starts_with("parameters.modal_damping_ratio"),
             "{error}"
@@ -1463,9 +1466,7 @@ cxx = 10.0
         assert_eq!(import.rotor.disks[0].mass_kg, 2.5);
         assert_eq!(import.rotor.disks[0].station_m, 0.25);
         let off = point.replace("n = 1", "n = 7");
-        let error = import_ross(&format!("{ELEMENT}{off}"), &options())
-            .unwrap_err()
-            .to_string();
+        let error = refusal(&format!("{ELEMENT}{off}"));
         assert!(
             error.starts_with("PointMass_p: a point mass on off-shaft node 7"),
             "{error}"
@@ -1515,9 +1516,7 @@ cxx = 10.0
         assert_eq!(layer.material.as_ref().unwrap().density_kg_m3, 2700.0);
         // A layer of another length cannot share the element's two nodes.
         let short = sleeve.replace("L = 0.25", "L = 0.2");
-        let error = import_ross(&format!("{ELEMENT}{short}"), &options())
-            .unwrap_err()
-            .to_string();
+        let error = refusal(&format!("{ELEMENT}{short}"));
         assert!(
             error.starts_with("\"ShaftElement_Sleeve 0\".L = 0.2: a layered element"),
             "{error}"

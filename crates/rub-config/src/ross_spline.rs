@@ -561,16 +561,7 @@ mod tests {
         // bit on all 112 tables of that file at 0, 500, 1000 and 1500 rad/s; 1e-12 of
         // the table's largest value leaves room for a compiler's different rounding
         // (fused multiply-adds) and nothing for a different knot or p.
-        let bearing_frequency = [
-            418.87902047863906,
-            523.5987755982989,
-            628.3185307179587,
-            733.0382858376183,
-            837.7580409572781,
-            942.4777960769379,
-            1047.1975511965977,
-            1151.9173063162575,
-        ];
+        let bearing_frequency = crate::ross::BEARING_0_SPEEDS;
         let cxy = [
             -551.6670437099255,
             -310.1496252215098,

@@ -161,6 +161,16 @@ pub(crate) fn in_interval(path: &str, value: f64, lower: End, upper: End) -> Res
     }
 }
 
+/// An optional integer key, `default` when absent, in `range` ([`integer_in`]).
+pub(crate) fn integer_or(
+    path: &str,
+    value: Option<i64>,
+    default: i64,
+    range: std::ops::RangeInclusive<i64>,
+) -> Result<usize> {
+    integer_in(path, value.unwrap_or(default), *range.start(), *range.end())
+}
+
 /// An integer in `[min, max]`: `must be an integer in [min, max]`.
 pub(crate) fn integer_in(path: &str, value: i64, min: i64, max: i64) -> Result<usize> {
     if value < min || value > max {
@@ -190,6 +200,21 @@ pub(crate) fn one_of_units(
         (None, Some(value)) => Ok(Some((format!("{section}.{}", second.0), (second.2)(value)))),
         (None, None) => Ok(None),
     }
+}
+
+/// A speed given as `<name>_rpm` or `<name>_rad_per_s` in `section`, not both: its key
+/// path and its value (rad/s), or `None` when neither is given.
+pub(crate) fn speed_of_units(
+    section: &str,
+    name: &str,
+    rpm: Option<f64>,
+    rad_per_s: Option<f64>,
+) -> Result<Option<(String, f64)>> {
+    one_of_units(
+        section,
+        (&format!("{name}_rpm"), rpm, rub_model::rpm_to_rad_per_s),
+        (&format!("{name}_rad_per_s"), rad_per_s, identity),
+    )
 }
 
 /// The identity unit conversion (the key is in SI already).

@@ -7,9 +7,9 @@ use rub_model::System;
 
 use crate::error::ConfigError;
 use crate::rules::{
-    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural,
+    finite, identity, integer_or, invalid, non_negative, one_of_units, positive, structural,
 };
-use crate::schema::SpinFile;
+use crate::schema::{keys_given, SpinFile};
 
 type Result<T> = std::result::Result<T, ConfigError>;
 
@@ -38,24 +38,18 @@ pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinO
     let section = "spin";
     match file.mode.as_deref().unwrap_or("prescribed") {
         "prescribed" => {
-            let given = [
-                ("polar_inertia_kg_m2", file.polar_inertia_kg_m2.is_some()),
-                (
-                    "bearing_drag_n_m_s_per_rad",
-                    file.bearing_drag_n_m_s_per_rad.is_some(),
-                ),
-                ("drive", file.drive.is_some()),
-                ("drive_torque_n_m", file.drive_torque_n_m.is_some()),
-                ("stall_torque_n_m", file.stall_torque_n_m.is_some()),
-                (
-                    "no_load_speed_rad_per_s",
-                    file.no_load_speed_rad_per_s.is_some(),
-                ),
-                ("no_load_speed_rpm", file.no_load_speed_rpm.is_some()),
-                ("drive_end_time_s", file.drive_end_time_s.is_some()),
-                ("track_window_s", file.track_window_s.is_some()),
-                ("anemometer", file.anemometer.is_some()),
-            ];
+            let given = keys_given!(file;
+                polar_inertia_kg_m2,
+                bearing_drag_n_m_s_per_rad,
+                drive,
+                drive_torque_n_m,
+                stall_torque_n_m,
+                no_load_speed_rad_per_s,
+                no_load_speed_rpm,
+                drive_end_time_s,
+                track_window_s,
+                anemometer,
+            );
             if let Some((key, _)) = given.iter().find(|(_, set)| *set) {
                 return Err(structural(
                     &format!("{section}.{key}"),
@@ -98,29 +92,13 @@ pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinO
     };
     let drive_name = file.drive.as_deref().unwrap_or("none");
     // Keys of the other drives must not be given.
-    let keys: [(&str, bool, &[&str]); 5] = [
-        (
-            "drive_torque_n_m",
-            file.drive_torque_n_m.is_some(),
-            &["constant"],
-        ),
-        (
-            "stall_torque_n_m",
-            file.stall_torque_n_m.is_some(),
-            &["motor"],
-        ),
-        (
-            "no_load_speed_rad_per_s",
-            file.no_load_speed_rad_per_s.is_some(),
-            &["motor"],
-        ),
-        (
-            "no_load_speed_rpm",
-            file.no_load_speed_rpm.is_some(),
-            &["motor"],
-        ),
-        ("anemometer", file.anemometer.is_some(), &["anemometer"]),
-    ];
+    let keys: [(&str, bool, &[&str]); 5] = keys_given!(file;
+        drive_torque_n_m => &["constant"],
+        stall_torque_n_m => &["motor"],
+        no_load_speed_rad_per_s => &["motor"],
+        no_load_speed_rpm => &["motor"],
+        anemometer => &["anemometer"],
+    );
     for (key, set, drives) in keys {
         if set && !drives.contains(&drive_name) {
             return Err(structural(
@@ -178,12 +156,7 @@ pub fn spin(file: Option<&SpinFile>, system: &System) -> Result<Option<FreeSpinO
                     "drive = \"anemometer\" needs a [spin.anemometer] table",
                 )
             })?;
-            let cups = integer_in(
-                &format!("{path}.cups"),
-                cup.cups.unwrap_or(DEFAULT_CUPS),
-                1,
-                64,
-            )?;
+            let cups = integer_or(&format!("{path}.cups"), cup.cups, DEFAULT_CUPS, 1..=64)?;
             let drag_convex = positive(
                 &format!("{path}.drag_coefficient_convex"),
                 cup.drag_coefficient_convex.unwrap_or(DEFAULT_DRAG_CONVEX),

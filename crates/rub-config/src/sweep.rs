@@ -13,7 +13,7 @@ use rub_sweep::{
 
 use crate::error::ConfigError;
 use crate::rules::{
-    finite, identity, integer_in, invalid, non_negative, one_of_units, positive, structural, Shown,
+    finite, integer_or, invalid, non_negative, positive, speed_of_units, structural, Shown,
 };
 use crate::schema::SweepFile;
 use crate::Case;
@@ -176,52 +176,32 @@ pub struct SweepConfig {
 
 /// `[sweep] spin_min_*` and `spin_max_*` (rad/s), validated `0 < min < max`.
 pub(crate) fn speed_range(file: &SweepFile) -> Result<(f64, f64)> {
+    let (_, spin_min) = required_speed("spin_min", file.spin_min_rpm, file.spin_min_rad_per_s)?;
+    let (path, spin_max) = required_speed("spin_max", file.spin_max_rpm, file.spin_max_rad_per_s)?;
+    if spin_max <= spin_min {
+        return Err(invalid(
+            &path,
+            spin_max,
+            &format!("must be > the lowest speed ({spin_min} rad/s)"),
+        ));
+    }
+    Ok((spin_min, spin_max))
+}
+
+/// `[sweep] <name>_rpm` or `<name>_rad_per_s`, exactly one given: its key path and its
+/// value (rad/s), validated `> 0`.
+fn required_speed(name: &str, rpm: Option<f64>, rad_per_s: Option<f64>) -> Result<(String, f64)> {
     let section = "sweep";
-    let spin_min = match one_of_units(
-        section,
-        (
-            "spin_min_rpm",
-            file.spin_min_rpm,
-            rub_model::rpm_to_rad_per_s,
-        ),
-        ("spin_min_rad_per_s", file.spin_min_rad_per_s, identity),
-    )? {
-        Some((path, value)) => positive(&path, value)?,
-        None => {
-            return Err(structural(
-                section,
-                "give spin_min_rad_per_s or spin_min_rpm",
-            ))
-        }
-    };
-    let spin_max = match one_of_units(
-        section,
-        (
-            "spin_max_rpm",
-            file.spin_max_rpm,
-            rub_model::rpm_to_rad_per_s,
-        ),
-        ("spin_max_rad_per_s", file.spin_max_rad_per_s, identity),
-    )? {
+    match speed_of_units(section, name, rpm, rad_per_s)? {
         Some((path, value)) => {
             let value = positive(&path, value)?;
-            if value <= spin_min {
-                return Err(invalid(
-                    &path,
-                    value,
-                    &format!("must be > the lowest speed ({spin_min} rad/s)"),
-                ));
-            }
-            value
+            Ok((path, value))
         }
-        None => {
-            return Err(structural(
-                section,
-                "give spin_max_rad_per_s or spin_max_rpm",
-            ))
-        }
-    };
-    Ok((spin_min, spin_max))
+        None => Err(structural(
+            section,
+            format!("give {name}_rad_per_s or {name}_rpm"),
+        )),
+    }
 }
 
 /// `[sweep] directions`: `(up, down)`.
@@ -242,12 +222,7 @@ pub(crate) fn directions(file: &SweepFile) -> Result<(bool, bool)> {
 pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
     let section = "sweep";
     let (spin_min, spin_max) = speed_range(file)?;
-    let steps = integer_in(
-        "sweep.spin_steps",
-        file.spin_steps.unwrap_or(21),
-        2,
-        100_000,
-    )?;
+    let steps = integer_or("sweep.spin_steps", file.spin_steps, 21, 2..=100_000)?;
     let speeds: Vec<f64> = (0..steps)
         .map(|idx| spin_min + (spin_max - spin_min) * idx as f64 / (steps - 1) as f64)
         .collect();
@@ -400,12 +375,7 @@ pub fn sweep_config(case: &Case, file: &SweepFile) -> Result<SweepConfig> {
         }
     };
     let spectrum = SpectrumSettings {
-        bins: integer_in(
-            "sweep.spectrum_bins",
-            file.spectrum_bins.unwrap_or(256),
-            0,
-            65_536,
-        )?,
+        bins: integer_or("sweep.spectrum_bins", file.spectrum_bins, 256, 0..=65_536)?,
         max_frequency: match file.spectrum_max_rad_per_s {
             Some(value) => positive("sweep.spectrum_max_rad_per_s", value)?,
             None => 1.5 * (spin_max * scales.max_radius_to_clearance).max(scales.highest_pinned),

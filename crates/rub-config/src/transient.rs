@@ -8,7 +8,7 @@
 
 use crate::error::ConfigError;
 use crate::rules::{invalid, positive, structural};
-use crate::schema::{SpinFile, SweepFile};
+use crate::schema::{keys_given, SpinFile, SweepFile};
 use crate::Case;
 
 type Result<T> = std::result::Result<T, ConfigError>;
@@ -39,32 +39,23 @@ pub struct TransientConfig {
 
 /// Keys of `[sweep]` that only a stepped or ramped sweep reads, with whether each is set.
 fn stepped_keys(file: &SweepFile) -> [(&'static str, bool); 15] {
-    [
-        ("spin_steps", file.spin_steps.is_some()),
-        ("up_start_rad_per_s", file.up_start_rad_per_s.is_some()),
-        ("ramp_rate_rad_per_s2", file.ramp_rate_rad_per_s2.is_some()),
-        ("settle_min_s", file.settle_min_s.is_some()),
-        ("settle_max_s", file.settle_max_s.is_some()),
-        ("check_window_s", file.check_window_s.is_some()),
-        (
-            "stationarity_tolerance",
-            file.stationarity_tolerance.is_some(),
-        ),
-        ("record_window_s", file.record_window_s.is_some()),
-        ("start", file.start.is_some()),
-        ("start_phases_deg", !file.start_phases_deg.is_empty()),
-        ("rest_perturbation_m", file.rest_perturbation_m.is_some()),
-        (
-            "start_imperfection_rad",
-            file.start_imperfection_rad.is_some(),
-        ),
-        ("spectrum_bins", file.spectrum_bins.is_some()),
-        (
-            "spectrum_max_rad_per_s",
-            file.spectrum_max_rad_per_s.is_some(),
-        ),
-        ("grid", !file.grid.is_empty()),
-    ]
+    keys_given!(file;
+        spin_steps,
+        up_start_rad_per_s,
+        ramp_rate_rad_per_s2,
+        settle_min_s,
+        settle_max_s,
+        check_window_s,
+        stationarity_tolerance,
+        record_window_s,
+        start,
+        start_phases_deg,
+        rest_perturbation_m,
+        start_imperfection_rad,
+        spectrum_bins,
+        spectrum_max_rad_per_s,
+        grid,
+    )
 }
 
 /// Whether `[sweep]` asks for a transient sweep.
@@ -74,13 +65,7 @@ pub fn is_transient(file: &SweepFile) -> bool {
 
 /// Refuses the transient-only keys of `[sweep]` in a stepped or ramped sweep.
 pub fn refuse_transient_keys(file: &SweepFile) -> Result<()> {
-    for (key, set) in [
-        ("run_up_duration_s", file.run_up_duration_s.is_some()),
-        (
-            "coast_down_duration_s",
-            file.coast_down_duration_s.is_some(),
-        ),
-    ] {
+    for (key, set) in keys_given!(file; run_up_duration_s, coast_down_duration_s) {
         if set {
             return Err(structural(
                 &format!("sweep.{key}"),

@@ -11,11 +11,12 @@ use rub_model::{
 
 use crate::error::ConfigError;
 use crate::rules::{
-    check_name, finite, identity, in_interval, integer_in, invalid, non_negative, one_of_units,
-    positive, structural, End, Shown,
+    check_name, finite, identity, in_interval, integer_or, invalid, non_negative, one_of_units,
+    positive, speed_of_units, structural, End, Shown,
 };
 use crate::schema::{
-    BodyFile, ConfigFile, ContactFile, MaterialFile, ModesFile, RegionsFile, SupportFile,
+    keys_given, BodyFile, ConfigFile, ContactFile, LayerFile, MaterialFile, ModesFile, RegionsFile,
+    SegmentFile, SupportFile,
 };
 use crate::{Case, ModesSettings, RegionsSettings, OLDEST_SCHEMA_VERSION, SCHEMA_VERSION};
 
@@ -414,15 +415,11 @@ fn station(body: &Body, path: &str, value: f64) -> Result<f64> {
 }
 
 fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
-    let given: Vec<&str> = [
-        ("point_mass", file.point_mass.is_some()),
-        ("rigid_body", file.rigid_body.is_some()),
-        ("shaft", file.shaft.is_some()),
-    ]
-    .iter()
-    .filter(|(_, present)| *present)
-    .map(|(name, _)| *name)
-    .collect();
+    let given: Vec<&str> = keys_given!(file; point_mass, rigid_body, shaft)
+        .iter()
+        .filter(|(_, present)| *present)
+        .map(|(name, _)| *name)
+        .collect();
     if given.len() != 1 {
         return Err(structural(
             path,
@@ -497,44 +494,12 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
         let mut layers: Vec<(usize, String, BeamElement)> = Vec::new();
         for (idx, segment) in shaft.segments.iter().enumerate() {
             let segment_path = format!("{section}.segments[{idx}]");
-            let outer = positive(
-                &format!("{segment_path}.outer_diameter_m"),
-                segment.outer_diameter_m,
-            )?;
-            let inner_path = format!("{segment_path}.inner_diameter_m");
-            let inner = non_negative(&inner_path, segment.inner_diameter_m.unwrap_or(0.0))?;
-            if inner >= outer {
-                return Err(invalid(
-                    &inner_path,
-                    inner,
-                    &format!("must be < outer_diameter_m ({outer})"),
-                ));
-            }
-            let segment_material = match &segment.material {
-                Some(own) => parse_material(&format!("{segment_path}.material"), own)?,
-                None => material,
-            };
+            let (outer, inner, segment_material) = cross_section(&segment_path, segment, material)?;
             let length = positive(&format!("{segment_path}.length_m"), segment.length_m)?;
             for (layer_idx, layer) in segment.layers.iter().enumerate() {
                 let layer_path = format!("{segment_path}.layers[{layer_idx}]");
-                let layer_outer = positive(
-                    &format!("{layer_path}.outer_diameter_m"),
-                    layer.outer_diameter_m,
-                )?;
-                let layer_inner_path = format!("{layer_path}.inner_diameter_m");
-                let layer_inner =
-                    non_negative(&layer_inner_path, layer.inner_diameter_m.unwrap_or(0.0))?;
-                if layer_inner >= layer_outer {
-                    return Err(invalid(
-                        &layer_inner_path,
-                        layer_inner,
-                        &format!("must be < outer_diameter_m ({layer_outer})"),
-                    ));
-                }
-                let layer_material = match &layer.material {
-                    Some(own) => parse_material(&format!("{layer_path}.material"), own)?,
-                    None => segment_material,
-                };
+                let (layer_outer, layer_inner, layer_material) =
+                    cross_section(&layer_path, layer, segment_material)?;
                 layers.push((
                     idx,
                     layer_path,
@@ -555,11 +520,11 @@ fn build_body(path: &str, file: &BodyFile, is_rotor: bool) -> Result<Body> {
                     material: segment_material,
                     theory,
                 },
-                elements: integer_in(
+                elements: integer_or(
                     &format!("{segment_path}.elements"),
-                    segment.elements.unwrap_or(1),
+                    segment.elements,
                     1,
-                    10_000,
+                    1..=10_000,
                 )?,
             });
         }
@@ -702,6 +667,58 @@ fn cross_coupling(path: &str, file: &SupportFile) -> Result<CrossCoupling> {
 
 /// A `[*.material]` table: Young's modulus, the shear modulus (or Poisson's ratio) and
 /// the density, each checked under `material_path`.
+/// A table with a tube's keys: a shaft segment or a layer of one.
+trait TubeFile {
+    /// `outer_diameter_m`, `inner_diameter_m` and `material`.
+    fn tube(&self) -> (f64, Option<f64>, Option<&MaterialFile>);
+}
+
+impl TubeFile for SegmentFile {
+    fn tube(&self) -> (f64, Option<f64>, Option<&MaterialFile>) {
+        (
+            self.outer_diameter_m,
+            self.inner_diameter_m,
+            self.material.as_ref(),
+        )
+    }
+}
+
+impl TubeFile for LayerFile {
+    fn tube(&self) -> (f64, Option<f64>, Option<&MaterialFile>) {
+        (
+            self.outer_diameter_m,
+            self.inner_diameter_m,
+            self.material.as_ref(),
+        )
+    }
+}
+
+/// The diameters (m) and material of the segment or layer `file` at `path`:
+/// `outer_diameter_m > 0`, `0 <= inner_diameter_m < outer_diameter_m` (default 0), and its
+/// own `material`, or `default` when it has none.
+fn cross_section(
+    path: &str,
+    file: &impl TubeFile,
+    default: Material,
+) -> Result<(f64, f64, Material)> {
+    let (outer, inner, material) = file.tube();
+    let outer = positive(&format!("{path}.outer_diameter_m"), outer)?;
+    let inner_path = format!("{path}.inner_diameter_m");
+    let inner = non_negative(&inner_path, inner.unwrap_or(0.0))?;
+    if inner >= outer {
+        return Err(invalid(
+            &inner_path,
+            inner,
+            &format!("must be < outer_diameter_m ({outer})"),
+        ));
+    }
+    let material = match material {
+        Some(own) => parse_material(&format!("{path}.material"), own)?,
+        None => default,
+    };
+    Ok((outer, inner, material))
+}
+
 fn parse_material(material_path: &str, file: &MaterialFile) -> Result<Material> {
     let youngs = positive(
         &format!("{material_path}.youngs_modulus_pa"),
@@ -832,23 +849,17 @@ fn build_contact(
 fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
     let default = ModesFile::default();
     let file = file.unwrap_or(&default);
-    let spin_min = one_of_units(
+    let spin_min = speed_of_units(
         "modes",
-        (
-            "spin_min_rpm",
-            file.spin_min_rpm,
-            rub_model::rpm_to_rad_per_s,
-        ),
-        ("spin_min_rad_per_s", file.spin_min_rad_per_s, identity),
+        "spin_min",
+        file.spin_min_rpm,
+        file.spin_min_rad_per_s,
     )?;
-    let spin_max = one_of_units(
+    let spin_max = speed_of_units(
         "modes",
-        (
-            "spin_max_rpm",
-            file.spin_max_rpm,
-            rub_model::rpm_to_rad_per_s,
-        ),
-        ("spin_max_rad_per_s", file.spin_max_rad_per_s, identity),
+        "spin_max",
+        file.spin_max_rpm,
+        file.spin_max_rad_per_s,
     )?;
     let spin_min = match spin_min {
         Some((path, value)) => non_negative(&path, value)?,
@@ -903,17 +914,12 @@ fn modes_settings(file: Option<&ModesFile>) -> Result<ModesSettings> {
     Ok(ModesSettings {
         spin_min,
         spin_max,
-        spin_points: integer_in(
-            "modes.spin_points",
-            file.spin_points.unwrap_or(41),
-            2,
-            10_000,
-        )?,
-        modes_per_direction: integer_in(
+        spin_points: integer_or("modes.spin_points", file.spin_points, 41, 2..=10_000)?,
+        modes_per_direction: integer_or(
             "modes.modes_per_direction",
-            file.modes_per_direction.unwrap_or(6),
-            1,
-            1000,
+            file.modes_per_direction,
+            6,
+            1..=1000,
         )?,
         reduction_cutoff: cutoff,
         reduction_basis,
@@ -965,29 +971,24 @@ fn regions_settings(file: Option<&RegionsFile>) -> Result<RegionsSettings> {
     };
     Ok(RegionsSettings {
         precession_range,
-        whirl_points: integer_in(
+        whirl_points: integer_or(
             "regions.whirl_points",
-            file.whirl_points.unwrap_or(2001),
-            11,
-            1_000_000,
+            file.whirl_points,
+            2001,
+            11..=1_000_000,
         )?,
-        phase_points: integer_in(
-            "regions.phase_points",
-            file.phase_points.unwrap_or(37),
-            0,
-            3601,
-        )?,
-        whip_precession_points: integer_in(
+        phase_points: integer_or("regions.phase_points", file.phase_points, 37, 0..=3601)?,
+        whip_precession_points: integer_or(
             "regions.whip_precession_points",
-            file.whip_precession_points.unwrap_or(400),
-            10,
-            100_000,
+            file.whip_precession_points,
+            400,
+            10..=100_000,
         )?,
-        whip_phase_points: integer_in(
+        whip_phase_points: integer_or(
             "regions.whip_phase_points",
-            file.whip_phase_points.unwrap_or(24),
-            4,
-            3600,
+            file.whip_phase_points,
+            24,
+            4..=3600,
         )?,
         map_friction_coefficients,
         contact_stiffness: match file.contact_stiffness_n_per_m {
