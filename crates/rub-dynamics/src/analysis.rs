@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 use num_complex::Complex64;
 
 use crate::contact::{ContactGeometry, ContactLaw, FrictionLaw};
-use crate::error::{DynamicsError, Result};
+use crate::error::{require_length, DynamicsError, Result};
 use crate::model::ContactState;
 use crate::observer::Recorder;
 
@@ -292,20 +292,12 @@ pub fn analyse(
     window_start: f64,
     window_end: f64,
 ) -> Result<RunAnalysis> {
-    if geometries.len() != recorder.contacts.len() {
-        return Err(DynamicsError::WrongLength {
-            what: "contact geometries".into(),
-            expected: recorder.contacts.len(),
-            got: geometries.len(),
-        });
-    }
-    if laws.len() != recorder.contacts.len() {
-        return Err(DynamicsError::WrongLength {
-            what: "contact laws".into(),
-            expected: recorder.contacts.len(),
-            got: laws.len(),
-        });
-    }
+    require_length(
+        "contact geometries",
+        recorder.contacts.len(),
+        geometries.len(),
+    )?;
+    require_length("contact laws", recorder.contacts.len(), laws.len())?;
     let indices: Vec<usize> = (0..recorder.times.len())
         .filter(|&idx| recorder.times[idx] >= window_start && recorder.times[idx] <= window_end)
         .collect();

@@ -158,6 +158,19 @@ pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
     Ok(rub_model::rules::require_non_negative(name, value)?)
 }
 
+/// `Err(WrongLength)` naming `what` unless `got == expected`.
+pub(crate) fn require_length(what: &str, expected: usize, got: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(DynamicsError::WrongLength {
+            what: what.into(),
+            expected,
+            got,
+        })
+    }
+}
+
 /// `Err(OutOfRange)` unless `value` is finite (the rule of [`rub_model::rules`]).
 pub(crate) fn require_finite(name: &str, value: f64) -> Result<()> {
     Ok(rub_model::rules::require_finite(name, value)?)

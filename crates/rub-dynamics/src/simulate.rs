@@ -5,7 +5,7 @@
 
 use num_complex::Complex64;
 
-use crate::error::{DynamicsError, Result};
+use crate::error::{require_length, Result};
 use crate::model::EquationsOfMotion;
 use crate::observer::{Observer, ObserverSink, RunInfo, SampleSource, SimulationReport};
 use crate::ode::{integrate, IntegratorOptions, OdeSystem};
@@ -79,13 +79,11 @@ pub fn simulate<O: Observer>(
         return crate::stick_slip::simulate_coulomb(model, initial_state, settings, observer)
             .map(|(report, _)| report);
     }
-    if initial_state.len() != model.dimension() {
-        return Err(DynamicsError::WrongLength {
-            what: "initial state [q, q̇, z]".into(),
-            expected: model.dimension(),
-            got: initial_state.len(),
-        });
-    }
+    require_length(
+        "initial state [q, q̇, z]",
+        model.dimension(),
+        initial_state.len(),
+    )?;
     let source = model.clone();
     observed_run(model, source, initial_state, settings, observer)
 }

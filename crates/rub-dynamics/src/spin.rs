@@ -27,7 +27,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{contact_force, evaluate_contact, ContactResponse};
-use crate::error::{require_finite, require_non_negative, require_positive, DynamicsError, Result};
+use crate::error::{
+    require_finite, require_length, require_non_negative, require_positive, DynamicsError, Result,
+};
 use crate::model::EquationsOfMotion;
 use crate::observer::{Observer, SimulationReport};
 use crate::ode::OdeSystem;
@@ -312,13 +314,11 @@ impl FreeSpin {
             None => full,
             Some(basis) => full.in_basis(basis, "reduced"),
         };
-        if form.n_dofs() != lateral.n_coordinates() {
-            return Err(DynamicsError::WrongLength {
-                what: "coordinates of the lateral equations".into(),
-                expected: form.n_dofs(),
-                got: lateral.n_coordinates(),
-            });
-        }
+        require_length(
+            "coordinates of the lateral equations",
+            form.n_dofs(),
+            lateral.n_coordinates(),
+        )?;
         let gravity_force = &form.mass * DVector::from_column_slice(lateral.gravity_acceleration());
         let lateral_dimension = lateral.dimension();
         Ok(Self {
@@ -354,13 +354,11 @@ impl FreeSpin {
     /// The free-spin state from a lateral state `[q, q̇, z]` and `Ω` (rad/s); the work
     /// integrals start at 0.
     pub fn initial_state(&self, lateral_state: &[f64], spin: f64) -> Result<Vec<f64>> {
-        if lateral_state.len() != self.lateral_dimension {
-            return Err(DynamicsError::WrongLength {
-                what: "lateral state [q, q̇, z]".into(),
-                expected: self.lateral_dimension,
-                got: lateral_state.len(),
-            });
-        }
+        require_length(
+            "lateral state [q, q̇, z]",
+            self.lateral_dimension,
+            lateral_state.len(),
+        )?;
         require_finite("initial spin", spin)?;
         let mut state = lateral_state.to_vec();
         state.push(spin);
@@ -497,13 +495,11 @@ impl FreeSpin {
         settings: &SimulationSettings,
         observer: &mut O,
     ) -> Result<FreeSpinReport> {
-        if initial_state.len() != self.dimension() {
-            return Err(DynamicsError::WrongLength {
-                what: "initial free-spin state [q, q̇, z, Ω, work]".into(),
-                expected: self.dimension(),
-                got: initial_state.len(),
-            });
-        }
+        require_length(
+            "initial free-spin state [q, q̇, z, Ω, work]",
+            self.dimension(),
+            initial_state.len(),
+        )?;
         if crate::stick_slip::has_coulomb_contacts(&self.lateral) {
             return self.simulate_coulomb(initial_state, settings, observer);
         }

@@ -31,7 +31,7 @@
 use std::cell::{Cell, RefCell};
 
 use crate::contact::{contact_force, FrictionLaw};
-use crate::error::{DynamicsError, Result};
+use crate::error::{require_length, DynamicsError, Result};
 use crate::model::{reference_frequency, ContactState, EquationsOfMotion};
 use crate::observer::{Observer, ObserverSink, SampleSource, SimulationReport};
 use crate::ode::{integrate, Integration, IntegratorOptions, Method, OdeSystem, StepSink};
@@ -607,13 +607,7 @@ pub fn integrate_stick_slip<S: CoulombSystem, K: StepSink>(
     options: &IntegratorOptions,
     sink: &mut K,
 ) -> Result<StickSlipIntegration> {
-    if initial_state.len() != system.dimension() {
-        return Err(DynamicsError::WrongLength {
-            what: "initial state".into(),
-            expected: system.dimension(),
-            got: initial_state.len(),
-        });
-    }
+    require_length("initial state", system.dimension(), initial_state.len())?;
     let n_friction = system.n_friction();
     let mut evaluator = Evaluator::new(n_friction);
     let mut derivative = vec![0.0; initial_state.len()];
@@ -1045,13 +1039,11 @@ pub fn simulate_coulomb_with<O: Observer>(
                 .into(),
         });
     }
-    if initial_state.len() != model.dimension() {
-        return Err(DynamicsError::WrongLength {
-            what: "initial state [q, q̇, z]".into(),
-            expected: model.dimension(),
-            got: initial_state.len(),
-        });
-    }
+    require_length(
+        "initial state [q, q̇, z]",
+        model.dimension(),
+        initial_state.len(),
+    )?;
     let run = run_coulomb(model.clone(), initial_state, settings, observer, segment)?;
     Ok((run.report, run.switches))
 }

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod beam;
+pub mod smooth;
 
 use num_complex::Complex64;
 use rub_analytic::reference::{self, BLACK_CASE_A};

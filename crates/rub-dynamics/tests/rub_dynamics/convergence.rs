@@ -9,57 +9,14 @@
 
 use crate::common;
 
+use crate::common::smooth::{exact, SampleError, Smooth, END_TIME, INITIAL};
 use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
-const DECAY: f64 = -10.0;
-const END_TIME: f64 = 2.0;
-const INITIAL: [f64; 3] = [1.0, 0.0, 2.0];
-
-struct Linear;
-
-impl OdeSystem for Linear {
-    fn dimension(&self) -> usize {
-        3
-    }
-    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
-        derivative[0] = state[1];
-        derivative[1] = -state[0];
-        derivative[2] = DECAY * (state[2] - time.cos()) - time.sin();
-    }
-    fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
-        jacobian.copy_from_slice(&[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, DECAY]);
-        true
-    }
-}
-
-fn exact(time: f64) -> [f64; 3] {
-    [
-        time.cos(),
-        -time.sin(),
-        time.cos() + (INITIAL[2] - 1.0) * (DECAY * time).exp(),
-    ]
-}
-
-/// Largest error of the uniform samples (dense output) against the exact solution.
-#[derive(Default)]
-struct SampleError {
-    largest: f64,
-}
-
-impl StepSink for SampleError {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        let reference = exact(time);
-        for (value, exact_value) in state.iter().zip(reference) {
-            self.largest = self.largest.max((value - exact_value).abs());
-        }
-    }
-}
-
 /// Final-state error (largest component), sample (dense-output) error and work of one
-/// run of [`Linear`] over `[0, END_TIME]`.
+/// run of [`Smooth`] over `[0, END_TIME]`.
 fn run_linear(options: &IntegratorOptions) -> (f64, f64, StepStats) {
     let mut samples = SampleError::default();
-    let run = integrate(&mut Linear, 0.0, &INITIAL, END_TIME, options, &mut samples).unwrap();
+    let run = integrate(&mut Smooth, 0.0, &INITIAL, END_TIME, options, &mut samples).unwrap();
     let reference = exact(END_TIME);
     let error = run
         .state
@@ -187,7 +144,7 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
 }
 
 /// scipy 1.17.1 `solve_ivp(f, (0, 2), [1, 0, 2], method="BDF", rtol=r, atol=r, jac=J)` on
-/// [`Linear`] (the formulas, constants and step control of `Method::Bdf`; its Newton iteration
+/// [`Smooth`] (the formulas, constants and step control of `Method::Bdf`; its Newton iteration
 /// is the one of diffsol and the first step's guess differs): (rtol, steps, RHS calls, max
 /// |y(2) − exact|).
 const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [

@@ -2,53 +2,8 @@
 //! problem, and its stability on a lightly damped mode far above `1/h`, where BDF of
 //! order 5 is unstable.
 
+use crate::common::smooth::{exact, SampleError, Smooth, END_TIME, INITIAL};
 use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
-
-const DECAY: f64 = -10.0;
-const END_TIME: f64 = 2.0;
-const INITIAL: [f64; 3] = [1.0, 0.0, 2.0];
-
-/// A harmonic oscillator `ẏ₁ = y₂`, `ẏ₂ = −y₁` and a forced decaying component
-/// `ẏ₃ = λ(y₃ − cos t) − sin t`, `λ = −10`: exact `cos t`, `−sin t`,
-/// `cos t + (y₃(0) − 1)e^{λt}` (the problem of `convergence.rs`).
-struct Smooth;
-
-impl OdeSystem for Smooth {
-    fn dimension(&self) -> usize {
-        3
-    }
-    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
-        derivative[0] = state[1];
-        derivative[1] = -state[0];
-        derivative[2] = DECAY * (state[2] - time.cos()) - time.sin();
-    }
-    fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
-        jacobian.copy_from_slice(&[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, DECAY]);
-        true
-    }
-}
-
-fn smooth_exact(time: f64) -> [f64; 3] {
-    [
-        time.cos(),
-        -time.sin(),
-        time.cos() + (INITIAL[2] - 1.0) * (DECAY * time).exp(),
-    ]
-}
-
-/// Largest error of the uniform samples (dense output) against [`smooth_exact`].
-#[derive(Default)]
-struct SampleError {
-    largest: f64,
-}
-
-impl StepSink for SampleError {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        for (value, exact) in state.iter().zip(smooth_exact(time)) {
-            self.largest = self.largest.max((value - exact).abs());
-        }
-    }
-}
 
 /// Final error, dense-output error and work of a fixed-step run (`initial_step = max_step
 /// = h` and an error test too loose to reject).
@@ -67,7 +22,7 @@ fn fixed_step(step: f64) -> (f64, f64, StepStats) {
     let error = run
         .state
         .iter()
-        .zip(smooth_exact(END_TIME))
+        .zip(exact(END_TIME))
         .map(|(value, exact)| (value - exact).abs())
         .fold(0.0, f64::max);
     (error, samples.largest, run.stats)
