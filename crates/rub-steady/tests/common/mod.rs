@@ -6,9 +6,16 @@ use rub_analytic::reference::{
     single_contact_system, TwoBushingRotor, BLACK_CASE_A, BLACK_CASE_A_CONTACT_ALPHA,
     BLACK_CASE_A_CONTACT_STIFFNESS,
 };
+use rub_analytic::{
+    whip_solutions, whirl_scan, ContactLaw as AnalyticLaw, RubModel, WhipRequest, WhipSolution,
+    WhipSpin, WhirlRequest,
+};
 use rub_dynamics::{ContactLaw, FrictionLaw, NormalDamping, NormalLaw};
 use rub_model::System;
-use rub_steady::SlipScaling;
+use rub_steady::{
+    orbit_state, solve_steady, trace_branches, BranchReport, BranchRequest, SlipScaling,
+    SteadyModel, SteadySolution,
+};
 
 /// `configs/black-case-a.toml`: k_c = 400 (100 max(k_r, k_s)), α = 1 s/m, tanh friction,
 /// v_ε = 1e-3 ΩR.
@@ -88,4 +95,77 @@ pub fn study_centred_rotor() -> TwoBushingRotor {
         clearance: 25.0e-6,
         friction_coefficient: 0.2,
     }
+}
+
+/// The compliant whirl band of black-case-a: `(Ω_lo, Ω_hi)` of the linearly compliant
+/// analytic solver (k_c = 400), i.e. `W|d(W)|/R` at the band edges.
+pub fn black_compliant_window() -> (f64, f64) {
+    let (system, _, _) = black_case_a();
+    let model = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let scan = whirl_scan(
+        &model,
+        &WhirlRequest {
+            min_backward_precession: 0.5,
+            max_backward_precession: 2.0,
+            points: 400,
+            phases: vec![0.0],
+        },
+    )
+    .unwrap();
+    let band = scan.scan().unwrap().bands[0];
+    (band.lower.spin, band.upper.spin)
+}
+
+/// The whip solutions of black-case-a's rigid analytic model at their onset spins, W in
+/// [0.2, 4.0] (its three roots).
+pub fn black_rigid_whip() -> Vec<WhipSolution> {
+    let (system, _, _) = black_case_a();
+    let model = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
+    whip_solutions(
+        &model,
+        &WhipRequest {
+            min_backward_precession: 0.2,
+            max_backward_precession: 4.0,
+            precession_points: 400,
+            phase_points: 8,
+            spin: WhipSpin::Onset,
+        },
+    )
+    .unwrap()
+    .solutions
+}
+
+/// Black-case-a's steady model and its rolling whirl at `spin`, solved from the linearly
+/// compliant analytic solution (k_c = 400).
+pub fn black_whirl(spin: f64) -> (SteadyModel, SteadySolution) {
+    let (system, laws, slip) = black_case_a();
+    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
+    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
+    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
+    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
+    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    (model, whirl)
+}
+
+/// The branches of the centred two-bushing rotor ([`study_centred`]) over `spin_range`,
+/// seeded by its in-phase whirl, W in `precession_range` on 200 points, 16 phases.
+pub fn study_centred_branches(
+    spin_range: (f64, f64),
+    precession_range: (f64, f64),
+) -> BranchReport {
+    let (system, laws, slip) = study_centred();
+    trace_branches(
+        &system,
+        &laws,
+        slip,
+        &BranchRequest {
+            spin_range,
+            precession_range,
+            precession_points: 200,
+            phase_points: 16,
+            whirl_phases: vec![vec![0.0, 0.0]],
+            max_points: 2000,
+        },
+    )
+    .unwrap()
 }

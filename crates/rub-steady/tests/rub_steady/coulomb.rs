@@ -7,7 +7,7 @@
 use crate::common;
 
 use num_complex::Complex64;
-use rub_analytic::{whirl_scan, ContactLaw as AnalyticLaw, RubModel, WhirlRequest};
+use rub_analytic::{ContactLaw as AnalyticLaw, RubModel};
 use rub_dynamics::ContactLaw;
 use rub_model::System;
 use rub_steady::{
@@ -38,23 +38,6 @@ fn exact_rolling(
     (model, solved)
 }
 
-fn black_compliant_window() -> (f64, f64) {
-    let (system, _, _) = common::black_case_a();
-    let model = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
-    let scan = whirl_scan(
-        &model,
-        &WhirlRequest {
-            min_backward_precession: 0.5,
-            max_backward_precession: 2.0,
-            points: 400,
-            phases: vec![0.0],
-        },
-    )
-    .unwrap();
-    let band = scan.scan().unwrap().bands[0];
-    (band.lower.spin, band.upper.spin)
-}
-
 #[test]
 fn black_case_a_exact_whirl_window_is_the_compliant_analytic_window() {
     // The normal law of configs/black-case-a.toml is linear (exponent 1, k_c = 400), so
@@ -63,7 +46,7 @@ fn black_case_a_exact_whirl_window_is_the_compliant_analytic_window() {
     // edges (Brent to 1e-12 in W) and the exact model's cone boundaries (Newton to 1e-11
     // scaled) are the same points, to 1e-9 relative.
     let (system, laws, _) = common::black_case_a();
-    let (lower, upper) = black_compliant_window();
+    let (lower, upper) = common::black_compliant_window();
     let (mut model, solved) = exact_rolling(&system, &laws, 400.0, 0.025, &[0.0]);
     let branch = trace_exact_branch(
         &mut model,
@@ -137,7 +120,7 @@ fn black_case_a_exact_rolling_has_the_exact_kinematics() {
 #[test]
 fn black_case_a_exact_branches_report_whirl_and_its_edge() {
     let (system, laws, _) = common::black_case_a();
-    let (_, upper) = black_compliant_window();
+    let (_, upper) = common::black_compliant_window();
     let request = BranchRequest {
         spin_range: (0.018, 0.036),
         precession_range: (0.2, 4.0),

@@ -7,7 +7,7 @@ use crate::common;
 use nalgebra::{DMatrix, DVector};
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel, SpinRule};
 use rub_steady::{
-    continue_branch, trace_branches, BranchRequest, ContinuationSettings, Problem, Seed,
+    continue_branch, trace_branches, Branch, BranchRequest, ContinuationSettings, Problem, Seed,
     SteadyError, StopReason,
 };
 
@@ -178,16 +178,12 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
         .any(|p| -p.solution.precession > -fold.precession + 1e-3));
 }
 
-#[test]
-fn black_case_a_with_a_quadratic_normal_law_is_traced() {
-    // N = k δ² (k = 400 N/m²): the secant start at 1e-3 C is a 0.4 N/m spring against the
-    // 4 N/m rotor, whose analytic rolling fixed point collapses to |d| = 0 ("dynamic
-    // stiffness singular at precession −inf"); the next guess (1e-2 C) starts it. The
-    // branch must be traced and every point must be a pressed solution of the law:
-    // N_j = k δ² with δ = |d| − C from the contact's own displacement.
+/// The whirl branch of black-case-a traced over Ω in [0.018, 0.036] with the normal law
+/// `N = k δ^exponent` (k = 400 in the law's units), checked to hold more than 20 points.
+fn power_law_whirl_branch(exponent: f64) -> Branch {
     let (system, laws, slip) = common::black_case_a();
     let normal = rub_dynamics::NormalLaw {
-        exponent: 2.0,
+        exponent,
         ..*laws[0].normal()
     };
     let law = rub_dynamics::ContactLaw::new(normal, *laws[0].friction()).unwrap();
@@ -207,10 +203,21 @@ fn black_case_a_with_a_quadratic_normal_law_is_traced() {
     .unwrap();
     let branch = report
         .branches
-        .iter()
+        .into_iter()
         .find(|b| matches!(b.seed, Seed::Whirl { .. }))
         .expect("a whirl branch");
     assert!(branch.points.len() > 20);
+    branch
+}
+
+#[test]
+fn black_case_a_with_a_quadratic_normal_law_is_traced() {
+    // N = k δ² (k = 400 N/m²): the secant start at 1e-3 C is a 0.4 N/m spring against the
+    // 4 N/m rotor, whose analytic rolling fixed point collapses to |d| = 0 ("dynamic
+    // stiffness singular at precession −inf"); the next guess (1e-2 C) starts it. The
+    // branch must be traced and every point must be a pressed solution of the law:
+    // N_j = k δ² with δ = |d| − C from the contact's own displacement.
+    let branch = power_law_whirl_branch(2.0);
     for point in &branch.points {
         let c = &point.solution.contacts[0];
         let delta = (c.displacement_ratio - 1.0) * 1.0;
@@ -229,32 +236,7 @@ fn black_case_a_with_a_cubic_normal_law_is_traced() {
     // precession −inf"); the bracketed root of W|d| = ΩR starts it. The branch must be
     // traced and every point must be a pressed solution of the law: N_j = k δ³ with
     // δ = |d| − C from the contact's own displacement.
-    let (system, laws, slip) = common::black_case_a();
-    let normal = rub_dynamics::NormalLaw {
-        exponent: 3.0,
-        ..*laws[0].normal()
-    };
-    let law = rub_dynamics::ContactLaw::new(normal, *laws[0].friction()).unwrap();
-    let report = trace_branches(
-        &system,
-        &[law],
-        slip,
-        &BranchRequest {
-            spin_range: (0.018, 0.036),
-            precession_range: (0.2, 4.0),
-            precession_points: 400,
-            phase_points: 8,
-            whirl_phases: vec![vec![0.0]],
-            max_points: 3000,
-        },
-    )
-    .unwrap();
-    let branch = report
-        .branches
-        .iter()
-        .find(|b| matches!(b.seed, Seed::Whirl { .. }))
-        .expect("a whirl branch");
-    assert!(branch.points.len() > 20);
+    let branch = power_law_whirl_branch(3.0);
     for point in &branch.points {
         let c = &point.solution.contacts[0];
         let delta = c.displacement_ratio - 1.0;

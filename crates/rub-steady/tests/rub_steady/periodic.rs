@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use crate::common;
 
 use num_complex::Complex64;
-use rub_analytic::{whip_solutions, ContactLaw as AnalyticLaw, RubModel, WhipRequest, WhipSpin};
+use rub_analytic::{ContactLaw as AnalyticLaw, RubModel};
 use rub_dynamics::{Reduction, Unbalance};
 use rub_steady::{
     orbit_state, solve_periodic, solve_steady, stability, Forcing, MultiplierKind, PeriodicModel,
@@ -128,29 +128,13 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
 
 #[test]
 fn isotropic_whirl_and_whip_orbits_reproduce_the_circular_solutions_and_their_eigenvalues() {
-    let (system, laws, slip) = common::black_case_a();
-    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
     // Stable rolling whirl inside the window.
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
-    let spin = 0.025;
-    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
-    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
-    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    let (mut model, whirl) = common::black_whirl(0.025);
     check_circular(&mut model, &whirl, "whirl at 0.025 rad/s");
     // Unstable whip at the third root (real growth rate: a multiplier through +1's side).
+    let (system, _, _) = common::black_case_a();
     let rigid = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
-    let roots = whip_solutions(
-        &rigid,
-        &WhipRequest {
-            min_backward_precession: 0.2,
-            max_backward_precession: 4.0,
-            precession_points: 400,
-            phase_points: 8,
-            spin: WhipSpin::Onset,
-        },
-    )
-    .unwrap()
-    .solutions;
+    let roots = common::black_rigid_whip();
     let root = &roots[2];
     let spin = 0.05;
     let start = orbit_state(&rigid, &model, &root.forces, spin).unwrap();

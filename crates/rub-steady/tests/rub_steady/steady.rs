@@ -5,32 +5,13 @@
 use crate::common;
 
 use rub_analytic::{
-    whip_solutions, whirl_scan, ContactLaw as AnalyticLaw, RubModel, SpinRule, WhipRequest,
-    WhipSpin, WhirlRequest,
+    whip_solutions, ContactLaw as AnalyticLaw, RubModel, SpinRule, WhipRequest, WhipSpin,
 };
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
     eigenvalues, orbit_state, solve_steady, stability, trace_branches, BranchRequest, Criticality,
     JumpKind, Seed, SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
 };
-
-/// The whip roots of the rigid black-case-a (onset spins).
-fn black_rigid_whip() -> Vec<rub_analytic::WhipSolution> {
-    let (system, _, _) = common::black_case_a();
-    let model = RubModel::new(&system, AnalyticLaw::Rigid).unwrap();
-    whip_solutions(
-        &model,
-        &WhipRequest {
-            min_backward_precession: 0.2,
-            max_backward_precession: 4.0,
-            precession_points: 400,
-            phase_points: 8,
-            spin: WhipSpin::Onset,
-        },
-    )
-    .unwrap()
-    .solutions
-}
 
 /// A steady solution of black-case-a from the rigid analytic forces, pressed in by 0.5 %
 /// so the start is not already the answer.
@@ -54,7 +35,7 @@ fn black_case_a_whip_at_the_roots_matches_the_whip_solver() {
     let (system, laws, slip) = common::black_case_a();
     let mut model = SteadyModel::new(&system, laws, slip).unwrap();
     let compliant = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
-    let roots = black_rigid_whip();
+    let roots = common::black_rigid_whip();
     assert_eq!(roots.len(), 3, "black-case-a has three whip roots");
     for root in &roots {
         let backward = root.forces.backward_precession;
@@ -138,25 +119,6 @@ fn two_bushing_whip_matches_the_compliant_whip_solver_with_polar_inertia() {
     }
 }
 
-/// The compliant whirl band of black-case-a: `(Ω_lo, Ω_hi)` of the linearly compliant
-/// analytic solver (k_c = 400), i.e. `W|d(W)|/R` at the band edges.
-fn black_compliant_window() -> (f64, f64) {
-    let (system, _, _) = common::black_case_a();
-    let model = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
-    let scan = whirl_scan(
-        &model,
-        &WhirlRequest {
-            min_backward_precession: 0.5,
-            max_backward_precession: 2.0,
-            points: 400,
-            phases: vec![0.0],
-        },
-    )
-    .unwrap();
-    let band = scan.scan().unwrap().bands[0];
-    (band.lower.spin, band.upper.spin)
-}
-
 fn black_request(spin_range: (f64, f64)) -> BranchRequest {
     BranchRequest {
         spin_range,
@@ -171,7 +133,7 @@ fn black_request(spin_range: (f64, f64)) -> BranchRequest {
 #[test]
 fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_its_edge() {
     let (system, laws, slip) = common::black_case_a();
-    let (lower, upper) = black_compliant_window();
+    let (lower, upper) = common::black_compliant_window();
     // The sweep's range (configs/black-case-a.toml).
     let report = trace_branches(&system, &laws, slip, &black_request((0.018, 0.036))).unwrap();
     let branch_idx = report
@@ -289,7 +251,7 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
 #[test]
 fn black_case_a_upper_whirl_band_above_the_third_root_is_stable() {
     let (system, laws, slip) = common::black_case_a();
-    let roots = black_rigid_whip();
+    let roots = common::black_rigid_whip();
     let third = roots[2].forces.backward_precession;
     assert!((third - 2.1192).abs() < 1e-4);
     let report = trace_branches(&system, &laws, slip, &black_request((0.04, 0.06))).unwrap();
@@ -399,16 +361,11 @@ fn check_against_finite_differences(model: &mut SteadyModel, solution: &SteadySo
 #[test]
 fn linearisation_matches_finite_differences_of_the_integrators_right_hand_side() {
     // black-case-a: stable whirl inside the window, and unstable whip at W₂.
-    let (system, laws, slip) = common::black_case_a();
-    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
     let spin = 0.025;
-    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
-    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
-    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    let (mut model, whirl) = common::black_whirl(spin);
     assert_eq!(whirl.regime(), SolutionRegime::Whirl);
     check_against_finite_differences(&mut model, &whirl);
-    let root = &black_rigid_whip()[2];
+    let root = &common::black_rigid_whip()[2];
     let whip = black_from_rigid(&mut model, &root.forces, 0.05);
     check_against_finite_differences(&mut model, &whip);
     // The study's two-bushing rotor (gyroscopic, two contacts): conical whirl.
@@ -486,13 +443,8 @@ fn integrate(
 
 #[test]
 fn stable_whirl_integrated_from_its_own_state_stays_on_it() {
-    let (system, laws, slip) = common::black_case_a();
-    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
     let spin = 0.025;
-    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
-    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
-    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    let (mut model, whirl) = common::black_whirl(spin);
     assert!(stability(&mut model, &whirl.state, whirl.precession, spin)
         .unwrap()
         .is_stable());
@@ -534,13 +486,8 @@ fn stable_whirl_perturbed_along_its_least_damped_mode_decays_at_the_predicted_ra
     // "Stays on it when stable" made quantitative: the whirl at 0.025 (black-case-a) is
     // perturbed by 1e-6 C along the real part of its least-damped eigenvector; integrated
     // by the integrator, that mode's amplitude must decay as e^{λt} with the predicted λ.
-    let (system, laws, slip) = common::black_case_a();
-    let mut model = SteadyModel::new(&system, laws, slip).unwrap();
-    let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
     let spin = 0.025;
-    let forces = rub_steady::rolling_forces(&analytic, spin, &[0.0]).unwrap();
-    let start = orbit_state(&analytic, &model, &forces, spin).unwrap();
-    let whirl = solve_steady(&mut model, &start, -forces.backward_precession, spin).unwrap();
+    let (mut model, whirl) = common::black_whirl(spin);
     let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
     assert!(report.is_stable());
     let lambda = report.least_damped;
@@ -611,7 +558,7 @@ fn stable_whirl_perturbed_along_its_least_damped_mode_decays_at_the_predicted_ra
 fn unstable_whip_leaves_with_the_predicted_growth_rate() {
     let (system, laws, slip) = common::black_case_a();
     let mut model = SteadyModel::new(&system, laws, slip).unwrap();
-    let root = &black_rigid_whip()[2];
+    let root = &common::black_rigid_whip()[2];
     let spin = 0.05;
     let whip = black_from_rigid(&mut model, &root.forces, spin);
     let report = stability(&mut model, &whip.state, whip.precession, spin).unwrap();
@@ -661,21 +608,7 @@ fn study_upper_in_phase_band_is_unstable_at_11_rad_per_s() {
     // 10.96 rigid, 10.966 compliant) the rotor drops into whip. Steady solutions say why:
     // with the integrator's regularised friction the band's branch folds just above
     // 11.0 and is unstable from the fold to ≈ 11.23 rad/s.
-    let (system, laws, slip) = common::study_centred();
-    let report = trace_branches(
-        &system,
-        &laws,
-        slip,
-        &BranchRequest {
-            spin_range: (10.8, 11.6),
-            precession_range: (700.0, 1100.0),
-            precession_points: 200,
-            phase_points: 16,
-            whirl_phases: vec![vec![0.0, 0.0]],
-            max_points: 2000,
-        },
-    )
-    .unwrap();
+    let report = common::study_centred_branches((10.8, 11.6), (700.0, 1100.0));
     let branch = report
         .branches
         .iter()

@@ -6,8 +6,8 @@ use crate::common;
 
 use nalgebra::{DMatrix, DVector};
 use rub_steady::{
-    continue_branch, switch_branch, trace_branches, BranchRequest, ContinuationSettings,
-    Criticality, Problem, Seed, SegmentEnd, SteadyError,
+    continue_branch, switch_branch, ContinuationSettings, Criticality, Problem, Seed, SegmentEnd,
+    SteadyError,
 };
 
 /// `F(a, b; p) = [p a − a³, b − p]`: the trivial branch `a = 0` and the pitchfork
@@ -91,21 +91,7 @@ fn centred_rotor_cylindrical_whirl_pitchfork_is_switched_to_an_asymmetric_branch
     // tb-centred (v_ε = 1e-3 ΩR at each spin): the cylindrical (in-phase) whirl gains
     // stability rising through a real eigenvalue near 7.84 rad/s; the branch crossing it
     // there has a relative contact phase neither 0 nor π.
-    let (system, laws, slip) = common::study_centred();
-    let report = trace_branches(
-        &system,
-        &laws,
-        slip,
-        &BranchRequest {
-            spin_range: (7.6, 8.0),
-            precession_range: (200.0, 1100.0),
-            precession_points: 200,
-            phase_points: 16,
-            whirl_phases: vec![vec![0.0, 0.0]],
-            max_points: 2000,
-        },
-    )
-    .unwrap();
+    let report = common::study_centred_branches((7.6, 8.0), (200.0, 1100.0));
     let (parent, cylindrical) = report
         .branches
         .iter()
