@@ -7,8 +7,8 @@ use crate::common;
 use nalgebra::{DMatrix, DVector};
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel, SpinRule};
 use rub_steady::{
-    continue_branch, trace_branches, Branch, BranchRequest, ContinuationSettings, Problem, Seed,
-    SteadyError, StopReason,
+    continue_branch, trace_branches, Branch, BranchReport, BranchRequest, ContinuationSettings,
+    Problem, Seed, SteadyError, StopReason,
 };
 
 /// `F(x, y; p) = [x³ − 3x − p, y − x²]`: the S-curve `p = x³ − 3x` with folds at
@@ -89,7 +89,7 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
     // of Ω) and slip v = ε ΩR atanh(u) = ΩR − W|d|, so Ω(W) = W|d(W)| / (R (1 − ε atanh u)).
     // The lower fold of the branch is the minimum of Ω(W) near W₀, found here by golden
     // section on the analytic kernel: no right-hand side, no continuation.
-    let (system, laws, slip) = common::black_case_a();
+    let (system, laws, _) = common::black_case_a();
     let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 400.0 }).unwrap();
     let mut workspace = analytic.workspace();
     let mut spin_of = |w: f64| {
@@ -112,25 +112,8 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
         }
     }
     let fold_spin = spin_of(0.5 * (a + b));
-    let report = trace_branches(
-        &system,
-        &laws,
-        slip,
-        &BranchRequest {
-            spin_range: (0.018, 0.036),
-            precession_range: (0.2, 4.0),
-            precession_points: 400,
-            phase_points: 8,
-            whirl_phases: vec![vec![0.0]],
-            max_points: 3000,
-        },
-    )
-    .unwrap();
-    let branch = report
-        .branches
-        .iter()
-        .find(|b| matches!(b.seed, Seed::Whirl { .. }))
-        .unwrap();
+    let (report, branch_idx) = black_whirl_branches(&laws);
+    let branch = &report.branches[branch_idx];
     let fold = branch
         .folds
         .iter()
@@ -158,11 +141,6 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
         bracket[0].stability.unstable_count,
         bracket[1].stability.unstable_count
     );
-    let branch_idx = report
-        .branches
-        .iter()
-        .position(|b| std::ptr::eq(b, branch))
-        .unwrap();
     assert!(report
         .stable_segments
         .iter()
@@ -178,18 +156,13 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
         .any(|p| -p.solution.precession > -fold.precession + 1e-3));
 }
 
-/// The whirl branch of black-case-a traced over Ω in [0.018, 0.036] with the normal law
-/// `N = k δ^exponent` (k = 400 in the law's units), checked to hold more than 20 points.
-fn power_law_whirl_branch(exponent: f64) -> Branch {
-    let (system, laws, slip) = common::black_case_a();
-    let normal = rub_dynamics::NormalLaw {
-        exponent,
-        ..*laws[0].normal()
-    };
-    let law = rub_dynamics::ContactLaw::new(normal, *laws[0].friction()).unwrap();
+/// The branches of black-case-a with `laws` at its contact, traced over Ω in
+/// [0.018, 0.036] from W in [0.2, 4.0], and the index of the first whirl branch.
+fn black_whirl_branches(laws: &[rub_dynamics::ContactLaw]) -> (BranchReport, usize) {
+    let (system, _, slip) = common::black_case_a();
     let report = trace_branches(
         &system,
-        &[law],
+        laws,
         slip,
         &BranchRequest {
             spin_range: (0.018, 0.036),
@@ -201,11 +174,25 @@ fn power_law_whirl_branch(exponent: f64) -> Branch {
         },
     )
     .unwrap();
-    let branch = report
+    let whirl = report
         .branches
-        .into_iter()
-        .find(|b| matches!(b.seed, Seed::Whirl { .. }))
+        .iter()
+        .position(|b| matches!(b.seed, Seed::Whirl { .. }))
         .expect("a whirl branch");
+    (report, whirl)
+}
+
+/// The first whirl branch of [`black_whirl_branches`] with the normal law `N = k δ^exponent`
+/// (k = 400 in the law's units), checked to hold more than 20 points.
+fn power_law_whirl_branch(exponent: f64) -> Branch {
+    let (_, laws, _) = common::black_case_a();
+    let normal = rub_dynamics::NormalLaw {
+        exponent,
+        ..*laws[0].normal()
+    };
+    let law = rub_dynamics::ContactLaw::new(normal, *laws[0].friction()).unwrap();
+    let (mut report, whirl) = black_whirl_branches(&[law]);
+    let branch = report.branches.swap_remove(whirl);
     assert!(branch.points.len() > 20);
     branch
 }
