@@ -36,13 +36,7 @@ fn orthotropic_rigid_rotor() -> System {
         };
         rotor.add_support(station, support).unwrap();
     }
-    System::new(
-        rotor,
-        Body::point_mass("stator", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap()
+    crate::common::beside_free_stator(rotor)
 }
 
 /// The four exact frequencies at spin `Ω`, in the order of the lines at `Ω = 0`

@@ -1,6 +1,7 @@
 //! Natural frequencies of the element library against closed forms: beams, the
 //! Jeffcott rotor, gyroscopic splitting, and real-versus-complex assembly.
 
+use crate::common::beside_free_stator;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 use rub_model::{
@@ -41,13 +42,7 @@ fn shaft(
 /// Complex form of a lone body with `w = 0` imposed at `pinned` stations and `θ = 0`
 /// too at `clamped` ones (constraints are exact, through a null-space basis).
 fn constrained_form(body: &Body, pinned: &[f64], clamped: &[f64]) -> ComplexForm {
-    let system = System::new(
-        body.clone(),
-        Body::point_mass("dummy", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap();
+    let system = beside_free_stator(body.clone());
     let form = system.rotor_alone().complex_form().unwrap();
     let n = form.n_dofs();
     let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -447,13 +442,7 @@ fn rigid_rotor_nutation_is_ip_omega_over_it() {
         polar_inertia: 0.004,
         cg_station: 0.05,
     };
-    let system = System::new(
-        Body::rigid("rotor", rigid).unwrap(),
-        Body::point_mass("s", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap();
+    let system = beside_free_stator(Body::rigid("rotor", rigid).unwrap());
     let form = system.rotor_alone().complex_form().unwrap();
     let spin = 1000.0;
     let nutation: Vec<f64> = complex_modes(&form, spin)
@@ -485,13 +474,7 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
         polar_inertia: 0.0,
         cg_station: 0.0,
     };
-    let system = System::new(
-        Body::rigid("r", rigid).unwrap(),
-        Body::point_mass("s", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap();
+    let system = beside_free_stator(Body::rigid("r", rigid).unwrap());
     let (row_x, row_y) = system
         .coupled()
         .real_rows(&system.rotor_station_map(0.5).unwrap());
@@ -500,22 +483,16 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
     assert_eq!(row_y.as_slice(), &[0.0, 1.0, -0.5, 0.0, 0.0, 0.0]);
 }
 
-/// A rotor mass of 1e-300 kg on a 1 N/m support overflows `M⁻¹K` and
-/// used to give NaN eigenvalues (listed as "no oscillatory modes"); the eigenproblem now
-/// refuses it with an error instead of returning them.
+/// A rotor mass of 1e-300 kg on a 1 N/m support overflows `M⁻¹K` into NaN eigenvalues;
+/// the eigenproblem refuses them with an error rather than listing them as "no oscillatory
+/// modes".
 #[test]
 fn non_finite_eigenvalues_are_an_error_not_a_result() {
     let mut rotor = Body::point_mass("rotor", 1e-300).unwrap();
     rotor
         .add_support(0.0, Support::isotropic(1.0, 0.02))
         .unwrap();
-    let system = System::new(
-        rotor,
-        Body::point_mass("stator", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap();
+    let system = beside_free_stator(rotor);
     let form = system.rotor_alone().complex_form().unwrap();
     let message = complex_modes(&form, 0.0).unwrap_err().to_string();
     assert!(
@@ -527,13 +504,7 @@ fn non_finite_eigenvalues_are_an_error_not_a_result() {
     rotor
         .add_support(0.0, Support::isotropic(1.0, 0.0))
         .unwrap();
-    let system = System::new(
-        rotor,
-        Body::point_mass("stator", 1.0).unwrap(),
-        vec![],
-        vec![],
-    )
-    .unwrap();
+    let system = beside_free_stator(rotor);
     let frequencies = forward_frequencies(&system.rotor_alone().complex_form().unwrap(), 0.0);
     assert!((frequencies[0] - 1.0).abs() < 1e-12, "{frequencies:?}");
 }

@@ -2,6 +2,9 @@
 //! one link instead of one per file, and the files' tests share one pool of threads.
 //! `cargo test -p rub-model --test rub_model MODULE::` runs one file's tests.
 
+#[path = "../common/mod.rs"]
+mod common;
+
 mod band;
 mod campbell;
 mod closed_forms;
