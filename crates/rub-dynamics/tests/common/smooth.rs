@@ -4,7 +4,7 @@
 //! `λ = −10` (exact `cos t + (y₃(0) − 1)e^{λt}`), so the time derivative of `f` is
 //! exercised.
 
-use rub_dynamics::{OdeSystem, StepSink};
+use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
 /// `λ` (1/s).
 pub const DECAY: f64 = -10.0;
@@ -53,4 +53,32 @@ impl StepSink for SampleError {
             self.largest = self.largest.max((value - exact_value).abs());
         }
     }
+}
+
+/// Final-state error (largest component), sample (dense-output) error and work of one
+/// run of [`Smooth`] over `[0, END_TIME]`.
+pub fn run_smooth(options: &IntegratorOptions) -> (f64, f64, StepStats) {
+    let mut samples = SampleError::default();
+    let run = integrate(&mut Smooth, 0.0, &INITIAL, END_TIME, options, &mut samples).unwrap();
+    let error = run
+        .state
+        .iter()
+        .zip(exact(END_TIME))
+        .map(|(value, exact_value)| (value - exact_value).abs())
+        .fold(0.0, f64::max);
+    (error, samples.largest, run.stats)
+}
+
+/// [`run_smooth`] with `method` at the fixed step `step` (`initial_step = max_step = h`
+/// and an error test too loose to reject).
+pub fn fixed_step(method: Method, step: f64) -> (f64, f64, StepStats) {
+    run_smooth(&IntegratorOptions {
+        method,
+        relative_tolerance: 1e-1,
+        absolute_tolerance: 1e3,
+        initial_step: Some(step),
+        max_step: step,
+        sample_interval: 0.0123,
+        ..IntegratorOptions::default()
+    })
 }

@@ -9,40 +9,12 @@
 
 use crate::common;
 
-use crate::common::smooth::{exact, SampleError, Smooth, END_TIME, INITIAL};
+use crate::common::smooth::{fixed_step, run_smooth, END_TIME};
 use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
-/// Final-state error (largest component), sample (dense-output) error and work of one
-/// run of [`Smooth`] over `[0, END_TIME]`.
-fn run_linear(options: &IntegratorOptions) -> (f64, f64, StepStats) {
-    let mut samples = SampleError::default();
-    let run = integrate(&mut Smooth, 0.0, &INITIAL, END_TIME, options, &mut samples).unwrap();
-    let reference = exact(END_TIME);
-    let error = run
-        .state
-        .iter()
-        .zip(reference)
-        .map(|(value, exact_value)| (value - exact_value).abs())
-        .fold(0.0, f64::max);
-    (error, samples.largest, run.stats)
-}
-
-/// [`run_linear`] at the fixed step `step`.
-fn fixed_step(method: Method, step: f64) -> (f64, f64, StepStats) {
-    run_linear(&IntegratorOptions {
-        method,
-        relative_tolerance: 1e-1,
-        absolute_tolerance: 1e3,
-        initial_step: Some(step),
-        max_step: step,
-        sample_interval: 0.0123,
-        ..IntegratorOptions::default()
-    })
-}
-
-/// [`run_linear`] adaptively at `rtol = atol = tolerance`, samples every 0.1.
+/// [`run_smooth`] adaptively at `rtol = atol = tolerance`, samples every 0.1.
 fn adaptive(method: Method, tolerance: f64) -> (f64, f64, StepStats) {
-    run_linear(&IntegratorOptions {
+    run_smooth(&IntegratorOptions {
         method,
         relative_tolerance: tolerance,
         absolute_tolerance: tolerance,
@@ -144,9 +116,9 @@ fn rodas_error_follows_the_tolerance_and_its_work_is_pinned() {
 }
 
 /// scipy 1.17.1 `solve_ivp(f, (0, 2), [1, 0, 2], method="BDF", rtol=r, atol=r, jac=J)` on
-/// [`Smooth`] (the formulas, constants and step control of `Method::Bdf`; its Newton iteration
-/// is the one of diffsol and the first step's guess differs): (rtol, steps, RHS calls, max
-/// |y(2) − exact|).
+/// the smooth problem (the formulas, constants and step control of `Method::Bdf`; its
+/// Newton iteration is the one of diffsol and the first step's guess differs): (rtol,
+/// steps, RHS calls, max |y(2) − exact|).
 const SCIPY_BDF: [(f64, usize, usize, f64); 3] = [
     (1e-6, 73, 148, 8.122_520e-7),
     (1e-8, 132, 266, 5.513_175e-8),

@@ -2,31 +2,8 @@
 //! problem, and its stability on a lightly damped mode far above `1/h`, where BDF of
 //! order 5 is unstable.
 
-use crate::common::smooth::{exact, SampleError, Smooth, END_TIME, INITIAL};
-use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
-
-/// Final error, dense-output error and work of a fixed-step run (`initial_step = max_step
-/// = h` and an error test too loose to reject).
-fn fixed_step(step: f64) -> (f64, f64, StepStats) {
-    let options = IntegratorOptions {
-        method: Method::Radau,
-        relative_tolerance: 1e-1,
-        absolute_tolerance: 1e3,
-        initial_step: Some(step),
-        max_step: step,
-        sample_interval: 0.0123,
-        ..IntegratorOptions::default()
-    };
-    let mut samples = SampleError::default();
-    let run = integrate(&mut Smooth, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
-    let error = run
-        .state
-        .iter()
-        .zip(exact(END_TIME))
-        .map(|(value, exact)| (value - exact).abs())
-        .fold(0.0, f64::max);
-    (error, samples.largest, run.stats)
-}
+use crate::common::smooth::{fixed_step, END_TIME};
+use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink};
 
 /// Halving a fixed step divides the final error by `2⁵ = 32` (Radau IIA with three stages
 /// has order 2s − 1 = 5). The problem is linear and the Jacobian exact, so the simplified
@@ -38,7 +15,10 @@ fn fixed_step(step: f64) -> (f64, f64, StepStats) {
 #[test]
 fn halving_a_fixed_step_divides_the_error_by_thirty_two() {
     let steps = [0.2, 0.1, 0.05];
-    let runs: Vec<_> = steps.iter().map(|&h| fixed_step(h)).collect();
+    let runs: Vec<_> = steps
+        .iter()
+        .map(|&h| fixed_step(Method::Radau, h))
+        .collect();
     for (run, &h) in runs.iter().zip(&steps) {
         let expected = (END_TIME / h).round() as usize;
         assert!(run.2.steps.abs_diff(expected) <= 1, "h = {h}: {:?}", run.2);
