@@ -1176,21 +1176,6 @@ pub fn uncomment_template(config_text: &str) -> String {
     out
 }
 
-/// The speed column (rad/s, 4000 to 11000 rpm) of bearing 0's tables in both compressor
-/// examples of tests/data/ross (ROSS 2 and ROSS 3 files), shared by the tests that compare
-/// this crate's interpolation of those tables with SciPy's.
-#[cfg(test)]
-pub(crate) const BEARING_0_SPEEDS: [f64; 8] = [
-    418.87902047863906,
-    523.5987755982989,
-    628.3185307179587,
-    733.0382858376183,
-    837.7580409572781,
-    942.4777960769379,
-    1047.1975511965977,
-    1151.9173063162575,
-];
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1285,7 +1270,7 @@ G_s = 81200000000.0
         // bearing 0's kxx (monotone) and seal 3's cxy (a maximum inside the table, so
         // interior derivatives set to 0 where the slope changes sign). Same formulas in
         // double precision: 1e-12 of the table's largest value is round-off room only.
-        let bearing_speed = BEARING_0_SPEEDS;
+        let bearing_speed = crate::ross_spline::BEARING_0_SPEEDS;
         let kxx = [
             114058356.52767764,
             133516699.19191365,

@@ -528,6 +528,21 @@ impl SmoothingSpline {
     }
 }
 
+/// The speed column (rad/s, 4000 to 11000 rpm) of bearing 0's tables in both compressor
+/// examples of tests/data/ross (ROSS 2 and ROSS 3 files), shared by the tests that compare
+/// this crate's interpolation of those tables with SciPy's.
+#[cfg(test)]
+pub(crate) const BEARING_0_SPEEDS: [f64; 8] = [
+    418.87902047863906,
+    523.5987755982989,
+    628.3185307179587,
+    733.0382858376183,
+    837.7580409572781,
+    942.4777960769379,
+    1047.1975511965977,
+    1151.9173063162575,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -561,7 +576,7 @@ mod tests {
         // bit on all 112 tables of that file at 0, 500, 1000 and 1500 rad/s; 1e-12 of
         // the table's largest value leaves room for a compiler's different rounding
         // (fused multiply-adds) and nothing for a different knot or p.
-        let bearing_frequency = crate::ross::BEARING_0_SPEEDS;
+        let bearing_frequency = BEARING_0_SPEEDS;
         let cxy = [
             -551.6670437099255,
             -310.1496252215098,
