@@ -76,6 +76,23 @@ pub fn dynamic_stiffness(stiffness: f64, mass: f64, damping: f64, precession: f6
     )
 }
 
+/// The steady compliant rolling whirl of black-case-a (physics.md §2.2, compliant):
+/// `−N + iF_t = |d| G(ω)`, `G = D_rD_s/(D_r + D_s)`, `ω = −ΩR/|d|`, `|d| = C + N/k_c`
+/// (the contact's damping does nothing on a circle, `δ̇ = 0`), by fixed-point iteration:
+/// `(|d|, N, F_t)`.
+pub fn compliant_rolling(spin: f64) -> (f64, f64, f64) {
+    let mut distance = CLEARANCE;
+    let mut force = Complex64::new(0.0, 0.0);
+    for _ in 0..200 {
+        let precession = -spin * RADIUS / distance;
+        let rotor = dynamic_stiffness(ROTOR_STIFFNESS, ROTOR_MASS, ROTOR_DAMPING, precession);
+        let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
+        force = distance * rotor * stator / (rotor + stator);
+        distance = CLEARANCE + (-force.re) / CONTACT_STIFFNESS;
+    }
+    (distance, -force.re, force.im)
+}
+
 /// Rigid-contact backward rolling orbit at backward precession `W` (physics.md §2.1):
 /// `z_r = C D_s/(D_r + D_s)`, `z_s = −C D_r/(D_r + D_s)`, `ż = iωz`, `ω = −W`.
 pub fn black_rolling_state(model: &EquationsOfMotion, backward_precession: f64) -> Vec<f64> {

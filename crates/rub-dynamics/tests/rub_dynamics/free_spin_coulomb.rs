@@ -11,11 +11,8 @@
 use crate::common;
 
 use common::{
-    black_case_a, black_case_a_system, black_rolling_state, dynamic_stiffness, CLEARANCE,
-    CONTACT_STIFFNESS, RADIUS, ROTOR_DAMPING, ROTOR_MASS, ROTOR_STIFFNESS, STATOR_DAMPING,
-    STATOR_MASS, STATOR_STIFFNESS,
+    black_case_a, black_case_a_system, black_rolling_state, compliant_rolling, CLEARANCE, RADIUS,
 };
-use num_complex::Complex64;
 use rub_dynamics::{
     DriveTorque, FreeSpin, FreeSpinOptions, FrictionLaw, IntegratorOptions, Method, Observer,
     Sample, SimulationSettings,
@@ -59,22 +56,6 @@ fn settings(end_time: f64, method: Method, sample_interval: f64) -> SimulationSe
             ..IntegratorOptions::default()
         },
     }
-}
-
-/// The steady compliant rolling whirl of black-case-a (physics.md §2.2, compliant):
-/// `−N + iF_t = |d| G(ω)`, `G = D_rD_s/(D_r + D_s)`, `ω = −ΩR/|d|`, `|d| = C + N/k_c`, by
-/// fixed-point iteration: `(|d|, N, F_t)`.
-fn compliant_rolling(spin: f64) -> (f64, f64, f64) {
-    let mut distance = CLEARANCE;
-    let mut force = Complex64::new(0.0, 0.0);
-    for _ in 0..200 {
-        let precession = -spin * RADIUS / distance;
-        let rotor = dynamic_stiffness(ROTOR_STIFFNESS, ROTOR_MASS, ROTOR_DAMPING, precession);
-        let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
-        force = distance * rotor * stator / (rotor + stator);
-        distance = CLEARANCE + (-force.re) / CONTACT_STIFFNESS;
-    }
-    (distance, -force.re, force.im)
 }
 
 /// The rolling orbit at `Ω`, pressed to the compliant `|d|`, after `SETTLE` units at the

@@ -8,7 +8,6 @@
 use crate::common;
 
 use common::*;
-use num_complex::Complex64;
 use rub_dynamics::{
     analyse, integrate_stick_slip, simulate_coulomb, ContactRegime, CoulombMode, CoulombSystem,
     FrictionContact, FrictionLaw, IntegratorOptions, Method, OdeSystem, Recorder, Regime,
@@ -218,22 +217,6 @@ fn a_slip_that_reaches_zero_outside_the_cone_reverses() {
     let expected = oscillator(-limit, (x1, BELT), 0.5);
     let state = &run.integration.state;
     assert!((state[0] - expected.0).abs() < 1e-8 && (state[1] - expected.1).abs() < 1e-8);
-}
-
-/// The steady compliant rolling whirl of one contact (physics.md §2.2, compliant):
-/// `−N + iF_t = |d| G(ω)`, `G = D_rD_s/(D_r + D_s)`, `ω = −ΩR/|d|`, `|d| = C + N/k_c`
-/// (the contact's damping does nothing on a circle, `δ̇ = 0`), by fixed-point iteration.
-fn compliant_rolling(spin: f64) -> (f64, f64, f64) {
-    let mut distance = CLEARANCE;
-    let mut force = Complex64::new(0.0, 0.0);
-    for _ in 0..200 {
-        let precession = -spin * RADIUS / distance;
-        let rotor = dynamic_stiffness(ROTOR_STIFFNESS, ROTOR_MASS, ROTOR_DAMPING, precession);
-        let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
-        force = distance * rotor * stator / (rotor + stator);
-        distance = CLEARANCE + (-force.re) / CONTACT_STIFFNESS;
-    }
-    (distance, -force.re, force.im)
 }
 
 fn black_run(spin: f64, end: f64) -> (rub_dynamics::RunAnalysis, Recorder, usize) {
