@@ -27,12 +27,12 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{contact_force, evaluate_contact, ContactResponse};
-use crate::error::{require_finite, require_non_negative, require_positive, DynamicsError, Result};
-use crate::model::{ContactState, EquationsOfMotion};
-use crate::observer::{
-    ContactEvent, ContactEventKind, Observer, RunInfo, Sample, SimulationReport,
+use crate::error::{
+    require_finite, require_length, require_non_negative, require_positive, DynamicsError, Result,
 };
-use crate::ode::{integrate, OdeSystem, StepSink};
+use crate::model::EquationsOfMotion;
+use crate::observer::{Observer, SimulationReport};
+use crate::ode::OdeSystem;
 use crate::simulate::SimulationSettings;
 
 /// Number of work quadratures appended after `Ω`.
@@ -314,13 +314,11 @@ impl FreeSpin {
             None => full,
             Some(basis) => full.in_basis(basis, "reduced"),
         };
-        if form.n_dofs() != lateral.n_coordinates() {
-            return Err(DynamicsError::WrongLength {
-                what: "coordinates of the lateral equations".into(),
-                expected: form.n_dofs(),
-                got: lateral.n_coordinates(),
-            });
-        }
+        require_length(
+            "coordinates of the lateral equations",
+            form.n_dofs(),
+            lateral.n_coordinates(),
+        )?;
         let gravity_force = &form.mass * DVector::from_column_slice(lateral.gravity_acceleration());
         let lateral_dimension = lateral.dimension();
         Ok(Self {
@@ -356,13 +354,11 @@ impl FreeSpin {
     /// The free-spin state from a lateral state `[q, q̇, z]` and `Ω` (rad/s); the work
     /// integrals start at 0.
     pub fn initial_state(&self, lateral_state: &[f64], spin: f64) -> Result<Vec<f64>> {
-        if lateral_state.len() != self.lateral_dimension {
-            return Err(DynamicsError::WrongLength {
-                what: "lateral state [q, q̇, z]".into(),
-                expected: self.lateral_dimension,
-                got: lateral_state.len(),
-            });
-        }
+        require_length(
+            "lateral state [q, q̇, z]",
+            self.lateral_dimension,
+            lateral_state.len(),
+        )?;
         require_finite("initial spin", spin)?;
         let mut state = lateral_state.to_vec();
         state.push(spin);
@@ -499,52 +495,18 @@ impl FreeSpin {
         settings: &SimulationSettings,
         observer: &mut O,
     ) -> Result<FreeSpinReport> {
-        if initial_state.len() != self.dimension() {
-            return Err(DynamicsError::WrongLength {
-                what: "initial free-spin state [q, q̇, z, Ω, work]".into(),
-                expected: self.dimension(),
-                got: initial_state.len(),
-            });
-        }
-        observer.on_start(&RunInfo {
-            n_coordinates: self.lateral.n_coordinates(),
-            n_physical: self.lateral.n_physical(),
-            n_contacts: self.lateral.n_contacts(),
-            start_time: settings.start_time,
-            end_time: settings.end_time,
-            sample_interval: settings.integrator.sample_interval,
-            method: settings.integrator.method,
-        });
+        require_length(
+            "initial free-spin state [q, q̇, z, Ω, work]",
+            self.dimension(),
+            initial_state.len(),
+        )?;
         if crate::stick_slip::has_coulomb_contacts(&self.lateral) {
             return self.simulate_coulomb(initial_state, settings, observer);
         }
-        let mut sink = FreeSpinSink {
-            model: self.lateral.clone(),
-            spin_index: self.lateral_dimension,
-            contacts: vec![ContactState::default(); self.lateral.n_contacts()],
-            physical: vec![0.0; self.lateral.n_physical()],
-            observer,
-        };
-        let integration = integrate(
-            self,
-            settings.start_time,
-            initial_state,
-            settings.end_time,
-            &settings.integrator,
-            &mut sink,
-        )?;
-        let energy = self.energy_balance(initial_state, &integration.state);
-        let report = SimulationReport {
-            final_time: integration.time,
-            final_state: integration.state,
-            stats: integration.stats,
-            requested_method: settings.integrator.method,
-            solver: integration.solver,
-            switched_at: integration.switched_at,
-            method_reason: integration.method_reason,
-            reduction_error: self.lateral.reduction_error(),
-        };
-        sink.observer.on_finish(&report);
+        let source = self.clone();
+        let report =
+            crate::simulate::observed_run(self, source, initial_state, settings, observer)?;
+        let energy = self.energy_balance(initial_state, &report.final_state);
         let final_spin = report.final_state[self.lateral_dimension];
         Ok(FreeSpinReport {
             simulation: report,
@@ -868,46 +830,6 @@ impl OdeSystem for FreeSpin {
         let lateral_dim = self.lateral_dimension;
         self.lateral
             .apply_event(event_idx, rising, time, &mut state[..lateral_dim])
-    }
-}
-
-/// Feeds an [`Observer`] from the free-spin driver: contact states at the state's `Ω`.
-struct FreeSpinSink<'a, O: Observer> {
-    model: EquationsOfMotion,
-    spin_index: usize,
-    observer: &'a mut O,
-    contacts: Vec<ContactState>,
-    physical: Vec<f64>,
-}
-
-impl<O: Observer> StepSink for FreeSpinSink<'_, O> {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        let spin = state[self.spin_index];
-        self.model.set_state_spin(spin);
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.model.physical_displacement(state, &mut self.physical);
-        self.observer.on_sample(&Sample {
-            time,
-            spin,
-            state,
-            physical_displacement: &self.physical,
-            contacts: &self.contacts,
-        });
-    }
-
-    fn on_event(&mut self, event_idx: usize, rising: bool, time: f64, state: &[f64]) {
-        self.model.set_state_spin(state[self.spin_index]);
-        self.model.contact_states(time, state, &mut self.contacts);
-        self.observer.on_event(&ContactEvent {
-            contact_idx: event_idx,
-            kind: if rising {
-                ContactEventKind::Onset
-            } else {
-                ContactEventKind::Offset
-            },
-            time,
-            contact: self.contacts[event_idx],
-        });
     }
 }
 

@@ -4,6 +4,7 @@
 #![allow(dead_code)]
 
 pub mod beam;
+pub mod smooth;
 
 use num_complex::Complex64;
 use rub_analytic::reference::{self, BLACK_CASE_A};
@@ -73,6 +74,23 @@ pub fn dynamic_stiffness(stiffness: f64, mass: f64, damping: f64, precession: f6
         stiffness - mass * precession * precession,
         damping * precession,
     )
+}
+
+/// The steady compliant rolling whirl of black-case-a (physics.md §2.2, compliant):
+/// `−N + iF_t = |d| G(ω)`, `G = D_rD_s/(D_r + D_s)`, `ω = −ΩR/|d|`, `|d| = C + N/k_c`
+/// (the contact's damping does nothing on a circle, `δ̇ = 0`), by fixed-point iteration:
+/// `(|d|, N, F_t)`.
+pub fn compliant_rolling(spin: f64) -> (f64, f64, f64) {
+    let mut distance = CLEARANCE;
+    let mut force = Complex64::new(0.0, 0.0);
+    for _ in 0..200 {
+        let precession = -spin * RADIUS / distance;
+        let rotor = dynamic_stiffness(ROTOR_STIFFNESS, ROTOR_MASS, ROTOR_DAMPING, precession);
+        let stator = dynamic_stiffness(STATOR_STIFFNESS, STATOR_MASS, STATOR_DAMPING, precession);
+        force = distance * rotor * stator / (rotor + stator);
+        distance = CLEARANCE + (-force.re) / CONTACT_STIFFNESS;
+    }
+    (distance, -force.re, force.im)
 }
 
 /// Rigid-contact backward rolling orbit at backward precession `W` (physics.md §2.1):

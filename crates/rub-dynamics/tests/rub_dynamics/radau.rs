@@ -2,76 +2,8 @@
 //! problem, and its stability on a lightly damped mode far above `1/h`, where BDF of
 //! order 5 is unstable.
 
-use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
-
-const DECAY: f64 = -10.0;
-const END_TIME: f64 = 2.0;
-const INITIAL: [f64; 3] = [1.0, 0.0, 2.0];
-
-/// A harmonic oscillator `ẏ₁ = y₂`, `ẏ₂ = −y₁` and a forced decaying component
-/// `ẏ₃ = λ(y₃ − cos t) − sin t`, `λ = −10`: exact `cos t`, `−sin t`,
-/// `cos t + (y₃(0) − 1)e^{λt}` (the problem of `convergence.rs`).
-struct Smooth;
-
-impl OdeSystem for Smooth {
-    fn dimension(&self) -> usize {
-        3
-    }
-    fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
-        derivative[0] = state[1];
-        derivative[1] = -state[0];
-        derivative[2] = DECAY * (state[2] - time.cos()) - time.sin();
-    }
-    fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
-        jacobian.copy_from_slice(&[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, DECAY]);
-        true
-    }
-}
-
-fn smooth_exact(time: f64) -> [f64; 3] {
-    [
-        time.cos(),
-        -time.sin(),
-        time.cos() + (INITIAL[2] - 1.0) * (DECAY * time).exp(),
-    ]
-}
-
-/// Largest error of the uniform samples (dense output) against [`smooth_exact`].
-#[derive(Default)]
-struct SampleError {
-    largest: f64,
-}
-
-impl StepSink for SampleError {
-    fn on_sample(&mut self, time: f64, state: &[f64]) {
-        for (value, exact) in state.iter().zip(smooth_exact(time)) {
-            self.largest = self.largest.max((value - exact).abs());
-        }
-    }
-}
-
-/// Final error, dense-output error and work of a fixed-step run (`initial_step = max_step
-/// = h` and an error test too loose to reject).
-fn fixed_step(step: f64) -> (f64, f64, StepStats) {
-    let options = IntegratorOptions {
-        method: Method::Radau,
-        relative_tolerance: 1e-1,
-        absolute_tolerance: 1e3,
-        initial_step: Some(step),
-        max_step: step,
-        sample_interval: 0.0123,
-        ..IntegratorOptions::default()
-    };
-    let mut samples = SampleError::default();
-    let run = integrate(&mut Smooth, 0.0, &INITIAL, END_TIME, &options, &mut samples).unwrap();
-    let error = run
-        .state
-        .iter()
-        .zip(smooth_exact(END_TIME))
-        .map(|(value, exact)| (value - exact).abs())
-        .fold(0.0, f64::max);
-    (error, samples.largest, run.stats)
-}
+use crate::common::smooth::{fixed_step, END_TIME};
+use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink};
 
 /// Halving a fixed step divides the final error by `2⁵ = 32` (Radau IIA with three stages
 /// has order 2s − 1 = 5). The problem is linear and the Jacobian exact, so the simplified
@@ -83,7 +15,10 @@ fn fixed_step(step: f64) -> (f64, f64, StepStats) {
 #[test]
 fn halving_a_fixed_step_divides_the_error_by_thirty_two() {
     let steps = [0.2, 0.1, 0.05];
-    let runs: Vec<_> = steps.iter().map(|&h| fixed_step(h)).collect();
+    let runs: Vec<_> = steps
+        .iter()
+        .map(|&h| fixed_step(Method::Radau, h))
+        .collect();
     for (run, &h) in runs.iter().zip(&steps) {
         let expected = (END_TIME / h).round() as usize;
         assert!(run.2.steps.abs_diff(expected) <= 1, "h = {h}: {:?}", run.2);
