@@ -147,6 +147,8 @@ pub struct BranchesContent {
     pub jump_up: JumpColumns,
     /// Predicted jump-down (falling).
     pub jump_down: JumpColumns,
+    /// Where the seed search stopped short of its range, with the reason (strings).
+    pub search_ends: Vec<String>,
     /// Spin intervals with two or more stable branches, `n × 2` (rad/s).
     pub coexistence: Vec<f64>,
     /// Friction `v_ε` used (m/s) per contact, and how it was chosen.
@@ -348,6 +350,7 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
         &content.jump_down,
     )
     .map_err(&err)?;
+    write_strings(&predictions, "search_ends", &content.search_ends).map_err(&err)?;
     let c = &content.convergence;
     let convergence = root.create_group("convergence").map_err(&err)?;
     write_strings(&convergence, "level", &c.level).map_err(&err)?;

@@ -353,6 +353,9 @@ pub struct BranchReport {
     pub coexistence: Vec<(f64, f64)>,
     /// Seeds whose Newton solve or tracing failed, with the message.
     pub failed_seeds: Vec<(Seed, String)>,
+    /// Where the seed search stopped short of its backward-precession range, with the
+    /// reason: one line per shortened whirl scan (see [`scan_whirl`]).
+    pub search_ends: Vec<String>,
 }
 
 /// The equations plus a lift-off stop and the stability signature, as the continued
@@ -668,15 +671,73 @@ pub(crate) fn on_branch(branch: &Branch, solution: &SteadySolution) -> bool {
     })
 }
 
-/// Seeds from the analytic solver: `(seed, forces, spin)`.
+/// Attempts of [`scan_whirl`]: each failed scan is repeated once below the failure.
+const SCAN_ATTEMPTS: usize = 8;
+
+/// The whirl scan of `request`, shortened where the compliant rolling spin has no
+/// converged fixed point: the spin ↔ normal-force iteration `Ω ← W|d(Ω)|/R` of the
+/// analytic kernel diverges where `W |∂|d|/∂Ω| / R > 1` (high `W`, a stiff contact whose
+/// normal force grows fast with the gyroscopic spin) or crawls where that factor is near 1
+/// (next to a fold of the compliant whirl). The scan is then repeated over the grid points
+/// below the failing `W` (same spacing), and the shortened range's end is returned with
+/// the reason: the search ends there as at a range edge, the rest of the run goes on.
+fn scan_whirl(
+    analytic: &RubModel,
+    request: &WhirlRequest,
+) -> Result<(WhirlOutcome, Option<String>)> {
+    let spacing = (request.max_backward_precession - request.min_backward_precession)
+        / (request.points - 1).max(1) as f64;
+    let mut attempt = request.clone();
+    let mut end = None;
+    for _ in 0..SCAN_ATTEMPTS {
+        let failure = match whirl_scan(analytic, &attempt) {
+            Ok(outcome) => return Ok((outcome, end)),
+            Err(error @ rub_analytic::AnalyticError::SpinFixedPoint { .. }) => error,
+            Err(error) => return Err(error.into()),
+        };
+        let rub_analytic::AnalyticError::SpinFixedPoint {
+            backward_precession,
+            ..
+        } = &failure
+        else {
+            return Err(failure.into());
+        };
+        // The grid points strictly below the failing `W` (one more step down when the
+        // failure is at a grid point itself).
+        let below = ((*backward_precession - attempt.min_backward_precession) / spacing).ceil();
+        let points = below as usize;
+        if !(below.is_finite() && points >= 2 && points < attempt.points) {
+            return Err(failure.into());
+        }
+        attempt.points = points;
+        attempt.max_backward_precession =
+            attempt.min_backward_precession + spacing * (points - 1) as f64;
+        end = Some(format!(
+            "whirl search at phases {:?} rad ends at W = {} rad/s (range edge, the scan asked \
+             for {} rad/s): {failure}",
+            request.phases, attempt.max_backward_precession, request.max_backward_precession
+        ));
+    }
+    Err(crate::error::SteadyError::OutOfRange {
+        name: "whirl search range".into(),
+        value: attempt.max_backward_precession,
+        requirement: format!(
+            "the compliant rolling spin fixed point failed {SCAN_ATTEMPTS} times below it"
+        ),
+    })
+}
+
+/// Seeds from the analytic solver: `(seed, forces, spin)`, and where the whirl search
+/// stopped short of the request's range, with the reason ([`scan_whirl`]).
 pub(crate) fn seeds(
     analytic: &RubModel,
     request: &BranchRequest,
-) -> Result<Vec<(Seed, ContactForces, f64)>> {
+) -> Result<(Vec<(Seed, ContactForces, f64)>, Vec<String>)> {
     let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
+    let mut ends = Vec::new();
     for phases in &request.whirl_phases {
-        let outcome = whirl_scan(
+        let (outcome, end) = scan_whirl(
             analytic,
             &WhirlRequest {
                 min_backward_precession: request.precession_range.0,
@@ -685,6 +746,7 @@ pub(crate) fn seeds(
                 phases: phases.clone(),
             },
         )?;
+        ends.extend(end);
         let WhirlOutcome::Solved(scan) = outcome else {
             continue;
         };
@@ -733,7 +795,7 @@ pub(crate) fn seeds(
             spin,
         ));
     }
-    Ok(out)
+    Ok((out, ends))
 }
 
 /// Offset (scaled arclength) of the first point of a switched branch from its branch
@@ -774,7 +836,8 @@ pub fn trace_branches(
     })?;
     let mut branches: Vec<Branch> = Vec::new();
     let mut failed_seeds = Vec::new();
-    for (seed, forces, spin) in seeds(&analytic, request)? {
+    let (seeds, search_ends) = seeds(&analytic, request)?;
+    for (seed, forces, spin) in seeds {
         let solve = |model: &mut SteadyModel,
                      forces: &ContactForces,
                      spin: f64|
@@ -886,6 +949,7 @@ pub fn trace_branches(
         jump_down,
         coexistence,
         failed_seeds,
+        search_ends,
     })
 }
 
@@ -1479,5 +1543,6 @@ pub(crate) fn assemble_report(
         jump_down,
         coexistence,
         failed_seeds,
+        search_ends: Vec::new(),
     }
 }

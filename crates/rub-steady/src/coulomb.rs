@@ -1398,7 +1398,8 @@ pub fn trace_exact_branches(
     let mut branches: Vec<Branch> = Vec::new();
     let mut transitions = Vec::new();
     let mut failed_seeds = Vec::new();
-    for (seed, forces, spin) in crate::branches::seeds(&analytic, request)? {
+    let (seeds, search_ends) = crate::branches::seeds(&analytic, request)?;
+    for (seed, forces, spin) in seeds {
         let labels = match seed {
             Seed::Whirl { .. } => vec![CoulombContact::Rolling; model.n_contacts()],
             Seed::Whip { .. } => {
@@ -1465,8 +1466,10 @@ pub fn trace_exact_branches(
         branches.push(traced.to_branch(&mut model, seed)?);
         transitions.push(traced.transitions);
     }
+    let mut report = crate::branches::assemble_report(branches, failed_seeds);
+    report.search_ends = search_ends;
     Ok(ExactBranchReport {
-        report: crate::branches::assemble_report(branches, failed_seeds),
+        report,
         transitions,
     })
 }

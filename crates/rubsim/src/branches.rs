@@ -327,6 +327,8 @@ pub struct Summary {
     jump_down: Vec<JumpSummary>,
     coexistence_rad_per_s: Vec<[f64; 2]>,
     failed_seeds: Vec<String>,
+    /// Where the seed search stopped short of its range, with the reason.
+    search_ends: Vec<String>,
     /// Rigid-contact solutions with their constrained stability.
     rigid: Vec<RigidSummary>,
     /// The verdicts at the configured `v_eps`, at `v_eps/10` and in the exact limit.
@@ -924,6 +926,7 @@ fn columns(
         jump_up: jumps(&report.jump_up),
         jump_down: jumps(&report.jump_down),
         coexistence: report.coexistence.iter().flat_map(|c| [c.0, c.1]).collect(),
+        search_ends: report.search_ends.clone(),
         slip_scale,
         slip_rule,
         rigid: Default::default(),
@@ -1013,6 +1016,7 @@ fn summarise(
             .iter()
             .map(|(seed, message)| format!("{}: {message}", seed_label(seed)))
             .collect(),
+        search_ends: report.search_ends.clone(),
         rigid: Vec::new(),
         convergence: ConvergenceSummary::default(),
     }
@@ -1110,6 +1114,9 @@ fn print_table(summary: &Summary) {
     }
     for f in &summary.failed_seeds {
         println!("seed not converged: {f}");
+    }
+    for end in &summary.search_ends {
+        println!("seed search shortened: {end}");
     }
     if !summary.rigid.is_empty() {
         println!("rigid contact (constrained linearisation; neutral = structural zeros removed):");

@@ -13,3 +13,4 @@ mod range_edge;
 mod rigid;
 mod steady;
 mod switching;
+mod search_end;
