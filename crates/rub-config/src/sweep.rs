@@ -136,6 +136,8 @@ impl CaseTemplate {
 /// re-expand). Parsed once per map, so planning is linear in the number of grid points:
 /// the grid's value lists are not re-read at every point.
 fn gridless_table(source: &str) -> Result<toml::Table> {
+    #[cfg(test)]
+    tests::count_parse(source);
     let mut table: toml::Table =
         source
             .parse()
@@ -157,6 +159,8 @@ fn case_at_table(mut table: toml::Table, names: &[String], values: &[f64]) -> Re
             .map_err(|m| structural(&format!("sweep.grid.\"{name}\""), m))?;
     }
     let text = toml::to_string(&table).map_err(|e| structural("sweep.grid", e.to_string()))?;
+    #[cfg(test)]
+    tests::count_parse(&text);
     crate::parse_case(&text)
 }
 
@@ -639,4 +643,78 @@ impl CaseBuilder for ConfigCaseBuilder {
 /// The map plan of a case with a `[sweep]` section.
 pub fn map_plan(config: &SweepConfig) -> std::result::Result<MapPlan, SweepError> {
     MapPlan::new(config.axes.clone(), config.settings.clone())
+}
+
+#[cfg(test)]
+mod tests {
+    //! Planning's work is linear in the grid size: the config text is parsed once for the
+    //! map and once per grid point at a size that does not grow with the grid.
+
+    use std::cell::Cell;
+
+    use super::{map_plan, ConfigCaseBuilder};
+    use rub_sweep::{CaseBuilder, GridPoint};
+
+    thread_local! {
+        /// Parses of config text on this thread and their bytes.
+        static PARSED: Cell<(usize, usize)> = const { Cell::new((0, 0)) };
+    }
+
+    /// Counts one parse of `text`.
+    pub(super) fn count_parse(text: &str) {
+        PARSED.with(|parsed| {
+            let (count, bytes) = parsed.get();
+            parsed.set((count + 1, bytes + text.len()));
+        });
+    }
+
+    /// Plans the default case with a friction grid of `n` values the way `rubsim sweep`
+    /// does (one builder, every job); returns the builder calls, the parses and their
+    /// bytes.
+    fn planning_work(n: usize) -> (usize, usize, usize) {
+        let base = crate::DEFAULT_CASE;
+        let values: Vec<String> = (0..n)
+            .map(|idx| format!("{:.6}", 0.2 + 0.2 * idx as f64 / n as f64))
+            .collect();
+        let source = format!(
+            "{base}\n[sweep.grid]\n\"contacts[*].friction_coefficient\" = [{}]\n",
+            values.join(", ")
+        );
+        let case = crate::parse_case(&source).unwrap();
+        let config = case.sweep.as_ref().unwrap();
+        let plan = map_plan(config).unwrap();
+        assert_eq!(plan.n_grid_points(), n);
+        PARSED.with(|parsed| parsed.set((0, 0)));
+        let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
+        let calls = Cell::new(0);
+        let counting = |point: &GridPoint| {
+            calls.set(calls.get() + 1);
+            builder.build(point)
+        };
+        let jobs = plan.jobs(&counting).unwrap();
+        assert_eq!(jobs.len(), plan.n_jobs());
+        let (parses, bytes) = PARSED.with(Cell::get);
+        (calls.get(), parses, bytes)
+    }
+
+    #[test]
+    fn planning_ten_times_the_grid_points_does_ten_times_the_work() {
+        let (small, large) = (100, 1000);
+        let (calls_small, parses_small, bytes_small) = planning_work(small);
+        let (calls_large, parses_large, bytes_large) = planning_work(large);
+        // One build per grid point; one parse of the map's text, one per point.
+        assert_eq!((calls_small, calls_large), (small, large));
+        assert_eq!((parses_small, parses_large), (small + 1, large + 1));
+        // Bytes parsed: the map's text (which holds the grid, so it grows with it) once,
+        // and each point's gridless text, whose size does not depend on the grid (its
+        // value digits are fixed by the format above). The ratio for 10x the points is
+        // therefore 10 up to the map text's share; a planner that parsed the text with its
+        // grid at every point would pay n x (a text of n values), about 15x here for the
+        // grid share alone, so [9, 11] separates the two.
+        let ratio = bytes_large as f64 / bytes_small as f64;
+        assert!(
+            (9.0..=11.0).contains(&ratio),
+            "bytes parsed {bytes_small} for {small} points, {bytes_large} for {large}: {ratio}"
+        );
+    }
 }

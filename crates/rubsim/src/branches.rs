@@ -48,10 +48,10 @@ pub struct BranchesArgs {
     #[arg(long, requires_all = ["param_min", "param_max", "spin_rad_per_s"], conflicts_with = "sweep")]
     param: Option<String>,
     /// Lowest value of the `--param` key (its unit).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     param_min: Option<f64>,
     /// Highest value of the `--param` key (its unit).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     param_max: Option<f64>,
     /// The fixed spin (rad/s) of a `--param` continuation.
     #[arg(long)]
@@ -125,6 +125,13 @@ pub fn execute_parameter(
     let source = case.source.clone();
     let template = rub_config::sweep::CaseTemplate::parse(&source)
         .map_err(|e| InputError(format!("--param {key}: {e}")))?;
+    // Both ends of the range are values the config validator accepts for the key on this
+    // model (its rule, in its wording), checked before any solve.
+    for (flag, value) in [("--param-min", lo), ("--param-max", hi)] {
+        template
+            .case_at(&[key.to_string()], &[value])
+            .map_err(|e| InputError(format!("{flag} {value} (--param {key}): {e}")))?;
+    }
     let mut model = model_with(&template, key, seed_value, spin)
         .map_err(|e| InputError(format!("--param {key} = {seed_value}: {e}")))?;
     let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])

@@ -1322,9 +1322,12 @@ pub fn execute(
         return Err(crate::signals::Interrupted {
             code: (128 + signal) as u8,
             message: format!(
-                "{name} received: stopped while planning the map; no map was written (an \
-                 existing {} is untouched)",
-                output.display()
+                "{name} received: stopped while planning the map; no map was written{}",
+                if output.exists() {
+                    format!(" ({} is untouched)", output.display())
+                } else {
+                    String::new()
+                }
             ),
         }
         .into());

@@ -115,3 +115,62 @@ fn a_clearance_continuation_ends_its_branches_at_the_key_range() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_range_end_outside_the_keys_rule_is_refused_with_the_rule_before_any_solve() {
+    // black-case-a: a clearance must be > 0 and a friction coefficient >= 0 (the config
+    // validator's rules). A negative end (decimal or with an exponent) is parsed as a
+    // number, not as a flag, and is refused with the flag, the key path, the value and
+    // the rule.
+    let dir = scratch("branches-param", "rule");
+    for (key, flag, min, max, element, rule) in [
+        (
+            "contacts[0].clearance_m",
+            "--param-min",
+            "-0.5",
+            "1.5",
+            "contacts[0].clearance_m = -0.5",
+            "must be > 0",
+        ),
+        (
+            "contacts[*].friction_coefficient",
+            "--param-min",
+            "-0.1",
+            "0.3",
+            "contacts[0].friction_coefficient = -0.1",
+            "must be >= 0",
+        ),
+        (
+            "contacts[0].clearance_m",
+            "--param-min",
+            "-1e-3",
+            "0.5",
+            "contacts[0].clearance_m = -0.001",
+            "must be > 0",
+        ),
+    ] {
+        let out = rubsim(
+            &[
+                "branches",
+                "--param",
+                key,
+                "--param-min",
+                min,
+                "--param-max",
+                max,
+                "--spin-rad-per-s",
+                "0.025",
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(flag) && stderr.contains(element) && stderr.contains(rule),
+            "{stderr}"
+        );
+        // Refused before any solve: nothing printed on stdout.
+        assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

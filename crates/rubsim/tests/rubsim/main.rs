@@ -27,6 +27,7 @@ mod golden;
 mod import_ross;
 mod modulated_whip;
 mod one_model;
+mod planning;
 mod readme_commands;
 mod simulate_progress;
 mod start_imperfection;
