@@ -709,8 +709,8 @@ mod tests {
         // and each point's gridless text, whose size does not depend on the grid (its
         // value digits are fixed by the format above). The ratio for 10x the points is
         // therefore 10 up to the map text's share; a planner that parsed the text with its
-        // grid at every point would pay n x (a text of n values), about 15x here for the
-        // grid share alone, so [9, 11] separates the two.
+        // grid at every point would pay n x (the 2.6 kB case + 10 bytes a value): 10 x
+        // 12.6 kB / 3.6 kB, about 35x, so [9, 11] separates the two.
         let ratio = bytes_large as f64 / bytes_small as f64;
         assert!(
             (9.0..=11.0).contains(&ratio),

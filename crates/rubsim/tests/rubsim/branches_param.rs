@@ -1,7 +1,7 @@
-//! `rubsim branches --param KEY`: a key that is not in the schema and
-//! an empty range are refused with exit 2 and the key path, before any solve; the
-//! continuation in a clearance, whose corrector can reach a clearance the config refuses,
-//! traces its branches to the ends of the key range. (The continuation itself is tested
+//! `rubsim branches --param KEY`: a key that is not in the schema, an empty range and a
+//! range end the key's rule refuses are refused with exit 2 and the key path, before any
+//! solve; the continuation in a clearance, whose corrector can reach a clearance the
+//! config refuses, traces its branches to the ends of the key range. (The continuation itself is tested
 //! against a known answer in `crates/rub-steady/tests/rub_steady/parameter.rs`, its end
 //! at the edge of the valid range in `crates/rub-steady/tests/rub_steady/range_edge.rs`.)
 
@@ -29,7 +29,7 @@ fn a_bad_param_key_or_range_is_refused_with_the_key_path() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("--param contacts[*].no_such_key = 0.2")
+        stderr.contains("--param-min 0.1 (--param contacts[*].no_such_key)")
             && stderr.contains("contacts[0].no_such_key"),
         "{stderr}"
     );
@@ -145,7 +145,7 @@ fn a_range_end_outside_the_keys_rule_is_refused_with_the_rule_before_any_solve()
             "--param-min",
             "-1e-3",
             "0.5",
-            "contacts[0].clearance_m = -0.001",
+            "contacts[0].clearance_m = -1e-3",
             "must be > 0",
         ),
     ] {
