@@ -668,16 +668,18 @@ mod tests {
         });
     }
 
-    /// Plans the default case with a friction grid of `n` values the way `rubsim sweep`
-    /// does (one builder, every job); returns the builder calls, the parses and their
-    /// bytes.
+    /// Plans the default case with its friction grid replaced by one of `n` values, the
+    /// way `rubsim sweep` does (one builder, every job); returns the builder calls, the
+    /// parses and their bytes.
     fn planning_work(n: usize) -> (usize, usize, usize) {
-        let base = crate::DEFAULT_CASE;
+        let base = &crate::DEFAULT_CASE[..crate::DEFAULT_CASE
+            .find("[sweep.grid]")
+            .expect("the default case has a grid")];
         let values: Vec<String> = (0..n)
             .map(|idx| format!("{:.6}", 0.2 + 0.2 * idx as f64 / n as f64))
             .collect();
         let source = format!(
-            "{base}\n[sweep.grid]\n\"contacts[*].friction_coefficient\" = [{}]\n",
+            "{base}[sweep.grid]\n\"contacts[*].friction_coefficient\" = [{}]\n",
             values.join(", ")
         );
         let case = crate::parse_case(&source).unwrap();
@@ -712,6 +714,7 @@ mod tests {
         // grid at every point would pay n x (the 2.6 kB case + 10 bytes a value): 10 x
         // 12.6 kB / 3.6 kB, about 35x, so [9, 11] separates the two.
         let ratio = bytes_large as f64 / bytes_small as f64;
+        eprintln!("bytes parsed: {bytes_small} for {small} points, {bytes_large} for {large}");
         assert!(
             (9.0..=11.0).contains(&ratio),
             "bytes parsed {bytes_small} for {small} points, {bytes_large} for {large}: {ratio}"

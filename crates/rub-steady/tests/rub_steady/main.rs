@@ -11,6 +11,6 @@ mod parameter;
 mod periodic;
 mod range_edge;
 mod rigid;
+mod search_end;
 mod steady;
 mod switching;
-mod search_end;

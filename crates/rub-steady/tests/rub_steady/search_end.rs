@@ -57,7 +57,10 @@ fn a_failed_rolling_spin_fixed_point_ends_the_whirl_search_with_the_reason() {
     assert_eq!(report.search_ends.len(), 1, "{:?}", report.search_ends);
     let end = &report.search_ends[0];
     assert!(end.contains("range edge"), "{end}");
-    assert!(end.contains("compliant rolling spin did not converge"), "{end}");
+    assert!(
+        end.contains("compliant rolling spin did not converge"),
+        "{end}"
+    );
     let w_end: f64 = end
         .split("ends at W = ")
         .nth(1)

@@ -170,7 +170,11 @@ fn a_range_end_outside_the_keys_rule_is_refused_with_the_rule_before_any_solve()
             "{stderr}"
         );
         // Refused before any solve: nothing printed on stdout.
-        assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
+        assert!(
+            out.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
