@@ -727,12 +727,12 @@ fn scan_whirl(
     })
 }
 
-/// Seeds from the analytic solver: `(seed, forces, spin)`, and where the whirl search
-/// stopped short of the request's range, with the reason ([`scan_whirl`]).
-pub(crate) fn seeds(
-    analytic: &RubModel,
-    request: &BranchRequest,
-) -> Result<(Vec<(Seed, ContactForces, f64)>, Vec<String>)> {
+/// Seeds of branches: `(seed, forces of the analytic start, spin)`.
+pub(crate) type Seeds = Vec<(Seed, ContactForces, f64)>;
+
+/// Seeds from the analytic solver, and where the whirl search stopped short of the
+/// request's range, with the reason ([`scan_whirl`]).
+pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<(Seeds, Vec<String>)> {
     let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
     let mut ends = Vec::new();
