@@ -91,6 +91,12 @@ pub fn set_resume_hint(hint: String) {
     }
 }
 
+/// Sets the resume hint and returns the one it replaces.
+pub fn replace_resume_hint(hint: String) -> String {
+    let mut current = RESUME_HINT.lock().unwrap_or_else(|p| p.into_inner());
+    std::mem::replace(&mut *current, hint)
+}
+
 /// The signal that stopped the run, if one did.
 pub fn received() -> Option<(i32, &'static str)> {
     let signal = SIGNAL.load(Ordering::SeqCst);

@@ -1306,6 +1306,14 @@ pub fn execute(
     let plan = map_plan(&config).map_err(|e| InputError(format!("sweep: {e}")))?;
     let builder = ConfigCaseBuilder::new(&case.source, config.slip_reference_spin);
     let origin = &options.origin;
+    // Until a new map is written, a signal that abandons the run names no map to resume.
+    let resume_hint = (!options.resume).then(|| {
+        crate::signals::replace_resume_hint(if output.exists() {
+            format!("no map was written ({} is untouched)", output.display())
+        } else {
+            "no map was written".into()
+        })
+    });
     // Planning builds every grid point's model: a signal stops it at the next point.
     let stoppable = |point: &rub_sweep::GridPoint| {
         if stop.load(std::sync::atomic::Ordering::SeqCst) {
@@ -1471,6 +1479,9 @@ pub fn execute(
         records,
     };
     write_map(output, &content)?;
+    if let Some(hint) = resume_hint {
+        crate::signals::set_resume_hint(hint);
+    }
 
     let pending = jobs
         .iter()

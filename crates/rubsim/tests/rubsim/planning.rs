@@ -1,7 +1,7 @@
 //! A signal while a sweep map is being planned (every grid point's model built and
 //! validated before the map is written): SIGINT and SIGTERM stop the planning with
-//! 130 and 143, no map and no temporary is left, and the message says that no map was
-//! written, naming no map to resume.
+//! 130 and 143 (a second signal too), no map and no temporary is left, and the message
+//! says that no map was written, naming no map to resume.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -41,7 +41,9 @@ fn largest_grid_config(dir: &Path) -> std::path::PathBuf {
 fn sigint_and_sigterm_during_planning_stop_with_no_map_and_name_none() {
     let dir = scratch("planning", "signals");
     let config = largest_grid_config(&dir);
-    for (name, code) in [("INT", 130), ("TERM", 143)] {
+    // SIGTERM is sent twice: the second abandons the run wherever the first left it
+    // (still planning, or already stopping), and names no map either way.
+    for (name, code, twice) in [("INT", 130, false), ("TERM", 143, true)] {
         let output = format!("{}.h5", name.to_lowercase());
         let mut child = Command::new(env!("CARGO_BIN_EXE_rubsim"))
             .args(["sweep", config.to_str().unwrap(), "-o", &output])
@@ -57,18 +59,18 @@ fn sigint_and_sigterm_during_planning_stop_with_no_map_and_name_none() {
             child.try_wait().unwrap().is_none(),
             "planning ended within 3 s"
         );
-        let status = Command::new("kill")
-            .args([&format!("-{name}"), &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(status.success());
+        for _ in 0..if twice { 2 } else { 1 } {
+            // The second kill may find the process gone: its status is not checked.
+            let _ = Command::new("kill")
+                .args([&format!("-{name}"), &child.id().to_string()])
+                .status();
+        }
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(code), "{stderr}");
         assert!(
-            stderr.contains(&format!(
-                "SIG{name} received: stopped while planning the map; no map was written"
-            )),
+            stderr.contains(&format!("SIG{name} received: stopped"))
+                && stderr.contains("no map was written"),
             "{stderr}"
         );
         // No map to resume is named: neither the resume command nor the output file
