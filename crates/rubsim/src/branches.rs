@@ -93,6 +93,13 @@ pub fn execute_parameter(
     let source = case.source.clone();
     let template = rub_config::sweep::CaseTemplate::parse(&source)
         .map_err(|e| InputError(format!("--param {key}: {e}")))?;
+    // Both ends of the range are values the config validator accepts for the key on this
+    // model (its rule, in its wording), checked before any solve.
+    for (flag, value) in [("--param-min", lo), ("--param-max", hi)] {
+        template
+            .case_at(&[key.to_string()], &[value])
+            .map_err(|e| InputError(format!("{flag} {value} (--param {key}): {e}")))?;
+    }
     let mut model = model_with(&template, key, seed_value, spin)
         .map_err(|e| InputError(format!("--param {key} = {seed_value}: {e}")))?;
     let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])
@@ -273,6 +280,8 @@ pub struct Summary {
     pub jump_down: Vec<JumpSummary>,
     pub coexistence_rad_per_s: Vec<[f64; 2]>,
     pub failed_seeds: Vec<String>,
+    /// Where the seed search stopped short of its range, with the reason.
+    pub search_ends: Vec<String>,
     /// Rigid-contact solutions with their constrained stability.
     pub rigid: Vec<RigidSummary>,
     /// The verdicts at the configured `v_eps`, at `v_eps/10` and in the exact limit.
@@ -844,6 +853,7 @@ fn columns(
         jump_up: jumps(&report.jump_up),
         jump_down: jumps(&report.jump_down),
         coexistence: report.coexistence.iter().flat_map(|c| [c.0, c.1]).collect(),
+        search_ends: report.search_ends.clone(),
         slip_scale,
         slip_rule,
         rigid: Default::default(),
@@ -933,6 +943,7 @@ fn summarise(
             .iter()
             .map(|(seed, message)| format!("{}: {message}", seed_label(seed)))
             .collect(),
+        search_ends: report.search_ends.clone(),
         rigid: Vec::new(),
         convergence: ConvergenceSummary::default(),
     }

@@ -14,5 +14,6 @@ mod periodic;
 mod phase_eigenvalue;
 mod range_edge;
 mod rigid;
+mod search_end;
 mod steady;
 mod switching;

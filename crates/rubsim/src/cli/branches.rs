@@ -38,10 +38,10 @@ pub struct BranchesArgs {
     #[arg(long, requires_all = ["param_min", "param_max", "spin_rad_per_s"], conflicts_with = "sweep")]
     param: Option<String>,
     /// Lowest value of the `--param` key (its unit).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     param_min: Option<f64>,
     /// Highest value of the `--param` key (its unit).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     param_max: Option<f64>,
     /// The fixed spin (rad/s) of a `--param` continuation.
     #[arg(long)]
@@ -196,6 +196,9 @@ fn print_table(summary: &Summary) {
     }
     for f in &summary.failed_seeds {
         println!("seed not converged: {f}");
+    }
+    for end in &summary.search_ends {
+        println!("seed search shortened: {end}");
     }
     if !summary.rigid.is_empty() {
         println!("rigid contact (constrained linearisation; neutral = structural zeros removed):");

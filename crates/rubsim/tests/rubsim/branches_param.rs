@@ -1,7 +1,7 @@
-//! `rubsim branches --param KEY`: a key that is not in the schema and
-//! an empty range are refused with exit 2 and the key path, before any solve; the
-//! continuation in a clearance, whose corrector can reach a clearance the config refuses,
-//! traces its branches to the ends of the key range. (The continuation itself is tested
+//! `rubsim branches --param KEY`: a key that is not in the schema, an empty range and a
+//! range end the key's rule refuses are refused with exit 2 and the key path, before any
+//! solve; the continuation in a clearance, whose corrector can reach a clearance the
+//! config refuses, traces its branches to the ends of the key range. (The continuation itself is tested
 //! against a known answer in `crates/rub-steady/tests/rub_steady/parameter.rs`, its end
 //! at the edge of the valid range in `crates/rub-steady/tests/rub_steady/range_edge.rs`.)
 
@@ -29,7 +29,7 @@ fn a_bad_param_key_or_range_is_refused_with_the_key_path() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        stderr.contains("--param contacts[*].no_such_key = 0.2")
+        stderr.contains("--param-min 0.1 (--param contacts[*].no_such_key)")
             && stderr.contains("contacts[0].no_such_key"),
         "{stderr}"
     );
@@ -113,5 +113,68 @@ fn a_clearance_continuation_ends_its_branches_at_the_key_range() {
             .all(|f| (f - folds[0]).abs() <= 1e-8 * folds[0]),
         "{folds:?}"
     );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_range_end_outside_the_keys_rule_is_refused_with_the_rule_before_any_solve() {
+    // black-case-a: a clearance must be > 0 and a friction coefficient >= 0 (the config
+    // validator's rules). A negative end (decimal or with an exponent) is parsed as a
+    // number, not as a flag, and is refused with the flag, the key path, the value and
+    // the rule.
+    let dir = scratch("branches-param", "rule");
+    for (key, flag, min, max, element, rule) in [
+        (
+            "contacts[0].clearance_m",
+            "--param-min",
+            "-0.5",
+            "1.5",
+            "contacts[0].clearance_m = -0.5",
+            "must be > 0",
+        ),
+        (
+            "contacts[*].friction_coefficient",
+            "--param-min",
+            "-0.1",
+            "0.3",
+            "contacts[0].friction_coefficient = -0.1",
+            "must be >= 0",
+        ),
+        (
+            "contacts[0].clearance_m",
+            "--param-min",
+            "-1e-3",
+            "0.5",
+            "contacts[0].clearance_m = -1e-3",
+            "must be > 0",
+        ),
+    ] {
+        let out = rubsim(
+            &[
+                "branches",
+                "--param",
+                key,
+                "--param-min",
+                min,
+                "--param-max",
+                max,
+                "--spin-rad-per-s",
+                "0.025",
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(flag) && stderr.contains(element) && stderr.contains(rule),
+            "{stderr}"
+        );
+        // Refused before any solve: nothing printed on stdout.
+        assert!(
+            out.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
