@@ -11,7 +11,8 @@ use crate::figures::{
     title, Axes, Chart2d, Layout, Marker, Sample, Units,
 };
 use crate::h5::{
-    map_error, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
+    write_columns, write_matrix, write_root, write_string_attr, write_strings, write_vector,
+    AtomicFile,
 };
 use crate::IoError;
 
@@ -190,114 +191,140 @@ pub const CIRCULAR_METHOD: &str = "circular branches";
 
 /// Writes `content` into the open file (provenance already written).
 pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<(), IoError> {
-    let err = map_error(file.temporary_path());
-    let root = file.file();
-    write_string_attr(root, "method", CIRCULAR_METHOD).map_err(&err)?;
-    let n_c = content.contact_names.len();
-    write_strings(root, "contact_names", &content.contact_names).map_err(&err)?;
-    write_vector(root, "slip_scale", &content.slip_scale, "m/s").map_err(&err)?;
-    write_string_attr(root, "slip_rule", &content.slip_rule).map_err(&err)?;
-    let group = root.create_group("branches").map_err(&err)?;
-    for (idx, branch) in content.branches.iter().enumerate() {
-        let g = group.create_group(&format!("{idx}")).map_err(&err)?;
-        let n = branch.spin.len();
-        write_string_attr(&g, "seed", &branch.seed).map_err(&err)?;
-        write_string_attr(&g, "stops", &branch.stops).map_err(&err)?;
-        write_vector(&g, "spin", &branch.spin, "rad/s").map_err(&err)?;
-        write_vector(&g, "precession", &branch.precession, "rad/s").map_err(&err)?;
-        for (name, values, units) in [
-            ("displacement_ratio", &branch.displacement_ratio, "1"),
-            ("contact_phase", &branch.contact_phase, "rad"),
-            ("normal_force", &branch.normal_force, "N"),
-            ("friction_force", &branch.friction_force, "N"),
-            ("slip_velocity", &branch.slip_velocity, "m/s"),
-            ("utilisation", &branch.utilisation, "1"),
-            ("mode_radial_magnitude", &branch.mode_radial_magnitude, "1"),
-            ("mode_radial_phase", &branch.mode_radial_phase, "rad"),
-            (
-                "mode_tangential_magnitude",
-                &branch.mode_tangential_magnitude,
-                "1",
-            ),
-            (
-                "mode_tangential_phase",
-                &branch.mode_tangential_phase,
-                "rad",
-            ),
-        ] {
-            write_matrix(&g, name, n, n_c, values, units).map_err(&err)?;
+    write_root(file, |root| {
+        write_string_attr(root, "method", CIRCULAR_METHOD)?;
+        let n_c = content.contact_names.len();
+        write_strings(root, "contact_names", &content.contact_names)?;
+        write_vector(root, "slip_scale", &content.slip_scale, "m/s")?;
+        write_string_attr(root, "slip_rule", &content.slip_rule)?;
+        let group = root.create_group("branches")?;
+        for (idx, branch) in content.branches.iter().enumerate() {
+            write_branch(&group.create_group(&format!("{idx}"))?, branch, n_c)?;
         }
-        write_strings(&g, "regime", &branch.regime).map_err(&err)?;
-        write_vector(&g, "stable", &branch.stable, "1").map_err(&err)?;
-        write_vector(&g, "unstable_count", &branch.unstable_count, "1").map_err(&err)?;
-        write_vector(&g, "least_damped_real", &branch.least_damped_real, "1/s").map_err(&err)?;
-        write_vector(&g, "least_damped_imag", &branch.least_damped_imag, "rad/s").map_err(&err)?;
-        write_vector(
-            &g,
-            "symmetry_eigenvalue",
-            &branch.symmetry_eigenvalue,
-            "1/s",
-        )
-        .map_err(&err)?;
-        let m = branch.n_eigenvalues;
+        write_rigid(&root.create_group("rigid")?, &content.rigid, n_c)?;
+        let predictions = root.create_group("predictions")?;
+        let segments = &content.stable_segments;
         write_matrix(
-            &g,
-            "eigenvalues_real",
-            n,
-            m,
-            &branch.eigenvalues_real,
-            "1/s",
-        )
-        .map_err(&err)?;
+            &predictions,
+            "stable_segments",
+            segments.len() / 2,
+            2,
+            segments,
+            "rad/s",
+        )?;
+        let segment_branch = &content.stable_segment_branch;
+        write_vector(&predictions, "stable_segment_branch", segment_branch, "1")?;
+        let coexistence = &content.coexistence;
+        let n_coexistence = coexistence.len() / 2;
         write_matrix(
-            &g,
-            "eigenvalues_imag",
-            n,
-            m,
-            &branch.eigenvalues_imag,
+            &predictions,
+            "coexistence",
+            n_coexistence,
+            2,
+            coexistence,
             "rad/s",
-        )
-        .map_err(&err)?;
-        let folds = g.create_group("folds").map_err(&err)?;
-        write_vector(&folds, "spin", &branch.fold_spin, "rad/s").map_err(&err)?;
-        write_vector(&folds, "precession", &branch.fold_precession, "rad/s").map_err(&err)?;
-        write_vector(
-            &folds,
-            "displacement_ratio",
-            &branch.fold_displacement_ratio,
-            "1",
-        )
-        .map_err(&err)?;
-        let hopf = g.create_group("hopf").map_err(&err)?;
-        write_vector(&hopf, "spin", &branch.hopf_spin, "rad/s").map_err(&err)?;
-        write_vector(&hopf, "precession", &branch.hopf_precession, "rad/s").map_err(&err)?;
-        write_vector(&hopf, "frequency", &branch.hopf_frequency, "rad/s").map_err(&err)?;
-        write_vector(
-            &g,
-            "real_crossing_spin",
-            &branch.real_crossing_spin,
-            "rad/s",
-        )
-        .map_err(&err)?;
-        let parent = branch.parent.map_or(-1.0, |p| p as f64);
-        write_vector(&g, "parent", &[parent], "1").map_err(&err)?;
-    }
-    let rigid = root.create_group("rigid").map_err(&err)?;
-    let r = &content.rigid;
-    let n_r = r.spin.len();
-    write_strings(&rigid, "kinematics", &r.kinematics).map_err(&err)?;
+        )?;
+        write_jumps(&predictions.create_group("jump_up")?, &content.jump_up)?;
+        write_jumps(&predictions.create_group("jump_down")?, &content.jump_down)?;
+        let c = &content.convergence;
+        let convergence = root.create_group("convergence")?;
+        write_strings(&convergence, "level", &c.level)?;
+        write_strings(&convergence, "verdict", &c.verdict)?;
+        write_vector(&convergence, "changed", &c.changed, "1")?;
+        write_strings(&convergence, "missing_at", &c.missing_at)?;
+        write_vector(&convergence, "spin_tolerance", &[c.spin_tolerance], "rad/s")?;
+        write_string_attr(&convergence, "regularisation", &c.regularisation)
+    })
+}
+
+/// One branch `/branches/<idx>`: its points, stability, folds and Hopf points.
+fn write_branch(g: &hdf5::Group, branch: &BranchColumns, n_c: usize) -> hdf5::Result<()> {
+    let n = branch.spin.len();
+    write_string_attr(g, "seed", &branch.seed)?;
+    write_string_attr(g, "stops", &branch.stops)?;
+    write_vector(g, "spin", &branch.spin, "rad/s")?;
+    write_vector(g, "precession", &branch.precession, "rad/s")?;
     for (name, values, units) in [
-        ("spin", &r.spin, "rad/s"),
-        ("precession", &r.precession, "rad/s"),
-        ("stable", &r.stable, "1"),
-        ("unstable_count", &r.unstable_count, "1"),
-        ("least_damped_real", &r.least_damped_real, "1/s"),
-        ("least_damped_imag", &r.least_damped_imag, "rad/s"),
-        ("neutral", &r.neutral, "1"),
-        ("neutral_eigenvalue", &r.neutral_eigenvalue, "1/s"),
+        ("displacement_ratio", &branch.displacement_ratio, "1"),
+        ("contact_phase", &branch.contact_phase, "rad"),
+        ("normal_force", &branch.normal_force, "N"),
+        ("friction_force", &branch.friction_force, "N"),
+        ("slip_velocity", &branch.slip_velocity, "m/s"),
+        ("utilisation", &branch.utilisation, "1"),
+        ("mode_radial_magnitude", &branch.mode_radial_magnitude, "1"),
+        ("mode_radial_phase", &branch.mode_radial_phase, "rad"),
+        (
+            "mode_tangential_magnitude",
+            &branch.mode_tangential_magnitude,
+            "1",
+        ),
+        (
+            "mode_tangential_phase",
+            &branch.mode_tangential_phase,
+            "rad",
+        ),
     ] {
-        write_vector(&rigid, name, values, units).map_err(&err)?;
+        write_matrix(g, name, n, n_c, values, units)?;
     }
+    write_strings(g, "regime", &branch.regime)?;
+    write_columns(
+        g,
+        &[
+            ("stable", &branch.stable, "1"),
+            ("unstable_count", &branch.unstable_count, "1"),
+            ("least_damped_real", &branch.least_damped_real, "1/s"),
+            ("least_damped_imag", &branch.least_damped_imag, "rad/s"),
+            ("symmetry_eigenvalue", &branch.symmetry_eigenvalue, "1/s"),
+        ],
+    )?;
+    let m = branch.n_eigenvalues;
+    write_matrix(g, "eigenvalues_real", n, m, &branch.eigenvalues_real, "1/s")?;
+    write_matrix(
+        g,
+        "eigenvalues_imag",
+        n,
+        m,
+        &branch.eigenvalues_imag,
+        "rad/s",
+    )?;
+    write_columns(
+        &g.create_group("folds")?,
+        &[
+            ("spin", &branch.fold_spin, "rad/s"),
+            ("precession", &branch.fold_precession, "rad/s"),
+            ("displacement_ratio", &branch.fold_displacement_ratio, "1"),
+        ],
+    )?;
+    write_columns(
+        &g.create_group("hopf")?,
+        &[
+            ("spin", &branch.hopf_spin, "rad/s"),
+            ("precession", &branch.hopf_precession, "rad/s"),
+            ("frequency", &branch.hopf_frequency, "rad/s"),
+        ],
+    )?;
+    write_vector(g, "real_crossing_spin", &branch.real_crossing_spin, "rad/s")?;
+    let parent = branch.parent.map_or(-1.0, |p| p as f64);
+    write_vector(g, "parent", &[parent], "1")
+}
+
+/// `/rigid`: the rigid-contact solutions and their constrained stability.
+fn write_rigid(rigid: &hdf5::Group, r: &RigidColumns, n_c: usize) -> hdf5::Result<()> {
+    let n_r = r.spin.len();
+    write_strings(rigid, "kinematics", &r.kinematics)?;
+    write_columns(
+        rigid,
+        &[
+            ("spin", &r.spin, "rad/s"),
+            ("precession", &r.precession, "rad/s"),
+            ("stable", &r.stable, "1"),
+            ("unstable_count", &r.unstable_count, "1"),
+            ("least_damped_real", &r.least_damped_real, "1/s"),
+            ("least_damped_imag", &r.least_damped_imag, "rad/s"),
+            ("neutral", &r.neutral, "1"),
+            ("neutral_eigenvalue", &r.neutral_eigenvalue, "1/s"),
+        ],
+    )?;
     for (name, values, units) in [
         ("phases", &r.phases, "rad"),
         ("normal_force", &r.normal_force, "N"),
@@ -309,53 +336,8 @@ pub fn write_branches(file: &AtomicFile, content: &BranchesContent) -> Result<()
         ),
         ("mode_tangential_phase", &r.mode_tangential_phase, "rad"),
     ] {
-        write_matrix(&rigid, name, n_r, n_c, values, units).map_err(&err)?;
+        write_matrix(rigid, name, n_r, n_c, values, units)?;
     }
-    let predictions = root.create_group("predictions").map_err(&err)?;
-    let segments = content.stable_segments.len() / 2;
-    write_matrix(
-        &predictions,
-        "stable_segments",
-        segments,
-        2,
-        &content.stable_segments,
-        "rad/s",
-    )
-    .map_err(&err)?;
-    write_vector(
-        &predictions,
-        "stable_segment_branch",
-        &content.stable_segment_branch,
-        "1",
-    )
-    .map_err(&err)?;
-    write_matrix(
-        &predictions,
-        "coexistence",
-        content.coexistence.len() / 2,
-        2,
-        &content.coexistence,
-        "rad/s",
-    )
-    .map_err(&err)?;
-    write_jumps(
-        &predictions.create_group("jump_up").map_err(&err)?,
-        &content.jump_up,
-    )
-    .map_err(&err)?;
-    write_jumps(
-        &predictions.create_group("jump_down").map_err(&err)?,
-        &content.jump_down,
-    )
-    .map_err(&err)?;
-    let c = &content.convergence;
-    let convergence = root.create_group("convergence").map_err(&err)?;
-    write_strings(&convergence, "level", &c.level).map_err(&err)?;
-    write_strings(&convergence, "verdict", &c.verdict).map_err(&err)?;
-    write_vector(&convergence, "changed", &c.changed, "1").map_err(&err)?;
-    write_strings(&convergence, "missing_at", &c.missing_at).map_err(&err)?;
-    write_vector(&convergence, "spin_tolerance", &[c.spin_tolerance], "rad/s").map_err(&err)?;
-    write_string_attr(&convergence, "regularisation", &c.regularisation).map_err(&err)?;
     Ok(())
 }
 

@@ -32,6 +32,59 @@ pub(crate) fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
     }
 }
 
+/// What a drawing step fails with: a plotters error or a message.
+pub(crate) type Drawn<T = ()> = Result<T, Box<dyn std::error::Error>>;
+
+/// The drawing area of a figure's bitmap.
+pub(crate) type Canvas<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
+
+/// Draws one PNG figure of `size` pixels to `path` through a temporary file
+/// ([`crate::h5::StagedFile`]): a white canvas, the title `heading` (text, font size)
+/// centred at its top, then `body` in the area below the title. The file is renamed into
+/// place only when the whole figure is drawn; a drawing error is an [`IoError::Figure`]
+/// naming `path`. Returns what was drawn where.
+pub(crate) fn draw_png(
+    path: &Path,
+    size: (u32, u32),
+    heading: (&str, u32),
+    body: impl FnOnce(&Canvas<'_>, &mut Layout) -> Drawn,
+) -> Result<Layout, IoError> {
+    register_font();
+    let staged = crate::h5::StagedFile::new(path)?;
+    let mut layout = Layout::new(size.0, size.1);
+    let drawn = (|| -> Drawn {
+        let root = BitMapBackend::new(staged.path(), size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let below = title(&root, &mut layout, heading.0, heading.1)?;
+        body(&below, &mut layout)?;
+        root.present()?;
+        Ok(())
+    })();
+    drawn.map_err(|e| figure_error(path)(e.to_string()))?;
+    staged.commit()?;
+    Ok(layout)
+}
+
+/// The chart on `area`, margins `(all sides, right)` px, over `x × y`, its axes drawn
+/// and recorded by [`mesh`].
+pub(crate) fn axes_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    layout: &mut Layout,
+    margins: (u32, u32),
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    axes: &Axes<'_>,
+) -> Result<Chart2d<'a, DB>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(margins.0)
+        .margin_right(margins.1)
+        .x_label_area_size(axes.label_areas.0)
+        .y_label_area_size(axes.label_areas.1)
+        .build_cartesian_2d(x, y)
+        .map_err(|e| e.to_string())?;
+    mesh(&mut chart, layout, axes)?;
+    Ok(chart)
+}
+
 /// Relative gap below which two frequencies of a non-rotating body are one degenerate
 /// forward/backward pair (drawn once).
 const DEGENERATE: f64 = 1e-6;

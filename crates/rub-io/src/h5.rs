@@ -474,3 +474,54 @@ pub fn write_array3(
     let dataset = group.new_dataset_builder().with_data(&data).create(name)?;
     write_string_attr(&dataset, "units", units)
 }
+
+/// Writes the root group of `output` with `body`: the one boundary where a writer's HDF5
+/// errors become an [`IoError`] naming the file being written.
+pub fn write_root(
+    output: &AtomicFile,
+    body: impl FnOnce(&hdf5::Group) -> hdf5::Result<()>,
+) -> Result<(), IoError> {
+    body(output.file()).map_err(map_error(output.temporary_path()))
+}
+
+/// Writes the new group `name` at the root of `output` with `body` ([`write_root`]).
+pub fn write_root_group(
+    output: &AtomicFile,
+    name: &str,
+    body: impl FnOnce(&hdf5::Group) -> hdf5::Result<()>,
+) -> Result<(), IoError> {
+    write_root(output, |root| body(&root.create_group(name)?))
+}
+
+/// One single-element dataset per `(name, value, units)`.
+pub fn write_scalars(group: &hdf5::Group, scalars: &[(&str, f64, &str)]) -> hdf5::Result<()> {
+    for (name, value, units) in scalars {
+        write_vector(group, name, &[*value], units)?;
+    }
+    Ok(())
+}
+
+/// One 1-D dataset per `(name, values, units)`.
+pub fn write_columns(group: &hdf5::Group, columns: &[(&str, &[f64], &str)]) -> hdf5::Result<()> {
+    for (name, values, units) in columns {
+        write_vector(group, name, values, units)?;
+    }
+    Ok(())
+}
+
+/// A string attribute on the existing dataset `dataset` of `group` (a code table, the
+/// meaning of columns).
+pub fn write_dataset_attr(
+    group: &hdf5::Group,
+    dataset: &str,
+    name: &str,
+    value: &str,
+) -> hdf5::Result<()> {
+    let dataset = group.dataset(dataset)?;
+    write_string_attr(&dataset, name, value)
+}
+
+/// `values` as 1 (true) and 0 (false).
+pub fn bools(values: &[bool]) -> Vec<f64> {
+    values.iter().map(|&b| f64::from(u8::from(b))).collect()
+}

@@ -4,7 +4,8 @@
 use rub_model::{Campbell, ModalReduction, Mode, TrackLabel, WhirlDirection};
 
 use crate::h5::{
-    write_array3, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
+    write_array3, write_columns, write_dataset_attr, write_matrix, write_root_group,
+    write_string_attr, write_strings, write_vector, AtomicFile,
 };
 use crate::IoError;
 
@@ -51,189 +52,158 @@ pub fn table(
 
 /// Writes `/modes` into an open output file.
 pub fn write_modes(output: &AtomicFile, modes: &ModesOutput) -> Result<(), IoError> {
-    let map = crate::h5::map_error(output.temporary_path());
-    let root = output.file().create_group("modes").map_err(&map)?;
-    write_string_attr(&root, "form", &modes.form).map_err(&map)?;
-    write_strings(&root, "contact_names", &modes.contact_names).map_err(&map)?;
-    let spins = &modes.campbells.first().expect("at least one model").1.spins;
-    write_vector(&root, "spin", spins, "rad/s").map_err(&map)?;
-    let n_spin = spins.len();
-    let k = modes.modes_per_direction;
-    let n_c = modes.contact_names.len();
-    for (name, campbell) in &modes.campbells {
-        let group = root.create_group(name).map_err(&map)?;
-        write_string_attr(&group, "model", &campbell.name).map_err(&map)?;
-        for (direction, label) in [
-            (WhirlDirection::Forward, "forward"),
-            (WhirlDirection::Backward, "backward"),
-        ] {
-            write_matrix(
-                &group,
-                &format!("{label}_frequency"),
-                n_spin,
-                k,
-                &table(campbell, direction, k, |m| m.damped_frequency()),
-                "rad/s",
-            )
-            .map_err(&map)?;
-            write_matrix(
-                &group,
-                &format!("{label}_natural_frequency"),
-                n_spin,
-                k,
-                &table(campbell, direction, k, |m| m.eigenvalue.norm()),
-                "rad/s",
-            )
-            .map_err(&map)?;
-            write_matrix(
-                &group,
-                &format!("{label}_damping_ratio"),
-                n_spin,
-                k,
-                &table(campbell, direction, k, |m| m.damping_ratio),
-                "1",
-            )
-            .map_err(&map)?;
-            let mut shape_re = Vec::with_capacity(n_spin * k * n_c);
-            let mut shape_im = Vec::with_capacity(n_spin * k * n_c);
-            let mut stator_re = Vec::with_capacity(n_spin * k * n_c);
-            let mut stator_im = Vec::with_capacity(n_spin * k * n_c);
-            for rows in campbell.lowest(direction, k) {
-                for idx in 0..k {
-                    for contact in 0..n_c {
-                        let rotor = rows.get(idx).map(|m| m.rotor_contact_shape[contact]);
-                        let stator = rows.get(idx).map(|m| m.stator_contact_shape[contact]);
-                        shape_re.push(rotor.map(|v| v.re).unwrap_or(f64::NAN));
-                        shape_im.push(rotor.map(|v| v.im).unwrap_or(f64::NAN));
-                        stator_re.push(stator.map(|v| v.re).unwrap_or(f64::NAN));
-                        stator_im.push(stator.map(|v| v.im).unwrap_or(f64::NAN));
-                    }
+    write_root_group(output, "modes", |root| {
+        write_string_attr(root, "form", &modes.form)?;
+        write_strings(root, "contact_names", &modes.contact_names)?;
+        let spins = match modes.campbells.first() {
+            Some((_, campbell)) => &campbell.spins,
+            None => return Err(hdf5::Error::from("no model to write")),
+        };
+        write_vector(root, "spin", spins, "rad/s")?;
+        for (name, campbell) in &modes.campbells {
+            let group = root.create_group(name)?;
+            write_string_attr(&group, "model", &campbell.name)?;
+            for direction in [WhirlDirection::Forward, WhirlDirection::Backward] {
+                write_direction_tables(&group, modes, campbell, direction)?;
+            }
+            write_eigenvalues(&group, campbell)?;
+        }
+        let missing: Vec<String> = (modes.campbells.iter())
+            .flat_map(|(name, campbell)| {
+                campbell.missing.iter().map(move |m| {
+                    let (spin, index, reason) = (m.spin, m.index, &m.reason);
+                    format!("{name}: spin {spin} rad/s (index {index}) missing: {reason}")
+                })
+            })
+            .collect();
+        write_strings(root, "warnings", &missing)?;
+        match &modes.reduction {
+            Some((cutoff, reduction)) => {
+                write_reduction(&root.create_group("reduction")?, *cutoff, reduction)
+            }
+            None => Ok(()),
+        }
+    })
+}
+
+/// The `<direction>_…` tables of one model: the lowest modes' frequencies, damping
+/// ratios and contact shapes, `[spin][mode]` (shapes `[spin][mode][contact]`).
+fn write_direction_tables(
+    group: &hdf5::Group,
+    modes: &ModesOutput,
+    campbell: &Campbell,
+    direction: WhirlDirection,
+) -> hdf5::Result<()> {
+    let label = match direction {
+        WhirlDirection::Backward => "backward",
+        _ => "forward",
+    };
+    let (n_spin, k, n_c) = (
+        campbell.spins.len(),
+        modes.modes_per_direction,
+        modes.contact_names.len(),
+    );
+    type ModeValue = fn(&Mode) -> f64;
+    let tables: [(&str, ModeValue, &str); 3] = [
+        ("frequency", |m| m.damped_frequency(), "rad/s"),
+        ("natural_frequency", |m| m.eigenvalue.norm(), "rad/s"),
+        ("damping_ratio", |m| m.damping_ratio, "1"),
+    ];
+    for (name, value, units) in tables {
+        let values = table(campbell, direction, k, value);
+        write_matrix(group, &format!("{label}_{name}"), n_spin, k, &values, units)?;
+    }
+    let mut shapes: [Vec<f64>; 4] = Default::default();
+    for rows in campbell.lowest(direction, k) {
+        for idx in 0..k {
+            for contact in 0..n_c {
+                let rotor = rows.get(idx).map(|m| m.rotor_contact_shape[contact]);
+                let stator = rows.get(idx).map(|m| m.stator_contact_shape[contact]);
+                for (values, part) in shapes.iter_mut().zip([
+                    rotor.map(|v| v.re),
+                    rotor.map(|v| v.im),
+                    stator.map(|v| v.re),
+                    stator.map(|v| v.im),
+                ]) {
+                    values.push(part.unwrap_or(f64::NAN));
                 }
             }
-            let shape = (n_spin, k, n_c);
-            write_array3(
-                &group,
-                &format!("{label}_rotor_contact_shape_real"),
-                shape,
-                &shape_re,
-                "1",
-            )
-            .map_err(&map)?;
-            write_array3(
-                &group,
-                &format!("{label}_rotor_contact_shape_imag"),
-                shape,
-                &shape_im,
-                "1",
-            )
-            .map_err(&map)?;
-            write_array3(
-                &group,
-                &format!("{label}_stator_contact_shape_real"),
-                shape,
-                &stator_re,
-                "1",
-            )
-            .map_err(&map)?;
-            write_array3(
-                &group,
-                &format!("{label}_stator_contact_shape_imag"),
-                shape,
-                &stator_im,
-                "1",
-            )
-            .map_err(&map)?;
         }
-        let n_all = campbell.modes.iter().map(Vec::len).max().unwrap_or(0);
-        let mut re = Vec::with_capacity(n_spin * n_all);
-        let mut im = Vec::with_capacity(n_spin * n_all);
-        let mut code = Vec::with_capacity(n_spin * n_all);
-        for row in &campbell.modes {
-            for idx in 0..n_all {
-                let mode = row.get(idx);
-                re.push(mode.map(|m| m.eigenvalue.re).unwrap_or(f64::NAN));
-                im.push(mode.map(|m| m.eigenvalue.im).unwrap_or(f64::NAN));
-                code.push(
-                    mode.map(|m| direction_code(m.direction))
-                        .unwrap_or(f64::NAN),
-                );
-            }
-        }
-        write_matrix(&group, "eigenvalue_real", n_spin, n_all, &re, "1/s").map_err(&map)?;
-        write_tracks(&group, campbell, n_all).map_err(&map)?;
-        write_matrix(&group, "eigenvalue_imag", n_spin, n_all, &im, "rad/s").map_err(&map)?;
-        write_matrix(&group, "direction", n_spin, n_all, &code, "1").map_err(&map)?;
-        let direction = group.dataset("direction").map_err(&map)?;
-        write_string_attr(
-            &direction,
-            "codes",
-            "1 forward, -1 backward, 0 non-oscillatory, 2 indeterminate",
-        )
-        .map_err(&map)?;
     }
-    let missing: Vec<String> = modes
-        .campbells
-        .iter()
-        .flat_map(|(name, campbell)| {
-            campbell.missing.iter().map(move |m| {
-                format!(
-                    "{name}: spin {} rad/s (index {}) missing: {}",
-                    m.spin, m.index, m.reason
-                )
-            })
-        })
-        .collect();
-    write_strings(&root, "warnings", &missing).map_err(&map)?;
-    if let Some((cutoff, reduction)) = &modes.reduction {
-        let group = root.create_group("reduction").map_err(&map)?;
-        write_vector(&group, "cutoff", &[*cutoff], "rad/s").map_err(&map)?;
-        write_vector(&group, "kept_frequency", &reduction.frequencies, "rad/s").map_err(&map)?;
-        write_vector(
-            &group,
-            "check_frequency",
-            &reduction.check.frequencies,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "relative_error",
-            &reduction.check.relative_errors,
+    let names = ["rotor_contact_shape_real", "rotor_contact_shape_imag"]
+        .into_iter()
+        .chain(["stator_contact_shape_real", "stator_contact_shape_imag"]);
+    for (name, values) in names.zip(&shapes) {
+        write_array3(
+            group,
+            &format!("{label}_{name}"),
+            (n_spin, k, n_c),
+            values,
             "1",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "max_relative_error",
-            &[reduction.check.max_relative_error],
-            "1",
-        )
-        .map_err(&map)?;
-        write_string_attr(&group, "basis", reduction.kind.name()).map_err(&map)?;
-        write_vector(
-            &group,
-            "max_relative_error_half_band",
-            &[reduction.check.max_relative_error_half_band],
-            "1",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "static_frequency",
-            &reduction.static_frequencies,
-            "rad/s",
-        )
-        .map_err(&map)?;
-        if let (Some(loaded), Some(error)) = (
-            reduction.check.loaded_frequency,
-            reduction.check.max_relative_error_to_loaded,
-        ) {
-            write_vector(&group, "loaded_frequency", &[loaded], "rad/s").map_err(&map)?;
-            write_vector(&group, "max_relative_error_to_loaded", &[error], "1").map_err(&map)?;
-            if let Some(reduced) = reduction.check.reduced_loaded_frequency {
-                write_vector(&group, "reduced_loaded_frequency", &[reduced], "rad/s")
-                    .map_err(&map)?;
-            }
+        )?;
+    }
+    Ok(())
+}
+
+/// Every eigenvalue of one model, `[spin][mode]`, with its direction code, and the
+/// tracked lines.
+fn write_eigenvalues(group: &hdf5::Group, campbell: &Campbell) -> hdf5::Result<()> {
+    let n_spin = campbell.spins.len();
+    let n_all = campbell.modes.iter().map(Vec::len).max().unwrap_or(0);
+    let (mut re, mut im, mut code) = (Vec::new(), Vec::new(), Vec::new());
+    for row in &campbell.modes {
+        for idx in 0..n_all {
+            let mode = row.get(idx);
+            re.push(mode.map(|m| m.eigenvalue.re).unwrap_or(f64::NAN));
+            im.push(mode.map(|m| m.eigenvalue.im).unwrap_or(f64::NAN));
+            code.push(
+                mode.map(|m| direction_code(m.direction))
+                    .unwrap_or(f64::NAN),
+            );
+        }
+    }
+    write_matrix(group, "eigenvalue_real", n_spin, n_all, &re, "1/s")?;
+    write_tracks(group, campbell, n_all)?;
+    write_matrix(group, "eigenvalue_imag", n_spin, n_all, &im, "rad/s")?;
+    write_matrix(group, "direction", n_spin, n_all, &code, "1")?;
+    let codes = "1 forward, -1 backward, 0 non-oscillatory, 2 indeterminate";
+    write_dataset_attr(group, "direction", "codes", codes)
+}
+
+/// `/modes/reduction`: the kept and checked frequencies of the modal reduction.
+fn write_reduction(
+    group: &hdf5::Group,
+    cutoff: f64,
+    reduction: &ModalReduction,
+) -> hdf5::Result<()> {
+    let check = &reduction.check;
+    write_vector(group, "cutoff", &[cutoff], "rad/s")?;
+    write_columns(
+        group,
+        &[
+            ("kept_frequency", &reduction.frequencies, "rad/s"),
+            ("check_frequency", &check.frequencies, "rad/s"),
+            ("relative_error", &check.relative_errors, "1"),
+        ],
+    )?;
+    write_vector(
+        group,
+        "max_relative_error",
+        &[check.max_relative_error],
+        "1",
+    )?;
+    write_string_attr(group, "basis", reduction.kind.name())?;
+    let half_band = check.max_relative_error_half_band;
+    write_vector(group, "max_relative_error_half_band", &[half_band], "1")?;
+    let statics = &reduction.static_frequencies;
+    write_vector(group, "static_frequency", statics, "rad/s")?;
+    if let (Some(loaded), Some(error)) =
+        (check.loaded_frequency, check.max_relative_error_to_loaded)
+    {
+        write_vector(group, "loaded_frequency", &[loaded], "rad/s")?;
+        write_vector(group, "max_relative_error_to_loaded", &[error], "1")?;
+        if let Some(reduced) = check.reduced_loaded_frequency {
+            write_vector(group, "reduced_loaded_frequency", &[reduced], "rad/s")?;
         }
     }
     Ok(())

@@ -4,7 +4,7 @@
 //! `/branches/periodic` (layout in `docs/output.md`).
 
 use crate::h5::{
-    map_error, write_matrix, write_string_attr, write_strings, write_vector, AtomicFile,
+    write_matrix, write_root, write_string_attr, write_strings, write_vector, AtomicFile,
 };
 use crate::IoError;
 
@@ -79,21 +79,19 @@ pub fn write_periodic_branches(
     file: &AtomicFile,
     content: &PeriodicContent,
 ) -> Result<(), IoError> {
-    let err = map_error(file.temporary_path());
-    let root = file.file();
-    write_string_attr(root, "method", &content.method).map_err(&err)?;
-    write_string_attr(root, "slip_rule", &content.slip_rule).map_err(&err)?;
-    let top = root.create_group("branches").map_err(&err)?;
-    let group = top.create_group("periodic").map_err(&err)?;
-    write_string_attr(&group, "method", &content.method).map_err(&err)?;
-    write_string_attr(&group, "forcing", &content.forcing).map_err(&err)?;
-    write_strings(&group, "reasons", &content.reasons).map_err(&err)?;
-    write_vector(&group, "steps_per_period", &[content.steps_per_period], "1").map_err(&err)?;
-    for (idx, branch) in content.branches.iter().enumerate() {
-        let g = group.create_group(&format!("{idx}")).map_err(&err)?;
-        write_branch(&g, branch).map_err(&err)?;
-    }
-    Ok(())
+    write_root(file, |root| {
+        write_string_attr(root, "method", &content.method)?;
+        write_string_attr(root, "slip_rule", &content.slip_rule)?;
+        let group = root.create_group("branches")?.create_group("periodic")?;
+        write_string_attr(&group, "method", &content.method)?;
+        write_string_attr(&group, "forcing", &content.forcing)?;
+        write_strings(&group, "reasons", &content.reasons)?;
+        write_vector(&group, "steps_per_period", &[content.steps_per_period], "1")?;
+        for (idx, branch) in content.branches.iter().enumerate() {
+            write_branch(&group.create_group(&format!("{idx}"))?, branch)?;
+        }
+        Ok(())
+    })
 }
 
 fn write_branch(g: &hdf5::Group, branch: &PeriodicColumns) -> hdf5::Result<()> {

@@ -10,7 +10,10 @@ use crate::figures::{
     figure_error, legend_strip, legend_strip_height, line_pixels, mesh, pixels, register_font,
     title, Axes, Chart2d, Layout, Marker, Sample, Units,
 };
-use crate::h5::{write_matrix, write_string_attr, write_vector, AtomicFile};
+use crate::h5::{
+    bools, write_columns, write_dataset_attr, write_matrix, write_root_group, write_string_attr,
+    write_strings, write_vector, AtomicFile,
+};
 use crate::IoError;
 
 /// Everything `rubsim regions` writes.
@@ -33,84 +36,99 @@ fn flatten(rows: &[Vec<f64>]) -> (usize, usize, Vec<f64>) {
     (rows.len(), cols, rows.iter().flatten().copied().collect())
 }
 
-fn bools(values: &[bool]) -> Vec<f64> {
-    values.iter().map(|v| if *v { 1.0 } else { 0.0 }).collect()
-}
-
 /// Writes `/regions` into an open output file.
 pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(), IoError> {
-    let map = crate::h5::map_error(output.temporary_path());
-    let root = output.file().create_group("regions").map_err(&map)?;
-    write_string_attr(&root, "contact_law", &regions.contact_law).map_err(&map)?;
-    crate::h5::write_strings(&root, "contact_names", &regions.contact_names).map_err(&map)?;
-    write_vector(
-        &root,
-        "pinned_precession_at_rest",
-        &regions.report.pinned_precessions_at_rest,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    let whirl_root = root.create_group("whirl").map_err(&map)?;
-    for case in &regions.report.whirl {
-        let group = whirl_root
-            .create_group(&case.label.replace(' ', "_"))
-            .map_err(&map)?;
-        write_vector(&group, "phases", &case.phases, "rad").map_err(&map)?;
-        match &case.outcome {
-            WhirlOutcome::Solved(scan) => {
-                write_vector(
-                    &group,
-                    "backward_precession",
-                    &scan.backward_precession,
-                    "rad/s",
-                )
-                .map_err(&map)?;
-                write_vector(&group, "spin", &scan.spin, "rad/s").map_err(&map)?;
-                for (name, rows, units) in [
-                    ("normal_force", &scan.normal_force, "N"),
-                    ("friction_force", &scan.friction_force, "N"),
-                    ("cone_margin", &scan.cone_margin, "N"),
-                ] {
-                    let (r, c, flat) = flatten(rows);
-                    write_matrix(&group, name, r, c, &flat, units).map_err(&map)?;
-                }
-                write_vector(&group, "required_friction", &scan.required_friction, "1")
-                    .map_err(&map)?;
-                write_vector(&group, "admissible", &bools(&scan.admissible), "1").map_err(&map)?;
-                let bands: Vec<f64> = scan
-                    .bands
-                    .iter()
-                    .flat_map(|b| {
-                        [
-                            b.lower.backward_precession,
-                            b.upper.backward_precession,
-                            b.lower.spin,
-                            b.upper.spin,
-                        ]
-                    })
-                    .collect();
-                write_matrix(&group, "bands", scan.bands.len(), 4, &bands, "rad/s")
-                    .map_err(&map)?;
-                let bands_ds = group.dataset("bands").map_err(&map)?;
-                write_string_attr(
-                    &bands_ds,
-                    "columns",
-                    "W_lower, W_upper, spin_lower, spin_upper",
-                )
-                .map_err(&map)?;
-            }
-            WhirlOutcome::UnequalRadiusToClearance { ratios } => {
-                write_string_attr(
-                    &group,
-                    "not_solved",
-                    "rolling at every contact needs equal R/C",
-                )
-                .map_err(&map)?;
-                write_vector(&group, "radius_to_clearance", ratios, "1").map_err(&map)?;
-            }
+    write_root_group(output, "regions", |root| {
+        write_string_attr(root, "contact_law", &regions.contact_law)?;
+        write_strings(root, "contact_names", &regions.contact_names)?;
+        let report = &regions.report;
+        let pinned = &report.pinned_precessions_at_rest;
+        write_vector(root, "pinned_precession_at_rest", pinned, "rad/s")?;
+        let whirl = root.create_group("whirl")?;
+        for case in &report.whirl {
+            write_whirl_case(&whirl.create_group(&case.label.replace(' ', "_"))?, case)?;
         }
+        write_whip(&root.create_group("whip")?, regions)?;
+        let mixed = root.create_group("mixed")?;
+        for report in &report.mixed {
+            let group = mixed.create_group(&format!("rolling_{}", report.rolling_contact))?;
+            let bands: Vec<f64> = (report.bands.iter())
+                .flat_map(|b| {
+                    let (w, spin) = (b.min_backward_precession, b.min_spin);
+                    [w, b.max_backward_precession, spin, b.max_spin]
+                })
+                .collect();
+            write_matrix(&group, "bands", report.bands.len(), 4, &bands, "rad/s")?;
+            let solutions = &report.solutions;
+            let w: Vec<f64> = solutions
+                .iter()
+                .map(|s| s.forces.backward_precession)
+                .collect();
+            let admissible: Vec<bool> = solutions.iter().map(|s| s.admissible).collect();
+            write_columns(
+                &group,
+                &[
+                    ("backward_precession", &w, "rad/s"),
+                    ("admissible", &bools(&admissible), "1"),
+                ],
+            )?;
+        }
+        write_friction_map(&root.create_group("friction_map")?, &regions.friction_map)?;
+        write_spin_map(&root.create_group("spin_map")?, &regions.spin_map)
+    })
+}
+
+/// One whirl case of `/regions/whirl`: its scan, or why it has none.
+fn write_whirl_case(group: &hdf5::Group, case: &rub_analytic::WhirlCase) -> hdf5::Result<()> {
+    write_vector(group, "phases", &case.phases, "rad")?;
+    let scan = match &case.outcome {
+        WhirlOutcome::Solved(scan) => scan,
+        WhirlOutcome::UnequalRadiusToClearance { ratios } => {
+            let reason = "rolling at every contact needs equal R/C";
+            write_string_attr(group, "not_solved", reason)?;
+            return write_vector(group, "radius_to_clearance", ratios, "1");
+        }
+    };
+    write_columns(
+        group,
+        &[
+            ("backward_precession", &scan.backward_precession, "rad/s"),
+            ("spin", &scan.spin, "rad/s"),
+        ],
+    )?;
+    for (name, rows, units) in [
+        ("normal_force", &scan.normal_force, "N"),
+        ("friction_force", &scan.friction_force, "N"),
+        ("cone_margin", &scan.cone_margin, "N"),
+    ] {
+        let (r, c, flat) = flatten(rows);
+        write_matrix(group, name, r, c, &flat, units)?;
     }
-    let whip = root.create_group("whip").map_err(&map)?;
+    write_columns(
+        group,
+        &[
+            ("required_friction", &scan.required_friction, "1"),
+            ("admissible", &bools(&scan.admissible), "1"),
+        ],
+    )?;
+    let bands: Vec<f64> = (scan.bands.iter())
+        .flat_map(|b| {
+            let (lower, upper) = (&b.lower, &b.upper);
+            [
+                lower.backward_precession,
+                upper.backward_precession,
+                lower.spin,
+                upper.spin,
+            ]
+        })
+        .collect();
+    write_matrix(group, "bands", scan.bands.len(), 4, &bands, "rad/s")?;
+    let columns = "W_lower, W_upper, spin_lower, spin_upper";
+    write_dataset_attr(group, "bands", "columns", columns)
+}
+
+/// `/regions/whip`: the whip solutions, one row each.
+fn write_whip(whip: &hdf5::Group, regions: &RegionsOutput) -> hdf5::Result<()> {
     let solutions = &regions.report.whip.solutions;
     let n_c = regions.contact_names.len();
     type Scalar = fn(&WhipSolution) -> f64;
@@ -125,7 +143,7 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
     ];
     for (name, value, units) in scalars {
         let values: Vec<f64> = solutions.iter().map(value).collect();
-        write_vector(&whip, name, &values, units).map_err(&map)?;
+        write_vector(whip, name, &values, units)?;
     }
     type PerContact = fn(&WhipSolution) -> &Vec<f64>;
     let per_contact: [(&str, PerContact, &str); 4] = [
@@ -139,160 +157,88 @@ pub fn write_regions(output: &AtomicFile, regions: &RegionsOutput) -> Result<(),
             .iter()
             .flat_map(|s| values(s).iter().copied())
             .collect();
-        write_matrix(&whip, name, solutions.len(), n_c, &flat, units).map_err(&map)?;
+        write_matrix(whip, name, solutions.len(), n_c, &flat, units)?;
     }
-    let mixed = root.create_group("mixed").map_err(&map)?;
-    for report in &regions.report.mixed {
-        let group = mixed
-            .create_group(&format!("rolling_{}", report.rolling_contact))
-            .map_err(&map)?;
-        let bands: Vec<f64> = report
-            .bands
-            .iter()
-            .flat_map(|b| {
-                [
-                    b.min_backward_precession,
-                    b.max_backward_precession,
-                    b.min_spin,
-                    b.max_spin,
-                ]
-            })
-            .collect();
-        write_matrix(&group, "bands", report.bands.len(), 4, &bands, "rad/s").map_err(&map)?;
-        write_vector(
-            &group,
-            "backward_precession",
-            &report
-                .solutions
-                .iter()
-                .map(|s| s.forces.backward_precession)
-                .collect::<Vec<_>>(),
-            "rad/s",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            "admissible",
-            &bools(
-                &report
-                    .solutions
-                    .iter()
-                    .map(|s| s.admissible)
-                    .collect::<Vec<_>>(),
-            ),
-            "1",
-        )
-        .map_err(&map)?;
-    }
-    let fmap = &regions.friction_map;
-    let group = root.create_group("friction_map").map_err(&map)?;
-    write_vector(
-        &group,
-        "friction_coefficient",
-        &fmap.friction_coefficients,
-        "1",
-    )
-    .map_err(&map)?;
-    write_vector(
-        &group,
-        "backward_precession",
-        &fmap.backward_precession,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    write_vector(&group, "spin", &fmap.spin, "rad/s").map_err(&map)?;
+    Ok(())
+}
+
+/// `/regions/friction_map`: the μ × W grids, one per whirl case, and the whip curve.
+fn write_friction_map(group: &hdf5::Group, fmap: &FrictionPrecessionMap) -> hdf5::Result<()> {
+    write_columns(
+        group,
+        &[
+            ("friction_coefficient", &fmap.friction_coefficients, "1"),
+            ("backward_precession", &fmap.backward_precession, "rad/s"),
+            ("spin", &fmap.spin, "rad/s"),
+        ],
+    )?;
+    let (rows, cols) = (
+        fmap.friction_coefficients.len(),
+        fmap.backward_precession.len(),
+    );
     for (idx, case) in fmap.cases.iter().enumerate() {
         let admissible: Vec<f64> = fmap
             .admissible_grid(idx)
             .iter()
             .map(|v| *v as f64)
             .collect();
-        write_matrix(
-            &group,
-            &format!("admissible_case_{idx}"),
-            fmap.friction_coefficients.len(),
-            fmap.backward_precession.len(),
-            &admissible,
-            "1",
-        )
-        .map_err(&map)?;
-        write_vector(
-            &group,
-            &format!("required_friction_case_{idx}"),
-            &case.required_friction,
-            "1",
-        )
-        .map_err(&map)?;
-        write_vector(&group, &format!("phases_case_{idx}"), &case.phases, "rad").map_err(&map)?;
+        let name = format!("admissible_case_{idx}");
+        write_matrix(group, &name, rows, cols, &admissible, "1")?;
+        let required = format!("required_friction_case_{idx}");
+        write_vector(group, &required, &case.required_friction, "1")?;
+        write_vector(group, &format!("phases_case_{idx}"), &case.phases, "rad")?;
     }
-    write_vector(
-        &group,
-        "whip_friction_coefficient",
-        &fmap.whip_friction_coefficient,
-        "1",
+    write_columns(
+        group,
+        &[
+            (
+                "whip_friction_coefficient",
+                &fmap.whip_friction_coefficient,
+                "1",
+            ),
+            (
+                "whip_backward_precession",
+                &fmap.whip_backward_precession,
+                "rad/s",
+            ),
+            ("whip_minimum_spin", &fmap.whip_minimum_spin, "rad/s"),
+        ],
     )
-    .map_err(&map)?;
-    write_vector(
-        &group,
-        "whip_backward_precession",
-        &fmap.whip_backward_precession,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    write_vector(
-        &group,
-        "whip_minimum_spin",
-        &fmap.whip_minimum_spin,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    let smap = &regions.spin_map;
-    let group = root.create_group("spin_map").map_err(&map)?;
-    write_vector(&group, "whirl_spin", &smap.whirl_spin, "rad/s").map_err(&map)?;
-    write_vector(
-        &group,
-        "whirl_backward_precession",
-        &smap.whirl_backward_precession,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    write_vector(
-        &group,
-        "whirl_admissible",
-        &bools(&smap.whirl_admissible),
-        "1",
-    )
-    .map_err(&map)?;
-    let windows: Vec<f64> = smap
-        .whirl_windows
-        .iter()
+}
+
+/// `/regions/spin_map`: the whirl scan and windows and the whip curve in spin.
+fn write_spin_map(group: &hdf5::Group, smap: &SpinMap) -> hdf5::Result<()> {
+    write_columns(
+        group,
+        &[
+            ("whirl_spin", &smap.whirl_spin, "rad/s"),
+            (
+                "whirl_backward_precession",
+                &smap.whirl_backward_precession,
+                "rad/s",
+            ),
+            ("whirl_admissible", &bools(&smap.whirl_admissible), "1"),
+        ],
+    )?;
+    let windows: Vec<f64> = (smap.whirl_windows.iter())
         .flat_map(|w| {
-            [
-                w.min_spin,
-                w.max_spin,
-                w.min_backward_precession,
-                w.max_backward_precession,
-            ]
+            let (w_min, w_max) = (w.min_backward_precession, w.max_backward_precession);
+            [w.min_spin, w.max_spin, w_min, w_max]
         })
         .collect();
-    write_matrix(
-        &group,
-        "whirl_windows",
-        smap.whirl_windows.len(),
-        4,
-        &windows,
-        "rad/s",
+    let n_windows = smap.whirl_windows.len();
+    write_matrix(group, "whirl_windows", n_windows, 4, &windows, "rad/s")?;
+    write_columns(
+        group,
+        &[
+            ("whip_spin", &smap.whip_spin, "rad/s"),
+            (
+                "whip_backward_precession",
+                &smap.whip_backward_precession,
+                "rad/s",
+            ),
+        ],
     )
-    .map_err(&map)?;
-    write_vector(&group, "whip_spin", &smap.whip_spin, "rad/s").map_err(&map)?;
-    write_vector(
-        &group,
-        "whip_backward_precession",
-        &smap.whip_backward_precession,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    Ok(())
 }
 
 /// Draws `series` (a polyline in data coordinates) on `chart`, dashed `(dash, gap)` or

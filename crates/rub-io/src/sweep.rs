@@ -11,7 +11,8 @@ use rub_dynamics::{ContactRegime, Regime};
 use rub_sweep::{AnalyticOutcome, Direction, SweepResult};
 
 use crate::h5::{
-    write_matrix, write_string_attr, write_strings, write_vector, AtomicFile, Provenance,
+    write_matrix, write_root_group, write_scalars, write_string_attr, write_strings, write_vector,
+    AtomicFile, Provenance,
 };
 use crate::IoError;
 
@@ -744,56 +745,53 @@ fn append_records(
 }
 
 fn write_map_objects(file: &AtomicFile, content: &MapContent) -> Result<(), IoError> {
-    let temporary = file.temporary_path().to_path_buf();
-    let map = crate::h5::map_error(&temporary);
-    let root = file.file().create_group("sweep").map_err(&map)?;
-    let header = &content.header;
-    write_strings(&root, "axis_names", &header.axis_names).map_err(&map)?;
-    write_strings(&root, "contact_names", &header.contact_names).map_err(&map)?;
-    write_string_attr(&root, "shard", &header.shard).map_err(&map)?;
-    write_string_attr(&root, "regime_codes", REGIME_CODES).map_err(&map)?;
-    write_string_attr(&root, "model_digest", &header.model_digest).map_err(&map)?;
-    write_vector(&root, "n_jobs", &[header.n_jobs as f64], "1").map_err(&map)?;
-    write_vector(&root, "n_grid_points", &[header.n_grid_points as f64], "1").map_err(&map)?;
-    write_vector(
-        &root,
-        "spectrum_frequency",
-        &header.spectrum_frequency,
-        "rad/s",
-    )
-    .map_err(&map)?;
-    let mut job_done = vec![0.0; header.n_jobs];
-    for record in &content.records {
-        if let Some(done) = job_done.get_mut(record.job_id) {
-            *done = 1.0;
-        }
-    }
-    write_vector(&root, "job_done", &job_done, "1").map_err(&map)?;
-    let axes = root.create_group("axes").map_err(&map)?;
-    for (idx, values) in header.axis_values.iter().enumerate() {
-        write_vector(&axes, &format!("axis_{idx}"), values, "as named").map_err(&map)?;
-    }
-    let jobs = root.create_group("jobs").map_err(&map)?;
-    for record in &content.records {
-        write_record(&jobs, record).map_err(&map)?;
-    }
-    // One row per grid point, NaN where neither of its sweeps is in the file, so an
-    // append rewrites one row in place ([`MapAppender`]).
-    let rows: Vec<JumpRow> = (0..header.n_grid_points)
-        .map(|grid_idx| jump_row(&content.records, grid_idx))
-        .collect();
-    let jumps = root.create_group("jumps").map_err(&map)?;
-    for (name, pick) in JUMP_COLUMNS {
-        let unit = if name == "grid_idx" { "1" } else { "rad/s" };
+    write_root_group(file, "sweep", |root| {
+        let header = &content.header;
+        write_strings(root, "axis_names", &header.axis_names)?;
+        write_strings(root, "contact_names", &header.contact_names)?;
+        write_string_attr(root, "shard", &header.shard)?;
+        write_string_attr(root, "regime_codes", REGIME_CODES)?;
+        write_string_attr(root, "model_digest", &header.model_digest)?;
+        write_vector(root, "n_jobs", &[header.n_jobs as f64], "1")?;
+        write_vector(root, "n_grid_points", &[header.n_grid_points as f64], "1")?;
         write_vector(
-            &jumps,
-            name,
-            &rows.iter().map(pick).collect::<Vec<_>>(),
-            unit,
-        )
-        .map_err(&map)?;
-    }
-    Ok(())
+            root,
+            "spectrum_frequency",
+            &header.spectrum_frequency,
+            "rad/s",
+        )?;
+        let mut job_done = vec![0.0; header.n_jobs];
+        for record in &content.records {
+            if let Some(done) = job_done.get_mut(record.job_id) {
+                *done = 1.0;
+            }
+        }
+        write_vector(root, "job_done", &job_done, "1")?;
+        let axes = root.create_group("axes")?;
+        for (idx, values) in header.axis_values.iter().enumerate() {
+            write_vector(&axes, &format!("axis_{idx}"), values, "as named")?;
+        }
+        let jobs = root.create_group("jobs")?;
+        for record in &content.records {
+            write_record(&jobs, record)?;
+        }
+        // One row per grid point, NaN where neither of its sweeps is in the file, so an
+        // append rewrites one row in place ([`MapAppender`]).
+        let rows: Vec<JumpRow> = (0..header.n_grid_points)
+            .map(|grid_idx| jump_row(&content.records, grid_idx))
+            .collect();
+        let jumps = root.create_group("jumps")?;
+        for (name, pick) in JUMP_COLUMNS {
+            let unit = if name == "grid_idx" { "1" } else { "rad/s" };
+            write_vector(
+                &jumps,
+                name,
+                &rows.iter().map(pick).collect::<Vec<_>>(),
+                unit,
+            )?;
+        }
+        Ok(())
+    })
 }
 
 /// A column of `/sweep/jumps`: its name and how a row gives its value.
@@ -858,27 +856,20 @@ pub(crate) fn write_contact_columns(group: &hdf5::Group, record: &SweepRecord) -
 /// attribute) into `group`.
 pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5::Result<()> {
     let windows: Vec<f64> = record.analytic_windows.iter().flatten().copied().collect();
+    let n_windows = record.analytic_windows.len();
     write_matrix(
         group,
         "analytic_whirl_windows",
-        record.analytic_windows.len(),
+        n_windows,
         2,
         &windows,
         "rad/s",
     )?;
-    write_vector(
-        group,
-        "analytic_whirl_window_case",
-        &record.analytic_window_case,
-        "1",
-    )?;
+    let window_case = &record.analytic_window_case;
+    write_vector(group, "analytic_whirl_window_case", window_case, "1")?;
     write_strings(group, "analytic_whirl_cases", &record.analytic_cases)?;
-    write_vector(
-        group,
-        "analytic_case_whip_precession",
-        &record.analytic_case_whip,
-        "rad/s",
-    )?;
+    let case_whip = &record.analytic_case_whip;
+    write_vector(group, "analytic_case_whip_precession", case_whip, "rad/s")?;
     write_vector(
         group,
         "analytic_whip_precession",
@@ -891,41 +882,34 @@ pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5:
         &record.analytic_pinned,
         "rad/s",
     )?;
-    write_vector(
+    write_scalars(
         group,
-        "analytic_radius_to_clearance",
-        &[record.analytic_radius_to_clearance],
-        "1",
+        &[
+            (
+                "analytic_radius_to_clearance",
+                record.analytic_radius_to_clearance,
+                "1",
+            ),
+            (
+                "analytic_contact_stiffness",
+                record.analytic_contact_stiffness,
+                "N/m",
+            ),
+            ("slip_scale", record.slip_scale, "m/s"),
+        ],
     )?;
-    write_vector(
-        group,
-        "analytic_contact_stiffness",
-        &[record.analytic_contact_stiffness],
-        "N/m",
-    )?;
-    write_vector(group, "slip_scale", &[record.slip_scale], "m/s")?;
-    let compliant: Vec<f64> = record
-        .analytic_compliant_windows
-        .iter()
-        .flatten()
-        .copied()
-        .collect();
-    write_matrix(
-        group,
-        "analytic_compliant_whirl_windows",
-        record.analytic_compliant_windows.len(),
-        4,
-        &compliant,
-        "rad/s",
-    )?;
+    let compliant = &record.analytic_compliant_windows;
+    let flat: Vec<f64> = compliant.iter().flatten().copied().collect();
+    let name = "analytic_compliant_whirl_windows";
+    write_matrix(group, name, compliant.len(), 4, &flat, "rad/s")?;
+    let compliant_case = &record.analytic_compliant_window_case;
     write_vector(
         group,
         "analytic_compliant_whirl_window_case",
-        &record.analytic_compliant_window_case,
+        compliant_case,
         "1",
     )?;
-    write_string_attr(group, "analytic_failure", &record.analytic_message)?;
-    Ok(())
+    write_string_attr(group, "analytic_failure", &record.analytic_message)
 }
 
 fn read_string_attr(location: &hdf5::Location, name: &str) -> hdf5::Result<String> {

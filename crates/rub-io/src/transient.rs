@@ -7,7 +7,10 @@
 
 use rub_dynamics::TrackTransition;
 
-use crate::h5::{write_string_attr, write_strings, write_vector, AtomicFile};
+use crate::h5::{
+    write_columns, write_dataset_attr, write_root_group, write_scalars, write_string_attr,
+    write_strings, write_vector, AtomicFile,
+};
 use crate::sweep::{regime_code, write_analytic, write_contact_columns, JumpRow, SweepRecord};
 use crate::IoError;
 
@@ -77,26 +80,46 @@ fn kind_code(kind: rub_dynamics::TransitionKind) -> f64 {
 
 /// Writes `/transient` into an open output file.
 pub fn write_transient(file: &AtomicFile, output: &TransientOutput<'_>) -> Result<(), IoError> {
-    let map = crate::h5::map_error(file.temporary_path());
-    write(file, output).map_err(&map)
+    write_root_group(file, "transient", |root| {
+        write_string_attr(root, "regime_codes", crate::sweep::REGIME_CODES)?;
+        write_strings(root, "contact_names", &output.contact_names)?;
+        write_vector(root, "window", &[output.window], "s")?;
+        write_scalars(root, &output.jumps)?;
+        if let Some(first) = output.runs.first() {
+            write_analytic(root, first.record)?;
+        }
+        for run in &output.runs {
+            write_run(&root.create_group(run.name)?, run)?;
+        }
+        let Some(stepped) = &output.stepped else {
+            return Ok(());
+        };
+        let group = root.create_group("stepped")?;
+        write_string_attr(&group, "file", &stepped.file)?;
+        write_string_attr(&group, "case_name", &stepped.case_name)?;
+        let row = &stepped.row;
+        write_scalars(
+            &group,
+            &[
+                ("grid_idx", row.grid_idx as f64, "1"),
+                ("jump_up", row.jump_up, "rad/s"),
+                ("jump_down", row.jump_down, "rad/s"),
+                ("hysteresis", row.hysteresis, "rad/s"),
+                ("lower_exit", row.lower_exit, "rad/s"),
+                ("up_entry", row.up_entry, "rad/s"),
+            ],
+        )
+    })
 }
 
-fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
-    let root = file.file().create_group("transient")?;
-    write_string_attr(&root, "regime_codes", crate::sweep::REGIME_CODES)?;
-    write_strings(&root, "contact_names", &output.contact_names)?;
-    write_vector(&root, "window", &[output.window], "s")?;
-    for (name, value, unit) in &output.jumps {
-        write_vector(&root, name, &[*value], unit)?;
-    }
-    if let Some(first) = output.runs.first() {
-        write_analytic(&root, first.record)?;
-    }
-    for run in &output.runs {
-        let group = root.create_group(run.name)?;
-        let record = run.record;
-        write_string_attr(&group, "direction", &record.direction)?;
-        for (name, values, unit) in [
+/// One run (`run_up` or `coast_down`): its windows, transitions, steady-branch checks
+/// and departures.
+fn write_run(group: &hdf5::Group, run: &TransientRun<'_>) -> hdf5::Result<()> {
+    let record = run.record;
+    write_string_attr(group, "direction", &record.direction)?;
+    write_columns(
+        group,
+        &[
             ("window_start", &run.window_start, "s"),
             ("window_end", &run.window_end, "s"),
             ("mean_spin", &record.mean_spin, "rad/s"),
@@ -104,102 +127,92 @@ fn write(file: &AtomicFile, output: &TransientOutput<'_>) -> hdf5::Result<()> {
             ("phase_second_to_first", &record.phase, "rad"),
             ("spin_torque", &record.spin_torque, "N m"),
             ("precession_locked", &record.precession_locked, "1"),
-        ] {
-            write_vector(&group, name, values, unit)?;
-        }
-        write_contact_columns(&group, record)?;
-        for (name, value, unit) in &run.scalars {
-            write_vector(&group, name, &[*value], unit)?;
-        }
-        let transitions = group.create_group("transitions")?;
-        // Also on the group, where older files have it, so their readers keep working.
-        write_string_attr(&transitions, "kind_codes", TRANSITION_KIND_CODES)?;
-        let column = |f: &dyn Fn(&TrackTransition) -> f64| -> Vec<f64> {
-            run.transitions.iter().map(f).collect()
-        };
-        for (name, values, unit) in [
-            ("time", column(&|t| t.time), "s"),
-            ("spin", column(&|t| t.spin), "rad/s"),
-            ("spin_uncertainty", column(&|t| t.spin_uncertainty), "rad/s"),
-            ("from_regime", column(&|t| regime_code(t.from)), "1"),
-            ("to_regime", column(&|t| regime_code(t.to)), "1"),
-            ("kind_code", column(&|t| kind_code(t.kind)), "1"),
-            ("window_idx", column(&|t| t.window_idx as f64), "1"),
-        ] {
-            write_vector(&transitions, name, &values, unit)?;
-        }
-        let kind_dataset = transitions.dataset("kind_code")?;
-        write_string_attr(&kind_dataset, "kind_codes", TRANSITION_KIND_CODES)?;
-        let kinds: Vec<String> = run
-            .transitions
-            .iter()
-            .map(|t| t.kind.name().to_string())
-            .collect();
-        write_strings(&transitions, "kind", &kinds)?;
-        write_strings(&transitions, "jump_kind", &run.transition_jump_kinds)?;
-        // Per window: the steady branch the state is on (the stepped sweep's columns).
-        if !run.branch_checks.is_empty() {
-            crate::sweep_steady::BranchCheckColumns::from_checks(run.branch_checks)
-                .write(&group)?;
-        }
-        let departures = group.create_group("departures")?;
-        let column = |f: &dyn Fn(&rub_sweep::Departure) -> f64| -> Vec<f64> {
-            run.departures.iter().map(f).collect()
-        };
-        for (name, values, unit) in [
-            ("time", column(&|d| d.time), "s"),
-            ("spin", column(&|d| d.spin), "rad/s"),
-            ("spin_uncertainty", column(&|d| d.spin_uncertainty), "rad/s"),
-            ("branch", column(&|d| d.branch as f64), "1"),
-            ("growth_rate", column(&|d| d.last.growth_rate), "1/s"),
-            ("distance", column(&|d| d.last.distance), "1"),
-            ("predicted_time", column(&|d| d.predicted_time), "s"),
-            ("windows_on_branch", column(&|d| d.windows_on as f64), "1"),
-            ("last_window_idx", column(&|d| d.last_window as f64), "1"),
+        ],
+    )?;
+    write_contact_columns(group, record)?;
+    write_scalars(group, &run.scalars)?;
+    write_transitions(&group.create_group("transitions")?, run)?;
+    // Per window: the steady branch the state is on (the stepped sweep's columns).
+    if !run.branch_checks.is_empty() {
+        crate::sweep_steady::BranchCheckColumns::from_checks(run.branch_checks).write(group)?;
+    }
+    write_departures(&group.create_group("departures")?, run.departures)
+}
+
+/// A run's changes of state between windows, `/transient/<run>/transitions`.
+fn write_transitions(transitions: &hdf5::Group, run: &TransientRun<'_>) -> hdf5::Result<()> {
+    // Also on the group, where older files have it, so their readers keep working.
+    write_string_attr(transitions, "kind_codes", TRANSITION_KIND_CODES)?;
+    let column = |f: &dyn Fn(&TrackTransition) -> f64| -> Vec<f64> {
+        run.transitions.iter().map(f).collect()
+    };
+    write_columns(
+        transitions,
+        &[
+            ("time", &column(&|t| t.time), "s"),
+            ("spin", &column(&|t| t.spin), "rad/s"),
             (
-                "next_branch",
-                column(&|d| d.next_branch.map_or(f64::NAN, |b| b as f64)),
-                "1",
+                "spin_uncertainty",
+                &column(&|t| t.spin_uncertainty),
+                "rad/s",
             ),
-        ] {
-            write_vector(&departures, name, &values, unit)?;
-        }
-        let regimes: Vec<String> = run
-            .departures
-            .iter()
-            .map(|d| d.regime.name().to_string())
-            .collect();
-        write_strings(&departures, "branch_regime", &regimes)?;
-        let regimes_on: Vec<String> = run
-            .departures
-            .iter()
-            .map(|d| {
-                d.regimes_on
-                    .iter()
-                    .map(|r| r.name())
-                    .collect::<Vec<_>>()
-                    .join(",")
-            })
-            .collect();
-        write_strings(&departures, "branch_regimes_on", &regimes_on)?;
-        let kinds: Vec<String> = run.departures.iter().map(|d| d.kind.clone()).collect();
-        write_strings(&departures, "kind", &kinds)?;
-    }
-    if let Some(stepped) = &output.stepped {
-        let group = root.create_group("stepped")?;
-        write_string_attr(&group, "file", &stepped.file)?;
-        write_string_attr(&group, "case_name", &stepped.case_name)?;
-        let row = &stepped.row;
-        for (name, value, unit) in [
-            ("grid_idx", row.grid_idx as f64, "1"),
-            ("jump_up", row.jump_up, "rad/s"),
-            ("jump_down", row.jump_down, "rad/s"),
-            ("hysteresis", row.hysteresis, "rad/s"),
-            ("lower_exit", row.lower_exit, "rad/s"),
-            ("up_entry", row.up_entry, "rad/s"),
-        ] {
-            write_vector(&group, name, &[value], unit)?;
-        }
-    }
-    Ok(())
+            ("from_regime", &column(&|t| regime_code(t.from)), "1"),
+            ("to_regime", &column(&|t| regime_code(t.to)), "1"),
+            ("kind_code", &column(&|t| kind_code(t.kind)), "1"),
+            ("window_idx", &column(&|t| t.window_idx as f64), "1"),
+        ],
+    )?;
+    write_dataset_attr(
+        transitions,
+        "kind_code",
+        "kind_codes",
+        TRANSITION_KIND_CODES,
+    )?;
+    let kinds: Vec<String> = run
+        .transitions
+        .iter()
+        .map(|t| t.kind.name().to_string())
+        .collect();
+    write_strings(transitions, "kind", &kinds)?;
+    write_strings(transitions, "jump_kind", &run.transition_jump_kinds)
+}
+
+/// A run's departures from the steady branches, `/transient/<run>/departures`.
+fn write_departures(departures: &hdf5::Group, list: &[rub_sweep::Departure]) -> hdf5::Result<()> {
+    let column =
+        |f: &dyn Fn(&rub_sweep::Departure) -> f64| -> Vec<f64> { list.iter().map(f).collect() };
+    let next_branch = column(&|d| d.next_branch.map_or(f64::NAN, |b| b as f64));
+    write_columns(
+        departures,
+        &[
+            ("time", &column(&|d| d.time), "s"),
+            ("spin", &column(&|d| d.spin), "rad/s"),
+            (
+                "spin_uncertainty",
+                &column(&|d| d.spin_uncertainty),
+                "rad/s",
+            ),
+            ("branch", &column(&|d| d.branch as f64), "1"),
+            ("growth_rate", &column(&|d| d.last.growth_rate), "1/s"),
+            ("distance", &column(&|d| d.last.distance), "1"),
+            ("predicted_time", &column(&|d| d.predicted_time), "s"),
+            ("windows_on_branch", &column(&|d| d.windows_on as f64), "1"),
+            ("last_window_idx", &column(&|d| d.last_window as f64), "1"),
+            ("next_branch", &next_branch, "1"),
+        ],
+    )?;
+    let regimes: Vec<String> = list.iter().map(|d| d.regime.name().to_string()).collect();
+    write_strings(departures, "branch_regime", &regimes)?;
+    let regimes_on: Vec<String> = (list.iter())
+        .map(|d| {
+            d.regimes_on
+                .iter()
+                .map(|r| r.name())
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect();
+    write_strings(departures, "branch_regimes_on", &regimes_on)?;
+    let kinds: Vec<String> = list.iter().map(|d| d.kind.clone()).collect();
+    write_strings(departures, "kind", &kinds)
 }
