@@ -7,8 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::figures::{
-    figure_error, legend_strip, legend_strip_height, line_pixels, mesh, pixels, register_font,
-    title, Axes, Chart2d, Layout, Marker, Sample, Units,
+    axes_chart, draw_png, legend_strip, line_pixels, pixels, split_legend_strip, Axes, Chart2d,
+    Layout, Marker, Sample, Units,
 };
 use crate::h5::{
     write_columns, write_matrix, write_root, write_string_attr, write_strings, write_vector,
@@ -434,56 +434,46 @@ pub fn bifurcation_png(
     overlays: &[SweepOverlay],
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1150, 1000);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
-    let entries = bifurcation_entries(content, overlays);
-    let strip_height = legend_strip_height(entries.len(), 2, 14);
-    let height = root.dim_in_pixel().1 as i32;
-    let (root, strip) = root.split_vertically(height - strip_height);
-    let panels = root.split_evenly((2, 1));
-    let all_spins = content
-        .branches
-        .iter()
-        .flat_map(|b| b.spin.iter().copied())
-        .chain(overlays.iter().flat_map(|o| overlay_points(o).map(|p| p.0)));
-    let (x_low, x_high) = all_spins.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-        (a.min(s), b.max(s))
-    });
-    let x_range = if x_low < x_high {
-        (x_low, x_high)
-    } else {
-        (0.0, 1.0)
-    };
-    let precession = units.label("precession ω", "rad/s");
-    let quantities: [(&str, Accessor, OverlayAccessor); 2] = [
-        (&precession, |b, i, _| b.precession[i], |p| p.1),
-        (
-            "|d₁|/C₁",
-            |b, i, n_c| b.displacement_ratio[i * n_c],
-            |p| p.2,
-        ),
-    ];
-    for (top, (panel, quantity)) in [true, false].into_iter().zip(panels.iter().zip(quantities)) {
-        bifurcation_panel(
-            panel,
-            &mut layout,
-            content,
-            overlays,
-            (x_range, top, quantity, units),
-        )
-        .map_err(&err)?;
-    }
-    legend_strip(&strip, &mut layout, &entries, 14, 2).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+    draw_png(path, size, (title_text, 22), |root, layout| {
+        let entries = bifurcation_entries(content, overlays);
+        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 14);
+        let panels = root.split_evenly((2, 1));
+        let all_spins = content
+            .branches
+            .iter()
+            .flat_map(|b| b.spin.iter().copied())
+            .chain(overlays.iter().flat_map(|o| overlay_points(o).map(|p| p.0)));
+        let (x_low, x_high) = all_spins.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+            (a.min(s), b.max(s))
+        });
+        let x_range = if x_low < x_high {
+            (x_low, x_high)
+        } else {
+            (0.0, 1.0)
+        };
+        let precession = units.label("precession ω", "rad/s");
+        let quantities: [(&str, Accessor, OverlayAccessor); 2] = [
+            (&precession, |b, i, _| b.precession[i], |p| p.1),
+            (
+                "|d₁|/C₁",
+                |b, i, n_c| b.displacement_ratio[i * n_c],
+                |p| p.2,
+            ),
+        ];
+        for (top, (panel, quantity)) in [true, false].into_iter().zip(panels.iter().zip(quantities))
+        {
+            bifurcation_panel(
+                panel,
+                layout,
+                content,
+                overlays,
+                (x_range, top, quantity, units),
+            )?;
+        }
+        legend_strip(&strip, layout, &entries, 14, 2)?;
+        Ok(())
+    })
 }
 
 /// What one panel of the bifurcation diagram shows: the spin range, whether it is the
@@ -526,25 +516,13 @@ fn bifurcation_panel<DB: DrawingBackend>(
         (0.0, 1.0)
     };
     let label_areas = (45, 90);
-    let mut chart = ChartBuilder::on(panel)
-        .margin(14)
-        .margin_right(36)
-        .x_label_area_size(label_areas.0)
-        .y_label_area_size(label_areas.1)
-        .build_cartesian_2d(x_low..x_high, y_low..y_high)
-        .map_err(|e| e.to_string())?;
     let x_desc = units.label("spin Ω", "rad/s");
-    mesh(
-        &mut chart,
+    let mut chart = axes_chart(
+        panel,
         layout,
-        &Axes {
-            x_desc: &x_desc,
-            y_desc: label,
-            label_size: 15,
-            desc_size: 16,
-            grid: true,
-            label_areas,
-        },
+        (14, 36),
+        (x_low..x_high, y_low..y_high),
+        &Axes::new(&x_desc, label, (15, 16), label_areas),
     )?;
     let mut points = Vec::new();
     for (idx, branch) in content.branches.iter().enumerate() {

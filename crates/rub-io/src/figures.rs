@@ -33,7 +33,7 @@ pub(crate) fn figure_error(path: &Path) -> impl Fn(String) -> IoError + '_ {
 }
 
 /// What a drawing step fails with: a plotters error or a message.
-pub(crate) type Drawn<T = ()> = Result<T, Box<dyn std::error::Error>>;
+pub(crate) type DrawResult<T = ()> = Result<T, Box<dyn std::error::Error>>;
 
 /// The drawing area of a figure's bitmap.
 pub(crate) type Canvas<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
@@ -47,12 +47,12 @@ pub(crate) fn draw_png(
     path: &Path,
     size: (u32, u32),
     heading: (&str, u32),
-    body: impl FnOnce(&Canvas<'_>, &mut Layout) -> Drawn,
+    body: impl FnOnce(&Canvas<'_>, &mut Layout) -> DrawResult,
 ) -> Result<Layout, IoError> {
     register_font();
     let staged = crate::h5::StagedFile::new(path)?;
     let mut layout = Layout::new(size.0, size.1);
-    let drawn = (|| -> Drawn {
+    let drawn = (|| -> DrawResult {
         let root = BitMapBackend::new(staged.path(), size).into_drawing_area();
         root.fill(&WHITE)?;
         let below = title(&root, &mut layout, heading.0, heading.1)?;
@@ -104,239 +104,210 @@ pub fn campbell_png(
     per_direction: usize,
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
     let panels = models.len().max(1) as u32;
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (620 * panels, 560);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 26).map_err(&err)?;
-    let areas = root.split_evenly((1, models.len().max(1)));
-    let grey = RGBColor(120, 120, 120).to_rgba();
-    for ((name, campbell), area) in models.iter().zip(areas.iter()) {
-        let stationary = name == "stator" || campbell.name == "stator";
-        // Lines to draw: (label, colour, dashed, rows[spin][k] of frequencies).
-        let mut families: Vec<(&str, RGBAColor, bool, Vec<Vec<f64>>)> = Vec::new();
-        if stationary {
-            let rows = campbell
-                .modes
-                .iter()
-                .map(|modes| {
-                    let mut f: Vec<f64> = modes
-                        .iter()
-                        .filter(|m| {
-                            !matches!(m.direction, WhirlDirection::NonOscillatory)
-                                && m.damped_frequency() > 0.0
-                        })
-                        .map(|m| m.damped_frequency())
-                        .collect();
-                    f.sort_by(f64::total_cmp);
-                    f.dedup_by(|a, b| (*a - *b).abs() <= DEGENERATE * a.abs().max(b.abs()));
-                    f.truncate(per_direction);
-                    f
-                })
-                .collect();
-            families.push(("stationary (does not spin)", BLACK.to_rgba(), false, rows));
-        } else {
-            for (direction, colour, label, dashed) in [
-                (
-                    WhirlDirection::Forward,
-                    RGBColor(31, 90, 180),
-                    "forward",
-                    false,
-                ),
-                (
-                    WhirlDirection::Backward,
-                    RGBColor(200, 40, 40),
-                    "backward",
-                    true,
-                ),
-            ] {
+    draw_png(path, size, (title_text, 26), |root, layout| {
+        let areas = root.split_evenly((1, models.len().max(1)));
+        let grey = RGBColor(120, 120, 120).to_rgba();
+        for ((name, campbell), area) in models.iter().zip(areas.iter()) {
+            let stationary = name == "stator" || campbell.name == "stator";
+            // Lines to draw: (label, colour, dashed, rows[spin][k] of frequencies).
+            let mut families: Vec<(&str, RGBAColor, bool, Vec<Vec<f64>>)> = Vec::new();
+            if stationary {
                 let rows = campbell
-                    .lowest(direction, per_direction)
+                    .modes
                     .iter()
-                    .map(|row| row.iter().map(|m| m.damped_frequency()).collect())
+                    .map(|modes| {
+                        let mut f: Vec<f64> = modes
+                            .iter()
+                            .filter(|m| {
+                                !matches!(m.direction, WhirlDirection::NonOscillatory)
+                                    && m.damped_frequency() > 0.0
+                            })
+                            .map(|m| m.damped_frequency())
+                            .collect();
+                        f.sort_by(f64::total_cmp);
+                        f.dedup_by(|a, b| (*a - *b).abs() <= DEGENERATE * a.abs().max(b.abs()));
+                        f.truncate(per_direction);
+                        f
+                    })
                     .collect();
-                families.push((label, colour.to_rgba(), dashed, rows));
+                families.push(("stationary (does not spin)", BLACK.to_rgba(), false, rows));
+            } else {
+                for (direction, colour, label, dashed) in [
+                    (
+                        WhirlDirection::Forward,
+                        RGBColor(31, 90, 180),
+                        "forward",
+                        false,
+                    ),
+                    (
+                        WhirlDirection::Backward,
+                        RGBColor(200, 40, 40),
+                        "backward",
+                        true,
+                    ),
+                ] {
+                    let rows = campbell
+                        .lowest(direction, per_direction)
+                        .iter()
+                        .map(|row| row.iter().map(|m| m.damped_frequency()).collect())
+                        .collect();
+                    families.push((label, colour.to_rgba(), dashed, rows));
+                }
             }
-        }
-        // Tracked lines (rotating models with tracks): the 2·per_direction lines of
-        // lowest frequency, each drawn spin to spin in the style of its label there.
-        let tracked = if stationary || campbell.tracks.n_lines == 0 {
-            Vec::new()
-        } else {
-            tracked_lines(campbell, 2 * per_direction)
-        };
-        if !tracked.is_empty() {
-            families.clear();
-        }
-        let spin_max = campbell
-            .spins
-            .iter()
-            .cloned()
-            .fold(0.0_f64, f64::max)
-            .max(1e-12);
-        let spin_min = campbell.spins.iter().cloned().fold(f64::INFINITY, f64::min);
-        let spin_min = if spin_min < spin_max { spin_min } else { 0.0 };
-        let frequency_max = families
-            .iter()
-            .flat_map(|f| f.3.iter().flatten())
-            .chain(tracked.iter().flatten().flatten().map(|(_, (_, f))| f))
-            .fold(0.0_f64, |a, b| a.max(*b));
-        // Head room above the highest line for the legend.
-        let frequency_max = if frequency_max > 0.0 {
-            frequency_max * 1.35
-        } else {
-            1.0
-        };
-        let area = title(area, &mut layout, name, 22).map_err(&err)?;
-        let label_areas = (50, 80);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(12)
-            .margin_right(36)
-            .x_label_area_size(label_areas.0)
-            .y_label_area_size(label_areas.1)
-            .build_cartesian_2d(spin_min..spin_max, 0.0..frequency_max)
-            .map_err(|e| err(e.to_string()))?;
-        let x_desc = units.label("spin Ω", "rad/s");
-        let y_desc = units.label("natural frequency |Im λ|", "rad/s");
-        mesh(
-            &mut chart,
-            &mut layout,
-            &Axes {
-                x_desc: &x_desc,
-                y_desc: &y_desc,
-                label_size: 15,
-                desc_size: 17,
-                grid: true,
-                label_areas,
-            },
-        )
-        .map_err(&err)?;
-        let synchronous_top = spin_max.min(frequency_max);
-        let synchronous = vec![
-            (spin_min.max(0.0), spin_min.max(0.0)),
-            (synchronous_top, synchronous_top),
-        ];
-        chart
-            .draw_series(DashedLineSeries::new(
+            // Tracked lines (rotating models with tracks): the 2·per_direction lines of
+            // lowest frequency, each drawn spin to spin in the style of its label there.
+            let tracked = if stationary || campbell.tracks.n_lines == 0 {
+                Vec::new()
+            } else {
+                tracked_lines(campbell, 2 * per_direction)
+            };
+            if !tracked.is_empty() {
+                families.clear();
+            }
+            let spin_max = campbell
+                .spins
+                .iter()
+                .cloned()
+                .fold(0.0_f64, f64::max)
+                .max(1e-12);
+            let spin_min = campbell.spins.iter().cloned().fold(f64::INFINITY, f64::min);
+            let spin_min = if spin_min < spin_max { spin_min } else { 0.0 };
+            let frequency_max = families
+                .iter()
+                .flat_map(|f| f.3.iter().flatten())
+                .chain(tracked.iter().flatten().flatten().map(|(_, (_, f))| f))
+                .fold(0.0_f64, |a, b| a.max(*b));
+            // Head room above the highest line for the legend.
+            let frequency_max = if frequency_max > 0.0 {
+                frequency_max * 1.35
+            } else {
+                1.0
+            };
+            let area = title(area, layout, name, 22)?;
+            let label_areas = (50, 80);
+            let x_desc = units.label("spin Ω", "rad/s");
+            let y_desc = units.label("natural frequency |Im λ|", "rad/s");
+            let mut chart = axes_chart(
+                &area,
+                layout,
+                (12, 36),
+                (spin_min..spin_max, 0.0..frequency_max),
+                &Axes::new(&x_desc, &y_desc, (15, 17), label_areas),
+            )?;
+            let synchronous_top = spin_max.min(frequency_max);
+            let synchronous = vec![
+                (spin_min.max(0.0), spin_min.max(0.0)),
+                (synchronous_top, synchronous_top),
+            ];
+            chart.draw_series(DashedLineSeries::new(
                 synchronous.clone(),
                 6,
                 4,
                 grey.stroke_width(1),
-            ))
-            .map_err(|e| err(e.to_string()))?;
-        let mut points = line_pixels(&chart, &synchronous);
-        let mut entries = vec![(
-            "ω = Ω".to_string(),
-            Sample::Line {
-                colour: grey,
-                width: 1,
-                dashed: true,
-                marker: Marker::None,
-            },
-        )];
-        for (label, colour, dashed, rows) in &families {
-            let style = colour.stroke_width(2);
-            for k in 0..per_direction {
-                let line: Vec<(f64, f64)> = campbell
-                    .spins
-                    .iter()
-                    .zip(rows)
-                    .filter_map(|(spin, row)| row.get(k).map(|f| (*spin, *f)))
-                    .collect();
-                if line.is_empty() {
-                    continue;
-                }
-                // Join the k-th mode of neighbouring spins only where it moved by less
-                // than 15 %: a mode appearing (e.g. nutation leaving zero) renumbers the
-                // list, and a line across the jump would mislead.
-                for pair in line.windows(2) {
-                    let (a, b) = (pair[0].1, pair[1].1);
-                    if (a - b).abs() <= 0.15 * a.max(b) || (a - b).abs() <= 0.05 * frequency_max {
-                        if *dashed {
-                            chart
-                                .draw_series(DashedLineSeries::new(pair.to_vec(), 7, 5, style))
-                                .map_err(|e| err(e.to_string()))?;
-                        } else {
-                            chart
-                                .draw_series(LineSeries::new(pair.to_vec(), style))
-                                .map_err(|e| err(e.to_string()))?;
+            ))?;
+            let mut points = line_pixels(&chart, &synchronous);
+            let mut entries = vec![(
+                "ω = Ω".to_string(),
+                Sample::Line {
+                    colour: grey,
+                    width: 1,
+                    dashed: true,
+                    marker: Marker::None,
+                },
+            )];
+            for (label, colour, dashed, rows) in &families {
+                let style = colour.stroke_width(2);
+                for k in 0..per_direction {
+                    let line: Vec<(f64, f64)> = campbell
+                        .spins
+                        .iter()
+                        .zip(rows)
+                        .filter_map(|(spin, row)| row.get(k).map(|f| (*spin, *f)))
+                        .collect();
+                    if line.is_empty() {
+                        continue;
+                    }
+                    // Join the k-th mode of neighbouring spins only where it moved by less
+                    // than 15 %: a mode appearing (e.g. nutation leaving zero) renumbers the
+                    // list, and a line across the jump would mislead.
+                    for pair in line.windows(2) {
+                        let (a, b) = (pair[0].1, pair[1].1);
+                        if (a - b).abs() <= 0.15 * a.max(b) || (a - b).abs() <= 0.05 * frequency_max
+                        {
+                            if *dashed {
+                                chart.draw_series(DashedLineSeries::new(
+                                    pair.to_vec(),
+                                    7,
+                                    5,
+                                    style,
+                                ))?;
+                            } else {
+                                chart.draw_series(LineSeries::new(pair.to_vec(), style))?;
+                            }
                         }
                     }
+                    chart.draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))?;
+                    points.extend(line_pixels(&chart, &line));
                 }
-                chart
-                    .draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))
-                    .map_err(|e| err(e.to_string()))?;
-                points.extend(line_pixels(&chart, &line));
-            }
-            entries.push((
-                label.to_string(),
-                Sample::Line {
-                    colour: *colour,
-                    width: 2,
-                    dashed: *dashed,
-                    marker: Marker::Dot,
-                },
-            ));
-        }
-        let mut drawn_labels: Vec<TrackLabel> = Vec::new();
-        for line in &tracked {
-            for pair in line.windows(2) {
-                let (Some((label, a)), Some((_, b))) = (pair[0], pair[1]) else {
-                    continue;
-                };
-                let (colour, dashed) = track_style(label);
-                let style = colour.stroke_width(2);
-                if dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(vec![a, b], 7, 5, style))
-                        .map_err(|e| err(e.to_string()))?;
-                } else {
-                    chart
-                        .draw_series(LineSeries::new(vec![a, b], style))
-                        .map_err(|e| err(e.to_string()))?;
-                }
-            }
-            for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
-                let (colour, _) = track_style(*label);
-                chart
-                    .draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))
-                    .map_err(|e| err(e.to_string()))?;
-                points.extend(line_pixels(&chart, &[*point]));
-                if !drawn_labels.contains(label) {
-                    drawn_labels.push(*label);
-                }
-            }
-        }
-        for label in [
-            TrackLabel::Forward,
-            TrackLabel::Backward,
-            TrackLabel::Mixed,
-            TrackLabel::Neutral,
-        ] {
-            if drawn_labels.contains(&label) {
-                let (colour, dashed) = track_style(label);
                 entries.push((
-                    track_text(label).to_string(),
+                    label.to_string(),
                     Sample::Line {
-                        colour,
+                        colour: *colour,
                         width: 2,
-                        dashed,
+                        dashed: *dashed,
                         marker: Marker::Dot,
                     },
                 ));
             }
+            let mut drawn_labels: Vec<TrackLabel> = Vec::new();
+            for line in &tracked {
+                for pair in line.windows(2) {
+                    let (Some((label, a)), Some((_, b))) = (pair[0], pair[1]) else {
+                        continue;
+                    };
+                    let (colour, dashed) = track_style(label);
+                    let style = colour.stroke_width(2);
+                    if dashed {
+                        chart.draw_series(DashedLineSeries::new(vec![a, b], 7, 5, style))?;
+                    } else {
+                        chart.draw_series(LineSeries::new(vec![a, b], style))?;
+                    }
+                }
+                for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
+                    let (colour, _) = track_style(*label);
+                    chart.draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))?;
+                    points.extend(line_pixels(&chart, &[*point]));
+                    if !drawn_labels.contains(label) {
+                        drawn_labels.push(*label);
+                    }
+                }
+            }
+            for label in [
+                TrackLabel::Forward,
+                TrackLabel::Backward,
+                TrackLabel::Mixed,
+                TrackLabel::Neutral,
+            ] {
+                if drawn_labels.contains(&label) {
+                    let (colour, dashed) = track_style(label);
+                    entries.push((
+                        track_text(label).to_string(),
+                        Sample::Line {
+                            colour,
+                            width: 2,
+                            dashed,
+                            marker: Marker::Dot,
+                        },
+                    ));
+                }
+            }
+            layout.points.extend(points.iter().copied());
+            legend_inside(&chart, layout, &entries, 15, &points)?;
         }
-        layout.points.extend(points.iter().copied());
-        legend_inside(&chart, &mut layout, &entries, 15, &points).map_err(&err)?;
-    }
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+        Ok(())
+    })
 }
 
 /// One point of a tracked line: its label and `(spin, |Im λ|)`, `None` where the line
@@ -691,6 +662,26 @@ pub(crate) struct Axes<'s> {
     pub label_areas: (i32, i32),
 }
 
+impl<'s> Axes<'s> {
+    /// Axes described `x_desc` and `y_desc`, tick labels and descriptions of `sizes`
+    /// (px), label areas `label_areas` as built, with grid lines.
+    pub(crate) fn new(
+        x_desc: &'s str,
+        y_desc: &'s str,
+        (label_size, desc_size): (u32, u32),
+        label_areas: (i32, i32),
+    ) -> Self {
+        Self {
+            x_desc,
+            y_desc,
+            label_size,
+            desc_size,
+            grid: true,
+            label_areas,
+        }
+    }
+}
+
 /// Gap kept between neighbouring tick labels (px).
 const TICK_GAP: i32 = 10;
 
@@ -1010,8 +1001,20 @@ pub(crate) fn legend_inside<DB: DrawingBackend>(
     draw_legend_at(&root, layout, entries, font_size, best, true)
 }
 
+/// `area` split into the plot above and a strip below it that fits a legend of `entries`
+/// in `columns` columns at `font_size` ([`legend_strip`]).
+pub(crate) fn split_legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: usize,
+    columns: usize,
+    font_size: u32,
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let height = area.dim_in_pixel().1 as i32;
+    area.split_vertically(height - legend_strip_height(entries, columns, font_size))
+}
+
 /// Height a legend of `entries` needs in a strip of `columns` columns (px).
-pub(crate) fn legend_strip_height(entries: usize, columns: usize, font_size: u32) -> i32 {
+fn legend_strip_height(entries: usize, columns: usize, font_size: u32) -> i32 {
     let rows = entries.div_ceil(columns.max(1)) as i32;
     rows * (font_size as i32 + 6) + 22
 }

@@ -7,8 +7,8 @@ use plotters::prelude::*;
 use rub_analytic::{FrictionPrecessionMap, RegionReport, SpinMap, WhipSolution, WhirlOutcome};
 
 use crate::figures::{
-    figure_error, legend_strip, legend_strip_height, line_pixels, mesh, pixels, register_font,
-    title, Axes, Chart2d, Layout, Marker, Sample, Units,
+    axes_chart, draw_png, legend_strip, line_pixels, pixels, split_legend_strip, Axes, Chart2d,
+    Layout, Marker, Sample, Units,
 };
 use crate::h5::{
     bools, write_columns, write_dataset_attr, write_matrix, write_root_group, write_string_attr,
@@ -294,116 +294,88 @@ pub fn friction_map_png(
     regions: &RegionsOutput,
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
     let fmap = &regions.friction_map;
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1100, 760);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 24).map_err(&err)?;
-    let w_min = fmap.backward_precession.first().copied().unwrap_or(0.0);
-    let w_max = fmap.backward_precession.last().copied().unwrap_or(1.0);
-    let w_max = if w_max > w_min { w_max } else { w_min + 1.0 };
-    let mu_max = (fmap
-        .friction_coefficients
-        .iter()
-        .cloned()
-        .fold(0.0_f64, f64::max)
-        * 1.05)
-        .max(1e-3);
-    let pinned = pinned_within(regions, w_min, w_max);
-    let mut entries: Vec<(String, Sample)> = fmap
-        .cases
-        .iter()
-        .take(2)
-        .enumerate()
-        .map(|(k, case)| {
-            let alpha = if k == 0 { 0.6 } else { 0.8 };
-            (
-                case_label(case).to_string(),
-                Sample::Patch(CASE_COLOURS[k].mix(alpha)),
-            )
-        })
-        .collect();
-    if !fmap.whip_backward_precession.is_empty() {
-        entries.push(("whip root".into(), dot(BLACK)));
-    }
-    if !pinned.is_empty() {
-        entries.push(("pinned frequency".into(), dashed_line(RED, 2)));
-    }
-    if fmap.cases.is_empty() {
-        entries.push((
-            "no whirl map: rolling at every contact needs equal R/C".into(),
-            Sample::Patch(WHITE.to_rgba()),
-        ));
-    }
-    let strip_height = legend_strip_height(entries.len(), 2, 15);
-    let height = root.dim_in_pixel().1 as i32;
-    let (root, strip) = root.split_vertically(height - strip_height);
-    let label_areas = (55, 80);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(16)
-        .margin_right(36)
-        .x_label_area_size(label_areas.0)
-        .y_label_area_size(label_areas.1)
-        .build_cartesian_2d(w_min..w_max, 0.0..mu_max)
-        .map_err(|e| err(e.to_string()))?;
-    let x_desc = units.label("backward precession W = −ω", "rad/s");
-    mesh(
-        &mut chart,
-        &mut layout,
-        &Axes {
-            x_desc: &x_desc,
-            y_desc: "friction coefficient μ",
-            label_size: 16,
-            desc_size: 18,
-            grid: true,
-            label_areas,
-        },
-    )
-    .map_err(&err)?;
-    let cells = admissible_cells(fmap);
-    for (case_idx, x0, x1, mu, half) in &cells {
-        let offset = if *case_idx == 0 { 0.0 } else { half * 0.5 };
-        let alpha = if *case_idx == 0 { 0.6 } else { 0.8 };
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
+    draw_png(path, size, (title_text, 24), |root, layout| {
+        let w_min = fmap.backward_precession.first().copied().unwrap_or(0.0);
+        let w_max = fmap.backward_precession.last().copied().unwrap_or(1.0);
+        let w_max = if w_max > w_min { w_max } else { w_min + 1.0 };
+        let mu_max = (fmap
+            .friction_coefficients
+            .iter()
+            .cloned()
+            .fold(0.0_f64, f64::max)
+            * 1.05)
+            .max(1e-3);
+        let pinned = pinned_within(regions, w_min, w_max);
+        let mut entries: Vec<(String, Sample)> = fmap
+            .cases
+            .iter()
+            .take(2)
+            .enumerate()
+            .map(|(k, case)| {
+                let alpha = if k == 0 { 0.6 } else { 0.8 };
+                (
+                    case_label(case).to_string(),
+                    Sample::Patch(CASE_COLOURS[k].mix(alpha)),
+                )
+            })
+            .collect();
+        if !fmap.whip_backward_precession.is_empty() {
+            entries.push(("whip root".into(), dot(BLACK)));
+        }
+        if !pinned.is_empty() {
+            entries.push(("pinned frequency".into(), dashed_line(RED, 2)));
+        }
+        if fmap.cases.is_empty() {
+            entries.push((
+                "no whirl map: rolling at every contact needs equal R/C".into(),
+                Sample::Patch(WHITE.to_rgba()),
+            ));
+        }
+        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
+        let label_areas = (55, 80);
+        let x_desc = units.label("backward precession W = −ω", "rad/s");
+        let mut chart = axes_chart(
+            &root,
+            layout,
+            (16, 36),
+            (w_min..w_max, 0.0..mu_max),
+            &Axes::new(&x_desc, "friction coefficient μ", (16, 18), label_areas),
+        )?;
+        let cells = admissible_cells(fmap);
+        for (case_idx, x0, x1, mu, half) in &cells {
+            let offset = if *case_idx == 0 { 0.0 } else { half * 0.5 };
+            let alpha = if *case_idx == 0 { 0.6 } else { 0.8 };
+            chart.draw_series(std::iter::once(Rectangle::new(
                 [(*x0, mu - half + offset), (*x1, mu + half - offset)],
                 CASE_COLOURS[*case_idx].mix(alpha).filled(),
-            )))
-            .map_err(|e| err(e.to_string()))?;
-        layout.points.extend(pixels(
-            &chart,
-            [(*x0, *mu), (0.5 * (x0 + x1), *mu), (*x1, *mu)],
-        ));
-    }
-    let roots: Vec<(f64, f64)> = fmap
-        .whip_backward_precession
-        .iter()
-        .copied()
-        .zip(fmap.whip_friction_coefficient.iter().copied())
-        .collect();
-    chart
-        .draw_series(roots.iter().map(|p| Circle::new(*p, 4, BLACK.filled())))
-        .map_err(|e| err(e.to_string()))?;
-    layout.points.extend(pixels(&chart, roots.iter().copied()));
-    for p in &pinned {
-        polyline(
-            &mut chart,
-            vec![(*p, 0.0), (*p, mu_max)],
-            RED.stroke_width(2),
-            Some((8, 5)),
-            &mut layout.points,
-        )
-        .map_err(&err)?;
-    }
-    legend_strip(&strip, &mut layout, &entries, 15, 2).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+            )))?;
+            layout.points.extend(pixels(
+                &chart,
+                [(*x0, *mu), (0.5 * (x0 + x1), *mu), (*x1, *mu)],
+            ));
+        }
+        let roots: Vec<(f64, f64)> = fmap
+            .whip_backward_precession
+            .iter()
+            .copied()
+            .zip(fmap.whip_friction_coefficient.iter().copied())
+            .collect();
+        chart.draw_series(roots.iter().map(|p| Circle::new(*p, 4, BLACK.filled())))?;
+        layout.points.extend(pixels(&chart, roots.iter().copied()));
+        for p in &pinned {
+            polyline(
+                &mut chart,
+                vec![(*p, 0.0), (*p, mu_max)],
+                RED.stroke_width(2),
+                Some((8, 5)),
+                &mut layout.points,
+            )?;
+        }
+        legend_strip(&strip, layout, &entries, 15, 2)?;
+        Ok(())
+    })
 }
 
 /// The shaded runs of the μ × W map: `(case, W from, W to, μ, half row height)` for
@@ -470,135 +442,107 @@ pub fn spin_map_png(
     radius_to_clearance: f64,
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
     let smap = &regions.spin_map;
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1100, 760);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 24).map_err(&err)?;
-    let spins: Vec<f64> = smap
-        .whirl_spin
-        .iter()
-        .chain(&smap.whip_spin)
-        .copied()
-        .collect();
-    let spin_max = spins.iter().cloned().fold(0.0_f64, f64::max).max(1e-12);
-    let spin_min = spins
-        .iter()
-        .cloned()
-        .fold(f64::INFINITY, f64::min)
-        .min(spin_max * 0.999);
-    let w_max = smap
-        .whirl_backward_precession
-        .iter()
-        .chain(&smap.whip_backward_precession)
-        .cloned()
-        .fold(0.0_f64, f64::max)
-        .max(1e-12)
-        * 1.05;
-    let blue = RGBColor(31, 90, 180);
-    let red = RGBColor(200, 40, 40);
-    let grey = RGBColor(110, 110, 110);
-    let pinned = pinned_within(regions, 0.0, w_max);
-    let mut entries = vec![("rolling line ω = −Ω R/C".to_string(), dashed_line(grey, 1))];
-    if !smap.whirl_windows.is_empty() {
-        entries.push((
-            "whirl (rolling) admissible".into(),
-            Sample::Line {
-                colour: blue.to_rgba(),
-                width: 5,
-                dashed: false,
-                marker: Marker::None,
-            },
-        ));
-    }
-    if !smap.whip_spin.is_empty() {
-        entries.push(("whip (slipping) solution".into(), dot(red)));
-    }
-    if !pinned.is_empty() {
-        entries.push(("−pinned frequency".into(), dashed_line(BLACK, 1)));
-    }
-    let strip_height = legend_strip_height(entries.len(), 2, 15);
-    let height = root.dim_in_pixel().1 as i32;
-    let (root, strip) = root.split_vertically(height - strip_height);
-    let label_areas = (55, 80);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(16)
-        .margin_right(36)
-        .x_label_area_size(label_areas.0)
-        .y_label_area_size(label_areas.1)
-        .build_cartesian_2d(spin_min..spin_max, -w_max..0.0)
-        .map_err(|e| err(e.to_string()))?;
-    let x_desc = units.label("spin Ω", "rad/s");
-    let y_desc = format!(
-        "{}, negative = backward",
-        units.label("precession ω", "rad/s")
-    );
-    mesh(
-        &mut chart,
-        &mut layout,
-        &Axes {
-            x_desc: &x_desc,
-            y_desc: &y_desc,
-            label_size: 16,
-            desc_size: 18,
-            grid: true,
-            label_areas,
-        },
-    )
-    .map_err(&err)?;
-    let mut points = Vec::new();
-    polyline(
-        &mut chart,
-        vec![
-            (spin_min, -spin_min * radius_to_clearance),
-            (spin_max, -spin_max * radius_to_clearance),
-        ],
-        grey.stroke_width(1),
-        Some((6, 4)),
-        &mut points,
-    )
-    .map_err(&err)?;
-    for window in &smap.whirl_windows {
+    draw_png(path, size, (title_text, 24), |root, layout| {
+        let spins: Vec<f64> = smap
+            .whirl_spin
+            .iter()
+            .chain(&smap.whip_spin)
+            .copied()
+            .collect();
+        let spin_max = spins.iter().cloned().fold(0.0_f64, f64::max).max(1e-12);
+        let spin_min = spins
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+            .min(spin_max * 0.999);
+        let w_max = smap
+            .whirl_backward_precession
+            .iter()
+            .chain(&smap.whip_backward_precession)
+            .cloned()
+            .fold(0.0_f64, f64::max)
+            .max(1e-12)
+            * 1.05;
+        let blue = RGBColor(31, 90, 180);
+        let red = RGBColor(200, 40, 40);
+        let grey = RGBColor(110, 110, 110);
+        let pinned = pinned_within(regions, 0.0, w_max);
+        let mut entries = vec![("rolling line ω = −Ω R/C".to_string(), dashed_line(grey, 1))];
+        if !smap.whirl_windows.is_empty() {
+            entries.push((
+                "whirl (rolling) admissible".into(),
+                Sample::Line {
+                    colour: blue.to_rgba(),
+                    width: 5,
+                    dashed: false,
+                    marker: Marker::None,
+                },
+            ));
+        }
+        if !smap.whip_spin.is_empty() {
+            entries.push(("whip (slipping) solution".into(), dot(red)));
+        }
+        if !pinned.is_empty() {
+            entries.push(("−pinned frequency".into(), dashed_line(BLACK, 1)));
+        }
+        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
+        let label_areas = (55, 80);
+        let x_desc = units.label("spin Ω", "rad/s");
+        let y_desc = format!(
+            "{}, negative = backward",
+            units.label("precession ω", "rad/s")
+        );
+        let mut chart = axes_chart(
+            &root,
+            layout,
+            (16, 36),
+            (spin_min..spin_max, -w_max..0.0),
+            &Axes::new(&x_desc, &y_desc, (16, 18), label_areas),
+        )?;
+        let mut points = Vec::new();
         polyline(
             &mut chart,
             vec![
-                (window.min_spin, -window.min_backward_precession),
-                (window.max_spin, -window.max_backward_precession),
+                (spin_min, -spin_min * radius_to_clearance),
+                (spin_max, -spin_max * radius_to_clearance),
             ],
-            blue.stroke_width(5),
-            None,
+            grey.stroke_width(1),
+            Some((6, 4)),
             &mut points,
-        )
-        .map_err(&err)?;
-    }
-    let whip: Vec<(f64, f64)> = smap
-        .whip_spin
-        .iter()
-        .zip(&smap.whip_backward_precession)
-        .map(|(s, w)| (*s, -*w))
-        .collect();
-    chart
-        .draw_series(whip.iter().map(|p| Circle::new(*p, 3, red.filled())))
-        .map_err(|e| err(e.to_string()))?;
-    points.extend(pixels(&chart, whip.iter().copied()));
-    for p in &pinned {
-        polyline(
-            &mut chart,
-            vec![(spin_min, -p), (spin_max, -p)],
-            BLACK.stroke_width(1),
-            Some((8, 5)),
-            &mut points,
-        )
-        .map_err(&err)?;
-    }
-    layout.points.extend(points);
-    legend_strip(&strip, &mut layout, &entries, 15, 2).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+        )?;
+        for window in &smap.whirl_windows {
+            polyline(
+                &mut chart,
+                vec![
+                    (window.min_spin, -window.min_backward_precession),
+                    (window.max_spin, -window.max_backward_precession),
+                ],
+                blue.stroke_width(5),
+                None,
+                &mut points,
+            )?;
+        }
+        let whip: Vec<(f64, f64)> = smap
+            .whip_spin
+            .iter()
+            .zip(&smap.whip_backward_precession)
+            .map(|(s, w)| (*s, -*w))
+            .collect();
+        chart.draw_series(whip.iter().map(|p| Circle::new(*p, 3, red.filled())))?;
+        points.extend(pixels(&chart, whip.iter().copied()));
+        for p in &pinned {
+            polyline(
+                &mut chart,
+                vec![(spin_min, -p), (spin_max, -p)],
+                BLACK.stroke_width(1),
+                Some((8, 5)),
+                &mut points,
+            )?;
+        }
+        layout.points.extend(points);
+        legend_strip(&strip, layout, &entries, 15, 2)?;
+        Ok(())
+    })
 }

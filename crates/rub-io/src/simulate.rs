@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use rub_dynamics::{full_spectrum, ContactAnalysis, Recorder, RunAnalysis, SimulationReport};
 
 use crate::figures::{
-    axes_chart, draw_png, legend_inside, legend_strip, legend_strip_height, line_pixels, title,
+    axes_chart, draw_png, legend_inside, legend_strip, line_pixels, split_legend_strip, title,
     Axes, Layout, Marker, Sample, Units,
 };
 use crate::h5::{
@@ -270,14 +270,7 @@ pub fn orbit_png_of(
                     layout,
                     (12, 30),
                     (-extent..extent, -extent..extent),
-                    &Axes {
-                        x_desc: &x_desc,
-                        y_desc: &y_desc,
-                        label_size: 14,
-                        desc_size: 15,
-                        grid: true,
-                        label_areas,
-                    },
+                    &Axes::new(&x_desc, &y_desc, (14, 15), label_areas),
                 )?;
                 let circle: Vec<(f64, f64)> = (0..=360)
                     .map(|k| {
@@ -364,9 +357,7 @@ pub fn spectrum_png(
         |root, layout| {
             let entries = contact_entries(&simulation.contact_names, 2);
             let columns = entries.len().clamp(1, 4);
-            let strip_height = legend_strip_height(entries.len(), columns, 15);
-            let height = root.dim_in_pixel().1 as i32;
-            let (root, strip) = root.split_vertically(height - strip_height);
+            let (root, strip) = split_legend_strip(&root, entries.len(), columns, 15);
             let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
                 .map(|idx| {
                     full_spectrum(&simulation.window_signal(idx), simulation.sample_interval)
@@ -401,14 +392,7 @@ pub fn spectrum_png(
                 layout,
                 (14, 36),
                 (-span..span, 0.0..top),
-                &Axes {
-                    x_desc: &x_desc,
-                    y_desc: &y_desc,
-                    label_size: 15,
-                    desc_size: 17,
-                    grid: true,
-                    label_areas,
-                },
+                &Axes::new(&x_desc, &y_desc, (15, 17), label_areas),
             )?;
             for (idx, (frequencies, magnitudes)) in spectra.iter().enumerate() {
                 let line: Vec<(f64, f64)> = frequencies
@@ -445,9 +429,7 @@ pub fn forces_png(
         |root, layout| {
             let entries = contact_entries(&simulation.contact_names, 2);
             let columns = entries.len().clamp(1, 4);
-            let strip_height = legend_strip_height(entries.len(), columns, 14);
-            let height = root.dim_in_pixel().1 as i32;
-            let (root, strip) = root.split_vertically(height - strip_height);
+            let (root, strip) = split_legend_strip(&root, entries.len(), columns, 14);
             let recorder = simulation.recorder;
             let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
             let t_start = recorder.times.first().copied().unwrap_or(0.0);
@@ -481,14 +463,7 @@ pub fn forces_png(
                     layout,
                     (10, 36),
                     (t_start..t_end, (low - pad)..(high + pad)),
-                    &Axes {
-                        x_desc: &x_desc,
-                        y_desc: &label,
-                        label_size: 14,
-                        desc_size: 15,
-                        grid: true,
-                        label_areas,
-                    },
+                    &Axes::new(&x_desc, &label, (14, 15), label_areas),
                 )?;
                 for idx in 0..simulation.contact_names.len() {
                     let line: Vec<(f64, f64)> = recorder

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::figures::{
-    figure_error, format_tick, legend_inside, legend_strip, legend_strip_height, line_pixels, mesh,
-    pixels, register_font, title, Axes, Layout, Marker, Sample, Units,
+    axes_chart, draw_png, format_tick, legend_inside, legend_strip, line_pixels, pixels,
+    split_legend_strip, title, Axes, DrawResult, Layout, Marker, Sample, Units,
 };
 use crate::sweep::{JumpRow, MapHeader, SweepRecord};
 use crate::IoError;
@@ -25,7 +25,7 @@ type SpeedChart<'a, 'b> = ChartContext<
 type Drawn = (Vec<(String, Sample)>, Vec<(f64, f64)>);
 
 /// Draws the analytic overlay of a speed panel.
-type Overlay<'o> = &'o dyn Fn(&mut SpeedChart<'_, '_>) -> Result<Drawn, IoError>;
+type Overlay<'o> = &'o dyn Fn(&mut SpeedChart<'_, '_>) -> DrawResult<Drawn>;
 
 const UP: RGBColor = RGBColor(31, 90, 180);
 const DOWN: RGBColor = RGBColor(200, 40, 40);
@@ -82,7 +82,6 @@ fn line(colour: RGBColor, width: u32, dashed: bool, marker: Marker) -> Sample {
 #[allow(clippy::too_many_arguments)]
 fn speed_panel(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
-    path: &Path,
     layout: &mut Layout,
     units: Units,
     records: &[&SweepRecord],
@@ -91,8 +90,7 @@ fn speed_panel(
     jumps: Option<&JumpRow>,
     theory: Overlay<'_>,
     include_zero: bool,
-) -> Result<(), IoError> {
-    let err = figure_error(path);
+) -> DrawResult {
     let (x_low, x_high) = speed_range(records);
     let mut low = f64::INFINITY;
     let mut high = f64::NEG_INFINITY;
@@ -115,27 +113,14 @@ fn speed_panel(
     }
     let pad = 0.08 * (high - low);
     let label_areas = (50, 80);
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .margin_right(36)
-        .x_label_area_size(label_areas.0)
-        .y_label_area_size(label_areas.1)
-        .build_cartesian_2d(x_low..x_high, (low - pad)..(high + pad))
-        .map_err(|e| err(e.to_string()))?;
     let x_desc = units.label("spin Ω", "rad/s");
-    mesh(
-        &mut chart,
+    let mut chart = axes_chart(
+        area,
         layout,
-        &Axes {
-            x_desc: &x_desc,
-            y_desc: y_label,
-            label_size: 15,
-            desc_size: 17,
-            grid: true,
-            label_areas,
-        },
-    )
-    .map_err(&err)?;
+        (12, 36),
+        (x_low..x_high, (low - pad)..(high + pad)),
+        &Axes::new(&x_desc, y_label, (15, 17), label_areas),
+    )?;
     let (mut entries, theory_points) = theory(&mut chart)?;
     let mut points = line_pixels(&chart, &theory_points);
     for record in records {
@@ -149,19 +134,15 @@ fn speed_panel(
             .map(|idx| (record.spin[idx], value(record, idx)))
             .filter(|(_, v)| v.is_finite())
             .collect();
-        chart
-            .draw_series(LineSeries::new(series.clone(), colour.stroke_width(1)))
-            .map_err(|e| err(e.to_string()))?;
-        chart
-            .draw_series(series.iter().map(|p| {
-                let (x, y) = *p;
-                if up {
-                    TriangleMarker::new((x, y), 5, colour.filled()).into_dyn()
-                } else {
-                    Cross::new((x, y), 4, colour.stroke_width(2)).into_dyn()
-                }
-            }))
-            .map_err(|e| err(e.to_string()))?;
+        chart.draw_series(LineSeries::new(series.clone(), colour.stroke_width(1)))?;
+        chart.draw_series(series.iter().map(|p| {
+            let (x, y) = *p;
+            if up {
+                TriangleMarker::new((x, y), 5, colour.filled()).into_dyn()
+            } else {
+                Cross::new((x, y), 4, colour.stroke_width(2)).into_dyn()
+            }
+        }))?;
         points.extend(line_pixels(&chart, &series));
         entries.push((label.to_string(), line(colour, 1, false, marker)));
     }
@@ -172,14 +153,12 @@ fn speed_panel(
         ] {
             if spin.is_finite() {
                 let vertical = vec![(spin, low - pad), (spin, high + pad)];
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        vertical.clone(),
-                        6,
-                        6,
-                        colour.stroke_width(2),
-                    ))
-                    .map_err(|e| err(e.to_string()))?;
+                chart.draw_series(DashedLineSeries::new(
+                    vertical.clone(),
+                    6,
+                    6,
+                    colour.stroke_width(2),
+                ))?;
                 points.extend(line_pixels(&chart, &vertical));
                 entries.push((
                     format!("{label} Ω = {}", crate::figures::format_value(spin)),
@@ -189,7 +168,7 @@ fn speed_panel(
         }
     }
     layout.points.extend(points.iter().copied());
-    legend_inside(&chart, layout, &entries, 14, &points).map_err(&err)?;
+    legend_inside(&chart, layout, &entries, 14, &points)?;
     Ok(())
 }
 
@@ -209,149 +188,138 @@ pub fn precession_png(
     jumps: Option<&JumpRow>,
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1150, 760);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
-    let analytic = records.first().copied();
-    let (x_low, x_high) = speed_range(records);
-    let theory = |chart: &mut SpeedChart<'_, '_>| -> Result<Drawn, IoError> {
-        let mut entries = Vec::new();
-        let mut points = Vec::new();
-        let Some(record) = analytic else {
-            return Ok((entries, points));
-        };
-        let ratio = record.analytic_radius_to_clearance;
-        if ratio.is_finite() {
-            let mut labelled = std::collections::BTreeSet::new();
-            for (window, case) in record
-                .analytic_windows
-                .iter()
-                .zip(&record.analytic_window_case)
-            {
-                let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-                let case = *case as usize;
-                if b > a {
-                    let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
-                    let width = 7 + 4 * case as u32;
-                    let band = vec![(a, -ratio * a), (b, -ratio * b)];
-                    chart
-                        .draw_series(LineSeries::new(band.clone(), colour.stroke_width(width)))
-                        .map_err(|e| err(e.to_string()))?;
-                    points.extend(band);
-                    if labelled.insert(case) {
-                        let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                        entries.push((
-                            format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
-                            Sample::Line {
-                                colour,
-                                width,
-                                dashed: false,
-                                marker: Marker::None,
-                            },
-                        ));
+    draw_png(path, size, (title_text, 22), |root, layout| {
+        let analytic = records.first().copied();
+        let (x_low, x_high) = speed_range(records);
+        let theory = |chart: &mut SpeedChart<'_, '_>| -> DrawResult<Drawn> {
+            let mut entries = Vec::new();
+            let mut points = Vec::new();
+            let Some(record) = analytic else {
+                return Ok((entries, points));
+            };
+            let ratio = record.analytic_radius_to_clearance;
+            if ratio.is_finite() {
+                let mut labelled = std::collections::BTreeSet::new();
+                for (window, case) in record
+                    .analytic_windows
+                    .iter()
+                    .zip(&record.analytic_window_case)
+                {
+                    let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+                    let case = *case as usize;
+                    if b > a {
+                        let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
+                        let width = 7 + 4 * case as u32;
+                        let band = vec![(a, -ratio * a), (b, -ratio * b)];
+                        chart.draw_series(LineSeries::new(
+                            band.clone(),
+                            colour.stroke_width(width),
+                        ))?;
+                        points.extend(band);
+                        if labelled.insert(case) {
+                            let label =
+                                record.analytic_cases.get(case).cloned().unwrap_or_default();
+                            entries.push((
+                                format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
+                                Sample::Line {
+                                    colour,
+                                    width,
+                                    dashed: false,
+                                    marker: Marker::None,
+                                },
+                            ));
+                        }
                     }
                 }
             }
-        }
-        // The compliant windows (the simulation's contact stiffness): the edges
-        // `(Ω, −W)` joined, a thin solid line over the rigid band.
-        let mut labelled = std::collections::BTreeSet::new();
-        for (window, case) in record
-            .analytic_compliant_windows
-            .iter()
-            .zip(&record.analytic_compliant_window_case)
-        {
-            let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-            if b <= a || window[1] <= window[0] {
-                continue;
-            }
-            let case = *case as usize;
-            let slope = (window[3] - window[2]) / (window[1] - window[0]);
-            let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
-            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-            let thin = vec![(a, at(a)), (b, at(b))];
-            chart
-                .draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))
-                .map_err(|e| err(e.to_string()))?;
-            points.extend(thin);
-            if labelled.insert(case) {
-                let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                entries.push((
-                    format!(
-                        "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
-                        format_tick(record.analytic_contact_stiffness),
-                        format_tick(window[0]),
-                        format_tick(window[1])
-                    ),
-                    line(colour, 2, false, Marker::None),
-                ));
-            }
-        }
-        for (case, whip) in record.analytic_case_whip.iter().enumerate() {
-            if !whip.is_finite() {
-                continue;
-            }
-            // From the top of the case's lowest window onwards.
-            let start = record
-                .analytic_windows
+            // The compliant windows (the simulation's contact stiffness): the edges
+            // `(Ω, −W)` joined, a thin solid line over the rigid band.
+            let mut labelled = std::collections::BTreeSet::new();
+            for (window, case) in record
+                .analytic_compliant_windows
                 .iter()
-                .zip(&record.analytic_window_case)
-                .find(|(_, c)| **c as usize == case)
-                .map(|(w, _)| w[1])
-                .unwrap_or(x_low)
-                .max(x_low);
-            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-            let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-            let level = vec![(start, -whip), (x_high, -whip)];
-            chart
-                .draw_series(DashedLineSeries::new(
+                .zip(&record.analytic_compliant_window_case)
+            {
+                let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+                if b <= a || window[1] <= window[0] {
+                    continue;
+                }
+                let case = *case as usize;
+                let slope = (window[3] - window[2]) / (window[1] - window[0]);
+                let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
+                let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+                let thin = vec![(a, at(a)), (b, at(b))];
+                chart.draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))?;
+                points.extend(thin);
+                if labelled.insert(case) {
+                    let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                    entries.push((
+                        format!(
+                            "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
+                            format_tick(record.analytic_contact_stiffness),
+                            format_tick(window[0]),
+                            format_tick(window[1])
+                        ),
+                        line(colour, 2, false, Marker::None),
+                    ));
+                }
+            }
+            for (case, whip) in record.analytic_case_whip.iter().enumerate() {
+                if !whip.is_finite() {
+                    continue;
+                }
+                // From the top of the case's lowest window onwards.
+                let start = record
+                    .analytic_windows
+                    .iter()
+                    .zip(&record.analytic_window_case)
+                    .find(|(_, c)| **c as usize == case)
+                    .map(|(w, _)| w[1])
+                    .unwrap_or(x_low)
+                    .max(x_low);
+                let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+                let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                let level = vec![(start, -whip), (x_high, -whip)];
+                chart.draw_series(DashedLineSeries::new(
                     level.clone(),
                     10,
                     5,
                     colour.stroke_width(2),
-                ))
-                .map_err(|e| err(e.to_string()))?;
-            points.extend(level);
-            entries.push((
-                format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
-                line(colour, 2, true, Marker::None),
-            ));
-        }
-        Ok((entries, points))
-    };
-    let largest = records
-        .iter()
-        .flat_map(|r| r.contacts[0].amplitude.iter())
-        .filter(|a| a.is_finite())
-        .fold(0.0_f64, |m, a| m.max(*a));
-    let floor = NO_ORBIT_SHARE * largest;
-    speed_panel(
-        &root,
-        path,
-        &mut layout,
-        units,
-        records,
-        &units.label("precession ω at contact 1", "rad/s"),
-        &|r, i| {
-            if r.contacts[0].amplitude[i] > floor {
-                r.contacts[0].precession[i]
-            } else {
-                f64::NAN
+                ))?;
+                points.extend(level);
+                entries.push((
+                    format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
+                    line(colour, 2, true, Marker::None),
+                ));
             }
-        },
-        jumps,
-        &theory,
-        true,
-    )?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+            Ok((entries, points))
+        };
+        let largest = records
+            .iter()
+            .flat_map(|r| r.contacts[0].amplitude.iter())
+            .filter(|a| a.is_finite())
+            .fold(0.0_f64, |m, a| m.max(*a));
+        let floor = NO_ORBIT_SHARE * largest;
+        speed_panel(
+            &root,
+            layout,
+            units,
+            records,
+            &units.label("precession ω at contact 1", "rad/s"),
+            &|r, i| {
+                if r.contacts[0].amplitude[i] > floor {
+                    r.contacts[0].precession[i]
+                } else {
+                    f64::NAN
+                }
+            },
+            jumps,
+            &theory,
+            true,
+        )?;
+        Ok(())
+    })
 }
 
 /// Amplitude `|d|/C` and drag torque against speed, contact 1.
@@ -363,45 +331,35 @@ pub fn amplitude_torque_png(
     clearance: f64,
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1150, 1000);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
-    let panels = root.split_evenly((2, 1));
-    let none =
-        |_: &mut SpeedChart<'_, '_>| -> Result<Drawn, IoError> { Ok((Vec::new(), Vec::new())) };
-    speed_panel(
-        &panels[0],
-        path,
-        &mut layout,
-        units,
-        records,
-        "amplitude mean |d| / C at contact 1",
-        &|r, i| r.contacts[0].amplitude[i] / clearance,
-        jumps,
-        &none,
-        true,
-    )?;
-    speed_panel(
-        &panels[1],
-        path,
-        &mut layout,
-        units,
-        records,
-        &units.label("drag torque R|F_t| at contact 1", "N m"),
-        &|r, i| r.contacts[0].drag_torque[i],
-        jumps,
-        &none,
-        true,
-    )?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+    draw_png(path, size, (title_text, 22), |root, layout| {
+        let panels = root.split_evenly((2, 1));
+        let none =
+            |_: &mut SpeedChart<'_, '_>| -> DrawResult<Drawn> { Ok((Vec::new(), Vec::new())) };
+        speed_panel(
+            &panels[0],
+            layout,
+            units,
+            records,
+            "amplitude mean |d| / C at contact 1",
+            &|r, i| r.contacts[0].amplitude[i] / clearance,
+            jumps,
+            &none,
+            true,
+        )?;
+        speed_panel(
+            &panels[1],
+            layout,
+            units,
+            records,
+            &units.label("drag torque R|F_t| at contact 1", "N m"),
+            &|r, i| r.contacts[0].drag_torque[i],
+            jumps,
+            &none,
+            true,
+        )?;
+        Ok(())
+    })
 }
 
 /// Decades of the cascade's colour scale below the peak: amplitudes under
@@ -430,95 +388,78 @@ pub fn cascade_png(
     frequencies: &[f64],
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1150, 800);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let bins = record.spectrum_bins;
     let n = record.spin.len();
-    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
-    if bins == 0 || n == 0 || frequencies.len() != bins {
-        let text = "no spectrum stored (sweep.spectrum_bins = 0)";
-        title(&root, &mut layout, text, 20).map_err(&err)?;
-        root.present().map_err(|e| err(e.to_string()))?;
-        staged.commit()?;
-        return Ok(layout);
-    }
-    let df = (frequencies[bins - 1] - frequencies[0]) / (bins - 1).max(1) as f64;
-    let mut spins: Vec<(usize, f64)> = record.spin.iter().copied().enumerate().collect();
-    spins.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let (s_low, s_high) = (spins[0].1, spins[n - 1].1);
-    let ds = if n > 1 {
-        (s_high - s_low) / (n - 1) as f64
-    } else {
-        1.0
-    };
-    let top = record
-        .spectrum
-        .iter()
-        .cloned()
-        .filter(|v| v.is_finite())
-        .fold(0.0_f64, f64::max)
-        .max(1e-300);
-    let floor = 10f64.powf(-CASCADE_DECADES);
-    let level = |value: f64| ((value / top).max(floor).log10() + CASCADE_DECADES) / CASCADE_DECADES;
-    // Frequency band holding every cell above the floor, and the strongest line.
-    let mut band = (f64::INFINITY, f64::NEG_INFINITY);
-    for row in record.spectrum.chunks(bins) {
-        for (bin, value) in row.iter().enumerate() {
-            if *value > floor * top {
-                band = (band.0.min(frequencies[bin]), band.1.max(frequencies[bin]));
+    draw_png(path, size, (title_text, 22), |root, layout| {
+        if bins == 0 || n == 0 || frequencies.len() != bins {
+            let text = "no spectrum stored (sweep.spectrum_bins = 0)";
+            title(&root, layout, text, 20)?;
+            return Ok(());
+        }
+        let df = (frequencies[bins - 1] - frequencies[0]) / (bins - 1).max(1) as f64;
+        let mut spins: Vec<(usize, f64)> = record.spin.iter().copied().enumerate().collect();
+        spins.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let (s_low, s_high) = (spins[0].1, spins[n - 1].1);
+        let ds = if n > 1 {
+            (s_high - s_low) / (n - 1) as f64
+        } else {
+            1.0
+        };
+        let top = record
+            .spectrum
+            .iter()
+            .cloned()
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, f64::max)
+            .max(1e-300);
+        let floor = 10f64.powf(-CASCADE_DECADES);
+        let level =
+            |value: f64| ((value / top).max(floor).log10() + CASCADE_DECADES) / CASCADE_DECADES;
+        // Frequency band holding every cell above the floor, and the strongest line.
+        let mut band = (f64::INFINITY, f64::NEG_INFINITY);
+        for row in record.spectrum.chunks(bins) {
+            for (bin, value) in row.iter().enumerate() {
+                if *value > floor * top {
+                    band = (band.0.min(frequencies[bin]), band.1.max(frequencies[bin]));
+                }
             }
         }
-    }
-    let (f_low, f_high) = if band.0 <= band.1 {
-        let (low, high) = (band.0.min(0.0), band.1.max(0.0));
-        let pad = 0.08 * (high - low).max(4.0 * df);
-        (
-            (low - pad).max(frequencies[0]),
-            (high + pad).min(frequencies[bins - 1]),
-        )
-    } else {
-        (frequencies[0], frequencies[bins - 1])
-    };
-    let (plot, side) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 190);
-    let label_areas = (50, 80);
-    let mut chart = ChartBuilder::on(&plot)
-        .margin(14)
-        .margin_right(30)
-        .x_label_area_size(label_areas.0)
-        .y_label_area_size(label_areas.1)
-        .build_cartesian_2d(f_low..f_high, (s_low - 0.5 * ds)..(s_high + 0.5 * ds))
-        .map_err(|e| err(e.to_string()))?;
-    let x_desc = units.label("precession frequency ω, negative = backward", "rad/s");
-    let y_desc = units.label(&format!("spin Ω, {} sweep", record.direction), "rad/s");
-    mesh(
-        &mut chart,
-        &mut layout,
-        &Axes {
-            x_desc: &x_desc,
-            y_desc: &y_desc,
-            label_size: 15,
-            desc_size: 17,
-            grid: false,
-            label_areas,
-        },
-    )
-    .map_err(&err)?;
-    for (speed_idx, spin) in &spins {
-        let row = &record.spectrum[speed_idx * bins..(speed_idx + 1) * bins];
-        let shown = row
-            .iter()
-            .enumerate()
-            .filter(|(bin, v)| **v > floor * top && (f_low..=f_high).contains(&frequencies[*bin]))
-            .map(|(bin, _)| (frequencies[bin], *spin));
-        layout.points.extend(pixels(&chart, shown));
-        chart
-            .draw_series(
+        let (f_low, f_high) = if band.0 <= band.1 {
+            let (low, high) = (band.0.min(0.0), band.1.max(0.0));
+            let pad = 0.08 * (high - low).max(4.0 * df);
+            (
+                (low - pad).max(frequencies[0]),
+                (high + pad).min(frequencies[bins - 1]),
+            )
+        } else {
+            (frequencies[0], frequencies[bins - 1])
+        };
+        let (plot, side) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 190);
+        let label_areas = (50, 80);
+        let x_desc = units.label("precession frequency ω, negative = backward", "rad/s");
+        let y_desc = units.label(&format!("spin Ω, {} sweep", record.direction), "rad/s");
+        let mut chart = axes_chart(
+            &plot,
+            layout,
+            (14, 30),
+            (f_low..f_high, (s_low - 0.5 * ds)..(s_high + 0.5 * ds)),
+            &Axes {
+                grid: false,
+                ..Axes::new(&x_desc, &y_desc, (15, 17), label_areas)
+            },
+        )?;
+        for (speed_idx, spin) in &spins {
+            let row = &record.spectrum[speed_idx * bins..(speed_idx + 1) * bins];
+            let shown = row
+                .iter()
+                .enumerate()
+                .filter(|(bin, v)| {
+                    **v > floor * top && (f_low..=f_high).contains(&frequencies[*bin])
+                })
+                .map(|(bin, _)| (frequencies[bin], *spin));
+            layout.points.extend(pixels(&chart, shown));
+            chart.draw_series(
                 row.iter()
                     .enumerate()
                     .filter(|(bin, v)| {
@@ -535,94 +476,86 @@ pub fn cascade_png(
                             cascade_shade(level(*value)).filled(),
                         )
                     }),
-            )
-            .map_err(|e| err(e.to_string()))?;
-    }
-    let mut entries = Vec::new();
-    if record.analytic_radius_to_clearance.is_finite() {
-        let ratio = record.analytic_radius_to_clearance;
-        let rolling: Vec<(f64, f64)> = [s_low, s_high]
-            .iter()
-            .map(|s| (-ratio * s, *s))
-            .filter(|(f, _)| *f >= f_low && *f <= f_high)
-            .collect();
-        chart
-            .draw_series(DashedLineSeries::new(rolling, 6, 4, BLACK.stroke_width(1)))
-            .map_err(|e| err(e.to_string()))?;
-        entries.push((
-            "rolling ω = −ΩR/C".to_string(),
-            line(BLACK, 1, true, Marker::None),
-        ));
-    }
-    // Colour bar: level against |D|/peak, log scale.
-    let (sx, sy) = side.get_pixel_range();
-    let (bar_x0, bar_x1) = (sx.start + 20, sx.start + 50);
-    let (bar_y0, bar_y1) = (sy.start + 40, sy.start + 40 + (sy.end - sy.start) / 2);
-    let (ox, oy) = side.get_base_pixel();
-    let local = |(x, y): (i32, i32)| (x - ox, y - oy);
-    for y in bar_y0..bar_y1 {
-        let lv = 1.0 - (y - bar_y0) as f64 / (bar_y1 - bar_y0) as f64;
+            )?;
+        }
+        let mut entries = Vec::new();
+        if record.analytic_radius_to_clearance.is_finite() {
+            let ratio = record.analytic_radius_to_clearance;
+            let rolling: Vec<(f64, f64)> = [s_low, s_high]
+                .iter()
+                .map(|s| (-ratio * s, *s))
+                .filter(|(f, _)| *f >= f_low && *f <= f_high)
+                .collect();
+            chart.draw_series(DashedLineSeries::new(rolling, 6, 4, BLACK.stroke_width(1)))?;
+            entries.push((
+                "rolling ω = −ΩR/C".to_string(),
+                line(BLACK, 1, true, Marker::None),
+            ));
+        }
+        // Colour bar: level against |D|/peak, log scale.
+        let (sx, sy) = side.get_pixel_range();
+        let (bar_x0, bar_x1) = (sx.start + 20, sx.start + 50);
+        let (bar_y0, bar_y1) = (sy.start + 40, sy.start + 40 + (sy.end - sy.start) / 2);
+        let (ox, oy) = side.get_base_pixel();
+        let local = |(x, y): (i32, i32)| (x - ox, y - oy);
+        for y in bar_y0..bar_y1 {
+            let lv = 1.0 - (y - bar_y0) as f64 / (bar_y1 - bar_y0) as f64;
+            side.draw(&Rectangle::new(
+                [local((bar_x0, y)), local((bar_x1, y + 1))],
+                cascade_shade(lv).filled(),
+            ))?;
+        }
         side.draw(&Rectangle::new(
-            [local((bar_x0, y)), local((bar_x1, y + 1))],
-            cascade_shade(lv).filled(),
-        ))
-        .map_err(|e| err(e.to_string()))?;
-    }
-    side.draw(&Rectangle::new(
-        [local((bar_x0, bar_y0)), local((bar_x1, bar_y1))],
-        BLACK.stroke_width(1),
-    ))
-    .map_err(|e| err(e.to_string()))?;
-    let tick_style = TextStyle::from(("sans-serif", 14).into_font());
-    let decades = CASCADE_DECADES as i32;
-    for k in 0..=decades {
-        let y = bar_y0 + (bar_y1 - bar_y0) * k / decades;
-        let text = if k == 0 {
-            "1 (peak)".to_string()
-        } else {
-            format!("1e-{k}")
-        };
-        let anchor = (bar_x1 + 6, y);
+            [local((bar_x0, bar_y0)), local((bar_x1, bar_y1))],
+            BLACK.stroke_width(1),
+        ))?;
+        let tick_style = TextStyle::from(("sans-serif", 14).into_font());
+        let decades = CASCADE_DECADES as i32;
+        for k in 0..=decades {
+            let y = bar_y0 + (bar_y1 - bar_y0) * k / decades;
+            let text = if k == 0 {
+                "1 (peak)".to_string()
+            } else {
+                format!("1e-{k}")
+            };
+            let anchor = (bar_x1 + 6, y);
+            layout.texts.push((
+                text.clone(),
+                crate::figures::text_box(
+                    &side,
+                    &text,
+                    &tick_style,
+                    anchor,
+                    (HPos::Left, VPos::Center),
+                ),
+            ));
+            side.draw(&Text::new(
+                text,
+                local(anchor),
+                tick_style.pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
+        }
+        let caption = "|D(ω)| / peak";
+        let anchor = (bar_x0, bar_y0 - 12);
         layout.texts.push((
-            text.clone(),
+            caption.to_string(),
             crate::figures::text_box(
                 &side,
-                &text,
+                caption,
                 &tick_style,
                 anchor,
-                (HPos::Left, VPos::Center),
+                (HPos::Left, VPos::Bottom),
             ),
         ));
         side.draw(&Text::new(
-            text,
-            local(anchor),
-            tick_style.pos(Pos::new(HPos::Left, VPos::Center)),
-        ))
-        .map_err(|e| err(e.to_string()))?;
-    }
-    let caption = "|D(ω)| / peak";
-    let anchor = (bar_x0, bar_y0 - 12);
-    layout.texts.push((
-        caption.to_string(),
-        crate::figures::text_box(
-            &side,
             caption,
-            &tick_style,
-            anchor,
-            (HPos::Left, VPos::Bottom),
-        ),
-    ));
-    side.draw(&Text::new(
-        caption,
-        local(anchor),
-        tick_style.pos(Pos::new(HPos::Left, VPos::Bottom)),
-    ))
-    .map_err(|e| err(e.to_string()))?;
-    let (_, strip) = side.split_vertically(bar_y1 - sy.start + 30);
-    legend_strip(&strip, &mut layout, &entries, 13, 1).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+            local(anchor),
+            tick_style.pos(Pos::new(HPos::Left, VPos::Bottom)),
+        ))?;
+        let (_, strip) = side.split_vertically(bar_y1 - sy.start + 30);
+        legend_strip(&strip, layout, &entries, 13, 1)?;
+        Ok(())
+    })
 }
 
 /// Regime codes and their legend labels, in the order the legend lists them.
@@ -645,127 +578,105 @@ pub fn regime_map_png(
     records: &[SweepRecord],
     units: Units,
 ) -> Result<Layout, IoError> {
-    register_font();
-    let err = figure_error(path);
-    let staged = crate::h5::StagedFile::new(path)?;
-    let staged_path = staged.path().to_path_buf();
     let size = (1400, 760);
-    let mut layout = Layout::new(size.0, size.1);
-    let root = BitMapBackend::new(&staged_path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = title(&root, &mut layout, title_text, 22).map_err(&err)?;
-    let strip_height = legend_strip_height(REGIMES.len(), 4, 14);
-    let height = root.dim_in_pixel().1 as i32;
-    let (root, strip) = root.split_vertically(height - strip_height);
-    let axis_name = header
-        .axis_names
-        .first()
-        .cloned()
-        .unwrap_or_else(|| "grid point".into());
-    let axis_value = |record: &SweepRecord| {
-        record
-            .axis_values
+    draw_png(path, size, (title_text, 22), |root, layout| {
+        let (root, strip) = split_legend_strip(&root, REGIMES.len(), 4, 14);
+        let axis_name = header
+            .axis_names
             .first()
-            .copied()
-            .unwrap_or(record.grid_idx as f64)
-    };
-    let mut values: Vec<f64> = records.iter().map(axis_value).collect();
-    values.sort_by(f64::total_cmp);
-    values.dedup();
-    let all: Vec<&SweepRecord> = records.iter().collect();
-    let (x_low, x_high) = speed_range(&all);
-    for (area, direction) in root.split_evenly((1, 2)).iter().zip(["up", "down"]) {
-        // Row k spans the midpoints to its neighbours, so uneven axes leave no gaps.
-        let n_rows = values.len();
-        let edge = |k: usize| -> (f64, f64) {
-            let v = values[k];
-            let below = if k > 0 {
-                0.5 * (v - values[k - 1])
-            } else if n_rows > 1 {
-                0.5 * (values[1] - v)
-            } else {
-                0.5
-            };
-            let above = if k + 1 < n_rows {
-                0.5 * (values[k + 1] - v)
-            } else {
-                below
-            };
-            (v - below, v + above)
-        };
-        let (y_low, y_high) = if n_rows == 0 {
-            (0.0, 1.0)
-        } else {
-            (edge(0).0, edge(n_rows - 1).1)
-        };
-        let area = title(area, &mut layout, &format!("speed {direction}"), 18).map_err(&err)?;
-        let label_areas = (50, 90);
-        let mut chart = ChartBuilder::on(&area)
-            .margin(12)
-            .margin_right(36)
-            .x_label_area_size(label_areas.0)
-            .y_label_area_size(label_areas.1)
-            .build_cartesian_2d(x_low..x_high, y_low..y_high)
-            .map_err(|e| err(e.to_string()))?;
-        let x_desc = units.label("spin Ω", "rad/s");
-        mesh(
-            &mut chart,
-            &mut layout,
-            &Axes {
-                x_desc: &x_desc,
-                y_desc: &axis_name,
-                label_size: 14,
-                desc_size: 15,
-                grid: false,
-                label_areas,
-            },
-        )
-        .map_err(&err)?;
-        for record in records.iter().filter(|r| r.direction == direction) {
-            let y = axis_value(record);
-            let row = values.iter().position(|v| *v == y).unwrap_or(0);
-            let (row_low, row_high) = edge(row);
-            let mut sorted: Vec<(f64, f64)> = record
-                .spin
-                .iter()
+            .cloned()
+            .unwrap_or_else(|| "grid point".into());
+        let axis_value = |record: &SweepRecord| {
+            record
+                .axis_values
+                .first()
                 .copied()
-                .zip(record.regime.iter().copied())
-                .collect();
-            sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
-            for (idx, (spin, code)) in sorted.iter().enumerate() {
-                let left = if idx == 0 {
-                    *spin
+                .unwrap_or(record.grid_idx as f64)
+        };
+        let mut values: Vec<f64> = records.iter().map(axis_value).collect();
+        values.sort_by(f64::total_cmp);
+        values.dedup();
+        let all: Vec<&SweepRecord> = records.iter().collect();
+        let (x_low, x_high) = speed_range(&all);
+        for (area, direction) in root.split_evenly((1, 2)).iter().zip(["up", "down"]) {
+            // Row k spans the midpoints to its neighbours, so uneven axes leave no gaps.
+            let n_rows = values.len();
+            let edge = |k: usize| -> (f64, f64) {
+                let v = values[k];
+                let below = if k > 0 {
+                    0.5 * (v - values[k - 1])
+                } else if n_rows > 1 {
+                    0.5 * (values[1] - v)
                 } else {
-                    0.5 * (spin + sorted[idx - 1].0)
+                    0.5
                 };
-                let right = if idx + 1 == sorted.len() {
-                    *spin
+                let above = if k + 1 < n_rows {
+                    0.5 * (values[k + 1] - v)
                 } else {
-                    0.5 * (spin + sorted[idx + 1].0)
+                    below
                 };
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
+                (v - below, v + above)
+            };
+            let (y_low, y_high) = if n_rows == 0 {
+                (0.0, 1.0)
+            } else {
+                (edge(0).0, edge(n_rows - 1).1)
+            };
+            let area = title(area, layout, &format!("speed {direction}"), 18)?;
+            let label_areas = (50, 90);
+            let x_desc = units.label("spin Ω", "rad/s");
+            let mut chart = axes_chart(
+                &area,
+                layout,
+                (12, 36),
+                (x_low..x_high, y_low..y_high),
+                &Axes {
+                    grid: false,
+                    ..Axes::new(&x_desc, &axis_name, (14, 15), label_areas)
+                },
+            )?;
+            for record in records.iter().filter(|r| r.direction == direction) {
+                let y = axis_value(record);
+                let row = values.iter().position(|v| *v == y).unwrap_or(0);
+                let (row_low, row_high) = edge(row);
+                let mut sorted: Vec<(f64, f64)> = record
+                    .spin
+                    .iter()
+                    .copied()
+                    .zip(record.regime.iter().copied())
+                    .collect();
+                sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+                for (idx, (spin, code)) in sorted.iter().enumerate() {
+                    let left = if idx == 0 {
+                        *spin
+                    } else {
+                        0.5 * (spin + sorted[idx - 1].0)
+                    };
+                    let right = if idx + 1 == sorted.len() {
+                        *spin
+                    } else {
+                        0.5 * (spin + sorted[idx + 1].0)
+                    };
+                    chart.draw_series(std::iter::once(Rectangle::new(
                         [(left, row_low), (right, row_high)],
                         regime_colour(*code).filled(),
-                    )))
-                    .map_err(|e| err(e.to_string()))?;
-                layout
-                    .points
-                    .extend(pixels(&chart, [(*spin, 0.5 * (row_low + row_high))]));
+                    )))?;
+                    layout
+                        .points
+                        .extend(pixels(&chart, [(*spin, 0.5 * (row_low + row_high))]));
+                }
             }
         }
-    }
-    let entries: Vec<(String, Sample)> = REGIMES
-        .iter()
-        .map(|(code, label)| {
-            (
-                label.to_string(),
-                Sample::Patch(regime_colour(*code).to_rgba()),
-            )
-        })
-        .collect();
-    legend_strip(&strip, &mut layout, &entries, 14, 4).map_err(&err)?;
-    root.present().map_err(|e| err(e.to_string()))?;
-    staged.commit()?;
-    Ok(layout)
+        let entries: Vec<(String, Sample)> = REGIMES
+            .iter()
+            .map(|(code, label)| {
+                (
+                    label.to_string(),
+                    Sample::Patch(regime_colour(*code).to_rgba()),
+                )
+            })
+            .collect();
+        legend_strip(&strip, layout, &entries, 14, 4)?;
+        Ok(())
+    })
 }
