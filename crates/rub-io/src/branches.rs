@@ -515,14 +515,13 @@ fn bifurcation_panel<DB: DrawingBackend>(
     } else {
         (0.0, 1.0)
     };
-    let label_areas = (45, 90);
     let x_desc = units.label("spin Ω", "rad/s");
     let mut chart = axes_chart(
         panel,
         layout,
         (14, 36),
         (x_low..x_high, y_low..y_high),
-        &Axes::new(&x_desc, label, (15, 16), label_areas),
+        &Axes::new(&x_desc, label, (15, 16), (45, 90)),
     )?;
     let mut points = Vec::new();
     for (idx, branch) in content.branches.iter().enumerate() {

@@ -186,7 +186,6 @@ pub fn campbell_png(
                 1.0
             };
             let area = title(area, layout, name, 22)?;
-            let label_areas = (50, 80);
             let x_desc = units.label("spin Ω", "rad/s");
             let y_desc = units.label("natural frequency |Im λ|", "rad/s");
             let mut chart = axes_chart(
@@ -194,7 +193,7 @@ pub fn campbell_png(
                 layout,
                 (12, 36),
                 (spin_min..spin_max, 0.0..frequency_max),
-                &Axes::new(&x_desc, &y_desc, (15, 17), label_areas),
+                &Axes::new(&x_desc, &y_desc, (15, 17), (50, 80)),
             )?;
             let synchronous_top = spin_max.min(frequency_max);
             let synchronous = vec![

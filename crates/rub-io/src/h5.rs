@@ -367,13 +367,14 @@ impl AtomicFile {
     /// Writes the provenance attributes to the root group.
     pub fn write_provenance(&self, provenance: &Provenance) -> Result<(), IoError> {
         let root = self.file();
+        let p = provenance;
         for (name, value) in [
-            ("rubsim_version", provenance.version.as_str()),
-            ("command_line", provenance.command_line.as_str()),
-            ("command", provenance.command.as_str()),
-            ("case_name", provenance.case_name.as_str()),
-            ("resolved_config_toml", provenance.resolved_config.as_str()),
-            ("source_config_toml", provenance.source_config.as_str()),
+            ("rubsim_version", &p.version),
+            ("command_line", &p.command_line),
+            ("command", &p.command),
+            ("case_name", &p.case_name),
+            ("resolved_config_toml", &p.resolved_config),
+            ("source_config_toml", &p.source_config),
         ] {
             write_string_attr(root, name, value).map_err(|e| h5_error(&self.temporary, e))?;
         }

@@ -334,14 +334,13 @@ pub fn friction_map_png(
             ));
         }
         let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
-        let label_areas = (55, 80);
         let x_desc = units.label("backward precession W = −ω", "rad/s");
         let mut chart = axes_chart(
             &root,
             layout,
             (16, 36),
             (w_min..w_max, 0.0..mu_max),
-            &Axes::new(&x_desc, "friction coefficient μ", (16, 18), label_areas),
+            &Axes::new(&x_desc, "friction coefficient μ", (16, 18), (55, 80)),
         )?;
         let cells = admissible_cells(fmap);
         for (case_idx, x0, x1, mu, half) in &cells {
@@ -488,7 +487,6 @@ pub fn spin_map_png(
             entries.push(("−pinned frequency".into(), dashed_line(BLACK, 1)));
         }
         let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
-        let label_areas = (55, 80);
         let x_desc = units.label("spin Ω", "rad/s");
         let y_desc = format!(
             "{}, negative = backward",
@@ -499,7 +497,7 @@ pub fn spin_map_png(
             layout,
             (16, 36),
             (spin_min..spin_max, -w_max..0.0),
-            &Axes::new(&x_desc, &y_desc, (16, 18), label_areas),
+            &Axes::new(&x_desc, &y_desc, (16, 18), (55, 80)),
         )?;
         let mut points = Vec::new();
         polyline(

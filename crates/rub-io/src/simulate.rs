@@ -9,7 +9,7 @@ use rub_dynamics::{full_spectrum, ContactAnalysis, Recorder, RunAnalysis, Simula
 
 use crate::figures::{
     axes_chart, draw_png, legend_inside, legend_strip, line_pixels, split_legend_strip, title,
-    Axes, Layout, Marker, Sample, Units,
+    Axes, Canvas, DrawResult, Layout, Marker, Sample, Units,
 };
 use crate::h5::{
     write_columns, write_root_group, write_scalars, write_string_attr, write_strings, write_vector,
@@ -263,14 +263,13 @@ pub fn orbit_png_of(
                 let clearance = clearances[idx];
                 let extent = signal.iter().fold(clearance, |acc, z| acc.max(z.norm())) * 1.15;
                 let area = title(area, layout, &contact_names[idx], 20)?;
-                let label_areas = (45, 75);
                 let (x_desc, y_desc) = (units.label("x", "m"), units.label("y", "m"));
                 let mut chart = axes_chart(
                     &area,
                     layout,
                     (12, 30),
                     (-extent..extent, -extent..extent),
-                    &Axes::new(&x_desc, &y_desc, (14, 15), label_areas),
+                    &Axes::new(&x_desc, &y_desc, (14, 15), (45, 75)),
                 )?;
                 let circle: Vec<(f64, f64)> = (0..=360)
                     .map(|k| {
@@ -341,6 +340,24 @@ fn contact_entries(names: &[String], width: u32) -> Vec<(String, Sample)> {
         .collect()
 }
 
+/// A figure of every contact's lines (one colour each) whose legend, one entry per
+/// contact at `font_size`, is in a strip below the plots `body` draws ([`draw_png`]).
+fn contacts_png(
+    path: &Path,
+    (size, heading): ((u32, u32), &str),
+    font_size: u32,
+    names: &[String],
+    body: impl FnOnce(&Canvas<'_>, &mut Layout) -> DrawResult,
+) -> Result<Layout, IoError> {
+    draw_png(path, size, (heading, 22), |root, layout| {
+        let entries = contact_entries(names, 2);
+        let columns = entries.len().clamp(1, 4);
+        let (plots, strip) = split_legend_strip(root, entries.len(), columns, font_size);
+        body(&plots, layout)?;
+        Ok(legend_strip(&strip, layout, &entries, font_size, columns)?)
+    })
+}
+
 /// Full spectrum (FFT of `x + iy` over the window): backward lines at negative
 /// frequency; the legend in a strip below the plot. Returns what it drew where.
 pub fn spectrum_png(
@@ -350,67 +367,57 @@ pub fn spectrum_png(
     units: Units,
 ) -> Result<Layout, IoError> {
     let size = (1100, 650);
-    draw_png(
-        path,
-        size,
-        (&format!("Full spectrum of d at the contacts: {case}"), 22),
-        |root, layout| {
-            let entries = contact_entries(&simulation.contact_names, 2);
-            let columns = entries.len().clamp(1, 4);
-            let (root, strip) = split_legend_strip(&root, entries.len(), columns, 15);
-            let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
-                .map(|idx| {
-                    full_spectrum(&simulation.window_signal(idx), simulation.sample_interval)
-                })
+    let heading = format!("Full spectrum of d at the contacts: {case}");
+    let names = &simulation.contact_names;
+    contacts_png(path, (size, &heading), 15, names, |root, layout| {
+        let spectra: Vec<(Vec<f64>, Vec<f64>)> = (0..simulation.contact_names.len())
+            .map(|idx| full_spectrum(&simulation.window_signal(idx), simulation.sample_interval))
+            .collect();
+        // Show ±2.5 × the strongest line, or the whole band if that is narrower.
+        let peak = simulation
+            .analysis
+            .contacts
+            .iter()
+            .fold(0.0_f64, |acc, c| acc.max(c.spectrum_peak.frequency.abs()));
+        let nyquist = std::f64::consts::PI / simulation.sample_interval;
+        let span = if peak > 0.0 {
+            (2.5 * peak).min(nyquist)
+        } else {
+            nyquist
+        };
+        let top = spectra
+            .iter()
+            .flat_map(|(_, m)| m.iter())
+            .fold(0.0_f64, |acc, v| acc.max(*v))
+            .max(1e-300)
+            * 1.1;
+        let x_desc = format!(
+            "{}; negative = backward",
+            units.label("precession frequency ω", "rad/s")
+        );
+        let y_desc = units.label("amplitude |Z(ω)|", "m");
+        let mut chart = axes_chart(
+            &root,
+            layout,
+            (14, 36),
+            (-span..span, 0.0..top),
+            &Axes::new(&x_desc, &y_desc, (15, 17), (50, 90)),
+        )?;
+        for (idx, (frequencies, magnitudes)) in spectra.iter().enumerate() {
+            let line: Vec<(f64, f64)> = frequencies
+                .iter()
+                .zip(magnitudes)
+                .filter(|(f, _)| f.abs() <= span)
+                .map(|(f, m)| (*f, *m))
                 .collect();
-            // Show ±2.5 × the strongest line, or the whole band if that is narrower.
-            let peak = simulation
-                .analysis
-                .contacts
-                .iter()
-                .fold(0.0_f64, |acc, c| acc.max(c.spectrum_peak.frequency.abs()));
-            let nyquist = std::f64::consts::PI / simulation.sample_interval;
-            let span = if peak > 0.0 {
-                (2.5 * peak).min(nyquist)
-            } else {
-                nyquist
-            };
-            let top = spectra
-                .iter()
-                .flat_map(|(_, m)| m.iter())
-                .fold(0.0_f64, |acc, v| acc.max(*v))
-                .max(1e-300)
-                * 1.1;
-            let label_areas = (50, 90);
-            let x_desc = format!(
-                "{}; negative = backward",
-                units.label("precession frequency ω", "rad/s")
-            );
-            let y_desc = units.label("amplitude |Z(ω)|", "m");
-            let mut chart = axes_chart(
-                &root,
-                layout,
-                (14, 36),
-                (-span..span, 0.0..top),
-                &Axes::new(&x_desc, &y_desc, (15, 17), label_areas),
-            )?;
-            for (idx, (frequencies, magnitudes)) in spectra.iter().enumerate() {
-                let line: Vec<(f64, f64)> = frequencies
-                    .iter()
-                    .zip(magnitudes)
-                    .filter(|(f, _)| f.abs() <= span)
-                    .map(|(f, m)| (*f, *m))
-                    .collect();
-                chart.draw_series(LineSeries::new(
-                    line.iter().copied(),
-                    COLOURS[idx % 4].stroke_width(2),
-                ))?;
-                layout.points.extend(line_pixels(&chart, &line));
-            }
-            legend_strip(&strip, layout, &entries, 15, columns)?;
-            Ok(())
-        },
-    )
+            chart.draw_series(LineSeries::new(
+                line.iter().copied(),
+                COLOURS[idx % 4].stroke_width(2),
+            ))?;
+            layout.points.extend(line_pixels(&chart, &line));
+        }
+        Ok(())
+    })
 }
 
 /// Penetration, normal force and friction force against time at each contact, one
@@ -422,66 +429,58 @@ pub fn forces_png(
     units: Units,
 ) -> Result<Layout, IoError> {
     let size = (1100, 900);
-    draw_png(
-        path,
-        size,
-        (&format!("Contact penetration and forces: {case}"), 22),
-        |root, layout| {
-            let entries = contact_entries(&simulation.contact_names, 2);
-            let columns = entries.len().clamp(1, 4);
-            let (root, strip) = split_legend_strip(&root, entries.len(), columns, 14);
-            let recorder = simulation.recorder;
-            let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
-            let t_start = recorder.times.first().copied().unwrap_or(0.0);
-            let t_end = if t_end > t_start {
-                t_end
-            } else {
-                t_start + 1.0
-            };
-            let rows: [(String, StateValue); 3] = [
-                (units.label("penetration δ", "m"), |s| s.penetration),
-                (units.label("normal force N", "N"), |s| s.normal_force),
-                (units.label("friction force F_t", "N"), |s| s.friction_force),
-            ];
-            let x_desc = units.label("time", "s");
-            let stride = (recorder.times.len() / 20_000).max(1);
-            for (area, (label, value)) in root.split_evenly((3, 1)).iter().zip(rows) {
-                let (mut low, mut high) = (0.0_f64, 0.0_f64);
-                for series in &recorder.contacts {
-                    for state in series.iter().step_by(stride) {
-                        low = low.min(value(state));
-                        high = high.max(value(state));
-                    }
-                }
-                if high <= low {
-                    high = low + 1.0;
-                }
-                let pad = 0.05 * (high - low);
-                let label_areas = (45, 90);
-                let mut chart = axes_chart(
-                    area,
-                    layout,
-                    (10, 36),
-                    (t_start..t_end, (low - pad)..(high + pad)),
-                    &Axes::new(&x_desc, &label, (14, 15), label_areas),
-                )?;
-                for idx in 0..simulation.contact_names.len() {
-                    let line: Vec<(f64, f64)> = recorder
-                        .times
-                        .iter()
-                        .zip(&recorder.contacts[idx])
-                        .step_by(stride)
-                        .map(|(t, s)| (*t, value(s)))
-                        .collect();
-                    chart.draw_series(LineSeries::new(
-                        line.iter().copied(),
-                        COLOURS[idx % 4].stroke_width(1),
-                    ))?;
-                    layout.points.extend(line_pixels(&chart, &line));
+    let heading = format!("Contact penetration and forces: {case}");
+    let names = &simulation.contact_names;
+    contacts_png(path, (size, &heading), 14, names, |root, layout| {
+        let recorder = simulation.recorder;
+        let t_end = recorder.times.last().copied().unwrap_or(1.0).max(1e-300);
+        let t_start = recorder.times.first().copied().unwrap_or(0.0);
+        let t_end = if t_end > t_start {
+            t_end
+        } else {
+            t_start + 1.0
+        };
+        let rows: [(String, StateValue); 3] = [
+            (units.label("penetration δ", "m"), |s| s.penetration),
+            (units.label("normal force N", "N"), |s| s.normal_force),
+            (units.label("friction force F_t", "N"), |s| s.friction_force),
+        ];
+        let x_desc = units.label("time", "s");
+        let stride = (recorder.times.len() / 20_000).max(1);
+        for (area, (label, value)) in root.split_evenly((3, 1)).iter().zip(rows) {
+            let (mut low, mut high) = (0.0_f64, 0.0_f64);
+            for series in &recorder.contacts {
+                for state in series.iter().step_by(stride) {
+                    low = low.min(value(state));
+                    high = high.max(value(state));
                 }
             }
-            legend_strip(&strip, layout, &entries, 14, columns)?;
-            Ok(())
-        },
-    )
+            if high <= low {
+                high = low + 1.0;
+            }
+            let pad = 0.05 * (high - low);
+            let mut chart = axes_chart(
+                area,
+                layout,
+                (10, 36),
+                (t_start..t_end, (low - pad)..(high + pad)),
+                &Axes::new(&x_desc, &label, (14, 15), (45, 90)),
+            )?;
+            for idx in 0..simulation.contact_names.len() {
+                let line: Vec<(f64, f64)> = recorder
+                    .times
+                    .iter()
+                    .zip(&recorder.contacts[idx])
+                    .step_by(stride)
+                    .map(|(t, s)| (*t, value(s)))
+                    .collect();
+                chart.draw_series(LineSeries::new(
+                    line.iter().copied(),
+                    COLOURS[idx % 4].stroke_width(1),
+                ))?;
+                layout.points.extend(line_pixels(&chart, &line));
+            }
+        }
+        Ok(())
+    })
 }

@@ -912,18 +912,44 @@ pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5:
     write_string_attr(group, "analytic_failure", &record.analytic_message)
 }
 
-fn read_string_attr(location: &hdf5::Location, name: &str) -> hdf5::Result<String> {
+/// The scalar string attribute `name` of `location`.
+pub(crate) fn read_string_attr(location: &hdf5::Location, name: &str) -> hdf5::Result<String> {
     let value: VarLenUnicode = location.attr(name)?.read_scalar()?;
     Ok(value.as_str().to_string())
 }
 
-fn read_strings(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<String>> {
+/// The 1-D string dataset `name` of `group` ([`MAX_DATASET_VALUES`] at most).
+pub(crate) fn read_strings(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<String>> {
     let values: Vec<VarLenUnicode> = bounded(group.dataset(name)?, name)?.read_raw()?;
     Ok(values.iter().map(|v| v.as_str().to_string()).collect())
 }
 
-fn read_vector(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
+/// The float dataset `name` of `group`, row-major ([`MAX_DATASET_VALUES`] at most).
+pub(crate) fn read_vector(group: &hdf5::Group, name: &str) -> hdf5::Result<Vec<f64>> {
     bounded(group.dataset(name)?, name)?.read_raw()
+}
+
+/// The first value of the float dataset `name` of `group`, NaN when it is empty.
+pub(crate) fn read_scalar(group: &hdf5::Group, name: &str) -> hdf5::Result<f64> {
+    Ok(read_vector(group, name)?
+        .first()
+        .copied()
+        .unwrap_or(f64::NAN))
+}
+
+/// Refuses columns of a table `group_path` whose row counts differ from the key column's:
+/// `key` is (its name, its rows), `columns` the (name, rows) of the others.
+pub(crate) fn check_rows(
+    group_path: &str,
+    (key, n): (&str, usize),
+    columns: &[(&str, usize)],
+) -> hdf5::Result<()> {
+    match columns.iter().find(|(_, len)| *len != n) {
+        Some((name, len)) => Err(hdf5::Error::from(format!(
+            "dataset {group_path}/{name} holds {len} rows, {key} {n}"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// Most values of one dataset read from a map (1 GiB of f64), checked before the read
@@ -1089,46 +1115,9 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
         what,
     };
     let file = hdf5::File::open(path).map_err(&map)?;
-    let provenance = Provenance {
-        version: read_string_attr(&file, "rubsim_version").map_err(&map)?,
-        command_line: read_string_attr(&file, "command_line").map_err(&map)?,
-        command: read_string_attr(&file, "command").map_err(&map)?,
-        case_name: read_string_attr(&file, "case_name").map_err(&map)?,
-        resolved_config: read_string_attr(&file, "resolved_config_toml").map_err(&map)?,
-        source_config: read_string_attr(&file, "source_config_toml").map_err(&map)?,
-    };
+    let provenance = read_provenance(&file).map_err(&map)?;
     let root = file.group("sweep").map_err(&map)?;
-    let axis_names = read_strings(&root, "axis_names").map_err(&map)?;
-    let axes = root.group("axes").map_err(&map)?;
-    let axis_values = (0..axis_names.len())
-        .map(|idx| read_vector(&axes, &format!("axis_{idx}")))
-        .collect::<hdf5::Result<Vec<_>>>()
-        .map_err(&map)?;
-    let contact_names = read_strings(&root, "contact_names").map_err(&map)?;
-    let header = MapHeader {
-        axis_names,
-        axis_values,
-        n_jobs: scalar(read_vector(&root, "n_jobs").map_err(&map)?, "n_jobs").map_err(&map)?
-            as usize,
-        n_grid_points: scalar(
-            read_vector(&root, "n_grid_points").map_err(&map)?,
-            "n_grid_points",
-        )
-        .map_err(&map)? as usize,
-        spectrum_frequency: read_vector(&root, "spectrum_frequency").map_err(&map)?,
-        shard: read_string_attr(&root, "shard").map_err(&map)?,
-        contact_names: contact_names.clone(),
-        model_digest: if root
-            .attr_names()
-            .map_err(&map)?
-            .iter()
-            .any(|n| n == "model_digest")
-        {
-            read_string_attr(&root, "model_digest").map_err(&map)?
-        } else {
-            String::new()
-        },
-    };
+    let header = read_header(&root).map_err(&map)?;
     let jobs = root.group("jobs").map_err(&map)?;
     let mut names = jobs.member_names().map_err(&map)?;
     names.sort();
@@ -1137,104 +1126,7 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
     let mut records = Vec::with_capacity(names.len());
     for name in names {
         let group = jobs.group(&name).map_err(&map)?;
-        let column = |name: &str| read_vector(&group, name);
-        let contacts = (0..contact_names.len())
-            .map(|idx| -> hdf5::Result<ContactColumns> {
-                let sub = group.group(&format!("contact_{idx}"))?;
-                let c = |name: &str| read_vector(&sub, name);
-                let n_speeds = read_vector(&sub, "regime")?.len();
-                let added = |name: &str| read_added(&sub, name, n_speeds);
-                Ok(ContactColumns {
-                    precession: c("precession")?,
-                    slip_ratio: c("slip_ratio")?,
-                    amplitude: c("amplitude")?,
-                    contact_fraction: c("contact_fraction")?,
-                    normal_force: c("normal_force")?,
-                    friction_force: c("friction_force")?,
-                    drag_torque: c("drag_torque")?,
-                    rolling_ratio: c("rolling_ratio")?,
-                    regime: c("regime")?,
-                    spin_torque: added("spin_torque")?,
-                    friction_utilisation: added("friction_utilisation")?,
-                    penetration_ratio: added("penetration_ratio")?,
-                    rolling_fraction: added("rolling_fraction")?,
-                    precession_min: added("precession_min")?,
-                    precession_max: added("precession_max")?,
-                })
-            })
-            .collect::<hdf5::Result<Vec<_>>>()
-            .map_err(&map)?;
-        let spectrum_dataset = group.dataset("spectrum").map_err(&map)?;
-        let spectrum_bins = spectrum_dataset.shape().get(1).copied().unwrap_or(0);
-        let failure_message = read_string_attr(&group, "failure").map_err(&map)?;
-        let failure_spin =
-            scalar(column("failure_spin").map_err(&map)?, "failure_spin").map_err(&map)?;
-        let windows = column("analytic_whirl_windows").map_err(&map)?;
-        let n_speeds = column("spin").map_err(&map)?.len();
-        let record = SweepRecord {
-            job_id: scalar(column("job_id").map_err(&map)?, "job_id").map_err(&map)? as usize,
-            grid_idx: scalar(column("grid_idx").map_err(&map)?, "grid_idx").map_err(&map)? as usize,
-            direction: read_string_attr(&group, "direction").map_err(&map)?,
-            axis_values: column("axis_values").map_err(&map)?,
-            spin: column("spin").map_err(&map)?,
-            mean_spin: column("mean_spin").map_err(&map)?,
-            settle_time: column("settle_time").map_err(&map)?,
-            stationary: column("stationary").map_err(&map)?,
-            regime: column("regime").map_err(&map)?,
-            phase: column("phase_second_to_first").map_err(&map)?,
-            spin_torque: read_added(&group, "spin_torque", n_speeds).map_err(&map)?,
-            precession_locked: read_added(&group, "precession_locked", n_speeds).map_err(&map)?,
-            steps: column("steps").map_err(&map)?,
-            rhs_calls: column("rhs_calls").map_err(&map)?,
-            solver: read_added_strings(&group, "solver", n_speeds).map_err(&map)?,
-            method_reason: read_added_strings(&group, "method_reason", n_speeds).map_err(&map)?,
-            contacts,
-            spectrum: spectrum_dataset.read_raw().map_err(&map)?,
-            spectrum_bins,
-            failure: if failure_message.is_empty() {
-                None
-            } else {
-                Some((failure_spin, failure_message))
-            },
-            analytic_windows: groups_of::<2>(windows, "analytic_whirl_windows").map_err(&map)?,
-            analytic_window_case: column("analytic_whirl_window_case").map_err(&map)?,
-            analytic_cases: read_strings(&group, "analytic_whirl_cases").map_err(&map)?,
-            analytic_case_whip: column("analytic_case_whip_precession").map_err(&map)?,
-            analytic_whip: scalar(
-                column("analytic_whip_precession").map_err(&map)?,
-                "analytic_whip_precession",
-            )
-            .map_err(&map)?,
-            analytic_pinned: column("analytic_pinned_precession").map_err(&map)?,
-            analytic_radius_to_clearance: scalar(
-                column("analytic_radius_to_clearance").map_err(&map)?,
-                "analytic_radius_to_clearance",
-            )
-            .map_err(&map)?,
-            analytic_contact_stiffness: scalar(
-                read_added(&group, "analytic_contact_stiffness", 1).map_err(&map)?,
-                "analytic_contact_stiffness",
-            )
-            .map_err(&map)?,
-            slip_scale: scalar(
-                read_added(&group, "slip_scale", 1).map_err(&map)?,
-                "slip_scale",
-            )
-            .map_err(&map)?,
-            analytic_compliant_windows: groups_of::<4>(
-                read_added(&group, "analytic_compliant_whirl_windows", 0).map_err(&map)?,
-                "analytic_compliant_whirl_windows",
-            )
-            .map_err(&map)?,
-            analytic_compliant_window_case: read_added(
-                &group,
-                "analytic_compliant_whirl_window_case",
-                0,
-            )
-            .map_err(&map)?,
-            analytic_message: read_string_attr(&group, "analytic_failure").map_err(&map)?,
-            steady: crate::sweep_steady::SteadyColumns::read(&group).map_err(&map)?,
-        };
+        let record = read_record(&group, header.contact_names.len()).map_err(&map)?;
         check_record(&header, &record).map_err(damaged)?;
         if !seen.insert(record.job_id) {
             return Err(damaged(format!("job {} appears twice", record.job_id)));
@@ -1249,5 +1141,129 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
         provenance,
         header,
         records,
+    })
+}
+
+/// The provenance attributes of the root group.
+fn read_provenance(file: &hdf5::File) -> hdf5::Result<Provenance> {
+    Ok(Provenance {
+        version: read_string_attr(file, "rubsim_version")?,
+        command_line: read_string_attr(file, "command_line")?,
+        command: read_string_attr(file, "command")?,
+        case_name: read_string_attr(file, "case_name")?,
+        resolved_config: read_string_attr(file, "resolved_config_toml")?,
+        source_config: read_string_attr(file, "source_config_toml")?,
+    })
+}
+
+/// The map's plan: grid axes, sizes, spectrum bins, shard and model digest (`/sweep`).
+fn read_header(root: &hdf5::Group) -> hdf5::Result<MapHeader> {
+    let axis_names = read_strings(root, "axis_names")?;
+    let axes = root.group("axes")?;
+    let axis_values = (0..axis_names.len())
+        .map(|idx| read_vector(&axes, &format!("axis_{idx}")))
+        .collect::<hdf5::Result<Vec<_>>>()?;
+    let contact_names = read_strings(root, "contact_names")?;
+    let n_jobs = scalar(read_vector(root, "n_jobs")?, "n_jobs")? as usize;
+    let n_grid_points = scalar(read_vector(root, "n_grid_points")?, "n_grid_points")? as usize;
+    let spectrum_frequency = read_vector(root, "spectrum_frequency")?;
+    let shard = read_string_attr(root, "shard")?;
+    let has_digest = root.attr_names()?.iter().any(|n| n == "model_digest");
+    Ok(MapHeader {
+        axis_names,
+        axis_values,
+        n_jobs,
+        n_grid_points,
+        spectrum_frequency,
+        shard,
+        contact_names,
+        model_digest: if has_digest {
+            read_string_attr(root, "model_digest")?
+        } else {
+            String::new()
+        },
+    })
+}
+
+/// One contact's columns of a sweep (`contact_<j>`); columns added since the first maps
+/// are NaN when absent.
+fn read_contact(sub: &hdf5::Group) -> hdf5::Result<ContactColumns> {
+    let c = |name: &str| read_vector(sub, name);
+    let n_speeds = read_vector(sub, "regime")?.len();
+    let added = |name: &str| read_added(sub, name, n_speeds);
+    Ok(ContactColumns {
+        precession: c("precession")?,
+        slip_ratio: c("slip_ratio")?,
+        amplitude: c("amplitude")?,
+        contact_fraction: c("contact_fraction")?,
+        normal_force: c("normal_force")?,
+        friction_force: c("friction_force")?,
+        drag_torque: c("drag_torque")?,
+        rolling_ratio: c("rolling_ratio")?,
+        regime: c("regime")?,
+        spin_torque: added("spin_torque")?,
+        friction_utilisation: added("friction_utilisation")?,
+        penetration_ratio: added("penetration_ratio")?,
+        rolling_fraction: added("rolling_fraction")?,
+        precession_min: added("precession_min")?,
+        precession_max: added("precession_max")?,
+    })
+}
+
+/// One sweep's group `job_<id>` as written by [`write_record`].
+fn read_record(group: &hdf5::Group, n_contacts: usize) -> hdf5::Result<SweepRecord> {
+    let column = |name: &str| read_vector(group, name);
+    let value = |name: &str| scalar(column(name)?, name);
+    let added_value = |name: &str| scalar(read_added(group, name, 1)?, name);
+    let contacts = (0..n_contacts)
+        .map(|idx| read_contact(&group.group(&format!("contact_{idx}"))?))
+        .collect::<hdf5::Result<Vec<_>>>()?;
+    let spectrum_dataset = group.dataset("spectrum")?;
+    let spectrum_bins = spectrum_dataset.shape().get(1).copied().unwrap_or(0);
+    let failure_message = read_string_attr(group, "failure")?;
+    let failure_spin = value("failure_spin")?;
+    let windows = column("analytic_whirl_windows")?;
+    let n_speeds = column("spin")?.len();
+    Ok(SweepRecord {
+        job_id: value("job_id")? as usize,
+        grid_idx: value("grid_idx")? as usize,
+        direction: read_string_attr(group, "direction")?,
+        axis_values: column("axis_values")?,
+        spin: column("spin")?,
+        mean_spin: column("mean_spin")?,
+        settle_time: column("settle_time")?,
+        stationary: column("stationary")?,
+        regime: column("regime")?,
+        phase: column("phase_second_to_first")?,
+        spin_torque: read_added(group, "spin_torque", n_speeds)?,
+        precession_locked: read_added(group, "precession_locked", n_speeds)?,
+        steps: column("steps")?,
+        rhs_calls: column("rhs_calls")?,
+        solver: read_added_strings(group, "solver", n_speeds)?,
+        method_reason: read_added_strings(group, "method_reason", n_speeds)?,
+        contacts,
+        spectrum: spectrum_dataset.read_raw()?,
+        spectrum_bins,
+        failure: (!failure_message.is_empty()).then_some((failure_spin, failure_message)),
+        analytic_windows: groups_of::<2>(windows, "analytic_whirl_windows")?,
+        analytic_window_case: column("analytic_whirl_window_case")?,
+        analytic_cases: read_strings(group, "analytic_whirl_cases")?,
+        analytic_case_whip: column("analytic_case_whip_precession")?,
+        analytic_whip: value("analytic_whip_precession")?,
+        analytic_pinned: column("analytic_pinned_precession")?,
+        analytic_radius_to_clearance: value("analytic_radius_to_clearance")?,
+        analytic_contact_stiffness: added_value("analytic_contact_stiffness")?,
+        slip_scale: added_value("slip_scale")?,
+        analytic_compliant_windows: groups_of::<4>(
+            read_added(group, "analytic_compliant_whirl_windows", 0)?,
+            "analytic_compliant_whirl_windows",
+        )?,
+        analytic_compliant_window_case: read_added(
+            group,
+            "analytic_compliant_whirl_window_case",
+            0,
+        )?,
+        analytic_message: read_string_attr(group, "analytic_failure")?,
+        steady: crate::sweep_steady::SteadyColumns::read(group)?,
     })
 }

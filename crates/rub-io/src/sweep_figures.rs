@@ -112,14 +112,13 @@ fn speed_panel(
         high = 1.0;
     }
     let pad = 0.08 * (high - low);
-    let label_areas = (50, 80);
     let x_desc = units.label("spin Ω", "rad/s");
     let mut chart = axes_chart(
         area,
         layout,
         (12, 36),
         (x_low..x_high, (low - pad)..(high + pad)),
-        &Axes::new(&x_desc, y_label, (15, 17), label_areas),
+        &Axes::new(&x_desc, y_label, (15, 17), (50, 80)),
     )?;
     let (mut entries, theory_points) = theory(&mut chart)?;
     let mut points = line_pixels(&chart, &theory_points);
@@ -436,7 +435,6 @@ pub fn cascade_png(
             (frequencies[0], frequencies[bins - 1])
         };
         let (plot, side) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 190);
-        let label_areas = (50, 80);
         let x_desc = units.label("precession frequency ω, negative = backward", "rad/s");
         let y_desc = units.label(&format!("spin Ω, {} sweep", record.direction), "rad/s");
         let mut chart = axes_chart(
@@ -446,7 +444,7 @@ pub fn cascade_png(
             (f_low..f_high, (s_low - 0.5 * ds)..(s_high + 0.5 * ds)),
             &Axes {
                 grid: false,
-                ..Axes::new(&x_desc, &y_desc, (15, 17), label_areas)
+                ..Axes::new(&x_desc, &y_desc, (15, 17), (50, 80))
             },
         )?;
         for (speed_idx, spin) in &spins {
@@ -510,6 +508,15 @@ pub fn cascade_png(
             BLACK.stroke_width(1),
         ))?;
         let tick_style = TextStyle::from(("sans-serif", 14).into_font());
+        // Draws `text` anchored at `anchor` (canvas pixels) by `vpos` and its left edge,
+        // recording its box.
+        let mut label = |text: &str, anchor: (i32, i32), vpos: VPos| -> DrawResult {
+            let pos = (HPos::Left, vpos);
+            let text_box = crate::figures::text_box(&side, text, &tick_style, anchor, pos);
+            layout.texts.push((text.to_string(), text_box));
+            let style = tick_style.pos(Pos::new(HPos::Left, vpos));
+            Ok(side.draw(&Text::new(text, local(anchor), style))?)
+        };
         let decades = CASCADE_DECADES as i32;
         for k in 0..=decades {
             let y = bar_y0 + (bar_y1 - bar_y0) * k / decades;
@@ -518,40 +525,9 @@ pub fn cascade_png(
             } else {
                 format!("1e-{k}")
             };
-            let anchor = (bar_x1 + 6, y);
-            layout.texts.push((
-                text.clone(),
-                crate::figures::text_box(
-                    &side,
-                    &text,
-                    &tick_style,
-                    anchor,
-                    (HPos::Left, VPos::Center),
-                ),
-            ));
-            side.draw(&Text::new(
-                text,
-                local(anchor),
-                tick_style.pos(Pos::new(HPos::Left, VPos::Center)),
-            ))?;
+            label(&text, (bar_x1 + 6, y), VPos::Center)?;
         }
-        let caption = "|D(ω)| / peak";
-        let anchor = (bar_x0, bar_y0 - 12);
-        layout.texts.push((
-            caption.to_string(),
-            crate::figures::text_box(
-                &side,
-                caption,
-                &tick_style,
-                anchor,
-                (HPos::Left, VPos::Bottom),
-            ),
-        ));
-        side.draw(&Text::new(
-            caption,
-            local(anchor),
-            tick_style.pos(Pos::new(HPos::Left, VPos::Bottom)),
-        ))?;
+        label("|D(ω)| / peak", (bar_x0, bar_y0 - 12), VPos::Bottom)?;
         let (_, strip) = side.split_vertically(bar_y1 - sy.start + 30);
         legend_strip(&strip, layout, &entries, 13, 1)?;
         Ok(())
@@ -623,7 +599,6 @@ pub fn regime_map_png(
                 (edge(0).0, edge(n_rows - 1).1)
             };
             let area = title(area, layout, &format!("speed {direction}"), 18)?;
-            let label_areas = (50, 90);
             let x_desc = units.label("spin Ω", "rad/s");
             let mut chart = axes_chart(
                 &area,
@@ -632,7 +607,7 @@ pub fn regime_map_png(
                 (x_low..x_high, y_low..y_high),
                 &Axes {
                     grid: false,
-                    ..Axes::new(&x_desc, &axis_name, (14, 15), label_areas)
+                    ..Axes::new(&x_desc, &axis_name, (14, 15), (50, 90))
                 },
             )?;
             for record in records.iter().filter(|r| r.direction == direction) {

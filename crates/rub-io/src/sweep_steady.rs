@@ -5,10 +5,10 @@
 //! its own subgroup `/sweep/jobs/job_NNNNN/steady` (layout in docs/output.md) so the
 //! record's own columns stay as they were; files written before it read as "not stored".
 
-use hdf5::types::VarLenUnicode;
 use rub_sweep::{SteadyOutcome, SweepResult};
 
 use crate::h5::{write_string_attr, write_strings, write_vector};
+use crate::sweep::{check_rows, read_scalar, read_string_attr, read_strings, read_vector};
 
 /// The message of a record read from a file written before the prediction existed.
 pub const NOT_STORED: &str = "not stored (file written before the steady prediction)";
@@ -122,18 +122,13 @@ impl ConvergenceColumns {
             });
         }
         let group = steady.group("convergence")?;
-        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
-        let strings = |name: &str| -> hdf5::Result<Vec<String>> {
-            let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
-            Ok(values.iter().map(|v| v.as_str().to_string()).collect())
-        };
-        let message: VarLenUnicode = group.attr("message")?.read_scalar()?;
+        let (vector, strings) = (
+            |name: &str| read_vector(&group, name),
+            |name: &str| read_strings(&group, name),
+        );
         let c = Self {
-            message: message.as_str().to_string(),
-            spin_tolerance: vector("spin_tolerance")?
-                .first()
-                .copied()
-                .unwrap_or(f64::NAN),
+            message: read_string_attr(&group, "message")?,
+            spin_tolerance: read_scalar(&group, "spin_tolerance")?,
             level: strings("level")?,
             what: strings("what")?,
             spin_min: vector("spin_min")?,
@@ -142,21 +137,18 @@ impl ConvergenceColumns {
             changed: vector("changed")?,
             missing_at: strings("missing_at")?,
         };
-        let n = c.level.len();
-        for (name, len) in [
-            ("what", c.what.len()),
-            ("spin_min", c.spin_min.len()),
-            ("spin_max", c.spin_max.len()),
-            ("verdict", c.verdict.len()),
-            ("changed", c.changed.len()),
-            ("missing_at", c.missing_at.len()),
-        ] {
-            if len != n {
-                return Err(hdf5::Error::from(format!(
-                    "dataset steady/convergence/{name} holds {len} rows, level {n}"
-                )));
-            }
-        }
+        check_rows(
+            "steady/convergence",
+            ("level", c.level.len()),
+            &[
+                ("what", c.what.len()),
+                ("spin_min", c.spin_min.len()),
+                ("spin_max", c.spin_max.len()),
+                ("verdict", c.verdict.len()),
+                ("changed", c.changed.len()),
+                ("missing_at", c.missing_at.len()),
+            ],
+        )?;
         Ok(c)
     }
 }
@@ -254,34 +246,27 @@ impl BranchCheckColumns {
             return Ok(Self::default());
         }
         let group = steady.group("branch_check")?;
-        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
-        let regime: Vec<VarLenUnicode> = group.dataset("regime")?.read_raw()?;
+        let vector = |name: &str| read_vector(&group, name);
         let c = Self {
-            departure_distance: vector("departure_distance")?
-                .first()
-                .copied()
-                .unwrap_or(f64::NAN),
+            departure_distance: read_scalar(&group, "departure_distance")?,
             branch: vector("branch")?,
-            regime: regime.iter().map(|v| v.as_str().to_string()).collect(),
+            regime: read_strings(&group, "regime")?,
             unstable: vector("unstable")?,
             growth_rate: vector("growth_rate")?,
             distance: vector("distance")?,
             time_to_leave: vector("time_to_leave")?,
         };
-        let n = c.branch.len();
-        for (name, len) in [
-            ("regime", c.regime.len()),
-            ("unstable", c.unstable.len()),
-            ("growth_rate", c.growth_rate.len()),
-            ("distance", c.distance.len()),
-            ("time_to_leave", c.time_to_leave.len()),
-        ] {
-            if len != n {
-                return Err(hdf5::Error::from(format!(
-                    "dataset steady/branch_check/{name} holds {len} rows, branch {n}"
-                )));
-            }
-        }
+        check_rows(
+            "steady/branch_check",
+            ("branch", c.branch.len()),
+            &[
+                ("regime", c.regime.len()),
+                ("unstable", c.unstable.len()),
+                ("growth_rate", c.growth_rate.len()),
+                ("distance", c.distance.len()),
+                ("time_to_leave", c.time_to_leave.len()),
+            ],
+        )?;
         Ok(c)
     }
 }
@@ -389,11 +374,10 @@ impl SteadyColumns {
             });
         }
         let group = record.group("steady")?;
-        let vector = |name: &str| -> hdf5::Result<Vec<f64>> { group.dataset(name)?.read_raw() };
-        let strings = |name: &str| -> hdf5::Result<Vec<String>> {
-            let values: Vec<VarLenUnicode> = group.dataset(name)?.read_raw()?;
-            Ok(values.iter().map(|v| v.as_str().to_string()).collect())
-        };
+        let (vector, strings) = (
+            |name: &str| read_vector(&group, name),
+            |name: &str| read_strings(&group, name),
+        );
         let jumps = |name: &str| -> hdf5::Result<PredictedJumps> {
             Ok(PredictedJumps {
                 spin: vector(name)?,
@@ -401,7 +385,6 @@ impl SteadyColumns {
                 kind: strings(&format!("{name}_kind"))?,
             })
         };
-        let message: VarLenUnicode = group.attr("message")?.read_scalar()?;
         let flat = vector("coexistence")?;
         if flat.len() % 2 != 0 {
             return Err(hdf5::Error::from(format!(
@@ -410,11 +393,11 @@ impl SteadyColumns {
             )));
         }
         Ok(Self {
-            branches: vector("branches")?.first().copied().unwrap_or(f64::NAN),
+            branches: read_scalar(&group, "branches")?,
             jump_up: jumps("jump_up")?,
             jump_down: jumps("jump_down")?,
             coexistence: flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
-            message: message.as_str().to_string(),
+            message: read_string_attr(&group, "message")?,
             start_branch: vector("start_branch")?,
             convergence: ConvergenceColumns::read(&group)?,
             branch_check: BranchCheckColumns::read(&group)?,

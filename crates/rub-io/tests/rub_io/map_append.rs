@@ -5,9 +5,9 @@
 //! rewrote every sweep after each one: O(n²)).
 //! The I/O count is in `map_append_io.rs`, alone in its binary.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use rub_io::sweep::{read_map, write_map, MapAppender, SweepRecord, REGIME_CODES};
+use rub_io::sweep::{read_map, write_map, MapAppender, MapContent, SweepRecord, REGIME_CODES};
 
 use crate::common;
 use common::{empty_map, record, scratch};
@@ -32,13 +32,20 @@ fn column(path: &Path, name: &str) -> Vec<f64> {
     file.dataset(name).unwrap().read_raw().unwrap()
 }
 
+/// A fresh scratch folder `name` holding `map.h5`, an empty map of `n_jobs` jobs written
+/// by `write_map`, and the appender of that file.
+fn started(name: &str, n_jobs: usize) -> (PathBuf, PathBuf, MapContent, MapAppender) {
+    let dir = scratch(name);
+    let target = dir.join("map.h5");
+    let content = empty_map(n_jobs);
+    write_map(&target, &content).unwrap();
+    let appender = MapAppender::new(&target).unwrap();
+    (dir, target, content, appender)
+}
+
 #[test]
 fn appending_each_sweep_gives_the_map_write_map_writes_and_every_generation_reads() {
-    let dir = scratch("equal");
-    let target = dir.join("map.h5");
-    let mut content = empty_map(8);
-    write_map(&target, &content).unwrap();
-    let mut appender = MapAppender::new(&target).unwrap();
+    let (dir, target, mut content, mut appender) = started("equal", 8);
     // Out of job order, as parallel workers finish; job 6 fails and is retried (the
     // retry replaces its group in place).
     for job_id in [1usize, 0, 3, 6, 2, 6, 7, 5, 4] {
@@ -150,11 +157,7 @@ fn a_partly_appended_map_lists_its_missing_jobs_as_not_done() {
 
 #[test]
 fn a_failed_append_leaves_the_previous_file_byte_for_byte_and_no_spare() {
-    let dir = scratch("failed");
-    let target = dir.join("map.h5");
-    let mut content = empty_map(4);
-    write_map(&target, &content).unwrap();
-    let mut appender = MapAppender::new(&target).unwrap();
+    let (dir, target, mut content, mut appender) = started("failed", 4);
     for job_id in [0usize, 1] {
         content.records.push(record(job_id));
         appender.append(&content, job_id).unwrap();
@@ -179,11 +182,7 @@ fn a_failed_append_leaves_the_previous_file_byte_for_byte_and_no_spare() {
 
 #[test]
 fn a_reader_holding_the_file_open_keeps_its_generation_and_appends_go_on() {
-    let dir = scratch("reader");
-    let target = dir.join("map.h5");
-    let mut content = empty_map(8);
-    write_map(&target, &content).unwrap();
-    let mut appender = MapAppender::new(&target).unwrap();
+    let (_, target, mut content, mut appender) = started("reader", 8);
     content.records.push(record(0));
     appender.append(&content, 0).unwrap();
     // A reader (as h5py or a notebook would) keeps the one-sweep generation open while
