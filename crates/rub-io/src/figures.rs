@@ -207,15 +207,7 @@ pub fn campbell_png(
                 grey.stroke_width(1),
             ))?;
             let mut points = line_pixels(&chart, &synchronous);
-            let mut entries = vec![(
-                "ω = Ω".to_string(),
-                Sample::Line {
-                    colour: grey,
-                    width: 1,
-                    dashed: true,
-                    marker: Marker::None,
-                },
-            )];
+            let mut entries = vec![("ω = Ω".to_string(), Sample::line(grey, 1, true))];
             for (label, colour, dashed, rows) in &families {
                 let style = colour.stroke_width(2);
                 for k in 0..per_direction {
@@ -812,6 +804,18 @@ pub(crate) enum Sample {
     },
     /// A filled patch (regime colours, cascade shading).
     Patch(RGBAColor),
+}
+
+impl Sample {
+    /// A line of `colour` and `width`, dashed or solid, without a marker.
+    pub(crate) fn line(colour: RGBAColor, width: u32, dashed: bool) -> Self {
+        Self::Line {
+            colour,
+            width,
+            dashed,
+            marker: Marker::None,
+        }
+    }
 }
 
 /// Marker of a sample.

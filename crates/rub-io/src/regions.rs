@@ -423,12 +423,7 @@ fn dot(colour: RGBColor) -> Sample {
 
 /// A legend sample: a dashed line of `width`.
 fn dashed_line(colour: RGBColor, width: u32) -> Sample {
-    Sample::Line {
-        colour: colour.to_rgba(),
-        width,
-        dashed: true,
-        marker: Marker::None,
-    }
+    Sample::line(colour.to_rgba(), width, true)
 }
 
 /// Spin map: precession against spin, the rolling line `ω = −Ω R/C` (bold where
@@ -472,12 +467,7 @@ pub fn spin_map_png(
         if !smap.whirl_windows.is_empty() {
             entries.push((
                 "whirl (rolling) admissible".into(),
-                Sample::Line {
-                    colour: blue.to_rgba(),
-                    width: 5,
-                    dashed: false,
-                    marker: Marker::None,
-                },
+                Sample::line(blue.to_rgba(), 5, false),
             ));
         }
         if !smap.whip_spin.is_empty() {

@@ -9,7 +9,7 @@ use rub_dynamics::{full_spectrum, ContactAnalysis, Recorder, RunAnalysis, Simula
 
 use crate::figures::{
     axes_chart, draw_png, legend_inside, legend_strip, line_pixels, split_legend_strip, title,
-    Axes, Canvas, DrawResult, Layout, Marker, Sample, Units,
+    Axes, Canvas, DrawResult, Layout, Sample, Units,
 };
 use crate::h5::{
     write_columns, write_root_group, write_scalars, write_string_attr, write_strings, write_vector,
@@ -297,21 +297,11 @@ pub fn orbit_png_of(
                 let entries = [
                     (
                         "clearance C".to_string(),
-                        Sample::Line {
-                            colour: BLACK.to_rgba(),
-                            width: 1,
-                            dashed: true,
-                            marker: Marker::None,
-                        },
+                        Sample::line(BLACK.to_rgba(), 1, true),
                     ),
                     (
                         "d = z_r − z_s".to_string(),
-                        Sample::Line {
-                            colour: colour.to_rgba(),
-                            width: 1,
-                            dashed: false,
-                            marker: Marker::None,
-                        },
+                        Sample::line(colour.to_rgba(), 1, false),
                     ),
                 ];
                 legend_inside(&chart, layout, &entries, 14, &points)?;
@@ -329,12 +319,7 @@ fn contact_entries(names: &[String], width: u32) -> Vec<(String, Sample)> {
         .map(|(idx, name)| {
             (
                 name.clone(),
-                Sample::Line {
-                    colour: COLOURS[idx % 4].to_rgba(),
-                    width,
-                    dashed: false,
-                    marker: Marker::None,
-                },
+                Sample::line(COLOURS[idx % 4].to_rgba(), width, false),
             )
         })
         .collect()

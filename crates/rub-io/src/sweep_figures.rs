@@ -221,12 +221,7 @@ pub fn precession_png(
                                 record.analytic_cases.get(case).cloned().unwrap_or_default();
                             entries.push((
                                 format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
-                                Sample::Line {
-                                    colour,
-                                    width,
-                                    dashed: false,
-                                    marker: Marker::None,
-                                },
+                                Sample::line(colour, width, false),
                             ));
                         }
                     }

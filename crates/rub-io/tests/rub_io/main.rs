@@ -7,5 +7,6 @@ mod common;
 
 mod crafted_maps;
 mod figures;
+mod h5_structure;
 mod map_append;
 mod map_append_io;
