@@ -126,3 +126,32 @@ fn write_map_refuses_sizes_out_of_the_limits_before_allocating() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A sweep's steady column `steady/start_branch` replaced by one that declares one value
+/// more than [`rub_io::sweep::MAX_DATASET_VALUES`] (its space is never written, so the file
+/// stays small) is refused by name before the read allocates, as every other column.
+#[test]
+fn an_oversized_steady_column_is_refused_before_allocating() {
+    let dir = std::env::temp_dir().join(format!("rub-io-crafted-steady-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("steady.h5");
+    let mut content = crate::common::empty_map(2);
+    content.records.push(crate::common::record(0));
+    write_map(&path, &content).unwrap();
+    let declared = rub_io::sweep::MAX_DATASET_VALUES + 1;
+    {
+        let file = hdf5::File::open_rw(&path).unwrap();
+        let steady = file.group("sweep/jobs/job_00000/steady").unwrap();
+        steady.unlink("start_branch").unwrap();
+        steady
+            .new_dataset::<f64>()
+            .shape(declared)
+            .create("start_branch")
+            .unwrap();
+    }
+    rub_io::seal::seal(&path).unwrap();
+    let error = read_map(&path).unwrap_err().to_string();
+    let expected = format!("dataset start_branch declares {declared} values, more than the");
+    assert!(error.contains(&expected), "{error}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
