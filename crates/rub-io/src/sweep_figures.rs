@@ -192,102 +192,14 @@ pub fn precession_png(
         let analytic = records.first().copied();
         let (x_low, x_high) = speed_range(records);
         let theory = |chart: &mut SpeedChart<'_, '_>| -> DrawResult<Drawn> {
-            let mut entries = Vec::new();
-            let mut points = Vec::new();
-            let Some(record) = analytic else {
-                return Ok((entries, points));
-            };
-            let ratio = record.analytic_radius_to_clearance;
-            if ratio.is_finite() {
-                let mut labelled = std::collections::BTreeSet::new();
-                for (window, case) in record
-                    .analytic_windows
-                    .iter()
-                    .zip(&record.analytic_window_case)
-                {
-                    let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-                    let case = *case as usize;
-                    if b > a {
-                        let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
-                        let width = 7 + 4 * case as u32;
-                        let band = vec![(a, -ratio * a), (b, -ratio * b)];
-                        chart.draw_series(LineSeries::new(
-                            band.clone(),
-                            colour.stroke_width(width),
-                        ))?;
-                        points.extend(band);
-                        if labelled.insert(case) {
-                            let label =
-                                record.analytic_cases.get(case).cloned().unwrap_or_default();
-                            entries.push((
-                                format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
-                                Sample::line(colour, width, false),
-                            ));
-                        }
-                    }
-                }
+            let mut drawn = (Vec::new(), Vec::new());
+            if let Some(record) = analytic {
+                let range = (x_low, x_high);
+                rigid_whirl_bands(chart, record, range, &mut drawn)?;
+                compliant_whirl_windows(chart, record, range, &mut drawn)?;
+                whip_levels(chart, record, range, &mut drawn)?;
             }
-            // The compliant windows (the simulation's contact stiffness): the edges
-            // `(Ω, −W)` joined, a thin solid line over the rigid band.
-            let mut labelled = std::collections::BTreeSet::new();
-            for (window, case) in record
-                .analytic_compliant_windows
-                .iter()
-                .zip(&record.analytic_compliant_window_case)
-            {
-                let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-                if b <= a || window[1] <= window[0] {
-                    continue;
-                }
-                let case = *case as usize;
-                let slope = (window[3] - window[2]) / (window[1] - window[0]);
-                let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
-                let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-                let thin = vec![(a, at(a)), (b, at(b))];
-                chart.draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))?;
-                points.extend(thin);
-                if labelled.insert(case) {
-                    let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                    entries.push((
-                        format!(
-                            "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
-                            format_tick(record.analytic_contact_stiffness),
-                            format_tick(window[0]),
-                            format_tick(window[1])
-                        ),
-                        line(colour, 2, false, Marker::None),
-                    ));
-                }
-            }
-            for (case, whip) in record.analytic_case_whip.iter().enumerate() {
-                if !whip.is_finite() {
-                    continue;
-                }
-                // From the top of the case's lowest window onwards.
-                let start = record
-                    .analytic_windows
-                    .iter()
-                    .zip(&record.analytic_window_case)
-                    .find(|(_, c)| **c as usize == case)
-                    .map(|(w, _)| w[1])
-                    .unwrap_or(x_low)
-                    .max(x_low);
-                let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-                let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                let level = vec![(start, -whip), (x_high, -whip)];
-                chart.draw_series(DashedLineSeries::new(
-                    level.clone(),
-                    10,
-                    5,
-                    colour.stroke_width(2),
-                ))?;
-                points.extend(level);
-                entries.push((
-                    format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
-                    line(colour, 2, true, Marker::None),
-                ));
-            }
-            Ok((entries, points))
+            Ok(drawn)
         };
         let largest = records
             .iter()
@@ -314,6 +226,122 @@ pub fn precession_png(
         )?;
         Ok(())
     })
+}
+
+/// The rigid-contact analytic whirl line `ω = −Ω R/C` over each case's window, wide and
+/// pale, labelled once per case.
+fn rigid_whirl_bands(
+    chart: &mut SpeedChart<'_, '_>,
+    record: &SweepRecord,
+    (x_low, x_high): (f64, f64),
+    (entries, points): &mut Drawn,
+) -> DrawResult {
+    let ratio = record.analytic_radius_to_clearance;
+    if ratio.is_finite() {
+        let mut labelled = std::collections::BTreeSet::new();
+        for (window, case) in record
+            .analytic_windows
+            .iter()
+            .zip(&record.analytic_window_case)
+        {
+            let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+            let case = *case as usize;
+            if b > a {
+                let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
+                let width = 7 + 4 * case as u32;
+                let band = vec![(a, -ratio * a), (b, -ratio * b)];
+                chart.draw_series(LineSeries::new(band.clone(), colour.stroke_width(width)))?;
+                points.extend(band);
+                if labelled.insert(case) {
+                    let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                    entries.push((
+                        format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
+                        Sample::line(colour, width, false),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The compliant windows (the simulation's contact stiffness): the edges `(Ω, −W)`
+/// joined, a thin solid line over the rigid band, labelled once per case.
+fn compliant_whirl_windows(
+    chart: &mut SpeedChart<'_, '_>,
+    record: &SweepRecord,
+    (x_low, x_high): (f64, f64),
+    (entries, points): &mut Drawn,
+) -> DrawResult {
+    let mut labelled = std::collections::BTreeSet::new();
+    for (window, case) in record
+        .analytic_compliant_windows
+        .iter()
+        .zip(&record.analytic_compliant_window_case)
+    {
+        let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+        if b <= a || window[1] <= window[0] {
+            continue;
+        }
+        let case = *case as usize;
+        let slope = (window[3] - window[2]) / (window[1] - window[0]);
+        let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
+        let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+        let thin = vec![(a, at(a)), (b, at(b))];
+        chart.draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))?;
+        points.extend(thin);
+        if labelled.insert(case) {
+            let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+            entries.push((
+                format!(
+                    "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
+                    format_tick(record.analytic_contact_stiffness),
+                    format_tick(window[0]),
+                    format_tick(window[1])
+                ),
+                line(colour, 2, false, Marker::None),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each case's whip level `ω = −W₁`, dashed, from the top of its lowest whirl window.
+fn whip_levels(
+    chart: &mut SpeedChart<'_, '_>,
+    record: &SweepRecord,
+    (x_low, x_high): (f64, f64),
+    (entries, points): &mut Drawn,
+) -> DrawResult {
+    for (case, whip) in record.analytic_case_whip.iter().enumerate() {
+        if !whip.is_finite() {
+            continue;
+        }
+        // From the top of the case's lowest window onwards.
+        let start = record
+            .analytic_windows
+            .iter()
+            .zip(&record.analytic_window_case)
+            .find(|(_, c)| **c as usize == case)
+            .map(|(w, _)| w[1])
+            .unwrap_or(x_low)
+            .max(x_low);
+        let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+        let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+        let level = vec![(start, -whip), (x_high, -whip)];
+        chart.draw_series(DashedLineSeries::new(
+            level.clone(),
+            10,
+            5,
+            colour.stroke_width(2),
+        ))?;
+        points.extend(level);
+        entries.push((
+            format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
+            line(colour, 2, true, Marker::None),
+        ));
+    }
+    Ok(())
 }
 
 /// Amplitude `|d|/C` and drag torque against speed, contact 1.
