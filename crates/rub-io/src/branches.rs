@@ -437,7 +437,7 @@ pub fn bifurcation_png(
     let size = (1150, 1000);
     draw_png(path, size, (title_text, 22), |root, layout| {
         let entries = bifurcation_entries(content, overlays);
-        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 14);
+        let (root, strip) = split_legend_strip(root, entries.len(), 2, 14);
         let panels = root.split_evenly((2, 1));
         let all_spins = content
             .branches

@@ -333,7 +333,7 @@ pub fn friction_map_png(
                 Sample::Patch(WHITE.to_rgba()),
             ));
         }
-        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
+        let (root, strip) = split_legend_strip(root, entries.len(), 2, 15);
         let x_desc = units.label("backward precession W = −ω", "rad/s");
         let mut chart = axes_chart(
             &root,
@@ -476,7 +476,7 @@ pub fn spin_map_png(
         if !pinned.is_empty() {
             entries.push(("−pinned frequency".into(), dashed_line(BLACK, 1)));
         }
-        let (root, strip) = split_legend_strip(&root, entries.len(), 2, 15);
+        let (root, strip) = split_legend_strip(root, entries.len(), 2, 15);
         let x_desc = units.label("spin Ω", "rad/s");
         let y_desc = format!(
             "{}, negative = backward",

@@ -382,7 +382,7 @@ pub fn spectrum_png(
         );
         let y_desc = units.label("amplitude |Z(ω)|", "m");
         let mut chart = axes_chart(
-            &root,
+            root,
             layout,
             (14, 36),
             (-span..span, 0.0..top),

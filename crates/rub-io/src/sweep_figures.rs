@@ -194,10 +194,14 @@ pub fn precession_png(
         let theory = |chart: &mut SpeedChart<'_, '_>| -> DrawResult<Drawn> {
             let mut drawn = (Vec::new(), Vec::new());
             if let Some(record) = analytic {
-                let range = (x_low, x_high);
-                rigid_whirl_bands(chart, record, range, &mut drawn)?;
-                compliant_whirl_windows(chart, record, range, &mut drawn)?;
-                whip_levels(chart, record, range, &mut drawn)?;
+                let analytic = Analytic {
+                    record,
+                    x_low,
+                    x_high,
+                };
+                analytic.rigid_whirl_bands(chart, &mut drawn)?;
+                analytic.compliant_whirl_windows(chart, &mut drawn)?;
+                analytic.whip_levels(chart, &mut drawn)?;
             }
             Ok(drawn)
         };
@@ -208,7 +212,7 @@ pub fn precession_png(
             .fold(0.0_f64, |m, a| m.max(*a));
         let floor = NO_ORBIT_SHARE * largest;
         speed_panel(
-            &root,
+            root,
             layout,
             units,
             records,
@@ -228,120 +232,120 @@ pub fn precession_png(
     })
 }
 
-/// The rigid-contact analytic whirl line `ω = −Ω R/C` over each case's window, wide and
-/// pale, labelled once per case.
-fn rigid_whirl_bands(
-    chart: &mut SpeedChart<'_, '_>,
-    record: &SweepRecord,
-    (x_low, x_high): (f64, f64),
-    (entries, points): &mut Drawn,
-) -> DrawResult {
-    let ratio = record.analytic_radius_to_clearance;
-    if ratio.is_finite() {
-        let mut labelled = std::collections::BTreeSet::new();
-        for (window, case) in record
-            .analytic_windows
-            .iter()
-            .zip(&record.analytic_window_case)
-        {
-            let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-            let case = *case as usize;
-            if b > a {
-                let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
-                let width = 7 + 4 * case as u32;
-                let band = vec![(a, -ratio * a), (b, -ratio * b)];
-                chart.draw_series(LineSeries::new(band.clone(), colour.stroke_width(width)))?;
-                points.extend(band);
-                if labelled.insert(case) {
-                    let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-                    entries.push((
-                        format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
-                        Sample::line(colour, width, false),
-                    ));
+/// The analytic overlay of the precession figure: one sweep's analytic windows and whip
+/// levels over the speed range `x_low..x_high`.
+struct Analytic<'r> {
+    record: &'r SweepRecord,
+    x_low: f64,
+    x_high: f64,
+}
+
+impl Analytic<'_> {
+    /// The rigid-contact analytic whirl line `ω = −Ω R/C` over each case's window, wide and
+    /// pale, labelled once per case.
+    fn rigid_whirl_bands(&self, chart: &mut SpeedChart<'_, '_>, drawn: &mut Drawn) -> DrawResult {
+        let (record, x_low, x_high) = (self.record, self.x_low, self.x_high);
+        let (entries, points) = drawn;
+        let ratio = record.analytic_radius_to_clearance;
+        if ratio.is_finite() {
+            let mut labelled = std::collections::BTreeSet::new();
+            for (window, case) in
+                std::iter::zip(&record.analytic_windows, &record.analytic_window_case)
+            {
+                let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+                let case = *case as usize;
+                if b > a {
+                    let colour = CASE_COLOURS[case % CASE_COLOURS.len()].mix(0.45);
+                    let width = 7 + 4 * case as u32;
+                    let band = vec![(a, -ratio * a), (b, -ratio * b)];
+                    chart.draw_series(LineSeries::new(band.clone(), colour.stroke_width(width)))?;
+                    points.extend(band);
+                    if labelled.insert(case) {
+                        let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                        entries.push((
+                            format!("analytic whirl ω = −ΩR/C, {label} (rigid)"),
+                            Sample::line(colour, width, false),
+                        ));
+                    }
                 }
             }
         }
+        Ok(())
     }
-    Ok(())
-}
 
-/// The compliant windows (the simulation's contact stiffness): the edges `(Ω, −W)`
-/// joined, a thin solid line over the rigid band, labelled once per case.
-fn compliant_whirl_windows(
-    chart: &mut SpeedChart<'_, '_>,
-    record: &SweepRecord,
-    (x_low, x_high): (f64, f64),
-    (entries, points): &mut Drawn,
-) -> DrawResult {
-    let mut labelled = std::collections::BTreeSet::new();
-    for (window, case) in record
-        .analytic_compliant_windows
-        .iter()
-        .zip(&record.analytic_compliant_window_case)
-    {
-        let (a, b) = (window[0].max(x_low), window[1].min(x_high));
-        if b <= a || window[1] <= window[0] {
-            continue;
+    /// The compliant windows (the simulation's contact stiffness): the edges `(Ω, −W)`
+    /// joined, a thin solid line over the rigid band, labelled once per case.
+    fn compliant_whirl_windows(
+        &self,
+        chart: &mut SpeedChart<'_, '_>,
+        drawn: &mut Drawn,
+    ) -> DrawResult {
+        let (record, x_low, x_high) = (self.record, self.x_low, self.x_high);
+        let (entries, points) = drawn;
+        let mut labelled = std::collections::BTreeSet::new();
+        let windows = &record.analytic_compliant_windows;
+        for (window, case) in std::iter::zip(windows, &record.analytic_compliant_window_case) {
+            let (a, b) = (window[0].max(x_low), window[1].min(x_high));
+            if b <= a || window[1] <= window[0] {
+                continue;
+            }
+            let case = *case as usize;
+            let slope = (window[3] - window[2]) / (window[1] - window[0]);
+            let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
+            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
+            let thin = vec![(a, at(a)), (b, at(b))];
+            chart.draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))?;
+            points.extend(thin);
+            if labelled.insert(case) {
+                let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+                entries.push((
+                    format!(
+                        "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
+                        format_tick(record.analytic_contact_stiffness),
+                        format_tick(window[0]),
+                        format_tick(window[1])
+                    ),
+                    line(colour, 2, false, Marker::None),
+                ));
+            }
         }
-        let case = *case as usize;
-        let slope = (window[3] - window[2]) / (window[1] - window[0]);
-        let at = |spin: f64| -(window[2] + slope * (spin - window[0]));
-        let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-        let thin = vec![(a, at(a)), (b, at(b))];
-        chart.draw_series(LineSeries::new(thin.clone(), colour.stroke_width(2)))?;
-        points.extend(thin);
-        if labelled.insert(case) {
+        Ok(())
+    }
+
+    /// Each case's whip level `ω = −W₁`, dashed, from the top of its lowest whirl window.
+    fn whip_levels(&self, chart: &mut SpeedChart<'_, '_>, drawn: &mut Drawn) -> DrawResult {
+        let (record, x_low, x_high) = (self.record, self.x_low, self.x_high);
+        let (entries, points) = drawn;
+        for (case, whip) in record.analytic_case_whip.iter().enumerate() {
+            if !whip.is_finite() {
+                continue;
+            }
+            // From the top of the case's lowest window onwards.
+            let start = record
+                .analytic_windows
+                .iter()
+                .zip(&record.analytic_window_case)
+                .find(|(_, c)| **c as usize == case)
+                .map(|(w, _)| w[1])
+                .unwrap_or(x_low)
+                .max(x_low);
+            let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
             let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
+            let level = vec![(start, -whip), (x_high, -whip)];
+            chart.draw_series(DashedLineSeries::new(
+                level.clone(),
+                10,
+                5,
+                colour.stroke_width(2),
+            ))?;
+            points.extend(level);
             entries.push((
-                format!(
-                    "analytic whirl, {label}, compliant k_c = {} (Ω {}–{})",
-                    format_tick(record.analytic_contact_stiffness),
-                    format_tick(window[0]),
-                    format_tick(window[1])
-                ),
-                line(colour, 2, false, Marker::None),
+                format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
+                line(colour, 2, true, Marker::None),
             ));
         }
+        Ok(())
     }
-    Ok(())
-}
-
-/// Each case's whip level `ω = −W₁`, dashed, from the top of its lowest whirl window.
-fn whip_levels(
-    chart: &mut SpeedChart<'_, '_>,
-    record: &SweepRecord,
-    (x_low, x_high): (f64, f64),
-    (entries, points): &mut Drawn,
-) -> DrawResult {
-    for (case, whip) in record.analytic_case_whip.iter().enumerate() {
-        if !whip.is_finite() {
-            continue;
-        }
-        // From the top of the case's lowest window onwards.
-        let start = record
-            .analytic_windows
-            .iter()
-            .zip(&record.analytic_window_case)
-            .find(|(_, c)| **c as usize == case)
-            .map(|(w, _)| w[1])
-            .unwrap_or(x_low)
-            .max(x_low);
-        let colour = CASE_COLOURS[case % CASE_COLOURS.len()];
-        let label = record.analytic_cases.get(case).cloned().unwrap_or_default();
-        let level = vec![(start, -whip), (x_high, -whip)];
-        chart.draw_series(DashedLineSeries::new(
-            level.clone(),
-            10,
-            5,
-            colour.stroke_width(2),
-        ))?;
-        points.extend(level);
-        entries.push((
-            format!("analytic whip ω = −W₁ = −{}, {label}", format_tick(*whip)),
-            line(colour, 2, true, Marker::None),
-        ));
-    }
-    Ok(())
 }
 
 /// Amplitude `|d|/C` and drag torque against speed, contact 1.
@@ -416,7 +420,7 @@ pub fn cascade_png(
     draw_png(path, size, (title_text, 22), |root, layout| {
         if bins == 0 || n == 0 || frequencies.len() != bins {
             let text = "no spectrum stored (sweep.spectrum_bins = 0)";
-            title(&root, layout, text, 20)?;
+            title(root, layout, text, 20)?;
             return Ok(());
         }
         let df = (frequencies[bins - 1] - frequencies[0]) / (bins - 1).max(1) as f64;
@@ -579,7 +583,7 @@ pub fn regime_map_png(
 ) -> Result<Layout, IoError> {
     let size = (1400, 760);
     draw_png(path, size, (title_text, 22), |root, layout| {
-        let (root, strip) = split_legend_strip(&root, REGIMES.len(), 4, 14);
+        let (root, strip) = split_legend_strip(root, REGIMES.len(), 4, 14);
         let axis_name = header
             .axis_names
             .first()
