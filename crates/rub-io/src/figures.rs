@@ -111,51 +111,7 @@ pub fn campbell_png(
         let grey = RGBColor(120, 120, 120).to_rgba();
         for ((name, campbell), area) in models.iter().zip(areas.iter()) {
             let stationary = name == "stator" || campbell.name == "stator";
-            // Lines to draw: (label, colour, dashed, rows[spin][k] of frequencies).
-            let mut families: Vec<(&str, RGBAColor, bool, Vec<Vec<f64>>)> = Vec::new();
-            if stationary {
-                let rows = campbell
-                    .modes
-                    .iter()
-                    .map(|modes| {
-                        let mut f: Vec<f64> = modes
-                            .iter()
-                            .filter(|m| {
-                                !matches!(m.direction, WhirlDirection::NonOscillatory)
-                                    && m.damped_frequency() > 0.0
-                            })
-                            .map(|m| m.damped_frequency())
-                            .collect();
-                        f.sort_by(f64::total_cmp);
-                        f.dedup_by(|a, b| (*a - *b).abs() <= DEGENERATE * a.abs().max(b.abs()));
-                        f.truncate(per_direction);
-                        f
-                    })
-                    .collect();
-                families.push(("stationary (does not spin)", BLACK.to_rgba(), false, rows));
-            } else {
-                for (direction, colour, label, dashed) in [
-                    (
-                        WhirlDirection::Forward,
-                        RGBColor(31, 90, 180),
-                        "forward",
-                        false,
-                    ),
-                    (
-                        WhirlDirection::Backward,
-                        RGBColor(200, 40, 40),
-                        "backward",
-                        true,
-                    ),
-                ] {
-                    let rows = campbell
-                        .lowest(direction, per_direction)
-                        .iter()
-                        .map(|row| row.iter().map(|m| m.damped_frequency()).collect())
-                        .collect();
-                    families.push((label, colour.to_rgba(), dashed, rows));
-                }
-            }
+            let mut families = mode_families(campbell, stationary, per_direction);
             // Tracked lines (rotating models with tracks): the 2·per_direction lines of
             // lowest frequency, each drawn spin to spin in the style of its label there.
             let tracked = if stationary || campbell.tracks.n_lines == 0 {
@@ -208,97 +164,182 @@ pub fn campbell_png(
             ))?;
             let mut points = line_pixels(&chart, &synchronous);
             let mut entries = vec![("ω = Ω".to_string(), Sample::line(grey, 1, true))];
-            for (label, colour, dashed, rows) in &families {
-                let style = colour.stroke_width(2);
-                for k in 0..per_direction {
-                    let line: Vec<(f64, f64)> = campbell
-                        .spins
-                        .iter()
-                        .zip(rows)
-                        .filter_map(|(spin, row)| row.get(k).map(|f| (*spin, *f)))
-                        .collect();
-                    if line.is_empty() {
-                        continue;
-                    }
-                    // Join the k-th mode of neighbouring spins only where it moved by less
-                    // than 15 %: a mode appearing (e.g. nutation leaving zero) renumbers the
-                    // list, and a line across the jump would mislead.
-                    for pair in line.windows(2) {
-                        let (a, b) = (pair[0].1, pair[1].1);
-                        if (a - b).abs() <= 0.15 * a.max(b) || (a - b).abs() <= 0.05 * frequency_max
-                        {
-                            if *dashed {
-                                chart.draw_series(DashedLineSeries::new(
-                                    pair.to_vec(),
-                                    7,
-                                    5,
-                                    style,
-                                ))?;
-                            } else {
-                                chart.draw_series(LineSeries::new(pair.to_vec(), style))?;
-                            }
-                        }
-                    }
-                    chart.draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))?;
-                    points.extend(line_pixels(&chart, &line));
-                }
-                entries.push((
-                    label.to_string(),
-                    Sample::Line {
-                        colour: *colour,
-                        width: 2,
-                        dashed: *dashed,
-                        marker: Marker::Dot,
-                    },
-                ));
-            }
-            let mut drawn_labels: Vec<TrackLabel> = Vec::new();
-            for line in &tracked {
-                for pair in line.windows(2) {
-                    let (Some((label, a)), Some((_, b))) = (pair[0], pair[1]) else {
-                        continue;
-                    };
-                    let (colour, dashed) = track_style(label);
-                    let style = colour.stroke_width(2);
-                    if dashed {
-                        chart.draw_series(DashedLineSeries::new(vec![a, b], 7, 5, style))?;
-                    } else {
-                        chart.draw_series(LineSeries::new(vec![a, b], style))?;
-                    }
-                }
-                for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
-                    let (colour, _) = track_style(*label);
-                    chart.draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))?;
-                    points.extend(line_pixels(&chart, &[*point]));
-                    if !drawn_labels.contains(label) {
-                        drawn_labels.push(*label);
-                    }
-                }
-            }
-            for label in [
-                TrackLabel::Forward,
-                TrackLabel::Backward,
-                TrackLabel::Mixed,
-                TrackLabel::Neutral,
-            ] {
-                if drawn_labels.contains(&label) {
-                    let (colour, dashed) = track_style(label);
-                    entries.push((
-                        track_text(label).to_string(),
-                        Sample::Line {
-                            colour,
-                            width: 2,
-                            dashed,
-                            marker: Marker::Dot,
-                        },
-                    ));
-                }
-            }
+            let drawn = (&mut points, &mut entries);
+            draw_families(
+                &mut chart,
+                campbell,
+                &families,
+                (per_direction, frequency_max),
+                drawn,
+            )?;
+            draw_tracked(&mut chart, &tracked, (&mut points, &mut entries))?;
             layout.points.extend(points.iter().copied());
             legend_inside(&chart, layout, &entries, 15, &points)?;
         }
         Ok(())
     })
+}
+
+/// Lines of one Campbell panel drawn mode by mode: (legend label, colour, dashed,
+/// `rows[spin][k]` of frequencies).
+type Family<'l> = (&'l str, RGBAColor, bool, Vec<Vec<f64>>);
+
+/// The mode families of one panel: a stationary model's modes once, black; a rotating
+/// model's lowest forward (solid blue) and backward (dashed red) modes.
+fn mode_families(
+    campbell: &Campbell,
+    stationary: bool,
+    per_direction: usize,
+) -> Vec<Family<'static>> {
+    // Lines to draw: (label, colour, dashed, rows[spin][k] of frequencies).
+    let mut families: Vec<Family<'_>> = Vec::new();
+    if stationary {
+        let rows = campbell
+            .modes
+            .iter()
+            .map(|modes| {
+                let mut f: Vec<f64> = modes
+                    .iter()
+                    .filter(|m| {
+                        !matches!(m.direction, WhirlDirection::NonOscillatory)
+                            && m.damped_frequency() > 0.0
+                    })
+                    .map(|m| m.damped_frequency())
+                    .collect();
+                f.sort_by(f64::total_cmp);
+                f.dedup_by(|a, b| (*a - *b).abs() <= DEGENERATE * a.abs().max(b.abs()));
+                f.truncate(per_direction);
+                f
+            })
+            .collect();
+        families.push(("stationary (does not spin)", BLACK.to_rgba(), false, rows));
+    } else {
+        for (direction, colour, label, dashed) in [
+            (
+                WhirlDirection::Forward,
+                RGBColor(31, 90, 180),
+                "forward",
+                false,
+            ),
+            (
+                WhirlDirection::Backward,
+                RGBColor(200, 40, 40),
+                "backward",
+                true,
+            ),
+        ] {
+            let rows = campbell
+                .lowest(direction, per_direction)
+                .iter()
+                .map(|row| row.iter().map(|m| m.damped_frequency()).collect())
+                .collect();
+            families.push((label, colour.to_rgba(), dashed, rows));
+        }
+    }
+    families
+}
+
+/// Draws `families` mode by mode (a point per spin, neighbours joined where the mode
+/// moved by little) with a legend entry each; `(per_direction, frequency_max)` are the
+/// modes per family and the top of the frequency axis.
+fn draw_families(
+    chart: &mut Chart2d<'_, BitMapBackend<'_>>,
+    campbell: &Campbell,
+    families: &[Family<'_>],
+    (per_direction, frequency_max): (usize, f64),
+    (points, entries): (&mut Vec<(i32, i32)>, &mut Vec<(String, Sample)>),
+) -> DrawResult {
+    for (label, colour, dashed, rows) in families {
+        let style = colour.stroke_width(2);
+        for k in 0..per_direction {
+            let line: Vec<(f64, f64)> = campbell
+                .spins
+                .iter()
+                .zip(rows)
+                .filter_map(|(spin, row)| row.get(k).map(|f| (*spin, *f)))
+                .collect();
+            if line.is_empty() {
+                continue;
+            }
+            // Join the k-th mode of neighbouring spins only where it moved by less
+            // than 15 %: a mode appearing (e.g. nutation leaving zero) renumbers the
+            // list, and a line across the jump would mislead.
+            for pair in line.windows(2) {
+                let (a, b) = (pair[0].1, pair[1].1);
+                if (a - b).abs() <= 0.15 * a.max(b) || (a - b).abs() <= 0.05 * frequency_max {
+                    if *dashed {
+                        chart.draw_series(DashedLineSeries::new(pair.to_vec(), 7, 5, style))?;
+                    } else {
+                        chart.draw_series(LineSeries::new(pair.to_vec(), style))?;
+                    }
+                }
+            }
+            chart.draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))?;
+            points.extend(line_pixels(&chart, &line));
+        }
+        entries.push((
+            label.to_string(),
+            Sample::Line {
+                colour: *colour,
+                width: 2,
+                dashed: *dashed,
+                marker: Marker::Dot,
+            },
+        ));
+    }
+    Ok(())
+}
+
+/// Draws the tracked lines spin to spin, each piece in the style of its label, and a
+/// legend entry per label drawn.
+fn draw_tracked(
+    chart: &mut Chart2d<'_, BitMapBackend<'_>>,
+    tracked: &[Vec<TrackedPoint>],
+    (points, entries): (&mut Vec<(i32, i32)>, &mut Vec<(String, Sample)>),
+) -> DrawResult {
+    let mut drawn_labels: Vec<TrackLabel> = Vec::new();
+    for line in tracked {
+        for pair in line.windows(2) {
+            let (Some((label, a)), Some((_, b))) = (pair[0], pair[1]) else {
+                continue;
+            };
+            let (colour, dashed) = track_style(label);
+            let style = colour.stroke_width(2);
+            if dashed {
+                chart.draw_series(DashedLineSeries::new(vec![a, b], 7, 5, style))?;
+            } else {
+                chart.draw_series(LineSeries::new(vec![a, b], style))?;
+            }
+        }
+        for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
+            let (colour, _) = track_style(*label);
+            chart.draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))?;
+            points.extend(line_pixels(&chart, &[*point]));
+            if !drawn_labels.contains(label) {
+                drawn_labels.push(*label);
+            }
+        }
+    }
+    for label in [
+        TrackLabel::Forward,
+        TrackLabel::Backward,
+        TrackLabel::Mixed,
+        TrackLabel::Neutral,
+    ] {
+        if drawn_labels.contains(&label) {
+            let (colour, dashed) = track_style(label);
+            entries.push((
+                track_text(label).to_string(),
+                Sample::Line {
+                    colour,
+                    width: 2,
+                    dashed,
+                    marker: Marker::Dot,
+                },
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// One point of a tracked line: its label and `(spin, |Im λ|)`, `None` where the line
