@@ -180,6 +180,10 @@ pub fn campbell_png(
     })
 }
 
+/// Where a panel's drawing functions record what they drew: the plotted points (canvas
+/// pixels) and the legend entries.
+type Recorded<'r> = (&'r mut Vec<(i32, i32)>, &'r mut Vec<(String, Sample)>);
+
 /// Lines of one Campbell panel drawn mode by mode: (legend label, colour, dashed,
 /// `rows[spin][k]` of frequencies).
 type Family<'l> = (&'l str, RGBAColor, bool, Vec<Vec<f64>>);
@@ -247,7 +251,7 @@ fn draw_families(
     campbell: &Campbell,
     families: &[Family<'_>],
     (per_direction, frequency_max): (usize, f64),
-    (points, entries): (&mut Vec<(i32, i32)>, &mut Vec<(String, Sample)>),
+    (points, entries): Recorded<'_>,
 ) -> DrawResult {
     for (label, colour, dashed, rows) in families {
         let style = colour.stroke_width(2);
@@ -275,7 +279,7 @@ fn draw_families(
                 }
             }
             chart.draw_series(line.iter().map(|p| Circle::new(*p, 3, colour.filled())))?;
-            points.extend(line_pixels(&chart, &line));
+            points.extend(line_pixels(chart, &line));
         }
         entries.push((
             label.to_string(),
@@ -295,7 +299,7 @@ fn draw_families(
 fn draw_tracked(
     chart: &mut Chart2d<'_, BitMapBackend<'_>>,
     tracked: &[Vec<TrackedPoint>],
-    (points, entries): (&mut Vec<(i32, i32)>, &mut Vec<(String, Sample)>),
+    (points, entries): Recorded<'_>,
 ) -> DrawResult {
     let mut drawn_labels: Vec<TrackLabel> = Vec::new();
     for line in tracked {
@@ -314,7 +318,7 @@ fn draw_tracked(
         for (label, point) in line.iter().filter_map(|p| p.as_ref()) {
             let (colour, _) = track_style(*label);
             chart.draw_series(std::iter::once(Circle::new(*point, 3, colour.filled())))?;
-            points.extend(line_pixels(&chart, &[*point]));
+            points.extend(line_pixels(chart, &[*point]));
             if !drawn_labels.contains(label) {
                 drawn_labels.push(*label);
             }
