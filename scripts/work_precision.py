@@ -1,15 +1,14 @@
 #!/usr/bin/env python3
 """Work-precision diagram of the integrators on the flexible rotor/casing and black-case-a.
 
-Every method (dopri5 = "explicit", rodas4, bdf, radau5, generalized-alpha) at every relative
-tolerance of a ladder, on
+Every method (dopri5 = "explicit", rodas4, bdf, radau5, generalized-alpha, automatic) at
+every relative tolerance of a ladder, on
 
 * configs/study/flex.toml, full model and its static-corrected reduction (the config's
   [simulate] reduction_cutoff_rad_per_s), at spin 5, 7 and 10 rad/s, from its rolling start
-  over a shortened duration (default 0.04 s, the second half analysed: the errors are those
-  of the integration of the same transient, not of a settled orbit);
+  (default 0.3 s, the last 0.1 s analysed: a settled orbit, as the config's own runs);
 * configs/black-case-a.toml at Omega = 0.025 (whirl) and 0.035 (whip), from its rolling
-  start over a shortened duration (default 200 time units, the last 80 analysed),
+  start (default 600 time units, the last 240 analysed, as the config),
 
 against a reference of the same model from the same start: dopri5 at rtol 1e-10 (flex) or
 1e-11 (black-case-a), absolute tolerance rtol/100 of the config's scale. The errors are
@@ -25,10 +24,15 @@ Usage (from the repository root, with a release build):
   cargo build --release -p rubsim
   python3 scripts/work_precision.py [--rubsim target/release/rubsim]
       [--figure docs/figures/work-precision.png] [--json /tmp/work-precision.json]
-      [--flex-duration 0.04] [--black-duration 200] [--spins 5,7,10]
-      [--models full,reduced] [--methods explicit,rodas4,bdf,radau5,generalized-alpha]
-      [--rtols 1e-4,1e-5,1e-6,1e-7] [--black-rtols 1e-5,1e-6,1e-7,1e-8] [--skip-black]
-      [--budget-min 20]
+      [--flex-duration 0.3] [--flex-window 0.1] [--black-duration 600]
+      [--black-window 240] [--spins 5,7,10] [--models full,reduced]
+      [--methods explicit,rodas4,bdf,radau5,generalized-alpha,automatic]
+      [--rtols 1e-4,1e-5,1e-6,1e-7] [--black-rtols 1e-5,1e-6,1e-7,1e-8]
+      [--method-rtols "explicit:1e-5;generalized-alpha:1e-5,1e-6,1e-7"]
+      [--skip-black] [--skip-flex] [--budget-min 20]
+--method-rtols replaces the flex ladder of the methods it names. The table ends with the
+cheapest run of each case that meets the accuracy bar (mean N within 0.5 %, precession
+within 1e-3), overall and per method.
 Needs numpy, h5py and matplotlib. Exit status 0, or 2 on a usage error; a run that fails
 is listed as failed in the table and left out of the figure.
 """
@@ -50,8 +54,11 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 SHORT = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "radau5": "radau5",
-         "generalized-alpha": "gen-α"}
-MARKERS = {"explicit": "o", "rodas4": "s", "bdf": "^", "radau5": "v", "generalized-alpha": "D"}
+         "generalized-alpha": "gen-α", "automatic": "auto"}
+MARKERS = {"explicit": "o", "rodas4": "s", "bdf": "^", "radau5": "v", "generalized-alpha": "D",
+           "automatic": "x"}
+# The accuracy bar of a study: mean N within 0.5 %, mean precession within 1e-3 (relative).
+BAR_NORMAL, BAR_PRECESSION = 5e-3, 1e-3
 
 
 def substitute(text, pattern, replacement, what):
@@ -71,13 +78,13 @@ def simulate_section(text, what):
     return head + sep, body, rest
 
 
-def flex_config(spin, duration, reduced, method, rtol):
+def flex_config(spin, duration, window, reduced, method, rtol):
     path = "configs/study/flex.toml"
     head, body, rest = simulate_section(open(os.path.join(REPO, path)).read(), path)
     body = substitute(body, r"(?m)^spin_rad_per_s = .*$", f"spin_rad_per_s = {spin}", path)
     body = substitute(body, r"(?m)^duration_s = .*$", f"duration_s = {duration}", path)
     body = substitute(body, r"(?m)^analysis_window_s = .*$",
-                      f"analysis_window_s = {duration / 2}", path)
+                      f"analysis_window_s = {window}", path)
     body = substitute(body, r"(?m)^relative_tolerance = .*$", f"relative_tolerance = {rtol}", path)
     if not reduced:
         body = substitute(body, r"(?m)^reduction_cutoff_rad_per_s = .*\n", "", path)
@@ -86,13 +93,13 @@ def flex_config(spin, duration, reduced, method, rtol):
     return head + body + rest
 
 
-def black_config(spin, duration, method, rtol):
+def black_config(spin, duration, window, method, rtol):
     path = "configs/black-case-a.toml"
     head, body, rest = simulate_section(open(os.path.join(REPO, path)).read(), path)
     body = substitute(body, r"(?m)^spin_rad_per_s = .*$", f"spin_rad_per_s = {spin}", path)
     body = substitute(body, r"(?m)^duration_s = .*$", f"duration_s = {duration}", path)
     body = substitute(body, r"(?m)^analysis_window_s = .*$",
-                      f"analysis_window_s = {0.4 * duration}", path)
+                      f"analysis_window_s = {window}", path)
     body = substitute(body, r'(?m)^method = .*$', f'method = "{method}"', path)
     body += f"relative_tolerance = {rtol}\nabsolute_tolerance_m = {1e-2 * rtol:.3e}\n"
     return head + body + rest
@@ -111,7 +118,8 @@ def run(rubsim, workdir, name, text):
         lines = out.stderr.strip().splitlines() or ["(no message)"]
         return {"cpu": cpu, "error": lines[-1]}
     summary = json.loads(out.stdout)
-    result = {"cpu": cpu, "solver": summary.get("solver", "")}
+    result = {"cpu": cpu, "solver": summary.get("solver", ""),
+              "method_reason": summary.get("method_reason", "")}
     with h5py.File(os.path.join(workdir, name + ".h5"), "r") as handle:
         stats = handle["simulate/stats"]
         for key in ("steps", "rejections", "rhs_calls", "jacobian_calls", "factorisations",
@@ -134,14 +142,20 @@ def main():
     parser.add_argument("--rubsim", default=os.path.join(REPO, "target/release/rubsim"))
     parser.add_argument("--figure", default=os.path.join(REPO, "docs/figures/work-precision.png"))
     parser.add_argument("--json", default=None)
-    parser.add_argument("--flex-duration", type=float, default=0.04)
-    parser.add_argument("--black-duration", type=float, default=200.0)
+    parser.add_argument("--flex-duration", type=float, default=0.3)
+    parser.add_argument("--flex-window", type=float, default=0.1)
+    parser.add_argument("--black-duration", type=float, default=600.0)
+    parser.add_argument("--black-window", type=float, default=240.0)
     parser.add_argument("--spins", default="5,7,10")
     parser.add_argument("--models", default="full,reduced")
-    parser.add_argument("--methods", default="explicit,rodas4,bdf,radau5,generalized-alpha")
+    parser.add_argument("--methods",
+                        default="explicit,rodas4,bdf,radau5,generalized-alpha,automatic")
+    parser.add_argument("--method-rtols", default="",
+                        help="method:r1,r2;method:... (replaces the flex ladder of a method)")
     parser.add_argument("--rtols", default="1e-4,1e-5,1e-6,1e-7")
     parser.add_argument("--black-rtols", default="1e-5,1e-6,1e-7,1e-8")
     parser.add_argument("--skip-black", action="store_true")
+    parser.add_argument("--skip-flex", action="store_true")
     parser.add_argument("--budget-min", type=float, default=20.0,
                         help="start no run after this many minutes (the rest: not run)")
     args = parser.parse_args()
@@ -157,10 +171,17 @@ def main():
             return 2
     rtols = [float(r) for r in args.rtols.split(",")]
     black_rtols = [float(r) for r in args.black_rtols.split(",")]
+    method_rtols = {}
+    for item in filter(None, args.method_rtols.split(";")):
+        method, _, ladder = item.partition(":")
+        if method not in SHORT or not ladder:
+            print(f"work_precision.py: --method-rtols: bad {item!r}", file=sys.stderr)
+            return 2
+        method_rtols[method] = [float(r) for r in ladder.split(",")]
     workdir = tempfile.mkdtemp(prefix="rubsim-work-precision-")
     started = time.time()
     cases = []
-    for spin in [float(s) for s in args.spins.split(",")]:
+    for spin in [] if args.skip_flex else [float(s) for s in args.spins.split(",")]:
         for model in args.models.split(","):
             if model not in ("full", "reduced"):
                 print(f"work_precision.py: --models: unknown {model!r}", file=sys.stderr)
@@ -170,8 +191,9 @@ def main():
                 "name": f"flex {model}, Ω = {spin:g} rad/s",
                 "span": args.flex_duration,
                 "config": (lambda method, rtol, spin=spin, reduced=reduced:
-                           flex_config(spin, args.flex_duration, reduced, method, rtol)),
-                "reference_rtol": 1e-10, "rtols": rtols,
+                           flex_config(spin, args.flex_duration, args.flex_window, reduced,
+                                       method, rtol)),
+                "reference_rtol": 1e-10, "rtols": rtols, "method_rtols": method_rtols,
             })
     if not args.skip_black:
         for regime, spin in (("whirl", 0.025), ("whip", 0.035)):
@@ -179,8 +201,9 @@ def main():
                 "name": f"black-case-a {regime}, Ω = {spin:g}",
                 "span": args.black_duration,
                 "config": (lambda method, rtol, spin=spin:
-                           black_config(spin, args.black_duration, method, rtol)),
-                "reference_rtol": 1e-11, "rtols": black_rtols,
+                           black_config(spin, args.black_duration, args.black_window, method,
+                                        rtol)),
+                "reference_rtol": 1e-11, "rtols": black_rtols, "method_rtols": {},
             })
     for index, case in enumerate(cases):
         case["index"] = index
@@ -194,12 +217,17 @@ def main():
     # Loosest tolerances of every case first, so a spent --budget-min leaves the tight end
     # of the ladders out rather than whole cases.
     records = []
-    for step in range(max(len(case["rtols"]) for case in cases)):
+    longest = max([len(case["rtols"]) for case in cases]
+                  + [len(ladder) for ladder in method_rtols.values()])
+    for step in range(longest):
         for case in cases:
-            if "reference" not in case or step >= len(case["rtols"]):
+            if "reference" not in case:
                 continue
-            rtol = case["rtols"][step]
             for method in methods:
+                ladder = case["method_rtols"].get(method, case["rtols"])
+                if step >= len(ladder):
+                    continue
+                rtol = ladder[step]
                 if time.time() - started > 60.0 * args.budget_min:
                     records.append({"case": case["name"], "method": method, "rtol": rtol,
                                     "error": "not run (time budget spent)"})
@@ -214,12 +242,14 @@ def main():
                     record["error_precession"] = relative(result["precession"],
                                                           reference["precession"])
                     record["lu_fraction"] = result["factorisations"] / max(result["steps"], 1)
+                    record["mean_step"] = case["span"] / max(result["steps"], 1)
                 records.append(record)
                 print(f"{case['name']:<34} {SHORT[method]:<7} {rtol:7.0e} "
                       + (f"failed: {result['error']}" if "error" in result else
                          f"{record['work']:9.3g} CPU-s/s  ΔN {record['error_normal']:8.1e}"
                          f"  Δω {record['error_precession']:8.1e}  steps {result['steps']}"
-                         f"  LU/step {record['lu_fraction']:.2f}"), file=sys.stderr, flush=True)
+                         f"  LU/step {record['lu_fraction']:.2f}  {result['solver']}"),
+                      file=sys.stderr, flush=True)
     wall = time.time() - started
     if args.json:
         with open(args.json, "w") as handle:
@@ -264,27 +294,68 @@ def draw(cases, records, methods, figure):
     fig.savefig(figure, dpi=110)
 
 
+def meets(record):
+    """Whether a run meets the accuracy bar of a study (BAR_NORMAL, BAR_PRECESSION)."""
+    return ("work" in record and record["error_normal"] <= BAR_NORMAL
+            and record["error_precession"] <= BAR_PRECESSION)
+
+
 def table(cases, records, methods, args, wall):
     print(f"Command: `python3 scripts/work_precision.py --rubsim {args.rubsim} "
-          f"--flex-duration {args.flex_duration} --black-duration {args.black_duration} "
-          f"--rtols {args.rtols} --black-rtols {args.black_rtols} --budget-min "
-          f"{args.budget_min}`; wall time {wall / 60:.1f} min.\n")
-    print("| case | method | rtol | CPU-s/s | steps | RHS/step | LU/step | ΔN/N | Δω/ω |")
-    print("|---|---|--:|--:|--:|--:|--:|--:|--:|")
+          f"--flex-duration {args.flex_duration} --flex-window {args.flex_window} "
+          f"--black-duration {args.black_duration} --black-window {args.black_window} "
+          f"--spins {args.spins} --models {args.models} --methods {args.methods} "
+          f"--rtols {args.rtols} --black-rtols {args.black_rtols} "
+          f"--method-rtols \"{args.method_rtols}\" --budget-min {args.budget_min}"
+          f"{' --skip-black' if args.skip_black else ''}"
+          f"{' --skip-flex' if args.skip_flex else ''}`; wall time {wall / 60:.1f} min.\n")
+    print("| case | method | rtol | CPU-s/s | steps | mean step | RHS/step | Newton/step "
+          "| LU/step | ΔN/N | Δω/ω |")
+    print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for case in cases:
         for method in methods:
             for record in records:
                 if record["case"] != case["name"] or record["method"] != method:
                     continue
+                name = SHORT[method]
+                if method == "automatic" and record.get("solver"):
+                    name = f"auto ({record['solver']})"
                 if "error" in record:
-                    print(f"| {case['name']} | {SHORT[method]} | {record['rtol']:.0e} | "
-                          f"failed: {record['error']} | | | | | |")
+                    print(f"| {case['name']} | {name} | {record['rtol']:.0e} | "
+                          f"failed: {record['error']} | | | | | | | |")
                     continue
-                print(f"| {case['name']} | {SHORT[method]} | {record['rtol']:.0e} | "
+                steps = max(record["steps"], 1)
+                print(f"| {case['name']} | {name} | {record['rtol']:.0e} | "
                       f"{record['work']:.3g} | {record['steps']} | "
-                      f"{record['rhs_calls'] / max(record['steps'], 1):.1f} | "
+                      f"{record['mean_step']:.3g} | "
+                      f"{record['rhs_calls'] / steps:.1f} | "
+                      f"{record['newton_iterations'] / steps:.1f} | "
                       f"{record['lu_fraction']:.2f} | "
                       f"{record['error_normal']:.1e} | {record['error_precession']:.1e} |")
+    cheapest(cases, records, methods)
+
+
+def cheapest(cases, records, methods):
+    """The cheapest run of each case meeting the bar, overall and per method."""
+    print(f"\nCheapest run meeting ΔN/N ≤ {BAR_NORMAL:g} and Δω/ω ≤ {BAR_PRECESSION:g} "
+          "(CPU-s/s, with its rtol):\n")
+    print("| case | " + " | ".join(SHORT[m] for m in methods) + " | best | auto / best |")
+    print("|---|" + "--:|" * (len(methods) + 2))
+    for case in cases:
+        row, best = [], None
+        for method in methods:
+            good = [r for r in records if r["case"] == case["name"]
+                    and r["method"] == method and meets(r)]
+            pick = min(good, key=lambda r: r["work"]) if good else None
+            row.append(f"{pick['work']:.3g} ({pick['rtol']:.0e})" if pick else "—")
+            if pick and method != "automatic" and (best is None or pick["work"] < best["work"]):
+                best = pick
+        auto = [r for r in records if r["case"] == case["name"] and r["method"] == "automatic"
+                and meets(r)]
+        ratio = (f"{min(r['work'] for r in auto) / best['work']:.2f}"
+                 if auto and best else "—")
+        label = f"{SHORT[best['method']]} {best['rtol']:.0e}" if best else "—"
+        print(f"| {case['name']} | " + " | ".join(row) + f" | {label} | {ratio} |")
 
 
 if __name__ == "__main__":

@@ -180,8 +180,13 @@ pub struct SimulateSettings {
     pub method: Method,
     /// ρ∞ of [`Method::GeneralizedAlpha`] (0.8 unless given; read by no other method).
     pub spectral_radius: f64,
-    /// Relative tolerance.
+    /// Relative tolerance: `relative_tolerance`, or resolved from `accuracy`
+    /// ([`crate::accuracy::resolve`]).
     pub relative_tolerance: f64,
+    /// `accuracy` as given: the relative accuracy asked of the answers.
+    pub accuracy: Option<f64>,
+    /// How `relative_tolerance` was set, its numbers written out (recorded with the run).
+    pub tolerance_rule: String,
     /// Absolute tolerance (m); `None`: `1e-2 × rtol × C_min`.
     pub absolute_tolerance: Option<f64>,
     /// Sample interval (s); `None`: 1/32 of the shortest period of interest.
@@ -200,6 +205,32 @@ pub struct SimulateSettings {
     pub record_decimation: usize,
     /// Rotor stations (m) recorded in the time histories.
     pub record_stations: Vec<f64>,
+}
+
+/// `relative_tolerance` (in [1e-13, 1e-2]) and `accuracy` (in
+/// [`crate::accuracy::ACCURACY_RANGE`]) checked, and the relative tolerance they resolve
+/// to for `method` with the rule that set it ([`crate::accuracy::resolve`]).
+fn tolerances(section: &str, method: Method, file: &SimulateFile) -> Result<(f64, String)> {
+    let relative_tolerance = match file.relative_tolerance {
+        Some(value) => Some(in_interval(
+            &format!("{section}.relative_tolerance"),
+            positive(&format!("{section}.relative_tolerance"), value)?,
+            End::Closed(1e-13),
+            End::Closed(1e-2),
+        )?),
+        None => None,
+    };
+    let (tightest, loosest) = crate::accuracy::ACCURACY_RANGE;
+    let accuracy = match file.accuracy {
+        Some(value) => Some(in_interval(
+            &format!("{section}.accuracy"),
+            value,
+            End::Closed(tightest),
+            End::Closed(loosest),
+        )?),
+        None => None,
+    };
+    Ok(crate::accuracy::resolve(method, relative_tolerance, accuracy))
 }
 
 /// Validates `[contact_law]` (absent: all defaults) of a file of schema version
@@ -596,14 +627,7 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
             End::Closed(1.0),
         )?,
     };
-    let rtol_path = format!("{section}.relative_tolerance");
-    let relative_tolerance = positive(&rtol_path, file.relative_tolerance.unwrap_or(1e-8))?;
-    let relative_tolerance = in_interval(
-        &rtol_path,
-        relative_tolerance,
-        End::Closed(1e-13),
-        End::Closed(1e-2),
-    )?;
+    let (relative_tolerance, tolerance_rule) = tolerances(section, method, file)?;
     let optional_positive = |key: &str, value: Option<f64>| -> Result<Option<f64>> {
         match value {
             Some(v) => Ok(Some(positive(&format!("{section}.{key}"), v)?)),
@@ -650,6 +674,8 @@ pub fn simulate(file: Option<&SimulateFile>) -> Result<Option<SimulateSettings>>
         method,
         spectral_radius,
         relative_tolerance,
+        accuracy: file.accuracy,
+        tolerance_rule,
         absolute_tolerance: optional_positive("absolute_tolerance_m", file.absolute_tolerance_m)?,
         sample_interval,
         max_step: optional_positive("max_step_s", file.max_step_s)?,

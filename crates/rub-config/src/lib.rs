@@ -3,6 +3,7 @@
 //! ([`validate`]). The model crates derive no `Deserialize`; this crate is the
 //! only place that knows the file format. It prints nothing.
 
+pub mod accuracy;
 pub mod digest;
 pub mod dynamics;
 pub mod error;
@@ -184,6 +185,37 @@ pub fn load_case(path: &std::path::Path) -> Result<Case, ConfigError> {
     parse_case(&text)
 }
 
+/// The tolerances of `[simulate]` written out in a resolved config: the relative one
+/// (`accuracy`, when given, is kept beside it; `relative_tolerance` wins on re-reading,
+/// so the same tolerance results) and the absolute one of the default rule
+/// `1e-2 × rtol × C_min`, except for a key a `[sweep.grid]` sets per point (a written
+/// value would override the grid's).
+fn resolved_tolerances(
+    simulate: &mut schema::SimulateFile,
+    resolved: &dynamics::SimulateSettings,
+    sweep: &Option<schema::SweepFile>,
+    case: &Case,
+) {
+    let gridded = |key: &str| {
+        sweep.as_ref().is_some_and(|s| {
+            s.grid
+                .keys()
+                .any(|name| name == &format!("simulate.{key}"))
+        })
+    };
+    if gridded("accuracy") || gridded("relative_tolerance") {
+        return;
+    }
+    simulate.relative_tolerance = Some(resolved.relative_tolerance);
+    if let (None, Ok(scales)) = (resolved.absolute_tolerance, dynamics::model_scales(case)) {
+        simulate.absolute_tolerance_m =
+            Some(accuracy::default_absolute_tolerance(
+                resolved.relative_tolerance,
+                scales.min_clearance,
+            ));
+    }
+}
+
 /// The resolved config as TOML: the file with every default written out.
 pub fn resolved_toml(case: &Case) -> String {
     let mut file = parse_file(&case.source).expect("a validated case re-parses");
@@ -266,6 +298,7 @@ pub fn resolved_toml(case: &Case) -> String {
             }
         }
         simulate.start_imperfection_rad = Some(resolved.start_imperfection);
+        resolved_tolerances(simulate, resolved, &file.sweep, case);
         // ρ∞ written out with the method that reads it.
         if resolved.method == rub_dynamics::Method::GeneralizedAlpha {
             simulate.spectral_radius = Some(resolved.spectral_radius);

@@ -507,6 +507,10 @@ pub struct SimulateFile {
     /// default 0.8); only with that method.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spectral_radius: Option<f64>,
+    /// Relative accuracy wanted of the answers (mean N, precession, orbit radius); sets
+    /// the tolerances by a per-method rule (docs/config.md "Tolerances").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
     /// Relative tolerance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relative_tolerance: Option<f64>,

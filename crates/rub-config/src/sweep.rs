@@ -499,7 +499,7 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
     let relative_tolerance = simulate
         .as_ref()
         .map(|s| s.relative_tolerance)
-        .unwrap_or(1e-8);
+        .unwrap_or(crate::accuracy::DEFAULT_RELATIVE_TOLERANCE);
     let integrator = IntegratorOptions {
         method: simulate
             .as_ref()
@@ -514,7 +514,10 @@ pub fn sweep_case(case: &Case, slip_reference_spin: f64) -> Result<SweepCase> {
         absolute_tolerance: simulate
             .as_ref()
             .and_then(|s| s.absolute_tolerance)
-            .unwrap_or(1e-2 * relative_tolerance * scales.min_clearance),
+            .unwrap_or(crate::accuracy::default_absolute_tolerance(
+                relative_tolerance,
+                scales.min_clearance,
+            )),
         sample_interval: simulate
             .as_ref()
             .and_then(|s| s.sample_interval)

@@ -35,6 +35,9 @@ pub struct SimulationOutput<'a> {
     pub warnings: Vec<String>,
     /// Model-dependent defaults resolved by the binary: (name, value, unit).
     pub resolved: Vec<(&'static str, f64, &'static str)>,
+    /// How the relative tolerance was set (given, default, or from `accuracy` by its
+    /// rule), stored as the `/simulate/resolved` attribute `tolerance_rule`.
+    pub tolerance_rule: String,
     /// The free spin's energy balance and speeds, (name, value, unit), written as
     /// `/simulate/free_spin/<name>`; empty (no group) for a prescribed spin.
     pub free_spin: Vec<(&'static str, f64, &'static str)>,
@@ -80,6 +83,7 @@ pub fn write_simulation(
     for (name, value, unit) in &simulation.resolved {
         write_vector(&resolved, name, &[*value], unit).map_err(&map)?;
     }
+    write_string_attr(&resolved, "tolerance_rule", &simulation.tolerance_rule).map_err(&map)?;
     if !simulation.free_spin.is_empty() {
         let group = root.create_group("free_spin").map_err(&map)?;
         for (name, value, unit) in &simulation.free_spin {

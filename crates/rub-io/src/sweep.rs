@@ -215,6 +215,12 @@ pub struct SweepRecord {
     /// Friction regularisation speed `v_ε` of the sweep's contact law, resolved once for
     /// its case (m/s, physics.md §3; NaN: none, or an older file). Dataset `slip_scale`.
     pub slip_scale: f64,
+    /// Relative tolerance the job's integrations ran at (`relative_tolerance`, or resolved
+    /// from `accuracy`; NaN in older files). Dataset `relative_tolerance`.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance of the displacements (m; NaN in older files). Dataset
+    /// `absolute_tolerance`.
+    pub absolute_tolerance: f64,
 }
 
 impl SweepRecord {
@@ -392,6 +398,8 @@ impl SweepRecord {
             analytic_message: message,
             steady: crate::sweep_steady::SteadyColumns::from_result(result),
             slip_scale: f64::NAN,
+            relative_tolerance: f64::NAN,
+            absolute_tolerance: f64::NAN,
         }
     }
 
@@ -904,6 +912,18 @@ pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5:
         "N/m",
     )?;
     write_vector(group, "slip_scale", &[record.slip_scale], "m/s")?;
+    write_vector(
+        group,
+        "relative_tolerance",
+        &[record.relative_tolerance],
+        "1",
+    )?;
+    write_vector(
+        group,
+        "absolute_tolerance",
+        &[record.absolute_tolerance],
+        "m",
+    )?;
     let compliant: Vec<f64> = record
         .analytic_compliant_windows
         .iter()
@@ -1235,6 +1255,16 @@ pub fn read_map(path: &Path) -> Result<MapContent, IoError> {
             slip_scale: scalar(
                 read_added(&group, "slip_scale", 1).map_err(&map)?,
                 "slip_scale",
+            )
+            .map_err(&map)?,
+            relative_tolerance: scalar(
+                read_added(&group, "relative_tolerance", 1).map_err(&map)?,
+                "relative_tolerance",
+            )
+            .map_err(&map)?,
+            absolute_tolerance: scalar(
+                read_added(&group, "absolute_tolerance", 1).map_err(&map)?,
+                "absolute_tolerance",
             )
             .map_err(&map)?,
             analytic_compliant_windows: groups_of::<4>(

@@ -51,6 +51,10 @@ pub struct ResolvedRun {
     /// Sample interval asked for (s): `sample_interval_s` or the model default; larger
     /// than `sample_interval` never, smaller when the 2e6-sample cap raised it.
     pub sample_interval_requested: f64,
+    /// Relative tolerance: `relative_tolerance`, or resolved from `accuracy`.
+    pub relative_tolerance: f64,
+    /// `accuracy` as given (the relative accuracy asked of the answers).
+    pub accuracy: Option<f64>,
     /// Absolute tolerance (m).
     pub absolute_tolerance: f64,
     /// Spin at the start (rad/s).
@@ -478,7 +482,10 @@ pub fn run_case_observed(
         .min(duration);
     let absolute_tolerance = settings
         .absolute_tolerance
-        .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
+        .unwrap_or(rub_config::accuracy::default_absolute_tolerance(
+            settings.relative_tolerance,
+            scales.min_clearance,
+        ));
     let mut warnings: Vec<String> = Vec::new();
     let (displacement, velocity) = initial_state(
         case,
@@ -634,6 +641,8 @@ pub fn run_case_observed(
             window_start: duration - window,
             sample_interval,
             sample_interval_requested: sampling.requested,
+            relative_tolerance: settings.relative_tolerance,
+            accuracy: settings.accuracy,
             absolute_tolerance,
             start_spin,
             reduction_basis: match settings.reduction {
@@ -704,6 +713,8 @@ pub struct Summary {
     resolved: ResolvedRun,
     /// How `v_ε` was resolved (physics.md §3).
     slip_rule: String,
+    /// How the relative tolerance was set (given, default, or from `accuracy`).
+    tolerance_rule: String,
     reduction_error: Option<f64>,
     mean_spin_rad_per_s: f64,
     regime: String,
@@ -860,6 +871,7 @@ pub fn execute_observed(
         stations: &outcome.stations,
         sample_interval: outcome.resolved.sample_interval,
         warnings: outcome.warnings.clone(),
+        tolerance_rule: settings.tolerance_rule.clone(),
         resolved: vec![
             (
                 "contact_stiffness",
@@ -884,6 +896,16 @@ pub fn execute_observed(
                 "sample_interval_requested",
                 outcome.resolved.sample_interval_requested,
                 "s",
+            ),
+            (
+                "relative_tolerance",
+                outcome.resolved.relative_tolerance,
+                "1",
+            ),
+            (
+                "accuracy",
+                outcome.resolved.accuracy.unwrap_or(f64::NAN),
+                "1",
             ),
             (
                 "absolute_tolerance",
@@ -964,6 +986,7 @@ pub fn execute_observed(
         rhs_calls: stats.rhs_calls,
         resolved: outcome.resolved,
         slip_rule: case.contact_law.slip_scale_description(),
+        tolerance_rule: settings.tolerance_rule.clone(),
         reduction_error: outcome.report.reduction_error,
         mean_spin_rad_per_s: outcome.analysis.mean_spin,
         regime: outcome.analysis.regime.name().to_string(),
@@ -1026,6 +1049,12 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
         println!(
             "contact stiffness {:e} N/m^n; friction {}",
             summary.resolved.contact_stiffness, summary.slip_rule
+        );
+        println!(
+            "tolerances: relative {:e}, absolute {:e} m; {}",
+            summary.resolved.relative_tolerance,
+            summary.resolved.absolute_tolerance,
+            summary.tolerance_rule
         );
         if let (Some(basis), Some(coordinates), Some(error)) = (
             summary.resolved.reduction_basis,

@@ -141,6 +141,8 @@ struct FileSink<'a> {
     n_contacts: usize,
     /// `v_ε` (m/s) of each job's contact law, by job id (physics.md §3).
     slip_scales: std::collections::BTreeMap<usize, f64>,
+    /// Relative and absolute (m) tolerance of each job's integrator, by job id.
+    tolerances: std::collections::BTreeMap<usize, [f64; 2]>,
     error: Option<anyhow::Error>,
     /// Sweeps in the file under the real name after the last successful write.
     persisted: usize,
@@ -159,6 +161,11 @@ impl SweepSink for FileSink<'_> {
             .get(&record.job_id)
             .copied()
             .unwrap_or(f64::NAN);
+        [record.relative_tolerance, record.absolute_tolerance] = self
+            .tolerances
+            .get(&record.job_id)
+            .copied()
+            .unwrap_or([f64::NAN; 2]);
         self.observer.sweep_done(result.job_id, record.spin.len());
         let job_id = record.job_id;
         self.content.records.retain(|r| r.job_id != job_id);
@@ -1503,6 +1510,16 @@ pub fn execute(
         slip_scales: jobs
             .iter()
             .map(|job| (job.job_id, job_slip_scale(&job.case)))
+            .collect(),
+        tolerances: jobs
+            .iter()
+            .map(|job| {
+                let integrator = &job.case.integrator;
+                (
+                    job.job_id,
+                    [integrator.relative_tolerance, integrator.absolute_tolerance],
+                )
+            })
             .collect(),
         error: None,
         observer,

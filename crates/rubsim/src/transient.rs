@@ -271,6 +271,8 @@ struct RunResult {
     contact_stiffness: f64,
     /// `v_ε` of the run's contact law (m/s).
     slip_scale: Option<f64>,
+    /// Relative and absolute (m) tolerance the run integrated at.
+    tolerances: [f64; 2],
     warnings: Vec<String>,
     /// Per window: the steady branch the state is on (filled after both runs).
     checks: Vec<Option<BranchCheck>>,
@@ -337,6 +339,10 @@ fn run_one(
         report: outcome.report,
         contact_stiffness: outcome.resolved.contact_stiffness,
         slip_scale: outcome.resolved.slip_scale_m_per_s,
+        tolerances: [
+            outcome.resolved.relative_tolerance,
+            outcome.resolved.absolute_tolerance,
+        ],
         warnings: outcome.warnings,
         checks: Vec::new(),
         departures: Vec::new(),
@@ -504,6 +510,8 @@ fn record(run: &RunResult, analytic: &AnalyticOutcome, n_contacts: usize) -> Swe
     };
     let mut record = SweepRecord::from_result(&result, n_contacts);
     record.slip_scale = run.slip_scale.unwrap_or(f64::NAN);
+    record.relative_tolerance = run.tolerances[0];
+    record.absolute_tolerance = run.tolerances[1];
     record
 }
 

@@ -81,6 +81,8 @@ pub fn record(job_id: usize) -> SweepRecord {
         analytic_radius_to_clearance: 100.0,
         analytic_contact_stiffness: 1e6,
         slip_scale: 1e-6,
+        relative_tolerance: 1e-8,
+        absolute_tolerance: 1e-12,
         analytic_compliant_windows: vec![[0.018, 0.03, 0.5, 0.6]],
         analytic_compliant_window_case: vec![0.0],
         analytic_message: String::new(),
