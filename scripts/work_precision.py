@@ -156,9 +156,15 @@ def main():
     parser.add_argument("--black-rtols", default="1e-5,1e-6,1e-7,1e-8")
     parser.add_argument("--skip-black", action="store_true")
     parser.add_argument("--skip-flex", action="store_true")
+    parser.add_argument("--replot", default="",
+                        help="a.json,b.json: draw and tabulate saved runs, run nothing")
+    parser.add_argument("--flex-reference", default="explicit:1e-10",
+                        help="method:rtol of the flex reference")
     parser.add_argument("--budget-min", type=float, default=20.0,
                         help="start no run after this many minutes (the rest: not run)")
     args = parser.parse_args()
+    if args.replot:
+        return replot(args)
     rubsim = os.path.abspath(args.rubsim)
     if not os.path.exists(rubsim):
         print(f"work_precision.py: no {rubsim}: cargo build --release -p rubsim",
@@ -178,6 +184,12 @@ def main():
             print(f"work_precision.py: --method-rtols: bad {item!r}", file=sys.stderr)
             return 2
         method_rtols[method] = [float(r) for r in ladder.split(",")]
+    method, _, rtol = args.flex_reference.partition(":")
+    if method not in SHORT or not rtol:
+        print(f"work_precision.py: --flex-reference: bad {args.flex_reference!r}",
+              file=sys.stderr)
+        return 2
+    flex_reference = (method, float(rtol))
     workdir = tempfile.mkdtemp(prefix="rubsim-work-precision-")
     started = time.time()
     cases = []
@@ -193,7 +205,7 @@ def main():
                 "config": (lambda method, rtol, spin=spin, reduced=reduced:
                            flex_config(spin, args.flex_duration, args.flex_window, reduced,
                                        method, rtol)),
-                "reference_rtol": 1e-10, "rtols": rtols, "method_rtols": method_rtols,
+                "reference": flex_reference, "rtols": rtols, "method_rtols": method_rtols,
             })
     if not args.skip_black:
         for regime, spin in (("whirl", 0.025), ("whip", 0.035)):
@@ -203,12 +215,12 @@ def main():
                 "config": (lambda method, rtol, spin=spin:
                            black_config(spin, args.black_duration, args.black_window, method,
                                         rtol)),
-                "reference_rtol": 1e-11, "rtols": black_rtols, "method_rtols": {},
+                "reference": ("explicit", 1e-11), "rtols": black_rtols, "method_rtols": {},
             })
     for index, case in enumerate(cases):
         case["index"] = index
         reference = run(rubsim, workdir, f"c{index}-reference",
-                        case["config"]("explicit", case["reference_rtol"]))
+                        case["config"](*case.pop("reference")))
         if "error" in reference:
             print(f"work_precision.py: {case['name']}: reference failed: {reference['error']}",
                   file=sys.stderr)
@@ -259,6 +271,24 @@ def main():
     return 0
 
 
+def replot(args):
+    """The figure and the tables of runs saved by --json, several files merged."""
+    records, wall = [], 0.0
+    for path in args.replot.split(","):
+        with open(path) as handle:
+            saved = json.load(handle)
+        records += saved["records"]
+        wall += saved["wall_s"]
+    names = list(dict.fromkeys(record["case"] for record in records))
+    cases = [{"name": name, "reference": True} for name in names]
+    methods = [m for m in SHORT if any(r["method"] == m for r in records)]
+    draw(cases, records, methods, args.figure)
+    print(f"Runs of {args.replot} (total wall time {wall / 60:.1f} min).\n")
+    rows(cases, records, methods)
+    cheapest(cases, records, methods)
+    return 0
+
+
 def draw(cases, records, methods, figure):
     import matplotlib
     matplotlib.use("Agg")
@@ -281,6 +311,11 @@ def draw(cases, records, methods, figure):
             axis.loglog(errors, [p[2] for p in points], marker=MARKERS[method],
                         label=SHORT[method])
         axis.set_title(case["name"], fontsize=9)
+        axis.axvline(BAR_NORMAL if key == "error_normal" else BAR_PRECESSION, color="grey",
+                     linestyle="--", linewidth=0.8)
+        if case["name"].startswith("flex"):
+            axis.axhline(0.5 if "full" in case["name"] else 0.1, color="red",
+                         linestyle=":", linewidth=0.8)
         axis.set_xlabel("relative error of mean N" if key == "error_normal"
                         else "relative error of mean precession", fontsize=8)
         unit = "CPU-s per time unit" if case["name"].startswith("black") else "CPU-s per simulated s"
@@ -306,9 +341,16 @@ def table(cases, records, methods, args, wall):
           f"--black-duration {args.black_duration} --black-window {args.black_window} "
           f"--spins {args.spins} --models {args.models} --methods {args.methods} "
           f"--rtols {args.rtols} --black-rtols {args.black_rtols} "
-          f"--method-rtols \"{args.method_rtols}\" --budget-min {args.budget_min}"
+          f"--method-rtols \"{args.method_rtols}\" --flex-reference {args.flex_reference} "
+          f"--budget-min {args.budget_min}"
           f"{' --skip-black' if args.skip_black else ''}"
           f"{' --skip-flex' if args.skip_flex else ''}`; wall time {wall / 60:.1f} min.\n")
+    rows(cases, records, methods)
+    cheapest(cases, records, methods)
+
+
+def rows(cases, records, methods):
+    """One table row per run."""
     print("| case | method | rtol | CPU-s/s | steps | mean step | RHS/step | Newton/step "
           "| LU/step | ΔN/N | Δω/ω |")
     print("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
@@ -332,7 +374,6 @@ def table(cases, records, methods, args, wall):
                       f"{record['newton_iterations'] / steps:.1f} | "
                       f"{record['lu_fraction']:.2f} | "
                       f"{record['error_normal']:.1e} | {record['error_precession']:.1e} |")
-    cheapest(cases, records, methods)
 
 
 def cheapest(cases, records, methods):

@@ -18,6 +18,9 @@ pub fn default_absolute_tolerance(relative_tolerance: f64, min_clearance: f64) -
     1e-2 * relative_tolerance * min_clearance
 }
 
+/// Loosest relative tolerance the rules give: the loosest of their data.
+pub const LOOSEST_RELATIVE_TOLERANCE: f64 = 1e-3;
+
 /// Margin between the largest error a method family was measured to make at a tolerance
 /// and the accuracy it is given that tolerance for.
 pub const SAFETY: f64 = 3.0;
@@ -26,7 +29,8 @@ pub const SAFETY: f64 = 3.0;
 /// Ω = 5, 7, 10 rad/s) and black-case-a (whirl and whip), settled runs, the relative
 /// error of mean N and of mean precession against a tight reference stayed below
 /// `gain × rtol^order`. The rule inverts it with the margin [`SAFETY`]:
-/// `rtol = (accuracy / (SAFETY × gain))^(1/order)`.
+/// `rtol = (accuracy / (SAFETY × gain))^(1/order)`, at most
+/// [`LOOSEST_RELATIVE_TOLERANCE`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AccuracyRule {
     /// The methods it covers, as named in the config.
@@ -42,13 +46,17 @@ impl AccuracyRule {
     /// Dormand–Prince), so the accuracy holds whichever it picks.
     pub fn of(method: Method) -> Self {
         let (family, gain, order) = match method {
-            Method::Bdf => ("bdf", 10.0, 1.0),
+            // The largest measured ratios, rounded up: BDF 34.8 (black-case-a whip,
+            // precession at rtol 1e-7), RADAU5 0.67, RODAS4 4.4 (black-case-a only),
+            // Dormand–Prince 18.6 (black-case-a whirl, N at rtol 1e-4).
+            Method::Bdf => ("bdf", 35.0, 1.0),
             Method::Radau => ("radau5", 1.0, 1.0),
-            Method::Rodas => ("rodas4", 3.0, 1.0),
-            Method::DormandPrince => ("explicit", 17.0, 1.0),
-            Method::Automatic => ("automatic", 17.0, 1.0),
-            // Second order: steps ∝ rtol^(−1/3), error ∝ h² ∝ rtol^(2/3).
-            Method::GeneralizedAlpha => ("generalized-alpha", 12.0, 2.0 / 3.0),
+            Method::Rodas => ("rodas4", 5.0, 1.0),
+            Method::DormandPrince => ("explicit", 20.0, 1.0),
+            Method::Automatic => ("automatic", 35.0, 1.0),
+            // Second order: steps ∝ rtol^(−1/3), error ∝ h² ∝ rtol^(2/3); the largest
+            // measured `error / rtol^(2/3)` is 14 (black-case-a whirl, N at rtol 1e-4).
+            Method::GeneralizedAlpha => ("generalized-alpha", 14.0, 2.0 / 3.0),
         };
         AccuracyRule {
             family,
@@ -59,13 +67,18 @@ impl AccuracyRule {
 
     /// The relative tolerance that meets `accuracy`.
     pub fn relative_tolerance(&self, accuracy: f64) -> f64 {
+        self.uncapped(accuracy).min(LOOSEST_RELATIVE_TOLERANCE)
+    }
+
+    /// The inverted measurement before the cap.
+    fn uncapped(&self, accuracy: f64) -> f64 {
         (accuracy / (SAFETY * self.gain)).powf(1.0 / self.order)
     }
 
     /// The rule as recorded with a run, its numbers written out.
     pub fn describe(&self, accuracy: f64) -> String {
-        let rtol = self.relative_tolerance(accuracy);
-        if self.order == 1.0 {
+        let rtol = self.uncapped(accuracy);
+        let rule = if self.order == 1.0 {
             format!(
                 "accuracy = {accuracy:e}: relative_tolerance = accuracy / ({SAFETY} x {}) = \
                  {rtol:.3e} ({}: error <= {} x rtol measured)",
@@ -81,6 +94,11 @@ impl AccuracyRule {
                 self.gain,
                 self.order
             )
+        };
+        if rtol > LOOSEST_RELATIVE_TOLERANCE {
+            format!("{rule}, capped at {LOOSEST_RELATIVE_TOLERANCE:e} (the loosest measured)")
+        } else {
+            rule
         }
     }
 }

@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod accuracy;
 mod bounded_input;
 mod branch_check;
 mod branches_param;
