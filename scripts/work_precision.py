@@ -57,6 +57,9 @@ SHORT = {"explicit": "dopri5", "rodas4": "rodas4", "bdf": "bdf", "radau5": "rada
          "generalized-alpha": "gen-α", "automatic": "auto"}
 MARKERS = {"explicit": "o", "rodas4": "s", "bdf": "^", "radau5": "v", "generalized-alpha": "D",
            "automatic": "x"}
+# One colour per method in every panel (a panel without a method keeps the others').
+COLORS = {"explicit": "tab:blue", "rodas4": "tab:brown", "bdf": "tab:green",
+          "radau5": "tab:orange", "generalized-alpha": "tab:purple", "automatic": "tab:red"}
 # The accuracy bar of a study: mean N within 0.5 %, mean precession within 1e-3 (relative).
 BAR_NORMAL, BAR_PRECESSION = 5e-3, 1e-3
 
@@ -291,6 +294,7 @@ def replot(args):
 
 def draw(cases, records, methods, figure):
     import matplotlib
+    import matplotlib.lines
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -309,7 +313,7 @@ def draw(cases, records, methods, figure):
                 continue
             errors = [max(p[1], 1e-16) for p in points]
             axis.loglog(errors, [p[2] for p in points], marker=MARKERS[method],
-                        label=SHORT[method])
+                        color=COLORS[method], label=SHORT[method])
         axis.set_title(case["name"], fontsize=9)
         axis.axvline(BAR_NORMAL if key == "error_normal" else BAR_PRECESSION, color="grey",
                      linestyle="--", linewidth=0.8)
@@ -324,7 +328,9 @@ def draw(cases, records, methods, figure):
         axis.tick_params(labelsize=7)
     for axis in list(axes.flat)[len(panels):]:
         axis.axis("off")
-    axes.flat[0].legend(fontsize=7)
+    handles = [matplotlib.lines.Line2D([], [], marker=MARKERS[m], color=COLORS[m],
+                                       label=SHORT[m]) for m in methods]
+    axes.flat[0].legend(handles=handles, fontsize=7)
     fig.tight_layout()
     fig.savefig(figure, dpi=110)
 

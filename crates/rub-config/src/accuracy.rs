@@ -47,10 +47,11 @@ impl AccuracyRule {
     pub fn of(method: Method) -> Self {
         let (family, gain, order) = match method {
             // The largest measured ratios, rounded up: BDF 34.8 (black-case-a whip,
-            // precession at rtol 1e-7), RADAU5 0.67, RODAS4 4.4 (black-case-a only),
-            // Dormand–Prince 18.6 (black-case-a whirl, N at rtol 1e-4).
+            // precession at rtol 1e-7; over rtol <= 1e-4, the range this rule uses),
+            // RADAU5 4.32 (full flex at Ω = 7, N at rtol 1e-3), RODAS4 4.78
+            // (black-case-a only), Dormand–Prince 18.6 (black-case-a whirl, N at 1e-4).
             Method::Bdf => ("bdf", 35.0, 1.0),
-            Method::Radau => ("radau5", 1.0, 1.0),
+            Method::Radau => ("radau5", 5.0, 1.0),
             Method::Rodas => ("rodas4", 5.0, 1.0),
             Method::DormandPrince => ("explicit", 20.0, 1.0),
             Method::Automatic => ("automatic", 35.0, 1.0),

@@ -29,8 +29,7 @@ fn config(spin: f64, lines: &str) -> String {
 fn documented_rtol(method: &str, accuracy: f64) -> f64 {
     let (gain, order) = match method {
         "bdf" | "automatic" => (35.0, 1.0),
-        "radau5" => (1.0, 1.0),
-        "rodas4" => (5.0, 1.0),
+        "radau5" | "rodas4" => (5.0, 1.0),
         "explicit" => (20.0, 1.0),
         "generalized-alpha" => (14.0, 2.0 / 3.0),
         other => panic!("no documented rule for {other}"),
@@ -192,7 +191,7 @@ fn answers_within_accuracy(regime: &str, spin: f64, runs: &[(&str, f64)]) {
 }
 
 /// The methods whose rule black-case-a's data set (docs/validation.md "Accuracy rule"),
-/// across the accuracy range; radau5 at 1e-2 runs at the cap, rtol 1e-3.
+/// across the accuracy range.
 const RUNS: [(&str, f64); 9] = [
     ("bdf", 1e-2),
     ("bdf", 1e-3),
