@@ -107,13 +107,15 @@ impl AccuracyRule {
 /// The relative tolerance of a run and the rule it came from, as recorded: from
 /// `relative_tolerance` when given (it wins over `accuracy`), else from `accuracy` by
 /// [`AccuracyRule`], else [`DEFAULT_RELATIVE_TOLERANCE`].
-pub fn resolve(method: Method, relative_tolerance: Option<f64>, accuracy: Option<f64>) -> (f64, String) {
+pub fn resolve(
+    method: Method,
+    relative_tolerance: Option<f64>,
+    accuracy: Option<f64>,
+) -> (f64, String) {
     match (relative_tolerance, accuracy) {
         (Some(rtol), Some(accuracy)) => (
             rtol,
-            format!(
-                "relative_tolerance = {rtol:e} given: it overrides accuracy = {accuracy:e}"
-            ),
+            format!("relative_tolerance = {rtol:e} given: it overrides accuracy = {accuracy:e}"),
         ),
         (Some(rtol), None) => (rtol, format!("relative_tolerance = {rtol:e} given")),
         (None, Some(accuracy)) => {

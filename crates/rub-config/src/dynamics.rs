@@ -230,7 +230,11 @@ fn tolerances(section: &str, method: Method, file: &SimulateFile) -> Result<(f64
         )?),
         None => None,
     };
-    Ok(crate::accuracy::resolve(method, relative_tolerance, accuracy))
+    Ok(crate::accuracy::resolve(
+        method,
+        relative_tolerance,
+        accuracy,
+    ))
 }
 
 /// Validates `[contact_law]` (absent: all defaults) of a file of schema version

@@ -197,22 +197,19 @@ fn resolved_tolerances(
     case: &Case,
 ) {
     let gridded = |key: &str| {
-        sweep.as_ref().is_some_and(|s| {
-            s.grid
-                .keys()
-                .any(|name| name == &format!("simulate.{key}"))
-        })
+        sweep
+            .as_ref()
+            .is_some_and(|s| s.grid.keys().any(|name| name == &format!("simulate.{key}")))
     };
     if gridded("accuracy") || gridded("relative_tolerance") {
         return;
     }
     simulate.relative_tolerance = Some(resolved.relative_tolerance);
     if let (None, Ok(scales)) = (resolved.absolute_tolerance, dynamics::model_scales(case)) {
-        simulate.absolute_tolerance_m =
-            Some(accuracy::default_absolute_tolerance(
-                resolved.relative_tolerance,
-                scales.min_clearance,
-            ));
+        simulate.absolute_tolerance_m = Some(accuracy::default_absolute_tolerance(
+            resolved.relative_tolerance,
+            scales.min_clearance,
+        ));
     }
 }
 

@@ -480,12 +480,13 @@ pub fn run_case_observed(
         .analysis_window
         .unwrap_or(rub_config::dynamics::DEFAULT_WINDOW_FRACTION * duration)
         .min(duration);
-    let absolute_tolerance = settings
-        .absolute_tolerance
-        .unwrap_or(rub_config::accuracy::default_absolute_tolerance(
-            settings.relative_tolerance,
-            scales.min_clearance,
-        ));
+    let absolute_tolerance =
+        settings
+            .absolute_tolerance
+            .unwrap_or(rub_config::accuracy::default_absolute_tolerance(
+                settings.relative_tolerance,
+                scales.min_clearance,
+            ));
     let mut warnings: Vec<String> = Vec::new();
     let (displacement, velocity) = initial_state(
         case,

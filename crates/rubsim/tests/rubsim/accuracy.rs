@@ -20,8 +20,11 @@ fn black_case_a() -> String {
 fn config(spin: f64, lines: &str) -> String {
     let text = black_case_a();
     assert!(text.contains("spin_rad_per_s = 0.025\n") && text.contains("method = \"bdf\"\n"));
-    text.replace("spin_rad_per_s = 0.025\n", &format!("spin_rad_per_s = {spin}\n"))
-        .replace("method = \"bdf\"\n", &format!("{lines}\n"))
+    text.replace(
+        "spin_rad_per_s = 0.025\n",
+        &format!("spin_rad_per_s = {spin}\n"),
+    )
+    .replace("method = \"bdf\"\n", &format!("{lines}\n"))
 }
 
 /// The documented rule (docs/config.md "Tolerances"), written out here rather than taken
@@ -43,7 +46,14 @@ fn case_of(text: &str) -> rub_config::Case {
 
 #[test]
 fn accuracy_resolves_to_the_documented_relative_tolerance() {
-    for method in ["bdf", "radau5", "rodas4", "explicit", "automatic", "generalized-alpha"] {
+    for method in [
+        "bdf",
+        "radau5",
+        "rodas4",
+        "explicit",
+        "automatic",
+        "generalized-alpha",
+    ] {
         for accuracy in [1e-5, 5e-3, 1e-2] {
             let case = case_of(&config(
                 0.025,
@@ -59,7 +69,9 @@ fn accuracy_resolves_to_the_documented_relative_tolerance() {
             );
             assert_eq!(settings.accuracy, Some(accuracy));
             assert!(
-                settings.tolerance_rule.starts_with(&format!("accuracy = {accuracy:e}")),
+                settings
+                    .tolerance_rule
+                    .starts_with(&format!("accuracy = {accuracy:e}")),
                 "{}",
                 settings.tolerance_rule
             );
@@ -80,7 +92,9 @@ fn relative_tolerance_overrides_accuracy_and_the_default_stays() {
         both.tolerance_rule,
         "relative_tolerance = 1e-9 given: it overrides accuracy = 1e-3"
     );
-    let neither = case_of(&config(0.025, "method = \"bdf\"")).simulate.unwrap();
+    let neither = case_of(&config(0.025, "method = \"bdf\""))
+        .simulate
+        .unwrap();
     assert_eq!(neither.relative_tolerance, 1e-8);
     assert_eq!(neither.accuracy, None);
 }
@@ -109,7 +123,10 @@ fn the_resolved_tolerances_are_recorded_with_the_run_and_in_the_resolved_config(
     // black-case-a: C = 1, so the default absolute tolerance is 1e-2 × rtol.
     let atol = 1e-2 * rtol;
     let again = case_of(&rub_config::resolved_toml(&case)).simulate.unwrap();
-    assert_eq!(again.relative_tolerance, case.simulate.unwrap().relative_tolerance);
+    assert_eq!(
+        again.relative_tolerance,
+        case.simulate.unwrap().relative_tolerance
+    );
     assert!((again.absolute_tolerance.unwrap() - atol).abs() <= 1e-14 * atol);
     let dir = common::scratch("accuracy", "recorded");
     let short = text
@@ -117,13 +134,26 @@ fn the_resolved_tolerances_are_recorded_with_the_run_and_in_the_resolved_config(
         .replace("analysis_window_s = 240.0", "analysis_window_s = 10.0");
     std::fs::write(dir.join("case.toml"), short).unwrap();
     let summary = common::json(&common::rubsim(
-        &["simulate", "case.toml", "-o", "run.h5", "--json", "--no-figure"],
+        &[
+            "simulate",
+            "case.toml",
+            "-o",
+            "run.h5",
+            "--json",
+            "--no-figure",
+        ],
         &dir,
     ));
     let resolved = &summary["resolved"];
     let close = |value: f64, expected: f64| (value - expected).abs() <= 1e-14 * expected;
-    assert!(close(resolved["relative_tolerance"].as_f64().unwrap(), rtol));
-    assert!(close(resolved["absolute_tolerance"].as_f64().unwrap(), atol));
+    assert!(close(
+        resolved["relative_tolerance"].as_f64().unwrap(),
+        rtol
+    ));
+    assert!(close(
+        resolved["absolute_tolerance"].as_f64().unwrap(),
+        atol
+    ));
     assert_eq!(resolved["accuracy"].as_f64(), Some(accuracy));
     assert!(summary["tolerance_rule"]
         .as_str()
@@ -172,7 +202,10 @@ fn answers_within_accuracy(regime: &str, spin: f64, runs: &[(&str, f64)]) {
         let got = answers(
             &dir,
             &format!("{method}-{accuracy:e}"),
-            &config(spin, &format!("method = \"{method}\"\naccuracy = {accuracy:e}")),
+            &config(
+                spin,
+                &format!("method = \"{method}\"\naccuracy = {accuracy:e}"),
+            ),
         );
         for (k, quantity) in ["mean N", "mean precession", "mean orbit radius"]
             .iter()
