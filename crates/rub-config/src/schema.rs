@@ -436,6 +436,10 @@ pub struct SimulateFile {
     /// High-frequency spectral radius ρ∞ of "generalized-alpha" (dimensionless, [0, 1],
     /// default 0.8); only with that method.
     pub spectral_radius: Option<f64>,
+    /// Relative accuracy wanted of the answers (mean N, precession, orbit radius); sets
+    /// the tolerances by a per-method rule (docs/config.md "Tolerances").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
     /// Relative tolerance.
     pub relative_tolerance: Option<f64>,
     /// Absolute tolerance (m).

@@ -38,6 +38,9 @@ pub struct SimulationOutput<'a> {
     pub warnings: Vec<String>,
     /// Model-dependent defaults resolved by the binary: (name, value, unit).
     pub resolved: Vec<(&'static str, f64, &'static str)>,
+    /// How the relative tolerance was set (given, default, or from `accuracy` by its
+    /// rule), stored as the `/simulate/resolved` attribute `tolerance_rule`.
+    pub tolerance_rule: String,
     /// The free spin's energy balance and speeds, (name, value, unit), written as
     /// `/simulate/free_spin/<name>`; empty (no group) for a prescribed spin.
     pub free_spin: Vec<(&'static str, f64, &'static str)>,
@@ -70,7 +73,9 @@ pub fn write_simulation(
         write_string_attr(root, "method_reason", reason)?;
         write_string_attr(root, "warnings", &simulation.warnings.join("\n"))?;
         write_strings(root, "contact_names", &simulation.contact_names)?;
-        write_scalars(&root.create_group("resolved")?, &simulation.resolved)?;
+        let resolved = root.create_group("resolved")?;
+        write_scalars(&resolved, &simulation.resolved)?;
+        write_string_attr(&resolved, "tolerance_rule", &simulation.tolerance_rule)?;
         if !simulation.free_spin.is_empty() {
             write_scalars(&root.create_group("free_spin")?, &simulation.free_spin)?;
         }

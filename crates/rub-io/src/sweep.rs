@@ -216,6 +216,12 @@ pub struct SweepRecord {
     /// Friction regularisation speed `v_ε` of the sweep's contact law, resolved once for
     /// its case (m/s, physics.md §3; NaN: none, or an older file). Dataset `slip_scale`.
     pub slip_scale: f64,
+    /// Relative tolerance the job's integrations ran at (`relative_tolerance`, or resolved
+    /// from `accuracy`; NaN in older files). Dataset `relative_tolerance`.
+    pub relative_tolerance: f64,
+    /// Absolute tolerance of the displacements (m; NaN in older files). Dataset
+    /// `absolute_tolerance`.
+    pub absolute_tolerance: f64,
 }
 
 impl SweepRecord {
@@ -393,6 +399,8 @@ impl SweepRecord {
             analytic_message: message,
             steady: crate::sweep_steady::SteadyColumns::from_result(result),
             slip_scale: f64::NAN,
+            relative_tolerance: f64::NAN,
+            absolute_tolerance: f64::NAN,
         }
     }
 
@@ -896,6 +904,8 @@ pub(crate) fn write_analytic(group: &hdf5::Group, record: &SweepRecord) -> hdf5:
                 "N/m",
             ),
             ("slip_scale", record.slip_scale, "m/s"),
+            ("relative_tolerance", record.relative_tolerance, "1"),
+            ("absolute_tolerance", record.absolute_tolerance, "m"),
         ],
     )?;
     let compliant = &record.analytic_compliant_windows;
@@ -1254,6 +1264,8 @@ fn read_record(group: &hdf5::Group, n_contacts: usize) -> hdf5::Result<SweepReco
         analytic_radius_to_clearance: value("analytic_radius_to_clearance")?,
         analytic_contact_stiffness: added_value("analytic_contact_stiffness")?,
         slip_scale: added_value("slip_scale")?,
+        relative_tolerance: added_value("relative_tolerance")?,
+        absolute_tolerance: added_value("absolute_tolerance")?,
         analytic_compliant_windows: groups_of::<4>(
             read_added(group, "analytic_compliant_whirl_windows", 0)?,
             "analytic_compliant_whirl_windows",

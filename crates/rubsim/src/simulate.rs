@@ -37,6 +37,10 @@ pub struct ResolvedRun {
     /// Sample interval asked for (s): `sample_interval_s` or the model default; larger
     /// than `sample_interval` never, smaller when the 2e6-sample cap raised it.
     pub sample_interval_requested: f64,
+    /// Relative tolerance: `relative_tolerance`, or resolved from `accuracy`.
+    pub relative_tolerance: f64,
+    /// `accuracy` as given (the relative accuracy asked of the answers).
+    pub accuracy: Option<f64>,
     /// Absolute tolerance (m).
     pub absolute_tolerance: f64,
     /// Spin at the start (rad/s).
@@ -462,9 +466,13 @@ pub fn run_case_observed(
         .analysis_window
         .unwrap_or(rub_config::dynamics::DEFAULT_WINDOW_FRACTION * duration)
         .min(duration);
-    let absolute_tolerance = settings
-        .absolute_tolerance
-        .unwrap_or(1e-2 * settings.relative_tolerance * scales.min_clearance);
+    let absolute_tolerance =
+        settings
+            .absolute_tolerance
+            .unwrap_or(rub_config::accuracy::default_absolute_tolerance(
+                settings.relative_tolerance,
+                scales.min_clearance,
+            ));
     let mut warnings: Vec<String> = Vec::new();
     let (displacement, velocity) = initial_state(
         case,
@@ -620,6 +628,8 @@ pub fn run_case_observed(
             window_start: duration - window,
             sample_interval,
             sample_interval_requested: sampling.requested,
+            relative_tolerance: settings.relative_tolerance,
+            accuracy: settings.accuracy,
             absolute_tolerance,
             start_spin,
             reduction_basis: match settings.reduction {
@@ -695,6 +705,8 @@ pub struct Summary {
     pub resolved: ResolvedRun,
     /// How `v_ε` was resolved (physics.md §3).
     pub slip_rule: String,
+    /// How the relative tolerance was set (given, default, or from `accuracy`).
+    pub tolerance_rule: String,
     pub reduction_error: Option<f64>,
     pub mean_spin_rad_per_s: f64,
     pub regime: String,
@@ -759,6 +771,7 @@ pub fn execute_observed(
         stations: &outcome.stations,
         sample_interval: outcome.resolved.sample_interval,
         warnings: outcome.warnings.clone(),
+        tolerance_rule: settings.tolerance_rule.clone(),
         resolved: vec![
             (
                 "contact_stiffness",
@@ -783,6 +796,16 @@ pub fn execute_observed(
                 "sample_interval_requested",
                 outcome.resolved.sample_interval_requested,
                 "s",
+            ),
+            (
+                "relative_tolerance",
+                outcome.resolved.relative_tolerance,
+                "1",
+            ),
+            (
+                "accuracy",
+                outcome.resolved.accuracy.unwrap_or(f64::NAN),
+                "1",
             ),
             (
                 "absolute_tolerance",
@@ -863,6 +886,7 @@ pub fn execute_observed(
         rhs_calls: stats.rhs_calls,
         resolved: outcome.resolved,
         slip_rule: case.contact_law.slip_scale_description(),
+        tolerance_rule: settings.tolerance_rule.clone(),
         reduction_error: outcome.report.reduction_error,
         mean_spin_rad_per_s: outcome.analysis.mean_spin,
         regime: outcome.analysis.regime.name().to_string(),

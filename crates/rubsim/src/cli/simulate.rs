@@ -136,6 +136,12 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             "contact stiffness {:e} N/m^n; friction {}",
             summary.resolved.contact_stiffness, summary.slip_rule
         );
+        println!(
+            "tolerances: relative {:e}, absolute {:e} m; {}",
+            summary.resolved.relative_tolerance,
+            summary.resolved.absolute_tolerance,
+            summary.tolerance_rule
+        );
         if let (Some(basis), Some(coordinates), Some(error)) = (
             summary.resolved.reduction_basis,
             summary.resolved.reduction_coordinates,
