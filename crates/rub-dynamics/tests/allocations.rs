@@ -6,9 +6,12 @@
 //! matrix, in whirl and in whip) and on the pressed, rubbing beam of `banded_beam.rs`
 //! (banded iteration matrix, 56 coordinates).
 //!
-//! The count is the process's (`stats_alloc`), so this binary holds one test, which runs
-//! the cases one after the other with no other test thread allocating beside them;
-//! sampling is part of the loop measured (dense output and the sink run between steps).
+//! The count is the process's (`stats_alloc`), so this binary runs without the test harness
+//! (`harness = false` in Cargo.toml): its `main` runs the cases one after the other on the
+//! only thread of the process. Under libtest the harness's own thread allocates beside the
+//! test (its "running for over 60 seconds" notice on a loaded machine), which a process
+//! count cannot tell apart. Sampling is part of the loop measured (dense output and the
+//! sink run between steps).
 
 mod common;
 
@@ -90,10 +93,16 @@ const METHODS: [Method; 5] = [
     Method::GeneralizedAlpha,
 ];
 
-#[test]
-fn steps_allocate_nothing_after_warm_up() {
+/// Runs the cases unless the command line asks only for ignored tests (`cargo test --
+/// --ignored`, the slow-test pass: this binary has none) or for a listing.
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--ignored" || a == "--list") {
+        return;
+    }
     black_case_a_steps();
     banded_beam_steps();
+    eprintln!("allocations: steps allocate nothing after warm-up");
 }
 
 fn black_case_a_steps() {
