@@ -75,6 +75,8 @@ fn record(job_id: usize) -> SweepRecord {
         solver: vec!["bdf".to_string(); N_SPEEDS],
         method_reason: vec![String::new(); N_SPEEDS],
         slip_scale: 8e-6,
+        relative_tolerance: 1e-7,
+        absolute_tolerance: 1e-9,
         contacts: vec![contact; N_CONTACTS],
         spectrum: (0..N_SPEEDS * BINS).map(|k| k as f64 * 1e-6).collect(),
         spectrum_bins: BINS,
