@@ -154,6 +154,7 @@ fn branches_content() -> BranchesContent {
         jump_up: jumps.clone(),
         jump_down: jumps,
         coexistence: vec![0.015, 0.02],
+        search_ends: vec!["in phase: range edge at W = 1.5 rad/s".into()],
         slip_scale: vec![9e-4, 9e-4],
         slip_rule: "v_eps = 0.0009 m/s".into(),
         rigid: RigidColumns {
