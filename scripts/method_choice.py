@@ -5,7 +5,7 @@ For every config under configs/ and configs/study/ (the refused corpus configs/b
 a representative short run at the config's own spin, start and tolerance is integrated
 with dopri5 ("explicit"), rodas4, bdf and automatic, and once more with dopri5 at a
 tolerance 1e-3 of the config's (the reference). Per run: instructions counted by
-callgrind inside `rub_dynamics::ode::integrate` (`--toggle-collect`, so model
+callgrind inside `rub_ode::driver::integrate` (`--toggle-collect`, so model
 construction, the reduction check, analysis and file output are left out, and machine
 load cannot move the count), the integrator's own work (steps, RHS, Jacobians, LU), and
 the error: the largest `|d − d_ref|` over every output sample and contact, relative to the
@@ -114,7 +114,7 @@ def run(rubsim, workdir, name, text, callgrind):
     profile = os.path.join(workdir, name + ".callgrind")
     if callgrind:
         command = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={profile}",
-                   "--toggle-collect=*rub_dynamics::ode::integrate*"] + command
+                   "--toggle-collect=*rub_ode::driver::integrate*"] + command
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run(command, cwd=workdir, capture_output=True, text=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Reference solutions of the standard stiff problems of
-crates/rub-dynamics/tests/rub_dynamics/stiff_problems.rs, computed with scipy's Radau IIA (order 5)
+crates/rub-ode/tests/rub_ode/stiff_problems.rs, computed with scipy's Radau IIA (order 5)
 and cross-checked with Radau at 1e-12, LSODA at 1e-12 and BDF at 1e-10.
 
     python3 scripts/peers/stiff_references.py

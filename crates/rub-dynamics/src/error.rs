@@ -4,8 +4,6 @@
 
 use thiserror::Error;
 
-use crate::ode::StepStats;
-
 /// Why a dynamic model could not be built or integrated.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum DynamicsError {
@@ -32,87 +30,10 @@ pub enum DynamicsError {
     /// The linear model failed (singular mass, empty reduction, bad station).
     #[error("linear model: {0}")]
     Model(#[from] rub_model::ModelError),
-    /// The step size fell below the floor the integrator allows.
-    #[error("{solver}: step size collapsed to h = {step:e} s at t = {time} s (floor {floor:e} s) after {} steps, {} rejections, {} RHS calls", stats.steps, stats.rejections, stats.rhs_calls)]
-    StepSizeCollapse {
-        /// Which integrator.
-        solver: &'static str,
-        /// Time reached (s).
-        time: f64,
-        /// Step size tried last (s).
-        step: f64,
-        /// The step-size floor (s).
-        floor: f64,
-        /// Work done up to the failure.
-        stats: StepStats,
-    },
-    /// The state or its derivative became NaN or infinite.
-    #[error("{solver}: non-finite state at t = {time} s, h = {step:e} s (component {component}) after {} steps, {} RHS calls", stats.steps, stats.rhs_calls)]
-    NonFiniteState {
-        /// Which integrator.
-        solver: &'static str,
-        /// Time (s).
-        time: f64,
-        /// Step size (s).
-        step: f64,
-        /// First non-finite state component.
-        component: usize,
-        /// Work done up to the failure.
-        stats: StepStats,
-    },
-    /// Too many step rejections in a row.
-    #[error("{solver}: {consecutive} consecutive step rejections at t = {time} s, h = {step:e} s ({} steps, {} rejections in total)", stats.steps, stats.rejections)]
-    TooManyRejections {
-        /// Which integrator.
-        solver: &'static str,
-        /// Time (s).
-        time: f64,
-        /// Step size (s).
-        step: f64,
-        /// Rejections in a row.
-        consecutive: usize,
-        /// Work done up to the failure.
-        stats: StepStats,
-    },
-    /// The step budget ran out before the end time.
-    #[error("{solver}: step budget of {max_steps} exhausted at t = {time} s of {end_time} s (h = {step:e} s, {} rejections)", stats.rejections)]
-    TooManySteps {
-        /// Which integrator.
-        solver: &'static str,
-        /// Time reached (s).
-        time: f64,
-        /// Requested end time (s).
-        end_time: f64,
-        /// Step size (s).
-        step: f64,
-        /// The budget.
-        max_steps: usize,
-        /// Work done up to the failure.
-        stats: StepStats,
-    },
-    /// Every integrator failed, each after its restarts, from the last state any of them
-    /// reached (`ode::integrate`'s recovery).
-    #[error("every integrator failed; reached t = {time} s of {end_time} s: {failures}")]
-    AllMethodsFailed {
-        /// Time reached (s): the last accepted state of the run.
-        time: f64,
-        /// Requested end time (s).
-        end_time: f64,
-        /// Each method's last failure, in the order they were tried.
-        failures: String,
-        /// Work done by all of them.
-        stats: StepStats,
-    },
-    /// The Newton matrix `I − h γ J` of the implicit method is singular.
-    #[error("{solver}: singular iteration matrix at t = {time} s, h = {step:e} s")]
-    SingularIterationMatrix {
-        /// Which integrator.
-        solver: &'static str,
-        /// Time (s).
-        time: f64,
-        /// Step size (s).
-        step: f64,
-    },
+    /// The integration failed (a collapsed step, persistent rejections, a non-finite
+    /// state, a singular iteration matrix, a spent step budget, every method failed).
+    #[error(transparent)]
+    Integration(rub_ode::OdeError),
     /// Set-valued Coulomb friction asked of a path that only handles regularised laws.
     #[error("{what}: set-valued Coulomb friction (friction_law = \"coulomb\") {rule}")]
     SetValuedFriction {
@@ -137,6 +58,35 @@ pub enum DynamicsError {
 
 /// Shorthand result type of this crate.
 pub type Result<T> = std::result::Result<T, DynamicsError>;
+
+/// A bad argument of the integrator stays the bad argument it is ([`DynamicsError::OutOfRange`],
+/// [`DynamicsError::WrongLength`]); every other failure of the integration is
+/// [`DynamicsError::Integration`].
+impl From<rub_ode::OdeError> for DynamicsError {
+    fn from(error: rub_ode::OdeError) -> Self {
+        match error {
+            rub_ode::OdeError::OutOfRange {
+                name,
+                value,
+                requirement,
+            } => DynamicsError::OutOfRange {
+                name,
+                value,
+                requirement,
+            },
+            rub_ode::OdeError::WrongLength {
+                what,
+                expected,
+                got,
+            } => DynamicsError::WrongLength {
+                what,
+                expected,
+                got,
+            },
+            other => DynamicsError::Integration(other),
+        }
+    }
+}
 
 impl From<rub_model::rules::OutOfRange> for DynamicsError {
     fn from(error: rub_model::rules::OutOfRange) -> Self {

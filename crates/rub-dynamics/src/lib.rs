@@ -1,6 +1,7 @@
 //! Time integration of rotor–stator rub: the contact and friction laws (physics.md §3),
-//! the equations of motion on a [`rub_model`] system, our own Dormand–Prince 5(4),
-//! RODAS4, variable-order BDF, Radau IIA (order 5) and generalised-α integrators with located contact events, the
+//! the equations of motion on a [`rub_model`] system as an [`OdeSystem`] of [`rub_ode`]'s
+//! integrators (Dormand–Prince 5(4), RODAS4, variable-order BDF, Radau IIA of order 5,
+//! generalised-α; re-exported in [`ode`]) with located contact events, the
 //! event-driven stick–slip integrator for set-valued Coulomb friction, observers, and the signal
 //! analysis that names the motion (physics.md §4).
 //!
@@ -12,17 +13,11 @@
 //! Units are SI (m, kg, s, N, rad, rad/s). This crate never writes files and prints nothing.
 
 pub mod analysis;
-mod bdf;
 pub mod contact;
-mod dopri;
 pub mod error;
-mod generalized_alpha;
-mod iteration;
 pub mod model;
 pub mod observer;
 pub mod ode;
-mod radau;
-mod rodas;
 pub mod simulate;
 pub mod spin;
 pub mod stick_slip;
@@ -47,7 +42,7 @@ pub use observer::{
 };
 pub use ode::{
     absolute_tolerances, error_shares, integrate, Integration, IntegratorOptions, MassBand, Method,
-    OdeSystem, RankTwo, SolverKind, StepSink, StepStats,
+    OdeError, OdeSystem, RankTwo, SolverKind, StepSink, StepStats,
 };
 pub use simulate::{circular_orbit_state, simulate, SimulationSettings};
 pub use spin::{

@@ -229,7 +229,7 @@ fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
     assert_eq!(automatic.stats.jacobian_calls, 1);
     assert_eq!(dopri.stats.jacobian_calls, 0);
     let (bdf, _) = run_with(&mut model, Method::Bdf);
-    // DP5 takes fewer steps than BDF (a BDF step costs ≈ 1.6 DP5 steps, ode.rs
+    // DP5 takes fewer steps than BDF (a BDF step costs ≈ 1.6 DP5 steps, rub-ode's
     // `AUTOMATIC_BDF_STEP_WEIGHT`; scripts/method_choice.py measures this run at 1.6× the
     // instructions with BDF, whose error is 103 rtol against DP5's 2).
     assert!(

@@ -7,8 +7,8 @@ use crate::common;
 use common::*;
 use rub_dynamics::{
     analyse, simulate, ContactRegime, DynamicsError, EquationsOfMotion, FrictionLaw,
-    IntegratorOptions, Method, ModelOptions, OdeSystem, Recorder, Reduction, SimulationSettings,
-    SpinProfile, Unbalance,
+    IntegratorOptions, Method, ModelOptions, OdeError, OdeSystem, Recorder, Reduction,
+    SimulationSettings, SpinProfile, Unbalance,
 };
 
 #[test]
@@ -215,12 +215,12 @@ fn bad_input_and_exhausted_budgets_return_errors_with_numbers() {
     };
     let error = simulate(&mut model, &state, &settings, &mut Recorder::new(1, vec![])).unwrap_err();
     match error {
-        DynamicsError::TooManySteps {
+        DynamicsError::Integration(OdeError::TooManySteps {
             max_steps,
             time,
             stats,
             ..
-        } => {
+        }) => {
             assert_eq!(max_steps, 50);
             assert_eq!(stats.steps, 50);
             assert!(time > 0.0 && time < 100.0);

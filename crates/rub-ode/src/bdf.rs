@@ -26,7 +26,7 @@
 use crate::error::Result;
 use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
-use crate::ode::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;

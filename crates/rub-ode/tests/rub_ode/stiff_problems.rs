@@ -18,7 +18,7 @@
 //! method, its step control or the LU changes a count and must be re-measured here, in
 //! docs/validation.md's work table and in CHANGELOG.md.
 
-use rub_dynamics::{
+use rub_ode::{
     integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, StepStats,
 };
 

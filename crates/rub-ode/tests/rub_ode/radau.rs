@@ -2,7 +2,7 @@
 //! problem, and its stability on a lightly damped mode far above `1/h`, where BDF of
 //! order 5 is unstable.
 
-use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
+use rub_ode::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
 const DECAY: f64 = -10.0;
 const END_TIME: f64 = 2.0;
@@ -165,7 +165,7 @@ fn forced(time: f64) -> (f64, f64) {
 }
 
 /// The run of [`TwoModes`] over `[0, 2 s]` from the exact start, at rtol 1e-6.
-fn two_modes(method: Method) -> rub_dynamics::Integration {
+fn two_modes(method: Method) -> rub_ode::Integration {
     let (q_fast, v_fast) = forced(0.0);
     let initial = [1.0, q_fast, 0.0, v_fast];
     let options = IntegratorOptions {

@@ -49,9 +49,9 @@
 use rub_model::band::BandMatrix;
 use rub_model::lu;
 
-use crate::error::{DynamicsError, Result};
+use crate::error::{OdeError, Result};
 use crate::iteration::{jacobian, load_force_jacobian};
-use crate::ode::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
 const NEWTON_MAX_ITERATIONS: usize = 8;
@@ -256,7 +256,7 @@ impl GeneralizedAlpha {
         let n = match system.second_order() {
             Some(n) if 2 * n == dimension && n > 0 => n,
             _ => {
-                return Err(DynamicsError::OutOfRange {
+                return Err(OdeError::OutOfRange {
                     name: "method".into(),
                     value: f64::NAN,
                     requirement: "generalized-alpha needs a state of displacements and \
@@ -370,7 +370,7 @@ impl GeneralizedAlpha {
     ) -> Result<()> {
         let coefficients = self.coefficients(step);
         if !self.base.factor(system, (time, state), coefficients, stats) {
-            return Err(DynamicsError::SingularIterationMatrix {
+            return Err(OdeError::SingularIterationMatrix {
                 solver: SolverKind::GeneralizedAlpha.name(),
                 time,
                 step,
@@ -452,7 +452,7 @@ impl GeneralizedAlpha {
             }
         }
         if lu::factor(&mut self.small, size, &mut self.small_pivots).is_err() {
-            return Err(DynamicsError::SingularIterationMatrix {
+            return Err(OdeError::SingularIterationMatrix {
                 solver: SolverKind::GeneralizedAlpha.name(),
                 time,
                 step,
@@ -684,7 +684,7 @@ impl Stepper for GeneralizedAlpha {
 #[cfg(test)]
 mod tests {
     use super::GeneralizedAlpha;
-    use crate::ode::{OdeSystem, StepStats, Stepper, Tolerances};
+    use crate::{OdeSystem, StepStats, Stepper, Tolerances};
 
     /// `q̈ = −ω² q`, exact solution `q = cos ωt`.
     struct Oscillator {

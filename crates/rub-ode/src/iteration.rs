@@ -25,15 +25,15 @@
 //! Also the linearisation the implicit methods share: `J` (analytic or differenced) and
 //! `∂f/∂t` ([`linearise`], [`jacobian`]).
 //!
-//! [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
-//! [`OdeSystem::mass_band`]: crate::ode::OdeSystem::mass_band
+//! [`OdeSystem::second_order`]: crate::OdeSystem::second_order
+//! [`OdeSystem::mass_band`]: crate::OdeSystem::mass_band
 
 use num_complex::Complex64;
 use rub_model::band::BandMatrix;
 use rub_model::lu;
 
-use crate::error::{DynamicsError, Result};
-use crate::ode::{MassBand, OdeSystem, SolverKind, StepStats};
+use crate::error::{OdeError, Result};
+use crate::{MassBand, OdeSystem, SolverKind, StepStats};
 
 /// The banded mass form of the iteration matrix (see the module docs), in the band order.
 struct Banded {
@@ -103,7 +103,7 @@ impl IterationMatrix {
     /// For a system of `dimension` states; `half` from [`OdeSystem::second_order`], used
     /// only if `2·half == dimension`.
     ///
-    /// [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
+    /// [`OdeSystem::second_order`]: crate::OdeSystem::second_order
     pub(crate) fn new(dimension: usize, half: Option<usize>) -> Self {
         let half = half.filter(|&n| 2 * n == dimension && n > 0);
         let size = half.unwrap_or(dimension);
@@ -123,8 +123,8 @@ impl IterationMatrix {
     /// ([`OdeSystem::mass_band`]) on a `(q, q̇)` state, else the dense Schur complement
     /// ([`OdeSystem::second_order`]), else the full matrix.
     ///
-    /// [`OdeSystem::mass_band`]: crate::ode::OdeSystem::mass_band
-    /// [`OdeSystem::second_order`]: crate::ode::OdeSystem::second_order
+    /// [`OdeSystem::mass_band`]: crate::OdeSystem::mass_band
+    /// [`OdeSystem::second_order`]: crate::OdeSystem::second_order
     pub(crate) fn for_system<S: OdeSystem>(system: &S) -> Self {
         let dimension = system.dimension();
         let half = system.second_order();
@@ -198,7 +198,7 @@ impl IterationMatrix {
         if self.factor(jacobian, coefficient) {
             Ok(())
         } else {
-            Err(DynamicsError::SingularIterationMatrix {
+            Err(OdeError::SingularIterationMatrix {
                 solver: solver.name(),
                 time,
                 step,
@@ -332,7 +332,7 @@ impl IterationMatrix {
         if self.factor_complex(jacobian, coefficient) {
             Ok(())
         } else {
-            Err(DynamicsError::SingularIterationMatrix {
+            Err(OdeError::SingularIterationMatrix {
                 solver: solver.name(),
                 time,
                 step,
@@ -701,7 +701,7 @@ mod tests {
         }
     }
 
-    impl crate::ode::OdeSystem for Chain {
+    impl crate::OdeSystem for Chain {
         fn dimension(&self) -> usize {
             2 * self.n
         }
@@ -727,7 +727,7 @@ mod tests {
             }
             true
         }
-        fn mass_band(&self) -> Option<crate::ode::MassBand> {
+        fn mass_band(&self) -> Option<crate::MassBand> {
             let n = self.n;
             let mut position = vec![0; n];
             for (k, &i) in self.axial.iter().enumerate() {
@@ -741,7 +741,7 @@ mod tests {
                     }
                 }
             }
-            Some(crate::ode::MassBand {
+            Some(crate::MassBand {
                 order: self.axial.clone(),
                 mass,
             })
@@ -776,7 +776,7 @@ mod tests {
     /// well-conditioned system (`c = 3e-3`: `c²K/M ≈ 0.2`), in different operation orders.
     #[test]
     fn the_banded_mass_form_solves_as_the_dense_schur_complement() {
-        use crate::ode::{OdeSystem, StepStats};
+        use crate::{OdeSystem, StepStats};
         let n = 9;
         let mut chain = Chain::new(n);
         let dimension = 2 * n;
@@ -807,7 +807,7 @@ mod tests {
     /// and the banded mass form agrees with the dense Schur complement to 1e-12.
     #[test]
     fn the_complex_solves_invert_the_complex_shifted_matrix() {
-        use crate::ode::{OdeSystem, StepStats};
+        use crate::{OdeSystem, StepStats};
         use num_complex::Complex64;
         let coefficient = Complex64::new(2.0e-3, -1.5e-3);
         let residual = |jacobian: &[f64], dimension: usize, x: &[Complex64], r: &[Complex64]| {

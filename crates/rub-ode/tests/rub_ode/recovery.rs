@@ -1,11 +1,9 @@
-//! Recovery of a failed integration (`ode::integrate`): a method whose step collapses is
+//! Recovery of a failed integration (`rub_ode::integrate`): a method whose step collapses is
 //! restarted from the last accepted state, then replaced by the next method, and the
 //! switch is recorded in `method_reason`; a problem no method can pass fails with every
 //! method named and the time reached.
 
-use rub_dynamics::{
-    integrate, DynamicsError, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink,
-};
+use rub_ode::{integrate, IntegratorOptions, Method, OdeError, OdeSystem, SolverKind, StepSink};
 
 /// `ẏ = −y`, `y(0) = 1` (exact `y = e^{−t}`), whose analytic Jacobian is NaN from
 /// `t = BROKEN_FROM` on, with an event there that restarts the methods (as a bristle
@@ -174,7 +172,7 @@ fn a_problem_no_method_can_pass_names_every_method_and_the_time_reached() {
         &mut Samples::default(),
     )
     .expect_err("y = 1/(1 − t) cannot be continued past t = 1");
-    let DynamicsError::AllMethodsFailed {
+    let OdeError::AllMethodsFailed {
         time,
         end_time,
         failures,

@@ -11,7 +11,7 @@
 
 use crate::error::Result;
 use crate::iteration::IterationMatrix;
-use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const GAMMA: f64 = 0.25;
 const C2: f64 = 0.386;

@@ -30,7 +30,7 @@ use num_complex::Complex64;
 use crate::error::Result;
 use crate::iteration::jacobian;
 use crate::iteration::IterationMatrix;
-use crate::ode::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const SQRT6: f64 = 2.449_489_742_783_178;
 /// Collocation nodes `c_i`.

@@ -6,7 +6,7 @@
 //! Plain slices, all preallocated.
 
 use crate::error::Result;
-use crate::ode::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
