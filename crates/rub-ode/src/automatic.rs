@@ -2,9 +2,10 @@
 //! spectral radius (power iteration) against the system's reference frequency, and on a
 //! stiff-looking start a BDF/DP5 trial over the first part of the span.
 
-use crate::driver::integrate_with;
-use crate::error::OdeError;
-use crate::options::{IntegratorOptions, Method};
+use crate::driver::{integrate_with, run_method, Driver, RunEnd, STIFFNESS_THRESHOLD, STIFF_STEPS};
+use crate::error::{OdeError, Result};
+use crate::options::{IntegratorOptions, Method, SolverKind};
+use crate::recovery::Recovery;
 use crate::stats::StepStats;
 use crate::traits::{OdeSystem, StepSink};
 
@@ -216,4 +217,49 @@ fn spectral_radius<S: OdeSystem>(
         }
     }
     Some((log_growth / (POWER_ITERATIONS - POWER_ITERATIONS / 2) as f64).exp())
+}
+
+/// The run of [`Method::Automatic`] after its `choice`, from the driver's state, through
+/// `recovery`: BDF, or DP5 with its stiffness test handing over to BDF (or RODAS4 on a
+/// generic system) when it fires. Returns the method that finished, when DP5 handed over
+/// (s) and the choice's reason with the hand-over appended.
+pub(crate) fn run_automatic<S: OdeSystem, K: StepSink>(
+    choice: AutomaticChoice,
+    options: &IntegratorOptions,
+    (driver, recovery): (&mut Driver, &mut Recovery),
+    system: &mut S,
+    sink: &mut K,
+    stats: &mut StepStats,
+) -> Result<(SolverKind, Option<f64>, String)> {
+    let mut reason = choice.reason;
+    if choice.bdf {
+        let first = run_method(SolverKind::Bdf, options, driver, system, sink, stats, false);
+        let solver = recovery.finish(first, SolverKind::Bdf, driver, system, sink, stats)?;
+        return Ok((solver, None, reason));
+    }
+    let dopri = SolverKind::DormandPrince;
+    match run_method(dopri, options, driver, system, sink, stats, true) {
+        Ok(RunEnd::Finished) => Ok((dopri, None, reason)),
+        Err(error) => {
+            let solver = recovery.finish(Err(error), dopri, driver, system, sink, stats)?;
+            Ok((solver, None, reason))
+        }
+        Ok(RunEnd::Stiff) => {
+            let at = driver.time;
+            let implicit = if choice.switch_to_bdf {
+                SolverKind::Bdf
+            } else {
+                SolverKind::Rodas
+            };
+            let first = run_method(implicit, options, driver, system, sink, stats, false);
+            let target = recovery.finish(first, implicit, driver, system, sink, stats)?;
+            reason.push_str(&format!(
+                "; DP5's stiffness test fired (h·ρ > {STIFFNESS_THRESHOLD} on \
+                 {STIFF_STEPS} steps) at t = {:.6e} s: {} for the rest",
+                at,
+                target.name()
+            ));
+            Ok((target, Some(at), reason))
+        }
+    }
 }

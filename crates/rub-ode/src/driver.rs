@@ -13,14 +13,14 @@
 //!
 //! Allocates only in [`integrate`]'s set-up.
 
-use crate::automatic::{automatic_choice, NullSink};
+use crate::automatic::{automatic_choice, run_automatic, NullSink};
 use crate::bdf::Bdf;
 use crate::dopri::DormandPrince;
 use crate::error::{OdeError, Result};
 use crate::generalized_alpha::GeneralizedAlpha;
 use crate::iteration::IterationMatrix;
 use crate::norm::{absolute_tolerances, error_norm, Tolerances};
-use crate::options::{Integration, IntegratorOptions, Method, SolverKind};
+use crate::options::{Integration, IntegratorOptions, SolverKind};
 use crate::radau::Radau;
 use crate::recovery::Recovery;
 use crate::rodas::Rodas4;
@@ -97,21 +97,17 @@ pub fn error_shares<S: OdeSystem>(
     }
     driver.shares = vec![0.0; dimension];
     let mut stats = StepStats::default();
-    match options.method {
-        Method::Bdf => {
-            let matrix = IterationMatrix::for_system(system);
-            let mut stepper = Bdf::new(dimension, matrix, options.relative_tolerance);
-            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
-        }
-        Method::GeneralizedAlpha => {
-            let radius = options.spectral_radius;
-            let mut stepper = GeneralizedAlpha::new(system, radius, options.relative_tolerance)?;
-            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
-        }
-        Method::Radau => {
-            let matrix = IterationMatrix::for_system(system);
-            let mut stepper = Radau::new(dimension, matrix, options.relative_tolerance);
-            driver.run(system, &mut stepper, &mut NullSink, &mut stats, false)?;
+    match options.method.solver() {
+        Some(kind @ (SolverKind::Bdf | SolverKind::GeneralizedAlpha | SolverKind::Radau)) => {
+            run_method(
+                kind,
+                options,
+                &mut driver,
+                system,
+                &mut NullSink,
+                &mut stats,
+                false,
+            )?;
         }
         _ => {
             return Err(OdeError::OutOfRange {
@@ -130,6 +126,47 @@ pub fn error_shares<S: OdeSystem>(
         }
     }
     Ok((stats, driver.shares))
+}
+
+/// One run of `kind`, built from `options`, from the driver's state to the end: the one
+/// place each method's stepper is made. `stiffness_test` arms DP5's stiffness test
+/// (the run then ends [`RunEnd::Stiff`] when it fires); the other methods run without it.
+pub(crate) fn run_method<S: OdeSystem, K: StepSink>(
+    kind: SolverKind,
+    options: &IntegratorOptions,
+    driver: &mut Driver,
+    system: &mut S,
+    sink: &mut K,
+    stats: &mut StepStats,
+    stiffness_test: bool,
+) -> Result<RunEnd> {
+    let dimension = driver.state.len();
+    let tolerance = options.relative_tolerance;
+    match kind {
+        SolverKind::DormandPrince => {
+            let mut stepper = DormandPrince::new(dimension, stiffness_test);
+            driver.run(system, &mut stepper, sink, stats, stiffness_test)
+        }
+        SolverKind::Rodas => {
+            let mut stepper = Rodas4::new(dimension, IterationMatrix::for_system(system));
+            driver.run(system, &mut stepper, sink, stats, false)
+        }
+        SolverKind::Bdf => {
+            let matrix = IterationMatrix::for_system(system);
+            let mut stepper = Bdf::new(dimension, matrix, tolerance);
+            driver.run(system, &mut stepper, sink, stats, false)
+        }
+        SolverKind::GeneralizedAlpha => {
+            let radius = options.spectral_radius;
+            let mut stepper = GeneralizedAlpha::new(system, radius, tolerance)?;
+            driver.run(system, &mut stepper, sink, stats, false)
+        }
+        SolverKind::Radau => {
+            let matrix = IterationMatrix::for_system(system);
+            let mut stepper = Radau::new(dimension, matrix, tolerance);
+            driver.run(system, &mut stepper, sink, stats, false)
+        }
+    }
 }
 
 /// [`integrate`], with `recover = false` for the automatic mode's trial runs, whose
@@ -162,80 +199,14 @@ pub(crate) fn integrate_with<S: OdeSystem, K: StepSink>(
     }
     let mut driver = Driver::new(system, start_time, initial_state, end_time, options);
     let mut stats = StepStats::default();
-    let mut switched_at = None;
-    let mut method_reason = None;
     let mut recovery = Recovery::new(recover, options);
-    let solver = match options.method {
-        Method::DormandPrince => {
-            let mut stepper = DormandPrince::new(initial_state.len(), false);
-            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-            recovery.finish(
-                first,
-                SolverKind::DormandPrince,
-                &mut driver,
-                system,
-                sink,
-                &mut stats,
-            )?
+    let (solver, switched_at, method_reason) = match options.method.solver() {
+        Some(kind) => {
+            let first = run_method(kind, options, &mut driver, system, sink, &mut stats, false);
+            let solver = recovery.finish(first, kind, &mut driver, system, sink, &mut stats)?;
+            (solver, None, None)
         }
-        Method::Rodas => {
-            let mut stepper = Rodas4::new(initial_state.len(), IterationMatrix::for_system(system));
-            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-            recovery.finish(
-                first,
-                SolverKind::Rodas,
-                &mut driver,
-                system,
-                sink,
-                &mut stats,
-            )?
-        }
-        Method::Bdf => {
-            let mut stepper = Bdf::new(
-                initial_state.len(),
-                IterationMatrix::for_system(system),
-                options.relative_tolerance,
-            );
-            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-            recovery.finish(
-                first,
-                SolverKind::Bdf,
-                &mut driver,
-                system,
-                sink,
-                &mut stats,
-            )?
-        }
-        Method::GeneralizedAlpha => {
-            let mut stepper =
-                GeneralizedAlpha::new(system, options.spectral_radius, options.relative_tolerance)?;
-            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-            recovery.finish(
-                first,
-                SolverKind::GeneralizedAlpha,
-                &mut driver,
-                system,
-                sink,
-                &mut stats,
-            )?
-        }
-        Method::Radau => {
-            let mut stepper = Radau::new(
-                initial_state.len(),
-                IterationMatrix::for_system(system),
-                options.relative_tolerance,
-            );
-            let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-            recovery.finish(
-                first,
-                SolverKind::Radau,
-                &mut driver,
-                system,
-                sink,
-                &mut stats,
-            )?
-        }
-        Method::Automatic => {
+        None => {
             let choice = automatic_choice(
                 system,
                 start_time,
@@ -244,94 +215,24 @@ pub(crate) fn integrate_with<S: OdeSystem, K: StepSink>(
                 options,
                 &mut stats,
             );
-            let mut reason = choice.reason;
-            if choice.bdf {
-                let mut stepper = Bdf::new(
-                    initial_state.len(),
-                    IterationMatrix::for_system(system),
-                    options.relative_tolerance,
-                );
-                let first = driver.run(system, &mut stepper, sink, &mut stats, false);
-                method_reason = Some(reason);
-                recovery.finish(
-                    first,
-                    SolverKind::Bdf,
-                    &mut driver,
-                    system,
-                    sink,
-                    &mut stats,
-                )?
-            } else {
-                let mut stepper = DormandPrince::new(initial_state.len(), true);
-                let solver = match driver.run(system, &mut stepper, sink, &mut stats, true) {
-                    Ok(RunEnd::Finished) => SolverKind::DormandPrince,
-                    Err(error) => recovery.finish(
-                        Err(error),
-                        SolverKind::DormandPrince,
-                        &mut driver,
-                        system,
-                        sink,
-                        &mut stats,
-                    )?,
-                    Ok(RunEnd::Stiff) => {
-                        let at = driver.time;
-                        switched_at = Some(at);
-                        let matrix = IterationMatrix::for_system(system);
-                        let target = if choice.switch_to_bdf {
-                            let mut implicit =
-                                Bdf::new(initial_state.len(), matrix, options.relative_tolerance);
-                            let first = driver.run(system, &mut implicit, sink, &mut stats, false);
-                            recovery.finish(
-                                first,
-                                SolverKind::Bdf,
-                                &mut driver,
-                                system,
-                                sink,
-                                &mut stats,
-                            )?
-                        } else {
-                            let mut implicit = Rodas4::new(initial_state.len(), matrix);
-                            let first = driver.run(system, &mut implicit, sink, &mut stats, false);
-                            recovery.finish(
-                                first,
-                                SolverKind::Rodas,
-                                &mut driver,
-                                system,
-                                sink,
-                                &mut stats,
-                            )?
-                        };
-                        reason.push_str(&format!(
-                            "; DP5's stiffness test fired (h·ρ > {STIFFNESS_THRESHOLD} on \
-                             {STIFF_STEPS} steps) at t = {:.6e} s: {} for the rest",
-                            at,
-                            target.name()
-                        ));
-                        target
-                    }
-                };
-                method_reason = Some(reason);
-                solver
-            }
+            let (solver, switched_at, reason) = run_automatic(
+                choice,
+                options,
+                (&mut driver, &mut recovery),
+                system,
+                sink,
+                &mut stats,
+            )?;
+            (solver, switched_at, Some(reason))
         }
     };
-    if !recovery.notes.is_empty() {
-        let notes = recovery.notes.join("; ");
-        method_reason = Some(match method_reason {
-            Some(reason) => format!("{reason}; recovered: {notes}"),
-            None => format!(
-                "{}: requested; recovered: {notes}",
-                recovery.requested.map_or("", |kind| kind.name())
-            ),
-        });
-    }
     Ok(Integration {
         time: driver.time,
         state: driver.state.clone(),
         stats,
         solver,
         switched_at,
-        method_reason,
+        method_reason: recovery.annotate(method_reason),
     })
 }
 
@@ -344,10 +245,10 @@ pub(crate) enum RunEnd {
 /// steps, the count reset only by [`NON_STIFF_RESET`] non-stiff steps in a row. dopri5
 /// uses 3.25, the edge of DP5's stability region on the negative real axis (≈ 3.3); we take
 /// 3.0 because a step-size controller at the stability limit hovers just below the edge.
-const STIFFNESS_THRESHOLD: f64 = 3.0;
+pub(crate) const STIFFNESS_THRESHOLD: f64 = 3.0;
 const NON_STIFF_RESET: usize = 6;
 /// Consecutive stiff-looking steps before switching (dopri5's `nstiff` counter uses 15).
-const STIFF_STEPS: usize = 15;
+pub(crate) const STIFF_STEPS: usize = 15;
 /// Step-size controller: safety factor 0.9 and growth limits 0.2–10 (dopri5 defaults).
 const SAFETY: f64 = 0.9;
 const SHRINK_LIMIT: f64 = 0.2;

@@ -260,8 +260,8 @@ impl GeneralizedAlpha {
                     name: "method".into(),
                     value: f64::NAN,
                     requirement: "generalized-alpha needs a state of displacements and \
-                                  velocities only (no bristle states: use the tanh or \
-                                  coulomb friction law, or another method)"
+                                  velocities only (a second-order system with no other \
+                                  states): use another method"
                         .into(),
                 })
             }

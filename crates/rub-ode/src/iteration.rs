@@ -195,15 +195,7 @@ impl IterationMatrix {
         stats: &mut StepStats,
     ) -> Result<()> {
         stats.factorisations += 1;
-        if self.factor(jacobian, coefficient) {
-            Ok(())
-        } else {
-            Err(OdeError::SingularIterationMatrix {
-                solver: solver.name(),
-                time,
-                step,
-            })
-        }
+        regular_or_error(self.factor(jacobian, coefficient), (solver, time, step))
     }
 
     /// Factorises `I − cJ` for the row-major `jacobian`; `false` if singular.
@@ -329,15 +321,10 @@ impl IterationMatrix {
         stats: &mut StepStats,
     ) -> Result<()> {
         stats.factorisations += 1;
-        if self.factor_complex(jacobian, coefficient) {
-            Ok(())
-        } else {
-            Err(OdeError::SingularIterationMatrix {
-                solver: solver.name(),
-                time,
-                step,
-            })
-        }
+        regular_or_error(
+            self.factor_complex(jacobian, coefficient),
+            (solver, time, step),
+        )
     }
 
     /// Factorises `I − cJ` at a complex `c` (after [`IterationMatrix::enable_complex`];
@@ -596,6 +583,20 @@ pub(crate) fn jacobian<S: OdeSystem>(
             }
             scratch_state[col] = state[col];
         }
+    }
+}
+
+/// `Ok` for a factorisation that succeeded (`regular`), else the error naming the solver,
+/// time and step of the attempt whose iteration matrix is singular.
+fn regular_or_error(regular: bool, (solver, time, step): (SolverKind, f64, f64)) -> Result<()> {
+    if regular {
+        Ok(())
+    } else {
+        Err(OdeError::SingularIterationMatrix {
+            solver: solver.name(),
+            time,
+            step,
+        })
     }
 }
 

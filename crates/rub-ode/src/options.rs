@@ -45,6 +45,21 @@ pub enum Method {
     Radau,
 }
 
+impl Method {
+    /// The one integrator the method names; `None` for [`Method::Automatic`], which
+    /// chooses before the run.
+    pub fn solver(self) -> Option<SolverKind> {
+        match self {
+            Method::DormandPrince => Some(SolverKind::DormandPrince),
+            Method::Rodas => Some(SolverKind::Rodas),
+            Method::Bdf => Some(SolverKind::Bdf),
+            Method::GeneralizedAlpha => Some(SolverKind::GeneralizedAlpha),
+            Method::Radau => Some(SolverKind::Radau),
+            Method::Automatic => None,
+        }
+    }
+}
+
 /// The integrator that actually ran.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverKind {

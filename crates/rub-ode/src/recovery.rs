@@ -2,15 +2,9 @@
 //! accepted state ([`MAX_RESTARTS`]), then the other methods in turn ([`fallbacks`]), and
 //! the notes that say what was done.
 
-use crate::bdf::Bdf;
-use crate::dopri::DormandPrince;
-use crate::driver::{Driver, RunEnd};
+use crate::driver::{run_method, Driver, RunEnd};
 use crate::error::{OdeError, Result};
-use crate::generalized_alpha::GeneralizedAlpha;
-use crate::iteration::IterationMatrix;
 use crate::options::{IntegratorOptions, SolverKind};
-use crate::radau::Radau;
-use crate::rodas::Rodas4;
 use crate::stats::StepStats;
 use crate::traits::{OdeSystem, StepSink};
 
@@ -59,9 +53,9 @@ pub(crate) struct Recovery {
     enabled: bool,
     options: IntegratorOptions,
     /// The method the run started with (for the notes of an explicitly requested one).
-    pub(crate) requested: Option<SolverKind>,
+    requested: Option<SolverKind>,
     /// One sentence per restart or switch, in order.
-    pub(crate) notes: Vec<String>,
+    notes: Vec<String>,
 }
 
 impl Recovery {
@@ -146,33 +140,23 @@ impl Recovery {
         sink: &mut K,
         stats: &mut StepStats,
     ) -> Result<()> {
-        let dimension = driver.state.len();
-        let tolerance = self.options.relative_tolerance;
-        match kind {
-            SolverKind::DormandPrince => {
-                let mut stepper = DormandPrince::new(dimension, false);
-                driver.run(system, &mut stepper, sink, stats, false)?;
-            }
-            SolverKind::Rodas => {
-                let mut stepper = Rodas4::new(dimension, IterationMatrix::for_system(system));
-                driver.run(system, &mut stepper, sink, stats, false)?;
-            }
-            SolverKind::Bdf => {
-                let matrix = IterationMatrix::for_system(system);
-                let mut stepper = Bdf::new(dimension, matrix, tolerance);
-                driver.run(system, &mut stepper, sink, stats, false)?;
-            }
-            SolverKind::GeneralizedAlpha => {
-                let radius = self.options.spectral_radius;
-                let mut stepper = GeneralizedAlpha::new(system, radius, tolerance)?;
-                driver.run(system, &mut stepper, sink, stats, false)?;
-            }
-            SolverKind::Radau => {
-                let matrix = IterationMatrix::for_system(system);
-                let mut stepper = Radau::new(dimension, matrix, tolerance);
-                driver.run(system, &mut stepper, sink, stats, false)?;
-            }
-        }
+        run_method(kind, &self.options, driver, system, sink, stats, false)?;
         Ok(())
+    }
+
+    /// `reason` with the notes of every restart and switch appended; when the method was
+    /// requested (no reason), the notes after its name.
+    pub(crate) fn annotate(&self, reason: Option<String>) -> Option<String> {
+        if self.notes.is_empty() {
+            return reason;
+        }
+        let notes = self.notes.join("; ");
+        Some(match reason {
+            Some(reason) => format!("{reason}; recovered: {notes}"),
+            None => format!(
+                "{}: requested; recovered: {notes}",
+                self.requested.map_or("", |kind| kind.name())
+            ),
+        })
     }
 }

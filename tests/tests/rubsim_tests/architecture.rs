@@ -10,6 +10,8 @@
 //! * only the `rubsim` crate prints (the Python package neither), every source file opens
 //!   with a module doc;
 //! * every declared dependency is used (named in the sources its kind compiles).
+//! * the integrators (`rub-ode`) name no contact, friction, bristle, rotor or stator in
+//!   their code;
 //! * rub-config's modules import each other in no circle (`use crate::…`, `crate::…` and
 //!   `super::…` paths; the crate root, which declares them all, is not a node), and its
 //!   value checks (`rules.rs`) import nothing of the crate but its error type.
@@ -661,4 +663,26 @@ fn the_circle_finder_sees_circles_through_uses_groups_and_paths() {
     assert_eq!(find_circle(&graph), None);
     assert_eq!(graph["a"], ["b".to_string()].into());
     assert!(graph["c"].is_empty());
+}
+
+/// The words of the rotor–stator model that the integrators' code (comments aside) never
+/// names: `rub-ode` integrates any `OdeSystem`, and what a contact adds stays in
+/// `rub-dynamics`.
+const MODEL_WORDS: [&str; 5] = ["contact", "friction", "bristle", "rotor", "stator"];
+
+#[test]
+fn the_integrators_know_no_contact() {
+    let mut files = Vec::new();
+    sources(&root().join("crates/rub-ode/src"), &mut files);
+    assert!(files.len() >= 10, "rub-ode sources found: {}", files.len());
+    for file in files {
+        let code = code_only(&read(&file)).to_lowercase();
+        for word in MODEL_WORDS {
+            assert!(
+                !code.contains(word),
+                "{} names `{word}` outside its comments: the integrators know no contact",
+                file.display()
+            );
+        }
+    }
 }
