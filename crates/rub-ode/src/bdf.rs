@@ -368,7 +368,6 @@ impl Stepper for Bdf {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.dimension;
-        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
         if step != self.spacing {
             self.rescale(step);
         }
@@ -390,14 +389,11 @@ impl Stepper for Bdf {
         }
         let alpha = self.alpha[order];
         let weight = &mut self.weight[..n];
-        for (((psi, weight), predicted), absolute) in psi
-            .iter_mut()
-            .zip(weight)
-            .zip(predicted.iter())
-            .zip(absolute)
+        for (i, ((psi, weight), predicted)) in
+            psi.iter_mut().zip(weight).zip(predicted.iter()).enumerate()
         {
             *psi /= alpha;
-            *weight = 1.0 / (absolute + relative * predicted.abs());
+            *weight = 1.0 / tolerances.scale(i, predicted.abs());
         }
         let coefficient = step / self.alpha[order];
         if self.refresh_due && !self.jacobian_current {
@@ -436,7 +432,7 @@ impl Stepper for Bdf {
             / (2 * NEWTON_MAX_ITERATIONS + iterations) as f64;
         let constant = self.error_constant[order];
         for i in 0..n {
-            self.weight[i] = 1.0 / (absolute[i] + relative * self.iterate[i].abs());
+            self.weight[i] = 1.0 / tolerances.scale(i, self.iterate[i].abs());
             self.increment[i] = constant * self.correction[i];
         }
         let error = weighted_rms(&self.increment, &self.weight);

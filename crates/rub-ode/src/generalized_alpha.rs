@@ -521,7 +521,6 @@ impl Stepper for GeneralizedAlpha {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.n;
-        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
         if step != self.factored_step {
             self.factor(system, time, state, step, stats)?;
         }
@@ -563,9 +562,9 @@ impl Stepper for GeneralizedAlpha {
             let mut sum = 0.0;
             for i in 0..n {
                 self.trial_acceleration[i] += self.increment[i];
-                let scale = absolute[i] + relative * new_state[i].abs();
+                let scale = tolerances.scale(i, new_state[i].abs());
                 sum += (displacement_scale * self.increment[i] / scale).powi(2);
-                let scale = absolute[n + i] + relative * new_state[n + i].abs();
+                let scale = tolerances.scale(n + i, new_state[n + i].abs());
                 sum += (velocity_scale * self.increment[i] / scale).powi(2);
             }
             let norm = (sum / (2 * n) as f64).sqrt();
@@ -604,15 +603,17 @@ impl Stepper for GeneralizedAlpha {
         let velocity_factor = self.velocity_error_constant * step * step * step * 2.0 / spacing;
         let mut sum = 0.0;
         for i in 0..n {
-            let scale = absolute[i] + relative * state[i].abs().max(new_state[i].abs());
+            let scale = tolerances.scale(i, state[i].abs().max(new_state[i].abs()));
             self.weight[i] = scale;
             let jump = self.trial_acceleration[i] - self.acceleration[i];
             let error = factor * jump;
             self.ratios[i] = error / scale;
             sum += self.ratios[i].powi(2);
             let velocity = n + i;
-            let scale = absolute[velocity]
-                + relative * state[velocity].abs().max(new_state[velocity].abs());
+            let scale = tolerances.scale(
+                velocity,
+                state[velocity].abs().max(new_state[velocity].abs()),
+            );
             let error = velocity_factor * (jump / step - previous * self.previous_jump[i]);
             self.ratios[velocity] = error / scale;
             sum += self.ratios[velocity].powi(2);

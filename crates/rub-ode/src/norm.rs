@@ -15,6 +15,15 @@ pub(crate) struct Tolerances<'a> {
     pub absolute: &'a [f64],
 }
 
+impl Tolerances<'_> {
+    /// `atol_i + rtol·magnitude`: the scale component `index` is held to when its size is
+    /// `magnitude` (`|y_i|`, or `max(|y_i|, |ŷ_i|)` across a step). The one form of every
+    /// method's error and Newton weights.
+    pub(crate) fn scale(&self, index: usize, magnitude: f64) -> f64 {
+        self.absolute[index] + self.relative * magnitude
+    }
+}
+
 /// The absolute tolerance of each state component: `atol · scale_i` with the system's
 /// [`OdeSystem::tolerance_scales`] at `(t, y)`; a scale that is not finite and positive
 /// counts as 1.
@@ -57,10 +66,9 @@ pub(crate) fn error_norm(
     new_state: &[f64],
     tolerances: Tolerances<'_>,
 ) -> f64 {
-    let (relative, absolute) = (tolerances.relative, tolerances.absolute);
     let mut sum = 0.0;
     for idx in 0..error.len() {
-        let scale = absolute[idx] + relative * state[idx].abs().max(new_state[idx].abs());
+        let scale = tolerances.scale(idx, state[idx].abs().max(new_state[idx].abs()));
         let ratio = error[idx] / scale;
         sum += ratio * ratio;
     }

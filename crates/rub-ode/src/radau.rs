@@ -507,9 +507,8 @@ impl Stepper for Radau {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.dimension;
-        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
-        for ((weight, y), atol) in self.weight.iter_mut().zip(state).zip(absolute) {
-            *weight = 1.0 / (atol + relative * y.abs());
+        for (i, (weight, y)) in self.weight.iter_mut().zip(state).enumerate() {
+            *weight = 1.0 / tolerances.scale(i, y.abs());
         }
         self.trial_step = step;
         let converged = loop {
@@ -532,14 +531,14 @@ impl Stepper for Radau {
             self.rejected = true;
             return Ok(f64::INFINITY);
         }
-        for (((weight, y), new), atol) in self
+        for (i, ((weight, y), new)) in self
             .weight
             .iter_mut()
             .zip(state)
             .zip(new_state.iter())
-            .zip(absolute)
+            .enumerate()
         {
-            *weight = 1.0 / (atol + relative * y.abs().max(new.abs()));
+            *weight = 1.0 / tolerances.scale(i, y.abs().max(new.abs()));
         }
         let refine = self.first || self.rejected;
         let error = self.error_estimate(system, (time, state, step), refine, stats);
