@@ -49,9 +49,9 @@
 use rub_model::band::BandMatrix;
 use rub_model::lu;
 
-use crate::error::{DynamicsError, Result};
+use crate::error::{OdeError, Result};
 use crate::iteration::{jacobian, load_force_jacobian};
-use crate::ode::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
 const NEWTON_MAX_ITERATIONS: usize = 8;
@@ -256,12 +256,12 @@ impl GeneralizedAlpha {
         let n = match system.second_order() {
             Some(n) if 2 * n == dimension && n > 0 => n,
             _ => {
-                return Err(DynamicsError::OutOfRange {
+                return Err(OdeError::OutOfRange {
                     name: "method".into(),
                     value: f64::NAN,
                     requirement: "generalized-alpha needs a state of displacements and \
-                                  velocities only (no bristle states: use the tanh or \
-                                  coulomb friction law, or another method)"
+                                  velocities only (a second-order system with no other \
+                                  states): use another method"
                         .into(),
                 })
             }
@@ -370,7 +370,7 @@ impl GeneralizedAlpha {
     ) -> Result<()> {
         let coefficients = self.coefficients(step);
         if !self.base.factor(system, (time, state), coefficients, stats) {
-            return Err(DynamicsError::SingularIterationMatrix {
+            return Err(OdeError::SingularIterationMatrix {
                 solver: SolverKind::GeneralizedAlpha.name(),
                 time,
                 step,
@@ -452,7 +452,7 @@ impl GeneralizedAlpha {
             }
         }
         if lu::factor(&mut self.small, size, &mut self.small_pivots).is_err() {
-            return Err(DynamicsError::SingularIterationMatrix {
+            return Err(OdeError::SingularIterationMatrix {
                 solver: SolverKind::GeneralizedAlpha.name(),
                 time,
                 step,
@@ -521,7 +521,6 @@ impl Stepper for GeneralizedAlpha {
         stats: &mut StepStats,
     ) -> Result<f64> {
         let n = self.n;
-        let (relative, absolute) = (tolerances.relative, tolerances.absolute);
         if step != self.factored_step {
             self.factor(system, time, state, step, stats)?;
         }
@@ -563,9 +562,9 @@ impl Stepper for GeneralizedAlpha {
             let mut sum = 0.0;
             for i in 0..n {
                 self.trial_acceleration[i] += self.increment[i];
-                let scale = absolute[i] + relative * new_state[i].abs();
+                let scale = tolerances.scale(i, new_state[i].abs());
                 sum += (displacement_scale * self.increment[i] / scale).powi(2);
-                let scale = absolute[n + i] + relative * new_state[n + i].abs();
+                let scale = tolerances.scale(n + i, new_state[n + i].abs());
                 sum += (velocity_scale * self.increment[i] / scale).powi(2);
             }
             let norm = (sum / (2 * n) as f64).sqrt();
@@ -604,15 +603,17 @@ impl Stepper for GeneralizedAlpha {
         let velocity_factor = self.velocity_error_constant * step * step * step * 2.0 / spacing;
         let mut sum = 0.0;
         for i in 0..n {
-            let scale = absolute[i] + relative * state[i].abs().max(new_state[i].abs());
+            let scale = tolerances.scale(i, state[i].abs().max(new_state[i].abs()));
             self.weight[i] = scale;
             let jump = self.trial_acceleration[i] - self.acceleration[i];
             let error = factor * jump;
             self.ratios[i] = error / scale;
             sum += self.ratios[i].powi(2);
             let velocity = n + i;
-            let scale = absolute[velocity]
-                + relative * state[velocity].abs().max(new_state[velocity].abs());
+            let scale = tolerances.scale(
+                velocity,
+                state[velocity].abs().max(new_state[velocity].abs()),
+            );
             let error = velocity_factor * (jump / step - previous * self.previous_jump[i]);
             self.ratios[velocity] = error / scale;
             sum += self.ratios[velocity].powi(2);
@@ -684,7 +685,7 @@ impl Stepper for GeneralizedAlpha {
 #[cfg(test)]
 mod tests {
     use super::GeneralizedAlpha;
-    use crate::ode::{OdeSystem, StepStats, Stepper, Tolerances};
+    use crate::{OdeSystem, StepStats, Stepper, Tolerances};
 
     /// `q̈ = −ω² q`, exact solution `q = cos ωt`.
     struct Oscillator {
