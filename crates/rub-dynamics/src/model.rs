@@ -618,7 +618,7 @@ impl EquationsOfMotion {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn kinematics(&self, contact_idx: usize, state: &[f64], spin: f64) -> ContactKinematics {
         let n = self.n_coordinates;
         let map = &self.contact_maps[contact_idx];
@@ -796,8 +796,8 @@ impl OdeSystem for EquationsOfMotion {
         let (rates, rest) = derivative.split_at_mut(n);
         rates.copy_from_slice(velocity);
         let (accelerations, bristle_rates) = rest.split_at_mut(n);
-        accelerations.copy_from_slice(&self.gravity_term);
-        self.linear.subtract_from(spin, q, velocity, accelerations);
+        self.linear
+            .subtract_into(spin, &self.gravity_term, q, velocity, accelerations);
         for (map_x, map_y, mass_eccentricity, phase) in &self.unbalance_terms {
             // F_u = m e (Ω² − i Ω̇) e^{i(θ + φ)}.
             let rotation = Complex64::from_polar(1.0, angle + phase);
@@ -806,18 +806,25 @@ impl OdeSystem for EquationsOfMotion {
                 accelerations[row] += map_x[row] * force.re + map_y[row] * force.im;
             }
         }
-        for contact_idx in 0..self.n_contacts {
-            let response = contact_force(
-                &self.laws[contact_idx],
-                &self.geometries[contact_idx],
-                &self.kinematics(contact_idx, state, spin),
-            );
+        // One pass over the contacts' slices together (no per-contact bounds checks).
+        let contacts = self
+            .laws
+            .iter()
+            .zip(&self.geometries)
+            .zip(&self.contact_maps)
+            .zip(self.bristle_index.iter().zip(&self.coulomb_multipliers));
+        for (((law, geometry), map), (&bristle, &multiplier)) in contacts {
+            let kinematics = ContactKinematics {
+                displacement: map.relative(q),
+                velocity: map.relative(velocity),
+                spin,
+                bristle: bristle.map_or(multiplier, |idx| state[idx]),
+            };
+            let response = contact_force(law, geometry, &kinematics);
             if response.normal_force > 0.0 {
-                for &(row, input_x, input_y) in self.contact_maps[contact_idx].inputs() {
-                    accelerations[row] += input_x * response.force[0] + input_y * response.force[1];
-                }
+                map.add_input(response.force, accelerations);
             }
-            if let Some(idx) = self.bristle_index[contact_idx] {
+            if let Some(idx) = bristle {
                 bristle_rates[idx - 2 * n] = response.bristle_rate;
             }
         }

@@ -14,7 +14,11 @@
 //!
 //! Storage is column-major with a fixed offset: entry `(i, j)` at `j·h + (i − j + lower +
 //! upper)`, `h = 2·lower + upper + 1`, for `j − lower − upper ≤ i ≤ j + lower`. Nothing
-//! allocates after [`BandMatrix::new`]. Tested against the dense LU on random banded
+//! allocates after [`BandMatrix::new`]. Each column also keeps the rows it has ever been
+//! written at (its envelope inside the band, never shrunk by [`BandMatrix::clear`]), so
+//! [`BandMatrix::multiply`] runs over the entries that can be non-zero and not the whole
+//! band: a mass matrix that is block diagonal by body and plane, put in the wider order of
+//! an iteration matrix, fills a fraction of that band. Tested against the dense LU on random banded
 //! matrices (`tests/rub_model/band.rs`). No IO.
 //!
 //! The entries are real by default; `BandMatrix<Complex64>` is the complex band of the same
@@ -37,6 +41,9 @@ pub struct BandMatrix<T = f64> {
     height: usize,
     data: Vec<T>,
     pivots: Vec<usize>,
+    /// Per column, `[first, last]` of the rows written so far (`first > last`: none). Every
+    /// entry outside it is zero.
+    envelope: Vec<[usize; 2]>,
 }
 
 impl BandMatrix {
@@ -64,6 +71,49 @@ impl BandMatrix<Complex64> {
         for (((out, x), y), z) in self.data.iter_mut().zip(&x.data).zip(&y.data).zip(&z.data) {
             *out = a * x + b * y + c * z;
         }
+        self.envelope_of_combination(x, y, z);
+    }
+}
+
+impl<T> BandMatrix<T> {
+    /// Widens column `col`'s envelope to hold `row`.
+    #[inline(always)]
+    fn touch(&mut self, row: usize, col: usize) {
+        let [first, last] = &mut self.envelope[col];
+        if row < *first {
+            *first = row;
+        }
+        if row > *last {
+            *last = row;
+        }
+    }
+
+    /// Every column's envelope the whole band (after a factorisation, whose fill can reach
+    /// any entry of it).
+    fn envelope_full(&mut self) {
+        let n = self.n;
+        for (col, envelope) in self.envelope.iter_mut().enumerate() {
+            *envelope = [
+                col.saturating_sub(self.upper + self.lower),
+                (col + self.lower).min(n.saturating_sub(1)),
+            ];
+        }
+    }
+
+    /// The envelope of `a·x + b·y + c·z`: the union of the three.
+    fn envelope_of_combination<U>(
+        &mut self,
+        x: &BandMatrix<U>,
+        y: &BandMatrix<U>,
+        z: &BandMatrix<U>,
+    ) {
+        for (col, envelope) in self.envelope.iter_mut().enumerate() {
+            let parts = [x.envelope[col], y.envelope[col], z.envelope[col]];
+            *envelope = [
+                parts.iter().map(|part| part[0]).min().unwrap_or(usize::MAX),
+                parts.iter().map(|part| part[1]).max().unwrap_or(0),
+            ];
+        }
     }
 }
 
@@ -78,6 +128,7 @@ impl<T: LuScalar> BandMatrix<T> {
             height,
             data: vec![T::ZERO; n * height],
             pivots: vec![0; n],
+            envelope: vec![[usize::MAX, 0]; n],
         }
     }
 
@@ -110,6 +161,7 @@ impl<T: LuScalar> BandMatrix<T> {
     /// Factorises in place, `P A = L U` (row interchanges applied step by step, as LINPACK's
     /// `dgbfa`): unit `L` below the diagonal, `U` with up to `lower + upper` super-diagonals.
     pub fn factor(&mut self) -> Result<(), ZeroPivot> {
+        self.envelope_full();
         let n = self.n;
         let lower = self.lower;
         let reach = self.lower + self.upper;
@@ -226,9 +278,11 @@ impl BandMatrix {
         );
         let idx = self.index(row, col);
         self.data[idx] += value;
+        self.touch(row, col);
     }
 
-    /// Sets every entry to 0.
+    /// Sets every entry to 0 (the envelopes stay: the next assembly writes the same
+    /// pattern).
     pub fn clear(&mut self) {
         self.data.fill(0.0);
     }
@@ -249,6 +303,7 @@ impl BandMatrix {
         for (((out, x), y), z) in self.data.iter_mut().zip(&x.data).zip(&y.data).zip(&z.data) {
             *out = a * x + b * y + c * z;
         }
+        self.envelope_of_combination(x, y, z);
     }
 
     /// Adds `value` to every diagonal entry.
@@ -256,20 +311,20 @@ impl BandMatrix {
         for i in 0..self.n {
             let idx = self.index(i, i);
             self.data[idx] += value;
+            self.touch(i, i);
         }
     }
 
-    /// `out = self · x` (before factoring).
+    /// `out = self · x` (before factoring), each column over its envelope: the entries
+    /// left out are exact zeros, so the sums are those of the whole band.
     pub fn multiply(&self, x: &[f64], out: &mut [f64]) {
         let n = self.n;
         out[..n].fill(0.0);
-        for col in 0..n {
+        for (col, &[first, last]) in self.envelope.iter().enumerate() {
             let value = x[col];
-            if value == 0.0 {
+            if value == 0.0 || first > last {
                 continue;
             }
-            let first = col.saturating_sub(self.upper);
-            let last = (col + self.lower).min(n - 1);
             let base = self.index(first, col);
             let column = &self.data[base..base + (last - first + 1)];
             for (out, entry) in out[first..=last].iter_mut().zip(column) {

@@ -11,7 +11,10 @@
 //!   bound is `γ_{3n} ρ` (`ρ` the growth factor, Higham 2002 Thm. 9.5): `n ≤ 40` gives
 //!   `γ ≈ 1.3e-14`, so 1e-12 leaves room for `ρ ≤ 75`, far above what partial pivoting
 //!   shows on random entries in `[−1, 1]` (`ρ` of a few);
-//! * the product `A x` of [`BandMatrix::multiply`] equals the dense product to rounding.
+//! * the product `A x` of [`BandMatrix::multiply`] equals the dense product to rounding,
+//!   and exactly (the same sums in the same column order) on a sparse pattern in a wide
+//!   band, after a clear and a re-assembly of part of it and after a combination: the
+//!   product runs over each column's written rows only, and the rows it leaves out hold 0.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -249,4 +252,60 @@ fn complex_band_lu_is_the_dense_complex_lu_on_the_band() {
     for (d, b) in from_dense.iter().zip(&from_band) {
         assert!((d - b).norm() <= 1e-12 * scale, "{d} vs {b}");
     }
+}
+
+/// A few entries per column in a half-bandwidth-6 band (a block-diagonal mass in the order
+/// of a wider iteration matrix): the product over each column's written rows is the dense
+/// product `Σ_j a_ij x_j` (`j` ascending) exactly, for the assembled matrix, after `clear`
+/// and a re-assembly of part of the pattern, and for `a·A + b·B + c·I`.
+#[test]
+fn the_product_over_written_rows_is_the_dense_product_exactly() {
+    let (n, width) = (23, 6);
+    let mut seed = 11_u64;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    // Rows col − 6, col, col + 3 of every column (where inside the matrix).
+    let pattern: Vec<(usize, usize)> = (0..n)
+        .flat_map(|col| {
+            [col.checked_sub(width), Some(col), Some(col + 3)]
+                .into_iter()
+                .flatten()
+                .filter(|&row| row < n)
+                .map(move |row| (row, col))
+        })
+        .collect();
+    let x: Vec<f64> = (0..n).map(|_| next()).collect();
+    let dense_product = |band: &BandMatrix| -> Vec<f64> {
+        (0..n)
+            .map(|row| (0..n).fold(0.0, |sum, col| sum + band.get(row, col) * x[col]))
+            .collect()
+    };
+    let check = |band: &BandMatrix, what: &str| {
+        let mut product = vec![f64::NAN; n];
+        band.multiply(&x, &mut product);
+        assert_eq!(product, dense_product(band), "{what}");
+    };
+    let mut band = BandMatrix::new(n, width, width);
+    for &(row, col) in &pattern {
+        band.add(row, col, next());
+    }
+    check(&band, "assembled");
+    band.clear();
+    for &(row, col) in pattern.iter().step_by(2) {
+        band.add(row, col, next());
+    }
+    check(&band, "re-assembled after clear");
+    let mut other = BandMatrix::new(n, width, width);
+    for &(row, col) in pattern.iter().skip(1).step_by(3) {
+        other.add(row, col, next());
+    }
+    let mut identity = BandMatrix::new(n, width, width);
+    identity.add_diagonal(1.0);
+    let mut combination = BandMatrix::new(n, width, width);
+    combination.set_combination((0.5, &band), (-2.0, &other), (3.0, &identity));
+    check(&combination, "combination");
 }
