@@ -260,7 +260,7 @@ fn complex_band_lu_is_the_dense_complex_lu_on_the_band() {
 /// and a re-assembly of part of the pattern, and for `a·A + b·B + c·I`.
 #[test]
 fn the_product_over_written_rows_is_the_dense_product_exactly() {
-    let (n, width) = (23, 6);
+    let (n, width): (usize, usize) = (23, 6);
     let mut seed = 11_u64;
     let mut next = || {
         seed = seed
