@@ -9,6 +9,9 @@
 //! The count is the process's (`stats_alloc`), so this binary holds one test, which runs
 //! the cases one after the other with no other test thread allocating beside them;
 //! sampling is part of the loop measured (dense output and the sink run between steps).
+//! The harness's own thread still allocates its bookkeeping just after it starts the test
+//! (4 allocations, seen inside the first case in about one run of four), so the test first
+//! waits until the count stands still before it measures anything.
 
 mod common;
 
@@ -90,8 +93,23 @@ const METHODS: [Method; 5] = [
     Method::GeneralizedAlpha,
 ];
 
+/// Waits (up to 2 s) until the count has not moved for 20 ms: the harness thread is then
+/// blocked waiting for the test's result.
+fn wait_for_a_quiet_harness() {
+    let mut last = allocations();
+    for _ in 0..100 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let now = allocations();
+        if now == last {
+            return;
+        }
+        last = now;
+    }
+}
+
 #[test]
 fn steps_allocate_nothing_after_warm_up() {
+    wait_for_a_quiet_harness();
     black_case_a_steps();
     banded_beam_steps();
 }
