@@ -83,10 +83,7 @@ fn fixed_step(step: f64) -> (f64, f64, StepStats) {
 #[test]
 fn halving_a_fixed_step_divides_the_error_by_thirty_two() {
     let steps = [0.2, 0.1, 0.05];
-    let runs: Vec<_> = steps
-        .iter()
-        .map(|&h| fixed_step(Method::Radau, h))
-        .collect();
+    let runs: Vec<_> = steps.iter().map(|&h| fixed_step(h)).collect();
     for (run, &h) in runs.iter().zip(&steps) {
         let expected = (END_TIME / h).round() as usize;
         assert!(run.2.steps.abs_diff(expected) <= 1, "h = {h}: {:?}", run.2);
