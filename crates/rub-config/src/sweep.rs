@@ -687,7 +687,6 @@ mod tests {
         // grid at every point would pay n x (the 2.6 kB case + 10 bytes a value): 10 x
         // 12.6 kB / 3.6 kB, about 35x, so [9, 11] separates the two.
         let ratio = bytes_large as f64 / bytes_small as f64;
-        eprintln!("bytes parsed: {bytes_small} for {small} points, {bytes_large} for {large}");
         assert!(
             (9.0..=11.0).contains(&ratio),
             "bytes parsed {bytes_small} for {small} points, {bytes_large} for {large}: {ratio}"
