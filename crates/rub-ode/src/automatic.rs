@@ -1,10 +1,14 @@
 //! [`Method::Automatic`]'s choice before the run: the stiffness ratio of the Jacobian's
-//! spectral radius (power iteration) against the system's reference frequency, and on a
-//! stiff-looking start a BDF/DP5 trial over the first part of the span.
+//! spectral radius (power iteration) against the system's reference frequency; on a
+//! stiff-looking start of a second-order system with a lightly damped high mode RADAU5
+//! (BDF of order 3–5 is unstable on a band of steps of that mode), on another stiff-looking
+//! start a BDF/DP5 trial over the first part of the span.
+
+use num_complex::Complex64;
 
 use crate::driver::integrate_with;
 use crate::error::OdeError;
-use crate::options::{IntegratorOptions, Method};
+use crate::options::{IntegratorOptions, Method, SolverKind};
 use crate::stats::StepStats;
 use crate::traits::{OdeSystem, StepSink};
 
@@ -25,8 +29,30 @@ pub const AUTOMATIC_TRIAL_FRACTION: f64 = 0.05;
 /// steps times this are fewer than DP5's.
 pub const AUTOMATIC_BDF_STEP_WEIGHT: f64 = 2.0;
 
+/// A mode at or above this multiple of `ω_ref` is a *high mode* of the light-damping test
+/// ([`AUTOMATIC_LIGHT_DAMPING`]): far enough above the orbit that BDF's accuracy-limited
+/// step on the orbit would reach its unstable band. Placed between the measured cases:
+/// black-case-a's contact mode (`√(2k_c/m) = 28` rad/s, ζ ≈ 0.03) lies at 16–23 `ω_ref`,
+/// where BDF's own step at rtol 1e-8 (`h·ω_ref ≈ 0.03`, 827 steps per 20 units) keeps
+/// `h·ω ≈ 0.7`, at the band's lower end, and BDF runs unhindered; the flexible casing's
+/// undamped modes (0.7–1.5e5 rad/s) lie at 70–300 `ω_ref` (Ω = 5–10 rad/s, R/C = 100),
+/// where BDF's step is held at `0.72/ω`.
+pub const AUTOMATIC_LIGHT_MODE_RATIO: f64 = 50.0;
+
+/// Damping ratio below which a high mode (natural frequency at or above
+/// [`AUTOMATIC_LIGHT_MODE_RATIO`] `· ω_ref`) of a second-order system makes
+/// [`Method::Automatic`] take RADAU5 on a stiff-looking start: `cos 86.03°`, from BDF3's
+/// stability angle. BDF of order `k` is A(α)-stable with α = 86.03°, 73.35°, 51.84° for
+/// `k` = 3, 4, 5 (Hairer & Wanner II, §V.2); a mode `λ = ω(−ζ ± i√(1 − ζ²))` lies at the
+/// angle `arccos ζ` from the negative real axis, so below this ratio every order from 3
+/// to 5 is unstable on a band of steps of that mode ([`bdf5_unstable_band`]): BDF holds
+/// its step below the band or drops to order 2, whose error control is erratic, while
+/// RADAU5 (L-stable) damps the mode at any step. Above it BDF3 stays stable, and the
+/// BDF/DP5 trial decides.
+pub const AUTOMATIC_LIGHT_DAMPING: f64 = 0.0692;
+
 pub(crate) struct AutomaticChoice {
-    pub(crate) bdf: bool,
+    pub(crate) solver: SolverKind,
     pub(crate) switch_to_bdf: bool,
     pub(crate) reason: String,
 }
@@ -131,14 +157,15 @@ pub(crate) fn automatic_choice<S: OdeSystem>(
         .filter(|w| w.is_finite())
     else {
         return AutomaticChoice {
-            bdf: false,
+            solver: SolverKind::DormandPrince,
             switch_to_bdf: false,
             reason: "dopri5: generic system (no reference frequency), RODAS4 if DP5's \
                      stiffness test fires"
                 .into(),
         };
     };
-    let radius = spectral_radius(system, time, state, stats);
+    let jacobian = analytic_jacobian(system, time, state, stats);
+    let radius = jacobian.as_deref().and_then(spectral_radius);
     match radius {
         Some(radius) if reference > 0.0 && radius.is_finite() => {
             let ratio = radius / reference;
@@ -148,23 +175,46 @@ pub(crate) fn automatic_choice<S: OdeSystem>(
                  {} {AUTOMATIC_STIFFNESS_RATIO}",
                 if stiff { ">=" } else { "<" },
             );
+            let light = match (stiff, system.second_order(), jacobian.as_deref()) {
+                (true, Some(_), Some(jacobian)) => {
+                    lightest_mode(jacobian, AUTOMATIC_LIGHT_MODE_RATIO * reference)
+                }
+                _ => None,
+            };
+            if let Some(mode) = light.filter(|mode| mode.damping < AUTOMATIC_LIGHT_DAMPING) {
+                return AutomaticChoice {
+                    solver: SolverKind::Radau,
+                    switch_to_bdf: true,
+                    reason: format!("radau5: {ratio_text}; {}", light_text(&mode)),
+                };
+            }
             let (bdf, trial_text) = if stiff {
                 let (bdf, text) = trial(system, time, state, end_time, options, stats);
                 (bdf, format!("; {text}"))
             } else {
                 (false, String::new())
             };
+            let light_text = light.map_or(String::new(), |mode| {
+                format!(
+                    "; lightest high mode ζ = {:.3e} >= {AUTOMATIC_LIGHT_DAMPING}",
+                    mode.damping
+                )
+            });
             AutomaticChoice {
-                bdf,
+                solver: if bdf {
+                    SolverKind::Bdf
+                } else {
+                    SolverKind::DormandPrince
+                },
                 switch_to_bdf: true,
                 reason: format!(
-                    "{}: {ratio_text}{trial_text}",
+                    "{}: {ratio_text}{light_text}{trial_text}",
                     if bdf { "bdf" } else { "dopri5" }
                 ),
             }
         }
         _ => AutomaticChoice {
-            bdf: false,
+            solver: SolverKind::DormandPrince,
             switch_to_bdf: true,
             reason: format!(
                 "dopri5: no stiffness ratio (ω_ref = {reference:.3e} rad/s, ρ(J) {}), BDF if \
@@ -175,23 +225,113 @@ pub(crate) fn automatic_choice<S: OdeSystem>(
     }
 }
 
-/// The spectral radius of `∂f/∂y` at `(t, y)` by power iteration from a fixed start
-/// vector (deterministic): the mean growth `‖J^k x‖` over the second half of
-/// [`POWER_ITERATIONS`] steps, which converges to `max|λ|` also when the dominant
-/// eigenvalues are a complex pair (the norm oscillates, its mean growth does not).
-/// `None` when the system has no analytic Jacobian. Counts one Jacobian evaluation.
-fn spectral_radius<S: OdeSystem>(
+/// The sentence of a RADAU5 choice: the mode, the rule and BDF5's unstable steps on it.
+fn light_text(mode: &Mode) -> String {
+    let band = bdf5_unstable_band(mode.damping).map_or(String::new(), |(low, high)| {
+        format!(
+            "; BDF5 unstable on it for h·ω ∈ [{low:.3}, {high:.3}], h ∈ [{:.3e}, {:.3e}] s",
+            low / mode.frequency,
+            high / mode.frequency
+        )
+    });
+    format!(
+        "lightest high mode (ω >= {AUTOMATIC_LIGHT_MODE_RATIO} ω_ref) ζ = {:.3e} at ω = {:.3e} \
+         rad/s < {AUTOMATIC_LIGHT_DAMPING} (BDF3's stability angle){band}",
+        mode.damping, mode.frequency
+    )
+}
+
+/// An oscillatory mode of the Jacobian: natural frequency `|λ|` (rad/s), damping ratio
+/// `−Re λ/|λ|`.
+#[derive(Debug, Clone, Copy)]
+struct Mode {
+    frequency: f64,
+    damping: f64,
+}
+
+/// The oscillatory mode (`Im λ ≠ 0`) of the row-major Jacobian with the smallest damping
+/// ratio among those with `|λ| >= frequency`; `None` if there is none or the eigenvalues
+/// are not finite.
+fn lightest_mode(jacobian: &[f64], frequency: f64) -> Option<Mode> {
+    let dim = (jacobian.len() as f64).sqrt() as usize;
+    if dim == 0 || dim * dim != jacobian.len() || jacobian.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let matrix = nalgebra::DMatrix::from_row_slice(dim, dim, jacobian);
+    let eigenvalues: Vec<Complex64> = matrix.complex_eigenvalues().iter().copied().collect();
+    eigenvalues
+        .into_iter()
+        .filter(|value| value.im != 0.0 && value.norm() >= frequency && value.is_finite())
+        .map(|value| Mode {
+            frequency: value.norm(),
+            damping: -value.re / value.norm(),
+        })
+        .min_by(|a, b| a.damping.total_cmp(&b.damping))
+}
+
+/// The band of `h·ω` on which BDF5 is unstable for a mode of damping ratio `damping`
+/// (`hλ = hω(−ζ + i√(1 − ζ²))`), from the crossings of that ray with the boundary locus
+/// `hλ(θ) = Σ_{j ≤ 5} (1 − e^{−iθ})^j / j`, `θ ∈ (0, π]`, of BDF5's stability region;
+/// `None` when the ray crosses it nowhere (`ζ >= cos 51.84°`: stable at every step).
+pub fn bdf5_unstable_band(damping: f64) -> Option<(f64, f64)> {
+    const SAMPLES: usize = 20_000;
+    let direction = Complex64::new(-damping, (1.0 - damping * damping).max(0.0).sqrt());
+    // The locus rotated so that the ray is the positive real axis.
+    let rotated = |theta: f64| {
+        let step = Complex64::new(1.0, 0.0) - Complex64::from_polar(1.0, -theta);
+        let mut power = Complex64::new(1.0, 0.0);
+        let mut sum = Complex64::new(0.0, 0.0);
+        for j in 1..=5 {
+            power *= step;
+            sum += power / j as f64;
+        }
+        sum * direction.conj()
+    };
+    let mut band: Option<(f64, f64)> = None;
+    // Near θ = 0 the locus is tangent to the imaginary axis (`hλ ≈ iθ − θ⁶/6`), where the
+    // sign of the crossing test is rounding; the band starts far above |hλ| = 0.05.
+    let start = 0.05;
+    let mut previous = rotated(start);
+    for k in 1..=SAMPLES {
+        let theta = start + (std::f64::consts::PI - start) * k as f64 / SAMPLES as f64;
+        let value = rotated(theta);
+        if (previous.im < 0.0) != (value.im < 0.0) {
+            let fraction = previous.im / (previous.im - value.im);
+            let radius = previous.re + fraction * (value.re - previous.re);
+            if radius > 0.0 {
+                band = Some(band.map_or((radius, radius), |(low, high)| {
+                    (low.min(radius), high.max(radius))
+                }));
+            }
+        }
+        previous = value;
+    }
+    band
+}
+
+/// `∂f/∂y` at `(t, y)` from the system's analytic Jacobian (row-major), counted as one
+/// Jacobian evaluation; `None` if it has none.
+fn analytic_jacobian<S: OdeSystem>(
     system: &mut S,
     time: f64,
     state: &[f64],
     stats: &mut StepStats,
-) -> Option<f64> {
+) -> Option<Vec<f64>> {
     let dim = state.len();
     let mut jacobian = vec![0.0; dim * dim];
     if !system.jacobian(time, state, &mut jacobian) {
         return None;
     }
     stats.jacobian_calls += 1;
+    Some(jacobian)
+}
+
+/// The spectral radius of the row-major Jacobian `jacobian` by power iteration from a fixed start
+/// vector (deterministic): the mean growth `‖J^k x‖` over the second half of
+/// [`POWER_ITERATIONS`] steps, which converges to `max|λ|` also when the dominant
+/// eigenvalues are a complex pair (the norm oscillates, its mean growth does not).
+fn spectral_radius(jacobian: &[f64]) -> Option<f64> {
+    let dim = (jacobian.len() as f64).sqrt() as usize;
     let mut vector: Vec<f64> = (0..dim).map(|i| ((i + 1) as f64).sin()).collect();
     let mut next = vec![0.0; dim];
     let mut log_growth = 0.0;
@@ -216,4 +356,78 @@ fn spectral_radius<S: OdeSystem>(
         }
     }
     Some((log_growth / (POWER_ITERATIONS - POWER_ITERATIONS / 2) as f64).exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{bdf5_unstable_band, lightest_mode, AUTOMATIC_LIGHT_DAMPING};
+
+    /// On an undamped mode the band's ends are where BDF5's boundary locus crosses the
+    /// imaginary axis: `Re hλ(θ) = 0`, solved here by bisection to 1e-13 (the band's
+    /// linear interpolation between 20 000 samples is exact to ~1e-6; 1e-4 allowed).
+    /// Those ends, 0.711 and 9.392, are the interval quoted as `[0.72, 9.4]`. The band
+    /// vanishes once the mode's angle `arccos ζ` is inside BDF5's stability angle
+    /// α₅ = 51.84° (Hairer & Wanner II §V.2): `cos α₅ = 0.6179`, bracketed by ±0.001.
+    #[test]
+    fn the_bdf5_band_spans_its_stability_angle() {
+        use num_complex::Complex64;
+        let locus = |theta: f64| {
+            let step = Complex64::new(1.0, 0.0) - Complex64::from_polar(1.0, -theta);
+            (1..=5).map(|j| step.powu(j) / j as f64).sum::<Complex64>()
+        };
+        let mut crossings = Vec::new();
+        let samples = 1000;
+        for k in 0..samples {
+            let span = std::f64::consts::PI - 0.05;
+            let (mut a, mut b) = (
+                0.05 + span * k as f64 / samples as f64,
+                0.05 + span * (k + 1) as f64 / samples as f64,
+            );
+            if (locus(a).re < 0.0) == (locus(b).re < 0.0) {
+                continue;
+            }
+            while b - a > 1e-13 {
+                let middle = 0.5 * (a + b);
+                if (locus(a).re < 0.0) == (locus(middle).re < 0.0) {
+                    a = middle;
+                } else {
+                    b = middle;
+                }
+            }
+            crossings.push(locus(a).im.abs());
+        }
+        let exact_low = crossings.iter().copied().fold(f64::INFINITY, f64::min);
+        let exact_high = crossings.iter().copied().fold(0.0, f64::max);
+        let (low, high) = bdf5_unstable_band(0.0).expect("undamped: a band");
+        assert!((low - exact_low).abs() < 1e-4, "{low} vs {exact_low}");
+        assert!((high - exact_high).abs() < 1e-4, "{high} vs {exact_high}");
+        assert!((low - 0.711).abs() < 1e-3 && (high - 9.392).abs() < 1e-3);
+        let (low, high) = bdf5_unstable_band(AUTOMATIC_LIGHT_DAMPING).expect("a band");
+        assert!(
+            low > exact_low && high < exact_high,
+            "damping narrows it: {low}, {high}"
+        );
+        assert!(bdf5_unstable_band(0.617).is_some());
+        assert!(bdf5_unstable_band(0.619).is_none());
+    }
+
+    /// `J` of two decoupled oscillators `q̈ + 2ζω q̇ + ω² q = 0`: the lightest mode above a
+    /// frequency is found with its exact `ω` and `ζ` (to 1e-9 relative, the QR iteration's
+    /// backward error on a 4 × 4 block-diagonal matrix).
+    #[test]
+    fn the_lightest_high_mode_has_the_oscillator_s_ratio() {
+        let (slow, fast) = ((1.0, 0.001), (1e3, 0.02));
+        let mut jacobian = vec![0.0; 16];
+        for (i, (omega, zeta)) in [slow, fast].into_iter().enumerate() {
+            jacobian[i * 4 + 2 + i] = 1.0;
+            jacobian[(2 + i) * 4 + i] = -omega * omega;
+            jacobian[(2 + i) * 4 + 2 + i] = -2.0 * zeta * omega;
+        }
+        let mode = lightest_mode(&jacobian, 10.0).expect("the fast mode");
+        assert!((mode.frequency / 1e3 - 1.0).abs() < 1e-9, "{mode:?}");
+        assert!((mode.damping / 0.02 - 1.0).abs() < 1e-9, "{mode:?}");
+        let mode = lightest_mode(&jacobian, 0.5).expect("both modes");
+        assert!((mode.damping / 0.001 - 1.0).abs() < 1e-9, "{mode:?}");
+        assert!(lightest_mode(&jacobian, 2e3).is_none());
+    }
 }

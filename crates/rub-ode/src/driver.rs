@@ -245,7 +245,23 @@ pub(crate) fn integrate_with<S: OdeSystem, K: StepSink>(
                 &mut stats,
             );
             let mut reason = choice.reason;
-            if choice.bdf {
+            if choice.solver == SolverKind::Radau {
+                let mut stepper = Radau::new(
+                    initial_state.len(),
+                    IterationMatrix::for_system(system),
+                    options.relative_tolerance,
+                );
+                let first = driver.run(system, &mut stepper, sink, &mut stats, false);
+                method_reason = Some(reason);
+                recovery.finish(
+                    first,
+                    SolverKind::Radau,
+                    &mut driver,
+                    system,
+                    sink,
+                    &mut stats,
+                )?
+            } else if choice.solver == SolverKind::Bdf {
                 let mut stepper = Bdf::new(
                     initial_state.len(),
                     IterationMatrix::for_system(system),

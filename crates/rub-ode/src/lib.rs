@@ -30,7 +30,8 @@ mod stats;
 mod traits;
 
 pub use automatic::{
-    AUTOMATIC_BDF_STEP_WEIGHT, AUTOMATIC_STIFFNESS_RATIO, AUTOMATIC_TRIAL_FRACTION,
+    bdf5_unstable_band, AUTOMATIC_BDF_STEP_WEIGHT, AUTOMATIC_LIGHT_DAMPING,
+    AUTOMATIC_LIGHT_MODE_RATIO, AUTOMATIC_STIFFNESS_RATIO, AUTOMATIC_TRIAL_FRACTION,
 };
 pub use driver::{error_shares, integrate};
 pub use error::{OdeError, Result};

@@ -22,7 +22,10 @@ pub enum Method {
     /// Chooses before the run (docs/dynamics.md "Automatic choice"): on a system
     /// with a [`OdeSystem::reference_frequency`](crate::OdeSystem::reference_frequency) `ω_ref` (a rotor model), the stiffness ratio
     /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
-    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] a BDF/DP5
+    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] on a
+    /// second-order system whose lightest mode at or above [`AUTOMATIC_LIGHT_MODE_RATIO`]
+    /// `· ω_ref` has a damping ratio below [`AUTOMATIC_LIGHT_DAMPING`], RADAU5; on another
+    /// stiff-looking start a BDF/DP5
     /// trial over the first [`AUTOMATIC_TRIAL_FRACTION`] of the span picks BDF or DP5 by
     /// their step counts; else DP5. DP5 runs with Hairer's stiffness test (`h·ρ > 3` on 15
     /// accepted steps) switching to BDF.

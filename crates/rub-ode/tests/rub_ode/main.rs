@@ -3,6 +3,7 @@
 //! recovery of a failed run. `cargo test -p rub-ode --test rub_ode MODULE::` runs one
 //! file's tests.
 
+mod automatic;
 mod radau;
 mod recovery;
 mod stiff_problems;
