@@ -175,8 +175,9 @@ pub(crate) fn automatic_choice<S: OdeSystem>(
                  {} {AUTOMATIC_STIFFNESS_RATIO}",
                 if stiff { ">=" } else { "<" },
             );
-            let light = match (stiff, system.second_order(), jacobian.as_deref()) {
-                (true, Some(_), Some(jacobian)) => {
+            let checked = stiff && system.second_order().is_some();
+            let light = match (checked, jacobian.as_deref()) {
+                (true, Some(jacobian)) => {
                     lightest_mode(jacobian, AUTOMATIC_LIGHT_MODE_RATIO * reference)
                 }
                 _ => None,
@@ -194,12 +195,16 @@ pub(crate) fn automatic_choice<S: OdeSystem>(
             } else {
                 (false, String::new())
             };
-            let light_text = light.map_or(String::new(), |mode| {
-                format!(
+            let light_text = match light {
+                Some(mode) => format!(
                     "; lightest high mode ζ = {:.3e} >= {AUTOMATIC_LIGHT_DAMPING}",
                     mode.damping
-                )
-            });
+                ),
+                None if checked => {
+                    format!("; no oscillatory mode at or above {AUTOMATIC_LIGHT_MODE_RATIO} ω_ref")
+                }
+                None => String::new(),
+            };
             AutomaticChoice {
                 solver: if bdf {
                     SolverKind::Bdf
@@ -365,7 +370,7 @@ mod tests {
     /// On an undamped mode the band's ends are where BDF5's boundary locus crosses the
     /// imaginary axis: `Re hλ(θ) = 0`, solved here by bisection to 1e-13 (the band's
     /// linear interpolation between 20 000 samples is exact to ~1e-6; 1e-4 allowed).
-    /// Those ends, 0.711 and 9.392, are the interval quoted as `[0.72, 9.4]`. The band
+    /// Those ends, 0.711 and 9.392, round to the `[0.71, 9.4]` the docs quote. The band
     /// vanishes once the mode's angle `arccos ζ` is inside BDF5's stability angle
     /// α₅ = 51.84° (Hairer & Wanner II §V.2): `cos α₅ = 0.6179`, bracketed by ±0.001.
     #[test]

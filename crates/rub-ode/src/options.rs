@@ -43,7 +43,7 @@ pub enum Method {
     GeneralizedAlpha,
     /// Radau IIA of order 5 (Hairer–Wanner's RADAU5, `radau.rs`): three-stage implicit
     /// Runge–Kutta, L-stable, so lightly damped modes far above `1/h` stay damped at any
-    /// step (where BDF of order 5 is unstable for `h·ω ∈ [0.72, 9.4]`); simplified Newton on
+    /// step (where BDF of order 5 is unstable for `h·ω ∈ [0.71, 9.4]`); simplified Newton on
     /// one real and one complex linear system with the system's Jacobian, kept across steps.
     Radau,
 }

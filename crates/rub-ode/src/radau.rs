@@ -1,7 +1,7 @@
 //! Radau IIA of order 5 (three stages), as in Hairer & Wanner's RADAU5 (*Solving Ordinary
 //! Differential Equations II*, §IV.8), with the constants of scipy's `Radau`: L-stable, so a
 //! lightly damped mode far above `1/h` is damped, not amplified, at any step; BDF of order 5
-//! is unstable for such a mode when `h·ω ∈ [0.72, 9.4]`.
+//! is unstable for such a mode when `h·ω ∈ [0.71, 9.4]`.
 //!
 //! The collocation system for the stage increments `Z_i = Y_i − y₀` is solved by the
 //! simplified Newton iteration on the transformed increments `W = T⁻¹ Z`, which splits the

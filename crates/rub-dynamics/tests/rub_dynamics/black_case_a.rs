@@ -382,3 +382,44 @@ fn radau5_matches_a_tight_dp5_in_whirl_and_whip() {
         }
     }
 }
+
+/// The automatic choice on a loaded whirl start (the rigid-contact orbit of Ω = 0.025
+/// scaled by 1.002, so the contact carries k_c·0.002 C = 0.8, about its settled force):
+/// the contact makes the start stiff (ρ(J)/ω_ref ≥ 10), and the light-damping test finds
+/// no oscillatory mode at or above 50 ω_ref = 62.5 rad/s (the contact mode is at
+/// √(2k_c/m) ≈ 28 rad/s), so the BDF/DP5 trial decides, and BDF wins it as on the config's
+/// settled start (docs/validation.md "Automatic method choice").
+#[test]
+fn a_loaded_whirl_start_keeps_the_trial_s_choice_of_bdf() {
+    let spin = 0.025;
+    let mut model = black_case_a(
+        spin,
+        FrictionLaw::Tanh {
+            slip_scale: 1e-3 * spin * RADIUS,
+        },
+    );
+    let state: Vec<f64> = black_rolling_state(&model, RADIUS / CLEARANCE * spin)
+        .iter()
+        .map(|value| 1.002 * value)
+        .collect();
+    let settings = SimulationSettings {
+        start_time: 0.0,
+        end_time: 20.0,
+        integrator: IntegratorOptions {
+            method: Method::Automatic,
+            relative_tolerance: 1e-8,
+            absolute_tolerance: 1e-10,
+            ..IntegratorOptions::default()
+        },
+    };
+    let mut recorder = Recorder::new(1, vec![]);
+    let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
+    let reason = report.method_reason.expect("automatic gives its reason");
+    assert_eq!(report.solver, SolverKind::Bdf, "{reason}");
+    assert!(reason.starts_with("bdf: stiffness ratio"), "{reason}");
+    assert!(
+        reason.contains("no oscillatory mode at or above 50 ω_ref"),
+        "{reason}"
+    );
+    assert!(reason.contains("trial to t ="), "{reason}");
+}

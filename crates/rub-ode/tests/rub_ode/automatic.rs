@@ -71,7 +71,7 @@ fn automatic(fast: (f64, f64)) -> rub_ode::Integration {
 
 /// The fast mode at ω = 1e4 rad/s with ζ = 1e-3 (ρ(J)/ω_ref = 1e4, stiff; ζ below
 /// [`AUTOMATIC_LIGHT_DAMPING`]): RADAU5, with the mode's ζ and ω and BDF5's unstable band
-/// `h·ω ∈ [0.72, 9.4]` (at ζ = 1e-3: [0.721, 9.384]) in the reason. The slow coordinate
+/// (undamped `h·ω ∈ [0.71, 9.4]`, at ζ = 1e-3 [0.721, 9.384]) in the reason. The slow coordinate
 /// matches the exact solution within 100·rtol: the global error of a method whose local
 /// error is held at rtol accumulates over the ~0.5 periods of the run, and stays far below
 /// the 1e-3 of an unstable or wrongly damped run. The fast coordinate, 1e-3 and decayed by
