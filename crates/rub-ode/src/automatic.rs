@@ -36,7 +36,7 @@ pub const AUTOMATIC_BDF_STEP_WEIGHT: f64 = 2.0;
 /// where BDF's own step at rtol 1e-8 (`h·ω_ref ≈ 0.03`, 827 steps per 20 units) keeps
 /// `h·ω ≈ 0.7`, at the band's lower end, and BDF runs unhindered; the flexible casing's
 /// undamped modes (0.7–1.5e5 rad/s) lie at 70–300 `ω_ref` (Ω = 5–10 rad/s, R/C = 100),
-/// where BDF's step is held at `0.72/ω`.
+/// where BDF's step is held at `0.71/ω`.
 pub const AUTOMATIC_LIGHT_MODE_RATIO: f64 = 50.0;
 
 /// Damping ratio below which a high mode (natural frequency at or above
