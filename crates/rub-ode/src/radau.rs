@@ -106,6 +106,14 @@ const MAX_FACTOR: f64 = 8.0;
 const MIN_FACTOR: f64 = 0.2;
 const SAFETY: f64 = 0.9;
 
+/// Hairer's `fnewt = max(10ε/tolst, min(0.03, √tolst))` on his internal tolerance
+/// `tolst = 0.1 rtol^{2/3}` (RADAU5 rescales the user's rtol so; its error estimate is of
+/// order 3 in a method of order 5).
+fn newton_tolerance(relative_tolerance: f64) -> f64 {
+    let internal = 0.1 * relative_tolerance.powf(2.0 / 3.0);
+    (10.0 * f64::EPSILON / internal).max(0.03f64.min(internal.sqrt()))
+}
+
 /// The eigenvalues of the inverse Butcher matrix: `γ` (real) and `α + iβ` (one of the pair).
 fn eigenvalues() -> (f64, Complex64) {
     let cube_root = 3f64.cbrt();
@@ -191,9 +199,7 @@ impl Radau {
             jacobian_current: false,
             refresh_due: false,
             factored_step: 0.0,
-            // Hairer's `fnewt = max(10ε/rtol, min(0.03, √rtol))`.
-            newton_tolerance: (10.0 * f64::EPSILON / relative_tolerance)
-                .max(0.03f64.min(relative_tolerance.sqrt())),
+            newton_tolerance: newton_tolerance(relative_tolerance),
             convergence: 1.0,
             theta: 0.0,
             rate_start: zeros(1),
