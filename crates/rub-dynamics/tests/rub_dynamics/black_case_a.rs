@@ -425,5 +425,8 @@ fn a_loaded_whirl_start_keeps_the_trial_s_choice() {
         (SolverKind::DormandPrince, "dopri5")
     };
     assert_eq!(report.solver, winner, "{reason}");
-    assert!(reason.starts_with(&format!("{name}: stiffness ratio")), "{reason}");
+    assert!(
+        reason.starts_with(&format!("{name}: stiffness ratio")),
+        "{reason}"
+    );
 }
