@@ -22,7 +22,10 @@ pub enum Method {
     /// Chooses before the run (docs/dynamics.md "Automatic choice"): on a system
     /// with a [`OdeSystem::reference_frequency`](crate::OdeSystem::reference_frequency) `ω_ref` (a rotor model), the stiffness ratio
     /// `S = ρ(J)/ω_ref` of the Jacobian's spectral radius at the start (power iteration)
-    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] a BDF/DP5
+    /// against the orbit's own frequency; when `S ≥` [`AUTOMATIC_STIFFNESS_RATIO`] on a
+    /// second-order system whose lightest mode at or above [`AUTOMATIC_LIGHT_MODE_RATIO`]
+    /// `· ω_ref` has a damping ratio below [`AUTOMATIC_LIGHT_DAMPING`], RADAU5; on another
+    /// stiff-looking start a BDF/DP5
     /// trial over the first [`AUTOMATIC_TRIAL_FRACTION`] of the span picks BDF or DP5 by
     /// their step counts; else DP5. DP5 runs with Hairer's stiffness test (`h·ρ > 3` on 15
     /// accepted steps) switching to BDF.
@@ -40,7 +43,7 @@ pub enum Method {
     GeneralizedAlpha,
     /// Radau IIA of order 5 (Hairer–Wanner's RADAU5, `radau.rs`): three-stage implicit
     /// Runge–Kutta, L-stable, so lightly damped modes far above `1/h` stay damped at any
-    /// step (where BDF of order 5 is unstable for `h·ω ∈ [0.72, 9.4]`); simplified Newton on
+    /// step (where BDF of order 5 is unstable for `h·ω ∈ [0.71, 9.4]`); simplified Newton on
     /// one real and one complex linear system with the system's Jacobian, kept across steps.
     Radau,
 }
