@@ -169,3 +169,27 @@ pub fn study_centred_branches(
     )
     .unwrap()
 }
+
+/// `whirl`'s state moved along the real part of the rotating-frame eigenvector of `pair`,
+/// by `amplitude` times the state's largest component (the eigenvector scaled to a largest
+/// entry of 1): the start a test integrates to watch that mode grow or decay.
+pub fn perturbed_along(
+    model: &mut SteadyModel,
+    whirl: &SteadySolution,
+    spin: f64,
+    pair: num_complex::Complex64,
+    amplitude: f64,
+) -> Vec<f64> {
+    let matrix = model
+        .rotating_jacobian(&whirl.state, whirl.precession, spin)
+        .unwrap();
+    let vector = rub_steady::eigenvector(&matrix, pair).unwrap();
+    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
+    let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    whirl
+        .state
+        .iter()
+        .zip(vector.iter())
+        .map(|(y, v)| y + amplitude * size * v.re / largest)
+        .collect()
+}

@@ -624,18 +624,7 @@ fn assert_pair_decays(
         pair.re < -50.0,
         "the contact normal pair is not damped: {pair}"
     );
-    let matrix = model
-        .rotating_jacobian(&whirl.state, whirl.precession, spin)
-        .unwrap();
-    let vector = rub_steady::eigenvector(&matrix, pair).unwrap();
-    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
-    let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-    let perturbed: Vec<f64> = whirl
-        .state
-        .iter()
-        .zip(vector.iter())
-        .map(|(y, v)| y + 1e-6 * size * v.re / largest)
-        .collect();
+    let perturbed = common::perturbed_along(model, whirl, spin, pair, 1e-6);
     let mut equations = model.equations_at(spin).unwrap();
     let mut observer = ContactRadii {
         samples: Vec::new(),

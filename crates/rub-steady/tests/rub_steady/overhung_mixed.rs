@@ -83,18 +83,7 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
     let report = stability(&mut model, &whirl.state, whirl.precession, spin).unwrap();
     let pair: Complex64 = report.least_damped;
     assert!(pair.re > 40.0 && pair.im.abs() > 1000.0, "{pair}");
-    let matrix = model
-        .rotating_jacobian(&whirl.state, whirl.precession, spin)
-        .unwrap();
-    let vector = rub_steady::eigenvector(&matrix, pair).unwrap();
-    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
-    let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-    let perturbed: Vec<f64> = whirl
-        .state
-        .iter()
-        .zip(vector.iter())
-        .map(|(y, v)| y + 1e-9 * size * v.re / largest)
-        .collect();
+    let perturbed = common::perturbed_along(&mut model, &whirl, spin, pair, 1e-9);
     let mut equations = model.equations_at(spin).unwrap();
     let mut record = Record {
         samples: Vec::new(),
