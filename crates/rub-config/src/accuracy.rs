@@ -42,8 +42,8 @@ pub struct AccuracyRule {
 }
 
 impl AccuracyRule {
-    /// The rule of `method`. `"automatic"` takes the stricter of its candidates (BDF and
-    /// Dormand–Prince), so the accuracy holds whichever it picks.
+    /// The rule of `method`. `"automatic"` takes the strictest of its candidates (BDF,
+    /// Dormand–Prince and RADAU5: BDF's gain), so the accuracy holds whichever it picks.
     pub fn of(method: Method) -> Self {
         let (family, gain, order) = match method {
             // The largest measured ratios, rounded up: BDF 34.8 (black-case-a whip,
@@ -66,7 +66,8 @@ impl AccuracyRule {
         }
     }
 
-    /// The relative tolerance that meets `accuracy`.
+    /// The relative tolerance that meets `accuracy`, never looser than the loosest rtol
+    /// measured (a guard: with the gains above no accuracy in the allowed range reaches it).
     pub fn relative_tolerance(&self, accuracy: f64) -> f64 {
         self.uncapped(accuracy).min(LOOSEST_RELATIVE_TOLERANCE)
     }

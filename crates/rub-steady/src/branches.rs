@@ -699,7 +699,7 @@ fn scan_whirl(
     request: &WhirlRequest,
 ) -> Result<(WhirlOutcome, Option<String>)> {
     let spacing = (request.max_backward_precession - request.min_backward_precession)
-        / (request.points - 1).max(1) as f64;
+        / request.points.saturating_sub(1).max(1) as f64;
     let mut attempt = request.clone();
     let mut end = None;
     for _ in 0..SCAN_ATTEMPTS {

@@ -419,10 +419,26 @@ fn a_loaded_whirl_start_keeps_the_trial_s_choice() {
         reason.contains("no oscillatory mode at or above 50 ω_ref; trial to t ="),
         "{reason}"
     );
-    let (winner, name) = if reason.contains(" < dopri5") {
-        (SolverKind::Bdf, "bdf")
-    } else {
+    // The reason's numbers: `ρ(J)/ω_ref = a/b rad/s = r >= 10` and the trial's
+    // `bdf N steps × 2 >= dopri5 M steps` (DP5 kept) or `< dopri5` (BDF kept).
+    let number_after = |marker: &str| -> f64 {
+        let rest = reason
+            .split(marker)
+            .nth(1)
+            .unwrap_or_else(|| panic!("{marker}: {reason}"));
+        let word = rest.split_whitespace().next().unwrap_or("");
+        word.parse()
+            .unwrap_or_else(|_| panic!("{marker} {word}: {reason}"))
+    };
+    let ratio = number_after("rad/s = ");
+    assert!((10.0..50.0).contains(&ratio), "ratio {ratio}: {reason}");
+    let bdf = number_after("trial to t = 1.0000e0 s: bdf ");
+    let dopri = number_after("dopri5 ");
+    // The trial's rule: DP5 unless it takes at least twice BDF's steps.
+    let (winner, name) = if 2.0 * bdf >= dopri {
         (SolverKind::DormandPrince, "dopri5")
+    } else {
+        (SolverKind::Bdf, "bdf")
     };
     assert_eq!(report.solver, winner, "{reason}");
     assert!(

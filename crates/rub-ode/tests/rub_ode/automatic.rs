@@ -1,6 +1,6 @@
 //! `Method::Automatic` on a second-order system with a lightly damped high mode: it takes
 //! RADAU5, says why in `method_reason`, and meets the tolerance against the exact solution;
-//! with the same mode well damped the BDF/DP5 trial decides as before.
+//! with the same mode well damped the BDF/DP5 trial decides.
 
 use rub_ode::{
     integrate, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, AUTOMATIC_LIGHT_DAMPING,
@@ -72,10 +72,10 @@ fn automatic(fast: (f64, f64)) -> rub_ode::Integration {
 /// The fast mode at ω = 1e4 rad/s with ζ = 1e-3 (ρ(J)/ω_ref = 1e4, stiff; ζ below
 /// [`AUTOMATIC_LIGHT_DAMPING`]): RADAU5, with the mode's ζ and ω and BDF5's unstable band
 /// (undamped `h·ω ∈ [0.71, 9.4]`, at ζ = 1e-3 [0.721, 9.384]) in the reason. The slow coordinate
-/// matches the exact solution within 100·rtol: the global error of a method whose local
-/// error is held at rtol accumulates over the ~0.5 periods of the run, and stays far below
-/// the 1e-3 of an unstable or wrongly damped run. The fast coordinate, 1e-3 and decayed by
-/// e^{−30}, is below atol.
+/// matches the exact solution within rtol (amplitude 1): RADAU5's measured error is
+/// 2.2e-9 (its order-5 steps hold each local error well inside rtol), so the bound has a
+/// margin of about 450 and still lies far below the 1e-3 of an unstable or wrongly damped
+/// run. The fast coordinate, 1e-3 and decayed by e^{−30}, is below atol.
 #[test]
 fn a_lightly_damped_high_mode_takes_radau5_and_says_why() {
     let run = automatic((1e4, 1e-3));
@@ -93,7 +93,7 @@ fn a_lightly_damped_high_mode_takes_radau5_and_says_why() {
     assert!(reason.contains("h·ω ∈ [0.721, 9.384]"), "{reason}");
     let slow = exact(INITIAL[0], SLOW, END_TIME);
     assert!(
-        (run.state[0] - slow).abs() < 1e-4,
+        (run.state[0] - slow).abs() < 1e-6,
         "{} vs {slow}",
         run.state[0]
     );

@@ -104,7 +104,7 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
     let radii: Vec<f64> = whirl
         .contacts
         .iter()
-        .map(|c| c.displacement_ratio * 25.0e-6)
+        .map(|c| c.displacement_ratio * rotor.clearance)
         .collect();
     // Envelopes over 5 ms windows (1.4 periods of the pair at 1744 rad/s) starting at 10
     // and 80 ms: e^0.6 … e^5 of growth, the departure 1e-11 … 1e-9 of the radius, linear.
@@ -124,7 +124,7 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
         pair.re
     );
     // Saturation: over 0.2–0.3 s linear growth would have reached e^(64 × 0.29) × 1e-11 ≈
-    // 1e-3 of the radius; the orbit stays below 1e-5 (measured 1.3e-6), a modulated orbit
+    // 1e-3 of the radius; the orbit stays below 1e-5 (measured 1.2e-6), a modulated orbit
     // 1e-6 from the circular one, far inside the sweep's distance d_leave = 0.1.
     let late = radial_departure(&record, &radii, 0.2, 0.3);
     assert!(late < 1e-5, "radial departure {late} over 0.2–0.3 s");

@@ -74,9 +74,9 @@ fn anemometer_exact_whirl_phase_eigenvalue_has_no_rounding_crossings() {
     assert!(in_phase.len() > 50 && out_of_phase.len() > 10);
     // The sign of the phase eigenvalue is the physics: the in-phase (cylindrical) whirl
     // is weakly stable over the window (−6.6e-4 to −4.1e-3 1/s), the out-of-phase
-    // (conical) one weakly unstable (+6.3e-4 to +3.9e-3). Rounded in an unscaled basis, the
-    // eigenvalue came out at +3.7e-3 and +4.3e-2 at two in-phase points (4.63497, 4.63803)
-    // and negative at two conical ones: four spurious "branch-point" jump-ups at 4.0–4.74.
+    // (conical) one weakly unstable (+6.3e-4 to +3.9e-3). Rounded in an unscaled basis the
+    // eigenvalue is +3.7e-3 and +4.3e-2 at two in-phase points (4.63497, 4.63803) and
+    // negative at two conical ones, which would read as "branch-point" jump-ups.
     for &(spin, value) in &in_phase {
         assert!(value < 0.0, "in phase at {spin}: {value}");
     }

@@ -105,10 +105,10 @@ fn branches_with_a_cubic_normal_law_trace_the_branches() {
 
 #[test]
 fn the_coastdown_readme_command_runs_in_simulate_and_sweep() {
-    // configs/study/tb-coastdown.toml, a README command, failed in both commands when
-    // BDF's step collapsed at t = 2.3975 s with no fallback. Both must run the whole
-    // 10 s coast-down and say which integrator did (the recovery's own switches are
-    // tested in crates/rub-dynamics/tests/rub_dynamics/recovery.rs): the automatic
+    // configs/study/tb-coastdown.toml, a README command, where BDF's step collapses at
+    // t = 2.3975 s without the recovery. Both commands must run the whole 10 s coast-down
+    // and say which integrator did (the recovery's own switches are tested in
+    // crates/rub-ode/tests/rub_ode/recovery.rs): the automatic
     // choice in `method_reason`, and after "recovered:" any restart or switch.
     let dir = scratch("engine-recovery", "coastdown");
     std::fs::copy(
