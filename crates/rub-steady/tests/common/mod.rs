@@ -193,3 +193,32 @@ pub fn perturbed_along(
         .map(|(y, v)| y + amplitude * size * v.re / largest)
         .collect()
 }
+
+/// tb-overhung's rotor (tb-centred's with the centre of mass at 0.06 m) and its
+/// regularised steady solution nearest `spin` on a near-conical branch (the second
+/// bushing's phase beyond 150°), traced with `laws` over `range` (rad/s).
+pub fn overhung_conical_solution(
+    laws: &[ContactLaw],
+    range: (f64, f64),
+    spin: f64,
+) -> (TwoBushingRotor, System, SteadySolution) {
+    let mut rotor = study_centred_rotor();
+    rotor.rotor_cg_station = 0.06;
+    let system = rotor.system().unwrap();
+    let request = BranchRequest::for_system(&system, range, None, 400, 24).unwrap();
+    let report = trace_branches(&system, laws, SlipScaling::Fixed, &request).unwrap();
+    let solution = report
+        .branches
+        .iter()
+        .flat_map(|b| b.points.iter())
+        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians())
+        .min_by(|a, b| {
+            (a.solution.spin - spin)
+                .abs()
+                .total_cmp(&(b.solution.spin - spin).abs())
+        })
+        .unwrap_or_else(|| panic!("no near-conical steady solution near {spin} rad/s"))
+        .solution
+        .clone();
+    (rotor, system, solution)
+}

@@ -700,27 +700,12 @@ fn overhung_conical_whirl_is_traced_and_its_contact_pair_decays() {
     // regularised conical seed at φ₂ = π lifts off; restarted from the exact limit's
     // mixed orbit (φ₂ ≈ −162° … −179°) it converges. The pair near the contact's normal
     // frequency (reported +65 ± 13592i by the unbalanced solver at 2.5 rad/s) decays.
-    let mut rotor = common::study_centred_rotor();
-    rotor.rotor_cg_station = 0.06;
-    let system = rotor.system().unwrap();
     let laws = vec![centred_law(2e7, 8e-6); 2];
-    let request = BranchRequest::for_system(&system, (2.4, 2.6), None, 400, 24).unwrap();
-    let report = rub_steady::trace_branches(&system, &laws, SlipScaling::Fixed, &request).unwrap();
-    let point = report
-        .branches
-        .iter()
-        .flat_map(|b| b.points.iter())
-        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians())
-        .min_by(|a, b| {
-            (a.solution.spin - 2.5)
-                .abs()
-                .total_cmp(&(b.solution.spin - 2.5).abs())
-        })
-        .expect("a near-conical regularised whirl near 2.5 rad/s");
-    assert!((point.solution.spin - 2.5).abs() < 0.05);
-    assert_eq!(point.solution.regime(), SolutionRegime::Whirl);
+    let (_, system, solution) = common::overhung_conical_solution(&laws, (2.4, 2.6), 2.5);
+    assert!((solution.spin - 2.5).abs() < 0.05);
+    assert_eq!(solution.regime(), SolutionRegime::Whirl);
     let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
-    assert_pair_decays(&mut model, &point.solution, 14600.0);
+    assert_pair_decays(&mut model, &solution, 14600.0);
 }
 
 /// The spin interval of the exact-limit in-phase whirl branch through `spin` (rad/s) of

@@ -6,7 +6,7 @@ use crate::common;
 
 use num_complex::Complex64;
 use rub_dynamics::ContactLaw;
-use rub_steady::{stability, BranchRequest, SlipScaling, SolutionRegime, SteadyModel};
+use rub_steady::{stability, SlipScaling, SolutionRegime, SteadyModel};
 
 /// tb-overhung's contact law (configs/study/tb-overhung.toml): k_c 2e7 N/m, α 50 s/m,
 /// tanh friction at v_ε = 4e-6 m/s.
@@ -59,24 +59,8 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
     // slipping bushing's slip swings by about ±5 v_ε, where tanh friction saturates, and
     // the orbit stays a small modulated one about the circular orbit (the Hopf point at
     // 4.415 rad/s is supercritical) instead of leaving it.
-    let mut rotor = common::study_centred_rotor();
-    rotor.rotor_cg_station = 0.06;
-    let system = rotor.system().unwrap();
     let laws = vec![law(); 2];
-    let request = BranchRequest::for_system(&system, (4.7, 4.8), None, 400, 24).unwrap();
-    let report = rub_steady::trace_branches(&system, &laws, SlipScaling::Fixed, &request).unwrap();
-    let point = report
-        .branches
-        .iter()
-        .flat_map(|b| b.points.iter())
-        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians())
-        .min_by(|a, b| {
-            (a.solution.spin - 4.75)
-                .abs()
-                .total_cmp(&(b.solution.spin - 4.75).abs())
-        })
-        .expect("the mixed branch near 4.75 rad/s");
-    let whirl = point.solution.clone();
+    let (rotor, system, whirl) = common::overhung_conical_solution(&laws, (4.7, 4.8), 4.75);
     let spin = whirl.spin;
     assert!((spin - 4.75).abs() < 0.02 && whirl.regime() == SolutionRegime::Mixed);
     let mut model = SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap();
