@@ -24,8 +24,7 @@
 //! ([`crate::iteration`]).
 
 use crate::error::Result;
-use crate::iteration::jacobian;
-use crate::iteration::IterationMatrix;
+use crate::iteration::{IterationMatrix, StartRate};
 use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const MAX_ORDER: usize = 5;
@@ -168,7 +167,8 @@ impl Bdf {
         }
     }
 
-    /// `J` at `(t, y)`: analytic if the system has it, else forward differences.
+    /// `J` at `(t, y)`: into the band, analytic, or by forward differences about an
+    /// `f(t, y)` evaluated for them.
     fn refresh_jacobian<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -176,23 +176,14 @@ impl Bdf {
         state: &[f64],
         stats: &mut StepStats,
     ) {
-        if self.matrix.is_banded() {
-            self.matrix.load_banded(system, time, state, stats);
-        } else if system.jacobian(time, state, &mut self.jacobian) {
-            stats.jacobian_calls += 1;
-        } else {
-            system.rhs(time, state, &mut self.rate);
-            stats.rhs_calls += 1;
-            jacobian(
-                system,
-                time,
-                state,
-                &self.rate,
-                &mut self.jacobian,
-                (&mut self.iterate, &mut self.increment),
-                stats,
-            );
-        }
+        self.matrix.load_jacobian(
+            system,
+            (time, state),
+            &mut self.jacobian,
+            StartRate::Evaluate(&mut self.rate),
+            (&mut self.iterate, &mut self.increment),
+            stats,
+        );
         self.jacobian_current = true;
         self.factorised = false;
     }

@@ -46,11 +46,10 @@
 //! derivative for `v` (third and second order). An event that changes the state restarts
 //! `a` from the right-hand side. Plain slices, all preallocated.
 
-use rub_model::band::BandMatrix;
 use rub_model::lu;
 
 use crate::error::{OdeError, Result};
-use crate::iteration::{jacobian, load_force_jacobian};
+use crate::iteration::{dense_jacobian, Banded, StartRate};
 use crate::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
@@ -77,18 +76,6 @@ enum Base {
     },
 }
 
-struct Banded {
-    /// `order[new] = old`.
-    order: Vec<usize>,
-    mass: BandMatrix,
-    stiffness: BandMatrix,
-    damping: BandMatrix,
-    factors: BandMatrix,
-    /// Vectors in the band order.
-    first: Vec<f64>,
-    second: Vec<f64>,
-}
-
 impl Base {
     /// Loads the Jacobian at `(t, y)` and factors `S₀` for `(m₀, c_q, c_v)`; `false` if
     /// singular.
@@ -102,16 +89,8 @@ impl Base {
         stats.factorisations += 1;
         match self {
             Base::Banded(banded) => {
-                let Banded {
-                    mass,
-                    stiffness,
-                    damping,
-                    factors,
-                    ..
-                } = &mut **banded;
-                load_force_jacobian(system, (time, state), (stiffness, damping), stats);
-                factors.set_combination((leading, mass), (-c_v, damping), (-c_q, stiffness));
-                factors.factor().is_ok()
+                banded.load(system, (time, state), stats);
+                banded.factor((leading, c_v, c_q))
             }
             Base::Dense {
                 jacobian: matrix_j,
@@ -121,22 +100,15 @@ impl Base {
             } => {
                 let dimension = state.len();
                 let n = pivots.len();
-                if system.jacobian(time, state, matrix_j) {
-                    stats.jacobian_calls += 1;
-                } else {
-                    let (rate, scratch_state, scratch_rate) = scratch;
-                    system.rhs(time, state, rate);
-                    stats.rhs_calls += 1;
-                    jacobian(
-                        system,
-                        time,
-                        state,
-                        rate,
-                        matrix_j,
-                        (scratch_state, scratch_rate),
-                        stats,
-                    );
-                }
+                let (rate, scratch_state, scratch_rate) = scratch;
+                dense_jacobian(
+                    system,
+                    (time, state),
+                    StartRate::Evaluate(rate),
+                    matrix_j,
+                    (scratch_state, scratch_rate),
+                    stats,
+                );
                 for row in 0..n {
                     let jacobian_row = &matrix_j[(n + row) * dimension..(n + row + 1) * dimension];
                     let (a, b) = jacobian_row.split_at(n);
@@ -273,16 +245,7 @@ impl GeneralizedAlpha {
         let beta = 0.25 * (1.0 - alpha_m + alpha_f).powi(2);
         let base = match system.mass_band() {
             Some(MassBand { order, mass }) if order.len() == n && mass.n() == n => {
-                let shape = || BandMatrix::new(n, mass.lower(), mass.upper());
-                Base::Banded(Box::new(Banded {
-                    order,
-                    stiffness: shape(),
-                    damping: shape(),
-                    factors: shape(),
-                    mass,
-                    first: vec![0.0; n],
-                    second: vec![0.0; n],
-                }))
+                Base::Banded(Box::new(Banded::new(order, mass)))
             }
             _ => Base::Dense {
                 jacobian: vec![0.0; dimension * dimension],

@@ -35,39 +35,71 @@ use rub_model::lu;
 use crate::error::{OdeError, Result};
 use crate::{MassBand, OdeSystem, SolverKind, StepStats};
 
-/// The banded mass form of the iteration matrix (see the module docs), in the band order.
-struct Banded {
+/// The banded mass form `M q̈ = F(t, q, q̇)` of an implicit method's matrix (see the
+/// module docs), in the band order: shared by the iteration matrix and generalised-α's
+/// factored matrix.
+pub(crate) struct Banded {
     /// `order[new] = old`.
-    order: Vec<usize>,
-    mass: BandMatrix,
+    pub(crate) order: Vec<usize>,
+    pub(crate) mass: BandMatrix,
     /// `∂F/∂q`.
-    stiffness: BandMatrix,
+    pub(crate) stiffness: BandMatrix,
     /// `∂F/∂q̇`.
-    damping: BandMatrix,
-    /// LU of `S_M = M − c ∂F/∂q̇ − c² ∂F/∂q`.
-    factors: BandMatrix,
-    first: Vec<f64>,
-    second: Vec<f64>,
-    product: Vec<f64>,
+    pub(crate) damping: BandMatrix,
+    /// LU of `m M − c_v ∂F/∂q̇ − c_q ∂F/∂q` (the iteration matrix's
+    /// `S_M = M − c ∂F/∂q̇ − c² ∂F/∂q`).
+    pub(crate) factors: BandMatrix,
+    /// Scratch vectors in the band order.
+    pub(crate) first: Vec<f64>,
+    pub(crate) second: Vec<f64>,
+    pub(crate) product: Vec<f64>,
 }
 
-/// Writes `∂F/∂q`, `∂F/∂q̇` of a system with a mass band at `(time, state)` into the cleared
-/// bands (in the band order), counted as one Jacobian evaluation. Shared by the iteration
-/// matrix and generalised-α's factored matrix.
-pub(crate) fn load_force_jacobian<S: OdeSystem>(
-    system: &mut S,
-    (time, state): (f64, &[f64]),
-    (stiffness, damping): (&mut BandMatrix, &mut BandMatrix),
-    stats: &mut StepStats,
-) {
-    stiffness.clear();
-    damping.clear();
-    let written = system.force_jacobian(time, state, stiffness, damping);
-    assert!(
-        written,
-        "a system with a mass band must write its force Jacobian"
-    );
-    stats.jacobian_calls += 1;
+impl Banded {
+    /// For the mass band `mass` in the coordinate order `order`; the Jacobian bands and the
+    /// factors take its shape.
+    pub(crate) fn new(order: Vec<usize>, mass: BandMatrix) -> Self {
+        let n = mass.n();
+        let shape = || BandMatrix::new(n, mass.lower(), mass.upper());
+        Self {
+            order,
+            stiffness: shape(),
+            damping: shape(),
+            factors: shape(),
+            mass,
+            first: vec![0.0; n],
+            second: vec![0.0; n],
+            product: vec![0.0; n],
+        }
+    }
+
+    /// Writes `∂F/∂q`, `∂F/∂q̇` of `system` at `(time, state)` into the cleared bands,
+    /// counted as one Jacobian evaluation.
+    pub(crate) fn load<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        (time, state): (f64, &[f64]),
+        stats: &mut StepStats,
+    ) {
+        self.stiffness.clear();
+        self.damping.clear();
+        let written = system.force_jacobian(time, state, &mut self.stiffness, &mut self.damping);
+        assert!(
+            written,
+            "a system with a mass band must write its force Jacobian"
+        );
+        stats.jacobian_calls += 1;
+    }
+
+    /// Factors `m M − c_v ∂F/∂q̇ − c_q ∂F/∂q` from the loaded bands; `false` if singular.
+    pub(crate) fn factor(&mut self, (leading, c_v, c_q): (f64, f64, f64)) -> bool {
+        self.factors.set_combination(
+            (leading, &self.mass),
+            (-c_v, &self.damping),
+            (-c_q, &self.stiffness),
+        );
+        self.factors.factor().is_ok()
+    }
 }
 
 /// LU factors of `I − cJ` (full or on the second-order Schur complement).
@@ -132,8 +164,6 @@ impl IterationMatrix {
             (Some(n), Some(MassBand { order, mass }))
                 if 2 * n == dimension && n > 0 && order.len() == n && mass.n() == n =>
             {
-                let (lower, upper) = (mass.lower(), mass.upper());
-                let shape = || BandMatrix::new(n, lower, upper);
                 Self {
                     dimension,
                     half: Some(n),
@@ -141,16 +171,7 @@ impl IterationMatrix {
                     lower_left: Vec::new(),
                     matrix: Vec::new(),
                     pivots: Vec::new(),
-                    banded: Some(Box::new(Banded {
-                        order,
-                        stiffness: shape(),
-                        damping: shape(),
-                        factors: shape(),
-                        mass,
-                        first: vec![0.0; n],
-                        second: vec![0.0; n],
-                        product: vec![0.0; n],
-                    })),
+                    banded: Some(Box::new(Banded::new(order, mass))),
                     complex: None,
                 }
             }
@@ -177,12 +198,26 @@ impl IterationMatrix {
             .banded
             .as_mut()
             .expect("load_banded on a banded iteration matrix");
-        load_force_jacobian(
-            system,
-            (time, state),
-            (&mut banded.stiffness, &mut banded.damping),
-            stats,
-        );
+        banded.load(system, (time, state), stats);
+    }
+
+    /// Loads `J` at `(time, state)` for the next [`IterationMatrix::factor`]: into the band
+    /// ([`IterationMatrix::load_banded`]), else into the dense `jacobian`
+    /// ([`dense_jacobian`], with `f(t, y)` from `start`).
+    pub(crate) fn load_jacobian<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        at: (f64, &[f64]),
+        jacobian: &mut [f64],
+        start: StartRate<'_>,
+        scratch: (&mut [f64], &mut [f64]),
+        stats: &mut StepStats,
+    ) {
+        if self.is_banded() {
+            self.load_banded(system, at.0, at.1, stats);
+        } else {
+            dense_jacobian(system, at, start, jacobian, scratch, stats);
+        }
     }
 
     /// [`IterationMatrix::factor`] for an attempt of `solver` at `(time, step)`: counts the
@@ -204,19 +239,8 @@ impl IterationMatrix {
         let dimension = self.dimension;
         self.coefficient = coefficient;
         if let Some(banded) = self.banded.as_mut() {
-            let Banded {
-                mass,
-                stiffness,
-                damping,
-                factors,
-                ..
-            } = &mut **banded;
-            factors.set_combination(
-                (1.0, mass),
-                (-coefficient, damping),
-                (-coefficient * coefficient, stiffness),
-            );
-            return factors.factor().is_ok();
+            // S_M = M − c ∂F/∂q̇ − c² ∂F/∂q.
+            return banded.factor((1.0, coefficient, coefficient * coefficient));
         }
         match self.half {
             Some(n) => {
@@ -555,6 +579,40 @@ pub(crate) fn rate_time<S: OdeSystem>(
     stats.rhs_calls += 1;
     for (value, start) in rate_time.iter_mut().zip(rate_start) {
         *value = (*value - start) / time_step;
+    }
+}
+
+/// Where the differenced Jacobian takes `f(t, y)` from: the rate the method already holds
+/// (RADAU5's `f(t₀, y₀)`), or a buffer it is evaluated into (one RHS call) only once the
+/// system has said it has no analytic Jacobian (BDF, generalised-α).
+pub(crate) enum StartRate<'a> {
+    /// `f(t, y)`, held by the method.
+    Held(&'a [f64]),
+    /// Scratch for `f(t, y)`.
+    Evaluate(&'a mut [f64]),
+}
+
+/// `J = ∂f/∂y` at `(t, y)` (row-major) with `f(t, y)` from `start`: the system's analytic
+/// Jacobian, else forward differences ([`jacobian`]).
+pub(crate) fn dense_jacobian<S: OdeSystem>(
+    system: &mut S,
+    (time, state): (f64, &[f64]),
+    start: StartRate<'_>,
+    out: &mut [f64],
+    scratch: (&mut [f64], &mut [f64]),
+    stats: &mut StepStats,
+) {
+    match start {
+        StartRate::Held(rate) => jacobian(system, time, state, rate, out, scratch, stats),
+        StartRate::Evaluate(rate) => {
+            if system.jacobian(time, state, out) {
+                stats.jacobian_calls += 1;
+            } else {
+                system.rhs(time, state, rate);
+                stats.rhs_calls += 1;
+                jacobian(system, time, state, rate, out, scratch, stats);
+            }
+        }
     }
 }
 

@@ -28,8 +28,7 @@
 use num_complex::Complex64;
 
 use crate::error::Result;
-use crate::iteration::jacobian;
-use crate::iteration::IterationMatrix;
+use crate::iteration::{IterationMatrix, StartRate};
 use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
 
 const SQRT6: f64 = 2.449_489_742_783_178;
@@ -227,7 +226,8 @@ impl Radau {
         }
     }
 
-    /// `J` at `(t, y)`: into the band, analytic, or by forward differences.
+    /// `J` at `(t, y)`: into the band, analytic, or by forward differences about the
+    /// `f(t₀, y₀)` of [`Stepper::begin`].
     fn refresh_jacobian<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -235,21 +235,16 @@ impl Radau {
         state: &[f64],
         stats: &mut StepStats,
     ) {
-        if self.matrix.is_banded() {
-            self.matrix.load_banded(system, time, state, stats);
-        } else {
-            let n = self.dimension;
-            let (probe, rate) = self.increments.split_at_mut(n);
-            jacobian(
-                system,
-                time,
-                state,
-                &self.rate_start,
-                &mut self.jacobian,
-                (probe, &mut rate[..n]),
-                stats,
-            );
-        }
+        let n = self.dimension;
+        let (probe, rate) = self.increments.split_at_mut(n);
+        self.matrix.load_jacobian(
+            system,
+            (time, state),
+            &mut self.jacobian,
+            StartRate::Held(&self.rate_start),
+            (probe, &mut rate[..n]),
+            stats,
+        );
         self.jacobian_current = true;
         self.factored_step = 0.0;
     }

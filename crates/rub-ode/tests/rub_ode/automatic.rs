@@ -3,8 +3,10 @@
 //! with the same mode well damped the BDF/DP5 trial decides.
 
 use rub_ode::{
-    integrate, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, AUTOMATIC_LIGHT_DAMPING,
+    integrate, IntegratorOptions, Method, OdeSystem, SolverKind, AUTOMATIC_LIGHT_DAMPING,
 };
+
+use crate::common::{two_mode_jacobian, two_mode_rates, Nothing};
 
 const SLOW: (f64, f64) = (1.0, 0.05);
 const END_TIME: f64 = 3.0;
@@ -21,18 +23,10 @@ impl OdeSystem for Oscillators {
         4
     }
     fn rhs(&mut self, _time: f64, state: &[f64], derivative: &mut [f64]) {
-        for (i, (omega, zeta)) in self.modes.into_iter().enumerate() {
-            derivative[i] = state[2 + i];
-            derivative[2 + i] = -omega * omega * state[i] - 2.0 * zeta * omega * state[2 + i];
-        }
+        two_mode_rates(self.modes, state, derivative);
     }
     fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
-        jacobian.fill(0.0);
-        for (i, (omega, zeta)) in self.modes.into_iter().enumerate() {
-            jacobian[i * 4 + 2 + i] = 1.0;
-            jacobian[(2 + i) * 4 + i] = -omega * omega;
-            jacobian[(2 + i) * 4 + 2 + i] = -2.0 * zeta * omega;
-        }
+        two_mode_jacobian(self.modes, jacobian);
         true
     }
     fn second_order(&self) -> Option<usize> {
@@ -48,12 +42,6 @@ fn exact(q0: f64, (omega, zeta): (f64, f64), time: f64) -> f64 {
     let damped = omega * (1.0 - zeta * zeta).sqrt();
     q0 * (-zeta * omega * time).exp()
         * ((damped * time).cos() + zeta * omega / damped * (damped * time).sin())
-}
-
-struct Nothing;
-
-impl StepSink for Nothing {
-    fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
 }
 
 fn automatic(fast: (f64, f64)) -> rub_ode::Integration {

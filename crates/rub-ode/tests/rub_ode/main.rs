@@ -4,6 +4,7 @@
 //! file's tests.
 
 mod automatic;
+mod common;
 mod radau;
 mod recovery;
 mod stiff_problems;

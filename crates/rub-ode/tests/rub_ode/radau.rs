@@ -4,6 +4,8 @@
 
 use rub_ode::{integrate, IntegratorOptions, Method, OdeSystem, StepSink, StepStats};
 
+use crate::common::{two_mode_jacobian, two_mode_rates, Nothing};
+
 const DECAY: f64 = -10.0;
 const END_TIME: f64 = 2.0;
 const INITIAL: [f64; 3] = [1.0, 0.0, 2.0];
@@ -122,19 +124,11 @@ impl OdeSystem for TwoModes {
         4
     }
     fn rhs(&mut self, time: f64, state: &[f64], derivative: &mut [f64]) {
-        for (i, (omega, zeta)) in [SLOW, FAST].into_iter().enumerate() {
-            derivative[i] = state[2 + i];
-            derivative[2 + i] = -omega * omega * state[i] - 2.0 * zeta * omega * state[2 + i];
-        }
+        two_mode_rates([SLOW, FAST], state, derivative);
         derivative[3] += FAST.0 * FAST.0 * FORCING * time.cos();
     }
     fn jacobian(&mut self, _time: f64, _state: &[f64], jacobian: &mut [f64]) -> bool {
-        jacobian.fill(0.0);
-        for (i, (omega, zeta)) in [SLOW, FAST].into_iter().enumerate() {
-            jacobian[i * 4 + 2 + i] = 1.0;
-            jacobian[(2 + i) * 4 + i] = -omega * omega;
-            jacobian[(2 + i) * 4 + 2 + i] = -2.0 * zeta * omega;
-        }
+        two_mode_jacobian([SLOW, FAST], jacobian);
         true
     }
     fn second_order(&self) -> Option<usize> {
@@ -175,10 +169,6 @@ fn two_modes(method: Method) -> rub_ode::Integration {
         sample_interval: 0.5,
         ..IntegratorOptions::default()
     };
-    struct Nothing;
-    impl StepSink for Nothing {
-        fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
-    }
     integrate(
         &mut TwoModes,
         0.0,

@@ -19,8 +19,10 @@
 //! docs/validation.md's work table and in CHANGELOG.md.
 
 use rub_ode::{
-    integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepSink, StepStats,
+    integrate, Integration, IntegratorOptions, Method, OdeSystem, SolverKind, StepStats,
 };
+
+use crate::common::Nothing;
 
 /// Robertson's kinetics, with its analytic Jacobian.
 struct Robertson;
@@ -76,12 +78,6 @@ impl OdeSystem for VanDerPol {
     fn second_order(&self) -> Option<usize> {
         Some(1)
     }
-}
-
-struct Discard;
-
-impl StepSink for Discard {
-    fn on_sample(&mut self, _time: f64, _state: &[f64]) {}
 }
 
 /// One problem of the harness.
@@ -140,7 +136,7 @@ fn run(problem: &Problem, method: Method) -> Integration {
             problem.initial,
             problem.end_time,
             &options,
-            &mut Discard,
+            &mut Nothing,
         )
     } else {
         integrate(
@@ -149,7 +145,7 @@ fn run(problem: &Problem, method: Method) -> Integration {
             problem.initial,
             problem.end_time,
             &options,
-            &mut Discard,
+            &mut Nothing,
         )
     };
     result.unwrap_or_else(|e| panic!("{} with {method:?}: {e}", problem.name))
