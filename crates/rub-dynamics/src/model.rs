@@ -188,6 +188,40 @@ pub struct ContactState {
     pub bristle: f64,
 }
 
+impl ContactState {
+    /// The state of a contact at `kinematics` whose law responds with `response`.
+    pub fn new(kinematics: &ContactKinematics, response: &ContactResponse) -> Self {
+        ContactState {
+            displacement: Complex64::new(kinematics.displacement[0], kinematics.displacement[1]),
+            velocity: Complex64::new(kinematics.velocity[0], kinematics.velocity[1]),
+            penetration: response.penetration,
+            penetration_rate: response.penetration_rate,
+            normal_force: response.normal_force,
+            friction_force: response.friction_force,
+            slip_velocity: response.slip_velocity,
+            drag_torque: response.drag_torque,
+            spin_torque: response.spin_torque,
+            bristle: kinematics.bristle,
+        }
+    }
+}
+
+/// `(p J_d, p J_v)`: the row `p` of a contact's input map `P` (the weights of the contact
+/// force's two axes on one coordinate) through the law's Jacobians `∂F/∂d`, `∂F/∂ḋ`.
+fn through_jacobians(input: [f64; 2], response: &ContactResponse) -> ([f64; 2], [f64; 2]) {
+    let mut through_displacement = [0.0; 2];
+    let mut through_velocity = [0.0; 2];
+    for axis in 0..2 {
+        for force_axis in 0..2 {
+            through_displacement[axis] +=
+                input[force_axis] * response.jacobian_displacement[force_axis][axis];
+            through_velocity[axis] +=
+                input[force_axis] * response.jacobian_velocity[force_axis][axis];
+        }
+    }
+    (through_displacement, through_velocity)
+}
+
 /// The banded mass form: `M` factored in the order of its own pattern (block diagonal
 /// by body and by plane, half-bandwidth 3 for a beam of 2 coordinates per node and plane),
 /// and `M` in the wider order of the iteration matrix (`M`, `K`, `C`, `G` and the contacts
@@ -600,21 +634,7 @@ impl EquationsOfMotion {
                 &kinematics,
             );
             let _ = n;
-            out[contact_idx] = ContactState {
-                displacement: Complex64::new(
-                    kinematics.displacement[0],
-                    kinematics.displacement[1],
-                ),
-                velocity: Complex64::new(kinematics.velocity[0], kinematics.velocity[1]),
-                penetration: response.penetration,
-                penetration_rate: response.penetration_rate,
-                normal_force: response.normal_force,
-                friction_force: response.friction_force,
-                slip_velocity: response.slip_velocity,
-                drag_torque: response.drag_torque,
-                spin_torque: response.spin_torque,
-                bristle: kinematics.bristle,
-            };
+            out[contact_idx] = ContactState::new(&kinematics, &response);
         }
     }
 
@@ -855,16 +875,8 @@ impl OdeSystem for EquationsOfMotion {
                 for &(row, input_x, input_y) in map.inputs() {
                     let input = [input_x, input_y];
                     // P J_d B and P J_v B, with B = [Bx; By].
-                    let mut through_displacement = [0.0; 2];
-                    let mut through_velocity = [0.0; 2];
-                    for axis in 0..2 {
-                        for force_axis in 0..2 {
-                            through_displacement[axis] += input[force_axis]
-                                * response.jacobian_displacement[force_axis][axis];
-                            through_velocity[axis] +=
-                                input[force_axis] * response.jacobian_velocity[force_axis][axis];
-                        }
-                    }
+                    let (through_displacement, through_velocity) =
+                        through_jacobians(input, &response);
                     for &(col, row_x, row_y) in map.rows() {
                         jacobian[(n + row) * dim + col] +=
                             through_displacement[0] * row_x + through_displacement[1] * row_y;
@@ -938,17 +950,8 @@ impl OdeSystem for EquationsOfMotion {
             let map = &self.contact_maps[contact_idx];
             // Bᵀ J_d B and Bᵀ J_v B on the contact's columns.
             for &(row, input_x, input_y) in map.inputs() {
-                let input = [input_x, input_y];
-                let mut through_displacement = [0.0; 2];
-                let mut through_velocity = [0.0; 2];
-                for axis in 0..2 {
-                    for force_axis in 0..2 {
-                        through_displacement[axis] +=
-                            input[force_axis] * response.jacobian_displacement[force_axis][axis];
-                        through_velocity[axis] +=
-                            input[force_axis] * response.jacobian_velocity[force_axis][axis];
-                    }
-                }
+                let (through_displacement, through_velocity) =
+                    through_jacobians([input_x, input_y], &response);
                 for &(col, row_x, row_y) in map.rows() {
                     stiffness.add(
                         position[row],

@@ -4,7 +4,7 @@
 //! filled, the first Jacobians and factorisations done), the count must not move between
 //! samples, for DP5, RODAS4, BDF, RADAU5 and generalised-α, on black-case-a (dense iteration
 //! matrix, in whirl and in whip) and on the pressed, rubbing beam of `banded_beam.rs`
-//! (banded iteration matrix, 56 coordinates).
+//! (banded iteration matrix, 56 coordinates; `common::beam`'s pressed case).
 //!
 //! The count is the process's (`stats_alloc`), so this binary runs without the test harness
 //! (`harness = false` in Cargo.toml): its `main` runs the cases one after the other on the
@@ -16,10 +16,7 @@
 mod common;
 
 use common::*;
-use rub_dynamics::{
-    integrate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions, Method, ModelOptions,
-    NormalDamping, NormalLaw, OdeSystem, Reduction, SpinProfile, StepSink,
-};
+use rub_dynamics::{integrate, IntegratorOptions, Method, OdeSystem, StepSink};
 use stats_alloc::{StatsAlloc, INSTRUMENTED_SYSTEM};
 
 #[global_allocator]
@@ -110,12 +107,7 @@ fn black_case_a_steps() {
     // rolling start are some thousands of steps for every method at rtol 1e-6.
     for spin in [0.025, 0.035] {
         for method in METHODS {
-            let mut model = black_case_a(
-                spin,
-                FrictionLaw::Tanh {
-                    slip_scale: 1e-3 * spin * RADIUS,
-                },
-            );
+            let mut model = black_case_a(spin, tanh_friction(1e-3, spin));
             let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
             let (allocated, steps) =
                 allocations_after_warm_up(&mut model, &state, 100.0, method, 1e-6, 1e-8);
@@ -131,47 +123,11 @@ fn black_case_a_steps() {
     }
 }
 
-/// The pressed, whirling beam of `banded_beam.rs` (its seals carry load throughout).
-fn beam_model(system: &rub_model::System) -> EquationsOfMotion {
-    let spin = 700.0;
-    let law = ContactLaw::new(
-        NormalLaw {
-            stiffness: 1e8,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 10.0 },
-        },
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * 0.01,
-        },
-    )
-    .unwrap();
-    EquationsOfMotion::new(
-        system,
-        &ModelOptions {
-            contact_laws: vec![law; 2],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap()
-}
-
 fn banded_beam_steps() {
     let system = beam::system(true, 1e-4, 0.2);
     for method in METHODS {
-        let mut model = beam_model(&system);
-        let form = system.coupled().real_form();
-        let n = form.n_dofs();
-        let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
-        for (idx, pair) in form.pairs.iter().enumerate() {
-            if idx < system.rotor().n_dofs() && pair.y_sign > 0.0 {
-                q[pair.x_plane] = 1.2e-4;
-                v[pair.y_plane] = 1.2e-4 * 600.0;
-            }
-        }
-        let state = model.state_from_physical(&q, &v).unwrap();
+        let mut model = beam::pressed_model(&system);
+        let state = beam::pressed_state(&system, &model);
         let (allocated, steps) =
             allocations_after_warm_up(&mut model, &state, 2e-3, method, 1e-6, 1e-10);
         eprintln!("beam, {method:?}: {steps} steps, {allocated} allocations after warm-up");

@@ -1,8 +1,12 @@
-//! The beam rotor/casing of `banded_beam.rs` and `generalized_alpha.rs`: a Timoshenko
-//! shaft (8 elements) with a 2 kg disk on bearings in a Timoshenko casing (4 elements), 56
-//! coordinates, two seals at 0.15 m and 0.45 m (R = 10 mm).
+//! The beam rotor/casing of `banded_beam.rs`, `generalized_alpha.rs`, `error_norm.rs` and
+//! the allocation test: a Timoshenko shaft (8 elements) with a 2 kg disk on bearings in a
+//! Timoshenko casing (4 elements), 56 coordinates, two seals at 0.15 m and 0.45 m
+//! (R = 10 mm); and its pressed case, the rotor whirling into both seals from the start.
 
-use rub_dynamics::{EquationsOfMotion, StepSink};
+use rub_dynamics::{
+    integrate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions, Method,
+    NormalDamping, Reduction, StepSink, StepStats,
+};
 use rub_model::{
     BeamElement, BeamTheory, Body, ContactStation, Coupling, Disk, Material, ShaftSegment, Support,
     System,
@@ -93,4 +97,80 @@ impl StepSink for Forces<'_> {
         self.normal
             .push([states[0].normal_force, states[1].normal_force]);
     }
+}
+
+/// A linear penalty contact law of `stiffness` (N/m) with `damping` and tanh friction of
+/// slip scale `slip_scale` (m/s).
+pub fn elastic_law(stiffness: f64, damping: NormalDamping, slip_scale: f64) -> ContactLaw {
+    super::penalty_law(stiffness, 1.0, damping, FrictionLaw::Tanh { slip_scale })
+}
+
+/// The equations of motion of `system` at constant `spin` (rad/s), both seals with `law`,
+/// no unbalance or gravity, in the coordinates of `reduction`.
+pub fn model(
+    system: &System,
+    law: ContactLaw,
+    spin: f64,
+    reduction: Reduction,
+) -> EquationsOfMotion {
+    super::constant_spin_model(system, vec![law; 2], spin, reduction)
+}
+
+/// Spin of the pressed case (rad/s).
+pub const PRESSED_SPIN: f64 = 700.0;
+
+/// The pressed case's seals: `k_c = 1e8` N/m, `α = 10` s/m, tanh friction with a slip
+/// scale of 1e-3 of the surface speed `ΩR`.
+pub fn pressed_law() -> ContactLaw {
+    elastic_law(
+        1e8,
+        NormalDamping::FixedAlpha { alpha: 10.0 },
+        1e-3 * PRESSED_SPIN * 0.01,
+    )
+}
+
+/// The pressed case's equations of motion (full coordinates) on `system`.
+pub fn pressed_model(system: &System) -> EquationsOfMotion {
+    model(system, pressed_law(), PRESSED_SPIN, Reduction::Full)
+}
+
+/// The pressed case's start: the rotor displaced by 1.2 C (C = 0.1 mm) along x with a
+/// forward whirl velocity, the stator at rest, so both seals are pressed and rubbing.
+pub fn pressed_state(system: &System, model: &EquationsOfMotion) -> Vec<f64> {
+    let form = system.coupled().real_form();
+    let n = form.n_dofs();
+    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
+    for (idx, pair) in form.pairs.iter().enumerate() {
+        if idx < system.rotor().n_dofs() && pair.y_sign > 0.0 {
+            q[pair.x_plane] = 1.2e-4;
+            v[pair.y_plane] = 1.2e-4 * 600.0;
+        }
+    }
+    model.state_from_physical(&q, &v).unwrap()
+}
+
+/// The normal force of each seal every 20 µs over the pressed case's first 0.2 ms on
+/// `system`, integrated by `method` at the given tolerances, and the work of the run.
+pub fn pressed_forces(
+    system: &System,
+    method: Method,
+    relative_tolerance: f64,
+    absolute_tolerance: f64,
+) -> (Vec<[f64; 2]>, StepStats) {
+    let mut integrated = pressed_model(system);
+    let state = pressed_state(system, &integrated);
+    let mut observer_model = pressed_model(system);
+    let mut sink = Forces {
+        model: &mut observer_model,
+        normal: Vec::new(),
+    };
+    let options = IntegratorOptions {
+        method,
+        relative_tolerance,
+        absolute_tolerance,
+        sample_interval: 2e-5,
+        ..IntegratorOptions::default()
+    };
+    let result = integrate(&mut integrated, 0.0, &state, 2e-4, &options, &mut sink).unwrap();
+    (sink.normal, result.stats)
 }

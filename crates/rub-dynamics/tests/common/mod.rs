@@ -9,8 +9,10 @@ pub mod smooth;
 use num_complex::Complex64;
 use rub_analytic::reference::{self, BLACK_CASE_A};
 use rub_dynamics::{
-    circular_orbit_state, ContactLaw, EquationsOfMotion, FrictionLaw, Method, ModelOptions,
-    NormalDamping, NormalLaw, Reduction, SolverKind, SpinProfile,
+    analyse, circular_orbit_state, simulate, ContactLaw, DriveTorque, EquationsOfMotion, FreeSpin,
+    FreeSpinOptions, FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping,
+    NormalLaw, Recorder, Reduction, RunAnalysis, SimulationReport, SimulationSettings, SolverKind,
+    SpinProfile,
 };
 use rub_model::System;
 
@@ -38,34 +40,95 @@ pub fn black_case_a_system() -> System {
     reference::single_contact_system(&BLACK_CASE_A).unwrap()
 }
 
+/// The contact law `k δⁿ` of `stiffness` and `exponent` with `damping` and `friction`.
+pub fn penalty_law(
+    stiffness: f64,
+    exponent: f64,
+    damping: NormalDamping,
+    friction: FrictionLaw,
+) -> ContactLaw {
+    let normal = NormalLaw {
+        stiffness,
+        exponent,
+        damping,
+    };
+    ContactLaw::new(normal, friction).unwrap()
+}
+
 /// The contact law of the black-case-a runs with the given friction law.
 pub fn black_contact_law(friction: FrictionLaw) -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: CONTACT_STIFFNESS,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha {
-                alpha: CONTACT_ALPHA,
-            },
-        },
-        friction,
-    )
-    .unwrap()
+    let damping = NormalDamping::FixedAlpha {
+        alpha: CONTACT_ALPHA,
+    };
+    penalty_law(CONTACT_STIFFNESS, 1.0, damping, friction)
+}
+
+/// Tanh friction whose slip scale is `slip_fraction` of black-case-a's surface speed `ΩR`.
+pub fn tanh_friction(slip_fraction: f64, spin: f64) -> FrictionLaw {
+    FrictionLaw::Tanh {
+        slip_scale: slip_fraction * spin * RADIUS,
+    }
+}
+
+/// The equations of motion of `system` at constant `spin`, one law per contact station,
+/// no unbalance or gravity, in the coordinates of `reduction`.
+pub fn constant_spin_model(
+    system: &System,
+    contact_laws: Vec<ContactLaw>,
+    spin: f64,
+    reduction: Reduction,
+) -> EquationsOfMotion {
+    let options = ModelOptions {
+        contact_laws,
+        unbalances: vec![],
+        gravity: [0.0, 0.0],
+        spin: SpinProfile::Constant { spin },
+        reduction,
+    };
+    EquationsOfMotion::new(system, &options).unwrap()
 }
 
 /// Equations of motion of black-case-a at constant spin.
 pub fn black_case_a(spin: f64, friction: FrictionLaw) -> EquationsOfMotion {
-    EquationsOfMotion::new(
-        &black_case_a_system(),
-        &ModelOptions {
-            contact_laws: vec![black_contact_law(friction)],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap()
+    let laws = vec![black_contact_law(friction)];
+    constant_spin_model(&black_case_a_system(), laws, spin, Reduction::Full)
+}
+
+/// `lateral` (equations of motion of black-case-a) with a free spin of polar inertia
+/// `inertia` driven by `drive` for the whole run, with no bearing drag.
+pub fn free_black_case_a(lateral: EquationsOfMotion, inertia: f64, drive: DriveTorque) -> FreeSpin {
+    let options = FreeSpinOptions {
+        polar_inertia: inertia,
+        drive,
+        drive_end_time: None,
+        bearing_damping: 0.0,
+    };
+    FreeSpin::new(&black_case_a_system(), lateral, options).unwrap()
+}
+
+/// Asserts that the recorded spins are the integral of the recorded torque,
+/// `Ω(t_k) − Ω(0) = ∫₀^{t_k} T dt/I_p` at every other sample, to 1e-6 of the run's speed
+/// change, by Simpson's rule on sample pairs (`torque(k)` the total torque at sample `k`,
+/// the samples equally spaced).
+pub fn assert_spin_integrates_torque(
+    (times, spins): (&[f64], &[f64]),
+    torque: impl Fn(usize) -> f64,
+    inertia: f64,
+) {
+    let total = (spins[spins.len() - 1] - spins[0]).abs();
+    let h = times[1] - times[0];
+    let mut integral = 0.0;
+    let mut k = 2;
+    while k < spins.len() {
+        integral += h / 3.0 * (torque(k - 2) + 4.0 * torque(k - 1) + torque(k)) / inertia;
+        let change = spins[k] - spins[0];
+        assert!(
+            (change - integral).abs() <= 1e-6 * total,
+            "t = {}: ΔΩ = {change}, ∫T/I_p = {integral} (run change {total})",
+            times[k]
+        );
+        k += 2;
+    }
 }
 
 /// Direct dynamic stiffness `D(ω) = k − mω² + icω`.
@@ -138,6 +201,54 @@ pub fn bisect(mut low: f64, mut high: f64, f: impl Fn(f64) -> f64) -> f64 {
         }
     }
     0.5 * (low + high)
+}
+
+/// The integrator `method` at the given tolerances, a sample every `sample_interval`.
+pub fn sampled(
+    method: Method,
+    relative_tolerance: f64,
+    absolute_tolerance: f64,
+    sample_interval: f64,
+) -> IntegratorOptions {
+    IntegratorOptions {
+        method,
+        relative_tolerance,
+        absolute_tolerance,
+        sample_interval,
+        ..IntegratorOptions::default()
+    }
+}
+
+/// A run over `[0, end_time]` with `integrator`.
+pub fn run_to(end_time: f64, integrator: IntegratorOptions) -> SimulationSettings {
+    SimulationSettings {
+        start_time: 0.0,
+        end_time,
+        integrator,
+    }
+}
+
+/// Simulates `model` from `state` over `[0, end_time]` with `integrator`, recording every
+/// sample and the physical coordinates `coordinates`, and analyses the window
+/// `[window_start, end_time]`.
+pub fn simulate_window(
+    model: &mut EquationsOfMotion,
+    state: &[f64],
+    integrator: IntegratorOptions,
+    coordinates: Vec<usize>,
+    (window_start, end_time): (f64, f64),
+) -> (RunAnalysis, SimulationReport) {
+    let mut recorder = Recorder::new(1, coordinates);
+    let report = simulate(model, state, &run_to(end_time, integrator), &mut recorder).unwrap();
+    let analysis = analyse(
+        &recorder,
+        model.contact_geometries(),
+        model.contact_laws(),
+        window_start,
+        end_time,
+    )
+    .unwrap();
+    (analysis, report)
 }
 
 /// The integrators every reference problem runs with: the explicit

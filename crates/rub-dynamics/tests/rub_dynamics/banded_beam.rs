@@ -12,69 +12,21 @@
 //!   on the contact forces.
 
 use nalgebra::DVector;
-use rub_dynamics::{
-    contact_force, integrate, ContactGeometry, ContactKinematics, ContactLaw, EquationsOfMotion,
-    FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, OdeSystem,
-    Reduction, SpinProfile,
-};
+use rub_dynamics::{contact_force, ContactGeometry, ContactKinematics, Method, OdeSystem};
 use rub_model::System;
 
 use crate::common;
-use common::beam::Forces;
+use common::beam::{pressed_forces, pressed_law, pressed_model, pressed_state, PRESSED_SPIN};
 
 /// The beam rotor/casing with damping, clearance 1e-4 m and μ = 0.2.
 fn system() -> System {
     common::beam::system(true, 1e-4, 0.2)
 }
 
-const SPIN: f64 = 700.0;
-
-fn law() -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: 1e8,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 10.0 },
-        },
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * SPIN * 0.01,
-        },
-    )
-    .unwrap()
-}
-
-fn model(system: &System) -> EquationsOfMotion {
-    EquationsOfMotion::new(
-        system,
-        &ModelOptions {
-            contact_laws: vec![law(); 2],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin: SPIN },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap()
-}
-
-/// The rotor displaced by 1.2 C along x with a forward whirl velocity, stator at rest.
-fn pressed_state(system: &System, model: &EquationsOfMotion) -> Vec<f64> {
-    let form = system.coupled().real_form();
-    let n = form.n_dofs();
-    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
-    for (idx, pair) in form.pairs.iter().enumerate() {
-        if idx < system.rotor().n_dofs() && pair.y_sign > 0.0 {
-            q[pair.x_plane] = 1.2e-4;
-            v[pair.y_plane] = 1.2e-4 * 600.0;
-        }
-    }
-    model.state_from_physical(&q, &v).unwrap()
-}
-
 #[test]
 fn banded_right_hand_side_equals_the_dense_evaluation() {
     let system = system();
-    let mut model = model(&system);
+    let mut model = pressed_model(&system);
     let state = pressed_state(&system, &model);
     let form = system.coupled().real_form();
     let n = form.n_dofs();
@@ -92,7 +44,8 @@ fn banded_right_hand_side_equals_the_dense_evaluation() {
     model.rhs(0.0, &state, &mut derivative);
     let q = DVector::from_column_slice(&state[..n]);
     let v = DVector::from_column_slice(&state[n..]);
-    let mut force = -(&form.stiffness * &q) - (&form.damping + SPIN * &form.gyroscopic) * &v;
+    let mut force =
+        -(&form.stiffness * &q) - (&form.damping + PRESSED_SPIN * &form.gyroscopic) * &v;
     let relative_x = &form.rotor_contact_x - &form.stator_contact_x;
     let relative_y = &form.rotor_contact_y - &form.stator_contact_y;
     let mut pressed = 0;
@@ -101,7 +54,7 @@ fn banded_right_hand_side_equals_the_dense_evaluation() {
         let kinematics = ContactKinematics {
             displacement: [(bx * &q)[0], (by * &q)[0]],
             velocity: [(bx * &v)[0], (by * &v)[0]],
-            spin: SPIN,
+            spin: PRESSED_SPIN,
             bristle: 0.0,
         };
         let geometry = ContactGeometry {
@@ -109,7 +62,7 @@ fn banded_right_hand_side_equals_the_dense_evaluation() {
             clearance: 1e-4,
             friction_coefficient: 0.2,
         };
-        let response = contact_force(&law(), &geometry, &kinematics);
+        let response = contact_force(&pressed_law(), &geometry, &kinematics);
         if response.normal_force > 0.0 {
             pressed += 1;
             force += bx.transpose() * response.force[0] + by.transpose() * response.force[1];
@@ -132,7 +85,7 @@ fn banded_right_hand_side_equals_the_dense_evaluation() {
 #[test]
 fn banded_dense_jacobian_matches_differences() {
     let system = system();
-    let mut model = model(&system);
+    let mut model = pressed_model(&system);
     let state = pressed_state(&system, &model);
     let dim = model.dimension();
     let mut jacobian = vec![0.0; dim * dim];
@@ -162,24 +115,7 @@ fn banded_dense_jacobian_matches_differences() {
 #[test]
 fn implicit_methods_on_the_band_agree_with_dormand_prince() {
     let system = system();
-    let run = |method: Method| {
-        let mut integrated = model(&system);
-        let state = pressed_state(&system, &integrated);
-        let mut observer_model = model(&system);
-        let mut sink = Forces {
-            model: &mut observer_model,
-            normal: Vec::new(),
-        };
-        let options = IntegratorOptions {
-            method,
-            relative_tolerance: 1e-9,
-            absolute_tolerance: 1e-13,
-            sample_interval: 2e-5,
-            ..IntegratorOptions::default()
-        };
-        let result = integrate(&mut integrated, 0.0, &state, 2e-4, &options, &mut sink).unwrap();
-        (sink.normal, result.stats)
-    };
+    let run = |method: Method| pressed_forces(&system, method, 1e-9, 1e-13);
     let (reference, _) = run(Method::DormandPrince);
     let peak = reference
         .iter()

@@ -12,8 +12,8 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use common::*;
 use rub_dynamics::{
-    analyse, simulate, ContactAnalysis, ContactRegime, FrictionLaw, IntegratorOptions, Method,
-    Recorder, SimulationReport, SimulationSettings, SolverKind,
+    simulate, ContactAnalysis, ContactRegime, IntegratorOptions, Method, Recorder,
+    SimulationReport, SimulationSettings, SolverKind,
 };
 
 /// The analysis of the contact and the report of one run.
@@ -60,34 +60,16 @@ fn integrate(
     relative_tolerance: f64,
     end_time: f64,
 ) -> Run {
-    let mut model = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: slip_fraction * spin * RADIUS,
-        },
-    );
+    let mut model = black_case_a(spin, tanh_friction(slip_fraction, spin));
     let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time,
-        integrator: IntegratorOptions {
-            method,
-            relative_tolerance,
-            absolute_tolerance: 1e-2 * relative_tolerance * CLEARANCE,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
-    let mut recorder = Recorder::new(1, vec![]);
-    let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(
-        &recorder,
-        model.contact_geometries(),
-        model.contact_laws(),
-        0.6 * end_time,
-        end_time,
-    )
-    .unwrap();
+    let integrator = sampled(
+        method,
+        relative_tolerance,
+        1e-2 * relative_tolerance * CLEARANCE,
+        0.05,
+    );
+    let window = (0.6 * end_time, end_time);
+    let (analysis, report) = simulate_window(&mut model, &state, integrator, vec![], window);
     (analysis.contacts[0], report)
 }
 
@@ -175,27 +157,12 @@ fn inside_the_whirl_band_spin_0_025_rolls_at_minus_omega_r_over_d() {
 #[test]
 fn a_free_vibration_without_contact_runs_dp5_under_the_automatic_mode() {
     let spin = 0.015;
-    let mut model = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
-    );
+    let mut model = black_case_a(spin, tanh_friction(1e-3, spin));
     let state = model
         .state_from_physical(&[0.5 * CLEARANCE, 0.0, 0.0, 0.0], &[0.0; 4])
         .unwrap();
     let run_with = |model: &mut rub_dynamics::EquationsOfMotion, method| {
-        let settings = SimulationSettings {
-            start_time: 0.0,
-            end_time: 100.0,
-            integrator: IntegratorOptions {
-                method,
-                relative_tolerance: 1e-8,
-                absolute_tolerance: 1e-10 * CLEARANCE,
-                sample_interval: 0.05,
-                ..IntegratorOptions::default()
-            },
-        };
+        let settings = run_to(100.0, sampled(method, 1e-8, 1e-10 * CLEARANCE, 0.05));
         let mut recorder = Recorder::new(1, vec![]);
         let report = simulate(model, &state, &settings, &mut recorder).unwrap();
         let max_d = recorder.contacts[0]
@@ -392,12 +359,7 @@ fn radau5_matches_a_tight_dp5_in_whirl_and_whip() {
 #[test]
 fn a_loaded_whirl_start_keeps_the_trial_s_choice() {
     let spin = 0.025;
-    let mut model = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
-    );
+    let mut model = black_case_a(spin, tanh_friction(1e-3, spin));
     let state: Vec<f64> = black_rolling_state(&model, RADIUS / CLEARANCE * spin)
         .iter()
         .map(|value| 1.002 * value)

@@ -4,13 +4,31 @@
 //! of the frame, and no energy gain without spin.
 
 use crate::common;
+use common::penalty_law;
 
 use proptest::prelude::*;
 use rub_dynamics::{
     contact::tanh, contact_force, evaluate_contact, integrate, ContactGeometry, ContactKinematics,
-    ContactLaw, FrictionLaw, IntegratorOptions, Method, NormalDamping, NormalLaw, OdeSystem,
+    ContactLaw, ContactResponse, FrictionLaw, IntegratorOptions, Method, NormalDamping, OdeSystem,
     StepSink,
 };
+
+/// The contact's response to a particle at `displacement` moving at `velocity` against
+/// a fixed stator that does not spin (no bristle).
+fn without_spin(
+    law: &ContactLaw,
+    geometry: &ContactGeometry,
+    displacement: [f64; 2],
+    velocity: [f64; 2],
+) -> ContactResponse {
+    let kinematics = ContactKinematics {
+        displacement,
+        velocity,
+        spin: 0.0,
+        bristle: 0.0,
+    };
+    evaluate_contact(law, geometry, &kinematics)
+}
 
 /// A unit particle moving along +x into a contact at `x = C` (stator fixed): the impact problem.
 struct Impact {
@@ -24,16 +42,7 @@ impl OdeSystem for Impact {
         2
     }
     fn rhs(&mut self, _time: f64, state: &[f64], derivative: &mut [f64]) {
-        let response = evaluate_contact(
-            &self.law,
-            &self.geometry,
-            &ContactKinematics {
-                displacement: [state[0], 0.0],
-                velocity: [state[1], 0.0],
-                spin: 0.0,
-                bristle: 0.0,
-            },
-        );
+        let response = without_spin(&self.law, &self.geometry, [state[0], 0.0], [state[1], 0.0]);
         derivative[0] = state[1];
         derivative[1] = response.force[0] / self.mass;
     }
@@ -93,15 +102,12 @@ fn restitution_with(method: rub_dynamics::Method) {
     for damping in dampings {
         for stiffness in [1e3, 1e6] {
             for exponent in [1.0, 1.5, 2.0] {
-                let law = ContactLaw::new(
-                    NormalLaw {
-                        stiffness,
-                        exponent,
-                        damping,
-                    },
+                let law = penalty_law(
+                    stiffness,
+                    exponent,
+                    damping,
                     FrictionLaw::Tanh { slip_scale: 1e-3 },
-                )
-                .unwrap();
+                );
                 let mut impact = Impact {
                     law,
                     geometry: ContactGeometry {
@@ -242,16 +248,14 @@ fn configured_restitution_is_achieved_and_the_textbook_rules_are_not() {
     }
 }
 
+/// The properties' law: `k = 500`, the continuous-rub damping of `alpha`.
 fn law(friction: FrictionLaw, exponent: f64, alpha: f64) -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: 500.0,
-            exponent,
-            damping: NormalDamping::FixedAlpha { alpha },
-        },
+    penalty_law(
+        500.0,
+        exponent,
+        NormalDamping::FixedAlpha { alpha },
         friction,
     )
-    .unwrap()
 }
 
 fn friction_laws(slip_scale: f64) -> [FrictionLaw; 4] {
@@ -290,6 +294,21 @@ fn kinematics(
     }
 }
 
+/// The responses on [`GEOMETRY`] at `base` nudged by `+step` and by `−step` (`nudge` adds
+/// its second argument to the coordinate differenced), for a central difference.
+fn nudged(
+    law: &ContactLaw,
+    base: ContactKinematics,
+    step: f64,
+    nudge: impl Fn(&mut ContactKinematics, f64),
+) -> (ContactResponse, ContactResponse) {
+    let (mut plus, mut minus) = (base, base);
+    nudge(&mut plus, step);
+    nudge(&mut minus, -step);
+    let response = |kinematics: &ContactKinematics| evaluate_contact(law, &GEOMETRY, kinematics);
+    (response(&plus), response(&minus))
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
 
@@ -319,11 +338,7 @@ proptest! {
         let displacement_step = 1e-9;
         let velocity_step = 1e-7;
         for axis in 0..2 {
-            let mut plus = base;
-            let mut minus = base;
-            plus.displacement[axis] += displacement_step;
-            minus.displacement[axis] -= displacement_step;
-            let (fp, fm) = (evaluate_contact(&contact_law, &GEOMETRY, &plus), evaluate_contact(&contact_law, &GEOMETRY, &minus));
+            let (fp, fm) = nudged(&contact_law, base, displacement_step, |k, h| k.displacement[axis] += h);
             for row in 0..2 {
                 let numeric = (fp.force[row] - fm.force[row]) / (2.0 * displacement_step);
                 let analytic = response.jacobian_displacement[row][axis];
@@ -331,11 +346,7 @@ proptest! {
             }
             let numeric_rate = (fp.bristle_rate - fm.bristle_rate) / (2.0 * displacement_step);
             prop_assert!((numeric_rate - response.bristle_rate_displacement[axis]).abs() <= 1e-4 * numeric_rate.abs().max(1.0));
-            let mut plus = base;
-            let mut minus = base;
-            plus.velocity[axis] += velocity_step;
-            minus.velocity[axis] -= velocity_step;
-            let (fp, fm) = (evaluate_contact(&contact_law, &GEOMETRY, &plus), evaluate_contact(&contact_law, &GEOMETRY, &minus));
+            let (fp, fm) = nudged(&contact_law, base, velocity_step, |k, h| k.velocity[axis] += h);
             for row in 0..2 {
                 let numeric = (fp.force[row] - fm.force[row]) / (2.0 * velocity_step);
                 let analytic = response.jacobian_velocity[row][axis];
@@ -346,11 +357,7 @@ proptest! {
         }
         if law_idx == 3 {
             let step = 1e-6;
-            let mut plus = base;
-            let mut minus = base;
-            plus.bristle += step;
-            minus.bristle -= step;
-            let (fp, fm) = (evaluate_contact(&contact_law, &GEOMETRY, &plus), evaluate_contact(&contact_law, &GEOMETRY, &minus));
+            let (fp, fm) = nudged(&contact_law, base, step, |k, h| k.bristle += h);
             for row in 0..2 {
                 let numeric = (fp.force[row] - fm.force[row]) / (2.0 * step);
                 prop_assert!((numeric - response.jacobian_bristle[row]).abs() <= 1e-6 * numeric.abs().max(1.0));
@@ -462,15 +469,11 @@ impl OdeSystem for Hole {
         4
     }
     fn rhs(&mut self, _time: f64, state: &[f64], derivative: &mut [f64]) {
-        let response = evaluate_contact(
+        let response = without_spin(
             &self.law,
             &GEOMETRY,
-            &ContactKinematics {
-                displacement: [state[0], state[1]],
-                velocity: [state[2], state[3]],
-                spin: 0.0,
-                bristle: 0.0,
-            },
+            [state[0], state[1]],
+            [state[2], state[3]],
         );
         derivative[0] = state[2];
         derivative[1] = state[3];
@@ -509,15 +512,12 @@ impl StepSink for EnergyWatch<'_> {
 
 #[test]
 fn a_rubbing_particle_in_a_hole_never_gains_energy() {
-    let contact_law = ContactLaw::new(
-        NormalLaw {
-            stiffness: 1e6,
-            exponent: 1.5,
-            damping: NormalDamping::FixedAlpha { alpha: 0.5 },
-        },
+    let contact_law = penalty_law(
+        1e6,
+        1.5,
+        NormalDamping::FixedAlpha { alpha: 0.5 },
         FrictionLaw::Tanh { slip_scale: 1e-4 },
-    )
-    .unwrap();
+    );
     let mut hole = Hole { law: contact_law };
     let mut watch = EnergyWatch {
         law: &contact_law,

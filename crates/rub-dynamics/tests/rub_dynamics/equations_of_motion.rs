@@ -6,9 +6,9 @@ use crate::common;
 
 use common::*;
 use rub_dynamics::{
-    analyse, simulate, ContactRegime, DynamicsError, EquationsOfMotion, FrictionLaw,
-    IntegratorOptions, Method, ModelOptions, OdeError, OdeSystem, Recorder, Reduction,
-    SimulationSettings, SpinProfile, Unbalance,
+    simulate, ContactRegime, DynamicsError, EquationsOfMotion, FrictionLaw, IntegratorOptions,
+    Method, ModelOptions, OdeError, OdeSystem, Recorder, Reduction, SimulationSettings,
+    SpinProfile, Unbalance,
 };
 
 #[test]
@@ -139,27 +139,9 @@ fn elastic_plastic_whirl_with(method: Method) {
         },
     );
     let state = black_rolling_state(&model, RADIUS * spin);
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: 600.0,
-        integrator: IntegratorOptions {
-            method,
-            relative_tolerance: 1e-8,
-            absolute_tolerance: 1e-10,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
-    let mut recorder = Recorder::new(1, vec![]);
-    let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(
-        &recorder,
-        model.contact_geometries(),
-        model.contact_laws(),
-        360.0,
-        600.0,
-    )
-    .unwrap();
+    let integrator = sampled(method, 1e-8, 1e-10, 0.05);
+    let (analysis, report) =
+        simulate_window(&mut model, &state, integrator, vec![], (360.0, 600.0));
     let contact = analysis.contacts[0];
     assert_eq!(
         contact.regime,

@@ -9,42 +9,23 @@
 //!   (`cargo test -p rub-dynamics --test rub_dynamics error_norm:: -- --nocapture`).
 
 use rub_dynamics::{
-    absolute_tolerances, error_shares, ContactLaw, EquationsOfMotion, FrictionLaw,
-    IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, OdeSystem, Reduction,
-    SpinProfile,
+    absolute_tolerances, error_shares, EquationsOfMotion, IntegratorOptions, Method, NormalDamping,
+    OdeSystem, Reduction,
 };
 use rub_model::{ReductionBasis, System};
 
 use crate::common;
+use common::beam::elastic_law;
 
 const SPIN: f64 = 5.0;
 const RADIUS: f64 = 0.01;
 const CLEARANCE: f64 = 1e-4;
 
-fn law() -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: 1e9,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 10.0 },
-        },
-        FrictionLaw::Tanh { slip_scale: 3e-5 },
-    )
-    .unwrap()
-}
-
+/// The beam at [`SPIN`] with seals of `k_c = 1e9` N/m, `α = 10` s/m and tanh friction of
+/// slip scale 3e-5 m/s, in the coordinates of `reduction`.
 fn model(system: &System, reduction: Reduction) -> EquationsOfMotion {
-    EquationsOfMotion::new(
-        system,
-        &ModelOptions {
-            contact_laws: vec![law(); 2],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin: SPIN },
-            reduction,
-        },
-    )
-    .unwrap()
+    let law = elastic_law(1e9, NormalDamping::FixedAlpha { alpha: 10.0 }, 3e-5);
+    common::beam::model(system, law, SPIN, reduction)
 }
 
 /// Physical displacement per unit physical coordinate: 1 m/m for a displacement, R for

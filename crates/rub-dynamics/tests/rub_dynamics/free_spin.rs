@@ -13,13 +13,14 @@
 use crate::common;
 
 use common::{
-    black_case_a, black_rolling_state, dynamic_stiffness, CLEARANCE, CONTACT_STIFFNESS, RADIUS,
-    ROTOR_DAMPING, ROTOR_MASS, ROTOR_STIFFNESS, STATOR_DAMPING, STATOR_MASS, STATOR_STIFFNESS,
+    black_case_a, black_rolling_state, dynamic_stiffness, tanh_friction, CLEARANCE,
+    CONTACT_STIFFNESS, RADIUS, ROTOR_DAMPING, ROTOR_MASS, ROTOR_STIFFNESS, STATOR_DAMPING,
+    STATOR_MASS, STATOR_STIFFNESS,
 };
 use rub_dynamics::{
     ContactLaw, CupAnemometer, DriveTorque, EquationsOfMotion, FreeSpin, FreeSpinOptions,
-    FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, Observer,
-    OdeSystem, Recorder, Reduction, Sample, SimulationSettings, SpinProfile,
+    FrictionLaw, Method, ModelOptions, NormalDamping, Observer, OdeSystem, Recorder, Reduction,
+    Sample, SimulationSettings, SpinProfile,
 };
 use rub_model::{Body, ContactStation, RigidBody, Support, System};
 
@@ -81,15 +82,12 @@ fn tilting_system() -> System {
 }
 
 fn law(friction: FrictionLaw) -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: 400.0,
-            exponent: 1.5,
-            damping: NormalDamping::FixedAlpha { alpha: 1.0 },
-        },
+    common::penalty_law(
+        400.0,
+        1.5,
+        NormalDamping::FixedAlpha { alpha: 1.0 },
         friction,
     )
-    .unwrap()
 }
 
 fn tilting_free_spin(friction: FrictionLaw, drive: DriveTorque) -> (System, FreeSpin) {
@@ -256,40 +254,19 @@ fn settled_rolling_state(model: &EquationsOfMotion, spin: f64) -> Vec<f64> {
 const SETTLE: f64 = 20.0;
 
 fn black_free_spin(spin: f64, inertia: f64, drive: DriveTorque) -> (FreeSpin, Vec<f64>) {
-    let lateral = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
-    );
+    let lateral = black_case_a(spin, tanh_friction(1e-3, spin));
     let lateral_state = settled_rolling_state(&lateral, spin);
-    let free = FreeSpin::new(
-        &common::black_case_a_system(),
-        lateral,
-        FreeSpinOptions {
-            polar_inertia: inertia,
-            drive,
-            drive_end_time: None,
-            bearing_damping: 0.0,
-        },
-    )
-    .unwrap();
+    let free = common::free_black_case_a(lateral, inertia, drive);
     let state = free.initial_state(&lateral_state, spin).unwrap();
     (free, state)
 }
 
+/// A run over `[0, end_time]` with `method` at rtol 1e-9, atol 1e-11.
 fn settings(end_time: f64, method: Method, sample_interval: f64) -> SimulationSettings {
-    SimulationSettings {
-        start_time: 0.0,
+    common::run_to(
         end_time,
-        integrator: IntegratorOptions {
-            method,
-            relative_tolerance: 1e-9,
-            absolute_tolerance: 1e-11,
-            sample_interval,
-            ..IntegratorOptions::default()
-        },
-    }
+        common::sampled(method, 1e-9, 1e-11, sample_interval),
+    )
 }
 
 #[test]
@@ -301,17 +278,8 @@ fn a_constant_drive_without_contact_is_an_exact_linear_ramp() {
     for method in [Method::DormandPrince, Method::Rodas, Method::Bdf] {
         let lateral = black_case_a(start, FrictionLaw::Tanh { slip_scale: 1e-3 });
         let lateral_state = vec![0.0; lateral.dimension()];
-        let mut free = FreeSpin::new(
-            &common::black_case_a_system(),
-            lateral,
-            FreeSpinOptions {
-                polar_inertia: inertia,
-                drive: DriveTorque::Constant { torque },
-                drive_end_time: None,
-                bearing_damping: 0.0,
-            },
-        )
-        .unwrap();
+        let drive = DriveTorque::Constant { torque };
+        let mut free = common::free_black_case_a(lateral, inertia, drive);
         let state = free.initial_state(&lateral_state, start).unwrap();
         let mut log = SpinLog::default();
         let report = free
@@ -381,21 +349,8 @@ fn coast_down_in_rolling_whirl_decelerates_by_the_friction_torque() {
     // h⁴/180·|T''''|·t/I_p with |T''''| ≲ |T|ω⁴ ≈ 6 (ω = 1.25): ≈ 1e-15, far below the
     // integrator's error in Ω (rtol·Ω = 2.5e-13 per step, accumulated over ≈ 2000 steps:
     // ≲ 5e-10 = 1e-6 of the change 4e-4).
-    let total = (log.spins[log.spins.len() - 1] - log.spins[0]).abs();
-    let h = log.times[1] - log.times[0];
-    let mut integral = 0.0;
-    let mut k = 2;
-    while k < log.spins.len() {
-        integral +=
-            h / 3.0 * (log.torques[k - 2] + 4.0 * log.torques[k - 1] + log.torques[k]) / inertia;
-        let change = log.spins[k] - log.spins[0];
-        assert!(
-            (change - integral).abs() <= 1e-6 * total,
-            "t = {}: ΔΩ = {change}, ∫T/I_p = {integral} (run change {total})",
-            log.times[k]
-        );
-        k += 2;
-    }
+    let samples = (&log.times[..], &log.spins[..]);
+    common::assert_spin_integrates_torque(samples, |k| log.torques[k], inertia);
     assert!(
         log.rolling_errors.iter().all(|e| *e < 1e-3),
         "the orbit rolls"
@@ -410,43 +365,19 @@ fn a_driven_free_spin_stays_in_rolling_whirl() {
     // inside the 1e-3 of the issue.
     let spin = 0.025;
     let inertia = 2e5;
-    let lateral = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: 1e-4 * spin * RADIUS,
-        },
-    );
+    let lateral = black_case_a(spin, tanh_friction(1e-4, spin));
     let lateral_state = settled_rolling_state(&lateral, spin);
     // Braking torque of the orbit at t = 0.
-    let mut probe = FreeSpin::new(
-        &common::black_case_a_system(),
-        lateral.clone(),
-        FreeSpinOptions {
-            polar_inertia: inertia,
-            drive: DriveTorque::None,
-            drive_end_time: None,
-            bearing_damping: 0.0,
-        },
-    )
-    .unwrap();
+    let mut probe = common::free_black_case_a(lateral.clone(), inertia, DriveTorque::None);
     let probe_state = probe.initial_state(&lateral_state, spin).unwrap();
     let mut rate = vec![0.0; probe.dimension()];
     probe.rhs(0.0, &probe_state, &mut rate);
     let braking = rate[probe.spin_index()] * inertia;
     assert!(braking < 0.0);
-    let mut free = FreeSpin::new(
-        &common::black_case_a_system(),
-        lateral,
-        FreeSpinOptions {
-            polar_inertia: inertia,
-            drive: DriveTorque::Constant {
-                torque: -2.0 * braking,
-            },
-            drive_end_time: None,
-            bearing_damping: 0.0,
-        },
-    )
-    .unwrap();
+    let drive = DriveTorque::Constant {
+        torque: -2.0 * braking,
+    };
+    let mut free = common::free_black_case_a(lateral, inertia, drive);
     let state = free.initial_state(&lateral_state, spin).unwrap();
     let mut log = SpinLog::default();
     let report = free
@@ -641,15 +572,8 @@ fn constructed_record(
         clearance: 1e-4,
         friction_coefficient: 0.2,
     };
-    let law = ContactLaw::new(
-        NormalLaw {
-            stiffness: 1e7,
-            exponent: 1.0,
-            damping: NormalDamping::Undamped,
-        },
-        FrictionLaw::Tanh { slip_scale: 1e-3 },
-    )
-    .unwrap();
+    let friction = FrictionLaw::Tanh { slip_scale: 1e-3 };
+    let law = common::penalty_law(1e7, 1.0, NormalDamping::Undamped, friction);
     let mut recorder = Recorder::new(1, vec![]);
     let samples = (duration * 128.0) as usize;
     let mut angle = 0.0;

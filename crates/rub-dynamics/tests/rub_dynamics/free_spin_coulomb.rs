@@ -10,12 +10,9 @@
 
 use crate::common;
 
-use common::{
-    black_case_a, black_case_a_system, black_rolling_state, compliant_rolling, CLEARANCE, RADIUS,
-};
+use common::{black_case_a, black_rolling_state, compliant_rolling, CLEARANCE, RADIUS};
 use rub_dynamics::{
-    DriveTorque, FreeSpin, FreeSpinOptions, FrictionLaw, IntegratorOptions, Method, Observer,
-    Sample, SimulationSettings,
+    DriveTorque, FreeSpin, FrictionLaw, Method, Observer, Sample, SimulationSettings,
 };
 
 /// Per sample: time, `Ω`, the summed spin torque of the contact states, the Coulomb mode
@@ -44,18 +41,12 @@ impl Observer for SpinLog {
     }
 }
 
+/// A run over `[0, end_time]` with `method` at rtol 1e-10, atol 1e-12.
 fn settings(end_time: f64, method: Method, sample_interval: f64) -> SimulationSettings {
-    SimulationSettings {
-        start_time: 0.0,
+    common::run_to(
         end_time,
-        integrator: IntegratorOptions {
-            method,
-            relative_tolerance: 1e-10,
-            absolute_tolerance: 1e-12,
-            sample_interval,
-            ..IntegratorOptions::default()
-        },
-    }
+        common::sampled(method, 1e-10, 1e-12, sample_interval),
+    )
 }
 
 /// The rolling orbit at `Ω`, pressed to the compliant `|d|`, after `SETTLE` units at the
@@ -84,17 +75,7 @@ const SETTLE: f64 = 20.0;
 const SPIN: f64 = 0.025;
 
 fn free_spin(friction: FrictionLaw, inertia: f64, drive: DriveTorque) -> FreeSpin {
-    FreeSpin::new(
-        &black_case_a_system(),
-        black_case_a(SPIN, friction),
-        FreeSpinOptions {
-            polar_inertia: inertia,
-            drive,
-            drive_end_time: None,
-            bearing_damping: 0.0,
-        },
-    )
-    .unwrap()
+    common::free_black_case_a(black_case_a(SPIN, friction), inertia, drive)
 }
 
 #[test]
@@ -137,20 +118,7 @@ fn a_driven_coulomb_free_spin_rolls_and_its_energy_balance_closes() {
     // |T''''| ≲ |T|ω⁴), to 1e-6 of the run's speed change (the integrator's error in Ω,
     // rtol·Ω per step over ≈ 1e4 steps, ≲ 3e-8 of it).
     let torque = |k: usize| -2.0 * braking + log.torques[k];
-    let total = (log.spins[log.spins.len() - 1] - log.spins[0]).abs();
-    let h = log.times[1] - log.times[0];
-    let mut integral = 0.0;
-    let mut k = 2;
-    while k < log.spins.len() {
-        integral += h / 3.0 * (torque(k - 2) + 4.0 * torque(k - 1) + torque(k)) / inertia;
-        let change = log.spins[k] - log.spins[0];
-        assert!(
-            (change - integral).abs() <= 1e-6 * total,
-            "t = {}: ΔΩ = {change}, ∫T/I_p = {integral} (run change {total})",
-            log.times[k]
-        );
-        k += 2;
-    }
+    common::assert_spin_integrates_torque((&log.times, &log.spins), torque, inertia);
     // (c) Rolling friction does no net work: its power on the spin (R F_t Ω) and on the
     // lateral motion (F_t t·ḋ) sum to F_t s, s the slip, zero on the constraint. The sum
     // is the drift |s|/(ΩR) ≲ 1e-11 of each part (measured 2.6e-14): 1e-8.

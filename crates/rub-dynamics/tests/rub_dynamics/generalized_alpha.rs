@@ -15,38 +15,17 @@
 
 use nalgebra::{DMatrix, DVector};
 use rub_dynamics::{
-    integrate, ContactLaw, EquationsOfMotion, FrictionLaw, IntegratorOptions, Method, ModelOptions,
-    NormalDamping, NormalLaw, Reduction, SolverKind, SpinProfile, StepSink, StepStats,
+    integrate, ContactLaw, EquationsOfMotion, IntegratorOptions, Method, NormalDamping, Reduction,
+    SolverKind, StepSink, StepStats,
 };
 use rub_model::System;
 
 use crate::common;
-use common::beam::{system, Forces};
+use common::beam::{elastic_law, pressed_forces, system};
 
+/// The beam `system` at constant `spin`, both seals with `law`, full coordinates.
 fn model(system: &System, law: ContactLaw, spin: f64) -> EquationsOfMotion {
-    EquationsOfMotion::new(
-        system,
-        &ModelOptions {
-            contact_laws: vec![law; 2],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap()
-}
-
-fn elastic_law(stiffness: f64, damping: NormalDamping, slip_scale: f64) -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness,
-            exponent: 1.0,
-            damping,
-        },
-        FrictionLaw::Tanh { slip_scale },
-    )
-    .unwrap()
+    common::beam::model(system, law, spin, Reduction::Full)
 }
 
 /// Keeps every sample's state.
@@ -290,44 +269,11 @@ fn energy_on_the_undamped_frictionless_impacting_beam() {
 
 #[test]
 fn rubbing_flexible_case_matches_dormand_prince_in_contact_force() {
-    const SPIN: f64 = 700.0;
     let system = system(true, 1e-4, 0.2);
-    let law = elastic_law(
-        1e8,
-        NormalDamping::FixedAlpha { alpha: 10.0 },
-        1e-3 * SPIN * 0.01,
-    );
-    // The rotor displaced by 1.2 C along x with a forward whirl velocity, stator at rest:
-    // both seals pressed and rubbing from the start.
-    let pressed = |model: &EquationsOfMotion| {
-        let form = system.coupled().real_form();
-        let n = form.n_dofs();
-        let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
-        for (idx, pair) in form.pairs.iter().enumerate() {
-            if idx < system.rotor().n_dofs() && pair.y_sign > 0.0 {
-                q[pair.x_plane] = 1.2e-4;
-                v[pair.y_plane] = 1.2e-4 * 600.0;
-            }
-        }
-        model.state_from_physical(&q, &v).unwrap()
-    };
+    // The pressed case: the rotor displaced by 1.2 C along x with a forward whirl
+    // velocity, stator at rest, both seals pressed and rubbing from the start.
     let run = |method: Method, relative_tolerance: f64, absolute_tolerance: f64| {
-        let mut integrated = model(&system, law, SPIN);
-        let state = pressed(&integrated);
-        let mut observer_model = model(&system, law, SPIN);
-        let mut sink = Forces {
-            model: &mut observer_model,
-            normal: Vec::new(),
-        };
-        let options = IntegratorOptions {
-            method,
-            relative_tolerance,
-            absolute_tolerance,
-            sample_interval: 2e-5,
-            ..IntegratorOptions::default()
-        };
-        let result = integrate(&mut integrated, 0.0, &state, 2e-4, &options, &mut sink).unwrap();
-        (sink.normal, result.stats)
+        pressed_forces(&system, method, relative_tolerance, absolute_tolerance)
     };
     let (reference, _) = run(Method::DormandPrince, 1e-12, 1e-16);
     let peak = reference

@@ -7,25 +7,19 @@
 use num_complex::Complex64;
 use rub_dynamics::{
     analyse, evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactRegime,
-    ContactState, FrictionLaw, NormalDamping, NormalLaw, Recorder, Regime,
-    MODULATED_WHIP_ROLLING_FRACTION,
+    ContactState, FrictionLaw, NormalDamping, Recorder, Regime, MODULATED_WHIP_ROLLING_FRACTION,
 };
+
+use crate::common;
 
 const SPIN: f64 = 0.03;
 const SLIP_SCALE: f64 = 1e-3;
 
 fn law() -> ContactLaw {
-    ContactLaw::new(
-        NormalLaw {
-            stiffness: 400.0,
-            exponent: 1.0,
-            damping: NormalDamping::Undamped,
-        },
-        FrictionLaw::Tanh {
-            slip_scale: SLIP_SCALE,
-        },
-    )
-    .unwrap()
+    let friction = FrictionLaw::Tanh {
+        slip_scale: SLIP_SCALE,
+    };
+    common::penalty_law(400.0, 1.0, NormalDamping::Undamped, friction)
 }
 
 fn geometry() -> ContactGeometry {
@@ -56,31 +50,17 @@ fn window(n: usize, sticking: usize, precession: f64) -> Recorder {
         let direction = Complex64::from_polar(1.0, angle);
         let displacement = radius * direction;
         let velocity = Complex64::new(0.0, tangential) * direction;
-        let response = evaluate_contact(
-            &law,
-            &geometry,
-            &ContactKinematics {
-                displacement: [displacement.re, displacement.im],
-                velocity: [velocity.re, velocity.im],
-                spin: SPIN,
-                bristle: 0.0,
-            },
-        );
+        let kinematics = ContactKinematics {
+            displacement: [displacement.re, displacement.im],
+            velocity: [velocity.re, velocity.im],
+            spin: SPIN,
+            bristle: 0.0,
+        };
+        let response = evaluate_contact(&law, &geometry, &kinematics);
         assert!((response.slip_velocity - slip).abs() < 1e-12);
         recorder.times.push(sample as f64 * 0.05);
         recorder.spins.push(SPIN);
-        recorder.contacts[0].push(ContactState {
-            displacement,
-            velocity,
-            penetration: response.penetration,
-            penetration_rate: response.penetration_rate,
-            normal_force: response.normal_force,
-            friction_force: response.friction_force,
-            slip_velocity: response.slip_velocity,
-            drag_torque: response.drag_torque,
-            spin_torque: response.spin_torque,
-            bristle: 0.0,
-        });
+        recorder.contacts[0].push(ContactState::new(&kinematics, &response));
     }
     recorder
 }

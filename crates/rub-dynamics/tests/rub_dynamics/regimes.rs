@@ -13,10 +13,9 @@ use crate::common;
 use common::*;
 use num_complex::Complex64;
 use rub_dynamics::{
-    analyse, evaluate_contact, rolling_slip_scales, simulate, ContactGeometry, ContactKinematics,
-    ContactLaw, ContactRegime, ContactState, EquationsOfMotion, FrictionLaw, IntegratorOptions,
-    Method, ModelOptions, NormalDamping, NormalLaw, Recorder, Reduction, Regime, RunAnalysis,
-    SimulationSettings, SpinProfile,
+    analyse, evaluate_contact, rolling_slip_scales, ContactGeometry, ContactKinematics,
+    ContactRegime, ContactState, FrictionLaw, Method, NormalDamping, Recorder, Reduction, Regime,
+    RunAnalysis,
 };
 use rub_model::{Body, ContactStation, Support, System};
 
@@ -34,38 +33,15 @@ fn compliant_edge_spin(backward_precession: f64) -> f64 {
 }
 
 fn run_black(spin: f64, slip_fraction: f64) -> RunAnalysis {
-    let mut model = black_case_a(
-        spin,
-        FrictionLaw::Tanh {
-            slip_scale: slip_fraction * spin * RADIUS,
-        },
-    );
+    let mut model = black_case_a(spin, tanh_friction(slip_fraction, spin));
     let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
     let end_time = 600.0;
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time,
-        integrator: IntegratorOptions {
-            // BDF: its cost barely depends on the friction slope (docs/dynamics.md).
-            method: Method::Bdf,
-            relative_tolerance: 1e-8,
-            absolute_tolerance: 1e-10,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
-    let mut recorder = Recorder::new(1, vec![]);
-    simulate(&mut model, &state, &settings, &mut recorder).unwrap();
+    // BDF: its cost barely depends on the friction slope (docs/dynamics.md).
+    let integrator = sampled(Method::Bdf, 1e-8, 1e-10, 0.05);
     // Window [0.6 T, T] as in black_case_a.rs: the start-up transient is below 1e-3 of
     // itself by 360 time units.
-    analyse(
-        &recorder,
-        model.contact_geometries(),
-        model.contact_laws(),
-        0.6 * end_time,
-        end_time,
-    )
-    .unwrap()
+    let window = (0.6 * end_time, end_time);
+    simulate_window(&mut model, &state, integrator, vec![], window).0
 }
 
 #[test]
@@ -135,15 +111,8 @@ fn backward_slip_drives_the_spin_forward_slip_brakes_it() {
     // sliding ±0.5 m/s relative to the stator (Ω R = 0.5, tangential ḋ = 0 or −1): tanh
     // with v_ε = 1e-6 is saturated (tanh(5e5) = 1), so F_t = −μN sgn(v) and the spin torque
     // sgn(Ω) R F_t is exactly ∓RμN.
-    let law = ContactLaw::new(
-        NormalLaw {
-            stiffness: CONTACT_STIFFNESS,
-            exponent: 1.0,
-            damping: NormalDamping::Undamped,
-        },
-        FrictionLaw::Tanh { slip_scale: 1e-6 },
-    )
-    .unwrap();
+    let friction = FrictionLaw::Tanh { slip_scale: 1e-6 };
+    let law = penalty_law(CONTACT_STIFFNESS, 1.0, NormalDamping::Undamped, friction);
     let geometry = ContactGeometry {
         radius: 0.05,
         clearance: 1.0,
@@ -194,30 +163,16 @@ fn backward_slip_drives_the_spin_forward_slip_brakes_it() {
         recorder.contacts = vec![Vec::new()];
         for sample in 0..64 {
             let time = sample as f64 * 0.01;
-            let response = evaluate_contact(
-                &law,
-                &geometry,
-                &ContactKinematics {
-                    displacement: [1.001, 0.0],
-                    velocity: [0.0, tangential_rate],
-                    spin,
-                    bristle: 0.0,
-                },
-            );
+            let kinematics = ContactKinematics {
+                displacement: [1.001, 0.0],
+                velocity: [0.0, tangential_rate],
+                spin,
+                bristle: 0.0,
+            };
+            let response = evaluate_contact(&law, &geometry, &kinematics);
             recorder.times.push(time);
             recorder.spins.push(spin);
-            recorder.contacts[0].push(ContactState {
-                displacement: Complex64::new(1.001, 0.0),
-                velocity: Complex64::new(0.0, tangential_rate),
-                penetration: response.penetration,
-                penetration_rate: response.penetration_rate,
-                normal_force: response.normal_force,
-                friction_force: response.friction_force,
-                slip_velocity: response.slip_velocity,
-                drag_torque: response.drag_torque,
-                spin_torque: response.spin_torque,
-                bristle: 0.0,
-            });
+            recorder.contacts[0].push(ContactState::new(&kinematics, &response));
         }
         let analysis = analyse(&recorder, &[geometry], &[law], 0.0, 1.0).unwrap();
         assert_eq!(analysis.contacts[0].regime, state);
@@ -342,42 +297,11 @@ fn one_contact_rolling_and_the_other_open_is_single_contact_whirl() {
     )
     .unwrap();
     let spin = 0.025;
-    let law = black_contact_law(FrictionLaw::Tanh {
-        slip_scale: 1e-3 * spin * RADIUS,
-    });
-    let mut model = EquationsOfMotion::new(
-        &system,
-        &ModelOptions {
-            contact_laws: vec![law, law],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap();
+    let law = black_contact_law(tanh_friction(1e-3, spin));
+    let mut model = constant_spin_model(&system, vec![law, law], spin, Reduction::Full);
     let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: 600.0,
-        integrator: IntegratorOptions {
-            method: Method::Bdf,
-            relative_tolerance: 1e-8,
-            absolute_tolerance: 1e-10,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
-    let mut recorder = Recorder::new(1, vec![]);
-    simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(
-        &recorder,
-        model.contact_geometries(),
-        model.contact_laws(),
-        360.0,
-        600.0,
-    )
-    .unwrap();
+    let integrator = sampled(Method::Bdf, 1e-8, 1e-10, 0.05);
+    let (analysis, _) = simulate_window(&mut model, &state, integrator, vec![], (360.0, 600.0));
     assert_eq!(analysis.contacts[0].regime, ContactRegime::Rolling);
     assert_eq!(analysis.contacts[1].regime, ContactRegime::Open);
     assert_eq!(analysis.regime, Regime::SingleContactWhirl);

@@ -10,8 +10,8 @@ use crate::common;
 use common::*;
 use rub_dynamics::{
     analyse, integrate_stick_slip, simulate_coulomb, ContactRegime, CoulombMode, CoulombSystem,
-    FrictionContact, FrictionLaw, IntegratorOptions, Method, OdeSystem, Recorder, Regime,
-    SimulationSettings, StepSink, SwitchKind,
+    FrictionContact, FrictionLaw, IntegratorOptions, Method, OdeSystem, Recorder, Regime, StepSink,
+    SwitchKind,
 };
 
 const MASS: f64 = 1.0;
@@ -223,17 +223,7 @@ fn black_run(spin: f64, end: f64) -> (rub_dynamics::RunAnalysis, Recorder, usize
     let mut model = black_case_a(spin, FrictionLaw::Coulomb);
     let start = black_rolling_state(&model, spin * RADIUS);
     let mut recorder = Recorder::new(1, vec![]);
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: end,
-        integrator: IntegratorOptions {
-            method: Method::Automatic,
-            relative_tolerance: 1e-8,
-            absolute_tolerance: 1e-10,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
+    let settings = run_to(end, sampled(Method::Automatic, 1e-8, 1e-10, 0.05));
     let (report, switches) =
         simulate_coulomb(&mut model, &start, &settings, &mut recorder).unwrap();
     let reason = report.method_reason.as_deref().unwrap();

@@ -9,9 +9,7 @@ use crate::common;
 use common::bisect;
 use num_complex::Complex64;
 use rub_dynamics::{
-    analyse, circular_orbit_state, simulate, ContactLaw, ContactRegime, EquationsOfMotion,
-    FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping, NormalLaw, Recorder,
-    Reduction, SimulationSettings, SpinProfile,
+    circular_orbit_state, ContactRegime, FrictionLaw, Method, NormalDamping, Reduction,
 };
 use rub_model::{Body, ContactStation, RigidBody, Support, System};
 
@@ -111,28 +109,16 @@ fn cylindrical_whip_of_the_two_bushing_rotor_runs_at_the_analytic_root() {
 
 fn whip_with(method: Method, whip_root: f64) {
     let spin = 0.02; // RCl·Ω = 1.0 > W₁: slipping
-    let law = ContactLaw::new(
-        NormalLaw {
-            stiffness: 400.0,
-            exponent: 1.0,
-            damping: NormalDamping::FixedAlpha { alpha: 1.0 },
-        },
-        FrictionLaw::Tanh {
-            slip_scale: 1e-3 * spin * RADIUS,
-        },
-    )
-    .unwrap();
-    let mut model = EquationsOfMotion::new(
-        &system(),
-        &ModelOptions {
-            contact_laws: vec![law, law],
-            unbalances: vec![],
-            gravity: [0.0, 0.0],
-            spin: SpinProfile::Constant { spin },
-            reduction: Reduction::Full,
-        },
-    )
-    .unwrap();
+    let friction = FrictionLaw::Tanh {
+        slip_scale: 1e-3 * spin * RADIUS,
+    };
+    let law = common::penalty_law(
+        400.0,
+        1.0,
+        NormalDamping::FixedAlpha { alpha: 1.0 },
+        friction,
+    );
+    let mut model = common::constant_spin_model(&system(), vec![law, law], spin, Reduction::Full);
     // Start on the cylindrical rigid-contact rolling orbit at W = 0.75 (N > 0 there).
     let start = -0.75;
     let (rotor, housing) = reduced(start);
@@ -146,27 +132,10 @@ fn whip_with(method: Method, whip_root: f64) {
     );
     let state = model.state_from_physical(&displacement, &velocity).unwrap();
     let end_time = 800.0;
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time,
-        integrator: IntegratorOptions {
-            method,
-            relative_tolerance: 1e-8,
-            absolute_tolerance: 1e-10,
-            sample_interval: 0.05,
-            ..IntegratorOptions::default()
-        },
-    };
-    let mut recorder = Recorder::new(1, vec![0, 1]);
-    let report = simulate(&mut model, &state, &settings, &mut recorder).unwrap();
-    let analysis = analyse(
-        &recorder,
-        model.contact_geometries(),
-        model.contact_laws(),
-        0.6 * end_time,
-        end_time,
-    )
-    .unwrap();
+    let integrator = common::sampled(method, 1e-8, 1e-10, 0.05);
+    let window = (0.6 * end_time, end_time);
+    let (analysis, report) =
+        common::simulate_window(&mut model, &state, integrator, vec![0, 1], window);
     for contact in &analysis.contacts {
         assert_eq!(
             contact.regime,
