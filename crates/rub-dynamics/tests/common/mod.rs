@@ -11,8 +11,8 @@ use rub_analytic::reference::{self, BLACK_CASE_A};
 use rub_dynamics::{
     analyse, circular_orbit_state, simulate, ContactLaw, DriveTorque, EquationsOfMotion, FreeSpin,
     FreeSpinOptions, FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping,
-    NormalLaw, Recorder, Reduction, RunAnalysis, SimulationReport, SimulationSettings, SolverKind,
-    SpinProfile,
+    NormalLaw, OdeSystem, Recorder, Reduction, RunAnalysis, SimulationReport, SimulationSettings,
+    SolverKind, SpinProfile,
 };
 use rub_model::System;
 
@@ -129,6 +129,33 @@ pub fn assert_spin_integrates_torque(
         );
         k += 2;
     }
+}
+
+/// The analytic Jacobian of `model` at `(0, state)` (which it must have) and the central
+/// differences of its right-hand side, column `col` differenced with the step `step(col)`:
+/// `(J, D)`, both row-major.
+pub fn jacobian_and_differences<S: OdeSystem>(
+    model: &mut S,
+    state: &[f64],
+    step: impl Fn(usize) -> f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let dim = model.dimension();
+    let mut jacobian = vec![0.0; dim * dim];
+    assert!(model.jacobian(0.0, state, &mut jacobian));
+    let mut differences = vec![0.0; dim * dim];
+    let (mut plus, mut minus) = (vec![0.0; dim], vec![0.0; dim]);
+    for col in 0..dim {
+        let step = step(col);
+        let mut shifted = state.to_vec();
+        shifted[col] += step;
+        model.rhs(0.0, &shifted, &mut plus);
+        shifted[col] -= 2.0 * step;
+        model.rhs(0.0, &shifted, &mut minus);
+        for row in 0..dim {
+            differences[row * dim + col] = (plus[row] - minus[row]) / (2.0 * step);
+        }
+    }
+    (jacobian, differences)
 }
 
 /// Direct dynamic stiffness `D(ω) = k − mω² + icω`.

@@ -88,27 +88,17 @@ fn banded_dense_jacobian_matches_differences() {
     let mut model = pressed_model(&system);
     let state = pressed_state(&system, &model);
     let dim = model.dimension();
-    let mut jacobian = vec![0.0; dim * dim];
-    assert!(model.jacobian(0.0, &state, &mut jacobian));
-    let (mut plus, mut minus) = (vec![0.0; dim], vec![0.0; dim]);
+    // Central differences with a step 1e-4 of the state's scale: truncation
+    // O(h² f''') and rounding ε|f|/h both far below 1e-6 of the largest entry.
+    let step = |col: usize| if col < dim / 2 { 1e-8 } else { 1e-5 };
+    let (jacobian, differences) = common::jacobian_and_differences(&mut model, &state, step);
     let scale = jacobian.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    for col in 0..dim {
-        // Central differences with a step 1e-4 of the state's scale: truncation
-        // O(h² f''') and rounding ε|f|/h both far below 1e-6 of the largest entry.
-        let step = if col < dim / 2 { 1e-8 } else { 1e-5 };
-        let mut shifted = state.clone();
-        shifted[col] += step;
-        model.rhs(0.0, &shifted, &mut plus);
-        shifted[col] -= 2.0 * step;
-        model.rhs(0.0, &shifted, &mut minus);
-        for row in 0..dim {
-            let numeric = (plus[row] - minus[row]) / (2.0 * step);
-            let analytic = jacobian[row * dim + col];
-            assert!(
-                (numeric - analytic).abs() <= 1e-6 * scale,
-                "J[{row},{col}] {analytic} vs {numeric}"
-            );
-        }
+    for (idx, (analytic, numeric)) in jacobian.iter().zip(&differences).enumerate() {
+        let (row, col) = (idx / dim, idx % dim);
+        assert!(
+            (numeric - analytic).abs() <= 1e-6 * scale,
+            "J[{row},{col}] {analytic} vs {numeric}"
+        );
     }
 }
 

@@ -28,24 +28,13 @@ fn assembled_jacobian_matches_differences_of_the_right_hand_side() {
             state[8] = 0.3;
         }
         let dim = model.dimension();
-        let mut jacobian = vec![0.0; dim * dim];
-        assert!(model.jacobian(0.0, &state, &mut jacobian));
-        let (mut plus, mut minus) = (vec![0.0; dim], vec![0.0; dim]);
-        for col in 0..dim {
-            let step = 1e-7;
-            let mut shifted = state.clone();
-            shifted[col] += step;
-            model.rhs(0.0, &shifted, &mut plus);
-            shifted[col] -= 2.0 * step;
-            model.rhs(0.0, &shifted, &mut minus);
-            for row in 0..dim {
-                let numeric = (plus[row] - minus[row]) / (2.0 * step);
-                let analytic = jacobian[row * dim + col];
-                assert!(
-                    (numeric - analytic).abs() < 1e-5 * analytic.abs().max(1.0),
-                    "{friction:?} J[{row},{col}] {analytic} vs {numeric}"
-                );
-            }
+        let (jacobian, differences) = jacobian_and_differences(&mut model, &state, |_| 1e-7);
+        for (idx, (analytic, numeric)) in jacobian.iter().zip(&differences).enumerate() {
+            let (row, col) = (idx / dim, idx % dim);
+            assert!(
+                (numeric - analytic).abs() < 1e-5 * analytic.abs().max(1.0),
+                "{friction:?} J[{row},{col}] {analytic} vs {numeric}"
+            );
         }
     }
 }
