@@ -3,7 +3,9 @@
 //! switch is recorded in `method_reason`; a problem no method can pass fails with every
 //! method named and the time reached.
 
-use rub_ode::{integrate, IntegratorOptions, Method, OdeError, OdeSystem, SolverKind, StepSink};
+use rub_ode::{
+    integrate, Integration, IntegratorOptions, Method, OdeError, OdeSystem, SolverKind, StepSink,
+};
 
 /// `ẏ = −y`, `y(0) = 1` (exact `y = e^{−t}`), whose analytic Jacobian is NaN from
 /// `t = BROKEN_FROM` on, with an event there that restarts the methods (as a bristle
@@ -73,18 +75,22 @@ fn options(method: Method) -> IntegratorOptions {
     }
 }
 
+/// `system` from `y(0) = 1` over `[0, end_time]` with `method` ([`options`]), sampled into
+/// `samples`.
+fn run_from_one<S: OdeSystem>(
+    system: &mut S,
+    end_time: f64,
+    method: Method,
+    samples: &mut Samples,
+) -> rub_ode::Result<Integration> {
+    integrate(system, 0.0, &[1.0], end_time, &options(method), samples)
+}
+
 #[test]
 fn a_failed_bdf_run_is_finished_by_the_next_methods_from_its_last_state() {
     let mut samples = Samples::default();
-    let run = integrate(
-        &mut BrokenJacobian,
-        0.0,
-        &[1.0],
-        1.0,
-        &options(Method::Bdf),
-        &mut samples,
-    )
-    .expect("DP5 finishes what BDF and RODAS4 cannot");
+    let run = run_from_one(&mut BrokenJacobian, 1.0, Method::Bdf, &mut samples)
+        .expect("DP5 finishes what BDF and RODAS4 cannot");
     assert_eq!(run.solver, SolverKind::DormandPrince);
     // Global error of BDF (to 0.5) then DP5 at rtol 1e-8 over one decay time: a few
     // times rtol × |y| (3.7e-9); 1e-7 leaves a factor 25.
@@ -128,24 +134,20 @@ fn a_failed_bdf_run_is_finished_by_the_next_methods_from_its_last_state() {
 fn the_automatic_mode_recovers_too() {
     // Without a reference frequency the automatic mode takes DP5, which needs no
     // Jacobian: it finishes with no recovery and no note of one.
-    let run = integrate(
+    let run = run_from_one(
         &mut BrokenJacobian,
-        0.0,
-        &[1.0],
         1.0,
-        &options(Method::Automatic),
+        Method::Automatic,
         &mut Samples::default(),
     )
     .expect("DP5 runs");
     assert_eq!(run.solver, SolverKind::DormandPrince);
     assert!(!run.method_reason.unwrap().contains("recovered"));
     // RODAS4 requested: it fails at the break, BDF fails there too, DP5 finishes.
-    let run = integrate(
+    let run = run_from_one(
         &mut BrokenJacobian,
-        0.0,
-        &[1.0],
         1.0,
-        &options(Method::Rodas),
+        Method::Rodas,
         &mut Samples::default(),
     )
     .expect("DP5 finishes");
@@ -163,15 +165,8 @@ fn the_automatic_mode_recovers_too() {
 
 #[test]
 fn a_problem_no_method_can_pass_names_every_method_and_the_time_reached() {
-    let error = integrate(
-        &mut BlowUp,
-        0.0,
-        &[1.0],
-        2.0,
-        &options(Method::Bdf),
-        &mut Samples::default(),
-    )
-    .expect_err("y = 1/(1 − t) cannot be continued past t = 1");
+    let error = run_from_one(&mut BlowUp, 2.0, Method::Bdf, &mut Samples::default())
+        .expect_err("y = 1/(1 − t) cannot be continued past t = 1");
     let OdeError::AllMethodsFailed {
         time,
         end_time,

@@ -208,64 +208,48 @@ fn check(problem: &Problem, method: Method, pinned: [usize; 5], solver: SolverKi
 
 #[test]
 fn robertson_on_every_integrator() {
-    let problem = &ROBERTSON;
-    check(
-        problem,
-        Method::DormandPrince,
-        [34_584, 1, 207_512, 0, 0],
-        SolverKind::DormandPrince,
-        5.0,
-    );
-    check(
-        problem,
-        Method::Rodas,
-        [85, 0, 596, 85, 85],
-        SolverKind::Rodas,
-        5.0,
-    );
-    check(
-        problem,
-        Method::Bdf,
-        [142, 8, 392, 3, 28],
-        SolverKind::Bdf,
-        5.0,
-    );
-    // Automatic: DP5 detects the stiffness at t ≈ 0.03 and hands over to RODAS4.
-    check(
-        problem,
-        Method::Automatic,
-        [89, 1, 595, 53, 53],
-        SolverKind::Rodas,
-        5.0,
-    );
+    for (method, pinned, solver) in [
+        (
+            Method::DormandPrince,
+            [34_584, 1, 207_512, 0, 0],
+            SolverKind::DormandPrince,
+        ),
+        (Method::Rodas, [85, 0, 596, 85, 85], SolverKind::Rodas),
+        (Method::Bdf, [142, 8, 392, 3, 28], SolverKind::Bdf),
+        // Automatic: DP5 detects the stiffness at t ≈ 0.03 and hands over to RODAS4.
+        (Method::Automatic, [89, 1, 595, 53, 53], SolverKind::Rodas),
+    ] {
+        check(&ROBERTSON, method, pinned, solver, 5.0);
+    }
 }
 
 #[test]
 fn van_der_pol_on_the_implicit_integrators() {
-    let problem = &VAN_DER_POL;
-    check(
-        problem,
-        Method::Rodas,
-        [905, 152, 7_096, 905, 1_057],
-        SolverKind::Rodas,
-        VDP_BOUND,
-    );
-    // BDF's error on the jumps is ~100 tolerances, as scipy's BDF (same algorithm) at the
-    // same tolerances (measured: ours 127, scipy's 89, LSODA 110; stiff_references.py).
-    check(
-        problem,
-        Method::Bdf,
-        [1_153, 165, 3_685, 18, 163],
-        SolverKind::Bdf,
-        200.0,
-    );
-    check(
-        problem,
-        Method::Automatic,
-        [922, 154, 7_208, 900, 1_050],
-        SolverKind::Rodas,
-        VDP_BOUND,
-    );
+    for (method, pinned, solver, bound) in [
+        (
+            Method::Rodas,
+            [905, 152, 7_096, 905, 1_057],
+            SolverKind::Rodas,
+            VDP_BOUND,
+        ),
+        // BDF's error on the jumps is ~100 tolerances, as scipy's BDF (same algorithm) at
+        // the same tolerances (measured: ours 127, scipy's 89, LSODA 110;
+        // stiff_references.py).
+        (
+            Method::Bdf,
+            [1_153, 165, 3_685, 18, 163],
+            SolverKind::Bdf,
+            200.0,
+        ),
+        (
+            Method::Automatic,
+            [922, 154, 7_208, 900, 1_050],
+            SolverKind::Rodas,
+            VDP_BOUND,
+        ),
+    ] {
+        check(&VAN_DER_POL, method, pinned, solver, bound);
+    }
 }
 
 /// DP5 is stability-bound on the slow branches (`h ≲ 3.3/|λ|`, `|λ| ≈ 2000`): 1.7 million
