@@ -75,22 +75,29 @@ fn options(method: Method) -> IntegratorOptions {
     }
 }
 
-/// `system` from `y(0) = 1` over `[0, end_time]` with `method` ([`options`]), sampled into
-/// `samples`.
+/// `system` from `y(0) = 1` over `[0, end_time]` with `method` ([`options`]), and its
+/// samples.
 fn run_from_one<S: OdeSystem>(
     system: &mut S,
     end_time: f64,
     method: Method,
-    samples: &mut Samples,
-) -> rub_ode::Result<Integration> {
-    integrate(system, 0.0, &[1.0], end_time, &options(method), samples)
+) -> (rub_ode::Result<Integration>, Samples) {
+    let mut samples = Samples::default();
+    let run = integrate(
+        system,
+        0.0,
+        &[1.0],
+        end_time,
+        &options(method),
+        &mut samples,
+    );
+    (run, samples)
 }
 
 #[test]
 fn a_failed_bdf_run_is_finished_by_the_next_methods_from_its_last_state() {
-    let mut samples = Samples::default();
-    let run = run_from_one(&mut BrokenJacobian, 1.0, Method::Bdf, &mut samples)
-        .expect("DP5 finishes what BDF and RODAS4 cannot");
+    let (run, samples) = run_from_one(&mut BrokenJacobian, 1.0, Method::Bdf);
+    let run = run.expect("DP5 finishes what BDF and RODAS4 cannot");
     assert_eq!(run.solver, SolverKind::DormandPrince);
     // Global error of BDF (to 0.5) then DP5 at rtol 1e-8 over one decay time: a few
     // times rtol × |y| (3.7e-9); 1e-7 leaves a factor 25.
@@ -134,23 +141,13 @@ fn a_failed_bdf_run_is_finished_by_the_next_methods_from_its_last_state() {
 fn the_automatic_mode_recovers_too() {
     // Without a reference frequency the automatic mode takes DP5, which needs no
     // Jacobian: it finishes with no recovery and no note of one.
-    let run = run_from_one(
-        &mut BrokenJacobian,
-        1.0,
-        Method::Automatic,
-        &mut Samples::default(),
-    )
-    .expect("DP5 runs");
+    let (run, _) = run_from_one(&mut BrokenJacobian, 1.0, Method::Automatic);
+    let run = run.expect("DP5 runs");
     assert_eq!(run.solver, SolverKind::DormandPrince);
     assert!(!run.method_reason.unwrap().contains("recovered"));
     // RODAS4 requested: it fails at the break, BDF fails there too, DP5 finishes.
-    let run = run_from_one(
-        &mut BrokenJacobian,
-        1.0,
-        Method::Rodas,
-        &mut Samples::default(),
-    )
-    .expect("DP5 finishes");
+    let (run, _) = run_from_one(&mut BrokenJacobian, 1.0, Method::Rodas);
+    let run = run.expect("DP5 finishes");
     assert_eq!(run.solver, SolverKind::DormandPrince);
     let reason = run.method_reason.unwrap();
     assert!(
@@ -165,8 +162,8 @@ fn the_automatic_mode_recovers_too() {
 
 #[test]
 fn a_problem_no_method_can_pass_names_every_method_and_the_time_reached() {
-    let error = run_from_one(&mut BlowUp, 2.0, Method::Bdf, &mut Samples::default())
-        .expect_err("y = 1/(1 − t) cannot be continued past t = 1");
+    let (run, _) = run_from_one(&mut BlowUp, 2.0, Method::Bdf);
+    let error = run.expect_err("y = 1/(1 − t) cannot be continued past t = 1");
     let OdeError::AllMethodsFailed {
         time,
         end_time,
