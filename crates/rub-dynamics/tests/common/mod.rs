@@ -9,10 +9,10 @@ pub mod smooth;
 use num_complex::Complex64;
 use rub_analytic::reference::{self, BLACK_CASE_A};
 use rub_dynamics::{
-    analyse, circular_orbit_state, simulate, ContactLaw, DriveTorque, EquationsOfMotion, FreeSpin,
-    FreeSpinOptions, FrictionLaw, IntegratorOptions, Method, ModelOptions, NormalDamping,
-    NormalLaw, OdeSystem, Recorder, Reduction, RunAnalysis, SimulationReport, SimulationSettings,
-    SolverKind, SpinProfile,
+    analyse, circular_orbit_state, simulate, ContactLaw, DriveTorque, EnergyBalance,
+    EquationsOfMotion, FreeSpin, FreeSpinOptions, FrictionLaw, IntegratorOptions, Method,
+    ModelOptions, NormalDamping, NormalLaw, OdeSystem, Recorder, Reduction, RunAnalysis,
+    SimulationReport, SimulationSettings, SolverKind, SpinProfile,
 };
 use rub_model::System;
 
@@ -156,6 +156,17 @@ pub fn jacobian_and_differences<S: OdeSystem>(
         }
     }
     (jacobian, differences)
+}
+
+/// Asserts that the energy balance closes: `|residual| < bound · scale` (`what` names the
+/// run in the message).
+pub fn assert_balance_closes(energy: &EnergyBalance, bound: f64, what: &str) {
+    assert!(
+        energy.residual.abs() < bound * energy.scale,
+        "{what}: residual {} of scale {}: {energy:?}",
+        energy.residual,
+        energy.scale
+    );
 }
 
 /// Direct dynamic stiffness `D(ω) = k − mω² + icω`.

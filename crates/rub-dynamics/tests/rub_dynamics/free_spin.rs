@@ -433,12 +433,7 @@ fn the_energy_balance_closes_to_the_integrator_tolerance() {
         // Each work integral and energy carries the integrator's local error, ≲ rtol of
         // its size per step; accumulated over the run the residual is measured at
         // 1.6e-10 (DP5) and 6.3e-9 (BDF) of the scale at rtol 1e-9: 1e-7 = 100 rtol.
-        assert!(
-            energy.residual.abs() < 1e-7 * energy.scale,
-            "{method:?}: residual {} of scale {}: {energy:?}",
-            energy.residual,
-            energy.scale
-        );
+        common::assert_balance_closes(&energy, 1e-7, &format!("{method:?}"));
     }
 }
 

@@ -134,12 +134,7 @@ fn a_driven_coulomb_free_spin_rolls_and_its_energy_balance_closes() {
     // carries the integrator's local error, ≲ rtol per step; 1e-7 of the scale = 1000 rtol
     // (measured 5.3e-12; the tanh free-spin balance measures 1.6e-10 at rtol 1e-9).
     assert!(energy.drive_work > 0.0 && energy.damper_dissipation > 0.0);
-    assert!(
-        energy.residual.abs() < 1e-7 * energy.scale,
-        "residual {} of scale {}: {energy:?}",
-        energy.residual,
-        energy.scale
-    );
+    common::assert_balance_closes(&energy, 1e-7, "driven Coulomb free spin");
 }
 
 #[test]
