@@ -88,13 +88,11 @@ impl From<rub_ode::OdeError> for DynamicsError {
     }
 }
 
+/// A value a rule of [`rub_model::rules`] refuses is [`DynamicsError::OutOfRange`], by the
+/// integrator's conversion and the one above (which keeps it the bad argument it is).
 impl From<rub_model::rules::OutOfRange> for DynamicsError {
     fn from(error: rub_model::rules::OutOfRange) -> Self {
-        DynamicsError::OutOfRange {
-            name: error.name,
-            value: error.value,
-            requirement: error.requirement.to_string(),
-        }
+        rub_ode::OdeError::from(error).into()
     }
 }
 

@@ -595,3 +595,23 @@ fn fast_tanh_is_within_four_ulp_of_libm_and_odd() {
     assert_eq!(tanh(-1e300), -1.0);
     assert!(tanh(f64::NAN).is_nan());
 }
+
+/// A value a rule refuses is `DynamicsError::OutOfRange` with its name, value and rule.
+#[test]
+fn a_refused_stiffness_is_out_of_range_with_its_name_value_and_rule() {
+    let friction = FrictionLaw::Tanh { slip_scale: 1e-3 };
+    let normal = rub_dynamics::NormalLaw {
+        stiffness: -1.0,
+        exponent: 1.0,
+        damping: NormalDamping::Undamped,
+    };
+    let error = ContactLaw::new(normal, friction).unwrap_err();
+    assert_eq!(
+        error,
+        rub_dynamics::DynamicsError::OutOfRange {
+            name: "contact stiffness".into(),
+            value: -1.0,
+            requirement: "must be > 0".into(),
+        }
+    );
+}
