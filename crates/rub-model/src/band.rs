@@ -62,6 +62,22 @@ impl BandMatrix<Complex64> {
         (b, y): (Complex64, &BandMatrix),
         (c, z): (Complex64, &BandMatrix),
     ) {
+        self.combine((a, x), (b, y), (c, z));
+    }
+}
+
+impl<T> BandMatrix<T> {
+    /// `self = a·x + b·y + c·z` entry by entry, the coefficients real or complex, the
+    /// matrices real bands of this shape.
+    fn combine<S>(
+        &mut self,
+        (a, x): (S, &BandMatrix),
+        (b, y): (S, &BandMatrix),
+        (c, z): (S, &BandMatrix),
+    ) where
+        S: Copy + std::ops::Mul<f64, Output = T>,
+        T: std::ops::Add<Output = T>,
+    {
         assert!(
             [x, y, z]
                 .iter()
@@ -69,13 +85,11 @@ impl BandMatrix<Complex64> {
             "band shapes differ"
         );
         for (((out, x), y), z) in self.data.iter_mut().zip(&x.data).zip(&y.data).zip(&z.data) {
-            *out = a * x + b * y + c * z;
+            *out = a * *x + b * *y + c * *z;
         }
         self.envelope_of_combination(x, y, z);
     }
-}
 
-impl<T> BandMatrix<T> {
     /// Widens column `col`'s envelope to hold `row`.
     #[inline(always)]
     fn touch(&mut self, row: usize, col: usize) {
@@ -294,16 +308,7 @@ impl BandMatrix {
         (b, y): (f64, &BandMatrix),
         (c, z): (f64, &BandMatrix),
     ) {
-        assert!(
-            [x, y, z]
-                .iter()
-                .all(|m| (m.n, m.lower, m.upper) == (self.n, self.lower, self.upper)),
-            "band shapes differ"
-        );
-        for (((out, x), y), z) in self.data.iter_mut().zip(&x.data).zip(&y.data).zip(&z.data) {
-            *out = a * x + b * y + c * z;
-        }
-        self.envelope_of_combination(x, y, z);
+        self.combine((a, x), (b, y), (c, z));
     }
 
     /// Adds `value` to every diagonal entry.

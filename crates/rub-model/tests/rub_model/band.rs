@@ -21,6 +21,17 @@ use proptest::test_runner::{Config, RngSeed};
 use rub_model::band::{band_ordering, bandwidth, BandMatrix};
 use rub_model::lu;
 
+/// Entries in `[−1, 1)` from a 64-bit linear congruential generator (Knuth's MMIX
+/// constants) started at `seed`: the same matrix on every run.
+fn uniform_entries(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
 fn band_case() -> impl Strategy<Value = (usize, usize, usize, Vec<f64>, Vec<f64>)> {
     (1usize..=40, 0usize..=6, 0usize..=6).prop_flat_map(|(n, lower, upper)| {
         (
@@ -106,13 +117,7 @@ proptest! {
 #[test]
 fn banded_factors_are_the_dense_factors_exactly() {
     let (n, lower, upper) = (17, 3, 2);
-    let mut seed = 7_u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = uniform_entries(7);
     let mut band = BandMatrix::new(n, lower, upper);
     let mut dense = vec![0.0; n * n];
     for row in 0..n {
@@ -207,13 +212,7 @@ fn the_ordering_narrows_a_two_beam_ladder() {
 fn complex_band_lu_is_the_dense_complex_lu_on_the_band() {
     use num_complex::Complex64;
     let (n, lower, upper) = (30, 3, 4);
-    let mut seed = 7_u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut next = uniform_entries(7);
     let (mut x, mut y, mut z) = (
         BandMatrix::new(n, lower, upper),
         BandMatrix::new(n, lower, upper),
@@ -261,13 +260,7 @@ fn complex_band_lu_is_the_dense_complex_lu_on_the_band() {
 #[test]
 fn the_product_over_written_rows_is_the_dense_product_exactly() {
     let (n, width): (usize, usize) = (23, 6);
-    let mut seed = 11_u64;
-    let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut next = uniform_entries(11);
     // Rows col − 6, col, col + 3 of every column (where inside the matrix).
     let pattern: Vec<(usize, usize)> = (0..n)
         .flat_map(|col| {
