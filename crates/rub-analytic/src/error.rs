@@ -110,6 +110,12 @@ pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
     Ok(rub_model::rules::require_non_negative(name, value)?)
 }
 
+/// [`require_range`] for a backward-precession grid `W ∈ [lower, upper]` (rad/s) of
+/// `points ≥ 2` points, the grid of every whirl, whip and map search.
+pub(crate) fn require_precession_grid(lower: f64, upper: f64, points: usize) -> Result<()> {
+    require_range("backward precession", lower, upper, points, 2)
+}
+
 /// `Err(OutOfRange)` unless `lower < upper` (both positive, finite) and `points ≥ minimum`.
 pub(crate) fn require_range(
     name: &str,

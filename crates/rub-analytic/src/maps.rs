@@ -8,7 +8,7 @@
 //! `μ_req(W) = max_j |F_j|/N_j` (`+∞` where some `N_j ≤ 0`): one kernel solve per `W` and
 //! phase case gives the whole column, and the zone boundary is the whirl-locked whip curve.
 
-use crate::error::{require_range, Result};
+use crate::error::{require_precession_grid, require_range, Result};
 use crate::model::RubModel;
 use crate::whip::{whip_solutions, WhipReport, WhipRequest, WhipSolution, WhipSpin};
 use crate::whirl::{scan_forces, whirl_scan, WhirlOutcome, WhirlRequest};
@@ -115,12 +115,10 @@ pub fn friction_precession_map(
     model: &RubModel,
     request: &FrictionPrecessionMapRequest,
 ) -> Result<FrictionPrecessionMap> {
-    require_range(
-        "backward precession",
+    require_precession_grid(
         request.min_backward_precession,
         request.max_backward_precession,
         request.points,
-        2,
     )?;
     for mu in &request.friction_coefficients {
         crate::error::require_non_negative("friction coefficient", *mu)?;

@@ -4,7 +4,7 @@
 
 use std::f64::consts::PI;
 
-use crate::error::{require_range, Result};
+use crate::error::{require_precession_grid, Result};
 use crate::maps::WhipGrid;
 use crate::model::RubModel;
 use crate::whip::{
@@ -62,12 +62,10 @@ pub struct RegionReport {
 
 /// Computes the region summary.
 pub fn analyse_regions(model: &RubModel, request: &RegionRequest) -> Result<RegionReport> {
-    require_range(
-        "backward precession",
+    require_precession_grid(
         request.min_backward_precession,
         request.max_backward_precession,
         request.whirl_points,
-        2,
     )?;
     let n_c = model.n_contacts();
     let mut cases = Vec::new();

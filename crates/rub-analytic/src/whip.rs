@@ -22,7 +22,7 @@
 
 use std::f64::consts::TAU;
 
-use crate::error::{require_range, AnalyticError, Result};
+use crate::error::{require_precession_grid, AnalyticError, Result};
 use crate::model::{ContactForces, RubModel, SpinRule, Workspace};
 use crate::roots::{grid_roots, Axis, RootSearchWork, RootTolerances};
 
@@ -173,12 +173,10 @@ fn minimum_spin(model: &RubModel, forces: &ContactForces) -> f64 {
 
 /// Every whip solution with `N_j > 0` and forward slip in the requested range of `W`.
 pub fn whip_solutions(model: &RubModel, request: &WhipRequest) -> Result<WhipReport> {
-    require_range(
-        "backward precession",
+    require_precession_grid(
         request.min_backward_precession,
         request.max_backward_precession,
         request.precession_points,
-        2,
     )?;
     let n_c = model.n_contacts();
     if n_c > 1 && request.phase_points < 4 {
@@ -333,12 +331,10 @@ pub struct MixedReport {
 
 /// Mixed solutions (physics.md §2.2, "Mixed"). Needs two or more contacts.
 pub fn mixed_solutions(model: &RubModel, request: &MixedRequest) -> Result<MixedReport> {
-    require_range(
-        "backward precession",
+    require_precession_grid(
         request.min_backward_precession,
         request.max_backward_precession,
         request.precession_points,
-        2,
     )?;
     model.check_contact_index(request.rolling_contact)?;
     let n_c = model.n_contacts();

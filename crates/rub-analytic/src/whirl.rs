@@ -9,7 +9,7 @@
 //! `m(W) = min_j (μ_j N_j − |F_j|)` (N), bracketed on the scan grid and refined by Brent.
 //! This module knows nothing of whip solutions or of maps.
 
-use crate::error::{require_range, AnalyticError, Result};
+use crate::error::{require_precession_grid, AnalyticError, Result};
 use crate::model::{ContactForces, RubModel, SpinRule, Workspace};
 use crate::roots::brent;
 
@@ -240,12 +240,10 @@ fn margin(model: &RubModel, forces: &ContactForces) -> (f64, usize) {
 /// Whirl scan and bands (physics.md §2.2); answers `UnequalRadiusToClearance` when the
 /// contacts cannot all roll.
 pub fn whirl_scan(model: &RubModel, request: &WhirlRequest) -> Result<WhirlOutcome> {
-    require_range(
-        "backward precession",
+    require_precession_grid(
         request.min_backward_precession,
         request.max_backward_precession,
         request.points,
-        2,
     )?;
     model.check_phases(&request.phases)?;
     if model.common_radius_to_clearance().is_none() {
