@@ -18,8 +18,8 @@
 
 use num_complex::Complex64;
 use rub_analytic::{
-    whip_solutions, whirl_scan, ContactForces, EdgeCause, RubModel, WhipRequest, WhipSpin,
-    WhirlOutcome, WhirlRequest,
+    whip_solutions, whirl_scan, ContactForces, EdgeCause, RubModel, WhipRequest, WhipSolution,
+    WhipSpin, WhirlBand, WhirlOutcome, WhirlRequest,
 };
 use rub_dynamics::ContactLaw;
 use rub_model::System;
@@ -27,8 +27,8 @@ use rub_model::System;
 use std::collections::HashMap;
 
 use crate::continuation::{
-    continue_from, switch_branch, BranchPointLocation, ContinuationSettings, ContinuationWork,
-    Problem, Signature, StopReason, SwitchedStart,
+    continue_from, joined_points, switch_branch, BranchPointLocation, ContinuationSettings,
+    ContinuationWork, Problem, Signature, StopReason, SwitchedStart,
 };
 use crate::error::Result;
 use crate::model::{SlipScaling, SteadyModel};
@@ -264,15 +264,16 @@ pub enum SegmentEnd {
 }
 
 impl SegmentEnd {
-    /// Lower-case name for output.
+    /// Lower-case name for output: the jump kind's name for the ends a jump kind shares.
     pub fn name(&self) -> String {
-        match self {
-            SegmentEnd::Fold => "fold".into(),
-            SegmentEnd::Hopf(c) => format!("hopf ({})", c.name()),
-            SegmentEnd::BranchPoint(c) => format!("branch-point ({})", c.name()),
-            SegmentEnd::LossOfContact => "loss-of-contact".into(),
-            SegmentEnd::None(stop) => format!("none ({})", stop_name(*stop)),
-        }
+        let kind = match *self {
+            SegmentEnd::Fold => JumpKind::Fold,
+            SegmentEnd::Hopf(c) => JumpKind::Hopf(c),
+            SegmentEnd::BranchPoint(c) => JumpKind::BranchPoint(c),
+            SegmentEnd::LossOfContact => JumpKind::LossOfContact,
+            SegmentEnd::None(stop) => return format!("none ({})", stop_name(stop)),
+        };
+        kind.name()
     }
 }
 
@@ -495,18 +496,7 @@ fn trace_from(
     let up = continue_from(&mut traced, unknowns, spin, directions[1], settings)?;
     let up_lift_off = up.stop == StopReason::Inadmissible && traced.lift_off;
     let n_down = down.points.len();
-    let mut raw: Vec<(Vec<f64>, f64)> = down
-        .points
-        .iter()
-        .rev()
-        .map(|p| (p.unknowns.clone(), p.parameter))
-        .collect();
-    raw.extend(
-        up.points
-            .iter()
-            .skip(1)
-            .map(|p| (p.unknowns.clone(), p.parameter)),
-    );
+    let raw = joined_points(&down, &up);
     // Index along the branch of the point before an event found after point `k` of a run.
     let down_index = |k: usize| n_down - 2 - k;
     let up_index = |k: usize| n_down - 1 + k;
@@ -746,33 +736,18 @@ pub(crate) type Seeds = Vec<(Seed, ContactForces, f64)>;
 /// Seeds from the analytic solver, and where the whirl search stopped short of the
 /// request's range, with the reason ([`scan_whirl`]).
 pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<(Seeds, Vec<String>)> {
-    let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
     let mut ends = Vec::new();
     for phases in &request.whirl_phases {
-        let (outcome, end) = scan_whirl(
-            analytic,
-            &WhirlRequest {
-                min_backward_precession: request.precession_range.0,
-                max_backward_precession: request.precession_range.1,
-                points: request.precession_points,
-                phases: phases.clone(),
-            },
-        )?;
+        let (outcome, end) = scan_whirl(analytic, &whirl_request(request, phases))?;
         ends.extend(end);
         let WhirlOutcome::Solved(scan) = outcome else {
             continue;
         };
         for band in &scan.bands {
-            let upper = if band.upper.cause == EdgeCause::ScanLimit {
-                f64::INFINITY
-            } else {
-                band.upper.spin
-            };
-            let (lo, hi) = (band.lower.spin.max(spin_lo), upper.min(spin_hi));
-            if lo >= hi {
+            let Some((lo, hi)) = band_in_range(band, request.spin_range) else {
                 continue;
-            }
+            };
             let spin = 0.5 * (lo + hi);
             let forces = rolling_forces(analytic, spin, phases)?;
             out.push((
@@ -784,21 +759,11 @@ pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<(See
             ));
         }
     }
-    let report = whip_solutions(
-        analytic,
-        &WhipRequest {
-            min_backward_precession: request.precession_range.0,
-            max_backward_precession: request.precession_range.1,
-            precession_points: request.precession_points,
-            phase_points: request.phase_points,
-            spin: WhipSpin::Onset,
-        },
-    )?;
+    let report = whip_solutions(analytic, &whip_request(request, WhipSpin::Onset))?;
     for solution in &report.solutions {
-        let spin = (1.05 * solution.minimum_spin).max(spin_lo);
-        if spin >= spin_hi {
+        let Some(spin) = whip_seed_spin(solution, request.spin_range) else {
             continue;
-        }
+        };
         out.push((
             Seed::Whip {
                 backward_precession: solution.forces.backward_precession,
@@ -809,6 +774,57 @@ pub(crate) fn seeds(analytic: &RubModel, request: &BranchRequest) -> Result<(See
         ));
     }
     Ok((out, ends))
+}
+
+/// The whirl scan over `request`'s backward-precession grid at the contact `phases`.
+pub(crate) fn whirl_request(request: &BranchRequest, phases: &[f64]) -> WhirlRequest {
+    WhirlRequest {
+        min_backward_precession: request.precession_range.0,
+        max_backward_precession: request.precession_range.1,
+        points: request.precession_points,
+        phases: phases.to_vec(),
+    }
+}
+
+/// The whip search over `request`'s backward-precession and phase grids at `spin`.
+pub(crate) fn whip_request(request: &BranchRequest, spin: WhipSpin) -> WhipRequest {
+    WhipRequest {
+        min_backward_precession: request.precession_range.0,
+        max_backward_precession: request.precession_range.1,
+        precession_points: request.precession_points,
+        phase_points: request.phase_points,
+        spin,
+    }
+}
+
+/// The spin interval `(lo, hi)` of a whirl band inside `(spin_lo, spin_hi)` (a band cut
+/// by the scan's limit runs on upwards), or `None` where they do not overlap.
+pub(crate) fn band_in_range(
+    band: &WhirlBand,
+    (spin_lo, spin_hi): (f64, f64),
+) -> Option<(f64, f64)> {
+    let upper = if band.upper.cause == EdgeCause::ScanLimit {
+        f64::INFINITY
+    } else {
+        band.upper.spin
+    };
+    let (lo, hi) = (band.lower.spin.max(spin_lo), upper.min(spin_hi));
+    if lo >= hi {
+        None
+    } else {
+        Some((lo, hi))
+    }
+}
+
+/// The spin a whip root is seeded at: 5 % above its onset spin, at least `spin_lo`; `None`
+/// when that is not below `spin_hi`.
+pub(crate) fn whip_seed_spin(root: &WhipSolution, (spin_lo, spin_hi): (f64, f64)) -> Option<f64> {
+    let spin = (1.05 * root.minimum_spin).max(spin_lo);
+    if spin >= spin_hi {
+        None
+    } else {
+        Some(spin)
+    }
 }
 
 /// Offset (scaled arclength) of the first point of a switched branch from its branch
@@ -822,6 +838,35 @@ const SWITCH_OFFSET: f64 = 2e-2;
 /// that cost bounded (the stop is reported as the point budget).
 const SWITCHED_MAX_POINTS: usize = 1500;
 
+/// The request's spin range `(min, max)` (rad/s), refused unless `0 < min < max`.
+pub(crate) fn checked_spin_range(request: &BranchRequest) -> Result<(f64, f64)> {
+    let (spin_lo, spin_hi) = request.spin_range;
+    if !(spin_lo.is_finite() && spin_hi.is_finite() && spin_lo > 0.0 && spin_hi > spin_lo) {
+        return Err(crate::error::SteadyError::OutOfRange {
+            name: "spin range".into(),
+            value: spin_lo,
+            requirement: format!("must satisfy 0 < min < max (max = {spin_hi})"),
+        });
+    }
+    Ok((spin_lo, spin_hi))
+}
+
+/// The analytic model the seeds of a branch trace start from: the law of contact 1 matched
+/// at the all-rolling forces at the middle of `spin_range` ([`matched_analytic_model`]).
+pub(crate) fn seed_analytic_model(
+    system: &System,
+    laws: &[ContactLaw],
+    (spin_lo, spin_hi): (f64, f64),
+) -> Result<RubModel> {
+    matched_analytic_model(system, &laws[0], |model| {
+        Ok(Some(rolling_forces(
+            model,
+            0.5 * (spin_lo + spin_hi),
+            &vec![0.0; laws.len()],
+        )?))
+    })
+}
+
 /// Traces every branch of `system` with the integrator's contact `laws` over the request,
 /// and from every branch point located on them the branch that crosses there (one level:
 /// branch points of switched branches are reported, not followed).
@@ -831,22 +876,9 @@ pub fn trace_branches(
     slip: SlipScaling,
     request: &BranchRequest,
 ) -> Result<BranchReport> {
-    let (spin_lo, spin_hi) = request.spin_range;
-    if !(spin_lo.is_finite() && spin_hi.is_finite() && spin_lo > 0.0 && spin_hi > spin_lo) {
-        return Err(crate::error::SteadyError::OutOfRange {
-            name: "spin range".into(),
-            value: spin_lo,
-            requirement: format!("must satisfy 0 < min < max (max = {spin_hi})"),
-        });
-    }
+    let (spin_lo, spin_hi) = checked_spin_range(request)?;
     let mut model = SteadyModel::new(system, laws.to_vec(), slip)?;
-    let analytic = matched_analytic_model(system, &laws[0], |model| {
-        Ok(Some(rolling_forces(
-            model,
-            0.5 * (spin_lo + spin_hi),
-            &vec![0.0; laws.len()],
-        )?))
-    })?;
+    let analytic = seed_analytic_model(system, laws, (spin_lo, spin_hi))?;
     let mut branches: Vec<Branch> = Vec::new();
     let mut failed_seeds = Vec::new();
     let (seeds, search_ends) = seeds(&analytic, request)?;
@@ -1274,16 +1306,23 @@ fn change_spin(
     }
 }
 
+/// The state and precession a fraction `t` of the way from `a` to `b` (linear in each): the
+/// start of a Newton solve between two branch points.
+fn interpolate(a: &SteadySolution, b: &SteadySolution, t: f64) -> (Vec<f64>, f64) {
+    let state: Vec<f64> = a
+        .state
+        .iter()
+        .zip(&b.state)
+        .map(|(x, y)| x + t * (y - x))
+        .collect();
+    let precession = a.precession + t * (b.precession - a.precession);
+    (state, precession)
+}
+
 fn label_change(model: &mut SteadyModel, a: &SteadySolution, b: &SteadySolution) -> f64 {
     let margin = |model: &mut SteadyModel, t: f64| -> Option<(f64, f64)> {
         let spin = a.spin + t * (b.spin - a.spin);
-        let state: Vec<f64> = a
-            .state
-            .iter()
-            .zip(&b.state)
-            .map(|(x, y)| x + t * (y - x))
-            .collect();
-        let precession = a.precession + t * (b.precession - a.precession);
+        let (state, precession) = interpolate(a, b, t);
         let solution = solve_steady(model, &state, precession, spin).ok()?;
         Some((spin, whirl_margin(model, &solution).ok()?))
     };
@@ -1468,13 +1507,7 @@ pub fn stable_solutions_at(
         } else {
             0.0
         };
-        let state: Vec<f64> = a
-            .state
-            .iter()
-            .zip(&b.state)
-            .map(|(x, y)| x + t * (y - x))
-            .collect();
-        let precession = a.precession + t * (b.precession - a.precession);
+        let (state, precession) = interpolate(a, b, t);
         let Ok(solution) = solve_steady(model, &state, precession, spin) else {
             continue;
         };
@@ -1517,13 +1550,7 @@ pub fn solutions_at(
                 continue;
             }
             let t = (spin - a.spin) / (b.spin - a.spin);
-            let state: Vec<f64> = a
-                .state
-                .iter()
-                .zip(&b.state)
-                .map(|(x, y)| x + t * (y - x))
-                .collect();
-            let precession = a.precession + t * (b.precession - a.precession);
+            let (state, precession) = interpolate(a, b, t);
             let Ok(solution) = solve_steady(model, &state, precession, spin) else {
                 continue;
             };

@@ -223,6 +223,24 @@ pub struct ContinuationRun {
     pub work: ContinuationWork,
 }
 
+/// The points of the two runs `down` and `up` from one start as `(unknowns, parameter)`
+/// along the branch: `down` reversed, then `up` without its start (the start once).
+pub(crate) fn joined_points(down: &ContinuationRun, up: &ContinuationRun) -> Vec<(Vec<f64>, f64)> {
+    let mut raw: Vec<(Vec<f64>, f64)> = down
+        .points
+        .iter()
+        .rev()
+        .map(|p| (p.unknowns.clone(), p.parameter))
+        .collect();
+    raw.extend(
+        up.points
+            .iter()
+            .skip(1)
+            .map(|p| (p.unknowns.clone(), p.parameter)),
+    );
+    raw
+}
+
 /// Newton's method on `F(u, p) = 0` at fixed `p` from `start`: the converged `u`, or the
 /// last scaled step and residual norms.
 pub fn newton<P: Problem>(
@@ -301,6 +319,23 @@ struct Stepper<'a, P: Problem> {
     /// The rule broken when the corrector of the step being tried was refused for
     /// leaving the parameter's valid range; cleared before each step is tried.
     outside: Option<String>,
+}
+
+impl<'a, P: Problem> Stepper<'a, P> {
+    /// A stepper on `problem` with no work done yet.
+    fn new(problem: &'a mut P, settings: &'a ContinuationSettings) -> Self {
+        let n = problem.size();
+        Stepper {
+            n,
+            by_unknowns: DMatrix::zeros(n, n),
+            by_parameter: DVector::zeros(n),
+            residual: vec![0.0; n],
+            work: ContinuationWork::default(),
+            outside: None,
+            problem,
+            settings,
+        }
+    }
 }
 
 impl<P: Problem> Stepper<'_, P> {
@@ -467,17 +502,7 @@ pub fn continue_from<P: Problem>(
     seed: &[f64],
     settings: &ContinuationSettings,
 ) -> Result<ContinuationRun, P::Error> {
-    let n = problem.size();
-    let mut stepper = Stepper {
-        n,
-        by_unknowns: DMatrix::zeros(n, n),
-        by_parameter: DVector::zeros(n),
-        residual: vec![0.0; n],
-        work: ContinuationWork::default(),
-        outside: None,
-        problem,
-        settings,
-    };
+    let mut stepper = Stepper::new(problem, settings);
     let mut run = ContinuationRun {
         points: vec![ContinuationPoint {
             unknowns: start.to_vec(),
@@ -697,17 +722,8 @@ pub fn switch_branch<P: Problem>(
     offset: f64,
     settings: &ContinuationSettings,
 ) -> Result<Option<SwitchedStart>, P::Error> {
-    let n = problem.size();
-    let mut stepper = Stepper {
-        n,
-        by_unknowns: DMatrix::zeros(n, n),
-        by_parameter: DVector::zeros(n),
-        residual: vec![0.0; n],
-        work: ContinuationWork::default(),
-        outside: None,
-        problem,
-        settings,
-    };
+    let mut stepper = Stepper::new(problem, settings);
+    let n = stepper.n;
     let x = stepper.scale(&at.unknowns, at.parameter);
     let tangent = DVector::from_column_slice(&at.tangent);
     let matrix = stepper.bordered(&x, &tangent)?;

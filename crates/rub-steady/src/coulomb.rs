@@ -50,10 +50,12 @@ use rub_analytic::{ContactForces, RubModel};
 use rub_dynamics::{
     evaluate_contact, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
 };
-use rub_model::system::CoordinatePair;
 use rub_model::System;
 
-use crate::branches::{BranchPoint, BranchReport, BranchRequest, Fold, Seed};
+use crate::branches::{
+    checked_spin_range, seed_analytic_model, BranchPoint, BranchReport, BranchRequest, Fold, Seed,
+};
+use crate::contact_rows::ContactRows;
 use crate::continuation::{
     continue_branch, newton, ContinuationPoint, ContinuationSettings, ContinuationWork, Problem,
     StopReason,
@@ -61,8 +63,7 @@ use crate::continuation::{
 use crate::error::{Result, SteadyError};
 use crate::rigid::{restrict_to_constraints, ConstrainedLinearisation};
 use crate::solution::{
-    matched_analytic_model, orbit_state, rolling_forces, ContactRegime, SteadyContact,
-    SteadySolution,
+    orbit_scales, orbit_settings, orbit_state, ContactRegime, SteadyContact, SteadySolution,
 };
 use crate::stability::{contact_mode_shape, stability_of_matrix, Stability};
 use crate::{Branch, SteadyModel};
@@ -136,18 +137,8 @@ pub struct Transition {
 /// The exact-friction equations of one isotropic rotor–stator model at fixed labels.
 #[derive(Debug, Clone)]
 pub struct CoulombModel {
-    mass_inverse: DMatrix<f64>,
-    damping: DMatrix<f64>,
-    gyroscopic: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    relative_x: DMatrix<f64>,
-    relative_y: DMatrix<f64>,
-    pairs: Vec<CoordinatePair>,
+    rows: ContactRows,
     laws: Vec<ContactLaw>,
-    radii: Vec<f64>,
-    clearances: Vec<f64>,
-    friction_coefficients: Vec<f64>,
-    n: usize,
     labels: Vec<CoulombContact>,
     /// Force scale (N) of the margins.
     force_scale: f64,
@@ -159,42 +150,19 @@ impl CoulombModel {
     /// The exact-friction equations of `system` with the normal laws of `laws` (one per
     /// contact; their friction laws are not used), every contact rolling.
     pub fn new(system: &System, laws: Vec<ContactLaw>) -> Result<Self> {
-        let coupled = system.coupled();
-        coupled
-            .complex_form()
-            .map_err(|error| SteadyError::Anisotropic(error.to_string()))?;
-        let contacts = system.contacts();
-        if laws.len() != contacts.len() {
+        let rows = ContactRows::new(system)?;
+        if laws.len() != rows.n_contacts() {
             return Err(SteadyError::OutOfRange {
                 name: "number of contact laws".into(),
                 value: laws.len() as f64,
-                requirement: format!("must equal the number of contacts ({})", contacts.len()),
+                requirement: format!("must equal the number of contacts ({})", rows.n_contacts()),
             });
         }
-        let real = coupled.real_form();
-        let n = real.n_dofs();
-        let mass_inverse = real
-            .mass
-            .clone()
-            .try_inverse()
-            .ok_or(SteadyError::Singular {
-                what: "mass matrix".into(),
-                spin: 0.0,
-            })?;
+        let labels = vec![CoulombContact::Rolling; rows.n_contacts()];
         Ok(Self {
-            mass_inverse,
-            damping: real.damping.clone(),
-            gyroscopic: real.gyroscopic.clone(),
-            stiffness: real.stiffness.clone(),
-            relative_x: &real.rotor_contact_x - &real.stator_contact_x,
-            relative_y: &real.rotor_contact_y - &real.stator_contact_y,
-            pairs: real.pairs.clone(),
+            rows,
             laws,
-            radii: contacts.iter().map(|c| c.radius).collect(),
-            clearances: contacts.iter().map(|c| c.clearance).collect(),
-            friction_coefficients: contacts.iter().map(|c| c.friction_coefficient).collect(),
-            n,
-            labels: vec![CoulombContact::Rolling; contacts.len()],
+            labels,
             force_scale: 1.0,
             refused: None,
         })
@@ -202,12 +170,12 @@ impl CoulombModel {
 
     /// Number of real coordinates `n` (the state is `[q, q̇]`, length `2n`).
     pub fn n_coordinates(&self) -> usize {
-        self.n
+        self.rows.n
     }
 
     /// Number of contacts.
     pub fn n_contacts(&self) -> usize {
-        self.radii.len()
+        self.rows.n_contacts()
     }
 
     /// The current labels.
@@ -235,26 +203,17 @@ impl CoulombModel {
             .collect()
     }
 
-    fn map_row(&self, contact: usize, vector: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * vector[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
-    }
-
     /// Contact `j` at unknowns `u` and spin `Ω`.
     fn contact(&self, contact: usize, unknowns: &[f64], spin: f64) -> ContactEval {
-        let n = self.n;
-        let displacement = self.map_row(contact, &unknowns[..n]);
-        let velocity = self.map_row(contact, &unknowns[n..2 * n]);
+        let n = self.rows.n;
+        let displacement = self.rows.displacement(contact, &unknowns[..n]);
+        let velocity = self.rows.displacement(contact, &unknowns[n..2 * n]);
         // The integrator's normal law: friction off (μ = 0), so the force is −N u.
         let response = evaluate_contact(
             &self.laws[contact],
             &ContactGeometry {
-                radius: self.radii[contact],
-                clearance: self.clearances[contact],
+                radius: self.rows.radii[contact],
+                clearance: self.rows.clearances[contact],
                 friction_coefficient: 0.0,
             },
             &ContactKinematics {
@@ -284,7 +243,7 @@ impl CoulombModel {
                 index.map_or(0.0, |k| unknowns[2 * n + 1 + k])
             }
             CoulombContact::Slipping { direction } => {
-                -self.friction_coefficients[contact] * response.normal_force * direction
+                -self.rows.friction_coefficients[contact] * response.normal_force * direction
             }
         };
         ContactEval {
@@ -301,20 +260,11 @@ impl CoulombModel {
     /// `(Jy)` of the rotation's generator on an `n`-vector (physics.md §1).
     fn generator(&self, vector: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; vector.len()];
-        for pair in &self.pairs {
+        for pair in &self.rows.pairs {
             out[pair.x_plane] = -pair.y_sign * vector[pair.y_plane];
             out[pair.y_plane] = pair.y_sign * vector[pair.x_plane];
         }
         out
-    }
-
-    /// Adds `factor × J` on the block whose rows and columns start at `row`, `col`.
-    fn add_generator(&self, matrix: &mut DMatrix<f64>, row: usize, col: usize, factor: f64) {
-        for pair in &self.pairs {
-            let (x, y) = (pair.x_plane, pair.y_plane);
-            matrix[(row + x, col + y)] -= factor * pair.y_sign;
-            matrix[(row + y, col + x)] += factor * pair.y_sign;
-        }
     }
 
     /// The slip `v_j = t_j·ḋ_j + ΩR_j` (m/s).
@@ -345,11 +295,11 @@ impl CoulombModel {
             out.push((
                 j,
                 BoundaryKind::LiftOff,
-                eval.response.penetration / self.clearances[j],
+                eval.response.penetration / self.rows.clearances[j],
             ));
             match self.labels[j] {
                 CoulombContact::Rolling => {
-                    let mu = self.friction_coefficients[j];
+                    let mu = self.rows.friction_coefficients[j];
                     out.push((
                         j,
                         BoundaryKind::StickToSlip,
@@ -357,7 +307,7 @@ impl CoulombModel {
                     ));
                 }
                 CoulombContact::Slipping { direction } => {
-                    let speed = (spin * self.radii[j]).abs().max(f64::MIN_POSITIVE);
+                    let speed = (spin * self.rows.radii[j]).abs().max(f64::MIN_POSITIVE);
                     out.push((
                         j,
                         BoundaryKind::SlipToStick,
@@ -366,7 +316,7 @@ impl CoulombModel {
                 }
             }
         }
-        let precession = unknowns[2 * self.n];
+        let precession = unknowns[2 * self.rows.n];
         out.push((0, BoundaryKind::Precession, -precession.signum()));
         out
     }
@@ -380,7 +330,7 @@ impl CoulombModel {
         spin: f64,
         mut jacobians: Option<(&mut DMatrix<f64>, &mut DMatrix<f64>, &mut DVector<f64>)>,
     ) -> (Vec<f64>, Vec<ContactEval>) {
-        let n = self.n;
+        let n = self.rows.n;
         let (q, rest) = unknowns.split_at(n);
         let v = &rest[..n];
         let omega = unknowns[2 * n];
@@ -409,7 +359,7 @@ impl CoulombModel {
             let slipping = match self.labels[j] {
                 CoulombContact::Rolling => None,
                 CoulombContact::Slipping { direction } => {
-                    Some(-self.friction_coefficients[j] * direction)
+                    Some(-self.rows.friction_coefficients[j] * direction)
                 }
             };
             // ∂f/∂d = ∂(−Nu)/∂d − F u tᵀ/r (+ c t ∂N/∂d slipping, F = cN);
@@ -437,9 +387,9 @@ impl CoulombModel {
             }
             let p = |axis: usize, col: usize| {
                 if axis == 0 {
-                    self.relative_x[(j, col)]
+                    self.rows.relative_x[(j, col)]
                 } else {
-                    self.relative_y[(j, col)]
+                    self.rows.relative_y[(j, col)]
                 }
             };
             for row in 0..n {
@@ -471,8 +421,9 @@ impl CoulombModel {
         }
         let qv = DVector::from_column_slice(q);
         let vv = DVector::from_column_slice(v);
-        let damping = &self.damping + &self.gyroscopic * spin;
-        let accel = &self.mass_inverse * (generalised - &self.stiffness * &qv - &damping * &vv);
+        let damping = &self.rows.damping + &self.rows.gyroscopic * spin;
+        let accel =
+            &self.rows.mass_inverse * (generalised - &self.rows.stiffness * &qv - &damping * &vv);
         let jq = self.generator(q);
         let jv = self.generator(v);
         let mut out = vec![0.0; 2 * n];
@@ -485,18 +436,18 @@ impl CoulombModel {
             for idx in 0..n {
                 by_state[(idx, n + idx)] = 1.0;
             }
-            self.add_generator(by_state, 0, 0, -omega);
-            let coupling = &self.mass_inverse * (by_q - &self.stiffness);
-            let dissipation = &self.mass_inverse * (by_v - &damping);
+            self.rows.add_generator(by_state, 0, 0, -omega);
+            let coupling = &self.rows.mass_inverse * (by_q - &self.rows.stiffness);
+            let dissipation = &self.rows.mass_inverse * (by_v - &damping);
             by_state.view_mut((n, 0), (n, n)).copy_from(&coupling);
             by_state.view_mut((n, n), (n, n)).copy_from(&dissipation);
-            self.add_generator(by_state, n, n, -omega);
+            self.rows.add_generator(by_state, n, n, -omega);
             by_force.fill(0.0);
             by_force
                 .view_mut((n, 0), (n, rolling.len()))
-                .copy_from(&(&self.mass_inverse * &by_f));
+                .copy_from(&(&self.rows.mass_inverse * &by_f));
             by_spin.fill(0.0);
-            let gyro = -(&self.mass_inverse * (&self.gyroscopic * &vv));
+            let gyro = -(&self.rows.mass_inverse * (&self.rows.gyroscopic * &vv));
             for idx in 0..n {
                 by_spin[n + idx] = gyro[idx];
             }
@@ -506,16 +457,16 @@ impl CoulombModel {
 
     /// The linearised slip rows `H_v` (`n_r × 2n`) of the rolling contacts.
     fn slip_rows(&self, unknowns: &[f64], evals: &[ContactEval]) -> DMatrix<f64> {
-        let n = self.n;
+        let n = self.rows.n;
         let rolling = self.rolling();
         let mut rows = DMatrix::<f64>::zeros(rolling.len(), 2 * n);
         for (k, &j) in rolling.iter().enumerate() {
             let eval = &evals[j];
-            let rate = self.map_row(j, &unknowns[n..2 * n]);
+            let rate = self.rows.displacement(j, &unknowns[n..2 * n]);
             let radial_rate = rate[0] * eval.normal[0] + rate[1] * eval.normal[1];
             for col in 0..n {
-                let tangent_row = eval.tangent[0] * self.relative_x[(j, col)]
-                    + eval.tangent[1] * self.relative_y[(j, col)];
+                let tangent_row = eval.tangent[0] * self.rows.relative_x[(j, col)]
+                    + eval.tangent[1] * self.rows.relative_y[(j, col)];
                 rows[(k, n + col)] = tangent_row;
                 rows[(k, col)] = -radial_rate * tangent_row / eval.distance;
             }
@@ -529,7 +480,7 @@ impl CoulombModel {
         unknowns: &[f64],
         spin: f64,
     ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
-        let dim = 2 * self.n;
+        let dim = 2 * self.rows.n;
         let n_r = self.rolling().len();
         let mut a = DMatrix::zeros(dim, dim);
         let mut b = DMatrix::zeros(dim, n_r);
@@ -584,7 +535,7 @@ impl CoulombModel {
         });
         let h = DMatrix::from_fn(h.nrows(), h.ncols(), |row, col| h[(row, col)] * scale[col]);
         let linearisation = restrict_to_constraints(matrix, h, spin)?;
-        let n = self.n;
+        let n = self.rows.n;
         let q0 = &unknowns[..n];
         let mut rotation = self.generator(q0);
         rotation.extend(self.generator(&unknowns[n..2 * n]));
@@ -614,7 +565,7 @@ impl CoulombModel {
         let mut stability = stability_of_matrix(&deflated, spin, 0, |vector| {
             let to_raw = DMatrix::from_diagonal(&scale) * (basis * &q);
             let full: DVector<Complex64> = to_raw.map(|v| Complex64::new(v, 0.0)) * vector;
-            contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
+            contact_mode_shape(&self.rows.relative_x, &self.rows.relative_y, q0, &full)
         })?;
         stability.symmetry_eigenvalue = residual;
         Ok(stability)
@@ -623,12 +574,12 @@ impl CoulombModel {
     /// The steady solution description of a converged `u` at spin `Ω` (state `[q, q̇]`;
     /// a rolling contact's slip is exactly zero, by construction).
     pub fn describe(&self, unknowns: &[f64], spin: f64) -> SteadySolution {
-        let n = self.n;
+        let n = self.rows.n;
         let contacts = (0..self.n_contacts())
             .map(|j| {
                 let eval = self.contact(j, unknowns, spin);
                 let normal = eval.response.normal_force;
-                let mu_n = self.friction_coefficients[j] * normal;
+                let mu_n = self.rows.friction_coefficients[j] * normal;
                 let (slip, regime) = match self.labels[j] {
                     CoulombContact::Rolling => (0.0, ContactRegime::Rolling),
                     CoulombContact::Slipping { direction } if direction > 0.0 => {
@@ -638,9 +589,9 @@ impl CoulombModel {
                         (self.slip(&eval), ContactRegime::BackwardSlip)
                     }
                 };
-                let displacement = self.map_row(j, &unknowns[..n]);
+                let displacement = self.rows.displacement(j, &unknowns[..n]);
                 SteadyContact {
-                    displacement_ratio: eval.distance / self.clearances[j],
+                    displacement_ratio: eval.distance / self.rows.clearances[j],
                     phase: displacement[1].atan2(displacement[0]),
                     normal_force: normal,
                     friction_force: eval.friction,
@@ -665,7 +616,7 @@ impl CoulombModel {
     /// Unknowns `[q, v, ω, F_rolling]` from a state `[q, q̇, …]`, a precession and the
     /// friction forces of every contact (N; those of slipping contacts are not used).
     pub fn unknowns(&self, state: &[f64], precession: f64, friction: &[f64]) -> Vec<f64> {
-        let mut out = state[..2 * self.n].to_vec();
+        let mut out = state[..2 * self.rows.n].to_vec();
         out.push(precession);
         out.extend(self.rolling().iter().map(|&j| friction[j]));
         out
@@ -675,51 +626,31 @@ impl CoulombModel {
     /// magnitude (floor 1e-2 of the largest), velocities by `|ω|` times that, `ω` by
     /// `|ω|`, each `F_j` by the largest `μ_j N_j`, the spin by `|Ω|`.
     pub fn settings(&mut self, unknowns: &[f64], spin: f64) -> ContinuationSettings {
-        let n = self.n;
+        let n = self.rows.n;
         let forces = self.forces(unknowns, spin);
         self.force_scale = forces
             .iter()
-            .zip(&self.friction_coefficients)
+            .zip(&self.rows.friction_coefficients)
             .map(|((normal, friction, _), mu)| normal.max(friction.abs() / mu))
             .fold(f64::MIN_POSITIVE, f64::max);
-        let magnitudes: Vec<f64> = self
-            .pairs
+        let length = self
+            .rows
+            .clearances
             .iter()
-            .map(|pair| unknowns[pair.x_plane].hypot(unknowns[pair.y_plane]))
-            .collect();
-        let length = self.clearances.iter().fold(f64::INFINITY, |a, b| a.min(*b));
-        let largest = magnitudes.iter().fold(length, |a, b| a.max(*b));
+            .fold(f64::INFINITY, |a, b| a.min(*b));
         let rate = unknowns[2 * n].abs().max(f64::MIN_POSITIVE);
         let mut scales = vec![1.0; self.size()];
-        for (pair, magnitude) in self.pairs.iter().zip(&magnitudes) {
-            let scale = magnitude.max(1e-2 * largest);
-            for idx in [pair.x_plane, pair.y_plane] {
-                scales[idx] = scale;
-                scales[n + idx] = scale * rate;
-            }
-        }
+        orbit_scales(&mut scales, &self.rows.pairs, n, unknowns, length, rate);
         scales[2 * n] = rate;
         let mu = self
+            .rows
             .friction_coefficients
             .iter()
             .fold(0.0_f64, |a, b| a.max(*b));
         for scale in scales.iter_mut().skip(2 * n + 1) {
             *scale = (mu * self.force_scale).max(f64::MIN_POSITIVE);
         }
-        ContinuationSettings {
-            unknown_scales: scales,
-            parameter_scale: spin.abs().max(f64::MIN_POSITIVE),
-            parameter_range: (f64::NEG_INFINITY, f64::INFINITY),
-            initial_step: 0.01,
-            min_step: 1e-9,
-            max_step: 0.05,
-            max_points: 4000,
-            // As crate::scaled_settings: scaled steps of 1e-11, two decades below the
-            // 1e-9 agreement the tests ask of the solution.
-            tolerance: 1e-11,
-            max_iterations: 8,
-            max_turn: 0.2,
-        }
+        orbit_settings(scales, spin)
     }
 
     /// Newton at fixed labels and spin from `start` (unknowns).
@@ -774,11 +705,12 @@ impl CoulombModel {
     /// `ω² max_j |q_j|` (m/s²): the scale of the accelerations on the orbit.
     fn rate_scale(&self, unknowns: &[f64]) -> f64 {
         let largest = self
+            .rows
             .pairs
             .iter()
             .map(|pair| unknowns[pair.x_plane].hypot(unknowns[pair.y_plane]))
             .fold(0.0_f64, f64::max);
-        let omega = unknowns[2 * self.n];
+        let omega = unknowns[2 * self.rows.n];
         (omega * omega * largest).max(f64::MIN_POSITIVE)
     }
 }
@@ -788,14 +720,14 @@ impl Problem for CoulombModel {
 
     /// Unknowns `[q (n), v (n), ω, F_j of each rolling contact]`.
     fn size(&self) -> usize {
-        2 * self.n + 1 + self.rolling().len()
+        2 * self.rows.n + 1 + self.rolling().len()
     }
 
     fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
-        let n = self.n;
+        let n = self.rows.n;
         let (rates, evals) = self.rates(unknowns, spin, None);
         out[..2 * n].copy_from_slice(&rates);
-        out[2 * n] = self.map_row(0, &unknowns[..n])[1];
+        out[2 * n] = self.rows.displacement(0, &unknowns[..n])[1];
         for (k, j) in self.rolling().into_iter().enumerate() {
             out[2 * n + 1 + k] = self.slip(&evals[j]);
         }
@@ -809,7 +741,7 @@ impl Problem for CoulombModel {
         by_unknowns: &mut DMatrix<f64>,
         by_parameter: &mut DVector<f64>,
     ) -> Result<()> {
-        let n = self.n;
+        let n = self.rows.n;
         let dim = 2 * n;
         let rolling = self.rolling();
         let mut a = DMatrix::zeros(dim, dim);
@@ -828,7 +760,7 @@ impl Problem for CoulombModel {
             by_unknowns[(n + idx, dim)] = -jv[idx];
         }
         for col in 0..n {
-            by_unknowns[(dim, col)] = self.relative_y[(0, col)];
+            by_unknowns[(dim, col)] = self.rows.relative_y[(0, col)];
         }
         let h = self.slip_rows(unknowns, &evals);
         by_unknowns
@@ -837,7 +769,7 @@ impl Problem for CoulombModel {
         by_parameter.fill(0.0);
         by_parameter.rows_mut(0, dim).copy_from(&by_spin);
         for (k, &j) in rolling.iter().enumerate() {
-            by_parameter[dim + 1 + k] = self.radii[j];
+            by_parameter[dim + 1 + k] = self.rows.radii[j];
         }
         Ok(())
     }
@@ -1094,7 +1026,7 @@ fn trace_direction(
                 }
             }
         }
-        let omega_index = 2 * model.n;
+        let omega_index = 2 * model.rows.n;
         // After a label change the branch may run onto one traced already (a whip branch
         // turning into a whirl band seeded on its own): it stops where it joins it.
         if after_change && run.points.len() > 1 {
@@ -1362,7 +1294,7 @@ pub(crate) fn exact_whirl(
     spin: f64,
 ) -> Option<(Vec<f64>, f64, Vec<f64>)> {
     let mut model = CoulombModel::new(system, laws.to_vec()).ok()?;
-    let labels = mixed_whirl_labels(forces, &model.radii);
+    let labels = mixed_whirl_labels(forces, &model.rows.radii);
     if labels.iter().all(|l| *l == CoulombContact::Rolling) {
         return None;
     }
@@ -1397,14 +1329,7 @@ pub fn trace_exact_branches(
     laws: &[ContactLaw],
     request: &BranchRequest,
 ) -> Result<ExactBranchReport> {
-    let (spin_lo, spin_hi) = request.spin_range;
-    if !(spin_lo.is_finite() && spin_hi.is_finite() && spin_lo > 0.0 && spin_hi > spin_lo) {
-        return Err(SteadyError::OutOfRange {
-            name: "spin range".into(),
-            value: spin_lo,
-            requirement: format!("must satisfy 0 < min < max (max = {spin_hi})"),
-        });
-    }
+    let spin_range = checked_spin_range(request)?;
     let mut model = CoulombModel::new(system, laws.to_vec())?;
     // Only for the seeds' layout ([q, q̇] and the phase condition), which no friction law
     // changes: a set-valued law stands in as tanh there (its scale is never evaluated).
@@ -1422,13 +1347,7 @@ pub fn trace_exact_branches(
         })
         .collect::<Result<Vec<_>>>()?;
     let layout = SteadyModel::new(system, layout_laws, crate::SlipScaling::Fixed)?;
-    let analytic: RubModel = matched_analytic_model(system, &laws[0], |model| {
-        Ok(Some(rolling_forces(
-            model,
-            0.5 * (spin_lo + spin_hi),
-            &vec![0.0; laws.len()],
-        )?))
-    })?;
+    let analytic = seed_analytic_model(system, laws, spin_range)?;
     let mut branches: Vec<Branch> = Vec::new();
     let mut transitions = Vec::new();
     let mut failed_seeds = Vec::new();
@@ -1448,7 +1367,7 @@ pub fn trace_exact_branches(
         // the contacts below the largest ratio slip forward (`mixed_whirl_labels`).
         let mut attempts = vec![labels];
         if matches!(seed, Seed::Whirl { .. }) {
-            let mixed = mixed_whirl_labels(&forces, &model.radii);
+            let mixed = mixed_whirl_labels(&forces, &model.rows.radii);
             if mixed != attempts[0] {
                 attempts.push(mixed);
             }

@@ -17,6 +17,7 @@
 //! Units SI; the sign convention is physics.md §1's. No IO, no printing.
 
 pub mod branches;
+mod contact_rows;
 pub mod continuation;
 pub mod convergence;
 pub mod coulomb;

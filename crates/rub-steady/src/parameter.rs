@@ -13,7 +13,9 @@
 //! the continuation itself).
 
 use crate::branches::BranchPoint;
-use crate::continuation::{continue_branch, ContinuationWork, FoldPoint, Problem, StopReason};
+use crate::continuation::{
+    continue_branch, joined_points, ContinuationWork, FoldPoint, Problem, StopReason,
+};
 use crate::error::{Result, SteadyError};
 use crate::model::SteadyModel;
 use crate::solution::{describe, scaled_settings, SteadySolution};
@@ -193,18 +195,7 @@ where
     unknowns.push(seed.precession);
     let down = continue_branch(&mut problem, &unknowns, p0, -1.0, &settings)?;
     let up = continue_branch(&mut problem, &unknowns, p0, 1.0, &settings)?;
-    let mut raw: Vec<(Vec<f64>, f64)> = down
-        .points
-        .iter()
-        .rev()
-        .map(|p| (p.unknowns.clone(), p.parameter))
-        .collect();
-    raw.extend(
-        up.points
-            .iter()
-            .skip(1)
-            .map(|p| (p.unknowns.clone(), p.parameter)),
-    );
+    let raw = joined_points(&down, &up);
     let mut parameter = Vec::with_capacity(raw.len());
     let mut points = Vec::with_capacity(raw.len());
     for (u, p) in &raw {

@@ -37,9 +37,9 @@
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use num_complex::Complex64;
 use rub_analytic::{ContactForces, RubModel};
-use rub_model::system::CoordinatePair;
 use rub_model::System;
 
+use crate::contact_rows::ContactRows;
 use crate::error::{Result, SteadyError};
 use crate::solution::circular_state;
 use crate::stability::{contact_mode_shape, stability_of_matrix, Stability};
@@ -97,61 +97,26 @@ pub struct ConstrainedLinearisation {
 /// The rigid-contact equations of one isotropic rotor–stator model.
 #[derive(Debug, Clone)]
 pub struct RigidContactModel {
-    mass_inverse: DMatrix<f64>,
-    damping: DMatrix<f64>,
-    gyroscopic: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    relative_x: DMatrix<f64>,
-    relative_y: DMatrix<f64>,
-    pairs: Vec<CoordinatePair>,
-    radii: Vec<f64>,
-    clearances: Vec<f64>,
-    friction_coefficients: Vec<f64>,
-    n: usize,
+    rows: ContactRows,
 }
 
 impl RigidContactModel {
     /// The rigid-contact equations of `system` (full real coordinates; the model must be
     /// isotropic, as for [`crate::SteadyModel`]).
     pub fn new(system: &System) -> Result<Self> {
-        let coupled = system.coupled();
-        coupled
-            .complex_form()
-            .map_err(|error| SteadyError::Anisotropic(error.to_string()))?;
-        let real = coupled.real_form();
-        let n = real.n_dofs();
-        let mass_inverse = real
-            .mass
-            .clone()
-            .try_inverse()
-            .ok_or(SteadyError::Singular {
-                what: "mass matrix".into(),
-                spin: 0.0,
-            })?;
-        let contacts = system.contacts();
         Ok(Self {
-            mass_inverse,
-            damping: real.damping.clone(),
-            gyroscopic: real.gyroscopic.clone(),
-            stiffness: real.stiffness.clone(),
-            relative_x: &real.rotor_contact_x - &real.stator_contact_x,
-            relative_y: &real.rotor_contact_y - &real.stator_contact_y,
-            pairs: real.pairs.clone(),
-            radii: contacts.iter().map(|c| c.radius).collect(),
-            clearances: contacts.iter().map(|c| c.clearance).collect(),
-            friction_coefficients: contacts.iter().map(|c| c.friction_coefficient).collect(),
-            n,
+            rows: ContactRows::new(system)?,
         })
     }
 
     /// Number of real coordinates `n` (the state is `[q, q̇]`, length `2n`).
     pub fn n_coordinates(&self) -> usize {
-        self.n
+        self.rows.n
     }
 
     /// Number of contacts.
     pub fn n_contacts(&self) -> usize {
-        self.radii.len()
+        self.rows.n_contacts()
     }
 
     /// The solution of the rigid analytic model `analytic` (`rub_analytic::ContactLaw::Rigid`)
@@ -165,9 +130,9 @@ impl RigidContactModel {
         spin: f64,
         kinematics: RigidKinematics,
     ) -> Result<RigidSolution> {
-        let state = circular_state(analytic, &self.pairs, 2 * self.n, forces, spin)?;
-        for (contact, clearance) in self.clearances.iter().enumerate() {
-            let [dx, dy] = self.displacement(contact, &state[..self.n]);
+        let state = circular_state(analytic, &self.rows.pairs, 2 * self.rows.n, forces, spin)?;
+        for (contact, clearance) in self.rows.clearances.iter().enumerate() {
+            let [dx, dy] = self.rows.displacement(contact, &state[..self.rows.n]);
             let gap = (dx.hypot(dy) - clearance) / clearance;
             if gap.abs() > 1e-9 {
                 return Err(SteadyError::OutOfRange {
@@ -191,29 +156,10 @@ impl RigidContactModel {
         })
     }
 
-    fn displacement(&self, contact: usize, vector: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * vector[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
-    }
-
-    /// Adds `factor × J` (the rotation's generator, physics.md §1) on the block whose
-    /// rows and columns start at `offset`.
-    fn add_generator(&self, matrix: &mut DMatrix<f64>, offset: usize, factor: f64) {
-        for pair in &self.pairs {
-            let (x, y) = (offset + pair.x_plane, offset + pair.y_plane);
-            matrix[(x, y)] -= factor * pair.y_sign;
-            matrix[(y, x)] += factor * pair.y_sign;
-        }
-    }
-
     /// The constrained linearisation about `solution` in the frame rotating at its
     /// precession (see the module doc).
     pub fn linearise(&self, solution: &RigidSolution) -> Result<ConstrainedLinearisation> {
-        let n = self.n;
+        let n = self.rows.n;
         let dim = 2 * n;
         let n_c = self.n_contacts();
         let (q0, v0) = solution.state.split_at(n);
@@ -228,25 +174,25 @@ impl RigidContactModel {
         let mut position_rows = DMatrix::<f64>::zeros(n_c, dim);
         let mut velocity_rows = DMatrix::<f64>::zeros(multipliers, dim);
         for contact in 0..n_c {
-            let [dx, dy] = self.displacement(contact, q0);
+            let [dx, dy] = self.rows.displacement(contact, q0);
             let distance = dx.hypot(dy);
             let u = [dx / distance, dy / distance];
             let t = [-u[1], u[0]];
-            let rate = self.displacement(contact, v0);
+            let rate = self.rows.displacement(contact, v0);
             let radial_rate = rate[0] * u[0] + rate[1] * u[1];
             let row = |dir: [f64; 2]| -> Vec<f64> {
                 (0..n)
                     .map(|col| {
-                        dir[0] * self.relative_x[(contact, col)]
-                            + dir[1] * self.relative_y[(contact, col)]
+                        dir[0] * self.rows.relative_x[(contact, col)]
+                            + dir[1] * self.rows.relative_y[(contact, col)]
                     })
                     .collect()
             };
             let (normal_row, tangent_row) = (row(u), row(t));
             let normal = solution.normal_force[contact];
             // Sliding: F = σN, σ = −μ sgn(v) (the slip v = t·ḋ + ΩR of physics.md §1).
-            let slip = rate[0] * t[0] + rate[1] * t[1] + spin * self.radii[contact];
-            let sliding = -self.friction_coefficients[contact] * slip.signum();
+            let slip = rate[0] * t[0] + rate[1] * t[1] + spin * self.rows.radii[contact];
+            let sliding = -self.rows.friction_coefficients[contact] * slip.signum();
             let friction = if rolling {
                 solution.friction_force[contact]
             } else {
@@ -279,7 +225,7 @@ impl RigidContactModel {
                 velocity_rows[(velocity_row, n + col)] = normal_row[col];
             }
             // uᵀP(−ωJ)δq: row vector (uᵀP)(−ωJ).
-            for pair in &self.pairs {
+            for pair in &self.rows.pairs {
                 let (x, y) = (pair.x_plane, pair.y_plane);
                 // (rᵀJ)[y] = r[x]·J[x][y] = −s r[x]; (rᵀJ)[x] = r[y]·J[y][x] = s r[y].
                 velocity_rows[(velocity_row, x)] += -omega * pair.y_sign * normal_row[y];
@@ -299,15 +245,16 @@ impl RigidContactModel {
         for idx in 0..n {
             a[(idx, n + idx)] = 1.0;
         }
-        self.add_generator(&mut a, 0, -omega);
-        let coupling = &self.mass_inverse * (&force_stiffness - &self.stiffness);
-        let dissipation = -(&self.mass_inverse * (&self.damping + &self.gyroscopic * spin));
+        self.rows.add_generator(&mut a, 0, 0, -omega);
+        let coupling = &self.rows.mass_inverse * (&force_stiffness - &self.rows.stiffness);
+        let dissipation =
+            -(&self.rows.mass_inverse * (&self.rows.damping + &self.rows.gyroscopic * spin));
         a.view_mut((n, 0), (n, n)).copy_from(&coupling);
         a.view_mut((n, n), (n, n)).copy_from(&dissipation);
-        self.add_generator(&mut a, n, -omega);
+        self.rows.add_generator(&mut a, n, n, -omega);
         let mut b = DMatrix::<f64>::zeros(dim, multipliers);
         b.view_mut((n, 0), (n, multipliers))
-            .copy_from(&(&self.mass_inverse * &by_multiplier));
+            .copy_from(&(&self.rows.mass_inverse * &by_multiplier));
 
         let mobility = &velocity_rows * &b;
         let solved =
@@ -342,7 +289,7 @@ impl RigidContactModel {
     /// (whip roots are isolated in `(W, φ)`).
     pub fn stability(&self, solution: &RigidSolution) -> Result<Stability> {
         let linearisation = self.linearise(solution)?;
-        let q0 = &solution.state[..self.n];
+        let q0 = &solution.state[..self.rows.n];
         let neutral = match solution.kinematics {
             RigidKinematics::Rolling => self.n_contacts(),
             RigidKinematics::Sliding => 1,
@@ -354,7 +301,7 @@ impl RigidContactModel {
             |reduced_vector| {
                 let basis = linearisation.basis.map(|v| Complex64::new(v, 0.0));
                 let full: DVector<Complex64> = basis * reduced_vector;
-                contact_mode_shape(&self.relative_x, &self.relative_y, q0, &full)
+                contact_mode_shape(&self.rows.relative_x, &self.rows.relative_y, q0, &full)
             },
         )
     }
@@ -391,13 +338,10 @@ pub const RIGID_POINTS_PER_BAND: usize = 5;
 /// root at `max(1.05 Ω_min, Ω_lo)` below `Ω_hi` (its forces solved again at that spin when
 /// polar inertia makes them depend on it). Sorted by kind, then spin.
 pub fn rigid_points(system: &System, request: &crate::BranchRequest) -> Result<Vec<RigidPoint>> {
-    use rub_analytic::{
-        whip_solutions, whirl_scan, ContactLaw, EdgeCause, WhipRequest, WhipSpin, WhirlOutcome,
-        WhirlRequest,
-    };
+    use crate::branches::{band_in_range, whip_request, whip_seed_spin, whirl_request};
+    use rub_analytic::{whip_solutions, whirl_scan, ContactLaw, WhipSpin, WhirlOutcome};
     let analytic = RubModel::new(system, ContactLaw::Rigid)?;
     let model = RigidContactModel::new(system)?;
-    let (spin_lo, spin_hi) = request.spin_range;
     let mut out = Vec::new();
     let mut push = |forces: &ContactForces, spin: f64, kinematics| -> Result<()> {
         let solution = model.solution(&analytic, forces, spin, kinematics)?;
@@ -418,28 +362,14 @@ pub fn rigid_points(system: &System, request: &crate::BranchRequest) -> Result<V
         Ok(())
     };
     for phases in &request.whirl_phases {
-        let WhirlOutcome::Solved(scan) = whirl_scan(
-            &analytic,
-            &WhirlRequest {
-                min_backward_precession: request.precession_range.0,
-                max_backward_precession: request.precession_range.1,
-                points: request.precession_points,
-                phases: phases.clone(),
-            },
-        )?
+        let WhirlOutcome::Solved(scan) = whirl_scan(&analytic, &whirl_request(request, phases))?
         else {
             continue;
         };
         for band in &scan.bands {
-            let upper = if band.upper.cause == EdgeCause::ScanLimit {
-                f64::INFINITY
-            } else {
-                band.upper.spin
-            };
-            let (lo, hi) = (band.lower.spin.max(spin_lo), upper.min(spin_hi));
-            if lo >= hi {
+            let Some((lo, hi)) = band_in_range(band, request.spin_range) else {
                 continue;
-            }
+            };
             for k in 0..RIGID_POINTS_PER_BAND {
                 let spin = lo + (hi - lo) * (k as f64 + 0.5) / RIGID_POINTS_PER_BAND as f64;
                 let forces = crate::solution::rolling_forces(&analytic, spin, phases)?;
@@ -447,18 +377,10 @@ pub fn rigid_points(system: &System, request: &crate::BranchRequest) -> Result<V
             }
         }
     }
-    let whip = |spin| WhipRequest {
-        min_backward_precession: request.precession_range.0,
-        max_backward_precession: request.precession_range.1,
-        precession_points: request.precession_points,
-        phase_points: request.phase_points,
-        spin,
-    };
-    for root in &whip_solutions(&analytic, &whip(WhipSpin::Onset))?.solutions {
-        let spin = (1.05 * root.minimum_spin).max(spin_lo);
-        if spin >= spin_hi {
+    for root in &whip_solutions(&analytic, &whip_request(request, WhipSpin::Onset))?.solutions {
+        let Some(spin) = whip_seed_spin(root, request.spin_range) else {
             continue;
-        }
+        };
         let onset = &root.forces;
         if model
             .solution(&analytic, onset, spin, RigidKinematics::Sliding)
@@ -468,7 +390,7 @@ pub fn rigid_points(system: &System, request: &crate::BranchRequest) -> Result<V
             continue;
         }
         // Polar inertia: the root moves with the spin; the nearest root at this spin.
-        let at_spin = whip_solutions(&analytic, &whip(WhipSpin::Fixed(spin)))?;
+        let at_spin = whip_solutions(&analytic, &whip_request(request, WhipSpin::Fixed(spin)))?;
         if let Some(nearest) = at_spin.solutions.iter().min_by(|a, b| {
             let distance = |s: &rub_analytic::WhipSolution| {
                 (s.forces.backward_precession - onset.backward_precession).abs()

@@ -256,28 +256,52 @@ pub fn scaled_settings(
     precession: f64,
     spin: f64,
 ) -> ContinuationSettings {
-    let n = steady.n_coordinates();
     let dim = steady.state_dimension();
     let mut scales = vec![1.0; dim + 1];
-    let magnitudes: Vec<f64> = steady
-        .pairs()
+    let rate = precession.abs().max(f64::MIN_POSITIVE);
+    orbit_scales(
+        &mut scales,
+        steady.pairs(),
+        steady.n_coordinates(),
+        state,
+        steady.length_scale(),
+        rate,
+    );
+    scales[dim] = rate;
+    orbit_settings(scales, spin)
+}
+
+/// Writes the scales of `[q, v]` (`q` at `0..n`, `v` at `n..2n`) of a circular orbit whose
+/// coordinates `state` starts with `q`: each coordinate pair by its complex magnitude,
+/// floored at `1e-2` of the largest (itself at least `length`), the velocities by `rate`
+/// times that.
+pub(crate) fn orbit_scales(
+    scales: &mut [f64],
+    pairs: &[CoordinatePair],
+    n: usize,
+    state: &[f64],
+    length: f64,
+    rate: f64,
+) {
+    let magnitudes: Vec<f64> = pairs
         .iter()
         .map(|pair| state[pair.x_plane].hypot(state[pair.y_plane]))
         .collect();
-    let largest = magnitudes
-        .iter()
-        .fold(steady.length_scale(), |a, b| a.max(*b));
-    let rate = precession.abs().max(f64::MIN_POSITIVE);
-    for (pair, magnitude) in steady.pairs().iter().zip(&magnitudes) {
+    let largest = magnitudes.iter().fold(length, |a, b| a.max(*b));
+    for (pair, magnitude) in pairs.iter().zip(&magnitudes) {
         let scale = magnitude.max(1e-2 * largest);
         for idx in [pair.x_plane, pair.y_plane] {
             scales[idx] = scale;
             scales[n + idx] = scale * rate;
         }
     }
-    scales[dim] = rate;
+}
+
+/// The continuation settings of a steady branch with the unknowns scaled by
+/// `unknown_scales` and the spin by `|Ω|`.
+pub(crate) fn orbit_settings(unknown_scales: Vec<f64>, spin: f64) -> ContinuationSettings {
     ContinuationSettings {
-        unknown_scales: scales,
+        unknown_scales,
         parameter_scale: spin.abs().max(f64::MIN_POSITIVE),
         parameter_range: (f64::NEG_INFINITY, f64::INFINITY),
         initial_step: 0.01,

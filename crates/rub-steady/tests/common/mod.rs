@@ -33,15 +33,63 @@ pub fn black_case_a() -> (System, Vec<ContactLaw>, SlipScaling) {
 
 /// A linear contact spring with fixed α and tanh friction (its `v_ε` set by the scaling).
 pub fn law(stiffness: f64, alpha: f64) -> ContactLaw {
+    tanh_law(stiffness, alpha, 1.0)
+}
+
+/// A linear contact spring with fixed α and tanh friction of slip scale `v_ε` (m/s).
+pub fn tanh_law(stiffness: f64, alpha: f64, slip_scale: f64) -> ContactLaw {
     ContactLaw::new(
         NormalLaw {
             stiffness,
             exponent: 1.0,
             damping: NormalDamping::FixedAlpha { alpha },
         },
-        FrictionLaw::Tanh { slip_scale: 1.0 },
+        FrictionLaw::Tanh { slip_scale },
     )
     .unwrap()
+}
+
+/// The real eigenvalue of least modulus: on tb-centred's rolling whirl, the relative
+/// contact phase's (cylindrical against conical); every other eigenvalue has `|λ| > 9`
+/// 1/s there (rotor–housing modes, and contact modes far beyond).
+pub fn phase_eigenvalue(values: &[num_complex::Complex64]) -> f64 {
+    values
+        .iter()
+        .filter(|v| v.im.abs() <= 1e-9 * v.norm().max(1.0))
+        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .expect("a real eigenvalue")
+        .re
+}
+
+/// The branch request of black-case-a's whirl window: spin in [0.018, 0.036] rad/s, W in
+/// [0.2, 4.0] on 400 points, 8 phases, the single contact's whirl, 3000 points a branch.
+pub fn black_request() -> BranchRequest {
+    BranchRequest {
+        spin_range: (0.018, 0.036),
+        precession_range: (0.2, 4.0),
+        precession_points: 400,
+        phase_points: 8,
+        whirl_phases: vec![vec![0.0]],
+        max_points: 3000,
+    }
+}
+
+/// Integrator settings for a run from 0 to `end_time` (s) sampled every `sample_interval`
+/// (s): DP5 at rtol 1e-11, atol 1e-18 (far below the 1e-11 … 1e-9 departures of a
+/// perturbed orbit the tests measure), at most 5e7 steps.
+pub fn tight_settings(end_time: f64, sample_interval: f64) -> rub_dynamics::SimulationSettings {
+    rub_dynamics::SimulationSettings {
+        start_time: 0.0,
+        end_time,
+        integrator: rub_dynamics::IntegratorOptions {
+            method: rub_dynamics::Method::DormandPrince,
+            relative_tolerance: 1e-11,
+            absolute_tolerance: 1e-18,
+            sample_interval,
+            max_steps: 50_000_000,
+            ..rub_dynamics::IntegratorOptions::default()
+        },
+    }
 }
 
 /// The centred two-bushing rotor with k_c = 100 × the housing spring (1e7 N/m),
@@ -221,4 +269,62 @@ pub fn overhung_conical_solution(
         .solution
         .clone();
     (rotor, system, solution)
+}
+
+/// `(t, |d_j|, v_j)` per sample: the contact radii (m) and slips (m/s) of a run.
+#[derive(Default)]
+pub struct ContactRecord {
+    pub samples: Vec<(f64, Vec<f64>, Vec<f64>)>,
+}
+
+impl rub_dynamics::Observer for ContactRecord {
+    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
+        let radii = sample
+            .contacts
+            .iter()
+            .map(|c| c.displacement.norm())
+            .collect();
+        let slips = sample.contacts.iter().map(|c| c.slip_velocity).collect();
+        self.samples.push((sample.time, radii, slips));
+    }
+}
+
+/// Largest distance from a constrained eigenvalue to the nearest compliant one, relative
+/// to `max(|λ|, 1)`.
+pub fn eigenvalue_error(
+    rigid: &[num_complex::Complex64],
+    compliant: &[num_complex::Complex64],
+) -> f64 {
+    rigid
+        .iter()
+        .map(|l| {
+            compliant
+                .iter()
+                .map(|m| (m - l).norm())
+                .fold(f64::INFINITY, f64::min)
+                / l.norm().max(1.0)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The rotating-frame eigenvector of the real eigenvalue `growth` of `solution`, turned
+/// real (its largest entry's phase removed): `(components, largest |entry|)`, so a test
+/// perturbs along `component / largest`.
+pub fn real_eigenvector(
+    model: &mut SteadyModel,
+    solution: &SteadySolution,
+    spin: f64,
+    growth: num_complex::Complex64,
+) -> (Vec<f64>, f64) {
+    let matrix = model
+        .rotating_jacobian(&solution.state, solution.precession, spin)
+        .unwrap();
+    let vector = rub_steady::eigenvector(&matrix, growth).unwrap();
+    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
+    let pivot = vector
+        .iter()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap();
+    let unit = pivot.conj() / pivot.norm();
+    (vector.iter().map(|v| (v * unit).re).collect(), largest)
 }

@@ -6,28 +6,17 @@
 
 use crate::common;
 
-use rub_dynamics::ContactLaw;
 use rub_steady::{
     trace_exact_branches, BranchRequest, Criticality, JumpKind, SegmentEnd, SolutionRegime,
 };
-
-fn law() -> ContactLaw {
-    ContactLaw::new(
-        rub_dynamics::NormalLaw {
-            stiffness: 2e7,
-            exponent: 1.0,
-            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
-        },
-        rub_dynamics::FrictionLaw::Tanh { slip_scale: 1.0 },
-    )
-    .unwrap()
-}
 
 #[test]
 fn anemometer_exact_window_end_is_a_nonsmooth_hopf_point() {
     let system = common::study_centred_rotor().system().unwrap();
     let request = BranchRequest::for_system(&system, (4.0, 14.0), None, 400, 24).unwrap();
-    let exact = trace_exact_branches(&system, &[law(), law()], &request).unwrap();
+    // tb-centred's contact law (k_c, α of configs/study/tb-centred.toml).
+    let laws = [common::law(2e7, 50.0), common::law(2e7, 50.0)];
+    let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let report = &exact.report;
     let jump = report
         .jump_up

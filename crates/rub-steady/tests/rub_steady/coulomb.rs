@@ -121,14 +121,7 @@ fn black_case_a_exact_rolling_has_the_exact_kinematics() {
 fn black_case_a_exact_branches_report_whirl_and_its_edge() {
     let (system, laws, _) = common::black_case_a();
     let (_, upper) = common::black_compliant_window();
-    let request = BranchRequest {
-        spin_range: (0.018, 0.036),
-        precession_range: (0.2, 4.0),
-        precession_points: 400,
-        phase_points: 8,
-        whirl_phases: vec![vec![0.0]],
-        max_points: 3000,
-    };
+    let request = common::black_request();
     let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let report = &exact.report;
     let whirl_top = report
@@ -147,15 +140,7 @@ fn black_case_a_exact_branches_report_whirl_and_its_edge() {
 /// tb-centred's contact law (k_c, α of configs/study/tb-centred.toml) with tanh friction
 /// at a fixed absolute `v_ε` (m/s).
 fn centred_law(stiffness: f64, slip_scale: f64) -> ContactLaw {
-    ContactLaw::new(
-        rub_dynamics::NormalLaw {
-            stiffness,
-            exponent: 1.0,
-            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
-        },
-        rub_dynamics::FrictionLaw::Tanh { slip_scale },
-    )
-    .unwrap()
+    common::tanh_law(stiffness, 50.0, slip_scale)
 }
 
 /// The regularised in-phase whirl's eigenvalues at spin `Ω` and absolute `v_ε`.
@@ -181,24 +166,12 @@ fn exact_eigenvalues(stiffness: f64, spin: f64) -> Vec<Complex64> {
     model.stability(&solved, spin).unwrap().eigenvalues
 }
 
-/// The real eigenvalue of least modulus: on tb-centred's in-phase whirl, the relative
-/// contact phase's (cylindrical against conical); every other eigenvalue has
-/// `|λ| > 9` 1/s there (rotor–housing modes, and contact modes far beyond).
-fn phase_eigenvalue(values: &[Complex64]) -> f64 {
-    values
-        .iter()
-        .filter(|v| v.im.abs() <= 1e-9 * v.norm().max(1.0))
-        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .expect("a real eigenvalue")
-        .re
-}
-
 #[test]
 fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
     for spin in [4.2, 6.0] {
         let regularised: Vec<f64> = [8e-6, 8e-7, 8e-8]
             .iter()
-            .map(|&v| phase_eigenvalue(&regularised_eigenvalues(2e7, v, spin)))
+            .map(|&v| common::phase_eigenvalue(&regularised_eigenvalues(2e7, v, spin)))
             .collect();
         // λ(v_ε) = λ₀ + a v_ε + b v_ε² + …: the quadratic through the three points
         // (v_ε/8e-6 = 1, 0.1, 0.01) extrapolated to 0, and the linear (Richardson) one
@@ -218,7 +191,7 @@ fn centred_exact_phase_eigenvalue_is_the_limit_of_the_regularised_ones() {
             + l2 * (x1 * x3) / ((x2 - x1) * (x2 - x3))
             + l3 * (x1 * x2) / ((x3 - x1) * (x3 - x2));
         let tolerance = (3.0 * (quadratic - linear).abs()).max(1e-5);
-        let exact = phase_eigenvalue(&exact_eigenvalues(2e7, spin));
+        let exact = common::phase_eigenvalue(&exact_eigenvalues(2e7, spin));
         assert!(
             (exact - quadratic).abs() <= tolerance,
             "Ω = {spin}: exact {exact}, extrapolated {quadratic} (linear {linear}), \
@@ -255,16 +228,7 @@ fn exact_rolling_eigenvalues_tend_to_the_rigid_ones_like_one_over_k_c() {
             let laws = vec![common::law(k, 1.0)];
             let (model, solved) = exact_rolling(&system, &laws, k, spin, &[0.0]);
             let values = model.stability(&solved, spin).unwrap().eigenvalues;
-            rigid_values
-                .iter()
-                .map(|l| {
-                    values
-                        .iter()
-                        .map(|m| (m - l).norm())
-                        .fold(f64::INFINITY, f64::min)
-                        / l.norm().max(1.0)
-                })
-                .fold(0.0, f64::max)
+            common::eigenvalue_error(&rigid_values, &values)
         })
         .collect();
     for pair in errors.windows(2) {
@@ -414,22 +378,13 @@ fn three_quarter_in_phase_whirl_grows_at_its_predicted_rate() {
         let growth = report.least_damped;
         assert!(growth.re > 1.0 && growth.im == 0.0, "{growth}");
         assert_eq!(report.unstable_count, 1, "{:?}", &report.eigenvalues[..3]);
-        let matrix = model
-            .rotating_jacobian(&whirl.state, whirl.precession, spin)
-            .unwrap();
-        let vector = rub_steady::eigenvector(&matrix, growth).unwrap();
-        let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
-        let pivot = vector
-            .iter()
-            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-            .unwrap();
-        let unit = pivot.conj() / pivot.norm();
+        let (vector, largest) = common::real_eigenvector(&mut model, &whirl, spin, growth);
         let size = whirl.state.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
         let perturbed: Vec<f64> = whirl
             .state
             .iter()
-            .zip(vector.iter())
-            .map(|(y, v)| y + 1e-7 * size * (v * unit).re / largest)
+            .zip(&vector)
+            .map(|(y, v)| y + 1e-7 * size * v / largest)
             .collect();
         let mut equations = model.equations_at(spin).unwrap();
         let mut observer = RelativePhase {
@@ -574,28 +529,17 @@ fn centred_exact_whip_growth_is_spin_independent_and_gyroscopically_decoupled() 
 }
 
 /// The largest departure of `|d_j|` from `radius` over samples in `[from, to)` (m).
-fn radial_envelope(samples: &[(f64, Vec<f64>)], radii: &[f64], from: f64, to: f64) -> f64 {
+fn radial_envelope(
+    samples: &[(f64, Vec<f64>, Vec<f64>)],
+    radii: &[f64],
+    from: f64,
+    to: f64,
+) -> f64 {
     samples
         .iter()
-        .filter(|(t, _)| *t >= from && *t < to)
-        .flat_map(|(_, d)| d.iter().zip(radii).map(|(d, r)| (d - r).abs()))
+        .filter(|(t, _, _)| *t >= from && *t < to)
+        .flat_map(|(_, d, _)| d.iter().zip(radii).map(|(d, r)| (d - r).abs()))
         .fold(0.0, f64::max)
-}
-
-/// `|d_j|` at each contact per sample.
-struct ContactRadii {
-    samples: Vec<(f64, Vec<f64>)>,
-}
-
-impl rub_dynamics::Observer for ContactRadii {
-    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
-        let radii = sample
-            .contacts
-            .iter()
-            .map(|c| c.displacement.norm())
-            .collect();
-        self.samples.push((sample.time, radii));
-    }
 }
 
 /// The pair of `whirl`'s eigenvalues nearest `frequency` (rad/s, rotating frame): the
@@ -626,22 +570,9 @@ fn assert_pair_decays(
     );
     let perturbed = common::perturbed_along(model, whirl, spin, pair, 1e-6);
     let mut equations = model.equations_at(spin).unwrap();
-    let mut observer = ContactRadii {
-        samples: Vec::new(),
-    };
+    let mut observer = common::ContactRecord::default();
     let decay = -pair.re;
-    let settings = rub_dynamics::SimulationSettings {
-        start_time: 0.0,
-        end_time: 4.5 / decay,
-        integrator: rub_dynamics::IntegratorOptions {
-            method: rub_dynamics::Method::DormandPrince,
-            relative_tolerance: 1e-11,
-            absolute_tolerance: 1e-18,
-            sample_interval: 1e-5,
-            max_steps: 50_000_000,
-            ..rub_dynamics::IntegratorOptions::default()
-        },
-    };
+    let settings = common::tight_settings(4.5 / decay, 1e-5);
     rub_dynamics::simulate(&mut equations, &perturbed, &settings, &mut observer).unwrap();
     let radii: Vec<f64> = whirl
         .contacts

@@ -7,8 +7,8 @@ use crate::common;
 use nalgebra::{DMatrix, DVector};
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel, SpinRule};
 use rub_steady::{
-    continue_branch, trace_branches, Branch, BranchReport, BranchRequest, ContinuationSettings,
-    Problem, Seed, SteadyError, StopReason,
+    continue_branch, trace_branches, Branch, BranchReport, ContinuationSettings, Problem, Seed,
+    SteadyError, StopReason,
 };
 
 /// `F(x, y; p) = [x³ − 3x − p, y − x²]`: the S-curve `p = x³ − 3x` with folds at
@@ -160,20 +160,7 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
 /// [0.018, 0.036] from W in [0.2, 4.0], and the index of the first whirl branch.
 fn black_whirl_branches(laws: &[rub_dynamics::ContactLaw]) -> (BranchReport, usize) {
     let (system, _, slip) = common::black_case_a();
-    let report = trace_branches(
-        &system,
-        laws,
-        slip,
-        &BranchRequest {
-            spin_range: (0.018, 0.036),
-            precession_range: (0.2, 4.0),
-            precession_points: 400,
-            phase_points: 8,
-            whirl_phases: vec![vec![0.0]],
-            max_points: 3000,
-        },
-    )
-    .unwrap();
+    let report = trace_branches(&system, laws, slip, &common::black_request()).unwrap();
     let whirl = report
         .branches
         .iter()

@@ -5,42 +5,10 @@
 use crate::common;
 
 use num_complex::Complex64;
-use rub_dynamics::ContactLaw;
 use rub_steady::{stability, SlipScaling, SolutionRegime, SteadyModel};
 
-/// tb-overhung's contact law (configs/study/tb-overhung.toml): k_c 2e7 N/m, α 50 s/m,
-/// tanh friction at v_ε = 4e-6 m/s.
-fn law() -> ContactLaw {
-    ContactLaw::new(
-        rub_dynamics::NormalLaw {
-            stiffness: 2e7,
-            exponent: 1.0,
-            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
-        },
-        rub_dynamics::FrictionLaw::Tanh { slip_scale: 4e-6 },
-    )
-    .unwrap()
-}
-
-/// `|d_j|` and the slip of each contact per sample.
-struct Record {
-    samples: Vec<(f64, Vec<f64>, Vec<f64>)>,
-}
-
-impl rub_dynamics::Observer for Record {
-    fn on_sample(&mut self, sample: &rub_dynamics::Sample<'_>) {
-        let radii = sample
-            .contacts
-            .iter()
-            .map(|c| c.displacement.norm())
-            .collect();
-        let slips = sample.contacts.iter().map(|c| c.slip_velocity).collect();
-        self.samples.push((sample.time, radii, slips));
-    }
-}
-
 /// The largest `||d_j| − r_j|/r_j` over samples in `[from, to)`.
-fn radial_departure(record: &Record, radii: &[f64], from: f64, to: f64) -> f64 {
+fn radial_departure(record: &common::ContactRecord, radii: &[f64], from: f64, to: f64) -> f64 {
     record
         .samples
         .iter()
@@ -59,7 +27,9 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
     // slipping bushing's slip swings by about ±5 v_ε, where tanh friction saturates, and
     // the orbit stays a small modulated one about the circular orbit (the Hopf point at
     // 4.415 rad/s is supercritical) instead of leaving it.
-    let laws = vec![law(); 2];
+    // tb-overhung's contact law (configs/study/tb-overhung.toml): k_c 2e7 N/m, α 50 s/m,
+    // tanh friction at v_ε = 4e-6 m/s.
+    let laws = vec![common::tanh_law(2e7, 50.0, 4e-6); 2];
     let (rotor, system, whirl) = common::overhung_conical_solution(&laws, (4.7, 4.8), 4.75);
     let spin = whirl.spin;
     assert!((spin - 4.75).abs() < 0.02 && whirl.regime() == SolutionRegime::Mixed);
@@ -69,21 +39,8 @@ fn overhung_mixed_whirl_grows_at_its_rate_then_saturates_on_a_small_modulated_or
     assert!(pair.re > 40.0 && pair.im.abs() > 1000.0, "{pair}");
     let perturbed = common::perturbed_along(&mut model, &whirl, spin, pair, 1e-9);
     let mut equations = model.equations_at(spin).unwrap();
-    let mut record = Record {
-        samples: Vec::new(),
-    };
-    let settings = rub_dynamics::SimulationSettings {
-        start_time: 0.0,
-        end_time: 0.3,
-        integrator: rub_dynamics::IntegratorOptions {
-            method: rub_dynamics::Method::DormandPrince,
-            relative_tolerance: 1e-11,
-            absolute_tolerance: 1e-18,
-            sample_interval: 2e-5,
-            max_steps: 50_000_000,
-            ..rub_dynamics::IntegratorOptions::default()
-        },
-    };
+    let mut record = common::ContactRecord::default();
+    let settings = common::tight_settings(0.3, 2e-5);
     rub_dynamics::simulate(&mut equations, &perturbed, &settings, &mut record).unwrap();
     let radii: Vec<f64> = whirl
         .contacts

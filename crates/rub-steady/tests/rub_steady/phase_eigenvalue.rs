@@ -6,33 +6,7 @@
 
 use crate::common;
 
-use num_complex::Complex64;
-use rub_dynamics::ContactLaw;
 use rub_steady::{trace_exact_branches, BranchRequest, JumpKind, SolutionRegime};
-
-/// tb-centred's contact law (k_c, α of configs/study/tb-centred.toml); the friction law is
-/// not used by the exact-limit model.
-fn law() -> ContactLaw {
-    ContactLaw::new(
-        rub_dynamics::NormalLaw {
-            stiffness: 2e7,
-            exponent: 1.0,
-            damping: rub_dynamics::NormalDamping::FixedAlpha { alpha: 50.0 },
-        },
-        rub_dynamics::FrictionLaw::Tanh { slip_scale: 1.0 },
-    )
-    .unwrap()
-}
-
-/// The real eigenvalue of least modulus (the relative phase's on this rotor's whirl).
-fn phase_eigenvalue(values: &[Complex64]) -> f64 {
-    values
-        .iter()
-        .filter(|v| v.im.abs() <= 1e-9 * v.norm().max(1.0))
-        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .expect("a real eigenvalue")
-        .re
-}
 
 /// `(spin, phase eigenvalue)` of the rolling-whirl points of the branches whose contact 2
 /// lies at relative phase `phase` (rad) from contact 1, sorted by spin, over `[lo, hi]`.
@@ -52,7 +26,12 @@ fn phase_curve(
                 && off < 1e-3
                 && (lo..=hi).contains(&p.solution.spin)
         })
-        .map(|p| (p.solution.spin, phase_eigenvalue(&p.stability.eigenvalues)))
+        .map(|p| {
+            (
+                p.solution.spin,
+                common::phase_eigenvalue(&p.stability.eigenvalues),
+            )
+        })
         .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
@@ -66,7 +45,10 @@ fn anemometer_exact_whirl_phase_eigenvalue_has_no_rounding_crossings() {
     // The request of `rubsim branches` on configs/study/tb-centred-mu-map.toml (spin
     // 4–14 rad/s, the default whip search).
     let request = BranchRequest::for_system(&system, (4.0, 14.0), None, 400, 24).unwrap();
-    let exact = trace_exact_branches(&system, &[law(), law()], &request).unwrap();
+    // tb-centred's contact law (k_c, α of configs/study/tb-centred.toml); the friction law
+    // is not used by the exact-limit model.
+    let laws = [common::law(2e7, 50.0), common::law(2e7, 50.0)];
+    let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let report = &exact.report;
     let window = (3.9, 5.0);
     let in_phase = phase_curve(report, 0.0, window);

@@ -16,21 +16,6 @@ use rub_steady::{
     RigidContactModel, RigidKinematics, SlipScaling, Stability, SteadyModel,
 };
 
-/// Largest distance from a constrained eigenvalue to the nearest compliant one, relative
-/// to `max(|λ|, 1)`.
-fn eigenvalue_error(rigid: &[Complex64], compliant: &[Complex64]) -> f64 {
-    rigid
-        .iter()
-        .map(|l| {
-            compliant
-                .iter()
-                .map(|m| (m - l).norm())
-                .fold(f64::INFINITY, f64::min)
-                / l.norm().max(1.0)
-        })
-        .fold(0.0, f64::max)
-}
-
 /// The compliant steady solution's stability with a linear contact spring `k_c`, damping
 /// `alpha`, tanh friction with `v_ε = fraction·ΩR`, from the compliant analytic `forces`
 /// (solved by `forces(model)`).
@@ -104,7 +89,7 @@ fn black_case_a_rigid_rolling_whirl_has_the_closed_form_eigenvalues() {
         assert_eq!(result.eigenvalues.len(), 4);
         // Real Schur of a 5 × 5 matrix of size ~W + √(K/M): rounding ~1e-15 of it; 1e-12
         // leaves three decades.
-        let error = eigenvalue_error(&expected, &result.eigenvalues);
+        let error = common::eigenvalue_error(&expected, &result.eigenvalues);
         assert!(
             error <= 1e-12,
             "spin {spin}: {:?} vs {expected:?}",
@@ -137,7 +122,7 @@ fn rigid_whirl_is_the_limit_of_the_compliant_whirl_as_the_contact_stiffens() {
                     rolling_forces(a, spin, &[0.0]).unwrap()
                 });
                 assert_eq!(compliant.is_stable(), rigid.is_stable());
-                eigenvalue_error(&rigid.eigenvalues, &compliant.eigenvalues)
+                common::eigenvalue_error(&rigid.eigenvalues, &compliant.eigenvalues)
             })
             .collect();
         for pair in errors.windows(2) {
@@ -196,7 +181,7 @@ fn rigid_whip_is_the_limit_of_the_compliant_whip_as_the_contact_stiffens() {
                     nearest.forces.clone()
                 });
                 assert_eq!(compliant.unstable_count, rigid.unstable_count, "W = {w}");
-                eigenvalue_error(&rigid.eigenvalues, &compliant.eigenvalues)
+                common::eigenvalue_error(&rigid.eigenvalues, &compliant.eigenvalues)
             })
             .collect();
         for pair in errors.windows(2) {
@@ -292,8 +277,8 @@ fn two_bushing_rigid_whirl_is_neutral_along_its_phase_family_and_compliance_deci
             "family eigenvalue ratio {ratio}"
         );
         let errors = [
-            eigenvalue_error(&rigid.eigenvalues, &coarse.eigenvalues),
-            eigenvalue_error(&rigid.eigenvalues, &fine.eigenvalues),
+            common::eigenvalue_error(&rigid.eigenvalues, &coarse.eigenvalues),
+            common::eigenvalue_error(&rigid.eigenvalues, &fine.eigenvalues),
         ];
         assert!(errors[1] <= 0.15 * errors[0], "{errors:?}");
     }

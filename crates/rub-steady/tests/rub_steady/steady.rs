@@ -565,21 +565,12 @@ fn unstable_whip_leaves_with_the_predicted_growth_rate() {
     let growth = report.least_damped;
     assert!(growth.re > 0.0 && growth.im == 0.0, "{growth}");
     // Perturb along the real eigenvector by 1e-9 of the clearance.
-    let matrix = model
-        .rotating_jacobian(&whip.state, whip.precession, spin)
-        .unwrap();
-    let vector = rub_steady::eigenvector(&matrix, growth).unwrap();
-    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
-    let phase = vector
-        .iter()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .unwrap();
-    let unit = phase.conj() / phase.norm();
+    let (vector, largest) = common::real_eigenvector(&mut model, &whip, spin, growth);
     let start: Vec<f64> = whip
         .state
         .iter()
-        .zip(vector.iter())
-        .map(|(y, v)| y + 1e-9 * (v * unit).re / largest)
+        .zip(&vector)
+        .map(|(y, v)| y + 1e-9 * v / largest)
         .collect();
     let (_, radial) = integrate(&mut model, &whip, &start, 7.0);
     let at = |time: f64| {
