@@ -90,25 +90,9 @@ pub enum AnalyticError {
 /// Shorthand result type of this crate.
 pub type Result<T> = std::result::Result<T, AnalyticError>;
 
-impl From<rub_model::rules::OutOfRange> for AnalyticError {
-    fn from(error: rub_model::rules::OutOfRange) -> Self {
-        AnalyticError::OutOfRange {
-            name: error.name,
-            value: error.value,
-            requirement: error.requirement.to_string(),
-        }
-    }
-}
-
-/// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of [`rub_model::rules`]).
-pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
-    Ok(rub_model::rules::require_positive(name, value)?)
-}
-
-/// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of [`rub_model::rules`]).
-pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
-    Ok(rub_model::rules::require_non_negative(name, value)?)
-}
+// `From<rub_model::rules::OutOfRange>` and this crate's `require_finite`,
+// `require_positive`, `require_non_negative`.
+rub_model::out_of_range_error!(AnalyticError);
 
 /// [`require_range`] for a backward-precession grid `W ∈ [lower, upper]` (rad/s) of
 /// `points ≥ 2` points, the grid of every whirl, whip and map search.

@@ -78,27 +78,6 @@ pub enum ModelError {
 /// Shorthand result type of this crate.
 pub type Result<T> = std::result::Result<T, ModelError>;
 
-impl From<crate::rules::OutOfRange> for ModelError {
-    fn from(error: crate::rules::OutOfRange) -> Self {
-        ModelError::OutOfRange {
-            name: error.name,
-            value: error.value,
-            requirement: error.requirement.to_string(),
-        }
-    }
-}
-
-/// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of [`crate::rules`]).
-pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
-    Ok(crate::rules::require_positive(name, value)?)
-}
-
-/// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of [`crate::rules`]).
-pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
-    Ok(crate::rules::require_non_negative(name, value)?)
-}
-
-/// `Err(OutOfRange)` unless `value` is finite (the rule of [`crate::rules`]).
-pub(crate) fn require_finite(name: &str, value: f64) -> Result<()> {
-    Ok(crate::rules::require_finite(name, value)?)
-}
+// `From<rules::OutOfRange>` and this crate's `require_finite`, `require_positive`,
+// `require_non_negative`.
+crate::out_of_range_error!(ModelError);

@@ -1,8 +1,9 @@
 //! The value checks every layer shares, with their one wording: a value that is not
 //! finite `must be finite`, one below its bound `must be > 0` or `must be >= 0`. The
 //! engines (`rub-model`, `rub-analytic`, `rub-dynamics`, `rub-sweep`) turn the
-//! [`OutOfRange`] into their own error, which names the parameter; the config layer
-//! words its key-path messages with the same [`Requirement`]s.
+//! [`OutOfRange`] into their own error, which names the parameter
+//! ([`crate::out_of_range_error!`] writes that link); the config layer words its key-path
+//! messages with the same [`Requirement`]s.
 
 use std::fmt;
 
@@ -77,6 +78,48 @@ pub fn require_positive(name: &str, value: f64) -> Result<(), OutOfRange> {
 /// `Err` unless `value` is finite and non-negative.
 pub fn require_non_negative(name: &str, value: f64) -> Result<(), OutOfRange> {
     check(name, value, non_negative_rule(value))
+}
+
+/// The link from these rules to one crate's error enum, whose `OutOfRange { name, value,
+/// requirement: String }` variant carries them: `impl From<OutOfRange>` and the crate's
+/// `require_finite`, `require_positive` and `require_non_negative`, each returning that
+/// error. A macro because each crate must implement `From` for its own error type.
+#[macro_export]
+macro_rules! out_of_range_error {
+    ($error:ident) => {
+        impl From<$crate::rules::OutOfRange> for $error {
+            fn from(error: $crate::rules::OutOfRange) -> Self {
+                $error::OutOfRange {
+                    name: error.name,
+                    value: error.value,
+                    requirement: error.requirement.to_string(),
+                }
+            }
+        }
+
+        /// `Err(OutOfRange)` unless `value` is finite (the rule of `rub_model::rules`).
+        #[allow(dead_code)]
+        pub(crate) fn require_finite(name: &str, value: f64) -> std::result::Result<(), $error> {
+            Ok($crate::rules::require_finite(name, value)?)
+        }
+
+        /// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of
+        /// `rub_model::rules`).
+        #[allow(dead_code)]
+        pub(crate) fn require_positive(name: &str, value: f64) -> std::result::Result<(), $error> {
+            Ok($crate::rules::require_positive(name, value)?)
+        }
+
+        /// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of
+        /// `rub_model::rules`).
+        #[allow(dead_code)]
+        pub(crate) fn require_non_negative(
+            name: &str,
+            value: f64,
+        ) -> std::result::Result<(), $error> {
+            Ok($crate::rules::require_non_negative(name, value)?)
+        }
+    };
 }
 
 #[cfg(test)]
