@@ -32,7 +32,7 @@ pub use maps::{
 pub use model::{ContactForces, ContactLaw, ContactParameters, RubModel, SpinRule, Workspace};
 pub use orbit::{rolling_orbit, RollingOrbit};
 pub use receptance::{ContactReceptance, ReceptanceWorkspace};
-pub use regions::{analyse_regions, RegionReport, RegionRequest, WhirlCase};
+pub use regions::{analyse_regions, whirl_phase_cases, RegionReport, RegionRequest, WhirlCase};
 pub use roots::RootSearchWork;
 pub use whip::{
     mixed_solutions, whip_solutions, MixedBand, MixedReport, MixedRequest, MixedSolution,

@@ -11,7 +11,7 @@
 use crate::error::{require_precession_grid, require_range, Result};
 use crate::model::RubModel;
 use crate::whip::{whip_solutions, WhipReport, WhipRequest, WhipSolution, WhipSpin};
-use crate::whirl::{scan_forces, whirl_scan, WhirlOutcome, WhirlRequest};
+use crate::whirl::{scan_forces, whirl_scan, WhirlBand, WhirlOutcome, WhirlRequest};
 
 /// Grid of a whip search (see [`WhipRequest`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,6 +218,18 @@ pub struct SpinWindow {
     pub max_backward_precession: f64,
 }
 
+impl From<&WhirlBand> for SpinWindow {
+    /// The window between a band's lower and upper edge.
+    fn from(band: &WhirlBand) -> Self {
+        SpinWindow {
+            min_spin: band.lower.spin,
+            max_spin: band.upper.spin,
+            min_backward_precession: band.lower.backward_precession,
+            max_backward_precession: band.upper.backward_precession,
+        }
+    }
+}
+
 /// The spin map: what steady motions exist at each spin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpinMap {
@@ -284,16 +296,7 @@ pub fn spin_map(model: &RubModel, request: &SpinMapRequest) -> Result<SpinMap> {
                 map.whirl_backward_precession = scan.backward_precession;
                 map.whirl_admissible = scan.admissible;
                 map.whirl_required_friction = scan.required_friction;
-                map.whirl_windows = scan
-                    .bands
-                    .iter()
-                    .map(|band| SpinWindow {
-                        min_spin: band.lower.spin,
-                        max_spin: band.upper.spin,
-                        min_backward_precession: band.lower.backward_precession,
-                        max_backward_precession: band.upper.backward_precession,
-                    })
-                    .collect();
+                map.whirl_windows = scan.bands.iter().map(SpinWindow::from).collect();
             }
         }
     }

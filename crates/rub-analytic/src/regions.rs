@@ -60,6 +60,20 @@ pub struct RegionReport {
     pub mixed: Vec<MixedReport>,
 }
 
+/// The whirl phase cases of a model with `n_contacts` contacts, labelled: the single
+/// contact at phase 0, or every contact in phase and contact 1 against the others at `π`.
+pub fn whirl_phase_cases(n_contacts: usize) -> Vec<(String, Vec<f64>)> {
+    if n_contacts == 1 {
+        return vec![("single contact".to_string(), vec![0.0])];
+    }
+    let mut out_of_phase = vec![PI; n_contacts];
+    out_of_phase[0] = 0.0;
+    vec![
+        ("in phase".to_string(), vec![0.0; n_contacts]),
+        ("out of phase".to_string(), out_of_phase),
+    ]
+}
+
 /// Computes the region summary.
 pub fn analyse_regions(model: &RubModel, request: &RegionRequest) -> Result<RegionReport> {
     require_precession_grid(
@@ -68,15 +82,7 @@ pub fn analyse_regions(model: &RubModel, request: &RegionRequest) -> Result<Regi
         request.whirl_points,
     )?;
     let n_c = model.n_contacts();
-    let mut cases = Vec::new();
-    if n_c == 1 {
-        cases.push(("single contact".to_string(), vec![0.0]));
-    } else {
-        cases.push(("in phase".to_string(), vec![0.0; n_c]));
-        let mut out_of_phase = vec![PI; n_c];
-        out_of_phase[0] = 0.0;
-        cases.push(("out of phase".to_string(), out_of_phase));
-    }
+    let cases = whirl_phase_cases(n_c);
     let mut whirl = Vec::new();
     for (label, phases) in cases {
         let outcome = whirl_scan(

@@ -984,18 +984,12 @@ pub fn trace_branches(
             }
         }
     }
-    let stable_segments = stable_segments(&branches);
-    let (jump_up, jump_down) = jumps(Some(&mut model), &branches, &stable_segments);
-    let coexistence = coexistence(&stable_segments);
-    Ok(BranchReport {
+    Ok(assemble_report(
+        Some(&mut model),
         branches,
-        stable_segments,
-        jump_up,
-        jump_down,
-        coexistence,
         failed_seeds,
         search_ends,
-    })
+    ))
 }
 
 /// The branch crossing `branches[parent]` at `location`, traced both ways from an offset
@@ -1571,13 +1565,16 @@ pub fn solutions_at(
 
 /// The report of traced `branches`: their stable segments, predicted jumps and
 /// coexistence intervals, as [`trace_branches`] assembles them (shared with the
-/// exact-friction branches of [`crate::coulomb`]).
+/// exact-friction branches of [`crate::coulomb`]). `model`, where given, locates the label
+/// changes of continuous jumps (else the midpoint of the two points).
 pub(crate) fn assemble_report(
+    model: Option<&mut SteadyModel>,
     branches: Vec<Branch>,
     failed_seeds: Vec<(Seed, String)>,
+    search_ends: Vec<String>,
 ) -> BranchReport {
     let stable_segments = stable_segments(&branches);
-    let (jump_up, jump_down) = jumps(None, &branches, &stable_segments);
+    let (jump_up, jump_down) = jumps(model, &branches, &stable_segments);
     let coexistence = coexistence(&stable_segments);
     BranchReport {
         branches,
@@ -1586,6 +1583,6 @@ pub(crate) fn assemble_report(
         jump_down,
         coexistence,
         failed_seeds,
-        search_ends: Vec::new(),
+        search_ends,
     }
 }

@@ -1419,8 +1419,7 @@ pub fn trace_exact_branches(
         branches.push(traced.to_branch(&mut model, seed)?);
         transitions.push(traced.transitions);
     }
-    let mut report = crate::branches::assemble_report(branches, failed_seeds);
-    report.search_ends = search_ends;
+    let report = crate::branches::assemble_report(None, branches, failed_seeds, search_ends);
     Ok(ExactBranchReport {
         report,
         transitions,
