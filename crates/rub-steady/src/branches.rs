@@ -449,6 +449,19 @@ impl Problem for Traced<'_> {
     }
 }
 
+/// The point of `points` whose spin is nearest `spin` (rad/s) (the first of equals), `None`
+/// when there is none.
+pub fn nearest_in_spin<'a, I>(points: I, spin: f64) -> Option<&'a BranchPoint>
+where
+    I: IntoIterator<Item = &'a BranchPoint>,
+{
+    points.into_iter().min_by(|a, b| {
+        (a.solution.spin - spin)
+            .abs()
+            .total_cmp(&(b.solution.spin - spin).abs())
+    })
+}
+
 /// Traces the branch through a converged solution both ways in spin.
 pub fn trace_branch(
     model: &mut SteadyModel,
@@ -1005,15 +1018,8 @@ fn switched_branch(
     location: &BranchPointLocation,
     request: &BranchRequest,
 ) -> Result<Option<Branch>> {
-    let nearest = branches[parent]
-        .points
-        .iter()
-        .min_by(|a, b| {
-            (a.solution.spin - location.parameter)
-                .abs()
-                .total_cmp(&(b.solution.spin - location.parameter).abs())
-        })
-        .map(|p| p.solution.clone());
+    let nearest =
+        nearest_in_spin(&branches[parent].points, location.parameter).map(|p| p.solution.clone());
     let Some(reference) = nearest else {
         return Ok(None);
     };
@@ -1176,15 +1182,13 @@ fn branch_point_criticality(
             continue;
         }
         // Points of the switched branch on the outward side, nearest the branch point.
-        let beside = branch
-            .points
-            .iter()
-            .filter(|p| (p.solution.spin - crossing.spin) * outward > 0.0)
-            .min_by(|a, b| {
-                (a.solution.spin - crossing.spin)
-                    .abs()
-                    .total_cmp(&(b.solution.spin - crossing.spin).abs())
-            });
+        let beside = nearest_in_spin(
+            branch
+                .points
+                .iter()
+                .filter(|p| (p.solution.spin - crossing.spin) * outward > 0.0),
+            crossing.spin,
+        );
         match beside {
             Some(point) if point.stability.is_stable() => return Criticality::Supercritical,
             Some(_) => decided = Criticality::Subcritical,

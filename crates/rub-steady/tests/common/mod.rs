@@ -255,16 +255,12 @@ pub fn overhung_conical_solution(
     let system = rotor.system().unwrap();
     let request = BranchRequest::for_system(&system, range, None, 400, 24).unwrap();
     let report = trace_branches(&system, laws, SlipScaling::Fixed, &request).unwrap();
-    let solution = report
+    let near_conical = report
         .branches
         .iter()
         .flat_map(|b| b.points.iter())
-        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians())
-        .min_by(|a, b| {
-            (a.solution.spin - spin)
-                .abs()
-                .total_cmp(&(b.solution.spin - spin).abs())
-        })
+        .filter(|p| p.solution.contacts[1].phase.abs() > 150f64.to_radians());
+    let solution = rub_steady::nearest_in_spin(near_conical, spin)
         .unwrap_or_else(|| panic!("no near-conical steady solution near {spin} rad/s"))
         .solution
         .clone();

@@ -276,17 +276,13 @@ fn three_quarter_exact_whirl_is_mixed_at_the_cone_edge() {
     let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let analytic = RubModel::new(&system, AnalyticLaw::Linear { stiffness: 2e7 }).unwrap();
     let near = |spin: f64| {
-        exact
+        let in_phase = exact
             .report
             .branches
             .iter()
             .flat_map(|b| b.points.iter())
-            .filter(|p| p.solution.contacts[1].phase.abs() < 10f64.to_radians())
-            .min_by(|a, b| {
-                (a.solution.spin - spin)
-                    .abs()
-                    .total_cmp(&(b.solution.spin - spin).abs())
-            })
+            .filter(|p| p.solution.contacts[1].phase.abs() < 10f64.to_radians());
+        rub_steady::nearest_in_spin(in_phase, spin)
             .expect("a near-in-phase exact whirl point")
             .solution
             .clone()

@@ -215,15 +215,7 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
     assert_eq!(down.spin, jump.spin);
     assert!(jump.spin < jump.stable_until);
     let mut model = SteadyModel::new(&system, laws.clone(), slip).unwrap();
-    let near = branch
-        .points
-        .iter()
-        .min_by(|a, b| {
-            (a.solution.spin - jump.spin)
-                .abs()
-                .total_cmp(&(b.solution.spin - jump.spin).abs())
-        })
-        .unwrap();
+    let near = rub_steady::nearest_in_spin(&branch.points, jump.spin).unwrap();
     let at = solve_steady(
         &mut model,
         &near.solution.state,
