@@ -61,11 +61,12 @@ pub fn phase_eigenvalue(values: &[num_complex::Complex64]) -> f64 {
         .re
 }
 
-/// The branch request of black-case-a's whirl window: spin in [0.018, 0.036] rad/s, W in
-/// [0.2, 4.0] on 400 points, 8 phases, the single contact's whirl, 3000 points a branch.
-pub fn black_request() -> BranchRequest {
+/// A branch request for black-case-a over `spin_range` (rad/s; the sweep's range of
+/// configs/black-case-a.toml is [0.018, 0.036]): W in [0.2, 4.0] on 400 points, 8 phases,
+/// the single contact's whirl, 3000 points a branch.
+pub fn black_request(spin_range: (f64, f64)) -> BranchRequest {
     BranchRequest {
-        spin_range: (0.018, 0.036),
+        spin_range,
         precession_range: (0.2, 4.0),
         precession_points: 400,
         phase_points: 8,

@@ -121,7 +121,7 @@ fn black_case_a_exact_rolling_has_the_exact_kinematics() {
 fn black_case_a_exact_branches_report_whirl_and_its_edge() {
     let (system, laws, _) = common::black_case_a();
     let (_, upper) = common::black_compliant_window();
-    let request = common::black_request();
+    let request = common::black_request((0.018, 0.036));
     let exact = trace_exact_branches(&system, &laws, &request).unwrap();
     let report = &exact.report;
     let whirl_top = report

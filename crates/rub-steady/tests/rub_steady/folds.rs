@@ -160,7 +160,8 @@ fn black_case_a_lower_fold_matches_the_analytic_kernel() {
 /// [0.018, 0.036] from W in [0.2, 4.0], and the index of the first whirl branch.
 fn black_whirl_branches(laws: &[rub_dynamics::ContactLaw]) -> (BranchReport, usize) {
     let (system, _, slip) = common::black_case_a();
-    let report = trace_branches(&system, laws, slip, &common::black_request()).unwrap();
+    let report =
+        trace_branches(&system, laws, slip, &common::black_request((0.018, 0.036))).unwrap();
     let whirl = report
         .branches
         .iter()

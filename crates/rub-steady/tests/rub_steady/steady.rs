@@ -9,8 +9,8 @@ use rub_analytic::{
 };
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
-    eigenvalues, orbit_state, solve_steady, stability, trace_branches, BranchRequest, Criticality,
-    JumpKind, Seed, SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
+    eigenvalues, orbit_state, solve_steady, stability, trace_branches, Criticality, JumpKind, Seed,
+    SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
 };
 
 /// A steady solution of black-case-a from the rigid analytic forces, pressed in by 0.5 %
@@ -119,23 +119,13 @@ fn two_bushing_whip_matches_the_compliant_whip_solver_with_polar_inertia() {
     }
 }
 
-fn black_request(spin_range: (f64, f64)) -> BranchRequest {
-    BranchRequest {
-        spin_range,
-        precession_range: (0.2, 4.0),
-        precession_points: 400,
-        phase_points: 8,
-        whirl_phases: vec![vec![0.0]],
-        max_points: 3000,
-    }
-}
-
 #[test]
 fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_its_edge() {
     let (system, laws, slip) = common::black_case_a();
     let (lower, upper) = common::black_compliant_window();
     // The sweep's range (configs/black-case-a.toml).
-    let report = trace_branches(&system, &laws, slip, &black_request((0.018, 0.036))).unwrap();
+    let report =
+        trace_branches(&system, &laws, slip, &common::black_request((0.018, 0.036))).unwrap();
     let branch_idx = report
         .branches
         .iter()
@@ -246,7 +236,8 @@ fn black_case_a_upper_whirl_band_above_the_third_root_is_stable() {
     let roots = common::black_rigid_whip();
     let third = roots[2].forces.backward_precession;
     assert!((third - 2.1192).abs() < 1e-4);
-    let report = trace_branches(&system, &laws, slip, &black_request((0.04, 0.06))).unwrap();
+    let report =
+        trace_branches(&system, &laws, slip, &common::black_request((0.04, 0.06))).unwrap();
     // Rolling W = ΩR/|d| well above W₂ (Ω ≥ 1.03 W₂ C/R, clear of the fold at the band's
     // compliant edge): every whirl point there is stable.
     let mut checked = 0;
