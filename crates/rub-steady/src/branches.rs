@@ -277,6 +277,15 @@ impl SegmentEnd {
     }
 }
 
+/// Contact phases (rad) as labels give them: whole degrees, comma-separated (`0°, 180°`).
+pub fn phase_degrees(phases: &[f64]) -> String {
+    phases
+        .iter()
+        .map(|p| format!("{:.0}°", p.to_degrees()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Lower-case name of a stop reason.
 pub fn stop_name(stop: StopReason) -> &'static str {
     match stop {

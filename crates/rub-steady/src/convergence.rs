@@ -11,7 +11,9 @@
 use rub_dynamics::{ContactLaw, FrictionLaw};
 use rub_model::System;
 
-use crate::branches::{trace_branches, BranchReport, BranchRequest, PredictedJump, Seed};
+use crate::branches::{
+    phase_degrees, trace_branches, BranchReport, BranchRequest, PredictedJump, Seed,
+};
 use crate::coulomb::{trace_exact_branches, Transition};
 use crate::error::Result;
 use crate::model::SlipScaling;
@@ -195,16 +197,9 @@ pub struct ConvergenceReport {
 
 /// Seed label used to compare stable intervals across levels.
 pub fn seed_label(seed: &Seed) -> String {
-    let phases = |phases: &[f64]| {
-        phases
-            .iter()
-            .map(|p| format!("{:.0}°", p.to_degrees()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
     match seed {
-        Seed::Whirl { phases: p } => format!("whirl seed {}", phases(p)),
-        Seed::Whip { phases: p, .. } => format!("whip seed {}", phases(p)),
+        Seed::Whirl { phases } => format!("whirl seed {}", phase_degrees(phases)),
+        Seed::Whip { phases, .. } => format!("whip seed {}", phase_degrees(phases)),
         Seed::BranchPoint { branch, spin } => {
             format!("switched from branch {branch} at {spin:.6} rad/s")
         }

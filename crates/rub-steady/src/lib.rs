@@ -33,9 +33,10 @@ pub mod solution;
 pub mod stability;
 
 pub use branches::{
-    nearest_in_spin, solutions_at, stable_segments, stable_solutions_at, stop_name, trace_branch,
-    trace_branches, Branch, BranchPoint, BranchReport, BranchRequest, Criticality, Fold, Hopf,
-    JumpKind, PredictedJump, RealCrossing, Seed, SegmentEnd, StableSegment, NARROWEST_SEGMENT,
+    nearest_in_spin, phase_degrees, solutions_at, stable_segments, stable_solutions_at, stop_name,
+    trace_branch, trace_branches, Branch, BranchPoint, BranchReport, BranchRequest, Criticality,
+    Fold, Hopf, JumpKind, PredictedJump, RealCrossing, Seed, SegmentEnd, StableSegment,
+    NARROWEST_SEGMENT,
 };
 pub use continuation::{
     continue_branch, continue_from, newton, switch_branch, BranchPointLocation, ContinuationPoint,
