@@ -3,18 +3,29 @@
 
 use std::f64::consts::PI;
 
+use crate::common;
+
 use rub_analytic::reference::{
     single_contact_system, TwoBushingRotor, BLACK_CASE_A, BLACK_CASE_A_COMPLIANT_SPIN_WINDOW,
     BLACK_CASE_A_CONTACT_STIFFNESS, BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS,
 };
 use rub_analytic::{
-    analyse_regions, friction_precession_map, spin_map, whirl_point, whirl_scan, AnalyticError,
-    ContactLaw, FrictionPrecessionMapRequest, RegionRequest, RubModel, SpinMapRequest, WhipGrid,
-    WhirlRequest,
+    analyse_regions, friction_precession_map, spin_map, whirl_point, AnalyticError, ContactLaw,
+    FrictionPrecessionMapRequest, RegionRequest, RubModel, SpinMapRequest, WhipGrid,
 };
 
 fn case_a(law: ContactLaw) -> RubModel {
     RubModel::new(&single_contact_system(&BLACK_CASE_A).unwrap(), law).unwrap()
+}
+
+/// The whip searches of the maps: `W ∈ [0.05, 3.0]` on 200 points, 4 phases.
+fn whip_grid() -> WhipGrid {
+    WhipGrid {
+        min_backward_precession: 0.05,
+        max_backward_precession: 3.0,
+        precession_points: 200,
+        phase_points: 4,
+    }
 }
 
 #[test]
@@ -41,18 +52,12 @@ fn compliant_contact_matches_its_closed_form_and_keeps_the_band_edges() {
     // F/N = −Im G/Re G does not depend on k_c for one contact without polar inertia, so
     // the band edges in W are those of the rigid contact (to the Brent tolerance) while
     // the spin windows stretch by |d|/C.
-    let request = WhirlRequest {
-        min_backward_precession: 0.05,
-        max_backward_precession: 3.0,
-        points: 300,
-        phases: vec![0.0],
-    };
-    let rigid = whirl_scan(&case_a(ContactLaw::Rigid), &request)
+    let rigid = common::single_scan(&case_a(ContactLaw::Rigid), (0.05, 3.0), 300)
         .unwrap()
         .scan()
         .unwrap()
         .clone();
-    let soft = whirl_scan(&compliant, &request)
+    let soft = common::single_scan(&compliant, (0.05, 3.0), 300)
         .unwrap()
         .scan()
         .unwrap()
@@ -75,26 +80,12 @@ fn friction_precession_map_is_the_whirl_zone_and_its_whip_curves() {
             max_backward_precession: 3.0,
             points: 500,
             phase_cases: vec![vec![0.0]],
-            whip: Some(WhipGrid {
-                min_backward_precession: 0.05,
-                max_backward_precession: 3.0,
-                precession_points: 200,
-                phase_points: 4,
-            }),
+            whip: Some(whip_grid()),
         },
     )
     .unwrap();
     // The μ = 0.3 row equals the whirl scan's admissibility, point by point.
-    let scan = whirl_scan(
-        &model,
-        &WhirlRequest {
-            min_backward_precession: 0.05,
-            max_backward_precession: 3.0,
-            points: 500,
-            phases: vec![0.0],
-        },
-    )
-    .unwrap();
+    let scan = common::single_scan(&model, (0.05, 3.0), 500).unwrap();
     let scan = scan.scan().unwrap();
     for w_idx in 0..500 {
         assert_eq!(map.admissible(0, 1, w_idx), scan.admissible[w_idx]);
@@ -133,12 +124,7 @@ fn spin_map_gives_whirl_windows_and_whip_beyond() {
             max_spin: 0.06,
             points: 200,
             phases: vec![0.0],
-            whip: WhipGrid {
-                min_backward_precession: 0.05,
-                max_backward_precession: 3.0,
-                precession_points: 200,
-                phase_points: 4,
-            },
+            whip: whip_grid(),
         },
     )
     .unwrap();
@@ -173,16 +159,7 @@ fn black_case_a_compliant_window_is_the_quoted_one() {
     let model = case_a(ContactLaw::Linear {
         stiffness: BLACK_CASE_A_CONTACT_STIFFNESS,
     });
-    let scan = whirl_scan(
-        &model,
-        &WhirlRequest {
-            min_backward_precession: 0.5,
-            max_backward_precession: 2.0,
-            points: 400,
-            phases: vec![0.0],
-        },
-    )
-    .unwrap();
+    let scan = common::single_scan(&model, (0.5, 2.0), 400).unwrap();
     let band = scan.scan().unwrap().bands[0];
     let (low, high) = BLACK_CASE_A_COMPLIANT_SPIN_WINDOW;
     assert!((band.lower.spin - low).abs() <= 5e-7, "{}", band.lower.spin);
@@ -241,15 +218,7 @@ fn region_summary_of_the_two_bushing_rotor() {
 #[test]
 fn bad_requests_name_their_error() {
     let model = case_a(ContactLaw::Rigid);
-    let bad_range = whirl_scan(
-        &model,
-        &WhirlRequest {
-            min_backward_precession: 2.0,
-            max_backward_precession: 1.0,
-            points: 10,
-            phases: vec![0.0],
-        },
-    );
+    let bad_range = common::single_scan(&model, (2.0, 1.0), 10);
     assert!(
         matches!(bad_range, Err(AnalyticError::OutOfRange { ref name, .. }) if name == "backward precession upper limit")
     );

@@ -3,12 +3,14 @@
 //! closed form, and the free rotor with an independently solved quartic.
 
 use nalgebra::DMatrix;
+
+use crate::common;
 use rub_analytic::reference::{
     single_contact_system, BLACK_CASE_A, BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS,
 };
 use rub_analytic::{
-    whip_solutions, whirl_point, whirl_scan, ContactLaw, EdgeCause, RubModel, SingleContact,
-    WhipRequest, WhipSpin, WhirlRequest,
+    whip_solutions, whirl_point, ContactLaw, EdgeCause, RubModel, SingleContact, WhipRequest,
+    WhipSpin,
 };
 
 fn model_of(parameters: &SingleContact) -> RubModel {
@@ -20,19 +22,11 @@ fn model_of(parameters: &SingleContact) -> RubModel {
 }
 
 fn scan(model: &RubModel, min: f64, max: f64, points: usize) -> rub_analytic::WhirlScan {
-    whirl_scan(
-        model,
-        &WhirlRequest {
-            min_backward_precession: min,
-            max_backward_precession: max,
-            points,
-            phases: vec![0.0],
-        },
-    )
-    .unwrap()
-    .scan()
-    .expect("one contact always has a common R/C")
-    .clone()
+    common::single_scan(model, (min, max), points)
+        .unwrap()
+        .scan()
+        .expect("one contact always has a common R/C")
+        .clone()
 }
 
 #[test]
