@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::element::{BeamElement, Disk, RigidBody};
+use crate::element::{BeamElement, Disk, PlanarElementMatrices, RigidBody};
 use crate::error::{require_finite, require_non_negative, require_positive, ModelError, Result};
 
 /// What a planar coordinate is.
@@ -209,23 +209,28 @@ impl Body {
             .collect();
         let mut body = Self::with_dofs(name, Shape::Shaft { node_stations }, dof_kinds);
         for (element_idx, element) in elements.iter().enumerate() {
-            // ρ J L with the polar second moment of area J = 2I.
-            body.spin_inertia +=
-                element.material.density * 2.0 * element.second_moment() * element.length;
-            let mats = element.matrices();
-            let offset = 2 * element_idx;
-            for row in 0..4 {
-                for col in 0..4 {
-                    body.mass[(offset + row, offset + col)] += mats.mass[(row, col)];
-                    body.polar[(offset + row, offset + col)] += mats.polar[(row, col)];
-                    for plane in 0..2 {
-                        body.stiffness[plane][(offset + row, offset + col)] +=
-                            mats.stiffness[(row, col)];
-                    }
+            body.add_element(element, &element.matrices(), element_idx);
+        }
+        Ok(body)
+    }
+
+    /// Adds `element` (its matrices `mats`) between shaft nodes `node` and `node + 1`: its
+    /// mass, polar and stiffness blocks, and its `ρ J L` (polar second moment of area
+    /// `J = 2I`) to the spin inertia.
+    fn add_element(&mut self, element: &BeamElement, mats: &PlanarElementMatrices, node: usize) {
+        self.spin_inertia +=
+            element.material.density * 2.0 * element.second_moment() * element.length;
+        let offset = 2 * node;
+        for row in 0..4 {
+            for col in 0..4 {
+                self.mass[(offset + row, offset + col)] += mats.mass[(row, col)];
+                self.polar[(offset + row, offset + col)] += mats.polar[(row, col)];
+                for plane in 0..2 {
+                    self.stiffness[plane][(offset + row, offset + col)] +=
+                        mats.stiffness[(row, col)];
                 }
             }
         }
-        Ok(body)
     }
 
     /// Body name, used in messages.
@@ -421,19 +426,7 @@ impl Body {
         }
         let mats = layer.matrices();
         for idx in first_node..first_node + elements {
-            self.spin_inertia +=
-                layer.material.density * 2.0 * layer.second_moment() * layer.length;
-            let offset = 2 * idx;
-            for row in 0..4 {
-                for col in 0..4 {
-                    self.mass[(offset + row, offset + col)] += mats.mass[(row, col)];
-                    self.polar[(offset + row, offset + col)] += mats.polar[(row, col)];
-                    for plane in 0..2 {
-                        self.stiffness[plane][(offset + row, offset + col)] +=
-                            mats.stiffness[(row, col)];
-                    }
-                }
-            }
+            self.add_element(&layer, &mats, idx);
         }
         Ok(())
     }

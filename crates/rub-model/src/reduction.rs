@@ -235,18 +235,25 @@ fn undamped_modes(form: &RealForm, stiffness: &DMatrix<f64>) -> Result<(DMatrix<
     let cholesky = form.mass.clone().cholesky().ok_or_else(singular)?;
     let lower_inverse = cholesky.l().try_inverse().ok_or_else(singular)?;
     // A = L⁻¹ K L⁻ᵀ is symmetric with eigenvalues ω²; Φ = L⁻ᵀ V.
-    let symmetric = &lower_inverse * stiffness * lower_inverse.transpose();
-    let symmetric = (&symmetric + symmetric.transpose()) * 0.5;
+    let (eigenvalues, vectors) =
+        ascending_symmetric_eigen(&(&lower_inverse * stiffness * lower_inverse.transpose()));
+    Ok((lower_inverse.transpose() * vectors, eigenvalues))
+}
+
+/// The eigenpairs of the symmetric part `(A + Aᵀ)/2` of the square `matrix`, eigenvalues
+/// ascending: `(eigenvalues, eigenvectors as columns in that order)`.
+fn ascending_symmetric_eigen(matrix: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    let symmetric = (matrix + matrix.transpose()) * 0.5;
     let eigen = symmetric.symmetric_eigen();
     let mut order: Vec<usize> = (0..eigen.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
-    let vectors = DMatrix::from_fn(stiffness.nrows(), order.len(), |row, col| {
+    let vectors = DMatrix::from_fn(matrix.nrows(), order.len(), |row, col| {
         eigen.eigenvectors[(row, order[col])]
     });
-    Ok((
-        lower_inverse.transpose() * vectors,
+    (
         order.iter().map(|&idx| eigen.eigenvalues[idx]).collect(),
-    ))
+        vectors,
+    )
 }
 
 /// `[Φ, Ψ]`: the modes and the re-orthogonalised residual vectors of `loads` (`N × m`),
@@ -319,18 +326,12 @@ fn static_corrected(
     }
     let residual = DMatrix::from_columns(&kept);
     // ΨᵀMΨ = I already; diagonalise ΨᵀKΨ in the span so the basis keeps diagonal K.
-    let projected = residual.transpose() * &form.stiffness * &residual;
-    let projected = (&projected + projected.transpose()) * 0.5;
-    let eigen = projected.symmetric_eigen();
-    let mut order: Vec<usize> = (0..eigen.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
-    let rotation = DMatrix::from_fn(kept.len(), kept.len(), |row, col| {
-        eigen.eigenvectors[(row, order[col])]
-    });
+    let (eigenvalues, rotation) =
+        ascending_symmetric_eigen(&(residual.transpose() * &form.stiffness * &residual));
     let rotated = residual * rotation;
-    let frequencies = order
+    let frequencies = eigenvalues
         .iter()
-        .map(|&idx| eigen.eigenvalues[idx].max(0.0).sqrt())
+        .map(|value| value.max(0.0).sqrt())
         .collect();
     let mut basis = DMatrix::zeros(modes.nrows(), modes.ncols() + rotated.ncols());
     basis.columns_mut(0, modes.ncols()).copy_from(&modes);
