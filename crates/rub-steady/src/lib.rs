@@ -17,6 +17,7 @@
 //! Units SI; the sign convention is physics.md §1's. No IO, no printing.
 
 pub mod branches;
+mod contact_rows;
 pub mod continuation;
 pub mod convergence;
 pub mod coulomb;
@@ -32,9 +33,10 @@ pub mod solution;
 pub mod stability;
 
 pub use branches::{
-    solutions_at, stable_segments, stable_solutions_at, stop_name, trace_branch, trace_branches,
-    Branch, BranchPoint, BranchReport, BranchRequest, Criticality, Fold, Hopf, JumpKind,
-    PredictedJump, RealCrossing, Seed, SegmentEnd, StableSegment, NARROWEST_SEGMENT,
+    nearest_in_spin, phase_degrees, solutions_at, stable_segments, stable_solutions_at, stop_name,
+    trace_branch, trace_branches, Branch, BranchPoint, BranchReport, BranchRequest, Criticality,
+    Fold, Hopf, JumpKind, PredictedJump, RealCrossing, Seed, SegmentEnd, StableSegment,
+    NARROWEST_SEGMENT,
 };
 pub use continuation::{
     continue_branch, continue_from, newton, switch_branch, BranchPointLocation, ContinuationPoint,

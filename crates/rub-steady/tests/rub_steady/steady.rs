@@ -9,8 +9,8 @@ use rub_analytic::{
 };
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
-    eigenvalues, orbit_state, solve_steady, stability, trace_branches, BranchRequest, Criticality,
-    JumpKind, Seed, SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
+    eigenvalues, orbit_state, solve_steady, stability, trace_branches, Criticality, JumpKind, Seed,
+    SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
 };
 
 /// A steady solution of black-case-a from the rigid analytic forces, pressed in by 0.5 %
@@ -119,23 +119,13 @@ fn two_bushing_whip_matches_the_compliant_whip_solver_with_polar_inertia() {
     }
 }
 
-fn black_request(spin_range: (f64, f64)) -> BranchRequest {
-    BranchRequest {
-        spin_range,
-        precession_range: (0.2, 4.0),
-        precession_points: 400,
-        phase_points: 8,
-        whirl_phases: vec![vec![0.0]],
-        max_points: 3000,
-    }
-}
-
 #[test]
 fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_its_edge() {
     let (system, laws, slip) = common::black_case_a();
     let (lower, upper) = common::black_compliant_window();
     // The sweep's range (configs/black-case-a.toml).
-    let report = trace_branches(&system, &laws, slip, &black_request((0.018, 0.036))).unwrap();
+    let report =
+        trace_branches(&system, &laws, slip, &common::black_request((0.018, 0.036))).unwrap();
     let branch_idx = report
         .branches
         .iter()
@@ -215,15 +205,7 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
     assert_eq!(down.spin, jump.spin);
     assert!(jump.spin < jump.stable_until);
     let mut model = SteadyModel::new(&system, laws.clone(), slip).unwrap();
-    let near = branch
-        .points
-        .iter()
-        .min_by(|a, b| {
-            (a.solution.spin - jump.spin)
-                .abs()
-                .total_cmp(&(b.solution.spin - jump.spin).abs())
-        })
-        .unwrap();
+    let near = rub_steady::nearest_in_spin(&branch.points, jump.spin).unwrap();
     let at = solve_steady(
         &mut model,
         &near.solution.state,
@@ -254,7 +236,8 @@ fn black_case_a_upper_whirl_band_above_the_third_root_is_stable() {
     let roots = common::black_rigid_whip();
     let third = roots[2].forces.backward_precession;
     assert!((third - 2.1192).abs() < 1e-4);
-    let report = trace_branches(&system, &laws, slip, &black_request((0.04, 0.06))).unwrap();
+    let report =
+        trace_branches(&system, &laws, slip, &common::black_request((0.04, 0.06))).unwrap();
     // Rolling W = ΩR/|d| well above W₂ (Ω ≥ 1.03 W₂ C/R, clear of the fold at the band's
     // compliant edge): every whirl point there is stable.
     let mut checked = 0;
@@ -565,21 +548,12 @@ fn unstable_whip_leaves_with_the_predicted_growth_rate() {
     let growth = report.least_damped;
     assert!(growth.re > 0.0 && growth.im == 0.0, "{growth}");
     // Perturb along the real eigenvector by 1e-9 of the clearance.
-    let matrix = model
-        .rotating_jacobian(&whip.state, whip.precession, spin)
-        .unwrap();
-    let vector = rub_steady::eigenvector(&matrix, growth).unwrap();
-    let largest = vector.iter().fold(0.0_f64, |a, v| a.max(v.norm()));
-    let phase = vector
-        .iter()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .unwrap();
-    let unit = phase.conj() / phase.norm();
+    let (vector, largest) = common::real_eigenvector(&mut model, &whip, spin, growth);
     let start: Vec<f64> = whip
         .state
         .iter()
-        .zip(vector.iter())
-        .map(|(y, v)| y + 1e-9 * (v * unit).re / largest)
+        .zip(&vector)
+        .map(|(y, v)| y + 1e-9 * v / largest)
         .collect();
     let (_, radial) = integrate(&mut model, &whip, &start, 7.0);
     let at = |time: f64| {
