@@ -26,6 +26,7 @@ pub mod model;
 pub mod parameter;
 pub mod periodic;
 pub mod periodic_branch;
+pub mod relative;
 pub mod rigid;
 mod shooting;
 pub mod solution;
@@ -59,6 +60,9 @@ pub use periodic::{
 };
 pub use periodic_branch::{
     trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
+};
+pub use relative::{
+    find_hopf, solve_relative, AmplitudeProblem, HopfPoint, RelativeModel, RelativeOrbit,
 };
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,

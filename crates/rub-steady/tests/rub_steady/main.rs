@@ -13,6 +13,7 @@ mod parameter;
 mod periodic;
 mod phase_eigenvalue;
 mod range_edge;
+mod relative;
 mod rigid;
 mod search_end;
 mod steady;
