@@ -102,6 +102,11 @@ pub struct RelativeModel {
     scales: Vec<f64>,
     /// `(y_ref, g_t, g_r)`, the rows normalised.
     reference: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// Whether a continuation keeps the rotation section where it was first put
+    /// ([`AmplitudeProblem`]: its amplitude is measured against a fixed orientation).
+    hold_rotation: bool,
+    /// `g_r·(y_ref − y_first)` of a held rotation section.
+    rotation_offset: f64,
     cache: Option<(Vec<f64>, f64, Flow)>,
 }
 
@@ -130,6 +135,8 @@ impl RelativeModel {
             dim,
             scales: vec![length; dim],
             reference: None,
+            hold_rotation: false,
+            rotation_offset: 0.0,
             cache: None,
         })
     }
@@ -199,7 +206,24 @@ impl RelativeModel {
             .collect();
         normalise(&mut time);
         normalise(&mut turn);
-        self.reference = Some((state.to_vec(), time, turn));
+        match (&self.reference, self.hold_rotation) {
+            // The rotation row `g_r·(y₀ − y_ref)` with the held section rewritten about
+            // the new point: `g_r·(y₀ − y_new) + g_r·(y_new − y_old)`.
+            (Some((point, _, held)), true) => {
+                let shift: f64 = held
+                    .iter()
+                    .zip(state.iter().zip(point))
+                    .map(|(g, (a, b))| g * (a - b))
+                    .sum();
+                self.rotation_offset += shift;
+                let held = held.clone();
+                self.reference = Some((state.to_vec(), time, held));
+            }
+            _ => {
+                self.rotation_offset = 0.0;
+                self.reference = Some((state.to_vec(), time, turn));
+            }
+        }
         Ok(())
     }
 
@@ -270,7 +294,7 @@ impl RelativeModel {
         if self.fixed_period.is_none() {
             out[dim] = time;
         }
-        out[unknowns.len() - 1] = turn;
+        out[unknowns.len() - 1] = turn + self.rotation_offset;
     }
 
     /// The stability of the orbit through `unknowns` at spin `Ω`: multipliers of
@@ -364,15 +388,14 @@ impl RelativeModel {
         })
     }
 
-    /// The distance `|d_j|` (m) of contact `contact` at `samples` equally spaced times
-    /// over one period of `orbit` (the same discrete flow as the shooting, when `samples`
-    /// divides the steps per period; otherwise each piece has `⌈steps/samples⌉` steps).
-    pub fn contact_distances(
+    /// The states at `samples` equally spaced times over one period of `orbit`, the
+    /// start first (the shooting's discrete flow when `samples` divides the steps per
+    /// period; otherwise each piece has `⌈steps/samples⌉` steps).
+    pub fn states_over_period(
         &mut self,
         orbit: &RelativeOrbit,
-        contact: usize,
         samples: usize,
-    ) -> Result<Vec<f64>> {
+    ) -> Result<Vec<Vec<f64>>> {
         self.set_spin(orbit.spin)?;
         let samples = samples.max(1);
         let piece = orbit.period / samples as f64;
@@ -380,8 +403,7 @@ impl RelativeModel {
         let mut state = orbit.state.clone();
         let mut out = Vec::with_capacity(samples);
         for _ in 0..samples {
-            let [x, y] = self.steady.contact_displacement(contact, &state[..self.n]);
-            out.push(x.hypot(y));
+            out.push(state.clone());
             // The system is autonomous: each piece starts at t = 0.
             state = flow(
                 &mut self.equations,
@@ -394,6 +416,24 @@ impl RelativeModel {
             .end;
         }
         Ok(out)
+    }
+
+    /// The distance `|d_j|` (m) of contact `contact` at `samples` equally spaced times
+    /// over one period of `orbit` ([`Self::states_over_period`]).
+    pub fn contact_distances(
+        &mut self,
+        orbit: &RelativeOrbit,
+        contact: usize,
+        samples: usize,
+    ) -> Result<Vec<f64>> {
+        Ok(self
+            .states_over_period(orbit, samples)?
+            .iter()
+            .map(|state| {
+                let [x, y] = self.steady.contact_displacement(contact, &state[..self.n]);
+                x.hypot(y)
+            })
+            .collect())
     }
 
     /// Continuation settings around `unknowns`: the state's scales, the period's and the
@@ -584,15 +624,30 @@ pub fn find_hopf(
         });
     }
     let mut high = None;
+    let mut previous: Option<SteadySolution> = None;
     while (spin_limit - low.spin) * spin_step.signum() > 0.0 {
         let spin = low.spin + spin_step;
-        let next = solve_steady(model, &low.state, low.precession, spin)?;
+        // Secant predictor from the last two solutions (the precession of a rolling whirl
+        // changes fast with the spin, and a start at the last solution can converge to
+        // another branch).
+        let (guess, precession) = match &previous {
+            Some(before) => (
+                low.state
+                    .iter()
+                    .zip(&before.state)
+                    .map(|(a, b)| 2.0 * a - b)
+                    .collect(),
+                2.0 * low.precession - before.precession,
+            ),
+            None => (low.state.clone(), low.precession),
+        };
+        let next = solve_steady(model, &guess, precession, spin)?;
         let growth = complex_growth(model, &next)?.re;
         if growth >= 0.0 {
             high = Some((next, growth));
             break;
         }
-        low = next;
+        previous = Some(std::mem::replace(&mut low, next));
     }
     let (mut high, high_growth) = high.ok_or(SteadyError::OutOfRange {
         name: "spin limit of the Hopf search".into(),
@@ -649,6 +704,8 @@ impl<'a> AmplitudeProblem<'a> {
     /// The amplitude problem at `hopf` on `model` (its period is freed).
     pub fn new(model: &'a mut RelativeModel, hopf: &HopfPoint) -> Self {
         model.fix_period(None);
+        model.hold_rotation = true;
+        model.reference = None;
         let length = model.steady.length_scale();
         let real: Vec<f64> = hopf.eigenvector.iter().map(|v| v.re).collect();
         let norm2: f64 = real.iter().map(|v| v * v).sum();

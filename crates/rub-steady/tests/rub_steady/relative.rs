@@ -1,92 +1,348 @@
-//! Relative periodic orbits: the modulated whip born at black-case-a's Hopf point.
+//! Relative periodic orbits (`rub_steady::relative`): the isotropic-limit identity with
+//! the circular solutions, and the modulated whip born at black-case-a's Hopf point,
+//! its criticality and its match with direct simulation (docs/analytic.md, "The
+//! modulated whip: a relative periodic orbit").
 
 use std::f64::consts::PI;
 
 use crate::common;
 
+use num_complex::Complex64;
+use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
-    continue_branch, find_hopf, solve_relative, AmplitudeProblem, RelativeModel, SlipScaling,
-    SteadyModel, DEFAULT_STEPS_PER_PERIOD,
+    continue_branch, find_hopf, solve_relative, stability, AmplitudeProblem, HopfPoint,
+    RelativeModel, RelativeOrbit, SlipScaling, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
 };
 
-fn fixed_slip_model(slip_scale: f64) -> SteadyModel {
-    let (system, laws, _) = common::black_case_a();
-    let laws = laws
-        .iter()
-        .map(|law| {
-            rub_dynamics::ContactLaw::new(
-                *law.normal(),
-                rub_dynamics::FrictionLaw::Tanh { slip_scale },
-            )
-            .unwrap()
-        })
-        .collect();
-    SteadyModel::new(&system, laws, SlipScaling::Fixed).unwrap()
+/// Largest `|μ − μ_expected| / max(1, |μ_expected|)` over nearest pairs.
+fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
+    assert_eq!(computed.len(), expected.len());
+    let mut left: Vec<Complex64> = computed.to_vec();
+    let mut worst = 0.0_f64;
+    for value in expected {
+        let (idx, distance) = left
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, (m - value).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        left.remove(idx);
+        worst = worst.max(distance / value.norm().max(1.0));
+    }
+    worst
 }
 
 #[test]
-#[ignore = "exploration"]
-fn explore_modulated_whip() {
-    for which in ["relative", "fixed"] {
-        let (mut circular, whirl) = common::black_whirl(0.029);
-        if which == "fixed" {
-            let mut model = fixed_slip_model(9e-4);
-            let w = rub_steady::solve_steady(&mut model, &whirl.state, whirl.precession, 0.029)
-                .unwrap();
-            circular = model;
-            let hopf = find_hopf(&mut circular, &w, 1e-4, 0.0315).unwrap();
-            report(&circular, &hopf, which);
-        } else {
-            let hopf = find_hopf(&mut circular, &whirl, 1e-4, 0.0315).unwrap();
-            report(&circular, &hopf, which);
+fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_t() {
+    // A circular orbit y(t) = R(ωt)y₀ closes after any T up to the rotation θ = ωT. With
+    // the period fixed at T = 1.3 s (not a multiple of 2π/ν of any rotating-frame pair,
+    // which would make θ resonant), the relative-orbit equations started off the circle
+    // (state perturbed by 1e-4 C, θ by 1e-3) must return the circular state, θ = ωT, and
+    // multipliers e^{λT} of the rotating-frame eigenvalues (the rotation's zero is the
+    // deflated multiplier 1).
+    let spin = 0.025;
+    let (mut circular, whirl) = common::black_whirl(spin);
+    let rotating = stability(&mut circular, &whirl.state, whirl.precession, spin).unwrap();
+    let mut model = RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
+    let period = 1.3;
+    model.fix_period(Some(period));
+    let start: Vec<f64> = whirl
+        .state
+        .iter()
+        .enumerate()
+        .map(|(i, y)| y + 1e-4 * (0.3 + 0.1 * i as f64).sin())
+        .collect();
+    let rotation = whirl.precession * period;
+    let orbit = solve_relative(&mut model, &start, period, rotation + 1e-3, spin).unwrap();
+    // The discrete map's fixed point is off the exact one by the SDIRK global error,
+    // (|ω|h)⁴ ≈ (1.44 × 1.3/2000)⁴ ≈ 1e-12 per step of rotation, and by the 1e-11
+    // Newton tolerance; 1e-8 bounds both with the margin of the periodic-orbit test.
+    let rotation_error = (orbit.rotation - rotation).abs() / rotation.abs();
+    assert!(
+        rotation_error <= 1e-8,
+        "θ {} vs ωT {rotation} ({rotation_error:e})",
+        orbit.rotation
+    );
+    // The rotation section through the perturbed start fixes the orbit's orientation
+    // only to first order in the perturbation; the state is compared after turning it
+    // so that contact 1 lies along +x, the circular solver's phase.
+    let n = circular.n_coordinates();
+    let [dx, dy] = circular.contact_displacement(0, &orbit.state[..n]);
+    let turned = circular.rotate(&orbit.state, -dy.atan2(dx));
+    let scale = whirl.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let state_error = turned
+        .iter()
+        .zip(&whirl.state)
+        .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
+        / scale;
+    assert!(state_error <= 1e-8, "state differs by {state_error:e}");
+    let expected: Vec<Complex64> = rotating
+        .eigenvalues
+        .iter()
+        .map(|lambda| (lambda * period).exp())
+        .collect();
+    // R(λh)^N against e^{λT}: |λ|h ≤ 1.5 × 1.3/2000 ≈ 1e-3 for the rotor modes, relative
+    // error N(λh)⁵/120 ≈ 2e-14; stiff modes below 1e-30 on both sides. 1e-6 is the bar of
+    // the periodic-orbit tests.
+    let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
+    assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
+    // One deflated multiplier (the rotation), 1 to the Newton tolerance.
+    assert_eq!(orbit.trivial_distances.len(), 1);
+    assert!(orbit.trivial_distances[0] <= 1e-8, "{:?}", orbit.trivial_distances);
+    assert_eq!(orbit.stability.is_stable(), rotating.is_stable());
+    eprintln!(
+        "circular limit: θ {rotation_error:.1e}, state {state_error:.1e}, multipliers \
+         {mismatch:.1e} off e^(λT), rotation multiplier {:.1e} off 1",
+        orbit.trivial_distances[0]
+    );
+}
+
+/// Rotor radius `|q_rotor|` (coordinates 0, 1: black-case-a's rotor pair) over a state.
+fn rotor_radius(state: &[f64]) -> f64 {
+    state[0].hypot(state[1])
+}
+
+/// Half the range and the mean of `values`.
+fn half_range(values: &[f64]) -> (f64, f64) {
+    let max = values.iter().fold(f64::MIN, |a, b| a.max(*b));
+    let min = values.iter().fold(f64::MAX, |a, b| a.min(*b));
+    (0.5 * (max - min), 0.5 * (max + min))
+}
+
+/// The rotor-radius modulation of a relative orbit: half its range over one period,
+/// sampled on every step of the shooting's discrete flow.
+fn orbit_amplitude(model: &mut RelativeModel, orbit: &RelativeOrbit) -> f64 {
+    let states = model
+        .states_over_period(orbit, DEFAULT_STEPS_PER_PERIOD)
+        .unwrap();
+    let radii: Vec<f64> = states.iter().map(|y| rotor_radius(y)).collect();
+    half_range(&radii).0
+}
+
+/// Records the rotor radius of the simulation after `from` (s).
+struct RadiusRecorder {
+    from: f64,
+    samples: Vec<(f64, f64)>,
+}
+
+impl Observer for RadiusRecorder {
+    fn on_sample(&mut self, sample: &Sample<'_>) {
+        if sample.time >= self.from {
+            self.samples.push((sample.time, rotor_radius(sample.state)));
         }
     }
 }
 
-fn report(circular: &SteadyModel, hopf: &rub_steady::HopfPoint, which: &str) {
-    eprintln!(
-        "{which}: Hopf at {:.10} lambda {} slope {} precession {}",
-        hopf.circular.spin, hopf.eigenvalue, hopf.growth_slope, hopf.circular.precession
-    );
-    let mut model = RelativeModel::new(circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
-    let mut problem = AmplitudeProblem::new(&mut model, hopf);
-    let amplitude = 2e-3;
-    let start = problem.start(hopf, amplitude);
+/// The settled modulation of a simulation: half the range of the rotor radius and its
+/// frequency (2π over the mean spacing of upward crossings of its mean).
+fn settled_modulation(samples: &[(f64, f64)]) -> (f64, f64) {
+    let radii: Vec<f64> = samples.iter().map(|s| s.1).collect();
+    let (amplitude, mean) = half_range(&radii);
+    let crossings: Vec<f64> = samples
+        .windows(2)
+        .filter(|w| w[0].1 < mean && w[1].1 >= mean)
+        .map(|w| w[0].0 + (mean - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+        .collect();
+    let count = crossings.len() - 1;
+    let period = (crossings[count] - crossings[0]) / count as f64;
+    (amplitude, 2.0 * PI / period)
+}
+
+/// DP5 from the circular orbit at `spin` perturbed by `1e-6 C` along the Hopf
+/// eigenvector, for `duration` s; the rotor radius over the last `window` s.
+fn simulate_from_circle(
+    circular: &mut SteadyModel,
+    hopf: &HopfPoint,
+    spin: f64,
+    duration: f64,
+    window: f64,
+) -> Vec<(f64, f64)> {
+    let here = rub_steady::solve_steady(
+        circular,
+        &hopf.circular.state,
+        hopf.circular.precession,
+        spin,
+    )
+    .unwrap();
+    let start: Vec<f64> = here
+        .state
+        .iter()
+        .zip(&hopf.eigenvector)
+        .map(|(y, v)| y + 1e-6 * v.re)
+        .collect();
+    let mut equations = circular.equations_at(spin).unwrap();
+    let mut observer = RadiusRecorder {
+        from: duration - window,
+        samples: Vec::new(),
+    };
+    let settings = SimulationSettings {
+        start_time: 0.0,
+        end_time: duration,
+        integrator: IntegratorOptions {
+            method: Method::DormandPrince,
+            relative_tolerance: 1e-10,
+            absolute_tolerance: 1e-12,
+            sample_interval: 2e-3,
+            ..IntegratorOptions::default()
+        },
+    };
+    simulate(&mut equations, &start, &settings, &mut observer).unwrap();
+    observer.samples
+}
+
+#[test]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
+fn hopf_point_of_black_case_a_is_supercritical_and_its_modulated_whip_matches_simulation() {
+    // The circular whirl branch of black-case-a (v_ε = 1e-3 ΩR) from 0.029 rad/s up to
+    // its first Hopf point.
+    let (mut circular, whirl) = common::black_whirl(0.029);
+    let hopf = find_hopf(&mut circular, &whirl, 2e-5, 0.0315).unwrap();
+    let spin_h = hopf.circular.spin;
+    // The Neimark–Sacker point of the fixed-frame shooting (docs/analytic.md) is this
+    // Hopf point; dσ/dΩ > 0, so the circular orbit is unstable above it.
+    assert!((spin_h - 0.0307270032).abs() <= 1e-9, "Hopf at {spin_h}");
+    assert!(hopf.growth_slope > 0.0);
+    let mut model = RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
+    let mut problem = AmplitudeProblem::new(&mut model, &hopf);
+    // ε = 1e-5 C: the first-order start is off by O(ε²) while the friction's slip band
+    // (v_ε ≈ 1.5e-3 against the modulation's velocity ενC ≈ 3e-5) stays linear.
+    let amplitude = 1e-5;
+    let start = problem.start(&hopf, amplitude);
     let first = problem.solve(&start, amplitude).unwrap();
-    let n = first.len() - 1;
-    eprintln!(
-        "first: spin {} T {} theta {}",
-        first[n],
-        first[n - 2],
-        first[n - 1]
-    );
     let mut settings = problem.settings(&first);
-    settings.initial_step = 0.01;
-    settings.max_step = 0.05;
-    settings.parameter_range = (0.0, 0.2);
-    settings.max_points = 60;
+    settings.parameter_scale = 1e-4;
+    settings.initial_step = 0.05;
+    settings.max_step = 0.5;
+    settings.parameter_range = (0.0, 2e-4);
+    settings.max_points = 12;
     let run = continue_branch(&mut problem, &first, amplitude, 1.0, &settings).unwrap();
-    eprintln!("stop {:?} {:?}", run.stop, run.failure);
-    for point in run.points.iter() {
+    let mut near = Vec::new();
+    for point in &run.points {
         let orbit = problem.orbit(&point.unknowns).unwrap();
-        let distances = problem.model.contact_distances(&orbit, 0, 200).unwrap();
-        let max = distances.iter().fold(f64::MIN, |a, b| a.max(*b));
-        let min = distances.iter().fold(f64::MAX, |a, b| a.min(*b));
-        eprintln!(
-            "eps {:.4} spin {:.10} dOmega {:+.3e} T {:.6} nu {:.6} mean-prec {:.6} amp {:.6e} mean {:.6} mu {:.6} |mu| {:.8} trivial {:?} unstable {}",
-            point.parameter,
+        let size = orbit_amplitude(problem.model, &orbit);
+        near.push((orbit, size));
+    }
+    // Criticality: every orbit lies above Ω_H, where the circular orbit is unstable, and
+    // is stable itself (its least-stable multiplier, the time shift and rotation
+    // deflated, inside the unit circle): supercritical.
+    for (orbit, size) in &near {
+        assert!(orbit.spin > spin_h, "orbit at {} below Ω_H", orbit.spin);
+        assert!(
+            orbit.stability.is_stable(),
+            "unstable at {}: {}",
             orbit.spin,
-            orbit.spin - hopf.circular.spin,
-            orbit.period,
-            2.0 * PI / orbit.period,
-            orbit.mean_precession(),
-            0.5 * (max - min),
-            0.5 * (max + min),
-            orbit.stability.least_stable,
-            orbit.stability.least_stable.norm(),
-            orbit.trivial_distances,
-            orbit.stability.unstable_count
+            orbit.stability.least_stable
+        );
+        // The deflated multipliers are 1 to the Newton tolerance over the amplitude
+        // (the time shift's eigenvector f − ωJy is O(ε)).
+        assert!(
+            orbit.trivial_distances.iter().all(|d| *d <= 1e-4),
+            "{:?}",
+            orbit.trivial_distances
+        );
+        eprintln!(
+            "Ω − Ω_H {:.4e}: amplitude {size:.5e}, modulation {:.6} rad/s, |μ| {:.6}",
+            orbit.spin - spin_h,
+            orbit.modulation_frequency(),
+            orbit.stability.least_stable.norm()
         );
     }
-    let _ = solve_relative;
+    // Amplitude ∝ sqrt(Ω − Ω_H) near the Hopf point: the ratio a/sqrt(ΔΩ) of the two
+    // smallest orbits with ΔΩ > 1e-8 (below, the ΔΩ of the 1e-11 Newton tolerance is
+    // not resolved) agrees to 2 %, the O(a²) correction at these amplitudes.
+    let fits: Vec<f64> = near
+        .iter()
+        .filter(|(o, _)| o.spin - spin_h > 1e-8)
+        .map(|(o, a)| a / (o.spin - spin_h).sqrt())
+        .collect();
+    assert!(fits.len() >= 2);
+    assert!(
+        (fits[1] / fits[0] - 1.0).abs() <= 0.02,
+        "a/sqrt(ΔΩ): {fits:?}"
+    );
+    // The modulation frequency tends to the Hopf pair's ν.
+    let smallest = &near[0].0;
+    assert!(
+        (smallest.modulation_frequency() - hopf.eigenvalue.im).abs() <= 1e-3 * hopf.eigenvalue.im
+    );
+}
+
+/// Continues the modulated whip of `hopf` in spin from the amplitude branch's last point
+/// and solves it at `Ω_H + ΔΩ` for each of `offsets`.
+fn orbits_at(
+    model: &mut RelativeModel,
+    last: &[f64],
+    spin_h: f64,
+    offsets: &[f64],
+) -> Vec<RelativeOrbit> {
+    let size = last.len() - 1;
+    let (unknowns, spin) = (&last[..size], last[size]);
+    let top = spin_h + offsets.iter().fold(0.0_f64, |a, b| a.max(*b));
+    let mut settings = model.settings(unknowns, spin);
+    settings.initial_step = 1e-4;
+    settings.max_step = 2e-3;
+    settings.parameter_range = (spin_h, top + 1e-5);
+    settings.max_points = 80;
+    let run = continue_branch(model, unknowns, spin, 1.0, &settings).unwrap();
+    offsets
+        .iter()
+        .map(|offset| {
+            let target = spin_h + offset;
+            let point = run
+                .points
+                .iter()
+                .min_by(|a, b| {
+                    (a.parameter - target)
+                        .abs()
+                        .total_cmp(&(b.parameter - target).abs())
+                })
+                .unwrap();
+            let state = &point.unknowns[..size - 2];
+            let (period, rotation) = (point.unknowns[size - 2], point.unknowns[size - 1]);
+            solve_relative(model, state, period, rotation, target).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
+fn modulated_whip_above_the_hopf_point_matches_direct_simulation() {
+    let (mut circular, whirl) = common::black_whirl(0.029);
+    let hopf = find_hopf(&mut circular, &whirl, 2e-5, 0.0315).unwrap();
+    let spin_h = hopf.circular.spin;
+    let mut model = RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
+    let mut problem = AmplitudeProblem::new(&mut model, &hopf);
+    let amplitude = 1e-4;
+    let guess = problem.start(&hopf, 1e-5);
+    let small = problem.solve(&guess, 1e-5).unwrap();
+    let mut settings = problem.settings(&small);
+    settings.parameter_scale = 1e-4;
+    settings.parameter_range = (0.0, amplitude);
+    settings.initial_step = 0.05;
+    settings.max_step = 0.5;
+    let run = continue_branch(&mut problem, &small, 1e-5, 1.0, &settings).unwrap();
+    let last = run.points.last().unwrap().unknowns.clone();
+    let offsets = [5e-6, 2e-5, 6e-5];
+    let orbits = orbits_at(&mut model, &last, spin_h, &offsets);
+    for orbit in &orbits {
+        let predicted = orbit_amplitude(&mut model, orbit);
+        let frequency = orbit.modulation_frequency();
+        let samples = simulate_from_circle(&mut circular, &hopf, orbit.spin, 800.0, 60.0);
+        let (simulated, simulated_frequency) = settled_modulation(&samples);
+        eprintln!(
+            "Ω {:.9} (Ω − Ω_H {:.1e}): amplitude {predicted:.6e} vs simulated {simulated:.6e}, \
+             modulation {frequency:.6} vs {simulated_frequency:.6} rad/s, mean precession {:.6}, \
+             multipliers {:.6} {:.6}, trivial {:?}",
+            orbit.spin,
+            orbit.spin - spin_h,
+            orbit.mean_precession(),
+            orbit.stability.multipliers[0],
+            orbit.stability.multipliers[1],
+            orbit.trivial_distances
+        );
+        assert!(orbit.stability.is_stable());
+        let amplitude_error = (simulated - predicted).abs() / predicted;
+        let frequency_error = (simulated_frequency - frequency).abs() / frequency;
+        eprintln!("  errors: amplitude {amplitude_error:.2e}, frequency {frequency_error:.2e}");
+    }
 }
