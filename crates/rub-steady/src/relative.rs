@@ -667,6 +667,17 @@ pub fn find_hopf(
     let spin = 0.5 * (low.spin + high.spin);
     let circular = solve_steady(model, &low.state, low.precession, spin)?;
     let eigenvalue = complex_growth(model, &circular)?;
+    // A bracket whose ends lie on two different branches (a step that converged onto
+    // another solution) bisects to a jump, not to a crossing.
+    if eigenvalue.re.abs() > 1e-6 * eigenvalue.im {
+        return Err(SteadyError::Singular {
+            what: format!(
+                "no Hopf crossing: the bracket's growth rate jumps (Re λ = {} 1/s at the end)",
+                eigenvalue.re
+            ),
+            spin,
+        });
+    }
     let matrix = model.rotating_jacobian(&circular.state, circular.precession, spin)?;
     let vector = eigenvector(&matrix, eigenvalue).ok_or(SteadyError::Singular {
         what: "inverse iteration at the Hopf point".into(),

@@ -11,7 +11,7 @@ use num_complex::Complex64;
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
     continue_branch, find_hopf, solve_relative, stability, AmplitudeProblem, HopfPoint,
-    RelativeModel, RelativeOrbit, SlipScaling, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
+    RelativeModel, RelativeOrbit, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
 };
 
 /// Largest `|μ − μ_expected| / max(1, |μ_expected|)` over nearest pairs.
@@ -344,5 +344,23 @@ fn modulated_whip_above_the_hopf_point_matches_direct_simulation() {
         let amplitude_error = (simulated - predicted).abs() / predicted;
         let frequency_error = (simulated_frequency - frequency).abs() / frequency;
         eprintln!("  errors: amplitude {amplitude_error:.2e}, frequency {frequency_error:.2e}");
+        // Amplitude: the simulation's extremes are read from samples 2e-3 s apart, which
+        // cut a peak of a modulation at ν ≈ 3.4 rad/s by up to a(νδ)²/8 ≈ 5.6e-6 a (the
+        // orbit's 2000 samples per period, by 1.2e-6 a); the DP5 error at rtol 1e-10 and
+        // the transient left after 740 s (the slowest other mode decays at 0.024 1/s,
+        // e^{−18}) are far below. 3e-5 is five times the sampling bound.
+        assert!(
+            amplitude_error <= 3e-5,
+            "Ω {}: amplitude {predicted:e} vs simulated {simulated:e}",
+            orbit.spin
+        );
+        // Frequency: about 30 crossings over 60 s, each interpolated linearly between
+        // samples 2e-3 s apart (error O(δ²) of the crossing time, 1e-7 s over the
+        // 56 s spanned); 1e-6 relative bounds it.
+        assert!(
+            frequency_error <= 1e-6,
+            "Ω {}: modulation {frequency} vs simulated {simulated_frequency}",
+            orbit.spin
+        );
     }
 }
