@@ -11,7 +11,7 @@ use num_complex::Complex64;
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
     continue_branch, find_hopf, solve_relative, stability, AmplitudeProblem, HopfPoint,
-    RelativeModel, RelativeOrbit, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
+    RelativeModel, RelativeOrbit, SlipScaling, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
 };
 
 /// Largest `|μ − μ_expected| / max(1, |μ_expected|)` over nearest pairs.
@@ -363,4 +363,131 @@ fn modulated_whip_above_the_hopf_point_matches_direct_simulation() {
             orbit.spin
         );
     }
+}
+
+/// black-case-a's model with the contact laws' friction `v_ε` set by `slip`
+/// (`Fixed(v)` in m/s or a fraction of `ΩR`).
+fn black_model(slip: SlipScaling, fixed_slip_scale: f64) -> SteadyModel {
+    let (system, laws, _) = common::black_case_a();
+    let laws = laws
+        .iter()
+        .map(|law| {
+            rub_dynamics::ContactLaw::new(
+                *law.normal(),
+                rub_dynamics::FrictionLaw::Tanh {
+                    slip_scale: fixed_slip_scale,
+                },
+            )
+            .unwrap()
+        })
+        .collect();
+    SteadyModel::new(&system, laws, slip).unwrap()
+}
+
+/// The largest real part of the complex pairs of a circular solution.
+fn complex_growth(model: &mut SteadyModel, solution: &rub_steady::SteadySolution) -> f64 {
+    stability(model, &solution.state, solution.precession, solution.spin)
+        .unwrap()
+        .eigenvalues
+        .iter()
+        .filter(|v| v.im > 0.0)
+        .map(|v| v.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The Hopf point of black-case-a's whirl branch with the friction of `models.last()`:
+/// the circular solution at `from` (the Hopf point of another `v_ε`) carried through
+/// `models` in turn at that spin (a homotopy in `v_ε`), stepped down in spin (secant
+/// predictor) until its complex pairs are damped, then [`find_hopf`] upwards.
+fn hopf_after_homotopy(
+    mut models: Vec<SteadyModel>,
+    from: &rub_steady::SteadySolution,
+) -> (SteadyModel, HopfPoint) {
+    let mut solution = from.clone();
+    for model in models.iter_mut() {
+        solution =
+            rub_steady::solve_steady(model, &solution.state, solution.precession, from.spin)
+                .unwrap();
+    }
+    let mut model = models.pop().unwrap();
+    let mut previous: Option<rub_steady::SteadySolution> = None;
+    while complex_growth(&mut model, &solution) >= 0.0 {
+        let (guess, precession) = match &previous {
+            Some(before) => (
+                solution
+                    .state
+                    .iter()
+                    .zip(&before.state)
+                    .map(|(a, b)| 2.0 * a - b)
+                    .collect::<Vec<_>>(),
+                2.0 * solution.precession - before.precession,
+            ),
+            None => (solution.state.clone(), solution.precession),
+        };
+        let next =
+            rub_steady::solve_steady(&mut model, &guess, precession, solution.spin - 5e-6)
+                .unwrap();
+        assert!(next.spin > 0.0301, "no damped whirl above 0.0301");
+        previous = Some(std::mem::replace(&mut solution, next));
+    }
+    let hopf = find_hopf(&mut model, &solution, 2e-6, 0.0315).unwrap();
+    (model, hopf)
+}
+
+#[test]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
+fn hopf_point_stays_supercritical_as_the_slip_scale_changes() {
+    let (mut base, whirl) = common::black_whirl(0.029);
+    let reference = find_hopf(&mut base, &whirl, 2e-5, 0.0315).unwrap();
+    let (_, upper_edge) = common::black_compliant_window();
+    let relative = |f: f64| black_model(SlipScaling::RelativeToSpin { fraction: f }, 1.0);
+    let fixed = |v: f64| black_model(SlipScaling::Fixed, v);
+    let cases: Vec<(&str, Vec<SteadyModel>)> = vec![
+        ("v_ε = 5e-4 ΩR", [8e-4, 6.5e-4, 5e-4].map(relative).to_vec()),
+        ("v_ε = 2e-3 ΩR", [1.3e-3, 1.6e-3, 2e-3].map(relative).to_vec()),
+        // The case file's held v_ε, from 1e-3 Ω_H R = 1.536e-3 m/s down.
+        (
+            "v_ε = 9e-4 m/s",
+            [1.536e-3, 1.3e-3, 1.1e-3, 9e-4].map(fixed).to_vec(),
+        ),
+    ];
+    let mut spins = Vec::new();
+    for (name, models) in cases {
+        let (circular, hopf) = hopf_after_homotopy(models, &reference.circular);
+        let spin_h = hopf.circular.spin;
+        let mut model = RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
+        let mut problem = AmplitudeProblem::new(&mut model, &hopf);
+        let start = problem.start(&hopf, 1e-6);
+        let small = problem.solve(&start, 1e-6).unwrap();
+        let mut settings = problem.settings(&small);
+        settings.parameter_scale = 1e-4;
+        settings.parameter_range = (0.0, 3e-5);
+        settings.initial_step = 0.02;
+        settings.max_step = 0.5;
+        let run = continue_branch(&mut problem, &small, 1e-6, 1.0, &settings).unwrap();
+        assert!(run.points.len() >= 4, "{name}: {:?}", run.failure);
+        for point in &run.points {
+            let orbit = problem.orbit(&point.unknowns).unwrap();
+            let size = orbit_amplitude(problem.model, &orbit);
+            eprintln!(
+                "{name}: Ω_H {spin_h:.10}, ΔΩ {:.3e}, a/sqrt(ΔΩ) {:.5}, |μ| {:.6}",
+                orbit.spin - spin_h,
+                size / (orbit.spin - spin_h).sqrt(),
+                orbit.stability.least_stable.norm()
+            );
+            // Supercritical at every v_ε: above Ω_H (the circular orbit unstable there,
+            // dσ/dΩ > 0) and stable.
+            assert!(hopf.growth_slope > 0.0);
+            assert!(orbit.spin > spin_h, "{name}: orbit at {}", orbit.spin);
+            assert!(orbit.stability.is_stable(), "{name}: at {}", orbit.spin);
+        }
+        spins.push(spin_h);
+    }
+    // The Hopf spin rises with v_ε (5e-4, 1e-3, 2e-3 of ΩR) and stays above the edge of
+    // the compliant rolling window (the cone edge of the exact friction limit).
+    assert!(upper_edge < spins[0] && spins[0] < reference.circular.spin);
+    assert!(reference.circular.spin < spins[1]);
+    // The case file's v_ε gives the Hopf point the sweeps of configs/black-case-a.toml
+    // see (0.030675 to the six digits quoted for it).
+    assert!((spins[2] - 0.030675).abs() <= 1e-6, "{}", spins[2]);
 }
