@@ -199,11 +199,7 @@ impl RelativeModel {
         let mut turn = vec![0.0; self.dim];
         self.steady.apply_generator(state, &mut turn);
         let rate = rotation / period;
-        let mut time: Vec<f64> = rates
-            .iter()
-            .zip(&turn)
-            .map(|(f, j)| f - rate * j)
-            .collect();
+        let mut time: Vec<f64> = rates.iter().zip(&turn).map(|(f, j)| f - rate * j).collect();
         normalise(&mut time);
         normalise(&mut turn);
         match (&self.reference, self.hold_rotation) {
@@ -278,7 +274,9 @@ impl RelativeModel {
 
     fn residual_from(&self, unknowns: &[f64], end: &[f64], out: &mut [f64]) {
         let dim = self.dim;
-        let turned = self.steady.rotate(&unknowns[..dim], self.rotation_of(unknowns));
+        let turned = self
+            .steady
+            .rotate(&unknowns[..dim], self.rotation_of(unknowns));
         for idx in 0..dim {
             out[idx] = end[idx] - turned[idx];
         }
@@ -766,7 +764,9 @@ impl<'a> AmplitudeProblem<'a> {
         let size = unknowns.len() - 1;
         let spin = unknowns[size];
         let mut settings = self.model.settings(&unknowns[..size], spin);
-        settings.unknown_scales.push(spin.abs().max(f64::MIN_POSITIVE));
+        settings
+            .unknown_scales
+            .push(spin.abs().max(f64::MIN_POSITIVE));
         settings.parameter_scale = 1.0;
         settings
     }
@@ -807,7 +807,9 @@ impl Problem for AmplitudeProblem<'_> {
             .jacobian(&unknowns[..size], unknowns[size], &mut inner, &mut by_spin)?;
         by_unknowns.fill(0.0);
         by_unknowns.view_mut((0, 0), (size, size)).copy_from(&inner);
-        by_unknowns.view_mut((0, size), (size, 1)).copy_from(&by_spin);
+        by_unknowns
+            .view_mut((0, size), (size, 1))
+            .copy_from(&by_spin);
         for (idx, w) in self.direction.iter().enumerate() {
             by_unknowns[(size, idx)] = *w;
         }

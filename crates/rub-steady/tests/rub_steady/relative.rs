@@ -88,7 +88,11 @@ fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
     // One deflated multiplier (the rotation), 1 to the Newton tolerance.
     assert_eq!(orbit.trivial_distances.len(), 1);
-    assert!(orbit.trivial_distances[0] <= 1e-8, "{:?}", orbit.trivial_distances);
+    assert!(
+        orbit.trivial_distances[0] <= 1e-8,
+        "{:?}",
+        orbit.trivial_distances
+    );
     assert_eq!(orbit.stability.is_stable(), rotating.is_stable());
     eprintln!(
         "circular limit: θ {rotation_error:.1e}, state {state_error:.1e}, multipliers \
@@ -405,9 +409,8 @@ fn hopf_after_homotopy(
 ) -> (SteadyModel, HopfPoint) {
     let mut solution = from.clone();
     for model in models.iter_mut() {
-        solution =
-            rub_steady::solve_steady(model, &solution.state, solution.precession, from.spin)
-                .unwrap();
+        solution = rub_steady::solve_steady(model, &solution.state, solution.precession, from.spin)
+            .unwrap();
     }
     let mut model = models.pop().unwrap();
     let mut previous: Option<rub_steady::SteadySolution> = None;
@@ -425,8 +428,7 @@ fn hopf_after_homotopy(
             None => (solution.state.clone(), solution.precession),
         };
         let next =
-            rub_steady::solve_steady(&mut model, &guess, precession, solution.spin - 5e-6)
-                .unwrap();
+            rub_steady::solve_steady(&mut model, &guess, precession, solution.spin - 5e-6).unwrap();
         assert!(next.spin > 0.0301, "no damped whirl above 0.0301");
         previous = Some(std::mem::replace(&mut solution, next));
     }
@@ -444,7 +446,10 @@ fn hopf_point_stays_supercritical_as_the_slip_scale_changes() {
     let fixed = |v: f64| black_model(SlipScaling::Fixed, v);
     let cases: Vec<(&str, Vec<SteadyModel>)> = vec![
         ("v_ε = 5e-4 ΩR", [8e-4, 6.5e-4, 5e-4].map(relative).to_vec()),
-        ("v_ε = 2e-3 ΩR", [1.3e-3, 1.6e-3, 2e-3].map(relative).to_vec()),
+        (
+            "v_ε = 2e-3 ΩR",
+            [1.3e-3, 1.6e-3, 2e-3].map(relative).to_vec(),
+        ),
         // The case file's held v_ε, from 1e-3 Ω_H R = 1.536e-3 m/s down.
         (
             "v_ε = 9e-4 m/s",
