@@ -102,7 +102,7 @@ pub struct RelativeModel {
     scales: Vec<f64>,
     /// `(y_ref, g_t, g_r)`, the rows normalised.
     reference: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
-    /// Whether a continuation keeps the rotation section where it was first put
+    /// Whether a continuation keeps the rotation section where its first solve put it
     /// ([`AmplitudeProblem`]: its amplitude is measured against a fixed orientation).
     hold_rotation: bool,
     /// `g_r·(y_ref − y_first)` of a held rotation section.
@@ -153,7 +153,7 @@ impl RelativeModel {
         self.dim
     }
 
-    /// The circular-orbit model it was built from.
+    /// The circular-orbit model it is built from.
     pub fn steady(&self) -> &SteadyModel {
         &self.steady
     }
