@@ -191,7 +191,7 @@ for name in names:
         with h5py.File(f"{out}/{stem}.h5") as f:
             t = f["/simulate/history/time"][:]
             spin = f["/simulate/history/spin"][:]
-        window = t >= s["resolved"]["window_start"]
+        window = t >= s["resolved"]["window_start_s"]
         mean = float(np.mean(spin[window]))
         drift = float(spin[window][-1] - spin[window][0])
         slope = 2 * K * r * (cc * abs(v - mean * r) + cv * (v + mean * r))

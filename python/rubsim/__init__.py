@@ -145,8 +145,8 @@ def to_toml(config: Mapping[str, Any]) -> str:
     TypeError
         ``config`` is not a dict.
 
-    Example
-    -------
+    Examples
+    --------
     >>> print(rubsim.to_toml({"schema_version": 1, "name": "x"}))
     """
     if not isinstance(config, Mapping):
@@ -173,8 +173,8 @@ def load(config: ConfigLike) -> Case:
         The file cannot be read (``key_path`` None) or the config is refused
         (``key_path`` names the key).
 
-    Example
-    -------
+    Examples
+    --------
     >>> case = rubsim.load("configs/black-case-a.toml")
     >>> case.name
     'black-case-a'
@@ -212,8 +212,8 @@ def loads(text: str) -> Case:
     ConfigError
         The config is refused (``key_path`` names the key; line numbers count lines of ``text``).
 
-    Example
-    -------
+    Examples
+    --------
     >>> case = rubsim.loads(Path("configs/black-case-a.toml").read_text())
     """
     if not isinstance(text, str):
@@ -284,8 +284,8 @@ def modes(config: ConfigLike, output: Optional[PathLike] = None, *, force: bool 
     ------
     ConfigError, OutputExistsError, IntegrationError
 
-    Example
-    -------
+    Examples
+    --------
     >>> campbell = rubsim.modes("configs/black-case-a.toml").modes["pinned"]
     """
     case = load(config)
@@ -321,8 +321,8 @@ def regions(config: ConfigLike, output: Optional[PathLike] = None, *, force: boo
     ------
     ConfigError, OutputExistsError, IntegrationError
 
-    Example
-    -------
+    Examples
+    --------
     >>> rubsim.regions(case).summary["whirl_bands"]
     """
     case = load(config)
@@ -379,8 +379,8 @@ def simulate(
         Ctrl-C during the run: raised when the integration returns (it is not cut
         short; nothing is returned, the file is complete if ``output`` was given).
 
-    Example
-    -------
+    Examples
+    --------
     >>> run = rubsim.simulate(case, progress=lambda e: print(e["time_s"], end="\\r"))
     >>> run.regime, run.analysis["mean_spin_rad_per_s"]
     """
@@ -463,8 +463,8 @@ def sweep(
         ones finish and are written, so ``output`` is a valid map that ``resume=True``
         completes. A transient sweep raises it when its runs end, writing nothing.
 
-    Example
-    -------
+    Examples
+    --------
     >>> result = rubsim.sweep(case, "map.h5", progress=print)
     >>> result.jobs["job_0"]["spin_rad_per_s"]
     """
@@ -543,8 +543,8 @@ def merge(inputs: Sequence[PathLike], output: PathLike, *, allow_partial: bool =
     OutputExistsError
         ``output`` exists and ``force`` is False.
 
-    Example
-    -------
+    Examples
+    --------
     >>> parts = [rubsim.sweep(case, f"part{i}.h5", shard=f"{i}/2").path for i in range(2)]
     >>> rubsim.merge(parts, "map.h5").jobs
     """
@@ -639,8 +639,8 @@ def branches(
     KeyboardInterrupt
         Ctrl-C: raised when the solver returns.
 
-    Example
-    -------
+    Examples
+    --------
     >>> steady = rubsim.branches(case)
     >>> steady.summary["jump_up"], steady.branches["0"]["stable"]
     >>> in_mu = rubsim.branches(case, param="contacts[*].friction_coefficient",
@@ -694,8 +694,8 @@ def read(path: PathLike) -> Result:
     Error
         The file is not one rubsim can read.
 
-    Example
-    -------
+    Examples
+    --------
     >>> rubsim.read("map.h5").data["sweep"]["job_done"]
     """
     target = Path(os.fspath(path))
@@ -728,10 +728,13 @@ def import_ross(path: PathLike, *, name: Optional[str] = None,
     Raises
     ------
     ConfigError
-        The file cannot be read, or holds an element rubsim cannot represent (named).
+        The file cannot be read, holds an element rubsim cannot represent (named), or
+        ``speed_rad_per_s`` is negative or not finite.
+    IntegrationError
+        The imported rotor does not validate (a defect of the importer, to report).
 
-    Example
-    -------
+    Examples
+    --------
     >>> config = rubsim.import_ross("rotor.toml", speed_rad_per_s=100.0)
     """
     config: Dict[str, Any] = import_ross_full(path, name=name, speed_rad_per_s=speed_rad_per_s)["config"]
@@ -759,19 +762,11 @@ def import_ross_full(path: PathLike, *, name: Optional[str] = None,
     ConfigError
         As for :func:`import_ross`.
 
-    Example
-    -------
+    Examples
+    --------
     >>> rubsim.import_ross_full("rotor.toml")["notes"]
     """
-    source = Path(os.fspath(path))
-    try:
-        text = source.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ConfigError(f"{source}: cannot read: {error.strerror or error}") from None
-    if name is None:
-        name = "".join(c if c.isascii() and (c.isalnum() or c in "-_") else "-"
-                       for c in source.stem)[:64].strip("-") or "ross-rotor"
-    config, toml_text, notes, version = _rubsim.import_ross(text, name, source.name, speed_rad_per_s)
+    config, toml_text, notes, version = _rubsim.import_ross(Path(os.fspath(path)), name, speed_rad_per_s)
     return {"config": config, "text": toml_text, "notes": list(notes), "ross_version": version}
 
 
@@ -799,8 +794,8 @@ def from_ross(rotor: Any, *, name: str = "ross-rotor", speed_rad_per_s: Optional
     TypeError
         ``rotor`` has no ``save``.
 
-    Example
-    -------
+    Examples
+    --------
     >>> config = rubsim.from_ross(ross.rotor_example(), speed_rad_per_s=100.0)
     """
     if not hasattr(rotor, "save"):

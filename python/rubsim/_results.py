@@ -29,8 +29,8 @@ __all__ = [
 class Regime(enum.IntEnum):
     """System state codes of the ``regime`` datasets (docs/output.md, physics.md §4).
 
-    Example
-    -------
+    Examples
+    --------
     >>> rubsim.Regime(3).name
     'WHIP'
     """
@@ -264,8 +264,8 @@ class Result(Mapping[str, Any]):
         ImportError
             When xarray (2024.10 or later, with ``DataTree``) is not installed.
 
-        Example
-        -------
+        Examples
+        --------
         >>> tree = rubsim.simulate(case).to_xarray()
         >>> tree["simulate/history"]["time_s"]
         """

@@ -1,5 +1,6 @@
 //! `rubsim._rubsim`: the Rust half of the Python package. It runs the CLI's own
-//! pipelines (`rubsim::{modes, regions, simulate, sweep, transient, branches}::execute`, `merge_execute`, `execute_parameter`: the same engines,
+//! pipelines (`rubsim::{modes, regions, simulate, sweep, transient, branches}::execute`, `merge_execute`,
+//! `execute_parameter`, `import_ross::import`: the same engines,
 //! the same HDF5 writer) with the GIL released, then reads the written file back whole
 //! (`rub_io::tree`), so every array a Python call returns is the file's numbers, bit
 //! for bit, the numbers `rubsim <command>` writes for the same config. Config text
@@ -730,31 +731,31 @@ fn branches_parameter(
     serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(format!("summary: {e}")))
 }
 
-/// ROSS rotor TOML text → `(config dict with the stator/contacts template left out,
-/// the config text with it as comments, notes, the ROSS version)`.
+/// A ROSS rotor file → `(config dict with the stator/contacts template left out, the
+/// config text with it as comments, notes, the ROSS version)`, through the conversion of
+/// `rubsim import-ross` (`rubsim::import_ross::import`: the same name rule, speed check
+/// and validation of the imported rotor), writing nothing.
 #[pyfunction]
-#[pyo3(signature = (text, name, source_name, speed_rad_per_s=None))]
+#[pyo3(signature = (path, name=None, speed_rad_per_s=None))]
 fn import_ross<'py>(
     py: Python<'py>,
-    text: &str,
-    name: String,
-    source_name: String,
+    path: PathBuf,
+    name: Option<String>,
     speed_rad_per_s: Option<f64>,
 ) -> PyResult<(Bound<'py, PyAny>, String, Vec<String>, String)> {
-    let options = rub_config::ross::RossImportOptions {
+    let options = rubsim::import_ross::ImportRossOptions {
         name,
         speed: speed_rad_per_s,
-        source_name: source_name.clone(),
     };
-    let import = rub_config::ross::import_ross(text, &options)
-        .map_err(|e| config_error(py, format!("{source_name}: {e}"), None))?;
-    let value: toml::Value = toml::from_str(&import.config_text)
+    let imported = rubsim::import_ross::import(&path, &options)
+        .map_err(|error| pipeline_error(py, error))?;
+    let value: toml::Value = toml::from_str(&imported.config_text)
         .map_err(|e| PyRuntimeError::new_err(format!("imported config: {e}")))?;
     Ok((
         from_toml(py, &value)?,
-        import.config_text,
-        import.notes,
-        import.ross_version,
+        imported.config_text,
+        imported.summary.notes,
+        imported.summary.ross_version,
     ))
 }
 

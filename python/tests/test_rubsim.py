@@ -224,6 +224,12 @@ def test_ross_rotor_converts_like_the_cli(tmp_path):
     assert imported["ross_version"] == "2.3.0" and imported["notes"]
     assert imported["text"] == cli_config.read_text()
     assert "stator" not in imported["config"] and "contacts" not in imported["config"]
+    # The default case name (from the file name) and the speed check are the CLI's.
+    default_name = tmp_path / "default.toml"
+    cli("import-ross", str(ross_file), "-o", str(default_name), "--speed-rad-per-s", "100")
+    assert rubsim.import_ross_full(ross_file, speed_rad_per_s=100.0)["text"] == default_name.read_text()
+    with pytest.raises(rubsim.ConfigError, match="speed_rad_per_s = -1: must be finite and >= 0"):
+        rubsim.import_ross(ross_file, speed_rad_per_s=-1.0)
 
     class FakeRotor:  # what from_ross needs of a ross.Rotor: .save(path)
         def save(self, path):
@@ -285,6 +291,52 @@ def test_results_are_typed(tmp_path):
         assert phase == pytest.approx(run.analysis["phase_second_to_first_rad"], rel=1e-12)
     assert run.regime == run.analysis["attrs"]["regime"]
     assert rubsim.Regime(3) is rubsim.Regime.WHIP and rubsim.ContactRegime(2).name == "ROLLING"
+    # One unit convention in the summary's keys: every number is under a key naming its
+    # unit, or under one of the dimensionless names below.
+    assert run.summary["resolved"]["duration_s"] == 60.0
+    assert run.summary["resolved"]["window_start_s"] == run.data["simulate"]["resolved"]["window_start_s"]
+    unnamed = [path for path in numeric_keys(run.summary) if not path.split(".")[-1].endswith(UNIT_SUFFIXES)
+               and path.split(".")[-1] not in DIMENSIONLESS]
+    assert unnamed == [], unnamed
+
+
+# The unit suffixes of docs/python.md's naming, and the summary keys that are counts or ratios.
+UNIT_SUFFIXES = ("_s", "_m", "_n", "_n_m", "_rad", "_rad_per_s", "_m_per_s", "_s_per_m", "_n_per_m_n", "_j",
+                 "_per_s", "_kg_m2", "_n_m_s_per_rad", "_rad_per_s2")
+DIMENSIONLESS = {"steps", "rejections", "rhs_calls", "relative_tolerance", "accuracy", "reduction_coordinates",
+                 "reduction_error", "reduction_error_to_loaded", "reduction_error_half_band", "slip_ratio", "rho",
+                 "contact_fraction", "friction_utilisation", "penetration_to_clearance", "rolling_fraction",
+                 "relative_residual"}
+
+
+def numeric_keys(value, path=""):
+    """The dotted key paths of every number (or list of numbers) in a summary."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from numeric_keys(item, f"{path}.{key}" if path else key)
+    elif isinstance(value, list):
+        if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            yield path
+        else:
+            for item in value:
+                yield from numeric_keys(item, path)
+    elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        yield path
+
+
+def test_to_xarray_holds_the_data(tmp_path):
+    # scripts/python-test.sh installs xarray (and sets RUBSIM_CLI): the check is never skipped there.
+    if os.environ.get("RUBSIM_CLI"):
+        import xarray
+    else:
+        xarray = pytest.importorskip("xarray")
+    assert hasattr(xarray, "DataTree")
+    run = rubsim.simulate(small_case(tmp_path))
+    tree = run.to_xarray()
+    history = tree["simulate/history"]
+    assert np.array_equal(history["time_s"].values, run.history["time_s"])
+    assert float(tree["simulate/resolved"]["duration_s"]) == 60.0
+    assert tree.attrs["command"] == "simulate"
 
 
 def test_errors_are_rubsim_errors(tmp_path):
@@ -393,7 +445,11 @@ def test_merge_equals_the_cli(tmp_path):
 
 
 def test_mypy_sees_the_types():
-    mypy = pytest.importorskip("mypy.api")
+    # scripts/python-test.sh installs mypy (and sets RUBSIM_CLI): the check is never skipped there.
+    if os.environ.get("RUBSIM_CLI"):
+        import mypy.api as mypy
+    else:
+        mypy = pytest.importorskip("mypy.api")
     usage = Path(__file__).with_name("typed_usage.py")
     out, err, status = mypy.run(["--strict", "--no-incremental", str(usage)])
     assert status == 0, out + err
@@ -538,3 +594,24 @@ def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
         assert first == "running", f"{label}: not caught running: {first} {out} {err}"
         assert f"KeyboardInterrupt in {function} at " in out and "_rubsim." in out, (label, out, err)
         assert "panic" not in err.lower() and status == 0, (label, err)
+
+
+def test_every_public_function_has_a_numpydoc_docstring():
+    # numpydoc's sections, each with its underline: a function of the package's API
+    # documents its parameters, what it returns, what it raises and an example.
+    import inspect
+
+    sections = ["Parameters\n----------", "Returns\n-------", "Raises\n------", "Examples\n--------"]
+    missing = []
+    for name in rubsim.__all__:
+        item = getattr(rubsim, name)
+        if not inspect.isfunction(item):
+            continue
+        doc = inspect.cleandoc(item.__doc__ or "")
+        missing += [f"{name}: {s.splitlines()[0]}" for s in sections if s not in doc]
+    # The result classes' methods (to_xarray) document their returns, raises and an example.
+    for name, method in inspect.getmembers(rubsim.Result, inspect.isfunction):
+        if not name.startswith("_"):
+            doc = inspect.cleandoc(method.__doc__ or "")
+            missing += [f"Result.{name}: {s.splitlines()[0]}" for s in sections[1:] if s not in doc]
+    assert missing == [], missing

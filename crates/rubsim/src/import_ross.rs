@@ -79,14 +79,28 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Imports the ROSS rotor file `rotor`, checks that the rotor validates with the
-/// template filled in, writes the config to `output` (replacing a file there: the caller
-/// refuses one it may not replace) and returns what it imported.
-pub fn execute(
-    rotor: &Path,
-    output: &Path,
-    options: &ImportRossOptions,
-) -> anyhow::Result<ImportRossSummary> {
+/// A rotor imported and checked, not yet written: the config text (stator and contacts
+/// as a commented template) and what [`execute`] reports about it.
+#[derive(Debug, Clone)]
+pub struct ImportedRotor {
+    /// The rubsim config `rubsim import-ross` writes.
+    pub config_text: String,
+    /// What was imported (`output` empty: nothing is written yet).
+    pub summary: ImportRossSummary,
+}
+
+/// Imports the ROSS rotor file `rotor` and checks that the rotor validates with the
+/// template filled in, writing nothing: the conversion of [`execute`], which the Python
+/// package's `import_ross` calls too.
+pub fn import(rotor: &Path, options: &ImportRossOptions) -> anyhow::Result<ImportedRotor> {
+    if let Some(speed) = options.speed {
+        if !speed.is_finite() || speed < 0.0 {
+            return Err(InputError(format!(
+                "speed_rad_per_s = {speed}: must be finite and >= 0"
+            ))
+            .into());
+        }
+    }
     let text = std::fs::read_to_string(rotor)
         .map_err(|e| InputError(format!("{}: cannot read: {e}", rotor.display())))?;
     let stem = rotor
@@ -113,11 +127,10 @@ pub fn execute(
     let shaft = import.rotor.shaft.as_ref().ok_or_else(|| {
         anyhow::anyhow!("the imported rotor has no shaft; please report this with the ROSS file")
     })?;
-    write_atomically(output, &import.config_text)?;
     let tested = rub_config::ross::TESTED_ROSS_VERSIONS;
-    Ok(ImportRossSummary {
+    let summary = ImportRossSummary {
         rotor: rotor.display().to_string(),
-        output: output.display().to_string(),
+        output: String::new(),
         tested_version: tested.contains(&import.ross_version.as_str()),
         tested_versions: tested.iter().map(|v| v.to_string()).collect(),
         ross_version: import.ross_version.clone(),
@@ -130,5 +143,24 @@ pub fn execute(
             import.node_stations.last().copied().unwrap_or(0.0),
         ),
         notes: import.notes.clone(),
+    };
+    Ok(ImportedRotor {
+        config_text: import.config_text,
+        summary,
     })
+}
+
+/// Imports the ROSS rotor file `rotor` ([`import`]), writes the config to `output`
+/// (replacing a file there: the caller refuses one it may not replace) and returns what
+/// it imported.
+pub fn execute(
+    rotor: &Path,
+    output: &Path,
+    options: &ImportRossOptions,
+) -> anyhow::Result<ImportRossSummary> {
+    let imported = import(rotor, options)?;
+    write_atomically(output, &imported.config_text)?;
+    let mut summary = imported.summary;
+    summary.output = output.display().to_string();
+    Ok(summary)
 }

@@ -20,6 +20,7 @@ use crate::InputError;
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct ResolvedRun {
     /// Contact stiffness used (N/mⁿ).
+    #[serde(rename = "contact_stiffness_n_per_m_n")]
     pub contact_stiffness: f64,
     /// Friction regularisation speed `v_ε` resolved once for the case (m/s; `None`: the
     /// law has none), physics.md §3.
@@ -27,23 +28,30 @@ pub struct ResolvedRun {
     /// Start imperfection ε (rad, physics.md §4.1): `[simulate] start_imperfection_rad`.
     pub start_imperfection_rad: f64,
     /// Default α used when none was given (s/m).
+    #[serde(rename = "default_alpha_s_per_m")]
     pub default_alpha: f64,
     /// Simulated time (s).
+    #[serde(rename = "duration_s")]
     pub duration: f64,
     /// Analysis window start (s).
+    #[serde(rename = "window_start_s")]
     pub window_start: f64,
     /// Sample interval (s).
+    #[serde(rename = "sample_interval_s")]
     pub sample_interval: f64,
     /// Sample interval asked for (s): `sample_interval_s` or the model default; larger
     /// than `sample_interval` never, smaller when the 2e6-sample cap raised it.
+    #[serde(rename = "sample_interval_requested_s")]
     pub sample_interval_requested: f64,
     /// Relative tolerance: `relative_tolerance`, or resolved from `accuracy`.
     pub relative_tolerance: f64,
     /// `accuracy` as given (the relative accuracy asked of the answers).
     pub accuracy: Option<f64>,
     /// Absolute tolerance (m).
+    #[serde(rename = "absolute_tolerance_m")]
     pub absolute_tolerance: f64,
     /// Spin at the start (rad/s).
+    #[serde(rename = "start_spin_rad_per_s")]
     pub start_spin: f64,
     /// Basis of the modal reduction (`None`: full model).
     pub reduction_basis: Option<&'static str>,

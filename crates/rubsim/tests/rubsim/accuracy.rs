@@ -151,7 +151,7 @@ fn the_resolved_tolerances_are_recorded_with_the_run_and_in_the_resolved_config(
         rtol
     ));
     assert!(close(
-        resolved["absolute_tolerance"].as_f64().unwrap(),
+        resolved["absolute_tolerance_m"].as_f64().unwrap(),
         atol
     ));
     assert_eq!(resolved["accuracy"].as_f64(), Some(accuracy));
