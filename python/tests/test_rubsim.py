@@ -423,6 +423,20 @@ def test_transient_sweep_equals_the_cli(tmp_path):
     assert mine.summary["case"] == "black-case-a"
 
 
+def test_ramped_sweep_equals_the_cli(tmp_path):
+    # The small map with the speed ramped between its listed speeds (1e-4 rad/s^2: 20 s
+    # per step) instead of stepped.
+    text = small_case(tmp_path).read_text()
+    config = tmp_path / "ramp.toml"
+    config.write_text(text.replace("[sweep]\n", "[sweep]\nmode = \"ramp\"\nramp_rate_rad_per_s2 = 1e-4\n", 1))
+    theirs = tmp_path / "cli-ramp.h5"
+    cli("sweep", str(config), "-o", str(theirs), "--no-figure", "--quiet", "--threads", "1")
+    mine = rubsim.sweep(config, threads=2)
+    assert isinstance(mine, rubsim.SweepResult) and len(mine.jobs) == 4
+    assert "mode = \"ramp\"" in mine.attrs["resolved_config_toml"]
+    assert assert_same_as_file(mine, theirs) > 50
+
+
 def test_merge_equals_the_cli(tmp_path):
     config = small_case(tmp_path)
     shards = []
