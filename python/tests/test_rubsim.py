@@ -623,9 +623,9 @@ def test_every_public_function_has_a_numpydoc_docstring():
             continue
         doc = inspect.cleandoc(item.__doc__ or "")
         missing += [f"{name}: {s.splitlines()[0]}" for s in sections if s not in doc]
-    # The result classes' methods (to_xarray) document their returns, raises and an example.
-    for name, method in inspect.getmembers(rubsim.Result, inspect.isfunction):
-        if not name.startswith("_"):
+    # The result classes' own methods (to_xarray) document their returns, raises and an example.
+    for name, method in vars(rubsim.Result).items():
+        if inspect.isfunction(method) and not name.startswith("_"):
             doc = inspect.cleandoc(method.__doc__ or "")
             missing += [f"Result.{name}: {s.splitlines()[0]}" for s in sections[1:] if s not in doc]
     assert missing == [], missing
