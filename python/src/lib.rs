@@ -747,8 +747,8 @@ fn import_ross<'py>(
         name,
         speed: speed_rad_per_s,
     };
-    let imported = rubsim::import_ross::import(&path, &options)
-        .map_err(|error| pipeline_error(py, error))?;
+    let imported =
+        rubsim::import_ross::import(&path, &options).map_err(|error| pipeline_error(py, error))?;
     let value: toml::Value = toml::from_str(&imported.config_text)
         .map_err(|e| PyRuntimeError::new_err(format!("imported config: {e}")))?;
     Ok((
