@@ -29,13 +29,37 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
     dir
 }
 
+/// The repository's root folder.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The text of the default case, `configs/black-case-a.toml`.
+pub fn black_case_a() -> String {
+    std::fs::read_to_string(repo().join("configs/black-case-a.toml")).unwrap()
+}
+
+/// Runs `rubsim COMMAND case.toml -o out.h5` on `config` written as `case.toml` in a
+/// fresh folder `scratch(group, name)`; asserts exit 2, that stderr holds `expected`,
+/// and that no output file was written.
+pub fn refused(group: &str, name: &str, command: &str, config: &str, expected: &str) {
+    let dir = scratch(group, name);
+    std::fs::write(dir.join("case.toml"), config).unwrap();
+    let out = rubsim(&[command, "case.toml", "-o", "out.h5"], &dir);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(expected),
+        "expected `{expected}` in:\n{stderr}"
+    );
+    assert!(!dir.join("out.h5").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The default case cut down to 5 speeds across the upper whirl edge and short
 /// windows, with the given `[sweep.grid]` body, written to `dir/small.toml`.
 pub fn small_config(dir: &Path, grid: &str) -> PathBuf {
-    let base = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
-    )
-    .unwrap();
+    let base = black_case_a();
     let head = &base[..base.find("[sweep]").expect("default case has [sweep]")];
     let text = format!(
         "{head}[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\nspin_steps = 5\n\
@@ -45,6 +69,56 @@ pub fn small_config(dir: &Path, grid: &str) -> PathBuf {
     let path = dir.join("small.toml");
     std::fs::write(&path, text).unwrap();
     path
+}
+
+/// `rubsim COMMAND CONFIG -o OUTPUT --json --no-figure EXTRA…` in `dir`: the JSON
+/// summary of a successful run (panics with its stderr otherwise).
+pub fn json_run(
+    command: &str,
+    config: &Path,
+    output: &str,
+    extra: &[&str],
+    dir: &Path,
+) -> serde_json::Value {
+    let config = config.to_str().expect("a UTF-8 config path");
+    let mut args = vec![command, config, "-o", output, "--json", "--no-figure"];
+    args.extend_from_slice(extra);
+    json(&rubsim(&args, dir))
+}
+
+/// The arguments `sweep CONFIG -o OUTPUT --quiet --no-figure EXTRA…`.
+pub fn sweep_args<'a>(config: &'a Path, output: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "sweep",
+        config.to_str().expect("a UTF-8 config path"),
+        "-o",
+        output,
+        "--quiet",
+        "--no-figure",
+    ];
+    args.extend_from_slice(extra);
+    args
+}
+
+/// `small_config(dir, grid)` and its sweep map `dir/map.h5` (one thread); the config.
+pub fn small_map(dir: &Path, grid: &str) -> PathBuf {
+    let config = small_config(dir, grid);
+    let out = rubsim(&sweep_args(&config, "map.h5", &["--threads", "1"]), dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    config
+}
+
+/// Sends the signal `SIG<name>` to the process `pid` with `kill`.
+pub fn signal(pid: u32, name: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{name}"), &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
 }
 
 /// The JSON a successful run printed on stdout (panics with its stderr otherwise).

@@ -50,6 +50,30 @@ fn up_sweep(case: &Case) -> (SweepJob, SweepResult) {
     (job, result)
 }
 
+/// The steady-branch request over `spin_range` for the sweep's model, with the sweep's
+/// own whip search resolution.
+fn branch_request(job: &SweepJob, spin_range: (f64, f64)) -> BranchRequest {
+    BranchRequest::for_system(
+        &job.case.system,
+        spin_range,
+        None,
+        job.settings.analytic.whip_precession_points,
+        job.settings.analytic.whip_phase_points,
+    )
+    .unwrap()
+}
+
+/// The regularised steady branches of the sweep's model over `spin_range` (fixed `v_ε`).
+fn traced(job: &SweepJob, spin_range: (f64, f64)) -> rub_steady::BranchReport {
+    rub_steady::trace_branches(
+        &job.case.system,
+        &job.case.contact_laws,
+        SlipScaling::Fixed,
+        &branch_request(job, spin_range),
+    )
+    .unwrap()
+}
+
 /// Relative phase `arg(d₂/d₁)` wrapped to (−π, π].
 fn wrapped(phase: f64) -> f64 {
     phase.sin().atan2(phase.cos())
@@ -72,15 +96,7 @@ fn the_centred_sweep_lands_at_6_on_the_branch_the_exact_limit_calls_stable() {
     // The exact-limit (set-valued Coulomb) branches of the same model at 6.0 rad/s: the
     // stable circular solutions there, by their relative contact phase (the two points
     // bracketing 6.0 both stable).
-    let sweep = case.sweep.as_ref().unwrap();
-    let request = BranchRequest::for_system(
-        &job.case.system,
-        (5.5, 6.0),
-        None,
-        sweep.settings.analytic.whip_precession_points,
-        sweep.settings.analytic.whip_phase_points,
-    )
-    .unwrap();
+    let request = branch_request(&job, (5.5, 6.0));
     let exact = trace_exact_branches(&job.case.system, &job.case.contact_laws, &request).unwrap();
     let mut stable_phases = Vec::new();
     let mut unstable_phases = Vec::new();
@@ -140,22 +156,7 @@ fn a_symmetric_start_on_the_unstable_cylindrical_whirl_is_flagged_with_its_eigen
     // The branch eigenvalue, independently: the traced branch points of the in-phase whirl
     // (rub_steady::trace_branches over the sweep's range, as `rubsim branches` traces them)
     // bracketing the speed, their largest real parts interpolated linearly.
-    let sweep = case.sweep.as_ref().unwrap();
-    let request = BranchRequest::for_system(
-        &job.case.system,
-        (5.9, 6.1),
-        None,
-        sweep.settings.analytic.whip_precession_points,
-        sweep.settings.analytic.whip_phase_points,
-    )
-    .unwrap();
-    let report = rub_steady::trace_branches(
-        &job.case.system,
-        &job.case.contact_laws,
-        SlipScaling::Fixed,
-        &request,
-    )
-    .unwrap();
+    let report = traced(&job, (5.9, 6.1));
     let branch = &report.branches[check.branch];
     let pair = branch
         .points
@@ -267,22 +268,7 @@ fn a_stable_settled_whirl_is_not_flagged() {
     assert!(check.time_to_leave.is_nan(), "{check:?}");
     // Independently: the stable steady solutions at 0.025 on the sweep's own model
     // (rub_steady::stable_solutions_at) include a whirl at the settled precession.
-    let sweep = case.sweep.as_ref().unwrap();
-    let request = BranchRequest::for_system(
-        &job.case.system,
-        (0.024, 0.026),
-        None,
-        sweep.settings.analytic.whip_precession_points,
-        sweep.settings.analytic.whip_phase_points,
-    )
-    .unwrap();
-    let report = rub_steady::trace_branches(
-        &job.case.system,
-        &job.case.contact_laws,
-        SlipScaling::Fixed,
-        &request,
-    )
-    .unwrap();
+    let report = traced(&job, (0.024, 0.026));
     let mut model = SteadyModel::new(
         &job.case.system,
         job.case.contact_laws.clone(),

@@ -12,22 +12,30 @@ fn scratch(name: &str) -> PathBuf {
     common::scratch("cli", name)
 }
 
-/// Reads `file` with h5py: provenance on the root, units on every dataset.
-fn check_units_with_h5py(file: &Path, command: &str) {
+/// Runs `scripts/<script> args` with the Python of `RUBSIM_PYTHON` (h5py installed)
+/// and asserts that it succeeds.
+fn python_check(script: &str, args: &[&std::ffi::OsStr]) {
     let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let check = Command::new(&python)
-        .arg(repo().join("scripts/check_h5_units.py"))
-        .arg(file)
-        .arg(command)
+        .arg(repo().join("scripts").join(script))
+        .args(args)
         .output()
         .unwrap_or_else(|e| {
             panic!("cannot run {python} ({e}); scripts/setup.sh installs Python with h5py")
         });
     assert!(
         check.status.success(),
-        "{}{}",
+        "{script} failed (scripts/setup.sh installs h5py):\n{}{}",
         String::from_utf8_lossy(&check.stdout),
         String::from_utf8_lossy(&check.stderr)
+    );
+}
+
+/// Reads `file` with h5py: provenance on the root, units on every dataset.
+fn check_units_with_h5py(file: &Path, command: &str) {
+    python_check(
+        "check_h5_units.py",
+        &[file.as_os_str(), std::ffi::OsStr::new(command)],
     );
 }
 
@@ -61,20 +69,7 @@ fn default_case_writes_hdf5_and_figure_that_h5py_reads() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 
-    let python = std::env::var("RUBSIM_PYTHON").unwrap_or_else(|_| "python3".into());
-    let check = Command::new(&python)
-        .arg(repo().join("scripts/check_modes_h5.py"))
-        .arg(dir.join("modes.h5"))
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("cannot run {python} ({e}); scripts/setup.sh installs Python with h5py")
-        });
-    assert!(
-        check.status.success(),
-        "h5py check failed (scripts/setup.sh installs h5py):\n{}{}",
-        String::from_utf8_lossy(&check.stdout),
-        String::from_utf8_lossy(&check.stderr)
-    );
+    python_check("check_modes_h5.py", &[dir.join("modes.h5").as_os_str()]);
 }
 
 #[test]
@@ -122,23 +117,7 @@ fn bad_config_exits_2_with_the_key_path_and_writes_nothing() {
 fn json_summary_is_machine_readable() {
     let dir = scratch("json");
     let config = repo().join("configs/two-bushing-rigid-centred.toml");
-    let out = rubsim(
-        &[
-            "modes",
-            config.to_str().unwrap(),
-            "-o",
-            "m.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let summary = common::json_run("modes", &config, "m.h5", &[], &dir);
     assert_eq!(summary["case"], "two-bushing-rigid-centred");
     assert_eq!(summary["form"], "complex");
     let pinned_rest = summary["models"]
@@ -169,12 +148,7 @@ fn json_summary_is_machine_readable() {
 fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
     let dir = scratch("regions");
     let out = rubsim(&["regions", "-o", "r.h5", "--json"], &dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let summary = common::json(&out);
     // physics.md §2.1 reference case A, as rub-analytic's reference problems quote it:
     // the roots of P(W) (given to 6 figures, so compare to 5e-6) and the whirl window.
     use rub_analytic::reference::{BLACK_CASE_A_SPIN_WINDOW, BLACK_CASE_A_WHIP_ROOTS};
@@ -202,12 +176,7 @@ fn regions_reproduce_black_case_a_whip_roots_and_whirl_window() {
 fn simulate_default_case_whirls_at_the_rolling_precession() {
     let dir = scratch("simulate");
     let out = rubsim(&["simulate", "-o", "s.h5", "--json", "--no-figure"], &dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let summary = common::json(&out);
     let contact = &summary["contacts"][0];
     assert_eq!(contact["regime"], "rolling");
     assert_eq!(summary["regime"], "whirl");
@@ -247,12 +216,7 @@ fn simulate_records_the_automatic_choice_and_its_reason() {
         &["simulate", path, "-o", "a.h5", "--json", "--no-figure"],
         &dir,
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let summary = common::json(&out);
     let reason = summary["method_reason"]
         .as_str()
         .expect("a reason")
@@ -286,18 +250,7 @@ fn simulate_records_the_automatic_choice_and_its_reason() {
         case.replace("method = \"automatic\"", "method = \"bdf\""),
     )
     .unwrap();
-    let out = rubsim(
-        &[
-            "simulate",
-            explicit.to_str().unwrap(),
-            "-o",
-            "c.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let summary = common::json_run("simulate", &explicit, "c.h5", &[], &dir);
     assert!(summary["method_reason"].is_null());
     let tree = rub_io::tree::read_tree(&dir.join("c.h5")).unwrap();
     let simulate = &tree.groups.iter().find(|(n, _)| n == "simulate").unwrap().1;
@@ -428,12 +381,7 @@ fn anisotropic_models_simulate_from_rest_and_regions_explains_why_not() {
 fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
     let dir = scratch("branches");
     let out = rubsim(&["branches", "--json", "-o", "branches.h5"], &dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let summary = common::json(&out);
     // black-case-a's compliant whirl window (k_c = 400) ends at W₁|d(W₁)|/R (rub-analytic's
     // `BLACK_CASE_A_COMPLIANT_SPIN_WINDOW`);
     // the stable whirl (then whip) segment ends by a Hopf point within 1 % above it

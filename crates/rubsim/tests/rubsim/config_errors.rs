@@ -1,34 +1,13 @@
 //! Config errors found only once the model is built: each exits
 //! 2 with the key path, the value and the rule, before any integration, and writes nothing.
 
-use std::path::{Path, PathBuf};
-
 use crate::common;
-use common::rubsim;
 
-fn scratch(name: &str) -> PathBuf {
-    common::scratch("cfgerr", name)
-}
+use common::black_case_a;
 
-fn black_case_a() -> String {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    std::fs::read_to_string(repo.join("configs/black-case-a.toml")).unwrap()
-}
-
-/// Runs `args` on `config` written as `case.toml` in a fresh directory; asserts exit 2,
-/// that stderr holds `expected`, and that no output file was written.
+/// `common::refused` in this file's scratch group.
 fn refused(name: &str, command: &str, config: &str, expected: &str) {
-    let dir = scratch(name);
-    std::fs::write(dir.join("case.toml"), config).unwrap();
-    let out = rubsim(&[command, "case.toml", "-o", "out.h5"], &dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(expected),
-        "expected `{expected}` in:\n{stderr}"
-    );
-    assert!(!dir.join("out.h5").exists());
-    let _ = std::fs::remove_dir_all(&dir);
+    common::refused("cfgerr", name, command, config, expected);
 }
 
 /// The pinned/free modes of case A are at 1 rad/s and above: a cut-off of 1e-3 rad/s

@@ -2,7 +2,7 @@
 //! event-driven stick–slip integrator and says so; the keys and methods that mean nothing
 //! for set-valued friction exit 2 with the key path and the rule, writing nothing.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::common;
 use common::rubsim;
@@ -13,8 +13,7 @@ fn scratch(name: &str) -> PathBuf {
 
 /// black-case-a with the Coulomb law, automatic method, 60 units.
 fn coulomb_case() -> String {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let text = std::fs::read_to_string(repo.join("configs/black-case-a.toml")).unwrap();
+    let text = common::black_case_a();
     // Every slip-scale key goes: set-valued friction has none.
     let text: String = text
         .lines()
@@ -30,18 +29,9 @@ fn coulomb_case() -> String {
     text
 }
 
+/// `rubsim simulate` refuses `config` with `expected` on stderr, writing nothing.
 fn refused(name: &str, config: &str, expected: &str) {
-    let dir = scratch(name);
-    std::fs::write(dir.join("case.toml"), config).unwrap();
-    let out = rubsim(&["simulate", "case.toml", "-o", "out.h5"], &dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(expected),
-        "expected `{expected}` in:\n{stderr}"
-    );
-    assert!(!dir.join("out.h5").exists());
-    let _ = std::fs::remove_dir_all(&dir);
+    common::refused("coulomb", name, "simulate", config, expected);
 }
 
 #[test]

@@ -10,7 +10,7 @@ use rub_io::sweep::{read_map, write_map};
 
 use crate::common;
 
-use common::{rubsim, small_config};
+use common::rubsim;
 
 /// One μ: two sweeps (up, down).
 const ONE_MU: &str = "\"contacts[*].friction_coefficient\" = [0.3]";
@@ -59,22 +59,7 @@ fn refused(out: &Output, expected: &str, what: &str) {
 }
 
 fn small_map(dir: &Path) -> std::path::PathBuf {
-    let config = small_config(dir, ONE_MU);
-    let out = rubsim(
-        &[
-            "sweep",
-            config.to_str().unwrap(),
-            "-o",
-            "map.h5",
-            "--quiet",
-            "--no-figure",
-            "--threads",
-            "1",
-        ],
-        dir,
-    );
-    assert!(out.status.success(), "{}", text(&out));
-    config
+    common::small_map(dir, ONE_MU)
 }
 
 #[test]

@@ -8,7 +8,8 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch, small_config};
+use common::{json_run, scratch, small_config};
+use std::path::Path;
 
 #[test]
 fn branches_with_a_quadratic_normal_law_trace_the_branches() {
@@ -25,14 +26,11 @@ fn branches_with_a_quadratic_normal_law_trace_the_branches() {
     );
     assert_ne!(config, small);
     std::fs::write(dir.join("case.toml"), config).unwrap();
-    let out = rubsim(
+    let summary = json_run(
+        "branches",
+        Path::new("case.toml"),
+        "b.h5",
         &[
-            "branches",
-            "case.toml",
-            "-o",
-            "b.h5",
-            "--json",
-            "--no-figure",
             "--spin-min-rad-per-s",
             "0.026",
             "--spin-max-rad-per-s",
@@ -40,7 +38,6 @@ fn branches_with_a_quadratic_normal_law_trace_the_branches() {
         ],
         &dir,
     );
-    let summary = json(&out);
     let branches = summary["branches"].as_array().expect("branches");
     assert!(!branches.is_empty(), "{summary}");
     assert!(
@@ -71,18 +68,7 @@ fn branches_with_a_cubic_normal_law_trace_the_branches() {
     );
     assert_ne!(config, base);
     std::fs::write(dir.join("e3.toml"), config).unwrap();
-    let out = rubsim(
-        &[
-            "branches",
-            "e3.toml",
-            "-o",
-            "e3.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    let summary = json(&out);
+    let summary = json_run("branches", Path::new("e3.toml"), "e3.h5", &[], &dir);
     let branches = summary["branches"].as_array().expect("branches");
     let whirl = branches
         .iter()
@@ -117,36 +103,14 @@ fn the_coastdown_readme_command_runs_in_simulate_and_sweep() {
         dir.join("cd.toml"),
     )
     .unwrap();
-    let out = rubsim(
-        &[
-            "simulate",
-            "cd.toml",
-            "-o",
-            "sim.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    let summary = json(&out);
+    let summary = json_run("simulate", Path::new("cd.toml"), "sim.h5", &[], &dir);
     let reason = summary["method_reason"].as_str().unwrap_or_default();
     assert!(
         reason.starts_with("bdf: ") || reason.starts_with("dopri5: "),
         "{reason}"
     );
     assert!(dir.join("sim.h5").exists());
-    let out = rubsim(
-        &[
-            "sweep",
-            "cd.toml",
-            "-o",
-            "sweep.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    let summary = json(&out);
+    let summary = json_run("sweep", Path::new("cd.toml"), "sweep.h5", &[], &dir);
     let run = &summary["runs"][0];
     assert_eq!(run["duration_s"].as_f64(), Some(10.0), "{run}");
     // Coasting down from 14 rad/s with no drive: slower at the end.

@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json_run, scratch};
 use std::path::Path;
 
 /// configs/study/black-case-a.toml in the exact friction limit (no `v_ε`, the stick–slip
@@ -48,18 +48,7 @@ fn an_exact_limit_rolling_whirl_is_whirl_and_its_sweep_reports_no_false_jump() {
         ),
     )
     .unwrap();
-    let summary = json(&rubsim(
-        &[
-            "sweep",
-            "case.toml",
-            "-o",
-            "s.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    let summary = json_run("sweep", Path::new("case.toml"), "s.h5", &["--quiet"], &dir);
     let grid = &summary["grid"][0];
     let speeds = grid["speeds"].as_array().unwrap();
     assert_eq!(speeds.len(), 5);
@@ -87,19 +76,13 @@ fn an_exact_limit_rolling_whirl_is_whirl_and_its_sweep_reports_no_false_jump() {
 fn the_exact_limit_modulated_whip_at_0_035_keeps_its_label_range_and_rolling_fraction() {
     let dir = scratch("exact-labels", "whip");
     std::fs::write(dir.join("case.toml"), exact_case("")).unwrap();
-    let summary = json(&rubsim(
-        &[
-            "simulate",
-            "case.toml",
-            "--spin-rad-per-s",
-            "0.035",
-            "-o",
-            "whip.h5",
-            "--json",
-            "--no-figure",
-        ],
+    let summary = json_run(
+        "simulate",
+        Path::new("case.toml"),
+        "whip.h5",
+        &["--spin-rad-per-s", "0.035"],
         &dir,
-    ));
+    );
     assert_eq!(summary["regime"], "modulated whip", "{summary}");
     let contact = &summary["contacts"][0];
     assert_eq!(contact["regime"], "slipping forward");

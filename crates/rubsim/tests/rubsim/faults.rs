@@ -13,7 +13,7 @@ use rub_io::sweep::read_map;
 use crate::common;
 
 const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
-use common::{rubsim_env, small_config};
+use common::{rubsim_env, signal, small_config};
 
 fn text(out: &Output) -> String {
     format!(
@@ -43,16 +43,7 @@ fn temporaries(dir: &Path) -> Vec<String> {
 }
 
 fn sweep_args<'a>(config: &'a Path, output: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        "sweep",
-        config.to_str().unwrap(),
-        "-o",
-        output,
-        "--quiet",
-        "--no-figure",
-        "--threads",
-        "1",
-    ];
+    let mut args = common::sweep_args(config, output, &["--threads", "1"]);
     args.extend_from_slice(extra);
     args
 }
@@ -221,14 +212,6 @@ fn a_figure_that_cannot_be_written_leaves_the_previous_figure() {
         "no truncated PNG under the final name"
     );
     assert!(temporaries(&dir).is_empty(), "{:?}", temporaries(&dir));
-}
-
-fn signal(pid: u32, name: &str) {
-    let status = Command::new("kill")
-        .args([&format!("-{name}"), &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
 }
 
 #[test]

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::common;
 
-use common::small_config;
+use common::{signal, small_config};
 
 const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
 
@@ -512,14 +512,6 @@ fn an_existing_figure_is_refused_before_any_computation_and_force_replaces_only_
         text(&out)
     );
     std::fs::remove_dir_all(&root).unwrap();
-}
-
-fn signal(pid: u32, name: &str) {
-    let status = Command::new("kill")
-        .args([&format!("-{name}"), &pid.to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
 }
 
 #[test]

@@ -6,7 +6,7 @@
 
 use crate::common;
 
-use common::{rubsim, scratch, small_config};
+use common::{rubsim, scratch, small_map};
 use rub_io::sweep::{read_map, write_map};
 use std::path::Path;
 
@@ -30,19 +30,7 @@ fn stderr(out: &std::process::Output) -> String {
 #[test]
 fn branches_sweep_refuses_a_map_of_another_model_unless_allowed() {
     let dir = scratch("foreign", "branches");
-    small_config(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
-    let out = rubsim(
-        &[
-            "sweep",
-            "small.toml",
-            "-o",
-            "map.h5",
-            "--quiet",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    assert!(out.status.success(), "{}", stderr(&out));
+    small_map(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
     let digest = read_map(&dir.join("map.h5")).unwrap().header.model_digest;
     assert!(digest.starts_with("fnv1a64:"), "{digest}");
 
@@ -117,19 +105,7 @@ fn branches_sweep_refuses_a_map_of_another_model_unless_allowed() {
 #[test]
 fn stepped_refuses_a_map_of_another_model() {
     let dir = scratch("foreign", "stepped");
-    small_config(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
-    let out = rubsim(
-        &[
-            "sweep",
-            "small.toml",
-            "-o",
-            "map.h5",
-            "--quiet",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    assert!(out.status.success(), "{}", stderr(&out));
+    small_map(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
     // The same case as a free-spin run-up, its clearance changed.
     let text = std::fs::read_to_string(dir.join("small.toml")).unwrap();
     let head = &text[..text.find("[sweep]").unwrap()];

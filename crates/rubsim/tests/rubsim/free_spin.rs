@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json_run, rubsim, scratch};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -38,18 +38,7 @@ fn shortened(dir: &Path, relative: &str, duration: f64, window: f64, extra: &str
 fn a_free_spin_anemometer_run_reports_its_energy_balance() {
     let dir = scratch("free-spin", "anemometer");
     let config = shortened(&dir, "study/tb-anemometer.toml", 0.03, 0.01, "");
-    let out = rubsim(
-        &[
-            "simulate",
-            config.to_str().unwrap(),
-            "-o",
-            "s.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    let summary = json(&out);
+    let summary = json_run("simulate", &config, "s.h5", &[], &dir);
     let spin = &summary["free_spin"];
     assert_eq!(spin["drive"], "anemometer");
     // The rotor model's polar inertia (configs: 2.0e-4 kg m²) is the default.
@@ -90,18 +79,7 @@ fn a_prescribed_spin_section_changes_no_number() {
             .replace("analysis_window_s = 240.0", "analysis_window_s = 20.0");
         let config = dir.join("case.toml");
         std::fs::write(&config, format!("{head}\n{extra}")).unwrap();
-        let out = rubsim(
-            &[
-                "simulate",
-                config.to_str().unwrap(),
-                "-o",
-                "s.h5",
-                "--json",
-                "--no-figure",
-            ],
-            &dir,
-        );
-        let mut summary = json(&out);
+        let mut summary = json_run("simulate", &config, "s.h5", &[], &dir);
         let object = summary.as_object_mut().unwrap();
         object.remove("output");
         object.remove("figures");

@@ -276,21 +276,7 @@ fn ross_mutants_never_crash_import() {
 #[test]
 fn map_bit_flips_never_crash_merge() {
     let dir = dir("flips");
-    let config = common::small_config(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
-    let out = common::rubsim(
-        &[
-            "sweep",
-            config.to_str().unwrap(),
-            "-o",
-            "map.h5",
-            "--quiet",
-            "--no-figure",
-            "--threads",
-            "1",
-        ],
-        &dir,
-    );
-    assert!(out.status.success());
+    common::small_map(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
     let sound = std::fs::read(dir.join("map.h5")).unwrap();
     let mut tally = Tally::default();
     for seed in 0..4 * mutants() {

@@ -7,26 +7,20 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json_run, scratch};
 use std::path::Path;
 
 #[test]
 fn black_case_a_at_0_035_is_a_modulated_whip_with_its_range_and_rolling_fraction() {
     let dir = scratch("modulated-whip", "black");
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml");
-    let summary = json(&rubsim(
-        &[
-            "simulate",
-            config.to_str().unwrap(),
-            "--spin-rad-per-s",
-            "0.035",
-            "-o",
-            "whip.h5",
-            "--json",
-            "--no-figure",
-        ],
+    let summary = json_run(
+        "simulate",
+        &config,
+        "whip.h5",
+        &["--spin-rad-per-s", "0.035"],
         &dir,
-    ));
+    );
     assert_eq!(summary["regime"], "modulated whip");
     let contact = &summary["contacts"][0];
     assert_eq!(contact["regime"], "slipping forward");

@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json_run, rubsim, scratch};
 use rub_io::tree::{read_tree, TreeData, TreeGroup};
 use std::path::{Path, PathBuf};
 
@@ -80,70 +80,39 @@ fn simulate_stepped_and_transient_sweeps_and_branches_resolve_one_v_eps() {
         .replace("duration_s = 600.0", "duration_s = 2.0")
         .replace("analysis_window_s = 240.0", "analysis_window_s = 1.0");
     std::fs::write(&simulate, text).unwrap();
-    let sim = json(&rubsim(
-        &[
-            "simulate",
-            simulate.to_str().unwrap(),
-            "-o",
-            "sim.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    ));
+    let sim = json_run("simulate", &simulate, "sim.h5", &[], &dir);
     let v_simulate = sim["resolved"]["slip_scale_m_per_s"].as_f64().unwrap();
 
     let stepped = case(&dir, "stepped.toml", relative, STEPPED);
-    let map = json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    let map = json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let v_stepped = map["grid"][0]["slip_scale_m_per_s"].as_f64().unwrap();
 
     let transient = case(&dir, "transient.toml", relative, TRANSIENT);
-    let run = json(&rubsim(
-        &[
-            "sweep",
-            transient.to_str().unwrap(),
-            "-o",
-            "transient.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-            "--stepped",
-            "stepped.h5",
-        ],
+    let run = json_run(
+        "sweep",
+        &transient,
+        "transient.h5",
+        &["--quiet", "--stepped", "stepped.h5"],
         &dir,
-    ));
+    );
     let v_transient = run["slip_scale_m_per_s"].as_f64().unwrap();
     assert_eq!(
         run["stepped"]["slip_scale_m_per_s"].as_f64().unwrap(),
         v_stepped
     );
 
-    let branches = json(&rubsim(
+    let branches = json_run(
+        "branches",
+        &stepped,
+        "branches.h5",
         &[
-            "branches",
-            stepped.to_str().unwrap(),
             "--spin-min-rad-per-s",
             "0.026",
             "--spin-max-rad-per-s",
             "0.034",
-            "-o",
-            "branches.h5",
-            "--json",
-            "--no-figure",
         ],
         &dir,
-    ));
+    );
     let rule = branches["slip_rule"].as_str().unwrap().to_string();
 
     // One value, bit for bit, in every output; and it is the rule's closed form (to the
@@ -187,18 +156,7 @@ fn a_stepped_map_of_another_v_eps_is_refused_beside_a_transient() {
     let dir = scratch("one-model", "refused");
     // The stepped map at the shipped v_ε = 9e-4 m/s, the transient at the relative rule's.
     let stepped = case(&dir, "stepped.toml", "slip_scale_m_per_s = 9.0e-4", STEPPED);
-    json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let transient = case(
         &dir,
         "transient.toml",

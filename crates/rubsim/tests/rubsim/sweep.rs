@@ -24,16 +24,7 @@ const MU_GRID: &str = "\"contacts[*].friction_coefficient\" = [0.25, 0.3, 0.35]"
 const LONG_GRID: &str = "\"contacts[*].friction_coefficient\" = [0.2, 0.25, 0.3, 0.35, 0.4]";
 
 fn run_map(dir: &Path, config: &Path, output: &str, extra: &[&str]) -> MapContent {
-    let mut args = vec![
-        "sweep",
-        config.to_str().unwrap(),
-        "-o",
-        output,
-        "--quiet",
-        "--no-figure",
-    ];
-    args.extend_from_slice(extra);
-    let out = rubsim(&args, dir);
+    let out = rubsim(&common::sweep_args(config, output, extra), dir);
     assert!(
         out.status.success(),
         "{}\n{}",
@@ -272,24 +263,7 @@ fn the_compliant_window_of_the_sweep_summary_is_the_one_rubsim_regions_gives() {
     // refinement's tolerance, far inside 1e-9.
     let dir = scratch("compliant");
     let config = small_config(&dir, "\"contacts[*].friction_coefficient\" = [0.3]");
-    let out = rubsim(
-        &[
-            "sweep",
-            config.to_str().unwrap(),
-            "-o",
-            "map.h5",
-            "--quiet",
-            "--no-figure",
-            "--json",
-        ],
-        &dir,
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let sweep: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let sweep = common::json_run("sweep", &config, "map.h5", &["--quiet"], &dir);
     let grid = &sweep["grid"][0];
     assert_eq!(grid["analytic_contact_stiffness_n_per_m"], 400.0);
     let window = |value: &serde_json::Value| -> [f64; 2] {
@@ -311,23 +285,7 @@ fn the_compliant_window_of_the_sweep_summary_is_the_one_rubsim_regions_gives() {
         format!("{text}\n[regions]\ncontact_stiffness_n_per_m = 400.0\n"),
     )
     .unwrap();
-    let out = rubsim(
-        &[
-            "regions",
-            regions_config.to_str().unwrap(),
-            "-o",
-            "regions.h5",
-            "--no-figure",
-            "--json",
-        ],
-        &dir,
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let regions: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let regions = common::json_run("regions", &regions_config, "regions.h5", &[], &dir);
     let band = &regions["whirl_bands"][0];
     let expected = [
         band["spin_min_rad_per_s"].as_f64().unwrap(),

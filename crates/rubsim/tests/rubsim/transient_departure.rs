@@ -23,7 +23,7 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json, json_run, rubsim, scratch};
 use std::path::{Path, PathBuf};
 
 use rub_io::tree::{TreeData, TreeGroup};
@@ -296,18 +296,7 @@ fn the_coast_downs_exit_below_the_whirl_window_is_a_departure_from_whirl_not_a_j
     for exact in [false, true] {
         let dir = scratch("transient-departure", &format!("black-down-{exact}"));
         let path = black_coast_down(&dir, exact);
-        let summary = json(&rubsim(
-            &[
-                "sweep",
-                path.to_str().unwrap(),
-                "-o",
-                "d.h5",
-                "--json",
-                "--quiet",
-                "--no-figure",
-            ],
-            &dir,
-        ));
+        let summary = json_run("sweep", &path, "d.h5", &["--quiet"], &dir);
         let down = &summary["runs"][0];
         assert_eq!(down["name"], "coast-down");
         // The lower end of the compliant analytic whirl window below the start speed.
@@ -383,18 +372,7 @@ fn the_exact_limit_run_up_leaves_its_rolling_branch_at_the_analytic_window_edge(
         .replace("friction_law = \"tanh\"", "friction_law = \"coulomb\"");
     assert!(text.contains("friction_law = \"coulomb\"") && !text.contains("slip_scale"));
     std::fs::write(&path, text).unwrap();
-    let summary = json(&rubsim(
-        &[
-            "sweep",
-            path.to_str().unwrap(),
-            "-o",
-            "x.h5",
-            "--json",
-            "--quiet",
-            "--no-figure",
-        ],
-        &dir,
-    ));
+    let summary = json_run("sweep", &path, "x.h5", &["--quiet"], &dir);
     let jump = f(&summary["departure_jump_up_rad_per_s"]);
     let uncertainty = f(&summary["departure_jump_up_uncertainty_rad_per_s"]);
     // The rolling whirl ends at the friction cone's edge, the compliant analytic window's

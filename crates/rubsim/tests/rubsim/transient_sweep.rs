@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
+use common::{json, json_run, rubsim, scratch};
 use rub_io::tree::{read_tree, TreeData, TreeGroup};
 use std::path::{Path, PathBuf};
 
@@ -165,18 +165,7 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
                steady_prediction = false\n",
     )
     .unwrap();
-    let map = json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    let map = json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let config = black_case(&dir, TRANSIENT);
     let path = config.to_str().unwrap();
     let args = |output: &'static str, threads: &'static str| {
