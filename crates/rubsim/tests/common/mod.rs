@@ -46,12 +46,7 @@ pub fn refused(group: &str, name: &str, command: &str, config: &str, expected: &
     let dir = scratch(group, name);
     std::fs::write(dir.join("case.toml"), config).unwrap();
     let out = rubsim(&[command, "case.toml", "-o", "out.h5"], &dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(expected),
-        "expected `{expected}` in:\n{stderr}"
-    );
+    assert_refused(&out, expected);
     assert!(!dir.join("out.h5").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -112,6 +107,19 @@ pub fn small_map(dir: &Path, grid: &str) -> PathBuf {
     config
 }
 
+/// Runs `rubsim args` in `dir` under a file-size limit of `limit_kib` KiB with SIGXFSZ
+/// ignored, so that a write past the limit fails with EFBIG as a full disk fails with
+/// ENOSPC.
+pub fn rubsim_with_file_limit(args: &[&str], dir: &Path, limit_kib: u64) -> Output {
+    let script = format!("trap '' XFSZ; ulimit -f {limit_kib}; exec \"$0\" \"$@\"");
+    Command::new("bash")
+        .args(["-c", &script, env!("CARGO_BIN_EXE_rubsim")])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rubsim under bash")
+}
+
 /// Sends the signal `SIG<name>` to the process `pid` with `kill`.
 pub fn signal(pid: u32, name: &str) {
     let status = Command::new("kill")
@@ -119,6 +127,37 @@ pub fn signal(pid: u32, name: &str) {
         .status()
         .unwrap();
     assert!(status.success());
+}
+
+/// Asserts that a run exited 2 with `expected` in its stderr.
+pub fn assert_refused(out: &Output, expected: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(expected),
+        "expected `{expected}` in:\n{stderr}"
+    );
+}
+
+/// A finished run's exit status, stdout and stderr, for assertion messages.
+pub fn text(out: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The group at `path` (`a/b/c`) of an HDF5 tree read by `rub_io::tree::read_tree`.
+pub fn group<'a>(tree: &'a rub_io::tree::TreeGroup, path: &str) -> &'a rub_io::tree::TreeGroup {
+    path.split('/').fold(tree, |g, name| {
+        &g.groups
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("no group {name} in {path}"))
+            .1
+    })
 }
 
 /// The JSON a successful run printed on stdout (panics with its stderr otherwise).

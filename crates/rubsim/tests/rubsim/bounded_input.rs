@@ -4,19 +4,10 @@
 //! themselves are `crates/rub-config/src/limits.rs`).
 
 use std::path::Path;
-use std::process::Output;
 
 use crate::common;
 
-use common::{rubsim, scratch};
-
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+use common::{rubsim, scratch, text};
 
 fn repo() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")

@@ -10,18 +10,10 @@ use rub_io::sweep::{read_map, write_map};
 
 use crate::common;
 
-use common::rubsim;
+use common::{rubsim, text};
 
 /// One μ: two sweeps (up, down).
 const ONE_MU: &str = "\"contacts[*].friction_coefficient\" = [0.3]";
-
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 /// The three readers of a map, on `map` (a file name in `dir`).
 fn readers<'a>(config: &'a str, map: &'a str) -> [Vec<&'a str>; 3] {

@@ -5,7 +5,7 @@
 //! failed sweeps and merges with missing or duplicated shards.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use rub_io::sweep::read_map;
@@ -13,16 +13,7 @@ use rub_io::sweep::read_map;
 use crate::common;
 
 const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
-use common::{rubsim_env, signal, small_config};
-
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+use common::{rubsim_env, rubsim_with_file_limit, signal, small_config, text};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("faults", name)
@@ -116,16 +107,7 @@ fn a_full_disk_stops_the_map_at_once_and_keeps_the_last_complete_file() {
     // A file-size limit that holds one sweep but not two: the third write fails in
     // HDF5's own write (EFBIG, as a full disk gives ENOSPC).
     let limit_kib = one_sweep / 1024 + 1;
-    let script = format!(
-        "trap '' XFSZ; ulimit -f {limit_kib}; exec \"$0\" sweep {} -o full.h5 --quiet \
-         --no-figure --threads 1",
-        config.display()
-    );
-    let out = Command::new("bash")
-        .args(["-c", &script, BIN])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let out = rubsim_with_file_limit(&sweep_args(&config, "full.h5", &[]), &dir, limit_kib);
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -194,16 +176,18 @@ fn a_figure_that_cannot_be_written_leaves_the_previous_figure() {
     );
     // Room for the map, not for the figure.
     let limit_kib = map_size / 1024 + 2;
-    let script = format!(
-        "trap '' XFSZ; ulimit -f {limit_kib}; exec \"$0\" sweep {} -o f.h5 --quiet --force \
-         --threads 1",
-        config.display()
-    );
-    let out = Command::new("bash")
-        .args(["-c", &script, BIN])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let config = config.to_str().unwrap();
+    let args = [
+        "sweep",
+        config,
+        "-o",
+        "f.h5",
+        "--quiet",
+        "--force",
+        "--threads",
+        "1",
+    ];
+    let out = rubsim_with_file_limit(&args, &dir, limit_kib);
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     assert!(text(&out).contains("figure error"), "{}", text(&out));
     assert_eq!(

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::common;
 
-use common::{signal, small_config};
+use common::{signal, small_config, text};
 
 const BIN: &str = env!("CARGO_BIN_EXE_rubsim");
 
@@ -34,15 +34,6 @@ const TRANSIENT: &str = "[spin]\nmode = \"free\"\npolar_inertia_kg_m2 = 1.0e7\n\
     bearing_drag_n_m_s_per_rad = 3333.0\ndrive = \"constant\"\ndrive_torque_n_m = 216.0\n\
     track_window_s = 20.0\n\n[sweep]\nmode = \"transient\"\nspin_min_rad_per_s = 0.0285\n\
     spin_max_rad_per_s = 0.034\nrun_up_duration_s = 60.0\ncoast_down_duration_s = 60.0\n";
-
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 /// A command that draws figures, run in its own folder: `args` write `<stem>.h5` and
 /// its figures `<stem>-….png` (or `<stem>.png`); `h5_writes` HDF5 outputs come before
@@ -386,20 +377,9 @@ fn every_command_s_figures_survive_a_kill_mid_write_and_a_full_disk() {
             "{what}: the largest figure ({largest} bytes) must exceed the HDF5 file \
              ({h5_size} bytes) for this test"
         );
-        let args: Vec<String> = drawing
-            .args
-            .iter()
-            .map(|a| format!("'{a}'"))
-            .collect::<Vec<_>>();
-        let script = format!(
-            "trap '' XFSZ; ulimit -f {limit_kib}; exec \"$0\" {} --force",
-            args.join(" ")
-        );
-        let out = Command::new("bash")
-            .args(["-c", &script, BIN])
-            .current_dir(&drawing.dir)
-            .output()
-            .unwrap();
+        let mut args: Vec<&str> = drawing.args.iter().map(String::as_str).collect();
+        args.push("--force");
+        let out = common::rubsim_with_file_limit(&args, &drawing.dir, limit_kib);
         assert_eq!(out.status.code(), Some(1), "{what}: {}", text(&out));
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(stderr.contains("figure"), "{what}: {stderr}");

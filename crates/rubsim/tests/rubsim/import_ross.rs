@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use crate::common;
-use common::rubsim;
+use common::{assert_refused, rubsim};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("ross", name)
@@ -74,8 +74,7 @@ fn imported_config_runs_modes_once_filled_in() {
         ],
         &dir,
     );
-    assert_eq!(again.status.code(), Some(2));
-    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+    assert_refused(&again, "--force");
 }
 
 #[test]
@@ -90,12 +89,7 @@ fn refused_element_exits_2_with_its_name() {
         ],
         &dir,
     );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("BearingElement_amb: a magnetic bearing"),
-        "{}",
-        stderr(&out)
-    );
+    assert_refused(&out, "BearingElement_amb: a magnetic bearing");
     assert!(
         !dir.join("c.toml").exists(),
         "nothing written for a refused file"
@@ -120,18 +114,11 @@ fn malformed_file_exits_2_with_the_key_path() {
         ],
         &dir,
     );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("\"ShaftElement_Shaft Element 0\".L = -0.05: must be > 0"),
-        "{}",
-        stderr(&out)
+    assert_refused(
+        &out,
+        "\"ShaftElement_Shaft Element 0\".L = -0.05: must be > 0",
     );
     std::fs::write(dir.join("junk.toml"), "this is = = not toml").unwrap();
     let out = rubsim(&["import-ross", "junk.toml", "-o", "c.toml"], &dir);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("TOML syntax error"),
-        "{}",
-        stderr(&out)
-    );
+    assert_refused(&out, "TOML syntax error");
 }

@@ -23,7 +23,7 @@
 
 use crate::common;
 
-use common::{json, json_run, rubsim, scratch};
+use common::{group, json, json_run, rubsim, scratch};
 use std::path::{Path, PathBuf};
 
 use rub_io::tree::{TreeData, TreeGroup};
@@ -54,16 +54,6 @@ fn f(value: &serde_json::Value) -> f64 {
     value
         .as_f64()
         .unwrap_or_else(|| panic!("{value} is no number"))
-}
-
-fn group<'a>(tree: &'a TreeGroup, path: &str) -> &'a TreeGroup {
-    path.split('/').fold(tree, |g, name| {
-        &g.groups
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("no group {name} in {path}"))
-            .1
-    })
 }
 
 fn floats(group: &TreeGroup, name: &str) -> Vec<f64> {

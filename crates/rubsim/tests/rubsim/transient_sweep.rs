@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{json, json_run, rubsim, scratch};
+use common::{group, json, json_run, rubsim, scratch};
 use rub_io::tree::{read_tree, TreeData, TreeGroup};
 use std::path::{Path, PathBuf};
 
@@ -20,16 +20,6 @@ fn black_case(dir: &Path, tail: &str) -> PathBuf {
     let path = dir.join("case.toml");
     std::fs::write(&path, format!("{head}\n{tail}")).unwrap();
     path
-}
-
-fn group<'a>(tree: &'a TreeGroup, path: &str) -> &'a TreeGroup {
-    path.split('/').fold(tree, |g, name| {
-        &g.groups
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("no group {name}"))
-            .1
-    })
 }
 
 fn floats(group: &TreeGroup, name: &str) -> (Vec<f64>, String) {
