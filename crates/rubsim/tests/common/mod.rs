@@ -160,6 +160,19 @@ pub fn group<'a>(tree: &'a rub_io::tree::TreeGroup, path: &str) -> &'a rub_io::t
     })
 }
 
+/// The values and units of the float dataset `name` of `group`.
+pub fn floats(group: &rub_io::tree::TreeGroup, name: &str) -> (Vec<f64>, String) {
+    let dataset = group
+        .datasets
+        .iter()
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("no dataset {name}"));
+    match &dataset.data {
+        rub_io::tree::TreeData::Floats { values, .. } => (values.clone(), dataset.units.clone()),
+        rub_io::tree::TreeData::Strings(_) => panic!("{name} holds strings"),
+    }
+}
+
 /// The JSON a successful run printed on stdout (panics with its stderr otherwise).
 pub fn json(out: &Output) -> serde_json::Value {
     assert!(

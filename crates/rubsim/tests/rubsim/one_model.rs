@@ -8,7 +8,7 @@
 use crate::common;
 
 use common::{json_run, rubsim, scratch};
-use rub_io::tree::{read_tree, TreeData, TreeGroup};
+use rub_io::tree::{read_tree, TreeGroup};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -32,24 +32,12 @@ fn case(dir: &Path, name: &str, friction: &str, tail: &str) -> PathBuf {
 
 /// The one value of dataset `path` (`a/b/name`) of an HDF5 file, with its units.
 fn scalar(tree: &TreeGroup, path: &str) -> (f64, String) {
-    let mut parts: Vec<&str> = path.split('/').collect();
-    let name = parts.pop().unwrap();
-    let group = parts.iter().fold(tree, |g, part| {
-        &g.groups
-            .iter()
-            .find(|(n, _)| n == part)
-            .unwrap_or_else(|| panic!("no group {part} in {path}"))
-            .1
-    });
-    let dataset = group
-        .datasets
-        .iter()
-        .find(|d| d.name == name)
-        .unwrap_or_else(|| panic!("no dataset {path}"));
-    match &dataset.data {
-        TreeData::Floats { values, .. } => (values[0], dataset.units.clone()),
-        TreeData::Strings(_) => panic!("{path} holds strings"),
-    }
+    let (group, name) = match path.rsplit_once('/') {
+        Some((group, name)) => (common::group(tree, group), name),
+        None => (tree, path),
+    };
+    let (values, units) = common::floats(group, name);
+    (values[0], units)
 }
 
 const STEPPED: &str = "[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\n\

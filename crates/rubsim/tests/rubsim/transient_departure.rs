@@ -26,7 +26,7 @@ use crate::common;
 use common::{group, json, json_run, rubsim, scratch};
 use std::path::{Path, PathBuf};
 
-use rub_io::tree::{TreeData, TreeGroup};
+use rub_io::tree::TreeGroup;
 
 /// `source` (a configs/study run-up) cut to `duration` s and 4–10 rad/s.
 fn config(dir: &Path, source: &str, duration: &str) -> PathBuf {
@@ -57,15 +57,7 @@ fn f(value: &serde_json::Value) -> f64 {
 }
 
 fn floats(group: &TreeGroup, name: &str) -> Vec<f64> {
-    let dataset = group
-        .datasets
-        .iter()
-        .find(|d| d.name == name)
-        .unwrap_or_else(|| panic!("no dataset {name}"));
-    match &dataset.data {
-        TreeData::Floats { values, .. } => values.clone(),
-        TreeData::Strings(_) => panic!("{name} holds strings"),
-    }
+    common::floats(group, name).0
 }
 
 /// The upper edge of the compliant analytic in-phase whirl window that holds `spin`.

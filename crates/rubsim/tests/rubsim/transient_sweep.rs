@@ -5,8 +5,8 @@
 
 use crate::common;
 
-use common::{group, json, json_run, rubsim, scratch};
-use rub_io::tree::{read_tree, TreeData, TreeGroup};
+use common::{floats, group, json, json_run, rubsim, scratch};
+use rub_io::tree::read_tree;
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -22,23 +22,8 @@ fn black_case(dir: &Path, tail: &str) -> PathBuf {
     path
 }
 
-fn floats(group: &TreeGroup, name: &str) -> (Vec<f64>, String) {
-    let dataset = group
-        .datasets
-        .iter()
-        .find(|d| d.name == name)
-        .unwrap_or_else(|| panic!("no dataset {name}"));
-    match &dataset.data {
-        TreeData::Floats { values, .. } => (values.clone(), dataset.units.clone()),
-        TreeData::Strings(_) => panic!("{name} holds strings"),
-    }
-}
-
 fn refused(args: &[&str], dir: &Path, expected: &str) {
-    let out = rubsim(args, dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains(expected), "{stderr}");
+    common::assert_refused(&rubsim(args, dir), expected);
 }
 
 #[test]
