@@ -137,13 +137,3 @@ impl From<rub_model::rules::OutOfRange> for SweepError {
         }
     }
 }
-
-/// `Err(OutOfRange)` unless `value` is finite and strictly positive (the rule of [`rub_model::rules`]).
-pub(crate) fn require_positive(name: &str, value: f64) -> Result<()> {
-    Ok(rub_model::rules::require_positive(name, value)?)
-}
-
-/// `Err(OutOfRange)` unless `value` is finite and non-negative (the rule of [`rub_model::rules`]).
-pub(crate) fn require_non_negative(name: &str, value: f64) -> Result<()> {
-    Ok(rub_model::rules::require_non_negative(name, value)?)
-}

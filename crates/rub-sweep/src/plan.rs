@@ -13,9 +13,10 @@ use rub_dynamics::{
     ContactLaw, EquationsOfMotion, IntegratorOptions, ModelOptions, Reduction, SpinProfile,
     Unbalance,
 };
+use rub_model::rules::{require_non_negative, require_positive};
 use rub_model::System;
 
-use crate::error::{require_non_negative, require_positive, Result, SweepError};
+use crate::error::{Result, SweepError};
 
 /// Most grid points of one map (the product of the axis lengths): every grid point's
 /// model is built and kept while the map runs.
@@ -225,11 +226,29 @@ impl SettleSettings {
             });
         }
         require_positive("check_window", self.check_window)?;
-        require_positive("stationarity_tolerance", self.stationarity_tolerance)
+        require_positive("stationarity_tolerance", self.stationarity_tolerance)?;
+        Ok(())
     }
 }
 
 impl SweepSettings {
+    /// The smallest spacing (rad/s) of the sweep's speeds (both directions); `None` for a
+    /// single speed.
+    pub fn speed_step(&self) -> Option<f64> {
+        let mut speeds: Vec<f64> = self
+            .up_speeds
+            .iter()
+            .chain(&self.down_speeds)
+            .copied()
+            .collect();
+        speeds.sort_by(f64::total_cmp);
+        speeds
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .filter(|d| *d > 0.0)
+            .reduce(f64::min)
+    }
+
     /// Checks every documented range (speed lists finite and strictly monotonic, at least
     /// one non-empty; settle bounds ordered; windows and rates positive).
     pub fn validate(&self) -> Result<()> {

@@ -223,23 +223,6 @@ fn trace_request(
     Ok((report, Some(model)))
 }
 
-/// The smallest spacing (rad/s) of the sweep's speeds (both directions); `None` for a
-/// single speed.
-fn speed_step(settings: &SweepSettings) -> Option<f64> {
-    let mut speeds: Vec<f64> = settings
-        .up_speeds
-        .iter()
-        .chain(&settings.down_speeds)
-        .copied()
-        .collect();
-    speeds.sort_by(f64::total_cmp);
-    speeds
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .filter(|d| *d > 0.0)
-        .reduce(f64::min)
-}
-
 /// The verdicts of `report` (traced by [`trace_for_sweep`]) at the configured `v_ε`, at
 /// `v_ε/10` and in the exact limit, each flagged where another level has no match within
 /// one speed step of the sweep (1e-3 of the highest speed for a single speed). For
@@ -250,7 +233,9 @@ pub fn convergence(
     report: &BranchReport,
 ) -> Result<ConvergencePrediction, String> {
     let request = request(case, settings)?;
-    let tolerance = speed_step(settings).unwrap_or(1e-3 * spin_range(settings).1);
+    let tolerance = settings
+        .speed_step()
+        .unwrap_or(1e-3 * spin_range(settings).1);
     let levels = three_level_branches(
         &case.system,
         &case.contact_laws,

@@ -665,7 +665,11 @@ pub fn execute(
         rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
     // Verdicts match across friction levels within one speed step of the case's sweep
     // (the resolution a simulated jump is compared at), else 1e-3 of the highest spin.
-    let (tolerance, tolerance_rule) = match sweep_step(case) {
+    let (tolerance, tolerance_rule) = match case
+        .sweep
+        .as_ref()
+        .and_then(|sweep| sweep.settings.speed_step())
+    {
         Some(step) => (step, format!("one sweep speed step, {step} rad/s")),
         None => (
             1e-3 * spin_max,
@@ -692,15 +696,7 @@ pub fn execute(
     if exact_law {
         content.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
     }
-    let file = rub_io::AtomicFile::create(output, options.run.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "branches".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.run.create_output("branches", case, output)?;
     rub_io::branches::write_branches(&file, &content)?;
     let written = file.finish()?;
     let mut figures = Vec::new();
@@ -947,22 +943,4 @@ fn summarise(
         rigid: Vec::new(),
         convergence: ConvergenceSummary::default(),
     }
-}
-
-/// The smallest spacing (rad/s) of the case's sweep speeds, if it has a sweep.
-fn sweep_step(case: &rub_config::Case) -> Option<f64> {
-    let config = case.sweep.as_ref()?;
-    let mut speeds: Vec<f64> = config
-        .settings
-        .up_speeds
-        .iter()
-        .chain(&config.settings.down_speeds)
-        .copied()
-        .collect();
-    speeds.sort_by(f64::total_cmp);
-    speeds
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .filter(|d| *d > 0.0)
-        .reduce(f64::min)
 }

@@ -344,15 +344,7 @@ pub fn execute(
         steps_per_period: DEFAULT_STEPS_PER_PERIOD as f64,
         branches: vec![columns(&branch_summary, &branch)],
     };
-    let file = rub_io::AtomicFile::create(output, options.run.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "branches".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.run.create_output("branches", case, output)?;
     rub_io::periodic_branches::write_periodic_branches(&file, &content)?;
     let written = file.finish()?;
     let figure_note = if options.run.figures {

@@ -32,6 +32,34 @@ pub struct RunOptions {
     pub command_line: String,
 }
 
+impl RunOptions {
+    /// The provenance of `command` run on `case`: the package version, this command
+    /// line, the case's name, its resolved and its source config.
+    pub fn provenance(&self, command: &str, case: &rub_config::Case) -> rub_io::Provenance {
+        rub_io::Provenance {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            command_line: self.command_line.clone(),
+            command: command.into(),
+            case_name: case.name.clone(),
+            resolved_config: rub_config::resolved_toml(case),
+            source_config: case.source.clone(),
+        }
+    }
+
+    /// Creates `output` (refused when it exists, unless `force`) with the provenance of
+    /// `command` run on `case`.
+    pub fn create_output(
+        &self,
+        command: &str,
+        case: &rub_config::Case,
+        output: &std::path::Path,
+    ) -> Result<rub_io::AtomicFile, rub_io::IoError> {
+        let file = rub_io::AtomicFile::create(output, self.force)?;
+        file.write_provenance(&self.provenance(command, case))?;
+        Ok(file)
+    }
+}
+
 /// The figures a command writes beside `<stem>.h5`, as (text after the stem, ending):
 /// a file `<stem><prefix>…<ending>` is one of them (`…` any text, or none).
 pub fn figure_patterns(command: &str) -> &'static [(&'static str, &'static str)] {

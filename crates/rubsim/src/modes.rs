@@ -191,16 +191,7 @@ pub fn execute(
         None => None,
     };
 
-    let provenance = rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.command_line.clone(),
-        command: "modes".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    };
-    let file = rub_io::AtomicFile::create(output, options.force)?;
-    file.write_provenance(&provenance)?;
+    let file = options.create_output("modes", case, output)?;
     rub_io::modes::write_modes(
         &file,
         &rub_io::modes::ModesOutput {

@@ -174,15 +174,7 @@ pub fn execute(
         friction_map,
         spin_map,
     };
-    let file = rub_io::AtomicFile::create(output, options.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.command_line.clone(),
-        command: "regions".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.create_output("regions", case, output)?;
     rub_io::regions::write_regions(&file, &out)?;
     let written = file.finish()?;
     let mut figures = Vec::new();

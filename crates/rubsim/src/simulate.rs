@@ -753,15 +753,7 @@ pub fn execute_observed(
         .iter()
         .map(|c| c.name.clone())
         .collect();
-    let file = rub_io::AtomicFile::create(output, options.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.command_line.clone(),
-        command: "simulate".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.create_output("simulate", case, output)?;
     let simulation = rub_io::simulate::SimulationOutput {
         contact_names: names.clone(),
         recorder: &outcome.recorder,

@@ -187,22 +187,8 @@ pub struct LevelSummary {
     pub verdicts: Vec<VerdictSummary>,
 }
 
-/// One verdict (a jump, a coexistence interval) at one level.
-#[derive(Debug, Serialize)]
-// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
-#[allow(missing_docs)]
-pub struct VerdictSummary {
-    /// "stable", "jump-up", "jump-down" or "coexistence".
-    pub what: String,
-    /// A jump's spin twice.
-    pub spin_min_rad_per_s: f64,
-    pub spin_max_rad_per_s: f64,
-    /// The table's text.
-    pub text: String,
-    /// Some other level has no matching verdict.
-    pub changed: bool,
-    pub missing_at: Vec<String>,
-}
+/// One verdict at one level: the one `rubsim branches` reports.
+pub use crate::branches::VerdictSummary;
 
 fn convergence_summary(c: &rub_io::sweep_steady::ConvergenceColumns) -> ConvergenceSummary {
     let mut levels: Vec<LevelSummary> = Vec::new();
@@ -736,14 +722,7 @@ pub fn execute(
             stale.display()
         ));
     }
-    let provenance = rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "sweep".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    };
+    let provenance = options.run.provenance("sweep", case);
     let bins = config.settings.spectrum.bins;
     let max_frequency = config.settings.spectrum.max_frequency;
     let header = MapHeader {

@@ -704,15 +704,7 @@ pub fn execute(
         whip_precession: f64::NAN,
     };
 
-    let file = rub_io::AtomicFile::create(output, options.run.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "sweep".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.run.create_output("sweep", case, output)?;
     let scalars = |run: &RunResult| {
         let mut rows = vec![
             ("duration", run.transient.duration, "s"),
