@@ -102,6 +102,15 @@ pub struct Case {
 }
 
 impl Case {
+    /// The name of every contact, in the model's order.
+    pub fn contact_names(&self) -> Vec<String> {
+        self.system
+            .contacts()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect()
+    }
+
     /// The contact law of every contact at spin `Ω` (rad/s), with the model's default
     /// stiffness and α ([`dynamics::ModelScales`]) where the config leaves them out; a
     /// relative `v_ε` unresolved by the case is taken at this spin.

@@ -829,12 +829,7 @@ fn columns(
         kind: jumps.iter().map(|j| j.kind.name().to_string()).collect(),
     };
     rub_io::branches::BranchesContent {
-        contact_names: case
-            .system
-            .contacts()
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
+        contact_names: case.contact_names(),
         branches,
         stable_segments: report
             .stable_segments

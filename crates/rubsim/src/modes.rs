@@ -195,12 +195,7 @@ pub fn execute(
     rub_io::modes::write_modes(
         &file,
         &rub_io::modes::ModesOutput {
-            contact_names: case
-                .system
-                .contacts()
-                .iter()
-                .map(|c| c.name.clone())
-                .collect(),
+            contact_names: case.contact_names(),
             campbells: models.clone(),
             modes_per_direction: settings.modes_per_direction,
             form: form_label.into(),

@@ -164,12 +164,7 @@ pub fn execute(
 
     let out = rub_io::regions::RegionsOutput {
         contact_law: law_label.clone(),
-        contact_names: case
-            .system
-            .contacts()
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
+        contact_names: case.contact_names(),
         report,
         friction_map,
         spin_map,

@@ -747,12 +747,7 @@ pub fn execute_observed(
     progress: &mut dyn RunProgress,
 ) -> anyhow::Result<(Summary, Vec<String>)> {
     let outcome = run_case_observed(case, settings, progress)?;
-    let names: Vec<String> = case
-        .system
-        .contacts()
-        .iter()
-        .map(|c| c.name.clone())
-        .collect();
+    let names: Vec<String> = case.contact_names();
     let file = options.create_output("simulate", case, output)?;
     let simulation = rub_io::simulate::SimulationOutput {
         contact_names: names.clone(),

@@ -728,12 +728,7 @@ pub fn execute(
     let header = MapHeader {
         axis_names: plan.axes().iter().map(|a| a.name.clone()).collect(),
         axis_values: plan.axes().iter().map(|a| a.values.clone()).collect(),
-        contact_names: case
-            .system
-            .contacts()
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
+        contact_names: case.contact_names(),
         n_jobs: plan.n_jobs(),
         n_grid_points: plan.n_grid_points(),
         spectrum_frequency: (0..bins)

@@ -736,12 +736,7 @@ pub fn execute(
     rub_io::transient::write_transient(
         &file,
         &rub_io::transient::TransientOutput {
-            contact_names: case
-                .system
-                .contacts()
-                .iter()
-                .map(|c| c.name.clone())
-                .collect(),
+            contact_names: case.contact_names(),
             window,
             runs: runs
                 .iter()
