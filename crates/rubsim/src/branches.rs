@@ -266,12 +266,9 @@ pub struct JumpSummary {
 // A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
-    pub case: String,
-    pub output: String,
-    pub figures: Vec<String>,
-    /// What each figure drew where (its path and layout), for the image tests.
-    #[serde(skip)]
-    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    /// The case, the file and its figures.
+    #[serde(flatten)]
+    pub written: crate::Written,
     pub spin_range_rad_per_s: [f64; 2],
     pub slip_rule: String,
     pub branches: Vec<BranchSummary>,
@@ -342,13 +339,6 @@ pub struct ConvergenceSummary {
     pub levels: Vec<LevelSummary>,
     /// Every verdict that some other level does not have.
     pub changed: Vec<ChangeSummary>,
-}
-
-impl Summary {
-    /// Each figure written (path) with what it drew where; empty without figures.
-    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
-        &self.figure_layouts
-    }
 }
 
 fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> ConvergenceSummary {
@@ -699,8 +689,7 @@ pub fn execute(
     let file = options.run.create_output("branches", case, output)?;
     rub_io::branches::write_branches(&file, &content)?;
     let written = file.finish()?;
-    let mut figures = Vec::new();
-    let mut figure_layouts = Vec::new();
+    let mut files = crate::Written::new(&case.name, &written);
     if options.run.figures {
         let overlays = match &sweep_map {
             None => Vec::new(),
@@ -734,11 +723,9 @@ pub fn execute(
             &overlays,
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
-        figure_layouts.push((png.display().to_string(), layout));
-        figures.push(png.display().to_string());
+        files.add_figure(&png, layout);
     }
-    let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
-    summary.figure_layouts = figure_layouts;
+    let mut summary = summarise(files, &request, slip_rule, &report);
     summary.rigid = rigid.iter().map(rigid_summary).collect();
     summary.convergence = convergence_summary(&convergence, &tolerance_rule);
     if exact_law {
@@ -853,9 +840,7 @@ fn columns(
 }
 
 fn summarise(
-    case: &str,
-    written: &std::path::Path,
-    figures: Vec<String>,
+    written: crate::Written,
     request: &BranchRequest,
     slip_rule: String,
     report: &BranchReport,
@@ -872,10 +857,7 @@ fn summarise(
             .collect()
     };
     Summary {
-        case: case.to_string(),
-        output: written.display().to_string(),
-        figures,
-        figure_layouts: Vec::new(),
+        written,
         spin_range_rad_per_s: [request.spin_range.0, request.spin_range.1],
         slip_rule,
         branches: report

@@ -32,6 +32,39 @@ pub struct RunOptions {
     pub command_line: String,
 }
 
+/// What a pipeline wrote: its case's name, the HDF5 file and the figures beside it, the
+/// first keys of its `--json` summary.
+#[derive(Debug, Default, serde::Serialize)]
+pub struct Written {
+    /// The case's name.
+    pub case: String,
+    /// The HDF5 file.
+    pub output: String,
+    /// The PNG figures, in the order they were written.
+    pub figures: Vec<String>,
+    /// What each figure drew where (its path and layout), for the image tests.
+    #[serde(skip)]
+    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+}
+
+impl Written {
+    /// The HDF5 file `output` of case `case`, no figure yet.
+    pub fn new(case: &str, output: &std::path::Path) -> Self {
+        Self {
+            case: case.to_string(),
+            output: output.display().to_string(),
+            ..Self::default()
+        }
+    }
+
+    /// Records the figure `png` with what it drew where.
+    pub fn add_figure(&mut self, png: &std::path::Path, layout: rub_io::figures::Layout) {
+        self.figures.push(png.display().to_string());
+        self.figure_layouts
+            .push((png.display().to_string(), layout));
+    }
+}
+
 impl RunOptions {
     /// The provenance of `command` run on `case`: the package version, this command
     /// line, the case's name, its resolved and its source config.

@@ -43,12 +43,9 @@ pub struct WhipSummary {
 // A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
-    pub case: String,
-    pub output: String,
-    pub figures: Vec<String>,
-    /// What each figure drew where (its path and layout), for the image tests.
-    #[serde(skip)]
-    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    /// The case, the file and its figures.
+    #[serde(flatten)]
+    pub written: crate::Written,
     pub contact_law: String,
     pub radius_to_clearance: Vec<f64>,
     pub pinned_precession_at_rest_rad_per_s: Vec<f64>,
@@ -56,13 +53,6 @@ pub struct Summary {
     pub whirl_bands: Vec<BandSummary>,
     pub whip: Vec<WhipSummary>,
     pub mixed_bands: Vec<BandSummary>,
-}
-
-impl Summary {
-    /// Each figure written (path) with what it drew where; empty without figures.
-    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
-        &self.figure_layouts
-    }
 }
 
 /// Computes the analytic regions of `case` (whirl bands, whip and mixed solutions, the
@@ -172,8 +162,7 @@ pub fn execute(
     let file = options.create_output("regions", case, output)?;
     rub_io::regions::write_regions(&file, &out)?;
     let written = file.finish()?;
-    let mut figures = Vec::new();
-    let mut figure_layouts = Vec::new();
+    let mut files = crate::Written::new(&case.name, &written);
     if options.figures {
         let stem = written
             .file_stem()
@@ -187,7 +176,7 @@ pub fn execute(
             &out,
             units,
         )?;
-        figure_layouts.push((mu_png.display().to_string(), layout));
+        files.add_figure(&mu_png, layout);
         let spin_png = written.with_file_name(format!("{stem}-spin-map.png"));
         let layout = rub_io::regions::spin_map_png(
             &spin_png,
@@ -196,9 +185,7 @@ pub fn execute(
             largest_ratio,
             units,
         )?;
-        figure_layouts.push((spin_png.display().to_string(), layout));
-        figures.push(mu_png.display().to_string());
-        figures.push(spin_png.display().to_string());
+        files.add_figure(&spin_png, layout);
     }
 
     let mut whirl_note = None;
@@ -222,10 +209,7 @@ pub fn execute(
         }
     }
     let summary = Summary {
-        case: case.name.clone(),
-        output: written.display().to_string(),
-        figures,
-        figure_layouts,
+        written: files,
         contact_law: law_label,
         radius_to_clearance: ratios,
         pinned_precession_at_rest_rad_per_s: out.report.pinned_precessions_at_rest.clone(),

@@ -689,12 +689,9 @@ pub struct ContactSummary {
 // A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
-    pub case: String,
-    pub output: String,
-    pub figures: Vec<String>,
-    /// What each figure drew where (its path and layout), for the image tests.
-    #[serde(skip)]
-    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    /// The case, the file and its figures.
+    #[serde(flatten)]
+    pub written: crate::Written,
     pub solver: String,
     pub switched_at_s: Option<f64>,
     /// `method = "automatic"`: the method chosen and the numbers that decided it.
@@ -716,13 +713,6 @@ pub struct Summary {
     pub contacts: Vec<ContactSummary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub free_spin: Option<FreeSpinOutcome>,
-}
-
-impl Summary {
-    /// Each figure written (path) with what it drew where; empty without figures.
-    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
-        &self.figure_layouts
-    }
 }
 
 /// Integrates `case` at `settings`, analyses the run, writes it to `output` (and the
@@ -837,8 +827,7 @@ pub fn execute_observed(
     };
     rub_io::simulate::write_simulation(&file, &simulation)?;
     let written = file.finish()?;
-    let mut figures = Vec::new();
-    let mut figure_layouts = Vec::new();
+    let mut files = crate::Written::new(&case.name, &written);
     if options.figures {
         let stem = written
             .file_stem()
@@ -855,16 +844,12 @@ pub fn execute_observed(
                 1 => rub_io::simulate::spectrum_png(&png, &case.name, &simulation, units)?,
                 _ => rub_io::simulate::forces_png(&png, &case.name, &simulation, units)?,
             };
-            figure_layouts.push((png.display().to_string(), layout));
-            figures.push(png.display().to_string());
+            files.add_figure(&png, layout);
         }
     }
     let stats = &outcome.report.stats;
     let summary = Summary {
-        case: case.name.clone(),
-        output: written.display().to_string(),
-        figures,
-        figure_layouts,
+        written: files,
         solver: format!("{:?}", outcome.report.solver),
         switched_at_s: outcome.report.switched_at,
         method_reason: outcome.report.method_reason.clone(),

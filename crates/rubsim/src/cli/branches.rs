@@ -125,7 +125,7 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
 fn print_table(summary: &Summary) {
     println!(
         "rubsim branches: {} — method: {CIRCULAR_METHOD} (spin {} to {} rad/s; {})",
-        summary.case,
+        summary.written.case,
         summary.spin_range_rad_per_s[0],
         summary.spin_range_rad_per_s[1],
         summary.slip_rule
@@ -249,8 +249,8 @@ fn print_table(summary: &Summary) {
     if convergence.changed.is_empty() && convergence.regularisation.is_empty() {
         println!("  every verdict is the same at the three levels");
     }
-    println!("output: {}", summary.output);
-    for f in &summary.figures {
+    println!("output: {}", summary.written.output);
+    for f in &summary.written.figures {
         println!("figure: {f}");
     }
 }

@@ -28,7 +28,7 @@ pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
 fn print_table(summary: &Summary) {
     println!(
         "rubsim regions: {} ({} contact)",
-        summary.case, summary.contact_law
+        summary.written.case, summary.contact_law
     );
     println!("R/C per contact: {:?}", summary.radius_to_clearance);
     let pinned: Vec<String> = summary
@@ -99,8 +99,8 @@ fn print_table(summary: &Summary) {
         }
     }
     println!();
-    println!("wrote {}", summary.output);
-    for figure in &summary.figures {
+    println!("wrote {}", summary.written.output);
+    for figure in &summary.written.figures {
         println!("wrote {figure}");
     }
 }

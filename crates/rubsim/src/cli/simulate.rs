@@ -117,7 +117,7 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
     } else {
         println!(
             "rubsim simulate: {} at mean spin {:.6} rad/s",
-            summary.case, summary.mean_spin_rad_per_s
+            summary.written.case, summary.mean_spin_rad_per_s
         );
         println!(
             "integrated 0..{} s with {} ({} steps, {} rejections, {} RHS calls{}); analysed from {} s",
@@ -261,8 +261,8 @@ fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
             }
         }
         println!();
-        println!("wrote {}", summary.output);
-        for figure in &summary.figures {
+        println!("wrote {}", summary.written.output);
+        for figure in &summary.written.figures {
             println!("wrote {figure}");
         }
     }

@@ -83,7 +83,7 @@ fn regions_figures_are_laid_out_cleanly_in_both_unit_systems() {
         let summary =
             rubsim::regions::execute(&case(units), &dir.join("regions.h5"), &options()).unwrap();
         check(
-            summary.figure_layouts(),
+            &summary.written.figure_layouts,
             units,
             &["regions-mu-map.png", "regions-spin-map.png"],
         );
@@ -100,7 +100,7 @@ fn simulate_figures_are_laid_out_cleanly_in_both_unit_systems() {
         let (summary, _) =
             rubsim::simulate::execute(&case, &settings, &dir.join("run.h5"), &options()).unwrap();
         check(
-            summary.figure_layouts(),
+            &summary.written.figure_layouts,
             units,
             &["run-orbit.png", "run-spectrum.png", "run-forces.png"],
         );
@@ -121,8 +121,8 @@ fn the_bifurcation_diagram_is_laid_out_cleanly_in_both_unit_systems() {
         };
         let (summary, _) =
             rubsim::branches::execute(&case(units), &dir.join("branches.h5"), &options).unwrap();
-        check(summary.figure_layouts(), units, &["branches.png"]);
-        let layout = &summary.figure_layouts()[0].1;
+        check(&summary.written.figure_layouts, units, &["branches.png"]);
+        let layout = &summary.written.figure_layouts[0].1;
         // The line styles and markers are explained in the legend, not the title.
         for entry in ["stable", "unstable"] {
             assert!(
