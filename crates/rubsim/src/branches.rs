@@ -711,11 +711,7 @@ pub fn execute(
                 })
                 .collect(),
         };
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
-        let png = written.with_file_name(format!("{stem}.png"));
+        let png = crate::figure_beside(&written, ".png");
         let layout = rub_io::branches::bifurcation_png(
             &png,
             &format!("Steady branches: {}", case.name),

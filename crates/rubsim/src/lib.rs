@@ -32,6 +32,15 @@ pub struct RunOptions {
     pub command_line: String,
 }
 
+/// The figure `<stem><suffix>` beside the file `output` (`<stem>.h5`).
+pub(crate) fn figure_beside(output: &std::path::Path, suffix: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    output.with_file_name(format!("{stem}{suffix}"))
+}
+
 /// What a pipeline wrote: its case's name, the HDF5 file and the figures beside it, the
 /// first keys of its `--json` summary.
 #[derive(Debug, Default, serde::Serialize)]

@@ -206,13 +206,7 @@ pub fn execute(
     let figure = if !options.figures {
         None
     } else {
-        let png = written.with_file_name(format!(
-            "{}-campbell.png",
-            written
-                .file_stem()
-                .map(|s| s.to_string_lossy().to_string())
-                .unwrap_or_default()
-        ));
+        let png = crate::figure_beside(&written, "-campbell.png");
         rub_io::figures::campbell_png(
             &png,
             &format!("Campbell diagram: {}", case.name),

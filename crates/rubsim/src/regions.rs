@@ -164,12 +164,8 @@ pub fn execute(
     let written = file.finish()?;
     let mut files = crate::Written::new(&case.name, &written);
     if options.figures {
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
         let units = rub_io::figures::Units::from_nondimensional(case.nondimensional);
-        let mu_png = written.with_file_name(format!("{stem}-mu-map.png"));
+        let mu_png = crate::figure_beside(&written, "-mu-map.png");
         let layout = rub_io::regions::friction_map_png(
             &mu_png,
             &format!("Whirl zones and whip roots: {}", case.name),
@@ -177,7 +173,7 @@ pub fn execute(
             units,
         )?;
         files.add_figure(&mu_png, layout);
-        let spin_png = written.with_file_name(format!("{stem}-spin-map.png"));
+        let spin_png = crate::figure_beside(&written, "-spin-map.png");
         let layout = rub_io::regions::spin_map_png(
             &spin_png,
             &format!("Spin map: {}", case.name),

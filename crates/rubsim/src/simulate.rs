@@ -829,14 +829,10 @@ pub fn execute_observed(
     let written = file.finish()?;
     let mut files = crate::Written::new(&case.name, &written);
     if options.figures {
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
         let units = rub_io::figures::Units::from_nondimensional(case.nondimensional);
         let clearances: Vec<f64> = case.system.contacts().iter().map(|c| c.clearance).collect();
         for (suffix, kind) in [("orbit", 0), ("spectrum", 1), ("forces", 2)] {
-            let png = written.with_file_name(format!("{stem}-{suffix}.png"));
+            let png = crate::figure_beside(&written, &format!("-{suffix}.png"));
             let layout = match kind {
                 0 => {
                     rub_io::simulate::orbit_png(&png, &case.name, &simulation, &clearances, units)?

@@ -820,12 +820,8 @@ pub fn execute(
 
     let mut figures = Vec::new();
     if options.run.figures && !records.is_empty() {
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
         let refs: Vec<&SweepRecord> = records.iter().collect();
-        let precession = written.with_file_name(format!("{stem}-precession.png"));
+        let precession = crate::figure_beside(&written, "-precession.png");
         rub_io::sweep_figures::precession_png(
             &precession,
             &format!(
@@ -837,7 +833,7 @@ pub fn execute(
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
         figures.push(precession.display().to_string());
-        let amplitude = written.with_file_name(format!("{stem}-amplitude.png"));
+        let amplitude = crate::figure_beside(&written, "-amplitude.png");
         rub_io::sweep_figures::amplitude_torque_png(
             &amplitude,
             &format!("Amplitude and drag torque against Ω(t): {}", case.name),
