@@ -71,21 +71,7 @@ fn run(dir: &Path, config: &Path, extra: &[&str]) -> std::process::Output {
 /// command's rule), its unbalance, Newton from rest at 0.3 rad/s.
 fn library_multipliers(config: &Path) -> Vec<[f64; 2]> {
     let case = rub_config::load_case(config).unwrap();
-    let scales = rub_config::dynamics::model_scales(&case).unwrap();
-    let stiffness = case
-        .contact_law
-        .stiffness
-        .unwrap_or(scales.contact_stiffness());
-    let laws = case
-        .system
-        .contacts()
-        .iter()
-        .map(|c| {
-            case.contact_law
-                .build(0.3, c.radius, stiffness, scales.alpha())
-                .unwrap()
-        })
-        .collect();
+    let laws = case.contact_laws(0.3).unwrap();
     let simulate = case.simulate.as_ref().unwrap();
     let options = PeriodicOptions {
         contact_laws: laws,
