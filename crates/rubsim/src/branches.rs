@@ -266,12 +266,9 @@ pub struct JumpSummary {
 // A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct Summary {
-    pub case: String,
-    pub output: String,
-    pub figures: Vec<String>,
-    /// What each figure drew where (its path and layout), for the image tests.
-    #[serde(skip)]
-    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+    /// The case, the file and its figures.
+    #[serde(flatten)]
+    pub written: crate::Written,
     pub spin_range_rad_per_s: [f64; 2],
     pub slip_rule: String,
     pub branches: Vec<BranchSummary>,
@@ -342,13 +339,6 @@ pub struct ConvergenceSummary {
     pub levels: Vec<LevelSummary>,
     /// Every verdict that some other level does not have.
     pub changed: Vec<ChangeSummary>,
-}
-
-impl Summary {
-    /// Each figure written (path) with what it drew where; empty without figures.
-    pub fn figure_layouts(&self) -> &[(String, rub_io::figures::Layout)] {
-        &self.figure_layouts
-    }
 }
 
 fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> ConvergenceSummary {
@@ -665,7 +655,11 @@ pub fn execute(
         rub_steady::rigid_points(&case.system, &request).context("rigid-contact stability")?;
     // Verdicts match across friction levels within one speed step of the case's sweep
     // (the resolution a simulated jump is compared at), else 1e-3 of the highest spin.
-    let (tolerance, tolerance_rule) = match sweep_step(case) {
+    let (tolerance, tolerance_rule) = match case
+        .sweep
+        .as_ref()
+        .and_then(|sweep| sweep.settings.speed_step())
+    {
         Some(step) => (step, format!("one sweep speed step, {step} rad/s")),
         None => (
             1e-3 * spin_max,
@@ -692,19 +686,10 @@ pub fn execute(
     if exact_law {
         content.convergence.regularisation = EXACT_BY_CONSTRUCTION.to_string();
     }
-    let file = rub_io::AtomicFile::create(output, options.run.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "branches".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.run.create_output("branches", case, output)?;
     rub_io::branches::write_branches(&file, &content)?;
     let written = file.finish()?;
-    let mut figures = Vec::new();
-    let mut figure_layouts = Vec::new();
+    let mut files = crate::Written::new(&case.name, &written);
     if options.run.figures {
         let overlays = match &sweep_map {
             None => Vec::new(),
@@ -726,11 +711,7 @@ pub fn execute(
                 })
                 .collect(),
         };
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
-        let png = written.with_file_name(format!("{stem}.png"));
+        let png = crate::figure_beside(&written, ".png");
         let layout = rub_io::branches::bifurcation_png(
             &png,
             &format!("Steady branches: {}", case.name),
@@ -738,11 +719,9 @@ pub fn execute(
             &overlays,
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
-        figure_layouts.push((png.display().to_string(), layout));
-        figures.push(png.display().to_string());
+        files.add_figure(&png, layout);
     }
-    let mut summary = summarise(&case.name, &written, figures, &request, slip_rule, &report);
-    summary.figure_layouts = figure_layouts;
+    let mut summary = summarise(files, &request, slip_rule, &report);
     summary.rigid = rigid.iter().map(rigid_summary).collect();
     summary.convergence = convergence_summary(&convergence, &tolerance_rule);
     if exact_law {
@@ -833,12 +812,7 @@ fn columns(
         kind: jumps.iter().map(|j| j.kind.name().to_string()).collect(),
     };
     rub_io::branches::BranchesContent {
-        contact_names: case
-            .system
-            .contacts()
-            .iter()
-            .map(|c| c.name.clone())
-            .collect(),
+        contact_names: case.contact_names(),
         branches,
         stable_segments: report
             .stable_segments
@@ -862,9 +836,7 @@ fn columns(
 }
 
 fn summarise(
-    case: &str,
-    written: &std::path::Path,
-    figures: Vec<String>,
+    written: crate::Written,
     request: &BranchRequest,
     slip_rule: String,
     report: &BranchReport,
@@ -881,10 +853,7 @@ fn summarise(
             .collect()
     };
     Summary {
-        case: case.to_string(),
-        output: written.display().to_string(),
-        figures,
-        figure_layouts: Vec::new(),
+        written,
         spin_range_rad_per_s: [request.spin_range.0, request.spin_range.1],
         slip_rule,
         branches: report
@@ -947,22 +916,4 @@ fn summarise(
         rigid: Vec::new(),
         convergence: ConvergenceSummary::default(),
     }
-}
-
-/// The smallest spacing (rad/s) of the case's sweep speeds, if it has a sweep.
-fn sweep_step(case: &rub_config::Case) -> Option<f64> {
-    let config = case.sweep.as_ref()?;
-    let mut speeds: Vec<f64> = config
-        .settings
-        .up_speeds
-        .iter()
-        .chain(&config.settings.down_speeds)
-        .copied()
-        .collect();
-    speeds.sort_by(f64::total_cmp);
-    speeds
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .filter(|d| *d > 0.0)
-        .reduce(f64::min)
 }

@@ -32,6 +32,76 @@ pub struct RunOptions {
     pub command_line: String,
 }
 
+/// The figure `<stem><suffix>` beside the file `output` (`<stem>.h5`).
+pub(crate) fn figure_beside(output: &std::path::Path, suffix: &str) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    output.with_file_name(format!("{stem}{suffix}"))
+}
+
+/// What a pipeline wrote: its case's name, the HDF5 file and the figures beside it, the
+/// first keys of its `--json` summary.
+#[derive(Debug, Default, serde::Serialize)]
+pub struct Written {
+    /// The case's name.
+    pub case: String,
+    /// The HDF5 file.
+    pub output: String,
+    /// The PNG figures, in the order they were written.
+    pub figures: Vec<String>,
+    /// What each figure drew where (its path and layout), for the image tests.
+    #[serde(skip)]
+    pub figure_layouts: Vec<(String, rub_io::figures::Layout)>,
+}
+
+impl Written {
+    /// The HDF5 file `output` of case `case`, no figure yet.
+    pub fn new(case: &str, output: &std::path::Path) -> Self {
+        Self {
+            case: case.to_string(),
+            output: output.display().to_string(),
+            ..Self::default()
+        }
+    }
+
+    /// Records the figure `png` with what it drew where.
+    pub fn add_figure(&mut self, png: &std::path::Path, layout: rub_io::figures::Layout) {
+        self.figures.push(png.display().to_string());
+        self.figure_layouts
+            .push((png.display().to_string(), layout));
+    }
+}
+
+impl RunOptions {
+    /// The provenance of `command` run on `case`: the package version, this command
+    /// line, the case's name, its resolved and its source config.
+    pub fn provenance(&self, command: &str, case: &rub_config::Case) -> rub_io::Provenance {
+        rub_io::Provenance {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            command_line: self.command_line.clone(),
+            command: command.into(),
+            case_name: case.name.clone(),
+            resolved_config: rub_config::resolved_toml(case),
+            source_config: case.source.clone(),
+        }
+    }
+
+    /// Creates `output` (refused when it exists, unless `force`) with the provenance of
+    /// `command` run on `case`.
+    pub fn create_output(
+        &self,
+        command: &str,
+        case: &rub_config::Case,
+        output: &std::path::Path,
+    ) -> Result<rub_io::AtomicFile, rub_io::IoError> {
+        let file = rub_io::AtomicFile::create(output, self.force)?;
+        file.write_provenance(&self.provenance(command, case))?;
+        Ok(file)
+    }
+}
+
 /// The figures a command writes beside `<stem>.h5`, as (text after the stem, ending):
 /// a file `<stem><prefix>…<ending>` is one of them (`…` any text, or none).
 pub fn figure_patterns(command: &str) -> &'static [(&'static str, &'static str)] {

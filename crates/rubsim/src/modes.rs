@@ -191,25 +191,11 @@ pub fn execute(
         None => None,
     };
 
-    let provenance = rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.command_line.clone(),
-        command: "modes".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    };
-    let file = rub_io::AtomicFile::create(output, options.force)?;
-    file.write_provenance(&provenance)?;
+    let file = options.create_output("modes", case, output)?;
     rub_io::modes::write_modes(
         &file,
         &rub_io::modes::ModesOutput {
-            contact_names: case
-                .system
-                .contacts()
-                .iter()
-                .map(|c| c.name.clone())
-                .collect(),
+            contact_names: case.contact_names(),
             campbells: models.clone(),
             modes_per_direction: settings.modes_per_direction,
             form: form_label.into(),
@@ -220,13 +206,7 @@ pub fn execute(
     let figure = if !options.figures {
         None
     } else {
-        let png = written.with_file_name(format!(
-            "{}-campbell.png",
-            written
-                .file_stem()
-                .map(|s| s.to_string_lossy().to_string())
-                .unwrap_or_default()
-        ));
+        let png = crate::figure_beside(&written, "-campbell.png");
         rub_io::figures::campbell_png(
             &png,
             &format!("Campbell diagram: {}", case.name),

@@ -704,15 +704,7 @@ pub fn execute(
         whip_precession: f64::NAN,
     };
 
-    let file = rub_io::AtomicFile::create(output, options.run.force)?;
-    file.write_provenance(&rub_io::Provenance {
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        command_line: options.run.command_line.clone(),
-        command: "sweep".into(),
-        case_name: case.name.clone(),
-        resolved_config: rub_config::resolved_toml(case),
-        source_config: case.source.clone(),
-    })?;
+    let file = options.run.create_output("sweep", case, output)?;
     let scalars = |run: &RunResult| {
         let mut rows = vec![
             ("duration", run.transient.duration, "s"),
@@ -744,12 +736,7 @@ pub fn execute(
     rub_io::transient::write_transient(
         &file,
         &rub_io::transient::TransientOutput {
-            contact_names: case
-                .system
-                .contacts()
-                .iter()
-                .map(|c| c.name.clone())
-                .collect(),
+            contact_names: case.contact_names(),
             window,
             runs: runs
                 .iter()
@@ -833,12 +820,8 @@ pub fn execute(
 
     let mut figures = Vec::new();
     if options.run.figures && !records.is_empty() {
-        let stem = written
-            .file_stem()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
         let refs: Vec<&SweepRecord> = records.iter().collect();
-        let precession = written.with_file_name(format!("{stem}-precession.png"));
+        let precession = crate::figure_beside(&written, "-precession.png");
         rub_io::sweep_figures::precession_png(
             &precession,
             &format!(
@@ -850,7 +833,7 @@ pub fn execute(
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?;
         figures.push(precession.display().to_string());
-        let amplitude = written.with_file_name(format!("{stem}-amplitude.png"));
+        let amplitude = crate::figure_beside(&written, "-amplitude.png");
         rub_io::sweep_figures::amplitude_torque_png(
             &amplitude,
             &format!("Amplitude and drag torque against Ω(t): {}", case.name),

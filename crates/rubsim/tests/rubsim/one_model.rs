@@ -7,8 +7,8 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
-use rub_io::tree::{read_tree, TreeData, TreeGroup};
+use common::{json_run, rubsim, scratch};
+use rub_io::tree::{read_tree, TreeGroup};
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -32,24 +32,12 @@ fn case(dir: &Path, name: &str, friction: &str, tail: &str) -> PathBuf {
 
 /// The one value of dataset `path` (`a/b/name`) of an HDF5 file, with its units.
 fn scalar(tree: &TreeGroup, path: &str) -> (f64, String) {
-    let mut parts: Vec<&str> = path.split('/').collect();
-    let name = parts.pop().unwrap();
-    let group = parts.iter().fold(tree, |g, part| {
-        &g.groups
-            .iter()
-            .find(|(n, _)| n == part)
-            .unwrap_or_else(|| panic!("no group {part} in {path}"))
-            .1
-    });
-    let dataset = group
-        .datasets
-        .iter()
-        .find(|d| d.name == name)
-        .unwrap_or_else(|| panic!("no dataset {path}"));
-    match &dataset.data {
-        TreeData::Floats { values, .. } => (values[0], dataset.units.clone()),
-        TreeData::Strings(_) => panic!("{path} holds strings"),
-    }
+    let (group, name) = match path.rsplit_once('/') {
+        Some((group, name)) => (common::group(tree, group), name),
+        None => (tree, path),
+    };
+    let (values, units) = common::floats(group, name);
+    (values[0], units)
 }
 
 const STEPPED: &str = "[sweep]\nspin_min_rad_per_s = 0.026\nspin_max_rad_per_s = 0.034\n\
@@ -80,70 +68,39 @@ fn simulate_stepped_and_transient_sweeps_and_branches_resolve_one_v_eps() {
         .replace("duration_s = 600.0", "duration_s = 2.0")
         .replace("analysis_window_s = 240.0", "analysis_window_s = 1.0");
     std::fs::write(&simulate, text).unwrap();
-    let sim = json(&rubsim(
-        &[
-            "simulate",
-            simulate.to_str().unwrap(),
-            "-o",
-            "sim.h5",
-            "--json",
-            "--no-figure",
-        ],
-        &dir,
-    ));
+    let sim = json_run("simulate", &simulate, "sim.h5", &[], &dir);
     let v_simulate = sim["resolved"]["slip_scale_m_per_s"].as_f64().unwrap();
 
     let stepped = case(&dir, "stepped.toml", relative, STEPPED);
-    let map = json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    let map = json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let v_stepped = map["grid"][0]["slip_scale_m_per_s"].as_f64().unwrap();
 
     let transient = case(&dir, "transient.toml", relative, TRANSIENT);
-    let run = json(&rubsim(
-        &[
-            "sweep",
-            transient.to_str().unwrap(),
-            "-o",
-            "transient.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-            "--stepped",
-            "stepped.h5",
-        ],
+    let run = json_run(
+        "sweep",
+        &transient,
+        "transient.h5",
+        &["--quiet", "--stepped", "stepped.h5"],
         &dir,
-    ));
+    );
     let v_transient = run["slip_scale_m_per_s"].as_f64().unwrap();
     assert_eq!(
         run["stepped"]["slip_scale_m_per_s"].as_f64().unwrap(),
         v_stepped
     );
 
-    let branches = json(&rubsim(
+    let branches = json_run(
+        "branches",
+        &stepped,
+        "branches.h5",
         &[
-            "branches",
-            stepped.to_str().unwrap(),
             "--spin-min-rad-per-s",
             "0.026",
             "--spin-max-rad-per-s",
             "0.034",
-            "-o",
-            "branches.h5",
-            "--json",
-            "--no-figure",
         ],
         &dir,
-    ));
+    );
     let rule = branches["slip_rule"].as_str().unwrap().to_string();
 
     // One value, bit for bit, in every output; and it is the rule's closed form (to the
@@ -187,18 +144,7 @@ fn a_stepped_map_of_another_v_eps_is_refused_beside_a_transient() {
     let dir = scratch("one-model", "refused");
     // The stepped map at the shipped v_ε = 9e-4 m/s, the transient at the relative rule's.
     let stepped = case(&dir, "stepped.toml", "slip_scale_m_per_s = 9.0e-4", STEPPED);
-    json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let transient = case(
         &dir,
         "transient.toml",

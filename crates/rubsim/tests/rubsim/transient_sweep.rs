@@ -5,8 +5,8 @@
 
 use crate::common;
 
-use common::{json, rubsim, scratch};
-use rub_io::tree::{read_tree, TreeData, TreeGroup};
+use common::{floats, group, json, json_run, rubsim, scratch};
+use rub_io::tree::read_tree;
 use std::path::{Path, PathBuf};
 
 fn repo() -> PathBuf {
@@ -22,33 +22,8 @@ fn black_case(dir: &Path, tail: &str) -> PathBuf {
     path
 }
 
-fn group<'a>(tree: &'a TreeGroup, path: &str) -> &'a TreeGroup {
-    path.split('/').fold(tree, |g, name| {
-        &g.groups
-            .iter()
-            .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("no group {name}"))
-            .1
-    })
-}
-
-fn floats(group: &TreeGroup, name: &str) -> (Vec<f64>, String) {
-    let dataset = group
-        .datasets
-        .iter()
-        .find(|d| d.name == name)
-        .unwrap_or_else(|| panic!("no dataset {name}"));
-    match &dataset.data {
-        TreeData::Floats { values, .. } => (values.clone(), dataset.units.clone()),
-        TreeData::Strings(_) => panic!("{name} holds strings"),
-    }
-}
-
 fn refused(args: &[&str], dir: &Path, expected: &str) {
-    let out = rubsim(args, dir);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains(expected), "{stderr}");
+    common::assert_refused(&rubsim(args, dir), expected);
 }
 
 #[test]
@@ -165,18 +140,7 @@ fn a_run_up_and_coast_down_report_their_jumps_beside_theory_and_a_stepped_sweep(
                steady_prediction = false\n",
     )
     .unwrap();
-    let map = json(&rubsim(
-        &[
-            "sweep",
-            stepped.to_str().unwrap(),
-            "-o",
-            "stepped.h5",
-            "--json",
-            "--no-figure",
-            "--quiet",
-        ],
-        &dir,
-    ));
+    let map = json_run("sweep", &stepped, "stepped.h5", &["--quiet"], &dir);
     let config = black_case(&dir, TRANSIENT);
     let path = config.to_str().unwrap();
     let args = |output: &'static str, threads: &'static str| {
