@@ -449,6 +449,26 @@ impl Body {
         Ok(())
     }
 
+    /// The body with its anisotropy scaled by `s`: each plane's stiffness and damping
+    /// `K̄ + s (K_plane − K̄)` about the mean `K̄ = (K_x + K_y)/2`, the cross-plane terms
+    /// `s K_xy`, `s K_yx` (likewise damping). `s = 0` is the isotropic average,
+    /// `s = 1` the body itself; every matrix is linear in `s`.
+    pub fn with_anisotropy_scaled(&self, s: f64) -> Self {
+        let mut out = self.clone();
+        for pair in [&mut out.stiffness, &mut out.damping] {
+            let mean = (&pair[0] + &pair[1]) * 0.5;
+            for plane in pair.iter_mut() {
+                *plane = &mean + (&*plane - &mean) * s;
+            }
+        }
+        for cross in [&mut out.cross_stiffness, &mut out.cross_damping] {
+            for matrix in cross.iter_mut() {
+                *matrix *= s;
+            }
+        }
+        out
+    }
+
     /// Sets the polar inertia matrix to zero: a stator does not spin.
     pub fn clear_polar(&mut self) {
         self.polar.fill(0.0);

@@ -119,6 +119,43 @@ impl System {
         })
     }
 
+    /// The system with its anisotropy scaled by `s` (a homotopy parameter): every
+    /// body's planes and cross-plane terms as [`Body::with_anisotropy_scaled`], every
+    /// coupling's x and y coefficients `k̄ ± s (k_x − k_y)/2`. `s = 0` is the isotropic
+    /// average of [`PlanarAssembly::isotropic_average`] (the same matrices), `s = 1`
+    /// the system itself. Coefficients are not re-validated: a blend of valid supports
+    /// with `0 ≤ s ≤ 1` is valid.
+    pub fn with_anisotropy_scaled(&self, s: f64) -> System {
+        let blend = |x: f64, y: f64| {
+            let mean = 0.5 * (x + y);
+            (mean + s * (x - mean), mean + s * (y - mean))
+        };
+        let couplings = self
+            .couplings
+            .iter()
+            .map(|c| {
+                let (stiffness_x, stiffness_y) =
+                    blend(c.support.stiffness_x, c.support.stiffness_y);
+                let (damping_x, damping_y) = blend(c.support.damping_x, c.support.damping_y);
+                Coupling {
+                    support: Support {
+                        stiffness_x,
+                        stiffness_y,
+                        damping_x,
+                        damping_y,
+                    },
+                    ..*c
+                }
+            })
+            .collect();
+        System {
+            rotor: self.rotor.with_anisotropy_scaled(s),
+            stator: self.stator.with_anisotropy_scaled(s),
+            couplings,
+            contacts: self.contacts.clone(),
+        }
+    }
+
     /// The rotor.
     pub fn rotor(&self) -> &Body {
         &self.rotor

@@ -26,6 +26,7 @@ pub mod model;
 pub mod parameter;
 pub mod periodic;
 pub mod periodic_branch;
+pub mod periodic_family;
 pub mod rigid;
 mod shooting;
 pub mod solution;
@@ -58,7 +59,12 @@ pub use periodic::{
     DEFAULT_STEPS_PER_PERIOD,
 };
 pub use periodic_branch::{
-    trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
+    trace_periodic, trace_periodic_in, OrbitFamily, PeriodicBifurcation, PeriodicBranch,
+    PeriodicJump, PeriodicSegment,
+};
+pub use periodic_family::{
+    homotopy_to_model, solve_in, trace_autonomous, trace_periodic_over, HomotopyOutcome,
+    PeriodicFamily, SeededPeriodicBranch,
 };
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,

@@ -15,8 +15,10 @@
 //! Two real multipliers outside the circle that merge into a complex pair change the
 //! counts without crossing; that is read as a crossing too (a rare case, not separated).
 
-use crate::continuation::{continue_branch, newton, ContinuationRun, StopReason};
-use crate::error::Result;
+use crate::continuation::{
+    continue_branch, newton, ContinuationRun, ContinuationSettings, Problem, StopReason,
+};
+use crate::error::{Result, SteadyError};
 use crate::floquet::{FloquetStability, MultiplierKind};
 use crate::periodic::{Forcing, PeriodicModel, PeriodicOrbit};
 
@@ -26,12 +28,52 @@ const CROSSING_TOLERANCE: f64 = 1e-10;
 /// Regula falsi iterations on one crossing.
 const CROSSING_ITERATIONS: usize = 30;
 
+/// A one-parameter family of periodic orbits that [`trace_periodic_in`] continues: the
+/// shooting model in spin ([`PeriodicModel`]) or at a fixed spin in a model parameter
+/// ([`crate::periodic_family::PeriodicFamily`]).
+pub trait OrbitFamily: Problem<Error = SteadyError> {
+    /// Forced or autonomous.
+    fn forcing(&self) -> Forcing;
+    /// Length of the state `[q, q̇, z]`.
+    fn state_dimension(&self) -> usize;
+    /// The period (s) of the unknowns at parameter `p`.
+    fn period_of(&self, unknowns: &[f64], parameter: f64) -> f64;
+    /// Puts the phase condition's section through `state` at `p` (autonomous orbits).
+    fn set_reference(&mut self, state: &[f64], parameter: f64) -> Result<()>;
+    /// The converged orbit through `unknowns` at `p`, its closure and stability.
+    fn orbit(&mut self, unknowns: &[f64], parameter: f64) -> Result<PeriodicOrbit>;
+    /// Continuation settings around `unknowns` at `p`.
+    fn settings(&mut self, unknowns: &[f64], parameter: f64) -> Result<ContinuationSettings>;
+}
+
+impl OrbitFamily for PeriodicModel {
+    fn forcing(&self) -> Forcing {
+        PeriodicModel::forcing(self)
+    }
+    fn state_dimension(&self) -> usize {
+        PeriodicModel::state_dimension(self)
+    }
+    fn period_of(&self, unknowns: &[f64], parameter: f64) -> f64 {
+        PeriodicModel::period_of(self, unknowns, parameter)
+    }
+    fn set_reference(&mut self, state: &[f64], parameter: f64) -> Result<()> {
+        PeriodicModel::set_reference(self, state, parameter)
+    }
+    fn orbit(&mut self, unknowns: &[f64], parameter: f64) -> Result<PeriodicOrbit> {
+        PeriodicModel::orbit(self, unknowns, parameter)
+    }
+    fn settings(&mut self, unknowns: &[f64], parameter: f64) -> Result<ContinuationSettings> {
+        Ok(PeriodicModel::settings(self, unknowns, parameter))
+    }
+}
+
 /// Where a multiplier crosses the unit circle between two points of a branch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PeriodicBifurcation {
     /// Fold, flip or Neimark–Sacker.
     pub kind: MultiplierKind,
-    /// Spin (rad/s).
+    /// Spin (rad/s); on a branch in a model parameter ([`trace_periodic_in`]), the
+    /// parameter's value.
     pub spin: f64,
     /// Period (s) of the orbit there.
     pub period: f64,
@@ -83,7 +125,8 @@ impl PeriodicJump {
 pub struct PeriodicSegment {
     /// Indices of its first and last point.
     pub points: (usize, usize),
-    /// Spins (rad/s) of its first and last point.
+    /// Spins (rad/s) of its first and last point; on a branch in a model parameter
+    /// ([`trace_periodic_in`]), the parameter's values.
     pub spins: (f64, f64),
     /// What ends it before its first point and after its last.
     pub ends: (PeriodicJump, PeriodicJump),
@@ -113,28 +156,47 @@ pub fn trace_periodic(
     direction: f64,
     max_points: usize,
 ) -> Result<PeriodicBranch> {
+    trace_periodic_in(model, start, start.spin, spin_range, direction, max_points)
+        .map(|(branch, _)| branch)
+}
+
+/// Continues the orbit `start` of `family` at parameter `from` towards `direction`
+/// (sign) within `range`, at most `max_points` points: the branch (its bifurcations and
+/// segments located in the parameter) and the parameter of every point.
+pub fn trace_periodic_in<M: OrbitFamily>(
+    family: &mut M,
+    start: &PeriodicOrbit,
+    from: f64,
+    range: (f64, f64),
+    direction: f64,
+    max_points: usize,
+) -> Result<(PeriodicBranch, Vec<f64>)> {
     let mut unknowns = start.state.clone();
-    if model.forcing() == Forcing::Autonomous {
+    if family.forcing() == Forcing::Autonomous {
         unknowns.push(start.period);
-        model.set_reference(&start.state, start.spin)?;
+        family.set_reference(&start.state, from)?;
     }
-    let mut settings = model.settings(&unknowns, start.spin);
-    settings.parameter_range = spin_range;
+    let mut settings = family.settings(&unknowns, from)?;
+    settings.parameter_range = range;
     settings.max_points = max_points;
-    let run = continue_branch(model, &unknowns, start.spin, direction, &settings)?;
+    let run = continue_branch(family, &unknowns, from, direction, &settings)?;
     let mut points = Vec::with_capacity(run.points.len());
     for point in &run.points {
-        points.push(model.orbit(&point.unknowns, point.parameter)?);
+        points.push(family.orbit(&point.unknowns, point.parameter)?);
     }
-    let bifurcations = bifurcations(model, &run, &points);
-    let segments = segments(&points, &bifurcations);
-    Ok(PeriodicBranch {
-        points,
-        bifurcations,
-        segments,
-        stop: run.stop,
-        failure: run.failure,
-    })
+    let parameters: Vec<f64> = run.points.iter().map(|p| p.parameter).collect();
+    let bifurcations = bifurcations(family, &run, &points);
+    let segments = segments(&points, &parameters, &bifurcations);
+    Ok((
+        PeriodicBranch {
+            points,
+            bifurcations,
+            segments,
+            stop: run.stop,
+            failure: run.failure,
+        },
+        parameters,
+    ))
 }
 
 /// Multipliers outside the unit circle of each kind (complex pairs once).
@@ -171,8 +233,8 @@ fn ranked(
         .copied()
 }
 
-fn bifurcations(
-    model: &mut PeriodicModel,
+fn bifurcations<M: OrbitFamily>(
+    model: &mut M,
     run: &ContinuationRun,
     points: &[PeriodicOrbit],
 ) -> Vec<PeriodicBifurcation> {
@@ -197,12 +259,11 @@ fn bifurcations(
                 });
                 continue;
             }
-            let ua = run.points[idx - 1].unknowns.as_slice();
-            let ub = run.points[idx].unknowns.as_slice();
+            let (pa, pb) = (&run.points[idx - 1], &run.points[idx]);
             out.push(locate_crossing(
                 model,
-                (a, ua),
-                (b, ub),
+                (a, &pa.unknowns, pa.parameter),
+                (b, &pb.unknowns, pb.parameter),
                 *kind,
                 rank,
                 idx - 1,
@@ -223,10 +284,10 @@ fn crossing_value(
 
 /// Regula falsi (Illinois) in spin between `a` and `b` on `ln|μ|` of the crossing
 /// multiplier; falls back on the linear interpolation between the two points.
-fn locate_crossing(
-    model: &mut PeriodicModel,
-    a: (&PeriodicOrbit, &[f64]),
-    b: (&PeriodicOrbit, &[f64]),
+fn locate_crossing<M: OrbitFamily>(
+    model: &mut M,
+    a: (&PeriodicOrbit, &[f64], f64),
+    b: (&PeriodicOrbit, &[f64], f64),
     kind: MultiplierKind,
     rank: usize,
     after_point: usize,
@@ -236,7 +297,7 @@ fn locate_crossing(
         // The multiplier changed kind on the way (a merger): report the midpoint.
         return PeriodicBifurcation {
             kind,
-            spin: 0.5 * (a.0.spin + b.0.spin),
+            spin: 0.5 * (a.2 + b.2),
             period: 0.5 * (a.0.period + b.0.period),
             angle: value(a.0).or(value(b.0)).map_or(0.0, |v| v.1),
             after_point,
@@ -246,7 +307,7 @@ fn locate_crossing(
     let fraction = va.0 / (va.0 - vb.0);
     let interpolated = PeriodicBifurcation {
         kind,
-        spin: a.0.spin + fraction * (b.0.spin - a.0.spin),
+        spin: a.2 + fraction * (b.2 - a.2),
         period: a.0.period + fraction * (b.0.period - a.0.period),
         angle: va.1 + fraction * (vb.1 - va.1),
         after_point,
@@ -258,7 +319,7 @@ fn locate_crossing(
     let mut best: Option<PeriodicBifurcation> = None;
     for _ in 0..CROSSING_ITERATIONS {
         let t = low.0 - low.1 * (high.0 - low.0) / (high.1 - low.1);
-        let Some(orbit) = solve_between(model, a, b, t) else {
+        let Some((orbit, at)) = solve_between(model, a, b, t) else {
             return best.unwrap_or(interpolated);
         };
         let Some(v) = value(&orbit) else {
@@ -266,14 +327,14 @@ fn locate_crossing(
         };
         best = Some(PeriodicBifurcation {
             kind,
-            spin: orbit.spin,
+            spin: at,
             period: orbit.period,
             angle: v.1,
             after_point,
             located: true,
         });
-        let width = (high.0 - low.0) * (b.0.spin - a.0.spin).abs();
-        if width <= CROSSING_TOLERANCE * orbit.spin.abs() || v.0 == 0.0 {
+        let width = (high.0 - low.0) * (b.2 - a.2).abs();
+        if width <= CROSSING_TOLERANCE * at.abs() || v.0 == 0.0 {
             break;
         }
         if (v.0 > 0.0) == (low.1 > 0.0) {
@@ -293,29 +354,30 @@ fn locate_crossing(
     best.unwrap_or(interpolated)
 }
 
-/// The orbit at the spin a fraction `t` from `a` to `b`, by Newton from the linear
-/// interpolation of the two points' unknowns.
-fn solve_between(
-    model: &mut PeriodicModel,
-    a: (&PeriodicOrbit, &[f64]),
-    b: (&PeriodicOrbit, &[f64]),
+/// The orbit at the parameter a fraction `t` from `a` to `b` (and that parameter), by
+/// Newton from the linear interpolation of the two points' unknowns.
+fn solve_between<M: OrbitFamily>(
+    model: &mut M,
+    a: (&PeriodicOrbit, &[f64], f64),
+    b: (&PeriodicOrbit, &[f64], f64),
     t: f64,
-) -> Option<PeriodicOrbit> {
-    let spin = a.0.spin + t * (b.0.spin - a.0.spin);
+) -> Option<(PeriodicOrbit, f64)> {
+    let spin = a.2 + t * (b.2 - a.2);
     let guess: Vec<f64> = a.1.iter().zip(b.1).map(|(x, y)| x + t * (y - x)).collect();
     if model.forcing() == Forcing::Autonomous {
         model
             .set_reference(&guess[..model.state_dimension()], spin)
             .ok()?;
     }
-    let settings = model.settings(&guess, spin);
+    let settings = model.settings(&guess, spin).ok()?;
     let solved = newton(model, &guess, spin, &settings).ok()?;
-    model.orbit(&solved, spin).ok()
+    model.orbit(&solved, spin).ok().map(|orbit| (orbit, spin))
 }
 
 /// The stable runs of `points` and the bifurcations that end them.
 fn segments(
     points: &[PeriodicOrbit],
+    parameters: &[f64],
     bifurcations: &[PeriodicBifurcation],
 ) -> Vec<PeriodicSegment> {
     let mut out = Vec::new();
@@ -347,7 +409,7 @@ fn segments(
         };
         out.push(PeriodicSegment {
             points: (first, idx),
-            spins: (points[first].spin, points[idx].spin),
+            spins: (parameters[first], parameters[idx]),
             ends: (before, after),
         });
         idx += 1;

@@ -482,7 +482,7 @@ fn rigid_columns(points: &[rub_steady::RigidPoint]) -> rub_io::branches::RigidCo
     c
 }
 
-fn seed_label(seed: &Seed) -> String {
+pub(crate) fn seed_label(seed: &Seed) -> String {
     let phases = |phases: &[f64]| {
         phases
             .iter()

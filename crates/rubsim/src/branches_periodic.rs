@@ -7,9 +7,9 @@
 //!
 //! Seeding: with unbalance the orbit is synchronous (`T = 2π/Ω`) and Newton starts from
 //! rest at the lowest spin, which converges onto the forced response where it is close
-//! to the linear one. An autonomous orbit (anisotropy or gravity without unbalance) needs
-//! a whirl or whip seed, which this command does not construct: it is refused, naming
-//! what works.
+//! to the linear one. An autonomous orbit (anisotropy or gravity without unbalance) is
+//! seeded by the circular whirl and whip of the isotropic average, carried onto the
+//! model by a homotopy ([`crate::branches_autonomous`]).
 
 use anyhow::Context;
 use rub_dynamics::ContactLaw;
@@ -133,6 +133,8 @@ pub struct PeriodicSummary {
     pub steps_per_period: usize,
     /// The branches.
     pub branches: Vec<PeriodicBranchSummary>,
+    /// Seeds that gave no branch, with why.
+    pub failed_seeds: Vec<String>,
 }
 
 /// The shooting model of `case` with its contact laws at `spin_min` (the sweep's rule:
@@ -141,6 +143,17 @@ pub fn periodic_model(
     case: &rub_config::Case,
     spin_min: f64,
 ) -> anyhow::Result<(PeriodicModel, String)> {
+    let (options, slip_rule) = periodic_options(case, spin_min)?;
+    let model = PeriodicModel::new(&case.system, &options)
+        .map_err(|e| InputError(format!("branches (periodic orbits): {e}")))?;
+    Ok((model, slip_rule))
+}
+
+/// The shooting options of `case` ([`periodic_model`]) and the slip rule's text.
+pub fn periodic_options(
+    case: &rub_config::Case,
+    spin_min: f64,
+) -> anyhow::Result<(PeriodicOptions, String)> {
     let laws: Vec<ContactLaw> = case.contact_laws(spin_min).map_err(InputError)?;
     if laws.iter().any(|law| law.friction().is_set_valued()) {
         return Err(InputError(format!(
@@ -164,32 +177,55 @@ pub fn periodic_model(
         reduction: simulate.map_or(rub_dynamics::Reduction::Full, |s| s.reduction),
         steps_per_period: DEFAULT_STEPS_PER_PERIOD,
     };
-    let model = PeriodicModel::new(&case.system, &options)
-        .map_err(|e| InputError(format!("branches (periodic orbits): {e}")))?;
-    Ok((model, slip_rule))
+    Ok((options, slip_rule))
 }
 
-/// The synchronous orbit at the lowest spin (Newton from rest) continued up to the
-/// highest; an autonomous model is refused (exit 2).
-pub fn trace(
-    case: &rub_config::Case,
-    (spin_min, spin_max): (f64, f64),
-) -> anyhow::Result<(PeriodicModel, PeriodicBranch, String)> {
-    let (mut model, slip_rule) = periodic_model(case, spin_min)?;
+/// The traced branches of a periodic model, each with its seed's text.
+pub struct Traced {
+    /// The shooting model (forced or autonomous).
+    pub model: PeriodicModel,
+    /// Branches and how each was seeded.
+    pub branches: Vec<(PeriodicBranch, String)>,
+    /// Seeds that gave no branch, with why.
+    pub failed_seeds: Vec<String>,
+    /// How `v_ε` was resolved.
+    pub slip_rule: String,
+}
+
+/// Forced: the synchronous orbit at the lowest spin (Newton from rest) continued up to
+/// the highest. Autonomous: the isotropic average's circular branches carried onto the
+/// model ([`crate::branches_autonomous::trace`]).
+pub fn trace(case: &rub_config::Case, (spin_min, spin_max): (f64, f64)) -> anyhow::Result<Traced> {
+    let (options, slip_rule) = periodic_options(case, spin_min)?;
+    let mut model = PeriodicModel::new(&case.system, &options)
+        .map_err(|e| InputError(format!("branches (periodic orbits): {e}")))?;
     if model.forcing() == Forcing::Autonomous {
-        return Err(InputError(format!(
-            "{}: branches: {} without unbalance has free-period orbits (whirl, whip) that rubsim branches does not seed. What works on an anisotropic model without unbalance: add [[simulate.unbalance]] (mass_eccentricity_kg_m > 0) to trace the synchronous orbits, or run `rubsim simulate` / `rubsim sweep` from rest or from the rolling orbit of the isotropic average",
-            case.name,
-            reasons(case).join(", ")
-        ))
-        .into());
+        let found = crate::branches_autonomous::trace(
+            case,
+            (spin_min, spin_max),
+            &options.contact_laws,
+            &options,
+            MAX_POINTS,
+        )?;
+        return Ok(Traced {
+            model,
+            branches: found.branches,
+            failed_seeds: found.failed_seeds,
+            slip_rule,
+        });
     }
     let rest = vec![0.0; model.state_dimension()];
     let start = solve_periodic(&mut model, &rest, 0.0, spin_min)
         .with_context(|| format!("synchronous orbit at {spin_min} rad/s (Newton from rest)"))?;
     let branch = trace_periodic(&mut model, &start, (spin_min, spin_max), 1.0, MAX_POINTS)
         .context("continuation of the periodic orbits in spin")?;
-    Ok((model, branch, slip_rule))
+    let seed = format!("synchronous orbit at {spin_min} rad/s, Newton from rest");
+    Ok(Traced {
+        model,
+        branches: vec![(branch, seed)],
+        failed_seeds: Vec::new(),
+        slip_rule,
+    })
 }
 
 fn branch_summary(branch: &PeriodicBranch, seed: &str) -> PeriodicBranchSummary {
@@ -329,20 +365,28 @@ pub fn execute(
     options: &BranchesOptions,
 ) -> anyhow::Result<PeriodicSummary> {
     let range = crate::branches::spin_range(case, options.spin_min, options.spin_max)?;
-    let (model, branch, slip_rule) = trace(case, range)?;
-    let forcing = match model.forcing() {
+    let traced = trace(case, range)?;
+    let slip_rule = traced.slip_rule.clone();
+    let forcing = match traced.model.forcing() {
         Forcing::Synchronous => "synchronous (unbalance, T = 2 pi / spin)",
         Forcing::Autonomous => "autonomous (free period)",
     };
-    let seed = format!("synchronous orbit at {} rad/s, Newton from rest", range.0);
-    let branch_summary = branch_summary(&branch, &seed);
+    let summaries: Vec<PeriodicBranchSummary> = traced
+        .branches
+        .iter()
+        .map(|(branch, seed)| branch_summary(branch, seed))
+        .collect();
     let content = rub_io::periodic_branches::PeriodicContent {
         method: METHOD.to_string(),
         reasons: reasons(case),
         forcing: forcing.to_string(),
         slip_rule: slip_rule.clone(),
         steps_per_period: DEFAULT_STEPS_PER_PERIOD as f64,
-        branches: vec![columns(&branch_summary, &branch)],
+        branches: summaries
+            .iter()
+            .zip(&traced.branches)
+            .map(|(summary, (branch, _))| columns(summary, branch))
+            .collect(),
     };
     let file = rub_io::AtomicFile::create(output, options.run.force)?;
     file.write_provenance(&rub_io::Provenance {
@@ -371,6 +415,7 @@ pub fn execute(
         spin_range_rad_per_s: [range.0, range.1],
         slip_rule,
         steps_per_period: DEFAULT_STEPS_PER_PERIOD,
-        branches: vec![branch_summary],
+        branches: summaries,
+        failed_seeds: traced.failed_seeds,
     })
 }

@@ -9,7 +9,9 @@
 //! handler prints.
 
 pub mod branches;
+pub mod branches_autonomous;
 pub mod branches_periodic;
+pub mod branches_periodic_param;
 pub mod import_ross;
 pub mod map_model;
 pub mod modes;

@@ -11,6 +11,7 @@ mod folds;
 mod overhung_mixed;
 mod parameter;
 mod periodic;
+mod periodic_auto;
 mod phase_eigenvalue;
 mod range_edge;
 mod rigid;

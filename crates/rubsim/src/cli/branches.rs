@@ -55,6 +55,16 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
         args.param_max.expect("clap requires it"),
     );
     let spin = args.spin_rad_per_s.expect("clap requires it");
+    if !rubsim::branches_periodic::reasons(case).is_empty() {
+        let summary =
+            rubsim::branches_periodic_param::execute_parameter(case, key, (lo, hi), spin)?;
+        if args.common.json {
+            println!("{}", serde_json::to_string_pretty(&summary)?);
+        } else {
+            print_periodic_parameter(&summary);
+        }
+        return Ok(());
+    }
     let summary = execute_parameter(case, key, (lo, hi), spin)?;
     if args.common.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -305,6 +315,74 @@ fn print_periodic_table(summary: &PeriodicSummary) {
             );
         }
     }
+    for f in &summary.failed_seeds {
+        println!("seed not converged: {f}");
+    }
     println!("figure: {}", summary.figure_note);
     println!("output: {}", summary.output);
+}
+
+/// Prints the table of a `--param` continuation of periodic orbits.
+fn print_periodic_parameter(summary: &rubsim::branches_periodic_param::PeriodicParameterSummary) {
+    println!(
+        "rubsim branches: {} in {} over [{}, {}] at spin {} rad/s — method: {}; {} (seeded at {}; {})",
+        summary.case,
+        summary.key,
+        summary.range[0],
+        summary.range[1],
+        summary.spin_rad_per_s,
+        summary.method,
+        summary.forcing,
+        summary.seeded_at,
+        summary.slip_rule
+    );
+    if summary.branches.is_empty() {
+        println!("no periodic orbit at the seed value");
+    }
+    for (idx, b) in summary.branches.iter().enumerate() {
+        println!(
+            "branch {idx}: {} ({} points; ends: {})",
+            b.seed,
+            b.table.len(),
+            b.stop
+        );
+        println!(
+            "  {:>14} {:>14} {:>12} {:>15} {:>7}",
+            summary.key.rsplit('.').next().unwrap_or(&summary.key),
+            "period s",
+            "|mu| least",
+            "kind",
+            "stable"
+        );
+        for p in &b.table {
+            println!(
+                "  {:>14.8} {:>14.8} {:>12.8} {:>15} {:>7}",
+                p.value,
+                p.period_s,
+                p.least_stable_modulus,
+                p.least_stable_kind,
+                if p.stable { "yes" } else { "no" }
+            );
+        }
+        for c in &b.crossings {
+            println!(
+                "  crossing {} at {} = {:.8} (period {:.8} s, arg mu {:.6} rad{})",
+                c.kind,
+                summary.key,
+                c.value,
+                c.period_s,
+                c.angle_rad,
+                if c.located { "" } else { ", interpolated" }
+            );
+        }
+        for (range, ends) in &b.stable_intervals {
+            println!(
+                "  stable {:.8}–{:.8} (ends: {}, {})",
+                range[0], range[1], ends[0], ends[1]
+            );
+        }
+    }
+    for f in &summary.failed_seeds {
+        println!("seed not converged: {f}");
+    }
 }

@@ -8,6 +8,7 @@ mod common;
 mod accuracy;
 mod bounded_input;
 mod branch_check;
+mod branches_autonomous;
 mod branches_param;
 mod branches_periodic;
 mod cli;
