@@ -63,8 +63,8 @@ pub use periodic_branch::{
     PeriodicJump, PeriodicSegment,
 };
 pub use periodic_family::{
-    homotopy_to_model, solve_in, trace_autonomous, trace_periodic_over, HomotopyOutcome,
-    PeriodicFamily, SeededPeriodicBranch,
+    homotopy_to_model, trace_autonomous, trace_periodic_over, HomotopyOutcome, PeriodicFamily,
+    SeededPeriodicBranch,
 };
 pub use rigid::{
     rigid_points, ConstrainedLinearisation, RigidContactModel, RigidKinematics, RigidPoint,

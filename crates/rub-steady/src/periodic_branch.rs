@@ -375,7 +375,7 @@ fn solve_between<M: OrbitFamily>(
 }
 
 /// The stable runs of `points` and the bifurcations that end them.
-fn segments(
+pub(crate) fn segments(
     points: &[PeriodicOrbit],
     parameters: &[f64],
     bifurcations: &[PeriodicBifurcation],

@@ -114,8 +114,16 @@ where
         }
     }
 
+    /// A corrector iterate with a period ≤ 0 (Newton far from the orbit) gives a residual
+    /// of NaN: the continuation refuses the step and halves it.
     fn residual(&mut self, unknowns: &[f64], parameter: f64, out: &mut [f64]) -> Result<()> {
         let spin = self.spin;
+        if self.forcing == Forcing::Autonomous
+            && !(unknowns[self.dim].is_finite() && unknowns[self.dim] > 0.0)
+        {
+            out.fill(f64::NAN);
+            return Ok(());
+        }
         self.model_at(parameter)?.residual(unknowns, spin, out)
     }
 
@@ -128,6 +136,13 @@ where
     ) -> Result<()> {
         let spin = self.spin;
         let size = self.size();
+        if self.forcing == Forcing::Autonomous
+            && !(unknowns[self.dim].is_finite() && unknowns[self.dim] > 0.0)
+        {
+            by_unknowns.fill(f64::NAN);
+            by_parameter.fill(f64::NAN);
+            return Ok(());
+        }
         let mut by_spin = DVector::zeros(size);
         let model = self.model_at(parameter)?;
         model.jacobian(unknowns, spin, by_unknowns, &mut by_spin)?;
@@ -205,7 +220,7 @@ where
     fn settings(&mut self, unknowns: &[f64], parameter: f64) -> Result<ContinuationSettings> {
         let spin = self.spin;
         let scale = self.parameter_scale;
-        let mut settings = self.model_at(parameter)?.settings(unknowns, spin);
+        let mut settings = PeriodicModel::settings(self.model_at(parameter)?, unknowns, spin);
         settings.parameter_scale = scale;
         Ok(settings)
     }
@@ -373,7 +388,11 @@ pub fn trace_autonomous(
         let period = 2.0 * std::f64::consts::PI / solution.precession.abs();
         let homotopy = homotopy_to_model(system, options, &solution.state, period, solution.spin);
         let (homotopy, branch, lost) = match homotopy {
-            Err(error) => (None, None, Some(format!("shooting on the circular orbit: {error}"))),
+            Err(error) => (
+                None,
+                None,
+                Some(format!("shooting on the circular orbit: {error}")),
+            ),
             Ok(outcome) => match &outcome.orbit {
                 None => {
                     let lost = outcome.lost.clone();
@@ -411,29 +430,11 @@ fn spin_branch(
     trace_periodic_over(model, orbit, orbit.spin, spin_range, max_points).map(|(branch, _)| branch)
 }
 
-/// Newton on `family` at parameter `p` from `state` (and, autonomous, the period guess
-/// `period`, s), the phase condition's section through `state`: the converged orbit.
-pub fn solve_in<M: OrbitFamily>(
-    family: &mut M,
-    state: &[f64],
-    period: f64,
-    parameter: f64,
-) -> Result<PeriodicOrbit> {
-    let mut unknowns = state.to_vec();
-    if family.forcing() == Forcing::Autonomous {
-        family.set_reference(state, parameter)?;
-        unknowns.push(period);
-    }
-    let settings = family.settings(&unknowns, parameter)?;
-    let solved = newton(family, &unknowns, parameter, &settings)?;
-    family.orbit(&solved, parameter)
-}
-
 /// The branch of `family` through `orbit` (at parameter `from`) over the whole `range`:
-/// continued down to the lower end, solved there (Newton from the interpolation of the
-/// two points around it), and continued up from it through the range; a run down that
-/// turns back above `from` (a fold) is the branch itself. Returns the branch and the
-/// parameter of every point.
+/// continued down from it and up from it, the two runs joined at `orbit` (points in
+/// increasing order where the branch does not fold; crossings and stable segments of the
+/// joined branch). The stop is the upper run's; a lower run that ended otherwise than at
+/// the range is named in `failure`. Returns the branch and the parameter of every point.
 pub fn trace_periodic_over<M: OrbitFamily>(
     family: &mut M,
     orbit: &PeriodicOrbit,
@@ -441,28 +442,48 @@ pub fn trace_periodic_over<M: OrbitFamily>(
     range: (f64, f64),
     max_points: usize,
 ) -> Result<(crate::periodic_branch::PeriodicBranch, Vec<f64>)> {
-    use crate::periodic_branch::trace_periodic_in;
-    let (down, values) = trace_periodic_in(family, orbit, from, range, -1.0, max_points)?;
-    let n = down.points.len();
-    if n < 2 || values[n - 1] > from {
-        return Ok((down, values));
-    }
-    let (a, b) = (&down.points[n - 2], &down.points[n - 1]);
-    let (start, at) = if values[n - 1] < range.0 && values[n - 2] >= range.0 {
-        let t = (range.0 - values[n - 2]) / (values[n - 1] - values[n - 2]);
-        let state: Vec<f64> = a
-            .state
-            .iter()
-            .zip(&b.state)
-            .map(|(x, y)| x + t * (y - x))
-            .collect();
-        let period = a.period + t * (b.period - a.period);
-        match solve_in(family, &state, period, range.0) {
-            Ok(orbit) => (orbit, range.0),
-            Err(_) => (a.clone(), values[n - 2]),
-        }
-    } else {
-        (b.clone(), values[n - 1])
+    use crate::periodic_branch::{segments, trace_periodic_in, PeriodicBranch};
+    let (down, down_values) = trace_periodic_in(family, orbit, from, range, -1.0, max_points)?;
+    let (up, up_values) = trace_periodic_in(family, orbit, from, range, 1.0, max_points)?;
+    let n_down = down.points.len();
+    let mut points: Vec<PeriodicOrbit> = down.points.into_iter().rev().collect();
+    let mut values: Vec<f64> = down_values.into_iter().rev().collect();
+    points.extend(up.points.into_iter().skip(1));
+    values.extend(up_values.into_iter().skip(1));
+    // A crossing after point k of the lower run lies between its points k and k + 1,
+    // which are n_down − 1 − k and n_down − 2 − k of the joined branch.
+    let mut bifurcations: Vec<_> = down
+        .bifurcations
+        .into_iter()
+        .rev()
+        .map(|mut b| {
+            b.after_point = n_down - 2 - b.after_point;
+            b
+        })
+        .collect();
+    bifurcations.extend(up.bifurcations.into_iter().map(|mut b| {
+        b.after_point += n_down - 1;
+        b
+    }));
+    let segments = segments(&points, &values, &bifurcations);
+    let lower = match (down.stop, down.failure) {
+        (crate::continuation::StopReason::ParameterRange, _) => None,
+        (stop, Some(message)) => Some(format!("lower end: {stop:?}: {message}")),
+        (stop, None) => Some(format!("lower end: {stop:?}")),
     };
-    trace_periodic_in(family, &start, at, range, 1.0, max_points)
+    let failure = match (lower, up.failure) {
+        (None, upper) => upper,
+        (Some(lower), None) => Some(lower),
+        (Some(lower), Some(upper)) => Some(format!("{upper}; {lower}")),
+    };
+    Ok((
+        PeriodicBranch {
+            points,
+            bifurcations,
+            segments,
+            stop: up.stop,
+            failure,
+        },
+        values,
+    ))
 }

@@ -128,8 +128,13 @@ fn seeds(
         seeded.regions.whip_phase_points,
     )
     .map_err(|e| InputError(format!("branches (isotropic average): {e}")))?;
-    let report = trace_branches(&average, &options.contact_laws, SlipScaling::Fixed, &request)
-        .context("circular branches of the isotropic average at the seed")?;
+    let report = trace_branches(
+        &average,
+        &options.contact_laws,
+        SlipScaling::Fixed,
+        &request,
+    )
+    .context("circular branches of the isotropic average at the seed")?;
     let mut circular = SteadyModel::new(&average, options.contact_laws.clone(), SlipScaling::Fixed)
         .context("steady model of the isotropic average")?;
     let (mut found, mut failed) = (Vec::new(), Vec::new());

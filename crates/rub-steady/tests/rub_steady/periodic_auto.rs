@@ -105,7 +105,11 @@ fn against_circular(
         "spin {}: stability verdict",
         orbit.spin
     );
-    (state_error, (orbit.period - period).abs() / period, mismatch)
+    (
+        state_error,
+        (orbit.period - period).abs() / period,
+        mismatch,
+    )
 }
 
 #[test]
@@ -122,6 +126,7 @@ fn with_anisotropy_ratio_one_the_seeded_orbits_are_the_circular_branches() {
     assert_eq!(seeded.len(), report.branches.len());
     let mut circular = SteadyModel::new(&system, laws, slip).unwrap();
     let mut checked = 0;
+    let mut worst = [0.0_f64; 3];
     for s in &seeded {
         let homotopy = s.homotopy.as_ref().unwrap();
         // Nothing changes along s: one step past s = 1 after the start.
@@ -142,11 +147,20 @@ fn with_anisotropy_ratio_one_the_seeded_orbits_are_the_circular_branches() {
                 orbit.spin
             );
             checked += 1;
+            worst = [
+                worst[0].max(state),
+                worst[1].max(period),
+                worst[2].max(multipliers),
+            ];
         }
     }
     eprintln!(
-        "ratio 1: {} seeds, {checked} orbits equal to the circular branches",
-        seeded.len()
+        "ratio 1: {} seeds, {checked} orbits; largest state {:.1e}, period {:.1e}, \
+         multipliers {:.1e} off the circular branches",
+        seeded.len(),
+        worst[0],
+        worst[1],
+        worst[2]
     );
 }
 
@@ -280,7 +294,10 @@ fn a_small_anisotropy_with_gravity_gives_an_orbit_that_direct_simulation_confirm
         outcome.steps
     );
     assert!(spread > 1e-4, "radius spread {spread:e}: a circle");
-    assert!(off <= bound, "{off:e} off the orbit after {periods} periods");
+    assert!(
+        off <= bound,
+        "{off:e} off the orbit after {periods} periods"
+    );
     // The settled motion repeats with the orbit's period.
     let k = run.len() - 1;
     let repeat = distance(&run[k].1, &run[k - 8].1) / scale;
