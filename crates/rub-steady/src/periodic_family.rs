@@ -368,7 +368,7 @@ fn seed_point(report: &crate::branches::BranchReport, idx: usize) -> usize {
 /// The free-period orbits of `system` (anisotropic supports, gravity; `options` without
 /// unbalance) seeded from every circular branch of `report`, the circular branches of
 /// its isotropic average with the same contact laws: each branch's seed point
-/// ([`seed_point`]) carried onto the model by [`homotopy_to_model`], then continued in
+/// (`seed_point`) carried onto the model by [`homotopy_to_model`], then continued in
 /// spin down to the range's lower end and from there up through the range
 /// (`max_points` points a run).
 pub fn trace_autonomous(

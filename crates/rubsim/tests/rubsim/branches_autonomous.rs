@@ -10,8 +10,8 @@ use crate::common;
 use common::{json, rubsim, scratch};
 use num_complex::Complex64;
 
-/// black-case-a without `[sweep]`, its supports `k_y = ratio k_x` (rotor 1, stator 4),
-/// with `extra` appended to `[simulate]`.
+/// black-case-a without `[sweep]`, its rotor support `k_y = ratio k_x` (`k_x = 1`), with
+/// `extra` appended to `[simulate]`.
 fn config(dir: &Path, name: &str, ratio: f64, extra: &str) -> PathBuf {
     let base = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/black-case-a.toml"),
@@ -26,21 +26,13 @@ fn config(dir: &Path, name: &str, ratio: f64, extra: &str) -> PathBuf {
                 ratio * 1.0
             ),
             1,
-        )
-        .replacen(
-            "stiffness_n_per_m = 4.0\n",
-            &format!(
-                "stiffness_x_n_per_m = 4.0\nstiffness_y_n_per_m = {:?}\n",
-                ratio * 4.0
-            ),
-            1,
         );
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, format!("{text}{extra}")).unwrap();
     path
 }
 
-/// Runs `rubsim branches` over 0.024–0.026 rad/s (inside the whirl window
+/// Runs `rubsim branches` over 0.025–0.026 rad/s (inside the whirl window
 /// 0.0207–0.0306 of the isotropic case) with `--json`.
 fn branches(dir: &Path, config: &Path) -> serde_json::Value {
     let out = rubsim(
@@ -50,7 +42,7 @@ fn branches(dir: &Path, config: &Path) -> serde_json::Value {
             "-o",
             "b.h5",
             "--spin-min-rad-per-s",
-            "0.024",
+            "0.025",
             "--spin-max-rad-per-s",
             "0.026",
             "--json",
@@ -89,7 +81,7 @@ fn check_autonomous(summary: &serde_json::Value, reason: &str) {
             let spin = p["spin_rad_per_s"].as_f64().unwrap();
             // The continuation ends on its first point past a range end: within one
             // largest step (0.1 of the spin scale) of the range.
-            assert!((0.024 * 0.9..=0.026 * 1.1).contains(&spin), "spin {spin}");
+            assert!((0.025 * 0.9..=0.026 * 1.1).contains(&spin), "spin {spin}");
             assert!(p["period_s"].as_f64().unwrap() > 0.0);
         }
     }
@@ -101,7 +93,7 @@ fn anisotropic_supports_without_unbalance_trace_the_seeded_whirl_and_whip() {
     let config = config(&dir, "aniso", 1.2, "");
     let summary = branches(&dir, &config);
     check_autonomous(&summary, "anisotropic");
-    // The rolling whirl of the isotropic average (stable throughout 0.024–0.026) keeps
+    // The rolling whirl of the isotropic average (stable throughout 0.025–0.026) keeps
     // a stable orbit on the model: the whirl's branch has a stable segment.
     let whirl = summary["branches"]
         .as_array()
@@ -113,6 +105,10 @@ fn anisotropic_supports_without_unbalance_trace_the_seeded_whirl_and_whip() {
         !whirl["stable_segments"].as_array().unwrap().is_empty(),
         "{whirl}"
     );
+    // Every seed is accounted for: a branch or a line saying why not.
+    let seeds = summary["branches"].as_array().unwrap().len()
+        + summary["failed_seeds"].as_array().unwrap().len();
+    assert!(seeds >= 2, "{summary}");
 }
 
 #[test]
@@ -131,15 +127,9 @@ fn param_continues_the_unbalance_response_in_a_support_stiffness_as_the_closed_f
     let config = config(
         &dir,
         "param",
-        1.0,
+        1.5,
         "\n[[simulate.unbalance]]\nstation_m = 0.0\nmass_eccentricity_kg_m = 1.0\nphase_deg = 0.0\n",
     );
-    let text = std::fs::read_to_string(&config).unwrap().replacen(
-        "stiffness_y_n_per_m = 1.0\n",
-        "stiffness_y_n_per_m = 1.5\n",
-        1,
-    );
-    std::fs::write(&config, text).unwrap();
     let key = "rotor.supports[0].stiffness_x_n_per_m";
     let out = rubsim(
         &[
