@@ -138,7 +138,7 @@ fn with_anisotropy_ratio_one_the_seeded_orbits_are_the_circular_branches() {
             // The bars of the isotropic shooting checks (docs/analytic.md): the discrete
             // map's O(h⁴) global error, (2π/2000)⁴ ≈ 1e-10 per radian of precession,
             // and the 1e-11 Newton tolerance, so 1e-8 on state and period; the
-            // multipliers R(λh)^N against e^{λT}, N·O((λh)⁵) ≈ 5e-10, so the 1e-6.
+            // multipliers R(λh)^N against e^{λT}, N·O((λh)⁵) ≈ 5e-10, so 1e-6 (the bar of the isotropic checks).
             assert!(state <= 1e-8, "spin {}: state {state:e}", orbit.spin);
             assert!(period <= 1e-8, "spin {}: period {period:e}", orbit.spin);
             assert!(

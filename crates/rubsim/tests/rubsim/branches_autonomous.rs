@@ -18,15 +18,14 @@ fn config(dir: &Path, name: &str, ratio: f64, extra: &str) -> PathBuf {
     )
     .unwrap();
     let head = &base[..base.find("[sweep]").expect("default case has [sweep]")];
-    let text = head
-        .replacen(
-            "stiffness_n_per_m = 1.0\n",
-            &format!(
-                "stiffness_x_n_per_m = 1.0\nstiffness_y_n_per_m = {:?}\n",
-                ratio * 1.0
-            ),
-            1,
-        );
+    let text = head.replacen(
+        "stiffness_n_per_m = 1.0\n",
+        &format!(
+            "stiffness_x_n_per_m = 1.0\nstiffness_y_n_per_m = {:?}\n",
+            ratio * 1.0
+        ),
+        1,
+    );
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, format!("{text}{extra}")).unwrap();
     path
