@@ -103,12 +103,12 @@ fn model_with(
     PeriodicModel::new(&case.system, &options).map_err(|e| e.to_string())
 }
 
+/// Seed orbits with their texts, and the texts of the seeds that failed.
+type Seeds = (Vec<(PeriodicOrbit, String)>, Vec<String>);
+
 /// The seeds at `spin` of the case `seeded` (the key at its middle value): the orbit and
 /// its text, and the seeds that failed.
-fn seeds(
-    seeded: &rub_config::Case,
-    spin: f64,
-) -> anyhow::Result<(Vec<(PeriodicOrbit, String)>, Vec<String>)> {
+fn seeds(seeded: &rub_config::Case, spin: f64) -> anyhow::Result<Seeds> {
     let (options, _) = periodic_options(seeded, spin)?;
     let mut model = PeriodicModel::new(&seeded.system, &options)
         .map_err(|e| InputError(format!("branches (periodic orbits): {e}")))?;
