@@ -27,6 +27,7 @@ pub mod model;
 pub mod parameter;
 pub mod periodic;
 pub mod periodic_branch;
+pub mod periodic_family;
 pub mod relative;
 pub mod rigid;
 mod shooting;
@@ -61,7 +62,12 @@ pub use periodic::{
     DEFAULT_STEPS_PER_PERIOD,
 };
 pub use periodic_branch::{
-    trace_periodic, PeriodicBifurcation, PeriodicBranch, PeriodicJump, PeriodicSegment,
+    trace_periodic, trace_periodic_in, OrbitFamily, PeriodicBifurcation, PeriodicBranch,
+    PeriodicJump, PeriodicSegment,
+};
+pub use periodic_family::{
+    homotopy_to_model, trace_autonomous, trace_periodic_over, HomotopyOutcome, PeriodicFamily,
+    SeededPeriodicBranch,
 };
 pub use relative::{
     find_hopf, solve_relative, AmplitudeProblem, HopfPoint, RelativeModel, RelativeOrbit,
