@@ -3,12 +3,14 @@
 # virtualenv under target/ (created once; maturin, numpy, h5py, pytest, mypy and xarray
 # installed once), then runs python/tests with pytest against the CLI binary of this checkout.
 #
+# The virtualenv is scripts/python-venv.sh's (scripts/test.sh makes it while it compiles).
 # The extension (package rubsim-python, a member of the root workspace) is built with
 # maturin's default *dev* profile, which the workspace's test profile inherits unchanged,
 # into the workspace's target/, with the features `cargo test --workspace` resolves
-# (python/Cargo.toml): after `cargo test` it compiles only PyO3, numpy and the extension,
-# and links the test build's libraries. The script prints how many crates that build
-# compiled. Floating-point results do not depend on the optimisation level (no fast-math,
+# (python/Cargo.toml) and the compiler settings of scripts/build-env.sh: after
+# scripts/test.sh's test build it compiles only PyO3, numpy and the extension (which
+# clippy's driver lints as it compiles it, `-D warnings`), and links the test build's
+# libraries. The script prints how many crates that build compiled. Floating-point results do not depend on the optimisation level (no fast-math,
 # no FMA contraction in Rust), and the tests check it: every array returned equals the
 # CLI's file bit for bit.
 #
@@ -16,35 +18,17 @@
 # what changed. Users install with `pip install ./python` (a release build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/build-env.sh
+source scripts/build-env.sh
 
 say() { printf 'python-test: %s\n' "$*" >&2; }
 target="${CARGO_TARGET_DIR:-$PWD/target}"
 venv="$target/pyenv"
-base="${RUBSIM_PYTHON_BASE:-python3}"
 
-if [ ! -x "$venv/bin/python" ]; then
-    if ! "$base" -m venv "$venv" 2>/dev/null; then
-        rm -rf "$venv"
-        # Debian's python3 has no ensurepip without python3-venv.
-        if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" -eq 0 ]; then
-            say "installing python3-venv with apt-get"
-            DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
-            "$base" -m venv "$venv"
-        else
-            say "cannot create a virtualenv with $base (install python3-venv), then re-run"
-            exit 1
-        fi
-    fi
-fi
-# mypy checks the package's types from a user's side (test_mypy_sees_the_types); xarray
-# is the optional dependency of Result.to_xarray.
-if ! "$venv/bin/python" -c 'import maturin, numpy, h5py, pytest, mypy, xarray' >/dev/null 2>&1; then
-    say "installing maturin, numpy, h5py, pytest, mypy and xarray into $venv"
-    "$venv/bin/python" -m pip install -q --disable-pip-version-check "maturin>=1.5,<2" numpy h5py pytest \
-        mypy xarray
-fi
+bash scripts/python-venv.sh
 # The CLI the tests compare against, built as `cargo test --workspace` builds it (the same
-# features, so the extension below reuses its libraries); after scripts/test.sh a no-op.
+# features and compiler, so the extension below reuses its libraries); after scripts/test.sh
+# a no-op.
 [ -x "$target/debug/rubsim" ] || cargo test --workspace --no-run --locked
 export CARGO_TARGET_DIR="$target"
 log="$target/python-extension-build.log"
@@ -53,7 +37,7 @@ if ! VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \
     cat "$log" >&2
     exit 1
 fi
-# The crates this build compiled: after `cargo test --workspace`, PyO3's, numpy's and the
+# The crates this build compiled: after scripts/test.sh's test build, PyO3's, numpy's and the
 # extension's alone; one of ours here means the features or profiles drifted apart.
 compiled="$(grep -c '^ *Compiling ' "$log" || true)"
 say "the extension's build compiled $compiled crates: $(sed -n 's/^ *Compiling \([^ ]*\) .*/\1/p' "$log" | tr '\n' ' ')"

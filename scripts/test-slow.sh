@@ -7,6 +7,9 @@
 # after it this reuses its build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The compiler settings of scripts/test.sh's build, so that this reuses it.
+# shellcheck source=scripts/build-env.sh
+source scripts/build-env.sh
 
 # Every `#[ignore]` test of the workspace is a slow test, and `--ignored` runs exactly
 # those (scripts/test.sh lists them as "ignored"); `--tests` leaves the doc-tests out.

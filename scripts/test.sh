@@ -6,6 +6,9 @@
 # (docs/validation.md, "Duration of the test command").
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/build-env.sh
+source scripts/build-env.sh
+require_clippy
 
 phase_start=$SECONDS
 phase() {
@@ -21,25 +24,43 @@ for candidate in "${RUBSIM_PYTHON:-}" python3 /usr/bin/python3; do
     fi
 done
 
+# The Python package's virtualenv (network-bound) is made while the workspace compiles.
+venv_log="${CARGO_TARGET_DIR:-target}/python-venv.log"
+mkdir -p "$(dirname "$venv_log")"
+bash scripts/python-venv.sh >"$venv_log" 2>&1 &
+venv_pid=$!
+trap 'kill "$venv_pid" 2>/dev/null || true' EXIT
+
 phase setup
 # A changed work-count snapshot fails its test and nothing is written (docs/validation.md,
 # "Work counts as snapshots"); re-mint deliberately with INSTA_UPDATE=always.
 export INSTA_UPDATE="${INSTA_UPDATE:-no}"
 cargo fmt --all --check
 phase fmt
-cargo clippy --workspace --all-targets --locked -- -D warnings
-phase clippy
+# Clippy (`-D warnings`) and the test build in one compilation (scripts/build-env.sh): every
+# target `cargo clippy --workspace --all-targets` lints. The library, binaries and tests
+# (unit and integration) of each crate, the benches and the examples compiled as tests;
+# the Python extension is linted as maturin builds it (scripts/python-test.sh). A lint
+# fails the build here, before any test runs.
+cargo test --workspace --tests --bench '*' --example '*' --no-run --locked
+phase "clippy and test build"
 # Includes tests/tests/rubsim_tests/architecture.rs, which also refuses unused dependencies
 # (every declared dependency must be named in the code its kind compiles): no tool to
 # install. A crate's integration tests are one executable (tests/<crate>/main.rs, a module
-# per file), not one per file: each executable links the whole dependency tree.
+# per file), not one per file: each executable links the whole dependency tree. Compiles
+# only the two examples as programs (linted too); the rest is the build above.
 cargo test --workspace --locked
-phase "cargo test"
+phase "cargo test (run)"
 bash scripts/test-slow.sh
 phase "slow tests"
 
 # The Python package (docs/python.md): built with maturin into a virtualenv
 # under target/pyenv (made once), its pytest suite run against target/debug/rubsim.
+if ! wait "$venv_pid"; then
+    cat "$venv_log" >&2
+    exit 1
+fi
+cat "$venv_log" >&2
 bash scripts/python-test.sh
 phase "python (build, pytest)"
 
