@@ -15,6 +15,10 @@
 # Without clippy-driver (`rustup component add clippy`) `require_clippy` stops with the
 # command to run; scripts/test-slow.sh and scripts/python-test.sh run alone without it and
 # build without the lints.
+# No incremental compilation: a clean clone's build has nothing to reuse, and writing the
+# incremental caches costs time (docs/validation.md). CARGO_INCREMENTAL is part of the
+# workspace crates' hash too, so every phase sets the same.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
 if [ -z "${RUSTC_WORKSPACE_WRAPPER:-}" ] && command -v clippy-driver >/dev/null 2>&1; then
     RUSTC_WORKSPACE_WRAPPER="$(command -v clippy-driver)"
     export RUSTC_WORKSPACE_WRAPPER
