@@ -339,23 +339,7 @@ fn anisotropic_models_simulate_from_rest_and_regions_explains_why_not() {
         "{stderr}"
     );
     assert!(!dir.join("r.h5").exists());
-    let out = rubsim(
-        &[
-            "branches",
-            config.to_str().unwrap(),
-            "-o",
-            "b.h5",
-            "--no-figure",
-        ],
-        &dir,
-    );
-    assert_eq!(out.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("anisotropic") && stderr.contains("What works on an anisotropic model"),
-        "{stderr}"
-    );
-    assert!(!dir.join("b.h5").exists());
+    // `rubsim branches` traces such a model by periodic orbits (branches_autonomous.rs).
     // The rolling start: the orbit of the isotropic average, its mismatch reported.
     let rolling = std::fs::read_to_string(&config)
         .unwrap()
