@@ -171,15 +171,22 @@ fn speed_panel(
     Ok(())
 }
 
-/// Amplitude below which a speed has no orbit to speak of: `|d|` under this share of
-/// the panel's largest mean amplitude (a rotor at rest in the centre). Its precession
-/// `mean Im(ḋ/d)` is then the free ring-down frequency of a vanishing orbit, not a
-/// whirl, and is not plotted.
-pub const NO_ORBIT_SHARE: f64 = 1e-3;
+/// Whether a speed's precession is drawn: the system was in contact over its analysis
+/// window (regime code ≠ 0, physics.md §4). With every contact open (`max|d| < C` and no
+/// sample with `N > 0` at each) the orbit is the free motion of the linear rotor and
+/// stator, its `mean Im(ḋ/d)` a ring-down frequency (black-case-a: ω = −1, the rotor's own
+/// mode) or the unbalance's synchronous `+Ω`, not the precession of a whirl or whip, however
+/// large the orbit. The regime, not whether the speed settled, decides, so ramped and
+/// transient sweeps (never settled) follow the same rule. A contact that is open while
+/// another touches still shows the rotor's whirl, locked to the touching contact's, and is
+/// drawn.
+pub fn precession_drawn(record: &SweepRecord, idx: usize) -> bool {
+    record.regime.get(idx).is_some_and(|code| *code != 0.0)
+}
 
 /// Precession of contact 1 against speed, with the rigid-contact analytic whirl line
-/// `ω = −Ω R/C` over its window and the whip level `ω = −W_1` above it. Speeds without
-/// an orbit (`|d|` below [`NO_ORBIT_SHARE`] of the largest) are left out.
+/// `ω = −Ω R/C` over its window and the whip level `ω = −W_1` above it. Speeds out of
+/// contact ([`precession_drawn`]) are left out.
 pub fn precession_png(
     path: &Path,
     title_text: &str,
@@ -205,12 +212,6 @@ pub fn precession_png(
             }
             Ok(drawn)
         };
-        let largest = records
-            .iter()
-            .flat_map(|r| r.contacts[0].amplitude.iter())
-            .filter(|a| a.is_finite())
-            .fold(0.0_f64, |m, a| m.max(*a));
-        let floor = NO_ORBIT_SHARE * largest;
         speed_panel(
             root,
             layout,
@@ -218,7 +219,7 @@ pub fn precession_png(
             records,
             &units.label("precession ω at contact 1", "rad/s"),
             &|r, i| {
-                if r.contacts[0].amplitude[i] > floor {
+                if precession_drawn(r, i) {
                     r.contacts[0].precession[i]
                 } else {
                     f64::NAN
@@ -403,15 +404,26 @@ fn cascade_shade(level: f64) -> RGBColor {
     )
 }
 
+/// Frequency resolution `Δω = 2π/T` (rad/s) of a spectrum over a window of `T` s: the
+/// spacing of the window's own DFT bins. The Hann window's main lobe spans `±2Δω`, so a
+/// pure line fills about `2Δω` above half its peak whatever the stored bin spacing; only a
+/// longer window sharpens it.
+pub fn cascade_resolution(record_window: f64) -> f64 {
+    2.0 * std::f64::consts::PI / record_window
+}
+
 /// Full-spectrum cascade: spectrum of `d` at contact 1 (colour, log scale over
 /// [`CASCADE_DECADES`] decades below the peak, with a colour bar) against precession
 /// frequency and speed, for one sweep. The frequency axis spans the band where some
-/// speed rises above the colour floor, and zero.
+/// speed rises above the colour floor, and zero. Under the colour bar the figure states
+/// its resolution [`cascade_resolution`] for the analysis window `record_window` (s;
+/// NaN: not stated): a line is as wide as the window allows, not as the stored bins.
 pub fn cascade_png(
     path: &Path,
     title_text: &str,
     record: &SweepRecord,
     frequencies: &[f64],
+    record_window: f64,
     units: Units,
 ) -> Result<Layout, IoError> {
     let size = (1150, 800);
@@ -555,7 +567,26 @@ pub fn cascade_png(
             label(&text, (bar_x1 + 6, y), VPos::Center)?;
         }
         label("|D(ω)| / peak", (bar_x0, bar_y0 - 12), VPos::Bottom)?;
-        let (_, strip) = side.split_vertically(bar_y1 - sy.start + 30);
+        let mut below = bar_y1 + 30;
+        if record_window.is_finite() && record_window > 0.0 {
+            let resolution = cascade_resolution(record_window);
+            let (per_second, second) = match units {
+                Units::Si => (" rad/s", " s"),
+                Units::Nondimensional => ("", ""),
+            };
+            let lines = [
+                "resolution Δω = 2π/T".to_string(),
+                format!("= {}{per_second}", format_tick(resolution)),
+                format!("T = record window {}{second}", format_tick(record_window)),
+                "(a longer T sharpens)".to_string(),
+            ];
+            for text in &lines {
+                label(text, (bar_x0 - 10, below), VPos::Top)?;
+                below += 20;
+            }
+            below += 10;
+        }
+        let (_, strip) = side.split_vertically(below - sy.start);
         legend_strip(&strip, layout, &entries, 13, 1)?;
         Ok(())
     })

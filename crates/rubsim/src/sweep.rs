@@ -508,11 +508,20 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
     }
 }
 
-/// Draws every figure of a map beside the file.
+/// `[sweep] record_window_s` of `case` (s; NaN without a sweep section).
+fn record_window(case: &rub_config::Case) -> f64 {
+    case.sweep
+        .as_ref()
+        .map_or(f64::NAN, |sweep| sweep.settings.record_window)
+}
+
+/// Draws every figure of a map beside the file; `record_window` (s) is the case's
+/// `[sweep] record_window_s`, the cascade's resolution.
 fn draw_figures(
     output: &Path,
     content: &MapContent,
     clearance: f64,
+    record_window: f64,
     units: rub_io::figures::Units,
 ) -> anyhow::Result<Vec<String>> {
     let stem = output
@@ -574,6 +583,7 @@ fn draw_figures(
                 &format!("Full-spectrum cascade, contact 1: {case}"),
                 record,
                 &content.header.spectrum_frequency,
+                record_window,
                 units,
             )?;
             figures.push(cascade.display().to_string());
@@ -927,6 +937,7 @@ pub fn execute(
             output,
             &content,
             clearance,
+            record_window(case),
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?
     } else {
@@ -1071,6 +1082,7 @@ pub fn merge_execute(
             output,
             &content,
             case.system.contacts()[0].clearance,
+            record_window(&case),
             rub_io::figures::Units::from_nondimensional(case.nondimensional),
         )?
     };

@@ -199,6 +199,7 @@ fn sweep_figures_are_laid_out_cleanly_in_both_unit_systems() {
             "Full-spectrum cascade",
             &records[0],
             &header.spectrum_frequency,
+            50.0,
             units,
         )
         .unwrap();
@@ -206,6 +207,16 @@ fn sweep_figures_are_laid_out_cleanly_in_both_unit_systems() {
         assert!(
             layout.texts.iter().any(|(t, _)| t.contains("peak")),
             "the cascade has a colour bar"
+        );
+        // 2π/50 = 0.12566 rad/s, to three decimals; in the case's units.
+        let resolution = match units {
+            Units::Si => "= 0.126 rad/s",
+            Units::Nondimensional => "= 0.126",
+        };
+        assert!(
+            layout.texts.iter().any(|(t, _)| t == resolution),
+            "the cascade states its resolution {resolution}: {:?}",
+            layout.texts.iter().map(|(t, _)| t).collect::<Vec<_>>()
         );
         let path = dir.join(format!("regimes-{tag}.png"));
         let layout =
@@ -218,46 +229,84 @@ fn sweep_figures_are_laid_out_cleanly_in_both_unit_systems() {
 
 #[test]
 fn precession_leaves_out_speeds_without_an_orbit() {
+    // Speeds at rest (regime 0, zero amplitude) as in `shaped`: nothing drawn at ω = −1.
     let dir = common::scratch("figures-no-orbit");
-    let records = [shaped(0, 0, "up", 0)];
-    let refs: Vec<&SweepRecord> = records.iter().collect();
     let path = dir.join("precession.png");
-    let with_rest =
-        rub_io::sweep_figures::precession_png(&path, "p", &refs, None, Units::Si).unwrap();
-    // The same sweep without its speeds at rest: the plotted points must be the same
-    // set, so the zero-amplitude speeds drew nothing (not ω = −1). The y range includes
-    // 0 either way, so the pixel mapping is the same.
-    let mut moving = records[0].clone();
-    let keep: Vec<usize> = (0..moving.spin.len())
-        .filter(|k| moving.contacts[0].amplitude[*k] > 0.0)
+    let drawn = |record: &SweepRecord| {
+        let layout =
+            rub_io::sweep_figures::precession_png(&path, "p", &[record], None, Units::Si).unwrap();
+        let mut points = layout.points;
+        points.sort();
+        points.dedup();
+        points
+    };
+    let records = [shaped(0, 0, "up", 0)];
+    let with_rest = drawn(&records[0]);
+    // The same sweep without its speeds at rest, its first speed kept (precession NaN)
+    // so the speed range and the pixel mapping are the same: the same points.
+    let keep: Vec<usize> = (0..records[0].spin.len())
+        .filter(|k| *k == 0 || records[0].regime[*k] != 0.0)
         .collect();
+    assert!(keep.len() < records[0].spin.len());
+    let mut moving = records[0].clone();
     let pick = |v: &Vec<f64>| keep.iter().map(|k| v[*k]).collect::<Vec<f64>>();
     moving.spin = pick(&moving.spin);
+    moving.regime = pick(&moving.regime);
     for contact in &mut moving.contacts {
         contact.precession = pick(&contact.precession);
+        contact.precession[0] = f64::NAN;
         contact.amplitude = pick(&contact.amplitude);
     }
-    // Keep the speed range: a first point at rest that is drawn nowhere.
-    assert!(keep.len() < records[0].spin.len());
-    let without = {
-        let mut m = moving.clone();
-        m.spin.insert(0, records[0].spin[0]);
-        for contact in &mut m.contacts {
-            contact.precession.insert(0, f64::NAN);
-            contact.amplitude.insert(0, 0.0);
-        }
-        m
+    assert_eq!(with_rest, drawn(&moving), "speeds at rest drew points");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn precession_leaves_out_a_no_contact_orbit_whatever_its_amplitude() {
+    // black-case-a, spin_steps = 12, μ = 0.3, down: at Ω = 0.0213 a decaying orbit of
+    // 1.7 % of C out of contact (regime 0, precession −0.9999, not settled). The same
+    // record with that speed marked in contact draws it; out of contact it draws exactly
+    // the points of the record without that speed's precession.
+    let dir = common::scratch("figures-no-contact");
+    let path = dir.join("precession.png");
+    let drawn = |record: &SweepRecord| {
+        let layout =
+            rub_io::sweep_figures::precession_png(&path, "p", &[record], None, Units::Si).unwrap();
+        let mut points = layout.points;
+        points.sort();
+        points.dedup();
+        points
     };
-    let refs: Vec<&SweepRecord> = vec![&without];
-    let without_rest =
-        rub_io::sweep_figures::precession_png(&path, "p", &refs, None, Units::Si).unwrap();
-    let mut a = with_rest.points.clone();
-    let mut b = without_rest.points.clone();
-    a.sort();
-    a.dedup();
-    b.sort();
-    b.dedup();
-    assert_eq!(a, b, "speeds at rest drew points");
+    let mut record = shaped(1, 0, "down", 0);
+    // The last speed at rest below the whirl window (spins()[1] = 0.0196).
+    let k = 1;
+    assert_eq!(record.regime[k], 0.0);
+    for contact in &mut record.contacts {
+        contact.amplitude[k] = 0.017;
+        contact.precession[k] = -0.9999;
+    }
+    record.stationary[k] = 0.0;
+    // Without the point at all (NaN precession): the reference set.
+    let mut absent = record.clone();
+    for contact in &mut absent.contacts {
+        contact.precession[k] = f64::NAN;
+    }
+    let reference = drawn(&absent);
+    assert_eq!(drawn(&record), reference, "a no-contact orbit was drawn");
+    // Marked in contact (intermittent rub, code 1), the same point is drawn.
+    let mut touching = record.clone();
+    touching.regime[k] = 1.0;
+    let with_point = drawn(&touching);
+    // The y range holds 0 and the whirl line either way, so the mapping is the same.
+    assert!(reference.iter().all(|p| with_point.contains(p)));
+    assert!(
+        with_point.len() > reference.len(),
+        "a point in contact was not drawn ({} points, {} without it)",
+        with_point.len(),
+        reference.len()
+    );
+    assert!(rub_io::sweep_figures::precession_drawn(&touching, k));
+    assert!(!rub_io::sweep_figures::precession_drawn(&record, k));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
