@@ -274,6 +274,10 @@ impl BranchCheckColumns {
 /// The steady prediction of one record.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SteadyColumns {
+    /// Which method made the prediction: "circular branches" or "periodic orbits by
+    /// shooting" (attribute `method`; read as "circular branches" from files without it,
+    /// which only that method wrote); "" when there is no prediction.
+    pub method: String,
     /// Number of branches traced (NaN when there is no prediction).
     pub branches: f64,
     /// Rising: where a stable steady whirl ends.
@@ -308,6 +312,7 @@ impl SteadyColumns {
         };
         match &result.steady {
             SteadyOutcome::Predicted(p) => Self {
+                method: p.method.clone(),
                 branches: p.branches as f64,
                 jump_up: jumps(&p.jump_up),
                 jump_down: jumps(&p.jump_down),
@@ -345,6 +350,7 @@ impl SteadyColumns {
     pub(crate) fn write(&self, record: &hdf5::Group) -> hdf5::Result<()> {
         let group = record.create_group("steady")?;
         write_string_attr(&group, "message", &self.message)?;
+        write_string_attr(&group, "method", &self.method)?;
         write_vector(&group, "branches", &[self.branches], "1")?;
         for (name, jumps) in [("jump_up", &self.jump_up), ("jump_down", &self.jump_down)] {
             write_vector(&group, name, &jumps.spin, "rad/s")?;
@@ -392,12 +398,21 @@ impl SteadyColumns {
                 flat.len()
             )));
         }
+        let message = read_string_attr(&group, "message")?;
+        let method = if group.attr_names()?.iter().any(|name| name == "method") {
+            read_string_attr(&group, "method")?
+        } else if message.is_empty() {
+            rub_sweep::steady::METHOD.to_string()
+        } else {
+            String::new()
+        };
         Ok(Self {
+            method,
             branches: read_scalar(&group, "branches")?,
             jump_up: jumps("jump_up")?,
             jump_down: jumps("jump_down")?,
             coexistence: flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
-            message: read_string_attr(&group, "message")?,
+            message,
             start_branch: vector("start_branch")?,
             convergence: ConvergenceColumns::read(&group)?,
             branch_check: BranchCheckColumns::read(&group)?,

@@ -258,6 +258,11 @@ pub enum SegmentEnd {
     BranchPoint(Criticality),
     /// A contact lifts off.
     LossOfContact,
+    /// A real Floquet multiplier of a periodic orbit crosses −1: period doubling.
+    Flip,
+    /// A complex pair of Floquet multipliers of a periodic orbit leaves the unit circle:
+    /// a torus (a modulated orbit) or a jump.
+    NeimarkSacker,
     /// The branch stops being traced (spin range, point budget, step limit, failed
     /// evaluation, the precession turning forward): not a prediction.
     None(StopReason),
@@ -271,6 +276,8 @@ impl SegmentEnd {
             SegmentEnd::Hopf(c) => format!("hopf ({})", c.name()),
             SegmentEnd::BranchPoint(c) => format!("branch-point ({})", c.name()),
             SegmentEnd::LossOfContact => "loss-of-contact".into(),
+            SegmentEnd::Flip => "flip".into(),
+            SegmentEnd::NeimarkSacker => "neimark-sacker".into(),
             SegmentEnd::None(stop) => format!("none ({})", stop_name(*stop)),
         }
     }
@@ -314,6 +321,11 @@ pub enum JumpKind {
     BranchPoint(Criticality),
     /// A contact lifts off.
     LossOfContact,
+    /// A periodic orbit's real multiplier crosses −1 (period doubling).
+    Flip,
+    /// A periodic orbit's complex pair of multipliers leaves the unit circle (a torus,
+    /// or a jump).
+    NeimarkSacker,
     /// The regime label changes on one stable branch with no jump: zero hysteresis, the
     /// jump-up and jump-down at the same spin.
     Continuous,
@@ -327,6 +339,8 @@ impl JumpKind {
             JumpKind::Hopf(c) => format!("hopf ({})", c.name()),
             JumpKind::BranchPoint(c) => format!("branch-point ({})", c.name()),
             JumpKind::LossOfContact => "loss-of-contact".into(),
+            JumpKind::Flip => "flip".into(),
+            JumpKind::NeimarkSacker => "neimark-sacker".into(),
             JumpKind::Continuous => "continuous".into(),
         }
     }
@@ -1239,6 +1253,8 @@ fn end_kind(end: SegmentEnd) -> Option<JumpKind> {
         SegmentEnd::BranchPoint(Criticality::Supercritical) => None,
         SegmentEnd::BranchPoint(c) => Some(JumpKind::BranchPoint(c)),
         SegmentEnd::LossOfContact => Some(JumpKind::LossOfContact),
+        SegmentEnd::Flip => Some(JumpKind::Flip),
+        SegmentEnd::NeimarkSacker => Some(JumpKind::NeimarkSacker),
         SegmentEnd::None(_) => None,
     }
 }

@@ -178,3 +178,49 @@ pub fn jump_reports(results: &[SweepResult]) -> Vec<JumpReport> {
         })
         .collect()
 }
+
+/// The largest step of the settled orbit's size along one sweep: where a forced
+/// (unbalance) response jumps, which need not cross the whirl boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AmplitudeStep {
+    /// The speed before the step, in the sweep's order (rad/s).
+    pub from_spin: f64,
+    /// The speed after it (rad/s).
+    pub to_spin: f64,
+    /// `(from_spin + to_spin)/2` (rad/s): the estimate, within half a step.
+    pub midpoint: f64,
+    /// The change `(a_to − a_from)/max(a_from, a_to)` of the contact whose mean `|d|`
+    /// changes most (dimensionless, in (−1, 1]).
+    pub relative_change: f64,
+    /// Index of the later of the two speeds in the sweep's own order.
+    pub speed_idx: usize,
+}
+
+/// The step between neighbouring speeds (sweep order) over which the mean contact
+/// amplitude `|d|` changes most, relative to the larger of the two (over the contacts,
+/// `amplitudes[contact][speed]`); `None` with fewer than two speeds or no amplitude.
+pub fn largest_amplitude_step(spins: &[f64], amplitudes: &[Vec<f64>]) -> Option<AmplitudeStep> {
+    let mut best: Option<AmplitudeStep> = None;
+    for speed_idx in 1..spins.len() {
+        for contact in amplitudes {
+            let (Some(a), Some(b)) = (contact.get(speed_idx - 1), contact.get(speed_idx)) else {
+                continue;
+            };
+            let larger = a.max(*b);
+            if !(larger > 0.0 && larger.is_finite()) {
+                continue;
+            }
+            let change = (b - a) / larger;
+            if best.is_none_or(|s| change.abs() > s.relative_change.abs()) {
+                best = Some(AmplitudeStep {
+                    from_spin: spins[speed_idx - 1],
+                    to_spin: spins[speed_idx],
+                    midpoint: 0.5 * (spins[speed_idx - 1] + spins[speed_idx]),
+                    relative_change: change,
+                    speed_idx,
+                });
+            }
+        }
+    }
+    best
+}

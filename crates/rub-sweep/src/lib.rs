@@ -19,6 +19,7 @@ pub mod jumps;
 pub mod map;
 pub mod plan;
 pub mod run;
+pub mod periodic;
 pub mod steady;
 
 pub use analytic::{
@@ -29,8 +30,8 @@ pub use branch_check::{check_speed, check_state, check_window, BranchCheck, DEPA
 pub use departure::{departure_jump, departures, Departure};
 pub use error::{Result, SweepError};
 pub use jumps::{
-    crossings, jump_report, jump_report_from_crossings, jump_reports, whirl_crossings,
-    JumpLocation, JumpReport, WhirlCrossings,
+    crossings, jump_report, jump_report_from_crossings, jump_reports, largest_amplitude_step,
+    whirl_crossings, AmplitudeStep, JumpLocation, JumpReport, WhirlCrossings,
 };
 pub use map::{run_map, run_map_until, NullSink, SweepSink};
 pub use plan::{

@@ -113,7 +113,9 @@ pub enum StartState {
     /// then independent of each other and run in parallel. A speed with no stable steady
     /// solution starts from the `Rolling` orbit with `phases` at that speed (the
     /// fallback, recorded per speed). Stepped mode only; the case must be in the steady
-    /// solver's scope (`crate::steady::steady_scope`).
+    /// solver's scope (`crate::steady::steady_scope`) or carry an unbalance, whose speeds
+    /// start from the stable synchronous periodic orbit (`crate::periodic`; the fallback
+    /// there is rest).
     Steady {
         /// Phases `φ_j` (rad) of the fallback rolling orbit; empty = all in phase.
         phases: Vec<f64>,
@@ -388,7 +390,7 @@ impl SweepCase {
         self.integrator
             .validate()
             .map_err(|error| wrap(error.to_string()))?;
-        if matches!(settings.start, StartState::Steady { .. }) {
+        if matches!(settings.start, StartState::Steady { .. }) && !crate::periodic::applies(self) {
             crate::steady::steady_scope(self).map_err(|reason| {
                 wrap(format!(
                     "start = \"steady\": the model is outside the steady solver's scope: \

@@ -4,9 +4,11 @@
 //! analysed by `rub_dynamics::analyse` (physics.md §4). A failed integration ends the
 //! sweep and is recorded in the result with the speeds completed before it.
 //!
-//! Time restarts at 0 at every speed step (the analysis windows are local); the unbalance
-//! angle `θ = Ω t` therefore restarts too, a phase jump of the rotating force that the
-//! settling removes. Sequential and deterministic: the result depends on the job only.
+//! Each speed's clock starts where the unbalance angle `θ = Ω t` of the previous speed
+//! ended (`t₀ = θ_end mod 2π / |Ω|`; 0 at the first speed, without unbalance and at every
+//! speed of a `start = "steady"` sweep, whose starts are orbits at `t = 0`), so the
+//! rotating force does not jump between speeds; the analysis windows are local.
+//! Sequential and deterministic: the result depends on the job only.
 
 use num_complex::Complex64;
 use rub_dynamics::{
@@ -166,9 +168,14 @@ pub fn run_sweep_with_progress(
         steady_starts: Vec::new(),
         branch_checks: Vec::new(),
     };
+    let periodic = crate::periodic::trace_for_sweep(&job.case, &job.settings);
     let traced = crate::steady::trace_for_sweep(&job.case, &job.settings);
-    result.steady = match &traced {
-        Ok((report, _)) => {
+    result.steady = match (&periodic, &traced) {
+        (Some(Ok(trace)), _) => {
+            SteadyOutcome::Predicted(crate::periodic::prediction(trace, &job.settings))
+        }
+        (Some(Err(outcome)), _) => outcome.clone(),
+        (None, Ok((report, _))) => {
             let mut prediction = crate::steady::prediction(report, &job.settings);
             prediction.convergence = if job.settings.analytic.steady_prediction {
                 crate::steady::convergence(&job.case, &job.settings, report)
@@ -177,8 +184,41 @@ pub fn run_sweep_with_progress(
             };
             SteadyOutcome::Predicted(prediction)
         }
-        Err(outcome) => outcome.clone(),
+        (None, Err(outcome)) => outcome.clone(),
     };
+    if let (StartState::Steady { .. }, Some(periodic)) = (&job.settings.start, &periodic) {
+        match periodic {
+            Ok(trace) => run_started(
+                job,
+                &|spin| match crate::periodic::speed_start(trace, spin, job.direction) {
+                    crate::periodic::OrbitStart::Orbit { segment, state } => {
+                        Ok((state, Some(segment)))
+                    }
+                    crate::periodic::OrbitStart::Fallback => {
+                        let equations = EquationsOfMotion::new(
+                            &job.case.system,
+                            &job.case.model_options(SpinProfile::Constant { spin }),
+                        )
+                        .map_err(dynamics_message)?;
+                        Ok((vec![0.0; equations.state_dimension()], None))
+                    }
+                },
+                &mut result,
+                progress,
+            ),
+            Err(outcome) => {
+                result.failure = Some(SweepFailure {
+                    speed_idx: 0,
+                    spin: speeds.first().copied().unwrap_or(f64::NAN),
+                    message: format!(
+                        "start = \"steady\": no periodic orbits: {}",
+                        outcome_message(outcome)
+                    ),
+                });
+            }
+        }
+        return result;
+    }
     if let StartState::Steady { phases } = &job.settings.start {
         match &traced {
             Ok((report, Some(model))) => {
@@ -192,11 +232,7 @@ pub fn run_sweep_with_progress(
                 });
             }
             Err(outcome) => {
-                let message = match outcome.clone() {
-                    SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
-                    SteadyOutcome::Off => "the steady prediction is off".into(),
-                    SteadyOutcome::Predicted(_) => unreachable!("an error outcome"),
-                };
+                let message = outcome_message(outcome);
                 result.failure = Some(SweepFailure {
                     speed_idx: 0,
                     spin: speeds.first().copied().unwrap_or(f64::NAN),
@@ -208,6 +244,7 @@ pub fn run_sweep_with_progress(
         return result;
     }
     let mut state: Option<Vec<f64>> = None;
+    let mut angle = 0.0;
     for (speed_idx, &spin) in speeds.iter().enumerate() {
         let outcome = match (&job.settings.mode, speed_idx, &state) {
             (_, 0, _) | (SweepMode::Stepped(_), _, _) => {
@@ -215,7 +252,7 @@ pub fn run_sweep_with_progress(
                     SweepMode::Stepped(settle) => settle,
                     SweepMode::Ramp { initial_settle, .. } => initial_settle,
                 };
-                run_stepped_speed(job, speed_idx, spin, &settle, state.as_deref())
+                run_stepped_speed(job, speed_idx, spin, &settle, state.as_deref(), angle)
             }
             (SweepMode::Ramp { ramp_rate, .. }, _, Some(previous)) => run_ramp_segment(
                 job,
@@ -224,14 +261,16 @@ pub fn run_sweep_with_progress(
                 spin,
                 *ramp_rate,
                 previous,
-            ),
+            )
+            .map(|(speed, state)| (speed, state, 0.0)),
             (SweepMode::Ramp { .. }, _, None) => Err("ramp segment without a state".into()),
         };
         match outcome {
-            Ok((speed, final_state)) => {
+            Ok((speed, final_state, end_angle)) => {
                 add_stats(&mut result.total_stats, &speed.stats);
                 result.speeds.push(speed);
                 state = Some(final_state);
+                angle = end_angle;
                 progress(speed_idx, spin);
             }
             Err(message) => {
@@ -264,11 +303,20 @@ fn check_branches(
     }
 }
 
-/// The speeds of a steady-started sweep, each from its own start (`crate::steady`), in
-/// parallel on the current rayon pool (the map's, so idle map threads take speeds of
-/// running sweeps). Every speed depends on the job and its index only, so the numbers do
-/// not depend on the thread count; results are kept in speed order up to the first
-/// failure, and `progress` is called in that order once all have finished.
+/// Why an error outcome has no steady branches.
+fn outcome_message(outcome: &SteadyOutcome) -> String {
+    match outcome.clone() {
+        SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
+        SteadyOutcome::Off => "the steady prediction is off".into(),
+        SteadyOutcome::Predicted(_) => "predicted".into(),
+    }
+}
+
+/// The start state and the branch (or segment) of one speed, or why it cannot be built.
+type StartOf<'a> = dyn Fn(f64) -> Result<(Vec<f64>, Option<usize>), String> + Sync + 'a;
+
+/// The speeds of a steady-started sweep on the circular branches, each from its own start
+/// (`crate::steady`): see [`run_started`].
 fn run_steady_started(
     job: &SweepJob,
     report: &rub_steady::BranchReport,
@@ -277,15 +325,11 @@ fn run_steady_started(
     result: &mut SweepResult,
     progress: &mut dyn FnMut(usize, f64),
 ) {
-    use rayon::prelude::*;
-    let settle = job.settings.first_settle();
-    let speeds = job.speeds();
-    let outcomes: Vec<_> = speeds
-        .par_iter()
-        .enumerate()
-        .map(|(speed_idx, &spin)| {
+    run_started(
+        job,
+        &|spin| {
             let start = crate::steady::speed_start(model, report, spin, job.direction);
-            let (state, branch) = match start {
+            Ok(match start {
                 SpeedStart::Steady { branch, state, .. } => {
                     let equations = EquationsOfMotion::new(
                         &job.case.system,
@@ -315,8 +359,34 @@ fn run_steady_started(
                     };
                     (initial_state(&job.case, &rolling, &equations, spin)?, None)
                 }
-            };
-            let (speed, _) = run_stepped_speed(job, speed_idx, spin, &settle, Some(&state))?;
+            })
+        },
+        result,
+        progress,
+    );
+}
+
+/// The speeds of a steady-started sweep, each from its own start (`start_of(spin)`), in
+/// parallel on the current rayon pool (the map's, so idle map threads take speeds of
+/// running sweeps). Every speed depends on the job and its index only, so the numbers do
+/// not depend on the thread count; results are kept in speed order up to the first
+/// failure, and `progress` is called in that order once all have finished.
+fn run_started(
+    job: &SweepJob,
+    start_of: &StartOf<'_>,
+    result: &mut SweepResult,
+    progress: &mut dyn FnMut(usize, f64),
+) {
+    use rayon::prelude::*;
+    let settle = job.settings.first_settle();
+    let speeds = job.speeds();
+    let outcomes: Vec<_> = speeds
+        .par_iter()
+        .enumerate()
+        .map(|(speed_idx, &spin)| {
+            let (state, branch) = start_of(spin)?;
+            let (speed, _, _) =
+                run_stepped_speed(job, speed_idx, spin, &settle, Some(&state), 0.0)?;
             Ok::<_, String>((speed, branch))
         })
         .collect();
@@ -436,13 +506,20 @@ fn stationarity_change(previous: &RunAnalysis, current: &RunAnalysis, job: &Swee
     change
 }
 
+/// One settled speed from `previous_state` (or the sweep's start) and the unbalance angle
+/// `θ` (rad) at the end of it. With an unbalance the speed's clock starts at
+/// `t₀ = (start_angle mod 2π)/|Ω|`, so that the unbalance force continues at the angle the
+/// previous speed ended on instead of jumping back to its configured phase (a jump that
+/// would kick a forced orbit by up to twice its amplitude at every step); without one
+/// `t₀ = 0`. Settle and record times are counted from `t₀`.
 fn run_stepped_speed(
     job: &SweepJob,
     speed_idx: usize,
     spin: f64,
     settle: &SettleSettings,
     previous_state: Option<&[f64]>,
-) -> Result<(SpeedResult, Vec<f64>), String> {
+    start_angle: f64,
+) -> Result<(SpeedResult, Vec<f64>, f64), String> {
     let mut model = EquationsOfMotion::new(
         &job.case.system,
         &job.case.model_options(SpinProfile::Constant { spin }),
@@ -456,11 +533,22 @@ fn run_stepped_speed(
     let laws = model.contact_laws().to_vec();
     let mut stats = StepStats::default();
     let mut switched = false;
-    let mut time = 0.0;
+    let forced = job
+        .case
+        .unbalances
+        .iter()
+        .any(|u| u.mass_eccentricity > 0.0)
+        && spin != 0.0;
+    let start_time = if forced {
+        start_angle.rem_euclid(std::f64::consts::TAU) / spin.abs()
+    } else {
+        0.0
+    };
+    let mut time = start_time;
     let mut previous: Option<RunAnalysis> = None;
     let mut last_change = None;
     let mut stationary = false;
-    while time < settle.max_settle_time {
+    while time - start_time < settle.max_settle_time {
         let end = time + settle.check_window;
         let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
         add_stats(&mut stats, &report.stats);
@@ -472,14 +560,16 @@ fn run_stepped_speed(
         if let Some(before) = &previous {
             let change = stationarity_change(before, &analysis, job);
             last_change = Some(change);
-            if time >= settle.min_settle_time && change <= settle.stationarity_tolerance {
+            if time - start_time >= settle.min_settle_time
+                && change <= settle.stationarity_tolerance
+            {
                 stationary = true;
                 break;
             }
         }
         previous = Some(analysis);
     }
-    let settle_time = time;
+    let settle_time = time - start_time;
     let end = time + job.settings.record_window;
     let (recorder, report) = integrate_window(&mut model, job, &state, time, end)?;
     add_stats(&mut stats, &report.stats);
@@ -503,7 +593,7 @@ fn run_stepped_speed(
         switched_to_implicit: switched,
         method_reason: report.method_reason.clone(),
     };
-    Ok((speed, report.final_state))
+    Ok((speed, report.final_state, spin * end))
 }
 
 fn run_ramp_segment(

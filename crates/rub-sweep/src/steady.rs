@@ -10,7 +10,8 @@
 //!
 //! Scope: circular orbits are rotating-frame equilibria only for an isotropic model with
 //! no unbalance and no gravity (either forces the orbit at the spin frequency or shifts
-//! it off centre); [`steady_scope`] says why a case is outside it.
+//! it off centre); [`steady_scope`] says why a case is outside it. An unbalanced case
+//! outside it is predicted from its synchronous periodic orbits ([`crate::periodic`]).
 
 use rub_steady::{
     stable_solutions_at, three_level_branches, trace_branches, trace_exact_branches, BranchReport,
@@ -21,9 +22,15 @@ pub use rub_steady::{FrictionLevel, JumpKind, PredictedJump, Verdict};
 
 use crate::plan::{AnalyticSettings, Direction, StartState, SweepCase, SweepSettings};
 
+/// The method label of the circular branches' prediction.
+pub const METHOD: &str = "circular branches";
+
 /// What the steady branches predict for one grid point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SteadyPrediction {
+    /// Which method made it: [`METHOD`] (the circular branches) or
+    /// [`crate::periodic::METHOD`] (periodic orbits by shooting).
+    pub method: String,
     /// Spin range traced `[min, max]` (rad/s).
     pub spin_range: [f64; 2],
     /// Number of branches traced.
@@ -107,6 +114,10 @@ pub fn steady_scope(case: &SweepCase) -> Result<(), String> {
 
 /// The spin range of both directions' speeds (rad/s), widened by 1e-3 on each side when
 /// a single speed is swept (continuation needs an interval).
+pub fn sweep_spin_range(settings: &SweepSettings) -> (f64, f64) {
+    spin_range(settings)
+}
+
 fn spin_range(settings: &SweepSettings) -> (f64, f64) {
     let (lo, hi) = settings
         .up_speeds
@@ -289,6 +300,7 @@ pub fn convergence(
 pub fn prediction(report: &BranchReport, settings: &SweepSettings) -> SteadyPrediction {
     let (lo, hi) = spin_range(settings);
     SteadyPrediction {
+        method: METHOD.to_string(),
         spin_range: [lo, hi],
         branches: report.branches.len(),
         jump_up: report.jump_up.clone(),

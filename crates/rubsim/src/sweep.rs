@@ -138,6 +138,13 @@ pub struct GridSummary {
     /// The steady branches of the same model (rub-steady, docs/analytic.md): "predicted",
     /// or why there is no prediction (out of scope, failed, not stored).
     pub steady_prediction: String,
+    /// Which method made the steady prediction: "circular branches" or "periodic orbits
+    /// by shooting" ("" without a prediction).
+    pub steady_method: String,
+    /// Per sweep direction ("up", "down"): the step between neighbouring speeds over which
+    /// the settled mean `|d|` changes most (`rub_sweep::largest_amplitude_step`): where a
+    /// forced response jumps, beside the periodic orbits' predicted jumps.
+    pub largest_amplitude_step: Vec<AmplitudeStepSummary>,
     /// Predicted jump-ups (rising: where a stable steady whirl ends), by spin.
     pub predicted_jump_up: Vec<PredictedJumpSummary>,
     /// Predicted jump-downs (falling: where a stable steady whip ends), by spin.
@@ -154,14 +161,48 @@ pub struct GridSummary {
     pub speeds: Vec<SpeedSummary>,
 }
 
+/// The largest step of the settled amplitude along one sweep direction.
+#[derive(Debug, Serialize)]
+// A field without a doc is the `--json` key of its name, its unit in the name where it has one.
+#[allow(missing_docs)]
+pub struct AmplitudeStepSummary {
+    pub direction: String,
+    pub from_spin_rad_per_s: f64,
+    pub to_spin_rad_per_s: f64,
+    /// `(from + to)/2`: the simulated jump's estimate, within half a step.
+    pub midpoint_rad_per_s: f64,
+    /// `(a_to − a_from)/max(a_from, a_to)` of the contact's mean `|d|` that changes most.
+    pub relative_change: f64,
+}
+
+/// The largest amplitude step of each direction of one grid point's records.
+fn amplitude_steps(records: &[&rub_io::sweep::SweepRecord]) -> Vec<AmplitudeStepSummary> {
+    records
+        .iter()
+        .filter_map(|r| {
+            let amplitudes: Vec<Vec<f64>> = r.contacts.iter().map(|c| c.amplitude.clone()).collect();
+            rub_sweep::largest_amplitude_step(&r.spin, &amplitudes).map(|step| {
+                AmplitudeStepSummary {
+                    direction: r.direction.clone(),
+                    from_spin_rad_per_s: step.from_spin,
+                    to_spin_rad_per_s: step.to_spin,
+                    midpoint_rad_per_s: step.midpoint,
+                    relative_change: step.relative_change,
+                }
+            })
+        })
+        .collect()
+}
+
 /// A jump the steady branches predict: its spin, kind and how far the state stays stable.
 #[derive(Debug, Serialize)]
 // A field without a doc is the `--json` key of its name, its unit in the name where it has one.
 #[allow(missing_docs)]
 pub struct PredictedJumpSummary {
     pub spin_rad_per_s: f64,
-    /// "continuous" (the regime changes on a stable branch), "fold", "loss-of-stability"
-    /// or "branch-end".
+    /// "continuous" (the regime changes on a stable branch), "fold", "hopf (…)",
+    /// "branch-point (…)", "loss-of-contact"; for periodic orbits "fold", "flip" or
+    /// "neimark-sacker".
     pub kind: String,
     /// Where the stable segment itself ends on that side (rad/s).
     pub stable_until_rad_per_s: f64,
@@ -410,6 +451,14 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                     } else {
                         record.steady.message.clone()
                     },
+                    steady_method: record.steady.method.clone(),
+                    largest_amplitude_step: amplitude_steps(
+                        &content
+                            .records
+                            .iter()
+                            .filter(|r| r.grid_idx == row.grid_idx)
+                            .collect::<Vec<_>>(),
+                    ),
                     predicted_jump_up: predicted(&record.steady.jump_up),
                     predicted_jump_down: predicted(&record.steady.jump_down),
                     predicted_coexistence_rad_per_s: record.steady.coexistence.clone(),

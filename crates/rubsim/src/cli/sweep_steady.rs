@@ -29,20 +29,64 @@ pub(super) fn print_steady_prediction(row: &GridSummary) {
             })
             .map(|w| w[1] - w[0])
     };
+    let periodic = row.steady_method == rub_sweep::periodic::METHOD;
+    println!(
+        "  grid {}: steady prediction by {}",
+        row.grid_idx,
+        if row.steady_method.is_empty() {
+            rub_sweep::steady::METHOD
+        } else {
+            &row.steady_method
+        }
+    );
+    // Periodic orbits predict where the forced response jumps: compared with the largest
+    // step of the settled amplitude, not with the whirl boundary.
+    let amplitude_step = |direction: &str| {
+        row.largest_amplitude_step
+            .iter()
+            .find(|s| s.direction == direction)
+    };
     for (name, jumps, simulated, direction) in [
         (
             "jump-up",
             &row.predicted_jump_up,
-            row.jump_up_rad_per_s,
+            if periodic {
+                amplitude_step("up").map(|s| s.midpoint_rad_per_s)
+            } else {
+                row.jump_up_rad_per_s
+            },
             "up",
         ),
         (
             "jump-down",
             &row.predicted_jump_down,
-            row.jump_down_rad_per_s,
+            if periodic {
+                amplitude_step("down").map(|s| s.midpoint_rad_per_s)
+            } else {
+                row.jump_down_rad_per_s
+            },
             "down",
         ),
     ] {
+        if periodic {
+            if let Some(s) = amplitude_step(direction) {
+                println!(
+                    "  grid {}: {direction} sweep: largest step of the settled |d| {:.6} -> {:.6} ({:+.1} %)",
+                    row.grid_idx,
+                    s.from_spin_rad_per_s,
+                    s.to_spin_rad_per_s,
+                    100.0 * s.relative_change
+                );
+            }
+        }
+        if jumps.is_empty() && periodic {
+            println!(
+                "  grid {}: periodic orbits predict no {name} (no stable segment of the synchronous orbits ends {} in range)",
+                row.grid_idx,
+                if name == "jump-up" { "rising" } else { "falling" }
+            );
+            continue;
+        }
         if jumps.is_empty() {
             println!(
                 "  grid {}: steady branches predict no {name} (no stable steady {} in range)",
@@ -70,7 +114,8 @@ pub(super) fn print_steady_prediction(row: &GridSummary) {
                 })?;
                 let h = step(sim, direction)?;
                 Some(format!(
-                    "; simulated {sim:.6}, nearest prediction {:+.2} steps from it",
+                    "; simulated {sim:.6}{}, nearest prediction {:+.2} steps from it",
+                    if periodic { " (largest |d| step)" } else { "" },
                     (nearest.spin_rad_per_s - sim) / h
                 ))
             })

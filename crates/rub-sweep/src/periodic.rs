@@ -1,0 +1,286 @@
+//! Periodic orbits beside a sweep of an unbalanced model (rub-steady's shooting,
+//! docs/analytic.md, "Periodic orbits by shooting"): the synchronous orbits of the sweep's
+//! own model (contact laws as the sweep holds them, its unbalances, gravity, supports and
+//! modal reduction), continued in spin over the sweep's range, give the predicted jumps
+//! printed beside the simulated ones, and `start = "steady"` starts each speed from the
+//! stable orbit at that speed.
+//!
+//! Scope: a model whose steady motions are not circles (unbalance, anisotropic supports,
+//! gravity) and that carries an unbalance, so that its steady motion is forced at the
+//! spin frequency with period `T = 2π/|Ω|`. The orbit at the lowest speed is solved by
+//! Newton from rest and continued up the range (pseudo-arclength, through folds); every
+//! stable segment's ends are bifurcations of the branch: fold, flip or Neimark–Sacker.
+//!
+//! Predicted jumps: rising, where a stable segment ends at its highest spin; falling,
+//! where it ends at its lowest spin; each at the located crossing's spin. A segment end
+//! that is the range or the branch end is no prediction.
+
+use rub_steady::{
+    solve_periodic, trace_periodic, JumpKind, PeriodicBranch, PeriodicJump, PeriodicModel,
+    PeriodicOptions, PredictedJump, SegmentEnd, SlipScaling, StopReason,
+    DEFAULT_STEPS_PER_PERIOD,
+};
+
+use crate::plan::{Direction, StartState, SweepCase, SweepSettings};
+use crate::steady::{steady_scope, SteadyOutcome, SteadyPrediction};
+
+/// The method label of this prediction (tables, `--json`, the file's `steady` group).
+pub const METHOD: &str = "periodic orbits by shooting";
+
+/// Most points of the branch traced beside one sweep.
+pub const MAX_POINTS: usize = 400;
+
+/// The traced synchronous branch and the model it was traced on.
+#[derive(Debug, Clone)]
+pub struct PeriodicTrace {
+    /// The shooting equations of the sweep's model.
+    pub model: PeriodicModel,
+    /// The branch, from the lowest speed up.
+    pub branch: PeriodicBranch,
+}
+
+/// Whether the sweep's steady prediction of `case` is made from periodic orbits: its
+/// steady motions are not circles ([`steady_scope`] refuses it) and it carries an
+/// unbalance (a forced, synchronous orbit).
+pub fn applies(case: &SweepCase) -> bool {
+    steady_scope(case).is_err() && case.unbalances.iter().any(|u| u.mass_eccentricity > 0.0)
+}
+
+/// The shooting model of `case` (its contact laws as the sweep holds them: a relative
+/// `v_ε` fixed at the lowest speed by the config layer).
+pub fn model(case: &SweepCase) -> Result<PeriodicModel, String> {
+    if case
+        .contact_laws
+        .iter()
+        .any(|law| law.friction().is_set_valued())
+    {
+        return Err(
+            "friction_law = \"coulomb\": periodic orbits by shooting need a regularised \
+             friction law (\"tanh\" or another smooth law)"
+                .into(),
+        );
+    }
+    PeriodicModel::new(
+        &case.system,
+        &PeriodicOptions {
+            contact_laws: case.contact_laws.clone(),
+            slip: SlipScaling::Fixed,
+            unbalances: case.unbalances.clone(),
+            gravity: case.gravity,
+            reduction: case.reduction,
+            steps_per_period: DEFAULT_STEPS_PER_PERIOD,
+        },
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// The synchronous orbit of `case` at `range.0` (Newton from rest) continued in spin up
+/// to `range.1` (rad/s).
+pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, String> {
+    let mut model = model(case)?;
+    let rest = vec![0.0; model.state_dimension()];
+    let start = solve_periodic(&mut model, &rest, 0.0, range.0)
+        .map_err(|e| format!("synchronous orbit at {} rad/s (Newton from rest): {e}", range.0))?;
+    let branch = trace_periodic(&mut model, &start, range, 1.0, MAX_POINTS)
+        .map_err(|e| format!("continuation of the periodic orbits in spin: {e}"))?;
+    Ok(PeriodicTrace { model, branch })
+}
+
+/// The periodic trace beside a sweep: `None` when the circular branches apply
+/// ([`applies`] false); else the trace, or the outcome saying why there is none.
+// The error is the outcome stored in the result as it is (once per sweep): no boxing.
+#[allow(clippy::result_large_err)]
+pub fn trace_for_sweep(
+    case: &SweepCase,
+    settings: &SweepSettings,
+) -> Option<Result<PeriodicTrace, SteadyOutcome>> {
+    if !applies(case) {
+        return None;
+    }
+    if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
+    {
+        return Some(Err(SteadyOutcome::Off));
+    }
+    let range = crate::steady::sweep_spin_range(settings);
+    Some(trace(case, range).map_err(SteadyOutcome::Failed))
+}
+
+fn jump_kind(end: PeriodicJump) -> Option<(JumpKind, SegmentEnd)> {
+    match end {
+        PeriodicJump::Fold => Some((JumpKind::Fold, SegmentEnd::Fold)),
+        PeriodicJump::Flip => Some((JumpKind::Flip, SegmentEnd::Flip)),
+        PeriodicJump::NeimarkSacker => Some((JumpKind::NeimarkSacker, SegmentEnd::NeimarkSacker)),
+        PeriodicJump::None => None,
+    }
+}
+
+/// One end of a stable segment: its last stable spin, what ends it, and the spin of the
+/// crossing that ends it (the located bifurcation; the last stable spin when none).
+#[derive(Debug, Clone, Copy)]
+struct SegmentSide {
+    stable_until: f64,
+    end: PeriodicJump,
+    crossing: f64,
+}
+
+/// The low-spin and high-spin sides of every stable segment of `branch`, in the order of
+/// the continuation.
+fn segment_sides(branch: &PeriodicBranch) -> Vec<(SegmentSide, SegmentSide)> {
+    branch
+        .segments
+        .iter()
+        .map(|segment| {
+            let crossing = |after: Option<usize>, fallback: f64| {
+                after
+                    .and_then(|a| branch.bifurcations.iter().find(|b| b.after_point == a))
+                    .map_or(fallback, |b| b.spin)
+            };
+            let first = SegmentSide {
+                stable_until: segment.spins.0,
+                end: segment.ends.0,
+                crossing: crossing(segment.points.0.checked_sub(1), segment.spins.0),
+            };
+            let last = SegmentSide {
+                stable_until: segment.spins.1,
+                end: segment.ends.1,
+                crossing: crossing(Some(segment.points.1), segment.spins.1),
+            };
+            if segment.spins.0 <= segment.spins.1 {
+                (first, last)
+            } else {
+                (last, first)
+            }
+        })
+        .collect()
+}
+
+fn predicted(side: SegmentSide) -> Option<PredictedJump> {
+    jump_kind(side.end).map(|(kind, segment_end)| PredictedJump {
+        spin: side.crossing,
+        branch: 0,
+        kind,
+        stable_until: side.stable_until,
+        segment_end,
+    })
+}
+
+/// Rising (where a stable segment ends at its highest spin) and falling (at its lowest)
+/// predicted jumps of `branch`, each by increasing spin, and the spin intervals where two
+/// or more stable segments coexist.
+#[allow(clippy::type_complexity)]
+pub fn jumps(branch: &PeriodicBranch) -> (Vec<PredictedJump>, Vec<PredictedJump>, Vec<(f64, f64)>) {
+    let sides = segment_sides(branch);
+    let by_spin = |mut jumps: Vec<PredictedJump>| {
+        jumps.sort_by(|a, b| a.spin.total_cmp(&b.spin));
+        jumps
+    };
+    let up = by_spin(sides.iter().filter_map(|(_, high)| predicted(*high)).collect());
+    let down = by_spin(sides.iter().filter_map(|(low, _)| predicted(*low)).collect());
+    let mut coexistence = Vec::new();
+    for (i, a) in sides.iter().enumerate() {
+        for b in &sides[i + 1..] {
+            let lo = a.0.stable_until.max(b.0.stable_until);
+            let hi = a.1.stable_until.min(b.1.stable_until);
+            if hi > lo {
+                coexistence.push((lo, hi));
+            }
+        }
+    }
+    coexistence.sort_by(|a, b| a.0.total_cmp(&b.0));
+    (up, down, coexistence)
+}
+
+/// The prediction of a traced branch over `settings`' spin range.
+pub fn prediction(trace: &PeriodicTrace, settings: &SweepSettings) -> SteadyPrediction {
+    let (lo, hi) = crate::steady::sweep_spin_range(settings);
+    let (jump_up, jump_down, coexistence) = jumps(&trace.branch);
+    let stop = match (&trace.branch.stop, &trace.branch.failure) {
+        (_, Some(message)) => format!("; the branch ended on a failure: {message}"),
+        (StopReason::ParameterRange, None) => String::new(),
+        (stop, None) => format!("; the branch ended short of the range ({stop:?})"),
+    };
+    SteadyPrediction {
+        method: METHOD.to_string(),
+        spin_range: [lo, hi],
+        branches: 1,
+        jump_up,
+        jump_down,
+        coexistence,
+        convergence: Err(format!(
+            "not computed for periodic orbits (one friction level, the configured v_eps){stop}"
+        )),
+    }
+}
+
+/// The start of one speed of a `StartState::Steady` sweep on periodic orbits.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OrbitStart {
+    /// The stable synchronous orbit at the speed: its stable segment's index along the
+    /// branch and the state at `t = 0` in the equations' coordinates (the unbalance at its
+    /// configured phase, as every speed of a sweep starts at `t = 0`).
+    Orbit {
+        /// Stable segment index.
+        segment: usize,
+        /// The state `[q, q̇, z]` of the sweep's equations.
+        state: Vec<f64>,
+    },
+    /// No stable synchronous orbit converged at this speed: start from rest.
+    Fallback,
+}
+
+/// The start of a `StartState::Steady` sweep at `spin` (rad/s) in `direction` on the traced
+/// branch: rising, the first stable segment (along the branch, traced up from the lowest
+/// speed) that covers the speed; falling, the last. A segment covers the spins from one
+/// bifurcation that ends it to the other (its stable points, extended to the crossings).
+/// The orbit is solved by Newton at the speed from the segment's points interpolated
+/// there, and kept when it is stable; else the next segment is tried.
+pub fn speed_start(trace: &PeriodicTrace, spin: f64, direction: Direction) -> OrbitStart {
+    let sides = segment_sides(&trace.branch);
+    let mut order: Vec<usize> = (0..sides.len()).collect();
+    if direction == Direction::Down {
+        order.reverse();
+    }
+    let points = &trace.branch.points;
+    for idx in order {
+        let (low, high) = sides[idx];
+        let (lo, hi) = (low.crossing.min(low.stable_until), high.crossing.max(high.stable_until));
+        if !(lo..=hi).contains(&spin) {
+            continue;
+        }
+        let segment = &trace.branch.segments[idx];
+        let run = &points[segment.points.0..=segment.points.1];
+        let guess = interpolated(run, spin);
+        let mut model = trace.model.clone();
+        if let Ok(orbit) = solve_periodic(&mut model, &guess, 0.0, spin) {
+            if orbit.stability.is_stable() {
+                return OrbitStart::Orbit {
+                    segment: idx,
+                    state: orbit.state,
+                };
+            }
+        }
+    }
+    OrbitStart::Fallback
+}
+
+/// The state of `run` (consecutive orbits of one segment) interpolated linearly in spin
+/// at `spin`, the nearest end's outside the run.
+fn interpolated(run: &[rub_steady::PeriodicOrbit], spin: f64) -> Vec<f64> {
+    for pair in run.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let (lo, hi) = (a.spin.min(b.spin), a.spin.max(b.spin));
+        if (lo..=hi).contains(&spin) && hi > lo {
+            let t = (spin - a.spin) / (b.spin - a.spin);
+            return a
+                .state
+                .iter()
+                .zip(&b.state)
+                .map(|(x, y)| x + t * (y - x))
+                .collect();
+        }
+    }
+    run.iter()
+        .min_by(|a, b| (a.spin - spin).abs().total_cmp(&(b.spin - spin).abs()))
+        .map(|orbit| orbit.state.clone())
+        .unwrap_or_default()
+}
