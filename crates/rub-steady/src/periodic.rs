@@ -110,6 +110,7 @@ pub struct PeriodicModel {
     dim: usize,
     spin: f64,
     scales: Vec<f64>,
+    clearance: f64,
     reference: Option<(Vec<f64>, Vec<f64>)>,
     cache: Option<(Vec<f64>, f64, Flow)>,
     relative_x: DMatrix<f64>,
@@ -171,6 +172,7 @@ impl PeriodicModel {
             dim,
             spin: f64::NAN,
             scales: vec![length; dim],
+            clearance: length,
             reference: None,
             cache: None,
             relative_x,
@@ -220,6 +222,37 @@ impl PeriodicModel {
             .map(|s| s.abs().max(f64::MIN_POSITIVE))
             .collect();
         self.cache = None;
+    }
+
+    /// Sets each state component's size from the model, for orbits of about one clearance
+    /// at the contacts whirling at `|frequency|` (rad/s): a coordinate `q_j` gets
+    /// `C_min / g_j`, `g_j` the largest contact displacement per unit `q_j` (floored at
+    /// 1e-3 of the largest `g`, so a coordinate that hardly moves a contact does not get an
+    /// unbounded size), its velocity `|frequency| · C_min / g_j`, any other state
+    /// `C_min`. In SI units with modal coordinates the default (every component the least
+    /// clearance) mismeasures velocities by `Ω` and modal amplitudes by their mass
+    /// normalisation, and Newton's step limit of half a size then needs tens of damped
+    /// iterations from rest.
+    pub fn set_natural_scales(&mut self, frequency: f64) {
+        let clearance = self.clearance;
+        let gains: Vec<f64> = (0..self.n)
+            .map(|col| {
+                (0..self.relative_x.nrows())
+                    .map(|c| self.relative_x[(c, col)].hypot(self.relative_y[(c, col)]))
+                    .fold(0.0_f64, f64::max)
+            })
+            .collect();
+        let largest = gains.iter().copied().fold(0.0_f64, f64::max);
+        if !(largest > 0.0 && clearance.is_finite()) {
+            return;
+        }
+        let mut scales = vec![clearance; self.dim];
+        for (col, gain) in gains.iter().enumerate() {
+            let size = clearance / gain.max(1e-3 * largest);
+            scales[col] = size;
+            scales[self.n + col] = frequency.abs().max(f64::MIN_POSITIVE) * size;
+        }
+        self.set_scales(&scales);
     }
 
     /// Puts the phase condition's section through `state` (autonomous orbits), at spin `Ω`.

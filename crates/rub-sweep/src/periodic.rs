@@ -78,6 +78,7 @@ pub fn model(case: &SweepCase) -> Result<PeriodicModel, String> {
 /// to `range.1` (rad/s).
 pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, String> {
     let mut model = model(case)?;
+    model.set_natural_scales(range.0);
     let rest = vec![0.0; model.state_dimension()];
     let start = solve_periodic(&mut model, &rest, 0.0, range.0)
         .map_err(|e| format!("synchronous orbit at {} rad/s (Newton from rest): {e}", range.0))?;

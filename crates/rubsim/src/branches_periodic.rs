@@ -184,6 +184,7 @@ pub fn trace(
         ))
         .into());
     }
+    model.set_natural_scales(spin_min);
     let rest = vec![0.0; model.state_dimension()];
     let start = solve_periodic(&mut model, &rest, 0.0, spin_min)
         .with_context(|| format!("synchronous orbit at {spin_min} rad/s (Newton from rest)"))?;

@@ -8,5 +8,6 @@ mod common;
 mod bad_input;
 mod black_case_a;
 mod map;
+mod periodic_start;
 mod start_and_ramp;
 mod steady_start;

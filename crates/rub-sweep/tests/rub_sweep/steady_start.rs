@@ -3,7 +3,7 @@
 //! must not depend on the thread count (1 vs 2 threads, bit for bit), each speed inside
 //! the stable whirl branch starts (and stays) on it, a speed without a stable steady
 //! solution takes the rolling fallback and says so, and a model outside the steady
-//! solver's scope is refused when the jobs are built. Cheap black-case-a builder (coarse
+//! solver's scope without an unbalance is refused when the jobs are built. Cheap black-case-a builder (coarse
 //! `v_ε`, short windows): these tests pin the machinery.
 
 use crate::common;
@@ -64,24 +64,22 @@ fn steady_start_is_independent_of_the_thread_count_and_starts_on_the_stable_bran
 
 #[test]
 fn steady_start_refuses_a_model_outside_its_scope_and_a_ramp() {
-    let unbalanced = |point: &rub_sweep::GridPoint| {
+    // Gravity without an unbalance: neither a circular equilibrium nor a forced orbit
+    // (an unbalanced model starts from its periodic orbits, `periodic_start.rs`).
+    let loaded = |point: &rub_sweep::GridPoint| {
         let mut case = cheap_builder(point)?;
-        case.unbalances.push(rub_dynamics::Unbalance {
-            station: 0.0,
-            mass_eccentricity: 1e-3,
-            phase: 0.0,
-        });
+        case.gravity = [0.0, -1e-3];
         Ok(case)
     };
     let error = MapPlan::new(vec![], steady_settings())
         .unwrap()
-        .jobs(&unbalanced)
+        .jobs(&loaded)
         .unwrap_err();
     let SweepError::Case { message, .. } = &error else {
         panic!("{error}");
     };
     assert!(
-        message.contains("start = \"steady\"") && message.contains("unbalance"),
+        message.contains("start = \"steady\"") && message.contains("gravity"),
         "{message}"
     );
     let mut ramp = steady_settings();
