@@ -30,6 +30,7 @@ mod modulated_whip;
 mod one_model;
 mod planning;
 mod readme_commands;
+mod ross_unbalance_rub;
 mod simulate_progress;
 mod start_imperfection;
 mod steady_prediction;
