@@ -17,9 +17,9 @@ pub mod departure;
 pub mod error;
 pub mod jumps;
 pub mod map;
+pub mod periodic;
 pub mod plan;
 pub mod run;
-pub mod periodic;
 pub mod steady;
 
 pub use analytic::{

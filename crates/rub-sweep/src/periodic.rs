@@ -17,8 +17,7 @@
 
 use rub_steady::{
     solve_periodic, trace_periodic, JumpKind, PeriodicBranch, PeriodicJump, PeriodicModel,
-    PeriodicOptions, PredictedJump, SegmentEnd, SlipScaling, StopReason,
-    DEFAULT_STEPS_PER_PERIOD,
+    PeriodicOptions, PredictedJump, SegmentEnd, SlipScaling, StopReason, DEFAULT_STEPS_PER_PERIOD,
 };
 
 use crate::plan::{Direction, StartState, SweepCase, SweepSettings};
@@ -80,8 +79,12 @@ pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, Strin
     let mut model = model(case)?;
     model.set_natural_scales(range.0);
     let rest = vec![0.0; model.state_dimension()];
-    let start = solve_periodic(&mut model, &rest, 0.0, range.0)
-        .map_err(|e| format!("synchronous orbit at {} rad/s (Newton from rest): {e}", range.0))?;
+    let start = solve_periodic(&mut model, &rest, 0.0, range.0).map_err(|e| {
+        format!(
+            "synchronous orbit at {} rad/s (Newton from rest): {e}",
+            range.0
+        )
+    })?;
     let branch = trace_periodic(&mut model, &start, range, 1.0, MAX_POINTS)
         .map_err(|e| format!("continuation of the periodic orbits in spin: {e}"))?;
     Ok(PeriodicTrace { model, branch })
@@ -175,8 +178,18 @@ pub fn jumps(branch: &PeriodicBranch) -> (Vec<PredictedJump>, Vec<PredictedJump>
         jumps.sort_by(|a, b| a.spin.total_cmp(&b.spin));
         jumps
     };
-    let up = by_spin(sides.iter().filter_map(|(_, high)| predicted(*high)).collect());
-    let down = by_spin(sides.iter().filter_map(|(low, _)| predicted(*low)).collect());
+    let up = by_spin(
+        sides
+            .iter()
+            .filter_map(|(_, high)| predicted(*high))
+            .collect(),
+    );
+    let down = by_spin(
+        sides
+            .iter()
+            .filter_map(|(low, _)| predicted(*low))
+            .collect(),
+    );
     let mut coexistence = Vec::new();
     for (i, a) in sides.iter().enumerate() {
         for b in &sides[i + 1..] {
@@ -244,7 +257,10 @@ pub fn speed_start(trace: &PeriodicTrace, spin: f64, direction: Direction) -> Or
     let points = &trace.branch.points;
     for idx in order {
         let (low, high) = sides[idx];
-        let (lo, hi) = (low.crossing.min(low.stable_until), high.crossing.max(high.stable_until));
+        let (lo, hi) = (
+            low.crossing.min(low.stable_until),
+            high.crossing.max(high.stable_until),
+        );
         if !(lo..=hi).contains(&spin) {
             continue;
         }

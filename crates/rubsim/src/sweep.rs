@@ -180,7 +180,8 @@ fn amplitude_steps(records: &[&rub_io::sweep::SweepRecord]) -> Vec<AmplitudeStep
     records
         .iter()
         .filter_map(|r| {
-            let amplitudes: Vec<Vec<f64>> = r.contacts.iter().map(|c| c.amplitude.clone()).collect();
+            let amplitudes: Vec<Vec<f64>> =
+                r.contacts.iter().map(|c| c.amplitude.clone()).collect();
             rub_sweep::largest_amplitude_step(&r.spin, &amplitudes).map(|step| {
                 AmplitudeStepSummary {
                     direction: r.direction.clone(),

@@ -12,8 +12,8 @@ use std::collections::BTreeSet;
 use common::*;
 use num_complex::Complex64;
 use rub_steady::{
-    FloquetStability, JumpKind, MultiplierKind, PeriodicBifurcation, PeriodicBranch,
-    PeriodicJump, PeriodicOrbit, PeriodicSegment, StopReason,
+    FloquetStability, JumpKind, MultiplierKind, PeriodicBifurcation, PeriodicBranch, PeriodicJump,
+    PeriodicOrbit, PeriodicSegment, StopReason,
 };
 use rub_sweep::{run_map, MapPlan, NullSink, StartState, SteadyOutcome};
 
@@ -52,10 +52,15 @@ fn steady_start_of_an_unbalanced_rotor_is_its_forced_orbit() {
     let (m, k, c) = (CASE.rotor_mass, CASE.rotor_stiffness, CASE.rotor_damping);
     for speed in &up.speeds {
         let spin = speed.spin;
-        let exact = MASS_ECCENTRICITY * spin * spin / Complex64::new(k - m * spin * spin, c * spin).norm();
+        let exact =
+            MASS_ECCENTRICITY * spin * spin / Complex64::new(k - m * spin * spin, c * spin).norm();
         // Started on the orbit, the first two check windows agree: settled at the minimum.
         assert!(speed.stationary, "at {spin}");
-        assert!(speed.settle_time <= 20.0 + 1e-9, "settled for {} s at {spin}", speed.settle_time);
+        assert!(
+            speed.settle_time <= 20.0 + 1e-9,
+            "settled for {} s at {spin}",
+            speed.settle_time
+        );
         // The record window's mean |d| against the closed form: the integrator's relative
         // tolerance is 1e-6 and the shooting orbit's closure below 1e-9 (N = 2000 steps of
         // an order-4 method), so 1e-5 leaves a factor 10 for the accumulated error.
@@ -93,8 +98,14 @@ fn predicted_jumps_are_the_stable_segments_ends() {
     // 1.45, stable again 1.5–3.0 where a Neimark–Sacker crossing at 2.55 ends it... and
     // the range ends at 3.0 on the last stable run (no prediction there).
     let spins = [1.0, 1.5, 2.0, 1.8, 1.5, 1.6, 2.0, 2.5, 2.6, 3.0];
-    let stable = [true, true, true, false, false, true, true, true, false, true];
-    let points: Vec<PeriodicOrbit> = spins.iter().zip(stable).map(|(s, t)| orbit(*s, t)).collect();
+    let stable = [
+        true, true, true, false, false, true, true, true, false, true,
+    ];
+    let points: Vec<PeriodicOrbit> = spins
+        .iter()
+        .zip(stable)
+        .map(|(s, t)| orbit(*s, t))
+        .collect();
     let bifurcation = |kind, spin, after_point| PeriodicBifurcation {
         kind,
         spin,
@@ -133,15 +144,24 @@ fn predicted_jumps_are_the_stable_segments_ends() {
     };
     let (up, down, coexistence) = rub_sweep::periodic::jumps(&branch);
     let listed = |jumps: &[rub_steady::PredictedJump]| -> Vec<(f64, JumpKind, f64)> {
-        jumps.iter().map(|j| (j.spin, j.kind, j.stable_until)).collect()
+        jumps
+            .iter()
+            .map(|j| (j.spin, j.kind, j.stable_until))
+            .collect()
     };
     assert_eq!(
         listed(&up),
-        vec![(2.05, JumpKind::Fold, 2.0), (2.55, JumpKind::NeimarkSacker, 2.5)]
+        vec![
+            (2.05, JumpKind::Fold, 2.0),
+            (2.55, JumpKind::NeimarkSacker, 2.5)
+        ]
     );
     assert_eq!(
         listed(&down),
-        vec![(1.45, JumpKind::Fold, 1.6), (2.8, JumpKind::NeimarkSacker, 3.0)]
+        vec![
+            (1.45, JumpKind::Fold, 1.6),
+            (2.8, JumpKind::NeimarkSacker, 3.0)
+        ]
     );
     // The lower run (1.0–2.0) and the upper one (1.6–2.5) overlap over 1.6–2.0.
     assert_eq!(coexistence, vec![(1.6, 2.0)]);

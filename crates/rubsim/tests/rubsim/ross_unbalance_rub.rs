@@ -23,7 +23,8 @@ const JUMP_SHARE: f64 = 0.3;
 #[ignore = "slow: a 17-speed up-down sweep of a flexible ROSS rotor with its periodic orbits"]
 fn predicted_jumps_of_the_ross_partial_rub_lie_within_one_speed_step_of_the_simulated() {
     let dir = scratch("ross-unbalance-rub", "sweep");
-    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/ross-unbalance-rub.toml");
+    let config =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/ross-unbalance-rub.toml");
     let out = rubsim(
         &[
             "sweep",
@@ -37,7 +38,10 @@ fn predicted_jumps_of_the_ross_partial_rub_lie_within_one_speed_step_of_the_simu
     );
     let summary = json(&out);
     let grid = &summary["grid"][0];
-    assert_eq!(grid["steady_method"], "periodic orbits by shooting", "{grid}");
+    assert_eq!(
+        grid["steady_method"], "periodic orbits by shooting",
+        "{grid}"
+    );
     // The config's speed step: 160–240 rad/s in 17 speeds.
     let step = 5.0;
     for (direction, predicted) in [("up", "predicted_jump_up"), ("down", "predicted_jump_down")] {
@@ -48,7 +52,10 @@ fn predicted_jumps_of_the_ross_partial_rub_lie_within_one_speed_step_of_the_simu
             .find(|s| s["direction"] == direction)
             .unwrap_or_else(|| panic!("no {direction} sweep: {grid}"));
         let change = simulated["relative_change"].as_f64().unwrap();
-        assert!(change.abs() > JUMP_SHARE, "{direction}: no jump in the sweep: {simulated}");
+        assert!(
+            change.abs() > JUMP_SHARE,
+            "{direction}: no jump in the sweep: {simulated}"
+        );
         let midpoint = simulated["midpoint_rad_per_s"].as_f64().unwrap();
         let nearest = grid[predicted]
             .as_array()
