@@ -61,14 +61,18 @@ fn steady_start_of_an_unbalanced_rotor_is_its_forced_orbit() {
             "settled for {} s at {spin}",
             speed.settle_time
         );
-        // The record window's mean |d| against the closed form: the integrator's relative
+        // The record window's |d| against the closed form: the integrator's relative
         // tolerance is 1e-6 and the shooting orbit's closure below 1e-9 (N = 2000 steps of
         // an order-4 method), so 1e-5 leaves a factor 10 for the accumulated error.
-        let amplitude = speed.contacts[0].amplitude;
-        assert!(
-            (amplitude / exact - 1.0).abs() < 1e-5,
-            "at {spin}: |d| {amplitude} against {exact}"
-        );
+        // On the circle |d| is constant: its smallest, mean and largest value over the
+        // record window all equal the closed form.
+        let d = &speed.contacts[0].displacement;
+        for value in [d.min, d.mean, d.max] {
+            assert!(
+                (value / exact - 1.0).abs() < 1e-5,
+                "at {spin}: |d| {value} against {exact}"
+            );
+        }
     }
 }
 
