@@ -143,7 +143,9 @@ pub struct GridSummary {
     pub steady_method: String,
     /// Per sweep direction ("up", "down"): the step between neighbouring speeds over which
     /// the settled mean `|d|` changes most (`rub_sweep::largest_amplitude_step`): where a
-    /// forced response jumps, beside the periodic orbits' predicted jumps.
+    /// forced response jumps, beside the periodic orbits' predicted jumps. Only with the
+    /// periodic-orbit prediction (absent from `--json` otherwise).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub largest_amplitude_step: Vec<AmplitudeStepSummary>,
     /// Predicted jump-ups (rising: where a stable steady whirl ends), by spin.
     pub predicted_jump_up: Vec<PredictedJumpSummary>,
@@ -453,13 +455,19 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                         record.steady.message.clone()
                     },
                     steady_method: record.steady.method.clone(),
-                    largest_amplitude_step: amplitude_steps(
+                    largest_amplitude_step: if record.steady.method
+                        != rub_sweep::periodic::METHOD
+                    {
+                        Vec::new()
+                    } else {
+                        amplitude_steps(
                         &content
                             .records
                             .iter()
                             .filter(|r| r.grid_idx == row.grid_idx)
                             .collect::<Vec<_>>(),
-                    ),
+                        )
+                    },
                     predicted_jump_up: predicted(&record.steady.jump_up),
                     predicted_jump_down: predicted(&record.steady.jump_down),
                     predicted_coexistence_rad_per_s: record.steady.coexistence.clone(),
