@@ -214,6 +214,7 @@ pub fn trace(case: &rub_config::Case, (spin_min, spin_max): (f64, f64)) -> anyho
             slip_rule,
         });
     }
+    model.set_natural_scales(spin_min);
     let rest = vec![0.0; model.state_dimension()];
     let start = solve_periodic(&mut model, &rest, 0.0, spin_min)
         .with_context(|| format!("synchronous orbit at {spin_min} rad/s (Newton from rest)"))?;
