@@ -631,7 +631,8 @@ def branches(
     ------
     ConfigError
         A refused config or argument (no spin range, ``param`` without its range, a key
-        that is not numeric, an anisotropic model).
+        that is not numeric). A model with anisotropy, unbalance or gravity is traced by
+        periodic orbits, as ``rubsim branches`` does (``summary["method"]``).
     OutputExistsError
         ``output`` exists and ``force`` is False.
     IntegrationError

@@ -442,14 +442,26 @@ class ParameterBranchesResult(Result):
     ``data["branches"][str(k)]`` holds branch ``k``'s points as arrays built from the
     summary's ``table``: ``parameter`` (in the key's own unit), ``precession_rad_per_s``,
     ``displacement_ratio`` (``|d_1|/C_1``), ``regime`` (strings) and ``stable`` (1
-    stable, 0 unstable, as in the files). ``summary`` is what ``--json`` prints; ``path``
-    is None and ``attrs`` empty.
+    stable, 0 unstable, as in the files). On a model of periodic orbits (anisotropy,
+    unbalance or gravity; ``summary["method"]`` is ``"periodic orbits by shooting"``) the
+    arrays are ``parameter``, ``period_s``, ``least_stable_modulus`` and ``stable``.
+    ``summary`` is what ``--json`` prints; ``path`` is None and ``attrs`` empty.
     """
 
     def __init__(self, summary: Mapping[str, Any]) -> None:
         tree: Dict[str, Any] = {"branches": {}}
         for idx, branch in enumerate(summary["branches"]):
             table = branch["table"]
+            if table and isinstance(table[0], Mapping):
+                # Periodic orbits (method "periodic orbits by shooting"): one object a point.
+                tree["branches"][str(idx)] = {
+                    "parameter": np.array([p["value"] for p in table], dtype=np.float64),
+                    "period_s": np.array([p["period_s"] for p in table], dtype=np.float64),
+                    "least_stable_modulus": np.array([p["least_stable_modulus"] for p in table],
+                                                     dtype=np.float64),
+                    "stable": np.array([1.0 if p["stable"] else 0.0 for p in table], dtype=np.float64),
+                }
+                continue
             tree["branches"][str(idx)] = {
                 "parameter": np.array([row[0] for row in table], dtype=np.float64),
                 "precession_rad_per_s": np.array([row[1] for row in table], dtype=np.float64),

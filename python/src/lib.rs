@@ -700,11 +700,16 @@ fn branches<'py>(
         sweep,
         allow_foreign_map,
     };
-    let (summary, warnings) = py
-        .detach(|| rubsim::branches::execute(&case, &output, &options))
+    let traced = py
+        .detach(|| rubsim::branches::execute_any(&case, &output, &options))
         .map_err(|e| pipeline_error(py, e))?;
-    let (json, tree) = finish(py, &summary, &output)?;
-    let warnings = warnings.iter().map(|w| argument_wording(w)).collect();
+    let (json, tree) = finish(py, &traced, &output)?;
+    let warnings = match &traced {
+        rubsim::branches::Traced::Circular(_, warnings) => {
+            warnings.iter().map(|w| argument_wording(w)).collect()
+        }
+        rubsim::branches::Traced::Periodic(_) => Vec::new(),
+    };
     Ok((json, tree, warnings))
 }
 
@@ -724,7 +729,12 @@ fn branches_parameter(
     let case = parse(py, text, origin)?;
     let summary = py
         .detach(|| {
-            rubsim::branches::execute_parameter(&case, &key, (param_min, param_max), spin_rad_per_s)
+            rubsim::branches::execute_parameter_any(
+                &case,
+                &key,
+                (param_min, param_max),
+                spin_rad_per_s,
+            )
         })
         .map_err(|e| pipeline_error(py, e))?;
     pending_signals(py)?;

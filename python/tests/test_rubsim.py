@@ -525,6 +525,25 @@ def test_branches_in_a_config_key_equal_the_cli(tmp_path):
         rubsim.branches(config, param=key, param_min=0.3, param_max=0.2, spin_rad_per_s=0.03)
 
 
+def test_branches_of_periodic_orbits_in_a_config_key_equal_the_cli(tmp_path):
+    # An unbalanced rotor on anisotropic supports: `branches` continues its periodic
+    # orbits (the library's choice, the CLI's too), here in a support stiffness below
+    # contact (crates/rubsim/tests/rubsim/branches_autonomous.rs checks the closed form).
+    base = (ROOT / "configs" / "black-case-a.toml").read_text()
+    text = base[:base.index("[sweep]")].replace(
+        "stiffness_n_per_m = 1.0\n", "stiffness_x_n_per_m = 1.0\nstiffness_y_n_per_m = 1.5\n", 1)
+    text += "\n[[simulate.unbalance]]\nstation_m = 0.0\nmass_eccentricity_kg_m = 1.0\nphase_deg = 0.0\n"
+    config = tmp_path / "unbalanced.toml"
+    config.write_text(text)
+    key = "rotor.supports[0].stiffness_x_n_per_m"
+    printed = json.loads(cli("branches", str(config), "--param", key, "--param-min", "0.6", "--param-max",
+                             "0.9", "--spin-rad-per-s", "0.3", "--json"))
+    mine = rubsim.branches(config, param=key, param_min=0.6, param_max=0.9, spin_rad_per_s=0.3)
+    assert printed["method"] == "periodic orbits by shooting"
+    assert mine.summary == printed
+    assert mine.branches["0"]["parameter"].tolist() == [p["value"] for p in printed["branches"][0]["table"]]
+
+
 # Ctrl-C while the engine of any call runs. A watcher thread of the child prints
 # "running" once the main thread has sat, for 30 ms, at one instruction of the rubsim
 # function's own code, which only the extension call (GIL released) explains (Python

@@ -539,8 +539,15 @@ fn run_stepped_speed(
         .iter()
         .any(|u| u.mass_eccentricity > 0.0)
         && spin != 0.0;
+    // The run starts at the time where the unbalance angle `Ω t` is `start_angle` (mod
+    // 2π), for either sense of the spin.
     let start_time = if forced {
-        start_angle.rem_euclid(std::f64::consts::TAU) / spin.abs()
+        let angle = start_angle.rem_euclid(std::f64::consts::TAU);
+        if spin > 0.0 {
+            angle / spin
+        } else {
+            (std::f64::consts::TAU - angle).rem_euclid(std::f64::consts::TAU) / spin.abs()
+        }
     } else {
         0.0
     };

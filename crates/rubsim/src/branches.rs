@@ -629,7 +629,7 @@ pub fn execute(
     let coupled = case.system.coupled();
     coupled.complex_form().map_err(|e| {
         InputError(format!(
-            "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting). What works on an anisotropic model: `rubsim modes`, and `rubsim simulate` / `rubsim sweep` started from rest (`[simulate] initial_state = \"rest\"`, `[sweep] start = \"rest\"`) or from the rolling orbit of its isotropic average (`\"rolling\"`, the mismatch reported)"
+            "branches: {e} (steady circular orbits need an isotropic model; see docs/analytic.md on shooting). What works on an anisotropic model: `rubsim branches` on the whole config (periodic orbits by shooting), `rubsim modes`, and `rubsim simulate` / `rubsim sweep` started from rest (`[simulate] initial_state = \"rest\"`, `[sweep] start = \"rest\"`) or from the rolling orbit of its isotropic average (`\"rolling\"`, the mismatch reported)"
         ))
     })?;
     let request = BranchRequest::for_system(
@@ -915,5 +915,62 @@ fn summarise(
         search_ends: report.search_ends.clone(),
         rigid: Vec::new(),
         convergence: ConvergenceSummary::default(),
+    }
+}
+
+/// What `rubsim branches` traces for a model: the circular branches of an isotropic model
+/// (with the warnings printed on stderr), or the periodic orbits
+/// ([`crate::branches_periodic`]) of one with anisotropy, unbalance or gravity. Serialised
+/// as the summary it holds.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum Traced {
+    /// Circular branches ([`execute`]).
+    Circular(Summary, #[serde(skip)] Vec<String>),
+    /// Periodic orbits ([`crate::branches_periodic::execute`]).
+    Periodic(crate::branches_periodic::PeriodicSummary),
+}
+
+/// `rubsim branches` on any model: the circular branches ([`execute`]) of an isotropic
+/// model, the periodic orbits ([`crate::branches_periodic::execute`]) of one the circular
+/// orbits do not describe ([`crate::branches_periodic::reasons`]). The CLI and the Python
+/// package both choose through this function.
+pub fn execute_any(
+    case: &rub_config::Case,
+    output: &std::path::Path,
+    options: &BranchesOptions,
+) -> anyhow::Result<Traced> {
+    if crate::branches_periodic::reasons(case).is_empty() {
+        let (summary, warnings) = execute(case, output, options)?;
+        Ok(Traced::Circular(summary, warnings))
+    } else {
+        crate::branches_periodic::execute(case, output, options).map(Traced::Periodic)
+    }
+}
+
+/// What `rubsim branches --param KEY` traces: the circular branches in the key, or the
+/// periodic orbits in it ([`crate::branches_periodic_param`]). Serialised as the summary it
+/// holds.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub enum TracedParameter {
+    /// Circular branches in the key ([`execute_parameter`]).
+    Circular(ParameterSummary),
+    /// Periodic orbits in the key ([`crate::branches_periodic_param::execute_parameter`]).
+    Periodic(crate::branches_periodic_param::PeriodicParameterSummary),
+}
+
+/// `rubsim branches --param KEY` on any model, choosing as [`execute_any`] does.
+pub fn execute_parameter_any(
+    case: &rub_config::Case,
+    key: &str,
+    range: (f64, f64),
+    spin: f64,
+) -> anyhow::Result<TracedParameter> {
+    if crate::branches_periodic::reasons(case).is_empty() {
+        execute_parameter(case, key, range, spin).map(TracedParameter::Circular)
+    } else {
+        crate::branches_periodic_param::execute_parameter(case, key, range, spin)
+            .map(TracedParameter::Periodic)
     }
 }

@@ -68,7 +68,8 @@ pub fn execute(
         return Err(InputError(format!(
             "regions: {error}. The analytic regions are built on the isotropic complex form, \
              which an anisotropic model does not have; what works on it: `rubsim modes` \
-             (real form, tracked Campbell lines) and `rubsim simulate` / `rubsim sweep` \
+             (real form, tracked Campbell lines), `rubsim branches` (periodic orbits by \
+             shooting) and `rubsim simulate` / `rubsim sweep` \
              started from rest (`[simulate] initial_state = \"rest\"`, \
              `[sweep] start = \"rest\"`) or from the rolling orbit of its isotropic \
              average (`\"rolling\"`, the mismatch reported)"

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 use rubsim::branches::{
-    execute, execute_parameter, spin_range, BranchesOptions, Summary, CIRCULAR_METHOD,
+    execute_any, execute_parameter_any, spin_range, BranchesOptions, Summary, Traced,
+    TracedParameter, CIRCULAR_METHOD,
 };
 use rubsim::branches_periodic::PeriodicSummary;
 use rubsim::load_case;
@@ -55,21 +56,18 @@ fn run_parameter(args: &BranchesArgs, case: &rub_config::Case, key: &str) -> any
         args.param_max.expect("clap requires it"),
     );
     let spin = args.spin_rad_per_s.expect("clap requires it");
-    if !rubsim::branches_periodic::reasons(case).is_empty() {
-        let summary =
-            rubsim::branches_periodic_param::execute_parameter(case, key, (lo, hi), spin)?;
-        if args.common.json {
-            println!("{}", serde_json::to_string_pretty(&summary)?);
-        } else {
-            print_periodic_parameter(&summary);
-        }
-        return Ok(());
-    }
-    let summary = execute_parameter(case, key, (lo, hi), spin)?;
+    let traced = execute_parameter_any(case, key, (lo, hi), spin)?;
     if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(&traced)?);
         return Ok(());
     }
+    let summary = match traced {
+        TracedParameter::Periodic(summary) => {
+            print_periodic_parameter(&summary);
+            return Ok(());
+        }
+        TracedParameter::Circular(summary) => summary,
+    };
     let seed_value = summary.seeded_at;
     println!(
         "rubsim branches: {} in {} over [{lo}, {hi}] at spin {spin} rad/s (seeded at {seed_value}; {})",
@@ -107,16 +105,17 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
         sweep: args.sweep.clone(),
         allow_foreign_map: args.allow_foreign_map,
     };
-    if !rubsim::branches_periodic::reasons(&case).is_empty() {
-        let summary = rubsim::branches_periodic::execute(&case, &output, &options)?;
-        if args.common.json {
-            println!("{}", serde_json::to_string_pretty(&summary)?);
-        } else {
-            print_periodic_table(&summary);
+    let (summary, warnings) = match execute_any(&case, &output, &options)? {
+        Traced::Periodic(summary) => {
+            if args.common.json {
+                println!("{}", serde_json::to_string_pretty(&summary)?);
+            } else {
+                print_periodic_table(&summary);
+            }
+            return Ok(());
         }
-        return Ok(());
-    }
-    let (summary, warnings) = execute(&case, &output, &options)?;
+        Traced::Circular(summary, warnings) => (summary, warnings),
+    };
     for warning in warnings {
         eprintln!("rubsim: warning: {warning}");
     }
