@@ -235,6 +235,7 @@ fn a_small_anisotropy_with_gravity_gives_an_orbit_that_direct_simulation_confirm
     // 1.025 and 4.1, and Newton at s = 0 absorbs that 2.5 % change.
     let average = system.with_anisotropy_scaled(0.0);
     let average_k = average.rotor().stiffness(0)[(0, 0)];
+    // (1 + 1.05)/2 in floating point: one rounding of 1.025.
     assert!((average_k - 1.025).abs() <= 1e-15);
     let period = 2.0 * PI / whirl.precession.abs();
     let outcome = homotopy_to_model(&system, &settings, &whirl.state, period, spin).unwrap();
@@ -242,7 +243,9 @@ fn a_small_anisotropy_with_gravity_gives_an_orbit_that_direct_simulation_confirm
     let orbit = outcome.orbit.unwrap();
     let mut model = PeriodicModel::new(&system, &settings).unwrap();
     assert_eq!(model.forcing(), Forcing::Autonomous);
-    // The orbit is a fixed point of the model itself (not only of the last blend).
+    // The orbit is a fixed point of the model itself (not only of the last blend): a
+    // fresh Newton solve from it moves it by no more than the shooting's closure
+    // tolerance allows (1e-9 of the state's scale).
     let again = rub_steady::solve_periodic(&mut model, &orbit.state, orbit.period, spin).unwrap();
     let scale = orbit.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     assert!(distance(&again.state, &orbit.state) <= 1e-9 * scale);

@@ -202,8 +202,12 @@ fn hopf_point_of_black_case_a_is_supercritical_and_its_modulated_whip_matches_si
     let (mut circular, whirl) = common::black_whirl(0.029);
     let hopf = find_hopf(&mut circular, &whirl, 2e-5, 0.0315).unwrap();
     let spin_h = hopf.circular.spin;
-    // The Neimark–Sacker point of the fixed-frame shooting (docs/analytic.md) is this
-    // Hopf point; dσ/dΩ > 0, so the circular orbit is unstable above it.
+    // The Neimark–Sacker point of the fixed-frame shooting (docs/analytic.md; located
+    // independently on the circular eigenvalues by periodic.rs'
+    // `continued_whirl_orbits_follow_the_circular_branch_to_its_hopf_point_as_neimark_sacker`,
+    // to 3e-11) is this Hopf point; the bisection here stops at 1e-12 in spin, so 1e-9
+    // leaves room for the ten digits quoted. dσ/dΩ > 0: the circular orbit is unstable
+    // above it.
     assert!((spin_h - 0.0307270032).abs() <= 1e-9, "Hopf at {spin_h}");
     assert!(hopf.growth_slope > 0.0);
     let mut model = RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD).unwrap();
@@ -264,7 +268,8 @@ fn hopf_point_of_black_case_a_is_supercritical_and_its_modulated_whip_matches_si
         (fits[1] / fits[0] - 1.0).abs() <= 0.02,
         "a/sqrt(ΔΩ): {fits:?}"
     );
-    // The modulation frequency tends to the Hopf pair's ν.
+    // The modulation frequency tends to the Hopf pair's ν; at the smallest ΔΩ of the fit
+    // (~1e-9) it moves by O(ΔΩ · dν/dΩ) ~ 1e-6 relative, well inside 1e-3.
     let smallest = &near[0].0;
     assert!(
         (smallest.modulation_frequency() - hopf.eigenvalue.im).abs() <= 1e-3 * hopf.eigenvalue.im
