@@ -60,7 +60,9 @@ fn branches(dir: &Path, config: &Path) -> serde_json::Value {
 }
 
 /// The common shape of an autonomous run: method and forcing named, at least one
-/// branch, every point's period near the whirl's `2π C/(ΩR)` band and closed.
+/// branch seeded from the isotropic average, every point inside the spin range (up to
+/// the continuation's last step) with a positive period. The orbits' values are checked
+/// against the circular branches and direct simulation in rub-steady's `periodic_auto`.
 fn check_autonomous(summary: &serde_json::Value, reason: &str) {
     assert_eq!(summary["method"], "periodic orbits by shooting");
     assert_eq!(summary["forcing"], "autonomous (free period)");
