@@ -2,6 +2,7 @@
 //! two-bushing rotor with the contact laws of their configs (`configs/*.toml`).
 #![allow(dead_code)]
 
+use num_complex::Complex64;
 use rub_analytic::reference::{
     single_contact_system, TwoBushingRotor, BLACK_CASE_A, BLACK_CASE_A_CONTACT_ALPHA,
     BLACK_CASE_A_CONTACT_STIFFNESS,
@@ -10,11 +11,14 @@ use rub_analytic::{
     whip_solutions, whirl_scan, ContactLaw as AnalyticLaw, RubModel, WhipRequest, WhipSolution,
     WhipSpin, WhirlRequest,
 };
-use rub_dynamics::{ContactLaw, FrictionLaw, NormalDamping, NormalLaw};
+use rub_dynamics::{
+    ContactLaw, FrictionLaw, IntegratorOptions, Method, NormalDamping, NormalLaw, Reduction,
+    SimulationSettings, Unbalance,
+};
 use rub_model::System;
 use rub_steady::{
-    orbit_state, solve_steady, trace_branches, BranchReport, BranchRequest, SlipScaling,
-    SteadyModel, SteadySolution,
+    orbit_state, solve_steady, trace_branches, BranchReport, BranchRequest, PeriodicOptions,
+    SlipScaling, SteadyModel, SteadySolution, DEFAULT_STEPS_PER_PERIOD,
 };
 
 /// `configs/black-case-a.toml`: k_c = 400 (100 max(k_r, k_s)), α = 1 s/m, tanh friction,
@@ -91,6 +95,59 @@ pub fn tight_settings(end_time: f64, sample_interval: f64) -> rub_dynamics::Simu
             ..rub_dynamics::IntegratorOptions::default()
         },
     }
+}
+
+/// Integrator settings for a run from 0 to `end_time` (s) sampled every `sample_interval`
+/// (s): DP5 at rtol 1e-11, atol 1e-13, the default step limit.
+pub fn dormand_prince_settings(end_time: f64, sample_interval: f64) -> SimulationSettings {
+    SimulationSettings {
+        start_time: 0.0,
+        end_time,
+        integrator: IntegratorOptions {
+            method: Method::DormandPrince,
+            relative_tolerance: 1e-11,
+            absolute_tolerance: 1e-13,
+            sample_interval,
+            ..IntegratorOptions::default()
+        },
+    }
+}
+
+/// Shooting options with the given contact laws, slip scaling, unbalances and gravity
+/// (m/s²): the full state and the default steps a period.
+pub fn periodic_options(
+    laws: Vec<ContactLaw>,
+    slip: SlipScaling,
+    unbalances: Vec<Unbalance>,
+    gravity: [f64; 2],
+) -> PeriodicOptions {
+    PeriodicOptions {
+        contact_laws: laws,
+        slip,
+        unbalances,
+        gravity,
+        reduction: Reduction::Full,
+        steps_per_period: DEFAULT_STEPS_PER_PERIOD,
+    }
+}
+
+/// Pairs each expected multiplier with the nearest computed one not yet taken and
+/// returns the largest `|μ − μ_expected| / max(1, |μ_expected|)`.
+pub fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
+    assert_eq!(computed.len(), expected.len());
+    let mut left: Vec<Complex64> = computed.to_vec();
+    let mut worst = 0.0_f64;
+    for value in expected {
+        let (idx, distance) = left
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, (m - value).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        left.remove(idx);
+        worst = worst.max(distance / value.norm().max(1.0));
+    }
+    worst
 }
 
 /// The centred two-bushing rotor with k_c = 100 × the housing spring (1e7 N/m),

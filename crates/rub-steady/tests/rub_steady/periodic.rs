@@ -9,44 +9,19 @@ use crate::common;
 
 use num_complex::Complex64;
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel};
-use rub_dynamics::{Reduction, Unbalance};
+use rub_dynamics::Unbalance;
 use rub_steady::{
     orbit_state, solve_periodic, solve_steady, stability, Forcing, MultiplierKind, PeriodicModel,
-    PeriodicOptions, SteadyModel, SteadySolution, DEFAULT_STEPS_PER_PERIOD,
+    PeriodicOptions, SteadyModel, SteadySolution,
 };
 
+/// Shooting options without gravity.
 fn options(
     laws: Vec<rub_dynamics::ContactLaw>,
     slip: rub_steady::SlipScaling,
     unbalances: Vec<Unbalance>,
 ) -> PeriodicOptions {
-    PeriodicOptions {
-        contact_laws: laws,
-        slip,
-        unbalances,
-        gravity: [0.0, 0.0],
-        reduction: Reduction::Full,
-        steps_per_period: DEFAULT_STEPS_PER_PERIOD,
-    }
-}
-
-/// Pairs each expected multiplier with the nearest computed one not yet taken and
-/// returns the largest `|μ − μ_expected| / max(1, |μ_expected|)`.
-fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
-    assert_eq!(computed.len(), expected.len());
-    let mut left: Vec<Complex64> = computed.to_vec();
-    let mut worst = 0.0_f64;
-    for value in expected {
-        let (idx, distance) = left
-            .iter()
-            .enumerate()
-            .map(|(i, m)| (i, (m - value).norm()))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        left.remove(idx);
-        worst = worst.max(distance / value.norm().max(1.0));
-    }
-    worst
+    common::periodic_options(laws, slip, unbalances, [0.0, 0.0])
 }
 
 /// The fixed-frame periodic orbit through a circular solution `(y₀, ω)` and the
@@ -102,7 +77,7 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
     // R the SDIRK stability function: relative error N·O((λh)⁵) ≈ 2000 × (3e-3)⁵ ≈ 5e-10
     // for the rotor modes (|λ| ≤ 1.5/s, h = T/2000), and both sides below 1e-30 for the
     // stiff contact and friction modes (Re λ T < −70).
-    let mismatch = largest_mismatch(&floquet.multipliers, &expected);
+    let mismatch = common::largest_mismatch(&floquet.multipliers, &expected);
     assert!(
         mismatch <= 1e-6,
         "{what}: multipliers differ by {mismatch:e}"
@@ -196,7 +171,7 @@ fn unbalance_below_contact_gives_the_linear_response_and_the_linear_multipliers(
     // N·O((λh)⁵) ≈ 2000 × 4e-10 / 120 ≈ 1e-8; 1e-6 is the bar.
     let floquet = &orbit.stability;
     assert!(floquet.trivial_distance.is_none());
-    let mismatch = largest_mismatch(&floquet.multipliers, &expected);
+    let mismatch = common::largest_mismatch(&floquet.multipliers, &expected);
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
     eprintln!("linear unbalance response: multipliers {mismatch:.1e} off e^(λT)");
     assert!(floquet.is_stable());
@@ -403,7 +378,7 @@ fn anisotropic_gravity_loaded_unbalance_below_contact_gives_the_linear_response(
         .map(|lambda| (lambda * period).exp())
         .collect();
     // The error bound of the isotropic linear test (|λ|h ≤ 0.013).
-    let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
+    let mismatch = common::largest_mismatch(&orbit.stability.multipliers, &expected);
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
     eprintln!("anisotropic gravity-loaded response: multipliers {mismatch:.1e} off e^(λT)");
 }

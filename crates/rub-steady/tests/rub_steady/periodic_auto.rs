@@ -10,44 +10,16 @@ use std::f64::consts::PI;
 use crate::common;
 
 use num_complex::Complex64;
-use rub_dynamics::{
-    simulate, IntegratorOptions, Method, Observer, Reduction, Sample, SimulationSettings,
-};
+use rub_dynamics::{simulate, Observer, Sample};
 use rub_model::{Body, ContactStation, Support, System};
 use rub_steady::{
     homotopy_to_model, solve_steady, stability, trace_autonomous, trace_branches, BranchRequest,
-    Forcing, PeriodicModel, PeriodicOptions, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
+    Forcing, PeriodicModel, PeriodicOptions, SteadyModel,
 };
 
 fn options(gravity: [f64; 2]) -> PeriodicOptions {
     let (_, laws, slip) = common::black_case_a();
-    PeriodicOptions {
-        contact_laws: laws,
-        slip,
-        unbalances: Vec::new(),
-        gravity,
-        reduction: Reduction::Full,
-        steps_per_period: DEFAULT_STEPS_PER_PERIOD,
-    }
-}
-
-/// Pairs each expected multiplier with the nearest computed one not yet taken and
-/// returns the largest `|μ − μ_expected| / max(1, |μ_expected|)`.
-fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
-    assert_eq!(computed.len(), expected.len());
-    let mut left: Vec<Complex64> = computed.to_vec();
-    let mut worst = 0.0_f64;
-    for value in expected {
-        let (idx, distance) = left
-            .iter()
-            .enumerate()
-            .map(|(i, m)| (i, (m - value).norm()))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        left.remove(idx);
-        worst = worst.max(distance / value.norm().max(1.0));
-    }
-    worst
+    common::periodic_options(laws, slip, Vec::new(), gravity)
 }
 
 /// black-case-a (m = 1, c_r = 0.02, c_s = 0.08, R = 50, C = 1, μ = 0.3) with the rotor
@@ -98,7 +70,7 @@ fn against_circular(
         .iter()
         .map(|lambda| (lambda * period).exp())
         .collect();
-    let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
+    let mismatch = common::largest_mismatch(&orbit.stability.multipliers, &expected);
     assert_eq!(
         orbit.stability.is_stable(),
         rotating.is_stable(),
@@ -182,17 +154,7 @@ fn dormand_prince(
     interval: f64,
 ) -> Vec<(f64, Vec<f64>)> {
     let mut equations = model.equations().clone();
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: duration,
-        integrator: IntegratorOptions {
-            method: Method::DormandPrince,
-            relative_tolerance: 1e-11,
-            absolute_tolerance: 1e-13,
-            sample_interval: interval,
-            ..IntegratorOptions::default()
-        },
-    };
+    let settings = common::dormand_prince_settings(duration, interval);
     let mut keep = Keep(Vec::new());
     simulate(&mut equations, start, &settings, &mut keep).unwrap();
     keep.0

@@ -14,24 +14,6 @@ use rub_steady::{
     RelativeModel, RelativeOrbit, SlipScaling, SteadyModel, DEFAULT_STEPS_PER_PERIOD,
 };
 
-/// Largest `|μ − μ_expected| / max(1, |μ_expected|)` over nearest pairs.
-fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {
-    assert_eq!(computed.len(), expected.len());
-    let mut left: Vec<Complex64> = computed.to_vec();
-    let mut worst = 0.0_f64;
-    for value in expected {
-        let (idx, distance) = left
-            .iter()
-            .enumerate()
-            .map(|(i, m)| (i, (m - value).norm()))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        left.remove(idx);
-        worst = worst.max(distance / value.norm().max(1.0));
-    }
-    worst
-}
-
 #[test]
 fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_t() {
     // A circular orbit y(t) = R(ωt)y₀ closes after any T up to the rotation θ = ωT. With
@@ -84,7 +66,7 @@ fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_
     // R(λh)^N against e^{λT}: |λ|h ≤ 1.5 × 1.3/2000 ≈ 1e-3 for the rotor modes, relative
     // error N(λh)⁵/120 ≈ 2e-14; stiff modes below 1e-30 on both sides. 1e-6 is the bar of
     // the periodic-orbit tests.
-    let mismatch = largest_mismatch(&orbit.stability.multipliers, &expected);
+    let mismatch = common::largest_mismatch(&orbit.stability.multipliers, &expected);
     assert!(mismatch <= 1e-6, "multipliers differ by {mismatch:e}");
     // One deflated multiplier (the rotation), 1 to the Newton tolerance.
     assert_eq!(orbit.trivial_distances.len(), 1);

@@ -7,7 +7,7 @@ use crate::common;
 use rub_analytic::{
     whip_solutions, ContactLaw as AnalyticLaw, RubModel, SpinRule, WhipRequest, WhipSpin,
 };
-use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
+use rub_dynamics::{simulate, Observer, Sample};
 use rub_steady::{
     eigenvalues, orbit_state, solve_steady, stability, trace_branches, Criticality, JumpKind, Seed,
     SegmentEnd, SolutionRegime, SteadyModel, SteadySolution,
@@ -409,17 +409,7 @@ fn integrate(
         worst: 0.0,
         radial: Vec::new(),
     };
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: duration,
-        integrator: IntegratorOptions {
-            method: Method::DormandPrince,
-            relative_tolerance: 1e-11,
-            absolute_tolerance: 1e-13,
-            sample_interval: period / 16.0,
-            ..IntegratorOptions::default()
-        },
-    };
+    let settings = common::dormand_prince_settings(duration, period / 16.0);
     simulate(&mut equations, start, &settings, &mut observer).unwrap();
     (observer.worst, observer.radial)
 }
@@ -494,17 +484,7 @@ fn stable_whirl_perturbed_along_its_least_damped_mode_decays_at_the_predicted_ra
         left,
         samples: Vec::new(),
     };
-    let settings = SimulationSettings {
-        start_time: 0.0,
-        end_time: 60.0,
-        integrator: IntegratorOptions {
-            method: Method::DormandPrince,
-            relative_tolerance: 1e-11,
-            absolute_tolerance: 1e-13,
-            sample_interval: 0.5,
-            ..IntegratorOptions::default()
-        },
-    };
+    let settings = common::dormand_prince_settings(60.0, 0.5);
     simulate(&mut equations, &perturbed, &settings, &mut observer).unwrap();
     // Samples every 0.5 s: the phase advances by ν·0.5 ≈ 1.4 rad < π per sample, so the
     // sum of the per-sample phase increments unwraps it without using the prediction.
