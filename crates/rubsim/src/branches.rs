@@ -70,6 +70,35 @@ fn model_with(
     rub_steady::SteadyModel::new(&case.system, laws, SlipScaling::Fixed).map_err(|e| e.to_string())
 }
 
+/// The case as a template in `key` for `rubsim branches --param KEY` over `[lo, hi]` at
+/// the fixed `spin`, after checking the range and the spin: both ends of the range are
+/// values the config validator accepts for the key on this model (its rule, in its
+/// wording), checked before any solve.
+pub(crate) fn parameter_template(
+    case: &rub_config::Case,
+    key: &str,
+    (lo, hi): (f64, f64),
+    spin: f64,
+) -> anyhow::Result<rub_config::sweep::CaseTemplate> {
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(InputError(format!(
+            "--param-min {lo} --param-max {hi}: must be finite with min < max"
+        ))
+        .into());
+    }
+    if !(spin.is_finite() && spin > 0.0) {
+        return Err(InputError(format!("--spin-rad-per-s {spin}: must be finite and > 0")).into());
+    }
+    let template = rub_config::sweep::CaseTemplate::parse(&case.source)
+        .map_err(|e| InputError(format!("--param {key}: {e}")))?;
+    for (flag, value) in [("--param-min", lo), ("--param-max", hi)] {
+        template
+            .case_at(&[key.to_string()], &[value])
+            .map_err(|e| InputError(format!("{flag} {value} (--param {key}): {e}")))?;
+    }
+    Ok(template)
+}
+
 /// `rubsim branches --param KEY`: seeds at the middle of the key's range `[lo, hi]`
 /// (every steady solution at the spin, from a spin tracing over ±1 % around it), each
 /// continued in the key at the fixed spin `spin`; returns what the CLI prints. Writes no
@@ -80,26 +109,9 @@ pub fn execute_parameter(
     (lo, hi): (f64, f64),
     spin: f64,
 ) -> anyhow::Result<ParameterSummary> {
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(InputError(format!(
-            "--param-min {lo} --param-max {hi}: must be finite with min < max"
-        ))
-        .into());
-    }
-    if !(spin.is_finite() && spin > 0.0) {
-        return Err(InputError(format!("--spin-rad-per-s {spin}: must be finite and > 0")).into());
-    }
+    let template = parameter_template(case, key, (lo, hi), spin)?;
     let seed_value = 0.5 * (lo + hi);
     let source = case.source.clone();
-    let template = rub_config::sweep::CaseTemplate::parse(&source)
-        .map_err(|e| InputError(format!("--param {key}: {e}")))?;
-    // Both ends of the range are values the config validator accepts for the key on this
-    // model (its rule, in its wording), checked before any solve.
-    for (flag, value) in [("--param-min", lo), ("--param-max", hi)] {
-        template
-            .case_at(&[key.to_string()], &[value])
-            .map_err(|e| InputError(format!("{flag} {value} (--param {key}): {e}")))?;
-    }
     let mut model = model_with(&template, key, seed_value, spin)
         .map_err(|e| InputError(format!("--param {key} = {seed_value}: {e}")))?;
     let seeded = rub_config::sweep::case_at(&source, &[key.to_string()], &[seed_value])

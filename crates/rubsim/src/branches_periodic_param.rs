@@ -225,23 +225,8 @@ pub fn execute_parameter(
     (lo, hi): (f64, f64),
     spin: f64,
 ) -> anyhow::Result<PeriodicParameterSummary> {
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(InputError(format!(
-            "--param-min {lo} --param-max {hi}: must be finite with min < max"
-        ))
-        .into());
-    }
-    if !(spin.is_finite() && spin > 0.0) {
-        return Err(InputError(format!("--spin-rad-per-s {spin}: must be finite and > 0")).into());
-    }
+    let template = crate::branches::parameter_template(case, key, (lo, hi), spin)?;
     let seed_value = 0.5 * (lo + hi);
-    let template = rub_config::sweep::CaseTemplate::parse(&case.source)
-        .map_err(|e| InputError(format!("--param {key}: {e}")))?;
-    for (flag, value) in [("--param-min", lo), ("--param-max", hi)] {
-        template
-            .case_at(&[key.to_string()], &[value])
-            .map_err(|e| InputError(format!("{flag} {value} (--param {key}): {e}")))?;
-    }
     let seeded = template
         .case_at(&[key.to_string()], &[seed_value])
         .map_err(|e| InputError(format!("--param {key} = {seed_value}: {e}")))?;

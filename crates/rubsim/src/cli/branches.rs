@@ -266,6 +266,26 @@ fn print_table(summary: &Summary) {
 }
 
 /// Prints the table of `summary`.
+/// A periodic branch's table: the column `first` (the spin or the parameter's value), the
+/// period, the least stable multiplier's modulus and kind, and whether the orbit is
+/// stable.
+fn print_orbit_rows<'a>(first: &str, rows: impl Iterator<Item = (f64, f64, f64, &'a str, bool)>) {
+    println!(
+        "  {:>14} {:>14} {:>12} {:>15} {:>7}",
+        first, "period s", "|mu| least", "kind", "stable"
+    );
+    for (value, period, modulus, kind, stable) in rows {
+        println!(
+            "  {:>14.8} {:>14.8} {:>12.8} {:>15} {:>7}",
+            value,
+            period,
+            modulus,
+            kind,
+            if stable { "yes" } else { "no" }
+        );
+    }
+}
+
 fn print_periodic_table(summary: &PeriodicSummary) {
     println!(
         "rubsim branches: {} — method: {} ({}); {}; spin {:.6}–{:.6} rad/s; {}",
@@ -284,20 +304,19 @@ fn print_periodic_table(summary: &PeriodicSummary) {
             b.table.len(),
             b.stop
         );
-        println!(
-            "  {:>14} {:>14} {:>12} {:>15} {:>7}",
-            "spin rad/s", "period s", "|mu| least", "kind", "stable"
+        print_orbit_rows(
+            "spin rad/s",
+            b.table.iter().map(|p| {
+                let kind = p.least_stable_kind.as_str();
+                (
+                    p.spin_rad_per_s,
+                    p.period_s,
+                    p.least_stable_modulus,
+                    kind,
+                    p.stable,
+                )
+            }),
         );
-        for p in &b.table {
-            println!(
-                "  {:>14.8} {:>14.8} {:>12.8} {:>15} {:>7}",
-                p.spin_rad_per_s,
-                p.period_s,
-                p.least_stable_modulus,
-                p.least_stable_kind,
-                if p.stable { "yes" } else { "no" }
-            );
-        }
         for c in &b.crossings {
             println!(
                 "  crossing {} at {:.8} rad/s (period {:.8} s, arg mu {:.6} rad{})",
@@ -346,24 +365,13 @@ fn print_periodic_parameter(summary: &rubsim::branches_periodic_param::PeriodicP
             b.table.len(),
             b.stop
         );
-        println!(
-            "  {:>14} {:>14} {:>12} {:>15} {:>7}",
+        print_orbit_rows(
             summary.key.rsplit('.').next().unwrap_or(&summary.key),
-            "period s",
-            "|mu| least",
-            "kind",
-            "stable"
+            b.table.iter().map(|p| {
+                let kind = p.least_stable_kind.as_str();
+                (p.value, p.period_s, p.least_stable_modulus, kind, p.stable)
+            }),
         );
-        for p in &b.table {
-            println!(
-                "  {:>14.8} {:>14.8} {:>12.8} {:>15} {:>7}",
-                p.value,
-                p.period_s,
-                p.least_stable_modulus,
-                p.least_stable_kind,
-                if p.stable { "yes" } else { "no" }
-            );
-        }
         for c in &b.crossings {
             println!(
                 "  crossing {} at {} = {:.8} (period {:.8} s, arg mu {:.6} rad{})",
