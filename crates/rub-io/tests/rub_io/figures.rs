@@ -227,19 +227,23 @@ fn sweep_figures_are_laid_out_cleanly_in_both_unit_systems() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The distinct pixels of the points the precession figure of `record` alone (SI units)
+/// draws, the figure written to `path`.
+fn precession_pixels(path: &std::path::Path, record: &SweepRecord) -> Vec<(i32, i32)> {
+    let layout =
+        rub_io::sweep_figures::precession_png(path, "p", &[record], None, Units::Si).unwrap();
+    let mut points = layout.points;
+    points.sort();
+    points.dedup();
+    points
+}
+
 #[test]
 fn precession_leaves_out_speeds_without_an_orbit() {
     // Speeds at rest (regime 0, zero amplitude) as in `shaped`: nothing drawn at ω = −1.
     let dir = common::scratch("figures-no-orbit");
     let path = dir.join("precession.png");
-    let drawn = |record: &SweepRecord| {
-        let layout =
-            rub_io::sweep_figures::precession_png(&path, "p", &[record], None, Units::Si).unwrap();
-        let mut points = layout.points;
-        points.sort();
-        points.dedup();
-        points
-    };
+    let drawn = |record: &SweepRecord| precession_pixels(&path, record);
     let records = [shaped(0, 0, "up", 0)];
     let with_rest = drawn(&records[0]);
     // The same sweep without its speeds at rest, its first speed kept (precession NaN)
@@ -269,14 +273,7 @@ fn precession_leaves_out_a_no_contact_orbit_whatever_its_amplitude() {
     // the points of the record without that speed's precession.
     let dir = common::scratch("figures-no-contact");
     let path = dir.join("precession.png");
-    let drawn = |record: &SweepRecord| {
-        let layout =
-            rub_io::sweep_figures::precession_png(&path, "p", &[record], None, Units::Si).unwrap();
-        let mut points = layout.points;
-        points.sort();
-        points.dedup();
-        points
-    };
+    let drawn = |record: &SweepRecord| precession_pixels(&path, record);
     let mut record = shaped(1, 0, "down", 0);
     // The last speed at rest below the whirl window (spins()[1] = 0.0196).
     let k = 1;
