@@ -441,17 +441,15 @@ fn summarise(content: &MapContent, output: &Path, figures: Vec<String>) -> Summa
                         record.steady.message.clone()
                     },
                     steady_method: record.steady.method.clone(),
-                    largest_amplitude_step: if record.steady.method
-                        != rub_sweep::periodic::METHOD
-                    {
+                    largest_amplitude_step: if record.steady.method != rub_sweep::periodic::METHOD {
                         Vec::new()
                     } else {
                         amplitude_steps(
-                        &content
-                            .records
-                            .iter()
-                            .filter(|r| r.grid_idx == row.grid_idx)
-                            .collect::<Vec<_>>(),
+                            &content
+                                .records
+                                .iter()
+                                .filter(|r| r.grid_idx == row.grid_idx)
+                                .collect::<Vec<_>>(),
                         )
                     },
                     predicted_jump_up: predicted(&record.steady.jump_up),
