@@ -131,6 +131,16 @@ pub fn periodic_options(
     }
 }
 
+/// `max_i |state_i − reference_i| / max_i |reference_i|`.
+pub fn relative_state_error(state: &[f64], reference: &[f64]) -> f64 {
+    let scale = reference.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    state
+        .iter()
+        .zip(reference)
+        .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
+        / scale
+}
+
 /// Pairs each expected multiplier with the nearest computed one not yet taken and
 /// returns the largest `|μ − μ_expected| / max(1, |μ_expected|)`.
 pub fn largest_mismatch(computed: &[Complex64], expected: &[Complex64]) -> f64 {

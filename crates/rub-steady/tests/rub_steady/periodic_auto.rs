@@ -58,12 +58,7 @@ fn against_circular(
     let start = circular.rotate(&orbit.state, -dy.atan2(dx));
     let solution = solve_steady(circular, &start, -2.0 * PI / orbit.period, orbit.spin).unwrap();
     let period = 2.0 * PI / solution.precession.abs();
-    let scale = solution.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    let state_error = start
-        .iter()
-        .zip(&solution.state)
-        .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
-        / scale;
+    let state_error = common::relative_state_error(&start, &solution.state);
     let rotating = stability(circular, &solution.state, solution.precession, orbit.spin).unwrap();
     let expected: Vec<Complex64> = rotating
         .eigenvalues

@@ -51,12 +51,7 @@ fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_
     let n = circular.n_coordinates();
     let [dx, dy] = circular.contact_displacement(0, &orbit.state[..n]);
     let turned = circular.rotate(&orbit.state, -dy.atan2(dx));
-    let scale = whirl.state.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    let state_error = turned
-        .iter()
-        .zip(&whirl.state)
-        .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
-        / scale;
+    let state_error = common::relative_state_error(&turned, &whirl.state);
     assert!(state_error <= 1e-8, "state differs by {state_error:e}");
     let expected: Vec<Complex64> = rotating
         .eigenvalues
