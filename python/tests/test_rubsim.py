@@ -398,7 +398,8 @@ def test_ctrl_c_raises_keyboard_interrupt(tmp_path, call):
     # KeyboardInterrupt, never a Rust panic.
     config = small_case(tmp_path)
     transient = tmp_path / "transient.toml"
-    transient.write_text(HEAD + "\n" + TRANSIENT)
+    assert "run_up_duration_s = 40.0" in TRANSIENT
+    transient.write_text(HEAD + "\n" + TRANSIENT.replace("run_up_duration_s = 40.0", "run_up_duration_s = 4000.0"))
     child = subprocess.Popen(
         [sys.executable, "-c", CHILD.format(call=call), str(config), str(transient)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -602,7 +603,8 @@ def test_ctrl_c_in_every_call_raises_keyboard_interrupt(tmp_path):
     assert "duration_s = 60.0" in text
     slow_simulate.write_text(text.replace("duration_s = 60.0", "duration_s = 20000.0", 1))
     transient = tmp_path / "transient.toml"
-    transient.write_text(HEAD + "\n" + TRANSIENT)
+    assert "run_up_duration_s = 40.0" in TRANSIENT
+    transient.write_text(HEAD + "\n" + TRANSIENT.replace("run_up_duration_s = 40.0", "run_up_duration_s = 4000.0"))
     shards = []
     for i in range(2):
         shards.append(tmp_path / f"shard{i}.h5")

@@ -934,13 +934,21 @@ fn summarise(
 /// (with the warnings printed on stderr), or the periodic orbits
 /// ([`crate::branches_periodic`]) of one with anisotropy, unbalance or gravity. Serialised
 /// as the summary it holds.
-#[derive(Debug, Serialize)]
-#[serde(untagged)]
+#[derive(Debug)]
 pub enum Traced {
-    /// Circular branches ([`execute`]).
-    Circular(Summary, #[serde(skip)] Vec<String>),
+    /// Circular branches ([`execute`]) and the warnings printed on stderr.
+    Circular(Summary, Vec<String>),
     /// Periodic orbits ([`crate::branches_periodic::execute`]).
     Periodic(crate::branches_periodic::PeriodicSummary),
+}
+
+impl Serialize for Traced {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Traced::Circular(summary, _) => summary.serialize(serializer),
+            Traced::Periodic(summary) => summary.serialize(serializer),
+        }
+    }
 }
 
 /// `rubsim branches` on any model: the circular branches ([`execute`]) of an isotropic
