@@ -11,3 +11,4 @@ mod map;
 mod periodic_start;
 mod start_and_ramp;
 mod steady_start;
+mod unbalance_angle;
