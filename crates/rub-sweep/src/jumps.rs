@@ -199,6 +199,7 @@ pub struct AmplitudeStep {
 /// The step between neighbouring speeds (sweep order) over which the mean contact
 /// amplitude `|d|` changes most, relative to the larger of the two (over the contacts,
 /// `amplitudes[contact][speed]`); `None` with fewer than two speeds or no amplitude.
+/// A step with a non-finite amplitude at either end, or zero at both, is left out.
 pub fn largest_amplitude_step(spins: &[f64], amplitudes: &[Vec<f64>]) -> Option<AmplitudeStep> {
     let mut best: Option<AmplitudeStep> = None;
     for speed_idx in 1..spins.len() {
@@ -207,7 +208,7 @@ pub fn largest_amplitude_step(spins: &[f64], amplitudes: &[Vec<f64>]) -> Option<
                 continue;
             };
             let larger = a.max(*b);
-            if !(larger > 0.0 && larger.is_finite()) {
+            if !(a.is_finite() && b.is_finite() && larger > 0.0) {
                 continue;
             }
             let change = (b - a) / larger;
@@ -223,4 +224,90 @@ pub fn largest_amplitude_step(spins: &[f64], amplitudes: &[Vec<f64>]) -> Option<
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Ten speeds 1.0, 1.1, …, 1.9 and an amplitude rising smoothly by 2 % a step with
+    /// one step by a factor 3 after speed index `at` (none when `at` is past the
+    /// end; rising when `up`, else the mirror image: the same curve read from the last
+    /// speed to the first).
+    fn curve(at: usize, up: bool) -> (Vec<f64>, Vec<f64>) {
+        let spins: Vec<f64> = (0..10).map(|i| 1.0 + 0.1 * i as f64).collect();
+        let mut amplitude = vec![0.1];
+        for i in 1..10 {
+            let factor = if i == at.saturating_add(1) { 3.0 } else { 1.02 };
+            amplitude.push(amplitude[i - 1] * factor);
+        }
+        if !up {
+            amplitude.reverse();
+        }
+        (spins, amplitude)
+    }
+
+    #[test]
+    fn the_clear_step_is_found_in_both_directions() {
+        // Rising: the step from index 4 to 5, change (3a − a)/3a = 2/3; the smooth
+        // steps change by 0.02/1.02 ≈ 0.0196.
+        let (spins, amplitude) = curve(4, true);
+        let step = largest_amplitude_step(&spins, &[amplitude]).unwrap();
+        assert_eq!(step.speed_idx, 5);
+        assert_eq!((step.from_spin, step.to_spin), (spins[4], spins[5]));
+        assert_eq!(step.midpoint, 0.5 * (spins[4] + spins[5]));
+        assert!((step.relative_change - 2.0 / 3.0).abs() < 1e-12);
+        // Falling (reversed): the factor-3 step sits between indices 4 and 5 again
+        // (9 − 5 = 4), now a drop of −2/3.
+        let (spins, amplitude) = curve(4, false);
+        let step = largest_amplitude_step(&spins, &[amplitude]).unwrap();
+        assert_eq!(step.speed_idx, 5);
+        assert!((step.relative_change + 2.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_contact_with_the_largest_step_wins() {
+        let (spins, smooth) = curve(usize::MAX, true);
+        assert!(
+            largest_amplitude_step(&spins, std::slice::from_ref(&smooth)).is_some_and(|s| (s
+                .relative_change
+                - 0.02 / 1.02)
+                .abs()
+                < 1e-12)
+        );
+        let (_, stepped) = curve(6, false);
+        let step = largest_amplitude_step(&spins, &[smooth, stepped]).unwrap();
+        // Reversed, the step after index 6 falls between indices 2 and 3.
+        assert_eq!(step.speed_idx, 3);
+        assert!((step.relative_change + 2.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fewer_than_two_speeds_have_no_step() {
+        assert_eq!(largest_amplitude_step(&[], &[]), None);
+        assert_eq!(largest_amplitude_step(&[1.0], &[vec![0.3]]), None);
+        assert_eq!(largest_amplitude_step(&[1.0, 1.1], &[]), None);
+        assert_eq!(largest_amplitude_step(&[1.0, 1.1], &[vec![0.0, 0.0]]), None);
+    }
+
+    #[test]
+    fn steps_with_a_nan_amplitude_are_left_out() {
+        let (spins, mut amplitude) = curve(6, true);
+        // A NaN at the first speed (the first step looked at) and one at index 3: the
+        // four steps touching them are skipped, the clear step still wins.
+        amplitude[0] = f64::NAN;
+        amplitude[3] = f64::NAN;
+        let step = largest_amplitude_step(&spins, &[amplitude]).unwrap();
+        assert_eq!(step.speed_idx, 7);
+        assert!((step.relative_change - 2.0 / 3.0).abs() < 1e-12);
+        // NaN on the clear step itself: the largest of the smooth ones remains, finite.
+        let (spins, mut amplitude) = curve(6, true);
+        amplitude[7] = f64::NAN;
+        let step = largest_amplitude_step(&spins, &[amplitude]).unwrap();
+        assert!(step.relative_change.is_finite());
+        assert!(step.speed_idx != 7 && step.speed_idx != 8);
+        // Nothing but NaN: no step.
+        let nan = vec![f64::NAN; spins.len()];
+        assert_eq!(largest_amplitude_step(&spins, &[nan]), None);
+    }
 }
