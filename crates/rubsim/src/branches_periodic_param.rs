@@ -239,7 +239,7 @@ pub fn execute_parameter(
             .map(|law| law.friction().slip_scale().unwrap_or(f64::NAN))
             .collect::<Vec<_>>()
     );
-    let (found, failed_seeds) = seeds(&seeded, spin)?;
+    let (found, mut failed_seeds) = seeds(&seeded, spin)?;
     let build = |value: f64| {
         model_with(&template, key, value, spin).map_err(|message| SteadyError::OutOfRange {
             name: key.to_string(),
@@ -254,12 +254,14 @@ pub fn execute_parameter(
         Forcing::Synchronous => "synchronous (unbalance, T = 2 pi / spin)",
         Forcing::Autonomous => "autonomous (free period)",
     };
+    // A seed whose continuation fails is listed with why among the failed seeds; the
+    // other seeds are still traced (as the spin trace does).
     let mut branches = Vec::new();
     for (orbit, seed) in found {
-        let (branch, values) =
-            trace_periodic_over(&mut family, &orbit, seed_value, (lo, hi), MAX_POINTS)
-                .with_context(|| format!("continuation in {key} from {seed}"))?;
-        branches.push(branch_summary(&branch, &values, seed, key));
+        match trace_periodic_over(&mut family, &orbit, seed_value, (lo, hi), MAX_POINTS) {
+            Ok((branch, values)) => branches.push(branch_summary(&branch, &values, seed, key)),
+            Err(error) => failed_seeds.push(format!("{seed}: continuation in {key}: {error}")),
+        }
     }
     Ok(PeriodicParameterSummary {
         method: METHOD.to_string(),
