@@ -15,7 +15,7 @@ use rub_dynamics::{
     ContactLaw, FrictionLaw, IntegratorOptions, Method, NormalDamping, NormalLaw, Reduction,
     SimulationSettings, Unbalance,
 };
-use rub_model::System;
+use rub_model::{ContactStation, System};
 use rub_steady::{
     orbit_state, solve_steady, trace_branches, BranchReport, BranchRequest, PeriodicOptions,
     SlipScaling, SteadyModel, SteadySolution, DEFAULT_STEPS_PER_PERIOD,
@@ -139,6 +139,27 @@ pub fn relative_state_error(state: &[f64], reference: &[f64]) -> f64 {
         .zip(reference)
         .fold(0.0_f64, |a, (p, c)| a.max((p - c).abs()))
         / scale
+}
+
+/// The multipliers `e^{λT}` of the eigenvalues `λ` over the period `T`.
+pub fn multipliers_over(eigenvalues: &[Complex64], period: f64) -> Vec<Complex64> {
+    eigenvalues
+        .iter()
+        .map(|lambda| (lambda * period).exp())
+        .collect()
+}
+
+/// black-case-a's contact between two point masses: R = 50, C = 1, μ = 0.3, both
+/// stations at 0.
+pub fn black_contact() -> ContactStation {
+    ContactStation {
+        name: "contact".into(),
+        rotor_station: 0.0,
+        stator_station: 0.0,
+        radius: 50.0,
+        clearance: 1.0,
+        friction_coefficient: 0.3,
+    }
 }
 
 /// Pairs each expected multiplier with the nearest computed one not yet taken and

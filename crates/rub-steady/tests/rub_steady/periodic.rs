@@ -68,11 +68,7 @@ fn check_circular(model: &mut SteadyModel, solution: &SteadySolution, what: &str
         trivial <= 1e-8,
         "{what}: time-shift multiplier off 1 by {trivial:e}"
     );
-    let expected: Vec<Complex64> = rotating
-        .eigenvalues
-        .iter()
-        .map(|lambda| (lambda * period).exp())
-        .collect();
+    let expected = common::multipliers_over(&rotating.eigenvalues, period);
     // 1e-6 is the bar. The discrete multipliers are R(λh)^N against e^{λT}, with
     // R the SDIRK stability function: relative error N·O((λh)⁵) ≈ 2000 × (3e-3)⁵ ≈ 5e-10
     // for the rotor modes (|λ| ≤ 1.5/s, h = T/2000), and both sides below 1e-30 for the
@@ -310,7 +306,7 @@ fn pair(stiffness: f64, damping: f64) -> [Complex64; 2] {
 
 #[test]
 fn anisotropic_gravity_loaded_unbalance_below_contact_gives_the_linear_response() {
-    use rub_model::{Body, ContactStation, Support, System};
+    use rub_model::{Body, Support, System};
     // black-case-a with the rotor support anisotropic (k_x = 1, k_y = 1.5), gravity
     // g_y = −0.1 on rotor and stator, m e = 1 at phase 0.3, Ω = 0.5: the rotor's orbit is
     // an ellipse about its sag, |d| ≤ 0.33 + 0.2 + 0.05 < C = 1, so the motion is linear.
@@ -325,14 +321,7 @@ fn anisotropic_gravity_loaded_unbalance_below_contact_gives_the_linear_response(
     rotor.add_support(0.0, support).unwrap();
     let mut stator = Body::point_mass("stator", 1.0).unwrap();
     stator.add_support(0.0, Support::isotropic(ks, cs)).unwrap();
-    let contact = ContactStation {
-        name: "contact".into(),
-        rotor_station: 0.0,
-        stator_station: 0.0,
-        radius: 50.0,
-        clearance: 1.0,
-        friction_coefficient: 0.3,
-    };
+    let contact = common::black_contact();
     let system = System::new(rotor, stator, Vec::new(), vec![contact]).unwrap();
     let (_, laws, slip) = common::black_case_a();
     let (spin, phase, me) = (0.5, 0.3, 1.0);

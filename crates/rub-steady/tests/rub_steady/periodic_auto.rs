@@ -9,9 +9,8 @@ use std::f64::consts::PI;
 
 use crate::common;
 
-use num_complex::Complex64;
 use rub_dynamics::{simulate, Observer, Sample};
-use rub_model::{Body, ContactStation, Support, System};
+use rub_model::{Body, Support, System};
 use rub_steady::{
     homotopy_to_model, solve_steady, stability, trace_autonomous, trace_branches, BranchRequest,
     Forcing, PeriodicModel, PeriodicOptions, SteadyModel,
@@ -35,14 +34,7 @@ fn black_with_ratio(ratio: f64) -> System {
     rotor.add_support(0.0, support(1.0, 0.02)).unwrap();
     let mut stator = Body::point_mass("stator", 1.0).unwrap();
     stator.add_support(0.0, support(4.0, 0.08)).unwrap();
-    let contact = ContactStation {
-        name: "contact".into(),
-        rotor_station: 0.0,
-        stator_station: 0.0,
-        radius: 50.0,
-        clearance: 1.0,
-        friction_coefficient: 0.3,
-    };
+    let contact = common::black_contact();
     System::new(rotor, stator, Vec::new(), vec![contact]).unwrap()
 }
 
@@ -60,11 +52,7 @@ fn against_circular(
     let period = 2.0 * PI / solution.precession.abs();
     let state_error = common::relative_state_error(&start, &solution.state);
     let rotating = stability(circular, &solution.state, solution.precession, orbit.spin).unwrap();
-    let expected: Vec<Complex64> = rotating
-        .eigenvalues
-        .iter()
-        .map(|lambda| (lambda * period).exp())
-        .collect();
+    let expected = common::multipliers_over(&rotating.eigenvalues, period);
     let mismatch = common::largest_mismatch(&orbit.stability.multipliers, &expected);
     assert_eq!(
         orbit.stability.is_stable(),

@@ -7,7 +7,6 @@ use std::f64::consts::PI;
 
 use crate::common;
 
-use num_complex::Complex64;
 use rub_dynamics::{simulate, IntegratorOptions, Method, Observer, Sample, SimulationSettings};
 use rub_steady::{
     continue_branch, find_hopf, solve_relative, stability, AmplitudeProblem, HopfPoint,
@@ -53,11 +52,7 @@ fn relative_orbit_of_a_circular_whirl_is_the_circular_solution_rotated_by_omega_
     let turned = circular.rotate(&orbit.state, -dy.atan2(dx));
     let state_error = common::relative_state_error(&turned, &whirl.state);
     assert!(state_error <= 1e-8, "state differs by {state_error:e}");
-    let expected: Vec<Complex64> = rotating
-        .eigenvalues
-        .iter()
-        .map(|lambda| (lambda * period).exp())
-        .collect();
+    let expected = common::multipliers_over(&rotating.eigenvalues, period);
     // R(λh)^N against e^{λT}: |λ|h ≤ 1.5 × 1.3/2000 ≈ 1e-3 for the rotor modes, relative
     // error N(λh)⁵/120 ≈ 2e-14; stiff modes below 1e-30 on both sides. 1e-6 is the bar of
     // the periodic-orbit tests.
