@@ -264,6 +264,11 @@ fn print_table(summary: &Summary) {
     }
 }
 
+/// The header line of one traced branch of periodic orbits: its seed, point count and end.
+fn print_branch_header(idx: usize, seed: &str, points: usize, stop: &str) {
+    println!("branch {idx}: {seed} ({points} points; ends: {stop})");
+}
+
 /// Prints the table of `summary`.
 /// A periodic branch's table: the column `first` (the spin or the parameter's value), the
 /// period, the least stable multiplier's modulus and kind, and whether the orbit is
@@ -297,12 +302,7 @@ fn print_periodic_table(summary: &PeriodicSummary) {
         summary.slip_rule
     );
     for (idx, b) in summary.branches.iter().enumerate() {
-        println!(
-            "branch {idx}: {} ({} points; ends: {})",
-            b.seed,
-            b.table.len(),
-            b.stop
-        );
+        print_branch_header(idx, &b.seed, b.table.len(), &b.stop);
         print_orbit_rows(
             "spin rad/s",
             b.table.iter().map(|p| {
@@ -358,12 +358,7 @@ fn print_periodic_parameter(summary: &rubsim::branches_periodic_param::PeriodicP
         println!("no periodic orbit at the seed value");
     }
     for (idx, b) in summary.branches.iter().enumerate() {
-        println!(
-            "branch {idx}: {} ({} points; ends: {})",
-            b.seed,
-            b.table.len(),
-            b.stop
-        );
+        print_branch_header(idx, &b.seed, b.table.len(), &b.stop);
         print_orbit_rows(
             summary.key.rsplit('.').next().unwrap_or(&summary.key),
             b.table.iter().map(|p| {
