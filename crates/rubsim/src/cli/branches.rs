@@ -269,7 +269,6 @@ fn print_branch_header(idx: usize, seed: &str, points: usize, stop: &str) {
     println!("branch {idx}: {seed} ({points} points; ends: {stop})");
 }
 
-/// Prints the table of `summary`.
 /// A periodic branch's table: the column `first` (the spin or the parameter's value), the
 /// period, the least stable multiplier's modulus and kind, and whether the orbit is
 /// stable.
