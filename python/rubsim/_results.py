@@ -431,8 +431,10 @@ class BranchesResult(Result):
 
     @property
     def predictions(self) -> Group:
-        """``/predictions``: stable segments, jump-up, jump-down, coexistence."""
-        return _group(self.data["predictions"])
+        """``/predictions``: stable segments, jump-up, jump-down, coexistence. Empty for
+        periodic orbits (``summary["method"]`` is ``"periodic orbits by shooting"``), whose
+        crossings and stable segments are in each branch, ``branches["periodic"][k]``."""
+        return _group(self.data.get("predictions", Group()))
 
 
 class ParameterBranchesResult(Result):

@@ -543,6 +543,17 @@ def test_branches_of_periodic_orbits_in_a_config_key_equal_the_cli(tmp_path):
     assert printed["method"] == "periodic orbits by shooting"
     assert mine.summary == printed
     assert mine.branches["0"]["parameter"].tolist() == [p["value"] for p in printed["branches"][0]["table"]]
+    # In spin: the file's periodic group, the summary the CLI prints.
+    printed = json.loads(cli("branches", str(config), "-o", str(tmp_path / "cli.h5"), "--no-figure", "--json",
+                             "--spin-min-rad-per-s", "0.3", "--spin-max-rad-per-s", "0.35"))
+    mine = rubsim.branches(config, tmp_path / "py.h5", spin_min_rad_per_s=0.3, spin_max_rad_per_s=0.35)
+    assert printed["method"] == "periodic orbits by shooting"
+    assert {k: v for k, v in mine.summary.items() if k != "output"} == \
+        {k: v for k, v in printed.items() if k != "output"}
+    assert len(printed["branches"]) == 1
+    assert mine.branches["periodic"]["0"]["spin_rad_per_s"].tolist() == \
+        [p["spin_rad_per_s"] for p in printed["branches"][0]["table"]]
+    assert len(mine.predictions) == 0
 
 
 # Ctrl-C while the engine of any call runs. A watcher thread of the child prints
