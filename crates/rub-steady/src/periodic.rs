@@ -41,7 +41,7 @@ use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{floquet, FloquetStability};
 use crate::model::{laws_at_spin, SlipScaling};
-use crate::shooting::{flow, Derivatives, Flow};
+use crate::shooting::{flow, recoverable, Derivatives, Flow};
 use crate::stability::contact_mode_shape;
 
 /// Default number of integration steps per period: on black-case-a's whirl and whip
@@ -438,12 +438,9 @@ impl Problem for PeriodicModel {
     /// halved steps, far from the orbit) gives a residual of NaN: the continuation's
     /// corrector then refuses the step and halves it instead of ending the branch.
     fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
-        match self.flow_of(unknowns, spin, true) {
-            Ok(result) => self.residual_from(unknowns, &result.end, out),
-            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
-                out.fill(f64::NAN);
-            }
-            Err(other) => return Err(other),
+        match recoverable(self.flow_of(unknowns, spin, true))? {
+            Some(result) => self.residual_from(unknowns, &result.end, out),
+            None => out.fill(f64::NAN),
         }
         Ok(())
     }
@@ -456,14 +453,10 @@ impl Problem for PeriodicModel {
         by_parameter: &mut DVector<f64>,
     ) -> Result<()> {
         let dim = self.dim;
-        let result = match self.flow_of(unknowns, spin, true) {
-            Ok(result) => result,
-            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
-                by_unknowns.fill(f64::NAN);
-                by_parameter.fill(f64::NAN);
-                return Ok(());
-            }
-            Err(other) => return Err(other),
+        let Some(result) = recoverable(self.flow_of(unknowns, spin, true))? else {
+            by_unknowns.fill(f64::NAN);
+            by_parameter.fill(f64::NAN);
+            return Ok(());
         };
         let monodromy = result.monodromy.as_ref().ok_or(SteadyError::Singular {
             what: "monodromy".into(),

@@ -50,7 +50,7 @@ use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{FloquetStability, MultiplierKind};
 use crate::model::SteadyModel;
-use crate::shooting::{flow, Derivatives, Flow};
+use crate::shooting::{flow, recoverable, Derivatives, Flow};
 use crate::solution::{solve_steady, SteadySolution};
 use crate::stability::{contact_mode_shape, eigenvalues, eigenvector, stability};
 
@@ -473,12 +473,9 @@ impl Problem for RelativeModel {
     }
 
     fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
-        match self.flow_of(unknowns, spin, true) {
-            Ok(result) => self.residual_from(unknowns, &result.end, out),
-            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
-                out.fill(f64::NAN);
-            }
-            Err(other) => return Err(other),
+        match recoverable(self.flow_of(unknowns, spin, true))? {
+            Some(result) => self.residual_from(unknowns, &result.end, out),
+            None => out.fill(f64::NAN),
         }
         Ok(())
     }
@@ -492,14 +489,10 @@ impl Problem for RelativeModel {
     ) -> Result<()> {
         let dim = self.dim;
         let size = self.size();
-        let result = match self.flow_of(unknowns, spin, true) {
-            Ok(result) => result,
-            Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => {
-                by_unknowns.fill(f64::NAN);
-                by_parameter.fill(f64::NAN);
-                return Ok(());
-            }
-            Err(other) => return Err(other),
+        let Some(result) = recoverable(self.flow_of(unknowns, spin, true))? else {
+            by_unknowns.fill(f64::NAN);
+            by_parameter.fill(f64::NAN);
+            return Ok(());
         };
         let monodromy = result.monodromy.as_ref().ok_or(SteadyError::Singular {
             what: "monodromy".into(),

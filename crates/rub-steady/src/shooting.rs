@@ -87,6 +87,18 @@ pub(crate) struct Flow {
     pub by_period: Option<DVector<f64>>,
 }
 
+/// A period whose integration fails (a stage Newton that does not converge even on halved
+/// steps, or a singular stage matrix, far from the orbit) as `None`: the shooting problems
+/// then give NaN residuals and Jacobians, so that a continuation's corrector refuses the
+/// step and halves it instead of ending the branch. Any other error is passed on.
+pub(crate) fn recoverable(flow: Result<Flow>) -> Result<Option<Flow>> {
+    match flow {
+        Ok(result) => Ok(Some(result)),
+        Err(SteadyError::NewtonFailed { .. } | SteadyError::Singular { .. }) => Ok(None),
+        Err(other) => Err(other),
+    }
+}
+
 /// Integrates `system` from `start` at `t = 0` over `period` in `steps` SDIRK steps.
 /// `scales` (length `dim`, > 0) are the components' natural sizes for the stage
 /// Newton's convergence test.
