@@ -25,7 +25,7 @@
 
 use crate::error::Result;
 use crate::iteration::{IterationMatrix, StartRate};
-use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{weighted_rms, OdeSystem, SolverKind, Start, StepStats, Stepper, Trial};
 
 const MAX_ORDER: usize = 5;
 const ROWS: usize = MAX_ORDER + 3;
@@ -323,14 +323,13 @@ impl Stepper for Bdf {
         1.0 / (self.order + 1) as f64
     }
 
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()> {
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
+        let Start {
+            time,
+            state,
+            fresh,
+            stats,
+        } = start;
         if !fresh {
             return Ok(());
         }
@@ -348,16 +347,15 @@ impl Stepper for Bdf {
         Ok(())
     }
 
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64> {
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
+        let Trial {
+            time,
+            state,
+            step,
+            new_state,
+            tolerances,
+            stats,
+        } = trial;
         let n = self.dimension;
         if step != self.spacing {
             self.rescale(step);

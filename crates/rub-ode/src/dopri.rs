@@ -6,7 +6,7 @@
 //! Plain slices, all preallocated.
 
 use crate::error::Result;
-use crate::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{error_norm, OdeSystem, SolverKind, Start, Stepper, Trial};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -102,14 +102,13 @@ impl Stepper for DormandPrince {
         0.2
     }
 
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()> {
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
+        let Start {
+            time,
+            state,
+            fresh,
+            stats,
+        } = start;
         if fresh || !self.cached_first_stage {
             system.rhs(time, state, &mut self.stages[0]);
             stats.rhs_calls += 1;
@@ -118,16 +117,15 @@ impl Stepper for DormandPrince {
         Ok(())
     }
 
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64> {
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
+        let Trial {
+            time,
+            state,
+            step,
+            new_state,
+            tolerances,
+            stats,
+        } = trial;
         let n = state.len();
         // Every slice cut to n up front, so the stage loops carry no bounds checks.
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.stages;

@@ -25,7 +25,7 @@ use crate::radau::Radau;
 use crate::recovery::Recovery;
 use crate::rodas::Rodas4;
 use crate::stats::StepStats;
-use crate::traits::{OdeSystem, StepSink, Stepper};
+use crate::traits::{OdeSystem, Start, StepSink, Stepper, Trial};
 
 /// A sign change of an event function. Neither end exactly on the root counts: a start
 /// on it (`before == 0`, e.g. an initial state placed at first touch) is not a crossing,
@@ -404,7 +404,13 @@ impl Driver {
                     stats: *stats,
                 });
             }
-            stepper.begin(system, self.time, &self.state, self.fresh, stats)?;
+            let start = Start {
+                time: self.time,
+                state: &self.state,
+                fresh: self.fresh,
+                stats,
+            };
+            stepper.begin(system, start)?;
             self.fresh = false;
             let mut step = self.step.min(self.options.max_step);
             let mut at_end = false;
@@ -427,15 +433,15 @@ impl Driver {
                         stats: *stats,
                     });
                 }
-                let error = stepper.attempt(
-                    system,
-                    self.time,
-                    &self.state,
+                let trial = Trial {
+                    time: self.time,
+                    state: &self.state,
                     step,
-                    &mut self.new_state,
+                    new_state: &mut self.new_state,
                     tolerances,
                     stats,
-                )?;
+                };
+                let error = stepper.attempt(system, trial)?;
                 if let Some(component) = self.new_state.iter().position(|v| !v.is_finite()) {
                     // A trial that overflows (e.g. an implicit stage evaluated deep inside a
                     // stiff contact after a long free flight) is a step too long: reject it

@@ -50,7 +50,7 @@ use rub_model::lu;
 
 use crate::error::{OdeError, Result};
 use crate::iteration::{dense_jacobian, Banded, StartRate};
-use crate::{MassBand, OdeSystem, RankTwo, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{MassBand, OdeSystem, RankTwo, SolverKind, Start, StepStats, Stepper, Trial};
 
 /// Newton iterations before the attempt counts as not converged (the step is halved).
 const NEWTON_MAX_ITERATIONS: usize = 8;
@@ -454,14 +454,13 @@ impl Stepper for GeneralizedAlpha {
         1.0 / 3.0
     }
 
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()> {
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
+        let Start {
+            time,
+            state,
+            fresh,
+            stats,
+        } = start;
         if fresh {
             // a₀ = q̈(t₀): the algorithmic acceleration restarts from the equations.
             system.rhs(time, state, &mut self.rate);
@@ -473,16 +472,15 @@ impl Stepper for GeneralizedAlpha {
         Ok(())
     }
 
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64> {
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
+        let Trial {
+            time,
+            state,
+            step,
+            new_state,
+            tolerances,
+            stats,
+        } = trial;
         let n = self.n;
         if step != self.factored_step {
             self.factor(system, time, state, step, stats)?;
@@ -648,7 +646,8 @@ impl Stepper for GeneralizedAlpha {
 #[cfg(test)]
 mod tests {
     use super::GeneralizedAlpha;
-    use crate::{OdeSystem, StepStats, Stepper, Tolerances};
+    use crate::norm::Tolerances;
+    use crate::{OdeSystem, Start, StepStats, Stepper, Trial};
 
     /// `q̈ = −ω² q`, exact solution `q = cos ωt`.
     struct Oscillator {
@@ -687,38 +686,42 @@ mod tests {
         };
         let start = 0.3;
         let mut new_state = [0.0; 2];
-        stepper
-            .begin(&mut system, start, &exact(omega, start), true, &mut stats)
-            .unwrap();
         let first = exact(omega, start);
-        stepper
-            .attempt(
-                &mut system,
-                start,
-                &first,
-                step,
-                &mut new_state,
-                tolerances,
-                &mut stats,
-            )
-            .unwrap();
+        let begin = Start {
+            time: start,
+            state: &first,
+            fresh: true,
+            stats: &mut stats,
+        };
+        stepper.begin(&mut system, begin).unwrap();
+        let trial = Trial {
+            time: start,
+            state: &first,
+            step,
+            new_state: &mut new_state,
+            tolerances,
+            stats: &mut stats,
+        };
+        stepper.attempt(&mut system, trial).unwrap();
         stepper.accept();
         let middle = start + step;
         let from = exact(omega, middle);
-        stepper
-            .begin(&mut system, middle, &from, false, &mut stats)
-            .unwrap();
-        stepper
-            .attempt(
-                &mut system,
-                middle,
-                &from,
-                step,
-                &mut new_state,
-                tolerances,
-                &mut stats,
-            )
-            .unwrap();
+        let begin = Start {
+            time: middle,
+            state: &from,
+            fresh: false,
+            stats: &mut stats,
+        };
+        stepper.begin(&mut system, begin).unwrap();
+        let trial = Trial {
+            time: middle,
+            state: &from,
+            step,
+            new_state: &mut new_state,
+            tolerances,
+            stats: &mut stats,
+        };
+        stepper.attempt(&mut system, trial).unwrap();
         let mut ratios = [0.0; 2];
         assert!(stepper.error_ratios(&mut ratios));
         let actual = new_state[1] - exact(omega, middle + step)[1];

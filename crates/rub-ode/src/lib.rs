@@ -41,5 +41,5 @@ pub use recovery::{fallbacks, MAX_RESTARTS};
 pub use stats::StepStats;
 pub use traits::{MassBand, OdeSystem, RankTwo, StepSink};
 
-pub(crate) use norm::{error_norm, weighted_rms, Tolerances};
-pub(crate) use traits::Stepper;
+pub(crate) use norm::{error_norm, weighted_rms};
+pub(crate) use traits::{Start, Stepper, Trial};

@@ -29,7 +29,7 @@ use num_complex::Complex64;
 
 use crate::error::Result;
 use crate::iteration::{IterationMatrix, StartRate};
-use crate::{weighted_rms, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{weighted_rms, OdeSystem, SolverKind, Start, StepStats, Stepper, Trial};
 
 const SQRT6: f64 = 2.449_489_742_783_178;
 /// Collocation nodes `c_i`.
@@ -471,14 +471,13 @@ impl Stepper for Radau {
         0.25
     }
 
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()> {
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
+        let Start {
+            time,
+            state,
+            fresh,
+            stats,
+        } = start;
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
         if fresh {
@@ -497,16 +496,15 @@ impl Stepper for Radau {
         Ok(())
     }
 
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64> {
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
+        let Trial {
+            time,
+            state,
+            step,
+            new_state,
+            tolerances,
+            stats,
+        } = trial;
         let n = self.dimension;
         for (i, (weight, y)) in self.weight.iter_mut().zip(state).enumerate() {
             *weight = 1.0 / tolerances.scale(i, y.abs());

@@ -11,7 +11,7 @@
 
 use crate::error::Result;
 use crate::iteration::IterationMatrix;
-use crate::{error_norm, OdeSystem, SolverKind, StepStats, Stepper, Tolerances};
+use crate::{error_norm, OdeSystem, SolverKind, Start, Stepper, Trial};
 
 const GAMMA: f64 = 0.25;
 const C2: f64 = 0.386;
@@ -127,14 +127,10 @@ impl Stepper for Rodas4 {
         0.25
     }
 
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        _fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()> {
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
+        let Start {
+            time, state, stats, ..
+        } = start;
         // The last stage is evaluated at ŷ₁, not y₁: f(t, y) is never cached.
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
@@ -166,16 +162,15 @@ impl Stepper for Rodas4 {
         Ok(())
     }
 
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64> {
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
+        let Trial {
+            time,
+            state,
+            step,
+            new_state,
+            tolerances,
+            stats,
+        } = trial;
         let n = self.dimension;
         // E = I/(hγ) − J, factorised as I − hγJ = hγ E (on the n × n Schur complement
         // for mechanical states): E⁻¹ b = (I − hγJ)⁻¹ (hγ b).

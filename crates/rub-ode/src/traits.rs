@@ -134,34 +134,47 @@ pub trait StepSink {
     fn on_event(&mut self, _event_idx: usize, _rising: bool, _time: f64, _state: &[f64]) {}
 }
 
+/// Where [`Stepper::begin`] prepares a step from.
+pub(crate) struct Start<'a> {
+    /// `t`.
+    pub time: f64,
+    /// `y(t)`.
+    pub state: &'a [f64],
+    /// `f(t, y)` is not cached (first step, or after an event changed the state).
+    pub fresh: bool,
+    /// The work counts the preparation adds to.
+    pub stats: &'a mut StepStats,
+}
+
+/// One trial step of [`Stepper::attempt`]: from `(t, y)` by `step`, the candidate `y(t + h)`
+/// written into `new_state`, its error norm scaled by `tolerances`, its work added to
+/// `stats`.
+pub(crate) struct Trial<'a> {
+    /// `t`, the time of the state given to [`Stepper::begin`].
+    pub time: f64,
+    /// `y(t)`.
+    pub state: &'a [f64],
+    /// `h`.
+    pub step: f64,
+    /// Receives the candidate `y(t + h)`.
+    pub new_state: &'a mut [f64],
+    /// The tolerances of the error norm.
+    pub tolerances: Tolerances<'a>,
+    /// The work counts the attempt adds to.
+    pub stats: &'a mut StepStats,
+}
+
 /// What a one-step method offers the driver.
 pub(crate) trait Stepper {
     /// Which method.
     fn kind(&self) -> SolverKind;
     /// Exponent of the error norm in the step-size update, `1/(p̂ + 1)`.
     fn error_exponent(&self) -> f64;
-    /// Prepares a step from `(t, y)`; `fresh` means `f(t, y)` is not cached (first step, or
-    /// after an event changed the state).
-    fn begin<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        fresh: bool,
-        stats: &mut StepStats,
-    ) -> Result<()>;
-    /// Attempts a step of size `step` from the state given to `begin`; writes the candidate
-    /// into `new_state` and returns the scaled RMS error norm.
-    fn attempt<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        time: f64,
-        state: &[f64],
-        step: f64,
-        new_state: &mut [f64],
-        tolerances: Tolerances<'_>,
-        stats: &mut StepStats,
-    ) -> Result<f64>;
+    /// Prepares a step from the start's `(t, y)`.
+    fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()>;
+    /// Attempts the trial's step from the state given to `begin`; writes the candidate
+    /// into the trial's `new_state` and returns the scaled RMS error norm.
+    fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64>;
     /// Forms the continuous extension of the last attempt from `(y₀, y₁)`, before the
     /// first [`Stepper::dense`] of that attempt (whether or not it was accepted since).
     /// Methods that always form it keep the default, which does nothing.
