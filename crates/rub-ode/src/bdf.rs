@@ -324,12 +324,7 @@ impl Stepper for Bdf {
     }
 
     fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
-        let Start {
-            time,
-            state,
-            fresh,
-            stats,
-        } = start;
+        let (time, state, fresh, stats) = (start.time, start.state, start.fresh, start.stats);
         if !fresh {
             return Ok(());
         }
@@ -348,14 +343,8 @@ impl Stepper for Bdf {
     }
 
     fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
-        let Trial {
-            time,
-            state,
-            step,
-            new_state,
-            tolerances,
-            stats,
-        } = trial;
+        let (time, state, step) = (trial.time, trial.state, trial.step);
+        let (new_state, tolerances, stats) = (trial.new_state, trial.tolerances, trial.stats);
         let n = self.dimension;
         if step != self.spacing {
             self.rescale(step);

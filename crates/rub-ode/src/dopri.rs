@@ -103,12 +103,7 @@ impl Stepper for DormandPrince {
     }
 
     fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
-        let Start {
-            time,
-            state,
-            fresh,
-            stats,
-        } = start;
+        let (time, state, fresh, stats) = (start.time, start.state, start.fresh, start.stats);
         if fresh || !self.cached_first_stage {
             system.rhs(time, state, &mut self.stages[0]);
             stats.rhs_calls += 1;
@@ -118,14 +113,8 @@ impl Stepper for DormandPrince {
     }
 
     fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
-        let Trial {
-            time,
-            state,
-            step,
-            new_state,
-            tolerances,
-            stats,
-        } = trial;
+        let (time, state, step) = (trial.time, trial.state, trial.step);
+        let (new_state, tolerances, stats) = (trial.new_state, trial.tolerances, trial.stats);
         let n = state.len();
         // Every slice cut to n up front, so the stage loops carry no bounds checks.
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.stages;

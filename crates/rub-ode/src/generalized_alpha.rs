@@ -455,12 +455,7 @@ impl Stepper for GeneralizedAlpha {
     }
 
     fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
-        let Start {
-            time,
-            state,
-            fresh,
-            stats,
-        } = start;
+        let (time, state, fresh, stats) = (start.time, start.state, start.fresh, start.stats);
         if fresh {
             // a₀ = q̈(t₀): the algorithmic acceleration restarts from the equations.
             system.rhs(time, state, &mut self.rate);
@@ -473,14 +468,8 @@ impl Stepper for GeneralizedAlpha {
     }
 
     fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
-        let Trial {
-            time,
-            state,
-            step,
-            new_state,
-            tolerances,
-            stats,
-        } = trial;
+        let (time, state, step) = (trial.time, trial.state, trial.step);
+        let (new_state, tolerances, stats) = (trial.new_state, trial.tolerances, trial.stats);
         let n = self.n;
         if step != self.factored_step {
             self.factor(system, time, state, step, stats)?;

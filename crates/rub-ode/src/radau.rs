@@ -472,12 +472,7 @@ impl Stepper for Radau {
     }
 
     fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
-        let Start {
-            time,
-            state,
-            fresh,
-            stats,
-        } = start;
+        let (time, state, fresh, stats) = (start.time, start.state, start.fresh, start.stats);
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
         if fresh {
@@ -497,14 +492,8 @@ impl Stepper for Radau {
     }
 
     fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
-        let Trial {
-            time,
-            state,
-            step,
-            new_state,
-            tolerances,
-            stats,
-        } = trial;
+        let (time, state, step) = (trial.time, trial.state, trial.step);
+        let (new_state, tolerances, stats) = (trial.new_state, trial.tolerances, trial.stats);
         let n = self.dimension;
         for (i, (weight, y)) in self.weight.iter_mut().zip(state).enumerate() {
             *weight = 1.0 / tolerances.scale(i, y.abs());

@@ -128,9 +128,7 @@ impl Stepper for Rodas4 {
     }
 
     fn begin<S: OdeSystem>(&mut self, system: &mut S, start: Start<'_>) -> Result<()> {
-        let Start {
-            time, state, stats, ..
-        } = start;
+        let (time, state, stats) = (start.time, start.state, start.stats);
         // The last stage is evaluated at ŷ₁, not y₁: f(t, y) is never cached.
         system.rhs(time, state, &mut self.rate_start);
         stats.rhs_calls += 1;
@@ -163,14 +161,8 @@ impl Stepper for Rodas4 {
     }
 
     fn attempt<S: OdeSystem>(&mut self, system: &mut S, trial: Trial<'_>) -> Result<f64> {
-        let Trial {
-            time,
-            state,
-            step,
-            new_state,
-            tolerances,
-            stats,
-        } = trial;
+        let (time, state, step) = (trial.time, trial.state, trial.step);
+        let (new_state, tolerances, stats) = (trial.new_state, trial.tolerances, trial.stats);
         let n = self.dimension;
         // E = I/(hγ) − J, factorised as I − hγJ = hγ E (on the n × n Schur complement
         // for mechanical states): E⁻¹ b = (I − hγJ)⁻¹ (hγ b).
