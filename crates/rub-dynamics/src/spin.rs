@@ -34,6 +34,7 @@ use crate::model::EquationsOfMotion;
 use crate::observer::{Observer, SimulationReport};
 use crate::ode::OdeSystem;
 use crate::simulate::SimulationSettings;
+use crate::stick_slip::TangentialForce;
 
 /// Number of work quadratures appended after `Ω`.
 pub const WORK_STATES: usize = 6;
@@ -577,15 +578,13 @@ impl crate::stick_slip::CoulombHost for FreeSpin {
         1.0 / self.options.polar_inertia
     }
 
-    fn add_spin_friction(
-        &self,
-        state: &[f64],
-        contact: usize,
-        force: f64,
-        tangent: [f64; 2],
-        velocity: [f64; 2],
-        derivative: &mut [f64],
-    ) {
+    fn add_spin_friction(&self, state: &[f64], friction: TangentialForce, derivative: &mut [f64]) {
+        let TangentialForce {
+            contact,
+            force,
+            tangent,
+            velocity,
+        } = friction;
         let spin_idx = self.lateral_dimension;
         let torque = self.lateral.contact_geometries()[contact].radius * force;
         derivative[spin_idx] += torque / self.options.polar_inertia;

@@ -661,6 +661,20 @@ pub fn integrate_stick_slip<S: CoulombSystem, K: StepSink>(
 /// "Set-valued Coulomb friction: the stick–slip integrator", measured there).
 pub const SEGMENT_METHOD: Method = Method::DormandPrince;
 
+/// A tangential force at one model contact, as [`CoulombHost::add_spin_friction`] receives
+/// it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TangentialForce {
+    /// The model contact.
+    pub contact: usize,
+    /// `F_t` (N), along `tangent`.
+    pub force: f64,
+    /// The contact tangent (unit vector).
+    pub tangent: [f64; 2],
+    /// The relative velocity at the contact (m/s).
+    pub velocity: [f64; 2],
+}
+
 /// The rotor model a [`RotorCoulomb`] wraps: the lateral equations and how the spin
 /// enters them. The prescribed spin ([`EquationsOfMotion`], its spin profile) and the free
 /// spin ([`crate::spin::FreeSpin`], `Ω` a state driven by the contacts' friction torque)
@@ -678,16 +692,12 @@ pub(crate) trait CoulombHost: OdeSystem + Clone {
     fn spin_mobility(&self) -> f64 {
         0.0
     }
-    /// Adds what a tangential force `force` (N) at model contact `contact`, with contact
-    /// tangent `tangent` and relative velocity `velocity`, does to the rate beyond the
-    /// lateral accelerations (a free spin: its torque `R F_t` and the work rates).
+    /// Adds what the tangential force `friction` does to the rate beyond the lateral
+    /// accelerations (a free spin: its torque `R F_t` and the work rates).
     fn add_spin_friction(
         &self,
         _state: &[f64],
-        _contact: usize,
-        _force: f64,
-        _tangent: [f64; 2],
-        _velocity: [f64; 2],
+        _friction: TangentialForce,
         _derivative: &mut [f64],
     ) {
     }
@@ -909,14 +919,13 @@ impl<H: CoulombHost> CoulombSystem for RotorCoulomb<H> {
         for row in 0..n {
             derivative[n + row] += (input_x[row] * tangent[0] + input_y[row] * tangent[1]) * force;
         }
-        self.host.add_spin_friction(
-            state,
-            self.contacts[contact],
+        let friction = TangentialForce {
+            contact: self.contacts[contact],
             force,
             tangent,
             velocity,
-            derivative,
-        );
+        };
+        self.host.add_spin_friction(state, friction, derivative);
     }
 
     fn add_impulse(&mut self, _time: f64, contact: usize, impulse: f64, state: &mut [f64]) {

@@ -19,10 +19,14 @@ use rub_dynamics::{
 /// The analysis of the contact and the report of one run.
 type Run = (ContactAnalysis, SimulationReport);
 
-/// [`integrate`], once per distinct argument set in this binary: tests that check different
-/// properties of the same integration (the whip at `v_ε = 1e-3·ΩR`, checked at the band edge
-/// and for the slip-scale independence) share it. The runs are deterministic, so a shared run
-/// is the same run bit for bit; a test asking for a run another test is computing waits for it.
+/// Runs black-case-a at `spin` with `tanh` friction of `v_ε = slip_fraction·ΩR`; analyses
+/// `[0.6 T, T]` (the slowest mode decays as `e^{−ζω t}` with `ζω ≈ 0.01–0.04`, so 0.6 T ≥ 360
+/// time units leaves the start-up transient below 1e-3 of itself for T = 600).
+///
+/// Once per distinct argument set in this binary: tests that check different properties of
+/// the same integration (the whip at `v_ε = 1e-3·ΩR`, checked at the band edge and for the
+/// slip-scale independence) share it. The runs are deterministic, so a shared run is the same
+/// run bit for bit; a test asking for a run another test is computing waits for it.
 fn run(
     spin: f64,
     slip_fraction: f64,
@@ -46,31 +50,20 @@ fn run(
         .entry(key)
         .or_default()
         .clone();
-    cell.get_or_init(|| integrate(spin, slip_fraction, method, relative_tolerance, end_time))
-        .clone()
-}
-
-/// Runs black-case-a at `spin` with `tanh` friction of `v_ε = slip_fraction·ΩR`; analyses
-/// `[0.6 T, T]` (the slowest mode decays as `e^{−ζω t}` with `ζω ≈ 0.01–0.04`, so 0.6 T ≥ 360
-/// time units leaves the start-up transient below 1e-3 of itself for T = 600).
-fn integrate(
-    spin: f64,
-    slip_fraction: f64,
-    method: Method,
-    relative_tolerance: f64,
-    end_time: f64,
-) -> Run {
-    let mut model = black_case_a(spin, tanh_friction(slip_fraction, spin));
-    let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
-    let integrator = sampled(
-        method,
-        relative_tolerance,
-        1e-2 * relative_tolerance * CLEARANCE,
-        0.05,
-    );
-    let window = (0.6 * end_time, end_time);
-    let (analysis, report) = simulate_window(&mut model, &state, integrator, vec![], window);
-    (analysis.contacts[0], report)
+    cell.get_or_init(|| {
+        let mut model = black_case_a(spin, tanh_friction(slip_fraction, spin));
+        let state = black_rolling_state(&model, RADIUS / CLEARANCE * spin);
+        let integrator = sampled(
+            method,
+            relative_tolerance,
+            1e-2 * relative_tolerance * CLEARANCE,
+            0.05,
+        );
+        let window = (0.6 * end_time, end_time);
+        let (analysis, report) = simulate_window(&mut model, &state, integrator, vec![], window);
+        (analysis.contacts[0], report)
+    })
+    .clone()
 }
 
 #[test]
