@@ -28,6 +28,8 @@
 //! [`OdeSystem::second_order`]: crate::OdeSystem::second_order
 //! [`OdeSystem::mass_band`]: crate::OdeSystem::mass_band
 
+use std::ops::{AddAssign, Mul, Neg};
+
 use num_complex::Complex64;
 use rub_model::band::BandMatrix;
 use rub_model::lu;
@@ -99,6 +101,47 @@ impl Banded {
             (-c_q, &self.stiffness),
         );
         self.factors.factor().is_ok()
+    }
+}
+
+/// Forms `I − cJ` from the row-major `jacobian` into `matrix` and factorises it with
+/// `pivots`; `false` if singular. With `half = Some(n)` (a `(q, q̇)` state of
+/// `dimension = 2n`) the matrix is the Schur complement `S = I − cB − c²A` of the lower
+/// block row `[A, B]` of `J`, else the full `dimension × dimension` matrix. The one form of
+/// the real factorisation and of the complex one at a complex `c`.
+fn factor_dense<T>(
+    jacobian: &[f64],
+    (half, dimension): (Option<usize>, usize),
+    coefficient: T,
+    (matrix, pivots): (&mut [T], &mut [usize]),
+) -> bool
+where
+    T: lu::LuScalar + From<f64> + Neg<Output = T> + Mul<f64, Output = T> + AddAssign,
+{
+    let one = T::from(1.0);
+    match half {
+        Some(n) => {
+            let square = coefficient * coefficient;
+            for row in 0..n {
+                let jacobian_row = &jacobian[(n + row) * dimension..(n + row + 1) * dimension];
+                let (a, b) = jacobian_row.split_at(n);
+                let entries = &mut matrix[row * n..(row + 1) * n];
+                for col in 0..n {
+                    entries[col] = -coefficient * b[col] - square * a[col];
+                }
+                entries[row] += one;
+            }
+            lu::factor(matrix, n, pivots).is_ok()
+        }
+        None => {
+            for (entry, jac) in matrix.iter_mut().zip(jacobian) {
+                *entry = -coefficient * *jac;
+            }
+            for i in 0..dimension {
+                matrix[i * dimension + i] += one;
+            }
+            lu::factor(matrix, dimension, pivots).is_ok()
+        }
     }
 }
 
@@ -242,33 +285,16 @@ impl IterationMatrix {
             // S_M = M − c ∂F/∂q̇ − c² ∂F/∂q.
             return banded.factor((1.0, coefficient, coefficient * coefficient));
         }
-        match self.half {
-            Some(n) => {
-                // S = I − cB − c²A from the lower block row [A, B] of J.
-                let square = coefficient * coefficient;
-                for row in 0..n {
-                    let jacobian_row = &jacobian[(n + row) * dimension..(n + row + 1) * dimension];
-                    let (a, b) = jacobian_row.split_at(n);
-                    let lower_left = &mut self.lower_left[row * n..(row + 1) * n];
-                    lower_left.copy_from_slice(a);
-                    let matrix = &mut self.matrix[row * n..(row + 1) * n];
-                    for col in 0..n {
-                        matrix[col] = -coefficient * b[col] - square * a[col];
-                    }
-                    matrix[row] += 1.0;
-                }
-                lu::factor(&mut self.matrix, n, &mut self.pivots).is_ok()
-            }
-            None => {
-                for (entry, jac) in self.matrix.iter_mut().zip(jacobian) {
-                    *entry = -coefficient * jac;
-                }
-                for i in 0..dimension {
-                    self.matrix[i * dimension + i] += 1.0;
-                }
-                lu::factor(&mut self.matrix, dimension, &mut self.pivots).is_ok()
+        if let Some(n) = self.half {
+            // A = ∂q̈/∂q, the left block of J's lower block row, for the solve's cA r₁.
+            for row in 0..n {
+                let start = (n + row) * dimension;
+                self.lower_left[row * n..(row + 1) * n]
+                    .copy_from_slice(&jacobian[start..start + n]);
             }
         }
+        let factors = (&mut self.matrix[..], &mut self.pivots[..]);
+        factor_dense(jacobian, (self.half, dimension), coefficient, factors)
     }
 
     /// Overwrites `rhs` with `(I − cJ)⁻¹ rhs`.
@@ -370,30 +396,8 @@ impl IterationMatrix {
             );
             return band.factor().is_ok();
         }
-        match self.half {
-            Some(n) => {
-                let square = coefficient * coefficient;
-                for row in 0..n {
-                    let jacobian_row = &jacobian[(n + row) * dimension..(n + row + 1) * dimension];
-                    let (a, b) = jacobian_row.split_at(n);
-                    let matrix = &mut complex.matrix[row * n..(row + 1) * n];
-                    for col in 0..n {
-                        matrix[col] = -coefficient * b[col] - square * a[col];
-                    }
-                    matrix[row] += one;
-                }
-                lu::factor(&mut complex.matrix, n, &mut complex.pivots).is_ok()
-            }
-            None => {
-                for (entry, jac) in complex.matrix.iter_mut().zip(jacobian) {
-                    *entry = -coefficient * jac;
-                }
-                for i in 0..dimension {
-                    complex.matrix[i * dimension + i] += one;
-                }
-                lu::factor(&mut complex.matrix, dimension, &mut complex.pivots).is_ok()
-            }
-        }
+        let factors = (&mut complex.matrix[..], &mut complex.pivots[..]);
+        factor_dense(jacobian, (self.half, dimension), coefficient, factors)
     }
 
     /// Overwrites `(re, im)` with `(I − cJ)⁻¹ (re + i·im)` at the `c` of the last
