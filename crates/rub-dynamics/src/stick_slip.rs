@@ -669,7 +669,7 @@ pub(crate) struct TangentialForce {
     pub contact: usize,
     /// `F_t` (N), along `tangent`.
     pub force: f64,
-    /// The contact tangent (unit vector).
+    /// The contact tangent.
     pub tangent: [f64; 2],
     /// The relative velocity at the contact (m/s).
     pub velocity: [f64; 2],

@@ -146,7 +146,7 @@ pub(crate) struct Start<'a> {
     pub stats: &'a mut StepStats,
 }
 
-/// One trial step of [`Stepper::attempt`]: from `(t, y)` by `step`, the candidate `y(t + h)`
+/// One trial step of [`Stepper::attempt`]: from `(t, y)` by `h`, the candidate `y(t + h)`
 /// written into `new_state`, its error norm scaled by `tolerances`, its work added to
 /// `stats`.
 pub(crate) struct Trial<'a> {
