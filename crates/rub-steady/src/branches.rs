@@ -28,7 +28,7 @@ use std::collections::HashMap;
 
 use crate::continuation::{
     continue_from, joined_points, switch_branch, BranchPointLocation, ContinuationSettings,
-    ContinuationWork, Problem, Signature, StopReason, SwitchedStart,
+    ContinuationWork, Jacobians, Problem, Signature, StopReason, SwitchedStart,
 };
 use crate::error::Result;
 use crate::model::{SlipScaling, SteadyModel};
@@ -435,14 +435,8 @@ impl Problem for Traced<'_> {
     fn residual(&mut self, u: &[f64], p: f64, out: &mut [f64]) -> Result<()> {
         self.model.residual(u, p, out)
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        by_unknowns: &mut nalgebra::DMatrix<f64>,
-        by_parameter: &mut nalgebra::DVector<f64>,
-    ) -> Result<()> {
-        self.model.jacobian(u, p, by_unknowns, by_parameter)
+    fn jacobian(&mut self, u: &[f64], p: f64, out: &mut Jacobians) -> Result<()> {
+        self.model.jacobian(u, p, out)
     }
     /// Every contact pressed, and the precession backward.
     fn admissible(&mut self, u: &[f64], p: f64) -> bool {

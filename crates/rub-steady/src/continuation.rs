@@ -50,13 +50,12 @@ pub trait Problem {
         parameter: f64,
         out: &mut [f64],
     ) -> Result<(), Self::Error>;
-    /// `∂F/∂u` (`n × n`) and `∂F/∂p` (length `n`).
+    /// `∂F/∂u` and `∂F/∂p` into `out` (sized for `n`).
     fn jacobian(
         &mut self,
         unknowns: &[f64],
         parameter: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
+        out: &mut Jacobians,
     ) -> Result<(), Self::Error>;
     /// Whether a converged point is still a solution of the kind being traced (e.g. every
     /// contact still pressed); continuation stops at the first point that is not.
@@ -73,6 +72,25 @@ pub trait Problem {
     /// the continuation's corrector.
     fn check_parameter(&mut self, _parameter: f64) -> Result<(), Self::Error> {
         Ok(())
+    }
+}
+
+/// The two Jacobians of `F(u, p)` at one point, which [`Problem::jacobian`] fills.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jacobians {
+    /// `∂F/∂u` (`n × n`).
+    pub by_unknowns: DMatrix<f64>,
+    /// `∂F/∂p` (length `n`).
+    pub by_parameter: DVector<f64>,
+}
+
+impl Jacobians {
+    /// Both zero, for `n` unknowns.
+    pub fn zeros(n: usize) -> Self {
+        Self {
+            by_unknowns: DMatrix::zeros(n, n),
+            by_parameter: DVector::zeros(n),
+        }
     }
 }
 
@@ -251,22 +269,24 @@ pub fn newton<P: Problem>(
 ) -> Result<Vec<f64>, P::Error> {
     let n = problem.size();
     let mut unknowns = start.to_vec();
-    let mut by_unknowns = DMatrix::zeros(n, n);
-    let mut by_parameter = DVector::zeros(n);
+    let mut jacobians = Jacobians::zeros(n);
     let mut residual = vec![0.0; n];
     let mut last_step = f64::INFINITY;
     let mut previous_step = f64::INFINITY;
     let iterations = 4 * settings.max_iterations.max(10);
     for _ in 0..iterations {
         problem.residual(&unknowns, parameter, &mut residual)?;
-        problem.jacobian(&unknowns, parameter, &mut by_unknowns, &mut by_parameter)?;
+        problem.jacobian(&unknowns, parameter, &mut jacobians)?;
         let rhs = DVector::from_column_slice(&residual);
-        let step = by_unknowns.clone().lu().solve(&rhs).ok_or_else(|| {
-            crate::error::SteadyError::Singular {
+        let step = jacobians
+            .by_unknowns
+            .clone()
+            .lu()
+            .solve(&rhs)
+            .ok_or_else(|| crate::error::SteadyError::Singular {
                 what: "Newton matrix".into(),
                 spin: parameter,
-            }
-        })?;
+            })?;
         last_step = (0..n)
             .map(|idx| (step[idx] / settings.unknown_scales[idx]).abs())
             .fold(0.0, f64::max);
@@ -312,8 +332,7 @@ struct Stepper<'a, P: Problem> {
     problem: &'a mut P,
     settings: &'a ContinuationSettings,
     n: usize,
-    by_unknowns: DMatrix<f64>,
-    by_parameter: DVector<f64>,
+    jacobians: Jacobians,
     residual: Vec<f64>,
     work: ContinuationWork,
     /// The rule broken when the corrector of the step being tried was refused for
@@ -327,8 +346,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
         let n = problem.size();
         Stepper {
             n,
-            by_unknowns: DMatrix::zeros(n, n),
-            by_parameter: DVector::zeros(n),
+            jacobians: Jacobians::zeros(n),
             residual: vec![0.0; n],
             work: ContinuationWork::default(),
             outside: None,
@@ -368,20 +386,16 @@ impl<P: Problem> Stepper<'_, P> {
     ) -> Result<DMatrix<f64>, P::Error> {
         let n = self.n;
         let (unknowns, parameter) = self.unscale(x);
-        self.problem.jacobian(
-            &unknowns,
-            parameter,
-            &mut self.by_unknowns,
-            &mut self.by_parameter,
-        )?;
+        self.problem
+            .jacobian(&unknowns, parameter, &mut self.jacobians)?;
         self.work.jacobians += 1;
         let mut matrix = DMatrix::zeros(n + 1, n + 1);
         for row in 0..n {
             for col in 0..n {
                 matrix[(row, col)] =
-                    self.by_unknowns[(row, col)] * self.settings.unknown_scales[col];
+                    self.jacobians.by_unknowns[(row, col)] * self.settings.unknown_scales[col];
             }
-            matrix[(row, n)] = self.by_parameter[row] * self.settings.parameter_scale;
+            matrix[(row, n)] = self.jacobians.by_parameter[row] * self.settings.parameter_scale;
         }
         for col in 0..=n {
             matrix[(n, col)] = tangent[col];

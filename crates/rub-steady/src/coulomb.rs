@@ -57,8 +57,8 @@ use crate::branches::{
 };
 use crate::contact_rows::ContactRows;
 use crate::continuation::{
-    continue_branch, newton, ContinuationPoint, ContinuationSettings, ContinuationWork, Problem,
-    StopReason,
+    continue_branch, newton, ContinuationPoint, ContinuationSettings, ContinuationWork, Jacobians,
+    Problem, StopReason,
 };
 use crate::error::{Result, SteadyError};
 use crate::rigid::{restrict_to_constraints, ConstrainedLinearisation};
@@ -670,12 +670,12 @@ impl CoulombModel {
                 let mut unknowns = start.to_vec();
                 // Re-run the iterations to recover the last iterate.
                 for _ in 0..4 * settings.max_iterations.max(10) {
-                    let mut by_unknowns = DMatrix::zeros(self.size(), self.size());
-                    let mut by_parameter = DVector::zeros(self.size());
+                    let mut jacobians = Jacobians::zeros(self.size());
                     let mut residual = vec![0.0; self.size()];
                     self.residual(&unknowns, spin, &mut residual)?;
-                    self.jacobian(&unknowns, spin, &mut by_unknowns, &mut by_parameter)?;
-                    let Some(step) = by_unknowns
+                    self.jacobian(&unknowns, spin, &mut jacobians)?;
+                    let Some(step) = jacobians
+                        .by_unknowns
                         .lu()
                         .solve(&DVector::from_column_slice(&residual))
                     else {
@@ -734,13 +734,8 @@ impl Problem for CoulombModel {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let n = self.rows.n;
         let dim = 2 * n;
         let rolling = self.rolling();
@@ -818,22 +813,19 @@ impl Problem for Boundary<'_> {
         out[m] = self.margin(&unknowns[..m], spin);
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        _: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        _: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], _: f64, out: &mut Jacobians) -> Result<()> {
         let m = self.model.size();
         let spin = unknowns[m];
-        let mut inner = DMatrix::zeros(m, m);
-        let mut by_spin = DVector::zeros(m);
-        self.model
-            .jacobian(&unknowns[..m], spin, &mut inner, &mut by_spin)?;
+        let mut inner = Jacobians::zeros(m);
+        self.model.jacobian(&unknowns[..m], spin, &mut inner)?;
+        let by_unknowns = &mut out.by_unknowns;
         by_unknowns.fill(0.0);
-        by_unknowns.view_mut((0, 0), (m, m)).copy_from(&inner);
-        by_unknowns.view_mut((0, m), (m, 1)).copy_from(&by_spin);
+        by_unknowns
+            .view_mut((0, 0), (m, m))
+            .copy_from(&inner.by_unknowns);
+        by_unknowns
+            .view_mut((0, m), (m, 1))
+            .copy_from(&inner.by_parameter);
         let mut probe = unknowns.to_vec();
         for col in 0..=m {
             let h = 1e-7 * self.scales[col];

@@ -42,8 +42,8 @@ pub use branches::{
 };
 pub use continuation::{
     continue_branch, continue_from, newton, switch_branch, BranchPointLocation, ContinuationPoint,
-    ContinuationRun, ContinuationSettings, ContinuationWork, FoldPoint, Problem, Signature,
-    StopReason, SwitchedStart, EVENT_STEP_FLOOR,
+    ContinuationRun, ContinuationSettings, ContinuationWork, FoldPoint, Jacobians, Problem,
+    Signature, StopReason, SwitchedStart, EVENT_STEP_FLOOR,
 };
 pub use convergence::{
     three_level_branches, verdicts, ConvergenceReport, FrictionLevel, LevelReport, Verdict,

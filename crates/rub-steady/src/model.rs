@@ -24,7 +24,7 @@
 //!
 //! Units SI; `ω` signed (forward > 0), `Ω` the spin (rad/s).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use rub_dynamics::{
     ContactLaw, ContactState, EquationsOfMotion, FrictionLaw, ModelOptions, OdeSystem, Reduction,
     SpinProfile,
@@ -32,7 +32,7 @@ use rub_dynamics::{
 use rub_model::system::CoordinatePair;
 use rub_model::System;
 
-use crate::continuation::Problem;
+use crate::continuation::{Jacobians, Problem};
 use crate::error::{Result, SteadyError};
 
 /// How the friction regularisation speed `v_ε` follows the spin (the config's
@@ -364,13 +364,8 @@ impl Problem for SteadyModel {
         self.residual_into(unknowns, spin, out)
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let dim = self.dim;
         let (state, precession) = (&unknowns[..dim], unknowns[dim]);
         let rotating = self.rotating_jacobian(state, precession, spin)?;

@@ -14,7 +14,7 @@
 
 use crate::branches::BranchPoint;
 use crate::continuation::{
-    continue_branch, joined_points, ContinuationWork, FoldPoint, Problem, StopReason,
+    continue_branch, joined_points, ContinuationWork, FoldPoint, Jacobians, Problem, StopReason,
 };
 use crate::error::{Result, SteadyError};
 use crate::model::SteadyModel;
@@ -105,16 +105,9 @@ impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
         let spin = self.spin;
         self.model(p)?.residual(u, spin, out)
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        by_unknowns: &mut nalgebra::DMatrix<f64>,
-        by_parameter: &mut nalgebra::DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, u: &[f64], p: f64, out: &mut Jacobians) -> Result<()> {
         let spin = self.spin;
         let n = self.size;
-        let mut by_spin = nalgebra::DVector::zeros(n);
         let h = 1e-6 * p.abs().max(1e-300);
         let mut plus = vec![0.0; n];
         let mut minus = vec![0.0; n];
@@ -128,10 +121,12 @@ impl<F: FnMut(f64) -> Result<SteadyModel>> Problem for InParameter<F> {
         }
         self.model(high)?.residual(u, spin, &mut plus)?;
         self.model(low)?.residual(u, spin, &mut minus)?;
+        // The model's own `∂F/∂p` is its spin derivative, replaced by the differences.
+        self.model(p)?.jacobian(u, spin, out)?;
         for idx in 0..n {
-            by_parameter[idx] = (plus[idx] - minus[idx]) / (high - low);
+            out.by_parameter[idx] = (plus[idx] - minus[idx]) / (high - low);
         }
-        self.model(p)?.jacobian(u, spin, by_unknowns, &mut by_spin)
+        Ok(())
     }
     /// The model builds at `p` (`build` refuses parameters outside the valid range).
     fn check_parameter(&mut self, p: f64) -> Result<()> {

@@ -31,13 +31,13 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use rub_dynamics::{
     ContactLaw, EquationsOfMotion, ModelOptions, OdeSystem, Reduction, SpinProfile, Unbalance,
 };
 use rub_model::System;
 
-use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
+use crate::continuation::{newton, ContinuationSettings, Jacobians, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{floquet, FloquetStability};
 use crate::model::{laws_at_spin, SlipScaling};
@@ -445,13 +445,8 @@ impl Problem for PeriodicModel {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let dim = self.dim;
         let Some(result) = recoverable(self.flow_of(unknowns, spin, true))? else {
             by_unknowns.fill(f64::NAN);

@@ -21,10 +21,11 @@
 //! is the orbit of the model itself. A fold in `s` before `s = 1` means the circular
 //! orbit has no counterpart on the model there: the seed is reported as lost.
 
-use nalgebra::{DMatrix, DVector};
 use rub_model::System;
 
-use crate::continuation::{continue_branch, newton, ContinuationSettings, Problem, Signature};
+use crate::continuation::{
+    continue_branch, newton, ContinuationSettings, Jacobians, Problem, Signature,
+};
 use crate::error::{Result, SteadyError};
 use crate::periodic::{Forcing, PeriodicModel, PeriodicOptions, PeriodicOrbit};
 use crate::periodic_branch::OrbitFamily;
@@ -127,25 +128,19 @@ where
         self.model_at(parameter)?.residual(unknowns, spin, out)
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        parameter: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], parameter: f64, out: &mut Jacobians) -> Result<()> {
         let spin = self.spin;
         let size = self.size();
         if self.forcing == Forcing::Autonomous
             && !(unknowns[self.dim].is_finite() && unknowns[self.dim] > 0.0)
         {
-            by_unknowns.fill(f64::NAN);
-            by_parameter.fill(f64::NAN);
+            out.by_unknowns.fill(f64::NAN);
+            out.by_parameter.fill(f64::NAN);
             return Ok(());
         }
-        let mut by_spin = DVector::zeros(size);
+        // The model's own `∂F/∂p` is its spin derivative, replaced by the differences.
         let model = self.model_at(parameter)?;
-        model.jacobian(unknowns, spin, by_unknowns, &mut by_spin)?;
+        model.jacobian(unknowns, spin, out)?;
         let mut here = vec![0.0; size];
         model.residual(unknowns, spin, &mut here)?;
         let step = self.step(parameter);
@@ -153,7 +148,7 @@ where
         self.model_at(parameter + step)?
             .residual(unknowns, spin, &mut plus)?;
         for idx in 0..size {
-            by_parameter[idx] = (plus[idx] - here[idx]) / step;
+            out.by_parameter[idx] = (plus[idx] - here[idx]) / step;
         }
         Ok(())
     }

@@ -46,7 +46,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use rub_dynamics::{EquationsOfMotion, OdeSystem};
 
-use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
+use crate::continuation::{newton, ContinuationSettings, Jacobians, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{FloquetStability, MultiplierKind};
 use crate::model::SteadyModel;
@@ -480,13 +480,8 @@ impl Problem for RelativeModel {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let dim = self.dim;
         let size = self.size();
         let Some(result) = recoverable(self.flow_of(unknowns, spin, true))? else {
@@ -786,23 +781,19 @@ impl Problem for AmplitudeProblem<'_> {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        _amplitude: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], _amplitude: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let size = self.model.size();
-        let mut inner = DMatrix::zeros(size, size);
-        let mut by_spin = DVector::zeros(size);
+        let mut inner = Jacobians::zeros(size);
         self.model
-            .jacobian(&unknowns[..size], unknowns[size], &mut inner, &mut by_spin)?;
+            .jacobian(&unknowns[..size], unknowns[size], &mut inner)?;
         by_unknowns.fill(0.0);
-        by_unknowns.view_mut((0, 0), (size, size)).copy_from(&inner);
+        by_unknowns
+            .view_mut((0, 0), (size, size))
+            .copy_from(&inner.by_unknowns);
         by_unknowns
             .view_mut((0, size), (size, 1))
-            .copy_from(&by_spin);
+            .copy_from(&inner.by_parameter);
         for (idx, w) in self.direction.iter().enumerate() {
             by_unknowns[(size, idx)] = *w;
         }

@@ -4,11 +4,10 @@
 
 use crate::common;
 
-use nalgebra::{DMatrix, DVector};
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel, SpinRule};
 use rub_steady::{
-    continue_branch, trace_branches, Branch, BranchReport, ContinuationSettings, Problem, Seed,
-    SteadyError, StopReason,
+    continue_branch, trace_branches, Branch, BranchReport, ContinuationSettings, Jacobians,
+    Problem, Seed, SteadyError, StopReason,
 };
 
 /// `F(x, y; p) = [x³ − 3x − p, y − x²]`: the S-curve `p = x³ − 3x` with folds at
@@ -25,19 +24,13 @@ impl Problem for SCurve {
         out[1] = u[1] - u[0] * u[0];
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        _p: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<(), SteadyError> {
-        by_unknowns[(0, 0)] = 3.0 * u[0] * u[0] - 3.0;
-        by_unknowns[(0, 1)] = 0.0;
-        by_unknowns[(1, 0)] = -2.0 * u[0];
-        by_unknowns[(1, 1)] = 1.0;
-        by_parameter[0] = -1.0;
-        by_parameter[1] = 0.0;
+    fn jacobian(&mut self, u: &[f64], _p: f64, out: &mut Jacobians) -> Result<(), SteadyError> {
+        out.by_unknowns[(0, 0)] = 3.0 * u[0] * u[0] - 3.0;
+        out.by_unknowns[(0, 1)] = 0.0;
+        out.by_unknowns[(1, 0)] = -2.0 * u[0];
+        out.by_unknowns[(1, 1)] = 1.0;
+        out.by_parameter[0] = -1.0;
+        out.by_parameter[1] = 0.0;
         Ok(())
     }
 }

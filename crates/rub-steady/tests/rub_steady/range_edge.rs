@@ -3,8 +3,9 @@
 //! `StopReason::RangeEdge` and the rule, its last point within the step floor of the
 //! edge, and evaluates the problem at no parameter outside the range.
 
-use nalgebra::{DMatrix, DVector};
-use rub_steady::{continue_branch, ContinuationSettings, Problem, SteadyError, StopReason};
+use rub_steady::{
+    continue_branch, ContinuationSettings, Jacobians, Problem, SteadyError, StopReason,
+};
 
 /// The valid range's lower edge of [`Line`].
 const EDGE: f64 = 0.25;
@@ -30,18 +31,12 @@ impl Problem for Line {
         out[0] = u[0] - p;
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        _u: &[f64],
-        p: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<(), SteadyError> {
+    fn jacobian(&mut self, _u: &[f64], p: f64, out: &mut Jacobians) -> Result<(), SteadyError> {
         if p <= EDGE {
             self.evaluated_outside += 1;
         }
-        by_unknowns[(0, 0)] = 1.0;
-        by_parameter[0] = -1.0;
+        out.by_unknowns[(0, 0)] = 1.0;
+        out.by_parameter[0] = -1.0;
         Ok(())
     }
     fn check_parameter(&mut self, p: f64) -> Result<(), SteadyError> {

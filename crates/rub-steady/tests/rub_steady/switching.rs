@@ -4,10 +4,9 @@
 
 use crate::common;
 
-use nalgebra::{DMatrix, DVector};
 use rub_steady::{
-    continue_branch, switch_branch, ContinuationSettings, Criticality, Problem, Seed, SegmentEnd,
-    SteadyError,
+    continue_branch, switch_branch, ContinuationSettings, Criticality, Jacobians, Problem, Seed,
+    SegmentEnd, SteadyError,
 };
 
 /// `F(a, b; p) = [p a − a³, b − p]`: the trivial branch `a = 0` and the pitchfork
@@ -24,19 +23,13 @@ impl Problem for Pitchfork {
         out[1] = u[1] - p;
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<(), SteadyError> {
-        by_unknowns[(0, 0)] = p - 3.0 * u[0] * u[0];
-        by_unknowns[(0, 1)] = 0.0;
-        by_unknowns[(1, 0)] = 0.0;
-        by_unknowns[(1, 1)] = 1.0;
-        by_parameter[0] = u[0];
-        by_parameter[1] = -1.0;
+    fn jacobian(&mut self, u: &[f64], p: f64, out: &mut Jacobians) -> Result<(), SteadyError> {
+        out.by_unknowns[(0, 0)] = p - 3.0 * u[0] * u[0];
+        out.by_unknowns[(0, 1)] = 0.0;
+        out.by_unknowns[(1, 0)] = 0.0;
+        out.by_unknowns[(1, 1)] = 1.0;
+        out.by_parameter[0] = u[0];
+        out.by_parameter[1] = -1.0;
         Ok(())
     }
 }
