@@ -68,12 +68,7 @@ impl ContactRows {
 
     /// `P_j v` of contact `contact` for an `n`-vector `vector` (a displacement or a rate).
     pub(crate) fn displacement(&self, contact: usize, vector: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * vector[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
+        relative_displacement(&self.relative_x, &self.relative_y, contact, vector)
     }
 
     /// Adds `factor × J` (the rotation's generator, physics.md §1) on the block whose rows
@@ -91,4 +86,21 @@ impl ContactRows {
             matrix[(row + y, col + x)] += factor * pair.y_sign;
         }
     }
+}
+
+/// `P_j v = (x, y)` of contact `contact` from the relative contact maps (`x` and `y` rows,
+/// one row per contact, one column per coordinate) and a vector `vector` of those
+/// coordinates (a displacement or a rate).
+pub(crate) fn relative_displacement(
+    relative_x: &DMatrix<f64>,
+    relative_y: &DMatrix<f64>,
+    contact: usize,
+    vector: &[f64],
+) -> [f64; 2] {
+    let row = |map: &DMatrix<f64>| {
+        (0..map.ncols())
+            .map(|col| map[(contact, col)] * vector[col])
+            .sum::<f64>()
+    };
+    [row(relative_x), row(relative_y)]
 }

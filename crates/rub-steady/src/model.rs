@@ -32,6 +32,7 @@ use rub_dynamics::{
 use rub_model::system::CoordinatePair;
 use rub_model::System;
 
+use crate::contact_rows::relative_displacement;
 use crate::continuation::{Jacobians, Problem};
 use crate::error::{Result, SteadyError};
 
@@ -260,12 +261,7 @@ impl SteadyModel {
 
     /// Relative displacement `d_j = (x, y)` (m) of contact `j` from coordinates `q`.
     pub fn contact_displacement(&self, contact: usize, coordinates: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * coordinates[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
+        relative_displacement(&self.relative_x, &self.relative_y, contact, coordinates)
     }
 
     /// `(x, y)` rows of contact `j`'s relative displacement map (length `n` each).

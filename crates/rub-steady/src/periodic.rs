@@ -37,6 +37,7 @@ use rub_dynamics::{
 };
 use rub_model::System;
 
+use crate::contact_rows::relative_displacement;
 use crate::continuation::{newton, ContinuationSettings, Jacobians, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{floquet, FloquetStability};
@@ -205,12 +206,7 @@ impl PeriodicModel {
 
     /// Relative displacement `(x, y)` (m) of contact `j` from coordinates `q`.
     pub fn contact_displacement(&self, contact: usize, coordinates: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * coordinates[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
+        relative_displacement(&self.relative_x, &self.relative_y, contact, coordinates)
     }
 
     /// Sets the natural size of each state component (its units; > 0), used by the
