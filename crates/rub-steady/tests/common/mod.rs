@@ -79,6 +79,29 @@ pub fn black_request(spin_range: (f64, f64)) -> BranchRequest {
     }
 }
 
+/// Continuation settings of the small constructed problems (the S-curve, the pitchfork,
+/// the line with a range edge): unit scales of the `size` unknowns and of the parameter,
+/// `parameter_range` and the largest step `max_step` given; start step 0.05, smallest step
+/// 1e-9, 1000 points, Newton to 1e-12 in at most 8 iterations, turns up to 0.3.
+pub fn unit_settings(
+    size: usize,
+    parameter_range: (f64, f64),
+    max_step: f64,
+) -> rub_steady::ContinuationSettings {
+    rub_steady::ContinuationSettings {
+        unknown_scales: vec![1.0; size],
+        parameter_scale: 1.0,
+        parameter_range,
+        initial_step: 0.05,
+        min_step: 1e-9,
+        max_step,
+        max_points: 1000,
+        tolerance: 1e-12,
+        max_iterations: 8,
+        max_turn: 0.3,
+    }
+}
+
 /// Integrator settings for a run from 0 to `end_time` (s) sampled every `sample_interval`
 /// (s): DP5 at rtol 1e-11, atol 1e-18 (far below the 1e-11 … 1e-9 departures of a
 /// perturbed orbit the tests measure), at most 5e7 steps.

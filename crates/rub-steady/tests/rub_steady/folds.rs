@@ -6,8 +6,8 @@ use crate::common;
 
 use rub_analytic::{ContactLaw as AnalyticLaw, RubModel, SpinRule};
 use rub_steady::{
-    continue_branch, trace_branches, Branch, BranchReport, ContinuationSettings, Jacobians,
-    Problem, Seed, SteadyError, StopReason,
+    continue_branch, trace_branches, Branch, BranchReport, Jacobians, Problem, Seed, SteadyError,
+    StopReason,
 };
 
 /// `F(x, y; p) = [x³ − 3x − p, y − x²]`: the S-curve `p = x³ − 3x` with folds at
@@ -37,18 +37,7 @@ impl Problem for SCurve {
 
 #[test]
 fn continuation_passes_both_folds_of_an_s_curve() {
-    let settings = ContinuationSettings {
-        unknown_scales: vec![1.0, 1.0],
-        parameter_scale: 1.0,
-        parameter_range: (-3.0, 3.0),
-        initial_step: 0.05,
-        min_step: 1e-9,
-        max_step: 0.2,
-        max_points: 1000,
-        tolerance: 1e-12,
-        max_iterations: 8,
-        max_turn: 0.3,
-    };
+    let settings = common::unit_settings(2, (-3.0, 3.0), 0.2);
     // Start on the lower branch at x = −2 (p = −2), going up in p.
     let run = continue_branch(&mut SCurve, &[-2.0, 4.0], -2.0, 1.0, &settings).unwrap();
     assert_eq!(run.stop, StopReason::ParameterRange);

@@ -3,6 +3,8 @@
 //! `StopReason::RangeEdge` and the rule, its last point within the step floor of the
 //! edge, and evaluates the problem at no parameter outside the range.
 
+use crate::common;
+
 use rub_steady::{
     continue_branch, ContinuationSettings, Jacobians, Problem, SteadyError, StopReason,
 };
@@ -55,16 +57,8 @@ impl Problem for Line {
 #[test]
 fn a_run_ends_at_the_edge_of_the_valid_range_with_the_rule() {
     let settings = ContinuationSettings {
-        unknown_scales: vec![1.0],
-        parameter_scale: 1.0,
-        parameter_range: (-10.0, 10.0),
-        initial_step: 0.05,
-        min_step: 1e-9,
-        max_step: 0.2,
         max_points: 10_000,
-        tolerance: 1e-12,
-        max_iterations: 8,
-        max_turn: 0.3,
+        ..common::unit_settings(1, (-10.0, 10.0), 0.2)
     };
     let mut line = Line::default();
     let run = continue_branch(&mut line, &[1.0], 1.0, -1.0, &settings).unwrap();

@@ -35,18 +35,7 @@ impl Problem for Pitchfork {
 }
 
 fn settings() -> ContinuationSettings {
-    ContinuationSettings {
-        unknown_scales: vec![1.0, 1.0],
-        parameter_scale: 1.0,
-        parameter_range: (-1.0, 1.0),
-        initial_step: 0.05,
-        min_step: 1e-9,
-        max_step: 0.1,
-        max_points: 1000,
-        tolerance: 1e-12,
-        max_iterations: 8,
-        max_turn: 0.3,
-    }
+    common::unit_settings(2, (-1.0, 1.0), 0.1)
 }
 
 #[test]
