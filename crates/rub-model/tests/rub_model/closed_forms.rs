@@ -432,23 +432,17 @@ fn anisotropic_supports_are_rejected_by_the_complex_form_only() {
     );
 }
 
-/// A rigid rotor of `mass` (kg), transverse and polar inertia (kg·m²) about its CG at
-/// `cg_station` (m), with no supports, beside the free stator.
-fn free_rigid_rotor(mass: f64, transverse: f64, polar: f64, cg_station: f64) -> System {
-    let rigid = RigidBody {
-        mass,
-        transverse_inertia: transverse,
-        polar_inertia: polar,
-        cg_station,
-    };
-    beside_free_stator(Body::rigid("rotor", rigid).unwrap())
-}
-
 #[test]
 fn rigid_rotor_nutation_is_ip_omega_over_it() {
     // A free rigid rotor alone: zero-frequency rigid-body modes plus the forward
     // nutation at ω = I_p Ω / I_t (about the CG).
-    let system = free_rigid_rotor(2.0, 0.01, 0.004, 0.05);
+    let rigid = RigidBody {
+        mass: 2.0,
+        transverse_inertia: 0.01,
+        polar_inertia: 0.004,
+        cg_station: 0.05,
+    };
+    let system = beside_free_stator(Body::rigid("rotor", rigid).unwrap());
     let form = system.rotor_alone().complex_form().unwrap();
     let spin = 1000.0;
     let nutation: Vec<f64> = complex_modes(&form, spin)
@@ -474,7 +468,13 @@ fn station_rows_of_the_real_form_match_its_contact_maps() {
     }
     // A rigid body's station map carries the tilt: z(s) = z + s ψ, so x(s) = x + s β_y and
     // y(s) = y − s β_x (physics.md §1).
-    let system = free_rigid_rotor(1.0, 0.1, 0.0, 0.0);
+    let rigid = RigidBody {
+        mass: 1.0,
+        transverse_inertia: 0.1,
+        polar_inertia: 0.0,
+        cg_station: 0.0,
+    };
+    let system = beside_free_stator(Body::rigid("r", rigid).unwrap());
     let (row_x, row_y) = system
         .coupled()
         .real_rows(&system.rotor_station_map(0.5).unwrap());
