@@ -4,7 +4,8 @@
 //! `docs/config.md`.
 
 use rub_dynamics::{
-    ContactLaw, FrictionLaw, Method, NormalDamping, NormalLaw, Reduction, SpinProfile, Unbalance,
+    relative_slip_scale, ContactLaw, FrictionLaw, Method, NormalDamping, NormalLaw, Reduction,
+    SpinProfile, Unbalance,
 };
 
 use crate::error::ConfigError;
@@ -111,9 +112,7 @@ impl ContactLawSpec {
     ) -> std::result::Result<ContactLaw, String> {
         let slip_scale = match self.slip_scale {
             SlipScale::Absolute(value) => value,
-            SlipScale::Relative(fraction) => {
-                fraction * (spin * radius).abs().max(f64::MIN_POSITIVE)
-            }
+            SlipScale::Relative(fraction) => relative_slip_scale(fraction, spin, radius),
         };
         let friction = match self.friction {
             FrictionKind::Coulomb => FrictionLaw::Coulomb,

@@ -224,6 +224,13 @@ pub enum FrictionLaw {
     Coulomb,
 }
 
+/// `v_ε = fraction × |Ω R|` (m/s): a slip scale relative to the surface speed of a
+/// contact of radius `R` (m) at spin `Ω` (rad/s), `|Ω R|` floored at the smallest positive
+/// `f64` so that the law stays valid at `Ω = 0`.
+pub fn relative_slip_scale(fraction: f64, spin: f64, radius: f64) -> f64 {
+    fraction * (spin * radius).abs().max(f64::MIN_POSITIVE)
+}
+
 /// `tanh x` within a few ulp of `f64::tanh` (the unit test bounds it by 4 ulp) but a
 /// few times faster: `(e − 1)/(e + 1)` with one `exp` for `|x| ≥ 1/8`, where `e = e^{2|x|}`
 /// is far enough from 1 that `e − 1` loses at most two bits; `expm1` below; exactly `±1`
@@ -319,6 +326,20 @@ impl FrictionLaw {
             | FrictionLaw::Stribeck { slip_scale, .. } => Some(slip_scale),
             FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => None,
         }
+    }
+
+    /// The same law with its regularisation velocity `v_ε` set to `slip_scale` (m/s); a
+    /// law without one (elastic-plastic, set-valued Coulomb) unchanged.
+    pub fn with_slip_scale(mut self, slip_scale: f64) -> Self {
+        match &mut self {
+            FrictionLaw::Tanh { slip_scale: own }
+            | FrictionLaw::LinearSaturated { slip_scale: own }
+            | FrictionLaw::Stribeck {
+                slip_scale: own, ..
+            } => *own = slip_scale,
+            FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb => {}
+        }
+        self
     }
 
     fn validate(&self) -> Result<()> {

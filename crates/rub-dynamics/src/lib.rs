@@ -30,9 +30,9 @@ pub use analysis::{
     ROLLING_CONE_MARGIN,
 };
 pub use contact::{
-    achieved_restitution, contact_force, evaluate_contact, restitution_hysteresis_factor,
-    ContactGeometry, ContactKinematics, ContactLaw, ContactResponse, FrictionLaw, NormalDamping,
-    NormalLaw,
+    achieved_restitution, contact_force, evaluate_contact, relative_slip_scale,
+    restitution_hysteresis_factor, ContactGeometry, ContactKinematics, ContactLaw, ContactResponse,
+    FrictionLaw, NormalDamping, NormalLaw,
 };
 pub use error::{DynamicsError, Result};
 pub use model::{ContactState, EquationsOfMotion, ModelOptions, Reduction, SpinProfile, Unbalance};

@@ -26,8 +26,8 @@
 
 use nalgebra::DMatrix;
 use rub_dynamics::{
-    ContactLaw, ContactState, EquationsOfMotion, FrictionLaw, ModelOptions, OdeSystem, Reduction,
-    SpinProfile,
+    relative_slip_scale, ContactLaw, ContactState, EquationsOfMotion, ModelOptions, OdeSystem,
+    Reduction, SpinProfile,
 };
 use rub_model::system::CoordinatePair;
 use rub_model::System;
@@ -69,21 +69,8 @@ pub(crate) fn laws_at_spin(
             let SlipScaling::RelativeToSpin { fraction } = slip else {
                 return Ok(*law);
             };
-            let slip_scale = fraction * (spin * radius).abs().max(f64::MIN_POSITIVE);
-            let friction = match *law.friction() {
-                FrictionLaw::Tanh { .. } => FrictionLaw::Tanh { slip_scale },
-                FrictionLaw::LinearSaturated { .. } => FrictionLaw::LinearSaturated { slip_scale },
-                FrictionLaw::Stribeck {
-                    stribeck_speed,
-                    static_to_kinetic,
-                    ..
-                } => FrictionLaw::Stribeck {
-                    slip_scale,
-                    stribeck_speed,
-                    static_to_kinetic,
-                },
-                other @ (FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb) => other,
-            };
+            let slip_scale = relative_slip_scale(fraction, spin, *radius);
+            let friction = law.friction().with_slip_scale(slip_scale);
             Ok(ContactLaw::new(*law.normal(), friction)?)
         })
         .collect()
