@@ -24,15 +24,16 @@
 //!
 //! Units SI; `ω` signed (forward > 0), `Ω` the spin (rad/s).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use rub_dynamics::{
-    ContactLaw, ContactState, EquationsOfMotion, FrictionLaw, ModelOptions, OdeSystem, Reduction,
-    SpinProfile,
+    relative_slip_scale, ContactLaw, ContactState, EquationsOfMotion, ModelOptions, OdeSystem,
+    Reduction, SpinProfile,
 };
 use rub_model::system::CoordinatePair;
 use rub_model::System;
 
-use crate::continuation::Problem;
+use crate::contact_rows::relative_displacement;
+use crate::continuation::{Jacobians, Problem};
 use crate::error::{Result, SteadyError};
 
 /// How the friction regularisation speed `v_ε` follows the spin (the config's
@@ -68,21 +69,8 @@ pub(crate) fn laws_at_spin(
             let SlipScaling::RelativeToSpin { fraction } = slip else {
                 return Ok(*law);
             };
-            let slip_scale = fraction * (spin * radius).abs().max(f64::MIN_POSITIVE);
-            let friction = match *law.friction() {
-                FrictionLaw::Tanh { .. } => FrictionLaw::Tanh { slip_scale },
-                FrictionLaw::LinearSaturated { .. } => FrictionLaw::LinearSaturated { slip_scale },
-                FrictionLaw::Stribeck {
-                    stribeck_speed,
-                    static_to_kinetic,
-                    ..
-                } => FrictionLaw::Stribeck {
-                    slip_scale,
-                    stribeck_speed,
-                    static_to_kinetic,
-                },
-                other @ (FrictionLaw::ElasticPlastic { .. } | FrictionLaw::Coulomb) => other,
-            };
+            let slip_scale = relative_slip_scale(fraction, spin, *radius);
+            let friction = law.friction().with_slip_scale(slip_scale);
             Ok(ContactLaw::new(*law.normal(), friction)?)
         })
         .collect()
@@ -260,12 +248,7 @@ impl SteadyModel {
 
     /// Relative displacement `d_j = (x, y)` (m) of contact `j` from coordinates `q`.
     pub fn contact_displacement(&self, contact: usize, coordinates: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * coordinates[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
+        relative_displacement(&self.relative_x, &self.relative_y, contact, coordinates)
     }
 
     /// `(x, y)` rows of contact `j`'s relative displacement map (length `n` each).
@@ -364,13 +347,8 @@ impl Problem for SteadyModel {
         self.residual_into(unknowns, spin, out)
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let dim = self.dim;
         let (state, precession) = (&unknowns[..dim], unknowns[dim]);
         let rotating = self.rotating_jacobian(state, precession, spin)?;

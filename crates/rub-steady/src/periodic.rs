@@ -31,13 +31,14 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use rub_dynamics::{
     ContactLaw, EquationsOfMotion, ModelOptions, OdeSystem, Reduction, SpinProfile, Unbalance,
 };
 use rub_model::System;
 
-use crate::continuation::{newton, ContinuationSettings, Problem, Signature};
+use crate::contact_rows::relative_displacement;
+use crate::continuation::{newton, ContinuationSettings, Jacobians, Problem, Signature};
 use crate::error::{Result, SteadyError};
 use crate::floquet::{floquet, FloquetStability};
 use crate::model::{laws_at_spin, SlipScaling};
@@ -205,12 +206,7 @@ impl PeriodicModel {
 
     /// Relative displacement `(x, y)` (m) of contact `j` from coordinates `q`.
     pub fn contact_displacement(&self, contact: usize, coordinates: &[f64]) -> [f64; 2] {
-        let row = |map: &DMatrix<f64>| {
-            (0..self.n)
-                .map(|col| map[(contact, col)] * coordinates[col])
-                .sum::<f64>()
-        };
-        [row(&self.relative_x), row(&self.relative_y)]
+        relative_displacement(&self.relative_x, &self.relative_y, contact, coordinates)
     }
 
     /// Sets the natural size of each state component (its units; > 0), used by the
@@ -445,13 +441,8 @@ impl Problem for PeriodicModel {
         Ok(())
     }
 
-    fn jacobian(
-        &mut self,
-        unknowns: &[f64],
-        spin: f64,
-        by_unknowns: &mut DMatrix<f64>,
-        by_parameter: &mut DVector<f64>,
-    ) -> Result<()> {
+    fn jacobian(&mut self, unknowns: &[f64], spin: f64, out: &mut Jacobians) -> Result<()> {
+        let (by_unknowns, by_parameter) = (&mut out.by_unknowns, &mut out.by_parameter);
         let dim = self.dim;
         let Some(result) = recoverable(self.flow_of(unknowns, spin, true))? else {
             by_unknowns.fill(f64::NAN);
