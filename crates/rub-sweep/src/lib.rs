@@ -12,6 +12,7 @@
 //! Units are SI (m, N, s, rad, rad/s). This crate prints nothing and writes no files.
 
 pub mod analytic;
+pub mod autonomous;
 pub mod branch_check;
 pub mod departure;
 pub mod error;

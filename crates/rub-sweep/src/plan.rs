@@ -409,7 +409,9 @@ impl SweepCase {
         self.integrator
             .validate()
             .map_err(|error| wrap(error.to_string()))?;
-        if matches!(settings.start, StartState::Steady { .. }) && !crate::periodic::applies(self) {
+        if matches!(settings.start, StartState::Steady { .. }) && !crate::periodic::applies(self)
+            && !crate::autonomous::applies(self)
+        {
             crate::steady::steady_scope(self).map_err(|reason| {
                 wrap(format!(
                     "start = \"steady\": the model is outside the steady solver's scope: \

@@ -186,6 +186,17 @@ pub fn run_sweep_with_progress(
         }
         (None, Err(outcome)) => outcome.clone(),
     };
+    let autonomous = crate::autonomous::trace_for_sweep(&job.case, &job.settings);
+    if let Some(outcome) = &autonomous {
+        result.steady = match outcome {
+            Ok(trace) => SteadyOutcome::Predicted(crate::autonomous::prediction(trace, &job.settings)),
+            Err(outcome) => outcome.clone(),
+        };
+        if let StartState::Steady { phases } = &job.settings.start {
+            crate::autonomous::run_started(job, outcome, phases, &mut result, progress);
+            return result;
+        }
+    }
     if let (StartState::Steady { .. }, Some(periodic)) = (&job.settings.start, &periodic) {
         match periodic {
             Ok(trace) => run_started(
@@ -304,7 +315,7 @@ fn check_branches(
 }
 
 /// Why an error outcome has no steady branches.
-fn outcome_message(outcome: &SteadyOutcome) -> String {
+pub(crate) fn outcome_message(outcome: &SteadyOutcome) -> String {
     match outcome.clone() {
         SteadyOutcome::OutOfScope(reason) | SteadyOutcome::Failed(reason) => reason,
         SteadyOutcome::Off => "the steady prediction is off".into(),
@@ -313,7 +324,7 @@ fn outcome_message(outcome: &SteadyOutcome) -> String {
 }
 
 /// The start state and the branch (or segment) of one speed, or why it cannot be built.
-type StartOf<'a> = dyn Fn(f64) -> Result<(Vec<f64>, Option<usize>), String> + Sync + 'a;
+pub(crate) type StartOf<'a> = dyn Fn(f64) -> Result<(Vec<f64>, Option<usize>), String> + Sync + 'a;
 
 /// The speeds of a steady-started sweep on the circular branches, each from its own start
 /// (`crate::steady`): see [`run_started`].
@@ -371,7 +382,7 @@ fn run_steady_started(
 /// running sweeps). Every speed depends on the job and its index only, so the numbers do
 /// not depend on the thread count; results are kept in speed order up to the first
 /// failure, and `progress` is called in that order once all have finished.
-fn run_started(
+pub(crate) fn run_started(
     job: &SweepJob,
     start_of: &StartOf<'_>,
     result: &mut SweepResult,
@@ -411,7 +422,7 @@ fn run_started(
     }
 }
 
-fn dynamics_message(error: DynamicsError) -> String {
+pub(crate) fn dynamics_message(error: DynamicsError) -> String {
     error.to_string()
 }
 

@@ -5,6 +5,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod autonomous_sweep;
 mod bad_input;
 mod black_case_a;
 mod map;
