@@ -140,7 +140,10 @@ pub fn trace(
 
 /// Whether `branch` has a point off every one of `earlier` (farther than [`SAME_BRANCH`]
 /// in relative spin and period from each of its polylines).
-fn distinct<'a>(branch: &PeriodicBranch, earlier: impl Iterator<Item = &'a PeriodicBranch>) -> bool {
+fn distinct<'a>(
+    branch: &PeriodicBranch,
+    earlier: impl Iterator<Item = &'a PeriodicBranch>,
+) -> bool {
     let earlier: Vec<&PeriodicBranch> = earlier.collect();
     earlier.iter().all(|other| {
         branch
@@ -223,9 +226,7 @@ pub fn prediction(trace: &AutonomousTrace, settings: &SweepSettings) -> SteadyPr
         }
         coexistence.extend(within);
         match (&branch.stop, &branch.failure) {
-            (_, Some(message)) => notes.push(format!(
-                "branch {idx} ended on a failure: {message}"
-            )),
+            (_, Some(message)) => notes.push(format!("branch {idx} ended on a failure: {message}")),
             (StopReason::ParameterRange, None) => {}
             (stop, None) => notes.push(format!("branch {idx} ended short of the range ({stop:?})")),
         }

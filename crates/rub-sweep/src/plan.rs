@@ -409,7 +409,8 @@ impl SweepCase {
         self.integrator
             .validate()
             .map_err(|error| wrap(error.to_string()))?;
-        if matches!(settings.start, StartState::Steady { .. }) && !crate::periodic::applies(self)
+        if matches!(settings.start, StartState::Steady { .. })
+            && !crate::periodic::applies(self)
             && !crate::autonomous::applies(self)
         {
             crate::steady::steady_scope(self).map_err(|reason| {

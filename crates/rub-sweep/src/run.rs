@@ -189,7 +189,9 @@ pub fn run_sweep_with_progress(
     let autonomous = crate::autonomous::trace_for_sweep(&job.case, &job.settings);
     if let Some(outcome) = &autonomous {
         result.steady = match outcome {
-            Ok(trace) => SteadyOutcome::Predicted(crate::autonomous::prediction(trace, &job.settings)),
+            Ok(trace) => {
+                SteadyOutcome::Predicted(crate::autonomous::prediction(trace, &job.settings))
+            }
             Err(outcome) => outcome.clone(),
         };
         if let StartState::Steady { phases } = &job.settings.start {

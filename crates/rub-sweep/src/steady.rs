@@ -11,7 +11,8 @@
 //! Scope: circular orbits are rotating-frame equilibria only for an isotropic model with
 //! no unbalance and no gravity (either forces the orbit at the spin frequency or shifts
 //! it off centre); [`steady_scope`] says why a case is outside it. An unbalanced case
-//! outside it is predicted from its synchronous periodic orbits ([`crate::periodic`]).
+//! outside it is predicted from its synchronous periodic orbits ([`crate::periodic`]), one
+//! without unbalance from its free-period orbits ([`crate::autonomous`]).
 
 use rub_steady::{
     stable_solutions_at, three_level_branches, trace_branches, trace_exact_branches, BranchReport,
@@ -29,7 +30,8 @@ pub const METHOD: &str = "circular branches";
 #[derive(Debug, Clone, PartialEq)]
 pub struct SteadyPrediction {
     /// Which method made it: [`METHOD`] (the circular branches) or
-    /// [`crate::periodic::METHOD`] (periodic orbits by shooting).
+    /// [`crate::periodic::METHOD`] (periodic orbits by shooting) or
+    /// [`crate::autonomous::METHOD`] (free-period orbits by shooting).
     pub method: String,
     /// Spin range traced `[min, max]` (rad/s).
     pub spin_range: [f64; 2],

@@ -2,9 +2,9 @@
 //! the compliant model at that speed, so the speeds are independent; the map's numbers
 //! must not depend on the thread count (1 vs 2 threads, bit for bit), each speed inside
 //! the stable whirl branch starts (and stays) on it, a speed without a stable steady
-//! solution takes the rolling fallback and says so, and a model outside the steady
-//! solver's scope without an unbalance is refused when the jobs are built. Cheap black-case-a builder (coarse
-//! `v_ε`, short windows): these tests pin the machinery.
+//! solution takes the rolling fallback and says so, and a ramp is refused when the plan is
+//! made. Cheap black-case-a builder (coarse `v_ε`, short windows): these tests pin the
+//! machinery.
 
 use crate::common;
 
@@ -13,7 +13,7 @@ use std::collections::BTreeSet;
 use common::*;
 use rub_dynamics::Regime;
 use rub_sweep::{
-    run_map, MapPlan, NullSink, StartState, SteadyOutcome, SweepError, SweepResult, SweepSettings,
+    run_map, MapPlan, NullSink, StartState, SteadyOutcome, SweepResult, SweepSettings,
 };
 
 fn steady_settings() -> SweepSettings {
@@ -63,25 +63,21 @@ fn steady_start_is_independent_of_the_thread_count_and_starts_on_the_stable_bran
 }
 
 #[test]
-fn steady_start_refuses_a_model_outside_its_scope_and_a_ramp() {
-    // Gravity without an unbalance: neither a circular equilibrium nor a forced orbit
-    // (an unbalanced model starts from its periodic orbits, `periodic_start.rs`).
+fn steady_start_plans_a_gravity_loaded_model_and_refuses_a_ramp() {
+    // Gravity without an unbalance: no circular equilibrium and no forced orbit; its
+    // steady motions are free-period orbits (`autonomous_sweep.rs`), so the jobs are
+    // planned (an unbalanced model starts from its synchronous orbits,
+    // `periodic_start.rs`).
     let loaded = |point: &rub_sweep::GridPoint| {
         let mut case = cheap_builder(point)?;
         case.gravity = [0.0, -1e-3];
         Ok(case)
     };
-    let error = MapPlan::new(vec![], steady_settings())
+    let jobs = MapPlan::new(vec![], steady_settings())
         .unwrap()
         .jobs(&loaded)
-        .unwrap_err();
-    let SweepError::Case { message, .. } = &error else {
-        panic!("{error}");
-    };
-    assert!(
-        message.contains("start = \"steady\"") && message.contains("gravity"),
-        "{message}"
-    );
+        .unwrap();
+    assert!(rub_sweep::autonomous::applies(&jobs[0].case));
     let mut ramp = steady_settings();
     ramp.mode = rub_sweep::SweepMode::Ramp {
         ramp_rate: 1e-4,
