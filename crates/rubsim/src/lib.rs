@@ -266,6 +266,18 @@ fn check_name_length(output: &std::path::Path) -> anyhow::Result<()> {
     }
 }
 
+/// The worker threads of `--threads`: the count given (0 refused), or one per
+/// available core.
+pub(crate) fn thread_count(threads: Option<usize>) -> Result<usize, InputError> {
+    match threads {
+        Some(0) => Err(InputError("--threads 0: must be >= 1".into())),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)),
+    }
+}
+
 /// An error that is the user's input (exit code 2) rather than a failure (exit 1).
 #[derive(Debug)]
 pub struct InputError(pub String);

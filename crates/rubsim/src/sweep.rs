@@ -762,13 +762,7 @@ pub fn execute(
         }
         None => String::new(),
     };
-    let threads = match options.threads {
-        Some(0) => return Err(InputError("--threads 0: must be >= 1".into()).into()),
-        Some(n) => n,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-    };
+    let threads = crate::thread_count(options.threads)?;
     if matches!(config.settings.start, rub_sweep::StartState::Rolling { .. }) {
         let (_, mismatch) = case.system.coupled().isotropic_average();
         if mismatch > 0.0 {

@@ -615,13 +615,7 @@ pub fn execute(
             case.name
         ))
     })?;
-    let threads = match options.threads {
-        Some(0) => return Err(InputError("--threads 0: must be >= 1".into()).into()),
-        Some(n) => n,
-        None => std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1),
-    };
+    let threads = crate::thread_count(options.threads)?;
     // Read the stepped map first: a bad path is refused before any integration.
     // The warnings of reading a foreign stepped map (`allow_foreign_map`).
     let mut stepped_warnings = Vec::new();
