@@ -18,8 +18,8 @@ mod transient;
 use std::path::PathBuf;
 
 use rubsim::{
-    check_figures, check_output_file, check_replaceable, command_line, figure_patterns, InputError,
-    RunOptions,
+    check_figures, check_output_file, check_replaceable, command_line, figure_patterns, load_case,
+    InputError, RunOptions,
 };
 
 /// The library's run options from the command line's shared arguments.
@@ -28,6 +28,27 @@ pub fn run_options(common: &CommonArgs) -> RunOptions {
         force: common.force,
         figures: !common.no_figure,
         command_line: command_line(),
+    }
+}
+
+/// Prints `summary` on stdout: as `--json` when `json`, else as its `table`.
+pub fn print_json_or_table<S: serde::Serialize>(
+    summary: &S,
+    json: bool,
+    table: impl FnOnce(&S),
+) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(summary)?);
+    } else {
+        table(summary);
+    }
+    Ok(())
+}
+
+/// Prints a pipeline's warnings on stderr, one line each.
+pub fn print_warnings(warnings: &[String]) {
+    for warning in warnings {
+        eprintln!("rubsim: warning: {warning}");
     }
 }
 
@@ -51,6 +72,19 @@ pub struct CommonArgs {
 }
 
 impl CommonArgs {
+    /// Runs the pipeline `execute` of a subcommand that takes no arguments of its own:
+    /// loads the case, picks the output path of `command` (an existing file refused
+    /// unless `--force`) and passes both with the run options.
+    pub fn execute<S>(
+        &self,
+        command: &str,
+        execute: impl FnOnce(&rub_config::Case, &std::path::Path, &RunOptions) -> anyhow::Result<S>,
+    ) -> anyhow::Result<S> {
+        let case = load_case(self.config.as_ref())?;
+        let output = self.output_path(&case.name, command, false)?;
+        execute(&case, &output, &run_options(self))
+    }
+
     /// The output path (default `rubsim-out/<case>-<command>.h5`), refusing an existing
     /// file unless `--force` (or `allow_existing`).
     pub fn output_path(

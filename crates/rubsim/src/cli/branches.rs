@@ -107,18 +107,11 @@ pub fn run(args: BranchesArgs) -> anyhow::Result<()> {
     };
     let (summary, warnings) = match execute_any(&case, &output, &options)? {
         Traced::Periodic(summary) => {
-            if args.common.json {
-                println!("{}", serde_json::to_string_pretty(&summary)?);
-            } else {
-                print_periodic_table(&summary);
-            }
-            return Ok(());
+            return super::print_json_or_table(&summary, args.common.json, print_periodic_table)
         }
         Traced::Circular(summary, warnings) => (summary, warnings),
     };
-    for warning in warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
+    super::print_warnings(&warnings);
     if args.common.json {
         let mut value = serde_json::to_value(&summary)?;
         if let Some(fields) = value.as_object_mut() {

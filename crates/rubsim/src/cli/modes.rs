@@ -2,7 +2,6 @@
 //! (or `--json`) of the lowest modes it prints.
 
 use clap::Args;
-use rubsim::load_case;
 use rubsim::modes::{execute, Summary};
 
 /// Arguments of `rubsim modes`.
@@ -14,18 +13,9 @@ pub struct ModesArgs {
 
 /// Runs `rubsim modes`.
 pub fn run(args: ModesArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    let output = args.common.output_path(&case.name, "modes", false)?;
-    let summary = execute(&case, &output, &super::run_options(&args.common))?;
-    for warning in &summary.warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
+    let summary = args.common.execute("modes", execute)?;
+    super::print_warnings(&summary.warnings);
+    super::print_json_or_table(&summary, args.common.json, print_table)
 }
 
 fn print_table(summary: &Summary) {

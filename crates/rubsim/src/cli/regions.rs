@@ -2,7 +2,6 @@
 //! table (or `--json`) of whirl bands, whip and mixed solutions it prints.
 
 use clap::Args;
-use rubsim::load_case;
 use rubsim::regions::{execute, Summary};
 
 /// Arguments of `rubsim regions`.
@@ -14,15 +13,8 @@ pub struct RegionsArgs {
 
 /// Runs `rubsim regions`.
 pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
-    let case = load_case(args.common.config.as_ref())?;
-    let output = args.common.output_path(&case.name, "regions", false)?;
-    let summary = execute(&case, &output, &super::run_options(&args.common))?;
-    if args.common.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print_table(&summary);
-    }
-    Ok(())
+    let summary = args.common.execute("regions", execute)?;
+    super::print_json_or_table(&summary, args.common.json, print_table)
 }
 
 fn print_table(summary: &Summary) {

@@ -48,9 +48,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     );
     bar.bar.finish_and_clear();
     let (summary, warnings) = done?;
-    for warning in &warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
+    super::print_warnings(&warnings);
     print_summary(&summary, args.common.json)
 }
 

@@ -6,9 +6,7 @@ use rubsim::transient::Summary;
 
 /// Prints the summary (a table, or `--json`).
 pub(super) fn print_summary(summary: &Summary, json: bool) -> anyhow::Result<()> {
-    for warning in &summary.warnings {
-        eprintln!("rubsim: warning: {warning}");
-    }
+    super::print_warnings(&summary.warnings);
     if json {
         println!("{}", serde_json::to_string_pretty(summary)?);
         return Ok(());
