@@ -46,25 +46,26 @@ pub(super) fn print_steady_prediction(row: &GridSummary) {
             .iter()
             .find(|s| s.direction == direction)
     };
+    // The simulated jump of `direction` a prediction is compared with: its label-change
+    // jump `label_change`, or for periodic orbits the largest amplitude step.
+    let simulated = |direction: &str, label_change: Option<f64>| {
+        if periodic {
+            amplitude_step(direction).map(|s| s.midpoint_rad_per_s)
+        } else {
+            label_change
+        }
+    };
     for (name, jumps, simulated, direction) in [
         (
             "jump-up",
             &row.predicted_jump_up,
-            if periodic {
-                amplitude_step("up").map(|s| s.midpoint_rad_per_s)
-            } else {
-                row.jump_up_rad_per_s
-            },
+            simulated("up", row.jump_up_rad_per_s),
             "up",
         ),
         (
             "jump-down",
             &row.predicted_jump_down,
-            if periodic {
-                amplitude_step("down").map(|s| s.midpoint_rad_per_s)
-            } else {
-                row.jump_down_rad_per_s
-            },
+            simulated("down", row.jump_down_rad_per_s),
             "down",
         ),
     ] {
