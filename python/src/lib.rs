@@ -489,20 +489,14 @@ impl rubsim::sweep::SweepObserver for Progress<'_> {
         });
     }
 
-    fn start(
-        &mut self,
-        pending: usize,
-        speeds_per_job: usize,
-        threads: usize,
-        _labels: std::collections::BTreeMap<usize, String>,
-    ) {
-        self.speeds_total = pending * speeds_per_job;
+    fn start(&mut self, map: rubsim::sweep::MapStart) {
+        self.speeds_total = map.pending * map.speeds_per_job;
         self.tell(|py| {
             let event = PyDict::new(py);
             event.set_item("event", "start")?;
-            event.set_item("pending_sweeps", pending)?;
-            event.set_item("speeds_per_sweep", speeds_per_job)?;
-            event.set_item("threads", threads)?;
+            event.set_item("pending_sweeps", map.pending)?;
+            event.set_item("speeds_per_sweep", map.speeds_per_job)?;
+            event.set_item("threads", map.threads)?;
             Ok(event)
         });
     }

@@ -31,21 +31,27 @@ fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     Ok((index, count))
 }
 
+/// What [`SweepObserver::start`] is told of a map that starts.
+#[derive(Debug, Clone)]
+pub struct MapStart {
+    /// Sweeps to run.
+    pub pending: usize,
+    /// Speeds of a sweep, at most.
+    pub speeds_per_job: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Each job's name (`job 3 up [0.2]`), by job id.
+    pub labels: std::collections::BTreeMap<usize, String>,
+}
+
 /// What a running map tells its caller: the `rubsim` binary draws progress bars and
 /// prints the notes; the Python package calls the user's callback.
 pub trait SweepObserver {
     /// Something worth telling that is no error (a stale temporary removed, failed
     /// sweeps kept or run again).
     fn note(&mut self, message: String);
-    /// The map starts: `pending` sweeps of at most `speeds_per_job` speeds each on
-    /// `threads` threads; `labels` names each job (`job 3 up [0.2]`).
-    fn start(
-        &mut self,
-        pending: usize,
-        speeds_per_job: usize,
-        threads: usize,
-        labels: std::collections::BTreeMap<usize, String>,
-    );
+    /// The map starts.
+    fn start(&mut self, map: MapStart);
     /// Job `job_id` finished its speed `speed_idx` (spin in rad/s).
     fn speed_done(&mut self, job_id: usize, speed_idx: usize, spin: f64);
     /// Job `job_id` finished (or failed) after `speeds` speeds; it is persisted next.
@@ -901,7 +907,12 @@ pub fn execute(
             )
         })
         .collect();
-    observer.start(pending, speeds_per_job, threads, labels);
+    observer.start(MapStart {
+        pending,
+        speeds_per_job,
+        threads,
+        labels,
+    });
     let mut sink = FileSink {
         appender: MapAppender::new(output)?,
         stop,

@@ -9,7 +9,9 @@ use std::time::Instant;
 
 use clap::Args;
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rubsim::sweep::{execute, merge_execute, MergeOptions, SweepEnd, SweepObserver, SweepOptions};
+use rubsim::sweep::{
+    execute, merge_execute, MapStart, MergeOptions, SweepEnd, SweepObserver, SweepOptions,
+};
 use rubsim::{command_line, load_case, InputError};
 
 use super::sweep_table::print_summary;
@@ -88,13 +90,13 @@ impl SweepObserver for Bars {
         eprintln!("rubsim: {message}");
     }
 
-    fn start(
-        &mut self,
-        pending: usize,
-        speeds_per_job: usize,
-        threads: usize,
-        labels: std::collections::BTreeMap<usize, String>,
-    ) {
+    fn start(&mut self, map: MapStart) {
+        let MapStart {
+            pending,
+            speeds_per_job,
+            threads,
+            labels,
+        } = map;
         let target = if self.quiet || !std::io::stderr().is_terminal() {
             ProgressDrawTarget::hidden()
         } else {
