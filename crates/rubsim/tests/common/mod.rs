@@ -39,6 +39,21 @@ pub fn black_case_a() -> String {
     std::fs::read_to_string(repo().join("configs/black-case-a.toml")).unwrap()
 }
 
+/// The path of the ROSS rotor file `name` in the repository's `tests/data/ross/`.
+pub fn ross_file(name: &str) -> String {
+    repo()
+        .join("tests/data/ross")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// The arguments `import-ross ROTOR -o CONFIG --speed-rad-per-s 0`: the rotor imported
+/// at rest.
+pub fn import_ross_args<'a>(rotor: &'a str, config: &'a str) -> [&'a str; 6] {
+    ["import-ross", rotor, "-o", config, "--speed-rad-per-s", "0"]
+}
+
 /// Runs `rubsim COMMAND case.toml -o out.h5` on `config` written as `case.toml` in a
 /// fresh folder `scratch(group, name)`; asserts exit 2, that stderr holds `expected`,
 /// and that no output file was written.

@@ -50,17 +50,7 @@ fn a_ross_file_of_10001_elements_is_refused_before_any_element_is_read() {
         ));
     }
     std::fs::write(dir.join("long.toml"), file).unwrap();
-    let out = rubsim(
-        &[
-            "import-ross",
-            "long.toml",
-            "-o",
-            "case.toml",
-            "--speed-rad-per-s",
-            "0",
-        ],
-        &dir,
-    );
+    let out = rubsim(&common::import_ross_args("long.toml", "case.toml"), &dir);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(
         text(&out).contains("a ROSS file may hold at most 2000 elements"),

@@ -550,18 +550,8 @@ fn sigint_and_sigterm_while_a_figure_is_written_stop_with_130_and_143() {
 #[test]
 fn import_ross_killed_mid_write_leaves_no_config_and_the_next_run_removes_its_temporary() {
     let dir = common::scratch("figure-faults", "ross");
-    let rotor = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data/ross/stepped-rotor.toml")
-        .to_string_lossy()
-        .into_owned();
-    let args = [
-        "import-ross",
-        &rotor,
-        "-o",
-        "case.toml",
-        "--speed-rad-per-s",
-        "0",
-    ];
+    let rotor = common::ross_file("stepped-rotor.toml");
+    let args = common::import_ross_args(&rotor, "case.toml");
     let spawn = |env: &[(&str, &str)]| {
         let mut command = Command::new(BIN);
         command

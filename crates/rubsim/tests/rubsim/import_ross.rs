@@ -2,22 +2,14 @@
 //! once its template is filled; refused elements and malformed files exit 2 with the
 //! element's table and key path.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Output;
 
 use crate::common;
-use common::{assert_refused, rubsim};
+use common::{assert_refused, import_ross_args, ross_file, rubsim};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("ross", name)
-}
-
-fn ross_file(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/data/ross")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
 }
 
 fn stderr(output: &Output) -> String {
@@ -28,17 +20,7 @@ fn stderr(output: &Output) -> String {
 fn imported_config_runs_modes_once_filled_in() {
     let dir = scratch("ok");
     let rotor = ross_file("stepped-rotor.toml");
-    let out = rubsim(
-        &[
-            "import-ross",
-            &rotor,
-            "-o",
-            "case.toml",
-            "--speed-rad-per-s",
-            "0",
-        ],
-        &dir,
-    );
+    let out = rubsim(&import_ross_args(&rotor, "case.toml"), &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let written = std::fs::read_to_string(dir.join("case.toml")).unwrap();
     assert!(written.contains(rub_config::ross::TEMPLATE_BEGIN));
@@ -63,17 +45,7 @@ fn imported_config_runs_modes_once_filled_in() {
     );
     assert!(modes.status.success(), "{}", stderr(&modes));
     // No second import over the first without --force.
-    let again = rubsim(
-        &[
-            "import-ross",
-            &rotor,
-            "-o",
-            "case.toml",
-            "--speed-rad-per-s",
-            "0",
-        ],
-        &dir,
-    );
+    let again = rubsim(&import_ross_args(&rotor, "case.toml"), &dir);
     assert_refused(&again, "--force");
 }
 
@@ -103,17 +75,7 @@ fn malformed_file_exits_2_with_the_key_path() {
         .unwrap()
         .replacen("L = 0.05", "L = -0.05", 1);
     std::fs::write(dir.join("bad.toml"), text).unwrap();
-    let out = rubsim(
-        &[
-            "import-ross",
-            "bad.toml",
-            "-o",
-            "c.toml",
-            "--speed-rad-per-s",
-            "0",
-        ],
-        &dir,
-    );
+    let out = rubsim(&import_ross_args("bad.toml", "c.toml"), &dir);
     assert_refused(
         &out,
         "\"ShaftElement_Shaft Element 0\".L = -0.05: must be > 0",
