@@ -195,6 +195,36 @@ pub struct ConvergenceReport {
     pub spin_tolerance: f64,
 }
 
+/// A level's verdicts, each with the levels at which it has no match.
+pub type FlaggedVerdicts<'a> = Vec<(&'a Verdict, Vec<FrictionLevel>)>;
+
+impl ConvergenceReport {
+    /// The levels at which `verdict`, a verdict of `level`, has no match (none when
+    /// every level has it).
+    pub fn missing_at(&self, level: FrictionLevel, verdict: &Verdict) -> Vec<FrictionLevel> {
+        self.changes
+            .iter()
+            .filter(|change| change.level == level && &change.verdict == verdict)
+            .flat_map(|change| change.missing_at.iter().copied())
+            .collect()
+    }
+
+    /// Each level with its verdicts, each verdict beside the levels at which it has no
+    /// match ([`Self::missing_at`]).
+    pub fn flagged(&self) -> impl Iterator<Item = (&LevelReport, FlaggedVerdicts<'_>)> + '_ {
+        self.levels
+            .iter()
+            .zip(&self.verdicts)
+            .map(move |(level, verdicts)| {
+                let flagged = verdicts
+                    .iter()
+                    .map(|verdict| (verdict, self.missing_at(level.level, verdict)))
+                    .collect();
+                (level, flagged)
+            })
+    }
+}
+
 /// Seed label used to compare stable intervals across levels.
 pub fn seed_label(seed: &Seed) -> String {
     match seed {

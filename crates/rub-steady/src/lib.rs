@@ -46,8 +46,8 @@ pub use continuation::{
     StopReason, SwitchedStart, EVENT_STEP_FLOOR,
 };
 pub use convergence::{
-    three_level_branches, verdicts, ConvergenceReport, FrictionLevel, LevelReport, Verdict,
-    VerdictChange,
+    three_level_branches, verdicts, ConvergenceReport, FlaggedVerdicts, FrictionLevel, LevelReport,
+    Verdict, VerdictChange,
 };
 pub use coulomb::{
     trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,

@@ -258,22 +258,15 @@ pub fn convergence(
     Ok(ConvergencePrediction {
         spin_tolerance: levels.spin_tolerance,
         levels: levels
-            .levels
-            .iter()
-            .zip(&levels.verdicts)
+            .flagged()
             .map(|(level, verdicts)| LevelVerdicts {
                 level: level.level,
                 slip_scales: level.slip_scales.clone(),
                 verdicts: verdicts
-                    .iter()
-                    .map(|verdict| FlaggedVerdict {
+                    .into_iter()
+                    .map(|(verdict, missing_at)| FlaggedVerdict {
                         verdict: verdict.clone(),
-                        missing_at: levels
-                            .changes
-                            .iter()
-                            .filter(|c| c.level == level.level && &c.verdict == verdict)
-                            .flat_map(|c| c.missing_at.iter().copied())
-                            .collect(),
+                        missing_at,
                     })
                     .collect(),
             })

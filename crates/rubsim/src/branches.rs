@@ -359,21 +359,15 @@ fn convergence_summary(report: &rub_steady::ConvergenceReport, rule: &str) -> Co
         spin_tolerance_rad_per_s: rule.to_string(),
         spin_tolerance_value_rad_per_s: report.spin_tolerance,
         levels: report
-            .levels
-            .iter()
-            .zip(&report.verdicts)
+            .flagged()
             .map(|(level, verdicts)| LevelSummary {
                 level: level.level.name().to_string(),
                 slip_scale_m_per_s: level.slip_scales.clone(),
                 verdicts: verdicts
-                    .iter()
-                    .map(|v| {
-                        let missing_at: Vec<String> = report
-                            .changes
-                            .iter()
-                            .filter(|c| c.level == level.level && &c.verdict == v)
-                            .flat_map(|c| c.missing_at.iter().map(|l| l.name().to_string()))
-                            .collect();
+                    .into_iter()
+                    .map(|(v, missing)| {
+                        let missing_at: Vec<String> =
+                            missing.iter().map(|l| l.name().to_string()).collect();
                         VerdictSummary {
                             what: v.what().to_string(),
                             spin_min_rad_per_s: v.spins().0,
@@ -405,14 +399,9 @@ fn convergence_columns(
         spin_tolerance: report.spin_tolerance,
         ..Default::default()
     };
-    for (level, verdicts) in report.levels.iter().zip(&report.verdicts) {
-        for verdict in verdicts {
-            let missing: Vec<String> = report
-                .changes
-                .iter()
-                .filter(|change| change.level == level.level && &change.verdict == verdict)
-                .flat_map(|change| change.missing_at.iter().map(|l| l.name().to_string()))
-                .collect();
+    for (level, verdicts) in report.flagged() {
+        for (verdict, missing) in verdicts {
+            let missing: Vec<String> = missing.iter().map(|l| l.name().to_string()).collect();
             c.level.push(level.level.name().to_string());
             c.verdict.push(verdict.describe());
             c.changed.push(if missing.is_empty() { 0.0 } else { 1.0 });
