@@ -99,15 +99,13 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         .down_exit
         .expect("the down sweep leaves whirl at the lower edge");
     assert_eq!(jump_up.non_whirl_regime, Regime::Whip);
-    assert!(
-        relative(jump_up.midpoint, WINDOW_HIGH) < 0.02,
-        "{jump_up:?}"
-    );
-    assert!(
-        relative(jump_down.midpoint, WINDOW_HIGH) < 0.02,
-        "{jump_down:?}"
-    );
-    assert!(relative(lower.midpoint, WINDOW_LOW) < 0.02, "{lower:?}");
+    for (jump, edge) in [
+        (&jump_up, WINDOW_HIGH),
+        (&jump_down, WINDOW_HIGH),
+        (&lower, WINDOW_LOW),
+    ] {
+        assert!(relative(jump.midpoint, edge) < 0.02, "{jump:?} vs {edge}");
+    }
     let hysteresis = report.hysteresis.unwrap();
     assert!(hysteresis.abs() <= STEP * 1.0001, "hysteresis {hysteresis}");
     // … and within 0.5 % of the compliant-contact edge W_1|d|/R of the same linear contact.
@@ -133,14 +131,12 @@ fn black_case_a_up_and_down_against_the_analytic_window_and_whip_root() {
         compliant_high > WINDOW_HIGH * 1.005,
         "compliance raises the edge: {compliant_high}"
     );
-    assert!(
-        relative(jump_up.midpoint, compliant_high) < 0.005,
-        "{jump_up:?} vs {compliant_high}"
-    );
-    assert!(
-        relative(jump_down.midpoint, compliant_high) < 0.005,
-        "{jump_down:?} vs {compliant_high}"
-    );
+    for jump in [&jump_up, &jump_down] {
+        assert!(
+            relative(jump.midpoint, compliant_high) < 0.005,
+            "{jump:?} vs {compliant_high}"
+        );
+    }
 
     // Regimes speed by speed, away from the edges by 2 %.
     for sweep in [up, down] {
