@@ -72,17 +72,17 @@ pub struct CommonArgs {
 }
 
 impl CommonArgs {
-    /// Runs the pipeline `execute` of a subcommand that takes no arguments of its own:
-    /// loads the case, picks the output path of `command` (an existing file refused
+    /// Calls the library's `pipeline` of a subcommand that takes no arguments of its
+    /// own: loads the case, picks the output path of `command` (an existing file refused
     /// unless `--force`) and passes both with the run options.
-    pub fn execute<S>(
+    pub fn run_on_case<S>(
         &self,
         command: &str,
-        execute: impl FnOnce(&rub_config::Case, &std::path::Path, &RunOptions) -> anyhow::Result<S>,
+        pipeline: impl FnOnce(&rub_config::Case, &std::path::Path, &RunOptions) -> anyhow::Result<S>,
     ) -> anyhow::Result<S> {
         let case = load_case(self.config.as_ref())?;
         let output = self.output_path(&case.name, command, false)?;
-        execute(&case, &output, &run_options(self))
+        pipeline(&case, &output, &run_options(self))
     }
 
     /// The output path (default `rubsim-out/<case>-<command>.h5`), refusing an existing

@@ -13,7 +13,7 @@ pub struct ModesArgs {
 
 /// Runs `rubsim modes`.
 pub fn run(args: ModesArgs) -> anyhow::Result<()> {
-    let summary = args.common.execute("modes", execute)?;
+    let summary = args.common.run_on_case("modes", execute)?;
     super::print_warnings(&summary.warnings);
     super::print_json_or_table(&summary, args.common.json, print_table)
 }

@@ -13,7 +13,7 @@ pub struct RegionsArgs {
 
 /// Runs `rubsim regions`.
 pub fn run(args: RegionsArgs) -> anyhow::Result<()> {
-    let summary = args.common.execute("regions", execute)?;
+    let summary = args.common.run_on_case("regions", execute)?;
     super::print_json_or_table(&summary, args.common.json, print_table)
 }
 
