@@ -30,6 +30,7 @@ use crate::continuation::{
     continue_from, joined_points, switch_branch, BranchPointLocation, ContinuationSettings,
     ContinuationWork, Problem, Signature, StopReason, SwitchedStart,
 };
+use crate::criticality::hopf_criticality;
 use crate::error::Result;
 use crate::model::{SlipScaling, SteadyModel};
 use crate::solution::{
@@ -163,6 +164,14 @@ pub struct Hopf {
     pub frequency: f64,
     /// Index of the point before it.
     pub after_point: usize,
+    /// Sub- or supercritical, decided by the relative periodic orbits born there for a
+    /// Hopf point that ends a stable segment of a regularised branch
+    /// ([`crate::criticality`]); nonsmooth at a stick–slip boundary of the exact limit;
+    /// else undecided.
+    pub criticality: Criticality,
+    /// How the criticality was decided (the bisected `Ω_H`, the orbits' offsets and
+    /// stability), or why it is undecided.
+    pub criticality_note: String,
 }
 
 /// A real eigenvalue crossing zero away from a fold: a branch point (for the symmetric
@@ -220,10 +229,13 @@ pub enum Criticality {
     /// motion must jump.
     Subcritical,
     /// A stable bifurcating solution continues where the traced one loses stability: no
-    /// jump.
+    /// jump (at a Hopf point, the circular orbit turns continuously into a stable
+    /// modulated one).
     Supercritical,
-    /// Not decided (no bifurcating solution traced; for a Hopf point, modulated orbits
-    /// are not traced).
+    /// Not decided: at a branch point, no branch switched there; at a Hopf point, one
+    /// that ends no stable segment, one of the exact friction limit, or one whose
+    /// relative periodic orbits did not converge or disagreed ([`Hopf::criticality_note`]
+    /// says which).
     Undecided,
     /// Not decidable from the steady analysis: a Hopf point at a stick–slip boundary of
     /// the exact friction limit, where a rolling contact reaches `|F| = μN` and turns
@@ -323,8 +335,9 @@ pub struct StableSegment {
 pub enum JumpKind {
     /// Saddle-node: the stable solution ends at a fold, the motion must jump.
     Fold,
-    /// A complex pair crosses: the steady orbit becomes modulated (supercritical) or the
-    /// motion jumps (subcritical).
+    /// A complex pair crosses: the steady orbit becomes modulated (supercritical, named
+    /// `hopf (supercritical, continuous)`: a soft onset, no jump) or the motion jumps
+    /// (subcritical).
     Hopf(Criticality),
     /// A real eigenvalue crosses away from a fold (a symmetry-breaking branch point) and
     /// no stable branch leaves it in the direction of travel: the motion must jump.
@@ -346,6 +359,7 @@ impl JumpKind {
     pub fn name(&self) -> String {
         match self {
             JumpKind::Fold => "fold".into(),
+            JumpKind::Hopf(Criticality::Supercritical) => "hopf (supercritical, continuous)".into(),
             JumpKind::Hopf(c) => format!("hopf ({})", c.name()),
             JumpKind::BranchPoint(c) => format!("branch-point ({})", c.name()),
             JumpKind::LossOfContact => "loss-of-contact".into(),
@@ -659,6 +673,8 @@ pub(crate) fn crossings(
                 precession,
                 frequency: crossing.im.abs(),
                 after_point: k,
+                criticality: Criticality::Undecided,
+                criticality_note: String::new(),
             });
         } else if !folds.iter().any(|fold| fold.after_point == k) {
             match branch_points.iter().find(|(after, _)| *after == k) {
@@ -1161,11 +1177,8 @@ fn segment_end(
     if branch.folds.iter().any(|f| f.after_point == pair) {
         return SegmentEnd::Fold;
     }
-    if branch.hopf.iter().any(|h| h.after_point == pair) {
-        if branch.label_changes.contains(&pair) {
-            return SegmentEnd::Hopf(Criticality::Nonsmooth);
-        }
-        return SegmentEnd::Hopf(Criticality::Undecided);
+    if let Some(hopf) = branch.hopf.iter().find(|h| h.after_point == pair) {
+        return SegmentEnd::Hopf(hopf.criticality);
     }
     if let Some(crossing) = branch.real_crossings.iter().find(|r| r.after_point == pair) {
         return SegmentEnd::BranchPoint(branch_point_criticality(
@@ -1592,16 +1605,63 @@ pub fn solutions_at(
     out
 }
 
+/// The criticality of every Hopf point of `branch`: nonsmooth at a stick–slip boundary
+/// (a label change of the exact limit between its two points); decided by
+/// [`hopf_criticality`] on the regularised `model` when one of its two points is stable
+/// (the Hopf point ends a stable segment, where the prediction rests on it); else
+/// undecided, with the reason.
+fn hopf_criticalities(model: Option<&SteadyModel>, branch: &mut Branch) {
+    for hopf in &mut branch.hopf {
+        let pair = hopf.after_point;
+        let (a, b) = (&branch.points[pair], &branch.points[pair + 1]);
+        let (criticality, note) = if branch.label_changes.contains(&pair) {
+            (
+                Criticality::Nonsmooth,
+                "at a stick–slip boundary of the exact friction limit: the linearisation \
+                 jumps, no first Lyapunov coefficient"
+                    .to_string(),
+            )
+        } else if !(a.stability.is_stable() || b.stability.is_stable()) {
+            (
+                Criticality::Undecided,
+                "not decided: the circular orbit is unstable on both sides (no stable segment \
+                 ends here)"
+                    .to_string(),
+            )
+        } else if let Some(model) = model {
+            let (stable, beyond) = if a.stability.is_stable() {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let verdict = hopf_criticality(model, &stable.solution, &beyond.solution);
+            (verdict.criticality, verdict.note)
+        } else {
+            (
+                Criticality::Undecided,
+                "not decided: the exact friction limit's flow is set-valued; the relative \
+                 periodic orbits are shot on the regularised flow only"
+                    .to_string(),
+            )
+        };
+        hopf.criticality = criticality;
+        hopf.criticality_note = note;
+    }
+}
+
 /// The report of traced `branches`: their stable segments, predicted jumps and
 /// coexistence intervals, as [`trace_branches`] assembles them (shared with the
 /// exact-friction branches of [`crate::coulomb`]). `model`, where given, locates the label
 /// changes of continuous jumps (else the midpoint of the two points).
 pub(crate) fn assemble_report(
     model: Option<&mut SteadyModel>,
-    branches: Vec<Branch>,
+    mut branches: Vec<Branch>,
     failed_seeds: Vec<(Seed, String)>,
     search_ends: Vec<String>,
 ) -> BranchReport {
+    for branch in &mut branches {
+        hopf_criticalities(model.as_deref(), branch);
+    }
     let stable_segments = stable_segments(&branches);
     let (jump_up, jump_down) = jumps(model, &branches, &stable_segments);
     let coexistence = coexistence(&stable_segments);

@@ -21,6 +21,7 @@ mod contact_rows;
 pub mod continuation;
 pub mod convergence;
 pub mod coulomb;
+pub mod criticality;
 pub mod error;
 pub mod floquet;
 pub mod model;
@@ -49,6 +50,7 @@ pub use convergence::{
     three_level_branches, verdicts, ConvergenceReport, FrictionLevel, LevelReport, Verdict,
     VerdictChange,
 };
+pub use criticality::{hopf_criticality, HopfVerdict};
 pub use coulomb::{
     trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,
     CoulombModel, CoulombPoint, ExactBranchReport, Transition,

@@ -1,0 +1,211 @@
+//! Sub- or supercritical Hopf points of circular branches, decided by the relative
+//! periodic orbits born there ([`crate::relative`]; docs/analytic.md, "Predictions" and
+//! "The modulated whip").
+//!
+//! At a Hopf point of a rotating-frame equilibrium the modulated orbits of small amplitude
+//! `ε` exist on one side of `Ω_H` only, at `Ω − Ω_H ∝ ε²`, and their stability is fixed by
+//! that side: on the side where the circular orbit is unstable they are stable
+//! (supercritical: the circular orbit turns continuously into a modulated one, no jump), on
+//! the side where it is stable they are unstable (subcritical: the motion jumps). The
+//! decision here solves two of them, at `ε₀` and `2ε₀`, and reads both facts:
+//!
+//! 1. the Hopf point is bisected on the crossing pair's real part between the two branch
+//!    points around it ([`find_hopf`], 1e-12 relative in spin), which gives `Ω_H`, the
+//!    pair `iν`, its eigenvector and `dσ/dΩ` (the side on which the circular orbit is
+//!    unstable);
+//! 2. the relative orbit of amplitude `ε` is solved by Newton on the amplitude problem
+//!    ([`AmplitudeProblem`]: the spin an unknown) from its first-order start, for
+//!    `ε = ε₀` and `2ε₀`, `ε₀ = 10⁻² v_ε/(νL)` (the modulation's slip velocity `ενL` a
+//!    hundredth of the friction's slip band, the smallest `v_ε` of the contacts; `L` the
+//!    least clearance), at most `10⁻⁵`;
+//! 3. the offsets `ΔΩ₁`, `ΔΩ₂` from `Ω_H` must follow the square-root law of a Hopf point,
+//!    `ΔΩ₂/ΔΩ₁ ∈ [2.5, 6]` (4 to leading order), or the orbits are not the Hopf point's
+//!    family at resolved amplitude;
+//! 4. supercritical when both orbits lie on the unstable side of `Ω_H` and are stable
+//!    (every multiplier, the time shift and rotation deflated, inside the unit circle);
+//!    subcritical when both lie on the stable side and are unstable; any other outcome is
+//!    undecided, with the reason.
+//!
+//! Cost: the bisection (about 40 steady solves and eigenvalue problems of the circular
+//! orbit) and two shooting solves, each a few Newton iterations of one period in
+//! [`DEFAULT_STEPS_PER_PERIOD`] SDIRK steps with the monodromy (`dim` variational
+//! columns), and one multiplier problem per orbit.
+//!
+//! Units SI; the sign convention is physics.md §1's.
+
+use crate::branches::Criticality;
+use crate::model::SteadyModel;
+use crate::periodic::DEFAULT_STEPS_PER_PERIOD;
+use crate::relative::{find_hopf, AmplitudeProblem, HopfPoint, RelativeModel, RelativeOrbit};
+use crate::solution::SteadySolution;
+
+/// Fraction of the slip band `v_ε` that the first amplitude's modulation velocity `ενL`
+/// takes: the orbit stays in the band's linear part, where the first-order start is
+/// accurate to `O(ε²)` (docs/analytic.md: at `ενC ≈ 5 v_ε` Newton does not converge, at
+/// `2 × 10⁻² v_ε` the start is `4 × 10⁻⁹` off).
+const SLIP_FRACTION: f64 = 1e-2;
+
+/// The largest first amplitude (in least clearances).
+const LARGEST_AMPLITUDE: f64 = 1e-5;
+
+/// Bounds of `ΔΩ(2ε₀)/ΔΩ(ε₀)`: 4 for a Hopf point, up to the `O(ε²)` correction.
+const RATIO_BOUNDS: (f64, f64) = (2.5, 6.0);
+
+/// The criticality of one Hopf point and how it was decided, or why not.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HopfVerdict {
+    /// Supercritical, subcritical or undecided.
+    pub criticality: Criticality,
+    /// The bisected Hopf spin `Ω_H` (rad/s), when the bisection converged.
+    pub spin: Option<f64>,
+    /// The evidence (amplitudes, offsets, stability) or the reason it is undecided.
+    pub note: String,
+}
+
+impl HopfVerdict {
+    fn undecided(spin: Option<f64>, note: String) -> Self {
+        Self {
+            criticality: Criticality::Undecided,
+            spin,
+            note,
+        }
+    }
+}
+
+/// The criticality of the Hopf point between the consecutive branch points `stable` (on
+/// the side where the circular orbit is stable: every complex pair damped) and `beyond`
+/// (where the pair has crossed), on `model` (module doc).
+pub fn hopf_criticality(
+    model: &SteadyModel,
+    stable: &SteadySolution,
+    beyond: &SteadySolution,
+) -> HopfVerdict {
+    let mut circular = model.clone();
+    let step = beyond.spin - stable.spin;
+    if step == 0.0 {
+        return HopfVerdict::undecided(
+            None,
+            "not decided: the two points around the Hopf point have the same spin".into(),
+        );
+    }
+    let hopf = match find_hopf(&mut circular, stable, step, beyond.spin) {
+        Ok(hopf) => hopf,
+        Err(error) => {
+            return HopfVerdict::undecided(
+                None,
+                format!("not decided: the Hopf point was not bisected ({error})"),
+            )
+        }
+    };
+    let spin_h = hopf.circular.spin;
+    let first = first_amplitude(&mut circular, &hopf);
+    let mut relative = match RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD) {
+        Ok(relative) => relative,
+        Err(error) => {
+            return HopfVerdict::undecided(Some(spin_h), format!("not decided: {error}"));
+        }
+    };
+    let mut problem = AmplitudeProblem::new(&mut relative, &hopf);
+    let mut orbits: Vec<RelativeOrbit> = Vec::new();
+    for amplitude in [first, 2.0 * first] {
+        let start = problem.start(&hopf, amplitude);
+        let solved = problem
+            .solve(&start, amplitude)
+            .and_then(|unknowns| problem.orbit(&unknowns));
+        match solved {
+            Ok(orbit) => orbits.push(orbit),
+            Err(error) => {
+                return HopfVerdict::undecided(
+                    Some(spin_h),
+                    format!(
+                        "not decided: the relative periodic orbit of amplitude {amplitude:.2e} \
+                         did not converge ({error})"
+                    ),
+                )
+            }
+        }
+    }
+    decide(&hopf, first, &orbits[0], &orbits[1])
+}
+
+/// `ε₀` of the module doc at the Hopf point.
+fn first_amplitude(model: &mut SteadyModel, hopf: &HopfPoint) -> f64 {
+    let slip = model
+        .slip_scales(hopf.circular.spin)
+        .ok()
+        .and_then(|scales| scales.into_iter().flatten().reduce(f64::min));
+    let length = model.length_scale();
+    let frequency = hopf.eigenvalue.im;
+    match slip {
+        Some(slip) if slip > 0.0 && frequency > 0.0 && length > 0.0 => {
+            (SLIP_FRACTION * slip / (frequency * length)).min(LARGEST_AMPLITUDE)
+        }
+        _ => LARGEST_AMPLITUDE,
+    }
+}
+
+/// The verdict of the orbits `small` (amplitude `ε₀`) and `large` (`2ε₀`) of `hopf`.
+fn decide(
+    hopf: &HopfPoint,
+    first: f64,
+    small: &RelativeOrbit,
+    large: &RelativeOrbit,
+) -> HopfVerdict {
+    let spin_h = hopf.circular.spin;
+    let (d1, d2) = (small.spin - spin_h, large.spin - spin_h);
+    let unstable_above = hopf.growth_slope > 0.0;
+    let side = |above: bool| if above { "above" } else { "below" };
+    let stability = |orbit: &RelativeOrbit| {
+        format!(
+            "{} (|μ| = {:.6})",
+            if orbit.stability.is_stable() {
+                "stable"
+            } else {
+                "unstable"
+            },
+            orbit.stability.least_stable.norm()
+        )
+    };
+    let evidence = format!(
+        "Ω_H = {spin_h:.10} rad/s (the circular orbit unstable {} it, dσ/dΩ = {:.3e}); \
+         relative periodic orbits of amplitude {first:.2e} and {:.2e} at Ω − Ω_H = {d1:.3e} \
+         and {d2:.3e} rad/s, {} and {}",
+        side(unstable_above),
+        hopf.growth_slope,
+        2.0 * first,
+        stability(small),
+        stability(large),
+    );
+    let ratio = d2 / d1;
+    if !(ratio >= RATIO_BOUNDS.0 && ratio <= RATIO_BOUNDS.1) {
+        return HopfVerdict::undecided(
+            Some(spin_h),
+            format!(
+                "not decided: Ω − Ω_H does not follow the square-root law of a Hopf point \
+                 (ratio {ratio:.3} for twice the amplitude, 4 expected); {evidence}"
+            ),
+        );
+    }
+    let orbits_above = d1 > 0.0;
+    let stable = small.stability.is_stable() && large.stability.is_stable();
+    let unstable = !small.stability.is_stable() && !large.stability.is_stable();
+    let criticality = if orbits_above == unstable_above && stable {
+        Criticality::Supercritical
+    } else if orbits_above != unstable_above && unstable {
+        Criticality::Subcritical
+    } else {
+        return HopfVerdict::undecided(
+            Some(spin_h),
+            format!(
+                "not decided: the orbits' side and stability disagree (supercritical needs \
+                 stable orbits on the unstable side, subcritical unstable ones on the stable \
+                 side); {evidence}"
+            ),
+        );
+    };
+    HopfVerdict {
+        criticality,
+        spin: Some(spin_h),
+        note: evidence,
+    }
+}
