@@ -77,6 +77,10 @@ pub struct BranchColumns {
     pub hopf_precession: Vec<f64>,
     /// Hopf points: modulation frequency in the rotating frame (rad/s).
     pub hopf_frequency: Vec<f64>,
+    /// Hopf points: "supercritical", "subcritical", "undecided" or "nonsmooth".
+    pub hopf_criticality: Vec<String>,
+    /// Hopf points: how the criticality was decided, or why it is undecided.
+    pub hopf_criticality_note: Vec<String>,
     /// Real eigenvalue crossings away from folds (branch points): spin (rad/s).
     pub real_crossing_spin: Vec<f64>,
     /// The branch this one was switched from at one of its branch points (`None`: seeded
@@ -93,8 +97,9 @@ pub struct JumpColumns {
     pub stable_until: Vec<f64>,
     /// Branch index.
     pub branch: Vec<f64>,
-    /// "fold", "hopf (undecided|nonsmooth)", "branch-point (subcritical|undecided)",
-    /// "loss-of-contact" or "continuous" (docs/output.md).
+    /// "fold", "hopf (supercritical, continuous)", "hopf (subcritical|undecided|nonsmooth)",
+    /// "branch-point (subcritical|undecided)", "loss-of-contact" or "continuous"
+    /// (docs/output.md).
     pub kind: Vec<String>,
 }
 
@@ -298,14 +303,17 @@ fn write_branch(g: &hdf5::Group, branch: &BranchColumns, n_c: usize) -> hdf5::Re
             ("displacement_ratio", &branch.fold_displacement_ratio, "1"),
         ],
     )?;
+    let hopf = g.create_group("hopf")?;
     write_columns(
-        &g.create_group("hopf")?,
+        &hopf,
         &[
             ("spin", &branch.hopf_spin, "rad/s"),
             ("precession", &branch.hopf_precession, "rad/s"),
             ("frequency", &branch.hopf_frequency, "rad/s"),
         ],
     )?;
+    write_strings(&hopf, "criticality", &branch.hopf_criticality)?;
+    write_strings(&hopf, "criticality_note", &branch.hopf_criticality_note)?;
     write_vector(g, "real_crossing_spin", &branch.real_crossing_spin, "rad/s")?;
     let parent = branch.parent.map_or(-1.0, |p| p as f64);
     write_vector(g, "parent", &[parent], "1")

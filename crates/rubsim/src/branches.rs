@@ -219,6 +219,10 @@ pub struct BranchSummary {
     pub precession_max_rad_per_s: f64,
     pub folds_rad_per_s: Vec<f64>,
     pub hopf_rad_per_s: Vec<f64>,
+    /// Per Hopf point: "supercritical", "subcritical", "undecided" or "nonsmooth".
+    pub hopf_criticality: Vec<String>,
+    /// Per Hopf point: how its criticality was decided, or why it is undecided.
+    pub hopf_criticality_note: Vec<String>,
     /// Real eigenvalue crossings away from folds (branch points).
     pub real_crossings_rad_per_s: Vec<f64>,
     /// `[min, max]` over the branch of the relative contact phase `φ_j − φ_1` (degrees,
@@ -808,6 +812,8 @@ fn columns(
                 c.hopf_spin.push(hopf.spin);
                 c.hopf_precession.push(hopf.precession);
                 c.hopf_frequency.push(hopf.frequency);
+                c.hopf_criticality.push(hopf.criticality.name().to_string());
+                c.hopf_criticality_note.push(hopf.criticality_note.clone());
             }
             c.real_crossing_spin = branch.real_crossings.iter().map(|r| r.spin).collect();
             c.parent = match branch.seed {
@@ -891,6 +897,16 @@ fn summarise(
                     precession_max_rad_per_s: precessions.1,
                     folds_rad_per_s: b.folds.iter().map(|f| f.spin).collect(),
                     hopf_rad_per_s: b.hopf.iter().map(|h| h.spin).collect(),
+                    hopf_criticality: b
+                        .hopf
+                        .iter()
+                        .map(|h| h.criticality.name().to_string())
+                        .collect(),
+                    hopf_criticality_note: b
+                        .hopf
+                        .iter()
+                        .map(|h| h.criticality_note.clone())
+                        .collect(),
                     real_crossings_rad_per_s: b.real_crossings.iter().map(|r| r.spin).collect(),
                     phase_range_deg: phase_range(b),
                     stops: stops_label(b.stops, &b.failures),

@@ -15,6 +15,7 @@ use anyhow::Context;
 use rub_dynamics::ContactLaw;
 use rub_steady::{
     solve_periodic, trace_periodic, Forcing, PeriodicBranch, PeriodicModel, PeriodicOptions,
+    PeriodicOrbit,
     SlipScaling, DEFAULT_STEPS_PER_PERIOD,
 };
 use serde::Serialize;
@@ -50,11 +51,11 @@ pub fn reasons(case: &rub_config::Case) -> Vec<String> {
     out
 }
 
-/// One point of the printed table.
+/// The period and Floquet stability of one orbit: the columns the spin table
+/// ([`PointSummary`]) and the `--param` table
+/// ([`crate::branches_periodic_param::ParameterPoint`]) share, flattened into each.
 #[derive(Debug, Serialize)]
-pub struct PointSummary {
-    /// Spin (rad/s).
-    pub spin_rad_per_s: f64,
+pub struct OrbitStability {
     /// Period (s).
     pub period_s: f64,
     /// `|μ|` of the least-stable multiplier.
@@ -67,6 +68,31 @@ pub struct PointSummary {
     pub unstable_count: usize,
     /// Stable orbit.
     pub stable: bool,
+}
+
+impl OrbitStability {
+    /// The period and stability of `orbit`.
+    pub fn of(orbit: &PeriodicOrbit) -> Self {
+        let stability = &orbit.stability;
+        Self {
+            period_s: orbit.period,
+            least_stable_modulus: stability.least_stable.norm(),
+            least_stable_kind: stability.least_stable_kind.name().to_string(),
+            multipliers: stability.multipliers.iter().map(|m| [m.re, m.im]).collect(),
+            unstable_count: stability.unstable_count,
+            stable: stability.is_stable(),
+        }
+    }
+}
+
+/// One point of the printed table.
+#[derive(Debug, Serialize)]
+pub struct PointSummary {
+    /// Spin (rad/s).
+    pub spin_rad_per_s: f64,
+    /// Its period and stability.
+    #[serde(flatten)]
+    pub orbit: OrbitStability,
 }
 
 /// A unit-circle crossing.
@@ -257,17 +283,7 @@ fn branch_summary(branch: &PeriodicBranch, seed: &str) -> PeriodicBranchSummary 
             .iter()
             .map(|p| PointSummary {
                 spin_rad_per_s: p.spin,
-                period_s: p.period,
-                least_stable_modulus: p.stability.least_stable.norm(),
-                least_stable_kind: p.stability.least_stable_kind.name().to_string(),
-                multipliers: p
-                    .stability
-                    .multipliers
-                    .iter()
-                    .map(|m| [m.re, m.im])
-                    .collect(),
-                unstable_count: p.stability.unstable_count,
-                stable: p.stability.is_stable(),
+                orbit: OrbitStability::of(p),
             })
             .collect(),
     }
@@ -300,22 +316,22 @@ fn columns(
         seed: summary.seed.clone(),
         stop: summary.stop.clone(),
         spin: summary.table.iter().map(|p| p.spin_rad_per_s).collect(),
-        period: summary.table.iter().map(|p| p.period_s).collect(),
+        period: summary.table.iter().map(|p| p.orbit.period_s).collect(),
         closure: branch.points.iter().map(|p| p.closure).collect(),
         stable: summary
             .table
             .iter()
-            .map(|p| f64::from(u8::from(p.stable)))
+            .map(|p| f64::from(u8::from(p.orbit.stable)))
             .collect(),
         unstable_count: summary
             .table
             .iter()
-            .map(|p| p.unstable_count as f64)
+            .map(|p| p.orbit.unstable_count as f64)
             .collect(),
         least_stable_modulus: summary
             .table
             .iter()
-            .map(|p| p.least_stable_modulus)
+            .map(|p| p.orbit.least_stable_modulus)
             .collect(),
         least_stable_angle: branch
             .points
@@ -325,7 +341,7 @@ fn columns(
         least_stable_kind: summary
             .table
             .iter()
-            .map(|p| p.least_stable_kind.clone())
+            .map(|p| p.orbit.least_stable_kind.clone())
             .collect(),
         n_multipliers,
         multipliers_real: flat(|m| m[0]),

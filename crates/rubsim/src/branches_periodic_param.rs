@@ -16,7 +16,7 @@ use rub_steady::{
 };
 use serde::Serialize;
 
-use crate::branches_periodic::{periodic_options, METHOD};
+use crate::branches_periodic::{periodic_options, OrbitStability, METHOD};
 use crate::InputError;
 
 /// Most points of one run.
@@ -29,14 +29,9 @@ const MAX_POINTS: usize = 400;
 pub struct ParameterPoint {
     /// The key's value.
     pub value: f64,
-    pub period_s: f64,
-    pub least_stable_modulus: f64,
-    /// fold, flip or neimark-sacker.
-    pub least_stable_kind: String,
-    /// Every multiplier `[re, im]`.
-    pub multipliers: Vec<[f64; 2]>,
-    pub unstable_count: usize,
-    pub stable: bool,
+    /// Its period and stability.
+    #[serde(flatten)]
+    pub orbit: OrbitStability,
     /// The state `[q, q̇, z]` at `t = 0` (SI).
     pub state: Vec<f64>,
 }
@@ -199,17 +194,7 @@ fn branch_summary(
             .zip(values)
             .map(|(p, value)| ParameterPoint {
                 value: *value,
-                period_s: p.period,
-                least_stable_modulus: p.stability.least_stable.norm(),
-                least_stable_kind: p.stability.least_stable_kind.name().to_string(),
-                multipliers: p
-                    .stability
-                    .multipliers
-                    .iter()
-                    .map(|m| [m.re, m.im])
-                    .collect(),
-                unstable_count: p.stability.unstable_count,
-                stable: p.stability.is_stable(),
+                orbit: OrbitStability::of(p),
                 state: p.state.clone(),
             })
             .collect(),

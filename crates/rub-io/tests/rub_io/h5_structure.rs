@@ -131,6 +131,8 @@ fn branches_content() -> BranchesContent {
         hopf_spin: vec![0.025],
         hopf_precession: vec![-1.2],
         hopf_frequency: vec![0.05],
+        hopf_criticality: vec!["supercritical".into()],
+        hopf_criticality_note: vec!["relative periodic orbits above it, stable".into()],
         real_crossing_spin: Vec::new(),
         parent: None,
     };

@@ -170,7 +170,9 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
         );
     }
     // The stable segment ends within 1 % above the upper edge, by a loss of stability of
-    // the whip the branch turns into (a Hopf point).
+    // the whip the branch turns into (a Hopf point), supercritical: the relative periodic
+    // orbits born there lie above it and are stable (docs/analytic.md, "The modulated
+    // whip", where they are continued and checked against direct simulation).
     let jump = report
         .jump_up
         .iter()
@@ -182,17 +184,38 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
     );
     assert_eq!(
         jump.segment_end,
-        SegmentEnd::Hopf(Criticality::Undecided),
+        SegmentEnd::Hopf(Criticality::Supercritical),
         "{jump:?}"
     );
-    assert!(
-        branch
-            .hopf
-            .iter()
-            .any(|h| (h.spin - jump.stable_until).abs() <= 1e-3 * upper),
-        "Hopf points {:?}",
-        branch.hopf
+    assert_eq!(
+        jump.segment_end.name(),
+        "hopf (supercritical, continuous)"
     );
+    let hopf = branch
+        .hopf
+        .iter()
+        .find(|h| (h.spin - jump.stable_until).abs() <= 1e-3 * upper)
+        .unwrap_or_else(|| panic!("Hopf points {:?}", branch.hopf));
+    assert_eq!(hopf.criticality, Criticality::Supercritical, "{hopf:?}");
+    // The decision's own bisection of the crossing: the Hopf spin that the relative-orbit
+    // test (relative.rs) and the fixed-frame shooting's Neimark–Sacker point
+    // (periodic.rs) both find, 0.0307270032 to the ten digits quoted; the bisection stops
+    // at 1e-12 relative, so 1e-9 leaves room for the digits.
+    let (a, b) = (
+        &branch.points[hopf.after_point],
+        &branch.points[hopf.after_point + 1],
+    );
+    let (stable, beyond) = if a.stability.is_stable() {
+        (a, b)
+    } else {
+        (b, a)
+    };
+    let model = SteadyModel::new(&system, laws.clone(), slip).unwrap();
+    let verdict = rub_steady::hopf_criticality(&model, &stable.solution, &beyond.solution);
+    assert_eq!(verdict.criticality, Criticality::Supercritical, "{verdict:?}");
+    let spin_h = verdict.spin.expect("a bisected Hopf spin");
+    assert!((spin_h - 0.0307270032).abs() <= 1e-9, "Ω_H {spin_h}");
+    assert_eq!(verdict.note, hopf.criticality_note);
     // Whirl turns into whip on the stable segment, before the Hopf point: a continuous
     // change, the same spin for both directions (zero hysteresis), where the slip reaches
     // the simulation's rolling limit atanh(0.98) v_ε (regula falsi on the branch to 1e-12).

@@ -154,6 +154,14 @@ fn print_table(summary: &Summary) {
             b.real_crossings_rad_per_s,
             b.stops
         );
+        for ((spin, criticality), note) in b
+            .hopf_rad_per_s
+            .iter()
+            .zip(&b.hopf_criticality)
+            .zip(&b.hopf_criticality_note)
+        {
+            println!("      hopf {spin:.6} rad/s: {criticality} ({note})");
+        }
         if !b.phase_range_deg.is_empty() {
             let ranges: Vec<String> = b
                 .phase_range_deg
@@ -305,13 +313,14 @@ fn print_periodic_table(summary: &PeriodicSummary) {
         print_orbit_rows(
             "spin rad/s",
             b.table.iter().map(|p| {
-                let kind = p.least_stable_kind.as_str();
+                let o = &p.orbit;
+                let kind = o.least_stable_kind.as_str();
                 (
                     p.spin_rad_per_s,
-                    p.period_s,
-                    p.least_stable_modulus,
+                    o.period_s,
+                    o.least_stable_modulus,
                     kind,
-                    p.stable,
+                    o.stable,
                 )
             }),
         );
@@ -361,8 +370,9 @@ fn print_periodic_parameter(summary: &rubsim::branches_periodic_param::PeriodicP
         print_orbit_rows(
             summary.key.rsplit('.').next().unwrap_or(&summary.key),
             b.table.iter().map(|p| {
-                let kind = p.least_stable_kind.as_str();
-                (p.value, p.period_s, p.least_stable_modulus, kind, p.stable)
+                let o = &p.orbit;
+                let kind = o.least_stable_kind.as_str();
+                (p.value, o.period_s, o.least_stable_modulus, kind, o.stable)
             }),
         );
         for c in &b.crossings {
