@@ -309,7 +309,7 @@ fn columns(
         summary
             .table
             .iter()
-            .flat_map(|p| p.multipliers.iter().map(f))
+            .flat_map(|p| p.orbit.multipliers.iter().map(f))
             .collect()
     };
     rub_io::periodic_branches::PeriodicColumns {
