@@ -27,15 +27,15 @@
 //!    undecided, with the reason.
 //!
 //! Cost: the bisection (about 40 steady solves and eigenvalue problems of the circular
-//! orbit) and two shooting solves, each a few Newton iterations of one period in
-//! [`DEFAULT_STEPS_PER_PERIOD`] SDIRK steps with the monodromy (`dim` variational
-//! columns), and one multiplier problem per orbit.
+//! orbit) and two shooting solves, each a few Newton iterations (at most 40 when it does
+//! not converge) of one period in [`STEPS_PER_PERIOD`] SDIRK steps with the monodromy
+//! (`dim` variational columns), and one multiplier problem per orbit.
 //!
 //! Units SI; the sign convention is physics.md §1's.
 
 use crate::branches::Criticality;
+use crate::continuation::newton;
 use crate::model::SteadyModel;
-use crate::periodic::DEFAULT_STEPS_PER_PERIOD;
 use crate::relative::{find_hopf, AmplitudeProblem, HopfPoint, RelativeModel, RelativeOrbit};
 use crate::solution::SteadySolution;
 
@@ -44,6 +44,13 @@ use crate::solution::SteadySolution;
 /// accurate to `O(ε²)` (docs/analytic.md: at `ενC ≈ 5 v_ε` Newton does not converge, at
 /// `2 × 10⁻² v_ε` the start is `4 × 10⁻⁹` off).
 const SLIP_FRACTION: f64 = 1e-2;
+
+/// SDIRK steps per modulation period of the decision's shooting: a quarter of the
+/// periodic orbits' default 2000. The decision needs the orbits' side and stability, not
+/// their digits: the discrete map's Hopf point moves by `O((νh)⁴)` relative, which the
+/// square-root check below would catch; on black-case-a the offsets and multipliers
+/// agree with those at 2000 steps to the digits of the note.
+const STEPS_PER_PERIOD: usize = 500;
 
 /// The largest first amplitude (in least clearances).
 const LARGEST_AMPLITUDE: f64 = 1e-5;
@@ -99,18 +106,24 @@ pub fn hopf_criticality(
     };
     let spin_h = hopf.circular.spin;
     let first = first_amplitude(&mut circular, &hopf);
-    let mut relative = match RelativeModel::new(&circular, DEFAULT_STEPS_PER_PERIOD) {
+    let mut relative = match RelativeModel::new(&circular, STEPS_PER_PERIOD) {
         Ok(relative) => relative,
         Err(error) => {
             return HopfVerdict::undecided(Some(spin_h), format!("not decided: {error}"));
         }
     };
+    let n = circular.n_coordinates();
+    let rate = hopf
+        .circular
+        .precession
+        .abs()
+        .max(hopf.eigenvalue.im)
+        .max(1.0);
     let mut problem = AmplitudeProblem::new(&mut relative, &hopf);
     let mut orbits: Vec<RelativeOrbit> = Vec::new();
     for amplitude in [first, 2.0 * first] {
         let start = problem.start(&hopf, amplitude);
-        let solved = problem
-            .solve(&start, amplitude)
+        let solved = solve_scaled(&mut problem, &start, amplitude, n, rate)
             .and_then(|unknowns| problem.orbit(&unknowns));
         match solved {
             Ok(orbit) => orbits.push(orbit),
@@ -126,6 +139,29 @@ pub fn hopf_criticality(
         }
     }
     decide(&hopf, first, &orbits[0], &orbits[1])
+}
+
+/// Newton on `problem` at `amplitude` from `start` (sections through the start), with the
+/// velocities `q̇` (state entries `n..2n`) scaled by `rate` (rad/s) times the length
+/// scale: the velocity of an orbit precessing at `ω` is `ωL`, and a step measured against
+/// `L` alone would ask a fast rotor's velocities for more digits than a double holds.
+fn solve_scaled(
+    problem: &mut AmplitudeProblem<'_>,
+    start: &[f64],
+    amplitude: f64,
+    n: usize,
+    rate: f64,
+) -> crate::error::Result<Vec<f64>> {
+    let dim = problem.model.state_dimension();
+    let (period, rotation, spin) = (start[dim], start[dim + 1], start[dim + 2]);
+    problem
+        .model
+        .set_reference(&start[..dim], period, rotation, spin)?;
+    let mut settings = problem.settings(start);
+    for scale in &mut settings.unknown_scales[n..2 * n] {
+        *scale *= rate;
+    }
+    newton(problem, start, amplitude, &settings)
 }
 
 /// `ε₀` of the module doc at the Hopf point.
