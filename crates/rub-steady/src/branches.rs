@@ -922,11 +922,26 @@ pub(crate) fn seed_analytic_model(
 /// Traces every branch of `system` with the integrator's contact `laws` over the request,
 /// and from every branch point located on them the branch that crosses there (one level:
 /// branch points of switched branches are reported, not followed).
+///
+/// Every Hopf point that ends a stable segment gets its criticality from the relative
+/// periodic orbits born there ([`hopf_criticality`]).
 pub fn trace_branches(
     system: &System,
     laws: &[ContactLaw],
     slip: SlipScaling,
     request: &BranchRequest,
+) -> Result<BranchReport> {
+    trace_branches_deciding(system, laws, slip, request, true)
+}
+
+/// [`trace_branches`], deciding the criticality of Hopf points only when `decide_hopf`
+/// (else they stay undecided, saying so).
+pub(crate) fn trace_branches_deciding(
+    system: &System,
+    laws: &[ContactLaw],
+    slip: SlipScaling,
+    request: &BranchRequest,
+    decide_hopf: bool,
 ) -> Result<BranchReport> {
     let (spin_lo, spin_hi) = checked_spin_range(request)?;
     let mut model = SteadyModel::new(system, laws.to_vec(), slip)?;
@@ -1041,6 +1056,7 @@ pub fn trace_branches(
         branches,
         failed_seeds,
         search_ends,
+        decide_hopf,
     ))
 }
 
@@ -1608,9 +1624,9 @@ pub fn solutions_at(
 /// The criticality of every Hopf point of `branch`: nonsmooth at a stick–slip boundary
 /// (a label change of the exact limit between its two points); decided by
 /// [`hopf_criticality`] on the regularised `model` when one of its two points is stable
-/// (the Hopf point ends a stable segment, where the prediction rests on it); else
-/// undecided, with the reason.
-fn hopf_criticalities(model: Option<&SteadyModel>, branch: &mut Branch) {
+/// (the Hopf point ends a stable segment, where the prediction rests on it) and
+/// `decide`; else undecided, with the reason.
+fn hopf_criticalities(model: Option<&SteadyModel>, decide: bool, branch: &mut Branch) {
     for hopf in &mut branch.hopf {
         let pair = hopf.after_point;
         let (a, b) = (&branch.points[pair], &branch.points[pair + 1]);
@@ -1627,6 +1643,11 @@ fn hopf_criticalities(model: Option<&SteadyModel>, branch: &mut Branch) {
                 "not decided: the circular orbit is unstable on both sides (no stable segment \
                  ends here)"
                     .to_string(),
+            )
+        } else if model.is_some() && !decide {
+            (
+                Criticality::Undecided,
+                "not decided at this friction level (decided at the configured v_eps)".to_string(),
             )
         } else if let Some(model) = model {
             let (stable, beyond) = if a.stability.is_stable() {
@@ -1652,15 +1673,17 @@ fn hopf_criticalities(model: Option<&SteadyModel>, branch: &mut Branch) {
 /// The report of traced `branches`: their stable segments, predicted jumps and
 /// coexistence intervals, as [`trace_branches`] assembles them (shared with the
 /// exact-friction branches of [`crate::coulomb`]). `model`, where given, locates the label
-/// changes of continuous jumps (else the midpoint of the two points).
+/// changes of continuous jumps (else the midpoint of the two points) and, with
+/// `decide_hopf`, decides the Hopf points' criticality.
 pub(crate) fn assemble_report(
     model: Option<&mut SteadyModel>,
     mut branches: Vec<Branch>,
     failed_seeds: Vec<(Seed, String)>,
     search_ends: Vec<String>,
+    decide_hopf: bool,
 ) -> BranchReport {
     for branch in &mut branches {
-        hopf_criticalities(model.as_deref(), branch);
+        hopf_criticalities(model.as_deref(), decide_hopf, branch);
     }
     let stable_segments = stable_segments(&branches);
     let (jump_up, jump_down) = jumps(model, &branches, &stable_segments);

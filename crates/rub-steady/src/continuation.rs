@@ -249,6 +249,19 @@ pub fn newton<P: Problem>(
     parameter: f64,
     settings: &ContinuationSettings,
 ) -> Result<Vec<f64>, P::Error> {
+    let iterations = 4 * settings.max_iterations.max(10);
+    newton_within(problem, start, parameter, settings, iterations)
+}
+
+/// [`newton`] with at most `iterations` iterations: for a caller whose start is accurate
+/// enough that Newton converges in a few, and for whom a failure must stay cheap.
+pub fn newton_within<P: Problem>(
+    problem: &mut P,
+    start: &[f64],
+    parameter: f64,
+    settings: &ContinuationSettings,
+    iterations: usize,
+) -> Result<Vec<f64>, P::Error> {
     let n = problem.size();
     let mut unknowns = start.to_vec();
     let mut by_unknowns = DMatrix::zeros(n, n);
@@ -256,7 +269,6 @@ pub fn newton<P: Problem>(
     let mut residual = vec![0.0; n];
     let mut last_step = f64::INFINITY;
     let mut previous_step = f64::INFINITY;
-    let iterations = 4 * settings.max_iterations.max(10);
     for _ in 0..iterations {
         problem.residual(&unknowns, parameter, &mut residual)?;
         problem.jacobian(&unknowns, parameter, &mut by_unknowns, &mut by_parameter)?;

@@ -5,14 +5,15 @@
 //! them (docs/analytic.md, "The exact friction limit").
 //!
 //! Two verdicts match when they are of the same kind (the same seed for a stable interval,
-//! the same jump kind) and their spins agree within the caller's `spin_tolerance` (rad/s;
+//! the same jump kind, any criticality of a smooth Hopf point) and their spins agree within the caller's `spin_tolerance` (rad/s;
 //! `rubsim branches` uses one speed step of the case's sweep). No IO.
 
 use rub_dynamics::{ContactLaw, FrictionLaw};
 use rub_model::System;
 
 use crate::branches::{
-    phase_degrees, trace_branches, BranchReport, BranchRequest, PredictedJump, Seed,
+    phase_degrees, trace_branches, trace_branches_deciding, BranchReport, BranchRequest,
+    PredictedJump, Seed,
 };
 use crate::coulomb::{trace_exact_branches, Transition};
 use crate::error::Result;
@@ -161,7 +162,7 @@ impl Verdict {
             ) => a == b && close(x.0, y.0) && close(x.1, y.1),
             (Verdict::JumpUp { spin: a, kind: k }, Verdict::JumpUp { spin: b, kind: l })
             | (Verdict::JumpDown { spin: a, kind: k }, Verdict::JumpDown { spin: b, kind: l }) => {
-                k == l && close(*a, *b)
+                same_kind(k, l) && close(*a, *b)
             }
             (Verdict::Coexistence { interval: x }, Verdict::Coexistence { interval: y }) => {
                 close(x.0, y.0) && close(x.1, y.1)
@@ -169,6 +170,14 @@ impl Verdict {
             _ => false,
         }
     }
+}
+
+/// Whether two jump kinds match across levels: equal, or both a smooth Hopf point (its
+/// criticality is decided at the configured level only; `hopf (nonsmooth)`, the exact
+/// limit's cone edge, is a kind of its own).
+fn same_kind(a: &str, b: &str) -> bool {
+    let smooth_hopf = |k: &str| k.starts_with("hopf (") && k != "hopf (nonsmooth)";
+    a == b || (smooth_hopf(a) && smooth_hopf(b))
 }
 
 /// A verdict of one level with no match at another.
@@ -321,7 +330,9 @@ pub fn three_level_branches(
         levels.push(LevelReport {
             level: FrictionLevel::TenthSlipScale,
             slip_scales: slip_scales(&tenth),
-            report: trace_branches(system, &tenth, SlipScaling::Fixed, request)?,
+            // Hopf criticality is decided at the configured level only (its cost:
+            // crate::criticality); verdicts match across the Hopf kinds ([`same_kind`]).
+            report: trace_branches_deciding(system, &tenth, SlipScaling::Fixed, request, false)?,
             transitions: Vec::new(),
         });
     }

@@ -1419,7 +1419,7 @@ pub fn trace_exact_branches(
         branches.push(traced.to_branch(&mut model, seed)?);
         transitions.push(traced.transitions);
     }
-    let report = crate::branches::assemble_report(None, branches, failed_seeds, search_ends);
+    let report = crate::branches::assemble_report(None, branches, failed_seeds, search_ends, false);
     Ok(ExactBranchReport {
         report,
         transitions,

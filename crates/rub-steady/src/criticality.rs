@@ -7,7 +7,7 @@
 //! that side: on the side where the circular orbit is unstable they are stable
 //! (supercritical: the circular orbit turns continuously into a modulated one, no jump), on
 //! the side where it is stable they are unstable (subcritical: the motion jumps). The
-//! decision here solves two of them, at `ε₀` and `2ε₀`, and reads both facts:
+//! decision here solves three of them, at `ε₀`, `2ε₀` and `3ε₀`, and reads both facts:
 //!
 //! 1. the Hopf point is bisected on the crossing pair's real part between the two branch
 //!    points around it ([`find_hopf`], 1e-12 relative in spin), which gives `Ω_H`, the
@@ -15,26 +15,27 @@
 //!    unstable);
 //! 2. the relative orbit of amplitude `ε` is solved by Newton on the amplitude problem
 //!    ([`AmplitudeProblem`]: the spin an unknown) from its first-order start, for
-//!    `ε = ε₀` and `2ε₀`, `ε₀ = 10⁻² v_ε/(νL)` (the modulation's slip velocity `ενL` a
+//!    `ε = ε₀`, `2ε₀`, `3ε₀`, `ε₀ = 10⁻² v_ε/(νL)` (the modulation's slip velocity `ενL` a
 //!    hundredth of the friction's slip band, the smallest `v_ε` of the contacts; `L` the
 //!    least clearance), at most `10⁻⁵`;
-//! 3. the offsets `ΔΩ₁`, `ΔΩ₂` from `Ω_H` must follow the square-root law of a Hopf point,
-//!    `ΔΩ₂/ΔΩ₁ ∈ [2.5, 6]` (4 to leading order), or the orbits are not the Hopf point's
-//!    family at resolved amplitude;
-//! 4. supercritical when both orbits lie on the unstable side of `Ω_H` and are stable
-//!    (every multiplier, the time shift and rotation deflated, inside the unit circle);
-//!    subcritical when both lie on the stable side and are unstable; any other outcome is
-//!    undecided, with the reason.
+//! 3. their spins must follow the square-root law of a Hopf point, `Ω(ε) = Ω* + cε²`:
+//!    `(Ω(3ε₀) − Ω(ε₀))/(Ω(2ε₀) − Ω(ε₀)) ∈ [2, 3.5]` (8/3 to leading order), or the orbits
+//!    are not the Hopf point's family at resolved amplitude. Differences, because the
+//!    discrete map's own Hopf point `Ω*` lies off `Ω_H` by the SDIRK error;
+//! 4. supercritical when the orbits lie on the unstable side (`c` of the sign of `dσ/dΩ`)
+//!    and all are stable (every multiplier, the time shift and rotation deflated, inside
+//!    the unit circle); subcritical when they lie on the stable side and all are
+//!    unstable; any other outcome is undecided, with the reason.
 //!
 //! Cost: the bisection (about 40 steady solves and eigenvalue problems of the circular
-//! orbit) and two shooting solves, each a few Newton iterations (at most 40 when it does
-//! not converge) of one period in [`STEPS_PER_PERIOD`] SDIRK steps with the monodromy
+//! orbit) and three shooting solves, each a few Newton iterations (at most 12 when it
+//! does not converge) of one period in [`STEPS_PER_PERIOD`] SDIRK steps with the monodromy
 //! (`dim` variational columns), and one multiplier problem per orbit.
 //!
 //! Units SI; the sign convention is physics.md §1's.
 
 use crate::branches::Criticality;
-use crate::continuation::newton;
+use crate::continuation::newton_within;
 use crate::model::SteadyModel;
 use crate::relative::{find_hopf, AmplitudeProblem, HopfPoint, RelativeModel, RelativeOrbit};
 use crate::solution::SteadySolution;
@@ -47,16 +48,21 @@ const SLIP_FRACTION: f64 = 1e-2;
 
 /// SDIRK steps per modulation period of the decision's shooting: a quarter of the
 /// periodic orbits' default 2000. The decision needs the orbits' side and stability, not
-/// their digits: the discrete map's Hopf point moves by `O((νh)⁴)` relative, which the
-/// square-root check below would catch; on black-case-a the offsets and multipliers
-/// agree with those at 2000 steps to the digits of the note.
+/// their digits: the discrete map's Hopf point moves off `Ω_H` by the `O((νh)⁴)` error
+/// (on black-case-a by −8.6e-11 rad/s at 500 steps, as large as the first orbit's
+/// offset), which the differences of [`decide`] cancel.
 const STEPS_PER_PERIOD: usize = 500;
 
 /// The largest first amplitude (in least clearances).
 const LARGEST_AMPLITUDE: f64 = 1e-5;
 
-/// Bounds of `ΔΩ(2ε₀)/ΔΩ(ε₀)`: 4 for a Hopf point, up to the `O(ε²)` correction.
-const RATIO_BOUNDS: (f64, f64) = (2.5, 6.0);
+/// Bounds of `(Ω(3ε₀) − Ω(ε₀))/(Ω(2ε₀) − Ω(ε₀))`: `(9 − 1)/(4 − 1) = 8/3` for a Hopf
+/// point, up to the `O(ε²)` correction of `Ω − Ω_H ∝ ε²`.
+const RATIO_BOUNDS: (f64, f64) = (2.0, 3.5);
+
+/// Newton iterations per orbit: the first-order start is `O(ε²)` off, so a converging
+/// solve takes a handful; a start that does not converge costs no more than this.
+const NEWTON_ITERATIONS: usize = 12;
 
 /// The criticality of one Hopf point and how it was decided, or why not.
 #[derive(Debug, Clone, PartialEq)]
@@ -121,7 +127,7 @@ pub fn hopf_criticality(
         .max(1.0);
     let mut problem = AmplitudeProblem::new(&mut relative, &hopf);
     let mut orbits: Vec<RelativeOrbit> = Vec::new();
-    for amplitude in [first, 2.0 * first] {
+    for amplitude in [first, 2.0 * first, 3.0 * first] {
         let start = problem.start(&hopf, amplitude);
         let solved = solve_scaled(&mut problem, &start, amplitude, n, rate)
             .and_then(|unknowns| problem.orbit(&unknowns));
@@ -138,7 +144,7 @@ pub fn hopf_criticality(
             }
         }
     }
-    decide(&hopf, first, &orbits[0], &orbits[1])
+    decide(&hopf, first, &orbits)
 }
 
 /// Newton on `problem` at `amplitude` from `start` (sections through the start), with the
@@ -161,7 +167,7 @@ fn solve_scaled(
     for scale in &mut settings.unknown_scales[n..2 * n] {
         *scale *= rate;
     }
-    newton(problem, start, amplitude, &settings)
+    newton_within(problem, start, amplitude, &settings, NEWTON_ITERATIONS)
 }
 
 /// `ε₀` of the module doc at the Hopf point.
@@ -180,51 +186,55 @@ fn first_amplitude(model: &mut SteadyModel, hopf: &HopfPoint) -> f64 {
     }
 }
 
-/// The verdict of the orbits `small` (amplitude `ε₀`) and `large` (`2ε₀`) of `hopf`.
-fn decide(
-    hopf: &HopfPoint,
-    first: f64,
-    small: &RelativeOrbit,
-    large: &RelativeOrbit,
-) -> HopfVerdict {
+/// The verdict of the orbits of `hopf` at amplitudes `ε₀`, `2ε₀` and `3ε₀`. The side is
+/// read from the differences of their spins, `Ω(kε₀) − Ω(ε₀) = c(k² − 1)ε₀²`, which the
+/// offset of the discrete map's own Hopf point from `Ω_H` (the SDIRK error) cancels out of.
+fn decide(hopf: &HopfPoint, first: f64, orbits: &[RelativeOrbit]) -> HopfVerdict {
     let spin_h = hopf.circular.spin;
-    let (d1, d2) = (small.spin - spin_h, large.spin - spin_h);
+    let offsets: Vec<f64> = orbits.iter().map(|o| o.spin - spin_h).collect();
+    let (d2, d3) = (offsets[1] - offsets[0], offsets[2] - offsets[0]);
     let unstable_above = hopf.growth_slope > 0.0;
     let side = |above: bool| if above { "above" } else { "below" };
-    let stability = |orbit: &RelativeOrbit| {
-        format!(
-            "{} (|μ| = {:.6})",
-            if orbit.stability.is_stable() {
-                "stable"
-            } else {
-                "unstable"
-            },
-            orbit.stability.least_stable.norm()
-        )
-    };
+    let stability: Vec<String> = orbits
+        .iter()
+        .map(|orbit| {
+            format!(
+                "{} (|μ| = {:.6})",
+                if orbit.stability.is_stable() {
+                    "stable"
+                } else {
+                    "unstable"
+                },
+                orbit.stability.least_stable.norm()
+            )
+        })
+        .collect();
     let evidence = format!(
         "Ω_H = {spin_h:.10} rad/s (the circular orbit unstable {} it, dσ/dΩ = {:.3e}); \
-         relative periodic orbits of amplitude {first:.2e} and {:.2e} at Ω − Ω_H = {d1:.3e} \
-         and {d2:.3e} rad/s, {} and {}",
+         relative periodic orbits of amplitude {first:.2e}, {:.2e}, {:.2e} at Ω − Ω_H = \
+         {:.3e}, {:.3e}, {:.3e} rad/s, {}",
         side(unstable_above),
         hopf.growth_slope,
         2.0 * first,
-        stability(small),
-        stability(large),
+        3.0 * first,
+        offsets[0],
+        offsets[1],
+        offsets[2],
+        stability.join(", "),
     );
-    let ratio = d2 / d1;
+    let ratio = d3 / d2;
     if !(ratio >= RATIO_BOUNDS.0 && ratio <= RATIO_BOUNDS.1) {
         return HopfVerdict::undecided(
             Some(spin_h),
             format!(
-                "not decided: Ω − Ω_H does not follow the square-root law of a Hopf point \
-                 (ratio {ratio:.3} for twice the amplitude, 4 expected); {evidence}"
+                "not decided: the orbits' spins do not follow the square-root law of a Hopf \
+                 point (difference ratio {ratio:.3}, 8/3 expected); {evidence}"
             ),
         );
     }
-    let orbits_above = d1 > 0.0;
-    let stable = small.stability.is_stable() && large.stability.is_stable();
-    let unstable = !small.stability.is_stable() && !large.stability.is_stable();
+    let orbits_above = d2 > 0.0;
+    let stable = orbits.iter().all(|o| o.stability.is_stable());
+    let unstable = orbits.iter().all(|o| !o.stability.is_stable());
     let criticality = if orbits_above == unstable_above && stable {
         Criticality::Supercritical
     } else if orbits_above != unstable_above && unstable {
