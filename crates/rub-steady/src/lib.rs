@@ -50,11 +50,11 @@ pub use convergence::{
     three_level_branches, verdicts, ConvergenceReport, FrictionLevel, LevelReport, Verdict,
     VerdictChange,
 };
-pub use criticality::{hopf_criticality, HopfVerdict};
 pub use coulomb::{
     trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,
     CoulombModel, CoulombPoint, ExactBranchReport, Transition,
 };
+pub use criticality::{hopf_criticality, HopfVerdict};
 pub use error::{Result, SteadyError};
 pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};

@@ -15,8 +15,7 @@ use anyhow::Context;
 use rub_dynamics::ContactLaw;
 use rub_steady::{
     solve_periodic, trace_periodic, Forcing, PeriodicBranch, PeriodicModel, PeriodicOptions,
-    PeriodicOrbit,
-    SlipScaling, DEFAULT_STEPS_PER_PERIOD,
+    PeriodicOrbit, SlipScaling, DEFAULT_STEPS_PER_PERIOD,
 };
 use serde::Serialize;
 

@@ -187,10 +187,7 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
         SegmentEnd::Hopf(Criticality::Supercritical),
         "{jump:?}"
     );
-    assert_eq!(
-        jump.segment_end.name(),
-        "hopf (supercritical, continuous)"
-    );
+    assert_eq!(jump.segment_end.name(), "hopf (supercritical, continuous)");
     let hopf = branch
         .hopf
         .iter()
@@ -212,7 +209,11 @@ fn black_case_a_whirl_branch_is_stable_inside_the_compliant_window_and_ends_at_i
     };
     let model = SteadyModel::new(&system, laws.clone(), slip).unwrap();
     let verdict = rub_steady::hopf_criticality(&model, &stable.solution, &beyond.solution);
-    assert_eq!(verdict.criticality, Criticality::Supercritical, "{verdict:?}");
+    assert_eq!(
+        verdict.criticality,
+        Criticality::Supercritical,
+        "{verdict:?}"
+    );
     let spin_h = verdict.spin.expect("a bisected Hopf spin");
     assert!((spin_h - 0.0307270032).abs() <= 1e-9, "Ω_H {spin_h}");
     assert_eq!(verdict.note, hopf.criticality_note);
