@@ -168,3 +168,43 @@ fn set_valued_friction_on_a_periodic_model_is_refused_with_the_key() {
     );
     assert!(!dir.join("b.h5").exists());
 }
+
+#[test]
+fn orbit_rows_of_spin_and_param_tables_keep_their_json_keys_in_order() {
+    // The spin table's and the `--param` table's rows share their period and stability
+    // columns (one flattened struct): each row's keys, in order, are the ones `--json`
+    // has always printed.
+    use rubsim::branches_periodic::{OrbitStability, PointSummary};
+    use rubsim::branches_periodic_param::ParameterPoint;
+    let orbit = || OrbitStability {
+        period_s: 2.0,
+        least_stable_modulus: 0.5,
+        least_stable_kind: "fold".into(),
+        multipliers: vec![[0.5, 0.0]],
+        unstable_count: 0,
+        stable: true,
+    };
+    let spin_row = serde_json::to_string(&PointSummary {
+        spin_rad_per_s: 0.3,
+        orbit: orbit(),
+    })
+    .unwrap();
+    assert_eq!(
+        spin_row,
+        "{\"spin_rad_per_s\":0.3,\"period_s\":2.0,\"least_stable_modulus\":0.5,\
+         \"least_stable_kind\":\"fold\",\"multipliers\":[[0.5,0.0]],\"unstable_count\":0,\
+         \"stable\":true}"
+    );
+    let param_row = serde_json::to_string(&ParameterPoint {
+        value: 0.7,
+        orbit: orbit(),
+        state: vec![1.0],
+    })
+    .unwrap();
+    assert_eq!(
+        param_row,
+        "{\"value\":0.7,\"period_s\":2.0,\"least_stable_modulus\":0.5,\
+         \"least_stable_kind\":\"fold\",\"multipliers\":[[0.5,0.0]],\"unstable_count\":0,\
+         \"stable\":true,\"state\":[1.0]}"
+    );
+}

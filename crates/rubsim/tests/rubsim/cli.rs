@@ -379,6 +379,31 @@ fn branches_of_the_default_case_predict_the_jump_up_at_the_compliant_edge() {
         .expect("a jump-up below 0.035");
     let edge = rub_analytic::reference::BLACK_CASE_A_COMPLIANT_SPIN_WINDOW.1;
     assert!((edge..=edge * 1.01).contains(&jump), "{summary}");
+    // That Hopf point is supercritical (the relative periodic orbits born there are stable
+    // above it; docs/analytic.md, "The modulated whip"): one criticality and one note per
+    // Hopf point in --json, the stable segment ending in the soft onset.
+    let branch = &summary["branches"][0];
+    let spins = branch["hopf_rad_per_s"].as_array().unwrap();
+    let criticality = branch["hopf_criticality"].as_array().unwrap();
+    let notes = branch["hopf_criticality_note"].as_array().unwrap();
+    assert_eq!(spins.len(), criticality.len(), "{branch}");
+    assert_eq!(spins.len(), notes.len(), "{branch}");
+    let supercritical: Vec<f64> = spins
+        .iter()
+        .zip(criticality)
+        .filter(|(_, c)| *c == "supercritical")
+        .map(|(s, _)| s.as_f64().unwrap())
+        .collect();
+    assert_eq!(supercritical.len(), 1, "{branch}");
+    assert!((edge..=edge * 1.01).contains(&supercritical[0]), "{branch}");
+    assert!(
+        summary["stable_segments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s["ends"][1] == "hopf (supercritical, continuous)"),
+        "{summary}"
+    );
     // Rigid contact over 0.018–0.036: the lower whirl band at five spins, and the whip
     // roots W₀, W₁ (onset 0.0207, 0.0302; W₂'s 0.0424 is above the range). Rolling: the
     // closed form of crates/rub-steady/tests/rub_steady/rigid.rs, least damped −(c_r + c_s)/(2(m_r +
