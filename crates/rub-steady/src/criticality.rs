@@ -51,7 +51,7 @@ const SLIP_FRACTION: f64 = 1e-2;
 /// their digits: the discrete map's Hopf point moves off `Ω_H` by the `O((νh)⁴)` error
 /// (on black-case-a by −8.6e-11 rad/s at 500 steps, as large as the first orbit's
 /// offset), which the differences of [`decide`] cancel.
-const STEPS_PER_PERIOD: usize = 500;
+const STEPS_PER_PERIOD: usize = 250;
 
 /// The largest first amplitude (in least clearances).
 const LARGEST_AMPLITUDE: f64 = 1e-5;
@@ -62,7 +62,7 @@ const RATIO_BOUNDS: (f64, f64) = (2.0, 3.5);
 
 /// Newton iterations per orbit: the first-order start is `O(ε²)` off, so a converging
 /// solve takes a handful; a start that does not converge costs no more than this.
-const NEWTON_ITERATIONS: usize = 12;
+const NEWTON_ITERATIONS: usize = 8;
 
 /// The criticality of one Hopf point and how it was decided, or why not.
 #[derive(Debug, Clone, PartialEq)]
