@@ -28,7 +28,7 @@
 //!    unstable; any other outcome is undecided, with the reason.
 //!
 //! Cost: the bisection (about 40 steady solves and eigenvalue problems of the circular
-//! orbit) and three shooting solves, each a few Newton iterations (at most 12 when it
+//! orbit) and three shooting solves, each a few Newton iterations (at most 8 when it
 //! does not converge) of one period in [`STEPS_PER_PERIOD`] SDIRK steps with the monodromy
 //! (`dim` variational columns), and one multiplier problem per orbit.
 //!
@@ -46,11 +46,12 @@ use crate::solution::SteadySolution;
 /// `2 × 10⁻² v_ε` the start is `4 × 10⁻⁹` off).
 const SLIP_FRACTION: f64 = 1e-2;
 
-/// SDIRK steps per modulation period of the decision's shooting: a quarter of the
+/// SDIRK steps per modulation period of the decision's shooting: an eighth of the
 /// periodic orbits' default 2000. The decision needs the orbits' side and stability, not
 /// their digits: the discrete map's Hopf point moves off `Ω_H` by the `O((νh)⁴)` error
 /// (on black-case-a by −8.6e-11 rad/s at 500 steps, as large as the first orbit's
-/// offset), which the differences of [`decide`] cancel.
+/// offset, and by about 2⁴ times that at 250), which the differences of [`decide`]
+/// cancel.
 const STEPS_PER_PERIOD: usize = 250;
 
 /// The largest first amplitude (in least clearances).
