@@ -50,8 +50,7 @@ const SLIP_FRACTION: f64 = 1e-2;
 /// periodic orbits' default 2000. The decision needs the orbits' side and stability, not
 /// their digits: the discrete map's Hopf point moves off `Ω_H` by the `O((νh)⁴)` error
 /// (on black-case-a by −8.6e-11 rad/s at 500 steps, as large as the first orbit's
-/// offset, and by about 2⁴ times that at 250), which the differences of [`decide`]
-/// cancel.
+/// offset, and by −1.86e-9 rad/s at 250), which the differences of [`decide`] cancel.
 const STEPS_PER_PERIOD: usize = 250;
 
 /// The largest first amplitude (in least clearances).
