@@ -21,6 +21,7 @@ mod contact_rows;
 pub mod continuation;
 pub mod convergence;
 pub mod coulomb;
+pub mod criticality;
 pub mod error;
 pub mod floquet;
 pub mod model;
@@ -53,6 +54,7 @@ pub use coulomb::{
     trace_exact_branch, trace_exact_branches, BoundaryKind, CoulombBranch, CoulombContact,
     CoulombModel, CoulombPoint, ExactBranchReport, Transition,
 };
+pub use criticality::{hopf_criticality, HopfVerdict};
 pub use error::{Result, SteadyError};
 pub use floquet::{floquet, FloquetStability, MultiplierKind};
 pub use model::{SlipScaling, SteadyModel};
