@@ -30,8 +30,11 @@
 //! Accuracy: global error `O(h⁴)`; the default `N` and the errors measured with it are in
 //! docs/analytic.md ("Periodic orbits by shooting"). No IO.
 
+use std::ops::Range;
+
 use nalgebra::{DMatrix, DVector};
 use rub_dynamics::OdeSystem;
+use rub_model::lu;
 
 use crate::error::{Result, SteadyError};
 
@@ -76,6 +79,18 @@ pub(crate) enum Derivatives {
     StateAndPeriod,
 }
 
+impl Derivatives {
+    /// Number of derivative columns carried: none, the `dim` of the monodromy, or those
+    /// and `∂Φ_T/∂T` as column `dim`.
+    fn columns(self, dim: usize) -> usize {
+        match self {
+            Derivatives::None => 0,
+            Derivatives::State => dim,
+            Derivatives::StateAndPeriod => dim + 1,
+        }
+    }
+}
+
 /// The end state of one period and the derivatives asked for.
 #[derive(Debug, Clone)]
 pub(crate) struct Flow {
@@ -111,68 +126,300 @@ pub(crate) fn flow<S: OdeSystem>(
     derivatives: Derivatives,
 ) -> Result<Flow> {
     let dim = start.len();
+    let columns = derivatives.columns(dim);
+    let (end, block) = integrate(
+        system,
+        start,
+        period,
+        steps,
+        scales,
+        derivatives,
+        0..columns,
+    )?;
+    Ok(assemble(dim, end, &block, 0..columns, derivatives))
+}
+
+/// The [`Flow`] from the end state and the carried columns `columns` (row-major, `dim`
+/// rows of `columns.len()` entries).
+fn assemble(
+    dim: usize,
+    end: Vec<f64>,
+    block: &[f64],
+    columns: Range<usize>,
+    derivatives: Derivatives,
+) -> Flow {
+    let width = columns.len();
+    let column = |col: usize| (0..dim).map(move |row| block[row * width + col - columns.start]);
+    Flow {
+        end,
+        monodromy: (derivatives != Derivatives::None).then(|| {
+            DMatrix::from_fn(dim, dim, |row, col| {
+                block[row * width + col - columns.start]
+            })
+        }),
+        by_period: (derivatives == Derivatives::StateAndPeriod)
+            .then(|| DVector::from_iterator(dim, column(dim))),
+    }
+}
+
+/// One period from `start` carrying the derivative columns `columns` of
+/// [`Derivatives::columns`] (a column's arithmetic depends only on the state's path and
+/// its own entries, so any split of the columns gives the same bits): the end state and
+/// the columns at the end, row-major (`dim` rows of `columns.len()` entries).
+fn integrate<S: OdeSystem>(
+    system: &mut S,
+    start: &[f64],
+    period: f64,
+    steps: usize,
+    scales: &[f64],
+    derivatives: Derivatives,
+    columns: Range<usize>,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let dim = start.len();
     let h = period / steps as f64;
-    let mut work = Work::new(dim, derivatives);
-    let mut state = DVector::from_column_slice(start);
+    let mut work = Work::new(system, dim, derivatives, columns);
+    let mut state = start.to_vec();
     for step in 0..steps {
         let time = step as f64 * h;
         work.advance(system, time, h, steps, &mut state, scales, 0)?;
     }
-    Ok(Flow {
-        end: state.iter().copied().collect(),
-        monodromy: (derivatives != Derivatives::None).then(|| work.by_start.clone()),
-        by_period: (derivatives == Derivatives::StateAndPeriod).then(|| work.by_period.clone()),
-    })
+    Ok((state, work.by_start))
+}
+
+/// The factors of a stage matrix `I − c J` and what solving with them needs.
+///
+/// For a second-order system (`J = [[0, I], [A, B]]`, [`OdeSystem::second_order`]) the
+/// `2n` equations `δ_q − c δ_v = r_q`, `δ_v − c(A δ_q + B δ_v) = r_v` reduce to the `n × n`
+/// `(I − cB − c²A) δ_v = r_v + cA r_q`, then `δ_q = r_q + c δ_v`: one `n × n` LU instead
+/// of a `2n × 2n` one (as the integrators' iteration matrices, `rub-ode`'s
+/// `iteration.rs`). Any other system factors `I − cJ` whole.
+struct StageMatrix {
+    /// `Some(n)` for the second-order reduction.
+    order: Option<usize>,
+    /// LU factors (row-major, `rub_model::lu`) of `I − cB − c²A` or of `I − cJ`.
+    factors: Vec<f64>,
+    pivots: Vec<usize>,
+    /// `A` (row-major `n × n`), second order only.
+    coupling: Vec<f64>,
+    /// `c = hγ`.
+    c: f64,
+}
+
+impl StageMatrix {
+    fn new(dim: usize, order: Option<usize>) -> Self {
+        let size = order.unwrap_or(dim);
+        Self {
+            order,
+            factors: vec![0.0; size * size],
+            pivots: vec![0; size],
+            coupling: vec![0.0; order.map_or(0, |n| n * n)],
+            c: 0.0,
+        }
+    }
+
+    /// Factors `I − c J` of the row-major `dim × dim` Jacobian `jacobian`; `false` when
+    /// it is singular to working precision.
+    fn factor(&mut self, jacobian: &[f64], dim: usize, c: f64) -> bool {
+        self.c = c;
+        match self.order {
+            Some(n) => {
+                for row in 0..n {
+                    for col in 0..n {
+                        let a = jacobian[(n + row) * dim + col];
+                        let b = jacobian[(n + row) * dim + n + col];
+                        self.coupling[row * n + col] = a;
+                        let identity = if row == col { 1.0 } else { 0.0 };
+                        self.factors[row * n + col] = identity - c * b - c * c * a;
+                    }
+                }
+                lu::factor(&mut self.factors, n, &mut self.pivots).is_ok()
+            }
+            None => {
+                for row in 0..dim {
+                    for col in 0..dim {
+                        let identity = if row == col { 1.0 } else { 0.0 };
+                        self.factors[row * dim + col] = identity - c * jacobian[row * dim + col];
+                    }
+                }
+                lu::factor(&mut self.factors, dim, &mut self.pivots).is_ok()
+            }
+        }
+    }
+
+    /// Solves `(I − cJ) δ = r` in place in `r` (length `dim`).
+    fn solve(&self, r: &mut [f64]) {
+        match self.order {
+            Some(n) => {
+                let (rq, rv) = r.split_at_mut(n);
+                for row in 0..n {
+                    let coupled: f64 = (0..n)
+                        .map(|col| self.coupling[row * n + col] * rq[col])
+                        .sum();
+                    rv[row] += self.c * coupled;
+                }
+                lu::solve(&self.factors, n, &self.pivots, rv);
+                for row in 0..n {
+                    rq[row] += self.c * rv[row];
+                }
+            }
+            None => lu::solve(&self.factors, r.len(), &self.pivots, r),
+        }
+    }
+}
+
+/// Solves `a X = B` in place for the row-major block `block` (`n` rows of `width`
+/// entries) with the factors and pivots of `rub_model::lu::factor`: the operations of
+/// `rub_model::lu::solve` in the same order, for every column at once.
+fn solve_block(a: &[f64], n: usize, pivots: &[usize], block: &mut [f64], width: usize) {
+    for col in 0..n {
+        let other = pivots[col];
+        if other != col {
+            for k in 0..width {
+                block.swap(col * width + k, other * width + k);
+            }
+        }
+    }
+    for row in 0..n {
+        let (done, rest) = block.split_at_mut(row * width);
+        let target = &mut rest[..width];
+        for k in 0..row {
+            let factor = a[row * n + k];
+            let source = &done[k * width..(k + 1) * width];
+            for (t, s) in target.iter_mut().zip(source) {
+                *t -= factor * s;
+            }
+        }
+    }
+    for row in (0..n).rev() {
+        let (head, tail) = block.split_at_mut((row + 1) * width);
+        let target = &mut head[row * width..];
+        for k in row + 1..n {
+            let factor = a[row * n + k];
+            let source = &tail[(k - row - 1) * width..(k - row) * width];
+            for (t, s) in target.iter_mut().zip(source) {
+                *t -= factor * s;
+            }
+        }
+        let pivot = a[row * n + row];
+        for t in target.iter_mut() {
+            *t /= pivot;
+        }
+    }
+}
+
+/// `out = M X` for the row-major `rows × inner` matrix `matrix` (row stride `stride`,
+/// columns from `offset`) and the row-major block `x` (`inner` rows of `width`), in the
+/// row order of `x` for every column.
+fn multiply_block(
+    matrix: &[f64],
+    stride: usize,
+    offset: usize,
+    rows: usize,
+    inner: usize,
+    x: &[f64],
+    width: usize,
+    out: &mut [f64],
+) {
+    for row in 0..rows {
+        let target = &mut out[row * width..(row + 1) * width];
+        target.fill(0.0);
+        for k in 0..inner {
+            let factor = matrix[row * stride + offset + k];
+            if factor == 0.0 {
+                continue;
+            }
+            let source = &x[k * width..(k + 1) * width];
+            for (t, s) in target.iter_mut().zip(source) {
+                *t += factor * s;
+            }
+        }
+    }
 }
 
 /// Scratch of one integration and the derivatives carried along it.
 struct Work {
     dim: usize,
-    derivatives: Derivatives,
+    /// `Some(n)` when `J = [[0, I], [A, B]]`.
+    order: Option<usize>,
+    /// The derivative columns carried (of [`Derivatives::columns`]).
+    columns: Range<usize>,
+    /// Whether column `dim` (`∂/∂T`) is among them.
+    period_column: Option<usize>,
     /// Stage slopes `k_i`.
-    slopes: Vec<DVector<f64>>,
-    /// `∂k_i/∂y₀`.
-    slope_by_start: Vec<DMatrix<f64>>,
-    /// `∂k_i/∂T`.
-    slope_by_period: Vec<DVector<f64>>,
-    /// `∂y_n/∂y₀`.
-    by_start: DMatrix<f64>,
-    /// `∂y_n/∂T`.
-    by_period: DVector<f64>,
+    slopes: [Vec<f64>; 5],
+    /// `∂k_i/∂(y₀, T)`, row-major `dim × columns.len()`.
+    slope_derivatives: [Vec<f64>; 5],
+    /// `∂y_n/∂(y₀, T)`, row-major `dim × columns.len()`.
+    by_start: Vec<f64>,
+    /// The stage's carried derivative `∂(y_n + h Σ a_ij k_j)/∂(y₀, T)` and a product.
+    carried: Vec<f64>,
+    product: Vec<f64>,
+    /// `[A, B + cA]` (row-major `n × 2n`), second order only.
+    coupled: Vec<f64>,
+    base: Vec<f64>,
+    guess: Vec<f64>,
+    value: Vec<f64>,
     rates: Vec<f64>,
+    delta: Vec<f64>,
     jacobian: Vec<f64>,
+    start_matrix: StageMatrix,
+    stage_matrix: StageMatrix,
 }
 
 impl Work {
-    fn new(dim: usize, derivatives: Derivatives) -> Self {
+    fn new<S: OdeSystem>(
+        system: &S,
+        dim: usize,
+        derivatives: Derivatives,
+        columns: Range<usize>,
+    ) -> Self {
+        let order = system.second_order().filter(|n| 2 * n == dim);
+        let width = columns.len();
+        let period_column = (derivatives == Derivatives::StateAndPeriod && columns.contains(&dim))
+            .then(|| dim - columns.start);
+        let mut by_start = vec![0.0; dim * width];
+        for col in columns.clone().filter(|col| *col < dim) {
+            by_start[col * width + col - columns.start] = 1.0;
+        }
+        let block = || vec![0.0; dim * width];
         Self {
             dim,
-            derivatives,
-            slopes: vec![DVector::zeros(dim); 5],
-            slope_by_start: vec![DMatrix::zeros(dim, dim); 5],
-            slope_by_period: vec![DVector::zeros(dim); 5],
-            by_start: DMatrix::identity(dim, dim),
-            by_period: DVector::zeros(dim),
+            order,
+            period_column,
+            slopes: std::array::from_fn(|_| vec![0.0; dim]),
+            slope_derivatives: std::array::from_fn(|_| block()),
+            by_start,
+            carried: block(),
+            product: block(),
+            coupled: vec![0.0; order.map_or(0, |n| 2 * n * n)],
+            base: vec![0.0; dim],
+            guess: vec![0.0; dim],
+            value: vec![0.0; dim],
             rates: vec![0.0; dim],
+            delta: vec![0.0; dim],
             jacobian: vec![0.0; dim * dim],
+            start_matrix: StageMatrix::new(dim, order),
+            stage_matrix: StageMatrix::new(dim, order),
+            columns,
         }
     }
 
-    /// `J = ∂f/∂y` at `(t, y)`, or an error if the system has no analytic Jacobian.
-    fn jacobian_at<S: OdeSystem>(
+    /// `J = ∂f/∂y` at `(t, y)` into `self.jacobian`, or an error if the system has no
+    /// analytic Jacobian.
+    fn load_jacobian<S: OdeSystem>(
         &mut self,
         system: &mut S,
         time: f64,
-        state: &DVector<f64>,
-    ) -> Result<DMatrix<f64>> {
-        if !system.jacobian(time, state.as_slice(), &mut self.jacobian) {
+        state: &[f64],
+    ) -> Result<()> {
+        if !system.jacobian(time, state, &mut self.jacobian) {
             return Err(SteadyError::OutOfRange {
                 name: "shooting Jacobian".into(),
                 value: f64::NAN,
                 requirement: "needs the analytic Jacobian of the right-hand side".into(),
             });
         }
-        Ok(DMatrix::from_row_slice(self.dim, self.dim, &self.jacobian))
+        Ok(())
     }
 
     /// One step from `(t, y)` of size `h` (`steps` of them per period), in place; a step
@@ -185,7 +432,7 @@ impl Work {
         time: f64,
         h: f64,
         steps: usize,
-        state: &mut DVector<f64>,
+        state: &mut [f64],
         scales: &[f64],
         depth: usize,
     ) -> Result<()> {
@@ -215,97 +462,154 @@ impl Work {
         time: f64,
         h: f64,
         steps: usize,
-        state: &mut DVector<f64>,
+        state: &mut [f64],
         scales: &[f64],
     ) -> Result<()> {
+        let dim = self.dim;
+        let c = h * GAMMA;
         // Simplified Newton for the stages: one Jacobian and one LU at the step's start
         // serve all five (the diagonal γ is the same), full Newton only as a fallback.
-        let start_jacobian = self.jacobian_at(system, time, state)?;
-        let start_lu = (DMatrix::identity(self.dim, self.dim) - start_jacobian * (h * GAMMA)).lu();
+        self.load_jacobian(system, time, state)?;
+        let start_factored = self.start_matrix.factor(&self.jacobian, dim, c);
         for stage in 0..5 {
-            let mut base = state.clone();
+            self.base.copy_from_slice(state);
             for (j, a) in A[stage].iter().enumerate().take(stage) {
-                base.axpy(h * a, &self.slopes[j], 1.0);
+                for (b, k) in self.base.iter_mut().zip(&self.slopes[j]) {
+                    *b += h * a * k;
+                }
             }
             let stage_time = time + C[stage] * h;
-            let guess = if stage == 0 {
-                system.rhs(stage_time, state.as_slice(), &mut self.rates);
-                DVector::from_column_slice(&self.rates)
+            // The guess: f(y_n) for the first stage, the previous slope for the others.
+            let mut slope = std::mem::take(&mut self.slopes[stage]);
+            if stage == 0 {
+                system.rhs(stage_time, state, &mut slope);
             } else {
-                self.slopes[stage - 1].clone()
-            };
-            let slope = match simplified_stage(
-                system,
-                &start_lu,
-                stage_time,
-                h,
-                &base,
-                &guess,
-                scales,
-                &mut self.rates,
-            ) {
-                Some(slope) => slope,
-                None => self.solve_stage(system, stage_time, h, &base, guess, scales)?,
-            };
+                slope.copy_from_slice(&self.slopes[stage - 1]);
+            }
+            self.guess.copy_from_slice(&slope);
+            let converged =
+                start_factored && self.simplified_stage(system, stage_time, c, &mut slope, scales);
+            if !converged {
+                slope.copy_from_slice(&self.guess);
+                if let Err(error) = self.solve_stage(system, stage_time, c, &mut slope, scales) {
+                    self.slopes[stage] = slope;
+                    return Err(error);
+                }
+            }
             self.slopes[stage] = slope;
-            if self.derivatives != Derivatives::None {
-                self.stage_derivatives(system, stage, stage_time, h, steps, &base)?;
+            if !self.columns.is_empty() {
+                self.stage_derivatives(system, stage, stage_time, h, steps)?;
             }
         }
         // Stiffly accurate: y_{n+1} = y_n + h Σ b_j k_j with b = the last row.
         let b = last_row();
         for (j, weight) in b.iter().enumerate() {
-            state.axpy(h * weight, &self.slopes[j], 1.0);
-        }
-        if self.derivatives != Derivatives::None {
-            for (j, weight) in b.iter().enumerate() {
-                self.by_start += &self.slope_by_start[j] * (h * weight);
+            for (y, k) in state.iter_mut().zip(&self.slopes[j]) {
+                *y += h * weight * k;
             }
         }
-        if self.derivatives == Derivatives::StateAndPeriod {
+        if !self.columns.is_empty() {
+            let width = self.columns.len();
             for (j, weight) in b.iter().enumerate() {
-                let inhomogeneous = &self.slopes[j] / steps as f64 + &self.slope_by_period[j] * h;
-                self.by_period.axpy(*weight, &inhomogeneous, 1.0);
+                for (y, k) in self.by_start.iter_mut().zip(&self.slope_derivatives[j]) {
+                    *y += h * weight * k;
+                }
+                if let Some(col) = self.period_column {
+                    for row in 0..dim {
+                        self.by_start[row * width + col] +=
+                            weight * self.slopes[j][row] / steps as f64;
+                    }
+                }
             }
         }
         Ok(())
     }
 
-    /// Newton on `k − f(t, base + hγ k) = 0` from `guess`.
+    /// The stage value `base + c k` into `self.value`.
+    fn stage_value(&mut self, c: f64, slope: &[f64]) {
+        for ((v, b), k) in self.value.iter_mut().zip(&self.base).zip(slope) {
+            *v = b + c * k;
+        }
+    }
+
+    /// The largest update `|c δ_i| / (|Y_i| + scale_i)` of the stage value.
+    fn change(&self, c: f64, scales: &[f64]) -> f64 {
+        (0..self.dim)
+            .map(|i| (c * self.delta[i]).abs() / (self.value[i].abs() + scales[i]))
+            .fold(0.0_f64, f64::max)
+    }
+
+    /// Simplified Newton iterations of the stage equation `k − f(t, base + c k) = 0` with
+    /// the step's LU of `I − c J(y_n)`, in place from the guess in `slope`; `false` when
+    /// they do not converge within [`SIMPLIFIED_ITERATIONS`] (the caller then runs full
+    /// Newton).
+    fn simplified_stage<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        time: f64,
+        c: f64,
+        slope: &mut [f64],
+        scales: &[f64],
+    ) -> bool {
+        for _ in 0..SIMPLIFIED_ITERATIONS {
+            self.stage_value(c, slope);
+            system.rhs(time, &self.value, &mut self.rates);
+            for i in 0..self.dim {
+                self.delta[i] = slope[i] - self.rates[i];
+            }
+            self.start_matrix.solve(&mut self.delta);
+            for (k, d) in slope.iter_mut().zip(&self.delta) {
+                *k -= d;
+            }
+            let change = self.change(c, scales);
+            if !change.is_finite() {
+                return false;
+            }
+            if change <= STAGE_TOLERANCE {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Newton on `k − f(t, base + c k) = 0`, in place from the guess in `slope`.
     fn solve_stage<S: OdeSystem>(
         &mut self,
         system: &mut S,
         time: f64,
-        h: f64,
-        base: &DVector<f64>,
-        mut slope: DVector<f64>,
+        c: f64,
+        slope: &mut [f64],
         scales: &[f64],
-    ) -> Result<DVector<f64>> {
+    ) -> Result<()> {
         let dim = self.dim;
         let mut previous = f64::INFINITY;
         for _ in 0..STAGE_ITERATIONS {
-            let value = base + &slope * (h * GAMMA);
-            system.rhs(time, value.as_slice(), &mut self.rates);
-            let residual = &slope - DVector::from_column_slice(&self.rates);
-            let jacobian = self.jacobian_at(system, time, &value)?;
-            let matrix = DMatrix::identity(dim, dim) - jacobian * (h * GAMMA);
-            let delta = matrix
-                .lu()
-                .solve(&residual)
-                .ok_or_else(|| SteadyError::Singular {
+            self.stage_value(c, slope);
+            system.rhs(time, &self.value, &mut self.rates);
+            for i in 0..dim {
+                self.delta[i] = slope[i] - self.rates[i];
+            }
+            let value = std::mem::take(&mut self.value);
+            let loaded = self.load_jacobian(system, time, &value);
+            self.value = value;
+            loaded?;
+            if !self.stage_matrix.factor(&self.jacobian, dim, c) {
+                return Err(SteadyError::Singular {
                     what: format!("shooting stage matrix at t = {time} s"),
                     spin: f64::NAN,
-                })?;
-            slope -= &delta;
-            let change = (0..dim)
-                .map(|i| (h * GAMMA * delta[i]).abs() / (value[i].abs() + scales[i]))
-                .fold(0.0_f64, f64::max);
+                });
+            }
+            self.stage_matrix.solve(&mut self.delta);
+            for (k, d) in slope.iter_mut().zip(&self.delta) {
+                *k -= d;
+            }
+            let change = self.change(c, scales);
             if !change.is_finite() {
                 break;
             }
             // Converged, or stagnating at rounding (the update no longer halves).
             if change <= STAGE_TOLERANCE || (change <= 1e-10 && change > 0.5 * previous) {
-                return Ok(slope);
+                return Ok(());
             }
             previous = change;
         }
@@ -317,7 +621,9 @@ impl Work {
         })
     }
 
-    /// `∂k_i/∂y₀` (and `∂k_i/∂T`) of stage `stage`, from the converged slope.
+    /// `∂k_i/∂(y₀, T)` of stage `stage`, from the converged slope: with `J_i` at the
+    /// stage value and the carried `X = ∂y_n + h Σ_{j<i} a_ij ∂k_j` (the period column
+    /// also `+ Σ_{j≤i} a_ij k_j/N`), `∂k_i = (I − hγ J_i)⁻¹ J_i X`.
     fn stage_derivatives<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -325,65 +631,92 @@ impl Work {
         time: f64,
         h: f64,
         steps: usize,
-        base: &DVector<f64>,
     ) -> Result<()> {
         let dim = self.dim;
-        let value = base + &self.slopes[stage] * (h * GAMMA);
-        let jacobian = self.jacobian_at(system, time, &value)?;
-        let lu = (DMatrix::identity(dim, dim) - &jacobian * (h * GAMMA)).lu();
-        let mut carried = self.by_start.clone();
-        for (j, a) in A[stage].iter().enumerate().take(stage) {
-            carried += &self.slope_by_start[j] * (h * a);
+        let width = self.columns.len();
+        let c = h * GAMMA;
+        let slope = std::mem::take(&mut self.slopes[stage]);
+        self.stage_value(c, &slope);
+        self.slopes[stage] = slope;
+        let value = std::mem::take(&mut self.value);
+        let loaded = self.load_jacobian(system, time, &value);
+        self.value = value;
+        loaded?;
+        if !self.stage_matrix.factor(&self.jacobian, dim, c) {
+            return Err(SteadyError::Singular {
+                what: format!("shooting stage matrix at t = {time} s"),
+                spin: f64::NAN,
+            });
         }
-        let singular = || SteadyError::Singular {
-            what: format!("shooting stage matrix at t = {time} s"),
-            spin: f64::NAN,
-        };
-        self.slope_by_start[stage] = lu.solve(&(&jacobian * carried)).ok_or_else(singular)?;
-        if self.derivatives == Derivatives::StateAndPeriod {
-            let n = steps as f64;
-            let mut carried = self.by_period.clone() + &self.slopes[stage] * (GAMMA / n);
-            for (j, a) in A[stage].iter().enumerate().take(stage) {
-                carried += (&self.slopes[j] / n + &self.slope_by_period[j] * h) * *a;
+        self.carried.copy_from_slice(&self.by_start);
+        for (j, a) in A[stage].iter().enumerate().take(stage) {
+            for (x, k) in self.carried.iter_mut().zip(&self.slope_derivatives[j]) {
+                *x += h * a * k;
             }
-            self.slope_by_period[stage] = lu.solve(&(&jacobian * carried)).ok_or_else(singular)?;
+        }
+        if let Some(col) = self.period_column {
+            let n = steps as f64;
+            for row in 0..dim {
+                let mut inhomogeneous = GAMMA * self.slopes[stage][row];
+                for (j, a) in A[stage].iter().enumerate().take(stage) {
+                    inhomogeneous += a * self.slopes[j][row];
+                }
+                self.carried[row * width + col] += inhomogeneous / n;
+            }
+        }
+        let out = &mut self.slope_derivatives[stage];
+        match self.order {
+            Some(n) => {
+                // ∂k_v = (I − cB − c²A)⁻¹ (A X_q + (B + cA) X_v), ∂k_q = X_v + c ∂k_v.
+                for row in 0..n {
+                    for col in 0..n {
+                        let a = self.jacobian[(n + row) * dim + col];
+                        let b = self.jacobian[(n + row) * dim + n + col];
+                        self.coupled[row * 2 * n + col] = a;
+                        self.coupled[row * 2 * n + n + col] = b + c * a;
+                    }
+                }
+                let (_, velocity_rows) = out.split_at_mut(n * width);
+                multiply_block(
+                    &self.coupled,
+                    2 * n,
+                    0,
+                    n,
+                    2 * n,
+                    &self.carried,
+                    width,
+                    velocity_rows,
+                );
+                let factors = &self.stage_matrix;
+                solve_block(&factors.factors, n, &factors.pivots, velocity_rows, width);
+                let (position_rows, velocity_rows) = out.split_at_mut(n * width);
+                let carried_velocity = &self.carried[n * width..];
+                for ((p, x), v) in position_rows
+                    .iter_mut()
+                    .zip(carried_velocity)
+                    .zip(velocity_rows.iter())
+                {
+                    *p = x + c * v;
+                }
+            }
+            None => {
+                multiply_block(
+                    &self.jacobian,
+                    dim,
+                    0,
+                    dim,
+                    dim,
+                    &self.carried,
+                    width,
+                    &mut self.product,
+                );
+                out.copy_from_slice(&self.product);
+                let factors = &self.stage_matrix;
+                solve_block(&factors.factors, dim, &factors.pivots, out, width);
+            }
         }
         Ok(())
     }
-}
-
-/// Simplified Newton iterations of the stage equation `k − f(t, base + hγ k) = 0` with
-/// the step's LU of `I − hγ J(y_n)`; `None` when they do not converge within
-/// [`SIMPLIFIED_ITERATIONS`] (the caller then runs full Newton).
-#[allow(clippy::too_many_arguments)]
-fn simplified_stage<S: OdeSystem>(
-    system: &mut S,
-    lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-    time: f64,
-    h: f64,
-    base: &DVector<f64>,
-    guess: &DVector<f64>,
-    scales: &[f64],
-    rates: &mut [f64],
-) -> Option<DVector<f64>> {
-    let mut slope = guess.clone();
-    for _ in 0..SIMPLIFIED_ITERATIONS {
-        let value = base + &slope * (h * GAMMA);
-        system.rhs(time, value.as_slice(), rates);
-        let residual = &slope - DVector::from_column_slice(rates);
-        let delta = lu.solve(&residual)?;
-        slope -= &delta;
-        let change = (0..slope.len())
-            .map(|i| (h * GAMMA * delta[i]).abs() / (value[i].abs() + scales[i]))
-            .fold(0.0_f64, f64::max);
-        if !change.is_finite() {
-            return None;
-        }
-        if change <= STAGE_TOLERANCE {
-            return Some(slope);
-        }
-    }
-    None
 }
 
 /// The weights `b_j` (the last row of `A` with `γ` on its diagonal).
