@@ -74,7 +74,27 @@ pub trait Problem {
     fn check_parameter(&mut self, _parameter: f64) -> Result<(), Self::Error> {
         Ok(())
     }
+    /// Whether a Jacobian costs several residuals (a shooting problem's monodromy
+    /// carries `n` more columns through the integration of a period): the corrector and
+    /// [`newton`] then hold one factored Jacobian over their iterations (chord Newton,
+    /// [`CHORD_RATE`]). `false` (the default): a Jacobian at every iterate.
+    fn costly_jacobian(&self) -> bool {
+        false
+    }
 }
+
+/// Chord Newton (for a [`Problem::costly_jacobian`]): the corrector starts from the
+/// Jacobian at the step's start point when that is the last one evaluated (the start's
+/// tangent), else at the prediction, and iterates on residuals alone while each scaled
+/// step is at most this fraction of the one before; a slower contraction, a damped step
+/// or a step across which Newton's rounding floor would be tested evaluates the Jacobian
+/// at the current iterate instead. A step below the tolerance with a contraction of at
+/// most this rate leaves an error below the tolerance too.
+pub const CHORD_RATE: f64 = 0.25;
+
+/// Residuals of one chord corrector, per Newton iteration of its budget
+/// ([`ContinuationSettings::max_iterations`] Jacobians at most).
+const CHORD_RESIDUALS_PER_ITERATION: usize = 3;
 
 /// Counts of eigenvalues in the open right half-plane of a point's linearisation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -257,6 +277,9 @@ pub fn newton<P: Problem>(
     let mut last_step = f64::INFINITY;
     let mut previous_step = f64::INFINITY;
     let iterations = 4 * settings.max_iterations.max(10);
+    if problem.costly_jacobian() {
+        return newton_chord(problem, unknowns, parameter, settings, iterations);
+    }
     for _ in 0..iterations {
         problem.residual(&unknowns, parameter, &mut residual)?;
         problem.jacobian(&unknowns, parameter, &mut by_unknowns, &mut by_parameter)?;
@@ -295,6 +318,75 @@ pub fn newton<P: Problem>(
     .into())
 }
 
+/// [`newton`] for a [`Problem::costly_jacobian`]: chord iterations on one factored
+/// Jacobian, evaluated afresh at the iterate after a damped step or a contraction slower
+/// than [`CHORD_RATE`] ([`converged`]'s rounding floor is only tested on a step from a
+/// Jacobian at its own iterate); at most `iterations` residuals.
+fn newton_chord<P: Problem>(
+    problem: &mut P,
+    mut unknowns: Vec<f64>,
+    parameter: f64,
+    settings: &ContinuationSettings,
+    iterations: usize,
+) -> Result<Vec<f64>, P::Error> {
+    let n = problem.size();
+    let mut by_unknowns = DMatrix::zeros(n, n);
+    let mut by_parameter = DVector::zeros(n);
+    let mut residual = vec![0.0; n];
+    let mut last_step = f64::INFINITY;
+    let mut previous_step = f64::INFINITY;
+    let mut factors = None;
+    let singular = || crate::error::SteadyError::Singular {
+        what: "Newton matrix".into(),
+        spin: parameter,
+    };
+    for _ in 0..iterations {
+        let fresh = factors.is_none();
+        if fresh {
+            problem.jacobian(&unknowns, parameter, &mut by_unknowns, &mut by_parameter)?;
+            factors = Some(by_unknowns.clone().lu());
+        }
+        problem.residual(&unknowns, parameter, &mut residual)?;
+        let rhs = DVector::from_column_slice(&residual);
+        let step = factors
+            .as_ref()
+            .and_then(|lu| lu.solve(&rhs))
+            .ok_or_else(singular)?;
+        last_step = (0..n)
+            .map(|idx| (step[idx] / settings.unknown_scales[idx]).abs())
+            .fold(0.0, f64::max);
+        let damping = if last_step > 0.5 {
+            0.5 / last_step
+        } else {
+            1.0
+        };
+        for idx in 0..n {
+            unknowns[idx] -= damping * step[idx];
+        }
+        let done = if fresh {
+            converged(last_step, previous_step, settings.tolerance)
+        } else {
+            last_step <= settings.tolerance && last_step <= CHORD_RATE * previous_step
+        };
+        if done {
+            return Ok(unknowns);
+        }
+        if damping < 1.0 || (!fresh && last_step > CHORD_RATE * previous_step) {
+            factors = None;
+        }
+        previous_step = last_step;
+    }
+    problem.residual(&unknowns, parameter, &mut residual)?;
+    let scaled_residual = residual.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+    Err(crate::error::SteadyError::NewtonFailed {
+        spin: parameter,
+        iterations,
+        last_step,
+        residual: scaled_residual,
+    }
+    .into())
+}
+
 /// Newton has converged when the scaled step is below `tolerance`, or when it is below
 /// `ROUNDING_FLOOR` and no longer halves: quadratic convergence has reached the rounding
 /// of the residual (an unknown that is zero on the solution, such as the tilt of a
@@ -319,6 +411,8 @@ struct Stepper<'a, P: Problem> {
     /// The rule broken when the corrector of the step being tried was refused for
     /// leaving the parameter's valid range; cleared before each step is tried.
     outside: Option<String>,
+    /// The scaled point at which `by_unknowns` and `by_parameter` were evaluated.
+    held: Option<DVector<f64>>,
 }
 
 impl<'a, P: Problem> Stepper<'a, P> {
@@ -332,6 +426,7 @@ impl<'a, P: Problem> Stepper<'a, P> {
             residual: vec![0.0; n],
             work: ContinuationWork::default(),
             outside: None,
+            held: None,
             problem,
             settings,
         }
@@ -366,7 +461,6 @@ impl<P: Problem> Stepper<'_, P> {
         x: &DVector<f64>,
         tangent: &DVector<f64>,
     ) -> Result<DMatrix<f64>, P::Error> {
-        let n = self.n;
         let (unknowns, parameter) = self.unscale(x);
         self.problem.jacobian(
             &unknowns,
@@ -375,6 +469,13 @@ impl<P: Problem> Stepper<'_, P> {
             &mut self.by_parameter,
         )?;
         self.work.jacobians += 1;
+        self.held = Some(x.clone());
+        Ok(self.held_bordered(tangent))
+    }
+
+    /// `[F_u S_u, F_p s_p; tᵀ]` from the Jacobian last evaluated (at [`Self::held`]).
+    fn held_bordered(&self, tangent: &DVector<f64>) -> DMatrix<f64> {
+        let n = self.n;
         let mut matrix = DMatrix::zeros(n + 1, n + 1);
         for row in 0..n {
             for col in 0..n {
@@ -386,7 +487,7 @@ impl<P: Problem> Stepper<'_, P> {
         for col in 0..=n {
             matrix[(n, col)] = tangent[col];
         }
-        Ok(matrix)
+        matrix
     }
 
     /// Sign (±1, or 0 when exactly singular) of `det [F_u S_u, F_p s_p; tᵀ]` at `x` with
@@ -440,6 +541,9 @@ impl<P: Problem> Stepper<'_, P> {
         step: f64,
         iterations: usize,
     ) -> Result<Option<DVector<f64>>, P::Error> {
+        if self.problem.costly_jacobian() {
+            return self.correct_chord(start, tangent, step, iterations);
+        }
         let n = self.n;
         let predicted = start + tangent * step;
         let mut x = predicted.clone();
@@ -471,6 +575,76 @@ impl<P: Problem> Stepper<'_, P> {
                 return Ok(Some(x));
             }
             previous_step = step;
+        }
+        Ok(None)
+    }
+
+    /// [`Self::correct_with`] for a [`Problem::costly_jacobian`]: chord iterations
+    /// ([`CHORD_RATE`]) from the Jacobian at `start` when it is the one held, else at the
+    /// prediction; at most `iterations` Jacobians and [`CHORD_RESIDUALS_PER_ITERATION`]
+    /// times as many residuals.
+    fn correct_chord(
+        &mut self,
+        start: &DVector<f64>,
+        tangent: &DVector<f64>,
+        step: f64,
+        iterations: usize,
+    ) -> Result<Option<DVector<f64>>, P::Error> {
+        let n = self.n;
+        let predicted = start + tangent * step;
+        let mut x = predicted.clone();
+        let mut factors =
+            (self.held.as_ref() == Some(start)).then(|| self.held_bordered(tangent).lu());
+        let mut previous_step = f64::INFINITY;
+        let mut jacobians = 0;
+        for _ in 0..iterations * CHORD_RESIDUALS_PER_ITERATION {
+            let (unknowns, parameter) = self.unscale(&x);
+            if let Err(rule) = self.problem.check_parameter(parameter) {
+                self.outside = Some(rule.to_string());
+                return Ok(None);
+            }
+            let fresh = factors.is_none();
+            if fresh {
+                if jacobians == iterations {
+                    return Ok(None);
+                }
+                jacobians += 1;
+                factors = Some(self.bordered(&x, tangent)?.lu());
+            }
+            self.problem
+                .residual(&unknowns, parameter, &mut self.residual)?;
+            self.work.residuals += 1;
+            let mut rhs = DVector::zeros(n + 1);
+            for row in 0..n {
+                rhs[row] = self.residual[row];
+            }
+            rhs[n] = tangent.dot(&(&x - &predicted));
+            let Some(delta) = factors.as_ref().and_then(|lu| lu.solve(&rhs)) else {
+                return Ok(None);
+            };
+            if !delta.iter().all(|v| v.is_finite()) {
+                return Ok(None);
+            }
+            x -= &delta;
+            let size = delta.amax();
+            let slow = size > CHORD_RATE * previous_step;
+            let done = if fresh {
+                converged(size, previous_step, self.settings.tolerance)
+            } else {
+                size <= self.settings.tolerance && !slow
+            };
+            if done {
+                return Ok(Some(x));
+            }
+            if fresh && size > previous_step {
+                // Newton from a Jacobian at its own iterate moves further than the step
+                // before: the iterates are leaving the solution; refuse the step.
+                return Ok(None);
+            }
+            if !fresh && slow {
+                factors = None;
+            }
+            previous_step = size;
         }
         Ok(None)
     }

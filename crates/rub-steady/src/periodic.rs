@@ -97,6 +97,35 @@ pub struct PeriodicOrbit {
     pub stability: FloquetStability,
 }
 
+/// Orbits whose stability is kept for [`PeriodicModel::orbit`] (a continuation asks for
+/// every converged point's stability, and the branch for its orbit after the run).
+const KEPT_ORBITS: usize = 1024;
+
+/// What the last integrations gave, keyed by the unknowns and the spin (bit for bit), so
+/// that a residual, a Jacobian and a stability at one point integrate its period once.
+#[derive(Debug, Clone, Default)]
+struct FlowCache {
+    /// The last flow with its derivatives.
+    derivatives: Option<(Vec<f64>, f64, Flow)>,
+    /// The last end state of a flow without them.
+    plain: Option<(Vec<f64>, f64, Vec<f64>)>,
+    /// `∂F/∂Ω` at the last Jacobian's point.
+    by_spin: Option<(Vec<f64>, f64, Vec<f64>)>,
+    /// Closure and stability of the last orbits asked for ([`KEPT_ORBITS`]).
+    orbits: std::collections::VecDeque<(Vec<f64>, f64, f64, FloquetStability)>,
+}
+
+/// Whether `key` is `(unknowns, spin)` bit for bit.
+fn same_point(key: (&[f64], f64), unknowns: &[f64], spin: f64) -> bool {
+    key.1.to_bits() == spin.to_bits()
+        && key.0.len() == unknowns.len()
+        && key
+            .0
+            .iter()
+            .zip(unknowns)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+}
+
 /// The shooting equations of one rotor–stator model.
 #[derive(Debug, Clone)]
 pub struct PeriodicModel {
@@ -112,7 +141,7 @@ pub struct PeriodicModel {
     scales: Vec<f64>,
     clearance: f64,
     reference: Option<(Vec<f64>, Vec<f64>)>,
-    cache: Option<(Vec<f64>, f64, Flow)>,
+    cache: FlowCache,
     relative_x: DMatrix<f64>,
     relative_y: DMatrix<f64>,
 }
@@ -174,7 +203,7 @@ impl PeriodicModel {
             scales: vec![length; dim],
             clearance: length,
             reference: None,
-            cache: None,
+            cache: FlowCache::default(),
             relative_x,
             relative_y,
             equations,
@@ -221,7 +250,7 @@ impl PeriodicModel {
             .iter()
             .map(|s| s.abs().max(f64::MIN_POSITIVE))
             .collect();
-        self.cache = None;
+        self.cache = FlowCache::default();
     }
 
     /// Sets each state component's size from the model, for orbits of about one clearance
@@ -282,13 +311,33 @@ impl PeriodicModel {
     }
 
     /// The flow over one period from the unknowns, with the derivatives asked for (the
-    /// last one with derivatives is kept for a Jacobian at the same point).
+    /// last one with derivatives and the last one without are kept, [`FlowCache`]).
     fn flow_of(&mut self, unknowns: &[f64], spin: f64, derivatives: bool) -> Result<Flow> {
-        if let Some((cached, cached_spin, cached_flow)) = &self.cache {
-            if cached.as_slice() == unknowns && cached_spin.to_bits() == spin.to_bits() {
-                return Ok(cached_flow.clone());
+        if let Some((key, key_spin, cached)) = &self.cache.derivatives {
+            if same_point((key, *key_spin), unknowns, spin) {
+                return Ok(cached.clone());
             }
         }
+        if let (false, Some((key, key_spin, end))) = (derivatives, &self.cache.plain) {
+            if same_point((key, *key_spin), unknowns, spin) {
+                return Ok(Flow {
+                    end: end.clone(),
+                    monodromy: None,
+                    by_period: None,
+                });
+            }
+        }
+        let result = self.integrate(unknowns, spin, derivatives)?;
+        if derivatives {
+            self.cache.derivatives = Some((unknowns.to_vec(), spin, result.clone()));
+        } else {
+            self.cache.plain = Some((unknowns.to_vec(), spin, result.end.clone()));
+        }
+        Ok(result)
+    }
+
+    /// One period from the unknowns at spin `Ω` (no cache).
+    fn integrate(&mut self, unknowns: &[f64], spin: f64, derivatives: bool) -> Result<Flow> {
         self.set_spin(spin)?;
         let period = self.period_of(unknowns, spin);
         if !(period.is_finite() && period > 0.0) {
@@ -304,7 +353,7 @@ impl PeriodicModel {
             (true, Forcing::Autonomous) => Derivatives::StateAndPeriod,
         };
         let state = &unknowns[..self.dim];
-        let result = flow(
+        flow(
             &mut self.equations,
             state,
             period,
@@ -312,11 +361,7 @@ impl PeriodicModel {
             &self.scales,
             kind,
         )
-        .map_err(|error| with_spin(error, spin))?;
-        if derivatives {
-            self.cache = Some((unknowns.to_vec(), spin, result.clone()));
-        }
-        Ok(result)
+        .map_err(|error| with_spin(error, spin))
     }
 
     fn residual_from(&self, unknowns: &[f64], end: &[f64], out: &mut [f64]) {
@@ -336,8 +381,38 @@ impl PeriodicModel {
 
     /// The Floquet stability of the orbit through `unknowns` at spin `Ω`.
     pub fn stability(&mut self, unknowns: &[f64], spin: f64) -> Result<FloquetStability> {
+        self.kept_orbit(unknowns, spin)
+            .map(|(_, stability)| stability)
+    }
+
+    /// Closure and stability of the orbit through `unknowns` at `Ω`, from the orbits kept
+    /// ([`KEPT_ORBITS`]) or computed and kept.
+    fn kept_orbit(&mut self, unknowns: &[f64], spin: f64) -> Result<(f64, FloquetStability)> {
+        let kept = self
+            .cache
+            .orbits
+            .iter()
+            .find(|(key, key_spin, _, _)| same_point((key, *key_spin), unknowns, spin));
+        if let Some((_, _, closure, stability)) = kept {
+            return Ok((*closure, stability.clone()));
+        }
         let result = self.flow_of(unknowns, spin, true)?;
-        let monodromy = result.monodromy.ok_or(SteadyError::Singular {
+        let closure = (0..self.dim)
+            .map(|i| (result.end[i] - unknowns[i]).abs() / self.scales[i])
+            .fold(0.0_f64, f64::max);
+        let stability = self.floquet_of(&result, unknowns, spin)?;
+        if self.cache.orbits.len() >= KEPT_ORBITS {
+            self.cache.orbits.pop_front();
+        }
+        self.cache
+            .orbits
+            .push_back((unknowns.to_vec(), spin, closure, stability.clone()));
+        Ok((closure, stability))
+    }
+
+    /// The Floquet stability from the flow `result` of the orbit through `unknowns`.
+    fn floquet_of(&self, result: &Flow, unknowns: &[f64], spin: f64) -> Result<FloquetStability> {
+        let monodromy = result.monodromy.as_ref().ok_or(SteadyError::Singular {
             what: "monodromy".into(),
             spin,
         })?;
@@ -345,7 +420,7 @@ impl PeriodicModel {
         let coordinates = &unknowns[..self.n];
         let (relative_x, relative_y) = (&self.relative_x, &self.relative_y);
         floquet(
-            &monodromy,
+            monodromy,
             period,
             self.forcing == Forcing::Autonomous,
             spin,
@@ -355,16 +430,13 @@ impl PeriodicModel {
 
     /// The converged orbit through `unknowns` at spin `Ω`, its closure and stability.
     pub fn orbit(&mut self, unknowns: &[f64], spin: f64) -> Result<PeriodicOrbit> {
-        let result = self.flow_of(unknowns, spin, true)?;
-        let closure = (0..self.dim)
-            .map(|i| (result.end[i] - unknowns[i]).abs() / self.scales[i])
-            .fold(0.0_f64, f64::max);
+        let (closure, stability) = self.kept_orbit(unknowns, spin)?;
         Ok(PeriodicOrbit {
             spin,
             period: self.period_of(unknowns, spin),
             state: unknowns[..self.dim].to_vec(),
             closure,
-            stability: self.stability(unknowns, spin)?,
+            stability,
         })
     }
 
@@ -438,7 +510,7 @@ impl Problem for PeriodicModel {
     /// halved steps, far from the orbit) gives a residual of NaN: the continuation's
     /// corrector then refuses the step and halves it instead of ending the branch.
     fn residual(&mut self, unknowns: &[f64], spin: f64, out: &mut [f64]) -> Result<()> {
-        match recoverable(self.flow_of(unknowns, spin, true))? {
+        match recoverable(self.flow_of(unknowns, spin, false))? {
             Some(result) => self.residual_from(unknowns, &result.end, out),
             None => out.fill(f64::NAN),
         }
@@ -475,16 +547,32 @@ impl Problem for PeriodicModel {
                 by_unknowns[(dim, idx)] = rates[idx];
             }
         }
+        if let Some((key, key_spin, by_spin)) = &self.cache.by_spin {
+            if same_point((key, *key_spin), unknowns, spin) {
+                by_parameter.copy_from_slice(by_spin);
+                return Ok(());
+            }
+        }
         let step = SPIN_DIFFERENCE_STEP * spin.abs().max(1e-300);
         let size = self.size();
         let (mut plus, mut here) = (vec![0.0; size], vec![0.0; size]);
         self.residual_from(unknowns, &result.end, &mut here);
-        let end = self.flow_of(unknowns, spin + step, false)?.end;
+        let end = self.integrate(unknowns, spin + step, false)?.end;
         self.residual_from(unknowns, &end, &mut plus);
         for idx in 0..size {
             by_parameter[idx] = (plus[idx] - here[idx]) / step;
         }
+        self.cache.by_spin = Some((
+            unknowns.to_vec(),
+            spin,
+            by_parameter.iter().copied().collect(),
+        ));
         Ok(())
+    }
+
+    /// A Jacobian is a monodromy: `dim` more columns through every stage of the period.
+    fn costly_jacobian(&self) -> bool {
+        true
     }
 
     /// Every converged point is admissible; the phase condition's section moves to it.
