@@ -63,32 +63,13 @@ fn main() {
         reduction: simulate.reduction,
         steps_per_period: steps,
     };
-    assert!(!matches!(options.reduction, Reduction::Full), "reduced model");
+    assert!(
+        !matches!(options.reduction, Reduction::Full),
+        "reduced model"
+    );
     let mut model = PeriodicModel::new(&case.system, &options).expect("model");
     model.set_natural_scales(spin_min);
 
-    if std::env::var("FLOWTIME").is_ok() {
-        use rub_steady::Problem;
-        let dim = model.state_dimension();
-        let mut out = vec![0.0; dim];
-        let mut jac = nalgebra::DMatrix::zeros(dim, dim);
-        let mut by = nalgebra::DVector::zeros(dim);
-        let t = cpu_seconds();
-        for k in 0..100 {
-            let u = vec![1e-9 * k as f64; dim];
-            model.residual(&u, spin_min, &mut out).unwrap();
-        }
-        println!("PLAIN {:.4} s", (cpu_seconds() - t) / 20.0);
-        if std::env::var("FLOWTIME").is_ok_and(|v| v == "plain") {
-            return;
-        }
-        let t = cpu_seconds();
-        for k in 0..20 {
-            let u = vec![2e-9 * k as f64 + 1e-10; dim];
-            model.jacobian(&u, spin_min, &mut jac, &mut by).unwrap();
-        }
-        println!("JACOBIAN (monodromy + plain) {:.4} s", (cpu_seconds() - t) / 20.0);
-    }
     let wall = Instant::now();
     let cpu = cpu_seconds();
     let rest = vec![0.0; model.state_dimension()];
