@@ -10,7 +10,7 @@
 //! Prints the wall and CPU time of the trace, the number of orbits, every crossing (kind,
 //! spin, `arg μ`, located) and the stable segments; `ROW spin |μ| state…` lines for every
 //! orbit when `ROWS=1` is set (for comparisons between step counts). The cost figure of
-//! docs/analytic.md is `ross_branch_work 160 330 200` in the release (bench) profile.
+//! docs/analytic.md is `ross_branch_work 160 240 400` in the release (bench) profile.
 
 use std::path::PathBuf;
 use std::time::Instant;
