@@ -7,17 +7,23 @@
 //!
 //! Scope: a model whose steady motions are not circles (unbalance, anisotropic supports,
 //! gravity) and that carries an unbalance, so that its steady motion is forced at the
-//! spin frequency with period `T = 2π/|Ω|`. The orbit at the lowest speed is solved by
-//! Newton from rest and continued up the range (pseudo-arclength, through folds); every
-//! stable segment's ends are bifurcations of the branch: fold, flip or Neimark–Sacker.
+//! spin frequency with period `T = 2π/|Ω|`. Two seeds give the branches: the orbit at the
+//! lowest speed, solved by Newton from rest and continued up the range, and the orbit at
+//! the highest speed, solved from rest and continued down the range, unless it lies on
+//! the first branch (pseudo-arclength, through folds). A hardening rub bends the
+//! resonance towards high spin: the rubbing response continued from below and the
+//! response out of contact continued from above are then two sides of one hysteresis,
+//! joined only beyond the range or through an unstable segment. Every stable segment's
+//! ends are bifurcations of its branch: fold, flip or Neimark–Sacker.
 //!
 //! Predicted jumps: rising, where a stable segment ends at its highest spin; falling,
 //! where it ends at its lowest spin; each at the located crossing's spin. A segment end
-//! that is the range or the branch end is no prediction.
+//! that is the range or the branch end is no prediction. A stable segment traced on both
+//! branches (a branch that ended short and was reached from the other seed) counts once.
 
 use rub_steady::{
     solve_periodic, trace_periodic, JumpKind, PeriodicBranch, PeriodicJump, PeriodicModel,
-    PeriodicOptions, PredictedJump, SegmentEnd, SlipScaling, StopReason, DEFAULT_STEPS_PER_PERIOD,
+    PeriodicOptions, PeriodicOrbit, PredictedJump, SegmentEnd, SlipScaling, StopReason, DEFAULT_STEPS_PER_PERIOD,
 };
 
 use crate::plan::{Direction, StartState, SweepCase, SweepSettings};
@@ -29,13 +35,15 @@ pub const METHOD: &str = "periodic orbits by shooting";
 /// Most points of the branch traced beside one sweep.
 pub const MAX_POINTS: usize = 400;
 
-/// The traced synchronous branch and the model it was traced on.
+/// The traced synchronous branches and the model they were traced on.
 #[derive(Debug, Clone)]
 pub struct PeriodicTrace {
     /// The shooting equations of the sweep's model.
     pub model: PeriodicModel,
-    /// The branch, from the lowest speed up.
-    pub branch: PeriodicBranch,
+    /// The branches: the first from rest at the lowest speed, continued up; the second
+    /// (absent when that orbit lies on the first) from rest at the highest speed,
+    /// continued down.
+    pub branches: Vec<PeriodicBranch>,
 }
 
 /// Whether the sweep's steady prediction of `case` is made from periodic orbits: its
@@ -73,21 +81,60 @@ pub fn model(case: &SweepCase) -> Result<PeriodicModel, String> {
     .map_err(|e| e.to_string())
 }
 
-/// The synchronous orbit of `case` at `range.0` (Newton from rest) continued in spin up
-/// to `range.1` (rad/s).
+/// Two orbits at one spin are one when their states differ by less than this, in the
+/// model's component scales (clearance-sized coordinates): Newton's tolerance is 1e-11 of
+/// a scale, and distinct orbits of a hysteresis differ by a fraction of the clearance.
+const SAME_ORBIT: f64 = 1e-6;
+
+/// The synchronous orbits of `case`: from rest at `range.0` (rad/s) continued up to
+/// `range.1`, and from rest at `range.1` continued down to `range.0` unless that orbit
+/// lies on the first branch.
 pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, String> {
     let mut model = model(case)?;
     model.set_natural_scales(range.0);
     let rest = vec![0.0; model.state_dimension()];
-    let start = solve_periodic(&mut model, &rest, 0.0, range.0).map_err(|e| {
-        format!(
-            "synchronous orbit at {} rad/s (Newton from rest): {e}",
-            range.0
-        )
-    })?;
-    let branch = trace_periodic(&mut model, &start, range, 1.0, MAX_POINTS)
+    let from_rest = |model: &mut PeriodicModel, spin: f64| {
+        solve_periodic(model, &rest, 0.0, spin)
+            .map_err(|e| format!("synchronous orbit at {spin} rad/s (Newton from rest): {e}"))
+    };
+    let start = from_rest(&mut model, range.0)?;
+    let rising = trace_periodic(&mut model, &start, range, 1.0, MAX_POINTS)
         .map_err(|e| format!("continuation of the periodic orbits in spin: {e}"))?;
-    Ok(PeriodicTrace { model, branch })
+    let mut branches = vec![rising];
+    if range.1 > range.0 {
+        let top = from_rest(&mut model, range.1)?;
+        if !on_branch(&mut model, &branches[0], &top) {
+            let falling = trace_periodic(&mut model, &top, range, -1.0, MAX_POINTS).map_err(
+                |e| format!("continuation of the periodic orbits in spin from {} rad/s: {e}", range.1),
+            )?;
+            branches.push(falling);
+        }
+    }
+    Ok(PeriodicTrace { model, branches })
+}
+
+/// Whether `orbit` lies on `branch`: Newton at its spin from the branch's points
+/// interpolated there (each pair of consecutive points that brackets the spin) converges
+/// to it within [`SAME_ORBIT`].
+fn on_branch(model: &mut PeriodicModel, branch: &PeriodicBranch, orbit: &PeriodicOrbit) -> bool {
+    let scales = model.settings(&orbit.state, orbit.spin).unknown_scales;
+    let spin = orbit.spin;
+    branch.points.windows(2).any(|pair| {
+        let (a, b) = (&pair[0], &pair[1]);
+        let (lo, hi) = (a.spin.min(b.spin), a.spin.max(b.spin));
+        if !(lo..=hi).contains(&spin) || hi <= lo {
+            return false;
+        }
+        let guess = interpolated(pair, spin);
+        solve_periodic(model, &guess, 0.0, spin).is_ok_and(|found| {
+            found
+                .state
+                .iter()
+                .zip(&orbit.state)
+                .zip(&scales)
+                .all(|((x, y), s)| (x - y).abs() <= SAME_ORBIT * s)
+        })
+    })
 }
 
 /// The periodic trace beside a sweep: `None` when the circular branches apply
@@ -127,13 +174,28 @@ struct SegmentSide {
     crossing: f64,
 }
 
-/// The low-spin and high-spin sides of every stable segment of `branch`, in the order of
-/// the continuation.
-fn segment_sides(branch: &PeriodicBranch) -> Vec<(SegmentSide, SegmentSide)> {
-    branch
-        .segments
-        .iter()
-        .map(|segment| {
+/// One stable segment: its branch, its index there, its low-spin and high-spin sides.
+#[derive(Debug, Clone, Copy)]
+struct SideSegment {
+    branch: usize,
+    segment: usize,
+    low: SegmentSide,
+    high: SegmentSide,
+}
+
+/// Two segment sides are one end of one stable segment traced twice: the same kind of
+/// end at the same located crossing (regula falsi to 1e-10 relative in spin, so 1e-7
+/// separates distinct bifurcations and merges one located from both sides).
+fn same_side(a: &SegmentSide, b: &SegmentSide) -> bool {
+    a.end == b.end && (a.crossing - b.crossing).abs() <= 1e-7 * a.crossing.abs().max(1.0)
+}
+
+/// The stable segments of `branches`, branch by branch in the order of each
+/// continuation; a segment whose two ends equal those of one listed before is dropped.
+fn segment_sides(branches: &[PeriodicBranch]) -> Vec<SideSegment> {
+    let mut out: Vec<SideSegment> = Vec::new();
+    for (index, branch) in branches.iter().enumerate() {
+        for (number, segment) in branch.segments.iter().enumerate() {
             let crossing = |after: Option<usize>, fallback: f64| {
                 after
                     .and_then(|a| branch.bifurcations.iter().find(|b| b.after_point == a))
@@ -149,19 +211,31 @@ fn segment_sides(branch: &PeriodicBranch) -> Vec<(SegmentSide, SegmentSide)> {
                 end: segment.ends.1,
                 crossing: crossing(Some(segment.points.1), segment.spins.1),
             };
-            if segment.spins.0 <= segment.spins.1 {
+            let (low, high) = if segment.spins.0 <= segment.spins.1 {
                 (first, last)
             } else {
                 (last, first)
+            };
+            let duplicate = out
+                .iter()
+                .any(|s| same_side(&s.low, &low) && same_side(&s.high, &high));
+            if !duplicate {
+                out.push(SideSegment {
+                    branch: index,
+                    segment: number,
+                    low,
+                    high,
+                });
             }
-        })
-        .collect()
+        }
+    }
+    out
 }
 
-fn predicted(side: SegmentSide) -> Option<PredictedJump> {
+fn predicted(side: SegmentSide, branch: usize) -> Option<PredictedJump> {
     jump_kind(side.end).map(|(kind, segment_end)| PredictedJump {
         spin: side.crossing,
-        branch: 0,
+        branch,
         kind,
         stable_until: side.stable_until,
         segment_end,
@@ -169,11 +243,13 @@ fn predicted(side: SegmentSide) -> Option<PredictedJump> {
 }
 
 /// Rising (where a stable segment ends at its highest spin) and falling (at its lowest)
-/// predicted jumps of `branch`, each by increasing spin, and the spin intervals where two
-/// or more stable segments coexist.
+/// predicted jumps of `branches`, each by increasing spin, and the spin intervals where
+/// two or more stable segments coexist.
 #[allow(clippy::type_complexity)]
-pub fn jumps(branch: &PeriodicBranch) -> (Vec<PredictedJump>, Vec<PredictedJump>, Vec<(f64, f64)>) {
-    let sides = segment_sides(branch);
+pub fn jumps(
+    branches: &[PeriodicBranch],
+) -> (Vec<PredictedJump>, Vec<PredictedJump>, Vec<(f64, f64)>) {
+    let sides = segment_sides(branches);
     let by_spin = |mut jumps: Vec<PredictedJump>| {
         jumps.sort_by(|a, b| a.spin.total_cmp(&b.spin));
         jumps
@@ -181,20 +257,20 @@ pub fn jumps(branch: &PeriodicBranch) -> (Vec<PredictedJump>, Vec<PredictedJump>
     let up = by_spin(
         sides
             .iter()
-            .filter_map(|(_, high)| predicted(*high))
+            .filter_map(|s| predicted(s.high, s.branch))
             .collect(),
     );
     let down = by_spin(
         sides
             .iter()
-            .filter_map(|(low, _)| predicted(*low))
+            .filter_map(|s| predicted(s.low, s.branch))
             .collect(),
     );
     let mut coexistence = Vec::new();
     for (i, a) in sides.iter().enumerate() {
         for b in &sides[i + 1..] {
-            let lo = a.0.stable_until.max(b.0.stable_until);
-            let hi = a.1.stable_until.min(b.1.stable_until);
+            let lo = a.low.stable_until.max(b.low.stable_until);
+            let hi = a.high.stable_until.min(b.high.stable_until);
             if hi > lo {
                 coexistence.push((lo, hi));
             }
@@ -204,19 +280,24 @@ pub fn jumps(branch: &PeriodicBranch) -> (Vec<PredictedJump>, Vec<PredictedJump>
     (up, down, coexistence)
 }
 
-/// The prediction of a traced branch over `settings`' spin range.
+/// The prediction of the traced branches over `settings`' spin range.
 pub fn prediction(trace: &PeriodicTrace, settings: &SweepSettings) -> SteadyPrediction {
     let (lo, hi) = crate::steady::sweep_spin_range(settings);
-    let (jump_up, jump_down, coexistence) = jumps(&trace.branch);
-    let stop = match (&trace.branch.stop, &trace.branch.failure) {
-        (_, Some(message)) => format!("; the branch ended on a failure: {message}"),
-        (StopReason::ParameterRange, None) => String::new(),
-        (stop, None) => format!("; the branch ended short of the range ({stop:?})"),
-    };
+    let (jump_up, jump_down, coexistence) = jumps(&trace.branches);
+    let stop: String = trace
+        .branches
+        .iter()
+        .enumerate()
+        .map(|(index, branch)| match (&branch.stop, &branch.failure) {
+            (_, Some(message)) => format!("; branch {index} ended on a failure: {message}"),
+            (StopReason::ParameterRange, None) => String::new(),
+            (stop, None) => format!("; branch {index} ended short of the range ({stop:?})"),
+        })
+        .collect();
     SteadyPrediction {
         method: METHOD.to_string(),
         spin_range: [lo, hi],
-        branches: 1,
+        branches: trace.branches.len(),
         jump_up,
         jump_down,
         coexistence,
@@ -233,7 +314,7 @@ pub enum OrbitStart {
     /// branch and the state at `t = 0` in the equations' coordinates (the unbalance at its
     /// configured phase, as every speed of a sweep starts at `t = 0`).
     Orbit {
-        /// Stable segment index.
+        /// Stable segment index, counted over the branches in order.
         segment: usize,
         /// The state `[q, q̇, z]` of the sweep's equations.
         state: Vec<f64>,
@@ -243,29 +324,43 @@ pub enum OrbitStart {
 }
 
 /// The start of a `StartState::Steady` sweep at `spin` (rad/s) in `direction` on the traced
-/// branch: rising, the first stable segment (along the branch, traced up from the lowest
-/// speed) that covers the speed; falling, the last. A segment covers the spins from one
-/// bifurcation that ends it to the other (its stable points, extended to the crossings).
-/// The orbit is solved by Newton at the speed from the segment's points interpolated
-/// there, and kept when it is stable; else the next segment is tried.
+/// branches: rising, the first stable segment along the branch traced up from the lowest
+/// speed that covers the speed, then those of the branch traced down from the highest
+/// speed from its far end; falling, the reverse order (the branch from the highest speed
+/// first, along its continuation). A segment covers the spins from one bifurcation that
+/// ends it to the other (its stable points, extended to the crossings). The orbit is
+/// solved by Newton at the speed from the segment's points interpolated there, and kept
+/// when it is stable; else the next segment is tried. `segment` counts the stable
+/// segments of every branch in order, the first branch's first.
 pub fn speed_start(trace: &PeriodicTrace, spin: f64, direction: Direction) -> OrbitStart {
-    let sides = segment_sides(&trace.branch);
+    let sides = segment_sides(&trace.branches);
     let mut order: Vec<usize> = (0..sides.len()).collect();
-    if direction == Direction::Down {
-        order.reverse();
-    }
-    let points = &trace.branch.points;
+    // Rising: the first branch in its (upward) order, the second from its low end.
+    // Falling: the second branch in its (downward) order, the first from its high end.
+    order.sort_by_key(|&i| {
+        let s = &sides[i];
+        let along = if s.branch == 0 {
+            s.segment as isize
+        } else {
+            -(s.segment as isize)
+        };
+        match direction {
+            Direction::Up => (s.branch, along),
+            Direction::Down => (usize::from(s.branch == 0), -along),
+        }
+    });
     for idx in order {
-        let (low, high) = sides[idx];
+        let side = sides[idx];
         let (lo, hi) = (
-            low.crossing.min(low.stable_until),
-            high.crossing.max(high.stable_until),
+            side.low.crossing.min(side.low.stable_until),
+            side.high.crossing.max(side.high.stable_until),
         );
         if !(lo..=hi).contains(&spin) {
             continue;
         }
-        let segment = &trace.branch.segments[idx];
-        let run = &points[segment.points.0..=segment.points.1];
+        let branch = &trace.branches[side.branch];
+        let segment = &branch.segments[side.segment];
+        let run = &branch.points[segment.points.0..=segment.points.1];
         let guess = interpolated(run, spin);
         let mut model = trace.model.clone();
         if let Ok(orbit) = solve_periodic(&mut model, &guess, 0.0, spin) {
@@ -282,7 +377,7 @@ pub fn speed_start(trace: &PeriodicTrace, spin: f64, direction: Direction) -> Or
 
 /// The state of `run` (consecutive orbits of one segment) interpolated linearly in spin
 /// at `spin`, the nearest end's outside the run.
-fn interpolated(run: &[rub_steady::PeriodicOrbit], spin: f64) -> Vec<f64> {
+fn interpolated(run: &[PeriodicOrbit], spin: f64) -> Vec<f64> {
     for pair in run.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
         let (lo, hi) = (a.spin.min(b.spin), a.spin.max(b.spin));

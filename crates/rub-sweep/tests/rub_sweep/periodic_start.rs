@@ -146,7 +146,7 @@ fn predicted_jumps_are_the_stable_segments_ends() {
         stop: StopReason::ParameterRange,
         failure: None,
     };
-    let (up, down, coexistence) = rub_sweep::periodic::jumps(&branch);
+    let (up, down, coexistence) = rub_sweep::periodic::jumps(std::slice::from_ref(&branch));
     let listed = |jumps: &[rub_steady::PredictedJump]| -> Vec<(f64, JumpKind, f64)> {
         jumps
             .iter()
