@@ -185,9 +185,26 @@ struct SideSegment {
 
 /// Two segment sides are one end of one stable segment traced twice: the same kind of
 /// end at the same located crossing (regula falsi to 1e-10 relative in spin, so 1e-7
-/// separates distinct bifurcations and merges one located from both sides).
+/// separates distinct bifurcations and merges one located from both sides), or both the
+/// range's end (whose last points differ from run to run).
 fn same_side(a: &SegmentSide, b: &SegmentSide) -> bool {
-    a.end == b.end && (a.crossing - b.crossing).abs() <= 1e-7 * a.crossing.abs().max(1.0)
+    a.end == b.end
+        && (a.end == PeriodicJump::None
+            || (a.crossing - b.crossing).abs() <= 1e-7 * a.crossing.abs().max(1.0))
+}
+
+/// A side that is a located bifurcation (not the range's or the branch's end).
+fn located(side: &SegmentSide) -> bool {
+    side.end != PeriodicJump::None
+}
+
+/// Whether `a` and `b` are one stable segment: both sides the same, and at least one of
+/// them a bifurcation (two runs stable over the whole range are two branches, which
+/// [`on_branch`] has told apart).
+fn same_segment(a: &SideSegment, b: &SideSegment) -> bool {
+    same_side(&a.low, &b.low)
+        && same_side(&a.high, &b.high)
+        && (located(&a.low) || located(&a.high))
 }
 
 /// The stable segments of `branches`, branch by branch in the order of each
@@ -216,16 +233,14 @@ fn segment_sides(branches: &[PeriodicBranch]) -> Vec<SideSegment> {
             } else {
                 (last, first)
             };
-            let duplicate = out
-                .iter()
-                .any(|s| same_side(&s.low, &low) && same_side(&s.high, &high));
-            if !duplicate {
-                out.push(SideSegment {
-                    branch: index,
-                    segment: number,
-                    low,
-                    high,
-                });
+            let side = SideSegment {
+                branch: index,
+                segment: number,
+                low,
+                high,
+            };
+            if !out.iter().any(|s| same_segment(s, &side)) {
+                out.push(side);
             }
         }
     }
@@ -250,28 +265,35 @@ pub fn jumps(
     branches: &[PeriodicBranch],
 ) -> (Vec<PredictedJump>, Vec<PredictedJump>, Vec<(f64, f64)>) {
     let sides = segment_sides(branches);
-    let by_spin = |mut jumps: Vec<PredictedJump>| {
+    // One crossing reached along two branches (one of them ending short of the other
+    // side of its segment) is one prediction: the first listed.
+    let once = |sides: Vec<SegmentSide>, branch_of: Vec<usize>| {
+        let mut kept: Vec<(SegmentSide, usize)> = Vec::new();
+        for (side, branch) in sides.into_iter().zip(branch_of) {
+            if located(&side) && !kept.iter().any(|(k, _)| same_side(k, &side)) {
+                kept.push((side, branch));
+            }
+        }
+        let mut jumps: Vec<PredictedJump> = kept
+            .into_iter()
+            .filter_map(|(side, branch)| predicted(side, branch))
+            .collect();
         jumps.sort_by(|a, b| a.spin.total_cmp(&b.spin));
         jumps
     };
-    let up = by_spin(
-        sides
-            .iter()
-            .filter_map(|s| predicted(s.high, s.branch))
-            .collect(),
-    );
-    let down = by_spin(
-        sides
-            .iter()
-            .filter_map(|s| predicted(s.low, s.branch))
-            .collect(),
-    );
+    let branch_of: Vec<usize> = sides.iter().map(|s| s.branch).collect();
+    let up = once(sides.iter().map(|s| s.high).collect(), branch_of.clone());
+    let down = once(sides.iter().map(|s| s.low).collect(), branch_of);
     let mut coexistence = Vec::new();
     for (i, a) in sides.iter().enumerate() {
         for b in &sides[i + 1..] {
+            // A segment that shares a located end with another is that one traced again
+            // past a failed step: not a second stable solution.
+            let shared = (located(&a.low) && same_side(&a.low, &b.low))
+                || (located(&a.high) && same_side(&a.high, &b.high));
             let lo = a.low.stable_until.max(b.low.stable_until);
             let hi = a.high.stable_until.min(b.high.stable_until);
-            if hi > lo {
+            if hi > lo && !shared {
                 coexistence.push((lo, hi));
             }
         }

@@ -170,3 +170,69 @@ fn predicted_jumps_are_the_stable_segments_ends() {
     // The lower run (1.0–2.0) and the upper one (1.6–2.5) overlap over 1.6–2.0.
     assert_eq!(coexistence, vec![(1.6, 2.0)]);
 }
+
+#[test]
+fn a_stable_segment_traced_from_both_seeds_is_one_prediction() {
+    // Branch 0, traced up from the lowest speed: stable 1.0–2.0 up to a fold at 2.05, the
+    // branch then ends short (a failed step at 2.4 on the unstable side). Branch 1, traced
+    // down from the highest speed 4.0: stable 4.0–3.0 down to a fold at 2.95 (a falling
+    // jump, a hardening rub's lower branch), unstable to a fold at 2.05 and back down the
+    // stable run 2.0–1.0 that branch 0 holds, ending at the range's low end.
+    let branch = |spins: &[f64], stable: &[bool], bifurcations, segments| PeriodicBranch {
+        points: spins
+            .iter()
+            .zip(stable)
+            .map(|(s, t)| orbit(*s, *t))
+            .collect(),
+        bifurcations,
+        segments,
+        stop: StopReason::ParameterRange,
+        failure: None,
+    };
+    let bifurcation = |spin, after_point| PeriodicBifurcation {
+        kind: MultiplierKind::Fold,
+        spin,
+        period: 1.0,
+        angle: 0.0,
+        after_point,
+        located: true,
+    };
+    let rising = branch(
+        &[1.0, 1.5, 2.0, 2.2, 2.4],
+        &[true, true, true, false, false],
+        vec![bifurcation(2.05, 2)],
+        vec![PeriodicSegment {
+            points: (0, 2),
+            spins: (1.0, 2.0),
+            ends: (PeriodicJump::None, PeriodicJump::Fold),
+        }],
+    );
+    let falling = branch(
+        &[4.0, 3.5, 3.0, 2.5, 2.2, 2.0, 1.5, 1.0],
+        &[true, true, true, false, false, true, true, true],
+        vec![bifurcation(2.95, 2), bifurcation(2.05, 4)],
+        vec![
+            PeriodicSegment {
+                points: (0, 2),
+                spins: (4.0, 3.0),
+                ends: (PeriodicJump::None, PeriodicJump::Fold),
+            },
+            PeriodicSegment {
+                points: (5, 7),
+                spins: (2.0, 1.0),
+                ends: (PeriodicJump::Fold, PeriodicJump::None),
+            },
+        ],
+    );
+    let (up, down, coexistence) = rub_sweep::periodic::jumps(&[rising, falling]);
+    let listed = |jumps: &[rub_steady::PredictedJump]| -> Vec<(f64, usize)> {
+        jumps.iter().map(|j| (j.spin, j.branch)).collect()
+    };
+    // The rising fold at 2.05 once (from branch 0, listed first); the falling fold at 2.95
+    // from branch 1.
+    assert_eq!(listed(&up), vec![(2.05, 0)]);
+    assert_eq!(listed(&down), vec![(2.95, 1)]);
+    // The two distinct stable runs (1.0–2.0 and 3.0–4.0) do not overlap; the run traced
+    // twice is not a coexistence with itself.
+    assert!(coexistence.is_empty(), "{coexistence:?}");
+}
