@@ -31,6 +31,7 @@ mod modulated_whip;
 mod one_model;
 mod planning;
 mod readme_commands;
+mod ross_rub;
 mod simulate_progress;
 mod start_imperfection;
 mod steady_prediction;
