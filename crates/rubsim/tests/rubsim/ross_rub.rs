@@ -83,6 +83,26 @@ fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
     let range = rub_sweep::steady::sweep_spin_range(&settings);
     let trace = rub_sweep::periodic::trace(&sweep_case, range).unwrap();
     let prediction = rub_sweep::periodic::prediction(&trace, &settings);
+    for (index, branch) in trace.branches.iter().enumerate() {
+        let spins = branch.points.iter().map(|p| p.spin);
+        println!(
+            "branch {index}: {} orbits over {:.3}–{:.3} rad/s, {} stable segments, stop {:?}",
+            branch.points.len(),
+            spins.clone().fold(f64::INFINITY, f64::min),
+            spins.fold(f64::NEG_INFINITY, f64::max),
+            branch.segments.len(),
+            branch.stop
+        );
+        for segment in &branch.segments {
+            println!(
+                "  stable {:.4}–{:.4} rad/s, ends {} / {}",
+                segment.spins.0,
+                segment.spins.1,
+                segment.ends.0.name(),
+                segment.ends.1.name()
+            );
+        }
+    }
     settings.analytic.steady_prediction = false;
     let built = sweep_case.clone();
     let builder = move |_: &rub_sweep::GridPoint| Ok(built.clone());
