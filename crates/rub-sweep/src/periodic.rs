@@ -23,7 +23,8 @@
 
 use rub_steady::{
     solve_periodic, trace_periodic, JumpKind, PeriodicBranch, PeriodicJump, PeriodicModel,
-    PeriodicOptions, PeriodicOrbit, PredictedJump, SegmentEnd, SlipScaling, StopReason, DEFAULT_STEPS_PER_PERIOD,
+    PeriodicOptions, PeriodicOrbit, PredictedJump, SegmentEnd, SlipScaling, StopReason,
+    DEFAULT_STEPS_PER_PERIOD,
 };
 
 use crate::plan::{Direction, StartState, SweepCase, SweepSettings};
@@ -104,9 +105,13 @@ pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, Strin
     if range.1 > range.0 {
         let top = from_rest(&mut model, range.1)?;
         if !on_branch(&mut model, &branches[0], &top) {
-            let falling = trace_periodic(&mut model, &top, range, -1.0, MAX_POINTS).map_err(
-                |e| format!("continuation of the periodic orbits in spin from {} rad/s: {e}", range.1),
-            )?;
+            let falling =
+                trace_periodic(&mut model, &top, range, -1.0, MAX_POINTS).map_err(|e| {
+                    format!(
+                        "continuation of the periodic orbits in spin from {} rad/s: {e}",
+                        range.1
+                    )
+                })?;
             branches.push(falling);
         }
     }

@@ -106,7 +106,10 @@ fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
     settings.analytic.steady_prediction = false;
     let built = sweep_case.clone();
     let builder = move |_: &rub_sweep::GridPoint| Ok(built.clone());
-    let jobs = MapPlan::new(vec![], settings).unwrap().jobs(&builder).unwrap();
+    let jobs = MapPlan::new(vec![], settings)
+        .unwrap()
+        .jobs(&builder)
+        .unwrap();
     let results = rub_sweep::run_map(&jobs, 2, &BTreeSet::new(), &mut NullSink).unwrap();
     let step = (range.1 - range.0) / (config.settings.up_speeds.len() - 1) as f64;
     let sweep = |direction: Direction| -> &SweepResult {
@@ -128,9 +131,9 @@ fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
             .map(|s| s.contacts[0].displacement.mean)
             .collect();
         let simulated =
-            rub_sweep::largest_amplitude_step(&spins, std::slice::from_ref(&amplitudes))
-                .unwrap();
-        let listed: Vec<(f64, String)> = predicted.iter().map(|j| (j.spin, j.kind.name())).collect();
+            rub_sweep::largest_amplitude_step(&spins, std::slice::from_ref(&amplitudes)).unwrap();
+        let listed: Vec<(f64, String)> =
+            predicted.iter().map(|j| (j.spin, j.kind.name())).collect();
         println!(
             "{direction:?}: simulated jump {} -> {} rad/s ({:+.1} % of |d|), predicted {listed:?}",
             simulated.from_spin,
