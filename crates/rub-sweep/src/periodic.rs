@@ -19,7 +19,7 @@
 //! Predicted jumps: rising, where a stable segment ends at its highest spin; falling,
 //! where it ends at its lowest spin; each at the located crossing's spin. A segment end
 //! that is the range or the branch end is no prediction. A stable segment traced on both
-//! branches (a branch that ended short and was reached from the other seed) counts once.
+//! branches (a branch that ends short and is reached from the other seed) counts once.
 
 use rub_steady::{
     solve_periodic, trace_periodic, JumpKind, PeriodicBranch, PeriodicJump, PeriodicModel,
