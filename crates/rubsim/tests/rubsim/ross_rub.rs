@@ -5,10 +5,8 @@
 //!
 //! "Within one speed step": the sweep's jump (the largest step of the settled mean `|d|`
 //! of its direction) is known to lie between the two speeds of that step, so a prediction
-//! within one step of their midpoint is as close as the sweep can tell. Conversely every
-//! predicted jump whose orbits change `|d|` by more than [`REAL_CHANGE`] must be seen: the
-//! sweep's step across it (or the next one, the jump landing after a transient) changes
-//! the settled `|d|` by more than half that.
+//! within one step of their midpoint is as close as the sweep can tell. For every predicted
+//! jump the change of `|d|` its orbits predict and the sweep's step across it are printed.
 
 use std::collections::BTreeSet;
 use std::path::Path;
