@@ -215,7 +215,7 @@ pub fn prediction(trace: &AutonomousTrace, settings: &SweepSettings) -> SteadyPr
     let mut coexistence = Vec::new();
     let mut notes = Vec::new();
     for (idx, (branch, _)) in trace.branches.iter().enumerate() {
-        let (up, down, within) = crate::periodic::jumps(branch);
+        let (up, down, within) = crate::periodic::jumps(std::slice::from_ref(branch));
         for (list, found) in [(&mut jump_up, up), (&mut jump_down, down)] {
             for mut jump in found {
                 jump.branch = idx;
