@@ -322,18 +322,7 @@ pub fn newton_within<P: Problem>(
                 what: "Newton matrix".into(),
                 spin: parameter,
             })?;
-        last_step = (0..n)
-            .map(|idx| (step[idx] / settings.unknown_scales[idx]).abs())
-            .fold(0.0, f64::max);
-        // Limit the scaled step to 0.5 (a damped start from a rigid-contact guess).
-        let damping = if last_step > 0.5 {
-            0.5 / last_step
-        } else {
-            1.0
-        };
-        for idx in 0..n {
-            unknowns[idx] -= damping * step[idx];
-        }
+        last_step = damped_update(&mut unknowns, step.as_slice(), &settings.unknown_scales);
         if converged(last_step, previous_step, settings.tolerance) {
             return Ok(unknowns);
         }
@@ -348,6 +337,22 @@ pub fn newton_within<P: Problem>(
         residual: scaled_residual,
     }
     .into())
+}
+
+/// Subtracts the Newton `step` from `unknowns`, damped so that its largest component
+/// scaled by `scales` is at most 0.5 (a damped start from a rigid-contact guess); returns
+/// that scaled size of the undamped step.
+fn damped_update(unknowns: &mut [f64], step: &[f64], scales: &[f64]) -> f64 {
+    let size = step
+        .iter()
+        .zip(scales)
+        .map(|(s, scale)| (s / scale).abs())
+        .fold(0.0, f64::max);
+    let damping = if size > 0.5 { 0.5 / size } else { 1.0 };
+    for (u, s) in unknowns.iter_mut().zip(step) {
+        *u -= damping * s;
+    }
+    size
 }
 
 /// [`newton`] for a [`Problem::costly_jacobian`]: chord iterations on one factored
@@ -383,17 +388,7 @@ fn newton_chord<P: Problem>(
             .as_ref()
             .and_then(|lu| lu.solve(&rhs))
             .ok_or_else(singular)?;
-        last_step = (0..n)
-            .map(|idx| (step[idx] / settings.unknown_scales[idx]).abs())
-            .fold(0.0, f64::max);
-        let damping = if last_step > 0.5 {
-            0.5 / last_step
-        } else {
-            1.0
-        };
-        for idx in 0..n {
-            unknowns[idx] -= damping * step[idx];
-        }
+        last_step = damped_update(&mut unknowns, step.as_slice(), &settings.unknown_scales);
         let done = if fresh {
             converged(last_step, previous_step, settings.tolerance)
         } else {
@@ -402,7 +397,7 @@ fn newton_chord<P: Problem>(
         if done {
             return Ok(unknowns);
         }
-        if damping < 1.0 || (!fresh && last_step > CHORD_RATE * previous_step) {
+        if last_step > 0.5 || (!fresh && last_step > CHORD_RATE * previous_step) {
             factors = None;
         }
         previous_step = last_step;

@@ -589,16 +589,7 @@ impl Work {
             for i in 0..dim {
                 self.delta[i] = slope[i] - self.rates[i];
             }
-            let value = std::mem::take(&mut self.value);
-            let loaded = self.load_jacobian(system, time, &value);
-            self.value = value;
-            loaded?;
-            if !self.stage_matrix.factor(&self.jacobian, dim, c) {
-                return Err(SteadyError::Singular {
-                    what: format!("shooting stage matrix at t = {time} s"),
-                    spin: f64::NAN,
-                });
-            }
+            self.factor_stage(system, time, c)?;
             self.stage_matrix.solve(&mut self.delta);
             for (k, d) in slope.iter_mut().zip(&self.delta) {
                 *k -= d;
@@ -621,6 +612,22 @@ impl Work {
         })
     }
 
+    /// Loads `J` at the stage value `self.value` and factors the stage matrix
+    /// `I − c J` (in its `(q, q̇)` form when the state has one).
+    fn factor_stage<S: OdeSystem>(&mut self, system: &mut S, time: f64, c: f64) -> Result<()> {
+        let value = std::mem::take(&mut self.value);
+        let loaded = self.load_jacobian(system, time, &value);
+        self.value = value;
+        loaded?;
+        if !self.stage_matrix.factor(&self.jacobian, self.dim, c) {
+            return Err(SteadyError::Singular {
+                what: format!("shooting stage matrix at t = {time} s"),
+                spin: f64::NAN,
+            });
+        }
+        Ok(())
+    }
+
     /// `∂k_i/∂(y₀, T)` of stage `stage`, from the converged slope: with `J_i` at the
     /// stage value and the carried `X = ∂y_n + h Σ_{j<i} a_ij ∂k_j` (the period column
     /// also `+ Σ_{j≤i} a_ij k_j/N`), `∂k_i = (I − hγ J_i)⁻¹ J_i X`.
@@ -638,16 +645,7 @@ impl Work {
         let slope = std::mem::take(&mut self.slopes[stage]);
         self.stage_value(c, &slope);
         self.slopes[stage] = slope;
-        let value = std::mem::take(&mut self.value);
-        let loaded = self.load_jacobian(system, time, &value);
-        self.value = value;
-        loaded?;
-        if !self.stage_matrix.factor(&self.jacobian, dim, c) {
-            return Err(SteadyError::Singular {
-                what: format!("shooting stage matrix at t = {time} s"),
-                spin: f64::NAN,
-            });
-        }
+        self.factor_stage(system, time, c)?;
         self.carried.copy_from_slice(&self.by_start);
         for (j, a) in A[stage].iter().enumerate().take(stage) {
             for (x, k) in self.carried.iter_mut().zip(&self.slope_derivatives[j]) {

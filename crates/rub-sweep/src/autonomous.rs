@@ -181,21 +181,12 @@ fn distance_to(point: &PeriodicOrbit, branch: &PeriodicBranch) -> f64 {
 
 /// The free-period trace beside a sweep: `None` when this method does not apply
 /// ([`applies`] false); else the trace, or the outcome saying why there is none.
-// The error is the outcome stored in the result as it is (once per sweep): no boxing.
 #[allow(clippy::result_large_err)]
 pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
 ) -> Option<Result<AutonomousTrace, SteadyOutcome>> {
-    if !applies(case) {
-        return None;
-    }
-    if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
-    {
-        return Some(Err(SteadyOutcome::Off));
-    }
-    let range = crate::steady::sweep_spin_range(settings);
-    Some(trace(case, range, settings).map_err(SteadyOutcome::Failed))
+    crate::steady::trace_beside_sweep(applies(case), settings, |range| trace(case, range, settings))
 }
 
 /// Whether two predicted jumps are one: same kind, spins within 1e-6 relative (two

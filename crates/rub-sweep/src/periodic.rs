@@ -27,7 +27,7 @@ use rub_steady::{
     DEFAULT_STEPS_PER_PERIOD,
 };
 
-use crate::plan::{Direction, StartState, SweepCase, SweepSettings};
+use crate::plan::{Direction, SweepCase, SweepSettings};
 use crate::steady::{steady_scope, SteadyOutcome, SteadyPrediction};
 
 /// The method label of this prediction (tables, `--json`, the file's `steady` group).
@@ -144,21 +144,12 @@ fn on_branch(model: &mut PeriodicModel, branch: &PeriodicBranch, orbit: &Periodi
 
 /// The periodic trace beside a sweep: `None` when the circular branches apply
 /// ([`applies`] false); else the trace, or the outcome saying why there is none.
-// The error is the outcome stored in the result as it is (once per sweep): no boxing.
 #[allow(clippy::result_large_err)]
 pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
 ) -> Option<Result<PeriodicTrace, SteadyOutcome>> {
-    if !applies(case) {
-        return None;
-    }
-    if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
-    {
-        return Some(Err(SteadyOutcome::Off));
-    }
-    let range = crate::steady::sweep_spin_range(settings);
-    Some(trace(case, range).map_err(SteadyOutcome::Failed))
+    crate::steady::trace_beside_sweep(applies(case), settings, |range| trace(case, range))
 }
 
 fn jump_kind(end: PeriodicJump) -> Option<(JumpKind, SegmentEnd)> {

@@ -120,6 +120,27 @@ pub fn sweep_spin_range(settings: &SweepSettings) -> (f64, f64) {
     spin_range(settings)
 }
 
+/// The trace of a periodic-orbit method beside a sweep: `None` when the method does not
+/// apply to the case; `Off` when the sweep asks for neither a prediction nor a steady
+/// start; else `trace` over the sweep's spin range ([`sweep_spin_range`]), its error as
+/// the outcome `Failed`.
+// The error is the outcome stored in the result as it is (once per sweep): no boxing.
+#[allow(clippy::result_large_err)]
+pub fn trace_beside_sweep<T>(
+    applies: bool,
+    settings: &SweepSettings,
+    trace: impl FnOnce((f64, f64)) -> Result<T, String>,
+) -> Option<Result<T, SteadyOutcome>> {
+    if !applies {
+        return None;
+    }
+    if !settings.analytic.steady_prediction && !matches!(settings.start, StartState::Steady { .. })
+    {
+        return Some(Err(SteadyOutcome::Off));
+    }
+    Some(trace(sweep_spin_range(settings)).map_err(SteadyOutcome::Failed))
+}
+
 fn spin_range(settings: &SweepSettings) -> (f64, f64) {
     let (lo, hi) = settings
         .up_speeds
