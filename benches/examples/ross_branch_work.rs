@@ -1,5 +1,6 @@
 //! The synchronous branch of periodic orbits of the ROSS rotor with a rubbing seal
-//! (`configs/ross-unbalance-rub.toml`), built as `rubsim branches` builds it (contact laws
+//! (`configs/ross-unbalance-rub.toml`, or the config named by the environment variable
+//! `CASE`, relative to the workspace), built as `rubsim branches` builds it (contact laws
 //! and `v_ε` at the lowest spin, the model's natural scales, Newton from rest at the
 //! lowest spin, continuation up the range), timed from the start's Newton to the last
 //! located crossing.
@@ -9,8 +10,11 @@
 //!
 //! Prints the wall and CPU time of the trace, the number of orbits, every crossing (kind,
 //! spin, `arg μ`, located) and the stable segments; `ROW spin |μ| state…` lines for every
-//! orbit when `ROWS=1` is set (for comparisons between step counts). The cost figure of
-//! docs/analytic.md is `ross_branch_work 160 240 400` in the release (bench) profile.
+//! orbit when `ROWS=1` is set (for comparisons between step counts). The cost figures of
+//! docs/analytic.md ("Unbalance-driven partial rub of a ROSS rotor") are
+//! `ross_branch_work 170 280 200` on the case file and, with
+//! `CASE=configs/study/ross-unbalance-rub-stiff-casing.toml`, `ross_branch_work 160 240 400`,
+//! in the release (bench) profile.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -52,7 +56,9 @@ fn main() {
     let steps = number(4, DEFAULT_STEPS_PER_PERIOD as f64) as usize;
     let rows = std::env::var("ROWS").is_ok_and(|v| v == "1");
 
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../configs/ross-unbalance-rub.toml");
+    let case_file =
+        std::env::var("CASE").unwrap_or_else(|_| "configs/ross-unbalance-rub.toml".into());
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(case_file);
     let case = rub_config::load_case(&path).expect("reference config");
     let simulate = case.simulate.as_ref().expect("[simulate]");
     let options = PeriodicOptions {

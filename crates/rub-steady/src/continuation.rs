@@ -371,6 +371,7 @@ fn newton_chord<P: Problem>(
     let mut residual = vec![0.0; n];
     let mut last_step = f64::INFINITY;
     let mut previous_step = f64::INFINITY;
+    let mut previous_fresh = f64::INFINITY;
     let mut factors = None;
     let singular = || crate::error::SteadyError::Singular {
         what: "Newton matrix".into(),
@@ -390,7 +391,7 @@ fn newton_chord<P: Problem>(
             .ok_or_else(singular)?;
         last_step = damped_update(&mut unknowns, step.as_slice(), &settings.unknown_scales);
         let done = if fresh {
-            converged(last_step, previous_step, settings.tolerance)
+            converged(last_step, previous_fresh, settings.tolerance)
         } else {
             last_step <= settings.tolerance && last_step <= CHORD_RATE * previous_step
         };
@@ -399,6 +400,9 @@ fn newton_chord<P: Problem>(
         }
         if last_step > 0.5 || (!fresh && last_step > CHORD_RATE * previous_step) {
             factors = None;
+        }
+        if fresh {
+            previous_fresh = last_step;
         }
         previous_step = last_step;
     }
@@ -616,6 +620,9 @@ impl<P: Problem> Stepper<'_, P> {
         let mut factors =
             (self.held.as_ref() == Some(start)).then(|| self.held_bordered(tangent).lu());
         let mut previous_step = f64::INFINITY;
+        // The last step from a Jacobian at its own iterate: `converged`'s rounding floor
+        // compares Newton steps only.
+        let mut previous_fresh = f64::INFINITY;
         let mut jacobians = 0;
         for _ in 0..iterations * CHORD_RESIDUALS_PER_ITERATION {
             let (unknowns, parameter) = self.unscale(&x);
@@ -648,10 +655,11 @@ impl<P: Problem> Stepper<'_, P> {
             x -= &delta;
             let size = delta.amax();
             let slow = size > CHORD_RATE * previous_step;
+            // A chord step is accepted only after a measured contraction (a step before it).
             let done = if fresh {
-                converged(size, previous_step, self.settings.tolerance)
+                converged(size, previous_fresh, self.settings.tolerance)
             } else {
-                size <= self.settings.tolerance && !slow
+                size <= self.settings.tolerance && !slow && previous_step.is_finite()
             };
             if done {
                 return Ok(Some(x));
@@ -663,6 +671,9 @@ impl<P: Problem> Stepper<'_, P> {
             }
             if !fresh && slow {
                 factors = None;
+            }
+            if fresh {
+                previous_fresh = size;
             }
             previous_step = size;
         }

@@ -5,8 +5,9 @@
 //! them (docs/analytic.md, "The exact friction limit").
 //!
 //! Two verdicts match when they are of the same kind (the same seed for a stable interval,
-//! the same jump kind, any criticality of a smooth Hopf point) and their spins agree within the caller's `spin_tolerance` (rad/s;
-//! `rubsim branches` uses one speed step of the case's sweep). No IO.
+//! the same jump kind, any criticality of a smooth Hopf point) and their spins agree
+//! within the caller's `spin_tolerance` (rad/s; `rubsim branches` uses one speed step of
+//! the case's sweep). No IO.
 
 use rub_dynamics::{ContactLaw, FrictionLaw};
 use rub_model::System;

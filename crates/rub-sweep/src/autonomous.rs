@@ -203,10 +203,9 @@ pub fn prediction(trace: &AutonomousTrace, settings: &SweepSettings) -> SteadyPr
     let (lo, hi) = crate::steady::sweep_spin_range(settings);
     let mut jump_up: Vec<PredictedJump> = Vec::new();
     let mut jump_down: Vec<PredictedJump> = Vec::new();
-    let mut coexistence = Vec::new();
     let mut notes = Vec::new();
     for (idx, (branch, _)) in trace.branches.iter().enumerate() {
-        let (up, down, within) = crate::periodic::jumps(std::slice::from_ref(branch));
+        let (up, down, _) = crate::periodic::jumps(std::slice::from_ref(branch));
         for (list, found) in [(&mut jump_up, up), (&mut jump_down, down)] {
             for mut jump in found {
                 jump.branch = idx;
@@ -215,32 +214,16 @@ pub fn prediction(trace: &AutonomousTrace, settings: &SweepSettings) -> SteadyPr
                 }
             }
         }
-        coexistence.extend(within);
         match (&branch.stop, &branch.failure) {
             (_, Some(message)) => notes.push(format!("branch {idx} ended on a failure: {message}")),
             (StopReason::ParameterRange, None) => {}
             (stop, None) => notes.push(format!("branch {idx} ended short of the range ({stop:?})")),
         }
     }
-    let stable = |branch: &PeriodicBranch| -> Vec<(f64, f64)> {
-        branch
-            .segments
-            .iter()
-            .map(|s| (s.spins.0.min(s.spins.1), s.spins.0.max(s.spins.1)))
-            .collect()
-    };
-    for (i, (a, _)) in trace.branches.iter().enumerate() {
-        for (b, _) in &trace.branches[i + 1..] {
-            for x in stable(a) {
-                for y in stable(b) {
-                    let (from, to) = (x.0.max(y.0), x.1.min(y.1));
-                    if to > from {
-                        coexistence.push((from, to));
-                    }
-                }
-            }
-        }
-    }
+    // Coexistence over all branches at once: a family traced from two seeds shares its
+    // located segment ends and is not a second stable solution (`periodic::jumps`).
+    let all: Vec<PeriodicBranch> = trace.branches.iter().map(|(b, _)| b.clone()).collect();
+    let mut coexistence = crate::periodic::jumps(&all).2;
     for list in [&mut jump_up, &mut jump_down] {
         list.sort_by(|a, b| a.spin.total_cmp(&b.spin));
     }

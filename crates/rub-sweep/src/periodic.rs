@@ -45,6 +45,9 @@ pub struct PeriodicTrace {
     /// (absent when that orbit lies on the first) from rest at the highest speed,
     /// continued down.
     pub branches: Vec<PeriodicBranch>,
+    /// Why the branch from rest at the highest speed is missing, when its orbit or its
+    /// continuation failed (the prediction then rests on the first branch alone).
+    pub top_seed: Option<String>,
 }
 
 /// Whether the sweep's steady prediction of `case` is made from periodic orbits: its
@@ -102,20 +105,34 @@ pub fn trace(case: &SweepCase, range: (f64, f64)) -> Result<PeriodicTrace, Strin
     let rising = trace_periodic(&mut model, &start, range, 1.0, MAX_POINTS)
         .map_err(|e| format!("continuation of the periodic orbits in spin: {e}"))?;
     let mut branches = vec![rising];
+    let mut top_seed = None;
     if range.1 > range.0 {
-        let top = from_rest(&mut model, range.1)?;
-        if !on_branch(&mut model, &branches[0], &top) {
-            let falling =
-                trace_periodic(&mut model, &top, range, -1.0, MAX_POINTS).map_err(|e| {
+        // The branch from the top only adds what the first one misses: its failure keeps
+        // the first branch's prediction and is reported beside it.
+        let falling = from_rest(&mut model, range.1).and_then(|top| {
+            if on_branch(&mut model, &branches[0], &top) {
+                return Ok(None);
+            }
+            trace_periodic(&mut model, &top, range, -1.0, MAX_POINTS)
+                .map(Some)
+                .map_err(|e| {
                     format!(
                         "continuation of the periodic orbits in spin from {} rad/s: {e}",
                         range.1
                     )
-                })?;
-            branches.push(falling);
+                })
+        });
+        match falling {
+            Ok(Some(branch)) => branches.push(branch),
+            Ok(None) => {}
+            Err(message) => top_seed = Some(message),
         }
     }
-    Ok(PeriodicTrace { model, branches })
+    Ok(PeriodicTrace {
+        model,
+        branches,
+        top_seed,
+    })
 }
 
 /// Whether `orbit` lies on `branch`: Newton at its spin from the branch's points
@@ -311,6 +328,12 @@ pub fn prediction(trace: &PeriodicTrace, settings: &SweepSettings) -> SteadyPred
             (StopReason::ParameterRange, None) => String::new(),
             (stop, None) => format!("; branch {index} ended short of the range ({stop:?})"),
         })
+        .chain(
+            trace
+                .top_seed
+                .iter()
+                .map(|message| format!("; no branch from the highest speed: {message}")),
+        )
         .collect();
     SteadyPrediction {
         method: METHOD.to_string(),

@@ -132,7 +132,7 @@ fn the_predicted_jump_up_of_an_anisotropic_rotor_lies_within_one_step_of_the_sim
         nearest.spin
     );
     assert!(
-        (simulated.whirl_spin..=simulated.non_whirl_spin + STEP).contains(&nearest.spin),
+        (simulated.whirl_spin..=simulated.non_whirl_spin).contains(&nearest.spin),
         "predicted {} outside the simulated jump's step {simulated:?}",
         nearest.spin
     );

@@ -15,12 +15,6 @@ use rub_steady::PeriodicOrbit;
 use rub_sweep::periodic::PeriodicTrace;
 use rub_sweep::{Direction, MapPlan, NullSink, SweepResult};
 
-/// A predicted jump is a real one when the stable orbit it leaves and the stable orbit
-/// at the same spin on another stable segment differ by more than this in `|d(0)|`,
-/// relative to the larger (a jump between the rub and no contact changes `|d|` by tens
-/// of per cent; the narrow fold pairs of grazing by a few).
-const REAL_CHANGE: f64 = 0.1;
-
 /// `|d(0)|` (m), the contact distance at the orbit's start, of `orbit`.
 fn distance(trace: &PeriodicTrace, orbit: &PeriodicOrbit) -> f64 {
     let n = trace.model.n_coordinates();
@@ -65,7 +59,7 @@ fn predicted_change(trace: &PeriodicTrace, spin: f64, stable_until: f64) -> Opti
 }
 
 #[test]
-#[ignore = "slow: a 23-speed sweep each way and the synchronous branches of a 6-coordinate ROSS model (about a minute in the test profile)"]
+#[ignore = "slow: a 23-speed sweep each way and the synchronous branches of a 6-coordinate ROSS model (about 160 s in the test profile on 2 idle cores)"]
 fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
     let source = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/ross-unbalance-rub.toml"),
@@ -157,9 +151,12 @@ fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
             "{direction:?}: nearest prediction {nearest} vs simulated {} (step {step})",
             simulated.midpoint
         );
-        // Every predicted jump with a real amplitude change is seen by the sweep: the
-        // settled |d| changes by more than half of REAL_CHANGE over the step across it or
-        // the next one in the sweep's order.
+        // Printed for every predicted jump, not asserted: the change of |d(0)| between the
+        // stable orbit it leaves and another stable orbit at its spin, and the sweep's
+        // largest relative step of |d| over the step across it and the next. The fold pair
+        // at 201.08–201.09 rad/s bounds a stable segment 0.01 rad/s wide, which 5 rad/s
+        // steps cannot resolve (docs/analytic.md, "Unbalance-driven partial rub of a ROSS
+        // rotor").
         for jump in predicted {
             let change = predicted_change(&trace, jump.spin, jump.stable_until);
             let across = spins
@@ -178,10 +175,6 @@ fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
                 jump.kind.name(),
                 jump.spin
             );
-            // Measured: the rising fold at 201.09 rad/s (orbits' |d(0)| change 18 %) is not
-            // seen by the sweep (|d| step 0.2 %); until that is explained it is printed, not
-            // asserted.
-            let _ = (change, seen, REAL_CHANGE);
         }
     }
 }
