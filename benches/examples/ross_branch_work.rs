@@ -58,7 +58,9 @@ fn main() {
 
     let case_file =
         std::env::var("CASE").unwrap_or_else(|_| "configs/ross-unbalance-rub.toml".into());
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(case_file);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(case_file);
     let case = rub_config::load_case(&path).expect("reference config");
     let simulate = case.simulate.as_ref().expect("[simulate]");
     let options = PeriodicOptions {

@@ -328,7 +328,20 @@ pub fn newton_within<P: Problem>(
         }
         previous_step = last_step;
     }
-    problem.residual(&unknowns, parameter, &mut residual)?;
+    newton_failed(problem, &unknowns, parameter, iterations, last_step)
+}
+
+/// The error of a Newton solve that did not converge in `iterations`: its last scaled step
+/// and the largest residual at the last iterate `unknowns`.
+fn newton_failed<P: Problem>(
+    problem: &mut P,
+    unknowns: &[f64],
+    parameter: f64,
+    iterations: usize,
+    last_step: f64,
+) -> Result<Vec<f64>, P::Error> {
+    let mut residual = vec![0.0; problem.size()];
+    problem.residual(unknowns, parameter, &mut residual)?;
     let scaled_residual = residual.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
     Err(crate::error::SteadyError::NewtonFailed {
         spin: parameter,
@@ -406,15 +419,7 @@ fn newton_chord<P: Problem>(
         }
         previous_step = last_step;
     }
-    problem.residual(&unknowns, parameter, &mut residual)?;
-    let scaled_residual = residual.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
-    Err(crate::error::SteadyError::NewtonFailed {
-        spin: parameter,
-        iterations,
-        last_step,
-        residual: scaled_residual,
-    }
-    .into())
+    newton_failed(problem, &unknowns, parameter, iterations, last_step)
 }
 
 /// Newton has converged when the scaled step is below `tolerance`, or when it is below

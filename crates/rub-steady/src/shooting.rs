@@ -539,6 +539,16 @@ impl Work {
             .fold(0.0_f64, f64::max)
     }
 
+    /// The stage equation's residual `k − f(t, base + c k)` at the slope `k` into
+    /// `self.delta`.
+    fn stage_residual<S: OdeSystem>(&mut self, system: &mut S, time: f64, c: f64, slope: &[f64]) {
+        self.stage_value(c, slope);
+        system.rhs(time, &self.value, &mut self.rates);
+        for ((d, k), r) in self.delta.iter_mut().zip(slope).zip(&self.rates) {
+            *d = k - r;
+        }
+    }
+
     /// Simplified Newton iterations of the stage equation `k − f(t, base + c k) = 0` with
     /// the step's LU of `I − c J(y_n)`, in place from the guess in `slope`; `false` when
     /// they do not converge within [`SIMPLIFIED_ITERATIONS`] (the caller then runs full
@@ -552,11 +562,7 @@ impl Work {
         scales: &[f64],
     ) -> bool {
         for _ in 0..SIMPLIFIED_ITERATIONS {
-            self.stage_value(c, slope);
-            system.rhs(time, &self.value, &mut self.rates);
-            for i in 0..self.dim {
-                self.delta[i] = slope[i] - self.rates[i];
-            }
+            self.stage_residual(system, time, c, slope);
             self.start_matrix.solve(&mut self.delta);
             for (k, d) in slope.iter_mut().zip(&self.delta) {
                 *k -= d;
@@ -581,14 +587,9 @@ impl Work {
         slope: &mut [f64],
         scales: &[f64],
     ) -> Result<()> {
-        let dim = self.dim;
         let mut previous = f64::INFINITY;
         for _ in 0..STAGE_ITERATIONS {
-            self.stage_value(c, slope);
-            system.rhs(time, &self.value, &mut self.rates);
-            for i in 0..dim {
-                self.delta[i] = slope[i] - self.rates[i];
-            }
+            self.stage_residual(system, time, c, slope);
             self.factor_stage(system, time, c)?;
             self.stage_matrix.solve(&mut self.delta);
             for (k, d) in slope.iter_mut().zip(&self.delta) {

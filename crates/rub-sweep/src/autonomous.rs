@@ -186,7 +186,9 @@ pub fn trace_for_sweep(
     case: &SweepCase,
     settings: &SweepSettings,
 ) -> Option<Result<AutonomousTrace, SteadyOutcome>> {
-    crate::steady::trace_beside_sweep(applies(case), settings, |range| trace(case, range, settings))
+    crate::steady::trace_beside_sweep(applies(case), settings, |range| {
+        trace(case, range, settings)
+    })
 }
 
 /// Whether two predicted jumps are one: same kind, spins within 1e-6 relative (two
