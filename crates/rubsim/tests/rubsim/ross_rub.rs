@@ -59,7 +59,7 @@ fn predicted_change(trace: &PeriodicTrace, spin: f64, stable_until: f64) -> Opti
 }
 
 #[test]
-#[ignore = "slow: a 23-speed sweep each way and the synchronous branches of a 6-coordinate ROSS model (about 160 s in the test profile on 2 idle cores)"]
+#[ignore = "study: scripts/ross-rub-check.sh runs it (a 23-speed sweep each way and two branches of synchronous orbits of a 6-coordinate ROSS model, about 160 s on 2 idle cores)"]
 fn ross_rotor_predicted_jumps_lie_within_one_speed_step_of_its_stepped_sweep() {
     let source = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/ross-unbalance-rub.toml"),
