@@ -562,6 +562,29 @@ impl<P: Problem> Stepper<'_, P> {
         self.correct_with(start, tangent, step, self.settings.max_iterations)
     }
 
+    /// The bordered corrector's right-hand side at the scaled point `x` (unscaled
+    /// `(unknowns, parameter)`): `F(u, p)` and the arclength row `t·(x − x̂)` of the
+    /// prediction `x̂`.
+    fn corrector_rhs(
+        &mut self,
+        unknowns: &[f64],
+        parameter: f64,
+        x: &DVector<f64>,
+        tangent: &DVector<f64>,
+        predicted: &DVector<f64>,
+    ) -> Result<DVector<f64>, P::Error> {
+        self.problem
+            .residual(unknowns, parameter, &mut self.residual)?;
+        self.work.residuals += 1;
+        let n = self.n;
+        let mut rhs = DVector::zeros(n + 1);
+        for row in 0..n {
+            rhs[row] = self.residual[row];
+        }
+        rhs[n] = tangent.dot(&(x - predicted));
+        Ok(rhs)
+    }
+
     /// [`Self::correct`] with at most `iterations` Newton steps.
     fn correct_with(
         &mut self,
@@ -573,7 +596,6 @@ impl<P: Problem> Stepper<'_, P> {
         if self.problem.costly_jacobian() {
             return self.correct_chord(start, tangent, step, iterations);
         }
-        let n = self.n;
         let predicted = start + tangent * step;
         let mut x = predicted.clone();
         let mut previous_step = f64::INFINITY;
@@ -583,15 +605,8 @@ impl<P: Problem> Stepper<'_, P> {
                 self.outside = Some(rule.to_string());
                 return Ok(None);
             }
-            self.problem
-                .residual(&unknowns, parameter, &mut self.residual)?;
-            self.work.residuals += 1;
+            let rhs = self.corrector_rhs(&unknowns, parameter, &x, tangent, &predicted)?;
             let matrix = self.bordered(&x, tangent)?;
-            let mut rhs = DVector::zeros(n + 1);
-            for row in 0..n {
-                rhs[row] = self.residual[row];
-            }
-            rhs[n] = tangent.dot(&(&x - &predicted));
             let Some(delta) = matrix.lu().solve(&rhs) else {
                 return Ok(None);
             };
@@ -619,7 +634,6 @@ impl<P: Problem> Stepper<'_, P> {
         step: f64,
         iterations: usize,
     ) -> Result<Option<DVector<f64>>, P::Error> {
-        let n = self.n;
         let predicted = start + tangent * step;
         let mut x = predicted.clone();
         let mut factors =
@@ -643,14 +657,7 @@ impl<P: Problem> Stepper<'_, P> {
                 jacobians += 1;
                 factors = Some(self.bordered(&x, tangent)?.lu());
             }
-            self.problem
-                .residual(&unknowns, parameter, &mut self.residual)?;
-            self.work.residuals += 1;
-            let mut rhs = DVector::zeros(n + 1);
-            for row in 0..n {
-                rhs[row] = self.residual[row];
-            }
-            rhs[n] = tangent.dot(&(&x - &predicted));
+            let rhs = self.corrector_rhs(&unknowns, parameter, &x, tangent, &predicted)?;
             let Some(delta) = factors.as_ref().and_then(|lu| lu.solve(&rhs)) else {
                 return Ok(None);
             };
