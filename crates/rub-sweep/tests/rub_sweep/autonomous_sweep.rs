@@ -82,7 +82,7 @@ const STEP: f64 = 1e-3;
 
 // About 100 s of CPU in the test profile (the trace and 8 settled speeds): slow.
 #[test]
-#[ignore]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
 fn the_predicted_jump_up_of_an_anisotropic_rotor_lies_within_one_step_of_the_simulated() {
     // Rising from 0.027 (inside the isotropic whirl window 0.0207–0.0306) in steps of
     // 1e-3 past its upper edge.
@@ -149,7 +149,7 @@ impl Observer for Keep {
 
 // About 25 s of CPU in the test profile (two traces and two settled speeds): slow.
 #[test]
-#[ignore]
+#[ignore = "slow: scripts/test.sh runs it after the other tests (scripts/test-slow.sh alone)"]
 fn steady_start_of_an_anisotropic_rotor_lands_on_its_free_period_orbit() {
     let speeds = vec![0.026, 0.028];
     let mut settings = cheap_settings(speeds.clone(), vec![]);
